@@ -1,0 +1,72 @@
+#pragma once
+// The solve config file (issue 2 contract): decoding, strict validation, overrides.
+// yaml-cpp stays behind this header (pimpl); nothing outside src/io includes it.
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "ocp/problem.hpp"
+#include "solve/solver.hpp"
+
+namespace roeopt {
+
+// A config rejected for a reason the user can fix. what() reads
+// "FILE:LINE: key 'a.b.c': RULE" (line 0 when unknown, e.g. for a --set override).
+class config_error : public std::runtime_error {
+ public:
+  config_error(std::string file, int line, std::string key, std::string rule);
+  const std::string& file() const { return m_file; }
+  int line() const { return m_line; }
+  const std::string& key() const { return m_key; }
+  const std::string& rule() const { return m_rule; }
+
+ private:
+  std::string m_file, m_key, m_rule;
+  int m_line;
+};
+
+struct output_options {
+  int trajectory_samples = 1441;  // uniform samples of the stored trajectory, >= 2
+};
+
+// Values kept for the record: the model is near-circular Keplerian (model.md sec. 3).
+struct chief_record {
+  double semi_major_axis_km = 0, eccentricity = 0, inclination_deg = 0, raan_deg = 0,
+         arg_perigee_deg = 0, mean_anomaly_deg = 0;
+};
+
+struct case_config {
+  transfer_problem problem;
+  solver_options solver;
+  output_options output;
+  chief_record chief;
+  std::optional<costate_guess> guess;  // optional `guess:` block
+  std::string source_name;             // file the config came from
+  std::string resolved_yaml;           // the whole config with every default filled in
+};
+
+// A parsed config that can still be edited by key path before it is decoded.
+class config_document {
+ public:
+  static config_document load_file(const std::string& path);
+  static config_document parse(const std::string& text, const std::string& source_name);
+
+  // Override one value; key_path like "maneuver.roe_final_m[1]"; the value is YAML text.
+  // Throws config_error for an unknown path or a malformed value.
+  void set(const std::string& key_path, const std::string& value_yaml);
+  // `--set key.path=value`
+  void apply_override(const std::string& assignment);
+  // Decode and validate; throws config_error.
+  case_config resolve() const;
+  const std::string& source_name() const;
+
+ private:
+  struct impl;
+  std::shared_ptr<impl> m_impl;
+};
+
+// Convenience: load, apply `--set` overrides, resolve.
+case_config load_case_config(const std::string& path, const std::vector<std::string>& overrides = {});
+
+}  // namespace roeopt

@@ -1,0 +1,78 @@
+#pragma once
+// A small RAII layer over the HDF5 C API: the only place besides src/io/*.cpp that
+// names HDF5 concepts, and it includes no HDF5 header itself.
+//
+// Writing is atomic: hdf5_writer creates "<path>.tmp-<pid>", and commit() closes and
+// renames it onto <path>. A writer destroyed without commit() removes its temp file, so
+// a crash, an exception or a full disk never leaves a half-written result under <path>.
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace roeopt {
+
+class hdf5_error : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class hdf5_writer {
+ public:
+  explicit hdf5_writer(const std::string& final_path);
+  ~hdf5_writer();
+  hdf5_writer(const hdf5_writer&) = delete;
+  hdf5_writer& operator=(const hdf5_writer&) = delete;
+
+  // Datasets; `path` like "/points/delta_v_mps" (groups are created as needed).
+  // rows x cols row-major for the 2-D variants. Chunked and deflate-compressed when
+  // larger than a few hundred elements. `units` becomes the "units" attribute ("" = "1").
+  void write_doubles(const std::string& path, const std::vector<double>& values, const std::string& units);
+  void write_doubles_2d(const std::string& path, const std::vector<double>& values, std::size_t rows,
+                        std::size_t cols, const std::string& units);
+  void write_int8(const std::string& path, const std::vector<std::int8_t>& values, const std::string& units);
+  void write_int32(const std::string& path, const std::vector<std::int32_t>& values, const std::string& units);
+  void write_int64(const std::string& path, const std::vector<std::int64_t>& values, const std::string& units);
+  void write_strings(const std::string& path, const std::vector<std::string>& values);  // variable-length UTF-8
+  void write_string(const std::string& path, const std::string& value);                  // scalar string dataset
+
+  // Attributes on a group or dataset (object created first).
+  void set_attribute(const std::string& object_path, const std::string& name, const std::string& value);
+  void set_attribute(const std::string& object_path, const std::string& name, double value);
+  void set_attribute(const std::string& object_path, const std::string& name, std::int64_t value);
+
+  // Flush, close and rename onto the final path. Throws hdf5_error on failure.
+  void commit();
+
+ private:
+  struct impl;
+  std::unique_ptr<impl> m_impl;
+};
+
+class hdf5_reader {
+ public:
+  // Throws hdf5_error with a clear message for a missing, truncated or non-HDF5 file.
+  explicit hdf5_reader(const std::string& path);
+  ~hdf5_reader();
+  hdf5_reader(const hdf5_reader&) = delete;
+  hdf5_reader& operator=(const hdf5_reader&) = delete;
+
+  bool exists(const std::string& path) const;
+  std::vector<std::string> list(const std::string& group_path) const;  // member names
+  // Shape of a dataset (1 or 2 entries).
+  std::vector<std::size_t> shape(const std::string& path) const;
+  std::vector<double> read_doubles(const std::string& path) const;  // any numeric type, flattened row-major
+  std::vector<std::int64_t> read_integers(const std::string& path) const;
+  std::vector<std::string> read_strings(const std::string& path) const;
+  std::string read_string(const std::string& path) const;
+  std::optional<std::string> string_attribute(const std::string& object_path, const std::string& name) const;
+  std::optional<double> number_attribute(const std::string& object_path, const std::string& name) const;
+
+ private:
+  struct impl;
+  std::unique_ptr<impl> m_impl;
+};
+
+}  // namespace roeopt

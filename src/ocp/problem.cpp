@@ -1,0 +1,32 @@
+#include "ocp/problem.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "core/constants.hpp"
+
+namespace roeopt {
+
+vec6 transfer_problem::required_change() const {
+  const roe_model model(chief);
+  return roe_final_m - model.transition(duration_s, 0.0) * roe_initial_m;
+}
+
+void transfer_problem::validate() const {
+  auto require = [](bool ok, const char* what) {
+    if (!ok) throw std::invalid_argument(what);
+  };
+  require(std::isfinite(chief.semi_major_axis_m) && chief.semi_major_axis_m > constants::earth_radius_m,
+          "chief semi-major axis must exceed the Earth's radius");
+  require(std::isfinite(mass_kg) && mass_kg > 0, "deputy mass must be positive");
+  require(std::isfinite(thrust_N) && thrust_N > 0, "thrust must be positive");
+  require(std::isfinite(exhaust_velocity_mps) && exhaust_velocity_mps > 0, "exhaust velocity must be positive");
+  require(std::isfinite(duration_s) && duration_s > 0, "duration must be positive");
+  require(dimension == 4 || dimension == 6, "dimension must be 4 or 6");
+  require(roe_initial_m.allFinite() && roe_final_m.allFinite(), "ROE must be finite");
+  if (planar())
+    require(roe_initial_m.tail<2>().isZero(0) && roe_final_m.tail<2>().isZero(0),
+            "a planar problem has no out-of-plane ROE");
+}
+
+}  // namespace roeopt

@@ -1,0 +1,30 @@
+#pragma once
+// The fuel-optimal transfer problem in SI units (model.md sec. 4): maximise m(tf)
+// with tf fixed, X(0) = X0, X(tf) = Xf, |T| <= Tmax.
+#include <string>
+
+#include "core/types.hpp"
+#include "dynamics/roe_model.hpp"
+
+namespace roeopt {
+
+struct transfer_problem {
+  chief_orbit chief;                 // near-circular chief (model.md sec. 3)
+  double mass_kg = 0;                // m0, deputy initial mass [kg], > 0
+  double thrust_N = 0;               // Tmax [N], > 0
+  double exhaust_velocity_mps = 0;   // c = Isp g0 [m/s], > 0
+  double duration_s = 0;             // tf [s], > 0
+  int dimension = 6;                 // 4: planar (da, dl, dex, dey), 6: 3D
+  vec6 roe_initial_m = vec6::Zero(); // X0 [m]; planar cases have zero out-of-plane entries
+  vec6 roe_final_m = vec6::Zero();   // Xf [m]
+
+  bool planar() const { return dimension == 4; }
+  // Tmax / m0 [m/s^2]
+  double initial_accel_mps2() const { return thrust_N / mass_kg; }
+  // d = Xf - Phi(tf, 0) X0 [m]: what the thrust must produce (model.md sec. 6).
+  vec6 required_change() const;
+  // Throws std::invalid_argument naming the offending field.
+  void validate() const;
+};
+
+}  // namespace roeopt

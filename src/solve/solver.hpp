@@ -1,0 +1,114 @@
+#pragma once
+// One fuel-optimal solve: feasibility (minimum thrust), convex initial guess,
+// exact indirect shooting with damped Newton, and verification of the answer.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ocp/problem.hpp"
+
+namespace roeopt {
+
+enum class solve_status { converged, infeasible, failed };
+const char* to_string(solve_status status);
+std::optional<solve_status> solve_status_from_string(const std::string& text);
+
+// How the Jacobian of the shooting residual is formed.
+enum class jacobian_method { variational, finite_difference };
+const char* to_string(jacobian_method method);
+std::optional<jacobian_method> jacobian_method_from_string(const std::string& text);
+
+struct solver_options {
+  // Damped Newton, thesis eqs. 143-145.
+  double step_fraction_k1 = 1.0;      // K1 in (0, 1]: fraction of the Newton step taken (eq. 143)
+  double error_growth_k2 = 2.5;       // K2 >= 1: accept if E_max(new) < K2 E_max(old) (eq. 144)
+  int max_bisections = 5;             // halvings of the step before giving up (eq. 145), >= 0
+  int max_iterations = 40;            // Newton iterations, >= 1
+  jacobian_method jacobian = jacobian_method::variational;
+  // Convergence: Newton stops when every ROE residual is below position_tolerance_m
+  // and |lambda_m(tf) - 1| below mass_costate_tolerance.
+  double position_tolerance_m = 1e-5;       // [m], > 0
+  double mass_costate_tolerance = 1e-11;    // [-], > 0
+  // Integration (Boost.Odeint Dormand-Prince 5(4) with dense output).
+  double integration_rel_tol = 1e-12;       // > 0
+  double integration_abs_tol = 1e-12;       // > 0, on the scaled state
+  double max_step_fraction = 1.0 / 32.0;    // max step as a fraction of the chief period, (0, 1]
+  // Convex companion (model.md sec. 6).
+  int dual_quadrature_nodes_per_rev = 720;  // nodes per revolution of the dual quadrature, >= 64
+  double dual_smoothing_start = 0.3;        // initial softplus width eps, > 0
+  double dual_smoothing_end = 1e-5;         // final width, > 0 and <= start
+  // Verification thresholds: `converged` means all of these hold.
+  double accept_terminal_error_m = 1e-3;    // max |X(tf) - Xf| component [m]
+  double accept_mass_costate_error = 1e-9;  // |lambda_m(tf) - 1|
+  double accept_primer_angle_rad = 1e-9;    // max angle between thrust and primer
+  double accept_optimality_gap = 1e-3;      // (dv - dual bound) / dv
+  int verification_grid_per_rev = 2000;     // switching-function samples per revolution
+
+  // Throws std::invalid_argument naming the bad field (e.g. "solver.step_fraction_k1").
+  void validate() const;
+};
+
+// Costates at t = 0 in the normalisation of model.md sec. 4: lambda conjugate to X [m],
+// time in s, S = |B^T lambda| / m - lambda_m / c, lambda_m(tf) = 1.
+struct costate_guess {
+  vec6 lambda0 = vec6::Zero();  // out-of-plane entries ignored for planar problems
+  double lambda_m0 = 1.0;
+};
+
+// Each optimality check of a solution (issue 2, "verification of every answer").
+struct verification_report {
+  double terminal_error_m = 0;          // max_i |X_i(tf) - Xf_i| [m]
+  double mass_costate_error = 0;        // |lambda_m(tf) - 1|
+  double min_switching_on_burn = 0;     // min of S / scale over burn arcs (must be > 0)
+  double max_switching_on_coast = 0;    // max of S / scale over coast arcs (must be < 0)
+  double switching_scale = 0;           // lambda_m0 / c: S is reported divided by this
+  double max_primer_angle_rad = 0;      // max angle between thrust direction and primer
+  double max_switch_residual_s = 0;     // max |S(ts)| / |dS/dt(ts)| over switches [s]
+  bool terminal_ok = false, mass_costate_ok = false, switching_ok = false, primer_ok = false,
+       gap_ok = false;
+  bool all_ok() const { return terminal_ok && mass_costate_ok && switching_ok && primer_ok && gap_ok; }
+};
+
+struct solve_result {
+  solve_status status = solve_status::failed;
+  std::string message;
+  double delta_v_mps = NAN;       // c ln(m0 / mf) [m/s]
+  double propellant_kg = NAN;     // m0 - mf [kg]
+  double final_mass_kg = NAN;     // mf [kg]
+  double burn_time_s = NAN;       // total thrusting time [s]
+  int burn_arcs = 0;              // number of thrust arcs
+  std::vector<double> switch_times_s;  // every on/off switch in (0, tf) [s]
+  bool thrust_on_at_start = false;     // thrust state on [0, first switch)
+  double terminal_error_m = NAN;  // max |X(tf) - Xf| [m]
+  vec6 terminal_error_vector_m = vec6::Constant(NAN);
+  vec6 lambda0 = vec6::Constant(NAN);
+  double lambda_m0 = NAN;
+  double min_thrust_N = NAN;      // exact reach limit for this transfer (model.md sec. 6) [N]
+  double dual_bound_mps = NAN;    // certified lower bound on delta-v [m/s]
+  double optimality_gap = NAN;    // (delta_v - dual_bound) / delta_v
+  int iterations = 0;             // Newton iterations of the exact solve
+  double solve_time_s = NAN;      // wall time of this solve [s]
+  bool warm_started = false;      // whether a given guess was used
+  verification_report checks;
+
+  // A guess that reproduces this solution (for warm starts).
+  costate_guess as_guess() const { return {lambda0, lambda_m0}; }
+};
+
+// Solve one problem. With a guess, Newton starts from it and falls back to the
+// convex companion if it fails. Numerical outcomes are statuses; only misuse
+// (an invalid problem or options) throws std::invalid_argument.
+solve_result solve(const transfer_problem& problem, const solver_options& options,
+                   const std::optional<costate_guess>& guess = std::nullopt);
+
+// A trajectory sampled on a uniform grid plus the switching instants (both sides).
+struct trajectory_samples {
+  std::vector<double> t_s, arg_latitude_rad, mass_kg, alpha_rad, beta_rad, switching;
+  std::vector<int> thrust_on;
+  std::vector<vec6> roe_m;
+  std::vector<vec3> hill_m;       // (radial out, along-track, cross-track) [m], model.md sec. 7
+};
+trajectory_samples sample_trajectory(const transfer_problem& problem, const solver_options& options,
+                                     const solve_result& result, int samples);
+
+}  // namespace roeopt
