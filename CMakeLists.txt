@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(roeopt VERSION 0.1.0 LANGUAGES CXX)
+project(roeopt VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -25,7 +25,8 @@ if(NOT ROEOPT_GIT_COMMIT)
 endif()
 configure_file(src/core/version.hpp.in ${CMAKE_BINARY_DIR}/generated/roeopt_version.hpp @ONLY)
 
-set(ROEOPT_WARNINGS -Wall -Wextra -Wshadow -Wconversion -Wno-sign-conversion)
+# -Warray-bounds and -Wmaybe-uninitialized give false positives inside Eigen with GCC 12.
+set(ROEOPT_WARNINGS -Wall -Wextra -Wshadow -Wconversion -Wno-sign-conversion -Wno-array-bounds -Wno-maybe-uninitialized)
 
 # One library: core <- dynamics <- ocp <- solve <- sweep <- io.  Only src/io
 # sees yaml-cpp and HDF5; only src/sweep sees OpenMP.

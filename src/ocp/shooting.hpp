@@ -1,0 +1,91 @@
+#pragma once
+// The indirect shooting map of model.md sec. 4-5: unknown initial costates ->
+// state, mass and mass costate at tf, with the variational sensitivities.
+//
+// Single shooting with event location on the switching function: the arcs are
+// not unknowns (as in the thesis's multiple-arc formulation, eqs. 130-141); the
+// switching times are located as roots of S, and the sensitivity matrix jumps at
+// each switch by (f- - f+) dts/dp (model.md sec. 5), which makes the Jacobian exact.
+//
+// Internally the integration is non-dimensional (time tau = n t, X~ = X / L,
+// m~ = m / m0) so that one absolute/relative tolerance fits every component.
+#include <string>
+#include <vector>
+
+#include "core/types.hpp"
+#include "dynamics/roe_model.hpp"
+#include "ocp/problem.hpp"
+
+namespace roeopt {
+
+struct integration_settings {
+  double rel_tol = 1e-12;       // Dormand-Prince relative tolerance
+  double abs_tol = 1e-12;       // absolute tolerance on the non-dimensional state
+  double max_step_rad = 0.196;  // max step in chief argument of latitude [rad]
+};
+
+// Physical costates at t = 0 (model.md sec. 4 normalisation).
+struct shooting_costates {
+  vec6 lambda0 = vec6::Zero();
+  double lambda_m0 = 1.0;
+};
+
+// One point of a sampled propagation.
+struct propagated_sample {
+  double t_s = 0;
+  vec6 roe_m = vec6::Zero();
+  double mass_kg = 0;
+  double lambda_m = 0;
+  bool thrust_on = false;
+};
+
+struct shooting_evaluation {
+  bool ok = false;              // false if the integration failed
+  std::string error;            // why, when !ok
+  vecx residual;                // [X(tf) - Xf (dimension entries) [m], lambda_m(tf) - 1]
+  matx jacobian;                // d residual / d unknowns (only when requested)
+  vec6 roe_final_m = vec6::Zero();
+  double mass_final_kg = 0;
+  double lambda_m_final = 0;
+  std::vector<double> switch_times_s;  // located roots of S in (0, tf)
+  bool thrust_on_at_start = false;
+  double burn_time_s = 0;
+  std::vector<propagated_sample> samples;  // at the requested times, if any
+};
+
+class shooting_problem {
+ public:
+  shooting_problem(const transfer_problem& problem, const integration_settings& settings);
+
+  const transfer_problem& problem() const { return m_problem; }
+  const roe_model& model() const { return m_model; }
+  // dimension + 1: the free ROE costates and lambda_m(0).
+  int unknown_count() const { return m_problem.dimension + 1; }
+
+  // The shooting unknowns are u = [w (dimension entries), lambda_m0] with
+  // lambda0 = (m0 n / c) w, so that the primer is (m0/c) q with q = n B^T L(t) w of order one.
+  vecx unknowns_from_costates(const shooting_costates& costates) const;
+  shooting_costates costates_from_unknowns(const vecx& unknowns) const;
+
+  // Integrate from 0 to tf. sample_times_s (sorted, within [0, tf]) are reported in
+  // .samples. The Jacobian is from the variational equations unless finite_difference.
+  shooting_evaluation evaluate(const vecx& unknowns, bool with_jacobian,
+                               const std::vector<double>& sample_times_s = {}) const;
+  // Central finite-difference Jacobian (thesis eq. 142), for checks and as an option.
+  matx finite_difference_jacobian(const vecx& unknowns, double relative_step = 1e-6) const;
+
+  // Switching function S(t) = |p|/m - lambda_m/c [s/m... 1/(m/s)] (model.md sec. 4, eq. 124).
+  double switching_function(const shooting_costates& costates, double t_s, double mass_kg, double lambda_m) const;
+
+ private:
+  transfer_problem m_problem;
+  roe_model m_model;
+  integration_settings m_settings;
+  double m_length_scale_m;   // L
+  double m_thrust_scale;     // eps = (T/m0) / (n^2 L)
+  double m_mass_rate_scale;  // kappa = T / (c m0 n)
+  double m_costate_scale;    // m0 n / c
+  double m_tau_final;        // n tf
+};
+
+}  // namespace roeopt

@@ -1,0 +1,66 @@
+#pragma once
+// The convex companion of model.md sec. 6 (constant-mass approximation):
+//   maximise D(nu) = nu^T d - umax * integral_0^tf max(0, |M(t)^T nu| - 1) dt,
+// its softplus-smoothed version solved by Newton with continuation in the width,
+// the exact (non-smoothed) D as a certified lower bound, and the minimum thrust.
+#include <vector>
+
+#include "core/types.hpp"
+#include "dynamics/roe_model.hpp"
+#include "ocp/problem.hpp"
+
+namespace roeopt {
+
+struct dual_solution {
+  bool ok = false;
+  vecx nu;             // dual variable on the problem's dimensions [s^-1]
+  double value = 0;    // smoothed dual value at the last width [m/s]
+  int newton_iterations = 0;
+};
+
+struct min_thrust_solution {
+  bool ok = false;
+  double thrust_N = 0;  // exact reach limit with the always-on mass profile
+  double constant_mass_thrust_N = 0;  // m0 umin of model.md sec. 6
+  vecx nu;              // minimiser of integral |M^T nu| w(t) dt with nu^T d = 1
+};
+
+class convex_companion {
+ public:
+  // nodes_per_rev: composite Simpson nodes per chief revolution.
+  convex_companion(const transfer_problem& problem, int nodes_per_rev);
+
+  int size() const { return m_nx; }  // 4 planar, 6 3D
+  const vecx& required_change() const { return m_d; }
+
+  // Smoothed maximisation with widths eps_start -> eps_end (factor 5 per level).
+  dual_solution maximize(double umax_mps2, double eps_start, double eps_end, const vecx* start = nullptr) const;
+  // Exact D(nu) for a constant acceleration bound umax: the integral is split at the
+  // roots of |M^T nu| = 1 and integrated by Gauss-Legendre, so it is a lower bound on
+  // the minimum delta-v of every problem whose acceleration bound is <= umax.
+  double exact_value(const vecx& nu, double umax_mps2) const;
+  // integral over {|M^T nu| > 1} of |M^T nu| dt [s]: with lambda_m' = T|p|/m^2 it
+  // gives lambda_m(0) ~ 1 - T/(c m0) * this (model.md sec. 6 scaling).
+  double burn_primer_integral(const vecx& nu) const;
+  // Costates of the indirect problem from nu: lambda(t) = (m0/c) Phi(tf,t)^T nu.
+  vec6 initial_costate(const vecx& nu) const;
+  // Exact minimum thrust (model.md sec. 6 feasibility, with the mass decreasing as on
+  // an always-on arc: a(t) = T / (m0 - T t / c)). start: a previous minimiser.
+  min_thrust_solution minimum_thrust(const vecx* start = nullptr) const;
+
+  // |M(t)^T nu| at time t (restricted to the problem's dimensions).
+  double primer_magnitude(const vecx& nu, double t_s) const;
+
+ private:
+  Eigen::Matrix<double, 6, 3> influence(double t_s) const;  // M(t), zero-padded
+  double minimize_weighted_reach(const std::vector<double>& weights, vecx& nu) const;
+
+  transfer_problem m_problem;
+  roe_model m_model;
+  int m_nx, m_nu;
+  vecx m_d;
+  std::vector<double> m_t, m_w;  // quadrature nodes [s] and Simpson weights [s]
+  std::vector<matx> m_m;         // M(t_j) restricted: nx x nu
+};
+
+}  // namespace roeopt

@@ -1,0 +1,87 @@
+#include "solve/damped_newton.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace roeopt {
+
+const char* to_string(newton_status status) {
+  switch (status) {
+    case newton_status::converged: return "converged";
+    case newton_status::max_iterations: return "max_iterations";
+    case newton_status::bisections_exhausted: return "bisections_exhausted";
+    case newton_status::singular_jacobian: return "singular_jacobian";
+    case newton_status::evaluation_failed: return "evaluation_failed";
+  }
+  return "evaluation_failed";
+}
+
+newton_outcome damped_newton(const newton_function& function, vecx unknowns, const vecx& tolerances,
+                             const newton_settings& settings) {
+  newton_outcome out;
+  auto error_of = [&](const vecx& r) { return r.cwiseQuotient(tolerances).lpNorm<Eigen::Infinity>(); };
+  newton_evaluation current = function(unknowns, true);
+  if (!current.ok) {
+    out.status = newton_status::evaluation_failed;
+    out.message = "initial guess: " + current.error;
+    out.unknowns = unknowns;
+    out.last = current;
+    return out;
+  }
+  double error = error_of(current.residual);
+  const vecx row_scale = tolerances.cwiseInverse();
+  while (true) {
+    if (error <= 1.0) {
+      out.status = newton_status::converged;
+      break;
+    }
+    if (out.iterations >= settings.max_iterations) {
+      out.status = newton_status::max_iterations;
+      std::ostringstream msg;
+      msg << "no convergence in " << settings.max_iterations << " Newton iterations (E_max " << error << ")";
+      out.message = msg.str();
+      break;
+    }
+    ++out.iterations;
+    // Rows scaled by 1/tolerance so that pivoting sees comparable equations (eq. 137).
+    const matx scaled_jacobian = row_scale.asDiagonal() * current.jacobian;
+    const vecx scaled_residual = current.residual.cwiseProduct(row_scale);
+    Eigen::ColPivHouseholderQR<matx> qr(scaled_jacobian);
+    qr.setThreshold(1e-13);
+    if (!scaled_jacobian.allFinite() || qr.rank() < scaled_jacobian.cols()) {
+      out.status = newton_status::singular_jacobian;
+      out.message = "singular shooting Jacobian";
+      break;
+    }
+    const vecx step = -qr.solve(scaled_residual);  // eq. 137
+    bool accepted = false;
+    double fraction = settings.step_fraction_k1;  // eq. 143
+    for (int bisection = 0; bisection <= settings.max_bisections; ++bisection, fraction *= 0.5) {
+      const vecx trial = unknowns + fraction * step;
+      newton_evaluation next = function(trial, true);
+      if (next.ok) {
+        const double next_error = error_of(next.residual);
+        if (next_error < settings.error_growth_k2 * error) {  // eq. 144
+          unknowns = trial;
+          current = std::move(next);
+          error = next_error;
+          accepted = true;
+          break;
+        }
+      }
+    }
+    if (!accepted) {  // eq. 145
+      out.status = newton_status::bisections_exhausted;
+      std::ostringstream msg;
+      msg << "no acceptable step after " << settings.max_bisections << " bisections (E_max " << error << ")";
+      out.message = msg.str();
+      break;
+    }
+  }
+  out.unknowns = unknowns;
+  out.last = std::move(current);
+  out.error_max = error;
+  return out;
+}
+
+}  // namespace roeopt

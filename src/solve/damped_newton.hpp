@@ -1,0 +1,46 @@
+#pragma once
+// Damped Newton for square root-finding problems, thesis eqs. 143-145:
+//   p <- p + K1 dp;  accept if E_max(new) < K2 E_max(old);  otherwise halve the
+//   step, at most `max_bisections` times, then stop with non-convergence.
+// E_max is the largest residual component divided by its tolerance, so
+// convergence is E_max <= 1.
+#include <functional>
+#include <string>
+
+#include "core/types.hpp"
+
+namespace roeopt {
+
+struct newton_evaluation {
+  bool ok = false;
+  vecx residual;
+  matx jacobian;  // only when requested
+  std::string error;
+};
+
+enum class newton_status { converged, max_iterations, bisections_exhausted, singular_jacobian, evaluation_failed };
+const char* to_string(newton_status status);
+
+struct newton_settings {
+  double step_fraction_k1 = 1.0;
+  double error_growth_k2 = 2.5;
+  int max_bisections = 5;
+  int max_iterations = 40;
+};
+
+struct newton_outcome {
+  newton_status status = newton_status::evaluation_failed;
+  vecx unknowns;
+  newton_evaluation last;  // at `unknowns`
+  int iterations = 0;
+  double error_max = 0;    // E_max at the end
+  std::string message;
+};
+
+using newton_function = std::function<newton_evaluation(const vecx& unknowns, bool with_jacobian)>;
+
+// tolerances: one per residual component (> 0).
+newton_outcome damped_newton(const newton_function& function, vecx unknowns, const vecx& tolerances,
+                             const newton_settings& settings);
+
+}  // namespace roeopt

@@ -1,0 +1,330 @@
+#include "solve/solver.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "core/constants.hpp"
+#include "ocp/shooting.hpp"
+#include "solve/convex_dual.hpp"
+#include "solve/damped_newton.hpp"
+
+namespace roeopt {
+namespace {
+
+integration_settings integration_from(const solver_options& options) {
+  integration_settings s;
+  s.rel_tol = options.integration_rel_tol;
+  s.abs_tol = options.integration_abs_tol;
+  s.max_step_rad = constants::two_pi * options.max_step_fraction;
+  return s;
+}
+
+newton_settings newton_from(const solver_options& options) {
+  return {options.step_fraction_k1, options.error_growth_k2, options.max_bisections, options.max_iterations};
+}
+
+double revolutions_of(const transfer_problem& problem) {
+  return problem.duration_s * problem.chief.mean_motion_rad_s / constants::two_pi;
+}
+
+// Costates from the convex companion: lambda(t) = (m0/c) Phi(tf,t)^T nu, and
+// lambda_m(0) = 1 - integral T |p| / m^2 dt at constant mass (model.md sec. 6).
+shooting_costates costates_from_dual(const transfer_problem& problem, const convex_companion& companion,
+                                     const vecx& nu) {
+  shooting_costates c;
+  c.lambda0 = companion.initial_costate(nu);
+  const double k = problem.thrust_N / (problem.exhaust_velocity_mps * problem.mass_kg);
+  c.lambda_m0 = 1.0 - k * companion.burn_primer_integral(nu);
+  return c;
+}
+
+struct exact_attempt {
+  newton_outcome newton;
+  bool converged() const { return newton.status == newton_status::converged; }
+};
+
+exact_attempt run_shooting(const shooting_problem& shooting, const solver_options& options,
+                           const shooting_costates& start) {
+  const int k = shooting.unknown_count();
+  vecx tolerances = vecx::Constant(k, options.position_tolerance_m);
+  tolerances(k - 1) = options.mass_costate_tolerance;
+  const bool finite_difference = options.jacobian == jacobian_method::finite_difference;
+  auto function = [&](const vecx& u, bool with_jacobian) {
+    newton_evaluation e;
+    const auto ev = shooting.evaluate(u, with_jacobian && !finite_difference);
+    e.ok = ev.ok;
+    e.error = ev.error;
+    e.residual = ev.residual;
+    if (ev.ok && with_jacobian) e.jacobian = finite_difference ? shooting.finite_difference_jacobian(u) : ev.jacobian;
+    return e;
+  };
+  exact_attempt a;
+  a.newton = damped_newton(function, shooting.unknowns_from_costates(start), tolerances, newton_from(options));
+  return a;
+}
+
+// A uniform grid over [0, tf] with `per_rev` points per revolution, plus the switches.
+std::vector<double> verification_times(const transfer_problem& problem, int per_rev,
+                                       const std::vector<double>& switches) {
+  const int count = std::max(16, static_cast<int>(std::ceil(per_rev * revolutions_of(problem))));
+  std::vector<double> t(count + 1);
+  for (int i = 0; i <= count; ++i) t[i] = problem.duration_s * i / count;
+  t.insert(t.end(), switches.begin(), switches.end());
+  std::sort(t.begin(), t.end());
+  return t;
+}
+
+// Thrust unit vector from alpha, beta (eq. 104) and the primer written out as in
+// model.md sec. 4: an independent check of the conventions used in the outputs.
+double primer_angle(const transfer_problem& problem, const vec6& lambda, double t_s, double alpha, double beta) {
+  const double n = problem.chief.mean_motion_rad_s;
+  const double th = problem.chief.arg_latitude(t_s);
+  const double la = lambda(roe_a) + 1.5 * n * lambda(roe_l) * t_s;
+  const vec3 p{(-2 * lambda(roe_l) + lambda(roe_ex) * std::sin(th) - lambda(roe_ey) * std::cos(th)) / n,
+               (2 * la + 2 * lambda(roe_ex) * std::cos(th) + 2 * lambda(roe_ey) * std::sin(th)) / n,
+               (lambda(roe_ix) * std::cos(th) + lambda(roe_iy) * std::sin(th)) / n};
+  const vec3 u{std::cos(beta) * std::sin(alpha), std::cos(beta) * std::cos(alpha), std::sin(beta)};
+  const double pn = p.norm();
+  if (pn == 0) return constants::pi;
+  return std::atan2(u.cross(p).norm(), u.dot(p));  // accurate at small angles, unlike acos
+}
+
+void thrust_angles(const vec3& p, double& alpha, double& beta) {
+  const double pn = p.norm();
+  alpha = std::atan2(p(0), p(1));  // from t towards r (eqs. 122-123)
+  beta = pn > 0 ? std::asin(std::clamp(p(2) / pn, -1.0, 1.0)) : 0.0;
+}
+
+void verify(const transfer_problem& problem, const solver_options& options, const shooting_problem& shooting,
+            const shooting_costates& costates, solve_result& r) {
+  auto& v = r.checks;
+  const auto ev = shooting.evaluate(shooting.unknowns_from_costates(costates), false,
+                                    verification_times(problem, options.verification_grid_per_rev, r.switch_times_s));
+  v.terminal_error_m = r.terminal_error_m;
+  v.mass_costate_error = std::abs(ev.lambda_m_final - 1.0);
+  v.switching_scale = costates.lambda_m0 / problem.exhaust_velocity_mps;
+  v.min_switching_on_burn = INFINITY;
+  v.max_switching_on_coast = -INFINITY;
+  v.max_primer_angle_rad = 0;
+  v.max_switch_residual_s = 0;
+  const roe_model& model = shooting.model();
+  // Samples within this distance of a switch have |S| at rounding level; their sign is
+  // checked at the arc ends instead (the crossing direction below).
+  const double guard_s = 1e-3;
+  bool crossings_ok = true;
+  for (const auto& s : ev.samples) {
+    const double sw = shooting.switching_function(costates, s.t_s, s.mass_kg, s.lambda_m) / v.switching_scale;
+    double nearest = INFINITY;
+    for (double ts : r.switch_times_s) nearest = std::min(nearest, std::abs(s.t_s - ts));
+    if (nearest > guard_s) {
+      if (s.thrust_on) v.min_switching_on_burn = std::min(v.min_switching_on_burn, sw);
+      else v.max_switching_on_coast = std::max(v.max_switching_on_coast, sw);
+    }
+    if (s.thrust_on) {
+      double alpha, beta;
+      thrust_angles(model.primer_map(s.t_s) * costates.lambda0, alpha, beta);
+      v.max_primer_angle_rad = std::max(v.max_primer_angle_rad, primer_angle(problem, costates.lambda0, s.t_s, alpha, beta));
+    }
+  }
+  // At each switch: S = 0 to within 1e-6 s of time, and it crosses in the direction
+  // of the arc change (on -> off needs dS/dt < 0).
+  bool on = r.thrust_on_at_start;
+  for (double ts : r.switch_times_s) {
+    const auto it = std::find_if(ev.samples.begin(), ev.samples.end(), [&](const auto& s) { return s.t_s == ts; });
+    if (it == ev.samples.end()) continue;
+    const vec3 p = model.primer_map(ts) * costates.lambda0;
+    const vec3 pdot = model.primer_rate_map(ts) * costates.lambda0;
+    const double sdot = p.dot(pdot) / (p.norm() * it->mass_kg);
+    const double s_value = shooting.switching_function(costates, ts, it->mass_kg, it->lambda_m);
+    v.max_switch_residual_s = std::max(v.max_switch_residual_s, std::abs(s_value / sdot));
+    if ((on && sdot >= 0) || (!on && sdot <= 0)) crossings_ok = false;
+    on = !on;
+  }
+  if (v.min_switching_on_burn == INFINITY) v.min_switching_on_burn = NAN;
+  if (v.max_switching_on_coast == -INFINITY) v.max_switching_on_coast = NAN;
+  v.terminal_ok = v.terminal_error_m <= options.accept_terminal_error_m;
+  v.mass_costate_ok = v.mass_costate_error <= options.accept_mass_costate_error;
+  v.switching_ok = crossings_ok && v.max_switch_residual_s <= 1e-6 &&
+                   !(v.min_switching_on_burn <= 0) && !(v.max_switching_on_coast >= 0);
+  v.primer_ok = v.max_primer_angle_rad <= options.accept_primer_angle_rad;
+  v.gap_ok = r.optimality_gap <= options.accept_optimality_gap;
+}
+
+void fill_from_evaluation(const transfer_problem& problem, const shooting_evaluation& ev, solve_result& r) {
+  r.final_mass_kg = ev.mass_final_kg;
+  r.propellant_kg = problem.mass_kg - ev.mass_final_kg;
+  r.delta_v_mps = problem.exhaust_velocity_mps * std::log(problem.mass_kg / ev.mass_final_kg);  // Tsiolkovsky
+  r.burn_time_s = ev.burn_time_s;
+  r.switch_times_s = ev.switch_times_s;
+  r.thrust_on_at_start = ev.thrust_on_at_start;
+  const int switches = static_cast<int>(ev.switch_times_s.size());
+  r.burn_arcs = ev.thrust_on_at_start ? (switches + 2) / 2 : (switches + 1) / 2;
+  r.terminal_error_vector_m = ev.roe_final_m - problem.roe_final_m;
+  r.terminal_error_m = r.terminal_error_vector_m.head(problem.dimension).lpNorm<Eigen::Infinity>();
+}
+
+}  // namespace
+
+solve_result solve(const transfer_problem& problem, const solver_options& options,
+                   const std::optional<costate_guess>& guess) {
+  problem.validate();
+  options.validate();
+  const auto started = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(); };
+  solve_result r;
+
+  const convex_companion companion(problem, options.dual_quadrature_nodes_per_rev);
+  const shooting_problem shooting(problem, integration_from(options));
+  const vecx d = companion.required_change();
+
+  if (d.lpNorm<Eigen::Infinity>() <= options.position_tolerance_m) {
+    // The target is the free drift: no thrust at all; lambda = 0, lambda_m = 1 keeps
+    // S = -1/c < 0 throughout, which satisfies every optimality condition.
+    shooting_costates zero;
+    const auto ev = shooting.evaluate(shooting.unknowns_from_costates(zero), false);
+    fill_from_evaluation(problem, ev, r);
+    r.status = solve_status::converged;
+    r.message = "target is the free drift: no thrust needed";
+    r.lambda0 = zero.lambda0;
+    r.lambda_m0 = zero.lambda_m0;
+    r.min_thrust_N = 0;
+    r.dual_bound_mps = 0;
+    r.optimality_gap = 0;
+    verify(problem, options, shooting, zero, r);
+    r.checks.gap_ok = true;
+    r.solve_time_s = elapsed();
+    return r;
+  }
+
+  const auto reach = companion.minimum_thrust();
+  r.min_thrust_N = reach.thrust_N;
+  if (!reach.ok) {
+    r.status = solve_status::failed;
+    r.message = "could not compute the minimum thrust";
+    r.solve_time_s = elapsed();
+    return r;
+  }
+  if (problem.thrust_N < reach.thrust_N) {
+    std::ostringstream msg;
+    msg.precision(6);
+    msg << "infeasible: thrust " << problem.thrust_N << " N is below the minimum thrust " << reach.thrust_N
+        << " N that reaches this target in " << problem.duration_s << " s";
+    r.status = solve_status::infeasible;
+    r.message = msg.str();
+    r.solve_time_s = elapsed();
+    return r;
+  }
+
+  // Exact indirect solve: from the user's guess if any, else (or if that fails)
+  // from the convex companion.
+  std::optional<exact_attempt> attempt;
+  int iterations = 0;
+  if (guess) {
+    shooting_costates start{guess->lambda0, guess->lambda_m0};
+    if (problem.planar()) start.lambda0.tail<2>().setZero();
+    attempt = run_shooting(shooting, options, start);
+    iterations += attempt->newton.iterations;
+    r.warm_started = attempt->converged();
+  }
+  dual_solution dual;
+  if (!attempt || !attempt->converged()) {
+    dual = companion.maximize(problem.initial_accel_mps2(), options.dual_smoothing_start, options.dual_smoothing_end);
+    if (dual.ok) {
+      attempt = run_shooting(shooting, options, costates_from_dual(problem, companion, dual.nu));
+      iterations += attempt->newton.iterations;
+    }
+  }
+  r.iterations = iterations;
+  if (!attempt) {
+    r.status = solve_status::failed;
+    r.message = "the convex companion did not give an initial guess";
+    r.solve_time_s = elapsed();
+    return r;
+  }
+
+  const shooting_costates costates = shooting.costates_from_unknowns(attempt->newton.unknowns);
+  r.lambda0 = costates.lambda0;
+  r.lambda_m0 = costates.lambda_m0;
+  const auto final_eval = shooting.evaluate(attempt->newton.unknowns, false);
+  if (!final_eval.ok) {
+    r.status = solve_status::failed;
+    r.message = "final propagation failed: " + final_eval.error;
+    r.solve_time_s = elapsed();
+    return r;
+  }
+  fill_from_evaluation(problem, final_eval, r);
+
+  // Certified lower bound: with |u| <= T/mf the problem is a relaxation of the exact
+  // one (m(t) >= mf), so any nu gives D(nu) <= optimal delta-v. nu candidates: the
+  // converged costates (nu = c lambda(tf) / mf) and the companion's optimum.
+  const double umax_relaxed = problem.thrust_N / r.final_mass_kg;
+  vecx nu = (problem.exhaust_velocity_mps / r.final_mass_kg) *
+            (shooting.model().transition(problem.duration_s, 0.0).transpose().inverse() * costates.lambda0)
+                .head(problem.dimension);
+  const dual_solution polished = companion.maximize(umax_relaxed, 1e-4, options.dual_smoothing_end, &nu);
+  double bound = companion.exact_value(nu, umax_relaxed);
+  if (polished.ok) bound = std::max(bound, companion.exact_value(polished.nu, umax_relaxed));
+  if (dual.ok) bound = std::max(bound, companion.exact_value(dual.nu, umax_relaxed));
+  r.dual_bound_mps = bound;
+  r.optimality_gap = (r.delta_v_mps - bound) / r.delta_v_mps;
+
+  verify(problem, options, shooting, costates, r);
+  const bool newton_ok = attempt->converged();
+  if (newton_ok && r.checks.all_ok()) {
+    r.status = solve_status::converged;
+    r.message = "converged; every optimality check passed";
+  } else {
+    r.status = solve_status::failed;
+    std::ostringstream msg;
+    if (!newton_ok) msg << "not converged: " << attempt->newton.message;
+    else {
+      msg << "Newton converged but verification failed:";
+      if (!r.checks.terminal_ok) msg << " terminal error";
+      if (!r.checks.mass_costate_ok) msg << " lambda_m(tf)";
+      if (!r.checks.switching_ok) msg << " switching-function signs";
+      if (!r.checks.primer_ok) msg << " primer alignment";
+      if (!r.checks.gap_ok) msg << " optimality gap";
+    }
+    r.message = msg.str();
+  }
+  r.solve_time_s = elapsed();
+  return r;
+}
+
+trajectory_samples sample_trajectory(const transfer_problem& problem, const solver_options& options,
+                                     const solve_result& result, int samples) {
+  trajectory_samples out;
+  if (!result.lambda0.allFinite() || !std::isfinite(result.lambda_m0)) return out;
+  const shooting_problem shooting(problem, integration_from(options));
+  const shooting_costates costates{result.lambda0, result.lambda_m0};
+  std::vector<double> times(std::max(samples, 2));
+  for (std::size_t i = 0; i < times.size(); ++i)
+    times[i] = problem.duration_s * static_cast<double>(i) / static_cast<double>(times.size() - 1);
+  // Each switch appears twice, so that a plot of the thrust flag has vertical edges.
+  for (double ts : result.switch_times_s) times.insert(times.end(), {ts, ts});
+  std::sort(times.begin(), times.end());
+  const auto ev = shooting.evaluate(shooting.unknowns_from_costates(costates), false, times);
+  const roe_model& model = shooting.model();
+  for (std::size_t i = 0; i < ev.samples.size(); ++i) {
+    const auto& s = ev.samples[i];
+    bool on = s.thrust_on;
+    if (i + 1 < ev.samples.size() && ev.samples[i + 1].t_s == s.t_s) on = !ev.samples[i + 1].thrust_on;
+    const vec3 p = model.primer_map(s.t_s) * costates.lambda0;
+    double alpha, beta;
+    thrust_angles(p, alpha, beta);
+    out.t_s.push_back(s.t_s);
+    out.arg_latitude_rad.push_back(model.chief().arg_latitude(s.t_s));
+    out.mass_kg.push_back(s.mass_kg);
+    out.alpha_rad.push_back(alpha);
+    out.beta_rad.push_back(beta);
+    out.switching.push_back(shooting.switching_function(costates, s.t_s, s.mass_kg, s.lambda_m));
+    out.thrust_on.push_back(on ? 1 : 0);
+    out.roe_m.push_back(s.roe_m);
+    out.hill_m.push_back(model.hill_position(s.roe_m, s.t_s));
+  }
+  return out;
+}
+
+}  // namespace roeopt

@@ -1,0 +1,72 @@
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "solve/solver.hpp"
+
+namespace roeopt {
+
+const char* to_string(solve_status status) {
+  switch (status) {
+    case solve_status::converged: return "converged";
+    case solve_status::infeasible: return "infeasible";
+    case solve_status::failed: return "failed";
+  }
+  return "failed";
+}
+
+std::optional<solve_status> solve_status_from_string(const std::string& text) {
+  for (auto s : {solve_status::converged, solve_status::infeasible, solve_status::failed})
+    if (text == to_string(s)) return s;
+  return std::nullopt;
+}
+
+const char* to_string(jacobian_method method) {
+  return method == jacobian_method::variational ? "variational" : "finite_difference";
+}
+
+std::optional<jacobian_method> jacobian_method_from_string(const std::string& text) {
+  for (auto m : {jacobian_method::variational, jacobian_method::finite_difference})
+    if (text == to_string(m)) return m;
+  return std::nullopt;
+}
+
+void solver_options::validate() const {
+  auto require = [](bool ok, const std::string& field, const std::string& rule) {
+    if (!ok) throw std::invalid_argument("solver." + field + ": " + rule);
+  };
+  auto positive = [&](double v, const char* field) { require(std::isfinite(v) && v > 0, field, "must be a positive number"); };
+  // Thesis eq. 143 quotes 0.1 < K1 < 1; K1 = 1 (a full step) keeps Newton quadratic
+  // near the solution, so the closed upper end is allowed.
+  require(std::isfinite(step_fraction_k1) && step_fraction_k1 > 0 && step_fraction_k1 <= 1, "step_fraction_k1",
+          "must be in (0, 1]");
+  // Thesis eq. 144 quotes 2 < K2 < 3; K2 < 1 would reject every step that does not shrink
+  // the error at once, K2 = 1 demands monotone decrease.
+  require(std::isfinite(error_growth_k2) && error_growth_k2 >= 1, "error_growth_k2", "must be >= 1");
+  require(max_bisections >= 0 && max_bisections <= 60, "max_bisections", "must be in [0, 60]");
+  require(max_iterations >= 1 && max_iterations <= 10000, "max_iterations", "must be in [1, 10000]");
+  positive(position_tolerance_m, "position_tolerance_m");
+  positive(mass_costate_tolerance, "mass_costate_tolerance");
+  positive(integration_rel_tol, "integration_rel_tol");
+  positive(integration_abs_tol, "integration_abs_tol");
+  require(std::isfinite(max_step_fraction) && max_step_fraction > 0 && max_step_fraction <= 1, "max_step_fraction",
+          "must be in (0, 1]");
+  require(dual_quadrature_nodes_per_rev >= 64 && dual_quadrature_nodes_per_rev <= 1000000,
+          "dual_quadrature_nodes_per_rev", "must be in [64, 1000000]");
+  positive(dual_smoothing_start, "dual_smoothing_start");
+  positive(dual_smoothing_end, "dual_smoothing_end");
+  require(dual_smoothing_end <= dual_smoothing_start, "dual_smoothing_end", "must be <= dual_smoothing_start");
+  positive(accept_terminal_error_m, "accept_terminal_error_m");
+  positive(accept_mass_costate_error, "accept_mass_costate_error");
+  positive(accept_primer_angle_rad, "accept_primer_angle_rad");
+  positive(accept_optimality_gap, "accept_optimality_gap");
+  require(verification_grid_per_rev >= 16 && verification_grid_per_rev <= 10000000, "verification_grid_per_rev",
+          "must be in [16, 10000000]");
+  // Converging tighter than the acceptance thresholds is what makes the checks meaningful.
+  require(position_tolerance_m <= accept_terminal_error_m, "position_tolerance_m",
+          "must be <= accept_terminal_error_m");
+  require(mass_costate_tolerance <= accept_mass_costate_error, "mass_costate_tolerance",
+          "must be <= accept_mass_costate_error");
+}
+
+}  // namespace roeopt
