@@ -17,7 +17,9 @@ namespace odeint = boost::numeric::odeint;
 constexpr int base_size = 8;
 constexpr int param_size = 7;
 constexpr int full_size = base_size + base_size * param_size;
-using state_type = std::array<double, full_size>;
+// Without the Jacobian only the base state is integrated: 8 components instead of 64.
+template <bool Jac>
+using state_of = std::array<double, Jac ? full_size : base_size>;
 using sens_map = Eigen::Map<Eigen::Matrix<double, base_size, param_size, Eigen::RowMajor>>;
 using const_sens_map = Eigen::Map<const Eigen::Matrix<double, base_size, param_size, Eigen::RowMajor>>;
 using vec8 = Eigen::Matrix<double, base_size, 1>;
@@ -58,8 +60,10 @@ struct scaled_model {
     return q.dot(primer_rate(tau)) / (qn * mt);
   }
 
-  // Right-hand side of the state (and, with jac, the variational equations, eq. 140).
-  void rhs(const state_type& y, state_type& dy, double tau, bool on, bool jac) const {
+  // Right-hand side of the state (and, with the Jacobian, the variational equations, eq. 140).
+  template <class State>
+  void rhs(const State& y, State& dy, double tau, bool on) const {
+    constexpr bool jac = std::tuple_size<State>::value == full_size;
     std::fill(dy.begin(), dy.end(), 0.0);
     dy[roe_l] = -1.5 * y[roe_a];  // A^ = A / n
     const double mt = y[idx_mass];
@@ -77,7 +81,7 @@ struct scaled_model {
       dy[idx_mass] = -kappa;
       dy[idx_lambda_m] = kappa * qn / (mt * mt);
     }
-    if (!jac) return;
+    if constexpr (jac) {
     const_sens_map sy(y.data() + base_size);
     sens_map sdy(dy.data() + base_size);
     sdy.row(roe_l) += -1.5 * sy.row(roe_a);
@@ -92,23 +96,26 @@ struct scaled_model {
       sdy.row(idx_lambda_m) += (-2.0 * kappa * qn / (mt * mt * mt)) * sy.row(idx_mass);
       sdy.row(idx_lambda_m).head<6>() += (kappa / (mt * mt)) * (qh.transpose() * gh);
     }
+    }
   }
 
   // f for the base state only (for the jump at a switch).
-  vec8 base_rhs(const state_type& y, double tau, bool on) const {
-    state_type dy;
-    rhs(y, dy, tau, on, false);
+  template <class State>
+  vec8 base_rhs(const State& y, double tau, bool on) const {
+    state_of<false> yb, dy;
+    std::copy_n(y.begin(), base_size, yb.begin());
+    rhs(yb, dy, tau, on);
     vec8 f;
     for (int i = 0; i < base_size; ++i) f(i) = dy[i];
     return f;
   }
 };
 
+template <bool Jac>
 struct system_functor {
   const scaled_model* sm;
   const bool* on;
-  bool jac;
-  void operator()(const state_type& y, state_type& dy, double tau) const { sm->rhs(y, dy, tau, *on, jac); }
+  void operator()(const state_of<Jac>& y, state_of<Jac>& dy, double tau) const { sm->rhs(y, dy, tau, *on); }
 };
 
 }  // namespace
@@ -149,7 +156,16 @@ double shooting_problem::switching_function(const shooting_costates& costates, d
 }
 
 shooting_evaluation shooting_problem::evaluate(const vecx& unknowns, bool with_jacobian,
-                                               const std::vector<double>& sample_times_s) const {
+                                               const std::vector<double>& sample_times_s,
+                                               const sample_observer& observer) const {
+  return with_jacobian ? evaluate_impl<true>(unknowns, sample_times_s, observer)
+                       : evaluate_impl<false>(unknowns, sample_times_s, observer);
+}
+
+template <bool with_jacobian>
+shooting_evaluation shooting_problem::evaluate_impl(const vecx& unknowns, const std::vector<double>& sample_times_s,
+                                                    const sample_observer& observer) const {
+  using state_type = state_of<with_jacobian>;
   shooting_evaluation out;
   const int nd = m_problem.dimension;
   if (unknowns.size() != nd + 1) throw std::invalid_argument("shooting: wrong number of unknowns");
@@ -167,7 +183,7 @@ shooting_evaluation shooting_problem::evaluate(const vecx& unknowns, bool with_j
   for (int i = 0; i < 6; ++i) y[i] = m_problem.roe_initial_m(i) / length;
   y[idx_mass] = 1.0;
   y[idx_lambda_m] = lambda_m0;
-  if (with_jacobian) sens_map(y.data() + base_size)(idx_lambda_m, 6) = 1.0;  // d lambda_m(0) / d lambda_m0
+  if constexpr (with_jacobian) sens_map(y.data() + base_size)(idx_lambda_m, 6) = 1.0;  // d lambda_m(0) / d lambda_m0
 
   const double tau_f = m_tau_final;
   auto consistent = [](double s, bool on_arc) { return on_arc ? s > 0 : s < 0; };
@@ -180,9 +196,10 @@ shooting_evaluation shooting_problem::evaluate(const vecx& unknowns, bool with_j
 
   auto stepper = odeint::make_dense_output(m_settings.abs_tol, m_settings.rel_tol, m_settings.max_step_rad,
                                            odeint::runge_kutta_dopri5<state_type>());
-  system_functor sys{&sm, &on, with_jacobian};
+  system_functor<with_jacobian> sys{&sm, &on};
   stepper.initialize(y, 0.0, std::min(0.01, tau_f));
 
+  if (!observer) out.samples.reserve(sample_times_s.size());
   std::size_t next_sample = 0;
   auto emit_samples = [&](double until, bool inclusive, const auto& state_at) {
     while (next_sample < sample_times_s.size()) {
@@ -196,7 +213,8 @@ shooting_evaluation shooting_problem::evaluate(const vecx& unknowns, bool with_j
       ps.mass_kg = ys[idx_mass] * m_problem.mass_kg;
       ps.lambda_m = ys[idx_lambda_m];
       ps.thrust_on = on;
-      out.samples.push_back(ps);
+      if (observer) observer(ps);
+      else out.samples.push_back(ps);
       ++next_sample;
     }
   };
@@ -281,7 +299,7 @@ shooting_evaluation shooting_problem::evaluate(const vecx& unknowns, bool with_j
       state_type yr;
       stepper.calc_state(root, yr);
       emit_samples(root, false, state_at);
-      if (with_jacobian) {
+      if constexpr (with_jacobian) {
         // Sensitivity jump (model.md sec. 5): Y+ = Y- + (f- - f+) dts/du, with
         // dts/du = -(dS/dy Y- + dS/du) / (dS/dtau).
         const double mt = yr[idx_mass];
@@ -331,7 +349,7 @@ shooting_evaluation shooting_problem::evaluate(const vecx& unknowns, bool with_j
     out.error = "non-finite terminal state";
     return out;
   }
-  if (with_jacobian) {
+  if constexpr (with_jacobian) {
     const_sens_map sy(ys.data() + base_size);
     out.jacobian.resize(nd + 1, nd + 1);
     for (int c = 0; c <= nd; ++c) {

@@ -9,6 +9,7 @@
 //
 // Internally the integration is non-dimensional (time tau = n t, X~ = X / L,
 // m~ = m / m0) so that one absolute/relative tolerance fits every component.
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -69,8 +70,11 @@ class shooting_problem {
 
   // Integrate from 0 to tf. sample_times_s (sorted, within [0, tf]) are reported in
   // .samples. The Jacobian is from the variational equations unless finite_difference.
+  // With an observer, samples are handed to it instead of being stored.
+  using sample_observer = std::function<void(const propagated_sample&)>;
   shooting_evaluation evaluate(const vecx& unknowns, bool with_jacobian,
-                               const std::vector<double>& sample_times_s = {}) const;
+                               const std::vector<double>& sample_times_s = {},
+                               const sample_observer& observer = nullptr) const;
   // Central finite-difference Jacobian (thesis eq. 142), for checks and as an option.
   matx finite_difference_jacobian(const vecx& unknowns, double relative_step = 1e-6) const;
 
@@ -78,6 +82,10 @@ class shooting_problem {
   double switching_function(const shooting_costates& costates, double t_s, double mass_kg, double lambda_m) const;
 
  private:
+  template <bool with_jacobian>
+  shooting_evaluation evaluate_impl(const vecx& unknowns, const std::vector<double>& sample_times_s,
+                                    const sample_observer& observer) const;
+
   transfer_problem m_problem;
   roe_model m_model;
   integration_settings m_settings;

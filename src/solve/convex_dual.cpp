@@ -15,8 +15,10 @@ struct softplus_terms {
 };
 softplus_terms softplus(double s, double eps) {
   const double x = (s - 1.0) / eps;
-  const double sp = x > 0 ? x + std::log1p(std::exp(-x)) : std::log1p(std::exp(x));
-  const double sig = x > 0 ? 1.0 / (1.0 + std::exp(-x)) : std::exp(x) / (1.0 + std::exp(x));
+  if (x < -40) return {0.0, 0.0, 0.0};  // exp(-40) ~ 4e-18: below double resolution of the sums
+  const double e = std::exp(-std::abs(x));
+  const double sp = (x > 0 ? x : 0.0) + std::log1p(e);
+  const double sig = x > 0 ? 1.0 / (1.0 + e) : e / (1.0 + e);
   return {eps * sp, sig, sig * (1.0 - sig) / eps};
 }
 
@@ -33,31 +35,70 @@ double gauss5(const F& f, double a, double b) {
   return s * h;
 }
 
+// Solve H x = g on the leading `n` coordinates (the problem's dimensions).
+vec6 solve_leading(const mat6& h, const vec6& g, int n) {
+  vec6 x = vec6::Zero();
+  x.head(n) = h.topLeftCorner(n, n).ldlt().solve(g.head(n));
+  return x;
+}
+
+constexpr int reach_nodes_per_rev = 256;  // Simpson on a smooth integrand: error ~1e-10 relative
+
 }  // namespace
 
 convex_companion::convex_companion(const transfer_problem& problem, int nodes_per_rev)
     : m_problem(problem), m_model(problem.chief), m_nx(problem.dimension), m_nu(problem.planar() ? 2 : 3) {
-  m_d = problem.required_change().head(m_nx);
-  const double period = constants::two_pi / m_model.mean_motion();
-  int intervals = static_cast<int>(std::ceil(nodes_per_rev * problem.duration_s / period));
-  intervals = std::max(intervals + (intervals % 2), 16);  // Simpson needs an even count
-  const double h = problem.duration_s / intervals;
-  m_t.resize(intervals + 1);
-  m_w.resize(intervals + 1);
-  m_m.resize(intervals + 1);
-  for (int j = 0; j <= intervals; ++j) {
-    m_t[j] = h * j;
-    m_w[j] = (j == 0 || j == intervals) ? h / 3 : (j % 2 ? 4 * h / 3 : 2 * h / 3);
-    m_m[j] = influence(m_t[j]).topLeftCorner(m_nx, m_nu);
-  }
+  m_d6 = vec6::Zero();
+  m_d6.head(m_nx) = problem.required_change().head(m_nx);
+  m_d = m_d6.head(m_nx);
+  m_dual = make_quadrature(nodes_per_rev);
+  m_reach = make_quadrature(reach_nodes_per_rev);
 }
 
-Eigen::Matrix<double, 6, 3> convex_companion::influence(double t_s) const {
-  return m_model.final_influence(t_s, m_problem.duration_s);
+std::shared_ptr<const convex_companion::quadrature> convex_companion::make_quadrature(int nodes_per_rev) const {
+  struct cache_entry {
+    double n, theta0, duration;
+    int nodes, nx;
+    std::shared_ptr<const quadrature> value;
+  };
+  thread_local std::vector<cache_entry> cache;
+  const chief_orbit& chief = m_problem.chief;
+  for (const auto& e : cache)
+    if (e.n == chief.mean_motion_rad_s && e.theta0 == chief.theta0_rad && e.duration == m_problem.duration_s &&
+        e.nodes == nodes_per_rev && e.nx == m_nx)
+      return e.value;
+  auto built = std::make_shared<quadrature>();
+  quadrature& q = *built;
+  const double period = constants::two_pi / m_model.mean_motion();
+  int intervals = static_cast<int>(std::ceil(nodes_per_rev * m_problem.duration_s / period));
+  intervals = std::max(intervals + (intervals % 2), 16);  // Simpson needs an even count
+  const double h = m_problem.duration_s / intervals;
+  q.t.resize(intervals + 1);
+  q.w.resize(intervals + 1);
+  q.m.resize(intervals + 1);
+  for (int j = 0; j <= intervals; ++j) {
+    q.t[j] = h * j;
+    q.w[j] = (j == 0 || j == intervals) ? h / 3 : (j % 2 ? 4 * h / 3 : 2 * h / 3);
+    q.m[j] = influence(q.t[j]);
+  }
+  if (cache.size() >= 4) cache.erase(cache.begin());
+  cache.push_back({chief.mean_motion_rad_s, chief.theta0_rad, m_problem.duration_s, nodes_per_rev, m_nx, built});
+  return built;
+}
+
+mat63 convex_companion::influence(double t_s) const {
+  mat63 m = m_model.final_influence(t_s, m_problem.duration_s);
+  if (m_nx < 6) {
+    m.bottomRows(6 - m_nx).setZero();
+    m.rightCols(3 - m_nu).setZero();
+  }
+  return m;
 }
 
 double convex_companion::primer_magnitude(const vecx& nu, double t_s) const {
-  return (influence(t_s).topLeftCorner(m_nx, m_nu).transpose() * nu).norm();
+  vec6 v = vec6::Zero();
+  v.head(m_nx) = nu;
+  return (influence(t_s).transpose() * v).norm();
 }
 
 vec6 convex_companion::initial_costate(const vecx& nu) const {
@@ -68,18 +109,19 @@ vec6 convex_companion::initial_costate(const vecx& nu) const {
 
 dual_solution convex_companion::maximize(double umax, double eps_start, double eps_end, const vecx* start) const {
   dual_solution out;
+  const quadrature& q = *m_dual;
   const int nx = m_nx;
-  vecx nu;
+  vec6 nu = vec6::Zero();
   if (start && start->size() == nx && start->allFinite()) {
-    nu = *start;
+    nu.head(nx) = *start;
   } else {
     // Minimum-energy adjoint nu = W^-1 d (W the controllability Gramian), scaled so
     // that the primer bound is exceeded a little at its peak: a burn structure to start from.
-    matx gram = matx::Zero(nx, nx);
-    for (std::size_t j = 0; j < m_t.size(); ++j) gram += m_w[j] * m_m[j] * m_m[j].transpose();
-    nu = gram.ldlt().solve(m_d);
+    mat6 gram = mat6::Zero();
+    for (std::size_t j = 0; j < q.t.size(); ++j) gram += q.w[j] * q.m[j] * q.m[j].transpose();
+    nu = solve_leading(gram, m_d6, nx);
     double peak = 0;
-    for (const auto& mj : m_m) peak = std::max(peak, (mj.transpose() * nu).norm());
+    for (const auto& mj : q.m) peak = std::max(peak, (mj.transpose() * nu).norm());
     if (!(peak > 0) || !nu.allFinite()) {
       out.ok = m_d.isZero(0);
       out.nu = vecx::Zero(nx);
@@ -88,57 +130,57 @@ dual_solution convex_companion::maximize(double umax, double eps_start, double e
     nu *= 1.2 / peak;
   }
 
-  auto evaluate = [&](const vecx& v, double eps, vecx* grad, matx* hess) {
+  auto evaluate = [&](const vec6& v, double eps, vec6* grad, mat6* hess) {
     double integral = 0;
-    if (grad) grad->setZero(nx);
-    if (hess) hess->setZero(nx, nx);
-    for (std::size_t j = 0; j < m_t.size(); ++j) {
-      const vecx x = m_m[j].transpose() * v;
+    if (grad) grad->setZero();
+    if (hess) hess->setZero();
+    for (std::size_t j = 0; j < q.t.size(); ++j) {
+      const vec3 x = q.m[j].transpose() * v;
       const double s = x.norm();
       const auto sp = softplus(s, eps);
-      integral += m_w[j] * sp.value;
-      if (!grad || s == 0) continue;
-      const vecx xh = x / s;
-      *grad -= (umax * m_w[j] * sp.first) * (m_m[j] * xh);
+      integral += q.w[j] * sp.value;
+      if (!grad || s == 0 || sp.first == 0) continue;
+      const vec3 xh = x / s;
+      const vec6 mx = q.m[j] * xh;
+      *grad -= (umax * q.w[j] * sp.first) * mx;
       if (hess) {
-        const matx inner = sp.second * xh * xh.transpose() +
-                           (sp.first / s) * (matx::Identity(m_nu, m_nu) - xh * xh.transpose());
-        *hess -= (umax * m_w[j]) * (m_m[j] * inner * m_m[j].transpose());
+        // M [phi'' xh xh^T + phi'/s (I - xh xh^T)] M^T
+        const Eigen::Matrix3d inner =
+            (sp.first / s) * Eigen::Matrix3d::Identity() + (sp.second - sp.first / s) * xh * xh.transpose();
+        *hess -= (umax * q.w[j]) * (q.m[j] * inner * q.m[j].transpose());
       }
     }
-    if (grad) *grad += m_d;
-    return v.dot(m_d) - umax * integral;
+    if (grad) *grad += m_d6;
+    return v.dot(m_d6) - umax * integral;
   };
 
   double eps = eps_start;
-  vecx g;
-  matx hmat;
+  vec6 g;
+  mat6 hmat;
   double mu_rel = 1e-10;
   while (true) {
     for (int it = 0; it < 60; ++it) {
       const double value = evaluate(nu, eps, &g, &hmat);
       ++out.newton_iterations;
-      const matx neg_h = -hmat;
-      const double scale = std::max(neg_h.trace() / nx, 1e-300);
-      vecx step;
+      const mat6 neg_h = -hmat;
+      const double scale = std::max(neg_h.topLeftCorner(nx, nx).trace() / nx, 1e-300);
+      vec6 step;
       double decrement = 0;
-      bool stepped = false;
+      bool stepped = false, stationary = false;
       for (int attempt = 0; attempt < 12 && !stepped; ++attempt) {
-        Eigen::LDLT<matx> ldlt(neg_h + mu_rel * scale * matx::Identity(nx, nx));
-        step = ldlt.solve(g);
+        step = solve_leading(neg_h + mu_rel * scale * mat6::Identity(), g, nx);
         decrement = g.dot(step);
         if (!step.allFinite() || decrement < 0) {
           mu_rel *= 100;
           continue;
         }
         if (decrement <= 1e-15 * std::max(std::abs(value), 1e-9)) {
-          stepped = true;
-          step.setZero();
+          stepped = stationary = true;
           break;
         }
         double t = 1.0;
         for (int ls = 0; ls < 40; ++ls, t *= 0.5) {
-          const vecx trial = nu + t * step;
+          const vec6 trial = nu + t * step;
           if (evaluate(trial, eps, nullptr, nullptr) >= value + 1e-4 * t * decrement) {
             nu = trial;
             stepped = true;
@@ -148,32 +190,42 @@ dual_solution convex_companion::maximize(double umax, double eps_start, double e
         if (!stepped) mu_rel *= 100;
         else if (t == 1.0) mu_rel = std::max(mu_rel * 0.1, 1e-14);
       }
-      if (!stepped) break;
       out.value = value;
-      if (step.isZero(0) || decrement <= 1e-14 * std::max(std::abs(value), 1e-9)) break;
+      if (!stepped || stationary || decrement <= 1e-13 * std::max(std::abs(value), 1e-9)) break;
     }
     if (eps <= eps_end) break;
-    eps = std::max(eps / 5.0, eps_end);
+    eps = std::max(eps / 10.0, eps_end);
   }
-  out.nu = nu;
+  out.nu = nu.head(nx);
   out.ok = nu.allFinite();
   return out;
 }
 
-double convex_companion::exact_value(const vecx& nu, double umax) const {
-  // integral of max(0, s(t) - 1), s = |M^T nu|: the sign of s - 1 is checked on a grid
-  // four times finer than the quadrature nodes and each root refined by TOMS 748.
-  auto excess = [&](double t) { return primer_magnitude(nu, t) - 1.0; };
+double convex_companion::exact_value(const vecx& nu_in, double umax) const {
+  // integral of max(0, s(t) - 1), s = |M^T nu|. A cell whose end values are both below
+  // 0.9 has no excess: over one cell (1/360 rev) s changes by far less than 10 %. The
+  // other cells are split four times, each root refined by TOMS 748, and integrated by
+  // 5-point Gauss-Legendre on the parts where s > 1.
+  vec6 nu = vec6::Zero();
+  nu.head(m_nx) = nu_in;
+  const quadrature& q = *m_dual;
+  auto excess = [&](double t) { return (influence(t).transpose() * nu).norm() - 1.0; };
   double integral = 0;
   const int sub = 4;
-  for (std::size_t j = 0; j + 1 < m_t.size(); ++j) {
+  double s_prev = (q.m[0].transpose() * nu).norm();
+  for (std::size_t j = 0; j + 1 < q.t.size(); ++j) {
+    const double s_next = (q.m[j + 1].transpose() * nu).norm();
+    const bool quiet = s_prev < 0.9 && s_next < 0.9;
+    s_prev = s_next;
+    if (quiet) continue;
     for (int k = 0; k < sub; ++k) {
-      const double a = m_t[j] + (m_t[j + 1] - m_t[j]) * k / sub;
-      const double b = m_t[j] + (m_t[j + 1] - m_t[j]) * (k + 1) / sub;
+      const double a = q.t[j] + (q.t[j + 1] - q.t[j]) * k / sub;
+      const double b = q.t[j] + (q.t[j + 1] - q.t[j]) * (k + 1) / sub;
       const double fa = excess(a), fb = excess(b);
       if (fa <= 0 && fb <= 0) continue;
-      if (fa > 0 && fb > 0) {
-        integral += gauss5(excess, a, b);
+      if (fa > 0 && fb > 0) {  // inside a burn the integrand is smooth: 2-point Gauss
+        const double h = 0.5 * (b - a), m = 0.5 * (a + b), g = h / std::sqrt(3.0);
+        integral += h * (excess(m - g) + excess(m + g));
         continue;
       }
       boost::math::tools::eps_tolerance<double> tol(50);
@@ -183,71 +235,80 @@ double convex_companion::exact_value(const vecx& nu, double umax) const {
       integral += fa > 0 ? gauss5(excess, a, root) : gauss5(excess, root, b);
     }
   }
-  return nu.dot(m_d) - umax * integral;
+  return nu.dot(m_d6) - umax * integral;
 }
 
-double convex_companion::burn_primer_integral(const vecx& nu) const {
+double convex_companion::burn_primer_integral(const vecx& nu_in) const {
+  vec6 nu = vec6::Zero();
+  nu.head(m_nx) = nu_in;
   double integral = 0;
-  for (std::size_t j = 0; j < m_t.size(); ++j) {
-    const double s = (m_m[j].transpose() * nu).norm();
-    if (s > 1) integral += m_w[j] * s;
+  const quadrature& q = *m_dual;
+  for (std::size_t j = 0; j < q.t.size(); ++j) {
+    const double s = (q.m[j].transpose() * nu).norm();
+    if (s > 1) integral += q.w[j] * s;
   }
   return integral;
 }
 
-double convex_companion::minimize_weighted_reach(const std::vector<double>& weights, vecx& nu) const {
+double convex_companion::minimize_weighted_reach(const std::vector<double>& weights, double delta_start,
+                                                 vec6& nu) const {
   // min sum_j rho_j |M_j^T nu| subject to nu^T d = 1, rho_j = Simpson weight * w(t_j).
-  // nu = nu_p + N z with N an orthonormal basis of d's complement; |x| is smoothed as
-  // sqrt(|x|^2 + delta^2) with delta -> 1e-10 (|M^T nu| is of order one here).
+  // nu = nu_p + N z with N an orthonormal basis of d's complement (within the problem's
+  // dimensions); |x| is smoothed as sqrt(|x|^2 + delta^2) with delta -> 1e-10 (|M^T nu|
+  // is of order one at the optimum).
+  const quadrature& q = *m_reach;
   const int nx = m_nx;
-  const double dd = m_d.squaredNorm();
-  const vecx nu_p = m_d / dd;
+  const vec6 nu_p = m_d6 / m_d6.squaredNorm();
   Eigen::HouseholderQR<matx> qr(m_d);
-  const matx basis = matx(qr.householderQ()).rightCols(nx - 1);
-  vecx z = basis.transpose() * (nu - nu_p);
-  auto objective = [&](const vecx& zz, double delta, vecx* grad, matx* hess) {
-    const vecx v = nu_p + basis * zz;
+  mat6 basis = mat6::Zero();  // columns 0..nx-2 span d's complement
+  basis.topLeftCorner(nx, nx - 1) = matx(qr.householderQ()).rightCols(nx - 1);
+  vec6 z = basis.transpose() * (nu - nu_p);
+  auto objective = [&](const vec6& zz, double delta, vec6* grad, mat6* hess) {
+    const vec6 v = nu_p + basis * zz;
     double f = 0;
-    vecx gx = vecx::Zero(nx);
-    matx hx = matx::Zero(nx, nx);
-    for (std::size_t j = 0; j < m_t.size(); ++j) {
-      const vecx x = m_m[j].transpose() * v;
+    vec6 gx = vec6::Zero();
+    mat6 hx = mat6::Zero();
+    for (std::size_t j = 0; j < q.t.size(); ++j) {
+      const vec3 x = q.m[j].transpose() * v;
       const double r = std::sqrt(x.squaredNorm() + delta * delta);
-      const double rho = m_w[j] * weights[j];
+      const double rho = q.w[j] * weights[j];
       f += rho * r;
-      if (grad) gx += rho * (m_m[j] * x) / r;
-      if (hess)
-        hx += rho * (m_m[j] * ((matx::Identity(m_nu, m_nu) - x * x.transpose() / (r * r)) / r) * m_m[j].transpose());
+      if (grad) gx += (rho / r) * (q.m[j] * x);
+      if (hess) {
+        const Eigen::Matrix3d inner = (Eigen::Matrix3d::Identity() - x * x.transpose() / (r * r)) / r;
+        hx += rho * (q.m[j] * inner * q.m[j].transpose());
+      }
     }
     if (grad) *grad = basis.transpose() * gx;
     if (hess) *hess = basis.transpose() * hx * basis;
     return f;
   };
-  for (double delta = 1e-3; delta >= 1e-10; delta *= 0.1) {
+  for (double delta = delta_start; delta >= 1e-10; delta *= 0.1) {
     for (int it = 0; it < 50; ++it) {
-      vecx g;
-      matx h;
+      vec6 g;
+      mat6 h;
       const double f = objective(z, delta, &g, &h);
-      const matx hreg = h + 1e-14 * std::max(h.trace(), 1e-300) * matx::Identity(nx - 1, nx - 1);
-      const vecx step = -hreg.ldlt().solve(g);
+      const int k = nx - 1;
+      const mat6 hreg = h + 1e-14 * std::max(h.topLeftCorner(k, k).trace(), 1e-300) * mat6::Identity();
+      const vec6 step = -solve_leading(hreg, g, k);
       const double decrement = -g.dot(step);
       if (!step.allFinite() || decrement <= 1e-16 * f) break;
       double t = 1;
       bool moved = false;
       for (int ls = 0; ls < 40; ++ls, t *= 0.5) {
-        const vecx trial = z + t * step;
+        const vec6 trial = z + t * step;
         if (objective(trial, delta, nullptr, nullptr) <= f - 1e-4 * t * decrement) {
           z = trial;
           moved = true;
           break;
         }
       }
-      if (!moved) break;
+      if (!moved || decrement <= 1e-14 * f) break;
     }
   }
   nu = nu_p + basis * z;
   double f = 0;
-  for (std::size_t j = 0; j < m_t.size(); ++j) f += m_w[j] * weights[j] * (m_m[j].transpose() * nu).norm();
+  for (std::size_t j = 0; j < q.t.size(); ++j) f += q.w[j] * weights[j] * (q.m[j].transpose() * nu).norm();
   return f;
 }
 
@@ -258,35 +319,39 @@ min_thrust_solution convex_companion::minimum_thrust(const vecx* start) const {
     out.nu = vecx::Zero(m_nx);
     return out;
   }
-  vecx nu;
-  if (start && start->size() == m_nx && start->allFinite() && std::abs(start->dot(m_d) - 1.0) < 0.5) {
-    nu = *start / start->dot(m_d);
+  const quadrature& q = *m_reach;
+  vec6 nu = vec6::Zero();
+  double delta_start = 1e-3;
+  if (start && start->size() == m_nx && start->allFinite() && start->dot(m_d) > 0) {
+    nu.head(m_nx) = *start / start->dot(m_d);
+    delta_start = 1e-6;  // a neighbour's minimiser is close: skip the wide smoothing
   } else {
-    matx gram = matx::Zero(m_nx, m_nx);
-    for (std::size_t j = 0; j < m_t.size(); ++j) gram += m_w[j] * m_m[j] * m_m[j].transpose();
-    nu = gram.ldlt().solve(m_d);
-    nu /= nu.dot(m_d);
+    mat6 gram = mat6::Zero();
+    for (std::size_t j = 0; j < q.t.size(); ++j) gram += q.w[j] * q.m[j] * q.m[j].transpose();
+    nu = solve_leading(gram, m_d6, m_nx);
+    nu /= nu.dot(m_d6);
   }
   const double m0 = m_problem.mass_kg, c = m_problem.exhaust_velocity_mps;
-  std::vector<double> weights(m_t.size(), 1.0);
-  const double j_const = minimize_weighted_reach(weights, nu);
+  std::vector<double> weights(q.t.size(), 1.0);
+  const double j_const = minimize_weighted_reach(weights, delta_start, nu);
   out.constant_mass_thrust_N = m0 / j_const;
   // With the thrust always on, m(t) = m0 - T t / c and the reach condition is
   // T J(T) >= m0 with J(T) = min integral |M^T nu| / (1 - T t / (c m0)) dt: a fixed point
   // that converges in a few passes because the propellant is a tiny fraction of m0.
   double thrust = out.constant_mass_thrust_N;
   for (int pass = 0; pass < 20; ++pass) {
-    for (std::size_t j = 0; j < m_t.size(); ++j) {
-      const double remaining = 1.0 - thrust * m_t[j] / (c * m0);
+    for (std::size_t j = 0; j < q.t.size(); ++j) {
+      const double remaining = 1.0 - thrust * q.t[j] / (c * m0);
       weights[j] = remaining > 0 ? 1.0 / remaining : 1e300;
     }
-    const double next = m0 / minimize_weighted_reach(weights, nu);
-    const bool done = std::abs(next - thrust) <= 1e-14 * thrust;
+    // The weights move by ~1e-5 between passes: Newton at the final smoothing suffices.
+    const double next = m0 / minimize_weighted_reach(weights, 1e-10, nu);
+    const bool done = std::abs(next - thrust) <= 1e-13 * thrust;
     thrust = next;
     if (done) break;
   }
   out.thrust_N = thrust;
-  out.nu = nu;
+  out.nu = nu.head(m_nx);
   out.ok = std::isfinite(thrust) && thrust > 0;
   return out;
 }

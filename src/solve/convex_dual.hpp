@@ -3,6 +3,7 @@
 //   maximise D(nu) = nu^T d - umax * integral_0^tf max(0, |M(t)^T nu| - 1) dt,
 // its softplus-smoothed version solved by Newton with continuation in the width,
 // the exact (non-smoothed) D as a certified lower bound, and the minimum thrust.
+#include <memory>
 #include <vector>
 
 #include "core/types.hpp"
@@ -33,7 +34,7 @@ class convex_companion {
   int size() const { return m_nx; }  // 4 planar, 6 3D
   const vecx& required_change() const { return m_d; }
 
-  // Smoothed maximisation with widths eps_start -> eps_end (factor 5 per level).
+  // Smoothed maximisation with widths eps_start -> eps_end (factor 10 per level).
   dual_solution maximize(double umax_mps2, double eps_start, double eps_end, const vecx* start = nullptr) const;
   // Exact D(nu) for a constant acceleration bound umax: the integral is split at the
   // roots of |M^T nu| = 1 and integrated by Gauss-Legendre, so it is a lower bound on
@@ -52,15 +53,25 @@ class convex_companion {
   double primer_magnitude(const vecx& nu, double t_s) const;
 
  private:
-  Eigen::Matrix<double, 6, 3> influence(double t_s) const;  // M(t), zero-padded
-  double minimize_weighted_reach(const std::vector<double>& weights, vecx& nu) const;
+  // Composite Simpson nodes with M(t_j), zero outside the problem's dimensions so that
+  // all the algebra is fixed-size (6 x 3) and allocation-free.
+  struct quadrature {
+    std::vector<double> t, w;  // nodes [s] and weights [s]
+    std::vector<mat63> m;      // M(t_j), restricted and zero-padded
+  };
+  // Built once per thread for a given chief, duration and dimension: a sweep over
+  // targets or thrust reuses the same nodes and matrices without allocating.
+  std::shared_ptr<const quadrature> make_quadrature(int nodes_per_rev) const;
+  mat63 influence(double t_s) const;  // M(t), restricted and zero-padded
+  double minimize_weighted_reach(const std::vector<double>& weights, double delta_start, vec6& nu) const;
 
   transfer_problem m_problem;
   roe_model m_model;
   int m_nx, m_nu;
   vecx m_d;
-  std::vector<double> m_t, m_w;  // quadrature nodes [s] and Simpson weights [s]
-  std::vector<matx> m_m;         // M(t_j) restricted: nx x nu
+  vec6 m_d6;            // d, zero-padded
+  std::shared_ptr<const quadrature> m_dual;   // for the smoothed dual (kinks at the switches want fine nodes)
+  std::shared_ptr<const quadrature> m_reach;  // for the minimum thrust (a smooth integrand)
 };
 
 }  // namespace roeopt

@@ -100,10 +100,6 @@ void thrust_angles(const vec3& p, double& alpha, double& beta) {
 void verify(const transfer_problem& problem, const solver_options& options, const shooting_problem& shooting,
             const shooting_costates& costates, solve_result& r) {
   auto& v = r.checks;
-  const auto ev = shooting.evaluate(shooting.unknowns_from_costates(costates), false,
-                                    verification_times(problem, options.verification_grid_per_rev, r.switch_times_s));
-  v.terminal_error_m = r.terminal_error_m;
-  v.mass_costate_error = std::abs(ev.lambda_m_final - 1.0);
   v.switching_scale = costates.lambda_m0 / problem.exhaust_velocity_mps;
   v.min_switching_on_burn = INFINITY;
   v.max_switching_on_coast = -INFINITY;
@@ -113,11 +109,12 @@ void verify(const transfer_problem& problem, const solver_options& options, cons
   // Samples within this distance of a switch have |S| at rounding level; their sign is
   // checked at the arc ends instead (the crossing direction below).
   const double guard_s = 1e-3;
-  bool crossings_ok = true;
-  for (const auto& s : ev.samples) {
+  std::vector<propagated_sample> at_switches;
+  auto observe = [&](const propagated_sample& s) {
     const double sw = shooting.switching_function(costates, s.t_s, s.mass_kg, s.lambda_m) / v.switching_scale;
     double nearest = INFINITY;
     for (double ts : r.switch_times_s) nearest = std::min(nearest, std::abs(s.t_s - ts));
+    if (nearest == 0) at_switches.push_back(s);
     if (nearest > guard_s) {
       if (s.thrust_on) v.min_switching_on_burn = std::min(v.min_switching_on_burn, sw);
       else v.max_switching_on_coast = std::max(v.max_switching_on_coast, sw);
@@ -125,19 +122,25 @@ void verify(const transfer_problem& problem, const solver_options& options, cons
     if (s.thrust_on) {
       double alpha, beta;
       thrust_angles(model.primer_map(s.t_s) * costates.lambda0, alpha, beta);
-      v.max_primer_angle_rad = std::max(v.max_primer_angle_rad, primer_angle(problem, costates.lambda0, s.t_s, alpha, beta));
+      v.max_primer_angle_rad =
+          std::max(v.max_primer_angle_rad, primer_angle(problem, costates.lambda0, s.t_s, alpha, beta));
     }
-  }
+  };
+  const auto ev = shooting.evaluate(shooting.unknowns_from_costates(costates), false,
+                                    verification_times(problem, options.verification_grid_per_rev, r.switch_times_s),
+                                    observe);
+  v.terminal_error_m = r.terminal_error_m;
+  v.mass_costate_error = std::abs(ev.lambda_m_final - 1.0);
   // At each switch: S = 0 to within 1e-6 s of time, and it crosses in the direction
   // of the arc change (on -> off needs dS/dt < 0).
+  bool crossings_ok = at_switches.size() == r.switch_times_s.size();
   bool on = r.thrust_on_at_start;
-  for (double ts : r.switch_times_s) {
-    const auto it = std::find_if(ev.samples.begin(), ev.samples.end(), [&](const auto& s) { return s.t_s == ts; });
-    if (it == ev.samples.end()) continue;
+  for (const auto& s : at_switches) {
+    const double ts = s.t_s;
     const vec3 p = model.primer_map(ts) * costates.lambda0;
     const vec3 pdot = model.primer_rate_map(ts) * costates.lambda0;
-    const double sdot = p.dot(pdot) / (p.norm() * it->mass_kg);
-    const double s_value = shooting.switching_function(costates, ts, it->mass_kg, it->lambda_m);
+    const double sdot = p.dot(pdot) / (p.norm() * s.mass_kg);
+    const double s_value = shooting.switching_function(costates, ts, s.mass_kg, s.lambda_m);
     v.max_switch_residual_s = std::max(v.max_switch_residual_s, std::abs(s_value / sdot));
     if ((on && sdot >= 0) || (!on && sdot <= 0)) crossings_ok = false;
     on = !on;
@@ -198,8 +201,11 @@ solve_result solve(const transfer_problem& problem, const solver_options& option
     return r;
   }
 
-  const auto reach = companion.minimum_thrust();
+  std::optional<vecx> reach_start;
+  if (guess && !guess->reach_direction.isZero(0)) reach_start = guess->reach_direction.head(problem.dimension);
+  const auto reach = companion.minimum_thrust(reach_start ? &*reach_start : nullptr);
   r.min_thrust_N = reach.thrust_N;
+  if (reach.ok) r.reach_direction.head(problem.dimension) = reach.nu;
   if (!reach.ok) {
     r.status = solve_status::failed;
     r.message = "could not compute the minimum thrust";
@@ -228,13 +234,21 @@ solve_result solve(const transfer_problem& problem, const solver_options& option
     iterations += attempt->newton.iterations;
     r.warm_started = attempt->converged();
   }
+  // Cold start: the companion first on the configured quadrature and width, then, if the
+  // exact solve does not converge from it, on a 4x finer grid with a 100x narrower width:
+  // short burn arcs (high thrust) need the finer resolution to appear in the guess.
   dual_solution dual;
-  if (!attempt || !attempt->converged()) {
-    dual = companion.maximize(problem.initial_accel_mps2(), options.dual_smoothing_start, options.dual_smoothing_end);
-    if (dual.ok) {
-      attempt = run_shooting(shooting, options, costates_from_dual(problem, companion, dual.nu));
-      iterations += attempt->newton.iterations;
-    }
+  for (int refinement = 0; refinement < 2 && (!attempt || !attempt->converged()); ++refinement) {
+    const int nodes = options.dual_quadrature_nodes_per_rev * (refinement ? 4 : 1);
+    const double eps_end = options.dual_smoothing_end * (refinement ? 0.01 : 1.0);
+    const convex_companion fine(problem, nodes);
+    const convex_companion& used = refinement ? fine : companion;
+    const dual_solution trial = used.maximize(problem.initial_accel_mps2(), options.dual_smoothing_start,
+                                              std::min(eps_end, options.dual_smoothing_start));
+    if (!trial.ok) continue;
+    dual = trial;
+    attempt = run_shooting(shooting, options, costates_from_dual(problem, used, trial.nu));
+    iterations += attempt->newton.iterations;
   }
   r.iterations = iterations;
   if (!attempt) {
@@ -263,9 +277,7 @@ solve_result solve(const transfer_problem& problem, const solver_options& option
   vecx nu = (problem.exhaust_velocity_mps / r.final_mass_kg) *
             (shooting.model().transition(problem.duration_s, 0.0).transpose().inverse() * costates.lambda0)
                 .head(problem.dimension);
-  const dual_solution polished = companion.maximize(umax_relaxed, 1e-4, options.dual_smoothing_end, &nu);
   double bound = companion.exact_value(nu, umax_relaxed);
-  if (polished.ok) bound = std::max(bound, companion.exact_value(polished.nu, umax_relaxed));
   if (dual.ok) bound = std::max(bound, companion.exact_value(dual.nu, umax_relaxed));
   r.dual_bound_mps = bound;
   r.optimality_gap = (r.delta_v_mps - bound) / r.delta_v_mps;

@@ -34,15 +34,15 @@ struct solver_options {
   double integration_abs_tol = 1e-12;       // > 0, on the scaled state
   double max_step_fraction = 1.0 / 32.0;    // max step as a fraction of the chief period, (0, 1]
   // Convex companion (model.md sec. 6).
-  int dual_quadrature_nodes_per_rev = 720;  // nodes per revolution of the dual quadrature, >= 64
-  double dual_smoothing_start = 0.3;        // initial softplus width eps, > 0
-  double dual_smoothing_end = 1e-5;         // final width, > 0 and <= start
+  int dual_quadrature_nodes_per_rev = 360;  // nodes per revolution of the dual quadrature, >= 64
+  double dual_smoothing_start = 0.1;        // initial softplus width eps, > 0
+  double dual_smoothing_end = 1e-3;         // final width, > 0 and <= start (the exact solve does the rest)
   // Verification thresholds: `converged` means all of these hold.
   double accept_terminal_error_m = 1e-3;    // max |X(tf) - Xf| component [m]
   double accept_mass_costate_error = 1e-9;  // |lambda_m(tf) - 1|
   double accept_primer_angle_rad = 1e-9;    // max angle between thrust and primer
   double accept_optimality_gap = 1e-3;      // (dv - dual bound) / dv
-  int verification_grid_per_rev = 2000;     // switching-function samples per revolution
+  int verification_grid_per_rev = 1000;     // switching-function samples per revolution
 
   // Throws std::invalid_argument naming the bad field (e.g. "solver.step_fraction_k1").
   void validate() const;
@@ -53,6 +53,9 @@ struct solver_options {
 struct costate_guess {
   vec6 lambda0 = vec6::Zero();  // out-of-plane entries ignored for planar problems
   double lambda_m0 = 1.0;
+  // Optional: a neighbour's minimiser of the reach problem (model.md sec. 6), which
+  // makes the minimum-thrust computation of a warm-started solve cheaper. Zero = none.
+  vec6 reach_direction = vec6::Zero();
 };
 
 // Each optimality check of a solution (issue 2, "verification of every answer").
@@ -90,9 +93,10 @@ struct solve_result {
   double solve_time_s = NAN;      // wall time of this solve [s]
   bool warm_started = false;      // whether a given guess was used
   verification_report checks;
+  vec6 reach_direction = vec6::Zero();  // minimiser behind min_thrust_N (for warm starts)
 
   // A guess that reproduces this solution (for warm starts).
-  costate_guess as_guess() const { return {lambda0, lambda_m0}; }
+  costate_guess as_guess() const { return {lambda0, lambda_m0, reach_direction}; }
 };
 
 // Solve one problem. With a guess, Newton starts from it and falls back to the
