@@ -64,3 +64,7 @@ add_test(NAME unit COMMAND roeopt_tests "[unit]")
 add_test(NAME numeric COMMAND roeopt_tests "[numeric]")
 add_test(NAME regression COMMAND roeopt_tests "[regression]")
 add_test(NAME cli COMMAND roeopt_tests "[cli]")
+
+# Benchmarks (not tests: timings flake on shared machines). scripts/bench-solve.sh runs it.
+add_executable(roeopt_bench_solve tests/bench/solve_bench.cpp)
+target_link_libraries(roeopt_bench_solve PRIVATE roeopt_lib)

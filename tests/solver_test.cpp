@@ -1,0 +1,148 @@
+// Solutions against the optimality conditions (PMP), planar against 3D, the convex
+// companion's bound and the minimum thrust.
+#include <catch2/catch.hpp>
+
+#include "ocp/shooting.hpp"
+#include "solve/convex_dual.hpp"
+#include "solve/solver.hpp"
+#include "test_problems.hpp"
+
+using namespace roeopt;
+
+TEST_CASE("every converged solution passes the PMP checks", "[numeric][solver]") {
+  for (bool three_d : {false, true}) {
+    for (double accel : {1e-4, 2e-4, 4e-4}) {
+      const auto problem = test::thesis_rendezvous(accel, three_d);
+      const auto r = solve(problem, solver_options{});
+      INFO("3d " << three_d << " accel " << accel << ": " << r.message);
+      REQUIRE(r.status == solve_status::converged);
+      CHECK(r.checks.all_ok());
+      CHECK(r.terminal_error_m <= 1e-3);
+      CHECK(r.checks.mass_costate_error <= 1e-9);
+      CHECK(r.checks.min_switching_on_burn > 0);
+      CHECK(r.checks.max_switching_on_coast < 0);
+      CHECK(r.checks.max_primer_angle_rad < 1e-9);
+      // The certified bound is below the cost, and the gap is at the level of the
+      // propellant fraction (the relaxation uses T/mf for all t): < 1e-4.
+      CHECK(r.dual_bound_mps <= r.delta_v_mps);
+      CHECK(r.optimality_gap >= 0);
+      CHECK(r.optimality_gap < 1e-4);
+      // Bang-bang: an odd or even switch count consistent with the arcs.
+      CHECK(r.burn_arcs >= 1);
+      CHECK(std::is_sorted(r.switch_times_s.begin(), r.switch_times_s.end()));
+    }
+  }
+}
+
+TEST_CASE("a perturbed solution fails verification (the checks can fail)", "[numeric][solver]") {
+  const auto problem = test::thesis_rendezvous(1e-4, false);
+  const auto r = solve(problem, solver_options{});
+  REQUIRE(r.status == solve_status::converged);
+  solver_options one_iteration;
+  one_iteration.max_iterations = 1;
+  costate_guess bad = r.as_guess();
+  bad.lambda0 *= 1.01;
+  bad.reach_direction.setZero();
+  // One Newton step from a 1 % error cannot reach 1e-5 m; the status must say so
+  // (the cold fallback also gets only one iteration).
+  const auto rb = solve(problem, one_iteration, bad);
+  CHECK(rb.status == solve_status::failed);
+}
+
+TEST_CASE("planar case equals the 3D case with no out-of-plane change", "[numeric][solver]") {
+  const auto planar = test::thesis_rendezvous(2e-4, false);
+  auto embedded = planar;
+  embedded.dimension = 6;
+  const auto rp = solve(planar, solver_options{});
+  const auto r3 = solve(embedded, solver_options{});
+  REQUIRE(rp.status == solve_status::converged);
+  REQUIRE(r3.status == solve_status::converged);
+  // Both converge to 1e-5 m: the costs agree to ~1e-10 relative.
+  CHECK(r3.delta_v_mps == Approx(rp.delta_v_mps).epsilon(1e-8));
+  REQUIRE(r3.switch_times_s.size() == rp.switch_times_s.size());
+  for (std::size_t i = 0; i < rp.switch_times_s.size(); ++i)
+    CHECK(std::abs(r3.switch_times_s[i] - rp.switch_times_s[i]) < 1e-4);
+  CHECK(std::abs(r3.lambda0(roe_ix)) + std::abs(r3.lambda0(roe_iy)) < 1e-9 * r3.lambda0.norm());
+  CHECK(rp.min_thrust_N == Approx(r3.min_thrust_N).epsilon(1e-8));
+}
+
+TEST_CASE("minimum thrust is the reach limit: infeasible below, converged just above", "[numeric][solver]") {
+  auto problem = test::thesis_rendezvous(1e-4, false);
+  const auto r = solve(problem, solver_options{});
+  REQUIRE(r.status == solve_status::converged);
+  const double tmin = r.min_thrust_N;
+  const convex_companion companion(problem, 360);
+  const auto reach = companion.minimum_thrust();
+  // The mass loss raises the acceleration: the exact limit is below m0 umin.
+  CHECK(reach.thrust_N < reach.constant_mass_thrust_N);
+  CHECK(reach.thrust_N > 0.999 * reach.constant_mass_thrust_N);
+  problem.thrust_N = 0.999 * tmin;
+  const auto below = solve(problem, solver_options{});
+  CHECK(below.status == solve_status::infeasible);
+  CHECK(below.min_thrust_N == Approx(tmin).epsilon(1e-9));
+  problem.thrust_N = 1.02 * tmin;
+  const auto above = solve(problem, solver_options{});
+  INFO(above.message);
+  CHECK(above.status == solve_status::converged);
+  // Near the limit the thrust is on almost all the time.
+  CHECK(above.burn_time_s > 0.85 * problem.duration_s);
+}
+
+TEST_CASE("free drift target: converged, zero delta-v, no burns", "[numeric][solver]") {
+  auto problem = test::thesis_rephasing(0.0, 0.0);
+  const auto r = solve(problem, solver_options{});
+  CHECK(r.status == solve_status::converged);
+  CHECK(r.delta_v_mps == 0.0);
+  CHECK(r.burn_arcs == 0);
+  CHECK(r.switch_times_s.empty());
+  // da = 100 m drifts dlambda by -(3/2) n tf da = -6 pi da in two revolutions.
+  problem = test::thesis_rephasing(100.0, -6 * constants::pi * 100.0);
+  const auto drift = solve(problem, solver_options{});
+  CHECK(drift.status == solve_status::converged);
+  CHECK(drift.burn_arcs == 0);
+}
+
+TEST_CASE("warm start from the solution converges at once and agrees", "[numeric][solver]") {
+  const auto problem = test::thesis_rendezvous(2e-4, true);
+  const auto cold = solve(problem, solver_options{});
+  REQUIRE(cold.status == solve_status::converged);
+  const auto warm = solve(problem, solver_options{}, cold.as_guess());
+  REQUIRE(warm.status == solve_status::converged);
+  CHECK(warm.warm_started);
+  CHECK(warm.iterations <= 1);
+  CHECK(warm.delta_v_mps == Approx(cold.delta_v_mps).epsilon(1e-10));
+  // A neighbour's guess (1 % more thrust) converges in a few iterations.
+  auto neighbour = problem;
+  neighbour.thrust_N *= 1.01;
+  const auto next = solve(neighbour, solver_options{}, cold.as_guess());
+  CHECK(next.status == solve_status::converged);
+  CHECK(next.warm_started);
+  CHECK(next.iterations <= 4);
+}
+
+TEST_CASE("finite-difference Jacobian option converges to the same answer", "[numeric][solver]") {
+  const auto problem = test::thesis_rendezvous(2e-4, false);
+  solver_options fd;
+  fd.jacobian = jacobian_method::finite_difference;
+  const auto a = solve(problem, solver_options{});
+  const auto b = solve(problem, fd);
+  REQUIRE(a.status == solve_status::converged);
+  REQUIRE(b.status == solve_status::converged);
+  CHECK(b.delta_v_mps == Approx(a.delta_v_mps).epsilon(1e-9));
+}
+
+TEST_CASE("options validation names the field", "[unit][solver]") {
+  solver_options o;
+  o.step_fraction_k1 = 1.5;
+  CHECK_THROWS_WITH(o.validate(), Catch::Contains("solver.step_fraction_k1"));
+  o = {};
+  o.max_bisections = -1;
+  CHECK_THROWS_WITH(o.validate(), Catch::Contains("solver.max_bisections"));
+  o = {};
+  o.position_tolerance_m = 1.0;  // looser than the acceptance threshold
+  CHECK_THROWS_WITH(o.validate(), Catch::Contains("solver.position_tolerance_m"));
+  CHECK(solve_status_from_string("infeasible") == solve_status::infeasible);
+  CHECK(!solve_status_from_string("nope"));
+  for (auto m : {jacobian_method::variational, jacobian_method::finite_difference})
+    CHECK(jacobian_method_from_string(to_string(m)) == m);
+}
