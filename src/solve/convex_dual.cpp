@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <boost/math/tools/roots.hpp>
 #include <cmath>
+#include <limits>
 
 #include "core/constants.hpp"
 
@@ -248,6 +249,23 @@ double convex_companion::burn_primer_integral(const vecx& nu_in) const {
     if (s > 1) integral += q.w[j] * s;
   }
   return integral;
+}
+
+int convex_companion::shortest_burn_nodes(const vecx& nu_in) const {
+  vec6 nu = vec6::Zero();
+  nu.head(m_nx) = nu_in;
+  const quadrature& q = *m_dual;
+  int shortest = std::numeric_limits<int>::max(), run = 0;
+  for (std::size_t j = 0; j < q.t.size(); ++j) {
+    if ((q.m[j].transpose() * nu).norm() > 1) {
+      ++run;
+    } else if (run > 0) {
+      shortest = std::min(shortest, run);
+      run = 0;
+    }
+  }
+  if (run > 0) shortest = std::min(shortest, run);
+  return shortest;
 }
 
 double convex_companion::minimize_weighted_reach(const std::vector<double>& weights, double delta_start,

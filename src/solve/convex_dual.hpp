@@ -43,6 +43,9 @@ class convex_companion {
   // integral over {|M^T nu| > 1} of |M^T nu| dt [s]: with lambda_m' = T|p|/m^2 it
   // gives lambda_m(0) ~ 1 - T/(c m0) * this (model.md sec. 6 scaling).
   double burn_primer_integral(const vecx& nu) const;
+  // Fewest consecutive quadrature nodes inside one burn arc ({|M^T nu| > 1}); a burn
+  // resolved by only a few nodes makes a poor guess of its switching times.
+  int shortest_burn_nodes(const vecx& nu) const;
   // Costates of the indirect problem from nu: lambda(t) = (m0/c) Phi(tf,t)^T nu.
   vec6 initial_costate(const vecx& nu) const;
   // Exact minimum thrust (model.md sec. 6 feasibility, with the mass decreasing as on

@@ -240,13 +240,20 @@ solve_result solve(const transfer_problem& problem, const solver_options& option
   dual_solution dual;
   for (int refinement = 0; refinement < 2 && (!attempt || !attempt->converged()); ++refinement) {
     const int nodes = options.dual_quadrature_nodes_per_rev * (refinement ? 4 : 1);
-    const double eps_end = options.dual_smoothing_end * (refinement ? 0.01 : 1.0);
     const convex_companion fine(problem, nodes);
     const convex_companion& used = refinement ? fine : companion;
-    const dual_solution trial = used.maximize(problem.initial_accel_mps2(), options.dual_smoothing_start,
-                                              std::min(eps_end, options.dual_smoothing_start));
+    // The refinement continues from the coarse optimum at the width where it stopped.
+    const dual_solution trial =
+        refinement && dual.ok
+            ? used.maximize(problem.initial_accel_mps2(), options.dual_smoothing_end, options.dual_smoothing_end * 0.01,
+                            &dual.nu)
+            : used.maximize(problem.initial_accel_mps2(), options.dual_smoothing_start,
+                            std::min(options.dual_smoothing_end * (refinement ? 0.01 : 1.0), options.dual_smoothing_start));
     if (!trial.ok) continue;
     dual = trial;
+    // A burn spanning fewer than 8 nodes is not resolved on this grid: go straight to the
+    // finer one rather than spend Newton iterations on a structure that may be wrong.
+    if (refinement == 0 && used.shortest_burn_nodes(trial.nu) < 8) continue;
     attempt = run_shooting(shooting, options, costates_from_dual(problem, used, trial.nu));
     iterations += attempt->newton.iterations;
   }
