@@ -46,7 +46,7 @@ struct exact_attempt {
 };
 
 exact_attempt run_shooting(const shooting_problem& shooting, const solver_options& options,
-                           const shooting_costates& start) {
+                           const shooting_costates& start, const newton_settings& settings) {
   const int k = shooting.unknown_count();
   vecx tolerances = vecx::Constant(k, options.position_tolerance_m);
   tolerances(k - 1) = options.mass_costate_tolerance;
@@ -61,7 +61,7 @@ exact_attempt run_shooting(const shooting_problem& shooting, const solver_option
     return e;
   };
   exact_attempt a;
-  a.newton = damped_newton(function, shooting.unknowns_from_costates(start), tolerances, newton_from(options));
+  a.newton = damped_newton(function, shooting.unknowns_from_costates(start), tolerances, settings);
   return a;
 }
 
@@ -168,6 +168,64 @@ void fill_from_evaluation(const transfer_problem& problem, const shooting_evalua
   r.terminal_error_m = r.terminal_error_vector_m.head(problem.dimension).lpNorm<Eigen::Infinity>();
 }
 
+// The exact indirect solve without thrust continuation: from the user's guess if any,
+// else (or if that fails) from the convex companion, then the monotone rescue.
+struct exact_search {
+  std::optional<exact_attempt> attempt;
+  dual_solution dual;
+  int iterations = 0;
+  bool warm_started = false;
+  bool converged() const { return attempt && attempt->converged(); }
+};
+
+exact_search search_exact(const transfer_problem& problem, const solver_options& options,
+                          const convex_companion& companion, const shooting_problem& shooting,
+                          const std::optional<costate_guess>& guess) {
+  exact_search s;
+  if (guess) {
+    shooting_costates start{guess->lambda0, guess->lambda_m0};
+    if (problem.planar()) start.lambda0.tail<2>().setZero();
+    s.attempt = run_shooting(shooting, options, start, newton_from(options));
+    s.iterations += s.attempt->newton.iterations;
+    s.warm_started = s.attempt->converged();
+  }
+  // Cold start: the companion on the configured quadrature and width; if a burn is
+  // resolved by fewer than 8 nodes (short arcs: high thrust, or a target near the free
+  // drift) or the exact solve does not converge from it, the companion is refined 4x
+  // in nodes and 10x in width, continuing from where it stopped, up to 4 times.
+  std::optional<shooting_costates> rescue_start;
+  int nodes = options.dual_quadrature_nodes_per_rev;
+  double eps_end = std::min(options.dual_smoothing_end, options.dual_smoothing_start);
+  const int max_refinements = 4;
+  for (int level = 0; level <= max_refinements && !s.converged(); ++level) {
+    const convex_companion refined(problem, nodes);
+    const convex_companion& used = level == 0 ? companion : refined;
+    const dual_solution trial =
+        s.dual.ok ? used.maximize(problem.initial_accel_mps2(), eps_end * 10, eps_end, &s.dual.nu)
+                  : used.maximize(problem.initial_accel_mps2(), options.dual_smoothing_start, eps_end);
+    nodes *= 4;
+    eps_end *= 0.1;
+    if (!trial.ok) continue;
+    s.dual = trial;
+    if (level < max_refinements && used.shortest_burn_nodes(trial.nu) < 8) continue;
+    const shooting_costates start = costates_from_dual(problem, used, trial.nu);
+    s.attempt = run_shooting(shooting, options, start, newton_from(options));
+    s.iterations += s.attempt->newton.iterations;
+    rescue_start = start;
+  }
+  // Rescue: near the reach limit or where a switching-function extremum grazes zero,
+  // arcs appear and vanish between full Newton steps and the K2 test lets the error
+  // cycle. A monotone variant (K2 = 1, up to 20 halvings) then still converges; the
+  // answer is verified exactly as any other.
+  if (s.attempt && !s.attempt->converged() && rescue_start) {
+    const newton_settings monotone{1.0, 1.0, 20, std::max(options.max_iterations, 100)};
+    auto rescued = run_shooting(shooting, options, *rescue_start, monotone);
+    s.iterations += rescued.newton.iterations;
+    if (rescued.converged()) s.attempt = std::move(rescued);
+  }
+  return s;
+}
+
 }  // namespace
 
 solve_result solve(const transfer_problem& problem, const solver_options& options,
@@ -223,47 +281,17 @@ solve_result solve(const transfer_problem& problem, const solver_options& option
     return r;
   }
 
-  // Exact indirect solve: from the user's guess if any, else (or if that fails)
-  // from the convex companion.
-  std::optional<exact_attempt> attempt;
-  int iterations = 0;
-  if (guess) {
-    shooting_costates start{guess->lambda0, guess->lambda_m0};
-    if (problem.planar()) start.lambda0.tail<2>().setZero();
-    attempt = run_shooting(shooting, options, start);
-    iterations += attempt->newton.iterations;
-    r.warm_started = attempt->converged();
-  }
-  // Cold start: the companion first on the configured quadrature and width, then, if the
-  // exact solve does not converge from it, on a 4x finer grid with a 100x narrower width:
-  // short burn arcs (high thrust) need the finer resolution to appear in the guess.
-  dual_solution dual;
-  for (int refinement = 0; refinement < 2 && (!attempt || !attempt->converged()); ++refinement) {
-    const int nodes = options.dual_quadrature_nodes_per_rev * (refinement ? 4 : 1);
-    const convex_companion fine(problem, nodes);
-    const convex_companion& used = refinement ? fine : companion;
-    // The refinement continues from the coarse optimum at the width where it stopped.
-    const dual_solution trial =
-        refinement && dual.ok
-            ? used.maximize(problem.initial_accel_mps2(), options.dual_smoothing_end, options.dual_smoothing_end * 0.01,
-                            &dual.nu)
-            : used.maximize(problem.initial_accel_mps2(), options.dual_smoothing_start,
-                            std::min(options.dual_smoothing_end * (refinement ? 0.01 : 1.0), options.dual_smoothing_start));
-    if (!trial.ok) continue;
-    dual = trial;
-    // A burn spanning fewer than 8 nodes is not resolved on this grid: go straight to the
-    // finer one rather than spend Newton iterations on a structure that may be wrong.
-    if (refinement == 0 && used.shortest_burn_nodes(trial.nu) < 8) continue;
-    attempt = run_shooting(shooting, options, costates_from_dual(problem, used, trial.nu));
-    iterations += attempt->newton.iterations;
-  }
-  r.iterations = iterations;
-  if (!attempt) {
+  const exact_search search = search_exact(problem, options, companion, shooting, guess);
+  r.iterations = search.iterations;
+  r.warm_started = search.warm_started;
+  if (!search.attempt) {
     r.status = solve_status::failed;
     r.message = "the convex companion did not give an initial guess";
     r.solve_time_s = elapsed();
     return r;
   }
+  const exact_attempt* attempt = &*search.attempt;
+  const dual_solution& dual = search.dual;
 
   const shooting_costates costates = shooting.costates_from_unknowns(attempt->newton.unknowns);
   r.lambda0 = costates.lambda0;
