@@ -1,0 +1,783 @@
+#include "io/case_config.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "core/constants.hpp"
+
+namespace roeopt {
+
+namespace {
+
+std::string format_what(const std::string& file, int line, const std::string& key, const std::string& rule) {
+  std::string out = file + ":" + std::to_string(line) + ": ";
+  if (!key.empty()) out += "key '" + key + "': ";
+  return out + rule;
+}
+
+// The file name used for values that came from `--set` overrides.
+const char* const override_source = "--set";
+
+// Shortest decimal form that reads back as the same double (at most %.17g), so the
+// resolved config re-parses to an identical case_config.
+std::string format_number(double value) {
+  char buffer[40];
+  for (int digits = 15; digits <= 17; ++digits) {
+    std::snprintf(buffer, sizeof buffer, "%.*g", digits, value);
+    if (std::strtod(buffer, nullptr) == value) break;
+  }
+  return buffer;
+}
+
+// ---------------------------------------------------------------- schema
+
+enum class value_kind { number, integer, number_list, word };
+
+struct key_spec {
+  const char* name;
+  value_kind kind;
+};
+
+struct section_spec {
+  const char* name;
+  bool required;
+  std::vector<key_spec> keys;
+};
+
+// Every key a config may hold (issue 2 contract). solver: mirrors solver_options field
+// by field, with the same names.
+const std::vector<section_spec>& schema() {
+  static const std::vector<section_spec> sections = {
+      {"chief",
+       true,
+       {{"semi_major_axis_km", value_kind::number},
+        {"altitude_km", value_kind::number},
+        {"eccentricity", value_kind::number},
+        {"inclination_deg", value_kind::number},
+        {"raan_deg", value_kind::number},
+        {"arg_perigee_deg", value_kind::number},
+        {"mean_anomaly_deg", value_kind::number}}},
+      {"deputy",
+       true,
+       {{"mass_kg", value_kind::number},
+        {"isp_s", value_kind::number},
+        {"thrust_N", value_kind::number},
+        {"thrust_accel_mps2", value_kind::number}}},
+      {"maneuver",
+       true,
+       {{"revolutions", value_kind::number},
+        {"duration_s", value_kind::number},
+        {"roe_initial_m", value_kind::number_list},
+        {"roe_final_m", value_kind::number_list}}},
+      {"solver",
+       false,
+       {{"step_fraction_k1", value_kind::number},
+        {"error_growth_k2", value_kind::number},
+        {"max_bisections", value_kind::integer},
+        {"max_iterations", value_kind::integer},
+        {"jacobian", value_kind::word},
+        {"position_tolerance_m", value_kind::number},
+        {"mass_costate_tolerance", value_kind::number},
+        {"integration_rel_tol", value_kind::number},
+        {"integration_abs_tol", value_kind::number},
+        {"max_step_fraction", value_kind::number},
+        {"dual_quadrature_nodes_per_rev", value_kind::integer},
+        {"dual_smoothing_start", value_kind::number},
+        {"dual_smoothing_end", value_kind::number},
+        {"accept_terminal_error_m", value_kind::number},
+        {"accept_mass_costate_error", value_kind::number},
+        {"accept_primer_angle_rad", value_kind::number},
+        {"accept_optimality_gap", value_kind::number},
+        {"verification_grid_per_rev", value_kind::integer}}},
+      {"output", false, {{"trajectory_samples", value_kind::integer}}},
+      {"guess",
+       false,
+       {{"lambda0", value_kind::number_list},
+        {"lambda_m0", value_kind::number},
+        {"reach_direction", value_kind::number_list}}},
+  };
+  return sections;
+}
+
+// Keys of which exactly one must be given; setting one by override drops the other.
+const std::vector<std::pair<std::string, std::string>>& exclusive_pairs() {
+  static const std::vector<std::pair<std::string, std::string>> pairs = {
+      {"chief.semi_major_axis_km", "chief.altitude_km"},
+      {"deputy.thrust_N", "deputy.thrust_accel_mps2"},
+      {"maneuver.revolutions", "maneuver.duration_s"},
+  };
+  return pairs;
+}
+
+const section_spec* find_section(const std::string& name) {
+  for (const auto& section : schema())
+    if (name == section.name) return &section;
+  return nullptr;
+}
+
+const key_spec* find_key(const section_spec& section, const std::string& name) {
+  for (const auto& key : section.keys)
+    if (name == key.name) return &key;
+  return nullptr;
+}
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t above = row[j];
+      const bool same = std::tolower(static_cast<unsigned char>(a[i - 1])) ==
+                        std::tolower(static_cast<unsigned char>(b[j - 1]));
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (same ? 0 : 1)});
+      diagonal = above;
+    }
+  }
+  return row[b.size()];
+}
+
+// "unknown key; did you mean X?" with the closest schema name, or the list of valid names.
+std::string unknown_key_rule(const std::string& name, const std::vector<std::string>& candidates,
+                             const std::string& where) {
+  std::string best;
+  std::size_t best_distance = std::string::npos;
+  for (const auto& candidate : candidates) {
+    const std::size_t d = edit_distance(name, candidate);
+    if (d < best_distance) {
+      best_distance = d;
+      best = candidate;
+    }
+  }
+  // Close enough to be a typo: a few edits, or a prefix ("thrust" for "thrust_N").
+  const std::size_t limit = std::max<std::size_t>(2, std::max(name.size(), best.size()) / 3);
+  for (const auto& candidate : candidates)
+    if (name.size() >= 3 && candidate.size() > name.size() && edit_distance(name, candidate.substr(0, name.size())) == 0) {
+      best = candidate;
+      best_distance = 0;
+      break;
+    }
+  if (!best.empty() && best_distance <= limit) return "unknown key in " + where + "; did you mean '" + best + "'?";
+  // A key put in the wrong section is also worth pointing at.
+  for (const auto& section : schema())
+    for (const auto& key : section.keys)
+      if (name == key.name) return "unknown key in " + where + "; did you mean '" + section.name + "." + name + "'?";
+  std::string list;
+  for (const auto& candidate : candidates) list += (list.empty() ? "" : ", ") + candidate;
+  return "unknown key in " + where + " (valid keys: " + list + ")";
+}
+
+std::vector<std::string> section_names() {
+  std::vector<std::string> names;
+  for (const auto& section : schema()) names.emplace_back(section.name);
+  return names;
+}
+
+std::vector<std::string> key_names(const section_spec& section) {
+  std::vector<std::string> names;
+  for (const auto& key : section.keys) names.emplace_back(key.name);
+  return names;
+}
+
+int line_of(const YAML::Node& node) {
+  if (!node.IsDefined()) return 0;
+  const YAML::Mark mark = node.Mark();
+  return mark.is_null() ? 0 : mark.line + 1;
+}
+
+std::string describe(const YAML::Node& node) {
+  if (!node.IsDefined() || node.IsNull()) return "nothing";
+  if (node.IsSequence()) return "a list";
+  if (node.IsMap()) return "a map";
+  if (node.Tag() == "!") return "the string \"" + node.Scalar() + "\"";
+  return node.Scalar();
+}
+
+// One path segment of "section.key[3]".
+struct key_path {
+  std::string section, key;
+  std::optional<std::size_t> index;
+  std::string text() const {
+    std::string out = section;
+    if (!key.empty()) out += "." + key;
+    if (index) out += "[" + std::to_string(*index) + "]";
+    return out;
+  }
+};
+
+}  // namespace
+
+config_error::config_error(std::string file, int line, std::string key, std::string rule)
+    : std::runtime_error(format_what(file, line, key, rule)),
+      m_file(std::move(file)),
+      m_key(std::move(key)),
+      m_rule(std::move(rule)),
+      m_line(line) {}
+
+// ---------------------------------------------------------------- document
+
+namespace {
+
+// What config_document holds (its private impl is this, so the decoder can read it).
+struct document_state {
+  std::string source_name;
+  YAML::Node root;
+  // Key paths changed by set(): errors about them (or inside them) cite "--set".
+  std::set<std::string> overridden;
+
+  bool is_overridden(const std::string& key) const {
+    for (const auto& path : overridden) {
+      if (key == path) return true;
+      if (key.size() > path.size() && key.compare(0, path.size(), path) == 0 &&
+          (key[path.size()] == '.' || key[path.size()] == '['))
+        return true;
+    }
+    return false;
+  }
+
+  [[noreturn]] void fail(const std::string& key, const YAML::Node& node, const std::string& rule) const {
+    if (is_overridden(key)) throw config_error(override_source, 0, key, rule);
+    throw config_error(source_name, line_of(node), key, rule);
+  }
+};
+
+// A map entry: its key node (for the line) and value.
+struct entry {
+  YAML::Node key, value;
+};
+
+class decoder {
+ public:
+  explicit decoder(const document_state& doc) : m_doc(doc) {}
+
+  case_config decode() const;
+
+ private:
+  // Checks that `node` is a map without duplicate or unknown keys; returns its entries.
+  std::map<std::string, entry> read_map(const YAML::Node& node, const std::string& path,
+                                        const std::vector<std::string>& allowed, const YAML::Node& anchor) const {
+    std::map<std::string, entry> out;
+    if (!node.IsDefined() || node.IsNull()) return out;  // `solver:` with nothing is an empty section
+    if (!node.IsMap())
+      m_doc.fail(path, node.IsDefined() ? node : anchor, "must be a map of keys (got " + describe(node) + ")");
+    for (auto it = node.begin(); it != node.end(); ++it) {
+      const YAML::Node key = it->first;
+      if (!key.IsScalar()) m_doc.fail(path, key, "keys must be plain names");
+      const std::string name = key.Scalar();
+      const std::string full = path.empty() ? name : path + "." + name;
+      // yaml-cpp 0.7 keeps both entries of a repeated key; operator[] would silently
+      // use the first, so repetition is an error here.
+      if (auto previous = out.find(name); previous != out.end())
+        m_doc.fail(full, key,
+                   "key given twice (first at line " + std::to_string(line_of(previous->second.key)) + ")");
+      if (std::find(allowed.begin(), allowed.end(), name) == allowed.end())
+        m_doc.fail(full, key, unknown_key_rule(name, allowed, path.empty() ? "the config" : "'" + path + "'"));
+      out[name] = entry{key, it->second};
+    }
+    return out;
+  }
+
+  // Where to point for a bad value: the value itself, or its key when the value is empty
+  // (an empty value's mark is the next token's, often on the next line).
+  static const YAML::Node& anchor(const entry& e) {
+    return e.value.IsDefined() && !e.value.IsNull() ? e.value : e.key;
+  }
+
+  double number(const entry& e, const std::string& path) const {
+    const YAML::Node& v = e.value;
+    if (!v.IsScalar() || v.Tag() == "!") m_doc.fail(path, anchor(e), "must be a number (got " + describe(v) + ")");
+    double value = 0;
+    try {
+      value = v.as<double>();
+    } catch (const YAML::Exception&) {
+      m_doc.fail(path, v, "must be a number (got " + describe(v) + ")");
+    }
+    if (!std::isfinite(value)) m_doc.fail(path, v, "must be finite (got " + v.Scalar() + ")");
+    return value;
+  }
+
+  int integer(const entry& e, const std::string& path) const {
+    const YAML::Node& v = e.value;
+    if (!v.IsScalar() || v.Tag() == "!") m_doc.fail(path, e.key, "must be an integer (got " + describe(v) + ")");
+    const std::string& text = v.Scalar();
+    long long parsed = 0;
+    const char* first = text.data() + (!text.empty() && text[0] == '+' ? 1 : 0);
+    const auto [end, error] = std::from_chars(first, text.data() + text.size(), parsed);
+    if (error != std::errc() || end != text.data() + text.size() || parsed < std::numeric_limits<int>::min() ||
+        parsed > std::numeric_limits<int>::max())
+      m_doc.fail(path, v, "must be an integer (got " + describe(v) + ")");
+    return static_cast<int>(parsed);
+  }
+
+  std::vector<double> number_list(const entry& e, const std::string& path) const {
+    const YAML::Node& v = e.value;
+    if (!v.IsSequence()) m_doc.fail(path, anchor(e), "must be a list of numbers (got " + describe(v) + ")");
+    std::vector<double> out;
+    for (std::size_t i = 0; i < v.size(); ++i)
+      out.push_back(number(entry{e.key, v[i]}, path + "[" + std::to_string(i) + "]"));
+    return out;
+  }
+
+  std::string word(const entry& e, const std::string& path) const {
+    const YAML::Node& v = e.value;
+    if (!v.IsScalar()) m_doc.fail(path, e.key, "must be a word (got " + describe(v) + ")");
+    return v.Scalar();
+  }
+
+  [[noreturn]] void fail_at(const std::map<std::string, entry>& section, const std::string& name,
+                            const std::string& path, const YAML::Node& anchor, const std::string& rule) const {
+    auto it = section.find(name);
+    m_doc.fail(path, it != section.end() ? it->second.key : anchor, rule);
+  }
+
+  // Exactly one of two alternative keys; returns which one (true: the first).
+  bool exactly_one(const std::map<std::string, entry>& section, const std::string& prefix, const std::string& first,
+                   const std::string& second, const YAML::Node& anchor) const {
+    const bool has_first = section.count(first) > 0, has_second = section.count(second) > 0;
+    if (has_first && has_second)
+      fail_at(section, second, prefix + "." + second, anchor,
+              "give exactly one of " + prefix + "." + first + " and " + prefix + "." + second + " (both given)");
+    if (!has_first && !has_second)
+      m_doc.fail(prefix + "." + first, anchor,
+                 "missing: give exactly one of " + prefix + "." + first + " and " + prefix + "." + second);
+    return has_first;
+  }
+
+  const document_state& m_doc;
+};
+
+// Entry of a top-level section (for its line), or an undefined one.
+YAML::Node section_key(const std::map<std::string, entry>& top, const std::string& name, const YAML::Node& root) {
+  auto it = top.find(name);
+  return it != top.end() ? it->second.key : root;
+}
+
+case_config decoder::decode() const {
+  const YAML::Node& root = m_doc.root;
+  if (!root.IsDefined() || root.IsNull()) throw config_error(m_doc.source_name, 1, "", "the config is empty");
+  if (!root.IsMap())
+    throw config_error(m_doc.source_name, line_of(root), "", "the config must be a map with sections chief, deputy, maneuver");
+  const auto top = read_map(root, "", section_names(), root);
+  for (const auto& section : schema())
+    if (section.required && !top.count(section.name))
+      m_doc.fail(section.name, root, std::string("missing required section '") + section.name + "'");
+
+  auto section_entries = [&](const char* name) {
+    const section_spec& spec = *find_section(name);
+    auto it = top.find(name);
+    if (it == top.end()) return std::map<std::string, entry>{};
+    return read_map(it->second.value, name, key_names(spec), it->second.key);
+  };
+  auto require_key = [&](const std::map<std::string, entry>& section, const std::string& section_name,
+                         const std::string& name) -> const entry& {
+    auto it = section.find(name);
+    if (it == section.end())
+      m_doc.fail(section_name + "." + name, section_key(top, section_name, root), "missing required key");
+    return it->second;
+  };
+  auto optional_number = [&](const std::map<std::string, entry>& section, const std::string& path,
+                             const std::string& name, double fallback) {
+    auto it = section.find(name);
+    return it == section.end() ? fallback : number(it->second, path + "." + name);
+  };
+
+  case_config config;
+  config.source_name = m_doc.source_name;
+  std::ostringstream yaml;  // resolved config, emitted alongside decoding (stable order)
+  yaml << "# Resolved roeopt config (every default filled in) from " << m_doc.source_name << "\n";
+
+  // chief
+  {
+    const auto chief = section_entries("chief");
+    const YAML::Node anchor = section_key(top, "chief", root);
+    const bool by_axis = exactly_one(chief, "chief", "semi_major_axis_km", "altitude_km", anchor);
+    double a_m = 0;
+    yaml << "chief:\n";
+    if (by_axis) {
+      const entry& e = chief.at("semi_major_axis_km");
+      const double a_km = number(e, "chief.semi_major_axis_km");
+      if (!(a_km > 0)) m_doc.fail("chief.semi_major_axis_km", e.value, "must be positive (got " + e.value.Scalar() + ")");
+      a_m = a_km * 1000.0;
+      if (a_m <= constants::earth_radius_m)
+        m_doc.fail("chief.semi_major_axis_km", e.value,
+                   "orbit below the Earth's surface: a = " + format_number(a_km) + " km <= R_E = 6378.137 km");
+      yaml << "  semi_major_axis_km: " << format_number(a_km) << "\n";
+    } else {
+      const entry& e = chief.at("altitude_km");
+      const double h_km = number(e, "chief.altitude_km");
+      if (!(h_km > 0))
+        m_doc.fail("chief.altitude_km", e.value,
+                   "orbit below the Earth's surface: altitude must be positive (got " + e.value.Scalar() + ")");
+      a_m = constants::earth_radius_m + h_km * 1000.0;
+      yaml << "  altitude_km: " << format_number(h_km) << "  # a = " << format_number(a_m / 1000.0) << " km\n";
+    }
+    chief_record& record = config.chief;
+    record.semi_major_axis_km = a_m / 1000.0;
+    record.eccentricity = optional_number(chief, "chief", "eccentricity", 0.0);
+    if (!(record.eccentricity >= 0 && record.eccentricity < 1))
+      fail_at(chief, "eccentricity", "chief.eccentricity", anchor,
+              "must be in [0, 1) (got " + format_number(record.eccentricity) + ")");
+    const double perigee_m = a_m * (1.0 - record.eccentricity);
+    if (perigee_m <= constants::earth_radius_m)
+      fail_at(chief, "eccentricity", "chief.eccentricity", anchor,
+              "orbit below the Earth's surface: perigee radius a(1-e) = " + format_number(perigee_m / 1000.0) +
+                  " km <= R_E = 6378.137 km");
+    record.inclination_deg = optional_number(chief, "chief", "inclination_deg", 0.0);
+    if (!(record.inclination_deg >= 0 && record.inclination_deg <= 180))
+      fail_at(chief, "inclination_deg", "chief.inclination_deg", anchor,
+              "must be in [0, 180] (got " + format_number(record.inclination_deg) + ")");
+    record.raan_deg = optional_number(chief, "chief", "raan_deg", 0.0);
+    record.arg_perigee_deg = optional_number(chief, "chief", "arg_perigee_deg", 0.0);
+    record.mean_anomaly_deg = optional_number(chief, "chief", "mean_anomaly_deg", 0.0);
+    yaml << "  eccentricity: " << format_number(record.eccentricity) << "\n"
+         << "  inclination_deg: " << format_number(record.inclination_deg) << "\n"
+         << "  raan_deg: " << format_number(record.raan_deg) << "\n"
+         << "  arg_perigee_deg: " << format_number(record.arg_perigee_deg) << "\n"
+         << "  mean_anomaly_deg: " << format_number(record.mean_anomaly_deg) << "\n";
+    // theta = omega + M (model.md sec. 2); the model ignores e (near-circular, sec. 3).
+    config.problem.chief = chief_orbit::from_semi_major_axis(
+        a_m, (record.arg_perigee_deg + record.mean_anomaly_deg) * constants::deg);
+  }
+
+  // deputy
+  {
+    const auto deputy = section_entries("deputy");
+    const YAML::Node anchor = section_key(top, "deputy", root);
+    auto positive = [&](const std::string& name) {
+      const entry& e = require_key(deputy, "deputy", name);
+      const double value = number(e, "deputy." + name);
+      if (!(value > 0)) m_doc.fail("deputy." + name, e.value, "must be positive (got " + e.value.Scalar() + ")");
+      return value;
+    };
+    const double mass_kg = positive("mass_kg");
+    const double isp_s = positive("isp_s");
+    const bool by_force = exactly_one(deputy, "deputy", "thrust_N", "thrust_accel_mps2", anchor);
+    yaml << "deputy:\n"
+         << "  mass_kg: " << format_number(mass_kg) << "\n"
+         << "  isp_s: " << format_number(isp_s) << "\n";
+    config.problem.mass_kg = mass_kg;
+    config.problem.exhaust_velocity_mps = isp_s * constants::g0;  // c = Isp g0 (model.md sec. 1)
+    if (by_force) {
+      config.problem.thrust_N = positive("thrust_N");
+      yaml << "  thrust_N: " << format_number(config.problem.thrust_N) << "\n";
+    } else {
+      const double accel = positive("thrust_accel_mps2");
+      config.problem.thrust_N = accel * mass_kg;  // acceleration at the initial mass
+      yaml << "  thrust_accel_mps2: " << format_number(accel) << "  # thrust " << format_number(config.problem.thrust_N)
+           << " N\n";
+    }
+  }
+
+  // maneuver
+  {
+    const auto maneuver = section_entries("maneuver");
+    const YAML::Node anchor = section_key(top, "maneuver", root);
+    const bool by_revs = exactly_one(maneuver, "maneuver", "revolutions", "duration_s", anchor);
+    yaml << "maneuver:\n";
+    const double n = config.problem.chief.mean_motion_rad_s;
+    if (by_revs) {
+      const entry& e = maneuver.at("revolutions");
+      const double revs = number(e, "maneuver.revolutions");
+      if (!(revs > 0)) m_doc.fail("maneuver.revolutions", e.value, "must be positive (got " + e.value.Scalar() + ")");
+      config.problem.duration_s = revs * constants::two_pi / n;  // tf = revolutions 2 pi / n
+      yaml << "  revolutions: " << format_number(revs) << "  # duration " << format_number(config.problem.duration_s)
+           << " s\n";
+    } else {
+      const entry& e = maneuver.at("duration_s");
+      config.problem.duration_s = number(e, "maneuver.duration_s");
+      if (!(config.problem.duration_s > 0))
+        m_doc.fail("maneuver.duration_s", e.value, "must be positive (got " + e.value.Scalar() + ")");
+      yaml << "  duration_s: " << format_number(config.problem.duration_s) << "\n";
+    }
+    const entry& initial = require_key(maneuver, "maneuver", "roe_initial_m");
+    const entry& final = require_key(maneuver, "maneuver", "roe_final_m");
+    const auto x0 = number_list(initial, "maneuver.roe_initial_m");
+    const auto xf = number_list(final, "maneuver.roe_final_m");
+    if (x0.size() != 4 && x0.size() != 6)
+      m_doc.fail("maneuver.roe_initial_m", initial.value,
+                 "must have 4 (planar) or 6 (3D) entries (got " + std::to_string(x0.size()) + ")");
+    if (xf.size() != 4 && xf.size() != 6)
+      m_doc.fail("maneuver.roe_final_m", final.value,
+                 "must have 4 (planar) or 6 (3D) entries (got " + std::to_string(xf.size()) + ")");
+    if (x0.size() != xf.size())
+      m_doc.fail("maneuver.roe_final_m", final.value,
+                 "must have as many entries as maneuver.roe_initial_m (" + std::to_string(xf.size()) + " vs " +
+                     std::to_string(x0.size()) + ")");
+    config.problem.dimension = static_cast<int>(x0.size());
+    auto emit_list = [&](const char* name, const std::vector<double>& values, vec6& target) {
+      target = vec6::Zero();  // planar: out-of-plane entries stay zero
+      yaml << "  " << name << ": [";
+      for (std::size_t i = 0; i < values.size(); ++i) {
+        target[static_cast<Eigen::Index>(i)] = values[i];
+        yaml << (i ? ", " : "") << format_number(values[i]);
+      }
+      yaml << "]\n";
+    };
+    emit_list("roe_initial_m", x0, config.problem.roe_initial_m);
+    emit_list("roe_final_m", xf, config.problem.roe_final_m);
+  }
+
+  // solver: every field of solver_options by its name
+  {
+    const auto solver = section_entries("solver");
+    solver_options& options = config.solver;
+    const std::vector<std::pair<const char*, double solver_options::*>> doubles = {
+        {"step_fraction_k1", &solver_options::step_fraction_k1},
+        {"error_growth_k2", &solver_options::error_growth_k2},
+        {"position_tolerance_m", &solver_options::position_tolerance_m},
+        {"mass_costate_tolerance", &solver_options::mass_costate_tolerance},
+        {"integration_rel_tol", &solver_options::integration_rel_tol},
+        {"integration_abs_tol", &solver_options::integration_abs_tol},
+        {"max_step_fraction", &solver_options::max_step_fraction},
+        {"dual_smoothing_start", &solver_options::dual_smoothing_start},
+        {"dual_smoothing_end", &solver_options::dual_smoothing_end},
+        {"accept_terminal_error_m", &solver_options::accept_terminal_error_m},
+        {"accept_mass_costate_error", &solver_options::accept_mass_costate_error},
+        {"accept_primer_angle_rad", &solver_options::accept_primer_angle_rad},
+        {"accept_optimality_gap", &solver_options::accept_optimality_gap},
+    };
+    const std::vector<std::pair<const char*, int solver_options::*>> integers = {
+        {"max_bisections", &solver_options::max_bisections},
+        {"max_iterations", &solver_options::max_iterations},
+        {"dual_quadrature_nodes_per_rev", &solver_options::dual_quadrature_nodes_per_rev},
+        {"verification_grid_per_rev", &solver_options::verification_grid_per_rev},
+    };
+    for (const auto& [name, member] : doubles)
+      if (auto it = solver.find(name); it != solver.end()) options.*member = number(it->second, std::string("solver.") + name);
+    for (const auto& [name, member] : integers)
+      if (auto it = solver.find(name); it != solver.end())
+        options.*member = integer(it->second, std::string("solver.") + name);
+    if (auto it = solver.find("jacobian"); it != solver.end()) {
+      const std::string text = word(it->second, "solver.jacobian");
+      const auto method = jacobian_method_from_string(text);
+      if (!method)
+        m_doc.fail("solver.jacobian", it->second.value,
+                   "must be variational or finite_difference (got " + describe(it->second.value) + ")");
+      options.jacobian = *method;
+    }
+    try {
+      options.validate();
+    } catch (const std::invalid_argument& error) {
+      // validate() names the field first: "solver.step_fraction_k1: must be in (0, 1]".
+      std::string message = error.what();
+      std::string key = "solver";
+      std::string rule = message;
+      const auto colon = message.find(':');
+      if (message.rfind("solver.", 0) == 0 && colon != std::string::npos) {
+        key = message.substr(0, colon);
+        rule = message.substr(colon + 1);
+        rule.erase(0, rule.find_first_not_of(' '));
+      }
+      const std::string field = key.size() > 7 ? key.substr(7) : "";
+      fail_at(solver, field, key, section_key(top, "solver", root), rule);
+    }
+    // Emitted in the order of solver_options (solver.hpp).
+    yaml << "solver:\n";
+    auto emit_double = [&](const char* name) {
+      for (const auto& [field, member] : doubles)
+        if (std::string(field) == name) yaml << "  " << name << ": " << format_number(options.*member) << "\n";
+    };
+    auto emit_int = [&](const char* name) {
+      for (const auto& [field, member] : integers)
+        if (std::string(field) == name) yaml << "  " << name << ": " << options.*member << "\n";
+    };
+    for (const auto& key : find_section("solver")->keys) {
+      if (key.kind == value_kind::number) emit_double(key.name);
+      else if (key.kind == value_kind::integer) emit_int(key.name);
+      else yaml << "  " << key.name << ": " << to_string(options.jacobian) << "\n";
+    }
+  }
+
+  // output
+  {
+    const auto output = section_entries("output");
+    if (auto it = output.find("trajectory_samples"); it != output.end()) {
+      const int samples = integer(it->second, "output.trajectory_samples");
+      if (samples < 2 || samples > 10'000'000)
+        m_doc.fail("output.trajectory_samples", it->second.value,
+                   "must be between 2 and 10000000 (got " + it->second.value.Scalar() + ")");
+      config.output.trajectory_samples = samples;
+    }
+    yaml << "output:\n  trajectory_samples: " << config.output.trajectory_samples << "\n";
+  }
+
+  // guess: costates at t = 0 in the normalisation of model.md sec. 4
+  if (top.count("guess")) {
+    const auto guess = section_entries("guess");
+    const entry& lambda = require_key(guess, "guess", "lambda0");
+    const auto values = number_list(lambda, "guess.lambda0");
+    const std::size_t dim = static_cast<std::size_t>(config.problem.dimension);
+    if (values.size() != 6 && !(values.size() == 4 && dim == 4))
+      m_doc.fail("guess.lambda0", lambda.value,
+                 std::string("must have ") + (dim == 4 ? "4 or 6" : "6") + " entries for a " +
+                     (dim == 4 ? "planar" : "3D") + " case (got " + std::to_string(values.size()) + ")");
+    costate_guess g;
+    g.lambda0 = vec6::Zero();
+    for (std::size_t i = 0; i < values.size(); ++i) g.lambda0[static_cast<Eigen::Index>(i)] = values[i];
+    g.lambda_m0 = optional_number(guess, "guess", "lambda_m0", 1.0);
+    std::vector<double> reach;
+    if (auto it = guess.find("reach_direction"); it != guess.end()) {
+      reach = number_list(it->second, "guess.reach_direction");
+      if (reach.size() != 6)
+        m_doc.fail("guess.reach_direction", it->second.value,
+                   "must have 6 entries (got " + std::to_string(reach.size()) + ")");
+      for (std::size_t i = 0; i < 6; ++i) g.reach_direction[static_cast<Eigen::Index>(i)] = reach[i];
+    }
+    config.guess = g;
+    auto emit = [&](const char* name, const std::vector<double>& list) {
+      yaml << "  " << name << ": [";
+      for (std::size_t i = 0; i < list.size(); ++i) yaml << (i ? ", " : "") << format_number(list[i]);
+      yaml << "]\n";
+    };
+    yaml << "guess:\n";
+    emit("lambda0", values);
+    yaml << "  lambda_m0: " << format_number(g.lambda_m0) << "\n";
+    if (!reach.empty()) emit("reach_direction", reach);
+  }
+
+  try {
+    config.problem.validate();
+  } catch (const std::invalid_argument& error) {
+    throw config_error(m_doc.source_name, 0, "", error.what());
+  }
+  config.resolved_yaml = yaml.str();
+  return config;
+}
+
+// "maneuver.roe_final_m[1]" -> {maneuver, roe_final_m, 1}, checked against the schema.
+key_path parse_key_path(const std::string& text) {
+  auto bad = [&](const std::string& rule) -> key_path { throw config_error(override_source, 0, text, rule); };
+  key_path out;
+  std::string rest = text;
+  const auto bracket = rest.find('[');
+  if (bracket != std::string::npos) {
+    const auto close = rest.find(']', bracket);
+    if (close == std::string::npos || close + 1 != rest.size()) return bad("malformed index (expected name[N])");
+    const std::string digits = rest.substr(bracket + 1, close - bracket - 1);
+    std::size_t index = 0;
+    const auto [end, error] = std::from_chars(digits.data(), digits.data() + digits.size(), index);
+    if (digits.empty() || error != std::errc() || end != digits.data() + digits.size())
+      return bad("malformed index '" + digits + "' (expected a non-negative integer)");
+    out.index = index;
+    rest = rest.substr(0, bracket);
+  }
+  const auto dot = rest.find('.');
+  if (dot == std::string::npos) return bad("expected section.key (e.g. deputy.thrust_N)");
+  out.section = rest.substr(0, dot);
+  out.key = rest.substr(dot + 1);
+  const section_spec* section = find_section(out.section);
+  if (!section) return bad(unknown_key_rule(out.section, section_names(), "the config"));
+  const key_spec* key = find_key(*section, out.key);
+  if (!key) return bad(unknown_key_rule(out.key, key_names(*section), "'" + out.section + "'"));
+  if (out.index && key->kind != value_kind::number_list) return bad("not a list: no index allowed");
+  return out;
+}
+
+}  // namespace
+
+struct config_document::impl : document_state {};
+
+config_document config_document::load_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw config_error(path, 0, "", "cannot read the file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw config_error(path, 0, "", "cannot read the file");
+  return parse(text.str(), path);
+}
+
+config_document config_document::parse(const std::string& text, const std::string& source_name) {
+  config_document doc;
+  doc.m_impl = std::make_shared<impl>();
+  doc.m_impl->source_name = source_name;
+  try {
+    doc.m_impl->root = YAML::Load(text);
+  } catch (const YAML::ParserException& error) {
+    throw config_error(source_name, error.mark.is_null() ? 0 : error.mark.line + 1, "",
+                       "YAML syntax error: " + error.msg);
+  } catch (const YAML::Exception& error) {
+    throw config_error(source_name, error.mark.is_null() ? 0 : error.mark.line + 1, "",
+                       std::string("cannot read YAML: ") + error.what());
+  }
+  return doc;
+}
+
+void config_document::set(const std::string& key_path_text, const std::string& value_yaml) {
+  const key_path path = parse_key_path(key_path_text);
+  YAML::Node value;
+  try {
+    value = YAML::Load(value_yaml);
+  } catch (const YAML::Exception& error) {
+    throw config_error(override_source, 0, key_path_text, "malformed value '" + value_yaml + "': " + error.msg);
+  }
+  if (!value.IsDefined() || value.IsNull())
+    throw config_error(override_source, 0, key_path_text, "empty value (expected key.path=value)");
+  // The document is shared by copies (shared_ptr); an override edits a private copy.
+  // Node::operator= would write through to the shared node, so the clone is bound with reset().
+  auto edited = std::make_shared<impl>();
+  edited->source_name = m_impl->source_name;
+  edited->overridden = m_impl->overridden;
+  edited->root.reset(YAML::Clone(m_impl->root));
+  YAML::Node& root = edited->root;
+  if (!root.IsDefined() || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+  if (!root.IsMap()) throw config_error(m_impl->source_name, 1, "", "the config must be a map");
+  YAML::Node section = root[path.section];
+  if (!section.IsDefined() || section.IsNull()) {
+    section = YAML::Node(YAML::NodeType::Map);
+    root[path.section] = section;
+  }
+  if (!section.IsMap())
+    throw config_error(m_impl->source_name, line_of(section), path.section, "must be a map of keys");
+  if (path.index) {
+    YAML::Node list = section[path.key];
+    if (!list.IsDefined() || !list.IsSequence())
+      throw config_error(override_source, 0, key_path_text, "no list '" + path.section + "." + path.key + "' to index");
+    if (*path.index >= list.size())
+      throw config_error(override_source, 0, key_path_text,
+                         "index out of range (the list has " + std::to_string(list.size()) + " entries)");
+    list[*path.index] = value;
+  } else {
+    section[path.key] = value;
+    // Setting one key of an exclusive pair replaces the other ("--set deputy.thrust_accel_mps2=2e-4").
+    const std::string full = path.section + "." + path.key;
+    for (const auto& [first, second] : exclusive_pairs()) {
+      const std::string other = full == first ? second : full == second ? first : std::string();
+      if (!other.empty()) section.remove(other.substr(other.find('.') + 1));
+    }
+  }
+  edited->overridden.insert(path.text());
+  m_impl = edited;
+}
+
+void config_document::apply_override(const std::string& assignment) {
+  const auto equals = assignment.find('=');
+  if (equals == std::string::npos || equals == 0)
+    throw config_error(override_source, 0, assignment, "expected key.path=value");
+  std::string key = assignment.substr(0, equals);
+  key.erase(key.find_last_not_of(" \t") + 1);
+  key.erase(0, key.find_first_not_of(" \t"));
+  set(key, assignment.substr(equals + 1));
+}
+
+case_config config_document::resolve() const { return decoder(*m_impl).decode(); }
+
+const std::string& config_document::source_name() const { return m_impl->source_name; }
+
+case_config load_case_config(const std::string& path, const std::vector<std::string>& overrides) {
+  config_document doc = config_document::load_file(path);
+  for (const auto& assignment : overrides) doc.apply_override(assignment);
+  return doc.resolve();
+}
+
+}  // namespace roeopt

@@ -1,0 +1,218 @@
+#include "io/json_report.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+#include "roeopt_version.hpp"
+
+namespace roeopt {
+
+namespace {
+
+std::string json_number(double value) {
+  if (!std::isfinite(value)) return "null";
+  char buffer[40];
+  std::snprintf(buffer, sizeof buffer, "%.17g", value);
+  return buffer;
+}
+
+std::string json_string(const std::string& text) {
+  std::string out = "\"";
+  for (const char ch : text) {
+    const auto byte = static_cast<unsigned char>(ch);
+    switch (ch) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\r': out += "\\r"; break;
+      case '\t': out += "\\t"; break;
+      default:
+        if (byte < 0x20) {
+          char buffer[8];
+          std::snprintf(buffer, sizeof buffer, "\\u%04x", static_cast<unsigned>(byte));
+          out += buffer;
+        } else {
+          out += ch;  // UTF-8 passes through
+        }
+    }
+  }
+  return out + "\"";
+}
+
+std::string json_array(const double* values, std::size_t n) {
+  std::string out = "[";
+  for (std::size_t i = 0; i < n; ++i) {
+    if (i) out += ',';
+    out += json_number(values[i]);
+  }
+  return out + "]";
+}
+
+// Builds `{"k":v,...}` in insertion order.
+class json_object {
+ public:
+  json_object& raw(const std::string& key, const std::string& value) {
+    if (!m_text.empty()) m_text += ',';
+    m_text += json_string(key);
+    m_text += ':';
+    m_text += value;
+    return *this;
+  }
+  json_object& number(const std::string& key, double value) { return raw(key, json_number(value)); }
+  json_object& integer(const std::string& key, long long value) { return raw(key, std::to_string(value)); }
+  json_object& boolean(const std::string& key, bool value) { return raw(key, value ? "true" : "false"); }
+  json_object& string(const std::string& key, const std::string& value) { return raw(key, json_string(value)); }
+  std::string str() const { return "{" + m_text + "}"; }
+
+ private:
+  std::string m_text;
+};
+
+std::string yes_no(bool ok) { return ok ? "ok" : "FAILED"; }
+
+}  // namespace
+
+std::string to_json(const case_config& config, const solve_result& result) {
+  json_object checks;
+  const verification_report& c = result.checks;
+  checks.number("terminal_error_m", c.terminal_error_m)
+      .number("mass_costate_error", c.mass_costate_error)
+      .number("min_switching_on_burn", c.min_switching_on_burn)
+      .number("max_switching_on_coast", c.max_switching_on_coast)
+      .number("switching_scale", c.switching_scale)
+      .number("max_primer_angle_rad", c.max_primer_angle_rad)
+      .number("max_switch_residual_s", c.max_switch_residual_s)
+      .boolean("terminal_ok", c.terminal_ok)
+      .boolean("mass_costate_ok", c.mass_costate_ok)
+      .boolean("switching_ok", c.switching_ok)
+      .boolean("primer_ok", c.primer_ok)
+      .boolean("gap_ok", c.gap_ok)
+      .boolean("all_ok", c.all_ok());
+
+  vec6 lambda0 = result.lambda0;
+  if (config.problem.planar()) lambda0.tail<2>().setZero();  // issue 2: zeros out of plane
+  json_object out;
+  out.string("status", to_string(result.status))
+      .string("message", result.message)
+      .number("delta_v_mps", result.delta_v_mps)
+      .number("propellant_kg", result.propellant_kg)
+      .number("final_mass_kg", result.final_mass_kg)
+      .number("burn_time_s", result.burn_time_s)
+      .integer("burn_arcs", result.burn_arcs)
+      .raw("switch_times_s", json_array(result.switch_times_s.data(), result.switch_times_s.size()))
+      .number("terminal_error_m", result.terminal_error_m)
+      .raw("lambda0", json_array(lambda0.data(), 6))
+      .number("lambda_m0", result.lambda_m0)
+      .number("min_thrust_N", result.min_thrust_N)
+      .number("dual_bound_mps", result.dual_bound_mps)
+      .number("optimality_gap", result.optimality_gap)
+      .integer("iterations", result.iterations)
+      .number("solve_time_s", result.solve_time_s)
+      .number("thrust_N", config.problem.thrust_N)
+      .number("mass_kg", config.problem.mass_kg)
+      .number("duration_s", config.problem.duration_s)
+      .integer("dimension", config.problem.dimension)
+      .boolean("thrust_on_at_start", result.thrust_on_at_start)
+      .raw("terminal_error_vector_m", json_array(result.terminal_error_vector_m.data(), 6))
+      .boolean("warm_started", result.warm_started)
+      .raw("reach_direction", json_array(result.reach_direction.data(), 6))
+      .raw("checks", checks.str())
+      .string("config_file", config.source_name)
+      .string("roeopt_version", std::string(version_string) + " (" + git_commit + ")");
+  return out.str();
+}
+
+std::string to_human_report(const case_config& config, const solve_result& r) {
+  const transfer_problem& p = config.problem;
+  std::ostringstream out;
+  out << std::setprecision(6);
+  out << config.source_name << ": " << to_string(r.status);
+  if (!r.message.empty()) out << " (" << r.message << ")";
+  out << "\n";
+  out << "  thrust           " << p.thrust_N << " N (" << p.initial_accel_mps2() << " m/s^2 at " << p.mass_kg
+      << " kg), minimum feasible " << r.min_thrust_N << " N\n";
+  if (r.status != solve_status::infeasible) {
+    out << "  delta-v          " << std::setprecision(7) << r.delta_v_mps << " m/s" << std::setprecision(6)
+        << "   dual bound " << r.dual_bound_mps << " m/s   gap " << r.optimality_gap << "\n";
+    out << "  propellant       " << r.propellant_kg << " kg   final mass " << std::setprecision(9) << r.final_mass_kg
+        << std::setprecision(6) << " kg\n";
+    out << "  burn             " << r.burn_arcs << " arcs, " << r.burn_time_s << " s of " << p.duration_s
+        << " s; thrust " << (r.thrust_on_at_start ? "on" : "off") << " at start\n";
+    out << "  switch times     ";
+    if (r.switch_times_s.empty()) out << "none";
+    for (std::size_t i = 0; i < r.switch_times_s.size(); ++i)
+      out << (i ? ", " : "") << std::fixed << std::setprecision(3) << r.switch_times_s[i];
+    out << std::defaultfloat << std::setprecision(6) << (r.switch_times_s.empty() ? "\n" : " s\n");
+    out << "  terminal error   " << r.terminal_error_m << " m (max over ROE components)\n";
+    const verification_report& c = r.checks;
+    out << "  checks           terminal " << yes_no(c.terminal_ok) << ", lambda_m(tf) " << yes_no(c.mass_costate_ok)
+        << " (" << c.mass_costate_error << "), switching " << yes_no(c.switching_ok) << ", primer "
+        << yes_no(c.primer_ok) << " (" << c.max_primer_angle_rad << " rad), gap " << yes_no(c.gap_ok) << "\n";
+    out << "  costates         lambda0 = [";
+    const int dim = p.dimension;
+    for (int i = 0; i < dim; ++i) out << (i ? ", " : "") << r.lambda0[i];
+    out << "], lambda_m0 = " << std::setprecision(12) << r.lambda_m0 << std::setprecision(6) << "\n";
+  }
+  out << "  iterations       " << r.iterations << " in " << r.solve_time_s << " s ("
+      << (r.warm_started ? "warm start" : "cold start") << ")\n";
+  return out.str();
+}
+
+costate_guess read_guess_json(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw config_error(path, 0, "", "cannot read the guess file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  YAML::Node root;
+  try {
+    root = YAML::Load(text.str());  // JSON is YAML
+  } catch (const YAML::Exception& error) {
+    throw config_error(path, error.mark.is_null() ? 0 : error.mark.line + 1, "", "not valid JSON: " + error.msg);
+  }
+  if (!root.IsMap()) throw config_error(path, 1, "", "expected the JSON object of `roeopt solve --json`");
+  auto read_number = [&](const YAML::Node& node, const std::string& key) {
+    const int line = node.IsDefined() && !node.Mark().is_null() ? node.Mark().line + 1 : 0;
+    double value = 0;
+    try {
+      if (!node.IsScalar()) throw YAML::Exception(YAML::Mark::null_mark(), "not a number");
+      value = node.as<double>();
+    } catch (const YAML::Exception&) {
+      throw config_error(path, line, key, "must be a number");
+    }
+    if (!std::isfinite(value)) throw config_error(path, line, key, "must be finite");
+    return value;
+  };
+  const YAML::Node lambda = root["lambda0"];
+  if (!lambda.IsDefined()) throw config_error(path, 1, "lambda0", "missing (is this a `roeopt solve --json` output?)");
+  if (!lambda.IsSequence() || (lambda.size() != 4 && lambda.size() != 6))
+    throw config_error(path, 1, "lambda0", "must be a list of 4 or 6 numbers");
+  costate_guess guess;
+  guess.lambda0 = vec6::Zero();
+  for (std::size_t i = 0; i < lambda.size(); ++i)
+    guess.lambda0[static_cast<Eigen::Index>(i)] = read_number(lambda[i], "lambda0[" + std::to_string(i) + "]");
+  const YAML::Node lambda_m = root["lambda_m0"];
+  if (!lambda_m.IsDefined()) throw config_error(path, 1, "lambda_m0", "missing");
+  guess.lambda_m0 = read_number(lambda_m, "lambda_m0");
+  // Optional: speeds up the minimum-thrust computation of the warm-started solve.
+  const YAML::Node reach = root["reach_direction"];
+  if (reach.IsDefined() && reach.IsSequence() && reach.size() == 6) {
+    bool finite = true;
+    vec6 direction;
+    for (std::size_t i = 0; i < 6; ++i) {
+      const YAML::Node& v = reach[i];
+      double value = NAN;
+      if (v.IsScalar() && v.Scalar() != "null") value = read_number(v, "reach_direction[" + std::to_string(i) + "]");
+      finite = finite && std::isfinite(value);
+      direction[static_cast<Eigen::Index>(i)] = value;
+    }
+    if (finite) guess.reach_direction = direction;
+  }
+  return guess;
+}
+
+}  // namespace roeopt

@@ -1,0 +1,178 @@
+// The roeopt executable: exit codes, nothing written on bad input, --set, --json, --out.
+#include <catch2/catch.hpp>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "io/hdf5_file.hpp"
+#include "io/json_report.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string configs = std::string(ROEOPT_SOURCE_DIR) + "/configs/";
+
+struct run_result {
+  int exit_code = -1;
+  std::string out;  // stdout; stderr goes to `err`
+  std::string err;
+};
+
+fs::path scratch_dir() {
+  const fs::path dir = fs::temp_directory_path() / ("roeopt-cli-test-" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// Runs `roeopt ARGS` through the shell, capturing stdout and stderr.
+run_result run_roeopt(const std::string& args) {
+  const fs::path dir = scratch_dir();
+  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
+  const std::string command =
+      std::string("'") + ROEOPT_BINARY + "' " + args + " >'" + out.string() + "' 2>'" + err.string() + "'";
+  const int status = std::system(command.c_str());
+  run_result result;
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  result.out = read_text(out);
+  result.err = read_text(err);
+  return result;
+}
+
+fs::path write_file(const std::string& name, const std::string& text) {
+  const fs::path path = scratch_dir() / name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+bool has_key(const std::string& json, const std::string& key) {
+  return json.find("\"" + key + "\":") != std::string::npos;
+}
+
+}  // namespace
+
+TEST_CASE("cli: a bad config exits 65 and writes nothing", "[cli]") {
+  std::string text = read_text(configs + "case-b-planar-12.7.yaml");
+  text.replace(text.find("mass_kg: 350"), 12, "mass_kg: -350");
+  const fs::path config = write_file("bad.yaml", text);
+  const fs::path h5 = scratch_dir() / "bad.h5";
+  fs::remove(h5);
+  const auto r = run_roeopt("solve '" + config.string() + "' --json --out '" + h5.string() + "'");
+  CHECK(r.exit_code == 65);
+  CHECK(r.out.empty());
+  CHECK_THAT(r.err, Catch::Contains("bad.yaml:") && Catch::Contains("deputy.mass_kg") &&
+                        Catch::Contains("must be positive"));
+  CHECK_FALSE(fs::exists(h5));
+  for (const auto& entry : fs::directory_iterator(scratch_dir()))
+    CHECK(entry.path().filename().string().find("bad.h5") == std::string::npos);
+}
+
+TEST_CASE("cli: bad --set and syntax errors exit 65", "[cli]") {
+  auto r = run_roeopt("solve '" + configs + "case-b-planar-12.7.yaml' --set deputy.thrust=1");
+  CHECK(r.exit_code == 65);
+  CHECK_THAT(r.err, Catch::Contains("--set") && Catch::Contains("did you mean 'thrust_N'?"));
+  const fs::path broken = write_file("broken.yaml", "chief: [1, 2\n");
+  r = run_roeopt("solve '" + broken.string() + "'");
+  CHECK(r.exit_code == 65);
+  CHECK_THAT(r.err, Catch::Contains("YAML syntax error"));
+  r = run_roeopt("solve '" + (scratch_dir() / "missing.yaml").string() + "'");
+  CHECK(r.exit_code == 65);
+  r = run_roeopt("solve '" + configs + "case-b-planar-12.7.yaml' --guess-from '" + broken.string() + "'");
+  CHECK(r.exit_code == 65);
+}
+
+TEST_CASE("cli: bad usage exits 2", "[cli]") {
+  CHECK(run_roeopt("solve '" + configs + "case-b-planar-12.7.yaml' --no-such-flag").exit_code == 2);
+  CHECK(run_roeopt("solve").exit_code == 2);
+  CHECK(run_roeopt("").exit_code == 2);
+  CHECK(run_roeopt("no-such-command").exit_code == 2);
+  CHECK(run_roeopt("solve --help").exit_code == 0);
+}
+
+TEST_CASE("cli: --json prints one object with the issue's keys", "[cli]") {
+  const auto r = run_roeopt("solve '" + configs + "case-b-planar-12.7.yaml' --json");
+  CHECK(r.exit_code == 0);
+  REQUIRE(!r.out.empty());
+  CHECK(r.out.front() == '{');
+  CHECK(r.out.find('\n') == r.out.size() - 1);  // one line
+  for (const char* key : {"status", "message", "delta_v_mps", "propellant_kg", "final_mass_kg", "burn_time_s",
+                          "burn_arcs", "switch_times_s", "terminal_error_m", "lambda0", "lambda_m0", "min_thrust_N",
+                          "dual_bound_mps", "optimality_gap", "iterations", "solve_time_s", "checks"})
+    CHECK(has_key(r.out, key));
+  CHECK_THAT(r.out, Catch::Contains("\"status\":\"converged\""));
+  // It reads back as a guess (lambda0 has 6 entries even for this planar case).
+  const fs::path json = write_file("prev.json", r.out);
+  const auto guess = roeopt::read_guess_json(json.string());
+  CHECK(guess.lambda0[4] == 0);
+  CHECK(guess.lambda_m0 > 0.9);
+  // ... and warm-starts the next solve.
+  const auto warm = run_roeopt("solve '" + configs + "case-b-planar-25.4.yaml' --json --guess-from '" + json.string() + "'");
+  CHECK(warm.exit_code == 0);
+}
+
+TEST_CASE("cli: --set overrides values, list elements included", "[cli]") {
+  const auto r = run_roeopt("solve '" + configs +
+                        "case-b-planar-12.7.yaml' --json --set deputy.thrust_N=0.07 --set 'maneuver.roe_final_m[1]=-4000'");
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.out, Catch::Contains("\"thrust_N\":0.070000000000000007"));
+  // An override before the positional does not swallow it.
+  const auto before = run_roeopt("solve --set deputy.thrust_N=0.07 '" + configs + "case-b-planar-12.7.yaml' --json");
+  CHECK(before.exit_code == 0);
+  CHECK_THAT(before.out, Catch::Contains("\"thrust_N\":0.070000000000000007"));
+}
+
+TEST_CASE("cli: --out writes the solution with units", "[cli]") {
+  const fs::path h5 = scratch_dir() / "b.h5";
+  const auto r = run_roeopt("solve '" + configs + "case-b-planar-12.7.yaml' --out '" + h5.string() +
+                        "' --set output.trajectory_samples=50");
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.out, Catch::Contains("converged"));
+  REQUIRE(fs::exists(h5));
+  roeopt::hdf5_reader in(h5.string());
+  for (const char* name : {"t_s", "arg_latitude_rad", "roe_m", "mass_kg", "thrust_on", "alpha_rad", "beta_rad",
+                           "switching_function", "hill_m"}) {
+    const std::string path = std::string("/trajectory/") + name;
+    INFO(path);
+    CHECK(in.exists(path));
+    CHECK(in.string_attribute(path, "units").has_value());
+  }
+  CHECK(in.shape("/trajectory/roe_m").at(1) == 6);
+  CHECK(in.shape("/trajectory/hill_m").at(1) == 3);
+  CHECK(in.shape("/trajectory/t_s").at(0) >= 50);
+  CHECK(in.read_doubles("/switch_times_s").size() == 6);
+  CHECK(in.read_string("/summary/status") == "converged");
+  CHECK_THAT(in.read_string("/config"), Catch::Contains("trajectory_samples: 50"));
+  CHECK(in.string_attribute("/", "git_commit").has_value());
+  CHECK(in.number_attribute("/", "schema_version") == std::optional<double>(1));
+}
+
+TEST_CASE("cli: an infeasible case exits 3 and stores no trajectory", "[cli]") {
+  const fs::path h5 = scratch_dir() / "literal.h5";
+  const auto r = run_roeopt("solve '" + configs + "case-b-planar-literal-12.7mN.yaml' --json --out '" + h5.string() + "'");
+  CHECK(r.exit_code == 3);
+  CHECK_THAT(r.out, Catch::Contains("\"status\":\"infeasible\""));
+  REQUIRE(fs::exists(h5));
+  roeopt::hdf5_reader in(h5.string());
+  CHECK_FALSE(in.exists("/trajectory"));
+  CHECK(in.read_string("/summary/status") == "infeasible");
+  CHECK(in.read_doubles("/summary/min_thrust_N").at(0) > 0.0127);
+}
+
+TEST_CASE("cli: an unwritable output exits 74", "[cli]") {
+  const auto r = run_roeopt("solve '" + configs + "case-b-planar-12.7.yaml' --out /nonexistent-dir/x.h5");
+  CHECK(r.exit_code == 74);
+  CHECK_THAT(r.err, Catch::Contains("/nonexistent-dir/x.h5"));
+  fs::remove_all(scratch_dir());
+}
