@@ -1,0 +1,486 @@
+// roeopt sweep / merge / inspect (issue 3).
+#include <signal.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <optional>
+#include <sstream>
+
+#include "app/commands.hpp"
+#include "io/sweep_config.hpp"
+#include "io/sweep_table.hpp"
+#include "roeopt_version.hpp"
+#include "sweep/parallel.hpp"
+#include "sweep/sweep_grid.hpp"
+#include "sweep/sweep_runner.hpp"
+
+namespace roeopt::app {
+
+namespace {
+
+constexpr int exit_interrupted = 130;  // 128 + SIGINT, what shells expect after Ctrl-C
+
+std::atomic<bool> g_stop{false};
+
+extern "C" void on_stop_signal(int) {
+  g_stop.store(true);
+  static const char note[] = "\nroeopt: stopping after the points in progress (press Ctrl-C again to kill)\n";
+  [[maybe_unused]] const auto ignored = ::write(STDERR_FILENO, note, sizeof note - 1);
+}
+
+// SIGINT and SIGTERM (what SLURM sends at a time limit) stop the sweep between points;
+// SA_RESETHAND makes a second signal kill as usual.
+class stop_signals {
+ public:
+  stop_signals() {
+    struct sigaction action {};
+    action.sa_handler = on_stop_signal;
+    sigemptyset(&action.sa_mask);
+    action.sa_flags = SA_RESETHAND;
+    sigaction(SIGINT, &action, &m_old_int);
+    sigaction(SIGTERM, &action, &m_old_term);
+  }
+  ~stop_signals() {
+    sigaction(SIGINT, &m_old_int, nullptr);
+    sigaction(SIGTERM, &m_old_term, nullptr);
+  }
+  stop_signals(const stop_signals&) = delete;
+  stop_signals& operator=(const stop_signals&) = delete;
+
+ private:
+  struct sigaction m_old_int {}, m_old_term {};
+};
+
+std::string format_duration(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0) return "--:--";
+  const auto s = static_cast<long long>(seconds + 0.5);
+  char buffer[32];
+  if (s >= 3600)
+    std::snprintf(buffer, sizeof buffer, "%lld:%02lld:%02lld", s / 3600, (s / 60) % 60, s % 60);
+  else
+    std::snprintf(buffer, sizeof buffer, "%lld:%02lld", s / 60, s % 60);
+  return buffer;
+}
+
+std::string format_number(double value, int digits = 6) {
+  char buffer[40];
+  std::snprintf(buffer, sizeof buffer, "%.*g", digits, value);
+  return buffer;
+}
+
+// Progress on stderr: a single rewritten line on a terminal, a log line every few
+// seconds otherwise (so batch logs stay readable).
+class progress_printer {
+ public:
+  enum class mode { bar, log, none };
+  progress_printer(mode how, std::int64_t already_done) : m_mode(how), m_start_done(already_done) {}
+
+  void update(const sweep::run_counts& counts, bool final = false) {
+    if (m_mode == mode::none) return;
+    const auto now = std::chrono::steady_clock::now();
+    const double since_print = std::chrono::duration<double>(now - m_last_print).count();
+    const double interval = m_mode == mode::bar ? 0.2 : 10.0;
+    if (!final && since_print < interval && m_printed) return;
+    m_last_print = now;
+    m_printed = true;
+    const double elapsed = std::chrono::duration<double>(now - m_start).count();
+    const auto fresh = counts.done - m_start_done;
+    const double rate = elapsed > 0 ? static_cast<double>(fresh) / elapsed : 0.0;
+    const double eta = rate > 0 ? static_cast<double>(counts.total - counts.done) / rate : NAN;
+    std::ostringstream line;
+    line << counts.done << "/" << counts.total << " points";
+    if (counts.total > 0)
+      line << " (" << format_number(100.0 * static_cast<double>(counts.done) / static_cast<double>(counts.total), 3)
+           << "%)";
+    line << "  converged " << counts.converged << "  infeasible " << counts.infeasible << "  failed "
+         << counts.failed << "  " << format_number(rate, 3) << " points/s  "
+         << (final ? "elapsed " + format_duration(elapsed) : "ETA " + format_duration(eta));
+    if (m_mode == mode::bar) {
+      std::cerr << "\r" << line.str() << "\033[K" << (final ? "\n" : "") << std::flush;
+    } else {
+      std::cerr << "sweep: " << line.str() << std::endl;
+    }
+  }
+
+ private:
+  mode m_mode;
+  std::int64_t m_start_done;
+  bool m_printed = false;
+  std::chrono::steady_clock::time_point m_start = std::chrono::steady_clock::now();
+  std::chrono::steady_clock::time_point m_last_print = m_start;
+};
+
+struct sweep_options {
+  std::string file;
+  int threads = 0;
+  std::string out;
+  bool resume = false;
+  bool retry_failed = false;
+  bool dry_run = false;
+  std::string shard;
+  std::string progress = "auto";
+};
+
+std::string default_shard_path(const std::string& output, int k, int n) {
+  std::filesystem::path path(output);
+  const std::string stem = path.extension() == ".h5" ? path.stem().string() : path.filename().string();
+  return (path.parent_path() / (stem + ".shard-" + std::to_string(k) + "-of-" + std::to_string(n) + ".h5")).string();
+}
+
+void print_plan(const sweep_definition& sweep, const sweep::continuation_plan& plan, const sweep::id_range& range,
+                int k, int n, const std::string& out) {
+  std::cout << "sweep " << sweep.source_path << ": " << sweep.size() << " points (";
+  const auto shape = sweep.shape();
+  for (std::size_t d = 0; d < shape.size(); ++d) std::cout << (d ? " x " : "") << shape[d];
+  std::cout << "), hash " << sweep.hash << "\n";
+  std::cout << "base: " << sweep.base_path << "\n";
+  for (std::size_t d = 0; d < sweep.dimensions.size(); ++d)
+    for (const auto& p : sweep.dimensions[d].parameters)
+      std::cout << "axis " << d << ": " << p.name << " [" << p.units << "] " << p.values.size() << " values, "
+                << format_number(p.values.front(), 10) << " .. " << format_number(p.values.back(), 10) << "\n";
+  std::size_t chains = 0;
+  for (const auto& stage : plan.stages()) chains += stage.size();
+  std::cout << "warm-start plan: root point " << plan.root() << ", " << plan.stages().size() << " stages, " << chains
+            << " chains\n";
+  if (n > 1)
+    std::cout << "shard " << k << "/" << n << ": points " << range.begin << " .. " << range.end - 1 << " ("
+              << range.size() << " points)\n";
+  std::cout << "output: " << out << " (journal " << journal_path_for(out) << ")\n";
+}
+
+int run_sweep(const sweep_options& opt) {
+  sweep_definition sweep;
+  try {
+    sweep = load_sweep_file(opt.file);
+  } catch (const config_error& e) {
+    std::cerr << "roeopt sweep: " << e.what() << "\n";
+    return exit_bad_config;
+  }
+  int shard_k = 1, shard_n = 1;
+  if (!opt.shard.empty()) {
+    char tail = 0;
+    if (std::sscanf(opt.shard.c_str(), "%d/%d%c", &shard_k, &shard_n, &tail) != 2 || shard_n < 1 || shard_k < 1 ||
+        shard_k > shard_n) {
+      std::cerr << "roeopt sweep: --shard '" << opt.shard << "' must be K/N with 1 <= K <= N\n";
+      return exit_usage;
+    }
+    if (shard_n > sweep.size()) {
+      std::cerr << "roeopt sweep: --shard " << opt.shard << ": more shards than the " << sweep.size() << " points\n";
+      return exit_usage;
+    }
+  }
+  std::string out = opt.out;
+  if (out.empty()) {
+    if (sweep.output_path.empty()) {
+      std::cerr << "roeopt sweep: " << opt.file << ": no `output:` in the sweep file and no --out\n";
+      return exit_usage;
+    }
+    out = shard_n > 1 ? default_shard_path(sweep.output_path, shard_k, shard_n) : sweep.output_path;
+  }
+
+  const sweep::sweep_grid grid(sweep.shape());
+  const sweep::continuation_plan plan(grid);
+  const sweep::id_range range = sweep::shard_range(grid.size(), shard_k, shard_n);
+
+  // Every point becomes a validated problem before anything is solved: a typo in an
+  // axis is exit 65 now, not 10,000 failed rows later.
+  struct point_case {
+    transfer_problem problem;
+    solver_options solver;
+  };
+  std::vector<point_case> cases;
+  std::optional<sweep_expander> expander;
+  try {
+    expander.emplace(sweep);
+    cases.resize(static_cast<std::size_t>(grid.size()));
+    sweep::parallel_for(grid.size(), opt.threads, [&](std::int64_t id) {
+      auto config = expander->point_config(id);
+      cases[static_cast<std::size_t>(id)] = {config.problem, config.solver};
+    });
+  } catch (const config_error& e) {
+    std::cerr << "roeopt sweep: " << e.what() << "\n";
+    return exit_bad_config;
+  }
+
+  if (opt.dry_run) {
+    print_plan(sweep, plan, range, shard_k, shard_n, out);
+    std::cout << "all " << grid.size() << " point configs are valid; nothing solved (--dry-run)\n";
+    return exit_converged;
+  }
+
+  table_header header;
+  header.sweep_hash = sweep.hash;
+  header.total_points = grid.size();
+  header.shape = sweep.shape();
+  for (std::size_t d = 0; d < sweep.dimensions.size(); ++d)
+    for (const auto& p : sweep.dimensions[d].parameters) header.axes.push_back({p.name, d, p.values, p.units});
+  header.shard_index = shard_k;
+  header.shard_count = shard_n;
+  header.sweep_yaml = sweep.resolved_yaml;
+  header.base_yaml = sweep.base_text;
+
+  journal_header jheader{sweep.hash, grid.size(), shard_k, shard_n, roeopt::version_string};
+  const std::string jpath = journal_path_for(out);
+  std::vector<std::optional<sweep::point_row>> rows(static_cast<std::size_t>(range.size()));
+  std::unique_ptr<sweep_journal> journal;
+  const auto changed = [&](const std::string& what, const std::string& hash, std::int64_t total, int k, int n) {
+    if (hash != sweep.hash || total != grid.size())
+      return "refusing to resume: " + what + " was written for a different sweep (hash " + hash + ", now " +
+             sweep.hash + "): the sweep file or its base config changed since. Restore them, or delete " + what +
+             " to start over.";
+    if (k != shard_k || n != shard_n)
+      return "refusing to resume: " + what + " belongs to shard " + std::to_string(k) + "/" + std::to_string(n) +
+             ", not " + std::to_string(shard_k) + "/" + std::to_string(shard_n) + ".";
+    return std::string();
+  };
+  const auto keep = [&](const sweep::point_row& row) {
+    if (!range.contains(row.point_id)) return;
+    rows[static_cast<std::size_t>(row.point_id - range.begin)] = row;
+  };
+  try {
+    const bool have_journal = std::filesystem::exists(jpath);
+    if (!opt.resume && have_journal) {
+      std::cerr << "roeopt sweep: " << jpath << " exists (an interrupted run?): rerun with --resume to complete it, "
+                << "or delete it to start over\n";
+      return exit_usage;
+    }
+    if (opt.resume && have_journal) {
+      const auto contents = sweep_journal::read(jpath);
+      const auto why = changed(jpath, contents.header.sweep_hash, contents.header.total_points,
+                               contents.header.shard_index, contents.header.shard_count);
+      if (!why.empty()) {
+        std::cerr << "roeopt sweep: " << why << "\n";
+        return exit_bad_config;
+      }
+      if (contents.dropped_bytes > 0)
+        std::cerr << "roeopt sweep: dropped a torn record (" << contents.dropped_bytes << " bytes) at the end of "
+                  << jpath << "\n";
+      for (const auto& row : contents.rows) keep(row);
+      journal = sweep_journal::reopen(jpath, contents);
+    } else if (opt.resume && std::filesystem::exists(out)) {
+      // A finished file: nothing to resume unless failed rows are to be retried.
+      auto table = read_table(out);
+      const auto why = changed(out, table.header.sweep_hash, table.header.total_points, table.header.shard_index,
+                               table.header.shard_count);
+      if (!why.empty()) {
+        std::cerr << "roeopt sweep: " << why << "\n";
+        return exit_bad_config;
+      }
+      for (const auto& row : table.rows) keep(row);
+      const bool complete = std::all_of(rows.begin(), rows.end(), [](const auto& r) { return r.has_value(); });
+      const bool any_failed = std::any_of(rows.begin(), rows.end(), [](const auto& r) {
+        return r && r->status == sweep::point_status::failed;
+      });
+      if (complete && !(opt.retry_failed && any_failed)) {
+        std::cerr << "roeopt sweep: " << out << " is complete; nothing to do\n";
+        return exit_converged;
+      }
+      journal = sweep_journal::create(jpath, jheader);
+      for (const auto& row : rows)
+        if (row) journal->append(*row);
+      journal->sync();
+    } else {
+      if (opt.resume) std::cerr << "roeopt sweep: nothing to resume (no " << jpath << " or " << out << "); starting\n";
+      std::filesystem::path parent = std::filesystem::path(out).parent_path();
+      if (!parent.empty()) std::filesystem::create_directories(parent);
+      journal = sweep_journal::create(jpath, jheader);
+    }
+  } catch (const sweep_file_error& e) {
+    std::cerr << "roeopt sweep: " << e.what() << "\n";
+    return exit_io_error;
+  } catch (const std::filesystem::filesystem_error& e) {
+    std::cerr << "roeopt sweep: " << e.what() << "\n";
+    return exit_io_error;
+  }
+
+  sweep::sweep_runner runner(plan, range);
+  std::int64_t already = 0;
+  for (const auto& row : rows) {
+    if (!row) continue;
+    if (opt.retry_failed && row->status == sweep::point_status::failed) continue;
+    runner.add_known(*row);
+    ++already;
+  }
+
+  progress_printer::mode how = progress_printer::mode::log;
+  if (opt.progress == "bar" || (opt.progress == "auto" && ::isatty(STDERR_FILENO))) how = progress_printer::mode::bar;
+  if (opt.progress == "none") how = progress_printer::mode::none;
+  progress_printer progress(how, already);
+
+  sweep::runner_callbacks callbacks;
+  callbacks.solve = [&cases](std::int64_t id, const std::optional<costate_guess>& guess) {
+    const auto& c = cases[static_cast<std::size_t>(id)];
+    return solve(c.problem, c.solver, guess);
+  };
+  callbacks.record = [&](const sweep::point_row& row) {
+    journal->append(row);
+    keep(row);
+  };
+  callbacks.progress = [&](const sweep::run_counts& counts) { progress.update(counts); };
+
+  g_stop.store(false);
+  sweep::run_outcome outcome;
+  const auto started = std::chrono::steady_clock::now();
+  try {
+    const stop_signals signals;
+    sweep::runner_options options;
+    options.threads = opt.threads;
+    options.stop = &g_stop;
+    outcome = runner.run(callbacks, options);
+    journal->sync();
+  } catch (const sweep_file_error& e) {
+    std::cerr << "\nroeopt sweep: " << e.what() << "\nthe journal " << jpath
+              << " holds every point recorded so far; free space and rerun with --resume\n";
+    return exit_io_error;
+  }
+  progress.update(outcome.counts, true);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+
+  if (outcome.interrupted) {
+    journal.reset();
+    std::cerr << "interrupted: " << outcome.counts.done << " of " << outcome.counts.total
+              << " points done; rerun with --resume\n";
+    return exit_interrupted;
+  }
+
+  sweep_table table;
+  table.header = header;
+  table.header.threads = outcome.threads;
+  for (auto& row : rows) table.rows.push_back(std::move(*row));
+  try {
+    write_table(out, table);
+    journal.reset();
+    std::filesystem::remove(jpath);
+  } catch (const std::exception& e) {
+    std::cerr << "roeopt sweep: " << e.what() << "\nthe journal " << jpath << " is kept; rerun with --resume\n";
+    return exit_io_error;
+  }
+  const auto& c = outcome.counts;
+  std::cout << "wrote " << out << ": " << c.total << " points (converged " << c.converged << ", infeasible "
+            << c.infeasible << ", failed " << c.failed << "), " << c.solved_now << " solved now";
+  if (c.helpers > 0) std::cout << " (+" << c.helpers << " warm-start ancestors outside the shard)";
+  std::cout << " in " << format_number(wall, 3) << " s on " << outcome.threads << " threads\n";
+  // The table is written either way; failed rows need attention, so say so in the code.
+  return c.failed > 0 ? exit_not_converged : exit_converged;
+}
+
+int run_inspect(const std::string& path) {
+  sweep_table table;
+  try {
+    table = read_table(path);
+  } catch (const sweep_file_error& e) {
+    std::cerr << "roeopt inspect: " << e.what() << "\n";
+    return exit_io_error;
+  }
+  const auto& h = table.header;
+  std::cout << path << ": roeopt sweep table, roeopt " << h.roeopt_version << " (" << h.git_commit << "), created "
+            << h.created_utc << ", " << h.threads << " threads\n";
+  std::cout << "grid ";
+  for (std::size_t d = 0; d < h.shape.size(); ++d) std::cout << (d ? " x " : "") << h.shape[d];
+  std::cout << " = " << h.total_points << " points; " << table.rows.size() << " rows";
+  if (h.shard_count > 1)
+    std::cout << " (shard " << h.shard_index << "/" << h.shard_count << ")";
+  else if (static_cast<std::int64_t>(table.rows.size()) == h.total_points)
+    std::cout << " (complete)";
+  std::cout << "; sweep hash " << h.sweep_hash << "\n";
+  for (const auto& axis : h.axes)
+    std::cout << "axis " << axis.dimension << ": " << axis.name << " [" << axis.units << "] " << axis.values.size()
+              << " values, " << format_number(axis.values.front(), 10) << " .. "
+              << format_number(axis.values.back(), 10) << "\n";
+  std::map<sweep::point_status, std::int64_t> by_status;
+  double dv_min = INFINITY, dv_max = -INFINITY, prop_min = INFINITY, prop_max = -INFINITY, time_sum = 0, time_max = 0;
+  double warm_iterations = 0, cold_iterations = 0;
+  std::int64_t warm = 0, cold = 0;
+  for (const auto& row : table.rows) {
+    ++by_status[row.status];
+    if (std::isfinite(row.solve_time_s)) {
+      time_sum += row.solve_time_s;
+      time_max = std::max(time_max, row.solve_time_s);
+    }
+    if (row.status != sweep::point_status::converged) continue;
+    dv_min = std::min(dv_min, row.delta_v_mps);
+    dv_max = std::max(dv_max, row.delta_v_mps);
+    prop_min = std::min(prop_min, row.propellant_kg);
+    prop_max = std::max(prop_max, row.propellant_kg);
+    (row.warm_start_from >= 0 ? warm_iterations : cold_iterations) += row.iterations;
+    ++(row.warm_start_from >= 0 ? warm : cold);
+  }
+  std::cout << "status: converged " << by_status[sweep::point_status::converged] << ", infeasible "
+            << by_status[sweep::point_status::infeasible] << ", failed " << by_status[sweep::point_status::failed]
+            << "\n";
+  if (by_status[sweep::point_status::converged] > 0) {
+    std::cout << "delta_v_mps (converged): " << format_number(dv_min) << " .. " << format_number(dv_max) << "\n";
+    std::cout << "propellant_kg (converged): " << format_number(prop_min) << " .. " << format_number(prop_max)
+              << "\n";
+    std::cout << "Newton iterations (converged): warm-started " << warm << " points, mean "
+              << format_number(warm ? warm_iterations / static_cast<double>(warm) : NAN, 3) << "; cold " << cold
+              << " points, mean " << format_number(cold ? cold_iterations / static_cast<double>(cold) : NAN, 3)
+              << "\n";
+  }
+  std::cout << "solve time: " << format_number(time_sum, 4) << " s summed over points, mean "
+            << format_number(table.rows.empty() ? 0 : 1e3 * time_sum / static_cast<double>(table.rows.size()), 3)
+            << " ms, max " << format_number(1e3 * time_max, 3) << " ms\n";
+  const auto first_failed = std::find_if(table.rows.begin(), table.rows.end(),
+                                         [](const auto& r) { return r.status == sweep::point_status::failed; });
+  if (first_failed != table.rows.end())
+    std::cout << "first failed point " << first_failed->point_id << ": " << first_failed->message << "\n";
+  return exit_converged;
+}
+
+int run_merge(const std::string& out, const std::vector<std::string>& shards) {
+  try {
+    const auto merged = merge_tables(shards);
+    write_table(out, merged);
+    std::cout << "merged " << shards.size() << " shard files into " << out << ": " << merged.rows.size()
+              << " points\n";
+    return exit_converged;
+  } catch (const sweep_file_error& e) {
+    std::cerr << "roeopt merge: " << e.what() << "\n";
+    const std::string what = e.what();
+    // Inconsistent shards are a data error; unreadable files an I/O error.
+    return what.rfind("refusing", 0) == 0 ? exit_bad_config : exit_io_error;
+  }
+}
+
+}  // namespace
+
+command_runner register_sweep(CLI::App& app) {
+  auto opt = std::make_shared<sweep_options>();
+  auto* sub = app.add_subcommand("sweep", "Solve every point of a sweep file into an HDF5 cost table");
+  sub->add_option("file", opt->file, "sweep file (YAML)")->required()->check(CLI::ExistingFile);
+  sub->add_option("--threads", opt->threads, "OpenMP threads (default: all cores)")->check(CLI::PositiveNumber);
+  sub->add_option("--out", opt->out, "output HDF5 file (default: the sweep file's output)");
+  auto* resume = sub->add_flag("--resume", opt->resume, "complete an interrupted run from its journal");
+  sub->add_flag("--retry-failed", opt->retry_failed, "with --resume: solve failed rows again")->needs(resume);
+  sub->add_flag("--dry-run", opt->dry_run, "validate and expand every point, print the plan, solve nothing");
+  sub->add_option("--shard", opt->shard, "solve only shard K of N (1-based), e.g. 2/8");
+  sub->add_option("--progress", opt->progress, "progress on stderr")
+      ->check(CLI::IsMember({"auto", "bar", "log", "none"}));
+  return [opt] { return run_sweep(*opt); };
+}
+
+command_runner register_merge(CLI::App& app) {
+  auto out = std::make_shared<std::string>();
+  auto shards = std::make_shared<std::vector<std::string>>();
+  auto* sub = app.add_subcommand("merge", "Join the shard files of one sweep (each point exactly once)");
+  sub->add_option("out", *out, "merged HDF5 file")->required();
+  sub->add_option("shards", *shards, "shard files")->required()->check(CLI::ExistingFile);
+  return [out, shards] { return run_merge(*out, *shards); };
+}
+
+command_runner register_inspect(CLI::App& app) {
+  auto path = std::make_shared<std::string>();
+  auto* sub = app.add_subcommand("inspect", "Summarise a sweep result file");
+  sub->add_option("file", *path, "sweep HDF5 file")->required();
+  return [path] { return run_inspect(*path); };
+}
+
+}  // namespace roeopt::app

@@ -1,0 +1,417 @@
+#include "io/sweep_config.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "sweep/sweep_grid.hpp"
+
+namespace roeopt {
+
+namespace {
+
+// A grid this large is almost certainly a mistake (and would not fit a night).
+constexpr std::int64_t max_sweep_points = 100'000'000;
+
+const char* const shortcut_da = "delta_a_m";
+const char* const shortcut_dl = "delta_dlambda_m";
+const char* const key_initial = "maneuver.roe_initial_m";
+const char* const key_final = "maneuver.roe_final_m";
+
+int line_of(const YAML::Node& node) { return node.Mark().is_null() ? 0 : node.Mark().line + 1; }
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t above = row[j];
+      const bool same = std::tolower(static_cast<unsigned char>(a[i - 1])) ==
+                        std::tolower(static_cast<unsigned char>(b[j - 1]));
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (same ? 0 : 1)});
+      diagonal = above;
+    }
+  }
+  return row[b.size()];
+}
+
+std::string suggestion(const std::string& word, const std::vector<std::string>& candidates) {
+  std::string best;
+  std::size_t best_distance = std::max<std::size_t>(3, word.size() / 3) + 1;
+  for (const auto& c : candidates) {
+    const std::size_t d = edit_distance(word, c);
+    if (d < best_distance) {
+      best_distance = d;
+      best = c;
+    }
+  }
+  return best.empty() ? "" : " (did you mean '" + best + "'?)";
+}
+
+std::string join(const std::vector<std::string>& words) {
+  std::string out;
+  for (const auto& w : words) out += (out.empty() ? "" : ", ") + w;
+  return out;
+}
+
+class decoder {
+ public:
+  explicit decoder(std::string file) : m_file(std::move(file)) {}
+
+  [[noreturn]] void fail(const YAML::Node& node, const std::string& key, const std::string& rule) const {
+    throw config_error(m_file, line_of(node), key, rule);
+  }
+
+  // A mapping whose keys are all in `allowed`, none twice.
+  std::map<std::string, YAML::Node> mapping(const YAML::Node& node, const std::string& key,
+                                            const std::vector<std::string>& allowed) const {
+    if (!node.IsMap()) fail(node, key, "must be a mapping with keys " + join(allowed));
+    std::map<std::string, YAML::Node> members;
+    for (const auto& entry : node) {
+      if (!entry.first.IsScalar()) fail(entry.first, key, "keys must be plain names");
+      const auto name = entry.first.Scalar();
+      const std::string path = key.empty() ? name : key + "." + name;
+      if (std::find(allowed.begin(), allowed.end(), name) == allowed.end())
+        fail(entry.first, path, "unknown key" + suggestion(name, allowed) + "; allowed: " + join(allowed));
+      if (members.count(name)) fail(entry.first, path, "given twice");
+      members.emplace(name, entry.second);
+    }
+    return members;
+  }
+
+  std::string text(const YAML::Node& node, const std::string& key) const {
+    if (!node.IsScalar() || node.Scalar().empty()) fail(node, key, "must be a non-empty string");
+    return node.Scalar();
+  }
+
+  double number(const YAML::Node& node, const std::string& key) const {
+    if (!node.IsScalar()) fail(node, key, "must be a number");
+    double value = 0;
+    try {
+      value = node.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(node, key, "must be a number, got '" + node.Scalar() + "'");
+    }
+    if (!std::isfinite(value)) fail(node, key, "must be finite, got '" + node.Scalar() + "'");
+    return value;
+  }
+
+  long long integer(const YAML::Node& node, const std::string& key) const {
+    const double value = number(node, key);
+    if (value != std::floor(value) || std::fabs(value) > 1e15)
+      fail(node, key, "must be an integer, got '" + node.Scalar() + "'");
+    return static_cast<long long>(value);
+  }
+
+  sweep_parameter parameter(const YAML::Node& node, const std::string& key) const {
+    const auto members = mapping(node, key, {"name", "values", "linspace", "logspace"});
+    if (!members.count("name")) fail(node, key + ".name", "missing: every axis needs a name");
+    sweep_parameter parameter;
+    parameter.name = text(members.at("name"), key + ".name");
+    parameter.line = line_of(members.at("name"));
+    parameter.units = units_of_key(parameter.name);
+    const int kinds = static_cast<int>(members.count("values") + members.count("linspace") +
+                                       members.count("logspace"));
+    if (kinds != 1)
+      fail(node, key, std::string(kinds == 0 ? "needs" : "has more than") +
+                          " one of values, linspace, logspace (exactly one is required)");
+    if (members.count("values")) {
+      const auto& list = members.at("values");
+      if (!list.IsSequence() || list.size() == 0) fail(list, key + ".values", "must be a non-empty list of numbers");
+      for (std::size_t i = 0; i < list.size(); ++i)
+        parameter.values.push_back(number(list[i], key + ".values[" + std::to_string(i) + "]"));
+      return parameter;
+    }
+    const bool log = members.count("logspace") != 0;
+    const std::string kind = log ? "logspace" : "linspace";
+    const auto& spec_node = members.at(kind);
+    const std::string spec_key = key + "." + kind;
+    const auto spec = mapping(spec_node, spec_key, {"start", "stop", "num"});
+    for (const char* field : {"start", "stop", "num"})
+      if (!spec.count(field)) fail(spec_node, spec_key + "." + field, "missing (needs start, stop and num)");
+    const double start = number(spec.at("start"), spec_key + ".start");
+    const double stop = number(spec.at("stop"), spec_key + ".stop");
+    const long long num = integer(spec.at("num"), spec_key + ".num");
+    if (num < 2) fail(spec.at("num"), spec_key + ".num", "must be >= 2 (use values: [x] for a single value)");
+    if (num > max_sweep_points) fail(spec.at("num"), spec_key + ".num", "is unreasonably large");
+    if (log && (start <= 0 || stop <= 0))
+      fail(spec_node, spec_key, "start and stop must be > 0: they are the end values, not exponents");
+    const auto n = static_cast<std::size_t>(num);
+    parameter.values.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double f = static_cast<double>(i) / static_cast<double>(n - 1);
+      parameter.values[i] = log ? std::exp(std::log(start) + f * (std::log(stop) - std::log(start)))
+                                : start + f * (stop - start);
+    }
+    // Both ends exactly as written, whatever the rounding in between.
+    parameter.values.front() = start;
+    parameter.values.back() = stop;
+    return parameter;
+  }
+
+ private:
+  std::string m_file;
+};
+
+// The config key paths a parameter writes.
+std::vector<std::string> targets_of(const std::string& name) {
+  if (name == shortcut_da) return {std::string(key_initial) + "[0]", std::string(key_final) + "[0]"};
+  if (name == shortcut_dl) return {std::string(key_final) + "[1]"};
+  return {name};
+}
+
+std::string format_number(double value) {
+  char buffer[40];
+  std::snprintf(buffer, sizeof buffer, "%.17g", value);
+  return buffer;
+}
+
+std::string hash_hex(const std::string& a, const std::string& b) {
+  std::uint64_t h = 14695981039346656037ull;
+  const auto feed = [&h](const std::string& s) {
+    for (unsigned char c : s) {
+      h ^= c;
+      h *= 1099511628211ull;
+    }
+  };
+  feed(a);
+  feed(std::string(1, '\0'));
+  feed(b);
+  char buffer[20];
+  std::snprintf(buffer, sizeof buffer, "%016llx", static_cast<unsigned long long>(h));
+  return buffer;
+}
+
+void emit_parameter(YAML::Emitter& out, const sweep_parameter& parameter) {
+  out << YAML::BeginMap << YAML::Key << "name" << YAML::Value << parameter.name;
+  out << YAML::Key << "values" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+  for (double v : parameter.values) out << v;
+  out << YAML::EndSeq << YAML::EndMap;
+}
+
+std::string read_text(const std::string& path, const std::string& what, const std::string& referrer, int line,
+                      const std::string& key) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw config_error(referrer, line, key, "cannot open " + what + " '" + path + "'");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+}  // namespace
+
+std::string units_of_key(const std::string& key) {
+  std::string name = key;
+  if (const auto bracket = name.find('['); bracket != std::string::npos) name.erase(bracket);
+  static const std::vector<std::pair<std::string, std::string>> suffixes = {
+      {"_mps2", "m/s^2"}, {"_mps", "m/s"}, {"_km", "km"}, {"_kg", "kg"}, {"_deg", "deg"},
+      {"_rad", "rad"},    {"_N", "N"},     {"_s", "s"},   {"_m", "m"}};
+  for (const auto& [suffix, units] : suffixes)
+    if (name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0)
+      return units;
+  return "1";
+}
+
+std::vector<std::size_t> sweep_definition::shape() const {
+  std::vector<std::size_t> sizes;
+  for (const auto& d : dimensions) sizes.push_back(d.size());
+  return sizes;
+}
+
+std::int64_t sweep_definition::size() const {
+  std::int64_t n = 1;
+  for (const auto& d : dimensions) n *= static_cast<std::int64_t>(d.size());
+  return n;
+}
+
+std::vector<const sweep_parameter*> sweep_definition::parameters() const {
+  std::vector<const sweep_parameter*> all;
+  for (const auto& d : dimensions)
+    for (const auto& p : d.parameters) all.push_back(&p);
+  return all;
+}
+
+sweep_definition load_sweep_file(const std::string& path) {
+  return parse_sweep(read_text(path, "sweep file", path, 0, ""), path);
+}
+
+sweep_definition parse_sweep(const std::string& text, const std::string& source_path) {
+  const decoder in(source_path);
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw config_error(source_path, e.mark.line + 1, "", "YAML syntax error: " + e.msg);
+  }
+  if (!root.IsMap()) in.fail(root, "", "a sweep file must be a mapping with keys base, axes, output");
+  const auto members = in.mapping(root, "", {"base", "axes", "output", "description"});
+  for (const char* required : {"base", "axes"})
+    if (!members.count(required)) in.fail(root, required, "missing (a sweep needs base and axes)");
+
+  sweep_definition sweep;
+  sweep.source_path = source_path;
+  const auto directory = std::filesystem::path(source_path).parent_path();
+  const auto relative = [&directory](const std::string& p) {
+    const std::filesystem::path given(p);
+    return (given.is_absolute() ? given : directory / given).lexically_normal().string();
+  };
+  const std::string base_written = in.text(members.at("base"), "base");
+  sweep.base_path = relative(base_written);
+  if (!std::filesystem::is_regular_file(sweep.base_path))
+    in.fail(members.at("base"), "base",
+            "no such config file '" + sweep.base_path + "' (the path is relative to the sweep file)");
+  sweep.base_text = read_text(sweep.base_path, "base config", source_path, line_of(members.at("base")), "base");
+  if (members.count("output")) sweep.output_path = relative(in.text(members.at("output"), "output"));
+  if (members.count("description")) sweep.description = in.text(members.at("description"), "description");
+
+  const auto& axes = members.at("axes");
+  if (!axes.IsSequence() || axes.size() == 0) in.fail(axes, "axes", "must be a non-empty list of axes");
+  std::map<std::string, std::string> target_owner;  // config key path -> axis key
+  for (std::size_t a = 0; a < axes.size(); ++a) {
+    const std::string key = "axes[" + std::to_string(a) + "]";
+    const auto& node = axes[a];
+    sweep_dimension dimension;
+    if (node.IsMap() && node["zip"]) {
+      const auto zip_members = in.mapping(node, key, {"zip"});
+      const auto& list = zip_members.at("zip");
+      if (!list.IsSequence() || list.size() < 2)
+        in.fail(list, key + ".zip", "must be a list of at least two axes that move together");
+      for (std::size_t z = 0; z < list.size(); ++z)
+        dimension.parameters.push_back(in.parameter(list[z], key + ".zip[" + std::to_string(z) + "]"));
+      for (std::size_t z = 1; z < list.size(); ++z)
+        if (dimension.parameters[z].values.size() != dimension.parameters[0].values.size())
+          in.fail(list[z], key + ".zip[" + std::to_string(z) + "]",
+                  "has " + std::to_string(dimension.parameters[z].values.size()) + " values but '" +
+                      dimension.parameters[0].name + "' has " +
+                      std::to_string(dimension.parameters[0].values.size()) +
+                      ": zipped axes need the same length");
+    } else {
+      dimension.parameters.push_back(in.parameter(node, key));
+    }
+    for (std::size_t z = 0; z < dimension.parameters.size(); ++z) {
+      const auto& parameter = dimension.parameters[z];
+      const std::string name_key =
+          (dimension.parameters.size() > 1 ? key + ".zip[" + std::to_string(z) + "]" : key) + ".name";
+      if (parameter.name.find('/') != std::string::npos)
+        throw config_error(source_path, parameter.line, name_key, "axis names cannot contain '/'");
+      for (const auto& target : targets_of(parameter.name)) {
+        const auto [it, fresh] = target_owner.emplace(target, parameter.name);
+        if (!fresh)
+          throw config_error(source_path, parameter.line, name_key,
+                             "'" + parameter.name + "' sets " + target + ", which '" + it->second +
+                                 "' already sets: each config value may be swept by one axis only");
+      }
+      // A whole list and one of its elements would fight over the same value.
+      for (const char* vector_key : {key_initial, key_final})
+        if (parameter.name == vector_key)
+          throw config_error(source_path, parameter.line, name_key,
+                             "an axis sweeps one number: use " + std::string(vector_key) + "[i]");
+    }
+    sweep.dimensions.push_back(std::move(dimension));
+  }
+  // The same name twice would give two columns of one name.
+  std::set<std::string> names;
+  for (const auto* p : sweep.parameters())
+    if (!names.insert(p->name).second)
+      throw config_error(source_path, p->line, "axes", "axis '" + p->name + "' is given twice");
+  std::int64_t total = 1;
+  for (const auto& d : sweep.dimensions) {
+    if (static_cast<std::int64_t>(d.size()) > max_sweep_points / total)
+      in.fail(axes, "axes", "the grid has more than 1e8 points");
+    total *= static_cast<std::int64_t>(d.size());
+  }
+
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  out << YAML::BeginMap << YAML::Key << "base" << YAML::Value << base_written;
+  if (!sweep.description.empty()) out << YAML::Key << "description" << YAML::Value << sweep.description;
+  out << YAML::Key << "axes" << YAML::Value << YAML::BeginSeq;
+  for (const auto& d : sweep.dimensions) {
+    if (d.parameters.size() == 1) {
+      emit_parameter(out, d.parameters[0]);
+      continue;
+    }
+    out << YAML::BeginMap << YAML::Key << "zip" << YAML::Value << YAML::BeginSeq;
+    for (const auto& p : d.parameters) emit_parameter(out, p);
+    out << YAML::EndSeq << YAML::EndMap;
+  }
+  out << YAML::EndSeq << YAML::EndMap;
+  sweep.resolved_yaml = std::string(out.c_str()) + "\n";
+  sweep.hash = hash_hex(sweep.resolved_yaml, sweep.base_text);
+  return sweep;
+}
+
+sweep_expander::sweep_expander(const sweep_definition& sweep) : m_sweep(sweep) {
+  m_base = config_document::parse(sweep.base_text, sweep.base_path).resolve();
+  sweep::sweep_grid grid(sweep.shape());
+  for (std::size_t d = 0; d < sweep.dimensions.size(); ++d) {
+    m_strides.push_back(grid.stride(d));
+    for (const auto& p : sweep.dimensions[d].parameters) {
+      if (p.name == std::string(key_initial) + "[1]") m_initial_dlambda_param = static_cast<int>(m_dimension_of.size());
+      m_dimension_of.push_back(d);
+    }
+  }
+}
+
+std::vector<double> sweep_expander::values_at(std::int64_t id) const {
+  if (id < 0 || id >= m_sweep.size()) throw std::out_of_range("sweep point id out of range");
+  std::vector<double> values;
+  for (std::size_t d = 0; d < m_sweep.dimensions.size(); ++d) {
+    const auto& dimension = m_sweep.dimensions[d];
+    const auto i = static_cast<std::size_t>((id / static_cast<std::int64_t>(m_strides[d])) %
+                                            static_cast<std::int64_t>(dimension.size()));
+    for (const auto& p : dimension.parameters) values.push_back(p.values[i]);
+  }
+  return values;
+}
+
+case_config sweep_expander::point_config(std::int64_t id) const {
+  const auto values = values_at(id);
+  const auto parameters = m_sweep.parameters();
+  std::string where = "point " + std::to_string(id) + " (";
+  for (std::size_t p = 0; p < parameters.size(); ++p)
+    where += (p ? ", " : "") + parameters[p]->name + " = " + format_number(values[p]);
+  where += ")";
+  const auto located = [&](std::size_t p, const config_error& e) {
+    return config_error(m_sweep.source_path, parameters[p]->line, parameters[p]->name, where + ": " + e.what());
+  };
+
+  config_document document = config_document::parse(m_sweep.base_text, m_sweep.base_path);
+  for (std::size_t p = 0; p < parameters.size(); ++p) {
+    const auto& name = parameters[p]->name;
+    std::string value = format_number(values[p]);
+    if (name == shortcut_dl) {
+      const double initial = m_initial_dlambda_param >= 0 ? values[static_cast<std::size_t>(m_initial_dlambda_param)]
+                                                          : m_base.problem.roe_initial_m[1];
+      value = format_number(initial + values[p]);
+    }
+    try {
+      for (const auto& target : targets_of(name)) document.set(target, value);
+    } catch (const config_error& e) {
+      throw located(p, e);
+    }
+  }
+  try {
+    auto config = document.resolve();
+    config.source_name = m_sweep.source_path + " " + where;
+    return config;
+  } catch (const config_error& e) {
+    // Blame the axis that wrote the offending key, else the first axis.
+    for (std::size_t p = 0; p < parameters.size(); ++p)
+      for (const auto& target : targets_of(parameters[p]->name))
+        if (e.key() == target || target.rfind(e.key(), 0) == 0 || e.key().rfind(target, 0) == 0)
+          throw located(p, e);
+    throw located(0, e);
+  }
+}
+
+}  // namespace roeopt

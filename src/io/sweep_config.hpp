@@ -1,0 +1,89 @@
+#pragma once
+// The sweep file (issue 3 contract): strict decoding and validation, and the expansion
+// of each grid point into a solve config by editing the base config by key path.
+//
+//   base: ../configs/rephasing-750km.yaml   # solve config, relative to this file
+//   description: free text                  # optional
+//   axes:                                   # Cartesian product, last axis fastest
+//     - name: delta_a_m                     # a shortcut or any scalar config key path
+//       values: [-200, -100, 0, 100, 200]   # exactly one of values / linspace / logspace
+//     - name: delta_dlambda_m
+//       linspace: {start: -12000, stop: 12000, num: 49}   # inclusive of both ends
+//     - zip:                                # one dimension, parameters moving together
+//         - name: deputy.thrust_N
+//           logspace: {start: 0.01, stop: 0.2, num: 9}    # start/stop are VALUES (geomspace)
+//         - name: solver.max_iterations
+//           values: [80, 80, 60, 60, 40, 40, 40, 40, 40]
+//   output: ../results/map.h5               # optional here if --out is given
+//
+// Shortcuts: delta_a_m sets maneuver.roe_initial_m[0] and roe_final_m[0];
+// delta_dlambda_m sets roe_final_m[1] = roe_initial_m[1] + value.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "io/case_config.hpp"
+
+namespace roeopt {
+
+struct sweep_parameter {
+  std::string name;            // as written: a shortcut or a config key path
+  std::vector<double> values;  // the expanded axis
+  int line = 0;                // line of `name:` in the sweep file (1-based)
+  std::string units;           // from the name's suffix (_m, _N, _s, ...), "1" if none
+};
+
+// One dimension of the product: a plain axis (one parameter) or a zip block.
+struct sweep_dimension {
+  std::vector<sweep_parameter> parameters;  // all of the same length
+  std::size_t size() const { return parameters.front().values.size(); }
+};
+
+struct sweep_definition {
+  std::string source_path;   // the sweep file as given
+  std::string base_path;     // the base config, resolved against the sweep file's directory
+  std::string base_text;     // its text, stored with the results
+  std::string output_path;   // resolved against the sweep file's directory; "" if not given
+  std::string description;
+  std::vector<sweep_dimension> dimensions;
+  // The sweep in canonical form (every axis as an explicit value list, base as written,
+  // no output path): stored with the results and hashed for --resume.
+  std::string resolved_yaml;
+  // FNV-1a 64 of resolved_yaml and base_text, as 16 hex digits. Equal hashes mean the
+  // same points with the same configs; the output path is left out so --out may change.
+  std::string hash;
+
+  std::vector<std::size_t> shape() const;
+  std::int64_t size() const;
+  std::vector<const sweep_parameter*> parameters() const;  // in file order
+};
+
+// Throw config_error (FILE:LINE: key 'axes[1].linspace.num': RULE) for any bad input.
+sweep_definition load_sweep_file(const std::string& path);
+sweep_definition parse_sweep(const std::string& text, const std::string& source_path);
+
+// "m" for names ending in _m, "N" for _N, ...; "1" when the name has no unit suffix.
+std::string units_of_key(const std::string& key);
+
+// Turns a point id into its solve config.
+class sweep_expander {
+ public:
+  // Parses the base config once; throws config_error if the base itself is invalid.
+  explicit sweep_expander(const sweep_definition& sweep);
+
+  const case_config& base() const { return m_base; }
+  // Value of every parameter (file order) at point `id`.
+  std::vector<double> values_at(std::int64_t id) const;
+  // The resolved config of point `id`. Throws config_error located at the sweep file
+  // line of the axis responsible, quoting the point and the config's own message.
+  case_config point_config(std::int64_t id) const;
+
+ private:
+  const sweep_definition& m_sweep;
+  case_config m_base;
+  std::vector<std::size_t> m_dimension_of;  // per parameter (file order)
+  std::vector<std::size_t> m_strides;       // per dimension
+  int m_initial_dlambda_param = -1;         // parameter setting maneuver.roe_initial_m[1], if any
+};
+
+}  // namespace roeopt

@@ -1,0 +1,123 @@
+#pragma once
+// The sweep's result table in HDF5, its crash-safe journal, and the merge of shards.
+//
+// HDF5 layout (schema_version 1):
+//   /points/<column>     aligned 1-D datasets, one row per point, sorted by point_id;
+//                        a "units" attribute on each ("1" = dimensionless)
+//     point_id           int64, the point's id in the grid (row-major, last axis fastest)
+//     <axis name>        float64, one per axis parameter (zip members included)
+//     status             int8; attribute "codes" = "0=converged,1=infeasible,2=failed"
+//     delta_v_mps propellant_kg final_mass_kg burn_time_s terminal_error_m min_thrust_N
+//     optimality_gap lambda_m0 solve_time_s   float64, NaN where the status has no value
+//     lambda0            float64 N x 6 (model.md sec. 4 normalisation)
+//     reach_direction    float64 N x 6, the minimiser behind min_thrust_N (warm-start data)
+//     switch_times_s     float64 N x K, padded with NaN; switch_count int32 gives the count
+//     burn_arcs          int32, -1 where missing;  thrust_on_at_start int8, -1 where missing
+//     iterations         int32;  warm_start_from int64 (-1 = cold start)
+//     message            variable-length strings
+//   /axes/<name>         the axis values; attributes "dimension" (which grid dimension)
+//                        and "position" (order in the sweep file); /axes has "shape"
+//                        ("5x49"): points/<col>.reshape(shape) gives the N-D grid
+//                        (a complete, unsharded table only)
+//   /config/sweep_yaml   the resolved sweep (string);  /config/base_yaml  the base text
+//   root attributes: schema_version, roeopt_version, git_commit, created_utc, threads,
+//                    sweep_hash, total_points, grid_shape, shard ("K/N"), rows
+//
+// Journal ("<output>.journal"): "RSJRNL01", then records [u32 length][u32 CRC-32]
+// [payload], host byte order. The first record is the header (sweep hash, grid size,
+// shard), the others one row each. Every record is written with one write() (kill -9
+// loses nothing written), fsync'ed in batches; on reading, a record whose length runs
+// past the end or whose CRC fails (a torn write) ends the journal and is dropped.
+#include <cstdint>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "sweep/point_row.hpp"
+
+namespace roeopt {
+
+// A result file or journal that cannot be read, is corrupt, foreign, or inconsistent.
+class sweep_file_error : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct table_axis {
+  std::string name;
+  std::size_t dimension = 0;  // grid dimension it belongs to
+  std::vector<double> values;
+  std::string units;
+};
+
+struct table_header {
+  std::string sweep_hash;
+  std::int64_t total_points = 0;         // of the whole grid
+  std::vector<std::size_t> shape;        // grid shape
+  std::vector<table_axis> axes;          // in sweep-file order
+  int shard_index = 1, shard_count = 1;  // 1/1: the whole grid
+  std::string sweep_yaml, base_yaml;
+  int threads = 0;
+  std::string created_utc;               // filled by write_table when empty
+  std::string roeopt_version, git_commit;  // filled by write_table when empty
+};
+
+struct sweep_table {
+  table_header header;
+  std::vector<sweep::point_row> rows;  // sorted by point_id
+};
+
+// Writes atomically (temp file, then rename): `path` is either the old file or the
+// complete new one. Rows must be sorted by id and unique.
+void write_table(const std::string& path, const sweep_table& table);
+// Throws sweep_file_error for a missing, truncated, non-HDF5 or foreign file.
+sweep_table read_table(const std::string& path);
+
+// Joins shard tables of one sweep. Throws sweep_file_error unless they are of the same
+// sweep (hash and grid) and every point appears exactly once.
+sweep_table merge_tables(const std::vector<std::string>& paths);
+
+std::string journal_path_for(const std::string& output_path);
+
+struct journal_header {
+  std::string sweep_hash;
+  std::int64_t total_points = 0;
+  int shard_index = 1, shard_count = 1;
+  std::string roeopt_version;
+};
+
+struct journal_contents {
+  journal_header header;
+  std::vector<sweep::point_row> rows;  // in journal order; a later row of an id replaces earlier ones
+  std::uint64_t valid_bytes = 0;       // length of the intact prefix
+  std::uint64_t dropped_bytes = 0;     // torn or corrupt tail
+};
+
+class sweep_journal {
+ public:
+  // A new journal holding only the header, created atomically (temp + rename);
+  // replaces any file at `path`.
+  static std::unique_ptr<sweep_journal> create(const std::string& path, const journal_header& header);
+  // Throws sweep_file_error if `path` is not a journal or its header is corrupt.
+  static journal_contents read(const std::string& path);
+  // Reopens for appending after `read`, cutting off a torn tail first.
+  static std::unique_ptr<sweep_journal> reopen(const std::string& path, const journal_contents& contents);
+
+  ~sweep_journal();
+  sweep_journal(const sweep_journal&) = delete;
+  sweep_journal& operator=(const sweep_journal&) = delete;
+
+  // One write() per row; fsync once a batch (256 rows or 2 s) has accumulated.
+  void append(const sweep::point_row& row);
+  void sync();
+
+ private:
+  sweep_journal(std::string path, int fd);
+  std::string m_path;
+  int m_fd = -1;
+  int m_unsynced = 0;
+  double m_last_sync_s = 0;
+};
+
+}  // namespace roeopt

@@ -1,0 +1,79 @@
+#include "sweep/point_row.hpp"
+
+namespace roeopt::sweep {
+
+const char* to_string(point_status status) {
+  switch (status) {
+    case point_status::converged: return "converged";
+    case point_status::infeasible: return "infeasible";
+    case point_status::failed: return "failed";
+  }
+  return "failed";
+}
+
+point_status to_point_status(solve_status status) {
+  switch (status) {
+    case solve_status::converged: return point_status::converged;
+    case solve_status::infeasible: return point_status::infeasible;
+    case solve_status::failed: return point_status::failed;
+  }
+  return point_status::failed;
+}
+
+point_row make_row(std::int64_t point_id, const solve_result& result, std::int64_t warm_start_from,
+                   double wall_time_s) {
+  point_row row;
+  row.point_id = point_id;
+  row.status = to_point_status(result.status);
+  row.message = result.message;
+  row.min_thrust_N = result.min_thrust_N;
+  row.warm_start_from = warm_start_from;
+  row.solve_time_s = wall_time_s;
+  row.iterations = result.iterations;
+  for (int i = 0; i < 6; ++i) row.reach_direction[static_cast<std::size_t>(i)] = result.reach_direction[i];
+  if (row.status == point_status::infeasible) {
+    row.iterations = 0;  // nothing was shot
+    return row;
+  }
+  row.terminal_error_m = result.terminal_error_m;
+  if (row.status == point_status::failed) return row;
+  row.delta_v_mps = result.delta_v_mps;
+  row.propellant_kg = result.propellant_kg;
+  row.final_mass_kg = result.final_mass_kg;
+  row.burn_time_s = result.burn_time_s;
+  row.burn_arcs = result.burn_arcs;
+  row.thrust_on_at_start = result.thrust_on_at_start ? 1 : 0;
+  row.optimality_gap = result.optimality_gap;
+  for (int i = 0; i < 6; ++i) row.lambda0[static_cast<std::size_t>(i)] = result.lambda0[i];
+  row.lambda_m0 = result.lambda_m0;
+  row.switch_times_s = result.switch_times_s;
+  return row;
+}
+
+point_row failed_row(std::int64_t point_id, const std::string& message, std::int64_t warm_start_from,
+                     double wall_time_s) {
+  point_row row;
+  row.point_id = point_id;
+  row.status = point_status::failed;
+  row.message = message;
+  row.warm_start_from = warm_start_from;
+  row.solve_time_s = wall_time_s;
+  return row;
+}
+
+bool usable_for_warm_start(const point_row& row) {
+  if (row.status != point_status::converged || row.burn_arcs <= 0) return false;
+  for (double v : row.lambda0)
+    if (!std::isfinite(v)) return false;
+  return std::isfinite(row.lambda_m0);
+}
+
+costate_guess guess_of(const point_row& row) {
+  costate_guess guess;
+  for (int i = 0; i < 6; ++i) guess.lambda0[i] = row.lambda0[static_cast<std::size_t>(i)];
+  guess.lambda_m0 = row.lambda_m0;
+  for (int i = 0; i < 6; ++i) guess.reach_direction[i] = row.reach_direction[static_cast<std::size_t>(i)];
+  return guess;
+}
+
+}  // namespace roeopt::sweep

@@ -1,0 +1,166 @@
+#include "sweep/sweep_runner.hpp"
+
+#include <omp.h>
+
+#include <chrono>
+#include <exception>
+#include <mutex>
+#include <string>
+
+namespace roeopt::sweep {
+
+namespace {
+
+void count_status(run_counts& counts, point_status status) {
+  switch (status) {
+    case point_status::converged: ++counts.converged; break;
+    case point_status::infeasible: ++counts.infeasible; break;
+    case point_status::failed: ++counts.failed; break;
+  }
+}
+
+}  // namespace
+
+sweep_runner::sweep_runner(const continuation_plan& plan, id_range range)
+    : m_plan(plan),
+      m_range(range),
+      m_state(static_cast<std::size_t>(plan.grid().size()), node::unknown),
+      m_usable(static_cast<std::size_t>(plan.grid().size()), 0),
+      m_status(static_cast<std::size_t>(plan.grid().size()), point_status::failed),
+      m_guess(static_cast<std::size_t>(plan.grid().size())) {
+  if (range.begin < 0 || range.end > plan.grid().size() || range.begin > range.end)
+    throw std::invalid_argument("sweep runner: point range outside the grid");
+}
+
+void sweep_runner::add_known(const point_row& row) {
+  if (row.point_id < 0 || row.point_id >= m_plan.grid().size())
+    throw std::invalid_argument("sweep runner: row with point id " + std::to_string(row.point_id) +
+                                " outside the grid");
+  const auto i = static_cast<std::size_t>(row.point_id);
+  // A later row for the same point (a retried failure) replaces the earlier one.
+  m_state[i] = node::known;
+  m_status[i] = row.status;
+  m_usable[i] = usable_for_warm_start(row) ? 1 : 0;
+  if (m_usable[i]) m_guess[i] = guess_of(row);
+}
+
+run_outcome sweep_runner::run(const runner_callbacks& callbacks, const runner_options& options) {
+  const std::int64_t total_points = m_plan.grid().size();
+  // Which points this run must solve: the range's points without a row, plus their
+  // ancestors up to the nearest one that can seed a warm start, so that a point's
+  // warm start (nearest usable ancestor) is the same as in one uninterrupted,
+  // unsharded run.
+  std::vector<std::uint8_t> walked(static_cast<std::size_t>(total_points), 0);
+  for (std::int64_t id = m_range.begin; id < m_range.end; ++id) {
+    const auto i = static_cast<std::size_t>(id);
+    if (m_state[i] == node::known) continue;
+    m_state[i] = node::wanted;
+    walked[i] = 1;
+    for (std::int64_t p = m_plan.parent(id); p >= 0; p = m_plan.parent(p)) {
+      const auto pi = static_cast<std::size_t>(p);
+      if (walked[pi]) break;
+      walked[pi] = 1;
+      if (m_state[pi] == node::known) {
+        if (m_usable[pi]) break;
+        continue;  // a known failure is kept; look further up for a warm start
+      }
+      m_state[pi] = node::wanted;
+    }
+  }
+  walked.clear();
+  walked.shrink_to_fit();
+
+  // Counts of the rows already present.
+  run_counts counts;
+  counts.total = m_range.size();
+  for (std::int64_t id = m_range.begin; id < m_range.end; ++id) {
+    const auto i = static_cast<std::size_t>(id);
+    if (m_state[i] != node::known) continue;
+    ++counts.done;
+    count_status(counts, m_status[i]);
+  }
+
+  run_outcome outcome;
+  outcome.threads = options.threads > 0 ? options.threads : omp_get_max_threads();
+  std::mutex record_mutex;
+  std::exception_ptr record_error;
+  std::atomic<bool> abort{false};
+  const auto stop_requested = [&] {
+    return abort.load(std::memory_order_relaxed) ||
+           (options.stop != nullptr && options.stop->load(std::memory_order_relaxed));
+  };
+
+  const auto solve_point = [&](std::int64_t id) {
+    const auto i = static_cast<std::size_t>(id);
+    std::int64_t from = -1;
+    std::optional<costate_guess> guess;
+    for (std::int64_t p = m_plan.parent(id); p >= 0; p = m_plan.parent(p)) {
+      if (m_usable[static_cast<std::size_t>(p)]) {
+        from = p;
+        guess = m_guess[static_cast<std::size_t>(p)];
+        break;
+      }
+    }
+    const auto start = std::chrono::steady_clock::now();
+    const auto elapsed = [&] {
+      return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    };
+    point_row row;
+    try {
+      row = make_row(id, callbacks.solve(id, guess), from, 0.0);
+    } catch (const std::exception& e) {
+      row = failed_row(id, std::string("exception: ") + e.what(), from, 0.0);
+    } catch (...) {
+      row = failed_row(id, "unknown exception", from, 0.0);
+    }
+    row.solve_time_s = elapsed();
+    if (usable_for_warm_start(row)) m_guess[i] = guess_of(row);
+    m_usable[i] = usable_for_warm_start(row) ? 1 : 0;
+    m_status[i] = row.status;
+    m_state[i] = node::known;
+
+    const std::lock_guard<std::mutex> lock(record_mutex);
+    if (!m_range.contains(id)) {
+      ++counts.helpers;
+      return;
+    }
+    ++counts.done;
+    ++counts.solved_now;
+    count_status(counts, row.status);
+    if (callbacks.record) callbacks.record(row);
+    if (callbacks.progress) callbacks.progress(counts);
+  };
+
+  const auto& stages = m_plan.stages();
+#pragma omp parallel num_threads(outcome.threads)
+  {
+    for (const auto& stage : stages) {
+      const auto chains = static_cast<std::int64_t>(stage.size());
+#pragma omp for schedule(dynamic, 1)
+      for (std::int64_t c = 0; c < chains; ++c) {
+        const chain& line = stage[static_cast<std::size_t>(c)];
+        for (std::int64_t k = 0; k < line.count; ++k) {
+          const std::int64_t id = line.at(k);
+          if (m_state[static_cast<std::size_t>(id)] != node::wanted) continue;
+          if (stop_requested()) break;
+          // Nothing may leave the parallel region: a failing `record` (a full disk)
+          // stops the run and is rethrown after it.
+          try {
+            solve_point(id);
+          } catch (...) {
+            const std::lock_guard<std::mutex> lock(record_mutex);
+            if (!record_error) record_error = std::current_exception();
+            abort.store(true);
+          }
+        }
+      }
+    }
+  }
+
+  if (record_error) std::rethrow_exception(record_error);
+  outcome.counts = counts;
+  outcome.interrupted = counts.done < counts.total;
+  return outcome;
+}
+
+}  // namespace roeopt::sweep

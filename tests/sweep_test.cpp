@@ -1,0 +1,758 @@
+// Sweeps (issue 3): grid, continuation order, runner, sweep files, journal, tables, CLI.
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <catch2/catch.hpp>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "io/hdf5_file.hpp"
+#include "io/sweep_config.hpp"
+#include "io/sweep_table.hpp"
+#include "sweep/sweep_grid.hpp"
+#include "sweep/sweep_runner.hpp"
+
+using namespace roeopt;
+using namespace roeopt::sweep;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path scratch(const std::string& name) {
+  const auto dir = fs::temp_directory_path() / ("roeopt-sweep-test-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const auto path = dir / name;
+  fs::remove_all(path);
+  return path;
+}
+
+void write_text(const fs::path& path, const std::string& text) {
+  fs::create_directories(path.parent_path());
+  std::ofstream(path) << text;
+}
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A base config next to the sweep file (rephasing at 750 km, as configs/rephasing-750km.yaml).
+const char* const base_yaml = R"(chief:
+  altitude_km: 750
+deputy:
+  mass_kg: 350
+  isp_s: 762.6568
+  thrust_accel_mps2: 1.0e-4
+maneuver:
+  revolutions: 2
+  roe_initial_m: [100, 0, 0, 0]
+  roe_final_m: [100, 1000, 0, 0]
+)";
+
+fs::path sweep_dir(const std::string& name) {
+  const auto dir = scratch(name);
+  write_text(dir / "base.yaml", base_yaml);
+  return dir;
+}
+
+std::string config_error_text(const std::string& sweep_text) {
+  const auto dir = sweep_dir("bad");
+  write_text(dir / "s.yaml", sweep_text);
+  try {
+    const auto sweep = parse_sweep(sweep_text, (dir / "s.yaml").string());
+    sweep_expander expander(sweep);
+    for (std::int64_t id = 0; id < sweep.size(); ++id) expander.point_config(id);
+  } catch (const config_error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// A fake solve: deterministic in (id, guess), so any change of the warm-start parent
+// shows in the result; ids divisible by 7 fail, 11 throw, 13 are infeasible.
+solve_result fake_solve(std::int64_t id, const std::optional<costate_guess>& guess) {
+  if (id % 11 == 5) throw std::runtime_error("boom " + std::to_string(id));
+  solve_result r;
+  r.iterations = guess ? 2 : 9;
+  r.min_thrust_N = 0.01 * static_cast<double>(id);
+  if (id % 13 == 3) {
+    r.status = solve_status::infeasible;
+    return r;
+  }
+  if (id % 7 == 4) {
+    r.status = solve_status::failed;
+    r.message = "fake failure";
+    return r;
+  }
+  r.status = solve_status::converged;
+  r.burn_arcs = 2;
+  r.lambda0 = vec6::Constant(static_cast<double>(id));
+  if (guess) r.lambda0 += 0.5 * guess->lambda0;
+  r.lambda_m0 = 1.0;
+  r.delta_v_mps = r.lambda0[0];
+  r.switch_times_s = {1.0, static_cast<double>(id)};
+  return r;
+}
+
+std::map<std::int64_t, point_row> run_fake(const continuation_plan& plan, id_range range, int threads,
+                                           const std::vector<point_row>& known = {},
+                                           const std::atomic<bool>* stop = nullptr, int* solves = nullptr) {
+  sweep_runner runner(plan, range);
+  for (const auto& row : known) runner.add_known(row);
+  std::map<std::int64_t, point_row> rows;
+  std::atomic<int> calls{0};
+  runner_callbacks callbacks;
+  callbacks.solve = [&](std::int64_t id, const std::optional<costate_guess>& guess) {
+    ++calls;
+    return fake_solve(id, guess);
+  };
+  callbacks.record = [&](const point_row& row) {
+    REQUIRE(rows.count(row.point_id) == 0);
+    rows[row.point_id] = row;
+  };
+  runner_options options;
+  options.threads = threads;
+  options.stop = stop;
+  runner.run(callbacks, options);
+  if (solves) *solves = calls.load();
+  return rows;
+}
+
+bool same_value(double a, double b) { return (std::isnan(a) && std::isnan(b)) || a == b; }
+
+// Every column except solve_time_s (wall time is not reproducible).
+void require_same_rows(const std::vector<point_row>& a, const std::vector<point_row>& b) {
+  REQUIRE(a.size() == b.size());
+  for (std::size_t r = 0; r < a.size(); ++r) {
+    INFO("row " << r << " point " << a[r].point_id);
+    REQUIRE(a[r].point_id == b[r].point_id);
+    REQUIRE(a[r].status == b[r].status);
+    REQUIRE(a[r].message == b[r].message);
+    REQUIRE(a[r].warm_start_from == b[r].warm_start_from);
+    REQUIRE(a[r].iterations == b[r].iterations);
+    REQUIRE(a[r].burn_arcs == b[r].burn_arcs);
+    REQUIRE(a[r].thrust_on_at_start == b[r].thrust_on_at_start);
+    for (auto field : {&point_row::delta_v_mps, &point_row::propellant_kg, &point_row::final_mass_kg,
+                       &point_row::burn_time_s, &point_row::terminal_error_m, &point_row::min_thrust_N,
+                       &point_row::optimality_gap, &point_row::lambda_m0})
+      REQUIRE(same_value(a[r].*field, b[r].*field));
+    for (std::size_t i = 0; i < 6; ++i) REQUIRE(same_value(a[r].lambda0[i], b[r].lambda0[i]));
+    REQUIRE(a[r].switch_times_s == b[r].switch_times_s);
+  }
+}
+
+std::vector<point_row> values_of(const std::map<std::int64_t, point_row>& rows) {
+  std::vector<point_row> out;
+  for (const auto& [id, row] : rows) out.push_back(row);
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("sweep grid numbers points row-major, last axis fastest", "[unit]") {
+  const sweep_grid grid({3, 4, 5});
+  REQUIRE(grid.size() == 60);
+  REQUIRE(grid.stride(2) == 1);
+  REQUIRE(grid.stride(0) == 20);
+  for (std::int64_t id = 0; id < grid.size(); ++id) REQUIRE(grid.id_of(grid.index_of(id)) == id);
+  REQUIRE(grid.index_of(23) == std::vector<std::size_t>{1, 0, 3});
+  REQUIRE_THROWS(sweep_grid({3, 0}));
+  REQUIRE_THROWS(sweep_grid(std::vector<std::size_t>{}));
+}
+
+TEST_CASE("continuation plan is a spanning tree of grid neighbours, in valid stage order", "[unit]") {
+  for (const auto& sizes : std::vector<std::vector<std::size_t>>{{1}, {7}, {6}, {5, 8}, {4, 1, 3}, {3, 4, 5}, {1, 1}}) {
+    const sweep_grid grid(sizes);
+    const continuation_plan plan(grid);
+    std::vector<int> seen(static_cast<std::size_t>(grid.size()), 0);
+    std::vector<int> stage_of(static_cast<std::size_t>(grid.size()), -1);
+    for (std::size_t s = 0; s < plan.stages().size(); ++s)
+      for (const auto& c : plan.stages()[s])
+        for (std::int64_t k = 0; k < c.count; ++k) {
+          const auto id = c.at(k);
+          ++seen[static_cast<std::size_t>(id)];
+          stage_of[static_cast<std::size_t>(id)] = static_cast<int>(s);
+          const auto parent = plan.parent(id);
+          if (k > 0) REQUIRE(parent == c.at(k - 1));
+          if (k == 0 && s > 0) REQUIRE(stage_of[static_cast<std::size_t>(parent)] < static_cast<int>(s));
+        }
+    for (int n : seen) REQUIRE(n == 1);
+    REQUIRE(plan.parent(plan.root()) == -1);
+    for (std::int64_t id = 0; id < grid.size(); ++id) {
+      if (id == plan.root()) continue;
+      const auto a = grid.index_of(id), b = grid.index_of(plan.parent(id));
+      std::size_t differing = 0, step = 0;
+      for (std::size_t d = 0; d < a.size(); ++d)
+        if (a[d] != b[d]) {
+          ++differing;
+          step = a[d] > b[d] ? a[d] - b[d] : b[d] - a[d];
+        }
+      REQUIRE(differing == 1);
+      REQUIRE(step == 1);
+      int depth = 0;
+      for (auto p = id; p != plan.root(); p = plan.parent(p)) REQUIRE(++depth <= grid.size());
+    }
+  }
+}
+
+TEST_CASE("shards are contiguous and cover every point once", "[unit]") {
+  for (int n : {1, 2, 3, 7}) {
+    std::int64_t next = 0;
+    for (int k = 1; k <= n; ++k) {
+      const auto r = shard_range(101, k, n);
+      REQUIRE(r.begin == next);
+      next = r.end;
+    }
+    REQUIRE(next == 101);
+  }
+  REQUIRE_THROWS(shard_range(10, 0, 2));
+  REQUIRE_THROWS(shard_range(10, 3, 2));
+}
+
+TEST_CASE("runner results do not depend on thread count; exceptions become failed rows", "[unit]") {
+  const sweep_grid grid({9, 12});
+  const continuation_plan plan(grid);
+  const id_range all{0, grid.size()};
+  const auto one = run_fake(plan, all, 1);
+  REQUIRE(static_cast<std::int64_t>(one.size()) == grid.size());
+  for (int threads : {2, 4}) require_same_rows(values_of(one), values_of(run_fake(plan, all, threads)));
+  const auto& thrown = one.at(5);
+  REQUIRE(thrown.status == point_status::failed);
+  REQUIRE(thrown.message.find("boom 5") != std::string::npos);
+  // Warm starts come from the nearest converged ancestor, never from a failure.
+  for (const auto& [id, row] : one) {
+    if (row.warm_start_from < 0) continue;
+    REQUIRE(one.at(row.warm_start_from).status == point_status::converged);
+    bool ancestor = false;
+    for (auto p = plan.parent(id); p >= 0; p = plan.parent(p)) ancestor = ancestor || p == row.warm_start_from;
+    REQUIRE(ancestor);
+  }
+}
+
+TEST_CASE("runner: shards and resumed runs reproduce the full run", "[unit]") {
+  const sweep_grid grid({10, 9});
+  const continuation_plan plan(grid);
+  const auto full = run_fake(plan, {0, grid.size()}, 2);
+  std::map<std::int64_t, point_row> merged;
+  for (int k = 1; k <= 3; ++k) {
+    const auto shard = run_fake(plan, shard_range(grid.size(), k, 3), 2);
+    for (const auto& [id, row] : shard) REQUIRE(merged.emplace(id, row).second);
+  }
+  require_same_rows(values_of(full), values_of(merged));
+
+  // Resume: keep every third row, solve the rest.
+  std::vector<point_row> known;
+  for (const auto& [id, row] : full)
+    if (id % 3 == 0) known.push_back(row);
+  int solves = 0;
+  auto rest = run_fake(plan, {0, grid.size()}, 2, known, nullptr, &solves);
+  REQUIRE(solves == static_cast<int>(grid.size()) - static_cast<int>(known.size()));
+  for (const auto& row : known) rest[row.point_id] = row;
+  require_same_rows(values_of(full), values_of(rest));
+}
+
+TEST_CASE("runner stops between points when asked", "[unit]") {
+  const sweep_grid grid({4, 5});
+  const continuation_plan plan(grid);
+  std::atomic<bool> stop{true};
+  REQUIRE(run_fake(plan, {0, grid.size()}, 2, {}, &stop).empty());
+}
+
+TEST_CASE("sweep file: axes, linspace, logspace, zip and shortcuts", "[unit]") {
+  const auto dir = sweep_dir("good");
+  const std::string text = R"(base: base.yaml
+description: test
+axes:
+  - name: delta_a_m
+    values: [-100, 0, 100]
+  - name: delta_dlambda_m
+    linspace: {start: -1000, stop: 1000, num: 5}
+  - zip:
+      - name: deputy.thrust_N
+        logspace: {start: 0.01, stop: 1, num: 3}
+      - name: solver.max_iterations
+        values: [50, 60, 70]
+output: out/map.h5
+)";
+  write_text(dir / "s.yaml", text);
+  const auto sweep = load_sweep_file((dir / "s.yaml").string());
+  REQUIRE(sweep.shape() == std::vector<std::size_t>{3, 5, 3});
+  REQUIRE(sweep.size() == 45);
+  REQUIRE(sweep.output_path == (dir / "out/map.h5").lexically_normal().string());
+  const auto& lin = sweep.dimensions[1].parameters[0].values;
+  REQUIRE(lin == std::vector<double>{-1000, -500, 0, 500, 1000});
+  const auto& log = sweep.dimensions[2].parameters[0].values;
+  REQUIRE(log.front() == 0.01);
+  REQUIRE(log[1] == Approx(0.1).epsilon(1e-14));
+  REQUIRE(log.back() == 1.0);
+  REQUIRE(sweep.dimensions[2].parameters[0].units == "N");
+  REQUIRE(sweep.hash.size() == 16);
+
+  sweep_expander expander(sweep);
+  // Point (da = 100, D = 500, thrust 0.1 N, 60 iterations).
+  const auto id = sweep_grid(sweep.shape()).id_of({2, 3, 1});
+  const auto config = expander.point_config(id);
+  REQUIRE(config.problem.roe_initial_m[0] == 100);
+  REQUIRE(config.problem.roe_final_m[0] == 100);
+  REQUIRE(config.problem.roe_final_m[1] == 0 + 500);
+  REQUIRE(config.problem.thrust_N == Approx(0.1).epsilon(1e-14));
+  REQUIRE(config.solver.max_iterations == 60);
+
+  // A changed base or axis changes the hash; the output path does not.
+  auto moved = text;
+  moved.replace(moved.find("out/map.h5"), 10, "other.h5");
+  REQUIRE(parse_sweep(moved, (dir / "s.yaml").string()).hash == sweep.hash);
+  auto changed = text;
+  changed.replace(changed.find("num: 5"), 6, "num: 6");
+  REQUIRE(parse_sweep(changed, (dir / "s.yaml").string()).hash != sweep.hash);
+}
+
+TEST_CASE("sweep file: strict validation names file, line, key and rule", "[unit]") {
+  const auto check = [](const std::string& text, const std::vector<std::string>& parts) {
+    const auto message = config_error_text(text);
+    INFO(message);
+    REQUIRE(!message.empty());
+    for (const auto& part : parts) REQUIRE(message.find(part) != std::string::npos);
+  };
+  check("base: base.yaml\naxes:\n  - name: delta_a_m\n    valuse: [1]\n", {"s.yaml:4", "valuse", "did you mean 'values'"});
+  check("base: base.yaml\naxis:\n  - name: delta_a_m\n    values: [1]\n", {"s.yaml:2", "did you mean 'axes'"});
+  check("base: base.yaml\naxes:\n  - name: delta_a_m\n    values: [1]\n    linspace: {start: 0, stop: 1, num: 2}\n",
+        {"exactly one"});
+  check("base: base.yaml\naxes:\n  - name: delta_a_m\n", {"exactly one"});
+  check("base: base.yaml\naxes:\n  - name: delta_a_m\n    linspace: {start: 0, stop: 1, num: 1}\n", {"num", ">= 2"});
+  check("base: base.yaml\naxes:\n  - name: delta_a_m\n    linspace: {start: 0, stop: 1, num: 2.5}\n", {"integer"});
+  check("base: base.yaml\naxes:\n  - name: deputy.thrust_N\n    logspace: {start: 0, stop: 1, num: 3}\n", {"> 0", "not exponents"});
+  check("base: base.yaml\naxes:\n  - name: delta_a_m\n    values: [1, .nan]\n", {"finite"});
+  check("base: base.yaml\naxes:\n  - name: delta_a_m\n    values: [1, abc]\n", {"number"});
+  check("base: base.yaml\naxes:\n  - name: delta_a_m\n    values: []\n", {"non-empty"});
+  check("base: base.yaml\nbase: base.yaml\naxes:\n  - name: delta_a_m\n    values: [1]\n", {"s.yaml:2", "twice"});
+  check("base: nothere.yaml\naxes:\n  - name: delta_a_m\n    values: [1]\n", {"nothere.yaml", "relative to the sweep"});
+  check("base: base.yaml\naxes:\n  - name: delta_a_m\n    values: [1\n", {"YAML syntax"});
+  check("base: base.yaml\naxes:\n  - zip:\n      - name: deputy.thrust_N\n        values: [0.1, 0.2]\n"
+        "      - name: deputy.mass_kg\n        values: [300]\n",
+        {"same length"});
+  check("base: base.yaml\naxes:\n  - name: delta_a_m\n    values: [1]\n  - name: delta_a_m\n    values: [2]\n", {"already sets"});
+  check("base: base.yaml\naxes:\n  - name: delta_a_m\n    values: [1]\n  - name: maneuver.roe_final_m[0]\n    values: [2]\n",
+        {"already sets"});
+  // Key paths the config does not have: named at the axis's line, before anything runs.
+  check("base: base.yaml\naxes:\n  - name: delta_a_m\n    values: [1]\n  - name: deputy.thrust_n\n    values: [2]\n",
+        {"s.yaml:5", "deputy.thrust_n"});
+  check("base: base.yaml\naxes:\n  - name: deputy.thrust_N\n    values: [0.1, -1]\n", {"s.yaml:3", "point 1", "thrust_N"});
+}
+
+TEST_CASE("journal: rows survive, a torn tail is dropped, foreign files are refused", "[unit]") {
+  const auto path = scratch("j.journal").string();
+  const journal_header header{"0123456789abcdef", 10, 1, 2, "0.1.0"};
+  {
+    auto journal = sweep_journal::create(path, header);
+    for (std::int64_t id = 0; id < 4; ++id) {
+      const auto r = fake_solve(id + 6, std::nullopt);
+      journal->append(make_row(id, r, id - 1, 0.25));
+    }
+  }
+  auto contents = sweep_journal::read(path);
+  REQUIRE(contents.header.sweep_hash == header.sweep_hash);
+  REQUIRE(contents.header.total_points == 10);
+  REQUIRE(contents.header.shard_count == 2);
+  REQUIRE(contents.rows.size() == 4);
+  REQUIRE(contents.rows[2].switch_times_s == std::vector<double>{1.0, 8.0});
+  REQUIRE(contents.dropped_bytes == 0);
+  // A kill in the middle of a write: the last record is cut short.
+  const auto size = fs::file_size(path);
+  fs::resize_file(path, size - 5);
+  contents = sweep_journal::read(path);
+  REQUIRE(contents.rows.size() == 3);
+  REQUIRE(contents.dropped_bytes > 0);
+  {
+    auto journal = sweep_journal::reopen(path, contents);
+    journal->append(make_row(7, fake_solve(7, std::nullopt), -1, 0.0));
+  }
+  contents = sweep_journal::read(path);
+  REQUIRE(contents.rows.size() == 4);
+  REQUIRE(contents.rows.back().point_id == 7);
+  REQUIRE(contents.dropped_bytes == 0);
+  // A flipped byte inside the last record fails its CRC.
+  {
+    std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(-3, std::ios::end);
+    f.put('\x55');
+  }
+  REQUIRE(sweep_journal::read(path).rows.size() == 3);
+  const auto other = scratch("not-a-journal").string();
+  write_text(other, "hello world, this is not a journal");
+  REQUIRE_THROWS_AS(sweep_journal::read(other), sweep_file_error);
+}
+
+TEST_CASE("sweep table: round trip, foreign and corrupt files, merge checks", "[unit]") {
+  sweep_table table;
+  table.header.sweep_hash = "00000000deadbeef";
+  table.header.total_points = 6;
+  table.header.shape = {2, 3};
+  table.header.axes = {{"delta_a_m", 0, {0, 100}, "m"}, {"delta_dlambda_m", 1, {0, 1000, 30000}, "m"}};
+  table.header.sweep_yaml = "axes: []\n";
+  table.header.base_yaml = base_yaml;
+  table.header.threads = 2;
+  for (std::int64_t id = 0; id < 6; ++id) table.rows.push_back(make_row(id, fake_solve(id + 6, std::nullopt), -1, 0.5));
+  const auto path = scratch("t.h5").string();
+  write_table(path, table);
+  const auto back = read_table(path);
+  require_same_rows(table.rows, back.rows);
+  REQUIRE(back.header.shape == table.header.shape);
+  REQUIRE(back.header.axes.size() == 2);
+  REQUIRE(back.header.axes[1].values == table.header.axes[1].values);
+  REQUIRE(back.header.base_yaml == base_yaml);
+
+  const auto foreign_path = scratch("foreign.h5").string();
+  {
+    hdf5_writer foreign(foreign_path);
+    foreign.write_doubles("/data", {1, 2, 3}, "m");
+    foreign.commit();
+  }
+  REQUIRE_THROWS_WITH(read_table(foreign_path), Catch::Contains("not a roeopt sweep table"));
+  const auto text_file = scratch("text.h5").string();
+  write_text(text_file, "not hdf5 at all\n");
+  REQUIRE_THROWS_AS(read_table(text_file), sweep_file_error);
+  const auto truncated = scratch("truncated.h5").string();
+  fs::copy_file(path, truncated);
+  fs::resize_file(truncated, fs::file_size(path) / 2);
+  REQUIRE_THROWS_AS(read_table(truncated), sweep_file_error);
+
+  // Shards: a point twice or a point missing is refused.
+  sweep_table first = table, second = table;
+  first.rows.resize(3);
+  second.rows.erase(second.rows.begin(), second.rows.begin() + 3);
+  first.header.shard_count = second.header.shard_count = 2;
+  second.header.shard_index = 2;
+  const auto a = scratch("a.h5").string(), b = scratch("b.h5").string();
+  write_table(a, first);
+  write_table(b, second);
+  require_same_rows(merge_tables({a, b}).rows, table.rows);
+  REQUIRE_THROWS_WITH(merge_tables({a}), Catch::Contains("missing"));
+  REQUIRE_THROWS_WITH(merge_tables({a, b, a}), Catch::Contains("appears in both"));
+  sweep_table stranger = second;
+  stranger.header.sweep_hash = "1111111111111111";
+  const auto c = scratch("c.h5").string();
+  write_table(c, stranger);
+  REQUIRE_THROWS_WITH(merge_tables({a, c}), Catch::Contains("different sweep"));
+}
+
+namespace {
+
+struct command_result {
+  int code = -1;
+  std::string output;  // stdout and stderr
+};
+
+command_result run_roeopt(const std::string& arguments) {
+  static int serial = 0;
+  const auto log = scratch("cmd-" + std::to_string(++serial) + ".log");
+  const std::string command = std::string(ROEOPT_BINARY) + " " + arguments + " > " + log.string() + " 2>&1";
+  const int status = std::system(command.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_text(log)};
+}
+
+// 11 x 21 rephasing points around the feasible band (free drift, reach limit, beyond).
+fs::path cli_sweep() {
+  static const fs::path path = [] {
+    const auto dir = sweep_dir("cli");
+    write_text(dir / "map.yaml", R"(base: base.yaml
+axes:
+  - name: delta_a_m
+    linspace: {start: -150, stop: 150, num: 11}
+  - name: delta_dlambda_m
+    linspace: {start: -14000, stop: 14000, num: 21}
+output: map.h5
+)");
+    return dir / "map.yaml";
+  }();
+  return path;
+}
+
+const sweep_table& reference_table() {
+  static const sweep_table table = [] {
+    const auto out = cli_sweep().parent_path() / "reference.h5";
+    const auto r = run_roeopt("sweep " + cli_sweep().string() + " --threads 2 --progress none --out " + out.string());
+    INFO(r.output);
+    REQUIRE((r.code == 0 || r.code == 4));
+    return read_table(out.string());
+  }();
+  return table;
+}
+
+}  // namespace
+
+TEST_CASE("sweep CLI: smoke sweep has the free-drift and infeasible rows", "[cli]") {
+  const auto dir = sweep_dir("smoke");
+  write_text(dir / "smoke.yaml", read_text(fs::path(ROEOPT_SOURCE_DIR) / "sweeps/smoke.yaml"));
+  const auto out = dir / "smoke.h5";
+  const auto r = run_roeopt("sweep " + (fs::path(ROEOPT_SOURCE_DIR) / "sweeps/smoke.yaml").string() +
+                            " --progress log --out " + out.string());
+  INFO(r.output);
+  REQUIRE(r.code == 0);
+  REQUIRE(!fs::exists(journal_path_for(out.string())));
+  const auto table = read_table(out.string());
+  REQUIRE(table.rows.size() == 6);
+  const auto& free_drift = table.rows[0];  // da = 0, D = 0
+  REQUIRE(free_drift.status == point_status::converged);
+  REQUIRE(free_drift.delta_v_mps == 0.0);
+  REQUIRE(free_drift.burn_arcs == 0);
+  REQUIRE(free_drift.switch_times_s.empty());
+  REQUIRE(table.rows[2].status == point_status::infeasible);
+  REQUIRE(std::isnan(table.rows[2].delta_v_mps));
+  REQUIRE(table.rows[2].min_thrust_N > 0.035);
+  for (const auto& row : table.rows) REQUIRE(row.status != point_status::failed);
+  REQUIRE(r.output.find("6/6 points") != std::string::npos);
+
+  const auto inspect = run_roeopt("inspect " + out.string());
+  INFO(inspect.output);
+  REQUIRE(inspect.code == 0);
+  REQUIRE(inspect.output.find("converged 4, infeasible 2, failed 0") != std::string::npos);
+
+  // The table opens in h5py (Debian's python3-h5py), with its units attributes.
+  if (fs::exists("/usr/bin/python3") && std::system("/usr/bin/python3 -c 'import h5py' 2>/dev/null") == 0) {
+    const std::string script = "/usr/bin/python3 -c \"import h5py; f = h5py.File('" + out.string() +
+                               "'); p = f['points']; assert p['delta_v_mps'].attrs['units'] == 'm/s'; "
+                               "assert p['lambda0'].shape == (6, 6); assert f.attrs['schema_version'] == 1; "
+                               "assert list(f['axes']) == ['delta_a_m', 'delta_dlambda_m']\"";
+    REQUIRE(std::system(script.c_str()) == 0);
+  } else {
+    WARN("h5py check skipped: /usr/bin/python3 with h5py not found");
+  }
+}
+
+TEST_CASE("sweep CLI: a bad sweep file is exit 65 and writes nothing", "[cli]") {
+  const auto dir = sweep_dir("cli-bad");
+  write_text(dir / "typo.yaml", "base: base.yaml\naxes:\n  - name: deputy.thrust_n\n    values: [0.1, 0.2]\noutput: typo.h5\n");
+  const auto r = run_roeopt("sweep " + (dir / "typo.yaml").string());
+  INFO(r.output);
+  REQUIRE(r.code == 65);
+  REQUIRE(r.output.find("typo.yaml:3") != std::string::npos);
+  REQUIRE(!fs::exists(dir / "typo.h5"));
+  REQUIRE(!fs::exists(dir / "typo.h5.journal"));
+  const auto dry = run_roeopt("sweep " + cli_sweep().string() + " --dry-run");
+  REQUIRE(dry.code == 0);
+  REQUIRE(dry.output.find("231 points") != std::string::npos);
+}
+
+TEST_CASE("sweep CLI: results do not depend on the thread count", "[cli]") {
+  const auto& two = reference_table();
+  const auto out = cli_sweep().parent_path() / "one-thread.h5";
+  const auto r = run_roeopt("sweep " + cli_sweep().string() + " --threads 1 --progress none --out " + out.string());
+  INFO(r.output);
+  REQUIRE((r.code == 0 || r.code == 4));
+  const auto one = read_table(out.string());
+  REQUIRE(one.header.threads == 1);
+  REQUIRE(two.header.threads == 2);
+  REQUIRE(one.rows.size() == two.rows.size());
+  for (std::size_t i = 0; i < one.rows.size(); ++i) {
+    REQUIRE(one.rows[i].status == two.rows[i].status);
+    REQUIRE(one.rows[i].warm_start_from == two.rows[i].warm_start_from);
+    if (one.rows[i].status == point_status::converged)
+      REQUIRE(one.rows[i].delta_v_mps == Approx(two.rows[i].delta_v_mps).epsilon(1e-12).margin(1e-300));
+  }
+  require_same_rows(one.rows, two.rows);
+  std::size_t converged = 0, infeasible = 0;
+  for (const auto& row : two.rows) {
+    converged += row.status == point_status::converged;
+    infeasible += row.status == point_status::infeasible;
+  }
+  REQUIRE(converged > 100);
+  REQUIRE(infeasible > 10);
+}
+
+TEST_CASE("sweep CLI: kill -9 mid-run, then --resume, gives the uninterrupted table", "[cli]") {
+  const auto out = cli_sweep().parent_path() / "killed.h5";
+  const auto journal = journal_path_for(out.string());
+  fs::remove(journal);
+  const pid_t pid = ::fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    const std::string sweep = cli_sweep().string(), out_arg = out.string();
+    const int devnull = ::open("/dev/null", O_WRONLY);
+    ::dup2(devnull, 1);
+    ::dup2(devnull, 2);
+    ::execl(ROEOPT_BINARY, ROEOPT_BINARY, "sweep", sweep.c_str(), "--threads", "1", "--progress", "none", "--out",
+            out_arg.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  std::size_t rows_at_kill = 0;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    try {
+      if (fs::exists(journal)) rows_at_kill = sweep_journal::read(journal).rows.size();
+    } catch (const sweep_file_error&) {
+    }
+    if (rows_at_kill >= 40) break;
+  }
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  REQUIRE(WIFSIGNALED(status));
+  REQUIRE(rows_at_kill >= 40);
+  REQUIRE(!fs::exists(out));
+
+  // Without --resume the journal is not silently overwritten.
+  const auto refused = run_roeopt("sweep " + cli_sweep().string() + " --progress none --out " + out.string());
+  REQUIRE(refused.code == 2);
+  REQUIRE(refused.output.find("--resume") != std::string::npos);
+
+  const auto r = run_roeopt("sweep " + cli_sweep().string() + " --threads 2 --resume --progress log --out " + out.string());
+  INFO(r.output);
+  REQUIRE((r.code == 0 || r.code == 4));
+  const auto resumed = read_table(out.string());
+  require_same_rows(resumed.rows, reference_table().rows);
+  REQUIRE(!fs::exists(journal));
+  // Only the missing points were solved.
+  REQUIRE(r.output.find("solved now") != std::string::npos);
+  const auto solved_now = std::stoul(r.output.substr(r.output.find("), ") + 3));
+  REQUIRE(solved_now <= 231 - rows_at_kill);
+}
+
+TEST_CASE("sweep CLI: SIGINT stops cleanly and resumes; a changed sweep is refused", "[cli]") {
+  const auto dir = cli_sweep().parent_path();
+  const auto out = dir / "interrupted.h5";
+  fs::remove(journal_path_for(out.string()));
+  const auto log = dir / "interrupted.log";
+  const pid_t pid = ::fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    const std::string sweep = cli_sweep().string(), out_arg = out.string();
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(fd, 1);
+    ::dup2(fd, 2);
+    ::execl(ROEOPT_BINARY, ROEOPT_BINARY, "sweep", sweep.c_str(), "--threads", "1", "--progress", "none", "--out",
+            out_arg.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  const auto journal = journal_path_for(out.string());
+  for (int i = 0; i < 3000; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    try {
+      if (fs::exists(journal) && sweep_journal::read(journal).rows.size() >= 10) break;
+    } catch (const sweep_file_error&) {
+    }
+  }
+  ::kill(pid, SIGINT);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  REQUIRE(WIFEXITED(status));
+  REQUIRE(WEXITSTATUS(status) == 130);
+  const auto text = read_text(log);
+  INFO(text);
+  REQUIRE(text.find("interrupted: ") != std::string::npos);
+  REQUIRE(text.find("of 231 points done; rerun with --resume") != std::string::npos);
+
+  // The same points under an edited sweep file: resuming is refused.
+  const auto edited = dir / "edited.yaml";
+  auto sweep_text = read_text(cli_sweep());
+  sweep_text.replace(sweep_text.find("num: 21"), 7, "num: 22");
+  write_text(edited, sweep_text);
+  const auto changed = run_roeopt("sweep " + edited.string() + " --resume --progress none --out " + out.string());
+  INFO(changed.output);
+  REQUIRE(changed.code == 65);
+  REQUIRE(changed.output.find("changed") != std::string::npos);
+
+  const auto r = run_roeopt("sweep " + cli_sweep().string() + " --resume --progress none --out " + out.string());
+  INFO(r.output);
+  REQUIRE((r.code == 0 || r.code == 4));
+  require_same_rows(read_table(out.string()).rows, reference_table().rows);
+}
+
+TEST_CASE("sweep CLI: two shards merged equal the unsharded table; merge refuses bad sets", "[cli]") {
+  const auto dir = cli_sweep().parent_path();
+  const auto s1 = (dir / "s1.h5").string(), s2 = (dir / "s2.h5").string(), merged = (dir / "merged.h5").string();
+  for (const auto& [k, path] : {std::pair{1, s1}, std::pair{2, s2}}) {
+    const auto r = run_roeopt("sweep " + cli_sweep().string() + " --shard " + std::to_string(k) +
+                              "/2 --progress none --out " + path);
+    INFO(r.output);
+    REQUIRE((r.code == 0 || r.code == 4));
+  }
+  REQUIRE(read_table(s1).rows.size() == 115);
+  auto r = run_roeopt("merge " + merged + " " + s2 + " " + s1);
+  INFO(r.output);
+  REQUIRE(r.code == 0);
+  require_same_rows(read_table(merged).rows, reference_table().rows);
+
+  r = run_roeopt("merge " + (dir / "m2.h5").string() + " " + s1);
+  REQUIRE(r.code != 0);
+  REQUIRE(r.output.find("missing") != std::string::npos);
+  r = run_roeopt("merge " + (dir / "m3.h5").string() + " " + s1 + " " + s2 + " " + s1);
+  REQUIRE(r.code != 0);
+  REQUIRE(r.output.find("appears in both") != std::string::npos);
+  REQUIRE(!fs::exists(dir / "m2.h5"));
+  REQUIRE(!fs::exists(dir / "m3.h5"));
+}
+
+TEST_CASE("sweep CLI: corrupt, foreign and non-HDF5 files are refused by --resume and merge", "[cli]") {
+  const auto dir = cli_sweep().parent_path();
+  const auto good = dir / "reference.h5";
+  reference_table();
+  const auto truncated = dir / "truncated.h5", foreign = dir / "foreign.h5", text = dir / "text.h5";
+  fs::remove(truncated);
+  fs::copy_file(good, truncated);
+  fs::resize_file(truncated, fs::file_size(good) / 3);
+  {
+    hdf5_writer w(foreign.string());
+    w.write_doubles("/x", {1.0, 2.0}, "m");
+    w.commit();
+  }
+  write_text(text, "this is not an HDF5 file\n");
+  for (const auto& bad : {truncated, foreign, text}) {
+    INFO(bad);
+    auto r = run_roeopt("sweep " + cli_sweep().string() + " --resume --progress none --out " + bad.string());
+    INFO(r.output);
+    REQUIRE(r.code != 0);
+    REQUIRE(r.output.find(bad.string()) != std::string::npos);
+    r = run_roeopt("merge " + (dir / "never.h5").string() + " " + bad.string());
+    INFO(r.output);
+    REQUIRE(r.code != 0);
+    REQUIRE(r.output.find(bad.string()) != std::string::npos);
+    r = run_roeopt("inspect " + bad.string());
+    REQUIRE(r.code != 0);
+  }
+  REQUIRE(!fs::exists(dir / "never.h5"));
+  // A journal that is not one is refused as well.
+  const auto out = dir / "badjournal.h5";
+  write_text(journal_path_for(out.string()), "garbage garbage garbage");
+  const auto r = run_roeopt("sweep " + cli_sweep().string() + " --resume --progress none --out " + out.string());
+  REQUIRE(r.code == 74);
+  REQUIRE(r.output.find("not a roeopt sweep journal") != std::string::npos);
+}
+
+TEST_CASE("sweep CLI: sampled points agree with single solves to 1e-9", "[cli]") {
+  const auto& table = reference_table();
+  const auto base = cli_sweep().parent_path() / "base.yaml";
+  int compared = 0;
+  for (std::size_t i = 7; i < table.rows.size() && compared < 4; i += 29) {
+    const auto& row = table.rows[i];
+    if (row.status != point_status::converged) continue;
+    const double da = table.header.axes[0].values[static_cast<std::size_t>(row.point_id) / 21];
+    const double dl = table.header.axes[1].values[static_cast<std::size_t>(row.point_id) % 21];
+    std::ostringstream args;
+    args.precision(17);
+    args << "solve " << base.string() << " --json --set maneuver.roe_initial_m[0]=" << da
+         << " --set maneuver.roe_final_m[0]=" << da << " --set maneuver.roe_final_m[1]=" << dl;
+    const auto r = run_roeopt(args.str());
+    INFO(r.output);
+    REQUIRE(r.code == 0);
+    const auto at = r.output.find("\"delta_v_mps\":");
+    REQUIRE(at != std::string::npos);
+    const double dv = std::stod(r.output.substr(at + 14));
+    REQUIRE(row.delta_v_mps == Approx(dv).epsilon(1e-9));
+    ++compared;
+  }
+  REQUIRE(compared >= 3);
+}
