@@ -1,0 +1,181 @@
+// `roeopt impulsive CASE.yaml`: the minimum-delta-v impulsive transfer of the same
+// linear model (model.md sec. 6), or the optimal vectors of a given impulse scheme.
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "app/commands.hpp"
+#include "io/case_config.hpp"
+#include "solve/impulsive.hpp"
+
+namespace roeopt::app {
+
+namespace {
+
+struct impulsive_args {
+  std::string config_path;
+  bool json = false;
+  double isp_s = 300.0;  // chemical Isp of the impulsive comparison (thesis-cases.md)
+  std::vector<std::string> overrides;
+  std::vector<double> times_s;
+  std::vector<double> arg_latitudes_rad;
+};
+
+std::string json_string(const std::string& text) {
+  std::ostringstream out;
+  out << '"';
+  for (char ch : text) {
+    switch (ch) {
+      case '"': out << "\\\""; break;
+      case '\\': out << "\\\\"; break;
+      case '\n': out << "\\n"; break;
+      case '\t': out << "\\t"; break;
+      default:
+        if (static_cast<unsigned char>(ch) < 0x20)
+          out << "\\u" << std::hex << std::setw(4) << std::setfill('0') << static_cast<int>(ch) << std::dec;
+        else
+          out << ch;
+    }
+  }
+  out << '"';
+  return out.str();
+}
+
+// JSON has no NaN or infinity: those become null.
+std::string json_number(double value) {
+  if (!std::isfinite(value)) return "null";
+  std::ostringstream out;
+  out << std::setprecision(17) << value;
+  return out.str();
+}
+
+void print_json(std::ostream& out, const impulsive_result& r, const impulsive_args& args, double mass_kg,
+                bool fixed, const impulsive_result* optimum) {
+  out << "{\"status\": " << json_string(to_string(r.status)) << ", \"message\": " << json_string(r.message)
+      << ", \"mode\": " << json_string(fixed ? "fixed_scheme" : "optimum")
+      << ", \"delta_v_mps\": " << json_number(r.delta_v_mps)
+      << ", \"propellant_kg\": " << json_number(impulsive_propellant_kg(mass_kg, r.delta_v_mps, args.isp_s))
+      << ", \"dual_bound_mps\": " << json_number(r.dual_bound_mps)
+      << ", \"relative_gap\": " << json_number(r.relative_gap) << ", \"isp_s\": " << json_number(args.isp_s)
+      << ", \"mass_kg\": " << json_number(mass_kg) << ", \"residual_m\": " << json_number(r.residual_m)
+      << ", \"max_primer_norm\": " << json_number(r.max_primer_norm)
+      << ", \"time_tolerance_s\": " << json_number(r.time_tolerance_s);
+  if (optimum) {
+    out << ", \"optimum_delta_v_mps\": " << json_number(optimum->delta_v_mps)
+        << ", \"optimum_status\": " << json_string(to_string(optimum->status))
+        << ", \"excess_over_optimum\": "
+        << json_number(optimum->delta_v_mps > 0 ? r.delta_v_mps / optimum->delta_v_mps - 1.0 : NAN);
+  }
+  out << ", \"nu_s_per_m\": [";
+  for (int i = 0; i < 6; ++i) out << (i ? ", " : "") << json_number(r.nu(i));
+  out << "], \"impulses\": [";
+  for (std::size_t k = 0; k < r.impulses.size(); ++k) {
+    const impulse& imp = r.impulses[k];
+    out << (k ? ", " : "") << "{\"time_s\": " << json_number(imp.time_s)
+        << ", \"arg_latitude_rad\": " << json_number(imp.arg_latitude_rad) << ", \"dv_rtn_mps\": ["
+        << json_number(imp.dv_rtn_mps(0)) << ", " << json_number(imp.dv_rtn_mps(1)) << ", "
+        << json_number(imp.dv_rtn_mps(2)) << "], \"dv_mps\": " << json_number(imp.dv_mps)
+        << ", \"alpha_deg\": " << json_number(imp.alpha_deg) << ", \"beta_deg\": " << json_number(imp.beta_deg)
+        << ", \"primer_norm\": " << json_number(imp.primer_norm) << "}";
+  }
+  out << "]}\n";
+}
+
+void print_table(std::ostream& out, const impulsive_result& r, const impulsive_args& args, double mass_kg,
+                 bool fixed, const impulsive_result* optimum) {
+  out << (fixed ? "fixed impulse scheme" : "impulsive optimum") << ": " << to_string(r.status) << " ("
+      << r.message << ")\n";
+  out << std::fixed << std::setprecision(6);
+  out << "  delta-v       " << r.delta_v_mps << " m/s\n";
+  out << "  dual bound    " << r.dual_bound_mps << " m/s (relative gap " << std::scientific << std::setprecision(2)
+      << r.relative_gap << ")\n"
+      << std::fixed << std::setprecision(6);
+  out << "  propellant    " << impulsive_propellant_kg(mass_kg, r.delta_v_mps, args.isp_s) << " kg at Isp "
+      << std::setprecision(1) << args.isp_s << " s, m0 " << mass_kg << " kg\n"
+      << std::setprecision(6);
+  out << "  max |M^T nu|  " << std::setprecision(12) << r.max_primer_norm << std::setprecision(6) << "\n";
+  if (optimum)
+    out << "  optimum       " << optimum->delta_v_mps << " m/s (this scheme "
+        << std::setprecision(3) << 100.0 * (r.delta_v_mps / optimum->delta_v_mps - 1.0) << "% above)\n"
+        << std::setprecision(6);
+  if (!fixed)
+    out << "  time tolerance " << std::scientific << std::setprecision(1) << r.time_tolerance_s << " s\n"
+        << std::fixed;
+  out << "     time [s]   u [rad]      dv_r       dv_t       dv_n    |dv| [m/s]  alpha [deg]  beta [deg]\n";
+  for (const impulse& imp : r.impulses) {
+    out << std::setw(13) << std::setprecision(3) << imp.time_s << std::setw(10) << std::setprecision(4)
+        << imp.arg_latitude_rad << std::setprecision(6) << std::setw(11) << imp.dv_rtn_mps(0) << std::setw(11)
+        << imp.dv_rtn_mps(1) << std::setw(11) << imp.dv_rtn_mps(2) << std::setw(12) << imp.dv_mps
+        << std::setprecision(3) << std::setw(12) << imp.alpha_deg << std::setw(12) << imp.beta_deg << "\n";
+  }
+}
+
+int run_impulsive(const impulsive_args& args) {
+  case_config config;
+  try {
+    config = load_case_config(args.config_path, args.overrides);
+  } catch (const config_error& e) {
+    std::cerr << e.what() << "\n";
+    return exit_bad_config;
+  }
+  const transfer_problem& problem = config.problem;
+  try {
+    const impulsive_options options;
+    std::vector<double> times = args.times_s;
+    // The thesis quotes impulse positions as the chief's argument of latitude u:
+    // t = (u - theta0) / n (thesis Table 4, theta0 = 0).
+    for (double u : args.arg_latitudes_rad)
+      times.push_back((u - problem.chief.theta0_rad) / problem.chief.mean_motion_rad_s);
+    const bool fixed = !times.empty();
+    impulsive_result optimum;
+    impulsive_result result;
+    if (fixed) {
+      result = evaluate_fixed_scheme(problem, times, options);
+      optimum = solve_impulsive(problem, options);
+    } else {
+      result = solve_impulsive(problem, options);
+    }
+    const impulsive_result* reference = fixed ? &optimum : nullptr;
+    if (args.json)
+      print_json(std::cout, result, args, problem.mass_kg, fixed, reference);
+    else
+      print_table(std::cout, result, args, problem.mass_kg, fixed, reference);
+    switch (result.status) {
+      case impulsive_status::converged: return exit_converged;
+      case impulsive_status::infeasible: return exit_infeasible;
+      case impulsive_status::failed: return exit_not_converged;
+    }
+    return exit_not_converged;
+  } catch (const std::invalid_argument& e) {
+    // A problem the config accepted but the impulsive solver cannot take (e.g. a time
+    // outside [0, duration]): bad usage of this command.
+    std::cerr << "roeopt impulsive: " << e.what() << "\n";
+    return exit_usage;
+  }
+}
+
+}  // namespace
+
+command_runner register_impulsive(CLI::App& app) {
+  auto args = std::make_shared<impulsive_args>();
+  CLI::App* sub = app.add_subcommand(
+      "impulsive", "Minimum-delta-v impulsive transfer of the same model (dual of model.md sec. 6), or the "
+                   "optimal impulse vectors at given times");
+  sub->add_option("config", args->config_path, "case config (YAML)")->required();
+  sub->add_flag("--json", args->json, "print one JSON object");
+  sub->add_option("--isp-s", args->isp_s, "chemical specific impulse for the propellant [s]")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--set", args->overrides, "override a config value, key.path=value (repeatable)");
+  sub->add_option("--times", args->times_s, "fixed impulse times [s], comma separated")->delimiter(',');
+  sub->add_option("--arg-latitudes-rad", args->arg_latitudes_rad,
+                  "fixed impulse positions as the chief's argument of latitude [rad], comma separated "
+                  "(t = (u - theta0) / n)")
+      ->delimiter(',');
+  return [args]() { return run_impulsive(*args); };
+}
+
+}  // namespace roeopt::app

@@ -1,0 +1,792 @@
+#include "solve/impulsive.hpp"
+
+#include <algorithm>
+#include <boost/math/tools/toms748_solve.hpp>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "core/constants.hpp"
+
+namespace roeopt {
+
+namespace {
+
+// Sizes are at most 3 x 6 (r,t,n x six ROE); fixed maxima keep them off the heap.
+using gmat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 3, 6>;
+using nvec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1>;
+using pvec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3, 1>;
+
+// The dual in scaled variables: time phi = n t [rad], G(phi) = n M(t)^T (3 x 6, the
+// drift column reaching 3 n tf), x = nu / n, c = d / |d|. Then p = G x = M^T nu, the
+// objective nu^T d = n |d| c^T x, and scaled magnitudes a_k = |dv_k| / (n |d|) satisfy
+// sum_k G_k^T p_k a_k = c. Everything is O(1) for the Newton solves.
+class scaled_dual {
+ public:
+  explicit scaled_dual(const transfer_problem& problem)
+      : m_rows(problem.planar() ? 2 : 3),
+        m_cols(problem.planar() ? 4 : 6),
+        m_n(problem.chief.mean_motion_rad_s),
+        m_theta0(problem.chief.theta0_rad),
+        m_phi_f(problem.chief.mean_motion_rad_s * problem.duration_s) {}
+
+  int rows() const { return m_rows; }
+  int cols() const { return m_cols; }
+  double mean_motion() const { return m_n; }
+  double phi_final() const { return m_phi_f; }
+
+  // n M(t)^T from model.md sec. 3 and 6: M = Phi(tf, t) B(t), Phi(tf, t) adds
+  // -(3/2) n (tf - t) times the da row to the dlambda row.
+  gmat g(double phi) const {
+    const double s = std::sin(m_theta0 + phi), c = std::cos(m_theta0 + phi);
+    gmat m = gmat::Zero(m_rows, m_cols);
+    m(0, 1) = -2.0;
+    m(0, 2) = s;
+    m(0, 3) = -c;
+    m(1, 0) = 2.0;
+    m(1, 1) = -3.0 * (m_phi_f - phi);
+    m(1, 2) = 2.0 * c;
+    m(1, 3) = 2.0 * s;
+    if (m_rows == 3) {
+      m(2, 4) = c;
+      m(2, 5) = s;
+    }
+    return m;
+  }
+  // dG/dphi
+  gmat dg(double phi) const {
+    const double s = std::sin(m_theta0 + phi), c = std::cos(m_theta0 + phi);
+    gmat m = gmat::Zero(m_rows, m_cols);
+    m(0, 2) = c;
+    m(0, 3) = s;
+    m(1, 1) = 3.0;
+    m(1, 2) = -2.0 * s;
+    m(1, 3) = 2.0 * c;
+    if (m_rows == 3) {
+      m(2, 4) = -s;
+      m(2, 5) = c;
+    }
+    return m;
+  }
+  // d2G/dphi2
+  gmat ddg(double phi) const {
+    const double s = std::sin(m_theta0 + phi), c = std::cos(m_theta0 + phi);
+    gmat m = gmat::Zero(m_rows, m_cols);
+    m(0, 2) = -s;
+    m(0, 3) = c;
+    m(1, 2) = -2.0 * c;
+    m(1, 3) = -2.0 * s;
+    if (m_rows == 3) {
+      m(2, 4) = -c;
+      m(2, 5) = -s;
+    }
+    return m;
+  }
+  double primer_sq(const nvec& x, double phi) const { return (g(phi) * x).squaredNorm(); }
+  // (1/2) d|p|^2/dphi = p . p': its roots are the stationary points of |M^T nu|.
+  double half_slope(const nvec& x, double phi) const { return (g(phi) * x).dot(dg(phi) * x); }
+
+ private:
+  int m_rows, m_cols;
+  double m_n, m_theta0, m_phi_f;
+};
+
+// Finite dual max c^T x s.t. |G_j x| <= 1 by a log-barrier interior point:
+// minimise -tau c^T x - sum_j log(1 - |G_j x|^2) with Newton, tau *= 10. Each
+// log(1 - |p|^2) is the barrier of a second-order cone of parameter 2, so the gap on
+// the central path is 2 N / tau. The barrier optimality condition
+// tau c = sum_j G_j^T p_j 2 / s_j also yields a primal estimate a_j = 2 |p_j| / (tau s_j).
+enum class barrier_outcome { converged, unbounded, failed };
+
+struct barrier_solution {
+  barrier_outcome outcome = barrier_outcome::failed;
+  nvec x;
+  double tau = 0;
+  std::vector<double> primal_magnitude;  // a_j of the last centre
+};
+
+barrier_solution solve_barrier(const std::vector<gmat>& gs, const nvec& c, double relative_gap) {
+  const int dim = static_cast<int>(c.size());
+  const double count = static_cast<double>(gs.size());
+  barrier_solution out;
+  out.x = nvec::Zero(dim);
+  double tau = 1.0;
+  auto objective = [&](const nvec& x, double t, bool& feasible) {
+    double f = -t * c.dot(x);
+    feasible = true;
+    for (const auto& g : gs) {
+      const double s = 1.0 - (g * x).squaredNorm();
+      if (!(s > 0)) {
+        feasible = false;
+        return 0.0;
+      }
+      f -= std::log(s);
+    }
+    return f;
+  };
+  for (int outer = 0; outer < 80; ++outer) {
+    for (int it = 0; it < 50; ++it) {
+      nvec grad = -tau * c;
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6> hess =
+          Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>::Zero(dim, dim);
+      for (const auto& g : gs) {
+        const pvec p = g * out.x;
+        const double s = 1.0 - p.squaredNorm();
+        const nvec gp = g.transpose() * p;
+        grad += (2.0 / s) * gp;
+        hess += (2.0 / s) * (g.transpose() * g) + (4.0 / (s * s)) * (gp * gp.transpose());
+      }
+      const nvec step = -hess.ldlt().solve(grad);
+      const double decrement = -grad.dot(step);
+      if (!std::isfinite(decrement)) return out;
+      if (decrement < 1e-10) break;  // lambda^2 / 2 below 5e-11: centred
+      bool feasible = false;
+      const double f0 = objective(out.x, tau, feasible);
+      double alpha = 1.0;
+      bool accepted = false;
+      for (int ls = 0; ls < 60; ++ls) {
+        const nvec trial = out.x + alpha * step;
+        const double f1 = objective(trial, tau, feasible);
+        if (feasible && f1 <= f0 - 0.25 * alpha * decrement) {
+          out.x = trial;
+          accepted = true;
+          break;
+        }
+        alpha *= 0.5;
+      }
+      if (!accepted) break;  // rounding floor of this centre: go on with a larger tau
+    }
+    if (out.x.norm() > 1e12) {
+      out.outcome = barrier_outcome::unbounded;
+      return out;
+    }
+    const double value = c.dot(out.x);
+    if (value > 0 && 2.0 * count / tau <= relative_gap * value) {
+      out.outcome = barrier_outcome::converged;
+      break;
+    }
+    tau *= 10.0;
+  }
+  out.tau = tau;
+  out.primal_magnitude.clear();
+  for (const auto& g : gs) {
+    const pvec p = g * out.x;
+    out.primal_magnitude.push_back(2.0 * p.norm() / (tau * (1.0 - p.squaredNorm())));
+  }
+  if (out.outcome != barrier_outcome::converged) out.outcome = barrier_outcome::unbounded;
+  return out;
+}
+
+// A stationary point of |G(phi) x| (or an end point) that is a local maximum.
+struct primer_maximum {
+  double phi = 0;
+  double value = 0;         // |G x|
+  double bracket_rad = 0;   // width of the bracket that contains phi (0 at an end point)
+  bool end_point = false;
+};
+
+// All local maxima of |G(phi) x| on [0, phi_f]: sign changes + to - of p . p' on a
+// fine grid, each refined by TOMS 748 until its bracket is narrower than tol_phi.
+// A sign change of a continuous function guarantees a root inside the final bracket.
+std::vector<primer_maximum> local_maxima(const scaled_dual& model, const nvec& x, int points_per_rev,
+                                         double tol_phi) {
+  const double phi_f = model.phi_final();
+  const int cells = std::max(8, static_cast<int>(std::ceil(phi_f / constants::two_pi * points_per_rev)));
+  const double h = phi_f / cells;
+  std::vector<primer_maximum> out;
+  auto slope = [&](double phi) { return model.half_slope(x, phi); };
+  double a = 0, fa = slope(0.0);
+  if (fa <= 0) out.push_back({0.0, std::sqrt(model.primer_sq(x, 0.0)), 0.0, true});
+  for (int i = 1; i <= cells; ++i) {
+    const double b = i == cells ? phi_f : i * h;
+    const double fb = slope(b);
+    if (fa > 0 && fb <= 0) {
+      double root = b;
+      double width = 0;
+      if (fb < 0) {
+        boost::uintmax_t max_iter = 200;
+        const auto r = boost::math::tools::toms748_solve(
+            slope, a, b, fa, fb, [tol_phi](double lo, double hi) { return std::abs(hi - lo) <= tol_phi; },
+            max_iter);
+        root = 0.5 * (r.first + r.second);
+        width = r.second - r.first;
+      }
+      if (i < cells || fb < 0) out.push_back({root, std::sqrt(model.primer_sq(x, root)), width, false});
+    }
+    a = b;
+    fa = fb;
+  }
+  if (fa >= 0) out.push_back({phi_f, std::sqrt(model.primer_sq(x, phi_f)), 0.0, true});
+  return out;
+}
+
+// Lawson-Hanson non-negative least squares, min |A a - b| with a >= 0 (few columns).
+vecx nnls(const matx& a_mat, const vecx& b) {
+  const int k = static_cast<int>(a_mat.cols());
+  vecx a = vecx::Zero(k);
+  std::vector<bool> passive(k, false);
+  const double tol = 1e-13 * std::max(1.0, a_mat.norm() * b.norm());
+  for (int outer = 0; outer < 3 * k + 10; ++outer) {
+    const vecx w = a_mat.transpose() * (b - a_mat * a);
+    int best = -1;
+    for (int j = 0; j < k; ++j)
+      if (!passive[j] && w(j) > tol && (best < 0 || w(j) > w(best))) best = j;
+    if (best < 0) break;
+    passive[best] = true;
+    for (int inner = 0; inner < 3 * k + 10; ++inner) {
+      std::vector<int> idx;
+      for (int j = 0; j < k; ++j)
+        if (passive[j]) idx.push_back(j);
+      matx sub(a_mat.rows(), static_cast<Eigen::Index>(idx.size()));
+      for (std::size_t j = 0; j < idx.size(); ++j) sub.col(static_cast<Eigen::Index>(j)) = a_mat.col(idx[j]);
+      const vecx z_sub = sub.completeOrthogonalDecomposition().solve(b);
+      vecx z = vecx::Zero(k);
+      for (std::size_t j = 0; j < idx.size(); ++j) z(idx[j]) = z_sub(static_cast<Eigen::Index>(j));
+      bool all_positive = true;
+      for (int j : idx) all_positive = all_positive && z(j) > 0;
+      if (all_positive) {
+        a = z;
+        break;
+      }
+      double step = 1.0;
+      for (int j : idx)
+        if (z(j) <= 0) step = std::min(step, a(j) / (a(j) - z(j)));
+      a += step * (z - a);
+      for (int j : idx)
+        if (a(j) <= 1e-15) {
+          passive[j] = false;
+          a(j) = 0;
+        }
+    }
+  }
+  return a;
+}
+
+// One impulse of the KKT system: scaled time, scaled magnitude, and whether its time
+// is an unknown (interior of [0, tf] in a free-time problem) or fixed.
+struct candidate {
+  double phi = 0;
+  double a = 0;
+  bool time_free = false;
+};
+
+// Newton on the optimality conditions of the impulsive problem (model.md sec. 6):
+//   sum_k a_k G_k^T p_k = c            (primal feasibility with dv_k = a_k p_k)
+//   |p_k|^2 = 1                         (impulses where the primer bound is tight)
+//   p_k . p_k' = 0  for free interior k (the bound is a maximum in time there)
+// unknowns x, a_k, phi_k. Steps by complete orthogonal decomposition, so a primal that
+// is not unique (more tight points than needed) still gives the minimum-norm step.
+bool kkt_polish(const scaled_dual& model, const nvec& c, nvec& x, std::vector<candidate>& cands, int max_iter,
+                int& iterations) {
+  const int dim = model.cols();
+  const int k_count = static_cast<int>(cands.size());
+  auto residual = [&](const nvec& xv, const std::vector<candidate>& cv) {
+    std::vector<int> free_index;
+    vecx f = vecx::Zero(dim + k_count + k_count);
+    int row = dim + k_count;
+    nvec sum = -c;
+    for (int k = 0; k < k_count; ++k) {
+      const gmat g = model.g(cv[k].phi);
+      const pvec p = g * xv;
+      sum += cv[k].a * (g.transpose() * p);
+      f(dim + k) = p.squaredNorm() - 1.0;
+      if (cv[k].time_free) f(row++) = p.dot(model.dg(cv[k].phi) * xv);
+    }
+    f.head(dim) = sum;
+    return vecx(f.head(row));
+  };
+  for (int it = 0; it < max_iter; ++it) {
+    const vecx f = residual(x, cands);
+    if (f.lpNorm<Eigen::Infinity>() < 1e-14) return true;
+    int free_count = 0;
+    for (const auto& cd : cands) free_count += cd.time_free ? 1 : 0;
+    const int unknowns = dim + k_count + free_count;
+    matx jac = matx::Zero(f.size(), unknowns);
+    int free_col = dim + k_count, free_row = dim + k_count;
+    for (int k = 0; k < k_count; ++k) {
+      const gmat g = model.g(cands[k].phi), g1 = model.dg(cands[k].phi), g2 = model.ddg(cands[k].phi);
+      const pvec p = g * x, p1 = g1 * x, p2 = g2 * x;
+      const double a = cands[k].a;
+      jac.block(0, 0, dim, dim) += a * (g.transpose() * g);
+      jac.block(0, dim + k, dim, 1) = g.transpose() * p;
+      jac.block(dim + k, 0, 1, dim) = 2.0 * p.transpose() * g;
+      if (cands[k].time_free) {
+        jac.block(0, free_col, dim, 1) = a * (g1.transpose() * p + g.transpose() * p1);
+        jac(dim + k, free_col) = 2.0 * p.dot(p1);
+        jac.block(free_row, 0, 1, dim) = p1.transpose() * g + p.transpose() * g1;
+        jac(free_row, free_col) = p1.squaredNorm() + p.dot(p2);
+        ++free_col;
+        ++free_row;
+      }
+    }
+    const vecx step = -jac.completeOrthogonalDecomposition().solve(f);
+    if (!step.allFinite()) return false;
+    const double f0 = f.norm();
+    double alpha = 1.0;
+    bool accepted = false;
+    for (int ls = 0; ls < 40; ++ls) {
+      nvec xt = x + alpha * step.head(dim);
+      std::vector<candidate> ct = cands;
+      int col = dim + k_count;
+      for (int k = 0; k < k_count; ++k) {
+        ct[k].a += alpha * step(dim + k);
+        if (ct[k].time_free) ct[k].phi = std::clamp(ct[k].phi + alpha * step(col++), 0.0, model.phi_final());
+      }
+      const double f1 = residual(xt, ct).norm();
+      if (f1 < (1.0 - 1e-4 * alpha) * f0 || (alpha < 1e-3 && f1 < f0)) {
+        x = xt;
+        cands = ct;
+        accepted = true;
+        break;
+      }
+      alpha *= 0.5;
+    }
+    ++iterations;
+    if (!accepted) return f.lpNorm<Eigen::Infinity>() < 1e-12;
+    // A time driven onto an end point stays there: the maximum is then one-sided.
+    for (auto& cd : cands)
+      if (cd.time_free && (cd.phi <= 0.0 || cd.phi >= model.phi_final())) cd.time_free = false;
+  }
+  return residual(x, cands).lpNorm<Eigen::Infinity>() < 1e-12;
+}
+
+matx influence_columns(const scaled_dual& model, const nvec& x, const std::vector<candidate>& cands) {
+  matx cols(model.cols(), static_cast<Eigen::Index>(cands.size()));
+  for (std::size_t k = 0; k < cands.size(); ++k) {
+    const gmat g = model.g(cands[k].phi);
+    const pvec p = g * x;
+    cols.col(static_cast<Eigen::Index>(k)) = g.transpose() * (p / std::max(p.norm(), 1e-300));
+  }
+  return cols;
+}
+
+void check_problem(const transfer_problem& problem) {
+  auto require = [](bool ok, const char* what) {
+    if (!ok) throw std::invalid_argument(what);
+  };
+  require(std::isfinite(problem.chief.semi_major_axis_m) && problem.chief.semi_major_axis_m > constants::earth_radius_m,
+          "chief semi-major axis must exceed the Earth's radius");
+  require(std::isfinite(problem.chief.mean_motion_rad_s) && problem.chief.mean_motion_rad_s > 0,
+          "chief mean motion must be positive");
+  require(std::isfinite(problem.chief.theta0_rad), "chief theta0 must be finite");
+  require(std::isfinite(problem.duration_s) && problem.duration_s > 0, "duration must be positive");
+  require(problem.dimension == 4 || problem.dimension == 6, "dimension must be 4 or 6");
+  require(problem.roe_initial_m.allFinite() && problem.roe_final_m.allFinite(), "ROE must be finite");
+  if (problem.planar())
+    require(problem.roe_initial_m.tail<2>().isZero(0) && problem.roe_final_m.tail<2>().isZero(0),
+            "a planar problem has no out-of-plane ROE");
+}
+
+// Turns the scaled solution into SI impulses and runs every check of the options.
+impulsive_result assemble(const transfer_problem& problem, const impulsive_options& options,
+                          const scaled_dual& model, const nvec& x, const std::vector<candidate>& cands,
+                          const nvec& d, double max_primer_on_set, double max_primer_continuous,
+                          double time_tolerance_s, bool sort_by_time) {
+  impulsive_result r;
+  const double n = model.mean_motion();
+  const double scale = n * d.norm();  // scaled magnitude -> m/s
+  r.nu = vec6::Zero();
+  r.nu.head(model.cols()) = n * x;
+  r.max_primer_norm = max_primer_continuous;
+  r.time_tolerance_s = time_tolerance_s;
+  const roe_model roe(problem.chief);
+  vec6 produced = vec6::Zero();
+  double total = 0;
+  for (const auto& cd : cands) {
+    impulse imp;
+    imp.time_s = cd.phi / n;
+    imp.arg_latitude_rad = problem.chief.arg_latitude(imp.time_s);
+    const pvec p = model.g(cd.phi) * x;
+    imp.primer_norm = p.norm();
+    const double magnitude = std::max(cd.a, 0.0) * scale;
+    const pvec dir = imp.primer_norm > 0 ? pvec(p / imp.primer_norm) : pvec(pvec::Zero(p.size()));
+    imp.dv_rtn_mps.head(model.rows()) = magnitude * dir;
+    imp.dv_mps = imp.dv_rtn_mps.norm();
+    if (imp.dv_mps > 0) {
+      imp.alpha_deg = std::atan2(imp.dv_rtn_mps(0), imp.dv_rtn_mps(1)) / constants::deg;
+      imp.beta_deg = std::asin(std::clamp(imp.dv_rtn_mps(2) / imp.dv_mps, -1.0, 1.0)) / constants::deg;
+    }
+    produced += roe.final_influence(imp.time_s, problem.duration_s) * imp.dv_rtn_mps;
+    total += imp.dv_mps;
+    r.impulses.push_back(imp);
+  }
+  if (sort_by_time)
+    std::sort(r.impulses.begin(), r.impulses.end(),
+              [](const impulse& lhs, const impulse& rhs) { return lhs.time_s < rhs.time_s; });
+  vec6 d6 = vec6::Zero();
+  d6.head(model.cols()) = d;
+  r.residual_m = (produced - d6).lpNorm<Eigen::Infinity>();
+  r.delta_v_mps = total;
+  // Weak duality needs a feasible nu: divide by the largest primer norm found.
+  r.dual_bound_mps = n * x.dot(d) / std::max(1.0, max_primer_on_set);
+  r.relative_gap = total > 0 ? (total - r.dual_bound_mps) / total : 0.0;
+  const bool gap_ok = std::abs(r.relative_gap) <= options.gap_tolerance;
+  const bool residual_ok = r.residual_m <= options.residual_tolerance * d.norm();
+  const bool primer_ok = max_primer_on_set <= 1.0 + options.primer_tolerance;
+  r.status = gap_ok && residual_ok && primer_ok ? impulsive_status::converged : impulsive_status::failed;
+  r.message = std::string(gap_ok ? "" : "duality gap above tolerance; ") +
+              (residual_ok ? "" : "end-point residual above tolerance; ") +
+              (primer_ok ? "" : "primer bound violated; ");
+  if (r.message.empty()) r.message = "converged";
+  return r;
+}
+
+}  // namespace
+
+const char* to_string(impulsive_status status) {
+  switch (status) {
+    case impulsive_status::converged: return "converged";
+    case impulsive_status::infeasible: return "infeasible";
+    case impulsive_status::failed: return "failed";
+  }
+  return "failed";
+}
+
+std::optional<impulsive_status> impulsive_status_from_string(const std::string& text) {
+  for (auto s : {impulsive_status::converged, impulsive_status::infeasible, impulsive_status::failed})
+    if (text == to_string(s)) return s;
+  return std::nullopt;
+}
+
+void impulsive_options::validate() const {
+  auto require = [](bool ok, const char* what) {
+    if (!ok) throw std::invalid_argument(what);
+  };
+  require(grid_points_per_rev >= 16, "impulsive.grid_points_per_rev must be >= 16");
+  require(search_points_per_rev >= 64, "impulsive.search_points_per_rev must be >= 64");
+  require(std::isfinite(primer_tolerance) && primer_tolerance > 0, "impulsive.primer_tolerance must be positive");
+  require(std::isfinite(time_tolerance_s) && time_tolerance_s > 0, "impulsive.time_tolerance_s must be positive");
+  require(std::isfinite(gap_tolerance) && gap_tolerance > 0, "impulsive.gap_tolerance must be positive");
+  require(std::isfinite(residual_tolerance) && residual_tolerance > 0,
+          "impulsive.residual_tolerance must be positive");
+  require(max_exchange_iterations >= 1, "impulsive.max_exchange_iterations must be >= 1");
+  require(max_newton_iterations >= 1, "impulsive.max_newton_iterations must be >= 1");
+}
+
+double impulsive_propellant_kg(double mass_kg, double delta_v_mps, double isp_s) {
+  return mass_kg * (1.0 - std::exp(-delta_v_mps / (isp_s * constants::g0)));
+}
+
+double impulsive_primer_norm(const transfer_problem& problem, const vec6& nu, double t_s) {
+  const scaled_dual model(problem);
+  const nvec x = nu.head(model.cols()) / model.mean_motion();
+  return std::sqrt(model.primer_sq(x, model.mean_motion() * t_s));
+}
+
+namespace {
+
+impulsive_result trivial_result(const transfer_problem& problem) {
+  impulsive_result r;
+  r.status = impulsive_status::converged;
+  r.message = "no change required: X(tf) = Xf without impulses";
+  r.delta_v_mps = r.dual_bound_mps = r.relative_gap = r.residual_m = 0;
+  r.max_primer_norm = 0;
+  r.time_tolerance_s = 0;
+  r.nu = vec6::Zero();
+  (void)problem;
+  return r;
+}
+
+double largest(const std::vector<primer_maximum>& maxima) {
+  double v = 0;
+  for (const auto& m : maxima) v = std::max(v, m.value);
+  return v;
+}
+
+}  // namespace
+
+namespace {
+
+// One attempt at the free-time optimum. The finite dual only has to give the KKT polish
+// the right active set, so the first attempt uses a loose barrier gap and exchange
+// tolerance (fast); if the polish fails, solve_impulsive retries with tight ones.
+impulsive_result solve_impulsive_attempt(const transfer_problem& problem, const impulsive_options& options,
+                                         double barrier_gap, double exchange_tolerance) {
+  const scaled_dual model(problem);
+  const int dim = model.cols();
+  const double n = model.mean_motion();
+  const nvec d = problem.required_change().head(dim);
+  if (d.norm() == 0) return trivial_result(problem);
+  const nvec c = d / d.norm();
+  const double tol_phi = options.time_tolerance_s * n;
+
+  // Finite dual on a grid, then exchange: add the continuous-time maxima of |M^T nu|
+  // that violate the bound until none does (semi-infinite dual of model.md sec. 6).
+  std::vector<gmat> gs;
+  std::vector<double> gs_phi;
+  const int cells =
+      std::max(8, static_cast<int>(std::ceil(model.phi_final() / constants::two_pi * options.grid_points_per_rev)));
+  for (int i = 0; i <= cells; ++i) gs_phi.push_back(model.phi_final() * i / cells);
+  for (double phi : gs_phi) gs.push_back(model.g(phi));
+  barrier_solution bs;
+  std::vector<primer_maximum> maxima;
+  int exchanges = 0;
+  while (exchanges < options.max_exchange_iterations) {
+    bs = solve_barrier(gs, c, barrier_gap);
+    ++exchanges;
+    if (bs.outcome != barrier_outcome::converged) {
+      impulsive_result r;
+      r.message = "the finite dual did not converge (is the transfer reachable with impulses?)";
+      r.exchange_iterations = exchanges;
+      return r;
+    }
+    maxima = local_maxima(model, bs.x, options.search_points_per_rev, tol_phi);
+    if (largest(maxima) <= 1.0 + exchange_tolerance) break;
+    for (const auto& m : maxima)
+      if (m.value > 1.0) {
+        gs.push_back(model.g(m.phi));
+        gs_phi.push_back(m.phi);
+      }
+  }
+  // Dividing by the largest primer norm makes nu feasible in continuous time, so
+  // n |d| c^T x_feasible is a certified lower bound even if the polish below fails.
+  const double barrier_max = std::max(largest(maxima), 1.0);
+  const nvec x_feasible = bs.x / barrier_max;
+
+  // Candidate impulses: every point where the bound is tight to 1e-6 (continuous maxima
+  // and constraint points). Any non-negative combination of tight columns costs
+  // sum a_k = c^T x (model.md sec. 6 complementarity), so NNLS over them gives a basic
+  // (at most dim impulses) near-optimal primal even when the optimum is not unique.
+  std::vector<candidate> tight;
+  for (const auto& m : maxima)
+    if (m.value / barrier_max >= 1.0 - 1e-6) tight.push_back({m.phi, 0.0, !m.end_point});
+  auto basic_solution = [&](const std::vector<candidate>& set, double& residual) {
+    const matx cols = influence_columns(model, x_feasible, set);
+    const vecx a = nnls(cols, vecx(c));
+    residual = (cols * a - vecx(c)).lpNorm<Eigen::Infinity>();
+    std::vector<candidate> out;
+    for (std::size_t k = 0; k < set.size(); ++k)
+      if (a(static_cast<Eigen::Index>(k)) > 0) {
+        out.push_back(set[k]);
+        out.back().a = a(static_cast<Eigen::Index>(k));
+      }
+    std::sort(out.begin(), out.end(), [](const candidate& l, const candidate& r) { return l.phi < r.phi; });
+    return out;
+  };
+  // Polish: Newton on the KKT system, with active-set corrections (negative magnitude
+  // out, violated maximum in) until the primer bound holds in continuous time.
+  int newton_iterations = 0;
+  auto polish = [&](std::vector<candidate>& work, nvec& x) {
+    for (int round = 0; round < 20; ++round) {
+      if (!kkt_polish(model, c, x, work, options.max_newton_iterations, newton_iterations)) return false;
+      // Two candidates converging onto one maximum: merge them.
+      std::sort(work.begin(), work.end(), [](const candidate& l, const candidate& r) { return l.phi < r.phi; });
+      std::vector<candidate> merged;
+      for (const auto& cd : work) {
+        if (!merged.empty() && std::abs(cd.phi - merged.back().phi) < 1e-9) merged.back().a += cd.a;
+        else merged.push_back(cd);
+      }
+      const bool had_merge = merged.size() != work.size();
+      work = merged;
+      if (had_merge) continue;
+      double sum = 0;
+      for (const auto& cd : work) sum += std::abs(cd.a);
+      auto most_negative = std::min_element(work.begin(), work.end(),
+                                            [](const candidate& l, const candidate& r) { return l.a < r.a; });
+      if (most_negative != work.end() && most_negative->a < -1e-12 * sum) {
+        work.erase(most_negative);
+        continue;
+      }
+      maxima = local_maxima(model, x, options.search_points_per_rev, tol_phi);
+      if (largest(maxima) <= 1.0 + options.primer_tolerance) return true;
+      for (const auto& m : maxima) {
+        if (m.value <= 1.0 + 0.5 * options.primer_tolerance) continue;
+        bool known = false;
+        for (const auto& cd : work) known = known || std::abs(cd.phi - m.phi) < 1e-7;
+        if (!known) work.push_back({m.phi, 0.0, !m.end_point});
+      }
+    }
+    return false;
+  };
+
+  // First from the isolated maxima alone (the generic case: at most dim impulses whose
+  // directions are only as good as the finite dual, hence a loose residual); if that
+  // fails, the primer norm may be (nearly) flat at 1 over whole arcs (e.g. a pure da
+  // change, where M^T nu is constant): add the tight constraint points away from the
+  // maxima (closer ones would duplicate them) and try again.
+  double basic_residual = 0;
+  std::vector<candidate> basic = basic_solution(tight, basic_residual);
+  std::vector<candidate> work = basic;
+  nvec x = bs.x;
+  bool polished = polish(work, x);
+  if (!polished) {
+    const double cell = model.phi_final() / cells;
+    for (double phi : gs_phi) {
+      if (std::sqrt(model.primer_sq(x_feasible, phi)) < 1.0 - 1e-6) continue;
+      bool near = false;
+      for (const auto& cd : tight) near = near || std::abs(cd.phi - phi) < 2.0 * cell;
+      if (!near) tight.push_back({phi, 0.0, false});
+    }
+    double augmented_residual = 0;
+    std::vector<candidate> augmented = basic_solution(tight, augmented_residual);
+    if (augmented_residual < basic_residual) basic = augmented;
+    work = basic;
+    x = bs.x;
+    polished = polish(work, x);
+  }
+
+  impulsive_result r;
+  if (polished) {
+    // Drop impulses the polish drove to zero; keep the rest in time order.
+    double sum = 0;
+    for (const auto& cd : work) sum += std::max(cd.a, 0.0);
+    std::vector<candidate> kept;
+    for (const auto& cd : work)
+      if (cd.a > 1e-12 * sum) kept.push_back(cd);
+    // Time accuracy: each interior impulse against the bracketed maximum of the final nu.
+    double tol_s = 0;
+    for (const auto& cd : kept) {
+      if (!cd.time_free) continue;
+      double best = std::numeric_limits<double>::infinity();
+      for (const auto& m : maxima)
+        if (!m.end_point) best = std::min(best, std::abs(m.phi - cd.phi) + m.bracket_rad);
+      tol_s = std::max(tol_s, best / n);
+    }
+    r = assemble(problem, options, model, x, kept, d, largest(maxima), largest(maxima), tol_s, true);
+  } else {
+    // The polish failed (typically a degenerate optimum: a primer norm flat at 1, or
+    // several optimal impulse sets): report the basic NNLS solution with the feasible nu.
+    // Its times are tight points of x_feasible, known to the bracket width or grid cell.
+    double tol_s = 0;
+    for (const auto& cd : basic) {
+      double best = model.phi_final() / cells;
+      for (const auto& m : maxima)
+        if (std::abs(m.phi - cd.phi) < 1e-9) best = m.bracket_rad;
+      if (cd.time_free) tol_s = std::max(tol_s, best / n);
+    }
+    r = assemble(problem, options, model, x_feasible, basic, d, 1.0, barrier_max / barrier_max, tol_s, true);
+    r.message = (r.status == impulsive_status::converged ? "converged (degenerate optimum, KKT polish skipped)"
+                                                          : "KKT polish failed; " + r.message);
+  }
+  r.exchange_iterations = exchanges;
+  r.newton_iterations = newton_iterations;
+  return r;
+}
+
+}  // namespace
+
+impulsive_result solve_impulsive(const transfer_problem& problem, const impulsive_options& options) {
+  check_problem(problem);
+  options.validate();
+  impulsive_result r = solve_impulsive_attempt(problem, options, 1e-7, 1e-6);
+  if (r.status == impulsive_status::converged) return r;
+  impulsive_result tight = solve_impulsive_attempt(problem, options, 1e-10, 1e-9);
+  tight.exchange_iterations += r.exchange_iterations;
+  tight.newton_iterations += r.newton_iterations;
+  return tight;
+}
+
+impulsive_result evaluate_fixed_scheme(const transfer_problem& problem, const std::vector<double>& times_s,
+                                       const impulsive_options& options) {
+  check_problem(problem);
+  options.validate();
+  if (times_s.empty()) throw std::invalid_argument("impulse times: the list is empty");
+  const scaled_dual model(problem);
+  const int dim = model.cols();
+  const double n = model.mean_motion();
+  std::vector<double> phis;
+  for (std::size_t k = 0; k < times_s.size(); ++k) {
+    const double t = times_s[k];
+    // A time rounded from a printed value may exceed tf by a few ulps; beyond that it is misuse.
+    if (!std::isfinite(t) || t < -1e-9 * problem.duration_s || t > problem.duration_s * (1 + 1e-9))
+      throw std::invalid_argument("impulse times[" + std::to_string(k) + "] must lie in [0, duration]");
+    phis.push_back(n * std::clamp(t, 0.0, problem.duration_s));
+  }
+  const nvec d = problem.required_change().head(dim);
+  if (d.norm() == 0) {
+    impulsive_result r = trivial_result(problem);
+    for (double phi : phis) {
+      impulse imp;
+      imp.time_s = phi / n;
+      imp.arg_latitude_rad = problem.chief.arg_latitude(imp.time_s);
+      r.impulses.push_back(imp);
+    }
+    return r;
+  }
+  const nvec c = d / d.norm();
+  const double tol_phi = options.time_tolerance_s * n;
+
+  // Reachability: c must lie in the span of the columns of M(t_k), else the dual is unbounded.
+  matx span(dim, static_cast<Eigen::Index>(model.rows() * phis.size()));
+  for (std::size_t k = 0; k < phis.size(); ++k)
+    span.block(0, static_cast<Eigen::Index>(model.rows() * k), dim, model.rows()) = model.g(phis[k]).transpose();
+  const vecx reach = span * span.completeOrthogonalDecomposition().solve(vecx(c));
+  if ((reach - vecx(c)).lpNorm<Eigen::Infinity>() > 1e-9) {
+    impulsive_result r;
+    r.status = impulsive_status::infeasible;
+    r.message = "these impulse times cannot produce the required change d";
+    return r;
+  }
+
+  std::vector<gmat> gs;
+  for (double phi : phis) gs.push_back(model.g(phi));
+  const barrier_solution bs = solve_barrier(gs, c, 1e-11);
+  if (bs.outcome != barrier_outcome::converged) {
+    impulsive_result r;
+    r.message = "the finite dual of the fixed scheme did not converge";
+    return r;
+  }
+  // The barrier's primal estimate tells which impulses are active.
+  double est_sum = 0;
+  for (double a : bs.primal_magnitude) est_sum += a;
+  std::vector<int> active;
+  for (std::size_t k = 0; k < phis.size(); ++k)
+    if (bs.primal_magnitude[k] > 1e-8 * est_sum) active.push_back(static_cast<int>(k));
+
+  nvec x = bs.x;
+  int newton_iterations = 0;
+  bool polished = false;
+  std::vector<double> a_all(phis.size(), 0.0);
+  for (int round = 0; round < 2 * static_cast<int>(phis.size()) + 4; ++round) {
+    std::vector<candidate> work;
+    for (int k : active) work.push_back({phis[k], bs.primal_magnitude[k], false});
+    if (round > 0)
+      for (std::size_t j = 0; j < work.size(); ++j) work[j].a = a_all[active[j]];
+    if (!kkt_polish(model, c, x, work, options.max_newton_iterations, newton_iterations)) break;
+    std::fill(a_all.begin(), a_all.end(), 0.0);
+    double sum = 0;
+    for (std::size_t j = 0; j < work.size(); ++j) {
+      a_all[active[j]] = work[j].a;
+      sum += std::abs(work[j].a);
+    }
+    int worst = -1;
+    for (std::size_t j = 0; j < work.size(); ++j)
+      if (work[j].a < -1e-12 * sum && (worst < 0 || work[j].a < work[worst].a)) worst = static_cast<int>(j);
+    if (worst >= 0) {
+      active.erase(active.begin() + worst);
+      continue;
+    }
+    int violated = -1;
+    double worst_value = 1.0 + options.primer_tolerance;
+    for (std::size_t k = 0; k < phis.size(); ++k) {
+      const double v = std::sqrt(model.primer_sq(x, phis[k]));
+      if (std::find(active.begin(), active.end(), static_cast<int>(k)) == active.end() && v > worst_value) {
+        worst_value = v;
+        violated = static_cast<int>(k);
+      }
+    }
+    if (violated < 0) {
+      polished = true;
+      break;
+    }
+    active.push_back(violated);
+  }
+  if (!polished) {
+    x = bs.x;
+    a_all = bs.primal_magnitude;
+  }
+  std::vector<candidate> all;
+  double on_set = 0;
+  for (std::size_t k = 0; k < phis.size(); ++k) {
+    all.push_back({phis[k], std::max(a_all[k], 0.0), false});
+    on_set = std::max(on_set, std::sqrt(model.primer_sq(x, phis[k])));
+  }
+  const double continuous = largest(local_maxima(model, x, options.search_points_per_rev, tol_phi));
+  impulsive_result r = assemble(problem, options, model, x, all, d, on_set, std::max(on_set, continuous), 0.0, false);
+  if (!polished && r.status != impulsive_status::converged) r.message = "KKT polish failed; " + r.message;
+  r.exchange_iterations = 1;
+  r.newton_iterations = newton_iterations;
+  return r;
+}
+
+}  // namespace roeopt
