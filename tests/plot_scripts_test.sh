@@ -1,0 +1,157 @@
+#!/usr/bin/env bash
+# Test of the plotting scripts and the tables.md generator (issue 4).
+# Usage: tests/plot_scripts_test.sh BUILD_DIR     (uses BUILD_DIR/roeopt)
+#
+# Each plotting script runs on a small result file and must write a non-empty PNG;
+# make_tables.py runs on sample JSON and must produce the expected rows, twice identically.
+# Exits 0 with "skipped" (and the reason) only when /usr/bin/python3 lacks numpy, h5py
+# or matplotlib; any other problem is a failure (non-zero exit).
+set -u
+here=$(cd "$(dirname "$0")/.." && pwd)
+build=${1:-$here/build}
+roeopt=$build/roeopt
+py=/usr/bin/python3
+scripts=$here/scripts
+
+if ! missing=$("$py" -c 'import numpy, h5py, matplotlib' 2>&1); then
+  echo "skipped: $py cannot import numpy/h5py/matplotlib: ${missing##*$'\n'}"
+  exit 0
+fi
+if [ ! -x "$roeopt" ]; then
+  echo "FAIL: no roeopt binary at $roeopt"
+  exit 1
+fi
+
+work=$(mktemp -d "${TMPDIR:-/tmp}/roeopt-plot-test.XXXXXX")
+trap 'rm -rf "$work"' EXIT
+failures=0
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+
+# Run a command that must write a non-empty PNG.
+png() {
+  local out=$1
+  shift
+  if ! "$@" >"$work/log" 2>&1; then
+    fail "'$*' exited non-zero:"; sed 's/^/    /' "$work/log"
+    return
+  fi
+  if [ ! -s "$out" ]; then
+    fail "'$*' wrote no PNG at $out"
+    return
+  fi
+  if [ "$(head -c 8 "$out" | od -An -tx1 | tr -d ' \n')" != "89504e470d0a1a0a" ]; then
+    fail "$out is not a PNG"
+    return
+  fi
+  echo "ok: $(basename "$out") ($(stat -c %s "$out") bytes)"
+}
+
+# Small result files: a planar and a 3-D solution with few trajectory samples, two tiny sweeps.
+cd "$here"
+"$roeopt" solve configs/case-b-planar-12.7.yaml --set output.trajectory_samples=241 \
+  --out "$work/b.h5" --json >"$work/b.json" || fail "roeopt solve case B"
+"$roeopt" solve configs/case-c-3d-12.7.yaml --set output.trajectory_samples=241 \
+  --out "$work/c.h5" --json >"$work/c.json" || fail "roeopt solve case C"
+cat >"$work/map.yaml" <<EOF
+base: $here/configs/rephasing-750km.yaml
+axes:
+  - name: delta_a_m
+    values: [-50, 0, 50]
+  - name: delta_dlambda_m
+    values: [-12000, -3000, 0, 3000, 12000]
+output: $work/map.h5
+EOF
+cat >"$work/trade.yaml" <<EOF
+base: $here/configs/case-b-planar-25.4.yaml
+axes:
+  - name: deputy.thrust_N
+    logspace: {start: 0.012, stop: 0.1, num: 5}
+output: $work/trade.h5
+EOF
+"$roeopt" sweep "$work/map.yaml" --progress none >/dev/null 2>"$work/sweep.log" || { fail "roeopt sweep (map)"; cat "$work/sweep.log"; }
+"$roeopt" sweep "$work/trade.yaml" --progress none >/dev/null 2>"$work/sweep.log" || { fail "roeopt sweep (trade)"; cat "$work/sweep.log"; }
+"$roeopt" impulsive configs/case-b-planar-12.7.yaml --json --isp-s 300 >"$work/imp.json" || fail "roeopt impulsive"
+
+for f in roe thrust lvlh radial; do
+  png "$work/b-$f.png" "$py" "$scripts/plot_solution.py" "$work/b.h5" --figure "$f" -o "$work/b-$f.png"
+done
+for f in roe thrust lvlh edelbaum; do
+  png "$work/c-$f.png" "$py" "$scripts/plot_solution.py" "$work/c.h5" --figure "$f" -o "$work/c-$f.png"
+done
+png "$work/map.png" "$py" "$scripts/plot_costmap.py" "$work/map.h5" -o "$work/map.png"
+png "$work/map-dv.png" "$py" "$scripts/plot_costmap.py" "$work/map.h5" -o "$work/map-dv.png" \
+  --x delta_a_m --y delta_dlambda_m --quantity delta_v_mps
+png "$work/curves.png" "$py" "$scripts/plot_cost_curves.py" "$work/map.h5" -o "$work/curves.png"
+png "$work/trade.png" "$py" "$scripts/plot_thrust_trade.py" "$work/trade.h5" -o "$work/trade.png" \
+  --impulsive-json "$work/imp.json" --point 'thesis,0.035,0.4663,0.0218'
+png "$work/trade2.png" "$py" "$scripts/plot_thrust_trade.py" "$work/trade.h5" -o "$work/trade2.png" --impulsive-dv 0.308
+
+# Bad input: a clear error, not a traceback and not a PNG.
+if "$py" "$scripts/plot_costmap.py" "$work/trade.h5" -o "$work/bad.png" >"$work/log" 2>&1; then
+  fail "plot_costmap.py accepted a one-axis sweep"
+elif grep -q Traceback "$work/log" || [ -e "$work/bad.png" ]; then
+  fail "plot_costmap.py on a one-axis sweep: traceback or PNG"; cat "$work/log"
+else
+  echo "ok: plot_costmap.py refuses a one-axis sweep"
+fi
+if "$py" "$scripts/plot_solution.py" "$work/map.h5" -o "$work/bad2.png" >"$work/log" 2>&1; then
+  fail "plot_solution.py accepted a sweep table"
+else
+  echo "ok: plot_solution.py refuses a sweep table"
+fi
+
+# make_tables.py on sample JSON (hand-written: the test checks the generator, not the solver).
+data=$work/data
+mkdir -p "$data"
+solve_json() {  # name status dv prop final_mass thrust_N min_thrust terminal_error
+  cat >"$data/$1.json" <<EOF
+{"status": "$2", "message": "$2", "delta_v_mps": $3, "propellant_kg": $4, "final_mass_kg": $5,
+ "burn_time_s": 4000.0, "thrust_N": $6, "mass_kg": 350, "min_thrust_N": $7, "terminal_error_m": $8,
+ "duration_s": 11960.585909253374, "solve_time_s": 0.123}
+EOF
+}
+solve_json case-b-planar-12.7 converged 0.46629 0.0218205 349.97818 0.035 0.0174620 2.3e-7
+solve_json case-b-planar-25.4 converged 0.39520 0.0185 349.9815 0.070 0.0174620 1e-7
+solve_json case-b-planar-literal-12.7mN infeasible null null null 0.0127 0.0174620 null
+solve_json case-c-3d-50.9 converged 0.36370 0.0170 349.9830 0.140 0.0178500 3.5e-6
+solve_json case-a-rephasing-750km converged 0.20187 0.0094467 349.99055 0.035 0.00903 1e-7
+cat >"$data/impulsive-b-schema1.json" <<'EOF'
+{"status": "converged", "delta_v_mps": 0.30880, "propellant_kg": 0.036735, "dual_bound_mps": 0.30880,
+ "impulses": [{"time_s": 0, "arg_latitude_rad": 0, "dv_rtn_mps": [-0.0263, -0.1657, 0], "dv_mps": 0.16772, "alpha_deg": -170.983, "beta_deg": 0},
+              {"time_s": 8428.1, "arg_latitude_rad": 8.855, "dv_rtn_mps": [-0.0012, 0.0084, 0], "dv_mps": 0.0085143, "alpha_deg": -7.9716, "beta_deg": 0},
+              {"time_s": 11951.7, "arg_latitude_rad": 12.557, "dv_rtn_mps": [-0.0206, 0.1310, 0], "dv_mps": 0.13256, "alpha_deg": -8.9389, "beta_deg": 0}]}
+EOF
+cat >"$data/impulsive-b.json" <<'EOF'
+{"status": "converged", "delta_v_mps": 0.30795, "propellant_kg": 0.036634, "dual_bound_mps": 0.30795,
+ "impulses": [{"time_s": 0, "arg_latitude_rad": 0, "dv_rtn_mps": [0, 0, 0], "dv_mps": 0.1674, "alpha_deg": -169.8, "beta_deg": 0}]}
+EOF
+tables=$work/tables.md
+if ! "$py" "$scripts/make_tables.py" "$data" -o "$tables" --readme "$work/README.md" >"$work/log" 2>&1; then
+  fail "make_tables.py exited non-zero:"; cat "$work/log"
+else
+  expect() {  # a line of tables.md must contain every given fragment
+    local line
+    line=$(grep -F -- "$1" "$tables" | grep -F -- "$2" | grep -F -- "$3" | head -1)
+    if [ -z "$line" ]; then fail "tables.md: no row with '$1' / '$2' / '$3'"; else echo "ok: row '$1 ... $3'"; fi
+  }
+  expect '| "12.7" | "12.7" = 35.0 mN | Δv [m/s]' '| 0.4663 | 0.4663 |' 'not newtons'
+  expect '| "25.4" | "25.4" = 70.0 mN | propellant [kg]' '| 0.0185 | 0.0185 |' 'final mass 349.9815 kg'
+  expect '| literal 12.7 mN |' '| infeasible |' 'minimum thrust 17.46 mN'
+  expect '| literal 12.7 mN |' 'minimum thrust [mN]' '| 17.46 |'
+  expect '| "50.9" | "50.9" = 140.0 mN | Δv [m/s]' '| 0.3693 | 0.3637 | -0.0056' 'did not converge'
+  expect '| impulse 2 | u = 8.855 rad | \|Δv\| [m/s]' '| 0.0085 | 0.0085 |' '(+0.17%)'
+  expect '| total | Schema 1 | Δv [m/s]' '| 0.3083 | 0.3088 |' '(+0.16%)'
+  expect '| optimum | free times | Δv [m/s]' '| 0.3083 | 0.3080 |' 'true impulsive optimum'
+  expect '| D = 1000 m | 35.0 mN | final mass [kg]' '| 349.990 | 349.991 |' '+0.001'
+  expect '| "31.8" |' 'Δv [m/s]' '| not run |'
+  if grep -q '0\.123' "$tables"; then fail "tables.md contains the solve time"; fi
+  "$py" "$scripts/make_tables.py" "$data" -o "$work/tables2.md" >/dev/null 2>&1
+  if cmp -s "$tables" "$work/tables2.md"; then echo "ok: tables.md is reproducible"; else fail "tables.md differs between two runs"; fi
+  grep -q '^| figure | what it shows | thesis |' "$work/README.md" || fail "README.md has no caption table"
+fi
+
+if [ "$failures" -ne 0 ]; then
+  echo "plot_scripts_test: $failures failure(s)"
+  exit 1
+fi
+echo "plot_scripts_test: all passed"
