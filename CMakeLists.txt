@@ -68,3 +68,10 @@ add_test(NAME cli COMMAND roeopt_tests "[cli]")
 # Benchmarks (not tests: timings flake on shared machines). scripts/bench-solve.sh runs it.
 add_executable(roeopt_bench_solve tests/bench/solve_bench.cpp)
 target_link_libraries(roeopt_bench_solve PRIVATE roeopt_lib)
+
+# End-to-end script tests: a real single-node SLURM (skipped, exit 77, where it cannot
+# start) and the plotting scripts on small result files.
+add_test(NAME slurm COMMAND ${CMAKE_SOURCE_DIR}/tests/slurm_test.sh $<TARGET_FILE:roeopt>)
+set_tests_properties(slurm PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+add_test(NAME plots COMMAND ${CMAKE_SOURCE_DIR}/tests/plot_scripts_test.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(plots PROPERTIES TIMEOUT 600)

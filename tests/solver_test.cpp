@@ -34,19 +34,21 @@ TEST_CASE("every converged solution passes the PMP checks", "[numeric][solver]")
   }
 }
 
-TEST_CASE("a perturbed solution fails verification (the checks can fail)", "[numeric][solver]") {
+TEST_CASE("verification can fail: impossible thresholds give status failed", "[numeric][solver]") {
+  // Guard against checks that cannot fail: the same solve with a demand no solution
+  // meets must come back failed, naming the check.
   const auto problem = test::thesis_rendezvous(1e-4, false);
-  const auto r = solve(problem, solver_options{});
-  REQUIRE(r.status == solve_status::converged);
-  solver_options one_iteration;
-  one_iteration.max_iterations = 1;
-  costate_guess bad = r.as_guess();
-  bad.lambda0 *= 1.01;
-  bad.reach_direction.setZero();
-  // One Newton step from a 1 % error cannot reach 1e-5 m; the status must say so
-  // (the cold fallback also gets only one iteration).
-  const auto rb = solve(problem, one_iteration, bad);
-  CHECK(rb.status == solve_status::failed);
+  solver_options strict;
+  strict.accept_optimality_gap = 1e-12;  // the gap is ~1e-5 by construction of the bound
+  const auto r = solve(problem, strict);
+  CHECK(r.status == solve_status::failed);
+  CHECK(!r.checks.gap_ok);
+  CHECK_THAT(r.message, Catch::Contains("optimality gap"));
+  strict = {};
+  strict.accept_primer_angle_rad = 1e-30;  // below rounding of any angle
+  const auto r2 = solve(problem, strict);
+  CHECK(r2.status == solve_status::failed);
+  CHECK_THAT(r2.message, Catch::Contains("primer"));
 }
 
 TEST_CASE("planar case equals the 3D case with no out-of-plane change", "[numeric][solver]") {

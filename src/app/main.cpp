@@ -11,6 +11,10 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("roeopt ") + roeopt::version_string + " (" + roeopt::git_commit + ")");
   std::map<std::string, roeopt::app::command_runner> runners;
   runners["solve"] = roeopt::app::register_solve(app);
+  runners["impulsive"] = roeopt::app::register_impulsive(app);
+  runners["sweep"] = roeopt::app::register_sweep(app);
+  runners["merge"] = roeopt::app::register_merge(app);
+  runners["inspect"] = roeopt::app::register_inspect(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -226,6 +226,47 @@ exact_search search_exact(const transfer_problem& problem, const solver_options&
   return s;
 }
 
+// Continuation in thrust, the last resort of a cold start: where an arc is about to
+// vanish (a structural transition, e.g. four arcs becoming three as the thrust grows)
+// Newton has a tiny basin, but the lower-thrust side of the transition, with the arc
+// still finite, leads into it. Solve at r T for r = 0.9, 0.75, 0.5 (above the minimum
+// thrust) and raise the thrust to T in steps, each warm-started from the last.
+exact_search continue_in_thrust(const transfer_problem& problem, const solver_options& options, double min_thrust_N) {
+  exact_search s;
+  for (double ratio : {0.9, 0.75, 0.5}) {
+    transfer_problem step = problem;
+    double thrust = problem.thrust_N * ratio;
+    if (thrust < 1.05 * min_thrust_N) break;
+    step.thrust_N = thrust;
+    {
+      const convex_companion companion(step, options.dual_quadrature_nodes_per_rev);
+      const shooting_problem shooting(step, integration_from(options));
+      const exact_search base = search_exact(step, options, companion, shooting, std::nullopt);
+      s.iterations += base.iterations;
+      if (!base.converged()) continue;
+      s.attempt = base.attempt;
+    }
+    double factor = 1.0 / std::sqrt(ratio);
+    for (int steps = 0; steps < 16 && thrust < problem.thrust_N; ++steps) {
+      const double next = std::min(thrust * factor, problem.thrust_N);
+      step.thrust_N = next;
+      const shooting_problem shooting(step, integration_from(options));
+      exact_attempt a = run_shooting(shooting, options, shooting.costates_from_unknowns(s.attempt->newton.unknowns),
+                                     newton_from(options));
+      s.iterations += a.newton.iterations;
+      if (a.converged()) {
+        thrust = next;
+        s.attempt = std::move(a);
+      } else {
+        factor = std::sqrt(factor);
+      }
+    }
+    if (thrust >= problem.thrust_N) return s;
+  }
+  s.attempt.reset();
+  return s;
+}
+
 }  // namespace
 
 solve_result solve(const transfer_problem& problem, const solver_options& options,
@@ -281,7 +322,17 @@ solve_result solve(const transfer_problem& problem, const solver_options& option
     return r;
   }
 
-  const exact_search search = search_exact(problem, options, companion, shooting, guess);
+  exact_search search = search_exact(problem, options, companion, shooting, guess);
+  if (!search.converged()) {
+    exact_search continued = continue_in_thrust(problem, options, reach.thrust_N);
+    continued.iterations += search.iterations;
+    if (continued.converged()) {
+      continued.dual = search.dual;
+      search = std::move(continued);
+    } else {
+      search.iterations = continued.iterations;
+    }
+  }
   r.iterations = search.iterations;
   r.warm_started = search.warm_started;
   if (!search.attempt) {
