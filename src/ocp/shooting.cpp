@@ -223,7 +223,10 @@ shooting_evaluation shooting_problem::evaluate_impl(const vecx& unknowns, const 
   double tau_arc_start = 0.0;  // start of the current arc (a switch, or 0)
   state_type ys{};
   int steps = 0;
-  const int max_steps = 2000000;
+  // A well-posed propagation takes a few hundred steps; a runaway iterate (huge
+  // costates, chattering switches) is stopped early as an evaluation failure.
+  const int max_steps = 200000;
+  const std::size_t max_switches = 500;
   bool finished = false;
   while (!finished) {
     if (++steps > max_steps) {
@@ -323,6 +326,10 @@ shooting_evaluation shooting_problem::evaluate_impl(const vecx& unknowns, const 
       }
       const double t_switch_s = root / n;
       out.switch_times_s.push_back(t_switch_s);
+      if (out.switch_times_s.size() > max_switches) {
+        out.error = "more than 500 switches (chattering iterate)";
+        return out;
+      }
       if (on) out.burn_time_s += t_switch_s - burn_start;
       on = !on;
       if (on) burn_start = t_switch_s;

@@ -16,7 +16,10 @@ struct softplus_terms {
 };
 softplus_terms softplus(double s, double eps) {
   const double x = (s - 1.0) / eps;
-  if (x < -40) return {0.0, 0.0, 0.0};  // exp(-40) ~ 4e-18: below double resolution of the sums
+  // exp(-40) ~ 4e-18 is below the resolution of the sums; cutting there also keeps exp
+  // away from its slow underflow path.
+  if (x < -40) return {0.0, 0.0, 0.0};
+  if (x > 40) return {eps * x, 1.0, 0.0};
   const double e = std::exp(-std::abs(x));
   const double sp = (x > 0 ? x : 0.0) + std::log1p(e);
   const double sig = x > 0 ? 1.0 / (1.0 + e) : e / (1.0 + e);

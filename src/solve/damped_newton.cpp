@@ -90,4 +90,54 @@ newton_outcome damped_newton(const newton_function& function, vecx unknowns, con
   return out;
 }
 
+newton_outcome levenberg_marquardt(const newton_function& function, vecx unknowns, const vecx& tolerances,
+                                   int max_iterations) {
+  newton_outcome out;
+  const vecx row_scale = tolerances.cwiseInverse();
+  newton_evaluation current = function(unknowns, true);
+  out.unknowns = unknowns;
+  if (!current.ok) {
+    out.status = newton_status::evaluation_failed;
+    out.message = "initial guess: " + current.error;
+    out.last = current;
+    return out;
+  }
+  auto error_of = [&](const vecx& r) { return r.cwiseProduct(row_scale).lpNorm<Eigen::Infinity>(); };
+  double error = error_of(current.residual);
+  double cost = current.residual.cwiseProduct(row_scale).squaredNorm();
+  double mu = 1e-3;
+  int failures = 0;
+  while (error > 1.0 && out.iterations < max_iterations && failures < 40) {
+    ++out.iterations;
+    const matx j = row_scale.asDiagonal() * current.jacobian;
+    const vecx r = current.residual.cwiseProduct(row_scale);
+    const matx jtj = j.transpose() * j;
+    const vecx diag = jtj.diagonal().cwiseMax(1e-30);
+    const vecx step = -(jtj + mu * matx(diag.asDiagonal())).ldlt().solve(j.transpose() * r);
+    newton_evaluation next = step.allFinite() ? function(unknowns + step, true) : newton_evaluation{};
+    const double next_cost = next.ok ? next.residual.cwiseProduct(row_scale).squaredNorm() : INFINITY;
+    if (next.ok && next_cost < cost) {
+      unknowns += step;
+      current = std::move(next);
+      cost = next_cost;
+      error = error_of(current.residual);
+      mu = std::max(mu / 3.0, 1e-12);
+      failures = 0;
+    } else {
+      mu *= 4.0;
+      ++failures;
+    }
+  }
+  out.status = error <= 1.0 ? newton_status::converged : newton_status::max_iterations;
+  if (error > 1.0) {
+    std::ostringstream msg;
+    msg << "Levenberg-Marquardt stopped after " << out.iterations << " iterations (E_max " << error << ")";
+    out.message = msg.str();
+  }
+  out.unknowns = unknowns;
+  out.last = std::move(current);
+  out.error_max = error;
+  return out;
+}
+
 }  // namespace roeopt

@@ -39,6 +39,12 @@ struct newton_outcome {
 
 using newton_function = std::function<newton_evaluation(const vecx& unknowns, bool with_jacobian)>;
 
+// Levenberg-Marquardt on the same scaled residual: steps -(J^T J + mu diag(J^T J))^-1 J^T r,
+// mu lowered after a success and raised after a failure. Slower than Newton but with
+// a far larger basin where the Jacobian is nearly singular (arcs about to vanish).
+newton_outcome levenberg_marquardt(const newton_function& function, vecx unknowns, const vecx& tolerances,
+                                   int max_iterations);
+
 // tolerances: one per residual component (> 0).
 newton_outcome damped_newton(const newton_function& function, vecx unknowns, const vecx& tolerances,
                              const newton_settings& settings);

@@ -46,7 +46,8 @@ struct exact_attempt {
 };
 
 exact_attempt run_shooting(const shooting_problem& shooting, const solver_options& options,
-                           const shooting_costates& start, const newton_settings& settings) {
+                           const shooting_costates& start, const newton_settings& settings,
+                           bool levenberg = false) {
   const int k = shooting.unknown_count();
   vecx tolerances = vecx::Constant(k, options.position_tolerance_m);
   tolerances(k - 1) = options.mass_costate_tolerance;
@@ -61,7 +62,9 @@ exact_attempt run_shooting(const shooting_problem& shooting, const solver_option
     return e;
   };
   exact_attempt a;
-  a.newton = damped_newton(function, shooting.unknowns_from_costates(start), tolerances, settings);
+  a.newton = levenberg ? levenberg_marquardt(function, shooting.unknowns_from_costates(start), tolerances,
+                                             settings.max_iterations)
+                       : damped_newton(function, shooting.unknowns_from_costates(start), tolerances, settings);
   return a;
 }
 
@@ -180,7 +183,7 @@ struct exact_search {
 
 exact_search search_exact(const transfer_problem& problem, const solver_options& options,
                           const convex_companion& companion, const shooting_problem& shooting,
-                          const std::optional<costate_guess>& guess) {
+                          const std::optional<costate_guess>& guess, double min_thrust_N) {
   exact_search s;
   if (guess) {
     shooting_costates start{guess->lambda0, guess->lambda_m0};
@@ -196,18 +199,21 @@ exact_search search_exact(const transfer_problem& problem, const solver_options&
   std::optional<shooting_costates> rescue_start;
   int nodes = options.dual_quadrature_nodes_per_rev;
   double eps_end = std::min(options.dual_smoothing_end, options.dual_smoothing_start);
-  const int max_refinements = 4;
+  const int max_refinements = 3;  // up to 23040 nodes per revolution
+  // Short burns come from thrust well above the minimum; near the reach limit the arcs
+  // are long and a finer grid only costs time.
+  const bool short_arcs_possible = problem.thrust_N > 2 * min_thrust_N;
   for (int level = 0; level <= max_refinements && !s.converged(); ++level) {
     const convex_companion refined(problem, nodes);
     const convex_companion& used = level == 0 ? companion : refined;
     const dual_solution trial =
         s.dual.ok ? used.maximize(problem.initial_accel_mps2(), eps_end * 10, eps_end, &s.dual.nu)
                   : used.maximize(problem.initial_accel_mps2(), options.dual_smoothing_start, eps_end);
-    nodes *= 4;
+    nodes *= short_arcs_possible ? 4 : 1;  // near the reach limit only the width shrinks
     eps_end *= 0.1;
     if (!trial.ok) continue;
     s.dual = trial;
-    if (level < max_refinements && used.shortest_burn_nodes(trial.nu) < 8) continue;
+    if (short_arcs_possible && level < max_refinements && used.shortest_burn_nodes(trial.nu) < 8) continue;
     const shooting_costates start = costates_from_dual(problem, used, trial.nu);
     s.attempt = run_shooting(shooting, options, start, newton_from(options));
     s.iterations += s.attempt->newton.iterations;
@@ -221,7 +227,15 @@ exact_search search_exact(const transfer_problem& problem, const solver_options&
     const newton_settings monotone{1.0, 1.0, 20, std::max(options.max_iterations, 100)};
     auto rescued = run_shooting(shooting, options, *rescue_start, monotone);
     s.iterations += rescued.newton.iterations;
-    if (rescued.converged()) s.attempt = std::move(rescued);
+    if (rescued.converged()) {
+      s.attempt = std::move(rescued);
+    } else {
+      // Then Levenberg-Marquardt, whose basin is larger where the Jacobian is nearly
+      // singular (short arcs close to the free drift, arcs about to vanish).
+      auto lm = run_shooting(shooting, options, *rescue_start, monotone, true);
+      s.iterations += lm.newton.iterations;
+      if (lm.converged()) s.attempt = std::move(lm);
+    }
   }
   return s;
 }
@@ -241,7 +255,7 @@ exact_search continue_in_thrust(const transfer_problem& problem, const solver_op
     {
       const convex_companion companion(step, options.dual_quadrature_nodes_per_rev);
       const shooting_problem shooting(step, integration_from(options));
-      const exact_search base = search_exact(step, options, companion, shooting, std::nullopt);
+      const exact_search base = search_exact(step, options, companion, shooting, std::nullopt, min_thrust_N);
       s.iterations += base.iterations;
       if (!base.converged()) continue;
       s.attempt = base.attempt;
@@ -311,6 +325,18 @@ solve_result solve(const transfer_problem& problem, const solver_options& option
     r.solve_time_s = elapsed();
     return r;
   }
+  if (problem.thrust_N <= reach.thrust_N * (1 + 1e-9) && problem.thrust_N >= reach.thrust_N) {
+    // Exactly at the reach limit only full thrust throughout reaches the target, and the
+    // costates are degenerate (lambda_m/c -> 0 against |p|/m): report it, do not shoot.
+    std::ostringstream msg;
+    msg.precision(10);
+    msg << "at the reach limit: thrust " << problem.thrust_N << " N is within 1e-9 of the minimum thrust "
+        << reach.thrust_N << " N; only full thrust throughout reaches the target and the indirect solve is degenerate";
+    r.status = solve_status::failed;
+    r.message = msg.str();
+    r.solve_time_s = elapsed();
+    return r;
+  }
   if (problem.thrust_N < reach.thrust_N) {
     std::ostringstream msg;
     msg.precision(6);
@@ -322,7 +348,7 @@ solve_result solve(const transfer_problem& problem, const solver_options& option
     return r;
   }
 
-  exact_search search = search_exact(problem, options, companion, shooting, guess);
+  exact_search search = search_exact(problem, options, companion, shooting, guess, reach.thrust_N);
   if (!search.converged()) {
     exact_search continued = continue_in_thrust(problem, options, reach.thrust_N);
     continued.iterations += search.iterations;

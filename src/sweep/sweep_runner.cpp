@@ -105,9 +105,30 @@ run_outcome sweep_runner::run(const runner_callbacks& callbacks, const runner_op
     const auto elapsed = [&] {
       return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     };
+    // First-order continuation: when the warm-start parent and its own parent lie on
+    // one line with equal spacing (id steps equal), start from the linear
+    // extrapolation 2 g(p) - g(pp); fall back to the parent's own solution if that
+    // does not converge. Both depend only on ancestors, so the order stays
+    // independent of the thread count.
+    std::optional<costate_guess> predicted;
+    if (from >= 0) {
+      const std::int64_t grand = m_plan.parent(from);
+      if (grand >= 0 && m_usable[static_cast<std::size_t>(grand)] && id - from == from - grand) {
+        const costate_guess& gp = m_guess[static_cast<std::size_t>(from)];
+        const costate_guess& gg = m_guess[static_cast<std::size_t>(grand)];
+        predicted = costate_guess{2 * gp.lambda0 - gg.lambda0, 2 * gp.lambda_m0 - gg.lambda_m0,
+                                  2 * gp.reach_direction - gg.reach_direction};
+      }
+    }
     point_row row;
     try {
-      row = make_row(id, callbacks.solve(id, guess), from, 0.0);
+      solve_result result = callbacks.solve(id, predicted ? predicted : guess);
+      if (predicted && result.status == solve_status::failed) {
+        solve_result plain = callbacks.solve(id, guess);
+        plain.iterations += result.iterations;
+        result = std::move(plain);
+      }
+      row = make_row(id, result, from, 0.0);
     } catch (const std::exception& e) {
       row = failed_row(id, std::string("exception: ") + e.what(), from, 0.0);
     } catch (...) {
