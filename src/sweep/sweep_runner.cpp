@@ -107,9 +107,9 @@ run_outcome sweep_runner::run(const runner_callbacks& callbacks, const runner_op
     };
     // First-order continuation: when the warm-start parent and its own parent lie on
     // one line with equal spacing (id steps equal), start from the linear
-    // extrapolation 2 g(p) - g(pp); fall back to the parent's own solution if that
-    // does not converge. Both depend only on ancestors, so the order stays
-    // independent of the thread count.
+    // extrapolation 2 g(p) - g(pp) (solve() falls back to a cold start if Newton fails
+    // from it). It depends only on ancestors, so results stay independent of the
+    // thread count.
     std::optional<costate_guess> predicted;
     if (from >= 0) {
       const std::int64_t grand = m_plan.parent(from);
@@ -122,13 +122,7 @@ run_outcome sweep_runner::run(const runner_callbacks& callbacks, const runner_op
     }
     point_row row;
     try {
-      solve_result result = callbacks.solve(id, predicted ? predicted : guess);
-      if (predicted && result.status == solve_status::failed) {
-        solve_result plain = callbacks.solve(id, guess);
-        plain.iterations += result.iterations;
-        result = std::move(plain);
-      }
-      row = make_row(id, result, from, 0.0);
+      row = make_row(id, callbacks.solve(id, predicted ? predicted : guess), from, 0.0);
     } catch (const std::exception& e) {
       row = failed_row(id, std::string("exception: ") + e.what(), from, 0.0);
     } catch (...) {
