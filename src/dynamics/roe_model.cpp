@@ -47,28 +47,41 @@ mat63 roe_model::final_influence(double t_s, double tf_s) const {
 }
 
 mat36 roe_model::primer_map(double t_s) const {
-  // B^T L with L = I + 1.5 n t e_a e_l^T: column l gains 1.5 n t times column a of B^T.
-  mat36 g = control_matrix(t_s).transpose();
-  g.col(roe_l) += 1.5 * mean_motion() * t_s * g.col(roe_a);
-  return g;
+  mat36 map, rate;
+  primer_maps(t_s, map, rate);
+  return map;
 }
 
 mat36 roe_model::primer_rate_map(double t_s) const {
-  // d/dt (B^T L): dB^T/dt L + B^T dL/dt, with dtheta/dt = n.
+  mat36 map, rate;
+  primer_maps(t_s, map, rate);
+  return rate;
+}
+
+void roe_model::primer_maps(double t_s, mat36& map, mat36& rate) const {
+  // map = B^T L with L = I + 1.5 n t e_a e_l^T: column l gains 1.5 n t times column a
+  // of B^T (eq. 121). rate = d/dt (B^T L) = dB^T/dt L + B^T dL/dt, with dtheta/dt = n.
   const double n = mean_motion();
   const double theta = m_chief.arg_latitude(t_s);
   const double s = std::sin(theta), c = std::cos(theta);
-  mat36 dbt = mat36::Zero();  // n * d(B^T)/dtheta
-  dbt(0, roe_ex) = c;
-  dbt(0, roe_ey) = s;
-  dbt(1, roe_ex) = -2.0 * s;
-  dbt(1, roe_ey) = 2.0 * c;
-  dbt(2, roe_ix) = -s;
-  dbt(2, roe_iy) = c;
-  mat36 g = dbt;
-  const mat36 bt = control_matrix(t_s).transpose();
-  g.col(roe_l) += 1.5 * n * (t_s * dbt.col(roe_a) + bt.col(roe_a));
-  return g;
+  map.setZero();
+  map(0, roe_l) = -2.0 / n;
+  map(0, roe_ex) = s / n;
+  map(0, roe_ey) = -c / n;
+  map(1, roe_a) = 2.0 / n;
+  map(1, roe_ex) = 2.0 * c / n;
+  map(1, roe_ey) = 2.0 * s / n;
+  map(2, roe_ix) = c / n;
+  map(2, roe_iy) = s / n;
+  rate.setZero();  // n * d(B^T)/dtheta
+  rate(0, roe_ex) = c;
+  rate(0, roe_ey) = s;
+  rate(1, roe_ex) = -2.0 * s;
+  rate(1, roe_ey) = 2.0 * c;
+  rate(2, roe_ix) = -s;
+  rate(2, roe_iy) = c;
+  rate.col(roe_l) += 1.5 * n * (t_s * rate.col(roe_a) + map.col(roe_a));  // rate.col(a) is zero
+  map.col(roe_l) += 1.5 * n * t_s * map.col(roe_a);
 }
 
 vec3 roe_model::hill_position(const vec6& x, double t_s) const {

@@ -36,6 +36,8 @@ class roe_model {
   mat36 primer_map(double t_s) const;
   // d/dt of primer_map(t): dp/dt = primer_rate_map(t) lambda(0).
   mat36 primer_rate_map(double t_s) const;
+  // Both at once, from one sine/cosine evaluation (the hot path of event location).
+  void primer_maps(double t_s, mat36& map, mat36& rate) const;
 
   // Relative position in the chief's RTN/Hill frame (model.md sec. 7) [m]:
   // (radial away from the Earth, along-track, cross-track).

@@ -49,6 +49,12 @@ struct scaled_model {
   }
   // dq/dtau
   vec3 primer_rate(double tau) const { return (model->primer_rate_map(tau / n) * w); }
+  // q . dq/dtau, whose sign is that of d|q|/dtau (one sine/cosine evaluation).
+  double primer_growth(double tau) const {
+    mat36 map, rate;
+    model->primer_maps(tau / n, map, rate);
+    return (n * map * w).dot(rate * w);
+  }
   // c S = |q| / m~ - lambda_m (eq. 124 times c).
   double switching(double tau, double mt, double lambda_m) const { return primer(tau).norm() / mt - lambda_m; }
   // d(cS)/dtau = (q^ . dq/dtau) / m~ on burn and coast arcs alike: the mass and
@@ -255,12 +261,12 @@ shooting_evaluation shooting_problem::evaluate_impl(const vecx& unknowns, const 
     int nchecks = 0;
     const int quarters = 4;
     double prev_tau = t0;
-    double prev_g = sm.primer(t0).dot(sm.primer_rate(t0));
+    double prev_g = sm.primer_growth(t0);
     for (int k = 1; k <= quarters; ++k) {
       const double tk = t0 + (t1 - t0) * k / quarters;
-      const double gk = sm.primer(tk).dot(sm.primer_rate(tk));
+      const double gk = sm.primer_growth(tk);
       if ((prev_g < 0) != (gk < 0) && nchecks < 14) {
-        auto g = [&](double tau) { return sm.primer(tau).dot(sm.primer_rate(tau)); };
+        auto g = [&](double tau) { return sm.primer_growth(tau); };
         boost::math::tools::eps_tolerance<double> tol(40);
         std::uintmax_t iters = 60;
         auto r = boost::math::tools::toms748_solve(g, prev_tau, tk, prev_g, gk, tol, iters);

@@ -113,8 +113,10 @@ void verify(const transfer_problem& problem, const solver_options& options, cons
   // checked at the arc ends instead (the crossing direction below).
   const double guard_s = 1e-3;
   std::vector<propagated_sample> at_switches;
+  const double c = problem.exhaust_velocity_mps;
   auto observe = [&](const propagated_sample& s) {
-    const double sw = shooting.switching_function(costates, s.t_s, s.mass_kg, s.lambda_m) / v.switching_scale;
+    const vec3 p = model.primer_map(s.t_s) * costates.lambda0;  // eq. 124: S = |p|/m - lambda_m/c
+    const double sw = (p.norm() / s.mass_kg - s.lambda_m / c) / v.switching_scale;
     double nearest = INFINITY;
     for (double ts : r.switch_times_s) nearest = std::min(nearest, std::abs(s.t_s - ts));
     if (nearest == 0) at_switches.push_back(s);
@@ -124,7 +126,7 @@ void verify(const transfer_problem& problem, const solver_options& options, cons
     }
     if (s.thrust_on) {
       double alpha, beta;
-      thrust_angles(model.primer_map(s.t_s) * costates.lambda0, alpha, beta);
+      thrust_angles(p, alpha, beta);
       v.max_primer_angle_rad =
           std::max(v.max_primer_angle_rad, primer_angle(problem, costates.lambda0, s.t_s, alpha, beta));
     }
