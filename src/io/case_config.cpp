@@ -1,4 +1,5 @@
 #include "io/case_config.hpp"
+#include "io/text_util.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -131,44 +132,12 @@ const key_spec* find_key(const section_spec& section, const std::string& name) {
   return nullptr;
 }
 
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t above = row[j];
-      const bool same = std::tolower(static_cast<unsigned char>(a[i - 1])) ==
-                        std::tolower(static_cast<unsigned char>(b[j - 1]));
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (same ? 0 : 1)});
-      diagonal = above;
-    }
-  }
-  return row[b.size()];
-}
 
 // "unknown key; did you mean X?" with the closest schema name, or the list of valid names.
 std::string unknown_key_rule(const std::string& name, const std::vector<std::string>& candidates,
                              const std::string& where) {
-  std::string best;
-  std::size_t best_distance = std::string::npos;
-  for (const auto& candidate : candidates) {
-    const std::size_t d = edit_distance(name, candidate);
-    if (d < best_distance) {
-      best_distance = d;
-      best = candidate;
-    }
-  }
-  // Close enough to be a typo: a few edits, or a prefix ("thrust" for "thrust_N").
-  const std::size_t limit = std::max<std::size_t>(2, std::max(name.size(), best.size()) / 3);
-  for (const auto& candidate : candidates)
-    if (name.size() >= 3 && candidate.size() > name.size() && edit_distance(name, candidate.substr(0, name.size())) == 0) {
-      best = candidate;
-      best_distance = 0;
-      break;
-    }
-  if (!best.empty() && best_distance <= limit) return "unknown key in " + where + "; did you mean '" + best + "'?";
+  const std::string best = closest_name(name, candidates);
+  if (!best.empty()) return "unknown key in " + where + "; did you mean '" + best + "'?";
   // A key put in the wrong section is also worth pointing at.
   for (const auto& section : schema())
     for (const auto& key : section.keys)

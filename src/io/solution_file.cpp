@@ -3,18 +3,11 @@
 #include <ctime>
 
 #include "io/hdf5_file.hpp"
+#include "io/text_util.hpp"
 #include "roeopt_version.hpp"
 
 namespace roeopt {
 
-std::string utc_timestamp() {
-  const std::time_t now = std::time(nullptr);
-  std::tm utc{};
-  gmtime_r(&now, &utc);
-  char buffer[32];
-  std::strftime(buffer, sizeof buffer, "%Y-%m-%dT%H:%M:%SZ", &utc);
-  return buffer;
-}
 
 namespace {
 

@@ -24,7 +24,4 @@ inline constexpr int solution_schema_version = 1;
 void write_solution_file(const std::string& path, const case_config& config, const solve_result& result,
                          const std::optional<trajectory_samples>& trajectory);
 
-// UTC now as ISO 8601, "2024-01-31T12:00:00Z".
-std::string utc_timestamp();
-
 }  // namespace roeopt

@@ -1,4 +1,5 @@
 #include "io/sweep_table.hpp"
+#include "io/text_util.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -56,14 +57,6 @@ std::vector<std::size_t> parse_shape(const std::string& text, const std::string&
   return shape;
 }
 
-std::string now_utc() {
-  const std::time_t now = std::time(nullptr);
-  std::tm parts{};
-  gmtime_r(&now, &parts);
-  char buffer[32];
-  std::strftime(buffer, sizeof buffer, "%Y-%m-%dT%H:%M:%SZ", &parts);
-  return buffer;
-}
 
 std::uint32_t crc32(const char* data, std::size_t size) {
   static const auto table = [] {
@@ -308,7 +301,7 @@ void write_table(const std::string& path, const sweep_table& table) {
     out.set_attribute("/", "roeopt_version",
                       header.roeopt_version.empty() ? std::string(roeopt::version_string) : header.roeopt_version);
     out.set_attribute("/", "git_commit", header.git_commit.empty() ? std::string(roeopt::git_commit) : header.git_commit);
-    out.set_attribute("/", "created_utc", header.created_utc.empty() ? now_utc() : header.created_utc);
+    out.set_attribute("/", "created_utc", header.created_utc.empty() ? utc_timestamp() : header.created_utc);
     out.set_attribute("/", "threads", static_cast<std::int64_t>(header.threads));
     out.set_attribute("/", "sweep_hash", header.sweep_hash);
     out.set_attribute("/", "total_points", header.total_points);

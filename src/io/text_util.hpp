@@ -1,0 +1,16 @@
+#pragma once
+// Small text helpers shared by the config and sweep readers and the result writers.
+#include <string>
+#include <vector>
+
+namespace roeopt {
+
+// Case-insensitive Levenshtein distance.
+std::size_t edit_distance(const std::string& a, const std::string& b);
+// The candidate a typo most likely meant: within a few edits (max(2, length/3)) or
+// one the word is a prefix of ("thrust" for "thrust_N"); "" if none is close.
+std::string closest_name(const std::string& word, const std::vector<std::string>& candidates);
+// Now, as "YYYY-MM-DDTHH:MM:SSZ".
+std::string utc_timestamp();
+
+}  // namespace roeopt
