@@ -90,6 +90,24 @@ TEST_CASE("minimum thrust is the reach limit: infeasible below, converged just a
   CHECK(above.burn_time_s > 0.85 * problem.duration_s);
 }
 
+TEST_CASE("minimum thrust does not depend on a poor warm start", "[numeric][solver]") {
+  // A neighbour's minimiser nearly orthogonal to this d, once scaled to nu^T d = 1, lies
+  // far away; the minimum must still be the cold one (a wrong, too small minimum thrust
+  // would send an infeasible point to the shooting).
+  const auto problem = test::thesis_rephasing(0.0, 11200.0);
+  const convex_companion companion(problem, 360);
+  const auto cold = companion.minimum_thrust();
+  REQUIRE(cold.ok);
+  vecx far = cold.nu;
+  vecx orthogonal = vecx::Zero(far.size());
+  orthogonal(0) = 1.0;  // d = [0, 11200, 0, 0]: the da direction is orthogonal to it
+  far += 1e6 * orthogonal.norm() * orthogonal / far.norm();
+  const auto warm = companion.minimum_thrust(&far);
+  REQUIRE(warm.ok);
+  // Both minimise the same convex problem to its Newton tolerance: 1e-9 relative.
+  CHECK(warm.thrust_N == Approx(cold.thrust_N).epsilon(1e-9));
+}
+
 TEST_CASE("free drift target: converged, zero delta-v, no burns", "[numeric][solver]") {
   auto problem = test::thesis_rephasing(0.0, 0.0);
   const auto r = solve(problem, solver_options{});

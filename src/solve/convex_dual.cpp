@@ -341,16 +341,26 @@ min_thrust_solution convex_companion::minimum_thrust(const vecx* start) const {
     return out;
   }
   const quadrature& q = *m_reach;
-  vec6 nu = vec6::Zero();
+  // Start from the Gramian solution W^-1 d scaled to nu^T d = 1, or from a neighbour's
+  // minimiser when that is better on the objective: a neighbour's direction can be
+  // nearly orthogonal to this d, and scaled to nu^T d = 1 it would start far away.
+  mat6 gram = mat6::Zero();
+  for (std::size_t j = 0; j < q.t.size(); ++j) gram += q.w[j] * q.m[j] * q.m[j].transpose();
+  vec6 nu = solve_leading(gram, m_d6, m_nx);
+  nu /= nu.dot(m_d6);
+  auto reach_integral = [&](const vec6& v) {
+    double f = 0;
+    for (std::size_t j = 0; j < q.t.size(); ++j) f += q.w[j] * (q.m[j].transpose() * v).norm();
+    return f;
+  };
   double delta_start = 1e-3;
   if (start && start->size() == m_nx && start->allFinite() && start->dot(m_d) > 0) {
-    nu.head(m_nx) = *start / start->dot(m_d);
-    delta_start = 1e-6;  // a neighbour's minimiser is close: skip the wide smoothing
-  } else {
-    mat6 gram = mat6::Zero();
-    for (std::size_t j = 0; j < q.t.size(); ++j) gram += q.w[j] * q.m[j] * q.m[j].transpose();
-    nu = solve_leading(gram, m_d6, m_nx);
-    nu /= nu.dot(m_d6);
+    vec6 warm = vec6::Zero();
+    warm.head(m_nx) = *start / start->dot(m_d);
+    if (reach_integral(warm) < reach_integral(nu)) {
+      nu = warm;
+      delta_start = 1e-6;  // a close neighbour's minimiser: skip the wide smoothing
+    }
   }
   const double m0 = m_problem.mass_kg, c = m_problem.exhaust_velocity_mps;
   std::vector<double> weights(q.t.size(), 1.0);
