@@ -263,7 +263,7 @@ exact_search continue_in_thrust(const transfer_problem& problem, const solver_op
       s.attempt = base.attempt;
     }
     double factor = 1.0 / std::sqrt(ratio);
-    for (int steps = 0; steps < 16 && thrust < problem.thrust_N; ++steps) {
+    for (int steps = 0; steps < 10 && thrust < problem.thrust_N; ++steps) {
       const double next = std::min(thrust * factor, problem.thrust_N);
       step.thrust_N = next;
       const shooting_problem shooting(step, integration_from(options));
