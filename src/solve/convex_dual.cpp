@@ -208,8 +208,9 @@ dual_solution convex_companion::maximize(double umax, double eps_start, double e
 double convex_companion::exact_value(const vecx& nu_in, double umax) const {
   // integral of max(0, s(t) - 1), s = |M^T nu|. A cell whose end values are both below
   // 0.9 has no excess: over one cell (1/360 rev) s changes by far less than 10 %. The
-  // other cells are split four times, each root refined by TOMS 748, and integrated by
-  // 5-point Gauss-Legendre on the parts where s > 1.
+  // other cells are split four times, each root refined by TOMS 748 (and, where both
+  // ends of a piece are below 1, an interior maximum is looked for, so that a burn
+  // shorter than the piece is not missed), and integrated by Gauss-Legendre where s > 1.
   vec6 nu = vec6::Zero();
   nu.head(m_nx) = nu_in;
   const quadrature& q = *m_dual;
@@ -226,7 +227,26 @@ double convex_companion::exact_value(const vecx& nu_in, double umax) const {
       const double a = q.t[j] + (q.t[j + 1] - q.t[j]) * k / sub;
       const double b = q.t[j] + (q.t[j + 1] - q.t[j]) * (k + 1) / sub;
       const double fa = excess(a), fb = excess(b);
-      if (fa <= 0 && fb <= 0) continue;
+      if (fa <= 0 && fb <= 0) {
+        // Both ends below: a short burn can still hide inside, around an interior
+        // maximum of s. Where the slope goes from rising to falling, locate the maximum
+        // and, if it exceeds 1, integrate the two pieces around it.
+        const double h = 1e-3;
+        auto slope = [&](double t) { return (excess(t + h) - excess(t - h)) / (2 * h); };
+        const double ga = slope(a), gb = slope(b);
+        if (!(ga > 0 && gb < 0)) continue;
+        boost::math::tools::eps_tolerance<double> tol(40);
+        std::uintmax_t iters = 60;
+        const auto rm = boost::math::tools::toms748_solve(slope, a, b, ga, gb, tol, iters);
+        const double tmax = 0.5 * (rm.first + rm.second);
+        const double fmax = excess(tmax);
+        if (fmax <= 0) continue;
+        std::uintmax_t it1 = 100, it2 = 100;
+        const auto r1 = boost::math::tools::toms748_solve(excess, a, tmax, fa, fmax, tol, it1);
+        const auto r2 = boost::math::tools::toms748_solve(excess, tmax, b, fmax, fb, tol, it2);
+        integral += gauss5(excess, 0.5 * (r1.first + r1.second), tmax) + gauss5(excess, tmax, 0.5 * (r2.first + r2.second));
+        continue;
+      }
       if (fa > 0 && fb > 0) {  // inside a burn the integrand is smooth: 2-point Gauss
         const double h = 0.5 * (b - a), m = 0.5 * (a + b), g = h / std::sqrt(3.0);
         integral += h * (excess(m - g) + excess(m + g));
@@ -377,7 +397,8 @@ min_thrust_solution convex_companion::minimum_thrust(const vecx* start) const {
     }
     // The weights move by ~1e-5 between passes: Newton at the final smoothing suffices.
     const double next = m0 / minimize_weighted_reach(weights, 1e-10, nu);
-    const bool done = std::abs(next - thrust) <= 1e-13 * thrust;
+    // 1e-10 relative is below the quadrature error of the reach integral itself.
+    const bool done = std::abs(next - thrust) <= 1e-10 * thrust;
     thrust = next;
     if (done) break;
   }
