@@ -20,9 +20,7 @@ newton_outcome damped_newton(const newton_function& function, vecx unknowns, con
                              const newton_settings& settings) {
   newton_outcome out;
   auto error_of = [&](const vecx& r) { return r.cwiseQuotient(tolerances).lpNorm<Eigen::Infinity>(); };
-  newton_evaluation current = function(unknowns, false);
-  if (current.ok && current.residual.cwiseQuotient(tolerances).lpNorm<Eigen::Infinity>() > 1.0)
-    current = function(unknowns, true);
+  newton_evaluation current = function(unknowns, true);
   if (!current.ok) {
     out.status = newton_status::evaluation_failed;
     out.message = "initial guess: " + current.error;
@@ -60,13 +58,15 @@ newton_outcome damped_newton(const newton_function& function, vecx unknowns, con
     double fraction = settings.step_fraction_k1;  // eq. 143
     for (int bisection = 0; bisection <= settings.max_bisections; ++bisection, fraction *= 0.5) {
       const vecx trial = unknowns + fraction * step;
-      // The residual decides acceptance; the Jacobian is formed only for an accepted
-      // point that still needs another step (the last iterate never needs one).
-      newton_evaluation next = function(trial, false);
+      // The residual decides acceptance. Far from convergence the trial's Jacobian
+      // will be needed and is formed at once; close to it (E_max < 1e3, so that one
+      // quadratic step usually finishes) it is formed only if another step is needed.
+      const bool jacobian_now = error > 1e3;
+      newton_evaluation next = function(trial, jacobian_now);
       if (next.ok) {
         const double next_error = error_of(next.residual);
         if (next_error < settings.error_growth_k2 * error) {  // eq. 144
-          if (next_error > 1.0) next = function(trial, true);
+          if (next_error > 1.0 && !jacobian_now) next = function(trial, true);
           if (!next.ok) break;
           unknowns = trial;
           current = std::move(next);
