@@ -99,12 +99,6 @@ mat63 convex_companion::influence(double t_s) const {
   return m;
 }
 
-double convex_companion::primer_magnitude(const vecx& nu, double t_s) const {
-  vec6 v = vec6::Zero();
-  v.head(m_nx) = nu;
-  return (influence(t_s).transpose() * v).norm();
-}
-
 vec6 convex_companion::initial_costate(const vecx& nu) const {
   vec6 lambda_f = vec6::Zero();
   lambda_f.head(m_nx) = (m_problem.mass_kg / m_problem.exhaust_velocity_mps) * nu;

@@ -52,9 +52,6 @@ class convex_companion {
   // an always-on arc: a(t) = T / (m0 - T t / c)). start: a previous minimiser.
   min_thrust_solution minimum_thrust(const vecx* start = nullptr) const;
 
-  // |M(t)^T nu| at time t (restricted to the problem's dimensions).
-  double primer_magnitude(const vecx& nu, double t_s) const;
-
  private:
   // Composite Simpson nodes with M(t_j), zero outside the problem's dimensions so that
   // all the algebra is fixed-size (6 x 3) and allocation-free.
