@@ -223,8 +223,11 @@ double convex_companion::exact_value(const vecx& nu_in, double umax) const {
       const double fa = excess(a), fb = excess(b);
       if (fa <= 0 && fb <= 0) {
         // Both ends below: a short burn can still hide inside, around an interior
-        // maximum of s. Where the slope goes from rising to falling, locate the maximum
-        // and, if it exceeds 1, integrate the two pieces around it.
+        // maximum of s. Over a piece (1/1440 rev) s changes by well under 5 %, so only
+        // a piece with an end within 0.05 of 1 can hide one. Where the slope goes from
+        // rising to falling, locate the maximum and, if it exceeds 1, integrate the two
+        // pieces around it.
+        if (std::max(fa, fb) < -0.05) continue;
         const double h = 1e-3;
         auto slope = [&](double t) { return (excess(t + h) - excess(t - h)) / (2 * h); };
         const double ga = slope(a), gb = slope(b);
@@ -367,30 +370,38 @@ min_thrust_solution convex_companion::minimum_thrust(const vecx* start) const {
     for (std::size_t j = 0; j < q.t.size(); ++j) f += q.w[j] * (q.m[j].transpose() * v).norm();
     return f;
   };
-  double delta_start = 1e-3;
+  bool warm_started = false;
   if (start && start->size() == m_nx && start->allFinite() && start->dot(m_d) > 0) {
     vec6 warm = vec6::Zero();
     warm.head(m_nx) = *start / start->dot(m_d);
     if (reach_integral(warm) < reach_integral(nu)) {
       nu = warm;
-      delta_start = 1e-6;  // a close neighbour's minimiser: skip the wide smoothing
+      warm_started = true;
     }
   }
   const double m0 = m_problem.mass_kg, c = m_problem.exhaust_velocity_mps;
   std::vector<double> weights(q.t.size(), 1.0);
-  const double j_const = minimize_weighted_reach(weights, delta_start, nu);
-  out.constant_mass_thrust_N = m0 / j_const;
   // With the thrust always on, m(t) = m0 - T t / c and the reach condition is
   // T J(T) >= m0 with J(T) = min integral |M^T nu| / (1 - T t / (c m0)) dt: a fixed point
   // that converges in a few passes because the propellant is a tiny fraction of m0.
-  double thrust = out.constant_mass_thrust_N;
+  // Cold, it starts from the constant-mass minimum m0 u_min (model.md sec. 6); warm,
+  // from the neighbour's direction as it stands, and the first pass does the rest.
+  double thrust;
+  double delta_first = 1e-8;  // a close neighbour's minimiser: no wide smoothing needed
+  if (warm_started) {
+    thrust = m0 / reach_integral(nu);
+  } else {
+    out.constant_mass_thrust_N = m0 / minimize_weighted_reach(weights, 1e-3, nu);
+    thrust = out.constant_mass_thrust_N;
+    delta_first = 1e-10;
+  }
   for (int pass = 0; pass < 20; ++pass) {
     for (std::size_t j = 0; j < q.t.size(); ++j) {
       const double remaining = 1.0 - thrust * q.t[j] / (c * m0);
       weights[j] = remaining > 0 ? 1.0 / remaining : 1e300;
     }
     // The weights move by ~1e-5 between passes: Newton at the final smoothing suffices.
-    const double next = m0 / minimize_weighted_reach(weights, 1e-10, nu);
+    const double next = m0 / minimize_weighted_reach(weights, pass == 0 ? delta_first : 1e-10, nu);
     // 1e-10 relative is below the quadrature error of the reach integral itself.
     const bool done = std::abs(next - thrust) <= 1e-10 * thrust;
     thrust = next;

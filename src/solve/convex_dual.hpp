@@ -22,7 +22,7 @@ struct dual_solution {
 struct min_thrust_solution {
   bool ok = false;
   double thrust_N = 0;  // exact reach limit with the always-on mass profile
-  double constant_mass_thrust_N = 0;  // m0 umin of model.md sec. 6
+  double constant_mass_thrust_N = NAN;  // m0 umin of model.md sec. 6 (cold starts only)
   vecx nu;              // minimiser of integral |M^T nu| w(t) dt with nu^T d = 1
 };
 

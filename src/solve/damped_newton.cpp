@@ -58,10 +58,10 @@ newton_outcome damped_newton(const newton_function& function, vecx unknowns, con
     double fraction = settings.step_fraction_k1;  // eq. 143
     for (int bisection = 0; bisection <= settings.max_bisections; ++bisection, fraction *= 0.5) {
       const vecx trial = unknowns + fraction * step;
-      // The residual decides acceptance. Far from convergence the trial's Jacobian
-      // will be needed and is formed at once; close to it (E_max < 1e3, so that one
-      // quadratic step usually finishes) it is formed only if another step is needed.
-      const bool jacobian_now = error > 1e3;
+      // The residual decides acceptance; the Jacobian is formed only for an accepted
+      // point that still needs another step (measured with callgrind: forming it at
+      // once costs more, since most accepted trials end the iteration).
+      const bool jacobian_now = false;
       newton_evaluation next = function(trial, jacobian_now);
       if (next.ok) {
         const double next_error = error_of(next.residual);
