@@ -158,7 +158,7 @@ def literal_row(data_dir, config, dv_label):
         return [("literal 12.7 mN", "12.7 mN (label as newtons)", "Δv [m/s]", "(not in thesis)", "not run", "—", "")]
     tmin = case.get("min_thrust_N")
     status = case.get("status", "?")
-    text = status if status != "infeasible" else "infeasible"
+    text = status
     note = NOTE_LITERAL % (case.get("thrust_N", 0.0127) * 1e3, (tmin or float("nan")) * 1e3)
     return [("literal 12.7 mN", "%.1f mN (label as newtons)" % (case.get("thrust_N", 0.0127) * 1e3),
              "status", "(thesis lists %s as feasible)" % dv_label, text, "—", note),

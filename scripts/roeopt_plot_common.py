@@ -194,16 +194,20 @@ def thrust_label(thrust_N, mass_kg, a_m):
     return thrust_N / mass_kg / (MU / a_m ** 2) * 1e6
 
 
+def open_h5(path):
+    """An HDF5 file opened for reading, or a clear error naming it."""
+    try:
+        return h5py.File(path, "r")
+    except (OSError, IOError) as e:
+        die("cannot open %s: %s" % (path, e))
+
+
 # --- solution files ---
 
 class Solution:
     def __init__(self, path):
         self.path = path
-        try:
-            f = h5py.File(path, "r")
-        except (OSError, IOError) as e:
-            die("cannot open %s: %s" % (path, e))
-        with f:
+        with open_h5(path) as f:
             if "trajectory/t_s" not in f:
                 status = as_text(f["summary/status"][()]) if "summary/status" in f else "unknown"
                 die("%s has no /trajectory (status %s): nothing to plot" % (path, status))
@@ -294,11 +298,7 @@ def u_axis(ax, sol):
 class Sweep:
     def __init__(self, path):
         self.path = path
-        try:
-            f = h5py.File(path, "r")
-        except (OSError, IOError) as e:
-            die("cannot open %s: %s" % (path, e))
-        with f:
+        with open_h5(path) as f:
             if "points" not in f or "axes" not in f:
                 die("%s is not a roeopt sweep table (no /points or /axes)" % path)
             axes = []

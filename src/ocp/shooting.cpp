@@ -47,8 +47,6 @@ struct scaled_model {
     matrices(tau, bh, gh);
     return gh * w;
   }
-  // dq/dtau
-  vec3 primer_rate(double tau) const { return (model->primer_rate_map(tau / n) * w); }
   // q . dq/dtau, whose sign is that of d|q|/dtau (one sine/cosine evaluation).
   double primer_growth(double tau) const {
     mat36 map, rate;
@@ -60,10 +58,12 @@ struct scaled_model {
   // d(cS)/dtau = (q^ . dq/dtau) / m~ on burn and coast arcs alike: the mass and
   // mass-costate terms cancel on a burn arc (dm/dt = -T/c, dlambda_m/dt = T|p|/m^2).
   double switching_rate(double tau, double mt) const {
-    const vec3 q = primer(tau);
+    mat36 map, rate;
+    model->primer_maps(tau / n, map, rate);
+    const vec3 q = n * map * w;
     const double qn = q.norm();
     if (qn == 0) return 0;
-    return q.dot(primer_rate(tau)) / (qn * mt);
+    return q.dot(rate * w) / (qn * mt);
   }
 
   // Right-hand side of the state (and, with the Jacobian, the variational equations, eq. 140).
