@@ -1,6 +1,7 @@
 #include "solve/damped_newton.hpp"
 
 #include <cmath>
+#include <optional>
 #include <sstream>
 
 namespace roeopt {
@@ -30,9 +31,23 @@ newton_outcome damped_newton(const newton_function& function, vecx unknowns, con
   }
   double error = error_of(current.residual);
   const vecx row_scale = tolerances.cwiseInverse();
+  std::optional<Eigen::ColPivHouseholderQR<matx>> last_factorization;
   while (true) {
     if (error <= 1.0) {
       out.status = newton_status::converged;
+      // Polish: chord steps on the last factorised Jacobian (one residual evaluation
+      // each, no new Jacobian) while each at least halves E_max, down to
+      // settings.polish_error. Newton stops anywhere below the tolerance; without this,
+      // solves of one problem from different starts (a sweep's warm start, a cold
+      // single solve) differed by up to 3e-8 in delta-v on sweeps/rephasing-map.yaml.
+      for (int chord = 0; last_factorization && chord < 3 && error > settings.polish_error; ++chord) {
+        const vecx trial = unknowns - last_factorization->solve(current.residual.cwiseProduct(row_scale));
+        newton_evaluation next = function(trial, false);
+        if (!next.ok || !(error_of(next.residual) <= 0.5 * error)) break;
+        unknowns = trial;
+        error = error_of(next.residual);
+        current = std::move(next);
+      }
       break;
     }
     if (out.iterations >= settings.max_iterations) {
@@ -54,6 +69,7 @@ newton_outcome damped_newton(const newton_function& function, vecx unknowns, con
       break;
     }
     const vecx step = -qr.solve(scaled_residual);  // eq. 137
+    last_factorization = std::move(qr);
     bool accepted = false;
     double fraction = settings.step_fraction_k1;  // eq. 143
     for (int bisection = 0; bisection <= settings.max_bisections; ++bisection, fraction *= 0.5) {

@@ -26,6 +26,8 @@ struct newton_settings {
   double error_growth_k2 = 2.5;
   int max_bisections = 5;
   int max_iterations = 40;
+  // After convergence, chord steps continue while E_max > polish_error (see damped_newton).
+  double polish_error = 1e-2;
 };
 
 struct newton_outcome {
