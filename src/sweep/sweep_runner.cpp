@@ -105,19 +105,38 @@ run_outcome sweep_runner::run(const runner_callbacks& callbacks, const runner_op
     const auto elapsed = [&] {
       return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     };
-    // First-order continuation: when the warm-start parent and its own parent lie on
-    // one line with equal spacing (id steps equal), start from the linear
-    // extrapolation 2 g(p) - g(pp) (solve() falls back to a cold start if Newton fails
-    // from it). It depends only on ancestors, so results stay independent of the
-    // thread count.
+    // Polynomial continuation: when the warm-start parent and its own ancestors lie on
+    // one line with equal spacing (equal id steps), start from the extrapolation through
+    // them, of order up to `max_order` (order 1: 2 g1 - g2; order k: the binomial
+    // weights sum_j (-1)^(j+1) C(k+1, j) g_j). solve() falls back to a cold start if
+    // Newton fails from it. It depends only on ancestors, so results stay independent
+    // of the thread count. Mean Newton iterations of the converged warm points of
+    // sweeps/rephasing-map.yaml, by order: 1: 3.13, 2: 3.00, 3: 2.40, 4: 2.31, 6: 2.26;
+    // above 3 the tail of 4-6 iterations grows (overshoot where the burn structure
+    // changes), so 3 it is.
     std::optional<costate_guess> predicted;
     if (from >= 0) {
-      const std::int64_t grand = m_plan.parent(from);
-      if (grand >= 0 && m_usable[static_cast<std::size_t>(grand)] && id - from == from - grand) {
-        const costate_guess& gp = m_guess[static_cast<std::size_t>(from)];
-        const costate_guess& gg = m_guess[static_cast<std::size_t>(grand)];
-        predicted = costate_guess{2 * gp.lambda0 - gg.lambda0, 2 * gp.lambda_m0 - gg.lambda_m0,
-                                  2 * gp.reach_direction - gg.reach_direction};
+      const int max_order = 3;
+      std::vector<std::int64_t> line{from};
+      while (static_cast<int>(line.size()) <= max_order) {
+        const std::int64_t previous = m_plan.parent(line.back());
+        const std::int64_t step = line.size() == 1 ? id - from : line[line.size() - 2] - line.back();
+        if (previous < 0 || !m_usable[static_cast<std::size_t>(previous)] || line.back() - previous != step) break;
+        line.push_back(previous);
+      }
+      const int order = static_cast<int>(line.size()) - 1;
+      if (order >= 1) {
+        costate_guess extrapolated{vec6::Zero(), 0.0, vec6::Zero()};
+        double binomial = 1;  // C(order + 1, j)
+        for (int j = 1; j <= order + 1; ++j) {
+          binomial = binomial * (order + 2 - j) / j;
+          const double weight = (j % 2 == 1 ? 1.0 : -1.0) * binomial;
+          const costate_guess& g = m_guess[static_cast<std::size_t>(line[j - 1])];
+          extrapolated.lambda0 += weight * g.lambda0;
+          extrapolated.lambda_m0 += weight * g.lambda_m0;
+          extrapolated.reach_direction += weight * g.reach_direction;
+        }
+        predicted = extrapolated;
       }
     }
     point_row row;
