@@ -140,6 +140,24 @@ TEST_CASE("warm start from the solution converges at once and agrees", "[numeric
   CHECK(next.iterations <= 4);
 }
 
+
+TEST_CASE("cold and warm solves of one problem agree to 1e-9 in delta-v", "[numeric][solver]") {
+  // Issue 3 asks sweep rows (warm-started) to agree with single cold solves to 1e-9
+  // relative. Newton alone stops anywhere below the 1e-5 m tolerance: without the chord
+  // polish these two points differed by 2.5e-8 and 1.2e-8 (warm from the neighbour
+  // 200 m lower in dlambda, as in sweeps/rephasing-map.yaml); with it, 3e-10 and 0.
+  for (const auto& [delta_a, dlambda] : {std::pair{-90.0, 1400.0}, std::pair{-200.0, 4200.0}}) {
+    const auto problem = test::thesis_rephasing(delta_a, dlambda);
+    const auto cold = solve(problem, solver_options{});
+    const auto neighbour = solve(test::thesis_rephasing(delta_a, dlambda - 200), solver_options{});
+    REQUIRE(cold.status == solve_status::converged);
+    REQUIRE(neighbour.status == solve_status::converged);
+    const auto warm = solve(problem, solver_options{}, neighbour.as_guess());
+    REQUIRE(warm.status == solve_status::converged);
+    CHECK(warm.warm_started);
+    CHECK(warm.delta_v_mps == Approx(cold.delta_v_mps).epsilon(1e-9));
+  }
+}
 TEST_CASE("finite-difference Jacobian option converges to the same answer", "[numeric][solver]") {
   const auto problem = test::thesis_rendezvous(2e-4, false);
   solver_options fd;
