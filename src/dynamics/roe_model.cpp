@@ -43,7 +43,11 @@ mat6 roe_model::transition(double t_s, double s_s) const {
 }
 
 mat63 roe_model::final_influence(double t_s, double tf_s) const {
-  return transition(tf_s, t_s) * control_matrix(t_s);
+  // Phi(tf, t) B(t) with Phi = I except Phi(l, a) (model.md sec. 3): one row update
+  // instead of a 6x6 by 6x3 product (the convex companion calls this per quadrature node).
+  mat63 m = control_matrix(t_s);
+  m.row(roe_l) += -1.5 * mean_motion() * (tf_s - t_s) * m.row(roe_a);
+  return m;
 }
 
 mat36 roe_model::primer_map(double t_s) const {

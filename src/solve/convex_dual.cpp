@@ -217,10 +217,12 @@ double convex_companion::exact_value(const vecx& nu_in, double umax) const {
     const bool quiet = s_prev < 0.9 && s_next < 0.9;
     s_prev = s_next;
     if (quiet) continue;
+    double fb = excess(q.t[j]);  // each piece's end value is the next one's start value
     for (int k = 0; k < sub; ++k) {
       const double a = q.t[j] + (q.t[j + 1] - q.t[j]) * k / sub;
       const double b = q.t[j] + (q.t[j + 1] - q.t[j]) * (k + 1) / sub;
-      const double fa = excess(a), fb = excess(b);
+      const double fa = fb;
+      fb = excess(b);
       if (fa <= 0 && fb <= 0) {
         // Both ends below: a short burn can still hide inside, around an interior
         // maximum of s. Over a piece (1/1440 rev) s changes by well under 5 %, so only

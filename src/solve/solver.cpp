@@ -42,6 +42,9 @@ shooting_costates costates_from_dual(const transfer_problem& problem, const conv
 
 struct exact_attempt {
   newton_outcome newton;
+  // The propagation at newton.unknowns when Newton's last evaluation was there (it
+  // usually is): the result is filled from it instead of propagating once more.
+  std::optional<shooting_evaluation> at_unknowns;
   bool converged() const { return newton.status == newton_status::converged; }
 };
 
@@ -52,19 +55,25 @@ exact_attempt run_shooting(const shooting_problem& shooting, const solver_option
   vecx tolerances = vecx::Constant(k, options.position_tolerance_m);
   tolerances(k - 1) = options.mass_costate_tolerance;
   const bool finite_difference = options.jacobian == jacobian_method::finite_difference;
+  vecx latest_unknowns;
+  shooting_evaluation latest;
   auto function = [&](const vecx& u, bool with_jacobian) {
     newton_evaluation e;
-    const auto ev = shooting.evaluate(u, with_jacobian && !finite_difference);
+    auto ev = shooting.evaluate(u, with_jacobian && !finite_difference);
     e.ok = ev.ok;
     e.error = ev.error;
     e.residual = ev.residual;
     if (ev.ok && with_jacobian) e.jacobian = finite_difference ? shooting.finite_difference_jacobian(u) : ev.jacobian;
+    latest_unknowns = u;
+    latest = std::move(ev);
     return e;
   };
   exact_attempt a;
   a.newton = levenberg ? levenberg_marquardt(function, shooting.unknowns_from_costates(start), tolerances,
                                              settings.max_iterations)
                        : damped_newton(function, shooting.unknowns_from_costates(start), tolerances, settings);
+  if (latest.ok && latest_unknowns.size() == a.newton.unknowns.size() && latest_unknowns == a.newton.unknowns)
+    a.at_unknowns = std::move(latest);
   return a;
 }
 
@@ -375,7 +384,8 @@ solve_result solve(const transfer_problem& problem, const solver_options& option
   const shooting_costates costates = shooting.costates_from_unknowns(attempt->newton.unknowns);
   r.lambda0 = costates.lambda0;
   r.lambda_m0 = costates.lambda_m0;
-  const auto final_eval = shooting.evaluate(attempt->newton.unknowns, false);
+  const shooting_evaluation final_eval =
+      attempt->at_unknowns ? *attempt->at_unknowns : shooting.evaluate(attempt->newton.unknowns, false);
   if (!final_eval.ok) {
     r.status = solve_status::failed;
     r.message = "final propagation failed: " + final_eval.error;
