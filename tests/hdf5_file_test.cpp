@@ -5,6 +5,10 @@
 
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
 
 #include "io/hdf5_file.hpp"
 
@@ -77,6 +81,57 @@ TEST_CASE("hdf5 round trip of every dataset and attribute kind", "[unit]") {
   CHECK_THROWS_WITH(in.read_integers("/grid"), Catch::Contains("not an integer"));
   CHECK_THROWS_WITH(in.read_doubles("/missing"), Catch::Contains("no dataset '/missing'"));
   CHECK_THROWS_WITH(in.read_strings("/grid"), Catch::Contains("not a string"));
+}
+
+TEST_CASE("hdf5 datasets written in blocks of rows equal the whole-dataset writers' ones", "[unit]") {
+  const std::string path = (temp_dir() / "rows.h5").string();
+  constexpr std::size_t rows = 5000, cols = 6;  // chunks of 4096 and 682 rows
+  std::vector<double> column(rows), matrix(rows * cols);
+  std::vector<std::int32_t> counts(rows);
+  std::vector<std::string> names(rows);
+  for (std::size_t r = 0; r < rows; ++r) {
+    column[r] = 0.25 * static_cast<double>(r);
+    counts[r] = static_cast<std::int32_t>(r % 7) - 3;
+    names[r] = r % 3 ? "row " + std::to_string(r) : "";
+    for (std::size_t c = 0; c < cols; ++c) matrix[r * cols + c] = static_cast<double>(r) + 0.1 * static_cast<double>(c);
+  }
+  const auto slice = [](const auto& values, std::size_t first, std::size_t count) {
+    return std::decay_t<decltype(values)>(values.begin() + static_cast<std::ptrdiff_t>(first),
+                                          values.begin() + static_cast<std::ptrdiff_t>(first + count));
+  };
+  using element = hdf5_writer::element_type;
+  {
+    hdf5_writer out(path);
+    out.write_doubles("/whole/column", column, "m");
+    out.write_doubles_2d("/whole/matrix", matrix, rows, cols, "s");
+    out.create_rows("/blocks/column", element::float64, {rows}, "m");
+    out.create_rows("/blocks/matrix", element::float64, {rows, cols}, "s");
+    out.create_rows("/blocks/counts", element::int32, {rows}, "1");
+    out.create_rows("/blocks/names", element::utf8_string, {rows}, "1");
+    // Uneven blocks, the last first: no block boundary on a chunk boundary.
+    for (const auto& [first, count] : {std::pair<std::size_t, std::size_t>{3001, 1999}, {0, 1000}, {1000, 2001}}) {
+      out.write_rows("/blocks/column", first, slice(column, first, count));
+      out.write_rows("/blocks/matrix", first, slice(matrix, first * cols, count * cols));
+      out.write_rows("/blocks/counts", first, slice(counts, first, count));
+      out.write_rows("/blocks/names", first, slice(names, first, count));
+    }
+    CHECK_THROWS_WITH(out.write_rows("/blocks/column", 4999, std::vector<double>{1, 2}), Catch::Contains("do not fit"));
+    CHECK_THROWS_WITH(out.write_rows("/blocks/matrix", 0, std::vector<double>{1, 2}), Catch::Contains("do not fit"));
+    CHECK_THROWS_WITH(out.write_rows("/blocks/counts", 0, std::vector<double>{1}),
+                      Catch::Contains("another element type"));
+    CHECK_THROWS_WITH(out.write_rows("/whole/column", 0, std::vector<double>{1}), Catch::Contains("no dataset"));
+    CHECK_THROWS_AS(out.create_rows("/blocks/column", element::float64, {rows}, "m"), hdf5_error);
+    out.commit();
+  }
+  hdf5_reader in(path);
+  CHECK(in.read_doubles("/blocks/column") == column);
+  CHECK(in.read_doubles("/blocks/matrix") == matrix);
+  CHECK(in.shape("/blocks/matrix") == std::vector<std::size_t>{rows, cols});
+  CHECK(in.read_integers("/blocks/counts") == std::vector<std::int64_t>(counts.begin(), counts.end()));
+  CHECK(in.read_strings("/blocks/names") == names);
+  CHECK(in.string_attribute("/blocks/matrix", "units") == std::optional<std::string>("s"));
+  CHECK(in.read_doubles("/whole/column") == in.read_doubles("/blocks/column"));
+  CHECK(in.read_doubles("/whole/matrix") == in.read_doubles("/blocks/matrix"));
 }
 
 TEST_CASE("hdf5 writer without commit leaves nothing behind", "[unit]") {

@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <catch2/catch.hpp>
 #include <chrono>
@@ -12,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <random>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -376,7 +378,7 @@ TEST_CASE("journal: rows survive, a torn tail is dropped, foreign files are refu
   REQUIRE(contents.rows.size() == 3);
   REQUIRE(contents.dropped_bytes > 0);
   {
-    auto journal = sweep_journal::reopen(path, contents);
+    auto journal = sweep_journal::reopen(path, contents.valid_bytes);
     journal->append(make_row(7, fake_solve(7, std::nullopt), -1, 0.0));
   }
   contents = sweep_journal::read(path);
@@ -446,6 +448,155 @@ TEST_CASE("sweep table: round trip, foreign and corrupt files, merge checks", "[
   const auto c = scratch("c.h5").string();
   write_table(c, stranger);
   REQUIRE_THROWS_WITH(merge_tables({a, c}), Catch::Contains("different sweep"));
+}
+
+namespace {
+
+// require_same_rows plus the columns it leaves out: a table written twice from the
+// same rows must agree in every one.
+void require_identical_rows(const std::vector<point_row>& a, const std::vector<point_row>& b) {
+  require_same_rows(a, b);
+  for (std::size_t r = 0; r < a.size(); ++r) {
+    INFO("row " << r << " point " << a[r].point_id);
+    REQUIRE(same_value(a[r].solve_time_s, b[r].solve_time_s));
+    for (std::size_t i = 0; i < 6; ++i) REQUIRE(same_value(a[r].reach_direction[i], b[r].reach_direction[i]));
+  }
+}
+
+// Every /points dataset of two table files, element by element (NaN equals NaN).
+void require_same_points_datasets(const std::string& a_path, const std::string& b_path) {
+  const hdf5_reader a(a_path), b(b_path);
+  const auto names = a.list("/points");
+  REQUIRE(names == b.list("/points"));
+  for (const auto& name : names) {
+    const std::string dataset = "/points/" + name;
+    INFO(dataset);
+    REQUIRE(a.shape(dataset) == b.shape(dataset));
+    REQUIRE(a.string_attribute(dataset, "units") == b.string_attribute(dataset, "units"));
+    if (name == "message") {
+      REQUIRE(a.read_strings(dataset) == b.read_strings(dataset));
+      continue;
+    }
+    const auto x = a.read_doubles(dataset), y = b.read_doubles(dataset);
+    REQUIRE(x.size() == y.size());
+    std::size_t first_difference = 0;
+    while (first_difference < x.size() && same_value(x[first_difference], y[first_difference])) ++first_difference;
+    INFO("element " << first_difference);
+    REQUIRE(first_difference == x.size());
+  }
+}
+
+// A varied row for point `id`: every status, messages, 0 to 5 switch times.
+point_row table_row(std::int64_t id) {
+  point_row row;
+  try {
+    row = make_row(id, fake_solve(id, std::nullopt), id - 1, 1e-3 * static_cast<double>(id));
+  } catch (const std::runtime_error& e) {
+    row = failed_row(id, e.what(), -1, 0.5);
+  }
+  row.reach_direction = {0.5, -1.0, static_cast<double>(id), 0, 0, 2.0};
+  if (row.status == point_status::converged && id % 17 == 0)
+    row.switch_times_s.assign(static_cast<std::size_t>(id % 6), 0.25 * static_cast<double>(id));
+  return row;
+}
+
+}  // namespace
+
+TEST_CASE("sweep table streamed from a journal equals write_table of its latest rows, sorted", "[unit]") {
+  // 100 x 90 points: three blocks of rows, and N x 6 columns whose 682-row chunks
+  // straddle the block boundaries.
+  table_header header;
+  header.sweep_hash = "0123456789abcdef";
+  header.shape = {100, 90};
+  header.total_points = 9000;
+  std::vector<double> first_axis(100), second_axis(90), zipped(90);
+  for (std::size_t i = 0; i < first_axis.size(); ++i) first_axis[i] = -200.0 + 4.0 * static_cast<double>(i);
+  for (std::size_t i = 0; i < second_axis.size(); ++i) {
+    second_axis[i] = 100.0 * static_cast<double>(i);
+    zipped[i] = 0.01 + 0.001 * static_cast<double>(i);
+  }
+  header.axes = {{"delta_a_m", 0, first_axis, "m"},
+                 {"delta_dlambda_m", 1, second_axis, "m"},
+                 {"deputy.thrust_N", 1, zipped, "N"}};
+  header.sweep_yaml = "axes: []\n";
+  header.base_yaml = base_yaml;
+  header.threads = 2;
+  header.created_utc = "2026-01-01T00:00:00Z";  // the same in both files
+
+  // The journal of a run on 2 threads, resumed with --retry-failed: rows out of id order,
+  // and failed rows first recorded with more switch times than any final row (so a
+  // writer that sizes switch_times_s by every record, or keeps the first row of an id,
+  // gives another table), then replaced, some twice.
+  std::vector<std::int64_t> order(static_cast<std::size_t>(header.total_points));
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<std::int64_t>(i);
+  std::mt19937 shuffle_seed(12345);
+  std::shuffle(order.begin(), order.end(), shuffle_seed);
+  const auto path = scratch("streamed.journal").string();
+  std::vector<point_row> latest(order.size());
+  std::size_t replaced = 0;
+  {
+    auto journal = sweep_journal::create(path, {header.sweep_hash, header.total_points, 1, 1, "0.1.0"});
+    std::vector<std::int64_t> retried;
+    for (const auto id : order) {
+      auto row = table_row(id);
+      if (row.status == point_status::failed) {
+        auto first_try = row;
+        first_try.message = "first try";
+        first_try.switch_times_s.assign(9, 1.0);
+        journal->append(first_try);
+        retried.push_back(id);
+      } else {
+        journal->append(row);
+      }
+      latest[static_cast<std::size_t>(id)] = row;
+    }
+    for (std::size_t k = 0; k < retried.size(); ++k) {
+      const auto id = retried[k];
+      auto& row = latest[static_cast<std::size_t>(id)];
+      if (k % 3 == 0) {  // failed again, then converged
+        auto again = row;
+        again.message = "second try";
+        journal->append(again);
+        solve_result converged;
+        converged.status = solve_status::converged;
+        converged.burn_arcs = 2;
+        converged.lambda0 = vec6::Constant(0.5 * static_cast<double>(id));
+        converged.lambda_m0 = 1.0;
+        converged.delta_v_mps = 0.25;
+        converged.switch_times_s = {10.0, 20.0, 30.0};
+        row = make_row(id, converged, -1, 2.0);
+      }
+      if (k % 2 == 0) row.message = "retried " + std::to_string(id);
+      journal->append(row);
+      ++replaced;
+    }
+  }
+  REQUIRE(replaced > 1000);
+
+  const journal_reader reader(path);
+  REQUIRE(reader.latest().size() == latest.size());
+  REQUIRE(reader.dropped_bytes() == 0);
+  for (std::size_t i = 0; i < latest.size(); ++i) REQUIRE(reader.latest()[i].point_id == static_cast<std::int64_t>(i));
+  const auto streamed_path = scratch("streamed.h5").string();
+  write_table(streamed_path, header, reader);
+
+  const auto reference_path = scratch("in-memory.h5").string();
+  write_table(reference_path, sweep_table{header, latest});
+
+  const auto streamed = read_table(streamed_path);
+  require_identical_rows(streamed.rows, latest);
+  require_identical_rows(read_table(reference_path).rows, latest);
+  require_same_points_datasets(streamed_path, reference_path);
+  std::size_t widest = 0;
+  for (const auto& row : latest) widest = std::max(widest, row.switch_times_s.size());
+  REQUIRE(widest == 5);
+  REQUIRE(hdf5_reader(streamed_path).shape("/points/switch_times_s") == std::vector<std::size_t>{9000, 5});
+  REQUIRE(streamed.header.axes.size() == 3);
+  REQUIRE(streamed.header.created_utc == header.created_utc);
+
+  // A journal read back in full agrees with the index.
+  const auto contents = sweep_journal::read(path);
+  REQUIRE(contents.rows.size() == latest.size() + replaced + (replaced + 2) / 3);
 }
 
 namespace {
@@ -669,6 +820,69 @@ TEST_CASE("sweep CLI: SIGINT stops cleanly and resumes; a changed sweep is refus
   INFO(r.output);
   REQUIRE((r.code == 0 || r.code == 4));
   require_same_rows(read_table(out.string()).rows, reference_table().rows);
+}
+
+TEST_CASE("sweep CLI: --resume --retry-failed on a finished table solves its failed rows again", "[cli]") {
+  const auto dir = cli_sweep().parent_path();
+  const auto out = dir / "retried.h5";
+  fs::remove(journal_path_for(out.string()));
+  // The reference table with a few converged rows turned into failures: retried from
+  // the same warm starts, they come back as in the reference.
+  auto table = reference_table();
+  std::vector<std::int64_t> faked;
+  for (std::size_t i = 40; i < table.rows.size() && faked.size() < 3; i += 37) {
+    auto& row = table.rows[i];
+    if (row.status != point_status::converged || row.burn_arcs <= 0) continue;
+    row = failed_row(row.point_id, "faked failure", row.warm_start_from, 0.0);
+    faked.push_back(row.point_id);
+  }
+  REQUIRE(faked.size() == 3);
+  std::size_t failed = 0;
+  for (const auto& row : table.rows) failed += row.status == point_status::failed;
+  write_table(out.string(), table);
+
+  const auto args = "sweep " + cli_sweep().string() + " --progress none --out " + out.string();
+  auto r = run_roeopt(args + " --resume");
+  INFO(r.output);
+  REQUIRE(r.code == 0);
+  REQUIRE(r.output.find("is complete; nothing to do") != std::string::npos);
+
+  r = run_roeopt(args + " --resume --retry-failed --threads 2");
+  INFO(r.output);
+  REQUIRE((r.code == 0 || r.code == 4));
+  REQUIRE(!fs::exists(journal_path_for(out.string())));
+  REQUIRE(std::stoul(r.output.substr(r.output.find("), ") + 3)) == failed);  // "N solved now"
+  require_same_rows(read_table(out.string()).rows, reference_table().rows);
+}
+
+TEST_CASE("sweep CLI: a table that cannot be written keeps the journal, exits 74 and resumes", "[cli]") {
+  const auto dir = scratch("full-disk");
+  fs::create_directories(dir);
+  const auto out = dir / "smoke.h5";
+  const auto sweep = (fs::path(ROEOPT_SOURCE_DIR) / "sweeps/smoke.yaml").string();
+  // A full disk, as the process sees it: with a 12 KB file size limit (and SIGXFSZ
+  // ignored, so that write() fails with EFBIG) the journal (~2 KB) fits, the table does not.
+  const auto log = dir / "full.log";
+  const std::string command = "trap '' XFSZ; ulimit -f 12; exec " + std::string(ROEOPT_BINARY) + " sweep " + sweep +
+                              " --progress none --out " + out.string() + " > " + log.string() + " 2>&1";
+  const int status = std::system(command.c_str());
+  const auto text = read_text(log);
+  INFO(text);
+  REQUIRE(WIFEXITED(status));
+  REQUIRE(WEXITSTATUS(status) == 74);
+  REQUIRE(text.find(out.string()) != std::string::npos);
+  REQUIRE(text.find("is kept; rerun with --resume") != std::string::npos);
+  REQUIRE(fs::exists(journal_path_for(out.string())));
+  REQUIRE(!fs::exists(out));
+  for (const auto& entry : fs::directory_iterator(dir))  // no temporary file left behind
+    REQUIRE(entry.path().filename().string().find(".tmp-") == std::string::npos);
+
+  const auto r = run_roeopt("sweep " + sweep + " --resume --progress none --out " + out.string());
+  INFO(r.output);
+  REQUIRE(r.code == 0);
+  REQUIRE(r.output.find("0 solved now") != std::string::npos);
+  REQUIRE(read_table(out.string()).rows.size() == 6);
+  REQUIRE(!fs::exists(journal_path_for(out.string())));
 }
 
 TEST_CASE("sweep CLI: two shards merged equal the unsharded table; merge refuses bad sets", "[cli]") {

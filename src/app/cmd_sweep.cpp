@@ -229,7 +229,8 @@ int run_sweep(const sweep_options& opt) {
 
   journal_header jheader{sweep.hash, grid.size(), shard_k, shard_n, roeopt::version_string};
   const std::string jpath = journal_path_for(out);
-  std::vector<std::optional<sweep::point_row>> rows(static_cast<std::size_t>(range.size()));
+  // Rows live only in the journal: memory per point is the runner's warm-start data,
+  // whatever the size of the grid. The table is streamed from the journal at the end.
   std::unique_ptr<sweep_journal> journal;
   const auto changed = [&](const std::string& what, const std::string& hash, std::int64_t total, int k, int n) {
     if (hash != sweep.hash || total != grid.size())
@@ -241,10 +242,6 @@ int run_sweep(const sweep_options& opt) {
              ", not " + std::to_string(shard_k) + "/" + std::to_string(shard_n) + ".";
     return std::string();
   };
-  const auto keep = [&](const sweep::point_row& row) {
-    if (!range.contains(row.point_id)) return;
-    rows[static_cast<std::size_t>(row.point_id - range.begin)] = row;
-  };
   try {
     const bool have_journal = std::filesystem::exists(jpath);
     if (!opt.resume && have_journal) {
@@ -253,39 +250,42 @@ int run_sweep(const sweep_options& opt) {
       return exit_usage;
     }
     if (opt.resume && have_journal) {
-      const auto contents = sweep_journal::read(jpath);
-      const auto why = changed(jpath, contents.header.sweep_hash, contents.header.total_points,
-                               contents.header.shard_index, contents.header.shard_count);
+      const journal_reader existing(jpath);
+      const auto& h = existing.header();
+      const auto why = changed(jpath, h.sweep_hash, h.total_points, h.shard_index, h.shard_count);
       if (!why.empty()) {
         std::cerr << "roeopt sweep: " << why << "\n";
         return exit_bad_config;
       }
-      if (contents.dropped_bytes > 0)
-        std::cerr << "roeopt sweep: dropped a torn record (" << contents.dropped_bytes << " bytes) at the end of "
+      if (existing.dropped_bytes() > 0)
+        std::cerr << "roeopt sweep: dropped a torn record (" << existing.dropped_bytes() << " bytes) at the end of "
                   << jpath << "\n";
-      for (const auto& row : contents.rows) keep(row);
-      journal = sweep_journal::reopen(jpath, contents);
+      journal = sweep_journal::reopen(jpath, existing.valid_bytes());
     } else if (opt.resume && std::filesystem::exists(out)) {
-      // A finished file: nothing to resume unless failed rows are to be retried.
-      auto table = read_table(out);
+      // A finished file: nothing to resume unless failed rows are to be retried. Its rows
+      // become a new journal, which the run then continues like an interrupted one's.
+      // (The table is read whole: read_table does not stream.)
+      const auto table = read_table(out);
       const auto why = changed(out, table.header.sweep_hash, table.header.total_points, table.header.shard_index,
                                table.header.shard_count);
       if (!why.empty()) {
         std::cerr << "roeopt sweep: " << why << "\n";
         return exit_bad_config;
       }
-      for (const auto& row : table.rows) keep(row);
-      const bool complete = std::all_of(rows.begin(), rows.end(), [](const auto& r) { return r.has_value(); });
-      const bool any_failed = std::any_of(rows.begin(), rows.end(), [](const auto& r) {
-        return r && r->status == sweep::point_status::failed;
-      });
-      if (complete && !(opt.retry_failed && any_failed)) {
+      std::int64_t in_range = 0;
+      bool any_failed = false;
+      for (const auto& row : table.rows) {
+        if (!range.contains(row.point_id)) continue;
+        ++in_range;
+        any_failed = any_failed || row.status == sweep::point_status::failed;
+      }
+      if (in_range == range.size() && !(opt.retry_failed && any_failed)) {
         std::cerr << "roeopt sweep: " << out << " is complete; nothing to do\n";
         return exit_converged;
       }
       journal = sweep_journal::create(jpath, jheader);
-      for (const auto& row : rows)
-        if (row) journal->append(*row);
+      for (const auto& row : table.rows)
+        if (range.contains(row.point_id)) journal->append(row);
       journal->sync();
     } else {
       if (opt.resume) std::cerr << "roeopt sweep: nothing to resume (no " << jpath << " or " << out << "); starting\n";
@@ -301,13 +301,21 @@ int run_sweep(const sweep_options& opt) {
     return exit_io_error;
   }
 
+  // The rows of earlier runs seed the warm starts of their descendants; read back one at
+  // a time from the journal's index of latest rows.
   sweep::sweep_runner runner(plan, range);
   std::int64_t already = 0;
-  for (const auto& row : rows) {
-    if (!row) continue;
-    if (opt.retry_failed && row->status == sweep::point_status::failed) continue;
-    runner.add_known(*row);
-    ++already;
+  try {
+    const journal_reader known(jpath);
+    for (const auto& entry : known.latest()) {
+      if (!range.contains(entry.point_id)) continue;
+      if (opt.retry_failed && entry.status == sweep::point_status::failed) continue;
+      runner.add_known(known.read_row(entry));
+      ++already;
+    }
+  } catch (const sweep_file_error& e) {
+    std::cerr << "roeopt sweep: " << e.what() << "\n";
+    return exit_io_error;
   }
 
   progress_printer::mode how = progress_printer::mode::log;
@@ -320,10 +328,7 @@ int run_sweep(const sweep_options& opt) {
     const auto& c = cases[static_cast<std::size_t>(id)];
     return solve(c.problem, c.solver, guess);
   };
-  callbacks.record = [&](const sweep::point_row& row) {
-    journal->append(row);
-    keep(row);
-  };
+  callbacks.record = [&](const sweep::point_row& row) { journal->append(row); };
   callbacks.progress = [&](const sweep::run_counts& counts) { progress.update(counts); };
 
   g_stop.store(false);
@@ -351,13 +356,20 @@ int run_sweep(const sweep_options& opt) {
     return exit_interrupted;
   }
 
-  sweep_table table;
-  table.header = header;
-  table.header.threads = outcome.threads;
-  for (auto& row : rows) table.rows.push_back(std::move(*row));
+  header.threads = outcome.threads;
   try {
-    write_table(out, table);
-    journal.reset();
+    journal.reset();  // closed (and fsync'ed) before it is read back
+    const journal_reader finished(jpath);
+    const auto& rows = finished.latest();
+    // Every point of the range has a row now; anything else is a journal we did not write.
+    const bool exactly_the_range = static_cast<std::int64_t>(rows.size()) == range.size() &&
+                                   (rows.empty() || (rows.front().point_id == range.begin &&
+                                                     rows.back().point_id == range.end - 1));
+    if (!exactly_the_range)
+      throw sweep_file_error(jpath + ": holds " + std::to_string(rows.size()) + " rows, not the " +
+                             std::to_string(range.size()) + " points " + std::to_string(range.begin) + " .. " +
+                             std::to_string(range.end - 1) + " of this run");
+    write_table(out, header, finished);
     std::filesystem::remove(jpath);
   } catch (const std::exception& e) {
     std::cerr << "roeopt sweep: " << e.what() << "\nthe journal " << jpath << " is kept; rerun with --resume\n";

@@ -38,12 +38,28 @@ class hdf5_writer {
   void write_strings(const std::string& path, const std::vector<std::string>& values);  // variable-length UTF-8
   void write_string(const std::string& path, const std::string& value);                  // scalar string dataset
 
+  // Datasets too large to build in memory, filled in blocks of rows. create_rows makes a
+  // dataset of shape {rows} or {rows, cols}, chunked and compressed exactly as the
+  // writers above would store the same shape; write_rows then fills rows
+  // [first_row, first_row + values.size() / cols), every row once, in any order. The
+  // dataset stays open until commit(), so that its chunk cache joins the parts of a
+  // chunk split between two blocks before the chunk is compressed and written.
+  enum class element_type { float64, int8, int32, int64, utf8_string };
+  void create_rows(const std::string& path, element_type type, const std::vector<std::size_t>& shape,
+                   const std::string& units);
+  void write_rows(const std::string& path, std::size_t first_row, const std::vector<double>& values);
+  void write_rows(const std::string& path, std::size_t first_row, const std::vector<std::int8_t>& values);
+  void write_rows(const std::string& path, std::size_t first_row, const std::vector<std::int32_t>& values);
+  void write_rows(const std::string& path, std::size_t first_row, const std::vector<std::int64_t>& values);
+  void write_rows(const std::string& path, std::size_t first_row, const std::vector<std::string>& values);
+
   // Attributes on a group or dataset (object created first).
   void set_attribute(const std::string& object_path, const std::string& name, const std::string& value);
   void set_attribute(const std::string& object_path, const std::string& name, double value);
   void set_attribute(const std::string& object_path, const std::string& name, std::int64_t value);
 
-  // Flush, close and rename onto the final path. Throws hdf5_error on failure.
+  // Close the row-block datasets, flush, close and rename onto the final path. Throws
+  // hdf5_error on failure.
   void commit();
 
  private:

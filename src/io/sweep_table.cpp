@@ -13,8 +13,11 @@
 #include <cstring>
 #include <ctime>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <sstream>
+#include <type_traits>
+#include <variant>
 
 #include "io/hdf5_file.hpp"
 #include "roeopt_version.hpp"
@@ -214,78 +217,146 @@ double monotonic_s() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
+using element_type = hdf5_writer::element_type;
+
 template <class T>
-std::vector<T> pick(const std::vector<point_row>& rows, T point_row::*field) {
-  std::vector<T> out;
-  out.reserve(rows.size());
-  for (const auto& row : rows) out.push_back(row.*field);
-  return out;
+constexpr element_type element_type_of() {
+  if constexpr (std::is_same_v<T, double>) return element_type::float64;
+  if constexpr (std::is_same_v<T, std::int8_t>) return element_type::int8;
+  if constexpr (std::is_same_v<T, std::int32_t>) return element_type::int32;
+  if constexpr (std::is_same_v<T, std::int64_t>) return element_type::int64;
+  if constexpr (std::is_same_v<T, std::string>) return element_type::utf8_string;
 }
 
-}  // namespace
+// One /points dataset: how it is created, and how a block of rows fills its part.
+struct points_column {
+  std::string name;                 // under /points
+  element_type type = element_type::float64;
+  std::size_t width = 0;            // 0: one value a row (1-D); else N x width
+  std::string units;
+  std::vector<std::pair<std::string, std::variant<std::string, std::int64_t>>> attributes;  // besides units
+  // Writes the values of `block`, the table's rows from `first_row` on.
+  std::function<void(hdf5_writer& out, const std::string& dataset, std::size_t first_row,
+                     const std::vector<point_row>& block)>
+      write;
+};
 
-void write_table(const std::string& path, const sweep_table& table) {
-  const auto& header = table.header;
-  const auto& rows = table.rows;
-  if (rows.empty()) throw sweep_file_error("refusing to write an empty sweep table to '" + path + "'");
-  for (std::size_t r = 1; r < rows.size(); ++r)
-    if (rows[r].point_id <= rows[r - 1].point_id)
-      throw sweep_file_error("sweep table rows are not sorted and unique (point " +
-                             std::to_string(rows[r].point_id) + ")");
+// A column of one value per row, value_of(row) of type T.
+template <class T, class ValueOf>
+points_column one_value_column(std::string name, std::string units, ValueOf value_of) {
+  points_column column{std::move(name), element_type_of<T>(), 0, std::move(units), {}, {}};
+  column.write = [value_of](hdf5_writer& out, const std::string& dataset, std::size_t first_row,
+                            const std::vector<point_row>& block) {
+    std::vector<T> values;
+    values.reserve(block.size());
+    for (const auto& row : block) values.push_back(value_of(row));
+    out.write_rows(dataset, first_row, values);
+  };
+  return column;
+}
+
+// An N x width column of doubles; fill(row, values) sets the row's `width` values.
+template <class Fill>
+points_column row_vector_column(std::string name, std::string units, std::size_t width, Fill fill) {
+  points_column column{std::move(name), element_type::float64, width, std::move(units), {}, {}};
+  column.write = [width, fill](hdf5_writer& out, const std::string& dataset, std::size_t first_row,
+                               const std::vector<point_row>& block) {
+    std::vector<double> values(block.size() * width);
+    for (std::size_t r = 0; r < block.size(); ++r) fill(block[r], values.data() + r * width);
+    out.write_rows(dataset, first_row, values);
+  };
+  return column;
+}
+
+// The /points columns in creation order: the one list of them (sweep_table.hpp), for
+// both the in-memory and the journal-streaming writer. `switch_width` is the padded
+// width K of switch_times_s.
+std::vector<points_column> points_columns(const table_header& header, std::size_t switch_width) {
+  std::vector<points_column> columns;
+  const auto add = [&](points_column column) { columns.push_back(std::move(column)); };
+  add(one_value_column<std::int64_t>("point_id", "1", [](const point_row& r) { return r.point_id; }));
   const sweep::sweep_grid grid(header.shape);
+  for (const auto& axis : header.axes)
+    add(one_value_column<double>(axis.name, axis.units, [grid, values = axis.values, dimension = axis.dimension](
+                                                             const point_row& r) {
+      return values.at(grid.index_of(r.point_id, dimension));
+    }));
+  add(one_value_column<std::int8_t>("status", "1",
+                                    [](const point_row& r) { return static_cast<std::int8_t>(r.status); }));
+  columns.back().attributes.emplace_back("codes", std::string("0=converged,1=infeasible,2=failed"));
+  add(one_value_column<double>("delta_v_mps", "m/s", [](const point_row& r) { return r.delta_v_mps; }));
+  add(one_value_column<double>("propellant_kg", "kg", [](const point_row& r) { return r.propellant_kg; }));
+  add(one_value_column<double>("final_mass_kg", "kg", [](const point_row& r) { return r.final_mass_kg; }));
+  add(one_value_column<double>("burn_time_s", "s", [](const point_row& r) { return r.burn_time_s; }));
+  add(one_value_column<std::int32_t>("burn_arcs", "1", [](const point_row& r) { return r.burn_arcs; }));
+  columns.back().attributes.emplace_back("missing_value", std::int64_t{-1});
+  add(one_value_column<std::int8_t>("thrust_on_at_start", "1",
+                                    [](const point_row& r) { return r.thrust_on_at_start; }));
+  columns.back().attributes.emplace_back("missing_value", std::int64_t{-1});
+  add(one_value_column<double>("terminal_error_m", "m", [](const point_row& r) { return r.terminal_error_m; }));
+  add(one_value_column<double>("min_thrust_N", "N", [](const point_row& r) { return r.min_thrust_N; }));
+  add(one_value_column<double>("optimality_gap", "1", [](const point_row& r) { return r.optimality_gap; }));
+  add(one_value_column<std::int32_t>("iterations", "1", [](const point_row& r) { return r.iterations; }));
+  add(one_value_column<std::int64_t>("warm_start_from", "1", [](const point_row& r) { return r.warm_start_from; }));
+  columns.back().attributes.emplace_back("cold_start", std::int64_t{-1});
+  add(one_value_column<double>("solve_time_s", "s", [](const point_row& r) { return r.solve_time_s; }));
+  add(row_vector_column("lambda0", "kg/m", 6,
+                        [](const point_row& r, double* out) { std::copy(r.lambda0.begin(), r.lambda0.end(), out); }));
+  add(one_value_column<double>("lambda_m0", "1", [](const point_row& r) { return r.lambda_m0; }));
+  add(row_vector_column("reach_direction", "1", 6, [](const point_row& r, double* out) {
+    std::copy(r.reach_direction.begin(), r.reach_direction.end(), out);
+  }));
+  add(row_vector_column("switch_times_s", "s", switch_width, [switch_width](const point_row& r, double* out) {
+    std::fill(out, out + switch_width, NAN);
+    std::copy(r.switch_times_s.begin(), r.switch_times_s.end(), out);
+  }));
+  add(one_value_column<std::int32_t>("switch_count", "1", [](const point_row& r) {
+    return static_cast<std::int32_t>(r.switch_times_s.size());
+  }));
+  add(one_value_column<std::string>("message", "1", [](const point_row& r) { return r.message; }));
+  return columns;
+}
+
+// Rows [first, first + block.size()) of the table, sorted by point id.
+using row_block_reader = std::function<void(std::size_t first, std::vector<point_row>& block)>;
+
+// Rows handed to HDF5 at a time: what the writers hold in memory. Equal to the chunk
+// length of the 1-D columns (hdf5_writer chunks ~4096 elements), so that each of their
+// chunks is written whole; the chunks of N x K columns that straddle two blocks are
+// joined in the dataset's chunk cache (hdf5_writer::create_rows).
+constexpr std::size_t rows_per_block = 4096;
+
+// Writes the table file: /points from `read_block`, called for consecutive blocks,
+// then /axes, /config and the root attributes. Atomic (hdf5_writer).
+void write_table_file(const std::string& path, const table_header& header, std::size_t row_count,
+                      std::size_t max_switch_count, const row_block_reader& read_block) {
+  if (row_count == 0) throw sweep_file_error("refusing to write an empty sweep table to '" + path + "'");
+  // At least one column: HDF5 tools dislike zero-width datasets.
+  const std::size_t switch_width = std::max<std::size_t>(max_switch_count, 1);
   try {
     hdf5_writer out(path);
-    const std::size_t n = rows.size();
-    out.write_int64("/points/point_id", pick(rows, &point_row::point_id), "1");
-    for (const auto& axis : header.axes) {
-      std::vector<double> column(n);
-      for (std::size_t r = 0; r < n; ++r) column[r] = axis.values.at(grid.index_of(rows[r].point_id, axis.dimension));
-      out.write_doubles("/points/" + axis.name, column, axis.units);
+    const auto columns = points_columns(header, switch_width);
+    for (const auto& column : columns) {
+      const std::string dataset = "/points/" + column.name;
+      std::vector<std::size_t> shape{row_count};
+      if (column.width > 0) shape.push_back(column.width);
+      out.create_rows(dataset, column.type, shape, column.units);
+      for (const auto& attribute : column.attributes)
+        std::visit([&](const auto& value) { out.set_attribute(dataset, attribute.first, value); }, attribute.second);
     }
-    std::vector<std::int8_t> status(n);
-    for (std::size_t r = 0; r < n; ++r) status[r] = static_cast<std::int8_t>(rows[r].status);
-    out.write_int8("/points/status", status, "1");
-    out.set_attribute("/points/status", "codes", std::string("0=converged,1=infeasible,2=failed"));
-    out.write_doubles("/points/delta_v_mps", pick(rows, &point_row::delta_v_mps), "m/s");
-    out.write_doubles("/points/propellant_kg", pick(rows, &point_row::propellant_kg), "kg");
-    out.write_doubles("/points/final_mass_kg", pick(rows, &point_row::final_mass_kg), "kg");
-    out.write_doubles("/points/burn_time_s", pick(rows, &point_row::burn_time_s), "s");
-    out.write_int32("/points/burn_arcs", pick(rows, &point_row::burn_arcs), "1");
-    out.set_attribute("/points/burn_arcs", "missing_value", std::int64_t{-1});
-    out.write_int8("/points/thrust_on_at_start", pick(rows, &point_row::thrust_on_at_start), "1");
-    out.set_attribute("/points/thrust_on_at_start", "missing_value", std::int64_t{-1});
-    out.write_doubles("/points/terminal_error_m", pick(rows, &point_row::terminal_error_m), "m");
-    out.write_doubles("/points/min_thrust_N", pick(rows, &point_row::min_thrust_N), "N");
-    out.write_doubles("/points/optimality_gap", pick(rows, &point_row::optimality_gap), "1");
-    out.write_int32("/points/iterations", pick(rows, &point_row::iterations), "1");
-    out.write_int64("/points/warm_start_from", pick(rows, &point_row::warm_start_from), "1");
-    out.set_attribute("/points/warm_start_from", "cold_start", std::int64_t{-1});
-    out.write_doubles("/points/solve_time_s", pick(rows, &point_row::solve_time_s), "s");
-    std::vector<double> lambda(n * 6);
-    for (std::size_t r = 0; r < n; ++r)
-      std::copy(rows[r].lambda0.begin(), rows[r].lambda0.end(), lambda.begin() + static_cast<std::ptrdiff_t>(6 * r));
-    out.write_doubles_2d("/points/lambda0", lambda, n, 6, "kg/m");
-    out.write_doubles("/points/lambda_m0", pick(rows, &point_row::lambda_m0), "1");
-    std::vector<double> reach(n * 6);
-    for (std::size_t r = 0; r < n; ++r)
-      std::copy(rows[r].reach_direction.begin(), rows[r].reach_direction.end(),
-                reach.begin() + static_cast<std::ptrdiff_t>(6 * r));
-    out.write_doubles_2d("/points/reach_direction", reach, n, 6, "1");
-    std::size_t width = 1;  // at least one column: HDF5 tools dislike zero-width datasets
-    for (const auto& row : rows) width = std::max(width, row.switch_times_s.size());
-    std::vector<double> switches(n * width, NAN);
-    std::vector<std::int32_t> switch_count(n);
-    for (std::size_t r = 0; r < n; ++r) {
-      std::copy(rows[r].switch_times_s.begin(), rows[r].switch_times_s.end(),
-                switches.begin() + static_cast<std::ptrdiff_t>(width * r));
-      switch_count[r] = static_cast<std::int32_t>(rows[r].switch_times_s.size());
+    std::vector<point_row> block;
+    std::int64_t last_id = -1;
+    for (std::size_t first = 0; first < row_count; first += rows_per_block) {
+      block.resize(std::min(rows_per_block, row_count - first));
+      read_block(first, block);
+      for (const auto& row : block) {
+        if (row.point_id <= last_id)
+          throw sweep_file_error("sweep table rows are not sorted and unique (point " + std::to_string(row.point_id) +
+                                 ")");
+        last_id = row.point_id;
+      }
+      for (const auto& column : columns) column.write(out, "/points/" + column.name, first, block);
     }
-    out.write_doubles_2d("/points/switch_times_s", switches, n, width, "s");
-    out.write_int32("/points/switch_count", switch_count, "1");
-    std::vector<std::string> messages;
-    messages.reserve(n);
-    for (const auto& row : rows) messages.push_back(row.message);
-    out.write_strings("/points/message", messages);
 
     for (std::size_t a = 0; a < header.axes.size(); ++a) {
       const auto& axis = header.axes[a];
@@ -307,11 +378,32 @@ void write_table(const std::string& path, const sweep_table& table) {
     out.set_attribute("/", "total_points", header.total_points);
     out.set_attribute("/", "grid_shape", shape_text(header.shape));
     out.set_attribute("/", "shard", std::to_string(header.shard_index) + "/" + std::to_string(header.shard_count));
-    out.set_attribute("/", "rows", static_cast<std::int64_t>(n));
+    out.set_attribute("/", "rows", static_cast<std::int64_t>(row_count));
     out.commit();
   } catch (const hdf5_error& e) {
     throw sweep_file_error(e.what());
   }
+}
+
+}  // namespace
+
+void write_table(const std::string& path, const sweep_table& table) {
+  std::size_t max_switch_count = 0;
+  for (const auto& row : table.rows) max_switch_count = std::max(max_switch_count, row.switch_times_s.size());
+  write_table_file(path, table.header, table.rows.size(), max_switch_count,
+                   [&rows = table.rows](std::size_t first, std::vector<point_row>& block) {
+                     std::copy_n(rows.begin() + static_cast<std::ptrdiff_t>(first), block.size(), block.begin());
+                   });
+}
+
+void write_table(const std::string& path, const table_header& header, const journal_reader& journal) {
+  const auto& latest = journal.latest();
+  std::size_t max_switch_count = 0;
+  for (const auto& entry : latest) max_switch_count = std::max<std::size_t>(max_switch_count, entry.switch_count);
+  write_table_file(path, header, latest.size(), max_switch_count,
+                   [&](std::size_t first, std::vector<point_row>& block) {
+                     for (std::size_t r = 0; r < block.size(); ++r) block[r] = journal.read_row(latest[first + r]);
+                   });
 }
 
 sweep_table read_table(const std::string& path) {
@@ -518,75 +610,209 @@ std::unique_ptr<sweep_journal> sweep_journal::create(const std::string& path, co
   return std::unique_ptr<sweep_journal>(new sweep_journal(path, append_fd));
 }
 
-journal_contents sweep_journal::read(const std::string& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) throw sweep_file_error("cannot open journal '" + path + "': " + std::strerror(errno));
-  std::string bytes;
-  char buffer[1 << 16];
-  for (;;) {
-    const ssize_t n = ::read(fd, buffer, sizeof buffer);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) {
-      const std::string reason = std::strerror(errno);
-      ::close(fd);
-      throw sweep_file_error("cannot read journal '" + path + "': " + reason);
-    }
-    if (n == 0) break;
-    bytes.append(buffer, static_cast<std::size_t>(n));
-  }
-  ::close(fd);
+namespace {
 
-  if (bytes.size() < sizeof journal_magic || std::memcmp(bytes.data(), journal_magic, sizeof journal_magic) != 0)
+// A file read front to back through a buffer of one record plus a read-ahead: a
+// journal may be far larger than what a sweep should hold in memory.
+class sequential_reader {
+ public:
+  sequential_reader(int fd, std::string path) : m_fd(fd), m_path(std::move(path)) {}
+
+  // Makes the next `n` bytes available at data(); false if the file ends first.
+  bool ensure(std::size_t n) {
+    if (m_end - m_begin >= n) return true;
+    std::memmove(m_buffer.data(), m_buffer.data() + m_begin, m_end - m_begin);
+    m_end -= m_begin;
+    m_begin = 0;
+    if (m_buffer.size() < std::max(n, read_ahead)) m_buffer.resize(std::max(n, read_ahead));
+    while (m_end < n) {
+      const ssize_t got = ::read(m_fd, m_buffer.data() + m_end, m_buffer.size() - m_end);
+      if (got < 0 && errno == EINTR) continue;
+      if (got < 0) throw sweep_file_error("cannot read journal '" + m_path + "': " + std::strerror(errno));
+      if (got == 0) return false;
+      m_end += static_cast<std::size_t>(got);
+    }
+    return true;
+  }
+  const char* data() const { return m_buffer.data() + m_begin; }
+  void skip(std::size_t n) {
+    m_begin += n;
+    m_offset += n;
+  }
+  std::uint64_t offset() const { return m_offset; }  // of data() in the file
+
+ private:
+  static constexpr std::size_t read_ahead = 1u << 20;
+  int m_fd;
+  std::string m_path;
+  std::vector<char> m_buffer;
+  std::size_t m_begin = 0, m_end = 0;  // the unread bytes in m_buffer
+  std::uint64_t m_offset = 0;
+};
+
+struct journal_extent {
+  journal_header header;
+  std::uint64_t valid_bytes = 0;    // length of the intact prefix
+  std::uint64_t dropped_bytes = 0;  // torn or corrupt tail
+};
+
+// Reads the journal open at `fd` front to back, checking the magic and the header
+// record, and calls on_row(row, frame_offset, payload_length) for every intact row
+// record; a record whose length runs past the end or whose CRC fails (a torn write)
+// ends the journal. Memory: one record at a time.
+template <class OnRow>
+journal_extent scan_journal(int fd, const std::string& path, OnRow on_row) {
+  struct stat status {};
+  if (::fstat(fd, &status) != 0) throw sweep_file_error("cannot read journal '" + path + "': " + std::strerror(errno));
+  // Records appended while we read are not ours to judge (the kill test polls a live journal).
+  const auto file_size = static_cast<std::uint64_t>(status.st_size);
+  sequential_reader in(fd, path);
+  if (!in.ensure(sizeof journal_magic) || std::memcmp(in.data(), journal_magic, sizeof journal_magic) != 0)
     throw sweep_file_error(path + ": not a roeopt sweep journal");
-  journal_contents contents;
-  std::size_t at = sizeof journal_magic;
+  in.skip(sizeof journal_magic);
+  journal_extent extent;
   bool have_header = false;
-  while (at + 8 <= bytes.size()) {
+  while (in.offset() + 8 <= file_size && in.ensure(8)) {
     std::uint32_t length = 0, crc = 0;
-    std::memcpy(&length, bytes.data() + at, 4);
-    std::memcpy(&crc, bytes.data() + at + 4, 4);
-    if (length == 0 || length > max_record_bytes || at + 8 + length > bytes.size()) break;
-    const char* payload = bytes.data() + at + 8;
+    std::memcpy(&length, in.data(), 4);
+    std::memcpy(&crc, in.data() + 4, 4);
+    if (length == 0 || length > max_record_bytes || in.offset() + 8 + length > file_size || !in.ensure(8 + length))
+      break;
+    const char* payload = in.data() + 8;
     if (crc32(payload, length) != crc) break;
+    const bool header_record = !have_header;
+    point_row row;
     try {
-      byte_reader in(payload, length);
-      const char type = in.get<char>();
-      if (!have_header) {
+      byte_reader record(payload, length);
+      const char type = record.get<char>();
+      if (header_record) {
         if (type != record_header) throw sweep_file_error("first record is not a header");
-        contents.header.sweep_hash = in.get_string();
-        contents.header.total_points = in.get<std::int64_t>();
-        contents.header.shard_index = in.get<std::int32_t>();
-        contents.header.shard_count = in.get<std::int32_t>();
-        contents.header.roeopt_version = in.get_string();
-        have_header = true;
+        extent.header.sweep_hash = record.get_string();
+        extent.header.total_points = record.get<std::int64_t>();
+        extent.header.shard_index = record.get<std::int32_t>();
+        extent.header.shard_count = record.get<std::int32_t>();
+        extent.header.roeopt_version = record.get_string();
       } else {
         if (type != record_row) throw sweep_file_error("unknown record type");
-        contents.rows.push_back(decode_row(in));
-        if (contents.rows.back().point_id < 0 || contents.rows.back().point_id >= contents.header.total_points)
+        row = decode_row(record);
+        if (row.point_id < 0 || row.point_id >= extent.header.total_points)
           throw sweep_file_error("row with a point id outside the grid");
       }
     } catch (const sweep_file_error& e) {
       // A record with a valid CRC but bad contents was not written by us.
       throw sweep_file_error(path + ": corrupt journal (" + e.what() + ")");
     }
-    at += 8 + length;
+    if (!header_record) on_row(std::move(row), in.offset(), length);
+    have_header = true;
+    in.skip(8 + length);
   }
   if (!have_header) throw sweep_file_error(path + ": corrupt journal header");
-  contents.valid_bytes = at;
-  contents.dropped_bytes = bytes.size() - at;
+  extent.valid_bytes = in.offset();
+  extent.dropped_bytes = file_size - extent.valid_bytes;
+  return extent;
+}
+
+// Closes a file descriptor on every path out of a scope.
+class fd_closer {
+ public:
+  explicit fd_closer(int fd) : m_fd(fd) {}
+  ~fd_closer() { ::close(m_fd); }
+  fd_closer(const fd_closer&) = delete;
+  fd_closer& operator=(const fd_closer&) = delete;
+
+ private:
+  int m_fd;
+};
+
+int open_for_reading(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw sweep_file_error("cannot open journal '" + path + "': " + std::strerror(errno));
+  return fd;
+}
+
+}  // namespace
+
+journal_contents sweep_journal::read(const std::string& path) {
+  const int fd = open_for_reading(path);
+  const fd_closer closer(fd);
+  journal_contents contents;
+  const auto extent = scan_journal(fd, path, [&](point_row&& row, std::uint64_t, std::uint32_t) {
+    contents.rows.push_back(std::move(row));
+  });
+  contents.header = extent.header;
+  contents.valid_bytes = extent.valid_bytes;
+  contents.dropped_bytes = extent.dropped_bytes;
   return contents;
 }
 
-std::unique_ptr<sweep_journal> sweep_journal::reopen(const std::string& path, const journal_contents& contents) {
+std::unique_ptr<sweep_journal> sweep_journal::reopen(const std::string& path, std::uint64_t valid_bytes) {
   const int fd = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
   if (fd < 0) throw sweep_file_error("cannot open journal '" + path + "': " + std::strerror(errno));
   // New records must follow the last intact one, not a torn fragment.
-  if (contents.dropped_bytes > 0 && ::ftruncate(fd, static_cast<off_t>(contents.valid_bytes)) != 0) {
+  struct stat status {};
+  const bool torn_tail = ::fstat(fd, &status) == 0 && static_cast<std::uint64_t>(status.st_size) > valid_bytes;
+  if (torn_tail && ::ftruncate(fd, static_cast<off_t>(valid_bytes)) != 0) {
     const std::string reason = std::strerror(errno);
     ::close(fd);
     throw sweep_file_error("cannot truncate journal '" + path + "': " + reason);
   }
   return std::unique_ptr<sweep_journal>(new sweep_journal(path, fd));
+}
+
+journal_reader::journal_reader(const std::string& path) : m_path(path), m_fd(open_for_reading(path)) {
+  try {
+    // One entry per record, then only the latest of each id (a retried point's new row
+    // replaces the old one): a stable sort keeps the journal order among equal ids.
+    const auto extent = scan_journal(m_fd, path, [&](point_row&& row, std::uint64_t offset, std::uint32_t length) {
+      m_latest.push_back({row.point_id, offset, length, static_cast<std::uint32_t>(row.switch_times_s.size()),
+                          row.status});
+    });
+    m_header = extent.header;
+    m_valid_bytes = extent.valid_bytes;
+    m_dropped_bytes = extent.dropped_bytes;
+    std::stable_sort(m_latest.begin(), m_latest.end(),
+                     [](const journal_entry& a, const journal_entry& b) { return a.point_id < b.point_id; });
+    std::size_t kept = 0;
+    for (const auto& entry : m_latest) {
+      if (kept > 0 && m_latest[kept - 1].point_id == entry.point_id)
+        m_latest[kept - 1] = entry;
+      else
+        m_latest[kept++] = entry;
+    }
+    m_latest.resize(kept);
+    m_latest.shrink_to_fit();
+  } catch (...) {
+    ::close(m_fd);
+    throw;
+  }
+}
+
+journal_reader::~journal_reader() { ::close(m_fd); }
+
+point_row journal_reader::read_row(const journal_entry& entry) const {
+  const std::string where = m_path + ": journal record at byte " + std::to_string(entry.offset);
+  std::string frame(8 + std::size_t{entry.length}, '\0');
+  std::size_t done = 0;
+  while (done < frame.size()) {
+    const ssize_t n = ::pread(m_fd, frame.data() + done, frame.size() - done, static_cast<off_t>(entry.offset + done));
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) throw sweep_file_error("cannot read " + where + ": " + std::strerror(errno));
+    if (n == 0) throw sweep_file_error(where + " is cut short (was the journal changed while in use?)");
+    done += static_cast<std::size_t>(n);
+  }
+  std::uint32_t length = 0, crc = 0;
+  std::memcpy(&length, frame.data(), 4);
+  std::memcpy(&crc, frame.data() + 4, 4);
+  const char* payload = frame.data() + 8;
+  if (length != entry.length || crc32(payload, length) != crc)
+    throw sweep_file_error(where + " changed since it was read (was the journal changed while in use?)");
+  try {
+    byte_reader record(payload, length);
+    if (record.get<char>() != record_row) throw sweep_file_error("not a row record");
+    return decode_row(record);
+  } catch (const sweep_file_error& e) {
+    throw sweep_file_error(where + ": " + e.what());
+  }
 }
 
 void sweep_journal::append(const point_row& row) {

@@ -28,6 +28,8 @@
 // shard), the others one row each. Every record is written with one write() (kill -9
 // loses nothing written), fsync'ed in batches; on reading, a record whose length runs
 // past the end or whose CRC fails (a torn write) ends the journal and is dropped.
+// A sweep keeps its rows only there: the finished table is streamed from it
+// (journal_reader, write_table), so memory does not grow with the grid.
 #include <cstdint>
 #include <memory>
 #include <stdexcept>
@@ -68,9 +70,14 @@ struct sweep_table {
   std::vector<sweep::point_row> rows;  // sorted by point_id
 };
 
+class journal_reader;
+
 // Writes atomically (temp file, then rename): `path` is either the old file or the
 // complete new one. Rows must be sorted by id and unique.
 void write_table(const std::string& path, const sweep_table& table);
+// The same file from the latest row of each point in `journal`, streamed in blocks of
+// rows read back from the journal: memory does not grow with the table.
+void write_table(const std::string& path, const table_header& header, const journal_reader& journal);
 // Throws sweep_file_error for a missing, truncated, non-HDF5 or foreign file.
 sweep_table read_table(const std::string& path);
 
@@ -99,10 +106,12 @@ class sweep_journal {
   // A new journal holding only the header, created atomically (temp + rename);
   // replaces any file at `path`.
   static std::unique_ptr<sweep_journal> create(const std::string& path, const journal_header& header);
-  // Throws sweep_file_error if `path` is not a journal or its header is corrupt.
+  // Every row in memory (journal_reader keeps only an index). Throws sweep_file_error
+  // if `path` is not a journal or its header is corrupt.
   static journal_contents read(const std::string& path);
-  // Reopens for appending after `read`, cutting off a torn tail first.
-  static std::unique_ptr<sweep_journal> reopen(const std::string& path, const journal_contents& contents);
+  // Reopens for appending after a read, cutting the file to its intact prefix (the
+  // reader's valid_bytes) first.
+  static std::unique_ptr<sweep_journal> reopen(const std::string& path, std::uint64_t valid_bytes);
 
   ~sweep_journal();
   sweep_journal(const sweep_journal&) = delete;
@@ -118,6 +127,44 @@ class sweep_journal {
   int m_fd = -1;
   int m_unsynced = 0;
   double m_last_sync_s = 0;
+};
+
+// Where a point's latest row sits in a journal, and what the sweep needs to know of it
+// without reading it back (32 bytes a point).
+struct journal_entry {
+  std::int64_t point_id = -1;
+  std::uint64_t offset = 0;        // of the record's [length][CRC] frame in the file
+  std::uint32_t length = 0;        // of its payload [bytes]
+  std::uint32_t switch_count = 0;  // entries of the row's switch_times_s
+  sweep::point_status status = sweep::point_status::failed;
+};
+
+// A journal opened for reading without holding its rows: the constructor scans it once,
+// one record at a time, into an index of each point's latest row (a later row of an id
+// replaces earlier ones, as in a resumed run); read_row() reads one back (pread).
+// The journal may be appended to meanwhile; rows written after the scan are not indexed.
+class journal_reader {
+ public:
+  // Throws sweep_file_error if `path` is not a journal, its header is corrupt or a
+  // record with a valid CRC has bad contents. A torn tail ends the journal.
+  explicit journal_reader(const std::string& path);
+  ~journal_reader();
+  journal_reader(const journal_reader&) = delete;
+  journal_reader& operator=(const journal_reader&) = delete;
+
+  const journal_header& header() const { return m_header; }
+  const std::vector<journal_entry>& latest() const { return m_latest; }  // sorted by point id
+  std::uint64_t valid_bytes() const { return m_valid_bytes; }      // length of the intact prefix
+  std::uint64_t dropped_bytes() const { return m_dropped_bytes; }  // torn or corrupt tail
+  // Throws sweep_file_error naming the journal and the record if it is no longer intact.
+  sweep::point_row read_row(const journal_entry& entry) const;
+
+ private:
+  std::string m_path;
+  int m_fd = -1;
+  journal_header m_header;
+  std::vector<journal_entry> m_latest;
+  std::uint64_t m_valid_bytes = 0, m_dropped_bytes = 0;
 };
 
 }  // namespace roeopt
