@@ -28,6 +28,10 @@ struct newton_settings {
   int max_iterations = 40;
   // After convergence, chord steps continue while E_max > polish_error (see damped_newton).
   double polish_error = 1e-2;
+  // Form a full-step trial's Jacobian with its residual while far from convergence:
+  // pays off where full steps are nearly always accepted (warm starts; callgrind,
+  // 20 warm solves: -5 % instructions), costs where they are not (cold C "50.9": +25 %).
+  bool eager_jacobian = false;
 };
 
 struct newton_outcome {

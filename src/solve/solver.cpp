@@ -199,7 +199,9 @@ exact_search search_exact(const transfer_problem& problem, const solver_options&
   if (guess) {
     shooting_costates start{guess->lambda0, guess->lambda_m0};
     if (problem.planar()) start.lambda0.tail<2>().setZero();
-    s.attempt = run_shooting(shooting, options, start, newton_from(options));
+    newton_settings warm = newton_from(options);
+    warm.eager_jacobian = true;
+    s.attempt = run_shooting(shooting, options, start, warm);
     s.iterations += s.attempt->newton.iterations;
     s.warm_started = s.attempt->converged();
   }
