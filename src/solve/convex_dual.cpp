@@ -389,21 +389,21 @@ min_thrust_solution convex_companion::minimum_thrust(const vecx* start) const {
   // Cold, it starts from the constant-mass minimum m0 u_min (model.md sec. 6); warm,
   // from the neighbour's direction as it stands, and the first pass does the rest.
   double thrust;
-  double delta_first = 1e-8;  // a close neighbour's minimiser: no wide smoothing needed
   if (warm_started) {
     thrust = m0 / reach_integral(nu);
   } else {
     out.constant_mass_thrust_N = m0 / minimize_weighted_reach(weights, 1e-3, nu);
     thrust = out.constant_mass_thrust_N;
-    delta_first = 1e-10;
   }
   for (int pass = 0; pass < 20; ++pass) {
     for (std::size_t j = 0; j < q.t.size(); ++j) {
       const double remaining = 1.0 - thrust * q.t[j] / (c * m0);
       weights[j] = remaining > 0 ? 1.0 / remaining : 1e300;
     }
-    // The weights move by ~1e-5 between passes: Newton at the final smoothing suffices.
-    const double next = m0 / minimize_weighted_reach(weights, pass == 0 ? delta_first : 1e-10, nu);
+    // The weights move by ~1e-5 between passes, and a neighbour's minimiser is close:
+    // Newton at the final smoothing suffices (a warm first pass from 1e-8 instead gave
+    // the same min_thrust_N to 3e-15 on sweeps/rephasing-map.yaml, 3 % more instructions).
+    const double next = m0 / minimize_weighted_reach(weights, 1e-10, nu);
     // 1e-10 relative is below the quadrature error of the reach integral itself.
     const bool done = std::abs(next - thrust) <= 1e-10 * thrust;
     thrust = next;
