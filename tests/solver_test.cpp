@@ -184,3 +184,18 @@ TEST_CASE("options validation names the field", "[unit][solver]") {
   for (auto m : {jacobian_method::variational, jacobian_method::finite_difference})
     CHECK(jacobian_method_from_string(to_string(m)) == m);
 }
+
+TEST_CASE("a burn about to vanish near the reach limit converges by a thrust ramp from above",
+          "[numeric][solver]") {
+  // da = -30 m, D = 11200 m of sweeps/rephasing-map.yaml: T = 1.05 Tmin, and the first
+  // of three burns lasts 1.06 s (it vanishes just below this thrust). Every cold start
+  // and the ramp from below failed ("no acceptable step"); the ramp down from 1.02 T
+  // converges.
+  const auto problem = test::thesis_rephasing(-30, 11200);
+  const auto r = solve(problem, solver_options{});
+  REQUIRE(r.status == solve_status::converged);
+  CHECK(r.checks.all_ok());
+  REQUIRE(r.switch_times_s.size() == 6);
+  CHECK(r.switch_times_s[1] - r.switch_times_s[0] < 2.0);
+  CHECK(problem.thrust_N < 1.1 * r.min_thrust_N);
+}

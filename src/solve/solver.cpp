@@ -254,28 +254,34 @@ exact_search search_exact(const transfer_problem& problem, const solver_options&
 }
 
 // Continuation in thrust, the last resort of a cold start: where an arc is about to
-// vanish (a structural transition, e.g. four arcs becoming three as the thrust grows)
-// Newton has a tiny basin, but the lower-thrust side of the transition, with the arc
-// still finite, leads into it. Solve at r T for r = 0.9, 0.75, 0.5 (above the minimum
-// thrust) and raise the thrust to T in steps, each warm-started from the last.
+// vanish (a structural transition, e.g. four arcs becoming three as the thrust changes)
+// Newton has a tiny basin, but the side of the transition where the arc is still
+// finite leads into it. Solve at r T and move the thrust to T in steps, each
+// warm-started from the last, the step shrinking (square root of the factor) after a
+// failure. From below: r = 0.9, 0.75, 0.5 (above the minimum thrust; 10 steps). From
+// above, only near the reach limit (T < 2 Tmin), where the arcs that vanish are the
+// ones that shrink as the thrust falls: r = 1.02, 1.1 (24 steps). Measured: da = -30 m,
+// D = 11200 m of sweeps/rephasing-map.yaml (T = 1.05 Tmin, a burn of 1.06 s) fails
+// from every cold start and converges by the ramp down from 1.02 T (0.17 s, 172 Newton
+// iterations in all).
 exact_search continue_in_thrust(const transfer_problem& problem, const solver_options& options, double min_thrust_N) {
   exact_search s;
-  for (double ratio : {0.9, 0.75, 0.5}) {
+  auto ramp = [&](double ratio, int max_steps) {
     transfer_problem step = problem;
     double thrust = problem.thrust_N * ratio;
-    if (thrust < 1.05 * min_thrust_N) break;
     step.thrust_N = thrust;
     {
       const convex_companion companion(step, options.dual_quadrature_nodes_per_rev);
       const shooting_problem shooting(step, integration_from(options));
       const exact_search base = search_exact(step, options, companion, shooting, std::nullopt, min_thrust_N);
       s.iterations += base.iterations;
-      if (!base.converged()) continue;
+      if (!base.converged()) return false;
       s.attempt = base.attempt;
     }
+    const bool rising = ratio < 1;
     double factor = 1.0 / std::sqrt(ratio);
-    for (int steps = 0; steps < 10 && thrust < problem.thrust_N; ++steps) {
-      const double next = std::min(thrust * factor, problem.thrust_N);
+    for (int steps = 0; steps < max_steps && thrust != problem.thrust_N; ++steps) {
+      const double next = rising ? std::min(thrust * factor, problem.thrust_N) : std::max(thrust * factor, problem.thrust_N);
       step.thrust_N = next;
       const shooting_problem shooting(step, integration_from(options));
       exact_attempt a = run_shooting(shooting, options, shooting.costates_from_unknowns(s.attempt->newton.unknowns),
@@ -288,8 +294,15 @@ exact_search continue_in_thrust(const transfer_problem& problem, const solver_op
         factor = std::sqrt(factor);
       }
     }
-    if (thrust >= problem.thrust_N) return s;
+    return thrust == problem.thrust_N;
+  };
+  for (double ratio : {0.9, 0.75, 0.5}) {
+    if (problem.thrust_N * ratio < 1.05 * min_thrust_N) break;
+    if (ramp(ratio, 10)) return s;
   }
+  if (problem.thrust_N < 2 * min_thrust_N)
+    for (double ratio : {1.02, 1.1})
+      if (ramp(ratio, 24)) return s;
   s.attempt.reset();
   return s;
 }
