@@ -32,12 +32,16 @@ TEST_CASE("variational Jacobian with switch jumps matches central finite differe
       REQUIRE(ev.ok);
       REQUIRE(ev.switch_times_s.size() >= 4);  // the jumps are exercised
       const matx fd = sh.finite_difference_jacobian(u, 1e-6);
-      // Central differences with step 1e-6 relative: truncation ~1e-12 and rounding
-      // ~1e-16/1e-6 relative to the column norms; 1e-6 of the column norm leaves
-      // a wide margin while a missing switch jump is an O(1) error.
+      // Central differences with step 1e-6 relative: truncation ~1e-12, but rounding
+      // and the adaptive integration's error (~1e-12) divided by the step are
+      // ~1e-6 of a column whose entries are small against the residual: measured
+      // up to 1.7e-6 on the out-of-plane column w_iy (independent of the integration
+      // tolerance from 1e-12 to 1e-14), 6e-8 or less on the others. 1e-5 of the
+      // column norm leaves a margin of 6 there, while a missing switch jump is an
+      // O(1) error.
       for (int c = 0; c < fd.cols(); ++c) {
         INFO("3d " << three_d << " accel " << accel << " column " << c);
-        CHECK((ev.jacobian.col(c) - fd.col(c)).norm() <= 1e-6 * fd.col(c).norm());
+        CHECK((ev.jacobian.col(c) - fd.col(c)).norm() <= 1e-5 * fd.col(c).norm());
       }
     }
   }
