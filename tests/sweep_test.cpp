@@ -23,6 +23,7 @@
 #include "io/sweep_table.hpp"
 #include "sweep/sweep_grid.hpp"
 #include "sweep/sweep_runner.hpp"
+#include "sweep_runner_golden.hpp"
 
 using namespace roeopt;
 using namespace roeopt::sweep;
@@ -110,9 +111,15 @@ solve_result fake_solve(std::int64_t id, const std::optional<costate_guess>& gue
 
 std::map<std::int64_t, point_row> run_fake(const continuation_plan& plan, id_range range, int threads,
                                            const std::vector<point_row>& known = {},
-                                           const std::atomic<bool>* stop = nullptr, int* solves = nullptr) {
+                                           const std::atomic<bool>* stop = nullptr, int* solves = nullptr,
+                                           run_outcome* outcome = nullptr) {
   sweep_runner runner(plan, range);
-  for (const auto& row : known) runner.add_known(row);
+  std::map<std::int64_t, point_row> known_by_id;
+  for (const auto& row : known) {
+    runner.add_known(row);
+    known_by_id[row.point_id] = row;
+  }
+  for (const auto id : runner.seeds_needed()) runner.add_seed(known_by_id.at(id));
   std::map<std::int64_t, point_row> rows;
   std::atomic<int> calls{0};
   runner_callbacks callbacks;
@@ -127,8 +134,9 @@ std::map<std::int64_t, point_row> run_fake(const continuation_plan& plan, id_ran
   runner_options options;
   options.threads = threads;
   options.stop = stop;
-  runner.run(callbacks, options);
+  const auto result = runner.run(callbacks, options);
   if (solves) *solves = calls.load();
+  if (outcome) *outcome = result;
   return rows;
 }
 
@@ -272,6 +280,102 @@ TEST_CASE("runner stops between points when asked", "[unit]") {
   REQUIRE(run_fake(plan, {0, grid.size()}, 2, {}, &stop).empty());
 }
 
+TEST_CASE("runner frees costates after use: the warm starts of the keep-everything runner", "[unit]") {
+  // The fake solve's result depends on the guess it gets (and so on the whole chain of
+  // extrapolations behind it); a costate freed too early would throw in the runner
+  // (a missing seed is never papered over), one read from the wrong point would show
+  // in delta_v.
+  const auto check = [](const std::vector<std::size_t>& sizes, const auto& golden) {
+    const sweep_grid grid(sizes);
+    const continuation_plan plan(grid);
+    const auto compare = [&](const std::map<std::int64_t, point_row>& rows) {
+      REQUIRE(rows.size() == std::size(golden));
+      for (const auto& g : golden) {
+        INFO("point " << g.point_id);
+        const auto& row = rows.at(g.point_id);
+        REQUIRE(row.warm_start_from == g.warm_start_from);
+        REQUIRE(same_value(row.delta_v_mps, g.delta_v_mps));
+      }
+    };
+    for (int threads : {1, 2, 3}) {
+      run_outcome outcome;
+      compare(run_fake(plan, {0, grid.size()}, threads, {}, nullptr, nullptr, &outcome));
+      REQUIRE(outcome.costates_held_max > 0);
+      REQUIRE(outcome.costates_held_max < grid.size());
+    }
+    // Resumed (every third row known, seeds read back) and sharded runs.
+    const auto full = run_fake(plan, {0, grid.size()}, 2);
+    std::vector<point_row> known;
+    for (const auto& [id, row] : full)
+      if (id % 3 == 1) known.push_back(row);
+    auto rest = run_fake(plan, {0, grid.size()}, 2, known);
+    for (const auto& row : known) rest[row.point_id] = row;
+    compare(rest);
+    std::map<std::int64_t, point_row> merged;
+    for (int k = 1; k <= 4; ++k)
+      for (const auto& [id, row] : run_fake(plan, shard_range(grid.size(), k, 4), 2)) merged[id] = row;
+    compare(merged);
+  };
+  check({9, 12}, roeopt::test::golden_9x12);
+  check({5, 4, 6}, roeopt::test::golden_5x4x6);
+}
+
+TEST_CASE("runner holds the costates of about a grid line per thread, not of the grid", "[unit]") {
+  // Every point converges with burns (the most costates to hold): a 2-D map holds the
+  // spine (n) and the half-line each thread is growing (< n / 2 + 1 each).
+  const std::size_t n = 61;
+  const sweep_grid grid({n, n});
+  const continuation_plan plan(grid);
+  for (int threads : {1, 2}) {
+    sweep_runner runner(plan, {0, grid.size()});
+    runner_callbacks callbacks;
+    callbacks.solve = [](std::int64_t id, const std::optional<costate_guess>&) {
+      solve_result r;
+      r.status = solve_status::converged;
+      r.burn_arcs = 1;
+      r.lambda0 = vec6::Constant(static_cast<double>(id));
+      r.lambda_m0 = 1.0;
+      return r;
+    };
+    runner_options options;
+    options.threads = threads;
+    const auto outcome = runner.run(callbacks, options);
+    REQUIRE(outcome.counts.done == grid.size());
+    INFO(threads << " threads: " << outcome.costates_held_max << " costates held at most");
+    REQUIRE(outcome.costates_held_max <= static_cast<std::int64_t>(n + static_cast<std::size_t>(threads) * (n / 2 + 1)));
+  }
+}
+
+TEST_CASE("runner: only the seeds a resumed run reads are asked for, and a missing one is refused", "[unit]") {
+  const sweep_grid grid({7, 9});
+  const continuation_plan plan(grid);
+  const auto full = run_fake(plan, {0, grid.size()}, 1);
+  // One point left to solve: its seeds are among its usable ancestors.
+  const std::int64_t missing = grid.id_of({6, 8});
+  std::set<std::int64_t> ancestors;
+  for (auto p = plan.parent(missing); p >= 0; p = plan.parent(p)) ancestors.insert(p);
+  sweep_runner runner(plan, {0, grid.size()});
+  for (const auto& [id, row] : full)
+    if (id != missing) runner.add_known(row);
+  const auto seeds = runner.seeds_needed();
+  REQUIRE(!seeds.empty());
+  for (const auto id : seeds) {
+    REQUIRE(ancestors.count(id) == 1);
+    REQUIRE(usable_for_warm_start(full.at(id)));
+  }
+  REQUIRE_THROWS_AS(runner.add_seed(full.at(missing)), std::invalid_argument);  // not known
+  runner_callbacks callbacks;
+  callbacks.solve = fake_solve;
+  REQUIRE_THROWS_AS(runner.run(callbacks, {}), std::logic_error);  // no seed given
+  for (const auto id : seeds) runner.add_seed(full.at(id));
+  std::vector<point_row> recorded;
+  callbacks.record = [&](const point_row& row) { recorded.push_back(row); };
+  const auto outcome = runner.run(callbacks, {});
+  REQUIRE(recorded.size() == 1);
+  require_same_rows({full.at(missing)}, recorded);
+  REQUIRE(outcome.costates_held_max <= static_cast<std::int64_t>(seeds.size()) + 1);
+}
+
 TEST_CASE("sweep file: axes, linspace, logspace, zip and shortcuts", "[unit]") {
   const auto dir = sweep_dir("good");
   const std::string text = R"(base: base.yaml
@@ -311,6 +415,27 @@ output: out/map.h5
   REQUIRE(config.problem.roe_final_m[1] == 0 + 500);
   REQUIRE(config.problem.thrust_N == Approx(0.1).epsilon(1e-14));
   REQUIRE(config.solver.max_iterations == 60);
+
+  // The sweep builds each point's config twice (validation, then at its solve) from a
+  // pool of parsed bases, from several threads: every build must give the same config.
+  std::vector<std::string> first;
+  for (std::int64_t p = 0; p < sweep.size(); ++p) first.push_back(expander.point_config(p).resolved_yaml);
+  REQUIRE(first[static_cast<std::size_t>(id)] == config.resolved_yaml);
+  std::vector<std::string> again[2];
+  {
+    std::vector<std::thread> threads;
+    for (int t = 0; t < 2; ++t)
+      threads.emplace_back([&, t] {
+        for (std::int64_t p = sweep.size(); p-- > 0;) again[t].push_back(expander.point_config(p).resolved_yaml);
+      });
+    for (auto& thread : threads) thread.join();
+  }
+  for (const auto& built : again) {
+    REQUIRE(built.size() == first.size());
+    REQUIRE(std::equal(built.rbegin(), built.rend(), first.begin()));
+  }
+  sweep_expander fresh(sweep);  // an empty pool: parsed anew
+  REQUIRE(fresh.point_config(id).resolved_yaml == config.resolved_yaml);
 
   // A changed base or axis changes the hash; the output path does not.
   auto moved = text;

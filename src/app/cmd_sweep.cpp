@@ -190,21 +190,15 @@ int run_sweep(const sweep_options& opt) {
   const sweep::continuation_plan plan(grid);
   const sweep::id_range range = sweep::shard_range(grid.size(), shard_k, shard_n);
 
-  // Every point becomes a validated problem before anything is solved: a typo in an
-  // axis is exit 65 now, not 10,000 failed rows later.
-  struct point_case {
-    transfer_problem problem;
-    solver_options solver;
-  };
-  std::vector<point_case> cases;
+  // Every point becomes a validated config before anything is solved: a typo in an
+  // axis is exit 65 now, not 10,000 failed rows later. The configs are not kept (they
+  // would be ~300 bytes a point): the solve callback builds each one again, by the same
+  // point_config, a function of the sweep file, the base text and the id only, so it
+  // gives the same config and cannot fail where it passed here.
   std::optional<sweep_expander> expander;
   try {
     expander.emplace(sweep);
-    cases.resize(static_cast<std::size_t>(grid.size()));
-    sweep::parallel_for(grid.size(), opt.threads, [&](std::int64_t id) {
-      auto config = expander->point_config(id);
-      cases[static_cast<std::size_t>(id)] = {config.problem, config.solver};
-    });
+    sweep::parallel_for(grid.size(), opt.threads, [&](std::int64_t id) { expander->point_config(id); });
   } catch (const config_error& e) {
     std::cerr << "roeopt sweep: " << e.what() << "\n";
     return exit_bad_config;
@@ -229,8 +223,9 @@ int run_sweep(const sweep_options& opt) {
 
   journal_header jheader{sweep.hash, grid.size(), shard_k, shard_n, roeopt::version_string};
   const std::string jpath = journal_path_for(out);
-  // Rows live only in the journal: memory per point is the runner's warm-start data,
-  // whatever the size of the grid. The table is streamed from the journal at the end.
+  // Rows live only in the journal, whatever the size of the grid: what memory holds per
+  // point is the runner's 4 bytes of state (its costates are freed once no point left
+  // needs them). The table is streamed from the journal at the end.
   std::unique_ptr<sweep_journal> journal;
   const auto changed = [&](const std::string& what, const std::string& hash, std::int64_t total, int k, int n) {
     if (hash != sweep.hash || total != grid.size())
@@ -302,16 +297,24 @@ int run_sweep(const sweep_options& opt) {
   }
 
   // The rows of earlier runs seed the warm starts of their descendants; read back one at
-  // a time from the journal's index of latest rows.
-  sweep::sweep_runner runner(plan, range);
+  // a time from the journal's index of latest rows: every row for its status, then the
+  // few whose costates the run can read. The runner goes before the final write.
+  std::optional<sweep::sweep_runner> runner;
+  runner.emplace(plan, range);
   std::int64_t already = 0;
   try {
     const journal_reader known(jpath);
-    for (const auto& entry : known.latest()) {
+    const auto& entries = known.latest();  // sorted by point id
+    for (const auto& entry : entries) {
       if (!range.contains(entry.point_id)) continue;
       if (opt.retry_failed && entry.status == sweep::point_status::failed) continue;
-      runner.add_known(known.read_row(entry));
+      runner->add_known(known.read_row(entry));
       ++already;
+    }
+    for (const std::int64_t id : runner->seeds_needed()) {
+      const auto entry = std::lower_bound(entries.begin(), entries.end(), id,
+                                          [](const journal_entry& e, std::int64_t v) { return e.point_id < v; });
+      runner->add_seed(known.read_row(*entry));  // seeds_needed() holds only ids given to add_known
     }
   } catch (const sweep_file_error& e) {
     std::cerr << "roeopt sweep: " << e.what() << "\n";
@@ -324,9 +327,9 @@ int run_sweep(const sweep_options& opt) {
   progress_printer progress(how, already);
 
   sweep::runner_callbacks callbacks;
-  callbacks.solve = [&cases](std::int64_t id, const std::optional<costate_guess>& guess) {
-    const auto& c = cases[static_cast<std::size_t>(id)];
-    return solve(c.problem, c.solver, guess);
+  callbacks.solve = [&expander](std::int64_t id, const std::optional<costate_guess>& guess) {
+    const auto config = expander->point_config(id);  // validated above
+    return solve(config.problem, config.solver, guess);
   };
   callbacks.record = [&](const sweep::point_row& row) { journal->append(row); };
   callbacks.progress = [&](const sweep::run_counts& counts) { progress.update(counts); };
@@ -339,7 +342,8 @@ int run_sweep(const sweep_options& opt) {
     sweep::runner_options options;
     options.threads = opt.threads;
     options.stop = &g_stop;
-    outcome = runner.run(callbacks, options);
+    outcome = runner->run(callbacks, options);
+    runner.reset();
     journal->sync();
   } catch (const sweep_file_error& e) {
     std::cerr << "\nroeopt sweep: " << e.what() << "\nthe journal " << jpath

@@ -362,7 +362,31 @@ case_config sweep_expander::point_config(std::int64_t id) const {
     return config_error(m_sweep.source_path, parameters[p]->line, parameters[p]->name, where + ": " + e.what());
   };
 
-  config_document document = config_document::parse(m_sweep.base_text, m_sweep.base_path);
+  // A parsed base from the pool (parsed now if none is free), handed back on every way out.
+  struct pooled {
+    const sweep_expander& owner;
+    config_document base;
+    ~pooled() {
+      const std::lock_guard<std::mutex> lock(owner.m_pool_mutex);
+      owner.m_pool.push_back(std::move(base));
+    }
+  };
+  const pooled source{*this, [&] {
+    {
+      const std::lock_guard<std::mutex> lock(m_pool_mutex);
+      if (!m_pool.empty()) {
+        config_document base = std::move(m_pool.back());
+        m_pool.pop_back();
+        return base;
+      }
+    }
+    return config_document::parse(m_sweep.base_text, m_sweep.base_path);
+  }()};
+  // A copy shares the parsed tree; the first set() gives `document` a clone of its own.
+  // Without parameters nothing would be cloned: then decode a fresh parse, as the pooled
+  // base must stay unchanged.
+  config_document document =
+      parameters.empty() ? config_document::parse(m_sweep.base_text, m_sweep.base_path) : source.base;
   for (std::size_t p = 0; p < parameters.size(); ++p) {
     const auto& name = parameters[p]->name;
     std::string value = format_number(values[p]);

@@ -19,6 +19,7 @@
 // Shortcuts: delta_a_m sets maneuver.roe_initial_m[0] and roe_final_m[0];
 // delta_dlambda_m sets roe_final_m[1] = roe_initial_m[1] + value.
 #include <cstdint>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -65,11 +66,14 @@ sweep_definition parse_sweep(const std::string& text, const std::string& source_
 // "m" for names ending in _m, "N" for _N, ...; "1" when the name has no unit suffix.
 std::string units_of_key(const std::string& key);
 
-// Turns a point id into its solve config.
+// Turns a point id into its solve config. point_config may be called from several
+// threads at once; its result depends on the sweep and the id only.
 class sweep_expander {
  public:
   // Parses the base config once; throws config_error if the base itself is invalid.
   explicit sweep_expander(const sweep_definition& sweep);
+  sweep_expander(const sweep_expander&) = delete;
+  sweep_expander& operator=(const sweep_expander&) = delete;
 
   const case_config& base() const { return m_base; }
   // Value of every parameter (file order) at point `id`.
@@ -84,6 +88,12 @@ class sweep_expander {
   std::vector<std::size_t> m_dimension_of;  // per parameter (file order)
   std::vector<std::size_t> m_strides;       // per dimension
   int m_initial_dlambda_param = -1;         // parameter setting maneuver.roe_initial_m[1], if any
+  // Parsed base documents not in use (one per thread that has asked so far). Parsing the
+  // base is half the cost of a point; config_document::set edits a clone, so a parsed
+  // base serves any number of points unchanged. One thread at a time each: yaml-cpp does
+  // not promise that concurrent reads of one tree are safe.
+  mutable std::mutex m_pool_mutex;
+  mutable std::vector<config_document> m_pool;
 };
 
 }  // namespace roeopt

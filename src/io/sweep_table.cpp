@@ -657,11 +657,11 @@ struct journal_extent {
 };
 
 // Reads the journal open at `fd` front to back, checking the magic and the header
-// record, and calls on_row(row, frame_offset, payload_length) for every intact row
-// record; a record whose length runs past the end or whose CRC fails (a torn write)
-// ends the journal. Memory: one record at a time.
-template <class OnRow>
-journal_extent scan_journal(int fd, const std::string& path, OnRow on_row) {
+// record, calls on_header(header) once the header is read and on_row(row, frame_offset,
+// payload_length) for every intact row record; a record whose length runs past the end
+// or whose CRC fails (a torn write) ends the journal. Memory: one record at a time.
+template <class OnHeader, class OnRow>
+journal_extent scan_journal(int fd, const std::string& path, OnHeader on_header, OnRow on_row) {
   struct stat status {};
   if (::fstat(fd, &status) != 0) throw sweep_file_error("cannot read journal '" + path + "': " + std::strerror(errno));
   // Records appended while we read are not ours to judge (the kill test polls a live journal).
@@ -692,6 +692,7 @@ journal_extent scan_journal(int fd, const std::string& path, OnRow on_row) {
         extent.header.shard_index = record.get<std::int32_t>();
         extent.header.shard_count = record.get<std::int32_t>();
         extent.header.roeopt_version = record.get_string();
+        on_header(extent.header);
       } else {
         if (type != record_row) throw sweep_file_error("unknown record type");
         row = decode_row(record);
@@ -736,9 +737,9 @@ journal_contents sweep_journal::read(const std::string& path) {
   const int fd = open_for_reading(path);
   const fd_closer closer(fd);
   journal_contents contents;
-  const auto extent = scan_journal(fd, path, [&](point_row&& row, std::uint64_t, std::uint32_t) {
-    contents.rows.push_back(std::move(row));
-  });
+  const auto extent = scan_journal(
+      fd, path, [](const journal_header&) {},
+      [&](point_row&& row, std::uint64_t, std::uint32_t) { contents.rows.push_back(std::move(row)); });
   contents.header = extent.header;
   contents.valid_bytes = extent.valid_bytes;
   contents.dropped_bytes = extent.dropped_bytes;
@@ -762,16 +763,37 @@ std::unique_ptr<sweep_journal> sweep_journal::reopen(const std::string& path, st
 journal_reader::journal_reader(const std::string& path) : m_path(path), m_fd(open_for_reading(path)) {
   try {
     // One entry per record, then only the latest of each id (a retried point's new row
-    // replaces the old one): a stable sort keeps the journal order among equal ids.
-    const auto extent = scan_journal(m_fd, path, [&](point_row&& row, std::uint64_t offset, std::uint32_t length) {
-      m_latest.push_back({row.point_id, offset, length, static_cast<std::uint32_t>(row.switch_times_s.size()),
-                          row.status});
-    });
+    // replaces the old one). The index is the one thing here that grows with the grid
+    // (32 bytes a point), so it is sized once for the shard's points (growing by
+    // doubling would hold up to 3x that at a reallocation; only retried rows can
+    // outgrow it) and sorted in place: among equal ids the offsets are the journal order,
+    // so (id, offset) order is what a stable sort by id would give, without its buffer.
+    const auto extent = scan_journal(
+        m_fd, path,
+        [&](const journal_header& header) {
+          // No more than the file can hold, whatever a foreign header claims: a row record
+          // takes at least 211 bytes (encode_row). Too small a guess only costs growth.
+          struct stat status {};
+          if (::fstat(m_fd, &status) != 0) return;
+          std::int64_t rows = static_cast<std::int64_t>(status.st_size) / 211;
+          if (header.total_points <= 0 || header.total_points > (std::int64_t{1} << 40)) return;
+          try {
+            rows = std::min(rows, sweep::shard_range(header.total_points, header.shard_index, header.shard_count).size());
+          } catch (const std::invalid_argument&) {
+            return;  // not a shard of a grid: the rows are checked one by one
+          }
+          if (rows > 0) m_latest.reserve(static_cast<std::size_t>(rows));
+        },
+        [&](point_row&& row, std::uint64_t offset, std::uint32_t length) {
+          m_latest.push_back({row.point_id, offset, length, static_cast<std::uint32_t>(row.switch_times_s.size()),
+                              row.status});
+        });
     m_header = extent.header;
     m_valid_bytes = extent.valid_bytes;
     m_dropped_bytes = extent.dropped_bytes;
-    std::stable_sort(m_latest.begin(), m_latest.end(),
-                     [](const journal_entry& a, const journal_entry& b) { return a.point_id < b.point_id; });
+    std::sort(m_latest.begin(), m_latest.end(), [](const journal_entry& a, const journal_entry& b) {
+      return a.point_id != b.point_id ? a.point_id < b.point_id : a.offset < b.offset;
+    });
     std::size_t kept = 0;
     for (const auto& entry : m_latest) {
       if (kept > 0 && m_latest[kept - 1].point_id == entry.point_id)

@@ -2,9 +2,12 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <chrono>
 #include <exception>
+#include <iterator>
 #include <mutex>
+#include <stdexcept>
 #include <string>
 
 namespace roeopt::sweep {
@@ -22,12 +25,7 @@ void count_status(run_counts& counts, point_status status) {
 }  // namespace
 
 sweep_runner::sweep_runner(const continuation_plan& plan, id_range range)
-    : m_plan(plan),
-      m_range(range),
-      m_state(static_cast<std::size_t>(plan.grid().size()), node::unknown),
-      m_usable(static_cast<std::size_t>(plan.grid().size()), 0),
-      m_status(static_cast<std::size_t>(plan.grid().size()), point_status::failed),
-      m_guess(static_cast<std::size_t>(plan.grid().size())) {
+    : m_plan(plan), m_range(range), m_points(static_cast<std::size_t>(plan.grid().size())) {
   if (range.begin < 0 || range.end > plan.grid().size() || range.begin > range.end)
     throw std::invalid_argument("sweep runner: point range outside the grid");
 }
@@ -36,48 +34,106 @@ void sweep_runner::add_known(const point_row& row) {
   if (row.point_id < 0 || row.point_id >= m_plan.grid().size())
     throw std::invalid_argument("sweep runner: row with point id " + std::to_string(row.point_id) +
                                 " outside the grid");
-  const auto i = static_cast<std::size_t>(row.point_id);
-  // A later row for the same point (a retried failure) replaces the earlier one.
-  m_state[i] = node::known;
-  m_status[i] = row.status;
-  m_usable[i] = usable_for_warm_start(row) ? 1 : 0;
-  if (m_usable[i]) m_guess[i] = guess_of(row);
+  auto& point = m_points[static_cast<std::size_t>(row.point_id)];
+  point.state = node::known;
+  point.status = row.status;
+  point.usable = usable_for_warm_start(row) ? 1 : 0;
+  m_guess.erase(row.point_id);  // a seed of an earlier row of this id is stale
 }
 
-run_outcome sweep_runner::run(const runner_callbacks& callbacks, const runner_options& options) {
+void sweep_runner::prepare() {
   const std::int64_t total_points = m_plan.grid().size();
+  for (auto& point : m_points) {
+    if (point.state == node::wanted) point.state = node::unknown;
+    point.open = 0;
+  }
   // Which points this run must solve: the range's points without a row, plus their
   // ancestors up to the nearest one that can seed a warm start, so that a point's
   // warm start (nearest usable ancestor) is the same as in one uninterrupted,
   // unsharded run.
-  std::vector<std::uint8_t> walked(static_cast<std::size_t>(total_points), 0);
+  std::vector<bool> walked(static_cast<std::size_t>(total_points), false);
   for (std::int64_t id = m_range.begin; id < m_range.end; ++id) {
     const auto i = static_cast<std::size_t>(id);
-    if (m_state[i] == node::known) continue;
-    m_state[i] = node::wanted;
-    walked[i] = 1;
+    if (m_points[i].state == node::known) continue;
+    m_points[i].state = node::wanted;
+    walked[i] = true;
     for (std::int64_t p = m_plan.parent(id); p >= 0; p = m_plan.parent(p)) {
       const auto pi = static_cast<std::size_t>(p);
       if (walked[pi]) break;
-      walked[pi] = 1;
-      if (m_state[pi] == node::known) {
-        if (m_usable[pi]) break;
+      walked[pi] = true;
+      if (m_points[pi].state == node::known) {
+        if (m_points[pi].usable) break;
         continue;  // a known failure is kept; look further up for a warm start
       }
-      m_state[pi] = node::wanted;
+      m_points[pi].state = node::wanted;
     }
   }
   walked.clear();
   walked.shrink_to_fit();
+  // A point's warm start reads only the costates of its ancestors (the nearest usable
+  // one and the collinear ones behind it), so a point's costates are needed exactly
+  // while its subtree holds a point still to be solved. Each wanted point opens itself;
+  // a point that opens opens its parent once.
+  for (std::int64_t id = 0; id < total_points; ++id) {
+    if (m_points[static_cast<std::size_t>(id)].state != node::wanted) continue;
+    for (std::int64_t x = id; x >= 0; x = m_plan.parent(x))
+      if (m_points[static_cast<std::size_t>(x)].open++ > 0) break;
+  }
+}
+
+std::vector<std::int64_t> sweep_runner::seeds_needed() {
+  prepare();
+  std::vector<std::int64_t> ids;
+  for (std::int64_t id = 0; id < m_plan.grid().size(); ++id) {
+    const auto& point = m_points[static_cast<std::size_t>(id)];
+    if (point.state == node::known && point.usable && point.open > 0) ids.push_back(id);
+  }
+  return ids;
+}
+
+void sweep_runner::add_seed(const point_row& row) {
+  if (row.point_id < 0 || row.point_id >= m_plan.grid().size() ||
+      m_points[static_cast<std::size_t>(row.point_id)].state != node::known)
+    throw std::invalid_argument("sweep runner: seed for point " + std::to_string(row.point_id) +
+                                ", which was not given to add_known");
+  if (!usable_for_warm_start(row))
+    throw std::invalid_argument("sweep runner: point " + std::to_string(row.point_id) +
+                                " cannot seed a warm start");
+  m_guess[row.point_id] = guess_of(row);
+}
+
+void sweep_runner::close(std::int64_t id) {
+  for (std::int64_t x = id; x >= 0; x = m_plan.parent(x)) {
+    if (--m_points[static_cast<std::size_t>(x)].open > 0) return;
+    m_guess.erase(x);
+  }
+}
+
+run_outcome sweep_runner::run(const runner_callbacks& callbacks, const runner_options& options) {
+  prepare();
+  // Hold exactly the costates of the open usable points; the known ones among them
+  // are the seeds.
+  for (auto it = m_guess.begin(); it != m_guess.end();) {
+    const auto& point = m_points[static_cast<std::size_t>(it->first)];
+    it = point.usable && point.open > 0 ? std::next(it) : m_guess.erase(it);
+  }
+  for (std::int64_t id = 0; id < m_plan.grid().size(); ++id) {
+    const auto& point = m_points[static_cast<std::size_t>(id)];
+    if (point.state == node::known && point.usable && point.open > 0 && m_guess.count(id) == 0)
+      throw std::logic_error("sweep runner: no seed for known point " + std::to_string(id) +
+                             " (add_seed every id of seeds_needed())");
+  }
+
+  std::size_t held_max = m_guess.size();
 
   // Counts of the rows already present.
   run_counts counts;
   counts.total = m_range.size();
   for (std::int64_t id = m_range.begin; id < m_range.end; ++id) {
     const auto i = static_cast<std::size_t>(id);
-    if (m_state[i] != node::known) continue;
+    if (m_points[i].state != node::known) continue;
     ++counts.done;
-    count_status(counts, m_status[i]);
+    count_status(counts, m_points[i].status);
   }
 
   run_outcome outcome;
@@ -90,14 +146,19 @@ run_outcome sweep_runner::run(const runner_callbacks& callbacks, const runner_op
            (options.stop != nullptr && options.stop->load(std::memory_order_relaxed));
   };
 
+  const auto usable = [&](std::int64_t p) { return m_points[static_cast<std::size_t>(p)].usable != 0; };
   const auto solve_point = [&](std::int64_t id) {
     const auto i = static_cast<std::size_t>(id);
+    // The usable flags of a point's ancestors were set by this thread (same chain) or
+    // before the barrier of an earlier stage; their costates sit in the shared m_guess,
+    // which other threads insert into and erase from: read under its lock.
+    std::unique_lock<std::mutex> guess_lock(m_guess_mutex);
     std::int64_t from = -1;
     std::optional<costate_guess> guess;
     for (std::int64_t p = m_plan.parent(id); p >= 0; p = m_plan.parent(p)) {
-      if (m_usable[static_cast<std::size_t>(p)]) {
+      if (usable(p)) {
         from = p;
-        guess = m_guess[static_cast<std::size_t>(p)];
+        guess = m_guess.at(p);  // open while `id` is to be solved, so never freed yet
         break;
       }
     }
@@ -121,7 +182,7 @@ run_outcome sweep_runner::run(const runner_callbacks& callbacks, const runner_op
       while (static_cast<int>(line.size()) <= max_order) {
         const std::int64_t previous = m_plan.parent(line.back());
         const std::int64_t step = line.size() == 1 ? id - from : line[line.size() - 2] - line.back();
-        if (previous < 0 || !m_usable[static_cast<std::size_t>(previous)] || line.back() - previous != step) break;
+        if (previous < 0 || !usable(previous) || line.back() - previous != step) break;
         line.push_back(previous);
       }
       const int order = static_cast<int>(line.size()) - 1;
@@ -131,7 +192,7 @@ run_outcome sweep_runner::run(const runner_callbacks& callbacks, const runner_op
         for (int j = 1; j <= order + 1; ++j) {
           binomial = binomial * (order + 2 - j) / j;
           const double weight = (j % 2 == 1 ? 1.0 : -1.0) * binomial;
-          const costate_guess& g = m_guess[static_cast<std::size_t>(line[j - 1])];
+          const costate_guess& g = m_guess.at(line[static_cast<std::size_t>(j - 1)]);
           extrapolated.lambda0 += weight * g.lambda0;
           extrapolated.lambda_m0 += weight * g.lambda_m0;
           extrapolated.reach_direction += weight * g.reach_direction;
@@ -139,6 +200,7 @@ run_outcome sweep_runner::run(const runner_callbacks& callbacks, const runner_op
         predicted = extrapolated;
       }
     }
+    guess_lock.unlock();
     point_row row;
     try {
       row = make_row(id, callbacks.solve(id, predicted ? predicted : guess), from, 0.0);
@@ -148,10 +210,14 @@ run_outcome sweep_runner::run(const runner_callbacks& callbacks, const runner_op
       row = failed_row(id, "unknown exception", from, 0.0);
     }
     row.solve_time_s = elapsed();
-    if (usable_for_warm_start(row)) m_guess[i] = guess_of(row);
-    m_usable[i] = usable_for_warm_start(row) ? 1 : 0;
-    m_status[i] = row.status;
-    m_state[i] = node::known;
+    m_points[i].usable = usable_for_warm_start(row) ? 1 : 0;
+    m_points[i].status = row.status;
+    m_points[i].state = node::known;
+    guess_lock.lock();
+    if (m_points[i].usable) m_guess[id] = guess_of(row);
+    held_max = std::max(held_max, m_guess.size());
+    close(id);  // solved: frees its costates and its ancestors' once nothing below needs them
+    guess_lock.unlock();
 
     const std::lock_guard<std::mutex> lock(record_mutex);
     if (!m_range.contains(id)) {
@@ -175,7 +241,7 @@ run_outcome sweep_runner::run(const runner_callbacks& callbacks, const runner_op
         const chain& line = stage[static_cast<std::size_t>(c)];
         for (std::int64_t k = 0; k < line.count; ++k) {
           const std::int64_t id = line.at(k);
-          if (m_state[static_cast<std::size_t>(id)] != node::wanted) continue;
+          if (m_points[static_cast<std::size_t>(id)].state != node::wanted) continue;
           if (stop_requested()) break;
           // Nothing may leave the parallel region: a failing `record` (a full disk)
           // stops the run and is rethrown after it.
@@ -193,6 +259,7 @@ run_outcome sweep_runner::run(const runner_callbacks& callbacks, const runner_op
 
   if (record_error) std::rethrow_exception(record_error);
   outcome.counts = counts;
+  outcome.costates_held_max = static_cast<std::int64_t>(held_max);
   outcome.interrupted = counts.done < counts.total;
   return outcome;
 }

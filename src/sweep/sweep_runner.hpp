@@ -6,7 +6,9 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <mutex>
 #include <optional>
+#include <unordered_map>
 #include <vector>
 
 #include "sweep/point_row.hpp"
@@ -42,6 +44,9 @@ struct run_outcome {
   run_counts counts;
   bool interrupted = false;  // stopped before every point of the range had a row
   int threads = 0;           // threads actually used
+  // Most points whose costates were held at once (seeds included): the warm-start
+  // memory, ~150 bytes each.
+  std::int64_t costates_held_max = 0;
 };
 
 class sweep_runner {
@@ -50,20 +55,51 @@ class sweep_runner {
   // point of the range needs them as warm-start ancestors.
   sweep_runner(const continuation_plan& plan, id_range range);
 
-  // A row from an earlier run (journal or result file): not solved again, and it
-  // seeds the warm starts of its descendants exactly as it would have in one run.
+  // Rows from an earlier run (journal or result file) are not solved again, and they
+  // seed the warm starts of their descendants exactly as in one run. Two steps, so that
+  // only the costates this run can read are held: add_known(row) for every such row
+  // (keeps its status and whether it can seed a warm start), then add_seed(row) for the
+  // row of each id of seeds_needed(). A later add_known of the same id (a retried
+  // failure) replaces the earlier one.
   void add_known(const point_row& row);
+  // The known points, ascending, whose costates this run may read: those that can seed
+  // a warm start and have a point to solve below them in the plan. Valid until the next
+  // add_known.
+  std::vector<std::int64_t> seeds_needed();
+  // The costates of a point of seeds_needed(); throws std::invalid_argument for a row
+  // that was not given to add_known or cannot seed a warm start.
+  void add_seed(const point_row& row);
 
+  // Throws std::logic_error, before solving anything, if a seed is missing.
   run_outcome run(const runner_callbacks& callbacks, const runner_options& options);
 
  private:
   enum class node : std::uint8_t { unknown, known, wanted };
+  // 4 bytes a point: the only per-point memory of a run.
+  struct point_state {
+    node state = node::unknown;
+    std::uint8_t usable = 0;                     // converged with burns (usable_for_warm_start)
+    point_status status = point_status::failed;  // of known points
+    // While > 0 a point's costates may still be read: 1 while the point itself is still
+    // to be solved, plus 1 per child in the plan whose subtree still has such a point.
+    // At most 2 per grid dimension of size >= 2 (at most 40 of those in 2^40 points),
+    // plus 1.
+    std::uint8_t open = 0;
+  };
+  // Marks what this run solves and counts `open`; idempotent.
+  void prepare();
+  // One reason fewer for `id` to stay open; a point that closes frees its costates and
+  // passes the closing on to its parent. Under m_guess_mutex.
+  void close(std::int64_t id);
+
   const continuation_plan& m_plan;
   id_range m_range;
-  std::vector<node> m_state;
-  std::vector<std::uint8_t> m_usable;      // converged with burns (usable_for_warm_start)
-  std::vector<point_status> m_status;      // of known points
-  std::vector<costate_guess> m_guess;      // filled where m_usable
+  std::vector<point_state> m_points;
+  // Costates of the usable points that are open: of the order of one grid line per
+  // thread plus the lines being grown from (e.g. the spine of a 2-D map), not the grid.
+  // Readers (each point's warm start, from its ancestors) and writers lock m_guess_mutex.
+  std::unordered_map<std::int64_t, costate_guess> m_guess;
+  std::mutex m_guess_mutex;
 };
 
 }  // namespace roeopt::sweep
