@@ -100,6 +100,7 @@ solve_result fake_solve(std::int64_t id, const std::optional<costate_guess>& gue
     return r;
   }
   r.status = solve_status::converged;
+  r.warm_started = guess.has_value();
   r.burn_arcs = 2;
   r.lambda0 = vec6::Constant(static_cast<double>(id));
   if (guess) r.lambda0 += 0.5 * guess->lambda0;
@@ -1094,4 +1095,16 @@ TEST_CASE("sweep CLI: sampled points agree with single solves to 1e-9", "[cli]")
     ++compared;
   }
   REQUIRE(compared >= 3);
+}
+
+TEST_CASE("a converged point whose warm start failed is recorded as a cold start", "[unit]") {
+  solve_result r;
+  r.status = solve_status::converged;
+  r.warm_started = false;  // Newton failed from the neighbour's guess; the cold path converged
+  CHECK(sweep::make_row(7, r, 6, 0.0).warm_start_from == -1);
+  r.warm_started = true;
+  CHECK(sweep::make_row(7, r, 6, 0.0).warm_start_from == 6);
+  r.status = solve_status::failed;  // no answer: the attempted warm start is kept
+  r.warm_started = false;
+  CHECK(sweep::make_row(7, r, 6, 0.0).warm_start_from == 6);
 }

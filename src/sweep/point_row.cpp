@@ -27,7 +27,11 @@ point_row make_row(std::int64_t point_id, const solve_result& result, std::int64
   row.status = to_point_status(result.status);
   row.message = result.message;
   row.min_thrust_N = result.min_thrust_N;
-  row.warm_start_from = warm_start_from;
+  // A converged answer that did not come from the neighbour's guess (Newton failed from
+  // it and the cold path found the answer) is recorded as a cold start: -1 says where
+  // the answer came from, so the warm/cold iteration statistics are not mixed.
+  const bool cold_answer = row.status == point_status::converged && !result.warm_started;
+  row.warm_start_from = cold_answer ? -1 : warm_start_from;
   row.solve_time_s = wall_time_s;
   row.iterations = result.iterations;
   for (int i = 0; i < 6; ++i) row.reach_direction[static_cast<std::size_t>(i)] = result.reach_direction[i];

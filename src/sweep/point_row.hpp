@@ -32,7 +32,9 @@ struct point_row {
   double min_thrust_N = NAN;       // reach limit of this transfer [N]
   double optimality_gap = NAN;     // (dv - dual bound) / dv [-]
   std::int32_t iterations = 0;     // Newton iterations
-  std::int64_t warm_start_from = -1;  // id of the point whose solution started this one, -1 cold
+  // id of the point whose solution started this one; -1 cold, also for a converged
+  // point whose warm start failed and whose answer came from the cold path
+  std::int64_t warm_start_from = -1;
   double solve_time_s = NAN;       // wall time of this point [s]; not reproducible
   std::array<double, 6> lambda0{NAN, NAN, NAN, NAN, NAN, NAN};  // model.md sec. 4 normalisation
   double lambda_m0 = NAN;
