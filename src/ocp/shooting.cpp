@@ -53,6 +53,14 @@ struct scaled_model {
     model->primer_maps(tau / n, map, rate);
     return (n * map * w).dot(rate * w);
   }
+  // primer_growth, and |dq/dtau|, from one sine/cosine evaluation.
+  void primer_growth_and_speed(double tau, double& growth, double& speed) const {
+    mat36 map, rate;
+    model->primer_maps(tau / n, map, rate);
+    const vec3 q_rate = rate * w;
+    growth = (n * map * w).dot(q_rate);
+    speed = q_rate.norm();
+  }
   // c S = |q| / m~ - lambda_m (eq. 124 times c).
   double switching(double tau, double mt, double lambda_m) const { return primer(tau).norm() / mt - lambda_m; }
   // d(cS)/dtau = (q^ . dq/dtau) / m~ on burn and coast arcs alike: the mass and
@@ -66,9 +74,16 @@ struct scaled_model {
     return q.dot(rate * w) / (qn * mt);
   }
 
-  // Right-hand side of the state (and, with the Jacobian, the variational equations, eq. 140).
+  // Right-hand side of the state (and, with the Jacobian, the variational equations, eq. 140)
+  // on a burn (on) or coast arc of the bang-bang control.
   template <class State>
-  void rhs(const State& y, State& dy, double tau, bool on) const {
+  void rhs(const State& y, State& dy, double tau, bool on) const { rhs_throttled(y, dy, tau, on ? 1.0 : 0.0, 0.0); }
+
+  // The same with the thrust scaled by a throttle: `level` (0 or 1 on the arcs of the
+  // bang-bang control) when width == 0, else the smoothed throttle sigma(cS / width),
+  // sigma the logistic function, of the smoothing homotopy (see evaluate_smoothed).
+  template <class State>
+  void rhs_throttled(const State& y, State& dy, double tau, double level, double width) const {
     constexpr bool jac = std::tuple_size<State>::value == full_size;
     std::fill(dy.begin(), dy.end(), 0.0);
     dy[roe_l] = -1.5 * y[roe_a];  // A^ = A / n
@@ -77,30 +92,48 @@ struct scaled_model {
     mat36 gh;
     vec3 qh = vec3::Zero();
     double qn = 0;
-    if (on) {
+    double throttle = level, throttle_rate = 0;  // throttle_rate = d throttle / d(cS)
+    if (level != 0 || width > 0) {
       matrices(tau, bh, gh);
       const vec3 q = gh * w;
       qn = q.norm();
       if (qn > 0) qh = q / qn;
-      const vec6 accel = eps / mt * (bh * qh);
+      if (width > 0) {
+        // Logistic in cS / width, written so that exp never overflows.
+        const double x = (qn / mt - y[idx_lambda_m]) / width;
+        const double e = std::exp(-std::abs(x));
+        throttle = x >= 0 ? 1.0 / (1.0 + e) : e / (1.0 + e);
+        throttle_rate = throttle * (1.0 - throttle) / width;
+      }
+      const vec6 accel = (throttle * eps / mt) * (bh * qh);
       for (int i = 0; i < 6; ++i) dy[i] += accel(i);
-      dy[idx_mass] = -kappa;
-      dy[idx_lambda_m] = kappa * qn / (mt * mt);
+      dy[idx_mass] = -kappa * throttle;
+      dy[idx_lambda_m] = throttle * kappa * qn / (mt * mt);
     }
     if constexpr (jac) {
     const_sens_map sy(y.data() + base_size);
     sens_map sdy(dy.data() + base_size);
     sdy.row(roe_l) += -1.5 * sy.row(roe_a);
-    if (on && qn > 0) {
+    if (throttle != 0 && qn > 0) {
       // d(accel)/dm~ times dm~/du
-      const vec6 daccel_dm = -eps / (mt * mt) * (bh * qh);
+      const vec6 daccel_dm = (-throttle * eps / (mt * mt)) * (bh * qh);
       sdy.topRows<6>() += daccel_dm * sy.row(idx_mass);
       // d(accel)/dw: eps/m~ B^ (I - q^ q^T)/|q| G^
       const Eigen::Matrix3d proj = (Eigen::Matrix3d::Identity() - qh * qh.transpose()) / qn;
-      sdy.topLeftCorner<6, 6>() += (eps / mt) * (bh * proj * gh);
+      sdy.topLeftCorner<6, 6>() += (throttle * eps / mt) * (bh * proj * gh);
       // lambda_m' = kappa |q| / m~^2
-      sdy.row(idx_lambda_m) += (-2.0 * kappa * qn / (mt * mt * mt)) * sy.row(idx_mass);
-      sdy.row(idx_lambda_m).head<6>() += (kappa / (mt * mt)) * (qh.transpose() * gh);
+      sdy.row(idx_lambda_m) += (-2.0 * throttle * kappa * qn / (mt * mt * mt)) * sy.row(idx_mass);
+      sdy.row(idx_lambda_m).head<6>() += (throttle * kappa / (mt * mt)) * (qh.transpose() * gh);
+    }
+    if (throttle_rate != 0 && qn > 0) {
+      // The throttle's own sensitivity: f_full (d throttle/d cS) (dcS/dy Y + dcS/du).
+      vec8 full_thrust_rate = vec8::Zero();
+      full_thrust_rate.head<6>() = (eps / mt) * (bh * qh);
+      full_thrust_rate(idx_mass) = -kappa;
+      full_thrust_rate(idx_lambda_m) = kappa * qn / (mt * mt);
+      row7 dcs_du = (-qn / (mt * mt)) * sy.row(idx_mass) - sy.row(idx_lambda_m);
+      dcs_du.head<6>() += qh.transpose() * gh / mt;
+      sdy += full_thrust_rate * (throttle_rate * dcs_du);
     }
     }
   }
@@ -117,12 +150,62 @@ struct scaled_model {
   }
 };
 
+// The smoothing homotopy's system: the throttle is sigma(cS / width) everywhere.
+template <bool Jac>
+struct smoothed_functor {
+  const scaled_model* sm;
+  double width;
+  void operator()(const state_of<Jac>& y, state_of<Jac>& dy, double tau) const {
+    sm->rhs_throttled(y, dy, tau, 0.0, width);
+  }
+};
+
 template <bool Jac>
 struct system_functor {
   const scaled_model* sm;
   const bool* on;
   void operator()(const state_of<Jac>& y, state_of<Jac>& dy, double tau) const { sm->rhs(y, dy, tau, *on); }
 };
+
+// The state at t = 0: X0 / L, m~ = 1, lambda_m0, and Y = d y / du with only
+// d lambda_m(0) / d lambda_m0 = 1.
+template <class State>
+State initial_state(const transfer_problem& problem, double length, double lambda_m0) {
+  State y{};
+  for (int i = 0; i < 6; ++i) y[i] = problem.roe_initial_m(i) / length;
+  y[idx_mass] = 1.0;
+  y[idx_lambda_m] = lambda_m0;
+  if constexpr (std::tuple_size<State>::value == full_size) sens_map(y.data() + base_size)(idx_lambda_m, 6) = 1.0;
+  return y;
+}
+
+// Residual [X(tf) - Xf, lambda_m(tf) - 1] and, with the sensitivities, the Jacobian,
+// from the state at tf; out.ok unless something is not finite.
+template <class State>
+void fill_terminal(const State& ys, const transfer_problem& problem, double length, shooting_evaluation& out) {
+  constexpr bool with_jacobian = std::tuple_size<State>::value == full_size;
+  const int nd = problem.dimension;
+  out.residual.resize(nd + 1);
+  for (int i = 0; i < 6; ++i) out.roe_final_m(i) = ys[i] * length;
+  out.mass_final_kg = ys[idx_mass] * problem.mass_kg;
+  out.lambda_m_final = ys[idx_lambda_m];
+  out.residual.head(nd) = (out.roe_final_m - problem.roe_final_m).head(nd);
+  out.residual(nd) = out.lambda_m_final - 1.0;
+  if (!out.residual.allFinite()) {
+    out.error = "non-finite terminal state";
+    return;
+  }
+  if constexpr (with_jacobian) {
+    const_sens_map sy(ys.data() + base_size);
+    out.jacobian.resize(nd + 1, nd + 1);
+    for (int c = 0; c <= nd; ++c) {
+      const int pc = c < nd ? c : 6;  // column of lambda_m0 in Y
+      for (int r = 0; r < nd; ++r) out.jacobian(r, c) = sy(r, pc) * length;
+      out.jacobian(nd, c) = sy(idx_lambda_m, pc);
+    }
+  }
+  out.ok = true;
+}
 
 }  // namespace
 
@@ -185,11 +268,7 @@ shooting_evaluation shooting_problem::evaluate_impl(const vecx& unknowns, const 
   const double lambda_m0 = unknowns(nd);
   const double length = m_length_scale_m;
 
-  state_type y{};
-  for (int i = 0; i < 6; ++i) y[i] = m_problem.roe_initial_m(i) / length;
-  y[idx_mass] = 1.0;
-  y[idx_lambda_m] = lambda_m0;
-  if constexpr (with_jacobian) sens_map(y.data() + base_size)(idx_lambda_m, 6) = 1.0;  // d lambda_m(0) / d lambda_m0
+  state_type y = initial_state<state_type>(m_problem, length, lambda_m0);
 
   const double tau_f = m_tau_final;
   auto consistent = [](double s, bool on_arc) { return on_arc ? s > 0 : s < 0; };
@@ -256,33 +335,63 @@ shooting_evaluation shooting_problem::evaluate_impl(const vecx& unknowns, const 
 
     // Check points: quarter steps plus the extrema of |q| inside the step. Between
     // consecutive check points S is monotone (its rate is (q^ . q')/m~), so a sign
-    // change there brackets exactly one switch.
-    std::array<double, 16> checks{};
+    // change there brackets exactly one switch. An extremum is found from a sign change
+    // of d|q|/dtau between samples; at the quarter points alone, a dip and a hump of |q|
+    // within one quarter (1/128 rev, 47 s at 750 km) cancel out, and a burn at the hump
+    // is missed (measured: da = 0, D = 11.5 m of the 750-km map, whose optimum has a 2-s
+    // burn 11 s before a dip of |q| near tf). So a quarter is sampled 8 times more
+    // finely unless S keeps the arc's sign throughout it for certain: |S(a)| + |S(b)| >
+    // h max|dS/dtau| over the quarter, the rate bounded by twice the larger end value of
+    // |dq/dtau| / m~ plus 4 |w| h (|d2q/dtau2| <= 4 |w|: the primer's terms are of
+    // frequency one, with amplitudes at most 2|w|).
+    constexpr int quarters = 4, samples_per_quarter = 8;
+    struct check_point {
+      double tau;
+      double s;  // S there, or NaN where not evaluated yet
+    };
+    std::array<check_point, quarters * (samples_per_quarter + 1)> checks{};
     int nchecks = 0;
-    const int quarters = 4;
-    double prev_tau = t0;
-    double prev_g = sm.primer_growth(t0);
+    const double h = (t1 - t0) / quarters;
+    const double w_norm = sm.w.norm();
+    double prev_s = t0 == tau_arc_start ? 0.0 : switching_at(t0);
+    double prev_g, prev_speed;
+    sm.primer_growth_and_speed(t0, prev_g, prev_speed);
     for (int k = 1; k <= quarters; ++k) {
-      const double tk = t0 + (t1 - t0) * k / quarters;
-      const double gk = sm.primer_growth(tk);
-      if ((prev_g < 0) != (gk < 0) && nchecks < 14) {
-        auto g = [&](double tau) { return sm.primer_growth(tau); };
-        boost::math::tools::eps_tolerance<double> tol(40);
-        std::uintmax_t iters = 60;
-        auto r = boost::math::tools::toms748_solve(g, prev_tau, tk, prev_g, gk, tol, iters);
-        checks[nchecks++] = 0.5 * (r.first + r.second);
+      const double a = t0 + h * (k - 1), b = t0 + h * k;
+      double gb, speed_b;
+      sm.primer_growth_and_speed(b, gb, speed_b);
+      const double sb = switching_at(b);
+      const double rate_bound = (2 * std::max(prev_speed, speed_b) + 4 * w_norm * h) / ys[idx_mass];
+      const bool certain = (prev_s == 0 || consistent(prev_s, on)) && consistent(sb, on) &&
+                           std::abs(prev_s) + std::abs(sb) > h * rate_bound;
+      const int pieces = certain ? 1 : samples_per_quarter;
+      double lo = a, g_lo = prev_g;
+      for (int j = 1; j <= pieces; ++j) {
+        const double hi = j == pieces ? b : a + h * j / pieces;
+        double g_hi = gb, unused;
+        if (j < pieces) sm.primer_growth_and_speed(hi, g_hi, unused);
+        if ((g_lo < 0) != (g_hi < 0)) {
+          auto g = [&](double tau) { return sm.primer_growth(tau); };
+          boost::math::tools::eps_tolerance<double> tol(40);
+          std::uintmax_t iters = 60;
+          auto r = boost::math::tools::toms748_solve(g, lo, hi, g_lo, g_hi, tol, iters);
+          checks[nchecks++] = {0.5 * (r.first + r.second), NAN};
+        }
+        lo = hi;
+        g_lo = g_hi;
       }
-      checks[nchecks++] = tk;
-      prev_tau = tk;
-      prev_g = gk;
+      checks[nchecks++] = {b, sb};
+      prev_s = sb;
+      prev_g = gb;
+      prev_speed = speed_b;
     }
 
     double bracket_lo = t0, s_lo = 0;
     bool have_lo_value = false;
     double root = -1;
     for (int k = 0; k < nchecks; ++k) {
-      const double tk = checks[k];
-      const double sk = switching_at(tk);
+      const double tk = checks[k].tau;
+      const double sk = std::isnan(checks[k].s) ? switching_at(tk) : checks[k].s;
       if (!consistent(sk, on)) {
         // Root between the last consistent point and tk. t0 counts as consistent: it is
         // either inside the current arc or the switch that started it (S = 0 there).
@@ -352,26 +461,133 @@ shooting_evaluation shooting_problem::evaluate_impl(const vecx& unknowns, const 
   }
   if (on) out.burn_time_s += m_problem.duration_s - burn_start;
 
-  out.residual.resize(nd + 1);
-  for (int i = 0; i < 6; ++i) out.roe_final_m(i) = ys[i] * length;
-  out.mass_final_kg = ys[idx_mass] * m_problem.mass_kg;
-  out.lambda_m_final = ys[idx_lambda_m];
-  out.residual.head(nd) = (out.roe_final_m - m_problem.roe_final_m).head(nd);
-  out.residual(nd) = out.lambda_m_final - 1.0;
-  if (!out.residual.allFinite()) {
-    out.error = "non-finite terminal state";
+  fill_terminal(ys, m_problem, length, out);
+  return out;
+}
+
+shooting_evaluation shooting_problem::evaluate_smoothed(const vecx& unknowns, double width, bool with_jacobian) const {
+  return with_jacobian ? evaluate_smoothed_impl<true>(unknowns, width) : evaluate_smoothed_impl<false>(unknowns, width);
+}
+
+template <bool with_jacobian>
+shooting_evaluation shooting_problem::evaluate_smoothed_impl(const vecx& unknowns, double width) const {
+  using state_type = state_of<with_jacobian>;
+  shooting_evaluation out;
+  const int nd = m_problem.dimension;
+  if (unknowns.size() != nd + 1) throw std::invalid_argument("shooting: wrong number of unknowns");
+  if (!unknowns.allFinite() || !(width > 0)) {
+    out.error = "non-finite shooting unknowns or smoothing width";
     return out;
   }
-  if constexpr (with_jacobian) {
-    const_sens_map sy(ys.data() + base_size);
-    out.jacobian.resize(nd + 1, nd + 1);
-    for (int c = 0; c <= nd; ++c) {
-      const int pc = c < nd ? c : 6;  // column of lambda_m0 in Y
-      for (int r = 0; r < nd; ++r) out.jacobian(r, c) = sy(r, pc) * length;
-      out.jacobian(nd, c) = sy(idx_lambda_m, pc);
+  scaled_model sm{&m_model, m_model.mean_motion(), m_thrust_scale, m_mass_rate_scale, vec6::Zero()};
+  sm.w.head(nd) = unknowns.head(nd);
+  state_type y = initial_state<state_type>(m_problem, m_length_scale_m, unknowns(nd));
+  // No events: the step control resolves the throttle's transitions (of duration about
+  // width / |dcS/dtau|) by itself, under the same maximum step as the exact propagation.
+  auto stepper = odeint::make_dense_output(m_settings.abs_tol, m_settings.rel_tol, m_settings.max_step_rad,
+                                           odeint::runge_kutta_dopri5<state_type>());
+  const smoothed_functor<with_jacobian> sys{&sm, width};
+  stepper.initialize(y, 0.0, std::min(0.01, m_tau_final));
+  const int max_steps = 200000;
+  for (int steps = 0; stepper.current_time() < m_tau_final; ++steps) {
+    if (steps > max_steps) {
+      out.error = "integration exceeded the step limit";
+      return out;
+    }
+    try {
+      stepper.do_step(sys);
+    } catch (const std::exception& e) {
+      out.error = std::string("integration failed: ") + e.what();
+      return out;
     }
   }
-  out.ok = true;
+  state_type ys;
+  stepper.calc_state(m_tau_final, ys);
+  fill_terminal(ys, m_problem, m_length_scale_m, out);
+  return out;
+}
+
+structured_evaluation shooting_problem::evaluate_structured(const vecx& unknowns, bool on_at_start,
+                                                            const std::vector<double>& switch_times_s,
+                                                            bool with_jacobian) const {
+  return with_jacobian ? evaluate_structured_impl<true>(unknowns, on_at_start, switch_times_s)
+                       : evaluate_structured_impl<false>(unknowns, on_at_start, switch_times_s);
+}
+
+template <bool with_jacobian>
+structured_evaluation shooting_problem::evaluate_structured_impl(const vecx& unknowns, bool on_at_start,
+                                                                 const std::vector<double>& switch_times_s) const {
+  using state_type = state_of<with_jacobian>;
+  structured_evaluation out;
+  shooting_evaluation& term = out.terminal;
+  const int nd = m_problem.dimension;
+  if (unknowns.size() != nd + 1) throw std::invalid_argument("shooting: wrong number of unknowns");
+  if (!unknowns.allFinite()) {
+    term.error = "non-finite shooting unknowns";
+    return out;
+  }
+  const double n = m_model.mean_motion();
+  for (std::size_t i = 0; i < switch_times_s.size(); ++i) {
+    const double lo = i == 0 ? 0.0 : switch_times_s[i - 1];
+    if (!(switch_times_s[i] > lo && switch_times_s[i] < m_problem.duration_s)) {
+      term.error = "switch times not increasing inside (0, tf)";
+      return out;
+    }
+  }
+  scaled_model sm{&m_model, n, m_thrust_scale, m_mass_rate_scale, vec6::Zero()};
+  sm.w.head(nd) = unknowns.head(nd);
+  state_type y = initial_state<state_type>(m_problem, m_length_scale_m, unknowns(nd));
+  bool on = on_at_start;
+  term.thrust_on_at_start = on;
+  system_functor<with_jacobian> sys{&sm, &on};
+  auto stepper = odeint::make_dense_output(m_settings.abs_tol, m_settings.rel_tol, m_settings.max_step_rad,
+                                           odeint::runge_kutta_dopri5<state_type>());
+  const std::size_t k = switch_times_s.size();
+  if constexpr (with_jacobian) out.switching_jacobian = matx::Zero(static_cast<Eigen::Index>(k), nd + 1);
+  double tau = 0, burn_start = 0;
+  const int max_steps = 200000;
+  int steps = 0;
+  for (std::size_t arc = 0; arc <= k; ++arc) {
+    const double tau_end = arc < k ? n * switch_times_s[arc] : m_tau_final;
+    stepper.initialize(y, tau, std::min(0.01, tau_end - tau));
+    while (stepper.current_time() < tau_end) {
+      if (++steps > max_steps) {
+        term.error = "integration exceeded the step limit";
+        return out;
+      }
+      try {
+        stepper.do_step(sys);
+      } catch (const std::exception& e) {
+        term.error = std::string("integration failed: ") + e.what();
+        return out;
+      }
+    }
+    stepper.calc_state(tau_end, y);
+    tau = tau_end;
+    if (arc == k) break;
+    // c S and its derivatives at the switch, as in the jump of evaluate().
+    const double mt = y[idx_mass];
+    const vec3 q = sm.primer(tau);
+    const double qn = q.norm();
+    out.switching.push_back(qn / mt - y[idx_lambda_m]);
+    out.switching_rate.push_back(n * sm.switching_rate(tau, mt));
+    if constexpr (with_jacobian) {
+      mat63 bh;
+      mat36 gh;
+      sm.matrices(tau, bh, gh);
+      const_sens_map sy(y.data() + base_size);
+      row7 ds = (-qn / (mt * mt)) * sy.row(idx_mass) - sy.row(idx_lambda_m);
+      if (qn > 0) ds.head<6>() += (q / qn).transpose() * gh / mt;
+      for (int c = 0; c <= nd; ++c) out.switching_jacobian(static_cast<Eigen::Index>(arc), c) = ds(c < nd ? c : 6);
+    }
+    const double t_switch_s = switch_times_s[arc];
+    if (on) term.burn_time_s += t_switch_s - burn_start;
+    on = !on;
+    if (on) burn_start = t_switch_s;
+  }
+  if (on) term.burn_time_s += m_problem.duration_s - burn_start;
+  term.switch_times_s = switch_times_s;
+  fill_terminal(y, m_problem, m_length_scale_m, term);
   return out;
 }
 

@@ -54,6 +54,17 @@ struct shooting_evaluation {
   std::vector<propagated_sample> samples;  // at the requested times, if any
 };
 
+// A propagation with the burn structure prescribed instead of located: the thrust is
+// on from 0 if on_at_start and changes at each given switch time, whatever the sign
+// of S. It serves the multiple-arc formulation (model.md sec. 5, thesis eqs. 130-141),
+// where the switch times are unknowns and S(t_i) = 0 are equations.
+struct structured_evaluation {
+  shooting_evaluation terminal;          // residual, and Jacobian d/du without jumps (times fixed)
+  std::vector<double> switching;         // c S(t_i) at each prescribed switch [-]
+  matx switching_jacobian;               // d c S(t_i) / du (k x unknowns), with the Jacobian
+  std::vector<double> switching_rate;    // d c S / dt at t_i [1/s]
+};
+
 class shooting_problem {
  public:
   shooting_problem(const transfer_problem& problem, const integration_settings& settings);
@@ -75,6 +86,16 @@ class shooting_problem {
   shooting_evaluation evaluate(const vecx& unknowns, bool with_jacobian,
                                const std::vector<double>& sample_times_s = {},
                                const sample_observer& observer = nullptr) const;
+  // The smoothing homotopy's shooting map: the bang-bang throttle replaced by the
+  // logistic sigma(c S / width) of the switching function (no events; with the
+  // variational equations for the Jacobian, sigma' terms included). As width -> 0 it
+  // tends to evaluate(); a solution at a small width is a start for the exact solve
+  // whose burn structure (arcs born or vanishing) has already been found smoothly.
+  shooting_evaluation evaluate_smoothed(const vecx& unknowns, double width, bool with_jacobian) const;
+  // The propagation with a prescribed structure (see structured_evaluation); switch
+  // times sorted, inside (0, tf).
+  structured_evaluation evaluate_structured(const vecx& unknowns, bool on_at_start,
+                                            const std::vector<double>& switch_times_s, bool with_jacobian) const;
   // Central finite-difference Jacobian (thesis eq. 142), for checks and as an option.
   matx finite_difference_jacobian(const vecx& unknowns, double relative_step = 1e-6) const;
 
@@ -85,6 +106,12 @@ class shooting_problem {
   template <bool with_jacobian>
   shooting_evaluation evaluate_impl(const vecx& unknowns, const std::vector<double>& sample_times_s,
                                     const sample_observer& observer) const;
+
+  template <bool with_jacobian>
+  structured_evaluation evaluate_structured_impl(const vecx& unknowns, bool on_at_start,
+                                                 const std::vector<double>& switch_times_s) const;
+  template <bool with_jacobian>
+  shooting_evaluation evaluate_smoothed_impl(const vecx& unknowns, double width) const;
 
   transfer_problem m_problem;
   roe_model m_model;
