@@ -87,6 +87,7 @@ std::string to_json(const case_config& config, const solve_result& result) {
       .number("switching_scale", c.switching_scale)
       .number("max_primer_angle_rad", c.max_primer_angle_rad)
       .number("max_switch_residual_s", c.max_switch_residual_s)
+      .number("switch_residual_limit_s", c.switch_residual_limit_s)
       .boolean("terminal_ok", c.terminal_ok)
       .boolean("mass_costate_ok", c.mass_costate_ok)
       .boolean("switching_ok", c.switching_ok)

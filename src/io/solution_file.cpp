@@ -58,6 +58,7 @@ void write_checks(hdf5_writer& out, const verification_report& c) {
   write_scalar(out, "/summary/checks/switching_scale", c.switching_scale, "s/m");
   write_scalar(out, "/summary/checks/max_primer_angle_rad", c.max_primer_angle_rad, "rad");
   write_scalar(out, "/summary/checks/max_switch_residual_s", c.max_switch_residual_s, "s");
+  write_scalar(out, "/summary/checks/switch_residual_limit_s", c.switch_residual_limit_s, "s");
   write_flag(out, "/summary/checks/terminal_ok", c.terminal_ok);
   write_flag(out, "/summary/checks/mass_costate_ok", c.mass_costate_ok);
   write_flag(out, "/summary/checks/switching_ok", c.switching_ok);

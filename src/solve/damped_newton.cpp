@@ -63,12 +63,14 @@ newton_outcome damped_newton(const newton_function& function, vecx unknowns, con
     const vecx scaled_residual = current.residual.cwiseProduct(row_scale);
     Eigen::ColPivHouseholderQR<matx> qr(scaled_jacobian);
     qr.setThreshold(1e-13);
-    if (!scaled_jacobian.allFinite() || qr.rank() < scaled_jacobian.cols()) {
+    const bool rank_deficient = qr.rank() < scaled_jacobian.cols();
+    if (!scaled_jacobian.allFinite() || (rank_deficient && !settings.least_squares_if_singular)) {
       out.status = newton_status::singular_jacobian;
       out.message = "singular shooting Jacobian";
       break;
     }
-    const vecx step = -qr.solve(scaled_residual);  // eq. 137
+    const vecx step = rank_deficient ? vecx(-scaled_jacobian.completeOrthogonalDecomposition().solve(scaled_residual))
+                                     : vecx(-qr.solve(scaled_residual));  // eq. 137
     last_factorization = std::move(qr);
     bool accepted = false;
     double fraction = settings.step_fraction_k1;  // eq. 143

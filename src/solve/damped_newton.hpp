@@ -32,6 +32,10 @@ struct newton_settings {
   // pays off where full steps are nearly always accepted (warm starts; callgrind,
   // 20 warm solves: -5 % instructions), costs where they are not (cold C "50.9": +25 %).
   bool eager_jacobian = false;
+  // Where the Jacobian is rank-deficient at the QR threshold, take the minimum-norm
+  // least-squares step instead of stopping (the multiple-arc system, whose rows for
+  // a and ex nearly coincide when every burn sits near one argument of latitude).
+  bool least_squares_if_singular = false;
 };
 
 struct newton_outcome {

@@ -9,6 +9,7 @@
 #include "ocp/shooting.hpp"
 #include "solve/convex_dual.hpp"
 #include "solve/damped_newton.hpp"
+#include "solve/multi_arc.hpp"
 
 namespace roeopt {
 namespace {
@@ -117,6 +118,7 @@ void verify(const transfer_problem& problem, const solver_options& options, cons
   v.max_switching_on_coast = -INFINITY;
   v.max_primer_angle_rad = 0;
   v.max_switch_residual_s = 0;
+  v.switch_residual_limit_s = 1e-6;
   const roe_model& model = shooting.model();
   // Samples within this distance of a switch have |S| at rounding level; their sign is
   // checked at the arc ends instead (the crossing direction below).
@@ -145,7 +147,7 @@ void verify(const transfer_problem& problem, const solver_options& options, cons
                                     observe);
   v.terminal_error_m = r.terminal_error_m;
   v.mass_costate_error = std::abs(ev.lambda_m_final - 1.0);
-  // At each switch: S = 0 to within 1e-6 s of time, and it crosses in the direction
+  // At each switch: S = 0 to within 1e-6 s of time (or S's resolution, below), and it crosses in the direction
   // of the arc change (on -> off needs dS/dt < 0).
   bool crossings_ok = at_switches.size() == r.switch_times_s.size();
   bool on = r.thrust_on_at_start;
@@ -155,7 +157,17 @@ void verify(const transfer_problem& problem, const solver_options& options, cons
     const vec3 pdot = model.primer_rate_map(ts) * costates.lambda0;
     const double sdot = p.dot(pdot) / (p.norm() * s.mass_kg);
     const double s_value = shooting.switching_function(costates, ts, s.mass_kg, s.lambda_m);
-    v.max_switch_residual_s = std::max(v.max_switch_residual_s, std::abs(s_value / sdot));
+    const double residual_s = std::abs(s_value / sdot);
+    v.max_switch_residual_s = std::max(v.max_switch_residual_s, residual_s);
+    // S = |p|/m - lambda_m/c is a difference of two terms of ~lambda_m/c, which two
+    // propagations of one solution (with and without the variational equations, so with
+    // different steps) give to ~1e-15 of that, so a switch is located no better than
+    // 1e-14 (lambda_m/c) / |dS/dt|. That exceeds 1e-6 s only where S is nearly flat:
+    // near the free drift at high thrust (|dS/dt| ~ 1e-13 per s, the limit 1e-5 s; the
+    // residual measured there is 1.3e-6 s).
+    const double limit_s = std::max(1e-6, 1e-14 * (s.lambda_m / c) / std::abs(sdot));
+    v.switch_residual_limit_s = std::max(v.switch_residual_limit_s, limit_s);
+    if (!(residual_s <= limit_s)) crossings_ok = false;
     if ((on && sdot >= 0) || (!on && sdot <= 0)) crossings_ok = false;
     on = !on;
   }
@@ -163,7 +175,7 @@ void verify(const transfer_problem& problem, const solver_options& options, cons
   if (v.max_switching_on_coast == -INFINITY) v.max_switching_on_coast = NAN;
   v.terminal_ok = v.terminal_error_m <= options.accept_terminal_error_m;
   v.mass_costate_ok = v.mass_costate_error <= options.accept_mass_costate_error;
-  v.switching_ok = crossings_ok && v.max_switch_residual_s <= 1e-6 &&
+  v.switching_ok = crossings_ok &&
                    !(v.min_switching_on_burn <= 0) && !(v.max_switching_on_coast >= 0);
   v.primer_ok = v.max_primer_angle_rad <= options.accept_primer_angle_rad;
   v.gap_ok = r.optimality_gap <= options.accept_optimality_gap;
@@ -251,6 +263,70 @@ exact_search search_exact(const transfer_problem& problem, const solver_options&
     }
   }
   return s;
+}
+
+// The smoothing homotopy (solve/multi_arc.hpp), the rescue of a cold start whose exact
+// Newton found no basin: the throttle sigma(c S / width) replaces the bang-bang control,
+// and the smoothed problem is solved by damped Newton from width 1e-2 down, 10x per
+// level (the factor's square root after a failure, back towards 10x after a success).
+// At each level the burn structure the smoothed solution points to is solved by the
+// multiple-arc Newton, and the exact single shooting starts from that; the first exact
+// convergence is the answer, verified as any other. Measured on sweeps/rephasing-map.yaml
+// (da = 0, D - D_free = 4.4 m, thrust 2540 Tmin): the structure is right from width
+// 5.6e-8 on (six switches, burns of 0.40 and 0.82 s at either end), 14 levels, 0.3 s.
+std::optional<exact_attempt> smoothing_rescue(const shooting_problem& shooting, const solver_options& options,
+                                              const shooting_costates& start, int& iterations) {
+  const int k = shooting.unknown_count();
+  vecx tolerances = vecx::Constant(k, options.position_tolerance_m);
+  tolerances(k - 1) = options.mass_costate_tolerance;
+  // c S(t_i) to 1e-14 (of |q| ~ 1): the switch times to 1e-14 / |dcS/dt|, 1e-5 s at the
+  // flattest switch measured (1e-9 per s), which moves the target by 4e-8 m.
+  const double switching_tolerance = 1e-14;
+  newton_settings smoothed = newton_from(options);
+  smoothed.max_bisections = std::max(options.max_bisections, 10);
+  newton_settings multi_arc = newton_from(options);
+  multi_arc.max_bisections = std::max(options.max_bisections, 20);
+  multi_arc.max_iterations = 20;
+  multi_arc.least_squares_if_singular = true;
+  vecx unknowns = shooting.unknowns_from_costates(start);
+  double width = 1e-2, factor = 0.1;
+  const double min_width = 1e-10;
+  for (int level = 0; level < 40 && width >= min_width; ++level) {
+    auto function = [&](const vecx& u, bool with_jacobian) {
+      newton_evaluation e;
+      auto ev = shooting.evaluate_smoothed(u, width, with_jacobian);
+      e.ok = ev.ok;
+      e.error = ev.error;
+      e.residual = ev.residual;
+      e.jacobian = ev.jacobian;
+      return e;
+    };
+    const newton_outcome level_solution = damped_newton(function, unknowns, tolerances, smoothed);
+    iterations += level_solution.iterations;
+    if (level_solution.status != newton_status::converged) {
+      if (factor > 0.7) break;  // three failures in a row
+      width /= factor;
+      factor = std::sqrt(factor);
+      width *= factor;
+      continue;
+    }
+    unknowns = level_solution.unknowns;
+    const burn_structure structure = structure_of_smoothed(shooting, unknowns, width);
+    if (!structure.empty()) {
+      const multi_arc_outcome arcs =
+          solve_multi_arc(shooting, unknowns, structure, tolerances, switching_tolerance, multi_arc);
+      iterations += arcs.newton.iterations;
+      if (arcs.converged()) {
+        exact_attempt exact = run_shooting(shooting, options, shooting.costates_from_unknowns(arcs.unknowns),
+                                           newton_from(options));
+        iterations += exact.newton.iterations;
+        if (exact.converged()) return exact;
+      }
+    }
+    factor = std::max(factor * factor, 0.1);
+    width *= factor;
+  }
+  return std::nullopt;
 }
 
 // Continuation in thrust, the last resort of a cold start: where an arc is about to
@@ -375,6 +451,11 @@ solve_result solve(const transfer_problem& problem, const solver_options& option
   }
 
   exact_search search = search_exact(problem, options, companion, shooting, guess, reach.thrust_N);
+  if (!search.converged() && search.dual.ok) {
+    auto rescued = smoothing_rescue(shooting, options, costates_from_dual(problem, companion, search.dual.nu),
+                                    search.iterations);
+    if (rescued) search.attempt = std::move(rescued);
+  }
   if (!search.converged()) {
     exact_search continued = continue_in_thrust(problem, options, reach.thrust_N);
     continued.iterations += search.iterations;

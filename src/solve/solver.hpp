@@ -70,6 +70,9 @@ struct verification_report {
   double switching_scale = 0;           // lambda_m0 / c: S is reported divided by this
   double max_primer_angle_rad = 0;      // max angle between thrust direction and primer
   double max_switch_residual_s = 0;     // max |S(ts)| / |dS/dt(ts)| over switches [s]
+  // Allowed max_switch_residual_s: 1e-6 s, or at a switch where S is nearly flat the time
+  // that S's own resolution allows, 1e-14 (lambda_m/c) / |dS/dt| (see verify()).
+  double switch_residual_limit_s = 1e-6;
   bool terminal_ok = false, mass_costate_ok = false, switching_ok = false, primer_ok = false,
        gap_ok = false;
   bool all_ok() const { return terminal_ok && mass_costate_ok && switching_ok && primer_ok && gap_ok; }

@@ -1,0 +1,51 @@
+#pragma once
+// The rescue of a solve whose single shooting has no usable basin: a smoothing
+// homotopy finds the burn structure, a multiple-arc Newton (thesis 4.2.3, eqs.
+// 130-141: the switch times among the unknowns, S(t_i) = 0 among the equations)
+// solves with that structure, and the exact single shooting confirms it.
+//
+// Where it is needed (measured on sweeps/rephasing-map.yaml): near the free drift at
+// thrust 100-2500 times the minimum, the optimum is a few burns of 0.4-25 s near t = 0
+// and t = tf, and |q| is flat to 1e-9 over the first and last 25 s, so that the
+// extra burn at a hump of |q| 18 s from either end appears or vanishes for changes of
+// the costates of 1e-9. Single shooting then sees a Jacobian of condition 1e13 whose
+// columns for lambda_a and lambda_ex coincide, and its Newton steps cycle between
+// structures; in the multiple-arc system the burns' effect is a smooth function of
+// their end times.
+#include <vector>
+
+#include "core/types.hpp"
+#include "ocp/shooting.hpp"
+#include "solve/damped_newton.hpp"
+
+namespace roeopt {
+
+// Burn arcs by their switch times (sorted, inside (0, tf)).
+struct burn_structure {
+  bool on_at_start = false;
+  std::vector<double> switch_times_s;
+  bool empty() const { return !on_at_start && switch_times_s.empty(); }
+};
+
+// The structure a solution of the smoothed problem (evaluate_smoothed at `width`)
+// points to: an arc at each local maximum of c S(t) ~ |q(t)| - lambda_m0 above
+// -3 width, from root to root where the maximum is positive, else centred on it (or
+// from the end it sits at) with the smoothed burn's length, integral of the throttle.
+burn_structure structure_of_smoothed(const shooting_problem& shooting, const vecx& unknowns, double width);
+
+struct multi_arc_outcome {
+  newton_outcome newton;  // on [unknowns, switch times]
+  vecx unknowns;          // the shooting unknowns part, for the exact single shooting
+  burn_structure structure;
+  bool converged() const { return newton.status == newton_status::converged; }
+};
+
+// Damped Newton on [u, t_1..t_k] for [terminal residual, c S(t_i)] with the burn
+// structure prescribed (shooting_problem::evaluate_structured). tolerances: the
+// shooting's (one per residual); c S(t_i) is solved to switching_tolerance.
+// Columns for u from the variational equations, for t_i by central differences.
+multi_arc_outcome solve_multi_arc(const shooting_problem& shooting, const vecx& unknowns,
+                                  const burn_structure& structure, const vecx& tolerances,
+                                  double switching_tolerance, const newton_settings& settings);
+
+}  // namespace roeopt
