@@ -13,7 +13,103 @@ struct arc {
   double start_s, end_s;
 };
 
+// Sorted, disjoint intervals.
+std::vector<arc> merged(std::vector<arc> arcs) {
+  std::sort(arcs.begin(), arcs.end(), [](const arc& a, const arc& b) { return a.start_s < b.start_s; });
+  std::vector<arc> out;
+  for (const arc& a : arcs) {
+    if (!out.empty() && a.start_s <= out.back().end_s) out.back().end_s = std::max(out.back().end_s, a.end_s);
+    else out.push_back(a);
+  }
+  return out;
+}
+
+std::vector<arc> subtract(const std::vector<arc>& from, const std::vector<arc>& cut) {
+  std::vector<arc> out;
+  for (arc a : from) {
+    for (const arc& c : cut) {
+      if (c.end_s <= a.start_s || c.start_s >= a.end_s) continue;
+      if (c.start_s > a.start_s) out.push_back({a.start_s, c.start_s});
+      a.start_s = c.end_s;
+      if (a.start_s >= a.end_s) break;
+    }
+    if (a.start_s < a.end_s) out.push_back(a);
+  }
+  return out;
+}
+
+// The intervals where f > 0 that a grid misses or that the smoothing blurs, around the
+// local maxima of f on the grid: a maximum above zero between two grid points below it
+// (a short feature, from root to root), or one within 3 widths below zero (the smoothed
+// problem's partial throttle there: an interval of the throttle's integrated length,
+// centred on the maximum or anchored at the end it sits at). `throttle` is
+// sigma(f / width).
+template <class F, class Sigma>
+std::vector<arc> hidden_features(const F& f, const Sigma& throttle, const std::vector<double>& grid_t,
+                                 const std::vector<double>& grid_f, double width) {
+  const int points = static_cast<int>(grid_t.size()) - 1;
+  const double tf = grid_t.back();
+  boost::math::tools::eps_tolerance<double> tol(50);
+  std::vector<arc> features;
+  for (int i = 0; i <= points; ++i) {
+    const bool is_max = (i == 0 || grid_f[i] >= grid_f[i - 1]) && (i == points || grid_f[i] > grid_f[i + 1]);
+    if (!is_max || grid_f[i] > 0 || grid_f[i] < -6 * width) continue;
+    double t_max = grid_t[i];
+    if (i > 0 && i < points) {  // ternary search on the unimodal bracket
+      double lo = grid_t[i - 1], hi = grid_t[i + 1];
+      for (int k = 0; k < 60; ++k) {
+        const double m1 = lo + (hi - lo) / 3, m2 = hi - (hi - lo) / 3;
+        if (f(m1) < f(m2)) lo = m1;
+        else hi = m2;
+      }
+      t_max = 0.5 * (lo + hi);
+    }
+    const double f_max = f(t_max);
+    if (f_max > 0) {  // between grid points (i interior: at an end f_max = grid_f[i] <= 0)
+      std::uintmax_t it1 = 100, it2 = 100;
+      const auto r1 = boost::math::tools::toms748_solve(f, grid_t[i - 1], t_max, grid_f[i - 1], f_max, tol, it1);
+      const auto r2 = boost::math::tools::toms748_solve(f, t_max, grid_t[i + 1], f_max, grid_f[i + 1], tol, it2);
+      features.push_back({0.5 * (r1.first + r1.second), 0.5 * (r2.first + r2.second)});
+      continue;
+    }
+    // The throttle integrated on a 0.01-s grid out to where it falls below 1e-4 (at
+    // most 100 s either side).
+    const double h = 0.01;
+    double length = 0;
+    for (int side = -1; side <= 1; side += 2)
+      for (int k = side < 0 ? 1 : 0; k < 10000; ++k) {
+        const double t = t_max + side * k * h;
+        if (t < 0 || t > tf) break;
+        const double sigma = throttle(t);
+        if (sigma < 1e-4 && k * h > 1.0) break;
+        length += sigma * h;
+      }
+    if (i == 0) features.push_back({0.0, std::min(length, tf)});
+    else if (i == points) features.push_back({std::max(tf - length, 0.0), tf});
+    else features.push_back({std::max(t_max - 0.5 * length, 0.0), std::min(t_max + 0.5 * length, tf)});
+  }
+  return features;
+}
+
+// A grid of 10000 points per revolution (0.6 s at 750 km): the humps and dips that
+// matter are 10 s apart or more.
+int switching_grid_points(const transfer_problem& problem) {
+  const double revolutions = problem.duration_s * problem.chief.mean_motion_rad_s / constants::two_pi;
+  return std::max(4000, static_cast<int>(std::ceil(10000 * revolutions)));
+}
+
 }  // namespace
+
+double peak_switching(const shooting_problem& shooting, const vecx& unknowns) {
+  const transfer_problem& problem = shooting.problem();
+  const shooting_costates costates = shooting.costates_from_unknowns(unknowns);
+  const int points = switching_grid_points(problem);
+  double peak = -INFINITY;
+  for (int i = 0; i <= points; ++i)
+    peak = std::max(peak, problem.exhaust_velocity_mps * shooting.switching_function(costates, problem.duration_s * i / points,
+                                                                                      problem.mass_kg, costates.lambda_m0));
+  return peak;
+}
 
 burn_structure structure_of_smoothed(const shooting_problem& shooting, const vecx& unknowns, double width) {
   const transfer_problem& problem = shooting.problem();
@@ -23,78 +119,41 @@ burn_structure structure_of_smoothed(const shooting_problem& shooting, const vec
   // c S at constant mass and lambda_m = lambda_m0: the mass and mass-costate terms of
   // c S change by ~1e-7 over a transfer and cancel in dS/dt on a burn (model.md sec. 4).
   auto cs = [&](double t) { return c * shooting.switching_function(costates, t, problem.mass_kg, costates.lambda_m0); };
-  auto throttle = [&](double t) { return 1.0 / (1.0 + std::exp(-cs(t) / width)); };
+  auto minus_cs = [&](double t) { return -cs(t); };
+  auto on_level = [&](double t) { return 1.0 / (1.0 + std::exp(-cs(t) / width)); };
+  auto off_level = [&](double t) { return 1.0 - on_level(t); };
 
-  // A grid of 10000 points per revolution (0.6 s at 750 km): the humps and dips that
-  // matter are 10 s apart or more.
-  const double revolutions = tf * problem.chief.mean_motion_rad_s / constants::two_pi;
-  const int points = std::max(4000, static_cast<int>(std::ceil(10000 * revolutions)));
-  std::vector<double> grid_t(points + 1), grid_cs(points + 1);
+  const int points = switching_grid_points(problem);
+  std::vector<double> grid_t(points + 1), grid_cs(points + 1), grid_minus(points + 1);
   for (int i = 0; i <= points; ++i) {
     grid_t[i] = tf * i / points;
     grid_cs[i] = cs(grid_t[i]);
+    grid_minus[i] = -grid_cs[i];
   }
+  // The burns: where c S > 0 on the grid (from root to root), plus the burns hidden
+  // between grid points or blurred by the smoothing, minus the coasts hidden likewise.
   boost::math::tools::eps_tolerance<double> tol(50);
-  auto root_between = [&](int i, int j) {  // grid points with cS of opposite signs
+  auto root_between = [&](int i, int j) {
     std::uintmax_t iterations = 100;
     const auto r = boost::math::tools::toms748_solve(cs, grid_t[i], grid_t[j], grid_cs[i], grid_cs[j], tol, iterations);
     return 0.5 * (r.first + r.second);
   };
-
-  std::vector<arc> arcs;
+  std::vector<arc> burns;
   for (int i = 0; i <= points; ++i) {
-    const bool is_max = (i == 0 || grid_cs[i] >= grid_cs[i - 1]) && (i == points || grid_cs[i] > grid_cs[i + 1]);
-    if (!is_max || grid_cs[i] < -3 * width) continue;
-    double t_max = grid_t[i];
-    if (i > 0 && i < points) {  // ternary search on the unimodal bracket
-      double lo = grid_t[i - 1], hi = grid_t[i + 1];
-      for (int k = 0; k < 60; ++k) {
-        const double m1 = lo + (hi - lo) / 3, m2 = hi - (hi - lo) / 3;
-        if (cs(m1) < cs(m2)) lo = m1;
-        else hi = m2;
-      }
-      t_max = 0.5 * (lo + hi);
-    }
-    arc a{};
-    const double cs_max = cs(t_max);
-    if (cs_max > 0 && grid_cs[i] > 0) {
-      int left = i, right = i;
-      while (left > 0 && grid_cs[left - 1] > 0) --left;
-      while (right < points && grid_cs[right + 1] > 0) ++right;
-      a.start_s = left == 0 ? 0.0 : root_between(left - 1, left);
-      a.end_s = right == points ? tf : root_between(right, right + 1);
-    } else if (cs_max > 0) {  // a hump above zero between grid points
-      std::uintmax_t it1 = 100, it2 = 100;
-      const auto r1 = boost::math::tools::toms748_solve(cs, grid_t[i - 1], t_max, grid_cs[i - 1], cs_max, tol, it1);
-      const auto r2 = boost::math::tools::toms748_solve(cs, t_max, grid_t[i + 1], cs_max, grid_cs[i + 1], tol, it2);
-      a = {0.5 * (r1.first + r1.second), 0.5 * (r2.first + r2.second)};
-    } else {
-      // The smoothed burn's length: the throttle integrated on a 0.01-s grid out to
-      // where it falls below 1e-4 (at most 100 s either side).
-      const double h = 0.01;
-      double length = 0;
-      for (int side = -1; side <= 1; side += 2)
-        for (int k = side < 0 ? 1 : 0; k < 10000; ++k) {
-          const double t = t_max + side * k * h;
-          if (t < 0 || t > tf) break;
-          const double sigma = throttle(t);
-          if (sigma < 1e-4 && k * h > 1.0) break;
-          length += sigma * h;
-        }
-      if (i == 0) a = {0.0, length};
-      else if (i == points) a = {tf - length, tf};
-      else a = {t_max - 0.5 * length, t_max + 0.5 * length};
-    }
-    a.start_s = std::max(a.start_s, 0.0);
-    a.end_s = std::min(a.end_s, tf);
-    if (!(a.end_s - a.start_s > 1e-6)) continue;
-    if (!arcs.empty() && a.start_s <= arcs.back().end_s) arcs.back().end_s = std::max(arcs.back().end_s, a.end_s);
-    else arcs.push_back(a);
+    if (grid_cs[i] <= 0) continue;
+    int j = i;
+    while (j < points && grid_cs[j + 1] > 0) ++j;
+    burns.push_back({i == 0 ? 0.0 : root_between(i - 1, i), j == points ? tf : root_between(j, j + 1)});
+    i = j;
   }
+  for (const arc& a : hidden_features(cs, on_level, grid_t, grid_cs, width)) burns.push_back(a);
+  burns = subtract(merged(burns), merged(hidden_features(minus_cs, off_level, grid_t, grid_minus, width)));
+
   burn_structure s;
-  s.on_at_start = !arcs.empty() && arcs.front().start_s <= 0;
-  for (const arc& a : arcs) {
-    if (a.start_s > 0) s.switch_times_s.push_back(a.start_s);
+  for (const arc& a : burns) {
+    if (!(a.end_s - a.start_s > 1e-6)) continue;
+    if (a.start_s <= 0) s.on_at_start = true;
+    else s.switch_times_s.push_back(a.start_s);
     if (a.end_s < tf) s.switch_times_s.push_back(a.end_s);
   }
   return s;

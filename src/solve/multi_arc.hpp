@@ -33,6 +33,9 @@ struct burn_structure {
 // from the end it sits at) with the smoothed burn's length, integral of the throttle.
 burn_structure structure_of_smoothed(const shooting_problem& shooting, const vecx& unknowns, double width);
 
+// max over t of c S(t) ~ |q(t)| - lambda_m0 on the grid of structure_of_smoothed.
+double peak_switching(const shooting_problem& shooting, const vecx& unknowns);
+
 struct multi_arc_outcome {
   newton_outcome newton;  // on [unknowns, switch times]
   vecx unknowns;          // the shooting unknowns part, for the exact single shooting

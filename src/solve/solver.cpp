@@ -271,9 +271,10 @@ exact_search search_exact(const transfer_problem& problem, const solver_options&
 // level (the factor's square root after a failure, back towards 10x after a success).
 // At each level the burn structure the smoothed solution points to is solved by the
 // multiple-arc Newton, and the exact single shooting starts from that; the first exact
-// convergence is the answer, verified as any other. Measured on sweeps/rephasing-map.yaml
-// (da = 0, D - D_free = 4.4 m, thrust 2540 Tmin): the structure is right from width
-// 5.6e-8 on (six switches, burns of 0.40 and 0.82 s at either end), 14 levels, 0.3 s.
+// convergence is the answer, verified as any other. Measured: the failed points of
+// sweeps/rephasing-map.yaml went from 22 to 0 (the run from 11 to 26 s on 2 threads),
+// those of sweeps/overnight-map.yaml from 171 to 0 (108 to 120 s); da = -170 m,
+// D = 3200 m (2526 Tmin, burns of 0.4 and 0.8 s at either end): 10 levels, 0.2 s.
 std::optional<exact_attempt> smoothing_rescue(const shooting_problem& shooting, const solver_options& options,
                                               const shooting_costates& start, int& iterations) {
   const int k = shooting.unknown_count();
@@ -284,14 +285,28 @@ std::optional<exact_attempt> smoothing_rescue(const shooting_problem& shooting, 
   const double switching_tolerance = 1e-14;
   newton_settings smoothed = newton_from(options);
   smoothed.max_bisections = std::max(options.max_bisections, 10);
+  smoothed.least_squares_if_singular = true;
   newton_settings multi_arc = newton_from(options);
   multi_arc.max_bisections = std::max(options.max_bisections, 20);
   multi_arc.max_iterations = 20;
   multi_arc.least_squares_if_singular = true;
   vecx unknowns = shooting.unknowns_from_costates(start);
   double width = 1e-2, factor = 0.1;
+  double solved_width = 0;  // of `unknowns`, once a level has converged
   const double min_width = 1e-10;
   for (int level = 0; level < 40 && width >= min_width; ++level) {
+    // Predictor: where a target is small against the thrust, the smoothed optimum needs
+    // only a faint throttle, c S <= -10 width everywhere, which vanishes (e^-100) at a
+    // 10x narrower width. Scaling w so that the peak of c S scales with the width keeps
+    // the throttle at the peak as it was (measured: da = -136 m, D = 2560 m, 3158 Tmin,
+    // where every narrower level failed from the unscaled start).
+    vecx level_start = unknowns;
+    if (solved_width > 0) {
+      const double peak = peak_switching(shooting, unknowns);
+      const double lambda_m0 = unknowns(k - 1);
+      if (peak < 0 && lambda_m0 + peak > 0)
+        level_start.head(k - 1) *= (lambda_m0 + peak * width / solved_width) / (lambda_m0 + peak);
+    }
     auto function = [&](const vecx& u, bool with_jacobian) {
       newton_evaluation e;
       auto ev = shooting.evaluate_smoothed(u, width, with_jacobian);
@@ -301,7 +316,7 @@ std::optional<exact_attempt> smoothing_rescue(const shooting_problem& shooting, 
       e.jacobian = ev.jacobian;
       return e;
     };
-    const newton_outcome level_solution = damped_newton(function, unknowns, tolerances, smoothed);
+    const newton_outcome level_solution = damped_newton(function, level_start, tolerances, smoothed);
     iterations += level_solution.iterations;
     if (level_solution.status != newton_status::converged) {
       if (factor > 0.7) break;  // three failures in a row
@@ -311,6 +326,7 @@ std::optional<exact_attempt> smoothing_rescue(const shooting_problem& shooting, 
       continue;
     }
     unknowns = level_solution.unknowns;
+    solved_width = width;
     const burn_structure structure = structure_of_smoothed(shooting, unknowns, width);
     if (!structure.empty()) {
       const multi_arc_outcome arcs =
