@@ -167,6 +167,35 @@ struct system_functor {
   void operator()(const state_of<Jac>& y, state_of<Jac>& dy, double tau) const { sm->rhs(y, dy, tau, *on); }
 };
 
+// The unknowns' size is a programming error (thrown); non-finite values are an
+// iterate's failure (false, with `error` set).
+bool finite_unknowns(const vecx& unknowns, int dimension, std::string& error) {
+  if (unknowns.size() != dimension + 1) throw std::invalid_argument("shooting: wrong number of unknowns");
+  if (unknowns.allFinite()) return true;
+  error = "non-finite shooting unknowns";
+  return false;
+}
+
+// Steps the dense-output stepper until it has passed tau_end (for calc_state there),
+// counting steps against a budget shared by the calls of one propagation. False, with
+// `error` set, if the budget runs out or the stepper throws.
+template <class Stepper, class System>
+bool step_past(Stepper& stepper, const System& sys, double tau_end, int& steps_left, std::string& error) {
+  while (stepper.current_time() < tau_end) {
+    if (--steps_left < 0) {
+      error = "integration exceeded the step limit";
+      return false;
+    }
+    try {
+      stepper.do_step(sys);
+    } catch (const std::exception& e) {
+      error = std::string("integration failed: ") + e.what();
+      return false;
+    }
+  }
+  return true;
+}
+
 // The state at t = 0: X0 / L, m~ = 1, lambda_m0, and Y = d y / du with only
 // d lambda_m(0) / d lambda_m0 = 1.
 template <class State>
@@ -257,11 +286,7 @@ shooting_evaluation shooting_problem::evaluate_impl(const vecx& unknowns, const 
   using state_type = state_of<with_jacobian>;
   shooting_evaluation out;
   const int nd = m_problem.dimension;
-  if (unknowns.size() != nd + 1) throw std::invalid_argument("shooting: wrong number of unknowns");
-  if (!unknowns.allFinite()) {
-    out.error = "non-finite shooting unknowns";
-    return out;
-  }
+  if (!finite_unknowns(unknowns, nd, out.error)) return out;
   const double n = m_model.mean_motion();
   scaled_model sm{&m_model, n, m_thrust_scale, m_mass_rate_scale, vec6::Zero()};
   sm.w.head(nd) = unknowns.head(nd);
@@ -474,11 +499,8 @@ shooting_evaluation shooting_problem::evaluate_smoothed_impl(const vecx& unknown
   using state_type = state_of<with_jacobian>;
   shooting_evaluation out;
   const int nd = m_problem.dimension;
-  if (unknowns.size() != nd + 1) throw std::invalid_argument("shooting: wrong number of unknowns");
-  if (!unknowns.allFinite() || !(width > 0)) {
-    out.error = "non-finite shooting unknowns or smoothing width";
-    return out;
-  }
+  if (!finite_unknowns(unknowns, nd, out.error)) return out;
+  if (!(width > 0)) throw std::invalid_argument("shooting: smoothing width must be > 0");
   scaled_model sm{&m_model, m_model.mean_motion(), m_thrust_scale, m_mass_rate_scale, vec6::Zero()};
   sm.w.head(nd) = unknowns.head(nd);
   state_type y = initial_state<state_type>(m_problem, m_length_scale_m, unknowns(nd));
@@ -488,19 +510,8 @@ shooting_evaluation shooting_problem::evaluate_smoothed_impl(const vecx& unknown
                                            odeint::runge_kutta_dopri5<state_type>());
   const smoothed_functor<with_jacobian> sys{&sm, width};
   stepper.initialize(y, 0.0, std::min(0.01, m_tau_final));
-  const int max_steps = 200000;
-  for (int steps = 0; stepper.current_time() < m_tau_final; ++steps) {
-    if (steps > max_steps) {
-      out.error = "integration exceeded the step limit";
-      return out;
-    }
-    try {
-      stepper.do_step(sys);
-    } catch (const std::exception& e) {
-      out.error = std::string("integration failed: ") + e.what();
-      return out;
-    }
-  }
+  int steps_left = 200000;
+  if (!step_past(stepper, sys, m_tau_final, steps_left, out.error)) return out;
   state_type ys;
   stepper.calc_state(m_tau_final, ys);
   fill_terminal(ys, m_problem, m_length_scale_m, out);
@@ -521,11 +532,7 @@ structured_evaluation shooting_problem::evaluate_structured_impl(const vecx& unk
   structured_evaluation out;
   shooting_evaluation& term = out.terminal;
   const int nd = m_problem.dimension;
-  if (unknowns.size() != nd + 1) throw std::invalid_argument("shooting: wrong number of unknowns");
-  if (!unknowns.allFinite()) {
-    term.error = "non-finite shooting unknowns";
-    return out;
-  }
+  if (!finite_unknowns(unknowns, nd, term.error)) return out;
   const double n = m_model.mean_motion();
   for (std::size_t i = 0; i < switch_times_s.size(); ++i) {
     const double lo = i == 0 ? 0.0 : switch_times_s[i - 1];
@@ -545,23 +552,11 @@ structured_evaluation shooting_problem::evaluate_structured_impl(const vecx& unk
   const std::size_t k = switch_times_s.size();
   if constexpr (with_jacobian) out.switching_jacobian = matx::Zero(static_cast<Eigen::Index>(k), nd + 1);
   double tau = 0, burn_start = 0;
-  const int max_steps = 200000;
-  int steps = 0;
+  int steps_left = 200000;
   for (std::size_t arc = 0; arc <= k; ++arc) {
     const double tau_end = arc < k ? n * switch_times_s[arc] : m_tau_final;
     stepper.initialize(y, tau, std::min(0.01, tau_end - tau));
-    while (stepper.current_time() < tau_end) {
-      if (++steps > max_steps) {
-        term.error = "integration exceeded the step limit";
-        return out;
-      }
-      try {
-        stepper.do_step(sys);
-      } catch (const std::exception& e) {
-        term.error = std::string("integration failed: ") + e.what();
-        return out;
-      }
-    }
+    if (!step_past(stepper, sys, tau_end, steps_left, term.error)) return out;
     stepper.calc_state(tau_end, y);
     tau = tau_end;
     if (arc == k) break;
