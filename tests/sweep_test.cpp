@@ -1108,3 +1108,32 @@ TEST_CASE("a converged point whose warm start failed is recorded as a cold start
   r.warm_started = false;
   CHECK(sweep::make_row(7, r, 6, 0.0).warm_start_from == 6);
 }
+
+TEST_CASE("sweep CLI: every feasible point of every shipped sweep converges", "[cli][shipped]") {
+  // Issue 3's acceptance: none of the shipped maps' points is `failed`. The overnight
+  // map is the longest part of CI (about 65 s on 2 threads here).
+  for (const char* name : {"rephasing-map", "overnight-map", "thrust-trade-2d", "thrust-trade-3d", "smoke"}) {
+    INFO(name);
+    const auto out = scratch(std::string("shipped-") + name + ".h5");
+    const auto r = run_roeopt("sweep " + (fs::path(ROEOPT_SOURCE_DIR) / "sweeps" / (std::string(name) + ".yaml")).string() +
+                              " --threads 2 --progress none --out " + out.string());
+    INFO(r.output);
+    CHECK(r.code == 0);
+    const auto table = read_table(out.string());
+    REQUIRE(static_cast<std::int64_t>(table.rows.size()) == table.header.total_points);
+    int failed = 0, infeasible = 0;
+    for (const auto& row : table.rows) {
+      if (row.status == point_status::failed) {
+        ++failed;
+        UNSCOPED_INFO("failed point " << row.point_id << ": " << row.message);
+      }
+      if (row.status == point_status::infeasible) {
+        ++infeasible;
+        CHECK(row.message.rfind("infeasible: thrust", 0) == 0);  // below its min_thrust_N
+        CHECK(std::isfinite(row.min_thrust_N));
+      }
+    }
+    CHECK(failed == 0);
+    CHECK(infeasible > 0);  // each shipped sweep reaches beyond the reach limit
+  }
+}
