@@ -28,9 +28,12 @@ struct burn_structure {
 };
 
 // The structure a solution of the smoothed problem (evaluate_smoothed at `width`)
-// points to: an arc at each local maximum of c S(t) ~ |q(t)| - lambda_m0 above
-// -3 width, from root to root where the maximum is positive, else centred on it (or
-// from the end it sits at) with the smoothed burn's length, integral of the throttle.
+// points to, from c S(t) ~ |q(t)| - lambda_m0 on a grid of 10000 points a revolution:
+// burns where c S > 0 (root to root), plus a burn at each hump of c S between grid
+// points or within 6 widths below zero, minus a coast at each dip between grid points
+// or within 6 widths above zero; a blurred arc gets the throttle's integrated length
+// (of sigma or 1 - sigma), centred on the extremum or anchored at the end it sits at.
+// With width ~ 0 (1e-300) it is the exact structure of the costates `unknowns`.
 burn_structure structure_of_smoothed(const shooting_problem& shooting, const vecx& unknowns, double width);
 
 // max over t of c S(t) ~ |q(t)| - lambda_m0 on the grid of structure_of_smoothed.

@@ -147,8 +147,8 @@ void verify(const transfer_problem& problem, const solver_options& options, cons
                                     observe);
   v.terminal_error_m = r.terminal_error_m;
   v.mass_costate_error = std::abs(ev.lambda_m_final - 1.0);
-  // At each switch: S = 0 to within 1e-6 s of time (or S's resolution, below), and it crosses in the direction
-  // of the arc change (on -> off needs dS/dt < 0).
+  // At each switch: S = 0 to within 1e-6 s of time (or S's resolution, below), and it
+  // crosses in the direction of the arc change (on -> off needs dS/dt < 0).
   bool crossings_ok = at_switches.size() == r.switch_times_s.size();
   bool on = r.thrust_on_at_start;
   for (const auto& s : at_switches) {
@@ -272,9 +272,10 @@ exact_search search_exact(const transfer_problem& problem, const solver_options&
 // At each level the burn structure the smoothed solution points to is solved by the
 // multiple-arc Newton, and the exact single shooting starts from that; the first exact
 // convergence is the answer, verified as any other. Measured: the failed points of
-// sweeps/rephasing-map.yaml went from 22 to 0 (the run from 11 to 26 s on 2 threads),
-// those of sweeps/overnight-map.yaml from 171 to 0 (108 to 120 s); da = -170 m,
-// D = 3200 m (2526 Tmin, burns of 0.4 and 0.8 s at either end): 10 levels, 0.2 s.
+// sweeps/rephasing-map.yaml went from 22 to 0 (the run 11.5 s before, 10.9 s after, on
+// 2 threads), those of sweeps/overnight-map.yaml from 171 to 0 (108 s before, 64 s
+// after: failing points had cost more than rescued ones do); da = -170 m, D = 3200 m
+// (2526 Tmin, burns of 0.4 and 0.8 s at either end): 10 levels, 0.2 s.
 std::optional<exact_attempt> smoothing_rescue(const shooting_problem& shooting, const solver_options& options,
                                               const shooting_costates& start, int& iterations) {
   const int k = shooting.unknown_count();
