@@ -395,7 +395,9 @@ shooting_evaluation shooting_problem::evaluate_impl(const vecx& unknowns, const 
         const double hi = j == pieces ? b : a + h * j / pieces;
         double g_hi = gb, unused;
         if (j < pieces) sm.primer_growth_and_speed(hi, g_hi, unused);
-        if ((g_lo < 0) != (g_hi < 0)) {
+        // hi > lo: at the end of the transfer a step can be clipped to a few ulps, and
+        // its sub-points then coincide (TOMS 748 refuses an empty bracket).
+        if ((g_lo < 0) != (g_hi < 0) && hi > lo) {
           auto g = [&](double tau) { return sm.primer_growth(tau); };
           boost::math::tools::eps_tolerance<double> tol(40);
           std::uintmax_t iters = 60;
@@ -425,6 +427,10 @@ shooting_evaluation shooting_problem::evaluate_impl(const vecx& unknowns, const 
           // S starts at zero: the root is the arc start itself only if S leaves with the
           // wrong sign at once, which cannot happen after a proper switch; bracket on t0.
           s_lo = on ? std::numeric_limits<double>::min() : -std::numeric_limits<double>::min();
+        }
+        if (!(tk > bracket_lo)) {  // coinciding check points (a step clipped at tf)
+          root = tk;
+          break;
         }
         boost::math::tools::eps_tolerance<double> tol(50);
         std::uintmax_t iters = 100;
