@@ -68,6 +68,8 @@ add_test(NAME cli COMMAND roeopt_tests "[cli]")
 # Benchmarks (not tests: timings flake on shared machines). scripts/bench-solve.sh runs it.
 add_executable(roeopt_bench_solve tests/bench/solve_bench.cpp)
 target_link_libraries(roeopt_bench_solve PRIVATE roeopt_lib)
+add_executable(roeopt_bench_random tests/bench/random_bench.cpp)
+target_link_libraries(roeopt_bench_random PRIVATE roeopt_lib)
 
 # End-to-end script tests: a real single-node SLURM (skipped, exit 77, where it cannot
 # start) and the plotting scripts on small result files.

@@ -152,3 +152,26 @@ TEST_CASE("near the free drift at 100-2500 times the minimum thrust the solve co
     CHECK(r.delta_v_mps < n * std::abs(residual_m) / (6 * constants::pi));
   }
 }
+
+TEST_CASE("a random 1.9-revolution case at 578 times the minimum thrust converges by an inserted burn",
+          "[numeric][solver][multi_arc]") {
+  // From a stress run of random problems (seed 1, case 0): the smoothed structure is
+  // one burn at each end; its multiple-arc solution has S > 0 over 3400 s of the coast
+  // between, the exact structure read off it fails, and a 1.5-s burn inserted at the
+  // worst point of that coast converges (at t ~ 3909 s).
+  transfer_problem p;
+  p.chief = chief_orbit::from_semi_major_axis(7810694.361, 6.265497);
+  p.mass_kg = 151.25;
+  p.thrust_N = 2.50303552;
+  p.exhaust_velocity_mps = 22536.5;
+  p.duration_s = 13357.377799;
+  p.dimension = 4;
+  p.roe_initial_m << -224.178519, 871.078145, -373.452974, -113.094212, 0, 0;
+  p.roe_final_m << -210.125047, 866.628861, -362.917947, -123.758937, 0, 0;
+  const auto r = solve(p, solver_options{});
+  REQUIRE(r.status == solve_status::converged);
+  CHECK(r.checks.all_ok());
+  REQUIRE(r.switch_times_s.size() == 4);
+  CHECK(r.switch_times_s[1] > 3000);  // the interior burn
+  CHECK(r.switch_times_s[2] - r.switch_times_s[1] < 5);
+}

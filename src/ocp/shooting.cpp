@@ -516,7 +516,11 @@ shooting_evaluation shooting_problem::evaluate_smoothed_impl(const vecx& unknown
                                            odeint::runge_kutta_dopri5<state_type>());
   const smoothed_functor<with_jacobian> sys{&sm, width};
   stepper.initialize(y, 0.0, std::min(0.01, m_tau_final));
-  int steps_left = 200000;
+  // A budget of 30000 steps: below width ~1e-7 the step count grows about as 1/width
+  // (47000 at 1.8e-9 on the flattest shipped point), and a level that needs more is
+  // one the rescue does better to skip than to pay for (measured: one random 4.5-rev
+  // 3D case spent 20 s in such levels and failed anyway).
+  int steps_left = 30000;
   if (!step_past(stepper, sys, m_tau_final, steps_left, out.error)) return out;
   state_type ys;
   stepper.calc_state(m_tau_final, ys);

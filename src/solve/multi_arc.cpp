@@ -91,6 +91,31 @@ std::vector<arc> hidden_features(const F& f, const Sigma& throttle, const std::v
   return features;
 }
 
+// The structure of sorted, disjoint burns (arcs shorter than 1e-6 s dropped), and back.
+burn_structure structure_of_burns(const std::vector<arc>& burns, double tf) {
+  burn_structure s;
+  for (const arc& a : burns) {
+    if (!(a.end_s - a.start_s > 1e-6)) continue;
+    if (a.start_s <= 0) s.on_at_start = true;
+    else s.switch_times_s.push_back(a.start_s);
+    if (a.end_s < tf) s.switch_times_s.push_back(a.end_s);
+  }
+  return s;
+}
+
+std::vector<arc> burns_of_structure(const burn_structure& s, double tf) {
+  std::vector<arc> burns;
+  bool on = s.on_at_start;
+  double start = 0;
+  for (double t : s.switch_times_s) {
+    if (on) burns.push_back({start, t});
+    start = t;
+    on = !on;
+  }
+  if (on) burns.push_back({start, tf});
+  return burns;
+}
+
 // A grid of 10000 points per revolution (0.6 s at 750 km): the humps and dips that
 // matter are 10 s apart or more.
 int switching_grid_points(const transfer_problem& problem) {
@@ -149,14 +174,53 @@ burn_structure structure_of_smoothed(const shooting_problem& shooting, const vec
   for (const arc& a : hidden_features(cs, on_level, grid_t, grid_cs, width)) burns.push_back(a);
   burns = subtract(merged(burns), merged(hidden_features(minus_cs, off_level, grid_t, grid_minus, width)));
 
-  burn_structure s;
-  for (const arc& a : burns) {
-    if (!(a.end_s - a.start_s > 1e-6)) continue;
-    if (a.start_s <= 0) s.on_at_start = true;
-    else s.switch_times_s.push_back(a.start_s);
-    if (a.end_s < tf) s.switch_times_s.push_back(a.end_s);
+  return structure_of_burns(burns, tf);
+}
+
+burn_structure insert_violated_arcs(const shooting_problem& shooting, const vecx& unknowns,
+                                    const burn_structure& structure) {
+  const transfer_problem& problem = shooting.problem();
+  const shooting_costates costates = shooting.costates_from_unknowns(unknowns);
+  const double tf = problem.duration_s;
+  const double c = problem.exhaust_velocity_mps;
+  auto cs = [&](double t) { return c * shooting.switching_function(costates, t, problem.mass_kg, costates.lambda_m0); };
+  const std::vector<arc> burns = burns_of_structure(structure, tf);
+  std::vector<arc> coasts;
+  double t = 0;
+  for (const arc& b : burns) {
+    if (b.start_s > t) coasts.push_back({t, b.start_s});
+    t = b.end_s;
   }
-  return s;
+  if (t < tf) coasts.push_back({t, tf});
+  double shortest_burn = tf, shortest_coast = tf;
+  for (const arc& b : burns) shortest_burn = std::min(shortest_burn, b.end_s - b.start_s);
+  for (const arc& k : coasts) shortest_coast = std::min(shortest_coast, k.end_s - k.start_s);
+  const int points = switching_grid_points(problem);
+  // The worst point of `f` (cS on a coast, -cS on a burn) inside an arc, if f > 0 there:
+  // a new arc of a quarter of the shorter of the violated region and `typical`.
+  auto violation = [&](const arc& a, double sign, double typical, std::vector<arc>& out) {
+    const int first = static_cast<int>(std::ceil(a.start_s / tf * points));
+    const int last = static_cast<int>(std::floor(a.end_s / tf * points));
+    double best_t = NAN, best_f = 0;
+    for (int i = std::max(first, 0); i <= std::min(last, points); ++i) {
+      const double ti = tf * i / points;
+      const double fi = sign * cs(ti);
+      if (fi > best_f) best_f = fi, best_t = ti;
+    }
+    if (std::isnan(best_t)) return;
+    double left = best_t, right = best_t;
+    const double step = tf / points;
+    while (left - step > a.start_s && sign * cs(left - step) > 0) left -= step;
+    while (right + step < a.end_s && sign * cs(right + step) > 0) right += step;
+    const double length = 0.25 * std::min(right - left + step, typical);
+    out.push_back({std::max(a.start_s, best_t - 0.5 * length), std::min(a.end_s, best_t + 0.5 * length)});
+  };
+  std::vector<arc> new_burns, new_coasts;
+  for (const arc& k : coasts) violation(k, 1.0, shortest_burn, new_burns);
+  for (const arc& b : burns) violation(b, -1.0, shortest_coast, new_coasts);
+  std::vector<arc> all = burns;
+  all.insert(all.end(), new_burns.begin(), new_burns.end());
+  return structure_of_burns(subtract(merged(all), merged(new_coasts)), tf);
 }
 
 multi_arc_outcome solve_multi_arc(const shooting_problem& shooting, const vecx& unknowns,

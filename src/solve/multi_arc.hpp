@@ -36,6 +36,13 @@ struct burn_structure {
 // With width ~ 0 (1e-300) it is the exact structure of the costates `unknowns`.
 burn_structure structure_of_smoothed(const shooting_problem& shooting, const vecx& unknowns, double width);
 
+// The structure with an arc inserted where `unknowns` violate it: a short burn at the
+// largest c S > 0 inside each coast, a short coast at the smallest c S < 0 inside each
+// burn (a quarter of the violated region or of the shortest arc of that kind, the
+// shorter). The multiple-arc Newton then grows or shrinks them (an active-set step).
+burn_structure insert_violated_arcs(const shooting_problem& shooting, const vecx& unknowns,
+                                    const burn_structure& structure);
+
 // max over t of c S(t) ~ |q(t)| - lambda_m0 on the grid of structure_of_smoothed.
 double peak_switching(const shooting_problem& shooting, const vecx& unknowns);
 

@@ -329,30 +329,56 @@ std::optional<exact_attempt> smoothing_rescue(const shooting_problem& shooting, 
     unknowns = level_solution.unknowns;
     solved_width = width;
     burn_structure structure = structure_of_smoothed(shooting, unknowns, width);
-    if (!structure.empty()) {
+    // The multiple-arc Jacobian costs 2 propagations a switch (its time columns): a
+    // structure of more than 40 switches (S chattering about zero over a long flat
+    // stretch) is not solved, here or as a correction below. Measured: one random
+    // 2.1-revolution 3D case spent 500 s, mostly in corrections read off solutions whose
+    // S chatters (their exact propagations then exceed 500 switches), and failed anyway.
+    constexpr std::size_t max_switches = 40;
+    auto solvable = [&](const burn_structure& b) { return !b.empty() && b.switch_times_s.size() <= max_switches; };
+    if (solvable(structure)) {
       multi_arc_outcome arcs = solve_multi_arc(shooting, unknowns, structure, tolerances, switching_tolerance, multi_arc);
       iterations += arcs.newton.iterations;
-      // The exact single shooting from the multiple-arc solution; if it fails, an
-      // active-set correction: where S has the wrong sign inside an arc of the
-      // multiple-arc solution (a dip below zero inside a burn, a hump above it inside a
-      // coast), the structure read off that solution exactly (no smoothing) has the arc
-      // the smoothing blurred; solve again with it, at most twice. Measured: D - D_free =
-      // 75 m at 148 Tmin, where the smoothed solutions down to width 1e-8 show one burn
-      // at each end and the optimum has a 3-s coast inside each: the first level then
-      // suffices (0.02 s instead of 4.9 s).
-      for (int correction = 0; arcs.converged(); ++correction) {
-        exact_attempt exact = run_shooting(shooting, options, shooting.costates_from_unknowns(arcs.unknowns),
+      // The exact single shooting from the multiple-arc solution. If it fails, S has the
+      // wrong sign inside some arc of that solution (a dip below zero inside a burn, a
+      // hump above it inside a coast), and two active-set corrections are tried from it:
+      // the structure read off it exactly (no smoothing), and its own structure with a
+      // short arc inserted at each worst violation. Measured: D - D_free = 75 m at 148
+      // Tmin, where the smoothed solutions down to width 1e-8 show one burn at each end
+      // and the optimum has a 3-s coast inside each, is solved by the first at the first
+      // level (0.02 s instead of 4.9 s); a 1.9-revolution case at 578 Tmin, whose
+      // two-burn solution has S > 0 over 3400 s of its coast, by the second.
+      auto exact_from = [&](const multi_arc_outcome& solved) -> std::optional<exact_attempt> {
+        exact_attempt exact = run_shooting(shooting, options, shooting.costates_from_unknowns(solved.unknowns),
                                            newton_from(options));
         iterations += exact.newton.iterations;
         if (exact.converged()) return exact;
-        if (correction == 2) break;
-        const burn_structure corrected = structure_of_smoothed(shooting, arcs.unknowns, 1e-300);
-        if (corrected.on_at_start == structure.on_at_start &&
-            corrected.switch_times_s.size() == structure.switch_times_s.size())
-          break;
-        structure = corrected;
-        arcs = solve_multi_arc(shooting, arcs.unknowns, structure, tolerances, switching_tolerance, multi_arc);
-        iterations += arcs.newton.iterations;
+        return std::nullopt;
+      };
+      auto same_shape = [](const burn_structure& a, const burn_structure& b) {
+        return a.on_at_start == b.on_at_start && a.switch_times_s.size() == b.switch_times_s.size();
+      };
+      if (arcs.converged()) {
+        if (auto exact = exact_from(arcs)) return exact;
+        // The exact structure, re-read from each corrected solution, at most twice.
+        multi_arc_outcome current = arcs;
+        for (int correction = 0; correction < 2; ++correction) {
+          const burn_structure corrected = structure_of_smoothed(shooting, current.unknowns, 1e-300);
+          if (!solvable(corrected) || same_shape(corrected, current.structure)) break;
+          current = solve_multi_arc(shooting, current.unknowns, corrected, tolerances, switching_tolerance, multi_arc);
+          iterations += current.newton.iterations;
+          if (!current.converged()) break;
+          if (auto exact = exact_from(current)) return exact;
+        }
+        // Short arcs inserted at the worst violations of the first solution.
+        const burn_structure inserted = insert_violated_arcs(shooting, arcs.unknowns, arcs.structure);
+        if (solvable(inserted) && !same_shape(inserted, arcs.structure)) {
+          const multi_arc_outcome again =
+              solve_multi_arc(shooting, arcs.unknowns, inserted, tolerances, switching_tolerance, multi_arc);
+          iterations += again.newton.iterations;
+          if (again.converged())
+            if (auto exact = exact_from(again)) return exact;
+        }
       }
     }
     factor = std::max(factor * factor, 0.1);
