@@ -273,7 +273,7 @@ exact_search search_exact(const transfer_problem& problem, const solver_options&
 // multiple-arc Newton, and the exact single shooting starts from that; the first exact
 // convergence is the answer, verified as any other. Measured: the failed points of
 // sweeps/rephasing-map.yaml went from 22 to 0 (the run 11.5 s before, 10.9 s after, on
-// 2 threads), those of sweeps/overnight-map.yaml from 171 to 0 (108 s before, 64 s
+// 2 threads), those of sweeps/overnight-map.yaml from 171 to 0 (108 s before, 58 s
 // after: failing points had cost more than rescued ones do); da = -170 m, D = 3200 m
 // (2526 Tmin, burns of 0.4 and 0.8 s at either end): 10 levels, 0.2 s.
 std::optional<exact_attempt> smoothing_rescue(const shooting_problem& shooting, const solver_options& options,
