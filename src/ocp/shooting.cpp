@@ -61,6 +61,15 @@ struct scaled_model {
     growth = (n * map * w).dot(q_rate);
     speed = q_rate.norm();
   }
+  // d(cS)/du at a point, along its sensitivities sy = dy/du: dcS/dy Y + dcS/du, with
+  // dcS/dm~ = -|q|/m~^2, dcS/dlambda_m = -1 and dcS/dw = q^T G^ / (|q| m~). It serves the
+  // switch-time sensitivity of a jump, the smoothed throttle's and the structured S(t_i).
+  template <class Sensitivities>
+  row7 switching_gradient(const Sensitivities& sy, const mat36& gh, const vec3& qh, double qn, double mt) const {
+    row7 gradient = (-qn / (mt * mt)) * sy.row(idx_mass) - sy.row(idx_lambda_m);
+    gradient.head<6>() += qh.transpose() * gh / mt;
+    return gradient;
+  }
   // c S = |q| / m~ - lambda_m (eq. 124 times c).
   double switching(double tau, double mt, double lambda_m) const { return primer(tau).norm() / mt - lambda_m; }
   // d(cS)/dtau = (q^ . dq/dtau) / m~ on burn and coast arcs alike: the mass and
@@ -131,9 +140,7 @@ struct scaled_model {
       full_thrust_rate.head<6>() = (eps / mt) * (bh * qh);
       full_thrust_rate(idx_mass) = -kappa;
       full_thrust_rate(idx_lambda_m) = kappa * qn / (mt * mt);
-      row7 dcs_du = (-qn / (mt * mt)) * sy.row(idx_mass) - sy.row(idx_lambda_m);
-      dcs_du.head<6>() += qh.transpose() * gh / mt;
-      sdy += full_thrust_rate * (throttle_rate * dcs_du);
+      sdy += full_thrust_rate * (throttle_rate * switching_gradient(sy, gh, qh, qn, mt));
     }
     }
   }
@@ -460,12 +467,7 @@ shooting_evaluation shooting_problem::evaluate_impl(const vecx& unknowns, const 
         const double sdot = sm.switching_rate(root, mt);
         if (qn > 0 && sdot != 0) {
           sens_map sy(yr.data() + base_size);
-          row7 ds_du = row7::Zero();
-          ds_du.head<6>() = (q / qn).transpose() * gh / mt;
-          Eigen::Matrix<double, 1, base_size> ds_dy = Eigen::Matrix<double, 1, base_size>::Zero();
-          ds_dy(idx_mass) = -qn / (mt * mt);
-          ds_dy(idx_lambda_m) = -1.0;
-          const row7 dts_du = -(ds_dy * sy + ds_du) / sdot;
+          const row7 dts_du = -sm.switching_gradient(sy, gh, vec3(q / qn), qn, mt) / sdot;
           const vec8 jump = sm.base_rhs(yr, root, on) - sm.base_rhs(yr, root, !on);
           sy += jump * dts_du;
         }
@@ -580,9 +582,8 @@ structured_evaluation shooting_problem::evaluate_structured_impl(const vecx& unk
       mat63 bh;
       mat36 gh;
       sm.matrices(tau, bh, gh);
-      const_sens_map sy(y.data() + base_size);
-      row7 ds = (-qn / (mt * mt)) * sy.row(idx_mass) - sy.row(idx_lambda_m);
-      if (qn > 0) ds.head<6>() += (q / qn).transpose() * gh / mt;
+      const vec3 qh = qn > 0 ? vec3(q / qn) : vec3::Zero();
+      const row7 ds = sm.switching_gradient(const_sens_map(y.data() + base_size), gh, qh, qn, mt);
       for (int c = 0; c <= nd; ++c) out.switching_jacobian(static_cast<Eigen::Index>(arc), c) = ds(c < nd ? c : 6);
     }
     const double t_switch_s = switch_times_s[arc];

@@ -123,27 +123,39 @@ int switching_grid_points(const transfer_problem& problem) {
   return std::max(4000, static_cast<int>(std::ceil(10000 * revolutions)));
 }
 
+// c S(t) of `unknowns` at constant mass and lambda_m = lambda_m0: the mass and
+// mass-costate terms of c S change by ~1e-7 over a transfer and cancel in dS/dt on a
+// burn (model.md sec. 4), so this is the exact c S to that order, and cheap.
+class constant_mass_switching {
+ public:
+  constant_mass_switching(const shooting_problem& shooting, const vecx& unknowns)
+      : m_shooting(shooting), m_costates(shooting.costates_from_unknowns(unknowns)) {}
+  double operator()(double t) const {
+    const transfer_problem& problem = m_shooting.problem();
+    return problem.exhaust_velocity_mps *
+           m_shooting.switching_function(m_costates, t, problem.mass_kg, m_costates.lambda_m0);
+  }
+
+ private:
+  const shooting_problem& m_shooting;
+  shooting_costates m_costates;
+};
+
 }  // namespace
 
 double peak_switching(const shooting_problem& shooting, const vecx& unknowns) {
   const transfer_problem& problem = shooting.problem();
-  const shooting_costates costates = shooting.costates_from_unknowns(unknowns);
+  const constant_mass_switching cs(shooting, unknowns);
   const int points = switching_grid_points(problem);
   double peak = -INFINITY;
-  for (int i = 0; i <= points; ++i)
-    peak = std::max(peak, problem.exhaust_velocity_mps * shooting.switching_function(costates, problem.duration_s * i / points,
-                                                                                      problem.mass_kg, costates.lambda_m0));
+  for (int i = 0; i <= points; ++i) peak = std::max(peak, cs(problem.duration_s * i / points));
   return peak;
 }
 
 burn_structure structure_of_smoothed(const shooting_problem& shooting, const vecx& unknowns, double width) {
   const transfer_problem& problem = shooting.problem();
-  const shooting_costates costates = shooting.costates_from_unknowns(unknowns);
   const double tf = problem.duration_s;
-  const double c = problem.exhaust_velocity_mps;
-  // c S at constant mass and lambda_m = lambda_m0: the mass and mass-costate terms of
-  // c S change by ~1e-7 over a transfer and cancel in dS/dt on a burn (model.md sec. 4).
-  auto cs = [&](double t) { return c * shooting.switching_function(costates, t, problem.mass_kg, costates.lambda_m0); };
+  const constant_mass_switching cs(shooting, unknowns);
   auto minus_cs = [&](double t) { return -cs(t); };
   auto on_level = [&](double t) { return 1.0 / (1.0 + std::exp(-cs(t) / width)); };
   auto off_level = [&](double t) { return 1.0 - on_level(t); };
@@ -180,10 +192,8 @@ burn_structure structure_of_smoothed(const shooting_problem& shooting, const vec
 burn_structure insert_violated_arcs(const shooting_problem& shooting, const vecx& unknowns,
                                     const burn_structure& structure) {
   const transfer_problem& problem = shooting.problem();
-  const shooting_costates costates = shooting.costates_from_unknowns(unknowns);
   const double tf = problem.duration_s;
-  const double c = problem.exhaust_velocity_mps;
-  auto cs = [&](double t) { return c * shooting.switching_function(costates, t, problem.mass_kg, costates.lambda_m0); };
+  const constant_mass_switching cs(shooting, unknowns);
   const std::vector<arc> burns = burns_of_structure(structure, tf);
   std::vector<arc> coasts;
   double t = 0;

@@ -49,22 +49,35 @@ struct exact_attempt {
   bool converged() const { return newton.status == newton_status::converged; }
 };
 
-exact_attempt run_shooting(const shooting_problem& shooting, const solver_options& options,
-                           const shooting_costates& start, const newton_settings& settings,
-                           bool levenberg = false) {
+// One tolerance per residual of the shooting: position_tolerance_m for the ROE, then
+// mass_costate_tolerance for lambda_m(tf) - 1.
+vecx shooting_tolerances(const shooting_problem& shooting, const solver_options& options) {
   const int k = shooting.unknown_count();
   vecx tolerances = vecx::Constant(k, options.position_tolerance_m);
   tolerances(k - 1) = options.mass_costate_tolerance;
+  return tolerances;
+}
+
+newton_evaluation as_newton_evaluation(const shooting_evaluation& ev) {
+  newton_evaluation e;
+  e.ok = ev.ok;
+  e.error = ev.error;
+  e.residual = ev.residual;
+  e.jacobian = ev.jacobian;
+  return e;
+}
+
+exact_attempt run_shooting(const shooting_problem& shooting, const solver_options& options,
+                           const shooting_costates& start, const newton_settings& settings,
+                           bool levenberg = false) {
+  const vecx tolerances = shooting_tolerances(shooting, options);
   const bool finite_difference = options.jacobian == jacobian_method::finite_difference;
   vecx latest_unknowns;
   shooting_evaluation latest;
   auto function = [&](const vecx& u, bool with_jacobian) {
-    newton_evaluation e;
     auto ev = shooting.evaluate(u, with_jacobian && !finite_difference);
-    e.ok = ev.ok;
-    e.error = ev.error;
-    e.residual = ev.residual;
-    if (ev.ok && with_jacobian) e.jacobian = finite_difference ? shooting.finite_difference_jacobian(u) : ev.jacobian;
+    newton_evaluation e = as_newton_evaluation(ev);
+    if (ev.ok && with_jacobian && finite_difference) e.jacobian = shooting.finite_difference_jacobian(u);
     latest_unknowns = u;
     latest = std::move(ev);
     return e;
@@ -265,32 +278,84 @@ exact_search search_exact(const transfer_problem& problem, const solver_options&
   return s;
 }
 
+// The exact answer from a burn structure: the multiple-arc Newton with that structure,
+// then the exact single shooting from its costates. If that fails, S has the wrong sign
+// inside some arc of the multiple-arc solution (a dip below zero inside a burn, a hump
+// above it inside a coast), and two active-set corrections are tried from it: the
+// structure read off it exactly (no smoothing), re-read from each corrected solution at
+// most twice, and its own structure with a short arc inserted at each worst violation.
+// Measured: D - D_free = 75 m at 148 Tmin, where the smoothed solutions down to width
+// 1e-8 show one burn at each end and the optimum has a 3-s coast inside each, is solved
+// by the first at the first level (0.02 s instead of 4.9 s); a 1.9-revolution case at
+// 578 Tmin, whose two-burn solution has S > 0 over 3400 s of its coast, by the second.
+std::optional<exact_attempt> solve_structure(const shooting_problem& shooting, const solver_options& options,
+                                             const vecx& unknowns, const burn_structure& structure,
+                                             int& iterations) {
+  const vecx tolerances = shooting_tolerances(shooting, options);
+  // c S(t_i) to 1e-14 (of |q| ~ 1): the switch times to 1e-14 / |dcS/dt|, 1e-5 s at the
+  // flattest switch measured (1e-9 per s), which moves the target by 4e-8 m.
+  const double switching_tolerance = 1e-14;
+  newton_settings settings = newton_from(options);
+  settings.max_bisections = std::max(options.max_bisections, 20);
+  settings.max_iterations = 20;
+  settings.least_squares_if_singular = true;
+  // The multiple-arc Jacobian costs 2 propagations a switch (its time columns): a
+  // structure of more than 40 switches (S chattering about zero over a long flat
+  // stretch) is not solved, first or as a correction. Measured: one random
+  // 2.1-revolution 3D case spent 500 s, mostly in corrections read off solutions whose
+  // S chatters (their exact propagations then exceed 500 switches), and failed anyway.
+  constexpr std::size_t max_switches = 40;
+  auto solvable = [](const burn_structure& b) { return !b.empty() && b.switch_times_s.size() <= max_switches; };
+  auto same_shape = [](const burn_structure& a, const burn_structure& b) {
+    return a.on_at_start == b.on_at_start && a.switch_times_s.size() == b.switch_times_s.size();
+  };
+  // The multiple-arc solve from `start` with `arcs`, then the exact shooting if it converged.
+  auto attempt = [&](const vecx& start, const burn_structure& arcs, multi_arc_outcome& solved) {
+    solved = solve_multi_arc(shooting, start, arcs, tolerances, switching_tolerance, settings);
+    iterations += solved.newton.iterations;
+    if (!solved.converged()) return std::optional<exact_attempt>{};
+    exact_attempt exact = run_shooting(shooting, options, shooting.costates_from_unknowns(solved.unknowns),
+                                       newton_from(options));
+    iterations += exact.newton.iterations;
+    return exact.converged() ? std::optional<exact_attempt>(std::move(exact)) : std::nullopt;
+  };
+
+  if (!solvable(structure)) return std::nullopt;
+  multi_arc_outcome first;
+  if (auto exact = attempt(unknowns, structure, first)) return exact;
+  if (!first.converged()) return std::nullopt;
+  multi_arc_outcome current = first;
+  for (int correction = 0; correction < 2; ++correction) {
+    const burn_structure corrected = structure_of_smoothed(shooting, current.unknowns, 1e-300);
+    if (!solvable(corrected) || same_shape(corrected, current.structure)) break;
+    const vecx from = current.unknowns;
+    if (auto exact = attempt(from, corrected, current)) return exact;
+    if (!current.converged()) break;
+  }
+  const burn_structure inserted = insert_violated_arcs(shooting, first.unknowns, first.structure);
+  if (!solvable(inserted) || same_shape(inserted, first.structure)) return std::nullopt;
+  multi_arc_outcome unused;
+  return attempt(first.unknowns, inserted, unused);
+}
+
 // The smoothing homotopy (solve/multi_arc.hpp), the rescue of a cold start whose exact
 // Newton found no basin: the throttle sigma(c S / width) replaces the bang-bang control,
 // and the smoothed problem is solved by damped Newton from width 1e-2 down, 10x per
 // level (the factor's square root after a failure, back towards 10x after a success).
-// At each level the burn structure the smoothed solution points to is solved by the
-// multiple-arc Newton, and the exact single shooting starts from that; the first exact
-// convergence is the answer, verified as any other. Measured: the failed points of
-// sweeps/rephasing-map.yaml went from 22 to 0 (the run 11.5 s before, 10.9 s after, on
-// 2 threads), those of sweeps/overnight-map.yaml from 171 to 0 (108 s before, 58 s
-// after: failing points had cost more than rescued ones do); da = -170 m, D = 3200 m
-// (2526 Tmin, burns of 0.4 and 0.8 s at either end): 10 levels, 0.2 s.
+// At each level the burn structure the smoothed solution points to is solved by
+// solve_structure; the first exact convergence is the answer, verified as any other.
+// Measured: the failed points of sweeps/rephasing-map.yaml went from 22 to 0 (the run
+// 11.5 s before, 10.9 s after, on 2 threads), those of sweeps/overnight-map.yaml from
+// 171 to 0 (108 s before, 58 s after: failing points had cost more than rescued ones
+// do); da = -170 m, D = 3200 m (2526 Tmin, burns of 0.4 and 0.8 s at either end):
+// 10 levels, 0.2 s.
 std::optional<exact_attempt> smoothing_rescue(const shooting_problem& shooting, const solver_options& options,
                                               const shooting_costates& start, int& iterations) {
   const int k = shooting.unknown_count();
-  vecx tolerances = vecx::Constant(k, options.position_tolerance_m);
-  tolerances(k - 1) = options.mass_costate_tolerance;
-  // c S(t_i) to 1e-14 (of |q| ~ 1): the switch times to 1e-14 / |dcS/dt|, 1e-5 s at the
-  // flattest switch measured (1e-9 per s), which moves the target by 4e-8 m.
-  const double switching_tolerance = 1e-14;
+  const vecx tolerances = shooting_tolerances(shooting, options);
   newton_settings smoothed = newton_from(options);
   smoothed.max_bisections = std::max(options.max_bisections, 10);
   smoothed.least_squares_if_singular = true;
-  newton_settings multi_arc = newton_from(options);
-  multi_arc.max_bisections = std::max(options.max_bisections, 20);
-  multi_arc.max_iterations = 20;
-  multi_arc.least_squares_if_singular = true;
   vecx unknowns = shooting.unknowns_from_costates(start);
   double width = 1e-2, factor = 0.1;
   double solved_width = 0;  // of `unknowns`, once a level has converged
@@ -309,13 +374,7 @@ std::optional<exact_attempt> smoothing_rescue(const shooting_problem& shooting, 
         level_start.head(k - 1) *= (lambda_m0 + peak * width / solved_width) / (lambda_m0 + peak);
     }
     auto function = [&](const vecx& u, bool with_jacobian) {
-      newton_evaluation e;
-      auto ev = shooting.evaluate_smoothed(u, width, with_jacobian);
-      e.ok = ev.ok;
-      e.error = ev.error;
-      e.residual = ev.residual;
-      e.jacobian = ev.jacobian;
-      return e;
+      return as_newton_evaluation(shooting.evaluate_smoothed(u, width, with_jacobian));
     };
     const newton_outcome level_solution = damped_newton(function, level_start, tolerances, smoothed);
     iterations += level_solution.iterations;
@@ -328,59 +387,9 @@ std::optional<exact_attempt> smoothing_rescue(const shooting_problem& shooting, 
     }
     unknowns = level_solution.unknowns;
     solved_width = width;
-    burn_structure structure = structure_of_smoothed(shooting, unknowns, width);
-    // The multiple-arc Jacobian costs 2 propagations a switch (its time columns): a
-    // structure of more than 40 switches (S chattering about zero over a long flat
-    // stretch) is not solved, here or as a correction below. Measured: one random
-    // 2.1-revolution 3D case spent 500 s, mostly in corrections read off solutions whose
-    // S chatters (their exact propagations then exceed 500 switches), and failed anyway.
-    constexpr std::size_t max_switches = 40;
-    auto solvable = [&](const burn_structure& b) { return !b.empty() && b.switch_times_s.size() <= max_switches; };
-    if (solvable(structure)) {
-      multi_arc_outcome arcs = solve_multi_arc(shooting, unknowns, structure, tolerances, switching_tolerance, multi_arc);
-      iterations += arcs.newton.iterations;
-      // The exact single shooting from the multiple-arc solution. If it fails, S has the
-      // wrong sign inside some arc of that solution (a dip below zero inside a burn, a
-      // hump above it inside a coast), and two active-set corrections are tried from it:
-      // the structure read off it exactly (no smoothing), and its own structure with a
-      // short arc inserted at each worst violation. Measured: D - D_free = 75 m at 148
-      // Tmin, where the smoothed solutions down to width 1e-8 show one burn at each end
-      // and the optimum has a 3-s coast inside each, is solved by the first at the first
-      // level (0.02 s instead of 4.9 s); a 1.9-revolution case at 578 Tmin, whose
-      // two-burn solution has S > 0 over 3400 s of its coast, by the second.
-      auto exact_from = [&](const multi_arc_outcome& solved) -> std::optional<exact_attempt> {
-        exact_attempt exact = run_shooting(shooting, options, shooting.costates_from_unknowns(solved.unknowns),
-                                           newton_from(options));
-        iterations += exact.newton.iterations;
-        if (exact.converged()) return exact;
-        return std::nullopt;
-      };
-      auto same_shape = [](const burn_structure& a, const burn_structure& b) {
-        return a.on_at_start == b.on_at_start && a.switch_times_s.size() == b.switch_times_s.size();
-      };
-      if (arcs.converged()) {
-        if (auto exact = exact_from(arcs)) return exact;
-        // The exact structure, re-read from each corrected solution, at most twice.
-        multi_arc_outcome current = arcs;
-        for (int correction = 0; correction < 2; ++correction) {
-          const burn_structure corrected = structure_of_smoothed(shooting, current.unknowns, 1e-300);
-          if (!solvable(corrected) || same_shape(corrected, current.structure)) break;
-          current = solve_multi_arc(shooting, current.unknowns, corrected, tolerances, switching_tolerance, multi_arc);
-          iterations += current.newton.iterations;
-          if (!current.converged()) break;
-          if (auto exact = exact_from(current)) return exact;
-        }
-        // Short arcs inserted at the worst violations of the first solution.
-        const burn_structure inserted = insert_violated_arcs(shooting, arcs.unknowns, arcs.structure);
-        if (solvable(inserted) && !same_shape(inserted, arcs.structure)) {
-          const multi_arc_outcome again =
-              solve_multi_arc(shooting, arcs.unknowns, inserted, tolerances, switching_tolerance, multi_arc);
-          iterations += again.newton.iterations;
-          if (again.converged())
-            if (auto exact = exact_from(again)) return exact;
-        }
-      }
-    }
+    if (auto exact = solve_structure(shooting, options, unknowns, structure_of_smoothed(shooting, unknowns, width),
+                                     iterations))
+      return exact;
     factor = std::max(factor * factor, 0.1);
     width *= factor;
   }

@@ -85,8 +85,7 @@ std::vector<std::int64_t> sweep_runner::seeds_needed() {
   prepare();
   std::vector<std::int64_t> ids;
   for (std::int64_t id = 0; id < m_plan.grid().size(); ++id) {
-    const auto& point = m_points[static_cast<std::size_t>(id)];
-    if (point.state == node::known && point.usable && point.open > 0) ids.push_back(id);
+    if (is_seed(m_points[static_cast<std::size_t>(id)])) ids.push_back(id);
   }
   return ids;
 }
@@ -114,12 +113,10 @@ run_outcome sweep_runner::run(const runner_callbacks& callbacks, const runner_op
   // Hold exactly the costates of the open usable points; the known ones among them
   // are the seeds.
   for (auto it = m_guess.begin(); it != m_guess.end();) {
-    const auto& point = m_points[static_cast<std::size_t>(it->first)];
-    it = point.usable && point.open > 0 ? std::next(it) : m_guess.erase(it);
+    it = holds_costates(m_points[static_cast<std::size_t>(it->first)]) ? std::next(it) : m_guess.erase(it);
   }
   for (std::int64_t id = 0; id < m_plan.grid().size(); ++id) {
-    const auto& point = m_points[static_cast<std::size_t>(id)];
-    if (point.state == node::known && point.usable && point.open > 0 && m_guess.count(id) == 0)
+    if (is_seed(m_points[static_cast<std::size_t>(id)]) && m_guess.count(id) == 0)
       throw std::logic_error("sweep runner: no seed for known point " + std::to_string(id) +
                              " (add_seed every id of seeds_needed())");
   }

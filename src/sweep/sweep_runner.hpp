@@ -86,6 +86,10 @@ class sweep_runner {
     // plus 1.
     std::uint8_t open = 0;
   };
+  // Whose costates may still be read (usable and open), and the known ones among them:
+  // the seeds a resumed run must be given.
+  static bool holds_costates(const point_state& p) { return p.usable && p.open > 0; }
+  static bool is_seed(const point_state& p) { return p.state == node::known && holds_costates(p); }
   // Marks what this run solves and counts `open`; idempotent.
   void prepare();
   // One reason fewer for `id` to stay open; a point that closes frees its costates and
