@@ -385,7 +385,8 @@ shooting_evaluation shooting_problem::evaluate_impl(const vecx& unknowns, const 
     int nchecks = 0;
     const double h = (t1 - t0) / quarters;
     const double w_norm = sm.w.norm();
-    double prev_s = t0 == tau_arc_start ? 0.0 : switching_at(t0);
+    const double s_start = t0 == tau_arc_start ? 0.0 : switching_at(t0);  // S = 0 at a switch
+    double prev_s = s_start;
     double prev_g, prev_speed;
     sm.primer_growth_and_speed(t0, prev_g, prev_speed);
     for (int k = 1; k <= quarters; ++k) {
@@ -429,7 +430,7 @@ shooting_evaluation shooting_problem::evaluate_impl(const vecx& unknowns, const 
       if (!consistent(sk, on)) {
         // Root between the last consistent point and tk. t0 counts as consistent: it is
         // either inside the current arc or the switch that started it (S = 0 there).
-        if (!have_lo_value) s_lo = (t0 == tau_arc_start) ? 0.0 : switching_at(t0);
+        if (!have_lo_value) s_lo = s_start;
         if (s_lo == 0.0 || !consistent(s_lo, on)) {
           // S starts at zero: the root is the arc start itself only if S leaves with the
           // wrong sign at once, which cannot happen after a proper switch; bracket on t0.
