@@ -70,6 +70,8 @@ add_executable(roeopt_bench_solve tests/bench/solve_bench.cpp)
 target_link_libraries(roeopt_bench_solve PRIVATE roeopt_lib)
 add_executable(roeopt_bench_random tests/bench/random_bench.cpp)
 target_link_libraries(roeopt_bench_random PRIVATE roeopt_lib)
+add_executable(roeopt_bench_truth tests/bench/truth_bench.cpp)
+target_link_libraries(roeopt_bench_truth PRIVATE roeopt_lib)
 
 # End-to-end script tests: a real single-node SLURM (skipped, exit 77, where it cannot
 # start) and the plotting scripts on small result files.
