@@ -147,7 +147,10 @@ TEST_CASE("an orbit reaching the Earth stops with a status, not a crash", "[nume
   const double m_hit = e_hit - 0.1 * std::sin(e_hit);
   const double t_hit = (m_hit - pi) / std::sqrt(constants::mu_earth / std::pow(6500e3, 3));
   INFO(r.message);
-  CHECK(r.message.find(std::to_string(static_cast<int>(t_hit)).substr(0, 3)) != std::string::npos);
+  const std::size_t at = r.message.find("t = ");
+  REQUIRE(at != std::string::npos);
+  // Located by bisection within the step: the integration error (sub-millisecond) only.
+  CHECK(std::stod(r.message.substr(at + 4)) == Approx(t_hit).margin(1e-3));
 }
 
 TEST_CASE("step budget and bad inputs", "[unit][truth]") {

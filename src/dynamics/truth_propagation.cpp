@@ -189,6 +189,7 @@ truth_result fly_truth(const keplerian_elements& chief_mean, const vec6& roe_ini
   double tau = 0.0, t_s = 0.0;
   double dt_free = 1e-2;  // first trial step [1/n]; the controller adapts it at once
   std::size_t next_switch = 0, next_sample = 0;
+  int rejected = 0;
   bool on = thrust.on_at_start;
   const auto& samples = settings.sample_times_s;
 
@@ -214,6 +215,9 @@ truth_result fly_truth(const keplerian_elements& chief_mean, const vec6& roe_ini
         if (controlled.try_step(sys, x, t_try, dt) != odeint::success) {
           dt_free = dt;  // reduced by the controller
           if (!(dt_free > 1e-12)) throw flight_error{"step size underflow at t = " + num(tau / n) + " s"};
+          if (++rejected > settings.max_steps)
+            throw flight_error{"step budget exhausted: " + std::to_string(rejected) + " rejected steps by t = " +
+                               num(tau / n) + " s"};
           continue;
         }
         const double tau_prev = tau;

@@ -49,7 +49,8 @@ struct truth_settings {
   // per component |err| < abs_tol + rel_tol |x|; both > 0.
   double rel_tol = 1e-12, abs_tol = 1e-12;
   std::vector<double> sample_times_s;  // [s], non-decreasing, within [0, tf]
-  // Accepted-step budget (bounded time): a 15-revolution flight takes ~2e3 steps at 1e-12.
+  // Step budget (bounded time), for accepted and, separately, rejected steps: a
+  // 15-revolution flight takes ~850 accepted steps at 1e-12.
   int max_steps = 200000;
 };
 
