@@ -120,7 +120,7 @@ TEST_CASE("a short tangential burn changes a by (2/n)(T/m) dt; the mass falls by
       to_elements(r.samples[1].deputy).semi_major_axis_m - to_elements(r.samples[0].deputy).semi_major_axis_m;
   const double gauss = 2.0 / n_thesis * thrust / m0 * dt;  // 163 m
   // Relative 1e-4: the burn's own e ~ 2 dv / v ~ 4e-5 enters da/dt at first order, the mass
-  // at 2.5e-5 (T dt / (c m0)); measured agreement ~2e-5.
+  // at 2.5e-5 (T dt / (c m0)); measured agreement 3.4e-5.
   CHECK(da == Approx(gauss).epsilon(1e-4));
   // The chief does not thrust; X_a at tf is the deputy's da (two-body: a constant after the burn).
   CHECK(r.final_roe_m(roe_a) == Approx(da).epsilon(1e-9));
@@ -237,7 +237,7 @@ TEST_CASE("two-body truth vs the linear Keplerian model: the miss is second orde
     for (int j : {roe_a, roe_ex, roe_ey, roe_ix, roe_iy}) CHECK(std::abs(diff(j)) < 1e-4);
   }
   UNSCOPED_INFO("miss " << miss[0] << " m, half ROE " << miss[1] << " m");
-  CHECK(miss[0] > 0.5);                                   // 0.78 m at X_a = 500 m
+  CHECK(miss[0] > 0.5);                                   // 0.827 m at X_a = 500 m, 0.207 m at 250 m (ratio 3.9999)
   CHECK(miss[0] / miss[1] == Approx(4.0).epsilon(1e-3));  // third order: da ~ 7e-5
 }
 
