@@ -57,8 +57,8 @@ struct truth_settings {
 struct truth_result {
   bool ok = false;
   std::string message;  // why !ok: impact on the Earth, integrator failure, step budget
-  vec6 final_roe_m =
-      vec6::Constant(NAN);            // X at tf [m]: osculating = mean for two_body; osculating_to_mean of both for j2
+  // X at tf [m]: osculating = mean for two_body; osculating_to_mean of both spacecraft for j2.
+  vec6 final_roe_m = vec6::Constant(NAN);
   double final_mass_kg = NAN;         // [kg]
   double delta_v_mps = NAN;           // c ln(m0 / mf) [m/s] (0 without thrust)
   std::vector<truth_sample> samples;  // at settings.sample_times_s, in order (those reached when !ok)
