@@ -5,7 +5,7 @@
 #include <boost/numeric/odeint.hpp>
 
 #include "core/constants.hpp"
-#include "dynamics/roe_model.hpp"
+#include "dynamics/keplerian_model.hpp"
 
 using namespace roeopt;
 
@@ -20,7 +20,7 @@ TEST_CASE("mean motion is sqrt(mu/a^3) (model.md fix of the thesis's typo)", "[n
 }
 
 TEST_CASE("Phi(t, s) matches integration of dX/dt = A X", "[numeric][dynamics]") {
-  const roe_model model(chief);
+  const keplerian_model model(chief);
   const mat6 a = model.state_matrix();
   using state = std::array<double, 36>;
   state y{};
@@ -43,7 +43,7 @@ TEST_CASE("Phi(t, s) matches integration of dX/dt = A X", "[numeric][dynamics]")
 }
 
 TEST_CASE("state response to a control matches integration of A X + B u", "[numeric][dynamics]") {
-  const roe_model model(chief);
+  const keplerian_model model(chief);
   const double tf = 7000.0;
   const vec3 u{1e-5, -2e-5, 3e-5};  // constant RTN acceleration [m/s^2]
   using state = std::array<double, 6>;
@@ -69,7 +69,7 @@ TEST_CASE("state response to a control matches integration of A X + B u", "[nume
 }
 
 TEST_CASE("primer map is B^T lambda(t) with the closed-form costates, and its rate matches", "[numeric][dynamics]") {
-  const roe_model model(chief);
+  const keplerian_model model(chief);
   vec6 lambda0;
   lambda0 << 1.0, -0.5, 0.3, 0.7, -0.2, 0.4;
   const double n = model.mean_motion();
@@ -88,7 +88,7 @@ TEST_CASE("primer map is B^T lambda(t) with the closed-form costates, and its ra
 }
 
 TEST_CASE("Hill position of a pure along-track offset and of a da offset", "[unit][dynamics]") {
-  const roe_model model(chief_orbit::from_semi_major_axis(7000e3, 0.0));
+  const keplerian_model model(chief_orbit::from_semi_major_axis(7000e3, 0.0));
   vec6 x = vec6::Zero();
   x(roe_l) = 1000;
   CHECK(model.hill_position(x, 500.0).isApprox(vec3(0, 1000, 0)));

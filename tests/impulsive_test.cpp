@@ -12,7 +12,7 @@
 #include <sstream>
 
 #include "core/constants.hpp"
-#include "dynamics/roe_model.hpp"
+#include "dynamics/keplerian_model.hpp"
 #include "solve/impulsive.hpp"
 
 using namespace roeopt;
@@ -50,7 +50,7 @@ std::vector<double> schema1_times(const transfer_problem& p) {
 // sum_k M(t_k) dv_k - d, with M from the dynamics layer (independent of the solver's
 // own scaled closed form).
 vec6 end_point_error(const transfer_problem& p, const impulsive_result& r) {
-  const roe_model model(p.chief);
+  const keplerian_model model(p.chief);
   vec6 x = -p.required_change();
   for (const auto& imp : r.impulses) x += model.final_influence(imp.time_s, p.duration_s) * imp.dv_rtn_mps;
   return x;
@@ -77,7 +77,7 @@ void check_optimality(const transfer_problem& p, const impulsive_result& r) {
     // Impulses sit where the primer bound is tight (Lawden) ...
     CHECK(impulsive_primer_norm(p, r.nu, imp.time_s) == Approx(1.0).margin(1e-10));
     // ... and point along M^T nu.
-    const roe_model model(p.chief);
+    const keplerian_model model(p.chief);
     vec3 primer = model.final_influence(imp.time_s, p.duration_s).transpose() * r.nu;
     if (p.planar()) primer(2) = 0;
     CHECK((imp.dv_rtn_mps - imp.dv_mps * primer).norm() <= 1e-9 * imp.dv_mps);
@@ -111,7 +111,7 @@ TEST_CASE("impulsive: the primer is |M(t)^T nu| of the dynamics layer", "[numeri
   for (int dim : {4, 6}) {
     transfer_problem p = case_b(dim);
     p.chief.theta0_rad = 0.7;
-    const roe_model model(p.chief);
+    const keplerian_model model(p.chief);
     for (int k = 0; k < 20; ++k) {
       vec6 nu;
       for (int i = 0; i < 6; ++i) nu(i) = normal(rng);

@@ -801,7 +801,7 @@ TEST_CASE("sweep CLI: smoke sweep has the free-drift and infeasible rows", "[cli
   if (fs::exists("/usr/bin/python3") && std::system("/usr/bin/python3 -c 'import h5py' 2>/dev/null") == 0) {
     const std::string script = "/usr/bin/python3 -c \"import h5py; f = h5py.File('" + out.string() +
                                "'); p = f['points']; assert p['delta_v_mps'].attrs['units'] == 'm/s'; "
-                               "assert p['lambda0'].shape == (6, 6); assert f.attrs['schema_version'] == 1; "
+                               "assert p['lambda0'].shape == (6, 6); assert f.attrs['schema_version'] == 2; "
                                "assert list(f['axes']) == ['delta_a_m', 'delta_dlambda_m']\"";
     REQUIRE(std::system(script.c_str()) == 0);
   } else {

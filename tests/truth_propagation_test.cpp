@@ -12,7 +12,7 @@
 #include "core/constants.hpp"
 #include "dynamics/j2_gravity.hpp"
 #include "dynamics/mean_osculating.hpp"
-#include "dynamics/roe_model.hpp"
+#include "dynamics/keplerian_model.hpp"
 
 using namespace roeopt;
 using constants::deg;
@@ -220,7 +220,7 @@ TEST_CASE("two-body truth vs the linear Keplerian model: the miss is second orde
   // a miss a n tf (15/8) da^2 + O(da^3): halving X0 divides it by 4 (plus 3rd order, da ~ 1e-4).
   const double theta0 = 0.3;
   const keplerian_elements chief{7121e3, 0.0, 80.0 * deg, 0.0, 0.0, theta0};
-  const roe_model model(chief_orbit::from_semi_major_axis(7121e3, theta0));
+  const keplerian_model model(chief_orbit::from_semi_major_axis(7121e3, theta0));
   const vec6 x0 = (vec6() << 500, -2000, 400, -300, 200, 300).finished();
   const double tf = 2.0 * period;
   double miss[2];

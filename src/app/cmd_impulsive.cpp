@@ -129,7 +129,7 @@ int run_impulsive(const impulsive_args& args) {
     // The thesis quotes impulse positions as the chief's argument of latitude u:
     // t = (u - theta0) / n (thesis Table 4, theta0 = 0).
     for (double u : args.arg_latitudes_rad)
-      times.push_back((u - problem.chief.theta0_rad) / problem.chief.mean_motion_rad_s);
+      times.push_back((u - problem.chief.theta0_rad) / problem.planner()->arg_latitude_rate());
     const bool fixed = !times.empty();
     impulsive_result optimum;
     impulsive_result result;

@@ -9,6 +9,7 @@
 #include "io/json_report.hpp"
 #include "io/solution_file.hpp"
 #include "solve/solver.hpp"
+#include "solve/truth_check.hpp"
 
 namespace roeopt::app {
 
@@ -22,6 +23,8 @@ struct solve_arguments {
   std::vector<std::string> overrides;
   std::string out_path;
   std::string guess_path;
+  std::string truth_model;  // --truth two-body|j2 (overrides the config's truth.model)
+  bool refine = false;      // --refine
   bool json = false;
 };
 
@@ -38,8 +41,14 @@ int run_solve(const solve_arguments& args) {
   // Everything the user can get wrong is checked before anything is solved or written.
   case_config config;
   try {
-    config = load_case_config(args.case_path, args.overrides);
+    // --truth and --refine are the config's truth.model and truth.refine, set after the
+    // --set overrides: the decoder validates them and names the key.
+    std::vector<std::string> overrides = args.overrides;
+    if (!args.truth_model.empty()) overrides.push_back("truth.model=" + args.truth_model);
+    if (args.refine) overrides.push_back("truth.refine=true");
+    config = load_case_config(args.case_path, overrides);
     if (!args.guess_path.empty()) config.guess = read_guess_json(args.guess_path);
+    if (!args.out_path.empty()) config.truth.samples = config.output.trajectory_samples;
   } catch (const config_error& error) {
     std::cerr << "roeopt solve: bad config: " << error.what() << "\n";
     return exit_bad_config;
@@ -47,7 +56,7 @@ int run_solve(const solve_arguments& args) {
 
   solve_result result;
   try {
-    result = solve(config.problem, config.solver, config.guess);
+    result = solve_with_truth(config.problem, config.solver, config.guess, config.truth);
   } catch (const std::invalid_argument& error) {
     // The config decoder should have caught this; report it as a config problem all the same.
     std::cerr << "roeopt solve: bad config: " << config.source_name << ": " << error.what() << "\n";
@@ -57,6 +66,7 @@ int run_solve(const solve_arguments& args) {
     return exit_internal_error;
   }
 
+  for (const auto& warning : result.warnings) std::cerr << "roeopt solve: warning: " << warning << "\n";
   int code = exit_code(result.status);
   if (!args.out_path.empty()) {
     try {
@@ -95,6 +105,10 @@ command_runner register_solve(CLI::App& app) {
       ->allow_extra_args(false)
       ->type_size(1);
   sub->add_option("--guess-from", args->guess_path, "start from the costates of a previous --json output");
+  sub->add_option("--truth", args->truth_model,
+                  "fly the answer in nonlinear dynamics: two-body or j2 (model.md sec. 9); adds `truth` to the output");
+  sub->add_flag("--refine", args->refine,
+                "re-plan with a shifted target until the truth miss is within truth.tolerance_m (needs --truth)");
   return [args] { return run_solve(*args); };
 }
 

@@ -21,6 +21,7 @@
 #include "sweep/parallel.hpp"
 #include "sweep/sweep_grid.hpp"
 #include "sweep/sweep_runner.hpp"
+#include "solve/truth_check.hpp"
 
 namespace roeopt::app {
 
@@ -329,7 +330,7 @@ int run_sweep(const sweep_options& opt) {
   sweep::runner_callbacks callbacks;
   callbacks.solve = [&expander](std::int64_t id, const std::optional<costate_guess>& guess) {
     const auto config = expander->point_config(id);  // validated above
-    return solve(config.problem, config.solver, guess);
+    return solve_with_truth(config.problem, config.solver, guess, config.truth);
   };
   callbacks.record = [&](const sweep::point_row& row) { journal->append(row); };
   callbacks.progress = [&](const sweep::run_counts& counts) { progress.update(counts); };

@@ -16,7 +16,7 @@ namespace roeopt {
 const char* to_string(truth_model model) {
   switch (model) {
     case truth_model::two_body:
-      return "two_body";
+      return "two-body";  // the CLI's and the config's spelling (issue 9: --truth two-body|j2)
     case truth_model::j2:
       return "j2";
   }
@@ -24,7 +24,7 @@ const char* to_string(truth_model model) {
 }
 
 std::optional<truth_model> truth_model_from_string(const std::string& name) {
-  if (name == "two_body") return truth_model::two_body;
+  if (name == "two-body" || name == "two_body") return truth_model::two_body;  // both spellings read
   if (name == "j2") return truth_model::j2;
   return std::nullopt;
 }

@@ -42,7 +42,7 @@ std::string format_number(double value) {
 
 // ---------------------------------------------------------------- schema
 
-enum class value_kind { number, integer, number_list, word };
+enum class value_kind { number, integer, number_list, word, boolean };
 
 struct key_spec {
   const char* name;
@@ -53,6 +53,7 @@ struct section_spec {
   const char* name;
   bool required;
   std::vector<key_spec> keys;
+  bool scalar = false;  // a top-level scalar (`model: j2`), not a map of keys
 };
 
 // Every key a config may hold (issue 2 contract). solver: mirrors solver_options field
@@ -101,6 +102,13 @@ const std::vector<section_spec>& schema() {
         {"accept_optimality_gap", value_kind::number},
         {"verification_grid_per_rev", value_kind::integer}}},
       {"output", false, {{"trajectory_samples", value_kind::integer}}},
+      {"model", false, {}, true},
+      {"truth",
+       false,
+       {{"model", value_kind::word},
+        {"refine", value_kind::boolean},
+        {"tolerance_m", value_kind::number},
+        {"max_rounds", value_kind::integer}}},
       {"guess",
        false,
        {{"lambda0", value_kind::number_list},
@@ -323,6 +331,22 @@ class decoder {
     return has_first;
   }
 
+  // A truth flight needs the deputy's elements from the chief's and the ROE (model.md
+  // sec. 9): diy = a dOmega sin i is singular for an equatorial chief, so a 3D case there
+  // is refused rather than flown with NaNs.
+  void check_truth_domain(const case_config& config, const YAML::Node& anchor) const {
+    const transfer_problem& p = config.problem;
+    if (!p.planar() && std::sin(p.chief.inclination_rad) < 1e-9)
+      m_doc.fail("truth", anchor,
+                 "a 3D case on an equatorial chief (i = 0 or 180 deg) cannot be flown: the ROE's diy = a dOmega sin i "
+                 "is singular there; use an inclined chief or a planar case");
+    // The mean/osculating map of a J2 flight (model.md sec. 11) is singular there too.
+    if (config.truth.model == truth_model::j2 && std::sin(p.chief.inclination_rad) < 1e-6)
+      m_doc.fail("truth.model", anchor,
+                 "j2 truth on an equatorial chief (i = 0 or 180 deg): the mean/osculating map is singular there; "
+                 "use two-body truth or an inclined chief");
+  }
+
   const document_state& m_doc;
 };
 
@@ -414,9 +438,14 @@ case_config decoder::decode() const {
          << "  raan_deg: " << format_number(record.raan_deg) << "\n"
          << "  arg_perigee_deg: " << format_number(record.arg_perigee_deg) << "\n"
          << "  mean_anomaly_deg: " << format_number(record.mean_anomaly_deg) << "\n";
-    // theta = omega + M (model.md sec. 2); the model ignores e (near-circular, sec. 3).
-    config.problem.chief = chief_orbit::from_semi_major_axis(
-        a_m, (record.arg_perigee_deg + record.mean_anomaly_deg) * constants::deg);
+    // theta = omega + M (model.md sec. 2). The Keplerian plant ignores e (near-circular,
+    // sec. 3); the J2 plant and the truth check use the other elements too (sec. 9, 10).
+    chief_orbit& orbit = config.problem.chief;
+    orbit = chief_orbit::from_semi_major_axis(a_m, (record.arg_perigee_deg + record.mean_anomaly_deg) * constants::deg);
+    orbit.eccentricity = record.eccentricity;
+    orbit.inclination_rad = record.inclination_deg * constants::deg;
+    orbit.raan_rad = record.raan_deg * constants::deg;
+    orbit.arg_perigee_rad = record.arg_perigee_deg * constants::deg;
   }
 
   // deputy
@@ -615,6 +644,61 @@ case_config decoder::decode() const {
     if (!reach.empty()) emit("reach_direction", reach);
   }
 
+  // model: the planner's plant (model.md sec. 3 or 10)
+  {
+    const YAML::Node model_anchor = section_key(top, "model", root);
+    if (auto it = top.find("model"); it != top.end()) {
+      const std::string text = word(it->second, "model");
+      const auto kind = planner_model_kind_from_string(text);
+      if (!kind) m_doc.fail("model", it->second.value, "must be keplerian or j2 (got " + describe(it->second.value) + ")");
+      config.problem.model = *kind;
+    }
+    if (config.problem.model == planner_model_kind::j2) {
+      // The first-order mean/osculating map (model.md sec. 11) is singular at the critical
+      // inclination and, with e > 0, at an equatorial orbit; the J2 plant needs it for B.
+      const double c2 = std::pow(std::cos(config.problem.chief.inclination_rad), 2);
+      const double s = std::sin(config.problem.chief.inclination_rad);
+      if (std::abs(1 - 5 * c2) < 1e-3)
+        m_doc.fail("chief.inclination_deg", model_anchor,
+                   "model j2: the mean/osculating map is singular at the critical inclination (63.43 or 116.57 deg)");
+      if (s < 1e-6)
+        m_doc.fail("chief.inclination_deg", model_anchor,
+                   "model j2: the mean/osculating map is singular for an equatorial chief (i = 0 or 180 deg)");
+    }
+    yaml << "model: " << to_string(config.problem.model) << "\n";
+  }
+
+  // truth: fly the answer in nonlinear dynamics (model.md sec. 9)
+  if (top.count("truth")) {
+    const auto truth = section_entries("truth");
+    truth_options& t = config.truth;
+    t.enabled = true;
+    const entry& model = require_key(truth, "truth", "model");
+    const auto kind = truth_model_from_string(word(model, "truth.model"));
+    if (!kind) m_doc.fail("truth.model", model.value, "must be two-body or j2 (got " + describe(model.value) + ")");
+    t.model = *kind;
+    if (auto it = truth.find("refine"); it != truth.end()) {
+      const YAML::Node& v = it->second.value;
+      bool value = false;
+      if (!v.IsScalar() || v.Tag() == "!" || !YAML::convert<bool>::decode(v, value))
+        m_doc.fail("truth.refine", anchor(it->second), "must be true or false (got " + describe(v) + ")");
+      t.refine = value;
+    }
+    if (auto it = truth.find("tolerance_m"); it != truth.end()) {
+      t.tolerance_m = number(it->second, "truth.tolerance_m");
+      if (!(t.tolerance_m > 0))
+        m_doc.fail("truth.tolerance_m", it->second.value, "must be positive (got " + it->second.value.Scalar() + ")");
+    }
+    if (auto it = truth.find("max_rounds"); it != truth.end()) {
+      t.max_rounds = integer(it->second, "truth.max_rounds");
+      if (t.max_rounds < 1 || t.max_rounds > 100)
+        m_doc.fail("truth.max_rounds", it->second.value, "must be in [1, 100] (got " + it->second.value.Scalar() + ")");
+    }
+    check_truth_domain(config, section_key(top, "truth", root));
+    yaml << "truth:\n  model: " << to_string(t.model) << "\n  refine: " << (t.refine ? "true" : "false")
+         << "\n  tolerance_m: " << format_number(t.tolerance_m) << "\n  max_rounds: " << t.max_rounds << "\n";
+  }
+
   try {
     config.problem.validate();
   } catch (const std::invalid_argument& error) {
@@ -642,7 +726,14 @@ key_path parse_key_path(const std::string& text) {
     rest = rest.substr(0, bracket);
   }
   const auto dot = rest.find('.');
-  if (dot == std::string::npos) return bad("expected section.key (e.g. deputy.thrust_N)");
+  if (dot == std::string::npos) {
+    const section_spec* scalar = find_section(rest);
+    if (scalar && scalar->scalar && !out.index) {
+      out.section = rest;
+      return out;
+    }
+    return bad("expected section.key (e.g. deputy.thrust_N)");
+  }
   out.section = rest.substr(0, dot);
   out.key = rest.substr(dot + 1);
   const section_spec* section = find_section(out.section);
@@ -701,6 +792,12 @@ void config_document::set(const std::string& key_path_text, const std::string& v
   YAML::Node& root = edited->root;
   if (!root.IsDefined() || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
   if (!root.IsMap()) throw config_error(m_impl->source_name, 1, "", "the config must be a map");
+  if (path.key.empty()) {  // a top-level scalar such as `model`
+    root[path.section] = value;
+    edited->overridden.insert(path.text());
+    m_impl = edited;
+    return;
+  }
   YAML::Node section = root[path.section];
   if (!section.IsDefined() || section.IsNull()) {
     section = YAML::Node(YAML::NodeType::Map);

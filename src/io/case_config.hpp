@@ -8,6 +8,7 @@
 
 #include "ocp/problem.hpp"
 #include "solve/solver.hpp"
+#include "solve/truth_report.hpp"
 
 namespace roeopt {
 
@@ -30,7 +31,8 @@ struct output_options {
   int trajectory_samples = 1441;  // uniform samples of the stored trajectory, >= 2
 };
 
-// Values kept for the record: the model is near-circular Keplerian (model.md sec. 3).
+// The chief's elements as configured (km, deg). The planner models use a, e, i, omega and
+// theta0 = omega + M (model.md sec. 3, 10); the truth check uses all six (sec. 9).
 struct chief_record {
   double semi_major_axis_km = 0, eccentricity = 0, inclination_deg = 0, raan_deg = 0,
          arg_perigee_deg = 0, mean_anomaly_deg = 0;
@@ -42,6 +44,7 @@ struct case_config {
   output_options output;
   chief_record chief;
   std::optional<costate_guess> guess;  // optional `guess:` block
+  truth_options truth;                 // optional `truth:` block (model.md sec. 9)
   std::string source_name;             // file the config came from
   std::string resolved_yaml;           // the whole config with every default filled in
 };

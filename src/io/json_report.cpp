@@ -75,6 +75,29 @@ class json_object {
 
 std::string yes_no(bool ok) { return ok ? "ok" : "FAILED"; }
 
+std::string json_strings(const std::vector<std::string>& values) {
+  std::string out = "[";
+  for (std::size_t i = 0; i < values.size(); ++i) out += (i ? "," : "") + json_string(values[i]);
+  return out + "]";
+}
+
+// The issue 9 `truth` object: the real miss of the reported plan against the original target.
+std::string truth_json(const truth_report& t) {
+  json_object out;
+  out.string("model", to_string(t.model))
+      .boolean("ok", t.ok)
+      .string("message", t.message)
+      .number("terminal_error_m", t.terminal_error_m)
+      .raw("terminal_error_vector_m", json_array(t.terminal_error_vector_m.data(), 6))
+      .number("final_mass_kg", t.final_mass_kg)
+      .number("delta_v_mps", t.delta_v_mps)
+      .integer("refine_iterations", t.refine_iterations)
+      .number("delta_v_change_mps", t.delta_v_change_mps)
+      .raw("target_shift_m", json_array(t.target_shift_m.data(), 6))
+      .number("elapsed_s", t.elapsed_s);
+  return out.str();
+}
+
 }  // namespace
 
 std::string to_json(const case_config& config, const solve_result& result) {
@@ -123,6 +146,9 @@ std::string to_json(const case_config& config, const solve_result& result) {
       .boolean("warm_started", result.warm_started)
       .raw("reach_direction", json_array(result.reach_direction.data(), 6))
       .raw("checks", checks.str())
+      .string("model", to_string(config.problem.model))
+      .raw("warnings", json_strings(result.warnings))
+      .raw("truth", result.truth ? truth_json(*result.truth) : std::string("null"))
       .string("config_file", config.source_name)
       .string("roeopt_version", std::string(version_string) + " (" + git_commit + ")");
   return out.str();
@@ -160,7 +186,21 @@ std::string to_human_report(const case_config& config, const solve_result& r) {
     out << "], lambda_m0 = " << std::setprecision(12) << r.lambda_m0 << std::setprecision(6) << "\n";
   }
   out << "  iterations       " << r.iterations << " in " << r.solve_time_s << " s ("
-      << (r.warm_started ? "warm start" : "cold start") << ")\n";
+      << (r.warm_started ? "warm start" : "cold start") << "), planner model " << to_string(p.model) << "\n";
+  if (r.truth) {
+    const truth_report& t = *r.truth;
+    out << "  truth (" << to_string(t.model) << ")   ";
+    if (!t.ok) {
+      out << "not flown or failed: " << t.message << "\n";
+    } else {
+      out << "miss " << t.terminal_error_m << " m against the target, delta-v " << std::setprecision(7)
+          << t.delta_v_mps << std::setprecision(6) << " m/s\n";
+      if (t.refine_iterations > 0 || config.truth.refine)
+        out << "  refinement       " << t.refine_iterations << " rounds, delta-v change " << t.delta_v_change_mps
+            << " m/s, target shift " << t.target_shift_m.head(p.dimension).lpNorm<Eigen::Infinity>() << " m (max)\n";
+    }
+  }
+  for (const auto& w : r.warnings) out << "  warning          " << w << "\n";
   return out.str();
 }
 

@@ -50,6 +50,46 @@ void write_trajectory(hdf5_writer& out, const trajectory_samples& tr) {
   out.set_attribute("/trajectory", "samples", static_cast<std::int64_t>(n));
 }
 
+// The issue 9 /truth/ group: the flown manoeuvre's sampled states and its summary.
+void write_truth(hdf5_writer& out, const truth_report& t) {
+  out.write_string("/truth/model", to_string(t.model));
+  write_flag(out, "/truth/ok", t.ok);
+  out.write_string("/truth/message", t.message);
+  write_scalar(out, "/truth/terminal_error_m", t.terminal_error_m, "m");
+  out.write_doubles("/truth/terminal_error_vector_m", to_vector(t.terminal_error_vector_m), "m");
+  write_scalar(out, "/truth/final_mass_kg", t.final_mass_kg, "kg");
+  write_scalar(out, "/truth/delta_v_mps", t.delta_v_mps, "m/s");
+  out.write_int32("/truth/refine_iterations", {t.refine_iterations}, "1");
+  write_scalar(out, "/truth/delta_v_change_mps", t.delta_v_change_mps, "m/s");
+  out.write_doubles("/truth/target_shift_m", to_vector(t.target_shift_m), "m");
+  if (t.samples.empty()) return;
+  const std::size_t n = t.samples.size();
+  std::vector<double> time, mass, chief_r, chief_v, deputy_r, deputy_v, rtn, roe;
+  for (const auto& s : t.samples) {
+    time.push_back(s.t_s);
+    mass.push_back(s.mass_kg);
+    chief_r.insert(chief_r.end(), s.chief.position_m.data(), s.chief.position_m.data() + 3);
+    chief_v.insert(chief_v.end(), s.chief.velocity_mps.data(), s.chief.velocity_mps.data() + 3);
+    deputy_r.insert(deputy_r.end(), s.deputy.position_m.data(), s.deputy.position_m.data() + 3);
+    deputy_v.insert(deputy_v.end(), s.deputy.velocity_mps.data(), s.deputy.velocity_mps.data() + 3);
+    rtn.insert(rtn.end(), s.relative_rtn_m.data(), s.relative_rtn_m.data() + 3);
+    roe.insert(roe.end(), s.mean_roe_m.data(), s.mean_roe_m.data() + 6);
+  }
+  out.write_doubles("/truth/t_s", time, "s");
+  out.write_doubles("/truth/deputy_mass_kg", mass, "kg");
+  out.write_doubles_2d("/truth/chief_position_m", chief_r, n, 3, "m");
+  out.write_doubles_2d("/truth/chief_velocity_mps", chief_v, n, 3, "m/s");
+  out.write_doubles_2d("/truth/deputy_position_m", deputy_r, n, 3, "m");
+  out.write_doubles_2d("/truth/deputy_velocity_mps", deputy_v, n, 3, "m/s");
+  out.write_doubles_2d("/truth/relative_rtn_m", rtn, n, 3, "m");
+  out.write_doubles_2d("/truth/mean_roe_m", roe, n, 6, "m");
+  out.set_attribute("/truth/chief_position_m", "frame", std::string("ECI (Earth-centred inertial)"));
+  out.set_attribute("/truth/relative_rtn_m", "columns",
+                    std::string("deputy minus chief in the chief's RTN frame: radial out, along-track, normal"));
+  out.set_attribute("/truth/mean_roe_m", "columns",
+                    std::string("a_c [da, dlambda, dex, dey, dix, diy] of mean elements (osculating in two-body)"));
+}
+
 void write_checks(hdf5_writer& out, const verification_report& c) {
   write_scalar(out, "/summary/checks/terminal_error_m", c.terminal_error_m, "m");
   write_scalar(out, "/summary/checks/mass_costate_error", c.mass_costate_error, "1");
@@ -103,6 +143,9 @@ void write_solution_file(const std::string& path, const case_config& config, con
   write_flag(out, "/summary/warm_started", result.warm_started);
   out.write_doubles("/summary/reach_direction", to_vector(result.reach_direction), "1");
   write_checks(out, result.checks);
+  out.write_string("/summary/model", to_string(config.problem.model));
+  if (!result.warnings.empty()) out.write_strings("/summary/warnings", result.warnings);
+  if (result.truth) write_truth(out, *result.truth);
 
   const transfer_problem& p = config.problem;
   write_scalar(out, "/problem/semi_major_axis_m", p.chief.semi_major_axis_m, "m");

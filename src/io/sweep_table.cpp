@@ -30,8 +30,10 @@ using sweep::point_status;
 
 namespace {
 
-constexpr std::int64_t schema_version = 1;
-constexpr char journal_magic[8] = {'R', 'S', 'J', 'R', 'N', 'L', '0', '1'};
+// 2: the truth columns (issue 9).
+constexpr std::int64_t schema_version = 2;
+// 02: rows carry the truth columns (issue 9); a 01 journal is refused as foreign.
+constexpr char journal_magic[8] = {'R', 'S', 'J', 'R', 'N', 'L', '0', '2'};
 constexpr std::uint32_t max_record_bytes = 64u << 20;  // a sanity bound: a torn length field reads as garbage
 constexpr char record_header = 'H';
 constexpr char record_row = 'R';
@@ -149,6 +151,9 @@ std::string encode_row(const point_row& row) {
   for (double v : row.reach_direction) out.put(v);
   out.put(static_cast<std::uint32_t>(row.switch_times_s.size()));
   for (double v : row.switch_times_s) out.put(v);
+  out.put(row.truth_terminal_error_m);
+  out.put(row.truth_refine_iterations);
+  out.put(row.truth_delta_v_change_mps);
   return out.framed();
 }
 
@@ -176,6 +181,9 @@ point_row decode_row(byte_reader& in) {
   for (double& v : row.reach_direction) v = in.get<double>();
   const auto switches = in.get<std::uint32_t>();
   for (std::uint32_t k = 0; k < switches; ++k) row.switch_times_s.push_back(in.get<double>());
+  row.truth_terminal_error_m = in.get<double>();
+  row.truth_refine_iterations = in.get<std::int32_t>();
+  row.truth_delta_v_change_mps = in.get<double>();
   if (!in.at_end()) throw sweep_file_error("journal row longer than its contents");
   return row;
 }
@@ -314,6 +322,13 @@ std::vector<points_column> points_columns(const table_header& header, std::size_
     return static_cast<std::int32_t>(r.switch_times_s.size());
   }));
   add(one_value_column<std::string>("message", "1", [](const point_row& r) { return r.message; }));
+  // The truth check (issue 9): NaN / -1 where the sweep did not fly its answers.
+  add(one_value_column<double>("truth_terminal_error_m", "m", [](const point_row& r) { return r.truth_terminal_error_m; }));
+  add(one_value_column<std::int32_t>("truth_refine_iterations", "1",
+                                     [](const point_row& r) { return r.truth_refine_iterations; }));
+  columns.back().attributes.emplace_back("missing_value", std::int64_t{-1});
+  add(one_value_column<double>("truth_delta_v_change_mps", "m/s",
+                               [](const point_row& r) { return r.truth_delta_v_change_mps; }));
   return columns;
 }
 
@@ -478,10 +493,11 @@ sweep_table read_table(const std::string& path) {
     const auto dv = column("delta_v_mps"), propellant = column("propellant_kg"), final_mass = column("final_mass_kg"),
                burn_time = column("burn_time_s"), terminal = column("terminal_error_m"),
                min_thrust = column("min_thrust_N"), gap = column("optimality_gap"), time = column("solve_time_s"),
-               lambda_m = column("lambda_m0");
+               lambda_m = column("lambda_m0"), truth_miss = column("truth_terminal_error_m"),
+               truth_dv_change = column("truth_delta_v_change_mps");
     const auto arcs = integers("burn_arcs"), on_at_start = integers("thrust_on_at_start"),
                iterations = integers("iterations"), warm = integers("warm_start_from"),
-               switch_count = integers("switch_count");
+               switch_count = integers("switch_count"), truth_rounds = integers("truth_refine_iterations");
     const auto lambda = in.read_doubles("/points/lambda0");
     if (lambda.size() != 6 * n) throw sweep_file_error(path + ": /points/lambda0 is not N x 6");
     const auto reach = in.read_doubles("/points/reach_direction");
@@ -518,6 +534,9 @@ sweep_table read_table(const std::string& path) {
       for (std::size_t i = 0; i < 6; ++i) row.lambda0[i] = lambda[6 * r + i];
       row.lambda_m0 = lambda_m[r];
       for (std::size_t i = 0; i < 6; ++i) row.reach_direction[i] = reach[6 * r + i];
+      row.truth_terminal_error_m = truth_miss[r];
+      row.truth_refine_iterations = static_cast<std::int32_t>(truth_rounds[r]);
+      row.truth_delta_v_change_mps = truth_dv_change[r];
       if (switch_count[r] < 0 || static_cast<std::size_t>(switch_count[r]) > width)
         throw sweep_file_error(path + ": bad switch_count at row " + std::to_string(r));
       row.switch_times_s.assign(switches.begin() + static_cast<std::ptrdiff_t>(width * r),

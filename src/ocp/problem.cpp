@@ -7,9 +7,12 @@
 
 namespace roeopt {
 
+std::shared_ptr<const planner_model> transfer_problem::planner() const {
+  return make_planner_model(model, chief, duration_s, planar());
+}
+
 vec6 transfer_problem::required_change() const {
-  const roe_model model(chief);
-  return roe_final_m - model.transition(duration_s, 0.0) * roe_initial_m;
+  return roe_final_m - planner()->transition(duration_s, 0.0) * roe_initial_m;
 }
 
 void transfer_problem::validate() const {

@@ -4,12 +4,15 @@
 #include <string>
 
 #include "core/types.hpp"
-#include "dynamics/roe_model.hpp"
+#include <memory>
+
+#include "dynamics/planner_model.hpp"
 
 namespace roeopt {
 
 struct transfer_problem {
-  chief_orbit chief;                 // near-circular chief (model.md sec. 3)
+  chief_orbit chief;                 // near-circular chief, mean elements (model.md sec. 3, 10)
+  planner_model_kind model = planner_model_kind::keplerian;  // the planner's plant (config key `model`)
   double mass_kg = 0;                // m0, deputy initial mass [kg], > 0
   double thrust_N = 0;               // Tmax [N], > 0
   double exhaust_velocity_mps = 0;   // c = Isp g0 [m/s], > 0
@@ -19,6 +22,8 @@ struct transfer_problem {
   vec6 roe_final_m = vec6::Zero();   // Xf [m]
 
   bool planar() const { return dimension == 4; }
+  // The planner model of this problem (model, chief, duration, planar).
+  std::shared_ptr<const planner_model> planner() const;
   // Tmax / m0 [m/s^2]
   double initial_accel_mps2() const { return thrust_N / mass_kg; }
   // d = Xf - Phi(tf, 0) X0 [m]: what the thrust must produce (model.md sec. 6).

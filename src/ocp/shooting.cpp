@@ -29,17 +29,18 @@ constexpr int idx_lambda_m = 7;
 
 // Non-dimensional model quantities at tau = n t.
 struct scaled_model {
-  const roe_model* model;
+  const planner_model* model;
   double n;
   double eps;    // thrust scale
   double kappa;  // mass-rate scale
   vec6 w;        // scaled costates
 
-  // B^ = n B(t) (6 x 3) and G^ = B^T L(t) n (3 x 6): the primer is (m0/c) G^ w.
+  // B^ = n B(t) (6 x 3) and G^ = n B(t)^T Phi(0, t)^T (3 x 6): the primer is (m0/c) G^ w
+  // (lambda(t) = Phi(0, t)^T lambda(0), eq. 121).
   void matrices(double tau, mat63& bh, mat36& gh) const {
-    bh = n * model->control_matrix(tau / n);
-    gh = bh.transpose();
-    gh.col(roe_l) += 1.5 * tau * gh.col(roe_a);  // lambda_a(t) = lambda_a0 + 1.5 n t lambda_l (eq. 121)
+    const double t = tau / n;
+    bh = n * model->control_matrix(t);
+    gh = bh.transpose() * model->transition(0.0, t).transpose();
   }
   vec3 primer(double tau) const {
     mat63 bh;
@@ -95,7 +96,7 @@ struct scaled_model {
   void rhs_throttled(const State& y, State& dy, double tau, double level, double width) const {
     constexpr bool jac = std::tuple_size<State>::value == full_size;
     std::fill(dy.begin(), dy.end(), 0.0);
-    dy[roe_l] = -1.5 * y[roe_a];  // A^ = A / n
+    for (const auto& e : model->scaled_state_entries()) dy[e.row] += e.value * y[e.col];  // A^ = A / n
     const double mt = y[idx_mass];
     mat63 bh;
     mat36 gh;
@@ -122,7 +123,7 @@ struct scaled_model {
     if constexpr (jac) {
     const_sens_map sy(y.data() + base_size);
     sens_map sdy(dy.data() + base_size);
-    sdy.row(roe_l) += -1.5 * sy.row(roe_a);
+    for (const auto& e : model->scaled_state_entries()) sdy.row(e.row) += e.value * sy.row(e.col);
     if (throttle != 0 && qn > 0) {
       // d(accel)/dm~ times dm~/du
       const vec6 daccel_dm = (-throttle * eps / (mt * mt)) * (bh * qh);
@@ -246,9 +247,10 @@ void fill_terminal(const State& ys, const transfer_problem& problem, double leng
 }  // namespace
 
 shooting_problem::shooting_problem(const transfer_problem& problem, const integration_settings& settings)
-    : m_problem(problem), m_model(problem.chief), m_settings(settings) {
+    : m_problem(problem), m_settings(settings) {
   problem.validate();
-  const double n = m_model.mean_motion();
+  m_model = problem.planner();
+  const double n = m_model->mean_motion();
   const vec6 d = problem.required_change();
   m_length_scale_m = std::max({problem.roe_initial_m.lpNorm<Eigen::Infinity>(),
                                problem.roe_final_m.lpNorm<Eigen::Infinity>(), d.lpNorm<Eigen::Infinity>(), 1.0});
@@ -276,7 +278,7 @@ shooting_costates shooting_problem::costates_from_unknowns(const vecx& unknowns)
 
 double shooting_problem::switching_function(const shooting_costates& costates, double t_s, double mass_kg,
                                             double lambda_m) const {
-  const vec3 p = m_model.primer_map(t_s) * costates.lambda0;
+  const vec3 p = m_model->primer_map(t_s) * costates.lambda0;
   return p.norm() / mass_kg - lambda_m / m_problem.exhaust_velocity_mps;
 }
 
@@ -294,8 +296,8 @@ shooting_evaluation shooting_problem::evaluate_impl(const vecx& unknowns, const 
   shooting_evaluation out;
   const int nd = m_problem.dimension;
   if (!finite_unknowns(unknowns, nd, out.error)) return out;
-  const double n = m_model.mean_motion();
-  scaled_model sm{&m_model, n, m_thrust_scale, m_mass_rate_scale, vec6::Zero()};
+  const double n = m_model->mean_motion();
+  scaled_model sm{m_model.get(), n, m_thrust_scale, m_mass_rate_scale, vec6::Zero()};
   sm.w.head(nd) = unknowns.head(nd);
   const double lambda_m0 = unknowns(nd);
   const double length = m_length_scale_m;
@@ -510,7 +512,7 @@ shooting_evaluation shooting_problem::evaluate_smoothed_impl(const vecx& unknown
   const int nd = m_problem.dimension;
   if (!finite_unknowns(unknowns, nd, out.error)) return out;
   if (!(width > 0)) throw std::invalid_argument("shooting: smoothing width must be > 0");
-  scaled_model sm{&m_model, m_model.mean_motion(), m_thrust_scale, m_mass_rate_scale, vec6::Zero()};
+  scaled_model sm{m_model.get(), m_model->mean_motion(), m_thrust_scale, m_mass_rate_scale, vec6::Zero()};
   sm.w.head(nd) = unknowns.head(nd);
   state_type y = initial_state<state_type>(m_problem, m_length_scale_m, unknowns(nd));
   // No events: the step control resolves the throttle's transitions (of duration about
@@ -546,7 +548,7 @@ structured_evaluation shooting_problem::evaluate_structured_impl(const vecx& unk
   shooting_evaluation& term = out.terminal;
   const int nd = m_problem.dimension;
   if (!finite_unknowns(unknowns, nd, term.error)) return out;
-  const double n = m_model.mean_motion();
+  const double n = m_model->mean_motion();
   for (std::size_t i = 0; i < switch_times_s.size(); ++i) {
     const double lo = i == 0 ? 0.0 : switch_times_s[i - 1];
     if (!(switch_times_s[i] > lo && switch_times_s[i] < m_problem.duration_s)) {
@@ -554,7 +556,7 @@ structured_evaluation shooting_problem::evaluate_structured_impl(const vecx& unk
       return out;
     }
   }
-  scaled_model sm{&m_model, n, m_thrust_scale, m_mass_rate_scale, vec6::Zero()};
+  scaled_model sm{m_model.get(), n, m_thrust_scale, m_mass_rate_scale, vec6::Zero()};
   sm.w.head(nd) = unknowns.head(nd);
   state_type y = initial_state<state_type>(m_problem, m_length_scale_m, unknowns(nd));
   bool on = on_at_start;

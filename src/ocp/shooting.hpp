@@ -14,7 +14,9 @@
 #include <vector>
 
 #include "core/types.hpp"
-#include "dynamics/roe_model.hpp"
+#include <memory>
+
+#include "dynamics/planner_model.hpp"
 #include "ocp/problem.hpp"
 
 namespace roeopt {
@@ -70,7 +72,7 @@ class shooting_problem {
   shooting_problem(const transfer_problem& problem, const integration_settings& settings);
 
   const transfer_problem& problem() const { return m_problem; }
-  const roe_model& model() const { return m_model; }
+  const planner_model& model() const { return *m_model; }
   // dimension + 1: the free ROE costates and lambda_m(0).
   int unknown_count() const { return m_problem.dimension + 1; }
 
@@ -114,7 +116,7 @@ class shooting_problem {
   shooting_evaluation evaluate_smoothed_impl(const vecx& unknowns, double width) const;
 
   transfer_problem m_problem;
-  roe_model m_model;
+  std::shared_ptr<const planner_model> m_model;
   integration_settings m_settings;
   double m_length_scale_m;   // L
   double m_thrust_scale;     // eps = (T/m0) / (n^2 L)

@@ -51,7 +51,7 @@ constexpr int reach_nodes_per_rev = 256;  // Simpson on a smooth integrand: erro
 }  // namespace
 
 convex_companion::convex_companion(const transfer_problem& problem, int nodes_per_rev)
-    : m_problem(problem), m_model(problem.chief), m_nx(problem.dimension), m_nu(problem.planar() ? 2 : 3) {
+    : m_problem(problem), m_model(problem.planner()), m_nx(problem.dimension), m_nu(problem.planar() ? 2 : 3) {
   m_d6 = vec6::Zero();
   m_d6.head(m_nx) = problem.required_change().head(m_nx);
   m_d = m_d6.head(m_nx);
@@ -60,20 +60,24 @@ convex_companion::convex_companion(const transfer_problem& problem, int nodes_pe
 }
 
 std::shared_ptr<const convex_companion::quadrature> convex_companion::make_quadrature(int nodes_per_rev) const {
+  // Keyed by everything the planner model depends on (its kind, the chief's mean
+  // elements, the duration, the dimension).
   struct cache_entry {
-    double n, theta0, duration;
+    planner_model_kind kind;
+    double n, theta0, e, i, omega, duration;
     int nodes, nx;
     std::shared_ptr<const quadrature> value;
   };
   thread_local std::vector<cache_entry> cache;
   const chief_orbit& chief = m_problem.chief;
   for (const auto& e : cache)
-    if (e.n == chief.mean_motion_rad_s && e.theta0 == chief.theta0_rad && e.duration == m_problem.duration_s &&
-        e.nodes == nodes_per_rev && e.nx == m_nx)
+    if (e.kind == m_problem.model && e.n == chief.mean_motion_rad_s && e.theta0 == chief.theta0_rad &&
+        e.e == chief.eccentricity && e.i == chief.inclination_rad && e.omega == chief.arg_perigee_rad &&
+        e.duration == m_problem.duration_s && e.nodes == nodes_per_rev && e.nx == m_nx)
       return e.value;
   auto built = std::make_shared<quadrature>();
   quadrature& q = *built;
-  const double period = constants::two_pi / m_model.mean_motion();
+  const double period = constants::two_pi / m_model->mean_motion();
   int intervals = static_cast<int>(std::ceil(nodes_per_rev * m_problem.duration_s / period));
   intervals = std::max(intervals + (intervals % 2), 16);  // Simpson needs an even count
   const double h = m_problem.duration_s / intervals;
@@ -86,12 +90,13 @@ std::shared_ptr<const convex_companion::quadrature> convex_companion::make_quadr
     q.m[j] = influence(q.t[j]);
   }
   if (cache.size() >= 4) cache.erase(cache.begin());
-  cache.push_back({chief.mean_motion_rad_s, chief.theta0_rad, m_problem.duration_s, nodes_per_rev, m_nx, built});
+  cache.push_back({m_problem.model, chief.mean_motion_rad_s, chief.theta0_rad, chief.eccentricity,
+                   chief.inclination_rad, chief.arg_perigee_rad, m_problem.duration_s, nodes_per_rev, m_nx, built});
   return built;
 }
 
 mat63 convex_companion::influence(double t_s) const {
-  mat63 m = m_model.final_influence(t_s, m_problem.duration_s);
+  mat63 m = m_model->final_influence(t_s, m_problem.duration_s);
   if (m_nx < 6) {
     m.bottomRows(6 - m_nx).setZero();
     m.rightCols(3 - m_nu).setZero();
@@ -102,7 +107,7 @@ mat63 convex_companion::influence(double t_s) const {
 vec6 convex_companion::initial_costate(const vecx& nu) const {
   vec6 lambda_f = vec6::Zero();
   lambda_f.head(m_nx) = (m_problem.mass_kg / m_problem.exhaust_velocity_mps) * nu;
-  return m_model.transition(m_problem.duration_s, 0.0).transpose() * lambda_f;
+  return m_model->transition(m_problem.duration_s, 0.0).transpose() * lambda_f;
 }
 
 dual_solution convex_companion::maximize(double umax, double eps_start, double eps_end, const vecx* start) const {

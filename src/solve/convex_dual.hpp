@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "core/types.hpp"
-#include "dynamics/roe_model.hpp"
+#include "dynamics/planner_model.hpp"
 #include "ocp/problem.hpp"
 
 namespace roeopt {
@@ -66,7 +66,7 @@ class convex_companion {
   double minimize_weighted_reach(const std::vector<double>& weights, double delta_start, vec6& nu) const;
 
   transfer_problem m_problem;
-  roe_model m_model;
+  std::shared_ptr<const planner_model> m_model;
   int m_nx, m_nu;
   vecx m_d;
   vec6 m_d6;            // d, zero-padded

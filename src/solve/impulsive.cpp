@@ -18,77 +18,51 @@ using nvec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1>;
 using pvec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3, 1>;
 
 // The dual in scaled variables: time phi = n t [rad], G(phi) = n M(t)^T (3 x 6, the
-// drift column reaching 3 n tf), x = nu / n, c = d / |d|. Then p = G x = M^T nu, the
-// objective nu^T d = n |d| c^T x, and scaled magnitudes a_k = |dv_k| / (n |d|) satisfy
-// sum_k G_k^T p_k a_k = c. Everything is O(1) for the Newton solves.
+// drift column reaching 3 n tf on the Keplerian plant), x = nu / n, c = d / |d|. Then
+// p = G x = M^T nu, the objective nu^T d = n |d| c^T x, and scaled magnitudes
+// a_k = |dv_k| / (n |d|) satisfy sum_k G_k^T p_k a_k = c. Everything is O(1) for the
+// Newton solves. M = Phi(tf, t) B(t) and its time derivatives come from the problem's
+// planner model (model.md sec. 6), restricted to the problem's rows and columns.
 class scaled_dual {
  public:
   explicit scaled_dual(const transfer_problem& problem)
       : m_rows(problem.planar() ? 2 : 3),
         m_cols(problem.planar() ? 4 : 6),
         m_n(problem.chief.mean_motion_rad_s),
-        m_theta0(problem.chief.theta0_rad),
-        m_phi_f(problem.chief.mean_motion_rad_s * problem.duration_s) {}
+        m_tf(problem.duration_s),
+        m_phi_f(problem.chief.mean_motion_rad_s * problem.duration_s),
+        m_model(problem.planner()) {}
 
   int rows() const { return m_rows; }
   int cols() const { return m_cols; }
   double mean_motion() const { return m_n; }
   double phi_final() const { return m_phi_f; }
+  const planner_model& planner() const { return *m_model; }
 
-  // n M(t)^T from model.md sec. 3 and 6: M = Phi(tf, t) B(t), Phi(tf, t) adds
-  // -(3/2) n (tf - t) times the da row to the dlambda row.
-  gmat g(double phi) const {
-    const double s = std::sin(m_theta0 + phi), c = std::cos(m_theta0 + phi);
-    gmat m = gmat::Zero(m_rows, m_cols);
-    m(0, 1) = -2.0;
-    m(0, 2) = s;
-    m(0, 3) = -c;
-    m(1, 0) = 2.0;
-    m(1, 1) = -3.0 * (m_phi_f - phi);
-    m(1, 2) = 2.0 * c;
-    m(1, 3) = 2.0 * s;
-    if (m_rows == 3) {
-      m(2, 4) = c;
-      m(2, 5) = s;
-    }
-    return m;
-  }
-  // dG/dphi
+  // n M(t)^T
+  gmat g(double phi) const { return restricted(m_n * m_model->final_influence(phi / m_n, m_tf).transpose()); }
+  // dG/dphi = dM^T/dt
   gmat dg(double phi) const {
-    const double s = std::sin(m_theta0 + phi), c = std::cos(m_theta0 + phi);
-    gmat m = gmat::Zero(m_rows, m_cols);
-    m(0, 2) = c;
-    m(0, 3) = s;
-    m(1, 1) = 3.0;
-    m(1, 2) = -2.0 * s;
-    m(1, 3) = 2.0 * c;
-    if (m_rows == 3) {
-      m(2, 4) = -s;
-      m(2, 5) = c;
-    }
-    return m;
+    mat63 m, m_rate, m_accel;
+    m_model->final_influence_derivatives(phi / m_n, m_tf, m, m_rate, m_accel);
+    return restricted(m_rate.transpose());
   }
-  // d2G/dphi2
+  // d2G/dphi2 = (1/n) d2M^T/dt2
   gmat ddg(double phi) const {
-    const double s = std::sin(m_theta0 + phi), c = std::cos(m_theta0 + phi);
-    gmat m = gmat::Zero(m_rows, m_cols);
-    m(0, 2) = -s;
-    m(0, 3) = c;
-    m(1, 2) = -2.0 * c;
-    m(1, 3) = -2.0 * s;
-    if (m_rows == 3) {
-      m(2, 4) = -c;
-      m(2, 5) = -s;
-    }
-    return m;
+    mat63 m, m_rate, m_accel;
+    m_model->final_influence_derivatives(phi / m_n, m_tf, m, m_rate, m_accel);
+    return restricted(m_accel.transpose() / m_n);
   }
   double primer_sq(const nvec& x, double phi) const { return (g(phi) * x).squaredNorm(); }
   // (1/2) d|p|^2/dphi = p . p': its roots are the stationary points of |M^T nu|.
   double half_slope(const nvec& x, double phi) const { return (g(phi) * x).dot(dg(phi) * x); }
 
  private:
+  gmat restricted(const mat36& full) const { return full.topLeftCorner(m_rows, m_cols); }
+
   int m_rows, m_cols;
-  double m_n, m_theta0, m_phi_f;
+  double m_n, m_tf, m_phi_f;
+  std::shared_ptr<const planner_model> m_model;
 };
 
 // Finite dual max c^T x s.t. |G_j x| <= 1 by a log-barrier interior point:
@@ -389,13 +363,13 @@ impulsive_result assemble(const transfer_problem& problem, const impulsive_optio
   r.nu.head(model.cols()) = n * x;
   r.max_primer_norm = max_primer_continuous;
   r.time_tolerance_s = time_tolerance_s;
-  const roe_model roe(problem.chief);
+  const planner_model& roe = model.planner();
   vec6 produced = vec6::Zero();
   double total = 0;
   for (const auto& cd : cands) {
     impulse imp;
     imp.time_s = cd.phi / n;
-    imp.arg_latitude_rad = problem.chief.arg_latitude(imp.time_s);
+    imp.arg_latitude_rad = roe.arg_latitude(imp.time_s);
     const pvec p = model.g(cd.phi) * x;
     imp.primer_norm = p.norm();
     const double magnitude = std::max(cd.a, 0.0) * scale;
@@ -698,7 +672,7 @@ impulsive_result evaluate_fixed_scheme(const transfer_problem& problem, const st
     for (double phi : phis) {
       impulse imp;
       imp.time_s = phi / n;
-      imp.arg_latitude_rad = problem.chief.arg_latitude(imp.time_s);
+      imp.arg_latitude_rad = problem.planner()->arg_latitude(imp.time_s);
       r.impulses.push_back(imp);
     }
     return r;

@@ -10,6 +10,7 @@
 #include "solve/convex_dual.hpp"
 #include "solve/damped_newton.hpp"
 #include "solve/multi_arc.hpp"
+#include "solve/truth_check.hpp"
 
 namespace roeopt {
 namespace {
@@ -102,15 +103,12 @@ std::vector<double> verification_times(const transfer_problem& problem, int per_
   return t;
 }
 
-// Thrust unit vector from alpha, beta (eq. 104) and the primer written out as in
-// model.md sec. 4: an independent check of the conventions used in the outputs.
-double primer_angle(const transfer_problem& problem, const vec6& lambda, double t_s, double alpha, double beta) {
-  const double n = problem.chief.mean_motion_rad_s;
-  const double th = problem.chief.arg_latitude(t_s);
-  const double la = lambda(roe_a) + 1.5 * n * lambda(roe_l) * t_s;
-  const vec3 p{(-2 * lambda(roe_l) + lambda(roe_ex) * std::sin(th) - lambda(roe_ey) * std::cos(th)) / n,
-               (2 * la + 2 * lambda(roe_ex) * std::cos(th) + 2 * lambda(roe_ey) * std::sin(th)) / n,
-               (lambda(roe_ix) * std::cos(th) + lambda(roe_iy) * std::sin(th)) / n};
+// Thrust unit vector from alpha, beta (eq. 104) against the primer p = B(t)^T lambda(t)
+// composed from the model's B and Phi, lambda(t) = Phi(0, t)^T lambda(0) (model.md
+// sec. 4), not from the fused primer map the propagation uses: an independent check of
+// the conventions used in the outputs.
+double primer_angle(const planner_model& model, const vec6& lambda, double t_s, double alpha, double beta) {
+  const vec3 p = model.control_matrix(t_s).transpose() * (model.transition(0.0, t_s).transpose() * lambda);
   const vec3 u{std::cos(beta) * std::sin(alpha), std::cos(beta) * std::cos(alpha), std::sin(beta)};
   const double pn = p.norm();
   if (pn == 0) return constants::pi;
@@ -132,7 +130,7 @@ void verify(const transfer_problem& problem, const solver_options& options, cons
   v.max_primer_angle_rad = 0;
   v.max_switch_residual_s = 0;
   v.switch_residual_limit_s = 1e-6;
-  const roe_model& model = shooting.model();
+  const planner_model& model = shooting.model();
   // Samples within this distance of a switch have |S| at rounding level; their sign is
   // checked at the arc ends instead (the crossing direction below).
   const double guard_s = 1e-3;
@@ -152,7 +150,7 @@ void verify(const transfer_problem& problem, const solver_options& options, cons
       double alpha, beta;
       thrust_angles(p, alpha, beta);
       v.max_primer_angle_rad =
-          std::max(v.max_primer_angle_rad, primer_angle(problem, costates.lambda0, s.t_s, alpha, beta));
+          std::max(v.max_primer_angle_rad, primer_angle(model, costates.lambda0, s.t_s, alpha, beta));
     }
   };
   const auto ev = shooting.evaluate(shooting.unknowns_from_costates(costates), false,
@@ -459,6 +457,7 @@ solve_result solve(const transfer_problem& problem, const solver_options& option
   const auto started = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(); };
   solve_result r;
+  r.warnings = domain_warnings(problem);
 
   const convex_companion companion(problem, options.dual_quadrature_nodes_per_rev);
   const shooting_problem shooting(problem, integration_from(options));
@@ -605,7 +604,7 @@ trajectory_samples sample_trajectory(const transfer_problem& problem, const solv
   for (double ts : result.switch_times_s) times.insert(times.end(), {ts, ts});
   std::sort(times.begin(), times.end());
   const auto ev = shooting.evaluate(shooting.unknowns_from_costates(costates), false, times);
-  const roe_model& model = shooting.model();
+  const planner_model& model = shooting.model();
   for (std::size_t i = 0; i < ev.samples.size(); ++i) {
     const auto& s = ev.samples[i];
     bool on = s.thrust_on;
@@ -614,7 +613,7 @@ trajectory_samples sample_trajectory(const transfer_problem& problem, const solv
     double alpha, beta;
     thrust_angles(p, alpha, beta);
     out.t_s.push_back(s.t_s);
-    out.arg_latitude_rad.push_back(model.chief().arg_latitude(s.t_s));
+    out.arg_latitude_rad.push_back(model.arg_latitude(s.t_s));
     out.mass_kg.push_back(s.mass_kg);
     out.alpha_rad.push_back(alpha);
     out.beta_rad.push_back(beta);

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "ocp/problem.hpp"
+#include "solve/truth_report.hpp"
 
 namespace roeopt {
 
@@ -100,6 +101,10 @@ struct solve_result {
   bool warm_started = false;      // whether a given guess was used
   verification_report checks;
   vec6 reach_direction = vec6::Zero();  // minimiser behind min_thrust_N (for warm starts)
+  // Inputs outside the planner model's domain (domain_warnings), one sentence each.
+  std::vector<std::string> warnings;
+  // The truth check, when asked for (solve_with_truth in solve/truth_check.hpp).
+  std::optional<truth_report> truth;
 
   // A guess that reproduces this solution (for warm starts).
   costate_guess as_guess() const { return {lambda0, lambda_m0, reach_direction}; }

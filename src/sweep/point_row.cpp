@@ -35,6 +35,11 @@ point_row make_row(std::int64_t point_id, const solve_result& result, std::int64
   row.solve_time_s = wall_time_s;
   row.iterations = result.iterations;
   for (int i = 0; i < 6; ++i) row.reach_direction[static_cast<std::size_t>(i)] = result.reach_direction[i];
+  if (result.truth && result.truth->ok) {
+    row.truth_terminal_error_m = result.truth->terminal_error_m;
+    row.truth_refine_iterations = result.truth->refine_iterations;
+    row.truth_delta_v_change_mps = result.truth->delta_v_change_mps;
+  }
   if (row.status == point_status::infeasible) {
     row.iterations = 0;  // nothing was shot
     return row;

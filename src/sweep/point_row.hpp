@@ -42,6 +42,12 @@ struct point_row {
   // run warm-starts the reach computation exactly as an uninterrupted one. Zero = none.
   std::array<double, 6> reach_direction{0, 0, 0, 0, 0, 0};
   std::vector<double> switch_times_s;  // every on/off switch in (0, tf) [s]
+  // The truth check (issue 9), when the sweep flies its answers (truth: in the base
+  // config, or `sweep --truth`): the real miss against the target [m], and with
+  // refinement the re-solves made (-1 when missing) and the delta-v change [m/s].
+  double truth_terminal_error_m = NAN;
+  std::int32_t truth_refine_iterations = -1;
+  double truth_delta_v_change_mps = NAN;
 };
 
 // The row of a finished solve; fields the status does not define are left missing.

@@ -1,0 +1,114 @@
+#pragma once
+// The planner's linear ROE plant, dX/dt = A X + B(t) u (model.md sec. 3 and 10), as
+// the rest of roeopt sees it: a constant A, a closed-form transition Phi(t, s) =
+// exp(A (t - s)), the control matrix B(t) with its time derivatives, and the chief's
+// mean argument of latitude theta(t). The shooting, the convex companion, the
+// certificate, the minimum thrust and the impulsive solver use only these, so that
+// every planner model serves all of them, with nothing special-cased per model.
+// Nothing here assumes A^2 = 0 (true of the Keplerian plant only).
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/types.hpp"
+
+namespace roeopt {
+
+// The planner models (config key `model`).
+enum class planner_model_kind {
+  keplerian,  // the thesis's near-circular Keplerian plant, model.md sec. 3
+  j2,         // J2-perturbed mean ROE, near-circular chief (Koenig et al. 2017), model.md sec. 10
+};
+const char* to_string(planner_model_kind kind);
+std::optional<planner_model_kind> planner_model_kind_from_string(const std::string& text);
+
+// The chief's orbit as the planners need it: mean elements at t = 0. The Keplerian
+// plant uses a and theta0 only (it neglects e); the J2 plant also uses e, i, omega.
+struct chief_orbit {
+  double semi_major_axis_m = 0;  // a_c [m], > R_E
+  double mean_motion_rad_s = 0;  // n = sqrt(mu / a^3) [rad/s] (model.md sec. 1 [fix])
+  double theta0_rad = 0;         // mean argument of latitude omega + M at t = 0 [rad]
+  double eccentricity = 0;       // [-], in [0, 1)
+  double inclination_rad = 0;    // [rad], in [0, pi]
+  double raan_rad = 0;           // [rad]
+  double arg_perigee_rad = 0;    // omega [rad]; mean anomaly M = theta0 - omega
+
+  static chief_orbit from_semi_major_axis(double semi_major_axis_m, double theta0_rad);
+  // theta0 + n t: the Keplerian argument of latitude [rad]. A planner model's own
+  // theta(t) (planner_model::arg_latitude) includes its secular rates.
+  double keplerian_arg_latitude(double t_s) const { return theta0_rad + mean_motion_rad_s * t_s; }
+};
+
+class planner_model {
+ public:
+  virtual ~planner_model() = default;
+  virtual planner_model_kind kind() const = 0;
+
+  const chief_orbit& chief() const { return m_chief; }
+  // n of the chief's mean semi-major axis [rad/s]: the time scale of every
+  // non-dimensional computation (tau = n t).
+  double mean_motion() const { return m_chief.mean_motion_rad_s; }
+  // theta(t) = theta0 + theta_rate t, the chief's mean argument of latitude [rad].
+  double arg_latitude(double t_s) const { return m_chief.theta0_rad + m_theta_rate * t_s; }
+  double arg_latitude_rate() const { return m_theta_rate; }
+
+  // A, constant: dX/dt = A X + B(t) u.
+  const mat6& state_matrix() const { return m_a; }
+  // Phi(t, s) = exp(A (t - s)), closed form.
+  virtual mat6 transition(double t_s, double s_s) const = 0;
+  // B(t) (6 x 3, columns r, t, n of the RTN acceleration) and, where asked for, its
+  // first and second time derivatives.
+  virtual void control_matrices(double t_s, mat63& b, mat63* b_rate, mat63* b_accel) const = 0;
+  mat63 control_matrix(double t_s) const;
+
+  // M(t) = Phi(tf, t) B(t), the map from an acceleration at t to X(tf) (model.md sec. 6).
+  virtual mat63 final_influence(double t_s, double tf_s) const;
+  // M, dM/dt and d2M/dt2, with dPhi(tf, t)/dt = -Phi(tf, t) A: the impulsive solver's
+  // exchange and Newton steps on the impulse times.
+  void final_influence_derivatives(double t_s, double tf_s, mat63& m, mat63& m_rate, mat63& m_accel) const;
+
+  // The primer p(t) = B(t)^T lambda(t), lambda(t) = Phi(0, t)^T lambda(0) (eq. 121):
+  // primer_map(t) = B(t)^T Phi(0, t)^T, so that p(t) = primer_map(t) lambda(0), and its
+  // rate d/dt primer_map = (dB/dt - A B)^T Phi(0, t)^T (dlambda/dt = -A^T lambda).
+  virtual void primer_maps(double t_s, mat36& map, mat36& rate) const;
+  mat36 primer_map(double t_s) const;
+  mat36 primer_rate_map(double t_s) const;
+
+  // True where the problem is planar: B's normal column and out-of-plane rows are
+  // zero, so that no model coupling (J2's) can put thrust out of the plane.
+  bool planar() const { return m_planar; }
+
+  // Relative position in the chief's RTN/Hill frame (model.md sec. 7, near-circular) [m]:
+  // (radial away from the Earth, along-track, cross-track), at theta(t).
+  vec3 hill_position(const vec6& roe_m, double t_s) const;
+
+  // The nonzero entries of A / n (the non-dimensional plant), for the propagations'
+  // right-hand sides: A X costs a handful of products instead of 36.
+  struct scaled_entry {
+    int row, col;
+    double value;
+  };
+  const std::vector<scaled_entry>& scaled_state_entries() const { return m_scaled_entries; }
+
+ protected:
+  planner_model(const chief_orbit& chief, const mat6& a, double theta_rate, bool planar);
+  // Zeroes B's normal column and out-of-plane rows for a planar problem.
+  void restrict_to_plane(mat63& b) const;
+
+ private:
+  chief_orbit m_chief;
+  mat6 m_a;
+  double m_theta_rate;
+  bool m_planar;
+  std::vector<scaled_entry> m_scaled_entries;
+};
+
+// The planner model of a problem: its kind, the chief, the duration (the J2 model
+// freezes the chief's slow argument of perigee at mid-transfer) and whether it is
+// planar. Models are immutable and cheap to share; the J2 model's tabulated control
+// matrix is cached per thread for a given chief.
+std::shared_ptr<const planner_model> make_planner_model(planner_model_kind kind, const chief_orbit& chief,
+                                                        double duration_s, bool planar);
+
+}  // namespace roeopt

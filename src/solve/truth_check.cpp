@@ -1,0 +1,152 @@
+#include "solve/truth_check.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "core/constants.hpp"
+
+namespace roeopt {
+
+keplerian_elements chief_elements(const chief_orbit& chief) {
+  return {chief.semi_major_axis_m, chief.eccentricity, chief.inclination_rad,
+          chief.raan_rad,          chief.arg_perigee_rad, chief.theta0_rad - chief.arg_perigee_rad};
+}
+
+truth_report fly_plan(const transfer_problem& problem, const solve_result& plan, truth_model model, int samples) {
+  truth_report report;
+  report.model = model;
+  if (!plan.lambda0.allFinite() || !std::isfinite(plan.lambda_m0)) {
+    report.message = "not flown: the plan has no costates";
+    return report;
+  }
+  const auto planner = problem.planner();
+  const vec6 lambda0 = plan.lambda0;
+  thrust_schedule schedule;
+  schedule.on_at_start = plan.thrust_on_at_start;
+  schedule.switch_times_s = plan.switch_times_s;
+  schedule.thrust_N = problem.thrust_N;
+  schedule.exhaust_velocity_mps = problem.exhaust_velocity_mps;
+  // The thrust points along the primer p = B^T lambda(t) (eqs. 122-123): (alpha, beta) in RTN.
+  schedule.direction_rtn = [planner, lambda0](double t_s) {
+    const vec3 p = planner->primer_map(t_s) * lambda0;
+    const double norm = p.norm();
+    return norm > 0 ? vec3(p / norm) : vec3(0, 1, 0);
+  };
+  truth_settings settings;
+  settings.model = model;
+  if (samples >= 2)
+    for (int i = 0; i < samples; ++i) settings.sample_times_s.push_back(problem.duration_s * i / (samples - 1));
+  const truth_result flight = fly_truth(chief_elements(problem.chief), problem.roe_initial_m, problem.mass_kg,
+                                        problem.duration_s, schedule, settings);
+  report.ok = flight.ok;
+  report.message = flight.message;
+  report.samples = flight.samples;
+  if (!flight.ok) return report;
+  report.final_mass_kg = flight.final_mass_kg;
+  report.delta_v_mps = flight.delta_v_mps;
+  report.terminal_error_vector_m = flight.final_roe_m - problem.roe_final_m;
+  report.terminal_error_m = report.terminal_error_vector_m.head(problem.dimension).lpNorm<Eigen::Infinity>();
+  return report;
+}
+
+solve_result solve_with_truth(const transfer_problem& problem, const solver_options& options,
+                              const std::optional<costate_guess>& guess, const truth_options& truth) {
+  solve_result plan = solve(problem, options, guess);
+  if (!truth.enabled) return plan;
+  const auto started = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(); };
+  if (plan.status != solve_status::converged) {
+    truth_report report;
+    report.model = truth.model;
+    report.message = "not flown: the plan is " + std::string(to_string(plan.status));
+    plan.truth = report;
+    return plan;
+  }
+  truth_report report = fly_plan(problem, plan, truth.model, truth.refine ? 0 : truth.samples);
+  const double first_delta_v = plan.delta_v_mps;
+  if (truth.refine && report.ok) {
+    // Target shifting: the planner aims at Xf - (accumulated miss), so that the real
+    // manoeuvre lands on Xf. The truth map is the identity plus a bias that changes
+    // slowly with the target, so the miss falls by orders of magnitude each round.
+    vec6 shift = vec6::Zero();
+    int rounds = 0;
+    const int nd = problem.dimension;
+    while (report.ok && report.terminal_error_m > truth.tolerance_m && rounds < truth.max_rounds) {
+      shift.head(nd) -= report.terminal_error_vector_m.head(nd);
+      transfer_problem shifted = problem;
+      shifted.roe_final_m = problem.roe_final_m + shift;
+      solve_result next = solve(shifted, options, plan.as_guess());
+      ++rounds;
+      plan = std::move(next);
+      if (plan.status != solve_status::converged) break;
+      report = fly_plan(problem, plan, truth.model);
+    }
+    report.refine_iterations = rounds;
+    report.target_shift_m = shift;
+    report.delta_v_change_mps = plan.delta_v_mps - first_delta_v;
+    if (plan.status == solve_status::converged && report.ok && truth.samples >= 2)
+      report.samples = fly_plan(problem, plan, truth.model, truth.samples).samples;
+    std::ostringstream msg;
+    msg.precision(4);
+    if (plan.status != solve_status::converged) {
+      msg << "refinement round " << rounds << ": the re-planned solve is " << to_string(plan.status) << " ("
+          << plan.message << ")";
+      plan.status = solve_status::failed;
+      plan.message = msg.str();
+    } else if (!report.ok) {
+      plan.status = solve_status::failed;
+      plan.message = "refinement: the truth flight failed: " + report.message;
+    } else if (report.terminal_error_m > truth.tolerance_m) {
+      msg << "refinement did not land: truth miss " << report.terminal_error_m << " m after " << rounds
+          << " rounds exceeds truth.tolerance_m = " << truth.tolerance_m << " m";
+      plan.status = solve_status::failed;
+      plan.message = msg.str();
+    } else {
+      msg << "; refined in " << rounds << " rounds to a truth miss of " << report.terminal_error_m << " m";
+      plan.message += msg.str();
+    }
+  } else if (truth.refine) {
+    plan.status = solve_status::failed;
+    plan.message = "refinement: the truth flight failed: " + report.message;
+  }
+  report.elapsed_s = elapsed();
+  plan.truth = report;
+  return plan;
+}
+
+std::vector<std::string> domain_warnings(const transfer_problem& problem) {
+  std::vector<std::string> out;
+  std::ostringstream msg;
+  msg.precision(3);
+  const double a = problem.chief.semi_major_axis_m;
+  const double revolutions = problem.duration_s * problem.chief.mean_motion_rad_s / constants::two_pi;
+  if (problem.chief.eccentricity > 0.01) {
+    msg << "chief eccentricity " << problem.chief.eccentricity
+        << " is above about 0.01: the near-circular planner neglects it; measure the error with --truth two-body";
+    out.push_back(msg.str());
+    msg.str("");
+  }
+  if (revolutions > 50) {
+    msg << "duration of " << revolutions
+        << " revolutions: the linear model's errors grow with time; measure them with --truth j2";
+    out.push_back(msg.str());
+    msg.str("");
+  } else if (problem.model == planner_model_kind::keplerian && revolutions > 5) {
+    msg << "duration of " << revolutions
+        << " revolutions with the Keplerian planner: J2 moves the ROE by tens of metres over 15 revolutions; "
+           "plan with model: j2, or measure with --truth j2";
+    out.push_back(msg.str());
+    msg.str("");
+  }
+  const double separation = std::max(problem.roe_initial_m.lpNorm<Eigen::Infinity>(),
+                                     problem.roe_final_m.lpNorm<Eigen::Infinity>());
+  if (separation > 0.01 * a) {
+    msg << "separation of " << separation / 1000.0 << " km is above about 1 % of a (" << 0.01 * a / 1000.0
+        << " km): the linearised ROE model's error grows with its square; measure it with --truth two-body";
+    out.push_back(msg.str());
+  }
+  return out;
+}
+
+}  // namespace roeopt

@@ -1,0 +1,267 @@
+// The J2 mean-ROE planner (model.md sec. 10-11): the plant against finite differences
+// of the exact secular J2 flow of mean elements, Phi against integration, the
+// mean-consistent control matrix against an independent route and against Gauss's,
+// and the no-thrust drift against J2 truth. Each tolerance has its reason beside it.
+#include <catch2/catch.hpp>
+
+#include <boost/numeric/odeint.hpp>
+#include <cmath>
+
+#include "core/constants.hpp"
+#include "dynamics/j2_mean_model.hpp"
+#include "dynamics/keplerian_model.hpp"
+#include "dynamics/mean_osculating.hpp"
+#include "dynamics/orbital_elements.hpp"
+#include "dynamics/truth_propagation.hpp"
+#include "solve/truth_check.hpp"
+
+using namespace roeopt;
+
+namespace {
+
+chief_orbit chief_at(double a_m, double e, double i_deg, double omega_deg = 0, double theta0_deg = 0) {
+  chief_orbit c = chief_orbit::from_semi_major_axis(a_m, theta0_deg * constants::deg);
+  c.eccentricity = e;
+  c.inclination_rad = i_deg * constants::deg;
+  c.arg_perigee_rad = omega_deg * constants::deg;
+  return c;
+}
+
+// The exact secular J2 flow of mean elements (first-order theory, Schaub & Junkins
+// sec. 9.3): a, e, i constant; Omega, omega and M move at their secular rates.
+keplerian_elements secular_flow(const keplerian_elements& x, double t) {
+  const double a = x.semi_major_axis_m, e = x.eccentricity, i = x.inclination_rad;
+  const double n = std::sqrt(constants::mu_earth / (a * a * a));
+  const double p = a * (1 - e * e), eta = std::sqrt(1 - e * e);
+  const double k = 0.75 * constants::j2 * std::pow(constants::earth_radius_m / p, 2) * n;
+  const double c = std::cos(i);
+  keplerian_elements y = x;
+  y.raan_rad += -2 * k * c * t;
+  y.arg_perigee_rad += k * (5 * c * c - 1) * t;
+  y.mean_anomaly_rad += (n + k * eta * (3 * c * c - 1)) * t;
+  return y;
+}
+
+}  // namespace
+
+TEST_CASE("J2 plant: Phi against finite differences of the exact secular J2 flow", "[numeric][j2]") {
+  for (double i_deg : {80.0, 30.0, 98.0}) {
+    // A circular chief: the plant's eta = 1 is then exact, and the e-vector of the
+    // deputy (a few hundred metres / a) moves eta by 1e-9 only.
+    const chief_orbit chief = chief_at(7121e3, 0.0, i_deg, 0.0, 20.0);
+    const j2_mean_model model(chief, 10000.0);
+    const keplerian_elements c0 = chief_elements(chief);
+    // About the chief itself, the plant's linearisation point: about a nonzero ROE the
+    // flow's Jacobian differs by O(|X| / a) (e.g. 15/4 da / a in the dl-da entry).
+    const vec6 x0 = vec6::Zero();
+    for (double t : {3000.0, 6.0e4}) {
+      const keplerian_elements ct = secular_flow(c0, t);
+      mat6 fd;
+      // Central differences with 1 m steps: the flow is smooth in the ROE and second
+      // order terms (~1 m / a = 1e-7 relative) cancel; rounding of the ROE is 1e-16 a.
+      for (int j = 0; j < 6; ++j) {
+        vec6 plus = x0, minus = x0;
+        plus(j) += 1.0;
+        minus(j) -= 1.0;
+        const vec6 xp = roe_from_elements(ct, secular_flow(deputy_from_roe(c0, plus), t));
+        const vec6 xm = roe_from_elements(ct, secular_flow(deputy_from_roe(c0, minus), t));
+        fd.col(j) = (xp - xm) / 2.0;
+      }
+      const mat6 phi = model.transition(t, 0.0);
+      INFO("i = " << i_deg << " deg, t = " << t << " s\nfd =\n" << fd << "\nphi =\n" << phi);
+      // 1e-6 relative: the issue's bound; the linearisation's own error at these ROE is
+      // ~|X| / a ~ 1e-6 relative in the drift entries, which the central difference removes.
+      CHECK((fd - phi).cwiseAbs().maxCoeff() < 1e-6 * phi.cwiseAbs().maxCoeff());
+      // Entry by entry where the J2 terms live (each far above that bound).
+      for (auto [r, c] : {std::pair{roe_l, roe_a}, {roe_l, roe_ix}, {roe_iy, roe_a}, {roe_iy, roe_ix},
+                          {roe_ex, roe_ey}, {roe_ey, roe_ex}})
+        CHECK(fd(r, c) == Approx(phi(r, c)).epsilon(1e-6).margin(1e-9));
+    }
+  }
+}
+
+TEST_CASE("J2 plant: Phi(t, s) matches integration of dX/dt = A X, and A^2 != 0", "[numeric][j2]") {
+  const j2_mean_model model(chief_at(7121e3, 0.001, 80.0), 12000.0);
+  const mat6 a = model.state_matrix();
+  CHECK(!(a * a).isZero(0));  // the e-vector rotation: nothing may assume A^2 = 0
+  using state = std::array<double, 36>;
+  state y{};
+  for (int i = 0; i < 6; ++i) y[i * 6 + i] = 1.0;
+  auto rhs = [&](const state& x, state& dx, double) {
+    Eigen::Map<const Eigen::Matrix<double, 6, 6, Eigen::RowMajor>> phi(x.data());
+    Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>> dphi(dx.data());
+    dphi = a * phi;
+  };
+  const double s = 100.0, t = 9.0e4;  // 15 revolutions
+  boost::numeric::odeint::integrate_adaptive(
+      boost::numeric::odeint::make_controlled(1e-13, 1e-13, boost::numeric::odeint::runge_kutta_dopri5<state>()), rhs,
+      y, s, t, 10.0);
+  Eigen::Map<const Eigen::Matrix<double, 6, 6, Eigen::RowMajor>> integrated(y.data());
+  // Integration tolerance 1e-13 on entries of order 1..150: 1e-9 absolute is ample.
+  CHECK((integrated - model.transition(t, s)).cwiseAbs().maxCoeff() < 1e-9);
+  CHECK((model.transition(t, s) * model.transition(s, t) - mat6::Identity()).cwiseAbs().maxCoeff() < 1e-12);
+  // theta advances at n + kappa (P + Q) (model.md sec. 10).
+  const auto& j = model.secular();
+  CHECK(model.arg_latitude_rate() == Approx(model.mean_motion() + j.kappa * (j.p + j.q)).epsilon(1e-15));
+}
+
+TEST_CASE("J2 control matrix: the Fourier series reproduces the mean response and its derivatives", "[numeric][j2]") {
+  const chief_orbit chief = chief_at(7121e3, 0.001, 80.0, 30.0, 10.0);
+  const double tf = 12000.0;
+  const j2_mean_model model(chief, tf);
+  for (double t : {123.4, 4567.8, 11111.1}) {
+    // Off the 64-point grid: the series must be the function, not an interpolant of it.
+    const mat63 direct = mean_roe_velocity_response(chief, model.frozen_arg_perigee_rad(), model.arg_latitude(t));
+    mat63 b, rate, accel;
+    model.control_matrices(t, b, &rate, &accel);
+    // The response is computed by central differences to ~1e-9 relative (see
+    // mean_roe_velocity_response): 1e-8 of B's size.
+    CHECK((b - direct).cwiseAbs().maxCoeff() < 1e-8 * b.cwiseAbs().maxCoeff());
+    const double h = 0.5;
+    mat63 bp, bm, rp, rm;
+    model.control_matrices(t + h, bp, &rp, nullptr);
+    model.control_matrices(t - h, bm, &rm, nullptr);
+    // Central differences over 1 s of a function with period ~6000 s: error ~ (n h)^2 / 6 ~ 1e-7.
+    CHECK(((bp - bm) / (2 * h) - rate).cwiseAbs().maxCoeff() < 1e-6 * rate.cwiseAbs().maxCoeff());
+    CHECK(((rp - rm) / (2 * h) - accel).cwiseAbs().maxCoeff() < 1e-6 * accel.cwiseAbs().maxCoeff());
+  }
+}
+
+TEST_CASE("J2 control matrix: mean-consistent, O(J2) away from Gauss's, by two routes", "[numeric][j2]") {
+  const chief_orbit chief = chief_at(7121e3, 0.001, 80.0);
+  const j2_mean_model j2(chief, 12000.0);
+  const keplerian_model kep(chief);
+  double largest_difference = 0;
+  for (double t : {0.0, 1500.0, 3000.0, 4500.0}) {
+    // Gauss's B at the same mean argument of latitude: J2 changes B by O(gamma2) ~ 5e-4.
+    mat63 bj, bk;
+    j2.control_matrices(t, bj, nullptr, nullptr);
+    bk = kep.control_matrix(0.0);
+    // Same theta for both (the Keplerian model's theta0 + n t differs from J2's).
+    {
+      const double theta = j2.arg_latitude(t);
+      const keplerian_model at_theta(chief_orbit::from_semi_major_axis(chief.semi_major_axis_m, theta));
+      bk = at_theta.control_matrix(0.0);
+    }
+    const double scale = bk.cwiseAbs().maxCoeff();
+    largest_difference = std::max(largest_difference, (bj - bk).cwiseAbs().maxCoeff() / scale);
+    CHECK((bj - bk).cwiseAbs().maxCoeff() < 5e-3 * scale);
+
+    // The second route: B_mean = (d mean / d osc) (d osc / d v) with the Jacobian of the
+    // osculating -> mean map taken as the inverse of the FORWARD map's Jacobian (central
+    // differences of mean_to_osculating in nonsingular elements), against the response
+    // through the iterated inverse map that the model uses.
+    const double theta = j2.arg_latitude(t);
+    const double omega = j2.frozen_arg_perigee_rad();
+    auto nonsingular = [](const keplerian_elements& x) {
+      vec6 y;
+      y << x.semi_major_axis_m, x.arg_perigee_rad + x.mean_anomaly_rad, x.eccentricity * std::cos(x.arg_perigee_rad),
+          x.eccentricity * std::sin(x.arg_perigee_rad), x.inclination_rad, x.raan_rad;
+      return y;
+    };
+    auto elements = [](const vec6& y) {
+      keplerian_elements x;
+      x.semi_major_axis_m = y(0);
+      x.eccentricity = std::hypot(y(2), y(3));
+      x.arg_perigee_rad = std::atan2(y(3), y(2));
+      x.mean_anomaly_rad = y(1) - x.arg_perigee_rad;
+      x.inclination_rad = y(4);
+      x.raan_rad = y(5);
+      return x;
+    };
+    keplerian_elements mean{chief.semi_major_axis_m, chief.eccentricity, chief.inclination_rad, 0.0, omega,
+                            theta - omega};
+    const vec6 y0 = nonsingular(mean);
+    mat6 forward;
+    const vec6 steps = (vec6() << 1.0, 1e-7, 1e-7, 1e-7, 1e-7, 1e-7).finished();
+    for (int j = 0; j < 6; ++j) {
+      vec6 yp = y0, ym = y0;
+      yp(j) += steps(j);
+      ym(j) -= steps(j);
+      vec6 diff = nonsingular(mean_to_osculating(elements(yp))) - nonsingular(mean_to_osculating(elements(ym)));
+      diff(1) = wrap_pi(diff(1));
+      diff(5) = wrap_pi(diff(5));
+      forward.col(j) = diff / (2 * steps(j));
+    }
+    const keplerian_elements osc = mean_to_osculating(mean);
+    const cartesian_state state = to_cartesian(osc);
+    const Eigen::Matrix3d rtn = rtn_basis(state);
+    Eigen::Matrix<double, 6, 3> gauss;  // d(osc nonsingular)/dv_rtn
+    for (int k = 0; k < 3; ++k) {
+      cartesian_state plus = state, minus = state;
+      plus.velocity_mps += 1e-3 * rtn.col(k);
+      minus.velocity_mps -= 1e-3 * rtn.col(k);
+      vec6 diff = nonsingular(to_elements(plus)) - nonsingular(to_elements(minus));
+      diff(1) = wrap_pi(diff(1));
+      diff(5) = wrap_pi(diff(5));
+      gauss.col(k) = diff / 2e-3;
+    }
+    const Eigen::Matrix<double, 6, 3> mean_rates = forward.inverse() * gauss;
+    // Nonsingular element rates -> ROE rates at the chief (model.md sec. 2), times a.
+    const double a = chief.semi_major_axis_m, ci = std::cos(chief.inclination_rad), si = std::sin(chief.inclination_rad);
+    mat63 route2;
+    route2.row(roe_a) = mean_rates.row(0);
+    route2.row(roe_l) = a * (mean_rates.row(1) + ci * mean_rates.row(5));
+    route2.row(roe_ex) = a * mean_rates.row(2);
+    route2.row(roe_ey) = a * mean_rates.row(3);
+    route2.row(roe_ix) = a * mean_rates.row(4);
+    route2.row(roe_iy) = a * si * mean_rates.row(5);
+    const mat63 route1 = mean_roe_velocity_response(chief, omega, theta);
+    INFO("t = " << t << "\nroute1 =\n" << route1 << "\nroute2 =\n" << route2);
+    // Both routes are central differences (1e-7 steps in the elements: truncation ~1e-14,
+    // rounding ~1e-9 relative); the forward-map Jacobian's inverse reproduces the iterated
+    // inverse map's response to ~1e-7 of B's scale.
+    CHECK((route1 - route2).cwiseAbs().maxCoeff() < 1e-6 * scale);
+  }
+  // The correction is really there: far above the routes' agreement.
+  CHECK(largest_difference > 1e-5);
+}
+
+TEST_CASE("no-thrust drift: J2 truth against the J2 model, and the Keplerian model's miss", "[numeric][j2][truth]") {
+  // Case B/C chief, the thesis's initial ROE (3D).
+  const chief_orbit chief = chief_at(7121e3, 0.001, 80.0);
+  vec6 x0;
+  x0 << 50, -10000, 230, -50, 0, 0;
+  thrust_schedule coast;
+  truth_settings j2_truth;
+  j2_truth.model = truth_model::j2;
+  struct span {
+    double revolutions, j2_bound_m;
+  };
+  // The bounds of issue 9: 5 cm over 2 orbits and 0.5 m over 15 orbits.
+  for (const span s : {span{2, 0.05}, span{15, 0.5}}) {
+    const double tf = s.revolutions * constants::two_pi / chief.mean_motion_rad_s;
+    const j2_mean_model j2(chief, tf);
+    const keplerian_model kep(chief);
+    const truth_result flown = fly_truth(chief_elements(chief), x0, 350.0, tf, coast, j2_truth);
+    REQUIRE(flown.ok);
+    const double j2_miss = (flown.final_roe_m - j2.transition(tf, 0) * x0).lpNorm<Eigen::Infinity>();
+    const double kep_miss = (flown.final_roe_m - kep.transition(tf, 0) * x0).lpNorm<Eigen::Infinity>();
+    INFO(s.revolutions << " rev: J2 model miss " << j2_miss << " m, Keplerian model miss " << kep_miss << " m");
+    CHECK(j2_miss < s.j2_bound_m);
+    CHECK(kep_miss > 1.0);  // metres: J2 is what the Keplerian model leaves out
+    // The residual has two parts. The linearisation's, second order in the ROE (e.g.
+    // (15/8) n da^2 t in dl, 6 cm over 15 revolutions at da = 50 m), is the two-body
+    // truth's miss against the Keplerian model, and halving the ROE quarters it. The
+    // rest is the first-order J2 theory's own error (second-order J2, the eta = 1 plant,
+    // the frozen chief eccentricity), linear in the ROE: halving them halves it.
+    truth_settings two_body;
+    two_body.model = truth_model::two_body;
+    auto residuals = [&](const vec6& x) {
+      const truth_result j = fly_truth(chief_elements(chief), x, 350.0, tf, coast, j2_truth);
+      const truth_result k = fly_truth(chief_elements(chief), x, 350.0, tf, coast, two_body);
+      REQUIRE(j.ok);
+      REQUIRE(k.ok);
+      const vec6 nonlinear = k.final_roe_m - kep.transition(tf, 0) * x;
+      const vec6 theory = (j.final_roe_m - j2.transition(tf, 0) * x) - nonlinear;
+      return std::pair{nonlinear.lpNorm<Eigen::Infinity>(), theory.lpNorm<Eigen::Infinity>()};
+    };
+    const auto [nonlinear_full, theory_full] = residuals(x0);
+    const auto [nonlinear_half, theory_half] = residuals(0.5 * x0);
+    INFO("linearisation " << nonlinear_full << " -> " << nonlinear_half << " m, J2 theory " << theory_full << " -> "
+                          << theory_half << " m");
+    // Ratios within 10 %: each part's other-order remainder is a few percent of it.
+    CHECK(nonlinear_full / nonlinear_half == Approx(4.0).epsilon(0.1));
+    CHECK(theory_full / theory_half == Approx(2.0).epsilon(0.1));
+  }
+}
