@@ -157,4 +157,6 @@ TEST_CASE("an equatorial planar case flies; a truth orbit into the Earth is a fa
   REQUIRE(crash.truth);
   CHECK_FALSE(crash.truth->ok);
   CHECK(crash.truth->message.find("Earth") != std::string::npos);
+  CHECK(crash.status == solve_status::failed);
+  CHECK(crash.message.find("the truth flight failed") != std::string::npos);
 }

@@ -106,9 +106,11 @@ solve_result solve_with_truth(const transfer_problem& problem, const solver_opti
       msg << "; refined in " << rounds << " rounds to a truth miss of " << report.terminal_error_m << " m";
       plan.message += msg.str();
     }
-  } else if (truth.refine) {
+  } else if (!report.ok) {
+    // A flight that cannot be completed (an orbit reaching the Earth, an integrator
+    // failure) leaves an answer whose real effect is unknown: failed, with the reason.
     plan.status = solve_status::failed;
-    plan.message = "refinement: the truth flight failed: " + report.message;
+    plan.message = std::string(truth.refine ? "refinement: " : "") + "the truth flight failed: " + report.message;
   }
   report.elapsed_s = elapsed();
   plan.truth = report;

@@ -24,7 +24,8 @@ truth_report fly_plan(const transfer_problem& problem, const solve_result& plan,
 // the reported solution is the refined one, its top-level terminal error the planner's
 // against its shifted target; result.truth holds the real miss against the original
 // target. With refinement the status is converged only if the last planner solve
-// passes every check and the truth miss is within truth.tolerance_m.
+// passes every check and the truth miss is within truth.tolerance_m. A flight that
+// fails (e.g. an orbit reaching the Earth) makes the status failed, with its message.
 solve_result solve_with_truth(const transfer_problem& problem, const solver_options& options,
                               const std::optional<costate_guess>& guess, const truth_options& truth);
 

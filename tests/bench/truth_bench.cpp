@@ -1,5 +1,7 @@
 // Benchmark: wall time of truth flights (model.md sec. 9) on the thesis chief, two-body and
-// J2, coasting and thrusting, 2 and 15 revolutions. Usage: roeopt_bench_truth (no arguments).
+// J2, coasting and thrusting, 2 and 15 revolutions, then a plain and a refined solve of
+// the thesis's case C "12.7" (configs/case-c-3d-12.7.yaml, run from the repository root or
+// given as the first argument). Usage: roeopt_bench_truth [CONFIG].
 // Target: a 2-revolution flight in at most ~20 ms in Release.
 #include <algorithm>
 #include <chrono>
@@ -9,6 +11,8 @@
 
 #include "core/constants.hpp"
 #include "dynamics/truth_propagation.hpp"
+#include "io/case_config.hpp"
+#include "solve/truth_check.hpp"
 
 using namespace roeopt;
 
@@ -19,7 +23,7 @@ double median(std::vector<double> v) {
 }
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) {
   const keplerian_elements chief{7121e3, 0.001, 80.0 * constants::deg, 0.0, 0.0, 0.0};
   const vec6 roe = (vec6() << 50, -10000, 230, -50, 89.986, 1.571).finished();
   const double n = std::sqrt(constants::mu_earth / std::pow(chief.semi_major_axis_m, 3));
@@ -56,6 +60,34 @@ int main() {
                     r.steps, median(ms), r.final_roe_m(roe_l), r.ok ? "" : "  FAILED");
       }
     }
+  }
+  // Solves with the truth check: the planner alone, a flight, and refinement (each the
+  // median of 7 cold solves; the refined one includes its re-solves and flights).
+  const std::string config_path = argc > 1 ? argv[1] : "configs/case-c-3d-12.7.yaml";
+  try {
+    const case_config config = load_case_config(config_path);
+    std::printf("\n%-28s %-9s %10s %8s %12s\n", "solve (case C 12.7)", "truth", "ms", "rounds", "miss_m");
+    for (truth_model model : {truth_model::two_body, truth_model::j2}) {
+      for (int mode = model == truth_model::j2 ? 1 : 0; mode < 3; ++mode) {
+        truth_options t;
+        t.enabled = mode > 0;
+        t.model = model;
+        t.refine = mode == 2;
+        std::vector<double> ms;
+        solve_result r;
+        for (int k = 0; k < 7; ++k) {
+          const auto t0 = std::chrono::steady_clock::now();
+          r = solve_with_truth(config.problem, config.solver, std::nullopt, t);
+          ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+        }
+        const char* what = mode == 0 ? "planner only" : mode == 1 ? "planner + truth flight" : "refined";
+        std::printf("%-28s %-9s %10.3f %8d %12.3g\n", what, mode ? to_string(model) : "-", median(ms),
+                    r.truth ? r.truth->refine_iterations : 0, r.truth ? r.truth->terminal_error_m : NAN);
+      }
+    }
+  } catch (const config_error& e) {
+    std::fprintf(stderr, "roeopt_bench_truth: %s\n", e.what());
+    return 65;
   }
   return 0;
 }
