@@ -66,6 +66,32 @@ done
 run "$data/case-a-limit.json" "$roeopt" solve configs/case-a-rephasing-750km.yaml \
   --set 'maneuver.roe_final_m=[100,9200,0,0]' --json --out "$data/case-a-limit.h5"
 
+echo "regenerate-thesis: the plans flown in real dynamics (truth.md)" >&2
+for name in case-a-rephasing-750km case-b-planar-12.7 case-b-planar-25.4 case-b-planar-31.8 \
+  case-c-3d-12.7 case-c-3d-25.4 case-c-3d-50.9; do
+  cfg=configs/$name.yaml
+  truths="two-body j2"
+  # Case A's chief is equatorial, where the mean/osculating map of a J2 flight is singular
+  # (model.md sec. 11): roeopt refuses it (exit 65), and the table says so.
+  [ "$name" = case-a-rephasing-750km ] && truths=two-body
+  for truth in $truths; do
+    run "$data/truth-$name-$truth.json" "$roeopt" solve "$cfg" --json --truth "$truth"
+    run "$data/refined-$name-$truth.json" "$roeopt" solve "$cfg" --json --truth "$truth" --refine
+  done
+  run "$data/truth-$name-two-body-circular.json" "$roeopt" solve "$cfg" --json --truth two-body \
+    --set chief.eccentricity=0
+done
+for revs in 2 15; do
+  accel=1.0e-4
+  [ "$revs" = 15 ] && accel=2.0e-5
+  for model in keplerian j2; do
+    set_args=(--set "maneuver.revolutions=$revs" --set "deputy.thrust_accel_mps2=$accel" --set "model=$model")
+    run "$data/c$revs-$model-truth.json" "$roeopt" solve configs/case-c-3d-12.7.yaml --json --truth j2 "${set_args[@]}"
+    run "$data/c$revs-$model-refined.json" "$roeopt" solve configs/case-c-3d-12.7.yaml --json --truth j2 --refine \
+      "${set_args[@]}"
+  done
+done
+
 echo "regenerate-thesis: impulsive optimum and Schema 1" >&2
 run "$data/impulsive-b.json" "$roeopt" impulsive configs/case-b-planar-12.7.yaml --json --isp-s 300
 run "$data/impulsive-b-schema1.json" "$roeopt" impulsive configs/case-b-planar-12.7.yaml --json --isp-s 300 \
@@ -122,4 +148,5 @@ if [ "$have_sweep" = 1 ]; then
 fi
 
 "$py" scripts/make_tables.py "$data" -o "$out/tables.md" --readme "$out/README.md" >/dev/null
+"$py" scripts/make_truth_table.py "$data" -o "$out/truth.md"
 echo "regenerate-thesis: wrote $out (tables.md, README.md, $(ls "$out"/*.png | wc -l) figures)" >&2
