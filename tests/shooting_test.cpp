@@ -99,3 +99,25 @@ TEST_CASE("integrated ROE on a coast equal Phi X0 and satisfy the Gauss equation
   REQUIRE(r.status == solve_status::converged);
   CHECK(r.propellant_kg == Approx(problem.thrust_N * r.burn_time_s / problem.exhaust_velocity_mps).epsilon(1e-9));
 }
+
+TEST_CASE("shooting: an iterate that burns all the propellant is an evaluation failure, not a NaN", "[numeric][shooting]") {
+  // 1 kg, 1 N and c = 10 m/s: the propellant lasts 10 s; lambda_m0 = -1 keeps S > 0, so
+  // the thrust stays on for the whole two revolutions.
+  transfer_problem p = roeopt::test::thesis_rendezvous(1e-4, false);
+  p.mass_kg = 1.0;
+  p.thrust_N = 1.0;
+  p.exhaust_velocity_mps = 10.0;
+  const shooting_problem shooting(p, integration_settings{});
+  shooting_costates c;
+  c.lambda0 << 1e-3, 0, 0, 0, 0, 0;
+  c.lambda_m0 = -1.0;
+  for (bool jacobian : {false, true}) {
+    const auto ev = shooting.evaluate(shooting.unknowns_from_costates(c), jacobian);
+    INFO("final mass " << ev.mass_final_kg << " kg, " << ev.switch_times_s.size() << " switches, burn "
+                       << ev.burn_time_s << " s");
+    CHECK_FALSE(ev.ok);
+    CHECK(ev.error.find("mass reaches zero") != std::string::npos);
+  }
+  const auto smoothed = shooting.evaluate_smoothed(shooting.unknowns_from_costates(c), 1e-2, false);
+  CHECK_FALSE(smoothed.ok);
+}

@@ -199,3 +199,27 @@ TEST_CASE("a burn about to vanish near the reach limit converges by a thrust ram
   CHECK(r.switch_times_s[1] - r.switch_times_s[0] < 2.0);
   CHECK(problem.thrust_N < 1.1 * r.min_thrust_N);
 }
+
+TEST_CASE("verification: a reported switch list missing a burn, or a wrong terminal error, fails", "[numeric][verification]") {
+  // Issue 11: the verification must check its own propagation, not the reported values.
+  const transfer_problem p = roeopt::test::thesis_rendezvous(1e-4, true);
+  const solver_options options;
+  const solve_result r = solve(p, options);
+  REQUIRE(r.status == solve_status::converged);
+  REQUIRE(r.switch_times_s.size() >= 4);
+  CHECK(verify_solution(p, options, r).all_ok());
+  // A burn left out of the report: its two switches removed. The samples' signs of S and
+  // the crossing directions of the remaining switches are all consistent, so only the
+  // verification propagation's own switch list can catch it.
+  solve_result missing = r;
+  missing.switch_times_s.erase(missing.switch_times_s.begin() + 1, missing.switch_times_s.begin() + 3);
+  CHECK_FALSE(verify_solution(p, options, missing).switching_ok);
+  // The costates nudged so that the propagation misses the target by metres, with the
+  // reported terminal error left at its converged value: the terminal check is the
+  // propagation's own.
+  solve_result nudged = r;
+  nudged.lambda0(roe_a) *= 1.0 + 1e-4;
+  const verification_report v = verify_solution(p, options, nudged);
+  CHECK(v.terminal_error_m > 1e-2);
+  CHECK_FALSE(v.terminal_ok);
+}

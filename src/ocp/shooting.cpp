@@ -184,6 +184,14 @@ bool finite_unknowns(const vecx& unknowns, int dimension, std::string& error) {
   return false;
 }
 
+// An iterate whose burns need more propellant than the deputy has: the scaled mass m~
+// falls towards zero, where the acceleration T/m and lambda_m's rate T|p|/m^2 diverge, and
+// the step control then only resolves the singularity (measured: a burn that empties the
+// tank ends at m~ = 4e-10 with its switches chattering). Below 1e-6 of m0, which no real
+// deputy reaches, the evaluation fails with this message, never a NaN.
+constexpr double min_scaled_mass = 1e-6;
+const char* const mass_exhausted = "the deputy's mass reaches zero: the burns need more propellant than it has";
+
 // Steps the dense-output stepper until it has passed tau_end (for calc_state there),
 // counting steps against a budget shared by the calls of one propagation. False, with
 // `error` set, if the budget runs out or the stepper throws.
@@ -198,6 +206,10 @@ bool step_past(Stepper& stepper, const System& sys, double tau_end, int& steps_l
       stepper.do_step(sys);
     } catch (const std::exception& e) {
       error = std::string("integration failed: ") + e.what();
+      return false;
+    }
+    if (!(stepper.current_state()[idx_mass] > min_scaled_mass)) {
+      error = mass_exhausted;
       return false;
     }
   }
@@ -332,6 +344,11 @@ shooting_evaluation shooting_problem::evaluate_impl(const vecx& unknowns, const 
       ps.mass_kg = ys[idx_mass] * m_problem.mass_kg;
       ps.lambda_m = ys[idx_lambda_m];
       ps.thrust_on = on;
+      {
+        const vec3 q = sm.primer(std::max(tau_s, 0.0));
+        const double qn = q.norm();
+        if (qn > 0) ps.thrust_direction = q / qn;
+      }
       if (observer) observer(ps);
       else out.samples.push_back(ps);
       ++next_sample;
@@ -357,6 +374,10 @@ shooting_evaluation shooting_problem::evaluate_impl(const vecx& unknowns, const 
       span = stepper.do_step(sys);
     } catch (const std::exception& e) {
       out.error = std::string("integration failed: ") + e.what();
+      return out;
+    }
+    if (!(stepper.current_state()[idx_mass] > min_scaled_mass)) {
+      out.error = mass_exhausted;
       return out;
     }
     const double t0 = span.first;

@@ -40,6 +40,9 @@ struct propagated_sample {
   double mass_kg = 0;
   double lambda_m = 0;
   bool thrust_on = false;
+  // The unit thrust direction (r, t, n) the propagation applies at t_s, from the same
+  // code as its right-hand side: what the verification checks the primer against.
+  vec3 thrust_direction = vec3::Zero();
 };
 
 struct shooting_evaluation {

@@ -35,6 +35,14 @@ newton_outcome damped_newton(const newton_function& function, vecx unknowns, con
   while (true) {
     if (error <= 1.0) {
       out.status = newton_status::converged;
+      // A start already inside the tolerance (a warm start converged at iteration 0) has
+      // no factorisation yet: factorise its Jacobian, so that it is polished as well.
+      if (!last_factorization && current.jacobian.rows() == current.residual.size() &&
+          current.jacobian.allFinite()) {
+        Eigen::ColPivHouseholderQR<matx> qr(row_scale.asDiagonal() * current.jacobian);
+        qr.setThreshold(1e-13);
+        if (qr.rank() == current.jacobian.cols()) last_factorization = std::move(qr);
+      }
       // Polish: chord steps on the last factorised Jacobian (one residual evaluation
       // each, no new Jacobian) while each at least halves E_max, down to
       // settings.polish_error. Newton stops anywhere below the tolerance; without this,
@@ -72,7 +80,7 @@ newton_outcome damped_newton(const newton_function& function, vecx unknowns, con
     const vecx step = rank_deficient ? vecx(-scaled_jacobian.completeOrthogonalDecomposition().solve(scaled_residual))
                                      : vecx(-qr.solve(scaled_residual));  // eq. 137
     last_factorization = std::move(qr);
-    bool accepted = false;
+    bool accepted = false, jacobian_failed = false;
     double fraction = settings.step_fraction_k1;  // eq. 143
     for (int bisection = 0; bisection <= settings.max_bisections; ++bisection, fraction *= 0.5) {
       const vecx trial = unknowns + fraction * step;
@@ -86,7 +94,11 @@ newton_outcome damped_newton(const newton_function& function, vecx unknowns, con
         const double next_error = error_of(next.residual);
         if (next_error < settings.error_growth_k2 * error) {  // eq. 144
           if (next_error > 1.0 && !jacobian_now) next = function(trial, true);
-          if (!next.ok) break;
+          if (!next.ok) {
+            jacobian_failed = true;
+            out.message = "Jacobian evaluation failed at an accepted step: " + next.error;
+            break;
+          }
           unknowns = trial;
           current = std::move(next);
           error = next_error;
@@ -94,6 +106,10 @@ newton_outcome damped_newton(const newton_function& function, vecx unknowns, con
           break;
         }
       }
+    }
+    if (jacobian_failed) {
+      out.status = newton_status::evaluation_failed;
+      break;
     }
     if (!accepted) {  // eq. 145
       out.status = newton_status::bisections_exhausted;

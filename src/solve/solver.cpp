@@ -92,13 +92,22 @@ exact_attempt run_shooting(const shooting_problem& shooting, const solver_option
   return a;
 }
 
-// A uniform grid over [0, tf] with `per_rev` points per revolution, plus the switches.
+// A uniform grid over [0, tf] with `per_rev` points per revolution, the switches, and
+// at least 20 samples inside every arc: a fixed grid alone (1000 a revolution is one
+// sample every 6 s at 750 km) would not see inside a 0.1-s burn (issue 11).
 std::vector<double> verification_times(const transfer_problem& problem, int per_rev,
                                        const std::vector<double>& switches) {
   const int count = std::max(16, static_cast<int>(std::ceil(per_rev * revolutions_of(problem))));
   std::vector<double> t(count + 1);
   for (int i = 0; i <= count; ++i) t[i] = problem.duration_s * i / count;
   t.insert(t.end(), switches.begin(), switches.end());
+  constexpr int per_arc = 20;
+  double start = 0;
+  for (std::size_t k = 0; k <= switches.size(); ++k) {
+    const double end = k < switches.size() ? switches[k] : problem.duration_s;
+    for (int j = 1; j < per_arc; ++j) t.push_back(start + (end - start) * j / per_arc);
+    start = end;
+  }
   std::sort(t.begin(), t.end());
   return t;
 }
@@ -147,8 +156,10 @@ void verify(const transfer_problem& problem, const solver_options& options, cons
       else v.max_switching_on_coast = std::max(v.max_switching_on_coast, sw);
     }
     if (s.thrust_on) {
+      // The direction the propagation integrated, as (alpha, beta) (eqs. 122-123),
+      // against the primer composed from the model's B and Phi.
       double alpha, beta;
-      thrust_angles(p, alpha, beta);
+      thrust_angles(s.thrust_direction, alpha, beta);
       v.max_primer_angle_rad =
           std::max(v.max_primer_angle_rad, primer_angle(model, costates.lambda0, s.t_s, alpha, beta));
     }
@@ -156,8 +167,19 @@ void verify(const transfer_problem& problem, const solver_options& options, cons
   const auto ev = shooting.evaluate(shooting.unknowns_from_costates(costates), false,
                                     verification_times(problem, options.verification_grid_per_rev, r.switch_times_s),
                                     observe);
-  v.terminal_error_m = r.terminal_error_m;
+  if (!ev.ok) {
+    // Nothing of an answer whose own verification does not propagate is verified.
+    v.terminal_error_m = v.mass_costate_error = NAN;
+    v.terminal_ok = v.mass_costate_ok = v.switching_ok = v.primer_ok = v.gap_ok = false;
+    return;
+  }
+  // The terminal error and lambda_m(tf) of this propagation's own final state.
+  v.terminal_error_m = (ev.roe_final_m - problem.roe_final_m).head(problem.dimension).lpNorm<Eigen::Infinity>();
   v.mass_costate_error = std::abs(ev.lambda_m_final - 1.0);
+  // Its own switch list must be the reported one: the same count, the same thrust at the
+  // start, and times within the switch tolerance (below; a missed or extra burn fails).
+  bool switch_list_ok = ev.switch_times_s.size() == r.switch_times_s.size() &&
+                        ev.thrust_on_at_start == r.thrust_on_at_start;
   // At each switch: S = 0 to within 1e-6 s of time (or S's resolution, below), and it
   // crosses in the direction of the arc change (on -> off needs dS/dt < 0).
   bool crossings_ok = at_switches.size() == r.switch_times_s.size();
@@ -179,6 +201,9 @@ void verify(const transfer_problem& problem, const solver_options& options, cons
     const double limit_s = std::max(1e-6, 1e-14 * (s.lambda_m / c) / std::abs(sdot));
     v.switch_residual_limit_s = std::max(v.switch_residual_limit_s, limit_s);
     if (!(residual_s <= limit_s)) crossings_ok = false;
+    const std::size_t k = static_cast<std::size_t>(&s - at_switches.data());
+    if (switch_list_ok && k < ev.switch_times_s.size() && !(std::abs(ev.switch_times_s[k] - ts) <= limit_s))
+      switch_list_ok = false;
     if ((on && sdot >= 0) || (!on && sdot <= 0)) crossings_ok = false;
     on = !on;
   }
@@ -186,7 +211,7 @@ void verify(const transfer_problem& problem, const solver_options& options, cons
   if (v.max_switching_on_coast == -INFINITY) v.max_switching_on_coast = NAN;
   v.terminal_ok = v.terminal_error_m <= options.accept_terminal_error_m;
   v.mass_costate_ok = v.mass_costate_error <= options.accept_mass_costate_error;
-  v.switching_ok = crossings_ok &&
+  v.switching_ok = crossings_ok && switch_list_ok &&
                    !(v.min_switching_on_burn <= 0) && !(v.max_switching_on_coast >= 0);
   v.primer_ok = v.max_primer_angle_rad <= options.accept_primer_angle_rad;
   v.gap_ok = r.optimality_gap <= options.accept_optimality_gap;
@@ -449,6 +474,14 @@ exact_search continue_in_thrust(const transfer_problem& problem, const solver_op
 }
 
 }  // namespace
+
+verification_report verify_solution(const transfer_problem& problem, const solver_options& options,
+                                    const solve_result& result) {
+  const shooting_problem shooting(problem, integration_from(options));
+  solve_result checked = result;
+  verify(problem, options, shooting, {result.lambda0, result.lambda_m0}, checked);
+  return checked.checks;
+}
 
 solve_result solve(const transfer_problem& problem, const solver_options& options,
                    const std::optional<costate_guess>& guess) {

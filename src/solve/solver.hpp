@@ -116,6 +116,12 @@ struct solve_result {
 solve_result solve(const transfer_problem& problem, const solver_options& options,
                    const std::optional<costate_guess>& guess = std::nullopt);
 
+// The verification of a reported solution (its lambda0, lambda_m0, switch list, thrust at
+// the start and optimality gap) by an independent propagation: what solve() runs on
+// every answer; exposed so that tests can hand it a tampered result.
+verification_report verify_solution(const transfer_problem& problem, const solver_options& options,
+                                    const solve_result& result);
+
 // A trajectory sampled on a uniform grid plus the switching instants (both sides).
 struct trajectory_samples {
   std::vector<double> t_s, arg_latitude_rad, mass_kg, alpha_rad, beta_rad, switching;

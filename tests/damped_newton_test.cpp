@@ -1,0 +1,78 @@
+// Damped Newton (thesis eqs. 143-145) on toy problems whose outcome is known.
+#include <catch2/catch.hpp>
+
+#include "solve/damped_newton.hpp"
+
+using namespace roeopt;
+
+namespace {
+
+// r(x) = (x0 - 1, x1 + 2): linear, so one chord step lands on the root exactly.
+newton_evaluation linear(const vecx& x, bool with_jacobian) {
+  newton_evaluation e;
+  e.ok = true;
+  e.residual = vecx(2);
+  e.residual << x(0) - 1, x(1) + 2;
+  if (with_jacobian) e.jacobian = matx::Identity(2, 2);
+  return e;
+}
+
+}  // namespace
+
+TEST_CASE("damped Newton: a start already inside the tolerance is polished too", "[unit][newton]") {
+  // E_max = 0.5 at the start: converged at iteration 0. Issue 11: without the polish the
+  // answer would stay where the start was, and warm and cold solves of one point would
+  // then differ by up to the tolerance.
+  vecx start(2);
+  start << 1.5, -2.0;
+  const vecx tolerances = vecx::Constant(2, 1.0);
+  const newton_outcome out = damped_newton(linear, start, tolerances, newton_settings{});
+  CHECK(out.status == newton_status::converged);
+  CHECK(out.iterations == 0);
+  CHECK(std::abs(out.unknowns(0) - 1.0) < 1e-12);  // the chord step of a linear map is exact
+  CHECK(out.error_max <= newton_settings{}.polish_error);
+}
+
+TEST_CASE("damped Newton: a Jacobian that fails at an accepted step is evaluation_failed", "[unit][newton]") {
+  // The residual evaluates everywhere, the Jacobian only at the start.
+  int jacobians = 0;
+  auto function = [&](const vecx& x, bool with_jacobian) {
+    newton_evaluation e = linear(x, with_jacobian);
+    e.residual(0) = x(0) * x(0) - 4;  // root at 2; Newton from 10 needs several steps
+    if (with_jacobian) {
+      e.jacobian(0, 0) = 2 * x(0);
+      if (++jacobians > 1) {
+        e.ok = false;
+        e.error = "integration failed";
+      }
+    }
+    return e;
+  };
+  vecx start(2);
+  start << 10.0, -2.0;
+  const newton_outcome out = damped_newton(function, start, vecx::Constant(2, 1e-9), newton_settings{});
+  CHECK(out.status == newton_status::evaluation_failed);
+  CHECK(out.message.find("integration failed") != std::string::npos);
+}
+
+TEST_CASE("damped Newton: the statuses it documents", "[unit][newton]") {
+  // max_iterations: one iteration allowed on a problem that needs several.
+  auto quadratic = [](const vecx& x, bool with_jacobian) {
+    newton_evaluation e;
+    e.ok = true;
+    e.residual = vecx::Constant(1, x(0) * x(0) - 4);
+    if (with_jacobian) e.jacobian = matx::Constant(1, 1, 2 * x(0));
+    return e;
+  };
+  newton_settings one;
+  one.max_iterations = 1;
+  CHECK(damped_newton(quadratic, vecx::Constant(1, 10.0), vecx::Constant(1, 1e-12), one).status ==
+        newton_status::max_iterations);
+  // singular_jacobian: a zero derivative at the start.
+  CHECK(damped_newton(quadratic, vecx::Constant(1, 0.0), vecx::Constant(1, 1e-12), newton_settings{}).status ==
+        newton_status::singular_jacobian);
+  // evaluation_failed at the start.
+  auto broken = [](const vecx&, bool) { return newton_evaluation{}; };
+  CHECK(damped_newton(broken, vecx::Constant(1, 1.0), vecx::Constant(1, 1.0), newton_settings{}).status ==
+        newton_status::evaluation_failed);
+}
