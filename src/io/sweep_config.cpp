@@ -327,6 +327,16 @@ sweep_definition parse_sweep(const std::string& text, const std::string& source_
   return sweep;
 }
 
+void override_base(sweep_definition& sweep, const std::vector<std::string>& assignments) {
+  if (assignments.empty()) return;
+  config_document doc = config_document::parse(sweep.base_text, sweep.base_path);
+  for (const auto& assignment : assignments) doc.apply_override(assignment);
+  // The resolved text holds every value, the overrides included, and re-parses to the
+  // same case: it becomes the stored base, and the hash changes with it.
+  sweep.base_text = doc.resolve().resolved_yaml;
+  sweep.hash = hash_hex(sweep.resolved_yaml, sweep.base_text);
+}
+
 sweep_expander::sweep_expander(const sweep_definition& sweep) : m_sweep(sweep) {
   m_base = config_document::parse(sweep.base_text, sweep.base_path).resolve();
   sweep::sweep_grid grid(sweep.shape());

@@ -63,6 +63,12 @@ struct sweep_definition {
 sweep_definition load_sweep_file(const std::string& path);
 sweep_definition parse_sweep(const std::string& text, const std::string& source_path);
 
+// Applies `key.path=value` assignments to the base config of every point (`roeopt sweep
+// --truth MODEL --refine` are truth.model and truth.refine): the stored base becomes the
+// base's resolved config with them, and the sweep's hash changes with it. Throws
+// config_error (source "--set") for a bad assignment.
+void override_base(sweep_definition& sweep, const std::vector<std::string>& assignments);
+
 // "m" for names ending in _m, "N" for _N, ...; "1" when the name has no unit suffix.
 std::string units_of_key(const std::string& key);
 
