@@ -1,6 +1,7 @@
 // Sweeps (issue 3): grid, continuation order, runner, sweep files, journal, tables, CLI.
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -21,6 +22,7 @@
 #include "io/hdf5_file.hpp"
 #include "io/sweep_config.hpp"
 #include "io/sweep_table.hpp"
+#include "roeopt_version.hpp"
 #include "sweep/sweep_grid.hpp"
 #include "sweep/sweep_runner.hpp"
 #include "sweep_runner_golden.hpp"
@@ -482,7 +484,7 @@ TEST_CASE("sweep file: strict validation names file, line, key and rule", "[unit
 
 TEST_CASE("journal: rows survive, a torn tail is dropped, foreign files are refused", "[unit]") {
   const auto path = scratch("j.journal").string();
-  const journal_header header{"0123456789abcdef", 10, 1, 2, "0.1.0"};
+  const journal_header header{"0123456789abcdef", 10, 1, 2, "0.1.0", "abc"};
   {
     auto journal = sweep_journal::create(path, header);
     for (std::int64_t id = 0; id < 4; ++id) {
@@ -521,6 +523,256 @@ TEST_CASE("journal: rows survive, a torn tail is dropped, foreign files are refu
   const auto other = scratch("not-a-journal").string();
   write_text(other, "hello world, this is not a journal");
   REQUIRE_THROWS_AS(sweep_journal::read(other), sweep_file_error);
+}
+
+TEST_CASE("sweep error kinds round-trip through their names", "[unit]") {
+  for (auto kind : {sweep_error_kind::io, sweep_error_kind::corrupt, sweep_error_kind::mismatch,
+                    sweep_error_kind::version_changed, sweep_error_kind::locked})
+    REQUIRE(to_sweep_error_kind(to_string(kind)) == kind);
+  REQUIRE_THROWS_AS(to_sweep_error_kind("refusing"), std::invalid_argument);
+  REQUIRE(sweep_file_error("x").kind() == sweep_error_kind::io);
+}
+
+TEST_CASE("output lock: a second lock is refused naming the lock file and the holder's PID", "[unit]") {
+  const auto out = scratch("locked.h5").string();
+  {
+    const output_lock first(out);
+    REQUIRE(first.path() == out + ".lock");
+    REQUIRE(read_text(first.path()) == std::to_string(::getpid()) + "\n");
+    try {
+      const output_lock second(out);  // another open file description: flock refuses it
+      FAIL("the second lock was granted");
+    } catch (const sweep_file_error& e) {
+      REQUIRE(e.kind() == sweep_error_kind::locked);
+      const std::string what = e.what();
+      REQUIRE(what.find(out + ".lock") != std::string::npos);
+      REQUIRE(what.find("process " + std::to_string(::getpid())) != std::string::npos);
+    }
+  }
+  REQUIRE(!fs::exists(out + ".lock"));  // removed on release
+  const output_lock again(out);          // and free again
+  // A stale lock file (its holder was killed) does not block.
+  const auto stale = scratch("stale.h5").string();
+  write_text(stale + ".lock", "999999999\n");
+  const output_lock taken(stale);
+  REQUIRE(read_text(stale + ".lock") == std::to_string(::getpid()) + "\n");
+}
+
+TEST_CASE("journal: after a failed write nothing more is appended, and it stays resumable", "[unit]") {
+  const auto path = scratch("full.journal").string();
+  const journal_header header{"0123456789abcdef", 100, 1, 1, "0.1.0", "abc"};
+  auto journal = sweep_journal::create(path, header);
+  for (std::int64_t id = 0; id < 3; ++id) journal->append(make_row(id, fake_solve(id + 6, std::nullopt), -1, 0.1));
+  journal->sync();
+  const auto intact = fs::file_size(path);
+  // A full disk, as the process sees it: a file size limit 100 bytes above the journal
+  // (SIGXFSZ ignored, so write() fails with EFBIG after writing what fits).
+  struct rlimit old_limit {};
+  REQUIRE(::getrlimit(RLIMIT_FSIZE, &old_limit) == 0);
+  const auto old_handler = ::signal(SIGXFSZ, SIG_IGN);
+  struct rlimit limit = old_limit;
+  limit.rlim_cur = static_cast<rlim_t>(intact + 100);
+  REQUIRE(::setrlimit(RLIMIT_FSIZE, &limit) == 0);
+  auto big = make_row(3, fake_solve(9, std::nullopt), -1, 0.1);
+  big.message = std::string(300, 'x');  // longer than the 100 bytes left: a torn write
+  bool threw = false;
+  try {
+    journal->append(big);
+  } catch (const sweep_file_error& e) {
+    threw = true;
+    REQUIRE(e.kind() == sweep_error_kind::io);
+  }
+  REQUIRE(::setrlimit(RLIMIT_FSIZE, &old_limit) == 0);  // the disk has space again
+  ::signal(SIGXFSZ, old_handler);
+  REQUIRE(threw);
+  REQUIRE(journal->failed());
+  REQUIRE(fs::file_size(path) == intact);  // the torn record was cut off
+  // Space is back, but the journal stays closed: a row behind a torn one would be lost.
+  REQUIRE_THROWS_AS(journal->append(make_row(4, fake_solve(10, std::nullopt), -1, 0.1)), sweep_file_error);
+  REQUIRE_THROWS_AS(journal->sync(), sweep_file_error);
+  REQUIRE(fs::file_size(path) == intact);
+  journal.reset();
+  const journal_reader reader(path);
+  REQUIRE(reader.latest().size() == 3);
+  REQUIRE(reader.dropped_bytes() == 0);
+  REQUIRE(reader.header().git_commit == "abc");
+  {
+    auto resumed = sweep_journal::reopen(path, reader.valid_bytes());
+    resumed->append(big);
+  }
+  REQUIRE(journal_reader(path).latest().size() == 4);
+}
+
+TEST_CASE("runner: after a record fails, the points still in flight are not recorded", "[unit]") {
+  const sweep_grid grid({4, 9});
+  const continuation_plan plan(grid);
+  sweep_runner runner(plan, {0, grid.size()});
+  std::atomic<int> records{0};
+  runner_callbacks callbacks;
+  callbacks.solve = [](std::int64_t id, const std::optional<costate_guess>& guess) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));  // the other thread is mid-solve
+    return fake_solve(id, guess);
+  };
+  callbacks.record = [&](const point_row&) {
+    if (++records == 5) throw sweep_file_error("disk full");
+  };
+  runner_options options;
+  options.threads = 2;
+  REQUIRE_THROWS_WITH(runner.run(callbacks, options), "disk full");
+  REQUIRE(records.load() == 5);
+}
+
+namespace {
+
+std::uint32_t test_crc32(const std::string& data) {
+  std::uint32_t c = 0xFFFFFFFFu;
+  for (unsigned char byte : data) {
+    c ^= byte;
+    for (int k = 0; k < 8; ++k) c = (c & 1u) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+  }
+  return c ^ 0xFFFFFFFFu;
+}
+
+template <class T>
+void put(std::string& out, T value) {
+  out.append(reinterpret_cast<const char*>(&value), sizeof value);
+}
+
+void put_string(std::string& out, const std::string& text, std::uint32_t claimed) {
+  put(out, claimed);
+  out += text;
+}
+
+// [length][CRC][payload]: a record any reader accepts as intact.
+std::string framed(const std::string& payload) {
+  std::string out;
+  put(out, static_cast<std::uint32_t>(payload.size()));
+  put(out, test_crc32(payload));
+  return out + payload;
+}
+
+std::string header_payload(std::int64_t total, std::int32_t k, std::int32_t n, std::uint32_t hash_length = 16) {
+  std::string p = "H";
+  put_string(p, "0123456789abcdef", hash_length);
+  put(p, total);
+  put(p, k);
+  put(p, n);
+  put_string(p, "0.1.0", 5);
+  put_string(p, "abc", 3);
+  return p;
+}
+
+// A row record as encode_row lays it out, with the message and switch counts as given.
+std::string row_payload(std::int64_t id, std::uint32_t message_length, std::uint32_t switches,
+                        std::size_t switches_written) {
+  std::string p = "R";
+  put(p, id);
+  put(p, std::int8_t{0});
+  put_string(p, "", message_length);
+  for (int i = 0; i < 4; ++i) put(p, 1.0);
+  put(p, std::int32_t{1});
+  put(p, std::int8_t{1});
+  for (int i = 0; i < 3; ++i) put(p, 1.0);
+  put(p, std::int32_t{3});
+  put(p, std::int64_t{-1});
+  put(p, 0.1);
+  for (int i = 0; i < 13; ++i) put(p, 0.5);  // lambda0, lambda_m0, reach_direction
+  put(p, switches);
+  for (std::size_t i = 0; i < switches_written; ++i) put(p, 1.0 + static_cast<double>(i));
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("journal: hostile length fields and headers are refused before anything is allocated", "[unit]") {
+  const std::string magic = "RSJRNL01";
+  const auto journal_of = [&](const std::string& name, const std::string& body) {
+    const auto path = scratch(name).string();
+    std::ofstream(path, std::ios::binary) << magic << body;
+    return path;
+  };
+  const auto good_header = framed(header_payload(10, 1, 1));
+  // The decoder itself is sound: a well-formed journal of these records reads.
+  REQUIRE(journal_reader(journal_of("ok.journal", good_header + framed(row_payload(3, 0, 2, 2)))).latest().size() == 1);
+  const std::vector<std::pair<std::string, std::string>> hostile{
+      {"hash length 2^32-1", framed(header_payload(10, 1, 1, 0xFFFFFFFFu))},
+      {"a grid of 2^62 points", framed(header_payload(std::int64_t{1} << 62, 1, 1))},
+      {"no points", framed(header_payload(0, 1, 1))},
+      {"shard 5/2", framed(header_payload(10, 5, 2))},
+      {"shard 0/0", framed(header_payload(10, 0, 0))},
+      {"message length 2^32-1", good_header + framed(row_payload(3, 0xFFFFFFFFu, 0, 0))},
+      {"2^32-1 switch times", good_header + framed(row_payload(3, 0, 0xFFFFFFFFu, 3))},
+      {"more switch times than the bound", good_header + framed(row_payload(3, 0, 5000, 5000))},
+      {"a point id beyond the grid", good_header + framed(row_payload(10, 0, 0, 0))},
+      {"a negative point id", good_header + framed(row_payload(-5, 0, 0, 0))},
+  };
+  for (const auto& [what, body] : hostile) {
+    INFO(what);
+    const auto path = journal_of("hostile.journal", body);
+    try {
+      const journal_reader reader(path);
+      FAIL("accepted");
+    } catch (const sweep_file_error& e) {
+      REQUIRE(std::string(e.what()).find(path) != std::string::npos);
+    }
+    REQUIRE_THROWS_AS(sweep_journal::read(path), sweep_file_error);
+  }
+  // A length field past the end of the file is a torn tail, dropped, not read.
+  std::string torn = good_header;
+  put(torn, std::uint32_t{60u << 20});
+  put(torn, std::uint32_t{0});
+  const journal_reader reader(journal_of("torn.journal", torn + "short"));
+  REQUIRE(reader.latest().empty());
+  REQUIRE(reader.dropped_bytes() == 13);
+}
+
+TEST_CASE("sweep table: hostile attributes and shapes are refused, never allocated", "[unit]") {
+  // A small valid table, then variants of it written field by field.
+  const auto write_variant = [](const std::string& name, const std::map<std::string, std::string>& text_attrs,
+                                const std::map<std::string, double>& number_attrs, std::size_t id_rows) {
+    const auto path = scratch(name).string();
+    hdf5_writer out(path);
+    out.create_rows("/points/point_id", hdf5_writer::element_type::int64, {id_rows}, "1");
+    if (id_rows <= 6) out.write_rows("/points/point_id", 0, std::vector<std::int64_t>(id_rows, 0));
+    out.write_doubles("/axes/a", {1, 2}, "m");
+    out.set_attribute("/axes/a", "dimension", std::int64_t{0});
+    out.set_attribute("/axes/a", "position", std::int64_t{0});
+    out.write_string("/config/sweep_yaml", "x");
+    out.write_string("/config/base_yaml", "y");
+    std::map<std::string, std::string> texts{{"sweep_hash", "h"},         {"grid_shape", "2x3"},
+                                             {"created_utc", "now"},      {"roeopt_version", "0.1.0"},
+                                             {"git_commit", "abc"},       {"shard", "1/1"}};
+    std::map<std::string, double> numbers{{"schema_version", 1}, {"total_points", 6}, {"threads", 1}};
+    for (const auto& [k, v] : text_attrs) texts[k] = v;
+    for (const auto& [k, v] : number_attrs) numbers[k] = v;
+    for (const auto& [k, v] : texts) out.set_attribute("/", k, v);
+    for (const auto& [k, v] : numbers) out.set_attribute("/", k, v);
+    out.commit();
+    return path;
+  };
+  const std::vector<std::string> hostile{
+      write_variant("nan-total.h5", {}, {{"total_points", NAN}}, 6),
+      write_variant("huge-total.h5", {}, {{"total_points", 1e300}}, 6),
+      write_variant("huge-threads.h5", {}, {{"threads", -1e300}}, 6),
+      write_variant("overflow-shape.h5", {{"grid_shape", "18446744073709551615x2"}}, {}, 6),
+      write_variant("negative-shape.h5", {{"grid_shape", "-1x-6"}}, {}, 6),
+      write_variant("shard.h5", {{"shard", "99999999999/1"}}, {}, 6),
+      // 10^10 rows declared, none written: a 10 KB file whose column would be 80 GB.
+      write_variant("huge-column.h5", {}, {}, 10'000'000'000ULL),
+  };
+  for (const auto& path : hostile) {
+    INFO(path);
+    REQUIRE(fs::file_size(path) < 100'000);
+    try {
+      read_table(path);
+      FAIL("accepted");
+    } catch (const sweep_file_error& e) {
+      REQUIRE(std::string(e.what()).find(path) != std::string::npos);
+    }
+  }
+  // The reader itself refuses to allocate what the file cannot hold.
+  const hdf5_reader in(hostile.back());
+  REQUIRE_THROWS_WITH(in.read_integers("/points/point_id"), Catch::Contains("more than a file of"));
 }
 
 TEST_CASE("sweep table: round trip, foreign and corrupt files, merge checks", "[unit]") {
@@ -798,14 +1050,16 @@ TEST_CASE("sweep CLI: smoke sweep has the free-drift and infeasible rows", "[cli
   REQUIRE(inspect.output.find("converged 4, infeasible 2, failed 0") != std::string::npos);
 
   // The table opens in h5py (Debian's python3-h5py), with its units attributes.
-  if (fs::exists("/usr/bin/python3") && std::system("/usr/bin/python3 -c 'import h5py' 2>/dev/null") == 0) {
+  // The README promises that; a machine without h5py fails here rather than skip quietly.
+  const bool have_h5py =
+      fs::exists("/usr/bin/python3") && std::system("/usr/bin/python3 -c 'import h5py' 2>/dev/null") == 0;
+  CHECK(have_h5py);  // apt-get install python3-h5py
+  if (have_h5py) {
     const std::string script = "/usr/bin/python3 -c \"import h5py; f = h5py.File('" + out.string() +
                                "'); p = f['points']; assert p['delta_v_mps'].attrs['units'] == 'm/s'; "
                                "assert p['lambda0'].shape == (6, 6); assert f.attrs['schema_version'] == 2; "
                                "assert list(f['axes']) == ['delta_a_m', 'delta_dlambda_m']\"";
     REQUIRE(std::system(script.c_str()) == 0);
-  } else {
-    WARN("h5py check skipped: /usr/bin/python3 with h5py not found");
   }
 }
 
@@ -1009,6 +1263,212 @@ TEST_CASE("sweep CLI: a table that cannot be written keeps the journal, exits 74
   REQUIRE(r.output.find("0 solved now") != std::string::npos);
   REQUIRE(read_table(out.string()).rows.size() == 6);
   REQUIRE(!fs::exists(journal_path_for(out.string())));
+}
+
+TEST_CASE("sweep CLI: a second run on the same output exits 75 at once, naming the lock and its holder", "[cli]") {
+  const auto dir = cli_sweep().parent_path();
+  const auto out = dir / "locked.h5";
+  const auto journal = journal_path_for(out.string());
+  fs::remove(journal);
+  fs::remove(out);
+  reference_table();  // a shard file for the merge below
+  const pid_t pid = ::fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    const std::string sweep = cli_sweep().string(), out_arg = out.string();
+    const int devnull = ::open("/dev/null", O_WRONLY);
+    ::dup2(devnull, 1);
+    ::dup2(devnull, 2);
+    ::execl(ROEOPT_BINARY, ROEOPT_BINARY, "sweep", sweep.c_str(), "--threads", "1", "--progress", "none", "--out",
+            out_arg.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  std::size_t rows = 0;
+  for (int i = 0; i < 3000 && rows < 5; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    try {
+      if (fs::exists(journal)) rows = sweep_journal::read(journal).rows.size();
+    } catch (const sweep_file_error&) {
+    }
+  }
+  REQUIRE(rows >= 5);
+  const std::string holder = "process " + std::to_string(pid);
+  const auto args = "sweep " + cli_sweep().string() + " --progress none --out " + out.string();
+  for (const auto& command : {args, args + " --resume", "merge " + out.string() + " " + (dir / "reference.h5").string()}) {
+    INFO(command);
+    const auto started = std::chrono::steady_clock::now();
+    const auto r = run_roeopt(command);
+    INFO(r.output);
+    REQUIRE(r.code == 75);
+    REQUIRE(std::chrono::steady_clock::now() - started < std::chrono::seconds(5));
+    REQUIRE(r.output.find(out.string() + ".lock") != std::string::npos);
+    REQUIRE(r.output.find(holder) != std::string::npos);
+  }
+  ::kill(pid, SIGINT);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  REQUIRE(WIFEXITED(status));
+  REQUIRE(WEXITSTATUS(status) == 130);  // the refused runs did not disturb it
+  REQUIRE(!fs::exists(out.string() + ".lock"));
+  const auto r = run_roeopt(args + " --resume --threads 2");
+  INFO(r.output);
+  REQUIRE((r.code == 0 || r.code == 4));
+  require_same_rows(read_table(out.string()).rows, reference_table().rows);
+}
+
+TEST_CASE("sweep CLI: --resume refuses a journal of another roeopt version or commit", "[cli]") {
+  const auto dir = scratch("version");
+  fs::create_directories(dir);
+  const auto sweep = (fs::path(ROEOPT_SOURCE_DIR) / "sweeps/smoke.yaml").string();
+  const auto out = dir / "smoke.h5";
+  auto r = run_roeopt("sweep " + sweep + " --progress none --out " + out.string());
+  REQUIRE(r.code == 0);
+  const auto finished = read_table(out.string());
+  fs::remove(out);
+  // The journal of an interrupted run, 4 of its 6 rows written, by the given build.
+  const auto journal_by = [&](const std::string& version, const std::string& commit) {
+    const journal_header header{finished.header.sweep_hash, 6, 1, 1, version, commit};
+    auto journal = sweep_journal::create(journal_path_for(out.string()), header);
+    for (std::size_t i = 0; i < 4; ++i) journal->append(finished.rows[i]);
+  };
+  const auto args = "sweep " + sweep + " --resume --progress none --out " + out.string();
+  journal_by("0.0.1-other", roeopt::git_commit);
+  r = run_roeopt(args);
+  INFO(r.output);
+  REQUIRE(r.code == 65);
+  REQUIRE(r.output.find("roeopt 0.0.1-other") != std::string::npos);
+  REQUIRE(r.output.find("another version") != std::string::npos);
+  REQUIRE(r.output.find("this is roeopt " + std::string(roeopt::version_string)) != std::string::npos);
+  REQUIRE(r.output.find("--allow-version-change") != std::string::npos);
+  journal_by(roeopt::version_string, "0123456789ab");
+  r = run_roeopt(args);
+  INFO(r.output);
+  REQUIRE(r.code == 65);
+  REQUIRE(r.output.find("commit 0123456789ab") != std::string::npos);
+  REQUIRE(r.output.find("another commit") != std::string::npos);
+  REQUIRE(!fs::exists(out));
+  r = run_roeopt(args + " --allow-version-change");
+  INFO(r.output);
+  REQUIRE(r.code == 0);
+  REQUIRE(r.output.find("2 solved now") != std::string::npos);
+  REQUIRE(read_table(out.string()).rows.size() == 6);
+  // A finished table of another build, with a failed row to retry: refused the same way.
+  auto table = finished;
+  table.header.git_commit = "0123456789ab";
+  table.rows[1] = failed_row(table.rows[1].point_id, "faked failure", table.rows[1].warm_start_from, 0.0);
+  write_table(out.string(), table);
+  r = run_roeopt(args + " --retry-failed");
+  REQUIRE(r.code == 65);
+  REQUIRE(r.output.find("commit 0123456789ab") != std::string::npos);
+}
+
+TEST_CASE("sweep CLI: a journal write that fails mid-run exits 74, and the journal resumes", "[cli]") {
+  const auto dir = cli_sweep().parent_path();
+  const auto out = dir / "journal-full.h5";
+  const auto journal = journal_path_for(out.string());
+  fs::remove(journal);
+  fs::remove(out);
+  // A full disk for the journal itself: with a 16 KB file size limit (SIGXFSZ ignored, so
+  // write() fails with EFBIG) about 60 of the 231 rows fit.
+  const auto log = dir / "journal-full.log";
+  const std::string command = "trap '' XFSZ; ulimit -f 16; exec " + std::string(ROEOPT_BINARY) + " sweep " +
+                              cli_sweep().string() + " --threads 2 --progress none --out " + out.string() + " > " +
+                              log.string() + " 2>&1";
+  const int status = std::system(command.c_str());
+  const auto text = read_text(log);
+  INFO(text);
+  REQUIRE(WIFEXITED(status));
+  REQUIRE(WEXITSTATUS(status) == 74);
+  REQUIRE(text.find("nothing more is written to it") != std::string::npos);
+  REQUIRE(text.find("rerun with --resume") != std::string::npos);
+  REQUIRE(!fs::exists(out));
+  const journal_reader reader(journal);
+  REQUIRE(reader.dropped_bytes() == 0);  // the torn record was cut off
+  const auto kept = reader.latest().size();
+  REQUIRE(kept > 20);
+  REQUIRE(kept < 231);
+  const auto r = run_roeopt("sweep " + cli_sweep().string() + " --resume --threads 2 --progress none --out " +
+                            out.string());
+  INFO(r.output);
+  REQUIRE((r.code == 0 || r.code == 4));
+  require_same_rows(read_table(out.string()).rows, reference_table().rows);
+}
+
+TEST_CASE("sweep CLI: the table and its directory reach the disk before the journal is removed", "[cli]") {
+  if (std::system("command -v strace > /dev/null 2>&1") != 0) {
+    WARN("skipped: strace not installed");
+    return;
+  }
+  const auto dir = fs::canonical(fs::path(scratch("durable")).parent_path()) / "durable";
+  fs::create_directories(dir);
+  const auto out = (dir / "smoke.h5").string();
+  const auto trace = (dir / "trace.txt").string();
+  const std::string command = "strace -f -qq -e trace=openat,fsync,fdatasync,rename,renameat,renameat2,unlink,unlinkat -o " +
+                              trace + " " + ROEOPT_BINARY + " sweep " + ROEOPT_SOURCE_DIR +
+                              "/sweeps/smoke.yaml --progress none --out " + out + " > /dev/null 2>&1";
+  REQUIRE(std::system(command.c_str()) == 0);
+  std::vector<std::string> lines;
+  {
+    std::ifstream in(trace);
+    for (std::string line; std::getline(in, line);) lines.push_back(line);
+  }
+  // The first line from `from` on that holds `needle` and succeeded (strace pads before "= 0").
+  const auto find = [&](const std::string& needle, std::size_t from) {
+    for (std::size_t i = from; i < lines.size(); ++i)
+      if (lines[i].find(needle) != std::string::npos && lines[i].size() > 3 &&
+          lines[i].compare(lines[i].size() - 3, 3, "= 0") == 0)
+        return i;
+    return lines.size();
+  };
+  const auto fd_of = [&](std::size_t line) { return lines[line].substr(lines[line].rfind("= ") + 2); };
+  const std::size_t rename_at = find("\"" + out + "\")", 0);
+  REQUIRE(rename_at < lines.size());
+  REQUIRE(lines[rename_at].find("rename") != std::string::npos);
+  // The temporary file, opened again read-only and fsync'ed before the rename...
+  std::size_t open_tmp = lines.size();
+  for (std::size_t i = 0; i < rename_at; ++i)
+    if (lines[i].find("openat(") != std::string::npos && lines[i].find(out + ".tmp-") != std::string::npos &&
+        lines[i].find("O_RDONLY") != std::string::npos)
+      open_tmp = i;
+  REQUIRE(open_tmp < rename_at);
+  REQUIRE(find("fsync(" + fd_of(open_tmp) + ")", open_tmp) < rename_at);
+  // ... the directory fsync'ed after it, and only then the journal removed.
+  std::size_t open_dir = lines.size();
+  for (std::size_t i = rename_at; i < lines.size() && open_dir == lines.size(); ++i)
+    if (lines[i].find("O_DIRECTORY") != std::string::npos && lines[i].find("= -1") == std::string::npos) open_dir = i;
+  REQUIRE(open_dir < lines.size());
+  const std::size_t dir_synced = find("fsync(" + fd_of(open_dir) + ")", open_dir);
+  const std::size_t journal_removed = find("\"" + out + ".journal\")", rename_at);
+  INFO(read_text(trace));
+  REQUIRE(dir_synced < lines.size());
+  REQUIRE(journal_removed < lines.size());
+  REQUIRE(lines[journal_removed].find("unlink") != std::string::npos);
+  REQUIRE(dir_synced < journal_removed);
+}
+
+TEST_CASE("sweep CLI: a 10^10-point sweep exits 65 naming the limit, at once and in little memory", "[cli]") {
+  const auto dir = sweep_dir("huge");
+  write_text(dir / "huge.yaml", R"(base: base.yaml
+axes:
+  - name: delta_a_m
+    linspace: {start: -150, stop: 150, num: 100000}
+  - name: delta_dlambda_m
+    linspace: {start: -14000, stop: 14000, num: 100000}
+output: huge.h5
+)");
+  const auto started = std::chrono::steady_clock::now();
+  // 1 GB of address space: 10^10 points of anything would not fit.
+  const auto r = run_roeopt("sweep " + (dir / "huge.yaml").string() + " --dry-run");
+  INFO(r.output);
+  REQUIRE(r.code == 65);
+  REQUIRE(r.output.find("more than 1e8 points") != std::string::npos);
+  REQUIRE(std::chrono::steady_clock::now() - started < std::chrono::seconds(10));
+  const int limited = std::system(("ulimit -v 1000000; " + std::string(ROEOPT_BINARY) + " sweep " +
+                                   (dir / "huge.yaml").string() + " > /dev/null 2>&1")
+                                      .c_str());
+  REQUIRE(WIFEXITED(limited));
+  REQUIRE(WEXITSTATUS(limited) == 65);
+  REQUIRE(!fs::exists(dir / "huge.h5.journal"));
 }
 
 TEST_CASE("sweep CLI: two shards merged equal the unsharded table; merge refuses bad sets", "[cli]") {

@@ -27,9 +27,19 @@ namespace roeopt::app {
 
 namespace {
 
-constexpr int exit_interrupted = 130;  // 128 + SIGINT, what shells expect after Ctrl-C
-
 std::atomic<bool> g_stop{false};
+
+// The exit code of a file error, by its kind (commands.hpp).
+int exit_code_of(sweep_error_kind kind) {
+  switch (kind) {
+    case sweep_error_kind::mismatch:
+    case sweep_error_kind::version_changed: return exit_bad_config;
+    case sweep_error_kind::locked: return exit_locked;
+    case sweep_error_kind::io:
+    case sweep_error_kind::corrupt: return exit_io_error;
+  }
+  return exit_io_error;
+}
 
 extern "C" void on_stop_signal(int) {
   g_stop.store(true);
@@ -126,6 +136,7 @@ struct sweep_options {
   bool resume = false;
   bool retry_failed = false;
   bool dry_run = false;
+  bool allow_version_change = false;
   std::string shard;
   std::string progress = "auto";
 };
@@ -222,7 +233,7 @@ int run_sweep(const sweep_options& opt) {
   header.sweep_yaml = sweep.resolved_yaml;
   header.base_yaml = sweep.base_text;
 
-  journal_header jheader{sweep.hash, grid.size(), shard_k, shard_n, roeopt::version_string};
+  journal_header jheader{sweep.hash, grid.size(), shard_k, shard_n, roeopt::version_string, roeopt::git_commit};
   const std::string jpath = journal_path_for(out);
   // Rows live only in the journal, whatever the size of the grid: what memory holds per
   // point is the runner's 4 bytes of state (its costates are freed once no point left
@@ -238,6 +249,37 @@ int run_sweep(const sweep_options& opt) {
              ", not " + std::to_string(shard_k) + "/" + std::to_string(shard_n) + ".";
     return std::string();
   };
+  // Rows of another roeopt build may differ in the last digits (or more): mixing them in
+  // one table is the user's explicit choice.
+  const auto other_version = [&](const std::string& what, const std::string& version, const std::string& commit) {
+    if (version == roeopt::version_string && commit == roeopt::git_commit) return std::string();
+    const std::string written = "roeopt " + (version.empty() ? "(unknown version)" : version) + " (commit " +
+                                (commit.empty() ? "unknown" : commit) + ")";
+    const std::string running = "roeopt " + std::string(roeopt::version_string) + " (commit " + roeopt::git_commit + ")";
+    if (opt.allow_version_change) {
+      std::cerr << "roeopt sweep: " << what << " was written by " << written << ", this is " << running
+                << "; mixing their rows (--allow-version-change)\n";
+      return std::string();
+    }
+    return "refusing to resume: " + what + " was written by " + written + ", this is " + running + " (" +
+           (version != roeopt::version_string ? "another version" : "another commit") +
+           "): their rows could differ. Rerun with --allow-version-change to mix them, or delete " + what +
+           " to start over.";
+  };
+  // One writer per output: the lock is held until run_sweep returns (after the table is
+  // written and the journal removed), on every path.
+  std::optional<output_lock> lock;
+  try {
+    const std::filesystem::path parent = std::filesystem::path(out).parent_path();
+    if (!parent.empty()) std::filesystem::create_directories(parent);
+    lock.emplace(out);
+  } catch (const sweep_file_error& e) {
+    std::cerr << "roeopt sweep: " << e.what() << "\n";
+    return exit_code_of(e.kind());
+  } catch (const std::filesystem::filesystem_error& e) {
+    std::cerr << "roeopt sweep: " << e.what() << "\n";
+    return exit_io_error;
+  }
   try {
     const bool have_journal = std::filesystem::exists(jpath);
     if (!opt.resume && have_journal) {
@@ -248,7 +290,8 @@ int run_sweep(const sweep_options& opt) {
     if (opt.resume && have_journal) {
       const journal_reader existing(jpath);
       const auto& h = existing.header();
-      const auto why = changed(jpath, h.sweep_hash, h.total_points, h.shard_index, h.shard_count);
+      auto why = changed(jpath, h.sweep_hash, h.total_points, h.shard_index, h.shard_count);
+      if (why.empty()) why = other_version(jpath, h.roeopt_version, h.git_commit);
       if (!why.empty()) {
         std::cerr << "roeopt sweep: " << why << "\n";
         return exit_bad_config;
@@ -279,19 +322,22 @@ int run_sweep(const sweep_options& opt) {
         std::cerr << "roeopt sweep: " << out << " is complete; nothing to do\n";
         return exit_converged;
       }
+      const auto other = other_version(out, table.header.roeopt_version, table.header.git_commit);
+      if (!other.empty()) {
+        std::cerr << "roeopt sweep: " << other << "\n";
+        return exit_bad_config;
+      }
       journal = sweep_journal::create(jpath, jheader);
       for (const auto& row : table.rows)
         if (range.contains(row.point_id)) journal->append(row);
       journal->sync();
     } else {
       if (opt.resume) std::cerr << "roeopt sweep: nothing to resume (no " << jpath << " or " << out << "); starting\n";
-      std::filesystem::path parent = std::filesystem::path(out).parent_path();
-      if (!parent.empty()) std::filesystem::create_directories(parent);
       journal = sweep_journal::create(jpath, jheader);
     }
   } catch (const sweep_file_error& e) {
     std::cerr << "roeopt sweep: " << e.what() << "\n";
-    return exit_io_error;
+    return exit_code_of(e.kind());
   } catch (const std::filesystem::filesystem_error& e) {
     std::cerr << "roeopt sweep: " << e.what() << "\n";
     return exit_io_error;
@@ -454,6 +500,7 @@ int run_inspect(const std::string& path) {
 
 int run_merge(const std::string& out, const std::vector<std::string>& shards) {
   try {
+    const output_lock lock(out);  // the lock a sweep writing `out` holds
     const auto merged = merge_tables(shards);
     write_table(out, merged);
     std::cout << "merged " << shards.size() << " shard files into " << out << ": " << merged.rows.size()
@@ -461,9 +508,8 @@ int run_merge(const std::string& out, const std::vector<std::string>& shards) {
     return exit_converged;
   } catch (const sweep_file_error& e) {
     std::cerr << "roeopt merge: " << e.what() << "\n";
-    const std::string what = e.what();
-    // Inconsistent shards are a data error; unreadable files an I/O error.
-    return what.rfind("refusing", 0) == 0 ? exit_bad_config : exit_io_error;
+    // Inconsistent shards are a data error, unreadable files an I/O error, a locked output a retry.
+    return exit_code_of(e.kind());
   }
 }
 
@@ -477,6 +523,9 @@ command_runner register_sweep(CLI::App& app) {
   sub->add_option("--out", opt->out, "output HDF5 file (default: the sweep file's output)");
   auto* resume = sub->add_flag("--resume", opt->resume, "complete an interrupted run from its journal");
   sub->add_flag("--retry-failed", opt->retry_failed, "with --resume: solve failed rows again")->needs(resume);
+  sub->add_flag("--allow-version-change", opt->allow_version_change,
+                "with --resume: accept a journal or table written by another roeopt version or commit")
+      ->needs(resume);
   sub->add_flag("--dry-run", opt->dry_run, "validate and expand every point, print the plan, solve nothing");
   sub->add_option("--shard", opt->shard, "solve only shard K of N (1-based), e.g. 2/8");
   sub->add_option("--progress", opt->progress, "progress on stderr")

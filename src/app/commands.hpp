@@ -1,7 +1,11 @@
 #pragma once
 // Subcommands of the roeopt executable. Each registers itself on the CLI11 app
-// and returns through exit codes (issue 2): 0 converged, 3 infeasible,
-// 4 not converged, 65 bad config, 2 bad usage.
+// and returns through exit codes (issue 2, sysexits.h where one fits): 0 converged,
+// 2 bad usage, 3 infeasible, 4 not converged (a sweep: table written, some rows failed),
+// 65 bad config (a changed sweep or another roeopt on resume, a refused merge),
+// 70 internal error (an unexpected exception, caught in main for every subcommand),
+// 74 a file could not be written or read (corrupt, hostile, full disk),
+// 75 the output is locked by another running roeopt (try again later), 130 interrupted.
 #include <CLI/CLI.hpp>
 
 namespace roeopt::app {
@@ -11,7 +15,10 @@ inline constexpr int exit_usage = 2;
 inline constexpr int exit_infeasible = 3;
 inline constexpr int exit_not_converged = 4;
 inline constexpr int exit_bad_config = 65;
+inline constexpr int exit_internal = 70;  // EX_SOFTWARE: an unexpected exception (a bug)
 inline constexpr int exit_io_error = 74;  // EX_IOERR: a file could not be written or read
+inline constexpr int exit_locked = 75;    // EX_TEMPFAIL: another process holds the output's lock
+inline constexpr int exit_interrupted = 130;  // 128 + SIGINT, what shells expect after Ctrl-C
 
 // Each returns a callback run when the subcommand was chosen; it yields the exit code.
 using command_runner = std::function<int()>;

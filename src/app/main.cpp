@@ -1,9 +1,28 @@
 // roeopt: fuel-optimal low-thrust ROE manoeuvres by indirect methods.
+#include <cstdlib>
+#include <exception>
 #include <iostream>
 #include <map>
+#include <stdexcept>
+#include <string>
 
 #include "app/commands.hpp"
 #include "roeopt_version.hpp"
+
+namespace {
+
+// Test hook: ROEOPT_INJECT_FAULT=exception | unknown-exception makes the chosen
+// subcommand throw before it starts, so that tests/cli_test.cpp can check the handler
+// below for every subcommand without a real bug to trigger it.
+void inject_fault() {
+  const char* fault = std::getenv("ROEOPT_INJECT_FAULT");
+  if (fault == nullptr) return;
+  const std::string what = fault;
+  if (what == "exception") throw std::logic_error("fault injected by ROEOPT_INJECT_FAULT");
+  if (what == "unknown-exception") throw 42;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"roeopt: fuel-optimal low-thrust rendezvous and formation flying (ROE, indirect method)"};
@@ -24,7 +43,21 @@ int main(int argc, char** argv) {
   }
   for (auto* sub : app.get_subcommands()) {
     auto it = runners.find(sub->get_name());
-    if (it != runners.end()) return it->second();
+    if (it == runners.end()) continue;
+    // Every subcommand maps its expected failures to exit codes itself; anything that
+    // still escapes is a bug: a message and exit 70, never std::terminate's abort.
+    const std::string where = "roeopt " + sub->get_name();
+    try {
+      inject_fault();
+      return it->second();
+    } catch (const std::exception& e) {
+      std::cerr << where << ": internal error: " << e.what() << "\n";
+    } catch (...) {
+      std::cerr << where << ": internal error: an exception of unknown type\n";
+    }
+    std::cerr << "(this is a bug in roeopt " << roeopt::version_string << " (" << roeopt::git_commit
+              << "); any sweep journal is kept and resumable)\n";
+    return roeopt::app::exit_internal;
   }
   return roeopt::app::exit_usage;
 }

@@ -1,7 +1,10 @@
 #include "io/hdf5_file.hpp"
 
+#include <fcntl.h>
 #include <hdf5.h>
 #include <unistd.h>
+
+#include <cerrno>
 
 #include <algorithm>
 #include <cstdio>
@@ -165,6 +168,17 @@ std::size_t element_count(hid_t space, const std::string& file_name, const std::
 // ---------------------------------------------------------------- writer
 
 namespace {
+
+// fsync(2) of a file or directory by path; false with errno set on failure.
+bool sync_path(const std::string& path, bool directory) {
+  const int fd = ::open(path.c_str(), (directory ? O_RDONLY | O_DIRECTORY : O_RDONLY) | O_CLOEXEC);
+  if (fd < 0) return false;
+  const bool synced = ::fsync(fd) == 0;
+  const int error = errno;
+  ::close(fd);
+  errno = error;
+  return synced;
+}
 
 using element_type = hdf5_writer::element_type;
 
@@ -476,14 +490,30 @@ void hdf5_writer::commit() {
     m_impl->committed = true;  // nothing left to clean up
     fail(m_impl->final_path, "cannot close (disk full?)");
   }
-  std::error_code error;
-  std::filesystem::rename(m_impl->temp_path, m_impl->final_path, error);
-  m_impl->committed = true;
-  if (error) {
+  // Durable before it is visible: the data on disk, then the rename, then the directory
+  // entry on disk. Only then may a caller delete what the file replaces (a sweep's
+  // journal): a power cut at any point leaves the old state or the new, never an empty
+  // or missing table with its journal gone.
+  m_impl->committed = true;  // from here on, failures clean up themselves
+  const auto remove_temp = [&] {
     std::error_code ignored;
     std::filesystem::remove(m_impl->temp_path, ignored);
+  };
+  if (!sync_path(m_impl->temp_path, false)) {
+    const std::string reason = std::strerror(errno);
+    remove_temp();
+    fail(m_impl->final_path, "cannot sync the written file to disk: " + reason);
+  }
+  std::error_code error;
+  std::filesystem::rename(m_impl->temp_path, m_impl->final_path, error);
+  if (error) {
+    remove_temp();
     fail(m_impl->final_path, "cannot rename the temporary file onto it: " + error.message());
   }
+  auto directory = std::filesystem::path(m_impl->final_path).parent_path();
+  if (directory.empty()) directory = ".";
+  if (!sync_path(directory.string(), true))
+    fail(m_impl->final_path, "cannot sync its directory to disk: " + std::string(std::strerror(errno)));
 }
 
 // ---------------------------------------------------------------- reader
@@ -491,6 +521,26 @@ void hdf5_writer::commit() {
 struct hdf5_reader::impl {
   std::string path;
   handle file;
+  std::uint64_t file_bytes = 0;
+
+  // A dataset or attribute may claim any shape: chunks that were never written read as
+  // the fill value and take no space, so a 1 KB file can declare 10^12 elements. What we
+  // read must fit what the file can hold: its bytes times deflate's largest ratio
+  // (~1032:1), and a MiB for small files. Checked before anything is allocated.
+  void check_fits(std::size_t count, std::size_t element_bytes, const std::string& what) const {
+    constexpr std::uint64_t max_ratio = 1100;
+    const std::uint64_t limit = std::max<std::uint64_t>(file_bytes, 1024) * max_ratio;
+    if (element_bytes == 0 || count > limit / element_bytes)
+      fail(path, what + " claims " + std::to_string(count) + " elements of " + std::to_string(element_bytes) +
+                     " bytes, more than a file of " + std::to_string(file_bytes) + " bytes can hold (corrupt?)");
+  }
+  // Variable-length strings: a pointer each in memory (their text lives in the file's
+  // heap, which the file's size bounds); fixed-length ones: their declared size each.
+  void check_string_fits(hid_t file_type, std::size_t count, const std::string& what) const {
+    const htri_t variable = H5Tis_variable_str(file_type);
+    const std::size_t size = variable > 0 ? sizeof(char*) : H5Tget_size(file_type);
+    check_fits(count, std::max<std::size_t>(size, 1), what);
+  }
 
   handle open_dataset(const std::string& name) const {
     if (!path_exists(file.get(), name)) fail(path, "no dataset '" + name + "'");
@@ -508,6 +558,7 @@ struct hdf5_reader::impl {
       fail(path, "dataset '" + name + "' is not " + (integers_only ? "an integer" : "a numeric") + " dataset");
     handle space = checked(H5Dget_space(dataset.get()), H5Sclose, path, "cannot read the shape of '" + name + "'");
     const std::size_t count = element_count(space.get(), path, "'" + name + "'");
+    check_fits(count, sizeof(T), "dataset '" + name + "'");
     std::vector<T> values(count);
     if (count > 0)
       check(H5Dread(dataset.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), path,
@@ -535,6 +586,8 @@ hdf5_reader::hdf5_reader(const std::string& path) : m_impl(std::make_unique<impl
   const htri_t is_hdf5 = H5Fis_hdf5(path.c_str());
   if (is_hdf5 < 0) fail(path, "cannot be read");
   if (is_hdf5 == 0) fail(path, "not an HDF5 file");
+  m_impl->file_bytes = static_cast<std::uint64_t>(std::filesystem::file_size(path, error));
+  if (error) fail(path, "cannot be read: " + error.message());
   m_impl->file = checked(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose, path,
                          "cannot open (truncated or corrupt file?)");
 }
@@ -588,6 +641,7 @@ std::vector<std::string> hdf5_reader::read_strings(const std::string& path) cons
   handle type = checked(H5Dget_type(dataset.get()), H5Tclose, file_name, "cannot read the type of '" + path + "'");
   handle space = checked(H5Dget_space(dataset.get()), H5Sclose, file_name, "cannot read the shape of '" + path + "'");
   const std::size_t count = element_count(space.get(), file_name, "'" + path + "'");
+  m_impl->check_string_fits(type.get(), count, "dataset '" + path + "'");
   return read_string_elements(
       type.get(), space.get(), count,
       [&](hid_t mem, void* buffer) { return H5Dread(dataset.get(), mem, H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer); },
@@ -609,6 +663,7 @@ std::optional<std::string> hdf5_reader::string_attribute(const std::string& obje
   handle type = checked(H5Aget_type(attr.get()), H5Tclose, file_name, "cannot read the type of " + what);
   handle space = checked(H5Aget_space(attr.get()), H5Sclose, file_name, "cannot read the shape of " + what);
   const std::size_t count = element_count(space.get(), file_name, what);
+  m_impl->check_string_fits(type.get(), count, what);
   auto values = read_string_elements(
       type.get(), space.get(), count, [&](hid_t mem, void* buffer) { return H5Aread(attr.get(), mem, buffer); },
       file_name, what);

@@ -2,8 +2,8 @@
 // A small RAII layer over the HDF5 C API: the only place besides src/io/*.cpp that
 // names HDF5 concepts, and it includes no HDF5 header itself.
 //
-// Writing is atomic: hdf5_writer creates "<path>.tmp-<pid>", and commit() closes and
-// renames it onto <path>. A writer destroyed without commit() removes its temp file, so
+// Writing is atomic and durable: hdf5_writer creates "<path>.tmp-<pid>", and commit()
+// closes it, fsyncs it, renames it onto <path> and fsyncs the directory. A writer destroyed without commit() removes its temp file, so
 // a crash, an exception or a full disk never leaves a half-written result under <path>.
 #include <cstdint>
 #include <memory>

@@ -2,6 +2,7 @@
 #include "io/text_util.hpp"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -16,6 +17,7 @@
 #include <functional>
 #include <map>
 #include <sstream>
+#include <tuple>
 #include <type_traits>
 #include <variant>
 
@@ -52,14 +54,37 @@ std::vector<std::size_t> parse_shape(const std::string& text, const std::string&
   std::stringstream in(text);
   std::string part;
   while (std::getline(in, part, 'x')) {
-    try {
-      shape.push_back(static_cast<std::size_t>(std::stoull(part)));
-    } catch (const std::exception&) {
-      throw sweep_file_error(path + ": bad grid_shape attribute '" + text + "'");
-    }
+    // Digits only (stoull would take "-1" as 2^64 - 1), and no more than a grid can have:
+    // sweep_grid then checks the product before it is formed.
+    if (part.empty() || part.size() > 12 || part.find_first_not_of("0123456789") != std::string::npos ||
+        shape.size() >= sweep::max_grid_dimensions)
+      throw sweep_file_error(sweep_error_kind::corrupt, path + ": bad grid_shape attribute '" + text.substr(0, 80) + "'");
+    shape.push_back(static_cast<std::size_t>(std::stoull(part)));
   }
-  if (shape.empty()) throw sweep_file_error(path + ": empty grid_shape attribute");
+  if (shape.empty()) throw sweep_file_error(sweep_error_kind::corrupt, path + ": empty grid_shape attribute");
   return shape;
+}
+
+// A number attribute that must be an integer in [low, high]: a hostile file can store
+// NaN or 1e300, whose conversion to an integer would be undefined.
+std::int64_t integer_in(double value, std::int64_t low, std::int64_t high, const std::string& what) {
+  if (!(value >= static_cast<double>(low) && value <= static_cast<double>(high)) || value != std::floor(value))
+    throw sweep_file_error(sweep_error_kind::corrupt, what + " is " + std::to_string(value) + ", not an integer in [" +
+                                                          std::to_string(low) + ", " + std::to_string(high) + "]");
+  return static_cast<std::int64_t>(value);
+}
+
+// "K/N" with 1 <= K <= N <= total.
+std::pair<int, int> parse_shard(const std::string& text, std::int64_t total, const std::string& path) {
+  const auto slash = text.find('/');
+  const auto digits = [](const std::string& part) {
+    return !part.empty() && part.size() <= 9 && part.find_first_not_of("0123456789") == std::string::npos;
+  };
+  if (slash != std::string::npos && digits(text.substr(0, slash)) && digits(text.substr(slash + 1))) {
+    const int k = std::stoi(text.substr(0, slash)), n = std::stoi(text.substr(slash + 1));
+    if (k >= 1 && k <= n && n <= total) return {k, n};
+  }
+  throw sweep_file_error(sweep_error_kind::corrupt, path + ": bad shard attribute '" + text.substr(0, 80) + "'");
 }
 
 
@@ -115,8 +140,11 @@ class byte_reader {
     m_at += sizeof(T);
     return value;
   }
-  std::string get_string() {
+  // A string of at most `max_bytes`, whatever its length field says.
+  std::string get_string(std::size_t max_bytes) {
     const auto n = get<std::uint32_t>();
+    if (n > max_bytes) throw sweep_file_error("journal string of " + std::to_string(n) + " bytes (at most " +
+                                              std::to_string(max_bytes) + ")");
     need(n);
     std::string s(m_data + m_at, n);
     m_at += n;
@@ -124,9 +152,11 @@ class byte_reader {
   }
   bool at_end() const { return m_at == m_size; }
 
+  std::size_t remaining() const { return m_size - m_at; }
+
  private:
   void need(std::size_t n) const {
-    if (m_at + n > m_size) throw sweep_file_error("journal record shorter than its contents");
+    if (n > m_size - m_at) throw sweep_file_error("journal record shorter than its contents");
   }
   const char* m_data;
   std::size_t m_size;
@@ -163,7 +193,7 @@ point_row decode_row(byte_reader& in) {
   const auto status = in.get<std::int8_t>();
   if (status < 0 || status > 2) throw sweep_file_error("journal row with an unknown status code");
   row.status = static_cast<point_status>(status);
-  row.message = in.get_string();
+  row.message = in.get_string(max_message_bytes);
   row.delta_v_mps = in.get<double>();
   row.propellant_kg = in.get<double>();
   row.final_mass_kg = in.get<double>();
@@ -180,6 +210,11 @@ point_row decode_row(byte_reader& in) {
   row.lambda_m0 = in.get<double>();
   for (double& v : row.reach_direction) v = in.get<double>();
   const auto switches = in.get<std::uint32_t>();
+  // Checked before anything is reserved: a count the record cannot hold is not ours.
+  if (switches > max_switches_per_row || switches > in.remaining() / sizeof(double))
+    throw sweep_file_error("journal row with " + std::to_string(switches) + " switch times (at most " +
+                           std::to_string(max_switches_per_row) + ", and what the record holds)");
+  row.switch_times_s.reserve(switches);
   for (std::uint32_t k = 0; k < switches; ++k) row.switch_times_s.push_back(in.get<double>());
   row.truth_terminal_error_m = in.get<double>();
   row.truth_refine_iterations = in.get<std::int32_t>();
@@ -196,6 +231,7 @@ std::string encode_header(const journal_header& header) {
   out.put(static_cast<std::int32_t>(header.shard_index));
   out.put(static_cast<std::int32_t>(header.shard_count));
   out.put_string(header.roeopt_version);
+  out.put_string(header.git_commit);
   return out.framed();
 }
 
@@ -445,15 +481,14 @@ sweep_table read_table(const std::string& path) {
       if (!value) throw sweep_file_error(path + ": missing root attribute '" + name + "'");
       return *value;
     };
-    header.total_points = static_cast<std::int64_t>(number_attribute("total_points"));
-    header.threads = static_cast<int>(number_attribute("threads"));
+    header.total_points =
+        integer_in(number_attribute("total_points"), 1, sweep::max_grid_points, path + ": total_points");
+    header.threads = static_cast<int>(integer_in(number_attribute("threads"), 0, 1 << 20, path + ": threads"));
     header.shape = parse_shape(string_attribute("grid_shape"), path);
     header.created_utc = string_attribute("created_utc");
     header.roeopt_version = string_attribute("roeopt_version");
     header.git_commit = string_attribute("git_commit");
-    const auto shard = string_attribute("shard");
-    if (std::sscanf(shard.c_str(), "%d/%d", &header.shard_index, &header.shard_count) != 2)
-      throw sweep_file_error(path + ": bad shard attribute '" + shard + "'");
+    std::tie(header.shard_index, header.shard_count) = parse_shard(string_attribute("shard"), header.total_points, path);
     header.sweep_yaml = in.read_string("/config/sweep_yaml");
     header.base_yaml = in.read_string("/config/base_yaml");
     const sweep::sweep_grid grid(header.shape);
@@ -466,25 +501,41 @@ sweep_table read_table(const std::string& path) {
       axis.values = in.read_doubles("/axes/" + name);
       const auto dimension = in.number_attribute("/axes/" + name, "dimension");
       const auto position = in.number_attribute("/axes/" + name, "position");
-      if (!dimension || !position || *dimension < 0 || *dimension >= static_cast<double>(header.shape.size()))
-        throw sweep_file_error(path + ": /axes/" + name + " lacks a valid dimension or position attribute");
-      axis.dimension = static_cast<std::size_t>(*dimension);
+      if (!dimension || !position)
+        throw sweep_file_error(path + ": /axes/" + name + " lacks a dimension or position attribute");
+      axis.dimension = static_cast<std::size_t>(integer_in(*dimension, 0, static_cast<std::int64_t>(header.shape.size()) - 1,
+                                                           path + ": /axes/" + name + " dimension"));
       if (axis.values.size() != header.shape[axis.dimension])
         throw sweep_file_error(path + ": /axes/" + name + " has the wrong length for grid_shape");
       axis.units = in.string_attribute("/axes/" + name, "units").value_or("1");
-      axes.emplace_back(static_cast<std::int64_t>(*position), std::move(axis));
+      axes.emplace_back(integer_in(*position, 0, 1 << 20, path + ": /axes/" + name + " position"), std::move(axis));
     }
     std::sort(axes.begin(), axes.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
     for (auto& [position, axis] : axes) header.axes.push_back(std::move(axis));
 
+    // Every column is checked for its shape before it is read: no more rows than the grid
+    // has points (so n x 6 and n x K below stay far from overflow), and K bounded.
+    const auto id_shape = in.shape("/points/point_id");
+    if (id_shape.size() != 1 || id_shape[0] > static_cast<std::size_t>(header.total_points))
+      throw sweep_file_error(sweep_error_kind::corrupt, path + ": /points/point_id is not a column of at most " +
+                                                            std::to_string(header.total_points) + " rows");
+    const std::size_t n = id_shape[0];
+    const auto expect_shape = [&](const std::string& name, std::size_t width) {
+      const auto shape = in.shape("/points/" + name);
+      const bool ok = width == 0 ? shape == std::vector<std::size_t>{n}
+                                 : shape.size() == 2 && shape[0] == n && shape[1] == width;
+      if (!ok)
+        throw sweep_file_error(sweep_error_kind::corrupt, path + ": /points/" + name + " is not aligned with point_id");
+    };
     const auto ids = in.read_integers("/points/point_id");
-    const std::size_t n = ids.size();
     const auto column = [&](const std::string& name) {
+      expect_shape(name, 0);
       const auto values = in.read_doubles("/points/" + name);
       if (values.size() != n) throw sweep_file_error(path + ": /points/" + name + " is not aligned with point_id");
       return values;
     };
     const auto integers = [&](const std::string& name) {
+      expect_shape(name, 0);
       const auto values = in.read_integers("/points/" + name);
       if (values.size() != n) throw sweep_file_error(path + ": /points/" + name + " is not aligned with point_id");
       return values;
@@ -498,11 +549,18 @@ sweep_table read_table(const std::string& path) {
     const auto arcs = integers("burn_arcs"), on_at_start = integers("thrust_on_at_start"),
                iterations = integers("iterations"), warm = integers("warm_start_from"),
                switch_count = integers("switch_count"), truth_rounds = integers("truth_refine_iterations");
+    expect_shape("lambda0", 6);
+    expect_shape("reach_direction", 6);
     const auto lambda = in.read_doubles("/points/lambda0");
     if (lambda.size() != 6 * n) throw sweep_file_error(path + ": /points/lambda0 is not N x 6");
     const auto reach = in.read_doubles("/points/reach_direction");
     if (reach.size() != 6 * n) throw sweep_file_error(path + ": /points/reach_direction is not N x 6");
     const auto switch_shape = in.shape("/points/switch_times_s");
+    if (switch_shape.size() != 2 || switch_shape[1] > max_switches_per_row)
+      throw sweep_file_error(sweep_error_kind::corrupt, path + ": /points/switch_times_s is not N x K with K <= " +
+                                                            std::to_string(max_switches_per_row));
+    expect_shape("switch_times_s", switch_shape[1]);
+    expect_shape("message", 0);
     const auto switches = in.read_doubles("/points/switch_times_s");
     if (switch_shape.size() != 2 || switch_shape[0] != n || switches.size() != n * switch_shape[1])
       throw sweep_file_error(path + ": /points/switch_times_s is not N x K");
@@ -563,15 +621,16 @@ sweep_table merge_tables(const std::vector<std::string>& paths) {
     } else {
       const auto& first = merged.header;
       if (shard.header.sweep_hash != first.sweep_hash || shard.header.shape != first.shape)
-        throw sweep_file_error("refusing to merge: " + path + " is from a different sweep than " + paths.front() +
-                               " (sweep_hash " + shard.header.sweep_hash + " vs " + first.sweep_hash + ")");
+        throw sweep_file_error(sweep_error_kind::mismatch,
+                               "refusing to merge: " + path + " is from a different sweep than " + paths.front() +
+                                   " (sweep_hash " + shard.header.sweep_hash + " vs " + first.sweep_hash + ")");
       merged.header.threads = std::max(merged.header.threads, shard.header.threads);
     }
     for (auto& row : shard.rows) {
       const auto [it, fresh] = owner.emplace(row.point_id, path);
       if (!fresh)
-        throw sweep_file_error("refusing to merge: point " + std::to_string(row.point_id) + " appears in both " +
-                               it->second + " and " + path);
+        throw sweep_file_error(sweep_error_kind::mismatch, "refusing to merge: point " + std::to_string(row.point_id) +
+                                                               " appears in both " + it->second + " and " + path);
       merged.rows.push_back(std::move(row));
     }
   }
@@ -581,9 +640,10 @@ sweep_table merge_tables(const std::vector<std::string>& paths) {
     int listed = 0;
     for (std::int64_t id = 0; id < total && listed < 5; ++id)
       if (!owner.count(id)) first_missing += (listed++ ? ", " : "") + std::to_string(id);
-    throw sweep_file_error("refusing to merge: " + std::to_string(total - static_cast<std::int64_t>(merged.rows.size())) +
-                           " of " + std::to_string(total) + " points are missing (first: " + first_missing +
-                           "); is a shard file missing?");
+    throw sweep_file_error(sweep_error_kind::mismatch,
+                           "refusing to merge: " + std::to_string(total - static_cast<std::int64_t>(merged.rows.size())) +
+                               " of " + std::to_string(total) + " points are missing (first: " + first_missing +
+                               "); is a shard file missing?");
   }
   std::sort(merged.rows.begin(), merged.rows.end(),
             [](const point_row& a, const point_row& b) { return a.point_id < b.point_id; });
@@ -595,7 +655,78 @@ sweep_table merge_tables(const std::vector<std::string>& paths) {
 
 std::string journal_path_for(const std::string& output_path) { return output_path + ".journal"; }
 
-sweep_journal::sweep_journal(std::string path, int fd) : m_path(std::move(path)), m_fd(fd), m_last_sync_s(monotonic_s()) {}
+const char* to_string(sweep_error_kind kind) {
+  switch (kind) {
+    case sweep_error_kind::io: return "io";
+    case sweep_error_kind::corrupt: return "corrupt";
+    case sweep_error_kind::mismatch: return "mismatch";
+    case sweep_error_kind::version_changed: return "version_changed";
+    case sweep_error_kind::locked: return "locked";
+  }
+  return "unknown";
+}
+
+sweep_error_kind to_sweep_error_kind(const std::string& text) {
+  for (auto kind : {sweep_error_kind::io, sweep_error_kind::corrupt, sweep_error_kind::mismatch,
+                    sweep_error_kind::version_changed, sweep_error_kind::locked})
+    if (text == to_string(kind)) return kind;
+  throw std::invalid_argument("unknown sweep error kind '" + text + "'");
+}
+
+std::string lock_path_for(const std::string& output_path) { return output_path + ".lock"; }
+
+output_lock::output_lock(const std::string& output_path) : m_path(lock_path_for(output_path)) {
+  // The holder removes the lock file when it is done; a process that opened the old file
+  // just before would then hold a lock on a removed file while a third locks a new one.
+  // So after locking, the file we hold must still be the one at m_path; if not, retry.
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    const int fd = ::open(m_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd < 0)
+      throw sweep_file_error(sweep_error_kind::io, "cannot create the lock file '" + m_path + "': " + std::strerror(errno));
+    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+      const int error = errno;
+      std::string holder;
+      if (error == EWOULDBLOCK) {
+        char text[32] = {};
+        const ssize_t n = ::pread(fd, text, sizeof text - 1, 0);
+        holder = n > 0 ? std::string(text, static_cast<std::size_t>(n)) : std::string();
+        while (!holder.empty() && (holder.back() == '\n' || holder.back() == ' ')) holder.pop_back();
+        if (holder.empty() || holder.find_first_not_of("0123456789") != std::string::npos) holder.clear();
+      }
+      ::close(fd);
+      if (error != EWOULDBLOCK)
+        throw sweep_file_error(sweep_error_kind::io, "cannot lock '" + m_path + "': " + std::strerror(error));
+      throw sweep_file_error(sweep_error_kind::locked,
+                             "'" + output_path + "' is in use: its lock " + m_path + " is held by " +
+                                 (holder.empty() ? std::string("another process (its PID not yet written)")
+                                                 : "process " + holder) +
+                                 "; wait for that run to finish (or stop it), then retry");
+    }
+    struct stat held {}, named {};
+    if (::fstat(fd, &held) == 0 && ::stat(m_path.c_str(), &named) == 0 && held.st_dev == named.st_dev &&
+        held.st_ino == named.st_ino) {
+      const std::string pid = std::to_string(static_cast<long long>(::getpid())) + "\n";
+      if (::ftruncate(fd, 0) != 0 || ::pwrite(fd, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size())) {
+        const std::string reason = std::strerror(errno);
+        ::close(fd);
+        throw sweep_file_error(sweep_error_kind::io, "cannot write the lock file '" + m_path + "': " + reason);
+      }
+      m_fd = fd;
+      return;
+    }
+    ::close(fd);  // removed or replaced since we opened it: try the file now there
+  }
+  throw sweep_file_error(sweep_error_kind::io, "cannot lock '" + m_path + "': it keeps being replaced");
+}
+
+output_lock::~output_lock() {
+  // Removed while still held (see the constructor), then released.
+  ::unlink(m_path.c_str());
+  ::close(m_fd);
+}
+
+sweep_journal::sweep_journal(std::string path, int fd, std::uint64_t size)
+    : m_path(std::move(path)), m_fd(fd), m_last_sync_s(monotonic_s()), m_size(size) {}
 
 sweep_journal::~sweep_journal() {
   if (m_fd >= 0) {
@@ -608,8 +739,9 @@ std::unique_ptr<sweep_journal> sweep_journal::create(const std::string& path, co
   const std::string temp = path + ".tmp-" + std::to_string(static_cast<long long>(::getpid()));
   const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) throw sweep_file_error("cannot create journal '" + temp + "': " + std::strerror(errno));
+  const std::string start = std::string(journal_magic, sizeof journal_magic) + encode_header(header);
   try {
-    write_all(fd, std::string(journal_magic, sizeof journal_magic) + encode_header(header), temp);
+    write_all(fd, start, temp);
     if (::fsync(fd) != 0) throw sweep_file_error("cannot sync journal '" + temp + "': " + std::strerror(errno));
   } catch (...) {
     ::close(fd);
@@ -626,7 +758,7 @@ std::unique_ptr<sweep_journal> sweep_journal::create(const std::string& path, co
   sync_directory_of(path);
   const int append_fd = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
   if (append_fd < 0) throw sweep_file_error("cannot open journal '" + path + "': " + std::strerror(errno));
-  return std::unique_ptr<sweep_journal>(new sweep_journal(path, append_fd));
+  return std::unique_ptr<sweep_journal>(new sweep_journal(path, append_fd, start.size()));
 }
 
 namespace {
@@ -706,11 +838,21 @@ journal_extent scan_journal(int fd, const std::string& path, OnHeader on_header,
       const char type = record.get<char>();
       if (header_record) {
         if (type != record_header) throw sweep_file_error("first record is not a header");
-        extent.header.sweep_hash = record.get_string();
+        extent.header.sweep_hash = record.get_string(256);
         extent.header.total_points = record.get<std::int64_t>();
         extent.header.shard_index = record.get<std::int32_t>();
         extent.header.shard_count = record.get<std::int32_t>();
-        extent.header.roeopt_version = record.get_string();
+        extent.header.roeopt_version = record.get_string(256);
+        // Journals written before the version check end here.
+        if (!record.at_end()) extent.header.git_commit = record.get_string(256);
+        if (!record.at_end()) throw sweep_file_error("header record longer than its contents");
+        const auto& h = extent.header;
+        if (h.total_points < 1 || h.total_points > sweep::max_grid_points)
+          throw sweep_file_error("header with a grid of " + std::to_string(h.total_points) + " points (1 to " +
+                                 std::to_string(sweep::max_grid_points) + ")");
+        if (h.shard_count < 1 || h.shard_index < 1 || h.shard_index > h.shard_count || h.shard_count > h.total_points)
+          throw sweep_file_error("header with shard " + std::to_string(h.shard_index) + "/" +
+                                 std::to_string(h.shard_count));
         on_header(extent.header);
       } else {
         if (type != record_row) throw sweep_file_error("unknown record type");
@@ -776,7 +918,7 @@ std::unique_ptr<sweep_journal> sweep_journal::reopen(const std::string& path, st
     ::close(fd);
     throw sweep_file_error("cannot truncate journal '" + path + "': " + reason);
   }
-  return std::unique_ptr<sweep_journal>(new sweep_journal(path, fd));
+  return std::unique_ptr<sweep_journal>(new sweep_journal(path, fd, valid_bytes));
 }
 
 journal_reader::journal_reader(const std::string& path) : m_path(path), m_fd(open_for_reading(path)) {
@@ -794,13 +936,9 @@ journal_reader::journal_reader(const std::string& path) : m_path(path), m_fd(ope
           // takes at least 211 bytes (encode_row). Too small a guess only costs growth.
           struct stat status {};
           if (::fstat(m_fd, &status) != 0) return;
+          // The header is checked (scan_journal): a grid of at most max_grid_points, a valid shard.
           std::int64_t rows = static_cast<std::int64_t>(status.st_size) / 211;
-          if (header.total_points <= 0 || header.total_points > (std::int64_t{1} << 40)) return;
-          try {
-            rows = std::min(rows, sweep::shard_range(header.total_points, header.shard_index, header.shard_count).size());
-          } catch (const std::invalid_argument&) {
-            return;  // not a shard of a grid: the rows are checked one by one
-          }
+          rows = std::min(rows, sweep::shard_range(header.total_points, header.shard_index, header.shard_count).size());
           if (rows > 0) m_latest.reserve(static_cast<std::size_t>(rows));
         },
         [&](point_row&& row, std::uint64_t offset, std::uint32_t length) {
@@ -856,16 +994,37 @@ point_row journal_reader::read_row(const journal_entry& entry) const {
   }
 }
 
+void sweep_journal::fail(const std::string& what) {
+  // A write that failed part-way (a full disk) leaves a torn record; cut it off where the
+  // file system lets us (readers would drop it anyway), and write nothing more: after a
+  // failed write or fsync the state of the file's tail is unknown, and a record appended
+  // behind a torn one would be silently lost to every reader.
+  m_failed = true;
+  [[maybe_unused]] const int ignored = ::ftruncate(m_fd, static_cast<off_t>(m_size));
+  throw sweep_file_error(sweep_error_kind::io, what + "; nothing more is written to it, and the rows it holds stay "
+                                                      "resumable");
+}
+
 void sweep_journal::append(const point_row& row) {
-  write_all(m_fd, encode_row(row), m_path);
+  if (m_failed)
+    throw sweep_file_error(sweep_error_kind::io, "journal '" + m_path + "' is closed after a failed write");
+  const std::string record = encode_row(row);
+  try {
+    write_all(m_fd, record, m_path);
+  } catch (const sweep_file_error& e) {
+    fail(e.what());
+  }
+  m_size += record.size();
   ++m_unsynced;
   const double now = monotonic_s();
   if (m_unsynced >= 256 || now - m_last_sync_s >= 2.0) sync();
 }
 
 void sweep_journal::sync() {
+  if (m_failed)
+    throw sweep_file_error(sweep_error_kind::io, "journal '" + m_path + "' is closed after a failed write");
   if (m_unsynced == 0) return;
-  if (::fsync(m_fd) != 0) throw sweep_file_error("cannot sync journal '" + m_path + "': " + std::strerror(errno));
+  if (::fsync(m_fd) != 0) fail("cannot sync journal '" + m_path + "': " + std::strerror(errno));
   m_unsynced = 0;
   m_last_sync_s = monotonic_s();
 }

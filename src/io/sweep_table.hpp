@@ -42,11 +42,56 @@
 
 namespace roeopt {
 
+// What went wrong with a result file, journal or lock: the app maps it to an exit code
+// (src/app/commands.hpp), so it is data, never read back from the message.
+enum class sweep_error_kind {
+  io,              // cannot be opened, read, written or synced (a full disk included): exit 74
+  corrupt,         // not a roeopt file, damaged, or hostile (a length beyond the file): exit 74
+  mismatch,        // of another sweep or shard, or a set of shards that does not tile the grid: exit 65
+  version_changed, // a journal or table written by another roeopt version or commit: exit 65
+  locked,          // another process holds the output's lock: exit 75
+};
+const char* to_string(sweep_error_kind kind);
+sweep_error_kind to_sweep_error_kind(const std::string& text);  // throws std::invalid_argument
+
 // A result file or journal that cannot be read, is corrupt, foreign, or inconsistent.
 class sweep_file_error : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit sweep_file_error(const std::string& what, sweep_error_kind kind = sweep_error_kind::io)
+      : std::runtime_error(what), m_kind(kind) {}
+  sweep_file_error(sweep_error_kind kind, const std::string& what) : sweep_file_error(what, kind) {}
+  sweep_error_kind kind() const { return m_kind; }
+
+ private:
+  sweep_error_kind m_kind;
 };
+
+// Upper bounds on what a journal or table may hold, checked on reading before anything
+// is allocated (a hostile file states any length it likes).
+inline constexpr std::size_t max_switches_per_row = 4096;      // the solver stops at tens
+inline constexpr std::size_t max_message_bytes = 1u << 16;     // a row's message
+inline constexpr std::size_t max_yaml_bytes = 64u << 20;       // /config texts of a table
+
+// An exclusive lock on an output file: flock(2) on "<output>.lock", which records the
+// holder's PID. Every writer of an output (sweep, sweep --resume, merge) takes it before
+// touching the output or its journal, so two runs never interleave their rows. Released
+// (and the lock file removed) by the destructor; after kill -9 the kernel releases it and
+// the stale file is simply locked again.
+class output_lock {
+ public:
+  // Throws sweep_file_error: kind locked (naming the lock file and the PID holding it) if
+  // another process holds it, kind io if it cannot be created.
+  explicit output_lock(const std::string& output_path);
+  ~output_lock();
+  output_lock(const output_lock&) = delete;
+  output_lock& operator=(const output_lock&) = delete;
+  const std::string& path() const { return m_path; }
+
+ private:
+  std::string m_path;
+  int m_fd = -1;
+};
+std::string lock_path_for(const std::string& output_path);
 
 struct table_axis {
   std::string name;
@@ -94,6 +139,7 @@ struct journal_header {
   std::int64_t total_points = 0;
   int shard_index = 1, shard_count = 1;
   std::string roeopt_version;
+  std::string git_commit;  // empty in journals of roeopt before the version check
 };
 
 struct journal_contents {
@@ -119,16 +165,23 @@ class sweep_journal {
   sweep_journal(const sweep_journal&) = delete;
   sweep_journal& operator=(const sweep_journal&) = delete;
 
-  // One write() per row; fsync once a batch (256 rows or 2 s) has accumulated.
+  // One write() per row; fsync once a batch (256 rows or 2 s) has accumulated. A failed
+  // write or fsync throws sweep_file_error (kind io) and closes the journal for good:
+  // the torn record is cut off where the file system lets us, every later append or sync
+  // throws without writing, and what the file holds stays a resumable journal.
   void append(const sweep::point_row& row);
   void sync();
+  bool failed() const { return m_failed; }
 
  private:
-  sweep_journal(std::string path, int fd);
+  sweep_journal(std::string path, int fd, std::uint64_t size);
+  [[noreturn]] void fail(const std::string& what);
   std::string m_path;
   int m_fd = -1;
   int m_unsynced = 0;
   double m_last_sync_s = 0;
+  std::uint64_t m_size = 0;  // bytes of intact records (the file's length while all is well)
+  bool m_failed = false;
 };
 
 // Where a point's latest row sits in a journal, and what the sweep needs to know of it

@@ -5,19 +5,17 @@
 
 namespace roeopt::sweep {
 
-namespace {
-constexpr std::int64_t max_points = std::int64_t{1} << 40;
-}
-
 sweep_grid::sweep_grid(std::vector<std::size_t> sizes) : m_sizes(std::move(sizes)) {
   if (m_sizes.empty()) throw std::invalid_argument("a sweep grid needs at least one dimension");
+  if (m_sizes.size() > max_grid_dimensions)
+    throw std::invalid_argument("sweep grid has more than " + std::to_string(max_grid_dimensions) + " dimensions");
   m_strides.assign(m_sizes.size(), 1);
   std::int64_t total = 1;
   for (std::size_t k = m_sizes.size(); k-- > 0;) {
     if (m_sizes[k] == 0) throw std::invalid_argument("sweep grid dimension " + std::to_string(k) + " is empty");
     m_strides[k] = total;
-    if (static_cast<std::int64_t>(m_sizes[k]) > max_points / total)
-      throw std::invalid_argument("sweep grid has more than 2^40 points");
+    if (m_sizes[k] > static_cast<std::size_t>(max_grid_points / total))
+      throw std::invalid_argument("sweep grid has more than " + std::to_string(max_grid_points) + " points (the limit)");
     total *= static_cast<std::int64_t>(m_sizes[k]);
   }
   m_size = total;
@@ -89,7 +87,8 @@ id_range shard_range(std::int64_t total, int shard_index, int shard_count) {
     throw std::invalid_argument("shard " + std::to_string(shard_index) + "/" + std::to_string(shard_count) +
                                 " is not of the form K/N with 1 <= K <= N");
   if (shard_count > (1 << 22)) throw std::invalid_argument("more than 2^22 shards");
-  // total <= 2^40 and N <= 2^22 keep the products below 2^63.
+  // total <= max_grid_points (1e8 < 2^27) and N <= 2^22 keep the products below 2^63.
+  if (total < 0 || total > max_grid_points) throw std::invalid_argument("shard_range of an impossible grid size");
   const auto n = static_cast<std::int64_t>(shard_count);
   return {(shard_index - 1) * total / n, shard_index * total / n};
 }

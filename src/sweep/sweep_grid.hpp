@@ -8,11 +8,19 @@
 
 namespace roeopt::sweep {
 
+// The most points a sweep may have, the same bound as the sweep file's (sweep_config.cpp):
+// a run holds 4 bytes of state and its journal index 32 bytes per point, and 1e8 points
+// at ~1 ms each are already a day on 2 cores. Every product of sizes is checked against
+// it before it is formed, so ids and row offsets fit int64 with room to spare.
+inline constexpr std::int64_t max_grid_points = 100'000'000;
+inline constexpr std::size_t max_grid_dimensions = 32;
+
 // The Cartesian product of `sizes` (one entry per dimension; a zip block of several
 // parameters is one dimension).
 class sweep_grid {
  public:
-  // Throws std::invalid_argument for no dimension, an empty one, or more than 2^40 points.
+  // Throws std::invalid_argument for no dimension, an empty one, or more than
+  // max_grid_points points.
   explicit sweep_grid(std::vector<std::size_t> sizes);
 
   std::size_t dimensions() const { return m_sizes.size(); }

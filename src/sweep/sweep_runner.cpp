@@ -217,6 +217,9 @@ run_outcome sweep_runner::run(const runner_callbacks& callbacks, const runner_op
     guess_lock.unlock();
 
     const std::lock_guard<std::mutex> lock(record_mutex);
+    // After a failed record (a full disk) nothing more is recorded: the points still in
+    // flight then are lost to this run and solved again on --resume.
+    if (record_error) return;
     if (!m_range.contains(id)) {
       ++counts.helpers;
       return;

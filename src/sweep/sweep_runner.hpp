@@ -29,7 +29,8 @@ struct runner_callbacks {
   // threads: must be thread-safe. Its exceptions become failed rows.
   std::function<solve_result(std::int64_t id, const std::optional<costate_guess>& guess)> solve;
   // A new row of the run's range. Called from one thread at a time. An exception
-  // stops the run (no further points start) and is rethrown by run().
+  // stops the run (no further points start, and the rows of points still in flight are
+  // not recorded: record is never called again) and is rethrown by run().
   std::function<void(const point_row& row)> record;
   // After each recorded row, under the same serialisation as `record`. Optional.
   std::function<void(const run_counts& counts)> progress;
@@ -82,7 +83,7 @@ class sweep_runner {
     point_status status = point_status::failed;  // of known points
     // While > 0 a point's costates may still be read: 1 while the point itself is still
     // to be solved, plus 1 per child in the plan whose subtree still has such a point.
-    // At most 2 per grid dimension of size >= 2 (at most 40 of those in 2^40 points),
+    // At most 2 per grid dimension of size >= 2 (at most 27 of those in max_grid_points),
     // plus 1.
     std::uint8_t open = 0;
   };
