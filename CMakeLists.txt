@@ -78,4 +78,5 @@ target_link_libraries(roeopt_bench_truth PRIVATE roeopt_lib)
 add_test(NAME slurm COMMAND ${CMAKE_SOURCE_DIR}/tests/slurm_test.sh $<TARGET_FILE:roeopt>)
 set_tests_properties(slurm PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 add_test(NAME plots COMMAND ${CMAKE_SOURCE_DIR}/tests/plot_scripts_test.sh ${CMAKE_BINARY_DIR})
-set_tests_properties(plots PROPERTIES TIMEOUT 600)
+# Exit 77 where /usr/bin/python3 lacks numpy, h5py or matplotlib: reported as skipped.
+set_tests_properties(plots PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)

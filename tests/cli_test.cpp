@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -37,12 +38,13 @@ std::string read_text(const fs::path& path) {
   return text.str();
 }
 
-// Runs `roeopt ARGS` through the shell, capturing stdout and stderr.
-run_result run_roeopt(const std::string& args) {
+// Runs `ENV roeopt ARGS` through the shell (ENV: assignments such as "A=1", or empty),
+// capturing stdout and stderr.
+run_result run_roeopt_env(const std::string& env, const std::string& args) {
   const fs::path dir = scratch_dir();
   const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const std::string command =
-      std::string("'") + ROEOPT_BINARY + "' " + args + " >'" + out.string() + "' 2>'" + err.string() + "'";
+  const std::string command = (env.empty() ? "" : "env " + env + " ") + "'" + ROEOPT_BINARY + "' " + args + " >'" +
+                              out.string() + "' 2>'" + err.string() + "'";
   const int status = std::system(command.c_str());
   run_result result;
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -50,6 +52,8 @@ run_result run_roeopt(const std::string& args) {
   result.err = read_text(err);
   return result;
 }
+
+run_result run_roeopt(const std::string& args) { return run_roeopt_env("", args); }
 
 fs::path write_file(const std::string& name, const std::string& text) {
   const fs::path path = scratch_dir() / name;
@@ -168,6 +172,61 @@ TEST_CASE("cli: an infeasible case exits 3 and stores no trajectory", "[cli]") {
   CHECK_FALSE(in.exists("/trajectory"));
   CHECK(in.read_string("/summary/status") == "infeasible");
   CHECK(in.read_doubles("/summary/min_thrust_N").at(0) > 0.0127);
+}
+
+TEST_CASE("cli: an unexpected exception in any subcommand is a message and exit 70", "[cli]") {
+  const std::string sweep = std::string(ROEOPT_SOURCE_DIR) + "/sweeps/smoke.yaml";
+  const fs::path table = scratch_dir() / "never.h5";
+  for (const std::string fault : {"exception", "unknown-exception"}) {
+    for (const std::string& command :
+         {"solve '" + configs + "case-b-planar-12.7.yaml'", "impulsive '" + configs + "case-b-planar-25.4.yaml'",
+          "sweep '" + sweep + "' --out '" + table.string() + "'", "merge '" + table.string() + "' '" + sweep + "'",
+          "inspect '" + table.string() + "'"}) {
+      INFO(fault << ": " << command);
+      const auto r = run_roeopt_env("ROEOPT_INJECT_FAULT=" + fault, command);
+      INFO(r.err);
+      CHECK(r.exit_code == 70);
+      CHECK_THAT(r.err, Catch::Contains("internal error") && Catch::Contains("this is a bug in roeopt"));
+      CHECK_FALSE(fs::exists(table));
+    }
+  }
+}
+
+// The two script tests must report "skipped" (exit 77, ctest's SKIP_RETURN_CODE), not
+// "passed", where they cannot run; and say why.
+TEST_CASE("cli: the plot test exits 77, not 0, without its Python modules", "[cli]") {
+  const std::string script = std::string(ROEOPT_SOURCE_DIR) + "/tests/plot_scripts_test.sh";
+  const fs::path log = scratch_dir() / "plot-skip.log";
+  const int status = std::system(("ROEOPT_TEST_PYTHON=/bin/false '" + script + "' '" +
+                                  fs::path(ROEOPT_BINARY).parent_path().string() + "' > '" + log.string() + "' 2>&1")
+                                     .c_str());
+  const auto text = read_text(log);
+  INFO(text);
+  REQUIRE(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 77);
+  CHECK_THAT(text, Catch::Contains("SKIP plot test") && Catch::Contains("cannot import"));
+}
+
+TEST_CASE("cli: the SLURM test skips within a minute, with the daemons' log lines, where slurmd cannot start",
+          "[cli]") {
+  const std::string script = std::string(ROEOPT_SOURCE_DIR) + "/tests/slurm_test.sh";
+  const fs::path log = scratch_dir() / "slurm-skip.log";
+  const auto started = std::chrono::steady_clock::now();
+  // No such host: slurmctld is not its controller and slurmd finds no NodeName, as on a
+  // machine whose hostname does not resolve. (Without SLURM or root it skips at once.)
+  const int status = std::system(("ROEOPT_SLURM_TEST_HOST=roeopt-no-such-host.invalid timeout 300 '" + script + "' '" +
+                                  ROEOPT_BINARY + "' > '" + log.string() + "' 2>&1")
+                                     .c_str());
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  const auto text = read_text(log);
+  INFO(text);
+  REQUIRE(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 77);
+  CHECK(seconds < 60);
+  CHECK_THAT(text, Catch::Contains("SKIP slurm test"));
+  const bool can_start = std::system("command -v slurmd > /dev/null && command -v munged > /dev/null") == 0 &&
+                         ::geteuid() == 0 && text.find("munged did not start") == std::string::npos;
+  if (can_start) CHECK_THAT(text, Catch::Contains("--- slurmd log") && Catch::Contains("exited"));
 }
 
 TEST_CASE("cli: an unwritable output exits 74", "[cli]") {

@@ -4,18 +4,21 @@
 #
 # Each plotting script runs on a small result file and must write a non-empty PNG;
 # make_tables.py runs on sample JSON and must produce the expected rows, twice identically.
-# Exits 0 with "skipped" (and the reason) only when /usr/bin/python3 lacks numpy, h5py
-# or matplotlib; any other problem is a failure (non-zero exit).
+# Exits 77 (ctest's SKIP_RETURN_CODE: reported as skipped, not passed) with the reason
+# only when the interpreter lacks numpy, h5py or matplotlib; any other problem is a
+# failure (exit 1). The interpreter is /usr/bin/python3 (Debian's, which has them),
+# or $ROEOPT_TEST_PYTHON.
 set -u
 here=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$here/build}
 roeopt=$build/roeopt
-py=/usr/bin/python3
+py=${ROEOPT_TEST_PYTHON:-/usr/bin/python3}
 scripts=$here/scripts
 
 if ! missing=$("$py" -c 'import numpy, h5py, matplotlib' 2>&1); then
-  echo "skipped: $py cannot import numpy/h5py/matplotlib: ${missing##*$'\n'}"
-  exit 0
+  echo "SKIP plot test: $py cannot import numpy/h5py/matplotlib: ${missing##*$'\n'}"
+  echo "(apt-get install python3-numpy python3-h5py python3-matplotlib)"
+  exit 77
 fi
 if [ ! -x "$roeopt" ]; then
   echo "FAIL: no roeopt binary at $roeopt"

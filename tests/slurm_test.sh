@@ -3,9 +3,14 @@
 # a generated slurm.conf in a temporary directory, runs scripts/slurm-sweep.sh with a
 # 2-shard array and the dependent merge, and compares the merged table with an
 # unsharded run. Exits 77 (ctest SKIP_RETURN_CODE) with the reason printed when SLURM
-# cannot start here (not installed, no root, a sandbox without the needed syscalls).
+# cannot start here (not installed, no root, a sandbox without the needed syscalls, no
+# resolvable hostname, no cgroup file system): a daemon that exits is noticed at once and
+# its log lines printed, and the cluster gets 60 s in all to come up (each sinfo at most
+# 5 s: against a controller that is not there it waits ~9 s per call).
 #
 #   tests/slurm_test.sh [path/to/roeopt]
+#   ROEOPT_SLURM_TEST_HOST=name   node and controller name instead of `hostname -s`
+#                                 (e.g. an unresolvable one, to test the skip)
 set -uo pipefail
 
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -42,7 +47,7 @@ pids+=($!)
 for _ in $(seq 50); do [[ -S $socket ]] && break; sleep 0.1; done
 [[ -S $socket ]] || skip "munged did not start: $(tail -3 "$work/munge/munged.log" 2> /dev/null)"
 
-host=$(hostname -s)
+host=${ROEOPT_SLURM_TEST_HOST:-$(hostname -s)}
 port=$((20000 + RANDOM % 20000))
 cpus=$(nproc)
 mkdir -p "$work/state" "$work/spool" "$work/out"
@@ -81,19 +86,34 @@ CONF
 export SLURM_CONF=$work/slurm.conf
 
 slurmctld -D -i -f "$SLURM_CONF" > "$work/slurmctld.out" 2>&1 &
-pids+=($!)
+ctld_pid=$!
+pids+=($ctld_pid)
 slurmd -D -f "$SLURM_CONF" > "$work/slurmd.out" 2>&1 &
-pids+=($!)
+slurmd_pid=$!
+pids+=($slurmd_pid)
+daemon_logs() {
+  echo "--- slurmctld log"; tail -n 8 "$work/slurmctld.log" "$work/slurmctld.out" 2> /dev/null
+  echo "--- slurmd log"; tail -n 8 "$work/slurmd.log" "$work/slurmd.out" 2> /dev/null
+}
 ready=0
-for _ in $(seq 60); do
-  state=$(sinfo -h -n "$host" -o %T 2> /dev/null)
+state=
+deadline=$((SECONDS + 60))
+while ((SECONDS < deadline)); do
+  for daemon in slurmctld:$ctld_pid slurmd:$slurmd_pid; do
+    if ! kill -0 "${daemon#*:}" 2> /dev/null; then
+      wait "${daemon#*:}"
+      code=$?
+      daemon_logs
+      skip "${daemon%%:*} exited (status $code) before the cluster came up (host '$host'; see its log above)"
+    fi
+  done
+  state=$(timeout 5 sinfo -h -n "$host" -o %T 2> /dev/null)
   [[ $state == idle* ]] && { ready=1; break; }
   sleep 0.5
 done
 if [[ $ready != 1 ]]; then
-  echo "--- slurmctld log"; tail -5 "$work/slurmctld.log" "$work/slurmctld.out" 2> /dev/null
-  echo "--- slurmd log"; tail -5 "$work/slurmd.log" "$work/slurmd.out" 2> /dev/null
-  skip "the single-node cluster did not come up (node state '${state:-none}')"
+  daemon_logs
+  skip "the single-node cluster did not come up within 60 s (node state '${state:-none}')"
 fi
 
 # A small rephasing map: 5 x 9 points.
