@@ -21,6 +21,7 @@
 
 #include "io/hdf5_file.hpp"
 #include "io/sweep_config.hpp"
+#include "io/sweep_session.hpp"
 #include "io/sweep_table.hpp"
 #include "roeopt_version.hpp"
 #include "sweep/sweep_grid.hpp"
@@ -527,7 +528,7 @@ TEST_CASE("journal: rows survive, a torn tail is dropped, foreign files are refu
 
 TEST_CASE("sweep error kinds round-trip through their names", "[unit]") {
   for (auto kind : {sweep_error_kind::io, sweep_error_kind::corrupt, sweep_error_kind::mismatch,
-                    sweep_error_kind::version_changed, sweep_error_kind::locked})
+                    sweep_error_kind::version_changed, sweep_error_kind::locked, sweep_error_kind::needs_resume})
     REQUIRE(to_sweep_error_kind(to_string(kind)) == kind);
   REQUIRE_THROWS_AS(to_sweep_error_kind("refusing"), std::invalid_argument);
   REQUIRE(sweep_file_error("x").kind() == sweep_error_kind::io);
@@ -683,6 +684,116 @@ std::string row_payload(std::int64_t id, std::uint32_t message_length, std::uint
 }
 
 }  // namespace
+
+TEST_CASE("sweep session: fresh, interrupted, finished; every refusal is a kind, not a message", "[unit]") {
+  for (auto start : {resume_start::fresh, resume_start::from_journal, resume_start::from_table, resume_start::complete})
+    REQUIRE(to_resume_start(to_string(start)) == start);
+  const sweep_grid grid({3, 5});
+  const continuation_plan plan(grid);
+  const id_range all{0, grid.size()};
+  const sweep_run_identity me{"00000000deadbeef", grid.size(), 1, 1, "1.2.3", "abcdef123456"};
+  const auto out = (scratch("session") / "sub" / "out.h5").string();
+  table_header header;
+  header.sweep_hash = me.sweep_hash;
+  header.total_points = grid.size();
+  header.shape = {3, 5};
+  header.axes = {{"a", 0, {1, 2, 3}, "m"}, {"b", 1, {1, 2, 3, 4, 5}, "m"}};
+  header.sweep_yaml = "s";
+  header.base_yaml = "b";
+  header.roeopt_version = me.roeopt_version;
+  header.git_commit = me.git_commit;
+  const auto kind_of = [&](const sweep_run_identity& who, const resume_options& options) {
+    try {
+      const sweep_session session(out, who, all, options);
+      return std::string("accepted");
+    } catch (const sweep_file_error& e) {
+      return std::string(to_string(e.kind()));
+    }
+  };
+  // Runs the fake solver over the session's points: `stop_after` rows, then a stop.
+  const auto run = [&](sweep_session& session, int stop_after) {
+    sweep_runner runner(plan, all);
+    session.seed(runner);
+    std::atomic<bool> stop{false};
+    std::atomic<int> recorded{0};
+    runner_callbacks callbacks;
+    callbacks.solve = fake_solve;
+    callbacks.record = [&](const point_row& row) {
+      session.journal().append(row);
+      if (++recorded >= stop_after) stop = true;
+    };
+    runner_options options;
+    options.threads = 1;
+    options.stop = &stop;
+    return runner.run(callbacks, options);
+  };
+
+  {
+    sweep_session session(out, me, all, {});
+    REQUIRE(session.start() == resume_start::fresh);
+    REQUIRE(fs::exists(out + ".lock"));
+    REQUIRE(kind_of(me, {true}) == "locked");  // while it runs
+    REQUIRE(run(session, 6).interrupted);
+    session.close_journal();
+  }
+  REQUIRE(!fs::exists(out + ".lock"));
+  // An interrupted run's journal: only --resume continues it, only of this sweep and build.
+  REQUIRE(kind_of(me, {}) == "needs_resume");
+  auto other = me;
+  other.sweep_hash = "1111111111111111";
+  REQUIRE(kind_of(other, {true}) == "mismatch");
+  other = me;
+  other.shard_count = 2;
+  REQUIRE(kind_of(other, {true}) == "mismatch");
+  other = me;
+  other.git_commit = "ffffffffffff";
+  REQUIRE(kind_of(other, {true}) == "version_changed");
+  {
+    const sweep_session allowed(out, other, all, {true, false, true});
+    REQUIRE(allowed.start() == resume_start::from_journal);
+    REQUIRE(allowed.notes().size() == 1);
+    REQUIRE(allowed.notes()[0].find("mixing their rows") != std::string::npos);
+  }
+  {
+    sweep_session session(out, me, all, {true});
+    REQUIRE(session.start() == resume_start::from_journal);
+    const auto outcome = run(session, 1000);
+    REQUIRE(!outcome.interrupted);
+    REQUIRE(outcome.counts.solved_now == grid.size() - 6);
+    session.finish(header);
+  }
+  REQUIRE(!fs::exists(journal_path_for(out)));
+  REQUIRE(!fs::exists(out + ".lock"));
+  const auto table = read_table(out);
+  REQUIRE(table.rows.size() == 15);
+  // ... equal to one uninterrupted run's rows.
+  require_same_rows(table.rows, values_of(run_fake(plan, all, 1)));
+  // A finished table: complete, unless failed rows are to be retried.
+  REQUIRE(sweep_session(out, me, all, {true}).start() == resume_start::complete);
+  REQUIRE(kind_of(other, {true}) == "accepted");  // nothing to do: no rows of this build mixed in
+  REQUIRE(kind_of(other, {true, true}) == "version_changed");
+  {
+    sweep_session retry(out, me, all, {true, true});
+    REQUIRE(retry.start() == resume_start::from_table);
+    sweep_runner runner(plan, all);
+    std::size_t failed = 0;
+    for (const auto& row : table.rows) failed += row.status == point_status::failed;
+    REQUIRE(failed > 0);
+    REQUIRE(retry.seed(runner) == static_cast<std::int64_t>(table.rows.size() - failed));
+  }
+  // The retry's journal (the table's rows) stays for a later --resume, like any other.
+  REQUIRE(journal_reader(journal_path_for(out)).latest().size() == table.rows.size());
+  // A journal that does not hold the whole range is not turned into a table.
+  fs::remove(out);
+  fs::remove(journal_path_for(out));
+  {
+    sweep_session session(out, me, all, {});
+    run(session, 3);
+    REQUIRE_THROWS_AS(session.finish(header), sweep_file_error);
+  }
+  REQUIRE(fs::exists(journal_path_for(out)));
+  REQUIRE(!fs::exists(out));
+}
 
 TEST_CASE("journal: hostile length fields and headers are refused before anything is allocated", "[unit]") {
   const std::string magic = "RSJRNL01";

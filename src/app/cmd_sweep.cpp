@@ -16,6 +16,7 @@
 
 #include "app/commands.hpp"
 #include "io/sweep_config.hpp"
+#include "io/sweep_session.hpp"
 #include "io/sweep_table.hpp"
 #include "roeopt_version.hpp"
 #include "sweep/parallel.hpp"
@@ -35,6 +36,7 @@ int exit_code_of(sweep_error_kind kind) {
     case sweep_error_kind::mismatch:
     case sweep_error_kind::version_changed: return exit_bad_config;
     case sweep_error_kind::locked: return exit_locked;
+    case sweep_error_kind::needs_resume: return exit_usage;
     case sweep_error_kind::io:
     case sweep_error_kind::corrupt: return exit_io_error;
   }
@@ -233,152 +235,45 @@ int run_sweep(const sweep_options& opt) {
   header.sweep_yaml = sweep.resolved_yaml;
   header.base_yaml = sweep.base_text;
 
-  journal_header jheader{sweep.hash, grid.size(), shard_k, shard_n, roeopt::version_string, roeopt::git_commit};
-  const std::string jpath = journal_path_for(out);
-  // Rows live only in the journal, whatever the size of the grid: what memory holds per
-  // point is the runner's 4 bytes of state (its costates are freed once no point left
-  // needs them). The table is streamed from the journal at the end.
-  std::unique_ptr<sweep_journal> journal;
-  const auto changed = [&](const std::string& what, const std::string& hash, std::int64_t total, int k, int n) {
-    if (hash != sweep.hash || total != grid.size())
-      return "refusing to resume: " + what + " was written for a different sweep (hash " + hash + ", now " +
-             sweep.hash + "): the sweep file or its base config changed since. Restore them, or delete " + what +
-             " to start over.";
-    if (k != shard_k || n != shard_n)
-      return "refusing to resume: " + what + " belongs to shard " + std::to_string(k) + "/" + std::to_string(n) +
-             ", not " + std::to_string(shard_k) + "/" + std::to_string(shard_n) + ".";
-    return std::string();
-  };
-  // Rows of another roeopt build may differ in the last digits (or more): mixing them in
-  // one table is the user's explicit choice.
-  const auto other_version = [&](const std::string& what, const std::string& version, const std::string& commit) {
-    if (version == roeopt::version_string && commit == roeopt::git_commit) return std::string();
-    const std::string written = "roeopt " + (version.empty() ? "(unknown version)" : version) + " (commit " +
-                                (commit.empty() ? "unknown" : commit) + ")";
-    const std::string running = "roeopt " + std::string(roeopt::version_string) + " (commit " + roeopt::git_commit + ")";
-    if (opt.allow_version_change) {
-      std::cerr << "roeopt sweep: " << what << " was written by " << written << ", this is " << running
-                << "; mixing their rows (--allow-version-change)\n";
-      return std::string();
-    }
-    return "refusing to resume: " + what + " was written by " + written + ", this is " + running + " (" +
-           (version != roeopt::version_string ? "another version" : "another commit") +
-           "): their rows could differ. Rerun with --allow-version-change to mix them, or delete " + what +
-           " to start over.";
-  };
-  // One writer per output: the lock is held until run_sweep returns (after the table is
-  // written and the journal removed), on every path.
-  std::optional<output_lock> lock;
-  try {
-    const std::filesystem::path parent = std::filesystem::path(out).parent_path();
-    if (!parent.empty()) std::filesystem::create_directories(parent);
-    lock.emplace(out);
-  } catch (const sweep_file_error& e) {
-    std::cerr << "roeopt sweep: " << e.what() << "\n";
-    return exit_code_of(e.kind());
-  } catch (const std::filesystem::filesystem_error& e) {
-    std::cerr << "roeopt sweep: " << e.what() << "\n";
-    return exit_io_error;
-  }
-  try {
-    const bool have_journal = std::filesystem::exists(jpath);
-    if (!opt.resume && have_journal) {
-      std::cerr << "roeopt sweep: " << jpath << " exists (an interrupted run?): rerun with --resume to complete it, "
-                << "or delete it to start over\n";
-      return exit_usage;
-    }
-    if (opt.resume && have_journal) {
-      const journal_reader existing(jpath);
-      const auto& h = existing.header();
-      auto why = changed(jpath, h.sweep_hash, h.total_points, h.shard_index, h.shard_count);
-      if (why.empty()) why = other_version(jpath, h.roeopt_version, h.git_commit);
-      if (!why.empty()) {
-        std::cerr << "roeopt sweep: " << why << "\n";
-        return exit_bad_config;
-      }
-      if (existing.dropped_bytes() > 0)
-        std::cerr << "roeopt sweep: dropped a torn record (" << existing.dropped_bytes() << " bytes) at the end of "
-                  << jpath << "\n";
-      journal = sweep_journal::reopen(jpath, existing.valid_bytes());
-    } else if (opt.resume && std::filesystem::exists(out)) {
-      // A finished file: nothing to resume unless failed rows are to be retried. Its rows
-      // become a new journal, which the run then continues like an interrupted one's.
-      // (The table is read whole: read_table does not stream.)
-      const auto table = read_table(out);
-      const auto why = changed(out, table.header.sweep_hash, table.header.total_points, table.header.shard_index,
-                               table.header.shard_count);
-      if (!why.empty()) {
-        std::cerr << "roeopt sweep: " << why << "\n";
-        return exit_bad_config;
-      }
-      std::int64_t in_range = 0;
-      bool any_failed = false;
-      for (const auto& row : table.rows) {
-        if (!range.contains(row.point_id)) continue;
-        ++in_range;
-        any_failed = any_failed || row.status == sweep::point_status::failed;
-      }
-      if (in_range == range.size() && !(opt.retry_failed && any_failed)) {
-        std::cerr << "roeopt sweep: " << out << " is complete; nothing to do\n";
-        return exit_converged;
-      }
-      const auto other = other_version(out, table.header.roeopt_version, table.header.git_commit);
-      if (!other.empty()) {
-        std::cerr << "roeopt sweep: " << other << "\n";
-        return exit_bad_config;
-      }
-      journal = sweep_journal::create(jpath, jheader);
-      for (const auto& row : table.rows)
-        if (range.contains(row.point_id)) journal->append(row);
-      journal->sync();
-    } else {
-      if (opt.resume) std::cerr << "roeopt sweep: nothing to resume (no " << jpath << " or " << out << "); starting\n";
-      journal = sweep_journal::create(jpath, jheader);
-    }
-  } catch (const sweep_file_error& e) {
-    std::cerr << "roeopt sweep: " << e.what() << "\n";
-    return exit_code_of(e.kind());
-  } catch (const std::filesystem::filesystem_error& e) {
-    std::cerr << "roeopt sweep: " << e.what() << "\n";
-    return exit_io_error;
-  }
-
-  // The rows of earlier runs seed the warm starts of their descendants; read back one at
-  // a time from the journal's index of latest rows: every row for its status, then the
-  // few whose costates the run can read. The runner goes before the final write.
+  // Lock, earlier rows and their checks, the journal and the final table: the session
+  // (io/sweep_session.hpp) decides; here its errors become exit codes by their kind.
+  const sweep_run_identity identity{sweep.hash, grid.size(), shard_k, shard_n, roeopt::version_string,
+                                    roeopt::git_commit};
+  std::optional<sweep_session> session;
+  // The rows of earlier runs seed the warm starts of their descendants; the runner goes
+  // before the final write.
   std::optional<sweep::sweep_runner> runner;
-  runner.emplace(plan, range);
   std::int64_t already = 0;
   try {
-    const journal_reader known(jpath);
-    const auto& entries = known.latest();  // sorted by point id
-    for (const auto& entry : entries) {
-      if (!range.contains(entry.point_id)) continue;
-      if (opt.retry_failed && entry.status == sweep::point_status::failed) continue;
-      runner->add_known(known.read_row(entry));
-      ++already;
+    session.emplace(out, identity, range, resume_options{opt.resume, opt.retry_failed, opt.allow_version_change});
+    for (const auto& note : session->notes()) std::cerr << "roeopt sweep: " << note << "\n";
+    if (session->start() == resume_start::complete) {
+      std::cerr << "roeopt sweep: " << out << " is complete; nothing to do\n";
+      return exit_converged;
     }
-    for (const std::int64_t id : runner->seeds_needed()) {
-      const auto entry = std::lower_bound(entries.begin(), entries.end(), id,
-                                          [](const journal_entry& e, std::int64_t v) { return e.point_id < v; });
-      runner->add_seed(known.read_row(*entry));  // seeds_needed() holds only ids given to add_known
-    }
+    runner.emplace(plan, range);
+    already = session->seed(*runner);
   } catch (const sweep_file_error& e) {
     std::cerr << "roeopt sweep: " << e.what() << "\n";
-    return exit_io_error;
+    return exit_code_of(e.kind());
   }
+  const std::string jpath = session->journal_path();
 
   progress_printer::mode how = progress_printer::mode::log;
   if (opt.progress == "bar" || (opt.progress == "auto" && ::isatty(STDERR_FILENO))) how = progress_printer::mode::bar;
   if (opt.progress == "none") how = progress_printer::mode::none;
   progress_printer progress(how, already);
 
+  // Rows live only in the journal, whatever the size of the grid: what memory holds per
+  // point is the runner's 4 bytes of state (its costates are freed once no point left
+  // needs them). The table is streamed from the journal at the end.
+  sweep_journal& journal = session->journal();
   sweep::runner_callbacks callbacks;
   callbacks.solve = [&expander](std::int64_t id, const std::optional<costate_guess>& guess) {
     const auto config = expander->point_config(id);  // validated above
     return solve_with_truth(config.problem, config.solver, guess, config.truth);
   };
-  callbacks.record = [&](const sweep::point_row& row) { journal->append(row); };
+  callbacks.record = [&](const sweep::point_row& row) { journal.append(row); };
   callbacks.progress = [&](const sweep::run_counts& counts) { progress.update(counts); };
 
   g_stop.store(false);
@@ -391,7 +286,7 @@ int run_sweep(const sweep_options& opt) {
     options.stop = &g_stop;
     outcome = runner->run(callbacks, options);
     runner.reset();
-    journal->sync();
+    journal.sync();
   } catch (const sweep_file_error& e) {
     std::cerr << "\nroeopt sweep: " << e.what() << "\nthe journal " << jpath
               << " holds every point recorded so far; free space and rerun with --resume\n";
@@ -401,7 +296,7 @@ int run_sweep(const sweep_options& opt) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
 
   if (outcome.interrupted) {
-    journal.reset();
+    session->close_journal();
     std::cerr << "interrupted: " << outcome.counts.done << " of " << outcome.counts.total
               << " points done; rerun with --resume\n";
     return exit_interrupted;
@@ -409,19 +304,7 @@ int run_sweep(const sweep_options& opt) {
 
   header.threads = outcome.threads;
   try {
-    journal.reset();  // closed (and fsync'ed) before it is read back
-    const journal_reader finished(jpath);
-    const auto& rows = finished.latest();
-    // Every point of the range has a row now; anything else is a journal we did not write.
-    const bool exactly_the_range = static_cast<std::int64_t>(rows.size()) == range.size() &&
-                                   (rows.empty() || (rows.front().point_id == range.begin &&
-                                                     rows.back().point_id == range.end - 1));
-    if (!exactly_the_range)
-      throw sweep_file_error(jpath + ": holds " + std::to_string(rows.size()) + " rows, not the " +
-                             std::to_string(range.size()) + " points " + std::to_string(range.begin) + " .. " +
-                             std::to_string(range.end - 1) + " of this run");
-    write_table(out, header, finished);
-    std::filesystem::remove(jpath);
+    session->finish(header);
   } catch (const std::exception& e) {
     std::cerr << "roeopt sweep: " << e.what() << "\nthe journal " << jpath << " is kept; rerun with --resume\n";
     return exit_io_error;

@@ -50,6 +50,7 @@ enum class sweep_error_kind {
   mismatch,        // of another sweep or shard, or a set of shards that does not tile the grid: exit 65
   version_changed, // a journal or table written by another roeopt version or commit: exit 65
   locked,          // another process holds the output's lock: exit 75
+  needs_resume,    // an interrupted run's journal is there and --resume was not given: exit 2
 };
 const char* to_string(sweep_error_kind kind);
 sweep_error_kind to_sweep_error_kind(const std::string& text);  // throws std::invalid_argument
