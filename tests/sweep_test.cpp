@@ -1383,6 +1383,26 @@ TEST_CASE("sweep CLI: a second run on the same output exits 75 at once, naming t
   fs::remove(journal);
   fs::remove(out);
   reference_table();  // a shard file for the merge below
+  const auto args = "sweep " + cli_sweep().string() + " --progress none --out " + out.string();
+  {
+    // Held here, by this process, so that no race with a run finishing can pass the test.
+    const output_lock held(out.string());
+    const std::string holder = "process " + std::to_string(::getpid());
+    for (const auto& command :
+         {args, args + " --resume", "merge " + out.string() + " " + (dir / "reference.h5").string()}) {
+      INFO(command);
+      const auto started = std::chrono::steady_clock::now();
+      const auto r = run_roeopt(command);
+      INFO(r.output);
+      REQUIRE(r.code == 75);
+      REQUIRE(std::chrono::steady_clock::now() - started < std::chrono::seconds(5));
+      REQUIRE(r.output.find(out.string() + ".lock") != std::string::npos);
+      REQUIRE(r.output.find(holder) != std::string::npos);
+      REQUIRE(!fs::exists(journal));  // nothing touched
+      REQUIRE(!fs::exists(out));
+    }
+  }
+  // A running sweep holds it, with its own PID.
   const pid_t pid = ::fork();
   REQUIRE(pid >= 0);
   if (pid == 0) {
@@ -1396,32 +1416,29 @@ TEST_CASE("sweep CLI: a second run on the same output exits 75 at once, naming t
   }
   std::size_t rows = 0;
   for (int i = 0; i < 3000 && rows < 5; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
     try {
       if (fs::exists(journal)) rows = sweep_journal::read(journal).rows.size();
     } catch (const sweep_file_error&) {
     }
   }
-  REQUIRE(rows >= 5);
-  const std::string holder = "process " + std::to_string(pid);
-  const auto args = "sweep " + cli_sweep().string() + " --progress none --out " + out.string();
-  for (const auto& command : {args, args + " --resume", "merge " + out.string() + " " + (dir / "reference.h5").string()}) {
-    INFO(command);
-    const auto started = std::chrono::steady_clock::now();
-    const auto r = run_roeopt(command);
-    INFO(r.output);
-    REQUIRE(r.code == 75);
-    REQUIRE(std::chrono::steady_clock::now() - started < std::chrono::seconds(5));
-    REQUIRE(r.output.find(out.string() + ".lock") != std::string::npos);
-    REQUIRE(r.output.find(holder) != std::string::npos);
+  std::string refusal;
+  try {
+    const output_lock second(out.string());
+  } catch (const sweep_file_error& e) {
+    if (e.kind() == sweep_error_kind::locked) refusal = e.what();
   }
   ::kill(pid, SIGINT);
   int status = 0;
   ::waitpid(pid, &status, 0);
+  INFO(refusal);
+  REQUIRE(rows >= 5);
+  REQUIRE(refusal.find("process " + std::to_string(pid)) != std::string::npos);
   REQUIRE(WIFEXITED(status));
-  REQUIRE(WEXITSTATUS(status) == 130);  // the refused runs did not disturb it
+  REQUIRE((WEXITSTATUS(status) == 130 || WEXITSTATUS(status) == 0));  // 0: it finished first
   REQUIRE(!fs::exists(out.string() + ".lock"));
-  const auto r = run_roeopt(args + " --resume --threads 2");
+  // Interrupted (the usual case) or finished: the lock was released either way.
+  const auto r = fs::exists(journal) ? run_roeopt(args + " --resume --threads 2") : command_result{0, "finished"};
   INFO(r.output);
   REQUIRE((r.code == 0 || r.code == 4));
   require_same_rows(read_table(out.string()).rows, reference_table().rows);
