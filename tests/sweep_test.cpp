@@ -680,6 +680,9 @@ std::string row_payload(std::int64_t id, std::uint32_t message_length, std::uint
   for (int i = 0; i < 13; ++i) put(p, 0.5);  // lambda0, lambda_m0, reach_direction
   put(p, switches);
   for (std::size_t i = 0; i < switches_written; ++i) put(p, 1.0 + static_cast<double>(i));
+  put(p, 1.0);             // truth_terminal_error_m
+  put(p, std::int32_t{2});  // truth_refine_iterations
+  put(p, 0.5);             // truth_delta_v_change_mps
   return p;
 }
 
@@ -796,7 +799,7 @@ TEST_CASE("sweep session: fresh, interrupted, finished; every refusal is a kind,
 }
 
 TEST_CASE("journal: hostile length fields and headers are refused before anything is allocated", "[unit]") {
-  const std::string magic = "RSJRNL01";
+  const std::string magic = "RSJRNL02";
   const auto journal_of = [&](const std::string& name, const std::string& body) {
     const auto path = scratch(name).string();
     std::ofstream(path, std::ios::binary) << magic << body;
@@ -853,7 +856,7 @@ TEST_CASE("sweep table: hostile attributes and shapes are refused, never allocat
     std::map<std::string, std::string> texts{{"sweep_hash", "h"},         {"grid_shape", "2x3"},
                                              {"created_utc", "now"},      {"roeopt_version", "0.1.0"},
                                              {"git_commit", "abc"},       {"shard", "1/1"}};
-    std::map<std::string, double> numbers{{"schema_version", 1}, {"total_points", 6}, {"threads", 1}};
+    std::map<std::string, double> numbers{{"schema_version", 2}, {"total_points", 6}, {"threads", 1}};
     for (const auto& [k, v] : text_attrs) texts[k] = v;
     for (const auto& [k, v] : number_attrs) numbers[k] = v;
     for (const auto& [k, v] : texts) out.set_attribute("/", k, v);

@@ -27,7 +27,7 @@
 //
 // Journal ("<output>.journal"): "RSJRNL02", then records [u32 length][u32 CRC-32]
 // [payload], host byte order. The first record is the header (sweep hash, grid size,
-// shard), the others one row each. Every record is written with one write() (kill -9
+// shard, roeopt version and git commit), the others one row each. Every record is written with one write() (kill -9
 // loses nothing written), fsync'ed in batches; on reading, a record whose length runs
 // past the end or whose CRC fails (a torn write) ends the journal and is dropped.
 // A sweep keeps its rows only there: the finished table is streamed from it
