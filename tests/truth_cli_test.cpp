@@ -100,3 +100,27 @@ TEST_CASE("cli truth: a sweep whose base flies its answers fills the truth colum
     }
   }
 }
+
+TEST_CASE("cli truth: sweep --truth and --refine set the base's truth block and change the hash", "[cli][truth]") {
+  const auto dir = roeopt::test::scratch_dir("truth-sweep-flag");
+  std::ofstream(dir / "sweep.yaml") << "base: " << ROEOPT_SOURCE_DIR
+                                    << "/configs/rephasing-750km.yaml\naxes:\n  - name: delta_dlambda_m\n"
+                                       "    values: [500, 1000]\noutput: table.h5\n";
+  const std::string sweep = "'" + (dir / "sweep.yaml").string() + "'";
+  const auto plain = run_roeopt("sweep " + sweep + " --dry-run", "truth-sweep-flag");
+  const auto flown = run_roeopt("sweep " + sweep + " --dry-run --truth two-body --refine", "truth-sweep-flag");
+  CHECK(plain.exit_code == 0);
+  CHECK(flown.exit_code == 0);
+  CHECK(plain.out.find("hash") != std::string::npos);
+  CHECK(plain.out != flown.out);  // another sweep: another hash
+  const auto r = run_roeopt("sweep " + sweep + " --threads 1 --progress none --truth two-body --refine",
+                            "truth-sweep-flag");
+  INFO(r.err);
+  CHECK(r.exit_code == 0);
+  hdf5_reader in((dir / "table.h5").string());
+  for (double miss : in.read_doubles("/points/truth_terminal_error_m")) CHECK(miss <= 0.01);
+  for (auto rounds : in.read_integers("/points/truth_refine_iterations")) CHECK(rounds >= 0);
+  const auto bad = run_roeopt("sweep " + sweep + " --dry-run --truth n-body", "truth-sweep-flag");
+  CHECK(bad.exit_code == 65);
+  CHECK(bad.err.find("truth.model") != std::string::npos);
+}

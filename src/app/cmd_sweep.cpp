@@ -141,6 +141,8 @@ struct sweep_options {
   bool allow_version_change = false;
   std::string shard;
   std::string progress = "auto";
+  std::string truth_model;  // --truth two-body|j2: the base config's truth.model
+  bool refine = false;      // --refine: its truth.refine
 };
 
 std::string default_shard_path(const std::string& output, int k, int n) {
@@ -174,6 +176,12 @@ int run_sweep(const sweep_options& opt) {
   sweep_definition sweep;
   try {
     sweep = load_sweep_file(opt.file);
+    // --truth and --refine fly every point's answer (issue 9): they set the base
+    // config's truth block, so that they are part of the sweep's hash and stored config.
+    std::vector<std::string> truth;
+    if (!opt.truth_model.empty()) truth.push_back("truth.model=" + opt.truth_model);
+    if (opt.refine) truth.push_back("truth.refine=true");
+    override_base(sweep, truth);
   } catch (const config_error& e) {
     std::cerr << "roeopt sweep: " << e.what() << "\n";
     return exit_bad_config;
@@ -411,6 +419,11 @@ command_runner register_sweep(CLI::App& app) {
       ->needs(resume);
   sub->add_flag("--dry-run", opt->dry_run, "validate and expand every point, print the plan, solve nothing");
   sub->add_option("--shard", opt->shard, "solve only shard K of N (1-based), e.g. 2/8");
+  sub->add_option("--truth", opt->truth_model,
+                  "fly every converged point in nonlinear dynamics: two-body or j2 (adds truth_terminal_error_m)");
+  sub->add_flag("--refine", opt->refine,
+                "with --truth: refine every point until it lands (adds truth_refine_iterations, "
+                "truth_delta_v_change_mps)");
   sub->add_option("--progress", opt->progress, "progress on stderr")
       ->check(CLI::IsMember({"auto", "bar", "log", "none"}));
   return [opt] { return run_sweep(*opt); };
