@@ -1,11 +1,21 @@
 // Config decoding and every rejection of the issue 2 contract.
 #include <catch2/catch.hpp>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <tuple>
+#include <vector>
 
 #include "core/constants.hpp"
 #include "io/case_config.hpp"
+#include "io/sweep_config.hpp"
 
 using namespace roeopt;
 
@@ -372,4 +382,177 @@ TEST_CASE("resolved_yaml re-parses to an identical config", "[unit]") {
 TEST_CASE("a missing file is a config error", "[unit]") {
   CHECK_THROWS_AS(load_case_config("/nonexistent/x.yaml"), config_error);
   CHECK_THROWS_WITH(load_case_config("/nonexistent/x.yaml"), Catch::Contains("/nonexistent/x.yaml:0: cannot read"));
+}
+
+// ---------------------------------------------------------------- hostile inputs (issue 11 sec. 4)
+//
+// Each is refused (config_error, exit 65) by the guards of case_config.hpp before yaml-cpp
+// or the decoder sees it: a file over max_yaml_bytes by its size, nesting over
+// max_yaml_depth and aliases by a scan of the text. The [cli] test runs the binary with
+// its address space capped at 1 GiB and 30 s of CPU.
+
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path hostile_dir() {
+  const auto dir = fs::temp_directory_path() / ("roeopt-hostile-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  return dir;
+}
+
+// Billion laughs: nine levels of ten aliases each, 10^9 strings once expanded.
+std::string alias_bomb(const std::string& tail) {
+  std::string text = "lol0: &l0 [lol, lol, lol, lol, lol, lol, lol, lol, lol, lol]\n";
+  for (int level = 1; level <= 9; ++level) {
+    const std::string previous = "*l" + std::to_string(level - 1);
+    text += "lol" + std::to_string(level) + ": &l" + std::to_string(level) + " [";
+    for (int k = 0; k < 10; ++k) text += (k ? ", " : "") + previous;
+    text += "]\n";
+  }
+  return text + tail;
+}
+
+std::string deep_flow(std::size_t depth) {
+  return "maneuver:\n  roe_initial_m: " + std::string(depth, '[') + "0" + std::string(depth, ']') + "\n";
+}
+
+std::string deep_block(std::size_t depth) {
+  std::string text = "chief:\n  x:\n";
+  for (std::size_t k = 0; k < depth; ++k) text += "- ";
+  return text + "0\n";
+}
+
+std::string long_list(std::size_t count) {
+  std::string text = base_yaml + "guess:\n  lambda0: [";
+  text.reserve(text.size() + 2 * count + 4);
+  for (std::size_t k = 0; k < count; ++k) text += k ? ",0" : "0";
+  return text + "]\n";
+}
+
+// Rejected within `seconds`, by the rule given, naming the source.
+template <class Load>
+void require_refused(Load load, const std::string& source, const std::string& rule_part, double seconds = 2.0) {
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    load();
+    FAIL("accepted");
+  } catch (const config_error& error) {
+    INFO(error.what());
+    CHECK(error.file() == source);
+    CHECK_THAT(error.what(), Catch::StartsWith(source + ":") && Catch::Contains(rule_part));
+  }
+  CHECK(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() < seconds);
+}
+
+}  // namespace
+
+TEST_CASE("hostile configs are refused by size, depth and aliases before yaml-cpp", "[unit]") {
+  const auto parse_text = [](const std::string& text) { return [text] { (void)parse(text); }; };
+  // An alias bomb, refused at its first alias (line 2), with or without a --set (which clones the tree).
+  require_refused(parse_text(alias_bomb(base_yaml)), "test.yaml", "aliases (*name) are not allowed");
+  require_refused([] { (void)config_document::parse(alias_bomb(base_yaml), "test.yaml"); }, "test.yaml", ":2: YAML aliases");
+  require_refused(parse_text(base_yaml + "guess: {lambda0: &g [1, 2, 3, 4], lambda_m0: 1}\nsolver: {x: *g}\n"),
+                  "test.yaml", "aliases");
+  // A --set value is YAML text too.
+  {
+    auto doc = config_document::parse(base_yaml, "test.yaml");
+    require_refused([&] { doc.apply_override("guess.lambda0=" + std::string(100000, '[')); }, "--set", "nested deeper than 32");
+    require_refused([&] { doc.apply_override("guess.lambda0=*a"); }, "--set", "aliases");
+  }
+  // 10^5 levels of flow and of block nesting; 33 levels is already too many, 32 is fine.
+  require_refused(parse_text(deep_flow(100000)), "test.yaml", ":2: nested deeper than 32 levels");
+  require_refused(parse_text(deep_block(100000)), "test.yaml", ":3: nested deeper than 32 levels");
+  require_refused(parse_text(deep_flow(31)), "test.yaml", "nested deeper than 32 levels");
+  require_refused(parse_text(deep_flow(30)), "test.yaml", "missing required section");  // past the guard
+  // 100 MB in memory and on disk (refused by its size, before it is read); a 10^7-element list.
+  require_refused(parse_text(base_yaml + "# " + std::string(100u << 20, 'x') + "\n"), "test.yaml",
+                  "over the limit of 1048576 bytes (1 MiB)");
+  const fs::path big = hostile_dir() / "big.yaml";
+  {
+    std::ofstream(big) << base_yaml << "# padding\n";
+    fs::resize_file(big, 100u << 20);
+  }
+  require_refused([&] { (void)load_case_config(big.string()); }, big.string(),
+                  "the file is 104857600 bytes, over the limit of 1048576 bytes (1 MiB)");
+  require_refused(parse_text(long_list(10'000'000)), "test.yaml", "over the limit of 1048576 bytes");
+  // Comments, quotes, block scalars and '*' inside a scalar are not structure.
+  CHECK_NOTHROW(check_yaml_text("a: \"[[[[ *x\" # [[[[\nb: '[{*'\nc: |\n  [[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[[\n"
+                                "d: 2 * 3\ne: x*y\n", "test.yaml"));
+  fs::remove_all(hostile_dir());
+}
+
+TEST_CASE("hostile sweep files are refused by size, depth, aliases and axis values", "[unit]") {
+  const fs::path dir = hostile_dir();
+  std::ofstream(dir / "base.yaml") << base_yaml;
+  const std::string sweep_path = (dir / "sweep.yaml").string();
+  const auto parse_sweep_text = [&](const std::string& text) { return [text, sweep_path] { (void)parse_sweep(text, sweep_path); }; };
+  const std::string head = "base: base.yaml\naxes:\n";
+  require_refused(parse_sweep_text(alias_bomb(head + "  - {name: deputy.thrust_N, values: *l9}\n")), sweep_path, "aliases");
+  require_refused(parse_sweep_text(head + "  - name: deputy.thrust_N\n    values: " + std::string(100000, '[') + "\n"),
+                  sweep_path, ":4: nested deeper than 32");
+  // 10^7 values from 40 bytes, and as a literal list (over the size limit).
+  require_refused(parse_sweep_text(head + "  - name: deputy.thrust_N\n    linspace: {start: 0.01, stop: 1, num: 10000000}\n"),
+                  sweep_path, "key 'axes[0].linspace.num': the axes would hold more than 1000000 values in all");
+  require_refused(parse_sweep_text(head +
+                                   "  - name: deputy.thrust_N\n    linspace: {start: 0.01, stop: 1, num: 600000}\n"
+                                   "  - name: deputy.mass_kg\n    linspace: {start: 100, stop: 200, num: 600000}\n"),
+                  sweep_path, "key 'axes[1].linspace.num': the axes would hold more than 1000000 values");
+  {
+    std::ofstream out(sweep_path);
+    out << head << "  - name: deputy.thrust_N\n    values: [0.01";
+    for (int k = 0; k < 10'000'000; ++k) out << ",1";
+    out << "]\n";
+  }
+  require_refused([&] { (void)load_sweep_file(sweep_path); }, sweep_path, "over the limit of 1048576 bytes (1 MiB)");
+  // A base config over the limit is named as such.
+  fs::resize_file(dir / "base.yaml", 100u << 20);
+  require_refused(parse_sweep_text(head + "  - {name: deputy.thrust_N, values: [0.01]}\n"), (dir / "base.yaml").string(),
+                  "the file is 104857600 bytes");
+  fs::remove_all(dir);
+}
+
+TEST_CASE("cli: hostile configs and sweep files exit 65 in bounded time and memory", "[cli]") {
+  const fs::path dir = hostile_dir();
+  std::ofstream(dir / "base.yaml") << base_yaml;
+  std::vector<std::pair<std::string, std::string>> files;  // name, text
+  files.emplace_back("bomb.yaml", alias_bomb(base_yaml));
+  files.emplace_back("deep.yaml", deep_flow(100000));
+  files.emplace_back("deep-block.yaml", deep_block(100000));
+  files.emplace_back("list.yaml", long_list(10'000'000));
+  for (const auto& [name, text] : files) std::ofstream(dir / name) << text;
+  {
+    std::ofstream(dir / "big.yaml") << base_yaml;
+    fs::resize_file(dir / "big.yaml", 100u << 20);
+  }
+  std::ofstream(dir / "sweep-bomb.yaml") << alias_bomb("base: base.yaml\naxes:\n  - {name: deputy.thrust_N, values: *l9}\n");
+  std::ofstream(dir / "sweep-num.yaml")
+      << "base: base.yaml\naxes:\n  - name: deputy.thrust_N\n    linspace: {start: 0.01, stop: 1, num: 10000000}\n";
+  const std::vector<std::tuple<std::string, std::string, std::string>> runs = {
+      {"solve", "bomb.yaml", "aliases (*name) are not allowed"},
+      {"solve", "deep.yaml", "nested deeper than 32 levels"},
+      {"solve", "deep-block.yaml", "nested deeper than 32 levels"},
+      {"solve", "list.yaml", "over the limit of 1048576 bytes"},
+      {"solve", "big.yaml", "over the limit of 1048576 bytes"},
+      {"sweep", "sweep-bomb.yaml", "aliases (*name) are not allowed"},
+      {"sweep", "sweep-num.yaml", "more than 1000000 values"},
+      {"sweep", "big.yaml", "over the limit of 1048576 bytes"},
+  };
+  for (const auto& [command, name, rule] : runs) {
+    const std::string file = (dir / name).string(), err = (dir / "stderr.txt").string();
+    const auto start = std::chrono::steady_clock::now();
+    const std::string line = "prlimit --as=1073741824 --cpu=30 '" + std::string(ROEOPT_BINARY) + "' " + command +
+                             " '" + file + "' --out '" + (dir / "out.h5").string() + "' >/dev/null 2>'" + err + "'";
+    const int status = std::system(line.c_str());
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::ifstream in(err);
+    const std::string message((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    INFO(command << " " << name << ": " << message);
+    CHECK(WIFEXITED(status));
+    CHECK(WEXITSTATUS(status) == 65);
+    CHECK_THAT(message, Catch::Contains(file + ":") && Catch::Contains(rule));
+    CHECK(seconds < 10);
+    CHECK_FALSE(fs::exists(dir / "out.h5"));
+  }
+  fs::remove_all(dir);
 }

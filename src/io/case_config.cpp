@@ -8,11 +8,13 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <map>
 #include <set>
 #include <sstream>
+#include <string_view>
 
 #include "core/constants.hpp"
 
@@ -748,16 +750,122 @@ key_path parse_key_path(const std::string& text) {
 
 struct config_document::impl : document_state {};
 
-config_document config_document::load_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw config_error(path, 0, "", "cannot read the file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw config_error(path, 0, "", "cannot read the file");
-  return parse(text.str(), path);
+namespace {
+
+std::string too_large_rule(std::uintmax_t bytes) {
+  return "the file is " + std::to_string(bytes) + " bytes, over the limit of " + std::to_string(max_yaml_bytes) +
+         " bytes (1 MiB) for configs and sweep files";
 }
 
+}  // namespace
+
+void check_yaml_text(const std::string& text, const std::string& source_name) {
+  if (text.size() > max_yaml_bytes) throw config_error(source_name, 0, "", too_large_rule(text.size()));
+  // A scan of the YAML structure, enough to bound its depth from above (to within a
+  // level) and to find aliases; yaml-cpp does the real parsing afterwards.
+  std::vector<std::size_t> block;  // columns of the open block nodes
+  int flow = 0;                    // open [ and {
+  char quote = 0;                  // inside a '...' or "..." scalar
+  bool in_block_scalar = false;    // inside the lines of a | or > scalar
+  std::size_t block_scalar_indent = 0;
+  int line = 0;
+  const auto deeper = [&] {
+    const auto depth = block.size() + static_cast<std::size_t>(flow);
+    if (depth > static_cast<std::size_t>(max_yaml_depth))
+      throw config_error(source_name, line, "",
+                         "nested deeper than " + std::to_string(max_yaml_depth) + " levels (the limit)");
+  };
+  for (std::size_t start = 0; start < text.size();) {
+    ++line;
+    const auto end = std::min(text.find('\n', start), text.size());
+    const std::string_view row(text.data() + start, end - start);
+    start = end + 1;
+    const std::size_t indent = std::min(row.find_first_not_of(' '), row.size());
+    const bool blank = row.find_first_not_of(" \t\r") == std::string_view::npos;
+    if (in_block_scalar) {
+      if (blank || indent > block_scalar_indent) continue;
+      in_block_scalar = false;
+    }
+    std::size_t i = 0;
+    if (quote == 0 && flow == 0) {
+      if (blank || row[indent] == '#') continue;
+      while (!block.empty() && block.back() > indent) block.pop_back();
+      if (block.empty() || indent > block.back()) {
+        block.push_back(indent);
+        deeper();
+      }
+      i = indent;
+    }
+    bool node_start = quote == 0;  // where a node (and so an alias, quote or bracket) may begin
+    for (; i < row.size(); ++i) {
+      const char c = row[i];
+      const char next = i + 1 < row.size() ? row[i + 1] : ' ';
+      const bool next_blank = next == ' ' || next == '\t' || next == '\r';
+      if (quote != 0) {
+        if (quote == '"' && c == '\\') ++i;
+        else if (c == quote && quote == '\'' && next == '\'') ++i;
+        else if (c == quote) quote = 0;
+        continue;
+      }
+      if (c == ' ' || c == '\t' || c == '\r') continue;
+      if (c == '#' && (i == 0 || row[i - 1] == ' ' || row[i - 1] == '\t')) break;
+      if (node_start && (c == '"' || c == '\'')) {
+        quote = c;
+        node_start = false;
+      } else if ((c == '[' || c == '{') && (node_start || flow > 0)) {
+        ++flow;
+        deeper();
+        node_start = true;
+      } else if ((c == ']' || c == '}') && flow > 0) {
+        --flow;
+        node_start = false;
+      } else if (c == ',' && flow > 0) {
+        node_start = true;
+      } else if (c == '*' && node_start) {
+        throw config_error(source_name, line, "",
+                           "YAML aliases (*name) are not allowed: an alias can expand without bound (an alias "
+                           "bomb); write the value out");
+      } else if ((c == '-' || c == '?') && node_start && flow == 0 && next_blank) {
+        if (block.empty() || i + 2 > block.back()) {
+          block.push_back(i + 2);
+          deeper();
+        }
+      } else if (c == ':' && next_blank) {
+        node_start = true;
+      } else if ((c == '|' || c == '>') && node_start && flow == 0) {
+        in_block_scalar = true;
+        block_scalar_indent = indent;
+        break;
+      } else if ((c == '&' || c == '!') && node_start) {
+        while (i + 1 < row.size() && row[i + 1] != ' ' && row[i + 1] != '\t') ++i;  // anchor or tag
+      } else {
+        node_start = false;
+      }
+    }
+  }
+}
+
+std::string read_yaml_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw config_error(path, 0, "", "cannot read the file");
+  std::error_code error;
+  const auto bytes = std::filesystem::file_size(path, error);
+  if (!error && bytes > max_yaml_bytes) throw config_error(path, 0, "", too_large_rule(bytes));
+  // At most one byte over the limit, whatever the size claimed (/proc files say 0).
+  std::string text(max_yaml_bytes + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  if (in.bad()) throw config_error(path, 0, "", "cannot read the file");
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (text.size() > max_yaml_bytes)
+    throw config_error(path, 0, "", "the file is over the limit of " + std::to_string(max_yaml_bytes) +
+                                        " bytes (1 MiB) for configs and sweep files");
+  return text;
+}
+
+config_document config_document::load_file(const std::string& path) { return parse(read_yaml_file(path), path); }
+
 config_document config_document::parse(const std::string& text, const std::string& source_name) {
+  check_yaml_text(text, source_name);
   config_document doc;
   doc.m_impl = std::make_shared<impl>();
   doc.m_impl->source_name = source_name;
@@ -775,6 +883,7 @@ config_document config_document::parse(const std::string& text, const std::strin
 
 void config_document::set(const std::string& key_path_text, const std::string& value_yaml) {
   const key_path path = parse_key_path(key_path_text);
+  check_yaml_text(value_yaml, override_source);
   YAML::Node value;
   try {
     value = YAML::Load(value_yaml);

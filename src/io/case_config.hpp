@@ -69,6 +69,21 @@ class config_document {
   std::shared_ptr<impl> m_impl;
 };
 
+// Bounds on every YAML input (config, sweep file, a sweep's base), checked before
+// yaml-cpp sees the text: yaml-cpp recurses once per nesting level, and it shares an
+// aliased node where YAML::Clone (config_document::set) and a decoder walking it would
+// copy it each time (an alias bomb: 10 aliases of 10 aliases ... is 10^9 nodes).
+constexpr std::size_t max_yaml_bytes = std::size_t{1} << 20;  // 1 MiB; the shipped files are < 2 KiB
+constexpr int max_yaml_depth = 32;                            // a config needs 3 levels, a sweep file 7
+// Throws config_error naming `source_name` (and the line) for text longer than
+// max_yaml_bytes, nested deeper than max_yaml_depth (block indentation, "- " and "? "
+// entries, flow brackets), or holding an alias (*name).
+void check_yaml_text(const std::string& text, const std::string& source_name);
+// The text of a YAML file of at most max_yaml_bytes (a larger file is refused by its
+// size before it is read, and no more than the limit is ever read); throws config_error
+// naming `path`.
+std::string read_yaml_file(const std::string& path);
+
 // Convenience: load, apply `--set` overrides, resolve.
 case_config load_case_config(const std::string& path, const std::vector<std::string>& overrides = {});
 

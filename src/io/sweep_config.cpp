@@ -20,6 +20,9 @@ namespace {
 
 // A grid this large is almost certainly a mistake (and would not fit a night).
 constexpr std::int64_t max_sweep_points = 100'000'000;
+// Axis values of all parameters together: each is held as a double and written out in the
+// resolved sweep (about 25 bytes a value), so this bounds both before any is made.
+constexpr std::size_t max_axis_values = 1'000'000;
 
 const char* const shortcut_da = "delta_a_m";
 const char* const shortcut_dl = "delta_dlambda_m";
@@ -89,7 +92,14 @@ class decoder {
     return static_cast<long long>(value);
   }
 
-  sweep_parameter parameter(const YAML::Node& node, const std::string& key) const {
+  // `values_left`: of max_axis_values, what the axes before this one left.
+  sweep_parameter parameter(const YAML::Node& node, const std::string& key, std::size_t& values_left) const {
+    const auto take = [&](std::size_t count, const YAML::Node& at, const std::string& at_key) {
+      if (count > values_left)
+        fail(at, at_key,
+             "the axes would hold more than " + std::to_string(max_axis_values) + " values in all (the limit)");
+      values_left -= count;
+    };
     const auto members = mapping(node, key, {"name", "values", "linspace", "logspace"});
     if (!members.count("name")) fail(node, key + ".name", "missing: every axis needs a name");
     sweep_parameter parameter;
@@ -104,6 +114,7 @@ class decoder {
     if (members.count("values")) {
       const auto& list = members.at("values");
       if (!list.IsSequence() || list.size() == 0) fail(list, key + ".values", "must be a non-empty list of numbers");
+      take(list.size(), list, key + ".values");
       for (std::size_t i = 0; i < list.size(); ++i)
         parameter.values.push_back(number(list[i], key + ".values[" + std::to_string(i) + "]"));
       return parameter;
@@ -123,6 +134,7 @@ class decoder {
     if (log && (start <= 0 || stop <= 0))
       fail(spec_node, spec_key, "start and stop must be > 0: they are the end values, not exponents");
     const auto n = static_cast<std::size_t>(num);
+    take(n, spec.at("num"), spec_key + ".num");
     parameter.values.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
       const double f = static_cast<double>(i) / static_cast<double>(n - 1);
@@ -177,11 +189,8 @@ void emit_parameter(YAML::Emitter& out, const sweep_parameter& parameter) {
 
 std::string read_text(const std::string& path, const std::string& what, const std::string& referrer, int line,
                       const std::string& key) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw config_error(referrer, line, key, "cannot open " + what + " '" + path + "'");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
+  if (!std::ifstream(path, std::ios::binary)) throw config_error(referrer, line, key, "cannot open " + what + " '" + path + "'");
+  return read_yaml_file(path);  // at most max_yaml_bytes, or config_error naming `path`
 }
 
 }  // namespace
@@ -223,11 +232,14 @@ sweep_definition load_sweep_file(const std::string& path) {
 
 sweep_definition parse_sweep(const std::string& text, const std::string& source_path) {
   const decoder in(source_path);
+  check_yaml_text(text, source_path);
   YAML::Node root;
   try {
     root = YAML::Load(text);
   } catch (const YAML::ParserException& e) {
-    throw config_error(source_path, e.mark.line + 1, "", "YAML syntax error: " + e.msg);
+    throw config_error(source_path, e.mark.is_null() ? 0 : e.mark.line + 1, "", "YAML syntax error: " + e.msg);
+  } catch (const YAML::Exception& e) {
+    throw config_error(source_path, e.mark.is_null() ? 0 : e.mark.line + 1, "", std::string("cannot read YAML: ") + e.what());
   }
   if (!root.IsMap()) in.fail(root, "", "a sweep file must be a mapping with keys base, axes, output");
   const auto members = in.mapping(root, "", {"base", "axes", "output", "description"});
@@ -253,6 +265,7 @@ sweep_definition parse_sweep(const std::string& text, const std::string& source_
   const auto& axes = members.at("axes");
   if (!axes.IsSequence() || axes.size() == 0) in.fail(axes, "axes", "must be a non-empty list of axes");
   std::map<std::string, std::string> target_owner;  // config key path -> axis key
+  std::size_t values_left = max_axis_values;
   for (std::size_t a = 0; a < axes.size(); ++a) {
     const std::string key = "axes[" + std::to_string(a) + "]";
     const auto& node = axes[a];
@@ -263,7 +276,7 @@ sweep_definition parse_sweep(const std::string& text, const std::string& source_
       if (!list.IsSequence() || list.size() < 2)
         in.fail(list, key + ".zip", "must be a list of at least two axes that move together");
       for (std::size_t z = 0; z < list.size(); ++z)
-        dimension.parameters.push_back(in.parameter(list[z], key + ".zip[" + std::to_string(z) + "]"));
+        dimension.parameters.push_back(in.parameter(list[z], key + ".zip[" + std::to_string(z) + "]", values_left));
       for (std::size_t z = 1; z < list.size(); ++z)
         if (dimension.parameters[z].values.size() != dimension.parameters[0].values.size())
           in.fail(list[z], key + ".zip[" + std::to_string(z) + "]",
@@ -272,7 +285,7 @@ sweep_definition parse_sweep(const std::string& text, const std::string& source_
                       std::to_string(dimension.parameters[0].values.size()) +
                       ": zipped axes need the same length");
     } else {
-      dimension.parameters.push_back(in.parameter(node, key));
+      dimension.parameters.push_back(in.parameter(node, key, values_left));
     }
     for (std::size_t z = 0; z < dimension.parameters.size(); ++z) {
       const auto& parameter = dimension.parameters[z];
