@@ -28,6 +28,29 @@ configure_file(src/core/version.hpp.in ${CMAKE_BINARY_DIR}/generated/roeopt_vers
 # -Warray-bounds and -Wmaybe-uninitialized give false positives inside Eigen with GCC 12.
 set(ROEOPT_WARNINGS -Wall -Wextra -Wshadow -Wconversion -Wno-sign-conversion -Wno-array-bounds -Wno-maybe-uninitialized)
 
+# Sanitizers, fuzzing and warnings as errors (CMakePresets.json: asan, tsan, ci; README,
+# Tests). ROEOPT_SANITIZE instruments every target; ROEOPT_FUZZ adds libFuzzer's coverage
+# instrumentation and the harnesses of tests/fuzz (clang only).
+set(ROEOPT_SANITIZE "" CACHE STRING "Sanitizers for every target: empty, address,undefined or thread")
+option(ROEOPT_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang)" OFF)
+option(ROEOPT_WERROR "Treat compiler warnings as errors" OFF)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  list(REMOVE_ITEM ROEOPT_WARNINGS -Wno-maybe-uninitialized)  # GCC's; clang has no such warning
+endif()
+if(ROEOPT_WERROR)
+  list(APPEND ROEOPT_WARNINGS -Werror)
+endif()
+if(ROEOPT_SANITIZE)
+  # No recovery: a UBSan report fails the test that triggers it.
+  add_compile_options(-fsanitize=${ROEOPT_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${ROEOPT_SANITIZE})
+endif()
+if(ROEOPT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "ROEOPT_FUZZ needs clang++ (libFuzzer): use the asan preset, or -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+endif()
+
 # One library: core <- dynamics <- ocp <- solve <- sweep <- io.  Only src/io
 # sees yaml-cpp and HDF5; only src/sweep sees OpenMP.
 file(GLOB ROEOPT_NUMERIC_SOURCES CONFIGURE_DEPENDS
@@ -80,3 +103,63 @@ set_tests_properties(slurm PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 add_test(NAME plots COMMAND ${CMAKE_SOURCE_DIR}/tests/plot_scripts_test.sh ${CMAKE_BINARY_DIR})
 # Exit 77 where /usr/bin/python3 lacks numpy, h5py or matplotlib: reported as skipped.
 set_tests_properties(plots PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+
+# Fuzz harnesses (tests/fuzz/harnesses.hpp). fuzz_regressions replays the committed seed
+# corpora and every crashing input kept in tests/fuzz/regressions in any build; with
+# ROEOPT_FUZZ, one libFuzzer executable per harness (scripts/fuzz.sh runs them).
+#
+# The sanitizer and fuzz builds link the parsers and the runner against a light library:
+# src/io, src/sweep, src/dynamics and the two validate()s, without the solver, so that the fuzzers and
+# the TSan runner tests build in a fraction of the full library's time.
+if(ROEOPT_FUZZ OR ROEOPT_SANITIZE STREQUAL "thread")
+  file(GLOB ROEOPT_LIGHT_SOURCES CONFIGURE_DEPENDS src/io/*.cpp src/sweep/*.cpp src/dynamics/*.cpp
+    src/solve/solver_options.cpp src/ocp/problem.cpp)
+  add_library(roeopt_light_lib STATIC ${ROEOPT_LIGHT_SOURCES})
+  target_include_directories(roeopt_light_lib PUBLIC src ${CMAKE_BINARY_DIR}/generated)
+  target_include_directories(roeopt_light_lib PRIVATE ${HDF5_C_INCLUDE_DIRS})
+  target_link_libraries(roeopt_light_lib PUBLIC Eigen3::Eigen Boost::headers OpenMP::OpenMP_CXX)
+  target_link_libraries(roeopt_light_lib PRIVATE yaml-cpp ${HDF5_C_LIBRARIES})
+  target_compile_options(roeopt_light_lib PRIVATE ${ROEOPT_WARNINGS})
+  if(ROEOPT_FUZZ)
+    # libFuzzer's coverage feedback on the parsers (not on the full library and tests).
+    target_compile_options(roeopt_light_lib PRIVATE -fsanitize=fuzzer-no-link)
+  endif()
+  set(ROEOPT_FUZZ_LIB roeopt_light_lib)
+else()
+  set(ROEOPT_FUZZ_LIB roeopt_lib)
+endif()
+add_library(roeopt_fuzz_harnesses STATIC tests/fuzz/harnesses.cpp)
+target_link_libraries(roeopt_fuzz_harnesses PUBLIC ${ROEOPT_FUZZ_LIB})
+target_compile_definitions(roeopt_fuzz_harnesses PRIVATE ROEOPT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_compile_options(roeopt_fuzz_harnesses PRIVATE ${ROEOPT_WARNINGS})
+if(ROEOPT_FUZZ)
+  target_compile_options(roeopt_fuzz_harnesses PRIVATE -fsanitize=fuzzer-no-link)
+  target_link_options(roeopt_fuzz_harnesses INTERFACE -fsanitize=fuzzer-no-link)
+endif()
+add_executable(roeopt_fuzz_replay tests/fuzz/replay_main.cpp)
+target_link_libraries(roeopt_fuzz_replay PRIVATE roeopt_fuzz_harnesses)
+target_compile_options(roeopt_fuzz_replay PRIVATE ${ROEOPT_WARNINGS})
+add_test(NAME fuzz_regressions COMMAND roeopt_fuzz_replay ${CMAKE_SOURCE_DIR}/tests/fuzz)
+set_tests_properties(fuzz_regressions PROPERTIES TIMEOUT 300)
+if(ROEOPT_FUZZ)
+  foreach(harness case_config sweep_config set_path journal table)
+    add_executable(fuzz_${harness} tests/fuzz/fuzz_main.cpp)
+    target_compile_definitions(fuzz_${harness} PRIVATE ROEOPT_FUZZ_HARNESS=${harness})
+    target_link_libraries(fuzz_${harness} PRIVATE roeopt_fuzz_harnesses)
+    target_link_options(fuzz_${harness} PRIVATE -fsanitize=fuzzer)
+  endforeach()
+endif()
+# The TSan run of the sweep runner (tsan preset): the runner's tests, OpenMP through
+# LLVM's libomp with its TSan annotations (Archer; README, Tests).
+if(ROEOPT_SANITIZE STREQUAL "thread")
+  # libgomp is not TSan-instrumented; libomp's barriers and locks are, through the
+  # Archer tool that OMP_TOOL_LIBRARIES loads (Debian: libomp-14-dev).
+  find_library(ROEOPT_ARCHER archer PATHS /usr/lib/llvm-14/lib REQUIRED)
+  add_executable(roeopt_runner_tests tests/main.cpp tests/sweep_test.cpp)
+  target_link_libraries(roeopt_runner_tests PRIVATE roeopt_light_lib Catch2::Catch2)
+  target_compile_definitions(roeopt_runner_tests PRIVATE
+    ROEOPT_SOURCE_DIR="${CMAKE_SOURCE_DIR}" ROEOPT_BINARY="roeopt-is-not-built-here")
+  add_test(NAME sweep_runner_tsan COMMAND roeopt_runner_tests "runner*")
+  set_tests_properties(sweep_runner_tsan PROPERTIES TIMEOUT 900 ENVIRONMENT
+    "OMP_TOOL_LIBRARIES=${ROEOPT_ARCHER};ARCHER_OPTIONS=verbose=1;TSAN_OPTIONS=halt_on_error=1:history_size=4")
+endif()

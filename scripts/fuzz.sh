@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# Runs every libFuzzer harness of tests/fuzz for SECONDS each (default 60), building
+# them first if needed (CMake preset asan: clang, ASan + UBSan, build-asan/). Exits
+# non-zero if any harness finds something (a crash, sanitizer report, leak, unexpected
+# exception, an input over -timeout seconds or -rss_limit_mb of memory); the input is
+# left as build-asan/fuzz/<harness>/crash-* (or leak-, timeout-, oom-). To keep it as a
+# regression test, copy it to tests/fuzz/regressions/<harness>/ (the ctest
+# fuzz_regressions replays that directory in every build).
+#
+#   scripts/fuzz.sh 60                 # all harnesses, 60 s each
+#   scripts/fuzz.sh 600 journal table  # only these
+#
+# New inputs that raise coverage go to build-asan/fuzz/<harness>/corpus (not committed);
+# the committed seeds in tests/fuzz/corpus/<harness> are read, never written.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+seconds="${1:-60}"
+shift || true
+harnesses=("$@")
+[ ${#harnesses[@]} -gt 0 ] || harnesses=(case_config sweep_config set_path journal table)
+case "$seconds" in '' | *[!0-9]*) echo "usage: scripts/fuzz.sh SECONDS [HARNESS...]" >&2; exit 2 ;; esac
+
+[ -f build-asan/CMakeCache.txt ] || cmake --preset asan >/dev/null
+cmake --build build-asan -j2 --target $(printf 'fuzz_%s ' "${harnesses[@]}") >/dev/null
+
+export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0}"
+export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
+root="$(pwd)"
+status=0
+for h in "${harnesses[@]}"; do
+  work="$root/build-asan/fuzz/$h"
+  mkdir -p "$work/corpus" "$root/tests/fuzz/regressions/$h"
+  log="$work/fuzz.log"
+  extra=()
+  [ -f "$root/tests/fuzz/$h.dict" ] && extra+=(-dict="$root/tests/fuzz/$h.dict")
+  start=$(date +%s)
+  # -timeout: no single input may take 10 s; -rss_limit_mb: nor 2 GiB.
+  if "$root/build-asan/fuzz_$h" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+      -print_final_stats=1 -artifact_prefix="$work/" ${extra[@]+"${extra[@]}"} \
+      "$work/corpus" "$root/tests/fuzz/corpus/$h" "$root/tests/fuzz/regressions/$h" >"$log" 2>&1; then
+    result=ok
+  else
+    result=FINDING
+    status=1
+  fi
+  runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
+  cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 || true)
+  printf '%-13s %-8s %4ss  %10s executions  %s\n' "$h" "$result" "$(( $(date +%s) - start ))" "${runs:-?}" "$cov"
+  if [ "$result" != ok ]; then
+    grep -E 'ERROR|SUMMARY|unexpected exception|Test unit written' "$log" | head -20 >&2 || true
+  fi
+done
+exit $status
