@@ -773,7 +773,8 @@ class sequential_reader {
   // Makes the next `n` bytes available at data(); false if the file ends first.
   bool ensure(std::size_t n) {
     if (m_end - m_begin >= n) return true;
-    std::memmove(m_buffer.data(), m_buffer.data() + m_begin, m_end - m_begin);
+    // (Not on the first call: memmove of an empty, still unallocated buffer is UB.)
+    if (m_end > m_begin) std::memmove(m_buffer.data(), m_buffer.data() + m_begin, m_end - m_begin);
     m_end -= m_begin;
     m_begin = 0;
     if (m_buffer.size() < std::max(n, read_ahead)) m_buffer.resize(std::max(n, read_ahead));
