@@ -163,6 +163,17 @@ std::size_t element_count(hid_t space, const std::string& file_name, const std::
   return static_cast<std::size_t>(n);
 }
 
+// A dataset's extent is only a claim of its header: what reading it allocates is bounded
+// by what the file stores (deflate expands at most about 1032x), so a corrupt or hostile
+// file cannot ask for terabytes (found by the table fuzzer, tests/fuzz).
+void check_stored(hsize_t stored_bytes, std::size_t count, std::size_t element_bytes, const std::string& file_name,
+                  const std::string& what) {
+  const double stored = static_cast<double>(stored_bytes);
+  if (static_cast<double>(count) * static_cast<double>(element_bytes) > 1100.0 * stored + double(1 << 20))
+    fail(file_name, what + " claims " + std::to_string(count) + " elements but stores " +
+                        std::to_string(static_cast<unsigned long long>(stored)) + " bytes (corrupt file?)");
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------- writer
@@ -559,6 +570,7 @@ struct hdf5_reader::impl {
     handle space = checked(H5Dget_space(dataset.get()), H5Sclose, path, "cannot read the shape of '" + name + "'");
     const std::size_t count = element_count(space.get(), path, "'" + name + "'");
     check_fits(count, sizeof(T), "dataset '" + name + "'");
+    check_stored(H5Dget_storage_size(dataset.get()), count, sizeof(T), path, "dataset '" + name + "'");
     std::vector<T> values(count);
     if (count > 0)
       check(H5Dread(dataset.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), path,
@@ -642,6 +654,8 @@ std::vector<std::string> hdf5_reader::read_strings(const std::string& path) cons
   handle space = checked(H5Dget_space(dataset.get()), H5Sclose, file_name, "cannot read the shape of '" + path + "'");
   const std::size_t count = element_count(space.get(), file_name, "'" + path + "'");
   m_impl->check_string_fits(type.get(), count, "dataset '" + path + "'");
+  check_stored(H5Dget_storage_size(dataset.get()), count, std::max(sizeof(char*), H5Tget_size(type.get())), file_name,
+               "dataset '" + path + "'");
   return read_string_elements(
       type.get(), space.get(), count,
       [&](hid_t mem, void* buffer) { return H5Dread(dataset.get(), mem, H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer); },
@@ -664,6 +678,7 @@ std::optional<std::string> hdf5_reader::string_attribute(const std::string& obje
   handle space = checked(H5Aget_space(attr.get()), H5Sclose, file_name, "cannot read the shape of " + what);
   const std::size_t count = element_count(space.get(), file_name, what);
   m_impl->check_string_fits(type.get(), count, what);
+  check_stored(H5Aget_storage_size(attr.get()), count, std::max(sizeof(char*), H5Tget_size(type.get())), file_name, what);
   auto values = read_string_elements(
       type.get(), space.get(), count, [&](hid_t mem, void* buffer) { return H5Aread(attr.get(), mem, buffer); },
       file_name, what);
