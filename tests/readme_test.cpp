@@ -12,18 +12,19 @@ std::string slurp(const std::string& path) {
   s << in.rdbuf();
   return s.str();
 }
-std::string last_command_line(const std::string& text) {
+// The first command of a script: CI runs the README's command before anything else.
+std::string first_command_line(const std::string& text) {
   std::istringstream in(text);
-  std::string line, last;
+  std::string line;
   while (std::getline(in, line))
-    if (!line.empty() && line[0] != '#' && line.find("set -") != 0 && line.find("cd ") != 0) last = line;
-  return last;
+    if (!line.empty() && line[0] != '#' && line.find("set -") != 0 && line.find("cd ") != 0) return line;
+  return "";
 }
 }  // namespace
 
 TEST_CASE(".ci/run runs the README's test command", "[unit][readme]") {
   const std::string root = ROEOPT_SOURCE_DIR;
-  const std::string command = last_command_line(slurp(root + "/.ci/run"));
+  const std::string command = first_command_line(slurp(root + "/.ci/run"));
   REQUIRE(!command.empty());
   CHECK(command.find("ctest") != std::string::npos);
   const std::string readme = slurp(root + "/README.md");
