@@ -25,6 +25,8 @@ cmake --build build-asan -j2 --target $(printf 'fuzz_%s ' "${harnesses[@]}") >/d
 
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
+# Leaks inside HDF5's own error paths, each explained there.
+export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$(pwd)/tests/fuzz/lsan.supp:print_suppressions=0}"
 root="$(pwd)"
 status=0
 for h in "${harnesses[@]}"; do
@@ -33,15 +35,26 @@ for h in "${harnesses[@]}"; do
   log="$work/fuzz.log"
   extra=()
   [ -f "$root/tests/fuzz/$h.dict" ] && extra+=(-dict="$root/tests/fuzz/$h.dict")
+  # HDF5 has no frame pointers: only the slow unwinder sees the frames that lsan.supp names.
+  asan="$ASAN_OPTIONS"
+  [ "$h" = table ] && asan="$asan:fast_unwind_on_malloc=0"
   start=$(date +%s)
   # -timeout: no single input may take 10 s; -rss_limit_mb: nor 2 GiB.
-  if "$root/build-asan/fuzz_$h" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+  if ASAN_OPTIONS="$asan" "$root/build-asan/fuzz_$h" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
       -print_final_stats=1 -artifact_prefix="$work/" ${extra[@]+"${extra[@]}"} \
       "$work/corpus" "$root/tests/fuzz/corpus/$h" "$root/tests/fuzz/regressions/$h" >"$log" 2>&1; then
     result=ok
   else
     result=FINDING
-    status=1
+    # A hang inside HDF5 itself (tests/fuzz/hdf5-bugs/README.md): the innermost frame
+    # below libFuzzer's alarm handler is in libhdf5. Reported, not failed: not ours to fix.
+    if grep -q '^ALARM: working on the last Unit' "$log" &&
+       sed -n '/^ALARM: working on the last Unit/,/^$/p' "$log" | grep -E '^ +#[0-9]+ ' |
+         grep -v -E 'libclang_rt|fuzzer::|__sanitizer|libc.so|libpthread|linux-vdso' | head -1 | grep -q libhdf5; then
+      result=hdf5-bug
+    else
+      status=1
+    fi
   fi
   runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
   cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 || true)
