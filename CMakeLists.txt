@@ -153,8 +153,10 @@ endif()
 # The TSan run of the sweep runner (tsan preset): the runner's tests, OpenMP through
 # LLVM's libomp with its TSan annotations (Archer; README, Tests).
 if(ROEOPT_SANITIZE STREQUAL "thread")
-  # libgomp is not TSan-instrumented; libomp's barriers and locks are, through the
-  # Archer tool that OMP_TOOL_LIBRARIES loads (Debian: libomp-14-dev).
+  # libgomp is not TSan-instrumented; libomp is not either, but its Archer tool (loaded by
+  # OMP_TOOL_LIBRARIES; Debian: libomp-14-dev) tells TSan about its barriers, locks and
+  # tasks, and asks for ignore_noninstrumented_modules=1: without it, TSan reports libomp's
+  # own allocator (two memsets inside libomp) as a race.
   find_library(ROEOPT_ARCHER archer PATHS /usr/lib/llvm-14/lib REQUIRED)
   add_executable(roeopt_runner_tests tests/main.cpp tests/sweep_test.cpp)
   target_link_libraries(roeopt_runner_tests PRIVATE roeopt_light_lib Catch2::Catch2)
@@ -162,5 +164,5 @@ if(ROEOPT_SANITIZE STREQUAL "thread")
     ROEOPT_SOURCE_DIR="${CMAKE_SOURCE_DIR}" ROEOPT_BINARY="roeopt-is-not-built-here")
   add_test(NAME sweep_runner_tsan COMMAND roeopt_runner_tests "runner*")
   set_tests_properties(sweep_runner_tsan PROPERTIES TIMEOUT 900 ENVIRONMENT
-    "OMP_TOOL_LIBRARIES=${ROEOPT_ARCHER};ARCHER_OPTIONS=verbose=1;TSAN_OPTIONS=halt_on_error=1:history_size=4")
+    "OMP_TOOL_LIBRARIES=${ROEOPT_ARCHER};ARCHER_OPTIONS=verbose=1;TSAN_OPTIONS=halt_on_error=1:history_size=4:ignore_noninstrumented_modules=1")
 endif()
