@@ -142,6 +142,12 @@ target_link_libraries(roeopt_fuzz_replay PRIVATE roeopt_fuzz_harnesses)
 target_compile_options(roeopt_fuzz_replay PRIVATE ${ROEOPT_WARNINGS})
 add_test(NAME fuzz_regressions COMMAND roeopt_fuzz_replay ${CMAKE_SOURCE_DIR}/tests/fuzz)
 set_tests_properties(fuzz_regressions PROPERTIES TIMEOUT 300)
+if(ROEOPT_SANITIZE MATCHES "address")
+  # The tests that open corrupt HDF5 files meet HDF5's own leak (tests/fuzz/lsan.supp);
+  # only the slow unwinder sees the HDF5 frames its suppression names.
+  set_tests_properties(fuzz_regressions unit PROPERTIES ENVIRONMENT
+    "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:fast_unwind_on_malloc=0;LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tests/fuzz/lsan.supp:print_suppressions=0")
+endif()
 if(ROEOPT_FUZZ)
   foreach(harness case_config sweep_config set_path journal table)
     add_executable(fuzz_${harness} tests/fuzz/fuzz_main.cpp)
