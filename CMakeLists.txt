@@ -109,11 +109,11 @@ set_tests_properties(plots PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 # ROEOPT_FUZZ, one libFuzzer executable per harness (scripts/fuzz.sh runs them).
 #
 # The sanitizer and fuzz builds link the parsers and the runner against a light library:
-# src/io, src/sweep, the ROE model and the two validate()s, without the solver and the
-# truth model, so that the fuzzers and the TSan runner tests build in a fraction of the
+# src/io, src/sweep, src/dynamics and the two validate()s, without the solver and the
+# numerics above it, so that the fuzzers and the TSan runner tests build in a fraction of the
 # full library's time.
 if(ROEOPT_FUZZ OR ROEOPT_SANITIZE STREQUAL "thread")
-  file(GLOB ROEOPT_LIGHT_SOURCES CONFIGURE_DEPENDS src/io/*.cpp src/sweep/*.cpp src/dynamics/roe_model.cpp
+  file(GLOB ROEOPT_LIGHT_SOURCES CONFIGURE_DEPENDS src/io/*.cpp src/sweep/*.cpp src/dynamics/*.cpp
     src/solve/solver_options.cpp src/ocp/problem.cpp)
   add_library(roeopt_light_lib STATIC ${ROEOPT_LIGHT_SOURCES})
   target_include_directories(roeopt_light_lib PUBLIC src ${CMAKE_BINARY_DIR}/generated)

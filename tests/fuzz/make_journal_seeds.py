@@ -13,7 +13,7 @@ import sys
 path, prefix = sys.argv[1], sys.argv[2]
 keep = int(sys.argv[3]) if len(sys.argv) > 3 else 4
 data = open(path, "rb").read()
-assert data[:8] == b"RSJRNL01", "not a roeopt journal"
+assert data[:7] == b"RSJRNL0", "not a roeopt journal"
 at, payloads = 8, []
 while at + 8 <= len(data) and len(payloads) < keep:
     length, _crc = struct.unpack_from("<II", data, at)
