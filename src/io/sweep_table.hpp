@@ -71,7 +71,6 @@ class sweep_file_error : public std::runtime_error {
 // is allocated (a hostile file states any length it likes).
 inline constexpr std::size_t max_switches_per_row = 4096;      // the solver stops at tens
 inline constexpr std::size_t max_message_bytes = 1u << 16;     // a row's message
-inline constexpr std::size_t max_yaml_bytes = 64u << 20;       // /config texts of a table
 
 // An exclusive lock on an output file: flock(2) on "<output>.lock", which records the
 // holder's PID. Every writer of an output (sweep, sweep --resume, merge) takes it before
