@@ -11,7 +11,8 @@ endif()
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED)
 find_package(yaml-cpp REQUIRED)
-find_package(HDF5 REQUIRED COMPONENTS C)
+# HL: the dimension scales (H5DS) of the tables' netCDF-4 /grid view.
+find_package(HDF5 REQUIRED COMPONENTS C HL)
 find_package(OpenMP REQUIRED)
 find_package(CLI11 CONFIG QUIET)
 find_package(Catch2 2 REQUIRED)
@@ -61,7 +62,7 @@ file(GLOB ROEOPT_IO_SOURCES CONFIGURE_DEPENDS src/io/*.cpp)
 add_library(roeopt_lib STATIC ${ROEOPT_NUMERIC_SOURCES} ${ROEOPT_SWEEP_SOURCES} ${ROEOPT_IO_SOURCES})
 target_include_directories(roeopt_lib PUBLIC src ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(roeopt_lib PUBLIC Eigen3::Eigen Boost::headers)
-target_link_libraries(roeopt_lib PRIVATE yaml-cpp ${HDF5_C_LIBRARIES})
+target_link_libraries(roeopt_lib PRIVATE yaml-cpp ${HDF5_HL_LIBRARIES} ${HDF5_C_LIBRARIES})
 target_include_directories(roeopt_lib PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_compile_options(roeopt_lib PRIVATE ${ROEOPT_WARNINGS})
 if(ROEOPT_SWEEP_SOURCES)
@@ -171,4 +172,18 @@ if(ROEOPT_SANITIZE STREQUAL "thread")
   add_test(NAME sweep_runner_tsan COMMAND roeopt_runner_tests "runner*")
   set_tests_properties(sweep_runner_tsan PROPERTIES TIMEOUT 900 ENVIRONMENT
     "OMP_TOOL_LIBRARIES=${ROEOPT_ARCHER};ARCHER_OPTIONS=verbose=1;TSAN_OPTIONS=halt_on_error=1:history_size=4:ignore_noninstrumented_modules=1")
+
+# Python: Debian's /usr/bin/python3 (the python3 on PATH may be another interpreter
+# without numpy, h5py, xarray).
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  set(ROEOPT_PYTHON_TEST_ENV ROEOPT_BINARY=$<TARGET_FILE:roeopt> ROEOPT_SOURCE_DIR=${CMAKE_SOURCE_DIR}
+    PYTHONDONTWRITEBYTECODE=1)
+  # The /grid view of sweep tables against /points, xarray and ncdump (tests/python).
+  add_test(NAME grid COMMAND ${Python3_EXECUTABLE} -m unittest -v test_grid_view
+    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/python)
+  set_tests_properties(grid PROPERTIES ENVIRONMENT "${ROEOPT_PYTHON_TEST_ENV}" TIMEOUT 600)
 endif()

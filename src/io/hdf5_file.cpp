@@ -488,6 +488,11 @@ void hdf5_writer::set_attribute(const std::string& object_path, const std::strin
   m_impl->write_number_attribute(object.get(), name, H5T_NATIVE_INT64, &value, object_path);
 }
 
+std::int64_t hdf5_writer::native_file() const {
+  m_impl->require_open("native_file");
+  return m_impl->file.get();
+}
+
 void hdf5_writer::commit() {
   m_impl->require_open("commit");
   // Closing a row-block dataset writes the chunks still in its cache: it can fail on a full disk.

@@ -58,6 +58,10 @@ class hdf5_writer {
   void set_attribute(const std::string& object_path, const std::string& name, double value);
   void set_attribute(const std::string& object_path, const std::string& name, std::int64_t value);
 
+  // The open file's HDF5 identifier (an hid_t), for writers of other layouts into the
+  // same atomic file (io/grid_view); valid until commit().
+  std::int64_t native_file() const;
+
   // Close the row-block datasets, flush, close and rename onto the final path. Throws
   // hdf5_error on failure.
   void commit();

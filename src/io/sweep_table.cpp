@@ -21,6 +21,7 @@
 #include <type_traits>
 #include <variant>
 
+#include "io/grid_view.hpp"
 #include "io/hdf5_file.hpp"
 #include "roeopt_version.hpp"
 #include "sweep/sweep_grid.hpp"
@@ -430,6 +431,9 @@ void write_table_file(const std::string& path, const table_header& header, std::
     out.set_attribute("/", "grid_shape", shape_text(header.shape));
     out.set_attribute("/", "shard", std::to_string(header.shard_index) + "/" + std::to_string(header.shard_count));
     out.set_attribute("/", "rows", static_cast<std::int64_t>(row_count));
+    // The xarray/netCDF view, of a complete table only (rows sorted and unique: id = row).
+    if (header.shard_count == 1 && static_cast<std::int64_t>(row_count) == header.total_points)
+      write_grid_view(out.native_file(), header, path);
     out.commit();
   } catch (const hdf5_error& e) {
     throw sweep_file_error(e.what());
