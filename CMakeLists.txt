@@ -65,6 +65,8 @@ target_link_libraries(roeopt_lib PUBLIC Eigen3::Eigen Boost::headers)
 target_link_libraries(roeopt_lib PRIVATE yaml-cpp ${HDF5_HL_LIBRARIES} ${HDF5_C_LIBRARIES})
 target_include_directories(roeopt_lib PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_compile_options(roeopt_lib PRIVATE ${ROEOPT_WARNINGS})
+# Position-independent: the Python module (src/python) links this static library into a shared object.
+set_target_properties(roeopt_lib PROPERTIES POSITION_INDEPENDENT_CODE ON)
 if(ROEOPT_SWEEP_SOURCES)
   set_source_files_properties(${ROEOPT_SWEEP_SOURCES} PROPERTIES COMPILE_OPTIONS "${OpenMP_CXX_FLAGS}")
 endif()
@@ -174,16 +176,46 @@ if(ROEOPT_SANITIZE STREQUAL "thread")
     "OMP_TOOL_LIBRARIES=${ROEOPT_ARCHER};ARCHER_OPTIONS=verbose=1;TSAN_OPTIONS=halt_on_error=1:history_size=4:ignore_noninstrumented_modules=1")
 
 # Python: Debian's /usr/bin/python3 (the python3 on PATH may be another interpreter
-# without numpy, h5py, xarray).
+# without numpy, h5py, xarray). The module `import roeopt` (src/python) is built by
+# default when pybind11 and the Python headers are found; it lands in build/python.
 if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
   set(Python3_EXECUTABLE /usr/bin/python3)
 endif()
-find_package(Python3 COMPONENTS Interpreter)
+find_package(Python3 COMPONENTS Interpreter Development)
+find_package(pybind11 CONFIG QUIET)
+option(ROEOPT_PYTHON "Build the Python module (needs pybind11 and the Python headers)" ON)
+set(ROEOPT_PYTHON_DIR ${CMAKE_BINARY_DIR}/python)
+if(ROEOPT_PYTHON AND Python3_Development_FOUND AND pybind11_FOUND)
+  # cmd_sweep.cpp: roeopt.sweep runs the CLI's own sweep command (app/commands.hpp).
+  pybind11_add_module(roeopt_python MODULE src/python/module.cpp src/app/cmd_sweep.cpp)
+  set_target_properties(roeopt_python PROPERTIES OUTPUT_NAME _core
+    LIBRARY_OUTPUT_DIRECTORY ${ROEOPT_PYTHON_DIR}/roeopt)
+  target_link_libraries(roeopt_python PRIVATE roeopt_lib)
+  target_compile_options(roeopt_python PRIVATE ${ROEOPT_WARNINGS})
+  file(GLOB ROEOPT_PYTHON_SOURCES CONFIGURE_DEPENDS src/python/roeopt/*.py)
+  foreach(source ${ROEOPT_PYTHON_SOURCES})
+    get_filename_component(name ${source} NAME)
+    configure_file(${source} ${ROEOPT_PYTHON_DIR}/roeopt/${name} COPYONLY)
+  endforeach()
+  set(ROEOPT_HAVE_PYTHON_MODULE ON)
+  message(STATUS "roeopt Python module: ${ROEOPT_PYTHON_DIR} (${Python3_EXECUTABLE})")
+else()
+  message(STATUS "roeopt Python module: not built (pybind11 or the Python 3 headers not found)")
+endif()
+
 if(Python3_Interpreter_FOUND)
   set(ROEOPT_PYTHON_TEST_ENV ROEOPT_BINARY=$<TARGET_FILE:roeopt> ROEOPT_SOURCE_DIR=${CMAKE_SOURCE_DIR}
-    PYTHONDONTWRITEBYTECODE=1)
+    PYTHONPATH=${ROEOPT_PYTHON_DIR} PYTHONDONTWRITEBYTECODE=1)
   # The /grid view of sweep tables against /points, xarray and ncdump (tests/python).
   add_test(NAME grid COMMAND ${Python3_EXECUTABLE} -m unittest -v test_grid_view
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/python)
   set_tests_properties(grid PROPERTIES ENVIRONMENT "${ROEOPT_PYTHON_TEST_ENV}" TIMEOUT 600)
+  if(ROEOPT_HAVE_PYTHON_MODULE)
+    add_test(NAME python COMMAND ${Python3_EXECUTABLE} -m unittest -v test_module test_readme
+      WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/python)
+    set_tests_properties(python PROPERTIES ENVIRONMENT "${ROEOPT_PYTHON_TEST_ENV}" TIMEOUT 600)
+    add_test(NAME examples COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tests/python/run_examples.py
+      WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+    set_tests_properties(examples PROPERTIES ENVIRONMENT "${ROEOPT_PYTHON_TEST_ENV}" LABELS examples TIMEOUT 600)
+  endif()
 endif()

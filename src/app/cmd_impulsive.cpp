@@ -10,6 +10,7 @@
 
 #include "app/commands.hpp"
 #include "io/case_config.hpp"
+#include "io/impulsive_report.hpp"
 #include "solve/impulsive.hpp"
 
 namespace roeopt::app {
@@ -24,66 +25,6 @@ struct impulsive_args {
   std::vector<double> times_s;
   std::vector<double> arg_latitudes_rad;
 };
-
-std::string json_string(const std::string& text) {
-  std::ostringstream out;
-  out << '"';
-  for (char ch : text) {
-    switch (ch) {
-      case '"': out << "\\\""; break;
-      case '\\': out << "\\\\"; break;
-      case '\n': out << "\\n"; break;
-      case '\t': out << "\\t"; break;
-      default:
-        if (static_cast<unsigned char>(ch) < 0x20)
-          out << "\\u" << std::hex << std::setw(4) << std::setfill('0') << static_cast<int>(ch) << std::dec;
-        else
-          out << ch;
-    }
-  }
-  out << '"';
-  return out.str();
-}
-
-// JSON has no NaN or infinity: those become null.
-std::string json_number(double value) {
-  if (!std::isfinite(value)) return "null";
-  std::ostringstream out;
-  out << std::setprecision(17) << value;
-  return out.str();
-}
-
-void print_json(std::ostream& out, const impulsive_result& r, const impulsive_args& args, double mass_kg,
-                bool fixed, const impulsive_result* optimum) {
-  out << "{\"status\": " << json_string(to_string(r.status)) << ", \"message\": " << json_string(r.message)
-      << ", \"mode\": " << json_string(fixed ? "fixed_scheme" : "optimum")
-      << ", \"delta_v_mps\": " << json_number(r.delta_v_mps)
-      << ", \"propellant_kg\": " << json_number(impulsive_propellant_kg(mass_kg, r.delta_v_mps, args.isp_s))
-      << ", \"dual_bound_mps\": " << json_number(r.dual_bound_mps)
-      << ", \"relative_gap\": " << json_number(r.relative_gap) << ", \"isp_s\": " << json_number(args.isp_s)
-      << ", \"mass_kg\": " << json_number(mass_kg) << ", \"residual_m\": " << json_number(r.residual_m)
-      << ", \"max_primer_norm\": " << json_number(r.max_primer_norm)
-      << ", \"time_tolerance_s\": " << json_number(r.time_tolerance_s);
-  if (optimum) {
-    out << ", \"optimum_delta_v_mps\": " << json_number(optimum->delta_v_mps)
-        << ", \"optimum_status\": " << json_string(to_string(optimum->status))
-        << ", \"excess_over_optimum\": "
-        << json_number(optimum->delta_v_mps > 0 ? r.delta_v_mps / optimum->delta_v_mps - 1.0 : NAN);
-  }
-  out << ", \"nu_s_per_m\": [";
-  for (int i = 0; i < 6; ++i) out << (i ? ", " : "") << json_number(r.nu(i));
-  out << "], \"impulses\": [";
-  for (std::size_t k = 0; k < r.impulses.size(); ++k) {
-    const impulse& imp = r.impulses[k];
-    out << (k ? ", " : "") << "{\"time_s\": " << json_number(imp.time_s)
-        << ", \"arg_latitude_rad\": " << json_number(imp.arg_latitude_rad) << ", \"dv_rtn_mps\": ["
-        << json_number(imp.dv_rtn_mps(0)) << ", " << json_number(imp.dv_rtn_mps(1)) << ", "
-        << json_number(imp.dv_rtn_mps(2)) << "], \"dv_mps\": " << json_number(imp.dv_mps)
-        << ", \"alpha_deg\": " << json_number(imp.alpha_deg) << ", \"beta_deg\": " << json_number(imp.beta_deg)
-        << ", \"primer_norm\": " << json_number(imp.primer_norm) << "}";
-  }
-  out << "]}\n";
-}
 
 void print_table(std::ostream& out, const impulsive_result& r, const impulsive_args& args, double mass_kg,
                  bool fixed, const impulsive_result* optimum) {
@@ -124,26 +65,13 @@ int run_impulsive(const impulsive_args& args) {
   }
   const transfer_problem& problem = config.problem;
   try {
-    const impulsive_options options;
-    std::vector<double> times = args.times_s;
-    // The thesis quotes impulse positions as the chief's argument of latitude u:
-    // t = (u - theta0) / n (thesis Table 4, theta0 = 0).
-    for (double u : args.arg_latitudes_rad)
-      times.push_back((u - problem.chief.theta0_rad) / problem.planner()->arg_latitude_rate());
-    const bool fixed = !times.empty();
-    impulsive_result optimum;
-    impulsive_result result;
-    if (fixed) {
-      result = evaluate_fixed_scheme(problem, times, options);
-      optimum = solve_impulsive(problem, options);
-    } else {
-      result = solve_impulsive(problem, options);
-    }
-    const impulsive_result* reference = fixed ? &optimum : nullptr;
+    const impulsive_run run = run_impulsive(problem, args.times_s, args.arg_latitudes_rad);
+    const impulsive_result& result = run.result;
+    const impulsive_result* reference = run.fixed() ? &*run.optimum : nullptr;
     if (args.json)
-      print_json(std::cout, result, args, problem.mass_kg, fixed, reference);
+      std::cout << to_json(run, args.isp_s, problem.mass_kg) << "\n";
     else
-      print_table(std::cout, result, args, problem.mass_kg, fixed, reference);
+      print_table(std::cout, result, args, problem.mass_kg, run.fixed(), reference);
     switch (result.status) {
       case impulsive_status::converged: return exit_converged;
       case impulsive_status::infeasible: return exit_infeasible;

@@ -406,6 +406,18 @@ int run_merge(const std::string& out, const std::vector<std::string>& shards) {
 
 }  // namespace
 
+int run_sweep_command(const std::string& file, int threads, const std::string& out, bool resume, bool retry_failed,
+                      const std::string& progress) {
+  sweep_options opt;
+  opt.file = file;
+  opt.threads = threads;
+  opt.out = out;
+  opt.resume = resume;
+  opt.retry_failed = retry_failed;
+  opt.progress = progress;
+  return run_sweep(opt);
+}
+
 command_runner register_sweep(CLI::App& app) {
   auto opt = std::make_shared<sweep_options>();
   auto* sub = app.add_subcommand("sweep", "Solve every point of a sweep file into an HDF5 cost table");

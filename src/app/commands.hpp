@@ -28,4 +28,10 @@ command_runner register_merge(CLI::App& app);
 command_runner register_inspect(CLI::App& app);
 command_runner register_impulsive(CLI::App& app);  // issue 4
 
+// `roeopt sweep FILE [--threads T] [--out F] [--resume] [--retry-failed] [--progress P]`
+// without its command line (the Python module's roeopt.sweep; threads 0 = all cores,
+// out "" = the sweep file's output). The same run, journal, resume and exit codes.
+int run_sweep_command(const std::string& file, int threads, const std::string& out, bool resume, bool retry_failed,
+                      const std::string& progress);
+
 }  // namespace roeopt::app

@@ -1,0 +1,296 @@
+"""`import roeopt` (issue 12): the module against the CLI, its errors, threads, sweeps.
+
+Run by ctest (`python`) with Debian's /usr/bin/python3; needs ROEOPT_BINARY,
+ROEOPT_SOURCE_DIR and PYTHONPATH=<build>/python."""
+import concurrent.futures
+import json
+import math
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+import unittest
+
+import h5py
+import numpy as np
+import yaml
+
+import roeopt
+
+BINARY = os.path.abspath(os.environ.get("ROEOPT_BINARY", "build/roeopt"))
+SOURCE = os.path.abspath(os.environ.get("ROEOPT_SOURCE_DIR", "."))
+CONFIGS = os.path.join(SOURCE, "configs")
+# Wall-clock figures: the only fields two runs of one solve may disagree on.
+TIMING_KEYS = {"solve_time_s"}
+
+
+def config(name):
+    return os.path.join(CONFIGS, name)
+
+
+def cli_json(*args):
+    done = subprocess.run([BINARY, *args, "--json"], capture_output=True, text=True)
+    return done.returncode, json.loads(done.stdout)
+
+
+def without_timing(fields):
+    return {k: v for k, v in fields.items() if k not in TIMING_KEYS}
+
+
+class SolveAgainstCli(unittest.TestCase):
+    CASES = ["case-b-planar-25.4.yaml", "case-c-3d-12.7.yaml", "case-a-rephasing-750km.yaml",
+             "case-c-3d-literal-12.7mN.yaml"]  # the last one infeasible
+
+    def test_field_for_field(self):
+        for name in self.CASES:
+            with self.subTest(config=name):
+                _, expected = cli_json("solve", config(name))
+                result = roeopt.solve(config(name))
+                got = result.to_dict()
+                self.assertEqual(sorted(got), sorted(expected))
+                self.assertEqual(without_timing(got), without_timing(expected))
+                for key in expected:  # every JSON field is an attribute (mass_kg: the trajectory's)
+                    if key != "mass_kg":
+                        self.assertEqual(json.dumps(getattr(result, key)), json.dumps(got[key]), key)
+                if result.status != "infeasible":
+                    self.assertEqual(result.mass_kg[0], got["mass_kg"])
+
+    def test_trajectory_equals_out_file(self):
+        work = tempfile.mkdtemp(prefix="roeopt-py-")
+        try:
+            out = os.path.join(work, "b.h5")
+            subprocess.run([BINARY, "solve", config("case-b-planar-25.4.yaml"), "--out", out], check=True,
+                           stdout=subprocess.DEVNULL)
+            r = roeopt.solve(config("case-b-planar-25.4.yaml"))
+            with h5py.File(out, "r") as f:
+                t = f["trajectory"]
+                for name in ("t_s", "arg_latitude_rad", "roe_m", "mass_kg", "thrust_on", "alpha_rad", "beta_rad",
+                             "switching_function", "hill_m"):
+                    np.testing.assert_array_equal(getattr(r, name), t[name][()], err_msg=name)
+            n = len(r.t_s)
+            self.assertEqual(r.roe_m.shape, (n, 6))
+            self.assertEqual(r.hill_m.shape, (n, 3))
+            self.assertAlmostEqual(r.mass_kg[-1], r.final_mass_kg, delta=1e-9)  # dense output at tf
+        finally:
+            shutil.rmtree(work)
+
+    def test_infeasible_has_no_trajectory(self):
+        r = roeopt.solve(config("case-c-3d-literal-12.7mN.yaml"))
+        self.assertEqual(r.status, "infeasible")
+        self.assertIsNone(r.delta_v_mps)
+        self.assertIsNone(r.t_s)
+
+    def test_dict_config_and_set(self):
+        with open(config("case-b-planar-25.4.yaml")) as f:
+            as_dict = yaml.safe_load(f)
+        from_file = roeopt.solve(config("case-b-planar-25.4.yaml"), set={"deputy.thrust_N": 0.05}, trajectory=False)
+        from_dict = roeopt.solve(as_dict, set=["deputy.thrust_N=0.05"], trajectory=False)
+        _, cli = cli_json("solve", config("case-b-planar-25.4.yaml"), "--set", "deputy.thrust_N=0.05")
+        from_dict_fields = without_timing(from_dict.to_dict())
+        self.assertEqual(from_dict_fields.pop("config_file"), "<dict>")
+        self.assertEqual(from_dict_fields, {k: v for k, v in without_timing(cli).items() if k != "config_file"})
+        self.assertEqual(without_timing(from_file.to_dict()), without_timing(cli))
+        self.assertEqual(from_dict.thrust_N, 0.05)
+        self.assertIn("thrust_N: 0.05", from_dict.config_yaml)
+
+    def test_guess(self):
+        cold = roeopt.solve(config("case-c-3d-12.7.yaml"), trajectory=False)
+        for guess in (cold, cold.to_dict(), {"lambda0": cold.lambda0, "lambda_m0": cold.lambda_m0}):
+            warm = roeopt.solve(config("case-c-3d-12.7.yaml"), guess=guess, trajectory=False)
+            self.assertTrue(warm.warm_started)
+            self.assertEqual(warm.status, "converged")
+            self.assertLessEqual(warm.iterations, 2)
+            self.assertAlmostEqual(warm.delta_v_mps, cold.delta_v_mps, delta=1e-9)
+        work = tempfile.mkdtemp(prefix="roeopt-py-")
+        try:
+            path = os.path.join(work, "prev.json")
+            with open(path, "w") as f:
+                json.dump(cold.to_dict(), f)
+            _, cli = cli_json("solve", config("case-c-3d-12.7.yaml"), "--guess-from", path)
+            warm = roeopt.solve(config("case-c-3d-12.7.yaml"), guess=path, trajectory=False)
+            self.assertEqual(without_timing(warm.to_dict()), without_timing(cli))
+        finally:
+            shutil.rmtree(work)
+
+    def test_impulsive_against_cli(self):
+        for extra, kwargs in (([], {}), (["--isp-s", "220"], {"isp_s": 220}),
+                              (["--arg-latitudes-rad", "0,8.855,12.557"],
+                               {"arg_latitudes_rad": [0, 8.855, 12.557]})):
+            with self.subTest(extra=extra):
+                _, cli = cli_json("impulsive", config("case-b-planar-25.4.yaml"), *extra)
+                r = roeopt.impulsive(config("case-b-planar-25.4.yaml"), **kwargs)
+                self.assertEqual(r.to_dict(), cli)
+                self.assertEqual(r.impulses, cli["impulses"])
+
+    def test_version(self):
+        out = subprocess.run([BINARY, "--version"], check=True, capture_output=True, text=True).stdout
+        self.assertEqual(out.split()[1], roeopt.__version__)
+        self.assertIn(roeopt.git_commit, out)
+        self.assertEqual(roeopt.solve(config("case-b-planar-25.4.yaml"), trajectory=False).roeopt_version,
+                         f"{roeopt.__version__} ({roeopt.git_commit})")
+
+    def test_docstrings(self):
+        for f in (roeopt, roeopt.solve, roeopt.impulsive, roeopt.sweep, roeopt.open_table, roeopt.Result,
+                  roeopt.Result.to_dict, roeopt.ConfigError):
+            self.assertTrue(f.__doc__ and len(f.__doc__) > 40, f)
+
+
+class Errors(unittest.TestCase):
+    def base_dict(self):
+        with open(config("case-b-planar-25.4.yaml")) as f:
+            return yaml.safe_load(f)
+
+    def test_rules_and_keys(self):
+        bad = self.base_dict()
+        bad["deputy"]["thrust_accel_mps2"] = -0.01
+        with self.assertRaises(roeopt.ConfigError) as caught:
+            roeopt.solve(bad)
+        self.assertEqual(caught.exception.key, "deputy.thrust_accel_mps2")
+        self.assertEqual(caught.exception.file, "<dict>")
+        self.assertIn("must be positive", caught.exception.rule)
+        self.assertIsInstance(caught.exception, ValueError)
+
+        typo = self.base_dict()
+        typo["deputy"]["thrust_accel"] = typo["deputy"].pop("thrust_accel_mps2")
+        with self.assertRaises(roeopt.ConfigError) as caught:
+            roeopt.solve(typo)
+        self.assertIn("did you mean", str(caught.exception))
+
+        with self.assertRaises(roeopt.ConfigError) as caught:
+            roeopt.solve(config("case-b-planar-25.4.yaml"), set={"deputy.thrust": 1})
+        self.assertIn("deputy.thrust", caught.exception.key)
+
+        with self.assertRaises(roeopt.ConfigError) as caught:
+            roeopt.solve(os.path.join(CONFIGS, "no-such-file.yaml"))
+        self.assertIn("no-such-file.yaml", caught.exception.file)
+
+        with self.assertRaises(roeopt.ConfigError):
+            roeopt.impulsive(bad)
+        with self.assertRaises(roeopt.ConfigError):
+            roeopt.solve(config("case-b-planar-25.4.yaml"), guess={"lambda0": [1, 2, 3]})
+        with self.assertRaises(TypeError):
+            roeopt.solve(42)
+
+    def test_same_message_as_cli(self):
+        done = subprocess.run([BINARY, "solve", config("case-b-planar-25.4.yaml"), "--set", "deputy.mass_kg=0"],
+                              capture_output=True, text=True)
+        self.assertEqual(done.returncode, 65)
+        with self.assertRaises(roeopt.ConfigError) as caught:
+            roeopt.solve(config("case-b-planar-25.4.yaml"), set={"deputy.mass_kg": 0})
+        self.assertIn(str(caught.exception), done.stderr)
+
+
+class Threads(unittest.TestCase):
+    def test_parallel_solves_from_python_threads(self):
+        thrusts = [0.035, 0.04, 0.05, 0.06, 0.07, 0.08]
+        jobs = [(config("case-c-3d-12.7.yaml"), {"deputy.thrust_N": t}) for t in thrusts]
+        serial = [roeopt.solve(c, set=s, trajectory=False).delta_v_mps for c, s in jobs]
+        with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:
+            parallel = list(pool.map(lambda job: roeopt.solve(job[0], set=job[1], trajectory=False).delta_v_mps,
+                                     jobs))
+        self.assertEqual(parallel, serial)
+
+    def test_gil_released_during_solve(self):
+        # A slow solve (the rescue near the free drift, about a second) in a thread while
+        # this thread keeps running Python: its longest pause stays far below the solve.
+        base = config("case-a-rephasing-750km.yaml")
+        with open(base) as f:
+            c = yaml.safe_load(f)
+        c["maneuver"]["roe_final_m"] = list(c["maneuver"]["roe_initial_m"])
+        c["maneuver"]["roe_final_m"][0] = c["maneuver"]["roe_initial_m"][0] = 0.0
+        c["maneuver"]["roe_final_m"][1] = c["maneuver"]["roe_initial_m"][1] + 0.5
+        result = {}
+
+        def work():
+            start = time.perf_counter()
+            result["r"] = roeopt.solve(c, trajectory=False)
+            result["seconds"] = time.perf_counter() - start
+
+        worker = threading.Thread(target=work)
+        worker.start()
+        longest, last = 0.0, time.perf_counter()
+        while worker.is_alive():
+            now = time.perf_counter()
+            longest = max(longest, now - last)
+            last = now
+        worker.join()
+        self.assertGreater(result["seconds"], 0.1, "the solve should take a while for this test to mean anything")
+        self.assertLess(longest, 0.5 * result["seconds"])
+
+
+class Sweeps(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.work = tempfile.mkdtemp(prefix="roeopt-py-sweep-")
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.work, ignore_errors=True)
+
+    def test_smoke_sweep_and_open_table(self):
+        out = os.path.join(self.work, "smoke.h5")
+        path = roeopt.sweep(os.path.join(SOURCE, "sweeps", "smoke.yaml"), out=out, threads=2)
+        self.assertEqual(path, out)
+        cli = os.path.join(self.work, "smoke-cli.h5")
+        subprocess.run([BINARY, "sweep", os.path.join(SOURCE, "sweeps", "smoke.yaml"), "--out", cli, "--threads", "2",
+                        "--progress", "none"], check=True, stdout=subprocess.DEVNULL)
+        with h5py.File(out, "r") as a, h5py.File(cli, "r") as b:
+            for name in a["points"]:
+                if name != "solve_time_s":
+                    np.testing.assert_array_equal(a["points"][name][()], b["points"][name][()], err_msg=name)
+        ds = roeopt.open_table(out)
+        self.assertEqual(dict(ds.delta_v_mps.sizes), {"delta_a_m": 2, "delta_dlambda_m": 3})
+        status = ds["status"]
+        self.assertEqual(status.attrs["flag_meanings"], "converged infeasible failed")
+        self.assertEqual(int(status.sel(delta_a_m=0, delta_dlambda_m=30000)), 1)  # infeasible
+        self.assertEqual(float(ds["delta_v_mps"].sel(delta_a_m=0, delta_dlambda_m=0)), 0.0)  # free drift
+        self.assertTrue(math.isnan(float(ds["delta_v_mps"].sel(delta_a_m=0, delta_dlambda_m=30000))))
+        ds.close()
+
+    def test_sweep_dict_resume_and_errors(self):
+        spec = {"base": os.path.join(CONFIGS, "case-b-planar-25.4.yaml"),
+                "axes": [{"name": "deputy.thrust_N", "values": [0.01, 0.035, 0.07]}]}
+        out = os.path.join(self.work, "dict.h5")
+        self.assertEqual(roeopt.sweep(spec, out=out, threads=1), out)
+        ds = roeopt.open_table(out)
+        self.assertEqual(list(ds["status"].values), [1, 0, 0])
+        ds.close()
+        mtime = os.stat(out).st_mtime_ns
+        self.assertEqual(roeopt.sweep(spec, out=out, resume=True), out)  # complete: nothing to do
+        self.assertEqual(os.stat(out).st_mtime_ns, mtime)
+        # A journal left by an interrupted run: the CLI's usage error, unless resume=True.
+        open(out + ".journal", "w").close()
+        with self.assertRaisesRegex(RuntimeError, "--resume"):
+            roeopt.sweep(spec, out=out)
+        os.remove(out + ".journal")
+
+    def test_bad_sweep(self):
+        spec = {"base": os.path.join(CONFIGS, "case-b-planar-25.4.yaml"),
+                "axes": [{"name": "deputy.thrust_n", "values": [0.01]}]}
+        with self.assertRaises(roeopt.ConfigError) as caught:
+            roeopt.sweep(spec, out=os.path.join(self.work, "bad.h5"))
+        self.assertIn("thrust_n", str(caught.exception))
+
+    def test_open_table_errors(self):
+        spec = {"base": os.path.join(CONFIGS, "case-b-planar-25.4.yaml"),
+                "axes": [{"name": "deputy.thrust_N", "values": [0.035, 0.07]}]}
+        sweep_file = os.path.join(self.work, "shard.yaml")
+        with open(sweep_file, "w") as f:
+            json.dump(spec, f)
+        shard = os.path.join(self.work, "shard-1.h5")
+        subprocess.run([BINARY, "sweep", sweep_file, "--out", shard, "--shard", "1/2", "--progress", "none"],
+                       check=True, stdout=subprocess.DEVNULL)
+        with self.assertRaisesRegex(ValueError, "shard"):
+            roeopt.open_table(shard)
+        # Without xarray: a clear ImportError.
+        code = ("import sys; sys.modules['xarray'] = None\nimport roeopt\n"
+                "try:\n    roeopt.open_table('x.h5')\nexcept ImportError as e:\n    print(e)\n")
+        done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+        self.assertIn("needs xarray", done.stdout)
+
+
+if __name__ == "__main__":
+    unittest.main()
