@@ -115,6 +115,19 @@ class SolveAgainstCli(unittest.TestCase):
         finally:
             shutil.rmtree(work)
 
+    def test_truth_reaches_the_config(self):
+        # truth= becomes the config's `truth:` key, for a file as for a dict: a config
+        # that knows the key takes it into its resolved YAML, one that does not names it.
+        with open(config("case-b-planar-25.4.yaml")) as f:
+            as_dict = yaml.safe_load(f)
+        for c in (config("case-b-planar-25.4.yaml"), as_dict):
+            try:
+                r = roeopt.solve(c, truth={}, trajectory=False)
+            except roeopt.ConfigError as e:
+                self.assertTrue(e.key.startswith("truth"), e)
+            else:
+                self.assertIn("truth", r.config_yaml)
+
     def test_impulsive_against_cli(self):
         for extra, kwargs in (([], {}), (["--isp-s", "220"], {"isp_s": 220}),
                               (["--arg-latitudes-rad", "0,8.855,12.557"],

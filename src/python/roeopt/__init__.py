@@ -14,6 +14,7 @@ ConfigError (a ValueError) carrying ``file``, ``line``, ``key`` and ``rule``.
 """
 import json as _json
 import os as _os
+import re as _re
 import tempfile as _tempfile
 import warnings as _warnings
 
@@ -137,7 +138,14 @@ def solve(config, *, set=None, guess=None, truth=None, trajectory=True):
     name, text = _source(config, truth)
     overrides = _overrides(set)
     if truth is not None and text is None:
-        overrides.append(f"truth={_yaml_text(truth)}")
+        # A file: its own text plus the truth block, parsed under the file's name (so
+        # messages keep its lines); where the file has a truth: block, its keys are set.
+        with open(name) as f:
+            text = f.read()
+        if _re.search(r"^truth\s*:", text, flags=_re.M):
+            overrides = [f"truth.{key}={_json.dumps(value)}" for key, value in truth.items()] + overrides
+        else:
+            text = text.rstrip("\n") + "\ntruth: " + _json.dumps(truth) + "\n"
     lambda0 = lambda_m0 = guess_path = None
     if isinstance(guess, Result):
         guess = guess.to_dict()
