@@ -195,6 +195,9 @@ const std::map<std::string, std::string>& long_names() {
       {"reach_direction", "minimiser of the reach problem behind min_thrust_N (warm-start data)"},
       {"switch_times_s", "switching times (NaN past switch_count)"},
       {"switch_count", "number of switching times"},
+      {"truth_terminal_error_m", "terminal error of the truth flight (NaN: not flown)"},
+      {"truth_refine_iterations", "target-shifting refinement rounds of the truth check"},
+      {"truth_delta_v_change_mps", "delta-v change from the truth refinement"},
   };
   return names;
 }
