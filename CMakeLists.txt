@@ -174,6 +174,7 @@ if(ROEOPT_SANITIZE STREQUAL "thread")
   add_test(NAME sweep_runner_tsan COMMAND roeopt_runner_tests "runner*")
   set_tests_properties(sweep_runner_tsan PROPERTIES TIMEOUT 900 ENVIRONMENT
     "OMP_TOOL_LIBRARIES=${ROEOPT_ARCHER};ARCHER_OPTIONS=verbose=1;TSAN_OPTIONS=halt_on_error=1:history_size=4:ignore_noninstrumented_modules=1")
+endif()
 
 # Python: Debian's /usr/bin/python3 (the python3 on PATH may be another interpreter
 # without numpy, h5py, xarray). The module `import roeopt` (src/python) is built by
