@@ -210,7 +210,9 @@ if(Python3_Interpreter_FOUND)
   # The /grid view of sweep tables against /points, xarray and ncdump (tests/python).
   add_test(NAME grid COMMAND ${Python3_EXECUTABLE} -m unittest -v test_grid_view
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/python)
-  set_tests_properties(grid PROPERTIES ENVIRONMENT "${ROEOPT_PYTHON_TEST_ENV}" TIMEOUT 600)
+  # Every shipped sweep's table, the rephasing and overnight maps included (issue 12;
+  # about a minute of the CI's time).
+  set_tests_properties(grid PROPERTIES ENVIRONMENT "${ROEOPT_PYTHON_TEST_ENV};ROEOPT_ALL_SWEEPS=1" TIMEOUT 900)
   if(ROEOPT_HAVE_PYTHON_MODULE)
     add_test(NAME python COMMAND ${Python3_EXECUTABLE} -m unittest -v test_module test_readme
       WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/python)
