@@ -122,7 +122,7 @@ if(ROEOPT_FUZZ OR ROEOPT_SANITIZE STREQUAL "thread")
   target_include_directories(roeopt_light_lib PUBLIC src ${CMAKE_BINARY_DIR}/generated)
   target_include_directories(roeopt_light_lib PRIVATE ${HDF5_C_INCLUDE_DIRS})
   target_link_libraries(roeopt_light_lib PUBLIC Eigen3::Eigen Boost::headers OpenMP::OpenMP_CXX)
-  target_link_libraries(roeopt_light_lib PRIVATE yaml-cpp ${HDF5_C_LIBRARIES})
+  target_link_libraries(roeopt_light_lib PRIVATE yaml-cpp ${HDF5_HL_LIBRARIES} ${HDF5_C_LIBRARIES})
   target_compile_options(roeopt_light_lib PRIVATE ${ROEOPT_WARNINGS})
   if(ROEOPT_FUZZ)
     # libFuzzer's coverage feedback on the parsers (not on the full library and tests).
