@@ -12,6 +12,7 @@
 
 #include "io/hdf5_file.hpp"
 #include "io/json_report.hpp"
+#include "run_roeopt.hpp"
 
 namespace fs = std::filesystem;
 
@@ -19,40 +20,14 @@ namespace {
 
 const std::string configs = std::string(ROEOPT_SOURCE_DIR) + "/configs/";
 
-struct run_result {
-  int exit_code = -1;
-  std::string out;  // stdout; stderr goes to `err`
-  std::string err;
-};
+using roeopt::test::read_text;
+using roeopt::test::run_result;
 
-fs::path scratch_dir() {
-  const fs::path dir = fs::temp_directory_path() / ("roeopt-cli-test-" + std::to_string(getpid()));
-  fs::create_directories(dir);
-  return dir;
-}
-
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-// Runs `ENV roeopt ARGS` through the shell (ENV: assignments such as "A=1", or empty),
-// capturing stdout and stderr.
+// The scratch directory and runner of these tests (tests/run_roeopt.hpp).
+fs::path scratch_dir() { return roeopt::test::scratch_dir("cli-test"); }
 run_result run_roeopt_env(const std::string& env, const std::string& args) {
-  const fs::path dir = scratch_dir();
-  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const std::string command = (env.empty() ? "" : "env " + env + " ") + "'" + ROEOPT_BINARY + "' " + args + " >'" +
-                              out.string() + "' 2>'" + err.string() + "'";
-  const int status = std::system(command.c_str());
-  run_result result;
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  result.out = read_text(out);
-  result.err = read_text(err);
-  return result;
+  return roeopt::test::run_roeopt_env(env, args, "cli-test");
 }
-
 run_result run_roeopt(const std::string& args) { return run_roeopt_env("", args); }
 
 fs::path write_file(const std::string& name, const std::string& text) {

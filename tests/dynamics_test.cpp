@@ -6,6 +6,7 @@
 
 #include "core/constants.hpp"
 #include "dynamics/keplerian_model.hpp"
+#include "integrated_transition.hpp"
 
 using namespace roeopt;
 
@@ -22,19 +23,8 @@ TEST_CASE("mean motion is sqrt(mu/a^3) (model.md fix of the thesis's typo)", "[n
 TEST_CASE("Phi(t, s) matches integration of dX/dt = A X", "[numeric][dynamics]") {
   const keplerian_model model(chief);
   const mat6 a = model.state_matrix();
-  using state = std::array<double, 36>;
-  state y{};
-  for (int i = 0; i < 6; ++i) y[i * 6 + i] = 1.0;
-  auto rhs = [&](const state& x, state& dx, double) {
-    Eigen::Map<const Eigen::Matrix<double, 6, 6, Eigen::RowMajor>> phi(x.data());
-    Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>> dphi(dx.data());
-    dphi = a * phi;
-  };
   const double s = 100.0, t = 9000.0;
-  boost::numeric::odeint::integrate_adaptive(
-      boost::numeric::odeint::make_controlled(1e-13, 1e-13, boost::numeric::odeint::runge_kutta_dopri5<state>()), rhs,
-      y, s, t, 10.0);
-  Eigen::Map<const Eigen::Matrix<double, 6, 6, Eigen::RowMajor>> integrated(y.data());
+  const mat6 integrated = roeopt::test::integrated_transition(a, s, t);
   // Integration tolerance 1e-13 on entries of order 1..15: 1e-10 absolute is ample.
   CHECK((integrated - model.transition(t, s)).cwiseAbs().maxCoeff() < 1e-10);
   // A^2 = 0 makes Phi exactly I + A (t - s) and Phi(t,s) Phi(s,t) = I.

@@ -13,6 +13,7 @@
 #include "dynamics/mean_osculating.hpp"
 #include "dynamics/orbital_elements.hpp"
 #include "dynamics/truth_propagation.hpp"
+#include "integrated_transition.hpp"
 #include "solve/truth_check.hpp"
 
 using namespace roeopt;
@@ -84,19 +85,8 @@ TEST_CASE("J2 plant: Phi(t, s) matches integration of dX/dt = A X, and A^2 != 0"
   const j2_mean_model model(chief_at(7121e3, 0.001, 80.0), 12000.0);
   const mat6 a = model.state_matrix();
   CHECK(!(a * a).isZero(0));  // the e-vector rotation: nothing may assume A^2 = 0
-  using state = std::array<double, 36>;
-  state y{};
-  for (int i = 0; i < 6; ++i) y[i * 6 + i] = 1.0;
-  auto rhs = [&](const state& x, state& dx, double) {
-    Eigen::Map<const Eigen::Matrix<double, 6, 6, Eigen::RowMajor>> phi(x.data());
-    Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>> dphi(dx.data());
-    dphi = a * phi;
-  };
   const double s = 100.0, t = 9.0e4;  // 15 revolutions
-  boost::numeric::odeint::integrate_adaptive(
-      boost::numeric::odeint::make_controlled(1e-13, 1e-13, boost::numeric::odeint::runge_kutta_dopri5<state>()), rhs,
-      y, s, t, 10.0);
-  Eigen::Map<const Eigen::Matrix<double, 6, 6, Eigen::RowMajor>> integrated(y.data());
+  const mat6 integrated = roeopt::test::integrated_transition(a, s, t);
   // Integration tolerance 1e-13 on entries of order 1..150: 1e-9 absolute is ample.
   CHECK((integrated - model.transition(t, s)).cwiseAbs().maxCoeff() < 1e-9);
   CHECK((model.transition(t, s) * model.transition(s, t) - mat6::Identity()).cwiseAbs().maxCoeff() < 1e-12);

@@ -31,18 +31,23 @@ inline std::string read_text(const std::filesystem::path& path) {
   return text.str();
 }
 
-// `roeopt ARGS` through the shell, capturing stdout and stderr.
-inline run_result run_roeopt(const std::string& args, const std::string& tag = "run") {
+// `ENV roeopt ARGS` through the shell (ENV: assignments such as "A=1", or empty),
+// capturing stdout and stderr in the scratch directory `tag`.
+inline run_result run_roeopt_env(const std::string& env, const std::string& args, const std::string& tag) {
   const auto dir = scratch_dir(tag);
   const auto out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const std::string command =
-      std::string("'") + ROEOPT_BINARY + "' " + args + " >'" + out.string() + "' 2>'" + err.string() + "'";
+  const std::string command = (env.empty() ? "" : "env " + env + " ") + "'" + ROEOPT_BINARY + "' " + args + " >'" +
+                              out.string() + "' 2>'" + err.string() + "'";
   const int status = std::system(command.c_str());
   run_result result;
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   result.out = read_text(out);
   result.err = read_text(err);
   return result;
+}
+
+inline run_result run_roeopt(const std::string& args, const std::string& tag = "run") {
+  return run_roeopt_env("", args, tag);
 }
 
 }  // namespace roeopt::test

@@ -13,14 +13,11 @@
 #include "io/case_config.hpp"
 #include "solve/solver.hpp"
 
+#include "bench_util.hpp"
+
 using namespace roeopt;
 
-namespace {
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
-}  // namespace
+using roeopt::bench::median;
 
 int main(int argc, char** argv) {
   if (argc < 2) {

@@ -14,14 +14,11 @@
 #include "io/case_config.hpp"
 #include "solve/truth_check.hpp"
 
+#include "bench_util.hpp"
+
 using namespace roeopt;
 
-namespace {
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
-}  // namespace
+using roeopt::bench::median;
 
 int main(int argc, char** argv) {
   const keplerian_elements chief{7121e3, 0.001, 80.0 * constants::deg, 0.0, 0.0, 0.0};
