@@ -90,6 +90,9 @@ add_test(NAME unit COMMAND roeopt_tests "[unit]")
 add_test(NAME numeric COMMAND roeopt_tests "[numeric]")
 add_test(NAME regression COMMAND roeopt_tests "[regression]")
 add_test(NAME cli COMMAND roeopt_tests "[cli]")
+# The semi-analytic answers of the thesis cases, the smoke sweep and 200 random problems
+# flown through the Odeint propagation (issue 10; about a minute, so not under ASan).
+add_test(NAME crosscheck COMMAND roeopt_tests "[crosscheck]")
 
 # Benchmarks (not tests: timings flake on shared machines). scripts/bench-solve.sh runs it.
 add_executable(roeopt_bench_solve tests/bench/solve_bench.cpp)

@@ -18,7 +18,11 @@ matx central_differences(const vecx& u, const std::function<vecx(const vecx&)>& 
   const vecx f0 = f(u);
   matx j(f0.size(), u.size());
   for (int c = 0; c < u.size(); ++c) {
-    const double h = relative_step * std::max(std::abs(u(c)), 1e-3);
+    // The unknowns are of order one (w is scaled so that |q| ~ 1), so the step does not
+    // shrink with a small entry: a step of 1e-5 times w_iy = -0.0067 (7e-8) left a
+    // column 0.06 off from integration noise alone at width 1e-4 (measured), 1e-3
+    // with the floor 0.1.
+    const double h = relative_step * std::max(std::abs(u(c)), 0.1);
     vecx up = u, um = u;
     up(c) += h;
     um(c) -= h;

@@ -1,39 +1,37 @@
-#include "ocp/shooting.hpp"
-
+// The Odeint propagation of the shooting map: the state, mass and mass costate with
+// their variational equations (eq. 140), integrated by Dormand-Prince with the switches
+// located as events. It is the independent cross-check of the semi-analytic
+// quadratures (ocp/burn_quadrature.cpp), and the smoothing homotopy's propagation.
 #include <algorithm>
 #include <array>
-#include <boost/math/tools/roots.hpp>
 #include <boost/numeric/odeint.hpp>
 #include <cmath>
 #include <stdexcept>
+
+#include "ocp/shooting.hpp"
+#include "ocp/shooting_detail.hpp"
 
 namespace roeopt {
 namespace {
 
 namespace odeint = boost::numeric::odeint;
+using namespace shooting_detail;
 
-// Integrated state: y = [X~ (6), m~, lambda_m, Y (8 x 7, row-major)], Y = dy/du with
-// u = [w (6), lambda_m0] (all six ROE costates; a planar problem uses a subset).
-constexpr int base_size = 8;
-constexpr int param_size = 7;
+// Integrated state: y = [X~ (6), m~, lambda_m, Y (8 x 7, row-major)], Y = dy/du
+// (the layout of shooting_detail::sensitivity_matrix).
 constexpr int full_size = base_size + base_size * param_size;
 // Without the Jacobian only the base state is integrated: 8 components instead of 64.
 template <bool Jac>
 using state_of = std::array<double, Jac ? full_size : base_size>;
-using sens_map = Eigen::Map<Eigen::Matrix<double, base_size, param_size, Eigen::RowMajor>>;
-using const_sens_map = Eigen::Map<const Eigen::Matrix<double, base_size, param_size, Eigen::RowMajor>>;
+using sens_map = Eigen::Map<sensitivity_matrix>;
+using const_sens_map = Eigen::Map<const sensitivity_matrix>;
 using vec8 = Eigen::Matrix<double, base_size, 1>;
-using row7 = Eigen::Matrix<double, 1, param_size>;
-constexpr int idx_mass = 6;
-constexpr int idx_lambda_m = 7;
 
-// Non-dimensional model quantities at tau = n t.
-struct scaled_model {
-  const planner_model* model;
-  double n;
+// Non-dimensional model quantities at tau = n t: the primer terms, and the thrust and
+// mass-rate scales.
+struct scaled_model : primer_terms {
   double eps;    // thrust scale
   double kappa;  // mass-rate scale
-  vec6 w;        // scaled costates
 
   // B^ = n B(t) (6 x 3) and G^ = n B(t)^T Phi(0, t)^T (3 x 6): the primer is (m0/c) G^ w
   // (lambda(t) = Phi(0, t)^T lambda(0), eq. 121).
@@ -42,48 +40,12 @@ struct scaled_model {
     bh = n * model->control_matrix(t);
     gh = bh.transpose() * model->transition(0.0, t).transpose();
   }
-  vec3 primer(double tau) const {
-    mat63 bh;
-    mat36 gh;
-    matrices(tau, bh, gh);
-    return gh * w;
-  }
-  // q . dq/dtau, whose sign is that of d|q|/dtau (one sine/cosine evaluation).
-  double primer_growth(double tau) const {
-    mat36 map, rate;
-    model->primer_maps(tau / n, map, rate);
-    return (n * map * w).dot(rate * w);
-  }
-  // primer_growth, and |dq/dtau|, from one sine/cosine evaluation.
-  void primer_growth_and_speed(double tau, double& growth, double& speed) const {
-    mat36 map, rate;
-    model->primer_maps(tau / n, map, rate);
-    const vec3 q_rate = rate * w;
-    growth = (n * map * w).dot(q_rate);
-    speed = q_rate.norm();
-  }
-  // d(cS)/du at a point, along its sensitivities sy = dy/du: dcS/dy Y + dcS/du, with
-  // dcS/dm~ = -|q|/m~^2, dcS/dlambda_m = -1 and dcS/dw = q^T G^ / (|q| m~). It serves the
-  // switch-time sensitivity of a jump, the smoothed throttle's and the structured S(t_i).
   template <class Sensitivities>
   row7 switching_gradient(const Sensitivities& sy, const mat36& gh, const vec3& qh, double qn, double mt) const {
-    row7 gradient = (-qn / (mt * mt)) * sy.row(idx_mass) - sy.row(idx_lambda_m);
-    gradient.head<6>() += qh.transpose() * gh / mt;
-    return gradient;
+    return primer_terms::switching_gradient(sy.row(idx_mass), sy.row(idx_lambda_m), gh, qh, qn, mt);
   }
   // c S = |q| / m~ - lambda_m (eq. 124 times c).
   double switching(double tau, double mt, double lambda_m) const { return primer(tau).norm() / mt - lambda_m; }
-  // d(cS)/dtau = (q^ . dq/dtau) / m~ on burn and coast arcs alike: the mass and
-  // mass-costate terms cancel on a burn arc (dm/dt = -T/c, dlambda_m/dt = T|p|/m^2).
-  double switching_rate(double tau, double mt) const {
-    mat36 map, rate;
-    model->primer_maps(tau / n, map, rate);
-    const vec3 q = n * map * w;
-    const double qn = q.norm();
-    if (qn == 0) return 0;
-    return q.dot(rate * w) / (qn * mt);
-  }
-
   // Right-hand side of the state (and, with the Jacobian, the variational equations, eq. 140)
   // on a burn (on) or coast arc of the bang-bang control.
   template <class State>
@@ -175,23 +137,6 @@ struct system_functor {
   void operator()(const state_of<Jac>& y, state_of<Jac>& dy, double tau) const { sm->rhs(y, dy, tau, *on); }
 };
 
-// The unknowns' size is a programming error (thrown); non-finite values are an
-// iterate's failure (false, with `error` set).
-bool finite_unknowns(const vecx& unknowns, int dimension, std::string& error) {
-  if (unknowns.size() != dimension + 1) throw std::invalid_argument("shooting: wrong number of unknowns");
-  if (unknowns.allFinite()) return true;
-  error = "non-finite shooting unknowns";
-  return false;
-}
-
-// An iterate whose burns need more propellant than the deputy has: the scaled mass m~
-// falls towards zero, where the acceleration T/m and lambda_m's rate T|p|/m^2 diverge, and
-// the step control then only resolves the singularity (measured: a burn that empties the
-// tank ends at m~ = 4e-10 with its switches chattering). Below 1e-6 of m0, which no real
-// deputy reaches, the evaluation fails with this message, never a NaN.
-constexpr double min_scaled_mass = 1e-6;
-const char* const mass_exhausted = "the deputy's mass reaches zero: the burns need more propellant than it has";
-
 // Steps the dense-output stepper until it has passed tau_end (for calc_state there),
 // counting steps against a budget shared by the calls of one propagation. False, with
 // `error` set, if the budget runs out or the stepper throws.
@@ -228,32 +173,17 @@ State initial_state(const transfer_problem& problem, double length, double lambd
   return y;
 }
 
-// Residual [X(tf) - Xf, lambda_m(tf) - 1] and, with the sensitivities, the Jacobian,
-// from the state at tf; out.ok unless something is not finite.
+// The terminal residual and Jacobian from an integrated state.
 template <class State>
 void fill_terminal(const State& ys, const transfer_problem& problem, double length, shooting_evaluation& out) {
-  constexpr bool with_jacobian = std::tuple_size<State>::value == full_size;
-  const int nd = problem.dimension;
-  out.residual.resize(nd + 1);
-  for (int i = 0; i < 6; ++i) out.roe_final_m(i) = ys[i] * length;
-  out.mass_final_kg = ys[idx_mass] * problem.mass_kg;
-  out.lambda_m_final = ys[idx_lambda_m];
-  out.residual.head(nd) = (out.roe_final_m - problem.roe_final_m).head(nd);
-  out.residual(nd) = out.lambda_m_final - 1.0;
-  if (!out.residual.allFinite()) {
-    out.error = "non-finite terminal state";
-    return;
+  vec6 roe;
+  for (int i = 0; i < 6; ++i) roe(i) = ys[i];
+  if constexpr (std::tuple_size<State>::value == full_size) {
+    const sensitivity_matrix sy = const_sens_map(ys.data() + base_size);
+    shooting_detail::fill_terminal(roe, ys[idx_mass], ys[idx_lambda_m], &sy, problem, length, out);
+  } else {
+    shooting_detail::fill_terminal(roe, ys[idx_mass], ys[idx_lambda_m], nullptr, problem, length, out);
   }
-  if constexpr (with_jacobian) {
-    const_sens_map sy(ys.data() + base_size);
-    out.jacobian.resize(nd + 1, nd + 1);
-    for (int c = 0; c <= nd; ++c) {
-      const int pc = c < nd ? c : 6;  // column of lambda_m0 in Y
-      for (int r = 0; r < nd; ++r) out.jacobian(r, c) = sy(r, pc) * length;
-      out.jacobian(nd, c) = sy(idx_lambda_m, pc);
-    }
-  }
-  out.ok = true;
 }
 
 }  // namespace
@@ -294,22 +224,22 @@ double shooting_problem::switching_function(const shooting_costates& costates, d
   return p.norm() / mass_kg - lambda_m / m_problem.exhaust_velocity_mps;
 }
 
-shooting_evaluation shooting_problem::evaluate(const vecx& unknowns, bool with_jacobian,
-                                               const std::vector<double>& sample_times_s,
-                                               const sample_observer& observer) const {
-  return with_jacobian ? evaluate_impl<true>(unknowns, sample_times_s, observer)
-                       : evaluate_impl<false>(unknowns, sample_times_s, observer);
+shooting_evaluation shooting_problem::evaluate_integrated(const vecx& unknowns, bool with_jacobian,
+                                                          const std::vector<double>& sample_times_s,
+                                                          const sample_observer& observer) const {
+  return with_jacobian ? integrated_impl<true>(unknowns, sample_times_s, observer)
+                       : integrated_impl<false>(unknowns, sample_times_s, observer);
 }
 
 template <bool with_jacobian>
-shooting_evaluation shooting_problem::evaluate_impl(const vecx& unknowns, const std::vector<double>& sample_times_s,
+shooting_evaluation shooting_problem::integrated_impl(const vecx& unknowns, const std::vector<double>& sample_times_s,
                                                     const sample_observer& observer) const {
   using state_type = state_of<with_jacobian>;
   shooting_evaluation out;
   const int nd = m_problem.dimension;
   if (!finite_unknowns(unknowns, nd, out.error)) return out;
   const double n = m_model->mean_motion();
-  scaled_model sm{m_model.get(), n, m_thrust_scale, m_mass_rate_scale, vec6::Zero()};
+  scaled_model sm{{m_model.get(), n, vec6::Zero()}, m_thrust_scale, m_mass_rate_scale};
   sm.w.head(nd) = unknowns.head(nd);
   const double lambda_m0 = unknowns(nd);
   const double length = m_length_scale_m;
@@ -317,7 +247,6 @@ shooting_evaluation shooting_problem::evaluate_impl(const vecx& unknowns, const 
   state_type y = initial_state<state_type>(m_problem, length, lambda_m0);
 
   const double tau_f = m_tau_final;
-  auto consistent = [](double s, bool on_arc) { return on_arc ? s > 0 : s < 0; };
   bool on;
   {
     const double s0 = sm.switching(0.0, 1.0, lambda_m0);
@@ -362,7 +291,6 @@ shooting_evaluation shooting_problem::evaluate_impl(const vecx& unknowns, const 
   // A well-posed propagation takes a few hundred steps; a runaway iterate (huge
   // costates, chattering switches) is stopped early as an evaluation failure.
   const int max_steps = 200000;
-  const std::size_t max_switches = 500;
   bool finished = false;
   while (!finished) {
     if (++steps > max_steps) {
@@ -383,96 +311,14 @@ shooting_evaluation shooting_problem::evaluate_impl(const vecx& unknowns, const 
     const double t0 = span.first;
     const double t1 = std::min(span.second, tau_f);
     auto state_at = [&](double tau, state_type& s) { stepper.calc_state(tau, s); };
-    auto switching_at = [&](double tau) {
+    auto switching_at = [&](double tau, double primer_norm) {
       stepper.calc_state(tau, ys);
-      return sm.switching(tau, ys[idx_mass], ys[idx_lambda_m]);
+      return switching_value{primer_norm / ys[idx_mass] - ys[idx_lambda_m], ys[idx_mass]};
     };
-
-    // Check points: quarter steps plus the extrema of |q| inside the step. Between
-    // consecutive check points S is monotone (its rate is (q^ . q')/m~), so a sign
-    // change there brackets exactly one switch. An extremum is found from a sign change
-    // of d|q|/dtau between samples; at the quarter points alone, a dip and a hump of |q|
-    // within one quarter (1/128 rev, 47 s at 750 km) cancel out, and a burn at the hump
-    // is missed (measured: da = 0, D = 11.5 m of the 750-km map, whose optimum has a 2-s
-    // burn 11 s before a dip of |q| near tf). So a quarter is sampled 8 times more
-    // finely unless S keeps the arc's sign throughout it for certain: |S(a)| + |S(b)| >
-    // h max|dS/dtau| over the quarter, the rate bounded by twice the larger end value of
-    // |dq/dtau| / m~ plus 4 |w| h (|d2q/dtau2| <= 4 |w|: the primer's terms are of
-    // frequency one, with amplitudes at most 2|w|).
-    constexpr int quarters = 4, samples_per_quarter = 8;
-    struct check_point {
-      double tau;
-      double s;  // S there, or NaN where not evaluated yet
-    };
-    std::array<check_point, quarters * (samples_per_quarter + 1)> checks{};
-    int nchecks = 0;
-    const double h = (t1 - t0) / quarters;
-    const double w_norm = sm.w.norm();
-    const double s_start = t0 == tau_arc_start ? 0.0 : switching_at(t0);  // S = 0 at a switch
-    double prev_s = s_start;
-    double prev_g, prev_speed;
-    sm.primer_growth_and_speed(t0, prev_g, prev_speed);
-    for (int k = 1; k <= quarters; ++k) {
-      const double a = t0 + h * (k - 1), b = t0 + h * k;
-      double gb, speed_b;
-      sm.primer_growth_and_speed(b, gb, speed_b);
-      const double sb = switching_at(b);
-      const double rate_bound = (2 * std::max(prev_speed, speed_b) + 4 * w_norm * h) / ys[idx_mass];
-      const bool certain = (prev_s == 0 || consistent(prev_s, on)) && consistent(sb, on) &&
-                           std::abs(prev_s) + std::abs(sb) > h * rate_bound;
-      const int pieces = certain ? 1 : samples_per_quarter;
-      double lo = a, g_lo = prev_g;
-      for (int j = 1; j <= pieces; ++j) {
-        const double hi = j == pieces ? b : a + h * j / pieces;
-        double g_hi = gb, unused;
-        if (j < pieces) sm.primer_growth_and_speed(hi, g_hi, unused);
-        // hi > lo: at the end of the transfer a step can be clipped to a few ulps, and
-        // its sub-points then coincide (TOMS 748 refuses an empty bracket).
-        if ((g_lo < 0) != (g_hi < 0) && hi > lo) {
-          auto g = [&](double tau) { return sm.primer_growth(tau); };
-          boost::math::tools::eps_tolerance<double> tol(40);
-          std::uintmax_t iters = 60;
-          auto r = boost::math::tools::toms748_solve(g, lo, hi, g_lo, g_hi, tol, iters);
-          checks[nchecks++] = {0.5 * (r.first + r.second), NAN};
-        }
-        lo = hi;
-        g_lo = g_hi;
-      }
-      checks[nchecks++] = {b, sb};
-      prev_s = sb;
-      prev_g = gb;
-      prev_speed = speed_b;
-    }
-
-    double bracket_lo = t0, s_lo = 0;
-    bool have_lo_value = false;
-    double root = -1;
-    for (int k = 0; k < nchecks; ++k) {
-      const double tk = checks[k].tau;
-      const double sk = std::isnan(checks[k].s) ? switching_at(tk) : checks[k].s;
-      if (!consistent(sk, on)) {
-        // Root between the last consistent point and tk. t0 counts as consistent: it is
-        // either inside the current arc or the switch that started it (S = 0 there).
-        if (!have_lo_value) s_lo = s_start;
-        if (s_lo == 0.0 || !consistent(s_lo, on)) {
-          // S starts at zero: the root is the arc start itself only if S leaves with the
-          // wrong sign at once, which cannot happen after a proper switch; bracket on t0.
-          s_lo = on ? std::numeric_limits<double>::min() : -std::numeric_limits<double>::min();
-        }
-        if (!(tk > bracket_lo)) {  // coinciding check points (a step clipped at tf)
-          root = tk;
-          break;
-        }
-        boost::math::tools::eps_tolerance<double> tol(50);
-        std::uintmax_t iters = 100;
-        auto fs = [&](double tau) { return switching_at(tau); };
-        auto r = boost::math::tools::toms748_solve(fs, bracket_lo, tk, s_lo, sk, tol, iters);
-        root = 0.5 * (r.first + r.second);
-        break;
-      }
-      bracket_lo = tk;
-      s_lo = sk;
-      have_lo_value = true;
+    const double root = locate_switch(sm, t0, t1, tau_arc_start, on, switching_at);
+    if (std::isnan(root)) {
+      out.error = non_finite_switching;
+      return out;
     }
 
     if (root >= 0) {
@@ -499,7 +345,7 @@ shooting_evaluation shooting_problem::evaluate_impl(const vecx& unknowns, const 
       const double t_switch_s = root / n;
       out.switch_times_s.push_back(t_switch_s);
       if (out.switch_times_s.size() > max_switches) {
-        out.error = "more than 500 switches (chattering iterate)";
+        out.error = too_many_switches;
         return out;
       }
       if (on) out.burn_time_s += t_switch_s - burn_start;
@@ -533,7 +379,7 @@ shooting_evaluation shooting_problem::evaluate_smoothed_impl(const vecx& unknown
   const int nd = m_problem.dimension;
   if (!finite_unknowns(unknowns, nd, out.error)) return out;
   if (!(width > 0)) throw std::invalid_argument("shooting: smoothing width must be > 0");
-  scaled_model sm{m_model.get(), m_model->mean_motion(), m_thrust_scale, m_mass_rate_scale, vec6::Zero()};
+  scaled_model sm{{m_model.get(), m_model->mean_motion(), vec6::Zero()}, m_thrust_scale, m_mass_rate_scale};
   sm.w.head(nd) = unknowns.head(nd);
   state_type y = initial_state<state_type>(m_problem, m_length_scale_m, unknowns(nd));
   // No events: the step control resolves the throttle's transitions (of duration about
@@ -554,15 +400,15 @@ shooting_evaluation shooting_problem::evaluate_smoothed_impl(const vecx& unknown
   return out;
 }
 
-structured_evaluation shooting_problem::evaluate_structured(const vecx& unknowns, bool on_at_start,
-                                                            const std::vector<double>& switch_times_s,
-                                                            bool with_jacobian) const {
-  return with_jacobian ? evaluate_structured_impl<true>(unknowns, on_at_start, switch_times_s)
-                       : evaluate_structured_impl<false>(unknowns, on_at_start, switch_times_s);
+structured_evaluation shooting_problem::evaluate_structured_integrated(const vecx& unknowns, bool on_at_start,
+                                                                       const std::vector<double>& switch_times_s,
+                                                                       bool with_jacobian) const {
+  return with_jacobian ? integrated_structured_impl<true>(unknowns, on_at_start, switch_times_s)
+                       : integrated_structured_impl<false>(unknowns, on_at_start, switch_times_s);
 }
 
 template <bool with_jacobian>
-structured_evaluation shooting_problem::evaluate_structured_impl(const vecx& unknowns, bool on_at_start,
+structured_evaluation shooting_problem::integrated_structured_impl(const vecx& unknowns, bool on_at_start,
                                                                  const std::vector<double>& switch_times_s) const {
   using state_type = state_of<with_jacobian>;
   structured_evaluation out;
@@ -577,7 +423,7 @@ structured_evaluation shooting_problem::evaluate_structured_impl(const vecx& unk
       return out;
     }
   }
-  scaled_model sm{m_model.get(), n, m_thrust_scale, m_mass_rate_scale, vec6::Zero()};
+  scaled_model sm{{m_model.get(), n, vec6::Zero()}, m_thrust_scale, m_mass_rate_scale};
   sm.w.head(nd) = unknowns.head(nd);
   state_type y = initial_state<state_type>(m_problem, m_length_scale_m, unknowns(nd));
   bool on = on_at_start;

@@ -2,6 +2,14 @@
 // The indirect shooting map of model.md sec. 4-5: unknown initial costates ->
 // state, mass and mass costate at tf, with the variational sensitivities.
 //
+// Two implementations of one map. evaluate() is semi-analytic (ocp/burn_quadrature.cpp):
+// the planner's dynamics are linear with a closed-form Phi, and the primer
+// p(t) = B(t)^T Phi(0, t)^T lambda(0) is closed-form, so the state at tf is Phi(tf, 0)
+// times X0 plus quadratures over the burn arcs, the mass is linear on each burn, and
+// lambda_m and the sensitivities are quadratures too (model.md sec. 5). The switches are
+// the roots of S located in closed form on coasts. evaluate_integrated() integrates the
+// same equations with Boost.Odeint (Dormand-Prince), as the independent cross-check.
+//
 // Single shooting with event location on the switching function: the arcs are
 // not unknowns (as in the thesis's multiple-arc formulation, eqs. 130-141); the
 // switching times are located as roots of S, and the sensitivity matrix jumps at
@@ -22,9 +30,11 @@
 namespace roeopt {
 
 struct integration_settings {
-  double rel_tol = 1e-12;       // Dormand-Prince relative tolerance
-  double abs_tol = 1e-12;       // absolute tolerance on the non-dimensional state
-  double max_step_rad = 0.196;  // max step in chief argument of latitude [rad]
+  double rel_tol = 1e-12;       // Dormand-Prince relative tolerance (the Odeint propagation)
+  double abs_tol = 1e-12;       // absolute tolerance on the non-dimensional state (Odeint)
+  // Max step of the Odeint propagation, and the panel length of the quadratures and of
+  // the switch search of the semi-analytic one, in chief argument of latitude [rad].
+  double max_step_rad = 0.196;
 };
 
 // Physical costates at t = 0 (model.md sec. 4 normalisation).
@@ -84,13 +94,20 @@ class shooting_problem {
   vecx unknowns_from_costates(const shooting_costates& costates) const;
   shooting_costates costates_from_unknowns(const vecx& unknowns) const;
 
-  // Integrate from 0 to tf. sample_times_s (sorted, within [0, tf]) are reported in
-  // .samples. The Jacobian is from the variational equations unless finite_difference.
-  // With an observer, samples are handed to it instead of being stored.
+  // The map from 0 to tf, by quadratures over the burn arcs. sample_times_s (sorted,
+  // within [0, tf]) are reported in .samples; with an observer, samples are handed to
+  // it instead of being stored. The Jacobian is exact: the derivatives of the
+  // quadratures with the Leibniz terms at the switches.
   using sample_observer = std::function<void(const propagated_sample&)>;
   shooting_evaluation evaluate(const vecx& unknowns, bool with_jacobian,
                                const std::vector<double>& sample_times_s = {},
                                const sample_observer& observer = nullptr) const;
+  // The same map integrated by Odeint with the variational equations (eq. 140) and
+  // event location: the independent implementation the semi-analytic one is checked
+  // against (tests/burn_quadrature_test.cpp).
+  shooting_evaluation evaluate_integrated(const vecx& unknowns, bool with_jacobian,
+                                          const std::vector<double>& sample_times_s = {},
+                                          const sample_observer& observer = nullptr) const;
   // The smoothing homotopy's shooting map: the bang-bang throttle replaced by the
   // logistic sigma(c S / width) of the switching function (no events; with the
   // variational equations for the Jacobian, sigma' terms included). As width -> 0 it
@@ -101,6 +118,10 @@ class shooting_problem {
   // times sorted, inside (0, tf).
   structured_evaluation evaluate_structured(const vecx& unknowns, bool on_at_start,
                                             const std::vector<double>& switch_times_s, bool with_jacobian) const;
+  // The same by Odeint (the cross-check).
+  structured_evaluation evaluate_structured_integrated(const vecx& unknowns, bool on_at_start,
+                                                       const std::vector<double>& switch_times_s,
+                                                       bool with_jacobian) const;
   // Central finite-difference Jacobian (thesis eq. 142), for checks and as an option.
   matx finite_difference_jacobian(const vecx& unknowns, double relative_step = 1e-6) const;
 
@@ -109,12 +130,17 @@ class shooting_problem {
 
  private:
   template <bool with_jacobian>
-  shooting_evaluation evaluate_impl(const vecx& unknowns, const std::vector<double>& sample_times_s,
-                                    const sample_observer& observer) const;
-
+  shooting_evaluation quadrature_impl(const vecx& unknowns, const std::vector<double>& sample_times_s,
+                                      const sample_observer& observer) const;
   template <bool with_jacobian>
-  structured_evaluation evaluate_structured_impl(const vecx& unknowns, bool on_at_start,
-                                                 const std::vector<double>& switch_times_s) const;
+  structured_evaluation quadrature_structured_impl(const vecx& unknowns, bool on_at_start,
+                                                   const std::vector<double>& switch_times_s) const;
+  template <bool with_jacobian>
+  shooting_evaluation integrated_impl(const vecx& unknowns, const std::vector<double>& sample_times_s,
+                                      const sample_observer& observer) const;
+  template <bool with_jacobian>
+  structured_evaluation integrated_structured_impl(const vecx& unknowns, bool on_at_start,
+                                                   const std::vector<double>& switch_times_s) const;
   template <bool with_jacobian>
   shooting_evaluation evaluate_smoothed_impl(const vecx& unknowns, double width) const;
 

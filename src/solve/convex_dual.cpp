@@ -1,11 +1,11 @@
 #include "solve/convex_dual.hpp"
 
 #include <algorithm>
-#include <boost/math/tools/roots.hpp>
 #include <cmath>
 #include <limits>
 
 #include "core/constants.hpp"
+#include "ocp/shooting_detail.hpp"
 
 namespace roeopt {
 namespace {
@@ -24,19 +24,6 @@ softplus_terms softplus(double s, double eps) {
   const double sp = (x > 0 ? x : 0.0) + std::log1p(e);
   const double sig = x > 0 ? 1.0 / (1.0 + e) : e / (1.0 + e);
   return {eps * sp, sig, sig * (1.0 - sig) / eps};
-}
-
-// 5-point Gauss-Legendre on [a, b].
-template <class F>
-double gauss5(const F& f, double a, double b) {
-  static constexpr double x[5] = {0.0, 0.5384693101056831, -0.5384693101056831, 0.9061798459386640,
-                                  -0.9061798459386640};
-  static constexpr double w[5] = {0.5688888888888889, 0.4786286704993665, 0.4786286704993665,
-                                  0.2369268850561891, 0.2369268850561891};
-  const double h = 0.5 * (b - a), m = 0.5 * (a + b);
-  double s = 0;
-  for (int i = 0; i < 5; ++i) s += w[i] * f(m + h * x[i]);
-  return s * h;
 }
 
 // Solve H x = g on the leading `n` coordinates (the problem's dimensions).
@@ -205,65 +192,41 @@ dual_solution convex_companion::maximize(double umax, double eps_start, double e
 }
 
 double convex_companion::exact_value(const vecx& nu_in, double umax) const {
-  // integral of max(0, s(t) - 1), s = |M^T nu|. A cell whose end values are both below
-  // 0.9 has no excess: over one cell (1/360 rev) s changes by far less than 10 %. The
-  // other cells are split four times, each root refined by TOMS 748 (and, where both
-  // ends of a piece are below 1, an interior maximum is looked for, so that a burn
-  // shorter than the piece is not missed), and integrated by Gauss-Legendre where s > 1.
+  // integral of max(0, s(t) - 1), s = |M(t)^T nu| = |B(t)^T Phi(0, t)^T lambda~| with
+  // lambda~ = Phi(tf, 0)^T nu: the primer of the costates lambda~, so the roots of s = 1
+  // are located exactly as the shooting locates switches (a switching function with
+  // m~ = 1 and lambda_m = 1, ocp/shooting_detail.hpp), and the excess is integrated
+  // between them by 8-point Gauss-Legendre on panels of 1/32 revolution, as the burn
+  // arcs are (ocp/burn_quadrature.cpp: rounding level on such panels).
+  using namespace shooting_detail;
   vec6 nu = vec6::Zero();
   nu.head(m_nx) = nu_in;
-  const quadrature& q = *m_dual;
-  auto excess = [&](double t) { return (influence(t).transpose() * nu).norm() - 1.0; };
-  double integral = 0;
-  const int sub = 4;
-  double s_prev = (q.m[0].transpose() * nu).norm();
-  for (std::size_t j = 0; j + 1 < q.t.size(); ++j) {
-    const double s_next = (q.m[j + 1].transpose() * nu).norm();
-    const bool quiet = s_prev < 0.9 && s_next < 0.9;
-    s_prev = s_next;
-    if (quiet) continue;
-    double fb = excess(q.t[j]);  // each piece's end value is the next one's start value
-    for (int k = 0; k < sub; ++k) {
-      const double a = q.t[j] + (q.t[j + 1] - q.t[j]) * k / sub;
-      const double b = q.t[j] + (q.t[j + 1] - q.t[j]) * (k + 1) / sub;
-      const double fa = fb;
-      fb = excess(b);
-      if (fa <= 0 && fb <= 0) {
-        // Both ends below: a short burn can still hide inside, around an interior
-        // maximum of s. Over a piece (1/1440 rev) s changes by well under 5 %, so only
-        // a piece with an end within 0.05 of 1 can hide one. Where the slope goes from
-        // rising to falling, locate the maximum and, if it exceeds 1, integrate the two
-        // pieces around it.
-        if (std::max(fa, fb) < -0.05) continue;
-        const double h = 1e-3;
-        auto slope = [&](double t) { return (excess(t + h) - excess(t - h)) / (2 * h); };
-        const double ga = slope(a), gb = slope(b);
-        if (!(ga > 0 && gb < 0)) continue;
-        boost::math::tools::eps_tolerance<double> tol(40);
-        std::uintmax_t iters = 60;
-        const auto rm = boost::math::tools::toms748_solve(slope, a, b, ga, gb, tol, iters);
-        const double tmax = 0.5 * (rm.first + rm.second);
-        const double fmax = excess(tmax);
-        if (fmax <= 0) continue;
-        std::uintmax_t it1 = 100, it2 = 100;
-        const auto r1 = boost::math::tools::toms748_solve(excess, a, tmax, fa, fmax, tol, it1);
-        const auto r2 = boost::math::tools::toms748_solve(excess, tmax, b, fmax, fb, tol, it2);
-        integral += gauss5(excess, 0.5 * (r1.first + r1.second), tmax) + gauss5(excess, tmax, 0.5 * (r2.first + r2.second));
-        continue;
-      }
-      if (fa > 0 && fb > 0) {  // inside a burn the integrand is smooth: 2-point Gauss
-        const double h = 0.5 * (b - a), m = 0.5 * (a + b), g = h / std::sqrt(3.0);
-        integral += h * (excess(m - g) + excess(m + g));
-        continue;
-      }
-      boost::math::tools::eps_tolerance<double> tol(50);
-      std::uintmax_t iters = 100;
-      const auto r = boost::math::tools::toms748_solve(excess, a, b, fa, fb, tol, iters);
-      const double root = 0.5 * (r.first + r.second);
-      integral += fa > 0 ? gauss5(excess, a, root) : gauss5(excess, root, b);
+  const double n = m_model->mean_motion();
+  const vec6 lambda = m_model->transition(m_problem.duration_s, 0.0).transpose() * nu;
+  const primer_terms terms{m_model.get(), n, lambda / n};  // q = n primer_map (lambda / n) = M^T nu
+  const auto excess_at = [](double, double primer_norm) { return switching_value{primer_norm - 1.0, 1.0}; };
+  const double tau_f = n * m_problem.duration_s, panel = constants::two_pi / 32;
+  double tau = 0, tau_arc_start = -1, integral = 0;
+  bool on = terms.primer(0.0).norm() > 1;
+  while (tau < tau_f) {
+    const double t1 = std::min(tau + panel, tau_f);
+    const double root = locate_switch(terms, tau, t1, tau_arc_start, on, excess_at);
+    if (std::isnan(root)) return -INFINITY;  // no bound from a nu whose primer overflows
+    const double end = root >= 0 ? root : t1;
+    if (on) {
+      const double half = 0.5 * (end - tau), mid = 0.5 * (end + tau);
+      double sum = 0;
+      for (std::size_t k = 0; k < gauss_nodes.size(); ++k)
+        sum += gauss_weights[k] * std::max(terms.primer(mid + half * gauss_nodes[k]).norm() - 1.0, 0.0);
+      integral += half * sum;
     }
+    if (root >= 0) {
+      on = !on;
+      tau_arc_start = root;
+    }
+    tau = end;
   }
-  return nu.dot(m_d6) - umax * integral;
+  return nu.dot(m_d6) - umax * integral / n;  // dt = dtau / n
 }
 
 double convex_companion::burn_primer_integral(const vecx& nu_in) const {

@@ -1,0 +1,431 @@
+// The semi-analytic shooting map (model.md sec. 5): no ODE is integrated.
+//
+// With X~(tau) = Phi(tau, 0) a(tau), the state pulled back to t = 0, the dynamics
+// dX/dt = A X + B u become da/dtau = Phi(0, tau) B^ u, and with the bang-bang control of
+// eq. 124 (thrust eps/m~ along the primer q = G w on burns, nothing on coasts):
+//   a' = eps G^T q^ / m~,   m~' = -kappa,   lambda_m' = kappa |q| / m~^2   (burns),
+//   a' = m~' = lambda_m' = 0                                              (coasts),
+// with G^T = Phi(0, tau) B^ (the primer's own matrix: q = G w). Nothing on the right
+// depends on a, so a(tf) is a sum of quadratures over the burn arcs; the mass is linear
+// on each burn; lambda_m is a quadrature too. The sensitivities d/du follow the same
+// way: on a burn, with d m~/du constant along it,
+//   (da/du)'        = eps G^T (I - q^ q^T) G / (m~ |q|) [w columns] - eps G^T q^ / m~^2 dm~/du,
+//   (dlambda_m/du)' = kappa q^T G / m~^2 [w columns]                 - 2 kappa |q| / m~^3 dm~/du,
+// and at a switch the Leibniz terms of the moving limits, (f- - f+) dts/du with
+// dts/du = -(dcS/du) / (dcS/dtau) (the same jump as the variational equations').
+//
+// Each burn is cut into panels of at most 1/32 revolution (the configured max step, and
+// at most pi/8) integrated by 8-point Gauss-Legendre. The integrands are built from B(t)
+// and Phi(0, t), trigonometric polynomials in theta of low degree times polynomials in
+// t, and from 1/m~ with m~ linear and bounded away from zero, all analytic: the rule's
+// error on a panel of h rad is of order (h/2)^16 / 16! times the integrand's 16th
+// derivative in theta, about 1e-27 of its size at h = 0.196 for the first harmonic, and
+// below rounding for the J2 plant's harmonics (those of degree k > 8 are below 1e-12
+// of B). tests/burn_quadrature_test.cpp checks this against a 16-point rule and against
+// the Odeint propagation.
+#include <array>
+#include <cmath>
+
+#include "core/constants.hpp"
+#include "ocp/shooting.hpp"
+#include "ocp/shooting_detail.hpp"
+
+namespace roeopt {
+namespace {
+
+using namespace shooting_detail;
+
+using shooting_detail::gauss_nodes;
+using shooting_detail::gauss_weights;
+
+// The pulled-back state y = [a (6), m~, lambda_m] and, with the Jacobian, d y / du.
+struct pulled_back_state {
+  vec6 a = vec6::Zero();
+  double mass = 1;
+  double lambda_m = 0;
+};
+using pulled_back_sensitivities = sensitivity_matrix;  // rows [a (6), m~, lambda_m]
+
+// The primer at the 8 nodes of one burn panel, kept so that the switch search and the
+// quadrature share them.
+struct burn_panel {
+  double t1 = 0, t2 = 0;
+  std::array<mat36, gauss_nodes.size()> g;
+  std::array<vec3, gauss_nodes.size()> q;
+  std::array<double, gauss_nodes.size()> qn;
+  // Legendre coefficients on [t1, t2] of the degree-7 interpolants of |q| / m~^2 and
+  // of G^T q^ / m~ at the nodes: lambda_m and a inside the panel (the switch search,
+  // the samples) without more primer evaluations.
+  std::array<double, gauss_nodes.size()> lambda_rate_legendre;
+  std::array<vec6, gauss_nodes.size()> a_rate_legendre;
+};
+
+// T(j, k) = (2j + 1)/2 w_k P_j(x_k): Legendre coefficients from values at the nodes
+// (exact up to degree 7 by the rule's exactness up to degree 15).
+const std::array<std::array<double, 8>, 8>& legendre_from_nodes() {
+  static const auto table = [] {
+    std::array<std::array<double, 8>, 8> t{};
+    for (std::size_t k = 0; k < 8; ++k) {
+      const double x = gauss_nodes[k];
+      std::array<double, 8> legendre{};
+      legendre[0] = 1;
+      legendre[1] = x;
+      for (std::size_t j = 1; j + 1 < 8; ++j)
+        legendre[j + 1] = ((2.0 * j + 1.0) * x * legendre[j] - j * legendre[j - 1]) / (j + 1.0);
+      for (std::size_t j = 0; j < 8; ++j) t[j][k] = (2.0 * j + 1.0) / 2.0 * gauss_weights[k] * legendre[j];
+    }
+    return t;
+  }();
+  return table;
+}
+
+// integral from -1 to x of sum_j c_j P_j = sum_j c_j (P_{j+1}(x) - P_{j-1}(x)) / (2j + 1)
+// (and x + 1 for j = 0).
+template <class Value>
+Value legendre_integral(const std::array<Value, 8>& c, double x) {
+  double p_prev = 1, p = x;  // P_{j-1}, P_j, starting at j = 1
+  Value sum = c[0] * (x + 1);
+  for (std::size_t j = 1; j < c.size(); ++j) {
+    const double next = ((2.0 * j + 1.0) * x * p - j * p_prev) / (j + 1.0);
+    sum += c[j] * ((next - p_prev) / (2.0 * j + 1.0));
+    p_prev = p;
+    p = next;
+  }
+  return sum;
+}
+
+struct burn_quadrature {
+  primer_terms terms;
+  double eps;    // thrust scale (T/m0) / (n^2 L)
+  double kappa;  // mass-rate scale T / (c m0 n)
+
+  // The primer at the nodes of [t1, t2], and the interpolant of lambda_m's rate, for a
+  // burn that is at (t1, y).
+  void prepare(double t1, double t2, const pulled_back_state& y, burn_panel& p) const {
+    p.t1 = t1;
+    p.t2 = t2;
+    const double half = 0.5 * (t2 - t1), mid = 0.5 * (t1 + t2);
+    std::array<double, 8> rate;
+    std::array<vec6, 8> a_rate;
+    for (std::size_t k = 0; k < gauss_nodes.size(); ++k) {
+      const double tau = mid + half * gauss_nodes[k];
+      p.g[k] = terms.primer_matrix(tau);
+      p.q[k] = p.g[k] * terms.w;
+      p.qn[k] = p.q[k].norm();
+      const double mt = y.mass - kappa * (tau - t1);
+      rate[k] = p.qn[k] / (mt * mt);
+      a_rate[k] = p.qn[k] > 0 ? vec6(p.g[k].transpose() * (p.q[k] / (p.qn[k] * mt))) : vec6::Zero();
+    }
+    const auto& t = legendre_from_nodes();
+    for (std::size_t j = 0; j < 8; ++j) {
+      double c = 0;
+      vec6 ca = vec6::Zero();
+      for (std::size_t k = 0; k < 8; ++k) {
+        c += t[j][k] * rate[k];
+        ca += t[j][k] * a_rate[k];
+      }
+      p.lambda_rate_legendre[j] = c;
+      p.a_rate_legendre[j] = ca;
+    }
+  }
+
+  // The burn from t1 to t2 (t2 >= t1), from the state at t1: a, m~ and lambda_m at t2,
+  // and, with d, their sensitivities (without the Leibniz terms of t1 and t2, which are
+  // the switches' jumps).
+  void integrate(double t1, double t2, pulled_back_state& y, pulled_back_sensitivities* d) const {
+    burn_panel p;
+    prepare(t1, t2, y, p);
+    integrate(p, y, d);
+  }
+  void integrate(const burn_panel& p, pulled_back_state& y, pulled_back_sensitivities* d) const {
+    const double half = 0.5 * (p.t2 - p.t1), mid = 0.5 * (p.t1 + p.t2);
+    const double m1 = y.mass;
+    vec6 a_rate = vec6::Zero();
+    double lambda_rate = 0;
+    mat6 a_by_w = mat6::Zero();       // integral of eps G^T P G / (m~ |q|)
+    vec6 a_by_mass = vec6::Zero();    // integral of -eps G^T q^ / m~^2
+    vec6 lambda_by_w = vec6::Zero();  // integral of kappa G^T q^ / m~^2
+    double lambda_by_mass = 0;        // integral of -2 kappa |q| / m~^3
+    for (std::size_t k = 0; k < gauss_nodes.size(); ++k) {
+      const double tau = mid + half * gauss_nodes[k];
+      const double weight = half * gauss_weights[k];
+      const double mt = m1 - kappa * (tau - p.t1);
+      const mat36& g = p.g[k];
+      const double qn = p.qn[k];
+      if (!(qn > 0)) continue;  // no direction: no thrust (a burn needs |q| > m~ lambda_m > 0)
+      const vec6 v = g.transpose() * (p.q[k] / qn);  // G^T q^
+      a_rate += (weight * eps / mt) * v;
+      lambda_rate += weight * kappa * qn / (mt * mt);
+      if (d) {
+        a_by_w += (weight * eps / (mt * qn)) * (g.transpose() * g - v * v.transpose());
+        a_by_mass -= (weight * eps / (mt * mt)) * v;
+        lambda_by_w += (weight * kappa / (mt * mt)) * v;
+        lambda_by_mass -= 2.0 * weight * kappa * qn / (mt * mt * mt);
+      }
+    }
+    y.a += a_rate;
+    y.lambda_m += lambda_rate;
+    y.mass = m1 - kappa * (p.t2 - p.t1);
+    if (d) {
+      auto& s = *d;
+      const row7 mass_row = s.row(idx_mass);  // constant along the burn
+      s.topLeftCorner<6, 6>() += a_by_w;
+      s.topRows<6>() += a_by_mass * mass_row;
+      s.row(idx_lambda_m).head<6>() += lambda_by_w.transpose();
+      s.row(idx_lambda_m) += lambda_by_mass * mass_row;
+    }
+  }
+
+  // c S and m~ at tau from |q(tau)|, on the arc that is at (t1, y); on a burn lambda_m
+  // comes from the panel's interpolant. Its error, about (h/2)^8/8! of the rate's 8th
+  // derivative (2e-13 of it at h = 0.196), enters S multiplied by kappa h (the
+  // propellant fraction of the panel, below 1e-3), far below S's resolution.
+  // The state at tau inside the panel from the interpolants, for the samples: their
+  // error is of the same order, ~2e-13 of the panel's increments.
+  pulled_back_state state_at(const pulled_back_state& y, const burn_panel& p, double tau) const {
+    const double half = 0.5 * (p.t2 - p.t1);
+    pulled_back_state out = y;
+    if (!(half > 0)) return out;
+    const double x = std::clamp((tau - p.t1) / half - 1.0, -1.0, 1.0);
+    out.a += (eps * half) * legendre_integral(p.a_rate_legendre, x);
+    out.lambda_m += kappa * half * legendre_integral(p.lambda_rate_legendre, x);
+    out.mass = y.mass - kappa * (tau - p.t1);
+    return out;
+  }
+
+  switching_value switching_at(const pulled_back_state& y, bool on, const burn_panel& p, double tau,
+                               double primer_norm) const {
+    if (!on) return {primer_norm / y.mass - y.lambda_m, y.mass};
+    const double mt = y.mass - kappa * (tau - p.t1);
+    const double half = 0.5 * (p.t2 - p.t1);
+    const double x = half > 0 ? std::clamp((tau - p.t1) / half - 1.0, -1.0, 1.0) : -1.0;
+    const double lambda_m = y.lambda_m + kappa * half * legendre_integral(p.lambda_rate_legendre, x);
+    return {primer_norm / mt - lambda_m, mt};
+  }
+
+  // The Leibniz terms of a switch at tau: d y/du += (f- - f+) dts/du, f the right-hand
+  // side of the arc before (-) and after (+), dts/du = -(dcS/du) / (dcS/dtau).
+  void jump(double tau, const pulled_back_state& y, bool on_before, pulled_back_sensitivities& d) const {
+    const mat36 g = terms.primer_matrix(tau);
+    const vec3 q = g * terms.w;
+    const double qn = q.norm();
+    const double mt = y.mass;
+    const double rate = terms.switching_rate(tau, mt);
+    if (!(qn > 0) || rate == 0) return;
+    const vec3 unit = q / qn;
+    const row7 dts_du =
+        -primer_terms::switching_gradient(d.row(idx_mass), d.row(idx_lambda_m), g, unit, qn, mt) / rate;
+    Eigen::Matrix<double, base_size, 1> burn_rate;  // f on a burn; f = 0 on a coast
+    burn_rate.head<6>() = (eps / mt) * (g.transpose() * unit);
+    burn_rate(idx_mass) = -kappa;
+    burn_rate(idx_lambda_m) = kappa * qn / (mt * mt);
+    d += (on_before ? 1.0 : -1.0) * burn_rate * dts_du;
+  }
+};
+
+// The panel length: the configured max step, and at most pi/8 rad so that the 8-point
+// rule stays at rounding level whatever max_step_fraction is set to (see the top).
+double panel_length(const integration_settings& settings) { return std::min(settings.max_step_rad, constants::pi / 8); }
+
+}  // namespace
+
+shooting_evaluation shooting_problem::evaluate(const vecx& unknowns, bool with_jacobian,
+                                               const std::vector<double>& sample_times_s,
+                                               const sample_observer& observer) const {
+  return with_jacobian ? quadrature_impl<true>(unknowns, sample_times_s, observer)
+                       : quadrature_impl<false>(unknowns, sample_times_s, observer);
+}
+
+template <bool with_jacobian>
+shooting_evaluation shooting_problem::quadrature_impl(const vecx& unknowns, const std::vector<double>& sample_times_s,
+                                                      const sample_observer& observer) const {
+  shooting_evaluation out;
+  const int nd = m_problem.dimension;
+  if (!finite_unknowns(unknowns, nd, out.error)) return out;
+  const double n = m_model->mean_motion();
+  const double length = m_length_scale_m;
+  burn_quadrature bq{{m_model.get(), n, vec6::Zero()}, m_thrust_scale, m_mass_rate_scale};
+  bq.terms.w.head(nd) = unknowns.head(nd);
+
+  pulled_back_state y;
+  y.a = m_problem.roe_initial_m / length;
+  y.lambda_m = unknowns(nd);
+  pulled_back_sensitivities d = pulled_back_sensitivities::Zero();
+  d(idx_lambda_m, 6) = 1.0;
+
+  bool on;
+  {
+    const double s0 = bq.terms.primer(0.0).norm() - y.lambda_m;  // m~ = 1
+    on = s0 > 0 || (s0 == 0 && bq.terms.switching_rate(0.0, 1.0) > 0);
+  }
+  out.thrust_on_at_start = on;
+
+  if (!observer) out.samples.reserve(sample_times_s.size());
+  std::size_t next_sample = 0;
+  // Samples in [tau, until] (until excluded unless inclusive), on the arc that is at
+  // (tau, y): a, m~ and lambda_m there by the quadrature from tau.
+  auto emit_samples = [&](double tau, double until, bool inclusive, const burn_panel& panel_nodes) {
+    while (next_sample < sample_times_s.size()) {
+      const double tau_s = std::max(sample_times_s[next_sample] * n, 0.0);
+      if (tau_s > until || (!inclusive && tau_s == until)) break;
+      const pulled_back_state ys = on && tau_s > tau ? bq.state_at(y, panel_nodes, tau_s) : y;
+      propagated_sample ps;
+      ps.t_s = sample_times_s[next_sample];
+      ps.roe_m = m_model->transition(tau_s / n, 0.0) * ys.a * length;
+      ps.mass_kg = ys.mass * m_problem.mass_kg;
+      ps.lambda_m = ys.lambda_m;
+      ps.thrust_on = on;
+      const vec3 q = bq.terms.primer(tau_s);
+      const double qn = q.norm();
+      if (qn > 0) ps.thrust_direction = q / qn;
+      if (observer) observer(ps);
+      else out.samples.push_back(ps);
+      ++next_sample;
+    }
+  };
+
+  const double tau_f = m_tau_final;
+  const double panel = panel_length(m_settings);
+  double tau = 0, tau_arc_start = 0, burn_start_s = on ? 0.0 : -1.0;
+  while (tau < tau_f) {
+    double t1 = std::min(tau + panel, tau_f);
+    // A burn cannot run past the time its mass would reach min_scaled_mass: the panel
+    // ends there, and if the burn does not end before, the evaluation fails.
+    bool exhausts = false;
+    if (on && y.mass - bq.kappa * (t1 - tau) <= min_scaled_mass) {
+      t1 = tau + (y.mass - min_scaled_mass) / bq.kappa;
+      exhausts = true;
+    }
+    burn_panel panel_nodes;
+    if (on) bq.prepare(tau, t1, y, panel_nodes);
+    const double root =
+        locate_switch(bq.terms, tau, t1, tau_arc_start, on,
+                      [&](double s, double primer_norm) { return bq.switching_at(y, on, panel_nodes, s, primer_norm); });
+    if (std::isnan(root)) {
+      out.error = non_finite_switching;
+      return out;
+    }
+    if (root < 0 && exhausts) {
+      out.error = mass_exhausted;
+      return out;
+    }
+    const double end = root >= 0 ? root : t1;
+    emit_samples(tau, end, root < 0, panel_nodes);
+    if (on) {
+      if (root < 0) bq.integrate(panel_nodes, y, with_jacobian ? &d : nullptr);  // the search's nodes
+      else bq.integrate(tau, end, y, with_jacobian ? &d : nullptr);
+    }
+    if (!(y.a.allFinite() && std::isfinite(y.lambda_m))) {
+      out.error = "non-finite state on a burn (overflowing costates)";
+      return out;
+    }
+    tau = end;
+    if (root < 0) continue;
+    if constexpr (with_jacobian) bq.jump(root, y, on, d);
+    const double t_switch_s = root / n;
+    out.switch_times_s.push_back(t_switch_s);
+    if (out.switch_times_s.size() > max_switches) {
+      out.error = too_many_switches;
+      return out;
+    }
+    if (on) out.burn_time_s += t_switch_s - burn_start_s;
+    on = !on;
+    if (on) burn_start_s = t_switch_s;
+    tau_arc_start = root;
+  }
+  emit_samples(tau, tau_f, true, burn_panel{});  // any sample at tf itself (coast state)
+  if (on) out.burn_time_s += m_problem.duration_s - burn_start_s;
+
+  const mat6 phi_f = m_model->transition(m_problem.duration_s, 0.0);
+  if constexpr (with_jacobian) {
+    sensitivity_matrix terminal = d;
+    terminal.topRows<6>() = phi_f * d.topRows<6>();
+    fill_terminal(phi_f * y.a, y.mass, y.lambda_m, &terminal, m_problem, length, out);
+  } else {
+    fill_terminal(phi_f * y.a, y.mass, y.lambda_m, nullptr, m_problem, length, out);
+  }
+  return out;
+}
+
+structured_evaluation shooting_problem::evaluate_structured(const vecx& unknowns, bool on_at_start,
+                                                            const std::vector<double>& switch_times_s,
+                                                            bool with_jacobian) const {
+  return with_jacobian ? quadrature_structured_impl<true>(unknowns, on_at_start, switch_times_s)
+                       : quadrature_structured_impl<false>(unknowns, on_at_start, switch_times_s);
+}
+
+template <bool with_jacobian>
+structured_evaluation shooting_problem::quadrature_structured_impl(const vecx& unknowns, bool on_at_start,
+                                                                   const std::vector<double>& switch_times_s) const {
+  structured_evaluation out;
+  shooting_evaluation& term = out.terminal;
+  const int nd = m_problem.dimension;
+  if (!finite_unknowns(unknowns, nd, term.error)) return out;
+  const double n = m_model->mean_motion();
+  for (std::size_t i = 0; i < switch_times_s.size(); ++i) {
+    const double lo = i == 0 ? 0.0 : switch_times_s[i - 1];
+    if (!(switch_times_s[i] > lo && switch_times_s[i] < m_problem.duration_s)) {
+      term.error = "switch times not increasing inside (0, tf)";
+      return out;
+    }
+  }
+  burn_quadrature bq{{m_model.get(), n, vec6::Zero()}, m_thrust_scale, m_mass_rate_scale};
+  bq.terms.w.head(nd) = unknowns.head(nd);
+  pulled_back_state y;
+  y.a = m_problem.roe_initial_m / m_length_scale_m;
+  y.lambda_m = unknowns(nd);
+  // With the switch times fixed, m~ does not depend on u: d m~/du stays zero and there
+  // are no Leibniz terms.
+  pulled_back_sensitivities d = pulled_back_sensitivities::Zero();
+  d(idx_lambda_m, 6) = 1.0;
+  bool on = on_at_start;
+  term.thrust_on_at_start = on;
+  const std::size_t k = switch_times_s.size();
+  if constexpr (with_jacobian) out.switching_jacobian = matx::Zero(static_cast<Eigen::Index>(k), nd + 1);
+  const double panel = panel_length(m_settings);
+  double tau = 0, burn_start_s = 0;
+  for (std::size_t arc = 0; arc <= k; ++arc) {
+    const double tau_end = arc < k ? n * switch_times_s[arc] : m_tau_final;
+    if (on) {
+      if (y.mass - bq.kappa * (tau_end - tau) <= min_scaled_mass) {
+        term.error = mass_exhausted;
+        return out;
+      }
+      for (double t = tau; t < tau_end;) {
+        const double next = std::min(t + panel, tau_end);
+        bq.integrate(t, next, y, with_jacobian ? &d : nullptr);
+        t = next;
+      }
+    }
+    tau = tau_end;
+    if (arc == k) break;
+    const double mt = y.mass;
+    const mat36 g = bq.terms.primer_matrix(tau);
+    const vec3 q = g * bq.terms.w;
+    const double qn = q.norm();
+    out.switching.push_back(qn / mt - y.lambda_m);
+    out.switching_rate.push_back(n * bq.terms.switching_rate(tau, mt));
+    if constexpr (with_jacobian) {
+      const vec3 unit = qn > 0 ? vec3(q / qn) : vec3::Zero();
+      const row7 ds = primer_terms::switching_gradient(d.row(idx_mass), d.row(idx_lambda_m), g, unit, qn, mt);
+      for (int c = 0; c <= nd; ++c) out.switching_jacobian(static_cast<Eigen::Index>(arc), c) = ds(c < nd ? c : 6);
+    }
+    const double t_switch_s = switch_times_s[arc];
+    if (on) term.burn_time_s += t_switch_s - burn_start_s;
+    on = !on;
+    if (on) burn_start_s = t_switch_s;
+  }
+  if (on) term.burn_time_s += m_problem.duration_s - burn_start_s;
+  term.switch_times_s = switch_times_s;
+  const mat6 phi_f = m_model->transition(m_problem.duration_s, 0.0);
+  if constexpr (with_jacobian) {
+    sensitivity_matrix terminal = d;
+    terminal.topRows<6>() = phi_f * d.topRows<6>();
+    fill_terminal(phi_f * y.a, y.mass, y.lambda_m, &terminal, m_problem, m_length_scale_m, term);
+  } else {
+    fill_terminal(phi_f * y.a, y.mass, y.lambda_m, nullptr, m_problem, m_length_scale_m, term);
+  }
+  return out;
+}
+
+}  // namespace roeopt

@@ -1,0 +1,286 @@
+#pragma once
+// What the two propagations of the shooting map share (ocp/shooting.cpp, the Odeint
+// integration of the state, mass and variational equations; ocp/burn_quadrature.cpp,
+// the semi-analytic quadratures over the burn arcs): the primer and switching-function
+// terms, the location of a switch inside an interval, the packing of the terminal state
+// and the mass guard. Internal to the ocp layer.
+//
+// Everything is non-dimensional: tau = n t, X~ = X / L, m~ = m / m0, and the primer
+// over (m0 / c) is q(tau) = G(tau) w with G = n B(t)^T Phi(0, t)^T (3 x 6, eq. 121),
+// w the scaled ROE costates (shooting.hpp).
+#include <algorithm>
+#include <array>
+#include <boost/math/tools/roots.hpp>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "core/types.hpp"
+#include "dynamics/planner_model.hpp"
+#include "ocp/problem.hpp"
+#include "ocp/shooting.hpp"
+
+namespace roeopt::shooting_detail {
+
+// The sensitivity layout both propagations fill: rows [X~ (6), m~, lambda_m], columns
+// the unknowns [w (6), lambda_m0] (all six ROE costates; a planar problem uses a subset).
+constexpr int base_size = 8;
+constexpr int param_size = 7;
+constexpr int idx_mass = 6;
+constexpr int idx_lambda_m = 7;
+using sensitivity_matrix = Eigen::Matrix<double, base_size, param_size, Eigen::RowMajor>;
+using row7 = Eigen::Matrix<double, 1, param_size>;
+
+// An iterate whose burns need more propellant than the deputy has: the scaled mass m~
+// falls towards zero, where the acceleration T/m and lambda_m's rate T|p|/m^2 diverge.
+// Below 1e-6 of m0, which no real deputy reaches, the evaluation fails with this
+// message, never a NaN (measured with the Odeint propagation: a burn that empties the
+// tank ends at m~ = 4e-10 with its switches chattering).
+constexpr double min_scaled_mass = 1e-6;
+inline const char* const mass_exhausted =
+    "the deputy's mass reaches zero: the burns need more propellant than it has";
+// A chattering iterate (S grazing zero over a long flat stretch) is stopped as an
+// evaluation failure.
+constexpr std::size_t max_switches = 500;
+inline const char* const too_many_switches = "more than 500 switches (chattering iterate)";
+inline const char* const non_finite_switching = "non-finite switching function (overflowing costates)";
+
+// 8-point Gauss-Legendre nodes and weights on [-1, 1]: the rule of the burn arcs'
+// quadratures (burn_quadrature.cpp) and of the certificate's (solve/convex_dual.cpp).
+constexpr std::array<double, 8> gauss_nodes = {-0.9602898564975363, -0.7966664774136267, -0.5255324099163290,
+                                               -0.1834346424956498, 0.1834346424956498,  0.5255324099163290,
+                                               0.7966664774136267,  0.9602898564975363};
+constexpr std::array<double, 8> gauss_weights = {0.1012285362903763, 0.2223810344533745, 0.3137066458778873,
+                                                 0.3626837833783620, 0.3626837833783620, 0.3137066458778873,
+                                                 0.2223810344533745, 0.1012285362903763};
+
+// The primer terms of one set of costates.
+struct primer_terms {
+  const planner_model* model;
+  double n;
+  vec6 w;
+
+  // G (3 x 6): q = G w.
+  mat36 primer_matrix(double tau) const { return n * model->primer_map(tau / n); }
+  vec3 primer(double tau) const { return primer_matrix(tau) * w; }
+  // q . dq/dtau, whose sign is that of d|q|/dtau (one sine/cosine evaluation).
+  double primer_growth(double tau) const {
+    mat36 map, rate;
+    model->primer_maps(tau / n, map, rate);
+    return (n * map * w).dot(rate * w);
+  }
+  // q and dq/dtau from one sine/cosine evaluation.
+  void primer_and_rate(double tau, vec3& q, vec3& q_rate) const {
+    mat36 map, rate;
+    model->primer_maps(tau / n, map, rate);
+    q = n * map * w;
+    q_rate = rate * w;
+  }
+  // primer_growth, and |dq/dtau|, from one sine/cosine evaluation.
+  void primer_growth_and_speed(double tau, double& growth, double& speed) const {
+    mat36 map, rate;
+    model->primer_maps(tau / n, map, rate);
+    const vec3 q_rate = rate * w;
+    growth = (n * map * w).dot(q_rate);
+    speed = q_rate.norm();
+  }
+  // d(cS)/dtau = (q^ . dq/dtau) / m~ on burn and coast arcs alike: the mass and
+  // mass-costate terms cancel on a burn arc (dm/dt = -T/c, dlambda_m/dt = T|p|/m^2).
+  double switching_rate(double tau, double mt) const {
+    mat36 map, rate;
+    model->primer_maps(tau / n, map, rate);
+    const vec3 q = n * map * w;
+    const double qn = q.norm();
+    if (qn == 0) return 0;
+    return q.dot(rate * w) / (qn * mt);
+  }
+  // d(cS)/du at a point from the sensitivities of m~ and lambda_m there (rows of
+  // d y / du): dcS/dm~ = -|q|/m~^2, dcS/dlambda_m = -1 and dcS/dw = q^T G / (|q| m~).
+  // It serves the switch-time sensitivity of a jump, the smoothed throttle's and the
+  // structured S(t_i).
+  template <class MassRow, class CostateRow>
+  static row7 switching_gradient(const MassRow& mass_sensitivity, const CostateRow& costate_sensitivity,
+                                 const mat36& g, const vec3& unit_primer, double primer_norm, double mt) {
+    row7 gradient = (-primer_norm / (mt * mt)) * mass_sensitivity - costate_sensitivity;
+    gradient.head<6>() += unit_primer.transpose() * g / mt;
+    return gradient;
+  }
+};
+
+// The value of c S = |q| / m~ - lambda_m (eq. 124 times c) at a time, with the mass there.
+struct switching_value {
+  double s;
+  double mass;
+};
+
+// The first switch of the current arc inside [t0, t1], or -1 if S keeps the arc's sign
+// (S > 0 on a burn, < 0 on a coast) throughout, or NaN if S is not finite there. switching_at(tau) returns S and m~ at
+// tau inside the interval from |q| there, switching_at(tau, |q(tau)|); tau_arc_start is
+// where the arc began (S = 0 there).
+//
+// Between consecutive extrema of |q|, S is monotone (its rate is (q^ . dq/dtau)/m~ on
+// either arc), so a sign change between two of them brackets exactly one switch. An
+// interval needs no search when S keeps the arc's sign throughout it for certain:
+// |S(a)| + |S(b)| > h max|dS/dtau| over it, the rate bounded by twice the larger end
+// value of |dq/dtau| / m~ plus 4 |w| h (|d2q/dtau2| <= 4 |w|: the primer's terms are of
+// frequency one, with amplitudes at most 2|w|). The interval is tested whole, then in
+// halves and in quarters; a quarter that is still not certain is searched: the extrema
+// of |q| are found from sign changes of d|q|/dtau at 8 points, and S is evaluated at
+// each of them and at the quarter's end. Sampling the quarters alone is not enough: a
+// dip and a hump of |q| within one quarter (1/128 rev, 47 s at 750 km) cancel out, and a
+// burn at the hump is missed (measured: da = 0, D = 11.5 m of the 750-km map, whose
+// optimum has a 2-s burn 11 s before a dip of |q| near tf).
+template <class SwitchingAt>
+class switch_search {
+ public:
+  switch_search(const primer_terms& terms, bool on, const SwitchingAt& switching_at)
+      : m_terms(terms), m_on(on), m_switching_at(switching_at), m_w_norm(terms.w.norm()) {}
+
+  // NaN where S is not finite (an iterate with overflowing costates).
+  double first_root(double t0, double t1, double tau_arc_start) const {
+    try {
+      const point a = at(t0, tau_arc_start), b = at(t1, -1.0);
+      if (!(finite(a) && finite(b))) return NAN;
+      return scan(a, b, 0);
+    } catch (const std::exception&) {  // a bracket TOMS 748 refuses: never thrown on finite values
+      return NAN;
+    }
+  }
+
+ private:
+  struct point {
+    double tau, s, mass, growth, speed;
+  };
+  point at(double tau, double tau_arc_start) const {
+    point p;
+    p.tau = tau;
+    vec3 q, q_rate;
+    m_terms.primer_and_rate(tau, q, q_rate);
+    const switching_value v = m_switching_at(tau, q.norm());
+    p.s = tau == tau_arc_start ? 0.0 : v.s;  // S = 0 at a switch
+    p.mass = v.mass;
+    p.growth = q.dot(q_rate);
+    p.speed = q_rate.norm();
+    return p;
+  }
+  double s_at(double tau) const { return m_switching_at(tau, m_terms.primer(tau).norm()).s; }
+  bool consistent(double s) const { return m_on ? s > 0 : s < 0; }
+  static bool finite(const point& p) { return std::isfinite(p.s) && std::isfinite(p.growth) && std::isfinite(p.speed); }
+  bool certain(const point& a, const point& b) const {
+    const double h = b.tau - a.tau;
+    const double rate_bound = (2 * std::max(a.speed, b.speed) + 4 * m_w_norm * h) / std::min(a.mass, b.mass);
+    return (a.s == 0 || consistent(a.s)) && consistent(b.s) && std::abs(a.s) + std::abs(b.s) > h * rate_bound;
+  }
+  double scan(const point& a, const point& b, int level) const {
+    if (certain(a, b)) return -1;
+    if (level == 2) return search_quarter(a, b);
+    const point m = at(0.5 * (a.tau + b.tau), -1.0);
+    if (!finite(m)) return NAN;
+    const double r = scan(a, m, level + 1);
+    return r >= 0 || std::isnan(r) ? r : scan(m, b, level + 1);
+  }
+  double search_quarter(const point& a, const point& b) const {
+    constexpr int pieces = 8;
+    struct check_point {
+      double tau;
+      double s;  // S there, or NaN where not evaluated yet
+    };
+    std::array<check_point, pieces + 1> checks{};
+    int nchecks = 0;
+    double lo = a.tau, g_lo = a.growth;
+    for (int j = 1; j <= pieces; ++j) {
+      const double hi = j == pieces ? b.tau : a.tau + (b.tau - a.tau) * j / pieces;
+      double g_hi = b.growth, unused;
+      if (j < pieces) m_terms.primer_growth_and_speed(hi, g_hi, unused);
+      if (!std::isfinite(g_hi)) return NAN;
+      // hi > lo: at the end of the transfer an interval can be clipped to a few ulps,
+      // and its sub-points then coincide (TOMS 748 refuses an empty bracket).
+      if ((g_lo < 0) != (g_hi < 0) && hi > lo) {
+        auto g = [&](double tau) { return m_terms.primer_growth(tau); };
+        boost::math::tools::eps_tolerance<double> tol(40);
+        std::uintmax_t iters = 60;
+        auto r = boost::math::tools::toms748_solve(g, lo, hi, g_lo, g_hi, tol, iters);
+        checks[nchecks++] = {0.5 * (r.first + r.second), NAN};
+      }
+      lo = hi;
+      g_lo = g_hi;
+    }
+    checks[nchecks++] = {b.tau, b.s};
+    // a counts as consistent: it is either inside the current arc or the switch that
+    // started it (S = 0 there), and an earlier interval would have found a root before.
+    double bracket_lo = a.tau, s_lo = a.s;
+    for (int k = 0; k < nchecks; ++k) {
+      const double tk = checks[k].tau;
+      const double sk = std::isnan(checks[k].s) ? s_at(tk) : checks[k].s;
+      if (std::isnan(sk)) return NAN;  // a runaway iterate: the caller fails the evaluation
+      if (!consistent(sk)) {
+        if (s_lo == 0.0 || !consistent(s_lo)) {
+          // S starts at zero: the root is the arc start itself only if S leaves with the
+          // wrong sign at once, which cannot happen after a proper switch; bracket on a.
+          s_lo = m_on ? std::numeric_limits<double>::min() : -std::numeric_limits<double>::min();
+        }
+        if (!(tk > bracket_lo)) return tk;  // coinciding check points (an interval clipped at tf)
+        boost::math::tools::eps_tolerance<double> tol(50);
+        std::uintmax_t iters = 100;
+        auto fs = [&](double tau) { return s_at(tau); };
+        auto r = boost::math::tools::toms748_solve(fs, bracket_lo, tk, s_lo, sk, tol, iters);
+        return 0.5 * (r.first + r.second);
+      }
+      bracket_lo = tk;
+      s_lo = sk;
+    }
+    return -1;
+  }
+
+  const primer_terms& m_terms;
+  bool m_on;
+  const SwitchingAt& m_switching_at;
+  double m_w_norm;
+};
+
+template <class SwitchingAt>
+double locate_switch(const primer_terms& terms, double t0, double t1, double tau_arc_start, bool on,
+                     const SwitchingAt& switching_at) {
+  return switch_search<SwitchingAt>(terms, on, switching_at).first_root(t0, t1, tau_arc_start);
+}
+
+// The unknowns' size is a programming error (thrown); non-finite values are an
+// iterate's failure (false, with `error` set).
+inline bool finite_unknowns(const vecx& unknowns, int dimension, std::string& error) {
+  if (unknowns.size() != dimension + 1) throw std::invalid_argument("shooting: wrong number of unknowns");
+  if (unknowns.allFinite()) return true;
+  error = "non-finite shooting unknowns";
+  return false;
+}
+
+// Residual [X(tf) - Xf, lambda_m(tf) - 1] and, with the sensitivities (rows as above),
+// the Jacobian, from the non-dimensional state at tf; out.ok unless something is not
+// finite.
+inline void fill_terminal(const vec6& roe_scaled, double mass_scaled, double lambda_m,
+                          const sensitivity_matrix* sensitivities, const transfer_problem& problem, double length,
+                          shooting_evaluation& out) {
+  const int nd = problem.dimension;
+  out.residual.resize(nd + 1);
+  out.roe_final_m = roe_scaled * length;
+  out.mass_final_kg = mass_scaled * problem.mass_kg;
+  out.lambda_m_final = lambda_m;
+  out.residual.head(nd) = (out.roe_final_m - problem.roe_final_m).head(nd);
+  out.residual(nd) = out.lambda_m_final - 1.0;
+  if (!out.residual.allFinite()) {
+    out.error = "non-finite terminal state";
+    return;
+  }
+  if (sensitivities) {
+    const sensitivity_matrix& sy = *sensitivities;
+    out.jacobian.resize(nd + 1, nd + 1);
+    for (int c = 0; c <= nd; ++c) {
+      const int pc = c < nd ? c : 6;  // column of lambda_m0
+      for (int r = 0; r < nd; ++r) out.jacobian(r, c) = sy(r, pc) * length;
+      out.jacobian(nd, c) = sy(idx_lambda_m, pc);
+    }
+  }
+  out.ok = true;
+}
+
+}  // namespace roeopt::shooting_detail

@@ -1,0 +1,237 @@
+// The semi-analytic shooting map (ocp/burn_quadrature.cpp) against the independent
+// Odeint propagation of the state, mass and variational equations (ocp/shooting.cpp),
+// and the answers of solves flown through the latter (issue 10): thesis cases, the smoke
+// sweep, random problems, and the J2 plant.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <random>
+
+#include "io/case_config.hpp"
+#include "io/sweep_config.hpp"
+#include "ocp/shooting.hpp"
+#include "random_problems.hpp"
+#include "solve/solver.hpp"
+#include "test_problems.hpp"
+
+using namespace roeopt;
+
+namespace {
+
+const std::string source_dir = ROEOPT_SOURCE_DIR;
+
+// The Odeint propagation at tighter tolerances than the production default (1e-11):
+// its own error then stays well below the agreement asked of the two (at 1e-11 the
+// final mass carries ~1e-12 of error, which is 1e-9 of a 0.2-m/s delta-v at 2 km/s).
+integration_settings odeint_reference() {
+  integration_settings s;
+  s.rel_tol = s.abs_tol = 1e-13;
+  return s;
+}
+
+double delta_v_of(const transfer_problem& p, double final_mass_kg) {
+  return p.exhaust_velocity_mps * std::log(p.mass_kg / final_mass_kg);
+}
+
+// Flies a converged answer through the Odeint propagation: the same delta-v to 1e-9
+// relative, the same final ROE to 1e-6 m, and the same switches (count, thrust at the
+// start, times to 1e-6 s or the switch resolution verify() allows where S is flat).
+//
+// With strict_terminal false, the final ROE are compared after removing what the two
+// propagations' different switch times move them by, d X(tf)/d t_k (t_k' - t_k) with
+// d X(tf)/d t_k = -+ M(t_k) (T / m(t_k)) p^(t_k) (a burn starting later, ending later):
+// where S is flat (long burns at |q| ~ m lambda_m, found among the random problems) a
+// switch is resolved only to ~1e-9 s, and that alone moves X(tf) by up to 5e-6 m
+// (measured: the semi-analytic map against itself with panels 2 to 64 times shorter
+// scatters as much, without a trend). What remains is the quadrature's own error.
+void check_flown_through_odeint(const transfer_problem& problem, const solve_result& r, const std::string& what,
+                                bool strict_terminal = true) {
+  INFO(what);
+  REQUIRE(r.status == solve_status::converged);
+  const shooting_problem odeint(problem, odeint_reference());
+  const vecx u = odeint.unknowns_from_costates({r.lambda0, r.lambda_m0});
+  const auto flown = odeint.evaluate_integrated(u, false);
+  REQUIRE(flown.ok);
+  const double dv = delta_v_of(problem, flown.mass_final_kg);
+  CHECK(std::abs(dv - r.delta_v_mps) <= 1e-9 * std::max(r.delta_v_mps, 1e-6));
+  REQUIRE(flown.switch_times_s.size() == r.switch_times_s.size());
+  CHECK(flown.thrust_on_at_start == r.thrust_on_at_start);
+  const double limit_s = std::max(1e-6, r.checks.switch_residual_limit_s);
+  for (std::size_t k = 0; k < r.switch_times_s.size(); ++k)
+    CHECK(std::abs(flown.switch_times_s[k] - r.switch_times_s[k]) <= limit_s);
+  vec6 difference = flown.roe_final_m - (r.terminal_error_vector_m + problem.roe_final_m);
+  if (!strict_terminal && !r.switch_times_s.empty()) {
+    const auto at_switches = odeint.evaluate(u, false, r.switch_times_s);
+    REQUIRE(at_switches.samples.size() == r.switch_times_s.size());
+    bool on = r.thrust_on_at_start;
+    for (std::size_t k = 0; k < r.switch_times_s.size(); ++k) {
+      const double t = r.switch_times_s[k];
+      const auto& at = at_switches.samples[k];
+      const vec6 rate = odeint.model().final_influence(t, problem.duration_s) *
+                        ((problem.thrust_N / at.mass_kg) * at.thrust_direction);
+      difference -= (on ? 1.0 : -1.0) * rate * (flown.switch_times_s[k] - t);
+      on = !on;
+    }
+  }
+  CHECK(difference.lpNorm<Eigen::Infinity>() <= 1e-6);
+}
+
+// A point near (not at) the optimum, so that the residual is non-zero and the burn
+// structure is generic.
+vecx perturbed(const vecx& u, double scale) {
+  vecx p = u;
+  for (int i = 0; i < p.size(); ++i) p(i) *= 1.0 + scale * ((i % 3) - 1 + 0.37 * i);
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("semi-analytic map: residual, switches and Jacobian equal the Odeint propagation's",
+          "[numeric][shooting][quadrature]") {
+  for (planner_model_kind model : {planner_model_kind::keplerian, planner_model_kind::j2}) {
+    for (bool three_d : {false, true}) {
+      for (double accel : {1e-4, 2.5e-4}) {
+        auto problem = test::thesis_rendezvous(accel, three_d);
+        problem.model = model;
+        if (model == planner_model_kind::j2) {
+          problem.chief.inclination_rad = 1.7;  // sun-synchronous-like: J2's couplings all present
+          problem.chief.eccentricity = 1e-3;
+        }
+        const auto r = solve(problem, solver_options{});
+        INFO(to_string(model) << (three_d ? " 3D" : " planar") << " accel " << accel);
+        REQUIRE(r.status == solve_status::converged);
+        const shooting_problem sh(problem, odeint_reference());
+        const vecx u = perturbed(sh.unknowns_from_costates({r.lambda0, r.lambda_m0}), 1e-3);
+        const auto semi = sh.evaluate(u, true);
+        const auto ode = sh.evaluate_integrated(u, true);
+        REQUIRE(semi.ok);
+        REQUIRE(ode.ok);
+        REQUIRE(semi.switch_times_s.size() >= 4);  // the Leibniz terms are exercised
+        REQUIRE(semi.switch_times_s.size() == ode.switch_times_s.size());
+        CHECK(semi.thrust_on_at_start == ode.thrust_on_at_start);
+        // Switch times: both locate roots of S to rounding, and S's slope is of order
+        // |q| n ~ 1e-3 per s here, so 1e-12 of lambda_m in S is 1e-9 s; 1e-7 s is slack
+        // for the Odeint state's own error at 1e-13.
+        for (std::size_t k = 0; k < semi.switch_times_s.size(); ++k)
+          CHECK(std::abs(semi.switch_times_s[k] - ode.switch_times_s[k]) <= 1e-7);
+        // Residual: the ROE to 1e-7 m (the Odeint error at 1e-13 on a state of ~1 km is
+        // ~1e-10 m, and its switch times' 1e-9 s move X(tf) by ~1e-9 m), lambda_m to 1e-12.
+        const int nd = problem.dimension;
+        CHECK((semi.residual.head(nd) - ode.residual.head(nd)).lpNorm<Eigen::Infinity>() <= 1e-7);
+        CHECK(std::abs(semi.residual(nd) - ode.residual(nd)) <= 1e-12);
+        CHECK(std::abs(semi.mass_final_kg - ode.mass_final_kg) <= 1e-12 * problem.mass_kg);
+        CHECK(std::abs(semi.burn_time_s - ode.burn_time_s) <= 1e-6);
+        // Jacobian: two exact derivatives of one map, column by column to 1e-7 of the
+        // column (the variational equations' integration error at 1e-13 and the jumps'
+        // switch-time error); a wrong Leibniz term or a missing dm~/du term is O(1).
+        for (int c = 0; c <= nd; ++c) {
+          INFO("column " << c);
+          CHECK((semi.jacobian.col(c) - ode.jacobian.col(c)).norm() <= 1e-7 * ode.jacobian.col(c).norm() + 1e-9);
+        }
+      }
+    }
+  }
+}
+
+TEST_CASE("semi-analytic map: the Jacobian matches central finite differences of itself",
+          "[numeric][shooting][quadrature]") {
+  for (bool three_d : {false, true}) {
+    const auto problem = test::thesis_rendezvous(2.5e-4, three_d);
+    const auto r = solve(problem, solver_options{});
+    REQUIRE(r.status == solve_status::converged);
+    const shooting_problem sh(problem, integration_settings{});
+    const vecx u = perturbed(sh.unknowns_from_costates({r.lambda0, r.lambda_m0}), 1e-3);
+    const auto ev = sh.evaluate(u, true);
+    REQUIRE(ev.ok);
+    const matx fd = sh.finite_difference_jacobian(u, 1e-6);
+    // The semi-analytic map is smooth to rounding (no adaptive steps), so central
+    // differences with a 1e-6 step are good to truncation (1e-12) plus rounding over the
+    // step (1e-16 / 1e-6 of the residual's ~1e3 m scale): 1e-6 of a column is a margin of
+    // 10 over the worst measured, while a missing jump term is O(1).
+    for (int c = 0; c < fd.cols(); ++c) {
+      INFO((three_d ? "3D" : "planar") << " column " << c);
+      CHECK((ev.jacobian.col(c) - fd.col(c)).norm() <= 1e-6 * fd.col(c).norm() + 1e-9 * fd.norm());
+    }
+  }
+}
+
+TEST_CASE("semi-analytic map: the 8-point panels are converged (half panels agree to rounding)",
+          "[numeric][shooting][quadrature]") {
+  for (planner_model_kind model : {planner_model_kind::keplerian, planner_model_kind::j2}) {
+    auto problem = test::thesis_rendezvous(1e-4, true);
+    problem.model = model;
+    problem.chief.inclination_rad = 1.7;
+    const auto r = solve(problem, solver_options{});
+    REQUIRE(r.status == solve_status::converged);
+    integration_settings fine;
+    fine.max_step_rad /= 2;
+    const shooting_problem coarse_sh(problem, integration_settings{}), fine_sh(problem, fine);
+    const vecx u = coarse_sh.unknowns_from_costates({r.lambda0, r.lambda_m0});
+    const auto coarse = coarse_sh.evaluate(u, true), halved = fine_sh.evaluate(u, true);
+    REQUIRE(coarse.ok);
+    REQUIRE(halved.ok);
+    INFO(to_string(model));
+    // Rounding over ~100 panels of a ~1-km state: 1e-9 m; the rule's truncation error
+    // is far below (see burn_quadrature.cpp), so any larger difference is a bug.
+    CHECK((coarse.roe_final_m - halved.roe_final_m).lpNorm<Eigen::Infinity>() <= 1e-9);
+    CHECK(std::abs(coarse.lambda_m_final - halved.lambda_m_final) <= 1e-14);
+    CHECK((coarse.jacobian - halved.jacobian).norm() <= 1e-11 * coarse.jacobian.norm());
+    REQUIRE(coarse.switch_times_s.size() == halved.switch_times_s.size());
+    for (std::size_t k = 0; k < coarse.switch_times_s.size(); ++k)
+      CHECK(std::abs(coarse.switch_times_s[k] - halved.switch_times_s[k]) <= 1e-9);
+  }
+}
+
+TEST_CASE("semi-analytic structured map equals the Odeint one", "[numeric][shooting][quadrature][multi_arc]") {
+  const auto problem = test::thesis_rendezvous(1e-4, true);
+  const auto r = solve(problem, solver_options{});
+  REQUIRE(r.status == solve_status::converged);
+  const shooting_problem sh(problem, odeint_reference());
+  const vecx u = perturbed(sh.unknowns_from_costates({r.lambda0, r.lambda_m0}), 1e-3);
+  const auto semi = sh.evaluate_structured(u, r.thrust_on_at_start, r.switch_times_s, true);
+  const auto ode = sh.evaluate_structured_integrated(u, r.thrust_on_at_start, r.switch_times_s, true);
+  REQUIRE(semi.terminal.ok);
+  REQUIRE(ode.terminal.ok);
+  // Tolerances as in the unstructured comparison above.
+  CHECK((semi.terminal.residual - ode.terminal.residual).lpNorm<Eigen::Infinity>() <= 1e-7);
+  CHECK((semi.terminal.jacobian - ode.terminal.jacobian).norm() <= 1e-7 * ode.terminal.jacobian.norm());
+  REQUIRE(semi.switching.size() == ode.switching.size());
+  for (std::size_t k = 0; k < semi.switching.size(); ++k) {
+    CHECK(std::abs(semi.switching[k] - ode.switching[k]) <= 1e-12);
+    CHECK(std::abs(semi.switching_rate[k] - ode.switching_rate[k]) <= 1e-9 * std::abs(ode.switching_rate[k]));
+  }
+  CHECK((semi.switching_jacobian - ode.switching_jacobian).norm() <= 1e-7 * ode.switching_jacobian.norm());
+}
+
+TEST_CASE("cross-check: the thesis cases and the smoke sweep flown through Odeint", "[crosscheck]") {
+  for (const char* name : {"case-a-rephasing-750km", "case-b-planar-12.7", "case-b-planar-25.4", "case-b-planar-31.8",
+                           "case-c-3d-12.7", "case-c-3d-25.4", "case-c-3d-50.9"}) {
+    const case_config config = load_case_config(source_dir + "/configs/" + name + ".yaml");
+    check_flown_through_odeint(config.problem, solve(config.problem, config.solver), name);
+  }
+  const sweep_definition smoke_file = load_sweep_file(source_dir + "/sweeps/smoke.yaml");
+  const sweep_expander smoke(smoke_file);  // holds a reference to the definition
+  for (std::int64_t id = 0; id < 6; ++id) {
+    const case_config point = smoke.point_config(id);
+    const solve_result r = solve(point.problem, point.solver);
+    if (r.status == solve_status::infeasible) continue;
+    check_flown_through_odeint(point.problem, r, "smoke point " + std::to_string(id));
+  }
+}
+
+TEST_CASE("cross-check: 200 random problems flown through Odeint", "[crosscheck]") {
+  // Thrust up to 100 times the minimum: the near-impulsive range beyond is issue 11's
+  // (its solves take seconds); the cross-check is about the map, not the solver.
+  std::mt19937 rng(7);
+  int converged = 0;
+  for (int k = 0; k < 200; ++k) {
+    test::random_problem drawn = test::draw_random_problem(rng, 2);
+    transfer_problem& p = drawn.problem;
+    p.thrust_N = solve(p, solver_options{}).min_thrust_N * drawn.thrust_ratio;
+    const solve_result r = solve(p, solver_options{});
+    if (r.status != solve_status::converged) continue;
+    ++converged;
+    check_flown_through_odeint(p, r, "random problem " + std::to_string(k), false);
+  }
+  // Almost all converge (roeopt_bench_random: 0-3 failures in 200 at up to 1000 Tmin).
+  CHECK(converged >= 190);
+}
