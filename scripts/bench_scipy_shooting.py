@@ -450,16 +450,17 @@ def main():
     print()
     print(f"{'case':30s} {'method':>6s} {'status':>13s} {'warm_ms':>9s} {'min_ms':>8s} {'nfev':>5s} "
           f"{'iter':>4s} {'rhs':>7s} {'dv_scipy':>11s} {'dv_roeopt':>11s} {'rel_diff':>9s} {'term_m':>8s} "
-          f"{'cpp_warm_ms':>11s} {'cpp_it':>6s}")
+          f"{'cpp_warm_ms':>11s} {'cpp_it':>6s} {'ratio':>7s}")
     for r in rows:
         print(f"{r['case']:30s} {r['method']:>6s} {r['status']:>13s} {r['warm_ms']:9.1f} {r['min_ms']:8.1f} "
               f"{r['props']:5d} {'-' if r['iters'] is None else r['iters']:>4} {r['rhs']:7d} {r['dv']:11.7f} {r['roeopt_dv']:11.7f} "
-              f"{r['rel']:9.1e} {r['term']:8.1e} {r['cli_warm_ms']:11.2f} {r['cli_it']:6d}")
+              f"{r['rel']:9.1e} {r['term']:8.1e} {r['cli_warm_ms']:11.2f} {r['cli_it']:6d} "
+              f"{r['warm_ms'] / r['cli_warm_ms']:7.0f}")
     print(f"(median of {args.repeats} runs; warm = started from roeopt's solution with the target dlambda moved "
           f"by 20 m; nfev = shooting propagations incl. the\n finite-difference Jacobian and the final one; "
           f"iter = Newton iterations (newton; hybr's are internal to MINPACK); rhs = solve_ivp RHS calls;\n"
           f" cpp_warm_ms = roeopt's own solve_time_s for the same warm start via `roeopt solve --guess-from`, "
-          f"median of {args.repeats}, includes its verification)")
+          f"median of {args.repeats}, includes its verification;\n ratio = warm_ms / cpp_warm_ms, both measured in this run)")
     return 0 if all(r["status"] == "converged" for r in rows) else 1
 
 

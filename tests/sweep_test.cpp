@@ -676,6 +676,7 @@ std::string row_payload(std::int64_t id, std::uint32_t message_length, std::uint
   for (int i = 0; i < 3; ++i) put(p, 1.0);
   put(p, std::int32_t{3});
   put(p, std::int64_t{-1});
+  put(p, std::int8_t{0});  // warm_start_kind
   put(p, 0.1);
   for (int i = 0; i < 13; ++i) put(p, 0.5);  // lambda0, lambda_m0, reach_direction
   put(p, switches);
@@ -799,7 +800,7 @@ TEST_CASE("sweep session: fresh, interrupted, finished; every refusal is a kind,
 }
 
 TEST_CASE("journal: hostile length fields and headers are refused before anything is allocated", "[unit]") {
-  const std::string magic = "RSJRNL02";
+  const std::string magic = "RSJRNL03";
   const auto journal_of = [&](const std::string& name, const std::string& body) {
     const auto path = scratch(name).string();
     std::ofstream(path, std::ios::binary) << magic << body;
@@ -856,7 +857,7 @@ TEST_CASE("sweep table: hostile attributes and shapes are refused, never allocat
     std::map<std::string, std::string> texts{{"sweep_hash", "h"},         {"grid_shape", "2x3"},
                                              {"created_utc", "now"},      {"roeopt_version", "0.1.0"},
                                              {"git_commit", "abc"},       {"shard", "1/1"}};
-    std::map<std::string, double> numbers{{"schema_version", 2}, {"total_points", 6}, {"threads", 1}};
+    std::map<std::string, double> numbers{{"schema_version", 3}, {"total_points", 6}, {"threads", 1}};
     for (const auto& [k, v] : text_attrs) texts[k] = v;
     for (const auto& [k, v] : number_attrs) numbers[k] = v;
     for (const auto& [k, v] : texts) out.set_attribute("/", k, v);
@@ -1171,7 +1172,7 @@ TEST_CASE("sweep CLI: smoke sweep has the free-drift and infeasible rows", "[cli
   if (have_h5py) {
     const std::string script = "/usr/bin/python3 -c \"import h5py; f = h5py.File('" + out.string() +
                                "'); p = f['points']; assert p['delta_v_mps'].attrs['units'] == 'm/s'; "
-                               "assert p['lambda0'].shape == (6, 6); assert f.attrs['schema_version'] == 2; "
+                               "assert p['lambda0'].shape == (6, 6); assert f.attrs['schema_version'] == 3; "
                                "assert list(f['axes']) == ['delta_a_m', 'delta_dlambda_m']\"";
     REQUIRE(std::system(script.c_str()) == 0);
   }

@@ -189,6 +189,7 @@ const std::map<std::string, std::string>& long_names() {
       {"optimality_gap", "optimality gap (delta-v - dual bound) / delta-v"},
       {"iterations", "Newton iterations"},
       {"warm_start_from", "point id of the warm start (-1: cold start)"},
+      {"warm_start_kind", "start the answer came from: 0 cold, 1 extrapolated, 2 parent"},
       {"solve_time_s", "solve time"},
       {"lambda0", "initial ROE costates (model.md sec. 4 normalisation)"},
       {"lambda_m0", "initial mass costate"},

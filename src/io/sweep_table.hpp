@@ -1,7 +1,7 @@
 #pragma once
 // The sweep's result table in HDF5, its crash-safe journal, and the merge of shards.
 //
-// HDF5 layout (schema_version 2):
+// HDF5 layout (schema_version 3):
 //   /points/<column>     aligned 1-D datasets, one row per point, sorted by point_id;
 //                        a "units" attribute on each ("1" = dimensionless)
 //     point_id           int64, the point's id in the grid (row-major, last axis fastest)
@@ -14,6 +14,8 @@
 //     switch_times_s     float64 N x K, padded with NaN; switch_count int32 gives the count
 //     burn_arcs          int32, -1 where missing;  thrust_on_at_start int8, -1 where missing
 //     iterations         int32;  warm_start_from int64 (-1 = cold start)
+//     warm_start_kind    int8 (0 cold, 1 the extrapolation through the parent's line,
+//                        2 the parent's own solution; for converged points)
 //     message            variable-length strings
 //     truth_terminal_error_m truth_delta_v_change_mps  float64, NaN unless the sweep flies
 //                        its answers (issue 9); truth_refine_iterations int32, -1 then
@@ -25,7 +27,7 @@
 //   root attributes: schema_version, roeopt_version, git_commit, created_utc, threads,
 //                    sweep_hash, total_points, grid_shape, shard ("K/N"), rows
 //
-// Journal ("<output>.journal"): "RSJRNL02", then records [u32 length][u32 CRC-32]
+// Journal ("<output>.journal"): "RSJRNL03", then records [u32 length][u32 CRC-32]
 // [payload], host byte order. The first record is the header (sweep hash, grid size,
 // shard, roeopt version and git commit), the others one row each. Every record is written with one write() (kill -9
 // loses nothing written), fsync'ed in batches; on reading, a record whose length runs

@@ -278,6 +278,7 @@ shooting_evaluation shooting_problem::quadrature_impl(const vecx& unknowns, cons
       const vec3 q = bq.terms.primer(tau_s);
       const double qn = q.norm();
       if (qn > 0) ps.thrust_direction = q / qn;
+      ps.primer = (m_problem.mass_kg / m_problem.exhaust_velocity_mps) * q;  // p = (m0/c) q
       if (observer) observer(ps);
       else out.samples.push_back(ps);
       ++next_sample;

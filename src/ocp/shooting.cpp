@@ -277,6 +277,7 @@ shooting_evaluation shooting_problem::integrated_impl(const vecx& unknowns, cons
         const vec3 q = sm.primer(std::max(tau_s, 0.0));
         const double qn = q.norm();
         if (qn > 0) ps.thrust_direction = q / qn;
+        ps.primer = (m_problem.mass_kg / m_problem.exhaust_velocity_mps) * q;  // p = (m0/c) q
       }
       if (observer) observer(ps);
       else out.samples.push_back(ps);

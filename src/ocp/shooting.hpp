@@ -53,6 +53,8 @@ struct propagated_sample {
   // The unit thrust direction (r, t, n) the propagation applies at t_s, from the same
   // code as its right-hand side: what the verification checks the primer against.
   vec3 thrust_direction = vec3::Zero();
+  // The primer p = B(t)^T lambda(t) there (eq. 121) [s/m].
+  vec3 primer = vec3::Zero();
 };
 
 struct shooting_evaluation {

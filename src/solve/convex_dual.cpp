@@ -42,17 +42,19 @@ convex_companion::convex_companion(const transfer_problem& problem, int nodes_pe
   m_d6 = vec6::Zero();
   m_d6.head(m_nx) = problem.required_change().head(m_nx);
   m_d = m_d6.head(m_nx);
-  m_dual = make_quadrature(nodes_per_rev);
-  m_reach = make_quadrature(reach_nodes_per_rev);
+  m_dual = make_quadrature(nodes_per_rev, false);
+  m_reach = make_quadrature(reach_nodes_per_rev, true);
 }
 
-std::shared_ptr<const convex_companion::quadrature> convex_companion::make_quadrature(int nodes_per_rev) const {
+std::shared_ptr<const convex_companion::quadrature> convex_companion::make_quadrature(int nodes_per_rev,
+                                                                                     bool with_gram) const {
   // Keyed by everything the planner model depends on (its kind, the chief's mean
   // elements, the duration, the dimension).
   struct cache_entry {
     planner_model_kind kind;
     double n, theta0, e, i, omega, duration;
     int nodes, nx;
+    bool gram;
     std::shared_ptr<const quadrature> value;
   };
   thread_local std::vector<cache_entry> cache;
@@ -60,7 +62,7 @@ std::shared_ptr<const convex_companion::quadrature> convex_companion::make_quadr
   for (const auto& e : cache)
     if (e.kind == m_problem.model && e.n == chief.mean_motion_rad_s && e.theta0 == chief.theta0_rad &&
         e.e == chief.eccentricity && e.i == chief.inclination_rad && e.omega == chief.arg_perigee_rad &&
-        e.duration == m_problem.duration_s && e.nodes == nodes_per_rev && e.nx == m_nx)
+        e.duration == m_problem.duration_s && e.nodes == nodes_per_rev && e.nx == m_nx && e.gram == with_gram)
       return e.value;
   auto built = std::make_shared<quadrature>();
   quadrature& q = *built;
@@ -75,10 +77,12 @@ std::shared_ptr<const convex_companion::quadrature> convex_companion::make_quadr
     q.t[j] = h * j;
     q.w[j] = (j == 0 || j == intervals) ? h / 3 : (j % 2 ? 4 * h / 3 : 2 * h / 3);
     q.m[j] = influence(q.t[j]);
+    if (with_gram) q.gram.push_back(q.m[j] * q.m[j].transpose());
   }
   if (cache.size() >= 4) cache.erase(cache.begin());
   cache.push_back({m_problem.model, chief.mean_motion_rad_s, chief.theta0_rad, chief.eccentricity,
-                   chief.inclination_rad, chief.arg_perigee_rad, m_problem.duration_s, nodes_per_rev, m_nx, built});
+                   chief.inclination_rad, chief.arg_perigee_rad, m_problem.duration_s, nodes_per_rev, m_nx, with_gram,
+                   built});
   return built;
 }
 
@@ -281,11 +285,11 @@ double convex_companion::minimize_weighted_reach(const std::vector<double>& weig
       const double r = std::sqrt(x.squaredNorm() + delta * delta);
       const double rho = q.w[j] * weights[j];
       f += rho * r;
-      if (grad) gx += (rho / r) * (q.m[j] * x);
-      if (hess) {
-        const Eigen::Matrix3d inner = (Eigen::Matrix3d::Identity() - x * x.transpose() / (r * r)) / r;
-        hx += rho * (q.m[j] * inner * q.m[j].transpose());
-      }
+      if (!grad && !hess) continue;
+      const vec6 mx = q.m[j] * x;
+      if (grad) gx += (rho / r) * mx;
+      // rho M (I - x x^T / r^2) M^T / r
+      if (hess) hx += (rho / r) * q.gram[j] - (rho / (r * r * r)) * (mx * mx.transpose());
     }
     if (grad) *grad = basis.transpose() * gx;
     if (hess) *hess = basis.transpose() * hx * basis;
@@ -363,11 +367,27 @@ min_thrust_solution convex_companion::minimum_thrust(const vecx* start) const {
     out.constant_mass_thrust_N = m0 / minimize_weighted_reach(weights, 1e-3, nu);
     thrust = out.constant_mass_thrust_N;
   }
-  for (int pass = 0; pass < 20; ++pass) {
+  auto set_weights = [&](double t_N) {
     for (std::size_t j = 0; j < q.t.size(); ++j) {
-      const double remaining = 1.0 - thrust * q.t[j] / (c * m0);
+      const double remaining = 1.0 - t_N * q.t[j] / (c * m0);
       weights[j] = remaining > 0 ? 1.0 / remaining : 1e300;
     }
+  };
+  // The fixed point in T for nu as it stands first, a pass over the nodes each: nu is
+  // a minimiser, so its error moves J only at second order, and the first Newton pass
+  // below then starts from weights within ~1e-8 of the final ones instead of ~1e-4
+  // (the propellant fraction). That saves one of the three Newton passes a solve took.
+  for (int pass = 0; pass < 5; ++pass) {
+    set_weights(thrust);
+    double weighted = 0;
+    for (std::size_t j = 0; j < q.t.size(); ++j) weighted += q.w[j] * weights[j] * (q.m[j].transpose() * nu).norm();
+    const double next = m0 / weighted;
+    const bool settled = std::abs(next - thrust) <= 1e-13 * thrust;
+    thrust = next;
+    if (settled || !std::isfinite(thrust)) break;
+  }
+  for (int pass = 0; pass < 20; ++pass) {
+    set_weights(thrust);
     // The weights move by ~1e-5 between passes, and a neighbour's minimiser is close:
     // Newton at the final smoothing suffices (a warm first pass from 1e-8 instead gave
     // the same min_thrust_N to 3e-15 on sweeps/rephasing-map.yaml, 3 % more instructions).

@@ -58,10 +58,13 @@ class convex_companion {
   struct quadrature {
     std::vector<double> t, w;  // nodes [s] and weights [s]
     std::vector<mat63> m;      // M(t_j), restricted and zero-padded
+    // M(t_j) M(t_j)^T, for the reach quadrature only: the Hessian of |M^T nu| is
+    // (M M^T - M x x^T M^T / |x|^2) / |x|, and with M M^T stored a node costs a third.
+    std::vector<mat6> gram;
   };
   // Built once per thread for a given chief, duration and dimension: a sweep over
   // targets or thrust reuses the same nodes and matrices without allocating.
-  std::shared_ptr<const quadrature> make_quadrature(int nodes_per_rev) const;
+  std::shared_ptr<const quadrature> make_quadrature(int nodes_per_rev, bool with_gram) const;
   mat63 influence(double t_s) const;  // M(t), restricted and zero-padded
   double minimize_weighted_reach(const std::vector<double>& weights, double delta_start, vec6& nu) const;
 

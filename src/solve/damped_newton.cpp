@@ -85,10 +85,9 @@ newton_outcome damped_newton(const newton_function& function, vecx unknowns, con
     for (int bisection = 0; bisection <= settings.max_bisections; ++bisection, fraction *= 0.5) {
       const vecx trial = unknowns + fraction * step;
       // The residual decides acceptance; the Jacobian is formed only for an accepted
-      // point that still needs another step, unless settings.eager_jacobian: then, for
-      // a full step from far off (E_max > 1e4, where the trial will not converge yet),
-      // at once, saving the trial's separate residual propagation.
-      const bool jacobian_now = settings.eager_jacobian && bisection == 0 && error > 1e4;
+      // point that still needs another step, unless settings.eager_jacobian: then with
+      // the residual, saving the accepted trial's second evaluation.
+      const bool jacobian_now = settings.eager_jacobian;
       newton_evaluation next = function(trial, jacobian_now);
       if (next.ok) {
         const double next_error = error_of(next.residual);

@@ -28,9 +28,10 @@ struct newton_settings {
   int max_iterations = 40;
   // After convergence, chord steps continue while E_max > polish_error (see damped_newton).
   double polish_error = 1e-2;
-  // Form a full-step trial's Jacobian with its residual while far from convergence:
-  // pays off where full steps are nearly always accepted (warm starts; callgrind,
-  // 20 warm solves: -5 % instructions), costs where they are not (cold C "50.9": +25 %).
+  // Form every trial's Jacobian with its residual, so that an accepted trial that
+  // needs another step is not evaluated twice. It pays where the Jacobian is cheap
+  // against the residual: the semi-analytic shooting map's costs ~10 % more with it
+  // (measured, case C "50.9": 43 against 40 us), the Odeint map's twice as much.
   bool eager_jacobian = false;
   // Where the Jacobian is rank-deficient at the QR threshold, take the minimum-norm
   // least-squares step instead of stopping (the multiple-arc system, whose rows for

@@ -84,9 +84,13 @@ exact_attempt run_shooting(const shooting_problem& shooting, const solver_option
     return e;
   };
   exact_attempt a;
+  // The semi-analytic map's Jacobian costs ~10 % of its residual: form it with every
+  // trial (newton_settings::eager_jacobian).
+  newton_settings eager = settings;
+  eager.eager_jacobian = !finite_difference;
   a.newton = levenberg ? levenberg_marquardt(function, shooting.unknowns_from_costates(start), tolerances,
                                              settings.max_iterations)
-                       : damped_newton(function, shooting.unknowns_from_costates(start), tolerances, settings);
+                       : damped_newton(function, shooting.unknowns_from_costates(start), tolerances, eager);
   if (latest.ok && latest_unknowns.size() == a.newton.unknowns.size() && latest_unknowns == a.newton.unknowns)
     a.at_unknowns = std::move(latest);
   return a;
@@ -146,7 +150,7 @@ void verify(const transfer_problem& problem, const solver_options& options, cons
   std::vector<propagated_sample> at_switches;
   const double c = problem.exhaust_velocity_mps;
   auto observe = [&](const propagated_sample& s) {
-    const vec3 p = model.primer_map(s.t_s) * costates.lambda0;  // eq. 124: S = |p|/m - lambda_m/c
+    const vec3& p = s.primer;  // eq. 124: S = |p|/m - lambda_m/c
     const double sw = (p.norm() / s.mass_kg - s.lambda_m / c) / v.switching_scale;
     double nearest = INFINITY;
     for (double ts : r.switch_times_s) nearest = std::min(nearest, std::abs(s.t_s - ts));
@@ -237,6 +241,7 @@ struct exact_search {
   dual_solution dual;
   int iterations = 0;
   bool warm_started = false;
+  int warm_start_index = -1;  // solve_result::warm_start_index
   bool converged() const { return attempt && attempt->converged(); }
 };
 
@@ -245,13 +250,16 @@ exact_search search_exact(const transfer_problem& problem, const solver_options&
                           const std::optional<costate_guess>& guess, double min_thrust_N) {
   exact_search s;
   if (guess) {
-    shooting_costates start{guess->lambda0, guess->lambda_m0};
-    if (problem.planar()) start.lambda0.tail<2>().setZero();
-    newton_settings warm = newton_from(options);
-    warm.eager_jacobian = true;
-    s.attempt = run_shooting(shooting, options, start, warm);
-    s.iterations += s.attempt->newton.iterations;
-    s.warm_started = s.attempt->converged();
+    // The guess, then its fallback starts, each until one converges.
+    std::vector<shooting_costates> starts{{guess->lambda0, guess->lambda_m0}};
+    for (const auto& f : guess->fallback_starts) starts.push_back({f.first, f.second});
+    for (std::size_t k = 0; k < starts.size() && !s.converged(); ++k) {
+      if (problem.planar()) starts[k].lambda0.tail<2>().setZero();
+      s.attempt = run_shooting(shooting, options, starts[k], newton_from(options));
+      s.iterations += s.attempt->newton.iterations;
+      if (s.attempt->converged()) s.warm_start_index = static_cast<int>(k);
+    }
+    s.warm_started = s.converged();
   }
   // Cold start: the companion on the configured quadrature and width; if a burn is
   // resolved by fewer than 8 nodes (short arcs: high thrust, or a target near the free
@@ -567,6 +575,7 @@ solve_result solve(const transfer_problem& problem, const solver_options& option
   }
   r.iterations = search.iterations;
   r.warm_started = search.warm_started;
+  r.warm_start_index = search.warm_started ? search.warm_start_index : -1;
   if (!search.attempt) {
     r.status = solve_status::failed;
     r.message = "the convex companion did not give an initial guess";

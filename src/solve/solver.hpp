@@ -46,7 +46,11 @@ struct solver_options {
   double accept_mass_costate_error = 1e-9;  // |lambda_m(tf) - 1|
   double accept_primer_angle_rad = 1e-9;    // max angle between thrust and primer
   double accept_optimality_gap = 1e-3;      // (dv - dual bound) / dv
-  int verification_grid_per_rev = 1000;     // switching-function samples per revolution
+  // Switching-function samples per revolution, besides 20 inside every arc and the
+  // switches themselves. 200 is a sample every 30 s at 750 km; the grid spot-checks the
+  // switch search, which brackets every root of S between extrema of |p| (model.md
+  // sec. 5). At 1000 the samples were 60 % of a warm solve (measured, issue 10).
+  int verification_grid_per_rev = 200;
 
   // Throws std::invalid_argument naming the bad field (e.g. "solver.step_fraction_k1").
   void validate() const;
@@ -60,6 +64,9 @@ struct costate_guess {
   // Optional: a neighbour's minimiser of the reach problem (model.md sec. 6), which
   // makes the minimum-thrust computation of a warm-started solve cheaper. Zero = none.
   vec6 reach_direction = vec6::Zero();
+  // Further starts (lambda0, lambda_m0), tried in order when Newton fails from this one
+  // and before the cold path: a sweep's plain parent behind its extrapolation.
+  std::vector<std::pair<vec6, double>> fallback_starts;
 };
 
 // Each optimality check of a solution (issue 2, "verification of every answer").
@@ -99,6 +106,9 @@ struct solve_result {
   int iterations = 0;             // Newton iterations of the exact solve
   double solve_time_s = NAN;      // wall time of this solve [s]
   bool warm_started = false;      // whether a given guess was used
+  // Which start the answer came from: 0 the guess, k its k-th fallback start, -1 the
+  // cold path (or no guess).
+  int warm_start_index = -1;
   verification_report checks;
   vec6 reach_direction = vec6::Zero();  // minimiser behind min_thrust_N (for warm starts)
   // Inputs outside the planner model's domain (domain_warnings), one sentence each.

@@ -20,6 +20,15 @@ point_status to_point_status(solve_status status) {
   return point_status::failed;
 }
 
+const char* to_string(warm_start_kind kind) {
+  switch (kind) {
+    case warm_start_kind::cold: return "cold";
+    case warm_start_kind::extrapolated: return "extrapolated";
+    case warm_start_kind::parent: return "parent";
+  }
+  return "cold";
+}
+
 point_row make_row(std::int64_t point_id, const solve_result& result, std::int64_t warm_start_from,
                    double wall_time_s) {
   point_row row;

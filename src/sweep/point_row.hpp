@@ -16,6 +16,12 @@ enum class point_status : std::int8_t { converged = 0, infeasible = 1, failed = 
 const char* to_string(point_status status);
 point_status to_point_status(solve_status status);
 
+// Stored as int8 in /points/warm_start_kind: the start a point's answer came from.
+// The runner offers the extrapolation through the parent's line first (when it has
+// one), then the parent's own solution, then the cold path (issue 10).
+enum class warm_start_kind : std::int8_t { cold = 0, extrapolated = 1, parent = 2 };
+const char* to_string(warm_start_kind kind);
+
 struct point_row {
   std::int64_t point_id = -1;
   point_status status = point_status::failed;
@@ -35,6 +41,8 @@ struct point_row {
   // id of the point whose solution started this one; -1 cold, also for a converged
   // point whose warm start failed and whose answer came from the cold path
   std::int64_t warm_start_from = -1;
+  // Which start converged (warm_start_kind below; the table's column of that name).
+  std::int8_t warm_start_kind = 0;
   double solve_time_s = NAN;       // wall time of this point [s]; not reproducible
   std::array<double, 6> lambda0{NAN, NAN, NAN, NAN, NAN, NAN};  // model.md sec. 4 normalisation
   double lambda_m0 = NAN;

@@ -198,9 +198,17 @@ run_outcome sweep_runner::run(const runner_callbacks& callbacks, const runner_op
       }
     }
     guess_lock.unlock();
+    // The extrapolation first, and the plain parent behind it: where the burn structure
+    // changes, the extrapolation overshoots and the parent is still in the basin.
+    if (predicted) predicted->fallback_starts.push_back({guess->lambda0, guess->lambda_m0});
     point_row row;
     try {
-      row = make_row(id, callbacks.solve(id, predicted ? predicted : guess), from, 0.0);
+      const solve_result result = callbacks.solve(id, predicted ? predicted : guess);
+      row = make_row(id, result, from, 0.0);
+      if (row.status == point_status::converged && row.warm_start_from >= 0)
+        row.warm_start_kind = static_cast<std::int8_t>(predicted && result.warm_start_index == 0
+                                                           ? warm_start_kind::extrapolated
+                                                           : warm_start_kind::parent);
     } catch (const std::exception& e) {
       row = failed_row(id, std::string("exception: ") + e.what(), from, 0.0);
     } catch (...) {

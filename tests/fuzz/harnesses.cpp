@@ -160,7 +160,7 @@ int set_path(const std::uint8_t* data, std::size_t size) {
 
 int journal(const std::uint8_t* data, std::size_t size) {
   static const std::string path = scratch_directory() + "/fuzz.h5.journal";
-  std::string file = "RSJRNL02";  // the journal magic (sweep_table.hpp); keep in step with it
+  std::string file = "RSJRNL03";  // the journal magic (sweep_table.hpp); keep in step with it
   if (size > 0 && (data[0] & 1u) == 0) {
     file.append(reinterpret_cast<const char*>(data) + 1, size - 1);
   } else {
