@@ -677,6 +677,7 @@ std::string row_payload(std::int64_t id, std::uint32_t message_length, std::uint
   put(p, std::int32_t{3});
   put(p, std::int64_t{-1});
   put(p, std::int8_t{0});  // warm_start_kind
+  put(p, std::int8_t{5});  // solve_path (cold)
   put(p, 0.1);
   for (int i = 0; i < 13; ++i) put(p, 0.5);  // lambda0, lambda_m0, reach_direction
   put(p, switches);

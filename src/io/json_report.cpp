@@ -120,6 +120,15 @@ std::string to_json(const case_config& config, const solve_result& result) {
 
   vec6 lambda0 = result.lambda0;
   if (config.problem.planar()) lambda0.tail<2>().setZero();  // issue 2: zeros out of plane
+  const phase_iterations& ph = result.phases;
+  json_object phases;
+  phases.integer("warm", ph.warm)
+      .integer("structure", ph.structure)
+      .integer("cold", ph.cold)
+      .integer("monotone", ph.monotone)
+      .integer("levenberg_marquardt", ph.levenberg_marquardt)
+      .integer("smoothing", ph.smoothing)
+      .integer("thrust_ramp", ph.thrust_ramp);
   json_object out;
   out.string("status", to_string(result.status))
       .string("message", result.message)
@@ -144,6 +153,9 @@ std::string to_json(const case_config& config, const solve_result& result) {
       .boolean("thrust_on_at_start", result.thrust_on_at_start)
       .raw("terminal_error_vector_m", json_array(result.terminal_error_vector_m.data(), 6))
       .boolean("warm_started", result.warm_started)
+      .string("path", to_string(result.path))
+      .raw("phase_iterations", phases.str())
+      .string("termination", to_string(result.termination))
       .raw("reach_direction", json_array(result.reach_direction.data(), 6))
       .raw("checks", checks.str())
       .string("model", to_string(config.problem.model))
@@ -187,6 +199,7 @@ std::string to_human_report(const case_config& config, const solve_result& r) {
   }
   out << "  iterations       " << r.iterations << " in " << r.solve_time_s << " s ("
       << (r.warm_started ? "warm start" : "cold start") << "), planner model " << to_string(p.model) << "\n";
+  out << "  path             " << to_string(r.path) << ", termination " << to_string(r.termination) << "\n";
   if (r.truth) {
     const truth_report& t = *r.truth;
     out << "  truth (" << to_string(t.model) << ")   ";

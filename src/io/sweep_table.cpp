@@ -33,6 +33,17 @@ using sweep::point_status;
 
 namespace {
 
+// The solve_path codes: solve_path's enumerators in order ("0=none,1=free_drift,...").
+constexpr int solve_path_count = static_cast<int>(solve_path::thrust_ramp) + 1;
+bool solve_path_code_ok(long long code) { return code >= 0 && code < solve_path_count; }
+std::string solve_path_codes() {
+  std::string codes;
+  for (int c = 0; c < solve_path_count; ++c)
+    codes += (c ? "," : "") + std::to_string(c) + "=" + to_string(static_cast<solve_path>(c));
+  return codes;
+}
+
+
 // 2: the truth columns (issue 9).
 constexpr std::int64_t schema_version = 3;  // 3: warm_start_kind
 // 02: rows carry the truth columns (issue 9); a 01 journal is refused as foreign.
@@ -177,6 +188,7 @@ std::string encode_row(const point_row& row) {
   out.put(row.iterations);
   out.put(row.warm_start_from);
   out.put(row.warm_start_kind);
+  out.put(row.solve_path);
   out.put(row.solve_time_s);
   for (double v : row.lambda0) out.put(v);
   out.put(row.lambda_m0);
@@ -208,8 +220,10 @@ point_row decode_row(byte_reader& in) {
   row.iterations = in.get<std::int32_t>();
   row.warm_start_from = in.get<std::int64_t>();
   row.warm_start_kind = in.get<std::int8_t>();
-  if (row.warm_start_kind < 0 || row.warm_start_kind > 2)
+  if (row.warm_start_kind < 0 || row.warm_start_kind > 3)
     throw sweep_file_error("journal row with an unknown warm_start_kind code");
+  row.solve_path = in.get<std::int8_t>();
+  if (!solve_path_code_ok(row.solve_path)) throw sweep_file_error("journal row with an unknown solve_path code");
   row.solve_time_s = in.get<double>();
   for (double& v : row.lambda0) v = in.get<double>();
   row.lambda_m0 = in.get<double>();
@@ -349,7 +363,9 @@ std::vector<points_column> points_columns(const table_header& header, std::size_
   add(one_value_column<std::int64_t>("warm_start_from", "1", [](const point_row& r) { return r.warm_start_from; }));
   columns.back().attributes.emplace_back("cold_start", std::int64_t{-1});
   add(one_value_column<std::int8_t>("warm_start_kind", "1", [](const point_row& r) { return r.warm_start_kind; }));
-  columns.back().attributes.emplace_back("codes", std::string("0=cold,1=extrapolated,2=parent"));
+  columns.back().attributes.emplace_back("codes", std::string("0=cold,1=extrapolated,2=parent,3=structure"));
+  add(one_value_column<std::int8_t>("solve_path", "1", [](const point_row& r) { return r.solve_path; }));
+  columns.back().attributes.emplace_back("codes", solve_path_codes());
   add(one_value_column<double>("solve_time_s", "s", [](const point_row& r) { return r.solve_time_s; }));
   add(row_vector_column("lambda0", "kg/m", 6,
                         [](const point_row& r, double* out) { std::copy(r.lambda0.begin(), r.lambda0.end(), out); }));
@@ -558,7 +574,7 @@ sweep_table read_table(const std::string& path) {
                truth_dv_change = column("truth_delta_v_change_mps");
     const auto arcs = integers("burn_arcs"), on_at_start = integers("thrust_on_at_start"),
                iterations = integers("iterations"), warm = integers("warm_start_from"),
-               warm_kind = integers("warm_start_kind"),
+               warm_kind = integers("warm_start_kind"), path_code = integers("solve_path"),
                switch_count = integers("switch_count"), truth_rounds = integers("truth_refine_iterations");
     expect_shape("lambda0", 6);
     expect_shape("reach_direction", 6);
@@ -599,9 +615,12 @@ sweep_table read_table(const std::string& path) {
       row.optimality_gap = gap[r];
       row.iterations = static_cast<std::int32_t>(iterations[r]);
       row.warm_start_from = warm[r];
-      if (warm_kind[r] < 0 || warm_kind[r] > 2)
+      if (warm_kind[r] < 0 || warm_kind[r] > 3)
         throw sweep_file_error(path + ": unknown warm_start_kind code at row " + std::to_string(r));
       row.warm_start_kind = static_cast<std::int8_t>(warm_kind[r]);
+      if (!solve_path_code_ok(path_code[r]))
+        throw sweep_file_error(path + ": unknown solve_path code at row " + std::to_string(r));
+      row.solve_path = static_cast<std::int8_t>(path_code[r]);
       row.solve_time_s = time[r];
       for (std::size_t i = 0; i < 6; ++i) row.lambda0[i] = lambda[6 * r + i];
       row.lambda_m0 = lambda_m[r];

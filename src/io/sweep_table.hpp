@@ -15,7 +15,9 @@
 //     burn_arcs          int32, -1 where missing;  thrust_on_at_start int8, -1 where missing
 //     iterations         int32;  warm_start_from int64 (-1 = cold start)
 //     warm_start_kind    int8 (0 cold, 1 the extrapolation through the parent's line,
-//                        2 the parent's own solution; for converged points)
+//                        2 the parent's own solution, 3 the parent's burn structure by
+//                        the multiple-arc Newton; for converged points)
+//     solve_path         int8 (solve_result::path; codes in the `codes` attribute)
 //     message            variable-length strings
 //     truth_terminal_error_m truth_delta_v_change_mps  float64, NaN unless the sweep flies
 //                        its answers (issue 9); truth_refine_iterations int32, -1 then

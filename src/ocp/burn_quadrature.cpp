@@ -102,6 +102,12 @@ struct burn_quadrature {
   // The primer at the nodes of [t1, t2], and the interpolant of lambda_m's rate, for a
   // burn that is at (t1, y).
   void prepare(double t1, double t2, const pulled_back_state& y, burn_panel& p) const {
+    const double half = 0.5 * (t2 - t1), mid = 0.5 * (t1 + t2);
+    for (std::size_t k = 0; k < gauss_nodes.size(); ++k) p.g[k] = terms.primer_matrix(mid + half * gauss_nodes[k]);
+    fit(t1, t2, y, p);
+  }
+  // q at the nodes and the Legendre fits, from G at the nodes.
+  void fit(double t1, double t2, const pulled_back_state& y, burn_panel& p) const {
     p.t1 = t1;
     p.t2 = t2;
     const double half = 0.5 * (t2 - t1), mid = 0.5 * (t1 + t2);
@@ -109,7 +115,6 @@ struct burn_quadrature {
     std::array<vec6, 8> a_rate;
     for (std::size_t k = 0; k < gauss_nodes.size(); ++k) {
       const double tau = mid + half * gauss_nodes[k];
-      p.g[k] = terms.primer_matrix(tau);
       p.q[k] = p.g[k] * terms.w;
       p.qn[k] = p.q[k].norm();
       const double mt = y.mass - kappa * (tau - t1);
@@ -127,6 +132,12 @@ struct burn_quadrature {
       p.lambda_rate_legendre[j] = c;
       p.a_rate_legendre[j] = ca;
     }
+  }
+
+  // The same with G at the nodes taken from a panel_grid (a whole panel).
+  void prepare(const std::array<mat36, 8>& g, double t1, double t2, const pulled_back_state& y, burn_panel& p) const {
+    p.g = g;
+    fit(t1, t2, y, p);
   }
 
   // The burn from t1 to t2 (t2 >= t1), from the state at t1: a, m~ and lambda_m at t2,
@@ -229,6 +240,54 @@ double panel_length(const integration_settings& settings) { return std::min(sett
 
 }  // namespace
 
+namespace shooting_detail {
+
+std::shared_ptr<const panel_grid> make_panel_grid(const planner_model& model, const transfer_problem& problem,
+                                                  double tau_final, double panel) {
+  struct cache_entry {
+    planner_model_kind kind;
+    double a, theta0, e, i, raan, omega, duration, tau_final, panel;
+    int dimension;
+    std::shared_ptr<const panel_grid> value;
+  };
+  thread_local std::vector<cache_entry> cache;
+  const chief_orbit& c = problem.chief;
+  for (const auto& e : cache)
+    if (e.kind == problem.model && e.a == c.semi_major_axis_m && e.theta0 == c.theta0_rad && e.e == c.eccentricity &&
+        e.i == c.inclination_rad && e.raan == c.raan_rad && e.omega == c.arg_perigee_rad &&
+        e.duration == problem.duration_s && e.tau_final == tau_final && e.panel == panel &&
+        e.dimension == problem.dimension)
+      return e.value;
+  auto grid = std::make_shared<panel_grid>();
+  grid->panel = panel;
+  grid->bounds.push_back(0.0);
+  for (int k = 1; k * panel < tau_final * (1 - 1e-12); ++k) grid->bounds.push_back(k * panel);
+  grid->bounds.push_back(tau_final);
+  const double n = model.mean_motion();
+  for (std::size_t k = 0; k + 1 < grid->bounds.size(); ++k) {
+    const double t1 = grid->bounds[k], t2 = grid->bounds[k + 1];
+    std::array<primer_point, 5> checks;
+    for (int j = 0; j <= 4; ++j) {
+      primer_point& point = checks[static_cast<std::size_t>(j)];
+      point.tau = j == 4 ? t2 : t1 + (t2 - t1) * j / 4;
+      mat36 map;
+      model.primer_maps(point.tau / n, map, point.rate);
+      point.g = n * map;
+    }
+    grid->checks.push_back(checks);
+    std::array<mat36, 8> nodes;
+    const double half = 0.5 * (t2 - t1), mid = 0.5 * (t1 + t2);
+    for (std::size_t j = 0; j < gauss_nodes.size(); ++j) nodes[j] = n * model.primer_map((mid + half * gauss_nodes[j]) / n);
+    grid->nodes.push_back(nodes);
+  }
+  if (cache.size() >= 4) cache.erase(cache.begin());
+  cache.push_back({problem.model, c.semi_major_axis_m, c.theta0_rad, c.eccentricity, c.inclination_rad, c.raan_rad,
+                   c.arg_perigee_rad, problem.duration_s, tau_final, panel, problem.dimension, grid});
+  return grid;
+}
+
+}  // namespace shooting_detail
+
 shooting_evaluation shooting_problem::evaluate(const vecx& unknowns, bool with_jacobian,
                                                const std::vector<double>& sample_times_s,
                                                const sample_observer& observer) const {
@@ -286,10 +345,11 @@ shooting_evaluation shooting_problem::quadrature_impl(const vecx& unknowns, cons
   };
 
   const double tau_f = m_tau_final;
-  const double panel = panel_length(m_settings);
+  const auto grid = make_panel_grid(*m_model, m_problem, tau_f, panel_length(m_settings));
   double tau = 0, tau_arc_start = 0, burn_start_s = on ? 0.0 : -1.0;
+  std::size_t k = 0;  // the panel tau is in
   while (tau < tau_f) {
-    double t1 = std::min(tau + panel, tau_f);
+    double t1 = grid->bounds[k + 1];
     // A burn cannot run past the time its mass would reach min_scaled_mass: the panel
     // ends there, and if the burn does not end before, the evaluation fails.
     bool exhausts = false;
@@ -297,11 +357,17 @@ shooting_evaluation shooting_problem::quadrature_impl(const vecx& unknowns, cons
       t1 = tau + (y.mass - min_scaled_mass) / bq.kappa;
       exhausts = true;
     }
+    // A whole panel takes G from the grid; the rest of a panel after a switch, fresh.
+    const bool whole = tau == grid->bounds[k] && !exhausts;
     burn_panel panel_nodes;
-    if (on) bq.prepare(tau, t1, y, panel_nodes);
-    const double root =
-        locate_switch(bq.terms, tau, t1, tau_arc_start, on,
-                      [&](double s, double primer_norm) { return bq.switching_at(y, on, panel_nodes, s, primer_norm); });
+    if (on) {
+      if (whole) bq.prepare(grid->nodes[k], tau, t1, y, panel_nodes);
+      else bq.prepare(tau, t1, y, panel_nodes);
+    }
+    const double root = locate_switch(
+        bq.terms, tau, t1, tau_arc_start, on,
+        [&](double s, double primer_norm) { return bq.switching_at(y, on, panel_nodes, s, primer_norm); },
+        whole ? &grid->checks[k] : nullptr);
     if (std::isnan(root)) {
       out.error = non_finite_switching;
       return out;
@@ -321,7 +387,10 @@ shooting_evaluation shooting_problem::quadrature_impl(const vecx& unknowns, cons
       return out;
     }
     tau = end;
-    if (root < 0) continue;
+    if (root < 0) {
+      ++k;  // t1 was the panel's end (an exhausting burn failed above)
+      continue;
+    }
     if constexpr (with_jacobian) bq.jump(root, y, on, d);
     const double t_switch_s = root / n;
     out.switch_times_s.push_back(t_switch_s);

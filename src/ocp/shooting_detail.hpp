@@ -13,8 +13,10 @@
 #include <boost/math/tools/roots.hpp>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "core/types.hpp"
 #include "dynamics/planner_model.hpp"
@@ -108,6 +110,31 @@ struct primer_terms {
   }
 };
 
+// G and dG/dtau at one time (q = G w, dq/dtau = rate w): what the primer terms need
+// of the model there, whatever the costates.
+struct primer_point {
+  double tau = 0;
+  mat36 g, rate;
+};
+
+// The fixed panels of a transfer, [k h, (k + 1) h] (the last one clipped at tf), with
+// the model's G and dG/dtau at each panel's quarter points (0, 1/4, 1/2, 3/4, 1) and G
+// at its 8 Gauss nodes. These depend on the model and the duration only, not on the
+// costates, so one table serves every evaluation of a solve and every point of a sweep
+// with the same chief and duration (make_panel_grid caches it per thread): an
+// evaluation then needs the model only where a switch is being located.
+struct panel_grid {
+  double panel = 0;  // h [rad]
+  std::vector<double> bounds;                       // k h, then tf
+  std::vector<std::array<primer_point, 5>> checks;  // per panel
+  std::vector<std::array<mat36, 8>> nodes;          // per panel
+  std::size_t panels() const { return checks.size(); }
+};
+// The grid of `model` over [0, tau_final] with panels of `panel` rad; the key is what
+// the model and its G depend on (its kind, chief, duration and planarity).
+std::shared_ptr<const panel_grid> make_panel_grid(const planner_model& model, const transfer_problem& problem,
+                                                  double tau_final, double panel);
+
 // The value of c S = |q| / m~ - lambda_m (eq. 124 times c) at a time, with the mass there.
 struct switching_value {
   double s;
@@ -137,12 +164,15 @@ class switch_search {
   switch_search(const primer_terms& terms, bool on, const SwitchingAt& switching_at)
       : m_terms(terms), m_on(on), m_switching_at(switching_at), m_w_norm(terms.w.norm()) {}
 
-  // NaN where S is not finite (an iterate with overflowing costates).
-  double first_root(double t0, double t1, double tau_arc_start) const {
+  // NaN where S is not finite (an iterate with overflowing costates). With `grid`
+  // (the 5 quarter points of [t0, t1], panel_grid::checks) the model is not evaluated
+  // at those points.
+  double first_root(double t0, double t1, double tau_arc_start, const std::array<primer_point, 5>* grid = nullptr) const {
+    m_grid = grid;
     try {
-      const point a = at(t0, tau_arc_start), b = at(t1, -1.0);
+      const point a = at(t0, tau_arc_start, 0), b = at(t1, -1.0, 4);
       if (!(finite(a) && finite(b))) return NAN;
-      return scan(a, b, 0);
+      return scan(a, b, 0, 0, 4);
     } catch (const std::exception&) {  // a bracket TOMS 748 refuses: never thrown on finite values
       return NAN;
     }
@@ -152,11 +182,20 @@ class switch_search {
   struct point {
     double tau, s, mass, growth, speed;
   };
-  point at(double tau, double tau_arc_start) const {
+  // The point at tau, which is the grid's quarter point `index` (0..4) when there is a
+  // grid and index >= 0.
+  point at(double tau, double tau_arc_start, int index) const {
     point p;
-    p.tau = tau;
     vec3 q, q_rate;
-    m_terms.primer_and_rate(tau, q, q_rate);
+    if (m_grid && index >= 0) {
+      const primer_point& g = (*m_grid)[static_cast<std::size_t>(index)];
+      tau = g.tau;
+      q = g.g * m_terms.w;
+      q_rate = g.rate * m_terms.w;
+    } else {
+      m_terms.primer_and_rate(tau, q, q_rate);
+    }
+    p.tau = tau;
     const switching_value v = m_switching_at(tau, q.norm());
     p.s = tau == tau_arc_start ? 0.0 : v.s;  // S = 0 at a switch
     p.mass = v.mass;
@@ -172,13 +211,15 @@ class switch_search {
     const double rate_bound = (2 * std::max(a.speed, b.speed) + 4 * m_w_norm * h) / std::min(a.mass, b.mass);
     return (a.s == 0 || consistent(a.s)) && consistent(b.s) && std::abs(a.s) + std::abs(b.s) > h * rate_bound;
   }
-  double scan(const point& a, const point& b, int level) const {
+  // [a, b] spans the quarter points ia..ib of the interval (used with a grid).
+  double scan(const point& a, const point& b, int level, int ia, int ib) const {
     if (certain(a, b)) return -1;
     if (level == 2) return search_quarter(a, b);
-    const point m = at(0.5 * (a.tau + b.tau), -1.0);
+    const int im = (ia + ib) / 2;
+    const point m = at(0.5 * (a.tau + b.tau), -1.0, im);
     if (!finite(m)) return NAN;
-    const double r = scan(a, m, level + 1);
-    return r >= 0 || std::isnan(r) ? r : scan(m, b, level + 1);
+    const double r = scan(a, m, level + 1, ia, im);
+    return r >= 0 || std::isnan(r) ? r : scan(m, b, level + 1, im, ib);
   }
   double search_quarter(const point& a, const point& b) const {
     constexpr int pieces = 8;
@@ -237,12 +278,13 @@ class switch_search {
   bool m_on;
   const SwitchingAt& m_switching_at;
   double m_w_norm;
+  mutable const std::array<primer_point, 5>* m_grid = nullptr;
 };
 
 template <class SwitchingAt>
 double locate_switch(const primer_terms& terms, double t0, double t1, double tau_arc_start, bool on,
-                     const SwitchingAt& switching_at) {
-  return switch_search<SwitchingAt>(terms, on, switching_at).first_root(t0, t1, tau_arc_start);
+                     const SwitchingAt& switching_at, const std::array<primer_point, 5>* grid = nullptr) {
+  return switch_search<SwitchingAt>(terms, on, switching_at).first_root(t0, t1, tau_arc_start, grid);
 }
 
 // The unknowns' size is a programming error (thrown); non-finite values are an

@@ -209,24 +209,31 @@ double convex_companion::exact_value(const vecx& nu_in, double umax) const {
   const vec6 lambda = m_model->transition(m_problem.duration_s, 0.0).transpose() * nu;
   const primer_terms terms{m_model.get(), n, lambda / n};  // q = n primer_map (lambda / n) = M^T nu
   const auto excess_at = [](double, double primer_norm) { return switching_value{primer_norm - 1.0, 1.0}; };
-  const double tau_f = n * m_problem.duration_s, panel = constants::two_pi / 32;
+  // The shooting's panels (the default 1/32 revolution), and its grid of G.
+  const double tau_f = n * m_problem.duration_s;
+  const auto grid = make_panel_grid(*m_model, m_problem, tau_f, constants::two_pi / 32);
   double tau = 0, tau_arc_start = -1, integral = 0;
   bool on = terms.primer(0.0).norm() > 1;
-  while (tau < tau_f) {
-    const double t1 = std::min(tau + panel, tau_f);
-    const double root = locate_switch(terms, tau, t1, tau_arc_start, on, excess_at);
+  for (std::size_t k = 0; tau < tau_f;) {
+    const double t1 = grid->bounds[k + 1];
+    const bool whole = tau == grid->bounds[k];
+    const double root = locate_switch(terms, tau, t1, tau_arc_start, on, excess_at, whole ? &grid->checks[k] : nullptr);
     if (std::isnan(root)) return -INFINITY;  // no bound from a nu whose primer overflows
     const double end = root >= 0 ? root : t1;
     if (on) {
       const double half = 0.5 * (end - tau), mid = 0.5 * (end + tau);
       double sum = 0;
-      for (std::size_t k = 0; k < gauss_nodes.size(); ++k)
-        sum += gauss_weights[k] * std::max(terms.primer(mid + half * gauss_nodes[k]).norm() - 1.0, 0.0);
+      for (std::size_t j = 0; j < gauss_nodes.size(); ++j) {
+        const vec3 q = whole && root < 0 ? vec3(grid->nodes[k][j] * terms.w) : terms.primer(mid + half * gauss_nodes[j]);
+        sum += gauss_weights[j] * std::max(q.norm() - 1.0, 0.0);
+      }
       integral += half * sum;
     }
     if (root >= 0) {
       on = !on;
       tau_arc_start = root;
+    } else {
+      ++k;
     }
     tau = end;
   }

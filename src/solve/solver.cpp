@@ -240,10 +240,22 @@ struct exact_search {
   std::optional<exact_attempt> attempt;
   dual_solution dual;
   int iterations = 0;
+  phase_iterations phases;   // their total is `iterations`
+  solve_path path = solve_path::none;  // of the converged attempt
   bool warm_started = false;
   int warm_start_index = -1;  // solve_result::warm_start_index
   bool converged() const { return attempt && attempt->converged(); }
 };
+
+std::optional<exact_attempt> solve_structure(const shooting_problem& shooting, const solver_options& options,
+                                             const vecx& unknowns, const burn_structure& structure,
+                                             int& iterations);
+
+// The monotone variant of the damped Newton (K2 = 1, up to 20 halvings, at least 100
+// iterations): the rescue where the K2 test lets the error cycle (search_exact).
+newton_settings monotone_settings(const solver_options& options) {
+  return {1.0, 1.0, 20, std::max(options.max_iterations, 100)};
+}
 
 exact_search search_exact(const transfer_problem& problem, const solver_options& options,
                           const convex_companion& companion, const shooting_problem& shooting,
@@ -257,7 +269,32 @@ exact_search search_exact(const transfer_problem& problem, const solver_options&
       if (problem.planar()) starts[k].lambda0.tail<2>().setZero();
       s.attempt = run_shooting(shooting, options, starts[k], newton_from(options));
       s.iterations += s.attempt->newton.iterations;
-      if (s.attempt->converged()) s.warm_start_index = static_cast<int>(k);
+      s.phases.warm += s.attempt->newton.iterations;
+      if (s.attempt->converged()) {
+        s.warm_start_index = static_cast<int>(k);
+        s.path = k == 0 ? solve_path::warm : solve_path::warm_fallback;
+      }
+    }
+    // Then the guess's own burn structure, by the multiple-arc Newton from the last
+    // start (a sweep's plain parent): where an arc is about to vanish or appear the
+    // single shooting's basin is tiny, but with the switch times as unknowns the
+    // structure is kept while it still exists (model.md sec. 5; solve_structure).
+    // Measured on a 101 x 101 rephasing map: see the README's performance section.
+    if (!s.converged() && !guess->switch_times_s.empty()) {
+      burn_structure structure{guess->thrust_on_at_start, {}};
+      for (double t : guess->switch_times_s)
+        if (t > 0 && t < problem.duration_s && (structure.switch_times_s.empty() || t > structure.switch_times_s.back()))
+          structure.switch_times_s.push_back(t);
+      int iterations = 0;
+      auto exact = solve_structure(shooting, options, shooting.unknowns_from_costates(starts.back()), structure,
+                                   iterations);
+      s.iterations += iterations;
+      s.phases.structure += iterations;
+      if (exact) {
+        s.attempt = std::move(*exact);
+        s.warm_start_index = static_cast<int>(starts.size());
+        s.path = solve_path::warm_structure;
+      }
     }
     s.warm_started = s.converged();
   }
@@ -286,24 +323,46 @@ exact_search search_exact(const transfer_problem& problem, const solver_options&
     const shooting_costates start = costates_from_dual(problem, used, trial.nu);
     s.attempt = run_shooting(shooting, options, start, newton_from(options));
     s.iterations += s.attempt->newton.iterations;
+    s.phases.cold += s.attempt->newton.iterations;
+    if (s.attempt->converged()) s.path = solve_path::cold;
     rescue_start = start;
+    // Before refining the companion (4x the nodes a level, which dominated cold solves),
+    // the monotone Newton below from this level-0 start: an exact evaluation costs
+    // ~40 us against ~5 ms for a refined companion. Measured: case C "50.9" fails the
+    // plain Newton from level 0 and converges monotone in 12 iterations; its cold solve
+    // went from 15.7 to 6.9 ms, with the same answer.
+    if (level == 0 && !s.converged()) {
+      auto rescued = run_shooting(shooting, options, start, monotone_settings(options));
+      s.iterations += rescued.newton.iterations;
+      s.phases.monotone += rescued.newton.iterations;
+      if (rescued.converged()) {
+        s.attempt = std::move(rescued);
+        s.path = solve_path::monotone;
+      }
+    }
   }
   // Rescue: near the reach limit or where a switching-function extremum grazes zero,
   // arcs appear and vanish between full Newton steps and the K2 test lets the error
   // cycle. A monotone variant (K2 = 1, up to 20 halvings) then still converges; the
   // answer is verified exactly as any other.
   if (s.attempt && !s.attempt->converged() && rescue_start) {
-    const newton_settings monotone{1.0, 1.0, 20, std::max(options.max_iterations, 100)};
+    const newton_settings monotone = monotone_settings(options);
     auto rescued = run_shooting(shooting, options, *rescue_start, monotone);
     s.iterations += rescued.newton.iterations;
+    s.phases.monotone += rescued.newton.iterations;
     if (rescued.converged()) {
       s.attempt = std::move(rescued);
+      s.path = solve_path::monotone;
     } else {
       // Then Levenberg-Marquardt, whose basin is larger where the Jacobian is nearly
       // singular (short arcs close to the free drift, arcs about to vanish).
       auto lm = run_shooting(shooting, options, *rescue_start, monotone, true);
       s.iterations += lm.newton.iterations;
-      if (lm.converged()) s.attempt = std::move(lm);
+      s.phases.levenberg_marquardt += lm.newton.iterations;
+      if (lm.converged()) {
+        s.attempt = std::move(lm);
+        s.path = solve_path::levenberg_marquardt;
+      }
     }
   }
   return s;
@@ -511,6 +570,8 @@ solve_result solve(const transfer_problem& problem, const solver_options& option
     const auto ev = shooting.evaluate(shooting.unknowns_from_costates(zero), false);
     fill_from_evaluation(problem, ev, r);
     r.status = solve_status::converged;
+    r.termination = termination_type::converged;
+    r.path = solve_path::free_drift;
     r.message = "target is the free drift: no thrust needed";
     r.lambda0 = zero.lambda0;
     r.lambda_m0 = zero.lambda_m0;
@@ -530,6 +591,7 @@ solve_result solve(const transfer_problem& problem, const solver_options& option
   if (reach.ok) r.reach_direction.head(problem.dimension) = reach.nu;
   if (!reach.ok) {
     r.status = solve_status::failed;
+    r.termination = termination_type::minimum_thrust_failed;
     r.message = "could not compute the minimum thrust";
     r.solve_time_s = elapsed();
     return r;
@@ -542,6 +604,7 @@ solve_result solve(const transfer_problem& problem, const solver_options& option
     msg << "at the reach limit: thrust " << problem.thrust_N << " N is within 1e-9 of the minimum thrust "
         << reach.thrust_N << " N; only full thrust throughout reaches the target and the indirect solve is degenerate";
     r.status = solve_status::failed;
+    r.termination = termination_type::reach_limit;
     r.message = msg.str();
     r.solve_time_s = elapsed();
     return r;
@@ -552,6 +615,7 @@ solve_result solve(const transfer_problem& problem, const solver_options& option
     msg << "infeasible: thrust " << problem.thrust_N << " N is below the minimum thrust " << reach.thrust_N
         << " N that reaches this target in " << problem.duration_s << " s";
     r.status = solve_status::infeasible;
+    r.termination = termination_type::infeasible;
     r.message = msg.str();
     r.solve_time_s = elapsed();
     return r;
@@ -559,25 +623,33 @@ solve_result solve(const transfer_problem& problem, const solver_options& option
 
   exact_search search = search_exact(problem, options, companion, shooting, guess, reach.thrust_N);
   if (!search.converged() && search.dual.ok) {
+    int smoothing_iterations = 0;
     auto rescued = smoothing_rescue(shooting, options, costates_from_dual(problem, companion, search.dual.nu),
-                                    search.iterations);
-    if (rescued) search.attempt = std::move(rescued);
+                                    smoothing_iterations);
+    search.iterations += smoothing_iterations;
+    search.phases.smoothing += smoothing_iterations;
+    if (rescued) {
+      search.attempt = std::move(rescued);
+      search.path = solve_path::smoothing;
+    }
   }
   if (!search.converged()) {
     exact_search continued = continue_in_thrust(problem, options, reach.thrust_N);
-    continued.iterations += search.iterations;
+    search.iterations += continued.iterations;
+    search.phases.thrust_ramp += continued.iterations;
     if (continued.converged()) {
-      continued.dual = search.dual;
-      search = std::move(continued);
-    } else {
-      search.iterations = continued.iterations;
+      search.attempt = std::move(continued.attempt);
+      search.path = solve_path::thrust_ramp;
     }
   }
   r.iterations = search.iterations;
+  r.phases = search.phases;
+  r.path = search.converged() ? search.path : solve_path::none;
   r.warm_started = search.warm_started;
   r.warm_start_index = search.warm_started ? search.warm_start_index : -1;
   if (!search.attempt) {
     r.status = solve_status::failed;
+    r.termination = termination_type::no_initial_guess;
     r.message = "the convex companion did not give an initial guess";
     r.solve_time_s = elapsed();
     return r;
@@ -592,6 +664,7 @@ solve_result solve(const transfer_problem& problem, const solver_options& option
       attempt->at_unknowns ? *attempt->at_unknowns : shooting.evaluate(attempt->newton.unknowns, false);
   if (!final_eval.ok) {
     r.status = solve_status::failed;
+    r.termination = termination_type::propagation_failed;
     r.message = "final propagation failed: " + final_eval.error;
     r.solve_time_s = elapsed();
     return r;
@@ -612,6 +685,9 @@ solve_result solve(const transfer_problem& problem, const solver_options& option
 
   verify(problem, options, shooting, costates, r);
   const bool newton_ok = attempt->converged();
+  r.termination = !newton_ok ? termination_type::not_converged
+                  : r.checks.all_ok() ? termination_type::converged
+                                      : termination_type::verification_failed;
   if (newton_ok && r.checks.all_ok()) {
     r.status = solve_status::converged;
     r.message = "converged; every optimality check passed";

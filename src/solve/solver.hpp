@@ -14,6 +14,43 @@ enum class solve_status { converged, infeasible, failed };
 const char* to_string(solve_status status);
 std::optional<solve_status> solve_status_from_string(const std::string& text);
 
+// The route a result came from (issue 11's summary; JSON `path`, the sweep table's
+// solve_path): the guess, one of its fallback starts, its burn structure by the
+// multiple-arc Newton, the companion's cold start, the monotone Newton, Levenberg-
+// Marquardt, the smoothing homotopy, the continuation in thrust; `none` where nothing
+// was shot (infeasible, or a failure before the shooting), free_drift for no thrust.
+enum class solve_path {
+  none, free_drift, warm, warm_fallback, warm_structure, cold, monotone, levenberg_marquardt, smoothing, thrust_ramp
+};
+const char* to_string(solve_path path);
+std::optional<solve_path> solve_path_from_string(const std::string& text);
+
+// Why a solve stopped (JSON `termination`).
+enum class termination_type {
+  converged,              // every optimality check passed
+  infeasible,             // the thrust is below the minimum thrust
+  reach_limit,            // within 1e-9 of the minimum thrust: degenerate, not shot
+  minimum_thrust_failed,  // the reach problem did not solve
+  no_initial_guess,       // the convex companion gave no start
+  not_converged,          // no Newton variant converged
+  propagation_failed,     // the answer's own propagation failed
+  verification_failed,    // Newton converged, an optimality check failed
+};
+const char* to_string(termination_type type);
+std::optional<termination_type> termination_type_from_string(const std::string& text);
+
+// Newton iterations by phase; they add up to solve_result::iterations.
+struct phase_iterations {
+  int warm = 0;                 // from the guess and its fallback starts
+  int structure = 0;            // the multiple-arc Newton on the guess's burn structure
+  int cold = 0;                 // from the companion, at each refinement level
+  int monotone = 0;             // the monotone rescue
+  int levenberg_marquardt = 0;  // the Levenberg-Marquardt rescue
+  int smoothing = 0;            // the smoothing homotopy and its structure solves
+  int thrust_ramp = 0;          // the continuation in thrust (every inner solve)
+  int total() const { return warm + structure + cold + monotone + levenberg_marquardt + smoothing + thrust_ramp; }
+};
+
 // How the Jacobian of the shooting residual is formed.
 enum class jacobian_method { variational, finite_difference };
 const char* to_string(jacobian_method method);
@@ -67,6 +104,12 @@ struct costate_guess {
   // Further starts (lambda0, lambda_m0), tried in order when Newton fails from this one
   // and before the cold path: a sweep's plain parent behind its extrapolation.
   std::vector<std::pair<vec6, double>> fallback_starts;
+  // Optional: the guess's burn structure (thrust at the start and the switch times of a
+  // neighbour's solution). Where Newton fails from every start (an arc about to vanish
+  // or appear: a tiny basin), the multiple-arc Newton from this structure is tried
+  // before the cold path. Empty = none.
+  bool thrust_on_at_start = false;
+  std::vector<double> switch_times_s;
 };
 
 // Each optimality check of a solution (issue 2, "verification of every answer").
@@ -106,9 +149,15 @@ struct solve_result {
   int iterations = 0;             // Newton iterations of the exact solve
   double solve_time_s = NAN;      // wall time of this solve [s]
   bool warm_started = false;      // whether a given guess was used
-  // Which start the answer came from: 0 the guess, k its k-th fallback start, -1 the
-  // cold path (or no guess).
+  // Which start the answer came from: 0 the guess, k its k-th fallback start, one past
+  // the last fallback the guess's burn structure (multiple-arc Newton), -1 the cold path
+  // (or no guess).
   int warm_start_index = -1;
+  // The result summary: the route that produced it, the iterations of each phase tried,
+  // and why the solve stopped.
+  solve_path path = solve_path::none;
+  phase_iterations phases;
+  termination_type termination = termination_type::not_converged;
   verification_report checks;
   vec6 reach_direction = vec6::Zero();  // minimiser behind min_thrust_N (for warm starts)
   // Inputs outside the planner model's domain (domain_warnings), one sentence each.
@@ -117,7 +166,10 @@ struct solve_result {
   std::optional<truth_report> truth;
 
   // A guess that reproduces this solution (for warm starts).
-  costate_guess as_guess() const { return {lambda0, lambda_m0, reach_direction}; }
+  costate_guess as_guess() const {
+    costate_guess g{lambda0, lambda_m0, reach_direction, {}, thrust_on_at_start, switch_times_s};
+    return g;
+  }
 };
 
 // Solve one problem. With a guess, Newton starts from it and falls back to the

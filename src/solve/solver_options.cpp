@@ -4,31 +4,44 @@
 
 #include "solve/solver.hpp"
 
+#include "core/enum_names.hpp"
+
 namespace roeopt {
 
-const char* to_string(solve_status status) {
-  switch (status) {
-    case solve_status::converged: return "converged";
-    case solve_status::infeasible: return "infeasible";
-    case solve_status::failed: return "failed";
-  }
-  return "failed";
-}
+namespace {
 
-std::optional<solve_status> solve_status_from_string(const std::string& text) {
-  for (auto s : {solve_status::converged, solve_status::infeasible, solve_status::failed})
-    if (text == to_string(s)) return s;
-  return std::nullopt;
-}
+constexpr auto solve_status_names =
+    make_enum_names(std::pair{solve_status::failed, "failed"}, std::pair{solve_status::converged, "converged"},
+                    std::pair{solve_status::infeasible, "infeasible"});
+constexpr auto jacobian_method_names = make_enum_names(std::pair{jacobian_method::variational, "variational"},
+                                                       std::pair{jacobian_method::finite_difference, "finite_difference"});
+constexpr auto solve_path_names = make_enum_names(
+    std::pair{solve_path::none, "none"}, std::pair{solve_path::free_drift, "free_drift"},
+    std::pair{solve_path::warm, "warm"}, std::pair{solve_path::warm_fallback, "warm_fallback"},
+    std::pair{solve_path::warm_structure, "warm_structure"}, std::pair{solve_path::cold, "cold"},
+    std::pair{solve_path::monotone, "monotone"}, std::pair{solve_path::levenberg_marquardt, "levenberg_marquardt"},
+    std::pair{solve_path::smoothing, "smoothing"}, std::pair{solve_path::thrust_ramp, "thrust_ramp"});
+constexpr auto termination_names = make_enum_names(
+    std::pair{termination_type::not_converged, "not_converged"}, std::pair{termination_type::converged, "converged"},
+    std::pair{termination_type::infeasible, "infeasible"}, std::pair{termination_type::reach_limit, "reach_limit"},
+    std::pair{termination_type::minimum_thrust_failed, "minimum_thrust_failed"},
+    std::pair{termination_type::no_initial_guess, "no_initial_guess"},
+    std::pair{termination_type::propagation_failed, "propagation_failed"},
+    std::pair{termination_type::verification_failed, "verification_failed"});
 
-const char* to_string(jacobian_method method) {
-  return method == jacobian_method::variational ? "variational" : "finite_difference";
-}
+}  // namespace
 
+const char* to_string(solve_status status) { return solve_status_names.name(status); }
+std::optional<solve_status> solve_status_from_string(const std::string& text) { return solve_status_names.parse(text); }
+const char* to_string(jacobian_method method) { return jacobian_method_names.name(method); }
 std::optional<jacobian_method> jacobian_method_from_string(const std::string& text) {
-  for (auto m : {jacobian_method::variational, jacobian_method::finite_difference})
-    if (text == to_string(m)) return m;
-  return std::nullopt;
+  return jacobian_method_names.parse(text);
+}
+const char* to_string(solve_path path) { return solve_path_names.name(path); }
+std::optional<solve_path> solve_path_from_string(const std::string& text) { return solve_path_names.parse(text); }
+const char* to_string(termination_type type) { return termination_names.name(type); }
+std::optional<termination_type> termination_type_from_string(const std::string& text) {
+  return termination_names.parse(text);
 }
 
 void solver_options::validate() const {

@@ -25,6 +25,7 @@ const char* to_string(warm_start_kind kind) {
     case warm_start_kind::cold: return "cold";
     case warm_start_kind::extrapolated: return "extrapolated";
     case warm_start_kind::parent: return "parent";
+    case warm_start_kind::structure: return "structure";
   }
   return "cold";
 }
@@ -43,6 +44,7 @@ point_row make_row(std::int64_t point_id, const solve_result& result, std::int64
   row.warm_start_from = cold_answer ? -1 : warm_start_from;
   row.solve_time_s = wall_time_s;
   row.iterations = result.iterations;
+  row.solve_path = static_cast<std::int8_t>(result.path);
   for (int i = 0; i < 6; ++i) row.reach_direction[static_cast<std::size_t>(i)] = result.reach_direction[i];
   if (result.truth && result.truth->ok) {
     row.truth_terminal_error_m = result.truth->terminal_error_m;
@@ -91,6 +93,8 @@ costate_guess guess_of(const point_row& row) {
   for (int i = 0; i < 6; ++i) guess.lambda0[i] = row.lambda0[static_cast<std::size_t>(i)];
   guess.lambda_m0 = row.lambda_m0;
   for (int i = 0; i < 6; ++i) guess.reach_direction[i] = row.reach_direction[static_cast<std::size_t>(i)];
+  guess.thrust_on_at_start = row.thrust_on_at_start == 1;
+  guess.switch_times_s = row.switch_times_s;
   return guess;
 }
 

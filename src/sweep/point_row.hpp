@@ -18,8 +18,9 @@ point_status to_point_status(solve_status status);
 
 // Stored as int8 in /points/warm_start_kind: the start a point's answer came from.
 // The runner offers the extrapolation through the parent's line first (when it has
-// one), then the parent's own solution, then the cold path (issue 10).
-enum class warm_start_kind : std::int8_t { cold = 0, extrapolated = 1, parent = 2 };
+// one), then the parent's own solution, then the parent's burn structure by the
+// multiple-arc Newton, then the cold path (issue 10).
+enum class warm_start_kind : std::int8_t { cold = 0, extrapolated = 1, parent = 2, structure = 3 };
 const char* to_string(warm_start_kind kind);
 
 struct point_row {
@@ -43,6 +44,9 @@ struct point_row {
   std::int64_t warm_start_from = -1;
   // Which start converged (warm_start_kind below; the table's column of that name).
   std::int8_t warm_start_kind = 0;
+  // The route of the solve (solve_result::path as its enum's integer: the table's
+  // solve_path column, codes in its `codes` attribute).
+  std::int8_t solve_path = 0;
   double solve_time_s = NAN;       // wall time of this point [s]; not reproducible
   std::array<double, 6> lambda0{NAN, NAN, NAN, NAN, NAN, NAN};  // model.md sec. 4 normalisation
   double lambda_m0 = NAN;

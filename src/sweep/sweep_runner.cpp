@@ -205,10 +205,13 @@ run_outcome sweep_runner::run(const runner_callbacks& callbacks, const runner_op
     try {
       const solve_result result = callbacks.solve(id, predicted ? predicted : guess);
       row = make_row(id, result, from, 0.0);
-      if (row.status == point_status::converged && row.warm_start_from >= 0)
-        row.warm_start_kind = static_cast<std::int8_t>(predicted && result.warm_start_index == 0
-                                                           ? warm_start_kind::extrapolated
-                                                           : warm_start_kind::parent);
+      if (row.status == point_status::converged && row.warm_start_from >= 0) {
+        const int starts = predicted ? 2 : 1;  // [extrapolation,] parent
+        const warm_start_kind kind = result.warm_start_index >= starts ? warm_start_kind::structure
+                                     : predicted && result.warm_start_index == 0 ? warm_start_kind::extrapolated
+                                                                                  : warm_start_kind::parent;
+        row.warm_start_kind = static_cast<std::int8_t>(kind);
+      }
     } catch (const std::exception& e) {
       row = failed_row(id, std::string("exception: ") + e.what(), from, 0.0);
     } catch (...) {
