@@ -55,7 +55,7 @@ TEST_CASE("result summary: path, phase iterations and termination of each kind o
   CHECK(infeasible.iterations == 0);
 
   // The names are the JSON's and the table's codes: both directions from one table.
-  for (int c = 0; c <= static_cast<int>(solve_path::thrust_ramp); ++c)
+  for (int c = 0; c <= static_cast<int>(solve_path::impulsive_seed); ++c)
     CHECK(solve_path_from_string(to_string(static_cast<solve_path>(c))) == static_cast<solve_path>(c));
   CHECK(!solve_path_from_string("warmish"));
   CHECK(termination_type_from_string("verification_failed") == termination_type::verification_failed);

@@ -128,7 +128,8 @@ std::string to_json(const case_config& config, const solve_result& result) {
       .integer("monotone", ph.monotone)
       .integer("levenberg_marquardt", ph.levenberg_marquardt)
       .integer("smoothing", ph.smoothing)
-      .integer("thrust_ramp", ph.thrust_ramp);
+      .integer("thrust_ramp", ph.thrust_ramp)
+      .integer("impulsive_seed", ph.impulsive_seed);
   json_object out;
   out.string("status", to_string(result.status))
       .string("message", result.message)

@@ -34,7 +34,7 @@ using sweep::point_status;
 namespace {
 
 // The solve_path codes: solve_path's enumerators in order ("0=none,1=free_drift,...").
-constexpr int solve_path_count = static_cast<int>(solve_path::thrust_ramp) + 1;
+constexpr int solve_path_count = static_cast<int>(solve_path::impulsive_seed) + 1;
 bool solve_path_code_ok(long long code) { return code >= 0 && code < solve_path_count; }
 std::string solve_path_codes() {
   std::string codes;

@@ -9,6 +9,7 @@
 #include "ocp/shooting.hpp"
 #include "solve/convex_dual.hpp"
 #include "solve/damped_newton.hpp"
+#include "solve/impulsive.hpp"
 #include "solve/multi_arc.hpp"
 #include "solve/truth_check.hpp"
 
@@ -428,6 +429,53 @@ std::optional<exact_attempt> solve_structure(const shooting_problem& shooting, c
   return attempt(first.unknowns, inserted, unused);
 }
 
+// Near-impulsive thrust (issue 11): where T is many times the minimum thrust the burns
+// are short, the companion's quadrature resolves them poorly and single shooting's
+// basin is tiny. The impulsive optimum (solve/impulsive.hpp) gives the structure: one
+// arc centred on each impulse time, as long as its delta-v needs at thrust T from the
+// mass left after the earlier impulses (c m (1 - exp(-dv/c)) / T), shifted inside
+// [0, tf], overlapping arcs merged; and the costates lambda(t) = (m0/c) Phi(tf, t)^T nu
+// of its dual, with lambda_m0 = 1 (the primer bound |M^T nu| <= 1, reached at the
+// impulses, is S = 0 there). The multiple-arc Newton (solve_structure) takes it from
+// there, the switch times being unknowns.
+std::optional<exact_attempt> impulsive_seed(const transfer_problem& problem, const solver_options& options,
+                                            const shooting_problem& shooting, int& iterations) {
+  const impulsive_result impulses = solve_impulsive(problem);
+  if (impulses.status != impulsive_status::converged || impulses.impulses.empty()) return std::nullopt;
+  const double c = problem.exhaust_velocity_mps, tf = problem.duration_s;
+  std::vector<std::pair<double, double>> arcs;
+  double mass = problem.mass_kg;
+  for (const impulse& k : impulses.impulses) {
+    const double propellant = mass * (1.0 - std::exp(-k.dv_mps / c));
+    const double length = std::min(propellant * c / problem.thrust_N, tf);
+    mass -= propellant;
+    if (!(length > 1e-6)) continue;  // an impulse too small to make an arc of
+    double start = std::clamp(k.time_s - 0.5 * length, 0.0, tf - length);
+    arcs.emplace_back(start, start + length);
+  }
+  if (arcs.empty()) return std::nullopt;
+  std::sort(arcs.begin(), arcs.end());
+  burn_structure structure;
+  structure.on_at_start = arcs.front().first <= 0.0;
+  double open_end = -1;  // end of the arc being merged
+  for (const auto& [a, b] : arcs) {
+    if (open_end >= 0 && a <= open_end) {
+      open_end = std::max(open_end, b);
+      continue;
+    }
+    if (open_end >= 0) structure.switch_times_s.push_back(open_end);
+    if (a > 0) structure.switch_times_s.push_back(a);
+    open_end = b;
+  }
+  if (open_end < tf) structure.switch_times_s.push_back(open_end);
+  shooting_costates start;
+  vec6 nu = vec6::Zero();
+  nu.head(problem.dimension) = impulses.nu.head(problem.dimension);
+  start.lambda0 = (problem.mass_kg / c) * (shooting.model().transition(tf, 0.0).transpose() * nu);
+  start.lambda_m0 = 1.0;
+  return solve_structure(shooting, options, shooting.unknowns_from_costates(start), structure, iterations);
+}
+
 // The smoothing homotopy (solve/multi_arc.hpp), the rescue of a cold start whose exact
 // Newton found no basin: the throttle sigma(c S / width) replaces the bang-bang control,
 // and the smoothed problem is solved by damped Newton from width 1e-2 down, 10x per
@@ -622,6 +670,18 @@ solve_result solve(const transfer_problem& problem, const solver_options& option
   }
 
   exact_search search = search_exact(problem, options, companion, shooting, guess, reach.thrust_N);
+  // Issue 11: the failures of roeopt_bench_random 200 1 were at 190-480 Tmin; from 20
+  // Tmin the burns are short enough for the seed's arcs to be close (a margin of 10).
+  if (!search.converged() && problem.thrust_N >= 20 * reach.thrust_N) {
+    int seeded_iterations = 0;
+    auto seeded = impulsive_seed(problem, options, shooting, seeded_iterations);
+    search.iterations += seeded_iterations;
+    search.phases.impulsive_seed += seeded_iterations;
+    if (seeded) {
+      search.attempt = std::move(seeded);
+      search.path = solve_path::impulsive_seed;
+    }
+  }
   if (!search.converged() && search.dual.ok) {
     int smoothing_iterations = 0;
     auto rescued = smoothing_rescue(shooting, options, costates_from_dual(problem, companion, search.dual.nu),

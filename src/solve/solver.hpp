@@ -17,10 +17,12 @@ std::optional<solve_status> solve_status_from_string(const std::string& text);
 // The route a result came from (issue 11's summary; JSON `path`, the sweep table's
 // solve_path): the guess, one of its fallback starts, its burn structure by the
 // multiple-arc Newton, the companion's cold start, the monotone Newton, Levenberg-
-// Marquardt, the smoothing homotopy, the continuation in thrust; `none` where nothing
+// Marquardt, the smoothing homotopy, the continuation in thrust, the burn structure
+// seeded from the impulsive optimum (near-impulsive thrust); `none` where nothing
 // was shot (infeasible, or a failure before the shooting), free_drift for no thrust.
 enum class solve_path {
-  none, free_drift, warm, warm_fallback, warm_structure, cold, monotone, levenberg_marquardt, smoothing, thrust_ramp
+  none, free_drift, warm, warm_fallback, warm_structure, cold, monotone, levenberg_marquardt, smoothing, thrust_ramp,
+  impulsive_seed
 };
 const char* to_string(solve_path path);
 std::optional<solve_path> solve_path_from_string(const std::string& text);
@@ -48,7 +50,10 @@ struct phase_iterations {
   int levenberg_marquardt = 0;  // the Levenberg-Marquardt rescue
   int smoothing = 0;            // the smoothing homotopy and its structure solves
   int thrust_ramp = 0;          // the continuation in thrust (every inner solve)
-  int total() const { return warm + structure + cold + monotone + levenberg_marquardt + smoothing + thrust_ramp; }
+  int impulsive_seed = 0;       // the multiple-arc Newton seeded from the impulsive optimum
+  int total() const {
+    return warm + structure + cold + monotone + levenberg_marquardt + smoothing + thrust_ramp + impulsive_seed;
+  }
 };
 
 // How the Jacobian of the shooting residual is formed.
