@@ -670,18 +670,6 @@ solve_result solve(const transfer_problem& problem, const solver_options& option
   }
 
   exact_search search = search_exact(problem, options, companion, shooting, guess, reach.thrust_N);
-  // Issue 11: the failures of roeopt_bench_random 200 1 were at 190-480 Tmin; from 20
-  // Tmin the burns are short enough for the seed's arcs to be close (a margin of 10).
-  if (!search.converged() && problem.thrust_N >= 20 * reach.thrust_N) {
-    int seeded_iterations = 0;
-    auto seeded = impulsive_seed(problem, options, shooting, seeded_iterations);
-    search.iterations += seeded_iterations;
-    search.phases.impulsive_seed += seeded_iterations;
-    if (seeded) {
-      search.attempt = std::move(seeded);
-      search.path = solve_path::impulsive_seed;
-    }
-  }
   if (!search.converged() && search.dual.ok) {
     int smoothing_iterations = 0;
     auto rescued = smoothing_rescue(shooting, options, costates_from_dual(problem, companion, search.dual.nu),
@@ -691,6 +679,21 @@ solve_result solve(const transfer_problem& problem, const solver_options& option
     if (rescued) {
       search.attempt = std::move(rescued);
       search.path = solve_path::smoothing;
+    }
+  }
+  // Issue 11: the failures of roeopt_bench_random 200 1 were at 190-480 Tmin; from 20
+  // Tmin the burns are short enough for the seed's arcs to be close (a margin of 10).
+  // After the smoothing homotopy, not before: on the 101 x 101 rephasing map the seed
+  // solved none of the 52 points the homotopy solves (near the free drift, 145-6300
+  // Tmin) and cost them 50 ms each; of the 400 random problems it solved one.
+  if (!search.converged() && problem.thrust_N >= 20 * reach.thrust_N) {
+    int seeded_iterations = 0;
+    auto seeded = impulsive_seed(problem, options, shooting, seeded_iterations);
+    search.iterations += seeded_iterations;
+    search.phases.impulsive_seed += seeded_iterations;
+    if (seeded) {
+      search.attempt = std::move(seeded);
+      search.path = solve_path::impulsive_seed;
     }
   }
   if (!search.converged()) {
