@@ -556,3 +556,19 @@ TEST_CASE("cli: hostile configs and sweep files exit 65 in bounded time and memo
   }
   fs::remove_all(dir);
 }
+
+TEST_CASE("sizes: revolutions and the per-revolution options times the revolutions are bounded", "[unit]") {
+  // max_revolutions (problem.hpp): 200; the companion's nodes x revolutions <= 2e6 and
+  // the verification samples <= 1e7 (solver_options::validate_sizes).
+  require_rejected(edited("  revolutions: 2\n", "  revolutions: 201\n"), 10, "maneuver.revolutions", "at most 200");
+  CHECK_NOTHROW(parse(edited("  revolutions: 2\n", "  revolutions: 200\n")));
+  require_rejected(edited("  revolutions: 2\n", "  duration_s: 1e9\n"), 10, "maneuver.duration_s",
+                   "at most 200 chief revolutions");
+  require_rejected(edited("  revolutions: 2\n", "  revolutions: 3\n") +
+                       std::string("solver:\n  dual_quadrature_nodes_per_rev: 1000000\n"),
+                   14, "solver.dual_quadrature_nodes_per_rev", "at most 2e6");
+  CHECK_NOTHROW(parse(base_yaml + std::string("solver:\n  dual_quadrature_nodes_per_rev: 1000000\n")));
+  require_rejected(base_yaml + std::string("solver:\n  verification_grid_per_rev: 10000000\n"), 14,
+                   "solver.verification_grid_per_rev", "at most 1e7");
+  CHECK_NOTHROW(parse(base_yaml + std::string("solver:\n  verification_grid_per_rev: 5000000\n")));
+}

@@ -490,6 +490,9 @@ case_config decoder::decode() const {
       const entry& e = maneuver.at("revolutions");
       const double revs = number(e, "maneuver.revolutions");
       if (!(revs > 0)) m_doc.fail("maneuver.revolutions", e.value, "must be positive (got " + e.value.Scalar() + ")");
+      if (!(revs <= max_revolutions))
+        m_doc.fail("maneuver.revolutions", e.value,
+                   "must be at most " + format_number(max_revolutions) + " (got " + e.value.Scalar() + ")");
       config.problem.duration_s = revs * constants::two_pi / n;  // tf = revolutions 2 pi / n
       yaml << "  revolutions: " << format_number(revs) << "  # duration " << format_number(config.problem.duration_s)
            << " s\n";
@@ -498,6 +501,10 @@ case_config decoder::decode() const {
       config.problem.duration_s = number(e, "maneuver.duration_s");
       if (!(config.problem.duration_s > 0))
         m_doc.fail("maneuver.duration_s", e.value, "must be positive (got " + e.value.Scalar() + ")");
+      if (!(config.problem.duration_s * n / constants::two_pi <= max_revolutions))
+        m_doc.fail("maneuver.duration_s", e.value,
+                   "must be at most " + format_number(max_revolutions) + " chief revolutions (got " +
+                       format_number(config.problem.duration_s * n / constants::two_pi) + ")");
       yaml << "  duration_s: " << format_number(config.problem.duration_s) << "\n";
     }
     const entry& initial = require_key(maneuver, "maneuver", "roe_initial_m");
@@ -568,6 +575,7 @@ case_config decoder::decode() const {
     }
     try {
       options.validate();
+      options.validate_sizes(config.problem.duration_s * config.problem.chief.mean_motion_rad_s / constants::two_pi);
     } catch (const std::invalid_argument& error) {
       // validate() names the field first: "solver.step_fraction_k1: must be in (0, 1]".
       std::string message = error.what();

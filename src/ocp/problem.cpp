@@ -25,6 +25,8 @@ void transfer_problem::validate() const {
   require(std::isfinite(thrust_N) && thrust_N > 0, "thrust must be positive");
   require(std::isfinite(exhaust_velocity_mps) && exhaust_velocity_mps > 0, "exhaust velocity must be positive");
   require(std::isfinite(duration_s) && duration_s > 0, "duration must be positive");
+  require(duration_s * chief.mean_motion_rad_s / constants::two_pi <= max_revolutions,
+          "duration must be at most 200 chief revolutions (max_revolutions)");
   require(dimension == 4 || dimension == 6, "dimension must be 4 or 6");
   require(roe_initial_m.allFinite() && roe_final_m.allFinite(), "ROE must be finite");
   if (planar())

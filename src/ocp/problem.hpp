@@ -10,6 +10,12 @@
 
 namespace roeopt {
 
+// The longest transfer, in chief revolutions. Time and memory grow with it (the
+// shooting's panel table, 83 KB a revolution; the companion's quadrature, up to
+// 3.3 MB a revolution at its finest refinement), and the linear planner models are
+// far outside their domain long before (a domain warning from 50 revolutions).
+constexpr double max_revolutions = 200;
+
 struct transfer_problem {
   chief_orbit chief;                 // near-circular chief, mean elements (model.md sec. 3, 10)
   planner_model_kind model = planner_model_kind::keplerian;  // the planner's plant (config key `model`)

@@ -316,7 +316,9 @@ exact_search search_exact(const transfer_problem& problem, const solver_options&
     const dual_solution trial =
         s.dual.ok ? used.maximize(problem.initial_accel_mps2(), eps_end * 10, eps_end, &s.dual.nu)
                   : used.maximize(problem.initial_accel_mps2(), options.dual_smoothing_start, eps_end);
-    nodes *= short_arcs_possible ? 4 : 1;  // near the reach limit only the width shrinks
+    // Near the reach limit only the width shrinks; and the nodes stop growing at 8e6
+    // in all (1.2 GB of influence matrices), whatever the refinement level.
+    if (short_arcs_possible && 4.0 * nodes * revolutions_of(problem) <= 8e6) nodes *= 4;
     eps_end *= 0.1;
     if (!trial.ok) continue;
     s.dual = trial;
@@ -602,6 +604,7 @@ solve_result solve(const transfer_problem& problem, const solver_options& option
                    const std::optional<costate_guess>& guess) {
   problem.validate();
   options.validate();
+  options.validate_sizes(revolutions_of(problem));
   const auto started = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(); };
   solve_result r;

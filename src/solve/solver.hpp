@@ -96,6 +96,11 @@ struct solver_options {
 
   // Throws std::invalid_argument naming the bad field (e.g. "solver.step_fraction_k1").
   void validate() const;
+  // The sizes a transfer of `revolutions` makes of the per-revolution options, checked
+  // before anything is allocated: the companion's nodes (x revolutions) at most 2e6
+  // (288 MB of influence matrices, before refinement), the verification samples at
+  // most 1e7 (a few seconds). Throws like validate().
+  void validate_sizes(double revolutions) const;
 };
 
 // Costates at t = 0 in the normalisation of model.md sec. 4: lambda conjugate to X [m],

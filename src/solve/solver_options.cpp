@@ -45,6 +45,16 @@ std::optional<termination_type> termination_type_from_string(const std::string& 
   return termination_names.parse(text);
 }
 
+void solver_options::validate_sizes(double revolutions) const {
+  if (!(dual_quadrature_nodes_per_rev * revolutions <= 2e6))
+    throw std::invalid_argument(
+        "solver.dual_quadrature_nodes_per_rev: times the transfer's revolutions must be at most 2e6 (got " +
+        std::to_string(dual_quadrature_nodes_per_rev * revolutions) + ")");
+  if (!(verification_grid_per_rev * revolutions <= 1e7))
+    throw std::invalid_argument("solver.verification_grid_per_rev: times the transfer's revolutions must be at most 1e7 (got " +
+                                std::to_string(verification_grid_per_rev * revolutions) + ")");
+}
+
 void solver_options::validate() const {
   auto require = [](bool ok, const std::string& field, const std::string& rule) {
     if (!ok) throw std::invalid_argument("solver." + field + ": " + rule);
