@@ -234,6 +234,21 @@ struct burn_quadrature {
   }
 };
 
+// The residual and Jacobian from the state pulled back to t = 0 at tf: X~(tf) =
+// Phi(tf, 0) a(tf), and so for the rows of a in the sensitivities.
+void fill_pulled_back_terminal(const planner_model& model, const transfer_problem& problem, double length,
+                               const pulled_back_state& y, const pulled_back_sensitivities* d,
+                               shooting_evaluation& out) {
+  const mat6 phi_f = model.transition(problem.duration_s, 0.0);
+  if (!d) {
+    fill_terminal(phi_f * y.a, y.mass, y.lambda_m, nullptr, problem, length, out);
+    return;
+  }
+  sensitivity_matrix terminal = *d;
+  terminal.topRows<6>() = phi_f * d->topRows<6>();
+  fill_terminal(phi_f * y.a, y.mass, y.lambda_m, &terminal, problem, length, out);
+}
+
 // The panel length: the configured max step, and at most pi/8 rad so that the 8-point
 // rule stays at rounding level whatever max_step_fraction is set to (see the top).
 double panel_length(const integration_settings& settings) { return std::min(settings.max_step_rad, constants::pi / 8); }
@@ -406,14 +421,7 @@ shooting_evaluation shooting_problem::quadrature_impl(const vecx& unknowns, cons
   emit_samples(tau, tau_f, true, burn_panel{});  // any sample at tf itself (coast state)
   if (on) out.burn_time_s += m_problem.duration_s - burn_start_s;
 
-  const mat6 phi_f = m_model->transition(m_problem.duration_s, 0.0);
-  if constexpr (with_jacobian) {
-    sensitivity_matrix terminal = d;
-    terminal.topRows<6>() = phi_f * d.topRows<6>();
-    fill_terminal(phi_f * y.a, y.mass, y.lambda_m, &terminal, m_problem, length, out);
-  } else {
-    fill_terminal(phi_f * y.a, y.mass, y.lambda_m, nullptr, m_problem, length, out);
-  }
+  fill_pulled_back_terminal(*m_model, m_problem, length, y, with_jacobian ? &d : nullptr, out);
   return out;
 }
 
@@ -432,13 +440,7 @@ structured_evaluation shooting_problem::quadrature_structured_impl(const vecx& u
   const int nd = m_problem.dimension;
   if (!finite_unknowns(unknowns, nd, term.error)) return out;
   const double n = m_model->mean_motion();
-  for (std::size_t i = 0; i < switch_times_s.size(); ++i) {
-    const double lo = i == 0 ? 0.0 : switch_times_s[i - 1];
-    if (!(switch_times_s[i] > lo && switch_times_s[i] < m_problem.duration_s)) {
-      term.error = "switch times not increasing inside (0, tf)";
-      return out;
-    }
-  }
+  if (!switch_times_inside(switch_times_s, m_problem.duration_s, term.error)) return out;
   burn_quadrature bq{{m_model.get(), n, vec6::Zero()}, m_thrust_scale, m_mass_rate_scale};
   bq.terms.w.head(nd) = unknowns.head(nd);
   pulled_back_state y;
@@ -487,14 +489,7 @@ structured_evaluation shooting_problem::quadrature_structured_impl(const vecx& u
   }
   if (on) term.burn_time_s += m_problem.duration_s - burn_start_s;
   term.switch_times_s = switch_times_s;
-  const mat6 phi_f = m_model->transition(m_problem.duration_s, 0.0);
-  if constexpr (with_jacobian) {
-    sensitivity_matrix terminal = d;
-    terminal.topRows<6>() = phi_f * d.topRows<6>();
-    fill_terminal(phi_f * y.a, y.mass, y.lambda_m, &terminal, m_problem, m_length_scale_m, term);
-  } else {
-    fill_terminal(phi_f * y.a, y.mass, y.lambda_m, nullptr, m_problem, m_length_scale_m, term);
-  }
+  fill_pulled_back_terminal(*m_model, m_problem, m_length_scale_m, y, with_jacobian ? &d : nullptr, term);
   return out;
 }
 

@@ -417,13 +417,7 @@ structured_evaluation shooting_problem::integrated_structured_impl(const vecx& u
   const int nd = m_problem.dimension;
   if (!finite_unknowns(unknowns, nd, term.error)) return out;
   const double n = m_model->mean_motion();
-  for (std::size_t i = 0; i < switch_times_s.size(); ++i) {
-    const double lo = i == 0 ? 0.0 : switch_times_s[i - 1];
-    if (!(switch_times_s[i] > lo && switch_times_s[i] < m_problem.duration_s)) {
-      term.error = "switch times not increasing inside (0, tf)";
-      return out;
-    }
-  }
+  if (!switch_times_inside(switch_times_s, m_problem.duration_s, term.error)) return out;
   scaled_model sm{{m_model.get(), n, vec6::Zero()}, m_thrust_scale, m_mass_rate_scale};
   sm.w.head(nd) = unknowns.head(nd);
   state_type y = initial_state<state_type>(m_problem, m_length_scale_m, unknowns(nd));

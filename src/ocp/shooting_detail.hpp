@@ -296,6 +296,19 @@ inline bool finite_unknowns(const vecx& unknowns, int dimension, std::string& er
   return false;
 }
 
+// A prescribed structure's switch times (evaluate_structured): increasing inside
+// (0, tf), else false with `error` set.
+inline bool switch_times_inside(const std::vector<double>& times_s, double duration_s, std::string& error) {
+  for (std::size_t i = 0; i < times_s.size(); ++i) {
+    const double lo = i == 0 ? 0.0 : times_s[i - 1];
+    if (!(times_s[i] > lo && times_s[i] < duration_s)) {
+      error = "switch times not increasing inside (0, tf)";
+      return false;
+    }
+  }
+  return true;
+}
+
 // Residual [X(tf) - Xf, lambda_m(tf) - 1] and, with the sensitivities (rows as above),
 // the Jacobian, from the non-dimensional state at tf; out.ok unless something is not
 // finite.
