@@ -70,9 +70,12 @@ const std::array<std::array<double, 8>, 8>& legendre_from_nodes() {
       std::array<double, 8> legendre{};
       legendre[0] = 1;
       legendre[1] = x;
-      for (std::size_t j = 1; j + 1 < 8; ++j)
-        legendre[j + 1] = ((2.0 * j + 1.0) * x * legendre[j] - j * legendre[j - 1]) / (j + 1.0);
-      for (std::size_t j = 0; j < 8; ++j) t[j][k] = (2.0 * j + 1.0) / 2.0 * gauss_weights[k] * legendre[j];
+      for (std::size_t j = 1; j + 1 < 8; ++j) {
+        const double jd = static_cast<double>(j);
+        legendre[j + 1] = ((2.0 * jd + 1.0) * x * legendre[j] - jd * legendre[j - 1]) / (jd + 1.0);
+      }
+      for (std::size_t j = 0; j < 8; ++j)
+        t[j][k] = (2.0 * static_cast<double>(j) + 1.0) / 2.0 * gauss_weights[k] * legendre[j];
     }
     return t;
   }();
@@ -86,8 +89,9 @@ Value legendre_integral(const std::array<Value, 8>& c, double x) {
   double p_prev = 1, p = x;  // P_{j-1}, P_j, starting at j = 1
   Value sum = c[0] * (x + 1);
   for (std::size_t j = 1; j < c.size(); ++j) {
-    const double next = ((2.0 * j + 1.0) * x * p - j * p_prev) / (j + 1.0);
-    sum += c[j] * ((next - p_prev) / (2.0 * j + 1.0));
+    const double jd = static_cast<double>(j);
+    const double next = ((2.0 * jd + 1.0) * x * p - jd * p_prev) / (jd + 1.0);
+    sum += c[j] * ((next - p_prev) / (2.0 * jd + 1.0));
     p_prev = p;
     p = next;
   }

@@ -184,7 +184,8 @@ run_outcome sweep_runner::run(const runner_callbacks& callbacks, const runner_op
       }
       const int order = static_cast<int>(line.size()) - 1;
       if (order >= 1) {
-        costate_guess extrapolated{vec6::Zero(), 0.0, vec6::Zero()};
+        costate_guess extrapolated;
+        extrapolated.lambda_m0 = 0.0;  // a sum of weighted guesses from here
         double binomial = 1;  // C(order + 1, j)
         for (int j = 1; j <= order + 1; ++j) {
           binomial = binomial * (order + 2 - j) / j;
