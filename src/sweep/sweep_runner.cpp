@@ -201,7 +201,12 @@ run_outcome sweep_runner::run(const runner_callbacks& callbacks, const runner_op
     guess_lock.unlock();
     // The extrapolation first, and the plain parent behind it: where the burn structure
     // changes, the extrapolation overshoots and the parent is still in the basin.
-    if (predicted) predicted->fallback_starts.push_back({guess->lambda0, guess->lambda_m0});
+    if (predicted) {
+      predicted->fallback_starts.push_back({guess->lambda0, guess->lambda_m0});
+      // and the parent's burn structure, for the multiple-arc attempt after both
+      predicted->thrust_on_at_start = guess->thrust_on_at_start;
+      predicted->switch_times_s = guess->switch_times_s;
+    }
     point_row row;
     try {
       const solve_result result = callbacks.solve(id, predicted ? predicted : guess);
