@@ -255,9 +255,14 @@ sweep_definition parse_sweep(const std::string& text, const std::string& source_
   };
   const std::string base_written = in.text(members.at("base"), "base");
   sweep.base_path = relative(base_written);
-  if (!std::filesystem::is_regular_file(sweep.base_path))
+  // The error_code overload: a path the system refuses (too long, a bad component) is
+  // the same "no such config file" as a missing one, never a filesystem exception
+  // (found by the sweep_config fuzzer: a 4-KB base path).
+  std::error_code status_error;
+  if (!std::filesystem::is_regular_file(sweep.base_path, status_error))
     in.fail(members.at("base"), "base",
-            "no such config file '" + sweep.base_path + "' (the path is relative to the sweep file)");
+            "no such config file '" + sweep.base_path + "' (the path is relative to the sweep file" +
+                (status_error ? ": " + status_error.message() : std::string()) + ")");
   sweep.base_text = read_text(sweep.base_path, "base config", source_path, line_of(members.at("base")), "base");
   if (members.count("output")) sweep.output_path = relative(in.text(members.at("output"), "output"));
   if (members.count("description")) sweep.description = in.text(members.at("description"), "description");
