@@ -52,12 +52,14 @@ for h in "${harnesses[@]}"; do
        sed -n '/^ALARM: working on the last Unit/,/^$/p' "$log" | grep -E '^ +#[0-9]+ ' |
          grep -v -E 'libclang_rt|fuzzer::|__sanitizer|libc.so|libpthread|linux-vdso' | head -1 | grep -q libhdf5; then
       result=hdf5-bug
-    # A crash inside HDF5 itself (a SEGV or BUS whose innermost frame, below the
-    # sanitizer's own, is in libhdf5: e.g. H5T__bit_copy on a corrupt datatype), the
-    # same: reported, kept in tests/fuzz/hdf5-bugs, not failed.
-    elif grep -q -E 'ERROR: AddressSanitizer: (SEGV|BUS)' "$log" &&
-         sed -n '/ERROR: AddressSanitizer: \(SEGV\|BUS\)/,/^$/p' "$log" | grep -E '^ +#[0-9]+ ' |
-           grep -v -E 'libclang_rt|fuzzer::|__sanitizer|libc.so|libpthread|linux-vdso' | head -1 | grep -q libhdf5; then
+    # A memory error inside HDF5 itself (any AddressSanitizer report whose innermost
+    # frame, below the sanitizer's interceptors, is in libhdf5: a SIGBUS in
+    # H5T__bit_copy, an overlapping memcpy in H5HG_read, on corrupt tables), the same:
+    # reported, kept in tests/fuzz/hdf5-bugs, not failed.
+    elif grep -q -E 'ERROR: AddressSanitizer: ' "$log" &&
+         sed -n '/ERROR: AddressSanitizer: /,/^$/p' "$log" | grep -E '^ +#[0-9]+ ' |
+           grep -v -E '__interceptor_|__asan|libclang_rt|fuzzer::|__sanitizer|libc.so|libpthread|linux-vdso' |
+           head -1 | grep -q libhdf5; then
       result=hdf5-bug
     else
       status=1
