@@ -253,6 +253,28 @@ void fill_pulled_back_terminal(const planner_model& model, const transfer_proble
   fill_terminal(phi_f * y.a, y.mass, y.lambda_m, &terminal, problem, length, out);
 }
 
+// The quadrature of the unknowns u = [w (dimension entries), lambda_m0].
+burn_quadrature make_burn_quadrature(const planner_model& model, double eps, double kappa, const vecx& unknowns,
+                                     int dimension) {
+  burn_quadrature bq{{&model, model.mean_motion(), vec6::Zero()}, eps, kappa};
+  bq.terms.w.head(dimension) = unknowns.head(dimension);
+  return bq;
+}
+
+// The state at t = 0: a = X0 / L, m~ = 1, lambda_m0; and d y / du, with only
+// d lambda_m(0) / d lambda_m0 = 1.
+pulled_back_state initial_pulled_back(const transfer_problem& problem, double length, double lambda_m0) {
+  pulled_back_state y;
+  y.a = problem.roe_initial_m / length;
+  y.lambda_m = lambda_m0;
+  return y;
+}
+pulled_back_sensitivities initial_sensitivities() {
+  pulled_back_sensitivities d = pulled_back_sensitivities::Zero();
+  d(idx_lambda_m, 6) = 1.0;
+  return d;
+}
+
 // The panel length: the configured max step, and at most pi/8 rad so that the 8-point
 // rule stays at rounding level whatever max_step_fraction is set to (see the top).
 double panel_length(const integration_settings& settings) { return std::min(settings.max_step_rad, constants::pi / 8); }
@@ -322,14 +344,9 @@ shooting_evaluation shooting_problem::quadrature_impl(const vecx& unknowns, cons
   if (!finite_unknowns(unknowns, nd, out.error)) return out;
   const double n = m_model->mean_motion();
   const double length = m_length_scale_m;
-  burn_quadrature bq{{m_model.get(), n, vec6::Zero()}, m_thrust_scale, m_mass_rate_scale};
-  bq.terms.w.head(nd) = unknowns.head(nd);
-
-  pulled_back_state y;
-  y.a = m_problem.roe_initial_m / length;
-  y.lambda_m = unknowns(nd);
-  pulled_back_sensitivities d = pulled_back_sensitivities::Zero();
-  d(idx_lambda_m, 6) = 1.0;
+  const burn_quadrature bq = make_burn_quadrature(*m_model, m_thrust_scale, m_mass_rate_scale, unknowns, nd);
+  pulled_back_state y = initial_pulled_back(m_problem, length, unknowns(nd));
+  pulled_back_sensitivities d = initial_sensitivities();
 
   bool on;
   {
@@ -445,15 +462,11 @@ structured_evaluation shooting_problem::quadrature_structured_impl(const vecx& u
   if (!finite_unknowns(unknowns, nd, term.error)) return out;
   const double n = m_model->mean_motion();
   if (!switch_times_inside(switch_times_s, m_problem.duration_s, term.error)) return out;
-  burn_quadrature bq{{m_model.get(), n, vec6::Zero()}, m_thrust_scale, m_mass_rate_scale};
-  bq.terms.w.head(nd) = unknowns.head(nd);
-  pulled_back_state y;
-  y.a = m_problem.roe_initial_m / m_length_scale_m;
-  y.lambda_m = unknowns(nd);
+  const burn_quadrature bq = make_burn_quadrature(*m_model, m_thrust_scale, m_mass_rate_scale, unknowns, nd);
+  pulled_back_state y = initial_pulled_back(m_problem, m_length_scale_m, unknowns(nd));
   // With the switch times fixed, m~ does not depend on u: d m~/du stays zero and there
   // are no Leibniz terms.
-  pulled_back_sensitivities d = pulled_back_sensitivities::Zero();
-  d(idx_lambda_m, 6) = 1.0;
+  pulled_back_sensitivities d = initial_sensitivities();
   bool on = on_at_start;
   term.thrust_on_at_start = on;
   const std::size_t k = switch_times_s.size();
