@@ -244,8 +244,15 @@ run_outcome sweep_runner::run(const runner_callbacks& callbacks, const runner_op
     ++counts.done;
     ++counts.solved_now;
     count_status(counts, row.status);
-    if (callbacks.record) callbacks.record(row);
-    if (callbacks.progress) callbacks.progress(counts);
+    // The failure is stored under the same lock that saw it: were it stored after the
+    // lock is released, the other thread could record one more point in between.
+    try {
+      if (callbacks.record) callbacks.record(row);
+      if (callbacks.progress) callbacks.progress(counts);
+    } catch (...) {
+      record_error = std::current_exception();
+      abort.store(true);
+    }
   };
 
   const auto& stages = m_plan.stages();
