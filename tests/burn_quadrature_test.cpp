@@ -52,8 +52,13 @@ void check_flown_through_odeint(const transfer_problem& problem, const solve_res
   const auto flown = odeint.evaluate_integrated(u, false);
   REQUIRE(flown.ok);
   const double dv = delta_v_of(problem, flown.mass_final_kg);
-  CHECK(std::abs(dv - r.delta_v_mps) <= 1e-9 * std::max(r.delta_v_mps, 1e-6));
   REQUIRE(flown.switch_times_s.size() == r.switch_times_s.size());
+  // Delta-v = c ln(m0/mf) from each propagation's final mass: the masses agree to
+  // rounding (1e-14 of m, their sums over the burns), which is c 1e-14 of delta-v, and
+  // that is more than 1e-9 of a delta-v of a few mm/s (problem 72 of the random ones:
+  // masses 2e-15 apart, delta-v 1.3e-9).
+  CHECK(std::abs(dv - r.delta_v_mps) <=
+        1e-9 * std::max(r.delta_v_mps, 1e-6) + 1e-14 * problem.exhaust_velocity_mps);
   CHECK(flown.thrust_on_at_start == r.thrust_on_at_start);
   const double limit_s = std::max(1e-6, r.checks.switch_residual_limit_s);
   for (std::size_t k = 0; k < r.switch_times_s.size(); ++k)
@@ -226,8 +231,18 @@ TEST_CASE("cross-check: 200 random problems flown through Odeint", "[crosscheck]
   for (int k = 0; k < 200; ++k) {
     test::random_problem drawn = test::draw_random_problem(rng, 2);
     transfer_problem& p = drawn.problem;
-    p.thrust_N = solve(p, solver_options{}).min_thrust_N * drawn.thrust_ratio;
+    const solve_result at_1mN = solve(p, solver_options{});
+    // The minimum thrust's bracket (issue 11) holds it on every problem. Its width was at
+    // most 4.6e-8 of the thrust over these 200 (the constructed control's correction
+    // beta, left by the minimiser's Newton tolerance): 1e-7.
+    const auto [lo, hi] = at_1mN.min_thrust_bracket_N;
+    CHECK(lo <= at_1mN.min_thrust_N);
+    CHECK(at_1mN.min_thrust_N <= hi);
+    CHECK(hi - lo <= 1e-7 * at_1mN.min_thrust_N);
+    p.thrust_N = at_1mN.min_thrust_N * drawn.thrust_ratio;
     const solve_result r = solve(p, solver_options{});
+    // Never negative, by construction of the gap's integral.
+    if (std::isfinite(r.optimality_gap)) CHECK(r.optimality_gap >= 0);
     if (r.status != solve_status::converged) continue;
     ++converged;
     check_flown_through_odeint(p, r, "random problem " + std::to_string(k), false);

@@ -223,3 +223,76 @@ TEST_CASE("verification: a reported switch list missing a burn, or a wrong termi
   CHECK(v.terminal_error_m > 1e-2);
   CHECK_FALSE(v.terminal_ok);
 }
+
+TEST_CASE("the optimality gap is never negative: near the free drift too", "[numeric][solver]") {
+  // sweeps/rephasing-map.yaml's points whose gap was -1.6e-6, -1.2e-7 and -2e-8 when it
+  // was taken as (delta-v - D(nu; d requested)) / delta-v: 1e-6 m short of the target,
+  // nu^T (terminal error) is that much of a 4e-4 m/s delta-v. And one far from it.
+  struct point {
+    double delta_a_m, delta_dlambda_m;
+  };
+  for (const point pt : {point{180, -3400}, point{-150, 2800}, point{-170, 3200}, point{100, 1000}}) {
+    auto problem = test::thesis_rephasing(pt.delta_a_m, pt.delta_dlambda_m);
+    problem.mass_kg = 350;  // configs/rephasing-750km.yaml
+    problem.exhaust_velocity_mps = 762.6568 * constants::g0;
+    problem.thrust_N = 0.035;
+    const auto r = solve(problem, solver_options{});
+    INFO("da " << pt.delta_a_m << " D " << pt.delta_dlambda_m << ": " << r.message);
+    REQUIRE(r.status == solve_status::converged);
+    CHECK(r.optimality_gap >= 0);
+    // The same gap the long way: delta-v - D(nu; d_flown), the target moved to where the
+    // transfer lands. The two differ by nu^T (error of X(tf) from the shooting's own
+    // quadrature, ~1e-9 m) ~ 5e-13 m/s, and by rounding of delta-v and D (1e-16 of
+    // nu^T d ~ delta-v): 2e-12 m/s + 1e-9 of delta-v.
+    const double umax = problem.thrust_N / r.final_mass_kg;
+    const shooting_problem shooting(problem, integration_settings{});
+    const vecx nu = (problem.exhaust_velocity_mps / r.final_mass_kg) *
+                    (shooting.model().transition(problem.duration_s, 0.0).transpose().inverse() * r.lambda0)
+                        .head(problem.dimension);
+    auto flown = problem;
+    flown.roe_final_m += r.terminal_error_vector_m;
+    const double d_flown = convex_companion(flown, 360).exact_value(nu, umax);
+    CHECK(std::abs(r.optimality_gap * r.delta_v_mps - (r.delta_v_mps - d_flown)) <= 2e-12 + 1e-9 * r.delta_v_mps);
+    // The bound's integral against an independent one: the trapezoid rule on 4e5 nodes
+    // (0.03 s apart; its error, h^2/12 |f''| tf plus h |jump of f'| per kink, is below
+    // 1e-12 of nu^T d here).
+    const int nodes = 400000;
+    const double h = problem.duration_s / nodes;
+    double excess = 0;
+    vec6 nu6 = vec6::Zero();
+    nu6.head(problem.dimension) = nu;
+    for (int j = 0; j <= nodes; ++j) {
+      mat63 m = shooting.model().final_influence(h * j, problem.duration_s);
+      m.bottomRows(2).setZero();
+      m.rightCols(1).setZero();
+      excess += (j == 0 || j == nodes ? 0.5 : 1.0) * h * std::max((m.transpose() * nu6).norm() - 1.0, 0.0);
+    }
+    const double requested = nu6.dot(problem.required_change()) - umax * excess;
+    const double bound = convex_companion(problem, 360).exact_value(nu, umax);
+    CHECK(std::abs(bound - requested) <= 1e-9 * std::abs(nu6.dot(problem.required_change())));
+  }
+}
+
+TEST_CASE("the minimum thrust's bracket holds it and decides feasibility", "[numeric][solver]") {
+  for (bool three_d : {false, true}) {
+    auto problem = test::thesis_rendezvous(1e-4, three_d);
+    const auto r = solve(problem, solver_options{});
+    REQUIRE(r.status == solve_status::converged);
+    const auto [lo, hi] = r.min_thrust_bracket_N;
+    INFO("3d " << three_d << ": [" << lo << ", " << hi << "] around " << r.min_thrust_N);
+    REQUIRE(std::isfinite(lo));
+    REQUIRE(std::isfinite(hi));
+    CHECK(lo <= r.min_thrust_N);
+    CHECK(r.min_thrust_N <= hi);
+    // Measured 1.5e-9 to 5e-9 of the thrust: the dual's smoothing (1e-10) and Newton
+    // tolerance on one side, the constructed control's correction on the other.
+    CHECK(hi - lo < 1e-8 * r.min_thrust_N);
+    // Inside the bracket the reach is undecided; just below it proven infeasible.
+    problem.thrust_N = 0.5 * (lo + hi);
+    const auto inside = solve(problem, solver_options{});
+    CHECK(inside.status == solve_status::failed);
+    CHECK(inside.termination == termination_type::reach_limit);
+    problem.thrust_N = lo * (1 - 1e-12);
+    CHECK(solve(problem, solver_options{}).status == solve_status::infeasible);
+  }
+}

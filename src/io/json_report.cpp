@@ -143,6 +143,7 @@ std::string to_json(const case_config& config, const solve_result& result) {
       .raw("lambda0", json_array(lambda0.data(), 6))
       .number("lambda_m0", result.lambda_m0)
       .number("min_thrust_N", result.min_thrust_N)
+      .raw("min_thrust_bracket_N", json_array(result.min_thrust_bracket_N.data(), 2))
       .number("dual_bound_mps", result.dual_bound_mps)
       .number("optimality_gap", result.optimality_gap)
       .integer("iterations", result.iterations)
@@ -175,7 +176,11 @@ std::string to_human_report(const case_config& config, const solve_result& r) {
   if (!r.message.empty()) out << " (" << r.message << ")";
   out << "\n";
   out << "  thrust           " << p.thrust_N << " N (" << p.initial_accel_mps2() << " m/s^2 at " << p.mass_kg
-      << " kg), minimum feasible " << r.min_thrust_N << " N\n";
+      << " kg), minimum feasible " << r.min_thrust_N << " N";
+  if (std::isfinite(r.min_thrust_bracket_N[0]) && std::isfinite(r.min_thrust_bracket_N[1]))
+    out << " (in [" << std::setprecision(12) << r.min_thrust_bracket_N[0] << ", " << r.min_thrust_bracket_N[1]
+        << "])" << std::setprecision(6);
+  out << "\n";
   if (r.status != solve_status::infeasible) {
     out << "  delta-v          " << std::setprecision(7) << r.delta_v_mps << " m/s" << std::setprecision(6)
         << "   dual bound " << r.dual_bound_mps << " m/s   gap " << r.optimality_gap << "\n";

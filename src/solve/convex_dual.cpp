@@ -195,13 +195,16 @@ dual_solution convex_companion::maximize(double umax, double eps_start, double e
   return out;
 }
 
-double convex_companion::exact_value(const vecx& nu_in, double umax) const {
-  // integral of max(0, s(t) - 1), s = |M(t)^T nu| = |B(t)^T Phi(0, t)^T lambda~| with
-  // lambda~ = Phi(tf, 0)^T nu: the primer of the costates lambda~, so the roots of s = 1
-  // are located exactly as the shooting locates switches (a switching function with
-  // m~ = 1 and lambda_m = 1, ocp/shooting_detail.hpp), and the excess is integrated
-  // between them by 8-point Gauss-Legendre on panels of 1/32 revolution, as the burn
-  // arcs are (ocp/burn_quadrature.cpp: rounding level on such panels).
+template <class PieceValue>
+double convex_companion::integrate_pieces(const vecx& nu_in, const std::vector<double>& breaks_s, bool below_counts,
+                                          const PieceValue& node_value) const {
+  // The pieces of [0, tf] between the roots of s = |M^T nu| = 1, the shooting's panel
+  // bounds and `breaks_s`, each integrated by 8-point Gauss-Legendre. s = |B(t)^T
+  // Phi(0, t)^T lambda~| with lambda~ = Phi(tf, 0)^T nu: the primer of the costates
+  // lambda~, so the roots of s = 1 are located exactly as the shooting locates switches
+  // (a switching function with m~ = 1 and lambda_m = 1, ocp/shooting_detail.hpp), and
+  // every piece's integrand is smooth: panels of 1/32 revolution, as the burn arcs are
+  // integrated (ocp/burn_quadrature.cpp: rounding level on such panels).
   using namespace shooting_detail;
   vec6 nu = vec6::Zero();
   nu.head(m_nx) = nu_in;
@@ -209,35 +212,88 @@ double convex_companion::exact_value(const vecx& nu_in, double umax) const {
   const vec6 lambda = m_model->transition(m_problem.duration_s, 0.0).transpose() * nu;
   const primer_terms terms{m_model.get(), n, lambda / n};  // q = n primer_map (lambda / n) = M^T nu
   const auto excess_at = [](double, double primer_norm) { return switching_value{primer_norm - 1.0, 1.0}; };
-  // The shooting's panels (the default 1/32 revolution), and its grid of G.
   const double tau_f = n * m_problem.duration_s;
   const auto grid = make_panel_grid(*m_model, m_problem, tau_f, constants::two_pi / 32);
+  std::size_t next_break = 0;  // the first break after tau
   double tau = 0, tau_arc_start = -1, integral = 0;
-  bool on = terms.primer(0.0).norm() > 1;
+  bool above = terms.primer(0.0).norm() > 1;
+  // Gauss-Legendre on [a, b]; `cached` when [a, b] is panel k whole (its nodes' G tabulated).
+  const auto gauss = [&](double a, double b, bool cached, std::size_t k) {
+    const double half = 0.5 * (b - a), mid = 0.5 * (b + a);
+    double sum = 0;
+    for (std::size_t j = 0; j < gauss_nodes.size(); ++j) {
+      const double tau_j = mid + half * gauss_nodes[j];
+      const vec3 q = cached ? vec3(grid->nodes[k][j] * terms.w) : terms.primer(tau_j);
+      sum += gauss_weights[j] * node_value(tau_j / n, q.norm(), above, mid / n);
+    }
+    return half * sum;
+  };
   for (std::size_t k = 0; tau < tau_f;) {
     const double t1 = grid->bounds[k + 1];
     const bool whole = tau == grid->bounds[k];
-    const double root = locate_switch(terms, tau, t1, tau_arc_start, on, excess_at, whole ? &grid->checks[k] : nullptr);
-    if (std::isnan(root)) return -INFINITY;  // no bound from a nu whose primer overflows
+    const double root = locate_switch(terms, tau, t1, tau_arc_start, above, excess_at, whole ? &grid->checks[k] : nullptr);
+    if (std::isnan(root)) return NAN;  // a nu whose primer overflows
     const double end = root >= 0 ? root : t1;
-    if (on) {
-      const double half = 0.5 * (end - tau), mid = 0.5 * (end + tau);
-      double sum = 0;
-      for (std::size_t j = 0; j < gauss_nodes.size(); ++j) {
-        const vec3 q = whole && root < 0 ? vec3(grid->nodes[k][j] * terms.w) : terms.primer(mid + half * gauss_nodes[j]);
-        sum += gauss_weights[j] * std::max(q.norm() - 1.0, 0.0);
+    if (above || below_counts) {
+      // The breaks split the integration only, not the root search: a break next to a
+      // root (a flown switch where s = 1 at tf) would leave a piece of a few ulps.
+      double a = tau;
+      while (next_break < breaks_s.size() && n * breaks_s[next_break] <= a) ++next_break;
+      for (; next_break < breaks_s.size() && n * breaks_s[next_break] < end; ++next_break) {
+        integral += gauss(a, n * breaks_s[next_break], false, k);
+        a = n * breaks_s[next_break];
       }
-      integral += half * sum;
+      integral += gauss(a, end, whole && root < 0 && a == tau, k);
     }
     if (root >= 0) {
-      on = !on;
+      above = !above;
       tau_arc_start = root;
     } else {
       ++k;
     }
     tau = end;
   }
-  return nu.dot(m_d6) - umax * integral / n;  // dt = dtau / n
+  return integral / n;  // dt = dtau / n
+}
+
+double convex_companion::exact_value(const vecx& nu, double umax) const {
+  const double integral = integrate_pieces(
+      nu, {}, false, [](double, double s, bool above, double) { return above ? std::max(s - 1.0, 0.0) : 0.0; });
+  if (std::isnan(integral)) return -INFINITY;  // no bound from a nu whose primer overflows
+  vec6 nu6 = vec6::Zero();
+  nu6.head(m_nx) = nu;
+  return nu6.dot(m_d6) - umax * integral;
+}
+
+double convex_companion::gap_integral(const vecx& nu, double umax, const flown_thrust& flown) const {
+  // Delta-v - D(nu; d_flown) = integral of |u| - nu^T M u + umax max(0, s - 1), with
+  // d_flown = integral of M u dt the change the flown control makes (weak duality,
+  // model.md sec. 6). With u along the primer of costates proportional to nu, nu^T M u
+  // = |u| s, so the integrand is |u| (1 - s) + umax max(0, s - 1): on a burn (|u| =
+  // T/m <= umax) (T/m)(1 - s) where s <= 1 and (umax - T/m)(s - 1) where s > 1, on a
+  // coast umax max(0, s - 1). Each node's value is >= 0, and so is the sum.
+  const std::vector<double>& switches = flown.switch_times_s;
+  // burned_before[k]: thrusting time before switch k.
+  std::vector<double> burned_before(switches.size() + 1, 0.0);
+  bool on = flown.on_at_start;
+  double last = 0;
+  for (std::size_t k = 0; k < switches.size(); ++k) {
+    burned_before[k + 1] = burned_before[k] + (on ? switches[k] - last : 0.0);
+    last = switches[k];
+    on = !on;
+  }
+  const double flow = flown.thrust_N / m_problem.exhaust_velocity_mps;  // [kg/s]
+  return integrate_pieces(nu, switches, true, [&](double t_s, double s, bool above, double piece_mid_s) {
+    // Which flown arc the piece lies in: the pieces are split at every switch.
+    const auto arc = static_cast<std::size_t>(std::upper_bound(switches.begin(), switches.end(), piece_mid_s) -
+                                              switches.begin());
+    const bool burning = flown.on_at_start == (arc % 2 == 0);
+    if (!burning) return above ? umax * std::max(s - 1.0, 0.0) : 0.0;
+    const double arc_start = arc == 0 ? 0.0 : switches[arc - 1];
+    const double mass = m_problem.mass_kg - flow * (burned_before[arc] + (t_s - arc_start));
+    const double accel = flown.thrust_N / mass;
+    return above ? std::max(umax - accel, 0.0) * std::max(s - 1.0, 0.0) : accel * std::max(1.0 - s, 0.0);
+  });
 }
 
 double convex_companion::burn_primer_integral(const vecx& nu_in) const {
@@ -407,7 +463,118 @@ min_thrust_solution convex_companion::minimum_thrust(const vecx* start) const {
   out.thrust_N = thrust;
   out.nu = nu.head(m_nx);
   out.ok = std::isfinite(thrust) && thrust > 0;
+  if (out.ok) {
+    out.bracket_N = reach_bracket(nu, thrust);
+    // The bracket's lower end is the fixed point of T = m0 / h_nu(T) for this nu, settled
+    // to rounding where the passes above stop at 1e-10: the same estimate, sharper.
+    if (std::isfinite(out.bracket_N[0])) out.thrust_N = out.bracket_N[0];
+  }
   return out;
+}
+
+std::array<double, 2> convex_companion::reach_bracket(const vec6& nu_in, double thrust_N) const {
+  // On the reach quadrature's nodes, T is feasible iff T rho(T) >= m0, rho(T) = max{r :
+  // r d in R(T)}, R(T) = {sum_j w_j M_j u_j : |u_j| <= a_j} with a_j = 1/(1 - T t_j/(c m0))
+  // (the always-on mass, in units of T/m0), and rho(T) = min over nu^T d = 1 of
+  // h(nu) = sum_j w_j a_j |M_j^T nu| (gauge duality); T rho(T) increases with T.
+  const quadrature& q = *m_reach;
+  const double m0 = m_problem.mass_kg, c = m_problem.exhaust_velocity_mps;
+  const int nx = m_nx;
+  const auto weight = [&](double t_N, std::size_t j) { return 1.0 / (1.0 - t_N * q.t[j] / (c * m0)); };
+  std::array<double, 2> bracket{NAN, NAN};
+  const double nu_d = nu_in.dot(m_d6);
+  if (!(nu_d > 0) || !(thrust_N * m_problem.duration_s < c * m0)) return bracket;
+  const vec6 nu = nu_in / nu_d;
+  // Lower: any nu bounds rho(T) <= h(nu), so T h_nu(T) < m0 makes T infeasible. T_lo is
+  // the fixed point of T = m0 / h_nu(T), taken where T h_nu(T) <= m0 holds: every
+  // thrust below it is then infeasible.
+  const auto support = [&](double t_N) {
+    double h = 0;
+    for (std::size_t j = 0; j < q.t.size(); ++j) h += q.w[j] * weight(t_N, j) * (q.m[j].transpose() * nu).norm();
+    return h;
+  };
+  double lo = thrust_N;
+  for (int pass = 0; pass < 20; ++pass) {
+    const double next = m0 / support(lo);
+    const bool settled = std::abs(next - lo) <= 4 * std::numeric_limits<double>::epsilon() * lo;
+    lo = next;
+    if (settled) break;
+  }
+  if (lo * support(lo) > m0) lo = m0 / support(lo);  // then below: T h(T) increases with T
+  bracket[0] = lo;
+  // Upper: a control that reaches d. u_j = a_j (z_j + sum_i beta_i y^_ij) / (1 + |beta|_1)
+  // with z_j = x_j / sqrt(|x_j|^2 + delta^2), x_j = M_j^T nu (full thrust along the primer
+  // where it is not small, less where it nearly vanishes: the smoothed minimiser's
+  // gradient, which is parallel to d), y_ij = M_j^T e_i, and beta cancelling what is left
+  // across d: its image is r d with r = gamma / (1 + |beta|_1), a point of R(T) on the ray
+  // of d. `used` returns sum_j w_j |u_j| / a_j, the time-integral of the throttle.
+  const double delta = 1e-10;  // the minimiser's last smoothing (minimize_weighted_reach)
+  const auto reach_ratio = [&](double t_N, double& used) -> double {
+    vec6 g = vec6::Zero();
+    mat6 v = mat6::Zero();
+    for (std::size_t j = 0; j < q.t.size(); ++j) {
+      const double wa = q.w[j] * weight(t_N, j);
+      const vec3 x = q.m[j].transpose() * nu;
+      g += (wa / std::sqrt(x.squaredNorm() + delta * delta)) * (q.m[j] * x);
+      for (int i = 0; i < nx; ++i) {
+        const vec3 y = q.m[j].row(i).transpose();
+        if (y.norm() > 0) v.col(i) += (wa / y.norm()) * (q.m[j] * y);
+      }
+    }
+    const vecx d = m_d6.head(nx);
+    const matx across = matx::Identity(nx, nx) - d * d.transpose() / d.squaredNorm();
+    // beta only where g is off the ray by more than rounding; across V has rank nx - 1 at
+    // most (it maps into d's complement), and the SVD's threshold keeps its rounding-level
+    // singular value (1e-16 of the largest) from amplifying what it solves for. Kept only
+    // if it helps. (A complete orthogonal decomposition left 2.6e-11 of g off the ray on
+    // one of the 200 random problems of the cross-check; the SVD leaves 1e-16 on all.)
+    vecx beta = vecx::Zero(nx);
+    const double g_off = (across * g.head(nx)).norm();
+    if (g_off > 1e-14 * g.head(nx).norm()) {
+      Eigen::JacobiSVD<matx> svd(across * v.topLeftCorner(nx, nx), Eigen::ComputeThinU | Eigen::ComputeThinV);
+      svd.setThreshold(1e-10);
+      const vecx solved = svd.solve(-across * g.head(nx));
+      if (solved.allFinite() && (across * (g.head(nx) + v.topLeftCorner(nx, nx) * solved)).norm() < g_off)
+        beta = solved;
+    }
+    const vecx image = g.head(nx) + v.topLeftCorner(nx, nx) * beta;
+    const double beta_norm = beta.lpNorm<1>();
+    // Off the ray by 1e-12 of its length at most (1e-8 m of a 10-km change): rounding
+    // level; more means neither g nor the correction is on it.
+    if ((across * image).norm() > 1e-12 * image.norm()) return NAN;
+    used = 0;
+    for (std::size_t j = 0; j < q.t.size(); ++j) {
+      const vec3 x = q.m[j].transpose() * nu;
+      vec3 u = x / std::sqrt(x.squaredNorm() + delta * delta);
+      for (int i = 0; i < nx; ++i) {
+        const vec3 y = q.m[j].row(i).transpose();
+        if (y.norm() > 0) u += (beta(i) / y.norm()) * y;
+      }
+      used += q.w[j] * u.norm() / (1 + beta_norm);
+    }
+    return image.dot(d) / d.squaredNorm() / (1 + beta_norm);
+  };
+  // Scaled by s <= 1 to land on d exactly, the control throttles to sigma_j = s |u_j| m/m0
+  // of T. It is heavier than on the always-on profile (m >= m_on) by the propellant it
+  // has not burnt, (T/c) integral (1 - sigma) <= (T/c) (tf - s used) since sigma_j >=
+  // s |u_j| / a_j; so sigma <= s (1 + T (tf - s used) / (c m_on(tf))), and the flight is
+  // possible when that is <= 1 for the s it needs: s <= s_max, the fixed point below.
+  double hi = lo;
+  for (int attempt = 0; attempt < 10; ++attempt) {
+    double used = 0;
+    const double ratio = reach_ratio(hi, used);
+    if (!(ratio > 0)) return bracket;
+    const double s_needed = m0 / (hi * ratio);
+    const double end_mass = m0 - hi * m_problem.duration_s / c;
+    double s_max = 1;
+    for (int k = 0; k < 30; ++k) s_max = 1 / (1 + hi * (m_problem.duration_s - s_max * used) / (c * end_mass));
+    if (s_needed <= s_max) {
+      bracket[1] = hi;
+      return bracket;
+    }
+    hi *= (s_needed / s_max) * (1 + 1e-14);
+  }
+  return bracket;
 }
 
 }  // namespace roeopt

@@ -3,6 +3,8 @@
 //   maximise D(nu) = nu^T d - umax * integral_0^tf max(0, |M(t)^T nu| - 1) dt,
 // its softplus-smoothed version solved by Newton with continuation in the width,
 // the exact (non-smoothed) D as a certified lower bound, and the minimum thrust.
+#include <array>
+#include <cmath>
 #include <memory>
 #include <vector>
 
@@ -24,6 +26,18 @@ struct min_thrust_solution {
   double thrust_N = 0;  // exact reach limit with the always-on mass profile
   double constant_mass_thrust_N = NAN;  // m0 umin of model.md sec. 6 (cold starts only)
   vecx nu;              // minimiser of integral |M^T nu| w(t) dt with nu^T d = 1
+  // [lo, hi] with the minimum thrust of the reach quadrature's problem inside: lo from
+  // nu (weak duality: every thrust below is infeasible), hi from a control built to
+  // reach d with it (every thrust above is feasible). NaN where none was found.
+  std::array<double, 2> bracket_N{NAN, NAN};
+};
+
+// A bang-bang thrust history at constant thrust: on during [0, first switch) if
+// on_at_start, toggled at every switch.
+struct flown_thrust {
+  bool on_at_start = false;
+  std::vector<double> switch_times_s;  // increasing, inside (0, tf)
+  double thrust_N = 0;
 };
 
 class convex_companion {
@@ -40,6 +54,12 @@ class convex_companion {
   // roots of |M^T nu| = 1 and integrated by Gauss-Legendre, so it is a lower bound on
   // the minimum delta-v of every problem whose acceleration bound is <= umax.
   double exact_value(const vecx& nu, double umax_mps2) const;
+  // Delta-v - D(nu; d_flown) for a bang-bang transfer whose thrust is along the primer
+  // of costates proportional to nu (the converged costates: nu = c lambda(tf) / mf),
+  // d_flown being the change that transfer makes: the integral of a pointwise
+  // non-negative function (weak duality pointwise), so >= 0 by construction, and
+  // free of the cancellation of Delta-v - D when both are close. umax >= T/mf.
+  double gap_integral(const vecx& nu, double umax_mps2, const flown_thrust& flown) const;
   // integral over {|M^T nu| > 1} of |M^T nu| dt [s]: with lambda_m' = T|p|/m^2 it
   // gives lambda_m(0) ~ 1 - T/(c m0) * this (model.md sec. 6 scaling).
   double burn_primer_integral(const vecx& nu) const;
@@ -66,7 +86,14 @@ class convex_companion {
   // targets or thrust reuses the same nodes and matrices without allocating.
   std::shared_ptr<const quadrature> make_quadrature(int nodes_per_rev, bool with_gram) const;
   mat63 influence(double t_s) const;  // M(t), restricted and zero-padded
+  // integral over [0, tf] of node_value(t, s = |M(t)^T nu|, s > 1 on the piece, the
+  // piece's mid time) on pieces split at the roots of s = 1 and at `breaks_s` (the
+  // pieces with s < 1 skipped unless below_counts); NaN where the primer of nu overflows.
+  template <class PieceValue>
+  double integrate_pieces(const vecx& nu, const std::vector<double>& breaks_s, bool below_counts,
+                          const PieceValue& node_value) const;
   double minimize_weighted_reach(const std::vector<double>& weights, double delta_start, vec6& nu) const;
+  std::array<double, 2> reach_bracket(const vec6& nu, double thrust_N) const;
 
   transfer_problem m_problem;
   std::shared_ptr<const planner_model> m_model;

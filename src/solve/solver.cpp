@@ -627,6 +627,7 @@ solve_result solve(const transfer_problem& problem, const solver_options& option
     r.lambda0 = zero.lambda0;
     r.lambda_m0 = zero.lambda_m0;
     r.min_thrust_N = 0;
+    r.min_thrust_bracket_N = {0.0, 0.0};
     r.dual_bound_mps = 0;
     r.optimality_gap = 0;
     verify(problem, options, shooting, zero, r);
@@ -639,6 +640,7 @@ solve_result solve(const transfer_problem& problem, const solver_options& option
   if (guess && !guess->reach_direction.isZero(0)) reach_start = guess->reach_direction.head(problem.dimension);
   const auto reach = companion.minimum_thrust(reach_start ? &*reach_start : nullptr);
   r.min_thrust_N = reach.thrust_N;
+  r.min_thrust_bracket_N = reach.bracket_N;
   if (reach.ok) r.reach_direction.head(problem.dimension) = reach.nu;
   if (!reach.ok) {
     r.status = solve_status::failed;
@@ -647,20 +649,28 @@ solve_result solve(const transfer_problem& problem, const solver_options& option
     r.solve_time_s = elapsed();
     return r;
   }
-  if (problem.thrust_N <= reach.thrust_N * (1 + 1e-9) && problem.thrust_N >= reach.thrust_N) {
+  // The decision is the bracket's where it has one: below it proven infeasible, inside
+  // it undecided (at the reach limit), above it proven feasible.
+  const auto [proven_below_N, proven_above_N] = reach.bracket_N;
+  const bool bracketed = std::isfinite(proven_below_N) && std::isfinite(proven_above_N);
+  const double infeasible_below_N = bracketed ? proven_below_N : reach.thrust_N;
+  if (problem.thrust_N >= infeasible_below_N &&
+      problem.thrust_N <= std::max(reach.thrust_N * (1 + 1e-9), bracketed ? proven_above_N : 0.0)) {
     // Exactly at the reach limit only full thrust throughout reaches the target, and the
     // costates are degenerate (lambda_m/c -> 0 against |p|/m): report it, do not shoot.
     std::ostringstream msg;
-    msg.precision(10);
+    msg.precision(12);
     msg << "at the reach limit: thrust " << problem.thrust_N << " N is within 1e-9 of the minimum thrust "
-        << reach.thrust_N << " N; only full thrust throughout reaches the target and the indirect solve is degenerate";
+        << reach.thrust_N << " N";
+    if (bracketed) msg << ", or inside the bracket [" << proven_below_N << ", " << proven_above_N << "] N that holds it";
+    msg << "; only full thrust throughout reaches the target and the indirect solve is degenerate";
     r.status = solve_status::failed;
     r.termination = termination_type::reach_limit;
     r.message = msg.str();
     r.solve_time_s = elapsed();
     return r;
   }
-  if (problem.thrust_N < reach.thrust_N) {
+  if (problem.thrust_N < infeasible_below_N) {
     std::ostringstream msg;
     msg.precision(6);
     msg << "infeasible: thrust " << problem.thrust_N << " N is below the minimum thrust " << reach.thrust_N
@@ -747,7 +757,15 @@ solve_result solve(const transfer_problem& problem, const solver_options& option
   double bound = companion.exact_value(nu, umax_relaxed);
   if (dual.ok) bound = std::max(bound, companion.exact_value(dual.nu, umax_relaxed));
   r.dual_bound_mps = bound;
-  r.optimality_gap = (r.delta_v_mps - bound) / r.delta_v_mps;
+  // The gap of the transfer flown, against the cheapest transfer to where it lands (it
+  // misses the target by up to the Newton tolerance): Delta-v - D(nu; d_flown) as the
+  // integral of a non-negative function, never negative. Against the requested target
+  // instead, Delta-v - dual_bound differs from it by nu^T (terminal error), which near
+  // the free drift (Delta-v ~ 4e-4 m/s, 1e-6 m off) is -1.6e-6 of Delta-v: a negative
+  // "gap" that said nothing about optimality.
+  r.optimality_gap =
+      companion.gap_integral(nu, umax_relaxed, {r.thrust_on_at_start, r.switch_times_s, problem.thrust_N}) /
+      r.delta_v_mps;
 
   verify(problem, options, shooting, costates, r);
   const bool newton_ok = attempt->converged();

@@ -1,6 +1,8 @@
 #pragma once
 // One fuel-optimal solve: feasibility (minimum thrust), convex initial guess,
 // exact indirect shooting with damped Newton, and verification of the answer.
+#include <array>
+#include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
@@ -154,6 +156,10 @@ struct solve_result {
   vec6 lambda0 = vec6::Constant(NAN);
   double lambda_m0 = NAN;
   double min_thrust_N = NAN;      // exact reach limit for this transfer (model.md sec. 6) [N]
+  // [lo, hi] proven to hold the reach limit of the reach quadrature's problem: every
+  // thrust below lo is infeasible (a dual), every thrust above hi feasible (a control
+  // built to reach the target) [N]; NaN where not found.
+  std::array<double, 2> min_thrust_bracket_N{NAN, NAN};
   double dual_bound_mps = NAN;    // certified lower bound on delta-v [m/s]
   double optimality_gap = NAN;    // (delta_v - dual_bound) / delta_v
   int iterations = 0;             // Newton iterations of the exact solve
