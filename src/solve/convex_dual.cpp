@@ -77,7 +77,13 @@ std::shared_ptr<const convex_companion::quadrature> convex_companion::make_quadr
     q.t[j] = h * j;
     q.w[j] = (j == 0 || j == intervals) ? h / 3 : (j % 2 ? 4 * h / 3 : 2 * h / 3);
     q.m[j] = influence(q.t[j]);
-    if (with_gram) q.gram.push_back(q.m[j] * q.m[j].transpose());
+    if (with_gram) {
+      q.gram.push_back(q.m[j] * q.m[j].transpose());
+      vec6 inverse = vec6::Zero();
+      for (int i = 0; i < 6; ++i)
+        if (q.gram.back()(i, i) > 0) inverse(i) = 1 / std::sqrt(q.gram.back()(i, i));
+      q.inverse_row_norms.push_back(inverse);
+    }
   }
   if (cache.size() >= 4) cache.erase(cache.begin());
   cache.push_back({m_problem.model, chief.mean_motion_rad_s, chief.theta0_rad, chief.eccentricity,
@@ -196,7 +202,7 @@ dual_solution convex_companion::maximize(double umax, double eps_start, double e
 }
 
 template <class PieceValue>
-double convex_companion::integrate_pieces(const vecx& nu_in, const std::vector<double>& breaks_s, bool below_counts,
+Eigen::Vector2d convex_companion::integrate_pieces(const vecx& nu_in, const std::vector<double>& breaks_s, bool below_counts,
                                           const PieceValue& node_value) const {
   // The pieces of [0, tf] between the roots of s = |M^T nu| = 1, the shooting's panel
   // bounds and `breaks_s`, each integrated by 8-point Gauss-Legendre. s = |B(t)^T
@@ -215,24 +221,25 @@ double convex_companion::integrate_pieces(const vecx& nu_in, const std::vector<d
   const double tau_f = n * m_problem.duration_s;
   const auto grid = make_panel_grid(*m_model, m_problem, tau_f, constants::two_pi / 32);
   std::size_t next_break = 0;  // the first break after tau
-  double tau = 0, tau_arc_start = -1, integral = 0;
+  double tau = 0, tau_arc_start = -1;
+  Eigen::Vector2d integral = Eigen::Vector2d::Zero();
   bool above = terms.primer(0.0).norm() > 1;
   // Gauss-Legendre on [a, b]; `cached` when [a, b] is panel k whole (its nodes' G tabulated).
   const auto gauss = [&](double a, double b, bool cached, std::size_t k) {
     const double half = 0.5 * (b - a), mid = 0.5 * (b + a);
-    double sum = 0;
+    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
     for (std::size_t j = 0; j < gauss_nodes.size(); ++j) {
       const double tau_j = mid + half * gauss_nodes[j];
       const vec3 q = cached ? vec3(grid->nodes[k][j] * terms.w) : terms.primer(tau_j);
       sum += gauss_weights[j] * node_value(tau_j / n, q.norm(), above, mid / n);
     }
-    return half * sum;
+    return Eigen::Vector2d(half * sum);
   };
   for (std::size_t k = 0; tau < tau_f;) {
     const double t1 = grid->bounds[k + 1];
     const bool whole = tau == grid->bounds[k];
     const double root = locate_switch(terms, tau, t1, tau_arc_start, above, excess_at, whole ? &grid->checks[k] : nullptr);
-    if (std::isnan(root)) return NAN;  // a nu whose primer overflows
+    if (std::isnan(root)) return Eigen::Vector2d::Constant(NAN);  // a nu whose primer overflows
     const double end = root >= 0 ? root : t1;
     if (above || below_counts) {
       // The breaks split the integration only, not the root search: a break next to a
@@ -257,21 +264,23 @@ double convex_companion::integrate_pieces(const vecx& nu_in, const std::vector<d
 }
 
 double convex_companion::exact_value(const vecx& nu, double umax) const {
-  const double integral = integrate_pieces(
-      nu, {}, false, [](double, double s, bool above, double) { return above ? std::max(s - 1.0, 0.0) : 0.0; });
+  const double integral = integrate_pieces(nu, {}, false, [](double, double s, bool above, double) {
+                            return Eigen::Vector2d(above ? std::max(s - 1.0, 0.0) : 0.0, 0.0);
+                          })(0);
   if (std::isnan(integral)) return -INFINITY;  // no bound from a nu whose primer overflows
   vec6 nu6 = vec6::Zero();
   nu6.head(m_nx) = nu;
   return nu6.dot(m_d6) - umax * integral;
 }
 
-double convex_companion::gap_integral(const vecx& nu, double umax, const flown_thrust& flown) const {
+flown_certificate convex_companion::certify_flown(const vecx& nu, double umax, const flown_thrust& flown) const {
   // Delta-v - D(nu; d_flown) = integral of |u| - nu^T M u + umax max(0, s - 1), with
   // d_flown = integral of M u dt the change the flown control makes (weak duality,
   // model.md sec. 6). With u along the primer of costates proportional to nu, nu^T M u
   // = |u| s, so the integrand is |u| (1 - s) + umax max(0, s - 1): on a burn (|u| =
   // T/m <= umax) (T/m)(1 - s) where s <= 1 and (umax - T/m)(s - 1) where s > 1, on a
-  // coast umax max(0, s - 1). Each node's value is >= 0, and so is the sum.
+  // coast umax max(0, s - 1). Each node's value is >= 0, and so is the sum. The same
+  // pass integrates max(0, s - 1) for D(nu) against the requested target.
   const std::vector<double>& switches = flown.switch_times_s;
   // burned_before[k]: thrusting time before switch k.
   std::vector<double> burned_before(switches.size() + 1, 0.0);
@@ -283,17 +292,26 @@ double convex_companion::gap_integral(const vecx& nu, double umax, const flown_t
     on = !on;
   }
   const double flow = flown.thrust_N / m_problem.exhaust_velocity_mps;  // [kg/s]
-  return integrate_pieces(nu, switches, true, [&](double t_s, double s, bool above, double piece_mid_s) {
-    // Which flown arc the piece lies in: the pieces are split at every switch.
-    const auto arc = static_cast<std::size_t>(std::upper_bound(switches.begin(), switches.end(), piece_mid_s) -
-                                              switches.begin());
-    const bool burning = flown.on_at_start == (arc % 2 == 0);
-    if (!burning) return above ? umax * std::max(s - 1.0, 0.0) : 0.0;
-    const double arc_start = arc == 0 ? 0.0 : switches[arc - 1];
-    const double mass = m_problem.mass_kg - flow * (burned_before[arc] + (t_s - arc_start));
-    const double accel = flown.thrust_N / mass;
-    return above ? std::max(umax - accel, 0.0) * std::max(s - 1.0, 0.0) : accel * std::max(1.0 - s, 0.0);
-  });
+  const Eigen::Vector2d integrals =
+      integrate_pieces(nu, switches, true, [&](double t_s, double s, bool above, double piece_mid_s) {
+        const double excess = above ? std::max(s - 1.0, 0.0) : 0.0;
+        // Which flown arc the piece lies in: the pieces are split at every switch.
+        const auto arc = static_cast<std::size_t>(std::upper_bound(switches.begin(), switches.end(), piece_mid_s) -
+                                                  switches.begin());
+        const bool burning = flown.on_at_start == (arc % 2 == 0);
+        if (!burning) return Eigen::Vector2d(umax * excess, excess);
+        const double arc_start = arc == 0 ? 0.0 : switches[arc - 1];
+        const double mass = m_problem.mass_kg - flow * (burned_before[arc] + (t_s - arc_start));
+        const double accel = flown.thrust_N / mass;
+        const double gap = above ? std::max(umax - accel, 0.0) * excess : accel * std::max(1.0 - s, 0.0);
+        return Eigen::Vector2d(gap, excess);
+      });
+  flown_certificate out;
+  out.gap_mps = integrals(0);
+  vec6 nu6 = vec6::Zero();
+  nu6.head(m_nx) = nu;
+  out.dual_value_mps = std::isnan(integrals(1)) ? -INFINITY : nu6.dot(m_d6) - umax * integrals(1);
+  return out;
 }
 
 double convex_companion::burn_primer_integral(const vecx& nu_in) const {
@@ -512,14 +530,12 @@ std::array<double, 2> convex_companion::reach_bracket(const vec6& nu_in, double 
   const auto reach_ratio = [&](double t_N, double& used) -> double {
     vec6 g = vec6::Zero();
     mat6 v = mat6::Zero();
+    // M_j y_ij = (M_j M_j^T) e_i and |y_ij|^2 = (M_j M_j^T)_ii: from the stored Gramians.
     for (std::size_t j = 0; j < q.t.size(); ++j) {
       const double wa = q.w[j] * weight(t_N, j);
       const vec3 x = q.m[j].transpose() * nu;
       g += (wa / std::sqrt(x.squaredNorm() + delta * delta)) * (q.m[j] * x);
-      for (int i = 0; i < nx; ++i) {
-        const vec3 y = q.m[j].row(i).transpose();
-        if (y.norm() > 0) v.col(i) += (wa / y.norm()) * (q.m[j] * y);
-      }
+      for (int i = 0; i < nx; ++i) v.col(i) += (wa * q.inverse_row_norms[j](i)) * q.gram[j].col(i);
     }
     const vecx d = m_d6.head(nx);
     const matx across = matx::Identity(nx, nx) - d * d.transpose() / d.squaredNorm();
@@ -544,12 +560,11 @@ std::array<double, 2> convex_companion::reach_bracket(const vec6& nu_in, double 
     if ((across * image).norm() > 1e-12 * image.norm()) return NAN;
     used = 0;
     for (std::size_t j = 0; j < q.t.size(); ++j) {
+      // u_j = z_j + M_j^T (sum_i beta_i e_i / |y_ij|): one product.
+      vec6 scaled = vec6::Zero();
+      scaled.head(nx) = beta.cwiseProduct(q.inverse_row_norms[j].head(nx));
       const vec3 x = q.m[j].transpose() * nu;
-      vec3 u = x / std::sqrt(x.squaredNorm() + delta * delta);
-      for (int i = 0; i < nx; ++i) {
-        const vec3 y = q.m[j].row(i).transpose();
-        if (y.norm() > 0) u += (beta(i) / y.norm()) * y;
-      }
+      const vec3 u = x / std::sqrt(x.squaredNorm() + delta * delta) + q.m[j].transpose() * scaled;
       used += q.w[j] * u.norm() / (1 + beta_norm);
     }
     return image.dot(d) / d.squaredNorm() / (1 + beta_norm);

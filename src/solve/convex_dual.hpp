@@ -40,6 +40,11 @@ struct flown_thrust {
   double thrust_N = 0;
 };
 
+struct flown_certificate {
+  double gap_mps = NAN;         // Delta-v - D(nu; d_flown) [m/s], >= 0
+  double dual_value_mps = NAN;  // D(nu) against the requested target [m/s]
+};
+
 class convex_companion {
  public:
   // nodes_per_rev: composite Simpson nodes per chief revolution.
@@ -54,12 +59,13 @@ class convex_companion {
   // roots of |M^T nu| = 1 and integrated by Gauss-Legendre, so it is a lower bound on
   // the minimum delta-v of every problem whose acceleration bound is <= umax.
   double exact_value(const vecx& nu, double umax_mps2) const;
-  // Delta-v - D(nu; d_flown) for a bang-bang transfer whose thrust is along the primer
-  // of costates proportional to nu (the converged costates: nu = c lambda(tf) / mf),
-  // d_flown being the change that transfer makes: the integral of a pointwise
-  // non-negative function (weak duality pointwise), so >= 0 by construction, and
-  // free of the cancellation of Delta-v - D when both are close. umax >= T/mf.
-  double gap_integral(const vecx& nu, double umax_mps2, const flown_thrust& flown) const;
+  // For a bang-bang transfer whose thrust is along the primer of costates proportional
+  // to nu (the converged costates: nu = c lambda(tf) / mf), umax >= T/mf: its gap
+  // Delta-v - D(nu; d_flown), d_flown the change that transfer makes, as the integral
+  // of a pointwise non-negative function (weak duality pointwise): >= 0 by
+  // construction, and free of the cancellation of Delta-v - D when both are close;
+  // and, from the same pass, exact_value(nu, umax).
+  flown_certificate certify_flown(const vecx& nu, double umax_mps2, const flown_thrust& flown) const;
   // integral over {|M^T nu| > 1} of |M^T nu| dt [s]: with lambda_m' = T|p|/m^2 it
   // gives lambda_m(0) ~ 1 - T/(c m0) * this (model.md sec. 6 scaling).
   double burn_primer_integral(const vecx& nu) const;
@@ -81,6 +87,9 @@ class convex_companion {
     // M(t_j) M(t_j)^T, for the reach quadrature only: the Hessian of |M^T nu| is
     // (M M^T - M x x^T M^T / |x|^2) / |x|, and with M M^T stored a node costs a third.
     std::vector<mat6> gram;
+    // 1 / |M(t_j)^T e_i| = 1 / sqrt((M M^T)_ii), 0 where it vanishes (the reach bracket's
+    // coordinate controls; stored with the Gramians, since square roots are its cost).
+    std::vector<vec6> inverse_row_norms;
   };
   // Built once per thread for a given chief, duration and dimension: a sweep over
   // targets or thrust reuses the same nodes and matrices without allocating.
@@ -89,8 +98,9 @@ class convex_companion {
   // integral over [0, tf] of node_value(t, s = |M(t)^T nu|, s > 1 on the piece, the
   // piece's mid time) on pieces split at the roots of s = 1 and at `breaks_s` (the
   // pieces with s < 1 skipped unless below_counts); NaN where the primer of nu overflows.
+  // node_value returns two integrands at once (integrated alike).
   template <class PieceValue>
-  double integrate_pieces(const vecx& nu, const std::vector<double>& breaks_s, bool below_counts,
+  Eigen::Vector2d integrate_pieces(const vecx& nu, const std::vector<double>& breaks_s, bool below_counts,
                           const PieceValue& node_value) const;
   double minimize_weighted_reach(const std::vector<double>& weights, double delta_start, vec6& nu) const;
   std::array<double, 2> reach_bracket(const vec6& nu, double thrust_N) const;

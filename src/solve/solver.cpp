@@ -754,18 +754,18 @@ solve_result solve(const transfer_problem& problem, const solver_options& option
   vecx nu = (problem.exhaust_velocity_mps / r.final_mass_kg) *
             (shooting.model().transition(problem.duration_s, 0.0).transpose().inverse() * costates.lambda0)
                 .head(problem.dimension);
-  double bound = companion.exact_value(nu, umax_relaxed);
-  if (dual.ok) bound = std::max(bound, companion.exact_value(dual.nu, umax_relaxed));
-  r.dual_bound_mps = bound;
   // The gap of the transfer flown, against the cheapest transfer to where it lands (it
   // misses the target by up to the Newton tolerance): Delta-v - D(nu; d_flown) as the
   // integral of a non-negative function, never negative. Against the requested target
   // instead, Delta-v - dual_bound differs from it by nu^T (terminal error), which near
   // the free drift (Delta-v ~ 4e-4 m/s, 1e-6 m off) is -1.6e-6 of Delta-v: a negative
   // "gap" that said nothing about optimality.
-  r.optimality_gap =
-      companion.gap_integral(nu, umax_relaxed, {r.thrust_on_at_start, r.switch_times_s, problem.thrust_N}) /
-      r.delta_v_mps;
+  const flown_certificate certificate =
+      companion.certify_flown(nu, umax_relaxed, {r.thrust_on_at_start, r.switch_times_s, problem.thrust_N});
+  double bound = certificate.dual_value_mps;
+  if (dual.ok) bound = std::max(bound, companion.exact_value(dual.nu, umax_relaxed));
+  r.dual_bound_mps = bound;
+  r.optimality_gap = certificate.gap_mps / r.delta_v_mps;
 
   verify(problem, options, shooting, costates, r);
   const bool newton_ok = attempt->converged();
