@@ -17,14 +17,17 @@ find_package(OpenMP REQUIRED)
 find_package(CLI11 CONFIG QUIET)
 find_package(Catch2 2 REQUIRED)
 
-# The commit is recorded in every result file (HDF5 root attribute git_commit).
-execute_process(COMMAND git rev-parse --short=12 HEAD
-  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE ROEOPT_GIT_COMMIT
-  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT ROEOPT_GIT_COMMIT)
-  set(ROEOPT_GIT_COMMIT "unknown")
-endif()
-configure_file(src/core/version.hpp.in ${CMAKE_BINARY_DIR}/generated/roeopt_version.hpp @ONLY)
+# The commit is recorded in every result file (HDF5 root attribute git_commit). The
+# header is written at configure time and again at every build (scripts/version-header.cmake,
+# which rewrites it only when the commit changed): a configure-time value alone went
+# stale after `git pull` and a rebuild.
+set(ROEOPT_VERSION_ARGS -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DINPUT=${CMAKE_SOURCE_DIR}/src/core/version.hpp.in
+  -DOUTPUT=${CMAKE_BINARY_DIR}/generated/roeopt_version.hpp -DPROJECT_VERSION=${PROJECT_VERSION})
+execute_process(COMMAND ${CMAKE_COMMAND} ${ROEOPT_VERSION_ARGS} -P ${CMAKE_SOURCE_DIR}/scripts/version-header.cmake)
+add_custom_target(roeopt_version_header
+  COMMAND ${CMAKE_COMMAND} ${ROEOPT_VERSION_ARGS} -P ${CMAKE_SOURCE_DIR}/scripts/version-header.cmake
+  BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/roeopt_version.hpp
+  COMMENT "roeopt_version.hpp: the current git commit")
 
 # -Warray-bounds and -Wmaybe-uninitialized give false positives inside Eigen with GCC 12.
 set(ROEOPT_WARNINGS -Wall -Wextra -Wshadow -Wconversion -Wno-sign-conversion -Wno-array-bounds -Wno-maybe-uninitialized)
@@ -60,6 +63,7 @@ file(GLOB ROEOPT_SWEEP_SOURCES CONFIGURE_DEPENDS src/sweep/*.cpp)
 file(GLOB ROEOPT_IO_SOURCES CONFIGURE_DEPENDS src/io/*.cpp)
 
 add_library(roeopt_lib STATIC ${ROEOPT_NUMERIC_SOURCES} ${ROEOPT_SWEEP_SOURCES} ${ROEOPT_IO_SOURCES})
+add_dependencies(roeopt_lib roeopt_version_header)
 target_include_directories(roeopt_lib PUBLIC src ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(roeopt_lib PUBLIC Eigen3::Eigen Boost::headers)
 target_link_libraries(roeopt_lib PRIVATE yaml-cpp ${HDF5_HL_LIBRARIES} ${HDF5_C_LIBRARIES})
@@ -74,6 +78,7 @@ target_link_libraries(roeopt_lib PUBLIC OpenMP::OpenMP_CXX)
 
 file(GLOB ROEOPT_APP_SOURCES CONFIGURE_DEPENDS src/app/*.cpp)
 add_executable(roeopt ${ROEOPT_APP_SOURCES})
+add_dependencies(roeopt roeopt_version_header)
 target_link_libraries(roeopt PRIVATE roeopt_lib)
 target_compile_options(roeopt PRIVATE ${ROEOPT_WARNINGS})
 
@@ -124,6 +129,7 @@ if(ROEOPT_FUZZ OR ROEOPT_SANITIZE STREQUAL "thread")
   file(GLOB ROEOPT_LIGHT_SOURCES CONFIGURE_DEPENDS src/io/*.cpp src/sweep/*.cpp src/dynamics/*.cpp
     src/solve/solver_options.cpp src/ocp/problem.cpp)
   add_library(roeopt_light_lib STATIC ${ROEOPT_LIGHT_SOURCES})
+  add_dependencies(roeopt_light_lib roeopt_version_header)
   target_include_directories(roeopt_light_lib PUBLIC src ${CMAKE_BINARY_DIR}/generated)
   target_include_directories(roeopt_light_lib PRIVATE ${HDF5_C_INCLUDE_DIRS})
   target_link_libraries(roeopt_light_lib PUBLIC Eigen3::Eigen Boost::headers OpenMP::OpenMP_CXX)
@@ -194,6 +200,7 @@ set(ROEOPT_PYTHON_DIR ${CMAKE_BINARY_DIR}/python)
 if(ROEOPT_PYTHON AND Python3_Development_FOUND AND pybind11_FOUND)
   # cmd_sweep.cpp: roeopt.sweep runs the CLI's own sweep command (app/commands.hpp).
   pybind11_add_module(roeopt_python MODULE src/python/module.cpp src/app/cmd_sweep.cpp)
+  add_dependencies(roeopt_python roeopt_version_header)
   set_target_properties(roeopt_python PROPERTIES OUTPUT_NAME _core
     LIBRARY_OUTPUT_DIRECTORY ${ROEOPT_PYTHON_DIR}/roeopt)
   target_link_libraries(roeopt_python PRIVATE roeopt_lib)

@@ -1730,3 +1730,42 @@ TEST_CASE("sweep CLI: every feasible point of every shipped sweep converges", "[
     CHECK(infeasible > 0);  // each shipped sweep reaches beyond the reach limit
   }
 }
+
+TEST_CASE("sweep table: files that crash or hang HDF5 itself are refused, naming the file", "[unit]") {
+  // tests/fuzz/hdf5-bugs: inputs on which Debian 12's HDF5 1.10.8 dies (SIGBUS, SIGSEGV)
+  // or never returns, inside the library. read_table reads in a child process: each is
+  // a sweep_file_error of kind corrupt (exit 74), and this process lives on. The time
+  // limit is the test hook's 2 s (the default is 60 s and up) for the hang.
+  ::setenv("ROEOPT_TABLE_READ_LIMIT_S", "2", 1);
+  const fs::path bugs = fs::path(ROEOPT_SOURCE_DIR) / "tests/fuzz/hdf5-bugs";
+  for (const char* name : {"bus-in-H5T__bit_copy-schema3-table.h5", "memcpy-overlap-in-H5HG_read-schema3-table.h5",
+                           "hang-in-H5HG_read-smoke-table-heap-zeroed.h5"}) {
+    const std::string path = (bugs / name).string();
+    INFO(path);
+    const auto started = std::chrono::steady_clock::now();
+    try {
+      (void)read_table(path);
+      FAIL("read");
+    } catch (const sweep_file_error& e) {
+      CHECK(e.kind() == sweep_error_kind::corrupt);
+      CHECK_THAT(e.what(), Catch::Contains(path) && Catch::Contains("refusing it"));
+    }
+    // The hang is cut at the limit; the crashes end at once (20 s: a sanitized child).
+    CHECK(std::chrono::steady_clock::now() - started < std::chrono::seconds(20));
+  }
+  ::unsetenv("ROEOPT_TABLE_READ_LIMIT_S");
+  // A good table still reads, whole, through the child and its copy.
+  const auto dir = scratch("isolated");
+  fs::create_directories(dir);
+  sweep_table table;
+  table.header.sweep_hash = "abc";
+  table.header.total_points = 3;
+  table.header.shape = {3};
+  table.header.axes = {{"delta_a_m", 0, {0, 1, 2}, "m"}};
+  for (std::int64_t id = 0; id < 3; ++id) table.rows.push_back(make_row(id, fake_solve(id, std::nullopt), -1, 0.1));
+  const auto good = (dir / "good.h5").string();
+  write_table(good, table);
+  const auto back = read_table(good);
+  require_identical_rows(back.rows, read_table_in_process(good).rows);
+  CHECK(back.header.sweep_hash == "abc");
+}

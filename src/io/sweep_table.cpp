@@ -483,7 +483,7 @@ void write_table(const std::string& path, const table_header& header, const jour
                    });
 }
 
-sweep_table read_table(const std::string& path) {
+sweep_table read_table_in_process(const std::string& path) {
   if (!std::filesystem::exists(path)) throw sweep_file_error(path + ": no such file");
   sweep_table table;
   try {

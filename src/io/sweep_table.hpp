@@ -129,8 +129,17 @@ void write_table(const std::string& path, const sweep_table& table);
 // The same file from the latest row of each point in `journal`, streamed in blocks of
 // rows read back from the journal: memory does not grow with the table.
 void write_table(const std::string& path, const table_header& header, const journal_reader& journal);
-// Throws sweep_file_error for a missing, truncated, non-HDF5 or foreign file.
+// Throws sweep_file_error for a missing, truncated, non-HDF5 or foreign file. Reads in
+// a child process (src/io/table_reader_process.cpp): HDF5 1.10 crashes or hangs on some
+// corrupt files inside the library, and then the child dies, not this process; a child
+// killed by a signal, or still reading after table_read_time_limit_s, is kind corrupt.
 sweep_table read_table(const std::string& path);
+// The same read in this process: for the child above, and for the fuzzer (which is
+// meant to find what the reader does with hostile files).
+sweep_table read_table_in_process(const std::string& path);
+// 60 s plus 1 s per 4 MB of file; the environment variable ROEOPT_TABLE_READ_LIMIT_S
+// overrides it (a test hook: the hang of tests/fuzz/hdf5-bugs in a second).
+double table_read_time_limit_s(std::uintmax_t file_bytes);
 
 // Joins shard tables of one sweep. Throws sweep_file_error unless they are of the same
 // sweep (hash and grid) and every point appears exactly once.

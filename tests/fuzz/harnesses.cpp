@@ -198,7 +198,7 @@ int table(const std::uint8_t* data, std::size_t size) {
   static const std::string path = scratch_directory() + "/fuzz-table.h5";
   write_file(path, reinterpret_cast<const char*>(data), size);
   try {
-    (void)read_table(path);
+    (void)read_table_in_process(path);
     (void)merge_tables({path});
   } catch (const sweep_file_error&) {
   } catch (const std::exception& e) {

@@ -1,0 +1,175 @@
+// read_table: a table from disk is untrusted (inspect, merge and --resume read files a
+// user hands them, or that a crash or a full disk damaged). Debian 12's HDF5 1.10.8
+// crashes (SIGSEGV, SIGBUS) or never returns on some corrupt files, inside the
+// library (tests/fuzz/hdf5-bugs), which no check before the read can rule out. So the
+// file is read in a child process, which writes what it read to a fresh table of its
+// own; the parent then reads that one, which this roeopt has just written. A child
+// that dies, hangs past its time limit or refuses the file is a sweep_file_error of
+// kind `corrupt` (or the child's own kind), naming the file: exit 74, never a crash.
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdlib>
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <string>
+#include <system_error>
+
+#include "io/sweep_table.hpp"
+
+namespace roeopt {
+namespace {
+
+// The child's report through its pipe: the error kind's name, a newline, the message.
+void write_all(int fd, const std::string& text) {
+  std::size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return;
+    done += static_cast<std::size_t>(n);
+  }
+}
+
+[[noreturn]] void child_reads(const std::string& path, const std::string& copy_path, int report_fd) {
+  int code = 0;
+  try {
+    write_table(copy_path, read_table_in_process(path));
+  } catch (const sweep_file_error& e) {
+    write_all(report_fd, std::string(to_string(e.kind())) + "\n" + e.what());
+    code = 1;
+  } catch (const std::exception& e) {
+    write_all(report_fd, std::string("corrupt\n") + path + ": " + e.what());
+    code = 1;
+  } catch (...) {
+    code = 2;
+  }
+  ::close(report_fd);
+  ::_exit(code);  // no atexit handlers, no stdio flush of the parent's buffers
+}
+
+// A temporary file name of our own (mkstemp), removed by the destructor.
+struct temporary_file {
+  std::string path;
+  temporary_file() {
+    std::string pattern = (std::filesystem::temp_directory_path() / "roeopt-table-XXXXXX").string();
+    const int fd = ::mkstemp(pattern.data());
+    if (fd < 0) throw sweep_file_error("cannot create a temporary file in " + pattern + ": " + std::strerror(errno));
+    ::close(fd);
+    path = pattern;
+  }
+  ~temporary_file() {
+    std::error_code ignored;
+    std::filesystem::remove(path, ignored);
+  }
+  temporary_file(const temporary_file&) = delete;
+  temporary_file& operator=(const temporary_file&) = delete;
+};
+
+std::string signal_name(int signal_number) {
+  const char* name = ::strsignal(signal_number);
+  return "signal " + std::to_string(signal_number) + (name ? std::string(" (") + name + ")" : std::string());
+}
+
+}  // namespace
+
+double table_read_time_limit_s(std::uintmax_t file_bytes) {
+  if (const char* hook = std::getenv("ROEOPT_TABLE_READ_LIMIT_S")) {
+    char* end = nullptr;
+    const double value = std::strtod(hook, &end);
+    if (end != hook && value > 0 && value < 1e6) return value;
+  }
+  // A table of 10^6 rows (~200 MB) reads in seconds; 60 s plus 1 s per 4 MB leaves an
+  // order of magnitude to a slow disk, and bounds a hang.
+  return 60.0 + static_cast<double>(file_bytes) / (4.0 * 1024 * 1024);
+}
+
+sweep_table read_table(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw sweep_file_error(path + ": no such file");
+  const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
+  const double limit_s = table_read_time_limit_s(ec ? 0 : bytes);
+  const temporary_file copy;
+  int report[2];
+  if (::pipe(report) != 0) throw sweep_file_error(std::string("cannot create a pipe: ") + std::strerror(errno));
+  const pid_t child = ::fork();
+  if (child < 0) {
+    ::close(report[0]);
+    ::close(report[1]);
+    throw sweep_file_error(std::string("cannot start the process that reads ") + path + ": " + std::strerror(errno));
+  }
+  if (child == 0) {
+    ::close(report[0]);
+    child_reads(path, copy.path, report[1]);
+  }
+  ::close(report[1]);
+  // Read the report while waiting (a long message must not block the child on a full
+  // pipe), until the child closes its end or the time limit passes.
+  std::string text;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(limit_s);
+  bool timed_out = false;
+  for (;;) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    if (left.count() <= 0) {
+      timed_out = true;
+      break;
+    }
+    pollfd waiting{report[0], POLLIN, 0};
+    const int ready = ::poll(&waiting, 1, static_cast<int>(std::min<long long>(left.count(), 1000)));
+    if (ready < 0 && errno == EINTR) continue;
+    if (ready <= 0) continue;
+    char buffer[4096];
+    const ssize_t n = ::read(report[0], buffer, sizeof buffer);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;  // the child closed its end: it is done
+    if (text.size() < max_message_bytes) text.append(buffer, static_cast<std::size_t>(n));
+  }
+  ::close(report[0]);
+  if (timed_out) ::kill(child, SIGKILL);
+  int status = 0;
+  while (::waitpid(child, &status, 0) < 0 && errno == EINTR) {
+  }
+  // write_table's own temporary (path.tmp-<pid>), left if the child died writing it.
+  std::error_code ignored;
+  std::filesystem::remove(copy.path + ".tmp-" + std::to_string(static_cast<long long>(child)), ignored);
+  if (timed_out) {
+    throw sweep_file_error(sweep_error_kind::corrupt,
+                           path + ": reading it did not finish in " + std::to_string(static_cast<long>(limit_s)) +
+                               " s (the HDF5 library hangs on some corrupt files); refusing it");
+  }
+  if (WIFSIGNALED(status)) {
+    throw sweep_file_error(sweep_error_kind::corrupt, path + ": the HDF5 library crashed reading it, " +
+                                                          signal_name(WTERMSIG(status)) +
+                                                          ": the file is corrupt; refusing it");
+  }
+  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  if (code == 1 && !text.empty()) {
+    const auto newline = text.find('\n');
+    sweep_error_kind kind = sweep_error_kind::corrupt;
+    if (newline != std::string::npos) {
+      try {
+        kind = to_sweep_error_kind(text.substr(0, newline));
+      } catch (const std::invalid_argument&) {
+      }
+    }
+    throw sweep_file_error(kind, newline == std::string::npos ? text : text.substr(newline + 1));
+  }
+  // Exit 1 with no report: a sanitizer's report in a sanitized build (it exits 1).
+  if (code != 0)
+    throw sweep_file_error(sweep_error_kind::corrupt,
+                           path + ": could not be read (the reading process failed, exit " + std::to_string(code) +
+                               "): the file is corrupt; refusing it");
+  // The copy was written by this roeopt from what the child read: safe to read here.
+  try {
+    return read_table_in_process(copy.path);
+  } catch (const sweep_file_error& e) {
+    throw sweep_file_error(e.kind(), path + ": its copy could not be read back: " + e.what());
+  }
+}
+
+}  // namespace roeopt
