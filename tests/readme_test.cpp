@@ -4,6 +4,10 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
+
+#include "io/text_util.hpp"
+#include "solve/solver.hpp"
 
 namespace {
 std::string slurp(const std::string& path) {
@@ -30,4 +34,24 @@ TEST_CASE(".ci/run runs the README's test command", "[unit][readme]") {
   const std::string readme = slurp(root + "/README.md");
   INFO("command: " << command);
   CHECK(readme.find(command) != std::string::npos);
+}
+
+// The README's `solver:` table is solver_option_table() rendered: name, default (the
+// struct's initialiser, as the resolved YAML prints it) and the one-line doc, row for
+// row. Edit the table in src/solve/solver_options.cpp, then paste what this prints.
+TEST_CASE("the README's solver option table is the option table", "[unit][readme]") {
+  std::string expected = "| key | default | meaning |\n|---|---|---|\n";
+  for (const auto& option : roeopt::solver_option_table()) {
+    const std::string value = option.type == roeopt::solver_option_spec::value_type::word
+                                  ? std::string("`") + roeopt::to_string(roeopt::solver_options{}.jacobian) + "`"
+                                  : roeopt::format_round_trip(option.default_value());
+    expected += std::string("| `") + option.name + "` | " + value + " | " + option.doc + " |\n";
+  }
+  const std::string readme = slurp(std::string(ROEOPT_SOURCE_DIR) + "/README.md");
+  const auto start = readme.find("| key | default | meaning |\n");
+  REQUIRE(start != std::string::npos);
+  const auto end = readme.find("\n\n", start);
+  const std::string table = readme.substr(start, end == std::string::npos ? std::string::npos : end - start + 1);
+  INFO("expected in README.md:\n" << expected);
+  CHECK(table == expected);
 }

@@ -31,16 +31,9 @@ std::string format_what(const std::string& file, int line, const std::string& ke
 // The file name used for values that came from `--set` overrides.
 const char* const override_source = "--set";
 
-// Shortest decimal form that reads back as the same double (at most %.17g), so the
-// resolved config re-parses to an identical case_config.
-std::string format_number(double value) {
-  char buffer[40];
-  for (int digits = 15; digits <= 17; ++digits) {
-    std::snprintf(buffer, sizeof buffer, "%.*g", digits, value);
-    if (std::strtod(buffer, nullptr) == value) break;
-  }
-  return buffer;
-}
+// The resolved config re-parses to an identical case_config: numbers in the shortest
+// form that reads back as the same double.
+std::string format_number(double value) { return format_round_trip(value); }
 
 // ---------------------------------------------------------------- schema
 
@@ -58,8 +51,19 @@ struct section_spec {
   bool scalar = false;  // a top-level scalar (`model: j2`), not a map of keys
 };
 
-// Every key a config may hold (issue 2 contract). solver: mirrors solver_options field
-// by field, with the same names.
+// solver: one key per row of solver_option_table(), with its name and kind.
+std::vector<key_spec> solver_keys() {
+  std::vector<key_spec> keys;
+  for (const auto& option : solver_option_table()) {
+    using type = solver_option_spec::value_type;
+    keys.push_back({option.name, option.type == type::number    ? value_kind::number
+                                 : option.type == type::integer ? value_kind::integer
+                                                                : value_kind::word});
+  }
+  return keys;
+}
+
+// Every key a config may hold (issue 2 contract).
 const std::vector<section_spec>& schema() {
   static const std::vector<section_spec> sections = {
       {"chief",
@@ -83,26 +87,7 @@ const std::vector<section_spec>& schema() {
         {"duration_s", value_kind::number},
         {"roe_initial_m", value_kind::number_list},
         {"roe_final_m", value_kind::number_list}}},
-      {"solver",
-       false,
-       {{"step_fraction_k1", value_kind::number},
-        {"error_growth_k2", value_kind::number},
-        {"max_bisections", value_kind::integer},
-        {"max_iterations", value_kind::integer},
-        {"jacobian", value_kind::word},
-        {"position_tolerance_m", value_kind::number},
-        {"mass_costate_tolerance", value_kind::number},
-        {"integration_rel_tol", value_kind::number},
-        {"integration_abs_tol", value_kind::number},
-        {"max_step_fraction", value_kind::number},
-        {"dual_quadrature_nodes_per_rev", value_kind::integer},
-        {"dual_smoothing_start", value_kind::number},
-        {"dual_smoothing_end", value_kind::number},
-        {"accept_terminal_error_m", value_kind::number},
-        {"accept_mass_costate_error", value_kind::number},
-        {"accept_primer_angle_rad", value_kind::number},
-        {"accept_optimality_gap", value_kind::number},
-        {"verification_grid_per_rev", value_kind::integer}}},
+      {"solver", false, solver_keys()},
       {"output", false, {{"trajectory_samples", value_kind::integer}}},
       {"model", false, {}, true},
       {"truth",
@@ -539,32 +524,13 @@ case_config decoder::decode() const {
   {
     const auto solver = section_entries("solver");
     solver_options& options = config.solver;
-    const std::vector<std::pair<const char*, double solver_options::*>> doubles = {
-        {"step_fraction_k1", &solver_options::step_fraction_k1},
-        {"error_growth_k2", &solver_options::error_growth_k2},
-        {"position_tolerance_m", &solver_options::position_tolerance_m},
-        {"mass_costate_tolerance", &solver_options::mass_costate_tolerance},
-        {"integration_rel_tol", &solver_options::integration_rel_tol},
-        {"integration_abs_tol", &solver_options::integration_abs_tol},
-        {"max_step_fraction", &solver_options::max_step_fraction},
-        {"dual_smoothing_start", &solver_options::dual_smoothing_start},
-        {"dual_smoothing_end", &solver_options::dual_smoothing_end},
-        {"accept_terminal_error_m", &solver_options::accept_terminal_error_m},
-        {"accept_mass_costate_error", &solver_options::accept_mass_costate_error},
-        {"accept_primer_angle_rad", &solver_options::accept_primer_angle_rad},
-        {"accept_optimality_gap", &solver_options::accept_optimality_gap},
-    };
-    const std::vector<std::pair<const char*, int solver_options::*>> integers = {
-        {"max_bisections", &solver_options::max_bisections},
-        {"max_iterations", &solver_options::max_iterations},
-        {"dual_quadrature_nodes_per_rev", &solver_options::dual_quadrature_nodes_per_rev},
-        {"verification_grid_per_rev", &solver_options::verification_grid_per_rev},
-    };
-    for (const auto& [name, member] : doubles)
-      if (auto it = solver.find(name); it != solver.end()) options.*member = number(it->second, std::string("solver.") + name);
-    for (const auto& [name, member] : integers)
-      if (auto it = solver.find(name); it != solver.end())
-        options.*member = integer(it->second, std::string("solver.") + name);
+    for (const auto& option : solver_option_table()) {
+      const auto it = solver.find(option.name);
+      if (it == solver.end()) continue;
+      const std::string key = std::string("solver.") + option.name;
+      if (option.number) options.*option.number = number(it->second, key);
+      if (option.integer) options.*option.integer = integer(it->second, key);
+    }
     if (auto it = solver.find("jacobian"); it != solver.end()) {
       const std::string text = word(it->second, "solver.jacobian");
       const auto method = jacobian_method_from_string(text);
@@ -576,34 +542,17 @@ case_config decoder::decode() const {
     try {
       options.validate();
       options.validate_sizes(config.problem.duration_s * config.problem.chief.mean_motion_rad_s / constants::two_pi);
-    } catch (const std::invalid_argument& error) {
-      // validate() names the field first: "solver.step_fraction_k1: must be in (0, 1]".
-      std::string message = error.what();
-      std::string key = "solver";
-      std::string rule = message;
-      const auto colon = message.find(':');
-      if (message.rfind("solver.", 0) == 0 && colon != std::string::npos) {
-        key = message.substr(0, colon);
-        rule = message.substr(colon + 1);
-        rule.erase(0, rule.find_first_not_of(' '));
-      }
-      const std::string field = key.size() > 7 ? key.substr(7) : "";
-      fail_at(solver, field, key, section_key(top, "solver", root), rule);
+    } catch (const solver_option_error& error) {
+      fail_at(solver, error.field(), "solver." + error.field(), section_key(top, "solver", root), error.rule());
     }
-    // Emitted in the order of solver_options (solver.hpp).
+    // Emitted in the table's order (that of solver_options).
     yaml << "solver:\n";
-    auto emit_double = [&](const char* name) {
-      for (const auto& [field, member] : doubles)
-        if (std::string(field) == name) yaml << "  " << name << ": " << format_number(options.*member) << "\n";
-    };
-    auto emit_int = [&](const char* name) {
-      for (const auto& [field, member] : integers)
-        if (std::string(field) == name) yaml << "  " << name << ": " << options.*member << "\n";
-    };
-    for (const auto& key : find_section("solver")->keys) {
-      if (key.kind == value_kind::number) emit_double(key.name);
-      else if (key.kind == value_kind::integer) emit_int(key.name);
-      else yaml << "  " << key.name << ": " << to_string(options.jacobian) << "\n";
+    for (const auto& option : solver_option_table()) {
+      yaml << "  " << option.name << ": ";
+      if (option.number) yaml << format_number(options.*option.number);
+      else if (option.integer) yaml << options.*option.integer;
+      else yaml << to_string(options.jacobian);
+      yaml << "\n";
     }
   }
 

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -96,13 +97,51 @@ struct solver_options {
   // sec. 5). At 1000 the samples were 60 % of a warm solve (measured, issue 10).
   int verification_grid_per_rev = 200;
 
-  // Throws std::invalid_argument naming the bad field (e.g. "solver.step_fraction_k1").
+  // Throws solver_option_error naming the bad field (e.g. "solver.step_fraction_k1"):
+  // each option against its bounds in solver_option_table(), then the rules between
+  // options.
   void validate() const;
   // The sizes a transfer of `revolutions` makes of the per-revolution options, checked
   // before anything is allocated: the companion's nodes (x revolutions) at most 2e6
   // (288 MB of influence matrices, before refinement), the verification samples at
   // most 1e7 (a few seconds). Throws like validate().
   void validate_sizes(double revolutions) const;
+};
+
+// One row per option of solver_options, in the struct's order: the one description of
+// an option that validation, the config schema, the resolved YAML and the README's
+// table (a test compares them) are all made from. The default is the struct's own
+// initialiser (solver_options{}), so it too lives in one place.
+struct solver_option_spec {
+  enum class value_type { number, integer, word };
+  const char* name;
+  value_type type;
+  double solver_options::*number = nullptr;  // value_type::number
+  int solver_options::*integer = nullptr;    // value_type::integer
+  // Bounds (value_type number and integer): lower < v (or <=), v < upper (or <=).
+  double lower = 0, upper = INFINITY;
+  bool lower_included = false, upper_included = false;
+  const char* rule = "";  // validate()'s message when the bounds fail
+  const char* doc = "";   // the README's one line
+  // The default, from solver_options{} (number and integer options).
+  double default_value() const;
+  // The value held by `options` (number and integer options).
+  double value(const solver_options& options) const;
+  bool within_bounds(double v) const;
+};
+const std::vector<solver_option_spec>& solver_option_table();
+
+// A solver option that breaks its rule, with the field as data (the config reader
+// points at that key without parsing the message). what() is "solver.<field>: <rule>".
+class solver_option_error : public std::invalid_argument {
+ public:
+  solver_option_error(const std::string& field, const std::string& rule)
+      : std::invalid_argument("solver." + field + ": " + rule), m_field(field), m_rule(rule) {}
+  const std::string& field() const { return m_field; }
+  const std::string& rule() const { return m_rule; }
+
+ private:
+  std::string m_field, m_rule;
 };
 
 // Costates at t = 0 in the normalisation of model.md sec. 4: lambda conjugate to X [m],

@@ -45,48 +45,94 @@ std::optional<termination_type> termination_type_from_string(const std::string& 
   return termination_names.parse(text);
 }
 
+const std::vector<solver_option_spec>& solver_option_table() {
+  using type = solver_option_spec::value_type;
+  using o = solver_options;
+  constexpr double inf = INFINITY;
+  static const std::vector<solver_option_spec> table = {
+      // Thesis eq. 143 quotes 0.1 < K1 < 1; K1 = 1 (a full step) keeps Newton quadratic
+      // near the solution, so the closed upper end is allowed.
+      {"step_fraction_k1", type::number, &o::step_fraction_k1, nullptr, 0, 1, false, true, "must be in (0, 1]",
+       "K1 of eq. 143, in (0, 1]: fraction of the Newton step"},
+      // Thesis eq. 144 quotes 2 < K2 < 3; K2 < 1 would reject every step that does not
+      // shrink the error at once, K2 = 1 demands monotone decrease.
+      {"error_growth_k2", type::number, &o::error_growth_k2, nullptr, 1, inf, true, false, "must be >= 1",
+       "K2 of eq. 144: accept a step if E_max(new) < K2 E_max(old)"},
+      {"max_bisections", type::integer, nullptr, &o::max_bisections, 0, 60, true, true, "must be in [0, 60]",
+       "step halvings before giving up (eq. 145)"},
+      {"max_iterations", type::integer, nullptr, &o::max_iterations, 1, 10000, true, true, "must be in [1, 10000]",
+       "Newton iterations"},
+      {"jacobian", type::word, nullptr, nullptr, 0, 0, false, false, "must be variational or finite_difference",
+       "`variational`, or `finite_difference` (eq. 142), for comparison"},
+      {"position_tolerance_m", type::number, &o::position_tolerance_m, nullptr, 0, inf, false, false,
+       "must be a positive number", "Newton stops when every ROE residual is below this [m]..."},
+      {"mass_costate_tolerance", type::number, &o::mass_costate_tolerance, nullptr, 0, inf, false, false,
+       "must be a positive number", "...and the error of λ_m(tf) = 1 below this"},
+      {"integration_rel_tol", type::number, &o::integration_rel_tol, nullptr, 0, inf, false, false,
+       "must be a positive number",
+       "Dormand-Prince 5(4) relative tolerance of the Odeint propagation (the smoothing homotopy's; the "
+       "semi-analytic shooting map has none: its quadrature is at rounding level, Method step 3)"},
+      {"integration_abs_tol", type::number, &o::integration_abs_tol, nullptr, 0, inf, false, false,
+       "must be a positive number", "its absolute tolerance, on the non-dimensional state"},
+      {"max_step_fraction", type::number, &o::max_step_fraction, nullptr, 0, 1, false, true, "must be in (0, 1]",
+       "the semi-analytic map's panel length (at most 1/16 of the period) and the Odeint propagation's largest "
+       "step, as a fraction of the orbit period"},
+      {"dual_quadrature_nodes_per_rev", type::integer, nullptr, &o::dual_quadrature_nodes_per_rev, 64, 1000000, true,
+       true, "must be in [64, 1000000]", "Simpson nodes of the convex companion per revolution"},
+      {"dual_smoothing_start", type::number, &o::dual_smoothing_start, nullptr, 0, inf, false, false,
+       "must be a positive number", "first softplus width of the companion's continuation"},
+      {"dual_smoothing_end", type::number, &o::dual_smoothing_end, nullptr, 0, inf, false, false,
+       "must be a positive number", "its last width (at most the first)"},
+      {"accept_terminal_error_m", type::number, &o::accept_terminal_error_m, nullptr, 0, inf, false, false,
+       "must be a positive number", "verification: max terminal error [m]"},
+      {"accept_mass_costate_error", type::number, &o::accept_mass_costate_error, nullptr, 0, inf, false, false,
+       "must be a positive number", "verification: the error of λ_m(tf) = 1"},
+      {"accept_primer_angle_rad", type::number, &o::accept_primer_angle_rad, nullptr, 0, inf, false, false,
+       "must be a positive number", "verification: angle between thrust and primer [rad]"},
+      {"accept_optimality_gap", type::number, &o::accept_optimality_gap, nullptr, 0, inf, false, false,
+       "must be a positive number", "verification: the optimality gap (Method, step 6)"},
+      {"verification_grid_per_rev", type::integer, nullptr, &o::verification_grid_per_rev, 16, 10000000, true, true,
+       "must be in [16, 10000000]", "switching-function samples per revolution (plus 20 inside every arc)"},
+  };
+  return table;
+}
+
+double solver_option_spec::value(const solver_options& options) const {
+  if (number) return options.*number;
+  if (integer) return options.*integer;
+  return NAN;
+}
+
+double solver_option_spec::default_value() const { return value(solver_options{}); }
+
+bool solver_option_spec::within_bounds(double v) const {
+  if (!std::isfinite(v)) return false;
+  const bool above = lower_included ? v >= lower : v > lower;
+  const bool below = upper_included ? v <= upper : v < upper;
+  return above && below;
+}
+
 void solver_options::validate_sizes(double revolutions) const {
   if (!(dual_quadrature_nodes_per_rev * revolutions <= 2e6))
-    throw std::invalid_argument(
-        "solver.dual_quadrature_nodes_per_rev: times the transfer's revolutions must be at most 2e6 (got " +
-        std::to_string(dual_quadrature_nodes_per_rev * revolutions) + ")");
+    throw solver_option_error("dual_quadrature_nodes_per_rev",
+                              "times the transfer's revolutions must be at most 2e6 (got " +
+                                  std::to_string(dual_quadrature_nodes_per_rev * revolutions) + ")");
   if (!(verification_grid_per_rev * revolutions <= 1e7))
-    throw std::invalid_argument("solver.verification_grid_per_rev: times the transfer's revolutions must be at most 1e7 (got " +
-                                std::to_string(verification_grid_per_rev * revolutions) + ")");
+    throw solver_option_error("verification_grid_per_rev", "times the transfer's revolutions must be at most 1e7 (got " +
+                                                               std::to_string(verification_grid_per_rev * revolutions) +
+                                                               ")");
 }
 
 void solver_options::validate() const {
-  auto require = [](bool ok, const std::string& field, const std::string& rule) {
-    if (!ok) throw std::invalid_argument("solver." + field + ": " + rule);
+  for (const auto& option : solver_option_table())
+    if (option.type != solver_option_spec::value_type::word && !option.within_bounds(option.value(*this)))
+      throw solver_option_error(option.name, option.rule);
+  // Rules between options. Converging tighter than the acceptance thresholds is what
+  // makes the checks meaningful.
+  const auto require = [](bool ok, const char* field, const char* rule) {
+    if (!ok) throw solver_option_error(field, rule);
   };
-  auto positive = [&](double v, const char* field) { require(std::isfinite(v) && v > 0, field, "must be a positive number"); };
-  // Thesis eq. 143 quotes 0.1 < K1 < 1; K1 = 1 (a full step) keeps Newton quadratic
-  // near the solution, so the closed upper end is allowed.
-  require(std::isfinite(step_fraction_k1) && step_fraction_k1 > 0 && step_fraction_k1 <= 1, "step_fraction_k1",
-          "must be in (0, 1]");
-  // Thesis eq. 144 quotes 2 < K2 < 3; K2 < 1 would reject every step that does not shrink
-  // the error at once, K2 = 1 demands monotone decrease.
-  require(std::isfinite(error_growth_k2) && error_growth_k2 >= 1, "error_growth_k2", "must be >= 1");
-  require(max_bisections >= 0 && max_bisections <= 60, "max_bisections", "must be in [0, 60]");
-  require(max_iterations >= 1 && max_iterations <= 10000, "max_iterations", "must be in [1, 10000]");
-  positive(position_tolerance_m, "position_tolerance_m");
-  positive(mass_costate_tolerance, "mass_costate_tolerance");
-  positive(integration_rel_tol, "integration_rel_tol");
-  positive(integration_abs_tol, "integration_abs_tol");
-  require(std::isfinite(max_step_fraction) && max_step_fraction > 0 && max_step_fraction <= 1, "max_step_fraction",
-          "must be in (0, 1]");
-  require(dual_quadrature_nodes_per_rev >= 64 && dual_quadrature_nodes_per_rev <= 1000000,
-          "dual_quadrature_nodes_per_rev", "must be in [64, 1000000]");
-  positive(dual_smoothing_start, "dual_smoothing_start");
-  positive(dual_smoothing_end, "dual_smoothing_end");
   require(dual_smoothing_end <= dual_smoothing_start, "dual_smoothing_end", "must be <= dual_smoothing_start");
-  positive(accept_terminal_error_m, "accept_terminal_error_m");
-  positive(accept_mass_costate_error, "accept_mass_costate_error");
-  positive(accept_primer_angle_rad, "accept_primer_angle_rad");
-  positive(accept_optimality_gap, "accept_optimality_gap");
-  require(verification_grid_per_rev >= 16 && verification_grid_per_rev <= 10000000, "verification_grid_per_rev",
-          "must be in [16, 10000000]");
-  // Converging tighter than the acceptance thresholds is what makes the checks meaningful.
   require(position_tolerance_m <= accept_terminal_error_m, "position_tolerance_m",
           "must be <= accept_terminal_error_m");
   require(mass_costate_tolerance <= accept_mass_costate_error, "mass_costate_tolerance",
