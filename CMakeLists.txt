@@ -14,7 +14,10 @@ find_package(yaml-cpp REQUIRED)
 # HL: the dimension scales (H5DS) of the tables' netCDF-4 /grid view.
 find_package(HDF5 REQUIRED COMPONENTS C HL)
 find_package(OpenMP REQUIRED)
-find_package(CLI11 CONFIG QUIET)
+find_package(CLI11 CONFIG)
+if(NOT CLI11_FOUND)
+  message(FATAL_ERROR "CLI11 (the command-line parser of src/app) was not found: install Debian's libcli11-dev, e.g. with scripts/install-deps.sh")
+endif()
 find_package(Catch2 2 REQUIRED)
 
 # The commit is recorded in every result file (HDF5 root attribute git_commit). The
@@ -74,12 +77,14 @@ set_target_properties(roeopt_lib PROPERTIES POSITION_INDEPENDENT_CODE ON)
 if(ROEOPT_SWEEP_SOURCES)
   set_source_files_properties(${ROEOPT_SWEEP_SOURCES} PROPERTIES COMPILE_OPTIONS "${OpenMP_CXX_FLAGS}")
 endif()
-target_link_libraries(roeopt_lib PUBLIC OpenMP::OpenMP_CXX)
+# OpenMP's compile flag only on the sweep sources (above), and its runtime linked
+# privately: nothing that includes roeopt's headers is compiled with -fopenmp.
+target_link_libraries(roeopt_lib PRIVATE $<LINK_ONLY:OpenMP::OpenMP_CXX>)
 
 file(GLOB ROEOPT_APP_SOURCES CONFIGURE_DEPENDS src/app/*.cpp)
 add_executable(roeopt ${ROEOPT_APP_SOURCES})
 add_dependencies(roeopt roeopt_version_header)
-target_link_libraries(roeopt PRIVATE roeopt_lib)
+target_link_libraries(roeopt PRIVATE roeopt_lib CLI11::CLI11)
 target_compile_options(roeopt PRIVATE ${ROEOPT_WARNINGS})
 
 enable_testing()

@@ -30,8 +30,14 @@
 namespace roeopt {
 
 struct integration_settings {
-  double rel_tol = 1e-12;       // Dormand-Prince relative tolerance (the Odeint propagation)
-  double abs_tol = 1e-12;       // absolute tolerance on the non-dimensional state (Odeint)
+  // Dormand-Prince tolerances of the Odeint propagation, relative and absolute on the
+  // non-dimensional state; the production defaults (solver_options takes them from
+  // here). 1e-11 on the scaled state is ~1e-7 m at 10 km, far below the 1e-5 m Newton
+  // tolerance; against 1e-12, C "12.7" moves by 2e-10 in delta-v and a warm solve cost
+  // 16 % fewer instructions (callgrind), and 12 more points of sweeps/rephasing-map.yaml
+  // converged (measured when the shooting map was the Odeint propagation).
+  double rel_tol = 1e-11;
+  double abs_tol = 1e-11;
   // Max step of the Odeint propagation, and the panel length of the quadratures and of
   // the switch search of the semi-analytic one, in chief argument of latitude [rad].
   double max_step_rad = 0.196;

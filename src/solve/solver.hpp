@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "ocp/problem.hpp"
+#include "ocp/shooting.hpp"
 #include "solve/truth_report.hpp"
 
 namespace roeopt {
@@ -75,12 +76,11 @@ struct solver_options {
   // and |lambda_m(tf) - 1| below mass_costate_tolerance.
   double position_tolerance_m = 1e-5;       // [m], > 0
   double mass_costate_tolerance = 1e-11;    // [-], > 0
-  // Integration (Boost.Odeint Dormand-Prince 5(4) with dense output). 1e-11 on the
-  // scaled state is ~1e-7 m at 10 km, far below the 1e-5 m Newton tolerance; against
-  // 1e-12, C "12.7" moves by 2e-10 in delta-v and a warm solve costs 16 % fewer
-  // instructions (callgrind), and 12 more points of sweeps/rephasing-map.yaml converge.
-  double integration_rel_tol = 1e-11;       // > 0
-  double integration_abs_tol = 1e-11;       // > 0, on the scaled state
+  // Integration (Boost.Odeint Dormand-Prince 5(4) with dense output): the defaults and
+  // why are integration_settings' (ocp/shooting.hpp), so tests that build a
+  // shooting_problem with integration_settings{} run the production setting.
+  double integration_rel_tol = integration_settings{}.rel_tol;  // > 0
+  double integration_abs_tol = integration_settings{}.abs_tol;  // > 0, on the scaled state
   double max_step_fraction = 1.0 / 32.0;    // max step as a fraction of the chief period, (0, 1]
   // Convex companion (model.md sec. 6).
   int dual_quadrature_nodes_per_rev = 360;  // nodes per revolution of the dual quadrature, >= 64
