@@ -18,6 +18,7 @@
 #include "io/sweep_config.hpp"
 #include "io/sweep_session.hpp"
 #include "io/sweep_table.hpp"
+#include "io/text_util.hpp"
 #include "roeopt_version.hpp"
 #include "sweep/parallel.hpp"
 #include "sweep/sweep_grid.hpp"
@@ -83,11 +84,7 @@ std::string format_duration(double seconds) {
   return buffer;
 }
 
-std::string format_number(double value, int digits = 6) {
-  char buffer[40];
-  std::snprintf(buffer, sizeof buffer, "%.*g", digits, value);
-  return buffer;
-}
+std::string format_number(double value, int digits = 6) { return format_significant(value, digits); }
 
 // Progress on stderr: a single rewritten line on a terminal, a log line every few
 // seconds otherwise (so batch logs stay readable).

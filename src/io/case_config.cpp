@@ -1,5 +1,6 @@
 #include "io/case_config.hpp"
 #include "io/text_util.hpp"
+#include "io/yaml_line.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -154,11 +155,6 @@ std::vector<std::string> key_names(const section_spec& section) {
   return names;
 }
 
-int line_of(const YAML::Node& node) {
-  if (!node.IsDefined()) return 0;
-  const YAML::Mark mark = node.Mark();
-  return mark.is_null() ? 0 : mark.line + 1;
-}
 
 std::string describe(const YAML::Node& node) {
   if (!node.IsDefined() || node.IsNull()) return "nothing";

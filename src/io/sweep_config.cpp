@@ -1,5 +1,6 @@
 #include "io/sweep_config.hpp"
 #include "io/text_util.hpp"
+#include "io/yaml_line.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -29,7 +30,6 @@ const char* const shortcut_dl = "delta_dlambda_m";
 const char* const key_initial = "maneuver.roe_initial_m";
 const char* const key_final = "maneuver.roe_final_m";
 
-int line_of(const YAML::Node& node) { return node.Mark().is_null() ? 0 : node.Mark().line + 1; }
 
 
 std::string suggestion(const std::string& word, const std::vector<std::string>& candidates) {
@@ -158,11 +158,9 @@ std::vector<std::string> targets_of(const std::string& name) {
   return {name};
 }
 
-std::string format_number(double value) {
-  char buffer[40];
-  std::snprintf(buffer, sizeof buffer, "%.17g", value);
-  return buffer;
-}
+// %.17g, not the shortest form: the points' override texts feed the sweep hash, which
+// resumed journals are checked against.
+std::string format_number(double value) { return format_significant(value, 17); }
 
 std::string hash_hex(const std::string& a, const std::string& b) {
   std::uint64_t h = 14695981039346656037ull;

@@ -51,6 +51,12 @@ std::string utc_timestamp() {
   return buffer;
 }
 
+std::string format_significant(double value, int digits) {
+  char buffer[40];
+  std::snprintf(buffer, sizeof buffer, "%.*g", digits, value);
+  return buffer;
+}
+
 std::string format_round_trip(double value) {
   char buffer[40];
   for (int digits = 15; digits <= 17; ++digits) {
