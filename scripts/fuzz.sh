@@ -10,6 +10,9 @@
 #   scripts/fuzz.sh 60                 # all harnesses, 60 s each
 #   scripts/fuzz.sh 600 journal table  # only these
 #
+# A finding inside HDF5 itself (tests/fuzz/hdf5-bugs) is reported, not failed, and the
+# harness restarted until SECONDS have passed ("ok+2hdf5": two such restarts).
+#
 # New inputs that raise coverage go to build-asan/fuzz/<harness>/corpus (not committed);
 # the committed seeds in tests/fuzz/corpus/<harness> are read, never written.
 set -euo pipefail
@@ -39,36 +42,55 @@ for h in "${harnesses[@]}"; do
   asan="$ASAN_OPTIONS"
   [ "$h" = table ] && asan="$asan:fast_unwind_on_malloc=0"
   start=$(date +%s)
-  # -timeout: no single input may take 10 s; -rss_limit_mb: nor 2 GiB.
-  if ASAN_OPTIONS="$asan" "$root/build-asan/fuzz_$h" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
-      -print_final_stats=1 -artifact_prefix="$work/" ${extra[@]+"${extra[@]}"} \
-      "$work/corpus" "$root/tests/fuzz/corpus/$h" "$root/tests/fuzz/regressions/$h" >"$log" 2>&1; then
-    result=ok
-  else
-    result=FINDING
-    # A hang inside HDF5 itself (tests/fuzz/hdf5-bugs/README.md): the innermost frame
-    # below libFuzzer's alarm handler is in libhdf5. Reported, not failed: not ours to fix.
-    if grep -q '^ALARM: working on the last Unit' "$log" &&
-       sed -n '/^ALARM: working on the last Unit/,/^$/p' "$log" | grep -E '^ +#[0-9]+ ' |
-         grep -v -E 'libclang_rt|fuzzer::|__sanitizer|libc.so|libpthread|linux-vdso' | head -1 | grep -q libhdf5; then
-      result=hdf5-bug
-    # A memory error inside HDF5 itself (any AddressSanitizer report whose innermost
-    # frame, below the sanitizer's interceptors, is in libhdf5: a SIGBUS in
-    # H5T__bit_copy, an overlapping memcpy in H5HG_read, on corrupt tables), the same:
-    # reported, kept in tests/fuzz/hdf5-bugs, not failed.
-    elif grep -q -E 'ERROR: AddressSanitizer: ' "$log" &&
-         sed -n '/ERROR: AddressSanitizer: /,/^$/p' "$log" | grep -E '^ +#[0-9]+ ' |
-           grep -v -E '__interceptor_|__asan|libclang_rt|fuzzer::|__sanitizer|libc.so|libpthread|linux-vdso' |
-           head -1 | grep -q libhdf5; then
-      result=hdf5-bug
+  # A finding inside HDF5 itself ends a libFuzzer run, and the table harness meets one
+  # within seconds; such a run is restarted from the grown corpus (its mutations take
+  # another path) until SECONDS have passed, so that the reader is fuzzed for the whole
+  # time. At most 100 restarts.
+  result=ok
+  hdf5_bugs=0
+  runs_total=0
+  while :; do
+    left=$(( seconds - ($(date +%s) - start) ))
+    [ "$left" -ge 1 ] || break
+    # -timeout: no single input may take 10 s; -rss_limit_mb: nor 2 GiB.
+    if ASAN_OPTIONS="$asan" "$root/build-asan/fuzz_$h" -max_total_time="$left" -timeout=10 -rss_limit_mb=2048 \
+        -print_final_stats=1 -artifact_prefix="$work/" ${extra[@]+"${extra[@]}"} \
+        "$work/corpus" "$root/tests/fuzz/corpus/$h" "$root/tests/fuzz/regressions/$h" >"$log" 2>&1; then
+      run_result=ok
     else
-      status=1
+      run_result=FINDING
+      # A hang inside HDF5 itself (tests/fuzz/hdf5-bugs/README.md): the innermost frame
+      # below libFuzzer's alarm handler is in libhdf5. Reported, not failed: not ours to fix.
+      if grep -q '^ALARM: working on the last Unit' "$log" &&
+         sed -n '/^ALARM: working on the last Unit/,/^$/p' "$log" | grep -E '^ +#[0-9]+ ' |
+           grep -v -E 'libclang_rt|fuzzer::|__sanitizer|libc.so|libpthread|linux-vdso' | head -1 | grep -q libhdf5; then
+        run_result=hdf5-bug
+      # A memory error inside HDF5 itself (any AddressSanitizer report whose innermost
+      # frame, below the sanitizer's interceptors, is in libhdf5: a SIGBUS in
+      # H5T__bit_copy, an overlapping memcpy in H5HG_read, on corrupt tables), the same:
+      # reported, kept in tests/fuzz/hdf5-bugs, not failed.
+      elif grep -q -E 'ERROR: AddressSanitizer: ' "$log" &&
+           sed -n '/ERROR: AddressSanitizer: /,/^$/p' "$log" | grep -E '^ +#[0-9]+ ' |
+             grep -v -E '__interceptor_|__asan|libclang_rt|fuzzer::|__sanitizer|libc.so|libpthread|linux-vdso' |
+             head -1 | grep -q libhdf5; then
+        run_result=hdf5-bug
+      fi
     fi
-  fi
-  runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
+    runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
+    runs_total=$(( runs_total + ${runs:-0} ))
+    if [ "$run_result" = hdf5-bug ]; then
+      hdf5_bugs=$(( hdf5_bugs + 1 ))
+      grep -E 'SUMMARY' "$log" | head -1 >&2 || true
+      [ "$hdf5_bugs" -lt 100 ] && continue
+      break
+    fi
+    [ "$run_result" = ok ] || { result=FINDING; status=1; }
+    break
+  done
+  [ "$result" = ok ] && [ "$hdf5_bugs" -gt 0 ] && result="ok+${hdf5_bugs}hdf5"
   cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 || true)
-  printf '%-13s %-8s %4ss  %10s executions  %s\n' "$h" "$result" "$(( $(date +%s) - start ))" "${runs:-?}" "$cov"
-  if [ "$result" != ok ]; then
+  printf '%-13s %-8s %4ss  %10s executions  %s\n' "$h" "$result" "$(( $(date +%s) - start ))" "$runs_total" "$cov"
+  if [ "$result" = FINDING ]; then
     grep -E 'ERROR|SUMMARY|unexpected exception|Test unit written' "$log" | head -20 >&2 || true
   fi
 done
