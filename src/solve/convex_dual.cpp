@@ -518,7 +518,7 @@ std::array<double, 2> convex_companion::reach_bracket(const vec6& nu_in, double 
     lo = next;
     if (settled) break;
   }
-  if (lo * support(lo) > m0) lo = m0 / support(lo);  // then below: T h(T) increases with T
+  if (const double h = support(lo); lo * h > m0) lo = m0 / h;  // then below: T h(T) increases with T
   bracket[0] = lo;
   // Upper: a control that reaches d. u_j = a_j (z_j + sum_i beta_i y^_ij) / (1 + |beta|_1)
   // with z_j = x_j / sqrt(|x_j|^2 + delta^2), x_j = M_j^T nu (full thrust along the primer
@@ -527,14 +527,19 @@ std::array<double, 2> convex_companion::reach_bracket(const vec6& nu_in, double 
   // across d: its image is r d with r = gamma / (1 + |beta|_1), a point of R(T) on the ray
   // of d. `used` returns sum_j w_j |u_j| / a_j, the time-integral of the throttle.
   const double delta = 1e-10;  // the minimiser's last smoothing (minimize_weighted_reach)
+  // z_j, which does not depend on the thrust: once for every attempt below.
+  std::vector<vec3> primer_direction(q.t.size());
+  for (std::size_t j = 0; j < q.t.size(); ++j) {
+    const vec3 x = q.m[j].transpose() * nu;
+    primer_direction[j] = x / std::sqrt(x.squaredNorm() + delta * delta);
+  }
   const auto reach_ratio = [&](double t_N, double& used) -> double {
     vec6 g = vec6::Zero();
     mat6 v = mat6::Zero();
     // M_j y_ij = (M_j M_j^T) e_i and |y_ij|^2 = (M_j M_j^T)_ii: from the stored Gramians.
     for (std::size_t j = 0; j < q.t.size(); ++j) {
       const double wa = q.w[j] * weight(t_N, j);
-      const vec3 x = q.m[j].transpose() * nu;
-      g += (wa / std::sqrt(x.squaredNorm() + delta * delta)) * (q.m[j] * x);
+      g += wa * (q.m[j] * primer_direction[j]);
       for (int i = 0; i < nx; ++i) v.col(i) += (wa * q.inverse_row_norms[j](i)) * q.gram[j].col(i);
     }
     const vecx d = m_d6.head(nx);
@@ -563,8 +568,7 @@ std::array<double, 2> convex_companion::reach_bracket(const vec6& nu_in, double 
       // u_j = z_j + M_j^T (sum_i beta_i e_i / |y_ij|): one product.
       vec6 scaled = vec6::Zero();
       scaled.head(nx) = beta.cwiseProduct(q.inverse_row_norms[j].head(nx));
-      const vec3 x = q.m[j].transpose() * nu;
-      const vec3 u = x / std::sqrt(x.squaredNorm() + delta * delta) + q.m[j].transpose() * scaled;
+      const vec3 u = primer_direction[j] + q.m[j].transpose() * scaled;
       used += q.w[j] * u.norm() / (1 + beta_norm);
     }
     return image.dot(d) / d.squaredNorm() / (1 + beta_norm);
