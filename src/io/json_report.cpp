@@ -65,7 +65,8 @@ std::string to_json(const case_config& config, const solve_result& result) {
       .integer("levenberg_marquardt", ph.levenberg_marquardt)
       .integer("smoothing", ph.smoothing)
       .integer("thrust_ramp", ph.thrust_ramp)
-      .integer("impulsive_seed", ph.impulsive_seed);
+      .integer("impulsive_seed", ph.impulsive_seed)
+      .integer("singular_arc", ph.singular_arc);
   json_object out;
   out.string("status", to_string(result.status))
       .string("message", result.message)
@@ -90,6 +91,7 @@ std::string to_json(const case_config& config, const solve_result& result) {
       .number("duration_s", config.problem.duration_s)
       .integer("dimension", config.problem.dimension)
       .boolean("thrust_on_at_start", result.thrust_on_at_start)
+      .boolean("singular_arc", result.singular_arc)
       .raw("terminal_error_vector_m", json_array(result.terminal_error_vector_m.data(), 6))
       .boolean("warm_started", result.warm_started)
       .string("path", to_string(result.path))
@@ -125,6 +127,9 @@ std::string to_human_report(const case_config& config, const solve_result& r) {
         << std::setprecision(6) << " kg\n";
     out << "  burn             " << r.burn_arcs << " arcs, " << r.burn_time_s << " s of " << p.duration_s
         << " s; thrust " << (r.thrust_on_at_start ? "on" : "off") << " at start\n";
+    if (r.singular_arc)
+      out << "  singular arc     |primer| is constant and S = 0 throughout: every schedule along the primer\n"
+          << "                   that reaches the target is optimal; this is one of them\n";
     out << "  switch times     ";
     if (r.switch_times_s.empty()) out << "none";
     for (std::size_t i = 0; i < r.switch_times_s.size(); ++i)

@@ -8,12 +8,17 @@
 
 namespace roeopt::row_codes {
 
-inline constexpr int solve_path_count = static_cast<int>(solve_path::impulsive_seed) + 1;
+inline constexpr int solve_path_count = static_cast<int>(solve_path::singular_arc) + 1;
 inline bool solve_path_code_ok(long long code) { return code >= 0 && code < solve_path_count; }
 inline std::string solve_path_codes() {
   std::string codes;
-  for (int c = 0; c < solve_path_count; ++c)
-    codes += (c ? "," : "") + std::to_string(c) + "=" + to_string(static_cast<solve_path>(c));
+  // Appended piece by piece: GCC 12's -Wrestrict misreads the temporary of one chained +.
+  for (int c = 0; c < solve_path_count; ++c) {
+    if (c) codes += ',';
+    codes += std::to_string(c);
+    codes += '=';
+    codes += to_string(static_cast<solve_path>(c));
+  }
   return codes;
 }
 

@@ -129,6 +129,7 @@ void write_solution_file(const std::string& path, const case_config& config, con
   write_scalar(out, "/summary/burn_time_s", result.burn_time_s, "s");
   out.write_int32("/summary/burn_arcs", {result.burn_arcs}, "1");
   write_flag(out, "/summary/thrust_on_at_start", result.thrust_on_at_start);
+  write_flag(out, "/summary/singular_arc", result.singular_arc);
   write_scalar(out, "/summary/terminal_error_m", result.terminal_error_m, "m");
   out.write_doubles("/summary/terminal_error_vector_m", to_vector(result.terminal_error_vector_m), "m");
   // Costates in the normalisation of model.md sec. 4 (lambda_m(tf) = 1, objective m(tf) in kg).

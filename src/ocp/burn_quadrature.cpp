@@ -334,17 +334,20 @@ std::shared_ptr<const panel_grid> make_panel_grid(const planner_model& model, co
 
 shooting_evaluation shooting_problem::evaluate(const vecx& unknowns, bool with_jacobian,
                                                const std::vector<double>& sample_times_s,
-                                               const sample_observer& observer) const {
-  return with_jacobian ? quadrature_impl<true>(unknowns, sample_times_s, observer)
-                       : quadrature_impl<false>(unknowns, sample_times_s, observer);
+                                               const sample_observer& observer,
+                                               const burn_structure* prescribed) const {
+  return with_jacobian ? quadrature_impl<true>(unknowns, sample_times_s, observer, prescribed)
+                       : quadrature_impl<false>(unknowns, sample_times_s, observer, prescribed);
 }
 
 template <bool with_jacobian>
 shooting_evaluation shooting_problem::quadrature_impl(const vecx& unknowns, const std::vector<double>& sample_times_s,
-                                                      const sample_observer& observer) const {
+                                                      const sample_observer& observer,
+                                                      const burn_structure* prescribed) const {
   shooting_evaluation out;
   const int nd = m_problem.dimension;
   if (!finite_unknowns(unknowns, nd, out.error)) return out;
+  if (prescribed && !switch_times_inside(prescribed->switch_times_s, m_problem.duration_s, out.error)) return out;
   const double n = m_model->mean_motion();
   const double length = m_length_scale_m;
   const burn_quadrature bq = make_burn_quadrature(*m_model, m_thrust_scale, m_mass_rate_scale, unknowns, nd);
@@ -352,10 +355,13 @@ shooting_evaluation shooting_problem::quadrature_impl(const vecx& unknowns, cons
   pulled_back_sensitivities d = initial_sensitivities();
 
   bool on;
-  {
+  if (prescribed) {
+    on = prescribed->on_at_start;
+  } else {
     const double s0 = bq.terms.primer(0.0).norm() - y.lambda_m;  // m~ = 1
     on = s0 > 0 || (s0 == 0 && bq.terms.switching_rate(0.0, 1.0) > 0);
   }
+  std::size_t next_prescribed = 0;  // the next switch of `prescribed`
   out.thrust_on_at_start = on;
 
   if (!observer) out.samples.reserve(sample_times_s.size());
@@ -407,10 +413,16 @@ shooting_evaluation shooting_problem::quadrature_impl(const vecx& unknowns, cons
       else
         bq.prepare(tau, t1, y, panel_nodes);
     }
-    const double root = locate_switch(
-        bq.terms, tau, t1, tau_arc_start, on,
-        [&](double s, double primer_norm) { return bq.switching_at(y, on, panel_nodes, s, primer_norm); },
-        whole ? &grid->checks[k] : nullptr);
+    double root = -1;
+    if (prescribed) {
+      const auto& times = prescribed->switch_times_s;
+      if (next_prescribed < times.size() && n * times[next_prescribed] <= t1) root = n * times[next_prescribed++];
+    } else {
+      root = locate_switch(
+          bq.terms, tau, t1, tau_arc_start, on,
+          [&](double s, double primer_norm) { return bq.switching_at(y, on, panel_nodes, s, primer_norm); },
+          whole ? &grid->checks[k] : nullptr);
+    }
     if (std::isnan(root)) {
       out.error = non_finite_switching;
       return out;
@@ -436,8 +448,9 @@ shooting_evaluation shooting_problem::quadrature_impl(const vecx& unknowns, cons
       ++k;  // t1 was the panel's end (an exhausting burn failed above)
       continue;
     }
-    if constexpr (with_jacobian) bq.jump(root, y, on, d);
-    const double t_switch_s = root / n;
+    if constexpr (with_jacobian)
+      if (!prescribed) bq.jump(root, y, on, d);
+    const double t_switch_s = prescribed ? prescribed->switch_times_s[next_prescribed - 1] : root / n;
     out.switch_times_s.push_back(t_switch_s);
     if (out.switch_times_s.size() > max_switches) {
       out.error = too_many_switches;

@@ -49,6 +49,16 @@ struct shooting_costates {
   double lambda_m0 = 1.0;
 };
 
+// Burn arcs by their switch times (sorted, inside (0, tf)): the thrust is on from 0 if
+// on_at_start and changes at each switch. Located from S by evaluate(), or prescribed:
+// to the multiple-arc Newton (solve/multi_arc.hpp), and as the control of a singular
+// solution, whose S is identically zero (README, "Singular transfers").
+struct burn_structure {
+  bool on_at_start = false;
+  std::vector<double> switch_times_s;
+  bool empty() const { return !on_at_start && switch_times_s.empty(); }
+};
+
 // One point of a sampled propagation.
 struct propagated_sample {
   double t_s = 0;
@@ -106,10 +116,13 @@ class shooting_problem {
   // The map from 0 to tf, by quadratures over the burn arcs. sample_times_s (sorted,
   // within [0, tf]) are reported in .samples; with an observer, samples are handed to
   // it instead of being stored. The Jacobian is exact: the derivatives of the
-  // quadratures with the Leibniz terms at the switches.
+  // quadratures with the Leibniz terms at the switches. With `prescribed`, the thrust
+  // follows that structure instead of the sign of S (no roots are located, and the
+  // Jacobian has no Leibniz terms: the switch times do not depend on the unknowns).
   using sample_observer = std::function<void(const propagated_sample&)>;
   shooting_evaluation evaluate(const vecx& unknowns, bool with_jacobian, const std::vector<double>& sample_times_s = {},
-                               const sample_observer& observer = nullptr) const;
+                               const sample_observer& observer = nullptr,
+                               const burn_structure* prescribed = nullptr) const;
   // The same map integrated by Odeint with the variational equations (eq. 140) and
   // event location: the independent implementation the semi-analytic one is checked
   // against (tests/burn_quadrature_test.cpp).
@@ -139,7 +152,7 @@ class shooting_problem {
  private:
   template <bool with_jacobian>
   shooting_evaluation quadrature_impl(const vecx& unknowns, const std::vector<double>& sample_times_s,
-                                      const sample_observer& observer) const;
+                                      const sample_observer& observer, const burn_structure* prescribed) const;
   template <bool with_jacobian>
   structured_evaluation quadrature_structured_impl(const vecx& unknowns, bool on_at_start,
                                                    const std::vector<double>& switch_times_s) const;

@@ -207,7 +207,7 @@ dual_solution convex_companion::maximize(double umax, double width_start, double
 template <class PieceFactors>
 convex_companion::piece_integrals convex_companion::integrate_pieces(const vecx& nu_in,
                                                                      const std::vector<double>& breaks_s,
-                                                                     const PieceFactors& factors) const {
+                                                                     const PieceFactors& factors, double band) const {
   // The pieces of [0, tf] between the roots of s = |M^T nu| = 1, the shooting's panel
   // bounds and `breaks_s`, each integrated by 8-point Gauss-Legendre. s = |B(t)^T
   // Phi(0, t)^T lambda~| with lambda~ = Phi(tf, 0)^T nu: the primer of the costates
@@ -223,7 +223,16 @@ convex_companion::piece_integrals convex_companion::integrate_pieces(const vecx&
   const vec6 lambda = m_model->transition(m_problem.duration_s, 0.0).transpose() * nu;
   const double lambda_norm = lambda.norm();
   const primer_terms terms{m_model.get(), n, lambda / n};  // q = n primer_map (lambda / n) = M^T nu
-  const auto excess_at = [](double, double primer_norm) { return switching_value{primer_norm - 1.0, 1.0}; };
+  // With a band, the pieces change sign with hysteresis: a piece below ends where s
+  // reaches 1 + band, a piece above where it falls to 1 - band. Where the primer is flat
+  // at 1 (a singular transfer, solve/singular_arc.hpp: |s - 1| ~ 1e-15 throughout) the
+  // exact roots of s = 1 are rounding noise, as many as the root search can find; a band
+  // of 1e-12 leaves none. Inside a piece the integrand may then sit up to `band` on the
+  // wrong side of zero; the pieces' error bounds allow for it (allowance below).
+  bool above = false;
+  const auto excess_at = [&above, band](double, double primer_norm) {
+    return switching_value{primer_norm - (above ? 1.0 - band : 1.0 + band), 1.0};
+  };
   const double tau_f = n * m_problem.duration_s;
   // TOMS 748's tolerance on a root (eps_tolerance(50): 2^-49 relative), with a margin of 8.
   const double root_tolerance_s = std::ldexp(1.0, -46) * std::max(tau_f, 1.0) / n;
@@ -233,14 +242,16 @@ convex_companion::piece_integrals convex_companion::integrate_pieces(const vecx&
   piece_integrals out;
   double magnitude = 0;  // sum of |piece values|, for the summation's rounding
   std::size_t pieces = 0;
-  bool above = terms.primer(0.0).norm() > 1;
+  above = terms.primer(0.0).norm() > 1 + band;
   // Gauss-Legendre on [a, b], with its error bound; `cached` when [a, b] is panel k whole
   // (its nodes' G tabulated); root_ends: how many of a, b are computed roots.
   const auto gauss = [&](double a, double b, bool cached, std::size_t k, int root_ends) {
     const double half = 0.5 * (b - a), mid = 0.5 * (b + a);
     const double mid_s = mid / n;
     const std::array<piece_factor, 2> phi = factors(above, mid_s);
-    if (phi[0].zero() && phi[1].zero()) return;
+    if (phi[0].zero() && phi[1].zero() &&
+        (band == 0 || (factors(!above, mid_s)[0].zero() && factors(!above, mid_s)[1].zero())))
+      return;
     Eigen::Vector2d sum = Eigen::Vector2d::Zero();
     for (std::size_t j = 0; j < gauss_nodes.size(); ++j) {
       const double tau_j = mid + half * gauss_nodes[j];
@@ -255,16 +266,32 @@ convex_companion::piece_integrals convex_companion::integrate_pieces(const vecx&
     ++pieces;
     const planner_model::primer_expansion expansion = m_model->expand_primer(lambda, mid_s);
     const gauss_piece piece{a / n, b / n, root_ends, root_tolerance_s};
+    // The band's allowance: the clipped excess differs from the analytic phi (s - 1)
+    // by at most band phi, in the quadrature and in the integral (2 band phi L), and the
+    // other side's term, dropped, is at most band phi_other (L the piece's length; phi is
+    // constant or T / m(t), monotone, so its largest value on the piece is at an end).
+    const std::array<piece_factor, 2> other = factors(!above, mid_s);
+    const auto largest = [&](const piece_factor& f) {
+      return f.zero() ? 0.0 : std::max({f.value(a / n, mid_s), f.value(b / n, mid_s), 0.0});
+    };
     for (int i = 0; i < 2; ++i)
-      out.error_bound(i) += gauss_error_bound(*m_model, expansion, lambda_norm, piece, phi[i]);
+      out.error_bound(i) += gauss_error_bound(*m_model, expansion, lambda_norm, piece, phi[i]) +
+                            band * ((b - a) / n) * (2 * largest(phi[i]) + largest(other[i]));
   };
   bool started_at_root = false;
+  // A bound on the roots: a trigonometric polynomial of the model's harmonics has a few
+  // roots of s = 1 a revolution, and 64 a revolution is far beyond any. Past it the roots
+  // are rounding noise (a flat primer): then the band; and past it with the band (a
+  // primer grazing 1 + band over long stretches), no answer.
+  const double max_roots = 64 * (tau_f / constants::two_pi + 1);
+  int roots = 0;
   for (std::size_t k = 0; tau < tau_f;) {
     const double t1 = grid->bounds[k + 1];
     const bool whole = tau == grid->bounds[k];
     const double root =
         locate_switch(terms, tau, t1, tau_arc_start, above, excess_at, whole ? &grid->checks[k] : nullptr);
-    if (std::isnan(root)) {  // a nu whose primer overflows
+    if (root >= 0 && ++roots > max_roots && band == 0) return integrate_pieces(nu_in, breaks_s, factors, 1e-12);
+    if (std::isnan(root) || roots > max_roots) {  // a nu whose primer overflows, or chatters within the band
       out.value = out.error_bound = Eigen::Vector2d::Constant(NAN);
       return out;
     }

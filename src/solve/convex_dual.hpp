@@ -117,9 +117,11 @@ class convex_companion {
   // nu^T d's rounding: a lower bound on D(nu); -infinity where the integral is NaN.
   dual_lower_bound lower_bound_from(const vecx& nu, double umax_mps2, double excess_integral,
                                     double excess_error_bound) const;
+  // band: the hysteresis of the pieces' sign changes (see the definition); 0 unless the
+  // exact roots prove to be rounding noise (a flat primer), when it retries with 1e-12.
   template <class PieceFactors>
-  piece_integrals integrate_pieces(const vecx& nu, const std::vector<double>& breaks_s,
-                                   const PieceFactors& factors) const;
+  piece_integrals integrate_pieces(const vecx& nu, const std::vector<double>& breaks_s, const PieceFactors& factors,
+                                   double band = 0) const;
   double minimize_weighted_reach(const std::vector<double>& weights, double delta_start, vec6& nu) const;
   std::array<double, 2> reach_bracket(const vec6& nu, double thrust_N) const;
 

@@ -20,13 +20,6 @@
 
 namespace roeopt {
 
-// Burn arcs by their switch times (sorted, inside (0, tf)).
-struct burn_structure {
-  bool on_at_start = false;
-  std::vector<double> switch_times_s;
-  bool empty() const { return !on_at_start && switch_times_s.empty(); }
-};
-
 // The structure a solution of the smoothed problem (evaluate_smoothed at `width`)
 // points to, from c S(t) ~ |q(t)| - lambda_m0 on a grid of 10000 points a revolution:
 // burns where c S > 0 (root to root), plus a burn at each hump of c S between grid

@@ -11,6 +11,7 @@
 #include "solve/damped_newton.hpp"
 #include "solve/impulsive.hpp"
 #include "solve/multi_arc.hpp"
+#include "solve/singular_arc.hpp"
 #include "solve/truth_check.hpp"
 
 namespace roeopt {
@@ -49,6 +50,9 @@ struct shooting_attempt {
   // The propagation at newton.unknowns when Newton's last evaluation was there (it
   // usually is): the result is filled from it instead of propagating once more.
   std::optional<shooting_evaluation> at_unknowns;
+  // The thrust schedule of a singular transfer (solve/singular_arc.hpp), which the
+  // costates do not determine; every propagation of the answer follows it.
+  std::optional<burn_structure> prescribed;
   bool converged() const { return newton.status == newton_status::converged; }
 };
 
@@ -135,8 +139,12 @@ void thrust_angles(const vec3& p, double& alpha, double& beta) {
   beta = pn > 0 ? std::asin(std::clamp(p(2) / pn, -1.0, 1.0)) : 0.0;
 }
 
+// With `prescribed` (a singular transfer) the propagation follows that schedule, and
+// instead of the sign of S on each arc and its crossings, S = 0 throughout is checked:
+// |S| <= 1e-8 of the switching scale (the singular test allows 1e-9 of flatness in the
+// primer; S's rounding is ~1e-15).
 void verify(const transfer_problem& problem, const solver_options& options, const shooting_problem& shooting,
-            const shooting_costates& costates, solve_result& r) {
+            const shooting_costates& costates, solve_result& r, const burn_structure* prescribed = nullptr) {
   auto& v = r.checks;
   v.switching_scale = costates.lambda_m0 / problem.exhaust_velocity_mps;
   v.min_switching_on_burn = INFINITY;
@@ -156,7 +164,11 @@ void verify(const transfer_problem& problem, const solver_options& options, cons
     double nearest = INFINITY;
     for (double ts : r.switch_times_s) nearest = std::min(nearest, std::abs(s.t_s - ts));
     if (nearest == 0) at_switches.push_back(s);
-    if (nearest > guard_s) {
+    if (prescribed) {
+      // Both extremes of S, whatever the thrust: on a singular arc they must both vanish.
+      v.min_switching_on_burn = std::min(v.min_switching_on_burn, sw);
+      v.max_switching_on_coast = std::max(v.max_switching_on_coast, sw);
+    } else if (nearest > guard_s) {
       if (s.thrust_on)
         v.min_switching_on_burn = std::min(v.min_switching_on_burn, sw);
       else
@@ -171,9 +183,9 @@ void verify(const transfer_problem& problem, const solver_options& options, cons
           std::max(v.max_primer_angle_rad, primer_angle(model, costates.lambda0, s.t_s, alpha, beta));
     }
   };
-  const auto ev =
-      shooting.evaluate(shooting.unknowns_from_costates(costates), false,
-                        verification_times(problem, options.verification_grid_per_rev, r.switch_times_s), observe);
+  const auto ev = shooting.evaluate(shooting.unknowns_from_costates(costates), false,
+                                    verification_times(problem, options.verification_grid_per_rev, r.switch_times_s),
+                                    observe, prescribed);
   if (!ev.ok) {
     // Nothing of an answer whose own verification does not propagate is verified.
     v.terminal_error_m = v.mass_costate_error = NAN;
@@ -191,6 +203,8 @@ void verify(const transfer_problem& problem, const solver_options& options, cons
   // crosses in the direction of the arc change (on -> off needs dS/dt < 0).
   bool crossings_ok = at_switches.size() == r.switch_times_s.size();
   bool on = r.thrust_on_at_start;
+  // (A prescribed schedule has no crossings to check: S is zero on both sides.)
+  if (prescribed) at_switches.clear();
   for (const auto& s : at_switches) {
     const double ts = s.t_s;
     const vec3 p = model.primer_map(ts) * costates.lambda0;
@@ -218,8 +232,14 @@ void verify(const transfer_problem& problem, const solver_options& options, cons
   if (v.max_switching_on_coast == -INFINITY) v.max_switching_on_coast = NAN;
   v.terminal_ok = v.terminal_error_m <= options.accept_terminal_error_m;
   v.mass_costate_ok = v.mass_costate_error <= options.accept_mass_costate_error;
-  v.switching_ok =
-      crossings_ok && switch_list_ok && !(v.min_switching_on_burn <= 0) && !(v.max_switching_on_coast >= 0);
+  if (prescribed) {
+    constexpr double singular_switching_limit = 1e-8;
+    v.switching_ok = switch_list_ok && std::abs(v.min_switching_on_burn) <= singular_switching_limit &&
+                     std::abs(v.max_switching_on_coast) <= singular_switching_limit;
+  } else {
+    v.switching_ok =
+        crossings_ok && switch_list_ok && !(v.min_switching_on_burn <= 0) && !(v.max_switching_on_coast >= 0);
+  }
   v.primer_ok = v.max_primer_angle_rad <= options.accept_primer_angle_rad;
   v.gap_ok = r.optimality_gap <= options.accept_optimality_gap;
 }
@@ -254,6 +274,47 @@ struct search_outcome {
 std::optional<shooting_attempt> solve_structure(const shooting_problem& shooting, const solver_options& options,
                                                 const vecx& unknowns, const burn_structure& structure, int& iterations);
 
+// The impulsive optimum (solve/impulsive.hpp), computed once when a cold start fails:
+// for the singular test and the impulsive seed.
+class impulsive_optimum {
+ public:
+  explicit impulsive_optimum(const shooting_problem& shooting) : m_shooting(shooting) {}
+  // On a first grid of 64 points a revolution (not the 720 of `roeopt impulsive`): the
+  // exchange steps still add every continuous-time maximum of the primer, so the answer
+  // is as exact, but the barrier over 720 a revolution took 1.3-2.4 s on singular duals,
+  // whose primer is maximal everywhere (0.01 s at 64; the same delta-v to 9 digits and
+  // the same flatness, 1e-15, on the ten singular random problems).
+  const impulsive_result& result() {
+    if (!m_result) {
+      impulsive_options options;
+      options.grid_points_per_rev = 64;
+      options.search_points_per_rev = 256;
+      m_result = solve_impulsive(m_shooting.problem(), options);
+    }
+    return *m_result;
+  }
+  // A singular transfer (solve/singular_arc.hpp) is recognised by its impulsive dual:
+  // |M(t)^T nu| constant over [0, tf]. Then S = 0 throughout.
+  bool singular() {
+    if (!m_singular) {
+      const impulsive_result& r = result();
+      m_singular = false;
+      if (r.status == impulsive_status::converged && !r.impulses.empty()) {
+        const int nd = m_shooting.problem().dimension;
+        vec6 nu = vec6::Zero();
+        nu.head(nd) = r.nu.head(nd);
+        m_singular = primer_flatness(m_shooting, nu) <= singular_flatness_limit;
+      }
+    }
+    return *m_singular;
+  }
+
+ private:
+  const shooting_problem& m_shooting;
+  std::optional<impulsive_result> m_result;
+  std::optional<bool> m_singular;
+};
+
 // The monotone variant of the damped Newton (K2 = 1, up to 20 halvings, at least 100
 // iterations): the rescue where the K2 test lets the error cycle (search_exact).
 newton_settings monotone_settings(const solver_options& options) {
@@ -262,7 +323,8 @@ newton_settings monotone_settings(const solver_options& options) {
 
 search_outcome search_exact(const transfer_problem& problem, const solver_options& options,
                             const convex_companion& companion, const shooting_problem& shooting,
-                            const std::optional<costate_guess>& guess, double min_thrust_N) {
+                            const std::optional<costate_guess>& guess, double min_thrust_N,
+                            impulsive_optimum* impulsive) {
   search_outcome s;
   if (guess) {
     // The guess, then its fallback starts, each until one converges.
@@ -314,6 +376,10 @@ search_outcome search_exact(const transfer_problem& problem, const solver_option
   // are long and a finer grid only costs time.
   const bool short_arcs_possible = problem.thrust_N > 2 * min_thrust_N;
   for (int level = 0; level <= max_refinements && !s.converged(); ++level) {
+    // A singular transfer has no extremal whose S changes sign, which the refinements
+    // and the rescues below look for (measured: the ten singular random problems failed
+    // them all, after 1-5 s); solve() solves its schedule instead.
+    if (level > 0 && impulsive && impulsive->singular()) return s;
     const convex_companion refined(problem, nodes);
     const convex_companion& used = level == 0 ? companion : refined;
     const dual_solution trial =
@@ -436,49 +502,39 @@ std::optional<shooting_attempt> solve_structure(const shooting_problem& shooting
 
 // Near-impulsive thrust (issue 11): where T is many times the minimum thrust the burns
 // are short, the companion's quadrature resolves them poorly and single shooting's
-// basin is tiny. The impulsive optimum (solve/impulsive.hpp) gives the structure: one
-// arc centred on each impulse time, as long as its delta-v needs at thrust T from the
-// mass left after the earlier impulses (c m (1 - exp(-dv/c)) / T), shifted inside
-// [0, tf], overlapping arcs merged; and the costates lambda(t) = (m0/c) Phi(tf, t)^T nu
+// basin is tiny. The impulsive optimum (solve/impulsive.hpp) gives the structure
+// (arcs_from_impulses: one arc centred on each impulse); and the costates lambda(t) = (m0/c) Phi(tf, t)^T nu
 // of its dual, with lambda_m0 = 1 (the primer bound |M^T nu| <= 1, reached at the
 // impulses, is S = 0 there). The multiple-arc Newton (solve_structure) takes it from
 // there, the switch times being unknowns.
 std::optional<shooting_attempt> impulsive_seed(const transfer_problem& problem, const solver_options& options,
-                                               const shooting_problem& shooting, int& iterations) {
-  const impulsive_result impulses = solve_impulsive(problem);
+                                               const shooting_problem& shooting, const impulsive_result& impulses,
+                                               int& iterations) {
   if (impulses.status != impulsive_status::converged || impulses.impulses.empty()) return std::nullopt;
-  const double c = problem.exhaust_velocity_mps, tf = problem.duration_s;
-  std::vector<std::pair<double, double>> arcs;
-  double mass = problem.mass_kg;
-  for (const impulse& k : impulses.impulses) {
-    const double propellant = mass * (1.0 - std::exp(-k.dv_mps / c));
-    const double length = std::min(propellant * c / problem.thrust_N, tf);
-    mass -= propellant;
-    if (!(length > 1e-6)) continue;  // an impulse too small to make an arc of
-    double start = std::clamp(k.time_s - 0.5 * length, 0.0, tf - length);
-    arcs.emplace_back(start, start + length);
-  }
-  if (arcs.empty()) return std::nullopt;
-  std::sort(arcs.begin(), arcs.end());
-  burn_structure structure;
-  structure.on_at_start = arcs.front().first <= 0.0;
-  double open_end = -1;  // end of the arc being merged
-  for (const auto& [a, b] : arcs) {
-    if (open_end >= 0 && a <= open_end) {
-      open_end = std::max(open_end, b);
-      continue;
-    }
-    if (open_end >= 0) structure.switch_times_s.push_back(open_end);
-    if (a > 0) structure.switch_times_s.push_back(a);
-    open_end = b;
-  }
-  if (open_end < tf) structure.switch_times_s.push_back(open_end);
+  const burn_structure structure = arcs_from_impulses(problem, impulses);
+  if (structure.empty()) return std::nullopt;
   shooting_costates start;
   vec6 nu = vec6::Zero();
   nu.head(problem.dimension) = impulses.nu.head(problem.dimension);
-  start.lambda0 = (problem.mass_kg / c) * (shooting.model().transition(tf, 0.0).transpose() * nu);
+  start.lambda0 = (problem.mass_kg / problem.exhaust_velocity_mps) *
+                  (shooting.model().transition(problem.duration_s, 0.0).transpose() * nu);
   start.lambda_m0 = 1.0;
   return solve_structure(shooting, options, shooting.unknowns_from_costates(start), structure, iterations);
+}
+
+// A singular transfer's answer: a schedule found by Gauss-Newton on the switch times,
+// with the costates fixed (solve/singular_arc.hpp).
+std::optional<shooting_attempt> singular_schedule(const solver_options& options, const shooting_problem& shooting,
+                                                  const impulsive_result& impulses, int& iterations) {
+  const auto singular = solve_singular(shooting, impulses, shooting_tolerances(shooting, options));
+  if (!singular) return std::nullopt;
+  iterations += singular->iterations;
+  shooting_attempt attempt;
+  attempt.newton.status = newton_status::converged;
+  attempt.newton.unknowns = shooting.unknowns_from_costates(singular->costates);
+  attempt.newton.iterations = singular->iterations;
+  attempt.prescribed = singular->schedule;
+  return attempt;
 }
 
 // The smoothing homotopy (solve/multi_arc.hpp), the rescue of a cold start whose exact
@@ -571,7 +627,7 @@ search_outcome continue_in_thrust(const transfer_problem& problem, const solver_
     {
       const convex_companion companion(step, options.dual_quadrature_nodes_per_rev);
       const shooting_problem shooting(step, integration_from(options));
-      const search_outcome base = search_exact(step, options, companion, shooting, std::nullopt, min_thrust_N);
+      const search_outcome base = search_exact(step, options, companion, shooting, std::nullopt, min_thrust_N, nullptr);
       s.iterations += base.iterations;
       if (!base.converged()) return false;
       s.attempt = base.attempt;
@@ -612,7 +668,9 @@ verification_report verify_solution(const transfer_problem& problem, const solve
                                     const solve_result& result) {
   const shooting_problem shooting(problem, integration_from(options));
   solve_result checked = result;
-  verify(problem, options, shooting, {result.lambda0, result.lambda_m0}, checked);
+  const burn_structure schedule{result.thrust_on_at_start, result.switch_times_s};
+  verify(problem, options, shooting, {result.lambda0, result.lambda_m0}, checked,
+         result.singular_arc ? &schedule : nullptr);
   return checked.checks;
 }
 
@@ -700,8 +758,21 @@ solve_result solve(const transfer_problem& problem, const solver_options& option
     return r;
   }
 
-  search_outcome search = search_exact(problem, options, companion, shooting, guess, reach.thrust_N);
-  if (!search.converged() && search.dual.ok) {
+  impulsive_optimum impulsive(shooting);
+  search_outcome search = search_exact(problem, options, companion, shooting, guess, reach.thrust_N, &impulsive);
+  // A singular transfer: its schedule is solved, and nothing else is tried (search_exact).
+  const bool singular = !search.converged() && impulsive.singular();
+  if (singular) {
+    int singular_iterations = 0;
+    auto scheduled = singular_schedule(options, shooting, impulsive.result(), singular_iterations);
+    search.iterations += singular_iterations;
+    search.phases.singular_arc += singular_iterations;
+    if (scheduled) {
+      search.attempt = std::move(scheduled);
+      search.path = solve_path::singular_arc;
+    }
+  }
+  if (!search.converged() && !singular && search.dual.ok) {
     int smoothing_iterations = 0;
     auto rescued = smoothing_rescue(shooting, options, costates_from_dual(problem, companion, search.dual.nu),
                                     smoothing_iterations);
@@ -717,9 +788,9 @@ solve_result solve(const transfer_problem& problem, const solver_options& option
   // After the smoothing homotopy, not before: on the 101 x 101 rephasing map the seed
   // solved none of the 52 points the homotopy solves (near the free drift, 145-6300
   // Tmin) and cost them 50 ms each; of the 400 random problems it solved one.
-  if (!search.converged() && problem.thrust_N >= 20 * reach.thrust_N) {
+  if (!search.converged() && !singular && problem.thrust_N >= 20 * reach.thrust_N) {
     int seeded_iterations = 0;
-    auto seeded = impulsive_seed(problem, options, shooting, seeded_iterations);
+    auto seeded = impulsive_seed(problem, options, shooting, impulsive.result(), seeded_iterations);
     search.iterations += seeded_iterations;
     search.phases.impulsive_seed += seeded_iterations;
     if (seeded) {
@@ -727,7 +798,7 @@ solve_result solve(const transfer_problem& problem, const solver_options& option
       search.path = solve_path::impulsive_seed;
     }
   }
-  if (!search.converged()) {
+  if (!search.converged() && !singular) {
     search_outcome continued = continue_in_thrust(problem, options, reach.thrust_N);
     search.iterations += continued.iterations;
     search.phases.thrust_ramp += continued.iterations;
@@ -754,8 +825,10 @@ solve_result solve(const transfer_problem& problem, const solver_options& option
   const shooting_costates costates = shooting.costates_from_unknowns(attempt->newton.unknowns);
   r.lambda0 = costates.lambda0;
   r.lambda_m0 = costates.lambda_m0;
+  const burn_structure* prescribed = attempt->prescribed ? &*attempt->prescribed : nullptr;
   const shooting_evaluation final_eval =
-      attempt->at_unknowns ? *attempt->at_unknowns : shooting.evaluate(attempt->newton.unknowns, false);
+      attempt->at_unknowns ? *attempt->at_unknowns
+                           : shooting.evaluate(attempt->newton.unknowns, false, {}, nullptr, prescribed);
   if (!final_eval.ok) {
     r.status = solve_status::failed;
     r.termination = termination_type::propagation_failed;
@@ -764,6 +837,7 @@ solve_result solve(const transfer_problem& problem, const solver_options& option
     return r;
   }
   fill_from_evaluation(problem, final_eval, r);
+  r.singular_arc = prescribed != nullptr;
 
   // Certified lower bound: with |u| <= T/mf the problem is a relaxation of the exact
   // one (m(t) >= mf), so any nu gives D(nu) <= optimal delta-v. nu candidates: the
@@ -791,7 +865,7 @@ solve_result solve(const transfer_problem& problem, const solver_options& option
   }
   r.optimality_gap = certificate.gap_mps / r.delta_v_mps;
 
-  verify(problem, options, shooting, costates, r);
+  verify(problem, options, shooting, costates, r, prescribed);
   const bool newton_ok = attempt->converged();
   r.termination = !newton_ok          ? termination_type::not_converged
                   : r.checks.all_ok() ? termination_type::converged
@@ -830,7 +904,9 @@ trajectory_samples sample_trajectory(const transfer_problem& problem, const solv
   // Each switch appears twice, so that a plot of the thrust flag has vertical edges.
   for (double ts : result.switch_times_s) times.insert(times.end(), {ts, ts});
   std::sort(times.begin(), times.end());
-  const auto ev = shooting.evaluate(shooting.unknowns_from_costates(costates), false, times);
+  const burn_structure schedule{result.thrust_on_at_start, result.switch_times_s};
+  const auto ev = shooting.evaluate(shooting.unknowns_from_costates(costates), false, times, nullptr,
+                                    result.singular_arc ? &schedule : nullptr);
   const planner_model& model = shooting.model();
   for (std::size_t i = 0; i < ev.samples.size(); ++i) {
     const auto& s = ev.samples[i];

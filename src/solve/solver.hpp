@@ -22,8 +22,9 @@ std::optional<solve_status> solve_status_from_string(const std::string& text);
 // solve_path): the guess, one of its fallback starts, its burn structure by the
 // multiple-arc Newton, the companion's cold start, the monotone Newton, Levenberg-
 // Marquardt, the smoothing homotopy, the continuation in thrust, the burn structure
-// seeded from the impulsive optimum (near-impulsive thrust); `none` where nothing
-// was shot (infeasible, or a failure before the shooting), free_drift for no thrust.
+// seeded from the impulsive optimum (near-impulsive thrust), the schedule of a singular
+// transfer (solve/singular_arc.hpp); `none` where nothing was shot (infeasible, or a
+// failure before the shooting), free_drift for no thrust.
 enum class solve_path {
   none,
   free_drift,
@@ -35,7 +36,8 @@ enum class solve_path {
   levenberg_marquardt,
   smoothing,
   thrust_ramp,
-  impulsive_seed
+  impulsive_seed,
+  singular_arc
 };
 const char* to_string(solve_path path);
 std::optional<solve_path> solve_path_from_string(const std::string& text);
@@ -64,8 +66,10 @@ struct phase_iterations {
   int smoothing = 0;            // the smoothing homotopy and its structure solves
   int thrust_ramp = 0;          // the continuation in thrust (every inner solve)
   int impulsive_seed = 0;       // the multiple-arc Newton seeded from the impulsive optimum
+  int singular_arc = 0;         // Gauss-Newton on a singular transfer's switch times
   int total() const {
-    return warm + structure + cold + monotone + levenberg_marquardt + smoothing + thrust_ramp + impulsive_seed;
+    return warm + structure + cold + monotone + levenberg_marquardt + smoothing + thrust_ramp + impulsive_seed +
+           singular_arc;
   }
 };
 
@@ -203,7 +207,11 @@ struct solve_result {
   int burn_arcs = 0;                   // number of thrust arcs
   std::vector<double> switch_times_s;  // every on/off switch in (0, tf) [s]
   bool thrust_on_at_start = false;     // thrust state on [0, first switch)
-  double terminal_error_m = NAN;       // max |X(tf) - Xf| [m]
+  // A singular transfer (solve/singular_arc.hpp): S = 0 throughout, so the costates do
+  // not determine the thrust; the switch list above is part of the answer, and every
+  // propagation of this result (verification, samples) follows it.
+  bool singular_arc = false;
+  double terminal_error_m = NAN;  // max |X(tf) - Xf| [m]
   vec6 terminal_error_vector_m = vec6::Constant(NAN);
   vec6 lambda0 = vec6::Constant(NAN);
   double lambda_m0 = NAN;

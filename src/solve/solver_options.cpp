@@ -22,7 +22,7 @@ constexpr auto solve_path_names = make_enum_names(
     std::pair{solve_path::warm_structure, "warm_structure"}, std::pair{solve_path::cold, "cold"},
     std::pair{solve_path::monotone, "monotone"}, std::pair{solve_path::levenberg_marquardt, "levenberg_marquardt"},
     std::pair{solve_path::smoothing, "smoothing"}, std::pair{solve_path::thrust_ramp, "thrust_ramp"},
-    std::pair{solve_path::impulsive_seed, "impulsive_seed"});
+    std::pair{solve_path::impulsive_seed, "impulsive_seed"}, std::pair{solve_path::singular_arc, "singular_arc"});
 constexpr auto termination_names = make_enum_names(
     std::pair{termination_type::not_converged, "not_converged"}, std::pair{termination_type::converged, "converged"},
     std::pair{termination_type::infeasible, "infeasible"}, std::pair{termination_type::reach_limit, "reach_limit"},

@@ -44,6 +44,9 @@ int main(int argc, char** argv) {
     slowest_s = std::max(slowest_s, s);
     if (r.status == solve_status::converged) {
       ++converged;
+      if (s > 1.0)
+        std::printf("%d: slow: %s, %.3f revolutions, thrust %.1f Tmin, path %s (%.2f s)\n", k,
+                    p.dimension == 4 ? "planar" : "3D", revolutions, ratio, to_string(r.path), s);
     } else if (r.status == solve_status::infeasible) {
       ++infeasible;
     } else {

@@ -1,0 +1,236 @@
+#include "solve/singular_arc.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/constants.hpp"
+
+namespace roeopt {
+
+double primer_flatness(const shooting_problem& shooting, const vec6& nu) {
+  const transfer_problem& problem = shooting.problem();
+  const double tf = problem.duration_s;
+  const double revolutions = tf * shooting.model().mean_motion() / constants::two_pi;
+  const int count = std::max(16, static_cast<int>(std::ceil(360 * revolutions)));
+  double lo = INFINITY, hi = 0;
+  for (int j = 0; j <= count; ++j) {
+    const double t = tf * j / count;
+    const double primer = (shooting.model().final_influence(t, tf).transpose() * nu).norm();
+    lo = std::min(lo, primer);
+    hi = std::max(hi, primer);
+  }
+  return hi - lo;
+}
+
+burn_structure arcs_from_impulses(const transfer_problem& problem, const impulsive_result& impulses,
+                                  double period_s) {
+  const double c = problem.exhaust_velocity_mps, tf = problem.duration_s;
+  // The impulses, each spread over the times at its phase if asked (by time: the mass
+  // below is spent in that order).
+  std::vector<std::pair<double, double>> spread;  // (time, delta-v)
+  for (const impulse& k : impulses.impulses) {
+    if (!(period_s > 0)) {
+      spread.emplace_back(k.time_s, k.dv_mps);
+      continue;
+    }
+    const double first = k.time_s - std::floor(k.time_s / period_s) * period_s;
+    const int copies = static_cast<int>(std::floor((tf - first) / period_s)) + 1;
+    for (int j = 0; j < copies; ++j) spread.emplace_back(first + j * period_s, k.dv_mps / copies);
+  }
+  std::sort(spread.begin(), spread.end());
+  std::vector<std::pair<double, double>> arcs;
+  double mass = problem.mass_kg;
+  for (const auto& [time_s, dv_mps] : spread) {
+    const double propellant = mass * (1.0 - std::exp(-dv_mps / c));
+    const double length = std::min(propellant * c / problem.thrust_N, tf);
+    mass -= propellant;
+    if (!(length > 1e-6)) continue;  // an impulse too small to make an arc of
+    const double start = std::clamp(time_s - 0.5 * length, 0.0, tf - length);
+    arcs.emplace_back(start, start + length);
+  }
+  burn_structure structure;
+  if (arcs.empty()) return structure;
+  std::sort(arcs.begin(), arcs.end());
+  structure.on_at_start = arcs.front().first <= 0.0;
+  double open_end = -1;  // end of the arc being merged
+  for (const auto& [a, b] : arcs) {
+    if (open_end >= 0 && a <= open_end) {
+      open_end = std::max(open_end, b);
+      continue;
+    }
+    if (open_end >= 0) structure.switch_times_s.push_back(open_end);
+    if (a > 0) structure.switch_times_s.push_back(a);
+    open_end = b;
+  }
+  if (open_end < tf) structure.switch_times_s.push_back(open_end);
+  return structure;
+}
+
+namespace {
+
+// The ROE rows of the terminal residual over their tolerances, for the thrust `schedule`;
+// empty if the propagation fails (a burn exhausting the mass).
+vecx scaled_residual(const shooting_problem& shooting, const vecx& unknowns, const burn_structure& schedule,
+                     const vecx& tolerances) {
+  const int nd = shooting.problem().dimension;
+  const shooting_evaluation ev = shooting.evaluate(unknowns, false, {}, nullptr, &schedule);
+  if (!ev.ok) return {};
+  return ev.residual.head(nd).cwiseQuotient(tolerances.head(nd));
+}
+
+// Arcs that a step has shrunk to nothing (shorter than `collapse_s`) are removed: two
+// switches that meet, a first switch at 0 (the thrust at the start changes), a last at tf.
+void drop_collapsed_arcs(burn_structure& schedule, double tf, double collapse_s) {
+  auto& t = schedule.switch_times_s;
+  while (!t.empty() && t.front() <= collapse_s) {
+    schedule.on_at_start = !schedule.on_at_start;
+    t.erase(t.begin());
+  }
+  while (!t.empty() && t.back() >= tf - collapse_s) t.pop_back();
+  for (std::size_t i = 0; i + 1 < t.size();) {
+    if (t[i + 1] - t[i] <= collapse_s)
+      t.erase(t.begin() + static_cast<std::ptrdiff_t>(i), t.begin() + static_cast<std::ptrdiff_t>(i + 2));
+    else
+      ++i;
+  }
+}
+
+// Near the minimum thrust the impulses' arcs merge into a few long burns, and their
+// switch times alone are fewer than the ROE to be met. A short coast (2 % of the burn) at
+// the middle of the longest burn adds two, until there are `wanted`.
+void split_longest_burns(burn_structure& schedule, double tf, std::size_t wanted) {
+  for (int splits = 0; schedule.switch_times_s.size() < wanted && splits < 8; ++splits) {
+    auto& t = schedule.switch_times_s;
+    double longest = 0;
+    std::size_t at = 0;  // the longest burn is [start, end), start = t[at - 1] or 0
+    bool on = schedule.on_at_start;
+    for (std::size_t j = 0; j <= t.size(); ++j, on = !on) {
+      const double start = j > 0 ? t[j - 1] : 0.0, end = j < t.size() ? t[j] : tf;
+      if (on && end - start > longest) {
+        longest = end - start;
+        at = j;
+      }
+    }
+    if (longest <= 0) return;
+    const double start = at > 0 ? t[at - 1] : 0.0, mid = start + 0.5 * longest;
+    const auto where = t.begin() + static_cast<std::ptrdiff_t>(at);
+    t.insert(where, {mid - 0.01 * longest, mid + 0.01 * longest});
+  }
+}
+
+// d(scaled residual)/d t_i by central differences: the terminal state is smooth in each
+// switch time between its neighbours (a burn's effect is an integral over its arc), and
+// the step, a quarter of the nearer neighbour's distance and at most 1 s, keeps the order.
+// Measured against steps 10x smaller: the columns agree to 1e-6 relative.
+matx schedule_jacobian(const shooting_problem& shooting, const vecx& unknowns, const burn_structure& schedule,
+                       const vecx& tolerances, bool& ok) {
+  const int nd = shooting.problem().dimension;
+  const double tf = shooting.problem().duration_s;
+  const auto& t = schedule.switch_times_s;
+  matx jacobian(nd, static_cast<Eigen::Index>(t.size()));
+  ok = true;
+  for (std::size_t i = 0; i < t.size() && ok; ++i) {
+    const double before = i > 0 ? t[i - 1] : 0.0, after = i + 1 < t.size() ? t[i + 1] : tf;
+    const double h = std::min(1.0, 0.25 * std::min(t[i] - before, after - t[i]));
+    burn_structure plus = schedule, minus = schedule;
+    plus.switch_times_s[i] += h;
+    minus.switch_times_s[i] -= h;
+    const vecx rp = scaled_residual(shooting, unknowns, plus, tolerances);
+    const vecx rm = scaled_residual(shooting, unknowns, minus, tolerances);
+    ok = rp.size() == nd && rm.size() == nd;
+    if (ok) jacobian.col(static_cast<Eigen::Index>(i)) = (rp - rm) / (2 * h);
+  }
+  return jacobian;
+}
+
+// Gauss-Newton on the switch times of `schedule`, the costates (`unknowns`) fixed: the
+// schedule that reaches the target, if found from this start.
+std::optional<burn_structure> reach_target(const shooting_problem& shooting, const vecx& unknowns,
+                                           burn_structure schedule, const vecx& tolerances, int& iterations) {
+  const int nd = shooting.problem().dimension;
+  const double tf = shooting.problem().duration_s;
+  split_longest_burns(schedule, tf, static_cast<std::size_t>(nd + 2));
+  // An arc shorter than this is gone (1e-9 of tf: well below any burn that matters, and
+  // well above the rounding of the switch times).
+  const double collapse_s = 1e-9 * tf;
+  vecx residual = scaled_residual(shooting, unknowns, schedule, tolerances);
+  constexpr int max_iterations = 40;
+  for (int iteration = 0; iteration < max_iterations; ++iteration, ++iterations) {
+    if (residual.size() != nd) return std::nullopt;
+    if (residual.lpNorm<Eigen::Infinity>() <= 1.0) return schedule;
+    auto& t = schedule.switch_times_s;
+    if (t.empty()) return std::nullopt;
+    bool ok = false;
+    const matx jacobian = schedule_jacobian(shooting, unknowns, schedule, tolerances, ok);
+    if (!ok) return std::nullopt;
+    // The minimum-norm Gauss-Newton step (more switch times than ROE, as a rule), cut
+    // where it would first make an arc vanish; that arc is then removed.
+    const vecx step = -jacobian.completeOrthogonalDecomposition().solve(residual);
+    double to_collapse = INFINITY;
+    for (std::size_t j = 0; j <= t.size(); ++j) {
+      const double lo = j > 0 ? t[j - 1] : 0.0, hi = j < t.size() ? t[j] : tf;
+      const double lo_rate = j > 0 ? step(static_cast<Eigen::Index>(j - 1)) : 0.0;
+      const double hi_rate = j < t.size() ? step(static_cast<Eigen::Index>(j)) : 0.0;
+      if (hi_rate < lo_rate) to_collapse = std::min(to_collapse, (hi - lo) / (lo_rate - hi_rate));
+    }
+    double fraction = std::min(1.0, to_collapse);
+    bool accepted = false;
+    for (int halving = 0; halving < 30 && !accepted; ++halving, fraction *= 0.5) {
+      burn_structure trial = schedule;
+      for (std::size_t i = 0; i < t.size(); ++i) trial.switch_times_s[i] += fraction * step(static_cast<Eigen::Index>(i));
+      // Short of the collision the order must hold as it is (rounding could break it at
+      // the collision itself, where drop_collapsed_arcs removes the arc that vanished).
+      const auto& moved = trial.switch_times_s;
+      if (fraction != to_collapse &&
+          !(std::is_sorted(moved.begin(), moved.end()) && moved.front() > 0 && moved.back() < tf))
+        continue;
+      drop_collapsed_arcs(trial, tf, collapse_s);
+      const vecx next = scaled_residual(shooting, unknowns, trial, tolerances);
+      if (next.size() == nd && next.norm() < residual.norm()) {
+        schedule = std::move(trial);
+        residual = next;
+        accepted = true;
+      }
+    }
+    if (!accepted) return std::nullopt;
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::optional<singular_solution> solve_singular(const shooting_problem& shooting, const impulsive_result& impulses,
+                                                const vecx& tolerances) {
+  const transfer_problem& problem = shooting.problem();
+  const int nd = problem.dimension;
+  const double c = problem.exhaust_velocity_mps, tf = problem.duration_s;
+  // Every schedule along the primer that reaches the target costs delta-v = nu^T d, so
+  // the final mass is known before the schedule is: lambda0 = (mf/c) Phi(tf, 0)^T nu and
+  // lambda_m0 = mf/m0 give S = 0 throughout (|q| = mf/m0 = lambda_m0) and lambda_m(tf) =
+  // |q| / m~(tf) = 1.
+  vec6 nu = vec6::Zero();
+  nu.head(nd) = impulses.nu.head(nd);
+  const double final_mass = problem.mass_kg * std::exp(-impulses.delta_v_mps / c);
+  singular_solution out;
+  out.costates.lambda0 = (final_mass / c) * (shooting.model().transition(tf, 0.0).transpose() * nu);
+  out.costates.lambda_m0 = final_mass / problem.mass_kg;
+  const vecx unknowns = shooting.unknowns_from_costates(out.costates);
+  // First the impulses' own arcs; then (near the minimum thrust, where they merge into
+  // long burns whose phase is lost) each impulse spread over every revolution at its
+  // phase: the primer's direction and the influence on every ROE but delta-lambda repeat
+  // each revolution, so the spread impulses make the same change but in delta-lambda,
+  // which the switch times then correct. Measured: the two singular random problems at
+  // 1.4 and 2.7 T_min fail from the first start and converge from the second.
+  const double period_s = constants::two_pi / shooting.model().arg_latitude_rate();
+  for (const double spread_period_s : {0.0, period_s}) {
+    const burn_structure start = arcs_from_impulses(problem, impulses, spread_period_s);
+    if (start.empty()) continue;
+    if (auto reached = reach_target(shooting, unknowns, start, tolerances, out.iterations)) {
+      out.schedule = std::move(*reached);
+      return out;
+    }
+  }
+  return std::nullopt;
+}
+
+}  // namespace roeopt
