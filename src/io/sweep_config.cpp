@@ -1,6 +1,6 @@
 #include "io/sweep_config.hpp"
 #include "io/text_util.hpp"
-#include "io/yaml_line.hpp"
+#include "io/yaml_reader.hpp"
 
 #include <yaml-cpp/yaml.h>
 

@@ -1,0 +1,111 @@
+#include "io/config_schema.hpp"
+#include "io/text_util.hpp"
+
+#include "solve/solver.hpp"
+
+namespace roeopt {
+
+namespace {
+
+// solver: one key per row of solver_option_table(), with its name and kind.
+std::vector<key_spec> solver_keys() {
+  std::vector<key_spec> keys;
+  for (const auto& option : solver_option_table()) {
+    using type = solver_option_spec::value_type;
+    keys.push_back({option.name, option.type == type::number    ? value_kind::number
+                                 : option.type == type::integer ? value_kind::integer
+                                                                : value_kind::word});
+  }
+  return keys;
+}
+
+}  // namespace
+
+const std::vector<section_spec>& schema() {
+  static const std::vector<section_spec> sections = {
+      {"chief",
+       true,
+       {{"semi_major_axis_km", value_kind::number},
+        {"altitude_km", value_kind::number},
+        {"eccentricity", value_kind::number},
+        {"inclination_deg", value_kind::number},
+        {"raan_deg", value_kind::number},
+        {"arg_perigee_deg", value_kind::number},
+        {"mean_anomaly_deg", value_kind::number}}},
+      {"deputy",
+       true,
+       {{"mass_kg", value_kind::number},
+        {"isp_s", value_kind::number},
+        {"thrust_N", value_kind::number},
+        {"thrust_accel_mps2", value_kind::number}}},
+      {"maneuver",
+       true,
+       {{"revolutions", value_kind::number},
+        {"duration_s", value_kind::number},
+        {"roe_initial_m", value_kind::number_list},
+        {"roe_final_m", value_kind::number_list}}},
+      {"solver", false, solver_keys()},
+      {"output", false, {{"trajectory_samples", value_kind::integer}}},
+      {"model", false, {}, true},
+      {"truth",
+       false,
+       {{"model", value_kind::word},
+        {"refine", value_kind::boolean},
+        {"tolerance_m", value_kind::number},
+        {"max_rounds", value_kind::integer}}},
+      {"guess",
+       false,
+       {{"lambda0", value_kind::number_list},
+        {"lambda_m0", value_kind::number},
+        {"reach_direction", value_kind::number_list}}},
+  };
+  return sections;
+}
+
+const std::vector<std::pair<std::string, std::string>>& exclusive_pairs() {
+  static const std::vector<std::pair<std::string, std::string>> pairs = {
+      {"chief.semi_major_axis_km", "chief.altitude_km"},
+      {"deputy.thrust_N", "deputy.thrust_accel_mps2"},
+      {"maneuver.revolutions", "maneuver.duration_s"},
+  };
+  return pairs;
+}
+
+const section_spec* find_section(const std::string& name) {
+  for (const auto& section : schema())
+    if (name == section.name) return &section;
+  return nullptr;
+}
+
+const key_spec* find_key(const section_spec& section, const std::string& name) {
+  for (const auto& key : section.keys)
+    if (name == key.name) return &key;
+  return nullptr;
+}
+
+std::string unknown_key_rule(const std::string& name, const std::vector<std::string>& candidates,
+                             const std::string& where) {
+  const std::string best = closest_name(name, candidates);
+  if (!best.empty()) return "unknown key in " + where + "; did you mean '" + best + "'?";
+  // A key put in the wrong section is also worth pointing at.
+  for (const auto& section : schema())
+    for (const auto& key : section.keys)
+      if (name == key.name) return "unknown key in " + where + "; did you mean '" + section.name + "." + name + "'?";
+  std::string list;
+  for (const auto& candidate : candidates) list += (list.empty() ? "" : ", ") + candidate;
+  return "unknown key in " + where + " (valid keys: " + list + ")";
+}
+
+std::vector<std::string> section_names() {
+  std::vector<std::string> names;
+  for (const auto& section : schema()) names.emplace_back(section.name);
+  return names;
+}
+
+std::vector<std::string> key_names(const section_spec& section) {
+  std::vector<std::string> names;
+  for (const auto& key : section.keys) names.emplace_back(key.name);
+  return names;
+}
+
+}  // namespace roeopt
