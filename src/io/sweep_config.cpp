@@ -2,8 +2,6 @@
 #include "io/text_util.hpp"
 #include "io/yaml_reader.hpp"
 
-#include <yaml-cpp/yaml.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -41,52 +39,52 @@ std::string join(const std::vector<std::string>& words) {
   return out;
 }
 
-class decoder {
- public:
-  explicit decoder(std::string file) : m_file(std::move(file)) {}
+std::string unknown_rule(const std::string& name, const std::vector<std::string>& allowed, const std::string&) {
+  return "unknown key" + suggestion(name, allowed) + "; allowed: " + join(allowed);
+}
 
-  [[noreturn]] void fail(const YAML::Node& node, const std::string& key, const std::string& rule) const {
-    throw config_error(m_file, line_of(node), key, rule);
-  }
+std::string twice_rule(int) { return "given twice"; }
+
+const map_wording sweep_wording{unknown_rule, twice_rule};
+
+// The config key paths a parameter writes.
+std::vector<std::string> targets_of(const std::string& name) {
+  if (name == shortcut_da) return {std::string(key_initial) + "[0]", std::string(key_final) + "[0]"};
+  if (name == shortcut_dl) return {std::string(key_final) + "[1]"};
+  return {name};
+}
+
+// The sweep file's rules, on the config's yaml_reader.
+class decoder : public yaml_reader {
+ public:
+  explicit decoder(std::string file) : yaml_reader(std::move(file)) {}
 
   // A mapping whose keys are all in `allowed`, none twice.
   std::map<std::string, YAML::Node> mapping(const YAML::Node& node, const std::string& key,
                                             const std::vector<std::string>& allowed) const {
-    if (!node.IsMap()) fail(node, key, "must be a mapping with keys " + join(allowed));
+    if (!node.IsMap()) fail(key, node, "must be a mapping with keys " + join(allowed));
     std::map<std::string, YAML::Node> members;
-    for (const auto& entry : node) {
-      if (!entry.first.IsScalar()) fail(entry.first, key, "keys must be plain names");
-      const auto name = entry.first.Scalar();
-      const std::string path = key.empty() ? name : key + "." + name;
-      if (std::find(allowed.begin(), allowed.end(), name) == allowed.end())
-        fail(entry.first, path, "unknown key" + suggestion(name, allowed) + "; allowed: " + join(allowed));
-      if (members.count(name)) fail(entry.first, path, "given twice");
-      members.emplace(name, entry.second);
-    }
+    for (const auto& [name, entry] : entries(node, key, allowed, sweep_wording)) members.emplace(name, entry.value);
     return members;
   }
 
   std::string text(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar() || node.Scalar().empty()) fail(node, key, "must be a non-empty string");
+    if (!node.IsScalar() || node.Scalar().empty()) fail(key, node, "must be a non-empty string");
     return node.Scalar();
   }
 
   double number(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar()) fail(node, key, "must be a number");
-    double value = 0;
-    try {
-      value = node.as<double>();
-    } catch (const YAML::Exception&) {
-      fail(node, key, "must be a number, got '" + node.Scalar() + "'");
-    }
-    if (!std::isfinite(value)) fail(node, key, "must be finite, got '" + node.Scalar() + "'");
-    return value;
+    if (!node.IsScalar()) fail(key, node, "must be a number");
+    const std::optional<double> value = scalar_double(node);
+    if (!value) fail(key, node, "must be a number, got '" + node.Scalar() + "'");
+    if (!std::isfinite(*value)) fail(key, node, "must be finite, got '" + node.Scalar() + "'");
+    return *value;
   }
 
   long long integer(const YAML::Node& node, const std::string& key) const {
     const double value = number(node, key);
     if (value != std::floor(value) || std::fabs(value) > 1e15)
-      fail(node, key, "must be an integer, got '" + node.Scalar() + "'");
+      fail(key, node, "must be an integer, got '" + node.Scalar() + "'");
     return static_cast<long long>(value);
   }
 
@@ -94,24 +92,24 @@ class decoder {
   sweep_parameter parameter(const YAML::Node& node, const std::string& key, std::size_t& values_left) const {
     const auto take = [&](std::size_t count, const YAML::Node& at, const std::string& at_key) {
       if (count > values_left)
-        fail(at, at_key,
+        fail(at_key, at,
              "the axes would hold more than " + std::to_string(max_axis_values) + " values in all (the limit)");
       values_left -= count;
     };
     const auto members = mapping(node, key, {"name", "values", "linspace", "logspace"});
-    if (!members.count("name")) fail(node, key + ".name", "missing: every axis needs a name");
+    if (!members.count("name")) fail(key + ".name", node, "missing: every axis needs a name");
     sweep_parameter parameter;
     parameter.name = text(members.at("name"), key + ".name");
     parameter.line = line_of(members.at("name"));
     parameter.units = units_of_key(parameter.name);
     const int kinds = static_cast<int>(members.count("values") + members.count("linspace") + members.count("logspace"));
     if (kinds != 1)
-      fail(node, key,
+      fail(key, node,
            std::string(kinds == 0 ? "needs" : "has more than") +
                " one of values, linspace, logspace (exactly one is required)");
     if (members.count("values")) {
       const auto& list = members.at("values");
-      if (!list.IsSequence() || list.size() == 0) fail(list, key + ".values", "must be a non-empty list of numbers");
+      if (!list.IsSequence() || list.size() == 0) fail(key + ".values", list, "must be a non-empty list of numbers");
       take(list.size(), list, key + ".values");
       for (std::size_t i = 0; i < list.size(); ++i)
         parameter.values.push_back(number(list[i], key + ".values[" + std::to_string(i) + "]"));
@@ -123,14 +121,14 @@ class decoder {
     const std::string spec_key = key + "." + kind;
     const auto spec = mapping(spec_node, spec_key, {"start", "stop", "num"});
     for (const char* field : {"start", "stop", "num"})
-      if (!spec.count(field)) fail(spec_node, spec_key + "." + field, "missing (needs start, stop and num)");
+      if (!spec.count(field)) fail(spec_key + "." + field, spec_node, "missing (needs start, stop and num)");
     const double start = number(spec.at("start"), spec_key + ".start");
     const double stop = number(spec.at("stop"), spec_key + ".stop");
     const long long num = integer(spec.at("num"), spec_key + ".num");
-    if (num < 2) fail(spec.at("num"), spec_key + ".num", "must be >= 2 (use values: [x] for a single value)");
-    if (num > max_sweep_points) fail(spec.at("num"), spec_key + ".num", "is unreasonably large");
+    if (num < 2) fail(spec_key + ".num", spec.at("num"), "must be >= 2 (use values: [x] for a single value)");
+    if (num > max_sweep_points) fail(spec_key + ".num", spec.at("num"), "is unreasonably large");
     if (log && (start <= 0 || stop <= 0))
-      fail(spec_node, spec_key, "start and stop must be > 0: they are the end values, not exponents");
+      fail(spec_key, spec_node, "start and stop must be > 0: they are the end values, not exponents");
     const auto n = static_cast<std::size_t>(num);
     take(n, spec.at("num"), spec_key + ".num");
     parameter.values.resize(n);
@@ -145,16 +143,75 @@ class decoder {
     return parameter;
   }
 
- private:
-  std::string m_file;
-};
+  // One dimension of the product: a plain axis or a zip block.
+  sweep_dimension dimension(const YAML::Node& node, const std::string& key, std::size_t& values_left) const {
+    sweep_dimension dimension;
+    if (!(node.IsMap() && node["zip"])) {
+      dimension.parameters.push_back(parameter(node, key, values_left));
+      return dimension;
+    }
+    const auto zip_members = mapping(node, key, {"zip"});
+    const auto& list = zip_members.at("zip");
+    if (!list.IsSequence() || list.size() < 2)
+      fail(key + ".zip", list, "must be a list of at least two axes that move together");
+    for (std::size_t z = 0; z < list.size(); ++z)
+      dimension.parameters.push_back(parameter(list[z], key + ".zip[" + std::to_string(z) + "]", values_left));
+    for (std::size_t z = 1; z < list.size(); ++z)
+      if (dimension.parameters[z].values.size() != dimension.parameters[0].values.size())
+        fail(key + ".zip[" + std::to_string(z) + "]", list[z],
+             "has " + std::to_string(dimension.parameters[z].values.size()) + " values but '" +
+                 dimension.parameters[0].name + "' has " + std::to_string(dimension.parameters[0].values.size()) +
+                 ": zipped axes need the same length");
+    return dimension;
+  }
 
-// The config key paths a parameter writes.
-std::vector<std::string> targets_of(const std::string& name) {
-  if (name == shortcut_da) return {std::string(key_initial) + "[0]", std::string(key_final) + "[0]"};
-  if (name == shortcut_dl) return {std::string(key_final) + "[1]"};
-  return {name};
-}
+  // Each config value swept by one axis at most (`target_owner`: config key path -> axis name).
+  void check_targets(const sweep_dimension& dimension, const std::string& key,
+                     std::map<std::string, std::string>& target_owner) const {
+    for (std::size_t z = 0; z < dimension.parameters.size(); ++z) {
+      const auto& parameter = dimension.parameters[z];
+      const std::string name_key =
+          (dimension.parameters.size() > 1 ? key + ".zip[" + std::to_string(z) + "]" : key) + ".name";
+      if (parameter.name.find('/') != std::string::npos)
+        fail_at_line(name_key, parameter.line, "axis names cannot contain '/'");
+      for (const auto& target : targets_of(parameter.name)) {
+        const auto [it, fresh] = target_owner.emplace(target, parameter.name);
+        if (!fresh)
+          fail_at_line(name_key, parameter.line,
+                       "'" + parameter.name + "' sets " + target + ", which '" + it->second +
+                           "' already sets: each config value may be swept by one axis only");
+      }
+      // A whole list and one of its elements would fight over the same value.
+      for (const char* vector_key : {key_initial, key_final})
+        if (parameter.name == vector_key)
+          fail_at_line(name_key, parameter.line, "an axis sweeps one number: use " + std::string(vector_key) + "[i]");
+    }
+  }
+
+  std::vector<sweep_dimension> axes(const YAML::Node& axes) const {
+    if (!axes.IsSequence() || axes.size() == 0) fail("axes", axes, "must be a non-empty list of axes");
+    std::vector<sweep_dimension> dimensions;
+    std::map<std::string, std::string> target_owner;
+    std::size_t values_left = max_axis_values;
+    for (std::size_t a = 0; a < axes.size(); ++a) {
+      const std::string key = "axes[" + std::to_string(a) + "]";
+      dimensions.push_back(dimension(axes[a], key, values_left));
+      check_targets(dimensions.back(), key, target_owner);
+    }
+    // The same name twice would give two columns of one name.
+    std::set<std::string> names;
+    for (const auto& d : dimensions)
+      for (const auto& p : d.parameters)
+        if (!names.insert(p.name).second) fail_at_line("axes", p.line, "axis '" + p.name + "' is given twice");
+    std::int64_t total = 1;
+    for (const auto& d : dimensions) {
+      if (static_cast<std::int64_t>(d.size()) > max_sweep_points / total)
+        fail("axes", axes, "the grid has more than 1e8 points");
+      total *= static_cast<std::int64_t>(d.size());
+    }
+    return dimensions;
+  }
+};
 
 // %.17g, not the shortest form: the points' override texts feed the sweep hash, which
 // resumed journals are checked against.
@@ -181,6 +238,27 @@ void emit_parameter(YAML::Emitter& out, const sweep_parameter& parameter) {
   out << YAML::Key << "values" << YAML::Value << YAML::Flow << YAML::BeginSeq;
   for (double v : parameter.values) out << v;
   out << YAML::EndSeq << YAML::EndMap;
+}
+
+// The sweep in canonical form: every axis as an explicit value list, the base as written,
+// no output path.
+std::string resolved_sweep_yaml(const sweep_definition& sweep, const std::string& base_written) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  out << YAML::BeginMap << YAML::Key << "base" << YAML::Value << base_written;
+  if (!sweep.description.empty()) out << YAML::Key << "description" << YAML::Value << sweep.description;
+  out << YAML::Key << "axes" << YAML::Value << YAML::BeginSeq;
+  for (const auto& d : sweep.dimensions) {
+    if (d.parameters.size() == 1) {
+      emit_parameter(out, d.parameters[0]);
+      continue;
+    }
+    out << YAML::BeginMap << YAML::Key << "zip" << YAML::Value << YAML::BeginSeq;
+    for (const auto& p : d.parameters) emit_parameter(out, p);
+    out << YAML::EndSeq << YAML::EndMap;
+  }
+  out << YAML::EndSeq << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
 }
 
 std::string read_text(const std::string& path, const std::string& what, const std::string& referrer, int line,
@@ -229,20 +307,11 @@ sweep_definition load_sweep_file(const std::string& path) {
 
 sweep_definition parse_sweep(const std::string& text, const std::string& source_path) {
   const decoder in(source_path);
-  check_yaml_text(text, source_path);
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::ParserException& e) {
-    throw config_error(source_path, e.mark.is_null() ? 0 : e.mark.line + 1, "", "YAML syntax error: " + e.msg);
-  } catch (const YAML::Exception& e) {
-    throw config_error(source_path, e.mark.is_null() ? 0 : e.mark.line + 1, "",
-                       std::string("cannot read YAML: ") + e.what());
-  }
-  if (!root.IsMap()) in.fail(root, "", "a sweep file must be a mapping with keys base, axes, output");
+  const YAML::Node root = load_yaml(text, source_path);
+  if (!root.IsMap()) in.fail("", root, "a sweep file must be a mapping with keys base, axes, output");
   const auto members = in.mapping(root, "", {"base", "axes", "output", "description"});
   for (const char* required : {"base", "axes"})
-    if (!members.count(required)) in.fail(root, required, "missing (a sweep needs base and axes)");
+    if (!members.count(required)) in.fail(required, root, "missing (a sweep needs base and axes)");
 
   sweep_definition sweep;
   sweep.source_path = source_path;
@@ -258,86 +327,15 @@ sweep_definition parse_sweep(const std::string& text, const std::string& source_
   // (found by the sweep_config fuzzer: a 4-KB base path).
   std::error_code status_error;
   if (!std::filesystem::is_regular_file(sweep.base_path, status_error))
-    in.fail(members.at("base"), "base",
+    in.fail("base", members.at("base"),
             "no such config file '" + sweep.base_path + "' (the path is relative to the sweep file" +
                 (status_error ? ": " + status_error.message() : std::string()) + ")");
   sweep.base_text = read_text(sweep.base_path, "base config", source_path, line_of(members.at("base")), "base");
   if (members.count("output")) sweep.output_path = relative(in.text(members.at("output"), "output"));
   if (members.count("description")) sweep.description = in.text(members.at("description"), "description");
 
-  const auto& axes = members.at("axes");
-  if (!axes.IsSequence() || axes.size() == 0) in.fail(axes, "axes", "must be a non-empty list of axes");
-  std::map<std::string, std::string> target_owner;  // config key path -> axis key
-  std::size_t values_left = max_axis_values;
-  for (std::size_t a = 0; a < axes.size(); ++a) {
-    const std::string key = "axes[" + std::to_string(a) + "]";
-    const auto& node = axes[a];
-    sweep_dimension dimension;
-    if (node.IsMap() && node["zip"]) {
-      const auto zip_members = in.mapping(node, key, {"zip"});
-      const auto& list = zip_members.at("zip");
-      if (!list.IsSequence() || list.size() < 2)
-        in.fail(list, key + ".zip", "must be a list of at least two axes that move together");
-      for (std::size_t z = 0; z < list.size(); ++z)
-        dimension.parameters.push_back(in.parameter(list[z], key + ".zip[" + std::to_string(z) + "]", values_left));
-      for (std::size_t z = 1; z < list.size(); ++z)
-        if (dimension.parameters[z].values.size() != dimension.parameters[0].values.size())
-          in.fail(list[z], key + ".zip[" + std::to_string(z) + "]",
-                  "has " + std::to_string(dimension.parameters[z].values.size()) + " values but '" +
-                      dimension.parameters[0].name + "' has " + std::to_string(dimension.parameters[0].values.size()) +
-                      ": zipped axes need the same length");
-    } else {
-      dimension.parameters.push_back(in.parameter(node, key, values_left));
-    }
-    for (std::size_t z = 0; z < dimension.parameters.size(); ++z) {
-      const auto& parameter = dimension.parameters[z];
-      const std::string name_key =
-          (dimension.parameters.size() > 1 ? key + ".zip[" + std::to_string(z) + "]" : key) + ".name";
-      if (parameter.name.find('/') != std::string::npos)
-        throw config_error(source_path, parameter.line, name_key, "axis names cannot contain '/'");
-      for (const auto& target : targets_of(parameter.name)) {
-        const auto [it, fresh] = target_owner.emplace(target, parameter.name);
-        if (!fresh)
-          throw config_error(source_path, parameter.line, name_key,
-                             "'" + parameter.name + "' sets " + target + ", which '" + it->second +
-                                 "' already sets: each config value may be swept by one axis only");
-      }
-      // A whole list and one of its elements would fight over the same value.
-      for (const char* vector_key : {key_initial, key_final})
-        if (parameter.name == vector_key)
-          throw config_error(source_path, parameter.line, name_key,
-                             "an axis sweeps one number: use " + std::string(vector_key) + "[i]");
-    }
-    sweep.dimensions.push_back(std::move(dimension));
-  }
-  // The same name twice would give two columns of one name.
-  std::set<std::string> names;
-  for (const auto* p : sweep.parameters())
-    if (!names.insert(p->name).second)
-      throw config_error(source_path, p->line, "axes", "axis '" + p->name + "' is given twice");
-  std::int64_t total = 1;
-  for (const auto& d : sweep.dimensions) {
-    if (static_cast<std::int64_t>(d.size()) > max_sweep_points / total)
-      in.fail(axes, "axes", "the grid has more than 1e8 points");
-    total *= static_cast<std::int64_t>(d.size());
-  }
-
-  YAML::Emitter out;
-  out.SetDoublePrecision(17);
-  out << YAML::BeginMap << YAML::Key << "base" << YAML::Value << base_written;
-  if (!sweep.description.empty()) out << YAML::Key << "description" << YAML::Value << sweep.description;
-  out << YAML::Key << "axes" << YAML::Value << YAML::BeginSeq;
-  for (const auto& d : sweep.dimensions) {
-    if (d.parameters.size() == 1) {
-      emit_parameter(out, d.parameters[0]);
-      continue;
-    }
-    out << YAML::BeginMap << YAML::Key << "zip" << YAML::Value << YAML::BeginSeq;
-    for (const auto& p : d.parameters) emit_parameter(out, p);
-    out << YAML::EndSeq << YAML::EndMap;
-  }
-  out << YAML::EndSeq << YAML::EndMap;
-  sweep.resolved_yaml = std::string(out.c_str()) + "\n";
+  sweep.dimensions = in.axes(members.at("axes"));
+  sweep.resolved_yaml = resolved_sweep_yaml(sweep, base_written);
   sweep.hash = hash_hex(sweep.resolved_yaml, sweep.base_text);
   return sweep;
 }
