@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "io/sweep_config.hpp"
 #include "io/text_util.hpp"
 #include "solve/solver.hpp"
 
@@ -15,6 +16,14 @@ std::string slurp(const std::string& path) {
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
+}
+// The README's table that begins with the line `header`, through its last row; "" if none.
+std::string readme_table(const std::string& header) {
+  const std::string readme = slurp(std::string(ROEOPT_SOURCE_DIR) + "/README.md");
+  const auto start = readme.find(header);
+  if (start == std::string::npos) return "";
+  const auto end = readme.find("\n\n", start);
+  return readme.substr(start, end == std::string::npos ? std::string::npos : end - start + 1);
 }
 // The first command of a script: CI runs the README's command before anything else.
 std::string first_command_line(const std::string& text) {
@@ -52,6 +61,18 @@ TEST_CASE("the README's solver option table is the option table", "[unit][readme
   REQUIRE(start != std::string::npos);
   const auto end = readme.find("\n\n", start);
   const std::string table = readme.substr(start, end == std::string::npos ? std::string::npos : end - start + 1);
+  INFO("expected in README.md:\n" << expected);
+  CHECK(table == expected);
+}
+
+// The README's sweep-key table is sweep_file_keys() rendered: name, required, the one-line
+// doc, row for row. Edit the table in src/io/sweep_config.cpp, then paste what this prints.
+TEST_CASE("the README's sweep-file key table is the sweep key table", "[unit][readme]") {
+  std::string expected = "| sweep key | required | meaning |\n|---|---|---|\n";
+  for (const auto& key : roeopt::sweep_file_keys())
+    expected += std::string("| `") + key.name + "` | " + (key.required ? "yes" : "no") + " | " + key.doc + " |\n";
+  const std::string table = readme_table("| sweep key | required | meaning |\n");
+  REQUIRE(!table.empty());
   INFO("expected in README.md:\n" << expected);
   CHECK(table == expected);
 }

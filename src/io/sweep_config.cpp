@@ -39,6 +39,14 @@ std::string join(const std::vector<std::string>& words) {
   return out;
 }
 
+// "a, b and c".
+std::string join_and(const std::vector<std::string>& words) {
+  std::string out;
+  for (std::size_t i = 0; i < words.size(); ++i)
+    out += (i == 0 ? "" : i + 1 == words.size() ? " and " : ", ") + words[i];
+  return out;
+}
+
 std::string unknown_rule(const std::string& name, const std::vector<std::string>& allowed, const std::string&) {
   return "unknown key" + suggestion(name, allowed) + "; allowed: " + join(allowed);
 }
@@ -301,6 +309,18 @@ std::vector<const sweep_parameter*> sweep_definition::parameters() const {
   return all;
 }
 
+const std::vector<sweep_key_spec>& sweep_file_keys() {
+  static const std::vector<sweep_key_spec> keys = {
+      {"base", true, "the solve config of every point, its path relative to the sweep file"},
+      {"axes", true,
+       "a non-empty list of axes (`name` and one of `values`, `linspace`, `logspace`) and `zip` blocks of two or "
+       "more axes moving together; the grid is their Cartesian product, the last axis fastest"},
+      {"output", false, "the HDF5 table, its path relative to the sweep file; needed unless `--out` is given"},
+      {"description", false, "free text, stored with the results"},
+  };
+  return keys;
+}
+
 sweep_definition load_sweep_file(const std::string& path) {
   return parse_sweep(read_text(path, "sweep file", path, 0, ""), path);
 }
@@ -309,9 +329,14 @@ sweep_definition parse_sweep(const std::string& text, const std::string& source_
   const decoder in(source_path);
   const YAML::Node root = load_yaml(text, source_path);
   if (!root.IsMap()) in.fail("", root, "a sweep file must be a mapping with keys base, axes, output");
-  const auto members = in.mapping(root, "", {"base", "axes", "output", "description"});
-  for (const char* required : {"base", "axes"})
-    if (!members.count(required)) in.fail(required, root, "missing (a sweep needs base and axes)");
+  std::vector<std::string> names, required;
+  for (const auto& key : sweep_file_keys()) {
+    names.emplace_back(key.name);
+    if (key.required) required.emplace_back(key.name);
+  }
+  const auto members = in.mapping(root, "", names);
+  for (const auto& name : required)
+    if (!members.count(name)) in.fail(name, root, "missing (a sweep needs " + join_and(required) + ")");
 
   sweep_definition sweep;
   sweep.source_path = source_path;

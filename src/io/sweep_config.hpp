@@ -59,6 +59,15 @@ struct sweep_definition {
   std::vector<const sweep_parameter*> parameters() const;  // in file order
 };
 
+// A top-level key of the sweep file: the one table that validation checks against and
+// the README's sweep-key table renders (a test keeps them equal).
+struct sweep_key_spec {
+  const char* name;
+  bool required;
+  const char* doc;  // one line
+};
+const std::vector<sweep_key_spec>& sweep_file_keys();  // in the README's order
+
 // Throw config_error (FILE:LINE: key 'axes[1].linspace.num': RULE) for any bad input.
 sweep_definition load_sweep_file(const std::string& path);
 sweep_definition parse_sweep(const std::string& text, const std::string& source_path);
