@@ -8,23 +8,27 @@
 
 #include "core/constants.hpp"
 #include "core/enum_names.hpp"
+#include "solve/barrier_method.hpp"
+#include "solve/nnls.hpp"
+#include "solve/semi_infinite_kkt.hpp"
 
 namespace roeopt {
 
 namespace {
 
-// Sizes are at most 3 x 6 (r,t,n x six ROE); fixed maxima keep them off the heap.
-using gmat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 3, 6>;
-using nvec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1>;
-using pvec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3, 1>;
+// Sizes are at most 3 x 6 (r,t,n x six ROE): the barrier method's, off the heap.
+using gmat = cone_matrix;
+using nvec = cone_vector;
+using pvec = cone_point;
 
 // The dual in scaled variables: time phi = n t [rad], G(phi) = n M(t)^T (3 x 6, the
 // drift column reaching 3 n tf on the Keplerian plant), x = nu / n, c = d / |d|. Then
 // p = G x = M^T nu, the objective nu^T d = n |d| c^T x, and scaled magnitudes
 // a_k = |dv_k| / (n |d|) satisfy sum_k G_k^T p_k a_k = c. Everything is O(1) for the
 // Newton solves. M = Phi(tf, t) B(t) and its time derivatives come from the problem's
-// planner model (model.md sec. 6), restricted to the problem's rows and columns.
-class scaled_dual {
+// planner model (model.md sec. 6), restricted to the problem's rows and columns. As a
+// cone_family (solve/semi_infinite_kkt.hpp), its parameter s is phi.
+class scaled_dual final : public cone_family {
  public:
   explicit scaled_dual(const transfer_problem& problem)
       : m_rows(problem.planar() ? 2 : 3),
@@ -35,21 +39,22 @@ class scaled_dual {
         m_model(problem.planner()) {}
 
   int rows() const { return m_rows; }
-  int cols() const { return m_cols; }
+  int cols() const override { return m_cols; }
   double mean_motion() const { return m_n; }
   double phi_final() const { return m_phi_f; }
+  double s_end() const override { return m_phi_f; }
   const planner_model& planner() const { return *m_model; }
 
   // n M(t)^T
-  gmat g(double phi) const { return restricted(m_n * m_model->final_influence(phi / m_n, m_tf).transpose()); }
+  gmat g(double phi) const override { return restricted(m_n * m_model->final_influence(phi / m_n, m_tf).transpose()); }
   // dG/dphi = dM^T/dt
-  gmat dg(double phi) const {
+  gmat dg(double phi) const override {
     mat63 m, m_rate, m_accel;
     m_model->final_influence_derivatives(phi / m_n, m_tf, m, m_rate, m_accel);
     return restricted(m_rate.transpose());
   }
   // d2G/dphi2 = (1/n) d2M^T/dt2
-  gmat ddg(double phi) const {
+  gmat ddg(double phi) const override {
     mat63 m, m_rate, m_accel;
     m_model->final_influence_derivatives(phi / m_n, m_tf, m, m_rate, m_accel);
     return restricted(m_accel.transpose() / m_n);
@@ -65,92 +70,6 @@ class scaled_dual {
   double m_n, m_tf, m_phi_f;
   std::shared_ptr<const planner_model> m_model;
 };
-
-// Finite dual max c^T x s.t. |G_j x| <= 1 by a log-barrier interior point:
-// minimise -tau c^T x - sum_j log(1 - |G_j x|^2) with Newton, tau *= 10. Each
-// log(1 - |p|^2) is the barrier of a second-order cone of parameter 2, so the gap on
-// the central path is 2 N / tau. The barrier optimality condition
-// tau c = sum_j G_j^T p_j 2 / s_j also yields a primal estimate a_j = 2 |p_j| / (tau s_j).
-enum class barrier_outcome { converged, unbounded, failed };
-
-struct barrier_solution {
-  barrier_outcome outcome = barrier_outcome::failed;
-  nvec x;
-  double tau = 0;
-  std::vector<double> primal_magnitude;  // a_j of the last centre
-};
-
-barrier_solution solve_barrier(const std::vector<gmat>& gs, const nvec& c, double relative_gap) {
-  const int dim = static_cast<int>(c.size());
-  const double count = static_cast<double>(gs.size());
-  barrier_solution out;
-  out.x = nvec::Zero(dim);
-  double tau = 1.0;
-  auto objective = [&](const nvec& x, double t, bool& feasible) {
-    double f = -t * c.dot(x);
-    feasible = true;
-    for (const auto& g : gs) {
-      const double s = 1.0 - (g * x).squaredNorm();
-      if (!(s > 0)) {
-        feasible = false;
-        return 0.0;
-      }
-      f -= std::log(s);
-    }
-    return f;
-  };
-  for (int outer = 0; outer < 80; ++outer) {
-    for (int it = 0; it < 50; ++it) {
-      nvec grad = -tau * c;
-      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6> hess =
-          Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>::Zero(dim, dim);
-      for (const auto& g : gs) {
-        const pvec p = g * out.x;
-        const double s = 1.0 - p.squaredNorm();
-        const nvec gp = g.transpose() * p;
-        grad += (2.0 / s) * gp;
-        hess += (2.0 / s) * (g.transpose() * g) + (4.0 / (s * s)) * (gp * gp.transpose());
-      }
-      const nvec step = -hess.ldlt().solve(grad);
-      const double decrement = -grad.dot(step);
-      if (!std::isfinite(decrement)) return out;
-      if (decrement < 1e-10) break;  // lambda^2 / 2 below 5e-11: centred
-      bool feasible = false;
-      const double f0 = objective(out.x, tau, feasible);
-      double alpha = 1.0;
-      bool accepted = false;
-      for (int ls = 0; ls < 60; ++ls) {
-        const nvec trial = out.x + alpha * step;
-        const double f1 = objective(trial, tau, feasible);
-        if (feasible && f1 <= f0 - 0.25 * alpha * decrement) {
-          out.x = trial;
-          accepted = true;
-          break;
-        }
-        alpha *= 0.5;
-      }
-      if (!accepted) break;  // rounding floor of this centre: go on with a larger tau
-    }
-    if (out.x.norm() > 1e12) {
-      out.outcome = barrier_outcome::unbounded;
-      return out;
-    }
-    const double value = c.dot(out.x);
-    if (value > 0 && 2.0 * count / tau <= relative_gap * value) {
-      out.outcome = barrier_outcome::converged;
-      break;
-    }
-    tau *= 10.0;
-  }
-  out.tau = tau;
-  out.primal_magnitude.clear();
-  for (const auto& g : gs) {
-    const pvec p = g * out.x;
-    out.primal_magnitude.push_back(2.0 * p.norm() / (tau * (1.0 - p.squaredNorm())));
-  }
-  if (out.outcome != barrier_outcome::converged) out.outcome = barrier_outcome::unbounded;
-  return out;
-}
 
 // A stationary point of |G(phi) x| (or an end point) that is a local maximum.
 struct primer_maximum {
@@ -193,140 +112,14 @@ std::vector<primer_maximum> local_maxima(const scaled_dual& model, const nvec& x
   return out;
 }
 
-// Lawson-Hanson non-negative least squares, min |A a - b| with a >= 0 (few columns).
-vecx nnls(const matx& a_mat, const vecx& b) {
-  const int k = static_cast<int>(a_mat.cols());
-  vecx a = vecx::Zero(k);
-  std::vector<bool> passive(k, false);
-  const double tol = 1e-13 * std::max(1.0, a_mat.norm() * b.norm());
-  for (int outer = 0; outer < 3 * k + 10; ++outer) {
-    const vecx w = a_mat.transpose() * (b - a_mat * a);
-    int best = -1;
-    for (int j = 0; j < k; ++j)
-      if (!passive[j] && w(j) > tol && (best < 0 || w(j) > w(best))) best = j;
-    if (best < 0) break;
-    passive[best] = true;
-    for (int inner = 0; inner < 3 * k + 10; ++inner) {
-      std::vector<int> idx;
-      for (int j = 0; j < k; ++j)
-        if (passive[j]) idx.push_back(j);
-      matx sub(a_mat.rows(), static_cast<Eigen::Index>(idx.size()));
-      for (std::size_t j = 0; j < idx.size(); ++j) sub.col(static_cast<Eigen::Index>(j)) = a_mat.col(idx[j]);
-      const vecx z_sub = sub.completeOrthogonalDecomposition().solve(b);
-      vecx z = vecx::Zero(k);
-      for (std::size_t j = 0; j < idx.size(); ++j) z(idx[j]) = z_sub(static_cast<Eigen::Index>(j));
-      bool all_positive = true;
-      for (int j : idx) all_positive = all_positive && z(j) > 0;
-      if (all_positive) {
-        a = z;
-        break;
-      }
-      double step = 1.0;
-      for (int j : idx)
-        if (z(j) <= 0) step = std::min(step, a(j) / (a(j) - z(j)));
-      a += step * (z - a);
-      for (int j : idx)
-        if (a(j) <= 1e-15) {
-          passive[j] = false;
-          a(j) = 0;
-        }
-    }
-  }
-  return a;
-}
-
-// One impulse of the KKT system: scaled time, scaled magnitude, and whether its time
-// is an unknown (interior of [0, tf] in a free-time problem) or fixed.
-struct candidate {
-  double phi = 0;
-  double a = 0;
-  bool time_free = false;
-};
-
-// Newton on the optimality conditions of the impulsive problem (model.md sec. 6):
-//   sum_k a_k G_k^T p_k = c            (primal feasibility with dv_k = a_k p_k)
-//   |p_k|^2 = 1                         (impulses where the primer bound is tight)
-//   p_k . p_k' = 0  for free interior k (the bound is a maximum in time there)
-// unknowns x, a_k, phi_k. Steps by complete orthogonal decomposition, so a primal that
-// is not unique (more tight points than needed) still gives the minimum-norm step.
-bool kkt_polish(const scaled_dual& model, const nvec& c, nvec& x, std::vector<candidate>& cands, int max_iter,
-                int& iterations) {
-  const int dim = model.cols();
-  const int k_count = static_cast<int>(cands.size());
-  auto residual = [&](const nvec& xv, const std::vector<candidate>& cv) {
-    std::vector<int> free_index;
-    vecx f = vecx::Zero(dim + k_count + k_count);
-    int row = dim + k_count;
-    nvec sum = -c;
-    for (int k = 0; k < k_count; ++k) {
-      const gmat g = model.g(cv[k].phi);
-      const pvec p = g * xv;
-      sum += cv[k].a * (g.transpose() * p);
-      f(dim + k) = p.squaredNorm() - 1.0;
-      if (cv[k].time_free) f(row++) = p.dot(model.dg(cv[k].phi) * xv);
-    }
-    f.head(dim) = sum;
-    return vecx(f.head(row));
-  };
-  for (int it = 0; it < max_iter; ++it) {
-    const vecx f = residual(x, cands);
-    if (f.lpNorm<Eigen::Infinity>() < 1e-14) return true;
-    int free_count = 0;
-    for (const auto& cd : cands) free_count += cd.time_free ? 1 : 0;
-    const int unknowns = dim + k_count + free_count;
-    matx jac = matx::Zero(f.size(), unknowns);
-    int free_col = dim + k_count, free_row = dim + k_count;
-    for (int k = 0; k < k_count; ++k) {
-      const gmat g = model.g(cands[k].phi), g1 = model.dg(cands[k].phi), g2 = model.ddg(cands[k].phi);
-      const pvec p = g * x, p1 = g1 * x, p2 = g2 * x;
-      const double a = cands[k].a;
-      jac.block(0, 0, dim, dim) += a * (g.transpose() * g);
-      jac.block(0, dim + k, dim, 1) = g.transpose() * p;
-      jac.block(dim + k, 0, 1, dim) = 2.0 * p.transpose() * g;
-      if (cands[k].time_free) {
-        jac.block(0, free_col, dim, 1) = a * (g1.transpose() * p + g.transpose() * p1);
-        jac(dim + k, free_col) = 2.0 * p.dot(p1);
-        jac.block(free_row, 0, 1, dim) = p1.transpose() * g + p.transpose() * g1;
-        jac(free_row, free_col) = p1.squaredNorm() + p.dot(p2);
-        ++free_col;
-        ++free_row;
-      }
-    }
-    const vecx step = -jac.completeOrthogonalDecomposition().solve(f);
-    if (!step.allFinite()) return false;
-    const double f0 = f.norm();
-    double alpha = 1.0;
-    bool accepted = false;
-    for (int ls = 0; ls < 40; ++ls) {
-      nvec xt = x + alpha * step.head(dim);
-      std::vector<candidate> ct = cands;
-      int col = dim + k_count;
-      for (int k = 0; k < k_count; ++k) {
-        ct[k].a += alpha * step(dim + k);
-        if (ct[k].time_free) ct[k].phi = std::clamp(ct[k].phi + alpha * step(col++), 0.0, model.phi_final());
-      }
-      const double f1 = residual(xt, ct).norm();
-      if (f1 < (1.0 - 1e-4 * alpha) * f0 || (alpha < 1e-3 && f1 < f0)) {
-        x = xt;
-        cands = ct;
-        accepted = true;
-        break;
-      }
-      alpha *= 0.5;
-    }
-    ++iterations;
-    if (!accepted) return f.lpNorm<Eigen::Infinity>() < 1e-12;
-    // A time driven onto an end point stays there: the maximum is then one-sided.
-    for (auto& cd : cands)
-      if (cd.time_free && (cd.phi <= 0.0 || cd.phi >= model.phi_final())) cd.time_free = false;
-  }
-  return residual(x, cands).lpNorm<Eigen::Infinity>() < 1e-12;
-}
+// One impulse of the KKT system: its scaled time phi (s), scaled magnitude, and whether
+// its time is an unknown (interior of [0, tf] in a free-time problem) or fixed.
+using candidate = tight_point;
 
 matx influence_columns(const scaled_dual& model, const nvec& x, const std::vector<candidate>& cands) {
   matx cols(model.cols(), static_cast<Eigen::Index>(cands.size()));
   for (std::size_t k = 0; k < cands.size(); ++k) {
-    const gmat g = model.g(cands[k].phi);
+    const gmat g = model.g(cands[k].s);
     const pvec p = g * x;
     cols.col(static_cast<Eigen::Index>(k)) = g.transpose() * (p / std::max(p.norm(), 1e-300));
   }
@@ -349,9 +142,9 @@ impulsive_result assemble(const transfer_problem& problem, const impulsive_optio
   double total = 0;
   for (const auto& cd : cands) {
     impulse imp;
-    imp.time_s = cd.phi / n;
+    imp.time_s = cd.s / n;
     imp.arg_latitude_rad = roe.arg_latitude(imp.time_s);
-    const pvec p = model.g(cd.phi) * x;
+    const pvec p = model.g(cd.s) * x;
     imp.primer_norm = p.norm();
     const double magnitude = std::max(cd.a, 0.0) * scale;
     const pvec dir = imp.primer_norm > 0 ? pvec(p / imp.primer_norm) : pvec(pvec::Zero(p.size()));
@@ -512,7 +305,7 @@ impulsive_result solve_impulsive_attempt(const transfer_problem& problem, const 
         out.push_back(set[k]);
         out.back().a = a(static_cast<Eigen::Index>(k));
       }
-    std::sort(out.begin(), out.end(), [](const candidate& l, const candidate& r) { return l.phi < r.phi; });
+    std::sort(out.begin(), out.end(), [](const candidate& l, const candidate& r) { return l.s < r.s; });
     return out;
   };
   // Polish: Newton on the KKT system, with active-set corrections (negative magnitude
@@ -520,12 +313,12 @@ impulsive_result solve_impulsive_attempt(const transfer_problem& problem, const 
   int newton_iterations = 0;
   auto polish = [&](std::vector<candidate>& work, nvec& x) {
     for (int round = 0; round < 20; ++round) {
-      if (!kkt_polish(model, c, x, work, options.max_newton_iterations, newton_iterations)) return false;
+      if (!kkt_newton(model, c, x, work, options.max_newton_iterations, newton_iterations)) return false;
       // Two candidates converging onto one maximum: merge them.
-      std::sort(work.begin(), work.end(), [](const candidate& l, const candidate& r) { return l.phi < r.phi; });
+      std::sort(work.begin(), work.end(), [](const candidate& l, const candidate& r) { return l.s < r.s; });
       std::vector<candidate> merged;
       for (const auto& cd : work) {
-        if (!merged.empty() && std::abs(cd.phi - merged.back().phi) < 1e-9)
+        if (!merged.empty() && std::abs(cd.s - merged.back().s) < 1e-9)
           merged.back().a += cd.a;
         else
           merged.push_back(cd);
@@ -546,7 +339,7 @@ impulsive_result solve_impulsive_attempt(const transfer_problem& problem, const 
       for (const auto& m : maxima) {
         if (m.value <= 1.0 + 0.5 * options.primer_tolerance) continue;
         bool known = false;
-        for (const auto& cd : work) known = known || std::abs(cd.phi - m.phi) < 1e-7;
+        for (const auto& cd : work) known = known || std::abs(cd.s - m.phi) < 1e-7;
         if (!known) work.push_back({m.phi, 0.0, !m.end_point});
       }
     }
@@ -568,7 +361,7 @@ impulsive_result solve_impulsive_attempt(const transfer_problem& problem, const 
     for (double phi : gs_phi) {
       if (std::sqrt(model.primer_sq(x_feasible, phi)) < 1.0 - 1e-6) continue;
       bool near = false;
-      for (const auto& cd : tight) near = near || std::abs(cd.phi - phi) < 2.0 * cell;
+      for (const auto& cd : tight) near = near || std::abs(cd.s - phi) < 2.0 * cell;
       if (!near) tight.push_back({phi, 0.0, false});
     }
     double augmented_residual = 0;
@@ -590,10 +383,10 @@ impulsive_result solve_impulsive_attempt(const transfer_problem& problem, const 
     // Time accuracy: each interior impulse against the bracketed maximum of the final nu.
     double tol_s = 0;
     for (const auto& cd : kept) {
-      if (!cd.time_free) continue;
+      if (!cd.s_free) continue;
       double best = std::numeric_limits<double>::infinity();
       for (const auto& m : maxima)
-        if (!m.end_point) best = std::min(best, std::abs(m.phi - cd.phi) + m.bracket_rad);
+        if (!m.end_point) best = std::min(best, std::abs(m.phi - cd.s) + m.bracket_rad);
       tol_s = std::max(tol_s, best / n);
     }
     r = assemble(problem, options, model, x, kept, d, largest(maxima), largest(maxima), tol_s, true);
@@ -605,8 +398,8 @@ impulsive_result solve_impulsive_attempt(const transfer_problem& problem, const 
     for (const auto& cd : basic) {
       double best = model.phi_final() / cells;
       for (const auto& m : maxima)
-        if (std::abs(m.phi - cd.phi) < 1e-9) best = m.bracket_rad;
-      if (cd.time_free) tol_s = std::max(tol_s, best / n);
+        if (std::abs(m.phi - cd.s) < 1e-9) best = m.bracket_rad;
+      if (cd.s_free) tol_s = std::max(tol_s, best / n);
     }
     r = assemble(problem, options, model, x_feasible, basic, d, 1.0, barrier_max / barrier_max, tol_s, true);
     r.message = (r.status == impulsive_status::converged ? "converged (degenerate optimum, KKT polish skipped)"
@@ -696,7 +489,7 @@ impulsive_result evaluate_fixed_scheme(const transfer_problem& problem, const st
     for (int k : active) work.push_back({phis[k], bs.primal_magnitude[k], false});
     if (round > 0)
       for (std::size_t j = 0; j < work.size(); ++j) work[j].a = a_all[active[j]];
-    if (!kkt_polish(model, c, x, work, options.max_newton_iterations, newton_iterations)) break;
+    if (!kkt_newton(model, c, x, work, options.max_newton_iterations, newton_iterations)) break;
     std::fill(a_all.begin(), a_all.end(), 0.0);
     double sum = 0;
     for (std::size_t j = 0; j < work.size(); ++j) {
