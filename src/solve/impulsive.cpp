@@ -242,6 +242,97 @@ double largest(const std::vector<primer_maximum>& maxima) {
 
 namespace {
 
+// The finite dual after its exchange steps: the last barrier solution, the continuous
+// maxima of its primer norm, and the constraint points used.
+struct exchanged_dual {
+  barrier_solution bs;
+  std::vector<primer_maximum> maxima;
+  std::vector<double> gs_phi;
+  int exchanges = 0;
+};
+
+// Finite dual on a grid of `cells` cells, then exchange: add the continuous-time maxima
+// of |M^T nu| that violate the bound until none does (semi-infinite dual of model.md
+// sec. 6). bs.outcome tells whether the last finite dual converged.
+exchanged_dual exchange_dual(const scaled_dual& model, const nvec& c, const impulsive_options& options, int cells,
+                             double barrier_gap, double exchange_tolerance, double tol_phi) {
+  exchanged_dual out;
+  std::vector<gmat> gs;
+  std::vector<double>& gs_phi = out.gs_phi;
+  for (int i = 0; i <= cells; ++i) gs_phi.push_back(model.phi_final() * i / cells);
+  for (double phi : gs_phi) gs.push_back(model.g(phi));
+  while (out.exchanges < options.max_exchange_iterations) {
+    out.bs = solve_barrier(gs, c, barrier_gap);
+    ++out.exchanges;
+    if (out.bs.outcome != barrier_outcome::converged) return out;
+    out.maxima = local_maxima(model, out.bs.x, options.search_points_per_rev, tol_phi);
+    if (largest(out.maxima) <= 1.0 + exchange_tolerance) break;
+    for (const auto& m : out.maxima)
+      if (m.value > 1.0) {
+        gs.push_back(model.g(m.phi));
+        gs_phi.push_back(m.phi);
+      }
+  }
+  return out;
+}
+
+// A basic primal on the candidate set: NNLS over the influence columns, the candidates
+// it uses (at most dim) with their magnitudes, in time order; `residual` its largest
+// entry of the residual.
+std::vector<candidate> basic_solution(const scaled_dual& model, const nvec& x, const nvec& c,
+                                      const std::vector<candidate>& set, double& residual) {
+  const matx cols = influence_columns(model, x, set);
+  const vecx a = nnls(cols, vecx(c));
+  residual = (cols * a - vecx(c)).lpNorm<Eigen::Infinity>();
+  std::vector<candidate> out;
+  for (std::size_t k = 0; k < set.size(); ++k)
+    if (a(static_cast<Eigen::Index>(k)) > 0) {
+      out.push_back(set[k]);
+      out.back().a = a(static_cast<Eigen::Index>(k));
+    }
+  std::sort(out.begin(), out.end(), [](const candidate& l, const candidate& r) { return l.s < r.s; });
+  return out;
+}
+
+// Polish: Newton on the KKT system, with active-set corrections (negative magnitude
+// out, violated maximum in) until the primer bound holds in continuous time. `maxima`
+// ends as those of the last x.
+bool polish(const scaled_dual& model, const nvec& c, const impulsive_options& options, double tol_phi,
+            std::vector<candidate>& work, nvec& x, std::vector<primer_maximum>& maxima, int& newton_iterations) {
+  for (int round = 0; round < 20; ++round) {
+    if (!kkt_newton(model, c, x, work, options.max_newton_iterations, newton_iterations)) return false;
+    // Two candidates converging onto one maximum: merge them.
+    std::sort(work.begin(), work.end(), [](const candidate& l, const candidate& r) { return l.s < r.s; });
+    std::vector<candidate> merged;
+    for (const auto& cd : work) {
+      if (!merged.empty() && std::abs(cd.s - merged.back().s) < 1e-9)
+        merged.back().a += cd.a;
+      else
+        merged.push_back(cd);
+    }
+    const bool had_merge = merged.size() != work.size();
+    work = merged;
+    if (had_merge) continue;
+    double sum = 0;
+    for (const auto& cd : work) sum += std::abs(cd.a);
+    auto most_negative =
+        std::min_element(work.begin(), work.end(), [](const candidate& l, const candidate& r) { return l.a < r.a; });
+    if (most_negative != work.end() && most_negative->a < -1e-12 * sum) {
+      work.erase(most_negative);
+      continue;
+    }
+    maxima = local_maxima(model, x, options.search_points_per_rev, tol_phi);
+    if (largest(maxima) <= 1.0 + options.primer_tolerance) return true;
+    for (const auto& m : maxima) {
+      if (m.value <= 1.0 + 0.5 * options.primer_tolerance) continue;
+      bool known = false;
+      for (const auto& cd : work) known = known || std::abs(cd.s - m.phi) < 1e-7;
+      if (!known) work.push_back({m.phi, 0.0, !m.end_point});
+    }
+  }
+  return false;
+}
+
 // One attempt at the free-time optimum. The finite dual only has to give the KKT polish
 // the right active set, so the first attempt uses a loose barrier gap and exchange
 // tolerance (fast); if the polish fails, solve_impulsive retries with tight ones.
@@ -255,34 +346,17 @@ impulsive_result solve_impulsive_attempt(const transfer_problem& problem, const 
   const nvec c = d / d.norm();
   const double tol_phi = options.time_tolerance_s * n;
 
-  // Finite dual on a grid, then exchange: add the continuous-time maxima of |M^T nu|
-  // that violate the bound until none does (semi-infinite dual of model.md sec. 6).
-  std::vector<gmat> gs;
-  std::vector<double> gs_phi;
   const int cells =
       std::max(8, static_cast<int>(std::ceil(model.phi_final() / constants::two_pi * options.grid_points_per_rev)));
-  for (int i = 0; i <= cells; ++i) gs_phi.push_back(model.phi_final() * i / cells);
-  for (double phi : gs_phi) gs.push_back(model.g(phi));
-  barrier_solution bs;
-  std::vector<primer_maximum> maxima;
-  int exchanges = 0;
-  while (exchanges < options.max_exchange_iterations) {
-    bs = solve_barrier(gs, c, barrier_gap);
-    ++exchanges;
-    if (bs.outcome != barrier_outcome::converged) {
-      impulsive_result r;
-      r.message = "the finite dual did not converge (is the transfer reachable with impulses?)";
-      r.exchange_iterations = exchanges;
-      return r;
-    }
-    maxima = local_maxima(model, bs.x, options.search_points_per_rev, tol_phi);
-    if (largest(maxima) <= 1.0 + exchange_tolerance) break;
-    for (const auto& m : maxima)
-      if (m.value > 1.0) {
-        gs.push_back(model.g(m.phi));
-        gs_phi.push_back(m.phi);
-      }
+  exchanged_dual dual = exchange_dual(model, c, options, cells, barrier_gap, exchange_tolerance, tol_phi);
+  if (dual.bs.outcome != barrier_outcome::converged) {
+    impulsive_result r;
+    r.message = "the finite dual did not converge (is the transfer reachable with impulses?)";
+    r.exchange_iterations = dual.exchanges;
+    return r;
   }
+  const barrier_solution& bs = dual.bs;
+  std::vector<primer_maximum>& maxima = dual.maxima;
   // Dividing by the largest primer norm makes nu feasible in continuous time, so
   // n |d| c^T x_feasible is a certified lower bound even if the polish below fails.
   const double barrier_max = std::max(largest(maxima), 1.0);
@@ -295,56 +369,7 @@ impulsive_result solve_impulsive_attempt(const transfer_problem& problem, const 
   std::vector<candidate> tight;
   for (const auto& m : maxima)
     if (m.value / barrier_max >= 1.0 - 1e-6) tight.push_back({m.phi, 0.0, !m.end_point});
-  auto basic_solution = [&](const std::vector<candidate>& set, double& residual) {
-    const matx cols = influence_columns(model, x_feasible, set);
-    const vecx a = nnls(cols, vecx(c));
-    residual = (cols * a - vecx(c)).lpNorm<Eigen::Infinity>();
-    std::vector<candidate> out;
-    for (std::size_t k = 0; k < set.size(); ++k)
-      if (a(static_cast<Eigen::Index>(k)) > 0) {
-        out.push_back(set[k]);
-        out.back().a = a(static_cast<Eigen::Index>(k));
-      }
-    std::sort(out.begin(), out.end(), [](const candidate& l, const candidate& r) { return l.s < r.s; });
-    return out;
-  };
-  // Polish: Newton on the KKT system, with active-set corrections (negative magnitude
-  // out, violated maximum in) until the primer bound holds in continuous time.
   int newton_iterations = 0;
-  auto polish = [&](std::vector<candidate>& work, nvec& x) {
-    for (int round = 0; round < 20; ++round) {
-      if (!kkt_newton(model, c, x, work, options.max_newton_iterations, newton_iterations)) return false;
-      // Two candidates converging onto one maximum: merge them.
-      std::sort(work.begin(), work.end(), [](const candidate& l, const candidate& r) { return l.s < r.s; });
-      std::vector<candidate> merged;
-      for (const auto& cd : work) {
-        if (!merged.empty() && std::abs(cd.s - merged.back().s) < 1e-9)
-          merged.back().a += cd.a;
-        else
-          merged.push_back(cd);
-      }
-      const bool had_merge = merged.size() != work.size();
-      work = merged;
-      if (had_merge) continue;
-      double sum = 0;
-      for (const auto& cd : work) sum += std::abs(cd.a);
-      auto most_negative =
-          std::min_element(work.begin(), work.end(), [](const candidate& l, const candidate& r) { return l.a < r.a; });
-      if (most_negative != work.end() && most_negative->a < -1e-12 * sum) {
-        work.erase(most_negative);
-        continue;
-      }
-      maxima = local_maxima(model, x, options.search_points_per_rev, tol_phi);
-      if (largest(maxima) <= 1.0 + options.primer_tolerance) return true;
-      for (const auto& m : maxima) {
-        if (m.value <= 1.0 + 0.5 * options.primer_tolerance) continue;
-        bool known = false;
-        for (const auto& cd : work) known = known || std::abs(cd.s - m.phi) < 1e-7;
-        if (!known) work.push_back({m.phi, 0.0, !m.end_point});
-      }
-    }
-    return false;
-  };
 
   // First from the isolated maxima alone (the generic case: at most dim impulses whose
   // directions are only as good as the finite dual, hence a loose residual); if that
@@ -352,24 +377,24 @@ impulsive_result solve_impulsive_attempt(const transfer_problem& problem, const 
   // change, where M^T nu is constant): add the tight constraint points away from the
   // maxima (closer ones would duplicate them) and try again.
   double basic_residual = 0;
-  std::vector<candidate> basic = basic_solution(tight, basic_residual);
+  std::vector<candidate> basic = basic_solution(model, x_feasible, c, tight, basic_residual);
   std::vector<candidate> work = basic;
   nvec x = bs.x;
-  bool polished = polish(work, x);
+  bool polished = polish(model, c, options, tol_phi, work, x, maxima, newton_iterations);
   if (!polished) {
     const double cell = model.phi_final() / cells;
-    for (double phi : gs_phi) {
+    for (double phi : dual.gs_phi) {
       if (std::sqrt(model.primer_sq(x_feasible, phi)) < 1.0 - 1e-6) continue;
       bool near = false;
       for (const auto& cd : tight) near = near || std::abs(cd.s - phi) < 2.0 * cell;
       if (!near) tight.push_back({phi, 0.0, false});
     }
     double augmented_residual = 0;
-    std::vector<candidate> augmented = basic_solution(tight, augmented_residual);
+    std::vector<candidate> augmented = basic_solution(model, x_feasible, c, tight, augmented_residual);
     if (augmented_residual < basic_residual) basic = augmented;
     work = basic;
     x = bs.x;
-    polished = polish(work, x);
+    polished = polish(model, c, options, tol_phi, work, x, maxima, newton_iterations);
   }
 
   impulsive_result r;
@@ -405,7 +430,7 @@ impulsive_result solve_impulsive_attempt(const transfer_problem& problem, const 
     r.message = (r.status == impulsive_status::converged ? "converged (degenerate optimum, KKT polish skipped)"
                                                          : "KKT polish failed; " + r.message);
   }
-  r.exchange_iterations = exchanges;
+  r.exchange_iterations = dual.exchanges;
   r.newton_iterations = newton_iterations;
   return r;
 }
@@ -422,6 +447,51 @@ impulsive_result solve_impulsive(const transfer_problem& problem, const impulsiv
   tight.newton_iterations += r.newton_iterations;
   return tight;
 }
+
+namespace {
+
+// The optimal magnitudes on fixed times: the KKT Newton on the active impulses (the
+// barrier's estimate first), a negative magnitude out, the most violated inactive time
+// in, until the primer bound holds at every time. False when the Newton fails or the
+// rounds run out; x and a_all (one per time, 0 where inactive) as the last round left them.
+bool polish_fixed_scheme(const scaled_dual& model, const nvec& c, const impulsive_options& options,
+                         const std::vector<double>& phis, const barrier_solution& bs, std::vector<int> active, nvec& x,
+                         std::vector<double>& a_all, int& newton_iterations) {
+  for (int round = 0; round < 2 * static_cast<int>(phis.size()) + 4; ++round) {
+    std::vector<candidate> work;
+    for (int k : active) work.push_back({phis[k], bs.primal_magnitude[k], false});
+    if (round > 0)
+      for (std::size_t j = 0; j < work.size(); ++j) work[j].a = a_all[active[j]];
+    if (!kkt_newton(model, c, x, work, options.max_newton_iterations, newton_iterations)) return false;
+    std::fill(a_all.begin(), a_all.end(), 0.0);
+    double sum = 0;
+    for (std::size_t j = 0; j < work.size(); ++j) {
+      a_all[active[j]] = work[j].a;
+      sum += std::abs(work[j].a);
+    }
+    int worst = -1;
+    for (std::size_t j = 0; j < work.size(); ++j)
+      if (work[j].a < -1e-12 * sum && (worst < 0 || work[j].a < work[worst].a)) worst = static_cast<int>(j);
+    if (worst >= 0) {
+      active.erase(active.begin() + worst);
+      continue;
+    }
+    int violated = -1;
+    double worst_value = 1.0 + options.primer_tolerance;
+    for (std::size_t k = 0; k < phis.size(); ++k) {
+      const double v = std::sqrt(model.primer_sq(x, phis[k]));
+      if (std::find(active.begin(), active.end(), static_cast<int>(k)) == active.end() && v > worst_value) {
+        worst_value = v;
+        violated = static_cast<int>(k);
+      }
+    }
+    if (violated < 0) return true;
+    active.push_back(violated);
+  }
+  return false;
+}
+
+}  // namespace
 
 impulsive_result evaluate_fixed_scheme(const transfer_problem& problem, const std::vector<double>& times_s,
                                        const impulsive_options& options) {
@@ -482,42 +552,8 @@ impulsive_result evaluate_fixed_scheme(const transfer_problem& problem, const st
 
   nvec x = bs.x;
   int newton_iterations = 0;
-  bool polished = false;
   std::vector<double> a_all(phis.size(), 0.0);
-  for (int round = 0; round < 2 * static_cast<int>(phis.size()) + 4; ++round) {
-    std::vector<candidate> work;
-    for (int k : active) work.push_back({phis[k], bs.primal_magnitude[k], false});
-    if (round > 0)
-      for (std::size_t j = 0; j < work.size(); ++j) work[j].a = a_all[active[j]];
-    if (!kkt_newton(model, c, x, work, options.max_newton_iterations, newton_iterations)) break;
-    std::fill(a_all.begin(), a_all.end(), 0.0);
-    double sum = 0;
-    for (std::size_t j = 0; j < work.size(); ++j) {
-      a_all[active[j]] = work[j].a;
-      sum += std::abs(work[j].a);
-    }
-    int worst = -1;
-    for (std::size_t j = 0; j < work.size(); ++j)
-      if (work[j].a < -1e-12 * sum && (worst < 0 || work[j].a < work[worst].a)) worst = static_cast<int>(j);
-    if (worst >= 0) {
-      active.erase(active.begin() + worst);
-      continue;
-    }
-    int violated = -1;
-    double worst_value = 1.0 + options.primer_tolerance;
-    for (std::size_t k = 0; k < phis.size(); ++k) {
-      const double v = std::sqrt(model.primer_sq(x, phis[k]));
-      if (std::find(active.begin(), active.end(), static_cast<int>(k)) == active.end() && v > worst_value) {
-        worst_value = v;
-        violated = static_cast<int>(k);
-      }
-    }
-    if (violated < 0) {
-      polished = true;
-      break;
-    }
-    active.push_back(violated);
-  }
+  const bool polished = polish_fixed_scheme(model, c, options, phis, bs, active, x, a_all, newton_iterations);
   if (!polished) {
     x = bs.x;
     a_all = bs.primal_magnitude;
