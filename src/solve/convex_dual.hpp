@@ -122,6 +122,15 @@ class convex_companion {
                                    const PieceFactors& factors) const;
   double minimize_weighted_reach(const std::vector<double>& weights, double delta_start, vec6& nu) const;
   std::array<double, 2> reach_bracket(const vec6& nu, double thrust_N) const;
+  // The two ends of reach_bracket for a nu with nu^T d = 1: every thrust below the first
+  // is infeasible, the second (NaN where none was found) is feasible.
+  double reach_infeasible_below(const vec6& nu, double thrust_N) const;
+  double reach_feasible_above(const vec6& nu, double lo) const;
+  // r of the control reach_feasible_above builds at thrust t_N (its image r d), NaN where
+  // it is off the ray of d; `used`: the time-integral of its throttle.
+  double reach_ratio(const std::vector<vec3>& primer_direction, double t_N, double& used) const;
+  // a_j = 1 / (1 - T t_j / (c m0)) on the reach quadrature's node j: the always-on mass.
+  double always_on_weight(double thrust_N, std::size_t j) const;
 
   transfer_problem m_problem;
   std::shared_ptr<const planner_model> m_model;

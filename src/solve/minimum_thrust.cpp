@@ -162,20 +162,32 @@ std::array<double, 2> convex_companion::reach_bracket(const vec6& nu_in, double 
   // r d in R(T)}, R(T) = {sum_j w_j M_j u_j : |u_j| <= a_j} with a_j = 1/(1 - T t_j/(c m0))
   // (the always-on mass, in units of T/m0), and rho(T) = min over nu^T d = 1 of
   // h(nu) = sum_j w_j a_j |M_j^T nu| (gauge duality); T rho(T) increases with T.
-  const quadrature& q = *m_reach;
   const double m0 = m_problem.mass_kg, c = m_problem.exhaust_velocity_mps;
-  const int nx = m_nx;
-  const auto weight = [&](double t_N, std::size_t j) { return 1.0 / (1.0 - t_N * q.t[j] / (c * m0)); };
   std::array<double, 2> bracket{NAN, NAN};
   const double nu_d = nu_in.dot(m_d6);
   if (!(nu_d > 0) || !(thrust_N * m_problem.duration_s < c * m0)) return bracket;
   const vec6 nu = nu_in / nu_d;
+  bracket[0] = reach_infeasible_below(nu, thrust_N);
+  bracket[1] = reach_feasible_above(nu, bracket[0]);
+  return bracket;
+}
+
+double convex_companion::always_on_weight(double thrust_N, std::size_t j) const {
+  const quadrature& q = *m_reach;
+  const double m0 = m_problem.mass_kg, c = m_problem.exhaust_velocity_mps;
+  return 1.0 / (1.0 - thrust_N * q.t[j] / (c * m0));
+}
+
+double convex_companion::reach_infeasible_below(const vec6& nu, double thrust_N) const {
+  const quadrature& q = *m_reach;
+  const double m0 = m_problem.mass_kg;
   // Lower: any nu bounds rho(T) <= h(nu), so T h_nu(T) < m0 makes T infeasible. T_lo is
   // the fixed point of T = m0 / h_nu(T), taken where T h_nu(T) <= m0 holds: every
   // thrust below it is then infeasible.
   const auto support = [&](double t_N) {
     double h = 0;
-    for (std::size_t j = 0; j < q.t.size(); ++j) h += q.w[j] * weight(t_N, j) * (q.m[j].transpose() * nu).norm();
+    for (std::size_t j = 0; j < q.t.size(); ++j)
+      h += q.w[j] * always_on_weight(t_N, j) * (q.m[j].transpose() * nu).norm();
     return h;
   };
   double lo = thrust_N;
@@ -186,7 +198,54 @@ std::array<double, 2> convex_companion::reach_bracket(const vec6& nu_in, double 
     if (settled) break;
   }
   if (const double h = support(lo); lo * h > m0) lo = m0 / h;  // then below: T h(T) increases with T
-  bracket[0] = lo;
+  return lo;
+}
+
+double convex_companion::reach_ratio(const std::vector<vec3>& primer_direction, double t_N, double& used) const {
+  const quadrature& q = *m_reach;
+  const int nx = m_nx;
+  vec6 g = vec6::Zero();
+  mat6 v = mat6::Zero();
+  // M_j y_ij = (M_j M_j^T) e_i and |y_ij|^2 = (M_j M_j^T)_ii: from the stored Gramians.
+  for (std::size_t j = 0; j < q.t.size(); ++j) {
+    const double wa = q.w[j] * always_on_weight(t_N, j);
+    g += wa * (q.m[j] * primer_direction[j]);
+    for (int i = 0; i < nx; ++i) v.col(i) += (wa * q.inverse_row_norms[j](i)) * q.gram[j].col(i);
+  }
+  const vecx d = m_d6.head(nx);
+  const matx across = matx::Identity(nx, nx) - d * d.transpose() / d.squaredNorm();
+  // beta only where g is off the ray by more than rounding; across V has rank nx - 1 at
+  // most (it maps into d's complement), and the SVD's threshold keeps its rounding-level
+  // singular value (1e-16 of the largest) from amplifying what it solves for. Kept only
+  // if it helps. (A complete orthogonal decomposition left 2.6e-11 of g off the ray on
+  // one of the 200 random problems of the cross-check; the SVD leaves 1e-16 on all.)
+  vecx beta = vecx::Zero(nx);
+  const double g_off = (across * g.head(nx)).norm();
+  if (g_off > 1e-14 * g.head(nx).norm()) {
+    Eigen::JacobiSVD<matx> svd(across * v.topLeftCorner(nx, nx), Eigen::ComputeThinU | Eigen::ComputeThinV);
+    svd.setThreshold(1e-10);
+    const vecx solved = svd.solve(-across * g.head(nx));
+    if (solved.allFinite() && (across * (g.head(nx) + v.topLeftCorner(nx, nx) * solved)).norm() < g_off) beta = solved;
+  }
+  const vecx image = g.head(nx) + v.topLeftCorner(nx, nx) * beta;
+  const double beta_norm = beta.lpNorm<1>();
+  // Off the ray by 1e-12 of its length at most (1e-8 m of a 10-km change): rounding
+  // level; more means neither g nor the correction is on it.
+  if ((across * image).norm() > 1e-12 * image.norm()) return NAN;
+  used = 0;
+  for (std::size_t j = 0; j < q.t.size(); ++j) {
+    // u_j = z_j + M_j^T (sum_i beta_i e_i / |y_ij|): one product.
+    vec6 scaled = vec6::Zero();
+    scaled.head(nx) = beta.cwiseProduct(q.inverse_row_norms[j].head(nx));
+    const vec3 u = primer_direction[j] + q.m[j].transpose() * scaled;
+    used += q.w[j] * u.norm() / (1 + beta_norm);
+  }
+  return image.dot(d) / d.squaredNorm() / (1 + beta_norm);
+}
+
+double convex_companion::reach_feasible_above(const vec6& nu, double lo) const {
+  const quadrature& q = *m_reach;
+  const double m0 = m_problem.mass_kg, c = m_problem.exhaust_velocity_mps;
   // Upper: a control that reaches d. u_j = a_j (z_j + sum_i beta_i y^_ij) / (1 + |beta|_1)
   // with z_j = x_j / sqrt(|x_j|^2 + delta^2), x_j = M_j^T nu (full thrust along the primer
   // where it is not small, less where it nearly vanishes: the smoothed minimiser's
@@ -200,46 +259,6 @@ std::array<double, 2> convex_companion::reach_bracket(const vec6& nu_in, double 
     const vec3 x = q.m[j].transpose() * nu;
     primer_direction[j] = x / std::sqrt(x.squaredNorm() + delta * delta);
   }
-  const auto reach_ratio = [&](double t_N, double& used) -> double {
-    vec6 g = vec6::Zero();
-    mat6 v = mat6::Zero();
-    // M_j y_ij = (M_j M_j^T) e_i and |y_ij|^2 = (M_j M_j^T)_ii: from the stored Gramians.
-    for (std::size_t j = 0; j < q.t.size(); ++j) {
-      const double wa = q.w[j] * weight(t_N, j);
-      g += wa * (q.m[j] * primer_direction[j]);
-      for (int i = 0; i < nx; ++i) v.col(i) += (wa * q.inverse_row_norms[j](i)) * q.gram[j].col(i);
-    }
-    const vecx d = m_d6.head(nx);
-    const matx across = matx::Identity(nx, nx) - d * d.transpose() / d.squaredNorm();
-    // beta only where g is off the ray by more than rounding; across V has rank nx - 1 at
-    // most (it maps into d's complement), and the SVD's threshold keeps its rounding-level
-    // singular value (1e-16 of the largest) from amplifying what it solves for. Kept only
-    // if it helps. (A complete orthogonal decomposition left 2.6e-11 of g off the ray on
-    // one of the 200 random problems of the cross-check; the SVD leaves 1e-16 on all.)
-    vecx beta = vecx::Zero(nx);
-    const double g_off = (across * g.head(nx)).norm();
-    if (g_off > 1e-14 * g.head(nx).norm()) {
-      Eigen::JacobiSVD<matx> svd(across * v.topLeftCorner(nx, nx), Eigen::ComputeThinU | Eigen::ComputeThinV);
-      svd.setThreshold(1e-10);
-      const vecx solved = svd.solve(-across * g.head(nx));
-      if (solved.allFinite() && (across * (g.head(nx) + v.topLeftCorner(nx, nx) * solved)).norm() < g_off)
-        beta = solved;
-    }
-    const vecx image = g.head(nx) + v.topLeftCorner(nx, nx) * beta;
-    const double beta_norm = beta.lpNorm<1>();
-    // Off the ray by 1e-12 of its length at most (1e-8 m of a 10-km change): rounding
-    // level; more means neither g nor the correction is on it.
-    if ((across * image).norm() > 1e-12 * image.norm()) return NAN;
-    used = 0;
-    for (std::size_t j = 0; j < q.t.size(); ++j) {
-      // u_j = z_j + M_j^T (sum_i beta_i e_i / |y_ij|): one product.
-      vec6 scaled = vec6::Zero();
-      scaled.head(nx) = beta.cwiseProduct(q.inverse_row_norms[j].head(nx));
-      const vec3 u = primer_direction[j] + q.m[j].transpose() * scaled;
-      used += q.w[j] * u.norm() / (1 + beta_norm);
-    }
-    return image.dot(d) / d.squaredNorm() / (1 + beta_norm);
-  };
   // Scaled by s <= 1 to land on d exactly, the control throttles to sigma_j = s |u_j| m/m0
   // of T. It is heavier than on the always-on profile (m >= m_on) by the propellant it
   // has not burnt, (T/c) integral (1 - sigma) <= (T/c) (tf - s used) since sigma_j >=
@@ -248,19 +267,16 @@ std::array<double, 2> convex_companion::reach_bracket(const vec6& nu_in, double 
   double hi = lo;
   for (int attempt = 0; attempt < 10; ++attempt) {
     double used = 0;
-    const double ratio = reach_ratio(hi, used);
-    if (!(ratio > 0)) return bracket;
+    const double ratio = reach_ratio(primer_direction, hi, used);
+    if (!(ratio > 0)) return NAN;
     const double s_needed = m0 / (hi * ratio);
     const double end_mass = m0 - hi * m_problem.duration_s / c;
     double s_max = 1;
     for (int k = 0; k < 30; ++k) s_max = 1 / (1 + hi * (m_problem.duration_s - s_max * used) / (c * end_mass));
-    if (s_needed <= s_max) {
-      bracket[1] = hi;
-      return bracket;
-    }
+    if (s_needed <= s_max) return hi;
     hi *= (s_needed / s_max) * (1 + 1e-14);
   }
-  return bracket;
+  return NAN;
 }
 
 }  // namespace roeopt
