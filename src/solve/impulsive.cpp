@@ -1,7 +1,6 @@
 #include "solve/impulsive.hpp"
 
 #include <algorithm>
-#include <boost/math/tools/toms748_solve.hpp>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -9,108 +8,16 @@
 #include "core/constants.hpp"
 #include "core/enum_names.hpp"
 #include "solve/barrier_method.hpp"
+#include "solve/impulsive_dual.hpp"
 #include "solve/nnls.hpp"
 #include "solve/semi_infinite_kkt.hpp"
 
 namespace roeopt {
 
+// scaled_dual, its primer maxima and the small matrix types gmat, nvec, pvec.
+using namespace impulsive_dual;
+
 namespace {
-
-// Sizes are at most 3 x 6 (r,t,n x six ROE): the barrier method's, off the heap.
-using gmat = cone_matrix;
-using nvec = cone_vector;
-using pvec = cone_point;
-
-// The dual in scaled variables: time phi = n t [rad], G(phi) = n M(t)^T (3 x 6, the
-// drift column reaching 3 n tf on the Keplerian plant), x = nu / n, c = d / |d|. Then
-// p = G x = M^T nu, the objective nu^T d = n |d| c^T x, and scaled magnitudes
-// a_k = |dv_k| / (n |d|) satisfy sum_k G_k^T p_k a_k = c. Everything is O(1) for the
-// Newton solves. M = Phi(tf, t) B(t) and its time derivatives come from the problem's
-// planner model (model.md sec. 6), restricted to the problem's rows and columns. As a
-// cone_family (solve/semi_infinite_kkt.hpp), its parameter s is phi.
-class scaled_dual final : public cone_family {
- public:
-  explicit scaled_dual(const transfer_problem& problem)
-      : m_rows(problem.planar() ? 2 : 3),
-        m_cols(problem.planar() ? 4 : 6),
-        m_n(problem.chief.mean_motion_rad_s),
-        m_tf(problem.duration_s),
-        m_phi_f(problem.chief.mean_motion_rad_s * problem.duration_s),
-        m_model(problem.planner()) {}
-
-  int rows() const { return m_rows; }
-  int cols() const override { return m_cols; }
-  double mean_motion() const { return m_n; }
-  double phi_final() const { return m_phi_f; }
-  double s_end() const override { return m_phi_f; }
-  const planner_model& planner() const { return *m_model; }
-
-  // n M(t)^T
-  gmat g(double phi) const override { return restricted(m_n * m_model->final_influence(phi / m_n, m_tf).transpose()); }
-  // dG/dphi = dM^T/dt
-  gmat dg(double phi) const override {
-    mat63 m, m_rate, m_accel;
-    m_model->final_influence_derivatives(phi / m_n, m_tf, m, m_rate, m_accel);
-    return restricted(m_rate.transpose());
-  }
-  // d2G/dphi2 = (1/n) d2M^T/dt2
-  gmat ddg(double phi) const override {
-    mat63 m, m_rate, m_accel;
-    m_model->final_influence_derivatives(phi / m_n, m_tf, m, m_rate, m_accel);
-    return restricted(m_accel.transpose() / m_n);
-  }
-  double primer_sq(const nvec& x, double phi) const { return (g(phi) * x).squaredNorm(); }
-  // (1/2) d|p|^2/dphi = p . p': its roots are the stationary points of |M^T nu|.
-  double half_slope(const nvec& x, double phi) const { return (g(phi) * x).dot(dg(phi) * x); }
-
- private:
-  gmat restricted(const mat36& full) const { return full.topLeftCorner(m_rows, m_cols); }
-
-  int m_rows, m_cols;
-  double m_n, m_tf, m_phi_f;
-  std::shared_ptr<const planner_model> m_model;
-};
-
-// A stationary point of |G(phi) x| (or an end point) that is a local maximum.
-struct primer_maximum {
-  double phi = 0;
-  double value = 0;        // |G x|
-  double bracket_rad = 0;  // width of the bracket that contains phi (0 at an end point)
-  bool end_point = false;
-};
-
-// All local maxima of |G(phi) x| on [0, phi_f]: sign changes + to - of p . p' on a
-// fine grid, each refined by TOMS 748 until its bracket is narrower than tol_phi.
-// A sign change of a continuous function guarantees a root inside the final bracket.
-std::vector<primer_maximum> local_maxima(const scaled_dual& model, const nvec& x, int points_per_rev, double tol_phi) {
-  const double phi_f = model.phi_final();
-  const int cells = std::max(8, static_cast<int>(std::ceil(phi_f / constants::two_pi * points_per_rev)));
-  const double h = phi_f / cells;
-  std::vector<primer_maximum> out;
-  auto slope = [&](double phi) { return model.half_slope(x, phi); };
-  double a = 0, fa = slope(0.0);
-  if (fa <= 0) out.push_back({0.0, std::sqrt(model.primer_sq(x, 0.0)), 0.0, true});
-  for (int i = 1; i <= cells; ++i) {
-    const double b = i == cells ? phi_f : i * h;
-    const double fb = slope(b);
-    if (fa > 0 && fb <= 0) {
-      double root = b;
-      double width = 0;
-      if (fb < 0) {
-        boost::uintmax_t max_iter = 200;
-        const auto r = boost::math::tools::toms748_solve(
-            slope, a, b, fa, fb, [tol_phi](double lo, double hi) { return std::abs(hi - lo) <= tol_phi; }, max_iter);
-        root = 0.5 * (r.first + r.second);
-        width = r.second - r.first;
-      }
-      if (i < cells || fb < 0) out.push_back({root, std::sqrt(model.primer_sq(x, root)), width, false});
-    }
-    a = b;
-    fa = fb;
-  }
-  if (fa >= 0) out.push_back({phi_f, std::sqrt(model.primer_sq(x, phi_f)), 0.0, true});
-  return out;
-}
 
 // One impulse of the KKT system: its scaled time phi (s), scaled magnitude, and whether
 // its time is an unknown (interior of [0, tf] in a free-time problem) or fixed.
@@ -230,12 +137,6 @@ impulsive_result trivial_result(const transfer_problem& problem) {
   r.nu = vec6::Zero();
   (void)problem;
   return r;
-}
-
-double largest(const std::vector<primer_maximum>& maxima) {
-  double v = 0;
-  for (const auto& m : maxima) v = std::max(v, m.value);
-  return v;
 }
 
 }  // namespace
