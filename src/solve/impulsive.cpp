@@ -234,6 +234,52 @@ bool polish(const scaled_dual& model, const nvec& c, const impulsive_options& op
   return false;
 }
 
+// The polished optimum: the impulses the polish kept, their times known to the bracket
+// of the final nu's maxima.
+impulsive_result polished_result(const transfer_problem& problem, const impulsive_options& options,
+                                 const scaled_dual& model, const nvec& x, const std::vector<candidate>& work,
+                                 const std::vector<primer_maximum>& maxima, const nvec& d) {
+  const double n = model.mean_motion();
+  // Drop impulses the polish drove to zero; keep the rest in time order.
+  double sum = 0;
+  for (const auto& cd : work) sum += std::max(cd.a, 0.0);
+  std::vector<candidate> kept;
+  for (const auto& cd : work)
+    if (cd.a > 1e-12 * sum) kept.push_back(cd);
+  // Time accuracy: each interior impulse against the bracketed maximum of the final nu.
+  double tol_s = 0;
+  for (const auto& cd : kept) {
+    if (!cd.s_free) continue;
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& m : maxima)
+      if (!m.end_point) best = std::min(best, std::abs(m.phi - cd.s) + m.bracket_rad);
+    tol_s = std::max(tol_s, best / n);
+  }
+  return assemble(problem, options, model, x, kept, d, largest(maxima), largest(maxima), tol_s, true);
+}
+
+// The basic NNLS solution with the feasible nu, when the polish failed.
+impulsive_result basic_result(const transfer_problem& problem, const impulsive_options& options,
+                              const scaled_dual& model, const nvec& x_feasible, const std::vector<candidate>& basic,
+                              const std::vector<primer_maximum>& maxima, const nvec& d, int cells, double barrier_max) {
+  const double n = model.mean_motion();
+  // The polish failed (typically a degenerate optimum: a primer norm flat at 1, or
+  // several optimal impulse sets): report the basic NNLS solution with the feasible nu.
+  // Its times are tight points of x_feasible, known to the bracket width or grid cell.
+  double tol_s = 0;
+  for (const auto& cd : basic) {
+    double best = model.phi_final() / cells;
+    for (const auto& m : maxima)
+      if (std::abs(m.phi - cd.s) < 1e-9) best = m.bracket_rad;
+    if (cd.s_free) tol_s = std::max(tol_s, best / n);
+  }
+  impulsive_result r =
+      assemble(problem, options, model, x_feasible, basic, d, 1.0, barrier_max / barrier_max, tol_s, true);
+  r.message = (r.status == impulsive_status::converged ? "converged (degenerate optimum, KKT polish skipped)"
+                                                       : "KKT polish failed; " + r.message);
+  return r;
+}
+
 // One attempt at the free-time optimum. The finite dual only has to give the KKT polish
 // the right active set, so the first attempt uses a loose barrier gap and exchange
 // tolerance (fast); if the polish fails, solve_impulsive retries with tight ones.
@@ -298,39 +344,9 @@ impulsive_result solve_impulsive_attempt(const transfer_problem& problem, const 
     polished = polish(model, c, options, tol_phi, work, x, maxima, newton_iterations);
   }
 
-  impulsive_result r;
-  if (polished) {
-    // Drop impulses the polish drove to zero; keep the rest in time order.
-    double sum = 0;
-    for (const auto& cd : work) sum += std::max(cd.a, 0.0);
-    std::vector<candidate> kept;
-    for (const auto& cd : work)
-      if (cd.a > 1e-12 * sum) kept.push_back(cd);
-    // Time accuracy: each interior impulse against the bracketed maximum of the final nu.
-    double tol_s = 0;
-    for (const auto& cd : kept) {
-      if (!cd.s_free) continue;
-      double best = std::numeric_limits<double>::infinity();
-      for (const auto& m : maxima)
-        if (!m.end_point) best = std::min(best, std::abs(m.phi - cd.s) + m.bracket_rad);
-      tol_s = std::max(tol_s, best / n);
-    }
-    r = assemble(problem, options, model, x, kept, d, largest(maxima), largest(maxima), tol_s, true);
-  } else {
-    // The polish failed (typically a degenerate optimum: a primer norm flat at 1, or
-    // several optimal impulse sets): report the basic NNLS solution with the feasible nu.
-    // Its times are tight points of x_feasible, known to the bracket width or grid cell.
-    double tol_s = 0;
-    for (const auto& cd : basic) {
-      double best = model.phi_final() / cells;
-      for (const auto& m : maxima)
-        if (std::abs(m.phi - cd.s) < 1e-9) best = m.bracket_rad;
-      if (cd.s_free) tol_s = std::max(tol_s, best / n);
-    }
-    r = assemble(problem, options, model, x_feasible, basic, d, 1.0, barrier_max / barrier_max, tol_s, true);
-    r.message = (r.status == impulsive_status::converged ? "converged (degenerate optimum, KKT polish skipped)"
-                                                         : "KKT polish failed; " + r.message);
-  }
+  impulsive_result r = polished
+                           ? polished_result(problem, options, model, x, work, maxima, d)
+                           : basic_result(problem, options, model, x_feasible, basic, maxima, d, cells, barrier_max);
   r.exchange_iterations = dual.exchanges;
   r.newton_iterations = newton_iterations;
   return r;
