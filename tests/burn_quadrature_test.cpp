@@ -49,6 +49,19 @@ void check_flown_through_odeint(const transfer_problem& problem, const solve_res
   REQUIRE(r.status == solve_status::converged);
   const shooting_problem odeint(problem, odeint_reference());
   const vecx u = odeint.unknowns_from_costates({r.lambda0, r.lambda_m0});
+  if (r.singular_arc) {
+    // A singular transfer's thrust is its schedule (S = 0 throughout): Odeint flies that
+    // schedule along the costates' primer. Delta-v to 1e-9 as below; the final ROE to
+    // 1e-6 m (no switch times to re-locate, so nothing to remove first).
+    const auto flown = odeint.evaluate_structured_integrated(u, r.thrust_on_at_start, r.switch_times_s, false);
+    REQUIRE(flown.terminal.ok);
+    const double dv = delta_v_of(problem, flown.terminal.mass_final_kg);
+    CHECK(std::abs(dv - r.delta_v_mps) <= 1e-9 * std::max(r.delta_v_mps, 1e-6) + 1e-14 * problem.exhaust_velocity_mps);
+    CHECK(std::abs(flown.terminal.lambda_m_final - 1.0) <= 1e-9);
+    const vec6 difference = flown.terminal.roe_final_m - (r.terminal_error_vector_m + problem.roe_final_m);
+    CHECK(difference.lpNorm<Eigen::Infinity>() <= 1e-6);
+    return;
+  }
   const auto flown = odeint.evaluate_integrated(u, false);
   REQUIRE(flown.ok);
   const double dv = delta_v_of(problem, flown.mass_final_kg);
@@ -223,8 +236,9 @@ TEST_CASE("cross-check: the thesis cases and the smoke sweep flown through Odein
 }
 
 TEST_CASE("cross-check: 200 random problems flown through Odeint", "[crosscheck]") {
-  // Thrust up to 100 times the minimum: the near-impulsive range beyond is issue 11's
-  // (its solves take seconds); the cross-check is about the map, not the solver.
+  // Thrust up to 100 times the minimum: the cross-check is about the map, not the solver
+  // (roeopt_bench_random covers up to 1000). Singular transfers among them (problem 85)
+  // are flown along their schedule.
   std::mt19937 rng(7);
   int converged = 0;
   double worst_error_share = 0;

@@ -22,8 +22,7 @@ double primer_flatness(const shooting_problem& shooting, const vec6& nu) {
   return hi - lo;
 }
 
-burn_structure arcs_from_impulses(const transfer_problem& problem, const impulsive_result& impulses,
-                                  double period_s) {
+burn_structure arcs_from_impulses(const transfer_problem& problem, const impulsive_result& impulses, double period_s) {
   const double c = problem.exhaust_velocity_mps, tf = problem.duration_s;
   // The impulses, each spread over the times at its phase if asked (by time: the mass
   // below is spent in that order).
@@ -177,7 +176,8 @@ std::optional<burn_structure> reach_target(const shooting_problem& shooting, con
     bool accepted = false;
     for (int halving = 0; halving < 30 && !accepted; ++halving, fraction *= 0.5) {
       burn_structure trial = schedule;
-      for (std::size_t i = 0; i < t.size(); ++i) trial.switch_times_s[i] += fraction * step(static_cast<Eigen::Index>(i));
+      for (std::size_t i = 0; i < t.size(); ++i)
+        trial.switch_times_s[i] += fraction * step(static_cast<Eigen::Index>(i));
       // Short of the collision the order must hold as it is (rounding could break it at
       // the collision itself, where drop_collapsed_arcs removes the arc that vanished).
       const auto& moved = trial.switch_times_s;
