@@ -295,7 +295,7 @@ void decoder::solver() {
   const transfer_problem& problem = m_out.config.problem;
   try {
     options.validate();
-    options.validate_sizes(problem.duration_s * problem.chief.mean_motion_rad_s / constants::two_pi);
+    options.validate_sizes(problem.revolutions());
   } catch (const solver_option_error& error) {
     fail_at(solver, error.field(), "solver." + error.field(), section_key("solver"), error.rule());
   }

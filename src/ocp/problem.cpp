@@ -36,8 +36,7 @@ void transfer_problem::validate_geometry() const {
   require(std::isfinite(chief.mean_motion_rad_s) && chief.mean_motion_rad_s > 0, "chief mean motion must be positive");
   require(std::isfinite(chief.theta0_rad), "chief theta0 must be finite");
   require(std::isfinite(duration_s) && duration_s > 0, "duration must be positive");
-  require(duration_s * chief.mean_motion_rad_s / constants::two_pi <= max_revolutions,
-          "duration must be at most 200 chief revolutions (max_revolutions)");
+  require(revolutions() <= max_revolutions, "duration must be at most 200 chief revolutions (max_revolutions)");
   require(dimension == 4 || dimension == 6, "dimension must be 4 or 6");
   require(roe_initial_m.allFinite() && roe_final_m.allFinite(), "ROE must be finite");
   if (planar())

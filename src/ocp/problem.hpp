@@ -3,6 +3,7 @@
 // with tf fixed, X(0) = X0, X(tf) = Xf, |T| <= Tmax.
 #include <string>
 
+#include "core/constants.hpp"
 #include "core/types.hpp"
 #include <memory>
 
@@ -32,6 +33,8 @@ struct transfer_problem {
   std::shared_ptr<const planner_model> planner() const;
   // Tmax / m0 [m/s^2]
   double initial_accel_mps2() const { return thrust_N / mass_kg; }
+  // The transfer's length in chief revolutions (of the mean motion).
+  double revolutions() const { return duration_s * chief.mean_motion_rad_s / constants::two_pi; }
   // d = Xf - Phi(tf, 0) X0 [m]: what the thrust must produce (model.md sec. 6).
   vec6 required_change() const;
   // Throws std::invalid_argument naming the offending field: validate_geometry() (the

@@ -131,7 +131,7 @@ std::vector<arc> burns_of_structure(const burn_structure& s, double tf) {
 // A grid of 10000 points per revolution (0.6 s at 750 km): the humps and dips that
 // matter are 10 s apart or more.
 int switching_grid_points(const transfer_problem& problem) {
-  const double revolutions = problem.duration_s * problem.chief.mean_motion_rad_s / constants::two_pi;
+  const double revolutions = problem.revolutions();
   return std::max(4000, static_cast<int>(std::ceil(10000 * revolutions)));
 }
 

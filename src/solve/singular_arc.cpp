@@ -10,8 +10,7 @@ namespace roeopt {
 double primer_flatness(const shooting_problem& shooting, const vec6& nu) {
   const transfer_problem& problem = shooting.problem();
   const double tf = problem.duration_s;
-  const double revolutions = tf * shooting.model().mean_motion() / constants::two_pi;
-  const int count = std::max(16, static_cast<int>(std::ceil(360 * revolutions)));
+  const int count = std::max(16, static_cast<int>(std::ceil(360 * problem.revolutions())));
   double lo = INFINITY, hi = 0;
   for (int j = 0; j <= count; ++j) {
     const double t = tf * j / count;

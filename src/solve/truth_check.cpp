@@ -122,7 +122,7 @@ std::vector<std::string> domain_warnings(const transfer_problem& problem) {
   std::ostringstream msg;
   msg.precision(3);
   const double a = problem.chief.semi_major_axis_m;
-  const double revolutions = problem.duration_s * problem.chief.mean_motion_rad_s / constants::two_pi;
+  const double revolutions = problem.revolutions();
   if (problem.chief.eccentricity > 0.01) {
     msg << "chief eccentricity " << problem.chief.eccentricity
         << " is above about 0.01: the near-circular planner neglects it; measure the error with --truth two-body";
