@@ -1,0 +1,124 @@
+#pragma once
+// The steps of solve() (solve/solver.cpp) that shoot: internal to src/solve. The exact
+// search from a guess or the convex companion (exact_search.cpp: README, Method steps
+// 2-4) and the rescues that follow when it fails (rescues.cpp: the multiple-arc Newton
+// on a burn structure, the impulsive seed, a singular transfer's schedule, the smoothing
+// homotopy, the continuation in thrust).
+#include <optional>
+
+#include "ocp/shooting.hpp"
+#include "solve/convex_dual.hpp"
+#include "solve/damped_newton.hpp"
+#include "solve/impulsive.hpp"
+#include "solve/singular_arc.hpp"
+#include "solve/solver.hpp"
+
+namespace roeopt::solve_steps {
+
+// The damped Newton of the options (eqs. 143-145).
+newton_settings newton_from(const solver_options& options);
+// The monotone variant (K2 = 1, up to 20 halvings, at least 100 iterations).
+newton_settings monotone_settings(const solver_options& options);
+// One tolerance per residual of the shooting: position_tolerance_m for the ROE, then
+// mass_costate_tolerance for lambda_m(tf) - 1.
+vecx shooting_tolerances(const shooting_problem& shooting, const solver_options& options);
+// A shooting evaluation as the damped Newton's (residual, Jacobian, or the error).
+newton_evaluation as_newton_evaluation(const shooting_evaluation& ev);
+// Costates from the convex companion's nu (model.md sec. 6).
+shooting_costates costates_from_dual(const transfer_problem& problem, const convex_companion& companion,
+                                     const vecx& nu);
+
+// One damped-Newton run of the exact shooting from one start, with its outcome.
+struct shooting_attempt {
+  newton_outcome newton;
+  // The propagation at newton.unknowns when Newton's last evaluation was there (it
+  // usually is): the result is filled from it instead of propagating once more.
+  std::optional<shooting_evaluation> at_unknowns;
+  // The thrust schedule of a singular transfer (solve/singular_arc.hpp), which the
+  // costates do not determine; every propagation of the answer follows it.
+  std::optional<burn_structure> prescribed;
+  bool converged() const { return newton.status == newton_status::converged; }
+};
+
+// One damped-Newton run (Levenberg-Marquardt if asked) of the exact shooting from `start`.
+shooting_attempt run_shooting(const shooting_problem& shooting, const solver_options& options,
+                              const shooting_costates& start, const newton_settings& settings, bool levenberg = false);
+
+// The outcome of the exact indirect solve without thrust continuation (search_exact):
+// from the user's guess if any, else (or if that fails) from the convex companion, then
+// the monotone rescue; the best attempt and how it was reached.
+struct search_outcome {
+  std::optional<shooting_attempt> attempt;
+  dual_solution dual;
+  int iterations = 0;
+  phase_iterations phases;             // their total is `iterations`
+  solve_path path = solve_path::none;  // of the converged attempt
+  bool warm_started = false;
+  int warm_start_index = -1;  // solve_result::warm_start_index
+  bool converged() const { return attempt && attempt->converged(); }
+};
+
+// The impulsive optimum (solve/impulsive.hpp), computed once when a cold start fails:
+// for the singular test and the impulsive seed.
+class impulsive_optimum {
+ public:
+  explicit impulsive_optimum(const shooting_problem& shooting) : m_shooting(shooting) {}
+  // On a first grid of 64 points a revolution (not the 720 of `roeopt impulsive`): the
+  // exchange steps still add every continuous-time maximum of the primer, so the answer
+  // is as exact, but the barrier over 720 a revolution took 1.3-2.4 s on singular duals,
+  // whose primer is maximal everywhere (0.01 s at 64; the same delta-v to 9 digits and
+  // the same flatness, 1e-15, on the ten singular random problems).
+  const impulsive_result& result() {
+    if (!m_result) {
+      impulsive_options options;
+      options.grid_points_per_rev = 64;
+      options.search_points_per_rev = 256;
+      m_result = solve_impulsive(m_shooting.problem(), options);
+    }
+    return *m_result;
+  }
+  // A singular transfer (solve/singular_arc.hpp) is recognised by its impulsive dual:
+  // |M(t)^T nu| constant over [0, tf]. Then S = 0 throughout.
+  bool singular() {
+    if (!m_singular) {
+      const impulsive_result& r = result();
+      m_singular = false;
+      if (r.status == impulsive_status::converged && !r.impulses.empty()) {
+        const int nd = m_shooting.problem().dimension;
+        vec6 nu = vec6::Zero();
+        nu.head(nd) = r.nu.head(nd);
+        m_singular = primer_flatness(m_shooting, nu) <= singular_flatness_limit;
+      }
+    }
+    return *m_singular;
+  }
+
+ private:
+  const shooting_problem& m_shooting;
+  std::optional<impulsive_result> m_result;
+  std::optional<bool> m_singular;
+};
+
+// The exact indirect solve without the rescues: from the guess if any, else (or if that
+// fails) from the companion, refined up to 3 times, then monotone and LM. With
+// `impulsive`, a singular transfer stops it after the first level (solve() solves its
+// schedule instead).
+search_outcome search_exact(const transfer_problem& problem, const solver_options& options,
+                            const convex_companion& companion, const shooting_problem& shooting,
+                            const std::optional<costate_guess>& guess, double min_thrust_N,
+                            impulsive_optimum* impulsive);
+
+// The rescues (rescues.cpp, where each is explained and measured).
+std::optional<shooting_attempt> solve_structure(const shooting_problem& shooting, const solver_options& options,
+                                                const vecx& unknowns, const burn_structure& structure,
+                                                int& iterations);
+std::optional<shooting_attempt> impulsive_seed(const transfer_problem& problem, const solver_options& options,
+                                               const shooting_problem& shooting, const impulsive_result& impulses,
+                                               int& iterations);
+std::optional<shooting_attempt> singular_schedule(const solver_options& options, const shooting_problem& shooting,
+                                                  const impulsive_result& impulses, int& iterations);
+std::optional<shooting_attempt> smoothing_rescue(const shooting_problem& shooting, const solver_options& options,
+                                                 const shooting_costates& start, int& iterations);
+search_outcome continue_in_thrust(const transfer_problem& problem, const solver_options& options, double min_thrust_N);
+
+}  // namespace roeopt::solve_steps
