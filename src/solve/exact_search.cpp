@@ -14,7 +14,6 @@ newton_evaluation as_newton_evaluation(const shooting_evaluation& ev) {
   return e;
 }
 
-
 newton_settings newton_from(const solver_options& options) {
   return {options.step_fraction_k1, options.error_growth_k2, options.max_bisections, options.max_iterations};
 }

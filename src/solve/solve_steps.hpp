@@ -110,8 +110,7 @@ search_outcome search_exact(const transfer_problem& problem, const solver_option
 
 // The rescues (rescues.cpp, where each is explained and measured).
 std::optional<shooting_attempt> solve_structure(const shooting_problem& shooting, const solver_options& options,
-                                                const vecx& unknowns, const burn_structure& structure,
-                                                int& iterations);
+                                                const vecx& unknowns, const burn_structure& structure, int& iterations);
 std::optional<shooting_attempt> impulsive_seed(const transfer_problem& problem, const solver_options& options,
                                                const shooting_problem& shooting, const impulsive_result& impulses,
                                                int& iterations);
