@@ -71,49 +71,56 @@ newton_settings monotone_settings(const solver_options& options) {
   return {1.0, 1.0, 20, std::max(options.max_iterations, 100)};
 }
 
+namespace {
+
+// The warm part of search_exact: the guess, its fallback starts, then its burn structure.
+void search_from_guess(const transfer_problem& problem, const solver_options& options, const shooting_problem& shooting,
+                       const costate_guess& guess, search_outcome& s) {
+  // The guess, then its fallback starts, each until one converges.
+  std::vector<shooting_costates> starts{{guess.lambda0, guess.lambda_m0}};
+  for (const auto& f : guess.fallback_starts) starts.push_back({f.first, f.second});
+  for (std::size_t k = 0; k < starts.size() && !s.converged(); ++k) {
+    if (problem.planar()) starts[k].lambda0.tail<2>().setZero();
+    s.attempt = run_shooting(shooting, options, starts[k], newton_from(options));
+    s.iterations += s.attempt->newton.iterations;
+    s.phases.warm += s.attempt->newton.iterations;
+    if (s.attempt->converged()) {
+      s.warm_start_index = static_cast<int>(k);
+      s.path = k == 0 ? solve_path::warm : solve_path::warm_fallback;
+    }
+  }
+  // Then the guess's own burn structure, by the multiple-arc Newton from the last
+  // start (a sweep's plain parent): where an arc is about to vanish or appear the
+  // single shooting's basin is tiny, but with the switch times as unknowns the
+  // structure is kept while it still exists (model.md sec. 5; solve_structure).
+  // Measured on a 101 x 101 rephasing map: see the README's performance section.
+  if (!s.converged() && !guess.switch_times_s.empty()) {
+    burn_structure structure{guess.thrust_on_at_start, {}};
+    for (double t : guess.switch_times_s)
+      if (t > 0 && t < problem.duration_s && (structure.switch_times_s.empty() || t > structure.switch_times_s.back()))
+        structure.switch_times_s.push_back(t);
+    int iterations = 0;
+    auto exact =
+        solve_structure(shooting, options, shooting.unknowns_from_costates(starts.back()), structure, iterations);
+    s.iterations += iterations;
+    s.phases.structure += iterations;
+    if (exact) {
+      s.attempt = std::move(*exact);
+      s.warm_start_index = static_cast<int>(starts.size());
+      s.path = solve_path::warm_structure;
+    }
+  }
+  s.warm_started = s.converged();
+}
+
+}  // namespace
+
 search_outcome search_exact(const transfer_problem& problem, const solver_options& options,
                             const convex_companion& companion, const shooting_problem& shooting,
                             const std::optional<costate_guess>& guess, double min_thrust_N,
                             impulsive_optimum* impulsive) {
   search_outcome s;
-  if (guess) {
-    // The guess, then its fallback starts, each until one converges.
-    std::vector<shooting_costates> starts{{guess->lambda0, guess->lambda_m0}};
-    for (const auto& f : guess->fallback_starts) starts.push_back({f.first, f.second});
-    for (std::size_t k = 0; k < starts.size() && !s.converged(); ++k) {
-      if (problem.planar()) starts[k].lambda0.tail<2>().setZero();
-      s.attempt = run_shooting(shooting, options, starts[k], newton_from(options));
-      s.iterations += s.attempt->newton.iterations;
-      s.phases.warm += s.attempt->newton.iterations;
-      if (s.attempt->converged()) {
-        s.warm_start_index = static_cast<int>(k);
-        s.path = k == 0 ? solve_path::warm : solve_path::warm_fallback;
-      }
-    }
-    // Then the guess's own burn structure, by the multiple-arc Newton from the last
-    // start (a sweep's plain parent): where an arc is about to vanish or appear the
-    // single shooting's basin is tiny, but with the switch times as unknowns the
-    // structure is kept while it still exists (model.md sec. 5; solve_structure).
-    // Measured on a 101 x 101 rephasing map: see the README's performance section.
-    if (!s.converged() && !guess->switch_times_s.empty()) {
-      burn_structure structure{guess->thrust_on_at_start, {}};
-      for (double t : guess->switch_times_s)
-        if (t > 0 && t < problem.duration_s &&
-            (structure.switch_times_s.empty() || t > structure.switch_times_s.back()))
-          structure.switch_times_s.push_back(t);
-      int iterations = 0;
-      auto exact =
-          solve_structure(shooting, options, shooting.unknowns_from_costates(starts.back()), structure, iterations);
-      s.iterations += iterations;
-      s.phases.structure += iterations;
-      if (exact) {
-        s.attempt = std::move(*exact);
-        s.warm_start_index = static_cast<int>(starts.size());
-        s.path = solve_path::warm_structure;
-      }
-    }
-    s.warm_started = s.converged();
-  }
+  if (guess) search_from_guess(problem, options, shooting, *guess, s);
   // Cold start: the companion on the configured quadrature and width; if a burn is
   // resolved by fewer than 8 nodes (short arcs: high thrust, or a target near the free
   // drift) or the exact solve does not converge from it, the companion is refined 4x
