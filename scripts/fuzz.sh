@@ -68,11 +68,14 @@ for h in "${harnesses[@]}"; do
         run_result=hdf5-bug
       # A memory error inside HDF5 itself (any AddressSanitizer report whose innermost
       # frame, below the sanitizer's interceptors, is in libhdf5: a SIGBUS in
-      # H5T__bit_copy, an overlapping memcpy in H5HG_read, on corrupt tables), the same:
-      # reported, kept in tests/fuzz/hdf5-bugs, not failed.
+      # H5T__bit_copy, an overlapping memcpy in H5HG_read, a 1 TB malloc in H5C_protect
+      # from a corrupt local heap's size, on corrupt tables), the same: reported, kept in
+      # tests/fuzz/hdf5-bugs, not failed. The allocator's interceptors (malloc, calloc,
+      # realloc, operator new) are linked into the harness, so they are named, not pathed.
       elif grep -q -E 'ERROR: AddressSanitizer: ' "$log" &&
            sed -n '/ERROR: AddressSanitizer: /,/^$/p' "$log" | grep -E '^ +#[0-9]+ ' |
              grep -v -E '__interceptor_|__asan|libclang_rt|fuzzer::|__sanitizer|libc.so|libpthread|linux-vdso' |
+             grep -v -E ' in (malloc|calloc|realloc|free|posix_memalign|aligned_alloc|operator new|operator delete)' |
              head -1 | grep -q libhdf5; then
         run_result=hdf5-bug
       # The table harness's resident memory growing past -rss_limit_mb over many inputs

@@ -1765,6 +1765,21 @@ TEST_CASE("sweep table: files that crash or hang HDF5 itself are refused, naming
     // The hang is cut at the limit; the crashes end at once (20 s: a sanitized child).
     CHECK(std::chrono::steady_clock::now() - started < std::chrono::seconds(20));
   }
+  // A corrupt local heap on which HDF5 asks malloc for 1 TB (session 8's CI fuzz run):
+  // fatal to a sanitized child (then kind corrupt, as above), a failed open where malloc
+  // returns NULL (a release build: not a sweep table). Either way refused, naming it.
+  {
+    const std::string path = (bugs / "alloc-too-big-in-H5C_protect-local-heap-table.h5").string();
+    INFO(path);
+    const auto started = std::chrono::steady_clock::now();
+    try {
+      (void)read_table(path);
+      FAIL("read");
+    } catch (const sweep_file_error& e) {
+      CHECK_THAT(e.what(), Catch::Contains(path));
+    }
+    CHECK(std::chrono::steady_clock::now() - started < std::chrono::seconds(20));
+  }
   ::unsetenv("ROEOPT_TABLE_READ_LIMIT_S");
   // A good table still reads, whole, through the child and its copy.
   const auto dir = scratch("isolated");
