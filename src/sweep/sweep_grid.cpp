@@ -87,7 +87,7 @@ id_range shard_range(std::int64_t total, int shard_index, int shard_count) {
   if (shard_count < 1 || shard_index < 1 || shard_index > shard_count)
     throw std::invalid_argument("shard " + std::to_string(shard_index) + "/" + std::to_string(shard_count) +
                                 " is not of the form K/N with 1 <= K <= N");
-  if (shard_count > (1 << 22)) throw std::invalid_argument("more than 2^22 shards");
+  if (shard_count > max_shards) throw std::invalid_argument("more than 2^22 shards");
   // total <= max_grid_points (1e8 < 2^27) and N <= 2^22 keep the products below 2^63.
   if (total < 0 || total > max_grid_points) throw std::invalid_argument("shard_range of an impossible grid size");
   const auto n = static_cast<std::int64_t>(shard_count);

@@ -14,6 +14,9 @@ namespace roeopt::sweep {
 // it before it is formed, so ids and row offsets fit int64 with room to spare.
 inline constexpr std::int64_t max_grid_points = 100'000'000;
 inline constexpr std::size_t max_grid_dimensions = 32;
+// The most shards a sweep splits into: with max_grid_points (< 2^27) it keeps the
+// products of shard_range below 2^63.
+inline constexpr int max_shards = 1 << 22;
 
 // The Cartesian product of `sizes` (one entry per dimension; a zip block of several
 // parameters is one dimension).
