@@ -1750,26 +1750,19 @@ TEST_CASE("sweep table: files that crash or hang HDF5 itself are refused, naming
   // limit is the test hook's 2 s (the default is 60 s and up) for the hang.
   ::setenv("ROEOPT_TABLE_READ_LIMIT_S", "2", 1);
   const fs::path bugs = fs::path(ROEOPT_SOURCE_DIR) / "tests/fuzz/hdf5-bugs";
-  for (const char* name : {"bus-in-H5T__bit_copy-schema3-table.h5", "memcpy-overlap-in-H5HG_read-schema3-table.h5",
-                           "hang-in-H5HG_read-smoke-table-heap-zeroed.h5"}) {
-    const std::string path = (bugs / name).string();
-    INFO(path);
-    const auto started = std::chrono::steady_clock::now();
-    try {
-      (void)read_table(path);
-      FAIL("read");
-    } catch (const sweep_file_error& e) {
-      CHECK(e.kind() == sweep_error_kind::corrupt);
-      CHECK_THAT(e.what(), Catch::Contains(path) && Catch::Contains("refusing it"));
-    }
-    // The hang is cut at the limit; the crashes end at once (20 s: a sanitized child).
-    CHECK(std::chrono::steady_clock::now() - started < std::chrono::seconds(20));
-  }
-  // A corrupt local heap on which HDF5 asks malloc for 1 TB (session 8's CI fuzz run):
-  // fatal to a sanitized child (then kind corrupt, as above), a failed open where malloc
-  // returns NULL (a release build: not a sweep table). Either way refused, naming it.
-  {
-    const std::string path = (bugs / "alloc-too-big-in-H5C_protect-local-heap-table.h5").string();
+  // The last: a corrupt local heap on which HDF5 asks malloc for 1 TB (session 8's CI
+  // fuzz run): fatal to a sanitized child (then kind corrupt, as the others), a failed
+  // open where malloc returns NULL (a release build: not a sweep table). Either way
+  // refused, naming the file; only the kind and the wording depend on the build.
+  struct bug_file {
+    const char* name;
+    bool always_fatal;  // kills the child in every build: kind corrupt, "refusing it"
+  };
+  for (const bug_file bug : {bug_file{"bus-in-H5T__bit_copy-schema3-table.h5", true},
+                             bug_file{"memcpy-overlap-in-H5HG_read-schema3-table.h5", true},
+                             bug_file{"hang-in-H5HG_read-smoke-table-heap-zeroed.h5", true},
+                             bug_file{"alloc-too-big-in-H5C_protect-local-heap-table.h5", false}}) {
+    const std::string path = (bugs / bug.name).string();
     INFO(path);
     const auto started = std::chrono::steady_clock::now();
     try {
@@ -1777,7 +1770,12 @@ TEST_CASE("sweep table: files that crash or hang HDF5 itself are refused, naming
       FAIL("read");
     } catch (const sweep_file_error& e) {
       CHECK_THAT(e.what(), Catch::Contains(path));
+      if (bug.always_fatal) {
+        CHECK(e.kind() == sweep_error_kind::corrupt);
+        CHECK_THAT(e.what(), Catch::Contains("refusing it"));
+      }
     }
+    // The hang is cut at the limit; the crashes end at once (20 s: a sanitized child).
     CHECK(std::chrono::steady_clock::now() - started < std::chrono::seconds(20));
   }
   ::unsetenv("ROEOPT_TABLE_READ_LIMIT_S");
