@@ -173,3 +173,15 @@ TEST_CASE("hdf5 reader errors name the file", "[unit]") {
   CHECK(failed_clearly);
   fs::remove_all(dir);
 }
+
+TEST_CASE("hdf5 reader refuses a number type of more than 8 bytes before HDF5 converts it", "[unit]") {
+  // A fuzzed table (tests/fuzz/regressions/table) whose /points/burn_time_s is a float
+  // of 2,667,577,352 bytes an element: HDF5's conversion buffer would take 2.7 GB for 3
+  // elements (the table fuzzer's -malloc_limit_mb caught it). Every other column reads.
+  const std::string path =
+      std::string(ROEOPT_SOURCE_DIR) + "/tests/fuzz/regressions/table/float-of-2.7-GB-an-element.h5";
+  const hdf5_reader in(path);
+  CHECK(in.read_doubles("/points/delta_v_mps").size() == 3);
+  CHECK_THROWS_WITH(in.read_doubles("/points/burn_time_s"),
+                    Catch::Contains(path) && Catch::Contains("'/points/burn_time_s' is not a numeric dataset"));
+}

@@ -14,7 +14,14 @@ using namespace hdf5_detail;
 
 namespace {
 
-bool is_numeric_class(H5T_class_t type_class) { return type_class == H5T_INTEGER || type_class == H5T_FLOAT; }
+// A number as roeopt writes one: an integer or a float of at most 8 bytes. A corrupt
+// header can claim any size, and HDF5 sizes its conversion buffer by it (the table
+// fuzzer met a float of 2.7 GB an element: tests/fuzz/regressions/table).
+bool is_number_type(hid_t type) {
+  const H5T_class_t type_class = H5Tget_class(type);
+  const std::size_t size = H5Tget_size(type);
+  return (type_class == H5T_INTEGER || type_class == H5T_FLOAT) && size >= 1 && size <= 8;
+}
 
 // Reads the strings of a dataset or attribute whose type is `file_type` and whose
 // dataspace has `count` elements. `read` performs H5Dread / H5Aread into a buffer.
@@ -53,13 +60,18 @@ std::size_t element_count(hid_t space, const std::string& file_name, const std::
   return static_cast<std::size_t>(n);
 }
 
+// Deflate's largest expansion is about 1032:1; what a file (or a dataset's stored bytes)
+// can hold is bounded by this ratio, with some margin.
+constexpr std::uint64_t max_deflate_ratio = 1100;
+
 // A dataset's extent is only a claim of its header: what reading it allocates is bounded
-// by what the file stores (deflate expands at most about 1032x), so a corrupt or hostile
-// file cannot ask for terabytes (found by the table fuzzer, tests/fuzz).
+// by what the file stores, so a corrupt or hostile file cannot ask for terabytes (found
+// by the table fuzzer, tests/fuzz).
 void check_stored(hsize_t stored_bytes, std::size_t count, std::size_t element_bytes, const std::string& file_name,
                   const std::string& what) {
   const double stored = static_cast<double>(stored_bytes);
-  if (static_cast<double>(count) * static_cast<double>(element_bytes) > 1100.0 * stored + double(1 << 20))
+  if (static_cast<double>(count) * static_cast<double>(element_bytes) >
+      static_cast<double>(max_deflate_ratio) * stored + double(1 << 20))
     fail(file_name, what + " claims " + std::to_string(count) + " elements but stores " +
                         std::to_string(static_cast<unsigned long long>(stored)) + " bytes (corrupt file?)");
 }
@@ -73,11 +85,10 @@ struct hdf5_reader::impl {
 
   // A dataset or attribute may claim any shape: chunks that were never written read as
   // the fill value and take no space, so a 1 KB file can declare 10^12 elements. What we
-  // read must fit what the file can hold: its bytes times deflate's largest ratio
-  // (~1032:1), and a MiB for small files. Checked before anything is allocated.
+  // read must fit what the file can hold: its bytes times deflate's largest ratio, and
+  // a MiB for small files. Checked before anything is allocated.
   void check_fits(std::size_t count, std::size_t element_bytes, const std::string& what) const {
-    constexpr std::uint64_t max_ratio = 1100;
-    const std::uint64_t limit = std::max<std::uint64_t>(file_bytes, 1024) * max_ratio;
+    const std::uint64_t limit = std::max<std::uint64_t>(file_bytes, 1024) * max_deflate_ratio;
     if (element_bytes == 0 || count > limit / element_bytes)
       fail(path, what + " claims " + std::to_string(count) + " elements of " + std::to_string(element_bytes) +
                      " bytes, more than a file of " + std::to_string(file_bytes) + " bytes can hold (corrupt?)");
@@ -101,8 +112,7 @@ struct hdf5_reader::impl {
   std::vector<T> read_numeric(const std::string& name, hid_t mem_type, bool integers_only) const {
     handle dataset = open_dataset(name);
     handle type = checked(H5Dget_type(dataset.get()), H5Tclose, path, "cannot read the type of '" + name + "'");
-    const H5T_class_t type_class = H5Tget_class(type.get());
-    if (!is_numeric_class(type_class) || (integers_only && type_class != H5T_INTEGER))
+    if (!is_number_type(type.get()) || (integers_only && H5Tget_class(type.get()) != H5T_INTEGER))
       fail(path, "dataset '" + name + "' is not " + (integers_only ? "an integer" : "a numeric") + " dataset");
     handle space = checked(H5Dget_space(dataset.get()), H5Sclose, path, "cannot read the shape of '" + name + "'");
     const std::size_t count = element_count(space.get(), path, "'" + name + "'");
@@ -231,7 +241,7 @@ std::optional<double> hdf5_reader::number_attribute(const std::string& object_pa
   const std::string& file_name = m_impl->path;
   const std::string what = "attribute '" + name + "' of '" + object_path + "'";
   handle type = checked(H5Aget_type(attr.get()), H5Tclose, file_name, "cannot read the type of " + what);
-  if (!is_numeric_class(H5Tget_class(type.get()))) fail(file_name, what + " is not a number");
+  if (!is_number_type(type.get())) fail(file_name, what + " is not a number");
   handle space = checked(H5Aget_space(attr.get()), H5Sclose, file_name, "cannot read the shape of " + what);
   if (element_count(space.get(), file_name, what) != 1) fail(file_name, what + " does not hold a single number");
   double value = 0;
