@@ -1615,6 +1615,27 @@ output: huge.h5
   REQUIRE(!fs::exists(dir / "huge.h5.journal"));
 }
 
+TEST_CASE("sweep CLI: a --shard that names no shard is a usage error (exit 2), before any solve", "[cli]") {
+  // 6e6 points leave room for more shards than max_shards (2^22), which shard_range
+  // would refuse by an exception (exit 70) if the CLI let them through.
+  const auto dir = sweep_dir("bad-shards");
+  write_text(dir / "wide.yaml", R"(base: base.yaml
+axes:
+  - name: delta_a_m
+    linspace: {start: -150, stop: 150, num: 3000}
+  - name: delta_dlambda_m
+    linspace: {start: -14000, stop: 14000, num: 2000}
+output: wide.h5
+)");
+  for (const std::string shard : {"0/2", "3/2", "1/0", "1/2x", "1/5000000"}) {
+    const auto r = run_roeopt("sweep " + (dir / "wide.yaml").string() + " --dry-run --shard " + shard);
+    INFO(shard << ": " << r.output);
+    CHECK(r.code == 2);  // exit_usage (app/commands.hpp)
+    CHECK(r.output.find("--shard") != std::string::npos);
+  }
+  CHECK(!fs::exists(dir / "wide.h5.journal"));
+}
+
 TEST_CASE("sweep CLI: two shards merged equal the unsharded table; merge refuses bad sets", "[cli]") {
   const auto dir = cli_sweep().parent_path();
   const auto s1 = (dir / "s1.h5").string(), s2 = (dir / "s2.h5").string(), merged = (dir / "merged.h5").string();

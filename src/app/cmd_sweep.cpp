@@ -198,6 +198,10 @@ int run_sweep(const sweep_options& opt) {
       std::cerr << "roeopt sweep: --shard " << opt.shard << ": more shards than the " << sweep.size() << " points\n";
       return exit_usage;
     }
+    if (!sweep::is_valid_shard(sweep.size(), shard_k, shard_n)) {
+      std::cerr << "roeopt sweep: --shard " << opt.shard << ": at most " << sweep::max_shards << " shards\n";
+      return exit_usage;
+    }
   }
   std::string out = opt.out;
   if (out.empty()) {

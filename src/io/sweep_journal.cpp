@@ -328,8 +328,7 @@ journal_extent scan_journal(int fd, const std::string& path, OnHeader on_header,
         if (h.total_points < 1 || h.total_points > sweep::max_grid_points)
           throw sweep_file_error("header with a grid of " + std::to_string(h.total_points) + " points (1 to " +
                                  std::to_string(sweep::max_grid_points) + ")");
-        if (h.shard_count < 1 || h.shard_index < 1 || h.shard_index > h.shard_count || h.shard_count > h.total_points ||
-            h.shard_count > sweep::max_shards)
+        if (!sweep::is_valid_shard(h.total_points, h.shard_index, h.shard_count))
           throw sweep_file_error("header with shard " + std::to_string(h.shard_index) + "/" +
                                  std::to_string(h.shard_count));
         on_header(extent.header);

@@ -1,5 +1,6 @@
 #include "sweep/sweep_grid.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 
@@ -83,13 +84,18 @@ std::int64_t continuation_plan::parent(std::int64_t id) const {
   return -1;
 }
 
+bool is_valid_shard(std::int64_t total, int shard_index, int shard_count) {
+  return shard_index >= 1 && shard_index <= shard_count && shard_count <= total && shard_count <= max_shards;
+}
+
 id_range shard_range(std::int64_t total, int shard_index, int shard_count) {
-  if (shard_count < 1 || shard_index < 1 || shard_index > shard_count)
-    throw std::invalid_argument("shard " + std::to_string(shard_index) + "/" + std::to_string(shard_count) +
-                                " is not of the form K/N with 1 <= K <= N");
-  if (shard_count > max_shards) throw std::invalid_argument("more than 2^22 shards");
-  // total <= max_grid_points (1e8 < 2^27) and N <= 2^22 keep the products below 2^63.
-  if (total < 0 || total > max_grid_points) throw std::invalid_argument("shard_range of an impossible grid size");
+  // total <= max_grid_points (1e8 < 2^27) and N <= max_shards (2^22) keep the products
+  // below 2^63.
+  if (total > max_grid_points) throw std::invalid_argument("shard_range of an impossible grid size");
+  if (!is_valid_shard(total, shard_index, shard_count))
+    throw std::invalid_argument(
+        "shard " + std::to_string(shard_index) + "/" + std::to_string(shard_count) + " of " + std::to_string(total) +
+        " points is not K/N with 1 <= K <= N <= " + std::to_string(std::min<std::int64_t>(total, max_shards)));
   const auto n = static_cast<std::int64_t>(shard_count);
   return {(shard_index - 1) * total / n, shard_index * total / n};
 }

@@ -92,6 +92,10 @@ struct id_range {
   std::int64_t size() const { return end - begin; }
   bool contains(std::int64_t id) const { return id >= begin && id < end; }
 };
+// Whether K/N names a shard of a grid of `total` points: 1 <= K <= N <= total and
+// N <= max_shards. The one rule behind --shard, the journal's header and shard_range.
+bool is_valid_shard(std::int64_t total, int shard_index, int shard_count);
+// Throws std::invalid_argument unless is_valid_shard and total <= max_grid_points.
 id_range shard_range(std::int64_t total, int shard_index, int shard_count);
 
 }  // namespace roeopt::sweep
