@@ -127,7 +127,7 @@ double impulsive_primer_norm(const transfer_problem& problem, const vec6& nu, do
 
 namespace {
 
-impulsive_result trivial_result(const transfer_problem& problem) {
+impulsive_result trivial_result() {
   impulsive_result r;
   r.status = impulsive_status::converged;
   r.message = "no change required: X(tf) = Xf without impulses";
@@ -135,7 +135,6 @@ impulsive_result trivial_result(const transfer_problem& problem) {
   r.max_primer_norm = 0;
   r.time_tolerance_s = 0;
   r.nu = vec6::Zero();
-  (void)problem;
   return r;
 }
 
@@ -258,10 +257,11 @@ impulsive_result polished_result(const transfer_problem& problem, const impulsiv
   return assemble(problem, options, model, x, kept, d, largest(maxima), largest(maxima), tol_s, true);
 }
 
-// The basic NNLS solution with the feasible nu, when the polish failed.
+// The basic NNLS solution with the feasible nu, when the polish failed; `max_primer`:
+// the continuous maximum of x_feasible's primer.
 impulsive_result basic_result(const transfer_problem& problem, const impulsive_options& options,
                               const scaled_dual& model, const nvec& x_feasible, const std::vector<candidate>& basic,
-                              const std::vector<primer_maximum>& maxima, const nvec& d, int cells, double barrier_max) {
+                              const std::vector<primer_maximum>& maxima, const nvec& d, int cells, double max_primer) {
   const double n = model.mean_motion();
   // The polish failed (typically a degenerate optimum: a primer norm flat at 1, or
   // several optimal impulse sets): report the basic NNLS solution with the feasible nu.
@@ -273,8 +273,7 @@ impulsive_result basic_result(const transfer_problem& problem, const impulsive_o
       if (std::abs(m.phi - cd.s) < 1e-9) best = m.bracket_rad;
     if (cd.s_free) tol_s = std::max(tol_s, best / n);
   }
-  impulsive_result r =
-      assemble(problem, options, model, x_feasible, basic, d, 1.0, barrier_max / barrier_max, tol_s, true);
+  impulsive_result r = assemble(problem, options, model, x_feasible, basic, d, 1.0, max_primer, tol_s, true);
   r.message = (r.status == impulsive_status::converged ? "converged (degenerate optimum, KKT polish skipped)"
                                                        : "KKT polish failed; " + r.message);
   return r;
@@ -289,7 +288,7 @@ impulsive_result solve_impulsive_attempt(const transfer_problem& problem, const 
   const int dim = model.cols();
   const double n = model.mean_motion();
   const nvec d = problem.required_change().head(dim);
-  if (d.norm() == 0) return trivial_result(problem);
+  if (d.norm() == 0) return trivial_result();
   const nvec c = d / d.norm();
   const double tol_phi = options.time_tolerance_s * n;
 
@@ -308,6 +307,7 @@ impulsive_result solve_impulsive_attempt(const transfer_problem& problem, const 
   // n |d| c^T x_feasible is a certified lower bound even if the polish below fails.
   const double barrier_max = std::max(largest(maxima), 1.0);
   const nvec x_feasible = bs.x / barrier_max;
+  const double feasible_max_primer = largest(maxima) / barrier_max;  // 1 unless bs.x is strictly feasible
 
   // Candidate impulses: every point where the bound is tight to 1e-6 (continuous maxima
   // and constraint points). Any non-negative combination of tight columns costs
@@ -344,9 +344,9 @@ impulsive_result solve_impulsive_attempt(const transfer_problem& problem, const 
     polished = polish(model, c, options, tol_phi, work, x, maxima, newton_iterations);
   }
 
-  impulsive_result r = polished
-                           ? polished_result(problem, options, model, x, work, maxima, d)
-                           : basic_result(problem, options, model, x_feasible, basic, maxima, d, cells, barrier_max);
+  impulsive_result r =
+      polished ? polished_result(problem, options, model, x, work, maxima, d)
+               : basic_result(problem, options, model, x_feasible, basic, maxima, d, cells, feasible_max_primer);
   r.exchange_iterations = dual.exchanges;
   r.newton_iterations = newton_iterations;
   return r;
@@ -428,7 +428,7 @@ impulsive_result evaluate_fixed_scheme(const transfer_problem& problem, const st
   }
   const nvec d = problem.required_change().head(dim);
   if (d.norm() == 0) {
-    impulsive_result r = trivial_result(problem);
+    impulsive_result r = trivial_result();
     for (double phi : phis) {
       impulse imp;
       imp.time_s = phi / n;
