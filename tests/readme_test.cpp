@@ -56,11 +56,8 @@ TEST_CASE("the README's solver option table is the option table", "[unit][readme
                                   : roeopt::format_round_trip(option.default_value());
     expected += std::string("| `") + option.name + "` | " + value + " | " + option.doc + " |\n";
   }
-  const std::string readme = slurp(std::string(ROEOPT_SOURCE_DIR) + "/README.md");
-  const auto start = readme.find("| key | default | meaning |\n");
-  REQUIRE(start != std::string::npos);
-  const auto end = readme.find("\n\n", start);
-  const std::string table = readme.substr(start, end == std::string::npos ? std::string::npos : end - start + 1);
+  const std::string table = readme_table("| key | default | meaning |\n");
+  REQUIRE(!table.empty());
   INFO("expected in README.md:\n" << expected);
   CHECK(table == expected);
 }

@@ -41,8 +41,6 @@ case_config config_document::resolve() const {
   return decoded.config;
 }
 
-const std::string& config_document::source_name() const { return m_impl->source_name; }
-
 case_config load_case_config(const std::string& path, const std::vector<std::string>& overrides) {
   config_document doc = config_document::load_file(path);
   for (const auto& assignment : overrides) doc.apply_override(assignment);

@@ -62,7 +62,6 @@ class config_document {
   void apply_override(const std::string& assignment);
   // Decode and validate; throws config_error.
   case_config resolve() const;
-  const std::string& source_name() const;
 
  private:
   struct impl;

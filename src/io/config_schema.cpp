@@ -91,9 +91,7 @@ std::string unknown_key_rule(const std::string& name, const std::vector<std::str
   for (const auto& section : schema())
     for (const auto& key : section.keys)
       if (name == key.name) return "unknown key in " + where + "; did you mean '" + section.name + "." + name + "'?";
-  std::string list;
-  for (const auto& candidate : candidates) list += (list.empty() ? "" : ", ") + candidate;
-  return "unknown key in " + where + " (valid keys: " + list + ")";
+  return "unknown key in " + where + " (valid keys: " + join(candidates) + ")";
 }
 
 std::vector<std::string> section_names() {

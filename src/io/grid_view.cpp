@@ -12,29 +12,14 @@
 #include <vector>
 
 #include "io/hdf5_file.hpp"
+#include "io/hdf5_handle.hpp"
 #include "sweep/point_row.hpp"
 
 namespace roeopt {
 
 namespace {
 
-// Closes an HDF5 identifier on every path out of a scope.
-class id_handle {
- public:
-  using closer = herr_t (*)(hid_t);
-  id_handle(hid_t id, closer close) : m_id(id), m_close(close) {}
-  ~id_handle() {
-    if (m_id >= 0) m_close(m_id);
-  }
-  id_handle(const id_handle&) = delete;
-  id_handle& operator=(const id_handle&) = delete;
-  id_handle(id_handle&& other) noexcept : m_id(other.m_id), m_close(other.m_close) { other.m_id = -1; }
-  hid_t get() const { return m_id; }
-
- private:
-  hid_t m_id;
-  closer m_close;
-};
+using hdf5_detail::handle;
 
 class grid_writer {
  public:
@@ -44,22 +29,18 @@ class grid_writer {
   void write();
 
  private:
-  [[noreturn]] void fail(const std::string& what) const {
-    throw hdf5_error("HDF5 file '" + m_name + "': /grid: " + what);
+  // hdf5_detail's checks, each message prefixed with the group written.
+  [[noreturn]] void fail(const std::string& what) const { hdf5_detail::fail(m_name, "/grid: " + what); }
+  handle checked(hid_t id, handle::closer close, const std::string& what) const {
+    return hdf5_detail::checked(id, close, m_name, "/grid: " + what);
   }
-  id_handle checked(hid_t id, id_handle::closer close, const std::string& what) const {
-    if (id < 0) fail(what);
-    return id_handle(id, close);
-  }
-  void check(herr_t status, const std::string& what) const {
-    if (status < 0) fail(what);
-  }
+  void check(herr_t status, const std::string& what) const { hdf5_detail::check(status, m_name, "/grid: " + what); }
 
   void text_attribute(hid_t object, const std::string& name, const std::string& value) const;
   template <class T>
   void number_attribute(hid_t object, const std::string& name, hid_t type, const std::vector<T>& values) const;
   void copy_attributes(hid_t from, hid_t to) const;
-  id_handle create_dataset(const std::string& name, hid_t type, const std::vector<hsize_t>& dims) const;
+  handle create_dataset(const std::string& name, hid_t type, const std::vector<hsize_t>& dims) const;
   void make_scale(const std::string& name, const std::vector<double>& values, const std::string& units,
                   const std::string& long_name);
   void make_index_scale(const std::string& name, std::size_t size, const std::string& long_name);
@@ -77,13 +58,12 @@ class grid_writer {
 
 void grid_writer::text_attribute(hid_t object, const std::string& name, const std::string& value) const {
   // A fixed-length string: netCDF reads it as a text (NC_CHAR) attribute.
-  const id_handle type = checked(H5Tcopy(H5T_C_S1), H5Tclose, "cannot make a string type");
+  const handle type = checked(H5Tcopy(H5T_C_S1), H5Tclose, "cannot make a string type");
   check(H5Tset_size(type.get(), std::max<std::size_t>(value.size(), 1)), "cannot size a string type");
   check(H5Tset_cset(type.get(), H5T_CSET_UTF8), "cannot set a string type's encoding");
-  const id_handle space = checked(H5Screate(H5S_SCALAR), H5Sclose, "cannot make a dataspace");
-  const id_handle attribute =
-      checked(H5Acreate2(object, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
-              "cannot create attribute '" + name + "'");
+  const handle space = checked(H5Screate(H5S_SCALAR), H5Sclose, "cannot make a dataspace");
+  const handle attribute = checked(H5Acreate2(object, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                                   H5Aclose, "cannot create attribute '" + name + "'");
   std::string padded = value.empty() ? std::string(1, '\0') : value;
   check(H5Awrite(attribute.get(), type.get(), padded.data()), "cannot write attribute '" + name + "'");
 }
@@ -92,10 +72,10 @@ template <class T>
 void grid_writer::number_attribute(hid_t object, const std::string& name, hid_t type,
                                    const std::vector<T>& values) const {
   const hsize_t n = values.size();
-  const id_handle space =
+  const handle space =
       checked(n == 1 ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &n, nullptr), H5Sclose, "cannot make a dataspace");
-  const id_handle attribute = checked(H5Acreate2(object, name.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
-                                      H5Aclose, "cannot create attribute '" + name + "'");
+  const handle attribute = checked(H5Acreate2(object, name.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                                   H5Aclose, "cannot create attribute '" + name + "'");
   check(H5Awrite(attribute.get(), type, values.data()), "cannot write attribute '" + name + "'");
 }
 
@@ -104,22 +84,21 @@ void grid_writer::copy_attributes(hid_t from, hid_t to) const {
   H5O_info_t info;
   check(H5Oget_info(from, &info), "cannot inspect the root group");
   for (hsize_t k = 0; k < info.num_attrs; ++k) {
-    const id_handle attribute =
-        checked(H5Aopen_by_idx(from, ".", H5_INDEX_NAME, H5_ITER_INC, k, H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
-                "cannot open a root attribute");
+    const handle attribute = checked(H5Aopen_by_idx(from, ".", H5_INDEX_NAME, H5_ITER_INC, k, H5P_DEFAULT, H5P_DEFAULT),
+                                     H5Aclose, "cannot open a root attribute");
     const ssize_t name_size = H5Aget_name(attribute.get(), 0, nullptr);
     if (name_size < 0) fail("cannot read a root attribute's name");
     std::string name(static_cast<std::size_t>(name_size) + 1, '\0');
     H5Aget_name(attribute.get(), name.size(), name.data());
     name.resize(static_cast<std::size_t>(name_size));
-    const id_handle type = checked(H5Aget_type(attribute.get()), H5Tclose, "cannot read the type of " + name);
-    const id_handle space = checked(H5Aget_space(attribute.get()), H5Sclose, "cannot read the shape of " + name);
+    const handle type = checked(H5Aget_type(attribute.get()), H5Tclose, "cannot read the type of " + name);
+    const handle space = checked(H5Aget_space(attribute.get()), H5Sclose, "cannot read the shape of " + name);
     const hssize_t count = H5Sget_simple_extent_npoints(space.get());
     if (count < 0) fail("cannot read the shape of " + name);
     std::vector<char> buffer(std::max<std::size_t>(static_cast<std::size_t>(count), 1) * H5Tget_size(type.get()));
     check(H5Aread(attribute.get(), type.get(), buffer.data()), "cannot read root attribute " + name);
-    const id_handle copy = checked(H5Acreate2(to, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
-                                   H5Aclose, "cannot create attribute " + name);
+    const handle copy = checked(H5Acreate2(to, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                                H5Aclose, "cannot create attribute " + name);
     const herr_t written = H5Awrite(copy.get(), type.get(), buffer.data());
     if (H5Tis_variable_str(type.get()) > 0) H5Dvlen_reclaim(type.get(), space.get(), H5P_DEFAULT, buffer.data());
     check(written, "cannot write attribute " + name);
@@ -128,10 +107,10 @@ void grid_writer::copy_attributes(hid_t from, hid_t to) const {
 
 // Chunked (about 4096 elements, the leading dimensions cut first) and deflated when
 // larger than 256 elements, like the /points columns.
-id_handle grid_writer::create_dataset(const std::string& name, hid_t type, const std::vector<hsize_t>& dims) const {
-  const id_handle space = checked(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose,
-                                  "cannot make the dataspace of " + name);
-  const id_handle dcpl = checked(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, "cannot make a property list");
+handle grid_writer::create_dataset(const std::string& name, hid_t type, const std::vector<hsize_t>& dims) const {
+  const handle space = checked(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose,
+                               "cannot make the dataspace of " + name);
+  const handle dcpl = checked(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, "cannot make a property list");
   hsize_t total = 1;
   for (const auto d : dims) total *= d;
   if (total > 256) {
@@ -155,7 +134,7 @@ id_handle grid_writer::create_dataset(const std::string& name, hid_t type, const
 // dimension's name; _Netcdf4Dimid numbers the dimensions in creation order).
 void grid_writer::make_scale(const std::string& name, const std::vector<double>& values, const std::string& units,
                              const std::string& long_name) {
-  const id_handle dataset = create_dataset(name, H5T_IEEE_F64LE, {values.size()});
+  const handle dataset = create_dataset(name, H5T_IEEE_F64LE, {values.size()});
   check(H5Dwrite(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()),
         "cannot write " + name);
   check(H5DSset_scale(dataset.get(), name.c_str()), "cannot make " + name + " a dimension scale");
@@ -167,7 +146,7 @@ void grid_writer::make_scale(const std::string& name, const std::vector<double>&
 void grid_writer::make_index_scale(const std::string& name, std::size_t size, const std::string& long_name) {
   std::vector<std::int32_t> index(size);
   for (std::size_t k = 0; k < size; ++k) index[k] = static_cast<std::int32_t>(k);
-  const id_handle dataset = create_dataset(name, H5T_STD_I32LE, {size});
+  const handle dataset = create_dataset(name, H5T_STD_I32LE, {size});
   check(H5Dwrite(dataset.get(), H5T_NATIVE_INT32, H5S_ALL, H5S_ALL, H5P_DEFAULT, index.data()), "cannot write " + name);
   check(H5DSset_scale(dataset.get(), name.c_str()), "cannot make " + name + " a dimension scale");
   number_attribute(dataset.get(), "_Netcdf4Dimid", H5T_NATIVE_INT32, std::vector<std::int32_t>{m_next_dimid++});
@@ -251,13 +230,12 @@ std::string read_text_attribute(hid_t object, const char* name) {
 // /points/<column> onto the grid, slab by slab along the first grid dimension.
 void grid_writer::write_variable(const std::string& column) {
   const std::string source_path = "/points/" + column;
-  const id_handle source =
+  const handle source =
       checked(H5Dopen2(m_file, source_path.c_str(), H5P_DEFAULT), H5Dclose, "cannot open " + source_path);
-  const id_handle file_type = checked(H5Dget_type(source.get()), H5Tclose, "cannot read the type of " + source_path);
+  const handle file_type = checked(H5Dget_type(source.get()), H5Tclose, "cannot read the type of " + source_path);
   const H5T_class_t type_class = H5Tget_class(file_type.get());
   if (type_class != H5T_INTEGER && type_class != H5T_FLOAT) return;  // strings stay in /points
-  const id_handle source_space =
-      checked(H5Dget_space(source.get()), H5Sclose, "cannot read the shape of " + source_path);
+  const handle source_space = checked(H5Dget_space(source.get()), H5Sclose, "cannot read the shape of " + source_path);
   const int rank = H5Sget_simple_extent_ndims(source_space.get());
   if (rank < 1 || rank > 2) return;
   hsize_t source_dims[2] = {0, 1};
@@ -285,16 +263,16 @@ void grid_writer::write_variable(const std::string& column) {
     dims.push_back(width);
     dim_names.push_back(extra);
   }
-  const id_handle memory_type =
+  const handle memory_type =
       checked(H5Tget_native_type(file_type.get(), H5T_DIR_ASCEND), H5Tclose, "cannot map the type of " + source_path);
-  const id_handle target = create_dataset(column, file_type.get(), dims);
+  const handle target = create_dataset(column, file_type.get(), dims);
 
   // Slabs along the first dimension: contiguous in both the flat rows and the grid.
   const std::size_t element_size = H5Tget_size(memory_type.get());
   hsize_t inner = width;  // values per index of the first dimension
   for (std::size_t d = 1; d < shape.size(); ++d) inner *= shape[d];
   const hsize_t per_slab = std::max<hsize_t>(1, 65536 / inner);
-  const id_handle target_space = checked(H5Dget_space(target.get()), H5Sclose, "cannot read the shape of " + column);
+  const handle target_space = checked(H5Dget_space(target.get()), H5Sclose, "cannot read the shape of " + column);
   std::vector<char> buffer;
   for (hsize_t first = 0; first < shape[0]; first += per_slab) {
     const hsize_t count0 = std::min<hsize_t>(per_slab, shape[0] - first);
@@ -310,7 +288,7 @@ void grid_writer::write_variable(const std::string& column) {
     check(H5Sselect_hyperslab(target_space.get(), H5S_SELECT_SET, target_start.data(), nullptr, target_count.data(),
                               nullptr),
           "cannot select a slab of " + column);
-    const id_handle memory_space = checked(H5Screate_simple(1, &values, nullptr), H5Sclose, "cannot make a dataspace");
+    const handle memory_space = checked(H5Screate_simple(1, &values, nullptr), H5Sclose, "cannot make a dataspace");
     check(H5Dread(source.get(), memory_type.get(), memory_space.get(), source_space.get(), H5P_DEFAULT, buffer.data()),
           "cannot read " + source_path);
     check(H5Dwrite(target.get(), memory_type.get(), memory_space.get(), target_space.get(), H5P_DEFAULT, buffer.data()),
@@ -319,7 +297,7 @@ void grid_writer::write_variable(const std::string& column) {
 
   for (std::size_t d = 0; d < dim_names.size(); ++d) {
     const std::string scale_path = "/grid/" + dim_names[d];
-    const id_handle scale =
+    const handle scale =
         checked(H5Dopen2(m_file, scale_path.c_str(), H5P_DEFAULT), H5Dclose, "cannot open " + scale_path);
     check(H5DSattach_scale(target.get(), scale.get(), static_cast<unsigned>(d)),
           "cannot attach " + dim_names[d] + " to " + column);
@@ -337,8 +315,8 @@ void grid_writer::write_variable(const std::string& column) {
     check(H5Tconvert(H5T_NATIVE_INT64, memory_type.get(), 1, converted.data(), nullptr, H5P_DEFAULT),
           "cannot convert the missing value of " + column);
     for (const char* attribute_name : {"_FillValue", "missing_value"}) {
-      const id_handle space = checked(H5Screate(H5S_SCALAR), H5Sclose, "cannot make a dataspace");
-      const id_handle attribute =
+      const handle space = checked(H5Screate(H5S_SCALAR), H5Sclose, "cannot make a dataspace");
+      const handle attribute =
           checked(H5Acreate2(target.get(), attribute_name, file_type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
                   H5Aclose, std::string("cannot create attribute ") + attribute_name + " of " + column);
       check(H5Awrite(attribute.get(), memory_type.get(), converted.data()),
@@ -367,7 +345,7 @@ void grid_writer::write_variable(const std::string& column) {
 void grid_writer::write() {
   const auto& shape = m_header.shape;
   if (shape.empty()) fail("a table without a grid shape");
-  const id_handle group =
+  const handle group =
       checked(H5Gcreate2(m_file, "/grid", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "cannot create the group");
   // Dimensions, in grid order.
   m_grid_dims.resize(shape.size());
@@ -388,10 +366,10 @@ void grid_writer::write() {
     m_grid_dims[d] = "zip" + std::to_string(d);
     make_index_scale(m_grid_dims[d], shape[d], "index along the zipped axes " + zipped);
     const std::string scale_path = "/grid/" + m_grid_dims[d];
-    const id_handle scale =
+    const handle scale =
         checked(H5Dopen2(m_file, scale_path.c_str(), H5P_DEFAULT), H5Dclose, "cannot open " + scale_path);
     for (const auto* axis : members) {
-      const id_handle coordinate = create_dataset(axis->name, H5T_IEEE_F64LE, {axis->values.size()});
+      const handle coordinate = create_dataset(axis->name, H5T_IEEE_F64LE, {axis->values.size()});
       check(H5Dwrite(coordinate.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, axis->values.data()),
             "cannot write " + axis->name);
       check(H5DSattach_scale(coordinate.get(), scale.get(), 0),
@@ -412,7 +390,7 @@ void grid_writer::write() {
   for (const auto& column : columns)
     if (!m_axis_names.count(column)) write_variable(column);
 
-  const id_handle root = checked(H5Gopen2(m_file, "/", H5P_DEFAULT), H5Gclose, "cannot open the root group");
+  const handle root = checked(H5Gopen2(m_file, "/", H5P_DEFAULT), H5Gclose, "cannot open the root group");
   copy_attributes(root.get(), group.get());
   text_attribute(group.get(), "Conventions", "CF-1.8");
   text_attribute(group.get(), "title", "roeopt sweep table: the /points columns on the sweep grid");

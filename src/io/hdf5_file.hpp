@@ -1,6 +1,6 @@
 #pragma once
-// A small RAII layer over the HDF5 C API: the only place besides src/io/*.cpp that
-// names HDF5 concepts, and it includes no HDF5 header itself.
+// A small RAII layer over the HDF5 C API: outside src/io nothing names HDF5 concepts,
+// and this header includes no HDF5 header itself (io/hdf5_handle.hpp does, for src/io).
 //
 // Writing is atomic and durable: hdf5_writer creates "<path>.tmp-<pid>", and commit()
 // closes it, fsyncs it, renames it onto <path> and fsyncs the directory. A writer destroyed without commit() removes its temp file, so

@@ -1,6 +1,28 @@
 #include "io/hdf5_handle.hpp"
 
+#include <vector>
+
 namespace roeopt::hdf5_detail {
+
+namespace {
+
+// "/a/b/c" -> {"a", "b", "c"}
+std::vector<std::string> split_path(const std::string& path) {
+  std::vector<std::string> parts;
+  std::string current;
+  for (char ch : path) {
+    if (ch == '/') {
+      if (!current.empty()) parts.push_back(current);
+      current.clear();
+    } else {
+      current += ch;
+    }
+  }
+  if (!current.empty()) parts.push_back(current);
+  return parts;
+}
+
+}  // namespace
 
 void prepare_hdf5() {
   static const bool prepared = [] {
@@ -29,21 +51,6 @@ handle vlen_string_type(const std::string& file) {
   check(H5Tset_size(type.get(), H5T_VARIABLE), file, "cannot create a string type");
   check(H5Tset_cset(type.get(), H5T_CSET_UTF8), file, "cannot create a string type");
   return type;
-}
-
-std::vector<std::string> split_path(const std::string& path) {
-  std::vector<std::string> parts;
-  std::string current;
-  for (char ch : path) {
-    if (ch == '/') {
-      if (!current.empty()) parts.push_back(current);
-      current.clear();
-    } else {
-      current += ch;
-    }
-  }
-  if (!current.empty()) parts.push_back(current);
-  return parts;
 }
 
 bool path_exists(hid_t file, const std::string& path) {

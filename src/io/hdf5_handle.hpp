@@ -5,7 +5,6 @@
 #include <hdf5.h>
 
 #include <string>
-#include <vector>
 
 #include "io/hdf5_file.hpp"
 
@@ -65,9 +64,6 @@ void check(herr_t status, const std::string& file, const std::string& what);
 
 // A variable-length UTF-8 string type (issue 2: strings readable by h5py as str).
 handle vlen_string_type(const std::string& file);
-
-// "/a/b/c" -> {"a", "b", "c"}
-std::vector<std::string> split_path(const std::string& path);
 
 // Whether every link along `path` exists (H5Lexists fails on a missing intermediate group).
 bool path_exists(hid_t file, const std::string& path);

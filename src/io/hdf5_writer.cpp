@@ -7,7 +7,6 @@
 #include <cerrno>
 
 #include <algorithm>
-#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <map>
@@ -87,8 +86,7 @@ struct hdf5_writer::impl {
     handle space = checked(
         dims.empty() ? H5Screate(H5S_SCALAR) : H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
         H5Sclose, temp_path, "cannot create the dataspace of '" + path + "'");
-    handle lcpl = checked(H5Pcreate(H5P_LINK_CREATE), H5Pclose, temp_path, "cannot create a property list");
-    check(H5Pset_create_intermediate_group(lcpl.get(), 1), temp_path, "cannot create a property list");
+    const handle lcpl = parents_created();
     handle dcpl = checked(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, temp_path, "cannot create a property list");
     if (!dims.empty() && element_total(dims) > 256) {
       std::vector<hsize_t> chunk = dims;
@@ -181,11 +179,17 @@ struct hdf5_writer::impl {
     if (exists > 0) check(H5Adelete(object, name.c_str()), temp_path, "cannot replace " + what);
   }
 
+  // A link-creation property list that creates missing parent groups.
+  handle parents_created() const {
+    handle lcpl = checked(H5Pcreate(H5P_LINK_CREATE), H5Pclose, temp_path, "cannot create a property list");
+    check(H5Pset_create_intermediate_group(lcpl.get(), 1), temp_path, "cannot create a property list");
+    return lcpl;
+  }
+
   // Opens the object at `path`, creating it as a group (with parents) if it is absent.
   handle open_or_create(const std::string& path) {
     if (!path_exists(file.get(), path)) {
-      handle lcpl = checked(H5Pcreate(H5P_LINK_CREATE), H5Pclose, temp_path, "cannot create a property list");
-      check(H5Pset_create_intermediate_group(lcpl.get(), 1), temp_path, "cannot create a property list");
+      const handle lcpl = parents_created();
       handle group = checked(H5Gcreate2(file.get(), path.c_str(), lcpl.get(), H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
                              temp_path, "cannot create group '" + path + "'");
     }
@@ -193,8 +197,7 @@ struct hdf5_writer::impl {
   }
 
   void require_open(const char* operation) const {
-    if (committed || !file.valid())
-      throw hdf5_error("HDF5 file '" + final_path + "': " + operation + " after commit()");
+    if (committed || !file.valid()) fail(final_path, std::string(operation) + " after commit()");
   }
 };
 

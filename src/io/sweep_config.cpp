@@ -2,14 +2,12 @@
 #include "io/text_util.hpp"
 #include "io/yaml_reader.hpp"
 
-#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
-#include <sstream>
 
 #include "sweep/sweep_grid.hpp"
 
@@ -17,8 +15,6 @@ namespace roeopt {
 
 namespace {
 
-// A grid this large is almost certainly a mistake (and would not fit a night).
-constexpr std::int64_t max_sweep_points = 100'000'000;
 // Axis values of all parameters together: each is held as a double and written out in the
 // resolved sweep (about 25 bytes a value), so this bounds both before any is made.
 constexpr std::size_t max_axis_values = 1'000'000;
@@ -31,12 +27,6 @@ const char* const key_final = "maneuver.roe_final_m";
 std::string suggestion(const std::string& word, const std::vector<std::string>& candidates) {
   const std::string best = closest_name(word, candidates);
   return best.empty() ? "" : " (did you mean '" + best + "'?)";
-}
-
-std::string join(const std::vector<std::string>& words) {
-  std::string out;
-  for (const auto& w : words) out += (out.empty() ? "" : ", ") + w;
-  return out;
 }
 
 // "a, b and c".
@@ -134,7 +124,7 @@ class decoder : public yaml_reader {
     const double stop = number(spec.at("stop"), spec_key + ".stop");
     const long long num = integer(spec.at("num"), spec_key + ".num");
     if (num < 2) fail(spec_key + ".num", spec.at("num"), "must be >= 2 (use values: [x] for a single value)");
-    if (num > max_sweep_points) fail(spec_key + ".num", spec.at("num"), "is unreasonably large");
+    if (num > sweep::max_grid_points) fail(spec_key + ".num", spec.at("num"), "is unreasonably large");
     if (log && (start <= 0 || stop <= 0))
       fail(spec_key, spec_node, "start and stop must be > 0: they are the end values, not exponents");
     const auto n = static_cast<std::size_t>(num);
@@ -213,7 +203,7 @@ class decoder : public yaml_reader {
         if (!names.insert(p.name).second) fail_at_line("axes", p.line, "axis '" + p.name + "' is given twice");
     std::int64_t total = 1;
     for (const auto& d : dimensions) {
-      if (static_cast<std::int64_t>(d.size()) > max_sweep_points / total)
+      if (static_cast<std::int64_t>(d.size()) > sweep::max_grid_points / total)
         fail("axes", axes, "the grid has more than 1e8 points");
       total *= static_cast<std::int64_t>(d.size());
     }

@@ -10,6 +10,8 @@ std::size_t edit_distance(const std::string& a, const std::string& b);
 // The candidate a typo most likely meant: within a few edits (max(2, length/3)) or
 // one the word is a prefix of ("thrust" for "thrust_N"); "" if none is close.
 std::string closest_name(const std::string& word, const std::vector<std::string>& candidates);
+// "a, b, c".
+std::string join(const std::vector<std::string>& words);
 // %.<digits>g.
 std::string format_significant(double value, int digits);
 // The shortest decimal form (%.15g to %.17g) that reads back as the same double.

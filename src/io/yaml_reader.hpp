@@ -58,8 +58,6 @@ class yaml_reader {
   explicit yaml_reader(std::string source_name, const std::set<std::string>* overridden = nullptr)
       : m_source(std::move(source_name)), m_overridden(overridden) {}
 
-  const std::string& source_name() const { return m_source; }
-  bool is_overridden(const std::string& key) const;
   // config_error(file, line of `at`, key, rule), or ("--set", 0, key, rule) for an overridden key.
   [[noreturn]] void fail(const std::string& key, const YAML::Node& at, const std::string& rule) const;
   // The same at a line of the file (0: none) rather than at a node.
@@ -70,6 +68,8 @@ class yaml_reader {
                                             const std::vector<std::string>& allowed, const map_wording& wording) const;
 
  private:
+  bool is_overridden(const std::string& key) const;
+
   std::string m_source;
   const std::set<std::string>* m_overridden;
 };
