@@ -37,9 +37,8 @@ TEST_CASE("a singular transfer is solved by its schedule, verified and certified
     const shooting_problem shooting(p, integration_settings{});
     const impulsive_result impulses = solve_impulsive(p);
     REQUIRE(impulses.status == impulsive_status::converged);
-    vec6 nu = vec6::Zero();
-    nu.head(p.dimension) = impulses.nu.head(p.dimension);
-    CHECK(primer_flatness(shooting, nu) <= singular_flatness_limit);
+    CHECK(primer_flatness(shooting, impulses.nu) <= singular_flatness_limit);
+    CHECK(is_singular(shooting, impulses));
 
     const solve_result r = solve(p, solver_options{});
     INFO(r.message);
@@ -104,9 +103,8 @@ TEST_CASE("the singular test leaves regular transfers alone", "[numeric][solver]
   const shooting_problem shooting(p, integration_settings{});
   const impulsive_result impulses = solve_impulsive(p);
   REQUIRE(impulses.status == impulsive_status::converged);
-  vec6 nu = vec6::Zero();
-  nu.head(p.dimension) = impulses.nu.head(p.dimension);
-  CHECK(primer_flatness(shooting, nu) > 1e-3);
+  CHECK(primer_flatness(shooting, impulses.nu) > 1e-3);
+  CHECK(!is_singular(shooting, impulses));
   const solve_result r = solve(p, solver_options{});
   REQUIRE(r.status == solve_status::converged);
   CHECK_FALSE(r.singular_arc);

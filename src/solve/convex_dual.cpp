@@ -243,9 +243,8 @@ convex_companion::piece_integrals convex_companion::integrate_pieces(const vecx&
     const double half = 0.5 * (b - a), mid = 0.5 * (b + a);
     const double mid_s = mid / n;
     const std::array<piece_factor, 2> phi = factors(above, mid_s);
-    if (phi[0].zero() && phi[1].zero() &&
-        (band == 0 || (factors(!above, mid_s)[0].zero() && factors(!above, mid_s)[1].zero())))
-      return;
+    const std::array<piece_factor, 2> other = factors(!above, mid_s);
+    if (phi[0].zero() && phi[1].zero() && (band == 0 || (other[0].zero() && other[1].zero()))) return;
     Eigen::Vector2d sum = Eigen::Vector2d::Zero();
     for (std::size_t j = 0; j < gauss_nodes.size(); ++j) {
       const double tau_j = mid + half * gauss_nodes[j];
@@ -264,7 +263,6 @@ convex_companion::piece_integrals convex_companion::integrate_pieces(const vecx&
     // by at most band phi, in the quadrature and in the integral (2 band phi L), and the
     // other side's term, dropped, is at most band phi_other (L the piece's length; phi is
     // constant or T / m(t), monotone, so its largest value on the piece is at an end).
-    const std::array<piece_factor, 2> other = factors(!above, mid_s);
     const auto largest = [&](const piece_factor& f) {
       return f.zero() ? 0.0 : std::max({f.value(a / n, mid_s), f.value(b / n, mid_s), 0.0});
     };

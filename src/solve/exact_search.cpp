@@ -1,77 +1,17 @@
 #include <algorithm>
-#include <cmath>
+#include <optional>
 
 #include "solve/solve_steps.hpp"
 
 namespace roeopt::solve_steps {
 
-newton_evaluation as_newton_evaluation(const shooting_evaluation& ev) {
-  newton_evaluation e;
-  e.ok = ev.ok;
-  e.error = ev.error;
-  e.residual = ev.residual;
-  e.jacobian = ev.jacobian;
-  return e;
-}
-
-newton_settings newton_from(const solver_options& options) {
-  return {options.step_fraction_k1, options.error_growth_k2, options.max_bisections, options.max_iterations};
-}
-
-// Costates from the convex companion: lambda(t) = (m0/c) Phi(tf,t)^T nu, and
-// lambda_m(0) = 1 - integral T |p| / m^2 dt at constant mass (model.md sec. 6).
-shooting_costates costates_from_dual(const transfer_problem& problem, const convex_companion& companion,
-                                     const vecx& nu) {
-  shooting_costates c;
-  c.lambda0 = companion.initial_costate(nu);
-  const double k = problem.thrust_N / (problem.exhaust_velocity_mps * problem.mass_kg);
-  c.lambda_m0 = 1.0 - k * companion.burn_primer_integral(nu);
-  return c;
-}
-
-// One tolerance per residual of the shooting: position_tolerance_m for the ROE, then
-// mass_costate_tolerance for lambda_m(tf) - 1.
-vecx shooting_tolerances(const shooting_problem& shooting, const solver_options& options) {
-  const int k = shooting.unknown_count();
-  vecx tolerances = vecx::Constant(k, options.position_tolerance_m);
-  tolerances(k - 1) = options.mass_costate_tolerance;
-  return tolerances;
-}
-
-shooting_attempt run_shooting(const shooting_problem& shooting, const solver_options& options,
-                              const shooting_costates& start, const newton_settings& settings, bool levenberg) {
-  const vecx tolerances = shooting_tolerances(shooting, options);
-  const bool finite_difference = options.jacobian == jacobian_method::finite_difference;
-  vecx latest_unknowns;
-  shooting_evaluation latest;
-  auto function = [&](const vecx& trial, bool with_jacobian) {
-    auto ev = shooting.evaluate(trial, with_jacobian && !finite_difference);
-    newton_evaluation e = as_newton_evaluation(ev);
-    if (ev.ok && with_jacobian && finite_difference) e.jacobian = shooting.finite_difference_jacobian(trial);
-    latest_unknowns = trial;
-    latest = std::move(ev);
-    return e;
-  };
-  shooting_attempt a;
-  // The semi-analytic map's Jacobian costs ~10 % of its residual: form it with every
-  // trial (newton_settings::eager_jacobian).
-  newton_settings eager = settings;
-  eager.eager_jacobian = !finite_difference;
-  a.newton = levenberg ? levenberg_marquardt(function, shooting.unknowns_from_costates(start), tolerances,
-                                             settings.max_iterations)
-                       : damped_newton(function, shooting.unknowns_from_costates(start), tolerances, eager);
-  if (latest.ok && latest_unknowns.size() == a.newton.unknowns.size() && latest_unknowns == a.newton.unknowns)
-    a.at_unknowns = std::move(latest);
-  return a;
-}
+namespace {
 
 // The monotone variant of the damped Newton (K2 = 1, up to 20 halvings, at least 100
 // iterations): the rescue where the K2 test lets the error cycle (search_exact).
 newton_settings monotone_settings(const solver_options& options) {
   return {1.0, 1.0, 20, std::max(options.max_iterations, 100)};
 }
-
-namespace {
 
 // The warm part of search_exact: the guess, its fallback starts, then its burn structure.
 void search_from_guess(const transfer_problem& problem, const solver_options& options, const shooting_problem& shooting,
@@ -80,7 +20,6 @@ void search_from_guess(const transfer_problem& problem, const solver_options& op
   std::vector<shooting_costates> starts{{guess.lambda0, guess.lambda_m0}};
   for (const auto& f : guess.fallback_starts) starts.push_back({f.first, f.second});
   for (std::size_t k = 0; k < starts.size() && !s.converged(); ++k) {
-    if (problem.planar()) starts[k].lambda0.tail<2>().setZero();
     s.attempt = run_shooting(shooting, options, starts[k], newton_from(options));
     s.iterations += s.attempt->newton.iterations;
     s.phases.warm += s.attempt->newton.iterations;
@@ -137,8 +76,10 @@ search_outcome search_exact(const transfer_problem& problem, const solver_option
     // and the rescues below look for (measured: the ten singular random problems failed
     // them all, after 1-5 s); solve() solves its schedule instead.
     if (level > 0 && impulsive && impulsive->singular()) return s;
-    const convex_companion refined(problem, nodes);
-    const convex_companion& used = level == 0 ? companion : refined;
+    // The caller's companion at level 0; a refined one (nodes grown below) after.
+    std::optional<convex_companion> refined;
+    if (level > 0) refined.emplace(problem, nodes);
+    const convex_companion& used = refined ? *refined : companion;
     const dual_solution trial =
         s.dual.ok ? used.maximize(problem.initial_accel_mps2(), dual_width_end * 10, dual_width_end, &s.dual.nu)
                   : used.maximize(problem.initial_accel_mps2(), options.dual_smoothing_start, dual_width_end);

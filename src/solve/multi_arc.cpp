@@ -5,8 +5,6 @@
 #include <cmath>
 #include <optional>
 
-#include "core/constants.hpp"
-
 namespace roeopt {
 namespace {
 
@@ -154,6 +152,13 @@ class constant_mass_switching {
 };
 
 }  // namespace
+
+burn_structure structure_of_arcs(const std::vector<std::pair<double, double>>& arcs, double tf) {
+  std::vector<arc> burns;
+  burns.reserve(arcs.size());
+  for (const auto& [start_s, end_s] : arcs) burns.push_back({start_s, end_s});
+  return structure_of_burns(merged(std::move(burns)), tf);
+}
 
 double peak_switching(const shooting_problem& shooting, const vecx& unknowns) {
   const transfer_problem& problem = shooting.problem();

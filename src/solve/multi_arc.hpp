@@ -12,6 +12,7 @@
 // columns for lambda_a and lambda_ex coincide, and its Newton steps cycle between
 // structures; in the multiple-arc system the burns' effect is a smooth function of
 // their end times.
+#include <utility>
 #include <vector>
 
 #include "core/types.hpp"
@@ -37,6 +38,10 @@ burn_structure exact_structure(const shooting_problem& shooting, const vecx& unk
 // shorter). The multiple-arc Newton then grows or shrinks them (an active-set step).
 burn_structure insert_violated_arcs(const shooting_problem& shooting, const vecx& unknowns,
                                     const burn_structure& structure);
+
+// The structure of burn arcs (start, end) inside [0, tf], in any order: overlapping arcs
+// merged, arcs shorter than 1e-6 s dropped.
+burn_structure structure_of_arcs(const std::vector<std::pair<double, double>>& arcs, double tf);
 
 // max over t of c S(t) ~ |q(t)| - lambda_m0 on the grid of structure_of_smoothed.
 double peak_switching(const shooting_problem& shooting, const vecx& unknowns);

@@ -79,12 +79,8 @@ std::optional<shooting_attempt> impulsive_seed(const transfer_problem& problem, 
                                                int& iterations) {
   if (impulses.status != impulsive_status::converged || impulses.impulses.empty()) return std::nullopt;
   const burn_structure structure = arcs_from_impulses(problem, impulses);
-  if (structure.empty()) return std::nullopt;
   shooting_costates start;
-  vec6 nu = vec6::Zero();
-  nu.head(problem.dimension) = impulses.nu.head(problem.dimension);
-  start.lambda0 = (problem.mass_kg / problem.exhaust_velocity_mps) *
-                  (shooting.model().transition(problem.duration_s, 0.0).transpose() * nu);
+  start.lambda0 = costates_of_impulsive_dual(shooting, impulses.nu, problem.mass_kg);
   start.lambda_m0 = 1.0;
   return solve_structure(shooting, options, shooting.unknowns_from_costates(start), structure, iterations);
 }
@@ -98,9 +94,10 @@ std::optional<shooting_attempt> singular_schedule(const solver_options& options,
   iterations += singular->iterations;
   shooting_attempt attempt;
   attempt.newton.status = newton_status::converged;
-  attempt.newton.unknowns = shooting.unknowns_from_costates(singular->costates);
+  attempt.newton.unknowns = singular->unknowns;
   attempt.newton.iterations = singular->iterations;
   attempt.prescribed = singular->schedule;
+  attempt.at_unknowns = singular->evaluation;
   return attempt;
 }
 

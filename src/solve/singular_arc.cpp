@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/constants.hpp"
+#include "solve/multi_arc.hpp"
 
 namespace roeopt {
 
@@ -19,6 +20,17 @@ double primer_flatness(const shooting_problem& shooting, const vec6& nu) {
     hi = std::max(hi, primer);
   }
   return hi - lo;
+}
+
+bool is_singular(const shooting_problem& shooting, const impulsive_result& impulses) {
+  return impulses.status == impulsive_status::converged && !impulses.impulses.empty() &&
+         primer_flatness(shooting, impulses.nu) <= singular_flatness_limit;
+}
+
+vec6 costates_of_impulsive_dual(const shooting_problem& shooting, const vec6& nu, double mass_kg) {
+  const transfer_problem& problem = shooting.problem();
+  return (mass_kg / problem.exhaust_velocity_mps) *
+         (shooting.model().transition(problem.duration_s, 0.0).transpose() * nu);
 }
 
 burn_structure arcs_from_impulses(const transfer_problem& problem, const impulsive_result& impulses, double period_s) {
@@ -46,34 +58,29 @@ burn_structure arcs_from_impulses(const transfer_problem& problem, const impulsi
     const double start = std::clamp(time_s - 0.5 * length, 0.0, tf - length);
     arcs.emplace_back(start, start + length);
   }
-  burn_structure structure;
-  if (arcs.empty()) return structure;
-  std::sort(arcs.begin(), arcs.end());
-  structure.on_at_start = arcs.front().first <= 0.0;
-  double open_end = -1;  // end of the arc being merged
-  for (const auto& [a, b] : arcs) {
-    if (open_end >= 0 && a <= open_end) {
-      open_end = std::max(open_end, b);
-      continue;
-    }
-    if (open_end >= 0) structure.switch_times_s.push_back(open_end);
-    if (a > 0) structure.switch_times_s.push_back(a);
-    open_end = b;
-  }
-  if (open_end < tf) structure.switch_times_s.push_back(open_end);
-  return structure;
+  return structure_of_arcs(arcs, tf);
 }
 
 namespace {
 
-// The ROE rows of the terminal residual over their tolerances, for the thrust `schedule`;
-// empty if the propagation fails (a burn exhausting the mass).
+// The propagation with the thrust `schedule`, and the ROE rows of its terminal residual
+// over their tolerances (empty if the propagation fails: a burn exhausting the mass).
+struct scheduled_propagation {
+  shooting_evaluation evaluation;
+  vecx residual;
+};
+
+scheduled_propagation propagate(const shooting_problem& shooting, const vecx& unknowns, const burn_structure& schedule,
+                                const vecx& tolerances) {
+  const int nd = shooting.problem().dimension;
+  scheduled_propagation out{shooting.evaluate(unknowns, false, {}, nullptr, &schedule), {}};
+  if (out.evaluation.ok) out.residual = out.evaluation.residual.head(nd).cwiseQuotient(tolerances.head(nd));
+  return out;
+}
+
 vecx scaled_residual(const shooting_problem& shooting, const vecx& unknowns, const burn_structure& schedule,
                      const vecx& tolerances) {
-  const int nd = shooting.problem().dimension;
-  const shooting_evaluation ev = shooting.evaluate(unknowns, false, {}, nullptr, &schedule);
-  if (!ev.ok) return {};
-  return ev.residual.head(nd).cwiseQuotient(tolerances.head(nd));
+  return propagate(shooting, unknowns, schedule, tolerances).residual;
 }
 
 // Arcs that a step has shrunk to nothing (shorter than `collapse_s`) are removed: two
@@ -143,19 +150,24 @@ matx schedule_jacobian(const shooting_problem& shooting, const vecx& unknowns, c
 
 // Gauss-Newton on the switch times of `schedule`, the costates (`unknowns`) fixed: the
 // schedule that reaches the target, if found from this start.
-std::optional<burn_structure> reach_target(const shooting_problem& shooting, const vecx& unknowns,
-                                           burn_structure schedule, const vecx& tolerances, int& iterations) {
+// The schedule from `schedule` that reaches the target, with its propagation (the
+// answer's: solve() reports it).
+std::optional<std::pair<burn_structure, shooting_evaluation>> reach_target(const shooting_problem& shooting,
+                                                                           const vecx& unknowns,
+                                                                           burn_structure schedule,
+                                                                           const vecx& tolerances, int& iterations) {
   const int nd = shooting.problem().dimension;
   const double tf = shooting.problem().duration_s;
   split_longest_burns(schedule, tf, static_cast<std::size_t>(nd + 2));
   // An arc shorter than this is gone (1e-9 of tf: well below any burn that matters, and
   // well above the rounding of the switch times).
   const double collapse_s = 1e-9 * tf;
-  vecx residual = scaled_residual(shooting, unknowns, schedule, tolerances);
+  scheduled_propagation current = propagate(shooting, unknowns, schedule, tolerances);
+  const vecx& residual = current.residual;
   constexpr int max_iterations = 40;
   for (int iteration = 0; iteration < max_iterations; ++iteration, ++iterations) {
     if (residual.size() != nd) return std::nullopt;
-    if (residual.lpNorm<Eigen::Infinity>() <= 1.0) return schedule;
+    if (residual.lpNorm<Eigen::Infinity>() <= 1.0) return std::pair{std::move(schedule), std::move(current.evaluation)};
     auto& t = schedule.switch_times_s;
     if (t.empty()) return std::nullopt;
     bool ok = false;
@@ -184,10 +196,10 @@ std::optional<burn_structure> reach_target(const shooting_problem& shooting, con
           !(std::is_sorted(moved.begin(), moved.end()) && moved.front() > 0 && moved.back() < tf))
         continue;
       drop_collapsed_arcs(trial, tf, collapse_s);
-      const vecx next = scaled_residual(shooting, unknowns, trial, tolerances);
-      if (next.size() == nd && next.norm() < residual.norm()) {
+      scheduled_propagation next = propagate(shooting, unknowns, trial, tolerances);
+      if (next.residual.size() == nd && next.residual.norm() < residual.norm()) {
         schedule = std::move(trial);
-        residual = next;
+        current = std::move(next);
         accepted = true;
       }
     }
@@ -201,19 +213,16 @@ std::optional<burn_structure> reach_target(const shooting_problem& shooting, con
 std::optional<singular_solution> solve_singular(const shooting_problem& shooting, const impulsive_result& impulses,
                                                 const vecx& tolerances) {
   const transfer_problem& problem = shooting.problem();
-  const int nd = problem.dimension;
-  const double c = problem.exhaust_velocity_mps, tf = problem.duration_s;
   // Every schedule along the primer that reaches the target costs delta-v = nu^T d, so
   // the final mass is known before the schedule is: lambda0 = (mf/c) Phi(tf, 0)^T nu and
   // lambda_m0 = mf/m0 give S = 0 throughout (|q| = mf/m0 = lambda_m0) and lambda_m(tf) =
   // |q| / m~(tf) = 1.
-  vec6 nu = vec6::Zero();
-  nu.head(nd) = impulses.nu.head(nd);
-  const double final_mass = problem.mass_kg * std::exp(-impulses.delta_v_mps / c);
+  const double final_mass = problem.mass_kg * std::exp(-impulses.delta_v_mps / problem.exhaust_velocity_mps);
   singular_solution out;
-  out.costates.lambda0 = (final_mass / c) * (shooting.model().transition(tf, 0.0).transpose() * nu);
+  out.costates.lambda0 = costates_of_impulsive_dual(shooting, impulses.nu, final_mass);
   out.costates.lambda_m0 = final_mass / problem.mass_kg;
-  const vecx unknowns = shooting.unknowns_from_costates(out.costates);
+  out.unknowns = shooting.unknowns_from_costates(out.costates);
+  const vecx& unknowns = out.unknowns;
   // First the impulses' own arcs; then (near the minimum thrust, where they merge into
   // long burns whose phase is lost) each impulse spread over every revolution at its
   // phase: the primer's direction and the influence on every ROE but delta-lambda repeat
@@ -225,7 +234,8 @@ std::optional<singular_solution> solve_singular(const shooting_problem& shooting
     const burn_structure start = arcs_from_impulses(problem, impulses, spread_period_s);
     if (start.empty()) continue;
     if (auto reached = reach_target(shooting, unknowns, start, tolerances, out.iterations)) {
-      out.schedule = std::move(*reached);
+      out.schedule = std::move(reached->first);
+      out.evaluation = std::move(reached->second);
       return out;
     }
   }

@@ -37,6 +37,15 @@ double primer_flatness(const shooting_problem& shooting, const vec6& nu);
 // and the regular path applies.
 constexpr double singular_flatness_limit = 1e-9;
 
+// Whether the impulsive optimum is a singular transfer: converged, with impulses, and
+// its dual's primer flat to singular_flatness_limit. Then S = 0 throughout.
+bool is_singular(const shooting_problem& shooting, const impulsive_result& impulses);
+
+// The initial costates lambda0 = (m/c) Phi(tf, 0)^T nu of an impulsive dual nu (the
+// primer's adjoint, model.md sec. 6) at mass m: m0 for the impulsive seed, mf for a
+// singular transfer.
+vec6 costates_of_impulsive_dual(const shooting_problem& shooting, const vec6& nu, double mass_kg);
+
 // Burn arcs centred on the impulses, each as long as its delta-v needs at thrust T from
 // the mass left after the earlier impulses (c m (1 - exp(-dv/c)) / T), shifted inside
 // [0, tf], overlapping arcs merged. Empty if no impulse makes an arc. With `period_s`,
@@ -46,9 +55,11 @@ burn_structure arcs_from_impulses(const transfer_problem& problem, const impulsi
                                   double period_s = 0);
 
 struct singular_solution {
-  shooting_costates costates;  // S = 0 throughout, lambda_m(tf) = 1
-  burn_structure schedule;     // the thrust, prescribed
-  int iterations = 0;          // Gauss-Newton iterations
+  shooting_costates costates;      // S = 0 throughout, lambda_m(tf) = 1
+  vecx unknowns;                   // the costates as the shooting's unknowns
+  burn_structure schedule;         // the thrust, prescribed
+  shooting_evaluation evaluation;  // the propagation of the costates with the schedule
+  int iterations = 0;              // Gauss-Newton iterations
 };
 
 // The schedule, if one reaches the target to `tolerances` (position_tolerance_m per ROE).

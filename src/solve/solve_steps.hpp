@@ -15,10 +15,10 @@
 
 namespace roeopt::solve_steps {
 
+// The Odeint and panel settings the options ask for.
+integration_settings integration_from(const solver_options& options);
 // The damped Newton of the options (eqs. 143-145).
 newton_settings newton_from(const solver_options& options);
-// The monotone variant (K2 = 1, up to 20 halvings, at least 100 iterations).
-newton_settings monotone_settings(const solver_options& options);
 // One tolerance per residual of the shooting: position_tolerance_m for the ROE, then
 // mass_costate_tolerance for lambda_m(tf) - 1.
 vecx shooting_tolerances(const shooting_problem& shooting, const solver_options& options);
@@ -80,16 +80,7 @@ class impulsive_optimum {
   // A singular transfer (solve/singular_arc.hpp) is recognised by its impulsive dual:
   // |M(t)^T nu| constant over [0, tf]. Then S = 0 throughout.
   bool singular() {
-    if (!m_singular) {
-      const impulsive_result& r = result();
-      m_singular = false;
-      if (r.status == impulsive_status::converged && !r.impulses.empty()) {
-        const int nd = m_shooting.problem().dimension;
-        vec6 nu = vec6::Zero();
-        nu.head(nd) = r.nu.head(nd);
-        m_singular = primer_flatness(m_shooting, nu) <= singular_flatness_limit;
-      }
-    }
+    if (!m_singular) m_singular = is_singular(m_shooting, result());
     return *m_singular;
   }
 

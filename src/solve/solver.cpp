@@ -5,13 +5,8 @@
 #include <cmath>
 #include <sstream>
 
-#include "core/constants.hpp"
 #include "ocp/shooting.hpp"
 #include "solve/convex_dual.hpp"
-#include "solve/damped_newton.hpp"
-#include "solve/impulsive.hpp"
-#include "solve/multi_arc.hpp"
-#include "solve/singular_arc.hpp"
 #include "solve/truth_check.hpp"
 #include "solve/solve_steps.hpp"
 #include "solve/verification.hpp"

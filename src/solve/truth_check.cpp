@@ -4,8 +4,6 @@
 #include <cmath>
 #include <sstream>
 
-#include "core/constants.hpp"
-
 namespace roeopt {
 
 keplerian_elements chief_elements(const chief_orbit& chief) {

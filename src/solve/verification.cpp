@@ -1,4 +1,5 @@
 #include "solve/verification.hpp"
+#include "solve/solve_steps.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,14 +7,6 @@
 #include "core/constants.hpp"
 
 namespace roeopt {
-
-integration_settings integration_from(const solver_options& options) {
-  integration_settings s;
-  s.rel_tol = options.integration_rel_tol;
-  s.abs_tol = options.integration_abs_tol;
-  s.max_step_rad = constants::two_pi * options.max_step_fraction;
-  return s;
-}
 
 namespace {
 
@@ -49,13 +42,14 @@ double primer_angle(const planner_model& model, const vec6& lambda, double t_s, 
   return std::atan2(u.cross(p).norm(), u.dot(p));  // accurate at small angles, unlike acos
 }
 
-}  // namespace
-
+// Thrust angles (alpha from t towards r, beta out of plane; eqs. 122-123) of a primer.
 void thrust_angles(const vec3& p, double& alpha, double& beta) {
   const double pn = p.norm();
   alpha = std::atan2(p(0), p(1));  // from t towards r (eqs. 122-123)
   beta = pn > 0 ? std::asin(std::clamp(p(2) / pn, -1.0, 1.0)) : 0.0;
 }
+
+}  // namespace
 
 // With `prescribed` (a singular transfer) the propagation follows that schedule, and
 // instead of the sign of S on each arc and its crossings, S = 0 throughout is checked:
@@ -81,7 +75,8 @@ void verify(const transfer_problem& problem, const solver_options& options, cons
     const double sw = (p.norm() / s.mass_kg - s.lambda_m / c) / v.switching_scale;
     double nearest = INFINITY;
     for (double ts : r.switch_times_s) nearest = std::min(nearest, std::abs(s.t_s - ts));
-    if (nearest == 0) at_switches.push_back(s);
+    // (A prescribed schedule has no crossings to check: S is zero on both sides.)
+    if (!prescribed && nearest == 0) at_switches.push_back(s);
     if (prescribed) {
       // Both extremes of S, whatever the thrust: on a singular arc they must both vanish.
       v.min_switching_on_burn = std::min(v.min_switching_on_burn, sw);
@@ -121,12 +116,12 @@ void verify(const transfer_problem& problem, const solver_options& options, cons
   // crosses in the direction of the arc change (on -> off needs dS/dt < 0).
   bool crossings_ok = at_switches.size() == r.switch_times_s.size();
   bool on = r.thrust_on_at_start;
-  // (A prescribed schedule has no crossings to check: S is zero on both sides.)
-  if (prescribed) at_switches.clear();
   for (const auto& s : at_switches) {
     const double ts = s.t_s;
-    const vec3 p = model.primer_map(ts) * costates.lambda0;
-    const vec3 pdot = model.primer_rate_map(ts) * costates.lambda0;
+    mat36 map, rate;
+    model.primer_maps(ts, map, rate);
+    const vec3 p = map * costates.lambda0;
+    const vec3 pdot = rate * costates.lambda0;
     const double sdot = p.dot(pdot) / (p.norm() * s.mass_kg);
     const double s_value = shooting.switching_function(costates, ts, s.mass_kg, s.lambda_m);
     const double residual_s = std::abs(s_value / sdot);
@@ -164,7 +159,7 @@ void verify(const transfer_problem& problem, const solver_options& options, cons
 
 verification_report verify_solution(const transfer_problem& problem, const solver_options& options,
                                     const solve_result& result) {
-  const shooting_problem shooting(problem, integration_from(options));
+  const shooting_problem shooting(problem, solve_steps::integration_from(options));
   solve_result checked = result;
   const burn_structure schedule{result.thrust_on_at_start, result.switch_times_s};
   verify(problem, options, shooting, {result.lambda0, result.lambda_m0}, checked,
@@ -176,7 +171,7 @@ trajectory_samples sample_trajectory(const transfer_problem& problem, const solv
                                      const solve_result& result, int samples) {
   trajectory_samples out;
   if (!result.lambda0.allFinite() || !std::isfinite(result.lambda_m0)) return out;
-  const shooting_problem shooting(problem, integration_from(options));
+  const shooting_problem shooting(problem, solve_steps::integration_from(options));
   const shooting_costates costates{result.lambda0, result.lambda_m0};
   std::vector<double> times(std::max(samples, 2));
   for (std::size_t i = 0; i < times.size(); ++i)

@@ -8,12 +8,6 @@
 
 namespace roeopt {
 
-// The Odeint and panel settings the options ask for.
-integration_settings integration_from(const solver_options& options);
-
-// Thrust angles (alpha from t towards r, beta out of plane; eqs. 122-123) of a primer.
-void thrust_angles(const vec3& p, double& alpha, double& beta);
-
 // Fills r.checks from an independent propagation of `costates` (and, for a singular
 // transfer, its `prescribed` schedule): r's switch list, thrust at the start and
 // optimality gap are checked against it.
