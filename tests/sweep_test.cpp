@@ -461,19 +461,30 @@ TEST_CASE("sweep file: strict validation names file, line, key and rule", "[unit
     for (const auto& part : parts) REQUIRE(message.find(part) != std::string::npos);
   };
   check("base: base.yaml\naxes:\n  - name: delta_a_m\n    valuse: [1]\n",
-        {"s.yaml:4", "valuse", "did you mean 'values'"});
-  check("base: base.yaml\naxis:\n  - name: delta_a_m\n    values: [1]\n", {"s.yaml:2", "did you mean 'axes'"});
+        {"s.yaml:4", "valuse", "unknown key in 'axes[0]'; did you mean 'values'?"});
+  check("base: base.yaml\naxis:\n  - name: delta_a_m\n    values: [1]\n",
+        {"s.yaml:2", "unknown key in the sweep file; did you mean 'axes'?"});
   check("base: base.yaml\naxes:\n  - name: delta_a_m\n    values: [1]\n    linspace: {start: 0, stop: 1, num: 2}\n",
         {"exactly one"});
   check("base: base.yaml\naxes:\n  - name: delta_a_m\n", {"exactly one"});
   check("base: base.yaml\naxes:\n  - name: delta_a_m\n    linspace: {start: 0, stop: 1, num: 1}\n", {"num", ">= 2"});
-  check("base: base.yaml\naxes:\n  - name: delta_a_m\n    linspace: {start: 0, stop: 1, num: 2.5}\n", {"integer"});
+  check("base: base.yaml\naxes:\n  - name: delta_a_m\n    linspace: {start: 0, stop: 1, num: 2.5}\n",
+        {"must be an integer (got 2.5)"});
+  // The config's rules and wording (one yaml_reader): no quoted numbers, no "2.0" counts.
+  check("base: base.yaml\naxes:\n  - name: delta_a_m\n    values: [\"1\"]\n",
+        {"must be a number (got the string \"1\")"});
+  check("base: base.yaml\naxes:\n  - name: delta_a_m\n    linspace: {start: 0, stop: 1, num: 2.0}\n",
+        {"must be an integer (got 2.0)"});
+  check("base: base.yaml\naxes:\n  - name: delta_a_m\n    linspace: [0, 1, 2]\n",
+        {"must be a map of keys (got a list)"});
+  check("", {"s.yaml:1", "the sweep file is empty"});
   check("base: base.yaml\naxes:\n  - name: deputy.thrust_N\n    logspace: {start: 0, stop: 1, num: 3}\n",
         {"> 0", "not exponents"});
   check("base: base.yaml\naxes:\n  - name: delta_a_m\n    values: [1, .nan]\n", {"finite"});
   check("base: base.yaml\naxes:\n  - name: delta_a_m\n    values: [1, abc]\n", {"number"});
   check("base: base.yaml\naxes:\n  - name: delta_a_m\n    values: []\n", {"non-empty"});
-  check("base: base.yaml\nbase: base.yaml\naxes:\n  - name: delta_a_m\n    values: [1]\n", {"s.yaml:2", "twice"});
+  check("base: base.yaml\nbase: base.yaml\naxes:\n  - name: delta_a_m\n    values: [1]\n",
+        {"s.yaml:2", "key given twice (first at line 1)"});
   check("base: nothere.yaml\naxes:\n  - name: delta_a_m\n    values: [1]\n", {"nothere.yaml", "relative to the sweep"});
   check("base: base.yaml\naxes:\n  - name: delta_a_m\n    values: [1\n", {"YAML syntax"});
   check(

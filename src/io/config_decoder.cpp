@@ -14,19 +14,11 @@ namespace roeopt {
 
 namespace {
 
-std::string unknown_rule(const std::string& name, const std::vector<std::string>& allowed, const std::string& path) {
-  return unknown_key_rule(name, allowed, path.empty() ? "the config" : "'" + path + "'");
-}
-
-std::string twice_rule(int first_line) { return "key given twice (first at line " + std::to_string(first_line) + ")"; }
-
-const map_wording config_wording{unknown_rule, twice_rule};
-
 using section_map = std::map<std::string, yaml_entry>;
 
 class decoder {
  public:
-  explicit decoder(const document_state& doc) : m_doc(doc), m_in(doc.source_name, &doc.overridden) {}
+  explicit decoder(const document_state& doc) : m_doc(doc), m_in(doc.source_name, "the config", &doc.overridden) {}
 
   decoded_config decode();
 
@@ -34,8 +26,7 @@ class decoder {
   // Checks that `node` is a map without duplicate or unknown keys; returns its entries.
   section_map read_map(const YAML::Node& node, const std::string& path, const std::vector<std::string>& allowed) const {
     if (!node.IsDefined() || node.IsNull()) return {};  // `solver:` with nothing is an empty section
-    if (!node.IsMap()) m_in.fail(path, node, "must be a map of keys (got " + describe(node) + ")");
-    return m_in.entries(node, path, allowed, config_wording);
+    return m_in.entries(node, path, allowed, section_of_key);
   }
 
   // Where to point for a bad value: the value itself, or its key when the value is empty
@@ -44,25 +35,12 @@ class decoder {
     return e.value.IsDefined() && !e.value.IsNull() ? e.value : e.key;
   }
 
-  double number(const yaml_entry& e, const std::string& path) const {
-    const YAML::Node& v = e.value;
-    if (!v.IsScalar() || v.Tag() == "!") m_in.fail(path, anchor(e), "must be a number (got " + describe(v) + ")");
-    const std::optional<double> value = scalar_double(v);
-    if (!value) m_in.fail(path, v, "must be a number (got " + describe(v) + ")");
-    if (!std::isfinite(*value)) m_in.fail(path, v, "must be finite (got " + v.Scalar() + ")");
-    return *value;
-  }
+  double number(const yaml_entry& e, const std::string& path) const { return m_in.number(e.value, anchor(e), path); }
 
   int integer(const yaml_entry& e, const std::string& path) const {
-    const YAML::Node& v = e.value;
-    if (!v.IsScalar() || v.Tag() == "!") m_in.fail(path, e.key, "must be an integer (got " + describe(v) + ")");
-    const std::string& text = v.Scalar();
-    long long parsed = 0;
-    const char* first = text.data() + (!text.empty() && text[0] == '+' ? 1 : 0);
-    const auto [end, error] = std::from_chars(first, text.data() + text.size(), parsed);
-    if (error != std::errc() || end != text.data() + text.size() || parsed < std::numeric_limits<int>::min() ||
-        parsed > std::numeric_limits<int>::max())
-      m_in.fail(path, v, "must be an integer (got " + describe(v) + ")");
+    const long long parsed = m_in.integer(e.value, e.key, path);
+    if (parsed < std::numeric_limits<int>::min() || parsed > std::numeric_limits<int>::max())
+      m_in.fail(path, e.value, "must be an integer (got " + describe(e.value) + ")");
     return static_cast<int>(parsed);
   }
 

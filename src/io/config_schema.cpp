@@ -83,15 +83,11 @@ const key_spec* find_key(const section_spec& section, const std::string& name) {
   return nullptr;
 }
 
-std::string unknown_key_rule(const std::string& name, const std::vector<std::string>& candidates,
-                             const std::string& where) {
-  const std::string best = closest_name(name, candidates);
-  if (!best.empty()) return "unknown key in " + where + "; did you mean '" + best + "'?";
-  // A key put in the wrong section is also worth pointing at.
+std::string section_of_key(const std::string& name) {
   for (const auto& section : schema())
     for (const auto& key : section.keys)
-      if (name == key.name) return "unknown key in " + where + "; did you mean '" + section.name + "." + name + "'?";
-  return "unknown key in " + where + " (valid keys: " + join(candidates) + ")";
+      if (name == key.name) return std::string(section.name) + "." + name;
+  return "";
 }
 
 std::vector<std::string> section_names() {

@@ -32,9 +32,8 @@ const key_spec* find_key(const section_spec& section, const std::string& name);
 std::vector<std::string> section_names();
 std::vector<std::string> key_names(const section_spec& section);
 
-// "unknown key in WHERE; did you mean X?" with the closest of `candidates` (or the
-// section a misplaced key belongs in), else the list of valid names.
-std::string unknown_key_rule(const std::string& name, const std::vector<std::string>& candidates,
-                             const std::string& where);
+// "section.name" for a key of some section (a key put in the wrong section is worth
+// pointing at: unknown_key_rule's `elsewhere`), else "".
+std::string section_of_key(const std::string& name);
 
 }  // namespace roeopt

@@ -53,9 +53,10 @@ key_path parse_key_path(const std::string& text) {
   out.section = rest.substr(0, dot);
   out.key = rest.substr(dot + 1);
   const section_spec* section = find_section(out.section);
-  if (!section) return bad(unknown_key_rule(out.section, section_names(), "the config"));
+  if (!section) return bad(unknown_key_rule(out.section, section_names(), "the config", section_of_key(out.section)));
   const key_spec* key = find_key(*section, out.key);
-  if (!key) return bad(unknown_key_rule(out.key, key_names(*section), "'" + out.section + "'"));
+  if (!key)
+    return bad(unknown_key_rule(out.key, key_names(*section), "'" + out.section + "'", section_of_key(out.key)));
   if (out.index && key->kind != value_kind::number_list) return bad("not a list: no index allowed");
   return out;
 }

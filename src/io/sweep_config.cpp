@@ -24,11 +24,6 @@ const char* const shortcut_dl = "delta_dlambda_m";
 const char* const key_initial = "maneuver.roe_initial_m";
 const char* const key_final = "maneuver.roe_final_m";
 
-std::string suggestion(const std::string& word, const std::vector<std::string>& candidates) {
-  const std::string best = closest_name(word, candidates);
-  return best.empty() ? "" : " (did you mean '" + best + "'?)";
-}
-
 // "a, b and c".
 std::string join_and(const std::vector<std::string>& words) {
   std::string out;
@@ -36,14 +31,6 @@ std::string join_and(const std::vector<std::string>& words) {
     out += (i == 0 ? "" : i + 1 == words.size() ? " and " : ", ") + words[i];
   return out;
 }
-
-std::string unknown_rule(const std::string& name, const std::vector<std::string>& allowed, const std::string&) {
-  return "unknown key" + suggestion(name, allowed) + "; allowed: " + join(allowed);
-}
-
-std::string twice_rule(int) { return "given twice"; }
-
-const map_wording sweep_wording{unknown_rule, twice_rule};
 
 // The config key paths a parameter writes.
 std::vector<std::string> targets_of(const std::string& name) {
@@ -55,14 +42,13 @@ std::vector<std::string> targets_of(const std::string& name) {
 // The sweep file's rules, on the config's yaml_reader.
 class decoder : public yaml_reader {
  public:
-  explicit decoder(std::string file) : yaml_reader(std::move(file)) {}
+  explicit decoder(std::string file) : yaml_reader(std::move(file), "the sweep file") {}
 
   // A mapping whose keys are all in `allowed`, none twice.
   std::map<std::string, YAML::Node> mapping(const YAML::Node& node, const std::string& key,
                                             const std::vector<std::string>& allowed) const {
-    if (!node.IsMap()) fail(key, node, "must be a mapping with keys " + join(allowed));
     std::map<std::string, YAML::Node> members;
-    for (const auto& [name, entry] : entries(node, key, allowed, sweep_wording)) members.emplace(name, entry.value);
+    for (const auto& [name, entry] : entries(node, key, allowed)) members.emplace(name, entry.value);
     return members;
   }
 
@@ -71,19 +57,9 @@ class decoder : public yaml_reader {
     return node.Scalar();
   }
 
-  double number(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar()) fail(key, node, "must be a number");
-    const std::optional<double> value = scalar_double(node);
-    if (!value) fail(key, node, "must be a number, got '" + node.Scalar() + "'");
-    if (!std::isfinite(*value)) fail(key, node, "must be finite, got '" + node.Scalar() + "'");
-    return *value;
-  }
-
+  double number(const YAML::Node& node, const std::string& key) const { return yaml_reader::number(node, node, key); }
   long long integer(const YAML::Node& node, const std::string& key) const {
-    const double value = number(node, key);
-    if (value != std::floor(value) || std::fabs(value) > 1e15)
-      fail(key, node, "must be an integer, got '" + node.Scalar() + "'");
-    return static_cast<long long>(value);
+    return yaml_reader::integer(node, node, key);
   }
 
   // `values_left`: of max_axis_values, what the axes before this one left.
@@ -95,7 +71,7 @@ class decoder : public yaml_reader {
       values_left -= count;
     };
     const auto members = mapping(node, key, {"name", "values", "linspace", "logspace"});
-    if (!members.count("name")) fail(key + ".name", node, "missing: every axis needs a name");
+    if (!members.count("name")) fail(key + ".name", node, "missing required key (every axis needs a name)");
     sweep_parameter parameter;
     parameter.name = text(members.at("name"), key + ".name");
     parameter.line = line_of(members.at("name"));
@@ -119,7 +95,8 @@ class decoder : public yaml_reader {
     const std::string spec_key = key + "." + kind;
     const auto spec = mapping(spec_node, spec_key, {"start", "stop", "num"});
     for (const char* field : {"start", "stop", "num"})
-      if (!spec.count(field)) fail(spec_key + "." + field, spec_node, "missing (needs start, stop and num)");
+      if (!spec.count(field))
+        fail(spec_key + "." + field, spec_node, "missing required key (needs start, stop and num)");
     const double start = number(spec.at("start"), spec_key + ".start");
     const double stop = number(spec.at("stop"), spec_key + ".stop");
     const long long num = integer(spec.at("num"), spec_key + ".num");
@@ -318,7 +295,8 @@ sweep_definition load_sweep_file(const std::string& path) {
 sweep_definition parse_sweep(const std::string& text, const std::string& source_path) {
   const decoder in(source_path);
   const YAML::Node root = load_yaml(text, source_path);
-  if (!root.IsMap()) in.fail("", root, "a sweep file must be a mapping with keys base, axes, output");
+  if (!root.IsDefined() || root.IsNull()) in.fail_at_line("", 1, "the sweep file is empty");
+  if (!root.IsMap()) in.fail("", root, "the sweep file must be a map with keys base, axes, output");
   std::vector<std::string> names, required;
   for (const auto& key : sweep_file_keys()) {
     names.emplace_back(key.name);
@@ -326,7 +304,7 @@ sweep_definition parse_sweep(const std::string& text, const std::string& source_
   }
   const auto members = in.mapping(root, "", names);
   for (const auto& name : required)
-    if (!members.count(name)) in.fail(name, root, "missing (a sweep needs " + join_and(required) + ")");
+    if (!members.count(name)) in.fail(name, root, "missing required key (a sweep needs " + join_and(required) + ")");
 
   sweep_definition sweep;
   sweep.source_path = source_path;

@@ -1,9 +1,13 @@
 #include "io/yaml_reader.hpp"
 
 #include <algorithm>
+#include <charconv>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string_view>
+
+#include "io/text_util.hpp"
 
 namespace roeopt {
 
@@ -174,6 +178,14 @@ std::optional<double> scalar_double(const YAML::Node& node) {
   }
 }
 
+std::string unknown_key_rule(const std::string& name, const std::vector<std::string>& candidates,
+                             const std::string& where, const std::string& elsewhere) {
+  const std::string best = closest_name(name, candidates);
+  if (!best.empty()) return "unknown key in " + where + "; did you mean '" + best + "'?";
+  if (!elsewhere.empty()) return "unknown key in " + where + "; did you mean '" + elsewhere + "'?";
+  return "unknown key in " + where + " (valid keys: " + join(candidates) + ")";
+}
+
 bool yaml_reader::is_overridden(const std::string& key) const {
   if (!m_overridden) return false;
   for (const auto& path : *m_overridden) {
@@ -196,7 +208,8 @@ void yaml_reader::fail_at_line(const std::string& key, int line, const std::stri
 
 std::map<std::string, yaml_entry> yaml_reader::entries(const YAML::Node& map, const std::string& path,
                                                        const std::vector<std::string>& allowed,
-                                                       const map_wording& wording) const {
+                                                       std::string (*elsewhere)(const std::string& name)) const {
+  if (!map.IsMap()) fail(path, map, "must be a map of keys (got " + describe(map) + ")");
   std::map<std::string, yaml_entry> out;
   for (auto it = map.begin(); it != map.end(); ++it) {
     const YAML::Node key = it->first;
@@ -206,12 +219,33 @@ std::map<std::string, yaml_entry> yaml_reader::entries(const YAML::Node& map, co
     // yaml-cpp 0.7 keeps both entries of a repeated key; operator[] would silently use
     // the first, so repetition is an error here.
     if (auto previous = out.find(name); previous != out.end())
-      fail(full, key, wording.twice(line_of(previous->second.key)));
+      fail(full, key, "key given twice (first at line " + std::to_string(line_of(previous->second.key)) + ")");
     if (std::find(allowed.begin(), allowed.end(), name) == allowed.end())
-      fail(full, key, wording.unknown(name, allowed, path));
+      fail(full, key,
+           unknown_key_rule(name, allowed, path.empty() ? m_document : "'" + path + "'",
+                            elsewhere ? elsewhere(name) : ""));
     out[name] = yaml_entry{key, it->second};
   }
   return out;
+}
+
+double yaml_reader::number(const YAML::Node& value, const YAML::Node& at, const std::string& key) const {
+  if (!value.IsScalar() || value.Tag() == "!") fail(key, at, "must be a number (got " + describe(value) + ")");
+  const std::optional<double> parsed = scalar_double(value);
+  if (!parsed) fail(key, value, "must be a number (got " + describe(value) + ")");
+  if (!std::isfinite(*parsed)) fail(key, value, "must be finite (got " + value.Scalar() + ")");
+  return *parsed;
+}
+
+long long yaml_reader::integer(const YAML::Node& value, const YAML::Node& at, const std::string& key) const {
+  if (!value.IsScalar() || value.Tag() == "!") fail(key, at, "must be an integer (got " + describe(value) + ")");
+  const std::string& text = value.Scalar();
+  long long parsed = 0;
+  const char* first = text.data() + (!text.empty() && text[0] == '+' ? 1 : 0);
+  const auto [end, error] = std::from_chars(first, text.data() + text.size(), parsed);
+  if (error != std::errc() || end != text.data() + text.size())
+    fail(key, value, "must be an integer (got " + describe(value) + ")");
+  return parsed;
 }
 
 }  // namespace roeopt
