@@ -78,6 +78,20 @@ for h in "${harnesses[@]}"; do
              grep -v -E ' in (malloc|calloc|realloc|free|posix_memalign|aligned_alloc|operator new|operator delete)' |
              head -1 | grep -q libhdf5; then
         run_result=hdf5-bug
+      # An allocation over -malloc_limit_mb made by HDF5 while it reads a file's metadata
+      # (the innermost frame below libFuzzer's malloc hook and the allocator is in
+      # libhdf5, and no frame is H5Dread or H5Aread): HDF5 sizing a buffer by a corrupt
+      # header, as a local heap's 4 GB size in H5HL_protect, which no public call can
+      # check first. Reported, not failed. An allocation inside H5Dread or H5Aread stays a
+      # finding: those buffers follow the types and extents that roeopt checks before
+      # reading (a 2.7 GB float type once got through, tests/fuzz/regressions/table).
+      elif grep -q -E 'ERROR: libFuzzer: out-of-memory \(malloc\(' "$log" &&
+           frames=$(sed -n '/ERROR: libFuzzer: out-of-memory (malloc(/,/^SUMMARY/p' "$log" | grep -E '^ +#[0-9]+ ' |
+             grep -v -E '__interceptor_|__asan|__sanitizer|fuzzer::|libclang_rt|libc.so|linux-vdso' |
+             grep -v -E ' in (malloc|calloc|realloc|posix_memalign|aligned_alloc|operator new)') &&
+           printf '%s\n' "$frames" | head -1 | grep -q libhdf5 &&
+           ! printf '%s\n' "$frames" | grep -q -E ' in (H5Dread|H5Aread) '; then
+        run_result=hdf5-bug
       # The table harness's resident memory growing past -rss_limit_mb over many inputs
       # (not one allocation: -malloc_limit_mb catches that, as "malloc(N)"): HDF5 1.10
       # leaks its file structures and metadata cache on some corrupt files (LeakSanitizer
