@@ -172,109 +172,111 @@ void print_plan(const sweep_definition& sweep, const sweep::continuation_plan& p
   std::cout << "output: " << out << " (journal " << journal_path_for(out) << ")\n";
 }
 
-int run_sweep(const sweep_options& opt) {
+// What a run solves: the sweep file (--truth and --refine set in its base), the shard
+// and the output path.
+struct sweep_plan {
   sweep_definition sweep;
+  int shard_k = 1, shard_n = 1;
+  std::string out;
+};
+
+// K/N of --shard into the plan; the exit code that refuses it, printed, otherwise.
+std::optional<int> parse_shard(const std::string& shard, sweep_plan& plan) {
+  if (shard.empty()) return std::nullopt;
+  char tail = 0;
+  int& k = plan.shard_k;
+  int& n = plan.shard_n;
+  if (std::sscanf(shard.c_str(), "%d/%d%c", &k, &n, &tail) != 2 || n < 1 || k < 1 || k > n) {
+    std::cerr << "roeopt sweep: --shard '" << shard << "' must be K/N with 1 <= K <= N\n";
+    return exit_usage;
+  }
+  if (n > plan.sweep.size()) {
+    std::cerr << "roeopt sweep: --shard " << shard << ": more shards than the " << plan.sweep.size() << " points\n";
+    return exit_usage;
+  }
+  if (!sweep::is_valid_shard(plan.sweep.size(), k, n)) {
+    std::cerr << "roeopt sweep: --shard " << shard << ": at most " << sweep::max_shards << " shards\n";
+    return exit_usage;
+  }
+  return std::nullopt;
+}
+
+// The plan of the options; the exit code that refuses them, printed, otherwise.
+std::optional<int> plan_sweep(const sweep_options& opt, sweep_plan& plan) {
   try {
-    sweep = load_sweep_file(opt.file);
+    plan.sweep = load_sweep_file(opt.file);
     // --truth and --refine fly every point's answer (issue 9): they set the base
     // config's truth block, so that they are part of the sweep's hash and stored config.
     std::vector<std::string> truth;
     if (!opt.truth_model.empty()) truth.push_back("truth.model=" + opt.truth_model);
     if (opt.refine) truth.push_back("truth.refine=true");
-    override_base(sweep, truth);
+    override_base(plan.sweep, truth);
   } catch (const config_error& e) {
     std::cerr << "roeopt sweep: " << e.what() << "\n";
     return exit_bad_config;
   }
-  int shard_k = 1, shard_n = 1;
-  if (!opt.shard.empty()) {
-    char tail = 0;
-    if (std::sscanf(opt.shard.c_str(), "%d/%d%c", &shard_k, &shard_n, &tail) != 2 || shard_n < 1 || shard_k < 1 ||
-        shard_k > shard_n) {
-      std::cerr << "roeopt sweep: --shard '" << opt.shard << "' must be K/N with 1 <= K <= N\n";
-      return exit_usage;
-    }
-    if (shard_n > sweep.size()) {
-      std::cerr << "roeopt sweep: --shard " << opt.shard << ": more shards than the " << sweep.size() << " points\n";
-      return exit_usage;
-    }
-    if (!sweep::is_valid_shard(sweep.size(), shard_k, shard_n)) {
-      std::cerr << "roeopt sweep: --shard " << opt.shard << ": at most " << sweep::max_shards << " shards\n";
-      return exit_usage;
-    }
-  }
-  std::string out = opt.out;
-  if (out.empty()) {
-    if (sweep.output_path.empty()) {
+  if (auto refused = parse_shard(opt.shard, plan)) return refused;
+  plan.out = opt.out;
+  if (plan.out.empty()) {
+    if (plan.sweep.output_path.empty()) {
       std::cerr << "roeopt sweep: " << opt.file << ": no `output:` in the sweep file and no --out\n";
       return exit_usage;
     }
-    out = shard_n > 1 ? default_shard_path(sweep.output_path, shard_k, shard_n) : sweep.output_path;
+    plan.out = plan.shard_n > 1 ? default_shard_path(plan.sweep.output_path, plan.shard_k, plan.shard_n)
+                                : plan.sweep.output_path;
   }
+  return std::nullopt;
+}
 
-  const sweep::sweep_grid grid(sweep.shape());
-  const sweep::continuation_plan plan(grid);
-  const sweep::id_range range = sweep::shard_range(grid.size(), shard_k, shard_n);
-
-  // Every point becomes a validated config before anything is solved: a typo in an
-  // axis is exit 65 now, not 10,000 failed rows later. The configs are not kept (they
-  // would be ~300 bytes a point): the solve callback builds each one again, by the same
-  // point_config, a function of the sweep file, the base text and the id only, so it
-  // gives the same config and cannot fail where it passed here.
-  std::optional<sweep_expander> expander;
-  try {
-    expander.emplace(sweep);
-    sweep::parallel_for(grid.size(), opt.threads, [&](std::int64_t id) { expander->point_config(id); });
-  } catch (const config_error& e) {
-    std::cerr << "roeopt sweep: " << e.what() << "\n";
-    return exit_bad_config;
-  }
-
-  if (opt.dry_run) {
-    print_plan(sweep, plan, range, shard_k, shard_n, out);
-    std::cout << "all " << grid.size() << " point configs are valid; nothing solved (--dry-run)\n";
-    return exit_converged;
-  }
-
+// The header of the table the plan writes (its thread count is the run's).
+table_header header_of(const sweep_plan& plan, std::int64_t total_points) {
+  const sweep_definition& sweep = plan.sweep;
   table_header header;
   header.sweep_hash = sweep.hash;
-  header.total_points = grid.size();
+  header.total_points = total_points;
   header.shape = sweep.shape();
   for (std::size_t d = 0; d < sweep.dimensions.size(); ++d)
     for (const auto& p : sweep.dimensions[d].parameters) header.axes.push_back({p.name, d, p.values, p.units});
-  header.shard_index = shard_k;
-  header.shard_count = shard_n;
+  header.shard_index = plan.shard_k;
+  header.shard_count = plan.shard_n;
   header.sweep_yaml = sweep.resolved_yaml;
   header.base_yaml = sweep.base_text;
+  return header;
+}
 
-  // Lock, earlier rows and their checks, the journal and the final table: the session
-  // (io/sweep_session.hpp) decides; here its errors become exit codes by their kind.
-  const sweep_run_identity identity{sweep.hash,        grid.size(), shard_k, shard_n, roeopt::version_string,
-                                    roeopt::git_commit};
+progress_printer::mode progress_mode(const std::string& progress) {
+  if (progress == "none") return progress_printer::mode::none;
+  if (progress == "bar" || (progress == "auto" && ::isatty(STDERR_FILENO))) return progress_printer::mode::bar;
+  return progress_printer::mode::log;
+}
+
+// Solves the points of the plan's shard that no earlier run recorded, into the journal
+// and then the table (the session, io/sweep_session.hpp, decides what is resumed; here
+// its errors become exit codes by their kind), and prints the summary.
+int solve_points(const sweep_options& opt, const sweep_plan& plan, const sweep::continuation_plan& continuation,
+                 const sweep::id_range& range, const sweep_expander& expander, std::int64_t total_points) {
+  const sweep_run_identity identity{plan.sweep.hash, total_points,           plan.shard_k,
+                                    plan.shard_n,    roeopt::version_string, roeopt::git_commit};
   std::optional<sweep_session> session;
   // The rows of earlier runs seed the warm starts of their descendants; the runner goes
   // before the final write.
   std::optional<sweep::sweep_runner> runner;
   std::int64_t already = 0;
   try {
-    session.emplace(out, identity, range, resume_options{opt.resume, opt.retry_failed, opt.allow_version_change});
+    session.emplace(plan.out, identity, range, resume_options{opt.resume, opt.retry_failed, opt.allow_version_change});
     for (const auto& note : session->notes()) std::cerr << "roeopt sweep: " << note << "\n";
     if (session->start() == resume_start::complete) {
-      std::cerr << "roeopt sweep: " << out << " is complete; nothing to do\n";
+      std::cerr << "roeopt sweep: " << plan.out << " is complete; nothing to do\n";
       return exit_converged;
     }
-    runner.emplace(plan, range);
+    runner.emplace(continuation, range);
     already = session->seed(*runner);
   } catch (const sweep_file_error& e) {
     std::cerr << "roeopt sweep: " << e.what() << "\n";
     return exit_code_of(e.kind());
   }
   const std::string jpath = session->journal_path();
-
-  progress_printer::mode how = progress_printer::mode::log;
-  if (opt.progress == "bar" || (opt.progress == "auto" && ::isatty(STDERR_FILENO))) how = progress_printer::mode::bar;
-  if (opt.progress == "none") how = progress_printer::mode::none;
-  progress_printer progress(how, already);
+  progress_printer progress(progress_mode(opt.progress), already);
 
   // Rows live only in the journal, whatever the size of the grid: what memory holds per
   // point is the runner's 4 bytes of state (its costates are freed once no point left
@@ -282,7 +284,7 @@ int run_sweep(const sweep_options& opt) {
   sweep_journal& journal = session->journal();
   sweep::runner_callbacks callbacks;
   callbacks.solve = [&expander](std::int64_t id, const std::optional<costate_guess>& guess) {
-    const auto config = expander->point_config(id);  // validated above
+    const auto config = expander.point_config(id);  // validated before the run
     return solve_with_truth(config.problem, config.solver, guess, config.truth);
   };
   callbacks.record = [&](const sweep::point_row& row) { journal.append(row); };
@@ -314,6 +316,7 @@ int run_sweep(const sweep_options& opt) {
     return exit_interrupted;
   }
 
+  table_header header = header_of(plan, total_points);
   header.threads = outcome.threads;
   try {
     session->finish(header);
@@ -322,12 +325,40 @@ int run_sweep(const sweep_options& opt) {
     return exit_io_error;
   }
   const auto& c = outcome.counts;
-  std::cout << "wrote " << out << ": " << c.total << " points (converged " << c.converged << ", infeasible "
+  std::cout << "wrote " << plan.out << ": " << c.total << " points (converged " << c.converged << ", infeasible "
             << c.infeasible << ", failed " << c.failed << "), " << c.solved_now << " solved now";
   if (c.helpers > 0) std::cout << " (+" << c.helpers << " warm-start ancestors outside the shard)";
   std::cout << " in " << format_significant(wall, 3) << " s on " << outcome.threads << " threads\n";
   // The table is written either way; failed rows need attention, so say so in the code.
   return c.failed > 0 ? exit_not_converged : exit_converged;
+}
+
+int run_sweep(const sweep_options& opt) {
+  sweep_plan plan;
+  if (auto refused = plan_sweep(opt, plan)) return *refused;
+  const sweep::sweep_grid grid(plan.sweep.shape());
+  const sweep::continuation_plan continuation(grid);
+  const sweep::id_range range = sweep::shard_range(grid.size(), plan.shard_k, plan.shard_n);
+
+  // Every point becomes a validated config before anything is solved: a typo in an
+  // axis is exit 65 now, not 10,000 failed rows later. The configs are not kept (they
+  // would be ~300 bytes a point): the solve callback builds each one again, by the same
+  // point_config, a function of the sweep file, the base text and the id only, so it
+  // gives the same config and cannot fail where it passed here.
+  std::optional<sweep_expander> expander;
+  try {
+    expander.emplace(plan.sweep);
+    sweep::parallel_for(grid.size(), opt.threads, [&](std::int64_t id) { expander->point_config(id); });
+  } catch (const config_error& e) {
+    std::cerr << "roeopt sweep: " << e.what() << "\n";
+    return exit_bad_config;
+  }
+  if (opt.dry_run) {
+    print_plan(plan.sweep, continuation, range, plan.shard_k, plan.shard_n, plan.out);
+    std::cout << "all " << grid.size() << " point configs are valid; nothing solved (--dry-run)\n";
+    return exit_converged;
+  }
+  return solve_points(opt, plan, continuation, range, *expander, grid.size());
 }
 
 int run_inspect(const std::string& path) {
