@@ -107,8 +107,7 @@ void sweep_runner::close(std::int64_t id) {
   }
 }
 
-run_outcome sweep_runner::run(const runner_callbacks& callbacks, const runner_options& options) {
-  prepare();
+void sweep_runner::check_seeds() {
   // Hold exactly the costates of the open usable points; the known ones among them
   // are the seeds.
   for (auto it = m_guess.begin(); it != m_guess.end();) {
@@ -119,10 +118,9 @@ run_outcome sweep_runner::run(const runner_callbacks& callbacks, const runner_op
       throw std::logic_error("sweep runner: no seed for known point " + std::to_string(id) +
                              " (add_seed every id of seeds_needed())");
   }
+}
 
-  std::size_t held_max = m_guess.size();
-
-  // Counts of the rows already present.
+run_counts sweep_runner::counts_of_known() const {
   run_counts counts;
   counts.total = m_range.size();
   for (std::int64_t id = m_range.begin; id < m_range.end; ++id) {
@@ -131,6 +129,93 @@ run_outcome sweep_runner::run(const runner_callbacks& callbacks, const runner_op
     ++counts.done;
     count_status(counts, m_points[i].status);
   }
+  return counts;
+}
+
+sweep_runner::warm_start sweep_runner::warm_start_for(std::int64_t id) const {
+  const auto usable = [&](std::int64_t p) { return m_points[static_cast<std::size_t>(p)].usable != 0; };
+  warm_start w;
+  for (std::int64_t p = m_plan.parent(id); p >= 0; p = m_plan.parent(p)) {
+    if (usable(p)) {
+      w.from = p;
+      w.parent = m_guess.at(p);  // open while `id` is to be solved, so never freed yet
+      break;
+    }
+  }
+  if (w.from < 0) return w;
+  // Polynomial continuation: when the warm-start parent and its own ancestors lie on
+  // one line with equal spacing (equal id steps), start from the extrapolation through
+  // them, of order up to `max_order` (order 1: 2 g1 - g2; order k: the binomial
+  // weights sum_j (-1)^(j+1) C(k+1, j) g_j). solve() falls back to a cold start if
+  // Newton fails from it. It depends only on ancestors, so results stay independent
+  // of the thread count. Mean Newton iterations of the converged warm points of
+  // sweeps/rephasing-map.yaml, by order: 1: 3.13, 2: 3.00, 3: 2.40, 4: 2.31, 6: 2.26;
+  // above 3 the tail of 4-6 iterations grows (overshoot where the burn structure
+  // changes), so 3 it is.
+  const int max_order = 3;
+  std::vector<std::int64_t> line{w.from};
+  while (static_cast<int>(line.size()) <= max_order) {
+    const std::int64_t previous = m_plan.parent(line.back());
+    const std::int64_t step = line.size() == 1 ? id - w.from : line[line.size() - 2] - line.back();
+    if (previous < 0 || !usable(previous) || line.back() - previous != step) break;
+    line.push_back(previous);
+  }
+  const int order = static_cast<int>(line.size()) - 1;
+  if (order < 1) return w;
+  costate_guess extrapolated;
+  extrapolated.lambda_m0 = 0.0;  // a sum of weighted guesses from here
+  double binomial = 1;           // C(order + 1, j)
+  for (int j = 1; j <= order + 1; ++j) {
+    binomial = binomial * (order + 2 - j) / j;
+    const double weight = (j % 2 == 1 ? 1.0 : -1.0) * binomial;
+    const costate_guess& g = m_guess.at(line[static_cast<std::size_t>(j - 1)]);
+    extrapolated.lambda0 += weight * g.lambda0;
+    extrapolated.lambda_m0 += weight * g.lambda_m0;
+    extrapolated.reach_minimiser += weight * g.reach_minimiser;
+  }
+  // The extrapolation first, and the plain parent behind it: where the burn structure
+  // changes, the extrapolation overshoots and the parent is still in the basin.
+  extrapolated.fallback_starts.push_back({w.parent->lambda0, w.parent->lambda_m0});
+  // and the parent's burn structure, for the multiple-arc attempt after both
+  extrapolated.thrust_on_at_start = w.parent->thrust_on_at_start;
+  extrapolated.switch_times_s = w.parent->switch_times_s;
+  w.predicted = std::move(extrapolated);
+  return w;
+}
+
+namespace {
+
+// The row of point `id` solved from its warm start: a failed row for any exception.
+point_row solve_row(const runner_callbacks& callbacks, std::int64_t id, std::int64_t from,
+                    const std::optional<costate_guess>& parent, const std::optional<costate_guess>& predicted) {
+  const auto start = std::chrono::steady_clock::now();
+  point_row row;
+  try {
+    const solve_result result = callbacks.solve(id, predicted ? predicted : parent);
+    row = make_row(id, result, from, 0.0);
+    if (row.status == point_status::converged && row.warm_start_from >= 0) {
+      const int starts = predicted ? 2 : 1;  // [extrapolation,] parent
+      const warm_start_kind kind = result.warm_start_index >= starts           ? warm_start_kind::structure
+                                   : predicted && result.warm_start_index == 0 ? warm_start_kind::extrapolated
+                                                                               : warm_start_kind::parent;
+      row.warm_start_kind = static_cast<std::int8_t>(kind);
+    }
+  } catch (const std::exception& e) {
+    row = failed_row(id, std::string("exception: ") + e.what(), from, 0.0);
+  } catch (...) {
+    row = failed_row(id, "unknown exception", from, 0.0);
+  }
+  row.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return row;
+}
+
+}  // namespace
+
+run_outcome sweep_runner::run(const runner_callbacks& callbacks, const runner_options& options) {
+  prepare();
+  check_seeds();
+  std::size_t held_max = m_guess.size();
+  run_counts counts = counts_of_known();  // of the rows already present
 
   run_outcome outcome;
   outcome.threads = options.threads > 0 ? options.threads : omp_get_max_threads();
@@ -142,87 +227,15 @@ run_outcome sweep_runner::run(const runner_callbacks& callbacks, const runner_op
            (options.stop != nullptr && options.stop->load(std::memory_order_relaxed));
   };
 
-  const auto usable = [&](std::int64_t p) { return m_points[static_cast<std::size_t>(p)].usable != 0; };
   const auto solve_point = [&](std::int64_t id) {
     const auto i = static_cast<std::size_t>(id);
     // The usable flags of a point's ancestors were set by this thread (same chain) or
     // before the barrier of an earlier stage; their costates sit in the shared m_guess,
     // which other threads insert into and erase from: read under its lock.
     std::unique_lock<std::mutex> guess_lock(m_guess_mutex);
-    std::int64_t from = -1;
-    std::optional<costate_guess> guess;
-    for (std::int64_t p = m_plan.parent(id); p >= 0; p = m_plan.parent(p)) {
-      if (usable(p)) {
-        from = p;
-        guess = m_guess.at(p);  // open while `id` is to be solved, so never freed yet
-        break;
-      }
-    }
-    const auto start = std::chrono::steady_clock::now();
-    const auto elapsed = [&] {
-      return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    };
-    // Polynomial continuation: when the warm-start parent and its own ancestors lie on
-    // one line with equal spacing (equal id steps), start from the extrapolation through
-    // them, of order up to `max_order` (order 1: 2 g1 - g2; order k: the binomial
-    // weights sum_j (-1)^(j+1) C(k+1, j) g_j). solve() falls back to a cold start if
-    // Newton fails from it. It depends only on ancestors, so results stay independent
-    // of the thread count. Mean Newton iterations of the converged warm points of
-    // sweeps/rephasing-map.yaml, by order: 1: 3.13, 2: 3.00, 3: 2.40, 4: 2.31, 6: 2.26;
-    // above 3 the tail of 4-6 iterations grows (overshoot where the burn structure
-    // changes), so 3 it is.
-    std::optional<costate_guess> predicted;
-    if (from >= 0) {
-      const int max_order = 3;
-      std::vector<std::int64_t> line{from};
-      while (static_cast<int>(line.size()) <= max_order) {
-        const std::int64_t previous = m_plan.parent(line.back());
-        const std::int64_t step = line.size() == 1 ? id - from : line[line.size() - 2] - line.back();
-        if (previous < 0 || !usable(previous) || line.back() - previous != step) break;
-        line.push_back(previous);
-      }
-      const int order = static_cast<int>(line.size()) - 1;
-      if (order >= 1) {
-        costate_guess extrapolated;
-        extrapolated.lambda_m0 = 0.0;  // a sum of weighted guesses from here
-        double binomial = 1;           // C(order + 1, j)
-        for (int j = 1; j <= order + 1; ++j) {
-          binomial = binomial * (order + 2 - j) / j;
-          const double weight = (j % 2 == 1 ? 1.0 : -1.0) * binomial;
-          const costate_guess& g = m_guess.at(line[static_cast<std::size_t>(j - 1)]);
-          extrapolated.lambda0 += weight * g.lambda0;
-          extrapolated.lambda_m0 += weight * g.lambda_m0;
-          extrapolated.reach_minimiser += weight * g.reach_minimiser;
-        }
-        predicted = extrapolated;
-      }
-    }
+    const warm_start start = warm_start_for(id);
     guess_lock.unlock();
-    // The extrapolation first, and the plain parent behind it: where the burn structure
-    // changes, the extrapolation overshoots and the parent is still in the basin.
-    if (predicted) {
-      predicted->fallback_starts.push_back({guess->lambda0, guess->lambda_m0});
-      // and the parent's burn structure, for the multiple-arc attempt after both
-      predicted->thrust_on_at_start = guess->thrust_on_at_start;
-      predicted->switch_times_s = guess->switch_times_s;
-    }
-    point_row row;
-    try {
-      const solve_result result = callbacks.solve(id, predicted ? predicted : guess);
-      row = make_row(id, result, from, 0.0);
-      if (row.status == point_status::converged && row.warm_start_from >= 0) {
-        const int starts = predicted ? 2 : 1;  // [extrapolation,] parent
-        const warm_start_kind kind = result.warm_start_index >= starts           ? warm_start_kind::structure
-                                     : predicted && result.warm_start_index == 0 ? warm_start_kind::extrapolated
-                                                                                 : warm_start_kind::parent;
-        row.warm_start_kind = static_cast<std::int8_t>(kind);
-      }
-    } catch (const std::exception& e) {
-      row = failed_row(id, std::string("exception: ") + e.what(), from, 0.0);
-    } catch (...) {
-      row = failed_row(id, "unknown exception", from, 0.0);
-    }
-    row.solve_time_s = elapsed();
+    const point_row row = solve_row(callbacks, id, start.from, start.parent, start.predicted);
     m_points[i].usable = usable_for_warm_start(row) ? 1 : 0;
     m_points[i].status = row.status;
     m_points[i].state = node::known;

@@ -96,6 +96,19 @@ class sweep_runner {
   // One reason fewer for `id` to stay open; a point that closes frees its costates and
   // passes the closing on to its parent. Under m_guess_mutex.
   void close(std::int64_t id);
+  // Keeps the costates of the points whose costates may be read; throws
+  // std::logic_error if a seed is missing.
+  void check_seeds();
+  // The counts of the range's points that already have a row.
+  run_counts counts_of_known() const;
+  // A point's warm start: its nearest usable ancestor `from` (-1: none, a cold start)
+  // with its costates, and the extrapolation along the line through it, if any, with the
+  // parent as its fallback. Under m_guess_mutex.
+  struct warm_start {
+    std::int64_t from = -1;
+    std::optional<costate_guess> parent, predicted;
+  };
+  warm_start warm_start_for(std::int64_t id) const;
 
   const continuation_plan& m_plan;
   id_range m_range;
