@@ -102,6 +102,37 @@ vec6 convex_companion::initial_costate(const vecx& nu) const {
   return m_model->transition(m_problem.duration_s, 0.0).transpose() * lambda_f;
 }
 
+vec6 convex_companion::gramian_adjoint(const quadrature& q) const {
+  mat6 gram = mat6::Zero();
+  for (std::size_t j = 0; j < q.t.size(); ++j) gram += q.w[j] * q.m[j] * q.m[j].transpose();
+  return solve_leading(gram, m_d6, m_nx);
+}
+
+double convex_companion::smoothed_dual(const vec6& v, double umax, double width, vec6* grad, mat6* hess) const {
+  const quadrature& q = *m_dual;
+  double integral = 0;
+  if (grad) grad->setZero();
+  if (hess) hess->setZero();
+  for (std::size_t j = 0; j < q.t.size(); ++j) {
+    const vec3 x = q.m[j].transpose() * v;
+    const double s = x.norm();
+    const auto sp = softplus(s, width);
+    integral += q.w[j] * sp.value;
+    if (!grad || s == 0 || sp.first == 0) continue;
+    const vec3 xh = x / s;
+    const vec6 mx = q.m[j] * xh;
+    *grad -= (umax * q.w[j] * sp.first) * mx;
+    if (hess) {
+      // M [phi'' xh xh^T + phi'/s (I - xh xh^T)] M^T
+      const Eigen::Matrix3d inner =
+          (sp.first / s) * Eigen::Matrix3d::Identity() + (sp.second - sp.first / s) * xh * xh.transpose();
+      *hess -= (umax * q.w[j]) * (q.m[j] * inner * q.m[j].transpose());
+    }
+  }
+  if (grad) *grad += m_d6;
+  return v.dot(m_d6) - umax * integral;
+}
+
 dual_solution convex_companion::maximize(double umax, double width_start, double width_end, const vecx* start) const {
   dual_solution out;
   const quadrature& q = *m_dual;
@@ -110,11 +141,9 @@ dual_solution convex_companion::maximize(double umax, double width_start, double
   if (start && start->size() == nx && start->allFinite()) {
     nu.head(nx) = *start;
   } else {
-    // Minimum-energy adjoint nu = W^-1 d (W the controllability Gramian), scaled so
-    // that the primer bound is exceeded a little at its peak: a burn structure to start from.
-    mat6 gram = mat6::Zero();
-    for (std::size_t j = 0; j < q.t.size(); ++j) gram += q.w[j] * q.m[j] * q.m[j].transpose();
-    nu = solve_leading(gram, m_d6, nx);
+    // The minimum-energy adjoint, scaled so that the primer bound is exceeded a little
+    // at its peak: a burn structure to start from.
+    nu = gramian_adjoint(q);
     double peak = 0;
     for (const auto& mj : q.m) peak = std::max(peak, (mj.transpose() * nu).norm());
     if (!(peak > 0) || !nu.allFinite()) {
@@ -126,27 +155,7 @@ dual_solution convex_companion::maximize(double umax, double width_start, double
   }
 
   auto evaluate = [&](const vec6& v, double width, vec6* grad, mat6* hess) {
-    double integral = 0;
-    if (grad) grad->setZero();
-    if (hess) hess->setZero();
-    for (std::size_t j = 0; j < q.t.size(); ++j) {
-      const vec3 x = q.m[j].transpose() * v;
-      const double s = x.norm();
-      const auto sp = softplus(s, width);
-      integral += q.w[j] * sp.value;
-      if (!grad || s == 0 || sp.first == 0) continue;
-      const vec3 xh = x / s;
-      const vec6 mx = q.m[j] * xh;
-      *grad -= (umax * q.w[j] * sp.first) * mx;
-      if (hess) {
-        // M [phi'' xh xh^T + phi'/s (I - xh xh^T)] M^T
-        const Eigen::Matrix3d inner =
-            (sp.first / s) * Eigen::Matrix3d::Identity() + (sp.second - sp.first / s) * xh * xh.transpose();
-        *hess -= (umax * q.w[j]) * (q.m[j] * inner * q.m[j].transpose());
-      }
-    }
-    if (grad) *grad += m_d6;
-    return v.dot(m_d6) - umax * integral;
+    return smoothed_dual(v, umax, width, grad, hess);
   };
 
   double width = width_start;
@@ -198,6 +207,84 @@ dual_solution convex_companion::maximize(double umax, double width_start, double
   return out;
 }
 
+namespace {
+
+// The pieces' integrals of integrate_pieces, summed, with their error bounds: each piece
+// [a, b] (in tau = n t) by 8-point Gauss-Legendre, on one side of s = 1 (`above`).
+template <class PieceFactors>
+class piece_quadrature {
+ public:
+  piece_quadrature(const planner_model& model, const shooting_detail::primer_terms& terms,
+                   const shooting_detail::panel_grid& grid, const vec6& lambda, const PieceFactors& factors,
+                   double band, double root_tolerance_s)
+      : m_model(model),
+        m_terms(terms),
+        m_grid(grid),
+        m_lambda(lambda),
+        m_lambda_norm(lambda.norm()),
+        m_factors(factors),
+        m_band(band),
+        m_root_tolerance_s(root_tolerance_s),
+        m_n(terms.n) {}
+
+  // `cached` when [a, b] is panel k whole (its nodes' G tabulated); root_ends: how many
+  // of a, b are computed roots.
+  void add(double a, double b, bool above, bool cached, std::size_t k, int root_ends) {
+    using namespace shooting_detail;
+    const double n = m_n, band = m_band;
+    const double half = 0.5 * (b - a), mid = 0.5 * (b + a);
+    const double mid_s = mid / n;
+    const std::array<piece_factor, 2> phi = m_factors(above, mid_s);
+    const std::array<piece_factor, 2> other = m_factors(!above, mid_s);
+    if (phi[0].zero() && phi[1].zero() && (band == 0 || (other[0].zero() && other[1].zero()))) return;
+    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+    for (std::size_t j = 0; j < gauss_nodes.size(); ++j) {
+      const double tau_j = mid + half * gauss_nodes[j];
+      const vec3 q = cached ? vec3(m_grid.nodes[k][j] * m_terms.w) : m_terms.primer(tau_j);
+      const double s = q.norm(), excess = std::max(above ? s - 1.0 : 1.0 - s, 0.0);
+      for (int i = 0; i < 2; ++i)
+        if (!phi[i].zero()) sum(i) += gauss_weights[j] * std::max(phi[i].value(tau_j / n, mid_s), 0.0) * excess;
+    }
+    const Eigen::Vector2d value = (half / n) * sum;  // dt = dtau / n
+    m_value += value;
+    m_magnitude += value.cwiseAbs().sum();
+    ++m_pieces;
+    const planner_model::primer_expansion expansion = m_model.expand_primer(m_lambda, mid_s);
+    const gauss_piece piece{a / n, b / n, root_ends, m_root_tolerance_s};
+    // The band's allowance: the clipped excess differs from the analytic phi (s - 1)
+    // by at most band phi, in the quadrature and in the integral (2 band phi L), and the
+    // other side's term, dropped, is at most band phi_other (L the piece's length; phi is
+    // constant or T / m(t), monotone, so its largest value on the piece is at an end).
+    const auto largest = [&](const piece_factor& f) {
+      return f.zero() ? 0.0 : std::max({f.value(a / n, mid_s), f.value(b / n, mid_s), 0.0});
+    };
+    for (int i = 0; i < 2; ++i)
+      m_error_bound(i) += gauss_error_bound(m_model, expansion, m_lambda_norm, piece, phi[i]) +
+                          band * ((b - a) / n) * (2 * largest(phi[i]) + largest(other[i]));
+  }
+
+  const Eigen::Vector2d& value() const { return m_value; }
+  // With the recursive summation's rounding: within (pieces + 8) ulps of their magnitudes.
+  Eigen::Vector2d error_bound() const {
+    return m_error_bound + Eigen::Vector2d::Constant(static_cast<double>(m_pieces + 8) *
+                                                     std::numeric_limits<double>::epsilon() * m_magnitude);
+  }
+
+ private:
+  const planner_model& m_model;
+  const shooting_detail::primer_terms& m_terms;
+  const shooting_detail::panel_grid& m_grid;
+  const vec6& m_lambda;
+  const double m_lambda_norm;
+  const PieceFactors& m_factors;
+  const double m_band, m_root_tolerance_s, m_n;
+  Eigen::Vector2d m_value = Eigen::Vector2d::Zero(), m_error_bound = Eigen::Vector2d::Zero();
+  double m_magnitude = 0;  // sum of |piece values|, for the summation's rounding
+  std::size_t m_pieces = 0;
+};
+
+}  // namespace
+
 template <class PieceFactors>
 convex_companion::piece_integrals convex_companion::integrate_pieces(const vecx& nu_in,
                                                                      const std::vector<double>& breaks_s,
@@ -215,7 +302,6 @@ convex_companion::piece_integrals convex_companion::integrate_pieces(const vecx&
   nu.head(m_nx) = nu_in;
   const double n = m_model->mean_motion();
   const vec6 lambda = m_model->transition(m_problem.duration_s, 0.0).transpose() * nu;
-  const double lambda_norm = lambda.norm();
   const primer_terms terms{m_model.get(), n, lambda / n};  // q = n primer_map (lambda / n) = M^T nu
   // With a band, the pieces change sign with hysteresis: a piece below ends where s
   // reaches 1 + band, a piece above where it falls to 1 - band. Where the primer is flat
@@ -234,41 +320,10 @@ convex_companion::piece_integrals convex_companion::integrate_pieces(const vecx&
   std::size_t next_break = 0;  // the first break after tau
   double tau = 0, tau_arc_start = -1;
   piece_integrals out;
-  double magnitude = 0;  // sum of |piece values|, for the summation's rounding
-  std::size_t pieces = 0;
+  piece_quadrature<PieceFactors> sum(*m_model, terms, *grid, lambda, factors, band, root_tolerance_s);
   above = terms.primer(0.0).norm() > 1 + band;
-  // Gauss-Legendre on [a, b], with its error bound; `cached` when [a, b] is panel k whole
-  // (its nodes' G tabulated); root_ends: how many of a, b are computed roots.
   const auto gauss = [&](double a, double b, bool cached, std::size_t k, int root_ends) {
-    const double half = 0.5 * (b - a), mid = 0.5 * (b + a);
-    const double mid_s = mid / n;
-    const std::array<piece_factor, 2> phi = factors(above, mid_s);
-    const std::array<piece_factor, 2> other = factors(!above, mid_s);
-    if (phi[0].zero() && phi[1].zero() && (band == 0 || (other[0].zero() && other[1].zero()))) return;
-    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
-    for (std::size_t j = 0; j < gauss_nodes.size(); ++j) {
-      const double tau_j = mid + half * gauss_nodes[j];
-      const vec3 q = cached ? vec3(grid->nodes[k][j] * terms.w) : terms.primer(tau_j);
-      const double s = q.norm(), excess = std::max(above ? s - 1.0 : 1.0 - s, 0.0);
-      for (int i = 0; i < 2; ++i)
-        if (!phi[i].zero()) sum(i) += gauss_weights[j] * std::max(phi[i].value(tau_j / n, mid_s), 0.0) * excess;
-    }
-    const Eigen::Vector2d value = (half / n) * sum;  // dt = dtau / n
-    out.value += value;
-    magnitude += value.cwiseAbs().sum();
-    ++pieces;
-    const planner_model::primer_expansion expansion = m_model->expand_primer(lambda, mid_s);
-    const gauss_piece piece{a / n, b / n, root_ends, root_tolerance_s};
-    // The band's allowance: the clipped excess differs from the analytic phi (s - 1)
-    // by at most band phi, in the quadrature and in the integral (2 band phi L), and the
-    // other side's term, dropped, is at most band phi_other (L the piece's length; phi is
-    // constant or T / m(t), monotone, so its largest value on the piece is at an end).
-    const auto largest = [&](const piece_factor& f) {
-      return f.zero() ? 0.0 : std::max({f.value(a / n, mid_s), f.value(b / n, mid_s), 0.0});
-    };
-    for (int i = 0; i < 2; ++i)
-      out.error_bound(i) += gauss_error_bound(*m_model, expansion, lambda_norm, piece, phi[i]) +
-                            band * ((b - a) / n) * (2 * largest(phi[i]) + largest(other[i]));
+    sum.add(a, b, above, cached, k, root_ends);
   };
   bool started_at_root = false;
   // A bound on the roots: a trigonometric polynomial of the model's harmonics has a few
@@ -308,9 +363,8 @@ convex_companion::piece_integrals convex_companion::integrate_pieces(const vecx&
     started_at_root = root >= 0;
     tau = end;
   }
-  // Recursive summation of the pieces: within (pieces + 8) ulps of their magnitudes.
-  out.error_bound +=
-      Eigen::Vector2d::Constant(static_cast<double>(pieces + 8) * std::numeric_limits<double>::epsilon() * magnitude);
+  out.value = sum.value();
+  out.error_bound = sum.error_bound();
   return out;
 }
 

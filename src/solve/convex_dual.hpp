@@ -104,6 +104,12 @@ class convex_companion {
   // targets or thrust reuses the same nodes and matrices without allocating.
   std::shared_ptr<const quadrature> make_quadrature(int nodes_per_rev, bool with_gram) const;
   mat63 influence(double t_s) const;  // M(t), restricted and zero-padded
+  // The minimum-energy adjoint W^-1 d, W = sum_j w_j M_j M_j^T the controllability
+  // Gramian on the nodes of `q`: the cold start of the dual and of the minimum thrust.
+  vec6 gramian_adjoint(const quadrature& q) const;
+  // The smoothed dual D_width(v) = v^T d - umax integral softplus(|M^T v|, width) on the
+  // dual nodes (model.md sec. 6), with its gradient and Hessian where asked for.
+  double smoothed_dual(const vec6& v, double umax, double width, vec6* grad, mat6* hess) const;
   // The two integrals over [0, tf] of phi_k(t) max(0, s - 1) where s = |M(t)^T nu| > 1 and
   // phi_k(t) max(0, 1 - s) where s < 1, (phi_0, phi_1) = factors(s > 1 on the piece, the
   // piece's mid time): on pieces split at the roots of s = 1 and at `breaks_s`, with a
@@ -123,6 +129,13 @@ class convex_companion {
   piece_integrals integrate_pieces(const vecx& nu, const std::vector<double>& breaks_s, const PieceFactors& factors,
                                    double band = 0) const;
   double minimize_weighted_reach(const std::vector<double>& weights, double delta_start, vec6& nu) const;
+  // h(nu) = sum_j rho_j weights_j |M_j^T nu| on the reach nodes (rho_j their weights).
+  double weighted_reach(const std::vector<double>& weights, const vec6& nu) const;
+  // The start of the reach minimisation (nu^T d = 1): the Gramian solution, or the
+  // neighbour's minimiser `start` where that is lower on the unweighted reach (`warm`).
+  vec6 reach_start(const vecx* start, bool& warm) const;
+  // weights_j = 1 / (1 - T t_j / (c m0)) on the reach nodes, 1e300 past the burn-out.
+  void set_always_on_weights(double thrust_N, std::vector<double>& weights) const;
   std::array<double, 2> reach_bracket(const vec6& nu, double thrust_N) const;
   // The two ends of reach_bracket for a nu with nu^T d = 1: every thrust below the first
   // is infeasible, the second (NaN where none was found) is feasible.

@@ -67,9 +67,47 @@ double convex_companion::minimize_weighted_reach(const std::vector<double>& weig
     }
   }
   nu = nu_p + basis * z;
+  return weighted_reach(weights, nu);
+}
+
+double convex_companion::weighted_reach(const std::vector<double>& weights, const vec6& nu) const {
+  const quadrature& q = *m_reach;
   double f = 0;
   for (std::size_t j = 0; j < q.t.size(); ++j) f += q.w[j] * weights[j] * (q.m[j].transpose() * nu).norm();
   return f;
+}
+
+vec6 convex_companion::reach_start(const vecx* start, bool& warm) const {
+  const quadrature& q = *m_reach;
+  // Start from the Gramian solution W^-1 d scaled to nu^T d = 1, or from a neighbour's
+  // minimiser when that is better on the objective: a neighbour's direction can be
+  // nearly orthogonal to this d, and scaled to nu^T d = 1 it would start far away.
+  vec6 nu = gramian_adjoint(q);
+  nu /= nu.dot(m_d6);
+  auto reach_integral = [&](const vec6& v) {
+    double f = 0;
+    for (std::size_t j = 0; j < q.t.size(); ++j) f += q.w[j] * (q.m[j].transpose() * v).norm();
+    return f;
+  };
+  warm = false;
+  if (start && start->size() == m_nx && start->allFinite() && start->dot(m_d) > 0) {
+    vec6 from_start = vec6::Zero();
+    from_start.head(m_nx) = *start / start->dot(m_d);
+    if (reach_integral(from_start) < reach_integral(nu)) {
+      nu = from_start;
+      warm = true;
+    }
+  }
+  return nu;
+}
+
+void convex_companion::set_always_on_weights(double thrust_N, std::vector<double>& weights) const {
+  const quadrature& q = *m_reach;
+  const double m0 = m_problem.mass_kg, c = m_problem.exhaust_velocity_mps;
+  for (std::size_t j = 0; j < q.t.size(); ++j) {
+    const double remaining = 1.0 - thrust_N * q.t[j] / (c * m0);
+    weights[j] = remaining > 0 ? 1.0 / remaining : 1e300;
+  }
 }
 
 min_thrust_solution convex_companion::minimum_thrust(const vecx* start) const {
@@ -80,28 +118,9 @@ min_thrust_solution convex_companion::minimum_thrust(const vecx* start) const {
     return out;
   }
   const quadrature& q = *m_reach;
-  // Start from the Gramian solution W^-1 d scaled to nu^T d = 1, or from a neighbour's
-  // minimiser when that is better on the objective: a neighbour's direction can be
-  // nearly orthogonal to this d, and scaled to nu^T d = 1 it would start far away.
-  mat6 gram = mat6::Zero();
-  for (std::size_t j = 0; j < q.t.size(); ++j) gram += q.w[j] * q.m[j] * q.m[j].transpose();
-  vec6 nu = solve_leading(gram, m_d6, m_nx);
-  nu /= nu.dot(m_d6);
-  auto reach_integral = [&](const vec6& v) {
-    double f = 0;
-    for (std::size_t j = 0; j < q.t.size(); ++j) f += q.w[j] * (q.m[j].transpose() * v).norm();
-    return f;
-  };
   bool warm_started = false;
-  if (start && start->size() == m_nx && start->allFinite() && start->dot(m_d) > 0) {
-    vec6 warm = vec6::Zero();
-    warm.head(m_nx) = *start / start->dot(m_d);
-    if (reach_integral(warm) < reach_integral(nu)) {
-      nu = warm;
-      warm_started = true;
-    }
-  }
-  const double m0 = m_problem.mass_kg, c = m_problem.exhaust_velocity_mps;
+  vec6 nu = reach_start(start, warm_started);
+  const double m0 = m_problem.mass_kg;
   std::vector<double> weights(q.t.size(), 1.0);
   // With the thrust always on, m(t) = m0 - T t / c and the reach condition is
   // T J(T) >= m0 with J(T) = min integral |M^T nu| / (1 - T t / (c m0)) dt: a fixed point
@@ -110,32 +129,24 @@ min_thrust_solution convex_companion::minimum_thrust(const vecx* start) const {
   // from the neighbour's direction as it stands, and the first pass does the rest.
   double thrust;
   if (warm_started) {
-    thrust = m0 / reach_integral(nu);
+    thrust = m0 / weighted_reach(weights, nu);  // the weights are all 1 here
   } else {
     out.constant_mass_thrust_N = m0 / minimize_weighted_reach(weights, 1e-3, nu);
     thrust = out.constant_mass_thrust_N;
   }
-  auto set_weights = [&](double t_N) {
-    for (std::size_t j = 0; j < q.t.size(); ++j) {
-      const double remaining = 1.0 - t_N * q.t[j] / (c * m0);
-      weights[j] = remaining > 0 ? 1.0 / remaining : 1e300;
-    }
-  };
   // The fixed point in T for nu as it stands first, a pass over the nodes each: nu is
   // a minimiser, so its error moves J only at second order, and the first Newton pass
   // below then starts from weights within ~1e-8 of the final ones instead of ~1e-4
   // (the propellant fraction). That saves one of the three Newton passes a solve took.
   for (int pass = 0; pass < 5; ++pass) {
-    set_weights(thrust);
-    double weighted = 0;
-    for (std::size_t j = 0; j < q.t.size(); ++j) weighted += q.w[j] * weights[j] * (q.m[j].transpose() * nu).norm();
-    const double next = m0 / weighted;
+    set_always_on_weights(thrust, weights);
+    const double next = m0 / weighted_reach(weights, nu);
     const bool settled = std::abs(next - thrust) <= 1e-13 * thrust;
     thrust = next;
     if (settled || !std::isfinite(thrust)) break;
   }
   for (int pass = 0; pass < 20; ++pass) {
-    set_weights(thrust);
+    set_always_on_weights(thrust, weights);
     // The weights move by ~1e-5 between passes, and a neighbour's minimiser is close:
     // Newton at the final smoothing suffices (a warm first pass from 1e-8 instead gave
     // the same min_thrust_N to 3e-15 on sweeps/rephasing-map.yaml, 3 % more instructions).
