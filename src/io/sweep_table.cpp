@@ -283,160 +283,233 @@ void write_table(const std::string& path, const table_header& header, const jour
                    });
 }
 
+namespace {
+
+// The root attributes and /config of a table file, checked: read_table_in_process's
+// header but for its axes (read_axes), which are checked against the grid_shape read here.
+table_header read_header(const hdf5_reader& in, const std::string& path) {
+  const auto version = in.number_attribute("/", "schema_version");
+  const auto hash = in.string_attribute("/", "sweep_hash");
+  if (!version || !hash || !in.exists("/points/point_id"))
+    throw sweep_file_error(
+        path + ": an HDF5 file, but not a roeopt sweep table (no sweep_hash, schema_version or /points/point_id)");
+  if (*version != static_cast<double>(schema_version))
+    throw sweep_file_error(path + ": sweep table schema_version " + std::to_string(*version) + ", this roeopt reads " +
+                           std::to_string(schema_version));
+  table_header header;
+  header.sweep_hash = *hash;
+  const auto string_attribute = [&](const char* name) {
+    const auto value = in.string_attribute("/", name);
+    if (!value) throw sweep_file_error(path + ": missing root attribute '" + name + "'");
+    return *value;
+  };
+  const auto number_attribute = [&](const char* name) {
+    const auto value = in.number_attribute("/", name);
+    if (!value) throw sweep_file_error(path + ": missing root attribute '" + name + "'");
+    return *value;
+  };
+  header.total_points =
+      integer_in(number_attribute("total_points"), 1, sweep::max_grid_points, path + ": total_points");
+  header.threads = static_cast<int>(integer_in(number_attribute("threads"), 0, 1 << 20, path + ": threads"));
+  header.shape = parse_shape(string_attribute("grid_shape"), path);
+  header.created_utc = string_attribute("created_utc");
+  header.roeopt_version = string_attribute("roeopt_version");
+  header.git_commit = string_attribute("git_commit");
+  std::tie(header.shard_index, header.shard_count) = parse_shard(string_attribute("shard"), header.total_points, path);
+  header.sweep_yaml = in.read_string("/config/sweep_yaml");
+  header.base_yaml = in.read_string("/config/base_yaml");
+  const sweep::sweep_grid grid(header.shape);
+  if (grid.size() != header.total_points) throw sweep_file_error(path + ": grid_shape disagrees with total_points");
+  return header;
+}
+
+// The /axes of a table file of grid `shape`, in their position order (the sweep file's):
+// HDF5 lists them by name.
+std::vector<table_axis> read_axes(const hdf5_reader& in, const std::vector<std::size_t>& shape,
+                                  const std::string& path) {
+  std::vector<std::pair<std::int64_t, table_axis>> axes;
+  for (const auto& name : in.list("/axes")) {
+    table_axis axis;
+    axis.name = name;
+    axis.values = in.read_doubles("/axes/" + name);
+    const auto dimension = in.number_attribute("/axes/" + name, "dimension");
+    const auto position = in.number_attribute("/axes/" + name, "position");
+    if (!dimension || !position)
+      throw sweep_file_error(path + ": /axes/" + name + " lacks a dimension or position attribute");
+    axis.dimension = static_cast<std::size_t>(integer_in(*dimension, 0, static_cast<std::int64_t>(shape.size()) - 1,
+                                                         path + ": /axes/" + name + " dimension"));
+    if (axis.values.size() != shape[axis.dimension])
+      throw sweep_file_error(path + ": /axes/" + name + " has the wrong length for grid_shape");
+    axis.units = in.string_attribute("/axes/" + name, "units").value_or("1");
+    axes.emplace_back(integer_in(*position, 0, 1 << 20, path + ": /axes/" + name + " position"), std::move(axis));
+  }
+  std::sort(axes.begin(), axes.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<table_axis> sorted;
+  for (auto& [position, axis] : axes) sorted.push_back(std::move(axis));
+  return sorted;
+}
+
+// Reads /points columns of n rows, each checked for its shape before it is read, so that
+// a hostile file cannot make the reader allocate what its shape does not promise.
+struct points_column_reader {
+  const hdf5_reader& in;
+  const std::string& path;
+  std::size_t n;
+
+  // width 0: a column of n values; else n x width.
+  void expect_shape(const std::string& name, std::size_t width) const {
+    const auto shape = in.shape("/points/" + name);
+    const bool ok =
+        width == 0 ? shape == std::vector<std::size_t>{n} : shape.size() == 2 && shape[0] == n && shape[1] == width;
+    if (!ok)
+      throw sweep_file_error(sweep_error_kind::corrupt, path + ": /points/" + name + " is not aligned with point_id");
+  }
+  std::vector<double> doubles(const std::string& name) const {
+    expect_shape(name, 0);
+    const auto values = in.read_doubles("/points/" + name);
+    if (values.size() != n) throw sweep_file_error(path + ": /points/" + name + " is not aligned with point_id");
+    return values;
+  }
+  std::vector<std::int64_t> integers(const std::string& name) const {
+    expect_shape(name, 0);
+    const auto values = in.read_integers("/points/" + name);
+    if (values.size() != n) throw sweep_file_error(path + ": /points/" + name + " is not aligned with point_id");
+    return values;
+  }
+};
+
+// The /points columns as read, before they are checked row by row and become point_rows
+// (rows_of); the N x 6 and N x width ones flat, row-major.
+struct points_data {
+  std::size_t n = 0;
+  std::vector<std::int64_t> ids, status, arcs, on_at_start, iterations, warm, warm_kind, path_code, switch_count,
+      truth_rounds;
+  std::vector<double> dv, propellant, final_mass, burn_time, terminal, min_thrust, gap, time, lambda_m, truth_miss,
+      truth_dv_change;
+  std::vector<double> lambda, reach, switches;
+  std::size_t width = 0;  // K of switch_times_s
+  std::vector<std::string> messages;
+};
+
+// The N x 6, N x K and string columns of /points into `data`: K is the file's, so it is
+// bounded before the N x K column is read.
+void read_wide_columns(const points_column_reader& read, points_data& data) {
+  const auto& in = read.in;
+  const auto& path = read.path;
+  const std::size_t n = data.n;
+  read.expect_shape("lambda0", 6);
+  read.expect_shape("reach_direction", 6);
+  data.lambda = in.read_doubles("/points/lambda0");
+  if (data.lambda.size() != 6 * n) throw sweep_file_error(path + ": /points/lambda0 is not N x 6");
+  data.reach = in.read_doubles("/points/reach_direction");
+  if (data.reach.size() != 6 * n) throw sweep_file_error(path + ": /points/reach_minimiser is not N x 6");
+  const auto switch_shape = in.shape("/points/switch_times_s");
+  if (switch_shape.size() != 2 || switch_shape[1] > max_switches_per_row)
+    throw sweep_file_error(sweep_error_kind::corrupt, path + ": /points/switch_times_s is not N x K with K <= " +
+                                                          std::to_string(max_switches_per_row));
+  read.expect_shape("switch_times_s", switch_shape[1]);
+  read.expect_shape("message", 0);
+  data.switches = in.read_doubles("/points/switch_times_s");
+  if (switch_shape.size() != 2 || switch_shape[0] != n || data.switches.size() != n * switch_shape[1])
+    throw sweep_file_error(path + ": /points/switch_times_s is not N x K");
+  data.width = switch_shape[1];
+  data.messages = in.read_strings("/points/message");
+  if (data.messages.size() != n) throw sweep_file_error(path + ": /points/message is not aligned with point_id");
+}
+
+// Every /points column of a table of `total_points` points. No more rows than the grid
+// has points (so n x 6 and n x K stay far from overflow), and K bounded.
+points_data read_points(const hdf5_reader& in, std::int64_t total_points, const std::string& path) {
+  const auto id_shape = in.shape("/points/point_id");
+  if (id_shape.size() != 1 || id_shape[0] > static_cast<std::size_t>(total_points))
+    throw sweep_file_error(sweep_error_kind::corrupt, path + ": /points/point_id is not a column of at most " +
+                                                          std::to_string(total_points) + " rows");
+  points_data data;
+  data.n = id_shape[0];
+  const points_column_reader read{in, path, data.n};
+  data.ids = in.read_integers("/points/point_id");
+  data.status = read.integers("status");
+  data.dv = read.doubles("delta_v_mps");
+  data.propellant = read.doubles("propellant_kg");
+  data.final_mass = read.doubles("final_mass_kg");
+  data.burn_time = read.doubles("burn_time_s");
+  data.terminal = read.doubles("terminal_error_m");
+  data.min_thrust = read.doubles("min_thrust_N");
+  data.gap = read.doubles("optimality_gap");
+  data.time = read.doubles("solve_time_s");
+  data.lambda_m = read.doubles("lambda_m0");
+  data.truth_miss = read.doubles("truth_terminal_error_m");
+  data.truth_dv_change = read.doubles("truth_delta_v_change_mps");
+  data.arcs = read.integers("burn_arcs");
+  data.on_at_start = read.integers("thrust_on_at_start");
+  data.iterations = read.integers("iterations");
+  data.warm = read.integers("warm_start_from");
+  data.warm_kind = read.integers("warm_start_kind");
+  data.path_code = read.integers("solve_path");
+  data.switch_count = read.integers("switch_count");
+  data.truth_rounds = read.integers("truth_refine_iterations");
+  read_wide_columns(read, data);
+  return data;
+}
+
+// The rows of the columns read, each code and id checked: a file can hold any integers.
+std::vector<point_row> rows_of(const points_data& data, std::int64_t total_points, const std::string& path) {
+  const std::size_t n = data.n, width = data.width;
+  const auto& ids = data.ids;
+  std::vector<point_row> rows(n);
+  for (std::size_t r = 0; r < n; ++r) {
+    auto& row = rows[r];
+    row.point_id = ids[r];
+    if (row.point_id < 0 || row.point_id >= total_points || (r > 0 && row.point_id <= ids[r - 1]))
+      throw sweep_file_error(path + ": point ids out of range or not sorted at row " + std::to_string(r));
+    if (data.status[r] < 0 || data.status[r] > 2)
+      throw sweep_file_error(path + ": unknown status code at row " + std::to_string(r));
+    row.status = static_cast<point_status>(data.status[r]);
+    row.message = data.messages[r];
+    row.delta_v_mps = data.dv[r];
+    row.propellant_kg = data.propellant[r];
+    row.final_mass_kg = data.final_mass[r];
+    row.burn_time_s = data.burn_time[r];
+    row.burn_arcs = static_cast<std::int32_t>(data.arcs[r]);
+    row.thrust_on_at_start = static_cast<std::int8_t>(data.on_at_start[r]);
+    row.terminal_error_m = data.terminal[r];
+    row.min_thrust_N = data.min_thrust[r];
+    row.optimality_gap = data.gap[r];
+    row.iterations = static_cast<std::int32_t>(data.iterations[r]);
+    row.warm_start_from = data.warm[r];
+    if (data.warm_kind[r] < 0 || data.warm_kind[r] > 3)
+      throw sweep_file_error(path + ": unknown warm_start_kind code at row " + std::to_string(r));
+    row.warm_start_kind = static_cast<std::int8_t>(data.warm_kind[r]);
+    if (!solve_path_code_ok(data.path_code[r]))
+      throw sweep_file_error(path + ": unknown solve_path code at row " + std::to_string(r));
+    row.solve_path = static_cast<std::int8_t>(data.path_code[r]);
+    row.solve_time_s = data.time[r];
+    for (std::size_t i = 0; i < 6; ++i) row.lambda0[i] = data.lambda[6 * r + i];
+    row.lambda_m0 = data.lambda_m[r];
+    for (std::size_t i = 0; i < 6; ++i) row.reach_minimiser[i] = data.reach[6 * r + i];
+    row.truth_terminal_error_m = data.truth_miss[r];
+    row.truth_refine_iterations = static_cast<std::int32_t>(data.truth_rounds[r]);
+    row.truth_delta_v_change_mps = data.truth_dv_change[r];
+    const auto count = data.switch_count[r];
+    if (count < 0 || static_cast<std::size_t>(count) > width)
+      throw sweep_file_error(path + ": bad switch_count at row " + std::to_string(r));
+    row.switch_times_s.assign(
+        data.switches.begin() + static_cast<std::ptrdiff_t>(width * r),
+        data.switches.begin() + static_cast<std::ptrdiff_t>(width * r + static_cast<std::size_t>(count)));
+  }
+  return rows;
+}
+
+}  // namespace
+
 sweep_table read_table_in_process(const std::string& path) {
   if (!std::filesystem::exists(path)) throw sweep_file_error(path + ": no such file");
   sweep_table table;
   try {
     const hdf5_reader in(path);
-    const auto version = in.number_attribute("/", "schema_version");
-    const auto hash = in.string_attribute("/", "sweep_hash");
-    if (!version || !hash || !in.exists("/points/point_id"))
-      throw sweep_file_error(
-          path + ": an HDF5 file, but not a roeopt sweep table (no sweep_hash, schema_version or /points/point_id)");
-    if (*version != static_cast<double>(schema_version))
-      throw sweep_file_error(path + ": sweep table schema_version " + std::to_string(*version) +
-                             ", this roeopt reads " + std::to_string(schema_version));
-    auto& header = table.header;
-    header.sweep_hash = *hash;
-    const auto string_attribute = [&](const char* name) {
-      const auto value = in.string_attribute("/", name);
-      if (!value) throw sweep_file_error(path + ": missing root attribute '" + name + "'");
-      return *value;
-    };
-    const auto number_attribute = [&](const char* name) {
-      const auto value = in.number_attribute("/", name);
-      if (!value) throw sweep_file_error(path + ": missing root attribute '" + name + "'");
-      return *value;
-    };
-    header.total_points =
-        integer_in(number_attribute("total_points"), 1, sweep::max_grid_points, path + ": total_points");
-    header.threads = static_cast<int>(integer_in(number_attribute("threads"), 0, 1 << 20, path + ": threads"));
-    header.shape = parse_shape(string_attribute("grid_shape"), path);
-    header.created_utc = string_attribute("created_utc");
-    header.roeopt_version = string_attribute("roeopt_version");
-    header.git_commit = string_attribute("git_commit");
-    std::tie(header.shard_index, header.shard_count) =
-        parse_shard(string_attribute("shard"), header.total_points, path);
-    header.sweep_yaml = in.read_string("/config/sweep_yaml");
-    header.base_yaml = in.read_string("/config/base_yaml");
-    const sweep::sweep_grid grid(header.shape);
-    if (grid.size() != header.total_points) throw sweep_file_error(path + ": grid_shape disagrees with total_points");
-
-    std::vector<std::pair<std::int64_t, table_axis>> axes;
-    for (const auto& name : in.list("/axes")) {
-      table_axis axis;
-      axis.name = name;
-      axis.values = in.read_doubles("/axes/" + name);
-      const auto dimension = in.number_attribute("/axes/" + name, "dimension");
-      const auto position = in.number_attribute("/axes/" + name, "position");
-      if (!dimension || !position)
-        throw sweep_file_error(path + ": /axes/" + name + " lacks a dimension or position attribute");
-      axis.dimension = static_cast<std::size_t>(integer_in(
-          *dimension, 0, static_cast<std::int64_t>(header.shape.size()) - 1, path + ": /axes/" + name + " dimension"));
-      if (axis.values.size() != header.shape[axis.dimension])
-        throw sweep_file_error(path + ": /axes/" + name + " has the wrong length for grid_shape");
-      axis.units = in.string_attribute("/axes/" + name, "units").value_or("1");
-      axes.emplace_back(integer_in(*position, 0, 1 << 20, path + ": /axes/" + name + " position"), std::move(axis));
-    }
-    std::sort(axes.begin(), axes.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-    for (auto& [position, axis] : axes) header.axes.push_back(std::move(axis));
-
-    // Every column is checked for its shape before it is read: no more rows than the grid
-    // has points (so n x 6 and n x K below stay far from overflow), and K bounded.
-    const auto id_shape = in.shape("/points/point_id");
-    if (id_shape.size() != 1 || id_shape[0] > static_cast<std::size_t>(header.total_points))
-      throw sweep_file_error(sweep_error_kind::corrupt, path + ": /points/point_id is not a column of at most " +
-                                                            std::to_string(header.total_points) + " rows");
-    const std::size_t n = id_shape[0];
-    const auto expect_shape = [&](const std::string& name, std::size_t width) {
-      const auto shape = in.shape("/points/" + name);
-      const bool ok =
-          width == 0 ? shape == std::vector<std::size_t>{n} : shape.size() == 2 && shape[0] == n && shape[1] == width;
-      if (!ok)
-        throw sweep_file_error(sweep_error_kind::corrupt, path + ": /points/" + name + " is not aligned with point_id");
-    };
-    const auto ids = in.read_integers("/points/point_id");
-    const auto column = [&](const std::string& name) {
-      expect_shape(name, 0);
-      const auto values = in.read_doubles("/points/" + name);
-      if (values.size() != n) throw sweep_file_error(path + ": /points/" + name + " is not aligned with point_id");
-      return values;
-    };
-    const auto integers = [&](const std::string& name) {
-      expect_shape(name, 0);
-      const auto values = in.read_integers("/points/" + name);
-      if (values.size() != n) throw sweep_file_error(path + ": /points/" + name + " is not aligned with point_id");
-      return values;
-    };
-    const auto status = integers("status");
-    const auto dv = column("delta_v_mps"), propellant = column("propellant_kg"), final_mass = column("final_mass_kg"),
-               burn_time = column("burn_time_s"), terminal = column("terminal_error_m"),
-               min_thrust = column("min_thrust_N"), gap = column("optimality_gap"), time = column("solve_time_s"),
-               lambda_m = column("lambda_m0"), truth_miss = column("truth_terminal_error_m"),
-               truth_dv_change = column("truth_delta_v_change_mps");
-    const auto arcs = integers("burn_arcs"), on_at_start = integers("thrust_on_at_start"),
-               iterations = integers("iterations"), warm = integers("warm_start_from"),
-               warm_kind = integers("warm_start_kind"), path_code = integers("solve_path"),
-               switch_count = integers("switch_count"), truth_rounds = integers("truth_refine_iterations");
-    expect_shape("lambda0", 6);
-    expect_shape("reach_direction", 6);
-    const auto lambda = in.read_doubles("/points/lambda0");
-    if (lambda.size() != 6 * n) throw sweep_file_error(path + ": /points/lambda0 is not N x 6");
-    const auto reach = in.read_doubles("/points/reach_direction");
-    if (reach.size() != 6 * n) throw sweep_file_error(path + ": /points/reach_minimiser is not N x 6");
-    const auto switch_shape = in.shape("/points/switch_times_s");
-    if (switch_shape.size() != 2 || switch_shape[1] > max_switches_per_row)
-      throw sweep_file_error(sweep_error_kind::corrupt, path + ": /points/switch_times_s is not N x K with K <= " +
-                                                            std::to_string(max_switches_per_row));
-    expect_shape("switch_times_s", switch_shape[1]);
-    expect_shape("message", 0);
-    const auto switches = in.read_doubles("/points/switch_times_s");
-    if (switch_shape.size() != 2 || switch_shape[0] != n || switches.size() != n * switch_shape[1])
-      throw sweep_file_error(path + ": /points/switch_times_s is not N x K");
-    const std::size_t width = switch_shape[1];
-    const auto messages = in.read_strings("/points/message");
-    if (messages.size() != n) throw sweep_file_error(path + ": /points/message is not aligned with point_id");
-
-    table.rows.resize(n);
-    for (std::size_t r = 0; r < n; ++r) {
-      auto& row = table.rows[r];
-      row.point_id = ids[r];
-      if (row.point_id < 0 || row.point_id >= header.total_points || (r > 0 && row.point_id <= ids[r - 1]))
-        throw sweep_file_error(path + ": point ids out of range or not sorted at row " + std::to_string(r));
-      if (status[r] < 0 || status[r] > 2)
-        throw sweep_file_error(path + ": unknown status code at row " + std::to_string(r));
-      row.status = static_cast<point_status>(status[r]);
-      row.message = messages[r];
-      row.delta_v_mps = dv[r];
-      row.propellant_kg = propellant[r];
-      row.final_mass_kg = final_mass[r];
-      row.burn_time_s = burn_time[r];
-      row.burn_arcs = static_cast<std::int32_t>(arcs[r]);
-      row.thrust_on_at_start = static_cast<std::int8_t>(on_at_start[r]);
-      row.terminal_error_m = terminal[r];
-      row.min_thrust_N = min_thrust[r];
-      row.optimality_gap = gap[r];
-      row.iterations = static_cast<std::int32_t>(iterations[r]);
-      row.warm_start_from = warm[r];
-      if (warm_kind[r] < 0 || warm_kind[r] > 3)
-        throw sweep_file_error(path + ": unknown warm_start_kind code at row " + std::to_string(r));
-      row.warm_start_kind = static_cast<std::int8_t>(warm_kind[r]);
-      if (!solve_path_code_ok(path_code[r]))
-        throw sweep_file_error(path + ": unknown solve_path code at row " + std::to_string(r));
-      row.solve_path = static_cast<std::int8_t>(path_code[r]);
-      row.solve_time_s = time[r];
-      for (std::size_t i = 0; i < 6; ++i) row.lambda0[i] = lambda[6 * r + i];
-      row.lambda_m0 = lambda_m[r];
-      for (std::size_t i = 0; i < 6; ++i) row.reach_minimiser[i] = reach[6 * r + i];
-      row.truth_terminal_error_m = truth_miss[r];
-      row.truth_refine_iterations = static_cast<std::int32_t>(truth_rounds[r]);
-      row.truth_delta_v_change_mps = truth_dv_change[r];
-      if (switch_count[r] < 0 || static_cast<std::size_t>(switch_count[r]) > width)
-        throw sweep_file_error(path + ": bad switch_count at row " + std::to_string(r));
-      row.switch_times_s.assign(
-          switches.begin() + static_cast<std::ptrdiff_t>(width * r),
-          switches.begin() + static_cast<std::ptrdiff_t>(width * r + static_cast<std::size_t>(switch_count[r])));
-    }
+    table.header = read_header(in, path);
+    table.header.axes = read_axes(in, table.header.shape, path);
+    table.rows = rows_of(read_points(in, table.header.total_points, path), table.header.total_points, path);
   } catch (const hdf5_error& e) {
     throw sweep_file_error(e.what());
   } catch (const std::out_of_range& e) {
