@@ -45,6 +45,11 @@ class grid_writer {
                   const std::string& long_name);
   void make_index_scale(const std::string& name, std::size_t size, const std::string& long_name);
   void write_variable(const std::string& column);
+  std::string extra_dimension(const std::string& column, hsize_t width);
+  void copy_slabs(const std::string& column, const handle& source, const handle& source_space, const handle& target,
+                  const handle& memory_type, const std::vector<hsize_t>& dims, hsize_t width) const;
+  void describe_variable(const std::string& column, const handle& source, const handle& target, const handle& file_type,
+                         const handle& memory_type) const;
 
   hid_t m_file;
   const table_header& m_header;
@@ -249,25 +254,47 @@ void grid_writer::write_variable(const std::string& column) {
   std::vector<hsize_t> dims(shape.begin(), shape.end());
   std::vector<std::string> dim_names = m_grid_dims;
   if (rank == 2) {
-    const std::string extra = extra_dimension_of(column);
-    const auto known = m_extra_dims.find(extra);
-    if (known == m_extra_dims.end()) {
-      make_index_scale(extra, width,
-                       extra == "roe_component" ? "ROE component: a da, a dlambda, a dex, a dey, a dix, a diy"
-                                                : "index along " + column);
-      m_extra_dims.emplace(extra, width);
-    } else if (known->second != width) {
-      fail(source_path + " is " + std::to_string(width) + " wide, dimension " + extra + " " +
-           std::to_string(known->second));
-    }
     dims.push_back(width);
-    dim_names.push_back(extra);
+    dim_names.push_back(extra_dimension(column, width));
   }
   const handle memory_type =
       checked(H5Tget_native_type(file_type.get(), H5T_DIR_ASCEND), H5Tclose, "cannot map the type of " + source_path);
   const handle target = create_dataset(column, file_type.get(), dims);
+  copy_slabs(column, source, source_space, target, memory_type, dims, width);
+  for (std::size_t d = 0; d < dim_names.size(); ++d) {
+    const std::string scale_path = "/grid/" + dim_names[d];
+    const handle scale =
+        checked(H5Dopen2(m_file, scale_path.c_str(), H5P_DEFAULT), H5Dclose, "cannot open " + scale_path);
+    check(H5DSattach_scale(target.get(), scale.get(), static_cast<unsigned>(d)),
+          "cannot attach " + dim_names[d] + " to " + column);
+  }
+  describe_variable(column, source, target, file_type, memory_type);
+}
 
-  // Slabs along the first dimension: contiguous in both the flat rows and the grid.
+// The extra dimension of the N x `width` column, made the first time a column needs it;
+// the columns that share it (lambda0, reach_direction) must agree on its length.
+std::string grid_writer::extra_dimension(const std::string& column, hsize_t width) {
+  const std::string extra = extra_dimension_of(column);
+  const auto known = m_extra_dims.find(extra);
+  if (known == m_extra_dims.end()) {
+    make_index_scale(extra, width,
+                     extra == "roe_component" ? "ROE component: a da, a dlambda, a dex, a dey, a dix, a diy"
+                                              : "index along " + column);
+    m_extra_dims.emplace(extra, width);
+  } else if (known->second != width) {
+    fail("/points/" + column + " is " + std::to_string(width) + " wide, dimension " + extra + " " +
+         std::to_string(known->second));
+  }
+  return extra;
+}
+
+// Copies /points/<column> into `target` of `dims` a slab of the first dimension at a
+// time: contiguous in both the flat rows and the grid, and a bounded buffer.
+void grid_writer::copy_slabs(const std::string& column, const handle& source, const handle& source_space,
+                             const handle& target, const handle& memory_type, const std::vector<hsize_t>& dims,
+                             hsize_t width) const {
+  const std::string source_path = "/points/" + column;
+  const auto& shape = m_header.shape;
   const std::size_t element_size = H5Tget_size(memory_type.get());
   hsize_t inner = width;  // values per index of the first dimension
   for (std::size_t d = 1; d < shape.size(); ++d) inner *= shape[d];
@@ -294,21 +321,21 @@ void grid_writer::write_variable(const std::string& column) {
     check(H5Dwrite(target.get(), memory_type.get(), memory_space.get(), target_space.get(), H5P_DEFAULT, buffer.data()),
           "cannot write " + column);
   }
+}
 
-  for (std::size_t d = 0; d < dim_names.size(); ++d) {
-    const std::string scale_path = "/grid/" + dim_names[d];
-    const handle scale =
-        checked(H5Dopen2(m_file, scale_path.c_str(), H5P_DEFAULT), H5Dclose, "cannot open " + scale_path);
-    check(H5DSattach_scale(target.get(), scale.get(), static_cast<unsigned>(d)),
-          "cannot attach " + dim_names[d] + " to " + column);
-  }
+// The CF attributes of the variable `target`: units, long_name, _FillValue (and
+// missing_value, in the variable's own type, for integer columns that have one), the
+// status flags and the zipped coordinates, so that xarray and netCDF tools decode it.
+void grid_writer::describe_variable(const std::string& column, const handle& source, const handle& target,
+                                    const handle& file_type, const handle& memory_type) const {
   text_attribute(target.get(), "units", read_text_attribute(source.get(), "units"));
   const auto name = long_names().find(column);
   text_attribute(target.get(), "long_name", name != long_names().end() ? name->second : column);
-  if (type_class == H5T_FLOAT) {
+  if (H5Tget_class(file_type.get()) == H5T_FLOAT) {
     number_attribute(target.get(), "_FillValue", H5T_NATIVE_DOUBLE, std::vector<double>{NAN});
   } else if (const auto missing = integer_attribute(source.get(), "missing_value")) {
     // The attribute takes the variable's own type (netCDF requires it for _FillValue).
+    const std::size_t element_size = H5Tget_size(memory_type.get());
     const std::int64_t wide = *missing;
     std::vector<char> converted(std::max(element_size, sizeof(std::int64_t)));
     std::memcpy(converted.data(), &wide, sizeof wide);
