@@ -76,6 +76,69 @@ std::string signal_name(int signal_number) {
   return "signal " + std::to_string(signal_number) + (name ? std::string(" (") + name + ")" : std::string());
 }
 
+// What the child wrote through its pipe, and whether the time limit passed first.
+struct child_report {
+  std::string text;
+  bool timed_out = false;
+};
+
+// Reads the report while waiting (a long message must not block the child on a full
+// pipe), until the child closes its end or `limit_s` passes.
+child_report read_report(int fd, double limit_s) {
+  child_report report;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(limit_s);
+  for (;;) {
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    if (left.count() <= 0) {
+      report.timed_out = true;
+      break;
+    }
+    pollfd waiting{fd, POLLIN, 0};
+    const int ready = ::poll(&waiting, 1, static_cast<int>(std::min<long long>(left.count(), 1000)));
+    if (ready < 0 && errno == EINTR) continue;
+    if (ready <= 0) continue;
+    char buffer[4096];
+    const ssize_t n = ::read(fd, buffer, sizeof buffer);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;  // the child closed its end: it is done
+    if (report.text.size() < max_message_bytes) report.text.append(buffer, static_cast<std::size_t>(n));
+  }
+  return report;
+}
+
+// Throws the sweep_file_error naming `path` of a child that did not read it cleanly
+// (timed out, killed by a signal, refused it, or failed); returns if it exited 0.
+void refuse_unless_read(const std::string& path, double limit_s, const child_report& report, int status) {
+  if (report.timed_out) {
+    throw sweep_file_error(sweep_error_kind::corrupt,
+                           path + ": reading it did not finish in " + std::to_string(static_cast<long>(limit_s)) +
+                               " s (the HDF5 library hangs on some corrupt files); refusing it");
+  }
+  if (WIFSIGNALED(status)) {
+    throw sweep_file_error(sweep_error_kind::corrupt, path + ": the HDF5 library crashed reading it, " +
+                                                          signal_name(WTERMSIG(status)) +
+                                                          ": the file is corrupt; refusing it");
+  }
+  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  const std::string& text = report.text;
+  if (code == 1 && !text.empty()) {
+    const auto newline = text.find('\n');
+    sweep_error_kind kind = sweep_error_kind::corrupt;
+    if (newline != std::string::npos) {
+      try {
+        kind = to_sweep_error_kind(text.substr(0, newline));
+      } catch (const std::invalid_argument&) {
+      }
+    }
+    throw sweep_file_error(kind, newline == std::string::npos ? text : text.substr(newline + 1));
+  }
+  // Exit 1 with no report: a sanitizer's report in a sanitized build (it exits 1).
+  if (code != 0)
+    throw sweep_file_error(sweep_error_kind::corrupt, path + ": could not be read (the reading process failed, exit " +
+                                                          std::to_string(code) + "): the file is corrupt; refusing it");
+}
+
 }  // namespace
 
 double table_read_time_limit_s(std::uintmax_t file_bytes) {
@@ -108,62 +171,16 @@ sweep_table read_table(const std::string& path) {
     child_reads(path, copy.path, report[1]);
   }
   ::close(report[1]);
-  // Read the report while waiting (a long message must not block the child on a full
-  // pipe), until the child closes its end or the time limit passes.
-  std::string text;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(limit_s);
-  bool timed_out = false;
-  for (;;) {
-    const auto left =
-        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
-    if (left.count() <= 0) {
-      timed_out = true;
-      break;
-    }
-    pollfd waiting{report[0], POLLIN, 0};
-    const int ready = ::poll(&waiting, 1, static_cast<int>(std::min<long long>(left.count(), 1000)));
-    if (ready < 0 && errno == EINTR) continue;
-    if (ready <= 0) continue;
-    char buffer[4096];
-    const ssize_t n = ::read(report[0], buffer, sizeof buffer);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) break;  // the child closed its end: it is done
-    if (text.size() < max_message_bytes) text.append(buffer, static_cast<std::size_t>(n));
-  }
+  const child_report reported = read_report(report[0], limit_s);
   ::close(report[0]);
-  if (timed_out) ::kill(child, SIGKILL);
+  if (reported.timed_out) ::kill(child, SIGKILL);
   int status = 0;
   while (::waitpid(child, &status, 0) < 0 && errno == EINTR) {
   }
   // write_table's own temporary (path.tmp-<pid>), left if the child died writing it.
   std::error_code ignored;
   std::filesystem::remove(copy.path + ".tmp-" + std::to_string(static_cast<long long>(child)), ignored);
-  if (timed_out) {
-    throw sweep_file_error(sweep_error_kind::corrupt,
-                           path + ": reading it did not finish in " + std::to_string(static_cast<long>(limit_s)) +
-                               " s (the HDF5 library hangs on some corrupt files); refusing it");
-  }
-  if (WIFSIGNALED(status)) {
-    throw sweep_file_error(sweep_error_kind::corrupt, path + ": the HDF5 library crashed reading it, " +
-                                                          signal_name(WTERMSIG(status)) +
-                                                          ": the file is corrupt; refusing it");
-  }
-  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  if (code == 1 && !text.empty()) {
-    const auto newline = text.find('\n');
-    sweep_error_kind kind = sweep_error_kind::corrupt;
-    if (newline != std::string::npos) {
-      try {
-        kind = to_sweep_error_kind(text.substr(0, newline));
-      } catch (const std::invalid_argument&) {
-      }
-    }
-    throw sweep_file_error(kind, newline == std::string::npos ? text : text.substr(newline + 1));
-  }
-  // Exit 1 with no report: a sanitizer's report in a sanitized build (it exits 1).
-  if (code != 0)
-    throw sweep_file_error(sweep_error_kind::corrupt, path + ": could not be read (the reading process failed, exit " +
-                                                          std::to_string(code) + "): the file is corrupt; refusing it");
+  refuse_unless_read(path, limit_s, reported, status);
   // The copy was written by this roeopt from what the child read: safe to read here.
   try {
     return read_table_in_process(copy.path);
