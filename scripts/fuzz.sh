@@ -69,13 +69,15 @@ for h in "${harnesses[@]}"; do
       # A memory error inside HDF5 itself (any AddressSanitizer report whose innermost
       # frame, below the sanitizer's interceptors, is in libhdf5: a SIGBUS in
       # H5T__bit_copy, an overlapping memcpy in H5HG_read, a 1 TB malloc in H5C_protect
-      # from a corrupt local heap's size, on corrupt tables), the same: reported, kept in
-      # tests/fuzz/hdf5-bugs, not failed. The allocator's interceptors (malloc, calloc,
-      # realloc, operator new) are linked into the harness, so they are named, not pathed.
+      # from a corrupt local heap's size, a strdup past a corrupt attribute's name in
+      # H5Aexists_by_name, on corrupt tables), the same: reported, kept in
+      # tests/fuzz/hdf5-bugs, not failed. The sanitizer's interceptors (malloc, strdup,
+      # memcpy, ...) are linked into the harness, so they show as the harness binary plus
+      # an offset, with no source line: every frame of roeopt's own code has one.
       elif grep -q -E 'ERROR: AddressSanitizer: ' "$log" &&
            sed -n '/ERROR: AddressSanitizer: /,/^$/p' "$log" | grep -E '^ +#[0-9]+ ' |
              grep -v -E '__interceptor_|__asan|libclang_rt|fuzzer::|__sanitizer|libc.so|libpthread|linux-vdso' |
-             grep -v -E ' in (malloc|calloc|realloc|free|posix_memalign|aligned_alloc|operator new|operator delete)' |
+             grep -v -E '\(/[^ ]*/fuzz_[a-z_]+\+0x[0-9a-f]+\)' |
              head -1 | grep -q libhdf5; then
         run_result=hdf5-bug
       # An allocation over -malloc_limit_mb made by HDF5 while it reads a file's metadata
@@ -88,7 +90,7 @@ for h in "${harnesses[@]}"; do
       elif grep -q -E 'ERROR: libFuzzer: out-of-memory \(malloc\(' "$log" &&
            frames=$(sed -n '/ERROR: libFuzzer: out-of-memory (malloc(/,/^SUMMARY/p' "$log" | grep -E '^ +#[0-9]+ ' |
              grep -v -E '__interceptor_|__asan|__sanitizer|fuzzer::|libclang_rt|libc.so|linux-vdso' |
-             grep -v -E ' in (malloc|calloc|realloc|posix_memalign|aligned_alloc|operator new)') &&
+             grep -v -E '\(/[^ ]*/fuzz_[a-z_]+\+0x[0-9a-f]+\)') &&
            printf '%s\n' "$frames" | head -1 | grep -q libhdf5 &&
            ! printf '%s\n' "$frames" | grep -q -E ' in (H5Dread|H5Aread) '; then
         run_result=hdf5-bug
