@@ -7,8 +7,12 @@
 #include <fstream>
 #include <iomanip>
 #include <sstream>
+#include <stdexcept>
+#include <type_traits>
+#include <variant>
 
 #include "io/json_writer.hpp"
+#include "io/result_fields.hpp"
 #include "roeopt_version.hpp"
 
 namespace roeopt {
@@ -38,24 +42,13 @@ std::string truth_json(const truth_report& t) {
 
 std::string to_json(const case_config& config, const solve_result& result) {
   json_object checks;
-  const verification_report& c = result.checks;
-  checks.number("terminal_error_m", c.terminal_error_m)
-      .number("mass_costate_error", c.mass_costate_error)
-      .number("min_switching_on_burn", c.min_switching_on_burn)
-      .number("max_switching_on_coast", c.max_switching_on_coast)
-      .number("switching_scale", c.switching_scale)
-      .number("max_primer_angle_rad", c.max_primer_angle_rad)
-      .number("max_switch_residual_s", c.max_switch_residual_s)
-      .number("switch_residual_limit_s", c.switch_residual_limit_s)
-      .boolean("terminal_ok", c.terminal_ok)
-      .boolean("mass_costate_ok", c.mass_costate_ok)
-      .boolean("switching_ok", c.switching_ok)
-      .boolean("primer_ok", c.primer_ok)
-      .boolean("gap_ok", c.gap_ok)
-      .boolean("all_ok", c.all_ok());
-
-  vec6 lambda0 = result.lambda0;
-  if (config.problem.planar()) lambda0.tail<2>().setZero();  // issue 2: zeros out of plane
+  for (const check_field& field : check_fields()) {
+    const auto value = field.value(result.checks);
+    if (const bool* flag = std::get_if<bool>(&value))
+      checks.boolean(field.name, *flag);
+    else
+      checks.number(field.name, std::get<double>(value));
+  }
   const phase_iterations& ph = result.phases;
   json_object phases;
   phases.integer("warm", ph.warm)
@@ -68,42 +61,37 @@ std::string to_json(const case_config& config, const solve_result& result) {
       .integer("impulsive_seed", ph.impulsive_seed)
       .integer("singular_arc", ph.singular_arc);
   json_object out;
-  out.string("status", to_string(result.status))
-      .string("message", result.message)
-      .number("delta_v_mps", result.delta_v_mps)
-      .number("propellant_kg", result.propellant_kg)
-      .number("final_mass_kg", result.final_mass_kg)
-      .number("burn_time_s", result.burn_time_s)
-      .integer("burn_arcs", result.burn_arcs)
-      .raw("switch_times_s", json_array(result.switch_times_s.data(), result.switch_times_s.size()))
-      .number("terminal_error_m", result.terminal_error_m)
-      .raw("lambda0", json_array(lambda0.data(), 6))
-      .number("lambda_m0", result.lambda_m0)
-      .number("min_thrust_N", result.min_thrust_N)
-      .raw("min_thrust_bracket_N", json_array(result.min_thrust_bracket_N.data(), 2))
-      .number("dual_bound_mps", result.dual_bound_mps)
-      .number("dual_bound_error_mps", result.dual_bound_error_mps)
-      .number("optimality_gap", result.optimality_gap)
-      .integer("iterations", result.iterations)
-      .number("solve_time_s", result.solve_time_s)
-      .number("thrust_N", config.problem.thrust_N)
-      .number("mass_kg", config.problem.mass_kg)
-      .number("duration_s", config.problem.duration_s)
-      .integer("dimension", config.problem.dimension)
-      .boolean("thrust_on_at_start", result.thrust_on_at_start)
-      .boolean("singular_arc", result.singular_arc)
-      .raw("terminal_error_vector_m", json_array(result.terminal_error_vector_m.data(), 6))
-      .boolean("warm_started", result.warm_started)
-      .string("path", to_string(result.path))
-      .raw("phase_iterations", phases.str())
-      .string("termination", to_string(result.termination))
-      .raw("reach_direction", json_array(result.reach_minimiser.data(), 6))
-      .raw("checks", checks.str())
-      .string("model", to_string(config.problem.model))
-      .raw("warnings", json_strings(result.warnings))
-      .raw("truth", result.truth ? truth_json(*result.truth) : std::string("null"))
-      .string("config_file", config.source_name)
-      .string("roeopt_version", std::string(version_string) + " (" + git_commit + ")");
+  for (const result_field& field : result_fields()) {
+    const std::string name = field.name;
+    if (!field.value) {  // a group of its own
+      if (name == "phase_iterations")
+        out.raw(name, phases.str());
+      else if (name == "checks")
+        out.raw(name, checks.str());
+      else if (name == "truth")
+        out.raw(name, result.truth ? truth_json(*result.truth) : std::string("null"));
+      else
+        throw std::logic_error("to_json: no rendering of the group '" + name + "'");
+      continue;
+    }
+    std::visit(
+        [&](const auto& value) {
+          using T = std::decay_t<decltype(value)>;
+          if constexpr (std::is_same_v<T, double>)
+            out.number(name, value);
+          else if constexpr (std::is_same_v<T, int>)
+            out.integer(name, value);
+          else if constexpr (std::is_same_v<T, bool>)
+            out.boolean(name, value);
+          else if constexpr (std::is_same_v<T, std::string>)
+            out.string(name, value);
+          else if constexpr (std::is_same_v<T, std::vector<double>>)
+            out.raw(name, json_array(value.data(), value.size()));
+          else
+            out.raw(name, json_strings(value));
+        },
+        field.value(config, result));
+  }
   return out.str();
 }
 

@@ -1,8 +1,11 @@
 #include "io/solution_file.hpp"
 
 #include <ctime>
+#include <type_traits>
+#include <variant>
 
 #include "io/hdf5_file.hpp"
+#include "io/result_fields.hpp"
 #include "io/text_util.hpp"
 #include "roeopt_version.hpp"
 
@@ -90,20 +93,40 @@ void write_truth(hdf5_writer& out, const truth_report& t) {
 }
 
 void write_checks(hdf5_writer& out, const verification_report& c) {
-  write_scalar(out, "/summary/checks/terminal_error_m", c.terminal_error_m, "m");
-  write_scalar(out, "/summary/checks/mass_costate_error", c.mass_costate_error, "1");
-  write_scalar(out, "/summary/checks/min_switching_on_burn", c.min_switching_on_burn, "1");
-  write_scalar(out, "/summary/checks/max_switching_on_coast", c.max_switching_on_coast, "1");
-  write_scalar(out, "/summary/checks/switching_scale", c.switching_scale, "s/m");
-  write_scalar(out, "/summary/checks/max_primer_angle_rad", c.max_primer_angle_rad, "rad");
-  write_scalar(out, "/summary/checks/max_switch_residual_s", c.max_switch_residual_s, "s");
-  write_scalar(out, "/summary/checks/switch_residual_limit_s", c.switch_residual_limit_s, "s");
-  write_flag(out, "/summary/checks/terminal_ok", c.terminal_ok);
-  write_flag(out, "/summary/checks/mass_costate_ok", c.mass_costate_ok);
-  write_flag(out, "/summary/checks/switching_ok", c.switching_ok);
-  write_flag(out, "/summary/checks/primer_ok", c.primer_ok);
-  write_flag(out, "/summary/checks/gap_ok", c.gap_ok);
-  write_flag(out, "/summary/checks/all_ok", c.all_ok());
+  for (const check_field& field : check_fields()) {
+    const std::string path = std::string("/summary/checks/") + field.name;
+    const auto value = field.value(c);
+    if (const bool* flag = std::get_if<bool>(&value))
+      write_flag(out, path, *flag);
+    else
+      write_scalar(out, path, std::get<double>(value), field.units);
+  }
+}
+
+// The result's fields that /summary holds (result_fields(): the JSON report's, by name).
+void write_summary(hdf5_writer& out, const case_config& config, const solve_result& result) {
+  for (const result_field& field : result_fields()) {
+    if (!field.in_summary) continue;
+    const std::string path = std::string("/summary/") + field.name;
+    std::visit(
+        [&](const auto& value) {
+          using T = std::decay_t<decltype(value)>;
+          if constexpr (std::is_same_v<T, double>)
+            write_scalar(out, path, value, field.units);
+          else if constexpr (std::is_same_v<T, int>)
+            out.write_int32(path, {value}, field.units);
+          else if constexpr (std::is_same_v<T, bool>)
+            write_flag(out, path, value);
+          else if constexpr (std::is_same_v<T, std::string>)
+            out.write_string(path, value);
+          else if constexpr (std::is_same_v<T, std::vector<double>>)
+            out.write_doubles(path, value, field.units);
+          else if (!value.empty())  // (no empty dataset for no warnings)
+            out.write_strings(path, value);
+        },
+        field.value(config, result));
+  }
+  write_checks(out, result.checks);
 }
 
 }  // namespace
@@ -121,31 +144,7 @@ void write_solution_file(const std::string& path, const case_config& config, con
   if (trajectory) write_trajectory(out, *trajectory);
   out.write_doubles("/switch_times_s", result.switch_times_s, "s");
 
-  out.write_string("/summary/status", to_string(result.status));
-  out.write_string("/summary/message", result.message);
-  write_scalar(out, "/summary/delta_v_mps", result.delta_v_mps, "m/s");
-  write_scalar(out, "/summary/propellant_kg", result.propellant_kg, "kg");
-  write_scalar(out, "/summary/final_mass_kg", result.final_mass_kg, "kg");
-  write_scalar(out, "/summary/burn_time_s", result.burn_time_s, "s");
-  out.write_int32("/summary/burn_arcs", {result.burn_arcs}, "1");
-  write_flag(out, "/summary/thrust_on_at_start", result.thrust_on_at_start);
-  write_flag(out, "/summary/singular_arc", result.singular_arc);
-  write_scalar(out, "/summary/terminal_error_m", result.terminal_error_m, "m");
-  out.write_doubles("/summary/terminal_error_vector_m", to_vector(result.terminal_error_vector_m), "m");
-  // Costates in the normalisation of model.md sec. 4 (lambda_m(tf) = 1, objective m(tf) in kg).
-  out.write_doubles("/summary/lambda0", to_vector(result.lambda0), "kg/m");
-  write_scalar(out, "/summary/lambda_m0", result.lambda_m0, "1");
-  write_scalar(out, "/summary/min_thrust_N", result.min_thrust_N, "N");
-  write_scalar(out, "/summary/dual_bound_mps", result.dual_bound_mps, "m/s");
-  write_scalar(out, "/summary/dual_bound_error_mps", result.dual_bound_error_mps, "m/s");
-  write_scalar(out, "/summary/optimality_gap", result.optimality_gap, "1");
-  out.write_int32("/summary/iterations", {result.iterations}, "1");
-  write_scalar(out, "/summary/solve_time_s", result.solve_time_s, "s");
-  write_flag(out, "/summary/warm_started", result.warm_started);
-  out.write_doubles("/summary/reach_direction", to_vector(result.reach_minimiser), "1");
-  write_checks(out, result.checks);
-  out.write_string("/summary/model", to_string(config.problem.model));
-  if (!result.warnings.empty()) out.write_strings("/summary/warnings", result.warnings);
+  write_summary(out, config, result);
   if (result.truth) write_truth(out, *result.truth);
 
   const transfer_problem& p = config.problem;

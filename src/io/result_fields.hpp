@@ -1,0 +1,37 @@
+#pragma once
+// The fields of a solve result, one list for the JSON report (io/json_report.cpp) and the
+// solution file's /summary (io/solution_file.cpp): a JSON key and its /summary dataset
+// share the name, and each field's units and value are stated once (issue 13).
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "io/case_config.hpp"
+#include "solve/solver.hpp"
+
+namespace roeopt {
+
+// A number (NaN: JSON null), an integer, a flag, a text, a list of numbers or of texts.
+using result_value = std::variant<double, int, bool, std::string, std::vector<double>, std::vector<std::string>>;
+
+struct result_field {
+  const char* name;
+  const char* units;  // of numbers and lists of numbers ("1": dimensionless)
+  bool in_summary;    // also a /summary dataset (the JSON has every field)
+  // nullptr for a group the JSON renders as an object of its own (phase_iterations,
+  // checks, truth: json_report.cpp).
+  result_value (*value)(const case_config& config, const solve_result& result);
+};
+
+// The result's fields in the JSON object's order.
+const std::vector<result_field>& result_fields();
+
+// The verification's fields: the JSON's `checks` object and /summary/checks.
+struct check_field {
+  const char* name;
+  const char* units;  // of numbers; flags are 0/1
+  std::variant<double, bool> (*value)(const verification_report& checks);
+};
+const std::vector<check_field>& check_fields();
+
+}  // namespace roeopt
