@@ -21,34 +21,37 @@ namespace {
 
 std::string yes_no(bool ok) { return ok ? "ok" : "FAILED"; }
 
-// The issue 9 `truth` object: the real miss of the reported plan against the original target.
-std::string truth_json(const truth_report& t) {
+// One field of result_fields() (or a part's) into `out`.
+void add_field(json_object& out, const std::string& name, const result_value& field) {
+  std::visit(
+      [&](const auto& value) {
+        using T = std::decay_t<decltype(value)>;
+        if constexpr (std::is_same_v<T, double>)
+          out.number(name, value);
+        else if constexpr (std::is_same_v<T, int>)
+          out.integer(name, value);
+        else if constexpr (std::is_same_v<T, bool>)
+          out.boolean(name, value);
+        else if constexpr (std::is_same_v<T, std::string>)
+          out.string(name, value);
+        else if constexpr (std::is_same_v<T, std::vector<double>>)
+          out.raw(name, json_array(value.data(), value.size()));
+        else
+          out.raw(name, json_strings(value));
+      },
+      field);
+}
+
+template <class Part>
+std::string part_json(const std::vector<part_field<Part>>& fields, const Part& part) {
   json_object out;
-  out.string("model", to_string(t.model))
-      .boolean("ok", t.ok)
-      .string("message", t.message)
-      .number("terminal_error_m", t.terminal_error_m)
-      .raw("terminal_error_vector_m", json_array(t.terminal_error_vector_m.data(), 6))
-      .number("final_mass_kg", t.final_mass_kg)
-      .number("delta_v_mps", t.delta_v_mps)
-      .integer("refine_iterations", t.refine_iterations)
-      .number("delta_v_change_mps", t.delta_v_change_mps)
-      .raw("target_shift_m", json_array(t.target_shift_m.data(), 6))
-      .number("elapsed_s", t.elapsed_s);
+  for (const auto& field : fields) add_field(out, field.name, field.value(part));
   return out.str();
 }
 
 }  // namespace
 
 std::string to_json(const case_config& config, const solve_result& result) {
-  json_object checks;
-  for (const check_field& field : check_fields()) {
-    const auto value = field.value(result.checks);
-    if (const bool* flag = std::get_if<bool>(&value))
-      checks.boolean(field.name, *flag);
-    else
-      checks.number(field.name, std::get<double>(value));
-  }
   const phase_iterations& ph = result.phases;
   json_object phases;
   phases.integer("warm", ph.warm)
@@ -67,30 +70,14 @@ std::string to_json(const case_config& config, const solve_result& result) {
       if (name == "phase_iterations")
         out.raw(name, phases.str());
       else if (name == "checks")
-        out.raw(name, checks.str());
+        out.raw(name, part_json(check_fields(), result.checks));
       else if (name == "truth")
-        out.raw(name, result.truth ? truth_json(*result.truth) : std::string("null"));
+        out.raw(name, result.truth ? part_json(truth_fields(), *result.truth) : std::string("null"));
       else
         throw std::logic_error("to_json: no rendering of the group '" + name + "'");
       continue;
     }
-    std::visit(
-        [&](const auto& value) {
-          using T = std::decay_t<decltype(value)>;
-          if constexpr (std::is_same_v<T, double>)
-            out.number(name, value);
-          else if constexpr (std::is_same_v<T, int>)
-            out.integer(name, value);
-          else if constexpr (std::is_same_v<T, bool>)
-            out.boolean(name, value);
-          else if constexpr (std::is_same_v<T, std::string>)
-            out.string(name, value);
-          else if constexpr (std::is_same_v<T, std::vector<double>>)
-            out.raw(name, json_array(value.data(), value.size()));
-          else
-            out.raw(name, json_strings(value));
-        },
-        field.value(config, result));
+    add_field(out, name, field.value(config, result));
   }
   return out.str();
 }

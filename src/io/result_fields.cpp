@@ -69,24 +69,42 @@ const std::vector<result_field>& result_fields() {
   return fields;
 }
 
-const std::vector<check_field>& check_fields() {
+const std::vector<part_field<verification_report>>& check_fields() {
   using vr = const verification_report&;
-  using value = std::variant<double, bool>;
-  static const std::vector<check_field> fields = {
-      {"terminal_error_m", "m", [](vr c) -> value { return c.terminal_error_m; }},
-      {"mass_costate_error", "1", [](vr c) -> value { return c.mass_costate_error; }},
-      {"min_switching_on_burn", "1", [](vr c) -> value { return c.min_switching_on_burn; }},
-      {"max_switching_on_coast", "1", [](vr c) -> value { return c.max_switching_on_coast; }},
-      {"switching_scale", "s/m", [](vr c) -> value { return c.switching_scale; }},
-      {"max_primer_angle_rad", "rad", [](vr c) -> value { return c.max_primer_angle_rad; }},
-      {"max_switch_residual_s", "s", [](vr c) -> value { return c.max_switch_residual_s; }},
-      {"switch_residual_limit_s", "s", [](vr c) -> value { return c.switch_residual_limit_s; }},
-      {"terminal_ok", "1", [](vr c) -> value { return c.terminal_ok; }},
-      {"mass_costate_ok", "1", [](vr c) -> value { return c.mass_costate_ok; }},
-      {"switching_ok", "1", [](vr c) -> value { return c.switching_ok; }},
-      {"primer_ok", "1", [](vr c) -> value { return c.primer_ok; }},
-      {"gap_ok", "1", [](vr c) -> value { return c.gap_ok; }},
-      {"all_ok", "1", [](vr c) -> value { return c.all_ok(); }},
+  static const std::vector<part_field<verification_report>> fields = {
+      {"terminal_error_m", "m", true, [](vr c) -> result_value { return c.terminal_error_m; }},
+      {"mass_costate_error", "1", true, [](vr c) -> result_value { return c.mass_costate_error; }},
+      {"min_switching_on_burn", "1", true, [](vr c) -> result_value { return c.min_switching_on_burn; }},
+      {"max_switching_on_coast", "1", true, [](vr c) -> result_value { return c.max_switching_on_coast; }},
+      {"switching_scale", "s/m", true, [](vr c) -> result_value { return c.switching_scale; }},
+      {"max_primer_angle_rad", "rad", true, [](vr c) -> result_value { return c.max_primer_angle_rad; }},
+      {"max_switch_residual_s", "s", true, [](vr c) -> result_value { return c.max_switch_residual_s; }},
+      {"switch_residual_limit_s", "s", true, [](vr c) -> result_value { return c.switch_residual_limit_s; }},
+      {"terminal_ok", "1", true, [](vr c) -> result_value { return c.terminal_ok; }},
+      {"mass_costate_ok", "1", true, [](vr c) -> result_value { return c.mass_costate_ok; }},
+      {"switching_ok", "1", true, [](vr c) -> result_value { return c.switching_ok; }},
+      {"primer_ok", "1", true, [](vr c) -> result_value { return c.primer_ok; }},
+      {"gap_ok", "1", true, [](vr c) -> result_value { return c.gap_ok; }},
+      {"all_ok", "1", true, [](vr c) -> result_value { return c.all_ok(); }},
+  };
+  return fields;
+}
+
+// The issue 9 truth check: the real miss of the reported plan against the original target.
+const std::vector<part_field<truth_report>>& truth_fields() {
+  using tr = const truth_report&;
+  static const std::vector<part_field<truth_report>> fields = {
+      {"model", "", true, [](tr t) -> result_value { return std::string(to_string(t.model)); }},
+      {"ok", "", true, [](tr t) -> result_value { return t.ok; }},
+      {"message", "", true, [](tr t) -> result_value { return t.message; }},
+      {"terminal_error_m", "m", true, [](tr t) -> result_value { return t.terminal_error_m; }},
+      {"terminal_error_vector_m", "m", true, [](tr t) -> result_value { return to_vector(t.terminal_error_vector_m); }},
+      {"final_mass_kg", "kg", true, [](tr t) -> result_value { return t.final_mass_kg; }},
+      {"delta_v_mps", "m/s", true, [](tr t) -> result_value { return t.delta_v_mps; }},
+      {"refine_iterations", "1", true, [](tr t) -> result_value { return t.refine_iterations; }},
+      {"delta_v_change_mps", "m/s", true, [](tr t) -> result_value { return t.delta_v_change_mps; }},
+      {"target_shift_m", "m", true, [](tr t) -> result_value { return to_vector(t.target_shift_m); }},
+      {"elapsed_s", "s", false, [](tr t) -> result_value { return t.elapsed_s; }},
   };
   return fields;
 }

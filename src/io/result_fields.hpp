@@ -8,6 +8,7 @@
 
 #include "io/case_config.hpp"
 #include "solve/solver.hpp"
+#include "solve/truth_check.hpp"
 
 namespace roeopt {
 
@@ -26,12 +27,16 @@ struct result_field {
 // The result's fields in the JSON object's order.
 const std::vector<result_field>& result_fields();
 
-// The verification's fields: the JSON's `checks` object and /summary/checks.
-struct check_field {
+// The fields of a part of the result, `Part`, in the JSON object's order: the verification
+// (the JSON's `checks` and /summary/checks) and the truth check (its `truth` and /truth).
+template <class Part>
+struct part_field {
   const char* name;
-  const char* units;  // of numbers; flags are 0/1
-  std::variant<double, bool> (*value)(const verification_report& checks);
+  const char* units;  // of numbers and lists of numbers ("1": dimensionless)
+  bool in_file;       // also a dataset of the solution file's group
+  result_value (*value)(const Part& part);
 };
-const std::vector<check_field>& check_fields();
+const std::vector<part_field<verification_report>>& check_fields();
+const std::vector<part_field<truth_report>>& truth_fields();
 
 }  // namespace roeopt

@@ -23,6 +23,36 @@ void write_flag(hdf5_writer& out, const std::string& path, bool value) {
   out.write_int8(path, {static_cast<std::int8_t>(value ? 1 : 0)}, "1");
 }
 
+// One field of result_fields() (or a part's) as the dataset `path`: numbers and lists with
+// their units, integers as int32, flags as int8 0/1, texts as strings; no dataset for an
+// empty list of texts (no warnings).
+void write_field(hdf5_writer& out, const std::string& path, const char* units, const result_value& field) {
+  std::visit(
+      [&](const auto& value) {
+        using T = std::decay_t<decltype(value)>;
+        if constexpr (std::is_same_v<T, double>)
+          write_scalar(out, path, value, units);
+        else if constexpr (std::is_same_v<T, int>)
+          out.write_int32(path, {value}, units);
+        else if constexpr (std::is_same_v<T, bool>)
+          write_flag(out, path, value);
+        else if constexpr (std::is_same_v<T, std::string>)
+          out.write_string(path, value);
+        else if constexpr (std::is_same_v<T, std::vector<double>>)
+          out.write_doubles(path, value, units);
+        else if (!value.empty())
+          out.write_strings(path, value);
+      },
+      field);
+}
+
+template <class Part>
+void write_part(hdf5_writer& out, const std::string& group, const std::vector<part_field<Part>>& fields,
+                const Part& part) {
+  for (const auto& field : fields)
+    if (field.in_file) write_field(out, group + "/" + field.name, field.units, field.value(part));
+}
+
 void write_trajectory(hdf5_writer& out, const trajectory_samples& tr) {
   const std::size_t n = tr.t_s.size();
   out.write_doubles("/trajectory/t_s", tr.t_s, "s");
@@ -54,16 +84,7 @@ void write_trajectory(hdf5_writer& out, const trajectory_samples& tr) {
 
 // The issue 9 /truth/ group: the flown manoeuvre's sampled states and its summary.
 void write_truth(hdf5_writer& out, const truth_report& t) {
-  out.write_string("/truth/model", to_string(t.model));
-  write_flag(out, "/truth/ok", t.ok);
-  out.write_string("/truth/message", t.message);
-  write_scalar(out, "/truth/terminal_error_m", t.terminal_error_m, "m");
-  out.write_doubles("/truth/terminal_error_vector_m", to_vector(t.terminal_error_vector_m), "m");
-  write_scalar(out, "/truth/final_mass_kg", t.final_mass_kg, "kg");
-  write_scalar(out, "/truth/delta_v_mps", t.delta_v_mps, "m/s");
-  out.write_int32("/truth/refine_iterations", {t.refine_iterations}, "1");
-  write_scalar(out, "/truth/delta_v_change_mps", t.delta_v_change_mps, "m/s");
-  out.write_doubles("/truth/target_shift_m", to_vector(t.target_shift_m), "m");
+  write_part(out, "/truth", truth_fields(), t);
   if (t.samples.empty()) return;
   const std::size_t n = t.samples.size();
   std::vector<double> time, mass, chief_r, chief_v, deputy_r, deputy_v, rtn, roe;
@@ -92,41 +113,13 @@ void write_truth(hdf5_writer& out, const truth_report& t) {
                     std::string("a_c [da, dlambda, dex, dey, dix, diy] of mean elements (osculating in two-body)"));
 }
 
-void write_checks(hdf5_writer& out, const verification_report& c) {
-  for (const check_field& field : check_fields()) {
-    const std::string path = std::string("/summary/checks/") + field.name;
-    const auto value = field.value(c);
-    if (const bool* flag = std::get_if<bool>(&value))
-      write_flag(out, path, *flag);
-    else
-      write_scalar(out, path, std::get<double>(value), field.units);
-  }
-}
-
 // The result's fields that /summary holds (result_fields(): the JSON report's, by name).
 void write_summary(hdf5_writer& out, const case_config& config, const solve_result& result) {
   for (const result_field& field : result_fields()) {
     if (!field.in_summary) continue;
-    const std::string path = std::string("/summary/") + field.name;
-    std::visit(
-        [&](const auto& value) {
-          using T = std::decay_t<decltype(value)>;
-          if constexpr (std::is_same_v<T, double>)
-            write_scalar(out, path, value, field.units);
-          else if constexpr (std::is_same_v<T, int>)
-            out.write_int32(path, {value}, field.units);
-          else if constexpr (std::is_same_v<T, bool>)
-            write_flag(out, path, value);
-          else if constexpr (std::is_same_v<T, std::string>)
-            out.write_string(path, value);
-          else if constexpr (std::is_same_v<T, std::vector<double>>)
-            out.write_doubles(path, value, field.units);
-          else if (!value.empty())  // (no empty dataset for no warnings)
-            out.write_strings(path, value);
-        },
-        field.value(config, result));
+    write_field(out, std::string("/summary/") + field.name, field.units, field.value(config, result));
   }
-  write_checks(out, result.checks);
+  write_part(out, "/summary/checks", check_fields(), result.checks);
 }
 
 }  // namespace
