@@ -1,5 +1,7 @@
 #include "io/result_fields.hpp"
 
+#include <stdexcept>
+
 #include "core/enum_names.hpp"
 #include "roeopt_version.hpp"
 
@@ -67,6 +69,12 @@ const std::vector<result_field>& result_fields() {
        [](cc, sr) -> result_value { return std::string(version_string) + " (" + git_commit + ")"; }},
   };
   return fields;
+}
+
+const char* result_units(const std::string& name) {
+  for (const result_field& field : result_fields())
+    if (name == field.name) return field.units;
+  throw std::logic_error("result_units: no result field '" + name + "'");
 }
 
 const std::vector<part_field<verification_report>>& check_fields() {

@@ -26,6 +26,9 @@ struct result_field {
 
 // The result's fields in the JSON object's order.
 const std::vector<result_field>& result_fields();
+// The units of result field `name` (the sweep table's columns of the same quantities use
+// them); throws std::logic_error for a name that is not a field.
+const char* result_units(const std::string& name);
 
 // The fields of a part of the result, `Part`, in the JSON object's order: the verification
 // (the JSON's `checks` and /summary/checks) and the truth check (its `truth` and /truth).

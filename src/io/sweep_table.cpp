@@ -1,4 +1,5 @@
 #include "io/sweep_table.hpp"
+#include "io/result_fields.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -130,6 +131,17 @@ points_column row_vector_column(std::string name, std::string units, std::size_t
   return column;
 }
 
+// The same for a quantity the solve result also reports: its units are the result
+// field's of the same name (io/result_fields.hpp).
+template <class T, class ValueOf>
+points_column result_column(const char* name, ValueOf value_of) {
+  return one_value_column<T>(name, result_units(name), value_of);
+}
+template <class Fill>
+points_column result_vector_column(const char* name, std::size_t width, Fill fill) {
+  return row_vector_column(name, result_units(name), width, fill);
+}
+
 // The /points columns in creation order: the one list of them (sweep_table.hpp), for
 // both the in-memory and the journal-streaming writer. `switch_width` is the padded
 // width K of switch_times_s.
@@ -146,33 +158,34 @@ std::vector<points_column> points_columns(const table_header& header, std::size_
   add(one_value_column<std::int8_t>("status", "1",
                                     [](const point_row& r) { return static_cast<std::int8_t>(r.status); }));
   columns.back().attributes.emplace_back("codes", std::string("0=converged,1=infeasible,2=failed"));
-  add(one_value_column<double>("delta_v_mps", "m/s", [](const point_row& r) { return r.delta_v_mps; }));
-  add(one_value_column<double>("propellant_kg", "kg", [](const point_row& r) { return r.propellant_kg; }));
-  add(one_value_column<double>("final_mass_kg", "kg", [](const point_row& r) { return r.final_mass_kg; }));
-  add(one_value_column<double>("burn_time_s", "s", [](const point_row& r) { return r.burn_time_s; }));
-  add(one_value_column<std::int32_t>("burn_arcs", "1", [](const point_row& r) { return r.burn_arcs; }));
+  add(result_column<double>("delta_v_mps", [](const point_row& r) { return r.delta_v_mps; }));
+  add(result_column<double>("propellant_kg", [](const point_row& r) { return r.propellant_kg; }));
+  add(result_column<double>("final_mass_kg", [](const point_row& r) { return r.final_mass_kg; }));
+  add(result_column<double>("burn_time_s", [](const point_row& r) { return r.burn_time_s; }));
+  add(result_column<std::int32_t>("burn_arcs", [](const point_row& r) { return r.burn_arcs; }));
   columns.back().attributes.emplace_back("missing_value", std::int64_t{-1});
   add(one_value_column<std::int8_t>("thrust_on_at_start", "1",
                                     [](const point_row& r) { return r.thrust_on_at_start; }));
   columns.back().attributes.emplace_back("missing_value", std::int64_t{-1});
-  add(one_value_column<double>("terminal_error_m", "m", [](const point_row& r) { return r.terminal_error_m; }));
-  add(one_value_column<double>("min_thrust_N", "N", [](const point_row& r) { return r.min_thrust_N; }));
-  add(one_value_column<double>("optimality_gap", "1", [](const point_row& r) { return r.optimality_gap; }));
-  add(one_value_column<std::int32_t>("iterations", "1", [](const point_row& r) { return r.iterations; }));
+  add(result_column<double>("terminal_error_m", [](const point_row& r) { return r.terminal_error_m; }));
+  add(one_value_column<double>("min_thrust_N", result_units("min_thrust_N"),
+                               [](const point_row& r) { return r.min_thrust_N; }));
+  add(result_column<double>("optimality_gap", [](const point_row& r) { return r.optimality_gap; }));
+  add(result_column<std::int32_t>("iterations", [](const point_row& r) { return r.iterations; }));
   add(one_value_column<std::int64_t>("warm_start_from", "1", [](const point_row& r) { return r.warm_start_from; }));
   columns.back().attributes.emplace_back("cold_start", std::int64_t{-1});
   add(one_value_column<std::int8_t>("warm_start_kind", "1", [](const point_row& r) { return r.warm_start_kind; }));
   columns.back().attributes.emplace_back("codes", std::string("0=cold,1=extrapolated,2=parent,3=structure"));
   add(one_value_column<std::int8_t>("solve_path", "1", [](const point_row& r) { return r.solve_path; }));
   columns.back().attributes.emplace_back("codes", solve_path_codes());
-  add(one_value_column<double>("solve_time_s", "s", [](const point_row& r) { return r.solve_time_s; }));
-  add(row_vector_column("lambda0", "kg/m", 6,
-                        [](const point_row& r, double* out) { std::copy(r.lambda0.begin(), r.lambda0.end(), out); }));
-  add(one_value_column<double>("lambda_m0", "1", [](const point_row& r) { return r.lambda_m0; }));
-  add(row_vector_column("reach_direction", "1", 6, [](const point_row& r, double* out) {
+  add(result_column<double>("solve_time_s", [](const point_row& r) { return r.solve_time_s; }));
+  add(result_vector_column(
+      "lambda0", 6, [](const point_row& r, double* out) { std::copy(r.lambda0.begin(), r.lambda0.end(), out); }));
+  add(result_column<double>("lambda_m0", [](const point_row& r) { return r.lambda_m0; }));
+  add(result_vector_column("reach_direction", 6, [](const point_row& r, double* out) {
     std::copy(r.reach_minimiser.begin(), r.reach_minimiser.end(), out);
   }));
-  add(row_vector_column("switch_times_s", "s", switch_width, [switch_width](const point_row& r, double* out) {
+  add(result_vector_column("switch_times_s", switch_width, [switch_width](const point_row& r, double* out) {
     std::fill(out, out + switch_width, NAN);
     std::copy(r.switch_times_s.begin(), r.switch_times_s.end(), out);
   }));
