@@ -157,7 +157,7 @@ std::vector<points_column> points_columns(const table_header& header, std::size_
                                  }));
   add(one_value_column<std::int8_t>("status", "1",
                                     [](const point_row& r) { return static_cast<std::int8_t>(r.status); }));
-  columns.back().attributes.emplace_back("codes", std::string("0=converged,1=infeasible,2=failed"));
+  columns.back().attributes.emplace_back("codes", row_codes::point_status_codes());
   add(result_column<double>("delta_v_mps", [](const point_row& r) { return r.delta_v_mps; }));
   add(result_column<double>("propellant_kg", [](const point_row& r) { return r.propellant_kg; }));
   add(result_column<double>("final_mass_kg", [](const point_row& r) { return r.final_mass_kg; }));
@@ -175,7 +175,7 @@ std::vector<points_column> points_columns(const table_header& header, std::size_
   add(one_value_column<std::int64_t>("warm_start_from", "1", [](const point_row& r) { return r.warm_start_from; }));
   columns.back().attributes.emplace_back("cold_start", std::int64_t{-1});
   add(one_value_column<std::int8_t>("warm_start_kind", "1", [](const point_row& r) { return r.warm_start_kind; }));
-  columns.back().attributes.emplace_back("codes", std::string("0=cold,1=extrapolated,2=parent,3=structure"));
+  columns.back().attributes.emplace_back("codes", row_codes::warm_start_kind_codes());
   add(one_value_column<std::int8_t>("solve_path", "1", [](const point_row& r) { return r.solve_path; }));
   columns.back().attributes.emplace_back("codes", solve_path_codes());
   add(result_column<double>("solve_time_s", [](const point_row& r) { return r.solve_time_s; }));
