@@ -51,6 +51,45 @@ void thrust_angles(const vec3& p, double& alpha, double& beta) {
 
 }  // namespace
 
+// At each reported switch (the samples `at_switches`, in order): S = 0 to within 1e-6 s
+// of time (or S's resolution, below), and S crossing in the direction of the arc change
+// (on -> off needs dS/dt < 0). Clears `switch_list_ok` where the propagation's own
+// switch (`own_switches`) is elsewhere; sets v's switch residuals.
+bool check_crossings(const shooting_problem& shooting, const shooting_costates& costates,
+                     const std::vector<propagated_sample>& at_switches, bool thrust_on_at_start,
+                     const std::vector<double>& own_switches, bool& switch_list_ok, verification_report& v) {
+  const planner_model& model = shooting.model();
+  const double c = shooting.problem().exhaust_velocity_mps;
+  bool crossings_ok = true;
+  bool on = thrust_on_at_start;
+  for (const auto& s : at_switches) {
+    const double ts = s.t_s;
+    mat36 map, rate;
+    model.primer_maps(ts, map, rate);
+    const vec3 p = map * costates.lambda0;
+    const vec3 pdot = rate * costates.lambda0;
+    const double sdot = p.dot(pdot) / (p.norm() * s.mass_kg);
+    const double s_value = shooting.switching_function(costates, ts, s.mass_kg, s.lambda_m);
+    const double residual_s = std::abs(s_value / sdot);
+    v.max_switch_residual_s = std::max(v.max_switch_residual_s, residual_s);
+    // S = |p|/m - lambda_m/c is a difference of two terms of ~lambda_m/c, which two
+    // propagations of one solution (with and without the variational equations, so with
+    // different steps) give to ~1e-15 of that, so a switch is located no better than
+    // 1e-14 (lambda_m/c) / |dS/dt|. That exceeds 1e-6 s only where S is nearly flat:
+    // near the free drift at high thrust (|dS/dt| ~ 1e-13 per s, the limit 1e-5 s; the
+    // residual measured there is 1.3e-6 s).
+    const double limit_s = std::max(1e-6, 1e-14 * (s.lambda_m / c) / std::abs(sdot));
+    v.switch_residual_limit_s = std::max(v.switch_residual_limit_s, limit_s);
+    if (!(residual_s <= limit_s)) crossings_ok = false;
+    const std::size_t k = static_cast<std::size_t>(&s - at_switches.data());
+    if (switch_list_ok && k < own_switches.size() && !(std::abs(own_switches[k] - ts) <= limit_s))
+      switch_list_ok = false;
+    if ((on && sdot >= 0) || (!on && sdot <= 0)) crossings_ok = false;
+    on = !on;
+  }
+  return crossings_ok;
+}
+
 // With `prescribed` (a singular transfer) the propagation follows that schedule, and
 // instead of the sign of S on each arc and its crossings, S = 0 throughout is checked:
 // |S| <= 1e-8 of the switching scale (the singular test allows 1e-9 of flatness in the
@@ -112,35 +151,10 @@ void verify(const transfer_problem& problem, const solver_options& options, cons
   // start, and times within the switch tolerance (below; a missed or extra burn fails).
   bool switch_list_ok =
       ev.switch_times_s.size() == r.switch_times_s.size() && ev.thrust_on_at_start == r.thrust_on_at_start;
-  // At each switch: S = 0 to within 1e-6 s of time (or S's resolution, below), and it
-  // crosses in the direction of the arc change (on -> off needs dS/dt < 0).
-  bool crossings_ok = at_switches.size() == r.switch_times_s.size();
-  bool on = r.thrust_on_at_start;
-  for (const auto& s : at_switches) {
-    const double ts = s.t_s;
-    mat36 map, rate;
-    model.primer_maps(ts, map, rate);
-    const vec3 p = map * costates.lambda0;
-    const vec3 pdot = rate * costates.lambda0;
-    const double sdot = p.dot(pdot) / (p.norm() * s.mass_kg);
-    const double s_value = shooting.switching_function(costates, ts, s.mass_kg, s.lambda_m);
-    const double residual_s = std::abs(s_value / sdot);
-    v.max_switch_residual_s = std::max(v.max_switch_residual_s, residual_s);
-    // S = |p|/m - lambda_m/c is a difference of two terms of ~lambda_m/c, which two
-    // propagations of one solution (with and without the variational equations, so with
-    // different steps) give to ~1e-15 of that, so a switch is located no better than
-    // 1e-14 (lambda_m/c) / |dS/dt|. That exceeds 1e-6 s only where S is nearly flat:
-    // near the free drift at high thrust (|dS/dt| ~ 1e-13 per s, the limit 1e-5 s; the
-    // residual measured there is 1.3e-6 s).
-    const double limit_s = std::max(1e-6, 1e-14 * (s.lambda_m / c) / std::abs(sdot));
-    v.switch_residual_limit_s = std::max(v.switch_residual_limit_s, limit_s);
-    if (!(residual_s <= limit_s)) crossings_ok = false;
-    const std::size_t k = static_cast<std::size_t>(&s - at_switches.data());
-    if (switch_list_ok && k < ev.switch_times_s.size() && !(std::abs(ev.switch_times_s[k] - ts) <= limit_s))
-      switch_list_ok = false;
-    if ((on && sdot >= 0) || (!on && sdot <= 0)) crossings_ok = false;
-    on = !on;
-  }
+  // At each switch: S = 0 and the crossing's direction (check_crossings).
+  const bool each_crossing_ok =
+      check_crossings(shooting, costates, at_switches, r.thrust_on_at_start, ev.switch_times_s, switch_list_ok, v);
+  const bool crossings_ok = at_switches.size() == r.switch_times_s.size() && each_crossing_ok;
   if (v.min_switching_on_burn == INFINITY) v.min_switching_on_burn = NAN;
   if (v.max_switching_on_coast == -INFINITY) v.max_switching_on_coast = NAN;
   v.terminal_ok = v.terminal_error_m <= options.accept_terminal_error_m;
