@@ -23,6 +23,38 @@ std::optional<newton_status> newton_status_from_string(const std::string& text) 
   return newton_status_names.parse(text);
 }
 
+namespace {
+
+// The polish of a converged Newton solve (chord steps, below), on its last factorised Jacobian
+// (`last`, or the current one's where none was factorised yet).
+template <class ErrorOf>
+void polish(const newton_function& function, const vecx& row_scale, const ErrorOf& error_of,
+            const newton_settings& settings, std::optional<Eigen::ColPivHouseholderQR<matx>>& last_factorization,
+            vecx& unknowns, newton_evaluation& current, double& error) {
+  // A start already inside the tolerance (a warm start converged at iteration 0) has
+  // no factorisation yet: factorise its Jacobian, so that it is polished as well.
+  if (!last_factorization && current.jacobian.rows() == current.residual.size() && current.jacobian.allFinite()) {
+    Eigen::ColPivHouseholderQR<matx> qr(row_scale.asDiagonal() * current.jacobian);
+    qr.setThreshold(1e-13);
+    if (qr.rank() == current.jacobian.cols()) last_factorization = std::move(qr);
+  }
+  // Polish: chord steps on the last factorised Jacobian (one residual evaluation
+  // each, no new Jacobian) while each at least halves E_max, down to
+  // settings.polish_error. Newton stops anywhere below the tolerance; without this,
+  // solves of one problem from different starts (a sweep's warm start, a cold
+  // single solve) differed by up to 3e-8 in delta-v on sweeps/rephasing-map.yaml.
+  for (int chord = 0; last_factorization && chord < 3 && error > settings.polish_error; ++chord) {
+    const vecx trial = unknowns - last_factorization->solve(current.residual.cwiseProduct(row_scale));
+    newton_evaluation next = function(trial, false);
+    if (!next.ok || !(error_of(next.residual) <= 0.5 * error)) break;
+    unknowns = trial;
+    error = error_of(next.residual);
+    current = std::move(next);
+  }
+}
+
+}  // namespace
+
 newton_outcome damped_newton(const newton_function& function, vecx unknowns, const vecx& tolerances,
                              const newton_settings& settings) {
   newton_outcome out;
@@ -41,26 +73,7 @@ newton_outcome damped_newton(const newton_function& function, vecx unknowns, con
   while (true) {
     if (error <= 1.0) {
       out.status = newton_status::converged;
-      // A start already inside the tolerance (a warm start converged at iteration 0) has
-      // no factorisation yet: factorise its Jacobian, so that it is polished as well.
-      if (!last_factorization && current.jacobian.rows() == current.residual.size() && current.jacobian.allFinite()) {
-        Eigen::ColPivHouseholderQR<matx> qr(row_scale.asDiagonal() * current.jacobian);
-        qr.setThreshold(1e-13);
-        if (qr.rank() == current.jacobian.cols()) last_factorization = std::move(qr);
-      }
-      // Polish: chord steps on the last factorised Jacobian (one residual evaluation
-      // each, no new Jacobian) while each at least halves E_max, down to
-      // settings.polish_error. Newton stops anywhere below the tolerance; without this,
-      // solves of one problem from different starts (a sweep's warm start, a cold
-      // single solve) differed by up to 3e-8 in delta-v on sweeps/rephasing-map.yaml.
-      for (int chord = 0; last_factorization && chord < 3 && error > settings.polish_error; ++chord) {
-        const vecx trial = unknowns - last_factorization->solve(current.residual.cwiseProduct(row_scale));
-        newton_evaluation next = function(trial, false);
-        if (!next.ok || !(error_of(next.residual) <= 0.5 * error)) break;
-        unknowns = trial;
-        error = error_of(next.residual);
-        current = std::move(next);
-      }
+      polish(function, row_scale, error_of, settings, last_factorization, unknowns, current, error);
       break;
     }
     if (out.iterations >= settings.max_iterations) {
