@@ -25,39 +25,42 @@ void inject_fault() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"roeopt: fuel-optimal low-thrust rendezvous and formation flying (ROE, indirect method)"};
-  app.require_subcommand(1);
-  app.set_version_flag("--version", std::string("roeopt ") + roeopt::version_string + " (" + roeopt::git_commit + ")");
-  std::map<std::string, roeopt::app::command_runner> runners;
-  runners["solve"] = roeopt::app::register_solve(app);
-  runners["impulsive"] = roeopt::app::register_impulsive(app);
-  runners["sweep"] = roeopt::app::register_sweep(app);
-  runners["merge"] = roeopt::app::register_merge(app);
-  runners["inspect"] = roeopt::app::register_inspect(app);
+  // Every subcommand maps its expected failures to exit codes itself; anything that still
+  // escapes, from a subcommand or from setting up the command line, is a bug: a message
+  // and exit 70, never std::terminate's abort.
+  std::string where = "roeopt";
   try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    // CLI11 returns 0 for --help/--version; every real usage error is exit 2.
-    return code == 0 ? 0 : roeopt::app::exit_usage;
-  }
-  for (auto* sub : app.get_subcommands()) {
-    auto it = runners.find(sub->get_name());
-    if (it == runners.end()) continue;
-    // Every subcommand maps its expected failures to exit codes itself; anything that
-    // still escapes is a bug: a message and exit 70, never std::terminate's abort.
-    const std::string where = "roeopt " + sub->get_name();
+    CLI::App app{"roeopt: fuel-optimal low-thrust rendezvous and formation flying (ROE, indirect method)"};
+    app.require_subcommand(1);
+    app.set_version_flag("--version",
+                         std::string("roeopt ") + roeopt::version_string + " (" + roeopt::git_commit + ")");
+    std::map<std::string, roeopt::app::command_runner> runners;
+    runners["solve"] = roeopt::app::register_solve(app);
+    runners["impulsive"] = roeopt::app::register_impulsive(app);
+    runners["sweep"] = roeopt::app::register_sweep(app);
+    runners["merge"] = roeopt::app::register_merge(app);
+    runners["inspect"] = roeopt::app::register_inspect(app);
     try {
+      app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+      const int code = app.exit(e);
+      // CLI11 returns 0 for --help/--version; every real usage error is exit 2.
+      return code == 0 ? 0 : roeopt::app::exit_usage;
+    }
+    for (auto* sub : app.get_subcommands()) {
+      auto it = runners.find(sub->get_name());
+      if (it == runners.end()) continue;
+      where = "roeopt " + sub->get_name();
       inject_fault();
       return it->second();
-    } catch (const std::exception& e) {
-      std::cerr << where << ": internal error: " << e.what() << "\n";
-    } catch (...) {
-      std::cerr << where << ": internal error: an exception of unknown type\n";
     }
-    std::cerr << "(this is a bug in roeopt " << roeopt::version_string << " (" << roeopt::git_commit
-              << "); any sweep journal is kept and resumable)\n";
-    return roeopt::app::exit_internal;
+    return roeopt::app::exit_usage;
+  } catch (const std::exception& e) {
+    std::cerr << where << ": internal error: " << e.what() << "\n";
+  } catch (...) {
+    std::cerr << where << ": internal error: an exception of unknown type\n";
   }
-  return roeopt::app::exit_usage;
+  std::cerr << "(this is a bug in roeopt " << roeopt::version_string << " (" << roeopt::git_commit
+            << "); any sweep journal is kept and resumable)\n";
+  return roeopt::app::exit_internal;
 }

@@ -283,7 +283,7 @@ void hdf5_writer::create_rows(const std::string& path, element_type type, const 
   // dataset) would keep whole columns of a large table in memory until commit(). It
   // changes nothing in the file.
   handle access = checked(H5Pcreate(H5P_DATASET_ACCESS), H5Pclose, m_impl->temp_path, "cannot create a property list");
-  check(H5Pset_chunk_cache(access.get(), 521, 128 * 1024, 1.0), m_impl->temp_path,
+  check(H5Pset_chunk_cache(access.get(), 521, std::size_t{128} * 1024, 1.0), m_impl->temp_path,
         "cannot set the chunk cache of '" + path + "'");
   handle dataset = m_impl->create_dataset(path, type, dims, units, access.get());
   m_impl->rows_datasets[path] = {std::move(dataset), type, dims};

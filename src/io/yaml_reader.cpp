@@ -63,10 +63,8 @@ class structure_scan {
       const char next = i + 1 < row.size() ? row[i + 1] : ' ';
       const bool next_blank = next == ' ' || next == '\t' || next == '\r';
       if (m_quote != 0) {
-        if (m_quote == '"' && c == '\\')
-          ++i;
-        else if (c == m_quote && m_quote == '\'' && next == '\'')
-          ++i;
+        if ((m_quote == '"' && c == '\\') || (c == m_quote && m_quote == '\'' && next == '\''))
+          ++i;  // skip the escaped character in "..." or the doubled quote in '...'
         else if (c == m_quote)
           m_quote = 0;
         continue;
@@ -83,8 +81,8 @@ class structure_scan {
       } else if ((c == ']' || c == '}') && m_flow > 0) {
         --m_flow;
         node_start = false;
-      } else if (c == ',' && m_flow > 0) {
-        node_start = true;
+      } else if ((c == ',' && m_flow > 0) || (c == ':' && next_blank)) {
+        node_start = true;  // after a flow separator or a mapping colon
       } else if (c == '*' && node_start) {
         throw config_error(m_source, m_line, "",
                            "YAML aliases (*name) are not allowed: an alias can expand without bound (an alias "
@@ -94,8 +92,6 @@ class structure_scan {
           m_block.push_back(i + 2);
           deeper();
         }
-      } else if (c == ':' && next_blank) {
-        node_start = true;
       } else if ((c == '|' || c == '>') && node_start && m_flow == 0) {
         m_in_block_scalar = true;
         m_block_scalar_indent = indent;
@@ -224,7 +220,7 @@ std::map<std::string, yaml_entry> yaml_reader::entries(const YAML::Node& map, co
       fail(full, key,
            unknown_key_rule(name, allowed, path.empty() ? m_document : "'" + path + "'",
                             elsewhere ? elsewhere(name) : ""));
-    out[name] = yaml_entry{key, it->second};
+    out.emplace(name, yaml_entry{key, it->second});  // new: a repeated key failed above
   }
   return out;
 }

@@ -158,7 +158,7 @@ std::optional<std::pair<burn_structure, shooting_evaluation>> reach_target(const
                                                                            const vecx& tolerances, int& iterations) {
   const int nd = shooting.problem().dimension;
   const double tf = shooting.problem().duration_s;
-  split_longest_burns(schedule, tf, static_cast<std::size_t>(nd + 2));
+  split_longest_burns(schedule, tf, static_cast<std::size_t>(nd) + 2);
   // An arc shorter than this is gone (1e-9 of tf: well below any burn that matters, and
   // well above the rounding of the switch times).
   const double collapse_s = 1e-9 * tf;
