@@ -324,19 +324,22 @@ sweep_table read_table_in_process(const std::string& path) {
 
     std::vector<std::pair<std::int64_t, table_axis>> axes;
     for (const auto& name : in.list("/axes")) {
+      const std::string axis_set = "/axes/" + name;
+      std::string where = path;  // "PATH: /axes/NAME", the start of this axis's messages
+      where += ": ";
+      where += axis_set;
       table_axis axis;
       axis.name = name;
-      axis.values = in.read_doubles("/axes/" + name);
-      const auto dimension = in.number_attribute("/axes/" + name, "dimension");
-      const auto position = in.number_attribute("/axes/" + name, "position");
-      if (!dimension || !position)
-        throw sweep_file_error(path + ": /axes/" + name + " lacks a dimension or position attribute");
-      axis.dimension = static_cast<std::size_t>(integer_in(
-          *dimension, 0, static_cast<std::int64_t>(header.shape.size()) - 1, path + ": /axes/" + name + " dimension"));
+      axis.values = in.read_doubles(axis_set);
+      const auto dimension = in.number_attribute(axis_set, "dimension");
+      const auto position = in.number_attribute(axis_set, "position");
+      if (!dimension || !position) throw sweep_file_error(where + " lacks a dimension or position attribute");
+      axis.dimension = static_cast<std::size_t>(
+          integer_in(*dimension, 0, static_cast<std::int64_t>(header.shape.size()) - 1, where + " dimension"));
       if (axis.values.size() != header.shape[axis.dimension])
-        throw sweep_file_error(path + ": /axes/" + name + " has the wrong length for grid_shape");
-      axis.units = in.string_attribute("/axes/" + name, "units").value_or("1");
-      axes.emplace_back(integer_in(*position, 0, 1 << 20, path + ": /axes/" + name + " position"), std::move(axis));
+        throw sweep_file_error(where + " has the wrong length for grid_shape");
+      axis.units = in.string_attribute(axis_set, "units").value_or("1");
+      axes.emplace_back(integer_in(*position, 0, 1 << 20, where + " position"), std::move(axis));
     }
     std::sort(axes.begin(), axes.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
     for (auto& [position, axis] : axes) header.axes.push_back(std::move(axis));
@@ -358,13 +361,13 @@ sweep_table read_table_in_process(const std::string& path) {
     const auto ids = in.read_integers("/points/point_id");
     const auto column = [&](const std::string& name) {
       expect_shape(name, 0);
-      const auto values = in.read_doubles("/points/" + name);
+      auto values = in.read_doubles("/points/" + name);
       if (values.size() != n) throw sweep_file_error(path + ": /points/" + name + " is not aligned with point_id");
       return values;
     };
     const auto integers = [&](const std::string& name) {
       expect_shape(name, 0);
-      const auto values = in.read_integers("/points/" + name);
+      auto values = in.read_integers("/points/" + name);
       if (values.size() != n) throw sweep_file_error(path + ": /points/" + name + " is not aligned with point_id");
       return values;
     };

@@ -207,11 +207,12 @@ std::map<std::string, yaml_entry> yaml_reader::entries(const YAML::Node& map, co
                                                        std::string (*elsewhere)(const std::string& name)) const {
   if (!map.IsMap()) fail(path, map, "must be a map of keys (got " + describe(map) + ")");
   std::map<std::string, yaml_entry> out;
+  const std::string prefix = path.empty() ? std::string() : path + ".";  // of each key's full path
   for (auto it = map.begin(); it != map.end(); ++it) {
     const YAML::Node key = it->first;
     if (!key.IsScalar()) fail(path, key, "keys must be plain names");
-    const std::string name = key.Scalar();
-    const std::string full = path.empty() ? name : path + "." + name;
+    const std::string& name = key.Scalar();
+    const std::string full = prefix + name;
     // yaml-cpp 0.7 keeps both entries of a repeated key; operator[] would silently use
     // the first, so repetition is an error here.
     if (auto previous = out.find(name); previous != out.end())

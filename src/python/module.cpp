@@ -167,6 +167,7 @@ PYBIND11_MODULE(_core, m) {
 
   // ConfigError(ValueError): file, line, key, rule as attributes, as config_error holds them.
   static py::exception<roeopt::config_error> config_error_type(m, "ConfigError", PyExc_ValueError);
+  // NOLINTNEXTLINE(performance-unnecessary-value-param): pybind11's translator type is void (*)(std::exception_ptr)
   py::register_exception_translator([](std::exception_ptr thrown) {
     try {
       if (thrown) std::rethrow_exception(thrown);

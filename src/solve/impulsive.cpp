@@ -160,6 +160,7 @@ exchanged_dual exchange_dual(const scaled_dual& model, const nvec& c, const impu
   std::vector<gmat> gs;
   std::vector<double>& gs_phi = out.gs_phi;
   for (int i = 0; i <= cells; ++i) gs_phi.push_back(model.phi_final() * i / cells);
+  gs.reserve(gs_phi.size());
   for (double phi : gs_phi) gs.push_back(model.g(phi));
   while (out.exchanges < options.max_exchange_iterations) {
     out.bs = solve_barrier(gs, c, barrier_gap);
@@ -376,6 +377,7 @@ bool polish_fixed_scheme(const scaled_dual& model, const nvec& c, const impulsiv
                          std::vector<double>& a_all, int& newton_iterations) {
   for (int round = 0; round < 2 * static_cast<int>(phis.size()) + 4; ++round) {
     std::vector<candidate> work;
+    work.reserve(active.size());
     for (int k : active) work.push_back({phis[k], bs.primal_magnitude[k], false});
     if (round > 0)
       for (std::size_t j = 0; j < work.size(); ++j) work[j].a = a_all[active[j]];
@@ -453,6 +455,7 @@ impulsive_result evaluate_fixed_scheme(const transfer_problem& problem, const st
   }
 
   std::vector<gmat> gs;
+  gs.reserve(phis.size());
   for (double phi : phis) gs.push_back(model.g(phi));
   const barrier_solution bs = solve_barrier(gs, c, 1e-11);
   if (bs.outcome != barrier_outcome::converged) {

@@ -206,7 +206,7 @@ solve_result solve(const transfer_problem& problem, const solver_options& option
 
   const convex_companion companion(problem, options.dual_quadrature_nodes_per_rev);
   const shooting_problem shooting(problem, integration_from(options));
-  const vecx d = companion.required_change();
+  const vecx& d = companion.required_change();
 
   if (d.lpNorm<Eigen::Infinity>() <= options.position_tolerance_m) {
     answer_free_drift(problem, options, shooting, r);
