@@ -63,10 +63,8 @@ class structure_scan {
       const char next = i + 1 < row.size() ? row[i + 1] : ' ';
       const bool next_blank = next == ' ' || next == '\t' || next == '\r';
       if (m_quote != 0) {
-        if (m_quote == '"' && c == '\\')
-          ++i;
-        else if (c == m_quote && m_quote == '\'' && next == '\'')
-          ++i;
+        if ((m_quote == '"' && c == '\\') || (c == m_quote && m_quote == '\'' && next == '\''))
+          ++i;  // skip the escaped character in "..." or the doubled quote in '...'
         else if (c == m_quote)
           m_quote = 0;
         continue;
@@ -83,8 +81,8 @@ class structure_scan {
       } else if ((c == ']' || c == '}') && m_flow > 0) {
         --m_flow;
         node_start = false;
-      } else if (c == ',' && m_flow > 0) {
-        node_start = true;
+      } else if ((c == ',' && m_flow > 0) || (c == ':' && next_blank)) {
+        node_start = true;  // after a flow separator or a mapping colon
       } else if (c == '*' && node_start) {
         throw config_error(m_source, m_line, "",
                            "YAML aliases (*name) are not allowed: an alias can expand without bound (an alias "
@@ -94,8 +92,6 @@ class structure_scan {
           m_block.push_back(i + 2);
           deeper();
         }
-      } else if (c == ':' && next_blank) {
-        node_start = true;
       } else if ((c == '|' || c == '>') && node_start && m_flow == 0) {
         m_in_block_scalar = true;
         m_block_scalar_indent = indent;
@@ -211,11 +207,12 @@ std::map<std::string, yaml_entry> yaml_reader::entries(const YAML::Node& map, co
                                                        std::string (*elsewhere)(const std::string& name)) const {
   if (!map.IsMap()) fail(path, map, "must be a map of keys (got " + describe(map) + ")");
   std::map<std::string, yaml_entry> out;
+  const std::string prefix = path.empty() ? std::string() : path + ".";  // of each key's full path
   for (auto it = map.begin(); it != map.end(); ++it) {
     const YAML::Node key = it->first;
     if (!key.IsScalar()) fail(path, key, "keys must be plain names");
-    const std::string name = key.Scalar();
-    const std::string full = path.empty() ? name : path + "." + name;
+    const std::string& name = key.Scalar();
+    const std::string full = prefix + name;
     // yaml-cpp 0.7 keeps both entries of a repeated key; operator[] would silently use
     // the first, so repetition is an error here.
     if (auto previous = out.find(name); previous != out.end())
@@ -224,7 +221,7 @@ std::map<std::string, yaml_entry> yaml_reader::entries(const YAML::Node& map, co
       fail(full, key,
            unknown_key_rule(name, allowed, path.empty() ? m_document : "'" + path + "'",
                             elsewhere ? elsewhere(name) : ""));
-    out[name] = yaml_entry{key, it->second};
+    out.emplace(name, yaml_entry{key, it->second});  // new: a repeated key failed above
   }
   return out;
 }
