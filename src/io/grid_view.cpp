@@ -274,7 +274,7 @@ void grid_writer::write_variable(const std::string& column) {
 // The extra dimension of the N x `width` column, made the first time a column needs it;
 // the columns that share it (lambda0, reach_direction) must agree on its length.
 std::string grid_writer::extra_dimension(const std::string& column, hsize_t width) {
-  const std::string extra = extra_dimension_of(column);
+  std::string extra = extra_dimension_of(column);
   const auto known = m_extra_dims.find(extra);
   if (known == m_extra_dims.end()) {
     make_index_scale(extra, width,

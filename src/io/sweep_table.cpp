@@ -361,6 +361,7 @@ std::vector<table_axis> read_axes(const hdf5_reader& in, const std::vector<std::
   }
   std::sort(axes.begin(), axes.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   std::vector<table_axis> sorted;
+  sorted.reserve(axes.size());
   for (auto& [position, axis] : axes) sorted.push_back(std::move(axis));
   return sorted;
 }
