@@ -36,9 +36,13 @@ std::vector<std::string> read_string_elements(hid_t file_type, hid_t space, std:
   if (variable > 0) {
     handle mem = vlen_string_type(file_name);
     std::vector<char*> buffer(std::max<std::size_t>(count, 1), nullptr);
-    if (count > 0) check(read(mem.get(), buffer.data()), file_name, "cannot read " + what);
-    for (std::size_t i = 0; i < count; ++i) out.emplace_back(buffer[i] ? buffer[i] : "");
+    const herr_t status = count > 0 ? read(mem.get(), buffer.data()) : 0;
+    if (status >= 0)
+      for (std::size_t i = 0; i < count; ++i) out.emplace_back(buffer[i] ? buffer[i] : "");
+    // The strings the read allocated are freed, also after a read that failed part-way
+    // (a corrupt heap entry after good ones: the table fuzzer).
     if (count > 0) H5Dvlen_reclaim(mem.get(), space, H5P_DEFAULT, buffer.data());
+    check(status, file_name, "cannot read " + what);
   } else {
     const std::size_t size = H5Tget_size(file_type);
     if (size == 0) fail(file_name, "cannot inspect the type of " + what);
