@@ -1601,16 +1601,20 @@ TEST_CASE("sweep CLI: the table and its directory reach the disk before the jour
   REQUIRE(dir_synced < journal_removed);
 }
 
+namespace {
+
+// A delta_a x delta_dlambda map of the given sizes over base.yaml, written to `output`.
+std::string map_sweep_text(int num_a, int num_dlambda, const std::string& output) {
+  return "base: base.yaml\naxes:\n  - name: delta_a_m\n    linspace: {start: -150, stop: 150, num: " +
+         std::to_string(num_a) + "}\n  - name: delta_dlambda_m\n    linspace: {start: -14000, stop: 14000, num: " +
+         std::to_string(num_dlambda) + "}\noutput: " + output + "\n";
+}
+
+}  // namespace
+
 TEST_CASE("sweep CLI: a 10^10-point sweep exits 65 naming the limit, at once and in little memory", "[cli]") {
   const auto dir = sweep_dir("huge");
-  write_text(dir / "huge.yaml", R"(base: base.yaml
-axes:
-  - name: delta_a_m
-    linspace: {start: -150, stop: 150, num: 100000}
-  - name: delta_dlambda_m
-    linspace: {start: -14000, stop: 14000, num: 100000}
-output: huge.h5
-)");
+  write_text(dir / "huge.yaml", map_sweep_text(100000, 100000, "huge.h5"));
   const auto started = std::chrono::steady_clock::now();
   // 1 GB of address space: 10^10 points of anything would not fit.
   const auto r = run_roeopt("sweep " + (dir / "huge.yaml").string() + " --dry-run");
@@ -1630,14 +1634,7 @@ TEST_CASE("sweep CLI: a --shard that names no shard is a usage error (exit 2), b
   // 6e6 points leave room for more shards than max_shards (2^22), which shard_range
   // would refuse by an exception (exit 70) if the CLI let them through.
   const auto dir = sweep_dir("bad-shards");
-  write_text(dir / "wide.yaml", R"(base: base.yaml
-axes:
-  - name: delta_a_m
-    linspace: {start: -150, stop: 150, num: 3000}
-  - name: delta_dlambda_m
-    linspace: {start: -14000, stop: 14000, num: 2000}
-output: wide.h5
-)");
+  write_text(dir / "wide.yaml", map_sweep_text(3000, 2000, "wide.h5"));
   for (const std::string shard : {"0/2", "3/2", "1/0", "1/2x", "1/5000000"}) {
     const auto r = run_roeopt("sweep " + (dir / "wide.yaml").string() + " --dry-run --shard " + shard);
     INFO(shard << ": " << r.output);
