@@ -18,6 +18,7 @@
 #include <set>
 #include <sstream>
 #include <thread>
+#include <tuple>
 
 #include "io/hdf5_file.hpp"
 #include "io/sweep_config.hpp"
@@ -147,6 +148,16 @@ std::map<std::int64_t, point_row> run_fake(const continuation_plan& plan, id_ran
 }
 
 bool same_value(double a, double b) { return (std::isnan(a) && std::isnan(b)) || a == b; }
+// Both missing, or both present and the same (NaN equal to NaN).
+bool same_value(const std::optional<double>& a, const std::optional<double>& b) {
+  return a.has_value() == b.has_value() && (!a || same_value(*a, *b));
+}
+bool same_value(const std::optional<std::array<double, 6>>& a, const std::optional<std::array<double, 6>>& b) {
+  if (a.has_value() != b.has_value()) return false;
+  for (std::size_t i = 0; a && i < 6; ++i)
+    if (!same_value((*a)[i], (*b)[i])) return false;
+  return true;
+}
 
 // Every column except solve_time_s (wall time is not reproducible).
 void require_same_rows(const std::vector<point_row>& a, const std::vector<point_row>& b) {
@@ -164,8 +175,14 @@ void require_same_rows(const std::vector<point_row>& a, const std::vector<point_
          {&point_row::delta_v_mps, &point_row::propellant_kg, &point_row::final_mass_kg, &point_row::burn_time_s,
           &point_row::terminal_error_m, &point_row::min_thrust_N, &point_row::optimality_gap, &point_row::lambda_m0})
       REQUIRE(same_value(a[r].*field, b[r].*field));
-    for (std::size_t i = 0; i < 6; ++i) REQUIRE(same_value(a[r].lambda0[i], b[r].lambda0[i]));
+    REQUIRE(same_value(a[r].lambda0, b[r].lambda0));
+    REQUIRE(a[r].warm_start_kind == b[r].warm_start_kind);
+    REQUIRE(a[r].solve_path == b[r].solve_path);
+    REQUIRE(a[r].reach_minimiser == b[r].reach_minimiser);
     REQUIRE(a[r].switch_times_s == b[r].switch_times_s);
+    for (auto field : {&point_row::truth_terminal_error_m, &point_row::truth_delta_v_change_mps})
+      REQUIRE(same_value(a[r].*field, b[r].*field));
+    REQUIRE(a[r].truth_refine_iterations == b[r].truth_refine_iterations);
   }
 }
 
@@ -249,10 +266,10 @@ TEST_CASE("runner results do not depend on thread count; exceptions become faile
   REQUIRE(thrown.message.find("boom 5") != std::string::npos);
   // Warm starts come from the nearest converged ancestor, never from a failure.
   for (const auto& [id, row] : one) {
-    if (row.warm_start_from < 0) continue;
-    REQUIRE(one.at(row.warm_start_from).status == point_status::converged);
+    if (!row.warm_start_from) continue;
+    REQUIRE(one.at(*row.warm_start_from).status == point_status::converged);
     bool ancestor = false;
-    for (auto p = plan.parent(id); p >= 0; p = plan.parent(p)) ancestor = ancestor || p == row.warm_start_from;
+    for (auto p = plan.parent(id); p >= 0; p = plan.parent(p)) ancestor = ancestor || p == *row.warm_start_from;
     REQUIRE(ancestor);
   }
 }
@@ -299,8 +316,8 @@ TEST_CASE("runner frees costates after use: the warm starts of the keep-everythi
       for (const auto& g : golden) {
         INFO("point " << g.point_id);
         const auto& row = rows.at(g.point_id);
-        REQUIRE(row.warm_start_from == g.warm_start_from);
-        REQUIRE(same_value(row.delta_v_mps, g.delta_v_mps));
+        REQUIRE(row.warm_start_from.value_or(-1) == g.warm_start_from);  // -1: the golden list's cold start
+        REQUIRE(same_value(row.delta_v_mps.value_or(NAN), g.delta_v_mps));
       }
     };
     for (int threads : {1, 2, 3}) {
@@ -511,7 +528,7 @@ TEST_CASE("journal: rows survive, a torn tail is dropped, foreign files are refu
     auto journal = sweep_journal::create(path, header);
     for (std::int64_t id = 0; id < 4; ++id) {
       const auto r = fake_solve(id + 6, std::nullopt);
-      journal->append(make_row(id, r, id - 1, 0.25));
+      journal->append(make_row(id, r, id > 0 ? std::optional<std::int64_t>(id - 1) : std::nullopt, 0.25));
     }
   }
   auto contents = sweep_journal::read(path);
@@ -529,7 +546,7 @@ TEST_CASE("journal: rows survive, a torn tail is dropped, foreign files are refu
   REQUIRE(contents.dropped_bytes > 0);
   {
     auto journal = sweep_journal::reopen(path, contents.valid_bytes);
-    journal->append(make_row(7, fake_solve(7, std::nullopt), -1, 0.0));
+    journal->append(make_row(7, fake_solve(7, std::nullopt), std::nullopt, 0.0));
   }
   contents = sweep_journal::read(path);
   REQUIRE(contents.rows.size() == 4);
@@ -584,7 +601,8 @@ TEST_CASE("journal: after a failed write nothing more is appended, and it stays 
   const auto path = scratch("full.journal").string();
   const journal_header header{"0123456789abcdef", 100, 1, 1, "0.1.0", "abc"};
   auto journal = sweep_journal::create(path, header);
-  for (std::int64_t id = 0; id < 3; ++id) journal->append(make_row(id, fake_solve(id + 6, std::nullopt), -1, 0.1));
+  for (std::int64_t id = 0; id < 3; ++id)
+    journal->append(make_row(id, fake_solve(id + 6, std::nullopt), std::nullopt, 0.1));
   journal->sync();
   const auto intact = fs::file_size(path);
   // A full disk, as the process sees it: a file size limit 100 bytes above the journal
@@ -595,7 +613,7 @@ TEST_CASE("journal: after a failed write nothing more is appended, and it stays 
   struct rlimit limit = old_limit;
   limit.rlim_cur = static_cast<rlim_t>(intact + 100);
   REQUIRE(::setrlimit(RLIMIT_FSIZE, &limit) == 0);
-  auto big = make_row(3, fake_solve(9, std::nullopt), -1, 0.1);
+  auto big = make_row(3, fake_solve(9, std::nullopt), std::nullopt, 0.1);
   big.message = std::string(300, 'x');  // longer than the 100 bytes left: a torn write
   bool threw = false;
   try {
@@ -610,7 +628,7 @@ TEST_CASE("journal: after a failed write nothing more is appended, and it stays 
   REQUIRE(journal->failed());
   REQUIRE(fs::file_size(path) == intact);  // the torn record was cut off
   // Space is back, but the journal stays closed: a row behind a torn one would be lost.
-  REQUIRE_THROWS_AS(journal->append(make_row(4, fake_solve(10, std::nullopt), -1, 0.1)), sweep_file_error);
+  REQUIRE_THROWS_AS(journal->append(make_row(4, fake_solve(10, std::nullopt), std::nullopt, 0.1)), sweep_file_error);
   REQUIRE_THROWS_AS(journal->sync(), sweep_file_error);
   REQUIRE(fs::file_size(path) == intact);
   journal.reset();
@@ -684,28 +702,39 @@ std::string header_payload(std::int64_t total, std::int32_t k, std::int32_t n, s
   return p;
 }
 
+// The coded and counted fields of a row record, as stored (io/row_codes.hpp).
+struct stored_codes {
+  std::int8_t status = 0;  // converged
+  std::int32_t burn_arcs = 1;
+  std::int8_t thrust_on_at_start = 1;
+  std::int64_t warm_start_from = -1;  // cold
+  std::int8_t warm_start_kind = 0;
+  std::int8_t solve_path = 5;  // cold
+  std::int32_t truth_refine_iterations = 2;
+};
+
 // A row record as encode_row lays it out, with the message and switch counts as given.
 std::string row_payload(std::int64_t id, std::uint32_t message_length, std::uint32_t switches,
-                        std::size_t switches_written) {
+                        std::size_t switches_written, const stored_codes& codes = {}) {
   std::string p = "R";
   put(p, id);
-  put(p, std::int8_t{0});
+  put(p, codes.status);
   put_string(p, "", message_length);
   for (int i = 0; i < 4; ++i) put(p, 1.0);
-  put(p, std::int32_t{1});
-  put(p, std::int8_t{1});
+  put(p, codes.burn_arcs);
+  put(p, codes.thrust_on_at_start);
   for (int i = 0; i < 3; ++i) put(p, 1.0);
   put(p, std::int32_t{3});
-  put(p, std::int64_t{-1});
-  put(p, std::int8_t{0});  // warm_start_kind
-  put(p, std::int8_t{5});  // solve_path (cold)
+  put(p, codes.warm_start_from);
+  put(p, codes.warm_start_kind);
+  put(p, codes.solve_path);
   put(p, 0.1);
   for (int i = 0; i < 13; ++i) put(p, 0.5);  // lambda0, lambda_m0, reach_minimiser
   put(p, switches);
   for (std::size_t i = 0; i < switches_written; ++i) put(p, 1.0 + static_cast<double>(i));
-  put(p, 1.0);              // truth_terminal_error_m
-  put(p, std::int32_t{2});  // truth_refine_iterations
-  put(p, 0.5);              // truth_delta_v_change_mps
+  put(p, 1.0);  // truth_terminal_error_m
+  put(p, codes.truth_refine_iterations);
+  put(p, 0.5);  // truth_delta_v_change_mps
   return p;
 }
 
@@ -831,6 +860,40 @@ TEST_CASE("journal: hostile length fields and headers are refused before anythin
   const auto good_header = framed(header_payload(10, 1, 1));
   // The decoder itself is sound: a well-formed journal of these records reads.
   REQUIRE(journal_reader(journal_of("ok.journal", good_header + framed(row_payload(3, 0, 2, 2)))).latest().size() == 1);
+  {
+    // -1 in a count or flag is a missing value; a warm_start_from of 2 is a point.
+    stored_codes missing;
+    missing.burn_arcs = missing.thrust_on_at_start = -1;
+    missing.truth_refine_iterations = -1;
+    missing.warm_start_from = 2;
+    const auto rows =
+        sweep_journal::read(journal_of("missing.journal", good_header + framed(row_payload(3, 0, 0, 0, missing)))).rows;
+    REQUIRE(rows.size() == 1);
+    CHECK(!rows[0].burn_arcs);
+    CHECK(!rows[0].thrust_on_at_start);
+    CHECK(!rows[0].truth_refine_iterations);
+    CHECK(rows[0].warm_start_from == 2);
+    CHECK(rows[0].solve_path == solve_path::cold);
+  }
+  const auto with = [](auto field, auto value) {
+    stored_codes codes;
+    codes.*field = value;
+    return codes;
+  };
+  const std::vector<std::pair<std::string, stored_codes>> bad_codes{
+      {"status code 3", with(&stored_codes::status, std::int8_t{3})},
+      {"burn_arcs -2", with(&stored_codes::burn_arcs, std::int32_t{-2})},
+      {"thrust_on_at_start 2", with(&stored_codes::thrust_on_at_start, std::int8_t{2})},
+      {"warm_start_from -3", with(&stored_codes::warm_start_from, std::int64_t{-3})},
+      {"warm_start_kind code 4", with(&stored_codes::warm_start_kind, std::int8_t{4})},
+      {"solve_path code 12", with(&stored_codes::solve_path, std::int8_t{12})},
+      {"truth_refine_iterations -2", with(&stored_codes::truth_refine_iterations, std::int32_t{-2})},
+  };
+  for (const auto& [what, codes] : bad_codes) {
+    INFO(what);
+    const auto path = journal_of("bad-code.journal", good_header + framed(row_payload(3, 0, 0, 0, codes)));
+    REQUIRE_THROWS_AS(sweep_journal::read(path), sweep_file_error);
+  }
   const std::vector<std::pair<std::string, std::string>> hostile{
       {"hash length 2^32-1", framed(header_payload(10, 1, 1, 0xFFFFFFFFu))},
       {"a grid of 2^62 points", framed(header_payload(std::int64_t{1} << 62, 1, 1))},
@@ -920,7 +983,8 @@ TEST_CASE("sweep table: round trip, foreign and corrupt files, merge checks", "[
   table.header.sweep_yaml = "axes: []\n";
   table.header.base_yaml = base_yaml;
   table.header.threads = 2;
-  for (std::int64_t id = 0; id < 6; ++id) table.rows.push_back(make_row(id, fake_solve(id + 6, std::nullopt), -1, 0.5));
+  for (std::int64_t id = 0; id < 6; ++id)
+    table.rows.push_back(make_row(id, fake_solve(id + 6, std::nullopt), std::nullopt, 0.5));
   const auto path = scratch("t.h5").string();
   write_table(path, table);
   const auto back = read_table(path);
@@ -964,6 +1028,37 @@ TEST_CASE("sweep table: round trip, foreign and corrupt files, merge checks", "[
   REQUIRE_THROWS_WITH(merge_tables({a, c}), Catch::Contains("different sweep"));
 }
 
+TEST_CASE("sweep table: a code or missing value outside the format is refused, naming column and row", "[unit]") {
+  sweep_table table;
+  table.header.sweep_hash = "00000000deadbeef";
+  table.header.total_points = 3;
+  table.header.shape = {3};
+  table.header.axes = {{"delta_a_m", 0, {0, 100, 200}, "m"}};
+  table.header.sweep_yaml = "axes: []\n";
+  table.header.base_yaml = base_yaml;
+  for (std::int64_t id = 0; id < 3; ++id)
+    table.rows.push_back(make_row(id, fake_solve(id + 6, std::nullopt), std::nullopt, 0.5));
+  const auto good = scratch("codes.h5");
+  write_table(good.string(), table);
+  REQUIRE(fs::exists("/usr/bin/python3"));  // the table is edited with Debian's h5py
+  for (const auto& [column, value, rule] : std::vector<std::tuple<std::string, int, std::string>>{
+           {"status", 3, "unknown status code"},
+           {"burn_arcs", -2, "negative burn_arcs other than -1 (missing)"},
+           {"thrust_on_at_start", 2, "thrust_on_at_start other than 1, 0, -1"},
+           {"warm_start_from", -3, "negative warm_start_from other than -1 (missing)"},
+           {"warm_start_kind", 4, "unknown warm_start_kind code"},
+           {"solve_path", 12, "unknown solve_path code"},
+           {"truth_refine_iterations", -2, "negative truth_refine_iterations other than -1 (missing)"}}) {
+    INFO(column << " = " << value);
+    const auto bad = scratch("bad-code.h5");
+    fs::copy_file(good, bad, fs::copy_options::overwrite_existing);
+    const std::string edit = "/usr/bin/python3 -c \"import h5py; f = h5py.File('" + bad.string() +
+                             "', 'r+'); f['points/" + column + "'][1] = " + std::to_string(value) + "\"";
+    REQUIRE(std::system(edit.c_str()) == 0);
+    REQUIRE_THROWS_WITH(read_table(bad.string()), Catch::Contains(rule + " at row 1") && Catch::Contains(bad.string()));
+  }
+}
+
 namespace {
 
 // require_same_rows plus the columns it leaves out: a table written twice from the
@@ -1004,9 +1099,10 @@ void require_same_points_datasets(const std::string& a_path, const std::string& 
 point_row table_row(std::int64_t id) {
   point_row row;
   try {
-    row = make_row(id, fake_solve(id, std::nullopt), id - 1, 1e-3 * static_cast<double>(id));
+    const auto from = id > 0 ? std::optional<std::int64_t>(id - 1) : std::nullopt;
+    row = make_row(id, fake_solve(id, std::nullopt), from, 1e-3 * static_cast<double>(id));
   } catch (const std::runtime_error& e) {
-    row = failed_row(id, e.what(), -1, 0.5);
+    row = failed_row(id, e.what(), std::nullopt, 0.5);
   }
   row.reach_minimiser = {0.5, -1.0, static_cast<double>(id), 0, 0, 2.0};
   if (row.status == point_status::converged && id % 17 == 0)
@@ -1077,7 +1173,7 @@ TEST_CASE("sweep table streamed from a journal equals write_table of its latest 
         converged.lambda_m0 = 1.0;
         converged.delta_v_mps = 0.25;
         converged.switch_times_s = {10.0, 20.0, 30.0};
-        row = make_row(id, converged, -1, 2.0);
+        row = make_row(id, converged, std::nullopt, 2.0);
       }
       if (k % 2 == 0) row.message = "retried " + std::to_string(id);
       journal->append(row);
@@ -1174,8 +1270,8 @@ TEST_CASE("sweep CLI: smoke sweep has the free-drift and infeasible rows", "[cli
   REQUIRE(free_drift.burn_arcs == 0);
   REQUIRE(free_drift.switch_times_s.empty());
   REQUIRE(table.rows[2].status == point_status::infeasible);
-  REQUIRE(std::isnan(table.rows[2].delta_v_mps));
-  REQUIRE(table.rows[2].min_thrust_N > 0.035);
+  REQUIRE(!table.rows[2].delta_v_mps);
+  REQUIRE(table.rows[2].min_thrust_N.value() > 0.035);
   for (const auto& row : table.rows) REQUIRE(row.status != point_status::failed);
   REQUIRE(r.output.find("6/6 points") != std::string::npos);
 
@@ -1227,7 +1323,7 @@ TEST_CASE("sweep CLI: results do not depend on the thread count", "[cli]") {
     REQUIRE(one.rows[i].status == two.rows[i].status);
     REQUIRE(one.rows[i].warm_start_from == two.rows[i].warm_start_from);
     if (one.rows[i].status == point_status::converged)
-      REQUIRE(one.rows[i].delta_v_mps == Approx(two.rows[i].delta_v_mps).epsilon(1e-12).margin(1e-300));
+      REQUIRE(one.rows[i].delta_v_mps.value() == Approx(two.rows[i].delta_v_mps.value()).epsilon(1e-12).margin(1e-300));
   }
   require_same_rows(one.rows, two.rows);
   std::size_t converged = 0, infeasible = 0;
@@ -1349,7 +1445,7 @@ TEST_CASE("sweep CLI: --resume --retry-failed on a finished table solves its fai
   std::vector<std::int64_t> faked;
   for (std::size_t i = 40; i < table.rows.size() && faked.size() < 3; i += 37) {
     auto& row = table.rows[i];
-    if (row.status != point_status::converged || row.burn_arcs <= 0) continue;
+    if (row.status != point_status::converged || row.burn_arcs.value_or(0) <= 0) continue;
     row = failed_row(row.point_id, "faked failure", row.warm_start_from, 0.0);
     faked.push_back(row.point_id);
   }
@@ -1724,7 +1820,7 @@ TEST_CASE("sweep CLI: sampled points agree with single solves to 1e-9", "[cli]")
     const auto at = r.output.find("\"delta_v_mps\":");
     REQUIRE(at != std::string::npos);
     const double dv = std::stod(r.output.substr(at + 14));
-    REQUIRE(row.delta_v_mps == Approx(dv).epsilon(1e-9));
+    REQUIRE(row.delta_v_mps.value() == Approx(dv).epsilon(1e-9));
     ++compared;
   }
   REQUIRE(compared >= 3);
@@ -1734,7 +1830,7 @@ TEST_CASE("a converged point whose warm start failed is recorded as a cold start
   solve_result r;
   r.status = solve_status::converged;
   r.warm_started = false;  // Newton failed from the neighbour's guess; the cold path converged
-  CHECK(sweep::make_row(7, r, 6, 0.0).warm_start_from == -1);
+  CHECK(!sweep::make_row(7, r, 6, 0.0).warm_start_from);
   r.warm_started = true;
   CHECK(sweep::make_row(7, r, 6, 0.0).warm_start_from == 6);
   r.status = solve_status::failed;  // no answer: the attempted warm start is kept
@@ -1764,7 +1860,7 @@ TEST_CASE("sweep CLI: every feasible point of every shipped sweep converges", "[
       if (row.status == point_status::infeasible) {
         ++infeasible;
         CHECK(row.message.rfind("infeasible: thrust", 0) == 0);  // below its min_thrust_N
-        CHECK(std::isfinite(row.min_thrust_N));
+        CHECK(std::isfinite(row.min_thrust_N.value_or(NAN)));
       }
     }
     CHECK(failed == 0);
@@ -1821,7 +1917,8 @@ TEST_CASE("sweep table: files that crash or hang HDF5 itself are refused, naming
   table.header.total_points = 3;
   table.header.shape = {3};
   table.header.axes = {{"delta_a_m", 0, {0, 1, 2}, "m"}};
-  for (std::int64_t id = 0; id < 3; ++id) table.rows.push_back(make_row(id, fake_solve(id, std::nullopt), -1, 0.1));
+  for (std::int64_t id = 0; id < 3; ++id)
+    table.rows.push_back(make_row(id, fake_solve(id, std::nullopt), std::nullopt, 0.1));
   const auto good = (dir / "good.h5").string();
   write_table(good, table);
   const auto back = read_table(good);

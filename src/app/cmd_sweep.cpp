@@ -395,12 +395,16 @@ int run_inspect(const std::string& path) {
       time_max = std::max(time_max, row.solve_time_s);
     }
     if (row.status != sweep::point_status::converged) continue;
-    dv_min = std::min(dv_min, row.delta_v_mps);
-    dv_max = std::max(dv_max, row.delta_v_mps);
-    prop_min = std::min(prop_min, row.propellant_kg);
-    prop_max = std::max(prop_max, row.propellant_kg);
-    (row.warm_start_from >= 0 ? warm_iterations : cold_iterations) += row.iterations;
-    ++(row.warm_start_from >= 0 ? warm : cold);
+    if (row.delta_v_mps) {
+      dv_min = std::min(dv_min, *row.delta_v_mps);
+      dv_max = std::max(dv_max, *row.delta_v_mps);
+    }
+    if (row.propellant_kg) {
+      prop_min = std::min(prop_min, *row.propellant_kg);
+      prop_max = std::max(prop_max, *row.propellant_kg);
+    }
+    (row.warm_start_from ? warm_iterations : cold_iterations) += row.iterations;
+    ++(row.warm_start_from ? warm : cold);
   }
   std::cout << "status: converged " << by_status[sweep::point_status::converged] << ", infeasible "
             << by_status[sweep::point_status::infeasible] << ", failed " << by_status[sweep::point_status::failed]

@@ -13,7 +13,7 @@
 
 #include "io/hdf5_file.hpp"
 #include "io/hdf5_handle.hpp"
-#include "sweep/point_row.hpp"
+#include "io/row_codes.hpp"
 
 namespace roeopt {
 
@@ -176,7 +176,8 @@ const std::map<std::string, std::string>& long_names() {
       {"optimality_gap", "optimality gap (delta-v - dual bound) / delta-v"},
       {"iterations", "Newton iterations"},
       {"warm_start_from", "point id of the warm start (-1: cold start)"},
-      {"warm_start_kind", "start the answer came from: 0 cold, 1 extrapolated, 2 parent, 3 structure"},
+      {"warm_start_kind",
+       "start the answer came from: " + row_codes::codes_of(row_codes::warm_start_kind_by_code, " ", ", ")},
       {"solve_path", "route of the solve (codes attribute)"},
       {"solve_time_s", "solve time"},
       {"lambda0", "initial ROE costates (model.md sec. 4 normalisation)"},
@@ -351,12 +352,11 @@ void grid_writer::describe_variable(const std::string& column, const handle& sou
     }
   }
   if (column == "status") {
-    // CF flags, from the status enum itself.
+    // CF flags, from the status column's codes.
     std::vector<std::int8_t> flags;
     std::string meanings;
-    for (const auto status :
-         {sweep::point_status::converged, sweep::point_status::infeasible, sweep::point_status::failed}) {
-      flags.push_back(static_cast<std::int8_t>(status));
+    for (const auto status : row_codes::point_status_by_code) {
+      flags.push_back(row_codes::code_of(row_codes::point_status_by_code, status));
       meanings += (meanings.empty() ? "" : " ") + std::string(sweep::to_string(status));
     }
     number_attribute(target.get(), "flag_values", H5T_NATIVE_INT8, flags);

@@ -1,7 +1,14 @@
 #pragma once
-// The codes of the table's enum columns ("0=none,1=free_drift,...", the enumerators in
-// order, by name), and the range of solve_path codes the journal's rows and the table
-// accept: one definition for both file formats.
+// How the sweep's files store a row (sweep/point_row.hpp): the integer codes of its enum
+// columns and the missing values of its optional ones. One definition for both file
+// formats, the journal (io/sweep_journal.cpp) and the HDF5 table (io/sweep_table.cpp);
+// the codes and missing values are part of both formats (sweep_table.hpp).
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
 #include <string>
 
 #include "solve/solver.hpp"
@@ -9,30 +16,86 @@
 
 namespace roeopt::row_codes {
 
-// "0=a,1=b,..." of the first `count` enumerators of Enum, by their to_string.
-template <class Enum>
-std::string codes_of(int count) {
+// The code of each enumerator is its position in its list. Appending is compatible;
+// reordering is a new schema_version.
+inline constexpr std::array point_status_by_code{sweep::point_status::converged, sweep::point_status::infeasible,
+                                                 sweep::point_status::failed};
+inline constexpr std::array warm_start_kind_by_code{sweep::warm_start_kind::cold, sweep::warm_start_kind::extrapolated,
+                                                    sweep::warm_start_kind::parent, sweep::warm_start_kind::structure};
+inline constexpr std::array solve_path_by_code{
+    solve_path::none,           solve_path::free_drift,  solve_path::warm,           solve_path::warm_fallback,
+    solve_path::warm_structure, solve_path::cold,        solve_path::monotone,       solve_path::levenberg_marquardt,
+    solve_path::smoothing,      solve_path::thrust_ramp, solve_path::impulsive_seed, solve_path::singular_arc};
+
+template <class Enum, std::size_t Count>
+std::int8_t code_of(const std::array<Enum, Count>& by_code, Enum value) {
+  for (std::size_t c = 0; c < Count; ++c)
+    if (by_code[c] == value) return static_cast<std::int8_t>(c);
+  throw std::logic_error(std::string("no file code for ") + to_string(value));
+}
+
+// The enumerator of a stored code; empty for a code the list does not have (a file can
+// hold any integer).
+template <class Enum, std::size_t Count>
+std::optional<Enum> enum_of(const std::array<Enum, Count>& by_code, long long code) {
+  if (code < 0 || code >= static_cast<long long>(Count)) return std::nullopt;
+  return by_code[static_cast<std::size_t>(code)];
+}
+
+// The `codes` attribute of an enum column, "0=converged,1=infeasible,2=failed"; with
+// other separators, the same list as prose ("0 cold, 1 extrapolated, ...").
+template <class Enum, std::size_t Count>
+std::string codes_of(const std::array<Enum, Count>& by_code, const char* equals = "=", const char* comma = ",") {
   std::string codes;
   // Appended piece by piece: GCC 12's -Wrestrict misreads the temporary of one chained +.
-  for (int c = 0; c < count; ++c) {
-    if (c) codes += ',';
+  for (std::size_t c = 0; c < Count; ++c) {
+    if (c) codes += comma;
     codes += std::to_string(c);
-    codes += '=';
-    codes += to_string(static_cast<Enum>(c));
+    codes += equals;
+    codes += to_string(by_code[c]);
   }
   return codes;
 }
 
-inline constexpr int solve_path_count = static_cast<int>(solve_path::singular_arc) + 1;
-inline bool solve_path_code_ok(long long code) { return code >= 0 && code < solve_path_count; }
-inline std::string solve_path_codes() { return codes_of<solve_path>(solve_path_count); }
+// Missing values: NaN in the float columns, -1 in the integer ones (their
+// `missing_value` attribute), and, in warm_start_from, -1 for a cold start.
+inline constexpr std::int64_t missing_integer = -1;
 
-// The table's status and warm_start_kind columns (sweep/point_row.hpp's enums).
-inline std::string point_status_codes() {
-  return codes_of<sweep::point_status>(static_cast<int>(sweep::point_status::failed) + 1);
+inline double stored(const std::optional<double>& value) { return value ? *value : NAN; }
+template <class Int>
+Int stored(const std::optional<Int>& value) {
+  return value ? *value : static_cast<Int>(missing_integer);
 }
-inline std::string warm_start_kind_codes() {
-  return codes_of<sweep::warm_start_kind>(static_cast<int>(sweep::warm_start_kind::structure) + 1);
+// thrust_on_at_start: 1 on, 0 off, -1 missing.
+inline std::int8_t stored(const std::optional<bool>& value) {
+  return value ? static_cast<std::int8_t>(*value ? 1 : 0) : static_cast<std::int8_t>(missing_integer);
+}
+// lambda0: six NaN when missing.
+inline std::array<double, 6> stored(const std::optional<std::array<double, 6>>& value) {
+  return value ? *value : std::array<double, 6>{NAN, NAN, NAN, NAN, NAN, NAN};
+}
+
+inline std::optional<double> double_or_missing(double stored_value) {
+  if (std::isnan(stored_value)) return std::nullopt;
+  return stored_value;
+}
+inline std::optional<std::array<double, 6>> costates_or_missing(const std::array<double, 6>& stored_value) {
+  for (double v : stored_value)
+    if (!std::isnan(v)) return stored_value;
+  return std::nullopt;
+}
+// A stored count or id: -1 is missing; any other negative value is not one the writers
+// produce, and the readers refuse it (is_stored_count).
+inline bool is_stored_count(long long stored_value) { return stored_value >= missing_integer; }
+template <class Int>
+std::optional<Int> count_or_missing(long long stored_value) {
+  if (stored_value == missing_integer) return std::nullopt;
+  return static_cast<Int>(stored_value);
+}
+inline bool is_stored_flag(long long stored_value) { return stored_value >= missing_integer && stored_value <= 1; }
+inline std::optional<bool> flag_or_missing(long long stored_value) {
+  if (stored_value == missing_integer) return std::nullopt;
+  return stored_value == 1;
 }
 
 }  // namespace roeopt::row_codes

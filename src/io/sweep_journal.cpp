@@ -20,9 +20,8 @@
 
 namespace roeopt {
 
-using row_codes::solve_path_code_ok;
+using namespace row_codes;
 using sweep::point_row;
-using sweep::point_status;
 
 namespace {
 
@@ -93,58 +92,73 @@ class byte_reader {
   std::size_t m_at = 0;
 };
 
+// The row's fields in a fixed order, each in its file form (io/row_codes.hpp).
 std::string encode_row(const point_row& row) {
   byte_writer out;
   out.put(record_row);
   out.put(row.point_id);
-  out.put(static_cast<std::int8_t>(row.status));
+  out.put(code_of(point_status_by_code, row.status));
   out.put_string(row.message);
-  for (double v : {row.delta_v_mps, row.propellant_kg, row.final_mass_kg, row.burn_time_s}) out.put(v);
-  out.put(row.burn_arcs);
-  out.put(row.thrust_on_at_start);
-  for (double v : {row.terminal_error_m, row.min_thrust_N, row.optimality_gap}) out.put(v);
+  for (const auto& v : {row.delta_v_mps, row.propellant_kg, row.final_mass_kg, row.burn_time_s}) out.put(stored(v));
+  out.put(stored(row.burn_arcs));
+  out.put(stored(row.thrust_on_at_start));
+  for (const auto& v : {row.terminal_error_m, row.min_thrust_N, row.optimality_gap}) out.put(stored(v));
   out.put(row.iterations);
-  out.put(row.warm_start_from);
-  out.put(row.warm_start_kind);
-  out.put(row.solve_path);
+  out.put(stored(row.warm_start_from));
+  out.put(code_of(warm_start_kind_by_code, row.warm_start_kind));
+  out.put(code_of(solve_path_by_code, row.solve_path));
   out.put(row.solve_time_s);
-  for (double v : row.lambda0) out.put(v);
-  out.put(row.lambda_m0);
+  for (double v : stored(row.lambda0)) out.put(v);
+  out.put(stored(row.lambda_m0));
   for (double v : row.reach_minimiser) out.put(v);
   out.put(static_cast<std::uint32_t>(row.switch_times_s.size()));
   for (double v : row.switch_times_s) out.put(v);
-  out.put(row.truth_terminal_error_m);
-  out.put(row.truth_refine_iterations);
-  out.put(row.truth_delta_v_change_mps);
+  out.put(stored(row.truth_terminal_error_m));
+  out.put(stored(row.truth_refine_iterations));
+  out.put(stored(row.truth_delta_v_change_mps));
   return out.framed();
+}
+
+// The journal's CRC guards against torn and flipped records, not against a foreign
+// writer: every code and count is still checked.
+template <class Enum, std::size_t Count>
+Enum decoded_enum(const std::array<Enum, Count>& by_code, std::int8_t code, const char* column) {
+  const auto value = enum_of(by_code, code);
+  if (!value) throw sweep_file_error(std::string("journal row with an unknown ") + column + " code");
+  return *value;
+}
+template <class Int>
+std::optional<Int> decoded_count(Int stored_value, const char* column) {
+  if (!is_stored_count(stored_value))
+    throw sweep_file_error(std::string("journal row with a negative ") + column + " other than -1 (missing)");
+  return count_or_missing<Int>(stored_value);
 }
 
 point_row decode_row(byte_reader& in) {
   point_row row;
   row.point_id = in.get<std::int64_t>();
-  const auto status = in.get<std::int8_t>();
-  if (status < 0 || status > 2) throw sweep_file_error("journal row with an unknown status code");
-  row.status = static_cast<point_status>(status);
+  row.status = decoded_enum(point_status_by_code, in.get<std::int8_t>(), "status");
   row.message = in.get_string(max_message_bytes);
-  row.delta_v_mps = in.get<double>();
-  row.propellant_kg = in.get<double>();
-  row.final_mass_kg = in.get<double>();
-  row.burn_time_s = in.get<double>();
-  row.burn_arcs = in.get<std::int32_t>();
-  row.thrust_on_at_start = in.get<std::int8_t>();
-  row.terminal_error_m = in.get<double>();
-  row.min_thrust_N = in.get<double>();
-  row.optimality_gap = in.get<double>();
+  row.delta_v_mps = double_or_missing(in.get<double>());
+  row.propellant_kg = double_or_missing(in.get<double>());
+  row.final_mass_kg = double_or_missing(in.get<double>());
+  row.burn_time_s = double_or_missing(in.get<double>());
+  row.burn_arcs = decoded_count(in.get<std::int32_t>(), "burn_arcs");
+  const auto on_at_start = in.get<std::int8_t>();
+  if (!is_stored_flag(on_at_start)) throw sweep_file_error("journal row with a thrust_on_at_start other than 1, 0, -1");
+  row.thrust_on_at_start = flag_or_missing(on_at_start);
+  row.terminal_error_m = double_or_missing(in.get<double>());
+  row.min_thrust_N = double_or_missing(in.get<double>());
+  row.optimality_gap = double_or_missing(in.get<double>());
   row.iterations = in.get<std::int32_t>();
-  row.warm_start_from = in.get<std::int64_t>();
-  row.warm_start_kind = in.get<std::int8_t>();
-  if (row.warm_start_kind < 0 || row.warm_start_kind > 3)
-    throw sweep_file_error("journal row with an unknown warm_start_kind code");
-  row.solve_path = in.get<std::int8_t>();
-  if (!solve_path_code_ok(row.solve_path)) throw sweep_file_error("journal row with an unknown solve_path code");
+  row.warm_start_from = decoded_count(in.get<std::int64_t>(), "warm_start_from");
+  row.warm_start_kind = decoded_enum(warm_start_kind_by_code, in.get<std::int8_t>(), "warm_start_kind");
+  row.solve_path = decoded_enum(solve_path_by_code, in.get<std::int8_t>(), "solve_path");
   row.solve_time_s = in.get<double>();
-  for (double& v : row.lambda0) v = in.get<double>();
-  row.lambda_m0 = in.get<double>();
+  std::array<double, 6> lambda0{};
+  for (double& v : lambda0) v = in.get<double>();
+  row.lambda0 = costates_or_missing(lambda0);
+  row.lambda_m0 = double_or_missing(in.get<double>());
   for (double& v : row.reach_minimiser) v = in.get<double>();
   const auto switches = in.get<std::uint32_t>();
   // Checked before anything is reserved: a count the record cannot hold is not ours.
@@ -153,9 +167,9 @@ point_row decode_row(byte_reader& in) {
                            std::to_string(max_switches_per_row) + ", and what the record holds)");
   row.switch_times_s.reserve(switches);
   for (std::uint32_t k = 0; k < switches; ++k) row.switch_times_s.push_back(in.get<double>());
-  row.truth_terminal_error_m = in.get<double>();
-  row.truth_refine_iterations = in.get<std::int32_t>();
-  row.truth_delta_v_change_mps = in.get<double>();
+  row.truth_terminal_error_m = double_or_missing(in.get<double>());
+  row.truth_refine_iterations = decoded_count(in.get<std::int32_t>(), "truth_refine_iterations");
+  row.truth_delta_v_change_mps = double_or_missing(in.get<double>());
   if (!in.at_end()) throw sweep_file_error("journal row longer than its contents");
   return row;
 }

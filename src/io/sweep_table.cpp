@@ -22,10 +22,8 @@
 
 namespace roeopt {
 
-using row_codes::solve_path_code_ok;
-using row_codes::solve_path_codes;
+using namespace row_codes;
 using sweep::point_row;
-using sweep::point_status;
 
 namespace {
 
@@ -156,32 +154,37 @@ std::vector<points_column> points_columns(const table_header& header, std::size_
                                    return values.at(grid.index_of(r.point_id, dimension));
                                  }));
   add(one_value_column<std::int8_t>("status", "1",
-                                    [](const point_row& r) { return static_cast<std::int8_t>(r.status); }));
-  columns.back().attributes.emplace_back("codes", row_codes::point_status_codes());
-  add(result_column<double>("delta_v_mps", [](const point_row& r) { return r.delta_v_mps; }));
-  add(result_column<double>("propellant_kg", [](const point_row& r) { return r.propellant_kg; }));
-  add(result_column<double>("final_mass_kg", [](const point_row& r) { return r.final_mass_kg; }));
-  add(result_column<double>("burn_time_s", [](const point_row& r) { return r.burn_time_s; }));
-  add(result_column<std::int32_t>("burn_arcs", [](const point_row& r) { return r.burn_arcs; }));
-  columns.back().attributes.emplace_back("missing_value", std::int64_t{-1});
+                                    [](const point_row& r) { return code_of(point_status_by_code, r.status); }));
+  columns.back().attributes.emplace_back("codes", codes_of(point_status_by_code));
+  add(result_column<double>("delta_v_mps", [](const point_row& r) { return stored(r.delta_v_mps); }));
+  add(result_column<double>("propellant_kg", [](const point_row& r) { return stored(r.propellant_kg); }));
+  add(result_column<double>("final_mass_kg", [](const point_row& r) { return stored(r.final_mass_kg); }));
+  add(result_column<double>("burn_time_s", [](const point_row& r) { return stored(r.burn_time_s); }));
+  add(result_column<std::int32_t>("burn_arcs", [](const point_row& r) { return stored(r.burn_arcs); }));
+  columns.back().attributes.emplace_back("missing_value", missing_integer);
   add(one_value_column<std::int8_t>("thrust_on_at_start", "1",
-                                    [](const point_row& r) { return r.thrust_on_at_start; }));
-  columns.back().attributes.emplace_back("missing_value", std::int64_t{-1});
-  add(result_column<double>("terminal_error_m", [](const point_row& r) { return r.terminal_error_m; }));
+                                    [](const point_row& r) { return stored(r.thrust_on_at_start); }));
+  columns.back().attributes.emplace_back("missing_value", missing_integer);
+  add(result_column<double>("terminal_error_m", [](const point_row& r) { return stored(r.terminal_error_m); }));
   add(one_value_column<double>("min_thrust_N", result_units("min_thrust_N"),
-                               [](const point_row& r) { return r.min_thrust_N; }));
-  add(result_column<double>("optimality_gap", [](const point_row& r) { return r.optimality_gap; }));
+                               [](const point_row& r) { return stored(r.min_thrust_N); }));
+  add(result_column<double>("optimality_gap", [](const point_row& r) { return stored(r.optimality_gap); }));
   add(result_column<std::int32_t>("iterations", [](const point_row& r) { return r.iterations; }));
-  add(one_value_column<std::int64_t>("warm_start_from", "1", [](const point_row& r) { return r.warm_start_from; }));
-  columns.back().attributes.emplace_back("cold_start", std::int64_t{-1});
-  add(one_value_column<std::int8_t>("warm_start_kind", "1", [](const point_row& r) { return r.warm_start_kind; }));
-  columns.back().attributes.emplace_back("codes", row_codes::warm_start_kind_codes());
-  add(one_value_column<std::int8_t>("solve_path", "1", [](const point_row& r) { return r.solve_path; }));
-  columns.back().attributes.emplace_back("codes", solve_path_codes());
+  add(one_value_column<std::int64_t>("warm_start_from", "1",
+                                     [](const point_row& r) { return stored(r.warm_start_from); }));
+  columns.back().attributes.emplace_back("cold_start", missing_integer);
+  add(one_value_column<std::int8_t>(
+      "warm_start_kind", "1", [](const point_row& r) { return code_of(warm_start_kind_by_code, r.warm_start_kind); }));
+  columns.back().attributes.emplace_back("codes", codes_of(warm_start_kind_by_code));
+  add(one_value_column<std::int8_t>("solve_path", "1",
+                                    [](const point_row& r) { return code_of(solve_path_by_code, r.solve_path); }));
+  columns.back().attributes.emplace_back("codes", codes_of(solve_path_by_code));
   add(result_column<double>("solve_time_s", [](const point_row& r) { return r.solve_time_s; }));
-  add(result_vector_column(
-      "lambda0", 6, [](const point_row& r, double* out) { std::copy(r.lambda0.begin(), r.lambda0.end(), out); }));
-  add(result_column<double>("lambda_m0", [](const point_row& r) { return r.lambda_m0; }));
+  add(result_vector_column("lambda0", 6, [](const point_row& r, double* out) {
+    const auto lambda0 = stored(r.lambda0);
+    std::copy(lambda0.begin(), lambda0.end(), out);
+  }));
+  add(result_column<double>("lambda_m0", [](const point_row& r) { return stored(r.lambda_m0); }));
   add(result_vector_column("reach_direction", 6, [](const point_row& r, double* out) {
     std::copy(r.reach_minimiser.begin(), r.reach_minimiser.end(), out);
   }));
@@ -194,12 +197,12 @@ std::vector<points_column> points_columns(const table_header& header, std::size_
   add(one_value_column<std::string>("message", "1", [](const point_row& r) { return r.message; }));
   // The truth check (issue 9): NaN / -1 where the sweep did not fly its answers.
   add(one_value_column<double>("truth_terminal_error_m", "m",
-                               [](const point_row& r) { return r.truth_terminal_error_m; }));
+                               [](const point_row& r) { return stored(r.truth_terminal_error_m); }));
   add(one_value_column<std::int32_t>("truth_refine_iterations", "1",
-                                     [](const point_row& r) { return r.truth_refine_iterations; }));
-  columns.back().attributes.emplace_back("missing_value", std::int64_t{-1});
+                                     [](const point_row& r) { return stored(r.truth_refine_iterations); }));
+  columns.back().attributes.emplace_back("missing_value", missing_integer);
   add(one_value_column<double>("truth_delta_v_change_mps", "m/s",
-                               [](const point_row& r) { return r.truth_delta_v_change_mps; }));
+                               [](const point_row& r) { return stored(r.truth_delta_v_change_mps); }));
   return columns;
 }
 
@@ -419,7 +422,7 @@ void read_wide_columns(const points_column_reader& read, points_data& data) {
   data.lambda = in.read_doubles("/points/lambda0");
   if (data.lambda.size() != 6 * n) throw sweep_file_error(path + ": /points/lambda0 is not N x 6");
   data.reach = in.read_doubles("/points/reach_direction");
-  if (data.reach.size() != 6 * n) throw sweep_file_error(path + ": /points/reach_minimiser is not N x 6");
+  if (data.reach.size() != 6 * n) throw sweep_file_error(path + ": /points/reach_direction is not N x 6");
   const auto switch_shape = in.shape("/points/switch_times_s");
   if (switch_shape.size() != 2 || switch_shape[1] > max_switches_per_row)
     throw sweep_file_error(sweep_error_kind::corrupt, path + ": /points/switch_times_s is not N x K with K <= " +
@@ -469,47 +472,62 @@ points_data read_points(const hdf5_reader& in, std::int64_t total_points, const 
   return data;
 }
 
-// The rows of the columns read, each code and id checked: a file can hold any integers.
+// The rows of the columns read, each code, count and id checked: a file can hold any
+// integers.
 std::vector<point_row> rows_of(const points_data& data, std::int64_t total_points, const std::string& path) {
   const std::size_t n = data.n, width = data.width;
   const auto& ids = data.ids;
   std::vector<point_row> rows(n);
   for (std::size_t r = 0; r < n; ++r) {
+    const auto bad = [&](const std::string& what) {
+      std::string message = path;
+      message += ": ";
+      message += what;
+      message += " at row ";
+      message += std::to_string(r);
+      return sweep_file_error(message);
+    };
+    const auto checked_enum = [&](const auto& by_code, std::int64_t code, const char* column) {
+      const auto value = enum_of(by_code, code);
+      if (!value) throw bad(std::string("unknown ") + column + " code");
+      return *value;
+    };
+    const auto checked_count = [&](std::int64_t stored_value, const char* column) {
+      if (!is_stored_count(stored_value)) throw bad(std::string("negative ") + column + " other than -1 (missing)");
+      return stored_value;
+    };
     auto& row = rows[r];
     row.point_id = ids[r];
     if (row.point_id < 0 || row.point_id >= total_points || (r > 0 && row.point_id <= ids[r - 1]))
-      throw sweep_file_error(path + ": point ids out of range or not sorted at row " + std::to_string(r));
-    if (data.status[r] < 0 || data.status[r] > 2)
-      throw sweep_file_error(path + ": unknown status code at row " + std::to_string(r));
-    row.status = static_cast<point_status>(data.status[r]);
+      throw bad("point ids out of range or not sorted");
+    row.status = checked_enum(point_status_by_code, data.status[r], "status");
     row.message = data.messages[r];
-    row.delta_v_mps = data.dv[r];
-    row.propellant_kg = data.propellant[r];
-    row.final_mass_kg = data.final_mass[r];
-    row.burn_time_s = data.burn_time[r];
-    row.burn_arcs = static_cast<std::int32_t>(data.arcs[r]);
-    row.thrust_on_at_start = static_cast<std::int8_t>(data.on_at_start[r]);
-    row.terminal_error_m = data.terminal[r];
-    row.min_thrust_N = data.min_thrust[r];
-    row.optimality_gap = data.gap[r];
+    row.delta_v_mps = double_or_missing(data.dv[r]);
+    row.propellant_kg = double_or_missing(data.propellant[r]);
+    row.final_mass_kg = double_or_missing(data.final_mass[r]);
+    row.burn_time_s = double_or_missing(data.burn_time[r]);
+    row.burn_arcs = count_or_missing<std::int32_t>(checked_count(data.arcs[r], "burn_arcs"));
+    if (!is_stored_flag(data.on_at_start[r])) throw bad("thrust_on_at_start other than 1, 0, -1");
+    row.thrust_on_at_start = flag_or_missing(data.on_at_start[r]);
+    row.terminal_error_m = double_or_missing(data.terminal[r]);
+    row.min_thrust_N = double_or_missing(data.min_thrust[r]);
+    row.optimality_gap = double_or_missing(data.gap[r]);
     row.iterations = static_cast<std::int32_t>(data.iterations[r]);
-    row.warm_start_from = data.warm[r];
-    if (data.warm_kind[r] < 0 || data.warm_kind[r] > 3)
-      throw sweep_file_error(path + ": unknown warm_start_kind code at row " + std::to_string(r));
-    row.warm_start_kind = static_cast<std::int8_t>(data.warm_kind[r]);
-    if (!solve_path_code_ok(data.path_code[r]))
-      throw sweep_file_error(path + ": unknown solve_path code at row " + std::to_string(r));
-    row.solve_path = static_cast<std::int8_t>(data.path_code[r]);
+    row.warm_start_from = count_or_missing<std::int64_t>(checked_count(data.warm[r], "warm_start_from"));
+    row.warm_start_kind = checked_enum(warm_start_kind_by_code, data.warm_kind[r], "warm_start_kind");
+    row.solve_path = checked_enum(solve_path_by_code, data.path_code[r], "solve_path");
     row.solve_time_s = data.time[r];
-    for (std::size_t i = 0; i < 6; ++i) row.lambda0[i] = data.lambda[6 * r + i];
-    row.lambda_m0 = data.lambda_m[r];
+    std::array<double, 6> lambda0{};
+    for (std::size_t i = 0; i < 6; ++i) lambda0[i] = data.lambda[6 * r + i];
+    row.lambda0 = costates_or_missing(lambda0);
+    row.lambda_m0 = double_or_missing(data.lambda_m[r]);
     for (std::size_t i = 0; i < 6; ++i) row.reach_minimiser[i] = data.reach[6 * r + i];
-    row.truth_terminal_error_m = data.truth_miss[r];
-    row.truth_refine_iterations = static_cast<std::int32_t>(data.truth_rounds[r]);
-    row.truth_delta_v_change_mps = data.truth_dv_change[r];
+    row.truth_terminal_error_m = double_or_missing(data.truth_miss[r]);
+    row.truth_refine_iterations =
+        count_or_missing<std::int32_t>(checked_count(data.truth_rounds[r], "truth_refine_iterations"));
+    row.truth_delta_v_change_mps = double_or_missing(data.truth_dv_change[r]);
     const auto count = data.switch_count[r];
-    if (count < 0 || static_cast<std::size_t>(count) > width)
-      throw sweep_file_error(path + ": bad switch_count at row " + std::to_string(r));
+    if (count < 0 || static_cast<std::size_t>(count) > width) throw bad("bad switch_count");
     row.switch_times_s.assign(
         data.switches.begin() + static_cast<std::ptrdiff_t>(width * r),
         data.switches.begin() + static_cast<std::ptrdiff_t>(width * r + static_cast<std::size_t>(count)));

@@ -1,5 +1,8 @@
 #include "sweep/point_row.hpp"
 
+#include <cmath>
+#include <stdexcept>
+
 #include "core/enum_names.hpp"
 
 namespace roeopt::sweep {
@@ -32,48 +35,79 @@ std::optional<warm_start_kind> warm_start_kind_from_string(const std::string& te
   return warm_start_kind_names.parse(text);
 }
 
-point_row make_row(std::int64_t point_id, const solve_result& result, std::int64_t warm_start_from,
+namespace {
+
+// A value of the result, or empty where the solve reports none (NaN).
+std::optional<double> known(double value) {
+  if (std::isnan(value)) return std::nullopt;
+  return value;
+}
+
+std::array<double, 6> to_array(const vec6& v) {
+  std::array<double, 6> out{};
+  for (int i = 0; i < 6; ++i) out[static_cast<std::size_t>(i)] = v[i];
+  return out;
+}
+
+// The costates, or empty where the solve reports none (all NaN, e.g. a free drift).
+std::optional<std::array<double, 6>> known(const vec6& costates) {
+  if (costates.array().isNaN().all()) return std::nullopt;
+  return to_array(costates);
+}
+
+// A warm start comes from a point: its id, never a code for "none".
+void check_warm_start_from(const std::optional<std::int64_t>& warm_start_from) {
+  if (warm_start_from && *warm_start_from < 0)
+    throw std::logic_error("warm_start_from " + std::to_string(*warm_start_from) +
+                           " is not a point id (a cold start has none)");
+}
+
+}  // namespace
+
+point_row make_row(std::int64_t point_id, const solve_result& result, std::optional<std::int64_t> warm_start_from,
                    double wall_time_s) {
+  check_warm_start_from(warm_start_from);
   point_row row;
   row.point_id = point_id;
   row.status = to_point_status(result.status);
   row.message = result.message;
-  row.min_thrust_N = result.min_thrust_N;
+  row.min_thrust_N = known(result.min_thrust_N);
   // A converged answer that did not come from the neighbour's guess (Newton failed from
-  // it and the cold path found the answer) is recorded as a cold start: -1 says where
-  // the answer came from, so the warm/cold iteration statistics are not mixed.
+  // it and the cold path found the answer) is recorded as a cold start: the row says
+  // where the answer came from, so the warm/cold iteration statistics are not mixed.
   const bool cold_answer = row.status == point_status::converged && !result.warm_started;
-  row.warm_start_from = cold_answer ? -1 : warm_start_from;
+  if (!cold_answer) row.warm_start_from = warm_start_from;
   row.solve_time_s = wall_time_s;
   row.iterations = result.iterations;
-  row.solve_path = static_cast<std::int8_t>(result.path);
-  for (int i = 0; i < 6; ++i) row.reach_minimiser[static_cast<std::size_t>(i)] = result.reach_minimiser[i];
+  row.solve_path = result.path;
+  row.reach_minimiser = to_array(result.reach_minimiser);
   if (result.truth && result.truth->ok) {
-    row.truth_terminal_error_m = result.truth->terminal_error_m;
+    row.truth_terminal_error_m = known(result.truth->terminal_error_m);
     row.truth_refine_iterations = result.truth->refine_iterations;
-    row.truth_delta_v_change_mps = result.truth->delta_v_change_mps;
+    row.truth_delta_v_change_mps = known(result.truth->delta_v_change_mps);
   }
   if (row.status == point_status::infeasible) {
     row.iterations = 0;  // nothing was shot
     return row;
   }
-  row.terminal_error_m = result.terminal_error_m;
+  row.terminal_error_m = known(result.terminal_error_m);
   if (row.status == point_status::failed) return row;
-  row.delta_v_mps = result.delta_v_mps;
-  row.propellant_kg = result.propellant_kg;
-  row.final_mass_kg = result.final_mass_kg;
-  row.burn_time_s = result.burn_time_s;
+  row.delta_v_mps = known(result.delta_v_mps);
+  row.propellant_kg = known(result.propellant_kg);
+  row.final_mass_kg = known(result.final_mass_kg);
+  row.burn_time_s = known(result.burn_time_s);
   row.burn_arcs = result.burn_arcs;
-  row.thrust_on_at_start = result.thrust_on_at_start ? 1 : 0;
-  row.optimality_gap = result.optimality_gap;
-  for (int i = 0; i < 6; ++i) row.lambda0[static_cast<std::size_t>(i)] = result.lambda0[i];
-  row.lambda_m0 = result.lambda_m0;
+  row.thrust_on_at_start = result.thrust_on_at_start;
+  row.optimality_gap = known(result.optimality_gap);
+  row.lambda0 = known(result.lambda0);
+  row.lambda_m0 = known(result.lambda_m0);
   row.switch_times_s = result.switch_times_s;
   return row;
 }
 
-point_row failed_row(std::int64_t point_id, const std::string& message, std::int64_t warm_start_from,
+point_row failed_row(std::int64_t point_id, const std::string& message, std::optional<std::int64_t> warm_start_from,
                      double wall_time_s) {
+  check_warm_start_from(warm_start_from);
   point_row row;
   row.point_id = point_id;
   row.status = point_status::failed;
@@ -84,18 +118,20 @@ point_row failed_row(std::int64_t point_id, const std::string& message, std::int
 }
 
 bool usable_for_warm_start(const point_row& row) {
-  if (row.status != point_status::converged || row.burn_arcs <= 0) return false;
-  for (double v : row.lambda0)
+  if (row.status != point_status::converged || row.burn_arcs.value_or(0) <= 0) return false;
+  if (!row.lambda0 || !row.lambda_m0) return false;
+  for (double v : *row.lambda0)
     if (!std::isfinite(v)) return false;
-  return std::isfinite(row.lambda_m0);
+  return std::isfinite(*row.lambda_m0);
 }
 
 costate_guess guess_of(const point_row& row) {
   costate_guess guess;
-  for (int i = 0; i < 6; ++i) guess.lambda0[i] = row.lambda0[static_cast<std::size_t>(i)];
-  guess.lambda_m0 = row.lambda_m0;
+  // Only a usable row's costates are read (usable_for_warm_start: both are present).
+  for (int i = 0; i < 6; ++i) guess.lambda0[i] = row.lambda0.value()[static_cast<std::size_t>(i)];
+  guess.lambda_m0 = row.lambda_m0.value();
   for (int i = 0; i < 6; ++i) guess.reach_minimiser[i] = row.reach_minimiser[static_cast<std::size_t>(i)];
-  guess.thrust_on_at_start = row.thrust_on_at_start == 1;
+  guess.thrust_on_at_start = row.thrust_on_at_start.value_or(false);
   guess.switch_times_s = row.switch_times_s;
   return guess;
 }

@@ -142,7 +142,7 @@ sweep_runner::warm_start sweep_runner::warm_start_for(std::int64_t id) const {
       break;
     }
   }
-  if (w.from < 0) return w;
+  if (!w.from) return w;
   // Polynomial continuation: when the warm-start parent and its own ancestors lie on
   // one line with equal spacing (equal id steps), start from the extrapolation through
   // them, of order up to `max_order` (order 1: 2 g1 - g2; order k: the binomial
@@ -153,10 +153,10 @@ sweep_runner::warm_start sweep_runner::warm_start_for(std::int64_t id) const {
   // above 3 the tail of 4-6 iterations grows (overshoot where the burn structure
   // changes), so 3 it is.
   const int max_order = 3;
-  std::vector<std::int64_t> line{w.from};
+  std::vector<std::int64_t> line{*w.from};
   while (static_cast<int>(line.size()) <= max_order) {
     const std::int64_t previous = m_plan.parent(line.back());
-    const std::int64_t step = line.size() == 1 ? id - w.from : line[line.size() - 2] - line.back();
+    const std::int64_t step = line.size() == 1 ? id - *w.from : line[line.size() - 2] - line.back();
     if (previous < 0 || !usable(previous) || line.back() - previous != step) break;
     line.push_back(previous);
   }
@@ -186,19 +186,18 @@ sweep_runner::warm_start sweep_runner::warm_start_for(std::int64_t id) const {
 namespace {
 
 // The row of point `id` solved from its warm start: a failed row for any exception.
-point_row solve_row(const runner_callbacks& callbacks, std::int64_t id, std::int64_t from,
+point_row solve_row(const runner_callbacks& callbacks, std::int64_t id, std::optional<std::int64_t> from,
                     const std::optional<costate_guess>& parent, const std::optional<costate_guess>& predicted) {
   const auto start = std::chrono::steady_clock::now();
   point_row row;
   try {
     const solve_result result = callbacks.solve(id, predicted ? predicted : parent);
     row = make_row(id, result, from, 0.0);
-    if (row.status == point_status::converged && row.warm_start_from >= 0) {
+    if (row.status == point_status::converged && row.warm_start_from) {
       const int starts = predicted ? 2 : 1;  // [extrapolation,] parent
-      const warm_start_kind kind = result.warm_start_index >= starts           ? warm_start_kind::structure
-                                   : predicted && result.warm_start_index == 0 ? warm_start_kind::extrapolated
-                                                                               : warm_start_kind::parent;
-      row.warm_start_kind = static_cast<std::int8_t>(kind);
+      row.warm_start_kind = result.warm_start_index >= starts           ? warm_start_kind::structure
+                            : predicted && result.warm_start_index == 0 ? warm_start_kind::extrapolated
+                                                                        : warm_start_kind::parent;
     }
   } catch (const std::exception& e) {
     row = failed_row(id, std::string("exception: ") + e.what(), from, 0.0);

@@ -101,11 +101,11 @@ class sweep_runner {
   void check_seeds();
   // The counts of the range's points that already have a row.
   run_counts counts_of_known() const;
-  // A point's warm start: its nearest usable ancestor `from` (-1: none, a cold start)
-  // with its costates, and the extrapolation along the line through it, if any, with the
+  // A point's warm start: its nearest usable ancestor `from` (none: a cold start) with
+  // its costates, and the extrapolation along the line through it, if any, with the
   // parent as its fallback. Under m_guess_mutex.
   struct warm_start {
-    std::int64_t from = -1;
+    std::optional<std::int64_t> from;
     std::optional<costate_guess> parent, predicted;
   };
   warm_start warm_start_for(std::int64_t id) const;
