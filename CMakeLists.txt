@@ -59,7 +59,7 @@ if(ROEOPT_FUZZ)
 endif()
 
 # One library: core <- dynamics <- ocp <- solve <- sweep <- io.  Only src/io
-# sees yaml-cpp and HDF5; only src/sweep sees OpenMP.
+# sees yaml-cpp and HDF5; only the sweep runner (src/sweep/sweep_runner.cpp) sees OpenMP.
 file(GLOB ROEOPT_NUMERIC_SOURCES CONFIGURE_DEPENDS
   src/core/*.cpp src/dynamics/*.cpp src/ocp/*.cpp src/solve/*.cpp)
 file(GLOB ROEOPT_SWEEP_SOURCES CONFIGURE_DEPENDS src/sweep/*.cpp)
@@ -74,10 +74,9 @@ target_include_directories(roeopt_lib PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_compile_options(roeopt_lib PRIVATE ${ROEOPT_WARNINGS})
 # Position-independent: the Python module (src/python) links this static library into a shared object.
 set_target_properties(roeopt_lib PROPERTIES POSITION_INDEPENDENT_CODE ON)
-if(ROEOPT_SWEEP_SOURCES)
-  set_source_files_properties(${ROEOPT_SWEEP_SOURCES} PROPERTIES COMPILE_OPTIONS "${OpenMP_CXX_FLAGS}")
-endif()
-# OpenMP's compile flag only on the sweep sources (above), and its runtime linked
+set(ROEOPT_OPENMP_SOURCE ${CMAKE_SOURCE_DIR}/src/sweep/sweep_runner.cpp)
+set_source_files_properties(${ROEOPT_OPENMP_SOURCE} PROPERTIES COMPILE_OPTIONS "${OpenMP_CXX_FLAGS}")
+# OpenMP's compile flag only on the sweep runner (above), and its runtime linked
 # privately: nothing that includes roeopt's headers is compiled with -fopenmp.
 target_link_libraries(roeopt_lib PRIVATE $<LINK_ONLY:OpenMP::OpenMP_CXX>)
 
@@ -137,7 +136,8 @@ if(ROEOPT_FUZZ OR ROEOPT_SANITIZE STREQUAL "thread")
   add_dependencies(roeopt_light_lib roeopt_version_header)
   target_include_directories(roeopt_light_lib PUBLIC src ${CMAKE_BINARY_DIR}/generated)
   target_include_directories(roeopt_light_lib PRIVATE ${HDF5_C_INCLUDE_DIRS})
-  target_link_libraries(roeopt_light_lib PUBLIC Eigen3::Eigen Boost::headers OpenMP::OpenMP_CXX)
+  target_link_libraries(roeopt_light_lib PUBLIC Eigen3::Eigen Boost::headers)
+  target_link_libraries(roeopt_light_lib PRIVATE $<LINK_ONLY:OpenMP::OpenMP_CXX>)
   target_link_libraries(roeopt_light_lib PRIVATE yaml-cpp ${HDF5_HL_LIBRARIES} ${HDF5_C_LIBRARIES})
   target_compile_options(roeopt_light_lib PRIVATE ${ROEOPT_WARNINGS})
   if(ROEOPT_FUZZ)

@@ -22,7 +22,6 @@
 #include "io/sweep_journal.hpp"
 #include "io/text_util.hpp"
 #include "roeopt_version.hpp"
-#include "sweep/parallel.hpp"
 #include "sweep/sweep_grid.hpp"
 #include "sweep/sweep_runner.hpp"
 #include "solve/truth_check.hpp"
