@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "core/constants.hpp"
 #include "core/types.hpp"
 #include <memory>
 
@@ -39,8 +40,11 @@ struct integration_settings {
   double rel_tol = 1e-11;
   double abs_tol = 1e-11;
   // Max step of the Odeint propagation, and the panel length of the quadratures and of
-  // the switch search of the semi-analytic one, in chief argument of latitude [rad].
-  double max_step_rad = 0.196;
+  // the switch search of the semi-analytic one, in chief argument of latitude [rad]:
+  // 1/32 of a revolution, the production default (solver_options::max_step_fraction
+  // takes it from here).
+  static constexpr double default_max_step_fraction = 1.0 / 32.0;
+  double max_step_rad = constants::two_pi * default_max_step_fraction;
 };
 
 // Physical costates at t = 0 (model.md sec. 4 normalisation).

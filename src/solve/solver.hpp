@@ -94,7 +94,8 @@ struct solver_options {
   // shooting_problem with integration_settings{} run the production setting.
   double integration_rel_tol = integration_settings{}.rel_tol;  // > 0
   double integration_abs_tol = integration_settings{}.abs_tol;  // > 0, on the scaled state
-  double max_step_fraction = 1.0 / 32.0;                        // max step as a fraction of the chief period, (0, 1]
+  // max step as a fraction of the chief period, (0, 1]
+  double max_step_fraction = integration_settings::default_max_step_fraction;
   // Convex companion (model.md sec. 6).
   int dual_quadrature_nodes_per_rev = 360;  // nodes per revolution of the dual quadrature, >= 64
   double dual_smoothing_start = 0.1;        // initial softplus width eps, > 0
