@@ -4,7 +4,6 @@
 
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <iomanip>
 #include <sstream>
 #include <stdexcept>
@@ -13,6 +12,7 @@
 
 #include "io/json_writer.hpp"
 #include "io/result_fields.hpp"
+#include "io/yaml_reader.hpp"
 #include "roeopt_version.hpp"
 
 namespace roeopt {
@@ -140,55 +140,41 @@ std::string to_human_report(const case_config& config, const solve_result& r) {
   return out.str();
 }
 
+// The guess file is read as the configs are (io/yaml_reader.hpp; JSON is YAML): the
+// same size and nesting bounds before yaml-cpp sees it, and the same wording. Only the
+// three keys below are read; the rest of the `solve --json` object is not checked.
 costate_guess read_guess_json(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw config_error(path, 0, "", "cannot read the guess file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  YAML::Node root;
-  try {
-    root = YAML::Load(text.str());  // JSON is YAML
-  } catch (const YAML::Exception& error) {
-    throw config_error(path, error.mark.is_null() ? 0 : error.mark.line + 1, "", "not valid JSON: " + error.msg);
-  }
-  if (!root.IsMap()) throw config_error(path, 1, "", "expected the JSON object of `roeopt solve --json`");
-  auto read_number = [&](const YAML::Node& node, const std::string& key) {
-    const int line = node.IsDefined() && !node.Mark().is_null() ? node.Mark().line + 1 : 0;
-    double value = 0;
-    try {
-      if (!node.IsScalar()) throw YAML::Exception(YAML::Mark::null_mark(), "not a number");
-      value = node.as<double>();
-    } catch (const YAML::Exception&) {
-      throw config_error(path, line, key, "must be a number");
-    }
-    if (!std::isfinite(value)) throw config_error(path, line, key, "must be finite");
-    return value;
-  };
+  const YAML::Node root = load_yaml(read_yaml_file(path), path);
+  const yaml_reader reader(path, "the guess file");
+  if (!root.IsMap()) reader.fail_at_line("", 1, "expected the JSON object of `roeopt solve --json`");
   const YAML::Node lambda = root["lambda0"];
-  if (!lambda.IsDefined()) throw config_error(path, 1, "lambda0", "missing (is this a `roeopt solve --json` output?)");
+  if (!lambda.IsDefined()) reader.fail_at_line("lambda0", 1, "missing (is this a `roeopt solve --json` output?)");
   if (!lambda.IsSequence() || (lambda.size() != 4 && lambda.size() != 6))
-    throw config_error(path, 1, "lambda0", "must be a list of 4 or 6 numbers");
+    reader.fail("lambda0", lambda, "must be a list of 4 or 6 numbers");
   costate_guess guess;
   guess.lambda0 = vec6::Zero();
   for (std::size_t i = 0; i < lambda.size(); ++i)
-    guess.lambda0[static_cast<Eigen::Index>(i)] = read_number(lambda[i], "lambda0[" + std::to_string(i) + "]");
+    guess.lambda0[static_cast<Eigen::Index>(i)] =
+        reader.number(lambda[i], lambda, "lambda0[" + std::to_string(i) + "]");
   const YAML::Node lambda_m = root["lambda_m0"];
-  if (!lambda_m.IsDefined()) throw config_error(path, 1, "lambda_m0", "missing");
-  guess.lambda_m0 = read_number(lambda_m, "lambda_m0");
-  // Optional: speeds up the minimum-thrust computation of the warm-started solve.
+  if (!lambda_m.IsDefined()) reader.fail_at_line("lambda_m0", 1, "missing");
+  guess.lambda_m0 = reader.number(lambda_m, lambda_m, "lambda_m0");
+  // Optional: speeds up the minimum-thrust computation of the warm-started solve. The
+  // JSON writes a minimiser that is not finite as nulls: then there is none to reuse.
   const YAML::Node reach = root["reach_direction"];
-  if (reach.IsDefined() && reach.IsSequence() && reach.size() == 6) {
-    bool finite = true;
-    vec6 direction;
-    for (std::size_t i = 0; i < 6; ++i) {
-      const YAML::Node& v = reach[i];
-      double value = NAN;
-      if (v.IsScalar() && v.Scalar() != "null") value = read_number(v, "reach_direction[" + std::to_string(i) + "]");
-      finite = finite && std::isfinite(value);
-      direction[static_cast<Eigen::Index>(i)] = value;
+  if (!reach.IsDefined()) return guess;
+  if (!reach.IsSequence() || reach.size() != 6) reader.fail("reach_direction", reach, "must be a list of 6 numbers");
+  vec6 direction;
+  bool complete = true;
+  for (std::size_t i = 0; i < 6; ++i) {
+    const YAML::Node value = reach[i];
+    if (value.IsNull()) {
+      complete = false;
+      continue;
     }
-    if (finite) guess.reach_minimiser = direction;
+    direction[static_cast<Eigen::Index>(i)] = reader.number(value, reach, "reach_direction[" + std::to_string(i) + "]");
   }
+  if (complete) guess.reach_minimiser = direction;
   return guess;
 }
 
