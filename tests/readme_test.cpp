@@ -46,17 +46,20 @@ TEST_CASE(".ci/run runs the README's test command", "[unit][readme]") {
 }
 
 // The README's `solver:` table is solver_option_table() rendered: name, default (the
-// struct's initialiser, as the resolved YAML prints it) and the one-line doc, row for
-// row. Edit the table in src/solve/solver_options.cpp, then paste what this prints.
+// struct's initialiser, as the resolved YAML prints it), unit, valid values (validate()'s
+// rule) and the one-line doc, row for row. Edit the table in src/solve/solver_options.cpp,
+// then paste what this prints.
 TEST_CASE("the README's solver option table is the option table", "[unit][readme]") {
-  std::string expected = "| key | default | meaning |\n|---|---|---|\n";
+  const std::string header = "| key | default | unit | valid values | meaning |\n";
+  std::string expected = header + "|---|---|---|---|---|\n";
   for (const auto& option : roeopt::solver_option_table()) {
     const std::string value = option.type == roeopt::solver_option_spec::value_type::word
-                                  ? std::string("`") + roeopt::to_string(roeopt::solver_options{}.jacobian) + "`"
+                                  ? std::string("`") + option.word_value(roeopt::solver_options{}) + "`"
                                   : roeopt::format_round_trip(option.default_value());
-    expected += std::string("| `") + option.name + "` | " + value + " | " + option.doc + " |\n";
+    expected += std::string("| `") + option.name + "` | " + value + " | " + option.unit + " | " +
+                option.valid_values() + " | " + option.doc + " |\n";
   }
-  const std::string table = readme_table("| key | default | meaning |\n");
+  const std::string table = readme_table(header);
   REQUIRE(!table.empty());
   INFO("expected in README.md:\n" << expected);
   CHECK(table == expected);

@@ -261,14 +261,8 @@ void decoder::solver() {
     const std::string key = std::string("solver.") + option.name;
     if (option.number) options.*option.number = number(it->second, key);
     if (option.integer) options.*option.integer = integer(it->second, key);
-  }
-  if (auto it = solver.find("jacobian"); it != solver.end()) {
-    const std::string text = word(it->second, "solver.jacobian");
-    const auto method = jacobian_method_from_string(text);
-    if (!method)
-      m_in.fail("solver.jacobian", it->second.value,
-                "must be variational or finite_difference (got " + describe(it->second.value) + ")");
-    options.jacobian = *method;
+    if (option.method && !option.set_word(options, word(it->second, key)))
+      m_in.fail(key, it->second.value, option.rule() + " (got " + describe(it->second.value) + ")");
   }
   const transfer_problem& problem = m_out.config.problem;
   try {

@@ -59,7 +59,7 @@ void write_solver(std::ostringstream& yaml, const solver_options& options) {
     else if (option.integer)
       yaml << options.*option.integer;
     else
-      yaml << to_string(options.jacobian);
+      yaml << option.word_value(options);
     yaml << "\n";
   }
 }

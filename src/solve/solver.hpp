@@ -128,25 +128,35 @@ struct solver_options {
 };
 
 // One row per option of solver_options, in the struct's order: the one description of
-// an option that validation, the config schema, the resolved YAML and the README's
-// table (a test compares them) are all made from. The default is the struct's own
-// initialiser (solver_options{}), so it too lives in one place.
+// an option that validation, the config schema, the decoder, the resolved YAML and the
+// README's table (a test compares them) are all made from. The default is the struct's
+// own initialiser (solver_options{}), so it too lives in one place; the rule a value
+// breaks is worded from the bounds (or the names) themselves.
 struct solver_option_spec {
   enum class value_type { number, integer, word };
   const char* name;
   value_type type;
-  double solver_options::*number = nullptr;  // value_type::number
-  int solver_options::*integer = nullptr;    // value_type::integer
+  double solver_options::*number = nullptr;           // value_type::number
+  int solver_options::*integer = nullptr;             // value_type::integer
+  jacobian_method solver_options::*method = nullptr;  // value_type::word (its names: jacobian_method's)
   // Bounds (value_type number and integer): lower < v (or <=), v < upper (or <=).
   double lower = 0, upper = INFINITY;
   bool lower_included = false, upper_included = false;
-  const char* rule = "";  // validate()'s message when the bounds fail
+  const char* unit = "";  // "1" for a pure number
   const char* doc = "";   // the README's one line
   // The default, from solver_options{} (number and integer options).
   double default_value() const;
   // The value held by `options` (number and integer options).
   double value(const solver_options& options) const;
   bool within_bounds(double v) const;
+  // What a valid value is: "in (0, 1]", ">= 1", "a positive number", "variational or
+  // finite_difference"; the rule is "must be " + that.
+  std::string valid_values() const;
+  std::string rule() const { return "must be " + valid_values(); }
+  // Word options: the name held by `options`, and setting it from a name (false for a
+  // name that is not one of the valid values).
+  const char* word_value(const solver_options& options) const;
+  bool set_word(solver_options& options, const std::string& text) const;
 };
 const std::vector<solver_option_spec>& solver_option_table();
 

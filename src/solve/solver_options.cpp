@@ -1,4 +1,6 @@
 #include <cmath>
+#include <iomanip>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -53,51 +55,50 @@ const std::vector<solver_option_spec>& solver_option_table() {
   static const std::vector<solver_option_spec> table = {
       // Thesis eq. 143 quotes 0.1 < K1 < 1; K1 = 1 (a full step) keeps Newton quadratic
       // near the solution, so the closed upper end is allowed.
-      {"step_fraction_k1", type::number, &o::step_fraction_k1, nullptr, 0, 1, false, true, "must be in (0, 1]",
-       "K1 of eq. 143, in (0, 1]: fraction of the Newton step"},
+      {"step_fraction_k1", type::number, &o::step_fraction_k1, nullptr, nullptr, 0, 1, false, true, "1",
+       "K1 of eq. 143: fraction of the Newton step"},
       // Thesis eq. 144 quotes 2 < K2 < 3; K2 < 1 would reject every step that does not
       // shrink the error at once, K2 = 1 demands monotone decrease.
-      {"error_growth_k2", type::number, &o::error_growth_k2, nullptr, 1, inf, true, false, "must be >= 1",
+      {"error_growth_k2", type::number, &o::error_growth_k2, nullptr, nullptr, 1, inf, true, false, "1",
        "K2 of eq. 144: accept a step if E_max(new) < K2 E_max(old)"},
-      {"max_bisections", type::integer, nullptr, &o::max_bisections, 0, 60, true, true, "must be in [0, 60]",
+      {"max_bisections", type::integer, nullptr, &o::max_bisections, nullptr, 0, 60, true, true, "1",
        "step halvings before giving up (eq. 145)"},
-      {"max_iterations", type::integer, nullptr, &o::max_iterations, 1, 10000, true, true, "must be in [1, 10000]",
+      {"max_iterations", type::integer, nullptr, &o::max_iterations, nullptr, 1, 10000, true, true, "1",
        "Newton iterations"},
-      {"jacobian", type::word, nullptr, nullptr, 0, 0, false, false, "must be variational or finite_difference",
-       "`variational`, or `finite_difference` (eq. 142), for comparison"},
-      {"position_tolerance_m", type::number, &o::position_tolerance_m, nullptr, 0, inf, false, false,
-       "must be a positive number", "Newton stops when every ROE residual is below this [m]..."},
-      {"mass_costate_tolerance", type::number, &o::mass_costate_tolerance, nullptr, 0, inf, false, false,
-       "must be a positive number", "...and the error of λ_m(tf) = 1 below this"},
-      {"integration_rel_tol", type::number, &o::integration_rel_tol, nullptr, 0, inf, false, false,
-       "must be a positive number",
+      {"jacobian", type::word, nullptr, nullptr, &o::jacobian, 0, 0, false, false, "",
+       "the Newton Jacobian: `finite_difference` (eq. 142) is for comparison"},
+      {"position_tolerance_m", type::number, &o::position_tolerance_m, nullptr, nullptr, 0, inf, false, false, "m",
+       "Newton stops when every ROE residual is below this..."},
+      {"mass_costate_tolerance", type::number, &o::mass_costate_tolerance, nullptr, nullptr, 0, inf, false, false, "1",
+       "...and the error of λ_m(tf) = 1 below this"},
+      {"integration_rel_tol", type::number, &o::integration_rel_tol, nullptr, nullptr, 0, inf, false, false, "1",
        "Dormand-Prince 5(4) relative tolerance of the Odeint propagation (the smoothing homotopy's; the "
        "semi-analytic shooting map has none: its quadrature is at rounding level, Method step 3)"},
-      {"integration_abs_tol", type::number, &o::integration_abs_tol, nullptr, 0, inf, false, false,
-       "must be a positive number", "its absolute tolerance, on the non-dimensional state"},
-      {"max_step_fraction", type::number, &o::max_step_fraction, nullptr, 0, 1, false, true, "must be in (0, 1]",
+      {"integration_abs_tol", type::number, &o::integration_abs_tol, nullptr, nullptr, 0, inf, false, false, "1",
+       "its absolute tolerance, on the non-dimensional state"},
+      {"max_step_fraction", type::number, &o::max_step_fraction, nullptr, nullptr, 0, 1, false, true, "1",
        "the semi-analytic map's panel length (at most 1/16 of the period) and the Odeint propagation's largest "
        "step, as a fraction of the orbit period"},
-      {"dual_quadrature_nodes_per_rev", type::integer, nullptr, &o::dual_quadrature_nodes_per_rev, 64, 1000000, true,
-       true, "must be in [64, 1000000]", "Simpson nodes of the convex companion per revolution"},
-      {"dual_smoothing_start", type::number, &o::dual_smoothing_start, nullptr, 0, inf, false, false,
-       "must be a positive number", "first softplus width of the companion's continuation"},
-      {"dual_smoothing_end", type::number, &o::dual_smoothing_end, nullptr, 0, inf, false, false,
-       "must be a positive number", "its last width (at most the first)"},
-      {"smoothing_work_limit", type::integer, nullptr, &o::smoothing_work_limit, 1000, 1000000000, true, true,
-       "must be in [1000, 1000000000]",
+      {"dual_quadrature_nodes_per_rev", type::integer, nullptr, &o::dual_quadrature_nodes_per_rev, nullptr, 64, 1000000,
+       true, true, "1/rev", "Simpson nodes of the convex companion per revolution"},
+      {"dual_smoothing_start", type::number, &o::dual_smoothing_start, nullptr, nullptr, 0, inf, false, false, "1",
+       "first softplus width of the companion's continuation"},
+      {"dual_smoothing_end", type::number, &o::dual_smoothing_end, nullptr, nullptr, 0, inf, false, false, "1",
+       "its last width (at most the first)"},
+      {"smoothing_work_limit", type::integer, nullptr, &o::smoothing_work_limit, nullptr, 1000, 1000000000, true, true,
+       "steps",
        "the smoothing homotopy's budget in Odeint steps of the variational system (one without the Jacobian "
        "counts 1/8): past it the rescue stops"},
-      {"accept_terminal_error_m", type::number, &o::accept_terminal_error_m, nullptr, 0, inf, false, false,
-       "must be a positive number", "verification: max terminal error [m]"},
-      {"accept_mass_costate_error", type::number, &o::accept_mass_costate_error, nullptr, 0, inf, false, false,
-       "must be a positive number", "verification: the error of λ_m(tf) = 1"},
-      {"accept_primer_angle_rad", type::number, &o::accept_primer_angle_rad, nullptr, 0, inf, false, false,
-       "must be a positive number", "verification: angle between thrust and primer [rad]"},
-      {"accept_optimality_gap", type::number, &o::accept_optimality_gap, nullptr, 0, inf, false, false,
-       "must be a positive number", "verification: the optimality gap (Method, step 6)"},
-      {"verification_grid_per_rev", type::integer, nullptr, &o::verification_grid_per_rev, 16, 10000000, true, true,
-       "must be in [16, 10000000]", "switching-function samples per revolution (plus 20 inside every arc)"},
+      {"accept_terminal_error_m", type::number, &o::accept_terminal_error_m, nullptr, nullptr, 0, inf, false, false,
+       "m", "verification: max terminal error"},
+      {"accept_mass_costate_error", type::number, &o::accept_mass_costate_error, nullptr, nullptr, 0, inf, false, false,
+       "1", "verification: the error of λ_m(tf) = 1"},
+      {"accept_primer_angle_rad", type::number, &o::accept_primer_angle_rad, nullptr, nullptr, 0, inf, false, false,
+       "rad", "verification: angle between thrust and primer"},
+      {"accept_optimality_gap", type::number, &o::accept_optimality_gap, nullptr, nullptr, 0, inf, false, false, "1",
+       "verification: the optimality gap (Method, step 6)"},
+      {"verification_grid_per_rev", type::integer, nullptr, &o::verification_grid_per_rev, nullptr, 16, 10000000, true,
+       true, "1/rev", "switching-function samples per revolution (plus 20 inside every arc)"},
   };
   return table;
 }
@@ -109,6 +110,44 @@ double solver_option_spec::value(const solver_options& options) const {
 }
 
 double solver_option_spec::default_value() const { return value(solver_options{}); }
+
+namespace {
+
+// A bound as the rules print it: integers without a decimal point ("1000000").
+std::string bound_text(double v) {
+  if (v == std::floor(v) && std::abs(v) < 1e15) return std::to_string(static_cast<long long>(v));
+  std::ostringstream out;
+  out << std::setprecision(17) << v;
+  return out.str();
+}
+
+}  // namespace
+
+std::string solver_option_spec::valid_values() const {
+  if (type == value_type::word) {
+    std::string names;
+    const auto& entries = jacobian_method_names.entries;
+    for (std::size_t k = 0; k < entries.size(); ++k) {
+      if (k > 0) names += k + 1 == entries.size() ? " or " : ", ";
+      names += entries[k].second;
+    }
+    return names;
+  }
+  if (lower == 0 && !lower_included && upper == INFINITY) return "a positive number";
+  if (upper == INFINITY) return std::string(lower_included ? ">= " : "> ") + bound_text(lower);
+  return std::string("in ") + (lower_included ? "[" : "(") + bound_text(lower) + ", " + bound_text(upper) +
+         (upper_included ? "]" : ")");
+}
+
+const char* solver_option_spec::word_value(const solver_options& options) const {
+  return method ? to_string(options.*method) : "";
+}
+
+bool solver_option_spec::set_word(solver_options& options, const std::string& text) const {
+  const auto parsed = method ? jacobian_method_from_string(text) : std::nullopt;
+  if (parsed) options.*method = *parsed;
+  return parsed.has_value();
+}
 
 bool solver_option_spec::within_bounds(double v) const {
   if (!std::isfinite(v)) return false;
@@ -131,7 +170,7 @@ void solver_options::validate_sizes(double revolutions) const {
 void solver_options::validate() const {
   for (const auto& option : solver_option_table())
     if (option.type != solver_option_spec::value_type::word && !option.within_bounds(option.value(*this)))
-      throw solver_option_error(option.name, option.rule);
+      throw solver_option_error(option.name, option.rule());
   // Rules between options. Converging tighter than the acceptance thresholds is what
   // makes the checks meaningful.
   const auto require = [](bool ok, const char* field, const char* rule) {
