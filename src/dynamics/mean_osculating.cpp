@@ -62,6 +62,10 @@ keplerian_elements from_nonsingular(const nonsingular& y) {
 
 }  // namespace
 
+// One function of ~95 lines, over the project's ~80 on purpose: the map's short- and
+// long-period terms in the reference's order (model.md sec. 11), sharing the same
+// inclination and eccentricity powers; split, one formula would be scattered over
+// helpers that each need most of those locals.
 keplerian_elements brouwer_lyddane_map(const keplerian_elements& x, double sgn) {
   check_input(x, "mean/osculating map");
   if (sgn != 1.0 && sgn != -1.0) throw std::domain_error("mean/osculating map: sgn must be +1 or -1");
