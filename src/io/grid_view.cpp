@@ -14,6 +14,7 @@
 #include "io/hdf5_file.hpp"
 #include "io/hdf5_handle.hpp"
 #include "io/row_codes.hpp"
+#include "io/row_fields.hpp"
 
 namespace roeopt {
 
@@ -159,36 +160,18 @@ void grid_writer::make_index_scale(const std::string& name, std::size_t size, co
   text_attribute(dataset.get(), "long_name", long_name);
 }
 
-// What each /points column means (its units come from /points itself). A column missing
-// here still gets a variable, named by its column.
+// What each /points column means (its units come from /points itself): point_id's, and
+// the row fields' (io/row_fields.hpp). A column missing here still gets a variable,
+// named by its column.
 const std::map<std::string, std::string>& long_names() {
-  static const std::map<std::string, std::string> names{
-      {"point_id", "point id (row of /points; row-major, last axis fastest)"},
-      {"status", "solve status"},
-      {"delta_v_mps", "delta-v"},
-      {"propellant_kg", "propellant mass"},
-      {"final_mass_kg", "final mass"},
-      {"burn_time_s", "total burn time"},
-      {"burn_arcs", "number of burn arcs"},
-      {"thrust_on_at_start", "thrust on at t = 0 (1) or off (0)"},
-      {"terminal_error_m", "terminal error (max over ROE components)"},
-      {"min_thrust_N", "minimum feasible thrust"},
-      {"optimality_gap", "optimality gap (delta-v - dual bound) / delta-v"},
-      {"iterations", "Newton iterations"},
-      {"warm_start_from", "point id of the warm start (-1: cold start)"},
-      {"warm_start_kind",
-       "start the answer came from: " + row_codes::codes_of(row_codes::warm_start_kind_by_code, " ", ", ")},
-      {"solve_path", "route of the solve (codes attribute)"},
-      {"solve_time_s", "solve time"},
-      {"lambda0", "initial ROE costates (model.md sec. 4 normalisation)"},
-      {"lambda_m0", "initial mass costate"},
-      {"reach_direction", "minimiser of the reach problem behind min_thrust_N (warm-start data)"},
-      {"switch_times_s", "switching times (NaN past switch_count)"},
-      {"switch_count", "number of switching times"},
-      {"truth_terminal_error_m", "terminal error of the truth flight (NaN: not flown)"},
-      {"truth_refine_iterations", "target-shifting refinement rounds of the truth check"},
-      {"truth_delta_v_change_mps", "delta-v change from the truth refinement"},
-  };
+  static const std::map<std::string, std::string> names = [] {
+    std::map<std::string, std::string> out{{"point_id", "point id (row of /points; row-major, last axis fastest)"}};
+    for (const auto& field : row_fields()) {
+      if (!field.long_name.empty()) out.emplace(field.name, field.long_name);
+      if (field.count_column) out.emplace(field.count_column, field.count_long_name);
+    }
+    return out;
+  }();
   return names;
 }
 
@@ -356,7 +339,7 @@ void grid_writer::describe_variable(const std::string& column, const handle& sou
     std::vector<std::int8_t> flags;
     std::string meanings;
     for (const auto status : row_codes::point_status_by_code) {
-      flags.push_back(row_codes::code_of(row_codes::point_status_by_code, status));
+      flags.push_back(static_cast<std::int8_t>(row_codes::code_of(row_codes::point_status_by_code, status)));
       meanings += (meanings.empty() ? "" : " ") + std::string(sweep::to_string(status));
     }
     number_attribute(target.get(), "flag_values", H5T_NATIVE_INT8, flags);

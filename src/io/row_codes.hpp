@@ -1,8 +1,8 @@
 #pragma once
 // How the sweep's files store a row (sweep/point_row.hpp): the integer codes of its enum
-// columns and the missing values of its optional ones. One definition for both file
-// formats, the journal (io/sweep_journal.cpp) and the HDF5 table (io/sweep_table.cpp);
-// the codes and missing values are part of both formats (sweep_table.hpp).
+// columns and the missing values of its optional ones, which the row fields
+// (io/row_fields.hpp) use for both file formats, the journal and the HDF5 table; the codes
+// and missing values are part of both formats (sweep_table.hpp).
 #include <array>
 #include <cmath>
 #include <cstddef>
@@ -27,10 +27,12 @@ inline constexpr std::array solve_path_by_code{
     solve_path::warm_structure, solve_path::cold,        solve_path::monotone,       solve_path::levenberg_marquardt,
     solve_path::smoothing,      solve_path::thrust_ramp, solve_path::impulsive_seed, solve_path::singular_arc};
 
+// The code of `value` (stored as int8: every list is far shorter than 128).
 template <class Enum, std::size_t Count>
-std::int8_t code_of(const std::array<Enum, Count>& by_code, Enum value) {
+int code_of(const std::array<Enum, Count>& by_code, Enum value) {
+  static_assert(Count < 128);
   for (std::size_t c = 0; c < Count; ++c)
-    if (by_code[c] == value) return static_cast<std::int8_t>(c);
+    if (by_code[c] == value) return static_cast<int>(c);
   throw std::logic_error(std::string("no file code for ") + to_string(value));
 }
 
@@ -67,9 +69,7 @@ Int stored(const std::optional<Int>& value) {
   return value ? *value : static_cast<Int>(missing_integer);
 }
 // thrust_on_at_start: 1 on, 0 off, -1 missing.
-inline std::int8_t stored(const std::optional<bool>& value) {
-  return value ? static_cast<std::int8_t>(*value ? 1 : 0) : static_cast<std::int8_t>(missing_integer);
-}
+inline int stored(const std::optional<bool>& value) { return value ? (*value ? 1 : 0) : -1; }
 // lambda0: six NaN when missing.
 inline std::array<double, 6> stored(const std::optional<std::array<double, 6>>& value) {
   return value ? *value : std::array<double, 6>{NAN, NAN, NAN, NAN, NAN, NAN};

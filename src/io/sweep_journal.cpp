@@ -14,13 +14,12 @@
 #include <filesystem>
 
 #include "io/crc32.hpp"
-#include "io/row_codes.hpp"
+#include "io/row_fields.hpp"
 #include "io/text_util.hpp"
 #include "sweep/sweep_grid.hpp"
 
 namespace roeopt {
 
-using namespace row_codes;
 using sweep::point_row;
 
 namespace {
@@ -92,84 +91,71 @@ class byte_reader {
   std::size_t m_at = 0;
 };
 
-// The row's fields in a fixed order, each in its file form (io/row_codes.hpp).
+// A row record: the point id, then every field of io/row_fields.hpp in its order and
+// stored form (the list as a u32 count and its values, the text as a u32 length and its
+// bytes).
 std::string encode_row(const point_row& row) {
   byte_writer out;
   out.put(record_row);
   out.put(row.point_id);
-  out.put(code_of(point_status_by_code, row.status));
-  out.put_string(row.message);
-  for (const auto& v : {row.delta_v_mps, row.propellant_kg, row.final_mass_kg, row.burn_time_s}) out.put(stored(v));
-  out.put(stored(row.burn_arcs));
-  out.put(stored(row.thrust_on_at_start));
-  for (const auto& v : {row.terminal_error_m, row.min_thrust_N, row.optimality_gap}) out.put(stored(v));
-  out.put(row.iterations);
-  out.put(stored(row.warm_start_from));
-  out.put(code_of(warm_start_kind_by_code, row.warm_start_kind));
-  out.put(code_of(solve_path_by_code, row.solve_path));
-  out.put(row.solve_time_s);
-  for (double v : stored(row.lambda0)) out.put(v);
-  out.put(stored(row.lambda_m0));
-  for (double v : row.reach_minimiser) out.put(v);
-  out.put(static_cast<std::uint32_t>(row.switch_times_s.size()));
-  for (double v : row.switch_times_s) out.put(v);
-  out.put(stored(row.truth_terminal_error_m));
-  out.put(stored(row.truth_refine_iterations));
-  out.put(stored(row.truth_delta_v_change_mps));
+  stored_value value;
+  for (const auto& field : row_fields()) {
+    field.store(row, value);
+    switch (field.kind) {
+      case stored_kind::int8: out.put(static_cast<std::int8_t>(value.integer)); break;
+      case stored_kind::int32: out.put(static_cast<std::int32_t>(value.integer)); break;
+      case stored_kind::int64: out.put(value.integer); break;
+      case stored_kind::float64: out.put(value.number); break;
+      case stored_kind::float64x6:
+        for (double v : value.six) out.put(v);
+        break;
+      case stored_kind::float64_list:
+        out.put(static_cast<std::uint32_t>(value.list.size()));
+        for (double v : value.list) out.put(v);
+        break;
+      case stored_kind::text: out.put_string(value.text); break;
+    }
+  }
   return out.framed();
 }
 
 // The journal's CRC guards against torn and flipped records, not against a foreign
-// writer: every code and count is still checked.
-template <class Enum, std::size_t Count>
-Enum decoded_enum(const std::array<Enum, Count>& by_code, std::int8_t code, const char* column) {
-  const auto value = enum_of(by_code, code);
-  if (!value) throw sweep_file_error(std::string("journal row with an unknown ") + column + " code");
-  return *value;
-}
-template <class Int>
-std::optional<Int> decoded_count(Int stored_value, const char* column) {
-  if (!is_stored_count(stored_value))
-    throw sweep_file_error(std::string("journal row with a negative ") + column + " other than -1 (missing)");
-  return count_or_missing<Int>(stored_value);
-}
-
+// writer: every code, count and length is still checked.
 point_row decode_row(byte_reader& in) {
   point_row row;
   row.point_id = in.get<std::int64_t>();
-  row.status = decoded_enum(point_status_by_code, in.get<std::int8_t>(), "status");
-  row.message = in.get_string(max_message_bytes);
-  row.delta_v_mps = double_or_missing(in.get<double>());
-  row.propellant_kg = double_or_missing(in.get<double>());
-  row.final_mass_kg = double_or_missing(in.get<double>());
-  row.burn_time_s = double_or_missing(in.get<double>());
-  row.burn_arcs = decoded_count(in.get<std::int32_t>(), "burn_arcs");
-  const auto on_at_start = in.get<std::int8_t>();
-  if (!is_stored_flag(on_at_start)) throw sweep_file_error("journal row with a thrust_on_at_start other than 1, 0, -1");
-  row.thrust_on_at_start = flag_or_missing(on_at_start);
-  row.terminal_error_m = double_or_missing(in.get<double>());
-  row.min_thrust_N = double_or_missing(in.get<double>());
-  row.optimality_gap = double_or_missing(in.get<double>());
-  row.iterations = in.get<std::int32_t>();
-  row.warm_start_from = decoded_count(in.get<std::int64_t>(), "warm_start_from");
-  row.warm_start_kind = decoded_enum(warm_start_kind_by_code, in.get<std::int8_t>(), "warm_start_kind");
-  row.solve_path = decoded_enum(solve_path_by_code, in.get<std::int8_t>(), "solve_path");
-  row.solve_time_s = in.get<double>();
-  std::array<double, 6> lambda0{};
-  for (double& v : lambda0) v = in.get<double>();
-  row.lambda0 = costates_or_missing(lambda0);
-  row.lambda_m0 = double_or_missing(in.get<double>());
-  for (double& v : row.reach_minimiser) v = in.get<double>();
-  const auto switches = in.get<std::uint32_t>();
-  // Checked before anything is reserved: a count the record cannot hold is not ours.
-  if (switches > max_switches_per_row || switches > in.remaining() / sizeof(double))
-    throw sweep_file_error("journal row with " + std::to_string(switches) + " switch times (at most " +
-                           std::to_string(max_switches_per_row) + ", and what the record holds)");
-  row.switch_times_s.reserve(switches);
-  for (std::uint32_t k = 0; k < switches; ++k) row.switch_times_s.push_back(in.get<double>());
-  row.truth_terminal_error_m = double_or_missing(in.get<double>());
-  row.truth_refine_iterations = decoded_count(in.get<std::int32_t>(), "truth_refine_iterations");
-  row.truth_delta_v_change_mps = double_or_missing(in.get<double>());
+  stored_value value;
+  for (const auto& field : row_fields()) {
+    switch (field.kind) {
+      case stored_kind::int8: {
+        const std::int8_t code = in.get<std::int8_t>();
+        value.integer = code;
+        break;
+      }
+      case stored_kind::int32: value.integer = in.get<std::int32_t>(); break;
+      case stored_kind::int64: value.integer = in.get<std::int64_t>(); break;
+      case stored_kind::float64: value.number = in.get<double>(); break;
+      case stored_kind::float64x6:
+        for (double& v : value.six) v = in.get<double>();
+        break;
+      case stored_kind::float64_list: {
+        const auto count = in.get<std::uint32_t>();
+        // Checked before anything is reserved: a count the record cannot hold is not ours.
+        if (count > max_switches_per_row || count > in.remaining() / sizeof(double))
+          throw sweep_file_error("journal row with " + std::to_string(count) + " " + field.name + " (at most " +
+                                 std::to_string(max_switches_per_row) + ", and what the record holds)");
+        value.list.resize(count);
+        for (double& v : value.list) v = in.get<double>();
+        break;
+      }
+      case stored_kind::text: value.text = in.get_string(max_message_bytes); break;
+    }
+    try {
+      field.load(row, value);
+    } catch (const stored_value_error& e) {
+      throw sweep_file_error(std::string("journal row: ") + e.what());
+    }
+  }
   if (!in.at_end()) throw sweep_file_error("journal row longer than its contents");
   return row;
 }

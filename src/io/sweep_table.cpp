@@ -1,5 +1,4 @@
 #include "io/sweep_table.hpp"
-#include "io/result_fields.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -14,7 +13,7 @@
 
 #include "io/grid_view.hpp"
 #include "io/hdf5_file.hpp"
-#include "io/row_codes.hpp"
+#include "io/row_fields.hpp"
 #include "io/sweep_journal.hpp"
 #include "io/text_util.hpp"
 #include "roeopt_version.hpp"
@@ -22,7 +21,6 @@
 
 namespace roeopt {
 
-using namespace row_codes;
 using sweep::point_row;
 
 namespace {
@@ -129,80 +127,70 @@ points_column row_vector_column(std::string name, std::string units, std::size_t
   return column;
 }
 
-// The same for a quantity the solve result also reports: its units are the result
-// field's of the same name (io/result_fields.hpp).
-template <class T, class ValueOf>
-points_column result_column(const char* name, ValueOf value_of) {
-  return one_value_column<T>(name, result_units(name), value_of);
-}
-template <class Fill>
-points_column result_vector_column(const char* name, std::size_t width, Fill fill) {
-  return row_vector_column(name, result_units(name), width, fill);
+// A field's stored value in `row` (io/row_fields.hpp).
+stored_value stored_in(const row_field& field, const point_row& row) {
+  stored_value value;
+  field.store(row, value);
+  return value;
 }
 
-// The /points columns in creation order: the one list of them (sweep_table.hpp), for
-// both the in-memory and the journal-streaming writer. `switch_width` is the padded
-// width K of switch_times_s.
+// The /points columns of one field: one, or for a list its padded N x K values and their
+// count.
+void add_field_columns(std::vector<points_column>& columns, const row_field& field, std::size_t switch_width) {
+  const auto* f = &field;  // the table outlives every column
+  const auto integer = [f](const point_row& r) { return stored_in(*f, r).integer; };
+  switch (field.kind) {
+    case stored_kind::int8:
+      columns.push_back(one_value_column<std::int8_t>(
+          field.name, field.units, [integer](const point_row& r) { return static_cast<std::int8_t>(integer(r)); }));
+      break;
+    case stored_kind::int32:
+      columns.push_back(one_value_column<std::int32_t>(
+          field.name, field.units, [integer](const point_row& r) { return static_cast<std::int32_t>(integer(r)); }));
+      break;
+    case stored_kind::int64: columns.push_back(one_value_column<std::int64_t>(field.name, field.units, integer)); break;
+    case stored_kind::float64:
+      columns.push_back(one_value_column<double>(field.name, field.units,
+                                                 [f](const point_row& r) { return stored_in(*f, r).number; }));
+      break;
+    case stored_kind::float64x6:
+      columns.push_back(row_vector_column(field.name, field.units, 6, [f](const point_row& r, double* out) {
+        const auto six = stored_in(*f, r).six;
+        std::copy(six.begin(), six.end(), out);
+      }));
+      break;
+    case stored_kind::float64_list:
+      columns.push_back(
+          row_vector_column(field.name, field.units, switch_width, [f, switch_width](const point_row& r, double* out) {
+            const auto list = stored_in(*f, r).list;
+            std::fill(out, out + switch_width, NAN);
+            std::copy(list.begin(), list.end(), out);
+          }));
+      columns.push_back(one_value_column<std::int32_t>(field.count_column, "1", [f](const point_row& r) {
+        return static_cast<std::int32_t>(stored_in(*f, r).list.size());
+      }));
+      break;
+    case stored_kind::text:
+      columns.push_back(one_value_column<std::string>(field.name, field.units,
+                                                      [f](const point_row& r) { return stored_in(*f, r).text; }));
+      break;
+  }
+  if (field.kind != stored_kind::float64_list) columns.back().attributes = field.attributes;
+}
+
+// The /points columns in creation order (sweep_table.hpp), for both the in-memory and the
+// journal-streaming writer: point_id, the axes, then every row field. `switch_width` is
+// the padded width K of the list field.
 std::vector<points_column> points_columns(const table_header& header, std::size_t switch_width) {
   std::vector<points_column> columns;
-  const auto add = [&](points_column column) { columns.push_back(std::move(column)); };
-  add(one_value_column<std::int64_t>("point_id", "1", [](const point_row& r) { return r.point_id; }));
+  columns.push_back(one_value_column<std::int64_t>("point_id", "1", [](const point_row& r) { return r.point_id; }));
   const sweep::sweep_grid grid(header.shape);
   for (const auto& axis : header.axes)
-    add(one_value_column<double>(axis.name, axis.units,
-                                 [grid, values = axis.values, dimension = axis.dimension](const point_row& r) {
-                                   return values.at(grid.index_of(r.point_id, dimension));
-                                 }));
-  add(one_value_column<std::int8_t>("status", "1",
-                                    [](const point_row& r) { return code_of(point_status_by_code, r.status); }));
-  columns.back().attributes.emplace_back("codes", codes_of(point_status_by_code));
-  add(result_column<double>("delta_v_mps", [](const point_row& r) { return stored(r.delta_v_mps); }));
-  add(result_column<double>("propellant_kg", [](const point_row& r) { return stored(r.propellant_kg); }));
-  add(result_column<double>("final_mass_kg", [](const point_row& r) { return stored(r.final_mass_kg); }));
-  add(result_column<double>("burn_time_s", [](const point_row& r) { return stored(r.burn_time_s); }));
-  add(result_column<std::int32_t>("burn_arcs", [](const point_row& r) { return stored(r.burn_arcs); }));
-  columns.back().attributes.emplace_back("missing_value", missing_integer);
-  add(one_value_column<std::int8_t>("thrust_on_at_start", "1",
-                                    [](const point_row& r) { return stored(r.thrust_on_at_start); }));
-  columns.back().attributes.emplace_back("missing_value", missing_integer);
-  add(result_column<double>("terminal_error_m", [](const point_row& r) { return stored(r.terminal_error_m); }));
-  add(one_value_column<double>("min_thrust_N", result_units("min_thrust_N"),
-                               [](const point_row& r) { return stored(r.min_thrust_N); }));
-  add(result_column<double>("optimality_gap", [](const point_row& r) { return stored(r.optimality_gap); }));
-  add(result_column<std::int32_t>("iterations", [](const point_row& r) { return r.iterations; }));
-  add(one_value_column<std::int64_t>("warm_start_from", "1",
-                                     [](const point_row& r) { return stored(r.warm_start_from); }));
-  columns.back().attributes.emplace_back("cold_start", missing_integer);
-  add(one_value_column<std::int8_t>(
-      "warm_start_kind", "1", [](const point_row& r) { return code_of(warm_start_kind_by_code, r.warm_start_kind); }));
-  columns.back().attributes.emplace_back("codes", codes_of(warm_start_kind_by_code));
-  add(one_value_column<std::int8_t>("solve_path", "1",
-                                    [](const point_row& r) { return code_of(solve_path_by_code, r.solve_path); }));
-  columns.back().attributes.emplace_back("codes", codes_of(solve_path_by_code));
-  add(result_column<double>("solve_time_s", [](const point_row& r) { return r.solve_time_s; }));
-  add(result_vector_column("lambda0", 6, [](const point_row& r, double* out) {
-    const auto lambda0 = stored(r.lambda0);
-    std::copy(lambda0.begin(), lambda0.end(), out);
-  }));
-  add(result_column<double>("lambda_m0", [](const point_row& r) { return stored(r.lambda_m0); }));
-  add(result_vector_column("reach_direction", 6, [](const point_row& r, double* out) {
-    std::copy(r.reach_minimiser.begin(), r.reach_minimiser.end(), out);
-  }));
-  add(result_vector_column("switch_times_s", switch_width, [switch_width](const point_row& r, double* out) {
-    std::fill(out, out + switch_width, NAN);
-    std::copy(r.switch_times_s.begin(), r.switch_times_s.end(), out);
-  }));
-  add(one_value_column<std::int32_t>(
-      "switch_count", "1", [](const point_row& r) { return static_cast<std::int32_t>(r.switch_times_s.size()); }));
-  add(one_value_column<std::string>("message", "1", [](const point_row& r) { return r.message; }));
-  // The truth check (issue 9): NaN / -1 where the sweep did not fly its answers.
-  add(one_value_column<double>("truth_terminal_error_m", "m",
-                               [](const point_row& r) { return stored(r.truth_terminal_error_m); }));
-  add(one_value_column<std::int32_t>("truth_refine_iterations", "1",
-                                     [](const point_row& r) { return stored(r.truth_refine_iterations); }));
-  columns.back().attributes.emplace_back("missing_value", missing_integer);
-  add(one_value_column<double>("truth_delta_v_change_mps", "m/s",
-                               [](const point_row& r) { return stored(r.truth_delta_v_change_mps); }));
+    columns.push_back(one_value_column<double>(
+        axis.name, axis.units, [grid, values = axis.values, dimension = axis.dimension](const point_row& r) {
+          return values.at(grid.index_of(r.point_id, dimension));
+        }));
+  for (const auto& field : row_fields()) add_field_columns(columns, field, switch_width);
   return columns;
 }
 
@@ -398,88 +386,98 @@ struct points_column_reader {
   }
 };
 
-// The /points columns as read, before they are checked row by row and become point_rows
-// (rows_of); the N x 6 and N x width ones flat, row-major.
-struct points_data {
-  std::size_t n = 0;
-  std::vector<std::int64_t> ids, status, arcs, on_at_start, iterations, warm, warm_kind, path_code, switch_count,
-      truth_rounds;
-  std::vector<double> dv, propellant, final_mass, burn_time, terminal, min_thrust, gap, time, lambda_m, truth_miss,
-      truth_dv_change;
-  std::vector<double> lambda, reach, switches;
-  std::size_t width = 0;  // K of switch_times_s
-  std::vector<std::string> messages;
+// One field's /points column(s) as read, before they are checked row by row: flat,
+// row-major for N x 6 and N x K.
+struct field_column {
+  std::vector<std::int64_t> integers;
+  std::vector<double> numbers;
+  std::vector<std::string> texts;
+  std::vector<std::int64_t> counts;  // float64_list: its count column
+  std::size_t width = 0;             // float64x6: 6; float64_list: K
 };
 
-// The N x 6, N x K and string columns of /points into `data`: K is the file's, so it is
-// bounded before the N x K column is read.
-void read_wide_columns(const points_column_reader& read, points_data& data) {
+// The column(s) of `field`, each checked for its shape before it is read. A list's K is
+// the file's, so it is bounded before the N x K column is read.
+field_column read_field(const points_column_reader& read, const row_field& field) {
   const auto& in = read.in;
   const auto& path = read.path;
-  const std::size_t n = data.n;
-  read.expect_shape("lambda0", 6);
-  read.expect_shape("reach_direction", 6);
-  data.lambda = in.read_doubles("/points/lambda0");
-  if (data.lambda.size() != 6 * n) throw sweep_file_error(path + ": /points/lambda0 is not N x 6");
-  data.reach = in.read_doubles("/points/reach_direction");
-  if (data.reach.size() != 6 * n) throw sweep_file_error(path + ": /points/reach_direction is not N x 6");
-  const auto switch_shape = in.shape("/points/switch_times_s");
-  if (switch_shape.size() != 2 || switch_shape[1] > max_switches_per_row)
-    throw sweep_file_error(sweep_error_kind::corrupt, path + ": /points/switch_times_s is not N x K with K <= " +
-                                                          std::to_string(max_switches_per_row));
-  read.expect_shape("switch_times_s", switch_shape[1]);
-  read.expect_shape("message", 0);
-  data.switches = in.read_doubles("/points/switch_times_s");
-  if (switch_shape.size() != 2 || switch_shape[0] != n || data.switches.size() != n * switch_shape[1])
-    throw sweep_file_error(path + ": /points/switch_times_s is not N x K");
-  data.width = switch_shape[1];
-  data.messages = in.read_strings("/points/message");
-  if (data.messages.size() != n) throw sweep_file_error(path + ": /points/message is not aligned with point_id");
+  const std::string dataset = std::string("/points/") + field.name;
+  field_column column;
+  switch (field.kind) {
+    case stored_kind::int8:
+    case stored_kind::int32:
+    case stored_kind::int64: column.integers = read.integers(field.name); break;
+    case stored_kind::float64: column.numbers = read.doubles(field.name); break;
+    case stored_kind::float64x6:
+      read.expect_shape(field.name, 6);
+      column.width = 6;
+      column.numbers = in.read_doubles(dataset);
+      if (column.numbers.size() != 6 * read.n) throw sweep_file_error(path + ": " + dataset + " is not N x 6");
+      break;
+    case stored_kind::float64_list: {
+      column.counts = read.integers(field.count_column);
+      const auto shape = in.shape(dataset);
+      if (shape.size() != 2 || shape[1] > max_switches_per_row)
+        throw sweep_file_error(sweep_error_kind::corrupt, path + ": " + dataset + " is not N x K with K <= " +
+                                                              std::to_string(max_switches_per_row));
+      read.expect_shape(field.name, shape[1]);
+      column.width = shape[1];
+      column.numbers = in.read_doubles(dataset);
+      if (column.numbers.size() != read.n * column.width)
+        throw sweep_file_error(path + ": " + dataset + " is not N x K");
+      break;
+    }
+    case stored_kind::text:
+      read.expect_shape(field.name, 0);
+      column.texts = in.read_strings(dataset);
+      if (column.texts.size() != read.n)
+        throw sweep_file_error(path + ": " + dataset + " is not aligned with point_id");
+      break;
+  }
+  return column;
 }
 
-// Every /points column of a table of `total_points` points. No more rows than the grid
-// has points (so n x 6 and n x K stay far from overflow), and K bounded.
-points_data read_points(const hdf5_reader& in, std::int64_t total_points, const std::string& path) {
+// Row r of a field's column as its stored value; a list's count is checked against K.
+void stored_at(const row_field& field, const field_column& column, std::size_t r, stored_value& value) {
+  switch (field.kind) {
+    case stored_kind::int8:
+    case stored_kind::int32:
+    case stored_kind::int64: value.integer = column.integers[r]; break;
+    case stored_kind::float64: value.number = column.numbers[r]; break;
+    case stored_kind::float64x6:
+      std::copy_n(column.numbers.begin() + static_cast<std::ptrdiff_t>(6 * r), 6, value.six.begin());
+      break;
+    case stored_kind::float64_list: {
+      const auto count = column.counts[r];
+      if (count < 0 || static_cast<std::size_t>(count) > column.width)
+        throw stored_value_error(std::string("bad ") + field.count_column);
+      const auto first = column.numbers.begin() + static_cast<std::ptrdiff_t>(column.width * r);
+      value.list.assign(first, first + static_cast<std::ptrdiff_t>(count));
+      break;
+    }
+    case stored_kind::text: value.text = column.texts[r]; break;
+  }
+}
+
+// Every row of the table: its point ids (in range, sorted, unique), then every field of
+// every row, each code and count checked (a file can hold any integers). No more rows
+// than the grid has points, so n x 6 and n x K stay far from overflow.
+std::vector<point_row> read_rows(const hdf5_reader& in, std::int64_t total_points, const std::string& path) {
   const auto id_shape = in.shape("/points/point_id");
   if (id_shape.size() != 1 || id_shape[0] > static_cast<std::size_t>(total_points))
     throw sweep_file_error(sweep_error_kind::corrupt, path + ": /points/point_id is not a column of at most " +
                                                           std::to_string(total_points) + " rows");
-  points_data data;
-  data.n = id_shape[0];
-  const points_column_reader read{in, path, data.n};
-  data.ids = in.read_integers("/points/point_id");
-  data.status = read.integers("status");
-  data.dv = read.doubles("delta_v_mps");
-  data.propellant = read.doubles("propellant_kg");
-  data.final_mass = read.doubles("final_mass_kg");
-  data.burn_time = read.doubles("burn_time_s");
-  data.terminal = read.doubles("terminal_error_m");
-  data.min_thrust = read.doubles("min_thrust_N");
-  data.gap = read.doubles("optimality_gap");
-  data.time = read.doubles("solve_time_s");
-  data.lambda_m = read.doubles("lambda_m0");
-  data.truth_miss = read.doubles("truth_terminal_error_m");
-  data.truth_dv_change = read.doubles("truth_delta_v_change_mps");
-  data.arcs = read.integers("burn_arcs");
-  data.on_at_start = read.integers("thrust_on_at_start");
-  data.iterations = read.integers("iterations");
-  data.warm = read.integers("warm_start_from");
-  data.warm_kind = read.integers("warm_start_kind");
-  data.path_code = read.integers("solve_path");
-  data.switch_count = read.integers("switch_count");
-  data.truth_rounds = read.integers("truth_refine_iterations");
-  read_wide_columns(read, data);
-  return data;
-}
-
-// The rows of the columns read, each code, count and id checked: a file can hold any
-// integers.
-std::vector<point_row> rows_of(const points_data& data, std::int64_t total_points, const std::string& path) {
-  const std::size_t n = data.n, width = data.width;
-  const auto& ids = data.ids;
+  const std::size_t n = id_shape[0];
+  const points_column_reader read{in, path, n};
+  const auto ids = in.read_integers("/points/point_id");
+  const auto& fields = row_fields();
+  std::vector<field_column> columns;
+  columns.reserve(fields.size());
+  for (const auto& field : fields) columns.push_back(read_field(read, field));
   std::vector<point_row> rows(n);
+  stored_value value;
   for (std::size_t r = 0; r < n; ++r) {
-    const auto bad = [&](const std::string& what) {
+    const auto at_row = [&](const std::string& what) {
       std::string message = path;
       message += ": ";
       message += what;
@@ -487,50 +485,18 @@ std::vector<point_row> rows_of(const points_data& data, std::int64_t total_point
       message += std::to_string(r);
       return sweep_file_error(message);
     };
-    const auto checked_enum = [&](const auto& by_code, std::int64_t code, const char* column) {
-      const auto value = enum_of(by_code, code);
-      if (!value) throw bad(std::string("unknown ") + column + " code");
-      return *value;
-    };
-    const auto checked_count = [&](std::int64_t stored_value, const char* column) {
-      if (!is_stored_count(stored_value)) throw bad(std::string("negative ") + column + " other than -1 (missing)");
-      return stored_value;
-    };
     auto& row = rows[r];
     row.point_id = ids[r];
     if (row.point_id < 0 || row.point_id >= total_points || (r > 0 && row.point_id <= ids[r - 1]))
-      throw bad("point ids out of range or not sorted");
-    row.status = checked_enum(point_status_by_code, data.status[r], "status");
-    row.message = data.messages[r];
-    row.delta_v_mps = double_or_missing(data.dv[r]);
-    row.propellant_kg = double_or_missing(data.propellant[r]);
-    row.final_mass_kg = double_or_missing(data.final_mass[r]);
-    row.burn_time_s = double_or_missing(data.burn_time[r]);
-    row.burn_arcs = count_or_missing<std::int32_t>(checked_count(data.arcs[r], "burn_arcs"));
-    if (!is_stored_flag(data.on_at_start[r])) throw bad("thrust_on_at_start other than 1, 0, -1");
-    row.thrust_on_at_start = flag_or_missing(data.on_at_start[r]);
-    row.terminal_error_m = double_or_missing(data.terminal[r]);
-    row.min_thrust_N = double_or_missing(data.min_thrust[r]);
-    row.optimality_gap = double_or_missing(data.gap[r]);
-    row.iterations = static_cast<std::int32_t>(data.iterations[r]);
-    row.warm_start_from = count_or_missing<std::int64_t>(checked_count(data.warm[r], "warm_start_from"));
-    row.warm_start_kind = checked_enum(warm_start_kind_by_code, data.warm_kind[r], "warm_start_kind");
-    row.solve_path = checked_enum(solve_path_by_code, data.path_code[r], "solve_path");
-    row.solve_time_s = data.time[r];
-    std::array<double, 6> lambda0{};
-    for (std::size_t i = 0; i < 6; ++i) lambda0[i] = data.lambda[6 * r + i];
-    row.lambda0 = costates_or_missing(lambda0);
-    row.lambda_m0 = double_or_missing(data.lambda_m[r]);
-    for (std::size_t i = 0; i < 6; ++i) row.reach_minimiser[i] = data.reach[6 * r + i];
-    row.truth_terminal_error_m = double_or_missing(data.truth_miss[r]);
-    row.truth_refine_iterations =
-        count_or_missing<std::int32_t>(checked_count(data.truth_rounds[r], "truth_refine_iterations"));
-    row.truth_delta_v_change_mps = double_or_missing(data.truth_dv_change[r]);
-    const auto count = data.switch_count[r];
-    if (count < 0 || static_cast<std::size_t>(count) > width) throw bad("bad switch_count");
-    row.switch_times_s.assign(
-        data.switches.begin() + static_cast<std::ptrdiff_t>(width * r),
-        data.switches.begin() + static_cast<std::ptrdiff_t>(width * r + static_cast<std::size_t>(count)));
+      throw at_row("point ids out of range or not sorted");
+    for (std::size_t k = 0; k < fields.size(); ++k) {
+      try {
+        stored_at(fields[k], columns[k], r, value);
+        fields[k].load(row, value);
+      } catch (const stored_value_error& e) {
+        throw at_row(e.what());
+      }
+    }
   }
   return rows;
 }
@@ -544,7 +510,7 @@ sweep_table read_table_in_process(const std::string& path) {
     const hdf5_reader in(path);
     table.header = read_header(in, path);
     table.header.axes = read_axes(in, table.header.shape, path);
-    table.rows = rows_of(read_points(in, table.header.total_points, path), table.header.total_points, path);
+    table.rows = read_rows(in, table.header.total_points, path);
   } catch (const hdf5_error& e) {
     throw sweep_file_error(e.what());
   } catch (const std::out_of_range& e) {

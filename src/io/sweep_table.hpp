@@ -4,7 +4,8 @@
 //
 // HDF5 layout (schema_version 3):
 //   /points/<column>     aligned 1-D datasets, one row per point, sorted by point_id;
-//                        a "units" attribute on each ("1" = dimensionless)
+//                        a "units" attribute on each ("1" = dimensionless); after the
+//                        axes, one column per row field of io/row_fields.hpp
 //     point_id           int64, the point's id in the grid (row-major, last axis fastest)
 //     <axis name>        float64, one per axis parameter (zip members included)
 //     status             int8; attribute "codes" = "0=converged,1=infeasible,2=failed"
