@@ -118,161 +118,204 @@ void validate(double mass_kg, double duration_s, const thrust_schedule& thrust, 
   }
 }
 
-}  // namespace
-
-truth_result fly_truth(const keplerian_elements& chief_mean, const vec6& roe_initial_m, double mass_kg,
-                       double duration_s, const thrust_schedule& thrust, const truth_settings& settings) {
-  validate(mass_kg, duration_s, thrust, settings);
-  const truth_model model = settings.model;
-
-  // Initial conditions: mean elements -> osculating (j2) -> ECI (model.md sec. 9, 11).
-  const keplerian_elements deputy_mean = deputy_from_roe(chief_mean, roe_initial_m);
-  const keplerian_elements chief_osc = model == truth_model::j2 ? mean_to_osculating(chief_mean) : chief_mean;
-  const keplerian_elements deputy_osc = model == truth_model::j2 ? mean_to_osculating(deputy_mean) : deputy_mean;
-  const cartesian_state chief0 = to_cartesian(chief_osc), deputy0 = to_cartesian(deputy_osc);
-
-  const double a = chief_mean.semi_major_axis_m;
-  const double n = std::sqrt(constants::mu_earth / (a * a * a));
-  const double v_unit = a * n, acc_unit = a * n * n;
-  const double r_min = constants::earth_radius_m / a;  // the Earth's surface, scaled
-
-  scaled_system sys;
-  sys.n = n;
-  sys.with_j2 = model == truth_model::j2;
-  sys.j2_radius = constants::earth_radius_m / a;
-  sys.direction = &thrust.direction_rtn;
-  if (thrust.thrust_N > 0.0) {
-    sys.thrust_scaled = thrust.thrust_N / (mass_kg * acc_unit);
-    sys.mdot_scaled = thrust.thrust_N / thrust.exhaust_velocity_mps / (mass_kg * n);
-  }
-
-  state13 x{};
-  Eigen::Map<vec3>(x.data()) = chief0.position_m / a;
-  Eigen::Map<vec3>(x.data() + 3) = chief0.velocity_mps / v_unit;
-  Eigen::Map<vec3>(x.data() + 6) = deputy0.position_m / a;
-  Eigen::Map<vec3>(x.data() + 9) = deputy0.velocity_mps / v_unit;
-  x[12] = 1.0;
-
-  auto unscale = [&](const state13& y, int offset) {
-    return cartesian_state{Eigen::Map<const vec3>(y.data() + offset) * a,
-                           Eigen::Map<const vec3>(y.data() + offset + 3) * v_unit};
-  };
-  truth_result result;
-  auto make_sample = [&](const state13& y, double t_s) {
-    truth_sample s;
-    s.t_s = t_s;
-    s.chief = unscale(y, 0);
-    s.deputy = unscale(y, 6);
-    s.relative_rtn_m = rtn_basis(s.chief).transpose() * (s.deputy.position_m - s.chief.position_m);
-    s.mean_roe_m = roe_from_elements(mean_elements(s.chief, model), mean_elements(s.deputy, model));
-    s.mass_kg = y[12] * mass_kg;
-    return s;
-  };
-  // Which spacecraft, if any, is below the Earth's surface.
-  auto below_surface = [&](const state13& y) -> const char* {
-    if (Eigen::Map<const vec3>(y.data()).norm() < r_min) return "chief";
-    if (Eigen::Map<const vec3>(y.data() + 6).norm() < r_min) return "deputy";
-    return nullptr;
-  };
-
-  // Breakpoints: every switching time, sample time and tf; arcs are integrated between them.
+// Breakpoints: every switching time, sample time and tf; arcs are integrated between them.
+std::vector<double> breakpoints(double duration_s, const thrust_schedule& thrust, const truth_settings& settings) {
   std::vector<double> stops = thrust.switch_times_s;
   stops.insert(stops.end(), settings.sample_times_s.begin(), settings.sample_times_s.end());
   stops.push_back(duration_s);
   std::sort(stops.begin(), stops.end());
   stops.erase(std::unique(stops.begin(), stops.end()), stops.end());
   if (!stops.empty() && stops.front() == 0.0) stops.erase(stops.begin());
+  return stops;
+}
 
-  auto controlled = odeint::make_controlled(settings.abs_tol, settings.rel_tol, base_stepper());
-  base_stepper plain;
-  double tau = 0.0, t_s = 0.0;
-  double dt_free = 1e-2;  // first trial step [1/n]; the controller adapts it at once
-  std::size_t next_switch = 0, next_sample = 0;
-  int rejected = 0;
-  bool on = thrust.on_at_start;
-  const auto& samples = settings.sample_times_s;
+using controlled_stepper = odeint::result_of::make_controlled<base_stepper>::type;
 
-  try {
-    if (const char* who = below_surface(x))
-      throw flight_error{std::string("the ") + who + " starts below the Earth's surface"};
-    while (next_sample < samples.size() && samples[next_sample] == 0.0) {
-      result.samples.push_back(make_sample(x, 0.0));
-      ++next_sample;
+// One flight of fly_truth: the scaled system and state, and what the arcs between
+// breakpoints share (the step size, the counters). The controlled stepper is a local of
+// fly(): built in a member initializer, its copy of the stepper's unset buffers draws
+// GCC 12's -Wuninitialized.
+class truth_flight {
+ public:
+  truth_flight(const keplerian_elements& chief_mean, const vec6& roe_initial_m, double mass_kg,
+               const thrust_schedule& thrust, const truth_settings& settings)
+      : m_thrust(thrust), m_settings(settings), m_model(settings.model), m_mass_kg(mass_kg), m_on(thrust.on_at_start) {
+    // Initial conditions: mean elements -> osculating (j2) -> ECI (model.md sec. 9, 11).
+    const keplerian_elements deputy_mean = deputy_from_roe(chief_mean, roe_initial_m);
+    const keplerian_elements chief_osc = m_model == truth_model::j2 ? mean_to_osculating(chief_mean) : chief_mean;
+    const keplerian_elements deputy_osc = m_model == truth_model::j2 ? mean_to_osculating(deputy_mean) : deputy_mean;
+    const cartesian_state chief0 = to_cartesian(chief_osc), deputy0 = to_cartesian(deputy_osc);
+
+    const double a = chief_mean.semi_major_axis_m;
+    const double n = std::sqrt(constants::mu_earth / (a * a * a));
+    m_a = a;
+    m_n = n;
+    m_v_unit = a * n;
+    const double acc_unit = a * n * n;
+    m_r_min = constants::earth_radius_m / a;  // the Earth's surface, scaled
+
+    m_sys.n = n;
+    m_sys.with_j2 = m_model == truth_model::j2;
+    m_sys.j2_radius = constants::earth_radius_m / a;
+    m_sys.direction = &thrust.direction_rtn;
+    if (thrust.thrust_N > 0.0) {
+      m_sys.thrust_scaled = thrust.thrust_N / (mass_kg * acc_unit);
+      m_sys.mdot_scaled = thrust.thrust_N / thrust.exhaust_velocity_mps / (mass_kg * n);
     }
-    for (double stop_s : stops) {
-      sys.thrust_on = on && thrust.thrust_N > 0.0;
-      const double tau_end = n * stop_s;
-      while (tau < tau_end) {
-        if (result.steps >= settings.max_steps)
-          throw flight_error{"step budget of " + std::to_string(settings.max_steps) +
-                             " steps exhausted at t = " + num(tau / n) + " s"};
-        const double remaining = tau_end - tau;
-        const bool clipped = dt_free >= remaining;
-        double dt = clipped ? remaining : dt_free;
-        double t_try = tau;
-        const state13 x_prev = x;
-        if (controlled.try_step(sys, x, t_try, dt) != odeint::success) {
-          dt_free = dt;  // reduced by the controller
-          if (!(dt_free > 1e-12)) throw flight_error{"step size underflow at t = " + num(tau / n) + " s"};
-          if (++rejected > settings.max_steps)
-            throw flight_error{"step budget exhausted: " + std::to_string(rejected) +
-                               " rejected steps by t = " + num(tau / n) + " s"};
-          continue;
-        }
-        const double tau_prev = tau;
-        tau = clipped ? tau_end : t_try;  // land exactly on the breakpoint
-        dt_free = clipped ? std::max(dt_free, dt) : dt;
-        ++result.steps;
-        if (!std::all_of(x.begin(), x.end(), [](double v) { return std::isfinite(v); }))
-          throw flight_error{"the integrator produced a non-finite state at t = " + num(tau / n) + " s"};
-        if (!(x[12] > 0.0)) throw flight_error{"the deputy's mass reached zero by t = " + num(tau / n) + " s"};
-        if (const char* who = below_surface(x)) {
-          // Locate the crossing within the step by bisection on the step length (plain RKF78
-          // steps from the step's start, accurate to the controlled step's own error).
-          double lo = 0.0, hi = tau - tau_prev;
-          for (int k = 0; k < 60; ++k) {
-            const double mid = 0.5 * (lo + hi);
-            state13 y;
-            plain.do_step(sys, x_prev, tau_prev, y, mid);
-            (below_surface(y) ? hi : lo) = mid;
-          }
-          throw flight_error{std::string("the ") + who +
-                             " reaches the Earth's surface at t = " + num((tau_prev + hi) / n, 8) + " s"};
-        }
-      }
-      t_s = stop_s;
-      while (next_sample < samples.size() && samples[next_sample] == stop_s) {
-        result.samples.push_back(make_sample(x, stop_s));
-        ++next_sample;
-      }
-      if (next_switch < thrust.switch_times_s.size() && thrust.switch_times_s[next_switch] == stop_s) {
-        on = !on;
-        ++next_switch;
-      }
-    }
-    // Final mean ROE (model.md sec. 9): conversions that can fail on a wild final orbit.
-    const cartesian_state chief_f = unscale(x, 0), deputy_f = unscale(x, 6);
-    result.final_roe_m = roe_from_elements(mean_elements(chief_f, model), mean_elements(deputy_f, model));
-  } catch (const flight_error& e) {
-    result.ok = false;
-    result.message = e.message;
-    return result;
-  } catch (const std::domain_error& e) {
-    // The flown orbit left the domain of the element conversions (e.g. escaped, or reached
-    // the critical inclination): a status of this flight, not a bad input.
-    result.ok = false;
-    result.message = std::string("at t = ") + num(t_s) + " s: " + e.what();
-    return result;
-  } catch (const std::runtime_error& e) {
-    result.ok = false;
-    result.message = std::string("at t = ") + num(t_s) + " s: " + e.what();
-    return result;
+
+    Eigen::Map<vec3>(m_x.data()) = chief0.position_m / a;
+    Eigen::Map<vec3>(m_x.data() + 3) = chief0.velocity_mps / m_v_unit;
+    Eigen::Map<vec3>(m_x.data() + 6) = deputy0.position_m / a;
+    Eigen::Map<vec3>(m_x.data() + 9) = deputy0.velocity_mps / m_v_unit;
+    m_x[12] = 1.0;
   }
-  result.final_mass_kg = x[12] * mass_kg;
-  result.delta_v_mps =
-      result.final_mass_kg == mass_kg ? 0.0 : thrust.exhaust_velocity_mps * std::log(mass_kg / result.final_mass_kg);
-  result.ok = true;
-  return result;
+
+  // The flight through the breakpoints `stops` (ending at tf); a failed flight is a
+  // result with ok false and the reason.
+  truth_result fly(const std::vector<double>& stops) {
+    auto controlled = odeint::make_controlled(m_settings.abs_tol, m_settings.rel_tol, base_stepper());
+    try {
+      if (const char* who = below_surface(m_x))
+        throw flight_error{std::string("the ") + who + " starts below the Earth's surface"};
+      record_samples_at(0.0);
+      for (double stop_s : stops) {
+        fly_arc(stop_s, controlled);
+        m_t_s = stop_s;
+        record_samples_at(stop_s);
+        if (m_next_switch < m_thrust.switch_times_s.size() && m_thrust.switch_times_s[m_next_switch] == stop_s) {
+          m_on = !m_on;
+          ++m_next_switch;
+        }
+      }
+      // Final mean ROE (model.md sec. 9): conversions that can fail on a wild final orbit.
+      const cartesian_state chief_f = unscale(m_x, 0), deputy_f = unscale(m_x, 6);
+      m_result.final_roe_m = roe_from_elements(mean_elements(chief_f, m_model), mean_elements(deputy_f, m_model));
+    } catch (const flight_error& e) {
+      m_result.ok = false;
+      m_result.message = e.message;
+      return m_result;
+    } catch (const std::domain_error& e) {
+      // The flown orbit left the domain of the element conversions (e.g. escaped, or reached
+      // the critical inclination): a status of this flight, not a bad input.
+      m_result.ok = false;
+      m_result.message = std::string("at t = ") + num(m_t_s) + " s: " + e.what();
+      return m_result;
+    } catch (const std::runtime_error& e) {
+      m_result.ok = false;
+      m_result.message = std::string("at t = ") + num(m_t_s) + " s: " + e.what();
+      return m_result;
+    }
+    m_result.final_mass_kg = m_x[12] * m_mass_kg;
+    m_result.delta_v_mps = m_result.final_mass_kg == m_mass_kg
+                               ? 0.0
+                               : m_thrust.exhaust_velocity_mps * std::log(m_mass_kg / m_result.final_mass_kg);
+    m_result.ok = true;
+    return m_result;
+  }
+
+ private:
+  cartesian_state unscale(const state13& y, int offset) const {
+    return cartesian_state{Eigen::Map<const vec3>(y.data() + offset) * m_a,
+                           Eigen::Map<const vec3>(y.data() + offset + 3) * m_v_unit};
+  }
+  truth_sample make_sample(const state13& y, double t_s) const {
+    truth_sample s;
+    s.t_s = t_s;
+    s.chief = unscale(y, 0);
+    s.deputy = unscale(y, 6);
+    s.relative_rtn_m = rtn_basis(s.chief).transpose() * (s.deputy.position_m - s.chief.position_m);
+    s.mean_roe_m = roe_from_elements(mean_elements(s.chief, m_model), mean_elements(s.deputy, m_model));
+    s.mass_kg = y[12] * m_mass_kg;
+    return s;
+  }
+  // The samples requested at t_s (the current state is there).
+  void record_samples_at(double t_s) {
+    const auto& samples = m_settings.sample_times_s;
+    while (m_next_sample < samples.size() && samples[m_next_sample] == t_s) {
+      m_result.samples.push_back(make_sample(m_x, t_s));
+      ++m_next_sample;
+    }
+  }
+  // Which spacecraft, if any, is below the Earth's surface.
+  const char* below_surface(const state13& y) const {
+    if (Eigen::Map<const vec3>(y.data()).norm() < m_r_min) return "chief";
+    if (Eigen::Map<const vec3>(y.data() + 6).norm() < m_r_min) return "deputy";
+    return nullptr;
+  }
+
+  // The arc from the current time to the breakpoint stop_s, with the thrust as it is now,
+  // by the flight's controlled stepper.
+  void fly_arc(double stop_s, controlled_stepper& controlled) {
+    m_sys.thrust_on = m_on && m_thrust.thrust_N > 0.0;
+    const double tau_end = m_n * stop_s;
+    while (m_tau < tau_end) {
+      if (m_result.steps >= m_settings.max_steps)
+        throw flight_error{"step budget of " + std::to_string(m_settings.max_steps) +
+                           " steps exhausted at t = " + num(m_tau / m_n) + " s"};
+      const double remaining = tau_end - m_tau;
+      const bool clipped = m_dt_free >= remaining;
+      double dt = clipped ? remaining : m_dt_free;
+      double t_try = m_tau;
+      const state13 x_prev = m_x;
+      if (controlled.try_step(m_sys, m_x, t_try, dt) != odeint::success) {
+        m_dt_free = dt;  // reduced by the controller
+        if (!(m_dt_free > 1e-12)) throw flight_error{"step size underflow at t = " + num(m_tau / m_n) + " s"};
+        if (++m_rejected > m_settings.max_steps)
+          throw flight_error{"step budget exhausted: " + std::to_string(m_rejected) +
+                             " rejected steps by t = " + num(m_tau / m_n) + " s"};
+        continue;
+      }
+      const double tau_prev = m_tau;
+      m_tau = clipped ? tau_end : t_try;  // land exactly on the breakpoint
+      m_dt_free = clipped ? std::max(m_dt_free, dt) : dt;
+      ++m_result.steps;
+      if (!std::all_of(m_x.begin(), m_x.end(), [](double v) { return std::isfinite(v); }))
+        throw flight_error{"the integrator produced a non-finite state at t = " + num(m_tau / m_n) + " s"};
+      if (!(m_x[12] > 0.0)) throw flight_error{"the deputy's mass reached zero by t = " + num(m_tau / m_n) + " s"};
+      if (const char* who = below_surface(m_x))
+        throw flight_error{std::string("the ") + who + " reaches the Earth's surface at t = " +
+                           num(surface_crossing_tau(x_prev, tau_prev) / m_n, 8) + " s"};
+    }
+  }
+
+  // Where the step from (tau_prev, x_prev) to the current time crosses the Earth's surface:
+  // located within the step by bisection on the step length (plain RKF78 steps from the
+  // step's start, accurate to the controlled step's own error).
+  double surface_crossing_tau(const state13& x_prev, double tau_prev) {
+    double lo = 0.0, hi = m_tau - tau_prev;
+    for (int k = 0; k < 60; ++k) {
+      const double mid = 0.5 * (lo + hi);
+      state13 y;
+      m_plain.do_step(m_sys, x_prev, tau_prev, y, mid);
+      (below_surface(y) ? hi : lo) = mid;
+    }
+    return tau_prev + hi;
+  }
+
+  const thrust_schedule& m_thrust;
+  const truth_settings& m_settings;
+  truth_model m_model;
+  double m_mass_kg;
+  double m_a = 0, m_n = 0, m_v_unit = 0;  // the scales: length a_c, time 1/n_c, velocity a_c n_c
+  double m_r_min = 0;
+  scaled_system m_sys;
+  state13 m_x{};
+  base_stepper m_plain;
+  double m_tau = 0.0, m_t_s = 0.0;
+  double m_dt_free = 1e-2;  // first trial step [1/n]; the controller adapts it at once
+  std::size_t m_next_switch = 0, m_next_sample = 0;
+  int m_rejected = 0;
+  bool m_on;
+  truth_result m_result;
+};
+
+}  // namespace
+
+truth_result fly_truth(const keplerian_elements& chief_mean, const vec6& roe_initial_m, double mass_kg,
+                       double duration_s, const thrust_schedule& thrust, const truth_settings& settings) {
+  validate(mass_kg, duration_s, thrust, settings);
+  truth_flight flight(chief_mean, roe_initial_m, mass_kg, thrust, settings);
+  return flight.fly(breakpoints(duration_s, thrust, settings));
 }
 
 }  // namespace roeopt
