@@ -149,27 +149,37 @@ struct system_functor {
   void operator()(const state_of<Jac>& y, state_of<Jac>& dy, double tau) const { sm->rhs(y, dy, tau, *on); }
 };
 
+// One step of the dense-output stepper, its interval in `span`, counted against a budget
+// shared by the steps of one propagation. False, with `error` set, if the budget runs
+// out, the stepper throws or the mass falls below min_scaled_mass.
+template <class Stepper, class System>
+bool bounded_step(Stepper& stepper, const System& sys, int& steps_left, std::pair<double, double>& span,
+                  std::string& error) {
+  if (--steps_left < 0) {
+    error = "integration exceeded the step limit";
+    return false;
+  }
+  try {
+    span = stepper.do_step(sys);
+  } catch (const std::exception& e) {
+    error = std::string("integration failed: ") + e.what();
+    return false;
+  }
+  if (!(stepper.current_state()[idx_mass] > min_scaled_mass)) {
+    error = mass_exhausted;
+    return false;
+  }
+  return true;
+}
+
 // Steps the dense-output stepper until it has passed tau_end (for calc_state there),
 // counting steps against a budget shared by the calls of one propagation. False, with
 // `error` set, if the budget runs out or the stepper throws.
 template <class Stepper, class System>
 bool step_past(Stepper& stepper, const System& sys, double tau_end, int& steps_left, std::string& error) {
-  while (stepper.current_time() < tau_end) {
-    if (--steps_left < 0) {
-      error = "integration exceeded the step limit";
-      return false;
-    }
-    try {
-      stepper.do_step(sys);
-    } catch (const std::exception& e) {
-      error = std::string("integration failed: ") + e.what();
-      return false;
-    }
-    if (!(stepper.current_state()[idx_mass] > min_scaled_mass)) {
-      error = mass_exhausted;
-      return false;
-    }
-  }
+  std::pair<double, double> span;
+  while (stepper.current_time() < tau_end)
+    if (!bounded_step(stepper, sys, steps_left, span, error)) return false;
   return true;
 }
 
@@ -183,6 +193,72 @@ State initial_state(const transfer_problem& problem, double length, double lambd
   y[idx_lambda_m] = lambda_m0;
   if constexpr (std::tuple_size<State>::value == full_size) sens_map(y.data() + base_size)(idx_lambda_m, 6) = 1.0;
   return y;
+}
+
+// The thrust at t = 0 (m~ = 1): on if S > 0 there, or if S = 0 and S is growing.
+bool thrust_on_at_start(const scaled_model& sm, double lambda_m0) {
+  const double s0 = sm.switching(0.0, 1.0, lambda_m0);
+  return s0 > 0 || (s0 == 0 && sm.switching_rate(0.0, 1.0) > 0);
+}
+
+// The requested samples of evaluate_integrated.
+template <class State>
+class integrated_samples : public sample_sink {
+ public:
+  integrated_samples(const scaled_model& sm, const transfer_problem& problem, double length,
+                     const std::vector<double>& sample_times_s, const shooting_problem::sample_observer& observer,
+                     shooting_evaluation& out)
+      : sample_sink(sample_times_s, observer, out), m_sm(sm), m_problem(problem), m_length(length) {}
+
+  // The samples up to `until` (excluded unless inclusive), on the current arc (thrust
+  // `on`), with the state at tau from state_at(tau, state).
+  template <class StateAt>
+  void emit(double until, bool inclusive, bool on, const StateAt& state_at) {
+    const double n = m_sm.n;
+    while (pending()) {
+      const double tau_s = next_time_s() * n;
+      if (tau_s > until || (!inclusive && tau_s == until)) break;
+      State ys;
+      state_at(std::max(tau_s, 0.0), ys);
+      propagated_sample ps;
+      ps.t_s = next_time_s();
+      for (int i = 0; i < 6; ++i) ps.roe_m(i) = ys[i] * m_length;
+      ps.mass_kg = ys[idx_mass] * m_problem.mass_kg;
+      ps.lambda_m = ys[idx_lambda_m];
+      ps.thrust_on = on;
+      {
+        const vec3 q = m_sm.primer(std::max(tau_s, 0.0));
+        const double primer_norm = q.norm();
+        if (primer_norm > 0) ps.thrust_direction = q / primer_norm;
+        ps.primer = (m_problem.mass_kg / m_problem.exhaust_velocity_mps) * q;  // p = (m0/c) q
+      }
+      take(ps);
+    }
+  }
+
+ private:
+  const scaled_model& m_sm;
+  const transfer_problem& m_problem;
+  double m_length;
+};
+
+// Sensitivity jump at a switch at `root` (model.md sec. 5), yr the state there, `on` the
+// arc before it: Y+ = Y- + (f- - f+) dts/du, with dts/du = -(dS/dy Y- + dS/du) / (dS/dtau).
+void jump_sensitivities(const scaled_model& sm, double root, bool on, state_of<true>& yr) {
+  const double scaled_mass = yr[idx_mass];
+  mat63 scaled_control;
+  mat36 scaled_primer_map;
+  sm.matrices(root, scaled_control, scaled_primer_map);
+  const vec3 q = scaled_primer_map * sm.w;
+  const double primer_norm = q.norm();
+  const double sdot = sm.switching_rate(root, scaled_mass);
+  if (primer_norm > 0 && sdot != 0) {
+    sens_map sy(yr.data() + base_size);
+    const row7 dts_du =
+        -sm.switching_gradient(sy, scaled_primer_map, vec3(q / primer_norm), primer_norm, scaled_mass) / sdot;
+    const vec8 jump = sm.base_rhs(yr, root, on) - sm.base_rhs(yr, root, !on);
+    sy += jump * dts_du;
+  }
 }
 
 // The terminal residual and Jacobian from an integrated state.
@@ -259,11 +335,7 @@ shooting_evaluation shooting_problem::integrated_impl(const vecx& unknowns, cons
   state_type y = initial_state<state_type>(m_problem, length, lambda_m0);
 
   const double tau_f = m_tau_final;
-  bool on;
-  {
-    const double s0 = sm.switching(0.0, 1.0, lambda_m0);
-    on = s0 > 0 || (s0 == 0 && sm.switching_rate(0.0, 1.0) > 0);
-  }
+  bool on = thrust_on_at_start(sm, lambda_m0);
   out.thrust_on_at_start = on;
 
   auto stepper = odeint::make_dense_output(m_settings.abs_tol, m_settings.rel_tol, m_settings.max_step_rad,
@@ -271,58 +343,19 @@ shooting_evaluation shooting_problem::integrated_impl(const vecx& unknowns, cons
   system_functor<with_jacobian> sys{&sm, &on};
   stepper.initialize(y, 0.0, std::min(0.01, tau_f));
 
-  if (!observer) out.samples.reserve(sample_times_s.size());
-  std::size_t next_sample = 0;
-  auto emit_samples = [&](double until, bool inclusive, const auto& state_at) {
-    while (next_sample < sample_times_s.size()) {
-      const double tau_s = sample_times_s[next_sample] * n;
-      if (tau_s > until || (!inclusive && tau_s == until)) break;
-      state_type ys;
-      state_at(std::max(tau_s, 0.0), ys);
-      propagated_sample ps;
-      ps.t_s = sample_times_s[next_sample];
-      for (int i = 0; i < 6; ++i) ps.roe_m(i) = ys[i] * length;
-      ps.mass_kg = ys[idx_mass] * m_problem.mass_kg;
-      ps.lambda_m = ys[idx_lambda_m];
-      ps.thrust_on = on;
-      {
-        const vec3 q = sm.primer(std::max(tau_s, 0.0));
-        const double primer_norm = q.norm();
-        if (primer_norm > 0) ps.thrust_direction = q / primer_norm;
-        ps.primer = (m_problem.mass_kg / m_problem.exhaust_velocity_mps) * q;  // p = (m0/c) q
-      }
-      if (observer)
-        observer(ps);
-      else
-        out.samples.push_back(ps);
-      ++next_sample;
-    }
-  };
+  integrated_samples<state_type> samples(sm, m_problem, length, sample_times_s, observer, out);
 
   double burn_start = on ? 0.0 : -1.0;
   double tau_arc_start = 0.0;  // start of the current arc (a switch, or 0)
   state_type ys{};
-  int steps = 0;
   // A well-posed propagation takes a few hundred steps; a runaway iterate (huge
   // costates, chattering switches) is stopped early as an evaluation failure.
   const int max_steps = 200000;
+  int steps_left = max_steps;
   bool finished = false;
   while (!finished) {
-    if (++steps > max_steps) {
-      out.error = "integration exceeded the step limit";
-      return out;
-    }
     std::pair<double, double> span;
-    try {
-      span = stepper.do_step(sys);
-    } catch (const std::exception& e) {
-      out.error = std::string("integration failed: ") + e.what();
-      return out;
-    }
-    if (!(stepper.current_state()[idx_mass] > min_scaled_mass)) {
-      out.error = mass_exhausted;
-      return out;
-    }
+    if (!bounded_step(stepper, sys, steps_left, span, out.error)) return out;
     const double t0 = span.first;
     const double t1 = std::min(span.second, tau_f);
     auto state_at = [&](double tau, state_type& s) { stepper.calc_state(tau, s); };
@@ -339,40 +372,15 @@ shooting_evaluation shooting_problem::integrated_impl(const vecx& unknowns, cons
     if (root >= 0) {
       state_type yr;
       stepper.calc_state(root, yr);
-      emit_samples(root, false, state_at);
-      if constexpr (with_jacobian) {
-        // Sensitivity jump (model.md sec. 5): Y+ = Y- + (f- - f+) dts/du, with
-        // dts/du = -(dS/dy Y- + dS/du) / (dS/dtau).
-        const double scaled_mass = yr[idx_mass];
-        mat63 scaled_control;
-        mat36 scaled_primer_map;
-        sm.matrices(root, scaled_control, scaled_primer_map);
-        const vec3 q = scaled_primer_map * sm.w;
-        const double primer_norm = q.norm();
-        const double sdot = sm.switching_rate(root, scaled_mass);
-        if (primer_norm > 0 && sdot != 0) {
-          sens_map sy(yr.data() + base_size);
-          const row7 dts_du =
-              -sm.switching_gradient(sy, scaled_primer_map, vec3(q / primer_norm), primer_norm, scaled_mass) / sdot;
-          const vec8 jump = sm.base_rhs(yr, root, on) - sm.base_rhs(yr, root, !on);
-          sy += jump * dts_du;
-        }
-      }
-      const double t_switch_s = root / n;
-      out.switch_times_s.push_back(t_switch_s);
-      if (out.switch_times_s.size() > max_switches) {
-        out.error = too_many_switches;
-        return out;
-      }
-      if (on) out.burn_time_s += t_switch_s - burn_start;
-      on = !on;
-      if (on) burn_start = t_switch_s;
+      samples.emit(root, false, on, state_at);
+      if constexpr (with_jacobian) jump_sensitivities(sm, root, on, yr);
+      if (!record_switch(root / n, on, burn_start, out)) return out;
       tau_arc_start = root;
       stepper.initialize(yr, root, std::max(stepper.current_time_step(), 1e-6));
       continue;
     }
 
-    emit_samples(t1, true, state_at);
+    samples.emit(t1, true, on, state_at);
     if (span.second >= tau_f) {
       stepper.calc_state(tau_f, ys);
       finished = true;
@@ -433,19 +441,17 @@ structured_evaluation shooting_problem::integrated_structured_impl(const vecx& u
   structured_evaluation out;
   shooting_evaluation& term = out.terminal;
   const int nd = m_problem.dimension;
-  if (!finite_unknowns(unknowns, nd, term.error)) return out;
+  if (!start_structured(unknowns, nd, m_problem.duration_s, on_at_start, switch_times_s, with_jacobian, out))
+    return out;
   const double n = m_model->mean_motion();
-  if (!switch_times_inside(switch_times_s, m_problem.duration_s, term.error)) return out;
   scaled_model sm{{m_model.get(), n, vec6::Zero()}, m_thrust_scale, m_mass_rate_scale};
   sm.w.head(nd) = unknowns.head(nd);
   state_type y = initial_state<state_type>(m_problem, m_length_scale_m, unknowns(nd));
   bool on = on_at_start;
-  term.thrust_on_at_start = on;
   system_functor<with_jacobian> sys{&sm, &on};
   auto stepper = odeint::make_dense_output(m_settings.abs_tol, m_settings.rel_tol, m_settings.max_step_rad,
                                            odeint::runge_kutta_dopri5<state_type>());
   const std::size_t k = switch_times_s.size();
-  if constexpr (with_jacobian) out.switching_jacobian = matx::Zero(static_cast<Eigen::Index>(k), nd + 1);
   double tau = 0, burn_start = 0;
   int steps_left = 200000;
   for (std::size_t arc = 0; arc <= k; ++arc) {
@@ -470,10 +476,7 @@ structured_evaluation shooting_problem::integrated_structured_impl(const vecx& u
                                             primer_norm, scaled_mass);
       for (int c = 0; c <= nd; ++c) out.switching_jacobian(static_cast<Eigen::Index>(arc), c) = ds(c < nd ? c : 6);
     }
-    const double t_switch_s = switch_times_s[arc];
-    if (on) term.burn_time_s += t_switch_s - burn_start;
-    on = !on;
-    if (on) burn_start = t_switch_s;
+    toggle_thrust(switch_times_s[arc], on, burn_start, term.burn_time_s);
   }
   if (on) term.burn_time_s += m_problem.duration_s - burn_start;
   term.switch_times_s = switch_times_s;

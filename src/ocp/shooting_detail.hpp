@@ -309,6 +309,70 @@ inline bool switch_times_inside(const std::vector<double>& times_s, double durat
   return true;
 }
 
+// What both structured propagations (evaluate_structured and its Odeint cross-check,
+// evaluate_structured_integrated) check and set before their arcs: finite unknowns and
+// switch times increasing inside (0, tf), else false with out.terminal.error set; then
+// the terminal's thrust_on_at_start and, with the Jacobian, d cS(t_i)/du zero
+// (k x unknowns) until each switch fills its row.
+inline bool start_structured(const vecx& unknowns, int dimension, double duration_s, bool on_at_start,
+                             const std::vector<double>& switch_times_s, bool with_jacobian,
+                             structured_evaluation& out) {
+  if (!finite_unknowns(unknowns, dimension, out.terminal.error)) return false;
+  if (!switch_times_inside(switch_times_s, duration_s, out.terminal.error)) return false;
+  out.terminal.thrust_on_at_start = on_at_start;
+  if (with_jacobian)
+    out.switching_jacobian = matx::Zero(static_cast<Eigen::Index>(switch_times_s.size()), dimension + 1);
+  return true;
+}
+
+// The thrust changes at t_switch_s: a burn that ends there adds to burn_time_s, and a
+// burn that starts there is timed from it.
+inline void toggle_thrust(double t_switch_s, bool& on, double& burn_start_s, double& burn_time_s) {
+  if (on) burn_time_s += t_switch_s - burn_start_s;
+  on = !on;
+  if (on) burn_start_s = t_switch_s;
+}
+
+// A switch of evaluate() or evaluate_integrated() at t_switch_s: recorded in
+// out.switch_times_s and the thrust toggled; false, with out.error set, past max_switches.
+inline bool record_switch(double t_switch_s, bool& on, double& burn_start_s, shooting_evaluation& out) {
+  out.switch_times_s.push_back(t_switch_s);
+  if (out.switch_times_s.size() > max_switches) {
+    out.error = too_many_switches;
+    return false;
+  }
+  toggle_thrust(t_switch_s, on, burn_start_s, out.burn_time_s);
+  return true;
+}
+
+// Where the samples of evaluate() and evaluate_integrated() go, in the order of the
+// requested times: to the observer, or else into out.samples.
+class sample_sink {
+ public:
+  sample_sink(const std::vector<double>& sample_times_s, const shooting_problem::sample_observer& observer,
+              shooting_evaluation& out)
+      : m_times(sample_times_s), m_observer(observer), m_out(out) {
+    if (!observer) out.samples.reserve(sample_times_s.size());
+  }
+  // Whether a requested sample is left, and its time [s].
+  bool pending() const { return m_next < m_times.size(); }
+  double next_time_s() const { return m_times[m_next]; }
+  // The sample at next_time_s(); the next one is pending then.
+  void take(const propagated_sample& sample) {
+    if (m_observer)
+      m_observer(sample);
+    else
+      m_out.samples.push_back(sample);
+    ++m_next;
+  }
+
+ private:
+  const std::vector<double>& m_times;
+  const shooting_problem::sample_observer& m_observer;
+  shooting_evaluation& m_out;
+  std::size_t m_next = 0;  // the next requested sample
+};
+
 // Residual [X(tf) - Xf, lambda_m(tf) - 1] and, with the sensitivities (rows as above),
 // the Jacobian, from the non-dimensional state at tf; out.ok unless something is not
 // finite.
