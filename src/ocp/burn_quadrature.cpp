@@ -281,6 +281,81 @@ pulled_back_sensitivities initial_sensitivities() {
 // rule stays at rounding level whatever max_step_fraction is set to (see the top).
 double panel_length(const integration_settings& settings) { return std::min(settings.max_step_rad, constants::pi / 8); }
 
+// The thrust at t = 0: as prescribed, else on if S > 0 there, or if S = 0 and S is growing.
+bool thrust_on_at_start(const burn_quadrature& bq, double lambda_m0, const burn_structure* prescribed) {
+  if (prescribed) return prescribed->on_at_start;
+  const double s0 = bq.terms.primer(0.0).norm() - lambda_m0;  // m~ = 1
+  return s0 > 0 || (s0 == 0 && bq.terms.switching_rate(0.0, 1.0) > 0);
+}
+
+// The requested samples of evaluate().
+class quadrature_samples : public sample_sink {
+ public:
+  quadrature_samples(const burn_quadrature& bq, const planner_model& model, const transfer_problem& problem,
+                     double length, const std::vector<double>& sample_times_s,
+                     const shooting_problem::sample_observer& observer, shooting_evaluation& out)
+      : sample_sink(sample_times_s, observer, out), m_bq(bq), m_model(model), m_problem(problem), m_length(length) {}
+
+  // Samples in [tau, until] (until excluded unless inclusive), on the arc that is at
+  // (tau, y) with the thrust `on`: a, m~ and lambda_m there by the quadrature from tau.
+  void emit(double tau, double until, bool inclusive, bool on, const pulled_back_state& y,
+            const burn_panel& panel_nodes) {
+    const double n = m_model.mean_motion();
+    while (pending()) {
+      const double tau_s = std::max(next_time_s() * n, 0.0);
+      if (tau_s > until || (!inclusive && tau_s == until)) break;
+      const pulled_back_state ys = on && tau_s > tau ? m_bq.state_at(y, panel_nodes, tau_s) : y;
+      propagated_sample ps;
+      ps.t_s = next_time_s();
+      ps.roe_m = m_model.transition(tau_s / n, 0.0) * ys.a * m_length;
+      ps.mass_kg = ys.mass * m_problem.mass_kg;
+      ps.lambda_m = ys.lambda_m;
+      ps.thrust_on = on;
+      const vec3 q = m_bq.terms.primer(tau_s);
+      const double primer_norm = q.norm();
+      if (primer_norm > 0) ps.thrust_direction = q / primer_norm;
+      ps.primer = (m_problem.mass_kg / m_problem.exhaust_velocity_mps) * q;  // p = (m0/c) q
+      take(ps);
+    }
+  }
+
+ private:
+  const burn_quadrature& m_bq;
+  const planner_model& m_model;
+  const transfer_problem& m_problem;
+  double m_length;
+};
+
+// The next piece of evaluate()'s propagation, from tau in panel k: to the panel's end,
+// or to where the burn's mass would reach min_scaled_mass; on a burn, with the primer at
+// its nodes.
+struct panel_piece {
+  double t1 = 0;          // its end
+  bool exhausts = false;  // the burn's mass reaches min_scaled_mass at t1
+  bool whole = false;     // the whole panel k: G from the grid
+  burn_panel nodes;
+};
+panel_piece next_piece(const burn_quadrature& bq, const panel_grid& grid, std::size_t k, double tau, bool on,
+                       const pulled_back_state& y) {
+  panel_piece piece;
+  piece.t1 = grid.bounds[k + 1];
+  // A burn cannot run past the time its mass would reach min_scaled_mass: the panel
+  // ends there, and if the burn does not end before, the evaluation fails.
+  if (on && y.mass - bq.kappa * (piece.t1 - tau) <= min_scaled_mass) {
+    piece.t1 = tau + (y.mass - min_scaled_mass) / bq.kappa;
+    piece.exhausts = true;
+  }
+  // A whole panel takes G from the grid; the rest of a panel after a switch, fresh.
+  piece.whole = tau == grid.bounds[k] && !piece.exhausts;
+  if (on) {
+    if (piece.whole)
+      bq.prepare(grid.nodes[k], tau, piece.t1, y, piece.nodes);
+    else
+      bq.prepare(tau, piece.t1, y, piece.nodes);
+  }
+  return piece;
+}
+
 }  // namespace
 
 shooting_evaluation shooting_problem::evaluate(const vecx& unknowns, bool with_jacobian,
@@ -305,85 +380,39 @@ shooting_evaluation shooting_problem::quadrature_impl(const vecx& unknowns, cons
   pulled_back_state y = initial_pulled_back(m_problem, length, unknowns(nd));
   pulled_back_sensitivities d = initial_sensitivities();
 
-  bool on;
-  if (prescribed) {
-    on = prescribed->on_at_start;
-  } else {
-    const double s0 = bq.terms.primer(0.0).norm() - y.lambda_m;  // m~ = 1
-    on = s0 > 0 || (s0 == 0 && bq.terms.switching_rate(0.0, 1.0) > 0);
-  }
+  bool on = thrust_on_at_start(bq, y.lambda_m, prescribed);
   std::size_t next_prescribed = 0;  // the next switch of `prescribed`
   out.thrust_on_at_start = on;
 
-  if (!observer) out.samples.reserve(sample_times_s.size());
-  std::size_t next_sample = 0;
-  // Samples in [tau, until] (until excluded unless inclusive), on the arc that is at
-  // (tau, y): a, m~ and lambda_m there by the quadrature from tau.
-  auto emit_samples = [&](double tau, double until, bool inclusive, const burn_panel& panel_nodes) {
-    while (next_sample < sample_times_s.size()) {
-      const double tau_s = std::max(sample_times_s[next_sample] * n, 0.0);
-      if (tau_s > until || (!inclusive && tau_s == until)) break;
-      const pulled_back_state ys = on && tau_s > tau ? bq.state_at(y, panel_nodes, tau_s) : y;
-      propagated_sample ps;
-      ps.t_s = sample_times_s[next_sample];
-      ps.roe_m = m_model->transition(tau_s / n, 0.0) * ys.a * length;
-      ps.mass_kg = ys.mass * m_problem.mass_kg;
-      ps.lambda_m = ys.lambda_m;
-      ps.thrust_on = on;
-      const vec3 q = bq.terms.primer(tau_s);
-      const double primer_norm = q.norm();
-      if (primer_norm > 0) ps.thrust_direction = q / primer_norm;
-      ps.primer = (m_problem.mass_kg / m_problem.exhaust_velocity_mps) * q;  // p = (m0/c) q
-      if (observer)
-        observer(ps);
-      else
-        out.samples.push_back(ps);
-      ++next_sample;
-    }
-  };
+  quadrature_samples samples(bq, *m_model, m_problem, length, sample_times_s, observer, out);
 
   const double tau_f = m_tau_final;
   const auto grid = make_panel_grid(*m_model, m_problem, tau_f, panel_length(m_settings));
   double tau = 0, tau_arc_start = 0, burn_start_s = on ? 0.0 : -1.0;
   std::size_t k = 0;  // the panel tau is in
   while (tau < tau_f) {
-    double t1 = grid->bounds[k + 1];
-    // A burn cannot run past the time its mass would reach min_scaled_mass: the panel
-    // ends there, and if the burn does not end before, the evaluation fails.
-    bool exhausts = false;
-    if (on && y.mass - bq.kappa * (t1 - tau) <= min_scaled_mass) {
-      t1 = tau + (y.mass - min_scaled_mass) / bq.kappa;
-      exhausts = true;
-    }
-    // A whole panel takes G from the grid; the rest of a panel after a switch, fresh.
-    const bool whole = tau == grid->bounds[k] && !exhausts;
-    burn_panel panel_nodes;
-    if (on) {
-      if (whole)
-        bq.prepare(grid->nodes[k], tau, t1, y, panel_nodes);
-      else
-        bq.prepare(tau, t1, y, panel_nodes);
-    }
+    const panel_piece piece = next_piece(bq, *grid, k, tau, on, y);
+    const burn_panel& panel_nodes = piece.nodes;
     double root = -1;
     if (prescribed) {
       const auto& times = prescribed->switch_times_s;
-      if (next_prescribed < times.size() && n * times[next_prescribed] <= t1) root = n * times[next_prescribed++];
+      if (next_prescribed < times.size() && n * times[next_prescribed] <= piece.t1) root = n * times[next_prescribed++];
     } else {
       root = locate_switch(
-          bq.terms, tau, t1, tau_arc_start, on,
+          bq.terms, tau, piece.t1, tau_arc_start, on,
           [&](double s, double primer_norm) { return bq.switching_at(y, on, panel_nodes, s, primer_norm); },
-          whole ? &grid->checks[k] : nullptr);
+          piece.whole ? &grid->checks[k] : nullptr);
     }
     if (std::isnan(root)) {
       out.error = non_finite_switching;
       return out;
     }
-    if (root < 0 && exhausts) {
+    if (root < 0 && piece.exhausts) {
       out.error = mass_exhausted;
       return out;
     }
-    const double end = root >= 0 ? root : t1;
-    emit_samples(tau, end, root < 0, panel_nodes);
+    const double end = root >= 0 ? root : piece.t1;
+    samples.emit(tau, end, root < 0, on, y, panel_nodes);
     if (on) {
       if (root < 0)
         bq.integrate(panel_nodes, y, with_jacobian ? &d : nullptr);  // the search's nodes
@@ -402,17 +431,10 @@ shooting_evaluation shooting_problem::quadrature_impl(const vecx& unknowns, cons
     if constexpr (with_jacobian)
       if (!prescribed) bq.jump(root, y, on, d);
     const double t_switch_s = prescribed ? prescribed->switch_times_s[next_prescribed - 1] : root / n;
-    out.switch_times_s.push_back(t_switch_s);
-    if (out.switch_times_s.size() > max_switches) {
-      out.error = too_many_switches;
-      return out;
-    }
-    if (on) out.burn_time_s += t_switch_s - burn_start_s;
-    on = !on;
-    if (on) burn_start_s = t_switch_s;
+    if (!record_switch(t_switch_s, on, burn_start_s, out)) return out;
     tau_arc_start = root;
   }
-  emit_samples(tau, tau_f, true, burn_panel{});  // any sample at tf itself (coast state)
+  samples.emit(tau, tau_f, true, on, y, burn_panel{});  // any sample at tf itself (coast state)
   if (on) out.burn_time_s += m_problem.duration_s - burn_start_s;
 
   fill_pulled_back_terminal(*m_model, m_problem, length, y, with_jacobian ? &d : nullptr, out);
@@ -432,18 +454,16 @@ structured_evaluation shooting_problem::quadrature_structured_impl(const vecx& u
   structured_evaluation out;
   shooting_evaluation& term = out.terminal;
   const int nd = m_problem.dimension;
-  if (!finite_unknowns(unknowns, nd, term.error)) return out;
+  if (!start_structured(unknowns, nd, m_problem.duration_s, on_at_start, switch_times_s, with_jacobian, out))
+    return out;
   const double n = m_model->mean_motion();
-  if (!switch_times_inside(switch_times_s, m_problem.duration_s, term.error)) return out;
   const burn_quadrature bq = make_burn_quadrature(*m_model, m_thrust_scale, m_mass_rate_scale, unknowns, nd);
   pulled_back_state y = initial_pulled_back(m_problem, m_length_scale_m, unknowns(nd));
   // With the switch times fixed, m~ does not depend on u: d m~/du stays zero and there
   // are no Leibniz terms.
   pulled_back_sensitivities d = initial_sensitivities();
   bool on = on_at_start;
-  term.thrust_on_at_start = on;
   const std::size_t k = switch_times_s.size();
-  if constexpr (with_jacobian) out.switching_jacobian = matx::Zero(static_cast<Eigen::Index>(k), nd + 1);
   const double panel = panel_length(m_settings);
   double tau = 0, burn_start_s = 0;
   for (std::size_t arc = 0; arc <= k; ++arc) {
@@ -473,10 +493,7 @@ structured_evaluation shooting_problem::quadrature_structured_impl(const vecx& u
           primer_terms::switching_gradient(d.row(idx_mass), d.row(idx_lambda_m), g, unit, primer_norm, scaled_mass);
       for (int c = 0; c <= nd; ++c) out.switching_jacobian(static_cast<Eigen::Index>(arc), c) = ds(c < nd ? c : 6);
     }
-    const double t_switch_s = switch_times_s[arc];
-    if (on) term.burn_time_s += t_switch_s - burn_start_s;
-    on = !on;
-    if (on) burn_start_s = t_switch_s;
+    toggle_thrust(switch_times_s[arc], on, burn_start_s, term.burn_time_s);
   }
   if (on) term.burn_time_s += m_problem.duration_s - burn_start_s;
   term.switch_times_s = switch_times_s;
