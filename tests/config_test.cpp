@@ -1,21 +1,19 @@
 // Config decoding and every rejection of the issue 2 contract.
 #include <catch2/catch.hpp>
 
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <tuple>
 #include <vector>
 
 #include "core/constants.hpp"
 #include "io/case_config.hpp"
 #include "io/sweep_config.hpp"
+#include "run_roeopt.hpp"
 
 using namespace roeopt;
 
@@ -549,17 +547,16 @@ TEST_CASE("cli: hostile configs and sweep files exit 65 in bounded time and memo
       {"sweep", "big.yaml", "over the limit of 1048576 bytes"},
   };
   for (const auto& [command, name, rule] : runs) {
-    const std::string file = (dir / name).string(), err = (dir / "stderr.txt").string();
+    const std::string file = (dir / name).string();
     const auto start = std::chrono::steady_clock::now();
-    const std::string line = "prlimit --as=1073741824 --cpu=30 '" + std::string(ROEOPT_BINARY) + "' " + command + " '" +
-                             file + "' --out '" + (dir / "out.h5").string() + "' >/dev/null 2>'" + err + "'";
-    const int status = std::system(line.c_str());
+    const auto r = roeopt::test::run_roeopt_under("prlimit --as=1073741824 --cpu=30",
+                                                  command + " '" + file + "' --out '" + (dir / "out.h5").string() + "'",
+                                                  "config-test-hostile");
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::ifstream in(err);
-    const std::string message((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string& message = r.err;
     INFO(command << " " << name << ": " << message);
-    CHECK(WIFEXITED(status));
-    CHECK(WEXITSTATUS(status) == 65);
+    CHECK(r.exit_code != -1);  // exited, not killed by the limits
+    CHECK(r.exit_code == 65);
     CHECK_THAT(message, Catch::Contains(file + ":") && Catch::Contains(rule));
     CHECK(seconds < 10);
     CHECK_FALSE(fs::exists(dir / "out.h5"));

@@ -1,18 +1,13 @@
 // The impulsive optimum and fixed impulse schemes (model.md sec. 6, last paragraph).
 #include <catch2/catch.hpp>
 
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <cmath>
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
 #include <random>
-#include <sstream>
+#include <string>
 
 #include "core/constants.hpp"
 #include "dynamics/keplerian_model.hpp"
+#include "run_roeopt.hpp"
 #include "solve/impulsive.hpp"
 
 using namespace roeopt;
@@ -323,47 +318,29 @@ TEST_CASE("impulsive: case C optimum against the thesis's Schemas 2-4", "[regres
   CHECK(schema2 == Approx(0.4029).epsilon(0.005));
 }
 
-namespace {
-
-std::string read_text(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-int run_roeopt(const std::string& args, std::string& out, std::string& err) {
-  const auto dir = std::filesystem::temp_directory_path() / ("roeopt-impulsive-test-" + std::to_string(getpid()));
-  std::filesystem::create_directories(dir);
-  const auto out_path = dir / "stdout.txt", err_path = dir / "stderr.txt";
-  const std::string command =
-      std::string("'") + ROEOPT_BINARY + "' " + args + " >'" + out_path.string() + "' 2>'" + err_path.string() + "'";
-  const int status = std::system(command.c_str());
-  out = read_text(out_path);
-  err = read_text(err_path);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-}  // namespace
+using roeopt::test::run_roeopt;
 
 TEST_CASE("impulsive: the CLI prints the optimum and fixed schemes as JSON", "[cli][impulsive]") {
   const std::string config = std::string(ROEOPT_SOURCE_DIR) + "/configs/case-b-planar-12.7.yaml";
-  std::string out, err;
-  REQUIRE(run_roeopt("impulsive '" + config + "' --json", out, err) == 0);
+  auto r = run_roeopt("impulsive '" + config + "' --json", "impulsive-test");
+  REQUIRE(r.exit_code == 0);
   for (const char* key :
        {"status", "delta_v_mps", "propellant_kg", "dual_bound_mps", "impulses", "time_s", "arg_latitude_rad",
         "dv_rtn_mps", "dv_mps", "alpha_deg", "beta_deg", "isp_s", "message", "time_tolerance_s"})
-    CHECK(out.find(std::string("\"") + key + "\":") != std::string::npos);
-  CHECK(out.find("\"delta_v_mps\": 0.30795") != std::string::npos);
+    CHECK(r.out.find(std::string("\"") + key + "\":") != std::string::npos);
+  CHECK(r.out.find("\"delta_v_mps\": 0.30795") != std::string::npos);
 
-  REQUIRE(run_roeopt("impulsive '" + config + "' --json --arg-latitudes-rad 0,8.855,12.557", out, err) == 0);
-  CHECK(out.find("\"mode\": \"fixed_scheme\"") != std::string::npos);
-  CHECK(out.find("\"optimum_delta_v_mps\":") != std::string::npos);
+  r = run_roeopt("impulsive '" + config + "' --json --arg-latitudes-rad 0,8.855,12.557", "impulsive-test");
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.out.find("\"mode\": \"fixed_scheme\"") != std::string::npos);
+  CHECK(r.out.find("\"optimum_delta_v_mps\":") != std::string::npos);
 
   // Human table, and a bad --set is a config error (exit 65, message on stderr).
-  REQUIRE(run_roeopt("impulsive '" + config + "'", out, err) == 0);
-  CHECK(out.find("impulsive optimum") != std::string::npos);
-  CHECK(run_roeopt("impulsive '" + config + "' --set deputy.mass_kg=-1", out, err) == 65);
-  CHECK_FALSE(err.empty());
-  CHECK(run_roeopt("impulsive '" + config + "' --times -5", out, err) == 2);
+  r = run_roeopt("impulsive '" + config + "'", "impulsive-test");
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.out.find("impulsive optimum") != std::string::npos);
+  r = run_roeopt("impulsive '" + config + "' --set deputy.mass_kg=-1", "impulsive-test");
+  CHECK(r.exit_code == 65);
+  CHECK_FALSE(r.err.empty());
+  CHECK(run_roeopt("impulsive '" + config + "' --times -5", "impulsive-test").exit_code == 2);
 }

@@ -1,5 +1,6 @@
 #pragma once
-// Runs the roeopt executable as a user would, for the end-to-end ([cli]) tests.
+// Runs the roeopt executable as a user would, for the tests that run it end to end
+// ([cli] and the CLI cases of the sweep, impulsive and config tests): one runner for all.
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -31,19 +32,31 @@ inline std::string read_text(const std::filesystem::path& path) {
   return text.str();
 }
 
-// `ENV roeopt ARGS` through the shell (ENV: assignments such as "A=1", or empty),
-// capturing stdout and stderr in the scratch directory `tag`.
-inline run_result run_roeopt_env(const std::string& env, const std::string& args, const std::string& tag) {
+// Where the binary's stderr goes: to `err` (separate), or into `out` in the order the two
+// were written, as a terminal shows them (merged; `err` stays empty).
+enum class output_streams { separate, merged };
+
+// `WRAPPER roeopt ARGS` through the shell (WRAPPER: what the binary runs under, such as
+// "env A=1", "prlimit --as=N" or "ulimit -f N; exec", or empty), capturing its output in
+// the scratch directory `tag` (one call at a time per tag: the files are overwritten).
+inline run_result run_roeopt_under(const std::string& wrapper, const std::string& args, const std::string& tag,
+                                   output_streams streams = output_streams::separate) {
   const auto dir = scratch_dir(tag);
   const auto out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const std::string command = (env.empty() ? "" : "env " + env + " ") + "'" + ROEOPT_BINARY + "' " + args + " >'" +
-                              out.string() + "' 2>'" + err.string() + "'";
+  const std::string redirect = streams == output_streams::merged ? " 2>&1" : " 2>'" + err.string() + "'";
+  const std::string command = (wrapper.empty() ? "" : wrapper + " ") + "'" + ROEOPT_BINARY + "' " + args + " >'" +
+                              out.string() + "'" + redirect;
   const int status = std::system(command.c_str());
   run_result result;
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   result.out = read_text(out);
-  result.err = read_text(err);
+  if (streams == output_streams::separate) result.err = read_text(err);
   return result;
+}
+
+// `ENV roeopt ARGS` (ENV: assignments such as "A=1", or empty), stdout and stderr apart.
+inline run_result run_roeopt_env(const std::string& env, const std::string& args, const std::string& tag) {
+  return run_roeopt_under(env.empty() ? "" : "env " + env, args, tag);
 }
 
 inline run_result run_roeopt(const std::string& args, const std::string& tag = "run") {

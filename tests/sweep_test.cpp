@@ -27,6 +27,7 @@
 #include "io/output_lock.hpp"
 #include "io/sweep_journal.hpp"
 #include "roeopt_version.hpp"
+#include "run_roeopt.hpp"
 #include "sweep/sweep_grid.hpp"
 #include "sweep/sweep_runner.hpp"
 #include "sweep_runner_golden.hpp"
@@ -1210,18 +1211,15 @@ TEST_CASE("sweep table streamed from a journal equals write_table of its latest 
 
 namespace {
 
-struct command_result {
-  int code = -1;
-  std::string output;  // stdout and stderr
-};
+using roeopt::test::run_result;
 
-command_result run_roeopt(const std::string& arguments) {
-  static int serial = 0;
-  const auto log = scratch("cmd-" + std::to_string(++serial) + ".log");
-  const std::string command = std::string(ROEOPT_BINARY) + " " + arguments + " > " + log.string() + " 2>&1";
-  const int status = std::system(command.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_text(log)};
+// The binary through tests/run_roeopt.hpp (under `wrapper`, a shell command prefix such as
+// "ulimit -v N;", or none), its stdout and stderr in one `out`, in the order written (these
+// tests read the progress and the messages as a terminal shows them).
+run_result run_roeopt_under(const std::string& wrapper, const std::string& arguments) {
+  return roeopt::test::run_roeopt_under(wrapper, arguments, "sweep-cli", roeopt::test::output_streams::merged);
 }
+run_result run_roeopt(const std::string& arguments) { return run_roeopt_under("", arguments); }
 
 // 11 x 21 rephasing points around the feasible band (free drift, reach limit, beyond).
 fs::path cli_sweep() {
@@ -1244,8 +1242,8 @@ const sweep_table& reference_table() {
   static const sweep_table table = [] {
     const auto out = cli_sweep().parent_path() / "reference.h5";
     const auto r = run_roeopt("sweep " + cli_sweep().string() + " --threads 2 --progress none --out " + out.string());
-    INFO(r.output);
-    REQUIRE((r.code == 0 || r.code == 4));
+    INFO(r.out);
+    REQUIRE((r.exit_code == 0 || r.exit_code == 4));
     return read_table(out.string());
   }();
   return table;
@@ -1259,8 +1257,8 @@ TEST_CASE("sweep CLI: smoke sweep has the free-drift and infeasible rows", "[cli
   const auto out = dir / "smoke.h5";
   const auto r = run_roeopt("sweep " + (fs::path(ROEOPT_SOURCE_DIR) / "sweeps/smoke.yaml").string() +
                             " --progress log --out " + out.string());
-  INFO(r.output);
-  REQUIRE(r.code == 0);
+  INFO(r.out);
+  REQUIRE(r.exit_code == 0);
   REQUIRE(!fs::exists(journal_path_for(out.string())));
   const auto table = read_table(out.string());
   REQUIRE(table.rows.size() == 6);
@@ -1273,12 +1271,12 @@ TEST_CASE("sweep CLI: smoke sweep has the free-drift and infeasible rows", "[cli
   REQUIRE(!table.rows[2].delta_v_mps);
   REQUIRE(table.rows[2].min_thrust_N.value() > 0.035);
   for (const auto& row : table.rows) REQUIRE(row.status != point_status::failed);
-  REQUIRE(r.output.find("6/6 points") != std::string::npos);
+  REQUIRE(r.out.find("6/6 points") != std::string::npos);
 
   const auto inspect = run_roeopt("inspect " + out.string());
-  INFO(inspect.output);
-  REQUIRE(inspect.code == 0);
-  REQUIRE(inspect.output.find("converged 4, infeasible 2, failed 0") != std::string::npos);
+  INFO(inspect.out);
+  REQUIRE(inspect.exit_code == 0);
+  REQUIRE(inspect.out.find("converged 4, infeasible 2, failed 0") != std::string::npos);
 
   // The table opens in h5py (Debian's python3-h5py), with its units attributes.
   // The README promises that; a machine without h5py fails here rather than skip quietly.
@@ -1299,22 +1297,22 @@ TEST_CASE("sweep CLI: a bad sweep file is exit 65 and writes nothing", "[cli]") 
   write_text(dir / "typo.yaml",
              "base: base.yaml\naxes:\n  - name: deputy.thrust_n\n    values: [0.1, 0.2]\noutput: typo.h5\n");
   const auto r = run_roeopt("sweep " + (dir / "typo.yaml").string());
-  INFO(r.output);
-  REQUIRE(r.code == 65);
-  REQUIRE(r.output.find("typo.yaml:3") != std::string::npos);
+  INFO(r.out);
+  REQUIRE(r.exit_code == 65);
+  REQUIRE(r.out.find("typo.yaml:3") != std::string::npos);
   REQUIRE(!fs::exists(dir / "typo.h5"));
   REQUIRE(!fs::exists(dir / "typo.h5.journal"));
   const auto dry = run_roeopt("sweep " + cli_sweep().string() + " --dry-run");
-  REQUIRE(dry.code == 0);
-  REQUIRE(dry.output.find("231 points") != std::string::npos);
+  REQUIRE(dry.exit_code == 0);
+  REQUIRE(dry.out.find("231 points") != std::string::npos);
 }
 
 TEST_CASE("sweep CLI: results do not depend on the thread count", "[cli]") {
   const auto& two = reference_table();
   const auto out = cli_sweep().parent_path() / "one-thread.h5";
   const auto r = run_roeopt("sweep " + cli_sweep().string() + " --threads 1 --progress none --out " + out.string());
-  INFO(r.output);
-  REQUIRE((r.code == 0 || r.code == 4));
+  INFO(r.out);
+  REQUIRE((r.exit_code == 0 || r.exit_code == 4));
   const auto one = read_table(out.string());
   REQUIRE(one.header.threads == 1);
   REQUIRE(two.header.threads == 2);
@@ -1369,19 +1367,19 @@ TEST_CASE("sweep CLI: kill -9 mid-run, then --resume, gives the uninterrupted ta
 
   // Without --resume the journal is not silently overwritten.
   const auto refused = run_roeopt("sweep " + cli_sweep().string() + " --progress none --out " + out.string());
-  REQUIRE(refused.code == 2);
-  REQUIRE(refused.output.find("--resume") != std::string::npos);
+  REQUIRE(refused.exit_code == 2);
+  REQUIRE(refused.out.find("--resume") != std::string::npos);
 
   const auto r =
       run_roeopt("sweep " + cli_sweep().string() + " --threads 2 --resume --progress log --out " + out.string());
-  INFO(r.output);
-  REQUIRE((r.code == 0 || r.code == 4));
+  INFO(r.out);
+  REQUIRE((r.exit_code == 0 || r.exit_code == 4));
   const auto resumed = read_table(out.string());
   require_same_rows(resumed.rows, reference_table().rows);
   REQUIRE(!fs::exists(journal));
   // Only the missing points were solved.
-  REQUIRE(r.output.find("solved now") != std::string::npos);
-  const auto solved_now = std::stoul(r.output.substr(r.output.find("), ") + 3));
+  REQUIRE(r.out.find("solved now") != std::string::npos);
+  const auto solved_now = std::stoul(r.out.substr(r.out.find("), ") + 3));
   REQUIRE(solved_now <= 231 - rows_at_kill);
 }
 
@@ -1425,13 +1423,13 @@ TEST_CASE("sweep CLI: SIGINT stops cleanly and resumes; a changed sweep is refus
   sweep_text.replace(sweep_text.find("num: 21"), 7, "num: 22");
   write_text(edited, sweep_text);
   const auto changed = run_roeopt("sweep " + edited.string() + " --resume --progress none --out " + out.string());
-  INFO(changed.output);
-  REQUIRE(changed.code == 65);
-  REQUIRE(changed.output.find("changed") != std::string::npos);
+  INFO(changed.out);
+  REQUIRE(changed.exit_code == 65);
+  REQUIRE(changed.out.find("changed") != std::string::npos);
 
   const auto r = run_roeopt("sweep " + cli_sweep().string() + " --resume --progress none --out " + out.string());
-  INFO(r.output);
-  REQUIRE((r.code == 0 || r.code == 4));
+  INFO(r.out);
+  REQUIRE((r.exit_code == 0 || r.exit_code == 4));
   require_same_rows(read_table(out.string()).rows, reference_table().rows);
 }
 
@@ -1456,15 +1454,15 @@ TEST_CASE("sweep CLI: --resume --retry-failed on a finished table solves its fai
 
   const auto args = "sweep " + cli_sweep().string() + " --progress none --out " + out.string();
   auto r = run_roeopt(args + " --resume");
-  INFO(r.output);
-  REQUIRE(r.code == 0);
-  REQUIRE(r.output.find("is complete; nothing to do") != std::string::npos);
+  INFO(r.out);
+  REQUIRE(r.exit_code == 0);
+  REQUIRE(r.out.find("is complete; nothing to do") != std::string::npos);
 
   r = run_roeopt(args + " --resume --retry-failed --threads 2");
-  INFO(r.output);
-  REQUIRE((r.code == 0 || r.code == 4));
+  INFO(r.out);
+  REQUIRE((r.exit_code == 0 || r.exit_code == 4));
   REQUIRE(!fs::exists(journal_path_for(out.string())));
-  REQUIRE(std::stoul(r.output.substr(r.output.find("), ") + 3)) == failed);  // "N solved now"
+  REQUIRE(std::stoul(r.out.substr(r.out.find("), ") + 3)) == failed);  // "N solved now"
   require_same_rows(read_table(out.string()).rows, reference_table().rows);
 }
 
@@ -1475,14 +1473,12 @@ TEST_CASE("sweep CLI: a table that cannot be written keeps the journal, exits 74
   const auto sweep = (fs::path(ROEOPT_SOURCE_DIR) / "sweeps/smoke.yaml").string();
   // A full disk, as the process sees it: with a 12 KB file size limit (and SIGXFSZ
   // ignored, so that write() fails with EFBIG) the journal (~2 KB) fits, the table does not.
-  const auto log = dir / "full.log";
-  const std::string command = "trap '' XFSZ; ulimit -f 12; exec " + std::string(ROEOPT_BINARY) + " sweep " + sweep +
-                              " --progress none --out " + out.string() + " > " + log.string() + " 2>&1";
-  const int status = std::system(command.c_str());
-  const auto text = read_text(log);
+  const auto full =
+      run_roeopt_under("trap '' XFSZ; ulimit -f 12; exec", "sweep " + sweep + " --progress none --out " + out.string());
+  const auto& text = full.out;
   INFO(text);
-  REQUIRE(WIFEXITED(status));
-  REQUIRE(WEXITSTATUS(status) == 74);
+  REQUIRE(full.exit_code != -1);  // exited, not killed
+  REQUIRE(full.exit_code == 74);
   REQUIRE(text.find(out.string()) != std::string::npos);
   REQUIRE(text.find("is kept; rerun with --resume") != std::string::npos);
   REQUIRE(fs::exists(journal_path_for(out.string())));
@@ -1491,9 +1487,9 @@ TEST_CASE("sweep CLI: a table that cannot be written keeps the journal, exits 74
     REQUIRE(entry.path().filename().string().find(".tmp-") == std::string::npos);
 
   const auto r = run_roeopt("sweep " + sweep + " --resume --progress none --out " + out.string());
-  INFO(r.output);
-  REQUIRE(r.code == 0);
-  REQUIRE(r.output.find("0 solved now") != std::string::npos);
+  INFO(r.out);
+  REQUIRE(r.exit_code == 0);
+  REQUIRE(r.out.find("0 solved now") != std::string::npos);
   REQUIRE(read_table(out.string()).rows.size() == 6);
   REQUIRE(!fs::exists(journal_path_for(out.string())));
 }
@@ -1515,11 +1511,11 @@ TEST_CASE("sweep CLI: a second run on the same output exits 75 at once, naming t
       INFO(command);
       const auto started = std::chrono::steady_clock::now();
       const auto r = run_roeopt(command);
-      INFO(r.output);
-      REQUIRE(r.code == 75);
+      INFO(r.out);
+      REQUIRE(r.exit_code == 75);
       REQUIRE(std::chrono::steady_clock::now() - started < std::chrono::seconds(5));
-      REQUIRE(r.output.find(out.string() + ".lock") != std::string::npos);
-      REQUIRE(r.output.find(holder) != std::string::npos);
+      REQUIRE(r.out.find(out.string() + ".lock") != std::string::npos);
+      REQUIRE(r.out.find(holder) != std::string::npos);
       REQUIRE(!fs::exists(journal));  // nothing touched
       REQUIRE(!fs::exists(out));
     }
@@ -1560,9 +1556,9 @@ TEST_CASE("sweep CLI: a second run on the same output exits 75 at once, naming t
   REQUIRE((WEXITSTATUS(status) == 130 || WEXITSTATUS(status) == 0));  // 0: it finished first
   REQUIRE(!fs::exists(out.string() + ".lock"));
   // Interrupted (the usual case) or finished: the lock was released either way.
-  const auto r = fs::exists(journal) ? run_roeopt(args + " --resume --threads 2") : command_result{0, "finished"};
-  INFO(r.output);
-  REQUIRE((r.code == 0 || r.code == 4));
+  const auto r = fs::exists(journal) ? run_roeopt(args + " --resume --threads 2") : run_result{0, "finished"};
+  INFO(r.out);
+  REQUIRE((r.exit_code == 0 || r.exit_code == 4));
   require_same_rows(read_table(out.string()).rows, reference_table().rows);
 }
 
@@ -1572,7 +1568,7 @@ TEST_CASE("sweep CLI: --resume refuses a journal of another roeopt version or co
   const auto sweep = (fs::path(ROEOPT_SOURCE_DIR) / "sweeps/smoke.yaml").string();
   const auto out = dir / "smoke.h5";
   auto r = run_roeopt("sweep " + sweep + " --progress none --out " + out.string());
-  REQUIRE(r.code == 0);
+  REQUIRE(r.exit_code == 0);
   const auto finished = read_table(out.string());
   fs::remove(out);
   // The journal of an interrupted run, 4 of its 6 rows written, by the given build.
@@ -1584,23 +1580,23 @@ TEST_CASE("sweep CLI: --resume refuses a journal of another roeopt version or co
   const auto args = "sweep " + sweep + " --resume --progress none --out " + out.string();
   journal_by("0.0.1-other", roeopt::git_commit);
   r = run_roeopt(args);
-  INFO(r.output);
-  REQUIRE(r.code == 65);
-  REQUIRE(r.output.find("roeopt 0.0.1-other") != std::string::npos);
-  REQUIRE(r.output.find("another version") != std::string::npos);
-  REQUIRE(r.output.find("this is roeopt " + std::string(roeopt::version_string)) != std::string::npos);
-  REQUIRE(r.output.find("--allow-version-change") != std::string::npos);
+  INFO(r.out);
+  REQUIRE(r.exit_code == 65);
+  REQUIRE(r.out.find("roeopt 0.0.1-other") != std::string::npos);
+  REQUIRE(r.out.find("another version") != std::string::npos);
+  REQUIRE(r.out.find("this is roeopt " + std::string(roeopt::version_string)) != std::string::npos);
+  REQUIRE(r.out.find("--allow-version-change") != std::string::npos);
   journal_by(roeopt::version_string, "0123456789ab");
   r = run_roeopt(args);
-  INFO(r.output);
-  REQUIRE(r.code == 65);
-  REQUIRE(r.output.find("commit 0123456789ab") != std::string::npos);
-  REQUIRE(r.output.find("another commit") != std::string::npos);
+  INFO(r.out);
+  REQUIRE(r.exit_code == 65);
+  REQUIRE(r.out.find("commit 0123456789ab") != std::string::npos);
+  REQUIRE(r.out.find("another commit") != std::string::npos);
   REQUIRE(!fs::exists(out));
   r = run_roeopt(args + " --allow-version-change");
-  INFO(r.output);
-  REQUIRE(r.code == 0);
-  REQUIRE(r.output.find("2 solved now") != std::string::npos);
+  INFO(r.out);
+  REQUIRE(r.exit_code == 0);
+  REQUIRE(r.out.find("2 solved now") != std::string::npos);
   REQUIRE(read_table(out.string()).rows.size() == 6);
   // A finished table of another build, with a failed row to retry: refused the same way.
   auto table = finished;
@@ -1608,8 +1604,8 @@ TEST_CASE("sweep CLI: --resume refuses a journal of another roeopt version or co
   table.rows[1] = failed_row(table.rows[1].point_id, "faked failure", table.rows[1].warm_start_from, 0.0);
   write_table(out.string(), table);
   r = run_roeopt(args + " --retry-failed");
-  REQUIRE(r.code == 65);
-  REQUIRE(r.output.find("commit 0123456789ab") != std::string::npos);
+  REQUIRE(r.exit_code == 65);
+  REQUIRE(r.out.find("commit 0123456789ab") != std::string::npos);
 }
 
 TEST_CASE("sweep CLI: a journal write that fails mid-run exits 74, and the journal resumes", "[cli]") {
@@ -1620,15 +1616,13 @@ TEST_CASE("sweep CLI: a journal write that fails mid-run exits 74, and the journ
   fs::remove(out);
   // A full disk for the journal itself: with a 16 KB file size limit (SIGXFSZ ignored, so
   // write() fails with EFBIG) about 60 of the 231 rows fit.
-  const auto log = dir / "journal-full.log";
-  const std::string command = "trap '' XFSZ; ulimit -f 16; exec " + std::string(ROEOPT_BINARY) + " sweep " +
-                              cli_sweep().string() + " --threads 2 --progress none --out " + out.string() + " > " +
-                              log.string() + " 2>&1";
-  const int status = std::system(command.c_str());
-  const auto text = read_text(log);
+  const auto full =
+      run_roeopt_under("trap '' XFSZ; ulimit -f 16; exec",
+                       "sweep " + cli_sweep().string() + " --threads 2 --progress none --out " + out.string());
+  const auto& text = full.out;
   INFO(text);
-  REQUIRE(WIFEXITED(status));
-  REQUIRE(WEXITSTATUS(status) == 74);
+  REQUIRE(full.exit_code != -1);  // exited, not killed
+  REQUIRE(full.exit_code == 74);
   REQUIRE(text.find("nothing more is written to it") != std::string::npos);
   REQUIRE(text.find("rerun with --resume") != std::string::npos);
   REQUIRE(!fs::exists(out));
@@ -1639,8 +1633,8 @@ TEST_CASE("sweep CLI: a journal write that fails mid-run exits 74, and the journ
   REQUIRE(kept < 231);
   const auto r =
       run_roeopt("sweep " + cli_sweep().string() + " --resume --threads 2 --progress none --out " + out.string());
-  INFO(r.output);
-  REQUIRE((r.code == 0 || r.code == 4));
+  INFO(r.out);
+  REQUIRE((r.exit_code == 0 || r.exit_code == 4));
   require_same_rows(read_table(out.string()).rows, reference_table().rows);
 }
 
@@ -1653,11 +1647,10 @@ TEST_CASE("sweep CLI: the table and its directory reach the disk before the jour
   fs::create_directories(dir);
   const auto out = (dir / "smoke.h5").string();
   const auto trace = (dir / "trace.txt").string();
-  const std::string command =
-      "strace -f -qq -e trace=openat,fsync,fdatasync,rename,renameat,renameat2,unlink,unlinkat -o " + trace + " " +
-      ROEOPT_BINARY + " sweep " + ROEOPT_SOURCE_DIR + "/sweeps/smoke.yaml --progress none --out " + out +
-      " > /dev/null 2>&1";
-  REQUIRE(std::system(command.c_str()) == 0);
+  const auto traced = run_roeopt_under(
+      "strace -f -qq -e trace=openat,fsync,fdatasync,rename,renameat,renameat2,unlink,unlinkat -o " + trace,
+      "sweep " + std::string(ROEOPT_SOURCE_DIR) + "/sweeps/smoke.yaml --progress none --out " + out);
+  REQUIRE(traced.exit_code == 0);
   std::vector<std::string> lines;
   {
     std::ifstream in(trace);
@@ -1714,15 +1707,13 @@ TEST_CASE("sweep CLI: a 10^10-point sweep exits 65 naming the limit, at once and
   const auto started = std::chrono::steady_clock::now();
   // 1 GB of address space: 10^10 points of anything would not fit.
   const auto r = run_roeopt("sweep " + (dir / "huge.yaml").string() + " --dry-run");
-  INFO(r.output);
-  REQUIRE(r.code == 65);
-  REQUIRE(r.output.find("more than 1e8 points") != std::string::npos);
+  INFO(r.out);
+  REQUIRE(r.exit_code == 65);
+  REQUIRE(r.out.find("more than 1e8 points") != std::string::npos);
   REQUIRE(std::chrono::steady_clock::now() - started < std::chrono::seconds(10));
-  const int limited = std::system(("ulimit -v 1000000; " + std::string(ROEOPT_BINARY) + " sweep " +
-                                   (dir / "huge.yaml").string() + " > /dev/null 2>&1")
-                                      .c_str());
-  REQUIRE(WIFEXITED(limited));
-  REQUIRE(WEXITSTATUS(limited) == 65);
+  const auto limited = run_roeopt_under("ulimit -v 1000000;", "sweep " + (dir / "huge.yaml").string());
+  REQUIRE(limited.exit_code != -1);  // exited, not killed
+  REQUIRE(limited.exit_code == 65);
   REQUIRE(!fs::exists(dir / "huge.h5.journal"));
 }
 
@@ -1733,9 +1724,9 @@ TEST_CASE("sweep CLI: a --shard that names no shard is a usage error (exit 2), b
   write_text(dir / "wide.yaml", map_sweep_text(3000, 2000, "wide.h5"));
   for (const std::string shard : {"0/2", "3/2", "1/0", "1/2x", "1/5000000"}) {
     const auto r = run_roeopt("sweep " + (dir / "wide.yaml").string() + " --dry-run --shard " + shard);
-    INFO(shard << ": " << r.output);
-    CHECK(r.code == 2);  // exit_usage (app/commands.hpp)
-    CHECK(r.output.find("--shard") != std::string::npos);
+    INFO(shard << ": " << r.out);
+    CHECK(r.exit_code == 2);  // exit_usage (app/commands.hpp)
+    CHECK(r.out.find("--shard") != std::string::npos);
   }
   CHECK(!fs::exists(dir / "wide.h5.journal"));
 }
@@ -1746,21 +1737,21 @@ TEST_CASE("sweep CLI: two shards merged equal the unsharded table; merge refuses
   for (const auto& [k, path] : {std::pair{1, s1}, std::pair{2, s2}}) {
     const auto r = run_roeopt("sweep " + cli_sweep().string() + " --shard " + std::to_string(k) +
                               "/2 --progress none --out " + path);
-    INFO(r.output);
-    REQUIRE((r.code == 0 || r.code == 4));
+    INFO(r.out);
+    REQUIRE((r.exit_code == 0 || r.exit_code == 4));
   }
   REQUIRE(read_table(s1).rows.size() == 115);
   auto r = run_roeopt("merge " + merged + " " + s2 + " " + s1);
-  INFO(r.output);
-  REQUIRE(r.code == 0);
+  INFO(r.out);
+  REQUIRE(r.exit_code == 0);
   require_same_rows(read_table(merged).rows, reference_table().rows);
 
   r = run_roeopt("merge " + (dir / "m2.h5").string() + " " + s1);
-  REQUIRE(r.code != 0);
-  REQUIRE(r.output.find("missing") != std::string::npos);
+  REQUIRE(r.exit_code != 0);
+  REQUIRE(r.out.find("missing") != std::string::npos);
   r = run_roeopt("merge " + (dir / "m3.h5").string() + " " + s1 + " " + s2 + " " + s1);
-  REQUIRE(r.code != 0);
-  REQUIRE(r.output.find("appears in both") != std::string::npos);
+  REQUIRE(r.exit_code != 0);
+  REQUIRE(r.out.find("appears in both") != std::string::npos);
   REQUIRE(!fs::exists(dir / "m2.h5"));
   REQUIRE(!fs::exists(dir / "m3.h5"));
 }
@@ -1782,23 +1773,23 @@ TEST_CASE("sweep CLI: corrupt, foreign and non-HDF5 files are refused by --resum
   for (const auto& bad : {truncated, foreign, text}) {
     INFO(bad);
     auto r = run_roeopt("sweep " + cli_sweep().string() + " --resume --progress none --out " + bad.string());
-    INFO(r.output);
-    REQUIRE(r.code != 0);
-    REQUIRE(r.output.find(bad.string()) != std::string::npos);
+    INFO(r.out);
+    REQUIRE(r.exit_code != 0);
+    REQUIRE(r.out.find(bad.string()) != std::string::npos);
     r = run_roeopt("merge " + (dir / "never.h5").string() + " " + bad.string());
-    INFO(r.output);
-    REQUIRE(r.code != 0);
-    REQUIRE(r.output.find(bad.string()) != std::string::npos);
+    INFO(r.out);
+    REQUIRE(r.exit_code != 0);
+    REQUIRE(r.out.find(bad.string()) != std::string::npos);
     r = run_roeopt("inspect " + bad.string());
-    REQUIRE(r.code != 0);
+    REQUIRE(r.exit_code != 0);
   }
   REQUIRE(!fs::exists(dir / "never.h5"));
   // A journal that is not one is refused as well.
   const auto out = dir / "badjournal.h5";
   write_text(journal_path_for(out.string()), "garbage garbage garbage");
   const auto r = run_roeopt("sweep " + cli_sweep().string() + " --resume --progress none --out " + out.string());
-  REQUIRE(r.code == 74);
-  REQUIRE(r.output.find("not a roeopt sweep journal") != std::string::npos);
+  REQUIRE(r.exit_code == 74);
+  REQUIRE(r.out.find("not a roeopt sweep journal") != std::string::npos);
 }
 
 TEST_CASE("sweep CLI: sampled points agree with single solves to 1e-9", "[cli]") {
@@ -1815,11 +1806,11 @@ TEST_CASE("sweep CLI: sampled points agree with single solves to 1e-9", "[cli]")
     args << "solve " << base.string() << " --json --set maneuver.roe_initial_m[0]=" << da
          << " --set maneuver.roe_final_m[0]=" << da << " --set maneuver.roe_final_m[1]=" << dl;
     const auto r = run_roeopt(args.str());
-    INFO(r.output);
-    REQUIRE(r.code == 0);
-    const auto at = r.output.find("\"delta_v_mps\":");
+    INFO(r.out);
+    REQUIRE(r.exit_code == 0);
+    const auto at = r.out.find("\"delta_v_mps\":");
     REQUIRE(at != std::string::npos);
-    const double dv = std::stod(r.output.substr(at + 14));
+    const double dv = std::stod(r.out.substr(at + 14));
     REQUIRE(row.delta_v_mps.value() == Approx(dv).epsilon(1e-9));
     ++compared;
   }
@@ -1847,8 +1838,8 @@ TEST_CASE("sweep CLI: every feasible point of every shipped sweep converges", "[
     const auto r =
         run_roeopt("sweep " + (fs::path(ROEOPT_SOURCE_DIR) / "sweeps" / (std::string(name) + ".yaml")).string() +
                    " --threads 2 --progress none --out " + out.string());
-    INFO(r.output);
-    CHECK(r.code == 0);
+    INFO(r.out);
+    CHECK(r.exit_code == 0);
     const auto table = read_table(out.string());
     REQUIRE(static_cast<std::int64_t>(table.rows.size()) == table.header.total_points);
     int failed = 0, infeasible = 0;
