@@ -1,7 +1,11 @@
 // The README's fresh-machine test command is what CI runs (.ci/run): keep them identical.
 #include <catch2/catch.hpp>
 
+#include <filesystem>
 #include <fstream>
+#include <map>
+#include <regex>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -72,4 +76,83 @@ TEST_CASE("the README's sweep-file key table is the sweep key table", "[unit][re
   REQUIRE(!table.empty());
   INFO("expected in README.md:\n" << expected);
   CHECK(table == expected);
+}
+
+namespace {
+// The units of a directory under src/: a .cpp/.hpp pair or a lone one by its stem, any
+// other file by its name ("version.hpp.in"), a directory by its name and a slash.
+std::set<std::string> units_in(const std::filesystem::path& dir) {
+  std::set<std::string> units;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    const std::string name = entry.path().filename().string();
+    if (name.empty() || name[0] == '.' || name == "__pycache__") continue;
+    const std::string ext = entry.path().extension().string();
+    if (entry.is_directory())
+      units.insert(name + "/");
+    else if (ext == ".cpp" || ext == ".hpp")
+      units.insert(entry.path().stem().string());
+    else
+      units.insert(name);
+  }
+  return units;
+}
+}  // namespace
+
+// The README's Layout: one line per directory ("- `src/io/` — ...") and, under each of
+// src/'s directories, one line per unit ("  - `sweep_table` — ..."). Every entry of src/
+// and every unit in its directories has its line, and every line names something that
+// exists, with a few words on what it holds.
+TEST_CASE("the README's Layout has one line for each directory and unit of src/, and no other", "[unit][readme]") {
+  namespace fs = std::filesystem;
+  const fs::path root = ROEOPT_SOURCE_DIR;
+  const std::string readme = slurp((root / "README.md").string());
+  const auto start = readme.find("\n## Layout\n");
+  REQUIRE(start != std::string::npos);
+  const auto end = readme.find("\n## ", start + 1);
+  std::istringstream section(readme.substr(start, end == std::string::npos ? std::string::npos : end - start));
+
+  const std::regex top(R"(- `([^`]+)` — \S.*)"), unit(R"(  - `([^`]+)` — \S.*)");
+  std::set<std::string> tops;
+  std::map<std::string, std::set<std::string>> listed;  // src/<dir>/ -> its units' lines
+  std::string current;
+  std::size_t unit_lines = 0;
+  for (std::string line; std::getline(section, line);) {
+    std::smatch m;
+    INFO("README Layout line: " << line);
+    if (std::regex_match(line, m, top)) {
+      current = m[1];
+      CHECK(tops.insert(current).second);  // one line each
+      CHECK(fs::exists(root / current));
+    } else if (std::regex_match(line, m, unit)) {
+      ++unit_lines;
+      REQUIRE(current.rfind("src/", 0) == 0);  // units only under src/'s directories
+      const std::string name = m[1];
+      CHECK(listed[current].insert(name).second);
+      const fs::path base = root / current;
+      const bool exists = name.back() == '/'
+                              ? fs::is_directory(base / name)
+                              : fs::exists(base / (name + ".cpp")) || fs::exists(base / (name + ".hpp")) ||
+                                    fs::is_regular_file(base / name);
+      CHECK(exists);
+    } else {
+      CHECK(line.rfind("- ", 0) != 0);  // a list line in neither form
+      CHECK(line.rfind("  - ", 0) != 0);
+    }
+  }
+  CHECK(unit_lines > 60);  // a broken pattern would find none
+
+  for (const auto& entry : fs::directory_iterator(root / "src")) {
+    const std::string name = entry.path().filename().string();
+    if (name[0] == '.') continue;
+    const std::string line = "src/" + name + (entry.is_directory() ? "/" : "");
+    {
+      INFO("no line in the README's Layout for " << line);
+      CHECK(tops.count(line) == 1);
+    }
+    if (!entry.is_directory()) continue;
+    for (const auto& stem : units_in(entry.path())) {
+      INFO("no line in the README's Layout for the unit " << stem << " of " << line);
+      CHECK(listed[line].count(stem) == 1);
+    }
+  }
 }
