@@ -9,6 +9,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace fs = std::filesystem;
 
@@ -21,11 +22,14 @@ std::string slurp(const fs::path& path) {
   return s.str();
 }
 
-// The repository's own text files: the README, CMake, CI, and the sources, configs,
-// sweeps, scripts and tests (not the fuzz corpora, which are bytes, nor results/).
+// The repository's own text files: those at its top (README, CMake, the tool configs), CI,
+// and the sources, configs, sweeps, scripts and tests (not the fuzz corpora and
+// dictionaries, which are bytes, nor results/).
 std::vector<fs::path> text_files(const fs::path& root) {
-  std::vector<fs::path> out{root / "README.md", root / "CMakeLists.txt", root / ".ci" / "run"};
-  for (const char* dir : {"src", "configs", "sweeps", "scripts", "tests"}) {
+  std::vector<fs::path> out;
+  for (const auto& entry : fs::directory_iterator(root))  // not .git: a worktree's names its main checkout
+    if (entry.is_regular_file() && entry.path().filename() != ".git") out.push_back(entry.path());
+  for (const char* dir : {".ci", "src", "configs", "sweeps", "scripts", "tests"}) {
     if (!fs::exists(root / dir)) continue;
     for (const auto& entry : fs::recursive_directory_iterator(root / dir)) {
       if (!entry.is_regular_file()) continue;
@@ -35,26 +39,69 @@ std::vector<fs::path> text_files(const fs::path& root) {
         continue;
       const std::string ext = entry.path().extension().string();
       if (ext == ".cpp" || ext == ".hpp" || ext == ".in" || ext == ".md" || ext == ".py" || ext == ".sh" ||
-          ext == ".yaml" || ext == ".txt" || ext.empty())
+          ext == ".yaml" || ext == ".txt" || ext == ".json" || ext == ".cmake" || ext == ".supp" || ext.empty())
         out.push_back(entry.path());
     }
   }
   return out;
 }
 
+// Where a relative reference "../../x/y" in `file` leads, and whether it stays inside.
+// From the file's own directory, it is inside when it stays below the root and `x` is
+// there (`#include "../random_problems.hpp"` in tests/bench). A path written relative to
+// another file (a sweep file's `base: ../configs/...`, quoted in the README or a comment)
+// is inside when it climbs one level and `x` is a top-level entry of the repository.
+// Anything else leaves the checkout (`../shared/...`, the design notes beside it) or
+// names what the repository does not hold.
+bool stays_inside(const fs::path& root, const fs::path& file, int climbs, const std::string& first) {
+  fs::path dir = fs::relative(file.parent_path(), root);
+  int depth = 0;
+  for (const auto& part : dir)
+    if (part != ".") ++depth;
+  if (climbs <= depth) {
+    fs::path reached = file.parent_path();
+    for (int k = 0; k < climbs; ++k) reached = reached.parent_path();
+    if (fs::exists(reached / first)) return true;
+  }
+  return climbs == 1 && fs::exists(root / first);
+}
+
+// Join comment continuation lines: a line break, with the next line's comment marker
+// (//, #, *) and the spaces around it, becomes one space, so that "(model.md\n// sec. 9)"
+// reads as one citation.
+std::string joined_lines(const std::string& text) {
+  static const std::regex continuation(R"([ \t]*\r?\n[ \t]*(?:(?://+|#+|\*+)[ \t]*)?)");
+  return std::regex_replace(text, continuation, " ");
+}
+
 }  // namespace
 
 TEST_CASE("no reference to a path outside the repository", "[unit][repository]") {
   const fs::path root = ROEOPT_SOURCE_DIR;
+  // A run of "../" that starts a path (not "x/../y"), and the first name after it.
+  const std::regex climbing(R"((?:^|[^A-Za-z0-9_.~$}/-])((?:\.\./)+)([^/\s'"`)\]>,;:]+))");
+  // Absolute paths into a home or work directory: a machine's, not the repository's.
+  const std::regex absolute(R"((?:^|[^A-Za-z0-9_.~$}-])/(?:home|work|root)/)");
   // The design notes beside the checkout (shared/) are not part of a clone.
-  const std::regex outside(R"((\.\./shared|shared/design|\.\./seed))");
+  const std::regex named(R"(shared/design)");
+  int relative_paths = 0;
   for (const auto& file : text_files(root)) {
     if (file.filename() == "repository_test.cpp") continue;  // this test names the patterns
     const std::string text = slurp(file);
-    std::smatch m;
-    INFO(file.string());
-    CHECK_FALSE(std::regex_search(text, m, outside));
+    for (std::sregex_iterator it(text.begin(), text.end(), climbing), end; it != end; ++it) {
+      ++relative_paths;
+      const int climbs = static_cast<int>((*it)[1].length() / 3);
+      INFO(fs::relative(file, root).string() << ": " << (*it)[1] << (*it)[2]);
+      CHECK(stays_inside(root, file, climbs, (*it)[2]));
+    }
+    for (const auto* pattern : {&absolute, &named}) {
+      std::smatch m;
+      const bool found = std::regex_search(text, m, *pattern);
+      INFO(fs::relative(file, root).string() << ": " << (found ? m.str() : std::string()));
+      CHECK_FALSE(found);
+    }
   }
+  CHECK(relative_paths > 10);  // the sweeps' `base: ../configs/...` at least; a broken regex would find none
 }
 
 TEST_CASE("every model.md section cited in the code and docs exists in src/model.md", "[unit][repository]") {
@@ -67,14 +114,19 @@ TEST_CASE("every model.md section cited in the code and docs exists in src/model
   for (std::sregex_iterator it(model.begin(), model.end(), heading), end; it != end; ++it)
     sections.insert(std::stoi((*it)[1]));
   REQUIRE(sections.size() >= 11);
-  const std::regex citation(R"(model\.md,? secs?\. (\d+))");
+  // "model.md sec. 6", "model.md secs. 3-4, 7", "model.md sec. 2 and 9": every number.
+  const std::regex citation(R"(model\.md,? secs?\. (\d+(?:(?:-|, | and )\d+)*))");
+  const std::regex number(R"(\d+)");
   int cited = 0;
   for (const auto& file : text_files(root)) {
-    const std::string text = slurp(file);
+    const std::string text = joined_lines(slurp(file));
     for (std::sregex_iterator it(text.begin(), text.end(), citation), end; it != end; ++it) {
       ++cited;
-      INFO(file.string() << ": " << (*it)[0]);
-      CHECK(sections.count(std::stoi((*it)[1])) == 1);
+      const std::string numbers = (*it)[1];
+      for (std::sregex_iterator n(numbers.begin(), numbers.end(), number), none; n != none; ++n) {
+        INFO(fs::relative(file, root).string() << ": " << (*it)[0]);
+        CHECK(sections.count(std::stoi((*n)[0])) == 1);
+      }
     }
   }
   CHECK(cited > 50);  // the code cites it throughout; a broken regex would find none
