@@ -6,7 +6,11 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 mapfile -t files < <(git ls-files '*.cpp' '*.hpp')
 if [ "${1:-}" = "--fix" ]; then
-  clang-format -i "${files[@]}"
+  # Only the files that change are written: clang-format -i rewrites every file it is
+  # given, and the new timestamps would make the next build recompile all of them.
+  for f in "${files[@]}"; do
+    clang-format --dry-run --Werror "$f" >/dev/null 2>&1 || clang-format -i "$f"
+  done
   exit 0
 fi
 bad=()
