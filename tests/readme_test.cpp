@@ -10,6 +10,9 @@
 #include <string>
 #include <vector>
 
+#include "io/result_fields.hpp"
+#include "io/row_codes.hpp"
+#include "io/row_fields.hpp"
 #include "io/sweep_config.hpp"
 #include "io/text_util.hpp"
 #include "solve/solver.hpp"
@@ -105,6 +108,39 @@ std::set<std::string> units_in(const std::filesystem::path& dir) {
 // src/'s directories, one line per unit ("  - `sweep_table` — ..."). Every entry of src/
 // and every unit in its directories has its line, and every line names something that
 // exists, with a few words on what it holds.
+// The README's section under the heading line `heading`, up to the next heading of its
+// level or above; "" if none.
+std::string readme_section(const std::string& heading) {
+  std::istringstream readme(slurp(std::string(ROEOPT_SOURCE_DIR) + "/README.md"));
+  const auto level = heading.find(' ');  // "### X": 3
+  std::string line, section;
+  bool inside = false;
+  while (std::getline(readme, line)) {
+    if (inside && line.rfind('#', 0) == 0 && line.find(' ') <= level) break;
+    if (line == heading) inside = true;
+    if (inside) section += line + "\n";
+  }
+  return section;
+}
+
+// The README's lists of the table's columns and of the --json keys name every one the code
+// writes (io/row_fields.hpp, io/result_fields.hpp), with the codes as the files hold them.
+TEST_CASE("the README names every table column and every JSON key the code writes", "[unit][readme]") {
+  const std::string table = readme_section("### The HDF5 table");
+  REQUIRE(!table.empty());
+  CHECK_THAT(table, Catch::Contains("`point_id`"));
+  for (const auto& field : roeopt::row_fields()) {
+    CHECK_THAT(table, Catch::Contains(std::string("`") + field.name + "`"));
+    if (field.count_column) CHECK_THAT(table, Catch::Contains(std::string("`") + field.count_column + "`"));
+  }
+  CHECK_THAT(table, Catch::Contains(roeopt::row_codes::codes_of(roeopt::row_codes::point_status_by_code)));
+  CHECK_THAT(table, Catch::Contains(roeopt::row_codes::codes_of(roeopt::row_codes::warm_start_kind_by_code)));
+  const std::string json = readme_section("### JSON output (`--json`)");
+  REQUIRE(!json.empty());
+  for (const auto& field : roeopt::result_fields())
+    CHECK_THAT(json, Catch::Contains(std::string("`") + field.name + "`"));
+}
+
 TEST_CASE("the README's Layout has one line for each directory and unit of src/, and no other", "[unit][readme]") {
   namespace fs = std::filesystem;
   const fs::path root = ROEOPT_SOURCE_DIR;

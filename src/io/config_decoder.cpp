@@ -398,6 +398,9 @@ decoded_config decoder::decode() {
   guess();
   model();
   truth();
+  // A backstop: each rule of validate() is checked above, at its key and line (mass,
+  // thrust, Isp, semi-major axis, duration, ROE); one reaching this point, without a key,
+  // is a rule the decoder is missing.
   try {
     m_out.config.problem.validate();
   } catch (const std::invalid_argument& error) {
