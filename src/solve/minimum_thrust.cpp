@@ -1,12 +1,15 @@
 // The minimum thrust of the convex companion (model.md sec. 6 feasibility): the reach
-// integral's minimiser, its fixed point in the thrust, and the bracket that proves it.
+// integral's minimiser, its fixed point in the thrust, the bracket that proves it, and
+// the feasibility decision of solve() it gives (README, Method step 1).
 #include "solve/convex_dual.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <sstream>
 
 #include "solve/leading_solve.hpp"
+#include "solve/solve_steps.hpp"
 
 namespace roeopt {
 
@@ -289,5 +292,45 @@ double convex_companion::reach_feasible_above(const vec6& nu, double lo) const {
   }
   return NAN;
 }
+
+namespace solve_steps {
+
+// Step 1's decision (solve_steps.hpp), from the bracket above.
+bool decided_by_reach(const transfer_problem& problem, const min_thrust_solution& reach, solve_result& r) {
+  // The decision is the bracket's where it has one: below it proven infeasible, inside
+  // it undecided (at the reach limit), above it proven feasible.
+  const auto [proven_below_N, proven_above_N] = reach.bracket_N;
+  const bool bracketed = std::isfinite(proven_below_N) && std::isfinite(proven_above_N);
+  const double infeasible_below_N = bracketed ? proven_below_N : reach.thrust_N;
+  if (problem.thrust_N >= infeasible_below_N &&
+      problem.thrust_N <= std::max(reach.thrust_N * (1 + 1e-9), bracketed ? proven_above_N : 0.0)) {
+    // Exactly at the reach limit only full thrust throughout reaches the target, and the
+    // costates are degenerate (lambda_m/c -> 0 against |p|/m): report it, do not shoot.
+    std::ostringstream msg;
+    msg.precision(12);
+    msg << "at the reach limit: thrust " << problem.thrust_N << " N is within 1e-9 of the minimum thrust "
+        << reach.thrust_N << " N";
+    if (bracketed)
+      msg << ", or inside the bracket [" << proven_below_N << ", " << proven_above_N << "] N that holds it";
+    msg << "; only full thrust throughout reaches the target and the indirect solve is degenerate";
+    r.status = solve_status::failed;
+    r.termination = termination_type::reach_limit;
+    r.message = msg.str();
+    return true;
+  }
+  if (problem.thrust_N < infeasible_below_N) {
+    std::ostringstream msg;
+    msg.precision(6);
+    msg << "infeasible: thrust " << problem.thrust_N << " N is below the minimum thrust " << reach.thrust_N
+        << " N that reaches this target in " << problem.duration_s << " s";
+    r.status = solve_status::infeasible;
+    r.termination = termination_type::infeasible;
+    r.message = msg.str();
+    return true;
+  }
+  return false;
+}
+
+}  // namespace solve_steps
 
 }  // namespace roeopt

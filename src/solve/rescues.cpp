@@ -226,4 +226,53 @@ search_outcome continue_in_thrust(const transfer_problem& problem, const solver_
   return s;
 }
 
+namespace {
+
+// One rescue: its iterations counted, in all and in its phase; its answer taken if it
+// has one (each rescue returns only a converged attempt).
+template <class Rescue>
+void try_rescue(search_outcome& search, int phase_iterations::*phase, solve_path path, const Rescue& rescue) {
+  int iterations = 0;
+  std::optional<shooting_attempt> rescued = rescue(iterations);
+  search.iterations += iterations;
+  search.phases.*phase += iterations;
+  if (rescued) {
+    search.attempt = std::move(rescued);
+    search.path = path;
+  }
+}
+
+}  // namespace
+
+// The order of the rescues, and why each comes where it does (README, Method step 4).
+void run_rescues(const transfer_problem& problem, const solver_options& options, const convex_companion& companion,
+                 const shooting_problem& shooting, double min_thrust_N, impulsive_optimum& impulsive,
+                 search_outcome& search) {
+  // A singular transfer: its schedule is solved, and nothing else is tried (search_exact).
+  if (impulsive.singular()) {
+    try_rescue(search, &phase_iterations::singular_arc, solve_path::singular_arc,
+               [&](int& iterations) { return singular_schedule(options, shooting, impulsive.result(), iterations); });
+    return;
+  }
+  if (search.dual.ok)
+    try_rescue(search, &phase_iterations::smoothing, solve_path::smoothing, [&](int& iterations) {
+      return smoothing_rescue(shooting, options, costates_from_dual(problem, companion, search.dual.nu), iterations);
+    });
+  // Issue 11: the failures of roeopt_bench_random 200 1 were at 190-480 Tmin; from 20
+  // Tmin the burns are short enough for the seed's arcs to be close (a margin of 10).
+  // After the smoothing homotopy, not before: on the 101 x 101 rephasing map the seed
+  // solved none of the 52 points the homotopy solves (near the free drift, 145-6300
+  // Tmin) and cost them 50 ms each; of the 400 random problems it solved one.
+  if (!search.converged() && problem.thrust_N >= 20 * min_thrust_N)
+    try_rescue(search, &phase_iterations::impulsive_seed, solve_path::impulsive_seed, [&](int& iterations) {
+      return impulsive_seed(problem, options, shooting, impulsive.result(), iterations);
+    });
+  if (!search.converged())
+    try_rescue(search, &phase_iterations::thrust_ramp, solve_path::thrust_ramp, [&](int& iterations) {
+      search_outcome continued = continue_in_thrust(problem, options, min_thrust_N);
+      iterations = continued.iterations;
+      return continued.converged() ? continued.attempt : std::nullopt;
+    });
+}
+
 }  // namespace roeopt::solve_steps

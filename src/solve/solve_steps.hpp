@@ -1,9 +1,10 @@
 #pragma once
-// The steps of solve() (solve/solver.cpp) that shoot: internal to src/solve. The exact
-// search from a guess or the convex companion (exact_search.cpp: README, Method steps
-// 2-4) and the rescues that follow when it fails (rescues.cpp: the multiple-arc Newton
-// on a burn structure, the impulsive seed, a singular transfer's schedule, the smoothing
-// homotopy, the continuation in thrust).
+// The steps of solve() (solve/solver.cpp, README, Method), internal to src/solve: step
+// 1's feasibility decision (minimum_thrust.cpp, next to the bracket it reads), the exact
+// search from a guess or the convex companion (exact_search.cpp: steps 2-4) and the
+// rescues that follow when it fails (rescues.cpp: the multiple-arc Newton on a burn
+// structure, the impulsive seed, a singular transfer's schedule, the smoothing homotopy,
+// the continuation in thrust). Step 5 is verification.hpp, step 6 certificate.hpp.
 #include <optional>
 
 #include "ocp/shooting.hpp"
@@ -27,6 +28,11 @@ newton_evaluation as_newton_evaluation(const shooting_evaluation& ev);
 // Costates from the convex companion's nu (model.md sec. 6).
 shooting_costates costates_from_dual(const transfer_problem& problem, const convex_companion& companion,
                                      const vecx& nu);
+
+// Step 1's decision (README, Method): infeasible below the minimum thrust's bracket,
+// undecided inside it (the reach limit); true if that ends the solve, with r's status,
+// termination and message set.
+bool decided_by_reach(const transfer_problem& problem, const min_thrust_solution& reach, solve_result& r);
 
 // One damped-Newton run of the exact shooting from one start, with its outcome.
 struct shooting_attempt {
@@ -110,5 +116,13 @@ std::optional<shooting_attempt> singular_schedule(const solver_options& options,
 std::optional<shooting_attempt> smoothing_rescue(const shooting_problem& shooting, const solver_options& options,
                                                  const shooting_costates& start, int& iterations);
 search_outcome continue_in_thrust(const transfer_problem& problem, const solver_options& options, double min_thrust_N);
+
+// The rescues of a failed exact search (README, Method step 4), in order until one
+// converges: a singular transfer's schedule alone, else the smoothing homotopy (from the
+// companion's dual), the impulsive seed (from 20 Tmin) and the continuation in thrust.
+// Each one's iterations are added to `search`, in all and in its phase.
+void run_rescues(const transfer_problem& problem, const solver_options& options, const convex_companion& companion,
+                 const shooting_problem& shooting, double min_thrust_N, impulsive_optimum& impulsive,
+                 search_outcome& search);
 
 }  // namespace roeopt::solve_steps
