@@ -195,43 +195,29 @@ std::vector<candidate> basic_solution(const scaled_dual& model, const nvec& x, c
   return out;
 }
 
-// Polish: Newton on the KKT system, with active-set corrections (negative magnitude
-// out, violated maximum in) until the primer bound holds in continuous time. `maxima`
-// ends as those of the last x.
+// The two polishes share one active-set exchange (exchange_active_set in
+// semi_infinite_kkt.hpp) and differ in what it lets in, and when it stops: free times
+// merge and admit every continuous-time maximum that violates the bound; a fixed
+// scheme's times admit only themselves, the worst one a round.
+
+// Polish of the free-time optimum: every continuous-time maximum of the primer norm
+// above 1 + primer_tolerance / 2 that no point is within 1e-7 rad of is let in, until
+// the largest is within 1 + primer_tolerance. `maxima` ends as those of the last x.
 bool polish(const scaled_dual& model, const nvec& c, const impulsive_options& options, double tol_phi,
             std::vector<candidate>& work, nvec& x, std::vector<primer_maximum>& maxima, int& newton_iterations) {
-  for (int round = 0; round < 20; ++round) {
-    if (!kkt_newton(model, c, x, work, options.max_newton_iterations, newton_iterations)) return false;
-    // Two candidates converging onto one maximum: merge them.
-    std::sort(work.begin(), work.end(), [](const candidate& l, const candidate& r) { return l.s < r.s; });
-    std::vector<candidate> merged;
-    for (const auto& cd : work) {
-      if (!merged.empty() && std::abs(cd.s - merged.back().s) < 1e-9)
-        merged.back().a += cd.a;
-      else
-        merged.push_back(cd);
-    }
-    const bool had_merge = merged.size() != work.size();
-    work = merged;
-    if (had_merge) continue;
-    double sum = 0;
-    for (const auto& cd : work) sum += std::abs(cd.a);
-    auto most_negative =
-        std::min_element(work.begin(), work.end(), [](const candidate& l, const candidate& r) { return l.a < r.a; });
-    if (most_negative != work.end() && most_negative->a < -1e-12 * sum) {
-      work.erase(most_negative);
-      continue;
-    }
-    maxima = local_maxima(model, x, options.search_points_per_rev, tol_phi);
-    if (largest(maxima) <= 1.0 + options.primer_tolerance) return true;
+  auto admit_maxima = [&](const nvec& x_now, std::vector<candidate>& points) {
+    maxima = local_maxima(model, x_now, options.search_points_per_rev, tol_phi);
+    if (largest(maxima) <= 1.0 + options.primer_tolerance) return false;
     for (const auto& m : maxima) {
       if (m.value <= 1.0 + 0.5 * options.primer_tolerance) continue;
       bool known = false;
-      for (const auto& cd : work) known = known || std::abs(cd.s - m.phi) < 1e-7;
-      if (!known) work.push_back({m.phi, 0.0, !m.end_point});
+      for (const auto& cd : points) known = known || std::abs(cd.s - m.phi) < 1e-7;
+      if (!known) points.push_back({m.phi, 0.0, !m.end_point});
     }
-  }
-  return false;
+    return true;
+  };
+  return exchange_active_set(model, c, options.max_newton_iterations, 20, true, work, x, newton_iterations,
+                             admit_maxima);
 }
 
 // The polished optimum: the impulses the polish kept, their times known to the bracket
@@ -368,46 +354,40 @@ impulsive_result solve_impulsive(const transfer_problem& problem, const impulsiv
 
 namespace {
 
-// The optimal magnitudes on fixed times: the KKT Newton on the active impulses (the
-// barrier's estimate first), a negative magnitude out, the most violated inactive time
-// in, until the primer bound holds at every time. False when the Newton fails or the
-// rounds run out; x and a_all (one per time, 0 where inactive) as the last round left them.
+// The optimal magnitudes on fixed times: the exchange from the barrier's active times
+// and estimates, with the most violated inactive time (above 1 + primer_tolerance) let
+// in, one a round, until the primer bound holds at every time; each point's label is its
+// time's index (a time may be given twice: the index, not the time, says which is in).
+// False when the Newton fails or the rounds run out; x and a_all (one per time, 0 where
+// inactive) as the last round left them.
 bool polish_fixed_scheme(const scaled_dual& model, const nvec& c, const impulsive_options& options,
-                         const std::vector<double>& phis, const barrier_solution& bs, std::vector<int> active, nvec& x,
-                         std::vector<double>& a_all, int& newton_iterations) {
-  for (int round = 0; round < 2 * static_cast<int>(phis.size()) + 4; ++round) {
-    std::vector<candidate> work;
-    work.reserve(active.size());
-    for (int k : active) work.push_back({phis[k], bs.primal_magnitude[k], false});
-    if (round > 0)
-      for (std::size_t j = 0; j < work.size(); ++j) work[j].a = a_all[active[j]];
-    if (!kkt_newton(model, c, x, work, options.max_newton_iterations, newton_iterations)) return false;
-    std::fill(a_all.begin(), a_all.end(), 0.0);
-    double sum = 0;
-    for (std::size_t j = 0; j < work.size(); ++j) {
-      a_all[active[j]] = work[j].a;
-      sum += std::abs(work[j].a);
-    }
-    int worst = -1;
-    for (std::size_t j = 0; j < work.size(); ++j)
-      if (work[j].a < -1e-12 * sum && (worst < 0 || work[j].a < work[worst].a)) worst = static_cast<int>(j);
-    if (worst >= 0) {
-      active.erase(active.begin() + worst);
-      continue;
-    }
+                         const std::vector<double>& phis, const barrier_solution& bs, const std::vector<int>& active,
+                         nvec& x, std::vector<double>& a_all, int& newton_iterations) {
+  std::vector<candidate> work;
+  work.reserve(active.size());
+  for (int k : active) work.push_back({phis[k], bs.primal_magnitude[k], false, k});
+  auto admit_worst_time = [&](const nvec& x_now, std::vector<candidate>& points) {
     int violated = -1;
     double worst_value = 1.0 + options.primer_tolerance;
     for (std::size_t k = 0; k < phis.size(); ++k) {
-      const double v = std::sqrt(model.primer_sq(x, phis[k]));
-      if (std::find(active.begin(), active.end(), static_cast<int>(k)) == active.end() && v > worst_value) {
+      const double v = std::sqrt(model.primer_sq(x_now, phis[k]));
+      const bool inactive = std::none_of(points.begin(), points.end(),
+                                         [&](const candidate& cd) { return cd.label == static_cast<int>(k); });
+      if (inactive && v > worst_value) {
         worst_value = v;
         violated = static_cast<int>(k);
       }
     }
-    if (violated < 0) return true;
-    active.push_back(violated);
-  }
-  return false;
+    if (violated < 0) return false;
+    points.push_back({phis[violated], 0.0, false, violated});
+    return true;
+  };
+  const int max_rounds = 2 * static_cast<int>(phis.size()) + 4;
+  const bool polished = exchange_active_set(model, c, options.max_newton_iterations, max_rounds, false, work, x,
+                                            newton_iterations, admit_worst_time);
+  std::fill(a_all.begin(), a_all.end(), 0.0);
+  for (const auto& cd : work) a_all[cd.label] = cd.a;
+  return polished;
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 #include "solve/semi_infinite_kkt.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "core/types.hpp"
 
@@ -83,6 +84,33 @@ bool kkt_newton(const cone_family& family, const cone_vector& c, cone_vector& x,
       if (cd.s_free && (cd.s <= 0.0 || cd.s >= family.s_end())) cd.s_free = false;
   }
   return residual(x, points).lpNorm<Eigen::Infinity>() < 1e-12;
+}
+
+// The active-set corrections of exchange_active_set (explained in semi_infinite_kkt.hpp).
+bool merge_coincident(std::vector<tight_point>& points) {
+  std::sort(points.begin(), points.end(), [](const tight_point& l, const tight_point& r) { return l.s < r.s; });
+  std::vector<tight_point> merged;
+  for (const auto& cd : points) {
+    if (!merged.empty() && std::abs(cd.s - merged.back().s) < 1e-9)
+      merged.back().a += cd.a;
+    else
+      merged.push_back(cd);
+  }
+  const bool had_merge = merged.size() != points.size();
+  points = merged;
+  return had_merge;
+}
+
+bool drop_most_negative(std::vector<tight_point>& points) {
+  double sum = 0;
+  for (const auto& cd : points) sum += std::abs(cd.a);
+  auto most_negative = std::min_element(points.begin(), points.end(),
+                                        [](const tight_point& l, const tight_point& r) { return l.a < r.a; });
+  if (most_negative != points.end() && most_negative->a < -1e-12 * sum) {
+    points.erase(most_negative);
+    return true;
+  }
+  return false;
 }
 
 }  // namespace roeopt
