@@ -1,7 +1,252 @@
-// The certificate of an answer (README, Method step 6; solve/certificate.hpp).
+// The certificate (README, Method step 6): the convex companion's exact D(nu) and the
+// flown transfer's gap, each with the proven bound on its quadrature's error
+// (convex_dual.hpp: exact_value, certify_flown; gauss_error_bound.hpp), and certify(),
+// which applies them to an answer of solve() (solve/certificate.hpp).
 #include "solve/certificate.hpp"
 
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+
+#include "ocp/shooting_detail.hpp"
+#include "solve/gauss_error_bound.hpp"
+
 namespace roeopt {
+
+namespace {
+
+// The pieces' integrals of integrate_pieces, summed, with their error bounds: each piece
+// [a, b] (in tau = n t) by 8-point Gauss-Legendre, on one side of s = 1 (`above`).
+template <class PieceFactors>
+class piece_quadrature {
+ public:
+  piece_quadrature(const planner_model& model, const shooting_detail::primer_terms& terms,
+                   const shooting_detail::panel_grid& grid, const vec6& lambda, const PieceFactors& factors,
+                   double band, double root_tolerance_s)
+      : m_model(model),
+        m_terms(terms),
+        m_grid(grid),
+        m_lambda(lambda),
+        m_lambda_norm(lambda.norm()),
+        m_factors(factors),
+        m_band(band),
+        m_root_tolerance_s(root_tolerance_s),
+        m_n(terms.n) {}
+
+  // `cached` when [a, b] is panel k whole (its nodes' G tabulated); root_ends: how many
+  // of a, b are computed roots.
+  void add(double a, double b, bool above, bool cached, std::size_t k, int root_ends) {
+    using namespace shooting_detail;
+    const double n = m_n, band = m_band;
+    const double half = 0.5 * (b - a), mid = 0.5 * (b + a);
+    const double mid_s = mid / n;
+    const std::array<piece_factor, 2> phi = m_factors(above, mid_s);
+    const std::array<piece_factor, 2> other = m_factors(!above, mid_s);
+    if (phi[0].zero() && phi[1].zero() && (band == 0 || (other[0].zero() && other[1].zero()))) return;
+    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+    for (std::size_t j = 0; j < gauss_nodes.size(); ++j) {
+      const double tau_j = mid + half * gauss_nodes[j];
+      const vec3 q = cached ? vec3(m_grid.nodes[k][j] * m_terms.w) : m_terms.primer(tau_j);
+      const double s = q.norm(), excess = std::max(above ? s - 1.0 : 1.0 - s, 0.0);
+      for (int i = 0; i < 2; ++i)
+        if (!phi[i].zero()) sum(i) += gauss_weights[j] * std::max(phi[i].value(tau_j / n, mid_s), 0.0) * excess;
+    }
+    const Eigen::Vector2d value = (half / n) * sum;  // dt = dtau / n
+    m_value += value;
+    m_magnitude += value.cwiseAbs().sum();
+    ++m_pieces;
+    const planner_model::primer_expansion expansion = m_model.expand_primer(m_lambda, mid_s);
+    const gauss_piece piece{a / n, b / n, root_ends, m_root_tolerance_s};
+    // The band's allowance: the clipped excess differs from the analytic phi (s - 1)
+    // by at most band phi, in the quadrature and in the integral (2 band phi L), and the
+    // other side's term, dropped, is at most band phi_other (L the piece's length; phi is
+    // constant or T / m(t), monotone, so its largest value on the piece is at an end).
+    const auto largest = [&](const piece_factor& f) {
+      return f.zero() ? 0.0 : std::max({f.value(a / n, mid_s), f.value(b / n, mid_s), 0.0});
+    };
+    for (int i = 0; i < 2; ++i)
+      m_error_bound(i) += gauss_error_bound(m_model, expansion, m_lambda_norm, piece, phi[i]) +
+                          band * ((b - a) / n) * (2 * largest(phi[i]) + largest(other[i]));
+  }
+
+  const Eigen::Vector2d& value() const { return m_value; }
+  // With the recursive summation's rounding: within (pieces + 8) ulps of their magnitudes.
+  Eigen::Vector2d error_bound() const {
+    return m_error_bound + Eigen::Vector2d::Constant(static_cast<double>(m_pieces + 8) *
+                                                     std::numeric_limits<double>::epsilon() * m_magnitude);
+  }
+
+ private:
+  const planner_model& m_model;
+  const shooting_detail::primer_terms& m_terms;
+  const shooting_detail::panel_grid& m_grid;
+  const vec6& m_lambda;
+  const double m_lambda_norm;
+  const PieceFactors& m_factors;
+  const double m_band, m_root_tolerance_s, m_n;
+  Eigen::Vector2d m_value = Eigen::Vector2d::Zero(), m_error_bound = Eigen::Vector2d::Zero();
+  double m_magnitude = 0;  // sum of |piece values|, for the summation's rounding
+  std::size_t m_pieces = 0;
+};
+
+}  // namespace
+
+template <class PieceFactors>
+convex_companion::piece_integrals convex_companion::integrate_pieces(const vecx& nu_in,
+                                                                     const std::vector<double>& breaks_s,
+                                                                     const PieceFactors& factors, double band) const {
+  // The pieces of [0, tf] between the roots of s = |M^T nu| = 1, the shooting's panel
+  // bounds and `breaks_s`, each integrated by 8-point Gauss-Legendre. s = |B(t)^T
+  // Phi(0, t)^T lambda~| with lambda~ = Phi(tf, 0)^T nu: the primer of the costates
+  // lambda~, so the roots of s = 1 are located exactly as the shooting locates switches
+  // (a switching function with m~ = 1 and lambda_m = 1, ocp/shooting_detail.hpp), and
+  // every piece's integrand is smooth: panels of 1/32 revolution, as the burn arcs are
+  // integrated (ocp/burn_quadrature.cpp: rounding level on such panels), and each
+  // piece's error bounded (gauss_error_bound).
+  using namespace shooting_detail;
+  vec6 nu = vec6::Zero();
+  nu.head(m_nx) = nu_in;
+  const double n = m_model->mean_motion();
+  const vec6 lambda = m_model->transition(m_problem.duration_s, 0.0).transpose() * nu;
+  const primer_terms terms{m_model.get(), n, lambda / n};  // q = n primer_map (lambda / n) = M^T nu
+  // With a band, the pieces change sign with hysteresis: a piece below ends where s
+  // reaches 1 + band, a piece above where it falls to 1 - band. Where the primer is flat
+  // at 1 (a singular transfer, solve/singular_arc.hpp: |s - 1| ~ 1e-15 throughout) the
+  // exact roots of s = 1 are rounding noise, as many as the root search can find; a band
+  // of 1e-12 leaves none. Inside a piece the integrand may then sit up to `band` on the
+  // wrong side of zero; the pieces' error bounds allow for it (allowance below).
+  bool above = false;
+  const auto excess_at = [&above, band](double, double primer_norm) {
+    return switching_value{primer_norm - (above ? 1.0 - band : 1.0 + band), 1.0};
+  };
+  const double tau_f = n * m_problem.duration_s;
+  // TOMS 748's tolerance on a root (eps_tolerance(50): 2^-49 relative), with a margin of 8.
+  const double root_tolerance_s = std::ldexp(1.0, -46) * std::max(tau_f, 1.0) / n;
+  const auto grid = make_panel_grid(*m_model, m_problem, tau_f, constants::two_pi / 32);
+  std::size_t next_break = 0;  // the first break after tau
+  double tau = 0, tau_arc_start = -1;
+  piece_integrals out;
+  piece_quadrature<PieceFactors> sum(*m_model, terms, *grid, lambda, factors, band, root_tolerance_s);
+  above = terms.primer(0.0).norm() > 1 + band;
+  const auto gauss = [&](double a, double b, bool cached, std::size_t k, int root_ends) {
+    sum.add(a, b, above, cached, k, root_ends);
+  };
+  bool started_at_root = false;
+  // A bound on the roots: a trigonometric polynomial of the model's harmonics has a few
+  // roots of s = 1 a revolution, and 64 a revolution is far beyond any. Past it the roots
+  // are rounding noise (a flat primer): then the band; and past it with the band (a
+  // primer grazing 1 + band over long stretches), no answer.
+  const double max_roots = 64 * (tau_f / constants::two_pi + 1);
+  int roots = 0;
+  for (std::size_t k = 0; tau < tau_f;) {
+    const double t1 = grid->bounds[k + 1];
+    const bool whole = tau == grid->bounds[k];
+    const double root =
+        locate_switch(terms, tau, t1, tau_arc_start, above, excess_at, whole ? &grid->checks[k] : nullptr);
+    if (root >= 0 && ++roots > max_roots && band == 0) return integrate_pieces(nu_in, breaks_s, factors, 1e-12);
+    if (std::isnan(root) || roots > max_roots) {  // a nu whose primer overflows, or chatters within the band
+      out.value = out.error_bound = Eigen::Vector2d::Constant(NAN);
+      return out;
+    }
+    const double end = root >= 0 ? root : t1;
+    // The breaks split the integration only, not the root search: a break next to a
+    // root (a flown switch where s = 1 at tf) would leave a piece of a few ulps.
+    double a = tau;
+    bool a_is_root = started_at_root;
+    while (next_break < breaks_s.size() && n * breaks_s[next_break] <= a) ++next_break;
+    for (; next_break < breaks_s.size() && n * breaks_s[next_break] < end; ++next_break) {
+      gauss(a, n * breaks_s[next_break], false, k, a_is_root ? 1 : 0);
+      a = n * breaks_s[next_break];
+      a_is_root = false;
+    }
+    gauss(a, end, whole && root < 0 && a == tau, k, (a_is_root ? 1 : 0) + (root >= 0 ? 1 : 0));
+    if (root >= 0) {
+      above = !above;
+      tau_arc_start = root;
+    } else {
+      ++k;
+    }
+    started_at_root = root >= 0;
+    tau = end;
+  }
+  out.value = sum.value();
+  out.error_bound = sum.error_bound();
+  return out;
+}
+
+namespace {
+
+piece_factor constant_factor(double value) {
+  piece_factor f;
+  f.constant = value;
+  return f;
+}
+
+}  // namespace
+
+dual_lower_bound convex_companion::lower_bound_from(const vecx& nu, double umax, double excess_integral,
+                                                    double excess_error_bound) const {
+  dual_lower_bound out;
+  if (std::isnan(excess_integral)) return out;  // no bound from a nu whose primer overflows
+  vec6 nu6 = vec6::Zero();
+  nu6.head(m_nx) = nu;
+  // nu^T d's rounding: 6 products, 8 ulps of sum |nu_i d_i|.
+  const double rounding = 8 * std::numeric_limits<double>::epsilon() * nu6.cwiseAbs().dot(m_d6.cwiseAbs());
+  out.quadrature_error_mps = umax * excess_error_bound + rounding;
+  out.value_mps = nu6.dot(m_d6) - umax * excess_integral - out.quadrature_error_mps;
+  return out;
+}
+
+dual_lower_bound convex_companion::exact_value(const vecx& nu, double umax) const {
+  const piece_integrals integral = integrate_pieces(nu, {}, [](bool above, double) {
+    return std::array<piece_factor, 2>{constant_factor(above ? 1.0 : 0.0), piece_factor{}};
+  });
+  return lower_bound_from(nu, umax, integral.value(0), integral.error_bound(0));
+}
+
+flown_certificate convex_companion::certify_flown(const vecx& nu, double umax, const flown_thrust& flown) const {
+  // Delta-v - D(nu; d_flown) = integral of |u| - nu^T M u + umax max(0, s - 1), with
+  // d_flown = integral of M u dt the change the flown control makes (weak duality,
+  // model.md sec. 6). With u along the primer of costates proportional to nu, nu^T M u
+  // = |u| s, so the integrand is |u| (1 - s) + umax max(0, s - 1): on a burn (|u| =
+  // T/m <= umax) (T/m)(1 - s) where s <= 1 and (umax - T/m)(s - 1) where s > 1, on a
+  // coast umax max(0, s - 1). Each node's value is >= 0, and so is the sum. The same
+  // pass integrates max(0, s - 1) for D(nu) against the requested target.
+  const std::vector<double>& switches = flown.switch_times_s;
+  // burned_before[k]: thrusting time before switch k.
+  std::vector<double> burned_before(switches.size() + 1, 0.0);
+  bool on = flown.on_at_start;
+  double last = 0;
+  for (std::size_t k = 0; k < switches.size(); ++k) {
+    burned_before[k + 1] = burned_before[k] + (on ? switches[k] - last : 0.0);
+    last = switches[k];
+    on = !on;
+  }
+  const double flow = flown.thrust_N / m_problem.exhaust_velocity_mps;  // [kg/s]
+  const piece_integrals integrals = integrate_pieces(nu, switches, [&](bool above, double mid_s) {
+    // Which flown arc the piece lies in: the pieces are split at every switch.
+    const auto arc =
+        static_cast<std::size_t>(std::upper_bound(switches.begin(), switches.end(), mid_s) - switches.begin());
+    const bool burning = flown.on_at_start == (arc % 2 == 0);
+    const piece_factor excess = constant_factor(above ? 1.0 : 0.0);
+    if (!burning) return std::array<piece_factor, 2>{constant_factor(above ? umax : 0.0), excess};
+    piece_factor gap;  // above: umax - T/m(t); below: T/m(t)
+    gap.constant = above ? umax : 0.0;
+    gap.thrust_coefficient = above ? -1.0 : 1.0;
+    gap.thrust_N = flown.thrust_N;
+    gap.flow_kg_s = flow;
+    const double arc_start = arc == 0 ? 0.0 : switches[arc - 1];
+    gap.mass_mid_kg = m_problem.mass_kg - flow * (burned_before[arc] + (mid_s - arc_start));
+    return std::array<piece_factor, 2>{gap, excess};
+  });
+  flown_certificate out;
+  out.gap_mps = integrals.value(0) + integrals.error_bound(0);
+  const dual_lower_bound bound = lower_bound_from(nu, umax, integrals.value(1), integrals.error_bound(1));
+  out.dual_value_mps = bound.value_mps;
+  out.quadrature_error_mps = bound.quadrature_error_mps;
+  return out;
+}
 
 void certify(const transfer_problem& problem, const convex_companion& companion, const shooting_problem& shooting,
              const shooting_costates& costates, const dual_solution& dual, solve_result& r) {

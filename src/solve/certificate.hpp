@@ -1,7 +1,8 @@
 #pragma once
 // Step 6 of solve() (README, Method: the certificate), internal to src/solve: the
 // convex companion's lower bound on the optimal delta-v and the flown transfer's
-// optimality gap (convex_dual.hpp: exact_value, certify_flown), applied to an answer.
+// optimality gap (convex_dual.hpp: exact_value, certify_flown, defined in
+// certificate.cpp with this), applied to an answer.
 #include "ocp/shooting.hpp"
 #include "solve/convex_dual.hpp"
 #include "solve/solver.hpp"

@@ -1,8 +1,9 @@
 #pragma once
 // The convex companion of model.md sec. 6 (constant-mass approximation):
 //   maximise D(nu) = nu^T d - umax * integral_0^tf max(0, |M(t)^T nu| - 1) dt,
-// its softplus-smoothed version solved by Newton with continuation in the width,
-// the exact (non-smoothed) D as a certified lower bound, and the minimum thrust.
+// its softplus-smoothed version solved by Newton with continuation in the width
+// (convex_dual.cpp), the exact (non-smoothed) D as a certified lower bound and the flown
+// transfer's gap (certificate.cpp), and the minimum thrust (minimum_thrust.cpp).
 #include <array>
 #include <cmath>
 #include <memory>
