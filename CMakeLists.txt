@@ -40,7 +40,10 @@ set(ROEOPT_WARNINGS -Wall -Wextra -Wshadow -Wconversion -Wno-sign-conversion -Wn
 # instrumentation and the harnesses of tests/fuzz (clang only).
 set(ROEOPT_SANITIZE "" CACHE STRING "Sanitizers for every target: empty, address,undefined or thread")
 option(ROEOPT_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang)" OFF)
-option(ROEOPT_WERROR "Treat compiler warnings as errors" OFF)
+# Warnings are errors by default: Debian 12's GCC 12 is the supported toolchain, and CI
+# builds the README's commands as they are, so a warning fails CI (issue 13: warnings as
+# errors in CI). Another compiler may warn where GCC 12 does not: -DROEOPT_WERROR=OFF.
+option(ROEOPT_WERROR "Treat compiler warnings as errors" ON)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   list(REMOVE_ITEM ROEOPT_WARNINGS -Wno-maybe-uninitialized)  # GCC's; clang has no such warning
 endif()

@@ -881,19 +881,21 @@ TEST_CASE("journal: hostile length fields and headers are refused before anythin
     codes.*field = value;
     return codes;
   };
+  // Each refused with the rule the table reader gives too (io/row_fields.cpp).
   const std::vector<std::pair<std::string, stored_codes>> bad_codes{
-      {"status code 3", with(&stored_codes::status, std::int8_t{3})},
-      {"burn_arcs -2", with(&stored_codes::burn_arcs, std::int32_t{-2})},
-      {"thrust_on_at_start 2", with(&stored_codes::thrust_on_at_start, std::int8_t{2})},
-      {"warm_start_from -3", with(&stored_codes::warm_start_from, std::int64_t{-3})},
-      {"warm_start_kind code 4", with(&stored_codes::warm_start_kind, std::int8_t{4})},
-      {"solve_path code 12", with(&stored_codes::solve_path, std::int8_t{12})},
-      {"truth_refine_iterations -2", with(&stored_codes::truth_refine_iterations, std::int32_t{-2})},
+      {"unknown status code", with(&stored_codes::status, std::int8_t{3})},
+      {"negative burn_arcs other than -1 (missing)", with(&stored_codes::burn_arcs, std::int32_t{-2})},
+      {"thrust_on_at_start other than 1, 0, -1", with(&stored_codes::thrust_on_at_start, std::int8_t{2})},
+      {"negative warm_start_from other than -1 (missing)", with(&stored_codes::warm_start_from, std::int64_t{-3})},
+      {"unknown warm_start_kind code", with(&stored_codes::warm_start_kind, std::int8_t{4})},
+      {"unknown solve_path code", with(&stored_codes::solve_path, std::int8_t{12})},
+      {"negative truth_refine_iterations other than -1 (missing)",
+       with(&stored_codes::truth_refine_iterations, std::int32_t{-2})},
   };
-  for (const auto& [what, codes] : bad_codes) {
-    INFO(what);
+  for (const auto& [rule, codes] : bad_codes) {
+    INFO(rule);
     const auto path = journal_of("bad-code.journal", good_header + framed(row_payload(3, 0, 0, 0, codes)));
-    REQUIRE_THROWS_AS(sweep_journal::read(path), sweep_file_error);
+    REQUIRE_THROWS_WITH(sweep_journal::read(path), Catch::Contains("journal row: " + rule));
   }
   const std::vector<std::pair<std::string, std::string>> hostile{
       {"hash length 2^32-1", framed(header_payload(10, 1, 1, 0xFFFFFFFFu))},
@@ -1049,7 +1051,8 @@ TEST_CASE("sweep table: a code or missing value outside the format is refused, n
            {"warm_start_from", -3, "negative warm_start_from other than -1 (missing)"},
            {"warm_start_kind", 4, "unknown warm_start_kind code"},
            {"solve_path", 12, "unknown solve_path code"},
-           {"truth_refine_iterations", -2, "negative truth_refine_iterations other than -1 (missing)"}}) {
+           {"truth_refine_iterations", -2, "negative truth_refine_iterations other than -1 (missing)"},
+           {"iterations", -3, "negative iterations"}}) {
     INFO(column << " = " << value);
     const auto bad = scratch("bad-code.h5");
     fs::copy_file(good, bad, fs::copy_options::overwrite_existing);
@@ -1057,6 +1060,19 @@ TEST_CASE("sweep table: a code or missing value outside the format is refused, n
                              "', 'r+'); f['points/" + column + "'][1] = " + std::to_string(value) + "\"";
     REQUIRE(std::system(edit.c_str()) == 0);
     REQUIRE_THROWS_WITH(read_table(bad.string()), Catch::Contains(rule + " at row 1") && Catch::Contains(bad.string()));
+  }
+  // A foreign file may store an int32 column as int64: a value beyond int32 is refused,
+  // not wrapped (2^32 + 1 would read as 1).
+  for (const char* column : {"burn_arcs", "iterations", "truth_refine_iterations"}) {
+    INFO(column);
+    const auto bad = scratch("wide-int.h5");
+    fs::copy_file(good, bad, fs::copy_options::overwrite_existing);
+    const std::string edit = "/usr/bin/python3 -c \"import h5py; f = h5py.File('" + bad.string() +
+                             "', 'r+'); c = 'points/" + column +
+                             "'; a = f[c][()].astype('i8'); a[1] = 2**32 + 1; del f[c]; f[c] = a\"";
+    REQUIRE(std::system(edit.c_str()) == 0);
+    REQUIRE_THROWS_WITH(read_table(bad.string()),
+                        Catch::Contains(std::string(column) + " of 4294967297 is beyond its type at row 1"));
   }
 }
 

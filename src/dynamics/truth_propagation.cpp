@@ -171,7 +171,7 @@ class truth_flight {
   }
 
   // The flight through the breakpoints `stops` (ending at tf); a failed flight is a
-  // result with ok false and the reason.
+  // result with ok false and the reason. Called once: the result (its samples) is moved out.
   truth_result fly(const std::vector<double>& stops) {
     auto controlled = odeint::make_controlled(m_settings.abs_tol, m_settings.rel_tol, base_stepper());
     try {
@@ -193,24 +193,24 @@ class truth_flight {
     } catch (const flight_error& e) {
       m_result.ok = false;
       m_result.message = e.message;
-      return m_result;
+      return std::move(m_result);
     } catch (const std::domain_error& e) {
       // The flown orbit left the domain of the element conversions (e.g. escaped, or reached
       // the critical inclination): a status of this flight, not a bad input.
       m_result.ok = false;
       m_result.message = std::string("at t = ") + num(m_t_s) + " s: " + e.what();
-      return m_result;
+      return std::move(m_result);
     } catch (const std::runtime_error& e) {
       m_result.ok = false;
       m_result.message = std::string("at t = ") + num(m_t_s) + " s: " + e.what();
-      return m_result;
+      return std::move(m_result);
     }
     m_result.final_mass_kg = m_x[12] * m_mass_kg;
     m_result.delta_v_mps = m_result.final_mass_kg == m_mass_kg
                                ? 0.0
                                : m_thrust.exhaust_velocity_mps * std::log(m_mass_kg / m_result.final_mass_kg);
     m_result.ok = true;
-    return m_result;
+    return std::move(m_result);
   }
 
  private:

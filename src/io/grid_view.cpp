@@ -168,7 +168,7 @@ const std::map<std::string, std::string>& long_names() {
     std::map<std::string, std::string> out{{"point_id", "point id (row of /points; row-major, last axis fastest)"}};
     for (const auto& field : row_fields()) {
       if (!field.long_name.empty()) out.emplace(field.name, field.long_name);
-      if (field.count_column) out.emplace(field.count_column, field.count_long_name);
+      if (field.count_column) out.emplace(field.count_column, field.count_long_name ? field.count_long_name : "");
     }
     return out;
   }();

@@ -1,5 +1,7 @@
 #include "io/row_fields.hpp"
 
+#include <limits>
+
 #include "io/result_fields.hpp"
 #include "io/row_codes.hpp"
 
@@ -17,9 +19,18 @@ Enum checked_enum(const std::array<Enum, Count>& by_code, std::int64_t code, con
   return *value;
 }
 
+// A file can hold an int64 where the format has an int32: refused above Int's range, so
+// that a foreign 2^32 + 1 is not read as 1.
+template <class Int>
+void check_fits(std::int64_t value, const char* column) {
+  if (value > std::numeric_limits<Int>::max())
+    throw stored_value_error(std::string(column) + " of " + std::to_string(value) + " is beyond its type");
+}
+
 template <class Int>
 std::optional<Int> checked_count(std::int64_t code, const char* column) {
   if (!is_stored_count(code)) throw stored_value_error(std::string("negative ") + column + " other than -1 (missing)");
+  check_fits<Int>(code, column);
   return count_or_missing<Int>(code);
 }
 
@@ -132,7 +143,11 @@ const std::vector<row_field>& row_fields() {
                  "Newton iterations",
                  {},
                  [](const point_row& r, stored_value& v) { v.integer = r.iterations; },
-                 [](point_row& r, const stored_value& v) { r.iterations = static_cast<std::int32_t>(v.integer); }});
+                 [](point_row& r, const stored_value& v) {
+                   if (v.integer < 0) throw stored_value_error("negative iterations");
+                   check_fits<std::int32_t>(v.integer, "iterations");
+                   r.iterations = static_cast<std::int32_t>(v.integer);
+                 }});
     f.push_back({"warm_start_from",
                  k::int64,
                  "1",

@@ -30,11 +30,11 @@ enum class stored_kind {
 
 // One field of one row as stored: the member of its kind.
 struct stored_value {
-  std::int64_t integer = 0;   // int8, int32, int64
-  double number = 0;          // float64
+  std::int64_t integer = 0;     // int8, int32, int64
+  double number = 0;            // float64
   std::array<double, 6> six{};  // float64x6
-  std::vector<double> list;   // float64_list
-  std::string text;           // text
+  std::vector<double> list;     // float64_list
+  std::string text;             // text
 };
 
 // A stored value the format does not allow (an unknown code, a negative count other than
@@ -49,7 +49,7 @@ struct row_field {
   const char* name;  // the /points column
   stored_kind kind;
   std::string units;
-  std::string long_name;  // the grid view's long_name
+  std::string long_name;              // the grid view's long_name
   std::vector<attribute> attributes;  // besides units: codes, missing_value, cold_start
   void (*store)(const sweep::point_row& row, stored_value& value);
   // Sets the field of `row`; stored_value_error for a value the format does not allow.

@@ -175,6 +175,7 @@ void add_field_columns(std::vector<points_column>& columns, const row_field& fie
                                                       [f](const point_row& r) { return stored_in(*f, r).text; }));
       break;
   }
+  // A list's two columns take no attributes (row_fields gives it none).
   if (field.kind != stored_kind::float64_list) columns.back().attributes = field.attributes;
 }
 

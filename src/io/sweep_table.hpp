@@ -10,7 +10,8 @@
 //     <axis name>        float64, one per axis parameter (zip members included)
 //     status             int8; attribute "codes" = "0=converged,1=infeasible,2=failed"
 //     delta_v_mps propellant_kg final_mass_kg burn_time_s terminal_error_m min_thrust_N
-//     optimality_gap lambda_m0 solve_time_s   float64, NaN where the status has no value
+//     optimality_gap lambda_m0   float64, NaN where the status has no value
+//     solve_time_s       float64, the point's wall time
 //     lambda0            float64 N x 6 (model.md sec. 4 normalisation)
 //     reach_direction    float64 N x 6, the minimiser behind min_thrust_N (warm-start data)
 //     switch_times_s     float64 N x K, padded with NaN; switch_count int32 gives the count

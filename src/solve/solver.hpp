@@ -136,9 +136,11 @@ struct solver_option_spec {
   enum class value_type { number, integer, word };
   const char* name;
   value_type type;
-  double solver_options::*number = nullptr;           // value_type::number
-  int solver_options::*integer = nullptr;             // value_type::integer
-  jacobian_method solver_options::*method = nullptr;  // value_type::word (its names: jacobian_method's)
+  double solver_options::*number = nullptr;  // value_type::number
+  int solver_options::*integer = nullptr;    // value_type::integer
+  // value_type::word: the one word option is a jacobian_method, whose names table gives
+  // its valid values; a word option of another enum would add its own member here.
+  jacobian_method solver_options::*method = nullptr;
   // Bounds (value_type number and integer): lower < v (or <=), v < upper (or <=).
   double lower = 0, upper = INFINITY;
   bool lower_included = false, upper_included = false;

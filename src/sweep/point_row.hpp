@@ -25,7 +25,7 @@ const char* to_string(warm_start_kind kind);
 std::optional<warm_start_kind> warm_start_kind_from_string(const std::string& text);
 
 struct point_row {
-  std::int64_t point_id = 0;
+  std::int64_t point_id = -1;  // no point: every reader and the runner refuse a negative id
   point_status status = point_status::failed;
   std::string message;
   // Empty where the status has no value: all but min_thrust_N for infeasible points;

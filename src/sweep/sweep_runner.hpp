@@ -2,7 +2,7 @@
 // The parallel runner: walks the continuation plan's stages, sharing the chains of
 // each stage among OpenMP threads (dynamic schedule, one chain at a time: chains
 // differ a lot in cost, e.g. a half-line running into the reach limit is cheap).
-// This file and its .cpp are the only place OpenMP appears.
+// sweep_runner.cpp is the only unit compiled with OpenMP (CMakeLists.txt).
 #include <atomic>
 #include <cstdint>
 #include <functional>
