@@ -44,200 +44,227 @@ void load_number(point_row& row, const stored_value& value) {
   row.*member = double_or_missing(value.number);
 }
 
+// The status, the message and the manoeuvre's figures.
+void add_outcome_fields(std::vector<row_field>& f) {
+  using k = stored_kind;
+  f.push_back({"status",
+               k::int8,
+               "1",
+               "solve status",
+               {{"codes", codes_of(point_status_by_code)}},
+               [](const point_row& r, stored_value& v) { v.integer = code_of(point_status_by_code, r.status); },
+               [](point_row& r, const stored_value& v) {
+                 r.status = checked_enum(point_status_by_code, v.integer, "status");
+               }});
+  f.push_back({"message",
+               k::text,
+               "1",
+               "",
+               {},
+               [](const point_row& r, stored_value& v) { v.text = r.message; },
+               [](point_row& r, const stored_value& v) { r.message = v.text; }});
+  f.push_back({"delta_v_mps",
+               k::float64,
+               result_units("delta_v_mps"),
+               "delta-v",
+               {},
+               store_number<&point_row::delta_v_mps>,
+               load_number<&point_row::delta_v_mps>});
+  f.push_back({"propellant_kg",
+               k::float64,
+               result_units("propellant_kg"),
+               "propellant mass",
+               {},
+               store_number<&point_row::propellant_kg>,
+               load_number<&point_row::propellant_kg>});
+  f.push_back({"final_mass_kg",
+               k::float64,
+               result_units("final_mass_kg"),
+               "final mass",
+               {},
+               store_number<&point_row::final_mass_kg>,
+               load_number<&point_row::final_mass_kg>});
+  f.push_back({"burn_time_s",
+               k::float64,
+               result_units("burn_time_s"),
+               "total burn time",
+               {},
+               store_number<&point_row::burn_time_s>,
+               load_number<&point_row::burn_time_s>});
+}
+
+// The burn structure, the terminal error, the reach limit and the gap.
+void add_shape_fields(std::vector<row_field>& f) {
+  using k = stored_kind;
+  const auto missing = row_field::attribute{"missing_value", missing_integer};
+  f.push_back(
+      {"burn_arcs",
+       k::int32,
+       result_units("burn_arcs"),
+       "number of burn arcs",
+       {missing},
+       [](const point_row& r, stored_value& v) { v.integer = stored(r.burn_arcs); },
+       [](point_row& r, const stored_value& v) { r.burn_arcs = checked_count<std::int32_t>(v.integer, "burn_arcs"); }});
+  f.push_back({"thrust_on_at_start",
+               k::int8,
+               "1",
+               "thrust on at t = 0 (1) or off (0)",
+               {missing},
+               [](const point_row& r, stored_value& v) { v.integer = stored(r.thrust_on_at_start); },
+               [](point_row& r, const stored_value& v) {
+                 if (!is_stored_flag(v.integer)) throw stored_value_error("thrust_on_at_start other than 1, 0, -1");
+                 r.thrust_on_at_start = flag_or_missing(v.integer);
+               }});
+  f.push_back({"terminal_error_m",
+               k::float64,
+               result_units("terminal_error_m"),
+               "terminal error (max over ROE components)",
+               {},
+               store_number<&point_row::terminal_error_m>,
+               load_number<&point_row::terminal_error_m>});
+  f.push_back({"min_thrust_N",
+               k::float64,
+               result_units("min_thrust_N"),
+               "minimum feasible thrust",
+               {},
+               store_number<&point_row::min_thrust_N>,
+               load_number<&point_row::min_thrust_N>});
+  f.push_back({"optimality_gap",
+               k::float64,
+               result_units("optimality_gap"),
+               "optimality gap (delta-v - dual bound) / delta-v",
+               {},
+               store_number<&point_row::optimality_gap>,
+               load_number<&point_row::optimality_gap>});
+}
+
+// How the answer was reached: iterations, warm start, route.
+void add_route_fields(std::vector<row_field>& f) {
+  using k = stored_kind;
+  f.push_back({"iterations",
+               k::int32,
+               result_units("iterations"),
+               "Newton iterations",
+               {},
+               [](const point_row& r, stored_value& v) { v.integer = r.iterations; },
+               [](point_row& r, const stored_value& v) {
+                 if (v.integer < 0) throw stored_value_error("negative iterations");
+                 check_fits<std::int32_t>(v.integer, "iterations");
+                 r.iterations = static_cast<std::int32_t>(v.integer);
+               }});
+  f.push_back({"warm_start_from",
+               k::int64,
+               "1",
+               "point id of the warm start (-1: cold start)",
+               {{"cold_start", missing_integer}},
+               [](const point_row& r, stored_value& v) { v.integer = stored(r.warm_start_from); },
+               [](point_row& r, const stored_value& v) {
+                 r.warm_start_from = checked_count<std::int64_t>(v.integer, "warm_start_from");
+               }});
+  f.push_back(
+      {"warm_start_kind",
+       k::int8,
+       "1",
+       "start the answer came from: " + codes_of(warm_start_kind_by_code, " ", ", "),
+       {{"codes", codes_of(warm_start_kind_by_code)}},
+       [](const point_row& r, stored_value& v) { v.integer = code_of(warm_start_kind_by_code, r.warm_start_kind); },
+       [](point_row& r, const stored_value& v) {
+         r.warm_start_kind = checked_enum(warm_start_kind_by_code, v.integer, "warm_start_kind");
+       }});
+  f.push_back({"solve_path",
+               k::int8,
+               "1",
+               "route of the solve (codes attribute)",
+               {{"codes", codes_of(solve_path_by_code)}},
+               [](const point_row& r, stored_value& v) { v.integer = code_of(solve_path_by_code, r.solve_path); },
+               [](point_row& r, const stored_value& v) {
+                 r.solve_path = checked_enum(solve_path_by_code, v.integer, "solve_path");
+               }});
+}
+
+// The solve time, the costates, the reach minimiser and the switch times.
+void add_costate_fields(std::vector<row_field>& f) {
+  using k = stored_kind;
+  f.push_back({"solve_time_s",
+               k::float64,
+               result_units("solve_time_s"),
+               "solve time",
+               {},
+               [](const point_row& r, stored_value& v) { v.number = r.solve_time_s; },
+               [](point_row& r, const stored_value& v) { r.solve_time_s = v.number; }});
+  f.push_back({"lambda0",
+               k::float64x6,
+               result_units("lambda0"),
+               "initial ROE costates (model.md sec. 4 normalisation)",
+               {},
+               [](const point_row& r, stored_value& v) { v.six = stored(r.lambda0); },
+               [](point_row& r, const stored_value& v) { r.lambda0 = costates_or_missing(v.six); }});
+  f.push_back({"lambda_m0",
+               k::float64,
+               result_units("lambda_m0"),
+               "initial mass costate",
+               {},
+               store_number<&point_row::lambda_m0>,
+               load_number<&point_row::lambda_m0>});
+  // The contract's name is reach_direction; it holds the reach problem's minimiser.
+  f.push_back({"reach_direction",
+               k::float64x6,
+               result_units("reach_direction"),
+               "minimiser of the reach problem behind min_thrust_N (warm-start data)",
+               {},
+               [](const point_row& r, stored_value& v) { v.six = r.reach_minimiser; },
+               [](point_row& r, const stored_value& v) { r.reach_minimiser = v.six; }});
+  f.push_back({"switch_times_s",
+               k::float64_list,
+               result_units("switch_times_s"),
+               "switching times (NaN past switch_count)",
+               {},
+               [](const point_row& r, stored_value& v) { v.list = r.switch_times_s; },
+               [](point_row& r, const stored_value& v) { r.switch_times_s = v.list; },
+               "switch_count",
+               "number of switching times"});
+}
+
+// The truth check (issue 9): missing where the sweep did not fly its answers.
+void add_truth_fields(std::vector<row_field>& f) {
+  using k = stored_kind;
+  const auto missing = row_field::attribute{"missing_value", missing_integer};
+  f.push_back({"truth_terminal_error_m",
+               k::float64,
+               "m",
+               "terminal error of the truth flight (NaN: not flown)",
+               {},
+               store_number<&point_row::truth_terminal_error_m>,
+               load_number<&point_row::truth_terminal_error_m>});
+  f.push_back({"truth_refine_iterations",
+               k::int32,
+               "1",
+               "target-shifting refinement rounds of the truth check",
+               {missing},
+               [](const point_row& r, stored_value& v) { v.integer = stored(r.truth_refine_iterations); },
+               [](point_row& r, const stored_value& v) {
+                 r.truth_refine_iterations = checked_count<std::int32_t>(v.integer, "truth_refine_iterations");
+               }});
+  f.push_back({"truth_delta_v_change_mps",
+               k::float64,
+               "m/s",
+               "delta-v change from the truth refinement",
+               {},
+               store_number<&point_row::truth_delta_v_change_mps>,
+               load_number<&point_row::truth_delta_v_change_mps>});
+}
+
 }  // namespace
 
-// A table, one entry per field (88 lines, over the ~80 of a function, as data): split, the
-// file order would no longer read from top to bottom.
+// The fields in file order, in five groups.
 const std::vector<row_field>& row_fields() {
-  using k = stored_kind;
   static const std::vector<row_field> fields = [] {
-    const auto missing = row_field::attribute{"missing_value", missing_integer};
     std::vector<row_field> f;
-    f.push_back({"status",
-                 k::int8,
-                 "1",
-                 "solve status",
-                 {{"codes", codes_of(point_status_by_code)}},
-                 [](const point_row& r, stored_value& v) { v.integer = code_of(point_status_by_code, r.status); },
-                 [](point_row& r, const stored_value& v) {
-                   r.status = checked_enum(point_status_by_code, v.integer, "status");
-                 }});
-    f.push_back({"message",
-                 k::text,
-                 "1",
-                 "",
-                 {},
-                 [](const point_row& r, stored_value& v) { v.text = r.message; },
-                 [](point_row& r, const stored_value& v) { r.message = v.text; }});
-    f.push_back({"delta_v_mps",
-                 k::float64,
-                 result_units("delta_v_mps"),
-                 "delta-v",
-                 {},
-                 store_number<&point_row::delta_v_mps>,
-                 load_number<&point_row::delta_v_mps>});
-    f.push_back({"propellant_kg",
-                 k::float64,
-                 result_units("propellant_kg"),
-                 "propellant mass",
-                 {},
-                 store_number<&point_row::propellant_kg>,
-                 load_number<&point_row::propellant_kg>});
-    f.push_back({"final_mass_kg",
-                 k::float64,
-                 result_units("final_mass_kg"),
-                 "final mass",
-                 {},
-                 store_number<&point_row::final_mass_kg>,
-                 load_number<&point_row::final_mass_kg>});
-    f.push_back({"burn_time_s",
-                 k::float64,
-                 result_units("burn_time_s"),
-                 "total burn time",
-                 {},
-                 store_number<&point_row::burn_time_s>,
-                 load_number<&point_row::burn_time_s>});
-    f.push_back({"burn_arcs",
-                 k::int32,
-                 result_units("burn_arcs"),
-                 "number of burn arcs",
-                 {missing},
-                 [](const point_row& r, stored_value& v) { v.integer = stored(r.burn_arcs); },
-                 [](point_row& r, const stored_value& v) {
-                   r.burn_arcs = checked_count<std::int32_t>(v.integer, "burn_arcs");
-                 }});
-    f.push_back({"thrust_on_at_start",
-                 k::int8,
-                 "1",
-                 "thrust on at t = 0 (1) or off (0)",
-                 {missing},
-                 [](const point_row& r, stored_value& v) { v.integer = stored(r.thrust_on_at_start); },
-                 [](point_row& r, const stored_value& v) {
-                   if (!is_stored_flag(v.integer)) throw stored_value_error("thrust_on_at_start other than 1, 0, -1");
-                   r.thrust_on_at_start = flag_or_missing(v.integer);
-                 }});
-    f.push_back({"terminal_error_m",
-                 k::float64,
-                 result_units("terminal_error_m"),
-                 "terminal error (max over ROE components)",
-                 {},
-                 store_number<&point_row::terminal_error_m>,
-                 load_number<&point_row::terminal_error_m>});
-    f.push_back({"min_thrust_N",
-                 k::float64,
-                 result_units("min_thrust_N"),
-                 "minimum feasible thrust",
-                 {},
-                 store_number<&point_row::min_thrust_N>,
-                 load_number<&point_row::min_thrust_N>});
-    f.push_back({"optimality_gap",
-                 k::float64,
-                 result_units("optimality_gap"),
-                 "optimality gap (delta-v - dual bound) / delta-v",
-                 {},
-                 store_number<&point_row::optimality_gap>,
-                 load_number<&point_row::optimality_gap>});
-    f.push_back({"iterations",
-                 k::int32,
-                 result_units("iterations"),
-                 "Newton iterations",
-                 {},
-                 [](const point_row& r, stored_value& v) { v.integer = r.iterations; },
-                 [](point_row& r, const stored_value& v) {
-                   if (v.integer < 0) throw stored_value_error("negative iterations");
-                   check_fits<std::int32_t>(v.integer, "iterations");
-                   r.iterations = static_cast<std::int32_t>(v.integer);
-                 }});
-    f.push_back({"warm_start_from",
-                 k::int64,
-                 "1",
-                 "point id of the warm start (-1: cold start)",
-                 {{"cold_start", missing_integer}},
-                 [](const point_row& r, stored_value& v) { v.integer = stored(r.warm_start_from); },
-                 [](point_row& r, const stored_value& v) {
-                   r.warm_start_from = checked_count<std::int64_t>(v.integer, "warm_start_from");
-                 }});
-    f.push_back(
-        {"warm_start_kind",
-         k::int8,
-         "1",
-         "start the answer came from: " + codes_of(warm_start_kind_by_code, " ", ", "),
-         {{"codes", codes_of(warm_start_kind_by_code)}},
-         [](const point_row& r, stored_value& v) { v.integer = code_of(warm_start_kind_by_code, r.warm_start_kind); },
-         [](point_row& r, const stored_value& v) {
-           r.warm_start_kind = checked_enum(warm_start_kind_by_code, v.integer, "warm_start_kind");
-         }});
-    f.push_back({"solve_path",
-                 k::int8,
-                 "1",
-                 "route of the solve (codes attribute)",
-                 {{"codes", codes_of(solve_path_by_code)}},
-                 [](const point_row& r, stored_value& v) { v.integer = code_of(solve_path_by_code, r.solve_path); },
-                 [](point_row& r, const stored_value& v) {
-                   r.solve_path = checked_enum(solve_path_by_code, v.integer, "solve_path");
-                 }});
-    f.push_back({"solve_time_s",
-                 k::float64,
-                 result_units("solve_time_s"),
-                 "solve time",
-                 {},
-                 [](const point_row& r, stored_value& v) { v.number = r.solve_time_s; },
-                 [](point_row& r, const stored_value& v) { r.solve_time_s = v.number; }});
-    f.push_back({"lambda0",
-                 k::float64x6,
-                 result_units("lambda0"),
-                 "initial ROE costates (model.md sec. 4 normalisation)",
-                 {},
-                 [](const point_row& r, stored_value& v) { v.six = stored(r.lambda0); },
-                 [](point_row& r, const stored_value& v) { r.lambda0 = costates_or_missing(v.six); }});
-    f.push_back({"lambda_m0",
-                 k::float64,
-                 result_units("lambda_m0"),
-                 "initial mass costate",
-                 {},
-                 store_number<&point_row::lambda_m0>,
-                 load_number<&point_row::lambda_m0>});
-    // The contract's name is reach_direction; it holds the reach problem's minimiser.
-    f.push_back({"reach_direction",
-                 k::float64x6,
-                 result_units("reach_direction"),
-                 "minimiser of the reach problem behind min_thrust_N (warm-start data)",
-                 {},
-                 [](const point_row& r, stored_value& v) { v.six = r.reach_minimiser; },
-                 [](point_row& r, const stored_value& v) { r.reach_minimiser = v.six; }});
-    f.push_back({"switch_times_s",
-                 k::float64_list,
-                 result_units("switch_times_s"),
-                 "switching times (NaN past switch_count)",
-                 {},
-                 [](const point_row& r, stored_value& v) { v.list = r.switch_times_s; },
-                 [](point_row& r, const stored_value& v) { r.switch_times_s = v.list; },
-                 "switch_count",
-                 "number of switching times"});
-    // The truth check (issue 9): missing where the sweep did not fly its answers.
-    f.push_back({"truth_terminal_error_m",
-                 k::float64,
-                 "m",
-                 "terminal error of the truth flight (NaN: not flown)",
-                 {},
-                 store_number<&point_row::truth_terminal_error_m>,
-                 load_number<&point_row::truth_terminal_error_m>});
-    f.push_back({"truth_refine_iterations",
-                 k::int32,
-                 "1",
-                 "target-shifting refinement rounds of the truth check",
-                 {missing},
-                 [](const point_row& r, stored_value& v) { v.integer = stored(r.truth_refine_iterations); },
-                 [](point_row& r, const stored_value& v) {
-                   r.truth_refine_iterations = checked_count<std::int32_t>(v.integer, "truth_refine_iterations");
-                 }});
-    f.push_back({"truth_delta_v_change_mps",
-                 k::float64,
-                 "m/s",
-                 "delta-v change from the truth refinement",
-                 {},
-                 store_number<&point_row::truth_delta_v_change_mps>,
-                 load_number<&point_row::truth_delta_v_change_mps>});
+    add_outcome_fields(f);
+    add_shape_fields(f);
+    add_route_fields(f);
+    add_costate_fields(f);
+    add_truth_fields(f);
     return f;
   }();
   return fields;
