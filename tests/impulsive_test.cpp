@@ -254,6 +254,7 @@ TEST_CASE("impulsive: fixed schemes", "[numeric][impulsive]") {
   CHECK(evaluate_fixed_scheme(p, {0.5 * p.duration_s}).status == impulsive_status::infeasible);
   CHECK_THROWS_AS(evaluate_fixed_scheme(p, {-10.0}), std::invalid_argument);
   CHECK_THROWS_AS(evaluate_fixed_scheme(p, {}), std::invalid_argument);
+  CHECK_THROWS_WITH(evaluate_fixed_scheme(p, {100.0, 100.0, 500.0}), Catch::Contains("times[1] repeats times[0]"));
 }
 
 TEST_CASE("impulsive: case B optimum against the thesis's Schema 1", "[regression][impulsive]") {

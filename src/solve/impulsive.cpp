@@ -407,6 +407,12 @@ impulsive_result evaluate_fixed_scheme(const transfer_problem& problem, const st
     if (!std::isfinite(t) || t < -1e-9 * problem.duration_s || t > problem.duration_s * (1 + 1e-9))
       throw std::invalid_argument("impulse times[" + std::to_string(k) + "] must lie in [0, duration]");
     phis.push_back(n * std::clamp(t, 0.0, problem.duration_s));
+    // Two impulses at one time are one impulse: the scheme's KKT system is then singular
+    // (the two columns of M are equal) and its polish fails, so the input is refused.
+    for (std::size_t j = 0; j < k; ++j)
+      if (phis[j] == phis[k])
+        throw std::invalid_argument("impulse times[" + std::to_string(k) + "] repeats times[" + std::to_string(j) +
+                                    "]: give each impulse time once");
   }
   const nvec d = problem.required_change().head(dim);
   if (d.norm() == 0) {
