@@ -86,13 +86,16 @@ for h in "${harnesses[@]}"; do
       # header, as a local heap's 4 GB size in H5HL_protect, which no public call can
       # check first. Reported, not failed. An allocation inside H5Dread or H5Aread stays a
       # finding: those buffers follow the types and extents that roeopt checks before
-      # reading (a 2.7 GB float type once got through, tests/fuzz/regressions/table).
+      # reading (a 2.7 GB float type once got through, tests/fuzz/regressions/table);
+      # except inside H5T__conv_vlen, which sizes each variable-length string by the
+      # file's heap entry, not by a buffer of roeopt's (hdf5-bugs, alloc-3GB-...).
       elif grep -q -E 'ERROR: libFuzzer: out-of-memory \(malloc\(' "$log" &&
            frames=$(sed -n '/ERROR: libFuzzer: out-of-memory (malloc(/,/^SUMMARY/p' "$log" | grep -E '^ +#[0-9]+ ' |
              grep -v -E '__interceptor_|__asan|__sanitizer|fuzzer::|libclang_rt|libc.so|linux-vdso' |
              grep -v -E '\(/[^ ]*/fuzz_[a-z_]+\+0x[0-9a-f]+\)') &&
            printf '%s\n' "$frames" | head -1 | grep -q libhdf5 &&
-           ! printf '%s\n' "$frames" | grep -q -E ' in (H5Dread|H5Aread) '; then
+           { ! printf '%s\n' "$frames" | grep -q -E ' in (H5Dread|H5Aread) ' ||
+             printf '%s\n' "$frames" | grep -q -E ' in H5T__conv_vlen '; }; then
         run_result=hdf5-bug
       # The table harness's resident memory growing past -rss_limit_mb over many inputs
       # (not one allocation: -malloc_limit_mb catches that, as "malloc(N)"): HDF5 1.10

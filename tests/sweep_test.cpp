@@ -1882,13 +1882,14 @@ TEST_CASE("sweep table: files that crash or hang HDF5 itself are refused, naming
   // limit is the test hook's 2 s (the default is 60 s and up) for the hang.
   ::setenv("ROEOPT_TABLE_READ_LIMIT_S", "2", 1);
   const fs::path bugs = fs::path(ROEOPT_SOURCE_DIR) / "tests/fuzz/hdf5-bugs";
-  // The last three: corrupt local heaps on which HDF5 asks malloc for 1 TB and for 4 GB
+  // The last four: corrupt local heaps on which HDF5 asks malloc for 1 TB and for 4 GB
   // (CI and local fuzz runs): the first fatal to a sanitized child (then kind corrupt, as
   // the others), a failed open where malloc returns NULL (a release build: not a sweep
   // table); the second never touches what it got, and the open fails; and an attribute
   // name that HDF5 strdup()s past its buffer, fatal to a sanitized child only (a release
-  // build reads a wrong attribute and refuses it). Either way refused, naming the file;
-  // only the kind and the wording depend on the build.
+  // build reads a wrong attribute and refuses it); and a 3 GB variable-length string
+  // (below). Either way refused, naming the file; only the kind and the wording depend on
+  // the build.
   struct bug_file {
     const char* name;
     bool always_fatal;  // kills the child in every build: kind corrupt, "refusing it"
@@ -1898,7 +1899,8 @@ TEST_CASE("sweep table: files that crash or hang HDF5 itself are refused, naming
                              bug_file{"hang-in-H5HG_read-smoke-table-heap-zeroed.h5", true},
                              bug_file{"alloc-too-big-in-H5C_protect-local-heap-table.h5", false},
                              bug_file{"alloc-4GB-in-H5HL_protect-local-heap-table.h5", false},
-                             bug_file{"strdup-overflow-in-H5Aexists_by_name-table.h5", false}}) {
+                             bug_file{"strdup-overflow-in-H5Aexists_by_name-table.h5", false},
+                             bug_file{"alloc-3GB-in-H5T__conv_vlen-attribute-table.h5", false}}) {
     const std::string path = (bugs / bug.name).string();
     INFO(path);
     const auto started = std::chrono::steady_clock::now();
@@ -1915,6 +1917,22 @@ TEST_CASE("sweep table: files that crash or hang HDF5 itself are refused, naming
     // The hang is cut at the limit; the crashes end at once (20 s: a sanitized child).
     CHECK(std::chrono::steady_clock::now() - started < std::chrono::seconds(20));
   }
+  // The 3 GB variable-length string: the child's bounded address space makes HDF5's
+  // allocation fail instead of touching it (6 GB resident before the bound). Every child
+  // of this process so far stayed far below 2 GB; a sanitized build sets no bound.
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define ROEOPT_TEST_SANITIZED
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define ROEOPT_TEST_SANITIZED
+#endif
+#ifndef ROEOPT_TEST_SANITIZED
+  rusage children{};
+  REQUIRE(::getrusage(RUSAGE_CHILDREN, &children) == 0);
+  CHECK(children.ru_maxrss < 2L * 1024 * 1024);  // [KB]
+#endif
   ::unsetenv("ROEOPT_TABLE_READ_LIMIT_S");
   // A good table still reads, whole, through the child and its copy.
   const auto dir = scratch("isolated");

@@ -9,10 +9,12 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <chrono>
 #include <cstring>
@@ -36,7 +38,47 @@ void write_all(int fd, const std::string& text) {
   }
 }
 
-[[noreturn]] void child_reads(const std::string& path, const std::string& copy_path, int report_fd) {
+// Whether this build runs under a sanitizer, whose shadow memory an address-space limit
+// would not leave room for.
+constexpr bool sanitized_build() {
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  return true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || __has_feature(memory_sanitizer)
+  return true;
+#else
+  return false;
+#endif
+#else
+  return false;
+#endif
+}
+
+// The child's address space is bounded: HDF5 sizes some buffers by what a corrupt file
+// claims (a 3 GB variable-length string conversion under H5Aread for a 48 KB table,
+// tests/fuzz/hdf5-bugs), and without a bound it touched 6 GB before it failed. A table
+// holds at most ~1100 times its file size once read (deflate's ratio: hdf5_reader refuses
+// any dataset larger), read once and written once to the copy; the child may grow by 1 GiB
+// plus twice that beyond what it has at the fork. An allocation past it fails, and HDF5's
+// error or std::bad_alloc is a refusal of the file.
+void bound_child_memory(std::uintmax_t file_bytes) {
+  if (sanitized_build()) return;
+  unsigned long long pages = 0;
+  if (FILE* statm = std::fopen("/proc/self/statm", "r")) {
+    if (std::fscanf(statm, "%llu", &pages) != 1) pages = 0;
+    std::fclose(statm);
+  }
+  if (pages == 0) return;  // no /proc: no bound rather than a wrong one
+  const double now = static_cast<double>(pages) * static_cast<double>(::sysconf(_SC_PAGESIZE));
+  const double bound = now + 1073741824.0 + 2.0 * 1100.0 * static_cast<double>(file_bytes);
+  if (!(bound < 1e18)) return;
+  const rlimit limit{static_cast<rlim_t>(bound), static_cast<rlim_t>(bound)};
+  ::setrlimit(RLIMIT_AS, &limit);
+}
+
+[[noreturn]] void child_reads(const std::string& path, const std::string& copy_path, std::uintmax_t file_bytes,
+                              int report_fd) {
+  bound_child_memory(file_bytes);
   int code = 0;
   try {
     write_table(copy_path, read_table_in_process(path));
@@ -168,7 +210,7 @@ sweep_table read_table(const std::string& path) {
   }
   if (child == 0) {
     ::close(report[0]);
-    child_reads(path, copy.path, report[1]);
+    child_reads(path, copy.path, ec ? 0 : bytes, report[1]);
   }
   ::close(report[1]);
   const child_report reported = read_report(report[0], limit_s);
