@@ -80,6 +80,17 @@ for h in "${harnesses[@]}"; do
              grep -v -E '\(/[^ ]*/fuzz_[a-z_]+\+0x[0-9a-f]+\)' |
              head -1 | grep -q libhdf5; then
         run_result=hdf5-bug
+      # A stack smashed inside HDF5 (glibc's canary check aborts: "stack smashing
+      # detected", libFuzzer's "deadly signal"): the innermost frame below libFuzzer's
+      # handler and glibc's abort path (raise, abort, __stack_chk_fail, shown with their
+      # glibc source paths) is in libhdf5, as H5T__bit_get_d on a corrupt type
+      # (tests/fuzz/hdf5-bugs). Reported, not failed.
+      elif grep -q -E 'ERROR: libFuzzer: deadly signal' "$log" &&
+           sed -n '/ERROR: libFuzzer: deadly signal/,/^$/p' "$log" | grep -E '^ +#[0-9]+ ' |
+             grep -v -E 'libclang_rt|fuzzer::|__sanitizer|libc.so|libpthread|linux-vdso' |
+             grep -v -E ' in [A-Za-z_0-9]+ (nptl|signal|stdlib|libio|debug)/' |
+             head -1 | grep -q libhdf5; then
+        run_result=hdf5-bug
       # An allocation over -malloc_limit_mb made by HDF5 while it reads a file's metadata
       # (the innermost frame below libFuzzer's malloc hook and the allocator is in
       # libhdf5, and no frame is H5Dread or H5Aread): HDF5 sizing a buffer by a corrupt

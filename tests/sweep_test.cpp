@@ -1882,14 +1882,14 @@ TEST_CASE("sweep table: files that crash or hang HDF5 itself are refused, naming
   // limit is the test hook's 2 s (the default is 60 s and up) for the hang.
   ::setenv("ROEOPT_TABLE_READ_LIMIT_S", "2", 1);
   const fs::path bugs = fs::path(ROEOPT_SOURCE_DIR) / "tests/fuzz/hdf5-bugs";
-  // The last four: corrupt local heaps on which HDF5 asks malloc for 1 TB and for 4 GB
+  // The last five: corrupt local heaps on which HDF5 asks malloc for 1 TB and for 4 GB
   // (CI and local fuzz runs): the first fatal to a sanitized child (then kind corrupt, as
   // the others), a failed open where malloc returns NULL (a release build: not a sweep
   // table); the second never touches what it got, and the open fails; and an attribute
   // name that HDF5 strdup()s past its buffer, fatal to a sanitized child only (a release
-  // build reads a wrong attribute and refuses it); and a 3 GB variable-length string
-  // (below). Either way refused, naming the file; only the kind and the wording depend on
-  // the build.
+  // build reads a wrong attribute and refuses it); a 3 GB variable-length string
+  // (below); and a stack smashed in H5T__bit_get_d, fatal to a release child only.
+  // Either way refused, naming the file; only the kind and the wording depend on the build.
   struct bug_file {
     const char* name;
     bool always_fatal;  // kills the child in every build: kind corrupt, "refusing it"
@@ -1900,7 +1900,8 @@ TEST_CASE("sweep table: files that crash or hang HDF5 itself are refused, naming
                              bug_file{"alloc-too-big-in-H5C_protect-local-heap-table.h5", false},
                              bug_file{"alloc-4GB-in-H5HL_protect-local-heap-table.h5", false},
                              bug_file{"strdup-overflow-in-H5Aexists_by_name-table.h5", false},
-                             bug_file{"alloc-3GB-in-H5T__conv_vlen-attribute-table.h5", false}}) {
+                             bug_file{"alloc-3GB-in-H5T__conv_vlen-attribute-table.h5", false},
+                             bug_file{"stack-smash-in-H5T__bit_get_d-table.h5", false}}) {
     const std::string path = (bugs / bug.name).string();
     INFO(path);
     const auto started = std::chrono::steady_clock::now();
