@@ -16,6 +16,24 @@
 # New inputs that raise coverage go to build-asan/fuzz/<harness>/corpus (not committed);
 # the committed seeds in tests/fuzz/corpus/<harness> are read, never written.
 set -euo pipefail
+
+# The stack frames of the report that starts at the line matching START (sed's basic
+# regex) and ends at END (default: a blank line), without the tools' own: libFuzzer, the
+# sanitizers and their interceptors (the harness binary plus an offset, with no source
+# line: every frame of roeopt's own code has one), and glibc, its abort path included
+# (raise, abort, __stack_chk_fail, shown with glibc's source paths). The first line left
+# is the innermost frame of the code that failed.
+report_frames() {
+  local log="$1" start="$2" end="${3:-^$}"
+  sed -n "/$start/,/$end/p" "$log" | grep -E '^ +#[0-9]+ ' |
+    grep -v -E '__interceptor_|__asan|__sanitizer|fuzzer::|libclang_rt|libc.so|libpthread|linux-vdso' |
+    grep -v -E '\(/[^ ]*/fuzz_[a-z_]+\+0x[0-9a-f]+\)' |
+    grep -v -E ' in [A-Za-z_0-9]+ (nptl|signal|stdlib|libio|debug)/' || true
+}
+# Whether that innermost frame is in libhdf5 (sed, not head: it reads all its input, so
+# nothing upstream meets a closed pipe under pipefail).
+innermost_in_hdf5() { report_frames "$@" | sed -n 1p | grep -q libhdf5; }
+
 cd "$(dirname "$0")/.."
 seconds="${1:-60}"
 shift || true
@@ -63,8 +81,7 @@ for h in "${harnesses[@]}"; do
       # A hang inside HDF5 itself (tests/fuzz/hdf5-bugs/README.md): the innermost frame
       # below libFuzzer's alarm handler is in libhdf5. Reported, not failed: not ours to fix.
       if grep -q '^ALARM: working on the last Unit' "$log" &&
-         sed -n '/^ALARM: working on the last Unit/,/^$/p' "$log" | grep -E '^ +#[0-9]+ ' |
-           grep -v -E 'libclang_rt|fuzzer::|__sanitizer|libc.so|libpthread|linux-vdso' | head -1 | grep -q libhdf5; then
+         innermost_in_hdf5 "$log" '^ALARM: working on the last Unit'; then
         run_result=hdf5-bug
       # A memory error inside HDF5 itself (any AddressSanitizer report whose innermost
       # frame, below the sanitizer's interceptors, is in libhdf5: a SIGBUS in
@@ -74,11 +91,7 @@ for h in "${harnesses[@]}"; do
       # tests/fuzz/hdf5-bugs, not failed. The sanitizer's interceptors (malloc, strdup,
       # memcpy, ...) are linked into the harness, so they show as the harness binary plus
       # an offset, with no source line: every frame of roeopt's own code has one.
-      elif grep -q -E 'ERROR: AddressSanitizer: ' "$log" &&
-           sed -n '/ERROR: AddressSanitizer: /,/^$/p' "$log" | grep -E '^ +#[0-9]+ ' |
-             grep -v -E '__interceptor_|__asan|libclang_rt|fuzzer::|__sanitizer|libc.so|libpthread|linux-vdso' |
-             grep -v -E '\(/[^ ]*/fuzz_[a-z_]+\+0x[0-9a-f]+\)' |
-             head -1 | grep -q libhdf5; then
+      elif grep -q -E 'ERROR: AddressSanitizer: ' "$log" && innermost_in_hdf5 "$log" 'ERROR: AddressSanitizer: '; then
         run_result=hdf5-bug
       # A stack smashed inside HDF5 (glibc's canary check aborts: "stack smashing
       # detected", libFuzzer's "deadly signal"): the innermost frame below libFuzzer's
@@ -86,10 +99,7 @@ for h in "${harnesses[@]}"; do
       # glibc source paths) is in libhdf5, as H5T__bit_get_d on a corrupt type
       # (tests/fuzz/hdf5-bugs). Reported, not failed.
       elif grep -q -E 'ERROR: libFuzzer: deadly signal' "$log" &&
-           sed -n '/ERROR: libFuzzer: deadly signal/,/^$/p' "$log" | grep -E '^ +#[0-9]+ ' |
-             grep -v -E 'libclang_rt|fuzzer::|__sanitizer|libc.so|libpthread|linux-vdso' |
-             grep -v -E ' in [A-Za-z_0-9]+ (nptl|signal|stdlib|libio|debug)/' |
-             head -1 | grep -q libhdf5; then
+           innermost_in_hdf5 "$log" 'ERROR: libFuzzer: deadly signal'; then
         run_result=hdf5-bug
       # An allocation over -malloc_limit_mb made by HDF5 while it reads a file's metadata
       # (the innermost frame below libFuzzer's malloc hook and the allocator is in
@@ -101,10 +111,8 @@ for h in "${harnesses[@]}"; do
       # except inside H5T__conv_vlen, which sizes each variable-length string by the
       # file's heap entry, not by a buffer of roeopt's (hdf5-bugs, alloc-3GB-...).
       elif grep -q -E 'ERROR: libFuzzer: out-of-memory \(malloc\(' "$log" &&
-           frames=$(sed -n '/ERROR: libFuzzer: out-of-memory (malloc(/,/^SUMMARY/p' "$log" | grep -E '^ +#[0-9]+ ' |
-             grep -v -E '__interceptor_|__asan|__sanitizer|fuzzer::|libclang_rt|libc.so|linux-vdso' |
-             grep -v -E '\(/[^ ]*/fuzz_[a-z_]+\+0x[0-9a-f]+\)') &&
-           printf '%s\n' "$frames" | head -1 | grep -q libhdf5 &&
+           frames=$(report_frames "$log" 'ERROR: libFuzzer: out-of-memory (malloc(' '^SUMMARY') &&
+           printf '%s\n' "$frames" | sed -n 1p | grep -q libhdf5 &&
            { ! printf '%s\n' "$frames" | grep -q -E ' in (H5Dread|H5Aread) ' ||
              printf '%s\n' "$frames" | grep -q -E ' in H5T__conv_vlen '; }; then
         run_result=hdf5-bug

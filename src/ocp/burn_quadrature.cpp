@@ -274,10 +274,7 @@ class quadrature_samples : public sample_sink {
       ps.mass_kg = ys.mass * m_problem.mass_kg;
       ps.lambda_m = ys.lambda_m;
       ps.thrust_on = on;
-      const vec3 q = m_bq.terms.primer(tau_s);
-      const double primer_norm = q.norm();
-      if (primer_norm > 0) ps.thrust_direction = q / primer_norm;
-      ps.primer = (m_problem.mass_kg / m_problem.exhaust_velocity_mps) * q;  // p = (m0/c) q
+      set_primer(ps, m_bq.terms.primer(tau_s), m_problem);
       take(ps);
     }
   }

@@ -226,12 +226,7 @@ class integrated_samples : public sample_sink {
       ps.mass_kg = ys[idx_mass] * m_problem.mass_kg;
       ps.lambda_m = ys[idx_lambda_m];
       ps.thrust_on = on;
-      {
-        const vec3 q = m_sm.primer(std::max(tau_s, 0.0));
-        const double primer_norm = q.norm();
-        if (primer_norm > 0) ps.thrust_direction = q / primer_norm;
-        ps.primer = (m_problem.mass_kg / m_problem.exhaust_velocity_mps) * q;  // p = (m0/c) q
-      }
+      set_primer(ps, m_sm.primer(std::max(tau_s, 0.0)), m_problem);
       take(ps);
     }
   }

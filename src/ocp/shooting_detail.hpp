@@ -365,6 +365,13 @@ class sample_sink {
       m_out.samples.push_back(sample);
     ++m_next;
   }
+  // The sample's thrust direction (the primer's, where it is nonzero) and primer
+  // p = (m0/c) q from q = B^T lambda / m~: the tail both propagations' samples share.
+  static void set_primer(propagated_sample& sample, const vec3& q, const transfer_problem& problem) {
+    const double primer_norm = q.norm();
+    if (primer_norm > 0) sample.thrust_direction = q / primer_norm;
+    sample.primer = (problem.mass_kg / problem.exhaust_velocity_mps) * q;  // p = (m0/c) q
+  }
 
  private:
   const std::vector<double>& m_times;
