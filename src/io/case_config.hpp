@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "core/utc_time.hpp"
 #include "ocp/problem.hpp"
 #include "solve/solver.hpp"
 #include "solve/truth_report.hpp"
@@ -45,6 +46,7 @@ struct case_config {
   chief_record chief;
   std::optional<costate_guess> guess;  // optional `guess:` block
   truth_options truth;                 // optional `truth:` block (model.md sec. 9)
+  std::optional<utc_time> epoch;       // optional `epoch`: the UTC of t = 0
   std::string source_name;             // file the config came from
   std::string resolved_yaml;           // the whole config with every default filled in
 };

@@ -113,6 +113,7 @@ class decoder {
   void output();
   void guess();
   void model();
+  void epoch();
   void truth();
   void check_truth_domain() const;
 
@@ -334,6 +335,22 @@ void decoder::model() {
               "model j2: the mean/osculating map is singular for an equatorial chief (i = 0 or 180 deg)");
 }
 
+// epoch: the UTC of t = 0, ISO 8601 with a zone (core/utc_time.hpp).
+void decoder::epoch() {
+  auto it = m_top.find("epoch");
+  if (it == m_top.end()) return;
+  const yaml_entry& e = it->second;
+  if (!e.value.IsScalar() || e.value.Scalar().empty())
+    m_in.fail("epoch", anchor(e),
+              "must be an ISO 8601 UTC time such as 2027-03-20T12:00:00Z (got " + describe(e.value) + ")");
+  try {
+    m_out.config.epoch = parse_utc_time(e.value.Scalar());
+  } catch (const std::invalid_argument& error) {
+    m_in.fail("epoch", e.value, error.what());
+  }
+  m_out.written.epoch_text = e.value.Scalar();
+}
+
 // truth: fly the answer in nonlinear dynamics (model.md sec. 9)
 void decoder::truth() {
   if (!m_top.count("truth")) return;
@@ -397,6 +414,7 @@ decoded_config decoder::decode() {
   output();
   guess();
   model();
+  epoch();
   truth();
   // A backstop: each rule of validate() is checked above, at its key and line (mass,
   // thrust, Isp, semi-major axis, duration, ROE); one reaching this point, without a key,

@@ -47,6 +47,8 @@ const std::vector<section_spec>& schema() {
       {"solver", false, solver_keys()},
       {"output", false, {{"trajectory_samples", value_kind::integer}}},
       {"model", false, {}, true},
+      // The UTC of t = 0 (ISO 8601): needed by the Sun, the shadow and the exports.
+      {"epoch", false, {}, true},
       {"truth",
        false,
        {{"model", value_kind::word},

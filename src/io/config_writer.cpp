@@ -82,6 +82,8 @@ std::string write_resolved_yaml(const case_config& config, const config_as_writt
   yaml << "output:\n  trajectory_samples: " << config.output.trajectory_samples << "\n";
   if (config.guess) write_guess(yaml, *config.guess, written);
   yaml << "model: " << to_string(config.problem.model) << "\n";
+  // As written: the text is the instant (an offset is kept, not converted).
+  if (config.epoch) yaml << "epoch: " << written.epoch_text << "\n";
   if (config.truth.enabled) {
     const truth_options& t = config.truth;
     yaml << "truth:\n  model: " << to_string(t.model) << "\n  refine: " << (t.refine ? "true" : "false")

@@ -21,6 +21,7 @@ struct config_as_written {
   double revolutions_value = 0;
   std::size_t lambda0_entries = 0;  // guess.lambda0: 4 or 6
   bool reach_direction = false;     // guess.reach_direction given
+  std::string epoch_text;           // epoch, as written (an offset kept)
 };
 
 std::string write_resolved_yaml(const case_config& config, const config_as_written& written);

@@ -36,7 +36,11 @@ void add_field(json_object& out, const std::string& name, const result_value& fi
           out.string(name, value);
         else if constexpr (std::is_same_v<T, std::vector<double>>)
           out.raw(name, json_array(value.data(), value.size()));
-        else
+        else if constexpr (std::is_same_v<T, interval_list>) {
+          std::vector<std::string> pairs;
+          for (const auto& interval : value) pairs.push_back(json_array(interval.data(), interval.size()));
+          out.raw(name, json_list(pairs));
+        } else
           out.raw(name, json_strings(value));
       },
       field);

@@ -26,6 +26,8 @@ const std::vector<result_field>& result_fields() {
       {"burn_arcs", "1", true, [](cc, sr r) -> result_value { return r.burn_arcs; }},
       // (the solution file keeps the switches at its root, /switch_times_s)
       {"switch_times_s", "s", false, [](cc, sr r) -> result_value { return r.switch_times_s; }},
+      // The thrust arcs (solve/solver.hpp, burn_intervals_s): what an operator flies.
+      {"burns_s", "s", true, [](cc c, sr r) -> result_value { return burn_intervals_s(r, c.problem.duration_s); }},
       {"terminal_error_m", "m", true, [](cc, sr r) -> result_value { return r.terminal_error_m; }},
       // Costates in the normalisation of model.md sec. 4 (lambda_m(tf) = 1, objective
       // m(tf) in kg); issue 2: zeros out of plane for a planar problem.

@@ -2,6 +2,7 @@
 // The fields of a solve result, one list for the JSON report (io/json_report.cpp) and the
 // solution file's /summary (io/solution_file.cpp): a JSON key and its /summary dataset
 // share the name, and each field's units and value are stated once (issue 13).
+#include <array>
 #include <string>
 #include <variant>
 #include <vector>
@@ -12,8 +13,12 @@
 
 namespace roeopt {
 
-// A number (NaN: JSON null), an integer, a flag, a text, a list of numbers or of texts.
-using result_value = std::variant<double, int, bool, std::string, std::vector<double>, std::vector<std::string>>;
+// Intervals [[start, end], ...], such as the burns: a JSON list of pairs, an n x 2 dataset.
+using interval_list = std::vector<std::array<double, 2>>;
+// A number (NaN: JSON null), an integer, a flag, a text, a list of numbers or of texts, or
+// a list of intervals.
+using result_value =
+    std::variant<double, int, bool, std::string, std::vector<double>, std::vector<std::string>, interval_list>;
 
 struct result_field {
   const char* name;

@@ -40,7 +40,11 @@ void write_field(hdf5_writer& out, const std::string& path, const char* units, c
           out.write_string(path, value);
         else if constexpr (std::is_same_v<T, std::vector<double>>)
           out.write_doubles(path, value, units);
-        else if (!value.empty())
+        else if constexpr (std::is_same_v<T, interval_list>) {
+          std::vector<double> flat;  // row-major n x 2: [start, end] per row
+          for (const auto& interval : value) flat.insert(flat.end(), interval.begin(), interval.end());
+          out.write_doubles_2d(path, flat, value.size(), 2, units);
+        } else if (!value.empty())
           out.write_strings(path, value);
       },
       field);

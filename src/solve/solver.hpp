@@ -264,6 +264,13 @@ struct solve_result {
   }
 };
 
+// The thrust arcs [[start, end], ...] [s] of a converged result over [0, duration_s], from
+// its thrust_on_at_start and switch list (every on/off change, whatever caused it: a root
+// of S or a fixed edge where the available thrust starts or stops); empty for a result
+// that is not converged (no plan to fly). What the burn table, the CCSDS maneuvers and the
+// operations constraints read.
+std::vector<std::array<double, 2>> burn_intervals_s(const solve_result& result, double duration_s);
+
 // Solve one problem. With a guess, Newton starts from it and falls back to the
 // convex companion if it fails. Numerical outcomes are statuses; only misuse
 // (an invalid problem or options) throws std::invalid_argument.
