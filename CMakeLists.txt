@@ -35,8 +35,8 @@ add_custom_target(roeopt_version_header
 # -Warray-bounds and -Wmaybe-uninitialized give false positives inside Eigen with GCC 12.
 set(ROEOPT_WARNINGS -Wall -Wextra -Wshadow -Wconversion -Wno-sign-conversion -Wno-array-bounds -Wno-maybe-uninitialized)
 
-# Sanitizers, fuzzing and warnings as errors (CMakePresets.json: asan, tsan, ci; README,
-# Tests). ROEOPT_SANITIZE instruments every target; ROEOPT_FUZZ adds libFuzzer's coverage
+# Sanitizers, fuzzing and warnings as errors (CMakePresets.json: asan, tsan, ci;
+# tests/README.md, "Sanitizers and presets"). ROEOPT_SANITIZE instruments every target; ROEOPT_FUZZ adds libFuzzer's coverage
 # instrumentation and the harnesses of tests/fuzz (clang only).
 set(ROEOPT_SANITIZE "" CACHE STRING "Sanitizers for every target: empty, address,undefined or thread")
 option(ROEOPT_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang)" OFF)
@@ -179,7 +179,7 @@ if(ROEOPT_FUZZ)
   endforeach()
 endif()
 # The TSan run of the sweep runner (tsan preset): the runner's tests, OpenMP through
-# LLVM's libomp with its TSan annotations (Archer; README, Tests).
+# LLVM's libomp with its TSan annotations (Archer; tests/README.md, "Sanitizers and presets").
 if(ROEOPT_SANITIZE STREQUAL "thread")
   # libgomp is not TSan-instrumented; libomp is not either, but its Archer tool (loaded by
   # OMP_TOOL_LIBRARIES; Debian: libomp-14-dev) tells TSan about its barriers, locks and

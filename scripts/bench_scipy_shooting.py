@@ -77,7 +77,7 @@ R_E = 6378137.0       # m
 DEFAULT_CONFIGS = ["configs/case-a-rephasing-750km.yaml", "configs/case-b-planar-12.7.yaml",
                    "configs/case-c-3d-12.7.yaml"]
 
-# Convergence, as roeopt's Newton (src/solve defaults, README "solver:" table): every ROE
+# Convergence, as roeopt's Newton (src/solve defaults, README, "The config file": the solver: table): every ROE
 # residual below 1e-5 m and |lambda_m(tf) - 1| below 1e-11; and roeopt's acceptance
 # (1e-3 m, 1e-9) for calling a solution converged at all.
 POS_TOL_M, LAMM_TOL = 1e-5, 1e-11

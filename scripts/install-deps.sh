@@ -7,7 +7,7 @@ packages="build-essential cmake pkg-config git ca-certificates \
   libeigen3-dev libboost-dev libyaml-cpp-dev libhdf5-dev catch2 libcli11-dev \
   python3 python3-dev python3-numpy python3-h5py python3-matplotlib python3-scipy \
   pybind11-dev python3-xarray python3-h5netcdf netcdf-bin clang clang-format libclang-rt-14-dev libomp-14-dev \
-  slurm-wlm munge procps util-linux time"
+  slurm-wlm munge procps util-linux time strace"
 # Skip apt when every package is already installed (a warm machine, CI reruns).
 missing=""
 for p in $packages; do

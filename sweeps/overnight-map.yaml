@@ -1,6 +1,6 @@
 # The rephasing map of sweeps/rephasing-map.yaml on a 201 x 201 grid (40,401 points,
-# 2 m steps in da and 160 m in D): an overnight run on a workstation, or a job array
-# with scripts/slurm-sweep.sh.
+# 2 m steps in da and 160 m in D; its time: the README's Performance), on one machine or as
+# a job array with scripts/slurm-sweep.sh.
 base: ../configs/rephasing-750km.yaml
 axes:
   - name: delta_a_m

@@ -3,7 +3,8 @@
 # The free change D_free = -6 pi da (no thrust) runs diagonally through the map; the
 # reach limit (about |D - D_free| < 9.5 km at this thrust) bounds the feasible band on
 # both sides, and the points beyond it are `infeasible` with their min_thrust_N.
-# 41 x 161 = 6601 points; a few minutes on 2 cores. sweeps/overnight-map.yaml is finer.
+# 41 x 161 = 6601 points (the README's main job; its time: the README's Performance).
+# sweeps/overnight-map.yaml is finer.
 base: ../configs/rephasing-750km.yaml
 axes:
   - name: delta_a_m

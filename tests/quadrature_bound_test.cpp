@@ -1,4 +1,4 @@
-// The certificate's proven quadrature bound (README, Method step 6): the primer's
+// The certificate's proven quadrature bound (method.md, step 6): the primer's
 // analytic remainder bound against the primer evaluated at complex times by an
 // independent route, and the Gauss error bound against the true error on pieces long
 // enough for 8-point Gauss to err visibly.

@@ -75,7 +75,7 @@ TEST_CASE("Case A (5.1.1): final mass 349.99 kg", "[regression]") {
   // Pinned to what the documented thrust (1.0e-4 m/s^2, 35 mN, configs/case-a-...yaml)
   // gives: 0.009446654 kg and 0.20186715 m/s (README, "The thesis's cases"). 1e-6
   // relative: far above the 1e-10 that integration tolerances and Newton's stopping point
-  // move delta-v (README, Method), far below any change of the model or the thrust.
+  // move delta-v (method.md, step 4), far below any change of the model or the thrust.
   CHECK(r.propellant_kg == Approx(0.009446654162).epsilon(1e-6));
   CHECK(r.delta_v_mps == Approx(0.2018671518).epsilon(1e-6));
   // Two braking arcs (alpha ~ 180 deg) then two accelerating ones (thesis Fig. 31).

@@ -1,10 +1,12 @@
-// A self-contained repository (issue 13): everything the code and the docs cite lives
+// A self-contained repository: everything the code and the docs cite lives
 // inside it. Fails on a reference to a path outside the repository, and on a citation
 // "model.md sec. N" whose section src/model.md does not have.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -130,4 +132,80 @@ TEST_CASE("every model.md section cited in the code and docs exists in src/model
     }
   }
   CHECK(cited > 50);  // the code cites it throughout; a broken regex would find none
+}
+
+namespace {
+// The headings of a Markdown file, without their leading #s.
+std::set<std::string> headings_of(const fs::path& path) {
+  std::set<std::string> out;
+  std::istringstream in(slurp(path));
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind('#', 0) == 0) out.insert(line.substr(std::min(line.find_first_not_of('#') + 1, line.size())));
+  return out;
+}
+}  // namespace
+
+// The solver's steps live in src/method.md: "1. **Feasibility.**" ... under "## The steps",
+// and named sections ("## Singular transfers"). Every "method.md, step N" (or "steps 2-4")
+// cited in the code and the docs is one of its steps, every "method.md, Heading" one of
+// its headings; a quoted heading after "README", "tests/README.md" or "scripts/README.md"
+// ("README, \"The thesis's cases\"") is a heading of that file.
+TEST_CASE("every method.md step and README section cited in the code and docs exists", "[unit][repository][readme]") {
+  const fs::path root = ROEOPT_SOURCE_DIR;
+  const fs::path method = root / "src" / "method.md";
+  REQUIRE(fs::exists(method));
+  std::set<int> steps;
+  {
+    const std::string text = slurp(method);
+    const auto start = text.find("\n## The steps\n");
+    REQUIRE(start != std::string::npos);
+    const auto end = text.find("\n## ", start + 1);
+    const std::string list = text.substr(start, end - start);
+    const std::regex step(R"(\n(\d+)\. \*\*)");
+    for (std::sregex_iterator it(list.begin(), list.end(), step), none; it != none; ++it)
+      steps.insert(std::stoi((*it)[1]));
+  }
+  REQUIRE(steps.size() == 6);
+  const std::set<std::string> method_headings = headings_of(method);
+  const std::map<std::string, fs::path> documents = {{"README", root / "README.md"},
+                                                     {"README.md", root / "README.md"},
+                                                     {"tests/README.md", root / "tests" / "README.md"},
+                                                     {"scripts/README.md", root / "scripts" / "README.md"}};
+  const std::regex step_citation(R"(method\.md,? steps? (\d+)(?:-(\d+))?)");
+  const std::regex named_citation(R"(method\.md,? ([A-Z][a-z]+(?: [a-z]+)?))");
+  // README, "Heading" or README "Heading"; "The thesis's cases" holds an apostrophe.
+  const std::regex quoted_citation(R"(((?:tests/|scripts/)?README(?:\.md)?),? "([^"\n]+)\")");
+  int cited = 0;
+  for (const auto& file : text_files(root)) {
+    if (file.filename() == "repository_test.cpp") continue;  // this test names the patterns
+    const std::string text = joined_lines(slurp(file));
+    const std::string where = fs::relative(file, root).string();
+    for (std::sregex_iterator it(text.begin(), text.end(), step_citation), none; it != none; ++it) {
+      ++cited;
+      INFO(where << ": " << (*it)[0]);
+      CHECK(steps.count(std::stoi((*it)[1])) == 1);
+      if ((*it)[2].matched) CHECK(steps.count(std::stoi((*it)[2])) == 1);
+    }
+    for (std::sregex_iterator it(text.begin(), text.end(), named_citation), none; it != none; ++it) {
+      const std::string name = (*it)[1];
+      if (name == "Steps" || name.rfind("Step", 0) == 0) continue;
+      ++cited;
+      INFO(where << ": " << (*it)[0]);
+      bool found = false;
+      for (const auto& h : method_headings) found = found || h.rfind(name, 0) == 0;
+      CHECK(found);
+    }
+    for (std::sregex_iterator it(text.begin(), text.end(), quoted_citation), none; it != none; ++it) {
+      const auto doc = documents.find((*it)[1]);
+      if (doc == documents.end()) continue;
+      ++cited;
+      const std::string name = (*it)[2];
+      INFO(where << ": " << (*it)[0]);
+      REQUIRE(fs::exists(doc->second));
+      bool found = false;
+      for (const auto& h : headings_of(doc->second)) found = found || h.rfind(name, 0) == 0;
+      CHECK(found);
+    }
+  }
+  CHECK(cited > 15);  // the solver's units cite their steps; a broken regex would find none
 }

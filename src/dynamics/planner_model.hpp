@@ -77,7 +77,7 @@ class planner_model {
   mat36 primer_rate_map(double t_s) const;
 
   // The primer's Taylor expansion at a real time, for the certificate's proven
-  // quadrature error bound (README, Method step 6): p(t) = primer_map(t) lambda0 and its
+  // quadrature error bound (method.md, step 6): p(t) = primer_map(t) lambda0 and its
   // rate, with the norms that bound its remainder (primer_remainder_bound).
   struct primer_expansion {
     vec3 value, rate;          // p(t) and dp/dt

@@ -56,7 +56,7 @@ struct shooting_costates {
 // Burn arcs by their switch times (sorted, inside (0, tf)): the thrust is on from 0 if
 // on_at_start and changes at each switch. Located from S by evaluate(), or prescribed:
 // to the multiple-arc Newton (solve/multi_arc.hpp), and as the control of a singular
-// solution, whose S is identically zero (README, "Singular transfers").
+// solution, whose S is identically zero (method.md, Singular transfers).
 struct burn_structure {
   bool on_at_start = false;
   std::vector<double> switch_times_s;

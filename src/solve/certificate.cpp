@@ -1,4 +1,4 @@
-// The certificate (README, Method step 6): the convex companion's exact D(nu) and the
+// The certificate (method.md, step 6): the convex companion's exact D(nu) and the
 // flown transfer's gap, each with the proven bound on its quadrature's error
 // (convex_dual.hpp: exact_value, certify_flown; gauss_error_bound.hpp), and certify(),
 // which applies them to an answer of solve() (solve/certificate.hpp).

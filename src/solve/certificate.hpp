@@ -1,5 +1,5 @@
 #pragma once
-// Step 6 of solve() (README, Method: the certificate), internal to src/solve: the
+// Step 6 of solve() (method.md, step 6: the certificate), internal to src/solve: the
 // convex companion's lower bound on the optimal delta-v and the flown transfer's
 // optimality gap (convex_dual.hpp: exact_value, certify_flown, defined in
 // certificate.cpp with this), applied to an answer.

@@ -1,5 +1,5 @@
 // The convex companion (convex_dual.hpp): its quadratures and the smoothed dual that
-// gives the initial guess (README, Method step 2). Its certificate integrals are in
+// gives the initial guess (method.md, step 2). Its certificate integrals are in
 // certificate.cpp, its minimum thrust in minimum_thrust.cpp.
 #include "solve/convex_dual.hpp"
 

@@ -1,6 +1,6 @@
 #pragma once
 // A proven bound on the error of 8-point Gauss-Legendre on one piece of the
-// certificate's integrals (README, Method step 6). The integrands are
+// certificate's integrals (method.md, step 6). The integrands are
 //   f(t) = phi(t) max(0, +-(s(t) - 1)),  s = |p(t)|, p(t) = primer_map(t) lambda0,
 // on pieces where the sign of s - 1 does not change (they are split at its roots), so
 // that f = +-phi (s - 1) there, with phi(t) = constant + thrust_coefficient T / m(t) and

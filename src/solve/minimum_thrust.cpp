@@ -1,6 +1,6 @@
 // The minimum thrust of the convex companion (model.md sec. 6 feasibility): the reach
 // integral's minimiser, its fixed point in the thrust, the bracket that proves it, and
-// the feasibility decision of solve() it gives (README, Method step 1).
+// the feasibility decision of solve() it gives (method.md, step 1).
 #include "solve/convex_dual.hpp"
 
 #include <algorithm>

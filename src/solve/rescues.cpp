@@ -244,7 +244,7 @@ void try_rescue(search_outcome& search, int phase_iterations::*phase, solve_path
 
 }  // namespace
 
-// The order of the rescues, and why each comes where it does (README, Method step 4).
+// The order of the rescues, and why each comes where it does (method.md, step 4).
 void run_rescues(const transfer_problem& problem, const solver_options& options, const convex_companion& companion,
                  const shooting_problem& shooting, double min_thrust_N, impulsive_optimum& impulsive,
                  search_outcome& search) {

@@ -1,5 +1,5 @@
 #pragma once
-// Singular transfers (issue 11; README "Singular transfers").
+// Singular transfers (method.md, Singular transfers).
 //
 // Where the impulsive dual nu (solve/impulsive.hpp) has a primer of constant magnitude,
 // |M(t)^T nu| = 1 for every t in [0, tf], the switching function is identically zero:

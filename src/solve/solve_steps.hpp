@@ -1,5 +1,5 @@
 #pragma once
-// The steps of solve() (solve/solver.cpp, README, Method), internal to src/solve: step
+// The steps of solve() (solve/solver.cpp, method.md), internal to src/solve: step
 // 1's feasibility decision (minimum_thrust.cpp, next to the bracket it reads), the exact
 // search from a guess or the convex companion (exact_search.cpp: steps 2-4) and the
 // rescues that follow when it fails (rescues.cpp: the multiple-arc Newton on a burn
@@ -29,7 +29,7 @@ newton_evaluation as_newton_evaluation(const shooting_evaluation& ev);
 shooting_costates costates_from_dual(const transfer_problem& problem, const convex_companion& companion,
                                      const vecx& nu);
 
-// Step 1's decision (README, Method): infeasible below the minimum thrust's bracket,
+// Step 1's decision (method.md, step 1): infeasible below the minimum thrust's bracket,
 // undecided inside it (the reach limit); true if that ends the solve, with r's status,
 // termination and message set.
 bool decided_by_reach(const transfer_problem& problem, const min_thrust_solution& reach, solve_result& r);
@@ -117,7 +117,7 @@ std::optional<shooting_attempt> smoothing_rescue(const shooting_problem& shootin
                                                  const shooting_costates& start, int& iterations);
 search_outcome continue_in_thrust(const transfer_problem& problem, const solver_options& options, double min_thrust_N);
 
-// The rescues of a failed exact search (README, Method step 4), in order until one
+// The rescues of a failed exact search (method.md, step 4), in order until one
 // converges: a singular transfer's schedule alone, else the smoothing homotopy (from the
 // companion's dual), the impulsive seed (from 20 Tmin) and the continuation in thrust.
 // Each one's iterations are added to `search`, in all and in its phase.

@@ -80,14 +80,14 @@ void answer_free_drift(const transfer_problem& problem, const solver_options& op
   r.checks.gap_ok = true;
 }
 
-// Ends the solve at a step that gave no answer (its `termination`, README, Method).
+// Ends the solve at a step that gave no answer (its `termination`, method.md).
 void fail(solve_result& r, termination_type termination, std::string message) {
   r.status = solve_status::failed;
   r.termination = termination;
   r.message = std::move(message);
 }
 
-// The steps of README, Method on r, each in its own unit; a step that ends the solve
+// The steps of method.md on r, each in its own unit; a step that ends the solve
 // returns early.
 void run_method(const transfer_problem& problem, const solver_options& options,
                 const std::optional<costate_guess>& guess, solve_result& r) {

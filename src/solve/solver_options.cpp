@@ -73,7 +73,7 @@ const std::vector<solver_option_spec>& solver_option_table() {
        "...and the error of λ_m(tf) = 1 below this"},
       {"integration_rel_tol", type::number, &o::integration_rel_tol, nullptr, nullptr, 0, inf, false, false, "1",
        "Dormand-Prince 5(4) relative tolerance of the Odeint propagation (the smoothing homotopy's; the "
-       "semi-analytic shooting map has none: its quadrature is at rounding level, Method step 3)"},
+       "semi-analytic shooting map has none: its quadrature is at rounding level, method.md, step 3)"},
       {"integration_abs_tol", type::number, &o::integration_abs_tol, nullptr, nullptr, 0, inf, false, false, "1",
        "its absolute tolerance, on the non-dimensional state"},
       {"max_step_fraction", type::number, &o::max_step_fraction, nullptr, nullptr, 0, 1, false, true, "1",
@@ -96,7 +96,7 @@ const std::vector<solver_option_spec>& solver_option_table() {
       {"accept_primer_angle_rad", type::number, &o::accept_primer_angle_rad, nullptr, nullptr, 0, inf, false, false,
        "rad", "verification: angle between thrust and primer"},
       {"accept_optimality_gap", type::number, &o::accept_optimality_gap, nullptr, nullptr, 0, inf, false, false, "1",
-       "verification: the optimality gap (Method, step 6)"},
+       "verification: the optimality gap (method.md, step 6)"},
       {"verification_grid_per_rev", type::integer, nullptr, &o::verification_grid_per_rev, nullptr, 16, 10000000, true,
        true, "1/rev", "switching-function samples per revolution (plus 20 inside every arc)"},
   };

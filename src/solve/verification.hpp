@@ -1,5 +1,5 @@
 #pragma once
-// The verification of an answer (README, Method step 5) and the other propagations of a
+// The verification of an answer (method.md, step 5) and the other propagations of a
 // reported result: the samples of its trajectory. Internal to src/solve: solver.cpp
 // runs verify() on every answer; verify_solution and sample_trajectory (solver.hpp) are
 // the public entry points.
