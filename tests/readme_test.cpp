@@ -195,3 +195,34 @@ TEST_CASE("the README's Layout has one line for each directory and unit of src/,
     }
   }
 }
+
+// tests/README.md's Reliability table names, for each guarantee, the tests that hold it
+// ("| guarantee | `test name`, `another` |"): each is a TEST_CASE of tests/*.cpp.
+TEST_CASE("tests/README.md's reliability table names tests that exist", "[unit][readme]") {
+  namespace fs = std::filesystem;
+  const fs::path root = ROEOPT_SOURCE_DIR;
+  std::string sources;
+  for (const auto& entry : fs::directory_iterator(root / "tests"))
+    if (entry.path().extension() == ".cpp") sources += slurp(entry.path().string());
+  const std::string doc = slurp((root / "tests" / "README.md").string());
+  const auto start = doc.find("\n## Reliability\n");
+  REQUIRE(start != std::string::npos);
+  const auto end = doc.find("\n## ", start + 1);
+  std::istringstream section(doc.substr(start, end == std::string::npos ? std::string::npos : end - start));
+  const std::regex name("`([^`]+)`");
+  int rows = 0, names = 0;
+  for (std::string line; std::getline(section, line);) {
+    if (line.rfind("| ", 0) != 0 || line.rfind("| guarantee", 0) == 0) continue;
+    ++rows;
+    const std::string last = line.substr(line.rfind(" | ") + 3);  // the test column
+    for (std::sregex_iterator it(last.begin(), last.end(), name), none; it != none; ++it) {
+      const std::string test = (*it)[1];
+      if (test.find(".cpp") != std::string::npos || test.find("ROEOPT_") == 0) continue;  // a file or hook named
+      ++names;
+      INFO("tests/README.md, Reliability: no TEST_CASE named \"" << test << "\"");
+      CHECK(sources.find("TEST_CASE(\"" + test + "\"") != std::string::npos);
+    }
+  }
+  CHECK(rows >= 10);
+  CHECK(names >= rows);
+}

@@ -32,7 +32,7 @@ void search_from_guess(const transfer_problem& problem, const solver_options& op
   // start (a sweep's plain parent): where an arc is about to vanish or appear the
   // single shooting's basin is tiny, but with the switch times as unknowns the
   // structure is kept while it still exists (model.md sec. 5; solve_structure).
-  // Measured on a 101 x 101 rephasing map: see the README's performance section.
+  // Measured on a 101 x 101 rephasing map: scripts/README.md, "Where the time goes".
   if (!s.converged() && !guess.switch_times_s.empty()) {
     burn_structure structure{guess.thrust_on_at_start, {}};
     for (double t : guess.switch_times_s)

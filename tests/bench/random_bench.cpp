@@ -1,6 +1,7 @@
 // Robustness on random problems: solves COUNT random transfers (seed SEED) and prints
 // how many converge, with each failure. Not a unit test: the figures are quoted in
-// the README (section Performance) with the machine they ran on.
+// the README, "Performance" (and their history in scripts/README.md, "Random problems"),
+// with the machine they ran on.
 //
 //   build/roeopt_bench_random COUNT SEED
 //

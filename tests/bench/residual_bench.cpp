@@ -2,7 +2,7 @@
 // residual with Jacobian) at the converged costates of each thesis case, for the
 // semi-analytic core (evaluate) and for the Odeint propagation it is checked against
 // (evaluate_integrated). Usage: roeopt_bench_residual CONFIG.yaml... (scripts/bench-solve.sh
-// runs it pinned to one core). Not a unit test: the figures are quoted in the README.
+// runs it pinned to one core). Not a unit test: the figures are quoted in scripts/README.md.
 #include <chrono>
 #include <cstdio>
 #include <string>
