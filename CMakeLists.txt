@@ -115,6 +115,9 @@ add_executable(roeopt_bench_random tests/bench/random_bench.cpp)
 target_link_libraries(roeopt_bench_random PRIVATE roeopt_lib)
 add_executable(roeopt_bench_truth tests/bench/truth_bench.cpp)
 target_link_libraries(roeopt_bench_truth PRIVATE roeopt_lib)
+add_executable(roeopt_bench_isp_trade tests/bench/isp_trade_bench.cpp)
+target_link_libraries(roeopt_bench_isp_trade PRIVATE roeopt_lib)
+target_compile_definitions(roeopt_bench_isp_trade PRIVATE ROEOPT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 # End-to-end script tests: a real single-node SLURM (skipped, exit 77, where it cannot
 # start) and the plotting scripts on small result files.

@@ -136,7 +136,8 @@ TEST_CASE("every shipped config decodes", "[unit]") {
     const case_config c = load_case_config(file.path().string());
     CHECK_NOTHROW(c.problem.validate());
     CHECK(c.problem.mass_kg == 350);
-    CHECK(c.problem.exhaust_velocity_mps == Approx(762.6568 * constants::g0));
+    // The thesis's Isp, but for the power case (thesis sec. 3.3.1 trades the Isp).
+    if (!c.problem.power) CHECK(c.problem.exhaust_velocity_mps == Approx(762.6568 * constants::g0));
     ++count;
   }
   CHECK(count >= 10);

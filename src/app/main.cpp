@@ -37,6 +37,7 @@ int main(int argc, char** argv) {
     std::map<std::string, roeopt::app::command_runner> runners;
     runners["solve"] = roeopt::app::register_solve(app);
     runners["impulsive"] = roeopt::app::register_impulsive(app);
+    runners["isp-trade"] = roeopt::app::register_isp_trade(app);
     runners["sweep"] = roeopt::app::register_sweep(app);
     runners["merge"] = roeopt::app::register_merge(app);
     runners["inspect"] = roeopt::app::register_inspect(app);

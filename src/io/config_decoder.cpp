@@ -65,17 +65,32 @@ class decoder {
     m_in.fail(path, it != section.end() ? it->second.key : anchor, rule);
   }
 
+  // Exactly one of alternative keys; returns the index of the one given. Two given are
+  // refused at the later one's key, none at the first's path and the section's line.
+  std::size_t exactly_one_of(const section_map& section, const std::string& prefix,
+                             const std::vector<std::string>& names, const YAML::Node& anchor) const {
+    std::string alternatives;
+    for (std::size_t i = 0; i < names.size(); ++i)
+      alternatives += (i == 0 ? "" : i + 1 == names.size() ? " and " : ", ") + prefix + "." + names[i];
+    std::vector<std::size_t> given;
+    for (std::size_t i = 0; i < names.size(); ++i)
+      if (section.count(names[i])) given.push_back(i);
+    if (given.size() > 1) {
+      const std::string& first = names[given[0]];
+      const std::string& second = names[given[1]];
+      const std::string both =
+          names.size() == 2 ? "both given" : prefix + "." + first + " and " + prefix + "." + second + " both given";
+      fail_at(section, second, prefix + "." + second, anchor,
+              "give exactly one of " + alternatives + " (" + both + ")");
+    }
+    if (given.empty()) m_in.fail(prefix + "." + names[0], anchor, "missing: give exactly one of " + alternatives);
+    return given[0];
+  }
+
   // Exactly one of two alternative keys; returns which one (true: the first).
   bool exactly_one(const section_map& section, const std::string& prefix, const std::string& first,
                    const std::string& second, const YAML::Node& anchor) const {
-    const bool has_first = section.count(first) > 0, has_second = section.count(second) > 0;
-    if (has_first && has_second)
-      fail_at(section, second, prefix + "." + second, anchor,
-              "give exactly one of " + prefix + "." + first + " and " + prefix + "." + second + " (both given)");
-    if (!has_first && !has_second)
-      m_in.fail(prefix + "." + first, anchor,
-                "missing: give exactly one of " + prefix + "." + first + " and " + prefix + "." + second);
-    return has_first;
+    return exactly_one_of(section, prefix, {first, second}, anchor) == 0;
   }
 
   // Key of a top-level section (for its line), or the root if the section is not given.
@@ -179,6 +194,8 @@ void decoder::chief() {
 
 void decoder::deputy() {
   const auto deputy = section_entries("deputy");
+  const YAML::Node anchor = section_key("deputy");
+  // Positive (number() has already refused a non-finite value).
   auto positive = [&](const std::string& name) {
     const yaml_entry& e = require_key(deputy, "deputy", name);
     const double value = number(e, "deputy." + name);
@@ -189,12 +206,36 @@ void decoder::deputy() {
   problem.mass_kg = positive("mass_kg");
   m_out.written.isp_s = positive("isp_s");
   problem.exhaust_velocity_mps = m_out.written.isp_s * constants::g0;  // c = Isp g0 (model.md sec. 1)
-  m_out.written.thrust_accel = !exactly_one(deputy, "deputy", "thrust_N", "thrust_accel_mps2", section_key("deputy"));
-  if (!m_out.written.thrust_accel) {
+  const std::size_t source = exactly_one_of(deputy, "deputy", {"thrust_N", "thrust_accel_mps2", "power_W"}, anchor);
+  m_out.written.thrust_accel = source == 1;
+  m_out.written.power = source == 2;
+  if (source != 2) {
+    for (const char* name : {"efficiency", "specific_mass_kg_per_W"})
+      if (deputy.count(name))
+        fail_at(deputy, name, std::string("deputy.") + name, anchor,
+                "only with deputy.power_W (the thrust is given directly here)");
+  }
+  if (source == 0) {
     problem.thrust_N = positive("thrust_N");
-  } else {
+  } else if (source == 1) {
     m_out.written.thrust_accel_mps2 = positive("thrust_accel_mps2");
     problem.thrust_N = m_out.written.thrust_accel_mps2 * problem.mass_kg;  // acceleration at the initial mass
+  } else {
+    power_supply power;
+    power.power_W = positive("power_W");
+    const yaml_entry& eta = require_key(deputy, "deputy", "efficiency");
+    power.efficiency = number(eta, "deputy.efficiency");
+    if (!(power.efficiency > 0 && power.efficiency <= 1))
+      m_in.fail("deputy.efficiency", eta.value, "must be in (0, 1] (got " + eta.value.Scalar() + ")");
+    if (auto it = deputy.find("specific_mass_kg_per_W"); it != deputy.end()) {
+      power.specific_mass_kg_per_W = number(it->second, "deputy.specific_mass_kg_per_W");
+      if (!(power.specific_mass_kg_per_W >= 0))
+        m_in.fail("deputy.specific_mass_kg_per_W", it->second.value,
+                  "must be non-negative (got " + it->second.value.Scalar() + ")");
+    }
+    // T = 2 eta_e P / c (thesis eq. 86): the solve sees only this thrust.
+    problem.thrust_N = power.thrust_N(problem.exhaust_velocity_mps);
+    problem.power = power;
   }
 }
 

@@ -37,7 +37,10 @@ const std::vector<section_spec>& schema() {
        {{"mass_kg", value_kind::number},
         {"isp_s", value_kind::number},
         {"thrust_N", value_kind::number},
-        {"thrust_accel_mps2", value_kind::number}}},
+        {"thrust_accel_mps2", value_kind::number},
+        {"power_W", value_kind::number},
+        {"efficiency", value_kind::number},
+        {"specific_mass_kg_per_W", value_kind::number}}},
       {"maneuver",
        true,
        {{"revolutions", value_kind::number},
@@ -66,6 +69,8 @@ const std::vector<std::pair<std::string, std::string>>& exclusive_pairs() {
   static const std::vector<std::pair<std::string, std::string>> pairs = {
       {"chief.semi_major_axis_km", "chief.altitude_km"},
       {"deputy.thrust_N", "deputy.thrust_accel_mps2"},
+      {"deputy.thrust_N", "deputy.power_W"},
+      {"deputy.thrust_accel_mps2", "deputy.power_W"},
       {"maneuver.revolutions", "maneuver.duration_s"},
   };
   return pairs;

@@ -33,7 +33,12 @@ void write_deputy_and_maneuver(std::ostringstream& yaml, const transfer_problem&
   yaml << "deputy:\n"
        << "  mass_kg: " << format_round_trip(problem.mass_kg) << "\n"
        << "  isp_s: " << format_round_trip(written.isp_s) << "\n";
-  if (!written.thrust_accel)
+  if (written.power)
+    yaml << "  power_W: " << format_round_trip(problem.power->power_W) << "  # thrust "
+         << format_round_trip(problem.thrust_N) << " N = 2 efficiency power_W / (g0 isp_s)\n"
+         << "  efficiency: " << format_round_trip(problem.power->efficiency) << "\n"
+         << "  specific_mass_kg_per_W: " << format_round_trip(problem.power->specific_mass_kg_per_W) << "\n";
+  else if (!written.thrust_accel)
     yaml << "  thrust_N: " << format_round_trip(problem.thrust_N) << "\n";
   else
     yaml << "  thrust_accel_mps2: " << format_round_trip(written.thrust_accel_mps2) << "  # thrust "

@@ -17,6 +17,7 @@ struct config_as_written {
   double isp_s = 0;           // deputy.isp_s (the case holds the exhaust velocity)
   bool thrust_accel = false;  // deputy.thrust_accel_mps2 (else thrust_N)
   double thrust_accel_mps2 = 0;
+  bool power = false;        // deputy.power_W (the thrust derived from it)
   bool revolutions = false;  // maneuver.revolutions (else duration_s)
   double revolutions_value = 0;
   std::size_t lambda0_entries = 0;  // guess.lambda0: 4 or 6

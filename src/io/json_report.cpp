@@ -66,6 +66,7 @@ std::string to_json(const case_config& config, const solve_result& result) {
   json_object out;
   for (const result_field& field : result_fields()) {
     const std::string name = field.name;
+    if (!field.shown(config)) continue;
     if (!field.value) {  // a group of its own
       if (name == "phase_iterations")
         out.raw(name, phases.str());
@@ -95,6 +96,16 @@ std::string to_human_report(const case_config& config, const solve_result& r) {
     out << " (in [" << std::setprecision(12) << r.min_thrust_bracket_N[0] << ", " << r.min_thrust_bracket_N[1] << "])"
         << std::setprecision(6);
   out << "\n";
+  if (p.power) {
+    const power_supply& power = *p.power;
+    out << "  power            " << power.power_W << " W at efficiency " << power.efficiency << " (thrust 2 eta P / c)"
+        << ", generator " << r.generator_mass_kg << " kg (" << power.specific_mass_kg_per_W << " kg/W)\n";
+    out << "  power bound      propellant >= " << r.power_limited_bound_kg << " kg at any Isp (J* "
+        << r.min_energy_m2_s3 << " m^2/s^3)";
+    if (std::isfinite(r.payload_kg))
+      out << "   payload " << std::setprecision(9) << r.payload_kg << std::setprecision(6) << " kg";
+    out << "\n";
+  }
   if (r.status != solve_status::infeasible) {
     out << "  delta-v          " << std::setprecision(7) << r.delta_v_mps << " m/s" << std::setprecision(6)
         << "   dual bound " << r.dual_bound_mps << " m/s   gap " << r.optimality_gap << "\n";

@@ -47,7 +47,16 @@ const std::vector<result_field>& result_fields() {
       {"iterations", "1", true, [](cc, sr r) -> result_value { return r.iterations; }},
       {"solve_time_s", "s", true, [](cc, sr r) -> result_value { return r.solve_time_s; }},
       // (the solution file keeps the problem in /problem)
-      {"thrust_N", "N", false, [](cc c, sr) -> result_value { return c.problem.thrust_N; }},
+      // (derived from the power where that is given: T = 2 eta_e P / c, thesis eq. 86)
+      {"thrust_N", "N", false, [](cc c, sr) -> result_value { return c.problem.thrust_N; }, false, true},
+      {"power_W", "W", true, [](cc c, sr) -> result_value { return c.problem.power->power_W; }, true},
+      {"efficiency", "1", true, [](cc c, sr) -> result_value { return c.problem.power->efficiency; }, true},
+      {"specific_mass_kg_per_W", "kg/W", true,
+       [](cc c, sr) -> result_value { return c.problem.power->specific_mass_kg_per_W; }, true},
+      {"generator_mass_kg", "kg", true, [](cc, sr r) -> result_value { return r.generator_mass_kg; }, true},
+      {"payload_kg", "kg", true, [](cc, sr r) -> result_value { return r.payload_kg; }, true},
+      {"power_limited_bound_kg", "kg", true, [](cc, sr r) -> result_value { return r.power_limited_bound_kg; }, true},
+      {"min_energy_m2_s3", "m^2/s^3", true, [](cc, sr r) -> result_value { return r.min_energy_m2_s3; }, true},
       {"mass_kg", "kg", false, [](cc c, sr) -> result_value { return c.problem.mass_kg; }},
       {"duration_s", "s", false, [](cc c, sr) -> result_value { return c.problem.duration_s; }},
       {"dimension", "1", false, [](cc c, sr) -> result_value { return c.problem.dimension; }},

@@ -22,6 +22,14 @@ struct result_field {
   // nullptr for a group the JSON renders as an object of its own (phase_iterations,
   // checks, truth: json_report.cpp).
   result_value (*value)(const case_config& config, const solve_result& result);
+  // Only where the thrust comes from a power supply (deputy.power_W): absent otherwise.
+  bool power_only = false;
+  // Also a /summary dataset where the thrust comes from a power supply.
+  bool in_summary_with_power = false;
+  bool shown(const case_config& config) const { return !power_only || config.problem.power.has_value(); }
+  bool in_file_summary(const case_config& config) const {
+    return shown(config) && (in_summary || (in_summary_with_power && config.problem.power.has_value()));
+  }
 };
 
 // The result's fields in the JSON object's order.

@@ -91,6 +91,20 @@ void add_outcome_fields(std::vector<row_field>& f) {
                {},
                store_number<&point_row::burn_time_s>,
                load_number<&point_row::burn_time_s>});
+  f.push_back({"thrust_N",
+               k::float64,
+               result_units("thrust_N"),
+               "thrust (given, or 2 efficiency power_W / (g0 isp_s))",
+               {},
+               store_number<&point_row::thrust_N>,
+               load_number<&point_row::thrust_N>});
+  f.push_back({"payload_kg",
+               k::float64,
+               result_units("payload_kg"),
+               "payload m0 - propellant - specific_mass_kg_per_W power_W (NaN: no deputy.power_W)",
+               {},
+               store_number<&point_row::payload_kg>,
+               load_number<&point_row::payload_kg>});
 }
 
 // The burn structure, the terminal error, the reach limit and the gap.

@@ -116,7 +116,7 @@ void write_truth(hdf5_writer& out, const truth_report& t) {
 // The result's fields that /summary holds (result_fields(): the JSON report's, by name).
 void write_summary(hdf5_writer& out, const case_config& config, const solve_result& result) {
   for (const result_field& field : result_fields()) {
-    if (!field.in_summary) continue;
+    if (!field.in_file_summary(config)) continue;
     write_field(out, std::string("/summary/") + field.name, field.units, field.value(config, result));
   }
   write_part(out, "/summary/checks", check_fields(), result.checks);

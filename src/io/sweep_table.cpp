@@ -26,7 +26,13 @@ using sweep::point_row;
 namespace {
 
 // 2: the truth columns (issue 9).
-constexpr std::int64_t schema_version = 3;  // 3: warm_start_kind
+// 3: warm_start_kind.
+constexpr std::int64_t schema_version = 4;  // 4: thrust_N and payload_kg
+// Version 3 tables are read too: they lack only these columns (missing: NaN).
+constexpr std::int64_t oldest_schema_version = 3;
+bool added_in_version_4(const row_field& field) {
+  return std::string(field.name) == "thrust_N" || std::string(field.name) == "payload_kg";
+}
 
 std::string shape_text(const std::vector<std::size_t>& shape) {
   std::string text;
@@ -298,9 +304,9 @@ table_header read_header(const hdf5_reader& in, const std::string& path) {
   if (!version || !hash || !in.exists("/points/point_id"))
     throw sweep_file_error(
         path + ": an HDF5 file, but not a roeopt sweep table (no sweep_hash, schema_version or /points/point_id)");
-  if (*version != static_cast<double>(schema_version))
+  if (*version != static_cast<double>(schema_version) && *version != static_cast<double>(oldest_schema_version))
     throw sweep_file_error(path + ": sweep table schema_version " + std::to_string(*version) + ", this roeopt reads " +
-                           std::to_string(schema_version));
+                           std::to_string(oldest_schema_version) + " to " + std::to_string(schema_version));
   table_header header;
   header.sweep_hash = *hash;
   const auto string_attribute = [&](const char* name) {
@@ -474,7 +480,15 @@ std::vector<point_row> read_rows(const hdf5_reader& in, std::int64_t total_point
   const auto& fields = row_fields();
   std::vector<field_column> columns;
   columns.reserve(fields.size());
-  for (const auto& field : fields) columns.push_back(read_field(read, field));
+  const bool version_3 = in.number_attribute("/", "schema_version") == static_cast<double>(oldest_schema_version);
+  for (const auto& field : fields) {
+    if (version_3 && added_in_version_4(field)) {
+      columns.push_back({});
+      columns.back().numbers.assign(n, NAN);
+      continue;
+    }
+    columns.push_back(read_field(read, field));
+  }
   std::vector<point_row> rows(n);
   stored_value value;
   for (std::size_t r = 0; r < n; ++r) {

@@ -2,14 +2,14 @@
 // The sweep's result table in HDF5 (src/io/sweep_table.cpp) and the merge of shards
 // (src/io/sweep_merge.cpp). The journal it is streamed from is io/sweep_journal.hpp.
 //
-// HDF5 layout (schema_version 3):
+// HDF5 layout (schema_version 4):
 //   /points/<column>     aligned 1-D datasets, one row per point, sorted by point_id;
 //                        a "units" attribute on each ("1" = dimensionless); after the
 //                        axes, one column per row field of io/row_fields.hpp
 //     point_id           int64, the point's id in the grid (row-major, last axis fastest)
 //     <axis name>        float64, one per axis parameter (zip members included)
 //     status             int8; attribute "codes" = "0=converged,1=infeasible,2=failed"
-//     delta_v_mps propellant_kg final_mass_kg burn_time_s terminal_error_m min_thrust_N
+//     delta_v_mps propellant_kg final_mass_kg burn_time_s thrust_N payload_kg terminal_error_m min_thrust_N
 //     optimality_gap lambda_m0   float64, NaN where the status has no value
 //     solve_time_s       float64, the point's wall time
 //     lambda0            float64 N x 6 (model.md sec. 4 normalisation)

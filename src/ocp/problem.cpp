@@ -28,6 +28,13 @@ void transfer_problem::validate() const {
   require(std::isfinite(mass_kg) && mass_kg > 0, "deputy mass must be positive");
   require(std::isfinite(thrust_N) && thrust_N > 0, "thrust must be positive");
   require(std::isfinite(exhaust_velocity_mps) && exhaust_velocity_mps > 0, "exhaust velocity must be positive");
+  if (power) {
+    require(std::isfinite(power->power_W) && power->power_W > 0, "power must be positive and finite");
+    require(std::isfinite(power->efficiency) && power->efficiency > 0 && power->efficiency <= 1,
+            "efficiency must be in (0, 1]");
+    require(std::isfinite(power->specific_mass_kg_per_W) && power->specific_mass_kg_per_W >= 0,
+            "specific mass must be non-negative and finite");
+  }
 }
 
 void transfer_problem::validate_geometry() const {

@@ -6,6 +6,7 @@
 #include "core/constants.hpp"
 #include "core/types.hpp"
 #include <memory>
+#include <optional>
 
 #include "dynamics/planner_model.hpp"
 
@@ -17,6 +18,21 @@ namespace roeopt {
 // far outside their domain long before (a domain warning from 50 revolutions).
 constexpr double max_revolutions = 200;
 
+// An electric thruster sized by its power (thesis sec. 3.3, eqs. 85-87): the jet power
+// eta_e P = T c / 2, so a thruster at constant c runs at T = 2 eta_e P / c, and the
+// generator weighs alpha P. The solve uses only the thrust derived from it; the power,
+// the efficiency and alpha stay with the problem for the payload bookkeeping and the
+// power-limited bound (solve/power_bound.hpp).
+struct power_supply {
+  double power_W = 0;                 // P, electric power to the thruster [W], > 0
+  double efficiency = 1;              // eta_e, in (0, 1]
+  double specific_mass_kg_per_W = 0;  // alpha, generator mass per watt [kg/W], >= 0
+  double jet_power_W() const { return efficiency * power_W; }
+  double generator_mass_kg() const { return specific_mass_kg_per_W * power_W; }
+  // T = 2 eta_e P / c [N] (eq. 86)
+  double thrust_N(double exhaust_velocity_mps) const { return 2.0 * jet_power_W() / exhaust_velocity_mps; }
+};
+
 struct transfer_problem {
   chief_orbit chief;                                         // near-circular chief, mean elements (model.md sec. 3, 10)
   planner_model_kind model = planner_model_kind::keplerian;  // the planner's plant (config key `model`)
@@ -27,6 +43,9 @@ struct transfer_problem {
   int dimension = 6;                                         // 4: planar (da, dl, dex, dey), 6: 3D
   vec6 roe_initial_m = vec6::Zero();                         // X0 [m]; planar cases have zero out-of-plane entries
   vec6 roe_final_m = vec6::Zero();                           // Xf [m]
+  // Given where the thrust comes from the power (deputy.power_W): thrust_N is then
+  // power->thrust_N(exhaust_velocity_mps).
+  std::optional<power_supply> power;
 
   bool planar() const { return dimension == 4; }
   // The planner model of this problem (model, chief, duration, planar).
@@ -39,7 +58,7 @@ struct transfer_problem {
   vec6 required_change() const;
   // Throws std::invalid_argument naming the offending field: validate_geometry() (the
   // chief, the duration, the dimension and the ROE: all the impulsive solver needs),
-  // then the deputy (mass, thrust, exhaust velocity).
+  // then the deputy (mass, thrust, exhaust velocity, and the power supply if given).
   void validate() const;
   void validate_geometry() const;
 };

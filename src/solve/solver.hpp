@@ -252,6 +252,17 @@ struct solve_result {
   // The minimiser behind min_thrust_N (for warm starts); named reach_direction in the
   // JSON, the guess YAML and the HDF5 table (interface names, kept).
   vec6 reach_minimiser = vec6::Zero();
+  // The thrust this result was solved at [N] (the problem's, given or derived from power).
+  double thrust_N = NAN;
+  // With the thrust from a power supply (transfer_problem::power), else NaN: the
+  // generator's mass alpha P [kg]; the payload m0 - m_p - alpha P (thesis eq. 87) [kg],
+  // where the transfer is solved; J*, the planner's minimum energy (solve/power_bound.hpp)
+  // [m^2/s^3]; and the propellant no engine at this power can undercut [kg], checked
+  // against the answer's (a violation fails the solve: termination verification_failed).
+  double generator_mass_kg = NAN;
+  double payload_kg = NAN;
+  double min_energy_m2_s3 = NAN;
+  double power_limited_bound_kg = NAN;
   // Inputs outside the planner model's domain (domain_warnings), one sentence each.
   std::vector<std::string> warnings;
   // The truth check, when asked for (solve_with_truth in solve/truth_check.hpp).

@@ -81,6 +81,7 @@ point_row make_row(std::int64_t point_id, const solve_result& result, std::optio
   row.iterations = result.iterations;
   row.solve_path = result.path;
   row.reach_minimiser = to_array(result.reach_minimiser);
+  row.thrust_N = known(result.thrust_N);
   if (result.truth && result.truth->ok) {
     row.truth_terminal_error_m = known(result.truth->terminal_error_m);
     row.truth_refine_iterations = result.truth->refine_iterations;
@@ -96,6 +97,7 @@ point_row make_row(std::int64_t point_id, const solve_result& result, std::optio
   row.propellant_kg = known(result.propellant_kg);
   row.final_mass_kg = known(result.final_mass_kg);
   row.burn_time_s = known(result.burn_time_s);
+  row.payload_kg = known(result.payload_kg);
   row.burn_arcs = result.burn_arcs;
   row.thrust_on_at_start = result.thrust_on_at_start;
   row.optimality_gap = known(result.optimality_gap);

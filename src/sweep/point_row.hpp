@@ -34,6 +34,11 @@ struct point_row {
   std::optional<double> propellant_kg;  // [kg]
   std::optional<double> final_mass_kg;  // [kg]
   std::optional<double> burn_time_s;    // [s]
+  // The thrust the point was solved at [N] (given, or 2 eta_e P / c from deputy.power_W);
+  // empty for a point whose solve threw.
+  std::optional<double> thrust_N;
+  // m0 - m_p - alpha P (thesis eq. 87) [kg]: only with deputy.power_W, where solved.
+  std::optional<double> payload_kg;
   std::optional<std::int32_t> burn_arcs;
   std::optional<bool> thrust_on_at_start;
   std::optional<double> terminal_error_m;  // [m]
