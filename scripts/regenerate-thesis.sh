@@ -9,6 +9,8 @@
 #     case (da = 100 m, D = 9200 m), `roeopt impulsive` for cases B and C (optimum, and the
 #     thesis's Schema 1 times u = 0, 8.855, 12.557 rad as a fixed scheme), and the sweeps
 #     sweeps/rephasing-map.yaml, sweeps/thrust-trade-2d.yaml, sweeps/thrust-trade-3d.yaml;
+#   * thesis 3.3.1: `roeopt isp-trade configs/power-case-b.yaml` and the power x Isp sweep
+#     sweeps/power-isp-map.yaml;
 #   * plots with scripts/plot_*.py and writes the tables with scripts/make_tables.py.
 #
 # Intermediate .h5/.json files go to a temporary directory (kept in $ROEOPT_THESIS_WORK if
@@ -98,10 +100,13 @@ run "$data/impulsive-b-schema1.json" "$roeopt" impulsive configs/case-b-planar-1
   --arg-latitudes-rad 0,8.855,12.557
 run "$data/impulsive-c.json" "$roeopt" impulsive configs/case-c-3d-12.7.yaml --json --isp-s 300
 
+echo "regenerate-thesis: the optimal specific impulse of case B at 300 W (thesis 3.3.1)" >&2
+run "$data/isp-trade-b.json" "$roeopt" isp-trade configs/power-case-b.yaml --json
+
 have_sweep=0
 if "$roeopt" sweep --help >/dev/null 2>&1; then
   have_sweep=1
-  for s in rephasing-map thrust-trade-2d thrust-trade-3d; do
+  for s in rephasing-map thrust-trade-2d thrust-trade-3d power-isp-map; do
     echo "regenerate-thesis: sweep sweeps/$s.yaml" >&2
     rc=0
     "$roeopt" sweep "sweeps/$s.yaml" --out "$data/$s.h5" --threads "$threads" --progress none >&2 || rc=$?
@@ -130,6 +135,8 @@ for f in roe thrust lvlh; do
 done
 sol case-c-3d-50.9 edelbaum case-c-50.9-edelbaum.png 'Case C "50.9"'
 sol case-c-3d-12.7 edelbaum case-c-12.7-edelbaum.png 'Case C "12.7"'
+"$py" scripts/plot_isp_trade.py -o "$out/optimal-isp.png" --isp-trade-json "$data/isp-trade-b.json" \
+  --k 0.01,0.05,0.1,0.2,0.4 >/dev/null
 
 if [ "$have_sweep" = 1 ]; then
   "$py" scripts/plot_costmap.py "$data/rephasing-map.h5" -o "$out/rephasing-costmap.png" \
@@ -145,6 +152,8 @@ if [ "$have_sweep" = 1 ]; then
     --impulsive-json "$data/impulsive-c.json:impulsive optimum" \
     --point 'thesis "12.7",0.035,0.4884,0.0228' --point 'thesis "25.4",0.070,0.4162,0.0195' \
     --point 'thesis "50.9",0.140,0.3693,0.0173' --title "Case C, 3-D rendezvous" >/dev/null
+  "$py" scripts/plot_power_map.py "$data/power-isp-map.h5" -o "$out/power-isp-map.png" \
+    --isp-trade-json "$data/isp-trade-b.json" --title "Case B: payload over power and Isp (thesis 3.3.1)" >/dev/null
 fi
 
 "$py" scripts/make_tables.py "$data" -o "$out/tables.md" --readme "$out/README.md" >/dev/null

@@ -74,6 +74,17 @@ EOF
 "$roeopt" sweep "$work/map.yaml" --progress none >/dev/null 2>"$work/sweep.log" || { fail "roeopt sweep (map)"; cat "$work/sweep.log"; }
 "$roeopt" sweep "$work/trade.yaml" --progress none >/dev/null 2>"$work/sweep.log" || { fail "roeopt sweep (trade)"; cat "$work/sweep.log"; }
 "$roeopt" impulsive configs/case-b-planar-12.7.yaml --json --isp-s 300 >"$work/imp.json" || fail "roeopt impulsive"
+cat >"$work/power.yaml" <<EOF
+base: $here/configs/power-case-b.yaml
+axes:
+  - name: deputy.power_W
+    values: [200, 300]
+  - name: deputy.isp_s
+    logspace: {start: 500, stop: 4000, num: 4}
+output: $work/power.h5
+EOF
+"$roeopt" sweep "$work/power.yaml" --progress none >/dev/null 2>"$work/sweep.log" || { fail "roeopt sweep (power)"; cat "$work/sweep.log"; }
+"$roeopt" isp-trade configs/power-case-b.yaml --json >"$work/isp.json" || fail "roeopt isp-trade"
 
 for f in roe thrust lvlh radial; do
   png "$work/b-$f.png" "$py" "$scripts/plot_solution.py" "$work/b.h5" --figure "$f" -o "$work/b-$f.png"
@@ -88,6 +99,10 @@ png "$work/curves.png" "$py" "$scripts/plot_cost_curves.py" "$work/map.h5" -o "$
 png "$work/trade.png" "$py" "$scripts/plot_thrust_trade.py" "$work/trade.h5" -o "$work/trade.png" \
   --impulsive-json "$work/imp.json" --point 'thesis,0.035,0.4663,0.0218'
 png "$work/trade2.png" "$py" "$scripts/plot_thrust_trade.py" "$work/trade.h5" -o "$work/trade2.png" --impulsive-dv 0.308
+png "$work/fig19.png" "$py" "$scripts/plot_isp_trade.py" -o "$work/fig19.png"
+png "$work/fig19b.png" "$py" "$scripts/plot_isp_trade.py" -o "$work/fig19b.png" --isp-trade-json "$work/isp.json"
+png "$work/power.png" "$py" "$scripts/plot_power_map.py" "$work/power.h5" -o "$work/power.png" \
+  --isp-trade-json "$work/isp.json"
 
 # Bad input: a clear error, not a traceback and not a PNG.
 if "$py" "$scripts/plot_costmap.py" "$work/trade.h5" -o "$work/bad.png" >"$work/log" 2>&1; then
