@@ -65,7 +65,8 @@ TEST_CASE("eq. 91: the optimum against an independent root find and the tabulate
     // K) / (2 K X) with X = x/y, K = y^2): at the bisected root to rounding, and at the
     // library's golden-section maximiser to its location accuracy (~1e-8: the peak is flat).
     const double bisected = bisect_slope(k, 0.5 / r.y, 100 / r.y) * r.y;
-    CHECK(std::exp(r.y / bisected) == Approx(1 + r.y * (1 + bisected * bisected) / (2 * std::pow(bisected, 3))).epsilon(1e-13));
+    CHECK(std::exp(r.y / bisected) ==
+          Approx(1 + r.y * (1 + bisected * bisected) / (2 * std::pow(bisected, 3))).epsilon(1e-13));
     CHECK(x == Approx(bisected).epsilon(1e-7));
   }
   // The payload vanishes at y = 0.8047.
@@ -110,8 +111,7 @@ TEST_CASE("isp-trade on case B: the optimum beats the grid and its +-1 % neighbo
   // m_p = m0 (1 - e^(-dV/c)) by dV's definition. 1e-9: the mass's integration tolerance.
   const isp_trade_closed_form& cf = r.closed_form;
   const double exact_c_over_dv = r.optimum.isp_s * constants::g0 / cf.delta_v_mps;
-  CHECK(c.problem.mass_kg * eq91_payload_fraction(exact_c_over_dv, cf.k) ==
-        Approx(r.optimum.payload_kg).epsilon(1e-9));
+  CHECK(c.problem.mass_kg * eq91_payload_fraction(exact_c_over_dv, cf.k) == Approx(r.optimum.payload_kg).epsilon(1e-9));
   // The closed form's own optimum is at least as good on its own curve.
   CHECK(cf.payload_kg >= r.optimum.payload_kg * (1 - 1e-12));
   CHECK(cf.min_duration_s > 0);

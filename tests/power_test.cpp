@@ -99,8 +99,7 @@ TEST_CASE("power: bad input is refused at its key and line", "[unit][power]") {
                    "(deputy.thrust_N and deputy.power_W both given)");
   require_rejected(edited("  power_W: 300\n", "  power_W: 300\n  thrust_accel_mps2: 1e-4\n"), 7, "deputy.power_W",
                    "both given");
-  require_rejected(edited("efficiency: 0.6", "efficiency: 1.5"), 8, "deputy.efficiency",
-                   "must be in (0, 1] (got 1.5)");
+  require_rejected(edited("efficiency: 0.6", "efficiency: 1.5"), 8, "deputy.efficiency", "must be in (0, 1] (got 1.5)");
   require_rejected(edited("efficiency: 0.6", "efficiency: 0"), 8, "deputy.efficiency", "must be in (0, 1]");
   require_rejected(edited("power_W: 300", "power_W: -300"), 7, "deputy.power_W", "must be positive (got -300)");
   require_rejected(edited("power_W: 300", "power_W: .inf"), 7, "deputy.power_W", "must be finite");
@@ -233,8 +232,8 @@ TEST_CASE("power bound: the Gramian's quadrature and its error bound against a f
       const vec6 d = p.required_change();
       const Eigen::VectorXd nu = g.topLeftCorner(dim, dim).ldlt().solve(d.head(dim));
       const double reference = d.head(dim).dot(nu);
-      INFO(to_string(kind) << (three_d ? " 3D" : " planar") << ": J* " << e.energy_m2_s3 << " reference "
-                           << reference << " error bound " << e.error_bound_m2_s3);
+      INFO(to_string(kind) << (three_d ? " 3D" : " planar") << ": J* " << e.energy_m2_s3 << " reference " << reference
+                           << " error bound " << e.error_bound_m2_s3);
       // The production value is a lower bound; both agree to the reference's accuracy
       // (1e-9: the reference's truncation plus the solve's rounding, cond(G) ~ 1e5).
       CHECK(e.energy_m2_s3 <= reference * (1 + 1e-9));
@@ -250,9 +249,9 @@ TEST_CASE("power bound: never above the propellant, on the thesis cases and 200 
   // The thesis cases at their thrust, with the power that gives it at a random efficiency.
   std::mt19937 rng(20);
   std::uniform_real_distribution<double> uniform(0, 1);
-  for (const char* name : {"case-a-rephasing-750km.yaml", "case-b-planar-12.7.yaml", "case-b-planar-25.4.yaml",
-                           "case-b-planar-31.8.yaml", "case-c-3d-12.7.yaml", "case-c-3d-25.4.yaml",
-                           "case-c-3d-50.9.yaml"}) {
+  for (const char* name :
+       {"case-a-rephasing-750km.yaml", "case-b-planar-12.7.yaml", "case-b-planar-25.4.yaml", "case-b-planar-31.8.yaml",
+        "case-c-3d-12.7.yaml", "case-c-3d-25.4.yaml", "case-c-3d-50.9.yaml"}) {
     case_config c = load_case_config(configs + name);
     power_supply power;
     power.efficiency = 0.3 + 0.7 * uniform(rng);

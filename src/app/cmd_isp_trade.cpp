@@ -85,8 +85,9 @@ command_runner register_isp_trade(CLI::App& app) {
   sub->add_flag("--json", args->json, "print one JSON object");
   sub->add_option("--power", args->power_W, "electric power [W] (replaces deputy.power_W or the thrust)")
       ->check(CLI::PositiveNumber);
-  sub->add_option("--isp", args->isp_range, "Isp range of the grid LO:HI [s] (default: a tenth of the "
-                                            "feasibility edge to 1.05 times it)");
+  sub->add_option("--isp", args->isp_range,
+                  "Isp range of the grid LO:HI [s] (default: a tenth of the "
+                  "feasibility edge to 1.05 times it)");
   sub->add_option("--set", args->overrides, "override a config value, key.path=value (repeatable)");
   return [args]() { return run_isp_trade(*args); };
 }

@@ -73,8 +73,7 @@ std::string to_human_report(const case_config& config, const isp_trade_result& r
       << " kg\n";
   if (!r.message.empty()) out << "  note             " << r.message << "\n";
   out << "  feasibility edge Isp " << r.feasibility_edge_isp_s << " s (in [" << r.feasibility_edge_bracket_isp_s[0]
-      << ", " << r.feasibility_edge_bracket_isp_s[1] << "]): T = 2 eta P / c meets T_min " << r.min_thrust_N
-      << " N\n";
+      << ", " << r.feasibility_edge_bracket_isp_s[1] << "]): T = 2 eta P / c meets T_min " << r.min_thrust_N << " N\n";
   if (r.ok) {
     const isp_trade_point& o = r.optimum;
     out << "  optimum          Isp " << o.isp_s << " s, thrust " << o.thrust_N << " N, propellant " << o.propellant_kg

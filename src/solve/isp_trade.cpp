@@ -154,8 +154,8 @@ isp_trade_result isp_trade(const transfer_problem& problem, const solver_options
   const convex_companion companion(problem, options.dual_quadrature_nodes_per_rev);
   const auto reach = companion.minimum_thrust();
   if (!reach.ok || !(reach.thrust_N > 0)) {
-    out.message = reach.ok ? "the transfer needs no thrust (free drift): no Isp trade"
-                           : "could not compute the minimum thrust";
+    out.message =
+        reach.ok ? "the transfer needs no thrust (free drift): no Isp trade" : "could not compute the minimum thrust";
     return out;
   }
   out.min_thrust_N = reach.thrust_N;

@@ -45,12 +45,12 @@ struct isp_trade_point {
 };
 
 struct isp_trade_closed_form {
-  double k = NAN;              // alpha dV^2 / (2 eta_e dt), from the exact optimum's dV and dt
-  double delta_v_mps = NAN;    // dV: the exact optimum's delta-v
-  double burn_time_s = NAN;    // dt: its burn time
-  double c_over_dv = NAN;      // the optimum of eq. 91
-  double isp_s = NAN;          // c_over_dv dV / g0
-  double payload_kg = NAN;     // m0 times eq. 91 at the optimum
+  double k = NAN;               // alpha dV^2 / (2 eta_e dt), from the exact optimum's dV and dt
+  double delta_v_mps = NAN;     // dV: the exact optimum's delta-v
+  double burn_time_s = NAN;     // dt: its burn time
+  double c_over_dv = NAN;       // the optimum of eq. 91
+  double isp_s = NAN;           // c_over_dv dV / g0
+  double payload_kg = NAN;      // m0 times eq. 91 at the optimum
   double min_duration_s = NAN;  // dt_min: the shortest burn time with a positive payload at dV
 };
 

@@ -97,8 +97,7 @@ minimum_energy minimum_energy_transfer(const planner_model& model, double tf_s, 
 }
 
 minimum_energy minimum_energy_transfer(const transfer_problem& problem) {
-  return minimum_energy_transfer(*problem.planner(), problem.duration_s, problem.dimension,
-                                 problem.required_change());
+  return minimum_energy_transfer(*problem.planner(), problem.duration_s, problem.dimension, problem.required_change());
 }
 
 double power_limited_propellant_kg(double mass_kg, double energy_m2_s3, double jet_power_W) {

@@ -27,8 +27,7 @@ int main(int argc, char** argv) {
     std::printf("isp-trade case B: %d solves in %.3f s (optimum Isp %.2f s, payload %.9f kg)\n", r.solves, s,
                 r.optimum.isp_s, r.optimum.payload_kg);
   }
-  std::printf("isp-trade case B: best of %d: %.3f s, %.1f ms per solve\n", repeats, best_s,
-              1e3 * best_s / r.solves);
+  std::printf("isp-trade case B: best of %d: %.3f s, %.1f ms per solve\n", repeats, best_s, 1e3 * best_s / r.solves);
 
   // The Gramian and J* as a solve computes them (minimum_energy_transfer of the problem:
   // planner model, required change, quadrature, error bound).
@@ -40,8 +39,8 @@ int main(int argc, char** argv) {
     for (int k = 0; k < calls; ++k) sink += minimum_energy_transfer(g.problem).energy_m2_s3;
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     const minimum_energy e = minimum_energy_transfer(g.problem);
-    std::printf("Gramian + J* (%s, %d panels): %.2f us per solve (J* %.6g m^2/s^3, error bound %.2g; sum %.3g)\n",
-                name, e.panels, 1e6 * s / calls, e.energy_m2_s3, e.error_bound_m2_s3, sink);
+    std::printf("Gramian + J* (%s, %d panels): %.2f us per solve (J* %.6g m^2/s^3, error bound %.2g; sum %.3g)\n", name,
+                e.panels, 1e6 * s / calls, e.energy_m2_s3, e.error_bound_m2_s3, sink);
   }
   return 0;
 }
