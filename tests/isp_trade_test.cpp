@@ -139,3 +139,41 @@ TEST_CASE("isp-trade CLI: --json names, bad ranges and a case without power", "[
   CHECK(no_efficiency.exit_code == 65);
   CHECK_THAT(no_efficiency.err, Catch::Contains("deputy.efficiency") && Catch::Contains("missing required key"));
 }
+
+TEST_CASE("optimal_isp sweeps: each point at its payload-best Isp; bad input refused", "[numeric][power]") {
+  const case_config c = load_case_config(std::string(ROEOPT_SOURCE_DIR) + "/configs/power-case-b.yaml");
+  const isp_trade_result trade = isp_trade(c.problem, c.solver);
+  REQUIRE(trade.ok);
+  const solve_result r = solve_at_optimal_isp(c.problem, c.solver, c.truth);
+  REQUIRE(r.status == solve_status::converged);
+  CHECK(r.exhaust_velocity_mps == Approx(trade.optimum.isp_s * constants::g0).epsilon(1e-15));
+  // The same converged transfer, re-solved from the trade's own solution: the payload to
+  // the solves' tolerance (1e-12 of 347 kg is 3.5e-8 of the 10 g of propellant).
+  CHECK(r.payload_kg == Approx(trade.optimum.payload_kg).epsilon(1e-12));
+
+  const auto dir = test::scratch_dir("isp-trade-test");
+  const std::string base = std::string(ROEOPT_SOURCE_DIR) + "/configs/";
+  std::ofstream(dir / "opt.yaml") << "base: " << base << "power-case-b.yaml\noptimal_isp: true\naxes:\n"
+                                  << "  - name: deputy.power_W\n    values: [150, 300]\n";
+  const auto run = test::run_roeopt("sweep '" + (dir / "opt.yaml").string() + "' --out '" + (dir / "opt.h5").string() +
+                                        "' --progress none --threads 1",
+                                    "isp-trade-test");
+  CHECK(run.exit_code == 0);
+  CHECK_THAT(run.out, Catch::Contains("converged 2"));
+  // A base without a power supply, and a value that is not a flag: exit 65 at the key.
+  std::ofstream(dir / "nopower.yaml") << "base: " << base << "case-b-planar-12.7.yaml\noptimal_isp: true\naxes:\n"
+                                      << "  - name: deputy.mass_kg\n    values: [300, 350]\n";
+  const auto refused = test::run_roeopt(
+      "sweep '" + (dir / "nopower.yaml").string() + "' --out '" + (dir / "nopower.h5").string() + "' --progress none",
+      "isp-trade-test");
+  CHECK(refused.exit_code == 65);
+  CHECK_THAT(refused.err, Catch::Contains("nopower.yaml:2: key 'optimal_isp'") &&
+                              Catch::Contains("an optimal Isp needs a power supply"));
+  std::ofstream(dir / "word.yaml") << "base: " << base << "power-case-b.yaml\noptimal_isp: maybe\naxes:\n"
+                                   << "  - name: deputy.power_W\n    values: [150, 300]\n";
+  const auto word = test::run_roeopt(
+      "sweep '" + (dir / "word.yaml").string() + "' --out '" + (dir / "word.h5").string() + "' --progress none",
+      "isp-trade-test");
+  CHECK(word.exit_code == 65);
+  CHECK_THAT(word.err, Catch::Contains("optimal_isp") && Catch::Contains("must be true or false"));
+}

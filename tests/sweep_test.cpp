@@ -721,7 +721,7 @@ std::string row_payload(std::int64_t id, std::uint32_t message_length, std::uint
   put(p, id);
   put(p, codes.status);
   put_string(p, "", message_length);
-  for (int i = 0; i < 6; ++i) put(p, 1.0);  // delta_v .. burn_time_s, thrust_N, payload_kg
+  for (int i = 0; i < 7; ++i) put(p, 1.0);  // delta_v .. burn_time_s, thrust_N, isp_s, payload_kg
   put(p, codes.burn_arcs);
   put(p, codes.thrust_on_at_start);
   for (int i = 0; i < 3; ++i) put(p, 1.0);

@@ -24,6 +24,7 @@
 #include "roeopt_version.hpp"
 #include "sweep/sweep_grid.hpp"
 #include "sweep/sweep_runner.hpp"
+#include "solve/isp_trade.hpp"
 #include "solve/truth_check.hpp"
 
 namespace roeopt::app {
@@ -282,9 +283,11 @@ int solve_points(const sweep_options& opt, const sweep_plan& plan, const sweep::
   // needs them). The table is streamed from the journal at the end.
   sweep_journal& journal = session->journal();
   sweep::runner_callbacks callbacks;
-  callbacks.solve = [&expander](std::int64_t id, const std::optional<costate_guess>& guess) {
+  const bool optimal_isp = plan.sweep.optimal_isp;
+  callbacks.solve = [&expander, optimal_isp](std::int64_t id, const std::optional<costate_guess>& guess) {
     const auto config = expander.point_config(id);  // validated before the run
-    return solve_with_truth(config.problem, config.solver, guess, config.truth);
+    if (!optimal_isp) return solve_with_truth(config.problem, config.solver, guess, config.truth);
+    return solve_at_optimal_isp(config.problem, config.solver, config.truth);
   };
   callbacks.record = [&](const sweep::point_row& row) { journal.append(row); };
   callbacks.progress = [&](const sweep::run_counts& counts) { progress.update(counts); };

@@ -98,6 +98,13 @@ void add_outcome_fields(std::vector<row_field>& f) {
                {},
                store_number<&point_row::thrust_N>,
                load_number<&point_row::thrust_N>});
+  f.push_back({"isp_s",
+               k::float64,
+               "s",
+               "specific impulse (deputy.isp_s, or the payload-best one with optimal_isp)",
+               {},
+               store_number<&point_row::isp_s>,
+               load_number<&point_row::isp_s>});
   f.push_back({"payload_kg",
                k::float64,
                result_units("payload_kg"),

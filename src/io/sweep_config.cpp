@@ -222,6 +222,7 @@ std::string resolved_sweep_yaml(const sweep_definition& sweep, const std::string
   out.SetDoublePrecision(17);
   out << YAML::BeginMap << YAML::Key << "base" << YAML::Value << base_written;
   if (!sweep.description.empty()) out << YAML::Key << "description" << YAML::Value << sweep.description;
+  if (sweep.optimal_isp) out << YAML::Key << "optimal_isp" << YAML::Value << true;
   out << YAML::Key << "axes" << YAML::Value << YAML::BeginSeq;
   for (const auto& d : sweep.dimensions) {
     if (d.parameters.size() == 1) {
@@ -284,6 +285,9 @@ const std::vector<sweep_key_spec>& sweep_file_keys() {
        "more axes moving together; the grid is their Cartesian product, the last axis fastest"},
       {"output", false, "the HDF5 table, its path relative to the sweep file; needed unless `--out` is given"},
       {"description", false, "free text, stored with the results"},
+      {"optimal_isp", false,
+       "true: each point at the Isp that maximises its payload at its power (as `roeopt isp-trade`; the table's "
+       "`isp_s`, `thrust_N` and `payload_kg` are the optimum's); every point needs `deputy.power_W`"},
   };
   return keys;
 }
@@ -326,6 +330,14 @@ sweep_definition parse_sweep(const std::string& text, const std::string& source_
   sweep.base_text = read_text(sweep.base_path, "base config", source_path, line_of(members.at("base")), "base");
   if (members.count("output")) sweep.output_path = relative(in.text(members.at("output"), "output"));
   if (members.count("description")) sweep.description = in.text(members.at("description"), "description");
+  if (members.count("optimal_isp")) {
+    const YAML::Node& node = members.at("optimal_isp");
+    bool value = false;
+    if (!node.IsScalar() || node.Tag() == "!" || !YAML::convert<bool>::decode(node, value))
+      in.fail("optimal_isp", node, "must be true or false");
+    sweep.optimal_isp = value;
+    sweep.optimal_isp_line = line_of(node);
+  }
 
   sweep.dimensions = in.axes(members.at("axes"));
   sweep.resolved_yaml = resolved_sweep_yaml(sweep, base_written);
@@ -420,6 +432,11 @@ case_config sweep_expander::point_config(std::int64_t id) const {
   try {
     auto config = document.resolve();
     config.source_name = m_sweep.source_path + " " + where;
+    if (m_sweep.optimal_isp && !config.problem.power)
+      throw config_error(m_sweep.source_path, m_sweep.optimal_isp_line, "optimal_isp",
+                         where +
+                             ": an optimal Isp needs a power supply: give deputy.power_W and deputy.efficiency "
+                             "in the base config or by an axis");
     return config;
   } catch (const config_error& e) {
     // Blame the axis that wrote the offending key, else the first axis.

@@ -15,6 +15,7 @@
 //         - name: solver.max_iterations
 //           values: [80, 80, 60, 60, 40, 40, 40, 40, 40]
 //   output: ../results/map.h5               # optional here if --out is given
+//   optimal_isp: true                       # optional: each point at its payload-best Isp
 //
 // Shortcuts: delta_a_m sets maneuver.roe_initial_m[0] and roe_final_m[0];
 // delta_dlambda_m sets roe_final_m[1] = roe_initial_m[1] + value.
@@ -46,6 +47,11 @@ struct sweep_definition {
   std::string base_text;    // its text, stored with the results
   std::string output_path;  // resolved against the sweep file's directory; "" if not given
   std::string description;
+  // optimal_isp: true: each point is solved at the Isp that maximises its payload at its
+  // power (solve/isp_trade.hpp, as `roeopt isp-trade`), not at deputy.isp_s; every point
+  // needs deputy.power_W. 0: the line of the key (for a point without power).
+  bool optimal_isp = false;
+  int optimal_isp_line = 0;
   std::vector<sweep_dimension> dimensions;
   // The sweep in canonical form (every axis as an explicit value list, base as written,
   // no output path): stored with the results and hashed for --resume.

@@ -27,11 +27,12 @@ namespace {
 
 // 2: the truth columns (issue 9).
 // 3: warm_start_kind.
-constexpr std::int64_t schema_version = 4;  // 4: thrust_N and payload_kg
+constexpr std::int64_t schema_version = 4;  // 4: thrust_N, isp_s and payload_kg
 // Version 3 tables are read too: they lack only these columns (missing: NaN).
 constexpr std::int64_t oldest_schema_version = 3;
 bool added_in_version_4(const row_field& field) {
-  return std::string(field.name) == "thrust_N" || std::string(field.name) == "payload_kg";
+  const std::string name = field.name;
+  return name == "thrust_N" || name == "isp_s" || name == "payload_kg";
 }
 
 std::string shape_text(const std::vector<std::size_t>& shape) {

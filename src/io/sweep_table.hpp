@@ -9,7 +9,7 @@
 //     point_id           int64, the point's id in the grid (row-major, last axis fastest)
 //     <axis name>        float64, one per axis parameter (zip members included)
 //     status             int8; attribute "codes" = "0=converged,1=infeasible,2=failed"
-//     delta_v_mps propellant_kg final_mass_kg burn_time_s thrust_N payload_kg terminal_error_m min_thrust_N
+//     delta_v_mps propellant_kg final_mass_kg burn_time_s thrust_N isp_s payload_kg terminal_error_m min_thrust_N
 //     optimality_gap lambda_m0   float64, NaN where the status has no value
 //     solve_time_s       float64, the point's wall time
 //     lambda0            float64 N x 6 (model.md sec. 4 normalisation)

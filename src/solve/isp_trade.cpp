@@ -8,6 +8,7 @@
 
 #include "core/constants.hpp"
 #include "solve/convex_dual.hpp"
+#include "solve/truth_check.hpp"
 
 namespace roeopt {
 
@@ -109,6 +110,10 @@ class trade_solver {
     const isp_trade_point& point = at(isp_s, from_search);
     return point.status == solve_status::converged ? point.payload_kg : -INFINITY;
   }
+  std::optional<costate_guess> guess_at(double isp_s) const {
+    if (auto it = m_guesses.find(isp_s); it != m_guesses.end()) return it->second;
+    return std::nullopt;
+  }
   std::vector<isp_trade_point> curve() const {
     std::vector<isp_trade_point> out;
     for (const auto& [isp, point] : m_points) out.push_back(point);
@@ -193,6 +198,7 @@ isp_trade_result isp_trade(const transfer_problem& problem, const solver_options
   out.curve = solver.curve();
   for (const isp_trade_point& point : out.curve)
     if (point.status == solve_status::converged && !(point.payload_kg <= out.optimum.payload_kg)) out.optimum = point;
+  out.optimum_guess = solver.guess_at(out.optimum.isp_s);
   out.ok = true;
 
   // Eq. 91 at the exact optimum's delta-v and burn time.
@@ -207,6 +213,27 @@ isp_trade_result isp_trade(const transfer_problem& problem, const solver_options
   cf.min_duration_s = sized / eq91_vanishing_k();
   if (!(cf.k > 0)) out.message = "specific_mass_kg_per_W is 0: eq. 91 has no optimum (no generator mass to trade)";
   return out;
+}
+
+solve_result solve_at_optimal_isp(const transfer_problem& problem, const solver_options& options,
+                                  const truth_options& truth) {
+  const isp_trade_result trade = isp_trade(problem, options);
+  if (!trade.ok) {
+    solve_result r;
+    const bool unreachable = !trade.curve.empty() &&
+                             std::all_of(trade.curve.begin(), trade.curve.end(),
+                                         [](const isp_trade_point& p) { return p.status == solve_status::infeasible; });
+    r.status = unreachable ? solve_status::infeasible : solve_status::failed;
+    r.termination = unreachable ? termination_type::infeasible : termination_type::not_converged;
+    r.message = "isp trade: " + trade.message;
+    r.min_thrust_N = trade.min_thrust_N;
+    r.min_thrust_bracket_N = trade.min_thrust_bracket_N;
+    return r;
+  }
+  transfer_problem at = problem;
+  at.exhaust_velocity_mps = trade.optimum.isp_s * constants::g0;
+  at.thrust_N = at.power->thrust_N(at.exhaust_velocity_mps);
+  return solve_with_truth(at, options, trade.optimum_guess, truth);
 }
 
 }  // namespace roeopt

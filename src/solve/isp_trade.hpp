@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "solve/solver.hpp"
+#include "solve/truth_report.hpp"
 
 namespace roeopt {
 
@@ -69,6 +70,7 @@ struct isp_trade_result {
   std::vector<isp_trade_point> curve;  // every solve, sorted by Isp
   isp_trade_closed_form closed_form;
   int solves = 0;
+  std::optional<costate_guess> optimum_guess;  // the optimum's solution, as a warm start
 };
 
 // The trade for `problem` (which must hold a power supply; its Isp and thrust are
@@ -76,5 +78,13 @@ struct isp_trade_result {
 // or bad options.
 isp_trade_result isp_trade(const transfer_problem& problem, const solver_options& options,
                            const isp_trade_options& trade = {});
+
+// A sweep point at its payload-best Isp (sweep file `optimal_isp: true`): isp_trade with
+// the default grid, then the solve (and the truth check `truth`, when enabled) at the
+// optimum's Isp, warm-started from the trade's own solution there. Without an optimum, an
+// infeasible result (every grid Isp beyond the reach limit) or a failed one, its message
+// the trade's.
+solve_result solve_at_optimal_isp(const transfer_problem& problem, const solver_options& options,
+                                  const truth_options& truth);
 
 }  // namespace roeopt

@@ -54,7 +54,14 @@ minimum_energy on_panels(const planner_model& model, double tf_s, int dimension,
   const Eigen::VectorXd target = d.head(dim);
   // A scale-free solve: G's entries span (n a)^-2 tf (in plane) to tf^3 (along track).
   const Eigen::VectorXd scale = block.diagonal().cwiseSqrt();
-  if (!(scale.minCoeff() > 0) || !target.allFinite() || target.isZero(0)) return out;
+  if (!target.allFinite()) return out;
+  if (target.isZero(0)) {  // no change to make: J* = 0, exactly
+    out.ok = true;
+    out.energy_m2_s3 = 0;
+    out.error_bound_m2_s3 = 0;
+    return out;
+  }
+  if (!(scale.minCoeff() > 0)) return out;
   const Eigen::MatrixXd scaled = scale.cwiseInverse().asDiagonal() * block * scale.cwiseInverse().asDiagonal();
   const Eigen::LLT<Eigen::MatrixXd> llt(scaled);
   if (llt.info() != Eigen::Success) return out;

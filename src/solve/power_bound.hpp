@@ -30,7 +30,7 @@ struct minimum_energy {
 
 // J* of the transfer `d` over [0, tf_s] of `model` (planar: its 4 in-plane entries).
 // Panels of 1/8 revolution, halved until the error bound is below 1e-10 J (at most 4
-// times); ok = false where G is singular (not controllable over tf) or d is zero.
+// times); J* = 0 for d = 0; ok = false where G is singular (not controllable over tf).
 minimum_energy minimum_energy_transfer(const planner_model& model, double tf_s, int dimension, const vec6& d);
 minimum_energy minimum_energy_transfer(const transfer_problem& problem);
 

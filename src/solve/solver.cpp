@@ -198,6 +198,7 @@ solve_result solve(const transfer_problem& problem, const solver_options& option
   solve_result r;
   run_method(problem, options, guess, r);
   r.thrust_N = problem.thrust_N;
+  r.exhaust_velocity_mps = problem.exhaust_velocity_mps;
   power_bookkeeping(problem, r);
   r.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return r;

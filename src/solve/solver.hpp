@@ -252,8 +252,10 @@ struct solve_result {
   // The minimiser behind min_thrust_N (for warm starts); named reach_direction in the
   // JSON, the guess YAML and the HDF5 table (interface names, kept).
   vec6 reach_minimiser = vec6::Zero();
-  // The thrust this result was solved at [N] (the problem's, given or derived from power).
+  // The thrust this result was solved at [N] (the problem's, given or derived from power),
+  // and the exhaust velocity [m/s].
   double thrust_N = NAN;
+  double exhaust_velocity_mps = NAN;
   // With the thrust from a power supply (transfer_problem::power), else NaN: the
   // generator's mass alpha P [kg]; the payload m0 - m_p - alpha P (thesis eq. 87) [kg],
   // where the transfer is solved; J*, the planner's minimum energy (solve/power_bound.hpp)

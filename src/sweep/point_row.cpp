@@ -3,6 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/constants.hpp"
 #include "core/enum_names.hpp"
 
 namespace roeopt::sweep {
@@ -82,6 +83,7 @@ point_row make_row(std::int64_t point_id, const solve_result& result, std::optio
   row.solve_path = result.path;
   row.reach_minimiser = to_array(result.reach_minimiser);
   row.thrust_N = known(result.thrust_N);
+  row.isp_s = known(result.exhaust_velocity_mps / constants::g0);
   if (result.truth && result.truth->ok) {
     row.truth_terminal_error_m = known(result.truth->terminal_error_m);
     row.truth_refine_iterations = result.truth->refine_iterations;

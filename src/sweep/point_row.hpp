@@ -37,6 +37,8 @@ struct point_row {
   // The thrust the point was solved at [N] (given, or 2 eta_e P / c from deputy.power_W);
   // empty for a point whose solve threw.
   std::optional<double> thrust_N;
+  // The Isp the point was solved at [s]: deputy.isp_s, or with optimal_isp the optimum's.
+  std::optional<double> isp_s;
   // m0 - m_p - alpha P (thesis eq. 87) [kg]: only with deputy.power_W, where solved.
   std::optional<double> payload_kg;
   std::optional<std::int32_t> burn_arcs;
