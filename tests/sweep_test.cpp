@@ -174,7 +174,8 @@ void require_same_rows(const std::vector<point_row>& a, const std::vector<point_
     REQUIRE(a[r].thrust_on_at_start == b[r].thrust_on_at_start);
     for (auto field :
          {&point_row::delta_v_mps, &point_row::propellant_kg, &point_row::final_mass_kg, &point_row::burn_time_s,
-          &point_row::terminal_error_m, &point_row::min_thrust_N, &point_row::optimality_gap, &point_row::lambda_m0})
+          &point_row::terminal_error_m, &point_row::min_thrust_N, &point_row::optimality_gap, &point_row::lambda_m0,
+          &point_row::thrust_N, &point_row::isp_s, &point_row::payload_kg})
       REQUIRE(same_value(a[r].*field, b[r].*field));
     REQUIRE(same_value(a[r].lambda0, b[r].lambda0));
     REQUIRE(a[r].warm_start_kind == b[r].warm_start_kind);
@@ -988,6 +989,11 @@ TEST_CASE("sweep table: round trip, foreign and corrupt files, merge checks", "[
   table.header.threads = 2;
   for (std::int64_t id = 0; id < 6; ++id)
     table.rows.push_back(make_row(id, fake_solve(id + 6, std::nullopt), std::nullopt, 0.5));
+  for (std::int64_t id = 0; id < 6; ++id) {  // the power columns, so that the round trip carries them
+    table.rows[static_cast<std::size_t>(id)].thrust_N = 0.01 * static_cast<double>(id + 1);
+    table.rows[static_cast<std::size_t>(id)].isp_s = 1000.0 + static_cast<double>(id);
+    table.rows[static_cast<std::size_t>(id)].payload_kg = 340.0 + static_cast<double>(id);
+  }
   const auto path = scratch("t.h5").string();
   write_table(path, table);
   const auto back = read_table(path);
@@ -996,6 +1002,26 @@ TEST_CASE("sweep table: round trip, foreign and corrupt files, merge checks", "[
   REQUIRE(back.header.axes.size() == 2);
   REQUIRE(back.header.axes[1].values == table.header.axes[1].values);
   REQUIRE(back.header.base_yaml == base_yaml);
+
+  // A schema_version 3 table (before thrust_N, isp_s and payload_kg) is still read, those
+  // columns missing: the same file without them, made by h5py.
+  const auto v3 = scratch("v3.h5").string();
+  const std::string strip = "/usr/bin/python3 -c \"import h5py, shutil; shutil.copy('" + path + "', '" + v3 +
+                            "'); f = h5py.File('" + v3 +
+                            "', 'r+'); f.attrs['schema_version'] = 3.0; "
+                            "[f['points'].__delitem__(c) for c in ('thrust_N', 'isp_s', 'payload_kg')]\"";
+  if (std::system("/usr/bin/python3 -c 'import h5py' 2>/dev/null") == 0) {
+    REQUIRE(std::system(strip.c_str()) == 0);
+    const auto old = read_table(v3);
+    REQUIRE(old.rows.size() == table.rows.size());
+    REQUIRE(back.rows[0].isp_s == std::optional<double>(1000.0));  // the v4 file has them
+    for (std::size_t i = 0; i < old.rows.size(); ++i) {
+      CHECK_FALSE(old.rows[i].thrust_N);
+      CHECK_FALSE(old.rows[i].isp_s);
+      CHECK_FALSE(old.rows[i].payload_kg);
+      CHECK(old.rows[i].delta_v_mps == table.rows[i].delta_v_mps);
+    }
+  }
 
   const auto foreign_path = scratch("foreign.h5").string();
   {
@@ -1302,7 +1328,7 @@ TEST_CASE("sweep CLI: smoke sweep has the free-drift and infeasible rows", "[cli
   if (have_h5py) {
     const std::string script = "/usr/bin/python3 -c \"import h5py; f = h5py.File('" + out.string() +
                                "'); p = f['points']; assert p['delta_v_mps'].attrs['units'] == 'm/s'; "
-                               "assert p['lambda0'].shape == (6, 6); assert f.attrs['schema_version'] == 3; "
+                               "assert p['lambda0'].shape == (6, 6); assert f.attrs['schema_version'] == 4; "
                                "assert list(f['axes']) == ['delta_a_m', 'delta_dlambda_m']\"";
     REQUIRE(std::system(script.c_str()) == 0);
   }

@@ -200,6 +200,8 @@ isp_trade_result isp_trade(const transfer_problem& problem, const solver_options
     if (point.status == solve_status::converged && !(point.payload_kg <= out.optimum.payload_kg)) out.optimum = point;
   out.optimum_guess = solver.guess_at(out.optimum.isp_s);
   out.ok = true;
+  if (out.optimum.isp_s == grid.front() || out.optimum.isp_s == grid.back())
+    out.message = "the optimum is at an end of the Isp range: it may lie outside (widen --isp)";
 
   // Eq. 91 at the exact optimum's delta-v and burn time.
   isp_trade_closed_form& cf = out.closed_form;
@@ -211,7 +213,9 @@ isp_trade_result isp_trade(const transfer_problem& problem, const solver_options
   cf.isp_s = cf.c_over_dv * cf.delta_v_mps / constants::g0;
   cf.payload_kg = problem.mass_kg * eq91_payload_fraction(cf.c_over_dv, cf.k);
   cf.min_duration_s = sized / eq91_vanishing_k();
-  if (!(cf.k > 0)) out.message = "specific_mass_kg_per_W is 0: eq. 91 has no optimum (no generator mass to trade)";
+  if (!(cf.k > 0))
+    out.message += std::string(out.message.empty() ? "" : "; ") +
+                   "specific_mass_kg_per_W is 0: eq. 91 has no optimum (no generator mass to trade)";
   return out;
 }
 
