@@ -288,3 +288,27 @@ TEST_CASE("power bound: never above the propellant, on the thesis cases and 200 
   }
   CHECK(converged >= 198);  // the random bench: 400 of 400 converge (README, Performance)
 }
+
+TEST_CASE("power bound: a propellant below the bound fails the solve", "[numeric][power]") {
+  const case_config c = parse(power_yaml);
+  solve_result r = solve(c.problem, c.solver);
+  REQUIRE(r.status == solve_status::converged);
+  // The answer as solved passes the check again (apply_power_supply is what solve() ran).
+  solve_result again = r;
+  apply_power_supply(c.problem, again);
+  CHECK(again.status == solve_status::converged);
+  // A tampered answer: its propellant just below the bound.
+  solve_result tampered = r;
+  tampered.propellant_kg = 0.999 * r.power_limited_bound_kg;
+  apply_power_supply(c.problem, tampered);
+  CHECK(tampered.status == solve_status::failed);
+  CHECK(tampered.termination == termination_type::verification_failed);
+  CHECK_THAT(tampered.message, Catch::Contains("below the power-limited bound"));
+  REQUIRE_FALSE(tampered.warnings.empty());
+  CHECK_THAT(tampered.warnings.back(), Catch::Contains("a defect"));
+  // Just above it (by more than the allowances): accepted.
+  solve_result above = r;
+  above.propellant_kg = 1.001 * r.power_limited_bound_kg;
+  apply_power_supply(c.problem, above);
+  CHECK(above.status == solve_status::converged);
+}

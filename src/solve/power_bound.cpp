@@ -1,6 +1,8 @@
 #include "solve/power_bound.hpp"
 
 #include <Eigen/Cholesky>
+#include <iomanip>
+#include <sstream>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -111,6 +113,41 @@ double power_limited_propellant_kg(double mass_kg, double energy_m2_s3, double j
   // m0 - 1/(1/m0 + x) = m0^2 x / (1 + m0 x), without the cancellation of the first form.
   const double x = std::max(energy_m2_s3, 0.0) / (2 * jet_power_W);
   return mass_kg * mass_kg * x / (1 + mass_kg * x);
+}
+
+void apply_power_supply(const transfer_problem& problem, solve_result& r) {
+  if (!problem.power) return;
+  const power_supply& power = *problem.power;
+  r.generator_mass_kg = power.generator_mass_kg();
+  if (std::isfinite(r.propellant_kg)) r.payload_kg = problem.mass_kg - r.propellant_kg - r.generator_mass_kg;
+  const minimum_energy energy = minimum_energy_transfer(problem);
+  if (!energy.ok) {
+    r.warnings.push_back(
+        "the power-limited bound could not be computed (the planner's Gramian is singular over "
+        "this duration)");
+    return;
+  }
+  r.min_energy_m2_s3 = energy.energy_m2_s3;
+  r.power_limited_bound_kg = power_limited_propellant_kg(problem.mass_kg, energy.energy_m2_s3, power.jet_power_W());
+  if (r.status != solve_status::converged) return;
+  // The answer reaches Xf + e, not Xf: J*(d + e) >= J_lo + 2 nu^T e (the bound's own
+  // variational form), so the check allows 2 |nu^T e|; and 1e-9 of the propellant for the
+  // mass's integration (integration_rel_tol is 1e-11 by default).
+  vec6 miss = r.terminal_error_vector_m;
+  if (!miss.allFinite()) miss.setZero();
+  const double reached_energy = energy.energy_m2_s3 - 2 * std::abs(energy.multiplier.dot(miss));
+  const double allowed =
+      power_limited_propellant_kg(problem.mass_kg, reached_energy, power.jet_power_W()) - 1e-9 * r.propellant_kg;
+  if (r.propellant_kg < allowed) {
+    std::ostringstream text;
+    text << std::setprecision(9) << "propellant " << r.propellant_kg << " kg is below the power-limited bound "
+         << r.power_limited_bound_kg << " kg (no engine at " << power.jet_power_W()
+         << " W of jet power can do that): a defect";
+    r.warnings.push_back(text.str());
+    r.status = solve_status::failed;
+    r.termination = termination_type::verification_failed;
+    r.message = text.str();
+  }
 }
 
 }  // namespace roeopt

@@ -9,6 +9,7 @@
 // d = Xf - Phi(tf, 0) X0, reached by a*(t) = M(t)^T G^-1 d. No constant-Isp transfer at
 // the same power uses less propellant than m0 - 1 / (1/m0 + J* / (2 eta_e P)).
 #include "ocp/problem.hpp"
+#include "solve/solver.hpp"
 
 namespace roeopt {
 
@@ -37,5 +38,12 @@ minimum_energy minimum_energy_transfer(const transfer_problem& problem);
 // The propellant no engine at jet power `jet_power_W` can undercut, for `energy_m2_s3`:
 // m0 - 1 / (1/m0 + J / (2 eta_e P)) [kg].
 double power_limited_propellant_kg(double mass_kg, double energy_m2_s3, double jet_power_W);
+
+// What solve() adds to a result where the thrust comes from a power supply (else
+// nothing): the generator's mass, the payload, J* and the bound; and the check of a
+// converged answer's propellant against the bound, allowing for its terminal miss and
+// the mass's integration: below it, the result is failed (termination
+// verification_failed, the message and a warning saying so).
+void apply_power_supply(const transfer_problem& problem, solve_result& r);
 
 }  // namespace roeopt

@@ -2,7 +2,6 @@
 
 #include <chrono>
 #include <cmath>
-#include <iomanip>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -152,41 +151,6 @@ void run_method(const transfer_problem& problem, const solver_options& options,
   conclude(attempt, r);
 }
 
-// With a power supply: the generator's mass, the payload and the power-limited bound,
-// and the check of the answer's propellant against it (solve/power_bound.hpp).
-void power_bookkeeping(const transfer_problem& problem, solve_result& r) {
-  if (!problem.power) return;
-  const power_supply& power = *problem.power;
-  r.generator_mass_kg = power.generator_mass_kg();
-  if (std::isfinite(r.propellant_kg)) r.payload_kg = problem.mass_kg - r.propellant_kg - r.generator_mass_kg;
-  const minimum_energy energy = minimum_energy_transfer(problem);
-  if (!energy.ok) {
-    r.warnings.push_back(
-        "the power-limited bound could not be computed (the planner's Gramian is singular over "
-        "this duration)");
-    return;
-  }
-  r.min_energy_m2_s3 = energy.energy_m2_s3;
-  r.power_limited_bound_kg = power_limited_propellant_kg(problem.mass_kg, energy.energy_m2_s3, power.jet_power_W());
-  if (r.status != solve_status::converged) return;
-  // The answer reaches Xf + e, not Xf: J*(d + e) >= J_lo + 2 nu^T e (the bound's own
-  // variational form), so the check allows 2 |nu^T e|; and 1e-9 of the propellant for the
-  // mass's integration (integration_rel_tol is 1e-11 by default).
-  vec6 miss = r.terminal_error_vector_m;
-  if (!miss.allFinite()) miss.setZero();
-  const double reached_energy = energy.energy_m2_s3 - 2 * std::abs(energy.multiplier.dot(miss));
-  const double allowed =
-      power_limited_propellant_kg(problem.mass_kg, reached_energy, power.jet_power_W()) - 1e-9 * r.propellant_kg;
-  if (r.propellant_kg < allowed) {
-    std::ostringstream text;
-    text << std::setprecision(9) << "propellant " << r.propellant_kg << " kg is below the power-limited bound "
-         << r.power_limited_bound_kg << " kg (no engine at " << power.jet_power_W()
-         << " W of jet power can do that): a defect";
-    r.warnings.push_back(text.str());
-    fail(r, termination_type::verification_failed, text.str());
-  }
-}
-
 }  // namespace
 
 solve_result solve(const transfer_problem& problem, const solver_options& options,
@@ -199,7 +163,7 @@ solve_result solve(const transfer_problem& problem, const solver_options& option
   run_method(problem, options, guess, r);
   r.thrust_N = problem.thrust_N;
   r.exhaust_velocity_mps = problem.exhaust_velocity_mps;
-  power_bookkeeping(problem, r);
+  apply_power_supply(problem, r);
   r.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return r;
 }
