@@ -11,6 +11,7 @@
 #include "dynamics/planner_model.hpp"
 #include "io/case_config.hpp"
 #include "io/json_report.hpp"
+#include "io/sweep_table.hpp"
 #include "random_problems.hpp"
 #include "run_roeopt.hpp"
 #include "solve/convex_dual.hpp"
@@ -311,4 +312,32 @@ TEST_CASE("power bound: a propellant below the bound fails the solve", "[numeric
   above.propellant_kg = 1.001 * r.power_limited_bound_kg;
   apply_power_supply(c.problem, above);
   CHECK(above.status == solve_status::converged);
+}
+
+TEST_CASE("power: power, Isp and efficiency sweep as axes, the thrust derived per point", "[cli][power]") {
+  const auto dir = test::scratch_dir("power-test");
+  std::ofstream(dir / "axes.yaml") << "base: " << configs << "power-case-b.yaml\naxes:\n"
+                                   << "  - name: deputy.efficiency\n    values: [0.5, 1.0]\n"
+                                   << "  - name: deputy.power_W\n    values: [200, 400]\n"
+                                   << "  - name: deputy.isp_s\n    values: [1000, 2000]\n";
+  const auto table_path = dir / "axes.h5";
+  const auto run = test::run_roeopt(
+      "sweep '" + (dir / "axes.yaml").string() + "' --out '" + table_path.string() + "' --progress none --threads 1",
+      "power-test");
+  REQUIRE(run.exit_code == 0);
+  const sweep_table table = read_table(table_path.string());
+  REQUIRE(table.rows.size() == 8);
+  for (const auto& row : table.rows) {
+    const auto i = static_cast<std::size_t>(row.point_id);
+    const double efficiency = i / 4 == 0 ? 0.5 : 1.0, power = (i / 2) % 2 == 0 ? 200 : 400,
+                 isp = i % 2 == 0 ? 1000 : 2000;
+    INFO("point " << i << ": " << efficiency << ", " << power << " W, " << isp << " s");
+    REQUIRE(row.thrust_N);
+    CHECK(*row.thrust_N == Approx(2 * efficiency * power / (isp * constants::g0)).epsilon(1e-15));
+    REQUIRE(row.isp_s);
+    CHECK(*row.isp_s == Approx(isp).epsilon(1e-15));
+    if (row.status != sweep::point_status::converged) continue;
+    REQUIRE(row.payload_kg);
+    CHECK(*row.payload_kg == Approx(350 - *row.propellant_kg - 0.01 * power).epsilon(1e-15));
+  }
 }
