@@ -9,6 +9,7 @@
 #include "ocp/shooting.hpp"
 #include "solve/certificate.hpp"
 #include "solve/convex_dual.hpp"
+#include "solve/power_bound.hpp"
 #include "solve/truth_check.hpp"
 #include "solve/solve_steps.hpp"
 #include "solve/verification.hpp"
@@ -174,6 +175,9 @@ solve_result solve(const transfer_problem& problem, const solver_options& option
   const auto started = std::chrono::steady_clock::now();
   solve_result r;
   run_method(problem, options, guess, r);
+  r.thrust_N = problem.thrust_N;
+  r.exhaust_velocity_mps = problem.exhaust_velocity_mps;
+  apply_power_supply(problem, r);
   r.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return r;
 }
