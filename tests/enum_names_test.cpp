@@ -40,7 +40,7 @@ TEST_CASE("enum names round-trip through their one table", "[unit]") {
   check_round_trip<newton_status>(5, newton_status_from_string);
   check_round_trip<sweep::point_status>(3, sweep::point_status_from_string);
   check_round_trip<sweep::warm_start_kind>(4, sweep::warm_start_kind_from_string);
-  check_round_trip<planner_model_kind>(2, planner_model_kind_from_string);
+  check_round_trip<planner_model_kind>(3, planner_model_kind_from_string);
   check_round_trip<truth_model>(2, truth_model_from_string);
   check_round_trip<impulsive_status>(3, impulsive_status_from_string);
   check_round_trip<solve_status>(3, solve_status_from_string);

@@ -127,7 +127,7 @@ TEST_CASE("model and truth keys: decoded, resolved, and bad values rejected nami
       CHECK(std::string(e.what()).find(rule) != std::string::npos);
     }
   };
-  rejected({"model=j3"}, "model", "must be keplerian or j2");
+  rejected({"model=j3"}, "model", "must be keplerian, j2 or eccentric");
   rejected({"truth.model=n-body"}, "truth.model", "must be two-body or j2");
   rejected({"truth.model=j2", "truth.tolerance_m=-1"}, "truth.tolerance_m", "must be positive");
   rejected({"truth.model=j2", "truth.refine=maybe"}, "truth.refine", "must be true or false");

@@ -1,10 +1,12 @@
 #include "dynamics/planner_model.hpp"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "core/constants.hpp"
 #include "core/enum_names.hpp"
+#include "dynamics/eccentric_model.hpp"
 #include "dynamics/j2_mean_model.hpp"
 #include "dynamics/keplerian_model.hpp"
 
@@ -13,7 +15,8 @@ namespace roeopt {
 namespace {
 
 constexpr auto planner_model_kind_names =
-    make_enum_names(std::pair{planner_model_kind::keplerian, "keplerian"}, std::pair{planner_model_kind::j2, "j2"});
+    make_enum_names(std::pair{planner_model_kind::keplerian, "keplerian"}, std::pair{planner_model_kind::j2, "j2"},
+                    std::pair{planner_model_kind::eccentric, "eccentric"});
 
 }  // namespace
 
@@ -136,6 +139,8 @@ double planner_model::primer_remainder_bound(const primer_expansion& at, double 
          (at.control_norm + r * at.control_rate_norm) * eps_l;
 }
 
+double planner_model::quadrature_panel_limit() const { return std::numeric_limits<double>::infinity(); }
+
 vec3 planner_model::hill_position(const vec6& x, double t_s) const {
   const double theta = arg_latitude(t_s);
   const double s = std::sin(theta), c = std::cos(theta);
@@ -148,6 +153,7 @@ std::shared_ptr<const planner_model> make_planner_model(planner_model_kind kind,
   switch (kind) {
     case planner_model_kind::keplerian: return std::make_shared<keplerian_model>(chief, planar);
     case planner_model_kind::j2: return std::make_shared<j2_mean_model>(chief, duration_s, planar);
+    case planner_model_kind::eccentric: return std::make_shared<eccentric_model>(chief, planar);
   }
   throw std::invalid_argument("unknown planner model");
 }

@@ -20,12 +20,14 @@ namespace roeopt {
 enum class planner_model_kind {
   keplerian,  // the thesis's near-circular Keplerian plant, model.md sec. 3
   j2,         // J2-perturbed mean ROE, near-circular chief (Koenig et al. 2017), model.md sec. 10
+  eccentric,  // the Keplerian plant exact for any chief e < 1 (Gauss's B at the true anomaly), model.md sec. 12
 };
 const char* to_string(planner_model_kind kind);
 std::optional<planner_model_kind> planner_model_kind_from_string(const std::string& text);
 
 // The chief's orbit as the planners need it: mean elements at t = 0. The Keplerian
-// plant uses a and theta0 only (it neglects e); the J2 plant also uses e, i, omega.
+// plant uses a and theta0 only (it neglects e); the J2 and eccentric plants also use e,
+// i, omega.
 struct chief_orbit {
   double semi_major_axis_m = 0;  // a_c [m], > R_E
   double mean_motion_rad_s = 0;  // n = sqrt(mu / a^3) [rad/s] (model.md sec. 1 [fix])
@@ -98,7 +100,13 @@ class planner_model {
   //   B(t + z) = B + z B' + R_B, |R_B| <= sum_k beta_k e2(k |theta_rate| r) = eps_B,
   //   lambda(t + z) = lambda + z lambda' + R_l, |R_l| <= |lambda_e| e2(omega_r r) = eps_l,
   //   p(t + z) - p - z p' = z^2 B'^T lambda' + R_B^T (lambda + z lambda' + R_l) + (B + z B')^T R_l.
-  double primer_remainder_bound(const primer_expansion& at, double radius_s) const;
+  // A model whose B is not such a polynomial overrides this with its own proof.
+  virtual double primer_remainder_bound(const primer_expansion& at, double radius_s) const;
+  // The longest panel, in tau = n t [rad], on which the 8-point Gauss rule of the
+  // semi-analytic shooting map and of the certificate integrates the primer to near
+  // rounding: unlimited for a trigonometric polynomial of low degree in theta (the
+  // configured panels serve); the eccentric model limits it by B's strip of analyticity.
+  virtual double quadrature_panel_limit() const;
   // The bounds above, set by each model: beta_k >= sqrt(|C_k|_F^2 + |S_k|_F^2) for B(theta)
   // = C_0 + sum_k (C_k cos k theta + S_k sin k theta), before any planar restriction.
   const std::vector<double>& harmonic_bounds() const { return m_harmonic_bounds; }

@@ -318,8 +318,20 @@ void decoder::model() {
   if (auto it = m_top.find("model"); it != m_top.end()) {
     const std::string text = word(it->second, "model");
     const auto kind = planner_model_kind_from_string(text);
-    if (!kind) m_in.fail("model", it->second.value, "must be keplerian or j2 (got " + describe(it->second.value) + ")");
+    if (!kind)
+      m_in.fail("model", it->second.value,
+                "must be keplerian, j2 or eccentric (got " + describe(it->second.value) + ")");
     problem.model = *kind;
+  }
+  if (problem.model == planner_model_kind::eccentric) {
+    // The dex, dey rows of B respond to normal thrust through 1 / tan i when e > 0 (model.md
+    // sec. 12): the quasi-nonsingular ROE are singular for an equatorial eccentric chief.
+    // (e >= 1 and a perigee under the surface are refused with the chief.)
+    if (!problem.planar() && problem.chief.eccentricity > 0 && std::sin(problem.chief.inclination_rad) < 1e-6)
+      m_in.fail("chief.inclination_deg", model_anchor,
+                "model eccentric: a 3D case on an equatorial chief with e > 0 is singular (the ROE's e-vector "
+                "response to normal thrust carries 1 / tan i); use an inclined chief or a planar case");
+    return;
   }
   if (problem.model != planner_model_kind::j2) return;
   // The first-order mean/osculating map (model.md sec. 11) is singular at the critical

@@ -23,6 +23,7 @@
 // below rounding for the J2 plant's harmonics (those of degree k > 8 are below 1e-12
 // of B). tests/burn_quadrature_test.cpp checks this against a 16-point rule and against
 // the Odeint propagation.
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -241,8 +242,12 @@ pulled_back_sensitivities initial_sensitivities() {
 }
 
 // The panel length: the configured max step, and at most pi/8 rad so that the 8-point
-// rule stays at rounding level whatever max_step_fraction is set to (see the top).
-double panel_length(const integration_settings& settings) { return std::min(settings.max_step_rad, constants::pi / 8); }
+// rule stays at rounding level whatever max_step_fraction is set to (see the top), and
+// at most the model's own limit (an eccentric chief's B varies fast near perigee:
+// planner_model::quadrature_panel_limit).
+double panel_length(const integration_settings& settings, const planner_model& model) {
+  return std::min({settings.max_step_rad, constants::pi / 8, model.quadrature_panel_limit()});
+}
 
 // The thrust at t = 0: as prescribed, else on if S > 0 there, or if S = 0 and S is growing.
 bool thrust_on_at_start(const burn_quadrature& bq, double lambda_m0, const burn_structure* prescribed) {
@@ -347,7 +352,7 @@ shooting_evaluation shooting_problem::quadrature_impl(const vecx& unknowns, cons
   quadrature_samples samples(bq, *m_model, m_problem, length, sample_times_s, observer, out);
 
   const double tau_f = m_tau_final;
-  const auto grid = make_panel_grid(*m_model, m_problem, tau_f, panel_length(m_settings));
+  const auto grid = make_panel_grid(*m_model, m_problem, tau_f, panel_length(m_settings, *m_model));
   double tau = 0, tau_arc_start = 0, burn_start_s = on ? 0.0 : -1.0;
   std::size_t k = 0;  // the panel tau is in
   while (tau < tau_f) {
@@ -424,7 +429,7 @@ structured_evaluation shooting_problem::quadrature_structured_impl(const vecx& u
   pulled_back_sensitivities d = initial_sensitivities();
   bool on = on_at_start;
   const std::size_t k = switch_times_s.size();
-  const double panel = panel_length(m_settings);
+  const double panel = panel_length(m_settings, *m_model);
   double tau = 0, burn_start_s = 0;
   for (std::size_t arc = 0; arc <= k; ++arc) {
     const double tau_end = arc < k ? n * switch_times_s[arc] : m_tau_final;

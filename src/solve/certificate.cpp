@@ -123,7 +123,8 @@ convex_companion::piece_integrals convex_companion::integrate_pieces(const vecx&
   const double tau_f = n * m_problem.duration_s;
   // TOMS 748's tolerance on a root (eps_tolerance(50): 2^-49 relative), with a margin of 8.
   const double root_tolerance_s = std::ldexp(1.0, -46) * std::max(tau_f, 1.0) / n;
-  const auto grid = make_panel_grid(*m_model, m_problem, tau_f, constants::two_pi / 32);
+  const auto grid =
+      make_panel_grid(*m_model, m_problem, tau_f, std::min(constants::two_pi / 32, m_model->quadrature_panel_limit()));
   std::size_t next_break = 0;  // the first break after tau
   double tau = 0, tau_arc_start = -1;
   piece_integrals out;

@@ -121,9 +121,10 @@ std::vector<std::string> domain_warnings(const transfer_problem& problem) {
   msg.precision(3);
   const double a = problem.chief.semi_major_axis_m;
   const double revolutions = problem.revolutions();
-  if (problem.chief.eccentricity > 0.01) {
+  if (problem.chief.eccentricity > 0.01 && problem.model != planner_model_kind::eccentric) {
     msg << "chief eccentricity " << problem.chief.eccentricity
-        << " is above about 0.01: the near-circular planner neglects it; measure the error with --truth two-body";
+        << " is above about 0.01: the near-circular planner neglects it; plan with model: eccentric, or measure "
+           "the error with --truth two-body";
     out.push_back(msg.str());
     msg.str("");
   }
