@@ -27,8 +27,8 @@ chief_orbit eccentric_chief(double e, double theta0 = 0.4) {
 }
 
 keplerian_elements elements_at(const chief_orbit& c, double true_anomaly) {
-  return {c.semi_major_axis_m, c.eccentricity, c.inclination_rad, c.raan_rad, c.arg_perigee_rad,
-          mean_anomaly_from_true(true_anomaly, c.eccentricity)};
+  return {c.semi_major_axis_m, c.eccentricity,    c.inclination_rad,
+          c.raan_rad,          c.arg_perigee_rad, mean_anomaly_from_true(true_anomaly, c.eccentricity)};
 }
 
 // d X / d dv (6 x 3, [m per m/s]) by central differences of the exact two-body elements:
@@ -56,8 +56,8 @@ TEST_CASE("eccentric B: Gauss's matrix equals finite differences of the osculati
     double worst = 0, worst_public = 0;
     for (int j = 0; j < 36; ++j) {
       const double nu = constants::two_pi * (j + 0.37) / 36;  // all anomalies, none special
-      const mat63 b = eccentric_model::gauss_control_matrix(c.mean_motion_rad_s, e, c.arg_perigee_rad,
-                                                            c.inclination_rad, nu);
+      const mat63 b =
+          eccentric_model::gauss_control_matrix(c.mean_motion_rad_s, e, c.arg_perigee_rad, c.inclination_rad, nu);
       // h = 1e-3 m/s: truncation ~(h/v)^2 ~ 1e-14 of B, rounding of the ROE (1e-16 a = 1.2e-9 m)
       // over 2h is 6e-7 s, ~1e-9 of B's scale 1/n = 1900 s.
       const mat63 fd = finite_difference_response(c, nu, 1e-3);
@@ -76,6 +76,55 @@ TEST_CASE("eccentric B: Gauss's matrix equals finite differences of the osculati
     // term is at least ~e/10 of it (measured: 0.02 at e = 0.1).
     CHECK(worst < 1e-7);
     if (e > 0) CHECK(worst_public > 1e-3);
+  }
+}
+
+TEST_CASE("eccentric B on a reference deputy orbit: finite differences of the ROE relative to the chief",
+          "[unit][eccentric]") {
+  // B(t) of the model with reference ROE X_r: the response of X (relative to the chief at
+  // its own state at t) to a velocity change of the reference deputy at t. Chief and
+  // deputy elements at t: the mean anomalies advance at their own n.
+  for (double e : {0.0, 0.1, 0.7}) {
+    const chief_orbit c = eccentric_chief(e);
+    vec6 reference;
+    reference << 120, -9000, 300, -200, 150, 80;
+    for (bool planar : {false, true}) {
+      vec6 ref = reference;
+      if (planar) ref.tail<2>().setZero();
+      const eccentric_model model(c, planar, ref);
+      const keplerian_elements chief0 = {
+          c.semi_major_axis_m, e, c.inclination_rad, c.raan_rad, c.arg_perigee_rad, c.theta0_rad - c.arg_perigee_rad};
+      const keplerian_elements deputy0 = deputy_from_roe(chief0, ref);
+      const double nd = std::sqrt(constants::mu_earth / std::pow(deputy0.semi_major_axis_m, 3));
+      double worst = 0;
+      for (int j = 0; j < 24; ++j) {
+        const double t = 1.3 * constants::two_pi / c.mean_motion_rad_s * j / 24;
+        keplerian_elements chief_t = chief0, deputy_t = deputy0;
+        chief_t.mean_anomaly_rad += c.mean_motion_rad_s * t;
+        deputy_t.mean_anomaly_rad += nd * t;
+        const cartesian_state state = to_cartesian(deputy_t);
+        const Eigen::Matrix3d rtn = rtn_basis(state);
+        const double h = 1e-3;
+        mat63 fd;
+        for (int k = 0; k < 3; ++k) {
+          cartesian_state plus = state, minus = state;
+          plus.velocity_mps += h * rtn.col(k);
+          minus.velocity_mps -= h * rtn.col(k);
+          fd.col(k) = (roe_from_elements(chief_t, to_elements(plus)) - roe_from_elements(chief_t, to_elements(minus))) /
+                      (2 * h);
+        }
+        if (planar) {
+          fd.col(2).setZero();
+          fd.bottomRows<2>().setZero();
+        }
+        const mat63 b = model.control_matrix(t);
+        worst = std::max(worst, (b - fd).cwiseAbs().maxCoeff() / fd.cwiseAbs().maxCoeff());
+      }
+      INFO("e = " << e << (planar ? " planar" : " 3D") << ": worst relative error " << worst);
+      // As for the chief's B above (rounding of the ROE over the step, ~1e-9 of B); the
+      // chief's B instead of the deputy's is off by ~separation / a ~ 1e-3 here.
+      CHECK(worst < 1e-7);
+    }
   }
 }
 
@@ -166,18 +215,10 @@ TEST_CASE("eccentric B: the strip bound holds on the complex strip of the proof"
           const cx k = 1.0 + e * cn, two = 2.0 + e * cn;
           const cx ct = cw * cn - sw * sn, st = sw * cn + cw * sn;
           const double cc = e * eta / (1 + eta);
-          const cx entries[] = {2 * e / eta * sn,
-                                2 / eta * k,
-                                -2 * eta * eta / k - cc * cn,
-                                cc * two * sn / k,
-                                eta * st,
-                                eta * (two * ct + ex) / k,
-                                eta * ey * cot * st / k,
-                                -eta * ct,
-                                eta * (two * st + ey) / k,
-                                -eta * ex * cot * st / k,
-                                eta * ct / k,
-                                eta * st / k};
+          const cx entries[] = {2 * e / eta * sn,         2 / eta * k,  -2 * eta * eta / k - cc * cn,
+                                cc * two * sn / k,        eta * st,     eta * (two * ct + ex) / k,
+                                eta * ey * cot * st / k,  -eta * ct,    eta * (two * st + ey) / k,
+                                -eta * ex * cot * st / k, eta * ct / k, eta * st / k};
           double sum = 0;
           for (const cx& x : entries) sum += std::norm(x);
           largest = std::max(largest, std::sqrt(sum) / n);

@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "core/constants.hpp"
 #include "dynamics/orbital_elements.hpp"
 
 namespace roeopt {
@@ -29,11 +30,6 @@ jet operator/(jet a, jet b) {
   return q;
 }
 
-// The chief's constants that B needs (model.md sec. 12).
-struct gauss_constants {
-  double e, eta, ex, ey, cos_w, sin_w, cot_i;
-};
-
 // B n (rows of X = a_c ROE, columns R, T, N) at a true anomaly given by the jets of cos nu
 // and sin nu: model.md sec. 12, written once for plain values and for jets.
 template <class T, class Store>
@@ -45,19 +41,20 @@ void gauss_entries(const gauss_constants& g, const T& cos_nu, const T& sin_nu, c
   const T two_plus = 1.0 + k;  // 2 + e cos nu
   const T cos_th = g.cos_w * cos_nu - g.sin_w * sin_nu;
   const T sin_th = g.sin_w * cos_nu + g.cos_w * sin_nu;
-  const double c = e * eta / (1 + eta);
+  const double c = e * eta / (1 + eta), s = g.row_scale;
   store(roe_a, 0, (2 * e / eta) * sin_nu);
   store(roe_a, 1, (2 / eta) * k);
-  store(roe_l, 0, -(2 * eta * eta) * inv_k - c * cos_nu);
-  store(roe_l, 1, c * (two_plus * sin_nu * inv_k));
-  store(roe_ex, 0, eta * sin_th);
-  store(roe_ex, 1, eta * ((two_plus * cos_th + g.ex * one) * inv_k));
-  store(roe_ex, 2, (eta * g.ey * g.cot_i) * (sin_th * inv_k));
-  store(roe_ey, 0, -eta * cos_th);
-  store(roe_ey, 1, eta * ((two_plus * sin_th + g.ey * one) * inv_k));
-  store(roe_ey, 2, (-eta * g.ex * g.cot_i) * (sin_th * inv_k));
-  store(roe_ix, 2, eta * (cos_th * inv_k));
-  store(roe_iy, 2, eta * (sin_th * inv_k));
+  store(roe_l, 0, s * (-(2 * eta * eta) * inv_k - c * cos_nu));
+  store(roe_l, 1, (s * c) * (two_plus * sin_nu * inv_k));
+  store(roe_l, 2, (s * eta * g.l_normal) * (sin_th * inv_k));
+  store(roe_ex, 0, (s * eta) * sin_th);
+  store(roe_ex, 1, (s * eta) * ((two_plus * cos_th + g.ex * one) * inv_k));
+  store(roe_ex, 2, (s * eta * g.ey * g.cot_i) * (sin_th * inv_k));
+  store(roe_ey, 0, (-s * eta) * cos_th);
+  store(roe_ey, 1, (s * eta) * ((two_plus * sin_th + g.ey * one) * inv_k));
+  store(roe_ey, 2, (-s * eta * g.ex * g.cot_i) * (sin_th * inv_k));
+  store(roe_ix, 2, (s * eta) * (cos_th * inv_k));
+  store(roe_iy, 2, (s * eta * g.iy_scale) * (sin_th * inv_k));
 }
 
 double strip_half_width_of(double e) {
@@ -83,26 +80,56 @@ mat63 eccentric_model::gauss_control_matrix(double n, double e, double arg_perig
   return b;
 }
 
-eccentric_model::eccentric_model(const chief_orbit& chief, bool planar)
-    : planner_model(chief, [&] {
-        mat6 a = mat6::Zero();
-        a(roe_l, roe_a) = -1.5 * chief.mean_motion_rad_s;
-        return a;
-      }(),
-                    chief.mean_motion_rad_s, planar) {
-  const double e = chief.eccentricity;
-  if (!(e >= 0 && e < 1)) throw std::domain_error("eccentric model: the chief's eccentricity must be in [0, 1)");
-  const double si = std::sin(chief.inclination_rad);
-  m_cot_i = 0;
+eccentric_model::eccentric_model(const chief_orbit& chief, bool planar, const vec6& reference_roe_m)
+    : planner_model(
+          chief,
+          [&] {
+            mat6 a = mat6::Zero();
+            a(roe_l, roe_a) = -1.5 * chief.mean_motion_rad_s;
+            return a;
+          }(),
+          chief.mean_motion_rad_s, planar) {
+  if (!(chief.eccentricity >= 0 && chief.eccentricity < 1))
+    throw std::domain_error("eccentric model: the chief's eccentricity must be in [0, 1)");
+  const keplerian_elements chief_elements{chief.semi_major_axis_m, chief.eccentricity,
+                                          chief.inclination_rad,   chief.raan_rad,
+                                          chief.arg_perigee_rad,   chief.theta0_rad - chief.arg_perigee_rad};
+  // The reference orbit: the chief's, or the deputy's at reference_roe_m (model.md sec. 12,
+  // "Reference orbit"). An impossible reference deputy (deputy_from_roe refuses it) falls
+  // back to the chief, the first-order plant.
+  keplerian_elements ref = chief_elements;
+  if (reference_roe_m != vec6::Zero()) {
+    try {
+      ref = deputy_from_roe(chief_elements, reference_roe_m);
+    } catch (const std::domain_error&) {
+      ref = chief_elements;
+    }
+  }
+  const double e = ref.eccentricity;
+  const double si = std::sin(ref.inclination_rad);
+  double cot_i = 0;
   if (e > 0 && !planar) {
     if (!(std::abs(si) > 1e-6))
       throw std::domain_error(
           "eccentric model: a 3D case on an equatorial chief with e > 0 (the ROE's dex, dey response to normal "
           "thrust carries 1 / tan i)");
-    m_cot_i = std::cos(chief.inclination_rad) / si;
+    cot_i = std::cos(ref.inclination_rad) / si;
   }
   m_eta = std::sqrt(1 - e * e);
-  m_mean_anomaly0 = chief.theta0_rad - chief.arg_perigee_rad;
+  m_g = {e,
+         m_eta,
+         e * std::cos(ref.arg_perigee_rad),
+         e * std::sin(ref.arg_perigee_rad),
+         std::cos(ref.arg_perigee_rad),
+         std::sin(ref.arg_perigee_rad),
+         cot_i};
+  m_g.row_scale = chief.semi_major_axis_m / ref.semi_major_axis_m;
+  if (!planar && std::abs(si) > 1e-6) {
+    m_g.iy_scale = std::sin(chief.inclination_rad) / si;
+    m_g.l_normal = (std::cos(chief.inclination_rad) - std::cos(ref.inclination_rad)) / si;
+  }
+  m_reference_mean_motion = std::sqrt(constants::mu_earth / std::pow(ref.semi_major_axis_m, 3));
+  m_mean_anomaly0 = ref.mean_anomaly_rad;
   m_strip = strip_half_width_of(e);
 }
 
@@ -119,23 +146,15 @@ mat63 eccentric_model::final_influence(double t_s, double tf_s) const {
 }
 
 void eccentric_model::control_matrices(double t_s, mat63& b, mat63* b_rate, mat63* b_accel) const {
-  const chief_orbit& ch = chief();
-  const double n = mean_motion(), e = ch.eccentricity, eta = m_eta;
+  const double n = m_reference_mean_motion, e = m_g.e, eta = m_eta;
   // Kepler's equation, then nu from E: cos nu = (cos E - e) / (1 - e cos E), sin nu =
   // eta sin E / (1 - e cos E).
   const double ea = eccentric_anomaly(mean_anomaly(t_s), e);
   const double ce = std::cos(ea), se = std::sin(ea), den = 1 - e * ce;
   const double cn = (ce - e) / den, sn = eta * se / den;
-  const gauss_constants g{e,
-                          eta,
-                          e * std::cos(ch.arg_perigee_rad),
-                          e * std::sin(ch.arg_perigee_rad),
-                          std::cos(ch.arg_perigee_rad),
-                          std::sin(ch.arg_perigee_rad),
-                          m_cot_i};
   b.setZero();
   if (!b_rate && !b_accel) {
-    gauss_entries(g, cn, sn, [&](int row, int col, double value) { b(row, col) = value / n; });
+    gauss_entries(m_g, cn, sn, [&](int row, int col, double value) { b(row, col) = value / n; });
   } else {
     // dnu/dt = n k^2 / eta^3 (from h = r^2 dnu/dt), d2nu/dt2 = -2 n e k sin nu (dnu/dt) / eta^3.
     const double k = 1 + e * cn;
@@ -145,7 +164,7 @@ void eccentric_model::control_matrices(double t_s, mat63& b, mat63* b_rate, mat6
     const jet sin_nu{sn, cn * nu1, -sn * nu1 * nu1 + cn * nu2};
     if (b_rate) b_rate->setZero();
     if (b_accel) b_accel->setZero();
-    gauss_entries(g, cos_nu, sin_nu, [&](int row, int col, const jet& value) {
+    gauss_entries(m_g, cos_nu, sin_nu, [&](int row, int col, const jet& value) {
       b(row, col) = value.v / n;
       if (b_rate) (*b_rate)(row, col) = value.d / n;
       if (b_accel) (*b_accel)(row, col) = value.dd / n;
@@ -190,7 +209,7 @@ void eccentric_model::control_matrices(double t_s, mat63& b, mat63* b_rate, mat6
 //    |B''| <= 2 K (n / sigma)^2. The costates are linear in t (A^2 = 0): lambda(t + z) =
 //    lambda + z lambda', lambda' = -A^T lambda constant.
 double eccentric_model::strip_control_bound(double sigma) const {
-  const double e = chief().eccentricity, eta = m_eta;
+  const double e = m_g.e, eta = m_eta;
   const double kappa = e == 0 ? 1.0 : std::acosh(1 / e) / m_strip;
   const double big_c = std::cosh(kappa * sigma);
   const double d = 1 - e * big_c;
@@ -200,26 +219,26 @@ double eccentric_model::strip_control_bound(double sigma) const {
   const double trig_th = std::hypot(cos_nu, sin_nu);
   const double two_plus = 2 + e * cos_nu;
   const double c = e * eta / (1 + eta);
-  const chief_orbit& ch = chief();
-  const double ex = std::abs(e * std::cos(ch.arg_perigee_rad)), ey = std::abs(e * std::sin(ch.arg_perigee_rad));
+  const double ex = std::abs(m_g.ex), ey = std::abs(m_g.ey), s = std::abs(m_g.row_scale);
   double sum = 0;
   auto add = [&](double entry) { sum += entry * entry; };
-  add(2 * e / eta * sin_nu);                      // (a, R)
-  add(2 / eta * k);                               // (a, T)
-  add(2 * eta * eta * inv_k + c * cos_nu);        // (l, R)
-  add(c * two_plus * sin_nu * inv_k);             // (l, T)
-  add(eta * trig_th);                             // (ex, R)
-  add(eta * (two_plus * trig_th + ex) * inv_k);   // (ex, T)
-  add(eta * trig_th);                             // (ey, R)
-  add(eta * (two_plus * trig_th + ey) * inv_k);   // (ey, T)
+  add(2 * e / eta * sin_nu);                         // (a, R)
+  add(2 / eta * k);                                  // (a, T)
+  add(s * (2 * eta * eta * inv_k + c * cos_nu));     // (l, R)
+  add(s * c * two_plus * sin_nu * inv_k);            // (l, T)
+  add(s * eta * trig_th);                            // (ex, R)
+  add(s * eta * (two_plus * trig_th + ex) * inv_k);  // (ex, T)
+  add(s * eta * trig_th);                            // (ey, R)
+  add(s * eta * (two_plus * trig_th + ey) * inv_k);  // (ey, T)
   if (!planar()) {
-    const double cot = std::abs(m_cot_i);
-    add(eta * ey * cot * trig_th * inv_k);        // (ex, N)
-    add(eta * ex * cot * trig_th * inv_k);        // (ey, N)
-    add(eta * trig_th * inv_k);                   // (ix, N)
-    add(eta * trig_th * inv_k);                   // (iy, N)
+    const double cot = std::abs(m_g.cot_i);
+    add(s * eta * std::abs(m_g.l_normal) * trig_th * inv_k);  // (l, N)
+    add(s * eta * ey * cot * trig_th * inv_k);                // (ex, N)
+    add(s * eta * ex * cot * trig_th * inv_k);                // (ey, N)
+    add(s * eta * trig_th * inv_k);                           // (ix, N)
+    add(s * eta * std::abs(m_g.iy_scale) * trig_th * inv_k);  // (iy, N)
   }
-  return std::sqrt(sum) / mean_motion() * (1 + 1e-14);  // rounded up
+  return std::sqrt(sum) / m_reference_mean_motion * (1 + 1e-14);  // rounded up
 }
 
 namespace {
@@ -240,7 +259,7 @@ double best_over_heights(double lowest, double rho, double floor, const Bound& b
 
 double eccentric_model::primer_remainder_bound(const primer_expansion& at, double r) const {
   if (!(r > 0)) return 0;
-  const double n = mean_motion();
+  const double n = m_reference_mean_motion;
   const double lowest = n * r;  // the disc's reach in Im M
   if (!(lowest < m_strip)) return std::numeric_limits<double>::infinity();
   const double eps_b = best_over_heights(lowest, m_strip, 0.5, [&](double sigma) {
@@ -259,11 +278,12 @@ double eccentric_model::primer_accel_bound(const vec6& lambda0, double t0_s, dou
   const mat6 phi0_t = transition(0.0, t0_s), phi1_t = transition(0.0, t1_s);
   const double lambda_sup = std::max((phi0_t.transpose() * lambda0).norm(), (phi1_t.transpose() * lambda0).norm());
   const double lambda_rate = (state_matrix().transpose() * lambda0).norm();
-  const double n = mean_motion();
-  return best_over_heights(0.0, m_strip, 1.0, [&](double sigma) {
-           const double k = strip_control_bound(sigma), w = n / sigma;
-           return 2 * k * w * w * lambda_sup + 2 * k * w * lambda_rate;
-         }) *
+  const double n = m_reference_mean_motion;
+  return best_over_heights(0.0, m_strip, 1.0,
+                           [&](double sigma) {
+                             const double k = strip_control_bound(sigma), w = n / sigma;
+                             return 2 * k * w * w * lambda_sup + 2 * k * w * lambda_rate;
+                           }) *
          (1 + 1e-14);
 }
 

@@ -16,11 +16,26 @@
 
 namespace roeopt {
 
+// The constants of B (model.md sec. 12): those of the orbit Gauss's equations are taken
+// on (e, eta, e_x, e_y, omega, cot i of the reference orbit; cot_i 0 where unused), and
+// the factors that map its element rates to the ROE relative to the chief: a_c / a_r on
+// the rows dl..diy, sin i_c / sin i_r on diy, and (cos i_c - cos i_r) / sin i_r times
+// dOmega_r/dt added to dl (1, 1 and 0 for the chief itself).
+struct gauss_constants {
+  double e = 0, eta = 1, ex = 0, ey = 0, cos_w = 1, sin_w = 0, cot_i = 0;
+  double row_scale = 1, iy_scale = 1, l_normal = 0;
+};
+
 class eccentric_model final : public planner_model {
  public:
   // Throws std::domain_error for e outside [0, 1), and for a 3D problem on an
   // equatorial chief with e > 0 (the dex, dey rows' normal entries carry 1 / tan i).
-  explicit eccentric_model(const chief_orbit& chief, bool planar = false);
+  // B is Gauss's matrix on a reference orbit: the chief's (reference_roe_m = 0), or the
+  // deputy orbit whose ROE at t = 0 are reference_roe_m, mapped to the ROE relative to
+  // the chief (model.md sec. 12, "Reference orbit"): the plant is then linear about
+  // that orbit, and its error is second order in the distance from it, not in the
+  // separation from the chief.
+  explicit eccentric_model(const chief_orbit& chief, bool planar = false, const vec6& reference_roe_m = vec6::Zero());
   planner_model_kind kind() const override { return planner_model_kind::eccentric; }
 
   mat6 transition(double t_s, double s_s) const override;
@@ -55,11 +70,13 @@ class eccentric_model final : public planner_model {
                                     double true_anomaly_rad);
 
  private:
-  double mean_anomaly(double t_s) const { return m_mean_anomaly0 + mean_motion() * t_s; }
-  double m_eta;            // sqrt(1 - e^2)
-  double m_mean_anomaly0;  // M0 = theta0 - omega [rad]
-  double m_cot_i;          // cos i / sin i (0 where it is not needed: e = 0 or planar)
-  double m_strip;          // rho(e)
+  // The reference orbit's mean anomaly M0 + n_r t [rad].
+  double mean_anomaly(double t_s) const { return m_mean_anomaly0 + m_reference_mean_motion * t_s; }
+  gauss_constants m_g;
+  double m_eta;                    // sqrt(1 - e^2) of the reference orbit
+  double m_reference_mean_motion;  // n_r [rad/s]
+  double m_mean_anomaly0;          // M0 of the reference orbit [rad]
+  double m_strip;                  // rho(e) of the reference orbit
 };
 
 }  // namespace roeopt

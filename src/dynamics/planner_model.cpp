@@ -149,11 +149,11 @@ vec3 planner_model::hill_position(const vec6& x, double t_s) const {
 }
 
 std::shared_ptr<const planner_model> make_planner_model(planner_model_kind kind, const chief_orbit& chief,
-                                                        double duration_s, bool planar) {
+                                                        double duration_s, bool planar, const vec6& reference_roe_m) {
   switch (kind) {
     case planner_model_kind::keplerian: return std::make_shared<keplerian_model>(chief, planar);
     case planner_model_kind::j2: return std::make_shared<j2_mean_model>(chief, duration_s, planar);
-    case planner_model_kind::eccentric: return std::make_shared<eccentric_model>(chief, planar);
+    case planner_model_kind::eccentric: return std::make_shared<eccentric_model>(chief, planar, reference_roe_m);
   }
   throw std::invalid_argument("unknown planner model");
 }

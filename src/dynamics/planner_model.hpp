@@ -147,8 +147,10 @@ class planner_model {
 // The planner model of a problem: its kind, the chief, the duration (the J2 model
 // freezes the chief's slow argument of perigee at mid-transfer) and whether it is
 // planar. Models are immutable and cheap to share; the J2 model's tabulated control
-// matrix is cached per thread for a given chief.
+// matrix is cached per thread for a given chief. The eccentric model takes Gauss's B on
+// the deputy orbit at reference_roe_m (zero: the chief's; ignored by the others).
 std::shared_ptr<const planner_model> make_planner_model(planner_model_kind kind, const chief_orbit& chief,
-                                                        double duration_s, bool planar);
+                                                        double duration_s, bool planar,
+                                                        const vec6& reference_roe_m = vec6::Zero());
 
 }  // namespace roeopt

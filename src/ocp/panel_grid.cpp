@@ -18,15 +18,17 @@ std::shared_ptr<const panel_grid> make_panel_grid(const planner_model& model, co
     planner_model_kind kind;
     double a, theta0, e, i, raan, omega, duration, tau_final, panel;
     int dimension;
+    vec6 reference;
     std::shared_ptr<const panel_grid> value;
   };
   thread_local std::vector<cache_entry> cache;
   const chief_orbit& c = problem.chief;
+  const vec6 reference = problem.planner_reference_roe_m();
   for (const auto& e : cache)
     if (e.kind == problem.model && e.a == c.semi_major_axis_m && e.theta0 == c.theta0_rad && e.e == c.eccentricity &&
         e.i == c.inclination_rad && e.raan == c.raan_rad && e.omega == c.arg_perigee_rad &&
         e.duration == problem.duration_s && e.tau_final == tau_final && e.panel == panel &&
-        e.dimension == problem.dimension)
+        e.dimension == problem.dimension && e.reference == reference)
       return e.value;
   auto grid = std::make_shared<panel_grid>();
   grid->panel = panel;
@@ -53,7 +55,7 @@ std::shared_ptr<const panel_grid> make_panel_grid(const planner_model& model, co
   }
   if (cache.size() >= 4) cache.erase(cache.begin());
   cache.push_back({problem.model, c.semi_major_axis_m, c.theta0_rad, c.eccentricity, c.inclination_rad, c.raan_rad,
-                   c.arg_perigee_rad, problem.duration_s, tau_final, panel, problem.dimension, grid});
+                   c.arg_perigee_rad, problem.duration_s, tau_final, panel, problem.dimension, reference, grid});
   return grid;
 }
 

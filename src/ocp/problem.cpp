@@ -8,7 +8,15 @@
 namespace roeopt {
 
 std::shared_ptr<const planner_model> transfer_problem::planner() const {
-  return make_planner_model(model, chief, duration_s, planar());
+  return make_planner_model(model, chief, duration_s, planar(), planner_reference_roe_m());
+}
+
+vec6 transfer_problem::planner_reference_roe_m() const {
+  if (model != planner_model_kind::eccentric) return vec6::Zero();
+  // X_mid = (X0 + Xf) / 2 at tf / 2, coasted back: X_l(0) = X_l(tf/2) + 1.5 n (tf/2) X_a.
+  vec6 x = 0.5 * (roe_initial_m + roe_final_m);
+  x(roe_l) += 1.5 * chief.mean_motion_rad_s * 0.5 * duration_s * x(roe_a);
+  return x;
 }
 
 vec6 transfer_problem::required_change() const {

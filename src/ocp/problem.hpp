@@ -29,8 +29,13 @@ struct transfer_problem {
   vec6 roe_final_m = vec6::Zero();                           // Xf [m]
 
   bool planar() const { return dimension == 4; }
-  // The planner model of this problem (model, chief, duration, planar).
+  // The planner model of this problem (model, chief, duration, planar, and for the
+  // eccentric model its reference orbit).
   std::shared_ptr<const planner_model> planner() const;
+  // The ROE at t = 0 of the orbit the eccentric model linearises about (model.md sec. 12,
+  // "Reference orbit"): the Keplerian coast through (X0 + Xf) / 2 at tf / 2. Zero for
+  // the other models. Part of every cache key of the planner's tables.
+  vec6 planner_reference_roe_m() const;
   // Tmax / m0 [m/s^2]
   double initial_accel_mps2() const { return thrust_N / mass_kg; }
   // The transfer's length in chief revolutions (of the mean motion).

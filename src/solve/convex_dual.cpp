@@ -51,14 +51,17 @@ std::shared_ptr<const convex_companion::quadrature> convex_companion::make_quadr
     double n, theta0, e, i, omega, duration;
     int nodes, nx;
     bool gram;
+    vec6 reference;
     std::shared_ptr<const quadrature> value;
   };
   thread_local std::vector<cache_entry> cache;
   const chief_orbit& chief = m_problem.chief;
+  const vec6 reference = m_problem.planner_reference_roe_m();
   for (const auto& e : cache)
     if (e.kind == m_problem.model && e.n == chief.mean_motion_rad_s && e.theta0 == chief.theta0_rad &&
         e.e == chief.eccentricity && e.i == chief.inclination_rad && e.omega == chief.arg_perigee_rad &&
-        e.duration == m_problem.duration_s && e.nodes == nodes_per_rev && e.nx == m_nx && e.gram == with_gram)
+        e.duration == m_problem.duration_s && e.nodes == nodes_per_rev && e.nx == m_nx && e.gram == with_gram &&
+        e.reference == reference)
       return e.value;
   auto built = std::make_shared<quadrature>();
   quadrature& q = *built;
@@ -84,7 +87,7 @@ std::shared_ptr<const convex_companion::quadrature> convex_companion::make_quadr
   if (cache.size() >= 4) cache.erase(cache.begin());
   cache.push_back({m_problem.model, chief.mean_motion_rad_s, chief.theta0_rad, chief.eccentricity,
                    chief.inclination_rad, chief.arg_perigee_rad, m_problem.duration_s, nodes_per_rev, m_nx, with_gram,
-                   built});
+                   reference, built});
   return built;
 }
 
