@@ -291,8 +291,9 @@ double eccentric_model::quadrature_panel_limit() const {
   // 8-point Gauss on a panel of half-width h/2 in M converges like rho_B^-16 for the
   // Bernstein ellipse inside the strip: with its semi-minor axis rho/2, rho_B >= rho / h,
   // and h = rho / 4 gives rho_B >= 4, 4^-16 = 2e-10 of the integrand's size on the
-  // ellipse at worst; measured against the Odeint integration (eccentric_model_test),
-  // the semi-analytic map agrees to ~1e-12 relative at e = 0.7 with this limit.
+  // ellipse at worst. Measured against the Odeint integration (eccentric_planner_test,
+  // a 5-km transfer at e = 0.7): the final ROE agree to 1.1e-8 m with this limit, to
+  // 1.0e-7 m with the default panels of a revolution / 32.
   return m_strip / 4;
 }
 
