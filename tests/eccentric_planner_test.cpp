@@ -47,8 +47,8 @@ truth_options two_body(bool refine) {
 
 TEST_CASE("eccentric planner: the semi-analytic map equals the Odeint propagation at e = 0.1, 0.3, 0.7",
           "[crosscheck][eccentric]") {
-  for (const eccentric_case ec : {eccentric_case{0.1, 7700, 2}, eccentric_case{0.3, 10000, 2},
-                                  eccentric_case{0.7, 23000, 2}}) {
+  for (const eccentric_case ec :
+       {eccentric_case{0.1, 7700, 2}, eccentric_case{0.3, 10000, 2}, eccentric_case{0.7, 23000, 2}}) {
     const case_config c = load("case-c-3d-12.7.yaml", overrides_of(ec));
     const solve_result r = solve(c.problem, c.solver, c.guess);
     INFO("e = " << ec.e << ": " << r.message);
@@ -117,8 +117,8 @@ TEST_CASE("eccentric planner: the thesis's B and C and an e = 0.01 chief land in
 
 TEST_CASE("eccentric planner: chiefs at e = 0.1, 0.3, 0.7 converge, land within 2 m per 10 km and refine to 1 cm",
           "[numeric][eccentric][truth]") {
-  for (const eccentric_case ec : {eccentric_case{0.1, 7700, 2}, eccentric_case{0.3, 10000, 4},
-                                  eccentric_case{0.7, 23000, 2}}) {
+  for (const eccentric_case ec :
+       {eccentric_case{0.1, 7700, 2}, eccentric_case{0.3, 10000, 4}, eccentric_case{0.7, 23000, 2}}) {
     const case_config c = load("case-c-3d-12.7.yaml", overrides_of(ec));
     REQUIRE(c.problem.chief.semi_major_axis_m * (1 - ec.e) - constants::earth_radius_m >= 500e3);
     const solve_result plain = solve_with_truth(c.problem, c.solver, c.guess, two_body(false));
@@ -153,4 +153,32 @@ TEST_CASE("eccentric planner: bad chiefs are refused naming the key (exit 65 at 
   rejected({"model=eccentric", "chief.eccentricity=0.2"}, "chief.eccentricity", "below the Earth's surface");
   rejected({"model=eccentric", "chief.eccentricity=0.1", "chief.inclination_deg=0"}, "chief.inclination_deg",
            "model eccentric: a 3D case on an equatorial chief");
+}
+
+TEST_CASE("refinement stops early and reports diverged when a round misses by more than the last", "[numeric][truth]") {
+  // The near-circular planner on an e = 0.7 chief: its plant is wrong by kilometres, the
+  // shifted targets do not converge, and refinement stops at the first round whose miss
+  // grows instead of running all max_rounds.
+  std::vector<std::string> overrides = overrides_of({0.7, 23000, 2});
+  overrides[0] = "model=keplerian";
+  const case_config c = load("case-c-3d-12.7.yaml", overrides);
+  const solve_result r = solve_with_truth(c.problem, c.solver, c.guess, two_body(true));
+  REQUIRE(r.truth);
+  INFO(r.message);
+  CHECK(r.status == solve_status::failed);
+  CHECK(r.truth->diverged);
+  const auto& history = r.truth->refine_history_m;
+  REQUIRE(history.size() >= 2);
+  CHECK(history.size() == static_cast<std::size_t>(r.truth->refine_iterations) + 1);
+  CHECK(history.back() > history[history.size() - 2]);
+  for (std::size_t k = 1; k + 1 < history.size(); ++k) CHECK(history[k] <= history[k - 1]);
+  CHECK(r.truth->refine_iterations < c.truth.max_rounds);
+  CHECK(r.message.find("refinement diverged") != std::string::npos);
+  // A case that lands keeps diverged false, with its history ending below the tolerance.
+  const case_config b = load("case-c-3d-12.7.yaml", {});
+  const solve_result lands = solve_with_truth(b.problem, b.solver, b.guess, two_body(true));
+  REQUIRE(lands.truth);
+  CHECK_FALSE(lands.truth->diverged);
+  REQUIRE(lands.truth->refine_history_m.size() == static_cast<std::size_t>(lands.truth->refine_iterations) + 1);
+  CHECK(lands.truth->refine_history_m.back() <= 0.01);
 }

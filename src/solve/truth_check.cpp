@@ -62,6 +62,7 @@ solve_result solve_with_truth(const transfer_problem& problem, const solver_opti
     return plan;
   }
   truth_report report = fly_plan(problem, plan, truth.model, truth.refine ? 0 : truth.samples);
+  if (report.ok) report.refine_history_m = {report.terminal_error_m};
   const double first_delta_v = plan.delta_v_mps;
   if (truth.refine && report.ok) {
     // Target shifting: the planner aims at Xf - (accumulated miss), so that the real
@@ -70,16 +71,31 @@ solve_result solve_with_truth(const transfer_problem& problem, const solver_opti
     vec6 shift = vec6::Zero();
     int rounds = 0;
     const int nd = problem.dimension;
+    std::vector<double> history{report.terminal_error_m};
+    bool diverged = false;
     while (report.ok && report.terminal_error_m > truth.tolerance_m && rounds < truth.max_rounds) {
       shift.head(nd) -= report.terminal_error_vector_m.head(nd);
       transfer_problem shifted = problem;
       shifted.roe_final_m = problem.roe_final_m + shift;
+      // From the previous round's answer; solve() runs the full rescue chain when the
+      // warm start does not converge.
       solve_result next = solve(shifted, options, plan.as_guess());
       ++rounds;
       plan = std::move(next);
       if (plan.status != solve_status::converged) break;
       report = fly_plan(problem, plan, truth.model);
+      if (!report.ok) break;
+      history.push_back(report.terminal_error_m);
+      // The map from target to miss is the identity plus a slowly varying bias, so each
+      // round's miss is far below the last one's; a miss that grows means the shifts
+      // are running away (the plant is too far from the truth): stop.
+      if (report.terminal_error_m > truth.tolerance_m && report.terminal_error_m > history[history.size() - 2]) {
+        diverged = true;
+        break;
+      }
     }
+    report.refine_history_m = history;
+    report.diverged = diverged;
     report.refine_iterations = rounds;
     report.target_shift_m = shift;
     report.delta_v_change_mps = plan.delta_v_mps - first_delta_v;
@@ -87,7 +103,13 @@ solve_result solve_with_truth(const transfer_problem& problem, const solver_opti
       report.samples = fly_plan(problem, plan, truth.model, truth.samples).samples;
     std::ostringstream msg;
     msg.precision(4);
-    if (plan.status != solve_status::converged) {
+    if (diverged) {
+      msg << "refinement diverged: truth miss grew in round " << rounds << " (history";
+      for (double m : history) msg << " " << m;
+      msg << " m); the plan does not land within truth.tolerance_m = " << truth.tolerance_m << " m";
+      plan.status = solve_status::failed;
+      plan.message = msg.str();
+    } else if (plan.status != solve_status::converged) {
       msg << "refinement round " << rounds << ": the re-planned solve is " << to_string(plan.status) << " ("
           << plan.message << ")";
       plan.status = solve_status::failed;

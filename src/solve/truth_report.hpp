@@ -33,6 +33,11 @@ struct truth_report {
   int refine_iterations = 0;
   double delta_v_change_mps = 0;
   vec6 target_shift_m = vec6::Zero();
+  // The truth miss of every flight [m]: the first plan's, then each refined round's.
+  // Refinement stops early, `diverged`, when a round misses by more than the round
+  // before it (its shift grows instead of shrinking).
+  std::vector<double> refine_history_m;
+  bool diverged = false;
   double elapsed_s = 0;               // wall time of the flights and re-solves [s]
   std::vector<truth_sample> samples;  // of the last flight, when asked for
 };
