@@ -37,7 +37,10 @@ const std::vector<section_spec>& schema() {
        {{"mass_kg", value_kind::number},
         {"isp_s", value_kind::number},
         {"thrust_N", value_kind::number},
-        {"thrust_accel_mps2", value_kind::number}}},
+        {"thrust_accel_mps2", value_kind::number},
+        {"power_W", value_kind::number},
+        {"efficiency", value_kind::number},
+        {"specific_mass_kg_per_W", value_kind::number}}},
       {"maneuver",
        true,
        {{"revolutions", value_kind::number},
@@ -47,6 +50,8 @@ const std::vector<section_spec>& schema() {
       {"solver", false, solver_keys()},
       {"output", false, {{"trajectory_samples", value_kind::integer}}},
       {"model", false, {}, true},
+      // The UTC of t = 0 (ISO 8601): needed by the Sun, the shadow and the exports.
+      {"epoch", false, {}, true},
       {"truth",
        false,
        {{"model", value_kind::word},
@@ -66,6 +71,8 @@ const std::vector<std::pair<std::string, std::string>>& exclusive_pairs() {
   static const std::vector<std::pair<std::string, std::string>> pairs = {
       {"chief.semi_major_axis_km", "chief.altitude_km"},
       {"deputy.thrust_N", "deputy.thrust_accel_mps2"},
+      {"deputy.thrust_N", "deputy.power_W"},
+      {"deputy.thrust_accel_mps2", "deputy.power_W"},
       {"maneuver.revolutions", "maneuver.duration_s"},
   };
   return pairs;

@@ -2,6 +2,7 @@
 // The fields of a solve result, one list for the JSON report (io/json_report.cpp) and the
 // solution file's /summary (io/solution_file.cpp): a JSON key and its /summary dataset
 // share the name, and each field's units and value are stated once (issue 13).
+#include <array>
 #include <string>
 #include <variant>
 #include <vector>
@@ -12,8 +13,12 @@
 
 namespace roeopt {
 
-// A number (NaN: JSON null), an integer, a flag, a text, a list of numbers or of texts.
-using result_value = std::variant<double, int, bool, std::string, std::vector<double>, std::vector<std::string>>;
+// Intervals [[start, end], ...], such as the burns: a JSON list of pairs, an n x 2 dataset.
+using interval_list = std::vector<std::array<double, 2>>;
+// A number (NaN: JSON null), an integer, a flag, a text, a list of numbers or of texts, or
+// a list of intervals.
+using result_value =
+    std::variant<double, int, bool, std::string, std::vector<double>, std::vector<std::string>, interval_list>;
 
 struct result_field {
   const char* name;
@@ -22,6 +27,14 @@ struct result_field {
   // nullptr for a group the JSON renders as an object of its own (phase_iterations,
   // checks, truth: json_report.cpp).
   result_value (*value)(const case_config& config, const solve_result& result);
+  // Only where the thrust comes from a power supply (deputy.power_W): absent otherwise.
+  bool power_only = false;
+  // Also a /summary dataset where the thrust comes from a power supply.
+  bool in_summary_with_power = false;
+  bool shown(const case_config& config) const { return !power_only || config.problem.power.has_value(); }
+  bool in_file_summary(const case_config& config) const {
+    return shown(config) && (in_summary || (in_summary_with_power && config.problem.power.has_value()));
+  }
 };
 
 // The result's fields in the JSON object's order.

@@ -9,6 +9,7 @@
 #include "ocp/shooting.hpp"
 #include "solve/certificate.hpp"
 #include "solve/convex_dual.hpp"
+#include "solve/power_bound.hpp"
 #include "solve/truth_check.hpp"
 #include "solve/solve_steps.hpp"
 #include "solve/verification.hpp"
@@ -80,14 +81,14 @@ void answer_free_drift(const transfer_problem& problem, const solver_options& op
   r.checks.gap_ok = true;
 }
 
-// Ends the solve at a step that gave no answer (its `termination`, README, Method).
+// Ends the solve at a step that gave no answer (its `termination`, method.md).
 void fail(solve_result& r, termination_type termination, std::string message) {
   r.status = solve_status::failed;
   r.termination = termination;
   r.message = std::move(message);
 }
 
-// The steps of README, Method on r, each in its own unit; a step that ends the solve
+// The steps of method.md on r, each in its own unit; a step that ends the solve
 // returns early.
 void run_method(const transfer_problem& problem, const solver_options& options,
                 const std::optional<costate_guess>& guess, solve_result& r) {
@@ -152,6 +153,20 @@ void run_method(const transfer_problem& problem, const solver_options& options,
 
 }  // namespace
 
+std::vector<std::array<double, 2>> burn_intervals_s(const solve_result& result, double duration_s) {
+  std::vector<std::array<double, 2>> burns;
+  if (result.status != solve_status::converged) return burns;
+  bool on = result.thrust_on_at_start;
+  double start = 0;
+  for (const double t : result.switch_times_s) {
+    if (on) burns.push_back({start, t});
+    start = t;
+    on = !on;
+  }
+  if (on) burns.push_back({start, duration_s});
+  return burns;
+}
+
 solve_result solve(const transfer_problem& problem, const solver_options& options,
                    const std::optional<costate_guess>& guess) {
   problem.validate();
@@ -160,6 +175,9 @@ solve_result solve(const transfer_problem& problem, const solver_options& option
   const auto started = std::chrono::steady_clock::now();
   solve_result r;
   run_method(problem, options, guess, r);
+  r.thrust_N = problem.thrust_N;
+  r.exhaust_velocity_mps = problem.exhaust_velocity_mps;
+  apply_power_supply(problem, r);
   r.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return r;
 }

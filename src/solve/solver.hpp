@@ -252,6 +252,19 @@ struct solve_result {
   // The minimiser behind min_thrust_N (for warm starts); named reach_direction in the
   // JSON, the guess YAML and the HDF5 table (interface names, kept).
   vec6 reach_minimiser = vec6::Zero();
+  // The thrust this result was solved at [N] (the problem's, given or derived from power),
+  // and the exhaust velocity [m/s].
+  double thrust_N = NAN;
+  double exhaust_velocity_mps = NAN;
+  // With the thrust from a power supply (transfer_problem::power), else NaN: the
+  // generator's mass alpha P [kg]; the payload m0 - m_p - alpha P (thesis eq. 87) [kg],
+  // where the transfer is solved; J*, the planner's minimum energy (solve/power_bound.hpp)
+  // [m^2/s^3]; and the propellant no engine at this power can undercut [kg], checked
+  // against the answer's (a violation fails the solve: termination verification_failed).
+  double generator_mass_kg = NAN;
+  double payload_kg = NAN;
+  double min_energy_m2_s3 = NAN;
+  double power_limited_bound_kg = NAN;
   // Inputs outside the planner model's domain (domain_warnings), one sentence each.
   std::vector<std::string> warnings;
   // The truth check, when asked for (solve_with_truth in solve/truth_check.hpp).
@@ -263,6 +276,13 @@ struct solve_result {
     return g;
   }
 };
+
+// The thrust arcs [[start, end], ...] [s] of a converged result over [0, duration_s], from
+// its thrust_on_at_start and switch list (every on/off change, whatever caused it: a root
+// of S or a fixed edge where the available thrust starts or stops); empty for a result
+// that is not converged (no plan to fly). What the burn table, the CCSDS maneuvers and the
+// operations constraints read.
+std::vector<std::array<double, 2>> burn_intervals_s(const solve_result& result, double duration_s);
 
 // Solve one problem. With a guess, Newton starts from it and falls back to the
 // convex companion if it fails. Numerical outcomes are statuses; only misuse
