@@ -53,7 +53,7 @@ class eccentric_model final : public planner_model {
   // lambda0: the switch search's derivative bound for this model. The base-class
   // virtual planner_model::primer_accel_bound arrives from branch `trust`; until it is
   // merged this is a public member of its own, and the switch search does not call it
-  // yet (it then uses its Keplerian 4|w|, see README "Models side by side").
+  // yet (it then uses its Keplerian 4|w|, see README "Planner models side by side").
   double primer_accel_bound(const vec6& lambda0, double t0_s, double t1_s) const;
 
   // rho(e) = acosh(1/e) - sqrt(1 - e^2): the half-width of the strip of complex mean
