@@ -14,6 +14,11 @@ Figures (choose with --figure):
   edelbaum  optimal beta against the Edelbaum sign rule sign(cos(omega + M)) (Fig. 44).
   radial    radial and along-track separation against time (the rephasing limit case:
             radius difference reaching ~1 km).
+  safety    passive safety: the relative orbit in the radial-normal plane, R(u) =
+            -(dex cos u + dey sin u), N(u) = dix sin u - diy cos u over one revolution of
+            the ROE at t = 0, at the worst instant of the transfer and at tf, each with its
+            closest point to the chief marked (src/solve/passive_safety.hpp), and the
+            closed-form minimum R-N distance along the transfer in its own panel.
 
 Examples:
   scripts/plot_solution.py results/case-b.h5 --figure thrust -o case-b-thrust.png
@@ -242,8 +247,64 @@ def plot_edelbaum(sol, args):
     return fig
 
 
+def rn_ellipse(x, u):
+    """R-N plane relative orbit of the ROE x (a_c * ROE, metres) at arguments of latitude u."""
+    return -(x[2] * np.cos(u) + x[3] * np.sin(u)), x[4] * np.sin(u) - x[5] * np.cos(u)
+
+
+def min_rn_closed_form(x):
+    """The closed form of src/solve/passive_safety.cpp (D'Amico & Montenbruck 2006)."""
+    de, di = np.array(x[2:4]), np.array(x[4:6])
+    den = de @ de + di @ di + np.linalg.norm(de + di) * np.linalg.norm(de - di)
+    return 0.0 if den <= 0 else math.sqrt(2.0) * abs(de @ di) / math.sqrt(den)
+
+
+def plot_safety(sol, args):
+    if not sol.is_3d():
+        common.die("--figure safety needs a 3-D solution (a planar one has no normal separation); "
+                   "%s is planar" % sol.path)
+    with common.open_h5(sol.path) as f:
+        t_worst = float(common.scalar(f, "summary/safety/path_min_time_s", float("nan")))
+        d_worst = float(common.scalar(f, "summary/safety/path_min_rn_distance_m", float("nan")))
+    if not math.isfinite(t_worst):
+        t_worst = float(sol.t[int(np.argmin([min_rn_closed_form(x) for x in sol.roe]))])
+    x_worst = np.array([np.interp(t_worst, sol.t, sol.roe[:, j]) for j in range(6)])
+    u = np.linspace(0.0, 2.0 * math.pi, 2001)
+    fig, axes = plt.subplots(1, 2, figsize=(12, 5.6), gridspec_kw={"width_ratios": [1.15, 1]})
+    ax = axes[0]
+    for x, colour, style, name in ((sol.roe[0], "0.55", ":", "t = 0"),
+                                   (x_worst, BURN_COLOUR, "-", "worst, t = %.0f s" % t_worst),
+                                   (sol.roe[-1], COAST_COLOUR, "-", "t = tf")):
+        r, n = rn_ellipse(x, u)
+        ax.plot(n, r, color=colour, ls=style, lw=1.6, label=name)
+        k = int(np.argmin(np.hypot(r, n)))
+        ax.plot([0, n[k]], [0, r[k]], color=colour, lw=0.9, ls="--")
+        ax.plot(n[k], r[k], "o", color=colour, ms=6)
+        ax.annotate("%.1f m" % min_rn_closed_form(x), xy=(n[k], r[k]), xytext=(6, 6),
+                    textcoords="offset points", fontsize=8.5, color=colour)
+    ax.plot(0, 0, "+", color="k", ms=12, mew=2, label="chief")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("normal $r_N$ [m]")
+    ax.set_ylabel("radial $r_R$ (away from the Earth) [m]")
+    ax.legend(loc="best", framealpha=0.9, fontsize=8.5)
+    ax = axes[1]
+    common.shade_burns(ax, sol, label=True)
+    d = np.array([min_rn_closed_form(x) for x in sol.roe])
+    ax.plot(sol.u_deg, d, color=COAST_COLOUR, lw=1.6, label="closed-form minimum R-N distance")
+    if math.isfinite(d_worst):
+        ax.plot(math.degrees(sol.n * t_worst), d_worst, "o", color=BURN_COLOUR, ms=7,
+                label="worst along the transfer: %.2f m" % d_worst)
+    ax.set_xlabel("chief argument of latitude u − u₀ [deg]")
+    ax.set_ylabel("minimum R-N distance [m]")
+    common.u_axis(ax, sol)
+    ax.legend(loc="best", framealpha=0.9, fontsize=8.5)
+    fig.suptitle(default_title(sol, "passive safety (R-N plane)", args.title))
+    fig.tight_layout()
+    return fig
+
+
 FIGURES = {"roe": plot_roe, "thrust": plot_thrust, "lvlh": plot_lvlh, "edelbaum": plot_edelbaum,
-           "radial": plot_radial}
+           "radial": plot_radial, "safety": plot_safety}
 
 
 def main(argv=None):

@@ -78,7 +78,7 @@ EOF
 for f in roe thrust lvlh radial; do
   png "$work/b-$f.png" "$py" "$scripts/plot_solution.py" "$work/b.h5" --figure "$f" -o "$work/b-$f.png"
 done
-for f in roe thrust lvlh edelbaum; do
+for f in roe thrust lvlh edelbaum safety; do
   png "$work/c-$f.png" "$py" "$scripts/plot_solution.py" "$work/c.h5" --figure "$f" -o "$work/c-$f.png"
 done
 png "$work/map.png" "$py" "$scripts/plot_costmap.py" "$work/map.h5" -o "$work/map.png"

@@ -735,7 +735,9 @@ std::string row_payload(std::int64_t id, std::uint32_t message_length, std::uint
   for (std::size_t i = 0; i < switches_written; ++i) put(p, 1.0 + static_cast<double>(i));
   put(p, 1.0);  // truth_terminal_error_m
   put(p, codes.truth_refine_iterations);
-  put(p, 0.5);  // truth_delta_v_change_mps
+  put(p, 0.5);                               // truth_delta_v_change_mps
+  for (int i = 0; i < 3; ++i) put(p, 10.0);  // min_rn_distance_m, ei_angle_deg, path_min_rn_distance_m
+  put(p, std::int8_t{-1});                   // passively_safe: no requirement
   return p;
 }
 
@@ -944,7 +946,7 @@ TEST_CASE("sweep table: hostile attributes and shapes are refused, never allocat
     out.write_string("/config/base_yaml", "y");
     std::map<std::string, std::string> texts{{"sweep_hash", "h"},         {"grid_shape", "2x3"}, {"created_utc", "now"},
                                              {"roeopt_version", "0.1.0"}, {"git_commit", "abc"}, {"shard", "1/1"}};
-    std::map<std::string, double> numbers{{"schema_version", 3}, {"total_points", 6}, {"threads", 1}};
+    std::map<std::string, double> numbers{{"schema_version", 4}, {"total_points", 6}, {"threads", 1}};
     for (const auto& [k, v] : text_attrs) texts[k] = v;
     for (const auto& [k, v] : number_attrs) numbers[k] = v;
     for (const auto& [k, v] : texts) out.set_attribute("/", k, v);
@@ -1302,7 +1304,7 @@ TEST_CASE("sweep CLI: smoke sweep has the free-drift and infeasible rows", "[cli
   if (have_h5py) {
     const std::string script = "/usr/bin/python3 -c \"import h5py; f = h5py.File('" + out.string() +
                                "'); p = f['points']; assert p['delta_v_mps'].attrs['units'] == 'm/s'; "
-                               "assert p['lambda0'].shape == (6, 6); assert f.attrs['schema_version'] == 3; "
+                               "assert p['lambda0'].shape == (6, 6); assert f.attrs['schema_version'] == 4; "
                                "assert list(f['axes']) == ['delta_a_m', 'delta_dlambda_m']\"";
     REQUIRE(std::system(script.c_str()) == 0);
   }

@@ -8,6 +8,7 @@
 #include "io/hdf5_file.hpp"
 #include "io/json_report.hpp"
 #include "io/solution_file.hpp"
+#include "solve/passive_safety.hpp"
 #include "solve/solver.hpp"
 #include "solve/truth_check.hpp"
 
@@ -57,6 +58,7 @@ int run_solve(const solve_arguments& args) {
   solve_result result;
   try {
     result = solve_with_truth(config.problem, config.solver, config.guess, config.truth);
+    add_passive_safety(config.problem, config.solver, config.safety, result);
   } catch (const std::invalid_argument& error) {
     // The config decoder should have caught this; report it as a config problem all the same.
     std::cerr << "roeopt solve: bad config: " << config.source_name << ": " << error.what() << "\n";

@@ -24,6 +24,7 @@
 #include "roeopt_version.hpp"
 #include "sweep/sweep_grid.hpp"
 #include "sweep/sweep_runner.hpp"
+#include "solve/passive_safety.hpp"
 #include "solve/truth_check.hpp"
 
 namespace roeopt::app {
@@ -284,7 +285,9 @@ int solve_points(const sweep_options& opt, const sweep_plan& plan, const sweep::
   sweep::runner_callbacks callbacks;
   callbacks.solve = [&expander](std::int64_t id, const std::optional<costate_guess>& guess) {
     const auto config = expander.point_config(id);  // validated before the run
-    return solve_with_truth(config.problem, config.solver, guess, config.truth);
+    solve_result result = solve_with_truth(config.problem, config.solver, guess, config.truth);
+    add_passive_safety(config.problem, config.solver, config.safety, result);
+    return result;
   };
   callbacks.record = [&](const sweep::point_row& row) { journal.append(row); };
   callbacks.progress = [&](const sweep::run_counts& counts) { progress.update(counts); };

@@ -131,6 +131,15 @@ std::vector<double> breakpoints(double duration_s, const thrust_schedule& thrust
 
 using controlled_stepper = odeint::result_of::make_controlled<base_stepper>::type;
 
+}  // namespace
+
+cartesian_state deputy_cartesian_state(const keplerian_elements& chief_mean, const vec6& roe_m, truth_model model) {
+  const keplerian_elements deputy_mean = deputy_from_roe(chief_mean, roe_m);
+  return to_cartesian(model == truth_model::j2 ? mean_to_osculating(deputy_mean) : deputy_mean);
+}
+
+namespace {
+
 // One flight of fly_truth: the scaled system and state, and what the arcs between
 // breakpoints share (the step size, the counters). The controlled stepper is a local of
 // fly(): built in a member initializer, its copy of the stepper's unset buffers draws
@@ -141,10 +150,9 @@ class truth_flight {
                const thrust_schedule& thrust, const truth_settings& settings)
       : m_thrust(thrust), m_settings(settings), m_model(settings.model), m_mass_kg(mass_kg), m_on(thrust.on_at_start) {
     // Initial conditions: mean elements -> osculating (j2) -> ECI (model.md sec. 9, 11).
-    const keplerian_elements deputy_mean = deputy_from_roe(chief_mean, roe_initial_m);
     const keplerian_elements chief_osc = m_model == truth_model::j2 ? mean_to_osculating(chief_mean) : chief_mean;
-    const keplerian_elements deputy_osc = m_model == truth_model::j2 ? mean_to_osculating(deputy_mean) : deputy_mean;
-    const cartesian_state chief0 = to_cartesian(chief_osc), deputy0 = to_cartesian(deputy_osc);
+    const cartesian_state chief0 = to_cartesian(chief_osc);
+    const cartesian_state deputy0 = deputy_cartesian_state(chief_mean, roe_initial_m, m_model);
 
     const double a = chief_mean.semi_major_axis_m;
     const double n = std::sqrt(constants::mu_earth / (a * a * a));

@@ -65,6 +65,11 @@ struct truth_result {
   int steps = 0;                      // accepted integrator steps
 };
 
+// The map from the chief's mean elements and X to the deputy's ECI state that a flight
+// starts from (model.md sec. 9, 11): deputy_from_roe, then for j2 mean_to_osculating,
+// then to_cartesian. The flight and the exports of a plan (solve/plan_export.hpp) share it.
+cartesian_state deputy_cartesian_state(const keplerian_elements& chief_mean, const vec6& roe_m, truth_model model);
+
 // Flies [0, duration_s] from the chief's elements and the initial ROE, both MEAN elements for
 // j2 (each spacecraft mapped with mean_to_osculating), osculating = mean for two_body; the
 // deputy's elements come from deputy_from_roe. One ODE system of 13 states (both Cartesian

@@ -114,6 +114,7 @@ class decoder {
   void guess();
   void model();
   void truth();
+  void safety();
   void check_truth_domain() const;
 
   const document_state& m_doc;
@@ -364,6 +365,18 @@ void decoder::truth() {
   check_truth_domain();
 }
 
+// safety: the smallest radial-normal separation allowed along the transfer
+// (solve/passive_safety.hpp)
+void decoder::safety() {
+  if (!m_top.count("safety")) return;
+  const auto safety = section_entries("safety");
+  const yaml_entry& distance = require_key(safety, "safety", "min_rn_distance_m");
+  const double d = number(distance, "safety.min_rn_distance_m");
+  if (!(d > 0))
+    m_in.fail("safety.min_rn_distance_m", distance.value, "must be positive (got " + distance.value.Scalar() + ")");
+  m_out.config.safety.min_rn_distance_m = d;
+}
+
 // A truth flight needs the deputy's elements from the chief's and the ROE (model.md
 // sec. 9): diy = a dOmega sin i is singular for an equatorial chief, so a 3D case there
 // is refused rather than flown with NaNs.
@@ -398,6 +411,7 @@ decoded_config decoder::decode() {
   guess();
   model();
   truth();
+  safety();
   // A backstop: each rule of validate() is checked above, at its key and line (mass,
   // thrust, Isp, semi-major axis, duration, ROE); one reaching this point, without a key,
   // is a rule the decoder is missing.

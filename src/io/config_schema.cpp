@@ -53,6 +53,7 @@ const std::vector<section_spec>& schema() {
         {"refine", value_kind::boolean},
         {"tolerance_m", value_kind::number},
         {"max_rounds", value_kind::integer}}},
+      {"safety", false, {{"min_rn_distance_m", value_kind::number}}},
       {"guess",
        false,
        {{"lambda0", value_kind::number_list},

@@ -87,6 +87,8 @@ std::string write_resolved_yaml(const case_config& config, const config_as_writt
     yaml << "truth:\n  model: " << to_string(t.model) << "\n  refine: " << (t.refine ? "true" : "false")
          << "\n  tolerance_m: " << format_round_trip(t.tolerance_m) << "\n  max_rounds: " << t.max_rounds << "\n";
   }
+  if (config.safety.min_rn_distance_m)
+    yaml << "safety:\n  min_rn_distance_m: " << format_round_trip(*config.safety.min_rn_distance_m) << "\n";
   return yaml.str();
 }
 

@@ -71,6 +71,8 @@ std::string to_json(const case_config& config, const solve_result& result) {
         out.raw(name, phases.str());
       else if (name == "checks")
         out.raw(name, part_json(check_fields(), result.checks));
+      else if (name == "safety")
+        out.raw(name, result.safety ? part_json(safety_fields(), *result.safety) : std::string("null"));
       else if (name == "truth")
         out.raw(name, result.truth ? part_json(truth_fields(), *result.truth) : std::string("null"));
       else

@@ -1,5 +1,6 @@
 #include "io/result_fields.hpp"
 
+#include <cmath>
 #include <stdexcept>
 
 #include "core/enum_names.hpp"
@@ -63,7 +64,8 @@ const std::vector<result_field>& result_fields() {
       {"checks", "", false, nullptr},  // /summary/checks: check_fields()
       {"model", "", true, [](cc c, sr) -> result_value { return std::string(to_string(c.problem.model)); }},
       {"warnings", "", true, [](cc, sr r) -> result_value { return r.warnings; }},
-      {"truth", "", false, nullptr},  // the solution file's /truth group
+      {"truth", "", false, nullptr},   // the solution file's /truth group
+      {"safety", "", false, nullptr},  // /summary/safety: safety_fields()
       {"config_file", "", false, [](cc c, sr) -> result_value { return c.source_name; }},
       {"roeopt_version", "", false,
        [](cc, sr) -> result_value { return std::string(version_string) + " (" + git_commit + ")"; }},
@@ -113,6 +115,23 @@ const std::vector<part_field<truth_report>>& truth_fields() {
       {"delta_v_change_mps", "m/s", true, [](tr t) -> result_value { return t.delta_v_change_mps; }},
       {"target_shift_m", "m", true, [](tr t) -> result_value { return to_vector(t.target_shift_m); }},
       {"elapsed_s", "s", false, [](tr t) -> result_value { return t.elapsed_s; }},
+  };
+  return fields;
+}
+
+// The passive-safety figures (solve/passive_safety.hpp); passively_safe is null without
+// a safety.min_rn_distance_m requirement.
+const std::vector<part_field<safety_report>>& safety_fields() {
+  using sf = const safety_report&;
+  static const std::vector<part_field<safety_report>> fields = {
+      {"ei_angle_deg", "deg", true, [](sf s) -> result_value { return s.ei_angle_deg; }},
+      {"min_rn_distance_m", "m", true, [](sf s) -> result_value { return s.min_rn_distance_m; }},
+      {"path_min_rn_distance_m", "m", true, [](sf s) -> result_value { return s.path_min_rn_distance_m; }},
+      {"path_min_time_s", "s", true, [](sf s) -> result_value { return s.path_min_time_s; }},
+      {"path_time_resolution_s", "s", true, [](sf s) -> result_value { return s.path_time_resolution_s; }},
+      {"required_min_rn_distance_m", "m", true, [](sf s) -> result_value { return s.required_min_rn_distance_m; }},
+      {"passively_safe", "", false,
+       [](sf s) -> result_value { return s.passively_safe ? result_value(*s.passively_safe) : result_value(NAN); }},
   };
   return fields;
 }

@@ -41,5 +41,6 @@ struct part_field {
 };
 const std::vector<part_field<verification_report>>& check_fields();
 const std::vector<part_field<truth_report>>& truth_fields();
+const std::vector<part_field<safety_report>>& safety_fields();
 
 }  // namespace roeopt

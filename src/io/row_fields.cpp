@@ -254,9 +254,59 @@ void add_truth_fields(std::vector<row_field>& f) {
                load_number<&point_row::truth_delta_v_change_mps>});
 }
 
+// Passive safety (solve/passive_safety.hpp): missing for points that did not converge;
+// passively_safe also where the sweep sets no safety.min_rn_distance_m.
+void add_safety_fields(std::vector<row_field>& f) {
+  using k = stored_kind;
+  const auto missing = row_field::attribute{"missing_value", missing_integer};
+  f.push_back({"min_rn_distance_m",
+               k::float64,
+               "m",
+               "closed-form minimum radial-normal distance of the relative orbit at tf",
+               {},
+               store_number<&point_row::min_rn_distance_m>,
+               load_number<&point_row::min_rn_distance_m>,
+               nullptr,
+               nullptr,
+               4});
+  f.push_back({"ei_angle_deg",
+               k::float64,
+               "deg",
+               "angle between the relative e and i vectors at tf (NaN: one is zero)",
+               {},
+               store_number<&point_row::ei_angle_deg>,
+               load_number<&point_row::ei_angle_deg>,
+               nullptr,
+               nullptr,
+               4});
+  f.push_back({"path_min_rn_distance_m",
+               k::float64,
+               "m",
+               "worst minimum radial-normal distance along the transfer",
+               {},
+               store_number<&point_row::path_min_rn_distance_m>,
+               load_number<&point_row::path_min_rn_distance_m>,
+               nullptr,
+               nullptr,
+               4});
+  f.push_back({"passively_safe",
+               k::int8,
+               "1",
+               "path_min_rn_distance_m >= safety.min_rn_distance_m (1) or not (0); -1 without a requirement",
+               {missing},
+               [](const point_row& r, stored_value& v) { v.integer = stored(r.passively_safe); },
+               [](point_row& r, const stored_value& v) {
+                 if (!is_stored_flag(v.integer)) throw stored_value_error("passively_safe other than 1, 0, -1");
+                 r.passively_safe = flag_or_missing(v.integer);
+               },
+               nullptr,
+               nullptr,
+               4});
+}
+
 }  // namespace
 
-// The fields in file order, in five groups.
+// The fields in file order, in six groups.
 const std::vector<row_field>& row_fields() {
   static const std::vector<row_field> fields = [] {
     std::vector<row_field> f;
@@ -265,6 +315,7 @@ const std::vector<row_field>& row_fields() {
     add_route_fields(f);
     add_costate_fields(f);
     add_truth_fields(f);
+    add_safety_fields(f);
     return f;
   }();
   return fields;

@@ -57,6 +57,9 @@ struct row_field {
   // float64_list: the table's column of each row's count, and its long_name.
   const char* count_column = nullptr;
   const char* count_long_name = nullptr;
+  // The table schema_version that added the column (io/sweep_table.cpp): a table of an
+  // older schema is read without it, the field missing in every row.
+  int since_schema = 3;
 };
 
 // Every field, in file order: the journal record's, and the table's creation order of

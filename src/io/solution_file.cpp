@@ -139,6 +139,12 @@ void write_solution_file(const std::string& path, const case_config& config, con
 
   write_summary(out, config, result);
   if (result.truth) write_truth(out, *result.truth);
+  if (result.safety) {
+    write_part(out, "/summary/safety", safety_fields(), *result.safety);
+    // (a flag dataset only where there is a verdict: no requirement, no flag)
+    if (result.safety->passively_safe)
+      write_flag(out, "/summary/safety/passively_safe", *result.safety->passively_safe);
+  }
 
   const transfer_problem& p = config.problem;
   write_scalar(out, "/problem/semi_major_axis_m", p.chief.semi_major_axis_m, "m");

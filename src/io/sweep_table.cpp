@@ -26,7 +26,10 @@ using sweep::point_row;
 namespace {
 
 // 2: the truth columns (issue 9).
-constexpr std::int64_t schema_version = 3;  // 3: warm_start_kind
+constexpr std::int64_t schema_version = 4;  // 3: warm_start_kind; 4: the passive-safety columns
+// The oldest schema read: a schema-3 table lacks the columns of row fields added since
+// (row_field::since_schema), which read as missing.
+constexpr std::int64_t oldest_schema_version = 3;
 
 std::string shape_text(const std::vector<std::size_t>& shape) {
   std::string text;
@@ -298,10 +301,12 @@ table_header read_header(const hdf5_reader& in, const std::string& path) {
   if (!version || !hash || !in.exists("/points/point_id"))
     throw sweep_file_error(
         path + ": an HDF5 file, but not a roeopt sweep table (no sweep_hash, schema_version or /points/point_id)");
-  if (*version != static_cast<double>(schema_version))
+  if (!(*version >= static_cast<double>(oldest_schema_version) && *version <= static_cast<double>(schema_version) &&
+        *version == std::floor(*version)))
     throw sweep_file_error(path + ": sweep table schema_version " + std::to_string(*version) + ", this roeopt reads " +
-                           std::to_string(schema_version));
+                           std::to_string(oldest_schema_version) + " to " + std::to_string(schema_version));
   table_header header;
+  header.schema_version = static_cast<int>(*version);
   header.sweep_hash = *hash;
   const auto string_attribute = [&](const char* name) {
     const auto value = in.string_attribute("/", name);
@@ -463,7 +468,8 @@ void stored_at(const row_field& field, const field_column& column, std::size_t r
 // Every row of the table: its point ids (in range, sorted, unique), then every field of
 // every row, each code and count checked (a file can hold any integers). No more rows
 // than the grid has points, so n x 6 and n x K stay far from overflow.
-std::vector<point_row> read_rows(const hdf5_reader& in, std::int64_t total_points, const std::string& path) {
+std::vector<point_row> read_rows(const hdf5_reader& in, std::int64_t total_points, int version,
+                                 const std::string& path) {
   const auto id_shape = in.shape("/points/point_id");
   if (id_shape.size() != 1 || id_shape[0] > static_cast<std::size_t>(total_points))
     throw sweep_file_error(sweep_error_kind::corrupt, path + ": /points/point_id is not a column of at most " +
@@ -474,7 +480,8 @@ std::vector<point_row> read_rows(const hdf5_reader& in, std::int64_t total_point
   const auto& fields = row_fields();
   std::vector<field_column> columns;
   columns.reserve(fields.size());
-  for (const auto& field : fields) columns.push_back(read_field(read, field));
+  for (const auto& field : fields)
+    columns.push_back(field.since_schema <= version ? read_field(read, field) : field_column{});
   std::vector<point_row> rows(n);
   stored_value value;
   for (std::size_t r = 0; r < n; ++r) {
@@ -491,6 +498,7 @@ std::vector<point_row> read_rows(const hdf5_reader& in, std::int64_t total_point
     if (row.point_id < 0 || row.point_id >= total_points || (r > 0 && row.point_id <= ids[r - 1]))
       throw at_row("point ids out of range or not sorted");
     for (std::size_t k = 0; k < fields.size(); ++k) {
+      if (fields[k].since_schema > version) continue;  // not in this table: missing (the row's default)
       try {
         stored_at(fields[k], columns[k], r, value);
         fields[k].load(row, value);
@@ -511,7 +519,7 @@ sweep_table read_table_in_process(const std::string& path) {
     const hdf5_reader in(path);
     table.header = read_header(in, path);
     table.header.axes = read_axes(in, table.header.shape, path);
-    table.rows = read_rows(in, table.header.total_points, path);
+    table.rows = read_rows(in, table.header.total_points, table.header.schema_version, path);
   } catch (const hdf5_error& e) {
     throw sweep_file_error(e.what());
   } catch (const std::out_of_range& e) {

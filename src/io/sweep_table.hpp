@@ -2,7 +2,8 @@
 // The sweep's result table in HDF5 (src/io/sweep_table.cpp) and the merge of shards
 // (src/io/sweep_merge.cpp). The journal it is streamed from is io/sweep_journal.hpp.
 //
-// HDF5 layout (schema_version 3):
+// HDF5 layout (schema_version 4; schema 3 tables, without the passive-safety columns,
+// are read with those fields missing):
 //   /points/<column>     aligned 1-D datasets, one row per point, sorted by point_id;
 //                        a "units" attribute on each ("1" = dimensionless); after the
 //                        axes, one column per row field of io/row_fields.hpp
@@ -24,6 +25,9 @@
 //     message            variable-length strings
 //     truth_terminal_error_m truth_delta_v_change_mps  float64, NaN unless the sweep flies
 //                        its answers (issue 9); truth_refine_iterations int32, -1 then
+//     min_rn_distance_m ei_angle_deg path_min_rn_distance_m  float64, passive safety
+//                        (solve/passive_safety.hpp); passively_safe int8, -1 without a
+//                        safety.min_rn_distance_m requirement
 //   /axes/<name>         the axis values; attributes "dimension" (which grid dimension)
 //                        and "position" (order in the sweep file); /axes has "shape"
 //                        ("5x49"): points/<col>.reshape(shape) gives the N-D grid
@@ -56,6 +60,7 @@ struct table_header {
   int shard_index = 1, shard_count = 1;  // 1/1: the whole grid
   std::string sweep_yaml, base_yaml;
   int threads = 0;
+  int schema_version = 0;                  // of a table read in process (3 or 4); written tables are this roeopt's
   std::string created_utc;                 // filled by write_table when empty
   std::string roeopt_version, git_commit;  // filled by write_table when empty
 };

@@ -18,5 +18,8 @@ std::string format_significant(double value, int digits);
 std::string format_round_trip(double value);
 // Now, as "YYYY-MM-DDTHH:MM:SSZ".
 std::string utc_timestamp();
+// Writes `text` to `path` whole or not at all: a temporary file beside it, synced, then
+// renamed onto it. Throws std::runtime_error naming the path and the reason.
+void write_text_file(const std::string& path, const std::string& text);
 
 }  // namespace roeopt

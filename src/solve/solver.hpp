@@ -10,6 +10,7 @@
 
 #include "ocp/problem.hpp"
 #include "ocp/shooting.hpp"
+#include "solve/safety_report.hpp"
 #include "solve/truth_report.hpp"
 
 namespace roeopt {
@@ -256,6 +257,9 @@ struct solve_result {
   std::vector<std::string> warnings;
   // The truth check, when asked for (solve_with_truth in solve/truth_check.hpp).
   std::optional<truth_report> truth;
+  // The passive-safety figures of the plan (add_passive_safety in solve/passive_safety.hpp),
+  // when assessed.
+  std::optional<safety_report> safety;
 
   // A guess that reproduces this solution (for warm starts).
   costate_guess as_guess() const {

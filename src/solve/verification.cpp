@@ -42,14 +42,14 @@ double primer_angle(const planner_model& model, const vec6& lambda, double t_s, 
   return std::atan2(u.cross(p).norm(), u.dot(p));  // accurate at small angles, unlike acos
 }
 
+}  // namespace
+
 // Thrust angles (alpha from t towards r, beta out of plane; eqs. 122-123) of a primer.
 void thrust_angles(const vec3& p, double& alpha, double& beta) {
   const double pn = p.norm();
   alpha = std::atan2(p(0), p(1));  // from t towards r (eqs. 122-123)
   beta = pn > 0 ? std::asin(std::clamp(p(2) / pn, -1.0, 1.0)) : 0.0;
 }
-
-}  // namespace
 
 // At each reported switch (the samples `at_switches`, in order): S = 0 to within 1e-6 s
 // of time (or S's resolution, below), and S crossing in the direction of the arc change
@@ -179,6 +179,28 @@ verification_report verify_solution(const transfer_problem& problem, const solve
   verify(problem, options, shooting, {result.lambda0, result.lambda_m0}, checked,
          result.singular_arc ? &schedule : nullptr);
   return checked.checks;
+}
+
+std::vector<propagated_sample> sample_plan(const transfer_problem& problem, const solver_options& options,
+                                           const solve_result& result, const std::vector<double>& times_s) {
+  const shooting_problem shooting(problem, solve_steps::integration_from(options));
+  const bool costates_known = result.lambda0.allFinite() && std::isfinite(result.lambda_m0);
+  if (!costates_known) {
+    if (result.status != solve_status::converged || result.burn_arcs != 0) return {};
+    std::vector<propagated_sample> out(times_s.size());
+    for (std::size_t i = 0; i < times_s.size(); ++i) {
+      out[i].t_s = times_s[i];
+      out[i].roe_m = shooting.model().transition(times_s[i], 0.0) * problem.roe_initial_m;
+      out[i].mass_kg = problem.mass_kg;
+    }
+    return out;
+  }
+  const shooting_costates costates{result.lambda0, result.lambda_m0};
+  const burn_structure schedule{result.thrust_on_at_start, result.switch_times_s};
+  auto ev = shooting.evaluate(shooting.unknowns_from_costates(costates), false, times_s, nullptr,
+                              result.singular_arc ? &schedule : nullptr);
+  if (!ev.ok || ev.samples.size() != times_s.size()) return {};
+  return std::move(ev.samples);
 }
 
 trajectory_samples sample_trajectory(const transfer_problem& problem, const solver_options& options,

@@ -61,6 +61,14 @@ struct point_row {
   std::optional<double> truth_terminal_error_m;
   std::optional<std::int32_t> truth_refine_iterations;
   std::optional<double> truth_delta_v_change_mps;
+  // Passive safety (solve/passive_safety.hpp), for converged points: the closed-form
+  // minimum radial-normal distance and the e/i separation angle at tf, the worst R-N
+  // distance along the transfer, and with a safety.min_rn_distance_m requirement the
+  // verdict.
+  std::optional<double> min_rn_distance_m;       // [m]
+  std::optional<double> ei_angle_deg;            // [deg]
+  std::optional<double> path_min_rn_distance_m;  // [m]
+  std::optional<bool> passively_safe;
 };
 
 // The row of a finished solve; fields the status does not define are left missing.

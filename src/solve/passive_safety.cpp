@@ -1,0 +1,136 @@
+#include "solve/passive_safety.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "core/constants.hpp"
+#include "solve/verification.hpp"
+
+namespace roeopt {
+
+namespace {
+
+Eigen::Vector2d e_vector(const vec6& x) { return {x[roe_ex], x[roe_ey]}; }
+Eigen::Vector2d i_vector(const vec6& x) { return {x[roe_ix], x[roe_iy]}; }
+
+// The plan's min_rn_distance_m at sorted times in [0, tf] (sample_plan's X(t)).
+class plan_sampler {
+ public:
+  plan_sampler(const transfer_problem& problem, const solver_options& options, const solve_result& result)
+      : m_problem(problem), m_options(options), m_result(result) {}
+
+  // False if the propagation failed; `last` (if given) gets X at the last time.
+  bool distances(const std::vector<double>& times, std::vector<double>& out, vec6* last = nullptr) const {
+    const auto samples = sample_plan(m_problem, m_options, m_result, times);
+    if (samples.size() != times.size()) return false;
+    out.resize(times.size());
+    for (std::size_t i = 0; i < times.size(); ++i) out[i] = min_rn_distance_m(samples[i].roe_m);
+    if (last) *last = samples.back().roe_m;
+    return true;
+  }
+
+ private:
+  const transfer_problem& m_problem;
+  const solver_options& m_options;
+  const solve_result& m_result;
+};
+
+struct path_minimum {
+  double distance_m = INFINITY, time_s = NAN, resolution_s = NAN;
+};
+
+// The minimum over [lo, hi] around a local minimum of the samples: resample the bracket
+// at `subintervals` and shrink it to the two intervals beside the lowest sample, until
+// the spacing is below `resolution_s`.
+bool refine_bracket(const plan_sampler& sampler, double lo, double hi, path_minimum& best) {
+  path_minimum local;
+  constexpr int subintervals = 32;
+  constexpr double resolution_s = 1e-3;  // far below any burn-timing precision that matters for safety
+  constexpr int max_rounds = 12;         // 16x shrink per round: 1e-3 s from 2.8e11 s
+  std::vector<double> times(subintervals + 1), d;
+  for (int round = 0; round < max_rounds; ++round) {
+    const double h = (hi - lo) / subintervals;
+    for (int j = 0; j <= subintervals; ++j) times[static_cast<std::size_t>(j)] = lo + h * j;
+    if (!sampler.distances(times, d)) return false;
+    const auto k = static_cast<std::size_t>(std::min_element(d.begin(), d.end()) - d.begin());
+    if (d[k] <= local.distance_m) local = {d[k], times[k], h};  // (a tie: the finer spacing)
+    if (h < resolution_s) break;
+    lo = times[k == 0 ? 0 : k - 1];
+    hi = times[std::min(k + 1, times.size() - 1)];
+  }
+  if (local.distance_m < best.distance_m) best = local;
+  return true;
+}
+
+}  // namespace
+
+double ei_separation_angle_deg(const vec6& roe_m) {
+  const Eigen::Vector2d de = e_vector(roe_m), di = i_vector(roe_m);
+  const double ne = de.norm(), ni = di.norm();
+  if (!(ne > 0) || !(ni > 0)) return NAN;
+  // atan2 of the cross and dot products: accurate near 0 and 180 deg, where acos is not.
+  const double cross = de.x() * di.y() - de.y() * di.x();
+  return std::atan2(std::abs(cross), de.dot(di)) * 180.0 / constants::pi;
+}
+
+double min_rn_distance_m(const vec6& roe_m) {
+  const Eigen::Vector2d de = e_vector(roe_m), di = i_vector(roe_m);
+  const double denominator = de.squaredNorm() + di.squaredNorm() + (de + di).norm() * (de - di).norm();
+  if (!(denominator > 0)) return 0.0;  // both vectors zero: the relative orbit is the origin
+  return std::sqrt(2.0) * std::abs(de.dot(di)) / std::sqrt(denominator);
+}
+
+safety_report assess_passive_safety(const transfer_problem& problem, const solver_options& options,
+                                    const solve_result& result, const safety_options& safety) {
+  safety_report report;
+  if (safety.min_rn_distance_m) report.required_min_rn_distance_m = *safety.min_rn_distance_m;
+  const plan_sampler sampler(problem, options, result);
+  const int count = std::max(64, static_cast<int>(std::ceil(64 * problem.revolutions())));
+  std::vector<double> times(static_cast<std::size_t>(count) + 1);
+  for (int i = 0; i <= count; ++i) times[static_cast<std::size_t>(i)] = problem.duration_s * i / count;
+  times.insert(times.end(), result.switch_times_s.begin(), result.switch_times_s.end());
+  std::sort(times.begin(), times.end());
+  std::vector<double> d;
+  vec6 final_roe;
+  if (!sampler.distances(times, d, &final_roe)) return report;
+  report.min_rn_distance_m = min_rn_distance_m(final_roe);
+  report.ei_angle_deg = ei_separation_angle_deg(final_roe);
+  // Local minima of the samples, lowest first; the three lowest are refined.
+  std::vector<std::size_t> minima;
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    const bool left = i == 0 || d[i] <= d[i - 1];
+    const bool right = i + 1 == d.size() || d[i] <= d[i + 1];
+    if (left && right) minima.push_back(i);
+  }
+  std::sort(minima.begin(), minima.end(), [&](std::size_t a, std::size_t b) { return d[a] < d[b]; });
+  path_minimum best;
+  constexpr std::size_t refined_minima = 3;
+  for (std::size_t m = 0; m < std::min(refined_minima, minima.size()); ++m) {
+    const std::size_t i = minima[m];
+    const double lo = times[i == 0 ? 0 : i - 1], hi = times[std::min(i + 1, times.size() - 1)];
+    if (!refine_bracket(sampler, lo, hi, best)) return report;
+  }
+  report.path_min_rn_distance_m = best.distance_m;
+  report.path_min_time_s = best.time_s;
+  report.path_time_resolution_s = best.resolution_s;
+  return report;
+}
+
+void add_passive_safety(const transfer_problem& problem, const solver_options& options,
+                        const safety_options& safety, solve_result& result) {
+  safety_report report = assess_passive_safety(problem, options, result, safety);
+  if (safety.min_rn_distance_m && std::isfinite(report.path_min_rn_distance_m)) {
+    report.passively_safe = report.path_min_rn_distance_m >= *safety.min_rn_distance_m;
+    if (!*report.passively_safe) {
+      std::ostringstream message;
+      message << "not passively safe: the radial-normal separation falls to " << report.path_min_rn_distance_m
+              << " m at t = " << report.path_min_time_s << " s, below safety.min_rn_distance_m = "
+              << *safety.min_rn_distance_m << " m";
+      result.warnings.push_back(message.str());
+    }
+  }
+  result.safety = report;
+}
+
+}  // namespace roeopt
