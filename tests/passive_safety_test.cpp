@@ -43,8 +43,8 @@ double brute_force_min(const vec6& x) {
   for (int k = 1; k < grid; ++k)
     if (rn_distance(x, constants::two_pi * k / grid) < rn_distance(x, constants::two_pi * best / grid)) best = k;
   const double h = constants::two_pi / grid;
-  const auto found = boost::math::tools::brent_find_minima([&](double u) { return rn_distance(x, u); },
-                                                           h * (best - 1), h * (best + 1), 52);
+  const auto found = boost::math::tools::brent_find_minima([&](double u) { return rn_distance(x, u); }, h * (best - 1),
+                                                           h * (best + 1), 52);
   return found.second;
 }
 

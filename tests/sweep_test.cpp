@@ -738,6 +738,8 @@ std::string row_payload(std::int64_t id, std::uint32_t message_length, std::uint
   put(p, 0.5);                               // truth_delta_v_change_mps
   for (int i = 0; i < 3; ++i) put(p, 10.0);  // min_rn_distance_m, ei_angle_deg, path_min_rn_distance_m
   put(p, std::int8_t{-1});                   // passively_safe: no requirement
+  put(p, 1.0);                               // delta_v_unconstrained_mps
+  put(p, 0.0);                               // penalty_mps
   return p;
 }
 

@@ -57,7 +57,7 @@ int run_solve(const solve_arguments& args) {
 
   solve_result result;
   try {
-    result = solve_with_truth(config.problem, config.solver, config.guess, config.truth);
+    result = solve_with_truth(config.problem, config.solver, config.guess, config.truth, config.operations);
     add_passive_safety(config.problem, config.solver, config.safety, result);
   } catch (const std::invalid_argument& error) {
     // The config decoder should have caught this; report it as a config problem all the same.

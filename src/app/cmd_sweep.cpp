@@ -285,7 +285,7 @@ int solve_points(const sweep_options& opt, const sweep_plan& plan, const sweep::
   sweep::runner_callbacks callbacks;
   callbacks.solve = [&expander](std::int64_t id, const std::optional<costate_guess>& guess) {
     const auto config = expander.point_config(id);  // validated before the run
-    solve_result result = solve_with_truth(config.problem, config.solver, guess, config.truth);
+    solve_result result = solve_with_truth(config.problem, config.solver, guess, config.truth, config.operations);
     add_passive_safety(config.problem, config.solver, config.safety, result);
     return result;
   };

@@ -10,9 +10,8 @@ namespace roeopt {
 
 const std::vector<std::string>& burn_table_columns() {
   static const std::vector<std::string> columns = {
-      "burn",          "start_utc",      "end_utc",        "start_s",       "end_s",
-      "duration_s",    "dv_mps",         "dv_r_mps",       "dv_t_mps",      "dv_n_mps",
-      "mean_alpha_deg", "mean_beta_deg", "mass_before_kg", "mass_after_kg",
+      "burn",     "start_utc", "end_utc",  "start_s",        "end_s",         "duration_s",     "dv_mps",
+      "dv_r_mps", "dv_t_mps",  "dv_n_mps", "mean_alpha_deg", "mean_beta_deg", "mass_before_kg", "mass_after_kg",
   };
   return columns;
 }

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "ocp/problem.hpp"
+#include "solve/operations_report.hpp"
 #include "solve/safety_report.hpp"
 #include "solve/solver.hpp"
 #include "solve/truth_report.hpp"
@@ -47,6 +48,7 @@ struct case_config {
   std::optional<costate_guess> guess;  // optional `guess:` block
   truth_options truth;                 // optional `truth:` block (model.md sec. 9)
   safety_options safety;               // optional `safety:` block (solve/passive_safety.hpp)
+  operations_options operations;       // optional `operations:` block (solve/burn_constraints.hpp)
   std::string source_name;             // file the config came from
   std::string resolved_yaml;           // the whole config with every default filled in
 };

@@ -24,15 +24,15 @@ struct odm_identity {
 
 // One maneuver block of an OPM.
 struct opm_maneuver {
-  std::string ignition_epoch;  // MAN_EPOCH_IGNITION
-  double duration_s = 0;       // MAN_DURATION [s]
-  double delta_mass_kg = 0;    // MAN_DELTA_MASS [kg], negative
+  std::string ignition_epoch;      // MAN_EPOCH_IGNITION
+  double duration_s = 0;           // MAN_DURATION [s]
+  double delta_mass_kg = 0;        // MAN_DELTA_MASS [kg], negative
   vec3 dv_rtn_mps = vec3::Zero();  // MAN_DV_1..3 in MAN_REF_FRAME RTN, written in km/s
 };
 
 struct opm_message {
   odm_identity identity;
-  std::string epoch;  // EPOCH of the state vector
+  std::string epoch;      // EPOCH of the state vector
   cartesian_state state;  // EME2000 [m, m/s], written in km and km/s
   double mass_kg = 0;     // MASS [kg]
   std::vector<opm_maneuver> maneuvers;

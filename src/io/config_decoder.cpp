@@ -115,6 +115,7 @@ class decoder {
   void model();
   void truth();
   void safety();
+  void operations();
   void check_truth_domain() const;
 
   const document_state& m_doc;
@@ -377,6 +378,59 @@ void decoder::safety() {
   m_out.config.safety.min_rn_distance_m = d;
 }
 
+// operations: burn constraints (solve/burn_constraints.hpp)
+void decoder::operations() {
+  if (!m_top.count("operations")) return;
+  const auto ops = section_entries("operations");
+  operations_options& o = m_out.config.operations;
+  o.enabled = true;
+  const double tf = m_out.config.problem.duration_s;
+  const auto non_negative = [&](const char* name, double& out) {
+    auto it = ops.find(name);
+    if (it == ops.end()) return;
+    const std::string path = std::string("operations.") + name;
+    out = number(it->second, path);
+    if (!(out >= 0))
+      m_in.fail(path, it->second.value, "must be zero or positive (got " + it->second.value.Scalar() + ")");
+  };
+  non_negative("min_burn_s", o.min_burn_s);
+  non_negative("min_coast_s", o.min_coast_s);
+  if (auto it = ops.find("min_burn_s"); it != ops.end() && o.min_burn_s > tf)
+    m_in.fail("operations.min_burn_s", it->second.value,
+              "must not exceed the transfer's duration " + format_round_trip(tf) + " s (got " +
+                  it->second.value.Scalar() + ")");
+  if (auto it = ops.find("min_coast_s"); it != ops.end() && o.min_coast_s >= tf)
+    m_in.fail("operations.min_coast_s", it->second.value,
+              "must be shorter than the transfer's duration " + format_round_trip(tf) + " s (got " +
+                  it->second.value.Scalar() + ")");
+  if (auto it = ops.find("max_burn_s"); it != ops.end()) {
+    o.max_burn_s = number(it->second, "operations.max_burn_s");
+    if (!(o.max_burn_s > o.min_burn_s))
+      m_in.fail("operations.max_burn_s", it->second.value,
+                "must be greater than operations.min_burn_s = " + format_round_trip(o.min_burn_s) + " s (got " +
+                    it->second.value.Scalar() + ")");
+  }
+  if (auto it = ops.find("duty_cycle"); it != ops.end()) {
+    const YAML::Node& node = it->second.value;
+    if (!node.IsMap()) m_in.fail("operations.duty_cycle", anchor(it->second), "must be a map {window_s, max_on_s}");
+    const auto duty = read_map(node, "operations.duty_cycle", {"window_s", "max_on_s"});
+    duty_cycle_limit d;
+    const yaml_entry& window = require_key(duty, "operations.duty_cycle", "window_s");
+    const yaml_entry& budget = require_key(duty, "operations.duty_cycle", "max_on_s");
+    d.window_s = number(window, "operations.duty_cycle.window_s");
+    d.max_on_s = number(budget, "operations.duty_cycle.max_on_s");
+    if (!(d.window_s > 0))
+      m_in.fail("operations.duty_cycle.window_s", window.value, "must be positive (got " + window.value.Scalar() + ")");
+    if (!(d.max_on_s > 0))
+      m_in.fail("operations.duty_cycle.max_on_s", budget.value, "must be positive (got " + budget.value.Scalar() + ")");
+    if (d.window_s < d.max_on_s)
+      m_in.fail("operations.duty_cycle.window_s", window.value,
+                "the window is shorter than its budget max_on_s = " + format_round_trip(d.max_on_s) + " s (got " +
+                    window.value.Scalar() + ")");
+    o.duty_cycle = d;
+  }
+}
+
 // A truth flight needs the deputy's elements from the chief's and the ROE (model.md
 // sec. 9): diy = a dOmega sin i is singular for an equatorial chief, so a 3D case there
 // is refused rather than flown with NaNs.
@@ -412,6 +466,7 @@ decoded_config decoder::decode() {
   model();
   truth();
   safety();
+  operations();
   // A backstop: each rule of validate() is checked above, at its key and line (mass,
   // thrust, Isp, semi-major axis, duration, ROE); one reaching this point, without a key,
   // is a rule the decoder is missing.

@@ -8,7 +8,7 @@
 
 namespace roeopt {
 
-enum class value_kind { number, integer, number_list, word, boolean };
+enum class value_kind { number, integer, number_list, word, boolean, map };
 
 struct key_spec {
   const char* name;

@@ -1,6 +1,7 @@
 #include "io/config_writer.hpp"
 #include "io/text_util.hpp"
 
+#include <cmath>
 #include <sstream>
 
 namespace roeopt {
@@ -86,6 +87,15 @@ std::string write_resolved_yaml(const case_config& config, const config_as_writt
     const truth_options& t = config.truth;
     yaml << "truth:\n  model: " << to_string(t.model) << "\n  refine: " << (t.refine ? "true" : "false")
          << "\n  tolerance_m: " << format_round_trip(t.tolerance_m) << "\n  max_rounds: " << t.max_rounds << "\n";
+  }
+  if (config.operations.enabled) {
+    const operations_options& o = config.operations;
+    yaml << "operations:\n  min_burn_s: " << format_round_trip(o.min_burn_s)
+         << "\n  min_coast_s: " << format_round_trip(o.min_coast_s) << "\n";
+    if (std::isfinite(o.max_burn_s)) yaml << "  max_burn_s: " << format_round_trip(o.max_burn_s) << "\n";
+    if (o.duty_cycle)
+      yaml << "  duty_cycle: {window_s: " << format_round_trip(o.duty_cycle->window_s)
+           << ", max_on_s: " << format_round_trip(o.duty_cycle->max_on_s) << "}\n";
   }
   if (config.safety.min_rn_distance_m)
     yaml << "safety:\n  min_rn_distance_m: " << format_round_trip(*config.safety.min_rn_distance_m) << "\n";

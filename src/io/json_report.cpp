@@ -71,7 +71,21 @@ std::string to_json(const case_config& config, const solve_result& result) {
         out.raw(name, phases.str());
       else if (name == "checks")
         out.raw(name, part_json(check_fields(), result.checks));
-      else if (name == "safety")
+      else if (name == "operations") {
+        if (!result.operations) {
+          out.raw(name, "null");
+          continue;
+        }
+        json_object ops;
+        for (const auto& f : operations_fields()) add_field(ops, f.name, f.value(*result.operations));
+        std::ostringstream active;
+        active << '[';
+        for (std::size_t i = 0; i < result.operations->active.size(); ++i)
+          active << (i ? "," : "") << part_json(active_constraint_fields(), result.operations->active[i]);
+        active << ']';
+        ops.raw("active", active.str());
+        out.raw(name, ops.str());
+      } else if (name == "safety")
         out.raw(name, result.safety ? part_json(safety_fields(), *result.safety) : std::string("null"));
       else if (name == "truth")
         out.raw(name, result.truth ? part_json(truth_fields(), *result.truth) : std::string("null"));

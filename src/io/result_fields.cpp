@@ -66,6 +66,12 @@ const std::vector<result_field>& result_fields() {
       {"warnings", "", true, [](cc, sr r) -> result_value { return r.warnings; }},
       {"truth", "", false, nullptr},   // the solution file's /truth group
       {"safety", "", false, nullptr},  // /summary/safety: safety_fields()
+      // Operations constraints (solve/burn_constraints.hpp): NaN (null) without them.
+      {"delta_v_unconstrained_mps", "m/s", true,
+       [](cc, sr r) -> result_value { return r.operations ? r.operations->delta_v_unconstrained_mps : NAN; }},
+      {"penalty_mps", "m/s", true,
+       [](cc, sr r) -> result_value { return r.operations ? r.operations->penalty_mps : NAN; }},
+      {"operations", "", false, nullptr},  // /summary/operations: operations_fields() and `active`
       {"config_file", "", false, [](cc c, sr) -> result_value { return c.source_name; }},
       {"roeopt_version", "", false,
        [](cc, sr) -> result_value { return std::string(version_string) + " (" + git_commit + ")"; }},
@@ -115,6 +121,38 @@ const std::vector<part_field<truth_report>>& truth_fields() {
       {"delta_v_change_mps", "m/s", true, [](tr t) -> result_value { return t.delta_v_change_mps; }},
       {"target_shift_m", "m", true, [](tr t) -> result_value { return to_vector(t.target_shift_m); }},
       {"elapsed_s", "s", false, [](tr t) -> result_value { return t.elapsed_s; }},
+  };
+  return fields;
+}
+
+// The operations report's figures (the JSON adds `active`, a list of objects).
+const std::vector<part_field<operations_report>>& operations_fields() {
+  using op = const operations_report&;
+  static const std::vector<part_field<operations_report>> fields = {
+      {"unconstrained_flyable", "", true, [](op o) -> result_value { return o.unconstrained_flyable; }},
+      {"solved", "", true, [](op o) -> result_value { return o.solved; }},
+      {"delta_v_unconstrained_mps", "m/s", true, [](op o) -> result_value { return o.delta_v_unconstrained_mps; }},
+      {"penalty_mps", "m/s", true, [](op o) -> result_value { return o.penalty_mps; }},
+      {"decisions", "", true, [](op o) -> result_value { return o.decisions; }},
+      {"candidates", "1", true, [](op o) -> result_value { return o.candidates; }},
+      {"max_free_switching", "1", true, [](op o) -> result_value { return o.max_free_switching; }},
+      {"max_limit_violation_s", "s", true, [](op o) -> result_value { return o.max_limit_violation_s; }},
+      {"max_window_on_s", "s", true, [](op o) -> result_value { return o.max_window_on_s; }},
+      {"message", "", true, [](op o) -> result_value { return o.message; }},
+  };
+  return fields;
+}
+
+const std::vector<part_field<active_constraint>>& active_constraint_fields() {
+  using ac = const active_constraint&;
+  static const std::vector<part_field<active_constraint>> fields = {
+      {"kind", "", true, [](ac a) -> result_value { return a.kind; }},
+      {"arc", "1", true, [](ac a) -> result_value { return a.arc; }},
+      {"start_s", "s", true, [](ac a) -> result_value { return a.start_s; }},
+      {"end_s", "s", true, [](ac a) -> result_value { return a.end_s; }},
+      {"limit_s", "s", true, [](ac a) -> result_value { return a.limit_s; }},
+      {"multiplier_kg_per_s", "kg/s", true, [](ac a) -> result_value { return a.multiplier_kg_per_s; }},
+      {"sign_ok", "", true, [](ac a) -> result_value { return a.sign_ok; }},
   };
   return fields;
 }

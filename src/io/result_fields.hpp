@@ -42,5 +42,7 @@ struct part_field {
 const std::vector<part_field<verification_report>>& check_fields();
 const std::vector<part_field<truth_report>>& truth_fields();
 const std::vector<part_field<safety_report>>& safety_fields();
+const std::vector<part_field<operations_report>>& operations_fields();
+const std::vector<part_field<active_constraint>>& active_constraint_fields();
 
 }  // namespace roeopt

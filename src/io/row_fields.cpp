@@ -304,9 +304,34 @@ void add_safety_fields(std::vector<row_field>& f) {
                4});
 }
 
+// Operations constraints: missing where the base config has no operations: block.
+void add_operations_fields(std::vector<row_field>& f) {
+  using k = stored_kind;
+  f.push_back({"delta_v_unconstrained_mps",
+               k::float64,
+               "m/s",
+               "delta-v of the unconstrained optimum (NaN: no operations constraints)",
+               {},
+               store_number<&point_row::delta_v_unconstrained_mps>,
+               load_number<&point_row::delta_v_unconstrained_mps>,
+               nullptr,
+               nullptr,
+               4});
+  f.push_back({"penalty_mps",
+               k::float64,
+               "m/s",
+               "delta-v penalty of the operations constraints",
+               {},
+               store_number<&point_row::penalty_mps>,
+               load_number<&point_row::penalty_mps>,
+               nullptr,
+               nullptr,
+               4});
+}
+
 }  // namespace
 
-// The fields in file order, in six groups.
+// The fields in file order, in seven groups.
 const std::vector<row_field>& row_fields() {
   static const std::vector<row_field> fields = [] {
     std::vector<row_field> f;
@@ -316,6 +341,7 @@ const std::vector<row_field>& row_fields() {
     add_costate_fields(f);
     add_truth_fields(f);
     add_safety_fields(f);
+    add_operations_fields(f);
     return f;
   }();
   return fields;

@@ -139,6 +139,7 @@ void write_solution_file(const std::string& path, const case_config& config, con
 
   write_summary(out, config, result);
   if (result.truth) write_truth(out, *result.truth);
+  if (result.operations) write_part(out, "/summary/operations", operations_fields(), *result.operations);
   if (result.safety) {
     write_part(out, "/summary/safety", safety_fields(), *result.safety);
     // (a flag dataset only where there is a verdict: no requirement, no flag)

@@ -21,6 +21,7 @@
 #include "io/json_report.hpp"
 #include "io/sweep_config.hpp"
 #include "roeopt_version.hpp"
+#include "solve/burn_constraints.hpp"
 #include "solve/passive_safety.hpp"
 #include "solve/solver.hpp"
 
@@ -103,7 +104,7 @@ py::tuple solve(const std::string& name, std::optional<std::string> text, const 
     }
     roeopt::solve_result result;
     try {
-      result = roeopt::solve(config.problem, config.solver, config.guess);
+      result = roeopt::solve_operational(config.problem, config.solver, config.guess, config.operations);
       roeopt::add_passive_safety(config.problem, config.solver, config.safety, result);
     } catch (const std::invalid_argument& error) {
       rethrow_as_config_error(source, error);

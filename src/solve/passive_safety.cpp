@@ -117,16 +117,16 @@ safety_report assess_passive_safety(const transfer_problem& problem, const solve
   return report;
 }
 
-void add_passive_safety(const transfer_problem& problem, const solver_options& options,
-                        const safety_options& safety, solve_result& result) {
+void add_passive_safety(const transfer_problem& problem, const solver_options& options, const safety_options& safety,
+                        solve_result& result) {
   safety_report report = assess_passive_safety(problem, options, result, safety);
   if (safety.min_rn_distance_m && std::isfinite(report.path_min_rn_distance_m)) {
     report.passively_safe = report.path_min_rn_distance_m >= *safety.min_rn_distance_m;
     if (!*report.passively_safe) {
       std::ostringstream message;
       message << "not passively safe: the radial-normal separation falls to " << report.path_min_rn_distance_m
-              << " m at t = " << report.path_min_time_s << " s, below safety.min_rn_distance_m = "
-              << *safety.min_rn_distance_m << " m";
+              << " m at t = " << report.path_min_time_s
+              << " s, below safety.min_rn_distance_m = " << *safety.min_rn_distance_m << " m";
       result.warnings.push_back(message.str());
     }
   }

@@ -37,7 +37,7 @@ double min_rn_distance_m(const vec6& roe_m);
 safety_report assess_passive_safety(const transfer_problem& problem, const solver_options& options,
                                     const solve_result& result, const safety_options& safety);
 // assess_passive_safety into result.safety, with the warning.
-void add_passive_safety(const transfer_problem& problem, const solver_options& options,
-                        const safety_options& safety, solve_result& result);
+void add_passive_safety(const transfer_problem& problem, const solver_options& options, const safety_options& safety,
+                        solve_result& result);
 
 }  // namespace roeopt

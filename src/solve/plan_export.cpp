@@ -22,8 +22,7 @@ std::vector<burn_record> burn_records(const transfer_problem& problem, const sol
   for (const auto& burn : burns_s) times.insert(times.end(), {burn[0], burn[1]});
   std::sort(times.begin(), times.end());  // (already in order; sorting guards the propagation's contract)
   const auto samples = sample_plan(problem, options, result, times);
-  if (samples.size() != times.size())
-    throw std::runtime_error("burn_records: the propagation of the plan failed");
+  if (samples.size() != times.size()) throw std::runtime_error("burn_records: the propagation of the plan failed");
   const auto mass_at = [&](double t) {
     const auto it = std::lower_bound(times.begin(), times.end(), t);
     return samples[static_cast<std::size_t>(it - times.begin())].mass_kg;

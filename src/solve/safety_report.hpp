@@ -15,8 +15,8 @@ struct safety_options {
 
 // The passive-safety figures of a plan (JSON `safety`, /summary/safety, the sweep table).
 struct safety_report {
-  double ei_angle_deg = NAN;        // angle between de and di at tf, in [0, 180] (NaN: one of them is zero)
-  double min_rn_distance_m = NAN;   // the closed form at tf [m]
+  double ei_angle_deg = NAN;            // angle between de and di at tf, in [0, 180] (NaN: one of them is zero)
+  double min_rn_distance_m = NAN;       // the closed form at tf [m]
   double path_min_rn_distance_m = NAN;  // the worst instantaneous value along the transfer [m]
   double path_min_time_s = NAN;         // where it occurs [s]
   // The bracket half-width within which the path minimum's time was located (the

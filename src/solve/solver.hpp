@@ -10,6 +10,7 @@
 
 #include "ocp/problem.hpp"
 #include "ocp/shooting.hpp"
+#include "solve/operations_report.hpp"
 #include "solve/safety_report.hpp"
 #include "solve/truth_report.hpp"
 
@@ -225,6 +226,10 @@ struct solve_result {
   // not determine the thrust; the switch list above is part of the answer, and every
   // propagation of this result (verification, samples) follows it.
   bool singular_arc = false;
+  // A plan under operations constraints (solve/burn_constraints.hpp): its switches are
+  // S = 0 or held at a limit, so the switch list too is part of the answer and every
+  // propagation of this result follows it.
+  bool schedule_prescribed = false;
   double terminal_error_m = NAN;  // max |X(tf) - Xf| [m]
   vec6 terminal_error_vector_m = vec6::Constant(NAN);
   vec6 lambda0 = vec6::Constant(NAN);
@@ -260,6 +265,8 @@ struct solve_result {
   // The passive-safety figures of the plan (add_passive_safety in solve/passive_safety.hpp),
   // when assessed.
   std::optional<safety_report> safety;
+  // The operations constraints' report (apply_operations), when an operations: block is given.
+  std::optional<operations_report> operations;
 
   // A guess that reproduces this solution (for warm starts).
   costate_guess as_guess() const {

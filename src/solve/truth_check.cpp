@@ -4,6 +4,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "solve/burn_constraints.hpp"
+
 namespace roeopt {
 
 keplerian_elements chief_elements(const chief_orbit& chief) {
@@ -49,8 +51,9 @@ truth_report fly_plan(const transfer_problem& problem, const solve_result& plan,
 }
 
 solve_result solve_with_truth(const transfer_problem& problem, const solver_options& options,
-                              const std::optional<costate_guess>& guess, const truth_options& truth) {
-  solve_result plan = solve(problem, options, guess);
+                              const std::optional<costate_guess>& guess, const truth_options& truth,
+                              const operations_options& operations) {
+  solve_result plan = solve_operational(problem, options, guess, operations);
   if (!truth.enabled) return plan;
   const auto started = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(); };
@@ -74,7 +77,7 @@ solve_result solve_with_truth(const transfer_problem& problem, const solver_opti
       shift.head(nd) -= report.terminal_error_vector_m.head(nd);
       transfer_problem shifted = problem;
       shifted.roe_final_m = problem.roe_final_m + shift;
-      solve_result next = solve(shifted, options, plan.as_guess());
+      solve_result next = solve_operational(shifted, options, plan.as_guess(), operations);
       ++rounds;
       plan = std::move(next);
       if (plan.status != solve_status::converged) break;

@@ -25,8 +25,11 @@ truth_report fly_plan(const transfer_problem& problem, const solve_result& plan,
 // target. With refinement the status is converged only if the last planner solve
 // passes every check and the truth miss is within truth.tolerance_m. A flight that
 // fails (e.g. an orbit reaching the Earth) makes the status failed, with its message.
+// With operations constraints (solve/burn_constraints.hpp), every planner solve is the
+// constrained one (solve_operational).
 solve_result solve_with_truth(const transfer_problem& problem, const solver_options& options,
-                              const std::optional<costate_guess>& guess, const truth_options& truth);
+                              const std::optional<costate_guess>& guess, const truth_options& truth,
+                              const operations_options& operations = {});
 
 // Inputs outside the planner model's domain, one sentence each pointing to the truth
 // check that measures the error (solve() stores them in solve_result::warnings).

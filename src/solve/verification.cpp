@@ -177,7 +177,7 @@ verification_report verify_solution(const transfer_problem& problem, const solve
   solve_result checked = result;
   const burn_structure schedule{result.thrust_on_at_start, result.switch_times_s};
   verify(problem, options, shooting, {result.lambda0, result.lambda_m0}, checked,
-         result.singular_arc ? &schedule : nullptr);
+         (result.singular_arc || result.schedule_prescribed) ? &schedule : nullptr);
   return checked.checks;
 }
 
@@ -198,7 +198,7 @@ std::vector<propagated_sample> sample_plan(const transfer_problem& problem, cons
   const shooting_costates costates{result.lambda0, result.lambda_m0};
   const burn_structure schedule{result.thrust_on_at_start, result.switch_times_s};
   auto ev = shooting.evaluate(shooting.unknowns_from_costates(costates), false, times_s, nullptr,
-                              result.singular_arc ? &schedule : nullptr);
+                              (result.singular_arc || result.schedule_prescribed) ? &schedule : nullptr);
   if (!ev.ok || ev.samples.size() != times_s.size()) return {};
   return std::move(ev.samples);
 }
@@ -217,7 +217,7 @@ trajectory_samples sample_trajectory(const transfer_problem& problem, const solv
   std::sort(times.begin(), times.end());
   const burn_structure schedule{result.thrust_on_at_start, result.switch_times_s};
   const auto ev = shooting.evaluate(shooting.unknowns_from_costates(costates), false, times, nullptr,
-                                    result.singular_arc ? &schedule : nullptr);
+                                    (result.singular_arc || result.schedule_prescribed) ? &schedule : nullptr);
   const planner_model& model = shooting.model();
   for (std::size_t i = 0; i < ev.samples.size(); ++i) {
     const auto& s = ev.samples[i];

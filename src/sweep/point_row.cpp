@@ -102,6 +102,10 @@ point_row make_row(std::int64_t point_id, const solve_result& result, std::optio
   row.lambda0 = known(result.lambda0);
   row.lambda_m0 = known(result.lambda_m0);
   row.switch_times_s = result.switch_times_s;
+  if (result.operations) {
+    row.delta_v_unconstrained_mps = known(result.operations->delta_v_unconstrained_mps);
+    row.penalty_mps = known(result.operations->penalty_mps);
+  }
   if (result.safety) {
     row.min_rn_distance_m = known(result.safety->min_rn_distance_m);
     row.ei_angle_deg = known(result.safety->ei_angle_deg);

@@ -69,6 +69,11 @@ struct point_row {
   std::optional<double> ei_angle_deg;            // [deg]
   std::optional<double> path_min_rn_distance_m;  // [m]
   std::optional<bool> passively_safe;
+  // Operations constraints (solve/burn_constraints.hpp): the unconstrained optimum's
+  // delta-v and the penalty of the constraints [m/s], for converged points of a sweep
+  // whose base config has an operations: block.
+  std::optional<double> delta_v_unconstrained_mps;
+  std::optional<double> penalty_mps;
 };
 
 // The row of a finished solve; fields the status does not define are left missing.
