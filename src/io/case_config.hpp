@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "core/utc_time.hpp"
 #include "ocp/problem.hpp"
 #include "solve/operations_report.hpp"
 #include "solve/safety_report.hpp"
@@ -49,6 +50,7 @@ struct case_config {
   truth_options truth;                 // optional `truth:` block (model.md sec. 9)
   safety_options safety;               // optional `safety:` block (solve/passive_safety.hpp)
   operations_options operations;       // optional `operations:` block (solve/burn_constraints.hpp)
+  std::optional<utc_time> epoch;       // optional `epoch`: the UTC of t = 0
   std::string source_name;             // file the config came from
   std::string resolved_yaml;           // the whole config with every default filled in
 };
