@@ -1,4 +1,4 @@
-// `roeopt solve CASE.yaml [--json] [--out FILE.h5] [--set key.path=value]... [--guess-from PREV.json]`
+// `roeopt solve CASE.yaml [--json] [--out FILE.h5] [--set key.path=value]... [--guess-from PREV.json] [--burns F.csv] [--opm F.opm] [--oem F.oem]`
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -7,6 +7,7 @@
 #include "io/case_config.hpp"
 #include "io/hdf5_file.hpp"
 #include "io/json_report.hpp"
+#include "io/plan_exports.hpp"
 #include "io/solution_file.hpp"
 #include "solve/passive_safety.hpp"
 #include "solve/solver.hpp"
@@ -27,6 +28,7 @@ struct solve_arguments {
   std::string truth_model;  // --truth two-body|j2 (overrides the config's truth.model)
   bool refine = false;      // --refine
   bool json = false;
+  export_paths exports;  // --burns, --opm, --oem
 };
 
 int exit_code(solve_status status) {
@@ -50,6 +52,7 @@ int run_solve(const solve_arguments& args) {
     config = load_case_config(args.case_path, overrides);
     if (!args.guess_path.empty()) config.guess = read_guess_json(args.guess_path);
     if (!args.out_path.empty()) config.truth.samples = config.output.trajectory_samples;
+    require_epoch(config, args.exports);
   } catch (const config_error& error) {
     std::cerr << "roeopt solve: bad config: " << error.what() << "\n";
     return exit_bad_config;
@@ -87,6 +90,20 @@ int run_solve(const solve_arguments& args) {
     }
   }
 
+  if (args.exports.any()) {
+    if (result.status != solve_status::converged) {
+      std::cerr << "roeopt solve: " << args.exports.flags() << ": nothing written: the solve is "
+                << to_string(result.status) << "\n";
+    } else {
+      try {
+        write_plan_exports(config, result, args.exports);
+      } catch (const std::exception& error) {
+        std::cerr << "roeopt solve: cannot write the exports: " << error.what() << "\n";
+        code = exit_io_error;
+      }
+    }
+  }
+
   if (args.json)
     std::cout << to_json(config, result) << std::endl;
   else
@@ -109,6 +126,14 @@ command_runner register_solve(CLI::App& app) {
   sub->add_option("--guess-from", args->guess_path, "start from the costates of a previous --json output");
   sub->add_option("--truth", args->truth_model,
                   "fly the answer in nonlinear dynamics: two-body or j2 (model.md sec. 9); adds `truth` to the output");
+  sub->add_option("--burns", args->exports.burns,
+                  "write the burn table (CSV, one row per burn; needs `epoch` in the config)");
+  sub->add_option(
+      "--opm", args->exports.opm,
+      "write a CCSDS Orbit Parameter Message (KVN) of the deputy with one maneuver per burn (needs `epoch`)");
+  sub->add_option(
+      "--oem", args->exports.oem,
+      "write a CCSDS Orbit Ephemeris Message (KVN): the truth flight with --truth, else the plan (needs `epoch`)");
   sub->add_flag("--refine", args->refine,
                 "re-plan with a shifted target until the truth miss is within truth.tolerance_m (needs --truth)");
   return [args] { return run_solve(*args); };

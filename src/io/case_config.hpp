@@ -32,6 +32,7 @@ class config_error : public std::runtime_error {
 
 struct output_options {
   int trajectory_samples = 1441;  // uniform samples of the stored trajectory, >= 2
+  double oem_step_s = 60;         // step of the --oem ephemeris [s], > 0, at most 1e6 lines a transfer
 };
 
 // The chief's elements as configured (km, deg). The planner models use a, e, i, omega and

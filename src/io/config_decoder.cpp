@@ -285,6 +285,16 @@ void decoder::output() {
                 "must be between 2 and 10000000 (got " + it->second.value.Scalar() + ")");
     m_out.config.output.trajectory_samples = samples;
   }
+  if (auto it = output.find("oem_step_s"); it != output.end()) {
+    const double step = number(it->second, "output.oem_step_s");
+    if (!(step > 0))
+      m_in.fail("output.oem_step_s", it->second.value, "must be positive (got " + it->second.value.Scalar() + ")");
+    // (the duration is decoded before the output section)
+    if (m_out.config.problem.duration_s / step > 1e6)
+      m_in.fail("output.oem_step_s", it->second.value,
+                "gives more than 1e6 ephemeris lines over the transfer (got " + it->second.value.Scalar() + ")");
+    m_out.config.output.oem_step_s = step;
+  }
 }
 
 // guess: costates at t = 0 in the normalisation of model.md sec. 4

@@ -45,7 +45,7 @@ const std::vector<section_spec>& schema() {
         {"roe_initial_m", value_kind::number_list},
         {"roe_final_m", value_kind::number_list}}},
       {"solver", false, solver_keys()},
-      {"output", false, {{"trajectory_samples", value_kind::integer}}},
+      {"output", false, {{"trajectory_samples", value_kind::integer}, {"oem_step_s", value_kind::number}}},
       {"model", false, {}, true},
       // The UTC of t = 0 (ISO 8601): needed by the Sun, the shadow and the exports.
       {"epoch", false, {}, true},

@@ -80,7 +80,8 @@ std::string write_resolved_yaml(const case_config& config, const config_as_writt
   write_chief(yaml, config.chief, written);
   write_deputy_and_maneuver(yaml, config.problem, written);
   write_solver(yaml, config.solver);
-  yaml << "output:\n  trajectory_samples: " << config.output.trajectory_samples << "\n";
+  yaml << "output:\n  trajectory_samples: " << config.output.trajectory_samples
+       << "\n  oem_step_s: " << format_round_trip(config.output.oem_step_s) << "\n";
   if (config.guess) write_guess(yaml, *config.guess, written);
   yaml << "model: " << to_string(config.problem.model) << "\n";
   // As written: the text is the instant (an offset is kept, not converted).

@@ -126,7 +126,8 @@ arc_system system_of(const std::vector<arc>& arcs, const operations_limits& lim)
   sys.on_at_start = arcs.front().burn;
   sys.k = static_cast<int>(arcs.size()) - 1;
   sys.sign.assign(static_cast<std::size_t>(sys.k) + 1, 0);
-  for (int i = 1; i <= sys.k; ++i) sys.sign[static_cast<std::size_t>(i)] = arcs[static_cast<std::size_t>(i - 1)].burn ? 1 : -1;
+  for (int i = 1; i <= sys.k; ++i)
+    sys.sign[static_cast<std::size_t>(i)] = arcs[static_cast<std::size_t>(i - 1)].burn ? 1 : -1;
   std::vector<bool> in_run(static_cast<std::size_t>(sys.k) + 2, false);
   const int count = static_cast<int>(arcs.size());
   for (int a = 0; a < count;) {
@@ -166,9 +167,9 @@ arc_system system_of(const std::vector<arc>& arcs, const operations_limits& lim)
 
 struct arc_solution {
   bool converged = false;
-  vecx unknowns;                // shooting unknowns u
+  vecx unknowns;  // shooting unknowns u
   std::vector<double> switches;
-  structured_evaluation at;     // the propagation at the solution
+  structured_evaluation at;  // the propagation at the solution
   int iterations = 0;
   std::string message;
 };
@@ -258,7 +259,9 @@ arc_solution solve_arc_system(const shooting_problem& shooting, const solver_opt
   // 1e-9 s (n 1e-9 ~ 1e-12); a translation row sums two or more c S values.
   for (int q = 0; q < k; ++q) {
     const auto kind = sys.rows[static_cast<std::size_t>(q)].kind;
-    tolerances(nu + q) = kind == arc_system::row::length ? n * 1e-9 : kind == arc_system::row::translation ? 4e-14 : 1e-14;
+    tolerances(nu + q) = kind == arc_system::row::length        ? n * 1e-9
+                         : kind == arc_system::row::translation ? 4e-14
+                                                                : 1e-14;
   }
   newton_settings settings = solve_steps::newton_from(options);
   settings.max_bisections = std::max(options.max_bisections, 20);
@@ -508,8 +511,7 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
     result.status = solve_status::failed;
     result.termination = termination_type::not_converged;
     result.message = "operations: no plan meets the burn constraints (" + std::to_string(report.candidates) +
-                     " structures tried" + (last_why.empty() ? "" : "; last: " + last_why) +
-                     "); not proven infeasible";
+                     " structures tried" + (last_why.empty() ? "" : "; last: " + last_why) + "); not proven infeasible";
     report.message = result.message;
     return finish();
   }
@@ -577,8 +579,8 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
   const verification_report checked = verify_solution(problem, options, result);
   result.checks = checked;
   constexpr double free_switching_limit = 1e-9;  // c S(t_i); Newton solves it to 1e-14
-  result.checks.switching_ok = multipliers_ok && report.max_free_switching <= free_switching_limit &&
-                               report.max_limit_violation_s <= 1e-6;
+  result.checks.switching_ok =
+      multipliers_ok && report.max_free_switching <= free_switching_limit && report.max_limit_violation_s <= 1e-6;
   result.checks.gap_ok = gap_unconstrained <= options.accept_optimality_gap;
   const bool windows = window_ok(best.arcs);
   std::ostringstream message;

@@ -38,7 +38,8 @@ std::vector<burn_record> burn_records(const transfer_problem& problem, const sol
     b.duration_s = b.end_s - b.start_s;
     b.mass_before_kg = mass_at(b.start_s);
     b.mass_after_kg = mass_at(b.end_s);
-    b.dv_mps = c * std::log(b.mass_before_kg / b.mass_after_kg);
+    // log1p of the exact difference: ln of a ratio within 1e-5 of 1 would lose five digits.
+    b.dv_mps = c * std::log1p((b.mass_before_kg - b.mass_after_kg) / b.mass_after_kg);
     // T/m with m linear on the arc (dm/dt = -T/c), between the propagation's own masses.
     const auto accel = [&](double t) {
       const double m = b.mass_before_kg + (b.mass_after_kg - b.mass_before_kg) * (t - b.start_s) / b.duration_s;
@@ -75,15 +76,31 @@ keplerian_elements chief_mean_elements_at(const transfer_problem& problem, doubl
   return e;
 }
 
-std::vector<ephemeris_point> plan_ephemeris(const transfer_problem& problem, const solver_options& options,
-                                            const solve_result& result, double step_s) {
-  if (!(step_s > 0)) throw std::invalid_argument("plan_ephemeris: the step must be positive");
+std::vector<double> ephemeris_times(double duration_s, double step_s) {
+  if (!(step_s > 0)) throw std::invalid_argument("ephemeris_times: the step must be positive");
   std::vector<double> times;
-  const double tf = problem.duration_s;
-  const auto steps = static_cast<long long>(std::floor(tf / step_s));
+  const auto steps = static_cast<long long>(std::floor(duration_s / step_s));
   for (long long k = 0; k <= steps; ++k) times.push_back(static_cast<double>(k) * step_s);
   // tf itself, unless the grid already ends within rounding of it.
-  if (tf - times.back() > 1e-9 * tf) times.push_back(tf);
+  if (duration_s - times.back() > 1e-9 * duration_s) times.push_back(duration_s);
+  return times;
+}
+
+std::vector<ephemeris_point> truth_ephemeris(const transfer_problem& problem, const solve_result& result,
+                                             truth_model model, double step_s) {
+  const std::vector<double> times = ephemeris_times(problem.duration_s, step_s);
+  const truth_report flight = fly_plan(problem, result, model, times);
+  if (!flight.ok || flight.samples.size() != times.size())
+    throw std::runtime_error("the truth flight of the plan failed: " + flight.message);
+  std::vector<ephemeris_point> out;
+  out.reserve(times.size());
+  for (const auto& s : flight.samples) out.push_back({s.t_s, s.deputy});
+  return out;
+}
+
+std::vector<ephemeris_point> plan_ephemeris(const transfer_problem& problem, const solver_options& options,
+                                            const solve_result& result, double step_s) {
+  const std::vector<double> times = ephemeris_times(problem.duration_s, step_s);
   const auto samples = sample_plan(problem, options, result, times);
   if (samples.size() != times.size())
     throw std::runtime_error("plan_ephemeris: the plan has no costates or its propagation failed");

@@ -58,5 +58,13 @@ struct ephemeris_point {
 // propagation fails, std::invalid_argument for step_s <= 0.
 std::vector<ephemeris_point> plan_ephemeris(const transfer_problem& problem, const solver_options& options,
                                             const solve_result& result, double step_s);
+// The truth flight of the plan (fly_plan, model.md sec. 9) sampled at the same times:
+// the deputy's ECI states of the nonlinear flight. Throws std::runtime_error when the
+// flight fails (with its message).
+std::vector<ephemeris_point> truth_ephemeris(const transfer_problem& problem, const solve_result& result,
+                                             truth_model model, double step_s);
+// 0, step_s, 2 step_s, ... and tf (the last step may be shorter); std::invalid_argument
+// for step_s <= 0.
+std::vector<double> ephemeris_times(double duration_s, double step_s);
 
 }  // namespace roeopt

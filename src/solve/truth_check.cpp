@@ -14,6 +14,14 @@ keplerian_elements chief_elements(const chief_orbit& chief) {
 }
 
 truth_report fly_plan(const transfer_problem& problem, const solve_result& plan, truth_model model, int samples) {
+  std::vector<double> times;
+  if (samples >= 2)
+    for (int i = 0; i < samples; ++i) times.push_back(problem.duration_s * i / (samples - 1));
+  return fly_plan(problem, plan, model, times);
+}
+
+truth_report fly_plan(const transfer_problem& problem, const solve_result& plan, truth_model model,
+                      const std::vector<double>& sample_times_s) {
   truth_report report;
   report.model = model;
   if (!plan.lambda0.allFinite() || !std::isfinite(plan.lambda_m0)) {
@@ -35,8 +43,7 @@ truth_report fly_plan(const transfer_problem& problem, const solve_result& plan,
   };
   truth_settings settings;
   settings.model = model;
-  if (samples >= 2)
-    for (int i = 0; i < samples; ++i) settings.sample_times_s.push_back(problem.duration_s * i / (samples - 1));
+  settings.sample_times_s = sample_times_s;
   const truth_result flight = fly_truth(chief_elements(problem.chief), problem.roe_initial_m, problem.mass_kg,
                                         problem.duration_s, schedule, settings);
   report.ok = flight.ok;

@@ -18,6 +18,9 @@ keplerian_elements chief_elements(const chief_orbit& chief);
 // Flies `plan` (its switch times and the thrust direction of its primer, model.md sec. 4)
 // from the problem's initial ROE and reports the miss against the problem's target.
 truth_report fly_plan(const transfer_problem& problem, const solve_result& plan, truth_model model, int samples = 0);
+// The same with the flight sampled at the given times (non-decreasing, within [0, tf]).
+truth_report fly_plan(const transfer_problem& problem, const solve_result& plan, truth_model model,
+                      const std::vector<double>& sample_times_s);
 
 // solve(), then, if truth.enabled, the truth check and, if truth.refine, refinement:
 // the reported solution is the refined one, its top-level terminal error the planner's
