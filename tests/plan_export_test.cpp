@@ -82,7 +82,8 @@ TEST_CASE("plan export: the J2 chief's secular argument of latitude is the plann
   const auto planner = p.planner();
   const double t = 5000;
   const keplerian_elements e0 = chief_mean_elements_at(p, 0), e1 = chief_mean_elements_at(p, t);
-  const double theta_rate = ((e1.arg_perigee_rad + e1.mean_anomaly_rad) - (e0.arg_perigee_rad + e0.mean_anomaly_rad)) / t;
+  const double theta_rate =
+      ((e1.arg_perigee_rad + e1.mean_anomaly_rad) - (e0.arg_perigee_rad + e0.mean_anomaly_rad)) / t;
   CHECK(theta_rate == Approx(planner->arg_latitude_rate()).epsilon(1e-13));
   // Omega regresses for i < 90 deg and advances for i > 90 deg (98 deg: sun-synchronous-like).
   CHECK(e1.raan_rad > e0.raan_rad);

@@ -31,9 +31,9 @@ odm_identity identity_of(const case_config& config) {
   id.creation_date.pop_back();  // CCSDS ASCII time code A has no zone letter (UTC is TIME_SYSTEM's)
   id.object_name = "DEPUTY";
   id.object_id = "UNKNOWN";  // no international designator: a planned vehicle
-  id.comments = {"roeopt plan of " + std::filesystem::path(config.source_name).filename().string(),
-                 std::string("planner model ") + to_string(config.problem.model) + ", epoch t = 0 at " +
-                     utc_at(config, 0.0)};
+  id.comments = {
+      "roeopt plan of " + std::filesystem::path(config.source_name).filename().string(),
+      std::string("planner model ") + to_string(config.problem.model) + ", epoch t = 0 at " + utc_at(config, 0.0)};
   return id;
 }
 
@@ -82,7 +82,8 @@ std::string opm_text_of(const case_config& config, const solve_result& result) {
   opm_message m;
   m.identity = identity_of(config);
   m.epoch = utc_at(config, 0.0);
-  m.state = deputy_cartesian_state(chief_elements(config.problem.chief), config.problem.roe_initial_m, state_map(config));
+  m.state =
+      deputy_cartesian_state(chief_elements(config.problem.chief), config.problem.roe_initial_m, state_map(config));
   m.mass_kg = config.problem.mass_kg;
   for (const auto& b : burns_of(config, result))
     m.maneuvers.push_back({utc_at(config, b.start_s), b.duration_s, b.mass_after_kg - b.mass_before_kg, b.dv_rtn_mps});

@@ -30,6 +30,8 @@ struct arc {
   double start = 0, end = 0;
   bool burn = false;
   std::optional<hold_kind> hold;
+  // The length a held arc is solved at: its limit, or a step of the continuation towards it.
+  double target = NAN;
   double length() const { return end - start; }
 };
 
@@ -81,26 +83,6 @@ std::optional<hold_kind> broken_limit(const std::vector<arc>& arcs, std::size_t 
   return std::nullopt;
 }
 
-// The arc j resized to `length` about its centre, its neighbours giving or taking the
-// time; false if that leaves a neighbour without length (the schedule is then not tried).
-bool resize(std::vector<arc>& arcs, std::size_t j, double length, double tf) {
-  arc& a = arcs[j];
-  const double centre = 0.5 * (a.start + a.end);
-  double start = centre - 0.5 * length, end = centre + 0.5 * length;
-  if (j == 0) start = 0, end = length;
-  if (j + 1 == arcs.size()) end = tf, start = tf - length;
-  if (start < 0) end -= start, start = 0;
-  if (end > tf) start -= end - tf, end = tf;
-  constexpr double min_left_s = 1e-3;
-  if (j > 0 && start - arcs[j - 1].start < min_left_s) return false;
-  if (j + 1 < arcs.size() && arcs[j + 1].end - end < min_left_s) return false;
-  a.start = start;
-  a.end = end;
-  if (j > 0) arcs[j - 1].end = start;
-  if (j + 1 < arcs.size()) arcs[j + 1].start = end;
-  return true;
-}
-
 // The multiple-arc system of a schedule with held arcs: unknowns [u, t_1..t_k]; rows
 // [terminal residual, one per switch]: c S(t_i) for a free switch, n (length - limit)
 // for a held arc, sum_i s_i c S(t_i) for the translation of a run of held arcs that
@@ -142,7 +124,8 @@ arc_system system_of(const std::vector<arc>& arcs, const operations_limits& lim)
       arc_system::row r;
       r.kind = arc_system::row::length;
       r.arc = j;
-      r.limit = lim.limit_of(*arcs[static_cast<std::size_t>(j)].hold);
+      const arc& held = arcs[static_cast<std::size_t>(j)];
+      r.limit = std::isfinite(held.target) ? held.target : lim.limit_of(*held.hold);
       sys.rows.push_back(r);
     }
     if (a >= 1 && b + 1 <= sys.k) {
@@ -278,6 +261,47 @@ arc_solution solve_arc_system(const shooting_problem& shooting, const solver_opt
   return out;
 }
 
+// solve_arc_system with each held arc's length continued from its length in `arcs` to its
+// limit: a burn of 0.5 s held at 10 s moves the target by far more than Newton's basin
+// (the plan's delta-v grows 20 times), so the limit is reached in steps, each solved
+// from the last, doubled after a success and halved after a failure (down to 1/256).
+arc_solution solve_continued(const shooting_problem& shooting, const solver_options& options, const vecx& start_u,
+                             std::vector<arc>& arcs, const operations_limits& lim, int& iterations) {
+  std::vector<double> from(arcs.size(), NAN), to(arcs.size(), NAN);
+  for (std::size_t j = 0; j < arcs.size(); ++j)
+    if (arcs[j].hold) from[j] = arcs[j].length(), to[j] = lim.limit_of(*arcs[j].hold);
+  const double tf = shooting.problem().duration_s;
+  vecx u = start_u;
+  double s = 0, step = 1;
+  arc_solution last;
+  last.message = "no step taken";
+  while (s < 1) {
+    const double next = std::min(1.0, s + step);
+    std::vector<arc> trial = arcs;
+    for (std::size_t j = 0; j < trial.size(); ++j)
+      if (trial[j].hold) trial[j].target = from[j] + next * (to[j] - from[j]);
+    arc_solution sol = solve_arc_system(shooting, options, u, trial, lim);
+    iterations += sol.iterations;
+    if (sol.converged) {
+      s = next;
+      u = sol.unknowns;
+      for (std::size_t j = 0; j < arcs.size(); ++j) {
+        arcs[j].start = j == 0 ? 0.0 : sol.switches[j - 1];
+        arcs[j].end = j + 1 < arcs.size() ? sol.switches[j] : tf;
+      }
+      last = std::move(sol);
+      step = std::min(1.0, 2 * step);
+    } else {
+      last = std::move(sol);
+      last.converged = false;
+      step /= 2;
+      if (step < 1.0 / 256) return last;
+    }
+  }
+  for (auto& a : arcs) a.target = NAN;
+  return last;
+}
+
 // The KKT multipliers of the held arcs: for each run of held arcs, d m/dt_i + sum_j mu_j
 // d g_j/dt_i = 0 at each of its free switches (g_j = length - limit >= 0 for a minimum,
 // limit - length >= 0 for a maximum), solved in the least-squares sense.
@@ -337,8 +361,7 @@ candidate_plan active_set(const shooting_problem& shooting, const solver_options
   vecx u = start_u;
   constexpr int max_rounds = 8;
   for (int round = 0; round < max_rounds; ++round) {
-    arc_solution s = solve_arc_system(shooting, options, u, arcs, lim);
-    iterations += s.iterations;
+    arc_solution s = solve_continued(shooting, options, u, arcs, lim, iterations);
     if (!s.converged) {
       plan.why = "the multiple-arc Newton did not converge (" + s.message + ")";
       return plan;
@@ -372,13 +395,7 @@ candidate_plan active_set(const shooting_problem& shooting, const solver_options
       plan.final_mass = plan.solution.at.terminal.mass_final_kg;
       return plan;
     }
-    // A newly held arc starts at its limit.
-    for (std::size_t j = 0; j < arcs.size(); ++j)
-      if (arcs[j].hold && std::abs(arcs[j].length() - lim.limit_of(*arcs[j].hold)) > 1e-9)
-        if (!resize(arcs, j, lim.limit_of(*arcs[j].hold), tf)) {
-          plan.why = "a held arc does not fit between its neighbours";
-          return plan;
-        }
+    // (a newly held arc is continued to its limit by the next solve)
   }
   plan.why = "the active set did not settle in 8 rounds";
   return plan;
@@ -458,14 +475,17 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
 
   const shooting_problem shooting(problem, solve_steps::integration_from(options));
   const vecx start_u = shooting.unknowns_from_costates({result.lambda0, result.lambda_m0});
-  // Every combination of stretch (0) or remove (1) for the short arcs, up to 4 of them;
-  // beyond that the two uniform choices.
+  // Every combination of stretch (0) or remove (1) for the short arcs, up to 6 of them
+  // (a short burn beside a short coast near each end of a near-free-drift transfer);
+  // beyond that the two uniform choices. Combinations that give the same schedule (a
+  // removed coast merges its burns whatever was decided for them) are solved once.
   std::vector<unsigned> choices;
   const std::size_t m = short_arcs.size();
-  if (m <= 4)
+  if (m <= 6)
     for (unsigned c = 0; c < (1u << m); ++c) choices.push_back(c);
   else
     choices = {0u, ~0u};
+  std::vector<std::vector<double>> tried;
   candidate_plan best;
   std::string last_why;
   int iterations = 0;
@@ -483,20 +503,24 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
         d << "removed";
       } else {
         const hold_kind kind = arcs[j].burn ? hold_kind::min_burn : hold_kind::min_coast;
-        arcs[j].hold = kind;
-        fits = resize(arcs, j, lim.limit_of(kind), tf);
+        arcs[j].hold = kind;  // continued to its limit by the solve
         d << "stretched to " << to_text(kind) << "_s";
       }
       decisions.push_back(d.str());
     }
     for (std::size_t j : long_burns) {
       arcs[j].hold = hold_kind::max_burn;
-      fits = fits && resize(arcs, j, lim.max_burn, tf);
       decisions.push_back("burn " + std::to_string(j) + " (" + seconds(original[j].length()) + "): held at max_burn_s");
     }
     if (!fits) continue;
     arcs = merged(arcs);
     if (arcs.size() == 1 && !arcs.front().burn) continue;  // no burn left: the target is not the free drift
+    // The schedule's signature: its first arc's kind, then each arc's end and hold.
+    std::vector<double> signature{arcs.front().burn ? 1.0 : 0.0};
+    for (const arc& a : arcs)
+      signature.insert(signature.end(), {a.end, a.hold ? 1.0 + static_cast<double>(*a.hold) : 0.0});
+    if (std::find(tried.begin(), tried.end(), signature) != tried.end()) continue;
+    tried.push_back(signature);
     ++report.candidates;
     candidate_plan plan = active_set(shooting, options, start_u, arcs, lim, iterations);
     if (!plan.ok) {
