@@ -27,6 +27,7 @@ command_runner register_sweep(CLI::App& app);  // sweep, merge, inspect (issue 3
 command_runner register_merge(CLI::App& app);
 command_runner register_inspect(CLI::App& app);
 command_runner register_impulsive(CLI::App& app);  // issue 4
+command_runner register_export(CLI::App& app);     // one table point's burn table and CCSDS messages
 
 // `roeopt sweep FILE [--threads T] [--out F] [--resume] [--retry-failed] [--progress P]`
 // without its command line (the Python module's roeopt.sweep; threads 0 = all cores,

@@ -40,6 +40,7 @@ int main(int argc, char** argv) {
     runners["sweep"] = roeopt::app::register_sweep(app);
     runners["merge"] = roeopt::app::register_merge(app);
     runners["inspect"] = roeopt::app::register_inspect(app);
+    runners["export"] = roeopt::app::register_export(app);
     try {
       app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

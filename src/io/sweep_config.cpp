@@ -292,7 +292,12 @@ sweep_definition load_sweep_file(const std::string& path) {
   return parse_sweep(read_text(path, "sweep file", path, 0, ""), path);
 }
 
-sweep_definition parse_sweep(const std::string& text, const std::string& source_path) {
+namespace {
+
+// parse_sweep, with the base config's text given (a table's stored base) or read from
+// the base file.
+sweep_definition parse_sweep_with_base(const std::string& text, const std::string& source_path,
+                                       const std::string* stored_base) {
   const decoder in(source_path);
   const YAML::Node root = load_yaml(text, source_path);
   if (!root.IsDefined() || root.IsNull()) in.fail_at_line("", 1, "the sweep file is empty");
@@ -319,11 +324,15 @@ sweep_definition parse_sweep(const std::string& text, const std::string& source_
   // the same "no such config file" as a missing one, never a filesystem exception
   // (found by the sweep_config fuzzer: a 4-KB base path).
   std::error_code status_error;
-  if (!std::filesystem::is_regular_file(sweep.base_path, status_error))
-    in.fail("base", members.at("base"),
-            "no such config file '" + sweep.base_path + "' (the path is relative to the sweep file" +
-                (status_error ? ": " + status_error.message() : std::string()) + ")");
-  sweep.base_text = read_text(sweep.base_path, "base config", source_path, line_of(members.at("base")), "base");
+  if (stored_base) {
+    sweep.base_text = *stored_base;
+  } else {
+    if (!std::filesystem::is_regular_file(sweep.base_path, status_error))
+      in.fail("base", members.at("base"),
+              "no such config file '" + sweep.base_path + "' (the path is relative to the sweep file" +
+                  (status_error ? ": " + status_error.message() : std::string()) + ")");
+    sweep.base_text = read_text(sweep.base_path, "base config", source_path, line_of(members.at("base")), "base");
+  }
   if (members.count("output")) sweep.output_path = relative(in.text(members.at("output"), "output"));
   if (members.count("description")) sweep.description = in.text(members.at("description"), "description");
 
@@ -331,6 +340,17 @@ sweep_definition parse_sweep(const std::string& text, const std::string& source_
   sweep.resolved_yaml = resolved_sweep_yaml(sweep, base_written);
   sweep.hash = hash_hex(sweep.resolved_yaml, sweep.base_text);
   return sweep;
+}
+
+}  // namespace
+
+sweep_definition parse_sweep(const std::string& text, const std::string& source_path) {
+  return parse_sweep_with_base(text, source_path, nullptr);
+}
+
+sweep_definition parse_stored_sweep(const std::string& sweep_yaml, const std::string& base_yaml,
+                                    const std::string& source_name) {
+  return parse_sweep_with_base(sweep_yaml, source_name, &base_yaml);
 }
 
 void override_base(sweep_definition& sweep, const std::vector<std::string>& assignments) {

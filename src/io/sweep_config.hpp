@@ -71,6 +71,10 @@ const std::vector<sweep_key_spec>& sweep_file_keys();  // in the README's order
 // Throw config_error (FILE:LINE: key 'axes[1].linspace.num': RULE) for any bad input.
 sweep_definition load_sweep_file(const std::string& path);
 sweep_definition parse_sweep(const std::string& text, const std::string& source_path);
+// The sweep a table stores (/config/sweep_yaml and /config/base_yaml): parsed as
+// parse_sweep does, the base config's text taken as given instead of read from its file.
+sweep_definition parse_stored_sweep(const std::string& sweep_yaml, const std::string& base_yaml,
+                                    const std::string& source_name);
 
 // Applies `key.path=value` assignments to the base config of every point (`roeopt sweep
 // --truth MODEL --refine` are truth.model and truth.refine): the stored base becomes the

@@ -19,6 +19,7 @@
 #include "io/case_config.hpp"
 #include "io/impulsive_report.hpp"
 #include "io/json_report.hpp"
+#include "io/plan_exports.hpp"
 #include "io/sweep_config.hpp"
 #include "roeopt_version.hpp"
 #include "solve/burn_constraints.hpp"
@@ -84,7 +85,9 @@ py::dict trajectory_dict(const roeopt::trajectory_samples& t) {
 // (json text, trajectory dict or None, resolved config YAML)
 py::tuple solve(const std::string& name, std::optional<std::string> text, const std::vector<std::string>& overrides,
                 std::optional<std::vector<double>> guess_lambda0, std::optional<double> guess_lambda_m0,
-                std::optional<std::string> guess_path, bool trajectory) {
+                std::optional<std::string> guess_path, bool trajectory, const std::string& burns_path,
+                const std::string& opm_path, const std::string& oem_path) {
+  const roeopt::export_paths exports{burns_path, opm_path, oem_path};
   const config_source source{name, std::move(text)};
   std::string json;
   std::optional<roeopt::trajectory_samples> samples;
@@ -92,6 +95,7 @@ py::tuple solve(const std::string& name, std::optional<std::string> text, const 
   {
     py::gil_scoped_release release;
     config = resolve_config(source, overrides);
+    roeopt::require_epoch(config, exports);
     if (guess_path) config.guess = roeopt::read_guess_json(*guess_path);
     if (guess_lambda0) {
       if (guess_lambda0->size() != 4 && guess_lambda0->size() != 6)
@@ -112,6 +116,10 @@ py::tuple solve(const std::string& name, std::optional<std::string> text, const 
     // As `roeopt solve --out`: converged and failed results have a trajectory.
     if (trajectory && result.status != roeopt::solve_status::infeasible)
       samples = roeopt::sample_trajectory(config.problem, config.solver, result, config.output.trajectory_samples);
+    // As `roeopt solve --burns/--opm/--oem`: a plan that is not converged writes nothing
+    // (the result says why); a file that cannot be written raises.
+    if (exports.any() && result.status == roeopt::solve_status::converged)
+      roeopt::write_plan_exports(config, result, exports);
     json = roeopt::to_json(config, result);
   }
   return py::make_tuple(json, samples ? py::object(trajectory_dict(*samples)) : py::object(py::none()),
@@ -186,7 +194,8 @@ PYBIND11_MODULE(_core, m) {
   });
 
   m.def("solve", &solve, py::arg("name"), py::arg("text"), py::arg("overrides"), py::arg("guess_lambda0"),
-        py::arg("guess_lambda_m0"), py::arg("guess_path"), py::arg("trajectory"),
+        py::arg("guess_lambda_m0"), py::arg("guess_path"), py::arg("trajectory"), py::arg("burns") = "",
+        py::arg("opm") = "", py::arg("oem") = "",
         "Solve one config; returns (json text, trajectory dict or None, resolved config YAML).");
   m.def("impulsive", &impulsive, py::arg("name"), py::arg("text"), py::arg("overrides"), py::arg("isp_s"),
         py::arg("times_s"), py::arg("arg_latitudes_rad"), "The impulsive optimum or fixed scheme; returns json text.");

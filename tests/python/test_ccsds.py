@@ -261,5 +261,60 @@ class exports(unittest.TestCase):
                 self.assertFalse(os.path.exists(out))
 
 
+
+class table_export(unittest.TestCase):
+    """`roeopt export TABLE --point N` against the table's own figures."""
+
+    def test_point_of_a_sweep(self):
+        import h5py
+        with tempfile.TemporaryDirectory() as w:
+            sweep = os.path.join(w, "s.yaml")
+            with open(sweep, "w") as f:
+                f.write("base: %s\naxes:\n  - name: delta_dlambda_m\n    values: [500, 1000]\noutput: %s\n"
+                        % (os.path.join(CONFIGS, "rephasing-750km.yaml"), os.path.join(w, "t.h5")))
+            done = run("sweep", sweep)
+            self.assertEqual(done.returncode, 0, done.stderr)
+            with h5py.File(os.path.join(w, "t.h5")) as t:
+                dv = t["points/delta_v_mps"][()]
+                burn_time = t["points/burn_time_s"][()]
+                propellant = t["points/propellant_kg"][()]
+            for point in (0, 1):
+                opm, burns = os.path.join(w, "p%d.opm" % point), os.path.join(w, "p%d.csv" % point)
+                done = run("export", os.path.join(w, "t.h5"), "--point", str(point), "--epoch", EPOCH,
+                           "--opm", opm, "--burns", burns)
+                self.assertEqual(done.returncode, 0, done.stderr)
+                with open(opm) as f:
+                    kvn = parse_kvn(f.read())
+                durations = [float(v) for k, v, _ in kvn if k == "MAN_DURATION"]
+                masses = [float(v) for k, v, _ in kvn if k == "MAN_DELTA_MASS"]
+                self.assertAlmostEqual(sum(durations) / burn_time[point], 1.0, delta=REL)
+                self.assertAlmostEqual(-sum(masses) / propellant[point], 1.0, delta=REL)
+                with open(burns) as f:
+                    rows = list(csv.DictReader(f))
+                self.assertAlmostEqual(sum(float(b["dv_mps"]) for b in rows) / dv[point], 1.0, delta=REL)
+            # Without an epoch (the base has none): exit 65, nothing written.
+            out = os.path.join(w, "none.opm")
+            done = run("export", os.path.join(w, "t.h5"), "--point", "0", "--opm", out)
+            self.assertEqual(done.returncode, 65, done.stderr)
+            self.assertFalse(os.path.exists(out))
+
+    def test_from_python(self):
+        try:
+            import roeopt
+        except ImportError as e:  # the module test (tests/python/test_module.py) requires it
+            self.skipTest("no roeopt module on PYTHONPATH: %s" % e)
+        with tempfile.TemporaryDirectory() as w:
+            opm = os.path.join(w, "py.opm")
+            r = roeopt.solve(os.path.join(CONFIGS, "case-c-3d-25.4.yaml"), set={"epoch": EPOCH}, opm=opm,
+                             trajectory=False)
+            with open(opm) as f:
+                kvn = parse_kvn(f.read())
+            durations = [float(v) for k, v, _ in kvn if k == "MAN_DURATION"]
+            self.assertAlmostEqual(sum(durations) / r.to_dict()["burn_time_s"], 1.0, delta=REL)
+            with self.assertRaises(roeopt.ConfigError):
+                roeopt.solve(os.path.join(CONFIGS, "case-c-3d-25.4.yaml"), opm=os.path.join(w, "x.opm"))
+            self.assertFalse(os.path.exists(os.path.join(w, "x.opm")))
+
+
 if __name__ == "__main__":
     unittest.main()

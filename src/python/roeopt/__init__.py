@@ -121,7 +121,7 @@ def _overrides(set):
     return list(set)
 
 
-def solve(config, *, set=None, guess=None, truth=None, trajectory=True):
+def solve(config, *, set=None, guess=None, truth=None, trajectory=True, burns=None, opm=None, oem=None):
     """Solve one fuel-optimal transfer, as ``roeopt solve CONFIG --json``.
 
     config: a config file path, or a dict of the same keys (validated the same way).
@@ -131,6 +131,9 @@ def solve(config, *, set=None, guess=None, truth=None, trajectory=True):
         dict with ``lambda0`` (4 or 6 numbers) and ``lambda_m0``, or a ``--json`` file path.
     truth: a dict set as the config's ``truth:`` key (the config must accept it).
     trajectory: False skips sampling the trajectory.
+    burns, opm, oem: file paths, like ``--burns``, ``--opm``, ``--oem``: the burn table
+        (CSV) and the CCSDS OPM and OEM of a converged plan (the config needs ``epoch``;
+        nothing is written for a plan that did not converge).
 
     Returns a Result. Raises ConfigError for a bad config (key and rule attached). The
     GIL is released while solving: Python threads can solve in parallel.
@@ -159,7 +162,9 @@ def solve(config, *, set=None, guess=None, truth=None, trajectory=True):
         lambda_m0 = float(guess.get("lambda_m0", 1.0))
     elif guess is not None:
         raise TypeError("guess must be a Result, a dict with lambda0 and lambda_m0, or a --json file path")
-    text_json, samples, resolved = _core.solve(name, text, overrides, lambda0, lambda_m0, guess_path, trajectory)
+    paths = [_os.fspath(p) if p is not None else "" for p in (burns, opm, oem)]
+    text_json, samples, resolved = _core.solve(name, text, overrides, lambda0, lambda_m0, guess_path, trajectory,
+                                               *paths)
     return Result(_json.loads(text_json), samples, resolved)
 
 
