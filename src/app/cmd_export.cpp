@@ -105,8 +105,9 @@ command_runner register_export(CLI::App& app) {
   auto args = std::make_shared<export_arguments>();
   CLI::App* sub = app.add_subcommand("export", "Write the burn table and CCSDS messages of one sweep table point");
   sub->add_option("table", args->table, "sweep result table (HDF5)")->required();
-  sub->add_option("--point", args->point, "the point id (the table's point_id column)")->required()->check(
-      CLI::NonNegativeNumber);
+  sub->add_option("--point", args->point, "the point id (the table's point_id column)")
+      ->required()
+      ->check(CLI::NonNegativeNumber);
   sub->add_option("--burns", args->paths.burns, "write the burn table (CSV)");
   sub->add_option("--opm", args->paths.opm, "write a CCSDS Orbit Parameter Message (KVN)");
   sub->add_option("--oem", args->paths.oem, "write a CCSDS Orbit Ephemeris Message (KVN)");

@@ -1,0 +1,184 @@
+// The optimum under operations constraints (solve/burn_constraints.hpp): the limits hold,
+// the constrained delta-v is not below the unconstrained one, the multipliers have their
+// sign and price the constraint, a free switch is stationary (the cost moves to second
+// order while the target moves to first order), a near-free-drift case with sub-second
+// burns gives a flyable plan, the duty-cycle window sum, and the config's bad input.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "io/case_config.hpp"
+#include "solve/burn_constraints.hpp"
+#include "solve/solve_steps.hpp"
+
+using namespace roeopt;
+
+namespace {
+
+case_config load(const std::string& name, const std::vector<std::string>& overrides) {
+  return load_case_config(std::string(ROEOPT_SOURCE_DIR) + "/configs/" + name, overrides);
+}
+
+// Every burn >= min_burn_s and <= max_burn_s, every coast between burns >= min_coast_s
+// (to the 1e-6 s the switch times are solved to).
+void check_limits(const solve_result& r, const operations_options& o, double tf) {
+  const auto burns = burn_intervals_s(r, tf);
+  REQUIRE(!burns.empty());
+  for (std::size_t k = 0; k < burns.size(); ++k) {
+    INFO("burn " << k << ": [" << burns[k][0] << ", " << burns[k][1] << "]");
+    CHECK(burns[k][1] - burns[k][0] >= o.min_burn_s - 1e-6);
+    CHECK(burns[k][1] - burns[k][0] <= o.max_burn_s + 1e-6);
+    if (k + 1 < burns.size()) CHECK(burns[k + 1][0] - burns[k][1] >= o.min_coast_s - 1e-6);
+  }
+}
+
+}  // namespace
+
+TEST_CASE("operations: case B under min_burn_s and min_coast_s: limits, penalty, multipliers", "[numeric][operations]") {
+  for (const char* limit : {"operations.min_burn_s=300", "operations.min_coast_s=3300"}) {
+    INFO(limit);
+    const case_config c = load("case-b-planar-25.4.yaml", {limit});
+    const solve_result r = solve_operational(c.problem, c.solver, std::nullopt, c.operations);
+    INFO(r.message);
+    REQUIRE(r.status == solve_status::converged);
+    REQUIRE(r.operations);
+    const operations_report& o = *r.operations;
+    check_limits(r, c.operations, c.problem.duration_s);
+    // The unconstrained optimum is the lower bound: the penalty is positive here (both
+    // limits bind, README "Flyable plans"); the gap includes it.
+    CHECK(o.penalty_mps > 0);
+    CHECK(r.delta_v_mps >= o.delta_v_unconstrained_mps);
+    CHECK(r.optimality_gap >= o.penalty_mps / r.delta_v_mps - 1e-9);
+    CHECK(r.delta_v_mps >= r.dual_bound_mps);
+    REQUIRE(!o.active.empty());
+    for (const auto& a : o.active) {
+      CHECK(a.sign_ok);
+      CHECK(a.multiplier_kg_per_s > 0);
+      CHECK(a.end_s - a.start_s == Approx(a.limit_s).margin(1e-6));
+    }
+    CHECK(o.max_free_switching <= 1e-9);
+    CHECK(r.checks.all_ok());
+  }
+}
+
+TEST_CASE("operations: the multiplier prices the limit", "[numeric][operations]") {
+  // d(propellant)/d(min_burn_s) = mu: the penalties at two nearby limits differ by the
+  // mean multiplier times the step (a central difference, error O(step^2)).
+  const auto at = [](double limit) {
+    const case_config c = load("case-b-planar-25.4.yaml", {"operations.min_burn_s=" + std::to_string(limit)});
+    solve_result r = solve_operational(c.problem, c.solver, std::nullopt, c.operations);
+    REQUIRE(r.status == solve_status::converged);
+    REQUIRE(r.operations->active.size() == 1);
+    return r;
+  };
+  const solve_result lo = at(239), mid = at(240), hi = at(241);
+  const double dm = lo.final_mass_kg - hi.final_mass_kg;  // propellant spent by 2 s more of the limit
+  const double mu = mid.operations->active.front().multiplier_kg_per_s;
+  INFO("dm/dL = " << dm / 2 << " kg/s, multiplier " << mu << " kg/s");
+  CHECK(dm / 2 == Approx(mu).epsilon(1e-3));
+}
+
+TEST_CASE("operations: a free switch is stationary, a moved one breaks the target", "[numeric][operations]") {
+  const case_config c = load("case-b-planar-25.4.yaml", {"operations.min_burn_s=300"});
+  const solve_result r = solve_operational(c.problem, c.solver, std::nullopt, c.operations);
+  REQUIRE(r.status == solve_status::converged);
+  const shooting_problem shooting(c.problem, solve_steps::integration_from(c.solver));
+  const vecx u = shooting.unknowns_from_costates({r.lambda0, r.lambda_m0});
+  const auto at = [&](const std::vector<double>& times) {
+    const auto e = shooting.evaluate_structured(u, r.thrust_on_at_start, times, false);
+    REQUIRE(e.terminal.ok);
+    return e.terminal;
+  };
+  const auto base = at(r.switch_times_s);
+  // The held burns' switches (their ends sit at the limit) are not free.
+  std::vector<bool> held(r.switch_times_s.size(), false);
+  for (const auto& a : r.operations->active)
+    for (std::size_t i = 0; i < r.switch_times_s.size(); ++i)
+      if (std::abs(r.switch_times_s[i] - a.start_s) < 1e-9 || std::abs(r.switch_times_s[i] - a.end_s) < 1e-9)
+        held[i] = true;
+  int free_switches = 0;
+  // The terminal multipliers nu = lambda(tf) = Phi(0, tf)^T lambda0 (dlambda/dt = -A^T
+  // lambda, model.md sec. 4): the Mayer cost m(tf) + nu^T (X(tf) - Xf) has the first
+  // variation T S(t_i) dt_i at a switch, zero at a free one.
+  const vec6 nu = shooting.model().transition(0.0, c.problem.duration_s).transpose() * r.lambda0;
+  const int dim = c.problem.dimension;
+  for (std::size_t i = 0; i < r.switch_times_s.size(); ++i) {
+    if (held[i]) continue;
+    ++free_switches;
+    for (double delta : {-0.5, 0.5}) {
+      std::vector<double> moved = r.switch_times_s;
+      moved[i] += delta;
+      const auto ev = at(moved);
+      const double dm = ev.mass_final_kg - base.mass_final_kg;
+      const vec6 dx = ev.roe_final_m - base.roe_final_m;
+      // The target moves to first order: |dX| ~ |delta| T/m |B| (~0.1 m), far above the
+      // terminal tolerance; the mass alone too (dm = -/+ T/c delta).
+      CHECK(dx.head(dim).norm() > 1e-3);
+      // The Mayer cost does not: its change is second order, below 1e-3 of dm's.
+      const double first_order = std::abs(dm) + std::abs(nu.head(dim).dot(dx.head(dim)));
+      INFO("switch " << i << " moved by " << delta << " s: dm " << dm << " kg, nu.dX " << nu.head(dim).dot(dx.head(dim)));
+      CHECK(std::abs(dm + nu.head(dim).dot(dx.head(dim))) < 1e-2 * first_order);
+    }
+  }
+  CHECK(free_switches >= 2);
+}
+
+TEST_CASE("operations: a near-free-drift transfer with sub-second burns gives a flyable plan", "[numeric][operations]") {
+  // The rephasing case 5 m from the free drift: the optimum is four burns of 0.45-0.92 s
+  // with 18-s coasts at each end. With min_burn_s 1 and min_coast_s 30 the plan is two
+  // burns of 1.4 s. (With min_burn_s >= 2 no structure converges: the report says so.)
+  const case_config c =
+      load("rephasing-750km.yaml", {"maneuver.roe_final_m[1]=-1880", "operations.min_burn_s=1", "operations.min_coast_s=30"});
+  const solve_result plain = solve(c.problem, c.solver);
+  REQUIRE(plain.status == solve_status::converged);
+  for (const auto& b : burn_intervals_s(plain, c.problem.duration_s)) CHECK(b[1] - b[0] < 1.0);
+  const solve_result r = solve_operational(c.problem, c.solver, std::nullopt, c.operations);
+  INFO(r.message);
+  REQUIRE(r.status == solve_status::converged);
+  check_limits(r, c.operations, c.problem.duration_s);
+  // Not cheaper than the unconstrained optimum beyond what the terminal tolerance
+  // (1e-5 m of a 5 m change) allows: 1e-5 relative.
+  CHECK(r.delta_v_mps >= plain.delta_v_mps * (1 - 1e-5));
+  CHECK(r.terminal_error_m <= c.solver.accept_terminal_error_m);
+}
+
+TEST_CASE("operations: the duty cycle's largest window and its check", "[unit][operations]") {
+  const std::vector<std::array<double, 2>> burns = {{0, 100}, {150, 200}, {1000, 1300}};
+  CHECK(max_window_on_time_s(burns, 200, 5000) == Approx(200));   // inside [1000, 1300]
+  CHECK(max_window_on_time_s(burns, 300, 5000) == Approx(300));   // [1000, 1300]
+  CHECK(max_window_on_time_s(burns, 1100, 5000) == Approx(300));  // [150, 1250] or [200, 1300]
+  CHECK(max_window_on_time_s(burns, 10000, 5000) == Approx(450)); // the whole transfer
+  const case_config c = load("case-b-planar-25.4.yaml", {"operations.duty_cycle={window_s: 5880, max_on_s: 300}"});
+  const solve_result r = solve_operational(c.problem, c.solver, std::nullopt, c.operations);
+  CHECK(r.status == solve_status::failed);
+  CHECK_THAT(r.message, Catch::Contains("duty cycle"));
+  const case_config loose = load("case-b-planar-25.4.yaml", {"operations.duty_cycle={window_s: 5880, max_on_s: 2400}"});
+  CHECK(solve_operational(loose.problem, loose.solver, std::nullopt, loose.operations).status ==
+        solve_status::converged);
+}
+
+TEST_CASE("operations: bad input is refused at its key", "[unit][operations]") {
+  const struct {
+    const char* set;
+    const char* key;
+    const char* rule;
+  } cases[] = {
+      {"operations.min_burn_s=-1", "operations.min_burn_s", "must be zero or positive"},
+      {"operations.min_coast_s=20000", "operations.min_coast_s", "shorter than the transfer's duration"},
+      {"operations.min_burn_s=20000", "operations.min_burn_s", "must not exceed the transfer's duration"},
+      {"operations.max_burn_s=10", "operations.max_burn_s", "greater than operations.min_burn_s"},
+      {"operations.duty_cycle={window_s: 100, max_on_s: 200}", "operations.duty_cycle.window_s",
+       "shorter than its budget"},
+      {"operations.duty_cycle={window_s: 100}", "operations.duty_cycle.max_on_s", "missing"},
+  };
+  for (const auto& item : cases) {
+    INFO(item.set);
+    try {
+      load("case-b-planar-25.4.yaml", {"operations.min_burn_s=60", item.set});
+      FAIL("accepted");
+    } catch (const config_error& e) {
+      CHECK(e.key() == item.key);
+      CHECK_THAT(e.rule(), Catch::Contains(item.rule));
+    }
+  }
+}
