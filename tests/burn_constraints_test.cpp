@@ -34,7 +34,8 @@ void check_limits(const solve_result& r, const operations_options& o, double tf)
 
 }  // namespace
 
-TEST_CASE("operations: case B under min_burn_s and min_coast_s: limits, penalty, multipliers", "[numeric][operations]") {
+TEST_CASE("operations: case B under min_burn_s and min_coast_s: limits, penalty, multipliers",
+          "[numeric][operations]") {
   for (const char* limit : {"operations.min_burn_s=300", "operations.min_coast_s=3300"}) {
     INFO(limit);
     const case_config c = load("case-b-planar-25.4.yaml", {limit});
@@ -116,19 +117,21 @@ TEST_CASE("operations: a free switch is stationary, a moved one breaks the targe
       CHECK(dx.head(dim).norm() > 1e-3);
       // The Mayer cost does not: its change is second order, below 1e-3 of dm's.
       const double first_order = std::abs(dm) + std::abs(nu.head(dim).dot(dx.head(dim)));
-      INFO("switch " << i << " moved by " << delta << " s: dm " << dm << " kg, nu.dX " << nu.head(dim).dot(dx.head(dim)));
+      INFO("switch " << i << " moved by " << delta << " s: dm " << dm << " kg, nu.dX "
+                     << nu.head(dim).dot(dx.head(dim)));
       CHECK(std::abs(dm + nu.head(dim).dot(dx.head(dim))) < 1e-2 * first_order);
     }
   }
   CHECK(free_switches >= 2);
 }
 
-TEST_CASE("operations: a near-free-drift transfer with sub-second burns gives a flyable plan", "[numeric][operations]") {
+TEST_CASE("operations: a near-free-drift transfer with sub-second burns gives a flyable plan",
+          "[numeric][operations]") {
   // The rephasing case 5 m from the free drift: the optimum is four burns of 0.45-0.92 s
   // with 18-s coasts at each end. With min_burn_s 1 and min_coast_s 30 the plan is two
   // burns of 1.4 s. (With min_burn_s >= 2 no structure converges: the report says so.)
-  const case_config c =
-      load("rephasing-750km.yaml", {"maneuver.roe_final_m[1]=-1880", "operations.min_burn_s=1", "operations.min_coast_s=30"});
+  const case_config c = load("rephasing-750km.yaml",
+                             {"maneuver.roe_final_m[1]=-1880", "operations.min_burn_s=1", "operations.min_coast_s=30"});
   const solve_result plain = solve(c.problem, c.solver);
   REQUIRE(plain.status == solve_status::converged);
   for (const auto& b : burn_intervals_s(plain, c.problem.duration_s)) CHECK(b[1] - b[0] < 1.0);
@@ -144,10 +147,10 @@ TEST_CASE("operations: a near-free-drift transfer with sub-second burns gives a 
 
 TEST_CASE("operations: the duty cycle's largest window and its check", "[unit][operations]") {
   const std::vector<std::array<double, 2>> burns = {{0, 100}, {150, 200}, {1000, 1300}};
-  CHECK(max_window_on_time_s(burns, 200, 5000) == Approx(200));   // inside [1000, 1300]
-  CHECK(max_window_on_time_s(burns, 300, 5000) == Approx(300));   // [1000, 1300]
-  CHECK(max_window_on_time_s(burns, 1100, 5000) == Approx(300));  // [150, 1250] or [200, 1300]
-  CHECK(max_window_on_time_s(burns, 10000, 5000) == Approx(450)); // the whole transfer
+  CHECK(max_window_on_time_s(burns, 200, 5000) == Approx(200));    // inside [1000, 1300]
+  CHECK(max_window_on_time_s(burns, 300, 5000) == Approx(300));    // [1000, 1300]
+  CHECK(max_window_on_time_s(burns, 1100, 5000) == Approx(300));   // [150, 1250] or [200, 1300]
+  CHECK(max_window_on_time_s(burns, 10000, 5000) == Approx(450));  // the whole transfer
   const case_config c = load("case-b-planar-25.4.yaml", {"operations.duty_cycle={window_s: 5880, max_on_s: 300}"});
   const solve_result r = solve_operational(c.problem, c.solver, std::nullopt, c.operations);
   CHECK(r.status == solve_status::failed);
