@@ -8,8 +8,10 @@
 #include <cmath>
 
 #include "io/case_config.hpp"
+#include "io/sweep_config.hpp"
 #include "solve/burn_constraints.hpp"
 #include "solve/solve_steps.hpp"
+#include "sweep/point_row.hpp"
 
 using namespace roeopt;
 
@@ -184,4 +186,26 @@ TEST_CASE("operations: bad input is refused at its key", "[unit][operations]") {
       CHECK_THAT(e.rule(), Catch::Contains(item.rule));
     }
   }
+}
+
+TEST_CASE("operations: sweep axes on the operations keys and the penalty column", "[unit][operations]") {
+  const std::string base = std::string(ROEOPT_SOURCE_DIR) + "/configs/case-b-planar-25.4.yaml";
+  const sweep_definition sweep = parse_sweep(
+      "base: " + base +
+          "\naxes:\n  - name: operations.min_burn_s\n    values: [0, 300]\n  - name: operations.min_coast_s\n"
+          "    values: [10, 600]\n",
+      "ops.yaml");
+  const sweep_expander expander(sweep);
+  const case_config point = expander.point_config(3);  // the last of the 2 x 2 points
+  CHECK(point.operations.enabled);
+  CHECK(point.operations.min_burn_s == 300);
+  CHECK(point.operations.min_coast_s == 600);
+  // The row of a constrained solve carries the unconstrained delta-v and the penalty.
+  const solve_result r = solve_operational(point.problem, point.solver, std::nullopt, point.operations);
+  REQUIRE(r.status == solve_status::converged);
+  const sweep::point_row row = sweep::make_row(3, r, std::nullopt, 0.1);
+  REQUIRE(row.penalty_mps);
+  REQUIRE(row.delta_v_unconstrained_mps);
+  CHECK(*row.penalty_mps == r.operations->penalty_mps);
+  CHECK(*row.delta_v_unconstrained_mps + *row.penalty_mps == Approx(*row.delta_v_mps).epsilon(1e-14));
 }
