@@ -153,10 +153,15 @@ TEST_CASE("operations: the duty cycle's largest window and its check", "[unit][o
   CHECK(max_window_on_time_s(burns, 300, 5000) == Approx(300));    // [1000, 1300]
   CHECK(max_window_on_time_s(burns, 1100, 5000) == Approx(300));   // [150, 1250] or [200, 1300]
   CHECK(max_window_on_time_s(burns, 10000, 5000) == Approx(450));  // the whole transfer
-  const case_config c = load("case-b-planar-25.4.yaml", {"operations.duty_cycle={window_s: 5880, max_on_s: 300}"});
+  // Case B's optimum burns 1057 s in its first 5880 s: a budget of 800 s breaks it, yet 3
+  // windows of 800 s could hold the 1976 s it needs (the infeasibility bound cannot refuse
+  // it): checked, not optimised, so the plan fails with the reason.
+  const case_config c = load("case-b-planar-25.4.yaml", {"operations.duty_cycle={window_s: 5880, max_on_s: 800}"});
   const solve_result r = solve_operational(c.problem, c.solver, std::nullopt, c.operations);
   CHECK(r.status == solve_status::failed);
   CHECK_THAT(r.message, Catch::Contains("duty cycle"));
+  REQUIRE(r.operations);
+  CHECK(r.operations->max_window_on_s == Approx(1057.4).margin(1.0));
   const case_config loose = load("case-b-planar-25.4.yaml", {"operations.duty_cycle={window_s: 5880, max_on_s: 2400}"});
   CHECK(solve_operational(loose.problem, loose.solver, std::nullopt, loose.operations).status ==
         solve_status::converged);
@@ -208,4 +213,21 @@ TEST_CASE("operations: sweep axes on the operations keys and the penalty column"
   REQUIRE(row.delta_v_unconstrained_mps);
   CHECK(*row.penalty_mps == r.operations->penalty_mps);
   CHECK(*row.delta_v_unconstrained_mps + *row.penalty_mps == Approx(*row.delta_v_mps).epsilon(1e-14));
+}
+
+TEST_CASE("operations: constraints that cannot reach the target are proven infeasible", "[unit][operations]") {
+  // At most 4 burns of 100 s (3000-s coasts between them in 11960 s): 400 s at 2e-4 m/s^2
+  // is 0.08 m/s, below the certified bound 0.395 m/s.
+  const case_config c = load("case-b-planar-25.4.yaml", {"operations.max_burn_s=100", "operations.min_coast_s=3000"});
+  const solve_result r = solve_operational(c.problem, c.solver, std::nullopt, c.operations);
+  CHECK(r.status == solve_status::infeasible);
+  CHECK_THAT(r.message, Catch::Contains("below the certified lower bound"));
+  // A duty cycle of 60 s in every 5880 s: 3 windows, 180 s, 0.036 m/s: infeasible too.
+  const case_config duty = load("case-b-planar-25.4.yaml", {"operations.duty_cycle={window_s: 5880, max_on_s: 60}"});
+  CHECK(solve_operational(duty.problem, duty.solver, std::nullopt, duty.operations).status == solve_status::infeasible);
+  // A generous budget is not refused by the bound.
+  const case_config loose =
+      load("case-b-planar-25.4.yaml", {"operations.max_burn_s=1000", "operations.min_coast_s=100"});
+  CHECK(solve_operational(loose.problem, loose.solver, std::nullopt, loose.operations).status !=
+        solve_status::infeasible);
 }

@@ -440,6 +440,32 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
   }
   const double tf = problem.duration_s;
   const operations_limits lim{operations.min_burn_s, operations.min_coast_s, operations.max_burn_s};
+  // A proof of infeasibility: the constraints bound the total burn time (at most
+  // (tf + min_coast) / (min_burn + min_coast) burns of at most max_burn_s each, at most
+  // max_on_s in each of ceil(tf / window_s) windows), so the delta-v of any plan under them
+  // is at most c ln(m0 / (m0 - T t_max / c)); below the certified dual bound, which every
+  // plan's delta-v is above, no plan reaches the target.
+  {
+    double on_max = tf;
+    if (std::isfinite(lim.max_burn) && lim.min_burn + lim.min_coast > 0)
+      on_max = std::min(on_max, std::floor((tf + lim.min_coast) / (lim.min_burn + lim.min_coast)) * lim.max_burn);
+    if (operations.duty_cycle)
+      on_max = std::min(on_max, std::ceil(tf / operations.duty_cycle->window_s) * operations.duty_cycle->max_on_s);
+    const double spent = problem.thrust_N / problem.exhaust_velocity_mps * on_max;
+    const double dv_max = spent < problem.mass_kg
+                              ? problem.exhaust_velocity_mps * std::log(problem.mass_kg / (problem.mass_kg - spent))
+                              : INFINITY;
+    if (dv_max < result.dual_bound_mps) {
+      std::ostringstream m;
+      m << "infeasible under the operations constraints: they allow at most " << on_max << " s of burn, " << dv_max
+        << " m/s, below the certified lower bound " << result.dual_bound_mps << " m/s of every plan";
+      result.status = solve_status::infeasible;
+      result.termination = termination_type::infeasible;
+      result.message = m.str();
+      report.message = result.message;
+      return finish();
+    }
+  }
   const std::vector<arc> original = arcs_of(result.thrust_on_at_start, result.switch_times_s, tf);
   const auto burns_of = [](const std::vector<arc>& arcs) {
     std::vector<std::array<double, 2>> burns;
