@@ -8,8 +8,7 @@
 #include "core/utc_time.hpp"
 #include "dynamics/truth_propagation.hpp"
 #include "io/plan_exports.hpp"
-#include "io/sweep_config.hpp"
-#include "io/sweep_table.hpp"
+#include "io/sweep_file_error.hpp"
 
 namespace roeopt::app {
 
@@ -23,55 +22,29 @@ struct export_arguments {
   std::string truth_model;  // --truth: the OEM from the truth flight
 };
 
-// The point's plan as a result: its costates and its switch list, which every
-// propagation follows (schedule_prescribed: the table's switches are the answer's, also
-// for a point solved under operations constraints).
-solve_result plan_of(const sweep::point_row& row) {
-  solve_result r;
-  r.status = solve_status::converged;
-  r.message = row.message;
-  for (int i = 0; i < 6; ++i) r.lambda0[i] = row.lambda0.value()[static_cast<std::size_t>(i)];
-  r.lambda_m0 = row.lambda_m0.value();
-  r.switch_times_s = row.switch_times_s;
-  r.thrust_on_at_start = row.thrust_on_at_start.value_or(false);
-  r.burn_arcs = row.burn_arcs.value_or(0);
-  r.delta_v_mps = row.delta_v_mps.value_or(NAN);
-  r.propellant_kg = row.propellant_kg.value_or(NAN);
-  r.final_mass_kg = row.final_mass_kg.value_or(NAN);
-  r.burn_time_s = row.burn_time_s.value_or(NAN);
-  r.schedule_prescribed = true;
-  return r;
-}
-
 int run_export(const export_arguments& args) {
   if (!args.paths.any()) {
     std::cerr << "roeopt export: nothing to export: give --burns, --opm or --oem\n";
     return exit_usage;
   }
-  sweep_table table;
+  table_point point;
   try {
-    table = read_table(args.table);
+    point = read_table_point(args.table, args.point);
   } catch (const sweep_file_error& e) {
     std::cerr << "roeopt export: " << e.what() << "\n";
     return exit_io_error;
-  }
-  const sweep::point_row* row = nullptr;
-  for (const auto& r : table.rows)
-    if (r.point_id == args.point) row = &r;
-  if (!row) {
-    std::cerr << "roeopt export: " << args.table << " has no row for point " << args.point << "\n";
+  } catch (const std::out_of_range& e) {
+    std::cerr << "roeopt export: " << e.what() << "\n";
     return exit_usage;
+  } catch (const point_not_exportable& e) {
+    std::cerr << "roeopt export: " << e.what() << "\n";
+    return e.status() == solve_status::infeasible ? exit_infeasible : exit_not_converged;
+  } catch (const config_error& e) {
+    std::cerr << "roeopt export: bad config: " << e.what() << "\n";
+    return exit_bad_config;
   }
-  if (row->status != sweep::point_status::converged || !row->lambda0 || !row->lambda_m0) {
-    std::cerr << "roeopt export: point " << args.point << " is " << sweep::to_string(row->status)
-              << ": no plan to export (" << row->message << ")\n";
-    return row->status == sweep::point_status::infeasible ? exit_infeasible : exit_not_converged;
-  }
-  case_config config;
+  case_config& config = point.config;
   try {
-    const sweep_definition sweep = parse_stored_sweep(table.header.sweep_yaml, table.header.base_yaml, args.table);
-    const sweep_expander expander(sweep);
-    config = expander.point_config(args.point);
     if (!args.epoch.empty()) {
       try {
         config.epoch = parse_utc_time(args.epoch);
@@ -91,7 +64,7 @@ int run_export(const export_arguments& args) {
     return exit_bad_config;
   }
   try {
-    write_plan_exports(config, plan_of(*row), args.paths);
+    write_plan_exports(config, point.plan, args.paths);
   } catch (const std::exception& e) {
     std::cerr << "roeopt export: cannot write the exports: " << e.what() << "\n";
     return exit_io_error;

@@ -4,6 +4,8 @@
 
 #include "io/burn_table.hpp"
 #include "io/ccsds_writer.hpp"
+#include "io/sweep_config.hpp"
+#include "io/sweep_table.hpp"
 #include "io/text_util.hpp"
 #include "solve/plan_export.hpp"
 #include "solve/truth_check.hpp"
@@ -104,6 +106,37 @@ std::string oem_text_of(const case_config& config, const solve_result& result) {
                                     : "the plan's mean ROE mapped to Cartesian states (no truth flight)");
   for (const auto& p : points) m.lines.push_back({utc_at(config, p.t_s), p.deputy});
   return oem_text(m);
+}
+
+table_point read_table_point(const std::string& table_path, std::int64_t point) {
+  const sweep_table table = read_table(table_path);
+  const sweep::point_row* row = nullptr;
+  for (const auto& r : table.rows)
+    if (r.point_id == point) row = &r;
+  if (!row) throw std::out_of_range(table_path + " has no row for point " + std::to_string(point));
+  if (row->status != sweep::point_status::converged || !row->lambda0 || !row->lambda_m0)
+    throw point_not_exportable(
+        "point " + std::to_string(point) + " is " + sweep::to_string(row->status) + ": no plan to export (" +
+            row->message + ")",
+        row->status == sweep::point_status::infeasible ? solve_status::infeasible : solve_status::failed);
+  const sweep_definition sweep = parse_stored_sweep(table.header.sweep_yaml, table.header.base_yaml, table_path);
+  const sweep_expander expander(sweep);
+  table_point out;
+  out.config = expander.point_config(point);
+  solve_result& r = out.plan;
+  r.status = solve_status::converged;
+  r.message = row->message;
+  for (int i = 0; i < 6; ++i) r.lambda0[i] = row->lambda0.value()[static_cast<std::size_t>(i)];
+  r.lambda_m0 = row->lambda_m0.value();
+  r.switch_times_s = row->switch_times_s;
+  r.thrust_on_at_start = row->thrust_on_at_start.value_or(false);
+  r.burn_arcs = row->burn_arcs.value_or(0);
+  r.delta_v_mps = row->delta_v_mps.value_or(NAN);
+  r.propellant_kg = row->propellant_kg.value_or(NAN);
+  r.final_mass_kg = row->final_mass_kg.value_or(NAN);
+  r.burn_time_s = row->burn_time_s.value_or(NAN);
+  r.schedule_prescribed = true;
+  return out;
 }
 
 void write_plan_exports(const case_config& config, const solve_result& result, const export_paths& paths) {

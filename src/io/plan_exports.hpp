@@ -36,6 +36,27 @@ std::string opm_text_of(const case_config& config, const solve_result& result);
 // Cartesian (solve/plan_export.hpp), every output.oem_step_s.
 std::string oem_text_of(const case_config& config, const solve_result& result);
 
+// One converged point of a sweep table as a config and a plan: the config rebuilt from the
+// sweep and base texts the table stores (the point's axes applied), the plan from the
+// row's costates and switch list (which every propagation follows, schedule_prescribed:
+// also right for a point solved under operations constraints).
+struct table_point {
+  case_config config;
+  solve_result plan;
+};
+// Throws sweep_file_error for a table that cannot be read, std::out_of_range for a point
+// the table has no row for, point_not_exportable for a row that did not converge,
+// config_error for a stored config that no longer resolves.
+class point_not_exportable : public std::runtime_error {
+ public:
+  point_not_exportable(const std::string& what, solve_status status) : std::runtime_error(what), m_status(status) {}
+  solve_status status() const { return m_status; }
+
+ private:
+  solve_status m_status;
+};
+table_point read_table_point(const std::string& table_path, std::int64_t point);
+
 // Writes each asked-for file atomically. Throws config_error without an epoch,
 // export_error for a result without a converged plan, std::runtime_error when a file
 // cannot be written.

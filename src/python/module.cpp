@@ -126,6 +126,37 @@ py::tuple solve(const std::string& name, std::optional<std::string> text, const 
                         config.resolved_yaml);
 }
 
+// roeopt export TABLE --point N: the table point's exports (a ConfigError without an
+// epoch; ValueError for a missing or unconverged point; OSError-like RuntimeError for files).
+void export_point(const std::string& table, std::int64_t point, const std::string& burns_path,
+                  const std::string& opm_path, const std::string& oem_path, const std::string& epoch,
+                  const std::string& truth_model) {
+  const roeopt::export_paths exports{burns_path, opm_path, oem_path};
+  py::gil_scoped_release release;
+  roeopt::table_point p;
+  try {
+    p = roeopt::read_table_point(table, point);
+  } catch (const std::out_of_range& e) {
+    throw std::invalid_argument(e.what());
+  } catch (const roeopt::point_not_exportable& e) {
+    throw std::invalid_argument(e.what());
+  }
+  if (!epoch.empty()) {
+    try {
+      p.config.epoch = roeopt::parse_utc_time(epoch);
+    } catch (const std::invalid_argument& e) {
+      throw roeopt::config_error("epoch", 0, "epoch", e.what());
+    }
+  }
+  if (!truth_model.empty()) {
+    const auto model = roeopt::truth_model_from_string(truth_model);
+    if (!model) throw roeopt::config_error("truth", 0, "truth.model", "must be two-body or j2");
+    p.config.truth.enabled = true;
+    p.config.truth.model = *model;
+  }
+  roeopt::write_plan_exports(p.config, p.plan, exports);
+}
+
 std::string impulsive(const std::string& name, std::optional<std::string> text,
                       const std::vector<std::string>& overrides, double isp_s, const std::vector<double>& times_s,
                       const std::vector<double>& arg_latitudes_rad) {
@@ -197,6 +228,8 @@ PYBIND11_MODULE(_core, m) {
         py::arg("guess_lambda_m0"), py::arg("guess_path"), py::arg("trajectory"), py::arg("burns") = "",
         py::arg("opm") = "", py::arg("oem") = "",
         "Solve one config; returns (json text, trajectory dict or None, resolved config YAML).");
+  m.def("export_point", &export_point, py::arg("table"), py::arg("point"), py::arg("burns"), py::arg("opm"),
+        py::arg("oem"), py::arg("epoch"), py::arg("truth"), "A sweep table point's burn table, OPM and OEM.");
   m.def("impulsive", &impulsive, py::arg("name"), py::arg("text"), py::arg("overrides"), py::arg("isp_s"),
         py::arg("times_s"), py::arg("arg_latitudes_rad"), "The impulsive optimum or fixed scheme; returns json text.");
   m.def("sweep_output", &sweep_output, py::arg("path"), "Validate a sweep file; returns its output path.");

@@ -314,6 +314,20 @@ class table_export(unittest.TestCase):
             with self.assertRaises(roeopt.ConfigError):
                 roeopt.solve(os.path.join(CONFIGS, "case-c-3d-25.4.yaml"), opm=os.path.join(w, "x.opm"))
             self.assertFalse(os.path.exists(os.path.join(w, "x.opm")))
+            # A sweep point from Python: the same file as `roeopt export` writes.
+            table = os.path.join(w, "t.h5")
+            roeopt.sweep({"base": os.path.join(CONFIGS, "rephasing-750km.yaml"),
+                          "axes": [{"name": "delta_dlambda_m", "values": [500, 1000]}]}, out=table)
+            py_csv, cli_csv = os.path.join(w, "py.csv"), os.path.join(w, "cli.csv")
+            roeopt.export(table, 1, burns=py_csv, epoch=EPOCH)
+            done = run("export", table, "--point", "1", "--epoch", EPOCH, "--burns", cli_csv)
+            self.assertEqual(done.returncode, 0, done.stderr)
+            with open(py_csv) as a, open(cli_csv) as b:
+                self.assertEqual(a.read(), b.read())
+            with self.assertRaises(roeopt.ConfigError):
+                roeopt.export(table, 1, opm=os.path.join(w, "y.opm"))
+            with self.assertRaises(ValueError):
+                roeopt.export(table, 7, opm=os.path.join(w, "y.opm"), epoch=EPOCH)
 
 
 if __name__ == "__main__":

@@ -24,7 +24,7 @@ from ._core import ConfigError
 __version__ = _core.__version__
 git_commit = _core.git_commit
 
-__all__ = ["solve", "impulsive", "sweep", "open_table", "Result", "ConfigError", "__version__"]
+__all__ = ["solve", "impulsive", "sweep", "open_table", "export", "Result", "ConfigError", "__version__"]
 
 TRAJECTORY_FIELDS = ("t_s", "arg_latitude_rad", "roe_m", "mass_kg", "thrust_on", "alpha_rad", "beta_rad",
                      "switching_function", "hill_m")
@@ -181,6 +181,21 @@ def impulsive(config, *, set=None, isp_s=300.0, times_s=None, arg_latitudes_rad=
     json_text = _core.impulsive(name, text, _overrides(set), float(isp_s), list(times_s or []),
                                 list(arg_latitudes_rad or []))
     return Result(_json.loads(json_text))
+
+
+def export(table, point, *, burns=None, opm=None, oem=None, epoch=None, truth=None):
+    """One converged sweep point's burn table, CCSDS OPM and OEM, as ``roeopt export TABLE
+    --point N``: its config rebuilt from the sweep the table stores.
+
+    burns, opm, oem: file paths (at least one). epoch: the UTC of t = 0 (ISO 8601) where
+    the base config has none. truth: "two-body" or "j2" for an OEM of the truth flight.
+    Raises ConfigError without an epoch, ValueError for a point that is missing or did
+    not converge, RuntimeError when the table cannot be read or a file written.
+    """
+    paths = [_os.fspath(p) if p is not None else "" for p in (burns, opm, oem)]
+    if not any(paths):
+        raise ValueError("nothing to export: give burns, opm or oem")
+    _core.export_point(_os.fspath(table), int(point), *paths, epoch or "", truth or "")
 
 
 def sweep(sweep_file_or_dict, *, threads=None, out=None, progress=False, resume=False, retry_failed=False):
