@@ -63,6 +63,12 @@ int run_isp_trade(const isp_trade_args& args) {
                  "deputy.efficiency (or --power W with deputy.efficiency)\n";
     return exit_bad_config;
   }
+  if (config.operations.enabled) {
+    std::cerr << config.source_name
+              << ":0: key 'operations': isp-trade solves the unconstrained transfer and does not take burn "
+                 "constraints; remove the operations: block\n";
+    return exit_bad_config;
+  }
   const auto started = std::chrono::steady_clock::now();
   const isp_trade_result result = isp_trade(config.problem, config.solver, trade);
   const double time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();

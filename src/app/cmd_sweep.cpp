@@ -25,6 +25,7 @@
 #include "sweep/sweep_grid.hpp"
 #include "sweep/sweep_runner.hpp"
 #include "solve/isp_trade.hpp"
+#include "solve/passive_safety.hpp"
 #include "solve/truth_check.hpp"
 
 namespace roeopt::app {
@@ -286,8 +287,11 @@ int solve_points(const sweep_options& opt, const sweep_plan& plan, const sweep::
   const bool optimal_isp = plan.sweep.optimal_isp;
   callbacks.solve = [&expander, optimal_isp](std::int64_t id, const std::optional<costate_guess>& guess) {
     const auto config = expander.point_config(id);  // validated before the run
-    if (!optimal_isp) return solve_with_truth(config.problem, config.solver, guess, config.truth);
-    return solve_at_optimal_isp(config.problem, config.solver, config.truth);
+    solve_result result = optimal_isp ? solve_at_optimal_isp(config.problem, config.solver, config.truth)
+                                      : solve_with_truth(config.problem, config.solver, guess, config.truth,
+                                                         config.operations);
+    add_passive_safety(config.problem, config.solver, config.safety, result);
+    return result;
   };
   callbacks.record = [&](const sweep::point_row& row) { journal.append(row); };
   callbacks.progress = [&](const sweep::run_counts& counts) { progress.update(counts); };

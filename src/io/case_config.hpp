@@ -8,6 +8,8 @@
 
 #include "core/utc_time.hpp"
 #include "ocp/problem.hpp"
+#include "solve/operations_report.hpp"
+#include "solve/safety_report.hpp"
 #include "solve/solver.hpp"
 #include "solve/truth_report.hpp"
 
@@ -30,6 +32,7 @@ class config_error : public std::runtime_error {
 
 struct output_options {
   int trajectory_samples = 1441;  // uniform samples of the stored trajectory, >= 2
+  double oem_step_s = 60;         // step of the --oem ephemeris [s], > 0, at most 1e6 lines a transfer
 };
 
 // The chief's elements as configured (km, deg). The planner models use a, e, i, omega and
@@ -46,6 +49,8 @@ struct case_config {
   chief_record chief;
   std::optional<costate_guess> guess;  // optional `guess:` block
   truth_options truth;                 // optional `truth:` block (model.md sec. 9)
+  safety_options safety;               // optional `safety:` block (solve/passive_safety.hpp)
+  operations_options operations;       // optional `operations:` block (solve/burn_constraints.hpp)
   std::optional<utc_time> epoch;       // optional `epoch`: the UTC of t = 0
   std::string source_name;             // file the config came from
   std::string resolved_yaml;           // the whole config with every default filled in

@@ -1,6 +1,7 @@
 #include "io/config_writer.hpp"
 #include "io/text_util.hpp"
 
+#include <cmath>
 #include <sstream>
 
 namespace roeopt {
@@ -84,7 +85,8 @@ std::string write_resolved_yaml(const case_config& config, const config_as_writt
   write_chief(yaml, config.chief, written);
   write_deputy_and_maneuver(yaml, config.problem, written);
   write_solver(yaml, config.solver);
-  yaml << "output:\n  trajectory_samples: " << config.output.trajectory_samples << "\n";
+  yaml << "output:\n  trajectory_samples: " << config.output.trajectory_samples
+       << "\n  oem_step_s: " << format_round_trip(config.output.oem_step_s) << "\n";
   if (config.guess) write_guess(yaml, *config.guess, written);
   yaml << "model: " << to_string(config.problem.model) << "\n";
   // As written: the text is the instant (an offset is kept, not converted).
@@ -94,6 +96,17 @@ std::string write_resolved_yaml(const case_config& config, const config_as_writt
     yaml << "truth:\n  model: " << to_string(t.model) << "\n  refine: " << (t.refine ? "true" : "false")
          << "\n  tolerance_m: " << format_round_trip(t.tolerance_m) << "\n  max_rounds: " << t.max_rounds << "\n";
   }
+  if (config.operations.enabled) {
+    const operations_options& o = config.operations;
+    yaml << "operations:\n  min_burn_s: " << format_round_trip(o.min_burn_s)
+         << "\n  min_coast_s: " << format_round_trip(o.min_coast_s) << "\n";
+    if (std::isfinite(o.max_burn_s)) yaml << "  max_burn_s: " << format_round_trip(o.max_burn_s) << "\n";
+    if (o.duty_cycle)
+      yaml << "  duty_cycle: {window_s: " << format_round_trip(o.duty_cycle->window_s)
+           << ", max_on_s: " << format_round_trip(o.duty_cycle->max_on_s) << "}\n";
+  }
+  if (config.safety.min_rn_distance_m)
+    yaml << "safety:\n  min_rn_distance_m: " << format_round_trip(*config.safety.min_rn_distance_m) << "\n";
   return yaml.str();
 }
 

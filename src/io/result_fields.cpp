@@ -1,5 +1,6 @@
 #include "io/result_fields.hpp"
 
+#include <cmath>
 #include <stdexcept>
 
 #include "core/enum_names.hpp"
@@ -74,7 +75,14 @@ const std::vector<result_field>& result_fields() {
       {"checks", "", false, nullptr},  // /summary/checks: check_fields()
       {"model", "", true, [](cc c, sr) -> result_value { return std::string(to_string(c.problem.model)); }},
       {"warnings", "", true, [](cc, sr r) -> result_value { return r.warnings; }},
-      {"truth", "", false, nullptr},  // the solution file's /truth group
+      {"truth", "", false, nullptr},   // the solution file's /truth group
+      {"safety", "", false, nullptr},  // /summary/safety: safety_fields()
+      // Operations constraints (solve/burn_constraints.hpp): NaN (null) without them.
+      {"delta_v_unconstrained_mps", "m/s", true,
+       [](cc, sr r) -> result_value { return r.operations ? r.operations->delta_v_unconstrained_mps : NAN; }},
+      {"penalty_mps", "m/s", true,
+       [](cc, sr r) -> result_value { return r.operations ? r.operations->penalty_mps : NAN; }},
+      {"operations", "", false, nullptr},  // /summary/operations: operations_fields() and `active`
       {"config_file", "", false, [](cc c, sr) -> result_value { return c.source_name; }},
       {"roeopt_version", "", false,
        [](cc, sr) -> result_value { return std::string(version_string) + " (" + git_commit + ")"; }},
@@ -126,6 +134,55 @@ const std::vector<part_field<truth_report>>& truth_fields() {
       {"refine_history_m", "m", true, [](tr t) -> result_value { return t.refine_history_m; }},
       {"diverged", "", true, [](tr t) -> result_value { return t.diverged; }},
       {"elapsed_s", "s", false, [](tr t) -> result_value { return t.elapsed_s; }},
+  };
+  return fields;
+}
+
+// The operations report's figures (the JSON adds `active`, a list of objects).
+const std::vector<part_field<operations_report>>& operations_fields() {
+  using op = const operations_report&;
+  static const std::vector<part_field<operations_report>> fields = {
+      {"unconstrained_flyable", "", true, [](op o) -> result_value { return o.unconstrained_flyable; }},
+      {"solved", "", true, [](op o) -> result_value { return o.solved; }},
+      {"delta_v_unconstrained_mps", "m/s", true, [](op o) -> result_value { return o.delta_v_unconstrained_mps; }},
+      {"penalty_mps", "m/s", true, [](op o) -> result_value { return o.penalty_mps; }},
+      {"decisions", "", true, [](op o) -> result_value { return o.decisions; }},
+      {"candidates", "1", true, [](op o) -> result_value { return o.candidates; }},
+      {"max_free_switching", "1", true, [](op o) -> result_value { return o.max_free_switching; }},
+      {"max_limit_violation_s", "s", true, [](op o) -> result_value { return o.max_limit_violation_s; }},
+      {"max_window_on_s", "s", true, [](op o) -> result_value { return o.max_window_on_s; }},
+      {"message", "", true, [](op o) -> result_value { return o.message; }},
+  };
+  return fields;
+}
+
+const std::vector<part_field<active_constraint>>& active_constraint_fields() {
+  using ac = const active_constraint&;
+  static const std::vector<part_field<active_constraint>> fields = {
+      {"kind", "", true, [](ac a) -> result_value { return a.kind; }},
+      {"arc", "1", true, [](ac a) -> result_value { return a.arc; }},
+      {"start_s", "s", true, [](ac a) -> result_value { return a.start_s; }},
+      {"end_s", "s", true, [](ac a) -> result_value { return a.end_s; }},
+      {"limit_s", "s", true, [](ac a) -> result_value { return a.limit_s; }},
+      {"multiplier_kg_per_s", "kg/s", true, [](ac a) -> result_value { return a.multiplier_kg_per_s; }},
+      {"sign_ok", "", true, [](ac a) -> result_value { return a.sign_ok; }},
+  };
+  return fields;
+}
+
+// The passive-safety figures (solve/passive_safety.hpp); passively_safe is null without
+// a safety.min_rn_distance_m requirement.
+const std::vector<part_field<safety_report>>& safety_fields() {
+  using sf = const safety_report&;
+  static const std::vector<part_field<safety_report>> fields = {
+      {"ei_angle_deg", "deg", true, [](sf s) -> result_value { return s.ei_angle_deg; }},
+      {"min_rn_distance_m", "m", true, [](sf s) -> result_value { return s.min_rn_distance_m; }},
+      {"path_min_rn_distance_m", "m", true, [](sf s) -> result_value { return s.path_min_rn_distance_m; }},
+      {"path_min_time_s", "s", true, [](sf s) -> result_value { return s.path_min_time_s; }},
+      {"path_time_resolution_s", "s", true, [](sf s) -> result_value { return s.path_time_resolution_s; }},
+      {"required_min_rn_distance_m", "m", true, [](sf s) -> result_value { return s.required_min_rn_distance_m; }},
+      {"passively_safe", "", false,
+       [](sf s) -> result_value { return s.passively_safe ? result_value(*s.passively_safe) : result_value(NAN); }},
   };
   return fields;
 }

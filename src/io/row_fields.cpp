@@ -97,21 +97,24 @@ void add_outcome_fields(std::vector<row_field>& f) {
                "thrust (given, or 2 efficiency power_W / (g0 isp_s))",
                {},
                store_number<&point_row::thrust_N>,
-               load_number<&point_row::thrust_N>});
+               load_number<&point_row::thrust_N>,
+               4});
   f.push_back({"isp_s",
                k::float64,
                "s",
                "specific impulse (deputy.isp_s, or the payload-best one with optimal_isp)",
                {},
                store_number<&point_row::isp_s>,
-               load_number<&point_row::isp_s>});
+               load_number<&point_row::isp_s>,
+               4});
   f.push_back({"payload_kg",
                k::float64,
                result_units("payload_kg"),
                "payload m0 - propellant - specific_mass_kg_per_W power_W (NaN: no deputy.power_W)",
                {},
                store_number<&point_row::payload_kg>,
-               load_number<&point_row::payload_kg>});
+               load_number<&point_row::payload_kg>,
+               4});
 }
 
 // The burn structure, the terminal error, the reach limit and the gap.
@@ -275,9 +278,84 @@ void add_truth_fields(std::vector<row_field>& f) {
                load_number<&point_row::truth_delta_v_change_mps>});
 }
 
+// Passive safety (solve/passive_safety.hpp): missing for points that did not converge;
+// passively_safe also where the sweep sets no safety.min_rn_distance_m.
+void add_safety_fields(std::vector<row_field>& f) {
+  using k = stored_kind;
+  const auto missing = row_field::attribute{"missing_value", missing_integer};
+  f.push_back({"min_rn_distance_m",
+               k::float64,
+               "m",
+               "closed-form minimum radial-normal distance of the relative orbit at tf",
+               {},
+               store_number<&point_row::min_rn_distance_m>,
+               load_number<&point_row::min_rn_distance_m>,
+               nullptr,
+               nullptr,
+               4});
+  f.push_back({"ei_angle_deg",
+               k::float64,
+               "deg",
+               "angle between the relative e and i vectors at tf (NaN: one is zero)",
+               {},
+               store_number<&point_row::ei_angle_deg>,
+               load_number<&point_row::ei_angle_deg>,
+               nullptr,
+               nullptr,
+               4});
+  f.push_back({"path_min_rn_distance_m",
+               k::float64,
+               "m",
+               "worst minimum radial-normal distance along the transfer",
+               {},
+               store_number<&point_row::path_min_rn_distance_m>,
+               load_number<&point_row::path_min_rn_distance_m>,
+               nullptr,
+               nullptr,
+               4});
+  f.push_back({"passively_safe",
+               k::int8,
+               "1",
+               "path_min_rn_distance_m >= safety.min_rn_distance_m (1) or not (0); -1 without a requirement",
+               {missing},
+               [](const point_row& r, stored_value& v) { v.integer = stored(r.passively_safe); },
+               [](point_row& r, const stored_value& v) {
+                 if (!is_stored_flag(v.integer)) throw stored_value_error("passively_safe other than 1, 0, -1");
+                 r.passively_safe = flag_or_missing(v.integer);
+               },
+               nullptr,
+               nullptr,
+               4});
+}
+
+// Operations constraints: missing where the base config has no operations: block.
+void add_operations_fields(std::vector<row_field>& f) {
+  using k = stored_kind;
+  f.push_back({"delta_v_unconstrained_mps",
+               k::float64,
+               "m/s",
+               "delta-v of the unconstrained optimum (NaN: no operations constraints)",
+               {},
+               store_number<&point_row::delta_v_unconstrained_mps>,
+               load_number<&point_row::delta_v_unconstrained_mps>,
+               nullptr,
+               nullptr,
+               4});
+  f.push_back({"penalty_mps",
+               k::float64,
+               "m/s",
+               "delta-v penalty of the operations constraints",
+               {},
+               store_number<&point_row::penalty_mps>,
+               load_number<&point_row::penalty_mps>,
+               nullptr,
+               nullptr,
+               4});
+}
+
 }  // namespace
 
-// The fields in file order, in five groups.
+// The fields in file order, in seven groups.
 const std::vector<row_field>& row_fields() {
   static const std::vector<row_field> fields = [] {
     std::vector<row_field> f;
@@ -286,6 +364,8 @@ const std::vector<row_field>& row_fields() {
     add_route_fields(f);
     add_costate_fields(f);
     add_truth_fields(f);
+    add_safety_fields(f);
+    add_operations_fields(f);
     return f;
   }();
   return fields;

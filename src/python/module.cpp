@@ -19,8 +19,11 @@
 #include "io/case_config.hpp"
 #include "io/impulsive_report.hpp"
 #include "io/json_report.hpp"
+#include "io/plan_exports.hpp"
 #include "io/sweep_config.hpp"
 #include "roeopt_version.hpp"
+#include "solve/burn_constraints.hpp"
+#include "solve/passive_safety.hpp"
 #include "solve/solver.hpp"
 
 namespace py = pybind11;
@@ -82,7 +85,9 @@ py::dict trajectory_dict(const roeopt::trajectory_samples& t) {
 // (json text, trajectory dict or None, resolved config YAML)
 py::tuple solve(const std::string& name, std::optional<std::string> text, const std::vector<std::string>& overrides,
                 std::optional<std::vector<double>> guess_lambda0, std::optional<double> guess_lambda_m0,
-                std::optional<std::string> guess_path, bool trajectory) {
+                std::optional<std::string> guess_path, bool trajectory, const std::string& burns_path,
+                const std::string& opm_path, const std::string& oem_path) {
+  const roeopt::export_paths exports{burns_path, opm_path, oem_path};
   const config_source source{name, std::move(text)};
   std::string json;
   std::optional<roeopt::trajectory_samples> samples;
@@ -90,6 +95,7 @@ py::tuple solve(const std::string& name, std::optional<std::string> text, const 
   {
     py::gil_scoped_release release;
     config = resolve_config(source, overrides);
+    roeopt::require_epoch(config, exports);
     if (guess_path) config.guess = roeopt::read_guess_json(*guess_path);
     if (guess_lambda0) {
       if (guess_lambda0->size() != 4 && guess_lambda0->size() != 6)
@@ -102,17 +108,53 @@ py::tuple solve(const std::string& name, std::optional<std::string> text, const 
     }
     roeopt::solve_result result;
     try {
-      result = roeopt::solve(config.problem, config.solver, config.guess);
+      result = roeopt::solve_operational(config.problem, config.solver, config.guess, config.operations);
+      roeopt::add_passive_safety(config.problem, config.solver, config.safety, result);
     } catch (const std::invalid_argument& error) {
       rethrow_as_config_error(source, error);
     }
     // As `roeopt solve --out`: converged and failed results have a trajectory.
     if (trajectory && result.status != roeopt::solve_status::infeasible)
       samples = roeopt::sample_trajectory(config.problem, config.solver, result, config.output.trajectory_samples);
+    // As `roeopt solve --burns/--opm/--oem`: a plan that is not converged writes nothing
+    // (the result says why); a file that cannot be written raises.
+    if (exports.any() && result.status == roeopt::solve_status::converged)
+      roeopt::write_plan_exports(config, result, exports);
     json = roeopt::to_json(config, result);
   }
   return py::make_tuple(json, samples ? py::object(trajectory_dict(*samples)) : py::object(py::none()),
                         config.resolved_yaml);
+}
+
+// roeopt export TABLE --point N: the table point's exports (a ConfigError without an
+// epoch; ValueError for a missing or unconverged point; OSError-like RuntimeError for files).
+void export_point(const std::string& table, std::int64_t point, const std::string& burns_path,
+                  const std::string& opm_path, const std::string& oem_path, const std::string& epoch,
+                  const std::string& truth_model) {
+  const roeopt::export_paths exports{burns_path, opm_path, oem_path};
+  py::gil_scoped_release release;
+  roeopt::table_point p;
+  try {
+    p = roeopt::read_table_point(table, point);
+  } catch (const std::out_of_range& e) {
+    throw std::invalid_argument(e.what());
+  } catch (const roeopt::point_not_exportable& e) {
+    throw std::invalid_argument(e.what());
+  }
+  if (!epoch.empty()) {
+    try {
+      p.config.epoch = roeopt::parse_utc_time(epoch);
+    } catch (const std::invalid_argument& e) {
+      throw roeopt::config_error("epoch", 0, "epoch", e.what());
+    }
+  }
+  if (!truth_model.empty()) {
+    const auto model = roeopt::truth_model_from_string(truth_model);
+    if (!model) throw roeopt::config_error("truth", 0, "truth.model", "must be two-body or j2");
+    p.config.truth.enabled = true;
+    p.config.truth.model = *model;
+  }
+  roeopt::write_plan_exports(p.config, p.plan, exports);
 }
 
 std::string impulsive(const std::string& name, std::optional<std::string> text,
@@ -183,8 +225,11 @@ PYBIND11_MODULE(_core, m) {
   });
 
   m.def("solve", &solve, py::arg("name"), py::arg("text"), py::arg("overrides"), py::arg("guess_lambda0"),
-        py::arg("guess_lambda_m0"), py::arg("guess_path"), py::arg("trajectory"),
+        py::arg("guess_lambda_m0"), py::arg("guess_path"), py::arg("trajectory"), py::arg("burns") = "",
+        py::arg("opm") = "", py::arg("oem") = "",
         "Solve one config; returns (json text, trajectory dict or None, resolved config YAML).");
+  m.def("export_point", &export_point, py::arg("table"), py::arg("point"), py::arg("burns"), py::arg("opm"),
+        py::arg("oem"), py::arg("epoch"), py::arg("truth"), "A sweep table point's burn table, OPM and OEM.");
   m.def("impulsive", &impulsive, py::arg("name"), py::arg("text"), py::arg("overrides"), py::arg("isp_s"),
         py::arg("times_s"), py::arg("arg_latitudes_rad"), "The impulsive optimum or fixed scheme; returns json text.");
   m.def("sweep_output", &sweep_output, py::arg("path"), "Validate a sweep file; returns its output path.");

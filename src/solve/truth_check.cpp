@@ -4,6 +4,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "solve/burn_constraints.hpp"
+
 namespace roeopt {
 
 keplerian_elements chief_elements(const chief_orbit& chief) {
@@ -12,6 +14,14 @@ keplerian_elements chief_elements(const chief_orbit& chief) {
 }
 
 truth_report fly_plan(const transfer_problem& problem, const solve_result& plan, truth_model model, int samples) {
+  std::vector<double> times;
+  if (samples >= 2)
+    for (int i = 0; i < samples; ++i) times.push_back(problem.duration_s * i / (samples - 1));
+  return fly_plan(problem, plan, model, times);
+}
+
+truth_report fly_plan(const transfer_problem& problem, const solve_result& plan, truth_model model,
+                      const std::vector<double>& sample_times_s) {
   truth_report report;
   report.model = model;
   if (!plan.lambda0.allFinite() || !std::isfinite(plan.lambda_m0)) {
@@ -33,8 +43,7 @@ truth_report fly_plan(const transfer_problem& problem, const solve_result& plan,
   };
   truth_settings settings;
   settings.model = model;
-  if (samples >= 2)
-    for (int i = 0; i < samples; ++i) settings.sample_times_s.push_back(problem.duration_s * i / (samples - 1));
+  settings.sample_times_s = sample_times_s;
   const truth_result flight = fly_truth(chief_elements(problem.chief), problem.roe_initial_m, problem.mass_kg,
                                         problem.duration_s, schedule, settings);
   report.ok = flight.ok;
@@ -49,8 +58,9 @@ truth_report fly_plan(const transfer_problem& problem, const solve_result& plan,
 }
 
 solve_result solve_with_truth(const transfer_problem& problem, const solver_options& options,
-                              const std::optional<costate_guess>& guess, const truth_options& truth) {
-  solve_result plan = solve(problem, options, guess);
+                              const std::optional<costate_guess>& guess, const truth_options& truth,
+                              const operations_options& operations) {
+  solve_result plan = solve_operational(problem, options, guess, operations);
   if (!truth.enabled) return plan;
   const auto started = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(); };
@@ -79,7 +89,7 @@ solve_result solve_with_truth(const transfer_problem& problem, const solver_opti
       shifted.roe_final_m = problem.roe_final_m + shift;
       // From the previous round's answer; solve() runs the full rescue chain when the
       // warm start does not converge.
-      solve_result next = solve(shifted, options, plan.as_guess());
+      solve_result next = solve_operational(shifted, options, plan.as_guess(), operations);
       ++rounds;
       plan = std::move(next);
       if (plan.status != solve_status::converged) break;

@@ -24,7 +24,7 @@ from ._core import ConfigError
 __version__ = _core.__version__
 git_commit = _core.git_commit
 
-__all__ = ["solve", "impulsive", "sweep", "open_table", "Result", "ConfigError", "__version__"]
+__all__ = ["solve", "impulsive", "sweep", "open_table", "export", "Result", "ConfigError", "__version__"]
 
 TRAJECTORY_FIELDS = ("t_s", "arg_latitude_rad", "roe_m", "mass_kg", "thrust_on", "alpha_rad", "beta_rad",
                      "switching_function", "hill_m")
@@ -121,7 +121,7 @@ def _overrides(set):
     return list(set)
 
 
-def solve(config, *, set=None, guess=None, truth=None, trajectory=True):
+def solve(config, *, set=None, guess=None, truth=None, trajectory=True, burns=None, opm=None, oem=None):
     """Solve one fuel-optimal transfer, as ``roeopt solve CONFIG --json``.
 
     config: a config file path, or a dict of the same keys (validated the same way).
@@ -131,6 +131,9 @@ def solve(config, *, set=None, guess=None, truth=None, trajectory=True):
         dict with ``lambda0`` (4 or 6 numbers) and ``lambda_m0``, or a ``--json`` file path.
     truth: a dict set as the config's ``truth:`` key (the config must accept it).
     trajectory: False skips sampling the trajectory.
+    burns, opm, oem: file paths, like ``--burns``, ``--opm``, ``--oem``: the burn table
+        (CSV) and the CCSDS OPM and OEM of a converged plan (the config needs ``epoch``;
+        nothing is written for a plan that did not converge).
 
     Returns a Result. Raises ConfigError for a bad config (key and rule attached). The
     GIL is released while solving: Python threads can solve in parallel.
@@ -159,7 +162,9 @@ def solve(config, *, set=None, guess=None, truth=None, trajectory=True):
         lambda_m0 = float(guess.get("lambda_m0", 1.0))
     elif guess is not None:
         raise TypeError("guess must be a Result, a dict with lambda0 and lambda_m0, or a --json file path")
-    text_json, samples, resolved = _core.solve(name, text, overrides, lambda0, lambda_m0, guess_path, trajectory)
+    paths = [_os.fspath(p) if p is not None else "" for p in (burns, opm, oem)]
+    text_json, samples, resolved = _core.solve(name, text, overrides, lambda0, lambda_m0, guess_path, trajectory,
+                                               *paths)
     return Result(_json.loads(text_json), samples, resolved)
 
 
@@ -176,6 +181,21 @@ def impulsive(config, *, set=None, isp_s=300.0, times_s=None, arg_latitudes_rad=
     json_text = _core.impulsive(name, text, _overrides(set), float(isp_s), list(times_s or []),
                                 list(arg_latitudes_rad or []))
     return Result(_json.loads(json_text))
+
+
+def export(table, point, *, burns=None, opm=None, oem=None, epoch=None, truth=None):
+    """One converged sweep point's burn table, CCSDS OPM and OEM, as ``roeopt export TABLE
+    --point N``: its config rebuilt from the sweep the table stores.
+
+    burns, opm, oem: file paths (at least one). epoch: the UTC of t = 0 (ISO 8601) where
+    the base config has none. truth: "two-body" or "j2" for an OEM of the truth flight.
+    Raises ConfigError without an epoch, ValueError for a point that is missing or did
+    not converge, RuntimeError when the table cannot be read or a file written.
+    """
+    paths = [_os.fspath(p) if p is not None else "" for p in (burns, opm, oem)]
+    if not any(paths):
+        raise ValueError("nothing to export: give burns, opm or oem")
+    _core.export_point(_os.fspath(table), int(point), *paths, epoch or "", truth or "")
 
 
 def sweep(sweep_file_or_dict, *, threads=None, out=None, progress=False, resume=False, retry_failed=False):
