@@ -53,14 +53,9 @@ int run_isp_trade(const isp_trade_args& args) {
   case_config config;
   try {
     config = load_case_config(args.config_path, overrides);
+    require_power_supply(config);
   } catch (const config_error& e) {
     std::cerr << e.what() << "\n";
-    return exit_bad_config;
-  }
-  if (!config.problem.power) {
-    std::cerr << config.source_name
-              << ":0: key 'deputy.power_W': isp-trade needs a power supply: give deputy.power_W and "
-                 "deputy.efficiency (or --power W with deputy.efficiency)\n";
     return exit_bad_config;
   }
   const auto started = std::chrono::steady_clock::now();

@@ -7,6 +7,13 @@
 
 namespace roeopt {
 
+void require_power_supply(const case_config& config) {
+  if (!config.problem.power)
+    throw config_error(config.source_name, 0, "deputy.power_W",
+                       "isp-trade needs a power supply: give deputy.power_W and deputy.efficiency (or --power W "
+                       "with deputy.efficiency)");
+}
+
 std::string to_json(const case_config& config, const isp_trade_result& r, double time_s) {
   const transfer_problem& p = config.problem;
   const power_supply& power = *p.power;

@@ -14,4 +14,8 @@ namespace roeopt {
 std::string to_json(const case_config& config, const isp_trade_result& result, double time_s);
 std::string to_human_report(const case_config& config, const isp_trade_result& result, double time_s);
 
+// Throws config_error (key deputy.power_W) for a config without a power supply: the
+// refusal of `roeopt isp-trade` and `roeopt.isp_trade`, one message for both.
+void require_power_supply(const case_config& config);
+
 }  // namespace roeopt

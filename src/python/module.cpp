@@ -8,6 +8,8 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <chrono>
+#include <cmath>
 #include <iostream>
 #include <optional>
 #include <sstream>
@@ -18,9 +20,12 @@
 #include "app/commands.hpp"
 #include "io/case_config.hpp"
 #include "io/impulsive_report.hpp"
+#include "io/isp_trade_report.hpp"
 #include "io/json_report.hpp"
 #include "io/sweep_config.hpp"
+#include "io/text_util.hpp"
 #include "roeopt_version.hpp"
+#include "solve/isp_trade.hpp"
 #include "solve/solver.hpp"
 
 namespace py = pybind11;
@@ -130,6 +135,37 @@ std::string impulsive(const std::string& name, std::optional<std::string> text,
   }
 }
 
+// `roeopt isp-trade CONFIG --json` (app/cmd_isp_trade.cpp): the power as its --power
+// (an override after the others), the Isp range as its --isp, the same refusal of a
+// config without power, the same JSON; the time is that of isp_trade alone, as there.
+std::string isp_trade(const std::string& name, std::optional<std::string> text,
+                      const std::vector<std::string>& overrides, std::optional<double> power_W,
+                      std::optional<std::vector<double>> isp_range_s) {
+  roeopt::isp_trade_options trade;
+  if (isp_range_s) {
+    if (isp_range_s->size() != 2 || !((*isp_range_s)[0] > 0) || !((*isp_range_s)[1] > (*isp_range_s)[0]) ||
+        !std::isfinite((*isp_range_s)[1]))
+      throw py::value_error("isp must be (lo, hi) with 0 < lo < hi [s]");
+    trade.isp_low_s = (*isp_range_s)[0];
+    trade.isp_high_s = (*isp_range_s)[1];
+  }
+  if (power_W && !(*power_W > 0 && std::isfinite(*power_W))) throw py::value_error("power_W must be positive [W]");
+  const config_source source{name, std::move(text)};
+  py::gil_scoped_release release;
+  std::vector<std::string> assignments = overrides;
+  if (power_W) assignments.push_back("deputy.power_W=" + roeopt::format_round_trip(*power_W));
+  const roeopt::case_config config = resolve_config(source, assignments);
+  roeopt::require_power_supply(config);
+  try {
+    const auto started = std::chrono::steady_clock::now();
+    const roeopt::isp_trade_result result = roeopt::isp_trade(config.problem, config.solver, trade);
+    const double time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    return roeopt::to_json(config, result, time_s);
+  } catch (const std::invalid_argument& error) {
+    rethrow_as_config_error(source, error);
+  }
+}
+
 // Validates the sweep file (config_error with its key and rule) and gives its output path.
 std::string sweep_output(const std::string& path) {
   py::gil_scoped_release release;
@@ -187,6 +223,8 @@ PYBIND11_MODULE(_core, m) {
         "Solve one config; returns (json text, trajectory dict or None, resolved config YAML).");
   m.def("impulsive", &impulsive, py::arg("name"), py::arg("text"), py::arg("overrides"), py::arg("isp_s"),
         py::arg("times_s"), py::arg("arg_latitudes_rad"), "The impulsive optimum or fixed scheme; returns json text.");
+  m.def("isp_trade", &isp_trade, py::arg("name"), py::arg("text"), py::arg("overrides"), py::arg("power_W"),
+        py::arg("isp_range_s"), "The payload-maximising Isp at the config's power; returns json text.");
   m.def("sweep_output", &sweep_output, py::arg("path"), "Validate a sweep file; returns its output path.");
   m.def("run_sweep", &run_sweep, py::arg("path"), py::arg("threads"), py::arg("out"), py::arg("resume"),
         py::arg("retry_failed"), py::arg("progress"),

@@ -234,6 +234,75 @@ class Threads(unittest.TestCase):
         self.assertLess(longest, 0.5 * result["seconds"])
 
 
+class IspTrade(unittest.TestCase):
+    """roeopt.isp_trade against `roeopt isp-trade --json`: the same dict, the same refusal."""
+
+    def test_field_for_field(self):
+        code, expected = cli_json("isp-trade", config("power-case-b.yaml"))
+        self.assertEqual(code, 0)
+        # In a thread, while this one keeps running Python: with the GIL released during
+        # the trade's solves, this thread's longest pause stays far below the trade.
+        result = {}
+
+        def work():
+            start = time.perf_counter()
+            result["fields"] = roeopt.isp_trade(config("power-case-b.yaml"))
+            result["seconds"] = time.perf_counter() - start
+
+        worker = threading.Thread(target=work)
+        worker.start()
+        longest, last = 0.0, time.perf_counter()
+        while worker.is_alive():
+            now = time.perf_counter()
+            longest = max(longest, now - last)
+            last = now
+        worker.join()
+        got = result["fields"]
+        self.assertEqual(sorted(got), sorted(expected))
+        # time_s: the trade's wall-clock time, the only field two runs may disagree on.
+        self.assertEqual({k: v for k, v in got.items() if k != "time_s"},
+                         {k: v for k, v in expected.items() if k != "time_s"})
+        self.assertEqual(got["status"], "converged")
+        self.assertGreater(len(got["curve"]), 3)
+        self.assertGreater(result["seconds"], 0.1, "the trade should take a while for the GIL check to mean anything")
+        self.assertLess(longest, 0.5 * result["seconds"])
+        self.assertTrue(roeopt.isp_trade.__doc__ and "isp-trade" in roeopt.isp_trade.__doc__)
+        self.assertIn("isp_trade", roeopt.__all__)
+
+    def test_power_and_range_as_the_flags(self):
+        # power_W and isp as --power and --isp (case B without power, its efficiency set).
+        sets = {"deputy.efficiency": 0.6, "deputy.specific_mass_kg_per_W": 0.01}
+        code, expected = cli_json("isp-trade", config("case-b-planar-12.7.yaml"), "--power", "300", "--isp",
+                                  "600:3000", "--set", "deputy.efficiency=0.6", "--set",
+                                  "deputy.specific_mass_kg_per_W=0.01")
+        self.assertEqual(code, 0)
+        got = roeopt.isp_trade(config("case-b-planar-12.7.yaml"), power_W=300, isp=(600, 3000), set=sets)
+        self.assertEqual({k: v for k, v in got.items() if k != "time_s"},
+                         {k: v for k, v in expected.items() if k != "time_s"})
+        self.assertEqual(got["power_W"], 300)
+        # The grid's low end is 600 s up to the rounding of its log spacing.
+        self.assertAlmostEqual(min(p["isp_s"] for p in got["curve"]), 600, delta=1e-9)
+
+    def test_no_power_same_message_as_cli(self):
+        done = subprocess.run([BINARY, "isp-trade", config("case-b-planar-12.7.yaml"), "--json"],
+                              capture_output=True, text=True)
+        self.assertEqual(done.returncode, 65)
+        with self.assertRaises(roeopt.ConfigError) as caught:
+            roeopt.isp_trade(config("case-b-planar-12.7.yaml"))
+        self.assertEqual(str(caught.exception), done.stderr.strip())
+        self.assertEqual(caught.exception.key, "deputy.power_W")
+        self.assertEqual(caught.exception.line, 0)
+        # A bad range or power: ValueError (the CLI's usage error), not a ConfigError.
+        for bad in ((900,), (900, 300), (0, 300), (300, float("inf"))):
+            with self.subTest(isp=bad), self.assertRaises(ValueError) as caught:
+                roeopt.isp_trade(config("power-case-b.yaml"), isp=bad)
+            self.assertIs(type(caught.exception), ValueError)
+            self.assertIn("0 < lo < hi", str(caught.exception))
+        with self.assertRaises(ValueError) as caught:
+            roeopt.isp_trade(config("power-case-b.yaml"), power_W=-1)
+        self.assertIs(type(caught.exception), ValueError)
+
+
 class Sweeps(unittest.TestCase):
     @classmethod
     def setUpClass(cls):

@@ -178,6 +178,30 @@ def impulsive(config, *, set=None, isp_s=300.0, times_s=None, arg_latitudes_rad=
     return Result(_json.loads(json_text))
 
 
+def isp_trade(config, *, power_W=None, isp=None, set=None):
+    """The payload-maximising specific impulse at the config's power, as
+    ``roeopt isp-trade CONFIG --json`` (README "Power and specific impulse").
+
+    config, set: as for solve; the config needs ``deputy.power_W`` and
+    ``deputy.efficiency``. power_W: the electric power [W], like ``--power`` (replaces
+    ``deputy.power_W`` or the thrust). isp: the grid's Isp range ``(lo, hi)`` [s], like
+    ``--isp LO:HI`` (None: a tenth of the feasibility edge to 1.05 times it).
+
+    Returns the ``--json`` object as a dict, the same keys (``optimum``,
+    ``feasibility_edge_isp_s``, ``curve``, ``closed_form``, ...; its ``status`` is
+    "failed" where the CLI exits 4). Raises ConfigError for a bad config or one without
+    power (the CLI's exit 65 and message), ValueError for a bad power_W or isp. The GIL
+    is released while solving.
+    """
+    name, text = _source(config)
+    isp_range = None if isp is None else [float(v) for v in isp]
+    json_text = _core.isp_trade(name, text, _overrides(set), None if power_W is None else float(power_W), isp_range)
+    return _json.loads(json_text)
+
+
+__all__.append("isp_trade")
+
+
 def sweep(sweep_file_or_dict, *, threads=None, out=None, progress=False, resume=False, retry_failed=False):
     """Run a sweep, as ``roeopt sweep FILE``: the same runner, journal, resume and table.
 
