@@ -24,7 +24,7 @@ from ._core import ConfigError
 __version__ = _core.__version__
 git_commit = _core.git_commit
 
-__all__ = ["solve", "impulsive", "sweep", "open_table", "export", "Result", "ConfigError", "__version__"]
+__all__ = ["solve", "impulsive", "isp_trade", "sweep", "open_table", "export", "Result", "ConfigError", "__version__"]
 
 TRAJECTORY_FIELDS = ("t_s", "arg_latitude_rad", "roe_m", "mass_kg", "thrust_on", "alpha_rad", "beta_rad",
                      "switching_function", "hill_m")
@@ -196,6 +196,28 @@ def export(table, point, *, burns=None, opm=None, oem=None, epoch=None, truth=No
     if not any(paths):
         raise ValueError("nothing to export: give burns, opm or oem")
     _core.export_point(_os.fspath(table), int(point), *paths, epoch or "", truth or "")
+
+
+def isp_trade(config, *, power_W=None, isp=None, set=None):
+    """The payload-maximising specific impulse at the config's power, as
+    ``roeopt isp-trade CONFIG --json`` (README "Power and specific impulse").
+
+    config, set: as for solve; the config needs ``deputy.power_W`` and
+    ``deputy.efficiency``. power_W: the electric power [W], like ``--power`` (replaces
+    ``deputy.power_W`` or the thrust). isp: the grid's Isp range ``(lo, hi)`` [s], like
+    ``--isp LO:HI`` (None: a tenth of the feasibility edge to 1.05 times it).
+
+    Returns the ``--json`` object as a dict, the same keys (``optimum``,
+    ``feasibility_edge_isp_s``, ``curve``, ``closed_form``, ...; its ``status`` is
+    "failed" where the CLI exits 4). Raises ConfigError for a bad config or one without
+    power (the CLI's exit 65 and message), ValueError for a bad power_W or isp. The GIL
+    is released while solving.
+    """
+    name, text = _source(config)
+    isp_range = None if isp is None else [float(v) for v in isp]
+    json_text = _core.isp_trade(name, text, _overrides(set), None if power_W is None else float(power_W), isp_range)
+    return _json.loads(json_text)
+
 
 
 def sweep(sweep_file_or_dict, *, threads=None, out=None, progress=False, resume=False, retry_failed=False):
