@@ -219,7 +219,6 @@ def isp_trade(config, *, power_W=None, isp=None, set=None):
     return _json.loads(json_text)
 
 
-
 def sweep(sweep_file_or_dict, *, threads=None, out=None, progress=False, resume=False, retry_failed=False):
     """Run a sweep, as ``roeopt sweep FILE``: the same runner, journal, resume and table.
 
