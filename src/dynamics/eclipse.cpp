@@ -1,0 +1,219 @@
+#include "dynamics/eclipse.hpp"
+
+#include <algorithm>
+#include <boost/math/tools/roots.hpp>
+#include <cmath>
+
+#include "core/constants.hpp"
+#include "core/enum_names.hpp"
+#include "dynamics/j2_mean_model.hpp"
+#include "dynamics/orbital_elements.hpp"
+#include "dynamics/sun_ephemeris.hpp"
+
+namespace roeopt {
+namespace {
+
+constexpr auto eclipse_model_names = make_enum_names(std::pair{eclipse_model::none, "none"},
+                                                     std::pair{eclipse_model::cylindrical, "cylindrical"},
+                                                     std::pair{eclipse_model::conical, "conical"});
+
+// Bounds on the Sun's apparent motion in the M&G series (sun_ephemeris.cpp): its
+// longitude moves at dM/dt (1 + 6892" cos M + 2 * 72" cos 2M) <= 1.9910e-7 * 1.0341 rad/s,
+// so the direction s^ turns at most 2.1e-7 rad/s; its speed is at most
+// r dlambda/dt + |dr/dt| <= 1.5212e11 * 2.06e-7 + 2.5e9 * 2.0e-7 < 3.2e4 m/s.
+constexpr double sun_direction_rate_bound = 2.1e-7;  // [rad/s]
+constexpr double sun_speed_bound = 3.2e4;            // [m/s]
+constexpr double sun_min_distance_m = 1.46e11;       // perihelion 1.471e11 m, less the series' error
+// The 1-ms leaves of the root bracketing, and TOMS 748's stop on the bracket's width.
+constexpr double leaf_s = 1e-3;
+constexpr double root_tolerance_s = 1e-4;
+
+struct disc_angles {
+  double sun, earth, separation;  // a, b, c [rad]
+};
+disc_angles angles(const vec3& r, const vec3& r_sun) {
+  const vec3 to_sun = r_sun - r;
+  const double d = to_sun.norm(), rn = r.norm();
+  const double cos_c = std::clamp(-r.dot(to_sun) / (rn * d), -1.0, 1.0);
+  return {std::asin(sun_radius_m / d), std::asin(std::min(1.0, constants::earth_radius_m / rn)), std::acos(cos_c)};
+}
+
+}  // namespace
+
+const char* to_string(eclipse_model model) { return eclipse_model_names.name(model); }
+std::optional<eclipse_model> eclipse_model_from_string(const std::string& text) {
+  return eclipse_model_names.parse(text);
+}
+
+double cylindrical_shadow_function(const vec3& r_m, const vec3& r_sun_m) {
+  const vec3 s = r_sun_m.normalized();
+  const double along = r_m.dot(s);
+  if (along >= 0) return r_m.norm() - constants::earth_radius_m;
+  return (r_m - along * s).norm() - constants::earth_radius_m;  // continuous: |r_perp| = |r| at r . s^ = 0
+}
+
+double penumbra_function(const vec3& r_m, const vec3& r_sun_m) {
+  const disc_angles g = angles(r_m, r_sun_m);
+  return g.separation - (g.sun + g.earth);
+}
+
+double umbra_function(const vec3& r_m, const vec3& r_sun_m) {
+  const disc_angles g = angles(r_m, r_sun_m);
+  return g.separation - (g.earth - g.sun);
+}
+
+double lit_fraction(eclipse_model model, const vec3& r_m, const vec3& r_sun_m) {
+  switch (model) {
+    case eclipse_model::none:
+      return 1.0;
+    case eclipse_model::cylindrical:
+      return cylindrical_shadow_function(r_m, r_sun_m) < 0 ? 0.0 : 1.0;
+    case eclipse_model::conical:
+      break;
+  }
+  const disc_angles g = angles(r_m, r_sun_m);
+  const double a = g.sun, b = g.earth, c = g.separation;
+  if (c >= a + b) return 1.0;
+  if (c < b - a) return 0.0;
+  if (c < a - b) return 1.0 - (b * b) / (a * a);  // annular (the Earth smaller than the Sun): never in LEO
+  // M&G eq. 3.87: the overlap of two discs of radii a and b with centres c apart.
+  const double x = (c * c + a * a - b * b) / (2 * c);
+  const double y = std::sqrt(std::max(0.0, a * a - x * x));
+  const double area = a * a * std::acos(std::clamp(x / a, -1.0, 1.0)) +
+                      b * b * std::acos(std::clamp((c - x) / b, -1.0, 1.0)) - c * y;
+  return std::clamp(1.0 - area / (constants::pi * a * a), 0.0, 1.0);
+}
+
+chief_ephemeris::chief_ephemeris(const chief_orbit& chief, planner_model_kind model, double epoch_julian_date)
+    : m_chief(chief), m_epoch_jd(epoch_julian_date) {
+  const double n = chief.mean_motion_rad_s, e = chief.eccentricity, a = chief.semi_major_axis_m;
+  m_anomaly_rate = n;
+  if (model == planner_model_kind::j2) {
+    const j2_secular_terms terms = j2_secular_terms::of(a, chief.inclination_rad);
+    // model.md sec. 10 with eta = 1: theta advances at n + kappa (P + Q), of which the
+    // perigee's kappa Q, the node at -2 kappa cos i.
+    m_raan_rate = -2.0 * terms.kappa * std::cos(chief.inclination_rad);
+    m_perigee_rate = terms.kappa * terms.q;
+    m_anomaly_rate = n + terms.kappa * terms.p;
+  }
+  const double frame_rate = std::abs(m_raan_rate) + std::abs(m_perigee_rate);
+  m_min_radius = a * (1 - e);
+  m_max_radius = a * (1 + e);
+  // |dr/dt| <= (|RAAN'| + |omega'|) r_max + |M'| a sqrt((1 + e) / (1 - e)) (the
+  // perifocal speed is at most the perigee's, n a sqrt((1 + e)/(1 - e)), per unit n).
+  m_speed_bound = frame_rate * a * (1 + e) + std::abs(m_anomaly_rate) * a * std::sqrt((1 + e) / (1 - e));
+  // r^ turns at most at the frame's rate plus the true anomaly's, whose largest value is
+  // M' (1 + e)^2 / (1 - e^2)^(3/2) at perigee.
+  m_direction_rate_bound = frame_rate + std::abs(m_anomaly_rate) * (1 + e) * (1 + e) / std::pow(1 - e * e, 1.5);
+}
+
+vec3 chief_ephemeris::position_m(double t_s) const {
+  keplerian_elements el;
+  el.semi_major_axis_m = m_chief.semi_major_axis_m;
+  el.eccentricity = m_chief.eccentricity;
+  el.inclination_rad = m_chief.inclination_rad;
+  el.raan_rad = m_chief.raan_rad + m_raan_rate * t_s;
+  el.arg_perigee_rad = m_chief.arg_perigee_rad + m_perigee_rate * t_s;
+  el.mean_anomaly_rad = m_chief.theta0_rad - m_chief.arg_perigee_rad + m_anomaly_rate * t_s;
+  return to_cartesian(el).position_m;
+}
+
+vec3 chief_ephemeris::sun_position_m(double t_s) const { return sun_position_eme2000_m(m_epoch_jd + t_s / 86400.0); }
+
+std::vector<double> shadow_roots(const std::function<double(double)>& g, double rate_bound, double t0_s, double t1_s) {
+  std::vector<double> roots;
+  struct span {
+    double a, ga, b, gb;
+  };
+  std::vector<span> stack = {{t0_s, g(t0_s), t1_s, g(t1_s)}};
+  while (!stack.empty()) {
+    const span s = stack.back();
+    stack.pop_back();
+    const double h = s.b - s.a;
+    const bool same_sign = (s.ga < 0) == (s.gb < 0);
+    if (same_sign && std::abs(s.ga) + std::abs(s.gb) > rate_bound * h) continue;  // proven: no root
+    if (h <= leaf_s) {
+      if (same_sign) continue;  // a dip shorter than a leaf (never seen: an edge crossing lasts seconds)
+      std::uintmax_t iterations = 100;
+      const auto width = [](double lo, double hi) { return hi - lo < root_tolerance_s; };
+      const auto r = boost::math::tools::toms748_solve(g, s.a, s.b, s.ga, s.gb, width, iterations);
+      roots.push_back(0.5 * (r.first + r.second));
+      continue;
+    }
+    const double m = 0.5 * (s.a + s.b), gm = g(m);
+    stack.push_back({m, gm, s.b, s.gb});  // the later half last: popped after the earlier
+    stack.push_back({s.a, s.ga, m, gm});
+  }
+  return roots;
+}
+
+eclipse_timeline chief_eclipses(eclipse_model model, const chief_ephemeris& eph, double duration_s) {
+  eclipse_timeline out;
+  out.model = model;
+  out.availability = thrust_availability(duration_s);
+  if (model == eclipse_model::none) return out;
+  const double v = eph.speed_bound_mps(), r_min = eph.min_radius_m();
+  std::vector<double> events;
+  if (model == eclipse_model::cylindrical) {
+    // d|r_perp|/dt <= |v| + 2 |r| |ds^/dt|, and d(|r| - R_E)/dt <= |v|.
+    const double rate = v + 2.0 * eph.max_radius_m() * sun_direction_rate_bound;
+    events = shadow_roots([&](double t) { return cylindrical_shadow_function(eph.position_m(t), eph.sun_position_m(t)); },
+                          rate, 0.0, duration_s);
+  } else {
+    // dc/dt <= |d(-r^)/dt| + |d(r_sun - r)^/dt| <= omega_r + (v + v_sun) / d_sun;
+    // da/dt <= R_S (v + v_sun) / (d_sun^2 cos a); db/dt <= R_E v / (r sqrt(r^2 - R_E^2)).
+    const double re = constants::earth_radius_m;
+    const double d_sun = sun_min_distance_m - 1e8;
+    const double dc = eph.direction_rate_bound() + (v + sun_speed_bound) / d_sun;
+    const double da = sun_radius_m * (v + sun_speed_bound) / (d_sun * d_sun * 0.99);
+    const double db = re * v / (r_min * std::sqrt(r_min * r_min - re * re));
+    const double rate = dc + da + db;
+    events = shadow_roots([&](double t) { return penumbra_function(eph.position_m(t), eph.sun_position_m(t)); }, rate,
+                          0.0, duration_s);
+    const auto umbra = shadow_roots(
+        [&](double t) { return umbra_function(eph.position_m(t), eph.sun_position_m(t)); }, rate, 0.0, duration_s);
+    events.insert(events.end(), umbra.begin(), umbra.end());
+  }
+  events.push_back(0.0);
+  events.push_back(duration_s);
+  std::sort(events.begin(), events.end());
+  events.erase(std::unique(events.begin(), events.end()), events.end());
+
+  std::vector<thrust_availability::piece> pieces;
+  using level = thrust_availability::level;
+  for (std::size_t i = 0; i + 1 < events.size(); ++i) {
+    const double a = events[i], b = events[i + 1], mid = 0.5 * (a + b);
+    const vec3 r = eph.position_m(mid), sun = eph.sun_position_m(mid);
+    level kind = level::full;
+    if (model == eclipse_model::cylindrical)
+      kind = cylindrical_shadow_function(r, sun) < 0 ? level::none : level::full;
+    else
+      kind = penumbra_function(r, sun) >= 0 ? level::full : umbra_function(r, sun) < 0 ? level::none : level::partial;
+    if (kind != level::partial) {
+      pieces.push_back({a, b, kind, {}});
+      continue;
+    }
+    const auto profile = [&](double t) {
+      return lit_fraction(eclipse_model::conical, eph.position_m(t), eph.sun_position_m(t));
+    };
+    for (const auto& p : thrust_availability::fit_partial(profile, a, b)) pieces.push_back(p);
+  }
+  out.availability = thrust_availability(duration_s, pieces);
+  for (const auto& p : out.availability.pieces()) {
+    if (p.kind == level::full) continue;
+    if (!out.intervals_s.empty() && out.intervals_s.back()[1] == p.t0_s)
+      out.intervals_s.back()[1] = p.t1_s;
+    else
+      out.intervals_s.push_back({p.t0_s, p.t1_s});
+  }
+  out.umbra_s = out.availability.unavailable_intervals();
+  out.shadow_fraction = duration_s > 0 ? 1.0 - out.availability.integral(0.0, duration_s) / duration_s : 0.0;
+  return out;
+}
+
+eclipse_timeline chief_eclipses(eclipse_model model, const chief_orbit& chief, planner_model_kind planner,
+                                double epoch_julian_date, double duration_s) {
+  return chief_eclipses(model, chief_ephemeris(chief, planner, epoch_julian_date), duration_s);
+}
+
+}  // namespace roeopt

@@ -1,0 +1,205 @@
+#include "dynamics/thrust_availability.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace roeopt {
+namespace {
+
+// 8-point Gauss-Legendre nodes and weights on [-1, 1] (the shooting's rule).
+constexpr std::array<double, 8> nodes = {-0.9602898564975363, -0.7966664774136267, -0.5255324099163290,
+                                         -0.1834346424956498, 0.1834346424956498,  0.5255324099163290,
+                                         0.7966664774136267,  0.9602898564975363};
+constexpr std::array<double, 8> weights = {0.1012285362903763, 0.2223810344533745, 0.3137066458778873,
+                                           0.3626837833783620, 0.3626837833783620, 0.3137066458778873,
+                                           0.2223810344533745, 0.1012285362903763};
+
+std::array<double, 8> legendre_values(double x) {
+  std::array<double, 8> p{};
+  p[0] = 1;
+  p[1] = x;
+  for (std::size_t j = 1; j + 1 < 8; ++j) {
+    const double jd = static_cast<double>(j);
+    p[j + 1] = ((2 * jd + 1) * x * p[j] - jd * p[j - 1]) / (jd + 1);
+  }
+  return p;
+}
+
+// Coefficients c_j = (2j + 1)/2 sum_k w_k P_j(x_k) f(x_k): the interpolant at the nodes.
+std::array<double, 8> legendre_fit(const std::array<double, 8>& values) {
+  std::array<double, 8> c{};
+  for (std::size_t k = 0; k < 8; ++k) {
+    const auto p = legendre_values(nodes[k]);
+    for (std::size_t j = 0; j < 8; ++j) c[j] += (2.0 * static_cast<double>(j) + 1.0) / 2.0 * weights[k] * p[j] * values[k];
+  }
+  return c;
+}
+
+void fit_recursive(const std::function<double(double)>& profile, double t0, double t1, int depth,
+                   std::vector<thrust_availability::piece>& out) {
+  const double half = 0.5 * (t1 - t0), mid = 0.5 * (t0 + t1);
+  std::array<double, 8> values{};
+  for (std::size_t k = 0; k < 8; ++k) values[k] = profile(mid + half * nodes[k]);
+  thrust_availability::piece p;
+  p.t0_s = t0;
+  p.t1_s = t1;
+  p.kind = thrust_availability::level::partial;
+  p.legendre = legendre_fit(values);
+  double error = 0;
+  const auto check = [&](double t) { error = std::max(error, std::abs(p.value(t) - profile(t))); };
+  check(t0);
+  check(t1);
+  for (std::size_t k = 0; k + 1 < 8; ++k) check(mid + half * 0.5 * (nodes[k] + nodes[k + 1]));
+  if (error > thrust_availability::fit_tolerance && depth < 12) {
+    fit_recursive(profile, t0, mid, depth + 1, out);
+    fit_recursive(profile, mid, t1, depth + 1, out);
+    return;
+  }
+  out.push_back(p);
+}
+
+bool same_constant(const thrust_availability::piece& a, const thrust_availability::piece& b) {
+  return a.kind == b.kind && a.kind != thrust_availability::level::partial;
+}
+
+}  // namespace
+
+double thrust_availability::piece::value(double t_s) const {
+  switch (kind) {
+    case level::full:
+      return 1.0;
+    case level::none:
+      return 0.0;
+    case level::partial:
+      break;
+  }
+  const double x = t1_s > t0_s ? std::clamp(2.0 * (t_s - t0_s) / (t1_s - t0_s) - 1.0, -1.0, 1.0) : 0.0;
+  const auto p = legendre_values(x);
+  double v = 0;
+  for (std::size_t j = 0; j < 8; ++j) v += legendre[j] * p[j];
+  return std::clamp(v, 0.0, 1.0);
+}
+
+thrust_availability::thrust_availability(double duration_s) : m_duration_s(duration_s) {
+  m_pieces.push_back({0.0, duration_s, level::full, {}});
+}
+
+thrust_availability::thrust_availability(double duration_s, std::vector<piece> pieces) : m_duration_s(duration_s) {
+  if (pieces.empty()) throw std::invalid_argument("thrust_availability: no pieces");
+  double t = 0;
+  for (const piece& p : pieces) {
+    if (!(p.t0_s == t && p.t1_s >= p.t0_s))
+      throw std::invalid_argument("thrust_availability: pieces must cover [0, tf] in order, from t = " +
+                                  std::to_string(t));
+    t = p.t1_s;
+    if (p.t1_s == p.t0_s) continue;  // empty: dropped
+    if (!m_pieces.empty() && same_constant(m_pieces.back(), p))
+      m_pieces.back().t1_s = p.t1_s;
+    else
+      m_pieces.push_back(p);
+  }
+  if (t != duration_s || m_pieces.empty()) throw std::invalid_argument("thrust_availability: pieces must end at tf");
+}
+
+std::vector<thrust_availability::piece> thrust_availability::fit_partial(const std::function<double(double)>& profile,
+                                                                         double t0_s, double t1_s) {
+  std::vector<piece> out;
+  if (t1_s > t0_s) fit_recursive(profile, t0_s, t1_s, 0, out);
+  return out;
+}
+
+std::size_t thrust_availability::piece_index(double t_s) const {
+  // The first piece whose end is beyond t (the later one at an edge).
+  const auto it = std::upper_bound(m_pieces.begin(), m_pieces.end(), t_s,
+                                   [](double t, const piece& p) { return t < p.t1_s; });
+  return it == m_pieces.end() ? m_pieces.size() - 1 : static_cast<std::size_t>(it - m_pieces.begin());
+}
+
+double thrust_availability::at(double t_s) const {
+  return m_pieces[piece_index(std::clamp(t_s, 0.0, m_duration_s))].value(t_s);
+}
+
+std::vector<double> thrust_availability::edges_s() const {
+  std::vector<double> edges;
+  for (std::size_t i = 1; i < m_pieces.size(); ++i) edges.push_back(m_pieces[i].t0_s);
+  return edges;
+}
+
+double thrust_availability::integral(double t0_s, double t1_s) const {
+  if (!(t1_s > t0_s)) return 0.0;
+  double sum = 0;
+  for (std::size_t i = piece_index(t0_s); i < m_pieces.size(); ++i) {
+    const piece& p = m_pieces[i];
+    if (p.t0_s >= t1_s) break;
+    const double a = std::max(p.t0_s, t0_s), b = std::min(p.t1_s, t1_s);
+    if (!(b > a)) continue;
+    if (p.kind == level::full) {
+      sum += b - a;
+    } else if (p.kind == level::partial) {
+      const double half = 0.5 * (b - a), mid = 0.5 * (a + b);
+      double s = 0;
+      for (std::size_t k = 0; k < 8; ++k) s += weights[k] * p.value(mid + half * nodes[k]);
+      sum += half * s;
+    }
+  }
+  return sum;
+}
+
+thrust_availability thrust_availability::combined(const thrust_availability& other) const {
+  if (other.m_duration_s != m_duration_s)
+    throw std::invalid_argument("thrust_availability::combined: different durations");
+  std::vector<double> cuts = {0.0, m_duration_s};
+  for (double e : edges_s()) cuts.push_back(e);
+  for (double e : other.edges_s()) cuts.push_back(e);
+  std::sort(cuts.begin(), cuts.end());
+  cuts.erase(std::unique(cuts.begin(), cuts.end()), cuts.end());
+  std::vector<piece> out;
+  for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
+    const double a = cuts[i], b = cuts[i + 1], mid = 0.5 * (a + b);
+    const piece& p = m_pieces[piece_index(mid)];
+    const piece& q = other.m_pieces[other.piece_index(mid)];
+    if (p.kind == level::none || q.kind == level::none) {
+      out.push_back({a, b, level::none, {}});
+    } else if (p.kind == level::full && q.kind == level::full) {
+      out.push_back({a, b, level::full, {}});
+    } else {
+      const auto product = [&p, &q](double t) { return p.value(t) * q.value(t); };
+      for (const piece& f : fit_partial(product, a, b)) out.push_back(f);
+    }
+  }
+  return thrust_availability(m_duration_s, std::move(out));
+}
+
+std::vector<std::array<double, 2>> thrust_availability::available_intervals() const {
+  std::vector<std::array<double, 2>> out;
+  for (const piece& p : m_pieces) {
+    if (p.kind == level::none) continue;
+    if (!out.empty() && out.back()[1] == p.t0_s)
+      out.back()[1] = p.t1_s;
+    else
+      out.push_back({p.t0_s, p.t1_s});
+  }
+  return out;
+}
+
+std::vector<std::array<double, 2>> thrust_availability::unavailable_intervals() const {
+  std::vector<std::array<double, 2>> out;
+  for (const piece& p : m_pieces)
+    if (p.kind == level::none) out.push_back({p.t0_s, p.t1_s});  // none pieces never touch (merged)
+  return out;
+}
+
+std::vector<std::array<double, 2>> thrust_availability::clip(const std::vector<std::array<double, 2>>& intervals) const {
+  std::vector<std::array<double, 2>> out;
+  const auto windows = available_intervals();
+  for (const auto& interval : intervals)
+    for (const auto& window : windows) {
+      const double a = std::max(interval[0], window[0]), b = std::min(interval[1], window[1]);
+      if (b > a) out.push_back({a, b});
+    }
+  return out;
+}
+
+}  // namespace roeopt

@@ -1,0 +1,188 @@
+// The Sun, the shadow and the thrust availability (dynamics/sun_ephemeris.hpp,
+// dynamics/eclipse.hpp, dynamics/thrust_availability.hpp): against a published Sun
+// position, the closed-form eclipse fraction of a circular orbit, and a plain bisection
+// of the shadow function.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "core/constants.hpp"
+#include "dynamics/eclipse.hpp"
+#include "dynamics/sun_ephemeris.hpp"
+#include "dynamics/thrust_availability.hpp"
+
+using namespace roeopt;
+
+namespace {
+
+// 2027-03-20T12:00:00Z as a Julian date (2027-03-20 00:00 is JD 2461119.5): near the
+// equinox, the Sun near the equator.
+constexpr double epoch_2027_03_20_12h = 2461120.0;
+
+chief_orbit circular_chief(double altitude_m, double inclination_deg, double raan_deg) {
+  chief_orbit c = chief_orbit::from_semi_major_axis(constants::earth_radius_m + altitude_m, 0.0);
+  c.inclination_rad = inclination_deg * constants::deg;
+  c.raan_rad = raan_deg * constants::deg;
+  return c;
+}
+
+double angle_deg(const vec3& a, const vec3& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b)) / constants::deg;
+}
+
+}  // namespace
+
+TEST_CASE("the Sun against Vallado's example 5-1", "[unit][eclipse]") {
+  // Vallado, Fundamentals of Astrodynamics and Applications, ex. 5-1: 2006-04-02 00:00
+  // UTC (JD 2453827.5), r = (146186235, 28789144, 12481136) km, of date. The series is
+  // stated to ~0.01 deg; the issue asks for 0.02 deg in direction. Measured: 0.0149 deg.
+  const vec3 published(146186235e3, 28789144e3, 12481136e3);
+  const vec3 r = sun_position_mean_of_date_m(2453827.5);
+  CHECK(angle_deg(r, published) < 0.02);
+  // The distance within the series' 1e-4 (M&G: a few 1e-5 of 1 au); measured 6e-7.
+  CHECK(std::abs(r.norm() / published.norm() - 1) < 1e-4);
+  // EME2000 differs from the mean of date by the precession since J2000 (0.087 deg in
+  // 2006.25, T = 0.0625 century): what a frame mix-up would show.
+  const double precession_deg = 1.3972 * (2453827.5 - julian_date_j2000) / 36525.0;
+  CHECK(angle_deg(sun_position_eme2000_m(2453827.5), r) == Approx(precession_deg * std::cos(23.44 * constants::deg)).epsilon(0.1));
+}
+
+TEST_CASE("lit fraction: 1 in sun, 0 in umbra, monotone through the penumbra", "[unit][eclipse]") {
+  const vec3 sun(1.496e11, 0, 0);
+  const double r = 7121e3;
+  CHECK(lit_fraction(eclipse_model::conical, vec3(r, 0, 0), sun) == 1.0);
+  CHECK(lit_fraction(eclipse_model::conical, vec3(-r, 0, 0), sun) == 0.0);
+  CHECK(lit_fraction(eclipse_model::cylindrical, vec3(-r, 0, 0), sun) == 0.0);
+  CHECK(lit_fraction(eclipse_model::none, vec3(-r, 0, 0), sun) == 1.0);
+  // Along a circle in the Sun's plane from the anti-Sun point outwards: 0 ... 1, monotone.
+  double previous = 0;
+  int partial = 0;
+  for (int k = 0; k <= 2000; ++k) {
+    const double angle = constants::pi - 1.3 + 1.3 * k / 2000.0;  // from sunlight to the anti-Sun point
+    const double nu = lit_fraction(eclipse_model::conical, vec3(r * std::cos(angle), r * std::sin(angle), 0), sun);
+    if (k > 0) CHECK(nu <= previous + 1e-12);
+    if (nu > 0 && nu < 1) ++partial;
+    previous = nu;
+  }
+  CHECK(partial > 0);
+  CHECK(previous == 0.0);
+}
+
+TEST_CASE("eclipse fraction of a circular orbit against the closed form", "[numeric][eclipse]") {
+  // f = (1/pi) acos(sqrt(h^2 + 2 R_E h) / ((R_E + h) cos beta)) for the cylindrical shadow
+  // of a circular orbit whose plane keeps beta (the Sun's elevation over it) fixed. Over a
+  // 2-revolution Keplerian transfer beta moves with the Sun (0.04 deg a revolution at
+  // most), so beta is measured at the middle of each eclipse; f is compared per revolution
+  // of a fixed-Sun-direction stand-in: the eclipses' total over the transfer divided by tf
+  // against f at the transfer's mean beta, to 1e-4 (the issue's tolerance; beta's drift
+  // moves f by ~1e-5 over 3 h).
+  const double re = constants::earth_radius_m;
+  for (const double h : {400e3, 750e3}) {
+    for (const double raan : {0.0, 30.0, 60.0}) {
+      const chief_orbit chief = circular_chief(h, 98.0, raan);
+      const chief_ephemeris eph(chief, planner_model_kind::keplerian, epoch_2027_03_20_12h);
+      const double period = constants::two_pi / chief.mean_motion_rad_s;
+      const double tf = 4 * period;
+      const eclipse_timeline t = chief_eclipses(eclipse_model::cylindrical, eph, tf);
+      // beta at mid-transfer: the Sun's angle above the orbit plane.
+      const vec3 normal = eph.position_m(0).cross(eph.position_m(0.25 * period)).normalized();
+      const vec3 s = eph.sun_position_m(0.5 * tf).normalized();
+      const double beta = std::asin(normal.dot(s));
+      const double arg = std::sqrt(h * h + 2 * re * h) / ((re + h) * std::cos(beta));
+      const double expected = arg >= 1 ? 0.0 : std::acos(arg) / constants::pi;
+      INFO("h " << h << " raan " << raan << " beta " << beta / constants::deg);
+      CHECK(t.shadow_fraction == Approx(expected).margin(1e-4));
+      if (expected > 0) CHECK(t.intervals_s.size() >= 3);
+    }
+  }
+}
+
+TEST_CASE("shadow edges against a plain bisection of the shadow function", "[numeric][eclipse]") {
+  chief_orbit chief = circular_chief(743e3, 98.0, 20.0);
+  chief.eccentricity = 0.001;
+  const chief_ephemeris eph(chief, planner_model_kind::j2, epoch_2027_03_20_12h);
+  const double tf = 2 * constants::two_pi / chief.mean_motion_rad_s;
+  const eclipse_timeline t = chief_eclipses(eclipse_model::conical, eph, tf);
+  REQUIRE(t.intervals_s.size() == 2);
+  REQUIRE(t.umbra_s.size() == 2);
+  const auto bisect = [&](const std::function<double(double)>& g, double lo, double hi) {
+    const bool lo_negative = g(lo) < 0;
+    for (int k = 0; k < 60; ++k) {
+      const double mid = 0.5 * (lo + hi);
+      if ((g(mid) < 0) == lo_negative)
+        lo = mid;
+      else
+        hi = mid;
+    }
+    return 0.5 * (lo + hi);
+  };
+  const auto penumbra = [&](double s) { return penumbra_function(eph.position_m(s), eph.sun_position_m(s)); };
+  const auto umbra = [&](double s) { return umbra_function(eph.position_m(s), eph.sun_position_m(s)); };
+  for (std::size_t i = 0; i < 2; ++i) {
+    // Brackets from a 1-s scan about each edge; the edges agree to 1 ms (the contract).
+    const auto edge = [&](const std::function<double(double)>& g, double t_edge) {
+      return bisect(g, t_edge - 1.0, t_edge + 1.0);
+    };
+    CHECK(std::abs(edge(penumbra, t.intervals_s[i][0]) - t.intervals_s[i][0]) < 1e-3);
+    CHECK(std::abs(edge(penumbra, t.intervals_s[i][1]) - t.intervals_s[i][1]) < 1e-3);
+    CHECK(std::abs(edge(umbra, t.umbra_s[i][0]) - t.umbra_s[i][0]) < 1e-3);
+    CHECK(std::abs(edge(umbra, t.umbra_s[i][1]) - t.umbra_s[i][1]) < 1e-3);
+    // A LEO penumbra lasts 8-20 s (next-wave.md sec. 2: 8-11 s at beta ~ 0).
+    CHECK(t.umbra_s[i][0] - t.intervals_s[i][0] > 5.0);
+    CHECK(t.umbra_s[i][0] - t.intervals_s[i][0] < 30.0);
+  }
+  // nu: 1 before, 0 inside, the lit fraction (within the fit's 1e-6) in the penumbra.
+  const double t_in = t.intervals_s[0][0], t_umbra = t.umbra_s[0][0];
+  CHECK(t.availability.at(t_in - 1) == 1.0);
+  CHECK(t.availability.at(0.5 * (t.umbra_s[0][0] + t.umbra_s[0][1])) == 0.0);
+  for (int k = 1; k < 20; ++k) {
+    const double s = t_in + (t_umbra - t_in) * k / 20.0;
+    CHECK(std::abs(t.availability.at(s) - lit_fraction(eclipse_model::conical, eph.position_m(s), eph.sun_position_m(s))) <
+          2 * thrust_availability::fit_tolerance);
+  }
+}
+
+TEST_CASE("shadow_roots finds every sign change of a function with a known rate bound", "[unit][eclipse]") {
+  // sin(t) - 0.999 has roots 2 pi k + asin(0.999) and pi - asin(0.999) + 2 pi k: short
+  // positive spans (0.09 s) that a 1-s grid would miss; |g'| <= 1.
+  const auto g = [](double t) { return std::sin(t) - 0.999; };
+  const auto roots = shadow_roots(g, 1.0, 0.0, 20.0);
+  REQUIRE(roots.size() == 6);
+  const double first = std::asin(0.999);
+  CHECK(roots[0] == Approx(first).margin(1e-4));
+  CHECK(roots[1] == Approx(constants::pi - first).margin(1e-4));
+  CHECK(roots[5] == Approx(4 * constants::pi + constants::pi - first).margin(1e-4));
+}
+
+TEST_CASE("thrust availability: pieces, integral, combination", "[unit][eclipse]") {
+  using level = thrust_availability::level;
+  const thrust_availability full(100.0);
+  CHECK(full.always_full());
+  CHECK(full.edges_s().empty());
+  CHECK(full.integral(10, 30) == 20.0);
+
+  // A ramp 1 -> 0 on [20, 30] (partial), none on [30, 50], full elsewhere.
+  std::vector<thrust_availability::piece> pieces = {{0, 20, level::full, {}}};
+  for (const auto& p : thrust_availability::fit_partial([](double t) { return (30 - t) / 10; }, 20, 30))
+    pieces.push_back(p);
+  pieces.push_back({30, 50, level::none, {}});
+  pieces.push_back({50, 100, level::full, {}});
+  const thrust_availability a(100.0, pieces);
+  CHECK_FALSE(a.always_full());
+  CHECK(a.edges_s() == std::vector<double>{20, 30, 50});
+  CHECK(a.at(25) == Approx(0.5).margin(1e-12));
+  CHECK(a.at(40) == 0.0);
+  CHECK(a.at(60) == 1.0);
+  CHECK(a.integral(0, 100) == Approx(20 + 5 + 50).epsilon(1e-14));
+  CHECK(a.integral(25, 35) == Approx(1.25).epsilon(1e-14));
+  CHECK(a.clip({{10, 60}}) == std::vector<std::array<double, 2>>{{10, 30}, {50, 60}});
+
+  // An operations window: no thrust on [70, 80]. The product keeps both restrictions.
+  const thrust_availability window(100.0, {{0, 70, level::full, {}}, {70, 80, level::none, {}}, {80, 100, level::full, {}}});
+  const thrust_availability both = a.combined(window);
+  CHECK(both.at(25) == Approx(0.5).margin(1e-12));
+  CHECK(both.at(75) == 0.0);
+  CHECK(both.integral(0, 100) == Approx(75 - 10).epsilon(1e-14));
+  CHECK(both.unavailable_intervals() == std::vector<std::array<double, 2>>{{30, 50}, {70, 80}});
+  CHECK_THROWS_AS(thrust_availability(100.0, {{0, 50, level::full, {}}}), std::invalid_argument);
+}
