@@ -13,9 +13,9 @@
 namespace roeopt {
 namespace {
 
-constexpr auto eclipse_model_names = make_enum_names(std::pair{eclipse_model::none, "none"},
-                                                     std::pair{eclipse_model::cylindrical, "cylindrical"},
-                                                     std::pair{eclipse_model::conical, "conical"});
+constexpr auto eclipse_model_names =
+    make_enum_names(std::pair{eclipse_model::none, "none"}, std::pair{eclipse_model::cylindrical, "cylindrical"},
+                    std::pair{eclipse_model::conical, "conical"});
 
 // Bounds on the Sun's apparent motion in the M&G series (sun_ephemeris.cpp): its
 // longitude moves at dM/dt (1 + 6892" cos M + 2 * 72" cos 2M) <= 1.9910e-7 * 1.0341 rad/s,
@@ -64,12 +64,9 @@ double umbra_function(const vec3& r_m, const vec3& r_sun_m) {
 
 double lit_fraction(eclipse_model model, const vec3& r_m, const vec3& r_sun_m) {
   switch (model) {
-    case eclipse_model::none:
-      return 1.0;
-    case eclipse_model::cylindrical:
-      return cylindrical_shadow_function(r_m, r_sun_m) < 0 ? 0.0 : 1.0;
-    case eclipse_model::conical:
-      break;
+    case eclipse_model::none: return 1.0;
+    case eclipse_model::cylindrical: return cylindrical_shadow_function(r_m, r_sun_m) < 0 ? 0.0 : 1.0;
+    case eclipse_model::conical: break;
   }
   const disc_angles g = angles(r_m, r_sun_m);
   const double a = g.sun, b = g.earth, c = g.separation;
@@ -79,8 +76,8 @@ double lit_fraction(eclipse_model model, const vec3& r_m, const vec3& r_sun_m) {
   // M&G eq. 3.87: the overlap of two discs of radii a and b with centres c apart.
   const double x = (c * c + a * a - b * b) / (2 * c);
   const double y = std::sqrt(std::max(0.0, a * a - x * x));
-  const double area = a * a * std::acos(std::clamp(x / a, -1.0, 1.0)) +
-                      b * b * std::acos(std::clamp((c - x) / b, -1.0, 1.0)) - c * y;
+  const double area =
+      a * a * std::acos(std::clamp(x / a, -1.0, 1.0)) + b * b * std::acos(std::clamp((c - x) / b, -1.0, 1.0)) - c * y;
   return std::clamp(1.0 - area / (constants::pi * a * a), 0.0, 1.0);
 }
 
@@ -157,8 +154,9 @@ eclipse_timeline chief_eclipses(eclipse_model model, const chief_ephemeris& eph,
   if (model == eclipse_model::cylindrical) {
     // d|r_perp|/dt <= |v| + 2 |r| |ds^/dt|, and d(|r| - R_E)/dt <= |v|.
     const double rate = v + 2.0 * eph.max_radius_m() * sun_direction_rate_bound;
-    events = shadow_roots([&](double t) { return cylindrical_shadow_function(eph.position_m(t), eph.sun_position_m(t)); },
-                          rate, 0.0, duration_s);
+    events =
+        shadow_roots([&](double t) { return cylindrical_shadow_function(eph.position_m(t), eph.sun_position_m(t)); },
+                     rate, 0.0, duration_s);
   } else {
     // dc/dt <= |d(-r^)/dt| + |d(r_sun - r)^/dt| <= omega_r + (v + v_sun) / d_sun;
     // da/dt <= R_S (v + v_sun) / (d_sun^2 cos a); db/dt <= R_E v / (r sqrt(r^2 - R_E^2)).
@@ -170,8 +168,8 @@ eclipse_timeline chief_eclipses(eclipse_model model, const chief_ephemeris& eph,
     const double rate = dc + da + db;
     events = shadow_roots([&](double t) { return penumbra_function(eph.position_m(t), eph.sun_position_m(t)); }, rate,
                           0.0, duration_s);
-    const auto umbra = shadow_roots(
-        [&](double t) { return umbra_function(eph.position_m(t), eph.sun_position_m(t)); }, rate, 0.0, duration_s);
+    const auto umbra = shadow_roots([&](double t) { return umbra_function(eph.position_m(t), eph.sun_position_m(t)); },
+                                    rate, 0.0, duration_s);
     events.insert(events.end(), umbra.begin(), umbra.end());
   }
   events.push_back(0.0);

@@ -29,8 +29,6 @@ vec3 sun_position(double julian_date, double precession_rad_per_century) {
 
 vec3 sun_position_eme2000_m(double julian_date) { return sun_position(julian_date, 0.0); }
 
-vec3 sun_position_mean_of_date_m(double julian_date) {
-  return sun_position(julian_date, 1.3972 * constants::deg);
-}
+vec3 sun_position_mean_of_date_m(double julian_date) { return sun_position(julian_date, 1.3972 * constants::deg); }
 
 }  // namespace roeopt

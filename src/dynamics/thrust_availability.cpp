@@ -32,7 +32,8 @@ std::array<double, 8> legendre_fit(const std::array<double, 8>& values) {
   std::array<double, 8> c{};
   for (std::size_t k = 0; k < 8; ++k) {
     const auto p = legendre_values(nodes[k]);
-    for (std::size_t j = 0; j < 8; ++j) c[j] += (2.0 * static_cast<double>(j) + 1.0) / 2.0 * weights[k] * p[j] * values[k];
+    for (std::size_t j = 0; j < 8; ++j)
+      c[j] += (2.0 * static_cast<double>(j) + 1.0) / 2.0 * weights[k] * p[j] * values[k];
   }
   return c;
 }
@@ -68,18 +69,24 @@ bool same_constant(const thrust_availability::piece& a, const thrust_availabilit
 
 double thrust_availability::piece::value(double t_s) const {
   switch (kind) {
-    case level::full:
-      return 1.0;
-    case level::none:
-      return 0.0;
-    case level::partial:
-      break;
+    case level::full: return 1.0;
+    case level::none: return 0.0;
+    case level::partial: break;
   }
   const double x = t1_s > t0_s ? std::clamp(2.0 * (t_s - t0_s) / (t1_s - t0_s) - 1.0, -1.0, 1.0) : 0.0;
   const auto p = legendre_values(x);
   double v = 0;
   for (std::size_t j = 0; j < 8; ++j) v += legendre[j] * p[j];
   return std::clamp(v, 0.0, 1.0);
+}
+
+double thrust_availability::piece::integral(double a_s, double b_s) const {
+  if (kind == level::none || !(b_s > a_s)) return 0.0;
+  if (kind == level::full) return b_s - a_s;
+  const double half = 0.5 * (b_s - a_s), mid = 0.5 * (a_s + b_s);
+  double s = 0;
+  for (std::size_t k = 0; k < 8; ++k) s += weights[k] * value(mid + half * nodes[k]);
+  return half * s;
 }
 
 thrust_availability::thrust_availability(double duration_s) : m_duration_s(duration_s) {
@@ -112,8 +119,8 @@ std::vector<thrust_availability::piece> thrust_availability::fit_partial(const s
 
 std::size_t thrust_availability::piece_index(double t_s) const {
   // The first piece whose end is beyond t (the later one at an edge).
-  const auto it = std::upper_bound(m_pieces.begin(), m_pieces.end(), t_s,
-                                   [](double t, const piece& p) { return t < p.t1_s; });
+  const auto it =
+      std::upper_bound(m_pieces.begin(), m_pieces.end(), t_s, [](double t, const piece& p) { return t < p.t1_s; });
   return it == m_pieces.end() ? m_pieces.size() - 1 : static_cast<std::size_t>(it - m_pieces.begin());
 }
 
@@ -135,14 +142,7 @@ double thrust_availability::integral(double t0_s, double t1_s) const {
     if (p.t0_s >= t1_s) break;
     const double a = std::max(p.t0_s, t0_s), b = std::min(p.t1_s, t1_s);
     if (!(b > a)) continue;
-    if (p.kind == level::full) {
-      sum += b - a;
-    } else if (p.kind == level::partial) {
-      const double half = 0.5 * (b - a), mid = 0.5 * (a + b);
-      double s = 0;
-      for (std::size_t k = 0; k < 8; ++k) s += weights[k] * p.value(mid + half * nodes[k]);
-      sum += half * s;
-    }
+    sum += p.integral(a, b);
   }
   return sum;
 }
@@ -191,7 +191,8 @@ std::vector<std::array<double, 2>> thrust_availability::unavailable_intervals() 
   return out;
 }
 
-std::vector<std::array<double, 2>> thrust_availability::clip(const std::vector<std::array<double, 2>>& intervals) const {
+std::vector<std::array<double, 2>> thrust_availability::clip(
+    const std::vector<std::array<double, 2>>& intervals) const {
   std::vector<std::array<double, 2>> out;
   const auto windows = available_intervals();
   for (const auto& interval : intervals)

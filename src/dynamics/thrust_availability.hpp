@@ -27,6 +27,9 @@ class thrust_availability {
     // nu on a partial piece: sum_j legendre[j] P_j(x), x = 2 (t - t0) / (t1 - t0) - 1.
     std::array<double, 8> legendre{};
     double value(double t_s) const;
+    // integral of nu from a to b inside the piece [s]: exact on full and none pieces,
+    // 8-point Gauss (exact for the series) on partial ones.
+    double integral(double a_s, double b_s) const;
   };
   // The largest error of a partial piece's series against its profile at the checks
   // fit_partial makes (the 8 nodes' midpoints and the ends): 1e-6 of T_max, 1e-5 s of

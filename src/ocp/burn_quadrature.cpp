@@ -54,6 +54,13 @@ struct burn_panel {
   std::array<mat36, gauss_nodes.size()> g;
   std::array<vec3, gauss_nodes.size()> q;
   std::array<double, gauss_nodes.size()> primer_norm;
+  // On a partial piece of the thrust availability (null elsewhere: nu = 1): nu at the
+  // nodes and its integral from t1 to each node and to t2 [rad], which set the mass
+  // there (m~ = m~(t1) - kappa integral nu).
+  const thrust_availability::piece* partial = nullptr;
+  std::array<double, gauss_nodes.size()> nu{};
+  std::array<double, gauss_nodes.size()> used{};
+  double used_total = 0;
   // Legendre coefficients on [t1, t2] of the degree-7 interpolants of |q| / m~^2 and
   // of G^T q^ / m~ at the nodes: lambda_m and a inside the panel (the switch search,
   // the samples) without more primer evaluations.
@@ -66,11 +73,19 @@ struct burn_quadrature {
   double thrust_scale;  // (T/m0) / (n^2 L)
   double kappa;         // mass-rate scale T / (c m0 n)
 
+  // integral of nu from t1 to tau [rad] on a partial piece; tau - t1 where nu = 1.
+  double used(const thrust_availability::piece* partial, double t1, double tau) const {
+    return partial ? terms.n * partial->integral(t1 / terms.n, tau / terms.n) : tau - t1;
+  }
+
   // The primer at the nodes of [t1, t2], and the interpolant of lambda_m's rate, for a
   // burn that is at (t1, y).
-  void prepare(double t1, double t2, const pulled_back_state& y, burn_panel& p) const {
+  // On a partial piece of nu, `partial` is that piece ([t1, t2] inside it).
+  void prepare(double t1, double t2, const pulled_back_state& y, burn_panel& p,
+               const thrust_availability::piece* partial = nullptr) const {
     const double half = 0.5 * (t2 - t1), mid = 0.5 * (t1 + t2);
     for (std::size_t k = 0; k < gauss_nodes.size(); ++k) p.g[k] = terms.primer_matrix(mid + half * gauss_nodes[k]);
+    p.partial = partial;
     fit(t1, t2, y, p);
   }
   // q at the nodes and the Legendre fits, from G at the nodes.
@@ -80,14 +95,28 @@ struct burn_quadrature {
     const double half = 0.5 * (t2 - t1), mid = 0.5 * (t1 + t2);
     std::array<double, 8> rate;
     std::array<vec6, 8> a_rate;
+    if (p.partial) {
+      for (std::size_t k = 0; k < gauss_nodes.size(); ++k) {
+        const double tau = mid + half * gauss_nodes[k];
+        p.nu[k] = p.partial->value(tau / terms.n);
+        p.used[k] = used(p.partial, t1, tau);
+      }
+      p.used_total = used(p.partial, t1, t2);
+    }
     for (std::size_t k = 0; k < gauss_nodes.size(); ++k) {
       const double tau = mid + half * gauss_nodes[k];
       p.q[k] = p.g[k] * terms.w;
       p.primer_norm[k] = p.q[k].norm();
-      const double scaled_mass = y.mass - kappa * (tau - t1);
-      rate[k] = p.primer_norm[k] / (scaled_mass * scaled_mass);
-      a_rate[k] =
-          p.primer_norm[k] > 0 ? vec6(p.g[k].transpose() * (p.q[k] / (p.primer_norm[k] * scaled_mass))) : vec6::Zero();
+      // nu weighs the thrust (and so lambda_m's rate and the mass's) on a partial piece.
+      const double nu = p.partial ? p.nu[k] : 1.0;
+      const double scaled_mass = y.mass - kappa * (p.partial ? p.used[k] : tau - t1);
+      rate[k] = nu * p.primer_norm[k] / (scaled_mass * scaled_mass);
+      if (!(p.primer_norm[k] > 0))
+        a_rate[k] = vec6::Zero();
+      else if (p.partial)
+        a_rate[k] = p.g[k].transpose() * (p.q[k] * (nu / (p.primer_norm[k] * scaled_mass)));
+      else
+        a_rate[k] = p.g[k].transpose() * (p.q[k] / (p.primer_norm[k] * scaled_mass));
     }
     const auto& t = legendre_from_nodes();
     for (std::size_t j = 0; j < 8; ++j) {
@@ -103,17 +132,20 @@ struct burn_quadrature {
   }
 
   // The same with G at the nodes taken from a panel_grid (a whole panel).
-  void prepare(const std::array<mat36, 8>& g, double t1, double t2, const pulled_back_state& y, burn_panel& p) const {
+  void prepare(const std::array<mat36, 8>& g, double t1, double t2, const pulled_back_state& y, burn_panel& p,
+               const thrust_availability::piece* partial = nullptr) const {
     p.g = g;
+    p.partial = partial;
     fit(t1, t2, y, p);
   }
 
   // The burn from t1 to t2 (t2 >= t1), from the state at t1: a, m~ and lambda_m at t2,
   // and, with d, their sensitivities (without the Leibniz terms of t1 and t2, which are
   // the switches' jumps).
-  void integrate(double t1, double t2, pulled_back_state& y, pulled_back_sensitivities* d) const {
+  void integrate(double t1, double t2, pulled_back_state& y, pulled_back_sensitivities* d,
+                 const thrust_availability::piece* partial = nullptr) const {
     burn_panel p;
-    prepare(t1, t2, y, p);
+    prepare(t1, t2, y, p, partial);
     integrate(p, y, d);
   }
   void integrate(const burn_panel& p, pulled_back_state& y, pulled_back_sensitivities* d) const {
@@ -127,8 +159,10 @@ struct burn_quadrature {
     double lambda_by_mass = 0;        // integral of -2 kappa |q| / m~^3
     for (std::size_t k = 0; k < gauss_nodes.size(); ++k) {
       const double tau = mid + half * gauss_nodes[k];
-      const double weight = half * gauss_weights[k];
-      const double scaled_mass = m1 - kappa * (tau - p.t1);
+      const double node_weight = half * gauss_weights[k];
+      const double scaled_mass = m1 - kappa * (p.partial ? p.used[k] : tau - p.t1);
+      // nu at the node: the thrust is nu T_max on a partial piece of the availability.
+      const double weight = p.partial ? p.nu[k] * node_weight : node_weight;
       const mat36& g = p.g[k];
       const double primer_norm = p.primer_norm[k];
       if (!(primer_norm > 0)) continue;  // no direction: no thrust (a burn needs |q| > m~ lambda_m > 0)
@@ -144,7 +178,7 @@ struct burn_quadrature {
     }
     y.a += a_rate;
     y.lambda_m += lambda_rate;
-    y.mass = m1 - kappa * (p.t2 - p.t1);
+    y.mass = m1 - kappa * (p.partial ? p.used_total : p.t2 - p.t1);
     if (d) {
       auto& s = *d;
       const row7 mass_row = s.row(idx_mass);  // constant along the burn
@@ -168,14 +202,14 @@ struct burn_quadrature {
     const double x = std::clamp((tau - p.t1) / half - 1.0, -1.0, 1.0);
     out.a += (thrust_scale * half) * legendre_integral(p.a_rate_legendre, x);
     out.lambda_m += kappa * half * legendre_integral(p.lambda_rate_legendre, x);
-    out.mass = y.mass - kappa * (tau - p.t1);
+    out.mass = y.mass - kappa * used(p.partial, p.t1, tau);
     return out;
   }
 
   switching_value switching_at(const pulled_back_state& y, bool on, const burn_panel& p, double tau,
                                double primer_norm) const {
     if (!on) return {primer_norm / y.mass - y.lambda_m, y.mass};
-    const double scaled_mass = y.mass - kappa * (tau - p.t1);
+    const double scaled_mass = y.mass - kappa * used(p.partial, p.t1, tau);
     const double half = 0.5 * (p.t2 - p.t1);
     const double x = half > 0 ? std::clamp((tau - p.t1) / half - 1.0, -1.0, 1.0) : -1.0;
     const double lambda_m = y.lambda_m + kappa * half * legendre_integral(p.lambda_rate_legendre, x);
@@ -183,8 +217,10 @@ struct burn_quadrature {
   }
 
   // The Leibniz terms of a switch at tau: d y/du += (f- - f+) dts/du, f the right-hand
-  // side of the arc before (-) and after (+), dts/du = -(dcS/du) / (dcS/dtau).
-  void jump(double tau, const pulled_back_state& y, bool on_before, pulled_back_sensitivities& d) const {
+  // side of the arc before (-) and after (+), dts/du = -(dcS/du) / (dcS/dtau); with nu
+  // the availability there (the burn's f is nu times the full thrust's).
+  void jump(double tau, const pulled_back_state& y, bool on_before, pulled_back_sensitivities& d,
+            double nu = 1.0) const {
     const mat36 g = terms.primer_matrix(tau);
     const vec3 q = g * terms.w;
     const double primer_norm = q.norm();
@@ -199,7 +235,7 @@ struct burn_quadrature {
     burn_rate.head<6>() = (thrust_scale / scaled_mass) * (g.transpose() * unit);
     burn_rate(idx_mass) = -kappa;
     burn_rate(idx_lambda_m) = kappa * primer_norm / (scaled_mass * scaled_mass);
-    d += (on_before ? 1.0 : -1.0) * burn_rate * dts_du;
+    d += ((on_before ? 1.0 : -1.0) * nu) * burn_rate * dts_du;
   }
 };
 
@@ -261,8 +297,9 @@ class quadrature_samples : public sample_sink {
 
   // Samples in [tau, until] (until excluded unless inclusive), on the arc that is at
   // (tau, y) with the thrust `on`: a, m~ and lambda_m there by the quadrature from tau.
+  // `on` says whether the thrust is on (S > 0 and nu > 0), s_positive whether S > 0.
   void emit(double tau, double until, bool inclusive, bool on, const pulled_back_state& y,
-            const burn_panel& panel_nodes) {
+            const burn_panel& panel_nodes, bool s_positive) {
     const double n = m_model.mean_motion();
     while (pending()) {
       const double tau_s = std::max(next_time_s() * n, 0.0);
@@ -274,6 +311,10 @@ class quadrature_samples : public sample_sink {
       ps.mass_kg = ys.mass * m_problem.mass_kg;
       ps.lambda_m = ys.lambda_m;
       ps.thrust_on = on;
+      if (m_problem.thrust_restricted()) {
+        ps.availability = m_problem.availability->at(ps.t_s);
+        ps.thrust_on = s_positive && ps.availability > 0;
+      }
       set_primer(ps, m_bq.terms.primer(tau_s), m_problem);
       take(ps);
     }
@@ -290,28 +331,48 @@ class quadrature_samples : public sample_sink {
 // or to where the burn's mass would reach min_scaled_mass; on a burn, with the primer at
 // its nodes.
 struct panel_piece {
-  double t1 = 0;          // its end
-  bool exhausts = false;  // the burn's mass reaches min_scaled_mass at t1
-  bool whole = false;     // the whole panel k: G from the grid
+  double t1 = 0;                                             // its end
+  bool exhausts = false;                                     // the burn's mass reaches min_scaled_mass at t1
+  bool whole = false;                                        // the whole panel k: G from the grid
+  bool panel_end = false;                                    // t1 is panel k's end (else an edge of nu cuts the panel)
+  bool thrusting = false;                                    // S > 0 and nu > 0 on it
+  const thrust_availability::piece* availability = nullptr;  // nu's piece (null: nu = 1)
   burn_panel nodes;
 };
-panel_piece next_piece(const burn_quadrature& bq, const panel_grid& grid, std::size_t k, double tau, bool on,
-                       const pulled_back_state& y) {
+// `on`: S > 0 at tau. Pieces end at the panels' ends and at nu's edges.
+panel_piece next_piece(const burn_quadrature& bq, const panel_grid& grid, const availability_view& nu, std::size_t k,
+                       double tau, bool on, const pulled_back_state& y) {
   panel_piece piece;
   piece.t1 = grid.bounds[k + 1];
+  piece.panel_end = true;
+  if (nu.active()) {
+    const double edge = nu.next_edge(tau);
+    if (edge < piece.t1) {
+      piece.t1 = edge;
+      piece.panel_end = false;
+    }
+    piece.availability = nu.piece_from(tau);
+    if (piece.availability->kind == thrust_availability::level::none) on = false;  // S > 0, no thrust
+  }
+  piece.thrusting = on;
+  const thrust_availability::piece* partial =
+      piece.availability && piece.availability->kind == thrust_availability::level::partial ? piece.availability
+                                                                                            : nullptr;
   // A burn cannot run past the time its mass would reach min_scaled_mass: the panel
   // ends there, and if the burn does not end before, the evaluation fails.
+  // (With nu <= 1 the full rate is an upper bound on the propellant used.)
   if (on && y.mass - bq.kappa * (piece.t1 - tau) <= min_scaled_mass) {
     piece.t1 = tau + (y.mass - min_scaled_mass) / bq.kappa;
     piece.exhausts = true;
+    piece.panel_end = false;
   }
   // A whole panel takes G from the grid; the rest of a panel after a switch, fresh.
-  piece.whole = tau == grid.bounds[k] && !piece.exhausts;
+  piece.whole = tau == grid.bounds[k] && piece.t1 == grid.bounds[k + 1] && !piece.exhausts;
   if (on) {
     if (piece.whole)
-      bq.prepare(grid.nodes[k], tau, piece.t1, y, piece.nodes);
+      bq.prepare(grid.nodes[k], tau, piece.t1, y, piece.nodes, partial);
     else
-      bq.prepare(tau, piece.t1, y, piece.nodes);
+      bq.prepare(tau, piece.t1, y, piece.nodes, partial);
   }
   return piece;
 }
@@ -350,9 +411,11 @@ shooting_evaluation shooting_problem::quadrature_impl(const vecx& unknowns, cons
   const auto grid = make_panel_grid(*m_model, m_problem, tau_f, panel_length(m_settings));
   double tau = 0, tau_arc_start = 0, burn_start_s = on ? 0.0 : -1.0;
   std::size_t k = 0;  // the panel tau is in
+  const availability_view& nu = *m_availability;
   while (tau < tau_f) {
-    const panel_piece piece = next_piece(bq, *grid, k, tau, on, y);
+    const panel_piece piece = next_piece(bq, *grid, nu, k, tau, on, y);
     const burn_panel& panel_nodes = piece.nodes;
+    const bool thrusting = piece.thrusting;  // on, and nu > 0 here
     double root = -1;
     if (prescribed) {
       const auto& times = prescribed->switch_times_s;
@@ -360,7 +423,7 @@ shooting_evaluation shooting_problem::quadrature_impl(const vecx& unknowns, cons
     } else {
       root = locate_switch(
           bq.terms, tau, piece.t1, tau_arc_start, on,
-          [&](double s, double primer_norm) { return bq.switching_at(y, on, panel_nodes, s, primer_norm); },
+          [&](double s, double primer_norm) { return bq.switching_at(y, thrusting, panel_nodes, s, primer_norm); },
           piece.whole ? &grid->checks[k] : nullptr);
     }
     if (std::isnan(root)) {
@@ -372,12 +435,12 @@ shooting_evaluation shooting_problem::quadrature_impl(const vecx& unknowns, cons
       return out;
     }
     const double end = root >= 0 ? root : piece.t1;
-    samples.emit(tau, end, root < 0, on, y, panel_nodes);
-    if (on) {
+    samples.emit(tau, end, root < 0, thrusting, y, panel_nodes, on);
+    if (thrusting) {
       if (root < 0)
         bq.integrate(panel_nodes, y, with_jacobian ? &d : nullptr);  // the search's nodes
       else
-        bq.integrate(tau, end, y, with_jacobian ? &d : nullptr);
+        bq.integrate(tau, end, y, with_jacobian ? &d : nullptr, panel_nodes.partial);
     }
     if (!(y.a.allFinite() && std::isfinite(y.lambda_m))) {
       out.error = "non-finite state on a burn (overflowing costates)";
@@ -385,17 +448,24 @@ shooting_evaluation shooting_problem::quadrature_impl(const vecx& unknowns, cons
     }
     tau = end;
     if (root < 0) {
-      ++k;  // t1 was the panel's end (an exhausting burn failed above)
+      if (piece.panel_end) ++k;  // else an edge of nu (an exhausting burn failed above)
       continue;
     }
+    // A root of S is a switch whose time depends on the unknowns; nu's edges are not.
+    // The burn's side of the jump carries nu there (none when nu = 0 on this piece).
     if constexpr (with_jacobian)
-      if (!prescribed) bq.jump(root, y, on, d);
+      if (!prescribed) {
+        const double nu_root = piece.availability ? piece.availability->value(root / n) : 1.0;
+        if (nu_root > 0) bq.jump(root, y, on, d, nu_root);
+      }
     const double t_switch_s = prescribed ? prescribed->switch_times_s[next_prescribed - 1] : root / n;
     if (!record_switch(t_switch_s, on, burn_start_s, out)) return out;
     tau_arc_start = root;
   }
-  samples.emit(tau, tau_f, true, on, y, burn_panel{});  // any sample at tf itself (coast state)
+  samples.emit(tau, tau_f, true, on, y, burn_panel{}, on);  // any sample at tf itself (coast state)
   if (on) out.burn_time_s += m_problem.duration_s - burn_start_s;
+  if (nu.active())
+    out.burn_time_s = nu.clipped_burn_time(out.thrust_on_at_start, out.switch_times_s, m_problem.duration_s);
 
   fill_pulled_back_terminal(*m_model, m_problem, length, y, with_jacobian ? &d : nullptr, out);
   return out;
@@ -434,8 +504,13 @@ structured_evaluation shooting_problem::quadrature_structured_impl(const vecx& u
         return out;
       }
       for (double t = tau; t < tau_end;) {
-        const double next = std::min(t + panel, tau_end);
-        bq.integrate(t, next, y, with_jacobian ? &d : nullptr);
+        const double next = std::min({t + panel, tau_end, m_availability->next_edge(t)});
+        const thrust_availability::piece* piece = m_availability->piece_from(t);
+        if (!piece)
+          bq.integrate(t, next, y, with_jacobian ? &d : nullptr);
+        else if (piece->kind != thrust_availability::level::none)
+          bq.integrate(t, next, y, with_jacobian ? &d : nullptr,
+                       piece->kind == thrust_availability::level::partial ? piece : nullptr);
         t = next;
       }
     }
@@ -456,6 +531,8 @@ structured_evaluation shooting_problem::quadrature_structured_impl(const vecx& u
     toggle_thrust(switch_times_s[arc], on, burn_start_s, term.burn_time_s);
   }
   if (on) term.burn_time_s += m_problem.duration_s - burn_start_s;
+  if (m_availability->active())
+    term.burn_time_s = m_availability->clipped_burn_time(on_at_start, switch_times_s, m_problem.duration_s);
   term.switch_times_s = switch_times_s;
   fill_pulled_back_terminal(*m_model, m_problem, m_length_scale_m, y, with_jacobian ? &d : nullptr, term);
   return out;

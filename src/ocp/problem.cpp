@@ -42,6 +42,9 @@ void transfer_problem::validate_geometry() const {
   if (planar())
     require(roe_initial_m.tail<2>().isZero(0) && roe_final_m.tail<2>().isZero(0),
             "a planar problem has no out-of-plane ROE");
+  if (availability)
+    require(availability->duration_s() == duration_s,
+            "the thrust availability must cover the transfer's duration (rebuild it after changing the duration)");
 }
 
 }  // namespace roeopt

@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "dynamics/planner_model.hpp"
+#include "dynamics/thrust_availability.hpp"
 
 namespace roeopt {
 
@@ -27,8 +28,13 @@ struct transfer_problem {
   int dimension = 6;                                         // 4: planar (da, dl, dex, dey), 6: 3D
   vec6 roe_initial_m = vec6::Zero();                         // X0 [m]; planar cases have zero out-of-plane entries
   vec6 roe_final_m = vec6::Zero();                           // Xf [m]
+  // nu(t): the fraction of thrust_N available at t over [0, tf] (the Earth's shadow,
+  // dynamics/eclipse.hpp); null means always full, and every result is as without it.
+  std::shared_ptr<const thrust_availability> availability;
 
   bool planar() const { return dimension == 4; }
+  // True when some of [0, tf] has less than the full thrust.
+  bool thrust_restricted() const { return availability && !availability->always_full(); }
   // The planner model of this problem (model, chief, duration, planar).
   std::shared_ptr<const planner_model> planner() const;
   // Tmax / m0 [m/s^2]

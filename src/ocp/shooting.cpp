@@ -6,6 +6,7 @@
 #include <array>
 #include <boost/numeric/odeint.hpp>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "ocp/shooting.hpp"
@@ -32,6 +33,16 @@ using vec8 = Eigen::Matrix<double, base_size, 1>;
 struct scaled_model : primer_terms {
   double thrust_scale;  // (T/m0) / (n^2 L)
   double kappa;         // mass-rate scale
+  // The piece of the thrust availability the current step lies in (null: nu = 1, and
+  // for the smoothed map, which evaluates nu wherever it is): the steps never cross an
+  // edge of nu, so the right-hand side is smooth on each.
+  const thrust_availability::piece* piece = nullptr;
+  const thrust_availability* availability = nullptr;  // the smoothed map's nu
+
+  double nu(double tau) const {
+    if (piece) return piece->value(tau / n);
+    return availability ? availability->at(tau / n) : 1.0;
+  }
 
   // B^ = n B(t) (6 x 3) and G^ = n B(t)^T Phi(0, t)^T (3 x 6): the primer is (m0/c) G^ w
   // (lambda(t) = Phi(0, t)^T lambda(0), eq. 121).
@@ -54,7 +65,7 @@ struct scaled_model : primer_terms {
   // on a burn (on) or coast arc of the bang-bang control.
   template <class State>
   void rhs(const State& y, State& dy, double tau, bool on) const {
-    rhs_throttled(y, dy, tau, on ? 1.0 : 0.0, 0.0);
+    rhs_throttled(y, dy, tau, on ? nu(tau) : 0.0, 0.0);
   }
 
   // The same with the thrust scaled by a throttle: `level` (0 or 1 on the arcs of the
@@ -82,6 +93,11 @@ struct scaled_model : primer_terms {
         const double e = std::exp(-std::abs(x));
         throttle = x >= 0 ? 1.0 / (1.0 + e) : e / (1.0 + e);
         throttle_rate = throttle * (1.0 - throttle) / width;
+        if (availability) {  // nu T_max available: the throttle and its rate scale by nu
+          const double available = nu(tau);
+          throttle *= available;
+          throttle_rate *= available;
+        }
       }
       const vec6 accel = (throttle * thrust_scale / scaled_mass) * (scaled_control * unit_primer);
       for (int i = 0; i < 6; ++i) dy[i] += accel(i);
@@ -149,6 +165,27 @@ struct system_functor {
   void operator()(const state_of<Jac>& y, state_of<Jac>& dy, double tau) const { sm->rhs(y, dy, tau, *on); }
 };
 
+// Before a step of evaluate_integrated's propagations: the step may not cross an edge
+// of nu (it is shortened to end there), and the right-hand side takes nu from the piece
+// the step lies in. Returns the edge the step may reach (+infinity without one).
+template <class Stepper>
+double limit_to_edge(Stepper& stepper, const availability_view& nu, scaled_model& sm) {
+  if (!nu.active()) return std::numeric_limits<double>::infinity();
+  const double tau = stepper.current_time();
+  const double edge = nu.next_edge(tau);
+  sm.piece = nu.piece_from(tau);
+  if (tau + stepper.current_time_step() > edge) stepper.initialize(stepper.current_state(), tau, edge - tau);
+  return edge;
+}
+// After a step that was to reach `edge`: a step that ended within rounding of it is
+// restarted exactly there, so that the next one starts on the later piece.
+template <class Stepper>
+void settle_on_edge(Stepper& stepper, double edge) {
+  const double tau = stepper.current_time();
+  if (std::isfinite(edge) && tau != edge && std::abs(tau - edge) <= 1e-12 * std::max(1.0, std::abs(edge)))
+    stepper.initialize(stepper.current_state(), edge, std::max(stepper.current_time_step(), 1e-6));
+}
+
 // One step of the dense-output stepper, its interval in `span`, counted against a budget
 // shared by the steps of one propagation. False, with `error` set, if the budget runs
 // out, the stepper throws or the mass falls below min_scaled_mass.
@@ -180,6 +217,18 @@ bool step_past(Stepper& stepper, const System& sys, double tau_end, int& steps_l
   std::pair<double, double> span;
   while (stepper.current_time() < tau_end)
     if (!bounded_step(stepper, sys, steps_left, span, error)) return false;
+  return true;
+}
+// The same with the steps kept off nu's edges (limit_to_edge): the structured map.
+template <class Stepper, class System>
+bool step_past(Stepper& stepper, const System& sys, double tau_end, int& steps_left, std::string& error,
+               const availability_view& nu, scaled_model& sm) {
+  std::pair<double, double> span;
+  while (stepper.current_time() < tau_end) {
+    const double edge = limit_to_edge(stepper, nu, sm);
+    if (!bounded_step(stepper, sys, steps_left, span, error)) return false;
+    settle_on_edge(stepper, edge);
+  }
   return true;
 }
 
@@ -226,6 +275,10 @@ class integrated_samples : public sample_sink {
       ps.mass_kg = ys[idx_mass] * m_problem.mass_kg;
       ps.lambda_m = ys[idx_lambda_m];
       ps.thrust_on = on;
+      if (m_problem.thrust_restricted()) {
+        ps.availability = m_problem.availability->at(ps.t_s);
+        ps.thrust_on = on && ps.availability > 0;
+      }
       set_primer(ps, m_sm.primer(std::max(tau_s, 0.0)), m_problem);
       take(ps);
     }
@@ -283,6 +336,7 @@ shooting_problem::shooting_problem(const transfer_problem& problem, const integr
   m_mass_rate_scale = problem.thrust_N / (problem.exhaust_velocity_mps * problem.mass_kg * n);
   m_costate_scale = problem.mass_kg * n / problem.exhaust_velocity_mps;
   m_tau_final = n * problem.duration_s;
+  m_availability = std::make_shared<const availability_view>(problem, n);
 }
 
 vecx shooting_problem::unknowns_from_costates(const shooting_costates& costates) const {
@@ -348,8 +402,10 @@ shooting_evaluation shooting_problem::integrated_impl(const vecx& unknowns, cons
   const int max_steps = 200000;
   int steps_left = max_steps;
   bool finished = false;
+  const availability_view& nu = *m_availability;
   while (!finished) {
     std::pair<double, double> span;
+    const double edge = limit_to_edge(stepper, nu, sm);
     if (!bounded_step(stepper, sys, steps_left, span, out.error)) return out;
     const double t0 = span.first;
     const double t1 = std::min(span.second, tau_f);
@@ -380,8 +436,11 @@ shooting_evaluation shooting_problem::integrated_impl(const vecx& unknowns, cons
       stepper.calc_state(tau_f, ys);
       finished = true;
     }
+    settle_on_edge(stepper, edge);
   }
   if (on) out.burn_time_s += m_problem.duration_s - burn_start;
+  if (nu.active())
+    out.burn_time_s = nu.clipped_burn_time(out.thrust_on_at_start, out.switch_times_s, m_problem.duration_s);
 
   fill_terminal(ys, m_problem, length, out);
   return out;
@@ -400,6 +459,7 @@ shooting_evaluation shooting_problem::evaluate_smoothed_impl(const vecx& unknown
   if (!(width > 0)) throw std::invalid_argument("shooting: smoothing width must be > 0");
   scaled_model sm{{m_model.get(), m_model->mean_motion(), vec6::Zero()}, m_thrust_scale, m_mass_rate_scale};
   sm.w.head(nd) = unknowns.head(nd);
+  sm.availability = m_availability->nu;  // nu evaluated where the steps are (no edges kept)
   state_type y = initial_state<state_type>(m_problem, m_length_scale_m, unknowns(nd));
   // No events: the step control resolves the throttle's transitions (of duration about
   // width / |dcS/dtau|) by itself, under the same maximum step as the exact propagation.
@@ -452,7 +512,7 @@ structured_evaluation shooting_problem::integrated_structured_impl(const vecx& u
   for (std::size_t arc = 0; arc <= k; ++arc) {
     const double tau_end = arc < k ? n * switch_times_s[arc] : m_tau_final;
     stepper.initialize(y, tau, std::min(0.01, tau_end - tau));
-    if (!step_past(stepper, sys, tau_end, steps_left, term.error)) return out;
+    if (!step_past(stepper, sys, tau_end, steps_left, term.error, *m_availability, sm)) return out;
     stepper.calc_state(tau_end, y);
     tau = tau_end;
     if (arc == k) break;
@@ -474,6 +534,8 @@ structured_evaluation shooting_problem::integrated_structured_impl(const vecx& u
     toggle_thrust(switch_times_s[arc], on, burn_start, term.burn_time_s);
   }
   if (on) term.burn_time_s += m_problem.duration_s - burn_start;
+  if (m_availability->active())
+    term.burn_time_s = m_availability->clipped_burn_time(on_at_start, switch_times_s, m_problem.duration_s);
   term.switch_times_s = switch_times_s;
   fill_terminal(y, m_problem, m_length_scale_m, term);
   return out;

@@ -30,6 +30,10 @@
 
 namespace roeopt {
 
+namespace shooting_detail {
+struct availability_view;
+}
+
 struct integration_settings {
   // Dormand-Prince tolerances of the Odeint propagation, relative and absolute on the
   // non-dimensional state; the production defaults (solver_options takes them from
@@ -75,6 +79,9 @@ struct propagated_sample {
   vec3 thrust_direction = vec3::Zero();
   // The primer p = B(t)^T lambda(t) there (eq. 121) [s/m].
   vec3 primer = vec3::Zero();
+  // nu(t_s), the fraction of T_max available (problem.availability; 1 without it): the
+  // thrust is nu T_max where thrust_on.
+  double availability = 1.0;
 };
 
 struct shooting_evaluation {
@@ -177,6 +184,9 @@ class shooting_problem {
   double m_mass_rate_scale;  // kappa = T / (c m0 n)
   double m_costate_scale;    // m0 n / c
   double m_tau_final;        // n tf
+  // The problem's thrust availability in tau (inactive when always full), as the
+  // propagations see it (ocp/shooting_detail.hpp).
+  std::shared_ptr<const shooting_detail::availability_view> m_availability;
 };
 
 }  // namespace roeopt

@@ -22,6 +22,7 @@
 #include "dynamics/planner_model.hpp"
 #include "ocp/problem.hpp"
 #include "ocp/shooting.hpp"
+#include "dynamics/thrust_availability.hpp"
 
 namespace roeopt::shooting_detail {
 
@@ -133,6 +134,56 @@ struct panel_grid {
 // the model and its G depend on (its kind, chief, duration and planarity).
 std::shared_ptr<const panel_grid> make_panel_grid(const planner_model& model, const transfer_problem& problem,
                                                   double tau_final, double panel);
+
+// The thrust availability nu (ocp/problem.hpp) as the propagations see it, in tau = n t:
+// its pieces' edges are fixed switch points (no Leibniz term), where each propagation
+// cuts its panels or steps so that nu is smooth on each. Without a restriction
+// (problem.thrust_restricted() false) `nu` is null and nothing changes.
+struct availability_view {
+  const thrust_availability* nu = nullptr;
+  double n = 1;
+  std::vector<double> edges_tau;  // the interior edges, n t
+
+  availability_view() = default;
+  availability_view(const transfer_problem& problem, double mean_motion) : n(mean_motion) {
+    if (!problem.thrust_restricted()) return;
+    nu = problem.availability.get();
+    for (double e : nu->edges_s()) edges_tau.push_back(n * e);
+  }
+  bool active() const { return nu != nullptr; }
+  // The first edge after tau, or +infinity.
+  double next_edge(double tau) const {
+    const auto it = std::upper_bound(edges_tau.begin(), edges_tau.end(), tau);
+    return it == edges_tau.end() ? std::numeric_limits<double>::infinity() : *it;
+  }
+  // The piece that [tau, next_edge(tau)) lies in (the later one at an edge); null when
+  // always full.
+  const thrust_availability::piece* piece_from(double tau) const {
+    if (!nu) return nullptr;
+    const auto it = std::upper_bound(edges_tau.begin(), edges_tau.end(), tau);
+    return &nu->pieces()[static_cast<std::size_t>(it - edges_tau.begin())];
+  }
+  // nu at tau on `piece` (1 without a restriction).
+  static double value(const thrust_availability::piece* piece, double tau, double n) {
+    return piece ? piece->value(tau / n) : 1.0;
+  }
+  // The measure of {S > 0} (on from 0 if on_at_start, toggled at each switch) where nu > 0:
+  // the thrust arcs' time once nu clips them [s].
+  double clipped_burn_time(bool on_at_start, const std::vector<double>& switch_times_s, double duration_s) const {
+    std::vector<std::array<double, 2>> arcs;
+    bool on = on_at_start;
+    double start = 0;
+    for (double t : switch_times_s) {
+      if (on) arcs.push_back({start, t});
+      on = !on;
+      start = t;
+    }
+    if (on) arcs.push_back({start, duration_s});
+    double sum = 0;
+    for (const auto& a : nu->clip(arcs)) sum += a[1] - a[0];
+    return sum;
+  }
+};
 
 // The value of c S = |q| / m~ - lambda_m (eq. 124 times c) at a time, with the mass there.
 struct switching_value {
