@@ -57,6 +57,7 @@ int run_solve(const solve_arguments& args) {
   solve_result result;
   try {
     result = solve_with_truth(config.problem, config.solver, config.guess, config.truth);
+    solve_unrestricted_reference(config.problem, config.solver, result);  // delta_v_without_eclipse_mps
   } catch (const std::invalid_argument& error) {
     // The config decoder should have caught this; report it as a config problem all the same.
     std::cerr << "roeopt solve: bad config: " << config.source_name << ": " << error.what() << "\n";

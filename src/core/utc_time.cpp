@@ -67,10 +67,9 @@ utc_time utc_time::from_calendar(int year, int month, int day, int hour, int min
   if (hour < 0 || hour > 23) refuse("the hour must be 00-23 (got " + std::to_string(hour) + ")");
   if (minute < 0 || minute > 59) refuse("the minute must be 00-59 (got " + std::to_string(minute) + ")");
   if (!(second >= 0 && second < 60)) refuse("the second must be in [0, 60)");
-  const double unix_s = static_cast<double>(days_from_civil(year, static_cast<unsigned>(month),
-                                                            static_cast<unsigned>(day))) *
-                            86400.0 +
-                        hour * 3600.0 + minute * 60.0 + second;
+  const double unix_s =
+      static_cast<double>(days_from_civil(year, static_cast<unsigned>(month), static_cast<unsigned>(day))) * 86400.0 +
+      hour * 3600.0 + minute * 60.0 + second;
   return utc_time(unix_s - j2000_from_unix_s);
 }
 
@@ -97,11 +96,10 @@ std::string utc_time::ccsds(int decimals) const {
   const long whole = units / static_cast<long>(scale), fraction = units % static_cast<long>(scale);
   char text[48];
   if (decimals == 0)
-    std::snprintf(text, sizeof text, "%04d-%02d-%02dT%02d:%02d:%02ld", c.year, c.month, c.day, c.hour, c.minute,
-                  whole);
+    std::snprintf(text, sizeof text, "%04d-%02d-%02dT%02d:%02d:%02ld", c.year, c.month, c.day, c.hour, c.minute, whole);
   else
-    std::snprintf(text, sizeof text, "%04d-%02d-%02dT%02d:%02d:%02ld.%0*ld", c.year, c.month, c.day, c.hour,
-                  c.minute, whole, decimals, fraction);
+    std::snprintf(text, sizeof text, "%04d-%02d-%02dT%02d:%02d:%02ld.%0*ld", c.year, c.month, c.day, c.hour, c.minute,
+                  whole, decimals, fraction);
   return text;
 }
 
@@ -126,7 +124,8 @@ utc_time parse_utc_time(const std::string& text) {
     if (pos == start) refuse("a decimal point needs digits after it: " + form + " (got '" + text + "')");
   }
   int offset_minutes = 0;
-  if (pos == text.size()) refuse("no time zone: end the time with Z (UTC) or an offset such as +02:00 (got '" + text + "')");
+  if (pos == text.size())
+    refuse("no time zone: end the time with Z (UTC) or an offset such as +02:00 (got '" + text + "')");
   if (text[pos] == 'Z') {
     ++pos;
   } else if (text[pos] == '+' || text[pos] == '-') {

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/utc_time.hpp"
+#include "dynamics/eclipse.hpp"
 #include "ocp/problem.hpp"
 #include "solve/solver.hpp"
 #include "solve/truth_report.hpp"
@@ -47,8 +48,11 @@ struct case_config {
   std::optional<costate_guess> guess;  // optional `guess:` block
   truth_options truth;                 // optional `truth:` block (model.md sec. 9)
   std::optional<utc_time> epoch;       // optional `epoch`: the UTC of t = 0
-  std::string source_name;             // file the config came from
-  std::string resolved_yaml;           // the whole config with every default filled in
+  // `eclipse:` the shadow along the chief's orbit over [0, tf] (model none: no shadow,
+  // and problem.availability stays null); its availability is problem.availability.
+  eclipse_timeline eclipse;
+  std::string source_name;    // file the config came from
+  std::string resolved_yaml;  // the whole config with every default filled in
 };
 
 // A parsed config that can still be edited by key path before it is decoded.

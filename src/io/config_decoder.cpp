@@ -114,6 +114,7 @@ class decoder {
   void guess();
   void model();
   void epoch();
+  void eclipse();
   void truth();
   void check_truth_domain() const;
 
@@ -351,6 +352,26 @@ void decoder::epoch() {
   m_out.written.epoch_text = e.value.Scalar();
 }
 
+// eclipse: {model: none | cylindrical | conical}: the thrust is nu(t) T_max with nu the
+// lit fraction along the chief's orbit (dynamics/eclipse.hpp); needs the epoch (the Sun).
+void decoder::eclipse() {
+  if (!m_top.count("eclipse")) return;
+  const auto section = section_entries("eclipse");
+  const yaml_entry& model = require_key(section, "eclipse", "model");
+  const auto kind = eclipse_model_from_string(word(model, "eclipse.model"));
+  if (!kind)
+    m_in.fail("eclipse.model", model.value, "must be none, cylindrical or conical (got " + describe(model.value) + ")");
+  if (*kind == eclipse_model::none) return;
+  if (!m_out.config.epoch)
+    m_in.fail("eclipse.model", model.value,
+              "eclipse model " + std::string(to_string(*kind)) +
+                  " needs the top-level `epoch` (the UTC of t = 0, e.g. epoch: 2027-03-20T12:00:00Z) for the Sun");
+  transfer_problem& problem = m_out.config.problem;
+  m_out.config.eclipse =
+      chief_eclipses(*kind, problem.chief, problem.model, m_out.config.epoch->julian_date(), problem.duration_s);
+  problem.availability = std::make_shared<const thrust_availability>(m_out.config.eclipse.availability);
+}
+
 // truth: fly the answer in nonlinear dynamics (model.md sec. 9)
 void decoder::truth() {
   if (!m_top.count("truth")) return;
@@ -415,6 +436,7 @@ decoded_config decoder::decode() {
   guess();
   model();
   epoch();
+  eclipse();
   truth();
   // A backstop: each rule of validate() is checked above, at its key and line (mass,
   // thrust, Isp, semi-major axis, duration, ROE); one reaching this point, without a key,

@@ -27,7 +27,10 @@ const std::vector<result_field>& result_fields() {
       // (the solution file keeps the switches at its root, /switch_times_s)
       {"switch_times_s", "s", false, [](cc, sr r) -> result_value { return r.switch_times_s; }},
       // The thrust arcs (solve/solver.hpp, burn_intervals_s): what an operator flies.
-      {"burns_s", "s", true, [](cc c, sr r) -> result_value { return burn_intervals_s(r, c.problem.duration_s); }},
+      {"burns_s", "s", true,
+       [](cc c, sr r) -> result_value {
+         return burn_intervals_s(r, c.problem.duration_s, c.problem.availability.get());
+       }},
       {"terminal_error_m", "m", true, [](cc, sr r) -> result_value { return r.terminal_error_m; }},
       // Costates in the normalisation of model.md sec. 4 (lambda_m(tf) = 1, objective
       // m(tf) in kg); issue 2: zeros out of plane for a planar problem.
@@ -64,6 +67,11 @@ const std::vector<result_field>& result_fields() {
       {"reach_direction", "1", true, [](cc, sr r) -> result_value { return to_vector(r.reach_minimiser); }},
       {"checks", "", false, nullptr},  // /summary/checks: check_fields()
       {"model", "", true, [](cc c, sr) -> result_value { return std::string(to_string(c.problem.model)); }},
+      // The Earth's shadow along the chief's orbit (README, "Eclipses"): {model, intervals_s,
+      // shadow_fraction}, the solution file's /eclipse group.
+      {"eclipse", "", false, nullptr},
+      // The same transfer with the eclipse off: the price of the dark (null when off).
+      {"delta_v_without_eclipse_mps", "m/s", true, [](cc, sr r) -> result_value { return r.delta_v_unrestricted_mps; }},
       {"warnings", "", true, [](cc, sr r) -> result_value { return r.warnings; }},
       {"truth", "", false, nullptr},  // the solution file's /truth group
       {"config_file", "", false, [](cc c, sr) -> result_value { return c.source_name; }},
@@ -115,6 +123,20 @@ const std::vector<part_field<truth_report>>& truth_fields() {
       {"delta_v_change_mps", "m/s", true, [](tr t) -> result_value { return t.delta_v_change_mps; }},
       {"target_shift_m", "m", true, [](tr t) -> result_value { return to_vector(t.target_shift_m); }},
       {"elapsed_s", "s", false, [](tr t) -> result_value { return t.elapsed_s; }},
+  };
+  return fields;
+}
+
+const std::vector<part_field<eclipse_timeline>>& eclipse_fields() {
+  using et = const eclipse_timeline&;
+  static const std::vector<part_field<eclipse_timeline>> fields = {
+      {"model", "", true, [](et e) -> result_value { return std::string(to_string(e.model)); }},
+      // Each passage through the shadow (nu < 1), penumbra included [s from the epoch].
+      {"intervals_s", "s", true, [](et e) -> result_value { return e.intervals_s; }},
+      // The umbra's part of each (nu = 0): no thrust at all.
+      {"umbra_s", "s", true, [](et e) -> result_value { return e.umbra_s; }},
+      // 1 - (1/tf) integral of nu: the fraction of the thrust the dark takes.
+      {"shadow_fraction", "1", true, [](et e) -> result_value { return e.shadow_fraction; }},
   };
   return fields;
 }

@@ -46,5 +46,7 @@ struct part_field {
 };
 const std::vector<part_field<verification_report>>& check_fields();
 const std::vector<part_field<truth_report>>& truth_fields();
+// The eclipse along the chief's orbit (the JSON's `eclipse` and the solution file's /eclipse).
+const std::vector<part_field<eclipse_timeline>>& eclipse_fields();
 
 }  // namespace roeopt

@@ -143,6 +143,7 @@ void write_solution_file(const std::string& path, const case_config& config, con
 
   write_summary(out, config, result);
   if (result.truth) write_truth(out, *result.truth);
+  write_part(out, "/eclipse", eclipse_fields(), config.eclipse);
 
   const transfer_problem& p = config.problem;
   write_scalar(out, "/problem/semi_major_axis_m", p.chief.semi_major_axis_m, "m");

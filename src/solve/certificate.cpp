@@ -199,8 +199,15 @@ dual_lower_bound convex_companion::lower_bound_from(const vecx& nu, double umax,
 }
 
 dual_lower_bound convex_companion::exact_value(const vecx& nu, double umax) const {
-  const piece_integrals integral = integrate_pieces(nu, {}, [](bool above, double) {
-    return std::array<piece_factor, 2>{constant_factor(above ? 1.0 : 0.0), piece_factor{}};
+  // With a restricted thrust, D(nu) = nu^T d - umax integral nu(t) max(0, s - 1): the
+  // pieces split at nu's edges, none where nu = 0, and weight 1 >= nu on a partial piece
+  // (a penumbra), which lowers D: still a lower bound.
+  const thrust_availability* available = m_problem.thrust_restricted() ? m_problem.availability.get() : nullptr;
+  const std::vector<double> edges = available ? available->edges_s() : std::vector<double>{};
+  const piece_integrals integral = integrate_pieces(nu, edges, [available](bool above, double mid_s) {
+    const bool dark =
+        available && available->pieces()[available->piece_index(mid_s)].kind == thrust_availability::level::none;
+    return std::array<piece_factor, 2>{constant_factor(above && !dark ? 1.0 : 0.0), piece_factor{}};
   });
   return lower_bound_from(nu, umax, integral.value(0), integral.error_bound(0));
 }
@@ -213,31 +220,53 @@ flown_certificate convex_companion::certify_flown(const vecx& nu, double umax, c
   // T/m <= umax) (T/m)(1 - s) where s <= 1 and (umax - T/m)(s - 1) where s > 1, on a
   // coast umax max(0, s - 1). Each node's value is >= 0, and so is the sum. The same
   // pass integrates max(0, s - 1) for D(nu) against the requested target.
+  //
+  // With a restricted thrust the relaxed problem bounds |u| by nu umax, the flown thrust
+  // is nu T on burns, and every term of the integrand carries nu: 0 where nu = 0; on a
+  // partial piece (a penumbra) each term is bounded by its value at nu = 1 with the
+  // piece's lightest or heaviest mass (nu T/m <= T/m_lo; nu (umax - T/m) <= umax - T/m_hi,
+  // umax = T/mf >= T/m): a larger gap and a smaller dual value, both still bounds.
   const std::vector<double>& switches = flown.switch_times_s;
-  // burned_before[k]: thrusting time before switch k.
+  const thrust_availability* available = m_problem.thrust_restricted() ? m_problem.availability.get() : nullptr;
+  const auto used = [available](double a, double b) { return available ? available->integral(a, b) : b - a; };
+  std::vector<double> breaks = switches;
+  if (available) {
+    for (double e : available->edges_s()) breaks.push_back(e);
+    std::sort(breaks.begin(), breaks.end());
+  }
+  // burned_before[k]: thrusting time (of full thrust: the integral of nu) before switch k.
   std::vector<double> burned_before(switches.size() + 1, 0.0);
   bool on = flown.on_at_start;
   double last = 0;
   for (std::size_t k = 0; k < switches.size(); ++k) {
-    burned_before[k + 1] = burned_before[k] + (on ? switches[k] - last : 0.0);
+    burned_before[k + 1] = burned_before[k] + (on ? used(last, switches[k]) : 0.0);
     last = switches[k];
     on = !on;
   }
   const double flow = flown.thrust_N / m_problem.exhaust_velocity_mps;  // [kg/s]
-  const piece_integrals integrals = integrate_pieces(nu, switches, [&](bool above, double mid_s) {
+  const piece_integrals integrals = integrate_pieces(nu, breaks, [&](bool above, double mid_s) {
     // Which flown arc the piece lies in: the pieces are split at every switch.
     const auto arc =
         static_cast<std::size_t>(std::upper_bound(switches.begin(), switches.end(), mid_s) - switches.begin());
     const bool burning = flown.on_at_start == (arc % 2 == 0);
+    const thrust_availability::piece* piece = available ? &available->pieces()[available->piece_index(mid_s)] : nullptr;
+    if (piece && piece->kind == thrust_availability::level::none)
+      return std::array<piece_factor, 2>{piece_factor{}, piece_factor{}};
     const piece_factor excess = constant_factor(above ? 1.0 : 0.0);
     if (!burning) return std::array<piece_factor, 2>{constant_factor(above ? umax : 0.0), excess};
+    const double arc_start = arc == 0 ? 0.0 : switches[arc - 1];
+    if (piece && piece->kind == thrust_availability::level::partial) {
+      const double heaviest_kg = m_problem.mass_kg - flow * (burned_before[arc] + used(arc_start, piece->t0_s));
+      const double lightest_kg = m_problem.mass_kg - flow * (burned_before[arc] + used(arc_start, piece->t1_s));
+      return std::array<piece_factor, 2>{
+          constant_factor(above ? umax - flown.thrust_N / heaviest_kg : flown.thrust_N / lightest_kg), excess};
+    }
     piece_factor gap;  // above: umax - T/m(t); below: T/m(t)
     gap.constant = above ? umax : 0.0;
     gap.thrust_coefficient = above ? -1.0 : 1.0;
     gap.thrust_N = flown.thrust_N;
     gap.flow_kg_s = flow;
-    const double arc_start = arc == 0 ? 0.0 : switches[arc - 1];
-    gap.mass_mid_kg = m_problem.mass_kg - flow * (burned_before[arc] + (mid_s - arc_start));
+    gap.mass_mid_kg = m_problem.mass_kg - flow * (burned_before[arc] + used(arc_start, mid_s));
     return std::array<piece_factor, 2>{gap, excess};
   });
   flown_certificate out;

@@ -53,6 +53,7 @@ std::shared_ptr<const convex_companion::quadrature> convex_companion::make_quadr
     bool gram;
     std::shared_ptr<const quadrature> value;
   };
+  if (m_problem.thrust_restricted()) return make_restricted_quadrature(nodes_per_rev, with_gram);
   thread_local std::vector<cache_entry> cache;
   const chief_orbit& chief = m_problem.chief;
   for (const auto& e : cache)
@@ -73,6 +74,7 @@ std::shared_ptr<const convex_companion::quadrature> convex_companion::make_quadr
     q.t[j] = h * j;
     q.w[j] = (j == 0 || j == intervals) ? h / 3 : (j % 2 ? 4 * h / 3 : 2 * h / 3);
     q.m[j] = influence(q.t[j]);
+    q.used.push_back(q.t[j]);
     if (with_gram) {
       q.gram.push_back(q.m[j] * q.m[j].transpose());
       vec6 inverse = vec6::Zero();
@@ -86,6 +88,47 @@ std::shared_ptr<const convex_companion::quadrature> convex_companion::make_quadr
                    chief.inclination_rad, chief.arg_perigee_rad, m_problem.duration_s, nodes_per_rev, m_nx, with_gram,
                    built});
   return built;
+}
+
+std::shared_ptr<const convex_companion::quadrature> convex_companion::make_restricted_quadrature(int nodes_per_rev,
+                                                                                                 bool with_gram) const {
+  auto built = std::make_shared<quadrature>();
+  quadrature& q = *built;
+  const thrust_availability& nu = *m_problem.availability;
+  const double period = constants::two_pi / m_model->mean_motion();
+  double used_before = 0;  // integral of nu up to the piece's start
+  for (const auto& piece : nu.pieces()) {
+    const double length = piece.t1_s - piece.t0_s;
+    if (piece.kind != thrust_availability::level::none && length > 0) {
+      // Simpson on the piece: as many intervals per revolution as the plain rule, at
+      // least 2 (a penumbra piece of a few seconds), even.
+      int intervals = static_cast<int>(std::ceil(nodes_per_rev * length / period));
+      intervals = std::max(intervals + (intervals % 2), 2);
+      const double h = length / intervals;
+      for (int j = 0; j <= intervals; ++j) {
+        const double t = j == intervals ? piece.t1_s : piece.t0_s + h * j;
+        const double simpson = (j == 0 || j == intervals) ? h / 3 : (j % 2 ? 4 * h / 3 : 2 * h / 3);
+        q.t.push_back(t);
+        q.w.push_back(simpson * piece.value(t));
+        q.used.push_back(used_before + piece.integral(piece.t0_s, t));
+        q.m.push_back(influence(t));
+        if (with_gram) {
+          q.gram.push_back(q.m.back() * q.m.back().transpose());
+          vec6 inverse = vec6::Zero();
+          for (int i = 0; i < 6; ++i)
+            if (q.gram.back()(i, i) > 0) inverse(i) = 1 / std::sqrt(q.gram.back()(i, i));
+          q.inverse_row_norms.push_back(inverse);
+        }
+      }
+    }
+    used_before += piece.integral(piece.t0_s, piece.t1_s);
+  }
+  return built;
+}
+
+double convex_companion::available_time_s() const {
+  return m_problem.thrust_restricted() ? m_problem.availability->integral(0.0, m_problem.duration_s)
+                                       : m_problem.duration_s;
 }
 
 mat63 convex_companion::influence(double t_s) const {

@@ -93,7 +93,12 @@ class convex_companion {
   // all the algebra is fixed-size (6 x 3) and allocation-free.
   struct quadrature {
     std::vector<double> t, w;  // nodes [s] and weights [s]
-    std::vector<mat63> m;      // M(t_j), restricted and zero-padded
+    // integral of nu from 0 to t_j [s] (t_j without a restriction): the always-on mass's
+    // propellant is (T/c) times it. With a restricted thrust the nodes are composite
+    // Simpson on each piece of nu where nu > 0 (none on the others) and the weights carry
+    // nu(t_j): every quadrature of the companion integrates nu times its integrand.
+    std::vector<double> used;
+    std::vector<mat63> m;  // M(t_j), restricted and zero-padded
     // M(t_j) M(t_j)^T, for the reach quadrature only: the Hessian of |M^T nu| is
     // (M M^T - M x x^T M^T / |x|^2) / |x|, and with M M^T stored a node costs a third.
     std::vector<mat6> gram;
@@ -147,6 +152,10 @@ class convex_companion {
   double reach_ratio(const std::vector<vec3>& primer_direction, double t_N, double& used) const;
   // a_j = 1 / (1 - T t_j / (c m0)) on the reach quadrature's node j: the always-on mass.
   double always_on_weight(double thrust_N, std::size_t j) const;
+  // The quadrature of a restricted thrust (see quadrature::used); not cached.
+  std::shared_ptr<const quadrature> make_restricted_quadrature(int nodes_per_rev, bool with_gram) const;
+  // integral of nu over [0, tf] [s]: tf without a restriction.
+  double available_time_s() const;
 
   transfer_problem m_problem;
   std::shared_ptr<const planner_model> m_model;

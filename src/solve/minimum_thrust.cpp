@@ -108,7 +108,7 @@ void convex_companion::set_always_on_weights(double thrust_N, std::vector<double
   const quadrature& q = *m_reach;
   const double m0 = m_problem.mass_kg, c = m_problem.exhaust_velocity_mps;
   for (std::size_t j = 0; j < q.t.size(); ++j) {
-    const double remaining = 1.0 - thrust_N * q.t[j] / (c * m0);
+    const double remaining = 1.0 - thrust_N * q.used[j] / (c * m0);
     weights[j] = remaining > 0 ? 1.0 / remaining : 1e300;
   }
 }
@@ -179,7 +179,7 @@ std::array<double, 2> convex_companion::reach_bracket(const vec6& nu_in, double 
   const double m0 = m_problem.mass_kg, c = m_problem.exhaust_velocity_mps;
   std::array<double, 2> bracket{NAN, NAN};
   const double nu_d = nu_in.dot(m_d6);
-  if (!(nu_d > 0) || !(thrust_N * m_problem.duration_s < c * m0)) return bracket;
+  if (!(nu_d > 0) || !(thrust_N * available_time_s() < c * m0)) return bracket;
   const vec6 nu = nu_in / nu_d;
   bracket[0] = reach_infeasible_below(nu, thrust_N);
   bracket[1] = reach_feasible_above(nu, bracket[0]);
@@ -189,7 +189,7 @@ std::array<double, 2> convex_companion::reach_bracket(const vec6& nu_in, double 
 double convex_companion::always_on_weight(double thrust_N, std::size_t j) const {
   const quadrature& q = *m_reach;
   const double m0 = m_problem.mass_kg, c = m_problem.exhaust_velocity_mps;
-  return 1.0 / (1.0 - thrust_N * q.t[j] / (c * m0));
+  return 1.0 / (1.0 - thrust_N * q.used[j] / (c * m0));
 }
 
 double convex_companion::reach_infeasible_below(const vec6& nu, double thrust_N) const {
@@ -284,9 +284,11 @@ double convex_companion::reach_feasible_above(const vec6& nu, double lo) const {
     const double ratio = reach_ratio(primer_direction, hi, used);
     if (!(ratio > 0)) return NAN;
     const double s_needed = m0 / (hi * ratio);
-    const double end_mass = m0 - hi * m_problem.duration_s / c;
+    // (With nu: the always-on profile burns the integral of nu, available_time_s().)
+    const double available = available_time_s();
+    const double end_mass = m0 - hi * available / c;
     double s_max = 1;
-    for (int k = 0; k < 30; ++k) s_max = 1 / (1 + hi * (m_problem.duration_s - s_max * used) / (c * end_mass));
+    for (int k = 0; k < 30; ++k) s_max = 1 / (1 + hi * (available - s_max * used) / (c * end_mass));
     if (s_needed <= s_max) return hi;
     hi *= (s_needed / s_max) * (1 + 1e-14);
   }

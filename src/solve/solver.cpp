@@ -152,7 +152,8 @@ void run_method(const transfer_problem& problem, const solver_options& options,
 
 }  // namespace
 
-std::vector<std::array<double, 2>> burn_intervals_s(const solve_result& result, double duration_s) {
+std::vector<std::array<double, 2>> burn_intervals_s(const solve_result& result, double duration_s,
+                                                    const thrust_availability* availability) {
   std::vector<std::array<double, 2>> burns;
   if (result.status != solve_status::converged) return burns;
   bool on = result.thrust_on_at_start;
@@ -163,7 +164,17 @@ std::vector<std::array<double, 2>> burn_intervals_s(const solve_result& result, 
     on = !on;
   }
   if (on) burns.push_back({start, duration_s});
+  if (availability && !availability->always_full()) return availability->clip(burns);
   return burns;
+}
+
+void solve_unrestricted_reference(const transfer_problem& problem, const solver_options& options,
+                                  solve_result& result) {
+  if (!problem.thrust_restricted()) return;
+  transfer_problem full = problem;
+  full.availability.reset();
+  const solve_result reference = solve(full, options);
+  if (reference.status == solve_status::converged) result.delta_v_unrestricted_mps = reference.delta_v_mps;
 }
 
 solve_result solve(const transfer_problem& problem, const solver_options& options,

@@ -213,7 +213,10 @@ struct verification_report {
 struct solve_result {
   solve_status status = solve_status::failed;
   std::string message;
-  double delta_v_mps = NAN;            // c ln(m0 / mf) [m/s]
+  double delta_v_mps = NAN;  // c ln(m0 / mf) [m/s]
+  // The same transfer with the whole thrust available (nu = 1): what the shadow costs.
+  // Set by solve_unrestricted_reference() for a problem whose thrust is restricted; NaN else.
+  double delta_v_unrestricted_mps = NAN;
   double propellant_kg = NAN;          // m0 - mf [kg]
   double final_mass_kg = NAN;          // mf [kg]
   double burn_time_s = NAN;            // total thrusting time [s]
@@ -269,7 +272,14 @@ struct solve_result {
 // of S or a fixed edge where the available thrust starts or stops); empty for a result
 // that is not converged (no plan to fly). What the burn table, the CCSDS maneuvers and the
 // operations constraints read.
-std::vector<std::array<double, 2>> burn_intervals_s(const solve_result& result, double duration_s);
+// With `availability`, the arcs are clipped to where nu > 0 (the edges of the shadow become
+// ends of burns: result.switch_times_s holds the roots of S only).
+std::vector<std::array<double, 2>> burn_intervals_s(const solve_result& result, double duration_s,
+                                                    const thrust_availability* availability = nullptr);
+// For a problem whose thrust is restricted (problem.thrust_restricted()), solves the same
+// transfer with the whole thrust available and stores its delta-v in
+// result.delta_v_unrestricted_mps (NaN where that solve does not converge); else nothing.
+void solve_unrestricted_reference(const transfer_problem& problem, const solver_options& options, solve_result& result);
 
 // Solve one problem. With a guess, Newton starts from it and falls back to the
 // convex companion if it fails. Numerical outcomes are statuses; only misuse

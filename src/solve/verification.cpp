@@ -109,6 +109,7 @@ void verify(const transfer_problem& problem, const solver_options& options, cons
   const double guard_s = 1e-3;
   std::vector<propagated_sample> at_switches;
   const double c = problem.exhaust_velocity_mps;
+  bool thrust_in_the_dark = false;  // a sample with thrust where nu = 0 (fails switching_ok)
   auto observe = [&](const propagated_sample& s) {
     const vec3& p = s.primer;  // eq. 124: S = |p|/m - lambda_m/c
     const double sw = (p.norm() / s.mass_kg - s.lambda_m / c) / v.switching_scale;
@@ -120,6 +121,9 @@ void verify(const transfer_problem& problem, const solver_options& options, cons
       // Both extremes of S, whatever the thrust: on a singular arc they must both vanish.
       v.min_switching_on_burn = std::min(v.min_switching_on_burn, sw);
       v.max_switching_on_coast = std::max(v.max_switching_on_coast, sw);
+    } else if (s.availability == 0) {
+      // No thrust available (the umbra): S may take either sign, and no thrust may fall.
+      if (s.thrust_on) thrust_in_the_dark = true;
     } else if (nearest > guard_s) {
       if (s.thrust_on)
         v.min_switching_on_burn = std::min(v.min_switching_on_burn, sw);
@@ -164,8 +168,8 @@ void verify(const transfer_problem& problem, const solver_options& options, cons
     v.switching_ok = switch_list_ok && std::abs(v.min_switching_on_burn) <= singular_switching_limit &&
                      std::abs(v.max_switching_on_coast) <= singular_switching_limit;
   } else {
-    v.switching_ok =
-        crossings_ok && switch_list_ok && !(v.min_switching_on_burn <= 0) && !(v.max_switching_on_coast >= 0);
+    v.switching_ok = crossings_ok && switch_list_ok && !(v.min_switching_on_burn <= 0) &&
+                     !(v.max_switching_on_coast >= 0) && !thrust_in_the_dark;
   }
   v.primer_ok = v.max_primer_angle_rad <= options.accept_primer_angle_rad;
   v.gap_ok = r.optimality_gap <= options.accept_optimality_gap;
