@@ -1,0 +1,157 @@
+// Solves with the Earth's shadow (README, "Eclipses"): the shooting map's Jacobian with
+// fixed edges against finite differences, the semi-analytic map against the Odeint
+// cross-check, case B's burns outside the umbra with the delta-v between the masked dual
+// bounds, a transfer the shadow makes infeasible, and the config's rules.
+#include <catch2/catch.hpp>
+
+#include <string>
+
+#include "io/case_config.hpp"
+#include "ocp/shooting.hpp"
+#include "solve/convex_dual.hpp"
+#include "solve/solver.hpp"
+
+using namespace roeopt;
+
+namespace {
+
+// Case B (thesis 5.2.1) on an i = 98 deg chief at 2027-03-20T12:00Z, conical shadow.
+std::string case_b_text(double raan_deg, double accel, const std::string& eclipse = "conical",
+                        bool with_epoch = true) {
+  return "chief:\n  semi_major_axis_km: 7121\n  eccentricity: 0.001\n  inclination_deg: 98\n  raan_deg: " +
+         std::to_string(raan_deg) +
+         "\n  arg_perigee_deg: 0\n  mean_anomaly_deg: 0\n"
+         "deputy:\n  mass_kg: 350\n  isp_s: 762.6568\n  thrust_accel_mps2: " +
+         std::to_string(accel) +
+         "\nmaneuver:\n  revolutions: 2\n  roe_initial_m: [50, -10000, 230, -50]\n"
+         "  roe_final_m: [0, -5000, 150, 0]\n" +
+         (with_epoch ? "epoch: 2027-03-20T12:00:00Z\n" : "") + "eclipse:\n  model: " + eclipse + "\n";
+}
+case_config case_b(double raan_deg, double accel, const std::string& eclipse = "conical") {
+  return config_document::parse(case_b_text(raan_deg, accel, eclipse), "case-b-eclipse.yaml").resolve();
+}
+
+// Overlap [s] of two sorted interval lists.
+double overlap_s(const std::vector<std::array<double, 2>>& a, const std::vector<std::array<double, 2>>& b) {
+  double sum = 0;
+  for (const auto& x : a)
+    for (const auto& y : b) sum += std::max(0.0, std::min(x[1], y[1]) - std::max(x[0], y[0]));
+  return sum;
+}
+
+}  // namespace
+
+TEST_CASE("eclipse: Jacobian with fixed shadow edges matches finite differences", "[numeric][eclipse]") {
+  for (const std::string model : {"conical", "cylindrical"}) {
+    const case_config c = case_b(0, 1e-4, model);
+    REQUIRE(c.problem.thrust_restricted());
+    const auto r = solve(c.problem, solver_options{});
+    REQUIRE(r.status == solve_status::converged);
+    const shooting_problem sh(c.problem, integration_settings{});
+    vecx u = sh.unknowns_from_costates({r.lambda0, r.lambda_m0});
+    for (int i = 0; i < u.size(); ++i) u(i) *= 1.0 + 1e-3 * ((i % 3) - 1 + 0.37 * i);
+    const auto ev = sh.evaluate(u, true);
+    REQUIRE(ev.ok);
+    const matx fd = sh.finite_difference_jacobian(u, 1e-6);
+    // As for the plain map (shooting_test.cpp): 1e-5 of the column norm, while a Leibniz
+    // term at a fixed edge (or a missing nu in a root's jump) is an O(1) error.
+    for (int col = 0; col < fd.cols(); ++col) {
+      INFO(model << " column " << col);
+      CHECK((ev.jacobian.col(col) - fd.col(col)).norm() <= 1e-5 * fd.col(col).norm());
+    }
+  }
+}
+
+TEST_CASE("eclipse: the semi-analytic map agrees with the Odeint cross-check", "[crosscheck][eclipse]") {
+  const case_config c = case_b(30, 2e-4);
+  const auto r = solve(c.problem, solver_options{});
+  REQUIRE(r.status == solve_status::converged);
+  const shooting_problem sh(c.problem, integration_settings{});
+  vecx u = sh.unknowns_from_costates({r.lambda0, r.lambda_m0});
+  for (int i = 0; i < u.size(); ++i) u(i) *= 1.0 + 2e-4 * (i + 1);
+  const auto a = sh.evaluate(u, true), b = sh.evaluate_integrated(u, true);
+  REQUIRE(a.ok);
+  REQUIRE(b.ok);
+  REQUIRE(a.switch_times_s.size() == b.switch_times_s.size());
+  for (std::size_t i = 0; i < a.switch_times_s.size(); ++i) CHECK(std::abs(a.switch_times_s[i] - b.switch_times_s[i]) < 1e-5);
+  // Odeint at 1e-11 on the scaled state: 1e-6 m at 10 km (the plain cross-check's margin).
+  CHECK((a.residual - b.residual).head(4).cwiseAbs().maxCoeff() < 1e-5);
+  CHECK(std::abs(a.residual(4) - b.residual(4)) < 1e-9);
+  CHECK((a.jacobian - b.jacobian).norm() <= 1e-5 * a.jacobian.norm());
+  CHECK(a.burn_time_s == Approx(b.burn_time_s).epsilon(1e-9));
+}
+
+TEST_CASE("eclipse: case B's burns avoid the umbra, delta-v between the masked dual bounds", "[regression][eclipse]") {
+  for (const double accel : {1e-4, 2e-4}) {
+    for (const double raan : {0.0, 60.0, 120.0, 150.0}) {
+      const case_config c = case_b(raan, accel);
+      INFO("accel " << accel << " raan " << raan << " shadow fraction " << c.eclipse.shadow_fraction);
+      const auto r = solve(c.problem, solver_options{});
+      REQUIRE(r.status == solve_status::converged);
+      const auto burns = burn_intervals_s(r, c.problem.duration_s, c.problem.availability.get());
+      CHECK(overlap_s(burns, c.eclipse.umbra_s) == 0.0);
+      // The lower bound: the masked dual with T / m_f (a relaxation, the certificate's).
+      CHECK(r.dual_bound_mps <= r.delta_v_mps);
+      // The upper end: the constant-mass problem at T / m0 is a restriction (m(t) <= m0),
+      // so its optimum, max D(nu; T/m0), is >= delta-v. Its maximiser from the companion,
+      // evaluated exactly, is a lower bound on that maximum; the smoothing's residual keeps
+      // it within 1e-5 of it (measured 3e-6 at most), hence the margin.
+      const convex_companion companion(c.problem, 360);
+      const double umax0 = c.problem.thrust_N / c.problem.mass_kg;
+      const auto dual = companion.maximize(umax0, 0.1, 1e-4);
+      REQUIRE(dual.ok);
+      const double constant_mass = companion.exact_value(dual.nu, umax0).value_mps;
+      CHECK(r.delta_v_mps <= constant_mass * (1 + 1e-5));
+      if (c.eclipse.shadow_fraction > 0.1) {
+        // The shadow costs: more than the unrestricted transfer.
+        transfer_problem full = c.problem;
+        full.availability.reset();
+        const auto free = solve(full, solver_options{});
+        REQUIRE(free.status == solve_status::converged);
+        CHECK(r.delta_v_mps > free.delta_v_mps * 1.001);
+      }
+    }
+  }
+}
+
+TEST_CASE("eclipse: a transfer the shadow makes infeasible is reported infeasible", "[regression][eclipse]") {
+  // Without the shadow case B's minimum thrust is 0.01746 N; with RAAN 0's 35 % of shadow
+  // it is 0.0265 N. At 0.022 N (6.29e-5 m/s^2) only the unrestricted transfer is feasible.
+  const double accel = 0.022 / 350;
+  const case_config c = case_b(0, accel);
+  const auto r = solve(c.problem, solver_options{});
+  CHECK(r.status == solve_status::infeasible);
+  CHECK(r.min_thrust_N > 0.022);
+  CHECK(r.min_thrust_N == Approx(0.0265).epsilon(0.01));
+  transfer_problem full = c.problem;
+  full.availability.reset();
+  const auto free = solve(full, solver_options{});
+  CHECK(free.status == solve_status::converged);
+  CHECK(free.min_thrust_N < 0.022);
+}
+
+TEST_CASE("eclipse config: model names, the epoch it needs", "[unit][eclipse]") {
+  const case_config off = config_document::parse(case_b_text(0, 1e-4, "none"), "x.yaml").resolve();
+  CHECK_FALSE(off.problem.availability);
+  CHECK(off.eclipse.model == eclipse_model::none);
+  try {
+    config_document::parse(case_b_text(0, 1e-4, "conical", false), "x.yaml").resolve();
+    FAIL("an eclipse without an epoch was accepted");
+  } catch (const config_error& e) {
+    CHECK(e.key() == "eclipse.model");
+    CHECK(e.line() == 17);
+    CHECK(std::string(e.what()).find("epoch") != std::string::npos);
+  }
+  try {
+    config_document::parse(case_b_text(0, 1e-4, "umbral"), "x.yaml").resolve();
+    FAIL("an unknown eclipse model was accepted");
+  } catch (const config_error& e) {
+    CHECK(e.key() == "eclipse.model");
+    CHECK(std::string(e.what()).find("none, cylindrical or conical") != std::string::npos);
+  }
+  // The resolved YAML keeps the model, and reads back to the same shadow.
+  const case_config on = case_b(45, 1e-4);
+  CHECK(on.resolved_yaml.find("eclipse:\n  model: conical") != std::string::npos);
+  const case_config again = config_document::parse(on.resolved_yaml, "resolved.yaml").resolve();
+  CHECK(again.eclipse.intervals_s == on.eclipse.intervals_s);
+}
