@@ -16,8 +16,7 @@ using namespace roeopt;
 namespace {
 
 // Case B (thesis 5.2.1) on an i = 98 deg chief at 2027-03-20T12:00Z, conical shadow.
-std::string case_b_text(double raan_deg, double accel, const std::string& eclipse = "conical",
-                        bool with_epoch = true) {
+std::string case_b_text(double raan_deg, double accel, const std::string& eclipse = "conical", bool with_epoch = true) {
   return "chief:\n  semi_major_axis_km: 7121\n  eccentricity: 0.001\n  inclination_deg: 98\n  raan_deg: " +
          std::to_string(raan_deg) +
          "\n  arg_perigee_deg: 0\n  mean_anomaly_deg: 0\n"
@@ -73,7 +72,8 @@ TEST_CASE("eclipse: the semi-analytic map agrees with the Odeint cross-check", "
   REQUIRE(a.ok);
   REQUIRE(b.ok);
   REQUIRE(a.switch_times_s.size() == b.switch_times_s.size());
-  for (std::size_t i = 0; i < a.switch_times_s.size(); ++i) CHECK(std::abs(a.switch_times_s[i] - b.switch_times_s[i]) < 1e-5);
+  for (std::size_t i = 0; i < a.switch_times_s.size(); ++i)
+    CHECK(std::abs(a.switch_times_s[i] - b.switch_times_s[i]) < 1e-5);
   // Odeint at 1e-11 on the scaled state: 1e-6 m at 10 km (the plain cross-check's margin).
   CHECK((a.residual - b.residual).head(4).cwiseAbs().maxCoeff() < 1e-5);
   CHECK(std::abs(a.residual(4) - b.residual(4)) < 1e-9);
@@ -93,22 +93,27 @@ TEST_CASE("eclipse: case B's burns avoid the umbra, delta-v between the masked d
       // The lower bound: the masked dual with T / m_f (a relaxation, the certificate's).
       CHECK(r.dual_bound_mps <= r.delta_v_mps);
       // The upper end: the constant-mass problem at T / m0 is a restriction (m(t) <= m0),
-      // so its optimum, max D(nu; T/m0), is >= delta-v. Its maximiser from the companion,
-      // evaluated exactly, is a lower bound on that maximum; the smoothing's residual keeps
-      // it within 1e-5 of it (measured 3e-6 at most), hence the margin.
+      // so its optimum, max D(nu; T/m0), is >= delta-v. The companion's maximiser (at
+      // the smoothing width 1e-4), evaluated by the certificate, is a lower bound on that
+      // maximum: below it by the smoothing's residual and by the penumbra's bound (nu's
+      // largest value over each 1/16 of a partial piece), measured up to 4.9e-5 of it
+      // (RAAN 120, 2e-4 m/s^2); hence 1e-4. A delta-v off the optimum by more fails.
       const convex_companion companion(c.problem, 360);
       const double umax0 = c.problem.thrust_N / c.problem.mass_kg;
       const auto dual = companion.maximize(umax0, 0.1, 1e-4);
       REQUIRE(dual.ok);
       const double constant_mass = companion.exact_value(dual.nu, umax0).value_mps;
-      CHECK(r.delta_v_mps <= constant_mass * (1 + 1e-5));
-      if (c.eclipse.shadow_fraction > 0.1) {
-        // The shadow costs: more than the unrestricted transfer.
+      CHECK(r.delta_v_mps <= constant_mass * (1 + 1e-4));
+      {
+        // A restriction cannot be cheaper than the unrestricted transfer (it may cost
+        // nothing where the optimal burns already avoid the shadow: 2e-4 m/s^2, RAAN 60).
         transfer_problem full = c.problem;
         full.availability.reset();
         const auto free = solve(full, solver_options{});
         REQUIRE(free.status == solve_status::converged);
-        CHECK(r.delta_v_mps > free.delta_v_mps * 1.001);
+        INFO("free " << free.delta_v_mps << " path " << to_string(free.path) << " gap " << free.optimality_gap
+                     << " bound " << free.dual_bound_mps << " thrust " << full.thrust_N);
+        CHECK(r.delta_v_mps >= free.delta_v_mps * (1 - 1e-9));
       }
     }
   }

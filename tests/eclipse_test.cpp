@@ -26,9 +26,7 @@ chief_orbit circular_chief(double altitude_m, double inclination_deg, double raa
   return c;
 }
 
-double angle_deg(const vec3& a, const vec3& b) {
-  return std::atan2(a.cross(b).norm(), a.dot(b)) / constants::deg;
-}
+double angle_deg(const vec3& a, const vec3& b) { return std::atan2(a.cross(b).norm(), a.dot(b)) / constants::deg; }
 
 }  // namespace
 
@@ -44,7 +42,8 @@ TEST_CASE("the Sun against Vallado's example 5-1", "[unit][eclipse]") {
   // EME2000 differs from the mean of date by the precession since J2000 (0.087 deg in
   // 2006.25, T = 0.0625 century): what a frame mix-up would show.
   const double precession_deg = 1.3972 * (2453827.5 - julian_date_j2000) / 36525.0;
-  CHECK(angle_deg(sun_position_eme2000_m(2453827.5), r) == Approx(precession_deg * std::cos(23.44 * constants::deg)).epsilon(0.1));
+  CHECK(angle_deg(sun_position_eme2000_m(2453827.5), r) ==
+        Approx(precession_deg * std::cos(23.44 * constants::deg)).epsilon(0.1));
 }
 
 TEST_CASE("lit fraction: 1 in sun, 0 in umbra, monotone through the penumbra", "[unit][eclipse]") {
@@ -137,7 +136,8 @@ TEST_CASE("shadow edges against a plain bisection of the shadow function", "[num
   CHECK(t.availability.at(0.5 * (t.umbra_s[0][0] + t.umbra_s[0][1])) == 0.0);
   for (int k = 1; k < 20; ++k) {
     const double s = t_in + (t_umbra - t_in) * k / 20.0;
-    CHECK(std::abs(t.availability.at(s) - lit_fraction(eclipse_model::conical, eph.position_m(s), eph.sun_position_m(s))) <
+    CHECK(std::abs(t.availability.at(s) -
+                   lit_fraction(eclipse_model::conical, eph.position_m(s), eph.sun_position_m(s))) <
           2 * thrust_availability::fit_tolerance);
   }
 }
@@ -178,7 +178,8 @@ TEST_CASE("thrust availability: pieces, integral, combination", "[unit][eclipse]
   CHECK(a.clip({{10, 60}}) == std::vector<std::array<double, 2>>{{10, 30}, {50, 60}});
 
   // An operations window: no thrust on [70, 80]. The product keeps both restrictions.
-  const thrust_availability window(100.0, {{0, 70, level::full, {}}, {70, 80, level::none, {}}, {80, 100, level::full, {}}});
+  const thrust_availability window(100.0,
+                                   {{0, 70, level::full, {}}, {70, 80, level::none, {}}, {80, 100, level::full, {}}});
   const thrust_availability both = a.combined(window);
   CHECK(both.at(25) == Approx(0.5).margin(1e-12));
   CHECK(both.at(75) == 0.0);

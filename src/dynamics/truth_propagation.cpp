@@ -52,6 +52,8 @@ struct scaled_system {
   double thrust_scaled = 0;  // T / (m0 a n^2): the thrust acceleration at m = m0, scaled
   double mdot_scaled = 0;    // (T / c) / (m0 n)
   const std::function<vec3(double)>* direction = nullptr;
+  const std::function<double(double, const vec3&)>* availability = nullptr;  // null or empty: nu = 1
+  double length_m = 1;                                                       // a_c: positions are scaled by it
 
   vec3 gravity(const vec3& r) const {
     vec3 g = point_mass_acceleration(r, 1.0);
@@ -74,8 +76,9 @@ struct scaled_system {
         throw std::invalid_argument("fly_truth: direction_rtn(" + num(t_s) + " s) has norm " + num(norm) +
                                     "; a unit vector (r, t, n) is required");
       // The deputy's own osculating RTN frame (model.md sec. 1, 9); the basis is scale-free.
-      acc += (thrust_scaled / x[12]) * (rtn_basis({rd, vd}) * dir);
-      dx[12] = -mdot_scaled;
+      const double nu = availability && *availability ? (*availability)(t_s, vec3(rd * length_m)) : 1.0;
+      acc += (nu * thrust_scaled / x[12]) * (rtn_basis({rd, vd}) * dir);
+      dx[12] = -nu * mdot_scaled;
     }
     Eigen::Map<vec3>(dx.data() + 9) = acc;
   }
@@ -122,6 +125,8 @@ void validate(double mass_kg, double duration_s, const thrust_schedule& thrust, 
 std::vector<double> breakpoints(double duration_s, const thrust_schedule& thrust, const truth_settings& settings) {
   std::vector<double> stops = thrust.switch_times_s;
   stops.insert(stops.end(), settings.sample_times_s.begin(), settings.sample_times_s.end());
+  for (double t : thrust.availability_edges_s)
+    if (t > 0 && t < duration_s) stops.push_back(t);
   stops.push_back(duration_s);
   std::sort(stops.begin(), stops.end());
   stops.erase(std::unique(stops.begin(), stops.end()), stops.end());
@@ -158,6 +163,8 @@ class truth_flight {
     m_sys.with_j2 = m_model == truth_model::j2;
     m_sys.j2_radius = constants::earth_radius_m / a;
     m_sys.direction = &thrust.direction_rtn;
+    m_sys.availability = &thrust.availability;
+    m_sys.length_m = a;
     if (thrust.thrust_N > 0.0) {
       m_sys.thrust_scaled = thrust.thrust_N / (mass_kg * acc_unit);
       m_sys.mdot_scaled = thrust.thrust_N / thrust.exhaust_velocity_mps / (mass_kg * n);

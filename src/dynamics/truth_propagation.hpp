@@ -33,6 +33,12 @@ struct thrust_schedule {
   std::function<vec3(double t_s)> direction_rtn;
   double thrust_N = 0;              // T [N], >= 0, on every burn arc
   double exhaust_velocity_mps = 0;  // c = Isp g0 [m/s], > 0 when thrust_N > 0; dm/dt = -T/c
+  // The fraction nu in [0, 1] of T available on a burn at t [s] with the deputy at its ECI
+  // position [m] (its own shadow: dynamics/eclipse.hpp's lit fraction); empty: always 1.
+  std::function<double(double t_s, const vec3& deputy_position_m)> availability;
+  // Times [s] inside (0, tf) where nu changes abruptly (the planned shadow's edges): arcs
+  // are integrated between them too, so the steps restart near each edge.
+  std::vector<double> availability_edges_s;
 };
 
 struct truth_sample {

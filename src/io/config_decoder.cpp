@@ -370,6 +370,8 @@ void decoder::eclipse() {
   m_out.config.eclipse =
       chief_eclipses(*kind, problem.chief, problem.model, m_out.config.epoch->julian_date(), problem.duration_s);
   problem.availability = std::make_shared<const thrust_availability>(m_out.config.eclipse.availability);
+  m_out.config.truth.shadow = *kind;  // a truth flight takes the deputy's own shadow
+  m_out.config.truth.epoch_julian_date = m_out.config.epoch->julian_date();
 }
 
 // truth: fly the answer in nonlinear dynamics (model.md sec. 9)

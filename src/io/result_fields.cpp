@@ -123,6 +123,7 @@ const std::vector<part_field<truth_report>>& truth_fields() {
       {"delta_v_change_mps", "m/s", true, [](tr t) -> result_value { return t.delta_v_change_mps; }},
       {"target_shift_m", "m", true, [](tr t) -> result_value { return to_vector(t.target_shift_m); }},
       {"elapsed_s", "s", false, [](tr t) -> result_value { return t.elapsed_s; }},
+      {"thrust_in_own_shadow_s", "s", true, [](tr t) -> result_value { return t.thrust_in_own_shadow_s; }},
   };
   return fields;
 }

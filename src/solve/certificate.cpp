@@ -198,16 +198,49 @@ dual_lower_bound convex_companion::lower_bound_from(const vecx& nu, double umax,
   return out;
 }
 
+namespace {
+
+// On nu's partial pieces (a penumbra) the certificate's factors carry nu's largest value
+// over a sub-piece: each partial piece is cut into partial_cuts parts, and nu, monotone
+// across one penumbra pass (the Earth's limb sweeps the Sun's disc one way), is largest
+// at one end of each, to the fit's tolerance (thrust_availability::fit_tolerance).
+constexpr int partial_cuts = 16;
+
+// nu's edges and the cuts inside its partial pieces: the breaks of the certificate.
+std::vector<double> availability_breaks(const thrust_availability& available) {
+  std::vector<double> breaks = available.edges_s();
+  for (const auto& p : available.pieces())
+    if (p.kind == thrust_availability::level::partial)
+      for (int k = 1; k < partial_cuts; ++k) breaks.push_back(p.t0_s + (p.t1_s - p.t0_s) * k / partial_cuts);
+  std::sort(breaks.begin(), breaks.end());
+  return breaks;
+}
+
+// An upper bound on nu over the cut of `p` that holds t_s.
+double largest_nu(const thrust_availability::piece& p, double t_s) {
+  const double h = (p.t1_s - p.t0_s) / partial_cuts;
+  const double k = std::clamp(std::floor((t_s - p.t0_s) / h), 0.0, partial_cuts - 1.0);
+  const double a = p.t0_s + k * h, b = k + 1 == partial_cuts ? p.t1_s : a + h;
+  return std::min(1.0, std::max(p.value(a), p.value(b)) + 2 * thrust_availability::fit_tolerance);
+}
+
+}  // namespace
+
 dual_lower_bound convex_companion::exact_value(const vecx& nu, double umax) const {
   // With a restricted thrust, D(nu) = nu^T d - umax integral nu(t) max(0, s - 1): the
-  // pieces split at nu's edges, none where nu = 0, and weight 1 >= nu on a partial piece
-  // (a penumbra), which lowers D: still a lower bound.
+  // pieces split at nu's edges, none where nu = 0, and on a partial piece (a penumbra) an
+  // upper bound on nu over each cut (largest_nu), which lowers D: still a lower bound.
   const thrust_availability* available = m_problem.thrust_restricted() ? m_problem.availability.get() : nullptr;
-  const std::vector<double> edges = available ? available->edges_s() : std::vector<double>{};
+  const std::vector<double> edges = available ? availability_breaks(*available) : std::vector<double>{};
   const piece_integrals integral = integrate_pieces(nu, edges, [available](bool above, double mid_s) {
-    const bool dark =
-        available && available->pieces()[available->piece_index(mid_s)].kind == thrust_availability::level::none;
-    return std::array<piece_factor, 2>{constant_factor(above && !dark ? 1.0 : 0.0), piece_factor{}};
+    double weight = 1.0;  // an upper bound on nu over the piece
+    if (available) {
+      const auto& piece = available->pieces()[available->piece_index(mid_s)];
+      weight = piece.kind == thrust_availability::level::none      ? 0.0
+               : piece.kind == thrust_availability::level::partial ? largest_nu(piece, mid_s)
+                                                                   : 1.0;
+    }
+    return std::array<piece_factor, 2>{constant_factor(above ? weight : 0.0), piece_factor{}};
   });
   return lower_bound_from(nu, umax, integral.value(0), integral.error_bound(0));
 }
@@ -231,7 +264,7 @@ flown_certificate convex_companion::certify_flown(const vecx& nu, double umax, c
   const auto used = [available](double a, double b) { return available ? available->integral(a, b) : b - a; };
   std::vector<double> breaks = switches;
   if (available) {
-    for (double e : available->edges_s()) breaks.push_back(e);
+    for (double e : availability_breaks(*available)) breaks.push_back(e);
     std::sort(breaks.begin(), breaks.end());
   }
   // burned_before[k]: thrusting time (of full thrust: the integral of nu) before switch k.
@@ -252,14 +285,18 @@ flown_certificate convex_companion::certify_flown(const vecx& nu, double umax, c
     const thrust_availability::piece* piece = available ? &available->pieces()[available->piece_index(mid_s)] : nullptr;
     if (piece && piece->kind == thrust_availability::level::none)
       return std::array<piece_factor, 2>{piece_factor{}, piece_factor{}};
-    const piece_factor excess = constant_factor(above ? 1.0 : 0.0);
-    if (!burning) return std::array<piece_factor, 2>{constant_factor(above ? umax : 0.0), excess};
+    const bool partial = piece && piece->kind == thrust_availability::level::partial;
+    const double weight = partial ? largest_nu(*piece, mid_s) : 1.0;  // nu <= weight on the piece
+    const piece_factor excess = constant_factor(above ? weight : 0.0);
+    if (!burning) return std::array<piece_factor, 2>{constant_factor(above ? weight * umax : 0.0), excess};
     const double arc_start = arc == 0 ? 0.0 : switches[arc - 1];
-    if (piece && piece->kind == thrust_availability::level::partial) {
-      const double heaviest_kg = m_problem.mass_kg - flow * (burned_before[arc] + used(arc_start, piece->t0_s));
+    if (partial) {
+      const double heaviest_kg =
+          m_problem.mass_kg - flow * (burned_before[arc] + used(arc_start, std::max(arc_start, piece->t0_s)));
       const double lightest_kg = m_problem.mass_kg - flow * (burned_before[arc] + used(arc_start, piece->t1_s));
       return std::array<piece_factor, 2>{
-          constant_factor(above ? umax - flown.thrust_N / heaviest_kg : flown.thrust_N / lightest_kg), excess};
+          constant_factor(weight * (above ? umax - flown.thrust_N / heaviest_kg : flown.thrust_N / lightest_kg)),
+          excess};
     }
     piece_factor gap;  // above: umax - T/m(t); below: T/m(t)
     gap.constant = above ? umax : 0.0;

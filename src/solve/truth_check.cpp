@@ -4,6 +4,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "dynamics/sun_ephemeris.hpp"
+
 namespace roeopt {
 
 keplerian_elements chief_elements(const chief_orbit& chief) {
@@ -11,7 +13,8 @@ keplerian_elements chief_elements(const chief_orbit& chief) {
           chief.raan_rad,          chief.arg_perigee_rad, chief.theta0_rad - chief.arg_perigee_rad};
 }
 
-truth_report fly_plan(const transfer_problem& problem, const solve_result& plan, truth_model model, int samples) {
+truth_report fly_plan(const transfer_problem& problem, const solve_result& plan, truth_model model, int samples,
+                      eclipse_model shadow, double epoch_julian_date) {
   truth_report report;
   report.model = model;
   if (!plan.lambda0.allFinite() || !std::isfinite(plan.lambda_m0)) {
@@ -31,6 +34,12 @@ truth_report fly_plan(const transfer_problem& problem, const solve_result& plan,
     const double norm = p.norm();
     return norm > 0 ? vec3(p / norm) : vec3(0, 1, 0);
   };
+  if (shadow != eclipse_model::none) {
+    schedule.availability = [shadow, epoch_julian_date](double t_s, const vec3& deputy_position_m) {
+      return lit_fraction(shadow, deputy_position_m, sun_position_eme2000_m(epoch_julian_date + t_s / 86400.0));
+    };
+    if (problem.availability) schedule.availability_edges_s = problem.availability->edges_s();
+  }
   truth_settings settings;
   settings.model = model;
   if (samples >= 2)
@@ -43,6 +52,9 @@ truth_report fly_plan(const transfer_problem& problem, const solve_result& plan,
   if (!flight.ok) return report;
   report.final_mass_kg = flight.final_mass_kg;
   report.delta_v_mps = flight.delta_v_mps;
+  if (shadow != eclipse_model::none)
+    report.thrust_in_own_shadow_s =
+        (flight.final_mass_kg - plan.final_mass_kg) * problem.exhaust_velocity_mps / problem.thrust_N;
   report.terminal_error_vector_m = flight.final_roe_m - problem.roe_final_m;
   report.terminal_error_m = report.terminal_error_vector_m.head(problem.dimension).lpNorm<Eigen::Infinity>();
   return report;
@@ -61,7 +73,8 @@ solve_result solve_with_truth(const transfer_problem& problem, const solver_opti
     plan.truth = report;
     return plan;
   }
-  truth_report report = fly_plan(problem, plan, truth.model, truth.refine ? 0 : truth.samples);
+  truth_report report =
+      fly_plan(problem, plan, truth.model, truth.refine ? 0 : truth.samples, truth.shadow, truth.epoch_julian_date);
   const double first_delta_v = plan.delta_v_mps;
   if (truth.refine && report.ok) {
     // Target shifting: the planner aims at Xf - (accumulated miss), so that the real
@@ -78,13 +91,14 @@ solve_result solve_with_truth(const transfer_problem& problem, const solver_opti
       ++rounds;
       plan = std::move(next);
       if (plan.status != solve_status::converged) break;
-      report = fly_plan(problem, plan, truth.model);
+      report = fly_plan(problem, plan, truth.model, 0, truth.shadow, truth.epoch_julian_date);
     }
     report.refine_iterations = rounds;
     report.target_shift_m = shift;
     report.delta_v_change_mps = plan.delta_v_mps - first_delta_v;
     if (plan.status == solve_status::converged && report.ok && truth.samples >= 2)
-      report.samples = fly_plan(problem, plan, truth.model, truth.samples).samples;
+      report.samples =
+          fly_plan(problem, plan, truth.model, truth.samples, truth.shadow, truth.epoch_julian_date).samples;
     std::ostringstream msg;
     msg.precision(4);
     if (plan.status != solve_status::converged) {

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/types.hpp"
+#include "dynamics/eclipse.hpp"
 #include "dynamics/truth_propagation.hpp"
 
 namespace roeopt {
@@ -18,6 +19,10 @@ struct truth_options {
   double tolerance_m = 0.01;  // refined: max |truth miss| component [m], > 0
   int max_rounds = 10;        // refinement re-solves, in [1, 100]
   int samples = 0;            // sampled states for /truth/ (0: none), 0 or >= 2
+  // The config's eclipse: the flight takes the thrust in the DEPUTY's own shadow (the
+  // planner took it along the chief's orbit), from the Sun at epoch_julian_date + t.
+  eclipse_model shadow = eclipse_model::none;
+  double epoch_julian_date = 0;
 };
 
 struct truth_report {
@@ -33,7 +38,10 @@ struct truth_report {
   int refine_iterations = 0;
   double delta_v_change_mps = 0;
   vec6 target_shift_m = vec6::Zero();
-  double elapsed_s = 0;               // wall time of the flights and re-solves [s]
+  double elapsed_s = 0;  // wall time of the flights and re-solves [s]
+  // With an eclipse: planned full-thrust seconds the deputy's own shadow took away
+  // (negative: gave), (m_f,flown - m_f,plan) c / T of the last flight; NaN without one.
+  double thrust_in_own_shadow_s = NAN;
   std::vector<truth_sample> samples;  // of the last flight, when asked for
 };
 
