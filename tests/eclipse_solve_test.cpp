@@ -10,6 +10,7 @@
 #include "ocp/shooting.hpp"
 #include "solve/convex_dual.hpp"
 #include "solve/solver.hpp"
+#include "solve/truth_check.hpp"
 
 using namespace roeopt;
 
@@ -159,4 +160,37 @@ TEST_CASE("eclipse config: model names, the epoch it needs", "[unit][eclipse]") 
   CHECK(on.resolved_yaml.find("eclipse:\n  model: conical") != std::string::npos);
   const case_config again = config_document::parse(on.resolved_yaml, "resolved.yaml").resolve();
   CHECK(again.eclipse.intervals_s == on.eclipse.intervals_s);
+}
+
+TEST_CASE("eclipse: the truth flight in the deputy's own shadow, then refined", "[regression][eclipse]") {
+  // The plan takes the shadow along the chief's orbit; the deputy, 5-10 km from it here
+  // (case B's along-track offset), crosses each edge ~1 s apart (separation / speed), so
+  // its own shadow takes ~1-2 s of planned full thrust and moves the landing by metres
+  // (measured 4.6 m at RAAN 0, 5.3 m at RAAN 120, against the same plan flown with the
+  // chief's nu(t); the linear model's own miss is 3.6 m). Target shifting (--refine)
+  // absorbs it: the refined plan lands within the truth tolerance in its own shadow.
+  for (const double raan : {0.0, 120.0}) {
+    const case_config c = case_b(raan, 1e-4);
+    const auto plan = solve(c.problem, solver_options{});
+    REQUIRE(plan.status == solve_status::converged);
+    const truth_report planned = fly_plan(c.problem, plan, truth_model::two_body);
+    const truth_report own =
+        fly_plan(c.problem, plan, truth_model::two_body, 0, c.truth.shadow, c.truth.epoch_julian_date);
+    REQUIRE(planned.ok);
+    REQUIRE(own.ok);
+    INFO("raan " << raan << " own-shadow seconds " << own.thrust_in_own_shadow_s);
+    // ~1.3 s an edge at 10 km and 7.5 km/s: a few seconds of the ~4700 s of burns.
+    CHECK(std::abs(own.thrust_in_own_shadow_s) < 10.0);
+    CHECK((own.terminal_error_vector_m - planned.terminal_error_vector_m).head(4).cwiseAbs().maxCoeff() < 10.0);
+    CHECK(std::isnan(planned.thrust_in_own_shadow_s));
+    // Flown with the plan's nu, the mass is the plan's (the same nu, the same burns).
+    CHECK(planned.final_mass_kg == Approx(plan.final_mass_kg).epsilon(1e-9));
+    truth_options refine = c.truth;
+    refine.enabled = true;
+    refine.refine = true;
+    const auto refined = solve_with_truth(c.problem, solver_options{}, std::nullopt, refine);
+    REQUIRE(refined.truth);
+    CHECK(refined.truth->ok);
+    CHECK(refined.truth->terminal_error_m <= refine.tolerance_m);
+  }
 }

@@ -39,6 +39,11 @@ truth_report fly_plan(const transfer_problem& problem, const solve_result& plan,
       return lit_fraction(shadow, deputy_position_m, sun_position_eme2000_m(epoch_julian_date + t_s / 86400.0));
     };
     if (problem.availability) schedule.availability_edges_s = problem.availability->edges_s();
+  } else if (problem.thrust_restricted()) {
+    // The plan's own nu(t) (along the chief's orbit), as planned.
+    const auto available = problem.availability;
+    schedule.availability = [available](double t_s, const vec3&) { return available->at(t_s); };
+    schedule.availability_edges_s = available->edges_s();
   }
   truth_settings settings;
   settings.model = model;

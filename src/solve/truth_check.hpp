@@ -18,7 +18,8 @@ keplerian_elements chief_elements(const chief_orbit& chief);
 // Flies `plan` (its switch times and the thrust direction of its primer, model.md sec. 4)
 // from the problem's initial ROE and reports the miss against the problem's target.
 // With `shadow` on, the deputy thrusts nu T where nu is the lit fraction at its own
-// position (the Sun at epoch_julian_date + t).
+// position (the Sun at epoch_julian_date + t); without, a restricted problem's thrust is
+// its planned nu(t) T (problem.availability).
 truth_report fly_plan(const transfer_problem& problem, const solve_result& plan, truth_model model, int samples = 0,
                       eclipse_model shadow = eclipse_model::none, double epoch_julian_date = 0);
 
