@@ -350,6 +350,9 @@ FIGURES = [
      "thesis's points marked.", "thesis Table 5"),
     ("thrust-trade-3d.png", "Case C: Δv and propellant against thrust (log), electric against the impulsive "
      "optimum, minimum thrust as the left edge, the thesis's points marked.", "thesis Table 7"),
+    ("eclipse-raan.png", "Case B on an i = 98° chief at 2027-03-20T12:00Z with no thrust in the Earth's "
+     "conical shadow: Δv against the chief's RAAN at 35 and 70 mN, against the same transfer without the "
+     "shadow (dashed), and the relative rise.", "extension (no thesis figure)"),
 ]
 
 

@@ -8,7 +8,8 @@
 #   * runs every configs/case-*.yaml with `roeopt solve --json --out`, the rephasing limit
 #     case (da = 100 m, D = 9200 m), `roeopt impulsive` for cases B and C (optimum, and the
 #     thesis's Schema 1 times u = 0, 8.855, 12.557 rad as a fixed scheme), and the sweeps
-#     sweeps/rephasing-map.yaml, sweeps/thrust-trade-2d.yaml, sweeps/thrust-trade-3d.yaml;
+#     sweeps/rephasing-map.yaml, sweeps/thrust-trade-2d.yaml, sweeps/thrust-trade-3d.yaml,
+#     and the extension sweeps/eclipse-raan.yaml with sweeps/eclipse-raan-off.yaml;
 #   * plots with scripts/plot_*.py and writes the tables with scripts/make_tables.py.
 #
 # Intermediate .h5/.json files go to a temporary directory (kept in $ROEOPT_THESIS_WORK if
@@ -101,7 +102,7 @@ run "$data/impulsive-c.json" "$roeopt" impulsive configs/case-c-3d-12.7.yaml --j
 have_sweep=0
 if "$roeopt" sweep --help >/dev/null 2>&1; then
   have_sweep=1
-  for s in rephasing-map thrust-trade-2d thrust-trade-3d; do
+  for s in rephasing-map thrust-trade-2d thrust-trade-3d eclipse-raan eclipse-raan-off; do
     echo "regenerate-thesis: sweep sweeps/$s.yaml" >&2
     rc=0
     "$roeopt" sweep "sweeps/$s.yaml" --out "$data/$s.h5" --threads "$threads" --progress none >&2 || rc=$?
@@ -145,6 +146,8 @@ if [ "$have_sweep" = 1 ]; then
     --impulsive-json "$data/impulsive-c.json:impulsive optimum" \
     --point 'thesis "12.7",0.035,0.4884,0.0228' --point 'thesis "25.4",0.070,0.4162,0.0195' \
     --point 'thesis "50.9",0.140,0.3693,0.0173' --title "Case C, 3-D rendezvous" >/dev/null
+  "$py" scripts/plot_eclipse_raan.py "$data/eclipse-raan.h5" "$data/eclipse-raan-off.h5" \
+    -o "$out/eclipse-raan.png" >/dev/null
 fi
 
 "$py" scripts/make_tables.py "$data" -o "$out/tables.md" --readme "$out/README.md" >/dev/null

@@ -83,14 +83,27 @@ double thrust_availability::piece::value(double t_s) const {
 double thrust_availability::piece::integral(double a_s, double b_s) const {
   if (kind == level::none || !(b_s > a_s)) return 0.0;
   if (kind == level::full) return b_s - a_s;
-  const double half = 0.5 * (b_s - a_s), mid = 0.5 * (a_s + b_s);
-  double s = 0;
-  for (std::size_t k = 0; k < 8; ++k) s += weights[k] * value(mid + half * nodes[k]);
-  return half * s;
+  // The series' antiderivative, sum_j c_j (P_{j+1} - P_{j-1}) / (2j + 1) (x + 1 for j = 0):
+  // closed form, the clamp of value() aside (the series stays within fit_tolerance of [0, 1]).
+  const double half = 0.5 * (t1_s - t0_s);
+  const auto antiderivative = [&](double t) {
+    const double x = half > 0 ? std::clamp((t - t0_s) / half - 1.0, -1.0, 1.0) : 0.0;
+    double p_prev = 1, p = x, sum = legendre[0] * (x + 1);
+    for (std::size_t j = 1; j < 8; ++j) {
+      const double jd = static_cast<double>(j);
+      const double next = ((2.0 * jd + 1.0) * x * p - jd * p_prev) / (jd + 1.0);
+      sum += legendre[j] * ((next - p_prev) / (2.0 * jd + 1.0));
+      p_prev = p;
+      p = next;
+    }
+    return half * sum;
+  };
+  return antiderivative(b_s) - antiderivative(a_s);
 }
 
 thrust_availability::thrust_availability(double duration_s) : m_duration_s(duration_s) {
   m_pieces.push_back({0.0, duration_s, level::full, {}});
+  set_cumulative();
 }
 
 thrust_availability::thrust_availability(double duration_s, std::vector<piece> pieces) : m_duration_s(duration_s) {
@@ -108,6 +121,13 @@ thrust_availability::thrust_availability(double duration_s, std::vector<piece> p
       m_pieces.push_back(p);
   }
   if (t != duration_s || m_pieces.empty()) throw std::invalid_argument("thrust_availability: pieces must end at tf");
+  set_cumulative();
+}
+
+void thrust_availability::set_cumulative() {
+  m_cumulative.assign(m_pieces.size() + 1, 0.0);
+  for (std::size_t i = 0; i < m_pieces.size(); ++i)
+    m_cumulative[i + 1] = m_cumulative[i] + m_pieces[i].integral(m_pieces[i].t0_s, m_pieces[i].t1_s);
 }
 
 std::vector<thrust_availability::piece> thrust_availability::fit_partial(const std::function<double(double)>& profile,
@@ -136,15 +156,13 @@ std::vector<double> thrust_availability::edges_s() const {
 
 double thrust_availability::integral(double t0_s, double t1_s) const {
   if (!(t1_s > t0_s)) return 0.0;
-  double sum = 0;
-  for (std::size_t i = piece_index(t0_s); i < m_pieces.size(); ++i) {
+  // From the pieces' prefix sums: O(log n) whatever the span.
+  const auto cumulative = [&](double t) {
+    const std::size_t i = piece_index(t);
     const piece& p = m_pieces[i];
-    if (p.t0_s >= t1_s) break;
-    const double a = std::max(p.t0_s, t0_s), b = std::min(p.t1_s, t1_s);
-    if (!(b > a)) continue;
-    sum += p.integral(a, b);
-  }
-  return sum;
+    return m_cumulative[i] + p.integral(p.t0_s, std::clamp(t, p.t0_s, p.t1_s));
+  };
+  return cumulative(t1_s) - cumulative(t0_s);
 }
 
 thrust_availability thrust_availability::combined(const thrust_availability& other) const {

@@ -27,8 +27,8 @@ class thrust_availability {
     // nu on a partial piece: sum_j legendre[j] P_j(x), x = 2 (t - t0) / (t1 - t0) - 1.
     std::array<double, 8> legendre{};
     double value(double t_s) const;
-    // integral of nu from a to b inside the piece [s]: exact on full and none pieces,
-    // 8-point Gauss (exact for the series) on partial ones.
+    // integral of nu from a to b inside the piece [s]: exact on full and none pieces, the
+    // series' closed-form antiderivative on partial ones.
     double integral(double a_s, double b_s) const;
   };
   // The largest error of a partial piece's series against its profile at the checks
@@ -59,8 +59,8 @@ class thrust_availability {
   // The product of two availabilities over the same duration (shadows times operations
   // windows); partial products are refitted by fit_partial.
   thrust_availability combined(const thrust_availability& other) const;
-  // integral of nu from t0 to t1 [s] (t0 <= t1 inside [0, tf]): exact on full and none
-  // pieces, the 8-point Gauss rule (exact for the degree-7 series) on partial ones.
+  // integral of nu from t0 to t1 [s] (t0 <= t1 inside [0, tf]), from prefix sums of the
+  // pieces' integrals (piece::integral).
   double integral(double t0_s, double t1_s) const;
   // The maximal intervals where nu > 0, and where nu = 0, as [start, end] pairs.
   std::vector<std::array<double, 2>> available_intervals() const;
@@ -70,8 +70,11 @@ class thrust_availability {
   std::vector<std::array<double, 2>> clip(const std::vector<std::array<double, 2>>& intervals) const;
 
  private:
+  void set_cumulative();
+
   double m_duration_s;
   std::vector<piece> m_pieces;
+  std::vector<double> m_cumulative;  // integral of nu up to each piece's start, then to tf
 };
 
 }  // namespace roeopt

@@ -201,26 +201,37 @@ dual_lower_bound convex_companion::lower_bound_from(const vecx& nu, double umax,
 namespace {
 
 // On nu's partial pieces (a penumbra) the certificate's factors carry nu's largest value
-// over a sub-piece: each partial piece is cut into partial_cuts parts, and nu, monotone
-// across one penumbra pass (the Earth's limb sweeps the Sun's disc one way), is largest
-// at one end of each, to the fit's tolerance (thrust_availability::fit_tolerance).
-constexpr int partial_cuts = 16;
+// over a cut of the piece: nu, monotone across one penumbra pass (the Earth's limb sweeps
+// the Sun's disc one way), is largest at one end of each cut, to the fit's tolerance
+// (thrust_availability::fit_tolerance). A piece is cut so that nu changes by at most
+// nu_step across a cut (at most max_cuts cuts): the bound then exceeds nu by nu_step at
+// most, about 20 cuts a penumbra pass (more cost the certificate's pieces for little).
+constexpr double nu_step = 0.05;
+constexpr int max_cuts = 16;
+
+int cuts_of(const thrust_availability::piece& p) {
+  const double change = std::abs(p.value(p.t1_s) - p.value(p.t0_s));
+  return std::clamp(static_cast<int>(std::ceil(change / nu_step)), 1, max_cuts);
+}
 
 // nu's edges and the cuts inside its partial pieces: the breaks of the certificate.
 std::vector<double> availability_breaks(const thrust_availability& available) {
   std::vector<double> breaks = available.edges_s();
   for (const auto& p : available.pieces())
-    if (p.kind == thrust_availability::level::partial)
-      for (int k = 1; k < partial_cuts; ++k) breaks.push_back(p.t0_s + (p.t1_s - p.t0_s) * k / partial_cuts);
+    if (p.kind == thrust_availability::level::partial) {
+      const int cuts = cuts_of(p);
+      for (int k = 1; k < cuts; ++k) breaks.push_back(p.t0_s + (p.t1_s - p.t0_s) * k / cuts);
+    }
   std::sort(breaks.begin(), breaks.end());
   return breaks;
 }
 
 // An upper bound on nu over the cut of `p` that holds t_s.
 double largest_nu(const thrust_availability::piece& p, double t_s) {
-  const double h = (p.t1_s - p.t0_s) / partial_cuts;
-  const double k = std::clamp(std::floor((t_s - p.t0_s) / h), 0.0, partial_cuts - 1.0);
-  const double a = p.t0_s + k * h, b = k + 1 == partial_cuts ? p.t1_s : a + h;
+  const int cuts = cuts_of(p);
+  const double h = (p.t1_s - p.t0_s) / cuts;
+  const double k = std::clamp(std::floor((t_s - p.t0_s) / h), 0.0, cuts - 1.0);
+  const double a = p.t0_s + k * h, b = k + 1 == cuts ? p.t1_s : a + h;
   return std::min(1.0, std::max(p.value(a), p.value(b)) + 2 * thrust_availability::fit_tolerance);
 }
 

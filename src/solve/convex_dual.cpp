@@ -96,32 +96,48 @@ std::shared_ptr<const convex_companion::quadrature> convex_companion::make_restr
   quadrature& q = *built;
   const thrust_availability& nu = *m_problem.availability;
   const double period = constants::two_pi / m_model->mean_motion();
-  double used_before = 0;  // integral of nu up to the piece's start
+  // Spans where nu > 0 and is smooth: each full piece, and each run of consecutive partial
+  // pieces (a penumbra, continuous across its fitted pieces), none where nu = 0.
+  std::vector<std::array<double, 2>> spans;
+  bool last_partial = false;
   for (const auto& piece : nu.pieces()) {
-    const double length = piece.t1_s - piece.t0_s;
-    if (piece.kind != thrust_availability::level::none && length > 0) {
-      // Simpson on the piece: as many intervals per revolution as the plain rule, at
-      // least 2 (a penumbra piece of a few seconds), even.
-      int intervals = static_cast<int>(std::ceil(nodes_per_rev * length / period));
-      intervals = std::max(intervals + (intervals % 2), 2);
-      const double h = length / intervals;
-      for (int j = 0; j <= intervals; ++j) {
-        const double t = j == intervals ? piece.t1_s : piece.t0_s + h * j;
-        const double simpson = (j == 0 || j == intervals) ? h / 3 : (j % 2 ? 4 * h / 3 : 2 * h / 3);
-        q.t.push_back(t);
-        q.w.push_back(simpson * piece.value(t));
-        q.used.push_back(used_before + piece.integral(piece.t0_s, t));
-        q.m.push_back(influence(t));
-        if (with_gram) {
-          q.gram.push_back(q.m.back() * q.m.back().transpose());
-          vec6 inverse = vec6::Zero();
-          for (int i = 0; i < 6; ++i)
-            if (q.gram.back()(i, i) > 0) inverse(i) = 1 / std::sqrt(q.gram.back()(i, i));
-          q.inverse_row_norms.push_back(inverse);
-        }
+    const bool partial = piece.kind == thrust_availability::level::partial;
+    if (piece.kind == thrust_availability::level::none) {
+      last_partial = false;
+      continue;
+    }
+    if (partial && last_partial)
+      spans.back()[1] = piece.t1_s;
+    else
+      spans.push_back({piece.t0_s, piece.t1_s});
+    last_partial = partial;
+  }
+  for (const auto& span : spans) {
+    const double length = span[1] - span[0];
+    if (!(length > 0)) continue;
+    // Simpson on the span: as many intervals per revolution as the plain rule, at least 4
+    // (a penumbra of a few seconds), even.
+    int intervals = static_cast<int>(std::ceil(nodes_per_rev * length / period));
+    intervals = std::max(intervals + (intervals % 2), 4);
+    const double h = length / intervals;
+    for (int j = 0; j <= intervals; ++j) {
+      const double t = j == intervals ? span[1] : span[0] + h * j;
+      const double simpson = (j == 0 || j == intervals) ? h / 3 : (j % 2 ? 4 * h / 3 : 2 * h / 3);
+      q.t.push_back(t);
+      // nu at an end is the span's own (an end on an edge belongs to both neighbours).
+      const double available =
+          nu.pieces()[nu.piece_index(std::clamp(t, span[0] + 0.5 * h * 1e-9, span[1] - 0.5 * h * 1e-9))].value(t);
+      q.w.push_back(simpson * available);
+      q.used.push_back(nu.integral(0.0, t));
+      q.m.push_back(influence(t));
+      if (with_gram) {
+        q.gram.push_back(q.m.back() * q.m.back().transpose());
+        vec6 inverse = vec6::Zero();
+        for (int i = 0; i < 6; ++i)
+          if (q.gram.back()(i, i) > 0) inverse(i) = 1 / std::sqrt(q.gram.back()(i, i));
+        q.inverse_row_norms.push_back(inverse);
       }
     }
-    used_before += piece.integral(piece.t0_s, piece.t1_s);
   }
   return built;
 }
