@@ -7,6 +7,7 @@
 #include <string>
 
 #include "io/case_config.hpp"
+#include "io/sweep_config.hpp"
 #include "ocp/shooting.hpp"
 #include "solve/convex_dual.hpp"
 #include "solve/solver.hpp"
@@ -193,4 +194,29 @@ TEST_CASE("eclipse: the truth flight in the deputy's own shadow, then refined", 
     CHECK(refined.truth->ok);
     CHECK(refined.truth->terminal_error_m <= refine.tolerance_m);
   }
+}
+
+TEST_CASE("eclipse sweep axes: chief.raan_deg and epoch_offset_days", "[unit][eclipse]") {
+  const std::string base = std::string(ROEOPT_SOURCE_DIR) + "/configs/eclipse-case-b-98deg.yaml";
+  const std::string text = "base: " + base +
+                           "\naxes:\n  - name: epoch_offset_days\n    values: [0, 91.25]\n"
+                           "  - name: chief.raan_deg\n    values: [0, 90]\n";
+  const sweep_definition sweep = parse_sweep(text, "eclipse-sweep.yaml");
+  const sweep_expander expander(sweep);
+  const case_config p0 = expander.point_config(0), p1 = expander.point_config(1), p2 = expander.point_config(2);
+  REQUIRE(p0.epoch);
+  REQUIRE(p2.epoch);
+  CHECK(p2.epoch->seconds_since(*p0.epoch) == Approx(91.25 * 86400).epsilon(1e-12));
+  // RAAN 90 at the equinox: the Sun near the orbit's pole, no shadow; RAAN 0: 35 %.
+  CHECK(p0.eclipse.shadow_fraction == Approx(0.354).margin(0.001));
+  CHECK(p1.eclipse.shadow_fraction == 0.0);
+  // A quarter of a year later (the June solstice) the Sun has moved 90 deg along the
+  // ecliptic: RAAN 0's orbit plane now faces it (no shadow) where RAAN 90's does not.
+  CHECK(p2.eclipse.shadow_fraction < 0.05);
+  CHECK(expander.point_config(3).eclipse.shadow_fraction > 0.2);
+  // Without an epoch in the base the shortcut is refused, naming the key.
+  const std::string plain = std::string(ROEOPT_SOURCE_DIR) + "/configs/case-b-planar-12.7.yaml";
+  const sweep_definition bad =
+      parse_sweep("base: " + plain + "\naxes:\n  - name: epoch_offset_days\n    values: [0, 1]\n", "bad.yaml");
+  CHECK_THROWS_AS(sweep_expander(bad).point_config(0), config_error);
 }

@@ -21,6 +21,8 @@ constexpr std::size_t max_axis_values = 1'000'000;
 
 const char* const shortcut_da = "delta_a_m";
 const char* const shortcut_dl = "delta_dlambda_m";
+// Days added to the base config's epoch (the Sun's season and the shadow's beta angle).
+const char* const shortcut_epoch = "epoch_offset_days";
 const char* const key_initial = "maneuver.roe_initial_m";
 const char* const key_final = "maneuver.roe_final_m";
 
@@ -36,6 +38,7 @@ std::string join_and(const std::vector<std::string>& words) {
 std::vector<std::string> targets_of(const std::string& name) {
   if (name == shortcut_da) return {std::string(key_initial) + "[0]", std::string(key_final) + "[0]"};
   if (name == shortcut_dl) return {std::string(key_final) + "[1]"};
+  if (name == shortcut_epoch) return {"epoch"};
   return {name};
 }
 
@@ -410,6 +413,12 @@ case_config sweep_expander::point_config(std::int64_t id) const {
       const double initial = m_initial_dlambda_param >= 0 ? values[static_cast<std::size_t>(m_initial_dlambda_param)]
                                                           : m_base.problem.roe_initial_m[1];
       value = format_significant(initial + values[p], override_digits);
+    }
+    if (name == shortcut_epoch) {
+      if (!m_base.epoch)
+        throw located(p, config_error(m_sweep.base_path, 0, "epoch",
+                                      "the axis epoch_offset_days needs an epoch in the base config"));
+      value = m_base.epoch->plus_seconds(values[p] * 86400.0).iso8601(3);
     }
     try {
       for (const auto& target : targets_of(name)) document.set(target, value);

@@ -17,7 +17,8 @@
 //   output: ../results/map.h5               # optional here if --out is given
 //
 // Shortcuts: delta_a_m sets maneuver.roe_initial_m[0] and roe_final_m[0];
-// delta_dlambda_m sets roe_final_m[1] = roe_initial_m[1] + value.
+// delta_dlambda_m sets roe_final_m[1] = roe_initial_m[1] + value; epoch_offset_days sets
+// epoch = the base's epoch + value days (the base needs an epoch).
 #include <cstdint>
 #include <mutex>
 #include <string>
