@@ -7,7 +7,8 @@ Figures (choose with --figure):
             argument of latitude in degrees, thrust arcs shaded, targets dotted
             (thesis Figs. 30, 37, 42; 33 for the rephasing limit case).
   thrust    thrust profile against the argument of latitude: on/off, alpha, beta, and the
-            switching function S in its own panel (thesis Figs. 31, 38, 43; 34).
+            switching function S in its own panel (thesis Figs. 31, 38, 43; 34); with an
+            eclipse, the shadow shaded (umbra darker) and the arcs clipped to sunlight.
   lvlh      trajectory in the thesis's LVLH frame (V-bar along-track, R-bar towards the
             Earth), thrust arcs in red; 3-D cases add the cross-track view
             (thesis Figs. 32, 39, 45; 35).
@@ -71,6 +72,16 @@ def plot_thrust(sol, args):
         cur = 1.0 - cur
     xs.append(math.degrees(sol.n * sol.tf))
     ys.append(cur)
+    if sol.shadow.size:
+        # With an eclipse the thrust is on where S > 0 and thrust is available: the clipped
+        # arcs of /summary/burns_s.
+        xs, ys = [0.0], [0.0]
+        for t0, t1 in sol.burns:
+            e0, e1 = math.degrees(sol.n * t0), math.degrees(sol.n * t1)
+            xs += [e0, e0, e1, e1]
+            ys += [0.0, 1.0, 1.0, 0.0]
+        xs.append(math.degrees(sol.n * sol.tf))
+        ys.append(0.0)
     ax.fill_between(xs, ys, step=None, color=BURN_COLOUR, alpha=0.35, lw=0)
     ax.plot(xs, ys, color=BURN_COLOUR, lw=1.5)
     ax.set_ylim(-0.15, 1.25)
@@ -111,6 +122,15 @@ def plot_thrust(sol, args):
             bbox=dict(fc="white", ec="0.7", alpha=0.9))
     for a in axes:
         common.u_axis(a, sol)
+        # The Earth's shadow: penumbra light grey, umbra darker (no thrust there).
+        for k, (t0, t1) in enumerate(sol.shadow):
+            a.axvspan(math.degrees(sol.n * t0), math.degrees(sol.n * t1), color="0.88", lw=0, zorder=0,
+                      label="shadow" if (a is axes[0] and k == 0) else None)
+        for k, (t0, t1) in enumerate(sol.umbra):
+            a.axvspan(math.degrees(sol.n * t0), math.degrees(sol.n * t1), color="0.7", lw=0, zorder=0,
+                      label="umbra" if (a is axes[0] and k == 0) else None)
+    if sol.shadow.size:
+        axes[0].legend(loc="upper right", framealpha=0.9, ncol=2, fontsize=8)
     fig.suptitle(default_title(sol, "thrust profile", args.title))
     fig.tight_layout()
     return fig

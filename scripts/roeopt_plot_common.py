@@ -235,6 +235,16 @@ class Solution:
             self.x0 = f["problem/roe_initial_m"][()] if "problem/roe_initial_m" in f else self.roe[0]
             self.xf = f["problem/roe_final_m"][()] if "problem/roe_final_m" in f else self.roe[-1]
             self.config_text = as_text(f["config"][()]) if "config" in f else ""
+            # The Earth's shadow along the chief's orbit (README, "Eclipses"): passages and
+            # umbrae [[t_in, t_out], ...] in s, empty without an eclipse; and the thrust arcs
+            # clipped to where thrust is available (/summary/burns_s).
+            def intervals(name):
+                if name not in f:
+                    return np.zeros((0, 2))
+                return np.asarray(f[name][()], dtype=float).reshape(-1, 2)
+            self.shadow = intervals("eclipse/intervals_s")
+            self.umbra = intervals("eclipse/umbra_s")
+            self.burns = intervals("summary/burns_s")
         # The chief's argument of latitude from its start, in degrees (thesis figures: 0..720).
         self.u_deg = np.degrees(self.u - self.theta0)
 
