@@ -8,7 +8,8 @@
 #   * runs every configs/case-*.yaml with `roeopt solve --json --out`, the rephasing limit
 #     case (da = 100 m, D = 9200 m), `roeopt impulsive` for cases B and C (optimum, and the
 #     thesis's Schema 1 times u = 0, 8.855, 12.557 rad as a fixed scheme), and the sweeps
-#     sweeps/rephasing-map.yaml, sweeps/thrust-trade-2d.yaml, sweeps/thrust-trade-3d.yaml;
+#     sweeps/rephasing-map.yaml, sweeps/thrust-trade-2d.yaml, sweeps/thrust-trade-3d.yaml,
+#     and the extension sweeps/eclipse-raan.yaml with sweeps/eclipse-raan-off.yaml;
 #   * thesis 3.3.1: `roeopt isp-trade configs/power-case-b.yaml` and the power x Isp sweep
 #     sweeps/power-isp-map.yaml;
 #   * plots with scripts/plot_*.py and writes the tables with scripts/make_tables.py.
@@ -106,7 +107,7 @@ run "$data/isp-trade-b.json" "$roeopt" isp-trade configs/power-case-b.yaml --jso
 have_sweep=0
 if "$roeopt" sweep --help >/dev/null 2>&1; then
   have_sweep=1
-  for s in rephasing-map thrust-trade-2d thrust-trade-3d power-isp-map; do
+  for s in rephasing-map thrust-trade-2d thrust-trade-3d power-isp-map eclipse-raan eclipse-raan-off; do
     echo "regenerate-thesis: sweep sweeps/$s.yaml" >&2
     rc=0
     "$roeopt" sweep "sweeps/$s.yaml" --out "$data/$s.h5" --threads "$threads" --progress none >&2 || rc=$?
@@ -154,6 +155,8 @@ if [ "$have_sweep" = 1 ]; then
     --point 'thesis "50.9",0.140,0.3693,0.0173' --title "Case C, 3-D rendezvous" >/dev/null
   "$py" scripts/plot_power_map.py "$data/power-isp-map.h5" -o "$out/power-isp-map.png" \
     --isp-trade-json "$data/isp-trade-b.json" --title "Case B: payload over power and Isp (thesis 3.3.1)" >/dev/null
+  "$py" scripts/plot_eclipse_raan.py "$data/eclipse-raan.h5" "$data/eclipse-raan-off.h5" \
+    -o "$out/eclipse-raan.png" >/dev/null
 fi
 
 "$py" scripts/make_tables.py "$data" -o "$out/tables.md" --readme "$out/README.md" >/dev/null

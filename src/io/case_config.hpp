@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/utc_time.hpp"
+#include "dynamics/eclipse.hpp"
 #include "ocp/problem.hpp"
 #include "solve/operations_report.hpp"
 #include "solve/safety_report.hpp"
@@ -52,8 +53,11 @@ struct case_config {
   safety_options safety;               // optional `safety:` block (solve/passive_safety.hpp)
   operations_options operations;       // optional `operations:` block (solve/burn_constraints.hpp)
   std::optional<utc_time> epoch;       // optional `epoch`: the UTC of t = 0
-  std::string source_name;             // file the config came from
-  std::string resolved_yaml;           // the whole config with every default filled in
+  // `eclipse:` the shadow along the chief's orbit over [0, tf] (model none: no shadow,
+  // and problem.availability stays null); its availability is problem.availability.
+  eclipse_timeline eclipse;
+  std::string source_name;    // file the config came from
+  std::string resolved_yaml;  // the whole config with every default filled in
 };
 
 // A parsed config that can still be edited by key path before it is decoded.

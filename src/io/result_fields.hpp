@@ -57,5 +57,7 @@ const std::vector<part_field<truth_report>>& truth_fields();
 const std::vector<part_field<safety_report>>& safety_fields();
 const std::vector<part_field<operations_report>>& operations_fields();
 const std::vector<part_field<active_constraint>>& active_constraint_fields();
+// The eclipse along the chief's orbit (the JSON's `eclipse` and the solution file's /eclipse).
+const std::vector<part_field<eclipse_timeline>>& eclipse_fields();
 
 }  // namespace roeopt

@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "dynamics/planner_model.hpp"
+#include "dynamics/thrust_availability.hpp"
 
 namespace roeopt {
 
@@ -46,8 +47,13 @@ struct transfer_problem {
   // Given where the thrust comes from the power (deputy.power_W): thrust_N is then
   // power->thrust_N(exhaust_velocity_mps).
   std::optional<power_supply> power;
+  // nu(t): the fraction of thrust_N available at t over [0, tf] (the Earth's shadow,
+  // dynamics/eclipse.hpp); null means always full, and every result is as without it.
+  std::shared_ptr<const thrust_availability> availability;
 
   bool planar() const { return dimension == 4; }
+  // True when some of [0, tf] has less than the full thrust.
+  bool thrust_restricted() const { return availability && !availability->always_full(); }
   // The planner model of this problem (model, chief, duration, planar, and for the
   // eccentric model its reference orbit).
   std::shared_ptr<const planner_model> planner() const;

@@ -199,9 +199,60 @@ dual_lower_bound convex_companion::lower_bound_from(const vecx& nu, double umax,
   return out;
 }
 
+namespace {
+
+// On nu's partial pieces (a penumbra) the certificate's factors carry nu's largest value
+// over a cut of the piece: nu, monotone across one penumbra pass (the Earth's limb sweeps
+// the Sun's disc one way), is largest at one end of each cut, to the fit's tolerance
+// (thrust_availability::fit_tolerance). A piece is cut so that nu changes by at most
+// nu_step across a cut (at most max_cuts cuts): the bound then exceeds nu by nu_step at
+// most, about 20 cuts a penumbra pass (more cost the certificate's pieces for little).
+constexpr double nu_step = 0.05;
+constexpr int max_cuts = 16;
+
+int cuts_of(const thrust_availability::piece& p) {
+  const double change = std::abs(p.value(p.t1_s) - p.value(p.t0_s));
+  return std::clamp(static_cast<int>(std::ceil(change / nu_step)), 1, max_cuts);
+}
+
+// nu's edges and the cuts inside its partial pieces: the breaks of the certificate.
+std::vector<double> availability_breaks(const thrust_availability& available) {
+  std::vector<double> breaks = available.edges_s();
+  for (const auto& p : available.pieces())
+    if (p.kind == thrust_availability::level::partial) {
+      const int cuts = cuts_of(p);
+      for (int k = 1; k < cuts; ++k) breaks.push_back(p.t0_s + (p.t1_s - p.t0_s) * k / cuts);
+    }
+  std::sort(breaks.begin(), breaks.end());
+  return breaks;
+}
+
+// An upper bound on nu over the cut of `p` that holds t_s.
+double largest_nu(const thrust_availability::piece& p, double t_s) {
+  const int cuts = cuts_of(p);
+  const double h = (p.t1_s - p.t0_s) / cuts;
+  const double k = std::clamp(std::floor((t_s - p.t0_s) / h), 0.0, cuts - 1.0);
+  const double a = p.t0_s + k * h, b = k + 1 == cuts ? p.t1_s : a + h;
+  return std::min(1.0, std::max(p.value(a), p.value(b)) + 2 * thrust_availability::fit_tolerance);
+}
+
+}  // namespace
+
 dual_lower_bound convex_companion::exact_value(const vecx& nu, double umax) const {
-  const piece_integrals integral = integrate_pieces(nu, {}, [](bool above, double) {
-    return std::array<piece_factor, 2>{constant_factor(above ? 1.0 : 0.0), piece_factor{}};
+  // With a restricted thrust, D(nu) = nu^T d - umax integral nu(t) max(0, s - 1): the
+  // pieces split at nu's edges, none where nu = 0, and on a partial piece (a penumbra) an
+  // upper bound on nu over each cut (largest_nu), which lowers D: still a lower bound.
+  const thrust_availability* available = m_problem.thrust_restricted() ? m_problem.availability.get() : nullptr;
+  const std::vector<double> edges = available ? availability_breaks(*available) : std::vector<double>{};
+  const piece_integrals integral = integrate_pieces(nu, edges, [available](bool above, double mid_s) {
+    double weight = 1.0;  // an upper bound on nu over the piece
+    if (available) {
+      const auto& piece = available->pieces()[available->piece_index(mid_s)];
+      weight = piece.kind == thrust_availability::level::none      ? 0.0
+               : piece.kind == thrust_availability::level::partial ? largest_nu(piece, mid_s)
+                                                                   : 1.0;
+    }
+    return std::array<piece_factor, 2>{constant_factor(above ? weight : 0.0), piece_factor{}};
   });
   return lower_bound_from(nu, umax, integral.value(0), integral.error_bound(0));
 }
@@ -214,31 +265,57 @@ flown_certificate convex_companion::certify_flown(const vecx& nu, double umax, c
   // T/m <= umax) (T/m)(1 - s) where s <= 1 and (umax - T/m)(s - 1) where s > 1, on a
   // coast umax max(0, s - 1). Each node's value is >= 0, and so is the sum. The same
   // pass integrates max(0, s - 1) for D(nu) against the requested target.
+  //
+  // With a restricted thrust the relaxed problem bounds |u| by nu umax, the flown thrust
+  // is nu T on burns, and every term of the integrand carries nu: 0 where nu = 0; on a
+  // partial piece (a penumbra) each term is bounded by its value at nu = 1 with the
+  // piece's lightest or heaviest mass (nu T/m <= T/m_lo; nu (umax - T/m) <= umax - T/m_hi,
+  // umax = T/mf >= T/m): a larger gap and a smaller dual value, both still bounds.
   const std::vector<double>& switches = flown.switch_times_s;
-  // burned_before[k]: thrusting time before switch k.
+  const thrust_availability* available = m_problem.thrust_restricted() ? m_problem.availability.get() : nullptr;
+  const auto used = [available](double a, double b) { return available ? available->integral(a, b) : b - a; };
+  std::vector<double> breaks = switches;
+  if (available) {
+    for (double e : availability_breaks(*available)) breaks.push_back(e);
+    std::sort(breaks.begin(), breaks.end());
+  }
+  // burned_before[k]: thrusting time (of full thrust: the integral of nu) before switch k.
   std::vector<double> burned_before(switches.size() + 1, 0.0);
   bool on = flown.on_at_start;
   double last = 0;
   for (std::size_t k = 0; k < switches.size(); ++k) {
-    burned_before[k + 1] = burned_before[k] + (on ? switches[k] - last : 0.0);
+    burned_before[k + 1] = burned_before[k] + (on ? used(last, switches[k]) : 0.0);
     last = switches[k];
     on = !on;
   }
   const double flow = flown.thrust_N / m_problem.exhaust_velocity_mps;  // [kg/s]
-  const piece_integrals integrals = integrate_pieces(nu, switches, [&](bool above, double mid_s) {
+  const piece_integrals integrals = integrate_pieces(nu, breaks, [&](bool above, double mid_s) {
     // Which flown arc the piece lies in: the pieces are split at every switch.
     const auto arc =
         static_cast<std::size_t>(std::upper_bound(switches.begin(), switches.end(), mid_s) - switches.begin());
     const bool burning = flown.on_at_start == (arc % 2 == 0);
-    const piece_factor excess = constant_factor(above ? 1.0 : 0.0);
-    if (!burning) return std::array<piece_factor, 2>{constant_factor(above ? umax : 0.0), excess};
+    const thrust_availability::piece* piece = available ? &available->pieces()[available->piece_index(mid_s)] : nullptr;
+    if (piece && piece->kind == thrust_availability::level::none)
+      return std::array<piece_factor, 2>{piece_factor{}, piece_factor{}};
+    const bool partial = piece && piece->kind == thrust_availability::level::partial;
+    const double weight = partial ? largest_nu(*piece, mid_s) : 1.0;  // nu <= weight on the piece
+    const piece_factor excess = constant_factor(above ? weight : 0.0);
+    if (!burning) return std::array<piece_factor, 2>{constant_factor(above ? weight * umax : 0.0), excess};
+    const double arc_start = arc == 0 ? 0.0 : switches[arc - 1];
+    if (partial) {
+      const double heaviest_kg =
+          m_problem.mass_kg - flow * (burned_before[arc] + used(arc_start, std::max(arc_start, piece->t0_s)));
+      const double lightest_kg = m_problem.mass_kg - flow * (burned_before[arc] + used(arc_start, piece->t1_s));
+      return std::array<piece_factor, 2>{
+          constant_factor(weight * (above ? umax - flown.thrust_N / heaviest_kg : flown.thrust_N / lightest_kg)),
+          excess};
+    }
     piece_factor gap;  // above: umax - T/m(t); below: T/m(t)
     gap.constant = above ? umax : 0.0;
     gap.thrust_coefficient = above ? -1.0 : 1.0;
     gap.thrust_N = flown.thrust_N;
     gap.flow_kg_s = flow;
-    const double arc_start = arc == 0 ? 0.0 : switches[arc - 1];
-    gap.mass_mid_kg = m_problem.mass_kg - flow * (burned_before[arc] + (mid_s - arc_start));
+    gap.mass_mid_kg = m_problem.mass_kg - flow * (burned_before[arc] + used(arc_start, mid_s));
     return std::array<piece_factor, 2>{gap, excess};
   });
   flown_certificate out;

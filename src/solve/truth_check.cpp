@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "solve/burn_constraints.hpp"
+#include "dynamics/sun_ephemeris.hpp"
 
 namespace roeopt {
 
@@ -13,15 +14,16 @@ keplerian_elements chief_elements(const chief_orbit& chief) {
           chief.raan_rad,          chief.arg_perigee_rad, chief.theta0_rad - chief.arg_perigee_rad};
 }
 
-truth_report fly_plan(const transfer_problem& problem, const solve_result& plan, truth_model model, int samples) {
+truth_report fly_plan(const transfer_problem& problem, const solve_result& plan, truth_model model, int samples,
+                      eclipse_model shadow, double epoch_julian_date) {
   std::vector<double> times;
   if (samples >= 2)
     for (int i = 0; i < samples; ++i) times.push_back(problem.duration_s * i / (samples - 1));
-  return fly_plan(problem, plan, model, times);
+  return fly_plan(problem, plan, model, times, shadow, epoch_julian_date);
 }
 
 truth_report fly_plan(const transfer_problem& problem, const solve_result& plan, truth_model model,
-                      const std::vector<double>& sample_times_s) {
+                      const std::vector<double>& sample_times_s, eclipse_model shadow, double epoch_julian_date) {
   truth_report report;
   report.model = model;
   if (!plan.lambda0.allFinite() || !std::isfinite(plan.lambda_m0)) {
@@ -41,6 +43,17 @@ truth_report fly_plan(const transfer_problem& problem, const solve_result& plan,
     const double norm = p.norm();
     return norm > 0 ? vec3(p / norm) : vec3(0, 1, 0);
   };
+  if (shadow != eclipse_model::none) {
+    schedule.availability = [shadow, epoch_julian_date](double t_s, const vec3& deputy_position_m) {
+      return lit_fraction(shadow, deputy_position_m, sun_position_eme2000_m(epoch_julian_date + t_s / 86400.0));
+    };
+    if (problem.availability) schedule.availability_edges_s = problem.availability->edges_s();
+  } else if (problem.thrust_restricted()) {
+    // The plan's own nu(t) (along the chief's orbit), as planned.
+    const auto available = problem.availability;
+    schedule.availability = [available](double t_s, const vec3&) { return available->at(t_s); };
+    schedule.availability_edges_s = available->edges_s();
+  }
   truth_settings settings;
   settings.model = model;
   settings.sample_times_s = sample_times_s;
@@ -52,6 +65,9 @@ truth_report fly_plan(const transfer_problem& problem, const solve_result& plan,
   if (!flight.ok) return report;
   report.final_mass_kg = flight.final_mass_kg;
   report.delta_v_mps = flight.delta_v_mps;
+  if (shadow != eclipse_model::none)
+    report.thrust_in_own_shadow_s =
+        (flight.final_mass_kg - plan.final_mass_kg) * problem.exhaust_velocity_mps / problem.thrust_N;
   report.terminal_error_vector_m = flight.final_roe_m - problem.roe_final_m;
   report.terminal_error_m = report.terminal_error_vector_m.head(problem.dimension).lpNorm<Eigen::Infinity>();
   return report;
@@ -71,7 +87,8 @@ solve_result solve_with_truth(const transfer_problem& problem, const solver_opti
     plan.truth = report;
     return plan;
   }
-  truth_report report = fly_plan(problem, plan, truth.model, truth.refine ? 0 : truth.samples);
+  truth_report report =
+      fly_plan(problem, plan, truth.model, truth.refine ? 0 : truth.samples, truth.shadow, truth.epoch_julian_date);
   if (report.ok) report.refine_history_m = {report.terminal_error_m};
   const double first_delta_v = plan.delta_v_mps;
   if (truth.refine && report.ok) {
@@ -93,7 +110,7 @@ solve_result solve_with_truth(const transfer_problem& problem, const solver_opti
       ++rounds;
       plan = std::move(next);
       if (plan.status != solve_status::converged) break;
-      report = fly_plan(problem, plan, truth.model);
+      report = fly_plan(problem, plan, truth.model, 0, truth.shadow, truth.epoch_julian_date);
       if (!report.ok) break;
       history.push_back(report.terminal_error_m);
       // The map from target to miss is the identity plus a slowly varying bias, so each
@@ -110,7 +127,8 @@ solve_result solve_with_truth(const transfer_problem& problem, const solver_opti
     report.target_shift_m = shift;
     report.delta_v_change_mps = plan.delta_v_mps - first_delta_v;
     if (plan.status == solve_status::converged && report.ok && truth.samples >= 2)
-      report.samples = fly_plan(problem, plan, truth.model, truth.samples).samples;
+      report.samples =
+          fly_plan(problem, plan, truth.model, truth.samples, truth.shadow, truth.epoch_julian_date).samples;
     std::ostringstream msg;
     msg.precision(4);
     if (diverged) {
