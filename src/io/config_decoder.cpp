@@ -484,6 +484,11 @@ void decoder::safety() {
 // operations: burn constraints (solve/burn_constraints.hpp)
 void decoder::operations() {
   if (!m_top.count("operations")) return;
+  // The active-set method holds arcs between roots of S; with nu(t) a shadow edge also
+  // ends a burn, a case it does not model: refused rather than answered wrongly.
+  if (m_out.config.problem.thrust_restricted())
+    m_in.fail("operations", section_key("operations"),
+              "burn constraints together with an eclipse are not supported: remove one of operations: and eclipse:");
   const auto ops = section_entries("operations");
   operations_options& o = m_out.config.operations;
   o.enabled = true;

@@ -1,5 +1,7 @@
 #include "solve/plan_export.hpp"
 
+#include "dynamics/thrust_availability.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -40,10 +42,15 @@ std::vector<burn_record> burn_records(const transfer_problem& problem, const sol
     b.mass_after_kg = mass_at(b.end_s);
     // log1p of the exact difference: ln of a ratio within 1e-5 of 1 would lose five digits.
     b.dv_mps = c * std::log1p((b.mass_before_kg - b.mass_after_kg) / b.mass_after_kg);
-    // T/m with m linear on the arc (dm/dt = -T/c), between the propagation's own masses.
+    // nu T/m with dm/dt = -nu T/c (nu = 1 where the whole thrust is available: m linear on
+    // the arc, between the propagation's own masses; in a penumbra m follows the integral
+    // of nu, scaled so that it too ends at the propagation's mass).
+    const thrust_availability* available = problem.thrust_restricted() ? problem.availability.get() : nullptr;
+    const double available_s = available ? available->integral(b.start_s, b.end_s) : b.duration_s;
     const auto accel = [&](double t) {
-      const double m = b.mass_before_kg + (b.mass_after_kg - b.mass_before_kg) * (t - b.start_s) / b.duration_s;
-      return problem.thrust_N / m;
+      const double fraction = available ? available->integral(b.start_s, t) / available_s : (t - b.start_s) / b.duration_s;
+      const double m = b.mass_before_kg + (b.mass_after_kg - b.mass_before_kg) * fraction;
+      return (available ? available->at(t) : 1.0) * problem.thrust_N / m;
     };
     const int panels = std::max(1, static_cast<int>(std::ceil(b.duration_s / period_s * max_panels_per_rev)));
     const double h = b.duration_s / panels;
