@@ -85,6 +85,29 @@ std::optional<shooting_attempt> impulsive_seed(const transfer_problem& problem, 
   return solve_structure(shooting, options, shooting.unknowns_from_costates(start), structure, iterations);
 }
 
+// The free-drift neighbourhood (|d| of metres, thousands of Tmin): the smoothed
+// companion's value there is mostly its softplus bias (T/m0 * width * ln 2 * tf, ~1e-3 m/s
+// at width 1e-3 on the SSO map, against a delta-v of ~1e-4 m/s), so its costates put the
+// primer's peaks below the threshold and the cold start sits on the no-thrust plateau.
+// The impulsive dual is exact at that limit; its costates (lambda_m0 = 1, S = 0 at the
+// impulses) are lifted onto burns of the impulsive delta-v's total length
+// (lifted_onto_burns) and shot by the monotone Newton.
+std::optional<shooting_attempt> lifted_impulsive_start(const transfer_problem& problem, const solver_options& options,
+                                                       const shooting_problem& shooting,
+                                                       const impulsive_result& impulses, int& iterations) {
+  if (impulses.impulses.empty() || !impulses.nu.allFinite() || !(impulses.delta_v_mps > 0)) return std::nullopt;
+  shooting_costates start;
+  start.lambda0 = costates_of_impulsive_dual(shooting, impulses.nu, problem.mass_kg);
+  start.lambda_m0 = 1.0;
+  start = lifted_onto_burns(shooting, start, impulses.delta_v_mps / problem.initial_accel_mps2());
+  newton_settings monotone{1.0, 1.0, 20, std::max(options.max_iterations, 100)};
+  monotone.least_squares_if_singular = true;
+  shooting_attempt a = run_shooting(shooting, options, start, monotone);
+  iterations += a.newton.iterations;
+  if (a.converged()) return a;
+  return std::nullopt;
+}
+
 // A singular transfer's answer: a schedule found by Gauss-Newton on the switch times,
 // with the costates fixed (solve/singular_arc.hpp).
 std::optional<shooting_attempt> singular_schedule(const solver_options& options, const shooting_problem& shooting,
@@ -254,7 +277,11 @@ void run_rescues(const transfer_problem& problem, const solver_options& options,
                [&](int& iterations) { return singular_schedule(options, shooting, impulsive.result(), iterations); });
     return;
   }
-  if (search.dual.ok)
+  if (problem.thrust_N >= 20 * min_thrust_N)
+    try_rescue(search, &phase_iterations::impulsive_seed, solve_path::impulsive_seed, [&](int& iterations) {
+      return lifted_impulsive_start(problem, options, shooting, impulsive.result(), iterations);
+    });
+  if (!search.converged() && search.dual.ok)
     try_rescue(search, &phase_iterations::smoothing, solve_path::smoothing, [&](int& iterations) {
       return smoothing_rescue(shooting, options, costates_from_dual(problem, companion, search.dual.nu), iterations);
     });

@@ -47,6 +47,16 @@ struct shooting_attempt {
 };
 
 // One damped-Newton run (Levenberg-Marquardt if asked) of the exact shooting from `start`.
+// Near the free drift the companion's start can sit on or next to the no-thrust
+// plateau: its primer peaks within the smoothing's accuracy of the threshold, while the
+// burns need an excess of ~1e-9 of it (burn length ~ sqrt of the excess). If the start's
+// burn time is under half of `burn_time_s` (the companion's delta-v over the thrust
+// acceleration), its costates are scaled up by 1 + delta, delta found by doubling then
+// bisection in log(delta), until the burn time is within a factor 2 of it; otherwise
+// (every start with burns of the right size, the thesis's cases among them) unchanged.
+shooting_costates lifted_onto_burns(const shooting_problem& shooting, const shooting_costates& start,
+                                    double burn_time_s);
+
 shooting_attempt run_shooting(const shooting_problem& shooting, const solver_options& options,
                               const shooting_costates& start, const newton_settings& settings, bool levenberg = false);
 
