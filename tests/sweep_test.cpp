@@ -735,7 +735,8 @@ std::string row_payload(std::int64_t id, std::uint32_t message_length, std::uint
   for (std::size_t i = 0; i < switches_written; ++i) put(p, 1.0 + static_cast<double>(i));
   put(p, 1.0);  // truth_terminal_error_m
   put(p, codes.truth_refine_iterations);
-  put(p, 0.5);  // truth_delta_v_change_mps
+  put(p, 0.5);             // truth_delta_v_change_mps
+  put(p, std::int8_t{0});  // truth_refine_termination: not_refined
   return p;
 }
 

@@ -114,6 +114,8 @@ const std::vector<part_field<truth_report>>& truth_fields() {
       {"refine_iterations", "1", true, [](tr t) -> result_value { return t.refine_iterations; }},
       {"delta_v_change_mps", "m/s", true, [](tr t) -> result_value { return t.delta_v_change_mps; }},
       {"target_shift_m", "m", true, [](tr t) -> result_value { return to_vector(t.target_shift_m); }},
+      {"refine_termination", "", true, [](tr t) -> result_value { return std::string(to_string(t.refine_end)); }},
+      {"refine_history_m", "m", true, [](tr t) -> result_value { return t.refine_history_m; }},
       {"elapsed_s", "s", false, [](tr t) -> result_value { return t.elapsed_s; }},
   };
   return fields;

@@ -26,6 +26,9 @@ inline constexpr std::array solve_path_by_code{
     solve_path::none,           solve_path::free_drift,  solve_path::warm,           solve_path::warm_fallback,
     solve_path::warm_structure, solve_path::cold,        solve_path::monotone,       solve_path::levenberg_marquardt,
     solve_path::smoothing,      solve_path::thrust_ramp, solve_path::impulsive_seed, solve_path::singular_arc};
+inline constexpr std::array refine_termination_by_code{
+    refine_termination::not_refined, refine_termination::landed,       refine_termination::diverged,
+    refine_termination::max_rounds,  refine_termination::solve_failed, refine_termination::flight_failed};
 
 // The code of `value` (stored as int8: every list is far shorter than 128).
 template <class Enum, std::size_t Count>

@@ -252,6 +252,18 @@ void add_truth_fields(std::vector<row_field>& f) {
                {},
                store_number<&point_row::truth_delta_v_change_mps>,
                load_number<&point_row::truth_delta_v_change_mps>});
+  f.push_back({"truth_refine_termination",
+               k::int8,
+               "1",
+               "how the truth refinement ended: " + codes_of(refine_termination_by_code, " ", ", "),
+               {{"codes", codes_of(refine_termination_by_code)}},
+               [](const point_row& r, stored_value& v) {
+                 v.integer = code_of(refine_termination_by_code, r.truth_refine_termination);
+               },
+               [](point_row& r, const stored_value& v) {
+                 r.truth_refine_termination =
+                     checked_enum(refine_termination_by_code, v.integer, "truth_refine_termination");
+               }});
 }
 
 }  // namespace

@@ -6,6 +6,18 @@
 
 namespace roeopt {
 
+const char* to_string(refine_termination termination) {
+  switch (termination) {
+    case refine_termination::not_refined: return "not_refined";
+    case refine_termination::landed: return "landed";
+    case refine_termination::diverged: return "diverged";
+    case refine_termination::max_rounds: return "max_rounds";
+    case refine_termination::solve_failed: return "solve_failed";
+    case refine_termination::flight_failed: return "flight_failed";
+  }
+  return "unknown";
+}
+
 keplerian_elements chief_elements(const chief_orbit& chief) {
   return {chief.semi_major_axis_m, chief.eccentricity,    chief.inclination_rad,
           chief.raan_rad,          chief.arg_perigee_rad, chief.theta0_rad - chief.arg_perigee_rad};
@@ -70,16 +82,36 @@ solve_result solve_with_truth(const transfer_problem& problem, const solver_opti
     vec6 shift = vec6::Zero();
     int rounds = 0;
     const int nd = problem.dimension;
+    std::vector<double> history{report.terminal_error_m};
+    bool diverged = false;
     while (report.ok && report.terminal_error_m > truth.tolerance_m && rounds < truth.max_rounds) {
       shift.head(nd) -= report.terminal_error_vector_m.head(nd);
       transfer_problem shifted = problem;
       shifted.roe_final_m = problem.roe_final_m + shift;
+      // Warm-started from the previous round's answer; solve() falls back to the cold
+      // start and its whole rescue chain when that start does not converge.
       solve_result next = solve(shifted, options, plan.as_guess());
       ++rounds;
       plan = std::move(next);
       if (plan.status != solve_status::converged) break;
+      const double previous_miss = report.terminal_error_m;
       report = fly_plan(problem, plan, truth.model);
+      if (!report.ok) break;
+      history.push_back(report.terminal_error_m);
+      // The truth map is the identity plus a slowly varying bias, so each round shrinks
+      // the miss by orders of magnitude; a miss that grows means the bias varies as fast
+      // as the shift (the linearisation has failed): further rounds only move away.
+      if (report.terminal_error_m > truth.tolerance_m && report.terminal_error_m >= previous_miss) {
+        diverged = true;
+        break;
+      }
     }
+    report.refine_history_m = history;
+    report.refine_end = plan.status != solve_status::converged         ? refine_termination::solve_failed
+                        : !report.ok                                   ? refine_termination::flight_failed
+                        : report.terminal_error_m <= truth.tolerance_m ? refine_termination::landed
+                        : diverged                                     ? refine_termination::diverged
+                                                                       : refine_termination::max_rounds;
     report.refine_iterations = rounds;
     report.target_shift_m = shift;
     report.delta_v_change_mps = plan.delta_v_mps - first_delta_v;
@@ -95,6 +127,11 @@ solve_result solve_with_truth(const transfer_problem& problem, const solver_opti
     } else if (!report.ok) {
       plan.status = solve_status::failed;
       plan.message = "refinement: the truth flight failed: " + report.message;
+    } else if (report.refine_end == refine_termination::diverged) {
+      msg << "refinement diverged: the truth miss did not shrink, " << history[history.size() - 2] << " m then "
+          << history.back() << " m at round " << rounds << " (truth.tolerance_m = " << truth.tolerance_m << " m)";
+      plan.status = solve_status::failed;
+      plan.message = msg.str();
     } else if (report.terminal_error_m > truth.tolerance_m) {
       msg << "refinement did not land: truth miss " << report.terminal_error_m << " m after " << rounds
           << " rounds exceeds truth.tolerance_m = " << truth.tolerance_m << " m";
@@ -109,6 +146,7 @@ solve_result solve_with_truth(const transfer_problem& problem, const solver_opti
     // failure) leaves an answer whose real effect is unknown: failed, with the reason.
     plan.status = solve_status::failed;
     plan.message = std::string(truth.refine ? "refinement: " : "") + "the truth flight failed: " + report.message;
+    if (truth.refine) report.refine_end = refine_termination::flight_failed;
   }
   report.elapsed_s = elapsed();
   plan.truth = report;

@@ -20,6 +20,13 @@ struct truth_options {
   int samples = 0;            // sampled states for /truth/ (0: none), 0 or >= 2
 };
 
+// How refinement ended (JSON truth.refine_termination, sweep column
+// truth_refine_termination): not_refined without --refine (or a plan never flown),
+// landed within tolerance, diverged (a round's miss grew instead of shrinking: stopped
+// there), max_rounds without landing, a re-planned solve that failed, or a failed flight.
+enum class refine_termination { not_refined, landed, diverged, max_rounds, solve_failed, flight_failed };
+const char* to_string(refine_termination termination);
+
 struct truth_report {
   truth_model model = truth_model::two_body;
   bool ok = false;                                     // the flight itself succeeded (false: e.g. it reached the Earth)
@@ -33,6 +40,10 @@ struct truth_report {
   int refine_iterations = 0;
   double delta_v_change_mps = 0;
   vec6 target_shift_m = vec6::Zero();
+  refine_termination refine_end = refine_termination::not_refined;
+  // The truth miss (max component, m) of every flight of the refinement: the first
+  // plan's, then each re-planned one's, in order; empty without refinement.
+  std::vector<double> refine_history_m;
   double elapsed_s = 0;               // wall time of the flights and re-solves [s]
   std::vector<truth_sample> samples;  // of the last flight, when asked for
 };

@@ -85,6 +85,7 @@ point_row make_row(std::int64_t point_id, const solve_result& result, std::optio
     row.truth_terminal_error_m = known(result.truth->terminal_error_m);
     row.truth_refine_iterations = result.truth->refine_iterations;
     row.truth_delta_v_change_mps = known(result.truth->delta_v_change_mps);
+    row.truth_refine_termination = result.truth->refine_end;
   }
   if (row.status == point_status::infeasible) {
     row.iterations = 0;  // nothing was shot

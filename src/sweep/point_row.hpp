@@ -61,6 +61,8 @@ struct point_row {
   std::optional<double> truth_terminal_error_m;
   std::optional<std::int32_t> truth_refine_iterations;
   std::optional<double> truth_delta_v_change_mps;
+  // How refinement ended (not_refined where the sweep did not refine or fly).
+  refine_termination truth_refine_termination = refine_termination::not_refined;
 };
 
 // The row of a finished solve; fields the status does not define are left missing.
