@@ -23,8 +23,8 @@ case_config sso_point(double delta_a_m, double d_m, const char* model = "j2") {
 
 // The grid points of the map (41 x 161) that came back failed with model: j2 (singular
 // shooting Jacobian), their mirror images, and one more 5 m from the free drift.
-const std::vector<std::pair<double, double>> near_free_drift = {
-    {-170, 3200}, {170, -3200}, {-160, 3000}, {160, -3000}, {-10, 200}, {10, -200}, {-170, 3190}};
+const std::vector<std::pair<double, double>> near_free_drift = {{-170, 3200}, {170, -3200}, {-160, 3000}, {160, -3000},
+                                                                {-10, 200},   {10, -200},   {-170, 3190}};
 
 truth_options refine_in_j2(double tolerance_m = 0.01) {
   truth_options t;
@@ -44,8 +44,8 @@ TEST_CASE("SSO J2 map: the points metres from the free drift converge with every
     // matrix (its free drift is not -6 pi da: 0.28 % off, 9 m at da = 170 m).
     const double required = c.problem.required_change().head(c.problem.dimension).lpNorm<Eigen::Infinity>();
     const solve_result r = solve(c.problem, c.solver);
-    INFO("da " << da << " D " << d << ": |d| = " << required << " m, " << r.message << ", path "
-               << to_string(r.path) << ", " << r.iterations << " iterations");
+    INFO("da " << da << " D " << d << ": |d| = " << required << " m, " << r.message << ", path " << to_string(r.path)
+               << ", " << r.iterations << " iterations");
     CHECK(required < 15);
     CHECK(required > 1);
     CHECK(r.status == solve_status::converged);
@@ -107,8 +107,8 @@ TEST_CASE("refinement: warm-started rounds, history, and an early stop as diverg
     const auto& h = r.truth->refine_history_m;
     REQUIRE(h.size() == static_cast<std::size_t>(r.truth->refine_iterations) + 1);
     REQUIRE(h.size() >= 3);
-    CHECK(h[1] < 0.01 * h[0]);                // the first round works as usual
-    CHECK(h.back() >= h[h.size() - 2]);      // and the last one did not shrink the miss
+    CHECK(h[1] < 0.01 * h[0]);           // the first round works as usual
+    CHECK(h.back() >= h[h.size() - 2]);  // and the last one did not shrink the miss
     CHECK(h.back() == r.truth->terminal_error_m);
   }
 }
