@@ -149,10 +149,11 @@ def main(argv=None):
                     label="not in this table (shard): %d" % np.count_nonzero(missing))[0]
         handles.append(h)
 
-    # Free drift: D_free = -(3/2) n tf da.
+    # Free drift: D_free = A[dlambda][da] tf da, -(3/2) n tf da for the Keplerian plant
+    # (the J2 plant adds -7 kappa P: derived_problem's drift_rate).
     names = {x, y}
     if names == {"delta_a_m", "delta_dlambda_m"} and problem["n"] == problem["n"] and problem["tf"] == problem["tf"]:
-        k = -1.5 * problem["n"] * problem["tf"]
+        k = problem["drift_rate"] * problem["tf"]
         if x == "delta_dlambda_m":
             ys = np.linspace(yv.min(), yv.max(), 200)
             xs = k * ys
@@ -163,7 +164,9 @@ def main(argv=None):
         revs = problem["n"] * problem["tf"] / (2 * math.pi)
         h = ax.plot(xs[keep], ys[keep], color="white", lw=3.4, zorder=5)[0]
         h2 = ax.plot(xs[keep], ys[keep], color="k", lw=1.6, ls="--", zorder=5,
-                     label=r"free drift $D = -\frac{3}{2} n t_f\, a\delta a$ (%.3g rev: %.2f m/m)" % (revs, k))[0]
+                     label=(r"free drift $D = -\frac{3}{2} n t_f\, a\delta a$" if problem["model"] != "j2" else
+                            r"free drift $D = A_{\lambda a} t_f\, a\delta a$ (J2)") +
+                     " (%.3g rev: %.2f m/m)" % (revs, k))[0]
         handles.append(h2)
         del h
 

@@ -8,7 +8,8 @@
 #   * runs every configs/case-*.yaml with `roeopt solve --json --out`, the rephasing limit
 #     case (da = 100 m, D = 9200 m), `roeopt impulsive` for cases B and C (optimum, and the
 #     thesis's Schema 1 times u = 0, 8.855, 12.557 rad as a fixed scheme), and the sweeps
-#     sweeps/rephasing-map.yaml, sweeps/thrust-trade-2d.yaml, sweeps/thrust-trade-3d.yaml;
+#     sweeps/rephasing-map.yaml, sweeps/thrust-trade-2d.yaml, sweeps/thrust-trade-3d.yaml,
+#     sweeps/sso-j2-map.yaml;
 #   * plots with scripts/plot_*.py and writes the tables with scripts/make_tables.py.
 #
 # Intermediate .h5/.json files go to a temporary directory (kept in $ROEOPT_THESIS_WORK if
@@ -101,7 +102,7 @@ run "$data/impulsive-c.json" "$roeopt" impulsive configs/case-c-3d-12.7.yaml --j
 have_sweep=0
 if "$roeopt" sweep --help >/dev/null 2>&1; then
   have_sweep=1
-  for s in rephasing-map thrust-trade-2d thrust-trade-3d; do
+  for s in rephasing-map thrust-trade-2d thrust-trade-3d sso-j2-map; do
     echo "regenerate-thesis: sweep sweeps/$s.yaml" >&2
     rc=0
     "$roeopt" sweep "sweeps/$s.yaml" --out "$data/$s.h5" --threads "$threads" --progress none >&2 || rc=$?
@@ -136,6 +137,8 @@ if [ "$have_sweep" = 1 ]; then
     --title "Rephasing at 750 km (thesis 5.1.2)" >/dev/null
   "$py" scripts/plot_cost_curves.py "$data/rephasing-map.h5" -o "$out/rephasing-cost-curves.png" \
     --values=-200,-100,0,100,200 --title "Rephasing at 750 km (thesis 5.1.2)" >/dev/null
+  "$py" scripts/plot_costmap.py "$data/sso-j2-map.h5" -o "$out/sso-j2-map.png" \
+    --title "Rephasing at 750 km, sun-synchronous, model: j2" >/dev/null
   "$py" scripts/plot_thrust_trade.py "$data/thrust-trade-2d.h5" -o "$out/thrust-trade-2d.png" \
     --impulsive-json "$data/impulsive-b.json:impulsive optimum" \
     --impulsive-json "$data/impulsive-b-schema1.json:Schema 1 times" \

@@ -24,6 +24,7 @@ import h5py  # noqa: E402
 
 MU = 3.986004418e14  # m^3/s^2 (model.md sec. 1)
 R_EARTH = 6378.137e3  # m
+J2 = 1.08262668e-3  # src/core/constants.hpp
 G0 = 9.80665  # m/s^2
 
 ROE_LABELS = [r"$a\,\delta a$", r"$a\,\delta\lambda$", r"$a\,\delta e_x$",
@@ -186,7 +187,16 @@ def derived_problem(config, overrides=None):
         thrust = float(c["deputy.thrust_accel_mps2"]) * mass
     else:
         thrust = float("nan")
-    return {"a_m": a, "n": n, "tf": tf, "mass_kg": mass, "thrust_N": thrust}
+    # The free drift's rate d(dlambda)/dt per unit da: the (dlambda, da) entry of the
+    # planner's A (model.md sec. 10): -3/2 n, and for model: j2 also -7 kappa P with
+    # kappa = 3/4 J2 (R_E/a)^2 n and P = 3 cos^2 i - 1.
+    drift_rate = -1.5 * n
+    if str(c.get("model", "keplerian")) == "j2":
+        cos_i = math.cos(math.radians(float(c.get("chief.inclination_deg", 0.0))))
+        kappa = 0.75 * J2 * (R_EARTH / a) ** 2 * n
+        drift_rate -= 7 * kappa * (3 * cos_i ** 2 - 1)
+    return {"a_m": a, "n": n, "tf": tf, "mass_kg": mass, "thrust_N": thrust, "drift_rate": drift_rate,
+            "model": str(c.get("model", "keplerian"))}
 
 
 def thrust_label(thrust_N, mass_kg, a_m):
