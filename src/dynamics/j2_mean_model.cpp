@@ -136,25 +136,41 @@ mat6 j2_mean_model::transition(double t_s, double s_s) const {
   return phi;
 }
 
-void j2_mean_model::control_matrices(double t_s, mat63& b, mat63* b_rate, mat63* b_accel) const {
-  const fourier_control_matrix& f = *m_control;
-  const double theta = arg_latitude(t_s), rate = arg_latitude_rate();
+namespace {
+
+// The Fourier sum of B_mean and its derivatives on the top-left rows x cols block (a
+// planar plant keeps 4 x 2: the Fourier sum is most of a J2 solve's work). Each entry is
+// the same expression, in the same order, as over the whole matrix.
+template <int rows, int cols>
+void add_harmonics(const fourier_control_matrix& f, double theta, double rate, mat63& b, mat63* b_rate,
+                   mat63* b_accel) {
   const double c1 = std::cos(theta), s1 = std::sin(theta);
-  b = f.c0;
-  if (b_rate) b_rate->setZero();
-  if (b_accel) b_accel->setZero();
   double ck = 1, sk = 0;  // cos k theta, sin k theta by the angle-addition recurrence
   for (std::size_t k = 1; k <= f.cos_k.size(); ++k) {
     const double cn = ck * c1 - sk * s1;
     sk = sk * c1 + ck * s1;
     ck = cn;
-    const mat63& ak = f.cos_k[k - 1];
-    const mat63& bk = f.sin_k[k - 1];
-    b += ck * ak + sk * bk;
+    const auto ak = f.cos_k[k - 1].topLeftCorner<rows, cols>();
+    const auto bk = f.sin_k[k - 1].topLeftCorner<rows, cols>();
+    b.topLeftCorner<rows, cols>() += ck * ak + sk * bk;
     const double w = static_cast<double>(k) * rate;
-    if (b_rate) *b_rate += w * (ck * bk - sk * ak);
-    if (b_accel) *b_accel -= (w * w) * (ck * ak + sk * bk);
+    if (b_rate) b_rate->topLeftCorner<rows, cols>() += w * (ck * bk - sk * ak);
+    if (b_accel) b_accel->topLeftCorner<rows, cols>() -= (w * w) * (ck * ak + sk * bk);
   }
+}
+
+}  // namespace
+
+void j2_mean_model::control_matrices(double t_s, mat63& b, mat63* b_rate, mat63* b_accel) const {
+  const fourier_control_matrix& f = *m_control;
+  const double theta = arg_latitude(t_s), rate = arg_latitude_rate();
+  b = f.c0;
+  if (b_rate) b_rate->setZero();
+  if (b_accel) b_accel->setZero();
+  if (planar())
+    add_harmonics<4, 2>(f, theta, rate, b, b_rate, b_accel);
+  else
+    add_harmonics<6, 3>(f, theta, rate, b, b_rate, b_accel);
   restrict_to_plane(b);
   if (b_rate) restrict_to_plane(*b_rate);
   if (b_accel) restrict_to_plane(*b_accel);
