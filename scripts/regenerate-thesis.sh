@@ -9,7 +9,7 @@
 #     case (da = 100 m, D = 9200 m), `roeopt impulsive` for cases B and C (optimum, and the
 #     thesis's Schema 1 times u = 0, 8.855, 12.557 rad as a fixed scheme), and the sweeps
 #     sweeps/rephasing-map.yaml, sweeps/thrust-trade-2d.yaml, sweeps/thrust-trade-3d.yaml,
-#     and the extension sweeps/eclipse-raan.yaml with sweeps/eclipse-raan-off.yaml;
+#     and the extension sweeps/eclipse-raan.yaml with sweeps/eclipse-raan-off.yaml, and sweeps/sso-j2-map.yaml;
 #   * thesis 3.3.1: `roeopt isp-trade configs/power-case-b.yaml` and the power x Isp sweep
 #     sweeps/power-isp-map.yaml;
 #   * plots with scripts/plot_*.py and writes the tables with scripts/make_tables.py.
@@ -107,7 +107,7 @@ run "$data/isp-trade-b.json" "$roeopt" isp-trade configs/power-case-b.yaml --jso
 have_sweep=0
 if "$roeopt" sweep --help >/dev/null 2>&1; then
   have_sweep=1
-  for s in rephasing-map thrust-trade-2d thrust-trade-3d power-isp-map eclipse-raan eclipse-raan-off; do
+  for s in rephasing-map thrust-trade-2d thrust-trade-3d power-isp-map eclipse-raan eclipse-raan-off sso-j2-map; do
     echo "regenerate-thesis: sweep sweeps/$s.yaml" >&2
     rc=0
     "$roeopt" sweep "sweeps/$s.yaml" --out "$data/$s.h5" --threads "$threads" --progress none >&2 || rc=$?
@@ -144,6 +144,8 @@ if [ "$have_sweep" = 1 ]; then
     --title "Rephasing at 750 km (thesis 5.1.2)" >/dev/null
   "$py" scripts/plot_cost_curves.py "$data/rephasing-map.h5" -o "$out/rephasing-cost-curves.png" \
     --values=-200,-100,0,100,200 --title "Rephasing at 750 km (thesis 5.1.2)" >/dev/null
+  "$py" scripts/plot_costmap.py "$data/sso-j2-map.h5" -o "$out/sso-j2-map.png" \
+    --title "Rephasing at 750 km, sun-synchronous, model: j2" >/dev/null
   "$py" scripts/plot_thrust_trade.py "$data/thrust-trade-2d.h5" -o "$out/thrust-trade-2d.png" \
     --impulsive-json "$data/impulsive-b.json:impulsive optimum" \
     --impulsive-json "$data/impulsive-b-schema1.json:Schema 1 times" \

@@ -68,6 +68,8 @@ struct point_row {
   std::optional<double> truth_terminal_error_m;
   std::optional<std::int32_t> truth_refine_iterations;
   std::optional<double> truth_delta_v_change_mps;
+  // How refinement ended (not_refined where the sweep did not refine or fly).
+  refine_termination truth_refine_termination = refine_termination::not_refined;
   // Passive safety (solve/passive_safety.hpp), for converged points: the closed-form
   // minimum radial-normal distance and the e/i separation angle at tf, the worst R-N
   // distance along the transfer, and with a safety.min_rn_distance_m requirement the
