@@ -98,6 +98,8 @@ void add_outcome_fields(std::vector<row_field>& f) {
                {},
                store_number<&point_row::thrust_N>,
                load_number<&point_row::thrust_N>,
+               nullptr,
+               nullptr,
                4});
   f.push_back({"isp_s",
                k::float64,
@@ -106,6 +108,8 @@ void add_outcome_fields(std::vector<row_field>& f) {
                {},
                store_number<&point_row::isp_s>,
                load_number<&point_row::isp_s>,
+               nullptr,
+               nullptr,
                4});
   f.push_back({"payload_kg",
                k::float64,
@@ -114,6 +118,8 @@ void add_outcome_fields(std::vector<row_field>& f) {
                {},
                store_number<&point_row::payload_kg>,
                load_number<&point_row::payload_kg>,
+               nullptr,
+               nullptr,
                4});
 }
 
@@ -288,6 +294,8 @@ void add_truth_fields(std::vector<row_field>& f) {
                  r.truth_refine_termination =
                      checked_enum(refine_termination_by_code, v.integer, "truth_refine_termination");
                },
+               nullptr,
+               nullptr,
                4});
 }
 
