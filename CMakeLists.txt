@@ -234,7 +234,7 @@ if(Python3_Interpreter_FOUND)
   # about a minute of the CI's time).
   set_tests_properties(grid PROPERTIES ENVIRONMENT "${ROEOPT_PYTHON_TEST_ENV};ROEOPT_ALL_SWEEPS=1" TIMEOUT 900)
   if(ROEOPT_HAVE_PYTHON_MODULE)
-    add_test(NAME python COMMAND ${Python3_EXECUTABLE} -m unittest -v test_module test_readme
+    add_test(NAME python COMMAND ${Python3_EXECUTABLE} -m unittest -v test_module test_cli_parity test_readme
       WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/python)
     set_tests_properties(python PROPERTIES ENVIRONMENT "${ROEOPT_PYTHON_TEST_ENV}" TIMEOUT 600)
     add_test(NAME examples COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tests/python/run_examples.py

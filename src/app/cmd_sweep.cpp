@@ -139,8 +139,9 @@ struct sweep_options {
   bool allow_version_change = false;
   std::string shard;
   std::string progress = "auto";
-  std::string truth_model;  // --truth two-body|j2: the base config's truth.model
-  bool refine = false;      // --refine: its truth.refine
+  std::string truth_model;         // --truth two-body|j2: the base config's truth.model
+  bool refine = false;             // --refine: its truth.refine
+  std::vector<std::string> truth;  // "truth.KEY=VALUE" set in the base after those (roeopt.sweep's truth=)
 };
 
 std::string default_shard_path(const std::string& output, int k, int n) {
@@ -209,6 +210,7 @@ std::optional<int> plan_sweep(const sweep_options& opt, sweep_plan& plan) {
     std::vector<std::string> truth;
     if (!opt.truth_model.empty()) truth.push_back("truth.model=" + opt.truth_model);
     if (opt.refine) truth.push_back("truth.refine=true");
+    truth.insert(truth.end(), opt.truth.begin(), opt.truth.end());
     override_base(plan.sweep, truth);
   } catch (const config_error& e) {
     std::cerr << "roeopt sweep: " << e.what() << "\n";
@@ -445,7 +447,7 @@ int run_merge(const std::string& out, const std::vector<std::string>& shards) {
 }  // namespace
 
 int run_sweep_command(const std::string& file, int threads, const std::string& out, bool resume, bool retry_failed,
-                      const std::string& progress) {
+                      const std::string& progress, const std::vector<std::string>& truth) {
   sweep_options opt;
   opt.file = file;
   opt.threads = threads;
@@ -453,6 +455,7 @@ int run_sweep_command(const std::string& file, int threads, const std::string& o
   opt.resume = resume;
   opt.retry_failed = retry_failed;
   opt.progress = progress;
+  opt.truth = truth;
   return run_sweep(opt);
 }
 

@@ -8,6 +8,9 @@
 // 75 the output is locked by another running roeopt (try again later), 130 interrupted.
 #include <CLI/CLI.hpp>
 
+#include <string>
+#include <vector>
+
 namespace roeopt::app {
 
 inline constexpr int exit_converged = 0;
@@ -28,10 +31,12 @@ command_runner register_merge(CLI::App& app);
 command_runner register_inspect(CLI::App& app);
 command_runner register_impulsive(CLI::App& app);  // issue 4
 
-// `roeopt sweep FILE [--threads T] [--out F] [--resume] [--retry-failed] [--progress P]`
-// without its command line (the Python module's roeopt.sweep; threads 0 = all cores,
-// out "" = the sweep file's output). The same run, journal, resume and exit codes.
+// `roeopt sweep FILE [--threads T] [--out F] [--resume] [--retry-failed] [--progress P]
+// [--truth M] [--refine]` without its command line (the Python module's roeopt.sweep;
+// threads 0 = all cores, out "" = the sweep file's output). `truth`: assignments
+// "truth.KEY=VALUE" set in the base config, as --truth and --refine set truth.model and
+// truth.refine. The same run, journal, resume and exit codes.
 int run_sweep_command(const std::string& file, int threads, const std::string& out, bool resume, bool retry_failed,
-                      const std::string& progress);
+                      const std::string& progress, const std::vector<std::string>& truth = {});
 
 }  // namespace roeopt::app

@@ -22,6 +22,7 @@
 #include "io/sweep_config.hpp"
 #include "roeopt_version.hpp"
 #include "solve/solver.hpp"
+#include "solve/truth_check.hpp"
 
 namespace py = pybind11;
 
@@ -102,7 +103,8 @@ py::tuple solve(const std::string& name, std::optional<std::string> text, const 
     }
     roeopt::solve_result result;
     try {
-      result = roeopt::solve(config.problem, config.solver, config.guess);
+      // As `roeopt solve`: the config's truth block (flown, and refined, when enabled).
+      result = roeopt::solve_with_truth(config.problem, config.solver, config.guess, config.truth);
     } catch (const std::invalid_argument& error) {
       rethrow_as_config_error(source, error);
     }
@@ -138,7 +140,7 @@ std::string sweep_output(const std::string& path) {
 
 // Runs `roeopt sweep` (commands.hpp) with std::cout / std::cerr captured unless `echo`.
 py::tuple run_sweep(const std::string& path, int threads, const std::string& out, bool resume, bool retry_failed,
-                    bool progress) {
+                    bool progress, const std::vector<std::string>& truth) {
   std::ostringstream captured_out, captured_err;
   int code = 0;
   {
@@ -146,7 +148,7 @@ py::tuple run_sweep(const std::string& path, int threads, const std::string& out
     std::streambuf* old_out = progress ? nullptr : std::cout.rdbuf(captured_out.rdbuf());
     std::streambuf* old_err = progress ? nullptr : std::cerr.rdbuf(captured_err.rdbuf());
     try {
-      code = roeopt::app::run_sweep_command(path, threads, out, resume, retry_failed, progress ? "log" : "none");
+      code = roeopt::app::run_sweep_command(path, threads, out, resume, retry_failed, progress ? "log" : "none", truth);
     } catch (...) {
       if (old_out) std::cout.rdbuf(old_out);
       if (old_err) std::cerr.rdbuf(old_err);
@@ -189,6 +191,6 @@ PYBIND11_MODULE(_core, m) {
         py::arg("times_s"), py::arg("arg_latitudes_rad"), "The impulsive optimum or fixed scheme; returns json text.");
   m.def("sweep_output", &sweep_output, py::arg("path"), "Validate a sweep file; returns its output path.");
   m.def("run_sweep", &run_sweep, py::arg("path"), py::arg("threads"), py::arg("out"), py::arg("resume"),
-        py::arg("retry_failed"), py::arg("progress"),
+        py::arg("retry_failed"), py::arg("progress"), py::arg("truth"),
         "Run `roeopt sweep`; returns (exit code, captured stdout, captured stderr).");
 }

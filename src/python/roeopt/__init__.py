@@ -129,7 +129,8 @@ def solve(config, *, set=None, guess=None, truth=None, trajectory=True):
         "maneuver.roe_final_m[1]": -4000}`` or a list of ``"key.path=value"`` strings.
     guess: a warm start, like ``--guess-from``: a previous Result, its ``to_dict()``, a
         dict with ``lambda0`` (4 or 6 numbers) and ``lambda_m0``, or a ``--json`` file path.
-    truth: a dict set as the config's ``truth:`` key (the config must accept it).
+    truth: a dict set as the config's ``truth:`` key, flown as by ``--truth`` (``{"model": "j2",
+        "refine": True}`` is ``--truth j2 --refine``); a ``truth:`` block in the file is flown too.
     trajectory: False skips sampling the trajectory.
 
     Returns a Result. Raises ConfigError for a bad config (key and rule attached). The
@@ -143,7 +144,7 @@ def solve(config, *, set=None, guess=None, truth=None, trajectory=True):
         with open(name) as f:
             text = f.read()
         if _re.search(r"^truth\s*:", text, flags=_re.M):
-            overrides = [f"truth.{key}={_json.dumps(value)}" for key, value in truth.items()] + overrides
+            overrides = _truth_assignments(truth) + overrides
         else:
             text = text.rstrip("\n") + "\ntruth: " + _json.dumps(truth) + "\n"
     lambda0 = lambda_m0 = guess_path = None
@@ -178,7 +179,17 @@ def impulsive(config, *, set=None, isp_s=300.0, times_s=None, arg_latitudes_rad=
     return Result(_json.loads(json_text))
 
 
-def sweep(sweep_file_or_dict, *, threads=None, out=None, progress=False, resume=False, retry_failed=False):
+def _truth_assignments(truth):
+    """A truth dict ({"model": "j2", "refine": True, ...}) as "truth.KEY=VALUE" assignments."""
+    if truth is None:
+        return []
+    if not isinstance(truth, dict):
+        raise TypeError(f"truth must be a dict of the config's truth keys, not {type(truth).__name__}")
+    return [f"truth.{key}={_json.dumps(value)}" for key, value in truth.items()]
+
+
+def sweep(sweep_file_or_dict, *, threads=None, out=None, progress=False, resume=False, retry_failed=False,
+          truth=None):
     """Run a sweep, as ``roeopt sweep FILE``: the same runner, journal, resume and table.
 
     sweep_file_or_dict: a sweep file path, or a dict of its keys (``base`` may then be a
@@ -186,6 +197,8 @@ def sweep(sweep_file_or_dict, *, threads=None, out=None, progress=False, resume=
     threads: OpenMP threads (None: all cores). out: the table path (None: the sweep's
         ``output:``, required for a dict). progress: print progress and the summary
         line on stderr/stdout. resume / retry_failed: as ``--resume`` / ``--retry-failed``.
+    truth: a dict of the config's ``truth:`` keys set in the base config of every point,
+        as ``--truth MODEL`` (``{"model": MODEL}``) and ``--refine`` (``"refine": True``).
 
     Returns the table's path. Raises ConfigError for a bad sweep file, OSError when the
     table cannot be written, KeyboardInterrupt after Ctrl-C (resumable), RuntimeError
@@ -219,7 +232,7 @@ def sweep(sweep_file_or_dict, *, threads=None, out=None, progress=False, resume=
         if not target:
             raise ValueError(f"{path}: no `output:` in the sweep file and no out=")
         code, stdout, stderr = _core.run_sweep(path, int(threads or 0), target, bool(resume), bool(retry_failed),
-                                               bool(progress))
+                                               bool(progress), _truth_assignments(truth))
     message = (stderr or stdout).strip() or f"roeopt sweep exited with {code}"
     if code == 0:
         return target
