@@ -57,7 +57,7 @@ TEST_CASE("refinement lands cases B and C and an e = 0.01 chief below 1 cm in bo
                      << " m/s; " << r.message);
       CHECK(r.status == solve_status::converged);
       CHECK(r.checks.all_ok());
-      CHECK(r.truth->ok);
+      CHECK(r.truth->flown);
       CHECK(r.truth->terminal_error_m <= 0.01);
       // The unrefined plan misses by more than the tolerance (else the test shows nothing).
       CHECK(plain.truth->terminal_error_m > 0.01);
@@ -143,7 +143,7 @@ TEST_CASE("an equatorial planar case flies; a truth orbit into the Earth is a fa
   const case_config planar = load("case-b-planar-12.7.yaml", {"chief.inclination_deg=0", "truth.model=two-body"});
   const solve_result r = solve_with_truth(planar.problem, planar.solver, planar.guess, planar.truth);
   REQUIRE(r.truth);
-  CHECK(r.truth->ok);
+  CHECK(r.truth->flown);
   CHECK(std::isfinite(r.truth->terminal_error_m));
   // A chief whose perigee grazes the Earth (a(1-e) just above R_E) is accepted by the
   // planner; a deputy 200 km lower on the free drift (no thrust: Xf = Phi(tf) X0, with
@@ -154,7 +154,7 @@ TEST_CASE("an equatorial planar case flies; a truth orbit into the Earth is a fa
             "maneuver.roe_final_m=[-200000,3769911.1843077517,0,0]", "truth.model=two-body"});
   const solve_result crash = solve_with_truth(low.problem, low.solver, low.guess, low.truth);
   REQUIRE(crash.truth);
-  CHECK_FALSE(crash.truth->ok);
+  CHECK_FALSE(crash.truth->flown);
   CHECK(crash.truth->message.find("Earth") != std::string::npos);
   CHECK(crash.status == solve_status::failed);
   CHECK(crash.message.find("the truth flight failed") != std::string::npos);

@@ -125,3 +125,27 @@ TEST_CASE("cli truth: sweep --truth and --refine set the base's truth block and 
   CHECK(bad.exit_code == 65);
   CHECK(bad.err.find("truth.model") != std::string::npos);
 }
+
+TEST_CASE("cli truth: ok means the miss is within truth.tolerance_m, which the JSON states", "[cli][truth]") {
+  // An eccentric chief the near-circular planner neglects: the plan converges, and the
+  // real manoeuvre misses by kilometres, which `ok` must not call ok.
+  const std::string case_b = "'" + std::string(ROEOPT_SOURCE_DIR) + "/configs/case-b-planar-25.4.yaml'";
+  const auto miss = run_roeopt(
+      "solve " + case_b + " --set chief.eccentricity=0.5 --set chief.altitude_km=20000 --truth j2 --json", "truth-cli");
+  INFO(miss.out);
+  CHECK(miss.exit_code == 0);  // the planner's answer stands; the truth check reports on it
+  CHECK(has(miss.out, "\"ok\":false,"));
+  CHECK(has(miss.out, "\"tolerance_m\":0.01,"));
+  CHECK(has(miss.out, "exceeds truth.tolerance_m = 0.01 m"));
+  // The same flight with a tolerance above its miss (a few km) is ok.
+  const auto loose = run_roeopt("solve " + case_b +
+                                    " --set chief.eccentricity=0.5 --set chief.altitude_km=20000 --truth j2 --json"
+                                    " --set truth.tolerance_m=1e5",
+                                "truth-cli");
+  CHECK(has(loose.out, "\"ok\":true,\"tolerance_m\":100000,"));
+  // Refined to land: ok, in the human report too.
+  const auto refined = run_roeopt("solve " + case_c + " --truth two-body --refine", "truth-cli");
+  INFO(refined.out);
+  CHECK(refined.exit_code == 0);
+  CHECK(has(refined.out, "(within truth.tolerance_m = 0.01 m)"));
+}

@@ -126,10 +126,11 @@ std::string to_human_report(const case_config& config, const solve_result& r) {
   if (r.truth) {
     const truth_report& t = *r.truth;
     out << "  truth (" << to_string(t.model) << ")   ";
-    if (!t.ok) {
+    if (!t.flown) {
       out << "not flown or failed: " << t.message << "\n";
     } else {
-      out << "miss " << t.terminal_error_m << " m against the target, delta-v " << std::setprecision(7) << t.delta_v_mps
+      out << "miss " << t.terminal_error_m << " m against the target (" << (t.ok() ? "within" : "ABOVE")
+          << " truth.tolerance_m = " << t.tolerance_m << " m), delta-v " << std::setprecision(7) << t.delta_v_mps
           << std::setprecision(6) << " m/s\n";
       if (t.refine_iterations > 0 || config.truth.refine)
         out << "  refinement       " << t.refine_iterations << " rounds, delta-v change " << t.delta_v_change_mps

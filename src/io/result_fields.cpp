@@ -103,7 +103,9 @@ const std::vector<part_field<truth_report>>& truth_fields() {
   using tr = const truth_report&;
   static const std::vector<part_field<truth_report>> fields = {
       {"model", "", true, [](tr t) -> result_value { return std::string(to_string(t.model)); }},
-      {"ok", "", true, [](tr t) -> result_value { return t.ok; }},
+      // Flown and every miss component within tolerance_m (truth_report::ok).
+      {"ok", "", true, [](tr t) -> result_value { return t.ok(); }},
+      {"tolerance_m", "m", true, [](tr t) -> result_value { return t.tolerance_m; }},
       {"message", "", true, [](tr t) -> result_value { return t.message; }},
       {"terminal_error_m", "m", true, [](tr t) -> result_value { return t.terminal_error_m; }},
       {"terminal_error_vector_m", "m", true, [](tr t) -> result_value { return to_vector(t.terminal_error_vector_m); }},

@@ -37,7 +37,7 @@ truth_report fly_plan(const transfer_problem& problem, const solve_result& plan,
     for (int i = 0; i < samples; ++i) settings.sample_times_s.push_back(problem.duration_s * i / (samples - 1));
   const truth_result flight = fly_truth(chief_elements(problem.chief), problem.roe_initial_m, problem.mass_kg,
                                         problem.duration_s, schedule, settings);
-  report.ok = flight.ok;
+  report.flown = flight.ok;
   report.message = flight.message;
   report.samples = flight.samples;
   if (!flight.ok) return report;
@@ -58,19 +58,20 @@ solve_result solve_with_truth(const transfer_problem& problem, const solver_opti
     truth_report report;
     report.model = truth.model;
     report.message = "not flown: the plan is " + std::string(to_string(plan.status));
+    report.tolerance_m = truth.tolerance_m;
     plan.truth = report;
     return plan;
   }
   truth_report report = fly_plan(problem, plan, truth.model, truth.refine ? 0 : truth.samples);
   const double first_delta_v = plan.delta_v_mps;
-  if (truth.refine && report.ok) {
+  if (truth.refine && report.flown) {
     // Target shifting: the planner aims at Xf - (accumulated miss), so that the real
     // manoeuvre lands on Xf. The truth map is the identity plus a bias that changes
     // slowly with the target, so the miss falls by orders of magnitude each round.
     vec6 shift = vec6::Zero();
     int rounds = 0;
     const int nd = problem.dimension;
-    while (report.ok && report.terminal_error_m > truth.tolerance_m && rounds < truth.max_rounds) {
+    while (report.flown && report.terminal_error_m > truth.tolerance_m && rounds < truth.max_rounds) {
       shift.head(nd) -= report.terminal_error_vector_m.head(nd);
       transfer_problem shifted = problem;
       shifted.roe_final_m = problem.roe_final_m + shift;
@@ -83,7 +84,7 @@ solve_result solve_with_truth(const transfer_problem& problem, const solver_opti
     report.refine_iterations = rounds;
     report.target_shift_m = shift;
     report.delta_v_change_mps = plan.delta_v_mps - first_delta_v;
-    if (plan.status == solve_status::converged && report.ok && truth.samples >= 2)
+    if (plan.status == solve_status::converged && report.flown && truth.samples >= 2)
       report.samples = fly_plan(problem, plan, truth.model, truth.samples).samples;
     std::ostringstream msg;
     msg.precision(4);
@@ -92,7 +93,7 @@ solve_result solve_with_truth(const transfer_problem& problem, const solver_opti
           << plan.message << ")";
       plan.status = solve_status::failed;
       plan.message = msg.str();
-    } else if (!report.ok) {
+    } else if (!report.flown) {
       plan.status = solve_status::failed;
       plan.message = "refinement: the truth flight failed: " + report.message;
     } else if (report.terminal_error_m > truth.tolerance_m) {
@@ -104,13 +105,22 @@ solve_result solve_with_truth(const transfer_problem& problem, const solver_opti
       msg << "; refined in " << rounds << " rounds to a truth miss of " << report.terminal_error_m << " m";
       plan.message += msg.str();
     }
-  } else if (!report.ok) {
+  } else if (report.flown && report.terminal_error_m > truth.tolerance_m) {
+    // Flown without refinement: the plan stands (the planner converged), and the miss
+    // says how far the real manoeuvre lands from the target.
+    std::ostringstream msg;
+    msg.precision(4);
+    msg << "the truth miss " << report.terminal_error_m << " m exceeds truth.tolerance_m = " << truth.tolerance_m
+        << " m (--refine re-plans until it lands)";
+    report.message = msg.str();
+  } else if (!report.flown) {
     // A flight that cannot be completed (an orbit reaching the Earth, an integrator
     // failure) leaves an answer whose real effect is unknown: failed, with the reason.
     plan.status = solve_status::failed;
     plan.message = std::string(truth.refine ? "refinement: " : "") + "the truth flight failed: " + report.message;
   }
   report.elapsed_s = elapsed();
+  report.tolerance_m = truth.tolerance_m;
   plan.truth = report;
   return plan;
 }

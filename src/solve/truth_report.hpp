@@ -22,7 +22,9 @@ struct truth_options {
 
 struct truth_report {
   truth_model model = truth_model::two_body;
-  bool ok = false;                                     // the flight itself succeeded (false: e.g. it reached the Earth)
+  bool flown = false;  // the flight itself succeeded (false: not flown, or e.g. it reached the Earth)
+  // truth_options::tolerance_m: the largest miss component the answer may have [m].
+  double tolerance_m = NAN;
   std::string message;                                 // why not, or a summary
   double terminal_error_m = NAN;                       // max over the problem's components of |X_truth(tf) - Xf| [m]
   vec6 terminal_error_vector_m = vec6::Constant(NAN);  // X_truth(tf) - Xf, mean ROE [m]
@@ -35,6 +37,10 @@ struct truth_report {
   vec6 target_shift_m = vec6::Zero();
   double elapsed_s = 0;               // wall time of the flights and re-solves [s]
   std::vector<truth_sample> samples;  // of the last flight, when asked for
+
+  // What the JSON's and /truth's `ok` says: flown, and every miss component within
+  // tolerance_m (NaN compares false: a flight without a miss is not ok).
+  bool ok() const { return flown && terminal_error_m <= tolerance_m; }
 };
 
 }  // namespace roeopt

@@ -81,7 +81,7 @@ point_row make_row(std::int64_t point_id, const solve_result& result, std::optio
   row.iterations = result.iterations;
   row.solve_path = result.path;
   row.reach_minimiser = to_array(result.reach_minimiser);
-  if (result.truth && result.truth->ok) {
+  if (result.truth && result.truth->flown) {
     row.truth_terminal_error_m = known(result.truth->terminal_error_m);
     row.truth_refine_iterations = result.truth->refine_iterations;
     row.truth_delta_v_change_mps = known(result.truth->delta_v_change_mps);
