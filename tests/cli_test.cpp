@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -212,4 +213,36 @@ TEST_CASE("cli: an unwritable output exits 74", "[cli]") {
   CHECK(r.exit_code == 74);
   CHECK_THAT(r.err, Catch::Contains("/nonexistent-dir/x.h5"));
   fs::remove_all(scratch_dir());
+}
+
+TEST_CASE("cli: a failed solve has no delta-v: null in the JSON, a dash in the report, NaN in the table", "[cli]") {
+  // Just above the minimum thrust (0.0178469 N) with one Newton iteration: Newton stops
+  // on a singular Jacobian, and its last iterate is no answer.
+  const std::string failing =
+      "'" + configs + "case-c-3d-12.7.yaml' --set deputy.thrust_N=0.017847 --set solver.max_iterations=1";
+  const auto json = run_roeopt("solve " + failing + " --json");
+  INFO(json.out);
+  CHECK(json.exit_code == 4);
+  REQUIRE_THAT(json.out, Catch::Contains("\"status\":\"failed\""));
+  for (const char* key : {"delta_v_mps", "propellant_kg", "final_mass_kg", "burn_time_s", "dual_bound_mps",
+                          "dual_bound_error_mps", "optimality_gap"})
+    CHECK_THAT(json.out, Catch::Contains("\"" + std::string(key) + "\":null"));
+  const auto human = run_roeopt("solve " + failing);
+  INFO(human.out);
+  CHECK_THAT(human.out, Catch::Contains("delta-v          \u2014 m/s   dual bound \u2014 m/s   gap \u2014\n"));
+  CHECK_THAT(human.out, Catch::Contains("propellant       \u2014 kg   final mass \u2014 kg\n"));
+  CHECK_THAT(human.out, !Catch::Contains("nan") && !Catch::Contains("0 m/s"));
+  // The same point as a sweep row: NaN.
+  const fs::path sweep = write_file("failed-sweep.yaml", "base: " + configs +
+                                                             "case-c-3d-12.7.yaml\n"
+                                                             "axes:\n"
+                                                             "  - {name: deputy.thrust_N, values: [0.017847]}\n"
+                                                             "  - {name: solver.max_iterations, values: [1]}\n");
+  const fs::path table = scratch_dir() / "failed-sweep.h5";
+  fs::remove(table);
+  fs::remove(table.string() + ".journal");
+  const auto swept = run_roeopt("sweep '" + sweep.string() + "' --out '" + table.string() + "' --progress none");
+  CHECK(swept.exit_code == 4);
+  roeopt::hdf5_reader in(table.string());
+  CHECK(std::isnan(in.read_doubles("/points/delta_v_mps").at(0)));
 }

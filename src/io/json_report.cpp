@@ -21,6 +21,15 @@ namespace {
 
 std::string yes_no(bool ok) { return ok ? "ok" : "FAILED"; }
 
+// A number of the human report to `digits` significant digits, "—" where it has no value
+// (NaN: the JSON's null, the table's NaN).
+std::string figure(double value, int digits = 6) {
+  if (std::isnan(value)) return "\u2014";
+  std::ostringstream out;
+  out << std::setprecision(digits) << value;
+  return out.str();
+}
+
 // One field of result_fields() (or a part's) into `out`.
 void add_field(json_object& out, const std::string& name, const result_value& field) {
   std::visit(
@@ -90,18 +99,21 @@ std::string to_human_report(const case_config& config, const solve_result& r) {
   if (!r.message.empty()) out << " (" << r.message << ")";
   out << "\n";
   out << "  thrust           " << p.thrust_N << " N (" << p.initial_accel_mps2() << " m/s^2 at " << p.mass_kg
-      << " kg), minimum feasible " << r.min_thrust_N << " N";
+      << " kg), minimum feasible " << figure(r.min_thrust_N) << " N";
   if (std::isfinite(r.min_thrust_bracket_N[0]) && std::isfinite(r.min_thrust_bracket_N[1]))
     out << " (in [" << std::setprecision(12) << r.min_thrust_bracket_N[0] << ", " << r.min_thrust_bracket_N[1] << "])"
         << std::setprecision(6);
   out << "\n";
   if (r.status != solve_status::infeasible) {
-    out << "  delta-v          " << std::setprecision(7) << r.delta_v_mps << " m/s" << std::setprecision(6)
-        << "   dual bound " << r.dual_bound_mps << " m/s   gap " << r.optimality_gap << "\n";
-    out << "  propellant       " << r.propellant_kg << " kg   final mass " << std::setprecision(9) << r.final_mass_kg
-        << std::setprecision(6) << " kg\n";
-    out << "  burn             " << r.burn_arcs << " arcs, " << r.burn_time_s << " s of " << p.duration_s
-        << " s; thrust " << (r.thrust_on_at_start ? "on" : "off") << " at start\n";
+    // The answer's figures exist for a converged status only (answer_figure).
+    out << "  delta-v          " << figure(answer_figure(r, r.delta_v_mps), 7) << " m/s   dual bound "
+        << figure(answer_figure(r, r.dual_bound_mps)) << " m/s   gap " << figure(answer_figure(r, r.optimality_gap))
+        << "\n";
+    out << "  propellant       " << figure(answer_figure(r, r.propellant_kg)) << " kg   final mass "
+        << figure(answer_figure(r, r.final_mass_kg), 9) << " kg\n";
+    out << "  burn             " << r.burn_arcs << (r.burn_arcs == 1 ? " arc, " : " arcs, ")
+        << figure(answer_figure(r, r.burn_time_s)) << " s of " << p.duration_s << " s; thrust "
+        << (r.thrust_on_at_start ? "on" : "off") << " at start\n";
     if (r.singular_arc)
       out << "  singular arc     |primer| is constant and S = 0 throughout: every schedule along the primer\n"
           << "                   that reaches the target is optimal; this is one of them\n";
@@ -110,15 +122,15 @@ std::string to_human_report(const case_config& config, const solve_result& r) {
     for (std::size_t i = 0; i < r.switch_times_s.size(); ++i)
       out << (i ? ", " : "") << std::fixed << std::setprecision(3) << r.switch_times_s[i];
     out << std::defaultfloat << std::setprecision(6) << (r.switch_times_s.empty() ? "\n" : " s\n");
-    out << "  terminal error   " << r.terminal_error_m << " m (max over ROE components)\n";
+    out << "  terminal error   " << figure(r.terminal_error_m) << " m (max over ROE components)\n";
     const verification_report& c = r.checks;
     out << "  checks           terminal " << yes_no(c.terminal_ok) << ", lambda_m(tf) " << yes_no(c.mass_costate_ok)
-        << " (" << c.mass_costate_error << "), switching " << yes_no(c.switching_ok) << ", primer "
-        << yes_no(c.primer_ok) << " (" << c.max_primer_angle_rad << " rad), gap " << yes_no(c.gap_ok) << "\n";
+        << " (" << figure(c.mass_costate_error) << "), switching " << yes_no(c.switching_ok) << ", primer "
+        << yes_no(c.primer_ok) << " (" << figure(c.max_primer_angle_rad) << " rad), gap " << yes_no(c.gap_ok) << "\n";
     out << "  costates         lambda0 = [";
     const int dim = p.dimension;
-    for (int i = 0; i < dim; ++i) out << (i ? ", " : "") << r.lambda0[i];
-    out << "], lambda_m0 = " << std::setprecision(12) << r.lambda_m0 << std::setprecision(6) << "\n";
+    for (int i = 0; i < dim; ++i) out << (i ? ", " : "") << figure(r.lambda0[i]);
+    out << "], lambda_m0 = " << figure(r.lambda_m0, 12) << "\n";
   }
   out << "  iterations       " << r.iterations << " in " << r.solve_time_s << " s ("
       << (r.warm_started ? "warm start" : "cold start") << "), planner model " << to_string(p.model) << "\n";
@@ -129,12 +141,13 @@ std::string to_human_report(const case_config& config, const solve_result& r) {
     if (!t.flown) {
       out << "not flown or failed: " << t.message << "\n";
     } else {
-      out << "miss " << t.terminal_error_m << " m against the target (" << (t.ok() ? "within" : "ABOVE")
+      out << "miss " << figure(t.terminal_error_m) << " m against the target (" << (t.ok() ? "within" : "ABOVE")
           << " truth.tolerance_m = " << t.tolerance_m << " m), delta-v " << std::setprecision(7) << t.delta_v_mps
           << std::setprecision(6) << " m/s\n";
       if (t.refine_iterations > 0 || config.truth.refine)
-        out << "  refinement       " << t.refine_iterations << " rounds, delta-v change " << t.delta_v_change_mps
-            << " m/s, target shift " << t.target_shift_m.head(p.dimension).lpNorm<Eigen::Infinity>() << " m (max)\n";
+        out << "  refinement       " << t.refine_iterations << (t.refine_iterations == 1 ? " round" : " rounds")
+            << ", delta-v change " << t.delta_v_change_mps << " m/s, target shift "
+            << t.target_shift_m.head(p.dimension).lpNorm<Eigen::Infinity>() << " m (max)\n";
     }
   }
   for (const auto& w : r.warnings) out << "  warning          " << w << "\n";

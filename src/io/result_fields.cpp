@@ -13,16 +13,20 @@ std::vector<double> to_vector(const vec6& v) { return {v.data(), v.data() + v.si
 
 }  // namespace
 
+double answer_figure(const solve_result& result, double value) {
+  return result.status == solve_status::converged ? value : NAN;
+}
+
 const std::vector<result_field>& result_fields() {
   using cc = const case_config&;
   using sr = const solve_result&;
   static const std::vector<result_field> fields = {
       {"status", "", true, [](cc, sr r) -> result_value { return std::string(to_string(r.status)); }},
       {"message", "", true, [](cc, sr r) -> result_value { return r.message; }},
-      {"delta_v_mps", "m/s", true, [](cc, sr r) -> result_value { return r.delta_v_mps; }},
-      {"propellant_kg", "kg", true, [](cc, sr r) -> result_value { return r.propellant_kg; }},
-      {"final_mass_kg", "kg", true, [](cc, sr r) -> result_value { return r.final_mass_kg; }},
-      {"burn_time_s", "s", true, [](cc, sr r) -> result_value { return r.burn_time_s; }},
+      {"delta_v_mps", "m/s", true, [](cc, sr r) -> result_value { return answer_figure(r, r.delta_v_mps); }},
+      {"propellant_kg", "kg", true, [](cc, sr r) -> result_value { return answer_figure(r, r.propellant_kg); }},
+      {"final_mass_kg", "kg", true, [](cc, sr r) -> result_value { return answer_figure(r, r.final_mass_kg); }},
+      {"burn_time_s", "s", true, [](cc, sr r) -> result_value { return answer_figure(r, r.burn_time_s); }},
       {"burn_arcs", "1", true, [](cc, sr r) -> result_value { return r.burn_arcs; }},
       // (the solution file keeps the switches at its root, /switch_times_s)
       {"switch_times_s", "s", false, [](cc, sr r) -> result_value { return r.switch_times_s; }},
@@ -41,9 +45,10 @@ const std::vector<result_field>& result_fields() {
        [](cc, sr r) -> result_value {
          return std::vector<double>{r.min_thrust_bracket_N[0], r.min_thrust_bracket_N[1]};
        }},
-      {"dual_bound_mps", "m/s", true, [](cc, sr r) -> result_value { return r.dual_bound_mps; }},
-      {"dual_bound_error_mps", "m/s", true, [](cc, sr r) -> result_value { return r.dual_bound_error_mps; }},
-      {"optimality_gap", "1", true, [](cc, sr r) -> result_value { return r.optimality_gap; }},
+      {"dual_bound_mps", "m/s", true, [](cc, sr r) -> result_value { return answer_figure(r, r.dual_bound_mps); }},
+      {"dual_bound_error_mps", "m/s", true,
+       [](cc, sr r) -> result_value { return answer_figure(r, r.dual_bound_error_mps); }},
+      {"optimality_gap", "1", true, [](cc, sr r) -> result_value { return answer_figure(r, r.optimality_gap); }},
       {"iterations", "1", true, [](cc, sr r) -> result_value { return r.iterations; }},
       {"solve_time_s", "s", true, [](cc, sr r) -> result_value { return r.solve_time_s; }},
       // (the solution file keeps the problem in /problem)

@@ -24,6 +24,13 @@ struct result_field {
   result_value (*value)(const case_config& config, const solve_result& result);
 };
 
+// A figure of the answer (delta-v, propellant, final mass, burn time, dual bound, gap):
+// `value` when the status has an answer (converged), NaN otherwise, as the sweep table
+// leaves them missing on a failed or infeasible row (sweep/point_row.cpp). A failed
+// solve's last iterate is no answer: its costates, switches and terminal error stay, for
+// diagnosis. The JSON writes NaN as null, the human report as "—".
+double answer_figure(const solve_result& result, double value);
+
 // The result's fields in the JSON object's order.
 const std::vector<result_field>& result_fields();
 // The units of result field `name` (the sweep table's columns of the same quantities use

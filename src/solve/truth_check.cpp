@@ -98,11 +98,12 @@ solve_result solve_with_truth(const transfer_problem& problem, const solver_opti
       plan.message = "refinement: the truth flight failed: " + report.message;
     } else if (report.terminal_error_m > truth.tolerance_m) {
       msg << "refinement did not land: truth miss " << report.terminal_error_m << " m after " << rounds
-          << " rounds exceeds truth.tolerance_m = " << truth.tolerance_m << " m";
+          << (rounds == 1 ? " round" : " rounds") << " exceeds truth.tolerance_m = " << truth.tolerance_m << " m";
       plan.status = solve_status::failed;
       plan.message = msg.str();
     } else {
-      msg << "; refined in " << rounds << " rounds to a truth miss of " << report.terminal_error_m << " m";
+      msg << "; refined in " << rounds << (rounds == 1 ? " round" : " rounds") << " to a truth miss of "
+          << report.terminal_error_m << " m";
       plan.message += msg.str();
     }
   } else if (report.flown && report.terminal_error_m > truth.tolerance_m) {
