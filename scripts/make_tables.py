@@ -196,7 +196,8 @@ def section_table4(data_dir):
             num(opt.get("dual_bound_mps"), 5), impulse_summary(opt))
         rows.append(("optimum", "free times", "Δv [m/s]", num(THESIS_TABLE4_TOTAL), num(opt.get("delta_v_mps")),
                      diff(THESIS_TABLE4_TOTAL, opt.get("delta_v_mps")), note))
-        if s1 and s1.get("delta_v_mps") and opt.get("delta_v_mps"):
+        # Compared only with an optimum that is one (a failed free-time solve is not).
+        if s1 and s1.get("delta_v_mps") and opt.get("delta_v_mps") and opt.get("status") == "converged":
             rows.append(("Schema 1 vs optimum", "", "excess [%]", "—",
                          "%.3f" % (100 * (s1["delta_v_mps"] / opt["delta_v_mps"] - 1)), "—",
                          "the thesis's Schema 1 is near-optimal but not the optimum"))

@@ -79,6 +79,10 @@ def main(argv=None):
             common.die("cannot read %s: %s" % (path, e))
         if data.get("delta_v_mps") is None:
             common.die("%s has no delta_v_mps (status %s)" % (path, data.get("status")))
+        # A failed or infeasible impulsive solve is no optimum to draw as one.
+        if data.get("status") != "converged":
+            common.die("%s: the impulsive solve is %s (%s): not drawn as an optimum"
+                       % (path, data.get("status"), data.get("message")))
         impulsive.append((label or "impulsive optimum", float(data["delta_v_mps"]),
                           data.get("propellant_kg"), data.get("isp_s", args.impulsive_isp_s)))
     if args.impulsive_dv is not None:

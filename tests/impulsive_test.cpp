@@ -345,3 +345,33 @@ TEST_CASE("impulsive: the CLI prints the optimum and fixed schemes as JSON", "[c
   CHECK_FALSE(r.err.empty());
   CHECK(run_roeopt("impulsive '" + config + "' --times -5", "impulsive-test").exit_code == 2);
 }
+
+TEST_CASE("impulsive: a failed optimum is no reference: no excess, no time tolerance", "[cli][impulsive]") {
+  // Case A, a pure rephasing: its optimum has an impulse at each end and one a few tens
+  // of seconds inside each, nearly coincident with it, and the KKT polish does not
+  // converge there (status failed). Whatever the solve gives, the rule is checked on
+  // the status it reports.
+  const std::string config = std::string(ROEOPT_SOURCE_DIR) + "/configs/case-a-rephasing-750km.yaml";
+  auto r = run_roeopt("impulsive '" + config + "' --json", "impulsive-test");
+  const bool failed = r.out.find("\"status\": \"failed\"") != std::string::npos;
+  if (failed) {
+    CHECK(r.exit_code == 4);
+    CHECK(r.out.find("\"time_tolerance_s\": null") != std::string::npos);
+  }
+  r = run_roeopt("impulsive '" + config + "' --json --arg-latitudes-rad 0,3.14159,12.56637", "impulsive-test");
+  INFO(r.out);
+  CHECK(r.exit_code == 0);
+  if (r.out.find("\"optimum_status\": \"failed\"") != std::string::npos)
+    CHECK(r.out.find("\"excess_over_optimum\": null") != std::string::npos);
+  else
+    CHECK(r.out.find("\"optimum_status\": \"converged\"") != std::string::npos);
+  r = run_roeopt("impulsive '" + config + "' --arg-latitudes-rad 0,3.14159,12.56637", "impulsive-test");
+  INFO(r.out);
+  if (failed) {
+    CHECK(r.out.find("% above") == std::string::npos);
+    CHECK(r.out.find("no comparison") != std::string::npos);
+  }
+  r = run_roeopt("impulsive '" + config + "'", "impulsive-test");
+  if (failed) CHECK(r.out.find("time tolerance \u2014") != std::string::npos);
+  CHECK(r.out.find("time tolerance 0.0e+00") == std::string::npos);
+}

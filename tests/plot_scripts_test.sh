@@ -90,6 +90,16 @@ png "$work/trade.png" "$py" "$scripts/plot_thrust_trade.py" "$work/trade.h5" -o 
 png "$work/trade2.png" "$py" "$scripts/plot_thrust_trade.py" "$work/trade.h5" -o "$work/trade2.png" --impulsive-dv 0.308
 
 # Bad input: a clear error, not a traceback and not a PNG.
+# A failed impulsive solve (status failed) is not drawn as the impulsive optimum.
+sed 's/"status": "converged"/"status": "failed"/' "$work/imp.json" >"$work/imp-failed.json"
+if "$py" "$scripts/plot_thrust_trade.py" "$work/trade.h5" -o "$work/bad-trade.png" \
+  --impulsive-json "$work/imp-failed.json" >"$work/log" 2>&1; then
+  fail "plot_thrust_trade.py drew a failed impulsive result"
+elif grep -q Traceback "$work/log" || [ -e "$work/bad-trade.png" ]; then
+  fail "plot_thrust_trade.py on a failed impulsive result: traceback or PNG"; cat "$work/log"
+else
+  echo "ok: plot_thrust_trade.py refuses a failed impulsive result"
+fi
 if "$py" "$scripts/plot_costmap.py" "$work/trade.h5" -o "$work/bad.png" >"$work/log" 2>&1; then
   fail "plot_costmap.py accepted a one-axis sweep"
 elif grep -q Traceback "$work/log" || [ -e "$work/bad.png" ]; then

@@ -39,12 +39,19 @@ void print_table(std::ostream& out, const impulsive_result& r, const impulsive_a
       << std::setprecision(1) << args.isp_s << " s, m0 " << mass_kg << " kg\n"
       << std::setprecision(6);
   out << "  max |M^T nu|  " << std::setprecision(12) << r.max_primer_norm << std::setprecision(6) << "\n";
-  if (optimum)
+  // A scheme is compared with the optimum only where the optimum is one (converged).
+  if (optimum && optimum->status == impulsive_status::converged)
     out << "  optimum       " << optimum->delta_v_mps << " m/s (this scheme " << std::setprecision(3)
         << 100.0 * (r.delta_v_mps / optimum->delta_v_mps - 1.0) << "% above)\n"
         << std::setprecision(6);
-  if (!fixed)
+  else if (optimum)
+    out << "  optimum       \u2014 (the free-time optimum " << to_string(optimum->status) << ": " << optimum->message
+        << "; no comparison)\n";
+  // The time accuracy is a guarantee of a converged optimum only.
+  if (!fixed && r.status == impulsive_status::converged)
     out << "  time tolerance " << std::scientific << std::setprecision(1) << r.time_tolerance_s << " s\n" << std::fixed;
+  else if (!fixed)
+    out << "  time tolerance \u2014\n";
   out << "     time [s]   u [rad]      dv_r       dv_t       dv_n    |dv| [m/s]  alpha [deg]  beta [deg]\n";
   for (const impulse& imp : r.impulses) {
     out << std::setw(13) << std::setprecision(3) << imp.time_s << std::setw(10) << std::setprecision(4)

@@ -38,12 +38,15 @@ std::string to_json(const impulsive_run& run, double isp_s, double mass_kg) {
       .number("mass_kg", mass_kg)
       .number("residual_m", r.residual_m)
       .number("max_primer_norm", r.max_primer_norm)
-      .number("time_tolerance_s", r.time_tolerance_s);
+      // A guarantee of a converged result only (null otherwise).
+      .number("time_tolerance_s", r.status == impulsive_status::converged ? r.time_tolerance_s : NAN);
   if (run.optimum) {
     const impulsive_result& optimum = *run.optimum;
+    // The excess is over an optimum: null when the free-time solve did not converge.
+    const bool comparable = optimum.status == impulsive_status::converged && optimum.delta_v_mps > 0;
     out.number("optimum_delta_v_mps", optimum.delta_v_mps)
         .string("optimum_status", to_string(optimum.status))
-        .number("excess_over_optimum", optimum.delta_v_mps > 0 ? r.delta_v_mps / optimum.delta_v_mps - 1.0 : NAN);
+        .number("excess_over_optimum", comparable ? r.delta_v_mps / optimum.delta_v_mps - 1.0 : NAN);
   }
   out.raw("nu_s_per_m", json_array(r.nu.data(), 6, spaced));
   std::vector<std::string> impulses;

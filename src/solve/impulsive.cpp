@@ -82,7 +82,10 @@ impulsive_result assemble(const transfer_problem& problem, const impulsive_optio
   r.message = std::string(gap_ok ? "" : "duality gap above tolerance; ") +
               (residual_ok ? "" : "end-point residual above tolerance; ") +
               (primer_ok ? "" : "primer bound violated; ");
-  if (r.message.empty()) r.message = "converged";
+  if (r.message.empty())
+    r.message = "converged";
+  else
+    r.message.resize(r.message.size() - 2);  // the last "; "
   return r;
 }
 
