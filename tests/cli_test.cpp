@@ -246,3 +246,80 @@ TEST_CASE("cli: a failed solve has no delta-v: null in the JSON, a dash in the r
   roeopt::hdf5_reader in(table.string());
   CHECK(std::isnan(in.read_doubles("/points/delta_v_mps").at(0)));
 }
+
+TEST_CASE("cli: errors name the flag or the sweep axis that set the value, and a missing file is one code", "[cli]") {
+  const std::string case_c = "'" + configs + "case-c-3d-12.7.yaml'";
+  const std::string smoke = "'" + std::string(ROEOPT_SOURCE_DIR) + "/sweeps/smoke.yaml'";
+  auto r = run_roeopt("solve " + case_c + " --truth J2");
+  CHECK(r.exit_code == 65);
+  CHECK_THAT(r.err, Catch::Contains("--truth: key 'truth.model': must be two-body or j2 (got J2)"));
+  r = run_roeopt("sweep " + smoke + " --truth J2 --dry-run");
+  CHECK(r.exit_code == 65);
+  CHECK_THAT(r.err, Catch::Contains("--truth: key 'truth.model': must be two-body or j2") && !Catch::Contains("--set"));
+  r = run_roeopt("solve " + case_c + " --set deputy.thrust=1");
+  CHECK_THAT(r.err, Catch::Contains("--set: key 'deputy.thrust'"));
+  // --refine alone: said as such (exit 65, the truth block is missing), not as a
+  // missing key of the file.
+  r = run_roeopt("solve " + case_c + " --refine");
+  CHECK(r.exit_code == 65);
+  CHECK_THAT(r.err, Catch::Contains("--refine needs --truth") && !Catch::Contains("missing required key"));
+  r = run_roeopt("sweep " + smoke + " --refine --dry-run");
+  CHECK(r.exit_code == 65);
+  CHECK_THAT(r.err, Catch::Contains("--refine needs --truth"));
+  // ... and with a truth: block in the config it refines.
+  CHECK(run_roeopt("solve " + case_c + " --set truth.model=two-body --refine --json").exit_code == 0);
+  // A bad axis value: the sweep file's line of the axis, no --set.
+  const fs::path axis = write_file("bad-axis.yaml", "base: " + configs +
+                                                        "case-b-planar-25.4.yaml\n"
+                                                        "axes:\n"
+                                                        "  - name: deputy.thrust_N\n"
+                                                        "    values: [0.01, -0.02]\n");
+  r = run_roeopt("sweep '" + axis.string() + "' --dry-run --out '" + (scratch_dir() / "bad-axis.h5").string() + "'");
+  CHECK(r.exit_code == 65);
+  CHECK_THAT(r.err, Catch::Contains("bad-axis.yaml:3: key 'deputy.thrust_N': point 1 (deputy.thrust_N = -0.02): "
+                                    "must be positive (got -0.02)") &&
+                        !Catch::Contains("--set"));
+  // A missing config or sweep file: exit 65 for every command that reads one.
+  const std::string missing = "'" + (scratch_dir() / "missing.yaml").string() + "'";
+  for (const std::string command : {"solve ", "sweep ", "impulsive "}) {
+    r = run_roeopt(command + missing);
+    INFO(command << r.err);
+    CHECK(r.exit_code == 65);
+    CHECK_THAT(r.err, Catch::Contains("missing.yaml"));
+  }
+  // A missing table: exit 74 for inspect and merge alike.
+  const std::string table = "'" + (scratch_dir() / "missing.h5").string() + "'";
+  CHECK(run_roeopt("inspect " + table).exit_code == 74);
+  CHECK(run_roeopt("merge '" + (scratch_dir() / "merged.h5").string() + "' " + table).exit_code == 74);
+}
+
+TEST_CASE("cli: a resume refused for other flags names them; a finished table is refused without --force", "[cli]") {
+  // The smoke sweep (6 points, 0.1 s) with --truth two-body --refine, into a table.
+  const std::string smoke = "'" + std::string(ROEOPT_SOURCE_DIR) + "/sweeps/smoke.yaml'";
+  const fs::path table = scratch_dir() / "flags.h5";
+  fs::remove(table);
+  fs::remove(table.string() + ".journal");
+  const std::string out = " --progress none --out '" + table.string() + "'";
+  auto r = run_roeopt("sweep " + smoke + out + " --truth two-body --refine");
+  REQUIRE(r.exit_code == 0);
+  const auto written = fs::last_write_time(table);
+  // Rerun as it was: refused (exit 2), the table untouched, the way out named.
+  r = run_roeopt("sweep " + smoke + out + " --truth two-body --refine");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.err,
+             Catch::Contains("exists (a finished run)") && Catch::Contains("--resume") && Catch::Contains("--force"));
+  CHECK(fs::last_write_time(table) == written);
+  // Resumed without the flags: the reason is the flags, and they are named.
+  r = run_roeopt("sweep " + smoke + out + " --resume");
+  CHECK(r.exit_code == 65);
+  CHECK_THAT(r.err, Catch::Contains("that run had --truth two-body --refine, this one no --truth or --refine") &&
+                        Catch::Contains("Repeat that run's flags with --resume"));
+  // With them: complete, nothing to do.
+  r = run_roeopt("sweep " + smoke + out + " --resume --truth two-body --refine");
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.err, Catch::Contains("is complete; nothing to do"));
+  // --force solves it again (another sweep, even) and replaces the table.
+  r = run_roeopt("sweep " + smoke + out + " --force");
+  CHECK(r.exit_code == 0);
+  CHECK(run_roeopt("sweep " + smoke + out + " --force --resume").exit_code == 2);  // exclusive
+}

@@ -3,6 +3,8 @@
 // "model.md sec. N" whose section src/model.md does not have.
 #include <catch2/catch.hpp>
 
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -130,4 +132,18 @@ TEST_CASE("every model.md section cited in the code and docs exists in src/model
     }
   }
   CHECK(cited > 50);  // the code cites it throughout; a broken regex would find none
+}
+
+TEST_CASE("no tracked file is one that .gitignore ignores (a tour run would dirty git status)", "[unit][repository]") {
+  const fs::path root = ROEOPT_SOURCE_DIR;
+  // Outside a git checkout (a source tarball) there is nothing to check.
+  if (std::system(("git -C '" + root.string() + "' rev-parse --git-dir >/dev/null 2>&1").c_str()) != 0) return;
+  FILE* pipe = ::popen(("git -C '" + root.string() + "' ls-files -ci --exclude-standard").c_str(), "r");
+  REQUIRE(pipe != nullptr);
+  std::string listed;
+  char buffer[256];
+  while (std::fgets(buffer, sizeof buffer, pipe)) listed += buffer;
+  REQUIRE(::pclose(pipe) == 0);
+  INFO("tracked but ignored (git rm --cached them):\n" << listed);
+  CHECK(listed.empty());
 }

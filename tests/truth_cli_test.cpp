@@ -64,7 +64,7 @@ TEST_CASE("cli truth: bad model names and flags exit 65 naming the key", "[cli][
   CHECK(has(r.err, "truth.model"));
   r = run_roeopt("solve " + case_c + " --refine", "truth-cli");
   CHECK(r.exit_code == 65);
-  CHECK(has(r.err, "key 'truth.model': missing required key"));
+  CHECK(has(r.err, "--refine needs --truth"));
   r = run_roeopt("solve " + case_c + " --set model=j3", "truth-cli");
   CHECK(r.exit_code == 65);
   CHECK(has(r.err, "key 'model'"));

@@ -42,11 +42,16 @@ int run_solve(const solve_arguments& args) {
   case_config config;
   try {
     // --truth and --refine are the config's truth.model and truth.refine, set after the
-    // --set overrides: the decoder validates them and names the key.
-    std::vector<std::string> overrides = args.overrides;
-    if (!args.truth_model.empty()) overrides.push_back("truth.model=" + args.truth_model);
-    if (args.refine) overrides.push_back("truth.refine=true");
-    config = load_case_config(args.case_path, overrides);
+    // --set overrides: the decoder validates them, and its errors name the flag and key.
+    std::vector<flag_assignment> flags;
+    if (!args.truth_model.empty()) flags.push_back({"--truth", "truth.model=" + args.truth_model});
+    if (args.refine && args.truth_model.empty() && !load_case_config(args.case_path, args.overrides).truth.enabled) {
+      std::cerr
+          << "roeopt solve: bad config: --refine needs --truth (or a truth: block with its model in the config)\n";
+      return exit_bad_config;
+    }
+    if (args.refine) flags.push_back({"--refine", "truth.refine=true"});
+    config = load_case_config(args.case_path, args.overrides, flags);
     if (!args.guess_path.empty()) config.guess = read_guess_json(args.guess_path);
     if (!args.out_path.empty()) config.truth.samples = config.output.trajectory_samples;
   } catch (const config_error& error) {

@@ -137,6 +137,7 @@ struct sweep_options {
   bool retry_failed = false;
   bool dry_run = false;
   bool allow_version_change = false;
+  bool force = false;  // --force: solve again over an existing table or journal
   std::string shard;
   std::string progress = "auto";
   std::string truth_model;         // --truth two-body|j2: the base config's truth.model
@@ -205,12 +206,17 @@ std::optional<int> parse_shard(const std::string& shard, sweep_plan& plan) {
 std::optional<int> plan_sweep(const sweep_options& opt, sweep_plan& plan) {
   try {
     plan.sweep = load_sweep_file(opt.file);
-    // --truth and --refine fly every point's answer (issue 9): they set the base
-    // config's truth block, so that they are part of the sweep's hash and stored config.
-    std::vector<std::string> truth;
-    if (!opt.truth_model.empty()) truth.push_back("truth.model=" + opt.truth_model);
-    if (opt.refine) truth.push_back("truth.refine=true");
-    truth.insert(truth.end(), opt.truth.begin(), opt.truth.end());
+    // --truth and --refine fly every point's answer: they set the base config's truth
+    // block, so that they are part of the sweep's hash and stored config; errors name them.
+    std::vector<flag_assignment> truth;
+    if (!opt.truth_model.empty()) truth.push_back({"--truth", "truth.model=" + opt.truth_model});
+    if (opt.refine) truth.push_back({"--refine", "truth.refine=true"});
+    for (const auto& assignment : opt.truth) truth.push_back({"--truth", assignment});
+    if (opt.refine && opt.truth_model.empty() &&
+        !config_document::parse(plan.sweep.base_text, plan.sweep.base_path).resolve().truth.enabled) {
+      std::cerr << "roeopt sweep: --refine needs --truth (or a truth: block with its model in the base config)\n";
+      return exit_bad_config;
+    }
     override_base(plan.sweep, truth);
   } catch (const config_error& e) {
     std::cerr << "roeopt sweep: " << e.what() << "\n";
@@ -251,6 +257,46 @@ progress_printer::mode progress_mode(const std::string& progress) {
   return progress_printer::mode::log;
 }
 
+// The --truth/--refine flags of a run, as typed.
+std::string truth_flags(const std::string& model, bool refine) {
+  std::string out = model.empty() ? "" : "--truth " + model;
+  if (refine) out += std::string(out.empty() ? "" : " ") + "--refine";
+  return out.empty() ? "no --truth or --refine" : out;
+}
+
+// Where a resume is refused for another sweep: the flags of the earlier run, when the
+// sweep file and base are this run's and only --truth/--refine differ (the hash of each
+// flag combination against the stored one), as a hint; empty otherwise.
+std::string flags_hint(const sweep_options& opt, const sweep_plan& plan) {
+  std::string stored;
+  try {
+    const std::string journal = journal_path_for(plan.out);
+    stored = std::filesystem::exists(journal) ? journal_reader(journal).header().sweep_hash
+                                              : read_table(plan.out).header.sweep_hash;
+  } catch (const std::exception&) {
+    return {};
+  }
+  if (!opt.truth.empty()) return {};  // (roeopt.sweep's truth dict: no flags to name)
+  for (const std::string model : {"", "two-body", "j2"})
+    for (const bool refine : {false, true}) {
+      if (refine && model.empty()) continue;
+      if (model == opt.truth_model && refine == opt.refine) continue;
+      sweep_definition variant = load_sweep_file(opt.file);
+      std::vector<flag_assignment> flags;
+      if (!model.empty()) flags.push_back({"--truth", "truth.model=" + model});
+      if (refine) flags.push_back({"--refine", "truth.refine=true"});
+      try {
+        override_base(variant, flags);
+      } catch (const config_error&) {
+        continue;  // (j2 truth refused for this base)
+      }
+      if (variant.hash == stored)
+        return "the sweep file and its base are unchanged: that run had " + truth_flags(model, refine) + ", this one " +
+               truth_flags(opt.truth_model, opt.refine) + ". Repeat that run's flags with --resume.";
+    }
+  return {};
+}
+
 // Solves the points of the plan's shard that no earlier run recorded, into the journal
 // and then the table (the session, io/sweep_session.hpp, decides what is resumed; here
 // its errors become exit codes by their kind), and prints the summary.
@@ -264,7 +310,8 @@ int solve_points(const sweep_options& opt, const sweep_plan& plan, const sweep::
   std::optional<sweep::sweep_runner> runner;
   std::int64_t already = 0;
   try {
-    session.emplace(plan.out, identity, range, resume_options{opt.resume, opt.retry_failed, opt.allow_version_change});
+    session.emplace(plan.out, identity, range,
+                    resume_options{opt.resume, opt.retry_failed, opt.allow_version_change, opt.force});
     for (const auto& note : session->notes()) std::cerr << "roeopt sweep: " << note << "\n";
     if (session->start() == resume_start::complete) {
       std::cerr << "roeopt sweep: " << plan.out << " is complete; nothing to do\n";
@@ -274,6 +321,10 @@ int solve_points(const sweep_options& opt, const sweep_plan& plan, const sweep::
     already = session->seed(*runner);
   } catch (const sweep_file_error& e) {
     std::cerr << "roeopt sweep: " << e.what() << "\n";
+    if (e.kind() == sweep_error_kind::mismatch) {
+      const std::string hint = flags_hint(opt, plan);
+      if (!hint.empty()) std::cerr << "roeopt sweep: " << hint << "\n";
+    }
     return exit_code_of(e.kind());
   }
   const std::string jpath = session->journal_path();
@@ -447,7 +498,7 @@ int run_merge(const std::string& out, const std::vector<std::string>& shards) {
 }  // namespace
 
 int run_sweep_command(const std::string& file, int threads, const std::string& out, bool resume, bool retry_failed,
-                      const std::string& progress, const std::vector<std::string>& truth) {
+                      const std::string& progress, const std::vector<std::string>& truth, bool force) {
   sweep_options opt;
   opt.file = file;
   opt.threads = threads;
@@ -456,13 +507,15 @@ int run_sweep_command(const std::string& file, int threads, const std::string& o
   opt.retry_failed = retry_failed;
   opt.progress = progress;
   opt.truth = truth;
+  opt.force = force;
   return run_sweep(opt);
 }
 
 command_runner register_sweep(CLI::App& app) {
   auto opt = std::make_shared<sweep_options>();
   auto* sub = app.add_subcommand("sweep", "Solve every point of a sweep file into an HDF5 cost table");
-  sub->add_option("file", opt->file, "sweep file (YAML)")->required()->check(CLI::ExistingFile);
+  // (A missing sweep file is a config error, exit 65, as for solve: load_sweep_file says so.)
+  sub->add_option("file", opt->file, "sweep file (YAML)")->required();
   sub->add_option("--threads", opt->threads, "OpenMP threads (default: all cores)")->check(CLI::PositiveNumber);
   sub->add_option("--out", opt->out, "output HDF5 file (default: the sweep file's output)");
   auto* resume = sub->add_flag("--resume", opt->resume, "complete an interrupted run from its journal");
@@ -470,6 +523,9 @@ command_runner register_sweep(CLI::App& app) {
   sub->add_flag("--allow-version-change", opt->allow_version_change,
                 "with --resume: accept a journal or table written by another roeopt version or commit")
       ->needs(resume);
+  sub->add_flag("--force", opt->force,
+                "solve again over an existing table or journal of the output (refused without it, exit 2)")
+      ->excludes(resume);
   sub->add_flag("--dry-run", opt->dry_run, "validate and expand every point, print the plan, solve nothing");
   sub->add_option("--shard", opt->shard, "solve only shard K of N (1-based), e.g. 2/8");
   sub->add_option("--truth", opt->truth_model,
@@ -487,7 +543,8 @@ command_runner register_merge(CLI::App& app) {
   auto shards = std::make_shared<std::vector<std::string>>();
   auto* sub = app.add_subcommand("merge", "Join the shard files of one sweep (each point exactly once)");
   sub->add_option("out", *out, "merged HDF5 file")->required();
-  sub->add_option("shards", *shards, "shard files")->required()->check(CLI::ExistingFile);
+  // (A missing shard is an unreadable table, exit 74, as for inspect: merge_tables says so.)
+  sub->add_option("shards", *shards, "shard files")->required();
   return [out, shards] { return run_merge(*out, *shards); };
 }
 

@@ -32,11 +32,11 @@ command_runner register_inspect(CLI::App& app);
 command_runner register_impulsive(CLI::App& app);  // issue 4
 
 // `roeopt sweep FILE [--threads T] [--out F] [--resume] [--retry-failed] [--progress P]
-// [--truth M] [--refine]` without its command line (the Python module's roeopt.sweep;
+// [--truth M] [--refine] [--force]` without its command line (the Python module's roeopt.sweep;
 // threads 0 = all cores, out "" = the sweep file's output). `truth`: assignments
 // "truth.KEY=VALUE" set in the base config, as --truth and --refine set truth.model and
 // truth.refine. The same run, journal, resume and exit codes.
 int run_sweep_command(const std::string& file, int threads, const std::string& out, bool resume, bool retry_failed,
-                      const std::string& progress, const std::vector<std::string>& truth = {});
+                      const std::string& progress, const std::vector<std::string>& truth = {}, bool force = false);
 
 }  // namespace roeopt::app

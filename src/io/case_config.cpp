@@ -11,7 +11,9 @@ namespace roeopt {
 namespace {
 
 std::string format_what(const std::string& file, int line, const std::string& key, const std::string& rule) {
-  std::string out = file + ":" + std::to_string(line) + ": ";
+  // A flag has no line: "--truth: key ..." rather than "--truth:0: key ...".
+  const bool flag = line == 0 && file.rfind("--", 0) == 0;
+  std::string out = flag ? file + ": " : file + ":" + std::to_string(line) + ": ";
   if (!key.empty()) out += "key '" + key + "': ";
   return out + rule;
 }
@@ -41,9 +43,11 @@ case_config config_document::resolve() const {
   return decoded.config;
 }
 
-case_config load_case_config(const std::string& path, const std::vector<std::string>& overrides) {
+case_config load_case_config(const std::string& path, const std::vector<std::string>& overrides,
+                             const std::vector<flag_assignment>& flags) {
   config_document doc = config_document::load_file(path);
   for (const auto& assignment : overrides) doc.apply_override(assignment);
+  for (const auto& [flag, assignment] : flags) doc.apply_override(assignment, flag);
   return doc.resolve();
 }
 

@@ -13,7 +13,8 @@
 namespace roeopt {
 
 // A config rejected for a reason the user can fix. what() reads
-// "FILE:LINE: key 'a.b.c': RULE" (line 0 when unknown, e.g. for a --set override).
+// "FILE:LINE: key 'a.b.c': RULE" (line 0 when unknown), or "FLAG: key 'a.b.c': RULE"
+// for a value a command-line flag set (FILE "--set", "--truth", ...: no line).
 class config_error : public std::runtime_error {
  public:
   config_error(std::string file, int line, std::string key, std::string rule);
@@ -56,10 +57,12 @@ class config_document {
   static config_document parse(const std::string& text, const std::string& source_name);
 
   // Override one value; key_path like "maneuver.roe_final_m[1]"; the value is YAML text.
-  // Throws config_error for an unknown path or a malformed value.
-  void set(const std::string& key_path, const std::string& value_yaml);
-  // `--set key.path=value`
-  void apply_override(const std::string& assignment);
+  // `origin` names where the value came from (a flag such as "--set" or "--truth", or
+  // a sweep file): errors about the key, now or at resolve(), cite it, line 0. Throws
+  // config_error for an unknown path or a malformed value.
+  void set(const std::string& key_path, const std::string& value_yaml, const std::string& origin = "--set");
+  // `--set key.path=value` (or another origin's key.path=value)
+  void apply_override(const std::string& assignment, const std::string& origin = "--set");
   // Decode and validate; throws config_error.
   case_config resolve() const;
 
@@ -83,7 +86,14 @@ void check_yaml_text(const std::string& text, const std::string& source_name);
 // naming `path`.
 std::string read_yaml_file(const std::string& path);
 
-// Convenience: load, apply `--set` overrides, resolve.
-case_config load_case_config(const std::string& path, const std::vector<std::string>& overrides = {});
+// An assignment key.path=value and the flag it came from ("--truth", "--refine").
+struct flag_assignment {
+  std::string flag;
+  std::string assignment;
+};
+
+// Convenience: load, apply `--set` overrides, then the flags' assignments, resolve.
+case_config load_case_config(const std::string& path, const std::vector<std::string>& overrides = {},
+                             const std::vector<flag_assignment>& flags = {});
 
 }  // namespace roeopt

@@ -4,7 +4,7 @@
 // rule (or "--set" for an overridden key). Internal to src/io.
 #include <yaml-cpp/yaml.h>
 
-#include <set>
+#include <map>
 #include <string>
 
 #include "io/case_config.hpp"
@@ -16,8 +16,9 @@ namespace roeopt {
 struct document_state {
   std::string source_name;
   YAML::Node root;
-  // Key paths changed by set(): errors about them (or inside them) cite "--set".
-  std::set<std::string> overridden;
+  // Key paths changed by set() and the origin of each ("--set", "--truth", a sweep
+  // file): errors about them (or inside them) cite it.
+  std::map<std::string, std::string> overridden;
 };
 
 struct config_document::impl : document_state {};

@@ -25,8 +25,8 @@ struct key_path {
 };
 
 // "maneuver.roe_final_m[1]" -> {maneuver, roe_final_m, 1}, checked against the schema.
-key_path parse_key_path(const std::string& text) {
-  auto bad = [&](const std::string& rule) -> key_path { throw config_error(override_source, 0, text, rule); };
+key_path parse_key_path(const std::string& text, const std::string& origin) {
+  auto bad = [&](const std::string& rule) -> key_path { throw config_error(origin, 0, text, rule); };
   key_path out;
   std::string rest = text;
   const auto bracket = rest.find('[');
@@ -62,28 +62,28 @@ key_path parse_key_path(const std::string& text) {
 }
 
 // The value of an override as YAML; throws config_error for an empty or malformed one.
-YAML::Node override_value(const std::string& key_path_text, const std::string& value_yaml) {
-  check_yaml_text(value_yaml, override_source);
+YAML::Node override_value(const std::string& key_path_text, const std::string& value_yaml, const std::string& origin) {
+  check_yaml_text(value_yaml, origin);
   YAML::Node value;
   try {
     value = YAML::Load(value_yaml);
   } catch (const YAML::Exception& error) {
-    throw config_error(override_source, 0, key_path_text, "malformed value '" + value_yaml + "': " + error.msg);
+    throw config_error(origin, 0, key_path_text, "malformed value '" + value_yaml + "': " + error.msg);
   }
   if (!value.IsDefined() || value.IsNull())
-    throw config_error(override_source, 0, key_path_text, "empty value (expected key.path=value)");
+    throw config_error(origin, 0, key_path_text, "empty value (expected key.path=value)");
   return value;
 }
 
 // Puts `value` at `path` (a key of `section`, a map node of the root).
 void set_in_section(YAML::Node& section, const key_path& path, const std::string& key_path_text,
-                    const YAML::Node& value) {
+                    const YAML::Node& value, const std::string& origin) {
   if (path.index) {
     YAML::Node list = section[path.key];
     if (!list.IsDefined() || !list.IsSequence())
-      throw config_error(override_source, 0, key_path_text, "no list '" + path.section + "." + path.key + "' to index");
+      throw config_error(origin, 0, key_path_text, "no list '" + path.section + "." + path.key + "' to index");
     if (*path.index >= list.size())
-      throw config_error(override_source, 0, key_path_text,
+      throw config_error(origin, 0, key_path_text,
                          "index out of range (the list has " + std::to_string(list.size()) + " entries)");
     list[*path.index] = value;
     return;
@@ -99,9 +99,9 @@ void set_in_section(YAML::Node& section, const key_path& path, const std::string
 
 }  // namespace
 
-void config_document::set(const std::string& key_path_text, const std::string& value_yaml) {
-  const key_path path = parse_key_path(key_path_text);
-  const YAML::Node value = override_value(key_path_text, value_yaml);
+void config_document::set(const std::string& key_path_text, const std::string& value_yaml, const std::string& origin) {
+  const key_path path = parse_key_path(key_path_text, origin);
+  const YAML::Node value = override_value(key_path_text, value_yaml, origin);
   // The document is shared by copies (shared_ptr); an override edits a private copy.
   // Node::operator= would write through to the shared node, so the clone is bound with reset().
   auto edited = std::make_shared<impl>();
@@ -121,20 +121,19 @@ void config_document::set(const std::string& key_path_text, const std::string& v
     }
     if (!section.IsMap())
       throw config_error(m_impl->source_name, line_of(section), path.section, "must be a map of keys");
-    set_in_section(section, path, key_path_text, value);
+    set_in_section(section, path, key_path_text, value, origin);
   }
-  edited->overridden.insert(path.text());
+  edited->overridden[path.text()] = origin;
   m_impl = edited;
 }
 
-void config_document::apply_override(const std::string& assignment) {
+void config_document::apply_override(const std::string& assignment, const std::string& origin) {
   const auto equals = assignment.find('=');
-  if (equals == std::string::npos || equals == 0)
-    throw config_error(override_source, 0, assignment, "expected key.path=value");
+  if (equals == std::string::npos || equals == 0) throw config_error(origin, 0, assignment, "expected key.path=value");
   std::string key = assignment.substr(0, equals);
   key.erase(key.find_last_not_of(" \t") + 1);
   key.erase(0, key.find_first_not_of(" \t"));
-  set(key, assignment.substr(equals + 1));
+  set(key, assignment.substr(equals + 1), origin);
 }
 
 }  // namespace roeopt

@@ -333,10 +333,10 @@ sweep_definition parse_sweep(const std::string& text, const std::string& source_
   return sweep;
 }
 
-void override_base(sweep_definition& sweep, const std::vector<std::string>& assignments) {
+void override_base(sweep_definition& sweep, const std::vector<flag_assignment>& assignments) {
   if (assignments.empty()) return;
   config_document doc = config_document::parse(sweep.base_text, sweep.base_path);
-  for (const auto& assignment : assignments) doc.apply_override(assignment);
+  for (const auto& [flag, assignment] : assignments) doc.apply_override(assignment, flag);
   // The resolved text holds every value, the overrides included, and re-parses to the
   // same case: it becomes the stored base, and the hash changes with it.
   sweep.base_text = doc.resolve().resolved_yaml;
@@ -374,8 +374,13 @@ case_config sweep_expander::point_config(std::int64_t id) const {
   for (std::size_t p = 0; p < parameters.size(); ++p)
     where += (p ? ", " : "") + parameters[p]->name + " = " + format_significant(values[p], override_digits);
   where += ")";
+  // An error about a key an axis set is the axis's, at its line; any other (a base
+  // config error the point's values bring out) keeps its own location.
   const auto located = [&](std::size_t p, const config_error& e) {
-    return config_error(m_sweep.source_path, parameters[p]->line, parameters[p]->name, where + ": " + e.what());
+    const bool axis_key = e.file() == m_sweep.source_path && e.line() == 0;
+    const std::string detail =
+        axis_key ? (e.key() == parameters[p]->name ? "" : "key '" + e.key() + "': ") + e.rule() : e.what();
+    return config_error(m_sweep.source_path, parameters[p]->line, parameters[p]->name, where + ": " + detail);
   };
 
   // A parsed base from the pool (parsed now if none is free), handed back on every way out.
@@ -412,7 +417,7 @@ case_config sweep_expander::point_config(std::int64_t id) const {
       value = format_significant(initial + values[p], override_digits);
     }
     try {
-      for (const auto& target : targets_of(name)) document.set(target, value);
+      for (const auto& target : targets_of(name)) document.set(target, value, m_sweep.source_path);
     } catch (const config_error& e) {
       throw located(p, e);
     }

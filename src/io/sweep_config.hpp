@@ -75,8 +75,8 @@ sweep_definition parse_sweep(const std::string& text, const std::string& source_
 // Applies `key.path=value` assignments to the base config of every point (`roeopt sweep
 // --truth MODEL --refine` are truth.model and truth.refine): the stored base becomes the
 // base's resolved config with them, and the sweep's hash changes with it. Throws
-// config_error (source "--set") for a bad assignment.
-void override_base(sweep_definition& sweep, const std::vector<std::string>& assignments);
+// config_error naming the assignment's flag for a bad one.
+void override_base(sweep_definition& sweep, const std::vector<flag_assignment>& assignments);
 
 // "m" for names ending in _m, "N" for _N, ...; "1" when the name has no unit suffix.
 std::string units_of_key(const std::string& key);

@@ -31,8 +31,8 @@ std::string changed(const std::string& what, const sweep_run_identity& run, cons
                     int k, int n) {
   if (hash != run.sweep_hash || total != run.total_points)
     return "refusing to resume: " + what + " was written for a different sweep (hash " + hash + ", now " +
-           run.sweep_hash + "): the sweep file or its base config changed since. Restore them, or delete " + what +
-           " to start over.";
+           run.sweep_hash + "): the sweep file or its base config changed since, or this run's --truth/--refine " +
+           "differ from that run's. Restore them, or delete " + what + " to start over.";
   if (k != run.shard_index || n != run.shard_count)
     return "refusing to resume: " + what + " belongs to shard " + std::to_string(k) + "/" + std::to_string(n) +
            ", not " + std::to_string(run.shard_index) + "/" + std::to_string(run.shard_count) + ".";
@@ -78,12 +78,25 @@ sweep_session::sweep_session(const std::string& output_path, const sweep_run_ide
   const journal_header header{identity.sweep_hash,  identity.total_points,   identity.shard_index,
                               identity.shard_count, identity.roeopt_version, identity.git_commit};
   std::error_code error;
+  if (options.force && !options.resume) {
+    // Starting over, as the user asked: the old journal goes now, the old table when the
+    // new one replaces it (atomically, at the end).
+    std::filesystem::remove(m_journal_path, error);
+    if (error) throw sweep_file_error(sweep_error_kind::io, "cannot remove " + m_journal_path + ": " + error.message());
+  }
   const bool have_journal = std::filesystem::exists(m_journal_path, error);
+  // A finished table is refused as a journal is: solving it again is asked for, never implied.
+  if (!have_journal && !options.resume && !options.force && std::filesystem::exists(m_output, error))
+    throw sweep_file_error(sweep_error_kind::needs_resume,
+                           m_output +
+                               " exists (a finished run): rerun with --resume to complete it (--retry-failed to "
+                               "solve its failed rows again), with --force to solve it again and replace it, "
+                               "or delete it");
   if (have_journal && !options.resume)
     throw sweep_file_error(sweep_error_kind::needs_resume,
                            m_journal_path +
-                               " exists (an interrupted run?): rerun with --resume to complete it, "
-                               "or delete it to start over");
+                               " exists (an interrupted run?): rerun with --resume to complete it, with --force "
+                               "to start over, or delete it");
   if (have_journal) {
     const journal_reader existing(m_journal_path);
     const auto& h = existing.header();

@@ -31,6 +31,7 @@ struct resume_options {
   bool resume = false;                // --resume: continue a journal or a finished table
   bool retry_failed = false;          // --retry-failed: solve the failed rows again
   bool allow_version_change = false;  // --allow-version-change: accept another build's rows
+  bool force = false;                 // --force (without resume): solve again over an existing table or journal
 };
 
 // Where the run starts from.

@@ -182,15 +182,15 @@ std::string unknown_key_rule(const std::string& name, const std::vector<std::str
   return "unknown key in " + where + " (valid keys: " + join(candidates) + ")";
 }
 
-bool yaml_reader::is_overridden(const std::string& key) const {
-  if (!m_overridden) return false;
-  for (const auto& path : *m_overridden) {
-    if (key == path) return true;
+const std::string* yaml_reader::override_origin(const std::string& key) const {
+  if (!m_overridden) return nullptr;
+  for (const auto& [path, origin] : *m_overridden) {
+    if (key == path) return &origin;
     if (key.size() > path.size() && key.compare(0, path.size(), path) == 0 &&
         (key[path.size()] == '.' || key[path.size()] == '['))
-      return true;
+      return &origin;
   }
-  return false;
+  return nullptr;
 }
 
 void yaml_reader::fail(const std::string& key, const YAML::Node& at, const std::string& rule) const {
@@ -198,7 +198,7 @@ void yaml_reader::fail(const std::string& key, const YAML::Node& at, const std::
 }
 
 void yaml_reader::fail_at_line(const std::string& key, int line, const std::string& rule) const {
-  if (is_overridden(key)) throw config_error(override_source, 0, key, rule);
+  if (const std::string* origin = override_origin(key)) throw config_error(*origin, 0, key, rule);
   throw config_error(m_source, line, key, rule);
 }
 

@@ -15,9 +15,6 @@
 
 namespace roeopt {
 
-// The file name errors cite for values that came from `--set` overrides.
-inline constexpr const char* override_source = "--set";
-
 // The 1-based line of a YAML node, or 0 where it has none (an undefined node, or one
 // built in memory): what every config error names.
 inline int line_of(const YAML::Node& node) {
@@ -54,7 +51,8 @@ class yaml_reader {
   // `document`: what the top-level map is called in errors ("the config", "the sweep
   // file"). `overridden`: key paths whose values came from `--set`; an error about one of
   // them (or inside one) cites "--set", line 0, instead of the file.
-  yaml_reader(std::string source_name, std::string document, const std::set<std::string>* overridden = nullptr)
+  yaml_reader(std::string source_name, std::string document,
+              const std::map<std::string, std::string>* overridden = nullptr)
       : m_source(std::move(source_name)), m_document(std::move(document)), m_overridden(overridden) {}
 
   // config_error(file, line of `at`, key, rule), or ("--set", 0, key, rule) for an overridden key.
@@ -75,11 +73,12 @@ class yaml_reader {
   long long integer(const YAML::Node& value, const YAML::Node& at, const std::string& key) const;
 
  private:
-  bool is_overridden(const std::string& key) const;
+  // The origin of the override that set `key` (or a key containing it), or nullptr.
+  const std::string* override_origin(const std::string& key) const;
 
   std::string m_source;
   std::string m_document;
-  const std::set<std::string>* m_overridden;
+  const std::map<std::string, std::string>* m_overridden;
 };
 
 }  // namespace roeopt

@@ -140,7 +140,7 @@ std::string sweep_output(const std::string& path) {
 
 // Runs `roeopt sweep` (commands.hpp) with std::cout / std::cerr captured unless `echo`.
 py::tuple run_sweep(const std::string& path, int threads, const std::string& out, bool resume, bool retry_failed,
-                    bool progress, const std::vector<std::string>& truth) {
+                    bool progress, const std::vector<std::string>& truth, bool force) {
   std::ostringstream captured_out, captured_err;
   int code = 0;
   {
@@ -148,7 +148,8 @@ py::tuple run_sweep(const std::string& path, int threads, const std::string& out
     std::streambuf* old_out = progress ? nullptr : std::cout.rdbuf(captured_out.rdbuf());
     std::streambuf* old_err = progress ? nullptr : std::cerr.rdbuf(captured_err.rdbuf());
     try {
-      code = roeopt::app::run_sweep_command(path, threads, out, resume, retry_failed, progress ? "log" : "none", truth);
+      code = roeopt::app::run_sweep_command(path, threads, out, resume, retry_failed, progress ? "log" : "none", truth,
+                                            force);
     } catch (...) {
       if (old_out) std::cout.rdbuf(old_out);
       if (old_err) std::cerr.rdbuf(old_err);
@@ -191,6 +192,6 @@ PYBIND11_MODULE(_core, m) {
         py::arg("times_s"), py::arg("arg_latitudes_rad"), "The impulsive optimum or fixed scheme; returns json text.");
   m.def("sweep_output", &sweep_output, py::arg("path"), "Validate a sweep file; returns its output path.");
   m.def("run_sweep", &run_sweep, py::arg("path"), py::arg("threads"), py::arg("out"), py::arg("resume"),
-        py::arg("retry_failed"), py::arg("progress"), py::arg("truth"),
+        py::arg("retry_failed"), py::arg("progress"), py::arg("truth"), py::arg("force"),
         "Run `roeopt sweep`; returns (exit code, captured stdout, captured stderr).");
 }

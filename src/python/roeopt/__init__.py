@@ -189,7 +189,7 @@ def _truth_assignments(truth):
 
 
 def sweep(sweep_file_or_dict, *, threads=None, out=None, progress=False, resume=False, retry_failed=False,
-          truth=None):
+          truth=None, force=False):
     """Run a sweep, as ``roeopt sweep FILE``: the same runner, journal, resume and table.
 
     sweep_file_or_dict: a sweep file path, or a dict of its keys (``base`` may then be a
@@ -199,6 +199,8 @@ def sweep(sweep_file_or_dict, *, threads=None, out=None, progress=False, resume=
         line on stderr/stdout. resume / retry_failed: as ``--resume`` / ``--retry-failed``.
     truth: a dict of the config's ``truth:`` keys set in the base config of every point,
         as ``--truth MODEL`` (``{"model": MODEL}``) and ``--refine`` (``"refine": True``).
+    force: as ``--force``: solve again over an existing table or journal (without it,
+        and without resume, an existing one raises RuntimeError, the CLI's exit 2).
 
     Returns the table's path. Raises ConfigError for a bad sweep file, OSError when the
     table cannot be written, KeyboardInterrupt after Ctrl-C (resumable), RuntimeError
@@ -232,7 +234,7 @@ def sweep(sweep_file_or_dict, *, threads=None, out=None, progress=False, resume=
         if not target:
             raise ValueError(f"{path}: no `output:` in the sweep file and no out=")
         code, stdout, stderr = _core.run_sweep(path, int(threads or 0), target, bool(resume), bool(retry_failed),
-                                               bool(progress), _truth_assignments(truth))
+                                               bool(progress), _truth_assignments(truth), bool(force))
     message = (stderr or stdout).strip() or f"roeopt sweep exited with {code}"
     if code == 0:
         return target
