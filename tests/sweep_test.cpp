@@ -401,6 +401,32 @@ TEST_CASE("runner: only the seeds a resumed run reads are asked for, and a missi
   REQUIRE(outcome.costates_held_max <= static_cast<std::int64_t>(seeds.size()) + 1);
 }
 
+TEST_CASE("sweep file: linspace values are the decimals they stand for, ends exact", "[unit]") {
+  const auto dir = sweep_dir("linspace");
+  const auto values = [&dir](const std::string& spec) {
+    return parse_sweep("base: base.yaml\naxes:\n  - name: delta_a_m\n    linspace: " + spec + "\n",
+                       (dir / "s.yaml").string())
+        .dimensions[0]
+        .parameters[0]
+        .values;
+  };
+  // -100 .. 100 in 21: tens (start + i/(n-1) (stop - start) gave 10.000000000000014).
+  std::vector<double> tens;
+  for (int i = -10; i <= 10; ++i) tens.push_back(10.0 * i);
+  CHECK(values("{start: -100, stop: 100, num: 21}") == tens);
+  // Tenths and hundredths: the nearest double to each decimal, as the literal is.
+  const auto tenths = values("{start: 0, stop: 1, num: 11}");
+  CHECK(tenths[3] == 0.3);
+  CHECK(tenths[7] == 0.7);
+  CHECK(values("{start: 0.1, stop: 0.2, num: 3}") == std::vector<double>{0.1, 0.15, 0.2});
+  CHECK(values("{start: -14000, stop: 14000, num: 21}")[13] == 4200);
+  // Not decimal steps (thirds): start + (stop - start) i / (n - 1), ends exact.
+  const auto thirds = values("{start: 0, stop: 1, num: 4}");
+  CHECK(thirds[1] == 1.0 / 3);
+  CHECK(thirds[2] == 2.0 / 3);
+  CHECK(thirds.back() == 1.0);
+}
+
 TEST_CASE("sweep file: axes, linspace, logspace, zip and shortcuts", "[unit]") {
   const auto dir = sweep_dir("good");
   const std::string text = R"(base: base.yaml

@@ -15,6 +15,39 @@ namespace roeopt {
 
 namespace {
 
+// n >= 2 values from start to stop, both included. Where start, stop and every step are
+// decimals of at most 15 digits after the point (-100 .. 100 in 21: steps of 10; 0 .. 1
+// in 11: tenths), each value is the nearest double to its decimal: an exact integer
+// count of 10^-k, divided once by 10^k (both exact below 2^53), so that a value reads
+// back as written (10, not 10.000000000000014, for xarray's .sel). Otherwise
+// start + (stop - start) i / (n - 1), the product before the division.
+std::vector<double> linear_points(double start, double stop, std::size_t n) {
+  std::vector<double> out(n);
+  const auto last = static_cast<double>(n - 1);
+  for (int k = 0; k <= 15; ++k) {
+    const double scale = std::pow(10.0, k);
+    const double s = std::round(start * scale), e = std::round(stop * scale);
+    if (!(std::abs(s) < 0x1p53 && std::abs(e) < 0x1p53) || s / scale != start || e / scale != stop) continue;
+    const auto first = static_cast<long long>(s), span = static_cast<long long>(e) - static_cast<long long>(s);
+    if (span % static_cast<long long>(n - 1) != 0) continue;
+    const long long step = span / static_cast<long long>(n - 1);
+    for (std::size_t i = 0; i < n; ++i) out[i] = static_cast<double>(first + step * static_cast<long long>(i)) / scale;
+    return out;
+  }
+  for (std::size_t i = 0; i < n; ++i) out[i] = start + (stop - start) * static_cast<double>(i) / last;
+  return out;
+}
+
+// n >= 2 values from start to stop (> 0), evenly spaced in log.
+std::vector<double> log_points(double start, double stop, std::size_t n) {
+  std::vector<double> out(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double f = static_cast<double>(i) / static_cast<double>(n - 1);
+    out[i] = std::exp(std::log(start) + f * (std::log(stop) - std::log(start)));
+  }
+  return out;
+}
+
 // Axis values of all parameters together: each is held as a double and written out in the
 // resolved sweep (about 25 bytes a value), so this bounds both before any is made.
 constexpr std::size_t max_axis_values = 1'000'000;
@@ -106,12 +139,7 @@ class decoder : public yaml_reader {
       fail(spec_key, spec_node, "start and stop must be > 0: they are the end values, not exponents");
     const auto n = static_cast<std::size_t>(num);
     take(n, spec.at("num"), spec_key + ".num");
-    parameter.values.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      const double f = static_cast<double>(i) / static_cast<double>(n - 1);
-      parameter.values[i] =
-          log ? std::exp(std::log(start) + f * (std::log(stop) - std::log(start))) : start + f * (stop - start);
-    }
+    parameter.values = log ? log_points(start, stop, n) : linear_points(start, stop, n);
     // Both ends exactly as written, whatever the rounding in between.
     parameter.values.front() = start;
     parameter.values.back() = stop;

@@ -93,6 +93,30 @@ class GridViewTest(unittest.TestCase):
                 run_sweep(os.path.join(SOURCE, "sweeps", name), out)
                 check_grid_against_points(self, out)
 
+    def test_sel_on_linspace_coordinates(self):
+        # linspace -100 .. 100 in 21: the coordinates are the tens themselves, so .sel
+        # finds them by the integers a user types (10.000000000000014 raised KeyError).
+        sweep = os.path.join(self.tmp, "tens.yaml")
+        with open(sweep, "w") as f:
+            f.write(textwrap.dedent(f"""\
+                base: {os.path.join(SOURCE, "configs", "rephasing-750km.yaml")}
+                axes:
+                  - name: delta_a_m
+                    linspace: {{start: -100, stop: 100, num: 21}}
+                  - name: delta_dlambda_m
+                    linspace: {{start: 0, stop: 1000, num: 11}}
+                """))
+        out = os.path.join(self.tmp, "tens.h5")
+        run_sweep(sweep, out)
+        ds = xr.open_dataset(out, engine="h5netcdf", group="grid")
+        try:
+            self.assertEqual(list(ds["delta_a_m"].values), [10.0 * i for i in range(-10, 11)])
+            for a in (-100, -30, 10, 70, 100):
+                for d in (0, 300, 700, 1000):
+                    self.assertTrue(np.isfinite(float(ds["delta_v_mps"].sel(delta_a_m=a, delta_dlambda_m=d))))
+        finally:
+            ds.close()
+
     def test_zip_axis_and_merge(self):
         # 2 x 3 (zip of thrust and max_iterations) x 2: a zip dimension is an index plus
         # one coordinate variable per zipped parameter.
