@@ -13,6 +13,7 @@
 
 #include "io/hdf5_file.hpp"
 #include "io/json_report.hpp"
+#include "io/result_fields.hpp"
 #include "run_roeopt.hpp"
 
 namespace fs = std::filesystem;
@@ -138,6 +139,34 @@ TEST_CASE("cli: --out writes the solution with units", "[cli]") {
   CHECK_THAT(in.read_string("/config"), Catch::Contains("trajectory_samples: 50"));
   CHECK(in.string_attribute("/", "git_commit").has_value());
   CHECK(in.number_attribute("/", "schema_version") == std::optional<double>(1));
+  // The angles say their frame, as the positions do.
+  CHECK_THAT(in.string_attribute("/trajectory/alpha_rad", "frame").value_or(""), Catch::Contains("RTN"));
+  CHECK_THAT(in.string_attribute("/trajectory/beta_rad", "frame").value_or(""), Catch::Contains("RTN"));
+}
+
+TEST_CASE("cli: the solution file holds every JSON field, in /summary or where it says", "[cli]") {
+  const fs::path h5 = scratch_dir() / "summary.h5";
+  REQUIRE(
+      run_roeopt("solve '" + configs + "case-c-3d-12.7.yaml' --truth two-body --out '" + h5.string() + "'").exit_code ==
+      0);
+  roeopt::hdf5_reader in(h5.string());
+  for (const roeopt::result_field& field : roeopt::result_fields()) {
+    INFO(field.name);
+    if (const char* where = roeopt::stored_outside_summary(field.name)) {
+      CHECK_FALSE(field.in_summary);
+      const std::string place = where;
+      const auto space = place.find(' ');  // "/ NAME": a root attribute
+      if (space == std::string::npos)
+        CHECK(in.exists(place));
+      else
+        CHECK(in.string_attribute("/", place.substr(space + 1)).has_value());
+    } else {
+      CHECK(field.in_summary);
+      CHECK(in.exists(std::string("/summary/") + field.name));
+    }
+  }
+  for (const char* name : {"path", "termination", "phase_iterations/cold", "warnings", "min_thrust_bracket_N"})
+    CHECK(in.exists(std::string("/summary/") + name));
 }
 
 TEST_CASE("cli: an infeasible case exits 3 and stores no trajectory", "[cli]") {

@@ -61,23 +61,12 @@ std::string part_json(const std::vector<part_field<Part>>& fields, const Part& p
 }  // namespace
 
 std::string to_json(const case_config& config, const solve_result& result) {
-  const phase_iterations& ph = result.phases;
-  json_object phases;
-  phases.integer("warm", ph.warm)
-      .integer("structure", ph.structure)
-      .integer("cold", ph.cold)
-      .integer("monotone", ph.monotone)
-      .integer("levenberg_marquardt", ph.levenberg_marquardt)
-      .integer("smoothing", ph.smoothing)
-      .integer("thrust_ramp", ph.thrust_ramp)
-      .integer("impulsive_seed", ph.impulsive_seed)
-      .integer("singular_arc", ph.singular_arc);
   json_object out;
   for (const result_field& field : result_fields()) {
     const std::string name = field.name;
     if (!field.value) {  // a group of its own
       if (name == "phase_iterations")
-        out.raw(name, phases.str());
+        out.raw(name, part_json(phase_fields(), result.phases));
       else if (name == "checks")
         out.raw(name, part_json(check_fields(), result.checks));
       else if (name == "truth")

@@ -1,6 +1,7 @@
 #include "io/result_fields.hpp"
 
 #include <stdexcept>
+#include <utility>
 
 #include "core/enum_names.hpp"
 #include "roeopt_version.hpp"
@@ -41,7 +42,7 @@ const std::vector<result_field>& result_fields() {
        }},
       {"lambda_m0", "1", true, [](cc, sr r) -> result_value { return r.lambda_m0; }},
       {"min_thrust_N", "N", true, [](cc, sr r) -> result_value { return r.min_thrust_N; }},
-      {"min_thrust_bracket_N", "N", false,
+      {"min_thrust_bracket_N", "N", true,
        [](cc, sr r) -> result_value {
          return std::vector<double>{r.min_thrust_bracket_N[0], r.min_thrust_bracket_N[1]};
        }},
@@ -61,9 +62,9 @@ const std::vector<result_field>& result_fields() {
       {"terminal_error_vector_m", "m", true,
        [](cc, sr r) -> result_value { return to_vector(r.terminal_error_vector_m); }},
       {"warm_started", "", true, [](cc, sr r) -> result_value { return r.warm_started; }},
-      {"path", "", false, [](cc, sr r) -> result_value { return std::string(to_string(r.path)); }},
-      {"phase_iterations", "", false, nullptr},
-      {"termination", "", false, [](cc, sr r) -> result_value { return std::string(to_string(r.termination)); }},
+      {"path", "", true, [](cc, sr r) -> result_value { return std::string(to_string(r.path)); }},
+      {"phase_iterations", "", true, nullptr},  // /summary/phase_iterations: phase_fields()
+      {"termination", "", true, [](cc, sr r) -> result_value { return std::string(to_string(r.termination)); }},
       {"reach_direction", "1", true, [](cc, sr r) -> result_value { return to_vector(r.reach_minimiser); }},
       {"checks", "", false, nullptr},  // /summary/checks: check_fields()
       {"model", "", true, [](cc c, sr) -> result_value { return std::string(to_string(c.problem.model)); }},
@@ -72,6 +73,39 @@ const std::vector<result_field>& result_fields() {
       {"config_file", "", false, [](cc c, sr) -> result_value { return c.source_name; }},
       {"roeopt_version", "", false,
        [](cc, sr) -> result_value { return std::string(version_string) + " (" + git_commit + ")"; }},
+  };
+  return fields;
+}
+
+const char* stored_outside_summary(const std::string& name) {
+  static const std::vector<std::pair<std::string, const char*>> elsewhere = {
+      {"switch_times_s", "/switch_times_s"},
+      {"thrust_N", "/problem"},
+      {"mass_kg", "/problem"},
+      {"duration_s", "/problem"},
+      {"dimension", "/problem"},
+      {"checks", "/summary/checks"},
+      {"truth", "/truth"},
+      {"config_file", "/ config_source"},
+      {"roeopt_version", "/ roeopt_version"},
+  };
+  for (const auto& [field, where] : elsewhere)
+    if (field == name) return where;
+  return nullptr;
+}
+
+const std::vector<part_field<phase_iterations>>& phase_fields() {
+  using pi = const phase_iterations&;
+  static const std::vector<part_field<phase_iterations>> fields = {
+      {"warm", "1", true, [](pi p) -> result_value { return p.warm; }},
+      {"structure", "1", true, [](pi p) -> result_value { return p.structure; }},
+      {"cold", "1", true, [](pi p) -> result_value { return p.cold; }},
+      {"monotone", "1", true, [](pi p) -> result_value { return p.monotone; }},
+      {"levenberg_marquardt", "1", true, [](pi p) -> result_value { return p.levenberg_marquardt; }},
+      {"smoothing", "1", true, [](pi p) -> result_value { return p.smoothing; }},
+      {"thrust_ramp", "1", true, [](pi p) -> result_value { return p.thrust_ramp; }},
+      {"impulsive_seed", "1", true, [](pi p) -> result_value { return p.impulsive_seed; }},
+      {"singular_arc", "1", true, [](pi p) -> result_value { return p.singular_arc; }},
   };
   return fields;
 }

@@ -48,5 +48,11 @@ struct part_field {
 };
 const std::vector<part_field<verification_report>>& check_fields();
 const std::vector<part_field<truth_report>>& truth_fields();
+// The Newton iterations of each phase (the JSON's `phase_iterations`, /summary/phase_iterations).
+const std::vector<part_field<phase_iterations>>& phase_fields();
+
+// Where the solution file keeps a result field that is not a /summary dataset (its
+// group or root attribute), or nullptr for one that is: the file holds every field.
+const char* stored_outside_summary(const std::string& name);
 
 }  // namespace roeopt

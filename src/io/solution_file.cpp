@@ -1,6 +1,7 @@
 #include "io/solution_file.hpp"
 
 #include <ctime>
+#include <stdexcept>
 #include <type_traits>
 #include <variant>
 
@@ -24,8 +25,7 @@ void write_flag(hdf5_writer& out, const std::string& path, bool value) {
 }
 
 // One field of result_fields() (or a part's) as the dataset `path`: numbers and lists with
-// their units, integers as int32, flags as int8 0/1, texts as strings; no dataset for an
-// empty list of texts (no warnings).
+// their units, integers as int32, flags as int8 0/1, texts as strings.
 void write_field(hdf5_writer& out, const std::string& path, const char* units, const result_value& field) {
   std::visit(
       [&](const auto& value) {
@@ -40,8 +40,8 @@ void write_field(hdf5_writer& out, const std::string& path, const char* units, c
           out.write_string(path, value);
         else if constexpr (std::is_same_v<T, std::vector<double>>)
           out.write_doubles(path, value, units);
-        else if (!value.empty())
-          out.write_strings(path, value);
+        else
+          out.write_strings(path, value);  // (an empty list: a dataset of 0 texts)
       },
       field);
 }
@@ -63,6 +63,12 @@ void write_trajectory(hdf5_writer& out, const trajectory_samples& tr) {
   out.write_int8("/trajectory/thrust_on", on, "1");
   out.write_doubles("/trajectory/alpha_rad", tr.alpha_rad, "rad");
   out.write_doubles("/trajectory/beta_rad", tr.beta_rad, "rad");
+  // The thrust direction's angles in the deputy's RTN frame (model.md sec. 1, eq. 104).
+  out.set_attribute("/trajectory/alpha_rad", "frame",
+                    std::string("deputy RTN: in-plane angle from along-track (t) towards radial (r), "
+                                "alpha = atan2(u_r, u_t)"));
+  out.set_attribute("/trajectory/beta_rad", "frame",
+                    std::string("deputy RTN: out-of-plane angle towards normal (n), beta = asin(u_n)"));
   // S = |B^T lambda| / m - lambda_m / c (model.md sec. 4): lambda is conjugate to X [m] for
   // the objective m(tf) [kg], so both terms are in s/m.
   out.write_doubles("/trajectory/switching_function", tr.switching, "s/m");
@@ -113,11 +119,17 @@ void write_truth(hdf5_writer& out, const truth_report& t) {
                     std::string("a_c [da, dlambda, dex, dey, dix, diy] of mean elements (osculating in two-body)"));
 }
 
-// The result's fields that /summary holds (result_fields(): the JSON report's, by name).
+// The result's fields that /summary holds (result_fields(): the JSON report's, by name;
+// the rest are elsewhere in the file, stored_outside_summary).
 void write_summary(hdf5_writer& out, const case_config& config, const solve_result& result) {
   for (const result_field& field : result_fields()) {
     if (!field.in_summary) continue;
-    write_field(out, std::string("/summary/") + field.name, field.units, field.value(config, result));
+    if (field.value)
+      write_field(out, std::string("/summary/") + field.name, field.units, field.value(config, result));
+    else if (std::string(field.name) == "phase_iterations")
+      write_part(out, "/summary/phase_iterations", phase_fields(), result.phases);
+    else
+      throw std::logic_error(std::string("write_summary: no dataset for the group '") + field.name + "'");
   }
   write_part(out, "/summary/checks", check_fields(), result.checks);
 }
