@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <sstream>
 
 #include "io/hdf5_file.hpp"
@@ -351,4 +352,27 @@ TEST_CASE("cli: a resume refused for other flags names them; a finished table is
   r = run_roeopt("sweep " + smoke + out + " --force");
   CHECK(r.exit_code == 0);
   CHECK(run_roeopt("sweep " + smoke + out + " --force --resume").exit_code == 2);  // exclusive
+}
+
+TEST_CASE("cli: sweep progress reads unambiguously; inspect summarises the truth columns", "[cli]") {
+  const std::string smoke = "'" + std::string(ROEOPT_SOURCE_DIR) + "/sweeps/smoke.yaml'";
+  const fs::path table = scratch_dir() / "progress.h5";
+  const auto r =
+      run_roeopt("sweep " + smoke + " --force --progress log --truth two-body --out '" + table.string() + "'");
+  REQUIRE(r.exit_code == 0);
+  INFO(r.err);
+  // Every line: a rate written out (no exponent) and ETA/elapsed as h:mm:ss.
+  const std::regex line(R"(sweep: \d+/\d+ points .*  (\d+|\d+\.\d+|0\.\d+) points/s  (ETA|elapsed) \d+:\d\d:\d\d)");
+  std::istringstream lines(r.err);
+  int progress_lines = 0;
+  for (std::string text; std::getline(lines, text);)
+    if (text.rfind("sweep: ", 0) == 0) {
+      ++progress_lines;
+      CHECK(std::regex_match(text, line));
+      CHECK(text.find("e+") == std::string::npos);
+    }
+  CHECK(progress_lines >= 2);
+  const auto inspect = run_roeopt("inspect '" + table.string() + "'");
+  INFO(inspect.out);
+  CHECK_THAT(inspect.out, Catch::Contains("truth_terminal_error_m (4 flown rows): median "));
 }

@@ -75,14 +75,21 @@ class stop_signals {
   }, m_old_term{};
 };
 
+// Always h:mm:ss ("0:08:25"): "8:25" could be read as hours and minutes.
 std::string format_duration(double seconds) {
-  if (!std::isfinite(seconds) || seconds < 0) return "--:--";
+  if (!std::isfinite(seconds) || seconds < 0) return "-:--:--";
   const long long s = std::llround(seconds);
   char buffer[32];
-  if (s >= 3600)
-    std::snprintf(buffer, sizeof buffer, "%lld:%02lld:%02lld", s / 3600, (s / 60) % 60, s % 60);
-  else
-    std::snprintf(buffer, sizeof buffer, "%lld:%02lld", s / 60, s % 60);
+  std::snprintf(buffer, sizeof buffer, "%lld:%02lld:%02lld", s / 3600, (s / 60) % 60, s % 60);
+  return buffer;
+}
+
+// A rate as people write it: "1400 points/s", "27.9 points/s", never "1.4e+03".
+std::string format_rate(double per_second) {
+  if (!std::isfinite(per_second)) return "-";
+  if (per_second >= 100) return std::to_string(std::llround(per_second));
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, per_second >= 10 ? "%.1f" : per_second >= 1 ? "%.2f" : "%.3g", per_second);
   return buffer;
 }
 
@@ -112,7 +119,7 @@ class progress_printer {
            << format_significant(100.0 * static_cast<double>(counts.done) / static_cast<double>(counts.total), 3)
            << "%)";
     line << "  converged " << counts.converged << "  infeasible " << counts.infeasible << "  failed " << counts.failed
-         << "  " << format_significant(rate, 3) << " points/s  "
+         << "  " << format_rate(rate) << " points/s  "
          << (final ? "elapsed " + format_duration(elapsed) : "ETA " + format_duration(eta));
     if (m_mode == mode::bar) {
       std::cerr << "\r" << line.str() << "\033[K" << (final ? "\n" : "") << std::flush;
@@ -413,6 +420,36 @@ int run_sweep(const sweep_options& opt) {
   return solve_points(opt, plan, continuation, range, *expander, grid.size());
 }
 
+// The truth columns of a sweep flown with --truth (nothing when no row was flown): the
+// real miss of the flown rows, and the refinement's rounds and delta-v change.
+void print_truth_summary(const std::vector<sweep::point_row>& rows) {
+  std::vector<double> miss, change;
+  double rounds_sum = 0;
+  std::int32_t rounds_max = 0;
+  std::int64_t refined = 0;
+  for (const auto& row : rows) {
+    if (row.truth_terminal_error_m) miss.push_back(*row.truth_terminal_error_m);
+    if (row.truth_delta_v_change_mps) change.push_back(*row.truth_delta_v_change_mps);
+    if (row.truth_refine_iterations && *row.truth_refine_iterations > 0) {
+      ++refined;
+      rounds_sum += *row.truth_refine_iterations;
+      rounds_max = std::max(rounds_max, *row.truth_refine_iterations);
+    }
+  }
+  if (miss.empty()) return;
+  std::sort(miss.begin(), miss.end());
+  std::cout << "truth_terminal_error_m (" << miss.size() << " flown rows): median "
+            << format_significant(miss[miss.size() / 2], 4) << " m, max " << format_significant(miss.back(), 4)
+            << " m\n";
+  if (refined > 0) {
+    const auto [low, high] = std::minmax_element(change.begin(), change.end());
+    std::cout << "truth refinement (" << refined << " rows): rounds mean "
+              << format_significant(rounds_sum / static_cast<double>(refined), 3) << ", max " << rounds_max
+              << "; truth_delta_v_change_mps " << format_significant(*low, 4) << " .. " << format_significant(*high, 4)
+              << "\n";
+  }
+}
+
 int run_inspect(const std::string& path) {
   sweep_table table;
   try {
@@ -471,6 +508,7 @@ int run_inspect(const std::string& path) {
               << " points, mean " << format_significant(cold ? cold_iterations / static_cast<double>(cold) : NAN, 3)
               << "\n";
   }
+  print_truth_summary(table.rows);
   std::cout << "solve time: " << format_significant(time_sum, 4) << " s summed over points, mean "
             << format_significant(table.rows.empty() ? 0 : 1e3 * time_sum / static_cast<double>(table.rows.size()), 3)
             << " ms, max " << format_significant(1e3 * time_max, 3) << " ms\n";
