@@ -181,7 +181,8 @@ def main(argv=None):
     thrust_text = ""
     if thrust_col is not None and np.allclose(thrust_col, np.nanmedian(thrust_col)):
         thrust_text = "thrust %.1f mN; " % (np.nanmedian(thrust_col) * 1e3)
-    ax.set_title("%s\n%s%s%s" % (title, thrust_text, (sl + "; ") if sl else "", counts))
+    ax.set_title("%s\n%s%s%s\n%s" % (title, thrust_text, (sl + "; ") if sl else "", counts,
+                                     common.model_and_chief(sweep.base)))
     fig.tight_layout()
     common.save(fig, args.output)
     return 0

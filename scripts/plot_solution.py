@@ -32,8 +32,8 @@ from roeopt_plot_common import plt, BURN_COLOUR, COAST_COLOUR
 
 def default_title(sol, what, title):
     base = title if title else sol.path
-    return "%s: %s\n%s, Δv = %.4f m/s, propellant = %.2f g" % (
-        base, what, sol.thrust_text(), sol.delta_v, sol.propellant * 1e3)
+    return "%s: %s\n%s, Δv = %.4f m/s, propellant = %.2f g\n%s" % (
+        base, what, sol.thrust_text(), sol.delta_v, sol.propellant * 1e3, sol.model_text())
 
 
 def plot_roe(sol, args):

@@ -123,7 +123,8 @@ def main(argv=None):
         ax.set_xscale("log")
         ax.grid(True, which="both", alpha=0.3, ls=":")
     axes[0].legend(loc="upper right", framealpha=0.95)
-    axes[1].legend(loc="center right", framealpha=0.95)
+    # Below the axes: inside, "center right" covered the propellant curve.
+    axes[1].legend(loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=2, framealpha=0.95)
     axes[1].xaxis.set_major_formatter(FuncFormatter(lambda v, _: "%g" % v))
     axes[1].xaxis.set_minor_formatter(FuncFormatter(
         lambda v, _: ("%g" % v) if round(v / 10 ** math.floor(math.log10(v)), 6) in (2, 3, 5) else ""))
@@ -132,8 +133,8 @@ def main(argv=None):
     sl = ", ".join("%s = %s" % (k, common.fmt_value(v)) for k, v in sorted(chosen.items()))
     counts = "converged %d, infeasible %d, failed %d" % (
         np.count_nonzero(status == 0), np.count_nonzero(status == 1), np.count_nonzero(status == 2))
-    fig.suptitle("%s: thrust trade, electric and impulsive\n%s%s" % (
-        args.title or args.table, (sl + "; ") if sl else "", counts))
+    fig.suptitle("%s: thrust trade, electric and impulsive\n%s%s\n%s" % (
+        args.title or args.table, (sl + "; ") if sl else "", counts, common.model_and_chief(sweep.base)))
     fig.tight_layout()
     common.save(fig, args.output)
     return 0

@@ -46,7 +46,14 @@ QUANTITY_LABELS = {
     "optimality_gap": ("optimality gap", "", 1.0),
     "iterations": ("Newton iterations", "", 1.0),
     "solve_time_s": ("solve time", "s", 1.0),
+    "truth_terminal_error_m": ("truth miss (largest ROE component)", "m", 1.0),
+    "truth_delta_v_change_mps": ("Δv change from the truth refinement", "mm/s", 1e3),
+    "truth_refine_iterations": ("truth refinement rounds", "", 1.0),
 }
+
+# The thesis's thrust labels (configs/thesis-cases.md): shown beside a thrust only for
+# its own configs (configs/case-*.yaml, rephasing-750km.yaml) at one of these levels.
+THESIS_LABELS = (12.7, 25.4, 31.8, 50.9)
 
 AXIS_LABELS = {
     "delta_a_m": r"$a\,\delta a$ (kept) [m]",
@@ -189,6 +196,25 @@ def derived_problem(config, overrides=None):
     return {"a_m": a, "n": n, "tf": tf, "mass_kg": mass, "thrust_N": thrust}
 
 
+def model_and_chief(config):
+    """ "keplerian planner; chief a = 7121 km, e = 0.001, i = 80°" from a parsed config."""
+    c = config
+    if "chief.semi_major_axis_km" in c:
+        a_km = float(c["chief.semi_major_axis_km"])
+    elif "chief.altitude_km" in c:
+        a_km = R_EARTH / 1e3 + float(c["chief.altitude_km"])
+    else:
+        return "%s planner" % c.get("model", "keplerian")
+    return "%s planner; chief a = %.6g km, e = %.3g, i = %.4g°" % (
+        c.get("model", "keplerian"), a_km, float(c.get("chief.eccentricity", 0.0)),
+        float(c.get("chief.inclination_deg", 0.0)))
+
+
+def is_thesis_config(source):
+    name = os.path.basename(source or "")
+    return (name.startswith("case-") or name == "rephasing-750km.yaml") and name.endswith(".yaml")
+
+
 def thrust_label(thrust_N, mass_kg, a_m):
     """The thesis's thrust label: acceleration in units of mu/a^2, times 1e6."""
     return thrust_N / mass_kg / (MU / a_m ** 2) * 1e6
@@ -235,6 +261,7 @@ class Solution:
             self.x0 = f["problem/roe_initial_m"][()] if "problem/roe_initial_m" in f else self.roe[0]
             self.xf = f["problem/roe_final_m"][()] if "problem/roe_final_m" in f else self.roe[-1]
             self.config_text = as_text(f["config"][()]) if "config" in f else ""
+            self.config_source = as_text(f.attrs.get("config_source", ""))
         # The chief's argument of latitude from its start, in degrees (thesis figures: 0..720).
         self.u_deg = np.degrees(self.u - self.theta0)
 
@@ -271,8 +298,14 @@ class Solution:
         return out
 
     def thrust_text(self):
-        label = thrust_label(self.thrust, self.mass0, self.a)
-        return "T = %.1f mN (thesis label \"%.1f\")" % (self.thrust * 1e3, label)
+        """The thrust, with the thesis's label only for a thesis config at a thesis level."""
+        label = round(thrust_label(self.thrust, self.mass0, self.a), 1)
+        if is_thesis_config(self.config_source) and label in THESIS_LABELS:
+            return "T = %.1f mN (thesis label \"%.1f\")" % (self.thrust * 1e3, label)
+        return "T = %.1f mN" % (self.thrust * 1e3)
+
+    def model_text(self):
+        return model_and_chief(parse_config(self.config_text))
 
     def is_3d(self):
         return self.dim == 6 and (np.any(np.abs(self.roe[:, 4:]) > 1e-9))

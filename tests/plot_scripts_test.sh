@@ -89,6 +89,29 @@ png "$work/trade.png" "$py" "$scripts/plot_thrust_trade.py" "$work/trade.h5" -o 
   --impulsive-json "$work/imp.json" --point 'thesis,0.035,0.4663,0.0218'
 png "$work/trade2.png" "$py" "$scripts/plot_thrust_trade.py" "$work/trade.h5" -o "$work/trade2.png" --impulsive-dv 0.308
 
+# Titles: the thesis label only for a thesis config at a thesis level (a user's 20 mN
+# case B is not "thesis label 7.3"), the planner model and chief orbit always; the
+# truth columns have labels of their own.
+"$roeopt" solve configs/case-b-planar-12.7.yaml --set deputy.thrust_N=0.02 --set output.trajectory_samples=101 \
+  --out "$work/b20.h5" >/dev/null || fail "roeopt solve case B at 20 mN"
+if labels=$(cd "$scripts" && "$py" -c '
+import sys, roeopt_plot_common as c
+thesis, own = c.Solution(sys.argv[1]), c.Solution(sys.argv[2])
+sweep = c.Sweep(sys.argv[3])
+print(thesis.thrust_text()); print(own.thrust_text()); print(own.model_text())
+print(c.model_and_chief(sweep.base)); print(c.quantity_label("truth_terminal_error_m")[0])
+' "$work/b.h5" "$work/b20.h5" "$work/map.h5" 2>&1); then
+  expected='T = 35.0 mN (thesis label "12.7")
+T = 20.0 mN
+keplerian planner; chief a = 7121 km, e = 0.001, i = 80°
+keplerian planner; chief a = 7128.14 km, e = 0, i = 0°
+truth miss (largest ROE component) [m]'
+  if [ "$labels" = "$expected" ]; then echo "ok: thesis labels, model and chief in titles, truth labels"
+  else fail "titles and labels:"; echo "$labels" | sed 's/^/    got: /'; fi
+else
+  fail "title helpers: $labels"
+fi
+
 # Bad input: a clear error, not a traceback and not a PNG.
 # A failed impulsive solve (status failed) is not drawn as the impulsive optimum.
 sed 's/"status": "converged"/"status": "failed"/' "$work/imp.json" >"$work/imp-failed.json"
