@@ -8,8 +8,11 @@ with --slice AXIS=VALUE (the nearest grid value is used). On the map:
   * the infeasible region (status 1) hatched, bounded by the minimum-thrust contour
     min_thrust_N = thrust, labelled with that thrust;
   * failed points (status 2) marked with a cross;
-  * the free-drift line D_free = -(3/2) n tf da when the axes are delta_a_m and
-    delta_dlambda_m (n and tf from the base config in the table, after the slice).
+  * the free-drift line (the D reached without thrust from each da) when the axes are
+    delta_a_m and delta_dlambda_m, in the base config's own planner model: from the
+    roeopt Python module (build/python, found beside this script), which evaluates
+    Phi(tf, 0) X0 with the library's model (J2 included); without the module, the
+    Keplerian D_free = -(3/2) n tf da for a Keplerian base, and no line for J2.
 
 Examples:
   scripts/plot_costmap.py results/rephasing-map.h5 -o map.png
@@ -19,7 +22,9 @@ Examples:
 
 import argparse
 import math
+import os
 import sys
+import tempfile
 
 import numpy as np
 from matplotlib.ticker import MaxNLocator
@@ -53,6 +58,38 @@ def plane(sweep, column, index, x, y):
     g = sweep.grid(column)[index]
     order = [n for n in sweep.axis_names() if n in (x, y)]
     return g if order == [y, x] else g.T
+
+
+def free_drift_line(sweep, chosen):
+    """(D0, k) with D_free = D0 + k da in the base config's planner model, and how it was
+    found; None where it cannot be (a J2 base without the roeopt module)."""
+    try:
+        import roeopt
+    except ImportError:
+        here = os.path.dirname(os.path.abspath(__file__))
+        sys.path.insert(0, os.path.join(here, "..", "build", "python"))
+        try:
+            import roeopt
+        except ImportError:
+            roeopt = None
+    if roeopt is None:
+        if sweep.base.get("model", "keplerian") != "keplerian":
+            print("plot_costmap: no free-drift line: the roeopt module (build/python) is needed for model %s"
+                  % sweep.base.get("model"), file=sys.stderr)
+            return None
+        problem = sweep.problem_at(chosen)
+        return 0.0, -1.5 * problem["n"] * problem["tf"]
+    # The sliced axes that are config keys, then da at 0 and 1: the drift is linear in X0.
+    fixed = {k: v for k, v in chosen.items() if "." in k}
+    with tempfile.NamedTemporaryFile("w", suffix=".yaml") as base:
+        base.write(sweep.base_yaml)
+        base.flush()
+        at = [roeopt.free_drift(base.name, set=dict(fixed, **{"maneuver.roe_initial_m[0]": da}))
+              for da in (0.0, 1.0)]
+    x0_lambda = float(sweep.base.get("maneuver.roe_initial_m", [0, 0])[1]) if isinstance(
+        sweep.base.get("maneuver.roe_initial_m"), list) else 0.0
+    d0 = at[0][1] - x0_lambda
+    return d0, at[1][1] - at[0][1]
 
 
 def main(argv=None):
@@ -149,21 +186,23 @@ def main(argv=None):
                     label="not in this table (shard): %d" % np.count_nonzero(missing))[0]
         handles.append(h)
 
-    # Free drift: D_free = -(3/2) n tf da.
+    # Free drift in the planner model: D_free = D0 + k da (Keplerian: D0 = 0, k = -(3/2) n tf).
     names = {x, y}
-    if names == {"delta_a_m", "delta_dlambda_m"} and problem["n"] == problem["n"] and problem["tf"] == problem["tf"]:
-        k = -1.5 * problem["n"] * problem["tf"]
+    line = free_drift_line(sweep, chosen) if names == {"delta_a_m", "delta_dlambda_m"} else None
+    if line is not None and problem["n"] == problem["n"] and problem["tf"] == problem["tf"]:
+        d0, k = line
         if x == "delta_dlambda_m":
             ys = np.linspace(yv.min(), yv.max(), 200)
-            xs = k * ys
+            xs = d0 + k * ys
         else:
             xs = np.linspace(xv.min(), xv.max(), 200)
-            ys = k * xs
+            ys = d0 + k * xs
         keep = (xs >= xv.min()) & (xs <= xv.max()) & (ys >= yv.min()) & (ys <= yv.max())
         revs = problem["n"] * problem["tf"] / (2 * math.pi)
         h = ax.plot(xs[keep], ys[keep], color="white", lw=3.4, zorder=5)[0]
         h2 = ax.plot(xs[keep], ys[keep], color="k", lw=1.6, ls="--", zorder=5,
-                     label=r"free drift $D = -\frac{3}{2} n t_f\, a\delta a$ (%.3g rev: %.2f m/m)" % (revs, k))[0]
+                     label="free drift of the %s planner (%.3g rev: %.2f m/m%s)" % (
+                         sweep.base.get("model", "keplerian"), revs, k, ", offset %.3g m" % d0 if d0 else ""))[0]
         handles.append(h2)
         del h
 

@@ -112,6 +112,25 @@ else
   fail "title helpers: $labels"
 fi
 
+# The cost map's free-drift line is the base's planner model's (J2: not the Keplerian
+# -(3/2) n tf da), from the roeopt module beside the scripts.
+{ printf 'model: j2\n'; cat configs/rephasing-750km.yaml; } | sed 's/inclination_deg: 0/inclination_deg: 45/' \
+  >"$work/j2-base.yaml"
+sed "s|base: .*|base: $work/j2-base.yaml|; s|output: .*|output: $work/j2-map.h5|" "$work/map.yaml" >"$work/j2-map.yaml"
+"$roeopt" sweep "$work/j2-map.yaml" --progress none >/dev/null 2>&1 || fail "roeopt sweep (j2 map)"
+if slopes=$(cd "$scripts" && PYTHONPATH=$build/python "$py" -c '
+import sys, roeopt_plot_common as c, plot_costmap as p
+k = [p.free_drift_line(c.Sweep(t), {})[1] for t in sys.argv[1:]]
+print("%.6f %.6f" % tuple(k))
+assert abs(k[0] + 1.5 * 4 * 3.141592653589793) < 1e-9, k   # Keplerian, 2 revolutions
+assert abs(k[1] - k[0]) > 1e-3, k                          # J2 drifts otherwise
+' "$work/map.h5" "$work/j2-map.h5" 2>&1); then
+  echo "ok: free-drift slope Keplerian / J2: $slopes"
+else
+  fail "free-drift line: $slopes"
+fi
+png "$work/j2-map.png" "$py" "$scripts/plot_costmap.py" "$work/j2-map.h5" -o "$work/j2-map.png"
+
 # Bad input: a clear error, not a traceback and not a PNG.
 # A failed impulsive solve (status failed) is not drawn as the impulsive optimum.
 sed 's/"status": "converged"/"status": "failed"/' "$work/imp.json" >"$work/imp-failed.json"

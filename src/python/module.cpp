@@ -132,6 +132,17 @@ std::string impulsive(const std::string& name, std::optional<std::string> text,
   }
 }
 
+// The ROE the deputy drifts to without thrust over the transfer, Phi(tf, 0) X0 in the
+// config's own planner model (Xf minus the required change), a_c-scaled [m], 6 entries.
+std::vector<double> free_drift(const std::string& name, std::optional<std::string> text,
+                               const std::vector<std::string>& overrides) {
+  const config_source source{name, std::move(text)};
+  py::gil_scoped_release release;
+  const roeopt::case_config config = resolve_config(source, overrides);
+  const roeopt::vec6 drifted = config.problem.roe_final_m - config.problem.required_change();
+  return {drifted.data(), drifted.data() + drifted.size()};
+}
+
 // Validates the sweep file (config_error with its key and rule) and gives its output path.
 std::string sweep_output(const std::string& path) {
   py::gil_scoped_release release;
@@ -190,6 +201,8 @@ PYBIND11_MODULE(_core, m) {
         "Solve one config; returns (json text, trajectory dict or None, resolved config YAML).");
   m.def("impulsive", &impulsive, py::arg("name"), py::arg("text"), py::arg("overrides"), py::arg("isp_s"),
         py::arg("times_s"), py::arg("arg_latitudes_rad"), "The impulsive optimum or fixed scheme; returns json text.");
+  m.def("free_drift", &free_drift, py::arg("name"), py::arg("text"), py::arg("overrides"),
+        "Phi(tf, 0) X0 of the config's planner model: the ROE reached without thrust [m].");
   m.def("sweep_output", &sweep_output, py::arg("path"), "Validate a sweep file; returns its output path.");
   m.def("run_sweep", &run_sweep, py::arg("path"), py::arg("threads"), py::arg("out"), py::arg("resume"),
         py::arg("retry_failed"), py::arg("progress"), py::arg("truth"), py::arg("force"),

@@ -123,3 +123,20 @@ class SweepParity(unittest.TestCase):
 
 if __name__ == "__main__":
     unittest.main()
+
+
+class FreeDrift(unittest.TestCase):
+    def test_free_drift_is_the_planner_models(self):
+        case_b = os.path.join(SOURCE, "configs", "case-b-planar-25.4.yaml")
+        # Keplerian: the closed form, dlambda moves by -(3/2) n tf da = -6 pi da over 2 revolutions.
+        kepler = roeopt.free_drift(case_b, set={"maneuver.roe_initial_m[0]": 100})
+        self.assertAlmostEqual(kepler[1] - (-10000), -6 * np.pi * 100, delta=1e-9)
+        # J2: its own drift; a target equal to it needs no thrust in that model.
+        j2 = roeopt.free_drift(case_b, set={"model": "j2", "maneuver.roe_initial_m[0]": 100})
+        self.assertGreater(abs(j2[1] - kepler[1]), 0.1)
+        target = {"model": "j2", "maneuver.roe_initial_m[0]": 100}
+        target.update({f"maneuver.roe_final_m[{i}]": j2[i] for i in range(4)})
+        r = roeopt.solve(case_b, set=target, trajectory=False)
+        self.assertEqual(r.status, "converged")
+        self.assertEqual(r.delta_v_mps, 0.0)
+        self.assertEqual(r.path, "free_drift")

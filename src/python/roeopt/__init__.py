@@ -24,7 +24,7 @@ from ._core import ConfigError
 __version__ = _core.__version__
 git_commit = _core.git_commit
 
-__all__ = ["solve", "impulsive", "sweep", "open_table", "Result", "ConfigError", "__version__"]
+__all__ = ["solve", "impulsive", "sweep", "open_table", "free_drift", "Result", "ConfigError", "__version__"]
 
 TRAJECTORY_FIELDS = ("t_s", "arg_latitude_rad", "roe_m", "mass_kg", "thrust_on", "alpha_rad", "beta_rad",
                      "switching_function", "hill_m")
@@ -162,6 +162,16 @@ def solve(config, *, set=None, guess=None, truth=None, trajectory=True):
         raise TypeError("guess must be a Result, a dict with lambda0 and lambda_m0, or a --json file path")
     text_json, samples, resolved = _core.solve(name, text, overrides, lambda0, lambda_m0, guess_path, trajectory)
     return Result(_json.loads(text_json), samples, resolved)
+
+
+def free_drift(config, *, set=None):
+    """The ROE the deputy drifts to without thrust, Phi(tf, 0) X0, in the config's own
+    planner model (Keplerian or J2; model.md sec. 3, 10), a_c-scaled [m], 6 entries.
+
+    config, set: as for solve. A target equal to it needs no thrust (delta-v 0).
+    """
+    name, text = _source(config)
+    return _core.free_drift(name, text, _overrides(set))
 
 
 def impulsive(config, *, set=None, isp_s=300.0, times_s=None, arg_latitudes_rad=None):
