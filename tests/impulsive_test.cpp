@@ -357,6 +357,11 @@ TEST_CASE("impulsive: a failed optimum is no reference: no excess, no time toler
   if (failed) {
     CHECK(r.exit_code == 4);
     CHECK(r.out.find("\"time_tolerance_s\": null") != std::string::npos);
+    // No delta-v for a failed solve (its primal missed the target by 35 m), as for `solve`;
+    // the dual bound, certified whatever the status, stays.
+    CHECK(r.out.find("\"delta_v_mps\": null") != std::string::npos);
+    CHECK(r.out.find("\"propellant_kg\": null") != std::string::npos);
+    CHECK(r.out.find("\"dual_bound_mps\": 0.159") != std::string::npos);
   }
   r = run_roeopt("impulsive '" + config + "' --json --arg-latitudes-rad 0,3.14159,12.56637", "impulsive-test");
   INFO(r.out);

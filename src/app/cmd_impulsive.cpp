@@ -31,13 +31,23 @@ void print_table(std::ostream& out, const impulsive_result& r, const impulsive_a
   out << (fixed ? "fixed impulse scheme" : "impulsive optimum") << ": " << to_string(r.status) << " (" << r.message
       << ")\n";
   out << std::fixed << std::setprecision(6);
-  out << "  delta-v       " << r.delta_v_mps << " m/s\n";
-  out << "  dual bound    " << r.dual_bound_mps << " m/s (relative gap " << std::scientific << std::setprecision(2)
-      << r.relative_gap << ")\n"
-      << std::fixed << std::setprecision(6);
-  out << "  propellant    " << impulsive_propellant_kg(mass_kg, r.delta_v_mps, args.isp_s) << " kg at Isp "
-      << std::setprecision(1) << args.isp_s << " s, m0 " << mass_kg << " kg\n"
-      << std::setprecision(6);
+  // The primal figures are an answer's only (converged); the dual bound is certified always.
+  const bool answer = r.status == impulsive_status::converged;
+  if (answer)
+    out << "  delta-v       " << r.delta_v_mps << " m/s\n";
+  else
+    out << "  delta-v       \u2014 m/s\n";
+  out << "  dual bound    " << r.dual_bound_mps << " m/s (relative gap ";
+  if (answer)
+    out << std::scientific << std::setprecision(2) << r.relative_gap << std::fixed << std::setprecision(6) << ")\n";
+  else
+    out << "\u2014)\n";
+  out << "  propellant    ";
+  if (answer)
+    out << impulsive_propellant_kg(mass_kg, r.delta_v_mps, args.isp_s);
+  else
+    out << "\u2014";
+  out << " kg at Isp " << std::setprecision(1) << args.isp_s << " s, m0 " << mass_kg << " kg\n" << std::setprecision(6);
   out << "  max |M^T nu|  " << std::setprecision(12) << r.max_primer_norm << std::setprecision(6) << "\n";
   // A scheme is compared with the optimum only where the optimum is one (converged).
   if (optimum && optimum->status == impulsive_status::converged)

@@ -23,6 +23,15 @@ impulsive_run run_impulsive(const transfer_problem& problem, const std::vector<d
   return run;
 }
 
+namespace {
+
+// A figure of the primal answer: its value when converged, NaN (null) otherwise, as for a
+// solve (result_fields.hpp, answer_figure). The dual bound stays: it is a certified lower
+// bound whatever the status.
+double answer(const impulsive_result& r, double value) { return r.status == impulsive_status::converged ? value : NAN; }
+
+}  // namespace
+
 std::string to_json(const impulsive_run& run, double isp_s, double mass_kg) {
   const impulsive_result& r = run.result;
   constexpr json_style spaced = json_style::spaced;
@@ -30,10 +39,10 @@ std::string to_json(const impulsive_run& run, double isp_s, double mass_kg) {
   out.string("status", to_string(r.status))
       .string("message", r.message)
       .string("mode", run.fixed() ? "fixed_scheme" : "optimum")
-      .number("delta_v_mps", r.delta_v_mps)
-      .number("propellant_kg", impulsive_propellant_kg(mass_kg, r.delta_v_mps, isp_s))
+      .number("delta_v_mps", answer(r, r.delta_v_mps))
+      .number("propellant_kg", answer(r, impulsive_propellant_kg(mass_kg, r.delta_v_mps, isp_s)))
       .number("dual_bound_mps", r.dual_bound_mps)
-      .number("relative_gap", r.relative_gap)
+      .number("relative_gap", answer(r, r.relative_gap))
       .number("isp_s", isp_s)
       .number("mass_kg", mass_kg)
       .number("residual_m", r.residual_m)
@@ -44,7 +53,7 @@ std::string to_json(const impulsive_run& run, double isp_s, double mass_kg) {
     const impulsive_result& optimum = *run.optimum;
     // The excess is over an optimum: null when the free-time solve did not converge.
     const bool comparable = optimum.status == impulsive_status::converged && optimum.delta_v_mps > 0;
-    out.number("optimum_delta_v_mps", optimum.delta_v_mps)
+    out.number("optimum_delta_v_mps", answer(optimum, optimum.delta_v_mps))
         .string("optimum_status", to_string(optimum.status))
         .number("excess_over_optimum", comparable ? r.delta_v_mps / optimum.delta_v_mps - 1.0 : NAN);
   }
