@@ -38,7 +38,9 @@ def miss(result):
     if result is None:
         return None
     t = result.get("truth") or {}
-    return t.get("terminal_error_m") if t.get("ok") else None
+    # Flown: the miss is a number (truth.ok says whether it is within truth.tolerance_m,
+    # which an unrefined plan's seldom is).
+    return t.get("terminal_error_m")
 
 
 def fmt(value, digits=3):
