@@ -5,13 +5,16 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <sstream>
 
 #include "io/hdf5_file.hpp"
 #include "io/json_report.hpp"
+#include "io/result_fields.hpp"
 #include "run_roeopt.hpp"
 
 namespace fs = std::filesystem;
@@ -137,6 +140,34 @@ TEST_CASE("cli: --out writes the solution with units", "[cli]") {
   CHECK_THAT(in.read_string("/config"), Catch::Contains("trajectory_samples: 50"));
   CHECK(in.string_attribute("/", "git_commit").has_value());
   CHECK(in.number_attribute("/", "schema_version") == std::optional<double>(1));
+  // The angles say their frame, as the positions do.
+  CHECK_THAT(in.string_attribute("/trajectory/alpha_rad", "frame").value_or(""), Catch::Contains("RTN"));
+  CHECK_THAT(in.string_attribute("/trajectory/beta_rad", "frame").value_or(""), Catch::Contains("RTN"));
+}
+
+TEST_CASE("cli: the solution file holds every JSON field, in /summary or where it says", "[cli]") {
+  const fs::path h5 = scratch_dir() / "summary.h5";
+  REQUIRE(
+      run_roeopt("solve '" + configs + "case-c-3d-12.7.yaml' --truth two-body --out '" + h5.string() + "'").exit_code ==
+      0);
+  roeopt::hdf5_reader in(h5.string());
+  for (const roeopt::result_field& field : roeopt::result_fields()) {
+    INFO(field.name);
+    if (const char* where = roeopt::stored_outside_summary(field.name)) {
+      CHECK_FALSE(field.in_summary);
+      const std::string place = where;
+      const auto space = place.find(' ');  // "/ NAME": a root attribute
+      if (space == std::string::npos)
+        CHECK(in.exists(place));
+      else
+        CHECK(in.string_attribute("/", place.substr(space + 1)).has_value());
+    } else {
+      CHECK(field.in_summary);
+      CHECK(in.exists(std::string("/summary/") + field.name));
+    }
+  }
+  for (const char* name : {"path", "termination", "phase_iterations/cold", "warnings", "min_thrust_bracket_N"})
+    CHECK(in.exists(std::string("/summary/") + name));
 }
 
 TEST_CASE("cli: an infeasible case exits 3 and stores no trajectory", "[cli]") {
@@ -212,4 +243,136 @@ TEST_CASE("cli: an unwritable output exits 74", "[cli]") {
   CHECK(r.exit_code == 74);
   CHECK_THAT(r.err, Catch::Contains("/nonexistent-dir/x.h5"));
   fs::remove_all(scratch_dir());
+}
+
+TEST_CASE("cli: a failed solve has no delta-v: null in the JSON, a dash in the report, NaN in the table", "[cli]") {
+  // Just above the minimum thrust (0.0178469 N) with one Newton iteration: Newton stops
+  // on a singular Jacobian, and its last iterate is no answer.
+  const std::string failing =
+      "'" + configs + "case-c-3d-12.7.yaml' --set deputy.thrust_N=0.017847 --set solver.max_iterations=1";
+  const auto json = run_roeopt("solve " + failing + " --json");
+  INFO(json.out);
+  CHECK(json.exit_code == 4);
+  REQUIRE_THAT(json.out, Catch::Contains("\"status\":\"failed\""));
+  for (const char* key : {"delta_v_mps", "propellant_kg", "final_mass_kg", "burn_time_s", "dual_bound_mps",
+                          "dual_bound_error_mps", "optimality_gap"})
+    CHECK_THAT(json.out, Catch::Contains("\"" + std::string(key) + "\":null"));
+  const auto human = run_roeopt("solve " + failing);
+  INFO(human.out);
+  CHECK_THAT(human.out, Catch::Contains("delta-v          \u2014 m/s   dual bound \u2014 m/s   gap \u2014\n"));
+  CHECK_THAT(human.out, Catch::Contains("propellant       \u2014 kg   final mass \u2014 kg\n"));
+  CHECK_THAT(human.out, !Catch::Contains("nan") && !Catch::Contains("0 m/s"));
+  // The same point as a sweep row: NaN.
+  const fs::path sweep = write_file("failed-sweep.yaml", "base: " + configs +
+                                                             "case-c-3d-12.7.yaml\n"
+                                                             "axes:\n"
+                                                             "  - {name: deputy.thrust_N, values: [0.017847]}\n"
+                                                             "  - {name: solver.max_iterations, values: [1]}\n");
+  const fs::path table = scratch_dir() / "failed-sweep.h5";
+  fs::remove(table);
+  fs::remove(table.string() + ".journal");
+  const auto swept = run_roeopt("sweep '" + sweep.string() + "' --out '" + table.string() + "' --progress none");
+  CHECK(swept.exit_code == 4);
+  roeopt::hdf5_reader in(table.string());
+  CHECK(std::isnan(in.read_doubles("/points/delta_v_mps").at(0)));
+}
+
+TEST_CASE("cli: errors name the flag or the sweep axis that set the value, and a missing file is one code", "[cli]") {
+  const std::string case_c = "'" + configs + "case-c-3d-12.7.yaml'";
+  const std::string smoke = "'" + std::string(ROEOPT_SOURCE_DIR) + "/sweeps/smoke.yaml'";
+  auto r = run_roeopt("solve " + case_c + " --truth J2");
+  CHECK(r.exit_code == 65);
+  CHECK_THAT(r.err, Catch::Contains("--truth: key 'truth.model': must be two-body or j2 (got J2)"));
+  r = run_roeopt("sweep " + smoke + " --truth J2 --dry-run");
+  CHECK(r.exit_code == 65);
+  CHECK_THAT(r.err, Catch::Contains("--truth: key 'truth.model': must be two-body or j2") && !Catch::Contains("--set"));
+  r = run_roeopt("solve " + case_c + " --set deputy.thrust=1");
+  CHECK_THAT(r.err, Catch::Contains("--set: key 'deputy.thrust'"));
+  // --refine alone: said as such (exit 65, the truth block is missing), not as a
+  // missing key of the file.
+  r = run_roeopt("solve " + case_c + " --refine");
+  CHECK(r.exit_code == 65);
+  CHECK_THAT(r.err, Catch::Contains("--refine needs --truth") && !Catch::Contains("missing required key"));
+  r = run_roeopt("sweep " + smoke + " --refine --dry-run");
+  CHECK(r.exit_code == 65);
+  CHECK_THAT(r.err, Catch::Contains("--refine needs --truth"));
+  // ... and with a truth: block in the config it refines.
+  CHECK(run_roeopt("solve " + case_c + " --set truth.model=two-body --refine --json").exit_code == 0);
+  // A bad axis value: the sweep file's line of the axis, no --set.
+  const fs::path axis = write_file("bad-axis.yaml", "base: " + configs +
+                                                        "case-b-planar-25.4.yaml\n"
+                                                        "axes:\n"
+                                                        "  - name: deputy.thrust_N\n"
+                                                        "    values: [0.01, -0.02]\n");
+  r = run_roeopt("sweep '" + axis.string() + "' --dry-run --out '" + (scratch_dir() / "bad-axis.h5").string() + "'");
+  CHECK(r.exit_code == 65);
+  CHECK_THAT(r.err, Catch::Contains("bad-axis.yaml:3: key 'deputy.thrust_N': point 1 (deputy.thrust_N = -0.02): "
+                                    "must be positive (got -0.02)") &&
+                        !Catch::Contains("--set"));
+  // A missing config or sweep file: exit 65 for every command that reads one.
+  const std::string missing = "'" + (scratch_dir() / "missing.yaml").string() + "'";
+  for (const std::string command : {"solve ", "sweep ", "impulsive "}) {
+    r = run_roeopt(command + missing);
+    INFO(command << r.err);
+    CHECK(r.exit_code == 65);
+    CHECK_THAT(r.err, Catch::Contains("missing.yaml"));
+  }
+  // A missing table: exit 74 for inspect and merge alike.
+  const std::string table = "'" + (scratch_dir() / "missing.h5").string() + "'";
+  CHECK(run_roeopt("inspect " + table).exit_code == 74);
+  CHECK(run_roeopt("merge '" + (scratch_dir() / "merged.h5").string() + "' " + table).exit_code == 74);
+}
+
+TEST_CASE("cli: a resume refused for other flags names them; a finished table is refused without --force", "[cli]") {
+  // The smoke sweep (6 points, 0.1 s) with --truth two-body --refine, into a table.
+  const std::string smoke = "'" + std::string(ROEOPT_SOURCE_DIR) + "/sweeps/smoke.yaml'";
+  const fs::path table = scratch_dir() / "flags.h5";
+  fs::remove(table);
+  fs::remove(table.string() + ".journal");
+  const std::string out = " --progress none --out '" + table.string() + "'";
+  auto r = run_roeopt("sweep " + smoke + out + " --truth two-body --refine");
+  REQUIRE(r.exit_code == 0);
+  const auto written = fs::last_write_time(table);
+  // Rerun as it was: refused (exit 2), the table untouched, the way out named.
+  r = run_roeopt("sweep " + smoke + out + " --truth two-body --refine");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.err,
+             Catch::Contains("exists (a finished run)") && Catch::Contains("--resume") && Catch::Contains("--force"));
+  CHECK(fs::last_write_time(table) == written);
+  // Resumed without the flags: the reason is the flags, and they are named.
+  r = run_roeopt("sweep " + smoke + out + " --resume");
+  CHECK(r.exit_code == 65);
+  CHECK_THAT(r.err, Catch::Contains("that run had --truth two-body --refine, this one no --truth or --refine") &&
+                        Catch::Contains("Repeat that run's flags with --resume"));
+  // With them: complete, nothing to do.
+  r = run_roeopt("sweep " + smoke + out + " --resume --truth two-body --refine");
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.err, Catch::Contains("is complete; nothing to do"));
+  // --force solves it again (another sweep, even) and replaces the table.
+  r = run_roeopt("sweep " + smoke + out + " --force");
+  CHECK(r.exit_code == 0);
+  CHECK(run_roeopt("sweep " + smoke + out + " --force --resume").exit_code == 2);  // exclusive
+}
+
+TEST_CASE("cli: sweep progress reads unambiguously; inspect summarises the truth columns", "[cli]") {
+  const std::string smoke = "'" + std::string(ROEOPT_SOURCE_DIR) + "/sweeps/smoke.yaml'";
+  const fs::path table = scratch_dir() / "progress.h5";
+  const auto r =
+      run_roeopt("sweep " + smoke + " --force --progress log --truth two-body --out '" + table.string() + "'");
+  REQUIRE(r.exit_code == 0);
+  INFO(r.err);
+  // Every line: a rate written out (no exponent) and ETA/elapsed as h:mm:ss.
+  const std::regex line(R"(sweep: \d+/\d+ points .*  (\d+|\d+\.\d+|0\.\d+) points/s  (ETA|elapsed) \d+:\d\d:\d\d)");
+  std::istringstream lines(r.err);
+  int progress_lines = 0;
+  for (std::string text; std::getline(lines, text);)
+    if (text.rfind("sweep: ", 0) == 0) {
+      ++progress_lines;
+      CHECK(std::regex_match(text, line));
+      CHECK(text.find("e+") == std::string::npos);
+    }
+  CHECK(progress_lines >= 2);
+  const auto inspect = run_roeopt("inspect '" + table.string() + "'");
+  INFO(inspect.out);
+  CHECK_THAT(inspect.out, Catch::Contains("truth_terminal_error_m (4 flown rows): median "));
 }

@@ -177,8 +177,8 @@ TEST_CASE("eclipse: the truth flight in the deputy's own shadow, then refined", 
     const truth_report planned = fly_plan(c.problem, plan, truth_model::two_body);
     const truth_report own =
         fly_plan(c.problem, plan, truth_model::two_body, 0, c.truth.shadow, c.truth.epoch_julian_date);
-    REQUIRE(planned.ok);
-    REQUIRE(own.ok);
+    REQUIRE(planned.flown);
+    REQUIRE(own.flown);
     INFO("raan " << raan << " own-shadow seconds " << own.thrust_in_own_shadow_s);
     // ~1.3 s an edge at 10 km and 7.5 km/s: a few seconds of the ~4700 s of burns.
     CHECK(std::abs(own.thrust_in_own_shadow_s) < 10.0);
@@ -191,7 +191,7 @@ TEST_CASE("eclipse: the truth flight in the deputy's own shadow, then refined", 
     refine.refine = true;
     const auto refined = solve_with_truth(c.problem, solver_options{}, std::nullopt, refine);
     REQUIRE(refined.truth);
-    CHECK(refined.truth->ok);
+    CHECK(refined.truth->ok());
     CHECK(refined.truth->terminal_error_m <= refine.tolerance_m);
   }
 }

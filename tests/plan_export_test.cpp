@@ -67,7 +67,7 @@ TEST_CASE("plan export: the deputy's state at the epoch is the truth flight's st
   REQUIRE(r.status == solve_status::converged);
   for (truth_model model : {truth_model::two_body, truth_model::j2}) {
     const truth_report flight = fly_plan(p, r, model, std::vector<double>{0.0});
-    REQUIRE(flight.ok);
+    REQUIRE(flight.flown);
     REQUIRE(flight.samples.size() == 1);
     const cartesian_state s = deputy_cartesian_state(chief_elements(p.chief), p.roe_initial_m, model);
     CHECK((s.position_m - flight.samples[0].deputy.position_m).norm() < 1e-6);

@@ -104,7 +104,59 @@ png "$work/fig19b.png" "$py" "$scripts/plot_isp_trade.py" -o "$work/fig19b.png" 
 png "$work/power.png" "$py" "$scripts/plot_power_map.py" "$work/power.h5" -o "$work/power.png" \
   --isp-trade-json "$work/isp.json"
 
+# Titles: the thesis label only for a thesis config at a thesis level (a user's 20 mN
+# case B is not "thesis label 7.3"), the planner model and chief orbit always; the
+# truth columns have labels of their own.
+"$roeopt" solve configs/case-b-planar-12.7.yaml --set deputy.thrust_N=0.02 --set output.trajectory_samples=101 \
+  --out "$work/b20.h5" >/dev/null || fail "roeopt solve case B at 20 mN"
+if labels=$(cd "$scripts" && "$py" -c '
+import sys, roeopt_plot_common as c
+thesis, own = c.Solution(sys.argv[1]), c.Solution(sys.argv[2])
+sweep = c.Sweep(sys.argv[3])
+print(thesis.thrust_text()); print(own.thrust_text()); print(own.model_text())
+print(c.model_and_chief(sweep.base)); print(c.quantity_label("truth_terminal_error_m")[0])
+' "$work/b.h5" "$work/b20.h5" "$work/map.h5" 2>&1); then
+  expected='T = 35.0 mN (thesis label "12.7")
+T = 20.0 mN
+keplerian planner; chief a = 7121 km, e = 0.001, i = 80°
+keplerian planner; chief a = 7128.14 km, e = 0, i = 0°
+truth miss (largest ROE component) [m]'
+  if [ "$labels" = "$expected" ]; then echo "ok: thesis labels, model and chief in titles, truth labels"
+  else fail "titles and labels:"; echo "$labels" | sed 's/^/    got: /'; fi
+else
+  fail "title helpers: $labels"
+fi
+
+# The cost map's free-drift line is the base's planner model's (J2: not the Keplerian
+# -(3/2) n tf da), from the roeopt module beside the scripts.
+{ printf 'model: j2\n'; cat configs/rephasing-750km.yaml; } | sed 's/inclination_deg: 0/inclination_deg: 45/' \
+  >"$work/j2-base.yaml"
+sed "s|base: .*|base: $work/j2-base.yaml|; s|output: .*|output: $work/j2-map.h5|" "$work/map.yaml" >"$work/j2-map.yaml"
+"$roeopt" sweep "$work/j2-map.yaml" --progress none >/dev/null 2>&1 || fail "roeopt sweep (j2 map)"
+if slopes=$(cd "$scripts" && PYTHONPATH=$build/python "$py" -c '
+import sys, roeopt_plot_common as c, plot_costmap as p
+k = [p.free_drift_line(c.Sweep(t), {})[1] for t in sys.argv[1:]]
+print("%.6f %.6f" % tuple(k))
+assert abs(k[0] + 1.5 * 4 * 3.141592653589793) < 1e-9, k   # Keplerian, 2 revolutions
+assert abs(k[1] - k[0]) > 1e-3, k                          # J2 drifts otherwise
+' "$work/map.h5" "$work/j2-map.h5" 2>&1); then
+  echo "ok: free-drift slope Keplerian / J2: $slopes"
+else
+  fail "free-drift line: $slopes"
+fi
+png "$work/j2-map.png" "$py" "$scripts/plot_costmap.py" "$work/j2-map.h5" -o "$work/j2-map.png"
+
 # Bad input: a clear error, not a traceback and not a PNG.
+# A failed impulsive solve (status failed) is not drawn as the impulsive optimum.
+sed 's/"status": "converged"/"status": "failed"/' "$work/imp.json" >"$work/imp-failed.json"
+if "$py" "$scripts/plot_thrust_trade.py" "$work/trade.h5" -o "$work/bad-trade.png" \
+  --impulsive-json "$work/imp-failed.json" >"$work/log" 2>&1; then
+  fail "plot_thrust_trade.py drew a failed impulsive result"
+elif grep -q Traceback "$work/log" || [ -e "$work/bad-trade.png" ]; then
+  fail "plot_thrust_trade.py on a failed impulsive result: traceback or PNG"; cat "$work/log"
+else
+  echo "ok: plot_thrust_trade.py refuses a failed impulsive result"
+fi
 if "$py" "$scripts/plot_costmap.py" "$work/trade.h5" -o "$work/bad.png" >"$work/log" 2>&1; then
   fail "plot_costmap.py accepted a one-axis sweep"
 elif grep -q Traceback "$work/log" || [ -e "$work/bad.png" ]; then

@@ -4,6 +4,8 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -208,4 +210,18 @@ TEST_CASE("every method.md step and README section cited in the code and docs ex
     }
   }
   CHECK(cited > 15);  // the solver's units cite their steps; a broken regex would find none
+}
+
+TEST_CASE("no tracked file is one that .gitignore ignores (a tour run would dirty git status)", "[unit][repository]") {
+  const fs::path root = ROEOPT_SOURCE_DIR;
+  // Outside a git checkout (a source tarball) there is nothing to check.
+  if (std::system(("git -C '" + root.string() + "' rev-parse --git-dir >/dev/null 2>&1").c_str()) != 0) return;
+  FILE* pipe = ::popen(("git -C '" + root.string() + "' ls-files -ci --exclude-standard").c_str(), "r");
+  REQUIRE(pipe != nullptr);
+  std::string listed;
+  char buffer[256];
+  while (std::fgets(buffer, sizeof buffer, pipe)) listed += buffer;
+  REQUIRE(::pclose(pipe) == 0);
+  INFO("tracked but ignored (git rm --cached them):\n" << listed);
+  CHECK(listed.empty());
 }

@@ -17,7 +17,8 @@
 namespace roeopt {
 
 // A config rejected for a reason the user can fix. what() reads
-// "FILE:LINE: key 'a.b.c': RULE" (line 0 when unknown, e.g. for a --set override).
+// "FILE:LINE: key 'a.b.c': RULE" (line 0 when unknown), or "FLAG: key 'a.b.c': RULE"
+// for a value a command-line flag set (FILE "--set", "--truth", ...: no line).
 class config_error : public std::runtime_error {
  public:
   config_error(std::string file, int line, std::string key, std::string rule);
@@ -67,10 +68,12 @@ class config_document {
   static config_document parse(const std::string& text, const std::string& source_name);
 
   // Override one value; key_path like "maneuver.roe_final_m[1]"; the value is YAML text.
-  // Throws config_error for an unknown path or a malformed value.
-  void set(const std::string& key_path, const std::string& value_yaml);
-  // `--set key.path=value`
-  void apply_override(const std::string& assignment);
+  // `origin` names where the value came from (a flag such as "--set" or "--truth", or
+  // a sweep file): errors about the key, now or at resolve(), cite it, line 0. Throws
+  // config_error for an unknown path or a malformed value.
+  void set(const std::string& key_path, const std::string& value_yaml, const std::string& origin = "--set");
+  // `--set key.path=value` (or another origin's key.path=value)
+  void apply_override(const std::string& assignment, const std::string& origin = "--set");
   // Decode and validate; throws config_error.
   case_config resolve() const;
 
@@ -94,7 +97,21 @@ void check_yaml_text(const std::string& text, const std::string& source_name);
 // naming `path`.
 std::string read_yaml_file(const std::string& path);
 
-// Convenience: load, apply `--set` overrides, resolve.
-case_config load_case_config(const std::string& path, const std::vector<std::string>& overrides = {});
+// An assignment key.path=value and the flag it came from ("--truth", "--refine").
+struct flag_assignment {
+  std::string flag;
+  std::string assignment;
+};
+
+// What `roeopt solve` and the Python module's roeopt.solve run on a config, so that both
+// answer alike: the solve under the config's operations constraints, its truth flight
+// (refined when asked), the passive-safety figures and, where the thrust is restricted
+// (an eclipse), the unrestricted reference delta-v. std::invalid_argument for a problem
+// the decoder should have refused.
+solve_result solve_case(const case_config& config);
+
+// Convenience: load, apply `--set` overrides, then the flags' assignments, resolve.
+case_config load_case_config(const std::string& path, const std::vector<std::string>& overrides = {},
+                             const std::vector<flag_assignment>& flags = {});
 
 }  // namespace roeopt

@@ -23,6 +23,15 @@ impulsive_run run_impulsive(const transfer_problem& problem, const std::vector<d
   return run;
 }
 
+namespace {
+
+// A figure of the primal answer: its value when converged, NaN (null) otherwise, as for a
+// solve (result_fields.hpp, answer_figure). The dual bound stays: it is a certified lower
+// bound whatever the status.
+double answer(const impulsive_result& r, double value) { return r.status == impulsive_status::converged ? value : NAN; }
+
+}  // namespace
+
 std::string to_json(const impulsive_run& run, double isp_s, double mass_kg) {
   const impulsive_result& r = run.result;
   constexpr json_style spaced = json_style::spaced;
@@ -30,20 +39,23 @@ std::string to_json(const impulsive_run& run, double isp_s, double mass_kg) {
   out.string("status", to_string(r.status))
       .string("message", r.message)
       .string("mode", run.fixed() ? "fixed_scheme" : "optimum")
-      .number("delta_v_mps", r.delta_v_mps)
-      .number("propellant_kg", impulsive_propellant_kg(mass_kg, r.delta_v_mps, isp_s))
+      .number("delta_v_mps", answer(r, r.delta_v_mps))
+      .number("propellant_kg", answer(r, impulsive_propellant_kg(mass_kg, r.delta_v_mps, isp_s)))
       .number("dual_bound_mps", r.dual_bound_mps)
-      .number("relative_gap", r.relative_gap)
+      .number("relative_gap", answer(r, r.relative_gap))
       .number("isp_s", isp_s)
       .number("mass_kg", mass_kg)
       .number("residual_m", r.residual_m)
       .number("max_primer_norm", r.max_primer_norm)
-      .number("time_tolerance_s", r.time_tolerance_s);
+      // A guarantee of a converged result only (null otherwise).
+      .number("time_tolerance_s", r.status == impulsive_status::converged ? r.time_tolerance_s : NAN);
   if (run.optimum) {
     const impulsive_result& optimum = *run.optimum;
-    out.number("optimum_delta_v_mps", optimum.delta_v_mps)
+    // The excess is over an optimum: null when the free-time solve did not converge.
+    const bool comparable = optimum.status == impulsive_status::converged && optimum.delta_v_mps > 0;
+    out.number("optimum_delta_v_mps", answer(optimum, optimum.delta_v_mps))
         .string("optimum_status", to_string(optimum.status))
-        .number("excess_over_optimum", optimum.delta_v_mps > 0 ? r.delta_v_mps / optimum.delta_v_mps - 1.0 : NAN);
+        .number("excess_over_optimum", comparable ? r.delta_v_mps / optimum.delta_v_mps - 1.0 : NAN);
   }
   out.raw("nu_s_per_m", json_array(r.nu.data(), 6, spaced));
   std::vector<std::string> impulses;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 #include "core/enum_names.hpp"
 #include "roeopt_version.hpp"
@@ -14,16 +15,20 @@ std::vector<double> to_vector(const vec6& v) { return {v.data(), v.data() + v.si
 
 }  // namespace
 
+double answer_figure(const solve_result& result, double value) {
+  return result.status == solve_status::converged ? value : NAN;
+}
+
 const std::vector<result_field>& result_fields() {
   using cc = const case_config&;
   using sr = const solve_result&;
   static const std::vector<result_field> fields = {
       {"status", "", true, [](cc, sr r) -> result_value { return std::string(to_string(r.status)); }},
       {"message", "", true, [](cc, sr r) -> result_value { return r.message; }},
-      {"delta_v_mps", "m/s", true, [](cc, sr r) -> result_value { return r.delta_v_mps; }},
-      {"propellant_kg", "kg", true, [](cc, sr r) -> result_value { return r.propellant_kg; }},
-      {"final_mass_kg", "kg", true, [](cc, sr r) -> result_value { return r.final_mass_kg; }},
-      {"burn_time_s", "s", true, [](cc, sr r) -> result_value { return r.burn_time_s; }},
+      {"delta_v_mps", "m/s", true, [](cc, sr r) -> result_value { return answer_figure(r, r.delta_v_mps); }},
+      {"propellant_kg", "kg", true, [](cc, sr r) -> result_value { return answer_figure(r, r.propellant_kg); }},
+      {"final_mass_kg", "kg", true, [](cc, sr r) -> result_value { return answer_figure(r, r.final_mass_kg); }},
+      {"burn_time_s", "s", true, [](cc, sr r) -> result_value { return answer_figure(r, r.burn_time_s); }},
       {"burn_arcs", "1", true, [](cc, sr r) -> result_value { return r.burn_arcs; }},
       // (the solution file keeps the switches at its root, /switch_times_s)
       {"switch_times_s", "s", false, [](cc, sr r) -> result_value { return r.switch_times_s; }},
@@ -43,13 +48,14 @@ const std::vector<result_field>& result_fields() {
        }},
       {"lambda_m0", "1", true, [](cc, sr r) -> result_value { return r.lambda_m0; }},
       {"min_thrust_N", "N", true, [](cc, sr r) -> result_value { return r.min_thrust_N; }},
-      {"min_thrust_bracket_N", "N", false,
+      {"min_thrust_bracket_N", "N", true,
        [](cc, sr r) -> result_value {
          return std::vector<double>{r.min_thrust_bracket_N[0], r.min_thrust_bracket_N[1]};
        }},
-      {"dual_bound_mps", "m/s", true, [](cc, sr r) -> result_value { return r.dual_bound_mps; }},
-      {"dual_bound_error_mps", "m/s", true, [](cc, sr r) -> result_value { return r.dual_bound_error_mps; }},
-      {"optimality_gap", "1", true, [](cc, sr r) -> result_value { return r.optimality_gap; }},
+      {"dual_bound_mps", "m/s", true, [](cc, sr r) -> result_value { return answer_figure(r, r.dual_bound_mps); }},
+      {"dual_bound_error_mps", "m/s", true,
+       [](cc, sr r) -> result_value { return answer_figure(r, r.dual_bound_error_mps); }},
+      {"optimality_gap", "1", true, [](cc, sr r) -> result_value { return answer_figure(r, r.optimality_gap); }},
       {"iterations", "1", true, [](cc, sr r) -> result_value { return r.iterations; }},
       {"solve_time_s", "s", true, [](cc, sr r) -> result_value { return r.solve_time_s; }},
       // (the solution file keeps the problem in /problem)
@@ -71,9 +77,9 @@ const std::vector<result_field>& result_fields() {
       {"terminal_error_vector_m", "m", true,
        [](cc, sr r) -> result_value { return to_vector(r.terminal_error_vector_m); }},
       {"warm_started", "", true, [](cc, sr r) -> result_value { return r.warm_started; }},
-      {"path", "", false, [](cc, sr r) -> result_value { return std::string(to_string(r.path)); }},
-      {"phase_iterations", "", false, nullptr},
-      {"termination", "", false, [](cc, sr r) -> result_value { return std::string(to_string(r.termination)); }},
+      {"path", "", true, [](cc, sr r) -> result_value { return std::string(to_string(r.path)); }},
+      {"phase_iterations", "", true, nullptr},  // /summary/phase_iterations: phase_fields()
+      {"termination", "", true, [](cc, sr r) -> result_value { return std::string(to_string(r.termination)); }},
       {"reach_direction", "1", true, [](cc, sr r) -> result_value { return to_vector(r.reach_minimiser); }},
       {"checks", "", false, nullptr},  // /summary/checks: check_fields()
       {"model", "", true, [](cc c, sr) -> result_value { return std::string(to_string(c.problem.model)); }},
@@ -94,6 +100,39 @@ const std::vector<result_field>& result_fields() {
       {"config_file", "", false, [](cc c, sr) -> result_value { return c.source_name; }},
       {"roeopt_version", "", false,
        [](cc, sr) -> result_value { return std::string(version_string) + " (" + git_commit + ")"; }},
+  };
+  return fields;
+}
+
+const char* stored_outside_summary(const std::string& name) {
+  static const std::vector<std::pair<std::string, const char*>> elsewhere = {
+      {"switch_times_s", "/switch_times_s"},
+      {"thrust_N", "/problem"},
+      {"mass_kg", "/problem"},
+      {"duration_s", "/problem"},
+      {"dimension", "/problem"},
+      {"checks", "/summary/checks"},
+      {"truth", "/truth"},
+      {"config_file", "/ config_source"},
+      {"roeopt_version", "/ roeopt_version"},
+  };
+  for (const auto& [field, where] : elsewhere)
+    if (field == name) return where;
+  return nullptr;
+}
+
+const std::vector<part_field<phase_iterations>>& phase_fields() {
+  using pi = const phase_iterations&;
+  static const std::vector<part_field<phase_iterations>> fields = {
+      {"warm", "1", true, [](pi p) -> result_value { return p.warm; }},
+      {"structure", "1", true, [](pi p) -> result_value { return p.structure; }},
+      {"cold", "1", true, [](pi p) -> result_value { return p.cold; }},
+      {"monotone", "1", true, [](pi p) -> result_value { return p.monotone; }},
+      {"levenberg_marquardt", "1", true, [](pi p) -> result_value { return p.levenberg_marquardt; }},
+      {"smoothing", "1", true, [](pi p) -> result_value { return p.smoothing; }},
+      {"thrust_ramp", "1", true, [](pi p) -> result_value { return p.thrust_ramp; }},
+      {"impulsive_seed", "1", true, [](pi p) -> result_value { return p.impulsive_seed; }},
+      {"singular_arc", "1", true, [](pi p) -> result_value { return p.singular_arc; }},
   };
   return fields;
 }
@@ -130,7 +169,9 @@ const std::vector<part_field<truth_report>>& truth_fields() {
   using tr = const truth_report&;
   static const std::vector<part_field<truth_report>> fields = {
       {"model", "", true, [](tr t) -> result_value { return std::string(to_string(t.model)); }},
-      {"ok", "", true, [](tr t) -> result_value { return t.ok; }},
+      // Flown and every miss component within tolerance_m (truth_report::ok).
+      {"ok", "", true, [](tr t) -> result_value { return t.ok(); }},
+      {"tolerance_m", "m", true, [](tr t) -> result_value { return t.tolerance_m; }},
       {"message", "", true, [](tr t) -> result_value { return t.message; }},
       {"terminal_error_m", "m", true, [](tr t) -> result_value { return t.terminal_error_m; }},
       {"terminal_error_vector_m", "m", true, [](tr t) -> result_value { return to_vector(t.terminal_error_vector_m); }},

@@ -37,6 +37,13 @@ struct result_field {
   }
 };
 
+// A figure of the answer (delta-v, propellant, final mass, burn time, dual bound, gap):
+// `value` when the status has an answer (converged), NaN otherwise, as the sweep table
+// leaves them missing on a failed or infeasible row (sweep/point_row.cpp). A failed
+// solve's last iterate is no answer: its costates, switches and terminal error stay, for
+// diagnosis. The JSON writes NaN as null, the human report as "—".
+double answer_figure(const solve_result& result, double value);
+
 // The result's fields in the JSON object's order.
 const std::vector<result_field>& result_fields();
 // The units of result field `name` (the sweep table's columns of the same quantities use
@@ -59,5 +66,11 @@ const std::vector<part_field<operations_report>>& operations_fields();
 const std::vector<part_field<active_constraint>>& active_constraint_fields();
 // The eclipse along the chief's orbit (the JSON's `eclipse` and the solution file's /eclipse).
 const std::vector<part_field<eclipse_timeline>>& eclipse_fields();
+// The Newton iterations of each phase (the JSON's `phase_iterations`, /summary/phase_iterations).
+const std::vector<part_field<phase_iterations>>& phase_fields();
+
+// Where the solution file keeps a result field that is not a /summary dataset (its
+// group or root attribute), or nullptr for one that is: the file holds every field.
+const char* stored_outside_summary(const std::string& name);
 
 }  // namespace roeopt

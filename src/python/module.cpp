@@ -30,6 +30,7 @@
 #include "solve/passive_safety.hpp"
 #include "solve/isp_trade.hpp"
 #include "solve/solver.hpp"
+#include "solve/truth_check.hpp"
 
 namespace py = pybind11;
 
@@ -113,8 +114,8 @@ py::tuple solve(const std::string& name, std::optional<std::string> text, const 
     }
     roeopt::solve_result result;
     try {
-      result = roeopt::solve_operational(config.problem, config.solver, config.guess, config.operations);
-      roeopt::add_passive_safety(config.problem, config.solver, config.safety, result);
+      // As `roeopt solve`: the same solve_case (operations, truth, safety, the eclipse's reference).
+      result = roeopt::solve_case(config);
     } catch (const std::invalid_argument& error) {
       rethrow_as_config_error(source, error);
     }
@@ -208,6 +209,17 @@ std::string isp_trade(const std::string& name, std::optional<std::string> text,
   }
 }
 
+// The ROE the deputy drifts to without thrust over the transfer, Phi(tf, 0) X0 in the
+// config's own planner model (Xf minus the required change), a_c-scaled [m], 6 entries.
+std::vector<double> free_drift(const std::string& name, std::optional<std::string> text,
+                               const std::vector<std::string>& overrides) {
+  const config_source source{name, std::move(text)};
+  py::gil_scoped_release release;
+  const roeopt::case_config config = resolve_config(source, overrides);
+  const roeopt::vec6 drifted = config.problem.roe_final_m - config.problem.required_change();
+  return {drifted.data(), drifted.data() + drifted.size()};
+}
+
 // Validates the sweep file (config_error with its key and rule) and gives its output path.
 std::string sweep_output(const std::string& path) {
   py::gil_scoped_release release;
@@ -216,7 +228,7 @@ std::string sweep_output(const std::string& path) {
 
 // Runs `roeopt sweep` (commands.hpp) with std::cout / std::cerr captured unless `echo`.
 py::tuple run_sweep(const std::string& path, int threads, const std::string& out, bool resume, bool retry_failed,
-                    bool progress) {
+                    bool progress, const std::vector<std::string>& truth, bool force) {
   std::ostringstream captured_out, captured_err;
   int code = 0;
   {
@@ -224,7 +236,8 @@ py::tuple run_sweep(const std::string& path, int threads, const std::string& out
     std::streambuf* old_out = progress ? nullptr : std::cout.rdbuf(captured_out.rdbuf());
     std::streambuf* old_err = progress ? nullptr : std::cerr.rdbuf(captured_err.rdbuf());
     try {
-      code = roeopt::app::run_sweep_command(path, threads, out, resume, retry_failed, progress ? "log" : "none");
+      code = roeopt::app::run_sweep_command(path, threads, out, resume, retry_failed, progress ? "log" : "none", truth,
+                                            force);
     } catch (...) {
       if (old_out) std::cout.rdbuf(old_out);
       if (old_err) std::cerr.rdbuf(old_err);
@@ -270,8 +283,10 @@ PYBIND11_MODULE(_core, m) {
         py::arg("times_s"), py::arg("arg_latitudes_rad"), "The impulsive optimum or fixed scheme; returns json text.");
   m.def("isp_trade", &isp_trade, py::arg("name"), py::arg("text"), py::arg("overrides"), py::arg("power_W"),
         py::arg("isp_range_s"), "The payload-maximising Isp at the config's power; returns json text.");
+  m.def("free_drift", &free_drift, py::arg("name"), py::arg("text"), py::arg("overrides"),
+        "Phi(tf, 0) X0 of the config's planner model: the ROE reached without thrust [m].");
   m.def("sweep_output", &sweep_output, py::arg("path"), "Validate a sweep file; returns its output path.");
   m.def("run_sweep", &run_sweep, py::arg("path"), py::arg("threads"), py::arg("out"), py::arg("resume"),
-        py::arg("retry_failed"), py::arg("progress"),
+        py::arg("retry_failed"), py::arg("progress"), py::arg("truth"), py::arg("force"),
         "Run `roeopt sweep`; returns (exit code, captured stdout, captured stderr).");
 }

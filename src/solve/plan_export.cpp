@@ -97,7 +97,7 @@ std::vector<ephemeris_point> truth_ephemeris(const transfer_problem& problem, co
                                              truth_model model, double step_s) {
   const std::vector<double> times = ephemeris_times(problem.duration_s, step_s);
   const truth_report flight = fly_plan(problem, result, model, times);
-  if (!flight.ok || flight.samples.size() != times.size())
+  if (!flight.flown || flight.samples.size() != times.size())
     throw std::runtime_error("the truth flight of the plan failed: " + flight.message);
   std::vector<ephemeris_point> out;
   out.reserve(times.size());

@@ -34,7 +34,9 @@ const char* to_string(refine_termination termination);
 
 struct truth_report {
   truth_model model = truth_model::two_body;
-  bool ok = false;                                     // the flight itself succeeded (false: e.g. it reached the Earth)
+  bool flown = false;  // the flight itself succeeded (false: not flown, or e.g. it reached the Earth)
+  // truth_options::tolerance_m: the largest miss component the answer may have [m].
+  double tolerance_m = NAN;
   std::string message;                                 // why not, or a summary
   double terminal_error_m = NAN;                       // max over the problem's components of |X_truth(tf) - Xf| [m]
   vec6 terminal_error_vector_m = vec6::Constant(NAN);  // X_truth(tf) - Xf, mean ROE [m]
@@ -56,6 +58,10 @@ struct truth_report {
   // (negative: gave), (m_f,flown - m_f,plan) c / T of the last flight; NaN without one.
   double thrust_in_own_shadow_s = NAN;
   std::vector<truth_sample> samples;  // of the last flight, when asked for
+
+  // What the JSON's and /truth's `ok` says: flown, and every miss component within
+  // tolerance_m (NaN compares false: a flight without a miss is not ok).
+  bool ok() const { return flown && terminal_error_m <= tolerance_m; }
 };
 
 }  // namespace roeopt

@@ -24,7 +24,8 @@ from ._core import ConfigError
 __version__ = _core.__version__
 git_commit = _core.git_commit
 
-__all__ = ["solve", "impulsive", "isp_trade", "sweep", "open_table", "export", "Result", "ConfigError", "__version__"]
+__all__ = ["solve", "impulsive", "isp_trade", "sweep", "open_table", "export", "free_drift", "Result", "ConfigError",
+           "__version__"]
 
 TRAJECTORY_FIELDS = ("t_s", "arg_latitude_rad", "roe_m", "mass_kg", "thrust_on", "alpha_rad", "beta_rad",
                      "switching_function", "hill_m")
@@ -129,7 +130,8 @@ def solve(config, *, set=None, guess=None, truth=None, trajectory=True, burns=No
         "maneuver.roe_final_m[1]": -4000}`` or a list of ``"key.path=value"`` strings.
     guess: a warm start, like ``--guess-from``: a previous Result, its ``to_dict()``, a
         dict with ``lambda0`` (4 or 6 numbers) and ``lambda_m0``, or a ``--json`` file path.
-    truth: a dict set as the config's ``truth:`` key (the config must accept it).
+    truth: a dict set as the config's ``truth:`` key, flown as by ``--truth`` (``{"model": "j2",
+        "refine": True}`` is ``--truth j2 --refine``); a ``truth:`` block in the file is flown too.
     trajectory: False skips sampling the trajectory.
     burns, opm, oem: file paths, like ``--burns``, ``--opm``, ``--oem``: the burn table
         (CSV) and the CCSDS OPM and OEM of a converged plan (the config needs ``epoch``;
@@ -146,7 +148,7 @@ def solve(config, *, set=None, guess=None, truth=None, trajectory=True, burns=No
         with open(name) as f:
             text = f.read()
         if _re.search(r"^truth\s*:", text, flags=_re.M):
-            overrides = [f"truth.{key}={_json.dumps(value)}" for key, value in truth.items()] + overrides
+            overrides = _truth_assignments(truth) + overrides
         else:
             text = text.rstrip("\n") + "\ntruth: " + _json.dumps(truth) + "\n"
     lambda0 = lambda_m0 = guess_path = None
@@ -166,6 +168,16 @@ def solve(config, *, set=None, guess=None, truth=None, trajectory=True, burns=No
     text_json, samples, resolved = _core.solve(name, text, overrides, lambda0, lambda_m0, guess_path, trajectory,
                                                *paths)
     return Result(_json.loads(text_json), samples, resolved)
+
+
+def free_drift(config, *, set=None):
+    """The ROE the deputy drifts to without thrust, Phi(tf, 0) X0, in the config's own
+    planner model (Keplerian or J2; model.md sec. 3, 10), a_c-scaled [m], 6 entries.
+
+    config, set: as for solve. A target equal to it needs no thrust (delta-v 0).
+    """
+    name, text = _source(config)
+    return _core.free_drift(name, text, _overrides(set))
 
 
 def impulsive(config, *, set=None, isp_s=300.0, times_s=None, arg_latitudes_rad=None):
@@ -219,7 +231,17 @@ def isp_trade(config, *, power_W=None, isp=None, set=None):
     return _json.loads(json_text)
 
 
-def sweep(sweep_file_or_dict, *, threads=None, out=None, progress=False, resume=False, retry_failed=False):
+def _truth_assignments(truth):
+    """A truth dict ({"model": "j2", "refine": True, ...}) as "truth.KEY=VALUE" assignments."""
+    if truth is None:
+        return []
+    if not isinstance(truth, dict):
+        raise TypeError(f"truth must be a dict of the config's truth keys, not {type(truth).__name__}")
+    return [f"truth.{key}={_json.dumps(value)}" for key, value in truth.items()]
+
+
+def sweep(sweep_file_or_dict, *, threads=None, out=None, progress=False, resume=False, retry_failed=False,
+          truth=None, force=False):
     """Run a sweep, as ``roeopt sweep FILE``: the same runner, journal, resume and table.
 
     sweep_file_or_dict: a sweep file path, or a dict of its keys (``base`` may then be a
@@ -227,6 +249,10 @@ def sweep(sweep_file_or_dict, *, threads=None, out=None, progress=False, resume=
     threads: OpenMP threads (None: all cores). out: the table path (None: the sweep's
         ``output:``, required for a dict). progress: print progress and the summary
         line on stderr/stdout. resume / retry_failed: as ``--resume`` / ``--retry-failed``.
+    truth: a dict of the config's ``truth:`` keys set in the base config of every point,
+        as ``--truth MODEL`` (``{"model": MODEL}``) and ``--refine`` (``"refine": True``).
+    force: as ``--force``: solve again over an existing table or journal (without it,
+        and without resume, an existing one raises RuntimeError, the CLI's exit 2).
 
     Returns the table's path. Raises ConfigError for a bad sweep file, OSError when the
     table cannot be written, KeyboardInterrupt after Ctrl-C (resumable), RuntimeError
@@ -260,7 +286,7 @@ def sweep(sweep_file_or_dict, *, threads=None, out=None, progress=False, resume=
         if not target:
             raise ValueError(f"{path}: no `output:` in the sweep file and no out=")
         code, stdout, stderr = _core.run_sweep(path, int(threads or 0), target, bool(resume), bool(retry_failed),
-                                               bool(progress))
+                                               bool(progress), _truth_assignments(truth), bool(force))
     message = (stderr or stdout).strip() or f"roeopt sweep exited with {code}"
     if code == 0:
         return target
