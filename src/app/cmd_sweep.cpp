@@ -91,7 +91,8 @@ std::string format_duration(double seconds) {
 class progress_printer {
  public:
   enum class mode { bar, log, none };
-  progress_printer(mode how, std::int64_t already_done) : m_mode(how), m_start_done(already_done) {}
+  progress_printer(mode how, std::int64_t already_done, std::ostream& err)
+      : m_mode(how), m_start_done(already_done), m_err(err) {}
 
   void update(const sweep::run_counts& counts, bool final = false) {
     if (m_mode == mode::none) return;
@@ -115,15 +116,16 @@ class progress_printer {
          << "  " << format_significant(rate, 3) << " points/s  "
          << (final ? "elapsed " + format_duration(elapsed) : "ETA " + format_duration(eta));
     if (m_mode == mode::bar) {
-      std::cerr << "\r" << line.str() << "\033[K" << (final ? "\n" : "") << std::flush;
+      m_err << "\r" << line.str() << "\033[K" << (final ? "\n" : "") << std::flush;
     } else {
-      std::cerr << "sweep: " << line.str() << std::endl;
+      m_err << "sweep: " << line.str() << std::endl;
     }
   }
 
  private:
   mode m_mode;
   std::int64_t m_start_done;
+  std::ostream& m_err;
   bool m_printed = false;
   std::chrono::steady_clock::time_point m_start = std::chrono::steady_clock::now();
   std::chrono::steady_clock::time_point m_last_print = m_start;
@@ -141,6 +143,11 @@ struct sweep_options {
   std::string progress = "auto";
   std::string truth_model;  // --truth two-body|j2: the base config's truth.model
   bool refine = false;      // --refine: its truth.refine
+  // Where the run's report and progress go: the process's std::cout and std::cerr for
+  // the command line, streams of its own for the Python module (which must not swap
+  // std::cout's buffer under the host's other threads).
+  std::ostream* console_out = &std::cout;
+  std::ostream* console_err = &std::cerr;
 };
 
 std::string default_shard_path(const std::string& output, int k, int n) {
@@ -150,25 +157,24 @@ std::string default_shard_path(const std::string& output, int k, int n) {
 }
 
 void print_plan(const sweep_definition& sweep, const sweep::continuation_plan& plan, const sweep::id_range& range,
-                int k, int n, const std::string& out) {
-  std::cout << "sweep " << sweep.source_path << ": " << sweep.size() << " points (";
+                int k, int n, const std::string& out, std::ostream& console) {
+  console << "sweep " << sweep.source_path << ": " << sweep.size() << " points (";
   const auto shape = sweep.shape();
-  for (std::size_t d = 0; d < shape.size(); ++d) std::cout << (d ? " x " : "") << shape[d];
-  std::cout << "), hash " << sweep.hash << "\n";
-  std::cout << "base: " << sweep.base_path << "\n";
+  for (std::size_t d = 0; d < shape.size(); ++d) console << (d ? " x " : "") << shape[d];
+  console << "), hash " << sweep.hash << "\n";
+  console << "base: " << sweep.base_path << "\n";
   for (std::size_t d = 0; d < sweep.dimensions.size(); ++d)
     for (const auto& p : sweep.dimensions[d].parameters)
-      std::cout << "axis " << d << ": " << p.name << " [" << p.units << "] " << p.values.size() << " values, "
-                << format_significant(p.values.front(), 10) << " .. " << format_significant(p.values.back(), 10)
-                << "\n";
+      console << "axis " << d << ": " << p.name << " [" << p.units << "] " << p.values.size() << " values, "
+              << format_significant(p.values.front(), 10) << " .. " << format_significant(p.values.back(), 10) << "\n";
   std::size_t chains = 0;
   for (const auto& stage : plan.stages()) chains += stage.size();
-  std::cout << "warm-start plan: root point " << plan.root() << ", " << plan.stages().size() << " stages, " << chains
-            << " chains\n";
+  console << "warm-start plan: root point " << plan.root() << ", " << plan.stages().size() << " stages, " << chains
+          << " chains\n";
   if (n > 1)
-    std::cout << "shard " << k << "/" << n << ": points " << range.begin << " .. " << range.end - 1 << " ("
-              << range.size() << " points)\n";
-  std::cout << "output: " << out << " (journal " << journal_path_for(out) << ")\n";
+    console << "shard " << k << "/" << n << ": points " << range.begin << " .. " << range.end - 1 << " ("
+            << range.size() << " points)\n";
+  console << "output: " << out << " (journal " << journal_path_for(out) << ")\n";
 }
 
 // What a run solves: the sweep file (--truth and --refine set in its base), the shard
@@ -180,21 +186,21 @@ struct sweep_plan {
 };
 
 // K/N of --shard into the plan; the exit code that refuses it, printed, otherwise.
-std::optional<int> parse_shard(const std::string& shard, sweep_plan& plan) {
+std::optional<int> parse_shard(const std::string& shard, sweep_plan& plan, std::ostream& err) {
   if (shard.empty()) return std::nullopt;
   char tail = 0;
   int& k = plan.shard_k;
   int& n = plan.shard_n;
   if (std::sscanf(shard.c_str(), "%d/%d%c", &k, &n, &tail) != 2 || n < 1 || k < 1 || k > n) {
-    std::cerr << "roeopt sweep: --shard '" << shard << "' must be K/N with 1 <= K <= N\n";
+    err << "roeopt sweep: --shard '" << shard << "' must be K/N with 1 <= K <= N\n";
     return exit_usage;
   }
   if (n > plan.sweep.size()) {
-    std::cerr << "roeopt sweep: --shard " << shard << ": more shards than the " << plan.sweep.size() << " points\n";
+    err << "roeopt sweep: --shard " << shard << ": more shards than the " << plan.sweep.size() << " points\n";
     return exit_usage;
   }
   if (!sweep::is_valid_shard(plan.sweep.size(), k, n)) {
-    std::cerr << "roeopt sweep: --shard " << shard << ": at most " << sweep::max_shards << " shards\n";
+    err << "roeopt sweep: --shard " << shard << ": at most " << sweep::max_shards << " shards\n";
     return exit_usage;
   }
   return std::nullopt;
@@ -211,14 +217,14 @@ std::optional<int> plan_sweep(const sweep_options& opt, sweep_plan& plan) {
     if (opt.refine) truth.push_back("truth.refine=true");
     override_base(plan.sweep, truth);
   } catch (const config_error& e) {
-    std::cerr << "roeopt sweep: " << e.what() << "\n";
+    (*opt.console_err) << "roeopt sweep: " << e.what() << "\n";
     return exit_bad_config;
   }
-  if (auto refused = parse_shard(opt.shard, plan)) return refused;
+  if (auto refused = parse_shard(opt.shard, plan, *opt.console_err)) return refused;
   plan.out = opt.out;
   if (plan.out.empty()) {
     if (plan.sweep.output_path.empty()) {
-      std::cerr << "roeopt sweep: " << opt.file << ": no `output:` in the sweep file and no --out\n";
+      (*opt.console_err) << "roeopt sweep: " << opt.file << ": no `output:` in the sweep file and no --out\n";
       return exit_usage;
     }
     plan.out = plan.shard_n > 1 ? default_shard_path(plan.sweep.output_path, plan.shard_k, plan.shard_n)
@@ -263,19 +269,19 @@ int solve_points(const sweep_options& opt, const sweep_plan& plan, const sweep::
   std::int64_t already = 0;
   try {
     session.emplace(plan.out, identity, range, resume_options{opt.resume, opt.retry_failed, opt.allow_version_change});
-    for (const auto& note : session->notes()) std::cerr << "roeopt sweep: " << note << "\n";
+    for (const auto& note : session->notes()) (*opt.console_err) << "roeopt sweep: " << note << "\n";
     if (session->start() == resume_start::complete) {
-      std::cerr << "roeopt sweep: " << plan.out << " is complete; nothing to do\n";
+      (*opt.console_err) << "roeopt sweep: " << plan.out << " is complete; nothing to do\n";
       return exit_converged;
     }
     runner.emplace(continuation, range);
     already = session->seed(*runner);
   } catch (const sweep_file_error& e) {
-    std::cerr << "roeopt sweep: " << e.what() << "\n";
+    (*opt.console_err) << "roeopt sweep: " << e.what() << "\n";
     return exit_code_of(e.kind());
   }
   const std::string jpath = session->journal_path();
-  progress_printer progress(progress_mode(opt.progress), already);
+  progress_printer progress(progress_mode(opt.progress), already, *opt.console_err);
 
   // Rows live only in the journal, whatever the size of the grid: what memory holds per
   // point is the runner's 4 bytes of state (its costates are freed once no point left
@@ -301,8 +307,8 @@ int solve_points(const sweep_options& opt, const sweep_plan& plan, const sweep::
     runner.reset();
     journal.sync();
   } catch (const sweep_file_error& e) {
-    std::cerr << "\nroeopt sweep: " << e.what() << "\nthe journal " << jpath
-              << " holds every point recorded so far; free space and rerun with --resume\n";
+    (*opt.console_err) << "\nroeopt sweep: " << e.what() << "\nthe journal " << jpath
+                       << " holds every point recorded so far; free space and rerun with --resume\n";
     return exit_io_error;
   }
   progress.update(outcome.counts, true);
@@ -310,8 +316,8 @@ int solve_points(const sweep_options& opt, const sweep_plan& plan, const sweep::
 
   if (outcome.interrupted) {
     session->close_journal();
-    std::cerr << "interrupted: " << outcome.counts.done << " of " << outcome.counts.total
-              << " points done; rerun with --resume\n";
+    (*opt.console_err) << "interrupted: " << outcome.counts.done << " of " << outcome.counts.total
+                       << " points done; rerun with --resume\n";
     return exit_interrupted;
   }
 
@@ -320,14 +326,16 @@ int solve_points(const sweep_options& opt, const sweep_plan& plan, const sweep::
   try {
     session->finish(header);
   } catch (const std::exception& e) {
-    std::cerr << "roeopt sweep: " << e.what() << "\nthe journal " << jpath << " is kept; rerun with --resume\n";
+    (*opt.console_err) << "roeopt sweep: " << e.what() << "\nthe journal " << jpath
+                       << " is kept; rerun with --resume\n";
     return exit_io_error;
   }
   const auto& c = outcome.counts;
-  std::cout << "wrote " << plan.out << ": " << c.total << " points (converged " << c.converged << ", infeasible "
-            << c.infeasible << ", failed " << c.failed << "), " << c.solved_now << " solved now";
-  if (c.helpers > 0) std::cout << " (+" << c.helpers << " warm-start ancestors outside the shard)";
-  std::cout << " in " << format_significant(wall, 3) << " s on " << outcome.threads << " threads\n";
+  (*opt.console_out) << "wrote " << plan.out << ": " << c.total << " points (converged " << c.converged
+                     << ", infeasible " << c.infeasible << ", failed " << c.failed << "), " << c.solved_now
+                     << " solved now";
+  if (c.helpers > 0) (*opt.console_out) << " (+" << c.helpers << " warm-start ancestors outside the shard)";
+  (*opt.console_out) << " in " << format_significant(wall, 3) << " s on " << outcome.threads << " threads\n";
   // The table is written either way; failed rows need attention, so say so in the code.
   return c.failed > 0 ? exit_not_converged : exit_converged;
 }
@@ -349,12 +357,12 @@ int run_sweep(const sweep_options& opt) {
     expander.emplace(plan.sweep);
     sweep::parallel_for(grid.size(), opt.threads, [&](std::int64_t id) { expander->point_config(id); });
   } catch (const config_error& e) {
-    std::cerr << "roeopt sweep: " << e.what() << "\n";
+    (*opt.console_err) << "roeopt sweep: " << e.what() << "\n";
     return exit_bad_config;
   }
   if (opt.dry_run) {
-    print_plan(plan.sweep, continuation, range, plan.shard_k, plan.shard_n, plan.out);
-    std::cout << "all " << grid.size() << " point configs are valid; nothing solved (--dry-run)\n";
+    print_plan(plan.sweep, continuation, range, plan.shard_k, plan.shard_n, plan.out, *opt.console_out);
+    (*opt.console_out) << "all " << grid.size() << " point configs are valid; nothing solved (--dry-run)\n";
     return exit_converged;
   }
   return solve_points(opt, plan, continuation, range, *expander, grid.size());
@@ -445,8 +453,10 @@ int run_merge(const std::string& out, const std::vector<std::string>& shards) {
 }  // namespace
 
 int run_sweep_command(const std::string& file, int threads, const std::string& out, bool resume, bool retry_failed,
-                      const std::string& progress) {
+                      const std::string& progress, std::ostream& console_out, std::ostream& console_err) {
   sweep_options opt;
+  opt.console_out = &console_out;
+  opt.console_err = &console_err;
   opt.file = file;
   opt.threads = threads;
   opt.out = out;

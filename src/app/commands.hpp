@@ -7,6 +7,7 @@
 // 74 a file could not be written or read (corrupt, hostile, full disk),
 // 75 the output is locked by another running roeopt (try again later), 130 interrupted.
 #include <CLI/CLI.hpp>
+#include <ostream>
 
 namespace roeopt::app {
 
@@ -30,8 +31,9 @@ command_runner register_impulsive(CLI::App& app);  // issue 4
 
 // `roeopt sweep FILE [--threads T] [--out F] [--resume] [--retry-failed] [--progress P]`
 // without its command line (the Python module's roeopt.sweep; threads 0 = all cores,
-// out "" = the sweep file's output). The same run, journal, resume and exit codes.
+// out "" = the sweep file's output). The same run, journal, resume and exit codes; its
+// report goes to console_out and its messages and progress to console_err.
 int run_sweep_command(const std::string& file, int threads, const std::string& out, bool resume, bool retry_failed,
-                      const std::string& progress);
+                      const std::string& progress, std::ostream& console_out, std::ostream& console_err);
 
 }  // namespace roeopt::app

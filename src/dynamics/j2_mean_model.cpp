@@ -113,10 +113,9 @@ j2_mean_model::j2_mean_model(const chief_orbit& chief, double duration_s, bool p
   // omega moves at kappa Q (eta = 1): tabulate at mid-transfer.
   m_frozen_arg_perigee_rad = chief.arg_perigee_rad + m_terms.kappa * m_terms.q * 0.5 * duration_s;
   m_control = build_control(chief, m_frozen_arg_perigee_rad);
-  std::vector<double> bounds;
-  for (std::size_t k = 0; k < m_control->cos_k.size(); ++k)
-    bounds.push_back(std::sqrt(m_control->cos_k[k].squaredNorm() + m_control->sin_k[k].squaredNorm()) * (1 + 1e-15));
-  set_harmonic_bounds(std::move(bounds));
+  // B_mean is this Fourier series exactly (control_matrices), every harmonic kept (up
+  // to max_harmonic = 20, less the trailing rounding noise dropped above).
+  set_control_harmonics(m_control->c0, m_control->cos_k, m_control->sin_k);
 }
 
 mat6 j2_mean_model::transition(double t_s, double s_s) const {

@@ -15,10 +15,20 @@ mat6 keplerian_state_matrix(double n) {
 
 keplerian_model::keplerian_model(const chief_orbit& chief, bool planar)
     : planner_model(chief, keplerian_state_matrix(chief.mean_motion_rad_s), chief.mean_motion_rad_s, planar) {
-  // B(theta) below has one harmonic: C_1 holds (ex, t) = 2/n, (ey, r) = -1/n, (ix, n) = 1/n
-  // and S_1 holds (ex, r) = 1/n, (ey, t) = 2/n, (iy, n) = 1/n, so sqrt(|C_1|^2 + |S_1|^2) =
-  // sqrt(12)/n.
-  set_harmonic_bounds({std::sqrt(12.0) / chief.mean_motion_rad_s});
+  // B(theta) below: C_0 holds (a, t) = 2/n and (l, r) = -2/n; one harmonic, C_1 holding
+  // (ex, t) = 2/n, (ey, r) = -1/n, (ix, n) = 1/n and S_1 holding (ex, r) = 1/n, (ey, t) =
+  // 2/n, (iy, n) = 1/n, so sqrt(|C_1|^2 + |S_1|^2) = sqrt(12)/n.
+  const double n = chief.mean_motion_rad_s;
+  mat63 c0 = mat63::Zero(), c1 = mat63::Zero(), s1 = mat63::Zero();
+  c0(roe_a, 1) = 2.0 / n;
+  c0(roe_l, 0) = -2.0 / n;
+  c1(roe_ex, 1) = 2.0 / n;
+  c1(roe_ey, 0) = -1.0 / n;
+  c1(roe_ix, 2) = 1.0 / n;
+  s1(roe_ex, 0) = 1.0 / n;
+  s1(roe_ey, 1) = 2.0 / n;
+  s1(roe_iy, 2) = 1.0 / n;
+  set_control_harmonics(c0, {c1}, {s1});
 }
 
 void keplerian_model::control_matrices(double t_s, mat63& b, mat63* b_rate, mat63* b_accel) const {

@@ -41,6 +41,93 @@ planner_model::planner_model(const chief_orbit& chief, const mat6& a, double the
   for (int i = 0; i < 6; ++i)
     for (int j = 0; j < 6; ++j)
       if (a(i, j) != 0) m_scaled_entries.push_back({i, j, a(i, j) / n});
+  // A = N + omega J (costates_linear_but_rotating_pair): exact zeros, as the models
+  // build A entry by entry.
+  mat6 nilpotent = a;
+  bool pair_ok = a(roe_ex, roe_ex) == 0 && a(roe_ey, roe_ey) == 0 && a(roe_ex, roe_ey) == -a(roe_ey, roe_ex);
+  nilpotent(roe_ex, roe_ey) = nilpotent(roe_ey, roe_ex) = 0;
+  for (const int p : {roe_ex, roe_ey}) pair_ok = pair_ok && nilpotent.row(p).isZero(0) && nilpotent.col(p).isZero(0);
+  m_costates_linear_but_rotating_pair = pair_ok && (nilpotent * nilpotent).isZero(0);
+}
+
+void planner_model::set_control_harmonics(const mat63& c0, const std::vector<mat63>& cos_k,
+                                          const std::vector<mat63>& sin_k) {
+  if (cos_k.size() != sin_k.size())
+    throw std::invalid_argument("set_control_harmonics: cos_k and sin_k differ in size");
+  // harmonic_bounds: the Frobenius norm of (C_k, S_k), before any planar restriction,
+  // rounded up by 1e-15 relative (|C_k cos + S_k sin|_F <= sqrt(|C_k|_F^2 + |S_k|_F^2)
+  // by Cauchy-Schwarz on every entry).
+  std::vector<double> bounds;
+  for (std::size_t k = 0; k < cos_k.size(); ++k)
+    bounds.push_back(std::sqrt(cos_k[k].squaredNorm() + sin_k[k].squaredNorm()) * (1 + 1e-15));
+  set_harmonic_bounds(std::move(bounds));
+  // The per-row content, of the restricted matrices (restriction zeroes entries only).
+  const auto row_bound = [&](const mat63& c, const mat63& s, int row) {
+    mat63 cr = c, sr = s;
+    restrict_to_plane(cr);
+    restrict_to_plane(sr);
+    return std::sqrt(cr.row(row).squaredNorm() + sr.row(row).squaredNorm()) * (1 + 1e-15);
+  };
+  m_row_k1.fill(0);
+  m_row_k2.fill(0);
+  m_pair_k0 = std::hypot(row_bound(c0, mat63::Zero(), roe_ex), row_bound(c0, mat63::Zero(), roe_ey));
+  m_pair_k1 = m_pair_k2 = 0;
+  for (std::size_t k = 1; k <= cos_k.size(); ++k) {
+    const double kd = static_cast<double>(k);
+    for (int i = 0; i < 6; ++i) {
+      if (i == roe_ex || i == roe_ey) continue;
+      const double beta = row_bound(cos_k[k - 1], sin_k[k - 1], i);
+      m_row_k1[static_cast<std::size_t>(i)] += kd * beta;
+      m_row_k2[static_cast<std::size_t>(i)] += kd * kd * beta;
+    }
+    const double pair =
+        std::hypot(row_bound(cos_k[k - 1], sin_k[k - 1], roe_ex), row_bound(cos_k[k - 1], sin_k[k - 1], roe_ey));
+    m_pair_k0 += pair;
+    m_pair_k1 += kd * pair;
+    m_pair_k2 += kd * kd * pair;
+  }
+  m_has_row_harmonics = true;
+}
+
+// The bound, with theta' = |arg_latitude_rate| and omega = costate_rotation_rate. B's
+// row i (a 3-vector) is r_i(theta) = C_0i + sum_k (C_ki cos k theta + S_ki sin k theta);
+// its harmonic k has norm at most beta_ki for every theta, and its j-th derivative in t
+// norm at most (k theta')^j beta_ki (differentiating cos k theta(t) and sin k theta(t)
+// j times: Bernstein's inequality for a single harmonic, which holds with equality).
+// p = B^T lambda = sum_i lambda_i r_i, so
+//   p'' = sum_i (lambda_i r_i'' + 2 lambda_i' r_i' + lambda_i'' r_i).
+// Off the (ex, ey) pair (costates_linear_but_rotating_pair): lambda_i is affine in t,
+// so |lambda_i| is largest at an end of [t0, t1]; lambda_i' = -(A^T lambda)_i is
+// constant; lambda_i'' = 0. On the pair: (lambda_ex, lambda_ey) turns at omega with a
+// constant norm E, so |lambda_e'| = omega E and |lambda_e''| = omega^2 E, and by
+// Cauchy-Schwarz |lambda_ex u_ex + lambda_ey u_ey| <= |lambda_e| sqrt(|u_ex|^2 +
+// |u_ey|^2) for any rows u. Summing the harmonics' bounds:
+//   |p''| <= sum_{i off pair} (theta'^2 K2_i L_i + 2 theta' K1_i D_i)
+//            + E (theta'^2 P2 + 2 theta' omega P1 + omega^2 P0),
+// with L_i = max over the ends of |lambda_i|, D_i = |(A^T lambda)_i|, K_j the row sums
+// sum_k k^j beta_ki and P_j the pair's (P0 including C_0, the only term with the
+// constant part of B). The result is rounded up by 1e-12 relative, far above the
+// rounding of the few dozen terms.
+double planner_model::primer_accel_bound(const vec6& lambda0, double t0_s, double t1_s) const {
+  if (!m_costates_linear_but_rotating_pair || !m_has_row_harmonics)
+    throw std::logic_error(
+        "primer_accel_bound: this planner model's costates are not linear but for the rotating (ex, ey) pair, or its "
+        "control matrix has no harmonic content set: it must override primer_accel_bound");
+  const vec6 l0 = transition(0.0, t0_s).transpose() * lambda0;
+  const vec6 l1 = transition(0.0, t1_s).transpose() * lambda0;
+  const vec6 r0 = m_a.transpose() * l0, r1 = m_a.transpose() * l1;
+  const double theta_rate = std::abs(m_theta_rate), omega = m_costate_rotation_rate;
+  double bound = 0;
+  for (int i = 0; i < 6; ++i) {
+    if (i == roe_ex || i == roe_ey) continue;
+    const auto iu = static_cast<std::size_t>(i);
+    const double l = std::max(std::abs(l0(i)), std::abs(l1(i)));
+    const double d = std::max(std::abs(r0(i)), std::abs(r1(i)));
+    bound += theta_rate * (theta_rate * m_row_k2[iu] * l + 2 * m_row_k1[iu] * d);
+  }
+  const double e = std::max(std::hypot(l0(roe_ex), l0(roe_ey)), std::hypot(l1(roe_ex), l1(roe_ey)));
+  bound += e * (theta_rate * theta_rate * m_pair_k2 + 2 * theta_rate * omega * m_pair_k1 + omega * omega * m_pair_k0);
+  return bound * (1 + 1e-12);
 }
 
 void planner_model::restrict_to_plane(mat63& b) const {
@@ -127,6 +214,10 @@ planner_model::primer_expansion planner_model::expand_primer(const vec6& lambda0
 }
 
 double planner_model::primer_remainder_bound(const primer_expansion& at, double r) const {
+  if (!m_costates_linear_but_rotating_pair)
+    throw std::logic_error(
+        "primer_remainder_bound: this planner model's costates are not linear but for the rotating (ex, ey) pair: it "
+        "must override primer_remainder_bound");
   double eps_b = 0;
   for (std::size_t k = 1; k <= m_harmonic_bounds.size(); ++k)
     eps_b += m_harmonic_bounds[k - 1] * taylor_remainder_factor(static_cast<double>(k) * std::abs(m_theta_rate) * r);

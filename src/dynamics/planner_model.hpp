@@ -6,6 +6,7 @@
 // certificate, the minimum thrust and the impulsive solver use only these, so that
 // every planner model serves all of them, with nothing special-cased per model.
 // Nothing here assumes A^2 = 0 (true of the Keplerian plant only).
+#include <array>
 #include <memory>
 #include <optional>
 #include <string>
@@ -104,6 +105,24 @@ class planner_model {
   const std::vector<double>& harmonic_bounds() const { return m_harmonic_bounds; }
   double costate_rotation_rate() const { return m_costate_rotation_rate; }
 
+  // Whether the costates are linear in t but for the (ex, ey) pair, which rotates:
+  // A = N + omega J with J the rotation generator of (ex, ey) (A[ey][ex] = omega =
+  // -A[ex][ey], A[ex][ex] = A[ey][ey] = 0), N zero on the rows and columns of ex and
+  // ey, and N^2 = 0. Then lambda(t) = Phi(0, t)^T lambda0 = (I - N^T t) lambda0 off the
+  // pair (so N^T lambda, the rate of those components, is constant) and the pair turns
+  // at omega with a constant norm. Checked on A itself at construction; the Keplerian
+  // and J2 plants have it (A = N for the Keplerian one). primer_remainder_bound and the
+  // base primer_accel_bound rest on it and refuse (std::logic_error) a model without it.
+  bool costates_linear_but_rotating_pair() const { return m_costates_linear_but_rotating_pair; }
+
+  // A proven upper bound on |d^2 p / dt^2| over [t0_s, t1_s] for p(t) = primer_map(t)
+  // lambda0 [primer units / s^2]: the switch search's curvature bound (ocp/
+  // shooting_detail.hpp). The base class proves it from the per-row harmonic content
+  // (set_control_harmonics) and the costates' secular terms (see planner_model.cpp);
+  // a model whose B is not a finite trigonometric polynomial in theta(t), or whose
+  // costates are not linear but for the rotating pair, overrides it with its own proof.
+  virtual double primer_accel_bound(const vec6& lambda0, double t0_s, double t1_s) const;
+
   // True where the problem is planar: B's normal column and out-of-plane rows are
   // zero, so that no model coupling (J2's) can put thrust out of the plane.
   bool planar() const { return m_planar; }
@@ -125,6 +144,11 @@ class planner_model {
   // Zeroes B's normal column and out-of-plane rows for a planar problem.
   void restrict_to_plane(mat63& b) const;
   void set_harmonic_bounds(std::vector<double> bounds) { m_harmonic_bounds = std::move(bounds); }
+  // B(theta) = c0 + sum_k (cos_k[k-1] cos k theta + sin_k[k-1] sin k theta), exactly (a
+  // finite trigonometric polynomial, before any planar restriction): sets
+  // harmonic_bounds() and the per-row content that primer_accel_bound uses (of the
+  // matrices restricted to the plane where the problem is planar).
+  void set_control_harmonics(const mat63& c0, const std::vector<mat63>& cos_k, const std::vector<mat63>& sin_k);
 
  private:
   chief_orbit m_chief;
@@ -134,6 +158,15 @@ class planner_model {
   std::vector<scaled_entry> m_scaled_entries;
   std::vector<double> m_harmonic_bounds;
   double m_costate_rotation_rate;
+  bool m_costates_linear_but_rotating_pair = false;
+  // The per-row harmonic content of B (set_control_harmonics): for each row i off the
+  // (ex, ey) pair, sums over the harmonics of k^j beta_ki (j = 1, 2), beta_ki >=
+  // sqrt(|C_k row i|^2 + |S_k row i|^2); for the pair, the same sums of the pair's joint
+  // norm sqrt(beta_k,ex^2 + beta_k,ey^2), and (j = 0) with the constant C_0 included.
+  // Empty until a model sets them.
+  bool m_has_row_harmonics = false;
+  std::array<double, 6> m_row_k1{}, m_row_k2{};
+  double m_pair_k0 = 0, m_pair_k1 = 0, m_pair_k2 = 0;
 };
 
 // The planner model of a problem: its kind, the chief, the duration (the J2 model

@@ -3,6 +3,7 @@
 #include <stdexcept>
 
 #include "core/enum_names.hpp"
+#include "ocp/shooting_detail.hpp"
 #include "roeopt_version.hpp"
 
 namespace roeopt {
@@ -63,6 +64,12 @@ const std::vector<result_field>& result_fields() {
       {"checks", "", false, nullptr},  // /summary/checks: check_fields()
       {"model", "", true, [](cc c, sr) -> result_value { return std::string(to_string(c.problem.model)); }},
       {"warnings", "", true, [](cc, sr r) -> result_value { return r.warnings; }},
+      // The switch search's resolution (ocp/shooting_detail.hpp): no burn or coast arc
+      // longer than this is missed by it, whatever the problem.
+      {"min_detectable_burn_s", "s", true,
+       [](cc c, sr) -> result_value {
+         return shooting_detail::switch_search_resolution_rad / c.problem.chief.mean_motion_rad_s;
+       }},
       {"truth", "", false, nullptr},  // the solution file's /truth group
       {"config_file", "", false, [](cc c, sr) -> result_value { return c.source_name; }},
       {"roeopt_version", "", false,
@@ -88,6 +95,13 @@ const std::vector<part_field<verification_report>>& check_fields() {
       {"max_primer_angle_rad", "rad", true, [](vr c) -> result_value { return c.max_primer_angle_rad; }},
       {"max_switch_residual_s", "s", true, [](vr c) -> result_value { return c.max_switch_residual_s; }},
       {"switch_residual_limit_s", "s", true, [](vr c) -> result_value { return c.switch_residual_limit_s; }},
+      {"independent_terminal_error_m", "m", true, [](vr c) -> result_value { return c.independent_terminal_error_m; }},
+      {"independent_mass_costate_error", "1", true,
+       [](vr c) -> result_value { return c.independent_mass_costate_error; }},
+      {"independent_switch_count", "1", true, [](vr c) -> result_value { return c.independent_switch_count; }},
+      {"independent_switch_shift_s", "s", true, [](vr c) -> result_value { return c.independent_switch_shift_s; }},
+      {"independent_primer_angle_rad", "rad", true,
+       [](vr c) -> result_value { return c.independent_primer_angle_rad; }},
       {"terminal_ok", "1", true, [](vr c) -> result_value { return c.terminal_ok; }},
       {"mass_costate_ok", "1", true, [](vr c) -> result_value { return c.mass_costate_ok; }},
       {"switching_ok", "1", true, [](vr c) -> result_value { return c.switching_ok; }},
@@ -112,6 +126,8 @@ const std::vector<part_field<truth_report>>& truth_fields() {
       {"refine_iterations", "1", true, [](tr t) -> result_value { return t.refine_iterations; }},
       {"delta_v_change_mps", "m/s", true, [](tr t) -> result_value { return t.delta_v_change_mps; }},
       {"target_shift_m", "m", true, [](tr t) -> result_value { return to_vector(t.target_shift_m); }},
+      {"requested_target_dual_bound_mps", "m/s", true,
+       [](tr t) -> result_value { return t.requested_target_dual_bound_mps; }},
       {"elapsed_s", "s", false, [](tr t) -> result_value { return t.elapsed_s; }},
   };
   return fields;

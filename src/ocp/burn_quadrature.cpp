@@ -337,7 +337,8 @@ shooting_evaluation shooting_problem::quadrature_impl(const vecx& unknowns, cons
   const double n = m_model->mean_motion();
   const double length = m_length_scale_m;
   const burn_quadrature bq = make_burn_quadrature(*m_model, m_thrust_scale, m_mass_rate_scale, unknowns, nd);
-  pulled_back_state y = initial_pulled_back(m_problem, length, unknowns(nd));
+  const integration_settings::injected_fault& fault = m_settings.fault;  // none outside the mutation tests
+  pulled_back_state y = initial_pulled_back(m_problem, length, unknowns(nd) + fault.lambda_m0_offset);
   pulled_back_sensitivities d = initial_sensitivities();
 
   bool on = thrust_on_at_start(bq, y.lambda_m, prescribed);
@@ -360,8 +361,16 @@ shooting_evaluation shooting_problem::quadrature_impl(const vecx& unknowns, cons
     } else {
       root = locate_switch(
           bq.terms, tau, piece.t1, tau_arc_start, on,
-          [&](double s, double primer_norm) { return bq.switching_at(y, on, panel_nodes, s, primer_norm); },
+          [&](double s, double primer_norm) {
+            switching_value v = bq.switching_at(y, on, panel_nodes, s, primer_norm);
+            if (!on && s >= n * fault.coast_window_begin_s && s <= n * fault.coast_window_end_s) v.s = -std::abs(v.s);
+            return v;
+          },
           piece.whole ? &grid->checks[k] : nullptr);
+      if (root >= 0 && out.switch_times_s.empty() && fault.first_switch_shift_s != 0) {
+        const double shifted = root + n * fault.first_switch_shift_s;
+        root = shifted > tau && shifted < piece.t1 ? shifted : 0.5 * (root + (shifted > root ? piece.t1 : tau));
+      }
     }
     if (std::isnan(root)) {
       out.error = non_finite_switching;

@@ -45,6 +45,16 @@ struct integration_settings {
   // takes it from here).
   static constexpr double default_max_step_fraction = 1.0 / 32.0;
   double max_step_rad = constants::two_pi * default_max_step_fraction;
+  // Faults for the verification's mutation tests (tests/verification_test.cpp), set by
+  // tests only: each makes the semi-analytic map (evaluate) lie in one way, as a bug in
+  // it would, so that a verification re-running that map would see nothing wrong.
+  struct injected_fault {
+    double lambda_m0_offset = 0;      // added to lambda_m(0)
+    double first_switch_shift_s = 0;  // added to the first switch located (kept inside its panel)
+    double coast_window_begin_s = 0;  // a coast inside [begin, end] ignores S > 0: a burn there dropped
+    double coast_window_end_s = 0;
+  };
+  injected_fault fault;
 };
 
 // Physical costates at t = 0 (model.md sec. 4 normalisation).

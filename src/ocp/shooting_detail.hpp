@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "core/constants.hpp"
 #include "core/types.hpp"
 #include "dynamics/planner_model.hpp"
 #include "ocp/problem.hpp"
@@ -140,28 +141,57 @@ struct switching_value {
   double mass;
 };
 
+// The resolution of the switch search [rad of tau = n t]: 1/8192 revolution (0.7 s in
+// LEO). Where the search cannot prove the shape of S on an interval this short, it
+// looks at S at the interval's ends and at the extremum of |q| inside, if any; an arc
+// (a burn, or a coast inside a burn) shorter than this can be missed there, never a
+// longer one (the proof below). Reported as min_detectable_burn_s.
+constexpr double switch_search_resolution_rad = constants::two_pi / 8192;
+
 // The first switch of the current arc inside [t0, t1], or -1 if S keeps the arc's sign
-// (S > 0 on a burn, < 0 on a coast) throughout, or NaN if S is not finite there. switching_at(tau) returns S and m~ at
-// tau inside the interval from |q| there, switching_at(tau, |q(tau)|); tau_arc_start is
-// where the arc began (S = 0 there).
+// (S > 0 on a burn, < 0 on a coast) throughout, or NaN if S is not finite there (or a
+// root bracket did not converge). switching_at(tau, |q(tau)|) returns S and m~ at tau
+// inside the interval; tau_arc_start is where the arc began (S = 0 there).
 //
-// Between consecutive extrema of |q|, S is monotone (its rate is (q^ . dq/dtau)/m~ on
-// either arc), so a sign change between two of them brackets exactly one switch. An
-// interval needs no search when S keeps the arc's sign throughout it for certain:
-// |S(a)| + |S(b)| > h max|dS/dtau| over it, the rate bounded by twice the larger end
-// value of |dq/dtau| / m~ plus 4 |w| h (|d2q/dtau2| <= 4 |w|: the primer's terms are of
-// frequency one, with amplitudes at most 2|w|). The interval is tested whole, then in
-// halves and in quarters; a quarter that is still not certain is searched: the extrema
-// of |q| are found from sign changes of d|q|/dtau at 8 points, and S is evaluated at
-// each of them and at the quarter's end. Sampling the quarters alone is not enough: a
-// dip and a hump of |q| within one quarter (1/128 rev, 47 s at 750 km) cancel out, and a
-// burn at the hump is missed (measured: da = 0, D = 11.5 m of the 750-km map, whose
-// optimum has a 2-s burn 11 s before a dip of |q| near tf).
+// The proof. On either arc dS/dtau = g / (|q| m~) with g = q . dq/dtau (the mass and
+// mass-costate terms cancel, see switching_rate), so S is monotone wherever g keeps its
+// sign. The model bounds the curvature: |d2q/dtau2| <= M2 on [t0, t1], M2 =
+// planner_model::primer_accel_bound / n (proven per model, planner_model.cpp). On a
+// piece [a, b] of width h, a function with slope at most L and ends f(a), f(b) has
+// |f| <= (|f(a)| + |f(b)| + L h) / 2 and |f| >= (|f(a)| + |f(b)| - L h) / 2 throughout;
+// so |dq/dtau| <= Q1 = (|q'(a)| + |q'(b)| + M2 h) / 2, |q| <= Q0 = (|q(a)| + |q(b)| + Q1
+// h) / 2, |q| >= (|q(a)| + |q(b)| - Q1 h) / 2, and |dg/dtau| = ||q'|^2 + q . q''| <= G1 =
+// Q1^2 + Q0 M2. Each piece is then, in this order:
+//  - certain: S has the arc's sign at both ends and |S(a)| + |S(b)| > h max|dS/dtau|
+//    (S would have to travel to zero and back); the rate is bounded by Q1 / m~ and,
+//    sharper near an extremum of |q|, by max|g| / (min|q| m~), with the smaller end mass
+//    (m~ only falls), times a margin of 2 for the propagations' own S between their
+//    nodes (Odeint's dense output, the quadrature's mass polynomial). No switch inside.
+//  - monotone: g has one sign at both ends and |g(a)| + |g(b)| > h G1, so g keeps it and
+//    S is monotone: a switch inside iff S(b) has the wrong sign, exactly one, bracketed
+//    by [a, b] for TOMS 748.
+//  - unresolved: h <= switch_search_resolution_rad. S is evaluated at b and, where g
+//    changes sign over [a, b], at that extremum of |q| (TOMS 748 on g); the first
+//    wrong-signed value brackets a switch with the last right-signed one.
+//  - otherwise it is split in halves, the left one first.
+// So every point the search passes is either inside a certain or monotone piece (S has
+// the arc's sign there, proven) or inside an unresolved piece: an arc that S opens and
+// closes inside one unresolved piece is shorter than the resolution; any longer arc
+// reaches the end b of the unresolved piece its first switch is in, where S is
+// evaluated. The first switch is exact (unique in its bracket) but in an unresolved
+// piece, where it is within the resolution of the first one.
+//
+// The interval is tested whole, in halves and in quarters with the panel grid's points
+// (no model evaluation there); deeper points evaluate the model. A fixed sampling of
+// sign changes of g is not enough: a dip and a hump of |q| between two samples cancel
+// out, and a burn at the hump is missed (measured: da = 0, D = 11.5 m of the 750-km map,
+// whose optimum has a 2-s burn 11 s before a dip of |q| near tf; and the constructed
+// primers of shooting_test's "hidden burn" cases, dip and hump 3 s apart).
 template <class SwitchingAt>
 class switch_search {
  public:
   switch_search(const primer_terms& terms, bool on, const SwitchingAt& switching_at)
-      : m_terms(terms), m_on(on), m_switching_at(switching_at), m_w_norm(terms.w.norm()) {}
+      : m_terms(terms), m_on(on), m_switching_at(switching_at) {}
 
   // NaN where S is not finite (an iterate with overflowing costates). With `grid`
   // (the 5 quarter points of [t0, t1], panel_grid::checks) the model is not evaluated
@@ -172,6 +202,9 @@ class switch_search {
     try {
       const point a = at(t0, tau_arc_start, 0), b = at(t1, -1.0, 4);
       if (!(finite(a) && finite(b))) return NAN;
+      const double n = m_terms.n;
+      m_accel = m_terms.model->primer_accel_bound(m_terms.w, a.tau / n, b.tau / n) / n;
+      if (!std::isfinite(m_accel)) return NAN;
       return scan(a, b, 0, 0, 4);
     } catch (const std::exception&) {  // a bracket TOMS 748 refuses: never thrown on finite values
       return NAN;
@@ -180,7 +213,7 @@ class switch_search {
 
  private:
   struct point {
-    double tau, s, mass, growth, speed;
+    double tau, s, mass, growth, speed, norm;
   };
   // The point at tau, which is the grid's quarter point `index` (0..4) when there is a
   // grid and index >= 0.
@@ -196,7 +229,8 @@ class switch_search {
       m_terms.primer_and_rate(tau, q, q_rate);
     }
     p.tau = tau;
-    const switching_value v = m_switching_at(tau, q.norm());
+    p.norm = q.norm();
+    const switching_value v = m_switching_at(tau, p.norm);
     p.s = tau == tau_arc_start ? 0.0 : v.s;  // S = 0 at a switch
     p.mass = v.mass;
     p.growth = q.dot(q_rate);
@@ -205,79 +239,86 @@ class switch_search {
   }
   double s_at(double tau) const { return m_switching_at(tau, m_terms.primer(tau).norm()).s; }
   bool consistent(double s) const { return m_on ? s > 0 : s < 0; }
-  static bool finite(const point& p) { return std::isfinite(p.s) && std::isfinite(p.growth) && std::isfinite(p.speed); }
-  bool certain(const point& a, const point& b) const {
-    const double h = b.tau - a.tau;
-    const double rate_bound = (2 * std::max(a.speed, b.speed) + 4 * m_w_norm * h) / std::min(a.mass, b.mass);
-    return (a.s == 0 || consistent(a.s)) && consistent(b.s) && std::abs(a.s) + std::abs(b.s) > h * rate_bound;
+  static bool finite(const point& p) {
+    return std::isfinite(p.s) && std::isfinite(p.growth) && std::isfinite(p.speed) && std::isfinite(p.mass);
   }
-  // [a, b] spans the quarter points ia..ib of the interval (used with a grid).
+  // Q1, the bound on |dq/dtau| over [a, b] (proof above).
+  double speed_bound(const point& a, const point& b) const {
+    return 0.5 * (a.speed + b.speed + m_accel * (b.tau - a.tau));
+  }
+  // G1, the bound on |dg/dtau| over [a, b].
+  double growth_rate_bound(const point& a, const point& b, double q1) const {
+    const double q0 = 0.5 * (a.norm + b.norm + q1 * (b.tau - a.tau));
+    return q1 * q1 + q0 * m_accel;
+  }
+  bool certain(const point& a, const point& b) const {
+    if (!((a.s == 0 || consistent(a.s)) && consistent(b.s))) return false;
+    const double h = b.tau - a.tau;
+    const double q1 = speed_bound(a, b);
+    double slope = q1;
+    const double q_min = 0.5 * (a.norm + b.norm - q1 * h);
+    if (q_min > 0) {
+      const double g_max = 0.5 * (std::abs(a.growth) + std::abs(b.growth) + growth_rate_bound(a, b, q1) * h);
+      slope = std::min(slope, g_max / q_min);
+    }
+    const double rate_bound = 2 * slope / std::min(a.mass, b.mass);
+    return std::abs(a.s) + std::abs(b.s) > h * rate_bound;
+  }
+  bool monotone(const point& a, const point& b) const {
+    if (!((a.growth > 0 && b.growth > 0) || (a.growth < 0 && b.growth < 0))) return false;
+    const double h = b.tau - a.tau;
+    return std::abs(a.growth) + std::abs(b.growth) > h * growth_rate_bound(a, b, speed_bound(a, b));
+  }
+  // [a, b] spans the quarter points ia..ib of the interval (used with a grid, for the
+  // first two levels).
   double scan(const point& a, const point& b, int level, int ia, int ib) const {
     if (certain(a, b)) return -1;
-    if (level == 2) return search_quarter(a, b);
-    const int im = (ia + ib) / 2;
+    if (monotone(a, b)) return consistent(b.s) ? -1 : root_between(a.tau, a.s, b.tau, b.s);
+    if (b.tau - a.tau <= switch_search_resolution_rad) return search_unresolved(a, b);
+    const int im = level < 2 ? (ia + ib) / 2 : -1;
     const point m = at(0.5 * (a.tau + b.tau), -1.0, im);
     if (!finite(m)) return NAN;
     const double r = scan(a, m, level + 1, ia, im);
     return r >= 0 || std::isnan(r) ? r : scan(m, b, level + 1, im, ib);
   }
-  double search_quarter(const point& a, const point& b) const {
-    constexpr int pieces = 8;
-    struct check_point {
-      double tau;
-      double s;  // S there, or NaN where not evaluated yet
-    };
-    std::array<check_point, pieces + 1> checks{};
-    int nchecks = 0;
-    double lo = a.tau, g_lo = a.growth;
-    for (int j = 1; j <= pieces; ++j) {
-      const double hi = j == pieces ? b.tau : a.tau + (b.tau - a.tau) * j / pieces;
-      double g_hi = b.growth, unused;
-      if (j < pieces) m_terms.primer_growth_and_speed(hi, g_hi, unused);
-      if (!std::isfinite(g_hi)) return NAN;
-      // hi > lo: at the end of the transfer an interval can be clipped to a few ulps,
-      // and its sub-points then coincide (TOMS 748 refuses an empty bracket).
-      if ((g_lo < 0) != (g_hi < 0) && hi > lo) {
-        auto g = [&](double tau) { return m_terms.primer_growth(tau); };
-        boost::math::tools::eps_tolerance<double> tol(40);
-        std::uintmax_t iters = 60;
-        auto r = boost::math::tools::toms748_solve(g, lo, hi, g_lo, g_hi, tol, iters);
-        checks[nchecks++] = {0.5 * (r.first + r.second), NAN};
-      }
-      lo = hi;
-      g_lo = g_hi;
+  double search_unresolved(const point& a, const point& b) const {
+    // hi > lo: at the end of the transfer an interval can be clipped to a few ulps.
+    if ((a.growth < 0) != (b.growth < 0) && b.tau > a.tau) {
+      auto g = [&](double tau) { return m_terms.primer_growth(tau); };
+      boost::math::tools::eps_tolerance<double> tol(40);
+      std::uintmax_t iters = 60;
+      // Any point of the bracket serves (it only adds a check point), converged or not.
+      const auto r = boost::math::tools::toms748_solve(g, a.tau, b.tau, a.growth, b.growth, tol, iters);
+      const double extremum = 0.5 * (r.first + r.second);
+      const double s = s_at(extremum);
+      if (std::isnan(s)) return NAN;  // a runaway iterate: the caller fails the evaluation
+      if (!consistent(s)) return root_between(a.tau, a.s, extremum, s);
     }
-    checks[nchecks++] = {b.tau, b.s};
-    // a counts as consistent: it is either inside the current arc or the switch that
-    // started it (S = 0 there), and an earlier interval would have found a root before.
-    double bracket_lo = a.tau, s_lo = a.s;
-    for (int k = 0; k < nchecks; ++k) {
-      const double tk = checks[k].tau;
-      const double sk = std::isnan(checks[k].s) ? s_at(tk) : checks[k].s;
-      if (std::isnan(sk)) return NAN;  // a runaway iterate: the caller fails the evaluation
-      if (!consistent(sk)) {
-        if (s_lo == 0.0 || !consistent(s_lo)) {
-          // S starts at zero: the root is the arc start itself only if S leaves with the
-          // wrong sign at once, which cannot happen after a proper switch; bracket on a.
-          s_lo = m_on ? std::numeric_limits<double>::min() : -std::numeric_limits<double>::min();
-        }
-        if (!(tk > bracket_lo)) return tk;  // coinciding check points (an interval clipped at tf)
-        boost::math::tools::eps_tolerance<double> tol(50);
-        std::uintmax_t iters = 100;
-        auto fs = [&](double tau) { return s_at(tau); };
-        auto r = boost::math::tools::toms748_solve(fs, bracket_lo, tk, s_lo, sk, tol, iters);
-        return 0.5 * (r.first + r.second);
-      }
-      bracket_lo = tk;
-      s_lo = sk;
+    return consistent(b.s) ? -1 : root_between(a.tau, a.s, b.tau, b.s);
+  }
+  // The switch in [lo, hi], S(lo) of the arc's sign (or zero, at the arc's start) and
+  // S(hi) not. NaN if TOMS 748 used up its iterations without reaching its tolerance
+  // (the certificate's root tolerance assumes it: solve/certificate.cpp).
+  double root_between(double lo, double s_lo, double hi, double s_hi) const {
+    if (s_lo == 0.0 || !consistent(s_lo)) {
+      // S starts at zero: the root is the arc start itself only if S leaves with the
+      // wrong sign at once, which cannot happen after a proper switch; bracket on lo.
+      s_lo = m_on ? std::numeric_limits<double>::min() : -std::numeric_limits<double>::min();
     }
-    return -1;
+    if (!(hi > lo)) return hi;  // coinciding check points (an interval clipped at tf)
+    boost::math::tools::eps_tolerance<double> tol(50);
+    constexpr std::uintmax_t max_iters = 100;
+    std::uintmax_t iters = max_iters;
+    auto fs = [&](double tau) { return s_at(tau); };
+    const auto r = boost::math::tools::toms748_solve(fs, lo, hi, s_lo, s_hi, tol, iters);
+    if (iters >= max_iters && !tol(r.first, r.second)) return NAN;
+    return 0.5 * (r.first + r.second);
   }
 
   const primer_terms& m_terms;
   bool m_on;
   const SwitchingAt& m_switching_at;
-  double m_w_norm;
+  mutable double m_accel = 0;  // M2 over the interval
   mutable const std::array<primer_point, 5>* m_grid = nullptr;
 };
 

@@ -136,24 +136,18 @@ std::string sweep_output(const std::string& path) {
   return roeopt::load_sweep_file(path).output_path;
 }
 
-// Runs `roeopt sweep` (commands.hpp) with std::cout / std::cerr captured unless `echo`.
+// Runs `roeopt sweep` (commands.hpp): its report and messages go to streams of this
+// call, returned as text, or with `progress` to the process's std::cout and std::cerr
+// (the progress lines as they come). std::cout's buffer is never swapped: the host may
+// have threads of its own writing to it.
 py::tuple run_sweep(const std::string& path, int threads, const std::string& out, bool resume, bool retry_failed,
                     bool progress) {
   std::ostringstream captured_out, captured_err;
   int code = 0;
   {
     py::gil_scoped_release release;
-    std::streambuf* old_out = progress ? nullptr : std::cout.rdbuf(captured_out.rdbuf());
-    std::streambuf* old_err = progress ? nullptr : std::cerr.rdbuf(captured_err.rdbuf());
-    try {
-      code = roeopt::app::run_sweep_command(path, threads, out, resume, retry_failed, progress ? "log" : "none");
-    } catch (...) {
-      if (old_out) std::cout.rdbuf(old_out);
-      if (old_err) std::cerr.rdbuf(old_err);
-      throw;
-    }
-    if (old_out) std::cout.rdbuf(old_out);
-    if (old_err) std::cerr.rdbuf(old_err);
+    code = roeopt::app::run_sweep_command(path, threads, out, resume, retry_failed, progress ? "log" : "none",
+                                          progress ? std::cout : captured_out, progress ? std::cerr : captured_err);
   }
   return py::make_tuple(code, captured_out.str(), captured_err.str());
 }

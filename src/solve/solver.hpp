@@ -206,6 +206,16 @@ struct verification_report {
   // Allowed max_switch_residual_s: 1e-6 s, or at a switch where S is nearly flat the time
   // that S's own resolution allows, 1e-14 (lambda_m/c) / |dS/dt| (see verify()).
   double switch_residual_limit_s = 1e-6;
+  // The verification's own flight (solve/verification.cpp): from lambda(0) and
+  // lambda_m(0) alone, with the model's A and B, its costates, state, mass and lambda_m
+  // integrated by Odeint and its own switches. Its terminal error, lambda_m(tf) error and
+  // switches are measured there; the primer angle is the solve's thrust direction
+  // against the flight's primer. The ok flags below need both propagations.
+  double independent_terminal_error_m = NAN;    // max_i |X_i(tf) - Xf_i| [m]
+  double independent_mass_costate_error = NAN;  // |lambda_m(tf) - 1|
+  int independent_switch_count = -1;            // its own switches (-1: the flight failed)
+  double independent_switch_shift_s = NAN;      // max |own - reported| switch time [s]; NaN if the lists differ
+  double independent_primer_angle_rad = NAN;    // max angle, solve's thrust direction to the flight's primer
   bool terminal_ok = false, mass_costate_ok = false, switching_ok = false, primer_ok = false, gap_ok = false;
   bool all_ok() const { return terminal_ok && mass_costate_ok && switching_ok && primer_ok && gap_ok; }
 };

@@ -63,6 +63,7 @@ solve_result solve_with_truth(const transfer_problem& problem, const solver_opti
   }
   truth_report report = fly_plan(problem, plan, truth.model, truth.refine ? 0 : truth.samples);
   const double first_delta_v = plan.delta_v_mps;
+  const double requested_target_dual_bound = plan.dual_bound_mps;  // re-planning certifies shifted targets
   if (truth.refine && report.ok) {
     // Target shifting: the planner aims at Xf - (accumulated miss), so that the real
     // manoeuvre lands on Xf. The truth map is the identity plus a bias that changes
@@ -110,6 +111,7 @@ solve_result solve_with_truth(const transfer_problem& problem, const solver_opti
     plan.status = solve_status::failed;
     plan.message = std::string(truth.refine ? "refinement: " : "") + "the truth flight failed: " + report.message;
   }
+  report.requested_target_dual_bound_mps = requested_target_dual_bound;
   report.elapsed_s = elapsed();
   plan.truth = report;
   return plan;

@@ -33,6 +33,11 @@ struct truth_report {
   int refine_iterations = 0;
   double delta_v_change_mps = 0;
   vec6 target_shift_m = vec6::Zero();
+  // The certified lower bound of the requested target: the first plan's dual_bound_mps.
+  // After refinement the result's dual_bound_mps and optimality_gap certify the shifted
+  // target the last plan was solved for, this the requested one (both in the planner
+  // model) [m/s].
+  double requested_target_dual_bound_mps = NAN;
   double elapsed_s = 0;               // wall time of the flights and re-solves [s]
   std::vector<truth_sample> samples;  // of the last flight, when asked for
 };

@@ -2,13 +2,242 @@
 #include "solve/solve_steps.hpp"
 
 #include <algorithm>
+#include <array>
+#include <boost/numeric/odeint.hpp>
 #include <cmath>
 
 #include "core/constants.hpp"
+#include "ocp/shooting_detail.hpp"
 
 namespace roeopt {
 
 namespace {
+
+namespace odeint = boost::numeric::odeint;
+
+// The verification's own flight of an answer: from lambda(0) and lambda_m(0) alone, with
+// nothing of the solve but the planner model's A (Phi = exp(A t)) and B. The costates
+// lambda (dlambda/dt = -A^T lambda), the ROE, the mass and lambda_m (model.md sec. 4)
+// are integrated together by Odeint (Dormand-Prince, dense output, 1e-12 on the scaled
+// state), the thrust along p = B(t)^T lambda(t) of the integrated costates, and the
+// switches are its own: the sign changes of S = |p|/m - lambda_m/c, scanned on the
+// dense output and refined by bisection (not the shooting's search, not TOMS 748).
+//
+// The scan's spacing. S is evaluated at pieces of 1/256 revolution. A piece whose ends
+// have S of the arc's sign holds no switch when |S(a)| + |S(b)| > h sup|dS/dt| (S would
+// travel to zero and back), with |dS/dt| = |p^ . dp/dt| / m <= sup|dp/dt| / min m and
+// sup|dp/dt| <= (|p'(a)| + |p'(b)| + h M2) / 2, M2 the model's proven curvature bound
+// (planner_model::primer_accel_bound), times a margin of 2 for the dense output's own
+// S. Else the piece is cut in 8, down to the switch search's resolution
+// (min_detectable_burn_s), where S's sign at the piece's ends decides: an arc longer
+// than that resolution always has a scanned point inside, so none is missed.
+struct independent_flight {
+  bool ok = false;
+  std::string error;
+  bool thrust_on_at_start = false;
+  std::vector<double> switch_times_s;
+  vec6 roe_final_m = vec6::Constant(NAN);
+  double lambda_m_final = NAN;
+  std::vector<vec3> primer;  // p = B^T lambda at the requested times, of the integrated costates
+};
+
+class independent_flyer {
+ public:
+  using state = std::array<double, 14>;  // X / L (6), m / m0, lambda_m / lambda_m0, lambda / |lambda0| (6)
+
+  independent_flyer(const transfer_problem& problem, const planner_model& model, const vec6& lambda0, double lambda_m0)
+      : m_problem(problem), m_model(model), m_lambda_m0(lambda_m0) {
+    m_lambda0 = lambda0;
+    if (problem.planar()) m_lambda0.tail<2>().setZero();
+    m_lambda_scale = m_lambda0.norm();
+    m_length = std::max({problem.roe_initial_m.cwiseAbs().maxCoeff(), problem.roe_final_m.cwiseAbs().maxCoeff(), 1.0});
+    m_unit_costates = m_lambda_scale > 0 ? vec6(m_lambda0 / m_lambda_scale) : vec6::Zero();
+    m_primer_scale = problem.exhaust_velocity_mps * m_lambda_scale / (lambda_m0 * problem.mass_kg);
+  }
+
+  independent_flight fly(const std::vector<double>& times_s, const burn_structure* prescribed) const {
+    independent_flight out;
+    if (!(m_lambda_scale > 0 && std::isfinite(m_lambda_scale) && std::isfinite(m_lambda_m0) && m_lambda_m0 != 0)) {
+      out.error = "costates zero or not finite";
+      return out;
+    }
+    const double n = m_model.mean_motion(), tf = m_problem.duration_s;
+    const double revolution_s = constants::two_pi / n;
+    state y{};
+    for (int i = 0; i < 6; ++i) {
+      y[static_cast<std::size_t>(i)] = m_problem.roe_initial_m(i) / m_length;
+      y[static_cast<std::size_t>(8 + i)] = m_unit_costates(i);
+    }
+    y[6] = 1;
+    y[7] = 1;
+    bool on = prescribed ? prescribed->on_at_start : switching(0.0, y).s > 0;
+    out.thrust_on_at_start = on;
+    std::size_t next_prescribed = 0;
+    const auto rhs = [&](const state& x, state& dx, double t) { derivative(x, dx, t, on); };
+    auto stepper = odeint::make_dense_output(1e-12, 1e-12, revolution_s / 64, odeint::runge_kutta_dopri5<state>());
+    stepper.initialize(y, 0.0, std::min(1.0, tf));
+    std::size_t next_sample = 0;
+    double arc_start = 0;
+    constexpr int max_steps = 1000000;
+    constexpr std::size_t max_switches = 10000;
+    state ys;
+    const auto take_samples = [&](double until, bool inclusive) {
+      for (; next_sample < times_s.size() &&
+             (times_s[next_sample] < until || (inclusive && times_s[next_sample] <= until));
+           ++next_sample) {
+        stepper.calc_state(std::min(times_s[next_sample], stepper.current_time()), ys);
+        out.primer.push_back(m_lambda_scale *
+                             (m_model.control_matrix(times_s[next_sample]).transpose() * costates(ys)));
+      }
+    };
+    for (int step = 0;; ++step) {
+      if (step > max_steps) {
+        out.error = "more than 1e6 steps";
+        return out;
+      }
+      const auto span = stepper.do_step(rhs);
+      const double ta = span.first, tb = std::min(span.second, tf);
+      double root = -1;
+      if (prescribed) {
+        if (next_prescribed < prescribed->switch_times_s.size() && prescribed->switch_times_s[next_prescribed] <= tb)
+          root = prescribed->switch_times_s[next_prescribed++];
+      } else {
+        root = first_switch(stepper, ta, tb, arc_start, on);
+        if (std::isnan(root)) {
+          out.error = "non-finite switching function";
+          return out;
+        }
+      }
+      if (root >= 0) {
+        take_samples(root, true);
+        state yr;
+        stepper.calc_state(root, yr);
+        on = !on;
+        out.switch_times_s.push_back(root);
+        if (out.switch_times_s.size() > max_switches) {
+          out.error = "more than 10000 switches";
+          return out;
+        }
+        arc_start = root;
+        stepper.initialize(yr, root, std::max(std::min(stepper.current_time_step(), revolution_s / 64), 1e-6));
+        continue;
+      }
+      if (span.second >= tf) {
+        take_samples(tf, true);
+        stepper.calc_state(tf, ys);
+        for (int i = 0; i < 6; ++i) out.roe_final_m(i) = ys[static_cast<std::size_t>(i)] * m_length;
+        out.lambda_m_final = ys[7] * m_lambda_m0;
+        out.ok = std::all_of(ys.begin(), ys.end(), [](double v) { return std::isfinite(v); });
+        if (!out.ok) out.error = "non-finite state";
+        return out;
+      }
+      take_samples(tb, false);
+    }
+  }
+
+ private:
+  static vec6 costates(const state& x) {
+    vec6 l;
+    for (int i = 0; i < 6; ++i) l(i) = x[static_cast<std::size_t>(8 + i)];
+    return l;
+  }
+  void derivative(const state& x, state& dx, double t, bool on) const {
+    const mat6& a = m_model.state_matrix();
+    const mat63 b = m_model.control_matrix(t);
+    vec6 roe, l = costates(x);
+    for (int i = 0; i < 6; ++i) roe(i) = x[static_cast<std::size_t>(i)];
+    vec6 roe_rate = a * roe;
+    const vec6 l_rate = -a.transpose() * l;
+    double mass_rate = 0, lambda_m_rate = 0;
+    if (on) {
+      const vec3 p = b.transpose() * l;
+      const double pn = p.norm();
+      const double accel = m_problem.thrust_N / (m_problem.mass_kg * x[6]);  // T / m
+      if (pn > 0) roe_rate += (accel / m_length) * (b * (p / pn));
+      mass_rate = -m_problem.thrust_N / (m_problem.exhaust_velocity_mps * m_problem.mass_kg);
+      // dlambda_m/dt = T |p| / m^2, p = |lambda0| p~
+      lambda_m_rate = m_problem.thrust_N * m_lambda_scale * pn /
+                      (m_problem.mass_kg * m_problem.mass_kg * x[6] * x[6] * m_lambda_m0);
+    }
+    for (int i = 0; i < 6; ++i) {
+      dx[static_cast<std::size_t>(i)] = roe_rate(i);
+      dx[static_cast<std::size_t>(8 + i)] = l_rate(i);
+    }
+    dx[6] = mass_rate;
+    dx[7] = lambda_m_rate;
+  }
+  struct point {
+    double t, s, mass, rate;  // S / (lambda_m0 / c), m / m0, |dp~/dt|
+  };
+  // S scaled by c / lambda_m0: (c |lambda0| / (lambda_m0 m0)) |p~| / m~ - lambda_m / lambda_m0.
+  point switching(double t, const state& x) const {
+    mat63 b, b_rate;
+    m_model.control_matrices(t, b, &b_rate, nullptr);
+    const vec6 l = costates(x);
+    const vec3 p = b.transpose() * l;
+    const vec3 p_rate = b_rate.transpose() * l - b.transpose() * (m_model.state_matrix().transpose() * l);
+    return {t, m_primer_scale * p.norm() / x[6] - x[7], x[6], p_rate.norm()};
+  }
+  template <class Stepper>
+  point at(Stepper& stepper, double t) const {
+    state x;
+    stepper.calc_state(t, x);
+    return switching(t, x);
+  }
+  static bool consistent(double s, bool on) { return on ? s > 0 : s < 0; }
+  template <class Stepper>
+  double first_switch(Stepper& stepper, double ta, double tb, double arc_start, bool on) const {
+    const double piece = constants::two_pi / m_model.mean_motion() / 256;
+    const int pieces = std::max(1, static_cast<int>(std::ceil((tb - ta) / piece)));
+    point a = at(stepper, ta);
+    if (ta == arc_start) a.s = 0;
+    for (int k = 1; k <= pieces; ++k) {
+      const point b = at(stepper, k == pieces ? tb : ta + (tb - ta) * k / pieces);
+      if (!(std::isfinite(a.s) && std::isfinite(b.s))) return NAN;
+      const double r = scan(stepper, a, b, on);
+      if (r != -1) return r;
+      a = b;
+    }
+    return -1;
+  }
+  template <class Stepper>
+  double scan(Stepper& stepper, const point& a, const point& b, bool on) const {
+    const double h = b.t - a.t;
+    if ((a.s == 0 || consistent(a.s, on)) && consistent(b.s, on)) {
+      const double accel = m_model.primer_accel_bound(m_unit_costates, a.t, b.t);
+      const double speed = 0.5 * (a.rate + b.rate + h * accel);
+      if (std::abs(a.s) + std::abs(b.s) > h * 2 * m_primer_scale * speed / std::min(a.mass, b.mass)) return -1;
+    }
+    const double resolution_s = shooting_detail::switch_search_resolution_rad / m_model.mean_motion();
+    if (h <= resolution_s) return consistent(b.s, on) ? -1 : bisect(stepper, a, b, on);
+    constexpr int cuts = 8;
+    point lo = a;
+    for (int k = 1; k <= cuts; ++k) {
+      const point hi = k == cuts ? b : at(stepper, a.t + h * k / cuts);
+      if (!std::isfinite(hi.s)) return NAN;
+      const double r = scan(stepper, lo, hi, on);
+      if (r != -1) return r;
+      lo = hi;
+    }
+    return -1;
+  }
+  // The switch between a (S of the arc's sign, or zero at its start) and b (not): by
+  // bisection to 1e-12 of the time, or 80 halvings.
+  template <class Stepper>
+  double bisect(Stepper& stepper, point a, point b, bool on) const {
+    for (int i = 0; i < 80 && b.t - a.t > 1e-12 * std::max(1.0, b.t); ++i) {
+      const point m = at(stepper, 0.5 * (a.t + b.t));
+      if (!std::isfinite(m.s)) return NAN;
+      (consistent(m.s, on) ? a : b) = m;
+    }
+    return 0.5 * (a.t + b.t);
+  }
+
+  const transfer_problem& m_problem;
+  const planner_model& m_model;
+  vec6 m_lambda0, m_unit_costates;
+  double m_lambda_m0, m_lambda_scale, m_length, m_primer_scale;
+};
 
 // A uniform grid over [0, tf] with `per_rev` points per revolution, the switches, and
 // at least 20 samples inside every arc: a fixed grid alone (1000 a revolution is one
@@ -135,10 +364,34 @@ void verify(const transfer_problem& problem, const solver_options& options, cons
           std::max(v.max_primer_angle_rad, primer_angle(model, costates.lambda0, s.t_s, alpha, beta));
     }
   };
-  const auto ev = shooting.evaluate(shooting.unknowns_from_costates(costates), false,
-                                    verification_times(problem, options.verification_grid_per_rev, r.switch_times_s),
-                                    observe, prescribed);
-  if (!ev.ok) {
+  const std::vector<double> times = verification_times(problem, options.verification_grid_per_rev, r.switch_times_s);
+  // The verification's own flight (independent_flyer), and the solve's thrust direction
+  // at each sample against its primer.
+  const independent_flight flight =
+      independent_flyer(problem, model, costates.lambda0, costates.lambda_m0).fly(times, prescribed);
+  v.independent_primer_angle_rad = 0;
+  std::size_t sample_index = 0;
+  const auto observe_both = [&](const propagated_sample& s) {
+    observe(s);
+    if (s.thrust_on && flight.ok && sample_index < flight.primer.size()) {
+      const vec3& p = flight.primer[sample_index];
+      const vec3& u = s.thrust_direction;
+      const double angle = p.norm() > 0 ? std::atan2(u.cross(p).norm(), u.dot(p)) : constants::pi;
+      v.independent_primer_angle_rad = std::max(v.independent_primer_angle_rad, angle);
+    }
+    ++sample_index;
+  };
+  const auto ev = shooting.evaluate(shooting.unknowns_from_costates(costates), false, times, observe_both, prescribed);
+  if (flight.ok) {
+    v.independent_terminal_error_m =
+        (flight.roe_final_m - problem.roe_final_m).head(problem.dimension).lpNorm<Eigen::Infinity>();
+    v.independent_mass_costate_error = std::abs(flight.lambda_m_final - 1.0);
+    v.independent_switch_count = static_cast<int>(flight.switch_times_s.size());
+  } else {
+    v.independent_terminal_error_m = v.independent_mass_costate_error = v.independent_primer_angle_rad = NAN;
+    v.independent_switch_count = -1;
+  }
+  if (!ev.ok || !flight.ok) {
     // Nothing of an answer whose own verification does not propagate is verified.
     v.terminal_error_m = v.mass_costate_error = NAN;
     v.terminal_ok = v.mass_costate_ok = v.switching_ok = v.primer_ok = v.gap_ok = false;
@@ -155,10 +408,26 @@ void verify(const transfer_problem& problem, const solver_options& options, cons
   const bool each_crossing_ok =
       check_crossings(shooting, costates, at_switches, r.thrust_on_at_start, ev.switch_times_s, switch_list_ok, v);
   const bool crossings_ok = at_switches.size() == r.switch_times_s.size() && each_crossing_ok;
+  // The flight's own switches against the reported ones: the same count, the same thrust
+  // at the start, each within the switch tolerance of check_crossings (the flight's
+  // switches are located to ~1e-9 s: 1e-12 of S over |dS/dt| ~ n).
+  v.independent_switch_shift_s = NAN;
+  bool independent_switches_ok =
+      flight.switch_times_s.size() == r.switch_times_s.size() && flight.thrust_on_at_start == r.thrust_on_at_start;
+  if (independent_switches_ok) {
+    v.independent_switch_shift_s = 0;
+    for (std::size_t k = 0; k < r.switch_times_s.size(); ++k)
+      v.independent_switch_shift_s =
+          std::max(v.independent_switch_shift_s, std::abs(flight.switch_times_s[k] - r.switch_times_s[k]));
+    independent_switches_ok = v.independent_switch_shift_s <= v.switch_residual_limit_s;
+  }
   if (v.min_switching_on_burn == INFINITY) v.min_switching_on_burn = NAN;
   if (v.max_switching_on_coast == -INFINITY) v.max_switching_on_coast = NAN;
-  v.terminal_ok = v.terminal_error_m <= options.accept_terminal_error_m;
-  v.mass_costate_ok = v.mass_costate_error <= options.accept_mass_costate_error;
+  v.terminal_ok = v.terminal_error_m <= options.accept_terminal_error_m &&
+                  v.independent_terminal_error_m <= options.accept_terminal_error_m;
+  v.mass_costate_ok = v.mass_costate_error <= options.accept_mass_costate_error &&
+                      v.independent_mass_costate_error <= options.accept_mass_costate_error;
+  switch_list_ok = switch_list_ok && independent_switches_ok;
   if (prescribed) {
     constexpr double singular_switching_limit = 1e-8;
     v.switching_ok = switch_list_ok && std::abs(v.min_switching_on_burn) <= singular_switching_limit &&
@@ -167,7 +436,8 @@ void verify(const transfer_problem& problem, const solver_options& options, cons
     v.switching_ok =
         crossings_ok && switch_list_ok && !(v.min_switching_on_burn <= 0) && !(v.max_switching_on_coast >= 0);
   }
-  v.primer_ok = v.max_primer_angle_rad <= options.accept_primer_angle_rad;
+  v.primer_ok = v.max_primer_angle_rad <= options.accept_primer_angle_rad &&
+                v.independent_primer_angle_rad <= options.accept_primer_angle_rad;
   v.gap_ok = r.optimality_gap <= options.accept_optimality_gap;
 }
 

@@ -2,8 +2,11 @@
 // how many converge, with each failure. Not a unit test: the figures are quoted in
 // the README (section Performance) with the machine they ran on.
 //
-//   build/roeopt_bench_random COUNT SEED
+//   build/roeopt_bench_random COUNT SEED [ANSWERS]
 //
+// With ANSWERS, each problem's answer goes to that file, a line per problem (index,
+// status, delta-v [m/s], switch count, switch times [s]), so that two builds' answers
+// can be compared line by line.
 // The problems: tests/random_problems.hpp, with the thrust 10^0.02..10^3.02 times the
 // problem's minimum thrust.
 #include <chrono>
@@ -18,8 +21,13 @@
 using namespace roeopt;
 
 int main(int argc, char** argv) {
-  if (argc != 3) {
-    std::fprintf(stderr, "usage: %s COUNT SEED\n", argv[0]);
+  if (argc != 3 && argc != 4) {
+    std::fprintf(stderr, "usage: %s COUNT SEED [ANSWERS]\n", argv[0]);
+    return 2;
+  }
+  std::FILE* answers = argc == 4 ? std::fopen(argv[3], "w") : nullptr;
+  if (argc == 4 && !answers) {
+    std::fprintf(stderr, "%s: cannot write %s\n", argv[0], argv[3]);
     return 2;
   }
   const int count = std::atoi(argv[1]);
@@ -41,6 +49,11 @@ int main(int argc, char** argv) {
     const solve_result r = solve(p, solver_options{});
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     total_s += s;
+    if (answers) {
+      std::fprintf(answers, "%d %s %.12g %zu", k, to_string(r.status), r.delta_v_mps, r.switch_times_s.size());
+      for (const double t : r.switch_times_s) std::fprintf(answers, " %.9f", t);
+      std::fprintf(answers, "\n");
+    }
     slowest_s = std::max(slowest_s, s);
     if (r.status == solve_status::converged) {
       ++converged;
@@ -57,5 +70,6 @@ int main(int argc, char** argv) {
   }
   std::printf("%d problems (seed %s): converged %d, infeasible %d, failed %d; solve time mean %.3f s, max %.3f s\n",
               count, argv[2], converged, infeasible, failed, total_s / count, slowest_s);
+  if (answers) std::fclose(answers);
   return 0;
 }
