@@ -96,6 +96,8 @@ const std::vector<part_field<verification_report>>& check_fields() {
       {"max_switch_residual_s", "s", true, [](vr c) -> result_value { return c.max_switch_residual_s; }},
       {"switch_residual_limit_s", "s", true, [](vr c) -> result_value { return c.switch_residual_limit_s; }},
       {"independent_terminal_error_m", "m", true, [](vr c) -> result_value { return c.independent_terminal_error_m; }},
+      {"independent_terminal_allowance_m", "m", true,
+       [](vr c) -> result_value { return c.independent_terminal_allowance_m; }},
       {"independent_mass_costate_error", "1", true,
        [](vr c) -> result_value { return c.independent_mass_costate_error; }},
       {"independent_switch_count", "1", true, [](vr c) -> result_value { return c.independent_switch_count; }},

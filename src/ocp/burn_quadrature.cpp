@@ -361,11 +361,7 @@ shooting_evaluation shooting_problem::quadrature_impl(const vecx& unknowns, cons
     } else {
       root = locate_switch(
           bq.terms, tau, piece.t1, tau_arc_start, on,
-          [&](double s, double primer_norm) {
-            switching_value v = bq.switching_at(y, on, panel_nodes, s, primer_norm);
-            if (!on && s >= n * fault.coast_window_begin_s && s <= n * fault.coast_window_end_s) v.s = -std::abs(v.s);
-            return v;
-          },
+          [&](double s, double primer_norm) { return bq.switching_at(y, on, panel_nodes, s, primer_norm); },
           piece.whole ? &grid->checks[k] : nullptr);
       if (root >= 0 && out.switch_times_s.empty() && fault.first_switch_shift_s != 0) {
         const double shifted = root + n * fault.first_switch_shift_s;

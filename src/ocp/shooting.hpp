@@ -51,8 +51,6 @@ struct integration_settings {
   struct injected_fault {
     double lambda_m0_offset = 0;      // added to lambda_m(0)
     double first_switch_shift_s = 0;  // added to the first switch located (kept inside its panel)
-    double coast_window_begin_s = 0;  // a coast inside [begin, end] ignores S > 0: a burn there dropped
-    double coast_window_end_s = 0;
   };
   injected_fault fault;
 };

@@ -169,7 +169,8 @@ constexpr double switch_search_resolution_rad = constants::two_pi / 8192;
 //    nodes (Odeint's dense output, the quadrature's mass polynomial). No switch inside.
 //  - monotone: g has one sign at both ends and |g(a)| + |g(b)| > h G1, so g keeps it and
 //    S is monotone: a switch inside iff S(b) has the wrong sign, exactly one, bracketed
-//    by [a, b] for TOMS 748.
+//    by [a, b] for TOMS 748. ("The wrong sign" here and below: beyond S's rounding,
+//    clearly_wrong; a tangency within rounding of zero is not a switch.)
 //  - unresolved: h <= switch_search_resolution_rad. S is evaluated at b and, where g
 //    changes sign over [a, b], at that extremum of |q| (TOMS 748 on g); the first
 //    wrong-signed value brackets a switch with the last right-signed one.
@@ -239,6 +240,16 @@ class switch_search {
   }
   double s_at(double tau) const { return m_switching_at(tau, m_terms.primer(tau).norm()).s; }
   bool consistent(double s) const { return m_on ? s > 0 : s < 0; }
+  // S of the wrong sign beyond its rounding: 1e-14 of |q| / m~ (S is a difference of two
+  // terms of that size, which the propagations give to ~1e-15 of it). Where S only grazes
+  // zero (a tangency: |S| at rounding level over a stretch, a flat primer), the rounding
+  // would otherwise make a chatter of arcs of zero length; a switch is declared only where
+  // S clearly leaves the arc's sign (the root itself is then TOMS 748's, on S).
+  static bool clearly_wrong(double s, double scale, bool on) {
+    const double floor = 1e-14 * scale;
+    return on ? s < -floor : s > floor;
+  }
+  bool clearly_wrong(const point& p) const { return clearly_wrong(p.s, p.norm / p.mass, m_on); }
   static bool finite(const point& p) {
     return std::isfinite(p.s) && std::isfinite(p.growth) && std::isfinite(p.speed) && std::isfinite(p.mass);
   }
@@ -273,13 +284,31 @@ class switch_search {
   // first two levels).
   double scan(const point& a, const point& b, int level, int ia, int ib) const {
     if (certain(a, b)) return -1;
-    if (monotone(a, b)) return consistent(b.s) ? -1 : root_between(a.tau, a.s, b.tau, b.s);
+    if (monotone(a, b)) return clearly_wrong(b) ? root_between(a.tau, a.s, b.tau, b.s) : -1;
     if (b.tau - a.tau <= switch_search_resolution_rad) return search_unresolved(a, b);
     const int im = level < 2 ? (ia + ib) / 2 : -1;
     const point m = at(0.5 * (a.tau + b.tau), -1.0, im);
     if (!finite(m)) return NAN;
     const double r = scan(a, m, level + 1, ia, im);
     return r >= 0 || std::isnan(r) ? r : scan(m, b, level + 1, im, ib);
+  }
+  // In an unresolved piece that starts the arc (S(a) = 0), S may sit within its rounding
+  // of zero for a while after a (a tangency: the arc began at an extremum of |q|), and a
+  // bracket on a would converge into that noise: the bracket starts instead at the
+  // nearest point, of a + (x - a) 2^-j going outwards, where S clearly has the arc's
+  // sign. None before x: the arc is empty, and the switch is a itself.
+  double root_after_start(const point& a, double x, double s_x) const {
+    if (a.s != 0) return root_between(a.tau, a.s, x, s_x);
+    for (int j = 52; j >= 1; --j) {
+      const double t = a.tau + std::ldexp(x - a.tau, -j);
+      if (!(t > a.tau)) continue;
+      const double q_norm = m_terms.primer(t).norm();
+      const switching_value v = m_switching_at(t, q_norm);
+      if (std::isnan(v.s)) return NAN;
+      if (clearly_wrong(v.s, q_norm / v.mass, m_on)) return root_between(a.tau, 0.0, t, v.s);
+      if (clearly_wrong(v.s, q_norm / v.mass, !m_on)) return root_between(t, v.s, x, s_x);
+    }
+    return root_between(a.tau, a.s, x, s_x);
   }
   double search_unresolved(const point& a, const point& b) const {
     // hi > lo: at the end of the transfer an interval can be clipped to a few ulps.
@@ -290,11 +319,12 @@ class switch_search {
       // Any point of the bracket serves (it only adds a check point), converged or not.
       const auto r = boost::math::tools::toms748_solve(g, a.tau, b.tau, a.growth, b.growth, tol, iters);
       const double extremum = 0.5 * (r.first + r.second);
-      const double s = s_at(extremum);
-      if (std::isnan(s)) return NAN;  // a runaway iterate: the caller fails the evaluation
-      if (!consistent(s)) return root_between(a.tau, a.s, extremum, s);
+      const double q_norm = m_terms.primer(extremum).norm();
+      const switching_value v = m_switching_at(extremum, q_norm);
+      if (std::isnan(v.s)) return NAN;  // a runaway iterate: the caller fails the evaluation
+      if (clearly_wrong(v.s, q_norm / v.mass, m_on)) return root_after_start(a, extremum, v.s);
     }
-    return consistent(b.s) ? -1 : root_between(a.tau, a.s, b.tau, b.s);
+    return clearly_wrong(b) ? root_after_start(a, b.tau, b.s) : -1;
   }
   // The switch in [lo, hi], S(lo) of the arc's sign (or zero, at the arc's start) and
   // S(hi) not. NaN if TOMS 748 used up its iterations without reaching its tolerance

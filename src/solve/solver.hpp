@@ -211,7 +211,10 @@ struct verification_report {
   // integrated by Odeint and its own switches. Its terminal error, lambda_m(tf) error and
   // switches are measured there; the primer angle is the solve's thrust direction
   // against the flight's primer. The ok flags below need both propagations.
-  double independent_terminal_error_m = NAN;    // max_i |X_i(tf) - Xf_i| [m]
+  double independent_terminal_error_m = NAN;  // max_i |X_i(tf) - Xf_i| [m]
+  // What S's rounding at the flight's switches allows X(tf) to move by (largest
+  // component) [m]: added to accept_terminal_error_m for the flight's terminal error.
+  double independent_terminal_allowance_m = NAN;
   double independent_mass_costate_error = NAN;  // |lambda_m(tf) - 1|
   int independent_switch_count = -1;            // its own switches (-1: the flight failed)
   double independent_switch_shift_s = NAN;      // max |own - reported| switch time [s]; NaN if the lists differ

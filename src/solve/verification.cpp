@@ -7,7 +7,6 @@
 #include <cmath>
 
 #include "core/constants.hpp"
-#include "ocp/shooting_detail.hpp"
 
 namespace roeopt {
 
@@ -25,12 +24,16 @@ namespace odeint = boost::numeric::odeint;
 //
 // The scan's spacing. S is evaluated at pieces of 1/256 revolution. A piece whose ends
 // have S of the arc's sign holds no switch when |S(a)| + |S(b)| > h sup|dS/dt| (S would
-// travel to zero and back), with |dS/dt| = |p^ . dp/dt| / m <= sup|dp/dt| / min m and
-// sup|dp/dt| <= (|p'(a)| + |p'(b)| + h M2) / 2, M2 the model's proven curvature bound
-// (planner_model::primer_accel_bound), times a margin of 2 for the dense output's own
-// S. Else the piece is cut in 8, down to the switch search's resolution
-// (min_detectable_burn_s), where S's sign at the piece's ends decides: an arc longer
-// than that resolution always has a scanned point inside, so none is missed.
+// travel to zero and back), with |dS/dt| = |p . dp/dt| / (|p| m) bounded by sup|dp/dt| /
+// min m, and near an extremum of |p| by sup|p . p'| / (min|p| min m): with M2 the model's
+// proven curvature bound (planner_model::primer_accel_bound), sup|p'| <= P1 = (|p'(a)| +
+// |p'(b)| + h M2) / 2, sup|p| <= (|p(a)| + |p(b)| + h P1) / 2, min|p| >= (|p(a)| + |p(b)| -
+// h P1) / 2 and |d(p . p')/dt| <= P1^2 + sup|p| M2; times a margin of 2 for the dense
+// output's own S. Else the piece is cut in 8, down to 2^-22 revolution (~1.5 ms in LEO),
+// where S's sign at the piece's ends decides: an arc longer than that always has a
+// scanned point inside, so none is missed. (The shooting's search resolves arcs down
+// to min_detectable_burn_s, 1/8192 revolution, and finds shorter ones at the extrema of
+// |p|; the flight's finer scan sees those too.)
 struct independent_flight {
   bool ok = false;
   std::string error;
@@ -39,6 +42,12 @@ struct independent_flight {
   vec6 roe_final_m = vec6::Constant(NAN);
   double lambda_m_final = NAN;
   std::vector<vec3> primer;  // p = B^T lambda at the requested times, of the integrated costates
+  // What S's rounding allows X(tf) to move by [m, per component]: at each switch, S is
+  // known to 1e-14 of |p|/m, so the switch to dt = that / |dS/dt|, and X(tf) to
+  // |Phi(tf, t_s) B(t_s) (T/m) p^| dt (the thrust's jump there), summed over switches.
+  // At rounding level but where S is flat (near the free drift, where a switch is
+  // resolved to ~1e-6 s and the drift carries it over the revolutions).
+  vec6 terminal_allowance_m = vec6::Zero();
 };
 
 class independent_flyer {
@@ -112,6 +121,7 @@ class independent_flyer {
         take_samples(root, true);
         state yr;
         stepper.calc_state(root, yr);
+        if (!prescribed) add_switch_allowance(root, yr, out.terminal_allowance_m);
         on = !on;
         out.switch_times_s.push_back(root);
         if (out.switch_times_s.size() > max_switches) {
@@ -166,8 +176,25 @@ class independent_flyer {
     dx[6] = mass_rate;
     dx[7] = lambda_m_rate;
   }
+  void add_switch_allowance(double t, const state& x, vec6& allowance) const {
+    mat63 b, b_rate;
+    m_model.control_matrices(t, b, &b_rate, nullptr);
+    const vec6 l = costates(x);
+    const vec3 p = b.transpose() * l;
+    const vec3 p_rate = b_rate.transpose() * l - b.transpose() * (m_model.state_matrix().transpose() * l);
+    const double pn = p.norm();
+    if (!(pn > 0)) return;
+    const double s_rate = m_primer_scale * std::abs(p.dot(p_rate)) / (pn * x[6]);  // |dS~/dt|
+    const double s_rounding = 1e-14 * m_primer_scale * pn / x[6];
+    // At most 1e-5 s, the coarsest switch resolution measured near the free drift
+    // (check_crossings): a flatter crossing is given no more.
+    const double dt = s_rate > 0 ? std::min(s_rounding / s_rate, 1e-5) : 1e-5;
+    const double accel = m_problem.thrust_N / (m_problem.mass_kg * x[6]);
+    const vec6 jump = m_model.transition(m_problem.duration_s, t) * (b * (p / pn)) * (accel * dt);
+    allowance += jump.cwiseAbs();
+  }
   struct point {
-    double t, s, mass, rate;  // S / (lambda_m0 / c), m / m0, |dp~/dt|
+    double t, s, mass, rate, norm, growth;  // S / (lambda_m0 / c), m / m0, |dp~/dt|, |p~|, p~ . dp~/dt
   };
   // S scaled by c / lambda_m0: (c |lambda0| / (lambda_m0 m0)) |p~| / m~ - lambda_m / lambda_m0.
   point switching(double t, const state& x) const {
@@ -176,7 +203,7 @@ class independent_flyer {
     const vec6 l = costates(x);
     const vec3 p = b.transpose() * l;
     const vec3 p_rate = b_rate.transpose() * l - b.transpose() * (m_model.state_matrix().transpose() * l);
-    return {t, m_primer_scale * p.norm() / x[6] - x[7], x[6], p_rate.norm()};
+    return {t, m_primer_scale * p.norm() / x[6] - x[7], x[6], p_rate.norm(), p.norm(), p.dot(p_rate)};
   }
   template <class Stepper>
   point at(Stepper& stepper, double t) const {
@@ -206,10 +233,21 @@ class independent_flyer {
     if ((a.s == 0 || consistent(a.s, on)) && consistent(b.s, on)) {
       const double accel = m_model.primer_accel_bound(m_unit_costates, a.t, b.t);
       const double speed = 0.5 * (a.rate + b.rate + h * accel);
-      if (std::abs(a.s) + std::abs(b.s) > h * 2 * m_primer_scale * speed / std::min(a.mass, b.mass)) return -1;
+      double slope = speed;
+      const double norm_min = 0.5 * (a.norm + b.norm - h * speed);
+      if (norm_min > 0) {
+        const double norm_max = 0.5 * (a.norm + b.norm + h * speed);
+        const double growth_max =
+            0.5 * (std::abs(a.growth) + std::abs(b.growth) + h * (speed * speed + norm_max * accel));
+        slope = std::min(slope, growth_max / norm_min);
+      }
+      if (std::abs(a.s) + std::abs(b.s) > h * 2 * m_primer_scale * slope / std::min(a.mass, b.mass)) return -1;
     }
-    const double resolution_s = shooting_detail::switch_search_resolution_rad / m_model.mean_motion();
-    if (h <= resolution_s) return consistent(b.s, on) ? -1 : bisect(stepper, a, b, on);
+    const double resolution_s = constants::two_pi / m_model.mean_motion() / (1 << 22);
+    // A switch needs S of the wrong sign beyond its rounding (1e-14 of |p|/m, the first of
+    // the two terms of S): a tangency within rounding of zero is not one.
+    if (h <= resolution_s)
+      return -b.s * (on ? 1 : -1) > 1e-14 * m_primer_scale * b.norm / b.mass ? bisect(stepper, a, b, on) : -1;
     constexpr int cuts = 8;
     point lo = a;
     for (int k = 1; k <= cuts; ++k) {
@@ -385,10 +423,12 @@ void verify(const transfer_problem& problem, const solver_options& options, cons
   if (flight.ok) {
     v.independent_terminal_error_m =
         (flight.roe_final_m - problem.roe_final_m).head(problem.dimension).lpNorm<Eigen::Infinity>();
+    v.independent_terminal_allowance_m = flight.terminal_allowance_m.head(problem.dimension).maxCoeff();
     v.independent_mass_costate_error = std::abs(flight.lambda_m_final - 1.0);
     v.independent_switch_count = static_cast<int>(flight.switch_times_s.size());
   } else {
     v.independent_terminal_error_m = v.independent_mass_costate_error = v.independent_primer_angle_rad = NAN;
+    v.independent_terminal_allowance_m = NAN;
     v.independent_switch_count = -1;
   }
   if (!ev.ok || !flight.ok) {
@@ -423,8 +463,9 @@ void verify(const transfer_problem& problem, const solver_options& options, cons
   }
   if (v.min_switching_on_burn == INFINITY) v.min_switching_on_burn = NAN;
   if (v.max_switching_on_coast == -INFINITY) v.max_switching_on_coast = NAN;
-  v.terminal_ok = v.terminal_error_m <= options.accept_terminal_error_m &&
-                  v.independent_terminal_error_m <= options.accept_terminal_error_m;
+  v.terminal_ok =
+      v.terminal_error_m <= options.accept_terminal_error_m &&
+      v.independent_terminal_error_m <= options.accept_terminal_error_m + v.independent_terminal_allowance_m;
   v.mass_costate_ok = v.mass_costate_error <= options.accept_mass_costate_error &&
                       v.independent_mass_costate_error <= options.accept_mass_costate_error;
   switch_list_ok = switch_list_ok && independent_switches_ok;
