@@ -145,7 +145,8 @@ struct switching_value {
 // LEO). Where the search cannot prove the shape of S on an interval this short, it
 // looks at S at the interval's ends and at the extremum of |q| inside, if any; an arc
 // (a burn, or a coast inside a burn) shorter than this can be missed there, never a
-// longer one (the proof below). Reported as min_detectable_burn_s.
+// longer one whose S leaves zero by more than its rounding (the proof below). Reported
+// as min_detectable_burn_s.
 constexpr double switch_search_resolution_rad = constants::two_pi / 8192;
 
 // The first switch of the current arc inside [t0, t1], or -1 if S keeps the arc's sign
