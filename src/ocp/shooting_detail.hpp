@@ -148,6 +148,9 @@ struct switching_value {
 // longer one whose S leaves zero by more than its rounding (the proof below). Reported
 // as min_detectable_burn_s.
 constexpr double switch_search_resolution_rad = constants::two_pi / 8192;
+// S's rounding relative to |q| / m~, within which S of the wrong sign is not a switch
+// (switch_search::clearly_wrong): an arc may sit that far on the wrong side of zero.
+constexpr double switch_rounding = 1e-14;
 
 // The first switch of the current arc inside [t0, t1], or -1 if S keeps the arc's sign
 // (S > 0 on a burn, < 0 on a coast) throughout, or NaN if S is not finite there (or a
@@ -192,8 +195,11 @@ constexpr double switch_search_resolution_rad = constants::two_pi / 8192;
 template <class SwitchingAt>
 class switch_search {
  public:
-  switch_search(const primer_terms& terms, bool on, const SwitchingAt& switching_at)
-      : m_terms(terms), m_on(on), m_switching_at(switching_at) {}
+  // rounding_floor: whether S within switch_rounding of zero is not a switch (the
+  // shooting); the certificate takes every crossing and handles a flat primer's noise
+  // roots by its band (solve/certificate.cpp).
+  switch_search(const primer_terms& terms, bool on, const SwitchingAt& switching_at, bool rounding_floor = true)
+      : m_terms(terms), m_on(on), m_switching_at(switching_at), m_rounding_floor(rounding_floor) {}
 
   // NaN where S is not finite (an iterate with overflowing costates). With `grid`
   // (the 5 quarter points of [t0, t1], panel_grid::checks) the model is not evaluated
@@ -246,8 +252,8 @@ class switch_search {
   // zero (a tangency: |S| at rounding level over a stretch, a flat primer), the rounding
   // would otherwise make a chatter of arcs of zero length; a switch is declared only where
   // S clearly leaves the arc's sign (the root itself is then TOMS 748's, on S).
-  static bool clearly_wrong(double s, double scale, bool on) {
-    const double floor = 1e-14 * scale;
+  bool clearly_wrong(double s, double scale, bool on) const {
+    const double floor = m_rounding_floor ? switch_rounding * scale : 0.0;
     return on ? s < -floor : s > floor;
   }
   bool clearly_wrong(const point& p) const { return clearly_wrong(p.s, p.norm / p.mass, m_on); }
@@ -349,14 +355,16 @@ class switch_search {
   const primer_terms& m_terms;
   bool m_on;
   const SwitchingAt& m_switching_at;
+  bool m_rounding_floor;
   mutable double m_accel = 0;  // M2 over the interval
   mutable const std::array<primer_point, 5>* m_grid = nullptr;
 };
 
 template <class SwitchingAt>
 double locate_switch(const primer_terms& terms, double t0, double t1, double tau_arc_start, bool on,
-                     const SwitchingAt& switching_at, const std::array<primer_point, 5>* grid = nullptr) {
-  return switch_search<SwitchingAt>(terms, on, switching_at).first_root(t0, t1, tau_arc_start, grid);
+                     const SwitchingAt& switching_at, const std::array<primer_point, 5>* grid = nullptr,
+                     bool rounding_floor = true) {
+  return switch_search<SwitchingAt>(terms, on, switching_at, rounding_floor).first_root(t0, t1, tau_arc_start, grid);
 }
 
 // The unknowns' size is a programming error (thrown); non-finite values are an

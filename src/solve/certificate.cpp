@@ -143,7 +143,7 @@ convex_companion::piece_integrals convex_companion::integrate_pieces(const vecx&
     const double t1 = grid->bounds[k + 1];
     const bool whole = tau == grid->bounds[k];
     const double root =
-        locate_switch(terms, tau, t1, tau_arc_start, above, excess_at, whole ? &grid->checks[k] : nullptr);
+        locate_switch(terms, tau, t1, tau_arc_start, above, excess_at, whole ? &grid->checks[k] : nullptr, false);
     if (root >= 0 && ++roots > max_roots && band == 0) return integrate_pieces(nu_in, breaks_s, factors, 1e-12);
     if (std::isnan(root) || roots > max_roots) {  // a nu whose primer overflows, or chatters within the band
       out.value = out.error_bound = Eigen::Vector2d::Constant(NAN);
