@@ -7,6 +7,7 @@
 // 74 a file could not be written or read (corrupt, hostile, full disk),
 // 75 the output is locked by another running roeopt (try again later), 130 interrupted.
 #include <CLI/CLI.hpp>
+#include <ostream>
 
 #include <string>
 #include <vector>
@@ -37,8 +38,10 @@ command_runner register_export(CLI::App& app);     // one table point's burn tab
 // [--truth M] [--refine] [--force]` without its command line (the Python module's roeopt.sweep;
 // threads 0 = all cores, out "" = the sweep file's output). `truth`: assignments
 // "truth.KEY=VALUE" set in the base config, as --truth and --refine set truth.model and
-// truth.refine. The same run, journal, resume and exit codes.
+// truth.refine. The same run, journal, resume and exit codes; its report goes to
+// console_out and its messages and progress to console_err.
 int run_sweep_command(const std::string& file, int threads, const std::string& out, bool resume, bool retry_failed,
-                      const std::string& progress, const std::vector<std::string>& truth = {}, bool force = false);
+                      const std::string& progress, const std::vector<std::string>& truth, bool force,
+                      std::ostream& console_out, std::ostream& console_err);
 
 }  // namespace roeopt::app

@@ -50,11 +50,10 @@ class eccentric_model final : public planner_model {
   double quadrature_panel_limit() const override;
 
   // A proven upper bound on |d^2 p / dt^2| over [t0_s, t1_s] for p(t) = primer_map(t)
-  // lambda0: the switch search's derivative bound for this model. The base-class
-  // virtual planner_model::primer_accel_bound arrives from branch `trust`; until it is
-  // merged this is a public member of its own, and the switch search does not call it
-  // yet (it then uses its Keplerian 4|w|, see README "Planner models side by side").
-  double primer_accel_bound(const vec6& lambda0, double t0_s, double t1_s) const;
+  // lambda0 (Cauchy estimates on the strip of analyticity in M, eccentric_model.cpp):
+  // the switch search's curvature bound for this model, whose B is no finite
+  // trigonometric polynomial in a linear angle.
+  double primer_accel_bound(const vec6& lambda0, double t0_s, double t1_s) const override;
 
   // rho(e) = acosh(1/e) - sqrt(1 - e^2): the half-width of the strip of complex mean
   // anomalies on which nu(M) is analytic (infinite at e = 0).

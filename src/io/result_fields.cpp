@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "core/enum_names.hpp"
+#include "ocp/shooting_detail.hpp"
 #include "roeopt_version.hpp"
 
 namespace roeopt {
@@ -89,6 +90,12 @@ const std::vector<result_field>& result_fields() {
       // The same transfer with the eclipse off: the price of the dark (null when off).
       {"delta_v_without_eclipse_mps", "m/s", true, [](cc, sr r) -> result_value { return r.delta_v_unrestricted_mps; }},
       {"warnings", "", true, [](cc, sr r) -> result_value { return r.warnings; }},
+      // The switch search's resolution (ocp/shooting_detail.hpp): no burn or coast arc
+      // longer than this is missed by it, whatever the problem.
+      {"min_detectable_burn_s", "s", true,
+       [](cc c, sr) -> result_value {
+         return shooting_detail::switch_search_resolution_rad / c.problem.chief.mean_motion_rad_s;
+       }},
       {"truth", "", false, nullptr},   // the solution file's /truth group
       {"safety", "", false, nullptr},  // /summary/safety: safety_fields()
       // Operations constraints (solve/burn_constraints.hpp): NaN (null) without them.
@@ -154,6 +161,15 @@ const std::vector<part_field<verification_report>>& check_fields() {
       {"max_primer_angle_rad", "rad", true, [](vr c) -> result_value { return c.max_primer_angle_rad; }},
       {"max_switch_residual_s", "s", true, [](vr c) -> result_value { return c.max_switch_residual_s; }},
       {"switch_residual_limit_s", "s", true, [](vr c) -> result_value { return c.switch_residual_limit_s; }},
+      {"independent_terminal_error_m", "m", true, [](vr c) -> result_value { return c.independent_terminal_error_m; }},
+      {"independent_terminal_allowance_m", "m", true,
+       [](vr c) -> result_value { return c.independent_terminal_allowance_m; }},
+      {"independent_mass_costate_error", "1", true,
+       [](vr c) -> result_value { return c.independent_mass_costate_error; }},
+      {"independent_switch_count", "1", true, [](vr c) -> result_value { return c.independent_switch_count; }},
+      {"independent_switch_shift_s", "s", true, [](vr c) -> result_value { return c.independent_switch_shift_s; }},
+      {"independent_primer_angle_rad", "rad", true,
+       [](vr c) -> result_value { return c.independent_primer_angle_rad; }},
       {"terminal_ok", "1", true, [](vr c) -> result_value { return c.terminal_ok; }},
       {"mass_costate_ok", "1", true, [](vr c) -> result_value { return c.mass_costate_ok; }},
       {"switching_ok", "1", true, [](vr c) -> result_value { return c.switching_ok; }},
@@ -183,6 +199,8 @@ const std::vector<part_field<truth_report>>& truth_fields() {
       {"refine_termination", "", true, [](tr t) -> result_value { return std::string(to_string(t.refine_end)); }},
       {"refine_history_m", "m", true, [](tr t) -> result_value { return t.refine_history_m; }},
       {"diverged", "", true, [](tr t) -> result_value { return t.diverged; }},
+      {"requested_target_dual_bound_mps", "m/s", true,
+       [](tr t) -> result_value { return t.requested_target_dual_bound_mps; }},
       {"elapsed_s", "s", false, [](tr t) -> result_value { return t.elapsed_s; }},
       {"thrust_in_own_shadow_s", "s", true, [](tr t) -> result_value { return t.thrust_in_own_shadow_s; }},
   };

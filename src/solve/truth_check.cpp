@@ -104,6 +104,7 @@ solve_result solve_with_truth(const transfer_problem& problem, const solver_opti
       fly_plan(problem, plan, truth.model, truth.refine ? 0 : truth.samples, truth.shadow, truth.epoch_julian_date);
   if (report.flown) report.refine_history_m = {report.terminal_error_m};
   const double first_delta_v = plan.delta_v_mps;
+  const double requested_target_dual_bound = plan.dual_bound_mps;  // re-planning certifies shifted targets
   if (truth.refine && report.flown) {
     // Target shifting: the planner aims at Xf - (accumulated miss), so that the real
     // manoeuvre lands on Xf. The truth map is the identity plus a bias that changes
@@ -189,6 +190,7 @@ solve_result solve_with_truth(const transfer_problem& problem, const solver_opti
     plan.message = std::string(truth.refine ? "refinement: " : "") + "the truth flight failed: " + report.message;
     if (truth.refine) report.refine_end = refine_termination::flight_failed;
   }
+  report.requested_target_dual_bound_mps = requested_target_dual_bound;
   report.elapsed_s = elapsed();
   report.tolerance_m = truth.tolerance_m;
   plan.truth = report;

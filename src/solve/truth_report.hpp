@@ -53,6 +53,11 @@ struct truth_report {
   // stops early, `diverged`, when a round's miss does not shrink.
   std::vector<double> refine_history_m;
   bool diverged = false;
+  // The certified lower bound of the requested target: the first plan's dual_bound_mps.
+  // After refinement the result's dual_bound_mps and optimality_gap certify the shifted
+  // target the last plan was solved for, this the requested one (both in the planner
+  // model) [m/s].
+  double requested_target_dual_bound_mps = NAN;
   double elapsed_s = 0;               // wall time of the flights and re-solves [s]
   // With an eclipse: planned full-thrust seconds the deputy's own shadow took away
   // (negative: gave), (m_f,flown - m_f,plan) c / T of the last flight; NaN without one.
