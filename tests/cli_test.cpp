@@ -12,6 +12,7 @@
 #include <regex>
 #include <sstream>
 
+#include "io/case_config.hpp"
 #include "io/hdf5_file.hpp"
 #include "io/json_report.hpp"
 #include "io/result_fields.hpp"
@@ -146,28 +147,35 @@ TEST_CASE("cli: --out writes the solution with units", "[cli]") {
 }
 
 TEST_CASE("cli: the solution file holds every JSON field, in /summary or where it says", "[cli]") {
-  const fs::path h5 = scratch_dir() / "summary.h5";
-  REQUIRE(
-      run_roeopt("solve '" + configs + "case-c-3d-12.7.yaml' --truth two-body --out '" + h5.string() + "'").exit_code ==
-      0);
-  roeopt::hdf5_reader in(h5.string());
-  for (const roeopt::result_field& field : roeopt::result_fields()) {
-    INFO(field.name);
-    if (const char* where = roeopt::stored_outside_summary(field.name)) {
-      CHECK_FALSE(field.in_summary);
-      const std::string place = where;
-      const auto space = place.find(' ');  // "/ NAME": a root attribute
-      if (space == std::string::npos)
-        CHECK(in.exists(place));
-      else
-        CHECK(in.string_attribute("/", place.substr(space + 1)).has_value());
-    } else {
-      CHECK(field.in_summary);
-      CHECK(in.exists(std::string("/summary/") + field.name));
+  // Case C flown in truth, and a case whose thrust comes from a power supply (its fields
+  // exist only then); groups that only exist with their config block (operations) are
+  // checked where the config has it.
+  for (const std::string name : {"case-c-3d-12.7.yaml", "power-case-b.yaml"}) {
+    INFO(name);
+    const fs::path h5 = scratch_dir() / ("summary-" + name + ".h5");
+    REQUIRE(run_roeopt("solve '" + configs + name + "' --truth two-body --out '" + h5.string() + "'").exit_code == 0);
+    const roeopt::case_config config = roeopt::load_case_config(configs + name);
+    roeopt::hdf5_reader in(h5.string());
+    for (const roeopt::result_field& field : roeopt::result_fields()) {
+      INFO(field.name);
+      if (!field.shown(config)) continue;  // not in the JSON either
+      if (const char* where = roeopt::stored_outside_summary(field.name)) {
+        CHECK_FALSE(field.in_summary);
+        const std::string place = where;
+        const auto space = place.find(' ');  // "/ NAME": a root attribute
+        if (std::string(field.name) == "operations" && !config.operations.enabled) continue;  // JSON null
+        if (space == std::string::npos)
+          CHECK(in.exists(place));
+        else
+          CHECK(in.string_attribute("/", place.substr(space + 1)).has_value());
+      } else {
+        CHECK(field.in_file_summary(config));
+        CHECK(in.exists(std::string("/summary/") + field.name));
+      }
     }
+    for (const char* summary : {"path", "termination", "phase_iterations/cold", "warnings", "min_thrust_bracket_N"})
+      CHECK(in.exists(std::string("/summary/") + summary));
   }
-  for (const char* name : {"path", "termination", "phase_iterations/cold", "warnings", "min_thrust_bracket_N"})
-    CHECK(in.exists(std::string("/summary/") + name));
 }
 
 TEST_CASE("cli: an infeasible case exits 3 and stores no trajectory", "[cli]") {

@@ -4,6 +4,7 @@
 
 #include "ocp/shooting.hpp"
 #include "solve/convex_dual.hpp"
+#include "solve/solve_steps.hpp"
 #include "solve/solver.hpp"
 #include "test_problems.hpp"
 
@@ -297,21 +298,31 @@ TEST_CASE("the minimum thrust's bracket holds it and decides feasibility", "[num
 }
 
 TEST_CASE("the smoothing homotopy stops at its work budget", "[numeric][solver]") {
-  // A point of sweeps/rephasing-map.yaml that only the smoothing homotopy solves (da = -50
-  // m, D = 1000 m, 0.035 N: near the free drift, far above the minimum thrust).
+  // A point of sweeps/rephasing-map.yaml near the free drift (da = -50 m, D = 1000 m,
+  // 0.035 N, far above the minimum thrust) that the smoothing homotopy solves from the
+  // companion's costates. solve() now reaches it first through the impulsive seed, so the
+  // homotopy is run here directly, as the rescue chain runs it (solve/rescues.cpp).
   auto problem = test::thesis_rephasing(-50, 1000);
   problem.mass_kg = 350;
   problem.exhaust_velocity_mps = 762.6568 * constants::g0;
   problem.thrust_N = 0.035;
-  const auto rescued = solve(problem, solver_options{});
-  INFO(rescued.message << " via " << to_string(rescued.path));
-  REQUIRE(rescued.status == solve_status::converged);
-  REQUIRE(rescued.path == solve_path::smoothing);
+  const solver_options options;
+  const shooting_problem shooting(problem, solve_steps::integration_from(options));
+  const convex_companion companion(problem, options.dual_quadrature_nodes_per_rev);
+  const auto dual =
+      companion.maximize(problem.initial_accel_mps2(), options.dual_smoothing_start, options.dual_smoothing_end);
+  REQUIRE(dual.ok);
+  const shooting_costates start = solve_steps::costates_from_dual(problem, companion, dual.nu);
+  int full_iterations = 0;
+  const auto rescued = solve_steps::smoothing_rescue(shooting, options, start, full_iterations);
+  REQUIRE(rescued.has_value());
+  REQUIRE(rescued->converged());
   // With a budget of 1000 variational steps (a few evaluations of the smoothed map) the
   // homotopy stops early: it does not produce the answer, and spends fewer iterations.
-  solver_options starved;
+  solver_options starved = options;
   starved.smoothing_work_limit = 1000;
-  const auto stopped = solve(problem, starved);
-  CHECK(stopped.path != solve_path::smoothing);
-  CHECK(stopped.phases.smoothing < rescued.phases.smoothing);
+  int starved_iterations = 0;
+  const auto stopped = solve_steps::smoothing_rescue(shooting, starved, start, starved_iterations);
+  CHECK_FALSE((stopped.has_value() && stopped->converged()));
+  CHECK(starved_iterations < full_iterations);
 }

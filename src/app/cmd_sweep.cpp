@@ -347,9 +347,9 @@ int solve_points(const sweep_options& opt, const sweep_plan& plan, const sweep::
   const bool optimal_isp = plan.sweep.optimal_isp;
   callbacks.solve = [&expander, optimal_isp](std::int64_t id, const std::optional<costate_guess>& guess) {
     const auto config = expander.point_config(id);  // validated before the run
-    solve_result result = optimal_isp ? solve_at_optimal_isp(config.problem, config.solver, config.truth)
-                                      : solve_with_truth(config.problem, config.solver, guess, config.truth,
-                                                         config.operations);
+    solve_result result = optimal_isp
+                              ? solve_at_optimal_isp(config.problem, config.solver, config.truth)
+                              : solve_with_truth(config.problem, config.solver, guess, config.truth, config.operations);
     add_passive_safety(config.problem, config.solver, config.safety, result);
     return result;
   };

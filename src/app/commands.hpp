@@ -31,7 +31,7 @@ command_runner register_merge(CLI::App& app);
 command_runner register_inspect(CLI::App& app);
 command_runner register_impulsive(CLI::App& app);  // issue 4
 command_runner register_isp_trade(CLI::App& app);
-command_runner register_export(CLI::App& app);     // one table point's burn table and CCSDS messages
+command_runner register_export(CLI::App& app);  // one table point's burn table and CCSDS messages
 
 // `roeopt sweep FILE [--threads T] [--out F] [--resume] [--retry-failed] [--progress P]
 // [--truth M] [--refine] [--force]` without its command line (the Python module's roeopt.sweep;

@@ -113,6 +113,9 @@ const char* stored_outside_summary(const std::string& name) {
       {"dimension", "/problem"},
       {"checks", "/summary/checks"},
       {"truth", "/truth"},
+      {"eclipse", "/eclipse"},
+      {"safety", "/summary/safety"},
+      {"operations", "/summary/operations"},
       {"config_file", "/ config_source"},
       {"roeopt_version", "/ roeopt_version"},
   };

@@ -503,8 +503,9 @@ case_config sweep_expander::point_config(std::int64_t id) const {
     // optimum would be silently wrong.
     if (m_sweep.optimal_isp && config.operations.enabled)
       throw config_error(m_sweep.source_path, m_sweep.optimal_isp_line, "optimal_isp",
-                         where + ": the optimal-Isp search does not take an operations: block (burn constraints); "
-                                 "sweep deputy.isp_s as an axis instead");
+                         where +
+                             ": the optimal-Isp search does not take an operations: block (burn constraints); "
+                             "sweep deputy.isp_s as an axis instead");
     return config;
   } catch (const config_error& e) {
     // Blame the axis that wrote the offending key, else the first axis.

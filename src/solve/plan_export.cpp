@@ -48,7 +48,8 @@ std::vector<burn_record> burn_records(const transfer_problem& problem, const sol
     const thrust_availability* available = problem.thrust_restricted() ? problem.availability.get() : nullptr;
     const double available_s = available ? available->integral(b.start_s, b.end_s) : b.duration_s;
     const auto accel = [&](double t) {
-      const double fraction = available ? available->integral(b.start_s, t) / available_s : (t - b.start_s) / b.duration_s;
+      const double fraction =
+          available ? available->integral(b.start_s, t) / available_s : (t - b.start_s) / b.duration_s;
       const double m = b.mass_before_kg + (b.mass_after_kg - b.mass_before_kg) * fraction;
       return (available ? available->at(t) : 1.0) * problem.thrust_N / m;
     };

@@ -138,7 +138,7 @@ solve_result solve_with_truth(const transfer_problem& problem, const solver_opti
     report.refine_history_m = history;
     report.diverged = diverged;
     report.refine_end = plan.status != solve_status::converged         ? refine_termination::solve_failed
-                        : !report.flown                                   ? refine_termination::flight_failed
+                        : !report.flown                                ? refine_termination::flight_failed
                         : report.terminal_error_m <= truth.tolerance_m ? refine_termination::landed
                         : diverged                                     ? refine_termination::diverged
                                                                        : refine_termination::max_rounds;

@@ -53,7 +53,7 @@ struct truth_report {
   // stops early, `diverged`, when a round's miss does not shrink.
   std::vector<double> refine_history_m;
   bool diverged = false;
-  double elapsed_s = 0;               // wall time of the flights and re-solves [s]
+  double elapsed_s = 0;  // wall time of the flights and re-solves [s]
   // With an eclipse: planned full-thrust seconds the deputy's own shadow took away
   // (negative: gave), (m_f,flown - m_f,plan) c / T of the last flight; NaN without one.
   double thrust_in_own_shadow_s = NAN;
