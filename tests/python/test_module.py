@@ -207,14 +207,14 @@ class Threads(unittest.TestCase):
         self.assertEqual(parallel, serial)
 
     def test_gil_released_during_solve(self):
-        # A slow solve (the rescue near the free drift, about a second) in a thread while
-        # this thread keeps running Python: its longest pause stays far below the solve.
-        base = config("case-a-rephasing-750km.yaml")
+        # A slow solve (case C stretched to 40 revolutions: ~0.6 s, the panels and the
+        # certificate grow with the duration) in a thread while this thread keeps running
+        # Python: its longest pause stays far below the solve. (The near-free-drift rescue
+        # this used to run now converges in ~0.05 s through the impulsive seed.)
+        base = config("case-c-3d-12.7.yaml")
         with open(base) as f:
             c = yaml.safe_load(f)
-        c["maneuver"]["roe_final_m"] = list(c["maneuver"]["roe_initial_m"])
-        c["maneuver"]["roe_final_m"][0] = c["maneuver"]["roe_initial_m"][0] = 0.0
-        c["maneuver"]["roe_final_m"][1] = c["maneuver"]["roe_initial_m"][1] + 0.5
+        c["maneuver"]["revolutions"] = 40
         result = {}
 
         def work():
