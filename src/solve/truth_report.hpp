@@ -58,7 +58,7 @@ struct truth_report {
   // target the last plan was solved for, this the requested one (both in the planner
   // model) [m/s].
   double requested_target_dual_bound_mps = NAN;
-  double elapsed_s = 0;               // wall time of the flights and re-solves [s]
+  double elapsed_s = 0;  // wall time of the flights and re-solves [s]
   // With an eclipse: planned full-thrust seconds the deputy's own shadow took away
   // (negative: gave), (m_f,flown - m_f,plan) c / T of the last flight; NaN without one.
   double thrust_in_own_shadow_s = NAN;
