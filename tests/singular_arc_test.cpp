@@ -2,6 +2,8 @@
 // magnitude, S = 0 throughout, and the answer is a schedule along the primer. Before
 // this path these problems failed every route (10 of roeopt_bench_random's 400).
 #include <catch2/catch.hpp>
+
+#include <iomanip>
 #include <random>
 
 #include "ocp/shooting.hpp"
@@ -53,7 +55,15 @@ TEST_CASE("a singular transfer is solved by its schedule, verified and certified
     // allowance and the quadrature bound (1e-9 relative is 1000x above both, measured).
     CHECK(r.optimality_gap >= 0);
     CHECK(r.optimality_gap <= 1e-9);
-    CHECK(r.dual_bound_mps <= r.delta_v_mps);
+    // dual_bound_mps certifies the requested target, which the flown transfer misses by up
+    // to the Newton tolerance (terminal_error_m); a singular transfer's bound is tight (it
+    // equals the delta-v), so it may exceed the flown delta-v by that miss's worth (the
+    // miss over the required change) plus the certificate's rounding, an allowance rather
+    // than a proof (method.md, step 6): seed 2 #117 exceeds by 2.3e-12 relative, its miss
+    // worth 8e-13; 1e-11 is that rounding with a margin of 4. The flown transfer's own
+    // bound is the gap above, >= 0.
+    INFO(std::setprecision(17) << "bound " << r.dual_bound_mps << " delta-v " << r.delta_v_mps);
+    CHECK(r.dual_bound_mps <= r.delta_v_mps * (1 + r.terminal_error_m / p.required_change().norm() + 1e-11));
     // S = 0 throughout, to the verification's limit.
     CHECK(std::abs(r.checks.min_switching_on_burn) <= 1e-8);
     CHECK(std::abs(r.checks.max_switching_on_coast) <= 1e-8);

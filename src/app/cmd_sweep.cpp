@@ -229,7 +229,8 @@ std::optional<int> plan_sweep(const sweep_options& opt, sweep_plan& plan) {
     for (const auto& assignment : opt.truth) truth.push_back({"--truth", assignment});
     if (opt.refine && opt.truth_model.empty() &&
         !config_document::parse(plan.sweep.base_text, plan.sweep.base_path).resolve().truth.enabled) {
-      (*opt.console_err) << "roeopt sweep: --refine needs --truth (or a truth: block with its model in the base config)\n";
+      (*opt.console_err)
+          << "roeopt sweep: --refine needs --truth (or a truth: block with its model in the base config)\n";
       return exit_bad_config;
     }
     override_base(plan.sweep, truth);

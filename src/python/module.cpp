@@ -236,9 +236,9 @@ py::tuple run_sweep(const std::string& path, int threads, const std::string& out
   int code = 0;
   {
     py::gil_scoped_release release;
-    code = roeopt::app::run_sweep_command(path, threads, out, resume, retry_failed, progress ? "log" : "none", truth,
-                                          force, progress ? std::cout : captured_out,
-                                          progress ? std::cerr : captured_err);
+    code =
+        roeopt::app::run_sweep_command(path, threads, out, resume, retry_failed, progress ? "log" : "none", truth,
+                                       force, progress ? std::cout : captured_out, progress ? std::cerr : captured_err);
   }
   return py::make_tuple(code, captured_out.str(), captured_err.str());
 }

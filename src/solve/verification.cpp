@@ -100,10 +100,21 @@ class independent_flyer {
                              (m_model.control_matrix(times_s[next_sample]).transpose() * costates(ys)));
       }
     };
+    // nu(t)'s edges (where the available thrust jumps or a penumbra starts or ends): no
+    // step crosses one, so that each step integrates a smooth right-hand side.
+    const std::vector<double> edges =
+        m_problem.thrust_restricted() ? m_problem.availability->edges_s() : std::vector<double>{};
+    std::size_t next_edge = 0;
     for (int step = 0;; ++step) {
       if (step > max_steps) {
         out.error = "more than 1e6 steps";
         return out;
+      }
+      const double now = stepper.current_time();
+      while (next_edge < edges.size() && edges[next_edge] <= now + 1e-9 * revolution_s) ++next_edge;
+      if (next_edge < edges.size() && now + stepper.current_time_step() > edges[next_edge]) {
+        const state here = stepper.current_state();
+        stepper.initialize(here, now, edges[next_edge] - now);
       }
       const auto span = stepper.do_step(rhs);
       const double ta = span.first, tb = std::min(span.second, tf);
@@ -147,6 +158,7 @@ class independent_flyer {
   }
 
  private:
+  double available(double t) const { return m_problem.thrust_restricted() ? m_problem.availability->at(t) : 1.0; }
   static vec6 costates(const state& x) {
     vec6 l;
     for (int i = 0; i < 6; ++i) l(i) = x[static_cast<std::size_t>(8 + i)];
@@ -163,12 +175,15 @@ class independent_flyer {
     if (on) {
       const vec3 p = b.transpose() * l;
       const double pn = p.norm();
-      const double accel = m_problem.thrust_N / (m_problem.mass_kg * x[6]);  // T / m
+      // The thrust available, nu(t) T (the Earth's shadow: 0 in umbra, the lit fraction in
+      // penumbra); nu's edges end the flight's steps (fly), so it is smooth within one.
+      const double thrust = available(t) * m_problem.thrust_N;
+      const double accel = thrust / (m_problem.mass_kg * x[6]);  // nu T / m
       if (pn > 0) roe_rate += (accel / m_length) * (b * (p / pn));
-      mass_rate = -m_problem.thrust_N / (m_problem.exhaust_velocity_mps * m_problem.mass_kg);
-      // dlambda_m/dt = T |p| / m^2, p = |lambda0| p~
-      lambda_m_rate = m_problem.thrust_N * m_lambda_scale * pn /
-                      (m_problem.mass_kg * m_problem.mass_kg * x[6] * x[6] * m_lambda_m0);
+      mass_rate = -thrust / (m_problem.exhaust_velocity_mps * m_problem.mass_kg);
+      // dlambda_m/dt = nu T |p| / m^2, p = |lambda0| p~
+      lambda_m_rate =
+          thrust * m_lambda_scale * pn / (m_problem.mass_kg * m_problem.mass_kg * x[6] * x[6] * m_lambda_m0);
     }
     for (int i = 0; i < 6; ++i) {
       dx[static_cast<std::size_t>(i)] = roe_rate(i);
@@ -190,7 +205,7 @@ class independent_flyer {
     // At most 1e-5 s, the coarsest switch resolution measured near the free drift
     // (check_crossings): a flatter crossing is given no more.
     const double dt = s_rate > 0 ? std::min(s_rounding / s_rate, 1e-5) : 1e-5;
-    const double accel = m_problem.thrust_N / (m_problem.mass_kg * x[6]);
+    const double accel = available(t) * m_problem.thrust_N / (m_problem.mass_kg * x[6]);
     const vec6 jump = m_model.transition(m_problem.duration_s, t) * (b * (p / pn)) * (accel * dt);
     allowance += jump.cwiseAbs();
   }
