@@ -181,6 +181,43 @@ TEST_CASE("impulsive: a pure da change costs n |da| / 2 with tangential impulses
   CHECK(pair.impulses[0].dv_mps == Approx(p.chief.mean_motion_rad_s * da / 4).epsilon(1e-8));
 }
 
+TEST_CASE("impulsive: a pure along-track shift (case A rephasing) converges with a certified gap",
+          "[numeric][impulsive]") {
+  // Thesis case A (configs/case-a-rephasing-750km.yaml): 750 km circular chief, two
+  // revolutions, da = 100 m kept and dlambda changed by 1000 m, so d = Xf - Phi X0 is a
+  // pure along-track change. Its optimum has an impulse at each end and one ~0.02 rad
+  // inside each end; the finite dual must be centred at every tau to find that set.
+  transfer_problem p = case_b();
+  p.chief = chief_orbit::from_semi_major_axis(constants::earth_radius_m + 750e3, 0.0);
+  p.duration_s = 2.0 * constants::two_pi / p.chief.mean_motion_rad_s;
+  p.roe_initial_m << 100, 0, 0, 0, 0, 0;
+  p.roe_final_m << 100, 1000, 0, 0, 0, 0;
+  const impulsive_result a = solve_impulsive(p);
+  check_optimality(p, a);
+  // The certified gap itself, as the CLI reports it (gap_tolerance 1e-8).
+  CHECK(std::abs(a.relative_gap) <= 1e-8);
+  // Every fixed scheme costs at least the optimum: the two ends alone (tangential
+  // impulses) and the scheme u = 0, pi, 4 pi both give 0.1605620 m/s > 0.1605055 m/s.
+  const double n = p.chief.mean_motion_rad_s;
+  for (const std::vector<double>& times :
+       {std::vector<double>{0.0, p.duration_s}, std::vector<double>{0.0, 3.14159 / n, 12.56637 / n}}) {
+    const impulsive_result scheme = evaluate_fixed_scheme(p, times);
+    REQUIRE(scheme.status == impulsive_status::converged);
+    CHECK(scheme.delta_v_mps > a.delta_v_mps * (1 + 1e-4));
+  }
+  REQUIRE(a.impulses.size() == 4);
+  CHECK(a.impulses.front().time_s == 0.0);
+  CHECK(a.impulses.back().time_s == Approx(p.duration_s).epsilon(1e-12));
+
+  // The same shift from X0 = 0: the cost is positively homogeneous in d, and here d's
+  // along-track entry is 1000 m against case A's 1000 + (3/2) n tf da = 1000 + 600 pi m.
+  p.roe_initial_m.setZero();
+  p.roe_final_m << 0, 1000, 0, 0, 0, 0;
+  const impulsive_result shift = solve_impulsive(p);
+  check_optimality(p, shift);
+  CHECK(shift.delta_v_mps * (1000 + 600 * constants::pi) / 1000 == Approx(a.delta_v_mps).epsilon(1e-9));
+}
+
 TEST_CASE("impulsive: a pure inclination change costs n |Delta X_i| at the node", "[numeric][impulsive]") {
   // (X_ix, X_iy) change by (cos theta, sin theta) dv_n / n: sum |dv| >= n |Delta X_i|,
   // attained by one normal impulse at theta = atan2(Delta X_iy, Delta X_ix) (+ k pi).

@@ -28,8 +28,16 @@ barrier_solution solve_barrier(const std::vector<cone_matrix>& gs, const cone_ve
     }
     return f;
   };
+  // Centring steps per tau. The gap 2 N / tau below holds on the central path only, so
+  // each tau must be centred, not just stepped towards it. With many nearly parallel,
+  // nearly tight constraints (a pure along-track shift: the primer norm within 1e-3 of
+  // 1 over the first and last ~0.03 rad, i.e. several grid points at each end) damped
+  // Newton needs a few hundred steps after tau *= 10 (measured on case A: up to ~400 at
+  // tau = 1e7 and 1e8); 50 steps leave x 0.9 % below the optimum there, with a tight
+  // set (the two ends alone) on which no primal exists. The cap only bounds the work.
+  constexpr int max_centring_steps = 500;
   for (int outer = 0; outer < 80; ++outer) {
-    for (int it = 0; it < 50; ++it) {
+    for (int it = 0; it < max_centring_steps; ++it) {
       cone_vector grad = -tau * c;
       Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6> hess =
           Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>::Zero(dim, dim);
