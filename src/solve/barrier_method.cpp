@@ -9,7 +9,8 @@ namespace roeopt {
 // log(1 - |p|^2) is the barrier of a second-order cone of parameter 2, so the gap on
 // the central path is 2 N / tau. The barrier optimality condition
 // tau c = sum_j G_j^T p_j 2 / s_j also yields a primal estimate a_j = 2 |p_j| / (tau s_j).
-barrier_solution solve_barrier(const std::vector<cone_matrix>& gs, const cone_vector& c, double relative_gap) {
+barrier_solution solve_barrier(const std::vector<cone_matrix>& gs, const cone_vector& c, double relative_gap,
+                               int max_centring_steps) {
   const int dim = static_cast<int>(c.size());
   const double count = static_cast<double>(gs.size());
   barrier_solution out;
@@ -28,14 +29,12 @@ barrier_solution solve_barrier(const std::vector<cone_matrix>& gs, const cone_ve
     }
     return f;
   };
-  // Centring steps per tau. The gap 2 N / tau below holds on the central path only, so
-  // each tau must be centred, not just stepped towards it. With many nearly parallel,
-  // nearly tight constraints (a pure along-track shift: the primer norm within 1e-3 of
-  // 1 over the first and last ~0.03 rad, i.e. several grid points at each end) damped
-  // Newton needs a few hundred steps after tau *= 10 (measured on case A: up to ~400 at
-  // tau = 1e7 and 1e8); 50 steps leave x 0.9 % below the optimum there, with a tight
-  // set (the two ends alone) on which no primal exists. The cap only bounds the work.
-  constexpr int max_centring_steps = 500;
+  // Centring steps per tau (barrier_method.hpp): the gap 2 N / tau below holds on the
+  // central path only. With many nearly parallel, nearly tight constraints (a pure
+  // along-track shift: the primer norm within 1e-3 of 1 over the first and last ~0.03
+  // rad) damped Newton needs a few hundred steps after tau *= 10 (measured on case A: up
+  // to ~400 at tau = 1e7 and 1e8); 50 leave x 0.9 % below the optimum there, with a
+  // tight set (the two ends alone) on which no primal exists.
   for (int outer = 0; outer < 80; ++outer) {
     for (int it = 0; it < max_centring_steps; ++it) {
       cone_vector grad = -tau * c;

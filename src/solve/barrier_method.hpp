@@ -28,7 +28,14 @@ struct barrier_solution {
 };
 
 // Minimises -tau c^T x - sum_j log(1 - |G_j x|^2) with Newton from x = 0, tau *= 10,
-// until the central path's gap bound 2 N / tau is at most relative_gap c^T x.
-barrier_solution solve_barrier(const std::vector<cone_matrix>& gs, const cone_vector& c, double relative_gap);
+// until the central path's gap bound 2 N / tau is at most relative_gap c^T x, with at
+// most max_centring_steps Newton steps to centre each tau. The gap bound holds on the
+// central path only: a cut-short centring (many nearly parallel, nearly tight
+// constraints, a pure along-track shift) leaves x off it, which the caller's polish then
+// refuses; 50 steps suffice elsewhere (every shipped config), 500 centre case A.
+constexpr int fast_centring_steps = 50;
+constexpr int full_centring_steps = 500;
+barrier_solution solve_barrier(const std::vector<cone_matrix>& gs, const cone_vector& c, double relative_gap,
+                               int max_centring_steps = fast_centring_steps);
 
 }  // namespace roeopt

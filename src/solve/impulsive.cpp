@@ -158,7 +158,7 @@ struct exchanged_dual {
 // of |M^T nu| that violate the bound until none does (semi-infinite dual of model.md
 // sec. 6). bs.outcome tells whether the last finite dual converged.
 exchanged_dual exchange_dual(const scaled_dual& model, const nvec& c, const impulsive_options& options, int cells,
-                             double barrier_gap, double exchange_tolerance, double tol_phi) {
+                             double barrier_gap, double exchange_tolerance, double tol_phi, int centring_steps) {
   exchanged_dual out;
   std::vector<gmat> gs;
   std::vector<double>& gs_phi = out.gs_phi;
@@ -166,7 +166,7 @@ exchanged_dual exchange_dual(const scaled_dual& model, const nvec& c, const impu
   gs.reserve(gs_phi.size());
   for (double phi : gs_phi) gs.push_back(model.g(phi));
   while (out.exchanges < options.max_exchange_iterations) {
-    out.bs = solve_barrier(gs, c, barrier_gap);
+    out.bs = solve_barrier(gs, c, barrier_gap, centring_steps);
     ++out.exchanges;
     if (out.bs.outcome != barrier_outcome::converged) return out;
     out.maxima = local_maxima(model, out.bs.x, options.search_points_per_rev, tol_phi);
@@ -271,9 +271,11 @@ impulsive_result basic_result(const transfer_problem& problem, const impulsive_o
 
 // One attempt at the free-time optimum. The finite dual only has to give the KKT polish
 // the right active set, so the first attempt uses a loose barrier gap and exchange
-// tolerance (fast); if the polish fails, solve_impulsive retries with tight ones.
+// tolerance (fast); if the polish fails, solve_impulsive retries with tight ones, then
+// with every barrier parameter fully centred (barrier_method.hpp).
 impulsive_result solve_impulsive_attempt(const transfer_problem& problem, const impulsive_options& options,
-                                         double barrier_gap, double exchange_tolerance) {
+                                         double barrier_gap, double exchange_tolerance,
+                                         int centring_steps = fast_centring_steps) {
   const scaled_dual model(problem);
   const int dim = model.cols();
   const double n = model.mean_motion();
@@ -284,7 +286,8 @@ impulsive_result solve_impulsive_attempt(const transfer_problem& problem, const 
 
   const int cells =
       std::max(8, static_cast<int>(std::ceil(model.phi_final() / constants::two_pi * options.grid_points_per_rev)));
-  exchanged_dual dual = exchange_dual(model, c, options, cells, barrier_gap, exchange_tolerance, tol_phi);
+  exchanged_dual dual =
+      exchange_dual(model, c, options, cells, barrier_gap, exchange_tolerance, tol_phi, centring_steps);
   if (dual.bs.outcome != barrier_outcome::converged) {
     impulsive_result r;
     r.message = "the finite dual did not converge (is the transfer reachable with impulses?)";
@@ -352,7 +355,11 @@ impulsive_result solve_impulsive(const transfer_problem& problem, const impulsiv
   impulsive_result tight = solve_impulsive_attempt(problem, options, 1e-10, 1e-9);
   tight.exchange_iterations += r.exchange_iterations;
   tight.newton_iterations += r.newton_iterations;
-  return tight;
+  if (tight.status == impulsive_status::converged) return tight;
+  impulsive_result centred = solve_impulsive_attempt(problem, options, 1e-10, 1e-9, full_centring_steps);
+  centred.exchange_iterations += tight.exchange_iterations;
+  centred.newton_iterations += tight.newton_iterations;
+  return centred;
 }
 
 namespace {
