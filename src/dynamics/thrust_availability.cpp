@@ -1,5 +1,7 @@
 #include "dynamics/thrust_availability.hpp"
 
+#include "core/gauss_legendre.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -8,13 +10,9 @@
 namespace roeopt {
 namespace {
 
-// 8-point Gauss-Legendre nodes and weights on [-1, 1] (the shooting's rule).
-constexpr std::array<double, 8> nodes = {-0.9602898564975363, -0.7966664774136267, -0.5255324099163290,
-                                         -0.1834346424956498, 0.1834346424956498,  0.5255324099163290,
-                                         0.7966664774136267,  0.9602898564975363};
-constexpr std::array<double, 8> weights = {0.1012285362903763, 0.2223810344533745, 0.3137066458778873,
-                                           0.3626837833783620, 0.3626837833783620, 0.3137066458778873,
-                                           0.2223810344533745, 0.1012285362903763};
+// The shooting's 8-point Gauss-Legendre rule (core/gauss_legendre.hpp).
+constexpr const std::array<double, 8>& nodes = gauss_nodes;
+constexpr const std::array<double, 8>& weights = gauss_weights;
 
 std::array<double, 8> legendre_values(double x) {
   std::array<double, 8> p{};

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "core/constants.hpp"
+#include "core/gauss_legendre.hpp"
 #include "core/types.hpp"
 #include "dynamics/planner_model.hpp"
 #include "ocp/problem.hpp"
@@ -49,14 +50,10 @@ constexpr std::size_t max_switches = 500;
 inline const char* const too_many_switches = "more than 500 switches (chattering iterate)";
 inline const char* const non_finite_switching = "non-finite switching function (overflowing costates)";
 
-// 8-point Gauss-Legendre nodes and weights on [-1, 1]: the rule of the burn arcs'
-// quadratures (burn_quadrature.cpp) and of the certificate's (solve/convex_dual.cpp).
-constexpr std::array<double, 8> gauss_nodes = {-0.9602898564975363, -0.7966664774136267, -0.5255324099163290,
-                                               -0.1834346424956498, 0.1834346424956498,  0.5255324099163290,
-                                               0.7966664774136267,  0.9602898564975363};
-constexpr std::array<double, 8> gauss_weights = {0.1012285362903763, 0.2223810344533745, 0.3137066458778873,
-                                                 0.3626837833783620, 0.3626837833783620, 0.3137066458778873,
-                                                 0.2223810344533745, 0.1012285362903763};
+// The 8-point Gauss-Legendre rule (core/gauss_legendre.hpp): the burn arcs' quadratures
+// and the certificate's.
+using ::roeopt::gauss_nodes;
+using ::roeopt::gauss_weights;
 
 // The primer terms of one set of costates.
 struct primer_terms {
