@@ -384,6 +384,9 @@ FIGURES = [
     ("rephasing-costmap.png", "Rephasing at 750 km, 35 mN: propellant over D = Δδλ and δa as filled contours; "
      "infeasible region hatched, bounded by the minimum-thrust contour; free-drift line "
      "D = −(3/2) n tf δa; failed points marked.", "thesis 5.1.2"),
+    ("sso-j2-map.png", "The same map on a sun-synchronous chief (98.4°) planned with `model: j2` "
+     "(sweeps/sso-j2-map.yaml): free-drift line from the J2 plant's own δλ-δa entry (−3/2 n − 7κP) tf δa; "
+     "no failed points.", "—"),
     ("rephasing-cost-curves.png", "Rephasing at 750 km, 35 mN: propellant against D, one curve per δa, "
      "free-drift points and reach limits marked.", "thesis 5.1.2"),
     ("thrust-trade-2d.png", "Case B: Δv and propellant against thrust (log), electric against impulsive "
