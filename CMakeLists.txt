@@ -136,7 +136,7 @@ set_tests_properties(plots PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 # numerics above it, so that the fuzzers and the TSan runner tests build in a fraction of the
 # full library's time.
 if(ROEOPT_FUZZ OR ROEOPT_SANITIZE STREQUAL "thread")
-  file(GLOB ROEOPT_LIGHT_SOURCES CONFIGURE_DEPENDS src/io/*.cpp src/sweep/*.cpp src/dynamics/*.cpp
+  file(GLOB ROEOPT_LIGHT_SOURCES CONFIGURE_DEPENDS src/core/*.cpp src/io/*.cpp src/sweep/*.cpp src/dynamics/*.cpp
     src/solve/solver_options.cpp src/ocp/problem.cpp)
   add_library(roeopt_light_lib STATIC ${ROEOPT_LIGHT_SOURCES})
   add_dependencies(roeopt_light_lib roeopt_version_header)

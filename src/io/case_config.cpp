@@ -5,8 +5,6 @@
 #include "io/config_decoder.hpp"
 #include "io/config_writer.hpp"
 #include "io/yaml_reader.hpp"
-#include "solve/passive_safety.hpp"
-#include "solve/truth_check.hpp"
 
 namespace roeopt {
 
@@ -51,13 +49,6 @@ case_config load_case_config(const std::string& path, const std::vector<std::str
   for (const auto& assignment : overrides) doc.apply_override(assignment);
   for (const auto& [flag, assignment] : flags) doc.apply_override(assignment, flag);
   return doc.resolve();
-}
-
-solve_result solve_case(const case_config& config) {
-  solve_result result = solve_with_truth(config.problem, config.solver, config.guess, config.truth, config.operations);
-  add_passive_safety(config.problem, config.solver, config.safety, result);
-  solve_unrestricted_reference(config.problem, config.solver, result);  // delta_v_without_eclipse_mps
-  return result;
 }
 
 }  // namespace roeopt

@@ -153,22 +153,6 @@ void run_method(const transfer_problem& problem, const solver_options& options,
 
 }  // namespace
 
-std::vector<std::array<double, 2>> burn_intervals_s(const solve_result& result, double duration_s,
-                                                    const thrust_availability* availability) {
-  std::vector<std::array<double, 2>> burns;
-  if (result.status != solve_status::converged) return burns;
-  bool on = result.thrust_on_at_start;
-  double start = 0;
-  for (const double t : result.switch_times_s) {
-    if (on) burns.push_back({start, t});
-    start = t;
-    on = !on;
-  }
-  if (on) burns.push_back({start, duration_s});
-  if (availability && !availability->always_full()) return availability->clip(burns);
-  return burns;
-}
-
 void solve_unrestricted_reference(const transfer_problem& problem, const solver_options& options,
                                   solve_result& result) {
   if (!problem.thrust_restricted()) return;

@@ -5,6 +5,8 @@
 #include <string>
 
 #include "solve/solver.hpp"
+#include "solve/truth_report.hpp"
+#include "dynamics/thrust_availability.hpp"
 
 #include "core/enum_names.hpp"
 
@@ -181,6 +183,37 @@ void solver_options::validate() const {
           "must be <= accept_terminal_error_m");
   require(mass_costate_tolerance <= accept_mass_costate_error, "mass_costate_tolerance",
           "must be <= accept_mass_costate_error");
+}
+
+// The result's readers below live here, beside the result enums' names, because the
+// parsers' light library (CMakeLists.txt: the fuzzers and the TSan runner tests) links
+// this file and not the solver: io's field tables call them.
+const char* to_string(refine_termination termination) {
+  switch (termination) {
+    case refine_termination::not_refined: return "not_refined";
+    case refine_termination::landed: return "landed";
+    case refine_termination::diverged: return "diverged";
+    case refine_termination::max_rounds: return "max_rounds";
+    case refine_termination::solve_failed: return "solve_failed";
+    case refine_termination::flight_failed: return "flight_failed";
+  }
+  return "unknown";
+}
+
+std::vector<std::array<double, 2>> burn_intervals_s(const solve_result& result, double duration_s,
+                                                    const thrust_availability* availability) {
+  std::vector<std::array<double, 2>> burns;
+  if (result.status != solve_status::converged) return burns;
+  bool on = result.thrust_on_at_start;
+  double start = 0;
+  for (const double t : result.switch_times_s) {
+    if (on) burns.push_back({start, t});
+    start = t;
+    on = !on;
+  }
+  if (on) burns.push_back({start, duration_s});
+  if (availability && !availability->always_full()) return availability->clip(burns);
+  return burns;
 }
 
 }  // namespace roeopt

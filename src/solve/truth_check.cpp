@@ -9,18 +9,6 @@
 
 namespace roeopt {
 
-const char* to_string(refine_termination termination) {
-  switch (termination) {
-    case refine_termination::not_refined: return "not_refined";
-    case refine_termination::landed: return "landed";
-    case refine_termination::diverged: return "diverged";
-    case refine_termination::max_rounds: return "max_rounds";
-    case refine_termination::solve_failed: return "solve_failed";
-    case refine_termination::flight_failed: return "flight_failed";
-  }
-  return "unknown";
-}
-
 keplerian_elements chief_elements(const chief_orbit& chief) {
   return {chief.semi_major_axis_m, chief.eccentricity,    chief.inclination_rad,
           chief.raan_rad,          chief.arg_perigee_rad, chief.theta0_rad - chief.arg_perigee_rad};
