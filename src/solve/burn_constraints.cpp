@@ -103,14 +103,10 @@ struct arc_system {
   bool valid = false;
 };
 
-arc_system system_of(const std::vector<arc>& arcs, const operations_limits& lim) {
-  arc_system sys;
-  sys.on_at_start = arcs.front().burn;
-  sys.k = static_cast<int>(arcs.size()) - 1;
-  sys.sign.assign(static_cast<std::size_t>(sys.k) + 1, 0);
-  for (int i = 1; i <= sys.k; ++i)
-    sys.sign[static_cast<std::size_t>(i)] = arcs[static_cast<std::size_t>(i - 1)].burn ? 1 : -1;
-  std::vector<bool> in_run(static_cast<std::size_t>(sys.k) + 2, false);
+// The runs of consecutive held arcs, [first, last] by arc index: each is one block of
+// the arc system (system_of) and of the KKT multipliers (multipliers).
+std::vector<std::array<int, 2>> held_runs(const std::vector<arc>& arcs) {
+  std::vector<std::array<int, 2>> runs;
   const int count = static_cast<int>(arcs.size());
   for (int a = 0; a < count;) {
     if (!arcs[static_cast<std::size_t>(a)].hold) {
@@ -119,6 +115,22 @@ arc_system system_of(const std::vector<arc>& arcs, const operations_limits& lim)
     }
     int b = a;
     while (b + 1 < count && arcs[static_cast<std::size_t>(b + 1)].hold) ++b;
+    runs.push_back({a, b});
+    a = b + 1;
+  }
+  return runs;
+}
+
+arc_system system_of(const std::vector<arc>& arcs, const operations_limits& lim) {
+  arc_system sys;
+  sys.on_at_start = arcs.front().burn;
+  sys.k = static_cast<int>(arcs.size()) - 1;
+  sys.sign.assign(static_cast<std::size_t>(sys.k) + 1, 0);
+  for (int i = 1; i <= sys.k; ++i)
+    sys.sign[static_cast<std::size_t>(i)] = arcs[static_cast<std::size_t>(i - 1)].burn ? 1 : -1;
+  std::vector<bool> in_run(static_cast<std::size_t>(sys.k) + 2, false);
+  const int count = static_cast<int>(arcs.size());  // (the over-determined test below)
+  for (const auto& [a, b] : held_runs(arcs)) {
     if (a == 0 && b == count - 1) return sys;  // every node fixed: over-determined
     for (int j = a; j <= b; ++j) {
       arc_system::row r;
@@ -135,7 +147,6 @@ arc_system system_of(const std::vector<arc>& arcs, const operations_limits& lim)
       sys.rows.push_back(r);
     }
     for (int i = a; i <= b + 1; ++i) in_run[static_cast<std::size_t>(i)] = true;
-    a = b + 1;
   }
   for (int i = 1; i <= sys.k; ++i)
     if (!in_run[static_cast<std::size_t>(i)]) {
@@ -308,14 +319,8 @@ arc_solution solve_continued(const shooting_problem& shooting, const solver_opti
 std::vector<double> multipliers(const std::vector<arc>& arcs, const std::vector<double>& switching, double thrust_N,
                                 double exhaust_velocity_mps) {
   std::vector<double> mu(arcs.size(), NAN);
-  const int count = static_cast<int>(arcs.size()), k = count - 1;
-  for (int a = 0; a < count;) {
-    if (!arcs[static_cast<std::size_t>(a)].hold) {
-      ++a;
-      continue;
-    }
-    int b = a;
-    while (b + 1 < count && arcs[static_cast<std::size_t>(b + 1)].hold) ++b;
+  const int k = static_cast<int>(arcs.size()) - 1;
+  for (const auto& [a, b] : held_runs(arcs)) {
     std::vector<int> nodes;
     for (int i = a; i <= b + 1; ++i)
       if (i >= 1 && i <= k) nodes.push_back(i);
@@ -333,7 +338,6 @@ std::vector<double> multipliers(const std::vector<arc>& arcs, const std::vector<
     }
     const vecx m = g.colPivHouseholderQr().solve(-dm);
     for (int j = a; j <= b; ++j) mu[static_cast<std::size_t>(j)] = m(j - a);
-    a = b + 1;
   }
   return mu;
 }
