@@ -13,6 +13,7 @@
 #include "core/constants.hpp"
 #include "io/case_config.hpp"
 #include "io/sweep_config.hpp"
+#include "config_rejection.hpp"
 #include "run_roeopt.hpp"
 
 using namespace roeopt;
@@ -33,32 +34,13 @@ const std::string base_yaml =
     "  roe_initial_m: [50, -10000, 230, -50]\n"  // 11
     "  roe_final_m: [0, -5000, 150, 0]\n";       // 12
 
-// Replace the first occurrence of `from` in the base config.
-std::string edited(const std::string& from, const std::string& to) {
-  std::string text = base_yaml;
-  const auto at = text.find(from);
-  REQUIRE(at != std::string::npos);
-  text.replace(at, from.size(), to);
-  return text;
-}
+// The base config with the first occurrence of `from` replaced.
+std::string edited(const std::string& from, const std::string& to) { return test::replaced_once(base_yaml, from, to); }
 
-case_config parse(const std::string& text) { return config_document::parse(text, "test.yaml").resolve(); }
+case_config parse(const std::string& text) { return test::parsed_config(text, "test.yaml"); }
 
-// The rejection of `text`: message names the file, the line, the key and the rule.
 void require_rejected(const std::string& text, int line, const std::string& key, const std::string& rule_part) {
-  try {
-    parse(text);
-    FAIL("accepted:\n" << text);
-  } catch (const config_error& error) {
-    INFO(error.what());
-    CHECK(error.file() == "test.yaml");
-    CHECK(error.line() == line);
-    CHECK(error.key() == key);
-    CHECK_THAT(error.rule(), Catch::Contains(rule_part));
-    const std::string what = error.what();
-    CHECK_THAT(what, Catch::StartsWith("test.yaml:" + std::to_string(line) + ": "));
-    if (!key.empty()) CHECK_THAT(what, Catch::Contains("key '" + key + "'"));
-  }
+  test::require_config_rejected(text, "test.yaml", line, key, rule_part);
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include "io/case_config.hpp"
 #include "io/json_report.hpp"
 #include "io/sweep_table.hpp"
+#include "config_rejection.hpp"
 #include "random_problems.hpp"
 #include "run_roeopt.hpp"
 #include "solve/convex_dual.hpp"
@@ -41,27 +42,12 @@ const std::string power_yaml =
     "  roe_initial_m: [50, -10000, 230, -50]\n"  // 12
     "  roe_final_m: [0, -5000, 150, 0]\n";       // 13
 
-std::string edited(const std::string& from, const std::string& to) {
-  std::string text = power_yaml;
-  const auto at = text.find(from);
-  REQUIRE(at != std::string::npos);
-  text.replace(at, from.size(), to);
-  return text;
-}
+std::string edited(const std::string& from, const std::string& to) { return test::replaced_once(power_yaml, from, to); }
 
-case_config parse(const std::string& text) { return config_document::parse(text, "power.yaml").resolve(); }
+case_config parse(const std::string& text) { return test::parsed_config(text, "power.yaml"); }
 
 void require_rejected(const std::string& text, int line, const std::string& key, const std::string& rule_part) {
-  try {
-    parse(text);
-    FAIL("accepted:\n" << text);
-  } catch (const config_error& error) {
-    INFO(error.what());
-    CHECK(error.file() == "power.yaml");
-    CHECK(error.line() == line);
-    CHECK(error.key() == key);
-    CHECK_THAT(error.rule(), Catch::Contains(rule_part));
-  }
+  test::require_config_rejected(text, "power.yaml", line, key, rule_part);
 }
 
 bool has_key(const std::string& json, const std::string& key) {
