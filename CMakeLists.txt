@@ -215,6 +215,9 @@ if(ROEOPT_PYTHON AND Python3_Development_FOUND AND pybind11_FOUND)
   set_target_properties(roeopt_python PROPERTIES OUTPUT_NAME _core
     LIBRARY_OUTPUT_DIRECTORY ${ROEOPT_PYTHON_DIR}/roeopt)
   target_link_libraries(roeopt_python PRIVATE roeopt_lib)
+  # The sweep-table reader it spawns (io/sweep_table.hpp, read_table): this build's roeopt.
+  target_compile_definitions(roeopt_python PRIVATE ROEOPT_READER_EXECUTABLE="$<TARGET_FILE:roeopt>")
+  add_dependencies(roeopt_python roeopt)
   target_compile_options(roeopt_python PRIVATE ${ROEOPT_WARNINGS})
   file(GLOB ROEOPT_PYTHON_SOURCES CONFIGURE_DEPENDS src/python/roeopt/*.py)
   foreach(source ${ROEOPT_PYTHON_SOURCES})

@@ -2008,3 +2008,55 @@ TEST_CASE("sweep table: files that crash or hang HDF5 itself are refused, naming
   require_identical_rows(back.rows, read_table_in_process(good).rows);
   CHECK(back.header.sweep_hash == "abc");
 }
+
+namespace {
+std::atomic<int> forks_seen{0};
+void count_fork() { forks_seen.fetch_add(1); }
+}  // namespace
+
+TEST_CASE("sweep table: the reader is spawned, not forked, and reads with other threads running", "[unit]") {
+  // A fork() of this process runs its pthread_atfork handlers; posix_spawn (glibc's
+  // clone(CLONE_VFORK) and exec) runs none. So a handler that counts forks stays at 0
+  // while read_table reads, with threads allocating and locking meanwhile (the host a
+  // Python user's threads or OpenMP's pool make). Before the reader was spawned, each
+  // read_table forked once: this count was the number of reads.
+  static const bool registered = ::pthread_atfork(count_fork, nullptr, nullptr) == 0;
+  REQUIRE(registered);
+  const auto dir = scratch("spawned");
+  fs::create_directories(dir);
+  sweep_table table;
+  table.header.sweep_hash = "spawned";
+  table.header.total_points = 4;
+  table.header.shape = {4};
+  table.header.axes = {{"delta_a_m", 0, {0, 1, 2, 3}, "m"}};
+  for (std::int64_t id = 0; id < 4; ++id)
+    table.rows.push_back(make_row(id, fake_solve(id, std::nullopt), std::nullopt, 0.1));
+  const auto good = (dir / "good.h5").string();
+  write_table(good, table);
+  std::atomic<bool> stop{false};
+  std::vector<std::thread> busy;
+  std::mutex shared;
+  for (int k = 0; k < 3; ++k)
+    busy.emplace_back([&] {
+      while (!stop.load()) {
+        const std::lock_guard<std::mutex> lock(shared);
+        std::vector<double> churn(1000, 1.0);  // malloc's locks held now and then
+        (void)churn;
+      }
+    });
+  const int before = forks_seen.load();
+  for (int k = 0; k < 5; ++k) {
+    const auto back = read_table(good);
+    CHECK(back.rows.size() == 4);
+    CHECK(back.header.sweep_hash == "spawned");
+  }
+  stop = true;
+  for (auto& t : busy) t.join();
+  CHECK(forks_seen.load() == before);
+  // The reader executable is this program (its main() hands over to the reader), and a
+  // missing one is a clear error naming the file, not a crash.
+  CHECK(table_reader_executable() == "/proc/self/exe");
+  set_table_reader_executable((dir / "no-such-reader").string());
+  REQUIRE_THROWS_WITH(read_table(good), Catch::Contains(good) && Catch::Contains("no-such-reader"));
+  set_table_reader_executable("/proc/self/exe");
+}

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "app/commands.hpp"
+#include "io/sweep_table.hpp"
 #include "roeopt_version.hpp"
 
 namespace {
@@ -25,6 +26,8 @@ void inject_fault() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // The sweep-table reader (io/sweep_table.hpp, read_table), when roeopt is started as it.
+  if (const int code = roeopt::run_table_reader_if_asked(argc, argv); code >= 0) return code;
   // Every subcommand maps its expected failures to exit codes itself; anything that still
   // escapes, from a subcommand or from setting up the command line, is a bug: a message
   // and exit 70, never std::terminate's abort.

@@ -79,10 +79,20 @@ void write_table(const std::string& path, const sweep_table& table);
 // rows read back from the journal: memory does not grow with the table.
 void write_table(const std::string& path, const table_header& header, const journal_reader& journal);
 // Throws sweep_file_error for a missing, truncated, non-HDF5 or foreign file. Reads in
-// a child process (src/io/table_reader_process.cpp): HDF5 1.10 crashes or hangs on some
-// corrupt files inside the library, and then the child dies, not this process; a child
-// killed by a signal, or still reading after table_read_time_limit_s, is kind corrupt.
+// a separate process (src/io/table_reader_process.cpp), started by posix_spawn (never a
+// fork of a possibly threaded host): HDF5 1.10 crashes or hangs on some corrupt files
+// inside the library, and then the reader dies, not this process; a reader killed by a
+// signal, or still reading after table_read_time_limit_s, is kind corrupt.
 sweep_table read_table(const std::string& path);
+// The reader: every program that calls read_table starts its main() with
+//   if (const int code = run_table_reader_if_asked(argc, argv); code >= 0) return code;
+// (-1 unless its arguments are the reader's hidden ones), and read_table runs
+// table_reader_executable() with those arguments: "/proc/self/exe", this program,
+// unless set_table_reader_executable names another (the Python module: the roeopt
+// executable, since its host is the Python interpreter).
+int run_table_reader_if_asked(int argc, char** argv);
+void set_table_reader_executable(const std::string& path);
+std::string table_reader_executable();
 // The same read in this process: for the child above, and for the fuzzer (which is
 // meant to find what the reader does with hostile files).
 sweep_table read_table_in_process(const std::string& path);

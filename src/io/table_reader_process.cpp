@@ -2,12 +2,20 @@
 // user hands them, or that a crash or a full disk damaged). Debian 12's HDF5 1.10.8
 // crashes (SIGSEGV, SIGBUS) or never returns on some corrupt files, inside the
 // library (tests/fuzz/hdf5-bugs), which no check before the read can rule out. So the
-// file is read in a child process, which writes what it read to a fresh table of its
-// own; the parent then reads that one, which this roeopt has just written. A child
+// file is read in a separate process, which writes what it read to a fresh table of its
+// own; the parent then reads that one, which this roeopt has just written. A reader
 // that dies, hangs past its time limit or refuses the file is a sweep_file_error of
-// kind `corrupt` (or the child's own kind), naming the file: exit 74, never a crash.
+// kind `corrupt` (or the reader's own kind), naming the file: exit 74, never a crash.
+//
+// The reader is a new program, never a fork() of this one: the host may have threads
+// (OpenMP's pool, a Python user's), and a forked child of a threaded process may call
+// only async-signal-safe functions, not HDF5 or malloc. posix_spawn starts the reader
+// executable (table_reader_executable: this program itself by default, the roeopt
+// executable for the Python module) with the hidden arguments of
+// run_table_reader_if_asked, which its main() hands over before anything else.
 #include <fcntl.h>
 #include <poll.h>
+#include <spawn.h>
 #include <signal.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -19,6 +27,7 @@
 #include <chrono>
 #include <cstring>
 #include <filesystem>
+#include <mutex>
 #include <string>
 #include <system_error>
 
@@ -59,8 +68,8 @@ constexpr bool sanitized_build() {
 // tests/fuzz/hdf5-bugs), and without a bound it touched 6 GB before it failed. A table
 // holds at most ~1100 times its file size once read (deflate's ratio: hdf5_reader refuses
 // any dataset larger), read once and written once to the copy; the child may grow by 1 GiB
-// plus twice that beyond what it has at the fork. An allocation past it fails, and HDF5's
-// error or std::bad_alloc is a refusal of the file.
+// plus twice that beyond what it has when it starts. An allocation past it fails, and
+// HDF5's error or std::bad_alloc is a refusal of the file.
 void bound_child_memory(std::uintmax_t file_bytes) {
   if (sanitized_build()) return;
   unsigned long long pages = 0;
@@ -76,8 +85,10 @@ void bound_child_memory(std::uintmax_t file_bytes) {
   ::setrlimit(RLIMIT_AS, &limit);
 }
 
-[[noreturn]] void child_reads(const std::string& path, const std::string& copy_path, std::uintmax_t file_bytes,
-                              int report_fd) {
+// The hidden first argument of the reader's command line (run_table_reader_if_asked).
+constexpr const char* reader_argument = "__read-table";
+
+int reader_reads(const std::string& path, const std::string& copy_path, std::uintmax_t file_bytes, int report_fd) {
   bound_child_memory(file_bytes);
   int code = 0;
   try {
@@ -92,7 +103,16 @@ void bound_child_memory(std::uintmax_t file_bytes) {
     code = 2;
   }
   ::close(report_fd);
-  ::_exit(code);  // no atexit handlers, no stdio flush of the parent's buffers
+  return code;
+}
+
+std::mutex& reader_executable_mutex() {
+  static std::mutex m;
+  return m;
+}
+std::string& reader_executable_path() {
+  static std::string path = "/proc/self/exe";  // this program: its main() runs the reader
+  return path;
 }
 
 // A temporary file name of our own (mkstemp), removed by the destructor.
@@ -118,7 +138,7 @@ std::string signal_name(int signal_number) {
   return "signal " + std::to_string(signal_number) + (name ? std::string(" (") + name + ")" : std::string());
 }
 
-// What the child wrote through its pipe, and whether the time limit passed first.
+// What the reader wrote through its pipe, and whether the time limit passed first.
 struct child_report {
   std::string text;
   bool timed_out = false;
@@ -149,7 +169,7 @@ child_report read_report(int fd, double limit_s) {
   return report;
 }
 
-// Throws the sweep_file_error naming `path` of a child that did not read it cleanly
+// Throws the sweep_file_error naming `path` of a reader that did not read it cleanly
 // (timed out, killed by a signal, refused it, or failed); returns if it exited 0.
 void refuse_unless_read(const std::string& path, double limit_s, const child_report& report, int status) {
   if (report.timed_out) {
@@ -194,6 +214,25 @@ double table_read_time_limit_s(std::uintmax_t file_bytes) {
   return 60.0 + static_cast<double>(file_bytes) / (4.0 * 1024 * 1024);
 }
 
+void set_table_reader_executable(const std::string& path) {
+  const std::lock_guard<std::mutex> lock(reader_executable_mutex());
+  reader_executable_path() = path;
+}
+
+std::string table_reader_executable() {
+  const std::lock_guard<std::mutex> lock(reader_executable_mutex());
+  return reader_executable_path();
+}
+
+int run_table_reader_if_asked(int argc, char** argv) {
+  if (argc < 2 || std::strcmp(argv[1], reader_argument) != 0) return -1;
+  if (argc != 5) return 2;
+  // SOURCE COPY BYTES; the report goes to standard output (the parent's pipe).
+  char* end = nullptr;
+  const unsigned long long bytes = std::strtoull(argv[4], &end, 10);
+  return reader_reads(argv[2], argv[3], end != argv[4] ? bytes : 0, STDOUT_FILENO);
+}
+
 sweep_table read_table(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw sweep_file_error(path + ": no such file");
@@ -201,29 +240,38 @@ sweep_table read_table(const std::string& path) {
   const double limit_s = table_read_time_limit_s(ec ? 0 : bytes);
   const temporary_file copy;
   int report[2];
-  if (::pipe(report) != 0) throw sweep_file_error(std::string("cannot create a pipe: ") + std::strerror(errno));
-  const pid_t child = ::fork();
-  if (child < 0) {
-    ::close(report[0]);
-    ::close(report[1]);
-    throw sweep_file_error(std::string("cannot start the process that reads ") + path + ": " + std::strerror(errno));
-  }
-  if (child == 0) {
-    ::close(report[0]);
-    child_reads(path, copy.path, ec ? 0 : bytes, report[1]);
-  }
+  if (::pipe2(report, O_CLOEXEC) != 0)
+    throw sweep_file_error(std::string("cannot create a pipe: ") + std::strerror(errno));
+  // The reader's standard output is the pipe's write end (dup2 clears its close-on-exec);
+  // every other descriptor of this process is closed in it by O_CLOEXEC or stays as it is.
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, report[1], STDOUT_FILENO);
+  const std::string executable = table_reader_executable();
+  const std::string size_text = std::to_string(ec ? 0 : bytes);
+  std::string argument = reader_argument, source = path, copy_path = copy.path;
+  char* const arguments[] = {const_cast<char*>(executable.c_str()), argument.data(), source.data(), copy_path.data(),
+                             const_cast<char*>(size_text.c_str()),  nullptr};
+  pid_t child = -1;
+  const int spawned = ::posix_spawn(&child, executable.c_str(), &actions, nullptr, arguments, environ);
+  posix_spawn_file_actions_destroy(&actions);
   ::close(report[1]);
+  if (spawned != 0) {
+    ::close(report[0]);
+    throw sweep_file_error(std::string("cannot start the process that reads ") + path + " (" + executable +
+                           "): " + std::strerror(spawned));
+  }
   const child_report reported = read_report(report[0], limit_s);
   ::close(report[0]);
   if (reported.timed_out) ::kill(child, SIGKILL);
   int status = 0;
   while (::waitpid(child, &status, 0) < 0 && errno == EINTR) {
   }
-  // write_table's own temporary (path.tmp-<pid>), left if the child died writing it.
+  // write_table's own temporary (path.tmp-<pid>), left if the reader died writing it.
   std::error_code ignored;
   std::filesystem::remove(copy.path + ".tmp-" + std::to_string(static_cast<long long>(child)), ignored);
   refuse_unless_read(path, limit_s, reported, status);
-  // The copy was written by this roeopt from what the child read: safe to read here.
+  // The copy was written by this roeopt from what the reader read: safe to read here.
   try {
     return read_table_in_process(copy.path);
   } catch (const sweep_file_error& e) {

@@ -24,6 +24,7 @@
 #include "io/json_report.hpp"
 #include "io/plan_exports.hpp"
 #include "io/sweep_config.hpp"
+#include "io/sweep_table.hpp"
 #include "io/text_util.hpp"
 #include "roeopt_version.hpp"
 #include "solve/burn_constraints.hpp"
@@ -249,6 +250,10 @@ PYBIND11_MODULE(_core, m) {
   m.doc() = "roeopt's C++ core (use the `roeopt` package, not this module).";
   m.attr("__version__") = roeopt::version_string;
   m.attr("git_commit") = roeopt::git_commit;
+  // sweep(resume=True) reads its table in a separate process (io/sweep_table.hpp,
+  // read_table), spawned, never forked, from this possibly threaded interpreter: the
+  // roeopt executable built with this module.
+  roeopt::set_table_reader_executable(ROEOPT_READER_EXECUTABLE);
 
   // ConfigError(ValueError): file, line, key, rule as attributes, as config_error holds them.
   static py::exception<roeopt::config_error> config_error_type(m, "ConfigError", PyExc_ValueError);

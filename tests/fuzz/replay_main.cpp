@@ -11,8 +11,11 @@
 #include <vector>
 
 #include "harnesses.hpp"
+#include "io/sweep_table.hpp"
 
 int main(int argc, char** argv) {
+  // read_table (the table harness's merge) runs this program again as its reader.
+  if (const int code = roeopt::run_table_reader_if_asked(argc, argv); code >= 0) return code;
   namespace fs = std::filesystem;
   using harness = int (*)(const std::uint8_t*, std::size_t);
   const std::map<std::string, harness> harnesses = {{"case_config", roeopt::fuzz::case_config},

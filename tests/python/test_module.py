@@ -349,6 +349,40 @@ class Sweeps(unittest.TestCase):
             roeopt.sweep(spec, out=out)
         os.remove(out + ".journal")
 
+    def test_sweep_resume_with_threads_alive(self):
+        # resume=True reads the finished table in a separate process, spawned (posix_spawn
+        # of the roeopt executable), never forked from this interpreter while its threads
+        # run: a forked child of a threaded host could deadlock in malloc or HDF5.
+        spec = {"base": os.path.join(CONFIGS, "case-b-planar-25.4.yaml"),
+                "axes": [{"name": "deputy.thrust_N", "values": [0.035, 0.07]}]}
+        out = os.path.join(self.work, "threads.h5")
+        self.assertEqual(roeopt.sweep(spec, out=out, threads=2), out)
+        stop = threading.Event()
+        lock = threading.Lock()
+
+        def churn():
+            while not stop.is_set():
+                with lock:
+                    _ = [bytearray(1000) for _ in range(100)]
+
+        workers = [threading.Thread(target=churn) for _ in range(4)]
+        for w in workers:
+            w.start()
+        try:
+            for _ in range(5):
+                self.assertEqual(roeopt.sweep(spec, out=out, resume=True, threads=2), out)
+            # A file on which HDF5 itself crashes: refused, naming it, and this process lives on.
+            hostile = os.path.join(self.work, "hostile.h5")
+            shutil.copy(os.path.join(SOURCE, "tests", "fuzz", "hdf5-bugs",
+                                     "bus-in-H5T__bit_copy-schema3-table.h5"), hostile)
+            with self.assertRaisesRegex(Exception, "hostile.h5"):
+                roeopt.sweep(spec, out=hostile, resume=True)
+        finally:
+            stop.set()
+            for w in workers:
+                w.join()
+        self.assertTrue(all(not w.is_alive() for w in workers))
+
     def test_bad_sweep(self):
         spec = {"base": os.path.join(CONFIGS, "case-b-planar-25.4.yaml"),
                 "axes": [{"name": "deputy.thrust_n", "values": [0.01]}]}
