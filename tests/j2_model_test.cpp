@@ -1,7 +1,8 @@
 // The J2 mean-ROE planner (model.md sec. 10-11): the plant against finite differences
 // of the exact secular J2 flow of mean elements, Phi against integration, the
 // mean-consistent control matrix against an independent route and against Gauss's,
-// and the no-thrust drift against J2 truth. Each tolerance has its reason beside it.
+// an impulse in J2 truth against B_mean dv, and the no-thrust drift against J2 truth.
+// Each tolerance has its reason beside it.
 #include <catch2/catch.hpp>
 
 #include <boost/numeric/odeint.hpp>
@@ -258,5 +259,80 @@ TEST_CASE("no-thrust drift: J2 truth against the J2 model, and the Keplerian mod
     // Ratios within 10 %: each part's other-order remainder is a few percent of it.
     CHECK(nonlinear_full / nonlinear_half == Approx(4.0).epsilon(0.1));
     CHECK(theory_full / theory_half == Approx(2.0).epsilon(0.1));
+  }
+}
+
+TEST_CASE("J2 control matrix: an impulse in J2 truth moves the mean ROE by B_mean dv", "[numeric][j2][truth]") {
+  // The physical check of B_mean, sharing nothing with its construction but the
+  // osculating -> mean map: the chief is flown in J2 truth (osculating Cartesian, mu +
+  // J2), an impulse dv is applied to a copy of its state along each RTN axis at several
+  // times, and the mean ROE of that copy against the chief (osculating_to_mean of both,
+  // roe_from_elements) is compared with B_mean dv. Central in dv (+-1 mm/s), so the
+  // jump's second order (dv / v ~ 1e-7 of it) cancels.
+  // B_mean is that of a J2 model of the chief as truth has it at that moment (its mean
+  // elements, theta and omega; a 1-s transfer, so omega is frozen where it is), and the
+  // two agree to 1e-7 of B's scale (~2 / n = 1.9e3 m per m/s): the Fourier series'
+  // truncation (~1e-5 m per m/s, 5e-9) and the rounding of the impulse's ROE (~2 m out
+  // of elements of 7e6 m: 1e-9), with a margin of 10 (measured 7e-9 at most).
+  // The transfer's own model (omega frozen at mid-transfer) differs from it by e times
+  // omega's motion since (1e-5 of the scale over 1.5 revolutions): reported, not checked
+  // here (the plant's documented approximation, dynamics/j2_mean_model.hpp).
+  for (const double i_deg : {80.0, 98.0}) {
+    const chief_orbit chief = chief_at(7121e3, 0.001, i_deg, 30.0, 10.0);
+    const double revolution_s = constants::two_pi / chief.mean_motion_rad_s;
+    const double tf = 3 * revolution_s;
+    const j2_mean_model j2(chief, tf);
+    truth_settings settings;
+    settings.model = truth_model::j2;
+    for (int k = 0; k <= 12; ++k) settings.sample_times_s.push_back(tf * k / 12.0);
+    const truth_result flown = fly_truth(chief_elements(chief), vec6::Zero(), 350.0, tf, thrust_schedule{}, settings);
+    REQUIRE(flown.ok);
+    double worst_here = 0, worst_transfer = 0;
+    for (const auto& sample : flown.samples) {
+      const cartesian_state& c = sample.chief;
+      const keplerian_elements chief_mean = osculating_to_mean(to_elements(c));
+      const double theta = chief_mean.arg_perigee_rad + chief_mean.mean_anomaly_rad;
+      const Eigen::Matrix3d rtn = rtn_basis(c);
+      constexpr double dv = 1e-3;  // [m/s]
+      mat63 measured;
+      for (int axis = 0; axis < 3; ++axis) {
+        cartesian_state plus = c, minus = c;
+        plus.velocity_mps += dv * rtn.col(axis);
+        minus.velocity_mps -= dv * rtn.col(axis);
+        measured.col(axis) = (roe_from_elements(chief_mean, osculating_to_mean(to_elements(plus))) -
+                              roe_from_elements(chief_mean, osculating_to_mean(to_elements(minus)))) /
+                             (2 * dv);
+      }
+      chief_orbit here = chief_orbit::from_semi_major_axis(chief_mean.semi_major_axis_m, theta);
+      here.eccentricity = chief_mean.eccentricity;
+      here.inclination_rad = chief_mean.inclination_rad;
+      here.raan_rad = chief_mean.raan_rad;
+      here.arg_perigee_rad = chief_mean.arg_perigee_rad;
+      const mat63 b_here = j2_mean_model(here, 1.0).control_matrix(0.0);
+      // The transfer model's time at which its theta(t) is this chief's mean theta (the
+      // first-order theta rate differs from truth's at O(J2^2)).
+      const double rate = j2.arg_latitude(1.0) - j2.arg_latitude(0.0);
+      const double t_model = sample.t_s + wrap_pi(theta - j2.arg_latitude(sample.t_s)) / rate;
+      const mat63 b_transfer = j2.control_matrix(t_model);
+      const double scale = b_here.cwiseAbs().maxCoeff();
+      const double omega_moved = std::abs(wrap_pi(chief_mean.arg_perigee_rad - j2.frozen_arg_perigee_rad()));
+      const double here_error = (measured - b_here).cwiseAbs().maxCoeff() / scale;
+      const double transfer_error = (measured - b_transfer).cwiseAbs().maxCoeff() / scale;
+      INFO("i " << i_deg << " t " << sample.t_s << " s: |measured - B_mean| " << here_error << " (this chief's), "
+                << transfer_error << " (the transfer's; e |d omega| " << chief_mean.eccentricity * omega_moved
+                << ")\nmeasured\n"
+                << measured << "\nB_mean\n"
+                << b_here);
+      CHECK(here_error < 1e-7);
+      worst_here = std::max(worst_here, here_error);
+      worst_transfer = std::max(worst_transfer, transfer_error);
+    }
+    // The J2 part of B_mean is what the impulse measures: Gauss's B at the same theta
+    // misses it by ~5e-4 of the scale, far more than the agreement above.
+    const keplerian_model kep(chief_orbit::from_semi_major_axis(chief.semi_major_axis_m, j2.arg_latitude(0.0)));
+    const mat63 b0 = j2.control_matrix(0.0);
+    CHECK((b0 - kep.control_matrix(0.0)).cwiseAbs().maxCoeff() > 100 * worst_here * b0.cwiseAbs().maxCoeff());
+    UNSCOPED_INFO("i " << i_deg << ": largest |measured - B_mean| " << worst_here << " (this chief's), "
+                       << worst_transfer << " (the transfer's) of B's scale");
   }
 }
