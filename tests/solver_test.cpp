@@ -1,7 +1,9 @@
 // Solutions against the optimality conditions (PMP), planar against 3D, the convex
 // companion's bound and the minimum thrust.
+#include <boost/numeric/odeint.hpp>
 #include <catch2/catch.hpp>
 
+#include "core/constants.hpp"
 #include "ocp/shooting.hpp"
 #include "solve/convex_dual.hpp"
 #include "solve/solve_steps.hpp"
@@ -294,6 +296,70 @@ TEST_CASE("the minimum thrust's bracket holds it and decides feasibility", "[num
     CHECK(inside.termination == termination_type::reach_limit);
     problem.thrust_N = lo * (1 - 1e-12);
     CHECK(solve(problem, solver_options{}).status == solve_status::infeasible);
+  }
+}
+
+namespace {
+
+// The reach support h_nu(T) = integral_0^tf |M(t)^T nu| / (1 - T t / (c m0)) dt with M(t) =
+// Phi(tf, t) B(t) of the model, integrated by Odeint (adaptive Dormand-Prince to 1e-14,
+// dense steps of at most 1/64 revolution): no quadrature node, Gauss rule or error bound
+// of the companion's.
+double integrated_support(const transfer_problem& problem, const vecx& nu, double thrust_N) {
+  namespace odeint = boost::numeric::odeint;
+  const auto model = problem.planner();
+  const double tf = problem.duration_s, m0 = problem.mass_kg, c = problem.exhaust_velocity_mps;
+  const double revolution_s = constants::two_pi / model->mean_motion();
+  double scale = 0;
+  const auto integrand = [&](double t) {
+    const mat63 m = model->transition(tf, t) * model->control_matrix(t);
+    return (m.topRows(problem.dimension).transpose() * nu).norm() / (1 - thrust_N * t / (c * m0));
+  };
+  for (int k = 0; k <= 64; ++k) scale = std::max(scale, integrand(tf * k / 64));
+  std::array<double, 1> y{0.0};
+  odeint::integrate_adaptive(
+      odeint::make_controlled(1e-14 * scale * revolution_s, 1e-14, odeint::runge_kutta_dopri5<std::array<double, 1>>()),
+      [&](const std::array<double, 1>&, std::array<double, 1>& dy, double t) { dy[0] = integrand(t); }, y, 0.0, tf,
+      revolution_s / 64);
+  return y[0];
+}
+
+}  // namespace
+
+TEST_CASE("every thrust below the minimum thrust's lower end is infeasible, by an integrated support function",
+          "[numeric][solver]") {
+  // Weak duality, independently of the companion's quadrature: for nu with nu^T d = 1,
+  // any control of thrust T (the mass never below the always-on one) reaches r d only
+  // for r <= T h_nu(T) / m0, and T h_nu(T) increases with T; so lo h_nu(lo) <= m0 proves
+  // every thrust below lo infeasible. h_nu here is integrated_support's (Odeint, 1e-14
+  // relative), with the companion's own nu. The lower end is proven from the
+  // certificate's Gauss pieces and their error bound; the fixed point on the reach
+  // quadrature's Simpson nodes (min_thrust_N, the old lower end) errs by Simpson's
+  // error, ~1e-9 relative, which has either sign.
+  for (bool three_d : {false, true}) {
+    const auto problem = test::thesis_rendezvous(1e-4, three_d);
+    const auto reach = convex_companion(problem, solver_options{}.dual_quadrature_nodes_per_rev).minimum_thrust();
+    REQUIRE(reach.ok);
+    const auto [lo, hi] = reach.bracket_N;
+    REQUIRE(std::isfinite(lo));
+    vec6 nu = vec6::Zero();
+    nu.head(problem.dimension) = reach.nu / reach.nu.dot(problem.required_change().head(problem.dimension));
+    const double m0 = problem.mass_kg;
+    const double reached_at_lo = lo * integrated_support(problem, nu.head(problem.dimension), lo) / m0;
+    const double reached_at_estimate =
+        reach.thrust_N * integrated_support(problem, nu.head(problem.dimension), reach.thrust_N) / m0;
+    INFO("3d " << three_d << ": lo " << lo << " N, Simpson estimate " << reach.thrust_N << " N, hi " << hi
+               << " N; lo h(lo) / m0 - 1 = " << reached_at_lo - 1 << ", at the estimate " << reached_at_estimate - 1);
+    // Odeint's own error, 1e-14 relative per step over ~200 steps: 1e-12 of the integral
+    // (measured: -2.9e-12 planar, -3.4e-12 3D).
+    CHECK(reached_at_lo <= 1 + 1e-12);
+    // And lo is not far below: the error bound's slack, 1e-10 at most (3e-12 measured),
+    // is far inside the bracket's width (~5e-9).
+    CHECK(reached_at_lo >= 1 - 1e-10);
+    // The Simpson fixed point, the lower end before, proves nothing here: its thrust
+    // reaches beyond d on the exact integral (+1.3e-10 and +1.2e-10 measured).
+    CHECK(reached_at_estimate > 1 + 1e-12);
+    CHECK(lo < reach.thrust_N);
   }
 }
 

@@ -257,6 +257,69 @@ dual_lower_bound convex_companion::exact_value(const vecx& nu, double umax) cons
   return lower_bound_from(nu, umax, integral.value(0), integral.error_bound(0));
 }
 
+double convex_companion::reach_support_upper_bound(const vec6& nu, double thrust_N) const {
+  // The exact support h(T) = integral nu(t) a(t) |M(t)^T nu| dt, a(t) = m0 / m_on(t) with
+  // m_on(t) = m0 - (T/c) integral_0^t nu (the always-on mass), bounded above: with
+  // s = k |M^T nu| (k puts s near 1 at its peak, so s - 1 is of the size of s),
+  //   phi s = phi max(0, s - 1) - phi max(0, 1 - s) + phi
+  // for a factor phi >= nu a: m0 / m_on(t) itself where nu = 1 (m_on linear there, the
+  // certificate's T / m(t) form), none where nu = 0, and on a partial piece's cut the
+  // largest nu there times m0 / m_on at the piece's end (m_on decreases). The first two
+  // integrals by integrate_pieces with their proven error bounds, the third in closed
+  // form, so the sum plus the bounds is >= h(T) (method.md, step 1: the lower end).
+  const double m0 = m_problem.mass_kg, flow = thrust_N / m_problem.exhaust_velocity_mps;
+  const quadrature& q = *m_reach;
+  double peak = 0;
+  for (std::size_t j = 0; j < q.t.size(); ++j) peak = std::max(peak, (q.m[j].transpose() * nu).norm());
+  if (!(peak > 0 && std::isfinite(peak)) || !(flow > 0)) return NAN;
+  const double k = 1 / peak;
+  const thrust_availability* available = m_problem.thrust_restricted() ? m_problem.availability.get() : nullptr;
+  const auto used = [available](double t_s) { return available ? available->integral(0.0, t_s) : t_s; };
+  const auto mass = [&](double t_s) { return m0 - flow * used(t_s); };
+  const double tf = m_problem.duration_s;
+  if (!(mass(tf) > 0)) return NAN;
+  const std::vector<double> breaks = available ? availability_breaks(*available) : std::vector<double>{};
+  const auto partial_weight = [&](const thrust_availability::piece& p, double t_s) {
+    return largest_nu(p, t_s) * m0 / mass(p.t1_s);
+  };
+  const piece_integrals integral = integrate_pieces(vecx((k * nu).head(m_nx)), breaks, [&](bool above, double mid_s) {
+    piece_factor phi;
+    const thrust_availability::piece* p = available ? &available->pieces()[available->piece_index(mid_s)] : nullptr;
+    if (p && p->kind == thrust_availability::level::none) return std::array<piece_factor, 2>{};
+    if (p && p->kind == thrust_availability::level::partial) {
+      phi = constant_factor(partial_weight(*p, mid_s));
+    } else {
+      phi.thrust_coefficient = 1;  // phi = m0 / m_on(t), m_on(t) = m(mid) - flow (t - mid)
+      phi.thrust_N = m0;
+      phi.mass_mid_kg = mass(mid_s);
+      phi.flow_kg_s = flow;
+    }
+    return above ? std::array<piece_factor, 2>{phi, piece_factor{}} : std::array<piece_factor, 2>{piece_factor{}, phi};
+  });
+  if (!integral.value.allFinite() || !integral.error_bound.allFinite()) return NAN;
+  // integral of phi: (m0 / flow) ln(m_on(a) / m_on(b)) on a full piece; the constant
+  // times the cut's length on a partial one.
+  const auto full_integral = [&](double a, double b) { return (m0 / flow) * std::log1p(flow * (b - a) / mass(b)); };
+  double phi_integral = 0;
+  if (!available) {
+    phi_integral = full_integral(0.0, tf);
+  } else {
+    for (const auto& p : available->pieces()) {
+      if (p.kind == thrust_availability::level::full) phi_integral += full_integral(p.t0_s, p.t1_s);
+      if (p.kind != thrust_availability::level::partial) continue;
+      const int cuts = cuts_of(p);
+      const double h = (p.t1_s - p.t0_s) / cuts;
+      for (int c = 0; c < cuts; ++c) phi_integral += partial_weight(p, p.t0_s + (c + 0.5) * h) * h;
+    }
+  }
+  // log1p and the sum's rounding: 16 ulps of the total, per piece.
+  const double pieces = available ? static_cast<double>(available->pieces().size()) : 1.0;
+  const double phi_bound = phi_integral * (1 + 16 * (pieces + 1) * std::numeric_limits<double>::epsilon());
+  const double upper =
+      integral.value(0) + integral.error_bound(0) - integral.value(1) + integral.error_bound(1) + phi_bound;
+  return upper / k * (1 + 4 * std::numeric_limits<double>::epsilon());
+}
+
 flown_certificate convex_companion::certify_flown(const vecx& nu, double umax, const flown_thrust& flown) const {
   // Delta-v - D(nu; d_flown) = integral of |u| - nu^T M u + umax max(0, s - 1), with
   // d_flown = integral of M u dt the change the flown control makes (weak duality,

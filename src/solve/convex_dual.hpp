@@ -142,10 +142,19 @@ class convex_companion {
   vec6 reach_start(const vecx* start, bool& warm) const;
   // weights_j = 1 / (1 - T t_j / (c m0)) on the reach nodes, 1e300 past the burn-out.
   void set_always_on_weights(double thrust_N, std::vector<double>& weights) const;
-  std::array<double, 2> reach_bracket(const vec6& nu, double thrust_N) const;
+  // [lo, hi] (see min_thrust_solution::bracket_N) and, in estimate_N, the fixed point of
+  // T = m0 / h_nu(T) on the reach nodes, inside it.
+  std::array<double, 2> reach_bracket(const vec6& nu, double thrust_N, double& estimate_N) const;
   // The two ends of reach_bracket for a nu with nu^T d = 1: every thrust below the first
   // is infeasible, the second (NaN where none was found) is feasible.
   double reach_infeasible_below(const vec6& nu, double thrust_N) const;
+  // The same end proven on the exact integral: the largest T found with T h+(T) <= m0,
+  // h+ = reach_support_upper_bound (NaN where none is).
+  double reach_proven_infeasible_below(const vec6& nu, double thrust_N) const;
+  // An upper bound on the exact h_nu(T) = integral nu(t) |M(t)^T nu| / (1 - (T/(c m0))
+  // integral_0^t nu) dt: the certificate's Gauss pieces with their proven error bounds
+  // (solve/certificate.cpp); NaN where the primer of nu overflows.
+  double reach_support_upper_bound(const vec6& nu, double thrust_N) const;
   double reach_feasible_above(const vec6& nu, double lo) const;
   // r of the control reach_feasible_above builds at thrust t_N (its image r d), NaN where
   // it is off the ray of d; `used`: the time-integral of its throttle.

@@ -163,15 +163,16 @@ min_thrust_solution convex_companion::minimum_thrust(const vecx* start) const {
   out.nu = nu.head(m_nx);
   out.ok = std::isfinite(thrust) && thrust > 0;
   if (out.ok) {
-    out.bracket_N = reach_bracket(nu, thrust);
-    // The bracket's lower end is the fixed point of T = m0 / h_nu(T) for this nu, settled
-    // to rounding where the passes above stop at 1e-10: the same estimate, sharper.
-    if (std::isfinite(out.bracket_N[0])) out.thrust_N = out.bracket_N[0];
+    double estimate_N = NAN;
+    out.bracket_N = reach_bracket(nu, thrust, estimate_N);
+    // The fixed point of T = m0 / h_nu(T) on the reach nodes for this nu, settled to
+    // rounding where the passes above stop at 1e-10: the same estimate, sharper.
+    if (std::isfinite(out.bracket_N[0])) out.thrust_N = estimate_N;
   }
   return out;
 }
 
-std::array<double, 2> convex_companion::reach_bracket(const vec6& nu_in, double thrust_N) const {
+std::array<double, 2> convex_companion::reach_bracket(const vec6& nu_in, double thrust_N, double& estimate_N) const {
   // On the reach quadrature's nodes, T is feasible iff T rho(T) >= m0, rho(T) = max{r :
   // r d in R(T)}, R(T) = {sum_j w_j M_j u_j : |u_j| <= a_j} with a_j = 1/(1 - T t_j/(c m0))
   // (the always-on mass, in units of T/m0), and rho(T) = min over nu^T d = 1 of
@@ -181,8 +182,14 @@ std::array<double, 2> convex_companion::reach_bracket(const vec6& nu_in, double 
   const double nu_d = nu_in.dot(m_d6);
   if (!(nu_d > 0) || !(thrust_N * available_time_s() < c * m0)) return bracket;
   const vec6 nu = nu_in / nu_d;
-  bracket[0] = reach_infeasible_below(nu, thrust_N);
-  bracket[1] = reach_feasible_above(nu, bracket[0]);
+  const double simpson_lo = reach_infeasible_below(nu, thrust_N);
+  estimate_N = simpson_lo;
+  // The lower end proven on the exact integral (reach_proven_infeasible_below): the
+  // Simpson nodes' fixed point above errs by Simpson's error, ~1e-9 relative, about the
+  // bracket's width. The upper end starts from that fixed point, as the estimate does.
+  bracket[0] = reach_proven_infeasible_below(nu, simpson_lo);
+  bracket[1] = reach_feasible_above(nu, simpson_lo);
+  if (!(bracket[0] <= bracket[1])) bracket = {NAN, NAN};
   return bracket;
 }
 
@@ -213,6 +220,30 @@ double convex_companion::reach_infeasible_below(const vec6& nu, double thrust_N)
   }
   if (const double h = support(lo); lo * h > m0) lo = m0 / h;  // then below: T h(T) increases with T
   return lo;
+}
+
+double convex_companion::reach_proven_infeasible_below(const vec6& nu, double thrust_N) const {
+  // T h(T) increases with T, so T h+(T) <= m0 at one T proves every thrust below it
+  // infeasible (h <= h+). The fixed point of T = m0 / h+(T) from the Simpson one: h
+  // moves with T only through the propellant fraction, so two passes settle it; the
+  // last step only ever lowers T, until the inequality holds.
+  const double m0 = m_problem.mass_kg;
+  double lo = thrust_N;
+  for (int pass = 0; pass < 3; ++pass) {
+    const double h = reach_support_upper_bound(nu, lo);
+    if (!std::isfinite(h)) return NAN;
+    const double next = m0 / h;
+    const bool settled = std::abs(next - lo) <= 1e-14 * lo;
+    lo = next;
+    if (settled) break;
+  }
+  for (int pass = 0; pass < 5; ++pass) {
+    const double h = reach_support_upper_bound(nu, lo);
+    if (!std::isfinite(h)) return NAN;
+    if (lo * h <= m0) return lo;
+    lo = std::min(lo, m0 / h) * (1 - 4 * std::numeric_limits<double>::epsilon());
+  }
+  return NAN;
 }
 
 double convex_companion::reach_ratio(const std::vector<vec3>& primer_direction, double t_N, double& used) const {
