@@ -127,8 +127,65 @@ TEST_CASE("a short tangential burn changes a by (2/n)(T/m) dt; the mass falls by
   // dm/dt = -T/c exactly on the arc: only the integrator tolerance (1e-12) remains.
   CHECK(r.final_mass_kg == Approx(m0 - thrust * dt / c).epsilon(1e-12));
   CHECK(r.samples[0].mass_kg == m0);
-  CHECK(r.delta_v_mps == Approx(c * std::log(m0 / (m0 - thrust * dt / c))).epsilon(1e-12));
+  // The delta-v, the integral of T/m integrated with the state (1e-12 of a n per step,
+  // ~10 steps on the burn, of a 0.09 m/s figure): 1e-10 relative.
+  CHECK(r.delta_v_mps == Approx(c * std::log(m0 / (m0 - thrust * dt / c))).epsilon(1e-10));
   CHECK(r.delta_v_mps == Approx(thrust / m0 * dt).epsilon(1e-4));  // rocket equation vs T dt / m0
+}
+
+TEST_CASE("the flight's delta-v is the integral of nu T / m with the deputy's own mass and shadow",
+          "[numeric][truth]") {
+  // truth_result::delta_v_mps integrates nu T / m along the flight (a state of its own),
+  // nu from the deputy's own position: here a "shadow" where its ECI y < 0 (nu = 1/4
+  // there), crossed once by a burn of 3000 s (the chief at y = 0 at half a revolution).
+  // Against the same integral built from where the flight's deputy itself crosses y = 0
+  // (its samples every 10 ms there, interpolated): T/m of the always-on mass, full
+  // before the crossing and a quarter after. Two deputies, one 20 km ahead of
+  // the other, cross at different times, so get different delta-v.
+  const keplerian_elements chief{7121e3, 0.0, 80.0 * deg, 0.0, 0.0, 0.0};
+  const double thrust = 0.1, c = 762.6568 * constants::g0, m0 = 350.0;
+  const double revolution_s = constants::two_pi / n_thesis;
+  const double t_on = 0.3 * revolution_s, dt = 3000.0;
+  thrust_schedule schedule;
+  schedule.switch_times_s = {t_on, t_on + dt};
+  schedule.direction_rtn = [](double) { return vec3(0, 1, 0); };
+  schedule.thrust_N = thrust;
+  schedule.exhaust_velocity_mps = c;
+  schedule.availability = [](double, const vec3& r) { return r.y() < 0 ? 0.25 : 1.0; };
+  std::vector<double> delta_v;
+  for (const double along_m : {0.0, 20000.0}) {
+    vec6 roe = vec6::Zero();
+    roe(roe_l) = along_m;
+    // Where this deputy crosses y = 0: the flight sampled every 10 ms there, so that its
+    // steps there are 10 ms at most (nu's jump falls inside one).
+    truth_settings sampled;
+    for (int k = -2000; k <= 2000; ++k) sampled.sample_times_s.push_back(0.5 * revolution_s + 0.01 * k);
+    const truth_result first = fly_truth(chief, roe, m0, 2 * revolution_s, schedule, sampled);
+    REQUIRE(first.ok);
+    double crossing = NAN;
+    for (std::size_t k = 1; k < first.samples.size() && std::isnan(crossing); ++k) {
+      const double y0 = first.samples[k - 1].deputy.position_m.y(), y1 = first.samples[k].deputy.position_m.y();
+      if (y0 >= 0 && y1 < 0) crossing = first.samples[k - 1].t_s + 0.01 * y0 / (y0 - y1);
+    }
+    REQUIRE(std::isfinite(crossing));
+    const truth_result& r = first;
+    const double mass_at_crossing = m0 - thrust * (crossing - t_on) / c;
+    const double expected =
+        c * std::log(m0 / mass_at_crossing) +
+        c * std::log(mass_at_crossing / (mass_at_crossing - 0.25 * thrust * (t_on + dt - crossing) / c));
+    INFO("along-track " << along_m << " m: crosses y = 0 at " << crossing << " s; delta-v " << r.delta_v_mps
+                        << " m/s, expected " << expected << ", c ln(m0/mf) " << c * std::log(m0 / r.final_mass_kg));
+    // The step holding nu's jump integrates it with its stages' weights, off by at most
+    // a stage weight (< 0.1) x 10 ms x 3/4 T/m = 2e-7 m/s: 5e-7 relative (1.3e-7
+    // measured); the crossing's interpolation (~1e-9 s) adds nothing visible.
+    CHECK(r.delta_v_mps == Approx(expected).epsilon(5e-7));
+    // The same ODE's mass gives it by the rocket equation: mass and delta-v see the same
+    // jump through different integrands (5e-9 measured).
+    CHECK(r.delta_v_mps == Approx(c * std::log(m0 / r.final_mass_kg)).epsilon(1e-7));
+    delta_v.push_back(r.delta_v_mps);
+  }
+  // The deputy ahead enters the shadow earlier: less delta-v (by 3/4 T/m for ~3 s).
+  CHECK(delta_v[0] - delta_v[1] > 0.75 * thrust / m0 * 2.0);
 }
 
 TEST_CASE("an orbit reaching the Earth stops with a status, not a crash", "[numeric][truth]") {

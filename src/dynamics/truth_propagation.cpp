@@ -33,9 +33,10 @@ namespace {
 namespace odeint = boost::numeric::odeint;
 
 // Chief position, velocity (0..5), deputy position, velocity (6..11), deputy mass (12), scaled:
-// lengths by a_c, time by 1/n_c (so mu = 1 and a chief revolution is 2 pi), mass by m0.
-using state13 = std::array<double, 13>;
-using base_stepper = odeint::runge_kutta_fehlberg78<state13>;
+// lengths by a_c, time by 1/n_c (so mu = 1 and a chief revolution is 2 pi), mass by m0; and
+// (13) the delta-v applied so far, the integral of nu T / m, in units of a_c n_c.
+using flight_state = std::array<double, 14>;
+using base_stepper = odeint::runge_kutta_fehlberg78<flight_state>;
 
 std::string num(double x, int precision = 10) {
   std::ostringstream s;
@@ -61,13 +62,14 @@ struct scaled_system {
     return g;
   }
 
-  void operator()(const state13& x, state13& dx, double tau) const {
+  void operator()(const flight_state& x, flight_state& dx, double tau) const {
     const Eigen::Map<const vec3> rc(x.data()), vc(x.data() + 3), rd(x.data() + 6), vd(x.data() + 9);
     Eigen::Map<vec3>(dx.data()) = vc;
     Eigen::Map<vec3>(dx.data() + 3) = gravity(rc);
     Eigen::Map<vec3>(dx.data() + 6) = vd;
     vec3 acc = gravity(rd);
     dx[12] = 0.0;
+    dx[13] = 0.0;
     if (thrust_on) {
       const double t_s = tau / n;
       const vec3 dir = (*direction)(t_s);
@@ -77,8 +79,10 @@ struct scaled_system {
                                     "; a unit vector (r, t, n) is required");
       // The deputy's own osculating RTN frame (model.md sec. 1, 9); the basis is scale-free.
       const double nu = availability && *availability ? (*availability)(t_s, vec3(rd * length_m)) : 1.0;
-      acc += (nu * thrust_scaled / x[12]) * (rtn_basis({rd, vd}) * dir);
+      const double thrust_acceleration = nu * thrust_scaled / x[12];  // nu T / m, the deputy's own
+      acc += thrust_acceleration * (rtn_basis({rd, vd}) * dir);
       dx[12] = -nu * mdot_scaled;
+      dx[13] = thrust_acceleration;
     }
     Eigen::Map<vec3>(dx.data() + 9) = acc;
   }
@@ -221,19 +225,17 @@ class truth_flight {
       return std::move(m_result);
     }
     m_result.final_mass_kg = m_x[12] * m_mass_kg;
-    m_result.delta_v_mps = m_result.final_mass_kg == m_mass_kg
-                               ? 0.0
-                               : m_thrust.exhaust_velocity_mps * std::log(m_mass_kg / m_result.final_mass_kg);
+    m_result.delta_v_mps = m_x[13] * m_v_unit;
     m_result.ok = true;
     return std::move(m_result);
   }
 
  private:
-  cartesian_state unscale(const state13& y, int offset) const {
+  cartesian_state unscale(const flight_state& y, int offset) const {
     return cartesian_state{Eigen::Map<const vec3>(y.data() + offset) * m_a,
                            Eigen::Map<const vec3>(y.data() + offset + 3) * m_v_unit};
   }
-  truth_sample make_sample(const state13& y, double t_s) const {
+  truth_sample make_sample(const flight_state& y, double t_s) const {
     truth_sample s;
     s.t_s = t_s;
     s.chief = unscale(y, 0);
@@ -252,7 +254,7 @@ class truth_flight {
     }
   }
   // Which spacecraft, if any, is below the Earth's surface.
-  const char* below_surface(const state13& y) const {
+  const char* below_surface(const flight_state& y) const {
     if (Eigen::Map<const vec3>(y.data()).norm() < m_r_min) return "chief";
     if (Eigen::Map<const vec3>(y.data() + 6).norm() < m_r_min) return "deputy";
     return nullptr;
@@ -271,7 +273,7 @@ class truth_flight {
       const bool clipped = m_dt_free >= remaining;
       double dt = clipped ? remaining : m_dt_free;
       double t_try = m_tau;
-      const state13 x_prev = m_x;
+      const flight_state x_prev = m_x;
       if (controlled.try_step(m_sys, m_x, t_try, dt) != odeint::success) {
         m_dt_free = dt;  // reduced by the controller
         if (!(m_dt_free > 1e-12)) throw flight_error{"step size underflow at t = " + num(m_tau / m_n) + " s"};
@@ -296,11 +298,11 @@ class truth_flight {
   // Where the step from (tau_prev, x_prev) to the current time crosses the Earth's surface:
   // located within the step by bisection on the step length (plain RKF78 steps from the
   // step's start, accurate to the controlled step's own error).
-  double surface_crossing_tau(const state13& x_prev, double tau_prev) {
+  double surface_crossing_tau(const flight_state& x_prev, double tau_prev) {
     double lo = 0.0, hi = m_tau - tau_prev;
     for (int k = 0; k < 60; ++k) {
       const double mid = 0.5 * (lo + hi);
-      state13 y;
+      flight_state y;
       m_plain.do_step(m_sys, x_prev, tau_prev, y, mid);
       (below_surface(y) ? hi : lo) = mid;
     }
@@ -314,7 +316,7 @@ class truth_flight {
   double m_a = 0, m_n = 0, m_v_unit = 0;  // the scales: length a_c, time 1/n_c, velocity a_c n_c
   double m_r_min = 0;
   scaled_system m_sys;
-  state13 m_x{};
+  flight_state m_x{};
   base_stepper m_plain;
   double m_tau = 0.0, m_t_s = 0.0;
   double m_dt_free = 1e-2;  // first trial step [1/n]; the controller adapts it at once

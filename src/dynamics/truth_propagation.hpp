@@ -65,8 +65,11 @@ struct truth_result {
   std::string message;  // why !ok: impact on the Earth, integrator failure, step budget
   // X at tf [m]: osculating = mean for two_body; osculating_to_mean of both spacecraft for j2.
   vec6 final_roe_m = vec6::Constant(NAN);
-  double final_mass_kg = NAN;         // [kg]
-  double delta_v_mps = NAN;           // c ln(m0 / mf) [m/s] (0 without thrust)
+  double final_mass_kg = NAN;  // [kg]
+  // The delta-v the flight applied, the integral of nu T / m over its burns with the
+  // deputy's own mass and its own shadow's nu (integrated with the state) [m/s]; 0
+  // without thrust. It is c ln(m0 / mf) to integration accuracy.
+  double delta_v_mps = NAN;
   std::vector<truth_sample> samples;  // at settings.sample_times_s, in order (those reached when !ok)
   int steps = 0;                      // accepted integrator steps
 };
@@ -78,8 +81,8 @@ cartesian_state deputy_cartesian_state(const keplerian_elements& chief_mean, con
 
 // Flies [0, duration_s] from the chief's elements and the initial ROE, both MEAN elements for
 // j2 (each spacecraft mapped with mean_to_osculating), osculating = mean for two_body; the
-// deputy's elements come from deputy_from_roe. One ODE system of 13 states (both Cartesian
-// states and the deputy mass), scaled by a_c and 1/n_c, integrated by Runge-Kutta-Fehlberg
+// deputy's elements come from deputy_from_roe. One ODE system of 14 states (both Cartesian
+// states, the deputy mass and its delta-v), scaled by a_c and 1/n_c, integrated by Runge-Kutta-Fehlberg
 // 7(8) with adaptive steps, exactly to every switching and sample time (never across a
 // switch). Stops with ok = false if either spacecraft falls below R_E, the mass reaches 0,
 // the state stops being finite, the step size underflows, or max_steps is exhausted.
