@@ -109,6 +109,8 @@ add_test(NAME crosscheck COMMAND roeopt_tests "[crosscheck]")
 # Benchmarks (not tests: timings flake on shared machines). scripts/bench-solve.sh runs it.
 add_executable(roeopt_bench_solve tests/bench/solve_bench.cpp)
 target_link_libraries(roeopt_bench_solve PRIVATE roeopt_lib)
+add_executable(roeopt_bench_eclipse tests/bench/eclipse_bench.cpp)
+target_link_libraries(roeopt_bench_eclipse PRIVATE roeopt_lib)
 add_executable(roeopt_bench_residual tests/bench/residual_bench.cpp)
 target_link_libraries(roeopt_bench_residual PRIVATE roeopt_lib)
 add_executable(roeopt_bench_random tests/bench/random_bench.cpp)

@@ -102,17 +102,28 @@ chief_ephemeris::chief_ephemeris(const chief_orbit& chief, planner_model_kind mo
   // r^ turns at most at the frame's rate plus the true anomaly's, whose largest value is
   // M' (1 + e)^2 / (1 - e^2)^(3/2) at perigee.
   m_direction_rate_bound = frame_rate + std::abs(m_anomaly_rate) * (1 + e) * (1 + e) / std::pow(1 - e * e, 1.5);
+  m_eta = std::sqrt((1.0 - e) * (1.0 + e));
+  m_fixed_rotation = perifocal_to_eci(chief.raan_rad, chief.inclination_rad, chief.arg_perigee_rad);
+  // The elements' domain, as to_cartesian checks it (the decoder has refused worse).
+  to_cartesian({a, e, chief.inclination_rad, chief.raan_rad, chief.arg_perigee_rad, 0.0});
 }
 
+Eigen::Matrix3d chief_ephemeris::perifocal_to_eci(double raan_rad, double inclination_rad, double arg_perigee_rad) {
+  return (Eigen::AngleAxisd(raan_rad, vec3::UnitZ()) * Eigen::AngleAxisd(inclination_rad, vec3::UnitX()) *
+          Eigen::AngleAxisd(arg_perigee_rad, vec3::UnitZ()))
+      .toRotationMatrix();
+}
+
+// to_cartesian's position of the elements at t (Schaub and Junkins sec. 9.6), without
+// the velocity, and with the rotation formed once when the plane and perigee are fixed.
 vec3 chief_ephemeris::position_m(double t_s) const {
-  keplerian_elements el;
-  el.semi_major_axis_m = m_chief.semi_major_axis_m;
-  el.eccentricity = m_chief.eccentricity;
-  el.inclination_rad = m_chief.inclination_rad;
-  el.raan_rad = m_chief.raan_rad + m_raan_rate * t_s;
-  el.arg_perigee_rad = m_chief.arg_perigee_rad + m_perigee_rate * t_s;
-  el.mean_anomaly_rad = m_chief.theta0_rad - m_chief.arg_perigee_rad + m_anomaly_rate * t_s;
-  return to_cartesian(el).position_m;
+  const double a = m_chief.semi_major_axis_m, e = m_chief.eccentricity;
+  const double big_e = eccentric_anomaly(m_chief.theta0_rad - m_chief.arg_perigee_rad + m_anomaly_rate * t_s, e);
+  const vec3 pos_pf{a * (std::cos(big_e) - e), a * m_eta * std::sin(big_e), 0.0};
+  if (m_raan_rate == 0 && m_perigee_rate == 0) return m_fixed_rotation * pos_pf;
+  return perifocal_to_eci(m_chief.raan_rad + m_raan_rate * t_s, m_chief.inclination_rad,
+                          m_chief.arg_perigee_rad + m_perigee_rate * t_s) *
+         pos_pf;
 }
 
 vec3 chief_ephemeris::sun_position_m(double t_s) const { return sun_position_eme2000_m(m_epoch_jd + t_s / 86400.0); }
@@ -211,7 +222,27 @@ eclipse_timeline chief_eclipses(eclipse_model model, const chief_ephemeris& eph,
 
 eclipse_timeline chief_eclipses(eclipse_model model, const chief_orbit& chief, planner_model_kind planner,
                                 double epoch_julian_date, double duration_s) {
-  return chief_eclipses(model, chief_ephemeris(chief, planner, epoch_julian_date), duration_s);
+  struct cache_entry {
+    eclipse_model model;
+    planner_model_kind planner;
+    double a, n, theta0, e, i, raan, omega, epoch, duration;
+    eclipse_timeline value;
+  };
+  thread_local std::vector<cache_entry> cache;
+  for (const auto& c : cache)
+    if (c.model == model && c.planner == planner && c.a == chief.semi_major_axis_m && c.n == chief.mean_motion_rad_s &&
+        c.theta0 == chief.theta0_rad && c.e == chief.eccentricity && c.i == chief.inclination_rad &&
+        c.raan == chief.raan_rad && c.omega == chief.arg_perigee_rad && c.epoch == epoch_julian_date &&
+        c.duration == duration_s)
+      return c.value;
+  eclipse_timeline out = chief_eclipses(model, chief_ephemeris(chief, planner, epoch_julian_date), duration_s);
+  // 64 timelines of ~10 kB: a sweep's inner axis of up to 64 chiefs (a RAAN or epoch
+  // axis) is computed once for all the values of its outer axes.
+  if (cache.size() >= 64) cache.erase(cache.begin());
+  cache.push_back({model, planner, chief.semi_major_axis_m, chief.mean_motion_rad_s, chief.theta0_rad,
+                   chief.eccentricity, chief.inclination_rad, chief.raan_rad, chief.arg_perigee_rad, epoch_julian_date,
+                   duration_s, out});
+  return out;
 }
 
 }  // namespace roeopt

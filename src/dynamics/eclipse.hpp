@@ -64,9 +64,15 @@ class chief_ephemeris {
   double direction_rate_bound() const { return m_direction_rate_bound; }
 
  private:
+  // The perifocal -> ECI rotation R3(-Omega) R1(-i) R3(-omega) at the given angles (the
+  // expression of to_cartesian, so that positions agree with it to the bit).
+  static Eigen::Matrix3d perifocal_to_eci(double raan_rad, double inclination_rad, double arg_perigee_rad);
+
   chief_orbit m_chief;
   double m_epoch_jd;
   double m_raan_rate = 0, m_perigee_rate = 0, m_anomaly_rate = 0;  // [rad/s]
+  double m_eta = 1;                                                // sqrt(1 - e^2)
+  Eigen::Matrix3d m_fixed_rotation;  // perifocal_to_eci at t = 0: all t when the plane and perigee stay
   double m_speed_bound = 0, m_min_radius = 0, m_max_radius = 0, m_direction_rate_bound = 0;
 };
 
@@ -91,7 +97,9 @@ struct eclipse_timeline {
 // fraction becomes a partial piece of the availability (thrust_availability::fit_partial).
 eclipse_timeline chief_eclipses(eclipse_model model, const chief_ephemeris& ephemeris, double duration_s);
 
-// The same for a problem: its chief, planner model and duration.
+// The same for a problem: its chief, planner model and duration. The last few timelines
+// are kept per thread, by these arguments: the points of a sweep that share a chief, an
+// epoch and a duration (a map over the targets or the thrust) compute it once.
 eclipse_timeline chief_eclipses(eclipse_model model, const chief_orbit& chief, planner_model_kind planner,
                                 double epoch_julian_date, double duration_s);
 

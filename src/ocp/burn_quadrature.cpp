@@ -64,9 +64,11 @@ struct burn_panel {
   double used_total = 0;
   // Legendre coefficients on [t1, t2] of the degree-7 interpolants of |q| / m~^2 and
   // of G^T q^ / m~ at the nodes: lambda_m and a inside the panel (the switch search,
-  // the samples) without more primer evaluations.
+  // the samples) without more primer evaluations. The latter only serve samples: they
+  // are formed when the first sample falls in the panel (fit_a_rate).
   std::array<double, gauss_nodes.size()> lambda_rate_legendre;
-  std::array<vec6, gauss_nodes.size()> a_rate_legendre;
+  mutable std::array<vec6, gauss_nodes.size()> a_rate_legendre;
+  mutable bool a_rate_fitted = false;
 };
 
 struct burn_quadrature {
@@ -95,7 +97,7 @@ struct burn_quadrature {
     p.t2 = t2;
     const double half = 0.5 * (t2 - t1), mid = 0.5 * (t1 + t2);
     std::array<double, 8> rate;
-    std::array<vec6, 8> a_rate;
+    p.a_rate_fitted = false;
     if (p.partial) {
       for (std::size_t k = 0; k < gauss_nodes.size(); ++k) {
         const double tau = mid + half * gauss_nodes[k];
@@ -112,6 +114,24 @@ struct burn_quadrature {
       const double nu = p.partial ? p.nu[k] : 1.0;
       const double scaled_mass = y.mass - kappa * (p.partial ? p.used[k] : tau - t1);
       rate[k] = nu * p.primer_norm[k] / (scaled_mass * scaled_mass);
+    }
+    const auto& t = legendre_from_nodes();
+    for (std::size_t j = 0; j < 8; ++j) {
+      double c = 0;
+      for (std::size_t k = 0; k < 8; ++k) c += t[j][k] * rate[k];
+      p.lambda_rate_legendre[j] = c;
+    }
+  }
+  // The interpolant of G^T q^ / m~ (nu G^T q^ / m~ on a partial piece) of a panel that
+  // fit() has prepared, for a burn that is at (t1, y).
+  void fit_a_rate(const pulled_back_state& y, const burn_panel& p) const {
+    if (p.a_rate_fitted) return;
+    const double half = 0.5 * (p.t2 - p.t1), mid = 0.5 * (p.t1 + p.t2);
+    std::array<vec6, 8> a_rate;
+    for (std::size_t k = 0; k < gauss_nodes.size(); ++k) {
+      const double tau = mid + half * gauss_nodes[k];
+      const double nu = p.partial ? p.nu[k] : 1.0;
+      const double scaled_mass = y.mass - kappa * (p.partial ? p.used[k] : tau - p.t1);
       if (!(p.primer_norm[k] > 0))
         a_rate[k] = vec6::Zero();
       else if (p.partial)
@@ -121,15 +141,11 @@ struct burn_quadrature {
     }
     const auto& t = legendre_from_nodes();
     for (std::size_t j = 0; j < 8; ++j) {
-      double c = 0;
       vec6 ca = vec6::Zero();
-      for (std::size_t k = 0; k < 8; ++k) {
-        c += t[j][k] * rate[k];
-        ca += t[j][k] * a_rate[k];
-      }
-      p.lambda_rate_legendre[j] = c;
+      for (std::size_t k = 0; k < 8; ++k) ca += t[j][k] * a_rate[k];
       p.a_rate_legendre[j] = ca;
     }
+    p.a_rate_fitted = true;
   }
 
   // The same with G at the nodes taken from a panel_grid (a whole panel).
@@ -200,6 +216,7 @@ struct burn_quadrature {
     const double half = 0.5 * (p.t2 - p.t1);
     pulled_back_state out = y;
     if (!(half > 0)) return out;
+    fit_a_rate(y, p);
     const double x = std::clamp((tau - p.t1) / half - 1.0, -1.0, 1.0);
     out.a += (thrust_scale * half) * legendre_integral(p.a_rate_legendre, x);
     out.lambda_m += kappa * half * legendre_integral(p.lambda_rate_legendre, x);
@@ -414,10 +431,11 @@ shooting_evaluation shooting_problem::quadrature_impl(const vecx& unknowns, cons
   quadrature_samples samples(bq, *m_model, m_problem, length, sample_times_s, observer, out);
 
   const double tau_f = m_tau_final;
-  const auto grid = make_panel_grid(*m_model, m_problem, tau_f, panel_length(m_settings, *m_model));
+  const availability_view& nu = *m_availability;
+  // Cut at nu's edges: a piece between two edges is a whole panel, its G tabulated.
+  const auto grid = make_panel_grid(*m_model, m_problem, tau_f, panel_length(m_settings, *m_model), nu.edges_tau);
   double tau = 0, tau_arc_start = 0, burn_start_s = on ? 0.0 : -1.0;
   std::size_t k = 0;  // the panel tau is in
-  const availability_view& nu = *m_availability;
   while (tau < tau_f) {
     const panel_piece piece = next_piece(bq, *grid, nu, k, tau, on, y);
     const burn_panel& panel_nodes = piece.nodes;

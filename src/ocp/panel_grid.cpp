@@ -2,6 +2,7 @@
 // and Gauss nodes (shooting_detail::panel_grid), cached per thread: the table the
 // semi-analytic shooting map (ocp/burn_quadrature.cpp) and the certificate
 // (solve/convex_dual.cpp) integrate on.
+#include <algorithm>
 #include <array>
 #include <memory>
 #include <vector>
@@ -13,12 +14,14 @@
 namespace roeopt::shooting_detail {
 
 std::shared_ptr<const panel_grid> make_panel_grid(const planner_model& model, const transfer_problem& problem,
-                                                  double tau_final, double panel) {
+                                                  double tau_final, double panel,
+                                                  const std::vector<double>& breaks_tau) {
   struct cache_entry {
     planner_model_kind kind;
     double a, theta0, e, i, raan, omega, duration, tau_final, panel;
     int dimension;
     vec6 reference;
+    std::vector<double> breaks;
     std::shared_ptr<const panel_grid> value;
   };
   thread_local std::vector<cache_entry> cache;
@@ -28,16 +31,32 @@ std::shared_ptr<const panel_grid> make_panel_grid(const planner_model& model, co
     if (e.kind == problem.model && e.a == c.semi_major_axis_m && e.theta0 == c.theta0_rad && e.e == c.eccentricity &&
         e.i == c.inclination_rad && e.raan == c.raan_rad && e.omega == c.arg_perigee_rad &&
         e.duration == problem.duration_s && e.tau_final == tau_final && e.panel == panel &&
-        e.dimension == problem.dimension && e.reference == reference)
+        e.dimension == problem.dimension && e.reference == reference && e.breaks == breaks_tau)
       return e.value;
+  // Cut at breaks: the uncut panels are the plain grid's (cached), the cut ones new.
+  std::shared_ptr<const panel_grid> plain;
+  if (!breaks_tau.empty()) plain = make_panel_grid(model, problem, tau_final, panel);
   auto grid = std::make_shared<panel_grid>();
   grid->panel = panel;
   grid->bounds.push_back(0.0);
   for (int k = 1; k * panel < tau_final * (1 - 1e-12); ++k) grid->bounds.push_back(k * panel);
+  for (double b : breaks_tau)
+    if (b > 0 && b < tau_final) grid->bounds.push_back(b);
+  std::sort(grid->bounds.begin(), grid->bounds.end());
+  grid->bounds.erase(std::unique(grid->bounds.begin(), grid->bounds.end()), grid->bounds.end());
   grid->bounds.push_back(tau_final);
   const double n = model.mean_motion();
+  std::size_t j_plain = 0;  // the plain panel that starts at or before t1
   for (std::size_t k = 0; k + 1 < grid->bounds.size(); ++k) {
     const double t1 = grid->bounds[k], t2 = grid->bounds[k + 1];
+    if (plain) {
+      while (j_plain + 1 < plain->panels() && plain->bounds[j_plain + 1] <= t1) ++j_plain;
+      if (plain->bounds[j_plain] == t1 && plain->bounds[j_plain + 1] == t2) {
+        grid->checks.push_back(plain->checks[j_plain]);
+        grid->nodes.push_back(plain->nodes[j_plain]);
+        continue;
+      }
+    }
     std::array<primer_point, 5> checks;
     for (int j = 0; j <= 4; ++j) {
       primer_point& point = checks[static_cast<std::size_t>(j)];
@@ -53,9 +72,12 @@ std::shared_ptr<const panel_grid> make_panel_grid(const planner_model& model, co
       nodes[j] = n * model.primer_map((mid + half * gauss_nodes[j]) / n);
     grid->nodes.push_back(nodes);
   }
-  if (cache.size() >= 4) cache.erase(cache.begin());
+  // Eight entries: a restricted solve holds the shooting's grid (cut at nu's edges), the
+  // certificate's (cut at its breaks too) and the unrestricted reference's.
+  if (cache.size() >= 8) cache.erase(cache.begin());
   cache.push_back({problem.model, c.semi_major_axis_m, c.theta0_rad, c.eccentricity, c.inclination_rad, c.raan_rad,
-                   c.arg_perigee_rad, problem.duration_s, tau_final, panel, problem.dimension, reference, grid});
+                   c.arg_perigee_rad, problem.duration_s, tau_final, panel, problem.dimension, reference, breaks_tau,
+                   grid});
   return grid;
 }
 

@@ -115,23 +115,28 @@ struct primer_point {
   mat36 g, rate;
 };
 
-// The fixed panels of a transfer, [k h, (k + 1) h] (the last one clipped at tf), with
-// the model's G and dG/dtau at each panel's quarter points (0, 1/4, 1/2, 3/4, 1) and G
-// at its 8 Gauss nodes. These depend on the model and the duration only, not on the
-// costates, so one table serves every evaluation of a solve and every point of a sweep
-// with the same chief and duration (make_panel_grid caches it per thread): an
-// evaluation then needs the model only where a switch is being located.
+// The fixed panels of a transfer, [k h, (k + 1) h] (the last one clipped at tf) cut at
+// the given breaks (the thrust availability's edges: fixed switch points), with the
+// model's G and dG/dtau at each panel's quarter points (0, 1/4, 1/2, 3/4, 1) and G at
+// its 8 Gauss nodes. These depend on the model, the duration and the breaks only, not
+// on the costates, so one table serves every evaluation of a solve and every point of a
+// sweep with the same chief, duration and shadow (make_panel_grid caches it per thread):
+// an evaluation then needs the model only where a switch is being located. A panel cut
+// at a break has the nodes a propagation cutting it there would compute (the same
+// expressions of its ends), so the cached values are those it would get.
 struct panel_grid {
   double panel = 0;                                 // h [rad]
-  std::vector<double> bounds;                       // k h, then tf
+  std::vector<double> bounds;                       // k h and the breaks, sorted, then tf
   std::vector<std::array<primer_point, 5>> checks;  // per panel
   std::vector<std::array<mat36, 8>> nodes;          // per panel
   std::size_t panels() const { return checks.size(); }
 };
-// The grid of `model` over [0, tau_final] with panels of `panel` rad; the key is what
-// the model and its G depend on (its kind, chief, duration and planarity).
+// The grid of `model` over [0, tau_final] with panels of `panel` rad cut at breaks_tau
+// (sorted, in (0, tau_final); others are ignored); the key is what the model and its G
+// depend on (its kind, chief, duration and planarity) and the breaks.
 std::shared_ptr<const panel_grid> make_panel_grid(const planner_model& model, const transfer_problem& problem,
-                                                  double tau_final, double panel);
+                                                  double tau_final, double panel,
+                                                  const std::vector<double>& breaks_tau = {});
 
 // The thrust availability nu (ocp/problem.hpp) as the propagations see it, in tau = n t:
 // its pieces' edges are fixed switch points (no Leibniz term), where each propagation

@@ -90,6 +90,41 @@ class piece_quadrature {
   std::size_t m_pieces = 0;
 };
 
+// On nu's partial pieces (a penumbra) the certificate's factors carry nu's largest value
+// over a cut of the piece: nu, monotone across one penumbra pass (the Earth's limb sweeps
+// the Sun's disc one way), is largest at one end of each cut, to the fit's tolerance
+// (thrust_availability::fit_tolerance). A piece is cut so that nu changes by at most
+// nu_step across a cut (at most max_cuts cuts): the bound then exceeds nu by nu_step at
+// most, about 20 cuts a penumbra pass (more cost the certificate's pieces for little).
+constexpr double nu_step = 0.05;
+constexpr int max_cuts = 16;
+
+int cuts_of(const thrust_availability::piece& p) {
+  const double change = std::abs(p.value(p.t1_s) - p.value(p.t0_s));
+  return std::clamp(static_cast<int>(std::ceil(change / nu_step)), 1, max_cuts);
+}
+
+// nu's edges and the cuts inside its partial pieces: the breaks of the certificate.
+std::vector<double> availability_breaks(const thrust_availability& available) {
+  std::vector<double> breaks = available.edges_s();
+  for (const auto& p : available.pieces())
+    if (p.kind == thrust_availability::level::partial) {
+      const int cuts = cuts_of(p);
+      for (int k = 1; k < cuts; ++k) breaks.push_back(p.t0_s + (p.t1_s - p.t0_s) * k / cuts);
+    }
+  std::sort(breaks.begin(), breaks.end());
+  return breaks;
+}
+
+// An upper bound on nu over the cut of `p` that holds t_s.
+double largest_nu(const thrust_availability::piece& p, double t_s) {
+  const int cuts = cuts_of(p);
+  const double h = (p.t1_s - p.t0_s) / cuts;
+  const double k = std::clamp(std::floor((t_s - p.t0_s) / h), 0.0, cuts - 1.0);
+  const double a = p.t0_s + k * h, b = k + 1 == cuts ? p.t1_s : a + h;
+  return std::min(1.0, std::max(p.value(a), p.value(b)) + 2 * thrust_availability::fit_tolerance);
+}
+
 }  // namespace
 
 template <class PieceFactors>
@@ -123,8 +158,14 @@ convex_companion::piece_integrals convex_companion::integrate_pieces(const vecx&
   const double tau_f = n * m_problem.duration_s;
   // TOMS 748's tolerance on a root (eps_tolerance(50): 2^-49 relative), with a margin of 8.
   const double root_tolerance_s = std::ldexp(1.0, -46) * std::max(tau_f, 1.0) / n;
+  // The grid cut at nu's breaks (availability_breaks, a subset of breaks_s): the pieces
+  // between them are whole panels, their G tabulated.
+  std::vector<double> availability_breaks_tau;
+  if (m_problem.thrust_restricted())
+    for (double b : availability_breaks(*m_problem.availability)) availability_breaks_tau.push_back(n * b);
   const auto grid =
-      make_panel_grid(*m_model, m_problem, tau_f, std::min(constants::two_pi / 32, m_model->quadrature_panel_limit()));
+      make_panel_grid(*m_model, m_problem, tau_f, std::min(constants::two_pi / 32, m_model->quadrature_panel_limit()),
+                      availability_breaks_tau);
   std::size_t next_break = 0;  // the first break after tau
   double tau = 0, tau_arc_start = -1;
   piece_integrals out;
@@ -198,45 +239,6 @@ dual_lower_bound convex_companion::lower_bound_from(const vecx& nu, double umax,
   out.value_mps = nu6.dot(m_d6) - umax * excess_integral - out.quadrature_error_mps;
   return out;
 }
-
-namespace {
-
-// On nu's partial pieces (a penumbra) the certificate's factors carry nu's largest value
-// over a cut of the piece: nu, monotone across one penumbra pass (the Earth's limb sweeps
-// the Sun's disc one way), is largest at one end of each cut, to the fit's tolerance
-// (thrust_availability::fit_tolerance). A piece is cut so that nu changes by at most
-// nu_step across a cut (at most max_cuts cuts): the bound then exceeds nu by nu_step at
-// most, about 20 cuts a penumbra pass (more cost the certificate's pieces for little).
-constexpr double nu_step = 0.05;
-constexpr int max_cuts = 16;
-
-int cuts_of(const thrust_availability::piece& p) {
-  const double change = std::abs(p.value(p.t1_s) - p.value(p.t0_s));
-  return std::clamp(static_cast<int>(std::ceil(change / nu_step)), 1, max_cuts);
-}
-
-// nu's edges and the cuts inside its partial pieces: the breaks of the certificate.
-std::vector<double> availability_breaks(const thrust_availability& available) {
-  std::vector<double> breaks = available.edges_s();
-  for (const auto& p : available.pieces())
-    if (p.kind == thrust_availability::level::partial) {
-      const int cuts = cuts_of(p);
-      for (int k = 1; k < cuts; ++k) breaks.push_back(p.t0_s + (p.t1_s - p.t0_s) * k / cuts);
-    }
-  std::sort(breaks.begin(), breaks.end());
-  return breaks;
-}
-
-// An upper bound on nu over the cut of `p` that holds t_s.
-double largest_nu(const thrust_availability::piece& p, double t_s) {
-  const int cuts = cuts_of(p);
-  const double h = (p.t1_s - p.t0_s) / cuts;
-  const double k = std::clamp(std::floor((t_s - p.t0_s) / h), 0.0, cuts - 1.0);
-  const double a = p.t0_s + k * h, b = k + 1 == cuts ? p.t1_s : a + h;
-  return std::min(1.0, std::max(p.value(a), p.value(b)) + 2 * thrust_availability::fit_tolerance);
-}
-
-}  // namespace
 
 dual_lower_bound convex_companion::exact_value(const vecx& nu, double umax) const {
   // With a restricted thrust, D(nu) = nu^T d - umax integral nu(t) max(0, s - 1): the
