@@ -12,6 +12,7 @@
 #include "solve/convex_dual.hpp"
 #include "solve/solver.hpp"
 #include "solve/truth_check.hpp"
+#include "solve/verification.hpp"
 
 using namespace roeopt;
 
@@ -219,4 +220,73 @@ TEST_CASE("eclipse sweep axes: chief.raan_deg and epoch_offset_days", "[unit][ec
   const sweep_definition bad =
       parse_sweep("base: " + plain + "\naxes:\n  - name: epoch_offset_days\n    values: [0, 1]\n", "bad.yaml");
   CHECK_THROWS_AS(sweep_expander(bad).point_config(0), config_error);
+}
+
+TEST_CASE("eclipse.shadow_of: chief (default) or deputy, refused otherwise", "[unit][eclipse]") {
+  const case_config by_default = case_b(0, 1e-4);
+  CHECK(by_default.eclipse.shadow_of == shadow_body::chief);
+  CHECK(by_default.truth.plan_shadow_of == shadow_body::chief);
+  const case_config deputy = config_document::parse(case_b_text(0, 1e-4) + "  shadow_of: deputy\n", "x.yaml").resolve();
+  CHECK(deputy.truth.plan_shadow_of == shadow_body::deputy);
+  CHECK(deputy.resolved_yaml.find("eclipse:\n  model: conical\n  shadow_of: deputy") != std::string::npos);
+  const case_config again = config_document::parse(deputy.resolved_yaml, "resolved.yaml").resolve();
+  CHECK(again.eclipse.shadow_of == shadow_body::deputy);
+  try {
+    config_document::parse(case_b_text(0, 1e-4) + "  shadow_of: moon\n", "x.yaml").resolve();
+    FAIL("an unknown shadow_of was accepted");
+  } catch (const config_error& e) {
+    CHECK(e.key() == "eclipse.shadow_of");
+    CHECK(e.line() == 19);  // "  shadow_of: moon", after the text's 18 lines
+    CHECK(std::string(e.what()).find("chief or deputy") != std::string::npos);
+  }
+}
+
+TEST_CASE("eclipse.shadow_of deputy: the truth flight in its own shadow lands as planned", "[regression][eclipse]") {
+  // Measured on the exact eccentric planner (model eccentric: its own two-body miss is
+  // 0.08-0.2 m here, where the near-circular planner misses case B's e = 0.001 chief by
+  // metres), so that what is left is the shadow's part. With the chief's shadow the
+  // deputy's own moves the landing by 4.6 m (RAAN 0) and 5.3 m (RAAN 120): its edges lie
+  // 0.7-1.6 s from the chief's. Planned along its own path, the plan's edges are the
+  // flight's, and it lands within 1 m (measured 0.13 and 0.08 m) before any refinement.
+  for (const double raan : {0.0, 120.0}) {
+    INFO("raan " << raan);
+    const std::string base = case_b_text(raan, 1e-4) + "model: eccentric\ntruth:\n  model: two-body\n";
+    const case_config chief = config_document::parse(base, "x.yaml").resolve();
+    const case_config deputy =
+        config_document::parse(
+            case_b_text(raan, 1e-4) + "  shadow_of: deputy\nmodel: eccentric\ntruth:\n  model: two-body\n", "x.yaml")
+            .resolve();
+    const solve_result by_chief = solve_with_truth(chief.problem, chief.solver, std::nullopt, chief.truth);
+    const solve_result by_deputy = solve_with_truth(deputy.problem, deputy.solver, std::nullopt, deputy.truth);
+    REQUIRE(by_chief.status == solve_status::converged);
+    REQUIRE(by_deputy.status == solve_status::converged);
+    REQUIRE(by_chief.truth);
+    REQUIRE(by_deputy.truth);
+    CHECK_FALSE(by_chief.planned_shadow);
+    REQUIRE(by_deputy.planned_shadow);
+    CHECK(by_deputy.planned_shadow->shadow_of == shadow_body::deputy);
+    // 1-3 re-plans, as the edges' change shrinks by orders of magnitude a round.
+    CHECK(by_deputy.planned_shadow->shadow_rounds >= 1);
+    CHECK(by_deputy.planned_shadow->shadow_rounds <= 3);
+    // The chief's shadow: metres off, the own shadow's seconds of thrust; the deputy's: within
+    // 1 m, and its own shadow takes no planned thrust (0.01 s: the edges' 1-ms stop on
+    // a 0.035 N thrust, and the root tolerance of the truth's own shadow).
+    CHECK(by_chief.truth->terminal_error_m > 4.0);
+    CHECK(std::abs(by_chief.truth->thrust_in_own_shadow_s) > 0.5);
+    CHECK(by_deputy.truth->terminal_error_m < 1.0);
+    CHECK(std::abs(by_deputy.truth->thrust_in_own_shadow_s) < 0.01);
+    // The plan's edges are its deputy path's: ~1 s from the chief's.
+    const auto& a = chief.eclipse.intervals_s;
+    const auto& b = by_deputy.planned_shadow->intervals_s;
+    REQUIRE(a.size() == b.size());
+    double largest = 0;
+    for (std::size_t i = 0; i < a.size(); ++i)
+      largest = std::max({largest, std::abs(a[i][0] - b[i][0]), std::abs(a[i][1] - b[i][1])});
+    CHECK(largest > 0.5);
+    CHECK(largest < 3.0);
+    // Every re-propagation of the plan takes its own nu: the samples' mass ends at the plan's.
+    const auto end = sample_plan(deputy.problem, deputy.solver, by_deputy, {deputy.problem.duration_s});
+    REQUIRE(end.size() == 1);
+    CHECK(end[0].mass_kg == Approx(by_deputy.final_mass_kg).epsilon(1e-12));
+  }
 }

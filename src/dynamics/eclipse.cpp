@@ -38,12 +38,17 @@ disc_angles angles(const vec3& r, const vec3& r_sun) {
   return {std::asin(sun_radius_m / d), std::asin(std::min(1.0, constants::earth_radius_m / rn)), std::acos(cos_c)};
 }
 
+constexpr auto shadow_body_names =
+    make_enum_names(std::pair{shadow_body::chief, "chief"}, std::pair{shadow_body::deputy, "deputy"});
+
 }  // namespace
 
 const char* to_string(eclipse_model model) { return eclipse_model_names.name(model); }
 std::optional<eclipse_model> eclipse_model_from_string(const std::string& text) {
   return eclipse_model_names.parse(text);
 }
+const char* to_string(shadow_body body) { return shadow_body_names.name(body); }
+std::optional<shadow_body> shadow_body_from_string(const std::string& text) { return shadow_body_names.parse(text); }
 
 double cylindrical_shadow_function(const vec3& r_m, const vec3& r_sun_m) {
   const vec3 s = r_sun_m.normalized();
@@ -156,15 +161,28 @@ std::vector<double> shadow_roots(const std::function<double(double)>& g, double 
 }
 
 eclipse_timeline chief_eclipses(eclipse_model model, const chief_ephemeris& eph, double duration_s) {
+  const path_bounds bounds{eph.speed_bound_mps(), eph.min_radius_m(), eph.max_radius_m(), eph.direction_rate_bound()};
+  return eclipses_along(
+      model, [&eph](double t) { return eph.position_m(t); }, bounds, eph.epoch_julian_date(), duration_s);
+}
+
+eclipse_timeline eclipses_along(eclipse_model model, const std::function<vec3(double)>& position_m,
+                                const path_bounds& bounds, double epoch_julian_date, double duration_s) {
   eclipse_timeline out;
   out.model = model;
   out.availability = thrust_availability(duration_s);
   if (model == eclipse_model::none) return out;
-  const double v = eph.speed_bound_mps(), r_min = eph.min_radius_m();
+  const double v = bounds.speed_mps, r_min = bounds.min_radius_m;
+  struct {
+    const std::function<vec3(double)>& position;
+    double epoch_jd;
+    vec3 position_m(double t) const { return position(t); }
+    vec3 sun_position_m(double t) const { return sun_position_eme2000_m(epoch_jd + t / 86400.0); }
+  } const eph{position_m, epoch_julian_date};
   std::vector<double> events;
   if (model == eclipse_model::cylindrical) {
     // d|r_perp|/dt <= |v| + 2 |r| |ds^/dt|, and d(|r| - R_E)/dt <= |v|.
-    const double rate = v + 2.0 * eph.max_radius_m() * sun_direction_rate_bound;
+    const double rate = v + 2.0 * bounds.max_radius_m * sun_direction_rate_bound;
     events =
         shadow_roots([&](double t) { return cylindrical_shadow_function(eph.position_m(t), eph.sun_position_m(t)); },
                      rate, 0.0, duration_s);
@@ -173,7 +191,7 @@ eclipse_timeline chief_eclipses(eclipse_model model, const chief_ephemeris& eph,
     // da/dt <= R_S (v + v_sun) / (d_sun^2 cos a); db/dt <= R_E v / (r sqrt(r^2 - R_E^2)).
     const double re = constants::earth_radius_m;
     const double d_sun = sun_min_distance_m - 1e8;
-    const double dc = eph.direction_rate_bound() + (v + sun_speed_bound) / d_sun;
+    const double dc = bounds.direction_rate + (v + sun_speed_bound) / d_sun;
     const double da = sun_radius_m * (v + sun_speed_bound) / (d_sun * d_sun * 0.99);
     const double db = re * v / (r_min * std::sqrt(r_min * r_min - re * re));
     const double rate = dc + da + db;

@@ -10,11 +10,13 @@
 //   where c >= a + b, umbra where c < b - a, and in between the lit fraction of the solar
 //   disc, 1 - A / (pi a^2), A the area of the discs' overlap.
 //
-// The shadow is taken along the chief's orbit because the deputy flies within kilometres
-// of it: an edge crosses the two spacecraft separation / speed apart (1 km at 7.5 km/s is
-// 0.13 s), so nu is a known function of time, not of the deputy's state (no costate
-// jumps at the edges). The truth flight uses the deputy's own shadow
-// (solve/truth_check.cpp) and reports the difference.
+// By default the shadow is taken along the chief's orbit: nu is then a known function of
+// time, not of the deputy's state (no costate jumps at the edges). An edge crosses the
+// two spacecraft about separation / speed apart (1 km at 7.5 km/s is 0.13 s; case B's 5-10
+// km, ~1.3 s). With shadow_of deputy, nu stays a known function of time but is taken
+// along the planned deputy path (solve/deputy_shadow.hpp), re-planned until its edges
+// settle. The truth flight uses the deputy's own shadow (solve/truth_check.cpp) and
+// reports the difference.
 //
 // The chief's inertial orbit: the config's mean elements (a, e, i, RAAN, omega, M at the
 // epoch), with RAAN, omega and M advancing at the J2 secular rates for the J2 planner
@@ -36,6 +38,14 @@ enum class eclipse_model { none, cylindrical, conical };
 const char* to_string(eclipse_model model);
 std::optional<eclipse_model> eclipse_model_from_string(const std::string& text);
 
+// Whose path a plan's shadow is taken along (config key eclipse.shadow_of): the chief's
+// orbit (nu a function of time known before the solve), or the planned path of the
+// deputy itself (solve/deputy_shadow.hpp: nu re-taken along each plan until its edges
+// settle).
+enum class shadow_body { chief, deputy };
+const char* to_string(shadow_body body);
+std::optional<shadow_body> shadow_body_from_string(const std::string& text);
+
 // The Sun's radius [m] (IAU 2015 nominal, 695 700 km).
 inline constexpr double sun_radius_m = 695.7e6;
 
@@ -56,6 +66,7 @@ class chief_ephemeris {
   chief_ephemeris(const chief_orbit& chief, planner_model_kind model, double epoch_julian_date);
   vec3 position_m(double t_s) const;
   vec3 sun_position_m(double t_s) const;
+  double epoch_julian_date() const { return m_epoch_jd; }
   // Proven bounds over the whole orbit: |dr/dt| [m/s] and the rate of r^ [rad/s], with
   // the secular rates of the orbit's plane and perigee included.
   double speed_bound_mps() const { return m_speed_bound; }
@@ -76,9 +87,19 @@ class chief_ephemeris {
   double m_speed_bound = 0, m_min_radius = 0, m_max_radius = 0, m_direction_rate_bound = 0;
 };
 
-// The shadow of a transfer along the chief's orbit.
+// Bounds over a transfer on a path r(t) that the root search of its shadow functions
+// needs: |dr/dt| [m/s], the range of |r| [m] and the rate of r^ [rad/s].
+struct path_bounds {
+  double speed_mps = 0, min_radius_m = 0, max_radius_m = 0, direction_rate = 0;
+};
+
+// The shadow of a transfer along the chief's orbit (or, with shadow_of deputy, along the
+// plan's deputy path).
 struct eclipse_timeline {
   eclipse_model model = eclipse_model::none;
+  shadow_body shadow_of = shadow_body::chief;
+  // The plans solved along the deputy's path before its edges settled (0 for the chief's).
+  int shadow_rounds = 0;
   // Each passage through the shadow (nu < 1: penumbra entry to exit, or the cylinder's
   // entry to exit), clipped to [0, tf] [s].
   std::vector<std::array<double, 2>> intervals_s;
@@ -96,6 +117,11 @@ struct eclipse_timeline {
 // lit gap) longer than 1 ms is found: it contains an interval end. The penumbra's lit
 // fraction becomes a partial piece of the availability (thrust_availability::fit_partial).
 eclipse_timeline chief_eclipses(eclipse_model model, const chief_ephemeris& ephemeris, double duration_s);
+
+// The same along any path: position_m(t) [m, EME2000] with `bounds`, the Sun from the
+// ephemeris at epoch_julian_date + t.
+eclipse_timeline eclipses_along(eclipse_model model, const std::function<vec3(double)>& position_m,
+                                const path_bounds& bounds, double epoch_julian_date, double duration_s);
 
 // The same for a problem: its chief, planner model and duration. The last few timelines
 // are kept per thread, by these arguments: the points of a sweep that share a chief, an

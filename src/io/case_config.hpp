@@ -103,6 +103,12 @@ struct flag_assignment {
   std::string assignment;
 };
 
+// The shadow a result was planned in: its own (eclipse.shadow_of deputy: along its
+// planned deputy path) or the config's, along the chief's orbit.
+inline const eclipse_timeline& planned_eclipse(const case_config& config, const solve_result& result) {
+  return result.planned_shadow ? *result.planned_shadow : config.eclipse;
+}
+
 // What `roeopt solve` and the Python module's roeopt.solve run on a config, so that both
 // answer alike: the solve under the config's operations constraints, its truth flight
 // (refined when asked), the passive-safety figures and, where the thrust is restricted

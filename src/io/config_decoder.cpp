@@ -417,8 +417,9 @@ void decoder::epoch() {
   m_out.written.epoch_text = e.value.Scalar();
 }
 
-// eclipse: {model: none | cylindrical | conical}: the thrust is nu(t) T_max with nu the
-// lit fraction along the chief's orbit (dynamics/eclipse.hpp); needs the epoch (the Sun).
+// eclipse: {model: none | cylindrical | conical, shadow_of: chief | deputy}: the thrust is
+// nu(t) T_max with nu the lit fraction along the chief's orbit (dynamics/eclipse.hpp), or
+// along the planned deputy path (solve/deputy_shadow.hpp); needs the epoch (the Sun).
 void decoder::eclipse() {
   if (!m_top.count("eclipse")) return;
   const auto section = section_entries("eclipse");
@@ -426,6 +427,14 @@ void decoder::eclipse() {
   const auto kind = eclipse_model_from_string(word(model, "eclipse.model"));
   if (!kind)
     m_in.fail("eclipse.model", model.value, "must be none, cylindrical or conical (got " + describe(model.value) + ")");
+  shadow_body shadow_of = shadow_body::chief;
+  if (auto it = section.find("shadow_of"); it != section.end()) {
+    const auto body = shadow_body_from_string(word(it->second, "eclipse.shadow_of"));
+    if (!body)
+      m_in.fail("eclipse.shadow_of", it->second.value,
+                "must be chief or deputy (got " + describe(it->second.value) + ")");
+    shadow_of = *body;
+  }
   if (*kind == eclipse_model::none) return;
   if (!m_out.config.epoch)
     m_in.fail("eclipse.model", model.value,
@@ -437,6 +446,8 @@ void decoder::eclipse() {
   problem.availability = std::make_shared<const thrust_availability>(m_out.config.eclipse.availability);
   m_out.config.truth.shadow = *kind;  // a truth flight takes the deputy's own shadow
   m_out.config.truth.epoch_julian_date = m_out.config.epoch->julian_date();
+  m_out.config.truth.plan_shadow_of = shadow_of;  // and so does the plan with shadow_of deputy
+  m_out.config.eclipse.shadow_of = shadow_of;
 }
 
 // truth: fly the answer in nonlinear dynamics (model.md sec. 9)

@@ -52,8 +52,9 @@ const std::vector<section_spec>& schema() {
       {"model", false, {}, true},
       // The UTC of t = 0 (ISO 8601): needed by the Sun, the shadow and the exports.
       {"epoch", false, {}, true},
-      // The Earth's shadow along the chief's orbit: no thrust in the dark (README, "Eclipses").
-      {"eclipse", false, {{"model", value_kind::word}}},
+      // The Earth's shadow along the chief's orbit (or, shadow_of deputy, along the planned
+      // deputy path): no thrust in the dark (README, "Eclipses").
+      {"eclipse", false, {{"model", value_kind::word}, {"shadow_of", value_kind::word}}},
       {"truth",
        false,
        {{"model", value_kind::word},

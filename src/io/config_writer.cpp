@@ -92,7 +92,8 @@ std::string write_resolved_yaml(const case_config& config, const config_as_writt
   // As written: the text is the instant (an offset is kept, not converted).
   if (config.epoch) yaml << "epoch: " << written.epoch_text << "\n";
   if (config.eclipse.model != eclipse_model::none)
-    yaml << "eclipse:\n  model: " << to_string(config.eclipse.model) << "\n";
+    yaml << "eclipse:\n  model: " << to_string(config.eclipse.model)
+         << "\n  shadow_of: " << to_string(config.eclipse.shadow_of) << "\n";
   if (config.truth.enabled) {
     const truth_options& t = config.truth;
     yaml << "truth:\n  model: " << to_string(t.model) << "\n  refine: " << (t.refine ? "true" : "false")

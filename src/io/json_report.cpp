@@ -93,7 +93,7 @@ std::string to_json(const case_config& config, const solve_result& result) {
       else if (name == "truth")
         out.raw(name, result.truth ? part_json(truth_fields(), *result.truth) : std::string("null"));
       else if (name == "eclipse")
-        out.raw(name, part_json(eclipse_fields(), config.eclipse));
+        out.raw(name, part_json(eclipse_fields(), planned_eclipse(config, result)));
       else
         throw std::logic_error("to_json: no rendering of the group '" + name + "'");
       continue;

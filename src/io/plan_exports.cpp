@@ -48,8 +48,9 @@ truth_model state_map(const case_config& config) {
 
 std::vector<burn_record> burns_of(const case_config& config, const solve_result& result) {
   // The arcs clipped to where thrust is available: a shadow edge ends or starts a burn.
-  return burn_records(config.problem, config.solver, result,
-                      burn_intervals_s(result, config.problem.duration_s, config.problem.availability.get()));
+  return burn_records(
+      config.problem, config.solver, result,
+      burn_intervals_s(result, config.problem.duration_s, as_planned(config.problem, result).availability.get()));
 }
 
 }  // namespace

@@ -36,7 +36,7 @@ const std::vector<result_field>& result_fields() {
       // The thrust arcs (solve/solver.hpp, burn_intervals_s): what an operator flies.
       {"burns_s", "s", true,
        [](cc c, sr r) -> result_value {
-         return burn_intervals_s(r, c.problem.duration_s, c.problem.availability.get());
+         return burn_intervals_s(r, c.problem.duration_s, as_planned(c.problem, r).availability.get());
        }},
       {"terminal_error_m", "m", true, [](cc, sr r) -> result_value { return r.terminal_error_m; }},
       // Costates in the normalisation of model.md sec. 4 (lambda_m(tf) = 1, objective
@@ -214,6 +214,10 @@ const std::vector<part_field<eclipse_timeline>>& eclipse_fields() {
   using et = const eclipse_timeline&;
   static const std::vector<part_field<eclipse_timeline>> fields = {
       {"model", "", true, [](et e) -> result_value { return std::string(to_string(e.model)); }},
+      // Whose path the plan's shadow is taken along (eclipse.shadow_of), and how many
+      // re-plans the deputy's took before its edges settled (0 for the chief's).
+      {"shadow_of", "", true, [](et e) -> result_value { return std::string(to_string(e.shadow_of)); }},
+      {"shadow_rounds", "1", true, [](et e) -> result_value { return e.shadow_rounds; }},
       // Each passage through the shadow (nu < 1), penumbra included [s from the epoch].
       {"intervals_s", "s", true, [](et e) -> result_value { return e.intervals_s; }},
       // The umbra's part of each (nu = 0): no thrust at all.

@@ -162,7 +162,7 @@ void write_solution_file(const std::string& path, const case_config& config, con
     if (result.safety->passively_safe)
       write_flag(out, "/summary/safety/passively_safe", *result.safety->passively_safe);
   }
-  write_part(out, "/eclipse", eclipse_fields(), config.eclipse);
+  write_part(out, "/eclipse", eclipse_fields(), planned_eclipse(config, result));
 
   const transfer_problem& p = config.problem;
   write_scalar(out, "/problem/semi_major_axis_m", p.chief.semi_major_axis_m, "m");

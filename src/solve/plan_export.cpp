@@ -45,7 +45,8 @@ std::vector<burn_record> burn_records(const transfer_problem& problem, const sol
     // nu T/m with dm/dt = -nu T/c (nu = 1 where the whole thrust is available: m linear on
     // the arc, between the propagation's own masses; in a penumbra m follows the integral
     // of nu, scaled so that it too ends at the propagation's mass).
-    const thrust_availability* available = problem.thrust_restricted() ? problem.availability.get() : nullptr;
+    const transfer_problem planned = as_planned(problem, result);  // the nu the plan was solved with
+    const thrust_availability* available = planned.thrust_restricted() ? planned.availability.get() : nullptr;
     const double available_s = available ? available->integral(b.start_s, b.end_s) : b.duration_s;
     const auto accel = [&](double t) {
       const double fraction =

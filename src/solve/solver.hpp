@@ -3,11 +3,13 @@
 // exact indirect shooting with damped Newton, and verification of the answer.
 #include <array>
 #include <cmath>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "dynamics/eclipse.hpp"
 #include "ocp/problem.hpp"
 #include "ocp/shooting.hpp"
 #include "solve/operations_report.hpp"
@@ -296,6 +298,10 @@ struct solve_result {
   std::optional<safety_report> safety;
   // The operations constraints' report (apply_operations), when an operations: block is given.
   std::optional<operations_report> operations;
+  // The shadow this plan was solved in when it is not the problem's own nu (eclipse
+  // shadow_of deputy: taken along the planned deputy path, solve/deputy_shadow.hpp);
+  // null otherwise. Whatever re-propagates the plan takes its nu from here (as_planned).
+  std::shared_ptr<const eclipse_timeline> planned_shadow;
 
   // A guess that reproduces this solution (for warm starts).
   costate_guess as_guess() const {
@@ -313,6 +319,10 @@ struct solve_result {
 // ends of burns: result.switch_times_s holds the roots of S only).
 std::vector<std::array<double, 2>> burn_intervals_s(const solve_result& result, double duration_s,
                                                     const thrust_availability* availability = nullptr);
+// The problem as `result` was solved: with the nu of result.planned_shadow when it has
+// one (the deputy's own shadow), else the problem itself.
+transfer_problem as_planned(const transfer_problem& problem, const solve_result& result);
+
 // For a problem whose thrust is restricted (problem.thrust_restricted()), solves the same
 // transfer with the whole thrust available and stores its delta-v in
 // result.delta_v_unrestricted_mps (NaN where that solve does not converge); else nothing.

@@ -200,6 +200,15 @@ const char* to_string(refine_termination termination) {
   return "unknown";
 }
 
+// (Here, beside burn_intervals_s, in the light library: the io reports use both.)
+transfer_problem as_planned(const transfer_problem& problem, const solve_result& result) {
+  transfer_problem planned = problem;
+  if (result.planned_shadow)
+    planned.availability =
+        std::shared_ptr<const thrust_availability>(result.planned_shadow, &result.planned_shadow->availability);
+  return planned;
+}
+
 std::vector<std::array<double, 2>> burn_intervals_s(const solve_result& result, double duration_s,
                                                     const thrust_availability* availability) {
   std::vector<std::array<double, 2>> burns;

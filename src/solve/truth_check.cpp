@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "solve/burn_constraints.hpp"
+#include "solve/deputy_shadow.hpp"
 #include "dynamics/sun_ephemeris.hpp"
 
 namespace roeopt {
@@ -43,14 +44,16 @@ truth_report fly_plan(const transfer_problem& problem, const solve_result& plan,
     const double norm = p.norm();
     return norm > 0 ? vec3(p / norm) : vec3(0, 1, 0);
   };
+  // The nu the plan was solved with (along the chief's orbit, or its own deputy path).
+  const std::shared_ptr<const thrust_availability> planned_nu = as_planned(problem, plan).availability;
   if (shadow != eclipse_model::none) {
     schedule.availability = [shadow, epoch_julian_date](double t_s, const vec3& deputy_position_m) {
       return lit_fraction(shadow, deputy_position_m, sun_position_eme2000_m(epoch_julian_date + t_s / 86400.0));
     };
-    if (problem.availability) schedule.availability_edges_s = problem.availability->edges_s();
-  } else if (problem.thrust_restricted()) {
-    // The plan's own nu(t) (along the chief's orbit), as planned.
-    const auto available = problem.availability;
+    if (planned_nu) schedule.availability_edges_s = planned_nu->edges_s();
+  } else if (planned_nu && !planned_nu->always_full()) {
+    // The plan's own nu(t), as planned.
+    const auto available = planned_nu;
     schedule.availability = [available](double t_s, const vec3&) { return available->at(t_s); };
     schedule.availability_edges_s = available->edges_s();
   }
@@ -76,7 +79,8 @@ truth_report fly_plan(const transfer_problem& problem, const solve_result& plan,
 solve_result solve_with_truth(const transfer_problem& problem, const solver_options& options,
                               const std::optional<costate_guess>& guess, const truth_options& truth,
                               const operations_options& operations) {
-  solve_result plan = solve_operational(problem, options, guess, operations);
+  solve_result plan =
+      solve_in_shadow(problem, options, guess, operations, truth.shadow, truth.plan_shadow_of, truth.epoch_julian_date);
   if (!truth.enabled) return plan;
   const auto started = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(); };
@@ -108,7 +112,9 @@ solve_result solve_with_truth(const transfer_problem& problem, const solver_opti
       shifted.roe_final_m = problem.roe_final_m + shift;
       // Warm-started from the previous round's answer; solve() falls back to the cold
       // start and its whole rescue chain when that start does not converge.
-      solve_result next = solve_operational(shifted, options, plan.as_guess(), operations);
+      // (In the deputy's own shadow, its rounds start from the previous plan's nu.)
+      solve_result next = solve_in_shadow(shifted, options, plan.as_guess(), operations, truth.shadow,
+                                          truth.plan_shadow_of, truth.epoch_julian_date, plan.planned_shadow);
       ++rounds;
       plan = std::move(next);
       if (plan.status != solve_status::converged) break;

@@ -23,6 +23,9 @@ struct truth_options {
   // planner took it along the chief's orbit), from the Sun at epoch_julian_date + t.
   eclipse_model shadow = eclipse_model::none;
   double epoch_julian_date = 0;
+  // eclipse.shadow_of: with deputy, every plan (the first and each refinement's) takes nu
+  // along its own planned deputy path (solve/deputy_shadow.hpp).
+  shadow_body plan_shadow_of = shadow_body::chief;
 };
 
 // How refinement ended (JSON truth.refine_termination, sweep column

@@ -519,8 +519,9 @@ verification_report verify_solution(const transfer_problem& problem, const solve
   return checked.checks;
 }
 
-std::vector<propagated_sample> sample_plan(const transfer_problem& problem, const solver_options& options,
+std::vector<propagated_sample> sample_plan(const transfer_problem& problem_in, const solver_options& options,
                                            const solve_result& result, const std::vector<double>& times_s) {
+  const transfer_problem problem = as_planned(problem_in, result);  // the nu the plan was solved with
   const shooting_problem shooting(problem, solve_steps::integration_from(options));
   const bool costates_known = result.lambda0.allFinite() && std::isfinite(result.lambda_m0);
   if (!costates_known) {
@@ -541,10 +542,11 @@ std::vector<propagated_sample> sample_plan(const transfer_problem& problem, cons
   return std::move(ev.samples);
 }
 
-trajectory_samples sample_trajectory(const transfer_problem& problem, const solver_options& options,
+trajectory_samples sample_trajectory(const transfer_problem& problem_in, const solver_options& options,
                                      const solve_result& result, int samples) {
   trajectory_samples out;
   if (!result.lambda0.allFinite() || !std::isfinite(result.lambda_m0)) return out;
+  const transfer_problem problem = as_planned(problem_in, result);  // the nu the plan was solved with
   const shooting_problem shooting(problem, solve_steps::integration_from(options));
   const shooting_costates costates{result.lambda0, result.lambda_m0};
   std::vector<double> times(std::max(samples, 2));

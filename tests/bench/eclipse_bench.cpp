@@ -75,9 +75,10 @@ int main(int argc, char** argv) {
       }
       t0 = std::chrono::steady_clock::now();
       // The ephemeris overload: computed each time (the other one is cached per thread).
-      const eclipse_timeline timeline = chief_eclipses(
-          config.eclipse.model, chief_ephemeris(config.problem.chief, config.problem.model, config.epoch->julian_date()),
-          config.problem.duration_s);
+      const eclipse_timeline timeline =
+          chief_eclipses(config.eclipse.model,
+                         chief_ephemeris(config.problem.chief, config.problem.model, config.epoch->julian_date()),
+                         config.problem.duration_s);
       shadow.push_back(ms_since(t0));
       if (timeline.availability.pieces().size() != config.problem.availability->pieces().size()) return 1;
     }
@@ -86,9 +87,10 @@ int main(int argc, char** argv) {
     std::printf("%-8s %9.5f %9.2f %9.2f %6.2f %9.2f %9.2f %6.2f %9.2f %10s\n", raan.empty() ? "-" : raan.c_str(),
                 answer.delta_v_mps, c, co, c / co, w, wo, w / wo, best(shadow), to_string(answer.status));
   }
-  std::printf("(best of %d runs each, interleaved; off = the same problem without its shadow; warm = started from\n"
-              " the solution with the target dlambda moved by 20 m; shadow_ms = the timeline alone, not\n"
-              " cached: what a sweep point with a new chief pays at its decode)\n",
-              repeats);
+  std::printf(
+      "(best of %d runs each, interleaved; off = the same problem without its shadow; warm = started from\n"
+      " the solution with the target dlambda moved by 20 m; shadow_ms = the timeline alone, not\n"
+      " cached: what a sweep point with a new chief pays at its decode)\n",
+      repeats);
   return 0;
 }
