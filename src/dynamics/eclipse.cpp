@@ -38,12 +38,17 @@ disc_angles angles(const vec3& r, const vec3& r_sun) {
   return {std::asin(sun_radius_m / d), std::asin(std::min(1.0, constants::earth_radius_m / rn)), std::acos(cos_c)};
 }
 
+constexpr auto shadow_body_names =
+    make_enum_names(std::pair{shadow_body::chief, "chief"}, std::pair{shadow_body::deputy, "deputy"});
+
 }  // namespace
 
 const char* to_string(eclipse_model model) { return eclipse_model_names.name(model); }
 std::optional<eclipse_model> eclipse_model_from_string(const std::string& text) {
   return eclipse_model_names.parse(text);
 }
+const char* to_string(shadow_body body) { return shadow_body_names.name(body); }
+std::optional<shadow_body> shadow_body_from_string(const std::string& text) { return shadow_body_names.parse(text); }
 
 double cylindrical_shadow_function(const vec3& r_m, const vec3& r_sun_m) {
   const vec3 s = r_sun_m.normalized();
@@ -102,17 +107,28 @@ chief_ephemeris::chief_ephemeris(const chief_orbit& chief, planner_model_kind mo
   // r^ turns at most at the frame's rate plus the true anomaly's, whose largest value is
   // M' (1 + e)^2 / (1 - e^2)^(3/2) at perigee.
   m_direction_rate_bound = frame_rate + std::abs(m_anomaly_rate) * (1 + e) * (1 + e) / std::pow(1 - e * e, 1.5);
+  m_eta = std::sqrt((1.0 - e) * (1.0 + e));
+  m_fixed_rotation = perifocal_to_eci(chief.raan_rad, chief.inclination_rad, chief.arg_perigee_rad);
+  // The elements' domain, as to_cartesian checks it (the decoder has refused worse).
+  to_cartesian({a, e, chief.inclination_rad, chief.raan_rad, chief.arg_perigee_rad, 0.0});
 }
 
+Eigen::Matrix3d chief_ephemeris::perifocal_to_eci(double raan_rad, double inclination_rad, double arg_perigee_rad) {
+  return (Eigen::AngleAxisd(raan_rad, vec3::UnitZ()) * Eigen::AngleAxisd(inclination_rad, vec3::UnitX()) *
+          Eigen::AngleAxisd(arg_perigee_rad, vec3::UnitZ()))
+      .toRotationMatrix();
+}
+
+// to_cartesian's position of the elements at t (Schaub and Junkins sec. 9.6), without
+// the velocity, and with the rotation formed once when the plane and perigee are fixed.
 vec3 chief_ephemeris::position_m(double t_s) const {
-  keplerian_elements el;
-  el.semi_major_axis_m = m_chief.semi_major_axis_m;
-  el.eccentricity = m_chief.eccentricity;
-  el.inclination_rad = m_chief.inclination_rad;
-  el.raan_rad = m_chief.raan_rad + m_raan_rate * t_s;
-  el.arg_perigee_rad = m_chief.arg_perigee_rad + m_perigee_rate * t_s;
-  el.mean_anomaly_rad = m_chief.theta0_rad - m_chief.arg_perigee_rad + m_anomaly_rate * t_s;
-  return to_cartesian(el).position_m;
+  const double a = m_chief.semi_major_axis_m, e = m_chief.eccentricity;
+  const double big_e = eccentric_anomaly(m_chief.theta0_rad - m_chief.arg_perigee_rad + m_anomaly_rate * t_s, e);
+  const vec3 pos_pf{a * (std::cos(big_e) - e), a * m_eta * std::sin(big_e), 0.0};
+  if (m_raan_rate == 0 && m_perigee_rate == 0) return m_fixed_rotation * pos_pf;
+  return perifocal_to_eci(m_chief.raan_rad + m_raan_rate * t_s, m_chief.inclination_rad,
+                          m_chief.arg_perigee_rad + m_perigee_rate * t_s) *
+         pos_pf;
 }
 
 vec3 chief_ephemeris::sun_position_m(double t_s) const { return sun_position_eme2000_m(m_epoch_jd + t_s / 86400.0); }
@@ -145,15 +161,28 @@ std::vector<double> shadow_roots(const std::function<double(double)>& g, double 
 }
 
 eclipse_timeline chief_eclipses(eclipse_model model, const chief_ephemeris& eph, double duration_s) {
+  const path_bounds bounds{eph.speed_bound_mps(), eph.min_radius_m(), eph.max_radius_m(), eph.direction_rate_bound()};
+  return eclipses_along(
+      model, [&eph](double t) { return eph.position_m(t); }, bounds, eph.epoch_julian_date(), duration_s);
+}
+
+eclipse_timeline eclipses_along(eclipse_model model, const std::function<vec3(double)>& position_m,
+                                const path_bounds& bounds, double epoch_julian_date, double duration_s) {
   eclipse_timeline out;
   out.model = model;
   out.availability = thrust_availability(duration_s);
   if (model == eclipse_model::none) return out;
-  const double v = eph.speed_bound_mps(), r_min = eph.min_radius_m();
+  const double v = bounds.speed_mps, r_min = bounds.min_radius_m;
+  struct {
+    const std::function<vec3(double)>& position;
+    double epoch_jd;
+    vec3 position_m(double t) const { return position(t); }
+    vec3 sun_position_m(double t) const { return sun_position_eme2000_m(epoch_jd + t / 86400.0); }
+  } const eph{position_m, epoch_julian_date};
   std::vector<double> events;
   if (model == eclipse_model::cylindrical) {
     // d|r_perp|/dt <= |v| + 2 |r| |ds^/dt|, and d(|r| - R_E)/dt <= |v|.
-    const double rate = v + 2.0 * eph.max_radius_m() * sun_direction_rate_bound;
+    const double rate = v + 2.0 * bounds.max_radius_m * sun_direction_rate_bound;
     events =
         shadow_roots([&](double t) { return cylindrical_shadow_function(eph.position_m(t), eph.sun_position_m(t)); },
                      rate, 0.0, duration_s);
@@ -162,7 +191,7 @@ eclipse_timeline chief_eclipses(eclipse_model model, const chief_ephemeris& eph,
     // da/dt <= R_S (v + v_sun) / (d_sun^2 cos a); db/dt <= R_E v / (r sqrt(r^2 - R_E^2)).
     const double re = constants::earth_radius_m;
     const double d_sun = sun_min_distance_m - 1e8;
-    const double dc = eph.direction_rate_bound() + (v + sun_speed_bound) / d_sun;
+    const double dc = bounds.direction_rate + (v + sun_speed_bound) / d_sun;
     const double da = sun_radius_m * (v + sun_speed_bound) / (d_sun * d_sun * 0.99);
     const double db = re * v / (r_min * std::sqrt(r_min * r_min - re * re));
     const double rate = dc + da + db;
@@ -211,7 +240,27 @@ eclipse_timeline chief_eclipses(eclipse_model model, const chief_ephemeris& eph,
 
 eclipse_timeline chief_eclipses(eclipse_model model, const chief_orbit& chief, planner_model_kind planner,
                                 double epoch_julian_date, double duration_s) {
-  return chief_eclipses(model, chief_ephemeris(chief, planner, epoch_julian_date), duration_s);
+  struct cache_entry {
+    eclipse_model model;
+    planner_model_kind planner;
+    double a, n, theta0, e, i, raan, omega, epoch, duration;
+    eclipse_timeline value;
+  };
+  thread_local std::vector<cache_entry> cache;
+  for (const auto& c : cache)
+    if (c.model == model && c.planner == planner && c.a == chief.semi_major_axis_m && c.n == chief.mean_motion_rad_s &&
+        c.theta0 == chief.theta0_rad && c.e == chief.eccentricity && c.i == chief.inclination_rad &&
+        c.raan == chief.raan_rad && c.omega == chief.arg_perigee_rad && c.epoch == epoch_julian_date &&
+        c.duration == duration_s)
+      return c.value;
+  eclipse_timeline out = chief_eclipses(model, chief_ephemeris(chief, planner, epoch_julian_date), duration_s);
+  // 64 timelines of ~10 kB: a sweep's inner axis of up to 64 chiefs (a RAAN or epoch
+  // axis) is computed once for all the values of its outer axes.
+  if (cache.size() >= 64) cache.erase(cache.begin());
+  cache.push_back({model, planner, chief.semi_major_axis_m, chief.mean_motion_rad_s, chief.theta0_rad,
+                   chief.eccentricity, chief.inclination_rad, chief.raan_rad, chief.arg_perigee_rad, epoch_julian_date,
+                   duration_s, out});
+  return out;
 }
 
 }  // namespace roeopt
