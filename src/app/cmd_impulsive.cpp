@@ -27,7 +27,7 @@ struct impulsive_args {
 };
 
 void print_table(std::ostream& out, const impulsive_result& r, const impulsive_args& args, double mass_kg, bool fixed,
-                 const impulsive_result* optimum) {
+                 const impulsive_result* optimum, const impulsive_result* unrestricted) {
   out << (fixed ? "fixed impulse scheme" : "impulsive optimum") << ": " << to_string(r.status) << " (" << r.message
       << ")\n";
   out << std::fixed << std::setprecision(6);
@@ -57,6 +57,12 @@ void print_table(std::ostream& out, const impulsive_result& r, const impulsive_a
   else if (optimum)
     out << "  optimum       \u2014 (the free-time optimum " << to_string(optimum->status) << ": " << optimum->message
         << "; no comparison)\n";
+  // With an eclipse: the free-time optimum with thrust available throughout.
+  if (unrestricted && unrestricted->status == impulsive_status::converged)
+    out << "  no eclipse    " << unrestricted->delta_v_mps << " m/s (the free-time optimum without the shadow)\n";
+  else if (unrestricted)
+    out << "  no eclipse    \u2014 (the free-time optimum without the shadow " << to_string(unrestricted->status)
+        << ")\n";
   // The time accuracy is a guarantee of a converged optimum only.
   if (!fixed && r.status == impulsive_status::converged)
     out << "  time tolerance " << std::scientific << std::setprecision(1) << r.time_tolerance_s << " s\n" << std::fixed;
@@ -85,9 +91,10 @@ int run_impulsive(const impulsive_args& args) {
     const impulsive_result& result = run.result;
     const impulsive_result* reference = run.fixed() ? &*run.optimum : nullptr;
     if (args.json)
-      std::cout << to_json(run, args.isp_s, problem.mass_kg) << "\n";
+      std::cout << to_json(run, args.isp_s, problem.mass_kg, config.eclipse) << "\n";
     else
-      print_table(std::cout, result, args, problem.mass_kg, run.fixed(), reference);
+      print_table(std::cout, result, args, problem.mass_kg, run.fixed(), reference,
+                  run.unrestricted ? &*run.unrestricted : nullptr);
     switch (result.status) {
       case impulsive_status::converged: return exit_converged;
       case impulsive_status::infeasible: return exit_infeasible;

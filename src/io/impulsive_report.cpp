@@ -1,5 +1,6 @@
 #include "io/impulsive_report.hpp"
 
+#include "io/json_report.hpp"
 #include "io/json_writer.hpp"
 
 #include <cmath>
@@ -20,6 +21,11 @@ impulsive_run run_impulsive(const transfer_problem& problem, const std::vector<d
     run.result = evaluate_fixed_scheme(problem, times, options);
     run.optimum = solve_impulsive(problem, options);
   }
+  if (problem.thrust_restricted()) {
+    transfer_problem full = problem;
+    full.availability.reset();
+    run.unrestricted = solve_impulsive(full, options);
+  }
   return run;
 }
 
@@ -32,7 +38,7 @@ double answer(const impulsive_result& r, double value) { return r.status == impu
 
 }  // namespace
 
-std::string to_json(const impulsive_run& run, double isp_s, double mass_kg) {
+std::string to_json(const impulsive_run& run, double isp_s, double mass_kg, const eclipse_timeline& eclipse) {
   const impulsive_result& r = run.result;
   constexpr json_style spaced = json_style::spaced;
   json_object out(spaced);
@@ -57,6 +63,11 @@ std::string to_json(const impulsive_run& run, double isp_s, double mass_kg) {
         .string("optimum_status", to_string(optimum.status))
         .number("excess_over_optimum", comparable ? r.delta_v_mps / optimum.delta_v_mps - 1.0 : NAN);
   }
+  // The shadow, and the free-time optimum without it (null when the eclipse is off or
+  // that optimum did not converge), as `roeopt solve --json` reports them.
+  out.raw("eclipse", eclipse_json(eclipse))
+      .number("delta_v_without_eclipse_mps",
+              run.unrestricted ? answer(*run.unrestricted, run.unrestricted->delta_v_mps) : NAN);
   out.raw("nu_s_per_m", json_array(r.nu.data(), 6, spaced));
   std::vector<std::string> impulses;
   for (const impulse& imp : r.impulses)

@@ -64,6 +64,8 @@ std::string part_json(const std::vector<part_field<Part>>& fields, const Part& p
 
 }  // namespace
 
+std::string eclipse_json(const eclipse_timeline& eclipse) { return part_json(eclipse_fields(), eclipse); }
+
 std::string to_json(const case_config& config, const solve_result& result) {
   json_object out;
   for (const result_field& field : result_fields()) {
@@ -93,7 +95,7 @@ std::string to_json(const case_config& config, const solve_result& result) {
       else if (name == "truth")
         out.raw(name, result.truth ? part_json(truth_fields(), *result.truth) : std::string("null"));
       else if (name == "eclipse")
-        out.raw(name, part_json(eclipse_fields(), config.eclipse));
+        out.raw(name, eclipse_json(config.eclipse));
       else
         throw std::logic_error("to_json: no rendering of the group '" + name + "'");
       continue;

@@ -12,6 +12,10 @@ namespace roeopt {
 // lambda0 always has 6 entries (zeros out of plane for a planar case).
 std::string to_json(const case_config& config, const solve_result& result);
 
+// The `eclipse` object of the JSON (model, intervals_s, umbra_s, shadow_fraction:
+// result_fields.hpp's eclipse_fields), also in `roeopt impulsive --json`.
+std::string eclipse_json(const eclipse_timeline& eclipse);
+
 // A dozen lines for a terminal: status, cost, burn structure, verification, timing.
 std::string to_human_report(const case_config& config, const solve_result& result);
 

@@ -172,7 +172,7 @@ std::string impulsive(const std::string& name, std::optional<std::string> text,
   if (!(isp_s > 0)) throw roeopt::config_error(name, 0, "isp_s", "must be positive");
   try {
     return roeopt::to_json(roeopt::run_impulsive(config.problem, times_s, arg_latitudes_rad), isp_s,
-                           config.problem.mass_kg);
+                           config.problem.mass_kg, config.eclipse);
   } catch (const std::invalid_argument& error) {
     rethrow_as_config_error(source, error);
   }

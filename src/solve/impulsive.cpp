@@ -141,6 +141,24 @@ impulsive_result trivial_result() {
   return r;
 }
 
+// Whether c lies in the span of the columns of G(phi_k)^T: if not, no impulses at those
+// times produce d, and the dual is unbounded.
+bool reachable(const scaled_dual& model, const std::vector<double>& phis, const nvec& c) {
+  const int dim = model.cols();
+  matx span(dim, static_cast<Eigen::Index>(model.rows() * phis.size()));
+  for (std::size_t k = 0; k < phis.size(); ++k)
+    span.block(0, static_cast<Eigen::Index>(model.rows() * k), dim, model.rows()) = model.g(phis[k]).transpose();
+  const vecx reach = span * span.completeOrthogonalDecomposition().solve(vecx(c));
+  return (reach - vecx(c)).lpNorm<Eigen::Infinity>() <= 1e-9;
+}
+
+impulsive_result infeasible_result(const std::string& message) {
+  impulsive_result r;
+  r.status = impulsive_status::infeasible;
+  r.message = message;
+  return r;
+}
+
 }  // namespace
 
 namespace {
@@ -162,7 +180,13 @@ exchanged_dual exchange_dual(const scaled_dual& model, const nvec& c, const impu
   exchanged_dual out;
   std::vector<gmat> gs;
   std::vector<double>& gs_phi = out.gs_phi;
-  for (int i = 0; i <= cells; ++i) gs_phi.push_back(model.phi_final() * i / cells);
+  // Each segment where impulses may sit (all of [0, phi_f] without a restriction) at
+  // the spacing of `cells` over [0, phi_f] or finer, both its ends included.
+  const double spacing = model.phi_final() / cells;
+  for (const auto& [lo, hi] : model.segments()) {
+    const int count = std::max(1, static_cast<int>(std::ceil((hi - lo) / spacing - 1e-9)));
+    for (int i = 0; i <= count; ++i) gs_phi.push_back(lo + (hi - lo) * i / count);
+  }
   gs.reserve(gs_phi.size());
   for (double phi : gs_phi) gs.push_back(model.g(phi));
   while (out.exchanges < options.max_exchange_iterations) {
@@ -283,12 +307,19 @@ impulsive_result solve_impulsive_attempt(const transfer_problem& problem, const 
   if (d.norm() == 0) return trivial_result();
   const nvec c = d / d.norm();
   const double tol_phi = options.time_tolerance_s * n;
+  if (model.segments().empty()) return infeasible_result("no thrust is available at any time of the transfer (nu = 0)");
 
   const int cells =
       std::max(8, static_cast<int>(std::ceil(model.phi_final() / constants::two_pi * options.grid_points_per_rev)));
   exchanged_dual dual =
       exchange_dual(model, c, options, cells, barrier_gap, exchange_tolerance, tol_phi, centring_steps);
   if (dual.bs.outcome != barrier_outcome::converged) {
+    // Where the thrust is restricted, the impulses' times may not span d at all.
+    if (model.restricted() && !reachable(model, dual.gs_phi, c)) {
+      impulsive_result r = infeasible_result("no impulses where thrust is available (nu > 0) produce the change d");
+      r.exchange_iterations = dual.exchanges;
+      return r;
+    }
     impulsive_result r;
     r.message = "the finite dual did not converge (is the transfer reachable with impulses?)";
     r.exchange_iterations = dual.exchanges;
@@ -417,6 +448,9 @@ impulsive_result evaluate_fixed_scheme(const transfer_problem& problem, const st
     if (!std::isfinite(t) || t < -1e-9 * problem.duration_s || t > problem.duration_s * (1 + 1e-9))
       throw std::invalid_argument("impulse times[" + std::to_string(k) + "] must lie in [0, duration]");
     phis.push_back(n * std::clamp(t, 0.0, problem.duration_s));
+    if (!model.available(phis.back()))
+      throw std::invalid_argument("impulse times[" + std::to_string(k) + "] = " + std::to_string(t) +
+                                  " s falls where no thrust is available (nu = 0: the Earth's shadow)");
     // Two impulses at one time are one impulse: the scheme's KKT system is then singular
     // (the two columns of M are equal) and its polish fails, so the input is refused.
     for (std::size_t j = 0; j < k; ++j)
@@ -439,16 +473,7 @@ impulsive_result evaluate_fixed_scheme(const transfer_problem& problem, const st
   const double tol_phi = options.time_tolerance_s * n;
 
   // Reachability: c must lie in the span of the columns of M(t_k), else the dual is unbounded.
-  matx span(dim, static_cast<Eigen::Index>(model.rows() * phis.size()));
-  for (std::size_t k = 0; k < phis.size(); ++k)
-    span.block(0, static_cast<Eigen::Index>(model.rows() * k), dim, model.rows()) = model.g(phis[k]).transpose();
-  const vecx reach = span * span.completeOrthogonalDecomposition().solve(vecx(c));
-  if ((reach - vecx(c)).lpNorm<Eigen::Infinity>() > 1e-9) {
-    impulsive_result r;
-    r.status = impulsive_status::infeasible;
-    r.message = "these impulse times cannot produce the required change d";
-    return r;
-  }
+  if (!reachable(model, phis, c)) return infeasible_result("these impulse times cannot produce the required change d");
 
   std::vector<gmat> gs;
   gs.reserve(phis.size());

@@ -12,6 +12,12 @@
 //
 // Impulses sit where the bound is tight; dv_k = |dv_k| M(t_k)^T nu. A second
 // entry point evaluates a scheme with given impulse times (optimal vectors only).
+//
+// Where the problem's thrust is restricted (problem.availability: the Earth's shadow),
+// the impulse times and the bound are both restricted to where nu(t) > 0 (the closures
+// of its maximal intervals): the impulses sit only in sunlight or penumbra, and the dual
+// bound nu^T d is a lower bound of that masked problem, below the low-thrust optimum
+// with the same shadow (whose thrust also acts only there).
 #include <optional>
 #include <string>
 #include <vector>
@@ -68,8 +74,8 @@ struct impulsive_result {
   double dual_bound_mps = NAN;  // nu^T d with nu scaled to satisfy the bound on the checked set [m/s]
   double relative_gap = NAN;    // (delta_v - dual_bound) / delta_v
   double residual_m = NAN;      // max_i |sum_k M(t_k) dv_k - d|_i [m]
-  // max over t in [0, tf] of |M(t)^T nu| (for a fixed scheme > 1 shows the scheme is not
-  // the free-time optimum); located by the same bracketing as the impulse times.
+  // max over t in [0, tf] (where nu > 0) of |M(t)^T nu| (for a fixed scheme > 1 shows the
+  // scheme is not the free-time optimum); located by the same bracketing as the impulse times.
   double max_primer_norm = NAN;
   // Guaranteed accuracy of the interior impulse times [s]: the width of the final
   // bracket of the root of d|M^T nu|^2/dt, plus the distance between that root and the
@@ -88,13 +94,14 @@ double impulsive_propellant_kg(double mass_kg, double delta_v_mps, double isp_s)
 // columns when planar): the primer of the impulsive dual.
 double impulsive_primer_norm(const transfer_problem& problem, const vec6& nu, double t_s);
 
-// The free-time optimum. Needs chief, duration and ROE of the problem (thrust, mass and
-// exhaust velocity are not used); throws std::invalid_argument for a bad problem or options.
+// The free-time optimum. Needs chief, duration, ROE and availability of the problem
+// (thrust, mass and exhaust velocity are not used); status infeasible when no impulses
+// where nu > 0 can produce d. Throws std::invalid_argument for a bad problem or options.
 impulsive_result solve_impulsive(const transfer_problem& problem, const impulsive_options& options = {});
 
 // The optimal impulse vectors for the given times in [0, tf] (thesis Schemas 1-4).
 // status infeasible when the times cannot produce d. Throws std::invalid_argument for a
-// time outside [0, tf], an empty list, or a bad problem or options.
+// time outside [0, tf] or where nu = 0, an empty list, or a bad problem or options.
 impulsive_result evaluate_fixed_scheme(const transfer_problem& problem, const std::vector<double>& times_s,
                                        const impulsive_options& options = {});
 

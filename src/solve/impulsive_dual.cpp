@@ -3,24 +3,48 @@
 #include <algorithm>
 #include <boost/math/tools/toms748_solve.hpp>
 #include <cmath>
+#include <limits>
 
 #include "core/constants.hpp"
 
 namespace roeopt::impulsive_dual {
 
-// All local maxima of |G(phi) x| on [0, phi_f]: sign changes + to - of p . p' on a
-// fine grid, each refined by TOMS 748 until its bracket is narrower than tol_phi.
-// A sign change of a continuous function guarantees a root inside the final bracket.
-std::vector<primer_maximum> local_maxima(const scaled_dual& model, const nvec& x, int points_per_rev, double tol_phi) {
-  const double phi_f = model.phi_final();
-  const int cells = std::max(8, static_cast<int>(std::ceil(phi_f / constants::two_pi * points_per_rev)));
-  const double h = phi_f / cells;
-  std::vector<primer_maximum> out;
+std::array<double, 2> scaled_dual::segment_of(double phi) const {
+  std::array<double, 2> nearest = m_segments.empty() ? std::array<double, 2>{0.0, 0.0} : m_segments.front();
+  double distance = std::numeric_limits<double>::infinity();
+  for (const auto& segment : m_segments) {
+    const double d = phi < segment[0] ? segment[0] - phi : phi > segment[1] ? phi - segment[1] : 0.0;
+    if (d < distance) {
+      distance = d;
+      nearest = segment;
+    }
+  }
+  return nearest;
+}
+
+bool scaled_dual::available(double phi) const {
+  return std::any_of(m_segments.begin(), m_segments.end(),
+                     [phi](const std::array<double, 2>& segment) { return phi >= segment[0] && phi <= segment[1]; });
+}
+
+namespace {
+
+// The local maxima on one segment [lo, hi]: the grid's spacing is at most that of
+// points_per_rev over a revolution, so a short segment (a lit gap between two shadows)
+// is searched as finely as a long one.
+void segment_maxima(const scaled_dual& model, const nvec& x, int points_per_rev, double tol_phi, double lo, double hi,
+                    std::vector<primer_maximum>& out) {
   auto slope = [&](double phi) { return model.half_slope(x, phi); };
-  double a = 0, fa = slope(0.0);
-  if (fa <= 0) out.push_back({0.0, std::sqrt(model.primer_sq(x, 0.0)), 0.0, true});
+  if (!(hi > lo)) {  // a single point: a maximum of the norm on it
+    out.push_back({lo, std::sqrt(model.primer_sq(x, lo)), 0.0, true});
+    return;
+  }
+  const int cells = std::max(8, static_cast<int>(std::ceil((hi - lo) / constants::two_pi * points_per_rev)));
+  const double h = (hi - lo) / cells;
+  double a = lo, fa = slope(lo);
+  if (fa <= 0) out.push_back({lo, std::sqrt(model.primer_sq(x, lo)), 0.0, true});
   for (int i = 1; i <= cells; ++i) {
-    const double b = i == cells ? phi_f : i * h;
+    const double b = i == cells ? hi : lo + i * h;
     const double fb = slope(b);
     if (fa > 0 && fb <= 0) {
       double root = b;
@@ -28,7 +52,7 @@ std::vector<primer_maximum> local_maxima(const scaled_dual& model, const nvec& x
       if (fb < 0) {
         boost::uintmax_t max_iter = 200;
         const auto r = boost::math::tools::toms748_solve(
-            slope, a, b, fa, fb, [tol_phi](double lo, double hi) { return std::abs(hi - lo) <= tol_phi; }, max_iter);
+            slope, a, b, fa, fb, [tol_phi](double l, double u) { return std::abs(u - l) <= tol_phi; }, max_iter);
         root = 0.5 * (r.first + r.second);
         width = r.second - r.first;
       }
@@ -37,7 +61,15 @@ std::vector<primer_maximum> local_maxima(const scaled_dual& model, const nvec& x
     a = b;
     fa = fb;
   }
-  if (fa >= 0) out.push_back({phi_f, std::sqrt(model.primer_sq(x, phi_f)), 0.0, true});
+  if (fa >= 0) out.push_back({hi, std::sqrt(model.primer_sq(x, hi)), 0.0, true});
+}
+
+}  // namespace
+
+std::vector<primer_maximum> local_maxima(const scaled_dual& model, const nvec& x, int points_per_rev, double tol_phi) {
+  std::vector<primer_maximum> out;
+  for (const auto& segment : model.segments())
+    segment_maxima(model, x, points_per_rev, tol_phi, segment[0], segment[1], out);
   return out;
 }
 

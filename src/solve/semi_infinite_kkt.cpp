@@ -56,6 +56,9 @@ bool kkt_newton(const cone_family& family, const cone_vector& c, cone_vector& x,
       }
     }
     const vecx step = -jac.completeOrthogonalDecomposition().solve(f);
+    std::vector<std::array<double, 2>> segments;
+    segments.reserve(points.size());
+    for (const auto& cd : points) segments.push_back(family.segment_of(cd.s));
     if (!step.allFinite()) return false;
     const double f0 = f.norm();
     double alpha = 1.0;
@@ -66,7 +69,7 @@ bool kkt_newton(const cone_family& family, const cone_vector& c, cone_vector& x,
       int col = dim + k_count;
       for (int k = 0; k < k_count; ++k) {
         ct[k].a += alpha * step(dim + k);
-        if (ct[k].s_free) ct[k].s = std::clamp(ct[k].s + alpha * step(col++), 0.0, family.s_end());
+        if (ct[k].s_free) ct[k].s = std::clamp(ct[k].s + alpha * step(col++), segments[k][0], segments[k][1]);
       }
       const double f1 = residual(xt, ct).norm();
       if (f1 < (1.0 - 1e-4 * alpha) * f0 || (alpha < 1e-3 && f1 < f0)) {
@@ -79,9 +82,10 @@ bool kkt_newton(const cone_family& family, const cone_vector& c, cone_vector& x,
     }
     ++iterations;
     if (!accepted) return f.lpNorm<Eigen::Infinity>() < 1e-12;
-    // A point driven onto an end stays there: the maximum is then one-sided.
-    for (auto& cd : points)
-      if (cd.s_free && (cd.s <= 0.0 || cd.s >= family.s_end())) cd.s_free = false;
+    // A point driven onto an end of its segment stays there: the maximum is then one-sided.
+    for (std::size_t k = 0; k < points.size(); ++k)
+      if (points[k].s_free && (points[k].s <= segments[k][0] || points[k].s >= segments[k][1]))
+        points[k].s_free = false;
   }
   return residual(x, points).lpNorm<Eigen::Infinity>() < 1e-12;
 }

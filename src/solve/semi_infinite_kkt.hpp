@@ -9,18 +9,23 @@
 // s_k is a free interior point (a maximum of |G(s) x| in s). kkt_newton solves these
 // conditions by Newton from a guess of x and of the points; exchange_active_set corrects
 // the set of points around it until the bound holds where the caller looks.
+#include <array>
 #include <vector>
 
 #include "solve/barrier_method.hpp"
 
 namespace roeopt {
 
-// G(s) and its first two derivatives in s, on [0, s_end()].
+// G(s) and its first two derivatives in s, on [0, s_end()]. The bound may hold on
+// segments of it only (solve/impulsive_dual.hpp: where thrust is available): a free
+// point then moves inside its segment, and becomes fixed at the segment's end.
 class cone_family {
  public:
   virtual ~cone_family() = default;
   virtual int cols() const = 0;  // the size of x
   virtual double s_end() const = 0;
+  // The segment [lo, hi] of the constraint's domain that holds s (default: [0, s_end]).
+  virtual std::array<double, 2> segment_of(double /*s*/) const { return {0.0, s_end()}; }
   virtual cone_matrix g(double s) const = 0;
   virtual cone_matrix dg(double s) const = 0;   // dG/ds
   virtual cone_matrix ddg(double s) const = 0;  // d2G/ds2
@@ -42,7 +47,8 @@ struct tight_point {
 };
 
 // Newton on the KKT conditions above, with unknowns x, a_k and the free s_k; x and
-// `points` are updated in place (a free s_k driven onto 0 or s_end becomes fixed there).
+// `points` are updated in place (a free s_k driven onto an end of its segment,
+// cone_family::segment_of, becomes fixed there).
 // True when the residual's largest entry is below 1e-14 (1e-12 where a step could not
 // decrease it further). `iterations` is increased by the Newton steps taken.
 bool kkt_newton(const cone_family& family, const cone_vector& c, cone_vector& x, std::vector<tight_point>& points,
