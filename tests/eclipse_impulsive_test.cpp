@@ -61,7 +61,8 @@ TEST_CASE("eclipse: the impulsive optimum places its impulses where thrust is av
     for (const impulse& k : masked.impulses) {
       INFO("impulse at " << k.time_s << " s, " << k.dv_mps << " m/s");
       CHECK(where_available(*c.problem.availability, k.time_s));
-      for (const auto& u : c.eclipse.umbra_s) CHECK_FALSE((k.time_s > u[0] + edge_slack_s && k.time_s < u[1] - edge_slack_s));
+      for (const auto& u : c.eclipse.umbra_s)
+        CHECK_FALSE((k.time_s > u[0] + edge_slack_s && k.time_s < u[1] - edge_slack_s));
     }
     for (const impulse& k : free.impulses)
       for (const auto& u : c.eclipse.umbra_s)

@@ -175,7 +175,7 @@ void require_same_rows(const std::vector<point_row>& a, const std::vector<point_
     for (auto field :
          {&point_row::delta_v_mps, &point_row::propellant_kg, &point_row::final_mass_kg, &point_row::burn_time_s,
           &point_row::terminal_error_m, &point_row::min_thrust_N, &point_row::optimality_gap, &point_row::lambda_m0,
-          &point_row::thrust_N, &point_row::isp_s, &point_row::payload_kg})
+          &point_row::thrust_N, &point_row::isp_s, &point_row::payload_kg, &point_row::delta_v_without_eclipse_mps})
       REQUIRE(same_value(a[r].*field, b[r].*field));
     REQUIRE(same_value(a[r].lambda0, b[r].lambda0));
     REQUIRE(a[r].warm_start_kind == b[r].warm_start_kind);
@@ -768,6 +768,7 @@ std::string row_payload(std::int64_t id, std::uint32_t message_length, std::uint
   put(p, std::int8_t{-1});                   // passively_safe: no requirement
   put(p, 1.0);                               // delta_v_unconstrained_mps
   put(p, 0.0);                               // penalty_mps
+  put(p, 0.75);                              // delta_v_without_eclipse_mps
   return p;
 }
 
@@ -1024,6 +1025,7 @@ TEST_CASE("sweep table: round trip, foreign and corrupt files, merge checks", "[
     table.rows[static_cast<std::size_t>(id)].thrust_N = 0.01 * static_cast<double>(id + 1);
     table.rows[static_cast<std::size_t>(id)].isp_s = 1000.0 + static_cast<double>(id);
     table.rows[static_cast<std::size_t>(id)].payload_kg = 340.0 + static_cast<double>(id);
+    table.rows[static_cast<std::size_t>(id)].delta_v_without_eclipse_mps = 0.3 + 0.01 * static_cast<double>(id);
   }
   const auto path = scratch("t.h5").string();
   write_table(path, table);
@@ -1051,6 +1053,19 @@ TEST_CASE("sweep table: round trip, foreign and corrupt files, merge checks", "[
       CHECK_FALSE(old.rows[i].isp_s);
       CHECK_FALSE(old.rows[i].payload_kg);
       CHECK(old.rows[i].delta_v_mps == table.rows[i].delta_v_mps);
+    }
+    // A schema_version 4 table (before delta_v_without_eclipse_mps) likewise.
+    const auto v4 = scratch("v4.h5").string();
+    const std::string strip4 = "/usr/bin/python3 -c \"import h5py, shutil; shutil.copy('" + path + "', '" + v4 +
+                               "'); f = h5py.File('" + v4 +
+                               "', 'r+'); f.attrs['schema_version'] = 4.0; "
+                               "f['points'].__delitem__('delta_v_without_eclipse_mps')\"";
+    REQUIRE(std::system(strip4.c_str()) == 0);
+    const auto older = read_table(v4);
+    REQUIRE(back.rows[0].delta_v_without_eclipse_mps == std::optional<double>(0.3));  // the v5 file has it
+    for (std::size_t i = 0; i < older.rows.size(); ++i) {
+      CHECK_FALSE(older.rows[i].delta_v_without_eclipse_mps);
+      CHECK(older.rows[i].isp_s == table.rows[i].isp_s);
     }
   }
 
@@ -1359,7 +1374,7 @@ TEST_CASE("sweep CLI: smoke sweep has the free-drift and infeasible rows", "[cli
   if (have_h5py) {
     const std::string script = "/usr/bin/python3 -c \"import h5py; f = h5py.File('" + out.string() +
                                "'); p = f['points']; assert p['delta_v_mps'].attrs['units'] == 'm/s'; "
-                               "assert p['lambda0'].shape == (6, 6); assert f.attrs['schema_version'] == 4; "
+                               "assert p['lambda0'].shape == (6, 6); assert f.attrs['schema_version'] == 5; "
                                "assert list(f['axes']) == ['delta_a_m', 'delta_dlambda_m']\"";
     REQUIRE(std::system(script.c_str()) == 0);
   }

@@ -358,6 +358,7 @@ int solve_points(const sweep_options& opt, const sweep_plan& plan, const sweep::
                               ? solve_at_optimal_isp(config.problem, config.solver, config.truth)
                               : solve_with_truth(config.problem, config.solver, guess, config.truth, config.operations);
     add_passive_safety(config.problem, config.solver, config.safety, result);
+    add_eclipse_free_reference(config, optimal_isp, result);
     return result;
   };
   callbacks.record = [&](const sweep::point_row& row) { journal.append(row); };

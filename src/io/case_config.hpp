@@ -110,6 +110,16 @@ struct flag_assignment {
 // the decoder should have refused.
 solve_result solve_case(const case_config& config);
 
+// result.delta_v_unrestricted_mps (the JSON's delta_v_without_eclipse_mps, the sweep
+// table's column): where the config has an eclipse, the delta-v of the same transfer with
+// the whole thrust available. A shadow on the transfer costs one more solve, cold (a warm
+// start from the eclipse answer was measured slower: on sweeps/eclipse-raan.yaml 0.39 s
+// against 0.34 s); with `at_solved_isp` (a sweep's optimal_isp) it is at the thrust and
+// Isp the result was solved at (none where that trade failed). An eclipse that never
+// falls on the transfer leaves the problem as it is: the result's own delta-v (when it
+// converged). Without an eclipse: nothing (NaN).
+void add_eclipse_free_reference(const case_config& config, bool at_solved_isp, solve_result& result);
+
 // Convenience: load, apply `--set` overrides, then the flags' assignments, resolve.
 case_config load_case_config(const std::string& path, const std::vector<std::string>& overrides = {},
                              const std::vector<flag_assignment>& flags = {});

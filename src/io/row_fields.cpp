@@ -374,9 +374,23 @@ void add_operations_fields(std::vector<row_field>& f) {
                4});
 }
 
+// The eclipse (dynamics/eclipse.hpp): missing where the base config has none.
+void add_eclipse_fields(std::vector<row_field>& f) {
+  f.push_back({"delta_v_without_eclipse_mps",
+               stored_kind::float64,
+               "m/s",
+               "delta-v of the same point with the eclipse off (NaN: no eclipse, or that solve failed)",
+               {},
+               store_number<&point_row::delta_v_without_eclipse_mps>,
+               load_number<&point_row::delta_v_without_eclipse_mps>,
+               nullptr,
+               nullptr,
+               5});
+}
+
 }  // namespace
 
-// The fields in file order, in seven groups.
+// The fields in file order, in eight groups.
 const std::vector<row_field>& row_fields() {
   static const std::vector<row_field> fields = [] {
     std::vector<row_field> f;
@@ -387,6 +401,7 @@ const std::vector<row_field>& row_fields() {
     add_truth_fields(f);
     add_safety_fields(f);
     add_operations_fields(f);
+    add_eclipse_fields(f);
     return f;
   }();
   return fields;

@@ -60,7 +60,7 @@ struct table_header {
   int shard_index = 1, shard_count = 1;  // 1/1: the whole grid
   std::string sweep_yaml, base_yaml;
   int threads = 0;
-  int schema_version = 0;                  // of a table read in process (3 or 4); written tables are this roeopt's
+  int schema_version = 0;                  // of a table read in process (3 to 5); written tables are this roeopt's
   std::string created_utc;                 // filled by write_table when empty
   std::string roeopt_version, git_commit;  // filled by write_table when empty
 };

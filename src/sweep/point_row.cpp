@@ -73,6 +73,7 @@ point_row make_row(std::int64_t point_id, const solve_result& result, std::optio
   row.status = to_point_status(result.status);
   row.message = result.message;
   row.min_thrust_N = known(result.min_thrust_N);
+  row.delta_v_without_eclipse_mps = known(result.delta_v_unrestricted_mps);
   // A converged answer that did not come from the neighbour's guess (Newton failed from
   // it and the cold path found the answer) is recorded as a cold start: the row says
   // where the answer came from, so the warm/cold iteration statistics are not mixed.

@@ -83,6 +83,10 @@ struct point_row {
   // whose base config has an operations: block.
   std::optional<double> delta_v_unconstrained_mps;
   std::optional<double> penalty_mps;
+  // The same point with the whole thrust available (solve_result::delta_v_unrestricted_mps)
+  // [m/s], whatever this point's status, where the base config has an eclipse and that
+  // solve converged.
+  std::optional<double> delta_v_without_eclipse_mps;
 };
 
 // The row of a finished solve; fields the status does not define are left missing.
