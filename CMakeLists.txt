@@ -236,6 +236,12 @@ if(Python3_Interpreter_FOUND)
   # Every shipped sweep's table, the rephasing and overnight maps included (issue 12;
   # about a minute of the CI's time).
   set_tests_properties(grid PROPERTIES ENVIRONMENT "${ROEOPT_PYTHON_TEST_ENV};ROEOPT_ALL_SWEEPS=1" TIMEOUT 900)
+  # Every shipped sweep with the Earth's shadow on (a sun-synchronous chief at RAAN 0 and
+  # 150), each axis cut to 5 values (scripts/eclipse-sweeps-check.py, README "Eclipses";
+  # about 10 s): fails if any point of any sweep is `failed`.
+  add_test(NAME eclipse_sweeps COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/eclipse-sweeps-check.py
+    --build ${CMAKE_BINARY_DIR} --reduce 5 --raan-deg 0 150)
+  set_tests_properties(eclipse_sweeps PROPERTIES LABELS eclipse_sweeps SKIP_RETURN_CODE 77 TIMEOUT 120)
   if(ROEOPT_HAVE_PYTHON_MODULE)
     add_test(NAME python COMMAND ${Python3_EXECUTABLE} -m unittest -v test_module test_cli_parity test_readme test_ccsds
       WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/python)

@@ -1,14 +1,18 @@
-// The sweep table's delta_v_without_eclipse_mps (README, "The HDF5 table"): the same
-// point solved with the whole thrust available where the base config has an eclipse,
-// missing (not 0) where it has none.
+// Sweeps with the Earth's shadow: the table's delta_v_without_eclipse_mps (README, "The
+// HDF5 table"), the same point solved with the whole thrust available where the base
+// config has an eclipse, missing (not 0) where it has none; and the points of the shipped
+// maps that failed with the shadow on (scripts/eclipse-sweeps-check.py).
 #include <catch2/catch.hpp>
 
 #include <cmath>
 #include <fstream>
 #include <string>
 
+#include "io/case_config.hpp"
 #include "io/sweep_table.hpp"
 #include "run_roeopt.hpp"
+#include "solve/impulsive.hpp"
+#include "solve/solver.hpp"
 
 using namespace roeopt;
 using roeopt::test::run_roeopt;
@@ -73,4 +77,36 @@ TEST_CASE("eclipse sweep: delta_v_without_eclipse_mps is the eclipse-free solve 
   REQUIRE(plain.rows.size() == 1);
   CHECK(plain.rows[0].delta_v_mps);
   CHECK_FALSE(plain.rows[0].delta_v_without_eclipse_mps);
+}
+
+TEST_CASE("eclipse: near the free drift with the umbra over both ends, the impulsive seed's lit arcs converge",
+          "[regression][eclipse]") {
+  // The rephasing map's points next to the free drift on a sun-synchronous chief at RAAN
+  // 150 (scripts/eclipse-sweeps-check.py --raan-deg 150): the umbra covers [0, 910] s and
+  // [10925 s, tf], so the masked impulsive optimum has its end impulses on the umbra's
+  // edges, where nu = 0. Every start failed there (6 points of the rephasing and
+  // overnight maps) until the seed's arcs were placed on the lit side of those edges,
+  // with the thrust on from t = 0 (solve/singular_arc.cpp, arcs_from_impulses).
+  for (const auto& [da, dlambda] : {std::pair{-180.0, 3400.0}, std::pair{76.0, -1440.0}}) {
+    const std::string text =
+        "chief:\n  altitude_km: 750\n  eccentricity: 0\n  inclination_deg: 98.3937\n  raan_deg: 150\n"
+        "deputy:\n  mass_kg: 350\n  isp_s: 762.6568\n  thrust_accel_mps2: 1.0e-4\n"
+        "maneuver:\n  revolutions: 2\n  roe_initial_m: [" +
+        std::to_string(da) + ", 0, 0, 0]\n  roe_final_m: [" + std::to_string(da) + ", " + std::to_string(dlambda) +
+        ", 0, 0]\nepoch: 2027-03-20T12:00:00Z\neclipse:\n  model: conical\n";
+    const case_config c = config_document::parse(text, "near-free-drift-raan150.yaml").resolve();
+    INFO("da " << da << " D " << dlambda);
+    REQUIRE(c.eclipse.umbra_s.size() >= 2);
+    REQUIRE(c.eclipse.umbra_s.front()[0] == 0.0);
+    const solve_result r = solve(c.problem, solver_options{});
+    REQUIRE(r.status == solve_status::converged);
+    CHECK(r.checks.all_ok());
+    // The masked impulsive optimum is a lower bound (impulses anywhere nu > 0).
+    const impulsive_result impulses = solve_impulsive(c.problem);
+    REQUIRE(impulses.status == impulsive_status::converged);
+    CHECK(r.delta_v_mps >= impulses.delta_v_mps);
+    CHECK(r.dual_bound_mps <= r.delta_v_mps);
+    for (const auto& burn : burn_intervals_s(r, c.problem.duration_s, c.problem.availability.get()))
+      for (const auto& u : c.eclipse.umbra_s) CHECK(std::min(burn[1], u[1]) - std::max(burn[0], u[0]) <= 0.0);
+  }
 }

@@ -33,6 +33,65 @@ vec6 costates_of_impulsive_dual(const shooting_problem& shooting, const vec6& nu
          (shooting.model().transition(problem.duration_s, 0.0).transpose() * nu);
 }
 
+namespace {
+
+// The smallest b in [a, b_max] with integral of nu over [a, b] >= thrust_s (b_max if none):
+// bisection on the monotone integral, to 1e-9 of the interval.
+double end_of_thrust(const thrust_availability& nu, double a, double b_max, double thrust_s) {
+  if (nu.integral(a, b_max) <= thrust_s) return b_max;
+  double lo = a, hi = b_max;
+  for (int k = 0; k < 60 && hi - lo > 1e-9 * (b_max - a); ++k) {
+    const double mid = 0.5 * (lo + hi);
+    (nu.integral(a, mid) < thrust_s ? lo : hi) = mid;
+  }
+  return hi;
+}
+
+// The arc of an impulse at t where the thrust is restricted: `length` seconds of full
+// thrust (the integral of nu over the arc) inside the interval where nu > 0 that holds t.
+// The masked impulsive optimum puts impulses on the interval's ends, where the umbra
+// ends or begins and nu = 0: an arc centred there would thrust in the dark for half its
+// length, and in the penumbra nu is small. Such an arc runs into the lit side until it
+// holds its thrust, and on the dark side it reaches to the middle of the dark stretch
+// (where thrust costs nothing, so that its root of S is free to move there), or to 0 or
+// tf when the dark stretch reaches them: the impulsive dual's primer exceeds 1 in the
+// dark next to such an impulse, so S > 0 there, and a transfer that starts in the dark
+// starts with the thrust on. An interior impulse's arc is centred and grows until it
+// holds its thrust. Arcs stay inside [0, tf].
+std::pair<double, double> lit_arc(const thrust_availability& nu, double t, double length, double tf) {
+  constexpr double at_edge_s = 1e-6;  // impulse times reach the edges to rounding (phi = n t)
+  const auto lit = nu.available_intervals();
+  for (std::size_t k = 0; k < lit.size(); ++k) {
+    const auto [lo, hi] = lit[k];
+    if (t < lo - at_edge_s || t > hi + at_edge_s) continue;
+    if (nu.integral(lo, hi) <= length) return {lo, hi};
+    if (t - lo <= at_edge_s) {
+      const double dark_start = k == 0 ? 0.0 : lit[k - 1][1];
+      return {dark_start == 0.0 ? 0.0 : 0.5 * (dark_start + lo), end_of_thrust(nu, lo, hi, length)};
+    }
+    if (hi - t <= at_edge_s) {
+      // Mirrored: the largest a with integral over [a, hi] >= length.
+      double a_lo = lo, a_hi = hi;
+      for (int j = 0; j < 60 && a_hi - a_lo > 1e-9 * (hi - lo); ++j) {
+        const double mid = 0.5 * (a_lo + a_hi);
+        (nu.integral(mid, hi) < length ? a_hi : a_lo) = mid;
+      }
+      const double dark_end = k + 1 == lit.size() ? tf : lit[k + 1][0];
+      return {a_lo, dark_end == tf ? tf : 0.5 * (hi + dark_end)};
+    }
+    double w_lo = 0, w_hi = std::max(t - lo, hi - t);
+    for (int j = 0; j < 60 && w_hi - w_lo > 1e-9 * (hi - lo); ++j) {
+      const double mid = 0.5 * (w_lo + w_hi);
+      (nu.integral(std::max(lo, t - mid), std::min(hi, t + mid)) < length ? w_lo : w_hi) = mid;
+    }
+    return {std::max(lo, t - w_hi), std::min(hi, t + w_hi)};
+  }
+  const double start = std::clamp(t - 0.5 * length, 0.0, tf - length);
+  return {start, start + length};
+}
+
+}  // namespace
+
 burn_structure arcs_from_impulses(const transfer_problem& problem, const impulsive_result& impulses, double period_s) {
   const double c = problem.exhaust_velocity_mps, tf = problem.duration_s;
   // The impulses, each spread over the times at its phase if asked (by time: the mass
@@ -55,6 +114,10 @@ burn_structure arcs_from_impulses(const transfer_problem& problem, const impulsi
     const double length = std::min(propellant * c / problem.thrust_N, tf);
     mass -= propellant;
     if (!(length > 1e-6)) continue;  // an impulse too small to make an arc of
+    if (problem.thrust_restricted()) {
+      arcs.push_back(lit_arc(*problem.availability, time_s, length, tf));
+      continue;
+    }
     const double start = std::clamp(time_s - 0.5 * length, 0.0, tf - length);
     arcs.emplace_back(start, start + length);
   }
