@@ -2,7 +2,8 @@
 // the constrained delta-v is not below the unconstrained one, the multipliers have their
 // sign and price the constraint, a free switch is stationary (the cost moves to second
 // order while the target moves to first order), a near-free-drift case with sub-second
-// burns gives a flyable plan, the duty-cycle window sum, and the config's bad input.
+// burns gives a flyable plan, the duty cycle (sliding windows, a window held at its budget
+// with its multiplier), and the config's bad input.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -32,6 +33,18 @@ void check_limits(const solve_result& r, const operations_options& o, double tf)
     CHECK(burns[k][1] - burns[k][0] <= o.max_burn_s + 1e-6);
     if (k + 1 < burns.size()) CHECK(burns[k + 1][0] - burns[k][1] >= o.min_coast_s - 1e-6);
   }
+}
+
+// The largest burn time of a window of `window` sliding over [0, tf] by `step`: the brute
+// force max_window_on_time_s is checked against.
+double sliding_max(const std::vector<std::array<double, 2>>& burns, double window, double tf, double step) {
+  double best = 0;
+  for (double tau = 0; tau <= tf - window + 1e-9; tau += step) {
+    double on = 0;
+    for (const auto& b : burns) on += std::max(0.0, std::min(b[1], tau + window) - std::max(b[0], tau));
+    best = std::max(best, on);
+  }
+  return best;
 }
 
 }  // namespace
@@ -147,24 +160,145 @@ TEST_CASE("operations: a near-free-drift transfer with sub-second burns gives a 
   CHECK(r.terminal_error_m <= c.solver.accept_terminal_error_m);
 }
 
-TEST_CASE("operations: the duty cycle's largest window and its check", "[unit][operations]") {
+TEST_CASE("operations: the duty cycle's largest window", "[unit][operations]") {
   const std::vector<std::array<double, 2>> burns = {{0, 100}, {150, 200}, {1000, 1300}};
   CHECK(max_window_on_time_s(burns, 200, 5000) == Approx(200));    // inside [1000, 1300]
   CHECK(max_window_on_time_s(burns, 300, 5000) == Approx(300));    // [1000, 1300]
   CHECK(max_window_on_time_s(burns, 1100, 5000) == Approx(300));   // [150, 1250] or [200, 1300]
   CHECK(max_window_on_time_s(burns, 10000, 5000) == Approx(450));  // the whole transfer
-  // Case B's optimum burns 1057 s in its first 5880 s: a budget of 800 s breaks it, yet 3
-  // windows of 800 s could hold the 1976 s it needs (the infeasibility bound cannot refuse
-  // it): checked, not optimised, so the plan fails with the reason.
+  // Against a brute force over window starts every 0.25 s: the on-time is piecewise linear
+  // with slope -1, 0 or 1, so the grid's maximum is within 0.25 s below the true one.
+  for (double window : {120.0, 170.0, 900.0, 1250.0, 4000.0}) {
+    INFO("window " << window);
+    CHECK(max_window_on_time_s(burns, window, 5000) - sliding_max(burns, window, 5000, 0.25) <= 0.25 + 1e-9);
+    CHECK(max_window_on_time_s(burns, window, 5000) >= sliding_max(burns, window, 5000, 0.25) - 1e-9);
+  }
+  // Case B (25.4): the optimum burns 1057 s in its first 5880 s; a budget of 800 s leaves at
+  // most 2 x 800 + 200.6 s in 11960.6 s (two whole windows and the rest), 0.360 m/s against
+  // the certified bound 0.395 m/s: proven infeasible.
   const case_config c = load("case-b-planar-25.4.yaml", {"operations.duty_cycle={window_s: 5880, max_on_s: 800}"});
   const solve_result r = solve_operational(c.problem, c.solver, std::nullopt, c.operations);
-  CHECK(r.status == solve_status::failed);
-  CHECK_THAT(r.message, Catch::Contains("duty cycle"));
-  REQUIRE(r.operations);
-  CHECK(r.operations->max_window_on_s == Approx(1057.4).margin(1.0));
+  CHECK(r.status == solve_status::infeasible);
+  CHECK_THAT(r.message, Catch::Contains("1800.59 s of burn"));
   const case_config loose = load("case-b-planar-25.4.yaml", {"operations.duty_cycle={window_s: 5880, max_on_s: 2400}"});
-  CHECK(solve_operational(loose.problem, loose.solver, std::nullopt, loose.operations).status ==
-        solve_status::converged);
+  const solve_result unchanged = solve_operational(loose.problem, loose.solver, std::nullopt, loose.operations);
+  CHECK(unchanged.status == solve_status::converged);
+  REQUIRE(unchanged.operations);
+  CHECK(unchanged.operations->unconstrained_flyable);
+  CHECK(unchanged.operations->max_window_on_s == Approx(1057.4).margin(1.0));
+}
+
+TEST_CASE("operations: the optimum under a duty cycle holds windows at their budget", "[numeric][operations]") {
+  // Case B 12.7 burns 1473 s and 994 s in its first 5880 s (2467 s) against the budget of
+  // 2400 s in any 5880 s; case B 25.4 under 600 s in any 3000 s breaks three windows.
+  const struct {
+    const char* config;
+    const char* duty;
+    double window_s, max_on_s;
+  } cases[] = {{"case-b-planar-12.7.yaml", "operations.duty_cycle={window_s: 5880, max_on_s: 2400}", 5880, 2400},
+               {"case-b-planar-25.4.yaml", "operations.duty_cycle={window_s: 3000, max_on_s: 600}", 3000, 600}};
+  for (const auto& item : cases) {
+    INFO(item.config << " " << item.duty);
+    const case_config c = load(item.config, {item.duty});
+    const solve_result plain = solve(c.problem, c.solver);
+    REQUIRE(plain.status == solve_status::converged);
+    const double tf = c.problem.duration_s;
+    CHECK(max_window_on_time_s(burn_intervals_s(plain, tf), item.window_s, tf) > item.max_on_s + 1);
+    const solve_result r = solve_operational(c.problem, c.solver, std::nullopt, c.operations);
+    INFO(r.message);
+    REQUIRE(r.status == solve_status::converged);
+    REQUIRE(r.operations);
+    const operations_report& o = *r.operations;
+    // Sliding windows, every start in [0, tf - W]: a duty cycle limits the burn in any
+    // stretch of W (the thruster's heat and power know no clock), so aligned windows
+    // [0, W], [W, 2W] ... would let a plan burn 2 max_on_s across a boundary. The largest
+    // window (breakpoints) and a brute force every 0.25 s (within 0.25 s below it).
+    const auto burns = burn_intervals_s(r, tf);
+    const double largest = max_window_on_time_s(burns, item.window_s, tf);
+    CHECK(largest <= item.max_on_s + 1e-6);
+    CHECK(largest == Approx(item.max_on_s).margin(1e-6));  // held at the budget
+    CHECK(sliding_max(burns, item.window_s, tf, 0.25) <= item.max_on_s + 1e-6);
+    CHECK(r.delta_v_mps >= o.delta_v_unconstrained_mps);
+    CHECK(o.penalty_mps > 0);
+    CHECK(r.delta_v_mps >= r.dual_bound_mps);
+    int windows = 0;
+    for (const auto& a : o.active) {
+      CHECK(a.sign_ok);
+      if (a.kind != "duty_cycle") continue;
+      ++windows;
+      CHECK(a.multiplier_kg_per_s > 0);
+      CHECK(a.limit_s == item.max_on_s);
+    }
+    CHECK(windows >= 1);
+    CHECK(o.max_free_switching <= 1e-9);
+    CHECK(o.max_limit_violation_s <= 1e-6);
+    CHECK(r.checks.all_ok());
+  }
+}
+
+TEST_CASE("operations: the duty window's multiplier prices its budget; moved switches", "[numeric][operations]") {
+  const auto at = [](double budget) {
+    const case_config c = load("case-b-planar-12.7.yaml",
+                               {"operations.duty_cycle={window_s: 5880, max_on_s: " + std::to_string(budget) + "}"});
+    solve_result r = solve_operational(c.problem, c.solver, std::nullopt, c.operations);
+    REQUIRE(r.status == solve_status::converged);
+    REQUIRE(r.operations->active.size() == 1);
+    REQUIRE(r.operations->active.front().kind == "duty_cycle");
+    return r;
+  };
+  // d(final mass)/d(max_on_s) = mu: a central difference over +-1 s (error O(1 s^2)).
+  const solve_result lo = at(2399), mid = at(2400), hi = at(2401);
+  const active_constraint& window = mid.operations->active.front();
+  const double mu = window.multiplier_kg_per_s;
+  INFO("dm/dM = " << (hi.final_mass_kg - lo.final_mass_kg) / 2 << " kg/s, multiplier " << mu << " kg/s");
+  CHECK((hi.final_mass_kg - lo.final_mass_kg) / 2 == Approx(mu).epsilon(1e-3));
+
+  // The Mayer cost m(tf) + nu^T (X(tf) - Xf) (nu = lambda(tf), see the free-switch test
+  // above) under moves of the switch times, the costates fixed: (1) a switch outside the
+  // window moves the target to first order and the cost to second; (2) burn 2 translated
+  // inside the window (its length, so the window's burn time, unchanged) likewise; (3)
+  // burn 1 shortened by delta (the window under its budget, a feasible move) lowers the
+  // Mayer cost by mu delta to first order: it costs more.
+  const case_config c = load("case-b-planar-12.7.yaml", {"operations.duty_cycle={window_s: 5880, max_on_s: 2400}"});
+  const shooting_problem shooting(c.problem, solve_steps::integration_from(c.solver));
+  const vecx u = shooting.unknowns_from_costates({mid.lambda0, mid.lambda_m0});
+  const vec6 nu = shooting.model().transition(0.0, c.problem.duration_s).transpose() * mid.lambda0;
+  const int dim = c.problem.dimension;
+  const auto flown = [&](const std::vector<double>& times) {
+    const auto e = shooting.evaluate_structured(u, mid.thrust_on_at_start, times, false);
+    REQUIRE(e.terminal.ok);
+    return e.terminal;
+  };
+  const auto base = flown(mid.switch_times_s);
+  const auto mayer = [&](const std::vector<double>& times, double& target_moved) {
+    const auto ev = flown(times);
+    const vec6 dx = ev.roe_final_m - base.roe_final_m;
+    target_moved = dx.head(dim).norm();
+    return (ev.mass_final_kg - base.mass_final_kg) + nu.head(dim).dot(dx.head(dim));
+  };
+  REQUIRE(mid.thrust_on_at_start);
+  REQUIRE(mid.switch_times_s.size() == 6);  // burns [0, t1], [t2, t3], [t4, t5], [t6, tf]
+  REQUIRE(window.start_s == 0);
+  REQUIRE(window.end_s == Approx(mid.switch_times_s[2]).margin(1e-9));  // burns 1 and 2 held
+  const double delta = 0.5;
+  const double first_order = c.problem.thrust_N / c.problem.exhaust_velocity_mps * delta;  // |dm| of 0.5 s of burn
+  double moved = 0;
+  for (std::size_t i : {3u, 4u, 5u}) {
+    INFO("free switch " << i);
+    std::vector<double> times = mid.switch_times_s;
+    times[i] += delta;
+    CHECK(std::abs(mayer(times, moved)) < 1e-2 * first_order);
+    CHECK(moved > 1e-3);
+  }
+  std::vector<double> translated = mid.switch_times_s;
+  translated[1] += delta, translated[2] += delta;
+  CHECK(std::abs(mayer(translated, moved)) < 1e-2 * first_order);
+  CHECK(moved > 1e-3);
+  std::vector<double> shortened = mid.switch_times_s;
+  shortened[0] -= delta;
+  const double change = mayer(shortened, moved);
+  INFO("Mayer change " << change << " kg, -mu delta " << -mu * delta << " kg");
+  CHECK(change == Approx(-mu * delta).epsilon(2e-2));
 }
 
 TEST_CASE("operations: bad input is refused at its key", "[unit][operations]") {
@@ -222,7 +356,8 @@ TEST_CASE("operations: constraints that cannot reach the target are proven infea
   const solve_result r = solve_operational(c.problem, c.solver, std::nullopt, c.operations);
   CHECK(r.status == solve_status::infeasible);
   CHECK_THAT(r.message, Catch::Contains("below the certified lower bound"));
-  // A duty cycle of 60 s in every 5880 s: 3 windows, 180 s, 0.036 m/s: infeasible too.
+  // A duty cycle of 60 s in every 5880 s: two whole windows and 200.6 s, 120 + 60 s,
+  // 0.036 m/s: infeasible too.
   const case_config duty = load("case-b-planar-25.4.yaml", {"operations.duty_cycle={window_s: 5880, max_on_s: 60}"});
   CHECK(solve_operational(duty.problem, duty.solver, std::nullopt, duty.operations).status == solve_status::infeasible);
   // A generous budget is not refused by the bound.

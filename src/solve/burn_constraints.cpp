@@ -65,6 +65,9 @@ std::vector<arc> merged(const std::vector<arc>& arcs) {
 
 struct operations_limits {
   double min_burn, min_coast, max_burn;
+  // The duty cycle: at most max_on of burn in any window of window_s (NAN without one).
+  double window = NAN, max_on = NAN;
+  bool duty() const { return std::isfinite(window); }
   double limit_of(hold_kind kind) const {
     return kind == hold_kind::min_burn ? min_burn : kind == hold_kind::min_coast ? min_coast : max_burn;
   }
@@ -74,8 +77,8 @@ struct operations_limits {
 bool interior(const std::vector<arc>& arcs, std::size_t j) { return j > 0 && j + 1 < arcs.size(); }
 
 // The limit an arc breaks, if any (a tolerance of 1e-6 s: the switch times' accuracy).
+constexpr double slack_s = 1e-6;
 std::optional<hold_kind> broken_limit(const std::vector<arc>& arcs, std::size_t j, const operations_limits& lim) {
-  constexpr double slack_s = 1e-6;
   const arc& a = arcs[j];
   if (a.burn && a.length() < lim.min_burn - slack_s) return hold_kind::min_burn;
   if (a.burn && a.length() > lim.max_burn + slack_s) return hold_kind::max_burn;
@@ -83,79 +86,174 @@ std::optional<hold_kind> broken_limit(const std::vector<arc>& arcs, std::size_t 
   return std::nullopt;
 }
 
-// The multiple-arc system of a schedule with held arcs: unknowns [u, t_1..t_k]; rows
-// [terminal residual, one per switch]: c S(t_i) for a free switch, n (length - limit)
-// for a held arc, sum_i s_i c S(t_i) for the translation of a run of held arcs that
-// touches neither end.
+// A duty window held at its budget. The burn time of the window [tau, tau + W] is
+// piecewise linear in tau with slope [burning at tau + W] - [burning at tau], so its local
+// maxima are plateaus of two kinds: (a) both edges in coasts (or at 0, tf), the window
+// holding burns first..last whole (their span <= W), burn time sum of their lengths; (b)
+// both edges inside burns first < last, burn time W - (the coasts between them). Either is
+// linear in the switch times: (a) sum of burn lengths <= max_on, (b) sum of coast lengths
+// >= W - max_on. A burn longer than W is held as (a) alone (first == last).
+struct window_hold {
+  int first = 0, last = 0;  // burn arcs
+  bool straddling = false;  // kind (b)
+  double target = NAN;      // the value it is solved at (the continuation's step), else its limit
+};
+
+// The windows' local maxima of a schedule, their burn time, and whether the configuration
+// still exists (a window of W can still hold burns first..last whole, or straddle them).
+struct window_maximum {
+  window_hold hold;
+  double on_s = 0;
+};
+double window_value(const std::vector<arc>& arcs, const window_hold& w, double window_s) {
+  double sum = 0;
+  for (int j = w.straddling ? w.first + 1 : w.first; j <= w.last; j += 2)
+    sum += arcs[static_cast<std::size_t>(j)].length();
+  return w.straddling ? window_s - sum : sum;
+}
+bool window_exists(const std::vector<arc>& arcs, const window_hold& w, double window_s, double tolerance) {
+  const arc &p = arcs[static_cast<std::size_t>(w.first)], &q = arcs[static_cast<std::size_t>(w.last)];
+  if (w.first == w.last) return true;
+  if (!w.straddling) return q.end - p.start <= window_s + tolerance;
+  return std::max(p.start, q.start - window_s) < std::min(p.end, q.end - window_s) + tolerance;
+}
+std::vector<window_maximum> window_maxima(const std::vector<arc>& arcs, double window_s) {
+  std::vector<window_maximum> out;
+  const int count = static_cast<int>(arcs.size());
+  for (int p = 0; p < count; ++p) {
+    if (!arcs[static_cast<std::size_t>(p)].burn) continue;
+    for (int q = p; q < count; q += 2) {
+      for (bool straddling : {false, true}) {
+        if (straddling && q == p) continue;
+        const window_hold w{p, q, straddling};
+        if (!window_exists(arcs, w, window_s, 0)) continue;
+        out.push_back({w, window_value(arcs, w, window_s)});
+      }
+    }
+  }
+  return out;
+}
+
+// A held constraint as a linear form in the nodes t_0 = 0, t_1..t_k, t_{k+1} = tf:
+// value = sum coefficient t_node, solved at `limit`; g = sense (value - limit) >= 0 is
+// the inequality whose KKT multiplier must be >= 0.
+struct linear_hold {
+  std::vector<std::pair<int, double>> terms;
+  double limit = 0;
+  double sense = 1;
+};
+
+// The held constraints of a schedule: its held arcs in arc order, then its windows.
+std::vector<linear_hold> holds_of(const std::vector<arc>& arcs, const std::vector<window_hold>& windows,
+                                  const operations_limits& lim) {
+  std::vector<linear_hold> out;
+  const auto add_arc = [](linear_hold& h, int j) {
+    h.terms.push_back({j + 1, 1.0});
+    h.terms.push_back({j, -1.0});
+  };
+  for (int j = 0; j < static_cast<int>(arcs.size()); ++j) {
+    const arc& a = arcs[static_cast<std::size_t>(j)];
+    if (!a.hold) continue;
+    linear_hold h;
+    add_arc(h, j);
+    h.limit = std::isfinite(a.target) ? a.target : lim.limit_of(*a.hold);
+    h.sense = *a.hold == hold_kind::max_burn ? -1.0 : 1.0;
+    out.push_back(h);
+  }
+  for (const window_hold& w : windows) {
+    linear_hold h;
+    for (int j = w.straddling ? w.first + 1 : w.first; j <= w.last; j += 2) add_arc(h, j);
+    h.limit = std::isfinite(w.target) ? w.target : w.straddling ? lim.window - lim.max_on : lim.max_on;
+    h.sense = w.straddling ? 1.0 : -1.0;
+    out.push_back(h);
+  }
+  return out;
+}
+
+// The multiple-arc system of a schedule with held constraints: unknowns [u, t_1..t_k];
+// rows [terminal residual, k more]: n (value - limit) per held constraint, and the
+// stationarity of the switches in the directions the holds leave free. With A the
+// holds' coefficients on the switches they touch and N a basis of A's null space, the
+// reduced gradient of m(tf), d m(tf)/dt_i = s_i T S(t_i) (s_i = +1 where a burn ends,
+// -1 where one starts), must vanish along N: sum_i N_i s_i c S(t_i) = 0 per column; a
+// switch no hold touches gives c S(t_i) = 0 (a run of held arcs strictly inside (0, tf)
+// gives its translation, N = ones). The KKT multipliers then follow from the whole
+// gradient (multipliers()).
 struct arc_system {
   struct row {
-    enum type { free_switch, length, translation };
+    enum type { free_switch, held, stationary };
     type kind = free_switch;
-    int node = 0;  // free_switch: the switch (1..k)
-    int arc = 0;   // length: the arc
-    double limit = 0;
-    std::vector<std::pair<int, double>> nodes;  // translation: (switch, s_i)
+    int node = 0;                               // free_switch: the switch (1..k)
+    linear_hold hold;                           // held
+    std::vector<std::pair<int, double>> nodes;  // stationary: (switch, N_i s_i)
+    double weight = 1;                          // stationary: sum |N_i| (its tolerance's scale)
   };
   bool on_at_start = false;
   int k = 0;
   std::vector<row> rows;
-  std::vector<int> sign;  // s_i per switch (index 1..k; 0 unused)
   bool valid = false;
 };
 
-// The runs of consecutive held arcs, [first, last] by arc index: each is one block of
-// the arc system (system_of) and of the KKT multipliers (multipliers).
-std::vector<std::array<int, 2>> held_runs(const std::vector<arc>& arcs) {
-  std::vector<std::array<int, 2>> runs;
-  const int count = static_cast<int>(arcs.size());
-  for (int a = 0; a < count;) {
-    if (!arcs[static_cast<std::size_t>(a)].hold) {
-      ++a;
-      continue;
-    }
-    int b = a;
-    while (b + 1 < count && arcs[static_cast<std::size_t>(b + 1)].hold) ++b;
-    runs.push_back({a, b});
-    a = b + 1;
-  }
-  return runs;
-}
+int switch_sign(const std::vector<arc>& arcs, int i) { return arcs[static_cast<std::size_t>(i - 1)].burn ? 1 : -1; }
 
-arc_system system_of(const std::vector<arc>& arcs, const operations_limits& lim) {
+arc_system system_of(const std::vector<arc>& arcs, const std::vector<window_hold>& windows,
+                     const operations_limits& lim) {
   arc_system sys;
   sys.on_at_start = arcs.front().burn;
   sys.k = static_cast<int>(arcs.size()) - 1;
-  sys.sign.assign(static_cast<std::size_t>(sys.k) + 1, 0);
-  for (int i = 1; i <= sys.k; ++i)
-    sys.sign[static_cast<std::size_t>(i)] = arcs[static_cast<std::size_t>(i - 1)].burn ? 1 : -1;
-  std::vector<bool> in_run(static_cast<std::size_t>(sys.k) + 2, false);
-  const int count = static_cast<int>(arcs.size());  // (the over-determined test below)
-  for (const auto& [a, b] : held_runs(arcs)) {
-    if (a == 0 && b == count - 1) return sys;  // every node fixed: over-determined
-    for (int j = a; j <= b; ++j) {
-      arc_system::row r;
-      r.kind = arc_system::row::length;
-      r.arc = j;
-      const arc& held = arcs[static_cast<std::size_t>(j)];
-      r.limit = std::isfinite(held.target) ? held.target : lim.limit_of(*held.hold);
-      sys.rows.push_back(r);
-    }
-    if (a >= 1 && b + 1 <= sys.k) {
-      arc_system::row r;
-      r.kind = arc_system::row::translation;
-      for (int i = a; i <= b + 1; ++i) r.nodes.push_back({i, sys.sign[static_cast<std::size_t>(i)]});
-      sys.rows.push_back(r);
-    }
-    for (int i = a; i <= b + 1; ++i) in_run[static_cast<std::size_t>(i)] = true;
+  const int k = sys.k;
+  const std::vector<linear_hold> holds = holds_of(arcs, windows, lim);
+  // The switches the holds touch, in order, and A restricted to them.
+  std::vector<int> touched;
+  for (const auto& h : holds)
+    for (const auto& [node, c] : h.terms)
+      if (node >= 1 && node <= k && std::find(touched.begin(), touched.end(), node) == touched.end())
+        touched.push_back(node);
+  std::sort(touched.begin(), touched.end());
+  const int m = static_cast<int>(holds.size()), nt = static_cast<int>(touched.size());
+  if (m > nt) return sys;  // more holds than switches: over-determined
+  for (const auto& h : holds) {
+    arc_system::row r;
+    r.kind = arc_system::row::held;
+    r.hold = h;
+    sys.rows.push_back(r);
   }
-  for (int i = 1; i <= sys.k; ++i)
-    if (!in_run[static_cast<std::size_t>(i)]) {
+  if (m > 0) {
+    matx a = matx::Zero(m, nt);
+    for (int c = 0; c < m; ++c)
+      for (const auto& [node, coefficient] : holds[static_cast<std::size_t>(c)].terms) {
+        const auto at = std::find(touched.begin(), touched.end(), node);
+        if (at != touched.end()) a(c, static_cast<int>(at - touched.begin())) += coefficient;
+      }
+    const Eigen::FullPivLU<matx> lu(a);
+    if (lu.rank() < m) return sys;  // dependent holds (every node of a run fixed twice)
+    if (nt > m) {
+      const matx kernel = lu.kernel();
+      for (int col = 0; col < kernel.cols(); ++col) {
+        const double scale = kernel.col(col).cwiseAbs().maxCoeff();
+        arc_system::row r;
+        r.kind = arc_system::row::stationary;
+        r.weight = 0;
+        for (int t = 0; t < nt; ++t) {
+          // The kernel of a matrix of +-1 entries: entries below 1e-12 are rounding.
+          const double v = kernel(t, col) / scale;
+          if (std::abs(v) < 1e-12) continue;
+          const int node = touched[static_cast<std::size_t>(t)];
+          r.nodes.push_back({node, v * switch_sign(arcs, node)});
+          r.weight += std::abs(v);
+        }
+        sys.rows.push_back(r);
+      }
+    }
+  }
+  for (int i = 1; i <= k; ++i)
+    if (std::find(touched.begin(), touched.end(), i) == touched.end()) {
       arc_system::row r;
       r.kind = arc_system::row::free_switch;
       r.node = i;
       sys.rows.push_back(r);
     }
-  sys.valid = static_cast<int>(sys.rows.size()) == sys.k;
+  sys.valid = static_cast<int>(sys.rows.size()) == k;
   return sys;
 }
 
@@ -169,11 +267,12 @@ struct arc_solution {
 };
 
 arc_solution solve_arc_system(const shooting_problem& shooting, const solver_options& options, const vecx& start_u,
-                              const std::vector<arc>& arcs, const operations_limits& lim) {
+                              const std::vector<arc>& arcs, const std::vector<window_hold>& windows,
+                              const operations_limits& lim, int max_iterations) {
   arc_solution out;
-  const arc_system sys = system_of(arcs, lim);
+  const arc_system sys = system_of(arcs, windows, lim);
   if (!sys.valid) {
-    out.message = "the held arcs fix every switch";
+    out.message = "the held constraints fix every switch";
     return out;
   }
   const int nu = static_cast<int>(start_u.size());
@@ -197,8 +296,11 @@ arc_solution solve_arc_system(const shooting_problem& shooting, const solver_opt
       const auto& row = sys.rows[static_cast<std::size_t>(q)];
       double v = 0;
       if (row.kind == arc_system::row::free_switch) v = e.switching[static_cast<std::size_t>(row.node - 1)];
-      if (row.kind == arc_system::row::length) v = n * (node(x, row.arc + 1) - node(x, row.arc) - row.limit);
-      if (row.kind == arc_system::row::translation)
+      if (row.kind == arc_system::row::held) {
+        for (const auto& [i, c] : row.hold.terms) v += c * node(x, i);
+        v = n * (v - row.hold.limit);
+      }
+      if (row.kind == arc_system::row::stationary)
         for (const auto& [i, s] : row.nodes) v += s * e.switching[static_cast<std::size_t>(i - 1)];
       r(nu + q) = v;
     }
@@ -225,7 +327,7 @@ arc_solution solve_arc_system(const shooting_problem& shooting, const solver_opt
       const auto& row = sys.rows[static_cast<std::size_t>(q)];
       if (row.kind == arc_system::row::free_switch)
         r.jacobian.block(nu + q, 0, 1, nu) = e.switching_jacobian.row(row.node - 1);
-      if (row.kind == arc_system::row::translation)
+      if (row.kind == arc_system::row::stationary)
         for (const auto& [i, s] : row.nodes) r.jacobian.block(nu + q, 0, 1, nu) += s * e.switching_jacobian.row(i - 1);
     }
     // d/dt_j by central differences, the step inside the neighbouring arcs, as the
@@ -249,17 +351,17 @@ arc_solution solve_arc_system(const shooting_problem& shooting, const solver_opt
   };
   vecx tolerances(size);
   tolerances.head(nu) = solve_steps::shooting_tolerances(shooting, options);
-  // c S(t_i) to 1e-14 (solve/rescues.cpp's switching tolerance); a held length to
-  // 1e-9 s (n 1e-9 ~ 1e-12); a translation row sums two or more c S values.
+  // c S(t_i) to 1e-14 (solve/rescues.cpp's switching tolerance); a held value to 1e-9 s
+  // (n 1e-9 ~ 1e-12); a stationarity row sums two or more c S values (at least 4e-14).
   for (int q = 0; q < k; ++q) {
-    const auto kind = sys.rows[static_cast<std::size_t>(q)].kind;
-    tolerances(nu + q) = kind == arc_system::row::length        ? n * 1e-9
-                         : kind == arc_system::row::translation ? 4e-14
-                                                                : 1e-14;
+    const auto& row = sys.rows[static_cast<std::size_t>(q)];
+    tolerances(nu + q) = row.kind == arc_system::row::held         ? n * 1e-9
+                         : row.kind == arc_system::row::stationary ? 1e-14 * std::max(4.0, row.weight)
+                                                                   : 1e-14;
   }
   newton_settings settings = solve_steps::newton_from(options);
   settings.max_bisections = std::max(options.max_bisections, 20);
-  settings.max_iterations = 30;
+  settings.max_iterations = max_iterations;
   settings.least_squares_if_singular = true;
   const newton_outcome newton = damped_newton(function, z, tolerances, settings);
   out.iterations = newton.iterations;
@@ -272,26 +374,39 @@ arc_solution solve_arc_system(const shooting_problem& shooting, const solver_opt
   return out;
 }
 
-// solve_arc_system with each held arc's length continued from its length in `arcs` to its
+// solve_arc_system with each held constraint continued from its value in `arcs` to its
 // limit: a burn of 0.5 s held at 10 s moves the target by far more than Newton's basin
 // (the plan's delta-v grows 20 times), so the limit is reached in steps, each solved
-// from the last, doubled after a success and halved after a failure (down to 1/256).
+// from the last, doubled after a success and halved after a failure (down to 1/64). A
+// first full step gets the iterations a converging Newton takes here (at most 14 on
+// the thesis cases); a step that needs more is halved rather than iterated further.
 arc_solution solve_continued(const shooting_problem& shooting, const solver_options& options, const vecx& start_u,
-                             std::vector<arc>& arcs, const operations_limits& lim, int& iterations) {
+                             std::vector<arc>& arcs, std::vector<window_hold>& windows, const operations_limits& lim,
+                             int& iterations) {
   std::vector<double> from(arcs.size(), NAN), to(arcs.size(), NAN);
   for (std::size_t j = 0; j < arcs.size(); ++j)
     if (arcs[j].hold) from[j] = arcs[j].length(), to[j] = lim.limit_of(*arcs[j].hold);
+  std::vector<double> window_from, window_to;
+  for (const window_hold& w : windows) {
+    window_from.push_back(w.straddling ? lim.window - window_value(arcs, w, lim.window)
+                                       : window_value(arcs, w, lim.window));
+    window_to.push_back(w.straddling ? lim.window - lim.max_on : lim.max_on);
+  }
   const double tf = shooting.problem().duration_s;
   vecx u = start_u;
   double s = 0, step = 1;
   arc_solution last;
   last.message = "no step taken";
+  constexpr int step_iterations = 20;
   while (s < 1) {
     const double next = std::min(1.0, s + step);
     std::vector<arc> trial = arcs;
+    std::vector<window_hold> trial_windows = windows;
     for (std::size_t j = 0; j < trial.size(); ++j)
       if (trial[j].hold) trial[j].target = from[j] + next * (to[j] - from[j]);
-    arc_solution sol = solve_arc_system(shooting, options, u, trial, lim);
+    for (std::size_t w = 0; w < windows.size(); ++w)
+      trial_windows[w].target = window_from[w] + next * (window_to[w] - window_from[w]);
+    arc_solution sol = solve_arc_system(shooting, options, u, trial, trial_windows, lim, step_iterations);
     iterations += sol.iterations;
     if (sol.converged) {
       s = next;
@@ -306,54 +421,61 @@ arc_solution solve_continued(const shooting_problem& shooting, const solver_opti
       last = std::move(sol);
       last.converged = false;
       step /= 2;
-      if (step < 1.0 / 256) return last;
+      if (step < 1.0 / 64) return last;
     }
   }
   for (auto& a : arcs) a.target = NAN;
+  for (auto& w : windows) w.target = NAN;
   return last;
 }
 
-// The KKT multipliers of the held arcs: for each run of held arcs, d m/dt_i + sum_j mu_j
-// d g_j/dt_i = 0 at each of its free switches (g_j = length - limit >= 0 for a minimum,
-// limit - length >= 0 for a maximum), solved in the least-squares sense.
-std::vector<double> multipliers(const std::vector<arc>& arcs, const std::vector<double>& switching, double thrust_N,
+// The KKT multipliers of the held constraints (holds_of's order): d m/dt_i + sum_c mu_c
+// d g_c/dt_i = 0 at every switch a hold touches, solved in the least-squares sense.
+std::vector<double> multipliers(const std::vector<arc>& arcs, const std::vector<window_hold>& windows,
+                                const operations_limits& lim, const std::vector<double>& switching, double thrust_N,
                                 double exhaust_velocity_mps) {
-  std::vector<double> mu(arcs.size(), NAN);
+  const std::vector<linear_hold> holds = holds_of(arcs, windows, lim);
   const int k = static_cast<int>(arcs.size()) - 1;
-  for (const auto& [a, b] : held_runs(arcs)) {
-    std::vector<int> nodes;
-    for (int i = a; i <= b + 1; ++i)
-      if (i >= 1 && i <= k) nodes.push_back(i);
-    matx g = matx::Zero(static_cast<int>(nodes.size()), b - a + 1);
-    vecx dm(static_cast<int>(nodes.size()));
-    for (std::size_t r = 0; r < nodes.size(); ++r) {
-      const int i = nodes[r];
-      const double s = arcs[static_cast<std::size_t>(i - 1)].burn ? 1.0 : -1.0;
-      dm(static_cast<int>(r)) = s * thrust_N * switching[static_cast<std::size_t>(i - 1)] / exhaust_velocity_mps;
-      for (int j = a; j <= b; ++j) {
-        const double sense = *arcs[static_cast<std::size_t>(j)].hold == hold_kind::max_burn ? -1.0 : 1.0;
-        if (i == j + 1) g(static_cast<int>(r), j - a) += sense;
-        if (i == j) g(static_cast<int>(r), j - a) -= sense;
-      }
-    }
-    const vecx m = g.colPivHouseholderQr().solve(-dm);
-    for (int j = a; j <= b; ++j) mu[static_cast<std::size_t>(j)] = m(j - a);
+  std::vector<int> touched;
+  for (const auto& h : holds)
+    for (const auto& [node, c] : h.terms)
+      if (node >= 1 && node <= k && std::find(touched.begin(), touched.end(), node) == touched.end())
+        touched.push_back(node);
+  std::sort(touched.begin(), touched.end());
+  const int m = static_cast<int>(holds.size()), nt = static_cast<int>(touched.size());
+  std::vector<double> mu(holds.size(), NAN);
+  if (m == 0 || nt == 0) return mu;
+  matx g = matx::Zero(nt, m);
+  vecx dm(nt);
+  for (int r = 0; r < nt; ++r) {
+    const int i = touched[static_cast<std::size_t>(r)];
+    dm(r) = switch_sign(arcs, i) * thrust_N * switching[static_cast<std::size_t>(i - 1)] / exhaust_velocity_mps;
   }
+  for (int c = 0; c < m; ++c)
+    for (const auto& [node, coefficient] : holds[static_cast<std::size_t>(c)].terms) {
+      const auto at = std::find(touched.begin(), touched.end(), node);
+      if (at != touched.end())
+        g(static_cast<int>(at - touched.begin()), c) += holds[static_cast<std::size_t>(c)].sense * coefficient;
+    }
+  const vecx solved = g.colPivHouseholderQr().solve(-dm);
+  for (int c = 0; c < m; ++c) mu[static_cast<std::size_t>(c)] = solved(c);
   return mu;
 }
 
 struct candidate_plan {
   std::vector<arc> arcs;
+  std::vector<window_hold> windows;
   arc_solution solution;
-  std::vector<double> mu;
+  std::vector<double> mu;  // holds_of's order
   std::vector<std::string> decisions;
   bool ok = false;
   std::string why;
   double final_mass = -INFINITY;
 };
 
-// The active-set loop from a schedule: solve, hold any free arc that breaks a limit,
-// release any hold whose multiplier has the wrong sign, until neither happens.
+// The active-set loop from a schedule: solve, hold any free arc that breaks a limit and
+// any window over its budget, release any hold whose multiplier has the wrong sign (or a
+// window whose configuration no longer exists), until neither happens.
 candidate_plan active_set(const shooting_problem& shooting, const solver_options& options, const vecx& start_u,
                           std::vector<arc> arcs, const operations_limits& lim, int& iterations) {
   candidate_plan plan;
@@ -363,9 +485,54 @@ candidate_plan active_set(const shooting_problem& shooting, const solver_options
   // rounding, not a wrong sign.
   const double mu_tolerance = 1e-6 * p.thrust_N / p.exhaust_velocity_mps;
   vecx u = start_u;
-  constexpr int max_rounds = 8;
+  std::vector<window_hold> windows;
+  // The schedule may need no solve yet: the windows it breaks are held first.
+  const auto add_windows = [&](const std::vector<arc>& now, std::vector<window_hold>& held) {
+    if (!lim.duty()) return false;
+    std::vector<window_maximum> over;
+    for (const auto& w : window_maxima(now, lim.window))
+      if (w.on_s > lim.max_on + slack_s) over.push_back(w);
+    std::sort(over.begin(), over.end(), [](const auto& x, const auto& y) { return x.on_s > y.on_s; });
+    bool added = false;
+    const std::size_t before = held.size();
+    for (const auto& w : over) {
+      // A window sharing a burn with one added in this round waits for the next (holding
+      // the worst may bring the other under its budget); one already held is not added twice.
+      const bool shares =
+          std::any_of(held.begin() + static_cast<std::ptrdiff_t>(before), held.end(),
+                      [&](const window_hold& h) { return w.hold.first <= h.last && h.first <= w.hold.last; });
+      const bool again = std::any_of(held.begin(), held.end(), [&](const window_hold& h) {
+        return h.first == w.hold.first && h.last == w.hold.last && h.straddling == w.hold.straddling;
+      });
+      if (shares || again) continue;
+      held.push_back(w.hold);
+      added = true;
+    }
+    return added;
+  };
+  std::size_t windows_solved = 0;  // windows[0, windows_solved) were held by the last converged solve
+  add_windows(arcs, windows);
+  constexpr int max_rounds = 12;
   for (int round = 0; round < max_rounds; ++round) {
-    arc_solution s = solve_continued(shooting, options, u, arcs, lim, iterations);
+    std::vector<arc> arcs_before = arcs;
+    arc_solution s = solve_continued(shooting, options, u, arcs, windows, lim, iterations);
+    // A window newly held whole (its burns' lengths summed to the budget) may leave too
+    // little burn time to reach the target; its alternative is the same burns pulled
+    // apart, the window straddling them (the coasts between them >= W - max_on).
+    if (!s.converged && windows.size() > windows_solved) {
+      std::vector<window_hold> other = windows;
+      bool flipped = false;
+      for (std::size_t w = windows_solved; w < other.size(); ++w)
+        if (other[w].first != other[w].last) other[w].straddling = !other[w].straddling, flipped = true;
+      if (flipped) {
+        arcs = arcs_before;
+        arc_solution t = solve_continued(shooting, options, u, arcs, other, lim, iterations);
+        if (t.converged)
+          s = std::move(t), windows = other;
+        else
+          arcs = arcs_before;
+      }
+    }
     if (!s.converged) {
       plan.why = "the multiple-arc Newton did not converge (" + s.message + ")";
       return plan;
@@ -376,32 +543,46 @@ candidate_plan active_set(const shooting_problem& shooting, const solver_options
       now[j].start = j == 0 ? 0.0 : s.switches[j - 1];
       now[j].end = j + 1 < now.size() ? s.switches[j] : tf;
     }
-    const auto mu = multipliers(now, s.at.switching, p.thrust_N, p.exhaust_velocity_mps);
+    const auto mu = multipliers(now, windows, lim, s.at.switching, p.thrust_N, p.exhaust_velocity_mps);
     bool changed = false;
+    std::size_t c = 0;
     for (std::size_t j = 0; j < now.size(); ++j)
-      if (now[j].hold && mu[j] < -mu_tolerance) {
+      if (now[j].hold && mu[c++] < -mu_tolerance) {
         now[j].hold.reset();
         changed = true;
       }
-    if (!changed)
+    std::vector<window_hold> kept;
+    for (const window_hold& w : windows) {
+      if (mu[c++] < -mu_tolerance || !window_exists(now, w, lim.window, slack_s)) {
+        changed = true;
+        continue;
+      }
+      kept.push_back(w);
+    }
+    windows_solved = kept.size();
+    if (!changed) {
       for (std::size_t j = 0; j < now.size(); ++j)
         if (!now[j].hold)
           if (const auto broken = broken_limit(now, j, lim)) {
             now[j].hold = broken;
             changed = true;
           }
+      changed = add_windows(now, kept) || changed;
+    }
     arcs = now;
+    windows = kept;
     if (!changed) {
       plan.arcs = arcs;
+      plan.windows = windows;
       plan.solution = std::move(s);
       plan.mu = mu;
       plan.ok = true;
       plan.final_mass = plan.solution.at.terminal.mass_final_kg;
       return plan;
     }
-    // (a newly held arc is continued to its limit by the next solve)
+    // (a newly held constraint is continued to its limit by the next solve)
   }
-  plan.why = "the active set did not settle in 8 rounds";
+  plan.why = "the active set did not settle in 12 rounds";
   return plan;
 }
 
@@ -443,18 +624,23 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
     return finish();
   }
   const double tf = problem.duration_s;
-  const operations_limits lim{operations.min_burn_s, operations.min_coast_s, operations.max_burn_s};
+  operations_limits lim{operations.min_burn_s, operations.min_coast_s, operations.max_burn_s};
+  if (operations.duty_cycle) lim.window = operations.duty_cycle->window_s, lim.max_on = operations.duty_cycle->max_on_s;
   // A proof of infeasibility: the constraints bound the total burn time (at most
   // (tf + min_coast) / (min_burn + min_coast) burns of at most max_burn_s each, at most
-  // max_on_s in each of ceil(tf / window_s) windows), so the delta-v of any plan under them
+  // max_on_s in each of the floor(tf / window_s) whole windows and in the last, shorter
+  // piece at most its length), so the delta-v of any plan under them
   // is at most c ln(m0 / (m0 - T t_max / c)); below the certified dual bound, which every
   // plan's delta-v is above, no plan reaches the target.
   {
     double on_max = tf;
     if (std::isfinite(lim.max_burn) && lim.min_burn + lim.min_coast > 0)
       on_max = std::min(on_max, std::floor((tf + lim.min_coast) / (lim.min_burn + lim.min_coast)) * lim.max_burn);
-    if (operations.duty_cycle)
-      on_max = std::min(on_max, std::ceil(tf / operations.duty_cycle->window_s) * operations.duty_cycle->max_on_s);
+    if (operations.duty_cycle) {
+      // [0, tf] is floor(tf / W) whole windows and a last piece shorter than W.
+      const double whole = std::floor(tf / lim.window);
+      on_max = std::min(on_max, whole * lim.max_on + std::min(lim.max_on, tf - whole * lim.window));
+    }
     const double spent = problem.thrust_N / problem.exhaust_velocity_mps * on_max;
     const double dv_max = spent < problem.mass_kg
                               ? problem.exhaust_velocity_mps * std::log(problem.mass_kg / (problem.mass_kg - spent))
@@ -487,19 +673,11 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
     if (const auto broken = broken_limit(original, j, lim))
       (*broken == hold_kind::max_burn ? long_burns : short_arcs).push_back(j);
   const bool free_drift = result.burn_arcs == 0;
-  if (free_drift || (short_arcs.empty() && long_burns.empty())) {
+  if (free_drift || (short_arcs.empty() && long_burns.empty() && window_ok(original))) {
     report.unconstrained_flyable = true;
     report.penalty_mps = 0;
     report.max_limit_violation_s = 0;
-    if (!window_ok(original)) {
-      result.status = solve_status::failed;
-      result.message = "operations: the plan breaks the duty cycle (" + seconds(report.max_window_on_s) +
-                       " of burn in a window of " + seconds(operations.duty_cycle->window_s) +
-                       "); roeopt checks the duty cycle but does not optimise under it";
-      report.message = result.message;
-    } else {
-      report.message = "the unconstrained optimum meets every operations constraint";
-    }
+    report.message = "the unconstrained optimum meets every operations constraint";
     return finish();
   }
 
@@ -616,10 +794,28 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
     c.start_s = a.start;
     c.end_s = a.end;
     c.limit_s = lim.limit_of(*a.hold);
-    c.multiplier_kg_per_s = best.mu[j];
-    c.sign_ok = best.mu[j] >= -mu_tolerance;
+    c.multiplier_kg_per_s = best.mu[report.active.size()];
+    c.sign_ok = c.multiplier_kg_per_s >= -mu_tolerance;
     multipliers_ok = multipliers_ok && c.sign_ok;
     report.max_limit_violation_s = std::max(report.max_limit_violation_s, std::abs(a.length() - c.limit_s));
+    report.active.push_back(c);
+  }
+  const std::size_t held_arcs = report.active.size();
+  for (std::size_t w = 0; w < best.windows.size(); ++w) {
+    const window_hold& h = best.windows[w];
+    active_constraint c;
+    c.kind = "duty_cycle";
+    c.arc = h.first;
+    c.start_s = best.arcs[static_cast<std::size_t>(h.first)].start;
+    c.end_s = best.arcs[static_cast<std::size_t>(h.last)].end;
+    c.limit_s = lim.max_on;
+    c.multiplier_kg_per_s = best.mu[held_arcs + w];
+    c.sign_ok = c.multiplier_kg_per_s >= -mu_tolerance;
+    multipliers_ok = multipliers_ok && c.sign_ok;
+    report.max_limit_violation_s =
+        std::max(report.max_limit_violation_s, std::abs(window_value(best.arcs, h, lim.window) - lim.max_on));
+    for (int j = h.straddling ? h.first + 1 : h.first; j <= h.last; j += 2)
+      free_node[static_cast<std::size_t>(j)] = free_node[static_cast<std::size_t>(j) + 1] = false;
     report.active.push_back(c);
   }
   for (std::size_t i = 1; i < best.arcs.size(); ++i)
@@ -653,9 +849,7 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
     if (!multipliers_ok) message << " a multiplier of the wrong sign";
     if (report.max_free_switching > free_switching_limit) message << " S != 0 at a free switch";
     if (report.max_limit_violation_s > 1e-6) message << " a limit broken";
-    if (!windows)
-      message << " the duty cycle (" << seconds(report.max_window_on_s)
-              << " of burn in a window; roeopt checks the duty cycle but does not optimise under it)";
+    if (!windows) message << " the duty cycle (" << seconds(report.max_window_on_s) << " of burn in a window)";
   }
   result.message = message.str();
   report.message = result.message;

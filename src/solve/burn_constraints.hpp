@@ -1,28 +1,34 @@
 #pragma once
 // The fuel optimum under operational burn constraints (config `operations:`): every burn
 // at least min_burn_s and at most max_burn_s long, every coast between two burns at least
-// min_coast_s long.
+// min_coast_s long, and at most max_on_s of burn in any window of window_s (the duty
+// cycle, sliding: every window start in [0, tf - window_s]).
 //
 // The method is an active-set method on the multiple-arc system (thesis eqs. 130-141; the
 // multiple-arc Newton of solve/multi_arc.hpp): the costates and the switch times are the
 // unknowns, the thrust points along the primer on every burn (the maximum principle's
 // direction holds on any arc whose ends are fixed), and each switch satisfies either
-// S(t_i) = 0 (free) or belongs to a run of arcs held at their limits. For a run of held
-// arcs the equations are its arcs' lengths = the limits and, when neither end of the run
-// is t = 0 or tf, the stationarity of the run's translation, sum_i s_i S(t_i) = 0
-// (d m(tf)/dt_i = s_i T S(t_i), s_i = +1 where a burn ends, -1 where one starts). The
-// KKT multipliers of the held lengths then follow from the stationarity of each switch
-// of the run, and must be >= 0 (else the hold is released and the system re-solved);
-// a free arc that breaks a limit is held at it (and the system re-solved).
+// S(t_i) = 0 (free) or is touched by a held constraint. Every held constraint is linear
+// in the switch times: an arc held at its limit (its length), or a duty window held at
+// its budget (a window holding burns p..q whole: the sum of their lengths = max_on_s; a
+// window whose edges lie inside burns p < q: the sum of the coasts between them =
+// window_s - max_on_s; these are the local maxima of the window's burn time in its
+// start). With A the held constraints' coefficients, the equations are the held values
+// and the stationarity of m(tf) along A's null space (d m(tf)/dt_i = s_i T S(t_i), s_i =
+// +1 where a burn ends, -1 where one starts; a run of held arcs strictly inside (0, tf)
+// gives its translation, sum_i s_i S(t_i) = 0). The KKT multipliers then follow from the
+// stationarity of every touched switch, and must be >= 0 (else the hold is released and
+// the system re-solved); a free arc that breaks a limit, or a window over its budget, is
+// held (and the system re-solved). A window held whole that leaves too little burn time
+// is retried with its burns pulled apart (the window straddling them).
 //
 // A burn of the unconstrained optimum shorter than min_burn_s is either stretched to it
 // (held) or removed, a coast shorter than min_coast_s either stretched or removed (its
-// two burns merged); every combination is solved (up to 4 such arcs; beyond that the two
+// two burns merged); every combination is solved (up to 6 such arcs; beyond that the two
 // uniform choices) and the cheapest plan that meets every condition is kept.
 //
 // The unconstrained dual bound stays a valid lower bound: the result's optimality gap is
-// against it and includes the penalty. The duty cycle (at most max_on_s of burn in any
-// window_s) is checked, not optimised: a plan that breaks it fails with that message.
+// against it and includes the penalty.
 #include "solve/operations_report.hpp"
 #include "solve/solver.hpp"
 
@@ -31,8 +37,8 @@ namespace roeopt {
 // The constrained optimum in place of `result` (an unconstrained solve of `problem`),
 // with result.operations filled. An unconstrained optimum that meets every constraint
 // is kept as it is. A converged result stays converged only if the constrained plan
-// meets its conditions (free switches S = 0, limits held, multipliers >= 0, the duty
-// cycle); otherwise the status is failed with the reason. Infeasible and failed results
+// meets its conditions (free switches S = 0, limits and windows held, multipliers >= 0,
+// every window within its budget); otherwise the status is failed with the reason. Infeasible and failed results
 // are left as they are (with the report saying so).
 void apply_operations(const transfer_problem& problem, const solver_options& options,
                       const operations_options& operations, solve_result& result);
