@@ -15,12 +15,16 @@ namespace roeopt {
 
 namespace {
 
-enum class hold_kind { min_burn, min_coast, max_burn };
+// removal: an arc of the unconstrained optimum being removed, its length continued to
+// removal_length_s before its neighbours are merged (a homotopy, not a constraint).
+enum class hold_kind { min_burn, min_coast, max_burn, removal };
+constexpr double removal_length_s = 1e-3;
 const char* to_text(hold_kind kind) {
   switch (kind) {
     case hold_kind::min_burn: return "min_burn";
     case hold_kind::min_coast: return "min_coast";
     case hold_kind::max_burn: return "max_burn";
+    case hold_kind::removal: return "removal";
   }
   return "";
 }
@@ -69,7 +73,13 @@ struct operations_limits {
   double window = NAN, max_on = NAN;
   bool duty() const { return std::isfinite(window); }
   double limit_of(hold_kind kind) const {
-    return kind == hold_kind::min_burn ? min_burn : kind == hold_kind::min_coast ? min_coast : max_burn;
+    switch (kind) {
+      case hold_kind::min_burn: return min_burn;
+      case hold_kind::min_coast: return min_coast;
+      case hold_kind::max_burn: return max_burn;
+      case hold_kind::removal: return removal_length_s;
+    }
+    return NAN;
   }
 };
 
@@ -330,22 +340,23 @@ arc_solution solve_arc_system(const shooting_problem& shooting, const solver_opt
       if (row.kind == arc_system::row::stationary)
         for (const auto& [i, s] : row.nodes) r.jacobian.block(nu + q, 0, 1, nu) += s * e.switching_jacobian.row(i - 1);
     }
-    // d/dt_j by central differences, the step inside the neighbouring arcs, as the
-    // multiple-arc Newton does (solve/multi_arc.cpp): the residual is smooth in t_j.
+    // d/dt_j by forward differences, the step inside the neighbouring arcs: the residual
+    // is smooth in t_j, and a step of h <= 1e-3 s errs by ~h n ~ 1e-6 relative, far inside
+    // what Newton's convergence needs (the held rows are linear, so exact). One
+    // propagation a switch (central differences took two: measured on the thesis cases,
+    // the same answers to the printed digits, 1.5 times slower).
     for (int j = 0; j < k; ++j) {
       const double before = node(x, j + 1) - node(x, j), after = node(x, j + 2) - node(x, j + 1);
       const double h = std::min(1e-3, 0.25 * std::min(before, after));
-      vecx plus = x, minus = x;
+      vecx plus = x;
       plus(nu + j) += h;
-      minus(nu + j) -= h;
       const auto ep = shooting.evaluate_structured(u, sys.on_at_start, times_of(plus), false);
-      const auto em = shooting.evaluate_structured(u, sys.on_at_start, times_of(minus), false);
-      if (!ep.terminal.ok || !em.terminal.ok) {
+      if (!ep.terminal.ok) {
         r.ok = false;
         r.error = "difference step failed";
         return r;
       }
-      r.jacobian.col(nu + j) = (rows_of(plus, ep) - rows_of(minus, em)) / (2 * h);
+      r.jacobian.col(nu + j) = (rows_of(plus, ep) - r.residual) / h;
     }
     return r;
   };
@@ -382,7 +393,7 @@ arc_solution solve_arc_system(const shooting_problem& shooting, const solver_opt
 // the thesis cases); a step that needs more is halved rather than iterated further.
 arc_solution solve_continued(const shooting_problem& shooting, const solver_options& options, const vecx& start_u,
                              std::vector<arc>& arcs, std::vector<window_hold>& windows, const operations_limits& lim,
-                             int& iterations) {
+                             int& iterations, double smallest_step = 1.0 / 64) {
   std::vector<double> from(arcs.size(), NAN), to(arcs.size(), NAN);
   for (std::size_t j = 0; j < arcs.size(); ++j)
     if (arcs[j].hold) from[j] = arcs[j].length(), to[j] = lim.limit_of(*arcs[j].hold);
@@ -398,6 +409,25 @@ arc_solution solve_continued(const shooting_problem& shooting, const solver_opti
   arc_solution last;
   last.message = "no step taken";
   constexpr int step_iterations = 20;
+  // A continuation that fails this often is crossing a change of structure (an arc about
+  // to vanish) that smaller steps do not pass: measured on the thesis cases, every
+  // continuation that reached its limit failed at most 3 times on the way.
+  constexpr int max_failures = 4;
+  int failures = 0;
+  // Without a hold there is nothing to continue: one solve, with the 30 iterations a
+  // merged structure from the unconstrained costates may need.
+  const bool holds =
+      windows.size() > 0 || std::any_of(arcs.begin(), arcs.end(), [](const arc& a) { return a.hold.has_value(); });
+  if (!holds) {
+    arc_solution sol = solve_arc_system(shooting, options, u, arcs, windows, lim, 30);
+    iterations += sol.iterations;
+    if (sol.converged)
+      for (std::size_t j = 0; j < arcs.size(); ++j) {
+        arcs[j].start = j == 0 ? 0.0 : sol.switches[j - 1];
+        arcs[j].end = j + 1 < arcs.size() ? sol.switches[j] : tf;
+      }
+    return sol;
+  }
   while (s < 1) {
     const double next = std::min(1.0, s + step);
     std::vector<arc> trial = arcs;
@@ -409,6 +439,7 @@ arc_solution solve_continued(const shooting_problem& shooting, const solver_opti
     arc_solution sol = solve_arc_system(shooting, options, u, trial, trial_windows, lim, step_iterations);
     iterations += sol.iterations;
     if (sol.converged) {
+      const double taken = next - s;
       s = next;
       u = sol.unknowns;
       for (std::size_t j = 0; j < arcs.size(); ++j) {
@@ -416,12 +447,12 @@ arc_solution solve_continued(const shooting_problem& shooting, const solver_opti
         arcs[j].end = j + 1 < arcs.size() ? sol.switches[j] : tf;
       }
       last = std::move(sol);
-      step = std::min(1.0, 2 * step);
+      step = std::min(1.0, 2 * taken);
     } else {
       last = std::move(sol);
       last.converged = false;
-      step /= 2;
-      if (step < 1.0 / 64) return last;
+      step = (next - s) / 2;  // (a step cut short by s + step > 1 is halved from its real length)
+      if (step < smallest_step || ++failures > max_failures) return last;
     }
   }
   for (auto& a : arcs) a.target = NAN;
@@ -470,14 +501,36 @@ struct candidate_plan {
   std::vector<std::string> decisions;
   bool ok = false;
   std::string why;
+  bool proven_unreachable = false;  // by schedule_burn_bound_s
   double final_mass = -INFINITY;
 };
 
 // The active-set loop from a schedule: solve, hold any free arc that breaks a limit and
 // any window over its budget, release any hold whose multiplier has the wrong sign (or a
 // window whose configuration no longer exists), until neither happens.
+// The schedule once the arcs being removed are flipped and merged with their neighbours.
+std::vector<arc> without_removed(std::vector<arc> arcs) {
+  for (arc& a : arcs)
+    if (a.hold == hold_kind::removal) a.burn = !a.burn, a.hold.reset();
+  return merged(arcs);
+}
+
+// The most burn time a schedule of `burns` burns can have under the limits: its interior
+// coasts at least min_coast each, its burns at most max_burn each, and the duty cycle's
+// floor(tf / W) whole windows and the rest.
+double schedule_burn_bound_s(int burns, const operations_limits& lim, double tf) {
+  double most = std::min(tf - (burns - 1) * lim.min_coast, burns * lim.max_burn);
+  if (lim.duty()) {
+    const double whole = std::floor(tf / lim.window);
+    most = std::min(most, whole * lim.max_on + std::min(lim.max_on, tf - whole * lim.window));
+  }
+  return most;
+}
+
+// needed_burn_s: the burn time every plan needs, from the certified dual bound (a schedule
+// that cannot burn as long cannot reach the target, and is not solved).
 candidate_plan active_set(const shooting_problem& shooting, const solver_options& options, const vecx& start_u,
-                          std::vector<arc> arcs, const operations_limits& lim, int& iterations) {
+                          std::vector<arc> arcs, const operations_limits& lim, double needed_burn_s, int& iterations) {
   candidate_plan plan;
   const transfer_problem& p = shooting.problem();
   const double tf = p.duration_s;
@@ -514,7 +567,41 @@ candidate_plan active_set(const shooting_problem& shooting, const solver_options
   add_windows(arcs, windows);
   constexpr int max_rounds = 12;
   for (int round = 0; round < max_rounds; ++round) {
+    const std::vector<arc> after = without_removed(arcs);
+    const int burns = static_cast<int>(std::count_if(after.begin(), after.end(), [](const arc& a) { return a.burn; }));
+    const double most = schedule_burn_bound_s(burns, lim, tf);
+    if (most < needed_burn_s) {
+      std::ostringstream why;
+      why << "a schedule of " << burns << " burns can burn at most " << most << " s under the limits, below the "
+          << needed_burn_s << " s every plan needs";
+      plan.why = why.str();
+      plan.proven_unreachable = true;
+      return plan;
+    }
     std::vector<arc> arcs_before = arcs;
+    // Arcs to remove: first the merged schedule solved directly from these costates (often
+    // within Newton's basin), else their lengths shrunk to removal_length_s in steps.
+    if (round == 0 &&
+        std::any_of(arcs.begin(), arcs.end(), [](const arc& a) { return a.hold == hold_kind::removal; })) {
+      std::vector<arc> direct = after;
+      std::vector<window_hold> none;
+      arc_solution d = solve_continued(shooting, options, u, direct, none, lim, iterations, 1.0);
+      if (d.converged) {
+        arcs = direct;
+        u = d.unknowns;
+        windows.clear();
+        windows_solved = 0;
+        add_windows(arcs, windows);
+        continue;
+      }
+      // Shrinking a coast merges two burns whose primer peaks stay apart: the continuation
+      // stalls short of it (measured on case B 25.4 with min_coast_s 3300: at 85 % after 20
+      // solves), so only burns are shrunk.
+      if (std::any_of(arcs.begin(), arcs.end(), [](const arc& a) { return a.hold == hold_kind::removal && !a.burn; })) {
+        plan.why = "the merged schedule did not converge (" + d.message + ")";
+        return plan;
+      }
+    }
     arc_solution s = solve_continued(shooting, options, u, arcs, windows, lim, iterations);
     // A window newly held whole (its burns' lengths summed to the budget) may leave too
     // little burn time to reach the target; its alternative is the same burns pulled
@@ -542,6 +629,19 @@ candidate_plan active_set(const shooting_problem& shooting, const solver_options
     for (std::size_t j = 0; j < now.size(); ++j) {
       now[j].start = j == 0 ? 0.0 : s.switches[j - 1];
       now[j].end = j + 1 < now.size() ? s.switches[j] : tf;
+    }
+    // Arcs being removed have reached removal_length_s: flip them and merge their
+    // neighbours, and solve the merged schedule from here (its windows found afresh).
+    if (std::any_of(now.begin(), now.end(), [](const arc& a) { return a.hold == hold_kind::removal; })) {
+      arcs = without_removed(now);
+      if (arcs.size() == 1 && !arcs.front().burn) {
+        plan.why = "no burn left after the removals";
+        return plan;
+      }
+      windows.clear();
+      windows_solved = 0;
+      add_windows(arcs, windows);
+      continue;
     }
     const auto mu = multipliers(now, windows, lim, s.at.switching, p.thrust_N, p.exhaust_velocity_mps);
     bool changed = false;
@@ -682,6 +782,10 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
   }
 
   const shooting_problem shooting(problem, solve_steps::integration_from(options));
+  // The burn time of a plan whose delta-v is the certified lower bound: every plan burns
+  // at least this long (constant thrust and exhaust velocity: propellant = T/c burn time).
+  const double needed_burn_s = problem.mass_kg * (1 - std::exp(-result.dual_bound_mps / problem.exhaust_velocity_mps)) /
+                               (problem.thrust_N / problem.exhaust_velocity_mps);
   const vecx start_u = shooting.unknowns_from_costates({result.lambda0, result.lambda_m0});
   // Every combination of stretch (0) or remove (1) for the short arcs, up to 6 of them
   // (a short burn beside a short coast near each end of a near-free-drift transfer);
@@ -707,7 +811,7 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
       std::ostringstream d;
       d << (arcs[j].burn ? "burn" : "coast") << " " << j << " (" << seconds(original[j].length()) << "): ";
       if (remove) {
-        arcs[j].burn = !arcs[j].burn;  // merged with its neighbours below
+        arcs[j].hold = hold_kind::removal;  // shrunk, then merged with its neighbours
         d << "removed";
       } else {
         const hold_kind kind = arcs[j].burn ? hold_kind::min_burn : hold_kind::min_coast;
@@ -721,16 +825,17 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
       decisions.push_back("burn " + std::to_string(j) + " (" + seconds(original[j].length()) + "): held at max_burn_s");
     }
     if (!fits) continue;
-    arcs = merged(arcs);
-    if (arcs.size() == 1 && !arcs.front().burn) continue;  // no burn left: the target is not the free drift
-    // The schedule's signature: its first arc's kind, then each arc's end and hold.
-    std::vector<double> signature{arcs.front().burn ? 1.0 : 0.0};
-    for (const arc& a : arcs)
+    // The schedule once its removed arcs are merged, and its signature: its first arc's
+    // kind, then each arc's end and hold.
+    const std::vector<arc> after = without_removed(arcs);
+    if (after.size() == 1 && !after.front().burn) continue;  // no burn left: the target is not the free drift
+    std::vector<double> signature{after.front().burn ? 1.0 : 0.0};
+    for (const arc& a : after)
       signature.insert(signature.end(), {a.end, a.hold ? 1.0 + static_cast<double>(*a.hold) : 0.0});
     if (std::find(tried.begin(), tried.end(), signature) != tried.end()) continue;
     tried.push_back(signature);
     ++report.candidates;
-    candidate_plan plan = active_set(shooting, options, start_u, arcs, lim, iterations);
+    candidate_plan plan = active_set(shooting, options, start_u, arcs, lim, needed_burn_s, iterations);
     if (!plan.ok) {
       last_why = plan.why;
       continue;

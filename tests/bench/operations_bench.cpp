@@ -1,0 +1,70 @@
+// The cost of the operations constraints on the thesis cases (README, "Flyable plans"):
+// for each case and each limit, the thread CPU time of the unconstrained solve (solve())
+// and of the constrained one (solve_operational(): the same solve, then the active-set
+// method), the best of REPEATS runs each, their ratio, the penalty and the outcome. Not a
+// unit test: the figures are quoted in the README with the machine they ran on.
+//
+//   build/roeopt_bench_operations [REPEATS]
+#include <time.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "io/case_config.hpp"
+#include "solve/burn_constraints.hpp"
+
+using namespace roeopt;
+
+namespace {
+
+double thread_cpu_s() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+template <class F>
+double best_of(int repeats, F&& run) {
+  double best = 1e300;
+  for (int k = 0; k < repeats; ++k) {
+    const double started = thread_cpu_s();
+    run();
+    best = std::min(best, thread_cpu_s() - started);
+  }
+  return best;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int repeats = argc > 1 ? std::max(1, std::atoi(argv[1])) : 5;
+  const char* cases[] = {"case-b-planar-12.7", "case-b-planar-25.4", "case-b-planar-31.8",    "case-c-3d-12.7",
+                         "case-c-3d-25.4",     "case-c-3d-50.9",     "case-a-rephasing-750km"};
+  const char* limits[] = {"operations.min_burn_s=300", "operations.min_coast_s=3300", "operations.max_burn_s=1000",
+                          "operations.duty_cycle={window_s: 5880, max_on_s: 2400}",
+                          "operations.duty_cycle={window_s: 3000, max_on_s: 600}"};
+  std::printf("%-24s %-52s %9s %9s %7s %12s %s\n", "case", "limit", "plain_ms", "ops_ms", "ratio", "penalty_mps",
+              "status");
+  double worst_bound = 0;  // the largest ratio among the plans that converged with a limit binding
+  for (const char* name : cases) {
+    const std::string path = std::string(ROEOPT_SOURCE_DIR) + "/configs/" + name + ".yaml";
+    const case_config plain_config = load_case_config(path);
+    const double plain_s = best_of(repeats, [&] { (void)solve(plain_config.problem, plain_config.solver); });
+    for (const char* limit : limits) {
+      const case_config c = load_case_config(path, {limit});
+      solve_result r;
+      const double ops_s =
+          best_of(repeats, [&] { r = solve_operational(c.problem, c.solver, std::nullopt, c.operations); });
+      const double penalty = r.operations ? r.operations->penalty_mps : NAN;
+      const bool binding = r.status == solve_status::converged && r.operations && !r.operations->unconstrained_flyable;
+      if (binding) worst_bound = std::max(worst_bound, ops_s / plain_s);
+      std::printf("%-24s %-52s %9.3f %9.3f %7.1f %12.3g %s%s\n", name, limit, 1e3 * plain_s, 1e3 * ops_s, ops_s / plain_s,
+                  penalty, to_string(r.status), binding ? " (a limit binds)" : "");
+    }
+  }
+  std::printf("largest ratio where a limit binds and the plan converges: %.1f\n", worst_bound);
+  return 0;
+}
