@@ -61,8 +61,8 @@ int main(int argc, char** argv) {
       const double penalty = r.operations ? r.operations->penalty_mps : NAN;
       const bool binding = r.status == solve_status::converged && r.operations && !r.operations->unconstrained_flyable;
       if (binding) worst_bound = std::max(worst_bound, ops_s / plain_s);
-      std::printf("%-24s %-52s %9.3f %9.3f %7.1f %12.3g %s%s\n", name, limit, 1e3 * plain_s, 1e3 * ops_s, ops_s / plain_s,
-                  penalty, to_string(r.status), binding ? " (a limit binds)" : "");
+      std::printf("%-24s %-52s %9.3f %9.3f %7.1f %12.3g %s%s\n", name, limit, 1e3 * plain_s, 1e3 * ops_s,
+                  ops_s / plain_s, penalty, to_string(r.status), binding ? " (a limit binds)" : "");
     }
   }
   std::printf("largest ratio where a limit binds and the plan converges: %.1f\n", worst_bound);

@@ -38,8 +38,8 @@ def parse_kvn(text):
     ('DATA', [fields], None)."""
     out = []
     for number, line in enumerate(text.split("\n"), 1):
-        if len(line) > 254:
-            raise ValueError("line %d longer than 254 characters" % number)
+        if len(line) > 255:  # 502.0-B-3 sec. 7.3
+            raise ValueError("line %d longer than 255 characters" % number)
         stripped = line.strip()
         if not stripped or stripped.startswith("COMMENT"):
             continue
