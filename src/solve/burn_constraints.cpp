@@ -582,28 +582,27 @@ candidate_plan active_set(const shooting_problem& shooting, const solver_options
       return plan;
     }
     std::vector<arc> arcs_before = arcs;
-    // Arcs to remove: first the merged schedule solved directly from these costates (often
-    // within Newton's basin), else their lengths shrunk to removal_length_s in steps.
-    if (round == 0 &&
-        std::any_of(arcs.begin(), arcs.end(), [](const arc& a) { return a.hold == hold_kind::removal; })) {
+    // Arcs to remove: a removed burn is shrunk to removal_length_s in steps (then merged
+    // below); a removed coast merges its two burns at once, the merged schedule solved
+    // directly from these costates. (Shrinking a coast stalls short of the merge, its
+    // two burns' primer peaks staying apart: measured on case B 25.4 with min_coast_s
+    // 3300, at 85 % after 20 solves.)
+    const bool removing_coast =
+        std::any_of(arcs.begin(), arcs.end(), [](const arc& a) { return a.hold == hold_kind::removal && !a.burn; });
+    if (round == 0 && removing_coast) {
       std::vector<arc> direct = after;
       std::vector<window_hold> none;
       arc_solution d = solve_continued(shooting, options, u, direct, none, lim, iterations, 1.0);
-      if (d.converged) {
-        arcs = direct;
-        u = d.unknowns;
-        windows.clear();
-        windows_solved = 0;
-        add_windows(arcs, windows);
-        continue;
-      }
-      // Shrinking a coast merges two burns whose primer peaks stay apart: the continuation
-      // stalls short of it (measured on case B 25.4 with min_coast_s 3300: at 85 % after 20
-      // solves), so only burns are shrunk.
-      if (std::any_of(arcs.begin(), arcs.end(), [](const arc& a) { return a.hold == hold_kind::removal && !a.burn; })) {
+      if (!d.converged) {
         plan.why = "the merged schedule did not converge (" + d.message + ")";
         return plan;
       }
+      arcs = direct;
+      u = d.unknowns;
+      windows.clear();
+      windows_solved = 0;
+      add_windows(arcs, windows);
+      continue;
     }
     arc_solution s = solve_continued(shooting, options, u, arcs, windows, lim, iterations);
     // A window newly held whole (its burns' lengths summed to the budget) may leave too
