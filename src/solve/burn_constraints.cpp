@@ -391,9 +391,9 @@ arc_solution solve_arc_system(const shooting_problem& shooting, const solver_opt
 // solve_arc_system with each held constraint continued from its value in `arcs` to its
 // limit: a burn of 0.5 s held at 10 s moves the target by far more than Newton's basin
 // (the plan's delta-v grows 20 times), so the limit is reached in steps, each solved
-// from the last, doubled after a success and halved after a failure (down to 1/64). A
-// first full step gets the iterations a converging Newton takes here (at most 14 on
-// the thesis cases); a step that needs more is halved rather than iterated further.
+// from the last, doubled after a success and halved after a failure (down to
+// smallest_step; 1 makes it a single solve). A step that needs more iterations than a
+// converging one takes here is halved rather than iterated further.
 arc_solution solve_continued(const shooting_problem& shooting, const solver_options& options, const vecx& start_u,
                              std::vector<arc>& arcs, std::vector<window_hold>& windows, const operations_limits& lim,
                              int& iterations, double smallest_step = 1.0 / 64) {
@@ -411,7 +411,11 @@ arc_solution solve_continued(const shooting_problem& shooting, const solver_opti
   double s = 0, step = 1;
   arc_solution last;
   last.message = "no step taken";
-  constexpr int step_iterations = 20;
+  // A step of the continuation gets the 14 iterations a converging step took at most on
+  // the thesis cases and the operations grid (10 lost a plan: case C 50.9 with min_burn_s
+  // 300 came back 3.6 times dearer); a single step (no continuation behind it: a merged
+  // schedule solved directly) gets 20 (case C 25.4 with min_coast_s 3300 needs 20).
+  constexpr int step_iterations = 14, single_step_iterations = 20;
   // A continuation that fails more often is crossing a change of structure (an arc about
   // to vanish) that smaller steps do not pass: on the thesis cases and the operations
   // grid, every continuation that reached its limit failed at most twice on the way.
@@ -439,7 +443,8 @@ arc_solution solve_continued(const shooting_problem& shooting, const solver_opti
       if (trial[j].hold) trial[j].target = from[j] + next * (to[j] - from[j]);
     for (std::size_t w = 0; w < windows.size(); ++w)
       trial_windows[w].target = window_from[w] + next * (window_to[w] - window_from[w]);
-    arc_solution sol = solve_arc_system(shooting, options, u, trial, trial_windows, lim, step_iterations);
+    arc_solution sol = solve_arc_system(shooting, options, u, trial, trial_windows, lim,
+                                        smallest_step < 1 ? step_iterations : single_step_iterations);
     iterations += sol.iterations;
     if (sol.converged) {
       const double taken = next - s;
