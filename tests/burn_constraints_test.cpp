@@ -360,6 +360,15 @@ TEST_CASE("operations: constraints that cannot reach the target are proven infea
   // 0.036 m/s: infeasible too.
   const case_config duty = load("case-b-planar-25.4.yaml", {"operations.duty_cycle={window_s: 5880, max_on_s: 60}"});
   CHECK(solve_operational(duty.problem, duty.solver, std::nullopt, duty.operations).status == solve_status::infeasible);
+  // A schedule that cannot burn what any plan needs is refused before it is solved, with
+  // the reason: case B 12.7 needs 4662 s of burn (its dual bound), its four burns at
+  // most 1000 s each give 4000 s. Plans with more burns are not tried: not proven.
+  const case_config split = load("case-b-planar-12.7.yaml", {"operations.max_burn_s=1000"});
+  const solve_result unsplit = solve_operational(split.problem, split.solver, std::nullopt, split.operations);
+  CHECK(unsplit.status == solve_status::failed);
+  CHECK_THAT(unsplit.message, Catch::Contains("a schedule of 4 burns can burn at most 4000 s under the limits"));
+  CHECK_THAT(unsplit.message, Catch::Contains("not proven infeasible"));
+  CHECK_THAT(unsplit.message, Catch::Contains("splits a burn longer than max_burn_s"));
   // A generous budget is not refused by the bound.
   const case_config loose =
       load("case-b-planar-25.4.yaml", {"operations.max_burn_s=1000", "operations.min_coast_s=100"});

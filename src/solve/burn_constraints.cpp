@@ -807,7 +807,7 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
   std::vector<std::vector<double>> tried;
   candidate_plan best;
   std::string last_why;
-  int iterations = 0;
+  int iterations = 0, unreachable = 0;
   for (unsigned choice : choices) {
     std::vector<arc> arcs = original;
     std::vector<std::string> decisions;
@@ -845,6 +845,7 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
     candidate_plan plan = active_set(shooting, options, start_u, arcs, lim, needed_burn_s, iterations);
     if (!plan.ok) {
       last_why = plan.why;
+      if (plan.proven_unreachable) ++unreachable;
       continue;
     }
     plan.decisions = decisions;
@@ -854,8 +855,16 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
   if (!best.ok) {
     result.status = solve_status::failed;
     result.termination = termination_type::not_converged;
+    // Every structure tried too short to burn what any plan needs, with a burn over
+    // max_burn_s: a plan with more burns (a long burn split) might reach the target, and
+    // none is tried.
+    const bool all_short = unreachable == report.candidates && report.candidates > 0;
     result.message = "operations: no plan meets the burn constraints (" + std::to_string(report.candidates) +
-                     " structures tried" + (last_why.empty() ? "" : "; last: " + last_why) + "); not proven infeasible";
+                     " structures tried" + (last_why.empty() ? "" : "; last: " + last_why) +
+                     "); not proven infeasible" +
+                     (all_short && !long_burns.empty()
+                          ? " (a plan that splits a burn longer than max_burn_s into more burns is not tried)"
+                          : "");
     report.message = result.message;
     return finish();
   }
