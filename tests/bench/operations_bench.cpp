@@ -46,9 +46,10 @@ int main(int argc, char** argv) {
   const char* limits[] = {"operations.min_burn_s=300", "operations.min_coast_s=3300", "operations.max_burn_s=1000",
                           "operations.duty_cycle={window_s: 5880, max_on_s: 2400}",
                           "operations.duty_cycle={window_s: 3000, max_on_s: 600}"};
-  std::printf("%-24s %-52s %9s %9s %7s %12s %s\n", "case", "limit", "plain_ms", "ops_ms", "ratio", "penalty_mps",
+  std::printf("%-24s %-54s %9s %9s %7s %12s %s\n", "case", "limit", "plain_ms", "ops_ms", "ratio", "penalty_mps",
               "status");
   double worst_bound = 0;  // the largest ratio among the plans that converged with a limit binding
+  double worst_any = 0;    // and among every outcome (failed and infeasible included)
   for (const char* name : cases) {
     const std::string path = std::string(ROEOPT_SOURCE_DIR) + "/configs/" + name + ".yaml";
     const case_config plain_config = load_case_config(path);
@@ -61,10 +62,12 @@ int main(int argc, char** argv) {
       const double penalty = r.operations ? r.operations->penalty_mps : NAN;
       const bool binding = r.status == solve_status::converged && r.operations && !r.operations->unconstrained_flyable;
       if (binding) worst_bound = std::max(worst_bound, ops_s / plain_s);
-      std::printf("%-24s %-52s %9.3f %9.3f %7.1f %12.3g %s%s\n", name, limit, 1e3 * plain_s, 1e3 * ops_s,
+      worst_any = std::max(worst_any, ops_s / plain_s);
+      std::printf("%-24s %-54s %9.3f %9.3f %7.1f %12.3g %s%s\n", name, limit, 1e3 * plain_s, 1e3 * ops_s,
                   ops_s / plain_s, penalty, to_string(r.status), binding ? " (a limit binds)" : "");
     }
   }
-  std::printf("largest ratio where a limit binds and the plan converges: %.1f\n", worst_bound);
+  std::printf("largest ratio where a limit binds and the plan converges: %.1f; over every outcome: %.1f\n", worst_bound,
+              worst_any);
   return 0;
 }
