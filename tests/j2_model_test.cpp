@@ -46,78 +46,171 @@ keplerian_elements secular_flow(const keplerian_elements& x, double t) {
 }  // namespace
 
 TEST_CASE("J2 plant: Phi against finite differences of the exact secular J2 flow", "[numeric][j2]") {
-  for (double i_deg : {80.0, 30.0, 98.0}) {
-    // A circular chief: the plant's eta = 1 is then exact, and the e-vector of the
-    // deputy (a few hundred metres / a) moves eta by 1e-9 only.
-    const chief_orbit chief = chief_at(7121e3, 0.0, i_deg, 0.0, 20.0);
-    const j2_mean_model model(chief, 10000.0);
-    const keplerian_elements c0 = chief_elements(chief);
-    // About the chief itself, the plant's linearisation point: about a nonzero ROE the
-    // flow's Jacobian differs by O(|X| / a) (e.g. 15/4 da / a in the dl-da entry).
-    const vec6 x0 = vec6::Zero();
-    for (double t : {3000.0, 6.0e4}) {
-      const keplerian_elements ct = secular_flow(c0, t);
-      mat6 fd;
-      // Central differences with 1 m steps: the flow is smooth in the ROE and second
-      // order terms (~1 m / a = 1e-7 relative) cancel; rounding of the ROE is 1e-16 a.
-      for (int j = 0; j < 6; ++j) {
-        vec6 plus = x0, minus = x0;
-        plus(j) += 1.0;
-        minus(j) -= 1.0;
-        const vec6 xp = roe_from_elements(ct, secular_flow(deputy_from_roe(c0, plus), t));
-        const vec6 xm = roe_from_elements(ct, secular_flow(deputy_from_roe(c0, minus), t));
-        fd.col(j) = (xp - xm) / 2.0;
+  // A circular chief (the near-circular plant, constant A) and chiefs at e = 0.05 and 0.1
+  // (the perigee-frame plant, A varying with the chief's omega): the STM of Koenig et al.
+  // with eta = sqrt(1 - e^2), every e-term included.
+  for (double e : {0.0, 0.05, 0.1})
+    for (double i_deg : {80.0, 30.0, 98.0}) {
+      const chief_orbit chief = chief_at(7121e3 / (1 - e), e, i_deg, 40.0, 20.0);
+      const j2_mean_model model(chief, 10000.0);
+      CHECK(model.state_matrix_varies() == (e > 0));
+      const keplerian_elements c0 = chief_elements(chief);
+      // About the chief itself, the plant's linearisation point: about a nonzero ROE the
+      // flow's Jacobian differs by O(|X| / a) (e.g. 15/4 da / a in the dl-da entry).
+      const vec6 x0 = vec6::Zero();
+      for (double t : {3000.0, 6.0e4}) {
+        const keplerian_elements ct = secular_flow(c0, t);
+        mat6 fd;
+        // Central differences with 1 m steps: the flow is smooth in the ROE and second
+        // order terms (~1 m / a = 1e-7 relative) cancel; rounding of the ROE is 1e-16 a.
+        for (int j = 0; j < 6; ++j) {
+          vec6 plus = x0, minus = x0;
+          plus(j) += 1.0;
+          minus(j) -= 1.0;
+          const vec6 xp = roe_from_elements(ct, secular_flow(deputy_from_roe(c0, plus), t));
+          const vec6 xm = roe_from_elements(ct, secular_flow(deputy_from_roe(c0, minus), t));
+          fd.col(j) = (xp - xm) / 2.0;
+        }
+        const mat6 phi = model.transition(t, 0.0);
+        INFO("e = " << e << ", i = " << i_deg << " deg, t = " << t << " s\nfd =\n" << fd << "\nphi =\n" << phi);
+        // 1e-6 relative: the linearisation's own error at these ROE is ~|X| / a ~ 1e-6
+        // relative in the drift entries, which the central difference removes.
+        CHECK((fd - phi).cwiseAbs().maxCoeff() < 1e-6 * phi.cwiseAbs().maxCoeff());
+        // Entry by entry where the J2 terms live (each far above that bound), and at e > 0
+        // the e-terms of Koenig et al. (the chief's e-vector at both ends).
+        for (auto [r, c] : {std::pair{roe_l, roe_a},
+                            {roe_l, roe_ix},
+                            {roe_iy, roe_a},
+                            {roe_iy, roe_ix},
+                            {roe_ex, roe_ey},
+                            {roe_ey, roe_ex},
+                            {roe_l, roe_ex},
+                            {roe_l, roe_ey},
+                            {roe_ex, roe_a},
+                            {roe_ey, roe_a},
+                            {roe_ex, roe_ix},
+                            {roe_ey, roe_ix},
+                            {roe_iy, roe_ex},
+                            {roe_iy, roe_ey},
+                            {roe_ex, roe_ex},
+                            {roe_ey, roe_ey}})
+          // The margin: the ROE's rounding from the deputy's and chief's angles, which grow
+          // to n t rad, 1e-16 n t a over the 2-m step: 3.5e-10 n t (2e-8 at 10 revolutions).
+          CHECK(fd(r, c) == Approx(phi(r, c)).epsilon(1e-6).margin(2e-9 + 1e-9 * model.mean_motion() * t));
+        // The e-terms are really there at e > 0: the near-circular plant (eta = 1, no
+        // e-terms) misses the flow by more than 1e-4 of it.
+        if (e > 0) {
+          chief_orbit circular = chief;
+          circular.eccentricity = 0;
+          const j2_mean_model near_circular(circular, 10000.0);
+          CHECK((fd - near_circular.transition(t, 0.0)).cwiseAbs().maxCoeff() > 20e-6 * phi.cwiseAbs().maxCoeff());
+        }
       }
-      const mat6 phi = model.transition(t, 0.0);
-      INFO("i = " << i_deg << " deg, t = " << t << " s\nfd =\n" << fd << "\nphi =\n" << phi);
-      // 1e-6 relative: the bound; the linearisation's own error at these ROE is
-      // ~|X| / a ~ 1e-6 relative in the drift entries, which the central difference removes.
-      CHECK((fd - phi).cwiseAbs().maxCoeff() < 1e-6 * phi.cwiseAbs().maxCoeff());
-      // Entry by entry where the J2 terms live (each far above that bound).
-      for (auto [r, c] : {std::pair{roe_l, roe_a},
-                          {roe_l, roe_ix},
-                          {roe_iy, roe_a},
-                          {roe_iy, roe_ix},
-                          {roe_ex, roe_ey},
-                          {roe_ey, roe_ex}})
-        CHECK(fd(r, c) == Approx(phi(r, c)).epsilon(1e-6).margin(1e-9));
     }
+}
+
+TEST_CASE("J2 plant at e = 0.05: the mean ROE of the exact secular flow against Phi X0", "[numeric][j2]") {
+  // The check: integrate nothing but the secular J2 rates of the chief's and the
+  // deputy's mean elements (closed form, secular_flow) from a few-km ROE and compare the
+  // ROE at t with Phi(t, 0) X0: the difference is the linearisation's, second order in
+  // X0 (|X0|^2 / a ~ 1e-3 m per km^2 times the drift), and halves by four when X0 halves.
+  const chief_orbit chief = chief_at(7500e3, 0.05, 98.0, 40.0, 20.0);
+  const j2_mean_model model(chief, 6.0e4);
+  const keplerian_elements c0 = chief_elements(chief);
+  const vec6 x0 = (vec6() << 120.0, -2000.0, 300.0, -250.0, 400.0, -150.0).finished();
+  double previous = 0;
+  for (double scale : {1.0, 0.5}) {
+    const vec6 x = scale * x0;
+    const double t = 6.0e4;  // 10 revolutions
+    const keplerian_elements ct = secular_flow(c0, t);
+    const vec6 exact = roe_from_elements(ct, secular_flow(deputy_from_roe(c0, x), t));
+    const vec6 linear = model.transition(t, 0.0) * x;
+    const double miss = (exact - linear).cwiseAbs().maxCoeff();
+    INFO("scale " << scale << ": exact " << exact.transpose() << "\nlinear " << linear.transpose());
+    // Second order: 0.5 m at the full ROE (measured 0.2), a quarter of it at half.
+    CHECK(miss < 0.5 * scale * scale);
+    if (previous > 0) CHECK(miss == Approx(previous / 4).epsilon(0.1));
+    previous = miss;
+    // The near-circular plant is off by more (the e-terms and eta: first order in X0,
+    // 1.2 m measured at the full ROE, 0.6 m at half, against 0.21 m and 0.05 m).
+    chief_orbit circular = chief;
+    circular.eccentricity = 0;
+    const j2_mean_model near_circular(circular, 6.0e4);
+    CHECK((exact - near_circular.transition(t, 0.0) * x).cwiseAbs().maxCoeff() > 5 * miss / scale);
   }
 }
 
 TEST_CASE("J2 plant: Phi(t, s) matches integration of dX/dt = A X, and A^2 != 0", "[numeric][j2]") {
-  const j2_mean_model model(chief_at(7121e3, 0.001, 80.0), 12000.0);
-  const mat6 a = model.state_matrix();
-  CHECK(!(a * a).isZero(0));          // the e-vector rotation: nothing may assume A^2 = 0
-  const double s = 100.0, t = 9.0e4;  // 15 revolutions
-  const mat6 integrated = roeopt::test::integrated_transition(a, s, t);
-  // Integration tolerance 1e-13 on entries of order 1..150: 1e-9 absolute is ample.
-  CHECK((integrated - model.transition(t, s)).cwiseAbs().maxCoeff() < 1e-9);
-  CHECK((model.transition(t, s) * model.transition(s, t) - mat6::Identity()).cwiseAbs().maxCoeff() < 1e-12);
-  // theta advances at n + kappa (P + Q) (model.md sec. 10).
+  {
+    const j2_mean_model model(chief_at(7121e3, 0.0, 80.0), 12000.0);
+    const mat6 a = model.state_matrix();
+    CHECK(!model.state_matrix_varies());
+    CHECK(!(a * a).isZero(0));          // the e-vector rotation: nothing may assume A^2 = 0
+    const double s = 100.0, t = 9.0e4;  // 15 revolutions
+    const mat6 integrated = roeopt::test::integrated_transition(a, s, t);
+    // Integration tolerance 1e-13 on entries of order 1..150: 1e-9 absolute is ample.
+    CHECK((integrated - model.transition(t, s)).cwiseAbs().maxCoeff() < 1e-9);
+    CHECK((model.transition(t, s) * model.transition(s, t) - mat6::Identity()).cwiseAbs().maxCoeff() < 1e-12);
+  }
+  for (double e : {0.001, 0.1}) {
+    // The eccentric chief: A(t) varies with omega(t); dPhi/dt = A(t) Phi integrated.
+    const j2_mean_model model(chief_at(7121e3 / (1 - e), e, 80.0, 30.0), 12000.0);
+    REQUIRE(model.state_matrix_varies());
+    const double s = 100.0, t = 9.0e4;
+    const mat6 integrated =
+        roeopt::test::integrated_varying_transition([&](double time) { return model.state_matrix_at(time); }, s, t);
+    INFO("e = " << e << "\nintegrated\n" << integrated << "\nclosed form\n" << model.transition(t, s));
+    CHECK((integrated - model.transition(t, s)).cwiseAbs().maxCoeff() < 1e-9);
+    CHECK((model.transition(t, s) * model.transition(s, t) - mat6::Identity()).cwiseAbs().maxCoeff() < 1e-12);
+    // dA/dt against a central difference (A turns at omega' ~ 1e-6 rad/s: truncation ~1e-16).
+    const double h = 10.0, tm = 5000.0;
+    const mat6 fd = (model.state_matrix_at(tm + h) - model.state_matrix_at(tm - h)) / (2 * h);
+    CHECK((fd - model.state_matrix_rate_at(tm)).cwiseAbs().maxCoeff() <=
+          1e-6 * model.state_matrix_rate_at(tm).cwiseAbs().maxCoeff() + 1e-20);
+    CHECK(model.state_matrix_rate_at(tm).cwiseAbs().maxCoeff() > 0);
+  }
+  // theta advances at n + kappa (eta P + Q) (model.md sec. 10).
+  const j2_mean_model model(chief_at(7500e3, 0.05, 80.0), 12000.0);
   const auto& j = model.secular();
-  CHECK(model.arg_latitude_rate() == Approx(model.mean_motion() + j.kappa * (j.p + j.q)).epsilon(1e-15));
+  CHECK(j.eta == Approx(std::sqrt(1 - 0.05 * 0.05)).epsilon(1e-15));
+  CHECK(model.arg_latitude_rate() == Approx(model.mean_motion() + j.kappa * (j.eta * j.p + j.q)).epsilon(1e-15));
 }
 
 TEST_CASE("J2 control matrix: the Fourier series reproduces the mean response and its derivatives", "[numeric][j2]") {
-  const chief_orbit chief = chief_at(7121e3, 0.001, 80.0, 30.0, 10.0);
-  const double tf = 12000.0;
-  const j2_mean_model model(chief, tf);
-  for (double t : {123.4, 4567.8, 11111.1}) {
-    // Off the 64-point grid: the series must be the function, not an interpolant of it.
-    const mat63 direct = mean_roe_velocity_response(chief, model.frozen_arg_perigee_rad(), model.arg_latitude(t));
-    mat63 b, rate, accel;
-    model.control_matrices(t, b, &rate, &accel);
-    // The response is computed by central differences to ~1e-9 relative (see
-    // mean_roe_velocity_response): 1e-8 of B's size.
-    CHECK((b - direct).cwiseAbs().maxCoeff() < 1e-8 * b.cwiseAbs().maxCoeff());
-    const double h = 0.5;
-    mat63 bp, bm, rp, rm;
-    model.control_matrices(t + h, bp, &rp, nullptr);
-    model.control_matrices(t - h, bm, &rm, nullptr);
-    // Central differences over 1 s of a function with period ~6000 s: error ~ (n h)^2 / 6 ~ 1e-7.
-    CHECK(((bp - bm) / (2 * h) - rate).cwiseAbs().maxCoeff() < 1e-6 * rate.cwiseAbs().maxCoeff());
-    CHECK(((rp - rm) / (2 * h) - accel).cwiseAbs().maxCoeff() < 1e-6 * accel.cwiseAbs().maxCoeff());
+  // e = 0.001 over 2 revolutions (the thesis's chiefs), and e = 0.1 over 15 (the
+  // chief's perigee turns by 0.03 rad at i = 80 deg: B is interpolated in omega).
+  for (auto [e, tf] : {std::pair{0.001, 12000.0}, {0.1, 9.6e4}}) {
+    const chief_orbit chief = chief_at(7121e3 / (1 - e), e, 80.0, 30.0, 10.0);
+    const j2_mean_model model(chief, tf);
+    for (double f : {0.0103, 0.3807, 0.5, 0.9259, 1.0}) {
+      const double t = f * tf;
+      // Off the 64-point grid: the series must be the function, not an interpolant of
+      // it; at the chief's omega(t), not a frozen one.
+      const mat63 direct = mean_roe_velocity_response(chief, model.arg_perigee(t), model.arg_latitude(t));
+      mat63 b, rate, accel;
+      model.control_matrices(t, b, &rate, &accel);
+      // The response is computed by central differences to ~1e-9 relative (see
+      // mean_roe_velocity_response): 1e-8 of B's size. The quadratic interpolation in
+      // omega adds at most h^3 / (9 sqrt 3) |d3B/domega3| ~ 0.06 h^3 e |B| (B depends
+      // on omega at O(e)): 1e-7 at e = 0.1, h = 0.015 rad (measured 4e-9).
+      const double interpolation = e * std::pow(model.arg_perigee_half_span_rad(), 3) * 0.1;
+      INFO("e = " << e << " t = " << t
+                  << ": |B - direct| / |B| = " << (b - direct).cwiseAbs().maxCoeff() / b.cwiseAbs().maxCoeff());
+      CHECK((b - direct).cwiseAbs().maxCoeff() < (1e-8 + interpolation) * b.cwiseAbs().maxCoeff());
+      // Without the omega motion (B frozen at omega_m), the error is first order in
+      // omega - omega_m: far above at the transfer's ends, where e > 0.01.
+      if (e > 0.01 && (f < 0.05 || f > 0.95)) {
+        const mat63 frozen = mean_roe_velocity_response(chief, model.frozen_arg_perigee_rad(), model.arg_latitude(t));
+        CHECK((frozen - direct).cwiseAbs().maxCoeff() > 100 * (b - direct).cwiseAbs().maxCoeff());
+      }
+      const double h = 0.5;
+      mat63 bp, bm, rp, rm;
+      model.control_matrices(t + h, bp, &rp, nullptr);
+      model.control_matrices(t - h, bm, &rm, nullptr);
+      // Central differences over 1 s of a function with period ~6000 s: error ~ (n h)^2 / 6 ~ 1e-7.
+      CHECK(((bp - bm) / (2 * h) - rate).cwiseAbs().maxCoeff() < 1e-6 * rate.cwiseAbs().maxCoeff());
+      CHECK(((rp - rm) / (2 * h) - accel).cwiseAbs().maxCoeff() < 1e-6 * accel.cwiseAbs().maxCoeff());
+    }
   }
 }
 

@@ -25,13 +25,23 @@ using cmat63 = Eigen::Matrix<cplx, 6, 3>;
 // The primer of a planner model at complex times, built independently of the model's
 // own formulas: B(theta)'s Fourier coefficients by a discrete Fourier transform of the
 // model's B at 96 real angles (its harmonics stop at 20, so the transform is exact to
-// rounding), and Phi(0, t) = exp(-A t) by its power series.
+// rounding), and Phi(0, t) = exp(-A t) by its power series. The J2 plant of an
+// eccentric chief (A varying, B interpolated in the chief's omega(t)) is built from its
+// published pieces instead: B = sum_j s(t)^j F_j(theta(t)) with s affine in t, and
+// Phi(0, t) = T(0)^T (I - A_Y t) T(t), T(t) the rotation R(-omega(t)) of the (ex, ey) pair,
+// every one evaluated at the complex time.
 struct complex_primer {
   const planner_model& model;
   mat63 c0 = mat63::Zero();
   std::vector<mat63> cos_k, sin_k;
+  const j2_mean_model* varying_j2 = nullptr;
 
   explicit complex_primer(const planner_model& m) : model(m) {
+    if (model.state_matrix_varies()) {
+      varying_j2 = dynamic_cast<const j2_mean_model*>(&model);
+      REQUIRE(varying_j2);
+      return;
+    }
     constexpr int samples = 96, harmonics = 24;
     std::vector<mat63> b(samples);
     for (int j = 0; j < samples; ++j) {
@@ -50,8 +60,42 @@ struct complex_primer {
       sin_k.push_back(s);
     }
   }
+  static cmat63 series_at(const fourier_control_matrix& f, cplx theta) {
+    cmat63 b = f.c0.cast<cplx>();
+    for (std::size_t k = 1; k <= f.cos_k.size(); ++k)
+      b += f.cos_k[k - 1].cast<cplx>() * std::cos(double(k) * theta) +
+           f.sin_k[k - 1].cast<cplx>() * std::sin(double(k) * theta);
+    return b;
+  }
+  static cmat6 rotation(cplx omega) {  // R(-omega) on (ex, ey)
+    cmat6 t = cmat6::Identity();
+    t(roe_ex, roe_ex) = std::cos(omega);
+    t(roe_ex, roe_ey) = std::sin(omega);
+    t(roe_ey, roe_ex) = -std::sin(omega);
+    t(roe_ey, roe_ey) = std::cos(omega);
+    return t;
+  }
   cvec3 at(cplx t, const vec6& lambda0) const {
     const cplx theta = model.chief().theta0_rad + model.arg_latitude_rate() * t;
+    if (varying_j2) {
+      const j2_mean_model& j2 = *varying_j2;
+      const double s0 = j2.interpolation_variable(0.0), s1 = j2.interpolation_variable(1.0) - s0;
+      const cplx s = s0 + s1 * t;
+      cmat63 b = cmat63::Zero();
+      cplx power = 1;
+      for (const auto& f : j2.control_series()) {
+        b += power * series_at(*f, theta);
+        power *= s;
+      }
+      if (model.planar()) {
+        b.col(2).setZero();
+        b.bottomRows<2>().setZero();
+      }
+      const double w0 = j2.arg_perigee(0.0), w1 = j2.arg_perigee(1.0) - w0;
+      const cmat6 phi = rotation(w0).transpose() *
+                        (cmat6::Identity() - j2.perigee_frame_state_matrix().cast<cplx>() * t) * rotation(w0 + w1 * t);
+      return b.transpose() * (phi.transpose() * lambda0.cast<cplx>());
+    }
     cmat63 b = c0.cast<cplx>();
     for (std::size_t k = 1; k <= cos_k.size(); ++k)
       b += cos_k[k - 1].cast<cplx>() * std::cos(double(k) * theta) +
@@ -80,8 +124,13 @@ TEST_CASE("the primer's remainder bound holds at complex times: Keplerian and J2
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> uniform(-1, 1);
   const chief_orbit kepler_chief = chief_orbit::from_semi_major_axis(constants::earth_radius_m + 750e3, 0.4);
-  for (const bool j2 : {false, true}) {
-    const auto model = j2 ? make_planner_model(planner_model_kind::j2, j2_chief(), 3 * 5900.0, false)
+  // Keplerian, J2 with an eccentric chief (A varying: its own bound) and J2 with a
+  // circular one (the base class's bound).
+  for (const int which : {0, 1, 2}) {
+    const bool j2 = which > 0;
+    chief_orbit chief = j2_chief();
+    if (which == 2) chief.eccentricity = 0;
+    const auto model = j2 ? make_planner_model(planner_model_kind::j2, chief, 3 * 5900.0, false)
                           : make_planner_model(planner_model_kind::keplerian, kepler_chief, 3 * 5900.0, false);
     const complex_primer reference(*model);
     // The transform reproduces the model's B at a real time off its samples (rounding:
@@ -107,8 +156,8 @@ TEST_CASE("the primer's remainder bound holds at complex times: Keplerian and J2
           const cvec3 remainder = reference.at(t + z, lambda0) - e.value.cast<cplx>() - z * e.rate.cast<cplx>();
           worst = std::max(worst, remainder.norm());
         }
-      INFO((j2 ? "J2" : "Keplerian") << " trial " << trial << " radius " << radius * n << " rad: remainder " << worst
-                                     << ", bound " << bound);
+      INFO((j2 ? (which == 2 ? "J2 circular" : "J2 eccentric") : "Keplerian")
+           << " trial " << trial << " radius " << radius * n << " rad: remainder " << worst << ", bound " << bound);
       // The reference's own rounding: 1e-13 of |p| (its transform and series).
       CHECK(worst <= bound + 1e-13 * e.control_norm * e.costate_norm);
       // And the bound is not vacuous: measured within a factor 131 of the worst remainder
@@ -136,8 +185,13 @@ TEST_CASE("the Gauss error bound holds where 8-point Gauss errs visibly", "[nume
   const chief_orbit kepler_chief = chief_orbit::from_semi_major_axis(constants::earth_radius_m + 600e3, 0.0);
   int visible = 0;
   double loosest = 0;
-  for (const bool j2 : {false, true}) {
-    const auto model = j2 ? make_planner_model(planner_model_kind::j2, j2_chief(), 4 * 5900.0, false)
+  // Keplerian, J2 with an eccentric chief (A varying: its own bound) and J2 with a
+  // circular one (the base class's bound).
+  for (const int which : {0, 1, 2}) {
+    const bool j2 = which > 0;
+    chief_orbit chief = j2_chief();
+    if (which == 2) chief.eccentricity = 0;
+    const auto model = j2 ? make_planner_model(planner_model_kind::j2, chief, 4 * 5900.0, false)
                           : make_planner_model(planner_model_kind::keplerian, kepler_chief, 4 * 5900.0, false);
     const double n = model->mean_motion();
     for (int trial = 0; trial < 80; ++trial) {
@@ -195,8 +249,9 @@ TEST_CASE("the Gauss error bound holds where 8-point Gauss errs visibly", "[nume
       const double error = std::abs(gauss(a, b) - reference);
       const double bound =
           gauss_error_bound(*model, model->expand_primer(lambda0, mid), lambda0.norm(), gauss_piece{a, b, 0, 0.0}, phi);
-      INFO((j2 ? "J2" : "Keplerian") << " trial " << trial << " piece " << length * n << " rad: error " << error
-                                     << ", bound " << bound << ", scale " << rounding_scale);
+      INFO((j2 ? (which == 2 ? "J2 circular" : "J2 eccentric") : "Keplerian")
+           << " trial " << trial << " piece " << length * n << " rad: error " << error << ", bound " << bound
+           << ", scale " << rounding_scale);
       // The reference's own rounding: 256 panels of 8 nodes, each node's value within a few
       // ulps of its terms: 1e-15 of the rounding scale.
       CHECK(error <= bound + 1e-15 * rounding_scale);

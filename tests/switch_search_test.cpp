@@ -48,6 +48,20 @@ const std::vector<search_model>& search_models() {
       {"j2", [] { return make_planner_model(planner_model_kind::j2, sun_synchronous_chief(), 3 * 5900.0, false); }},
       {"j2 planar",
        [] { return make_planner_model(planner_model_kind::j2, sun_synchronous_chief(), 3 * 5900.0, true); }},
+      {"j2 circular",
+       [] {
+         chief_orbit c = sun_synchronous_chief();
+         c.eccentricity = 0;
+         return make_planner_model(planner_model_kind::j2, c, 3 * 5900.0, false);
+       }},
+      {"j2 e = 0.1",
+       [] {
+         chief_orbit c = chief_orbit::from_semi_major_axis(7900e3, 0.3);
+         c.eccentricity = 0.1;
+         c.inclination_rad = 45.0 * constants::deg;
+         c.arg_perigee_rad = 2.0;
+         return make_planner_model(planner_model_kind::j2, c, 4 * 7000.0, false);
+       }},
       {"j2 low inclination",
        [] {
          chief_orbit c = sun_synchronous_chief();
@@ -65,13 +79,15 @@ vec6 restrict_costates(const planner_model& model, vec6 w) {
   return w;
 }
 
-// d2p/dt2 for p = primer_map(t) lambda0, exactly: (B'' - 2 A B' + A^2 B)^T Phi(0, t)^T lambda0.
+// d2p/dt2 for p = primer_map(t) lambda0, exactly: (B'' - 2 A B' - A' B + A^2 B)^T Phi(0, t)^T
+// lambda0 (lambda' = -A^T lambda, lambda'' = (-A'^T + A^T A^T) lambda; A' = 0 but for the
+// J2 plant of an eccentric chief).
 vec3 primer_accel(const planner_model& model, const vec6& lambda0, double t) {
   mat63 b, b_rate, b_accel;
   model.control_matrices(t, b, &b_rate, &b_accel);
-  const mat6& a = model.state_matrix();
+  const mat6 a = model.state_matrix_at(t), a_rate = model.state_matrix_rate_at(t);
   const vec6 lambda = model.transition(0.0, t).transpose() * lambda0;
-  return (b_accel - 2.0 * a * b_rate + a * a * b).transpose() * lambda;
+  return (b_accel - 2.0 * a * b_rate - a_rate * b + a * a * b).transpose() * lambda;
 }
 
 }  // namespace
@@ -82,7 +98,9 @@ TEST_CASE("primer_accel_bound bounds the primer's curvature, every model", "[num
   for (const search_model& entry : search_models()) {
     const auto model = entry.make();
     INFO(entry.name);
-    REQUIRE(model->costates_linear_but_rotating_pair());
+    // The base class's structure where A is constant; the J2 plant of an eccentric chief
+    // (A varying) proves its own bound (j2_mean_model.cpp).
+    REQUIRE(model->costates_linear_but_rotating_pair() == !model->state_matrix_varies());
     if (model->kind() == planner_model_kind::j2) {
       // B_mean's harmonics, every one of which the bound sums: up to k = 20.
       CHECK(model->harmonic_bounds().size() >= 8);

@@ -86,12 +86,12 @@ chief_ephemeris::chief_ephemeris(const chief_orbit& chief, planner_model_kind mo
   const double n = chief.mean_motion_rad_s, e = chief.eccentricity, a = chief.semi_major_axis_m;
   m_anomaly_rate = n;
   if (model == planner_model_kind::j2) {
-    const j2_secular_terms terms = j2_secular_terms::of(a, chief.inclination_rad);
-    // model.md sec. 10 with eta = 1: theta advances at n + kappa (P + Q), of which the
-    // perigee's kappa Q, the node at -2 kappa cos i.
+    const j2_secular_terms terms = j2_secular_terms::of(a, e, chief.inclination_rad);
+    // model.md sec. 10: theta advances at n + kappa (eta P + Q), of which the perigee's
+    // kappa Q, the node at -2 kappa cos i.
     m_raan_rate = -2.0 * terms.kappa * std::cos(chief.inclination_rad);
     m_perigee_rate = terms.kappa * terms.q;
-    m_anomaly_rate = n + terms.kappa * terms.p;
+    m_anomaly_rate = n + terms.kappa * terms.eta * terms.p;
   }
   const double frame_rate = std::abs(m_raan_rate) + std::abs(m_perigee_rate);
   m_min_radius = a * (1 - e);

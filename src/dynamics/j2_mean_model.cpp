@@ -10,15 +10,55 @@
 namespace roeopt {
 namespace {
 
-mat6 j2_state_matrix(const chief_orbit& chief, const j2_secular_terms& j) {
+// A_Y, the plant in the perigee-frame coordinates Y (j2_mean_model.hpp).
+mat6 perigee_frame_state_matrix_of(const chief_orbit& chief, const j2_secular_terms& j) {
+  const double k = j.kappa, e = chief.eccentricity, eta = j.eta;
+  const double big_e = 1 + eta, big_f = 4 + 3 * eta, big_g = 1 / (eta * eta);
   mat6 a = mat6::Zero();
-  const double k = j.kappa;
-  a(roe_l, roe_a) = -1.5 * chief.mean_motion_rad_s - 7.0 * k * j.p;
-  a(roe_l, roe_ix) = -7.0 * k * j.s;
-  a(roe_ex, roe_ey) = -k * j.q;
-  a(roe_ey, roe_ex) = k * j.q;
+  a(roe_l, roe_a) = -1.5 * chief.mean_motion_rad_s - 3.5 * k * big_e * j.p;
+  a(roe_l, roe_ex) = k * e * big_f * big_g * j.p;
+  a(roe_l, roe_ix) = -k * big_f * j.s;
+  a(roe_ey, roe_a) = -3.5 * k * j.q * e;
+  a(roe_ey, roe_ex) = 4 * k * j.q * big_g * e * e;
+  a(roe_ey, roe_ix) = -5 * k * j.s * e;
   a(roe_iy, roe_a) = 3.5 * k * j.s;
-  a(roe_iy, roe_ix) = 2.0 * k * j.t;
+  a(roe_iy, roe_ex) = -4 * k * big_g * j.s * e;
+  a(roe_iy, roe_ix) = 2 * k * j.t;
+  return a;
+}
+
+// T(omega): R(-omega) on the (ex, ey) pair, Y = T X.
+mat6 perigee_rotation_at(double omega) {
+  mat6 t = mat6::Identity();
+  const double c = std::cos(omega), s = std::sin(omega);
+  t(roe_ex, roe_ex) = c;
+  t(roe_ex, roe_ey) = s;
+  t(roe_ey, roe_ex) = -s;
+  t(roe_ey, roe_ey) = c;
+  return t;
+}
+
+// A(omega) = omega' J + T^T A_Y T, J the rotation generator of (ex, ey) (dR(omega)/domega
+// = J R(omega): J[ex][ey] = -1, J[ey][ex] = 1).
+mat6 roe_state_matrix(const mat6& a_perigee, double omega, double omega_rate) {
+  const mat6 t = perigee_rotation_at(omega);
+  mat6 a = t.transpose() * a_perigee * t;
+  a(roe_ex, roe_ey) -= omega_rate;
+  a(roe_ey, roe_ex) += omega_rate;
+  return a;
+}
+
+mat6 initial_state_matrix(const chief_orbit& chief, const j2_secular_terms& j) {
+  mat6 a = roe_state_matrix(perigee_frame_state_matrix_of(chief, j), chief.arg_perigee_rad, j.arg_perigee_rate());
+  // At e = 0 the e-columns and rows of A_Y vanish and A is the constant near-circular plant:
+  // exact zeros there (rotation rounding aside), so the base class sees its structure.
+  if (chief.eccentricity == 0) {
+    const double w = j.arg_perigee_rate();
+    for (int r : {roe_ex, roe_ey})
+      for (int c = 0; c < 6; ++c) a(r, c) = 0, a(c, r) = 0;
+    a(roe_ex, roe_ey) = -w;
+    a(roe_ey, roe_ex) = w;
+  }
   return a;
 }
 
@@ -68,11 +108,13 @@ std::shared_ptr<const fourier_control_matrix> build_control(const chief_orbit& c
 
 }  // namespace
 
-j2_secular_terms j2_secular_terms::of(double a, double i) {
+j2_secular_terms j2_secular_terms::of(double a, double e, double i) {
   j2_secular_terms j;
   const double n = std::sqrt(constants::mu_earth / (a * a * a));
   const double r = constants::earth_radius_m / a;
-  j.kappa = 0.75 * constants::j2 * r * r * n;  // = 3 J2 R_E^2 sqrt(mu) / (4 a^(7/2))
+  j.eta = std::sqrt(1 - e * e);
+  const double eta2 = j.eta * j.eta;
+  j.kappa = 0.75 * constants::j2 * r * r * n / (eta2 * eta2);  // = 3 J2 R_E^2 sqrt(mu) / (4 a^(7/2) eta^4)
   const double c = std::cos(i), s = std::sin(i);
   j.p = 3 * c * c - 1;
   j.q = 5 * c * c - 1;
@@ -103,24 +145,85 @@ mat63 mean_roe_velocity_response(const chief_orbit& chief, double arg_perigee_ra
   return b;
 }
 
+namespace {
+
+// a F + b G + c H, harmonic by harmonic (a shorter series counts as zero beyond its end).
+std::shared_ptr<const fourier_control_matrix> combine(double a, const fourier_control_matrix& f, double b,
+                                                      const fourier_control_matrix& g, double c,
+                                                      const fourier_control_matrix& h) {
+  auto out = std::make_shared<fourier_control_matrix>();
+  out->c0 = a * f.c0 + b * g.c0 + c * h.c0;
+  const std::size_t k_max = std::max({f.cos_k.size(), g.cos_k.size(), h.cos_k.size()});
+  const auto term = [](const std::vector<mat63>& v, std::size_t k) { return k < v.size() ? v[k] : mat63::Zero(); };
+  for (std::size_t k = 0; k < k_max; ++k) {
+    out->cos_k.push_back(a * term(f.cos_k, k) + b * term(g.cos_k, k) + c * term(h.cos_k, k));
+    out->sin_k.push_back(a * term(f.sin_k, k) + b * term(g.sin_k, k) + c * term(h.sin_k, k));
+  }
+  return out;
+}
+
+}  // namespace
+
 j2_mean_model::j2_mean_model(const chief_orbit& chief, double duration_s, bool planar)
-    : j2_mean_model(chief, duration_s, planar, j2_secular_terms::of(chief.semi_major_axis_m, chief.inclination_rad)) {}
+    : j2_mean_model(chief, duration_s, planar,
+                    j2_secular_terms::of(chief.semi_major_axis_m, chief.eccentricity, chief.inclination_rad)) {}
 
 j2_mean_model::j2_mean_model(const chief_orbit& chief, double duration_s, bool planar, const j2_secular_terms& terms)
-    : planner_model(chief, j2_state_matrix(chief, terms), chief.mean_motion_rad_s + terms.kappa * (terms.p + terms.q),
-                    planar),
-      m_terms(terms) {
-  // omega moves at kappa Q (eta = 1): tabulate at mid-transfer.
-  m_frozen_arg_perigee_rad = chief.arg_perigee_rad + m_terms.kappa * m_terms.q * 0.5 * duration_s;
-  m_control = build_control(chief, m_frozen_arg_perigee_rad);
-  // B_mean is this Fourier series exactly (control_matrices), every harmonic kept (up
-  // to max_harmonic = 20, less the trailing rounding noise dropped above).
-  set_control_harmonics(m_control->c0, m_control->cos_k, m_control->sin_k);
+    : planner_model(chief, initial_state_matrix(chief, terms),
+                    chief.mean_motion_rad_s + terms.kappa * (terms.eta * terms.p + terms.q), planar),
+      m_terms(terms),
+      m_a_perigee(perigee_frame_state_matrix_of(chief, terms)) {
+  m_mid_time_s = 0.5 * duration_s;
+  m_mid_arg_perigee_rad = arg_perigee(m_mid_time_s);
+  m_half_span_rad = std::abs(m_terms.arg_perigee_rate()) * m_mid_time_s;
+  const auto mid = build_control(chief, m_mid_arg_perigee_rad);
+  if (chief.eccentricity > 0 && m_half_span_rad > 0) {
+    // Quadratic interpolation through omega_m - h, omega_m, omega_m + h: B = F_0 + s F_1 +
+    // s^2 F_2 with F_1 = (F(+) - F(-)) / 2, F_2 = (F(+) + F(-)) / 2 - F(0).
+    const auto low = build_control(chief, m_mid_arg_perigee_rad - m_half_span_rad);
+    const auto high = build_control(chief, m_mid_arg_perigee_rad + m_half_span_rad);
+    m_series = {mid, combine(0.5, *high, -0.5, *low, 0, *mid), combine(0.5, *high, 0.5, *low, -1, *mid)};
+    set_varying_state_matrix();
+  } else {
+    m_half_span_rad = 0;
+    m_series = {mid};
+  }
+  // The harmonic content of F_0 (B at mid-transfer): the base class's bounds where A is
+  // constant (e = 0: B_mean is this series exactly, every harmonic kept up to
+  // max_harmonic = 20, less the trailing rounding noise dropped above).
+  set_control_harmonics(mid->c0, mid->cos_k, mid->sin_k);
+}
+
+double j2_mean_model::interpolation_variable(double t_s) const {
+  return m_half_span_rad > 0 ? (arg_perigee(t_s) - m_mid_arg_perigee_rad) / m_half_span_rad : 0.0;
+}
+
+mat6 j2_mean_model::perigee_rotation(double t_s) const { return perigee_rotation_at(arg_perigee(t_s)); }
+
+mat6 j2_mean_model::state_matrix_at(double t_s) const {
+  if (!state_matrix_varies()) return state_matrix();
+  return roe_state_matrix(m_a_perigee, arg_perigee(t_s), m_terms.arg_perigee_rate());
+}
+
+mat6 j2_mean_model::state_matrix_rate_at(double t_s) const {
+  if (!state_matrix_varies()) return mat6::Zero();
+  // d/dt (T^T A_Y T) = omega' (J C - C J), C = T^T A_Y T (dT/dt = -omega' J T).
+  const mat6 t = perigee_rotation(t_s);
+  const mat6 c = t.transpose() * m_a_perigee * t;
+  mat6 j = mat6::Zero();
+  j(roe_ex, roe_ey) = -1;
+  j(roe_ey, roe_ex) = 1;
+  return m_terms.arg_perigee_rate() * (j * c - c * j);
 }
 
 mat6 j2_mean_model::transition(double t_s, double s_s) const {
-  const mat6& a = state_matrix();
   const double dt = t_s - s_s;
+  if (state_matrix_varies()) {
+    // Phi(t, s) = T(t)^T (I + A_Y (t - s)) T(s) (A_Y^2 = 0).
+    const mat6 phi_y = mat6::Identity() + m_a_perigee * dt;
+    return perigee_rotation(t_s).transpose() * phi_y * perigee_rotation(s_s);
+  }
+  const mat6& a = state_matrix();
   mat6 phi = mat6::Identity();
   phi(roe_l, roe_a) = a(roe_l, roe_a) * dt;
   phi(roe_l, roe_ix) = a(roe_l, roe_ix) * dt;
@@ -158,21 +261,216 @@ void add_harmonics(const fourier_control_matrix& f, double theta, double rate, m
   }
 }
 
-}  // namespace
-
-void j2_mean_model::control_matrices(double t_s, mat63& b, mat63* b_rate, mat63* b_accel) const {
-  const fourier_control_matrix& f = *m_control;
-  const double theta = arg_latitude(t_s), rate = arg_latitude_rate();
+void evaluate_series(const fourier_control_matrix& f, bool planar, double theta, double rate, mat63& b, mat63* b_rate,
+                     mat63* b_accel) {
   b = f.c0;
   if (b_rate) b_rate->setZero();
   if (b_accel) b_accel->setZero();
-  if (planar())
+  if (planar)
     add_harmonics<4, 2>(f, theta, rate, b, b_rate, b_accel);
   else
     add_harmonics<6, 3>(f, theta, rate, b, b_rate, b_accel);
+}
+
+}  // namespace
+
+void j2_mean_model::control_matrices(double t_s, mat63& b, mat63* b_rate, mat63* b_accel) const {
+  const double theta = arg_latitude(t_s), rate = arg_latitude_rate();
+  evaluate_series(*m_series[0], planar(), theta, rate, b, b_rate, b_accel);
+  if (m_series.size() > 1) {
+    // B = sum_j s^j F_j(theta): B' = sum_j (j s^(j-1) s' F_j + s^j dF_j/dt), B'' = sum_j
+    // (j (j-1) s^(j-2) s'^2 F_j + 2 j s^(j-1) s' dF_j/dt + s^j d2F_j/dt2), s' = omega' / h.
+    const double s = interpolation_variable(t_s), sr = m_terms.arg_perigee_rate() / m_half_span_rad;
+    mat63 f, fr, fa;
+    evaluate_series(*m_series[1], planar(), theta, rate, f, b_rate || b_accel ? &fr : nullptr, b_accel ? &fa : nullptr);
+    b += s * f;
+    if (b_rate) *b_rate += sr * f + s * fr;
+    if (b_accel) *b_accel += 2 * sr * fr + s * fa;
+    evaluate_series(*m_series[2], planar(), theta, rate, f, b_rate || b_accel ? &fr : nullptr, b_accel ? &fa : nullptr);
+    b += (s * s) * f;
+    if (b_rate) *b_rate += (2 * s * sr) * f + (s * s) * fr;
+    if (b_accel) *b_accel += (2 * sr * sr) * f + (4 * s * sr) * fr + (s * s) * fa;
+  }
   restrict_to_plane(b);
   if (b_rate) restrict_to_plane(*b_rate);
   if (b_accel) restrict_to_plane(*b_accel);
+}
+
+// The switch search's and the certificate's bounds where A varies (e > 0). In Y = T(t) X
+// the costates are mu(t) = T(t) lambda(t) = mu0 - t A_Y^T mu0 (A_Y^2 = 0): affine in t,
+// mu' = -A_Y^T mu0 constant, and the primer is p = B^T lambda = B_Y^T mu with B_Y = T(t) B:
+// the rows of B off the (ex, ey) pair unchanged, the pair's rows G turned by R(-omega(t)).
+// So p'' = sum_{i off pair} (mu_i r_i'' + 2 mu_i' r_i') + mu_e . (R G)'' + 2 mu_e' . (R G)',
+// with (R G)' = R (G' - omega' J G) and (R G)'' = R (G'' - 2 omega' J G' - omega'^2 G)
+// (J orthogonal, commuting with R). Row i of B is sum_j s^j f_ji(theta), each f_ji a
+// trigonometric polynomial whose harmonic k has norm at most beta_kji for real theta;
+// its m-th t-derivative is at most (k theta')^m beta_kji (Bernstein, a single harmonic).
+// With K_m,ji = sum_k k^m beta_kji (plus |C_0ji| for m = 0), S >= |s| and sigma = |s'|:
+//   |r_i|   <= sum_j S^j K_0,
+//   |r_i'|  <= sum_j (j S^(j-1) sigma K_0 + S^j theta' K_1),
+//   |r_i''| <= sum_j (j (j-1) S^(j-2) sigma^2 K_0 + 2 j S^(j-1) sigma theta' K_1 + S^j theta'^2 K_2),
+// the pair's likewise with the joint norm of its two rows (Cauchy-Schwarz on mu_e . g).
+// On a real interval: |mu_i| and |mu_e| are convex in t (affine), so at most their
+// larger end values, and S = max |s| at the ends. On the complex disc |z| <= r about t
+// (the remainder): |cos k theta|, |sin k theta| at most e^(k theta' r), so beta_kji is
+// weighted by e^(k theta' r); |R(-omega(t + z))| <= e^(|omega'| r) (a complex rotation's
+// norm); |mu(t + z)| <= |mu(t)| + r |mu'| and S = |s(t)| + sigma r (so r^2 / 2 times it
+// bounds the Taylor remainder too; primer_remainder_bound uses a tighter majorant).
+// Rounded up by 1e-12 relative.
+double j2_mean_model::second_derivative_bound(const vec6& mu_low, const vec6& mu_high, const vec6& mu_rate,
+                                              double s_max, double radius_s) const {
+  const double w = std::abs(arg_latitude_rate()), omega_rate = std::abs(m_terms.arg_perigee_rate());
+  const double sigma = m_half_span_rad > 0 ? omega_rate / m_half_span_rad : 0.0;
+  const double growth = std::exp(w * radius_s);
+  // K_m for each series j and each row (0..5), and for the pair (index 6).
+  const std::size_t series = m_series.size();
+  std::array<std::array<std::array<double, 3>, 7>, 3> k_sum{};
+  for (std::size_t j = 0; j < series; ++j) {
+    const fourier_control_matrix& f = *m_series[j];
+    mat63 c0 = f.c0;
+    restrict_to_plane(c0);
+    for (int i = 0; i < 6; ++i) k_sum[j][static_cast<std::size_t>(i)][0] = c0.row(i).norm();
+    k_sum[j][6][0] = std::hypot(c0.row(roe_ex).norm(), c0.row(roe_ey).norm());
+    double weight = 1;
+    for (std::size_t k = 1; k <= f.cos_k.size(); ++k) {
+      weight *= growth;
+      mat63 ck = f.cos_k[k - 1], sk = f.sin_k[k - 1];
+      restrict_to_plane(ck);
+      restrict_to_plane(sk);
+      const double kd = static_cast<double>(k);
+      std::array<double, 7> beta{};
+      for (int i = 0; i < 6; ++i)
+        beta[static_cast<std::size_t>(i)] = std::sqrt(ck.row(i).squaredNorm() + sk.row(i).squaredNorm());
+      beta[6] = std::hypot(beta[roe_ex], beta[roe_ey]);
+      for (std::size_t i = 0; i < 7; ++i) {
+        k_sum[j][i][0] += weight * beta[i];
+        k_sum[j][i][1] += weight * kd * beta[i];
+        k_sum[j][i][2] += weight * kd * kd * beta[i];
+      }
+    }
+  }
+  // sup |row^(m)| for m = 0, 1, 2 of row (or pair) i.
+  const auto derivative_bounds = [&](std::size_t i) {
+    std::array<double, 3> d{};
+    for (std::size_t j = 0; j < series; ++j) {
+      const double jd = static_cast<double>(j);
+      const double sj = std::pow(s_max, jd), sj1 = j >= 1 ? std::pow(s_max, jd - 1) : 0.0,
+                   sj2 = j >= 2 ? std::pow(s_max, jd - 2) : 0.0;
+      const auto& kk = k_sum[j][i];
+      d[0] += sj * kk[0];
+      d[1] += jd * sj1 * sigma * kk[0] + sj * w * kk[1];
+      d[2] += jd * (jd - 1) * sj2 * sigma * sigma * kk[0] + 2 * jd * sj1 * sigma * w * kk[1] + sj * w * w * kk[2];
+    }
+    return d;
+  };
+  double bound = 0;
+  for (int i = 0; i < 6; ++i) {
+    if (i == roe_ex || i == roe_ey) continue;
+    const auto d = derivative_bounds(static_cast<std::size_t>(i));
+    const double l = std::max(std::abs(mu_low(i)), std::abs(mu_high(i))) + radius_s * std::abs(mu_rate(i));
+    bound += l * d[2] + 2 * std::abs(mu_rate(i)) * d[1];
+  }
+  const auto g = derivative_bounds(6);
+  const double rho = std::exp(omega_rate * radius_s);
+  const double g1 = rho * (g[1] + omega_rate * g[0]);
+  const double g2 = rho * (g[2] + 2 * omega_rate * g[1] + omega_rate * omega_rate * g[0]);
+  const double e_rate = std::hypot(mu_rate(roe_ex), mu_rate(roe_ey));
+  const double e_sup =
+      std::max(std::hypot(mu_low(roe_ex), mu_low(roe_ey)), std::hypot(mu_high(roe_ex), mu_high(roe_ey))) +
+      radius_s * e_rate;
+  bound += e_sup * g2 + 2 * e_rate * g1;
+  return bound * (1 + 1e-12);
+}
+
+double j2_mean_model::primer_accel_bound(const vec6& lambda0, double t0_s, double t1_s) const {
+  if (!state_matrix_varies()) return planner_model::primer_accel_bound(lambda0, t0_s, t1_s);
+  const vec6 mu0 = perigee_rotation(0.0) * lambda0;
+  const vec6 mu_rate = -m_a_perigee.transpose() * mu0;
+  const vec6 mu_t0 = mu0 + t0_s * mu_rate, mu_t1 = mu0 + t1_s * mu_rate;
+  const double s_max = std::max(std::abs(interpolation_variable(t0_s)), std::abs(interpolation_variable(t1_s)));
+  return second_derivative_bound(mu_t0, mu_t1, mu_rate, s_max, 0.0);
+}
+
+namespace {
+
+// e^x - 1 - x for x >= 0, by its series below 1 (expm1(x) - x cancels there), rounded up
+// (the tail after the last term is below that term).
+double exp_remainder(double x) {
+  if (x >= 1) return (std::expm1(x) - x) * (1 + 1e-15);
+  double term = 0.5 * x * x, sum = 0;
+  for (int j = 3; term > 1e-17 * sum; ++j) {
+    sum += term;
+    term *= x / j;
+  }
+  return (sum + 2 * term) * (1 + 1e-15);
+}
+
+// A majorant of a function's Taylor series about t on the disc |z| <= r, split as v + l r
+// + tail: v >= |f(t)|, l >= |f'(t)|, tail >= sum_{m >= 2} |f^(m)(t)| r^m / m!. Sums and
+// products of majorants majorise sums and products (the Cauchy product of the
+// coefficients), all terms non-negative, so nothing cancels.
+struct majorant {
+  double v = 0, l = 0, tail = 0;
+};
+majorant operator+(const majorant& a, const majorant& b) { return {a.v + b.v, a.l + b.l, a.tail + b.tail}; }
+majorant times(const majorant& a, const majorant& b, double r) {
+  return {a.v * b.v, a.v * b.l + a.l * b.v,
+          a.l * b.l * r * r + a.v * b.tail + a.tail * b.v + r * (a.l * b.tail + a.tail * b.l) + a.tail * b.tail};
+}
+
+}  // namespace
+
+// The remainder |p(t + z) - p(t) - z p'(t)| <= the tail of a majorant of p's Taylor series
+// about t (the coefficients of order >= 2 bound the remainder's). p = sum_{i off pair}
+// mu_i r_i + mu_e . R(-omega) G, with (the notation of second_derivative_bound):
+// mu_i(t + z) = mu_i + z mu_i' exactly (majorant |mu_i| + |mu_i'| r); s^j with s affine
+// ((S + sigma r)^j, expanded); a harmonic of norm beta at frequency k theta' (majorant
+// beta e^(k theta' r): its m-th coefficient is at most beta (k theta')^m / m!); C_0 (its
+// norm); R(-omega(t + z)) = R(-omega(t)) exp(-omega' z J) (majorant e^(|omega'| r), J
+// orthogonal). Rounded up by 1e-12 relative.
+double j2_mean_model::primer_remainder_bound(const primer_expansion& at, double radius_s) const {
+  if (!state_matrix_varies()) return planner_model::primer_remainder_bound(at, radius_s);
+  if (!(radius_s > 0)) return 0;
+  const double r = radius_s;
+  const vec6 mu = perigee_rotation(at.t_s) * at.costate;
+  const vec6 mu_rate = -m_a_perigee.transpose() * mu;
+  const double w = std::abs(arg_latitude_rate()), omega_rate = std::abs(m_terms.arg_perigee_rate());
+  const double sigma = omega_rate / m_half_span_rad, s_abs = std::abs(interpolation_variable(at.t_s));
+  const std::array<majorant, 3> s_power = {majorant{1, 0, 0}, majorant{s_abs, sigma, 0},
+                                           majorant{s_abs * s_abs, 2 * s_abs * sigma, sigma * sigma * r * r}};
+  // The harmonic majorants of each series j, per row (0..5) and for the pair (6).
+  std::array<majorant, 7> rows{};
+  for (std::size_t j = 0; j < m_series.size(); ++j) {
+    const fourier_control_matrix& f = *m_series[j];
+    std::array<majorant, 7> series{};
+    mat63 c0 = f.c0;
+    restrict_to_plane(c0);
+    for (int i = 0; i < 6; ++i) series[static_cast<std::size_t>(i)].v = c0.row(i).norm();
+    series[6].v = std::hypot(c0.row(roe_ex).norm(), c0.row(roe_ey).norm());
+    for (std::size_t k = 1; k <= f.cos_k.size(); ++k) {
+      mat63 ck = f.cos_k[k - 1], sk = f.sin_k[k - 1];
+      restrict_to_plane(ck);
+      restrict_to_plane(sk);
+      const double frequency = static_cast<double>(k) * w, tail = exp_remainder(frequency * r);
+      std::array<double, 7> beta{};
+      for (int i = 0; i < 6; ++i)
+        beta[static_cast<std::size_t>(i)] = std::sqrt(ck.row(i).squaredNorm() + sk.row(i).squaredNorm());
+      beta[6] = std::hypot(beta[roe_ex], beta[roe_ey]);
+      for (std::size_t i = 0; i < 7; ++i)
+        series[i] = series[i] + majorant{beta[i], beta[i] * frequency, beta[i] * tail};
+    }
+    for (std::size_t i = 0; i < 7; ++i) rows[i] = rows[i] + times(s_power[j], series[i], r);
+  }
+  majorant primer;
+  for (int i = 0; i < 6; ++i) {
+    if (i == roe_ex || i == roe_ey) continue;
+    const auto iu = static_cast<std::size_t>(i);
+    primer = primer + times(majorant{std::abs(mu(i)), std::abs(mu_rate(i)), 0}, rows[iu], r);
+  }
+  const majorant pair_costate{std::hypot(mu(roe_ex), mu(roe_ey)), std::hypot(mu_rate(roe_ex), mu_rate(roe_ey)), 0};
+  const majorant rotation{1, omega_rate, exp_remainder(omega_rate * r)};
+  primer = primer + times(pair_costate, times(rotation, rows[6], r), r);
+  return primer.tail * (1 + 1e-12);
 }
 
 }  // namespace roeopt

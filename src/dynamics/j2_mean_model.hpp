@@ -1,23 +1,37 @@
 #pragma once
-// J2-perturbed mean ROE for a near-circular chief (model.md sec. 10): Koenig, Guffanti
-// and D'Amico, "New state transition matrices for spacecraft relative motion in
-// perturbed orbits", JGCD 40(7), 2017, with eta = 1. With kappa = 3 J2 R_E^2 sqrt(mu) /
-// (4 a^(7/2)), P = 3 cos^2 i - 1, Q = 5 cos^2 i - 1, S = sin 2i, T = sin^2 i:
-//   A = A_kep + kappa A',  A'[l][a] = -7 P, A'[l][ix] = -7 S, A'[ex][ey] = -Q,
-//   A'[ey][ex] = Q, A'[iy][a] = 7/2 S, A'[iy][ix] = 2 T,
-// so that da and dix are constant, dl and diy drift linearly in them and the e-vector
-// rotates at kappa Q; Phi(t, s) = exp(A (t - s)) is I + the drift terms with the
-// (dex, dey) block replaced by that rotation. theta advances at n + kappa (P + Q).
+// J2-perturbed mean ROE for a chief of any eccentricity (model.md sec. 10): Koenig,
+// Guffanti and D'Amico, "New state transition matrices for spacecraft relative motion in
+// perturbed orbits", JGCD 40(7), 2017, appendix A. With eta = sqrt(1 - e^2), kappa =
+// 3 J2 R_E^2 sqrt(mu) / (4 a^(7/2) eta^4), E = 1 + eta, F = 4 + 3 eta, G = 1 / eta^2,
+// P = 3 cos^2 i - 1, Q = 5 cos^2 i - 1, S = sin 2i, T = sin^2 i, the mean elements move at
+// omega' = kappa Q, M' = n + kappa eta P, Omega' = -2 kappa cos i. In the coordinates
+// Y = (da, dl, de, e domega, dix, diy), the ROE with the e-vector turned into the chief's
+// perigee frame (Y_e = R(-omega(t)) X_e), the linearised secular flow is dY/dt = A_Y Y
+// with A_Y constant and nilpotent (A_Y^2 = 0): only dl, e domega and diy move, in da, de
+// and dix:
+//   A_Y[l]  = [-3/2 n - 7/2 kappa E P, 0, kappa e F G P, 0, -kappa F S, 0],
+//   A_Y[ew] = [-7/2 kappa Q e, 0, 4 kappa Q G e^2, 0, -5 kappa S e, 0],
+//   A_Y[iy] = [7/2 kappa S, 0, -4 kappa G S e, 0, 2 kappa T, 0].
+// So Phi(t, s) = T(t)^T (I + A_Y (t - s)) T(s), T(t) the rotation R(-omega(t)) of the
+// (ex, ey) pair: the STM of Koenig et al. (eq. A6), whose e-terms carry the chief's
+// e-vector at both ends. In the ROE, A(t) = omega' J + T(t)^T A_Y T(t) varies with
+// omega(t) where e > 0 (state_matrix_varies); at e = 0 it is the constant A of the
+// near-circular plant (A[l][a] = -3/2 n - 7 kappa P, A[l][ix] = -7 kappa S, A[ex][ey] =
+// -kappa Q = -A[ey][ex], A[iy][a] = 7/2 kappa S, A[iy][ix] = 2 kappa T). theta advances
+// at n + kappa (eta P + Q).
 //
 // The control matrix is mean-consistent (model.md sec. 10): thrust changes the
 // deputy's OSCULATING elements (Gauss), and the mean ROE respond through the
 // osculating-to-mean map, B_mean = (d mean / d osc) B_gauss. It is computed from the
 // exact maps of src/dynamics/mean_osculating.hpp and orbital_elements.hpp (the mean
 // ROE response to a velocity change of the deputy at the chief, by central
-// differences in the velocity) on 64 chief arguments of latitude, with the chief's
-// argument of perigee frozen at mid-transfer (it moves at kappa Q; the error, of order
-// e times that motion, is far below the plant's own eta = 1 approximation), and held as
-// a Fourier series in theta, whose derivatives are exact.
+// differences in the velocity) on 64 chief arguments of latitude and held as a Fourier
+// series in theta, whose derivatives are exact. The chief's argument of perigee moves
+// at kappa Q during the transfer, and B_mean depends on it where e > 0: it is tabulated
+// at omega_m - h, omega_m and omega_m + h (omega_m at mid-transfer, h half the transfer's
+// motion) and interpolated quadratically in s(t) = (omega(t) - omega_m) / h, B =
+// F_0 + s F_1 + s^2 F_2 (its error, of order e h^3, is measured in j2_model_test). At
+// e = 0 B_mean does not depend on omega: one tabulation.
 #include <array>
 #include <memory>
 #include <vector>
@@ -26,11 +40,13 @@
 
 namespace roeopt {
 
-// The J2 secular coefficients of model.md sec. 10 for a chief's mean a and i.
+// The J2 secular coefficients of model.md sec. 10 for a chief's mean a, e and i.
 struct j2_secular_terms {
-  double kappa;       // 3 J2 R_E^2 sqrt(mu) / (4 a^(7/2)) [rad/s]
+  double kappa;       // 3 J2 R_E^2 sqrt(mu) / (4 a^(7/2) eta^4) [rad/s]
+  double eta;         // sqrt(1 - e^2)
   double p, q, s, t;  // 3 cos^2 i - 1, 5 cos^2 i - 1, sin 2i, sin^2 i
-  static j2_secular_terms of(double semi_major_axis_m, double inclination_rad);
+  static j2_secular_terms of(double semi_major_axis_m, double eccentricity, double inclination_rad);
+  double arg_perigee_rate() const { return kappa * q; }
 };
 
 // B_mean(theta) = c0 + sum_k (cos_k cos k theta + sin_k sin k theta).
@@ -51,16 +67,37 @@ class j2_mean_model final : public planner_model {
 
   mat6 transition(double t_s, double s_s) const override;
   void control_matrices(double t_s, mat63& b, mat63* b_rate, mat63* b_accel) const override;
+  mat6 state_matrix_at(double t_s) const override;
+  mat6 state_matrix_rate_at(double t_s) const override;
+  // Where the chief is eccentric (A varies): the bounds of planner_model.hpp, proven in
+  // the perigee-frame coordinates Y (j2_mean_model.cpp). At e = 0 the base class's.
+  double primer_accel_bound(const vec6& lambda0, double t0_s, double t1_s) const override;
+  double primer_remainder_bound(const primer_expansion& at, double radius_s) const override;
 
   const j2_secular_terms& secular() const { return m_terms; }
-  // The argument of perigee at which B_mean is tabulated [rad].
-  double frozen_arg_perigee_rad() const { return m_frozen_arg_perigee_rad; }
+  // The chief's mean argument of perigee omega(t) = omega0 + kappa Q t [rad].
+  double arg_perigee(double t_s) const { return chief().arg_perigee_rad + m_terms.arg_perigee_rate() * t_s; }
+  // The mid-transfer argument of perigee omega_m, the middle tabulation node [rad].
+  double frozen_arg_perigee_rad() const { return m_mid_arg_perigee_rad; }
+  // A_Y, the constant nilpotent plant in the perigee-frame coordinates Y.
+  const mat6& perigee_frame_state_matrix() const { return m_a_perigee; }
+  // B = sum_j s(t)^j F_j(theta(t)), s(t) = (omega(t) - omega_m) / h: F_j and the node
+  // half-spacing h [rad] (one series and h = 0 where B does not depend on omega).
+  const std::vector<std::shared_ptr<const fourier_control_matrix>>& control_series() const { return m_series; }
+  double arg_perigee_half_span_rad() const { return m_half_span_rad; }
+  double interpolation_variable(double t_s) const;
 
  private:
   j2_mean_model(const chief_orbit& chief, double duration_s, bool planar, const j2_secular_terms& terms);
+  mat6 perigee_rotation(double t_s) const;  // T(t): R(-omega(t)) on the (ex, ey) pair
+  // The bound on |p''| of primer_accel_bound over the interval [t0, t1] (radius 0) or
+  // over the complex disc of that radius about t0 = t1 (primer_remainder_bound).
+  double second_derivative_bound(const vec6& mu_low, const vec6& mu_high, const vec6& mu_rate, double s_max,
+                                 double radius_s) const;
   j2_secular_terms m_terms;
-  double m_frozen_arg_perigee_rad;
-  std::shared_ptr<const fourier_control_matrix> m_control;
+  double m_mid_arg_perigee_rad = 0, m_half_span_rad = 0, m_mid_time_s = 0;
+  mat6 m_a_perigee = mat6::Zero();
+  std::vector<std::shared_ptr<const fourier_control_matrix>> m_series;  // F_0, F_1, F_2
 };
 
 }  // namespace roeopt

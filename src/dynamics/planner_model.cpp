@@ -133,6 +133,9 @@ double planner_model::primer_accel_bound(const vec6& lambda0, double t0_s, doubl
   return bound * (1 + 1e-12);
 }
 
+mat6 planner_model::state_matrix_at(double) const { return m_a; }
+mat6 planner_model::state_matrix_rate_at(double) const { return mat6::Zero(); }
+
 void planner_model::restrict_to_plane(mat63& b) const {
   if (!m_planar) return;
   b.col(2).setZero();
@@ -151,14 +154,17 @@ mat63 planner_model::final_influence(double t_s, double tf_s) const {
 
 void planner_model::final_influence_derivatives(double t_s, double tf_s, mat63& m, mat63& m_rate,
                                                 mat63& m_accel) const {
-  // M = Phi(tf, t) B, dM/dt = Phi (B' - A B), d2M/dt2 = Phi (B'' - 2 A B' + A^2 B).
+  // M = Phi(tf, t) B, dM/dt = Phi (B' - A B), d2M/dt2 = Phi (B'' - 2 A B' - A' B + A^2 B)
+  // (dPhi(tf, t)/dt = -Phi(tf, t) A(t); A' = 0 for a constant plant).
   mat63 b, b_rate, b_accel;
   control_matrices(t_s, b, &b_rate, &b_accel);
   const mat6 phi = transition(tf_s, t_s);
-  const mat63 ab = m_a * b;
+  const mat6 a = m_state_matrix_varies ? state_matrix_at(t_s) : m_a;
+  const mat63 ab = a * b;
   m = phi * b;
   m_rate = phi * (b_rate - ab);
-  m_accel = phi * (b_accel - 2.0 * (m_a * b_rate) + m_a * ab);
+  m_accel = phi * (b_accel - 2.0 * (a * b_rate) + a * ab);
+  if (m_state_matrix_varies) m_accel -= phi * (state_matrix_rate_at(t_s) * b);
 }
 
 void planner_model::primer_maps(double t_s, mat36& map, mat36& rate) const {
@@ -166,7 +172,7 @@ void planner_model::primer_maps(double t_s, mat36& map, mat36& rate) const {
   control_matrices(t_s, b, &b_rate, nullptr);
   const mat6 phi0t_t = transition(0.0, t_s).transpose();
   map = b.transpose() * phi0t_t;
-  rate = (b_rate - m_a * b).transpose() * phi0t_t;
+  rate = (b_rate - (m_state_matrix_varies ? state_matrix_at(t_s) : m_a) * b).transpose() * phi0t_t;
 }
 
 mat36 planner_model::primer_map(double t_s) const {
@@ -203,8 +209,11 @@ planner_model::primer_expansion planner_model::expand_primer(const vec6& lambda0
   control_matrices(t_s, b, &b_rate, nullptr);
   const mat6 phi = transition(0.0, t_s);
   const vec6 lambda = phi.transpose() * lambda0;
-  const vec6 lambda_rate = -m_a.transpose() * lambda;  // dlambda/dt = -A^T lambda
+  const vec6 lambda_rate =
+      -(m_state_matrix_varies ? state_matrix_at(t_s) : m_a).transpose() * lambda;  // dlambda/dt = -A^T lambda
   primer_expansion e;
+  e.t_s = t_s;
+  e.costate = lambda;
   e.value = b.transpose() * lambda;
   e.rate = b_rate.transpose() * lambda + b.transpose() * lambda_rate;
   e.control_norm = b.norm();

@@ -57,8 +57,14 @@ class planner_model {
   double arg_latitude(double t_s) const { return m_chief.theta0_rad + m_theta_rate * t_s; }
   double arg_latitude_rate() const { return m_theta_rate; }
 
-  // A, constant: dX/dt = A X + B(t) u.
+  // A: dX/dt = A X + B(t) u. Constant unless state_matrix_varies() (the J2 plant of an
+  // eccentric chief, whose e-vector turns with the chief's perigee: model.md sec. 10);
+  // then this is A(0) and state_matrix_at(t) is A(t).
   const mat6& state_matrix() const { return m_a; }
+  bool state_matrix_varies() const { return m_state_matrix_varies; }
+  // A(t) and dA/dt, with dPhi(t, s)/dt = A(t) Phi(t, s) (A and 0 for a constant plant).
+  virtual mat6 state_matrix_at(double t_s) const;
+  virtual mat6 state_matrix_rate_at(double t_s) const;
   // Phi(t, s) = exp(A (t - s)), closed form.
   virtual mat6 transition(double t_s, double s_s) const = 0;
   // B(t) (6 x 3, columns r, t, n of the RTN acceleration) and, where asked for, its
@@ -83,6 +89,8 @@ class planner_model {
   // quadrature error bound (method.md, step 6): p(t) = primer_map(t) lambda0 and its
   // rate, with the norms that bound its remainder (primer_remainder_bound).
   struct primer_expansion {
+    double t_s = 0;            // the expansion point
+    vec6 costate;              // lambda(t)
     vec3 value, rate;          // p(t) and dp/dt
     double control_norm;       // |B(t)|_F
     double control_rate_norm;  // |dB/dt|_F
@@ -152,6 +160,12 @@ class planner_model {
   // Zeroes B's normal column and out-of-plane rows for a planar problem.
   void restrict_to_plane(mat63& b) const;
   void set_harmonic_bounds(std::vector<double> bounds) { m_harmonic_bounds = std::move(bounds); }
+  // A model whose A varies in time (state_matrix_at overridden): the base bounds, which
+  // rest on a constant A, are then refused (costates_linear_but_rotating_pair false).
+  void set_varying_state_matrix() {
+    m_state_matrix_varies = true;
+    m_costates_linear_but_rotating_pair = false;
+  }
   // B(theta) = c0 + sum_k (cos_k[k-1] cos k theta + sin_k[k-1] sin k theta), exactly (a
   // finite trigonometric polynomial, before any planar restriction): sets
   // harmonic_bounds() and the per-row content that primer_accel_bound uses (of the
@@ -167,6 +181,7 @@ class planner_model {
   std::vector<double> m_harmonic_bounds;
   double m_costate_rotation_rate;
   bool m_costates_linear_but_rotating_pair = false;
+  bool m_state_matrix_varies = false;
   // The per-row harmonic content of B (set_control_harmonics): for each row i off the
   // (ex, ey) pair, sums over the harmonics of k^j beta_ki (j = 1, 2), beta_ki >=
   // sqrt(|C_k row i|^2 + |S_k row i|^2); for the pair, the same sums of the pair's joint

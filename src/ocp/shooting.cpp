@@ -75,7 +75,15 @@ struct scaled_model : primer_terms {
   void rhs_throttled(const State& y, State& dy, double tau, double level, double width) const {
     constexpr bool jac = std::tuple_size<State>::value == full_size;
     std::fill(dy.begin(), dy.end(), 0.0);
-    for (const auto& e : model->scaled_state_entries()) dy[e.row] += e.value * y[e.col];  // A^ = A / n
+    // A^ = A / n; a varying A (the J2 plant of an eccentric chief) at this time, densely.
+    mat6 scaled_a;
+    if (model->state_matrix_varies()) {
+      scaled_a = model->state_matrix_at(tau / n) / n;
+      for (int i = 0; i < 6; ++i)
+        for (int j = 0; j < 6; ++j) dy[i] += scaled_a(i, j) * y[j];
+    } else {
+      for (const auto& e : model->scaled_state_entries()) dy[e.row] += e.value * y[e.col];
+    }
     const double scaled_mass = y[idx_mass];
     mat63 scaled_control;
     mat36 scaled_primer_map;
@@ -107,7 +115,10 @@ struct scaled_model : primer_terms {
     if constexpr (jac) {
       const_sens_map sy(y.data() + base_size);
       sens_map sdy(dy.data() + base_size);
-      for (const auto& e : model->scaled_state_entries()) sdy.row(e.row) += e.value * sy.row(e.col);
+      if (model->state_matrix_varies())
+        sdy.topRows<6>() += scaled_a * sy.topRows<6>();
+      else
+        for (const auto& e : model->scaled_state_entries()) sdy.row(e.row) += e.value * sy.row(e.col);
       if (throttle != 0 && primer_norm > 0) {
         // d(accel)/dm~ times dm~/du
         const vec6 daccel_dm =

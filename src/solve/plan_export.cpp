@@ -74,10 +74,10 @@ keplerian_elements chief_mean_elements_at(const transfer_problem& problem, doubl
   keplerian_elements e = chief_elements(problem.chief);
   const double n = problem.chief.mean_motion_rad_s;
   if (problem.model == planner_model_kind::j2) {
-    const j2_secular_terms j = j2_secular_terms::of(e.semi_major_axis_m, e.inclination_rad);
+    const j2_secular_terms j = j2_secular_terms::of(e.semi_major_axis_m, e.eccentricity, e.inclination_rad);
     e.raan_rad += -2.0 * j.kappa * std::cos(e.inclination_rad) * t_s;
     e.arg_perigee_rad += j.kappa * j.q * t_s;
-    e.mean_anomaly_rad += (n + j.kappa * j.p) * t_s;
+    e.mean_anomaly_rad += (n + j.kappa * j.eta * j.p) * t_s;
   } else {
     e.mean_anomaly_rad += n * t_s;
   }

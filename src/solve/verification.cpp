@@ -165,7 +165,7 @@ class independent_flyer {
     return l;
   }
   void derivative(const state& x, state& dx, double t, bool on) const {
-    const mat6& a = m_model.state_matrix();
+    const mat6 a = m_model.state_matrix_at(t);
     const mat63 b = m_model.control_matrix(t);
     vec6 roe, l = costates(x);
     for (int i = 0; i < 6; ++i) roe(i) = x[static_cast<std::size_t>(i)];
@@ -197,7 +197,7 @@ class independent_flyer {
     m_model.control_matrices(t, b, &b_rate, nullptr);
     const vec6 l = costates(x);
     const vec3 p = b.transpose() * l;
-    const vec3 p_rate = b_rate.transpose() * l - b.transpose() * (m_model.state_matrix().transpose() * l);
+    const vec3 p_rate = b_rate.transpose() * l - b.transpose() * (m_model.state_matrix_at(t).transpose() * l);
     const double pn = p.norm();
     if (!(pn > 0)) return;
     const double s_rate = m_primer_scale * std::abs(p.dot(p_rate)) / (pn * x[6]);  // |dS~/dt|
@@ -218,7 +218,7 @@ class independent_flyer {
     m_model.control_matrices(t, b, &b_rate, nullptr);
     const vec6 l = costates(x);
     const vec3 p = b.transpose() * l;
-    const vec3 p_rate = b_rate.transpose() * l - b.transpose() * (m_model.state_matrix().transpose() * l);
+    const vec3 p_rate = b_rate.transpose() * l - b.transpose() * (m_model.state_matrix_at(t).transpose() * l);
     return {t, m_primer_scale * p.norm() / x[6] - x[7], x[6], p_rate.norm(), p.norm(), p.dot(p_rate)};
   }
   template <class Stepper>
