@@ -182,7 +182,20 @@ j2_mean_model::j2_mean_model(const chief_orbit& chief, double duration_s, bool p
     // s^2 F_2 with F_1 = (F(+) - F(-)) / 2, F_2 = (F(+) + F(-)) / 2 - F(0).
     const auto low = build_control(chief, m_mid_arg_perigee_rad - m_half_span_rad);
     const auto high = build_control(chief, m_mid_arg_perigee_rad + m_half_span_rad);
-    m_series = {mid, combine(0.5, *high, -0.5, *low, 0, *mid), combine(0.5, *high, 0.5, *low, -1, *mid)};
+    // F_1 and F_2 are O(e h) and O(e h^2) of B: their trailing harmonics below 1e-17 of
+    // B's scale (rounding noise, as in the tabulation) are dropped.
+    const double scale = mid->c0.cwiseAbs().maxCoeff();
+    const auto trimmed = [scale](std::shared_ptr<const fourier_control_matrix> f) {
+      auto out = std::make_shared<fourier_control_matrix>(*f);
+      while (!out->cos_k.empty() && out->cos_k.back().cwiseAbs().maxCoeff() < 1e-17 * scale &&
+             out->sin_k.back().cwiseAbs().maxCoeff() < 1e-17 * scale) {
+        out->cos_k.pop_back();
+        out->sin_k.pop_back();
+      }
+      return std::shared_ptr<const fourier_control_matrix>(out);
+    };
+    m_series = {mid, trimmed(combine(0.5, *high, -0.5, *low, 0, *mid)),
+                trimmed(combine(0.5, *high, 0.5, *low, -1, *mid))};
     set_varying_state_matrix();
   } else {
     m_half_span_rad = 0;
@@ -192,6 +205,31 @@ j2_mean_model::j2_mean_model(const chief_orbit& chief, double duration_s, bool p
   // constant (e = 0: B_mean is this series exactly, every harmonic kept up to
   // max_harmonic = 20, less the trailing rounding noise dropped above).
   set_control_harmonics(mid->c0, mid->cos_k, mid->sin_k);
+  for (const auto& f : m_series) {
+    series_norms norms;
+    mat63 c0 = f->c0;
+    restrict_to_plane(c0);
+    for (int i = 0; i < 6; ++i) norms.c0[static_cast<std::size_t>(i)] = c0.row(i).norm() * (1 + 1e-15);
+    norms.c0[6] = std::hypot(norms.c0[roe_ex], norms.c0[roe_ey]) * (1 + 1e-15);
+    for (std::size_t i = 0; i < 7; ++i) norms.sums[i][0] = norms.c0[i];
+    for (std::size_t k = 1; k <= f->cos_k.size(); ++k) {
+      mat63 ck = f->cos_k[k - 1], sk = f->sin_k[k - 1];
+      restrict_to_plane(ck);
+      restrict_to_plane(sk);
+      std::array<double, 7> beta{};
+      for (int i = 0; i < 6; ++i)
+        beta[static_cast<std::size_t>(i)] = std::sqrt(ck.row(i).squaredNorm() + sk.row(i).squaredNorm()) * (1 + 1e-15);
+      beta[6] = std::hypot(beta[roe_ex], beta[roe_ey]) * (1 + 1e-15);
+      const double kd = static_cast<double>(k);
+      for (std::size_t i = 0; i < 7; ++i) {
+        norms.sums[i][0] += beta[i];
+        norms.sums[i][1] += kd * beta[i];
+        norms.sums[i][2] += kd * kd * beta[i];
+      }
+      norms.beta.push_back(beta);
+    }
+    m_norms.push_back(std::move(norms));
+  }
 }
 
 double j2_mean_model::interpolation_variable(double t_s) const {
@@ -274,22 +312,60 @@ void evaluate_series(const fourier_control_matrix& f, bool planar, double theta,
 
 }  // namespace
 
+namespace {
+
+// F_0 + s F_1 + s^2 F_2 and their theta-derivatives times rate, one pass over the harmonics
+// (cos k theta and sin k theta by one recurrence for every series).
+template <int rows, int cols>
+void add_series_harmonics(const std::vector<std::shared_ptr<const fourier_control_matrix>>& series, double theta,
+                          double rate, std::array<mat63, 3>& f, std::array<mat63, 3>* f_rate,
+                          std::array<mat63, 3>* f_accel) {
+  std::size_t k_max = 0;
+  for (const auto& s : series) k_max = std::max(k_max, s->cos_k.size());
+  const double c1 = std::cos(theta), s1 = std::sin(theta);
+  double ck = 1, sk = 0;
+  for (std::size_t k = 1; k <= k_max; ++k) {
+    const double cn = ck * c1 - sk * s1;
+    sk = sk * c1 + ck * s1;
+    ck = cn;
+    const double w = static_cast<double>(k) * rate;
+    for (std::size_t j = 0; j < series.size(); ++j) {
+      const fourier_control_matrix& fj = *series[j];
+      if (k > fj.cos_k.size()) continue;
+      const auto ak = fj.cos_k[k - 1].topLeftCorner<rows, cols>();
+      const auto bk = fj.sin_k[k - 1].topLeftCorner<rows, cols>();
+      f[j].topLeftCorner<rows, cols>() += ck * ak + sk * bk;
+      if (f_rate) (*f_rate)[j].topLeftCorner<rows, cols>() += w * (ck * bk - sk * ak);
+      if (f_accel) (*f_accel)[j].topLeftCorner<rows, cols>() -= (w * w) * (ck * ak + sk * bk);
+    }
+  }
+}
+
+}  // namespace
+
 void j2_mean_model::control_matrices(double t_s, mat63& b, mat63* b_rate, mat63* b_accel) const {
   const double theta = arg_latitude(t_s), rate = arg_latitude_rate();
-  evaluate_series(*m_series[0], planar(), theta, rate, b, b_rate, b_accel);
-  if (m_series.size() > 1) {
+  if (m_series.size() == 1) {
+    evaluate_series(*m_series[0], planar(), theta, rate, b, b_rate, b_accel);
+  } else {
     // B = sum_j s^j F_j(theta): B' = sum_j (j s^(j-1) s' F_j + s^j dF_j/dt), B'' = sum_j
     // (j (j-1) s^(j-2) s'^2 F_j + 2 j s^(j-1) s' dF_j/dt + s^j d2F_j/dt2), s' = omega' / h.
+    const bool derivatives = b_rate || b_accel;
+    std::array<mat63, 3> f, fr, fa;
+    for (std::size_t j = 0; j < 3; ++j) {
+      f[j] = m_series[j]->c0;
+      fr[j].setZero();
+      fa[j].setZero();
+    }
+    if (planar())
+      add_series_harmonics<4, 2>(m_series, theta, rate, f, derivatives ? &fr : nullptr, b_accel ? &fa : nullptr);
+    else
+      add_series_harmonics<6, 3>(m_series, theta, rate, f, derivatives ? &fr : nullptr, b_accel ? &fa : nullptr);
     const double s = interpolation_variable(t_s), sr = m_terms.arg_perigee_rate() / m_half_span_rad;
-    mat63 f, fr, fa;
-    evaluate_series(*m_series[1], planar(), theta, rate, f, b_rate || b_accel ? &fr : nullptr, b_accel ? &fa : nullptr);
-    b += s * f;
-    if (b_rate) *b_rate += sr * f + s * fr;
-    if (b_accel) *b_accel += 2 * sr * fr + s * fa;
-    evaluate_series(*m_series[2], planar(), theta, rate, f, b_rate || b_accel ? &fr : nullptr, b_accel ? &fa : nullptr);
-    b += (s * s) * f;
-    if (b_rate) *b_rate += (2 * s * sr) * f + (s * s) * fr;
-    if (b_accel) *b_accel += (2 * sr * sr) * f + (4 * s * sr) * fr + (s * s) * fa;
+    b = f[0] + s * f[1] + (s * s) * f[2];
+    if (b_rate) *b_rate = fr[0] + sr * f[1] + s * fr[1] + (2 * s * sr) * f[2] + (s * s) * fr[2];
+    if (b_accel)
+      *b_accel = fa[0] + 2 * sr * fr[1] + s * fa[1] + (2 * sr * sr) * f[2] + (4 * s * sr) * fr[2] + (s * s) * fa[2];
   }
   restrict_to_plane(b);
   if (b_rate) restrict_to_plane(*b_rate);
@@ -321,31 +397,27 @@ double j2_mean_model::second_derivative_bound(const vec6& mu_low, const vec6& mu
                                               double s_max, double radius_s) const {
   const double w = std::abs(arg_latitude_rate()), omega_rate = std::abs(m_terms.arg_perigee_rate());
   const double sigma = m_half_span_rad > 0 ? omega_rate / m_half_span_rad : 0.0;
-  const double growth = std::exp(w * radius_s);
-  // K_m for each series j and each row (0..5), and for the pair (index 6).
+  // K_m for each series j and each row (0..5), and for the pair (index 6): the
+  // precomputed sums on the real line, each beta_k weighted by e^(k theta' r) on a disc.
   const std::size_t series = m_series.size();
   std::array<std::array<std::array<double, 3>, 7>, 3> k_sum{};
   for (std::size_t j = 0; j < series; ++j) {
-    const fourier_control_matrix& f = *m_series[j];
-    mat63 c0 = f.c0;
-    restrict_to_plane(c0);
-    for (int i = 0; i < 6; ++i) k_sum[j][static_cast<std::size_t>(i)][0] = c0.row(i).norm();
-    k_sum[j][6][0] = std::hypot(c0.row(roe_ex).norm(), c0.row(roe_ey).norm());
+    const series_norms& norms = m_norms[j];
+    if (!(radius_s > 0)) {
+      k_sum[j] = norms.sums;
+      continue;
+    }
+    const double growth = std::exp(w * radius_s);
+    for (std::size_t i = 0; i < 7; ++i) k_sum[j][i][0] = norms.c0[i];
     double weight = 1;
-    for (std::size_t k = 1; k <= f.cos_k.size(); ++k) {
+    for (std::size_t k = 1; k <= norms.beta.size(); ++k) {
       weight *= growth;
-      mat63 ck = f.cos_k[k - 1], sk = f.sin_k[k - 1];
-      restrict_to_plane(ck);
-      restrict_to_plane(sk);
       const double kd = static_cast<double>(k);
-      std::array<double, 7> beta{};
-      for (int i = 0; i < 6; ++i)
-        beta[static_cast<std::size_t>(i)] = std::sqrt(ck.row(i).squaredNorm() + sk.row(i).squaredNorm());
-      beta[6] = std::hypot(beta[roe_ex], beta[roe_ey]);
       for (std::size_t i = 0; i < 7; ++i) {
-        k_sum[j][i][0] += weight * beta[i];
-        k_sum[j][i][1] += weight * kd * beta[i];
-        k_sum[j][i][2] += weight * kd * kd * beta[i];
+        const double b = weight * norms.beta[k - 1][i];
+        k_sum[j][i][0] += b;
+        k_sum[j][i][1] += kd * b;
+        k_sum[j][i][2] += kd * kd * b;
       }
     }
   }
@@ -354,8 +426,8 @@ double j2_mean_model::second_derivative_bound(const vec6& mu_low, const vec6& mu
     std::array<double, 3> d{};
     for (std::size_t j = 0; j < series; ++j) {
       const double jd = static_cast<double>(j);
-      const double sj = std::pow(s_max, jd), sj1 = j >= 1 ? std::pow(s_max, jd - 1) : 0.0,
-                   sj2 = j >= 2 ? std::pow(s_max, jd - 2) : 0.0;
+      const std::array<double, 3> powers = {1.0, s_max, s_max * s_max};  // s^0, s^1, s^2 (j <= 2)
+      const double sj = powers[j], sj1 = j >= 1 ? powers[j - 1] : 0.0, sj2 = j >= 2 ? powers[j - 2] : 0.0;
       const auto& kk = k_sum[j][i];
       d[0] += sj * kk[0];
       d[1] += jd * sj1 * sigma * kk[0] + sj * w * kk[1];
@@ -441,21 +513,12 @@ double j2_mean_model::primer_remainder_bound(const primer_expansion& at, double 
   // The harmonic majorants of each series j, per row (0..5) and for the pair (6).
   std::array<majorant, 7> rows{};
   for (std::size_t j = 0; j < m_series.size(); ++j) {
-    const fourier_control_matrix& f = *m_series[j];
+    const series_norms& norms = m_norms[j];
     std::array<majorant, 7> series{};
-    mat63 c0 = f.c0;
-    restrict_to_plane(c0);
-    for (int i = 0; i < 6; ++i) series[static_cast<std::size_t>(i)].v = c0.row(i).norm();
-    series[6].v = std::hypot(c0.row(roe_ex).norm(), c0.row(roe_ey).norm());
-    for (std::size_t k = 1; k <= f.cos_k.size(); ++k) {
-      mat63 ck = f.cos_k[k - 1], sk = f.sin_k[k - 1];
-      restrict_to_plane(ck);
-      restrict_to_plane(sk);
+    for (std::size_t i = 0; i < 7; ++i) series[i].v = norms.c0[i];
+    for (std::size_t k = 1; k <= norms.beta.size(); ++k) {
       const double frequency = static_cast<double>(k) * w, tail = exp_remainder(frequency * r);
-      std::array<double, 7> beta{};
-      for (int i = 0; i < 6; ++i)
-        beta[static_cast<std::size_t>(i)] = std::sqrt(ck.row(i).squaredNorm() + sk.row(i).squaredNorm());
-      beta[6] = std::hypot(beta[roe_ex], beta[roe_ey]);
+      const auto& beta = norms.beta[k - 1];
       for (std::size_t i = 0; i < 7; ++i)
         series[i] = series[i] + majorant{beta[i], beta[i] * frequency, beta[i] * tail};
     }

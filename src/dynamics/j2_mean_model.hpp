@@ -98,6 +98,16 @@ class j2_mean_model final : public planner_model {
   double m_mid_arg_perigee_rad = 0, m_half_span_rad = 0, m_mid_time_s = 0;
   mat6 m_a_perigee = mat6::Zero();
   std::vector<std::shared_ptr<const fourier_control_matrix>> m_series;  // F_0, F_1, F_2
+  // Per series j, the norms the bounds sum (of the matrices restricted to the plane where
+  // planar), rows 0..5 and the (ex, ey) pair's joint norm at index 6: |C_0 row| and
+  // beta_k = sqrt(|C_k row|^2 + |S_k row|^2) for k = 1..K, rounded up by 1e-15 relative;
+  // and their sums K_m = sum_k k^m beta_k (+ |C_0 row| for m = 0).
+  struct series_norms {
+    std::array<double, 7> c0{};
+    std::vector<std::array<double, 7>> beta;
+    std::array<std::array<double, 3>, 7> sums{};
+  };
+  std::vector<series_norms> m_norms;
 };
 
 }  // namespace roeopt
