@@ -7,6 +7,7 @@
 
 #include "core/constants.hpp"
 #include "dynamics/keplerian_model.hpp"
+#include "io/case_config.hpp"
 #include "run_roeopt.hpp"
 #include "solve/impulsive.hpp"
 
@@ -216,6 +217,44 @@ TEST_CASE("impulsive: a pure along-track shift (case A rephasing) converges with
   const impulsive_result shift = solve_impulsive(p);
   check_optimality(p, shift);
   CHECK(shift.delta_v_mps * (1000 + 600 * constants::pi) / 1000 == Approx(a.delta_v_mps).epsilon(1e-9));
+}
+
+TEST_CASE("impulsive: the sun-synchronous rephasing with the J2 plant converges with a certified gap",
+          "[numeric][impulsive][j2]") {
+  // configs/rephasing-750km-sso-j2.yaml (planar, model: j2): near the free drift the
+  // impulses sit a few hundredths of a radian inside the ends, where |M^T nu| has two
+  // maxima equal to within 1e-9; and the planar J2 plant drifts diy through da (A[iy][a]
+  // = 7/2 kappa S), a component the planar problem neither targets nor controls.
+  for (const auto& [delta_a, d] : {std::pair{100.0, 1000.0}, {-150.0, -3000.0}, {-10.0, 200.0}}) {
+    const case_config config = load_case_config(
+        std::string(ROEOPT_SOURCE_DIR) + "/configs/rephasing-750km-sso-j2.yaml",
+        {"maneuver.roe_initial_m[0]=" + std::to_string(delta_a), "maneuver.roe_final_m[0]=" + std::to_string(delta_a),
+         "maneuver.roe_final_m[1]=" + std::to_string(d)});
+    const transfer_problem& p = config.problem;
+    REQUIRE(p.planar());
+    const impulsive_result r = solve_impulsive(p);
+    INFO("da " << delta_a << " m, D " << d << " m: " << r.message);
+    REQUIRE(r.status == impulsive_status::converged);
+    // Strong duality, as for every optimum (sums of O(0.1) m/s terms in double precision).
+    CHECK(std::abs(r.delta_v_mps - r.dual_bound_mps) <= 1e-8 * r.delta_v_mps);
+    const auto planner = p.planner();
+    const planner_model& model = *planner;
+    vec6 produced = vec6::Zero();
+    for (const auto& imp : r.impulses) {
+      produced += model.final_influence(imp.time_s, p.duration_s) * imp.dv_rtn_mps;
+      const vec3 primer = model.final_influence(imp.time_s, p.duration_s).transpose() * r.nu;
+      CHECK(primer.head<2>().norm() == Approx(1.0).margin(1e-10));
+    }
+    // The in-plane components reach Xf to machine precision; diy is the plant's own drift.
+    CHECK((produced - p.required_change()).head<4>().lpNorm<Eigen::Infinity>() <= 1e-8 * p.required_change().norm());
+    // The primer bound on a fine grid, independent of the solver's bracketing.
+    double largest = 0;
+    for (int j = 0; j <= 20000; ++j) {
+      const double t = p.duration_s * j / 20000;
+      largest = std::max(largest, (model.final_influence(t, p.duration_s).transpose() * r.nu).head<2>().norm());
+    }
+    CHECK(largest <= 1.0 + 1e-10);
+  }
 }
 
 TEST_CASE("impulsive: a pure inclination change costs n |Delta X_i| at the node", "[numeric][impulsive]") {

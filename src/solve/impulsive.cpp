@@ -70,7 +70,9 @@ impulsive_result assemble(const transfer_problem& problem, const impulsive_optio
               [](const impulse& lhs, const impulse& rhs) { return lhs.time_s < rhs.time_s; });
   vec6 d6 = vec6::Zero();
   d6.head(model.cols()) = d;
-  r.residual_m = (produced - d6).lpNorm<Eigen::Infinity>();
+  // Over the problem's own components, as the solver's terminal error (a planar J2 plant
+  // drifts diy through da, which the planar problem neither targets nor controls).
+  r.residual_m = (produced - d6).head(model.cols()).lpNorm<Eigen::Infinity>();
   r.delta_v_mps = total;
   // Weak duality needs a feasible nu: divide by the largest primer norm found.
   r.dual_bound_mps = n * x.dot(d) / std::max(1.0, max_primer_on_set);
@@ -337,6 +339,34 @@ impulsive_result solve_impulsive_attempt(const transfer_problem& problem, const 
     polished = polish(model, c, options, tol_phi, work, x, maxima, newton_iterations);
   }
 
+  if (!polished) {
+    // Near the free drift the impulses sit at or a few hundredths of a radian inside the
+    // ends, where |M^T nu| has two maxima equal to within 1e-9 that neither the finite
+    // dual nor the maxima of a two-impulse Newton resolve, and an impulse whose magnitude
+    // tends to zero leaves the KKT Newton singular. Start the polish from each subset of
+    // the basic end impulses and a free one three grid cells inside each such end (the
+    // Newton moves it to the maximum), smallest first, until one converges.
+    const double cell = model.phi_final() / cells;
+    std::vector<candidate> pool;
+    for (const auto& cd : basic) {
+      pool.push_back(cd);
+      if (cd.s_free) continue;
+      if (cd.s <= 0.5 * cell) pool.push_back({3 * cell, cd.a, true});
+      if (cd.s >= model.phi_final() - 0.5 * cell) pool.push_back({model.phi_final() - 3 * cell, cd.a, true});
+    }
+    const std::size_t subsets = pool.size() > basic.size() && pool.size() <= 8 ? (std::size_t{1} << pool.size()) : 0;
+    for (std::size_t size = 1; size <= pool.size() && !polished; ++size)
+      for (std::size_t mask = 1; mask < subsets && !polished; ++mask) {
+        std::size_t members = 0;
+        for (std::size_t k = 0; k < pool.size(); ++k) members += mask >> k & 1;
+        if (members != size) continue;
+        work.clear();
+        for (std::size_t k = 0; k < pool.size(); ++k)
+          if (mask >> k & 1) work.push_back(pool[k]);
+        x = bs.x;
+        polished = polish(model, c, options, tol_phi, work, x, maxima, newton_iterations);
+      }
+  }
   impulsive_result r =
       polished ? polished_result(problem, options, model, x, work, maxima, d)
                : basic_result(problem, options, model, x_feasible, basic, maxima, d, cells, feasible_max_primer);
