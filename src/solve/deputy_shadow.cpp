@@ -75,7 +75,9 @@ eclipse_timeline deputy_eclipses(const transfer_problem& problem, const solver_o
   const truth_model map = problem.model == planner_model_kind::j2 ? truth_model::j2 : truth_model::two_body;
   const auto roe_at = [&](double t) -> vec6 {
     const auto it = std::upper_bound(times.begin(), times.end(), t);
-    const std::size_t i = it == times.begin() ? 0 : std::min<std::size_t>(static_cast<std::size_t>(it - times.begin()) - 1, times.size() - 2);
+    const std::size_t i =
+        it == times.begin() ? 0
+                            : std::min<std::size_t>(static_cast<std::size_t>(it - times.begin()) - 1, times.size() - 2);
     const double h = times[i + 1] - times[i];
     const double f = h > 0 ? std::clamp((t - times[i]) / h, 0.0, 1.0) : 0.0;
     return (1 - f) * samples[i].roe_m + f * samples[i + 1].roe_m;
@@ -118,7 +120,14 @@ solve_result solve_in_shadow(const transfer_problem& problem, const solver_optio
   int rounds = 0;
   double change = INFINITY;
   while (plan.status == solve_status::converged && rounds < max_shadow_rounds) {
-    auto next = std::make_shared<eclipse_timeline>(deputy_eclipses(problem, options, plan, model, epoch_julian_date));
+    std::shared_ptr<eclipse_timeline> next;
+    try {
+      next = std::make_shared<eclipse_timeline>(deputy_eclipses(problem, options, plan, model, epoch_julian_date));
+    } catch (const std::exception& error) {  // a converged plan whose propagation fails: a status, not a crash
+      plan.status = solve_status::failed;
+      plan.message = std::string("eclipse.shadow_of deputy: the planned deputy path: ") + error.what();
+      break;
+    }
     change = edge_change_s(previous, *next);
     if (change < edge_tolerance_s) break;  // the plan's nu is its own path's
     next->shadow_rounds = ++rounds;
@@ -138,9 +147,9 @@ solve_result solve_in_shadow(const transfer_problem& problem, const solver_optio
     plan.planned_shadow = used;
   }
   if (plan.status == solve_status::converged && !(change < edge_tolerance_s))
-    plan.warnings.push_back("eclipse.shadow_of deputy: the shadow's edges along the planned deputy path still moved by " +
-                            std::to_string(change) + " s after " + std::to_string(rounds) +
-                            " re-plans (the plan holds the last nu)");
+    plan.warnings.push_back(
+        "eclipse.shadow_of deputy: the shadow's edges along the planned deputy path still moved by " +
+        std::to_string(change) + " s after " + std::to_string(rounds) + " re-plans (the plan holds the last nu)");
   return plan;
 }
 

@@ -93,8 +93,9 @@ int main(int argc, char** argv) {
     }
     const double c = best(cold), co = best(cold_off);
     const double w = warm.empty() ? NAN : best(warm), wo = warm_off.empty() ? NAN : best(warm_off);
-    std::printf("%-8s %9.5f %9.2f %9.2f %6.2f %9.2f %9.2f %6.2f %9.2f %10s %8.2f %6d\n", raan.empty() ? "-" : raan.c_str(),
-                answer.delta_v_mps, c, co, c / co, w, wo, w / wo, best(shadow), to_string(answer.status), best(own), rounds);
+    std::printf("%-8s %9.5f %9.2f %9.2f %6.2f %9.2f %9.2f %6.2f %9.2f %10s %8.2f %6d\n",
+                raan.empty() ? "-" : raan.c_str(), answer.delta_v_mps, c, co, c / co, w, wo, w / wo, best(shadow),
+                to_string(answer.status), best(own), rounds);
   }
   std::printf(
       "(best of %d runs each, interleaved; off = the same problem without its shadow; warm = started from\n"
