@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # What the Earth's shadow costs: solves of case B at i = 98 deg with and without the
 # shadow at six RAANs (roeopt_bench_eclipse), then the RAAN sweep with and without it
-# (sweeps/eclipse-raan.yaml, -off.yaml), on one core.
+# (sweeps/eclipse-raan.yaml, -off.yaml), and a map over the target (74 points: both
+# thrusts, d-lambda_f from -5500 to -4500 m) of the same config with and without it, on
+# one core.
 # Usage: scripts/bench-eclipse.sh [BUILD_DIR]   (default: build)
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -14,13 +16,28 @@ OMP_NUM_THREADS=1 taskset -c 0 "$build/roeopt_bench_eclipse" configs/eclipse-cas
 echo
 scratch=$(mktemp -d)
 trap 'rm -rf "$scratch"' EXIT
-echo "the RAAN sweep (74 points), best of 3 runs, solve time as roeopt sweep reports it:"
-for sweep in eclipse-raan eclipse-raan-off; do
+# The target map: the shipped config as its base, and the same without its eclipse block.
+cp configs/eclipse-case-b-98deg.yaml "$scratch/base-on.yaml"
+sed -e '/^eclipse:/,$d' configs/eclipse-case-b-98deg.yaml >"$scratch/base-off.yaml"
+for shadow in on off; do
+  cat >"$scratch/target-map-$shadow.yaml" <<EOF
+base: base-$shadow.yaml
+axes:
+  - name: deputy.thrust_N
+    values: [0.035, 0.070]
+  - name: maneuver.roe_final_m[1]
+    linspace: {start: -5500, stop: -4500, num: 37}
+output: target-map-$shadow.h5
+EOF
+done
+echo "sweeps of 74 points, best of 3 runs, solve time as roeopt sweep reports it:"
+for sweep in sweeps/eclipse-raan.yaml sweeps/eclipse-raan-off.yaml "$scratch/target-map-on.yaml" \
+  "$scratch/target-map-off.yaml"; do
   best=""
   for run in 1 2 3; do
-    t=$(OMP_NUM_THREADS=1 taskset -c 0 "$build/roeopt" sweep "sweeps/$sweep.yaml" --threads 1 --out "$scratch/$sweep.h5" \
+    t=$(OMP_NUM_THREADS=1 taskset -c 0 "$build/roeopt" sweep "$sweep" --threads 1 --out "$scratch/out.h5" \
       --force --progress none 2>&1 | sed -n 's/.*solved now in \([0-9.]*\) s.*/\1/p')
     if [ -z "$best" ] || awk "BEGIN{exit !($t < $best)}"; then best=$t; fi
   done
-  echo "  $sweep: $best s"
+  echo "  $(basename "$sweep"): $best s"
 done
