@@ -93,8 +93,43 @@ std::shared_ptr<const convex_companion::quadrature> convex_companion::make_quadr
   return built;
 }
 
+namespace {
+
+// The same nu, piece by piece (the restricted quadrature's cache key).
+bool same_availability(const thrust_availability& a, const thrust_availability& b) {
+  if (&a == &b) return true;
+  if (a.duration_s() != b.duration_s() || a.pieces().size() != b.pieces().size()) return false;
+  for (std::size_t i = 0; i < a.pieces().size(); ++i) {
+    const auto &p = a.pieces()[i], &q = b.pieces()[i];
+    if (p.t0_s != q.t0_s || p.t1_s != q.t1_s || p.kind != q.kind || p.legendre != q.legendre) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
 std::shared_ptr<const convex_companion::quadrature> convex_companion::make_restricted_quadrature(int nodes_per_rev,
                                                                                                  bool with_gram) const {
+  // Keyed as make_quadrature's, and by nu: the solves of a sweep that share a chief and a
+  // shadow, and every solve of a refinement, build it once.
+  struct cache_entry {
+    planner_model_kind kind;
+    double n, theta0, e, i, omega, duration;
+    int nodes, nx;
+    bool gram;
+    vec6 reference;
+    std::shared_ptr<const thrust_availability> nu;
+    std::shared_ptr<const quadrature> value;
+  };
+  thread_local std::vector<cache_entry> cache;
+  const chief_orbit& chief = m_problem.chief;
+  const vec6 reference = m_problem.planner_reference_roe_m();
+  for (const auto& e : cache)
+    if (e.kind == m_problem.model && e.n == chief.mean_motion_rad_s && e.theta0 == chief.theta0_rad &&
+        e.e == chief.eccentricity && e.i == chief.inclination_rad && e.omega == chief.arg_perigee_rad &&
+        e.duration == m_problem.duration_s && e.nodes == nodes_per_rev && e.nx == m_nx && e.gram == with_gram &&
+        e.reference == reference && same_availability(*e.nu, *m_problem.availability))
+      return e.value;
   auto built = std::make_shared<quadrature>();
   quadrature& q = *built;
   const thrust_availability& nu = *m_problem.availability;
@@ -142,6 +177,10 @@ std::shared_ptr<const convex_companion::quadrature> convex_companion::make_restr
       }
     }
   }
+  if (cache.size() >= 4) cache.erase(cache.begin());
+  cache.push_back({m_problem.model, chief.mean_motion_rad_s, chief.theta0_rad, chief.eccentricity,
+                   chief.inclination_rad, chief.arg_perigee_rad, m_problem.duration_s, nodes_per_rev, m_nx, with_gram,
+                   reference, m_problem.availability, built});
   return built;
 }
 
