@@ -327,6 +327,29 @@ TEST_CASE("operations: bad input is refused at its key", "[unit][operations]") {
   }
 }
 
+TEST_CASE("operations: a burn longer than max_burn_s is split", "[numeric][operations]") {
+  // Case B 12.7 needs 4662.75 s of burn (its dual bound); its four burns held at 1000 s
+  // give 4000 s (that schedule is refused by the bound), so its three long burns are split.
+  // Without min_coast_s the pieces are 1 ms apart: the plan is the unconstrained one but
+  // for 3 ms of thrust (3e-7 m/s at 1e-4 m/s^2). With min_coast_s 300 the split coasts
+  // are held at 300 s, at a price.
+  for (const char* coast : {"operations.min_coast_s=0", "operations.min_coast_s=300"}) {
+    INFO(coast);
+    const case_config c = load("case-b-planar-12.7.yaml", {"operations.max_burn_s=1000", coast});
+    const solve_result r = solve_operational(c.problem, c.solver, std::nullopt, c.operations);
+    INFO(r.message);
+    REQUIRE(r.status == solve_status::converged);
+    check_limits(r, c.operations, c.problem.duration_s);
+    const operations_report& o = *r.operations;
+    CHECK(burn_intervals_s(r, c.problem.duration_s).size() > 4);
+    CHECK(o.penalty_mps >= 0);
+    if (c.operations.min_coast_s == 0) CHECK(o.penalty_mps < 3e-7);
+    if (c.operations.min_coast_s > 0) CHECK(o.penalty_mps > 1e-3);
+    for (const auto& a : o.active) CHECK(a.sign_ok);
+    CHECK(r.checks.all_ok());
+  }
+}
+
 TEST_CASE("operations: sweep axes on the operations keys and the penalty column", "[unit][operations]") {
   const std::string base = std::string(ROEOPT_SOURCE_DIR) + "/configs/case-b-planar-25.4.yaml";
   const sweep_definition sweep = parse_sweep(
@@ -360,15 +383,6 @@ TEST_CASE("operations: constraints that cannot reach the target are proven infea
   // 0.036 m/s: infeasible too.
   const case_config duty = load("case-b-planar-25.4.yaml", {"operations.duty_cycle={window_s: 5880, max_on_s: 60}"});
   CHECK(solve_operational(duty.problem, duty.solver, std::nullopt, duty.operations).status == solve_status::infeasible);
-  // A schedule that cannot burn what any plan needs is refused before it is solved, with
-  // the reason: case B 12.7 needs 4662 s of burn (its dual bound), its four burns at
-  // most 1000 s each give 4000 s. Plans with more burns are not tried: not proven.
-  const case_config split = load("case-b-planar-12.7.yaml", {"operations.max_burn_s=1000"});
-  const solve_result unsplit = solve_operational(split.problem, split.solver, std::nullopt, split.operations);
-  CHECK(unsplit.status == solve_status::failed);
-  CHECK_THAT(unsplit.message, Catch::Contains("a schedule of 4 burns can burn at most 4000 s under the limits"));
-  CHECK_THAT(unsplit.message, Catch::Contains("not proven infeasible"));
-  CHECK_THAT(unsplit.message, Catch::Contains("splits a burn longer than max_burn_s"));
   // A generous budget is not refused by the bound.
   const case_config loose =
       load("case-b-planar-25.4.yaml", {"operations.max_burn_s=1000", "operations.min_coast_s=100"});

@@ -17,7 +17,10 @@ namespace {
 
 // removal: an arc of the unconstrained optimum being removed, its length continued to
 // removal_length_s before its neighbours are merged (a homotopy, not a constraint).
-enum class hold_kind { min_burn, min_coast, max_burn, removal };
+// split_coast: a coast inserted into a burn longer than max_burn_s to split it, held at
+// min_coast_s, or at removal_length_s where min_coast_s is 0 (switch times must stay
+// distinct: the pieces' trajectory is then the unsplit burn's to 1 ms of thrust).
+enum class hold_kind { min_burn, min_coast, max_burn, removal, split_coast };
 constexpr double removal_length_s = 1e-3;
 const char* to_text(hold_kind kind) {
   switch (kind) {
@@ -25,6 +28,7 @@ const char* to_text(hold_kind kind) {
     case hold_kind::min_coast: return "min_coast";
     case hold_kind::max_burn: return "max_burn";
     case hold_kind::removal: return "removal";
+    case hold_kind::split_coast: return "min_coast";
   }
   return "";
 }
@@ -78,6 +82,7 @@ struct operations_limits {
       case hold_kind::min_coast: return min_coast;
       case hold_kind::max_burn: return max_burn;
       case hold_kind::removal: return removal_length_s;
+      case hold_kind::split_coast: return std::max(min_coast, removal_length_s);
     }
     return NAN;
   }
@@ -509,7 +514,6 @@ struct candidate_plan {
   std::vector<std::string> decisions;
   bool ok = false;
   std::string why;
-  bool proven_unreachable = false;  // by schedule_burn_bound_s
   double final_mass = -INFINITY;
 };
 
@@ -583,7 +587,6 @@ candidate_plan active_set(const shooting_problem& shooting, const solver_options
       why << "a schedule of " << burns << " burns can burn at most " << most << " s under the limits, below the "
           << needed_burn_s << " s every plan needs";
       plan.why = why.str();
-      plan.proven_unreachable = true;
       return plan;
     }
     std::vector<arc> arcs_before = arcs;
@@ -794,20 +797,25 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
   const double needed_burn_s = problem.mass_kg * (1 - std::exp(-result.dual_bound_mps / problem.exhaust_velocity_mps)) /
                                (problem.thrust_N / problem.exhaust_velocity_mps);
   const vecx start_u = shooting.unknowns_from_costates({result.lambda0, result.lambda_m0});
-  // Every combination of stretch (0) or remove (1) for the short arcs, up to 6 of them
-  // (a short burn beside a short coast near each end of a near-free-drift transfer);
-  // beyond that the two uniform choices. Combinations that give the same schedule (a
-  // removed coast merges its burns whatever was decided for them) are solved once.
+  // Every combination of stretch (0) or remove (1) for the short arcs and of hold at
+  // max_burn_s (0) or split (1) for the long burns, up to 6 such arcs (a short burn beside
+  // a short coast near each end of a near-free-drift transfer); beyond that the two
+  // uniform choices. Combinations that give the same schedule (a removed coast merges
+  // its burns whatever was decided for them) are solved once.
+  // Without min_coast_s a long burn is always split: its pieces 1 ms apart fly the
+  // unconstrained optimum's trajectory but for 1 ms of thrust a split, and no plan is
+  // cheaper than that optimum, so holding the burn at max_burn_s cannot win by more.
+  const bool always_split = lim.min_coast == 0;
   std::vector<unsigned> choices;
-  const std::size_t m = short_arcs.size();
-  if (m <= 6)
-    for (unsigned c = 0; c < (1u << m); ++c) choices.push_back(c);
+  const std::size_t m = short_arcs.size(), choice_bits = m + (always_split ? 0 : long_burns.size());
+  if (choice_bits <= 6)
+    for (unsigned c = 0; c < (1u << choice_bits); ++c) choices.push_back(c);
   else
     choices = {0u, ~0u};
   std::vector<std::vector<double>> tried;
   candidate_plan best;
   std::string last_why;
-  int iterations = 0, unreachable = 0;
+  int iterations = 0;
   for (unsigned choice : choices) {
     std::vector<arc> arcs = original;
     std::vector<std::string> decisions;
@@ -827,9 +835,38 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
       }
       decisions.push_back(d.str());
     }
-    for (std::size_t j : long_burns) {
-      arcs[j].hold = hold_kind::max_burn;
-      decisions.push_back("burn " + std::to_string(j) + " (" + seconds(original[j].length()) + "): held at max_burn_s");
+    // A long burn held at max_burn_s, or split into ceil(length / max_burn_s) equal
+    // pieces with coasts of removal_length_s between them, held at their limit, and
+    // continued to pieces of max_burn_s and the rest. From the last burn back, so that
+    // the earlier indices stay.
+    for (std::size_t r = long_burns.size(); r-- > 0;) {
+      const std::size_t j = long_burns[r];
+      const bool split = always_split || ((choice >> (m + r)) & 1u);
+      std::ostringstream d;
+      d << "burn " << j << " (" << seconds(original[j].length()) << "): ";
+      if (!split) {
+        arcs[j].hold = hold_kind::max_burn;
+        d << "held at max_burn_s";
+      } else {
+        const double start = arcs[j].start, length = arcs[j].length();
+        const int pieces = static_cast<int>(std::ceil(length / lim.max_burn));
+        const double piece = (length - (pieces - 1) * removal_length_s) / pieces;
+        std::vector<arc> inserted;
+        for (int q = 0; q < pieces; ++q) {
+          const double s0 = start + q * (piece + removal_length_s);
+          // Every piece but the last held at max_burn_s: a coast inside a burn is stationary
+          // only where S peaks, so without the holds the split has no solution where S is
+          // monotone over the burn (the active set releases a hold of the wrong sign).
+          inserted.push_back({s0, q + 1 == pieces ? arcs[j].end : s0 + piece, true,
+                              q + 1 == pieces ? std::nullopt : std::optional<hold_kind>(hold_kind::max_burn)});
+          if (q + 1 < pieces)
+            inserted.push_back({s0 + piece, s0 + piece + removal_length_s, false, hold_kind::split_coast});
+        }
+        arcs.erase(arcs.begin() + static_cast<std::ptrdiff_t>(j));
+        arcs.insert(arcs.begin() + static_cast<std::ptrdiff_t>(j), inserted.begin(), inserted.end());
+        d << "split into " << pieces << " burns";
+      }
+      decisions.push_back(d.str());
     }
     if (!fits) continue;
     // The schedule once its removed arcs are merged, and its signature: its first arc's
@@ -845,7 +882,6 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
     candidate_plan plan = active_set(shooting, options, start_u, arcs, lim, needed_burn_s, iterations);
     if (!plan.ok) {
       last_why = plan.why;
-      if (plan.proven_unreachable) ++unreachable;
       continue;
     }
     plan.decisions = decisions;
@@ -855,16 +891,8 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
   if (!best.ok) {
     result.status = solve_status::failed;
     result.termination = termination_type::not_converged;
-    // Every structure tried too short to burn what any plan needs, with a burn over
-    // max_burn_s: a plan with more burns (a long burn split) might reach the target, and
-    // none is tried.
-    const bool all_short = unreachable == report.candidates && report.candidates > 0;
     result.message = "operations: no plan meets the burn constraints (" + std::to_string(report.candidates) +
-                     " structures tried" + (last_why.empty() ? "" : "; last: " + last_why) +
-                     "); not proven infeasible" +
-                     (all_short && !long_burns.empty()
-                          ? " (a plan that splits a burn longer than max_burn_s into more burns is not tried)"
-                          : "");
+                     " structures tried" + (last_why.empty() ? "" : "; last: " + last_why) + "); not proven infeasible";
     report.message = result.message;
     return finish();
   }
