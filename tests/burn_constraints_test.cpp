@@ -314,6 +314,9 @@ TEST_CASE("operations: bad input is refused at its key", "[unit][operations]") {
       {"operations.duty_cycle={window_s: 100, max_on_s: 200}", "operations.duty_cycle.window_s",
        "shorter than its budget"},
       {"operations.duty_cycle={window_s: 100}", "operations.duty_cycle.max_on_s", "missing"},
+      {"operations.duty_cycle.max_on_s=100", "operations.duty_cycle.window_s", "missing"},
+      {"operations.duty_cycle.budget_s=100", "operations.duty_cycle.budget_s", "unknown key"},
+      {"operations.min_burn_s.limit=100", "operations.min_burn_s.limit", "not a map"},
   };
   for (const auto& item : cases) {
     INFO(item.set);
@@ -370,6 +373,22 @@ TEST_CASE("operations: sweep axes on the operations keys and the penalty column"
   REQUIRE(row.delta_v_unconstrained_mps);
   CHECK(*row.penalty_mps == r.operations->penalty_mps);
   CHECK(*row.delta_v_unconstrained_mps + *row.penalty_mps == Approx(*row.delta_v_mps).epsilon(1e-14));
+
+  // The duty cycle's keys as axes (section.key.subkey), and as --set overrides.
+  const sweep_definition duty =
+      parse_sweep("base: " + std::string(ROEOPT_SOURCE_DIR) + "/configs/case-b-planar-12.7.yaml" +
+                      "\naxes:\n  - name: operations.duty_cycle.window_s\n    values: [5880]\n"
+                      "  - name: operations.duty_cycle.max_on_s\n    values: [2400, 2500]\n",
+                  "duty.yaml");
+  const case_config budget = sweep_expander(duty).point_config(0);
+  REQUIRE(budget.operations.duty_cycle);
+  CHECK(budget.operations.duty_cycle->window_s == 5880);
+  CHECK(budget.operations.duty_cycle->max_on_s == 2400);
+  const case_config set = load("case-b-planar-12.7.yaml", {"operations.duty_cycle={window_s: 5880, max_on_s: 2500}",
+                                                           "operations.duty_cycle.max_on_s=2400"});
+  REQUIRE(set.operations.duty_cycle);
+  CHECK(set.operations.duty_cycle->window_s == 5880);
+  CHECK(set.operations.duty_cycle->max_on_s == 2400);
 }
 
 TEST_CASE("operations: constraints that cannot reach the target are proven infeasible", "[unit][operations]") {

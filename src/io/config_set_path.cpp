@@ -12,13 +12,15 @@ namespace roeopt {
 
 namespace {
 
-// One path segment of "section.key[3]".
+// One path segment of "section.key[3]", or "section.key.subkey" for a key that is a map
+// (`operations.duty_cycle.max_on_s`; the decoder checks the subkey).
 struct key_path {
-  std::string section, key;
+  std::string section, key, subkey;
   std::optional<std::size_t> index;
   std::string text() const {
     std::string out = section;
     if (!key.empty()) out.append(".").append(key);
+    if (!subkey.empty()) out.append(".").append(subkey);
     if (index) out.append("[").append(std::to_string(*index)).append("]");
     return out;
   }
@@ -52,12 +54,20 @@ key_path parse_key_path(const std::string& text, const std::string& origin) {
   }
   out.section = rest.substr(0, dot);
   out.key = rest.substr(dot + 1);
+  if (const auto sub = out.key.find('.'); sub != std::string::npos) {
+    out.subkey = out.key.substr(sub + 1);
+    out.key = out.key.substr(0, sub);
+    if (out.subkey.empty() || out.subkey.find('.') != std::string::npos)
+      return bad("expected section.key or section.key.subkey");
+  }
   const section_spec* section = find_section(out.section);
   if (!section) return bad(unknown_key_rule(out.section, section_names(), "the config", section_of_key(out.section)));
   const key_spec* key = find_key(*section, out.key);
   if (!key)
     return bad(unknown_key_rule(out.key, key_names(*section), "'" + out.section + "'", section_of_key(out.key)));
   if (out.index && key->kind != value_kind::number_list) return bad("not a list: no index allowed");
+  if (!out.subkey.empty() && (key->kind != value_kind::map || out.index))
+    return bad("'" + out.section + "." + out.key + "' is not a map: no subkey allowed");
   return out;
 }
 
@@ -86,6 +96,18 @@ void set_in_section(YAML::Node& section, const key_path& path, const std::string
       throw config_error(origin, 0, key_path_text,
                          "index out of range (the list has " + std::to_string(list.size()) + " entries)");
     list[*path.index] = value;
+    return;
+  }
+  if (!path.subkey.empty()) {
+    YAML::Node map = section[path.key];
+    if (!map.IsDefined() || map.IsNull()) {
+      map = YAML::Node(YAML::NodeType::Map);
+      section[path.key] = map;
+    }
+    if (!map.IsMap())
+      throw config_error(origin, 0, key_path_text,
+                         "'" + path.section + "." + path.key + "' is not a map to set a key in");
+    map[path.subkey] = value;
     return;
   }
   section[path.key] = value;
