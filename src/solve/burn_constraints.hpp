@@ -23,9 +23,13 @@
 // is retried with its burns pulled apart (the window straddling them).
 //
 // A burn of the unconstrained optimum shorter than min_burn_s is either stretched to it
-// (held) or removed, a coast shorter than min_coast_s either stretched or removed (its
-// two burns merged); every combination is solved (up to 6 such arcs; beyond that the two
-// uniform choices) and the cheapest plan that meets every condition is kept.
+// (held) or removed (shrunk by continuation, then merged), a coast shorter than
+// min_coast_s either stretched or removed (its two burns merged), a burn longer than
+// max_burn_s either held at it or split into more burns (always split without
+// min_coast_s); every combination is solved (up to 6 such arcs; beyond that the two
+// uniform choices) and the cheapest plan that meets every condition is kept. A schedule
+// that cannot burn the time the certified dual bound implies every plan needs is refused
+// before it is solved.
 //
 // The unconstrained dual bound stays a valid lower bound: the result's optimality gap is
 // against it and includes the penalty.
