@@ -24,8 +24,8 @@ inline case_config parsed_config(const std::string& text, const std::string& fil
 
 // The rejection of `text` (read as `file`): the message names the file, the line, the key
 // (when one is given) and contains `rule_part`.
-inline void require_config_rejected(const std::string& text, const std::string& file, int line,
-                                    const std::string& key, const std::string& rule_part) {
+inline void require_config_rejected(const std::string& text, const std::string& file, int line, const std::string& key,
+                                    const std::string& rule_part) {
   try {
     parsed_config(text, file);
     FAIL("accepted:\n" << text);
