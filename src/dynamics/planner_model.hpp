@@ -20,7 +20,7 @@ namespace roeopt {
 // The planner models (config key `model`).
 enum class planner_model_kind {
   keplerian,  // the thesis's near-circular Keplerian plant, model.md sec. 3
-  j2,         // J2-perturbed mean ROE, near-circular chief (Koenig et al. 2017), model.md sec. 10
+  j2,         // J2-perturbed mean ROE, any chief e (Koenig et al. 2017), model.md sec. 10
   eccentric,  // the Keplerian plant exact for any chief e < 1 (Gauss's B at the true anomaly), model.md sec. 12
 };
 const char* to_string(planner_model_kind kind);

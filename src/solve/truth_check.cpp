@@ -191,10 +191,18 @@ std::vector<std::string> domain_warnings(const transfer_problem& problem) {
   msg.precision(3);
   const double a = problem.chief.semi_major_axis_m;
   const double revolutions = problem.revolutions();
-  if (problem.chief.eccentricity > 0.01 && problem.model != planner_model_kind::eccentric) {
+  if (problem.chief.eccentricity > 0.01 && problem.model == planner_model_kind::keplerian) {
     msg << "chief eccentricity " << problem.chief.eccentricity
         << " is above about 0.01: the near-circular planner neglects it; plan with model: eccentric, or measure "
            "the error with --truth two-body";
+    out.push_back(msg.str());
+    msg.str("");
+  } else if (problem.chief.eccentricity > 0.3 && problem.model == planner_model_kind::j2) {
+    // B_mean is a 64-sample Fourier series in theta, whose harmonics fall like e^k
+    // (model.md sec. 10): measured 0.72 m in J2 truth at e = 0.3, 56 m at e = 0.7.
+    msg << "chief eccentricity " << problem.chief.eccentricity
+        << " is above about 0.3: the J2 planner's control matrix does not resolve it (tens of metres of miss at "
+           "e = 0.7); measure with --truth j2";
     out.push_back(msg.str());
     msg.str("");
   }
