@@ -102,8 +102,9 @@ TEST_CASE("primer_accel_bound bounds the primer's curvature, every model", "[num
     // (A varying) proves its own bound (j2_mean_model.cpp).
     REQUIRE(model->costates_linear_but_rotating_pair() == !model->state_matrix_varies());
     if (model->kind() == planner_model_kind::j2) {
-      // B_mean's harmonics, every one of which the bound sums: up to k = 20.
-      CHECK(model->harmonic_bounds().size() >= 8);
+      // B_mean's harmonics, every one of which the bound sums: up to k = 20, at least the
+      // J2 short-period ones (k <= 5 are above 1e-7 of B at e = 0).
+      CHECK(model->harmonic_bounds().size() >= 5);
       CHECK(model->harmonic_bounds().size() <= 20);
     }
     const double n = model->mean_motion();

@@ -62,9 +62,10 @@ mat6 initial_state_matrix(const chief_orbit& chief, const j2_secular_terms& j) {
   return a;
 }
 
-// 64 samples a revolution resolve every harmonic of B_mean that matters: its
-// coefficients fall below 1e-16 of B's size well before k = 16 (measured in
-// j2_model_test), so aliasing is at rounding level.
+// 64 samples a revolution resolve every harmonic of B_mean that matters: they fall like
+// e^k from 1 to 5e-4 (k = 2, the J2 short-period terms) and 2e-7 (k = 5) at e = 0, so the
+// harmonics aliased onto k <= 20 (k >= 44) are far below the tabulation's noise up to
+// e ~ 0.3 (0.3^44 = 1e-23).
 constexpr int fourier_samples = 64;
 constexpr int max_harmonic = 20;
 
@@ -95,9 +96,12 @@ std::shared_ptr<const fourier_control_matrix> build_control(const chief_orbit& c
     out->cos_k.push_back(ck);
     out->sin_k.push_back(sk);
   }
-  // Drop the trailing harmonics below 1e-17 of B's scale: they are rounding noise.
-  while (!out->cos_k.empty() && out->cos_k.back().cwiseAbs().maxCoeff() < 1e-17 * scale &&
-         out->sin_k.back().cwiseAbs().maxCoeff() < 1e-17 * scale) {
+  // Drop the trailing harmonics below 1e-11 of B's scale, ten times the response's own
+  // noise floor (1e-12, mean_roe_velocity_response): B changes by about its own error.
+  // At e = 0 this keeps k <= 7, at e = 0.1 k <= 13 (the harmonics fall like e^k); each
+  // harmonic kept is work in every evaluation of B.
+  while (!out->cos_k.empty() && out->cos_k.back().cwiseAbs().maxCoeff() < 1e-11 * scale &&
+         out->sin_k.back().cwiseAbs().maxCoeff() < 1e-11 * scale) {
     out->cos_k.pop_back();
     out->sin_k.pop_back();
   }
@@ -129,18 +133,22 @@ mat63 mean_roe_velocity_response(const chief_orbit& chief, double arg_perigee_ra
   const keplerian_elements osc = mean_to_osculating(mean);
   const cartesian_state state = to_cartesian(osc);
   const Eigen::Matrix3d rtn = rtn_basis(state);
-  // Central differences in the velocity: a step of 1e-3 m/s (1.3e-7 of the orbital speed)
-  // puts the truncation at ~1e-14 and the rounding of the ROE (1e-16 a = 7e-10 m over a
-  // 2e-3 m/s step) at ~4e-10 of B's entries (~1/n = 1000 s).
-  const double h = 1e-3;
+  // Fourth-order central differences in the velocity, (f(-2h) - 8 f(-h) + 8 f(h) - f(2h))
+  // / 12h, with h = 1 m/s (1.3e-4 of the orbital speed): the truncation, h^4 / 30 times
+  // the fifth derivative, ~ (h / v)^4 ~ 3e-16 of B; the rounding of the ROE (1e-16 a =
+  // 7e-10 m) and the iterated inverse map's residual (below 1e-8 m) over the stencil's
+  // 12h / 18 = 0.7 m/s, ~1e-11 of B's entries (~1/n = 1000 s); measured: a flat floor of
+  // 1e-12 of B under the harmonics from k = 8 on at e = 0. A step of 1e-3 m/s with
+  // second-order differences left 5e-10 of B as noise there, from k = 6 on.
+  const double h = 1.0;
   mat63 b;
   for (int k = 0; k < 3; ++k) {
-    cartesian_state plus = state, minus = state;
-    plus.velocity_mps += h * rtn.col(k);
-    minus.velocity_mps -= h * rtn.col(k);
-    const vec6 xp = roe_from_elements(mean, osculating_to_mean(to_elements(plus)));
-    const vec6 xm = roe_from_elements(mean, osculating_to_mean(to_elements(minus)));
-    b.col(k) = (xp - xm) / (2 * h);
+    const auto response = [&](double step) {
+      cartesian_state moved = state;
+      moved.velocity_mps += step * rtn.col(k);
+      return roe_from_elements(mean, osculating_to_mean(to_elements(moved)));
+    };
+    b.col(k) = (response(-2 * h) - 8.0 * response(-h) + 8.0 * response(h) - response(2 * h)) / (12 * h);
   }
   return b;
 }
@@ -182,13 +190,13 @@ j2_mean_model::j2_mean_model(const chief_orbit& chief, double duration_s, bool p
     // s^2 F_2 with F_1 = (F(+) - F(-)) / 2, F_2 = (F(+) + F(-)) / 2 - F(0).
     const auto low = build_control(chief, m_mid_arg_perigee_rad - m_half_span_rad);
     const auto high = build_control(chief, m_mid_arg_perigee_rad + m_half_span_rad);
-    // F_1 and F_2 are O(e h) and O(e h^2) of B: their trailing harmonics below 1e-17 of
-    // B's scale (rounding noise, as in the tabulation) are dropped.
+    // F_1 and F_2 are O(e h) and O(e h^2) of B: their trailing harmonics below 1e-11 of
+    // B's scale (ten times the tabulation's noise, as there) are dropped.
     const double scale = mid->c0.cwiseAbs().maxCoeff();
     const auto trimmed = [scale](std::shared_ptr<const fourier_control_matrix> f) {
       auto out = std::make_shared<fourier_control_matrix>(*f);
-      while (!out->cos_k.empty() && out->cos_k.back().cwiseAbs().maxCoeff() < 1e-17 * scale &&
-             out->sin_k.back().cwiseAbs().maxCoeff() < 1e-17 * scale) {
+      while (!out->cos_k.empty() && out->cos_k.back().cwiseAbs().maxCoeff() < 1e-11 * scale &&
+             out->sin_k.back().cwiseAbs().maxCoeff() < 1e-11 * scale) {
         out->cos_k.pop_back();
         out->sin_k.pop_back();
       }
