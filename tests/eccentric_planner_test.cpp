@@ -1,6 +1,7 @@
 // The eccentric planner end to end (model: eccentric, model.md sec. 12): the
 // semi-analytic shooting map against the Odeint propagation at high e, and plans flown in
-// two-body truth: the thesis's cases, an e = 0.01 chief, and chiefs at e = 0.1, 0.3, 0.7.
+// two-body truth: the thesis's cases, an e = 0.01 chief, and chiefs at e = 0.1, 0.3, 0.7;
+// and the J2 planner on eccentric chiefs in J2 truth.
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <string>
@@ -181,4 +182,36 @@ TEST_CASE("refinement stops early and reports diverged when a round misses by mo
   CHECK_FALSE(lands.truth->diverged);
   REQUIRE(lands.truth->refine_history_m.size() == static_cast<std::size_t>(lands.truth->refine_iterations) + 1);
   CHECK(lands.truth->refine_history_m.back() <= 0.01);
+}
+
+TEST_CASE("J2 planner with an eccentric chief: e = 0.05 and 0.1 land in J2 truth as near-circular ones do",
+          "[numeric][j2][truth]") {
+  // The J2 plant for any e (model.md sec. 10: eta, the STM's e-terms, B_mean following the
+  // chief's perigee) on case C's ROE. Measured unrefined misses in J2 truth: 0.14 m at
+  // e = 0.001 and 0.37 m at e = 0.1, the linearisation's second-order share about the
+  // chief; the near-circular plant (eta = 1, no e-terms, perigee frozen) missed by 0.34 m
+  // at e = 0.1 and 2.4 m at e = 0.3 on the same case. Bound: 0.6 m per 5 km of change.
+  truth_options j2_truth;
+  j2_truth.enabled = true;
+  j2_truth.model = truth_model::j2;
+  j2_truth.tolerance_m = 0.01;
+  for (const eccentric_case ec : {eccentric_case{0.05, 7400, 2}, eccentric_case{0.1, 7700, 2}}) {
+    std::vector<std::string> overrides = overrides_of(ec);
+    overrides[0] = "model=j2";
+    const case_config c = load("case-c-3d-12.7.yaml", overrides);
+    const solve_result plain = solve_with_truth(c.problem, c.solver, c.guess, j2_truth);
+    truth_options refine = j2_truth;
+    refine.refine = true;
+    const solve_result refined = solve_with_truth(c.problem, c.solver, c.guess, refine);
+    REQUIRE(plain.truth);
+    REQUIRE(refined.truth);
+    const double change_m = (c.problem.roe_final_m - c.problem.roe_initial_m).head(c.problem.dimension).norm();
+    INFO("e = " << ec.e << ": J2-truth miss " << plain.truth->terminal_error_m << " m, refined "
+                << refined.truth->terminal_error_m << " m in " << refined.truth->refine_iterations << " rounds");
+    REQUIRE(plain.status == solve_status::converged);
+    CHECK(plain.checks.all_ok());
+    CHECK(plain.truth->terminal_error_m <= 0.6 * change_m / 5e3);
+    CHECK(refined.status == solve_status::converged);
+    CHECK(refined.truth->terminal_error_m <= 0.01);
+  }
 }
