@@ -1703,9 +1703,11 @@ TEST_CASE("sweep CLI: a journal write that fails mid-run exits 74, and the journ
   fs::remove(journal);
   fs::remove(out);
   // A full disk for the journal itself: with a 16 KB file size limit (SIGXFSZ ignored, so
-  // write() fails with EFBIG) about 60 of the 231 rows fit.
+  // write() fails with EFBIG) about 40 of the 231 rows fit. std::system's /bin/sh is dash,
+  // whose `ulimit -f` counts 512-byte blocks: 32 of them. (At 8 KB the rows that fit, 21,
+  // fell to 20 when the row gained columns.)
   const auto full =
-      run_roeopt_under("trap '' XFSZ; ulimit -f 16; exec",
+      run_roeopt_under("trap '' XFSZ; ulimit -f 32; exec",
                        "sweep " + cli_sweep().string() + " --threads 2 --progress none --out " + out.string());
   const auto& text = full.out;
   INFO(text);
