@@ -1,13 +1,18 @@
 // The verification against a solver that lies. Each mutation makes the solver's
 // semi-analytic map wrong in one way (integration_settings::injected_fault: lambda_m(0)
-// off by 1e-6, the first switch moved by 1 s), Newton converges that wrong map, and the verification, handed the same map and its answer as solve()
-// would hand them, must refuse the answer. A verification that only re-ran the map would
-// accept every one of them: the measurements that catch them are its own flight's
-// (solve/verification.cpp, independent_flyer).
+// off by 1e-6, the first switch moved by 1 s, a short burn not flown), the map's
+// answer is taken as solve() would take it (Newton converged on that map), and the
+// verification, handed the same map and that answer, must refuse it. Each test also
+// shows what the measurements of the map itself say (the verification's route before
+// it flew on its own: terminal error, lambda_m(tf), switch list and S's signs from the
+// same map on the same unknowns): where they accept the answer, only the verification's
+// own flight (solve/verification.cpp, independent_flyer) catches it.
 #include <catch2/catch.hpp>
 
 #include "solve/damped_newton.hpp"
 #include "solve/solve_steps.hpp"
+#include "core/constants.hpp"
+#include "random_problems.hpp"
 #include "solve/verification.hpp"
 #include "test_problems.hpp"
 
@@ -97,8 +102,15 @@ TEST_CASE("verification catches a solver whose lambda_m(0) is off by 1e-6", "[nu
   REQUIRE(answer.converged);
   const auto v = verify_with(problem, options, mutated, answer);
   report(v);
+  // The map's own measurements accept it: its terminal error and lambda_m(tf) are what
+  // Newton converged (the map adds the offset it reports without), its switch list is
+  // the reported one, and S's signs on its samples are those of its own lambda_m.
+  CHECK(v.terminal_error_m <= options.accept_terminal_error_m);
+  CHECK(v.mass_costate_error <= options.accept_mass_costate_error);
+  CHECK(v.max_switch_residual_s <= v.switch_residual_limit_s);
   // The flight starts from the reported lambda_m(0), 1e-6 below what the map used: it
   // ends 1e-6 from lambda_m(tf) = 1, a thousand times the limit of 1e-9.
+  CHECK(v.independent_mass_costate_error > 100 * options.accept_mass_costate_error);
   CHECK_FALSE(v.mass_costate_ok);
   CHECK_FALSE(v.all_ok());
 }
@@ -116,9 +128,86 @@ TEST_CASE("verification catches a solver that moves a switch by 1 s", "[numeric]
   REQUIRE(!answer.result.switch_times_s.empty());
   const auto v = verify_with(problem, options, mutated, answer);
   report(v);
+  // The map's terminal error, lambda_m(tf) and switch list accept it (Newton converged
+  // the map with its moved switch). S at the reported switch is not zero, though, and
+  // the crossing check (S evaluated from the costates, not located by the map) sees it
+  // too: this mutation is caught by both routes.
+  CHECK(v.terminal_error_m <= options.accept_terminal_error_m);
+  CHECK(v.mass_costate_error <= options.accept_mass_costate_error);
+  CHECK(v.max_switch_residual_s > v.switch_residual_limit_s);
   // The flight's first switch is where S of the reported costates changes sign, 1 s
   // before the reported one.
   CHECK(std::abs(v.independent_switch_shift_s - 1.0) < 1e-3);
   CHECK_FALSE(v.switching_ok);
+  CHECK_FALSE(v.all_ok());
+}
+
+TEST_CASE("verification catches a solver that drops a short burn", "[numeric][verification]") {
+  // Random problem 2 of roeopt_bench_random's seed 1 (tests/random_problems.hpp), whose
+  // five burns include one of 0.37 s. The mutated map does not fly its shortest burn
+  // (fault drop_burn: its search sees it and steps over it, as a search that missed it
+  // would): a solver with that map, asked for the target its own flight reaches (the
+  // honest costates' flight without the burn, lambda scaled so that lambda_m(tf) = 1),
+  // has converged there, and reports two switches fewer.
+  std::mt19937 rng(1);
+  test::random_problem drawn;
+  for (int k = 0; k <= 2; ++k) drawn = test::draw_random_problem(rng);
+  transfer_problem problem = drawn.problem;
+  const solver_options options;
+  problem.thrust_N = solve(problem, options).min_thrust_N * drawn.thrust_ratio;
+  const auto honest = solve(problem, options);
+  REQUIRE(honest.status == solve_status::converged);
+  const auto& switches = honest.switch_times_s;
+  REQUIRE(switches.size() >= 4);
+  // Its shortest burn that the search starts and ends (not the one at t = 0): burn j of
+  // those starts at switch `first_on` + 2 j.
+  const std::size_t first_on = honest.thrust_on_at_start ? 1 : 0;
+  int shortest = -1;
+  double burn_s = INFINITY;
+  for (std::size_t on = first_on; on + 1 < switches.size(); on += 2)
+    if (switches[on + 1] - switches[on] < burn_s) {
+      burn_s = switches[on + 1] - switches[on];
+      shortest = static_cast<int>((on - first_on) / 2);
+    }
+  const std::size_t on_switch = first_on + 2 * static_cast<std::size_t>(shortest);
+  INFO("dropping burn " << shortest << ": [" << switches[on_switch] << ", " << switches[on_switch + 1] << "] s, "
+                        << burn_s << " s");
+  REQUIRE(burn_s < 2.0);
+  integration_settings settings = solve_steps::integration_from(options);
+  settings.fault.drop_burn = shortest;
+  const shooting_problem dropping(problem, settings);
+  const auto flown = dropping.evaluate(dropping.unknowns_from_costates({honest.lambda0, honest.lambda_m0}), false);
+  REQUIRE(flown.ok);
+  REQUIRE(flown.switch_times_s.size() == switches.size() - 2);
+  transfer_problem reached = problem;
+  reached.roe_final_m = flown.roe_final_m;
+  solve_result scaled = honest;
+  scaled.lambda0 = honest.lambda0 / flown.lambda_m_final;
+  scaled.lambda_m0 = honest.lambda_m0 / flown.lambda_m_final;
+  const shooting_problem mutated(reached, settings);
+  const auto answer = converge_mutated(mutated, options, scaled);
+  REQUIRE(answer.converged);
+  REQUIRE(answer.result.switch_times_s.size() == switches.size() - 2);
+  const auto v = verify_with(reached, options, mutated, answer);
+  report(v);
+  // No verification sample falls inside the dropped burn (they are 1/200 revolution
+  // apart, plus the reported switches): the map's S's signs cannot show it.
+  const double revolution_s = constants::two_pi / problem.chief.mean_motion_rad_s;
+  const double spacing_s = revolution_s / options.verification_grid_per_rev;
+  const double first = std::ceil(switches[on_switch] / spacing_s) * spacing_s;
+  REQUIRE(first > switches[on_switch + 1]);
+  // The map's own measurements accept the answer: terminal error, lambda_m(tf), its
+  // switch list (the reported one), S's signs on its samples and at its switches.
+  CHECK(v.terminal_error_m <= options.accept_terminal_error_m);
+  CHECK(v.mass_costate_error <= options.accept_mass_costate_error);
+  CHECK(v.max_switch_residual_s <= v.switch_residual_limit_s);
+  CHECK(v.max_switching_on_coast < 0);
+  CHECK(v.min_switching_on_burn > 0);
+  // The flight finds the burn (S > 0 where the answer coasts), and misses the target by
+  // what the burn does.
+  CHECK(v.independent_switch_count == static_cast<int>(switches.size()));
+  CHECK(v.independent_terminal_error_m > 100 * options.accept_terminal_error_m);
+  CHECK_FALSE(v.switching_ok);
+  CHECK_FALSE(v.terminal_ok);
   CHECK_FALSE(v.all_ok());
 }

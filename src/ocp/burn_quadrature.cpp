@@ -418,6 +418,10 @@ shooting_evaluation shooting_problem::quadrature_impl(const vecx& unknowns, cons
   double tau = 0, tau_arc_start = 0, burn_start_s = on ? 0.0 : -1.0;
   std::size_t k = 0;  // the panel tau is in
   const availability_view& nu = *m_availability;
+  // The fault drop_burn (mutation tests only): the search follows S through that burn
+  // (searching as on a burn) while the map coasts, and records neither of its switches.
+  int burns_started = 0;
+  bool dropping = false;
   while (tau < tau_f) {
     const panel_piece piece = next_piece(bq, *grid, nu, k, tau, on, y);
     const burn_panel& panel_nodes = piece.nodes;
@@ -428,7 +432,7 @@ shooting_evaluation shooting_problem::quadrature_impl(const vecx& unknowns, cons
       if (next_prescribed < times.size() && n * times[next_prescribed] <= piece.t1) root = n * times[next_prescribed++];
     } else {
       root = locate_switch(
-          bq.terms, tau, piece.t1, tau_arc_start, on,
+          bq.terms, tau, piece.t1, tau_arc_start, on || dropping,
           [&](double s, double primer_norm) { return bq.switching_at(y, thrusting, panel_nodes, s, primer_norm); },
           piece.whole ? &grid->checks[k] : nullptr);
       if (root >= 0 && out.switch_times_s.empty() && fault.first_switch_shift_s != 0) {
@@ -439,6 +443,13 @@ shooting_evaluation shooting_problem::quadrature_impl(const vecx& unknowns, cons
     if (std::isnan(root)) {
       out.error = non_finite_switching;
       return out;
+    }
+    if (root >= 0 && !prescribed && !on && (dropping || burns_started++ == fault.drop_burn)) {
+      // The dropped burn's start (or end): coast on through it, the search's side flipped.
+      samples.emit(tau, root, false, false, y, panel_nodes, false);
+      dropping = !dropping;
+      tau = tau_arc_start = root;
+      continue;
     }
     if (root < 0 && piece.exhausts) {
       out.error = mass_exhausted;

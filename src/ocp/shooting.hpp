@@ -55,6 +55,7 @@ struct integration_settings {
   struct injected_fault {
     double lambda_m0_offset = 0;      // added to lambda_m(0)
     double first_switch_shift_s = 0;  // added to the first switch located (kept inside its panel)
+    int drop_burn = -1;               // this burn (0: the first one the search starts) is not flown
   };
   injected_fault fault;
 };
