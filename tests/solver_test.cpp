@@ -363,6 +363,35 @@ TEST_CASE("every thrust below the minimum thrust's lower end is infeasible, by a
   }
 }
 
+TEST_CASE("the certified dual bound is below the delta-v of other flown transfers of the same problem",
+          "[numeric][solver][certificate]") {
+  // optimality_gap >= 0 holds by construction (the integral of a pointwise non-negative
+  // function). This is the check that can fail: dual_bound_mps bounds every transfer of
+  // this target whose acceleration stays below T / m(tf), so also each one flown at a
+  // lower thrust T' (T' / m'(tf) < T / m(tf) for T' <= 0.999 T: the propellant is 1e-4
+  // of the mass), each solved and verified by its own independent flight. The closest
+  // (T' = 0.999 T) costs 2.5e-4 more than the optimum (measured): a bound too high by
+  // more fails.
+  for (bool three_d : {false, true}) {
+    const auto problem = test::thesis_rendezvous(1e-4, three_d);
+    const solver_options options;
+    const auto r = solve(problem, options);
+    REQUIRE(r.status == solve_status::converged);
+    REQUIRE(r.checks.all_ok());
+    for (const double factor : {0.999, 0.9, 0.6}) {
+      auto lower = problem;
+      lower.thrust_N = factor * problem.thrust_N;
+      const auto other = solve(lower, options);
+      INFO((three_d ? "3D" : "planar") << ": bound " << r.dual_bound_mps << " m/s at T, flown " << other.delta_v_mps
+                                       << " m/s at " << factor << " T (optimum at T " << r.delta_v_mps << ")");
+      REQUIRE(other.status == solve_status::converged);
+      REQUIRE(other.checks.all_ok());
+      CHECK(lower.thrust_N / other.final_mass_kg < problem.thrust_N / r.final_mass_kg);
+      CHECK(r.dual_bound_mps <= other.delta_v_mps);
+    }
+  }
+}
+
 TEST_CASE("the smoothing homotopy stops at its work budget", "[numeric][solver]") {
   // A point of sweeps/rephasing-map.yaml near the free drift (da = -50 m, D = 1000 m,
   // 0.035 N, far above the minimum thrust) that the smoothing homotopy solves from the

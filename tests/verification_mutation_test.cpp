@@ -211,3 +211,35 @@ TEST_CASE("verification catches a solver that drops a short burn", "[numeric][ve
   CHECK_FALSE(v.terminal_ok);
   CHECK_FALSE(v.all_ok());
 }
+
+TEST_CASE("verification: a J2 answer's primer from the flight's own costates, and the wrong plant refused",
+          "[numeric][verification][j2]") {
+  // The J2 primer check before compared B^T Phi^T lambda with itself, reordered. The
+  // flight's primer is B(t)^T lambda(t) with lambda integrated by Odeint from lambda(0)
+  // (dlambda/dt = -A^T lambda, not the closed-form Phi): the thrust the map flew lies
+  // along it to rounding, so a map whose Phi or thrust direction were wrong would show
+  // here. The same answer verified in the Keplerian plant (another A and B) is refused:
+  // its flight misses the target.
+  for (const bool three_d : {false, true}) {
+    auto problem = test::thesis_rendezvous(1e-4, three_d);
+    problem.model = planner_model_kind::j2;
+    problem.chief.inclination_rad = 1.7;
+    problem.chief.eccentricity = 1e-3;
+    const solver_options options;
+    const auto r = solve(problem, options);
+    REQUIRE(r.status == solve_status::converged);
+    report(r.checks);
+    CHECK(r.checks.all_ok());
+    // Rounding of the flight's integrated costates (1e-12 on the scaled state): angles
+    // of 1e-15 measured, 1e-10 allowed.
+    CHECK(r.checks.independent_primer_angle_rad < 1e-10);
+    CHECK(r.checks.independent_terminal_error_m < 1e-6);
+    transfer_problem keplerian = problem;
+    keplerian.model = planner_model_kind::keplerian;
+    const auto wrong = verify_solution(keplerian, options, r);
+    report(wrong);
+    CHECK(wrong.independent_terminal_error_m > 100 * options.accept_terminal_error_m);
+    CHECK_FALSE(wrong.terminal_ok);
+    CHECK_FALSE(wrong.all_ok());
+  }
+}

@@ -167,7 +167,7 @@ min_thrust_solution convex_companion::minimum_thrust(const vecx* start) const {
     out.bracket_N = reach_bracket(nu, thrust, estimate_N);
     // The fixed point of T = m0 / h_nu(T) on the reach nodes for this nu, settled to
     // rounding where the passes above stop at 1e-10: the same estimate, sharper.
-    if (std::isfinite(out.bracket_N[0])) out.thrust_N = estimate_N;
+    if (std::isfinite(estimate_N)) out.thrust_N = estimate_N;
   }
   return out;
 }
@@ -183,13 +183,14 @@ std::array<double, 2> convex_companion::reach_bracket(const vec6& nu_in, double 
   if (!(nu_d > 0) || !(thrust_N * available_time_s() < c * m0)) return bracket;
   const vec6 nu = nu_in / nu_d;
   const double simpson_lo = reach_infeasible_below(nu, thrust_N);
-  estimate_N = simpson_lo;
   // The lower end proven on the exact integral (reach_proven_infeasible_below): the
-  // Simpson nodes' fixed point above errs by Simpson's error, ~1e-9 relative, about the
-  // bracket's width. The upper end starts from that fixed point, as the estimate does.
+  // Simpson nodes' fixed point above errs by Simpson's error, ~1e-10 relative, of
+  // either sign. Where it errs low, the proven end lies above it (1.2e-11 relative on
+  // random problem 44 of roeopt_bench_random's seed 2): the estimate and the upper
+  // end's search then start from the proven end.
   bracket[0] = reach_proven_infeasible_below(nu, simpson_lo);
-  bracket[1] = reach_feasible_above(nu, simpson_lo);
-  if (!(bracket[0] <= bracket[1])) bracket = {NAN, NAN};
+  estimate_N = std::isfinite(bracket[0]) ? std::max(simpson_lo, bracket[0]) : simpson_lo;
+  bracket[1] = reach_feasible_above(nu, estimate_N);  // >= estimate_N, or NaN
   return bracket;
 }
 
