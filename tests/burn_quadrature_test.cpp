@@ -246,13 +246,19 @@ TEST_CASE("cross-check: 200 random problems flown through Odeint", "[crosscheck]
     test::random_problem drawn = test::draw_random_problem(rng, 2);
     transfer_problem& p = drawn.problem;
     const solve_result at_1mN = solve(p, solver_options{});
-    // The minimum thrust's bracket (issue 11) holds it on every problem. Its width was at
-    // most 4.6e-8 of the thrust over these 200 (the constructed control's correction
-    // beta, left by the minimiser's Newton tolerance): 1e-7.
+    // The minimum thrust's bracket holds it on every problem. Its upper end was at most
+    // 4.6e-8 of the thrust above the estimate over these 200 (the constructed control's
+    // correction beta, left by the minimiser's Newton tolerance): 1e-7. Its lower end,
+    // proven on the exact integral, lies below the estimate (the fixed point on the
+    // reach quadrature's Simpson nodes) by Simpson's error: at most 1.3e-6 of the
+    // thrust (problem 192), 2e-6 allowed.
     const auto [lo, hi] = at_1mN.min_thrust_bracket_N;
     CHECK(lo <= at_1mN.min_thrust_N);
     CHECK(at_1mN.min_thrust_N <= hi);
-    CHECK(hi - lo <= 1e-7 * at_1mN.min_thrust_N);
+    INFO("problem " << k << ": lo " << (at_1mN.min_thrust_N - lo) / at_1mN.min_thrust_N << " below, hi "
+                    << (hi - at_1mN.min_thrust_N) / at_1mN.min_thrust_N << " above the estimate (relative)");
+    CHECK(hi - at_1mN.min_thrust_N <= 1e-7 * at_1mN.min_thrust_N);
+    CHECK(at_1mN.min_thrust_N - lo <= 2e-6 * at_1mN.min_thrust_N);
     p.thrust_N = at_1mN.min_thrust_N * drawn.thrust_ratio;
     const solve_result r = solve(p, solver_options{});
     // Never negative, by construction of the gap's integral.

@@ -8,6 +8,7 @@
 #include "solve/convex_dual.hpp"
 #include "solve/solve_steps.hpp"
 #include "solve/solver.hpp"
+#include "random_problems.hpp"
 #include "test_problems.hpp"
 
 using namespace roeopt;
@@ -336,8 +337,18 @@ TEST_CASE("every thrust below the minimum thrust's lower end is infeasible, by a
   // certificate's Gauss pieces and their error bound; the fixed point on the reach
   // quadrature's Simpson nodes (min_thrust_N, the old lower end) errs by Simpson's
   // error, ~1e-9 relative, which has either sign.
-  for (bool three_d : {false, true}) {
-    const auto problem = test::thesis_rendezvous(1e-4, three_d);
+  // The thesis rendezvous, planar and 3D, and random problems 20 and 192 of the
+  // cross-check's draw (seed 7), whose |M^T nu| nearly vanishes somewhere: there its kink
+  // costs Simpson ~1e-6, and the proven lower end lies that far below the estimate.
+  std::vector<transfer_problem> problems{test::thesis_rendezvous(1e-4, false), test::thesis_rendezvous(1e-4, true)};
+  std::mt19937 rng(7);
+  for (int k = 0; k <= 192; ++k) {
+    const test::random_problem drawn = test::draw_random_problem(rng, 2);
+    if (k == 20 || k == 192) problems.push_back(drawn.problem);
+  }
+  for (std::size_t index = 0; index < problems.size(); ++index) {
+    const auto& problem = problems[index];
+    const bool three_d = problem.dimension == 6;
     const auto reach = convex_companion(problem, solver_options{}.dual_quadrature_nodes_per_rev).minimum_thrust();
     REQUIRE(reach.ok);
     const auto [lo, hi] = reach.bracket_N;
@@ -348,16 +359,17 @@ TEST_CASE("every thrust below the minimum thrust's lower end is infeasible, by a
     const double reached_at_lo = lo * integrated_support(problem, nu.head(problem.dimension), lo) / m0;
     const double reached_at_estimate =
         reach.thrust_N * integrated_support(problem, nu.head(problem.dimension), reach.thrust_N) / m0;
-    INFO("3d " << three_d << ": lo " << lo << " N, Simpson estimate " << reach.thrust_N << " N, hi " << hi
-               << " N; lo h(lo) / m0 - 1 = " << reached_at_lo - 1 << ", at the estimate " << reached_at_estimate - 1);
+    INFO("problem " << index << ", 3d " << three_d << ": lo " << lo << " N, Simpson estimate " << reach.thrust_N
+                    << " N, hi " << hi << " N; lo h(lo) / m0 - 1 = " << reached_at_lo - 1 << ", at the estimate "
+                    << reached_at_estimate - 1);
     // Odeint's own error, 1e-14 relative per step over ~200 steps: 1e-12 of the integral
-    // (measured: -2.9e-12 planar, -3.4e-12 3D).
+    // (measured: -2.9e-12 to -6.2e-12 on the four).
     CHECK(reached_at_lo <= 1 + 1e-12);
-    // And lo is not far below: the error bound's slack, 1e-10 at most (3e-12 measured),
-    // is far inside the bracket's width (~5e-9).
+    // And lo is not far below: the error bound's slack, 1e-10 at most (6.2e-12 measured).
     CHECK(reached_at_lo >= 1 - 1e-10);
     // The Simpson fixed point, the lower end before, proves nothing here: its thrust
-    // reaches beyond d on the exact integral (+1.3e-10 and +1.2e-10 measured).
+    // reaches beyond d on the exact integral (+1.3e-10 and +1.2e-10 on the thesis
+    // rendezvous, +1.6e-7 and +1.3e-6 on the random ones).
     CHECK(reached_at_estimate > 1 + 1e-12);
     CHECK(lo < reach.thrust_N);
   }

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <limits>
 
+#include "core/constants.hpp"
 #include "ocp/shooting_detail.hpp"
 #include "solve/gauss_error_bound.hpp"
 
@@ -260,43 +261,83 @@ dual_lower_bound convex_companion::exact_value(const vecx& nu, double umax) cons
 double convex_companion::reach_support_upper_bound(const vec6& nu, double thrust_N) const {
   // The exact support h(T) = integral nu(t) a(t) |M(t)^T nu| dt, a(t) = m0 / m_on(t) with
   // m_on(t) = m0 - (T/c) integral_0^t nu (the always-on mass), bounded above: with
-  // s = k |M^T nu| (k puts s near 1 at its peak, so s - 1 is of the size of s),
-  //   phi s = phi max(0, s - 1) - phi max(0, 1 - s) + phi
+  // s = k |M^T nu| (k = 1 / its largest value on the reach nodes),
+  //   phi s = phi (s - 1) + phi
   // for a factor phi >= nu a: m0 / m_on(t) itself where nu = 1 (m_on linear there, the
   // certificate's T / m(t) form), none where nu = 0, and on a partial piece's cut the
-  // largest nu there times m0 / m_on at the piece's end (m_on decreases). The first two
-  // integrals by integrate_pieces with their proven error bounds, the third in closed
-  // form, so the sum plus the bounds is >= h(T) (method.md, step 1: the lower end).
+  // largest nu there times m0 / m_on at the piece's end (m_on decreases). phi (s - 1) by
+  // 8-point Gauss on the shooting's panels with the proven error bound of each piece
+  // (gauss_error_bound), a piece halved while its bound exceeds 1e-11 of phi over it
+  // (near a zero of M^T nu only the real-line bound applies, first order in the
+  // piece's length); phi in closed form. The sum plus the bounds is >= h(T)
+  // (method.md, step 1: the lower end).
   const double m0 = m_problem.mass_kg, flow = thrust_N / m_problem.exhaust_velocity_mps;
   const quadrature& q = *m_reach;
   double peak = 0;
   for (std::size_t j = 0; j < q.t.size(); ++j) peak = std::max(peak, (q.m[j].transpose() * nu).norm());
   if (!(peak > 0 && std::isfinite(peak)) || !(flow > 0)) return NAN;
-  const double k = 1 / peak;
+  const double tf = m_problem.duration_s;
   const thrust_availability* available = m_problem.thrust_restricted() ? m_problem.availability.get() : nullptr;
   const auto used = [available](double t_s) { return available ? available->integral(0.0, t_s) : t_s; };
   const auto mass = [&](double t_s) { return m0 - flow * used(t_s); };
-  const double tf = m_problem.duration_s;
   if (!(mass(tf) > 0)) return NAN;
-  const std::vector<double> breaks = available ? availability_breaks(*available) : std::vector<double>{};
-  const auto partial_weight = [&](const thrust_availability::piece& p, double t_s) {
-    return largest_nu(p, t_s) * m0 / mass(p.t1_s);
-  };
-  const piece_integrals integral = integrate_pieces(vecx((k * nu).head(m_nx)), breaks, [&](bool above, double mid_s) {
+  // lambda with primer_map(t) lambda = k M(t)^T nu (M(t) = Phi(tf, t) B(t)).
+  vec6 nu6 = vec6::Zero();
+  nu6.head(m_nx) = nu.head(m_nx);
+  const vec6 lambda = m_model->transition(tf, 0.0).transpose() * (nu6 / peak);
+  const double lambda_norm = lambda.norm();
+  const auto factor = [&](double mid_s) {
     piece_factor phi;
     const thrust_availability::piece* p = available ? &available->pieces()[available->piece_index(mid_s)] : nullptr;
-    if (p && p->kind == thrust_availability::level::none) return std::array<piece_factor, 2>{};
-    if (p && p->kind == thrust_availability::level::partial) {
-      phi = constant_factor(partial_weight(*p, mid_s));
-    } else {
-      phi.thrust_coefficient = 1;  // phi = m0 / m_on(t), m_on(t) = m(mid) - flow (t - mid)
-      phi.thrust_N = m0;
-      phi.mass_mid_kg = mass(mid_s);
-      phi.flow_kg_s = flow;
+    if (p && p->kind == thrust_availability::level::none) return phi;
+    if (p && p->kind == thrust_availability::level::partial)
+      return constant_factor(largest_nu(*p, mid_s) * m0 / mass(p->t1_s));
+    phi.thrust_coefficient = 1;  // phi = m0 / m_on(t), m_on(t) = m(mid) - flow (t - mid)
+    phi.thrust_N = m0;
+    phi.mass_mid_kg = mass(mid_s);
+    phi.flow_kg_s = flow;
+    return phi;
+  };
+  double value = 0, bound = 0, magnitude = 0;
+  std::size_t pieces = 0;
+  bool finite = true;
+  const double shortest_s = 1e-12 * tf;
+  const auto add = [&](auto&& self, double a, double b) -> void {
+    const double half = 0.5 * (b - a), mid = 0.5 * (a + b);
+    const piece_factor phi = factor(mid);  // its mass at this piece's own middle
+    double sum = 0;
+    for (std::size_t j = 0; j < gauss_nodes.size(); ++j) {
+      const double t = mid + half * gauss_nodes[j];
+      sum += gauss_weights[j] * phi.value(t, mid) * ((m_model->primer_map(t) * lambda).norm() - 1);
     }
-    return above ? std::array<piece_factor, 2>{phi, piece_factor{}} : std::array<piece_factor, 2>{piece_factor{}, phi};
-  });
-  if (!integral.value.allFinite() || !integral.error_bound.allFinite()) return NAN;
+    const double error =
+        gauss_error_bound(*m_model, m_model->expand_primer(lambda, mid), lambda_norm, gauss_piece{a, b, 0, 0.0}, phi);
+    if (!std::isfinite(sum) || !std::isfinite(error)) {
+      finite = false;
+      return;
+    }
+    if (error > 1e-11 * (b - a) * phi.value(mid, mid) && b - a > shortest_s) {
+      self(self, a, mid);
+      self(self, mid, b);
+      return;
+    }
+    value += half * sum;
+    magnitude += std::abs(half * sum);
+    bound += error;
+    ++pieces;
+  };
+  // The pieces: the shooting's panels (1/32 revolution), split at nu's edges and cuts.
+  const double revolution_s = constants::two_pi / m_model->mean_motion();
+  std::vector<double> bounds = available ? availability_breaks(*available) : std::vector<double>{};
+  const int panels = std::max(1, static_cast<int>(std::ceil(32 * tf / revolution_s)));
+  for (int i = 0; i <= panels; ++i) bounds.push_back(tf * i / panels);
+  std::sort(bounds.begin(), bounds.end());
+  bounds.erase(std::unique(bounds.begin(), bounds.end()), bounds.end());
+  for (std::size_t i = 0; i + 1 < bounds.size() && finite; ++i) {
+    const double a = bounds[i], b = bounds[i + 1];
+    if (!factor(0.5 * (a + b)).zero() && b > a) add(add, a, b);
+  }
+  if (!finite) return NAN;
   // integral of phi: (m0 / flow) ln(m_on(a) / m_on(b)) on a full piece; the constant
   // times the cut's length on a partial one.
   const auto full_integral = [&](double a, double b) { return (m0 / flow) * std::log1p(flow * (b - a) / mass(b)); };
@@ -309,15 +350,14 @@ double convex_companion::reach_support_upper_bound(const vec6& nu, double thrust
       if (p.kind != thrust_availability::level::partial) continue;
       const int cuts = cuts_of(p);
       const double h = (p.t1_s - p.t0_s) / cuts;
-      for (int c = 0; c < cuts; ++c) phi_integral += partial_weight(p, p.t0_s + (c + 0.5) * h) * h;
+      for (int c = 0; c < cuts; ++c)
+        phi_integral += constant_factor(largest_nu(p, p.t0_s + (c + 0.5) * h) * m0 / mass(p.t1_s)).constant * h;
     }
   }
-  // log1p and the sum's rounding: 16 ulps of the total, per piece.
-  const double pieces = available ? static_cast<double>(available->pieces().size()) : 1.0;
-  const double phi_bound = phi_integral * (1 + 16 * (pieces + 1) * std::numeric_limits<double>::epsilon());
-  const double upper =
-      integral.value(0) + integral.error_bound(0) - integral.value(1) + integral.error_bound(1) + phi_bound;
-  return upper / k * (1 + 4 * std::numeric_limits<double>::epsilon());
+  // The sums' rounding: (pieces + 8) ulps of their magnitudes (log1p's included).
+  const double eps = std::numeric_limits<double>::epsilon();
+  const double rounding = static_cast<double>(pieces + 8) * eps * (magnitude + phi_integral);
+  return (value + bound + phi_integral + rounding) * peak * (1 + 4 * eps);
 }
 
 flown_certificate convex_companion::certify_flown(const vecx& nu, double umax, const flown_thrust& flown) const {
