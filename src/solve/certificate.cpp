@@ -267,9 +267,9 @@ double convex_companion::reach_support_upper_bound(const vec6& nu, double thrust
   // certificate's T / m(t) form), none where nu = 0, and on a partial piece's cut the
   // largest nu there times m0 / m_on at the piece's end (m_on decreases). phi (s - 1) by
   // 8-point Gauss on the shooting's panels with the proven error bound of each piece
-  // (gauss_error_bound), a piece halved while its bound exceeds 1e-11 of phi over it
-  // (near a zero of M^T nu only the real-line bound applies, first order in the
-  // piece's length); phi in closed form. The sum plus the bounds is >= h(T)
+  // (gauss_error_bound), a piece halved while that helps (below; near a zero of M^T nu
+  // only the real-line bound applies, first order in the piece's length); phi in
+  // closed form. The sum plus the bounds is >= h(T)
   // (method.md, step 1: the lower end).
   const double m0 = m_problem.mass_kg, flow = thrust_N / m_problem.exhaust_velocity_mps;
   const quadrature& q = *m_reach;
@@ -301,10 +301,13 @@ double convex_companion::reach_support_upper_bound(const vec6& nu, double thrust
   double value = 0, bound = 0, magnitude = 0;
   std::size_t pieces = 0;
   bool finite = true;
-  const double shortest_s = 1e-12 * tf;
-  const auto add = [&](auto&& self, double a, double b) -> void {
+  // A piece's Gauss value of phi (s - 1) and its error bound (phi at its own middle).
+  struct piece_sum {
+    double value, error;
+  };
+  const auto gauss = [&](double a, double b) {
     const double half = 0.5 * (b - a), mid = 0.5 * (a + b);
-    const piece_factor phi = factor(mid);  // its mass at this piece's own middle
+    const piece_factor phi = factor(mid);
     double sum = 0;
     for (std::size_t j = 0; j < gauss_nodes.size(); ++j) {
       const double t = mid + half * gauss_nodes[j];
@@ -312,18 +315,25 @@ double convex_companion::reach_support_upper_bound(const vec6& nu, double thrust
     }
     const double error =
         gauss_error_bound(*m_model, m_model->expand_primer(lambda, mid), lambda_norm, gauss_piece{a, b, 0, 0.0}, phi);
-    if (!std::isfinite(sum) || !std::isfinite(error)) {
-      finite = false;
-      return;
+    if (!std::isfinite(sum) || !std::isfinite(error)) finite = false;
+    return piece_sum{half * sum, error};
+  };
+  // Halved while its bound exceeds 1e-11 of phi over it and halving at least halves
+  // the bound (it does not where the rounding allowance, proportional to the length,
+  // dominates), 40 levels at most.
+  const auto add = [&](auto&& self, double a, double b, const piece_sum& whole, int depth) -> void {
+    const double mid = 0.5 * (a + b);
+    if (finite && depth < 40 && whole.error > 1e-11 * (b - a) * factor(mid).value(mid, mid)) {
+      const piece_sum left = gauss(a, mid), right = gauss(mid, b);
+      if (finite && left.error + right.error < 0.5 * whole.error) {
+        self(self, a, mid, left, depth + 1);
+        self(self, mid, b, right, depth + 1);
+        return;
+      }
     }
-    if (error > 1e-11 * (b - a) * phi.value(mid, mid) && b - a > shortest_s) {
-      self(self, a, mid);
-      self(self, mid, b);
-      return;
-    }
-    value += half * sum;
-    magnitude += std::abs(half * sum);
-    bound += error;
+    value += whole.value;
+    magnitude += std::abs(whole.value);
+    bound += whole.error;
     ++pieces;
   };
   // The pieces: the shooting's panels (1/32 revolution), split at nu's edges and cuts.
@@ -335,7 +345,7 @@ double convex_companion::reach_support_upper_bound(const vec6& nu, double thrust
   bounds.erase(std::unique(bounds.begin(), bounds.end()), bounds.end());
   for (std::size_t i = 0; i + 1 < bounds.size() && finite; ++i) {
     const double a = bounds[i], b = bounds[i + 1];
-    if (!factor(0.5 * (a + b)).zero() && b > a) add(add, a, b);
+    if (!factor(0.5 * (a + b)).zero() && b > a) add(add, a, b, gauss(a, b), 0);
   }
   if (!finite) return NAN;
   // integral of phi: (m0 / flow) ln(m_on(a) / m_on(b)) on a full piece; the constant

@@ -184,10 +184,11 @@ std::array<double, 2> convex_companion::reach_bracket(const vec6& nu_in, double 
   const vec6 nu = nu_in / nu_d;
   const double simpson_lo = reach_infeasible_below(nu, thrust_N);
   // The lower end proven on the exact integral (reach_proven_infeasible_below): the
-  // Simpson nodes' fixed point above errs by Simpson's error, ~1e-10 relative, of
-  // either sign. Where it errs low, the proven end lies above it (1.2e-11 relative on
-  // random problem 44 of roeopt_bench_random's seed 2): the estimate and the upper
-  // end's search then start from the proven end.
+  // Simpson nodes' fixed point above errs by Simpson's error, of either sign (1e-10 of
+  // the thrust on the thesis rendezvous, up to 1.3e-6 on random problems). Where it
+  // errs low, the proven end lies above it (1.2e-11 relative on random problem 44 of
+  // roeopt_bench_random's seed 2): the estimate and the upper end's search then start
+  // from the proven end.
   bracket[0] = reach_proven_infeasible_below(nu, simpson_lo);
   estimate_N = std::isfinite(bracket[0]) ? std::max(simpson_lo, bracket[0]) : simpson_lo;
   bracket[1] = reach_feasible_above(nu, estimate_N);  // >= estimate_N, or NaN
