@@ -378,9 +378,9 @@ impulsive_result solve_impulsive_attempt(const transfer_problem& problem, const 
 
 }  // namespace
 
-impulsive_result solve_impulsive(const transfer_problem& problem, const impulsive_options& options) {
-  problem.validate_geometry();
-  options.validate();
+namespace {
+
+impulsive_result solve_on_segments(const transfer_problem& problem, const impulsive_options& options) {
   impulsive_result r = solve_impulsive_attempt(problem, options, 1e-7, 1e-6);
   if (r.status == impulsive_status::converged) return r;
   impulsive_result tight = solve_impulsive_attempt(problem, options, 1e-10, 1e-9);
@@ -391,6 +391,31 @@ impulsive_result solve_impulsive(const transfer_problem& problem, const impulsiv
   centred.exchange_iterations += tight.exchange_iterations;
   centred.newton_iterations += tight.newton_iterations;
   return centred;
+}
+
+}  // namespace
+
+impulsive_result solve_impulsive(const transfer_problem& problem, const impulsive_options& options) {
+  problem.validate_geometry();
+  options.validate();
+  if (!problem.thrust_restricted()) return solve_on_segments(problem, options);
+  // The unrestricted answer first: where all its impulses are where nu > 0, its primal is
+  // one of the masked problem's and its nu satisfies the masked bound (a subset of its
+  // constraints), with the same gap: it is the masked answer. The masked dual's own
+  // answer there is an equal optimum of a degenerate dual at best, and starts the
+  // solver's rescues elsewhere (two points of the SSO J2 map at RAAN 0 failed from it).
+  transfer_problem full = problem;
+  full.availability.reset();
+  impulsive_result free = solve_on_segments(full, options);
+  const scaled_dual model(problem);
+  const bool lit = std::all_of(free.impulses.begin(), free.impulses.end(), [&](const impulse& k) {
+    return !(k.dv_mps > 0) || model.available(model.mean_motion() * k.time_s);
+  });
+  if (lit && free.nu.allFinite()) return free;
+  impulsive_result masked = solve_on_segments(problem, options);
+  masked.exchange_iterations += free.exchange_iterations;
+  masked.newton_iterations += free.newton_iterations;
+  return masked;
 }
 
 namespace {
