@@ -15,6 +15,7 @@
 #include "solve/solver.hpp"
 
 using namespace roeopt;
+using roeopt::test::read_text;
 using roeopt::test::run_roeopt;
 namespace fs = std::filesystem;
 
@@ -109,4 +110,28 @@ TEST_CASE("eclipse: near the free drift with the umbra over both ends, the impul
     for (const auto& burn : burn_intervals_s(r, c.problem.duration_s, c.problem.availability.get()))
       for (const auto& u : c.eclipse.umbra_s) CHECK(std::min(burn[1], u[1]) - std::max(burn[0], u[0]) <= 0.0);
   }
+}
+
+TEST_CASE("eclipse: a shadow the impulsive optimum avoids leaves its answer, and the solve's rescue, as without it",
+          "[regression][eclipse]") {
+  // The SSO J2 map's point da = -10 m, D = 200 m at RAAN 0 (scripts/eclipse-sweeps-check.py):
+  // its impulses sit at the ends, in sunlight, so the masked optimum is the unrestricted
+  // one; the masked dual's own (equal, degenerate) answer had started the rescue where it
+  // failed.
+  std::string text = read_text(fs::path(ROEOPT_SOURCE_DIR) / "configs/rephasing-750km-sso-j2.yaml");
+  text += "epoch: 2027-03-20T12:00:00Z\neclipse:\n  model: conical\n";
+  auto doc = config_document::parse(text, "sso-j2-eclipse.yaml");
+  doc.set("chief.inclination_deg", "98.3937");
+  doc.set("chief.raan_deg", "0");
+  doc.set("maneuver.roe_initial_m", "[-10, 0, 0, 0]");
+  doc.set("maneuver.roe_final_m", "[-10, 200, 0, 0]");
+  const case_config c = doc.resolve();
+  REQUIRE(c.problem.thrust_restricted());
+  transfer_problem full = c.problem;
+  full.availability.reset();
+  const impulsive_result masked = solve_impulsive(c.problem), free = solve_impulsive(full);
+  CHECK(masked.dual_bound_mps == free.dual_bound_mps);
+  const solve_result r = solve(c.problem, solver_options{});
+  REQUIRE(r.status == solve_status::converged);
+  CHECK(r.checks.all_ok());
 }
