@@ -16,8 +16,8 @@ Usage: scripts/eclipse-sweeps-check.py [--build DIR] [--threads N] [--reduce K]
            [--epoch UTC] [--raan-deg DEG ...] [--model conical|cylindrical] [--only NAME ...]
 Defaults: build, 1 thread (or $THREADS), the full grids, 2027-03-20T12:00:00Z (the March
 equinox), RAAN 0 (the Sun near the orbit plane: the longest shadow, ~35 % of a
-revolution at 750 km, starting at 0.44 of the first revolution), conical. RAAN 150 puts
-t = 0 and tf in the umbra (a third of the transfer in the shadow).
+revolution), conical. RAAN 150 puts t = 0 and tf in the umbra (a third of the transfer
+in the shadow).
 """
 import argparse
 import glob
