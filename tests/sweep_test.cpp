@@ -1702,10 +1702,11 @@ TEST_CASE("sweep CLI: a journal write that fails mid-run exits 74, and the journ
   const auto journal = journal_path_for(out.string());
   fs::remove(journal);
   fs::remove(out);
-  // A full disk for the journal itself: with a 16 KB file size limit (SIGXFSZ ignored, so
-  // write() fails with EFBIG) about 60 of the 231 rows fit.
+  // A full disk for the journal itself: with a 24 KB file size limit (SIGXFSZ ignored, so
+  // write() fails with EFBIG) about 30 of the 231 rows fit (16 KB held exactly 20 once
+  // the rows had delta_v_without_eclipse_mps).
   const auto full =
-      run_roeopt_under("trap '' XFSZ; ulimit -f 16; exec",
+      run_roeopt_under("trap '' XFSZ; ulimit -f 24; exec",
                        "sweep " + cli_sweep().string() + " --threads 2 --progress none --out " + out.string());
   const auto& text = full.out;
   INFO(text);
@@ -1717,6 +1718,7 @@ TEST_CASE("sweep CLI: a journal write that fails mid-run exits 74, and the journ
   const journal_reader reader(journal);
   REQUIRE(reader.dropped_bytes() == 0);  // the torn record was cut off
   const auto kept = reader.latest().size();
+  INFO("rows kept " << kept);
   REQUIRE(kept > 20);
   REQUIRE(kept < 231);
   const auto r =
