@@ -1719,6 +1719,7 @@ TEST_CASE("sweep CLI: a journal write that fails mid-run exits 74, and the journ
   const journal_reader reader(journal);
   REQUIRE(reader.dropped_bytes() == 0);  // the torn record was cut off
   const auto kept = reader.latest().size();
+  INFO("rows kept " << kept);
   REQUIRE(kept > 20);
   REQUIRE(kept < 231);
   const auto r =
