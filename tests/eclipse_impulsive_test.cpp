@@ -134,7 +134,8 @@ TEST_CASE("eclipse: roeopt impulsive --json reports the shadow and the eclipse-f
   const std::string config = std::string(ROEOPT_SOURCE_DIR) + "/configs/eclipse-case-b-98deg.yaml";
   auto r = roeopt::test::run_roeopt("impulsive '" + config + "' --json", "eclipse-impulsive-test");
   REQUIRE(r.exit_code == 0);
-  CHECK(r.out.find("\"eclipse\": {\"model\":\"conical\",\"intervals_s\":[[1924.87") != std::string::npos);
+  CHECK(r.out.find("\"eclipse\": {\"model\":\"conical\",") != std::string::npos);
+  CHECK(r.out.find("\"intervals_s\":[[1924.87") != std::string::npos);
   // The eclipse-free optimum is case B's (README, "Impulsive optimum"): 0.30795 m/s.
   CHECK(r.out.find("\"delta_v_without_eclipse_mps\": 0.30795") != std::string::npos);
   const std::string plain = std::string(ROEOPT_SOURCE_DIR) + "/configs/case-b-planar-12.7.yaml";

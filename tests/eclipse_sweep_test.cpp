@@ -38,7 +38,8 @@ TEST_CASE("eclipse sweep: delta_v_without_eclipse_mps is the eclipse-free solve 
   // RAAN 0 and 150: shadowed (0.35 and 0.33 of the transfer); 90: no shadow at all.
   {
     std::ofstream(dir / "raan.yaml") << "base: " << base
-                                     << "\naxes:\n  - name: chief.raan_deg\n    values: [0, 90, 150]\n";
+                                     << "\neclipse_free_reference: true\naxes:\n  - name: chief.raan_deg\n"
+                                        "    values: [0, 90, 150]\n";
   }
   auto r = run_roeopt("sweep '" + (dir / "raan.yaml").string() + "' --threads 1 --progress none --force --out '" +
                           (dir / "raan.h5").string() + "'",
@@ -64,20 +65,30 @@ TEST_CASE("eclipse sweep: delta_v_without_eclipse_mps is the eclipse-free solve 
   CHECK(*table.rows[1].delta_v_without_eclipse_mps == *table.rows[1].delta_v_mps);
   CHECK(*table.rows[0].delta_v_without_eclipse_mps < *table.rows[0].delta_v_mps);
 
-  // Without an eclipse the column is missing (NaN in the file), not 0.
+  // Not asked for, the column is missing (NaN in the file), not 0, and the point is not
+  // solved twice.
+  { std::ofstream(dir / "unasked.yaml") << "base: " << base << "\naxes:\n  - name: chief.raan_deg\n    values: [0]\n"; }
+  r = run_roeopt("sweep '" + (dir / "unasked.yaml").string() + "' --threads 1 --progress none --force --out '" +
+                     (dir / "unasked.h5").string() + "'",
+                 "eclipse-sweep");
+  REQUIRE(r.exit_code == 0);
+  const sweep_table unasked = read_table((dir / "unasked.h5").string());
+  REQUIRE(unasked.rows.size() == 1);
+  CHECK(unasked.rows[0].delta_v_mps == table.rows[0].delta_v_mps);
+  CHECK_FALSE(unasked.rows[0].delta_v_without_eclipse_mps);
+
+  // Asked for on a base config without an eclipse: refused, naming the key and its line.
   {
     std::ofstream(dir / "plain.yaml") << "base: " << ROEOPT_SOURCE_DIR
-                                      << "/configs/case-b-planar-12.7.yaml\naxes:\n  - name: deputy.thrust_N\n"
-                                         "    values: [0.035]\n";
+                                      << "/configs/case-b-planar-12.7.yaml\neclipse_free_reference: true\n"
+                                         "axes:\n  - name: deputy.thrust_N\n    values: [0.035]\n";
   }
   r = run_roeopt("sweep '" + (dir / "plain.yaml").string() + "' --threads 1 --progress none --force --out '" +
                      (dir / "plain.h5").string() + "'",
                  "eclipse-sweep");
-  REQUIRE(r.exit_code == 0);
-  const sweep_table plain = read_table((dir / "plain.h5").string());
-  REQUIRE(plain.rows.size() == 1);
-  CHECK(plain.rows[0].delta_v_mps);
-  CHECK_FALSE(plain.rows[0].delta_v_without_eclipse_mps);
+  INFO(r.out << r.err);
+  CHECK(r.exit_code == 65);
+  CHECK_THAT(r.out + r.err, Catch::Contains("plain.yaml:2: key 'eclipse_free_reference'"));
 }
 
 TEST_CASE("eclipse: near the free drift with the umbra over both ends, the impulsive seed's lit arcs converge",

@@ -1,4 +1,4 @@
-// roeopt sweep / merge / inspect (issue 3).
+// roeopt sweep / merge / inspect.
 #include <signal.h>
 #include <unistd.h>
 
@@ -352,13 +352,15 @@ int solve_points(const sweep_options& opt, const sweep_plan& plan, const sweep::
   sweep_journal& journal = session->journal();
   sweep::runner_callbacks callbacks;
   const bool optimal_isp = plan.sweep.optimal_isp;
-  callbacks.solve = [&expander, optimal_isp](std::int64_t id, const std::optional<costate_guess>& guess) {
+  const bool eclipse_free_reference = plan.sweep.eclipse_free_reference;
+  callbacks.solve = [&expander, optimal_isp, eclipse_free_reference](std::int64_t id,
+                                                                     const std::optional<costate_guess>& guess) {
     const auto config = expander.point_config(id);  // validated before the run
     solve_result result = optimal_isp
                               ? solve_at_optimal_isp(config.problem, config.solver, config.truth)
                               : solve_with_truth(config.problem, config.solver, guess, config.truth, config.operations);
     add_passive_safety(config.problem, config.solver, config.safety, result);
-    add_eclipse_free_reference(config, optimal_isp, result);
+    if (eclipse_free_reference) add_eclipse_free_reference(config, optimal_isp, result);
     return result;
   };
   callbacks.record = [&](const sweep::point_row& row) { journal.append(row); };

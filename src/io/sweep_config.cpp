@@ -254,6 +254,7 @@ std::string resolved_sweep_yaml(const sweep_definition& sweep, const std::string
   out << YAML::BeginMap << YAML::Key << "base" << YAML::Value << base_written;
   if (!sweep.description.empty()) out << YAML::Key << "description" << YAML::Value << sweep.description;
   if (sweep.optimal_isp) out << YAML::Key << "optimal_isp" << YAML::Value << true;
+  if (sweep.eclipse_free_reference) out << YAML::Key << "eclipse_free_reference" << YAML::Value << true;
   out << YAML::Key << "axes" << YAML::Value << YAML::BeginSeq;
   for (const auto& d : sweep.dimensions) {
     if (d.parameters.size() == 1) {
@@ -319,6 +320,10 @@ const std::vector<sweep_key_spec>& sweep_file_keys() {
       {"optimal_isp", false,
        "true: each point at the Isp that maximises its payload at its power (as `roeopt isp-trade`; the table's "
        "`isp_s`, `thrust_N` and `payload_kg` are the optimum's); every point needs `deputy.power_W`"},
+      {"eclipse_free_reference", false,
+       "true: each point of a base config with an `eclipse:` is also solved with the whole thrust available, "
+       "filling the table's `delta_v_without_eclipse_mps` (one more cold solve a shadowed point); the base config "
+       "needs an eclipse"},
   };
   return keys;
 }
@@ -370,14 +375,16 @@ sweep_definition parse_sweep_with_base(const std::string& text, const std::strin
   }
   if (members.count("output")) sweep.output_path = relative(in.text(members.at("output"), "output"));
   if (members.count("description")) sweep.description = in.text(members.at("description"), "description");
-  if (members.count("optimal_isp")) {
-    const YAML::Node& node = members.at("optimal_isp");
-    bool value = false;
+  // A true/false key of the sweep file: its value and its line.
+  const auto flag = [&](const char* key, bool& value, int& line) {
+    if (!members.count(key)) return;
+    const YAML::Node& node = members.at(key);
     if (!node.IsScalar() || node.Tag() == "!" || !YAML::convert<bool>::decode(node, value))
-      in.fail("optimal_isp", node, "must be true or false");
-    sweep.optimal_isp = value;
-    sweep.optimal_isp_line = line_of(node);
-  }
+      in.fail(key, node, "must be true or false");
+    line = line_of(node);
+  };
+  flag("optimal_isp", sweep.optimal_isp, sweep.optimal_isp_line);
+  flag("eclipse_free_reference", sweep.eclipse_free_reference, sweep.eclipse_free_reference_line);
 
   sweep.dimensions = in.axes(members.at("axes"));
   sweep.resolved_yaml = resolved_sweep_yaml(sweep, base_written);
@@ -506,6 +513,11 @@ case_config sweep_expander::point_config(std::int64_t id) const {
                          where +
                              ": the optimal-Isp search does not take an operations: block (burn constraints); "
                              "sweep deputy.isp_s as an axis instead");
+    if (m_sweep.eclipse_free_reference && config.eclipse.model == eclipse_model::none)
+      throw config_error(m_sweep.source_path, m_sweep.eclipse_free_reference_line, "eclipse_free_reference",
+                         where +
+                             ": an eclipse-free reference needs an eclipse: give eclipse.model in the base "
+                             "config or by an axis");
     return config;
   } catch (const config_error& e) {
     // Blame the axis that wrote the offending key, else the first axis.

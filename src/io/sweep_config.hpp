@@ -1,5 +1,5 @@
 #pragma once
-// The sweep file (issue 3 contract): strict decoding and validation, and the expansion
+// The sweep file (a contract): strict decoding and validation, and the expansion
 // of each grid point into a solve config by editing the base config by key path.
 //
 //   base: ../configs/rephasing-750km.yaml   # solve config, relative to this file
@@ -16,6 +16,7 @@
 //           values: [80, 80, 60, 60, 40, 40, 40, 40, 40]
 //   output: ../results/map.h5               # optional here if --out is given
 //   optimal_isp: true                       # optional: each point at its payload-best Isp
+//   eclipse_free_reference: true            # optional: each shadowed point also solved unshadowed
 //
 // Shortcuts: delta_a_m sets maneuver.roe_initial_m[0] and roe_final_m[0];
 // delta_dlambda_m sets roe_final_m[1] = roe_initial_m[1] + value; epoch_offset_days sets
@@ -53,6 +54,11 @@ struct sweep_definition {
   // needs deputy.power_W. 0: the line of the key (for a point without power).
   bool optimal_isp = false;
   int optimal_isp_line = 0;
+  // eclipse_free_reference: true: each point of a base config with an eclipse is also
+  // solved with the whole thrust available (the column delta_v_without_eclipse_mps): one
+  // more cold solve a shadowed point, so off unless asked. The line of the key, or 0.
+  bool eclipse_free_reference = false;
+  int eclipse_free_reference_line = 0;
   std::vector<sweep_dimension> dimensions;
   // The sweep in canonical form (every axis as an explicit value list, base as written,
   // no output path): stored with the results and hashed for --resume.
