@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Sweep benchmark (issues 3 and 10): wall time of an N x N rephasing map (default
+"""Sweep benchmark: wall time of an N x N rephasing map (default
 101 x 101, thesis 5.1.2 geometry at 750 km, 0.035 N) with 1 and 2 threads, points/s,
 parallel speed-up, mean Newton iterations of warm-started and cold points, the share of
 converged points whose warm starts failed and that fell back to the cold path (and how
@@ -102,8 +102,8 @@ def main():
               f"{s['infeasible']:>6} {s['failed']:>6} {rss / 1024:>8.1f}")
     print("cold % = converged points whose warm starts failed (answer from the cold path); parent = converged from "
           "the plain parent after the extrapolation failed")
-    print("targets (issue 10): 101 x 101 in <= 5 s and 201 x 201 in <= 15 s on 2 threads, cold % <= 3, flat memory; "
-          "(issue 3) speed-up >= 1.8, <= 3 warm iterations")
+    print("targets: 101 x 101 in <= 5 s and 201 x 201 in <= 15 s on 2 threads, cold % <= 3, flat memory; "
+          "speed-up >= 1.8, <= 3 warm iterations")
 
 
 if __name__ == "__main__":

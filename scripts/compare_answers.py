@@ -7,7 +7,7 @@ Runs `roeopt solve --json` on every configs/case-*.yaml and `roeopt impulsive --
 on cases B and C with both executables, and prints the relative difference of each
 answer field (delta-v, propellant, final mass, burn time, minimum thrust, dual bound,
 lambda_m0, impulsive delta-v) and the largest switch-time difference. Exits 1 if a
-field differs by more than the tolerance (1e-9 relative: issue 10's "answers
+field differs by more than the tolerance (1e-9 relative: "answers
 unchanged") or a status or switch count differs. Used to check that a change of the
 numerics (e.g. the semi-analytic shooting core) leaves the thesis values alone.
 """

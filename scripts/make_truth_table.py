@@ -89,7 +89,7 @@ def main():
     args = parser.parse_args()
     lines = []
     w = lines.append
-    w("# The thesis's plans flown in real dynamics (issue 9)")
+    w("# The thesis's plans flown in real dynamics")
     w("")
     w("Each Keplerian plan (the thesis's model, model.md sec. 3) is flown in nonlinear two-body and J2")
     w("dynamics (`roeopt solve CASE --truth two-body|j2`, model.md sec. 9): chief and deputy in Cartesian")

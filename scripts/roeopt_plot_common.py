@@ -125,7 +125,7 @@ def parse_config(text):
     """Return {"section.key": value} for the two-level YAML roeopt writes and reads.
 
     Values are floats, lists of floats or strings. Comments are dropped. This is not a
-    general YAML parser: it reads roeopt configs, whose layout is fixed (model.md, issue 2).
+    general YAML parser: it reads roeopt configs, whose layout is fixed (model.md).
     """
     out = {}
     section = None

@@ -1,6 +1,6 @@
 // The semi-analytic shooting map (ocp/burn_quadrature.cpp) against the independent
 // Odeint propagation of the state, mass and variational equations (ocp/shooting.cpp),
-// and the answers of solves flown through the latter (issue 10): thesis cases, the smoke
+// and the answers of solves flown through the latter: thesis cases, the smoke
 // sweep, random problems, and the J2 plant.
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -265,7 +265,7 @@ TEST_CASE("cross-check: 200 random problems flown through Odeint", "[crosscheck]
     if (std::isfinite(r.optimality_gap)) CHECK(r.optimality_gap >= 0);
     if (r.status != solve_status::converged) continue;
     ++converged;
-    // The proven quadrature error bound subtracted from the dual bound (issue 11): it
+    // The proven quadrature error bound subtracted from the dual bound: it
     // costs the certificate little: measured at most 1.8e-8 of delta-v over these 200
     // (most below 1e-10), against the 1e-3 the gap is accepted at; 1e-6.
     CHECK(r.dual_bound_error_mps >= 0);

@@ -1,4 +1,4 @@
-// Config decoding and every rejection of the issue 2 contract.
+// Config decoding and every rejection of the config contract.
 #include <catch2/catch.hpp>
 
 #include <unistd.h>
@@ -366,7 +366,7 @@ TEST_CASE("a missing file is a config error", "[unit]") {
   CHECK_THROWS_WITH(load_case_config("/nonexistent/x.yaml"), Catch::Contains("/nonexistent/x.yaml:0: cannot read"));
 }
 
-// ---------------------------------------------------------------- hostile inputs (issue 11 sec. 4)
+// ---------------------------------------------------------------- hostile inputs
 //
 // Each is refused (config_error, exit 65) by the guards of case_config.hpp before yaml-cpp
 // or the decoder sees it: a file over max_yaml_bytes by its size, nesting over

@@ -20,7 +20,7 @@ newton_evaluation linear(const vecx& x, bool with_jacobian) {
 }  // namespace
 
 TEST_CASE("damped Newton: a start already inside the tolerance is polished too", "[unit][newton]") {
-  // E_max = 0.5 at the start: converged at iteration 0. Issue 11: without the polish the
+  // E_max = 0.5 at the start: converged at iteration 0. Without the polish the
   // answer would stay where the start was, and warm and cold solves of one point would
   // then differ by up to the tolerance.
   vecx start(2);

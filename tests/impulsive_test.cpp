@@ -337,7 +337,7 @@ TEST_CASE("impulsive: case B optimum against the thesis's Schema 1", "[regressio
   const transfer_problem p = case_b();
   const impulsive_result r = solve_impulsive(p);
   REQUIRE(r.status == impulsive_status::converged);
-  // Issue 4 acceptance: within 0.2% of Table 4's 0.3083 m/s and not above it. The
+  // Required: within 0.2% of Table 4's 0.3083 m/s and not above it. The
   // thesis's Schema 1 is a scheme from the paper, so the true optimum may be lower.
   CHECK(r.delta_v_mps <= 0.3083);
   CHECK(r.delta_v_mps >= 0.3083 * (1.0 - 0.002));
@@ -357,7 +357,7 @@ TEST_CASE("impulsive: Schema 1 times reproduce thesis Table 4", "[regression][im
   const impulsive_result r = evaluate_fixed_scheme(p, schema1_times(p));
   REQUIRE(r.status == impulsive_status::converged);
   REQUIRE(r.impulses.size() == 3);
-  // Issue 4 acceptance: magnitudes to 2%. The thesis rounds them to 1e-4 m/s (0.6% of
+  // Required: magnitudes to 2%. The thesis rounds them to 1e-4 m/s (0.6% of
   // the smallest, 0.0085) and its times to 1e-3 rad; its model keeps e = 0.001 (ours is
   // near-circular, model.md sec. 3), worth ~0.2% on the total.
   const double thesis_dv[3] = {0.1675, 0.0085, 0.1324};

@@ -317,7 +317,7 @@ TEST_CASE("no-thrust drift: J2 truth against the J2 model, and the Keplerian mod
   struct span {
     double revolutions, j2_bound_m;
   };
-  // The bounds of issue 9: 5 cm over 2 orbits and 0.5 m over 15 orbits.
+  // The stated bounds: 5 cm over 2 orbits and 0.5 m over 15 orbits.
   for (const span s : {span{2, 0.05}, span{15, 0.5}}) {
     const double tf = s.revolutions * constants::two_pi / chief.mean_motion_rad_s;
     const j2_mean_model j2(chief, tf);

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Test of the plotting scripts and the tables.md generator (issue 4).
+# Test of the plotting scripts and the tables.md generator.
 # Usage: tests/plot_scripts_test.sh BUILD_DIR     (uses BUILD_DIR/roeopt)
 #
 # Each plotting script runs on a small result file and must write a non-empty PNG;

@@ -1,4 +1,4 @@
-// The result summary (issue 11): every result says which route produced it, the Newton
+// The result summary: every result says which route produced it, the Newton
 // iterations of each phase it tried, and why it stopped.
 #include <catch2/catch.hpp>
 

@@ -1,5 +1,5 @@
 #!/bin/bash
-# SLURM end-to-end test (issue 3): starts munge and a single-node slurmctld + slurmd from
+# SLURM end-to-end test: starts munge and a single-node slurmctld + slurmd from
 # a generated slurm.conf in a temporary directory, runs scripts/slurm-sweep.sh with a
 # 2-shard array and the dependent merge, and compares the merged table with an
 # unsharded run. Exits 77 (ctest SKIP_RETURN_CODE) with the reason printed when SLURM

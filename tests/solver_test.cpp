@@ -145,7 +145,7 @@ TEST_CASE("warm start from the solution converges at once and agrees", "[numeric
 }
 
 TEST_CASE("cold and warm solves of one problem agree to 1e-9 in delta-v", "[numeric][solver]") {
-  // Issue 3 asks sweep rows (warm-started) to agree with single cold solves to 1e-9
+  // Sweep rows (warm-started) must agree with single cold solves to 1e-9
   // relative. Newton alone stops anywhere below the 1e-5 m tolerance: without the chord
   // polish these two points differed by 2.5e-8 and 1.2e-8 (warm from the neighbour
   // 200 m lower in dlambda, as in sweeps/rephasing-map.yaml); with it, 3e-10 and 0.
@@ -204,7 +204,7 @@ TEST_CASE("a burn about to vanish near the reach limit converges by a thrust ram
 
 TEST_CASE("verification: a reported switch list missing a burn, or a wrong terminal error, fails",
           "[numeric][verification]") {
-  // Issue 11: the verification must check its own propagation, not the reported values.
+  // The verification must check its own propagation, not the reported values.
   const transfer_problem p = roeopt::test::thesis_rendezvous(1e-4, true);
   const solver_options options;
   const solve_result r = solve(p, options);

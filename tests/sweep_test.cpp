@@ -1,4 +1,4 @@
-// Sweeps (issue 3): grid, continuation order, runner, sweep files, journal, tables, CLI.
+// Sweeps: grid, continuation order, runner, sweep files, journal, tables, CLI.
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/resource.h>
@@ -1921,7 +1921,7 @@ TEST_CASE("a converged point whose warm start failed is recorded as a cold start
 }
 
 TEST_CASE("sweep CLI: every feasible point of every shipped sweep converges", "[cli][shipped]") {
-  // Issue 3's acceptance: none of the shipped maps' points is `failed`. The overnight
+  // Required: none of the shipped maps' points is `failed`. The overnight
   // map is the longest part of CI (about 65 s on 2 threads here).
   for (const char* name : {"rephasing-map", "overnight-map", "thrust-trade-2d", "thrust-trade-3d", "smoke"}) {
     INFO(name);

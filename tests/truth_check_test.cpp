@@ -1,4 +1,4 @@
-// Answers flown in real dynamics and the closed loop (model.md sec. 9-10, issue 9):
+// Answers flown in real dynamics and the closed loop (model.md sec. 9-10):
 // refinement lands the thesis cases, J2 plans pass every optimality check and land
 // without refinement, and the config/CLI contracts of `model` and `truth`.
 #include <catch2/catch.hpp>

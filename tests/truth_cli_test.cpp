@@ -1,5 +1,5 @@
 // The truth check through the executable: `solve --truth`, `--refine`, `model:`, their
-// JSON keys, the /truth/ group of --out, exit codes and errors (issue 9 contracts).
+// JSON keys, the /truth/ group of --out, exit codes and errors (contracts).
 #include <catch2/catch.hpp>
 
 #include <cmath>

@@ -1,6 +1,6 @@
 #pragma once
 // Subcommands of the roeopt executable. Each registers itself on the CLI11 app
-// and returns through exit codes (issue 2, sysexits.h where one fits): 0 converged,
+// and returns through exit codes (sysexits.h where one fits): 0 converged,
 // 2 bad usage, 3 infeasible, 4 not converged (a sweep: table written, some rows failed),
 // 65 bad config (a changed sweep or another roeopt on resume, a refused merge),
 // 70 internal error (an unexpected exception, caught in main for every subcommand),
@@ -27,10 +27,10 @@ inline constexpr int exit_interrupted = 130;  // 128 + SIGINT, what shells expec
 // Each returns a callback run when the subcommand was chosen; it yields the exit code.
 using command_runner = std::function<int()>;
 command_runner register_solve(CLI::App& app);
-command_runner register_sweep(CLI::App& app);  // sweep, merge, inspect (issue 3)
+command_runner register_sweep(CLI::App& app);  // sweep, merge, inspect
 command_runner register_merge(CLI::App& app);
 command_runner register_inspect(CLI::App& app);
-command_runner register_impulsive(CLI::App& app);  // issue 4
+command_runner register_impulsive(CLI::App& app);
 command_runner register_isp_trade(CLI::App& app);
 command_runner register_export(CLI::App& app);  // one table point's burn table and CCSDS messages
 

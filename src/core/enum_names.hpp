@@ -1,7 +1,7 @@
 #pragma once
 // One table of names per enum, serving both directions: to_string(value) and
-// from_string(text) are written once here instead of a switch and a loop per enum
-// (issue 13). The names are interface contracts (CLI, YAML, JSON, HDF5 codes).
+// from_string(text) are written once here instead of a switch and a loop per enum.
+// The names are interface contracts (CLI, YAML, JSON, HDF5 codes).
 #include <array>
 #include <cstddef>
 #include <optional>

@@ -16,7 +16,7 @@ namespace roeopt {
 
 namespace {
 
-// "two-body": the CLI's and the config's spelling (issue 9: --truth two-body|j2).
+// "two-body": the CLI's and the config's spelling (--truth two-body|j2).
 constexpr auto truth_model_names =
     make_enum_names(std::pair{truth_model::two_body, "two-body"}, std::pair{truth_model::j2, "j2"});
 

@@ -1,5 +1,5 @@
 #pragma once
-// The solve config file (issue 2 contract): decoding, strict validation, overrides.
+// The solve config file (a contract): decoding, strict validation, overrides.
 // yaml-cpp stays behind this header (pimpl); nothing outside src/io includes it.
 #include <memory>
 #include <stdexcept>

@@ -1,5 +1,5 @@
 #pragma once
-// The solve config's schema (issue 2 contract): every section and key a config may hold,
+// The solve config's schema (a contract): every section and key a config may hold,
 // with its kind, and the pairs of keys of which exactly one is given. Internal to src/io:
 // the decoder and the `--set` path parser check against it.
 #include <string>

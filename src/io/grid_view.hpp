@@ -2,7 +2,7 @@
 // The /grid view of a complete sweep table: the /points columns reshaped onto the grid,
 // self-describing by the netCDF-4 and CF conventions, so that
 //   xr.open_dataset(path, engine="h5netcdf", group="grid")   and   ncdump -h path
-// read it (issue 12). Written by the table writer for a complete, unsharded table only
+// read it. Written by the table writer for a complete, unsharded table only
 // (shards keep /points alone; merge writes /grid).
 //
 // Layout (/points stays the contract; /grid is derived from it):

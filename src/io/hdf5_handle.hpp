@@ -62,7 +62,7 @@ handle checked(hid_t id, handle::closer close, const std::string& file, const st
 // fail(file, what) when an HDF5 call returned an error (status < 0).
 void check(herr_t status, const std::string& file, const std::string& what);
 
-// A variable-length UTF-8 string type (issue 2: strings readable by h5py as str).
+// A variable-length UTF-8 string type (strings readable by h5py as str).
 handle vlen_string_type(const std::string& file);
 
 // Whether every link along `path` exists (H5Lexists fails on a missing intermediate group).

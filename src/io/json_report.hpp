@@ -1,5 +1,5 @@
 #pragma once
-// Reports of one solve: the `--json` object (issue 2 key list), a short human report, and
+// Reports of one solve: the `--json` object (whose keys are a contract), a short human report, and
 // reading a previous `--json` output back as a warm-start guess (`--guess-from`).
 #include <string>
 

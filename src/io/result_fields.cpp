@@ -40,7 +40,7 @@ const std::vector<result_field>& result_fields() {
        }},
       {"terminal_error_m", "m", true, [](cc, sr r) -> result_value { return r.terminal_error_m; }},
       // Costates in the normalisation of model.md sec. 4 (lambda_m(tf) = 1, objective
-      // m(tf) in kg); issue 2: zeros out of plane for a planar problem.
+      // m(tf) in kg); zeros out of plane for a planar problem.
       {"lambda0", "kg/m", true,
        [](cc c, sr r) -> result_value {
          vec6 lambda0 = r.lambda0;
@@ -183,7 +183,7 @@ const std::vector<part_field<verification_report>>& check_fields() {
   return fields;
 }
 
-// The issue 9 truth check: the real miss of the reported plan against the original target.
+// The truth check: the real miss of the reported plan against the original target.
 const std::vector<part_field<truth_report>>& truth_fields() {
   using tr = const truth_report&;
   static const std::vector<part_field<truth_report>> fields = {

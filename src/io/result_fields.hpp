@@ -1,7 +1,7 @@
 #pragma once
 // The fields of a solve result, one list for the JSON report (io/json_report.cpp) and the
 // solution file's /summary (io/solution_file.cpp): a JSON key and its /summary dataset
-// share the name, and each field's units and value are stated once (issue 13).
+// share the name, and each field's units and value are stated once.
 #include <array>
 #include <string>
 #include <variant>

@@ -255,7 +255,7 @@ void add_costate_fields(std::vector<row_field>& f) {
                "number of switching times"});
 }
 
-// The truth check (issue 9): missing where the sweep did not fly its answers.
+// The truth check: missing where the sweep did not fly its answers.
 void add_truth_fields(std::vector<row_field>& f) {
   using k = stored_kind;
   const auto missing = row_field::attribute{"missing_value", missing_integer};

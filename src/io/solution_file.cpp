@@ -92,7 +92,7 @@ void write_trajectory(hdf5_writer& out, const trajectory_samples& tr) {
   out.set_attribute("/trajectory", "samples", static_cast<std::int64_t>(n));
 }
 
-// The issue 9 /truth/ group: the flown manoeuvre's sampled states and its summary.
+// The /truth/ group: the flown manoeuvre's sampled states and its summary.
 void write_truth(hdf5_writer& out, const truth_report& t) {
   write_part(out, "/truth", truth_fields(), t);
   if (t.samples.empty()) return;

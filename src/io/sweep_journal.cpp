@@ -24,7 +24,7 @@ using sweep::point_row;
 
 namespace {
 
-// 02: rows carry the truth columns (issue 9); a 01 journal is refused as foreign.
+// 02: rows carry the truth columns; a 01 journal is refused as foreign.
 constexpr char journal_magic[8] = {'R', 'S', 'J', 'R', 'N', 'L', '0', '3'};  // 03: warm_start_kind
 constexpr std::uint32_t max_record_bytes = 64u << 20;  // a sanity bound: a torn length field reads as garbage
 constexpr char record_header = 'H';

@@ -25,7 +25,7 @@ using sweep::point_row;
 
 namespace {
 
-// 2: the truth columns (issue 9).
+// 2: the truth columns.
 // 3: warm_start_kind; 4: the passive-safety columns; 5: delta_v_without_eclipse_mps.
 constexpr std::int64_t schema_version = 5;
 // The oldest schema read: a schema-3 table lacks the columns of row fields added since

@@ -24,7 +24,7 @@
 //     solve_path         int8 (solve_result::path; codes in the `codes` attribute)
 //     message            variable-length strings
 //     truth_terminal_error_m truth_delta_v_change_mps  float64, NaN unless the sweep flies
-//                        its answers (issue 9); truth_refine_iterations int32, -1 then
+//                        its answers; truth_refine_iterations int32, -1 then
 //     min_rn_distance_m ei_angle_deg path_min_rn_distance_m  float64, passive safety
 //                        (solve/passive_safety.hpp); passively_safe int8, -1 without a
 //                        safety.min_rn_distance_m requirement

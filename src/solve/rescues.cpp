@@ -67,7 +67,7 @@ std::optional<shooting_attempt> solve_structure(const shooting_problem& shooting
   return attempt(first.unknowns, inserted, unused);
 }
 
-// Near-impulsive thrust (issue 11): where T is many times the minimum thrust the burns
+// Near-impulsive thrust: where T is many times the minimum thrust the burns
 // are short, the companion's quadrature resolves them poorly and single shooting's
 // basin is tiny. The impulsive optimum (solve/impulsive.hpp) gives the structure
 // (arcs_from_impulses: one arc centred on each impulse); and the costates lambda(t) = (m0/c) Phi(tf, t)^T nu
@@ -285,7 +285,7 @@ void run_rescues(const transfer_problem& problem, const solver_options& options,
     try_rescue(search, &phase_iterations::smoothing, solve_path::smoothing, [&](int& iterations) {
       return smoothing_rescue(shooting, options, costates_from_dual(problem, companion, search.dual.nu), iterations);
     });
-  // Issue 11: the failures of roeopt_bench_random 200 1 were at 190-480 Tmin; from 20
+  // The failures of roeopt_bench_random 200 1 were at 190-480 Tmin; from 20
   // Tmin the burns are short enough for the seed's arcs to be close (a margin of 10).
   // After the smoothing homotopy, not before: on the 101 x 101 rephasing map the seed
   // solved none of the 52 points the homotopy solves (near the free drift, 145-6300

@@ -22,7 +22,7 @@ enum class solve_status { converged, infeasible, failed };
 const char* to_string(solve_status status);
 std::optional<solve_status> solve_status_from_string(const std::string& text);
 
-// The route a result came from (issue 11's summary; JSON `path`, the sweep table's
+// The route a result came from (the result summary; JSON `path`, the sweep table's
 // solve_path): the guess, one of its fallback starts, its burn structure by the
 // multiple-arc Newton, the companion's cold start, the monotone Newton, Levenberg-
 // Marquardt, the smoothing homotopy, the continuation in thrust, the burn structure
@@ -117,7 +117,7 @@ struct solver_options {
   // Switching-function samples per revolution, besides 20 inside every arc and the
   // switches themselves. 200 is a sample every 30 s at 750 km; the grid spot-checks the
   // switch search, which brackets every root of S between extrema of |p| (model.md
-  // sec. 5). At 1000 the samples were 60 % of a warm solve (measured, issue 10).
+  // sec. 5). At 1000 the samples were 60 % of a warm solve (measured).
   int verification_grid_per_rev = 200;
 
   // Throws solver_option_error naming the bad field (e.g. "solver.step_fraction_k1"):
@@ -198,7 +198,7 @@ struct costate_guess {
   std::vector<double> switch_times_s;
 };
 
-// Each optimality check of a solution (issue 2, "verification of every answer").
+// Each optimality check of a solution (every answer is verified).
 struct verification_report {
   double terminal_error_m = 0;        // max_i |X_i(tf) - Xf_i| [m]
   double mass_costate_error = 0;      // |lambda_m(tf) - 1|

@@ -1,7 +1,7 @@
 #pragma once
 // What the truth check of a solution reports (model.md sec. 9): the manoeuvre flown in
 // nonlinear two-body or J2 dynamics and, with refinement, re-planned until the real
-// manoeuvre lands on the target (issue 9 contract: JSON `truth`, HDF5 `/truth/`).
+// manoeuvre lands on the target (a contract: JSON `truth`, HDF5 `/truth/`).
 #include <string>
 #include <vector>
 

@@ -295,7 +295,7 @@ class independent_flyer {
 
 // A uniform grid over [0, tf] with `per_rev` points per revolution, the switches, and
 // at least 20 samples inside every arc: a fixed grid alone (1000 a revolution is one
-// sample every 6 s at 750 km) would not see inside a 0.1-s burn (issue 11).
+// sample every 6 s at 750 km) would not see inside a 0.1-s burn.
 std::vector<double> verification_times(const transfer_problem& problem, int per_rev,
                                        const std::vector<double>& switches) {
   const int count = std::max(16, static_cast<int>(std::ceil(per_rev * problem.revolutions())));

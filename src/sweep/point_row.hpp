@@ -19,7 +19,7 @@ point_status to_point_status(solve_status status);
 
 // The start a point's answer came from. The runner offers the extrapolation through the
 // parent's line first (when it has one), then the parent's own solution, then the
-// parent's burn structure by the multiple-arc Newton, then the cold path (issue 10).
+// parent's burn structure by the multiple-arc Newton, then the cold path.
 enum class warm_start_kind { cold, extrapolated, parent, structure };
 const char* to_string(warm_start_kind kind);
 std::optional<warm_start_kind> warm_start_kind_from_string(const std::string& text);
@@ -62,7 +62,7 @@ struct point_row {
   // as in solve_result.
   std::array<double, 6> reach_minimiser{0, 0, 0, 0, 0, 0};
   std::vector<double> switch_times_s;  // every on/off switch in (0, tf) [s]
-  // The truth check (issue 9), when the sweep flies its answers (truth: in the base
+  // The truth check, when the sweep flies its answers (truth: in the base
   // config, or `sweep --truth`): the real miss against the target [m], and with
   // refinement the re-solves made and the delta-v change [m/s].
   std::optional<double> truth_terminal_error_m;

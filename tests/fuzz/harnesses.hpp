@@ -1,5 +1,5 @@
 #pragma once
-// The fuzz harnesses of issue 11 sec. 4, one per parser. Each takes one input, returns 0,
+// The fuzz harnesses, one per parser. Each takes one input, returns 0,
 // and treats the documented rejections (config_error, sweep_file_error) as normal
 // outcomes; anything else (a crash, a sanitizer report, a leak, any other exception,
 // a hang) is a finding. fuzz_main.cpp wraps one of them as a libFuzzer target;

@@ -1,4 +1,4 @@
-"""The /grid view of sweep tables (issue 12): xarray opens it, it equals /points reshaped,
+"""The /grid view of sweep tables: xarray opens it, it equals /points reshaped,
 ncdump reads the file, shards keep /points only and merge writes /grid.
 
 Run by ctest (`grid`) with Debian's /usr/bin/python3; needs ROEOPT_BINARY and

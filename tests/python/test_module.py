@@ -1,4 +1,4 @@
-"""`import roeopt` (issue 12): the module against the CLI, its errors, threads, sweeps.
+"""`import roeopt`: the module against the CLI, its errors, threads, sweeps.
 
 Run by ctest (`python`) with Debian's /usr/bin/python3; needs ROEOPT_BINARY,
 ROEOPT_SOURCE_DIR and PYTHONPATH=<build>/python."""
