@@ -370,7 +370,7 @@ impulsive_result solve_impulsive_attempt(const transfer_problem& problem, const 
     polished = polish(model, c, options, tol_phi, work, x, maxima, newton_iterations);
   }
 
-  if (!polished) {
+  if (!polished && options.end_subset_polish) {
     // Near the free drift the impulses sit at or a few hundredths of a radian inside the
     // ends, where |M^T nu| has two maxima equal to within 1e-9 that neither the finite
     // dual nor the maxima of a two-impulse Newton resolve, and an impulse whose magnitude

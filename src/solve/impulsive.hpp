@@ -52,6 +52,12 @@ struct impulsive_options {
   double residual_tolerance = 1e-9;
   int max_exchange_iterations = 30;  // finite-dual solves with added constraint times, >= 1
   int max_newton_iterations = 60;    // Newton iterations of each KKT polish, >= 1
+  // When both polishes fail near the free drift, also polish from the subsets of the end
+  // impulses (solve_impulsive_attempt). `roeopt impulsive` wants that answer; the solver's
+  // impulsive seed does not: there the unpolished basic solution is the better start (on
+  // 20 points of the rephasing map next to the free drift the subset polish's answer sent
+  // the seed to the smoothing homotopy, 0.13 -> 0.33 s a point, the same delta-v to 4e-6).
+  bool end_subset_polish = true;
 
   // Throws std::invalid_argument naming the bad field (e.g. "impulsive.primer_tolerance").
   void validate() const;

@@ -89,6 +89,7 @@ class impulsive_optimum {
       impulsive_options options;
       options.grid_points_per_rev = 64;
       options.search_points_per_rev = 256;
+      options.end_subset_polish = false;  // impulsive_options: a worse seed near the free drift
       m_result = solve_impulsive(m_shooting.problem(), options);
     }
     return *m_result;
