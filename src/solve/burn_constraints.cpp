@@ -185,6 +185,17 @@ std::vector<linear_hold> holds_of(const std::vector<arc>& arcs, const std::vecto
   return out;
 }
 
+// The switches t_1..t_k the holds touch, in order (the columns of their system).
+std::vector<int> touched_switches(const std::vector<linear_hold>& holds, int k) {
+  std::vector<int> touched;
+  for (const auto& h : holds)
+    for (const auto& [node, c] : h.terms)
+      if (node >= 1 && node <= k && std::find(touched.begin(), touched.end(), node) == touched.end())
+        touched.push_back(node);
+  std::sort(touched.begin(), touched.end());
+  return touched;
+}
+
 // The multiple-arc system of a schedule with held constraints: unknowns [u, t_1..t_k];
 // rows [terminal residual, k more]: n (value - limit) per held constraint, and the
 // stationarity of the switches in the directions the holds leave free. With A the
@@ -219,12 +230,7 @@ arc_system system_of(const std::vector<arc>& arcs, const std::vector<window_hold
   const int k = sys.k;
   const std::vector<linear_hold> holds = holds_of(arcs, windows, lim);
   // The switches the holds touch, in order, and A restricted to them.
-  std::vector<int> touched;
-  for (const auto& h : holds)
-    for (const auto& [node, c] : h.terms)
-      if (node >= 1 && node <= k && std::find(touched.begin(), touched.end(), node) == touched.end())
-        touched.push_back(node);
-  std::sort(touched.begin(), touched.end());
+  const std::vector<int> touched = touched_switches(holds, k);
   const int m = static_cast<int>(holds.size()), nt = static_cast<int>(touched.size());
   if (m > nt) return sys;  // more holds than switches: over-determined
   for (const auto& h : holds) {
@@ -480,12 +486,7 @@ std::vector<double> multipliers(const std::vector<arc>& arcs, const std::vector<
                                 double exhaust_velocity_mps) {
   const std::vector<linear_hold> holds = holds_of(arcs, windows, lim);
   const int k = static_cast<int>(arcs.size()) - 1;
-  std::vector<int> touched;
-  for (const auto& h : holds)
-    for (const auto& [node, c] : h.terms)
-      if (node >= 1 && node <= k && std::find(touched.begin(), touched.end(), node) == touched.end())
-        touched.push_back(node);
-  std::sort(touched.begin(), touched.end());
+  const std::vector<int> touched = touched_switches(holds, k);
   const int m = static_cast<int>(holds.size()), nt = static_cast<int>(touched.size());
   std::vector<double> mu(holds.size(), NAN);
   if (m == 0 || nt == 0) return mu;

@@ -42,28 +42,50 @@ convex_companion::convex_companion(const transfer_problem& problem, int nodes_pe
   m_reach = make_quadrature(reach_nodes_per_rev, true);
 }
 
+namespace {
+
+// The quadratures' cache key: everything the planner model depends on (its kind, the
+// chief's mean elements, the duration, the reference ROE, the dimension) and the rule.
+struct quadrature_key {
+  planner_model_kind kind;
+  double n, theta0, e, i, omega, duration;
+  int nodes, nx;
+  bool gram;
+  vec6 reference;
+  bool operator==(const quadrature_key& o) const {
+    return kind == o.kind && n == o.n && theta0 == o.theta0 && e == o.e && i == o.i && omega == o.omega &&
+           duration == o.duration && nodes == o.nodes && nx == o.nx && gram == o.gram && reference == o.reference;
+  }
+};
+
+quadrature_key key_of(const transfer_problem& problem, int nodes_per_rev, int nx, bool with_gram) {
+  const chief_orbit& chief = problem.chief;
+  return {problem.model,
+          chief.mean_motion_rad_s,
+          chief.theta0_rad,
+          chief.eccentricity,
+          chief.inclination_rad,
+          chief.arg_perigee_rad,
+          problem.duration_s,
+          nodes_per_rev,
+          nx,
+          with_gram,
+          problem.planner_reference_roe_m()};
+}
+
+}  // namespace
+
 std::shared_ptr<const convex_companion::quadrature> convex_companion::make_quadrature(int nodes_per_rev,
                                                                                       bool with_gram) const {
-  // Keyed by everything the planner model depends on (its kind, the chief's mean
-  // elements, the duration, the dimension).
   struct cache_entry {
-    planner_model_kind kind;
-    double n, theta0, e, i, omega, duration;
-    int nodes, nx;
-    bool gram;
-    vec6 reference;
+    quadrature_key key;
     std::shared_ptr<const quadrature> value;
   };
   if (m_problem.thrust_restricted()) return make_restricted_quadrature(nodes_per_rev, with_gram);
   thread_local std::vector<cache_entry> cache;
-  const chief_orbit& chief = m_problem.chief;
-  const vec6 reference = m_problem.planner_reference_roe_m();
+  const quadrature_key key = key_of(m_problem, nodes_per_rev, m_nx, with_gram);
   for (const auto& e : cache)
-    if (e.kind == m_problem.model && e.n == chief.mean_motion_rad_s && e.theta0 == chief.theta0_rad &&
-        e.e == chief.eccentricity && e.i == chief.inclination_rad && e.omega == chief.arg_perigee_rad &&
-        e.duration == m_problem.duration_s && e.nodes == nodes_per_rev && e.nx == m_nx && e.gram == with_gram &&
-        e.reference == reference)
-      return e.value;
+    if (e.key == key) return e.value;
   auto built = std::make_shared<quadrature>();
   quadrature& q = *built;
   const double period = constants::two_pi / m_model->mean_motion();
@@ -87,9 +109,7 @@ std::shared_ptr<const convex_companion::quadrature> convex_companion::make_quadr
     }
   }
   if (cache.size() >= 4) cache.erase(cache.begin());
-  cache.push_back({m_problem.model, chief.mean_motion_rad_s, chief.theta0_rad, chief.eccentricity,
-                   chief.inclination_rad, chief.arg_perigee_rad, m_problem.duration_s, nodes_per_rev, m_nx, with_gram,
-                   reference, built});
+  cache.push_back({key, built});
   return built;
 }
 
@@ -113,23 +133,14 @@ std::shared_ptr<const convex_companion::quadrature> convex_companion::make_restr
   // Keyed as make_quadrature's, and by nu: the solves of a sweep that share a chief and a
   // shadow, and every solve of a refinement, build it once.
   struct cache_entry {
-    planner_model_kind kind;
-    double n, theta0, e, i, omega, duration;
-    int nodes, nx;
-    bool gram;
-    vec6 reference;
+    quadrature_key key;
     std::shared_ptr<const thrust_availability> nu;
     std::shared_ptr<const quadrature> value;
   };
   thread_local std::vector<cache_entry> cache;
-  const chief_orbit& chief = m_problem.chief;
-  const vec6 reference = m_problem.planner_reference_roe_m();
+  const quadrature_key key = key_of(m_problem, nodes_per_rev, m_nx, with_gram);
   for (const auto& e : cache)
-    if (e.kind == m_problem.model && e.n == chief.mean_motion_rad_s && e.theta0 == chief.theta0_rad &&
-        e.e == chief.eccentricity && e.i == chief.inclination_rad && e.omega == chief.arg_perigee_rad &&
-        e.duration == m_problem.duration_s && e.nodes == nodes_per_rev && e.nx == m_nx && e.gram == with_gram &&
-        e.reference == reference && same_availability(*e.nu, *m_problem.availability))
-      return e.value;
+    if (e.key == key && same_availability(*e.nu, *m_problem.availability)) return e.value;
   auto built = std::make_shared<quadrature>();
   quadrature& q = *built;
   const thrust_availability& nu = *m_problem.availability;
@@ -178,9 +189,7 @@ std::shared_ptr<const convex_companion::quadrature> convex_companion::make_restr
     }
   }
   if (cache.size() >= 4) cache.erase(cache.begin());
-  cache.push_back({m_problem.model, chief.mean_motion_rad_s, chief.theta0_rad, chief.eccentricity,
-                   chief.inclination_rad, chief.arg_perigee_rad, m_problem.duration_s, nodes_per_rev, m_nx, with_gram,
-                   reference, m_problem.availability, built});
+  cache.push_back({key, m_problem.availability, built});
   return built;
 }
 
