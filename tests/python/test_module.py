@@ -40,6 +40,27 @@ def without_timing(fields):
     return {k: v for k, v in fields.items() if k not in TIMING_KEYS}
 
 
+
+def run_watching_this_thread(call, result):
+    """Runs call() in a thread while this one keeps running Python, and returns this
+    thread's longest pause (s): with the GIL released during the library's work it stays
+    far below the call's time. result gets "value" and "seconds"."""
+
+    def work():
+        start = time.perf_counter()
+        result["value"] = call()
+        result["seconds"] = time.perf_counter() - start
+
+    worker = threading.Thread(target=work)
+    worker.start()
+    longest, last = 0.0, time.perf_counter()
+    while worker.is_alive():
+        now = time.perf_counter()
+        longest = max(longest, now - last)
+        last = now
+    worker.join()
+    return longest
+
 class SolveAgainstCli(unittest.TestCase):
     CASES = ["case-b-planar-25.4.yaml", "case-c-3d-12.7.yaml", "case-a-rephasing-750km.yaml",
              "case-c-3d-literal-12.7mN.yaml"]  # the last one infeasible
@@ -216,20 +237,7 @@ class Threads(unittest.TestCase):
             c = yaml.safe_load(f)
         c["maneuver"]["revolutions"] = 40
         result = {}
-
-        def work():
-            start = time.perf_counter()
-            result["r"] = roeopt.solve(c, trajectory=False)
-            result["seconds"] = time.perf_counter() - start
-
-        worker = threading.Thread(target=work)
-        worker.start()
-        longest, last = 0.0, time.perf_counter()
-        while worker.is_alive():
-            now = time.perf_counter()
-            longest = max(longest, now - last)
-            last = now
-        worker.join()
+        longest = run_watching_this_thread(lambda: roeopt.solve(c, trajectory=False), result)
         self.assertGreater(result["seconds"], 0.1, "the solve should take a while for this test to mean anything")
         self.assertLess(longest, 0.5 * result["seconds"])
 
@@ -243,21 +251,8 @@ class IspTrade(unittest.TestCase):
         # In a thread, while this one keeps running Python: with the GIL released during
         # the trade's solves, this thread's longest pause stays far below the trade.
         result = {}
-
-        def work():
-            start = time.perf_counter()
-            result["fields"] = roeopt.isp_trade(config("power-case-b.yaml"))
-            result["seconds"] = time.perf_counter() - start
-
-        worker = threading.Thread(target=work)
-        worker.start()
-        longest, last = 0.0, time.perf_counter()
-        while worker.is_alive():
-            now = time.perf_counter()
-            longest = max(longest, now - last)
-            last = now
-        worker.join()
-        got = result["fields"]
+        longest = run_watching_this_thread(lambda: roeopt.isp_trade(config("power-case-b.yaml")), result)
+        got = result["value"]
         self.assertEqual(sorted(got), sorted(expected))
         # time_s: the trade's wall-clock time, the only field two runs may disagree on.
         self.assertEqual({k: v for k, v in got.items() if k != "time_s"},
