@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 
 #include <string>
+#include <vector>
 
 #include "io/case_config.hpp"
 
@@ -38,6 +39,20 @@ inline void require_config_rejected(const std::string& text, const std::string& 
     const std::string what = error.what();
     CHECK_THAT(what, Catch::StartsWith(file + ":" + std::to_string(line) + ": "));
     if (!key.empty()) CHECK_THAT(what, Catch::Contains("key '" + key + "'"));
+  }
+}
+
+// The rejection of the config file `path` under `overrides` (--set key=value): the
+// message names `key` and contains `rule_part`.
+inline void require_overrides_rejected(const std::string& path, const std::vector<std::string>& overrides,
+                                       const std::string& key, const std::string& rule_part) {
+  try {
+    load_case_config(path, overrides);
+    FAIL("accepted");
+  } catch (const config_error& error) {
+    INFO(error.what());
+    CHECK(error.key() == key);
+    CHECK(std::string(error.what()).find(rule_part) != std::string::npos);
   }
 }
 

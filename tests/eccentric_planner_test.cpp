@@ -6,6 +6,7 @@
 #include <cmath>
 #include <string>
 
+#include "config_rejection.hpp"
 #include "io/case_config.hpp"
 #include "ocp/shooting.hpp"
 #include "solve/truth_check.hpp"
@@ -140,14 +141,7 @@ TEST_CASE("eccentric planner: chiefs at e = 0.1, 0.3, 0.7 converge, land within 
 
 TEST_CASE("eccentric planner: bad chiefs are refused naming the key (exit 65 at the CLI)", "[unit][eccentric]") {
   auto rejected = [](const std::vector<std::string>& overrides, const std::string& key, const std::string& rule) {
-    try {
-      load("case-c-3d-12.7.yaml", overrides);
-      FAIL("accepted");
-    } catch (const config_error& e) {
-      INFO(e.what());
-      CHECK(e.key() == key);
-      CHECK(std::string(e.what()).find(rule) != std::string::npos);
-    }
+    test::require_overrides_rejected(config_path("case-c-3d-12.7.yaml"), overrides, key, rule);
   };
   rejected({"model=eccentric", "chief.eccentricity=1"}, "chief.eccentricity", "must be in [0, 1)");
   rejected({"model=eccentric", "chief.eccentricity=1.5"}, "chief.eccentricity", "must be in [0, 1)");

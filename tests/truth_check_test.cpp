@@ -6,6 +6,7 @@
 #include <cmath>
 #include <string>
 
+#include "config_rejection.hpp"
 #include "io/case_config.hpp"
 #include "solve/truth_check.hpp"
 
@@ -118,14 +119,7 @@ TEST_CASE("model and truth keys: decoded, resolved, and bad values rejected nami
   CHECK(again.truth.enabled);
   CHECK(again.truth.refine);
   auto rejected = [](const std::vector<std::string>& overrides, const std::string& key, const std::string& rule) {
-    try {
-      load("case-c-3d-12.7.yaml", overrides);
-      FAIL("accepted");
-    } catch (const config_error& e) {
-      INFO(e.what());
-      CHECK(e.key() == key);
-      CHECK(std::string(e.what()).find(rule) != std::string::npos);
-    }
+    test::require_overrides_rejected(config_path("case-c-3d-12.7.yaml"), overrides, key, rule);
   };
   rejected({"model=j3"}, "model", "must be keplerian, j2 or eccentric");
   rejected({"truth.model=n-body"}, "truth.model", "must be two-body or j2");
