@@ -1,10 +1,12 @@
 // The sun-synchronous J2 rephasing map (sweeps/sso-j2-map.yaml) next to its free drift,
-// and refinement's stopping rule. The full map, plain and refined in J2 truth, is
+// and refinement's stopping rule and its fallback. The full map, plain and refined in J2 truth, is
 // scripts/sso-j2-map-check.sh (a few minutes); here the grid points that failed
 // before the impulsive-dual start, and their mirror images, in a few seconds.
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "io/case_config.hpp"
@@ -59,10 +61,7 @@ TEST_CASE("SSO J2 map: the points metres from the free drift converge with every
   }
 }
 
-// Two of the points that failed plain; the refined map still fails at 25 of its 6601
-// points, (-170, 3200) among them: a re-planned target a few centimetres off, with a
-// millimetre-sized e-vector component, whose optimum grows a tiny extra arc that no
-// start reaches (scripts/sso-j2-map-check.sh lists them).
+// Two of the points that failed plain.
 TEST_CASE("SSO J2 map: refined in J2 truth, points next to the free drift land", "[crosscheck][sso][truth]") {
   for (const auto& [da, d] : {near_free_drift[2], near_free_drift[4]}) {
     const case_config c = sso_point(da, d);
@@ -73,6 +72,31 @@ TEST_CASE("SSO J2 map: refined in J2 truth, points next to the free drift land",
     CHECK(r.truth->refine_end == refine_termination::landed);
     CHECK(r.truth->terminal_error_m <= 0.01);
     CHECK(r.truth->refine_history_m.size() == static_cast<std::size_t>(r.truth->refine_iterations) + 1);
+  }
+}
+
+// Points of the refined map whose first re-planned target (2.6 cm off in D, 6 mm in the
+// e-vector) no start solves: the shift's e-vector part moves the optimum across the
+// birth of a burn in the coast. The e-vector miss is within the tolerance, so the
+// re-plan falls back to shifting only the components outside it, and lands.
+TEST_CASE("SSO J2 map: refined in J2 truth, a re-plan that fails shifts only the components outside the tolerance",
+          "[crosscheck][sso][truth]") {
+  for (const auto& [da, d] : std::vector<std::pair<double, double>>{{-100, 1800}, {100, -1800}}) {
+    const case_config c = sso_point(da, d);
+    const solve_result r = solve_with_truth(c.problem, c.solver, c.guess, refine_in_j2());
+    REQUIRE(r.truth);
+    INFO("da " << da << " D " << d << ": " << r.message);
+    CHECK(r.status == solve_status::converged);
+    CHECK(r.checks.all_ok());
+    CHECK(r.truth->refine_end == refine_termination::landed);
+    CHECK(r.truth->terminal_error_m <= 0.01);
+    // The first flight misses by more than the tolerance in D only (2.6 cm), by
+    // millimetres in the e-vector: only D's component of the target moved.
+    REQUIRE(r.truth->refine_history_m.size() >= 2);
+    CHECK(r.truth->refine_history_m[0] > 0.01);
+    CHECK(std::abs(r.truth->target_shift_m(1)) > 0.01);
+    CHECK(r.truth->target_shift_m(2) == 0);
+    CHECK(r.truth->target_shift_m(3) == 0);
   }
 }
 

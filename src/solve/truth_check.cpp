@@ -107,14 +107,37 @@ solve_result solve_with_truth(const transfer_problem& problem, const solver_opti
     std::vector<double> history{report.terminal_error_m};
     bool diverged = false;
     while (report.flown && report.terminal_error_m > truth.tolerance_m && rounds < truth.max_rounds) {
+      const vec6 previous_shift = shift;
       shift.head(nd) -= report.terminal_error_vector_m.head(nd);
-      transfer_problem shifted = problem;
-      shifted.roe_final_m = problem.roe_final_m + shift;
       // Warm-started from the previous round's answer; solve() falls back to the cold
       // start and its whole rescue chain when that start does not converge.
       // (In the deputy's own shadow, its rounds start from the previous plan's nu.)
-      solve_result next = solve_in_shadow(shifted, options, plan.as_guess(), operations, truth.shadow,
-                                          truth.plan_shadow_of, truth.epoch_julian_date, plan.planned_shadow);
+      auto replan = [&](const vec6& target_shift) {
+        transfer_problem shifted = problem;
+        shifted.roe_final_m = problem.roe_final_m + target_shift;
+        return solve_in_shadow(shifted, options, plan.as_guess(), operations, truth.shadow, truth.plan_shadow_of,
+                               truth.epoch_julian_date, plan.planned_shadow);
+      };
+      solve_result next = replan(shift);
+      // If that fails, the components of the miss already within the tolerance keep
+      // their previous shift and only the others move. Near the free drift a miss of a
+      // few millimetres in the e-vector (within a 1-cm tolerance) moves the optimum
+      // across the birth of a burn in the coast, where the costates are nearly
+      // undetermined and no start converges; the same target without that part solves
+      // as before (measured on the SSO map, da = -100 m, D = 1800 m).
+      if (next.status != solve_status::converged) {
+        vec6 partial = previous_shift;
+        for (int i = 0; i < nd; ++i)
+          if (std::abs(report.terminal_error_vector_m(i)) > truth.tolerance_m)
+            partial(i) -= report.terminal_error_vector_m(i);
+        if (partial != shift) {
+          solve_result within = replan(partial);
+          if (within.status == solve_status::converged) {
+            shift = partial;
+            next = std::move(within);
+          }
+        }
+      }
       ++rounds;
       plan = std::move(next);
       if (plan.status != solve_status::converged) break;
