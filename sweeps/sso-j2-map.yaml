@@ -2,9 +2,8 @@
 # [-200, 200] m, D in [-16, 16] km) on a sun-synchronous chief (98.4 deg at 750 km) planned
 # with model: j2 (configs/rephasing-750km-sso-j2.yaml). The free drift D_free(da), where
 # the required change vanishes, comes from the J2 plant's own transition matrix, not
-# from -6 pi da. Every feasible point converges; with --truth j2 --refine some re-planned
-# points near the free drift still fail (README, "Known limitations";
-# scripts/sso-j2-map-check.sh checks both).
+# from -6 pi da. Every feasible point converges, plain and with --truth j2 --refine
+# (README, "Known limitations"; scripts/sso-j2-map-check.sh checks both).
 base: ../configs/rephasing-750km-sso-j2.yaml
 axes:
   - name: delta_a_m

@@ -75,8 +75,8 @@ TEST_CASE("SSO J2 map: refined in J2 truth, points next to the free drift land",
   }
 }
 
-// Points of the refined map whose first re-planned target (2.6 cm off in D, 6 mm in the
-// e-vector) no start solves: the shift's e-vector part moves the optimum across the
+// Points of the refined map whose first re-planned target (2.6 and 3.8 cm off in D,
+// 6 mm in the e-vector) no start solves: the shift's e-vector part moves the optimum across the
 // birth of a burn in the coast. The e-vector miss is within the tolerance, so the
 // re-plan falls back to shifting only the components outside it, and lands.
 TEST_CASE("SSO J2 map: refined in J2 truth, a re-plan that fails shifts only the components outside the tolerance",
