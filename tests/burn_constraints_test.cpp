@@ -408,3 +408,72 @@ TEST_CASE("operations: constraints that cannot reach the target are proven infea
   CHECK(solve_operational(loose.problem, loose.solver, std::nullopt, loose.operations).status !=
         solve_status::infeasible);
 }
+
+TEST_CASE("operations: min_coast_s 3300 on the 12.7 cases: a two-burn optimum with a coast opened at t = 0",
+          "[numeric][operations]") {
+  // Not infeasible: one burn over all of [0, tf] meets min_coast_s (it has no coast between
+  // burns), and by the bang-bang principle (a linear system, the control's extreme points
+  // the sphere) its steered thrust reaches every state the throttled full-time thrust does,
+  // the unconstrained optimum's included (its acceleration T/m(t) is at least the
+  // optimum's at every t). Four burns with three coasts of 3300 s leave 2061 s of burn,
+  // below the 4663 s (B) every plan needs; the optimum merges coasts and leaves t = 0.
+  for (const char* name : {"case-b-planar-12.7.yaml", "case-c-3d-12.7.yaml"}) {
+    INFO(name);
+    const case_config c = load(name, {"operations.min_coast_s=3300"});
+    const solve_result r = solve_operational(c.problem, c.solver, std::nullopt, c.operations);
+    INFO(r.message);
+    REQUIRE(r.status == solve_status::converged);
+    REQUIRE(r.operations);
+    const operations_report& o = *r.operations;
+    check_limits(r, c.operations, c.problem.duration_s);
+    CHECK(r.delta_v_mps >= o.delta_v_unconstrained_mps);
+    CHECK(o.penalty_mps > 0);
+    CHECK(r.delta_v_mps >= r.dual_bound_mps);
+    REQUIRE(!o.active.empty());
+    for (const auto& a : o.active) {
+      CHECK(a.sign_ok);
+      CHECK(a.multiplier_kg_per_s > 0);
+    }
+    CHECK(o.max_free_switching <= 1e-9);
+    CHECK(r.checks.all_ok());
+    CHECK(!r.thrust_on_at_start);  // the coast opened at t = 0
+
+    // The free moves: each switch no hold touches, and each held coast translated whole
+    // (its length kept). Each moves the target to first order and the Mayer cost
+    // m(tf) + nu^T (X(tf) - Xf) only to second (nu = lambda(tf), as in the free-switch test).
+    const shooting_problem shooting(c.problem, solve_steps::integration_from(c.solver));
+    const vecx u = shooting.unknowns_from_costates({r.lambda0, r.lambda_m0});
+    const auto flown = [&](const std::vector<double>& times) {
+      const auto e = shooting.evaluate_structured(u, r.thrust_on_at_start, times, false);
+      REQUIRE(e.terminal.ok);
+      return e.terminal;
+    };
+    const auto base = flown(r.switch_times_s);
+    const vec6 nu = shooting.model().transition(0.0, c.problem.duration_s).transpose() * r.lambda0;
+    const int dim = c.problem.dimension;
+    std::vector<std::vector<std::size_t>> moves;
+    std::vector<bool> held(r.switch_times_s.size(), false);
+    for (const auto& a : o.active) {
+      std::vector<std::size_t> ends;
+      for (std::size_t i = 0; i < r.switch_times_s.size(); ++i)
+        if (std::abs(r.switch_times_s[i] - a.start_s) < 1e-9 || std::abs(r.switch_times_s[i] - a.end_s) < 1e-9)
+          held[i] = true, ends.push_back(i);
+      moves.push_back(ends);
+    }
+    for (std::size_t i = 0; i < r.switch_times_s.size(); ++i)
+      if (!held[i]) moves.push_back({i});
+    REQUIRE(moves.size() >= 2);
+    const double delta = 0.5;
+    const double first_order = c.problem.thrust_N / c.problem.exhaust_velocity_mps * delta;  // |dm| of 0.5 s of burn
+    for (const auto& move : moves) {
+      std::vector<double> times = r.switch_times_s;
+      for (std::size_t i : move) times[i] += delta;
+      const auto ev = flown(times);
+      const vec6 dx = ev.roe_final_m - base.roe_final_m;
+      const double mayer = ev.mass_final_kg - base.mass_final_kg + nu.head(dim).dot(dx.head(dim));
+      INFO("moved switches starting " << move.front() << " by " << delta << " s: Mayer change " << mayer);
+      CHECK(dx.head(dim).norm() > 1e-3);
+      CHECK(std::abs(mayer) < 1e-2 * first_order);
+    }
+  }
+}

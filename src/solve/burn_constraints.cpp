@@ -289,7 +289,8 @@ struct arc_solution {
 
 arc_solution solve_arc_system(const shooting_problem& shooting, const solver_options& options, const vecx& start_u,
                               const std::vector<arc>& arcs, const std::vector<window_hold>& windows,
-                              const operations_limits& lim, int max_iterations) {
+                              const operations_limits& lim, int max_iterations, const vecx* offset = nullptr,
+                              vecx* residual_at_start = nullptr) {
   arc_solution out;
   const arc_system sys = system_of(arcs, windows, lim);
   if (!sys.valid) {
@@ -325,9 +326,16 @@ arc_solution solve_arc_system(const shooting_problem& shooting, const solver_opt
         for (const auto& [i, s] : row.nodes) v += s * e.switching[static_cast<std::size_t>(i - 1)];
       r(nu + q) = v;
     }
+    if (offset) r -= *offset;
     return r;
   };
   const auto times_of = [&](const vecx& x) { return std::vector<double>(x.data() + nu, x.data() + size); };
+  if (residual_at_start) {
+    const auto e = shooting.evaluate_structured(start_u, sys.on_at_start, times_of(z), false);
+    out.message = e.terminal.ok ? "" : e.terminal.error;
+    if (e.terminal.ok) *residual_at_start = rows_of(z, e);
+    return out;
+  }
   const auto function = [&](const vecx& x, bool with_jacobian) {
     newton_evaluation r;
     if (!sorted(x)) {
@@ -479,6 +487,58 @@ arc_solution solve_continued(const shooting_problem& shooting, const solver_opti
   return last;
 }
 
+// solve_arc_system by a Newton homotopy: with r0 the system's residual at the schedule
+// as it is (its switch times and start_u, every held constraint at its limit), the system
+// r(z) = (1 - s) r0 is solved for s from 0 (solved by the start itself) to 1 (the system
+// itself), each step from the last, doubled after a success and halved after a failure.
+// It serves a start far from every solution, where the held values' continuation
+// (solve_continued) has no path: a schedule whose coasts were merged, with coasts opened
+// at its ends, whose terminal state is hundreds of metres off.
+arc_solution solve_homotopy(const shooting_problem& shooting, const solver_options& options, const vecx& start_u,
+                            std::vector<arc>& arcs, const operations_limits& lim, int& iterations) {
+  for (auto& a : arcs) a.target = NAN;
+  const std::vector<window_hold> none;
+  vecx r0;
+  arc_solution last = solve_arc_system(shooting, options, start_u, arcs, none, lim, 0, nullptr, &r0);
+  last.converged = false;
+  if (r0.size() == 0) {
+    if (last.message.empty()) last.message = "the homotopy's start does not propagate";
+    return last;
+  }
+  const double tf = shooting.problem().duration_s;
+  vecx u = start_u;
+  double s = 0, step = 0.25;
+  // The step limits of solve_continued's continuation: 14 iterations a step; down to
+  // 1/64 of the path and at most two failures (a path that needs more crosses a change
+  // of structure, as there).
+  constexpr double smallest_step = 1.0 / 64;
+  constexpr int step_iterations = 14, max_failures = 2;
+  int failures = 0;
+  while (s < 1) {
+    const double next = std::min(1.0, s + step);
+    const vecx offset = (1 - next) * r0;
+    arc_solution sol = solve_arc_system(shooting, options, u, arcs, none, lim, step_iterations, &offset);
+    iterations += sol.iterations;
+    if (sol.converged) {
+      const double taken = next - s;
+      s = next;
+      u = sol.unknowns;
+      for (std::size_t j = 0; j < arcs.size(); ++j) {
+        arcs[j].start = j == 0 ? 0.0 : sol.switches[j - 1];
+        arcs[j].end = j + 1 < arcs.size() ? sol.switches[j] : tf;
+      }
+      last = std::move(sol);
+      step = std::min(1.0, 2 * taken);
+    } else {
+      last = std::move(sol);
+      last.converged = false;
+      step = (next - s) / 2;
+      if (step < smallest_step || ++failures > max_failures) return last;
+    }
+  }
+  return last;
+}
+
 // The KKT multipliers of the held constraints (holds_of's order): d m/dt_i + sum_c mu_c
 // d g_c/dt_i = 0 at every switch a hold touches, solved in the least-squares sense.
 std::vector<double> multipliers(const std::vector<arc>& arcs, const std::vector<window_hold>& windows,
@@ -528,6 +588,28 @@ std::vector<arc> without_removed(std::vector<arc> arcs) {
   return merged(arcs);
 }
 
+// The schedule with a coast opened at t = 0 before its first burn (at_start) and at tf
+// after its last (at_end), each a quarter of the burn it is cut from (a coast at either
+// end is not between two burns: no limit holds it).
+std::vector<arc> with_end_coasts(const std::vector<arc>& arcs, bool at_start, bool at_end) {
+  std::vector<arc> out = arcs;
+  if (at_end && out.back().burn && out.size() > 1) {
+    arc& last = out.back();
+    const double cut = last.end - 0.25 * last.length();
+    const arc coast{cut, last.end, false, std::nullopt};
+    last.end = cut;
+    out.push_back(coast);
+  }
+  if (at_start && out.front().burn && out.size() > 1) {
+    arc& first = out.front();
+    const double cut = first.start + 0.25 * first.length();
+    const arc coast{first.start, cut, false, std::nullopt};
+    first.start = cut;
+    out.insert(out.begin(), coast);
+  }
+  return out;
+}
+
 // The most burn time a schedule of `burns` burns can have under the limits: its interior
 // coasts at least min_coast each, its burns at most max_burn each, and the duty cycle's
 // floor(tf / W) whole windows and the rest.
@@ -542,8 +624,11 @@ double schedule_burn_bound_s(int burns, const operations_limits& lim, double tf)
 
 // needed_burn_s: the burn time every plan needs, from the certified dual bound (a schedule
 // that cannot burn as long cannot reach the target, and is not solved).
+// open_ends: a merged schedule that does not converge from the unconstrained costates is
+// retried with coasts opened at its ends (with_end_coasts) by the Newton homotopy.
 candidate_plan active_set(const shooting_problem& shooting, const solver_options& options, const vecx& start_u,
-                          std::vector<arc> arcs, const operations_limits& lim, double needed_burn_s, int& iterations) {
+                          std::vector<arc> arcs, const operations_limits& lim, double needed_burn_s, int& iterations,
+                          bool open_ends) {
   candidate_plan plan;
   const transfer_problem& p = shooting.problem();
   const double tf = p.duration_s;
@@ -602,6 +687,16 @@ candidate_plan active_set(const shooting_problem& shooting, const solver_options
       std::vector<arc> direct = after;
       std::vector<window_hold> none;
       arc_solution d = solve_continued(shooting, options, u, direct, none, lim, iterations, 1.0);
+      // Merging coasts adds burn time, and the plan's ends are pinned at 0 and tf: a
+      // merged schedule burns more than the target takes, and its primer-steered
+      // terminal state (on the boundary of what its arcs reach) cannot come back to the
+      // target unless its burns leave t = 0 or tf. Measured: case B and C 12.7 with
+      // min_coast_s 3300, whose two-burn optimum starts with a coast of 1358 s (B).
+      for (int ends = 1; open_ends && !d.converged && ends <= 3; ++ends) {
+        direct = with_end_coasts(after, (ends & 1) != 0, (ends & 2) != 0);
+        if (direct.size() == after.size()) continue;
+        d = solve_homotopy(shooting, options, u, direct, lim, iterations);
+      }
       if (!d.converged) {
         plan.why = "the merged schedule did not converge (" + d.message + ")";
         return plan;
@@ -817,76 +912,88 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
   candidate_plan best;
   std::string last_why;
   int iterations = 0;
-  for (unsigned choice : choices) {
-    std::vector<arc> arcs = original;
-    std::vector<std::string> decisions;
-    bool fits = true;
-    for (std::size_t q = 0; q < m && fits; ++q) {
-      const std::size_t j = short_arcs[q];
-      const bool remove = (choice >> q) & 1u;
-      std::ostringstream d;
-      d << (arcs[j].burn ? "burn" : "coast") << " " << j << " (" << seconds(original[j].length()) << "): ";
-      if (remove) {
-        arcs[j].hold = hold_kind::removal;  // shrunk, then merged with its neighbours
-        d << "removed";
-      } else {
-        const hold_kind kind = arcs[j].burn ? hold_kind::min_burn : hold_kind::min_coast;
-        arcs[j].hold = kind;  // continued to its limit by the solve
-        d << "stretched to " << to_text(kind) << "_s";
-      }
-      decisions.push_back(d.str());
-    }
-    // A long burn held at max_burn_s, or split into ceil(length / max_burn_s) equal
-    // pieces with coasts of removal_length_s between them, held at their limit, and
-    // continued to pieces of max_burn_s and the rest. From the last burn back, so that
-    // the earlier indices stay.
-    for (std::size_t r = long_burns.size(); r-- > 0;) {
-      const std::size_t j = long_burns[r];
-      const bool split = always_split || ((choice >> (m + r)) & 1u);
-      std::ostringstream d;
-      d << "burn " << j << " (" << seconds(original[j].length()) << "): ";
-      if (!split) {
-        arcs[j].hold = hold_kind::max_burn;
-        d << "held at max_burn_s";
-      } else {
-        const double start = arcs[j].start, length = arcs[j].length();
-        const int pieces = static_cast<int>(std::ceil(length / lim.max_burn));
-        const double piece = (length - (pieces - 1) * removal_length_s) / pieces;
-        std::vector<arc> inserted;
-        for (int q = 0; q < pieces; ++q) {
-          const double s0 = start + q * (piece + removal_length_s);
-          // Every piece but the last held at max_burn_s: a coast inside a burn is stationary
-          // only where S peaks, so without the holds the split has no solution where S is
-          // monotone over the burn (the active set releases a hold of the wrong sign).
-          inserted.push_back({s0, q + 1 == pieces ? arcs[j].end : s0 + piece, true,
-                              q + 1 == pieces ? std::nullopt : std::optional<hold_kind>(hold_kind::max_burn)});
-          if (q + 1 < pieces)
-            inserted.push_back({s0 + piece, s0 + piece + removal_length_s, false, hold_kind::split_coast});
+  // A first pass as the structures come; only if none converges, a second in which the
+  // merged schedules are retried with coasts opened at the plan's ends (active_set's
+  // open_ends), so that a plan the first pass finds costs no more.
+  for (const bool open_ends : {false, true}) {
+    if (best.ok) break;
+    tried.clear();
+    for (unsigned choice : choices) {
+      std::vector<arc> arcs = original;
+      std::vector<std::string> decisions;
+      bool fits = true;
+      for (std::size_t q = 0; q < m && fits; ++q) {
+        const std::size_t j = short_arcs[q];
+        const bool remove = (choice >> q) & 1u;
+        std::ostringstream d;
+        d << (arcs[j].burn ? "burn" : "coast") << " " << j << " (" << seconds(original[j].length()) << "): ";
+        if (remove) {
+          arcs[j].hold = hold_kind::removal;  // shrunk, then merged with its neighbours
+          d << "removed";
+        } else {
+          const hold_kind kind = arcs[j].burn ? hold_kind::min_burn : hold_kind::min_coast;
+          arcs[j].hold = kind;  // continued to its limit by the solve
+          d << "stretched to " << to_text(kind) << "_s";
         }
-        arcs.erase(arcs.begin() + static_cast<std::ptrdiff_t>(j));
-        arcs.insert(arcs.begin() + static_cast<std::ptrdiff_t>(j), inserted.begin(), inserted.end());
-        d << "split into " << pieces << " burns";
+        decisions.push_back(d.str());
       }
-      decisions.push_back(d.str());
+      // A long burn held at max_burn_s, or split into ceil(length / max_burn_s) equal
+      // pieces with coasts of removal_length_s between them, held at their limit, and
+      // continued to pieces of max_burn_s and the rest. From the last burn back, so that
+      // the earlier indices stay.
+      for (std::size_t r = long_burns.size(); r-- > 0;) {
+        const std::size_t j = long_burns[r];
+        const bool split = always_split || ((choice >> (m + r)) & 1u);
+        std::ostringstream d;
+        d << "burn " << j << " (" << seconds(original[j].length()) << "): ";
+        if (!split) {
+          arcs[j].hold = hold_kind::max_burn;
+          d << "held at max_burn_s";
+        } else {
+          const double start = arcs[j].start, length = arcs[j].length();
+          const int pieces = static_cast<int>(std::ceil(length / lim.max_burn));
+          const double piece = (length - (pieces - 1) * removal_length_s) / pieces;
+          std::vector<arc> inserted;
+          for (int q = 0; q < pieces; ++q) {
+            const double s0 = start + q * (piece + removal_length_s);
+            // Every piece but the last held at max_burn_s: a coast inside a burn is stationary
+            // only where S peaks, so without the holds the split has no solution where S is
+            // monotone over the burn (the active set releases a hold of the wrong sign).
+            inserted.push_back({s0, q + 1 == pieces ? arcs[j].end : s0 + piece, true,
+                                q + 1 == pieces ? std::nullopt : std::optional<hold_kind>(hold_kind::max_burn)});
+            if (q + 1 < pieces)
+              inserted.push_back({s0 + piece, s0 + piece + removal_length_s, false, hold_kind::split_coast});
+          }
+          arcs.erase(arcs.begin() + static_cast<std::ptrdiff_t>(j));
+          arcs.insert(arcs.begin() + static_cast<std::ptrdiff_t>(j), inserted.begin(), inserted.end());
+          d << "split into " << pieces << " burns";
+        }
+        decisions.push_back(d.str());
+      }
+      if (!fits) continue;
+      // The schedule once its removed arcs are merged, and its signature: its first arc's
+      // kind, then each arc's end and hold.
+      const std::vector<arc> after = without_removed(arcs);
+      if (after.size() == 1 && !after.front().burn) continue;  // no burn left: the target is not the free drift
+      std::vector<double> signature{after.front().burn ? 1.0 : 0.0};
+      for (const arc& a : after)
+        signature.insert(signature.end(), {a.end, a.hold ? 1.0 + static_cast<double>(*a.hold) : 0.0});
+      if (std::find(tried.begin(), tried.end(), signature) != tried.end()) continue;
+      tried.push_back(signature);
+      const bool removes_coast =
+          std::any_of(arcs.begin(), arcs.end(), [](const arc& a) { return a.hold == hold_kind::removal && !a.burn; });
+      if (open_ends && !removes_coast) continue;  // the second pass changes nothing else
+      if (!open_ends) ++report.candidates;
+      candidate_plan plan = active_set(shooting, options, start_u, arcs, lim, needed_burn_s, iterations, open_ends);
+      if (!plan.ok) {
+        last_why = plan.why;
+        continue;
+      }
+      plan.decisions = decisions;
+      if (plan.arcs.front().burn != original.front().burn) plan.decisions.push_back("a coast opened at t = 0");
+      if (plan.arcs.back().burn != original.back().burn) plan.decisions.push_back("a coast opened at tf");
+      if (!best.ok || plan.final_mass > best.final_mass) best = std::move(plan);
     }
-    if (!fits) continue;
-    // The schedule once its removed arcs are merged, and its signature: its first arc's
-    // kind, then each arc's end and hold.
-    const std::vector<arc> after = without_removed(arcs);
-    if (after.size() == 1 && !after.front().burn) continue;  // no burn left: the target is not the free drift
-    std::vector<double> signature{after.front().burn ? 1.0 : 0.0};
-    for (const arc& a : after)
-      signature.insert(signature.end(), {a.end, a.hold ? 1.0 + static_cast<double>(*a.hold) : 0.0});
-    if (std::find(tried.begin(), tried.end(), signature) != tried.end()) continue;
-    tried.push_back(signature);
-    ++report.candidates;
-    candidate_plan plan = active_set(shooting, options, start_u, arcs, lim, needed_burn_s, iterations);
-    if (!plan.ok) {
-      last_why = plan.why;
-      continue;
-    }
-    plan.decisions = decisions;
-    if (!best.ok || plan.final_mass > best.final_mass) best = std::move(plan);
   }
   result.iterations += iterations;
   if (!best.ok) {
