@@ -610,6 +610,25 @@ std::vector<arc> with_end_coasts(const std::vector<arc>& arcs, bool at_start, bo
   return out;
 }
 
+// A schedule's held constraints as text: "burn 2 at min_burn_s, window over burns 4-6
+// (straddling)".
+std::string active_set_text(const std::vector<arc>& arcs, const std::vector<window_hold>& windows) {
+  std::ostringstream out;
+  const char* separator = "";
+  for (std::size_t j = 0; j < arcs.size(); ++j)
+    if (arcs[j].hold) {
+      out << separator << (arcs[j].burn ? "burn " : "coast ") << j << " at " << to_text(*arcs[j].hold) << "_s";
+      separator = ", ";
+    }
+  for (const window_hold& w : windows) {
+    out << separator << "window over burn" << (w.first == w.last ? " " : "s ") << w.first;
+    if (w.last != w.first) out << "-" << w.last;
+    if (w.straddling) out << " (straddling)";
+    separator = ", ";
+  }
+  return out.str();
+}
+
 // The most burn time a schedule of `burns` burns can have under the limits: its interior
 // coasts at least min_coast each, its burns at most max_burn each, and the duty cycle's
 // floor(tf / W) whole windows and the rest.
@@ -663,6 +682,7 @@ candidate_plan active_set(const shooting_problem& shooting, const solver_options
   };
   std::size_t windows_solved = 0;  // windows[0, windows_solved) were held by the last converged solve
   add_windows(arcs, windows);
+  std::vector<std::string> seen;  // the active sets of the rounds so far
   constexpr int max_rounds = 12;
   for (int round = 0; round < max_rounds; ++round) {
     const std::vector<arc> after = without_removed(arcs);
@@ -777,6 +797,18 @@ candidate_plan active_set(const shooting_problem& shooting, const solver_options
     }
     arcs = now;
     windows = kept;
+    // An active set met before is a cycle (a window released for its multiplier's sign,
+    // then broken again without it): the rounds left would repeat it. Measured: case C
+    // 25.4 under 600 s in any 3000 s alternates between the window over burns 4-6 held
+    // straddling, and that one with the window over burn 6 alone, which then exists only
+    // at the start tf - W, where it is the straddling window's end: a kink of the budget's
+    // largest window, where neither set is the optimum.
+    const std::string held_now = active_set_text(arcs, windows);
+    if (changed && std::find(seen.begin(), seen.end(), held_now) != seen.end()) {
+      plan.why = "the active set cycles through {" + held_now + "} and {" + seen.back() + "}";
+      return plan;
+    }
+    seen.push_back(held_now);
     if (!changed) {
       plan.arcs = arcs;
       plan.windows = windows;
