@@ -629,6 +629,23 @@ std::string active_set_text(const std::vector<arc>& arcs, const std::vector<wind
   return out.str();
 }
 
+// The burn time the held whole windows allow, where every burn lies in one of them: each
+// holds at most max_on_s, and the sum over the windows counts every burn at least once
+// (INFINITY where a burn lies in none).
+double whole_windows_burn_cap_s(const std::vector<arc>& arcs, const std::vector<window_hold>& windows,
+                                const operations_limits& lim) {
+  double cap = 0;
+  std::vector<bool> covered(arcs.size(), false);
+  for (const window_hold& w : windows) {
+    if (w.straddling) continue;
+    cap += lim.max_on;
+    for (int j = w.first; j <= w.last; ++j) covered[static_cast<std::size_t>(j)] = true;
+  }
+  for (std::size_t j = 0; j < arcs.size(); ++j)
+    if (arcs[j].burn && !covered[j]) return INFINITY;
+  return cap;
+}
+
 // The most burn time a schedule of `burns` burns can have under the limits: its interior
 // coasts at least min_coast each, its burns at most max_burn each, and the duty cycle's
 // floor(tf / W) whole windows and the rest.
@@ -728,7 +745,19 @@ candidate_plan active_set(const shooting_problem& shooting, const solver_options
       add_windows(arcs, windows);
       continue;
     }
-    arc_solution s = solve_continued(shooting, options, u, arcs, windows, lim, iterations);
+    // Windows held whole that hold every burn between them cap the plan's burn time at
+    // their number times max_on_s (each burn counted at least once): below what every
+    // plan needs, the holds cannot reach the target and are not solved.
+    const double capped = whole_windows_burn_cap_s(arcs, windows, lim);
+    arc_solution s;
+    if (capped < needed_burn_s) {
+      std::ostringstream why;
+      why << "windows held whole cap the burn at " << capped << " s, below the " << needed_burn_s
+          << " s every plan needs";
+      s.message = why.str();
+    } else {
+      s = solve_continued(shooting, options, u, arcs, windows, lim, iterations);
+    }
     // A window newly held whole (its burns' lengths summed to the budget) may leave too
     // little burn time to reach the target; its alternative is the same burns pulled
     // apart, the window straddling them (the coasts between them >= W - max_on).
@@ -739,7 +768,9 @@ candidate_plan active_set(const shooting_problem& shooting, const solver_options
         if (other[w].first != other[w].last) other[w].straddling = !other[w].straddling, flipped = true;
       if (flipped) {
         arcs = arcs_before;
-        arc_solution t = solve_continued(shooting, options, u, arcs, other, lim, iterations);
+        arc_solution t;
+        if (whole_windows_burn_cap_s(arcs, other, lim) >= needed_burn_s)
+          t = solve_continued(shooting, options, u, arcs, other, lim, iterations);
         if (t.converged)
           s = std::move(t), windows = other;
         else
@@ -747,7 +778,9 @@ candidate_plan active_set(const shooting_problem& shooting, const solver_options
       }
     }
     if (!s.converged) {
-      plan.why = "the multiple-arc Newton did not converge (" + s.message + ")";
+      plan.why = capped < needed_burn_s && s.iterations == 0
+                     ? s.message
+                     : "the multiple-arc Newton did not converge (" + s.message + ")";
       return plan;
     }
     u = s.unknowns;
