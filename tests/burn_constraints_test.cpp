@@ -191,12 +191,16 @@ TEST_CASE("operations: the duty cycle's largest window", "[unit][operations]") {
 TEST_CASE("operations: the optimum under a duty cycle holds windows at their budget", "[numeric][operations]") {
   // Case B 12.7 burns 1473 s and 994 s in its first 5880 s (2467 s) against the budget of
   // 2400 s in any 5880 s; case B 25.4 under 600 s in any 3000 s breaks three windows.
+  // Case C 25.4 under 600 s in any 3000 s: its active set would cycle (the window over
+  // burn 6 alone released for its sign, broken again without it); the pivot holds the
+  // window over burn 4 instead.
   const struct {
     const char* config;
     const char* duty;
     double window_s, max_on_s;
   } cases[] = {{"case-b-planar-12.7.yaml", "operations.duty_cycle={window_s: 5880, max_on_s: 2400}", 5880, 2400},
-               {"case-b-planar-25.4.yaml", "operations.duty_cycle={window_s: 3000, max_on_s: 600}", 3000, 600}};
+               {"case-b-planar-25.4.yaml", "operations.duty_cycle={window_s: 3000, max_on_s: 600}", 3000, 600},
+               {"case-c-3d-25.4.yaml", "operations.duty_cycle={window_s: 3000, max_on_s: 600}", 3000, 600}};
   for (const auto& item : cases) {
     INFO(item.config << " " << item.duty);
     const case_config c = load(item.config, {item.duty});
@@ -489,4 +493,56 @@ TEST_CASE("operations: windows held whole that cannot burn what every plan needs
   const solve_result r = solve_operational(c.problem, c.solver, std::nullopt, c.operations);
   CHECK(r.status == solve_status::failed);
   CHECK_THAT(r.message, Catch::Contains("windows held whole cap the burn at 4800 s, below the 4883.5 s"));
+}
+
+TEST_CASE("operations: case C 25.4 under 600 s in any 3000 s: the pivot's plan is stationary",
+          "[numeric][operations]") {
+  // The plan the cycle's pivot leads to: burns 0 and 4 fill their windows, the window
+  // straddling burns 4-6 holds the coast between them at W - max_on_s. The moves its holds
+  // leave free (switches 2 and 3, and burns 4-6 translated together) move the target to
+  // first order and the Mayer cost m(tf) + nu^T (X(tf) - Xf) only to second; shortening
+  // burn 0 (its window under the budget, a feasible move) lowers the Mayer cost by its
+  // multiplier times the step to first order.
+  const case_config c = load("case-c-3d-25.4.yaml", {"operations.duty_cycle={window_s: 3000, max_on_s: 600}"});
+  const solve_result r = solve_operational(c.problem, c.solver, std::nullopt, c.operations);
+  INFO(r.message);
+  REQUIRE(r.status == solve_status::converged);
+  const operations_report& o = *r.operations;
+  REQUIRE(r.thrust_on_at_start);
+  REQUIRE(r.switch_times_s.size() == 6);  // burns [0, t1], [t2, t3], [t4, t5], [t6, tf]
+  REQUIRE(o.active.size() == 3);
+  CHECK(r.delta_v_mps >= o.delta_v_unconstrained_mps);
+  const shooting_problem shooting(c.problem, solve_steps::integration_from(c.solver));
+  const vecx u = shooting.unknowns_from_costates({r.lambda0, r.lambda_m0});
+  const vec6 nu = shooting.model().transition(0.0, c.problem.duration_s).transpose() * r.lambda0;
+  const int dim = c.problem.dimension;
+  const auto flown = [&](const std::vector<double>& times) {
+    const auto e = shooting.evaluate_structured(u, true, times, false);
+    REQUIRE(e.terminal.ok);
+    return e.terminal;
+  };
+  const auto base = flown(r.switch_times_s);
+  const auto mayer = [&](const std::vector<double>& times, double& target_moved) {
+    const auto ev = flown(times);
+    const vec6 dx = ev.roe_final_m - base.roe_final_m;
+    target_moved = dx.head(dim).norm();
+    return (ev.mass_final_kg - base.mass_final_kg) + nu.head(dim).dot(dx.head(dim));
+  };
+  const double delta = 0.5;
+  const double first_order = c.problem.thrust_N / c.problem.exhaust_velocity_mps * delta;  // |dm| of 0.5 s of burn
+  double moved = 0;
+  for (const std::vector<std::size_t>& move : {std::vector<std::size_t>{1}, {2}, {3, 4, 5}}) {
+    INFO("moved switches from " << move.front());
+    std::vector<double> times = r.switch_times_s;
+    for (std::size_t i : move) times[i] += delta;
+    CHECK(std::abs(mayer(times, moved)) < 1e-2 * first_order);
+    CHECK(moved > 1e-3);
+  }
+  std::vector<double> shortened = r.switch_times_s;
+  shortened[0] -= delta;
+  const double mu = o.active.front().multiplier_kg_per_s;  // the window over burn 0
+  CHECK(o.active.front().end_s == Approx(r.switch_times_s[0]).margin(1e-9));
+  const double change = mayer(shortened, moved);
+  INFO("Mayer change " << change << " kg, -mu delta " << -mu * delta << " kg");
+  CHECK(change == Approx(-mu * delta).epsilon(2e-2));
 }

@@ -610,6 +610,10 @@ std::vector<arc> with_end_coasts(const std::vector<arc>& arcs, bool at_start, bo
   return out;
 }
 
+bool same_window(const window_hold& a, const window_hold& b) {
+  return a.first == b.first && a.last == b.last && a.straddling == b.straddling;
+}
+
 // A schedule's held constraints as text: "burn 2 at min_burn_s, window over burns 4-6
 // (straddling)".
 std::string active_set_text(const std::vector<arc>& arcs, const std::vector<window_hold>& windows) {
@@ -700,6 +704,9 @@ candidate_plan active_set(const shooting_problem& shooting, const solver_options
   std::size_t windows_solved = 0;  // windows[0, windows_solved) were held by the last converged solve
   add_windows(arcs, windows);
   std::vector<std::string> seen;  // the active sets of the rounds so far
+  // Pivots out of a cycle (below): each moves to a new active set; two bound the loop.
+  constexpr int max_pivots = 2;
+  int pivots = 0;
   constexpr int max_rounds = 12;
   for (int round = 0; round < max_rounds; ++round) {
     const std::vector<arc> after = without_removed(arcs);
@@ -713,6 +720,7 @@ candidate_plan active_set(const shooting_problem& shooting, const solver_options
       return plan;
     }
     std::vector<arc> arcs_before = arcs;
+    const std::vector<window_hold> windows_before = windows;
     // Arcs to remove: a removed burn is shrunk to removal_length_s in steps (then merged
     // below); a removed coast merges its two burns at once, the merged schedule solved
     // directly from these costates. (Shrinking a coast stalls short of the merge, its
@@ -830,16 +838,49 @@ candidate_plan active_set(const shooting_problem& shooting, const solver_options
     }
     arcs = now;
     windows = kept;
-    // An active set met before is a cycle (a window released for its multiplier's sign,
-    // then broken again without it): the rounds left would repeat it. Measured: case C
-    // 25.4 under 600 s in any 3000 s alternates between the window over burns 4-6 held
-    // straddling, and that one with the window over burn 6 alone, which then exists only
-    // at the start tf - W, where it is the straddling window's end: a kink of the budget's
-    // largest window, where neither set is the optimum.
+    // An active set met before is a cycle: a window released for its multiplier's sign,
+    // then broken again without it. Measured: case C 25.4 under 600 s in any 3000 s
+    // alternates between the window over burns 4-6 held straddling (B without the other),
+    // and that one with the window over burn 6 alone (A), which then exists only at the
+    // start tf - W, where it is the straddling window's end: a kink of the largest window's
+    // burn time. At A the negative multiplier prices a feasible move that gains: burn 6
+    // shorter and burn 4 longer by as much, the coasts between them kept (the window
+    // [tf - W, tf] then holds burn 4's tail and burn 6, still the budget), a move that
+    // leaves the other window (A's) for the straddling one alone. Newton on B's set
+    // does not follow it (it returns to B, a stationary point the move leaves). The pivot
+    // follows it to the first limit it meets, as the simplex method's ratio test: the
+    // window over the straddling window's other burn (burn 4) filling its budget, or the
+    // released window's burn shrinking to min_burn_s (held there, or removed without a
+    // minimum). The plan it leads to is checked as every other (signs, windows, S = 0).
     const std::string held_now = active_set_text(arcs, windows);
     if (changed && std::find(seen.begin(), seen.end(), held_now) != seen.end()) {
-      plan.why = "the active set cycles through {" + held_now + "} and {" + seen.back() + "}";
-      return plan;
+      std::optional<window_hold> released;
+      for (const window_hold& w : windows_before)
+        if (std::none_of(windows.begin(), windows.end(), [&](const window_hold& h) { return same_window(h, w); }))
+          released = w;
+      std::optional<int> partner;
+      if (released && released->first == released->last)
+        for (const window_hold& h : windows)
+          if (h.straddling && (h.first == released->first || h.last == released->first))
+            partner = h.first == released->first ? h.last : h.first;
+      if (!partner || pivots >= max_pivots) {
+        plan.why = "the active set cycles through {" + held_now + "} and {" + seen.back() + "}";
+        return plan;
+      }
+      ++pivots;
+      const std::size_t q = static_cast<std::size_t>(released->first), p_burn = static_cast<std::size_t>(*partner);
+      const double to_budget = lim.max_on - arcs[p_burn].length();
+      const double to_minimum = arcs[q].length() - std::max(lim.min_burn, removal_length_s);
+      const window_hold over_partner{*partner, *partner, false};
+      const bool held = std::any_of(windows.begin(), windows.end(),
+                                    [&](const window_hold& h) { return same_window(h, over_partner); });
+      if (!held && to_budget <= to_minimum)
+        windows.push_back(over_partner);
+      else
+        arcs[q].hold = lim.min_burn > removal_length_s ? hold_kind::min_burn : hold_kind::removal;
+      windows_solved = 0;
+      seen.clear();
+      continue;
     }
     seen.push_back(held_now);
     if (!changed) {
