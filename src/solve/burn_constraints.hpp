@@ -20,14 +20,20 @@
 // stationarity of every touched switch, and must be >= 0 (else the hold is released and
 // the system re-solved); a free arc that breaks a limit, or a window over its budget, is
 // held (and the system re-solved). A window held whole that leaves too little burn time
-// is retried with its burns pulled apart (the window straddling them).
+// is retried with its burns pulled apart (the window straddling them). An active set met
+// again (a window released for its sign, broken again without it, at the kink where it
+// meets a held straddling window) is left by a pivot along the move its negative
+// multiplier prices, to the first limit the move meets.
 //
 // A burn of the unconstrained optimum shorter than min_burn_s is either stretched to it
 // (held) or removed (shrunk by continuation, then merged), a coast shorter than
 // min_coast_s either stretched or removed (its two burns merged), a burn longer than
 // max_burn_s either held at it or split into more burns (always split without
 // min_coast_s); every combination is solved (up to 6 such arcs; beyond that the two
-// uniform choices) and the cheapest plan that meets every condition is kept. A schedule
+// uniform choices) and the cheapest plan that meets every condition is kept. If none
+// converges, the schedules with a removed coast are tried again with a coast opened
+// before the first burn, after the last, or both (a Newton homotopy on the whole system):
+// merged coasts add burn time that burns pinned at 0 and tf cannot shed. A schedule
 // that cannot burn the time the certified dual bound implies every plan needs is refused
 // before it is solved.
 //
