@@ -154,6 +154,11 @@ def main():
             diff = kep_ref["delta_v_mps"] - j2_ref["delta_v_mps"]
             sentence += (f"; refined, both land within 1 cm, the refined Keplerian plan costing {diff:+.2e} m/s "
                          f"against the refined J2 plan")
+        circular = load(args.data, f"c{revs}-j2-truth-circular")
+        if circular is not None:
+            sentence += (f". With a circular chief the J2 plan misses by {fmt(miss(circular))} m: what is left of "
+                         f"its miss is the linearisation's share (second order in the ROE), not the chief's e, "
+                         f"which the J2 plant carries (model.md sec. 10)")
         w(sentence + ".")
     with open(args.output, "w") as f:
         f.write("\n".join(lines) + "\n")

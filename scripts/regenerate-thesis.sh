@@ -93,6 +93,9 @@ for revs in 2 15; do
     run "$data/c$revs-$model-refined.json" "$roeopt" solve configs/case-c-3d-12.7.yaml --json --truth j2 --refine \
       "${set_args[@]}"
   done
+  # The J2 plan with a circular chief: its miss is the linearisation's share alone.
+  run "$data/c$revs-j2-truth-circular.json" "$roeopt" solve configs/case-c-3d-12.7.yaml --json --truth j2 \
+    "${set_args[@]}" --set chief.eccentricity=0
 done
 
 echo "regenerate-thesis: impulsive optimum and Schema 1" >&2
