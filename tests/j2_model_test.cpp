@@ -215,6 +215,34 @@ TEST_CASE("J2 control matrix: the Fourier series reproduces the mean response an
   }
 }
 
+TEST_CASE("J2 control matrix: the tabulated route (forward map's Jacobian) against the iterated inverse map",
+          "[numeric][j2]") {
+  // B_mean is tabulated from mean_roe_velocity_response_by_forward_map (the inverse
+  // function theorem on mean_to_osculating); mean_roe_velocity_response iterates
+  // osculating_to_mean on each differenced state instead: independent routes to one
+  // derivative. Thesis-like chiefs and e up to 0.1, several perigees, inclinations and
+  // latitudes.
+  double worst = 0;
+  for (double e : {0.0, 0.001, 0.01, 0.1})
+    for (double i_deg : {45.0, 80.0, 98.4})
+      for (double omega : {0.0, 0.5, 2.0, 4.0})
+        for (int j = 0; j < 16; ++j) {
+          const chief_orbit chief = chief_at(7121e3, e, i_deg);
+          const double theta = 0.1 + constants::two_pi * j / 16;
+          const mat63 iterated = mean_roe_velocity_response(chief, omega, theta);
+          const mat63 tabulated = mean_roe_velocity_response_by_forward_map(chief, omega, theta);
+          const double difference = (iterated - tabulated).cwiseAbs().maxCoeff() / iterated.cwiseAbs().maxCoeff();
+          worst = std::max(worst, difference);
+          INFO("e = " << e << " i = " << i_deg << " omega = " << omega << " theta = " << theta);
+          // Each route's noise: 7e-13 (iterated) and 2e-13 (tabulated) of B's scale in the
+          // harmonics, up to ~1e-11 in a single entry at one latitude (measured 1.1e-11 at
+          // most); 3e-11 leaves a factor 3 for the rounding of other platforms.
+          CHECK(difference < 3e-11);
+        }
+  // Not the same computation: the routes differ by their noise.
+  CHECK(worst > 0);
+}
+
 TEST_CASE("J2 control matrix: mean-consistent, O(J2) away from Gauss's, by two routes", "[numeric][j2]") {
   const chief_orbit chief = chief_at(7121e3, 0.001, 80.0);
   const j2_mean_model j2(chief, 12000.0);

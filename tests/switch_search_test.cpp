@@ -273,7 +273,14 @@ TEST_CASE("the switch search finds a burn between a hump and a dip 3 s apart, ev
     REQUIRE(terms.primer(t1).norm() - lambda_m < 0);
     const double found = shooting_detail::locate_switch(terms, t0, t1, -1.0, false, switching_at);
     INFO("found " << (found - tau_star) / n << " s");
-    // TOMS 748's tolerance (2^-49 relative) and the brute force's bisection: 1e-9 s.
-    CHECK(std::abs(found - expected) / n < 1e-6);
+    // TOMS 748's tolerance (2^-49 relative) and the brute force's bisection: 1e-9 s; but
+    // S is flat where it crosses zero here (its slope, measured over +-1 ms, is 3e-10 to
+    // 3e-9 per s) and |q| rounds to ~6e-16 (measured over 100 ns about the root), so both
+    // roots are only defined to the rounding over the slope: the tolerance adds 1e-15 /
+    // slope (the rounding doubled; 0.4 to 4 us for these models) to the 1e-6 s.
+    const double ds = 1e-3 * n;
+    const double slope = std::abs(terms.primer(expected + ds).norm() - terms.primer(expected - ds).norm()) / (2 * ds);
+    INFO("slope of S " << slope * n << " per s");
+    CHECK(std::abs(found - expected) < 1e-6 * n + 1e-15 / slope);
   }
 }

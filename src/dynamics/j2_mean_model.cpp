@@ -38,11 +38,32 @@ mat6 perigee_rotation_at(double omega) {
   return t;
 }
 
+// T(omega_left)^T M T(omega_right), by turning only the (ex, ey) rows and columns: T is
+// the identity off that pair, so each entry is the one, or the sum of the two, non-zero
+// products of the full matrix product, and rounds the same.
+mat6 rotate_pair(double omega_left, const mat6& m, double omega_right) {
+  mat6 out = m;
+  const double cr = std::cos(omega_right), sr = std::sin(omega_right);
+  // M T(omega_right): columns ex' = c ex - s ey, ey' = s ex + c ey (T[ex][ey] = s, T[ey][ex] = -s).
+  for (int r = 0; r < 6; ++r) {
+    const double x = m(r, roe_ex), y = m(r, roe_ey);
+    out(r, roe_ex) = x * cr - y * sr;
+    out(r, roe_ey) = x * sr + y * cr;
+  }
+  const double cl = std::cos(omega_left), sl = std::sin(omega_left);
+  // T(omega_left)^T (M T): rows ex' = c ex - s ey, ey' = s ex + c ey.
+  for (int c = 0; c < 6; ++c) {
+    const double x = out(roe_ex, c), y = out(roe_ey, c);
+    out(roe_ex, c) = cl * x - sl * y;
+    out(roe_ey, c) = sl * x + cl * y;
+  }
+  return out;
+}
+
 // A(omega) = omega' J + T^T A_Y T, J the rotation generator of (ex, ey) (dR(omega)/domega
 // = J R(omega): J[ex][ey] = -1, J[ey][ex] = 1).
 mat6 roe_state_matrix(const mat6& a_perigee, double omega, double omega_rate) {
-  const mat6 t = perigee_rotation_at(omega);
-  mat6 a = t.transpose() * a_perigee * t;
+  mat6 a = rotate_pair(omega, a_perigee, omega);
   a(roe_ex, roe_ey) -= omega_rate;
   a(roe_ey, roe_ex) += omega_rate;
   return a;
@@ -62,26 +83,64 @@ mat6 initial_state_matrix(const chief_orbit& chief, const j2_secular_terms& j) {
   return a;
 }
 
-// 64 samples a revolution resolve every harmonic of B_mean that matters: they fall like
-// e^k from 1 to 5e-4 (k = 2, the J2 short-period terms) and 2e-7 (k = 5) at e = 0, so the
-// harmonics aliased onto k <= 20 (k >= 44) are far below the tabulation's noise up to
-// e ~ 0.3 (0.3^44 = 1e-23).
-constexpr int fourier_samples = 64;
-constexpr int max_harmonic = 20;
+// The samples a revolution: enough to resolve every harmonic of B_mean that matters. They
+// fall like e^k from 1 to 5e-4 (k = 2, the J2 short-period terms) and 2e-7 (k = 5) at e = 0,
+// and reach the tabulation's noise (2e-13 of B) by k = 10 at e <= 0.01, k = 12 at e = 0.05
+// and k = 16 at e = 0.1 (measured at i = 80 and 98.4 deg). B at mid-transfer, F_0, takes 64
+// (k <= 20 kept, aliasing from k >= 44: 0.3^44 = 1e-23 at e = 0.3). The two side
+// tabulations that give F_1 and F_2 (B's motion with the perigee) take 32 up to e = 0.1
+// (k <= 15 kept; what aliases onto them, k >= 17, is at the noise there), with F_2's
+// F(0) from the even samples of the middle one, on the same grid, so that the aliases
+// cancel in F(+) - F(-) and F(+) + F(-) - 2 F(0) but for their motion with omega.
+// Measured: 32 samples for F_0 too change the sampled B by its noise only, yet move the
+// solver's path on the SSO map's near-degenerate points (two came back failed).
+constexpr int largest_harmonic = 20;
+constexpr int middle_samples = 64;
+int side_samples_for(double e) { return e <= 0.1 ? 32 : middle_samples; }
+int max_harmonic_for(int samples) { return samples >= 64 ? largest_harmonic : samples / 2 - 1; }
 
-std::shared_ptr<const fourier_control_matrix> build_control(const chief_orbit& chief, double arg_perigee_rad) {
+// B_mean at theta_j = 2 pi j / n, j < n, at perigee omega. Cached per thread (a sweep's
+// points share their chief): a request for n samples is served from a cached tabulation
+// of m n samples at the same omega (its every m-th sample: the same angles, to the bit).
+std::vector<mat63> tabulated_samples(const chief_orbit& chief, double arg_perigee_rad, int n) {
   struct cache_entry {
     double a, e, i, omega;
+    std::shared_ptr<const std::vector<mat63>> samples;
+  };
+  thread_local std::vector<cache_entry> cache;
+  for (const auto& c : cache)
+    if (c.a == chief.semi_major_axis_m && c.e == chief.eccentricity && c.i == chief.inclination_rad &&
+        c.omega == arg_perigee_rad && static_cast<int>(c.samples->size()) % n == 0) {
+      const std::size_t stride = c.samples->size() / static_cast<std::size_t>(n);
+      std::vector<mat63> out;
+      for (std::size_t j = 0; j < c.samples->size(); j += stride) out.push_back((*c.samples)[j]);
+      return out;
+    }
+  auto samples = std::make_shared<std::vector<mat63>>(static_cast<std::size_t>(n));
+  for (int j = 0; j < n; ++j)
+    (*samples)[static_cast<std::size_t>(j)] =
+        mean_roe_velocity_response_by_forward_map(chief, arg_perigee_rad, constants::two_pi * j / n);
+  if (cache.size() >= 4) cache.erase(cache.begin());
+  cache.push_back({chief.semi_major_axis_m, chief.eccentricity, chief.inclination_rad, arg_perigee_rad, samples});
+  return *samples;
+}
+
+// The Fourier series of B_mean at perigee omega from n samples a revolution, cached per
+// thread as the samples are.
+std::shared_ptr<const fourier_control_matrix> build_control(const chief_orbit& chief, double arg_perigee_rad,
+                                                            int fourier_samples) {
+  struct cache_entry {
+    double a, e, i, omega;
+    int samples;
     std::shared_ptr<const fourier_control_matrix> value;
   };
   thread_local std::vector<cache_entry> cache;
   for (const auto& c : cache)
     if (c.a == chief.semi_major_axis_m && c.e == chief.eccentricity && c.i == chief.inclination_rad &&
-        c.omega == arg_perigee_rad)
+        c.omega == arg_perigee_rad && c.samples == fourier_samples)
       return c.value;
-  std::array<mat63, fourier_samples> samples;
-  for (int j = 0; j < fourier_samples; ++j)
-    samples[j] = mean_roe_velocity_response(chief, arg_perigee_rad, constants::two_pi * j / fourier_samples);
+  const int max_harmonic = max_harmonic_for(fourier_samples);
+  const std::vector<mat63> samples = tabulated_samples(chief, arg_perigee_rad, fourier_samples);
   auto out = std::make_shared<fourier_control_matrix>();
   double scale = 0;
   for (const auto& s : samples) out->c0 += s / fourier_samples;
@@ -90,23 +149,24 @@ std::shared_ptr<const fourier_control_matrix> build_control(const chief_orbit& c
     mat63 ck = mat63::Zero(), sk = mat63::Zero();
     for (int j = 0; j < fourier_samples; ++j) {
       const double angle = constants::two_pi * k * j / fourier_samples;
-      ck += samples[j] * (2.0 * std::cos(angle) / fourier_samples);
-      sk += samples[j] * (2.0 * std::sin(angle) / fourier_samples);
+      ck += samples[static_cast<std::size_t>(j)] * (2.0 * std::cos(angle) / fourier_samples);
+      sk += samples[static_cast<std::size_t>(j)] * (2.0 * std::sin(angle) / fourier_samples);
     }
     out->cos_k.push_back(ck);
     out->sin_k.push_back(sk);
   }
-  // Drop the trailing harmonics below 1e-11 of B's scale, ten times the response's own
-  // noise floor (1e-12, mean_roe_velocity_response): B changes by about its own error.
-  // At e = 0 this keeps k <= 7, at e = 0.1 k <= 13 (the harmonics fall like e^k); each
-  // harmonic kept is work in every evaluation of B.
+  // Drop the trailing harmonics below 1e-11 of B's scale, fifty times the response's own
+  // noise floor (2e-13, mean_roe_velocity_response_by_forward_map): B changes by about its
+  // own error. At e = 0 this keeps k <= 7, at e = 0.1 k <= 13 (the harmonics fall like
+  // e^k); each harmonic kept is work in every evaluation of B.
   while (!out->cos_k.empty() && out->cos_k.back().cwiseAbs().maxCoeff() < 1e-11 * scale &&
          out->sin_k.back().cwiseAbs().maxCoeff() < 1e-11 * scale) {
     out->cos_k.pop_back();
     out->sin_k.pop_back();
   }
-  if (cache.size() >= 4) cache.erase(cache.begin());
-  cache.push_back({chief.semi_major_axis_m, chief.eccentricity, chief.inclination_rad, arg_perigee_rad, out});
+  if (cache.size() >= 8) cache.erase(cache.begin());
+  cache.push_back(
+      {chief.semi_major_axis_m, chief.eccentricity, chief.inclination_rad, arg_perigee_rad, fourier_samples, out});
   return out;
 }
 
@@ -153,6 +213,47 @@ mat63 mean_roe_velocity_response(const chief_orbit& chief, double arg_perigee_ra
   return b;
 }
 
+mat63 mean_roe_velocity_response_by_forward_map(const chief_orbit& chief, double arg_perigee_rad, double theta_rad) {
+  const keplerian_elements mean{chief.semi_major_axis_m, chief.eccentricity, chief.inclination_rad,
+                                chief.raan_rad,          arg_perigee_rad,    theta_rad - arg_perigee_rad};
+  const cartesian_state state = to_cartesian(mean_to_osculating(mean));
+  const Eigen::Matrix3d rtn = rtn_basis(state);
+  // d osc / d v: fourth-order central differences of to_elements in the velocity, h = 2 m/s
+  // (2.7e-4 of the orbital speed): truncation ~ (h / v)^4 / 30 ~ 2e-16 of the entries; the
+  // rounding of u (~1e-15 rad, the sum of omega and M) over 12h / 18 against du/dv ~ 1/v,
+  // ~5e-13. Measured: a flat floor of 2e-13 of B under the harmonics from k = 10 on at
+  // e <= 0.1 (the iterated route's, mean_roe_velocity_response: 7e-13); the two routes
+  // agree to 1e-11 of B's largest entry at e <= 0.1 (j2_model_test).
+  const vec6 center = nonsingular_elements(to_elements(state));
+  const double h = 2.0;
+  Eigen::Matrix<double, 6, 3> osculating_response;
+  for (int k = 0; k < 3; ++k) {
+    const auto image = [&](double m) {
+      cartesian_state moved = state;
+      moved.velocity_mps += (m * h) * rtn.col(k);
+      vec6 d = nonsingular_elements(to_elements(moved)) - center;
+      d(1) = wrap_pi(d(1));
+      d(5) = wrap_pi(d(5));
+      return d;
+    };
+    osculating_response.col(k) = (image(-2) - 8.0 * image(-1) + 8.0 * image(1) - image(2)) / (12 * h);
+  }
+  const Eigen::Matrix<double, 6, 3> mean_response =
+      mean_to_osculating_jacobian(mean).partialPivLu().solve(osculating_response);
+  // The ROE of the deputy's mean elements (roe_from_elements) are linear in their
+  // nonsingular variables: a_c da = da, a dl = a (du + cos i dOmega), a de = a dq, a dix =
+  // a di, a diy = a sin i dOmega.
+  const double a = chief.semi_major_axis_m, ci = std::cos(chief.inclination_rad), si = std::sin(chief.inclination_rad);
+  mat63 b;
+  b.row(roe_a) = mean_response.row(0);
+  b.row(roe_l) = a * (mean_response.row(1) + ci * mean_response.row(5));
+  b.row(roe_ex) = a * mean_response.row(2);
+  b.row(roe_ey) = a * mean_response.row(3);
+  b.row(roe_ix) = a * mean_response.row(4);
+  b.row(roe_iy) = (a * si) * mean_response.row(5);
+  return b;
+}
+
 namespace {
 
 // a F + b G + c H, harmonic by harmonic (a shorter series counts as zero beyond its end).
@@ -184,12 +285,15 @@ j2_mean_model::j2_mean_model(const chief_orbit& chief, double duration_s, bool p
   m_mid_time_s = 0.5 * duration_s;
   m_mid_arg_perigee_rad = arg_perigee(m_mid_time_s);
   m_half_span_rad = std::abs(m_terms.arg_perigee_rate()) * m_mid_time_s;
-  const auto mid = build_control(chief, m_mid_arg_perigee_rad);
+  const auto mid = build_control(chief, m_mid_arg_perigee_rad, middle_samples);
   if (chief.eccentricity > 0 && m_half_span_rad > 0) {
     // Quadratic interpolation through omega_m - h, omega_m, omega_m + h: B = F_0 + s F_1 +
-    // s^2 F_2 with F_1 = (F(+) - F(-)) / 2, F_2 = (F(+) + F(-)) / 2 - F(0).
-    const auto low = build_control(chief, m_mid_arg_perigee_rad - m_half_span_rad);
-    const auto high = build_control(chief, m_mid_arg_perigee_rad + m_half_span_rad);
+    // s^2 F_2 with F_1 = (F(+) - F(-)) / 2, F_2 = (F(+) + F(-)) / 2 - F(0), the three on
+    // the side tabulations' grid.
+    const int side = side_samples_for(chief.eccentricity);
+    const auto low = build_control(chief, m_mid_arg_perigee_rad - m_half_span_rad, side);
+    const auto high = build_control(chief, m_mid_arg_perigee_rad + m_half_span_rad, side);
+    const auto mid_on_side_grid = build_control(chief, m_mid_arg_perigee_rad, side);
     // F_1 and F_2 are O(e h) and O(e h^2) of B: their trailing harmonics below 1e-11 of
     // B's scale (ten times the tabulation's noise, as there) are dropped.
     const double scale = mid->c0.cwiseAbs().maxCoeff();
@@ -203,7 +307,7 @@ j2_mean_model::j2_mean_model(const chief_orbit& chief, double duration_s, bool p
       return std::shared_ptr<const fourier_control_matrix>(out);
     };
     m_series = {mid, trimmed(combine(0.5, *high, -0.5, *low, 0, *mid)),
-                trimmed(combine(0.5, *high, 0.5, *low, -1, *mid))};
+                trimmed(combine(0.5, *high, 0.5, *low, -1, *mid_on_side_grid))};
     set_varying_state_matrix();
   } else {
     m_half_span_rad = 0;
@@ -211,7 +315,7 @@ j2_mean_model::j2_mean_model(const chief_orbit& chief, double duration_s, bool p
   }
   // The harmonic content of F_0 (B at mid-transfer): the base class's bounds where A is
   // constant (e = 0: B_mean is this series exactly, every harmonic kept up to
-  // max_harmonic = 20, less the trailing rounding noise dropped above).
+  // largest_harmonic, less the trailing rounding noise dropped above).
   set_control_harmonics(mid->c0, mid->cos_k, mid->sin_k);
   for (const auto& f : m_series) {
     series_norms norms;
@@ -254,8 +358,8 @@ mat6 j2_mean_model::state_matrix_at(double t_s) const {
 mat6 j2_mean_model::state_matrix_rate_at(double t_s) const {
   if (!state_matrix_varies()) return mat6::Zero();
   // d/dt (T^T A_Y T) = omega' (J C - C J), C = T^T A_Y T (dT/dt = -omega' J T).
-  const mat6 t = perigee_rotation(t_s);
-  const mat6 c = t.transpose() * m_a_perigee * t;
+  const double omega = arg_perigee(t_s);
+  const mat6 c = rotate_pair(omega, m_a_perigee, omega);
   mat6 j = mat6::Zero();
   j(roe_ex, roe_ey) = -1;
   j(roe_ey, roe_ex) = 1;
@@ -267,7 +371,7 @@ mat6 j2_mean_model::transition(double t_s, double s_s) const {
   if (state_matrix_varies()) {
     // Phi(t, s) = T(t)^T (I + A_Y (t - s)) T(s) (A_Y^2 = 0).
     const mat6 phi_y = mat6::Identity() + m_a_perigee * dt;
-    return perigee_rotation(t_s).transpose() * phi_y * perigee_rotation(s_s);
+    return rotate_pair(arg_perigee(t_s), phi_y, arg_perigee(s_s));
   }
   const mat6& a = state_matrix();
   mat6 phi = mat6::Identity();
@@ -518,14 +622,19 @@ double j2_mean_model::primer_remainder_bound(const primer_expansion& at, double 
   const double sigma = omega_rate / m_half_span_rad, s_abs = std::abs(interpolation_variable(at.t_s));
   const std::array<majorant, 3> s_power = {majorant{1, 0, 0}, majorant{s_abs, sigma, 0},
                                            majorant{s_abs * s_abs, 2 * s_abs * sigma, sigma * sigma * r * r}};
-  // The harmonic majorants of each series j, per row (0..5) and for the pair (6).
+  // The harmonic majorants of each series j, per row (0..5) and for the pair (6); the
+  // tail of harmonic k is the same in every series (computed once, up to the longest).
+  std::size_t k_max = 0;
+  for (const series_norms& norms : m_norms) k_max = std::max(k_max, norms.beta.size());
+  std::array<double, largest_harmonic + 1> tails{};  // k <= max_harmonic_for(samples)
+  for (std::size_t k = 1; k <= k_max; ++k) tails[k] = exp_remainder(static_cast<double>(k) * w * r);
   std::array<majorant, 7> rows{};
   for (std::size_t j = 0; j < m_series.size(); ++j) {
     const series_norms& norms = m_norms[j];
     std::array<majorant, 7> series{};
     for (std::size_t i = 0; i < 7; ++i) series[i].v = norms.c0[i];
     for (std::size_t k = 1; k <= norms.beta.size(); ++k) {
-      const double frequency = static_cast<double>(k) * w, tail = exp_remainder(frequency * r);
+      const double frequency = static_cast<double>(k) * w, tail = tails[k];
       const auto& beta = norms.beta[k - 1];
       for (std::size_t i = 0; i < 7; ++i)
         series[i] = series[i] + majorant{beta[i], beta[i] * frequency, beta[i] * tail};

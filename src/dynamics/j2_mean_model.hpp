@@ -24,9 +24,11 @@
 // deputy's OSCULATING elements (Gauss), and the mean ROE respond through the
 // osculating-to-mean map, B_mean = (d mean / d osc) B_gauss. It is computed from the
 // exact maps of src/dynamics/mean_osculating.hpp and orbital_elements.hpp (the mean
-// ROE response to a velocity change of the deputy at the chief, by central
-// differences in the velocity) on 64 chief arguments of latitude and held as a Fourier
-// series in theta, whose derivatives are exact. The chief's argument of perigee moves
+// ROE response to a velocity change of the deputy at the chief, with the Jacobian of
+// the osculating-to-mean map as the inverse of the forward map's:
+// mean_roe_velocity_response_by_forward_map) on 64 chief arguments of latitude (32 for
+// the two side tabulations below, up to e = 0.1) and held as a Fourier series in theta,
+// whose derivatives are exact. The chief's argument of perigee moves
 // at kappa Q during the transfer, and B_mean depends on it where e > 0: it is tabulated
 // at omega_m - h, omega_m and omega_m + h (omega_m at mid-transfer, h half the transfer's
 // motion) and interpolated quadratically in s(t) = (omega(t) - omega_m) / h, B =
@@ -59,6 +61,13 @@ struct fourier_control_matrix {
 // whose mean elements are (a, e, i, raan, omega, theta - omega): a column per RTN axis,
 // [m per m/s]. Exposed for its tests (against the Fourier series and Gauss's B).
 mat63 mean_roe_velocity_response(const chief_orbit& chief, double arg_perigee_rad, double theta_rad);
+// The same response by the inverse function theorem, without iterating the inverse map:
+// (d X / d mean) (d osc / d mean)^-1 (d osc / d v) in the nonsingular elements, the middle
+// factor mean_to_osculating_jacobian, the last central differences of to_elements, the
+// first exact (the ROE are linear in the deputy's nonsingular elements, model.md sec. 2).
+// B_mean is tabulated from this one (a third of the other's cost); its tests check it
+// against mean_roe_velocity_response.
+mat63 mean_roe_velocity_response_by_forward_map(const chief_orbit& chief, double arg_perigee_rad, double theta_rad);
 
 class j2_mean_model final : public planner_model {
  public:

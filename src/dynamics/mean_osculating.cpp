@@ -200,4 +200,32 @@ keplerian_elements osculating_to_mean(const keplerian_elements& osc, mean_conver
       num(worst) + ")");
 }
 
+vec6 nonsingular_elements(const keplerian_elements& elements) {
+  const nonsingular y = to_nonsingular(elements);
+  return (vec6() << y[0], y[1], y[2], y[3], y[4], y[5]).finished();
+}
+
+mat6 mean_to_osculating_jacobian(const keplerian_elements& mean) {
+  check_input(mean, "mean_to_osculating_jacobian");
+  const nonsingular y0 = to_nonsingular(mean);
+  const vec6 center = nonsingular_elements(mean_to_osculating(mean));
+  const double inclination_step = std::min({2e-3, 0.25 * y0[4], 0.25 * (constants::pi - y0[4])});
+  const std::array<double, 6> steps = {2e-3 * y0[0], 2e-3, 2e-3, 2e-3, inclination_step, 2e-3};
+  mat6 jacobian;
+  for (int j = 0; j < 6; ++j) {
+    // The image at y0 + m h e_j, as its offset from the image at y0 (u and Omega wrapped).
+    const auto image = [&](double m) {
+      nonsingular y = y0;
+      y[static_cast<std::size_t>(j)] += m * steps[static_cast<std::size_t>(j)];
+      vec6 d = nonsingular_elements(mean_to_osculating(from_nonsingular(y))) - center;
+      d(1) = wrap_pi(d(1));
+      d(5) = wrap_pi(d(5));
+      return d;
+    };
+    jacobian.col(j) =
+        (image(-2) - 8.0 * image(-1) + 8.0 * image(1) - image(2)) / (12 * steps[static_cast<std::size_t>(j)]);
+  }
+  return jacobian;
+}
+
 }  // namespace roeopt

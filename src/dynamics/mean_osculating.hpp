@@ -39,4 +39,21 @@ struct mean_conversion_info {
 // std::runtime_error when 30 iterations do not converge.
 keplerian_elements osculating_to_mean(const keplerian_elements& osculating, mean_conversion_info* info = nullptr);
 
+// The nonsingular variables of osculating_to_mean's iteration, (a [m], u = omega + M,
+// e cos omega, e sin omega, i, Omega), u and Omega wrapped to (-pi, pi].
+vec6 nonsingular_elements(const keplerian_elements& elements);
+
+// d(osculating)/d(mean) of mean_to_osculating at `mean`, in the nonsingular variables
+// above: fourth-order central differences (f(-2h) - 8 f(-h) + 8 f(h) - f(2h)) / 12h with
+// h = 2e-3 a in a and 2e-3 in the others (i's step shrunk to stay inside (0, pi)). The map
+// is mean + O(gamma2) terms of frequency at most 3 in the angles (F.7-F.13), smooth in the
+// e-vector (Lyddane's recombination): the truncation, ~gamma2 3^5 h^4 / 30 ~ 6e-14, and the
+// rounding of the angles' values (~4e-16 rad over 12h / 18), ~3e-13, both far below the
+// map's own first-order error. Because osculating_to_mean is the map's exact inverse,
+// the inverse of this matrix is the Jacobian of osculating_to_mean at the osculating
+// image of `mean` (the inverse function theorem): what a response of the mean elements to
+// a change of the osculating ones needs, without iterating the inverse map. Throws as
+// mean_to_osculating does.
+mat6 mean_to_osculating_jacobian(const keplerian_elements& mean);
+
 }  // namespace roeopt
