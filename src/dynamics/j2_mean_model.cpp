@@ -88,15 +88,19 @@ mat6 initial_state_matrix(const chief_orbit& chief, const j2_secular_terms& j) {
 // and reach the tabulation's noise (2e-13 of B) by k = 10 at e <= 0.01, k = 12 at e = 0.05
 // and k = 16 at e = 0.1 (measured at i = 80 and 98.4 deg). B at mid-transfer, F_0, takes 64
 // (k <= 20 kept, aliasing from k >= 44: 0.3^44 = 1e-23 at e = 0.3). The two side
-// tabulations that give F_1 and F_2 (B's motion with the perigee) take 32 up to e = 0.1
-// (k <= 15 kept; what aliases onto them, k >= 17, is at the noise there), with F_2's
-// F(0) from the even samples of the middle one, on the same grid, so that the aliases
-// cancel in F(+) - F(-) and F(+) + F(-) - 2 F(0) but for their motion with omega.
+// tabulations that give F_1 and F_2 (B's motion with the perigee) are on a coarser grid,
+// with F_2's F(0) from the middle one's samples on that grid, so that what aliases cancels
+// in F(+) - F(-) and F(+) + F(-) - 2 F(0) but for its motion with omega, of order h times
+// the aliased harmonics; and F_1, F_2 (O(e h) and O(e h^2) of B, their harmonics ~h k c_k)
+// keep fewer harmonics above the trimming than F_0: 5 and 3 at e = 0.001, 11 and 9 at
+// e = 0.1 (i = 80 deg, 2 revolutions). 16 samples (k <= 7) up to e = 0.01, where the
+// harmonics from k = 9 are below 3e-12 of B (their aliases in F_1, times h, below 1e-14);
+// 32 (k <= 15) up to e = 0.1, where those from k = 17 are at the noise; 64 above.
 // Measured: 32 samples for F_0 too change the sampled B by its noise only, yet move the
 // solver's path on the SSO map's near-degenerate points (two came back failed).
 constexpr int largest_harmonic = 20;
 constexpr int middle_samples = 64;
-int side_samples_for(double e) { return e <= 0.1 ? 32 : middle_samples; }
+int side_samples_for(double e) { return e <= 0.01 ? 16 : e <= 0.1 ? 32 : middle_samples; }
 int max_harmonic_for(int samples) { return samples >= 64 ? largest_harmonic : samples / 2 - 1; }
 
 // B_mean at theta_j = 2 pi j / n, j < n, at perigee omega. Cached per thread (a sweep's

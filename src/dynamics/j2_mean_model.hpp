@@ -27,7 +27,7 @@
 // ROE response to a velocity change of the deputy at the chief, with the Jacobian of
 // the osculating-to-mean map as the inverse of the forward map's:
 // mean_roe_velocity_response_by_forward_map) on 64 chief arguments of latitude (32 for
-// the two side tabulations below, up to e = 0.1) and held as a Fourier series in theta,
+// the two side tabulations below: 16 up to e = 0.01, 32 up to 0.1) and held as a Fourier series in theta,
 // whose derivatives are exact. The chief's argument of perigee moves
 // at kappa Q during the transfer, and B_mean depends on it where e > 0: it is tabulated
 // at omega_m - h, omega_m and omega_m + h (omega_m at mid-transfer, h half the transfer's
