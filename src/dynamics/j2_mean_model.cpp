@@ -337,10 +337,12 @@ j2_mean_model::j2_mean_model(const chief_orbit& chief, double duration_s, bool p
         beta[static_cast<std::size_t>(i)] = std::sqrt(ck.row(i).squaredNorm() + sk.row(i).squaredNorm()) * (1 + 1e-15);
       beta[6] = std::hypot(beta[roe_ex], beta[roe_ey]) * (1 + 1e-15);
       const double kd = static_cast<double>(k);
+      const double frequency = kd * std::abs(arg_latitude_rate());
       for (std::size_t i = 0; i < 7; ++i) {
         norms.sums[i][0] += beta[i];
         norms.sums[i][1] += kd * beta[i];
         norms.sums[i][2] += kd * kd * beta[i];
+        norms.rate_sums[i] += beta[i] * frequency;
       }
       norms.beta.push_back(beta);
     }
@@ -635,13 +637,15 @@ double j2_mean_model::primer_remainder_bound(const primer_expansion& at, double 
   std::array<majorant, 7> rows{};
   for (std::size_t j = 0; j < m_series.size(); ++j) {
     const series_norms& norms = m_norms[j];
+    // Harmonic k's majorant is beta (1, k theta', its tail): the first two sums do not
+    // depend on the radius (the construction's sums, added in the same order); the tails'
+    // sum does.
     std::array<majorant, 7> series{};
-    for (std::size_t i = 0; i < 7; ++i) series[i].v = norms.c0[i];
+    for (std::size_t i = 0; i < 7; ++i) series[i] = {norms.sums[i][0], norms.rate_sums[i], 0.0};
     for (std::size_t k = 1; k <= norms.beta.size(); ++k) {
-      const double frequency = static_cast<double>(k) * w, tail = tails[k];
+      const double tail = tails[k];
       const auto& beta = norms.beta[k - 1];
-      for (std::size_t i = 0; i < 7; ++i)
-        series[i] = series[i] + majorant{beta[i], beta[i] * frequency, beta[i] * tail};
+      for (std::size_t i = 0; i < 7; ++i) series[i].tail += beta[i] * tail;
     }
     for (std::size_t i = 0; i < 7; ++i) rows[i] = rows[i] + times(s_power[j], series[i], r);
   }

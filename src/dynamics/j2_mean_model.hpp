@@ -115,6 +115,8 @@ class j2_mean_model final : public planner_model {
     std::array<double, 7> c0{};
     std::vector<std::array<double, 7>> beta;
     std::array<std::array<double, 3>, 7> sums{};
+    // sum_k beta_k (k theta'), in the order primer_remainder_bound's majorants add them.
+    std::array<double, 7> rate_sums{};
   };
   std::vector<series_norms> m_norms;
 };
