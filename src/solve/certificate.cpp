@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
+#include <cstdint>
 #include <cmath>
 #include <limits>
 
@@ -66,9 +68,13 @@ class piece_quadrature {
     const auto largest = [&](const piece_factor& f) {
       return f.zero() ? 0.0 : std::max({f.value(a / n, mid_s), f.value(b / n, mid_s), 0.0});
     };
+    // The primer's part of the bound once for both integrands (the same doubles as two
+    // one-step gauss_error_bound calls).
+    const gauss_primer_bounds primer =
+        gauss_primer_terms(m_model, expansion, m_lambda_norm, piece.start_s, piece.end_s);
     for (int i = 0; i < 2; ++i)
-      m_error_bound(i) += gauss_error_bound(m_model, expansion, m_lambda_norm, piece, phi[i]) +
-                          band * ((b - a) / n) * (2 * largest(phi[i]) + largest(other[i]));
+      m_error_bound(i) +=
+          gauss_error_bound(primer, piece, phi[i]) + band * ((b - a) / n) * (2 * largest(phi[i]) + largest(other[i]));
   }
 
   const Eigen::Vector2d& value() const { return m_value; }
@@ -260,7 +266,12 @@ dual_lower_bound convex_companion::exact_value(const vecx& nu, double umax) cons
   return lower_bound_from(nu, umax, integral.value(0), integral.error_bound(0));
 }
 
-double convex_companion::reach_support_upper_bound(const vec6& nu, double thrust_N) const {
+std::size_t convex_companion::support_memo::key_hash::operator()(const std::pair<double, double>& k) const {
+  const auto a = std::bit_cast<std::uint64_t>(k.first), b = std::bit_cast<std::uint64_t>(k.second);
+  return static_cast<std::size_t>(a ^ (b + 0x9e3779b97f4a7c15ULL + (a << 6) + (a >> 2)));
+}
+
+double convex_companion::reach_support_upper_bound(const vec6& nu, double thrust_N, support_memo* memo_in) const {
   // The exact support h(T) = integral nu(t) a(t) |M(t)^T nu| dt, a(t) = m0 / m_on(t) with
   // m_on(t) = m0 - (T/c) integral_0^t nu (the always-on mass), bounded above: with
   // s = k |M^T nu| (k = 1 / its largest value on the reach nodes),
@@ -273,30 +284,87 @@ double convex_companion::reach_support_upper_bound(const vec6& nu, double thrust
   // only the real-line bound applies, first order in the piece's length); phi in
   // closed form. The sum plus the bounds is >= h(T)
   // (method.md, step 1: the lower end).
+  //
+  // Everything but phi depends on nu alone and is kept in the memo across calls at other
+  // thrusts (support_memo): the node values, the error bounds' primer terms and nu's
+  // integrals are the doubles this call would compute, and phi, the sums and the bounds
+  // are formed from them at this T by the same expressions in the same order, so the
+  // bound returned is the same double with or without the memo, and stays a proven bound.
   const double m0 = m_problem.mass_kg, flow = thrust_N / m_problem.exhaust_velocity_mps;
   const quadrature& q = *m_reach;
-  double peak = 0;
-  for (std::size_t j = 0; j < q.t.size(); ++j) peak = std::max(peak, (q.m[j].transpose() * nu).norm());
-  if (!(peak > 0 && std::isfinite(peak)) || !(flow > 0)) return NAN;
+  support_memo local;
+  support_memo& memo = memo_in ? *memo_in : local;
+  if (memo.ready && !(memo.nu.array() == nu.array()).all()) memo = support_memo{};
   const double tf = m_problem.duration_s;
   const thrust_availability* available = m_problem.thrust_restricted() ? m_problem.availability.get() : nullptr;
   const auto used = [available](double t_s) { return available ? available->integral(0.0, t_s) : t_s; };
-  const auto mass = [&](double t_s) { return m0 - flow * used(t_s); };
-  if (!(mass(tf) > 0)) return NAN;
-  // lambda with primer_map(t) lambda = k M(t)^T nu (M(t) = Phi(tf, t) B(t)).
-  vec6 nu6 = vec6::Zero();
-  nu6.head(m_nx) = nu.head(m_nx);
-  const vec6 lambda = m_model->transition(tf, 0.0).transpose() * (nu6 / peak);
-  const double lambda_norm = lambda.norm();
-  const auto factor = [&](double mid_s) {
+  if (!memo.ready) {
+    memo.nu = nu;
+    double peak = 0;
+    for (std::size_t j = 0; j < q.t.size(); ++j) peak = std::max(peak, (q.m[j].transpose() * nu).norm());
+    memo.peak = peak;
+    memo.used_tf_s = used(tf);
+    if (peak > 0 && std::isfinite(peak)) {
+      // lambda with primer_map(t) lambda = k M(t)^T nu (M(t) = Phi(tf, t) B(t)).
+      vec6 nu6 = vec6::Zero();
+      nu6.head(m_nx) = nu.head(m_nx);
+      memo.lambda = m_model->transition(tf, 0.0).transpose() * (nu6 / peak);
+      memo.lambda_norm = memo.lambda.norm();
+      // The pieces: the shooting's panels (1/32 revolution), split at nu's edges and cuts.
+      const double revolution_s = constants::two_pi / m_model->mean_motion();
+      std::vector<double> bounds = available ? availability_breaks(*available) : std::vector<double>{};
+      const int panels = std::max(1, static_cast<int>(std::ceil(32 * tf / revolution_s)));
+      for (int i = 0; i <= panels; ++i) bounds.push_back(tf * i / panels);
+      std::sort(bounds.begin(), bounds.end());
+      bounds.erase(std::unique(bounds.begin(), bounds.end()), bounds.end());
+      memo.bounds = std::move(bounds);
+      if (available) {
+        for (const auto& p : available->pieces()) {
+          memo.nu_piece_used_end_s.push_back(used(p.t1_s));
+          std::vector<double> cut_nu;
+          if (p.kind == thrust_availability::level::partial) {
+            const int cuts = cuts_of(p);
+            const double h = (p.t1_s - p.t0_s) / cuts;
+            for (int c = 0; c < cuts; ++c) cut_nu.push_back(largest_nu(p, p.t0_s + (c + 0.5) * h));
+          }
+          memo.cut_largest_nu.push_back(std::move(cut_nu));
+        }
+      }
+    }
+    memo.ready = true;
+  }
+  const double peak = memo.peak;
+  if (!(peak > 0 && std::isfinite(peak)) || !(flow > 0)) return NAN;
+  if (!(m0 - flow * memo.used_tf_s > 0)) return NAN;
+  const vec6& lambda = memo.lambda;
+  const double lambda_norm = memo.lambda_norm;
+  // The piece [a, b]'s nu-only terms, formed on first use.
+  const auto piece_at = [&](double a, double b) -> support_memo::piece& {
+    const auto [it, inserted] = memo.pieces.try_emplace({a, b});
+    support_memo::piece& e = it->second;
+    if (inserted) {
+      const double mid_s = 0.5 * (a + b);
+      const thrust_availability::piece* p = available ? &available->pieces()[available->piece_index(mid_s)] : nullptr;
+      if (p && p->kind == thrust_availability::level::none) {
+        e.kind = 0;
+      } else if (p && p->kind == thrust_availability::level::partial) {
+        e.kind = 1;
+        e.largest_nu = largest_nu(*p, mid_s);
+        e.used_s = used(p->t1_s);
+      } else {
+        e.kind = 2;
+        e.used_s = used(mid_s);
+      }
+    }
+    return e;
+  };
+  const auto factor = [&](const support_memo::piece& e) {
     piece_factor phi;
-    const thrust_availability::piece* p = available ? &available->pieces()[available->piece_index(mid_s)] : nullptr;
-    if (p && p->kind == thrust_availability::level::none) return phi;
-    if (p && p->kind == thrust_availability::level::partial)
-      return constant_factor(largest_nu(*p, mid_s) * m0 / mass(p->t1_s));
+    if (e.kind == 0) return phi;
+    if (e.kind == 1) return constant_factor(e.largest_nu * m0 / (m0 - flow * e.used_s));
     phi.thrust_coefficient = 1;  // phi = m0 / m_on(t), m_on(t) = m(mid) - flow (t - mid)
     phi.thrust_N = m0;
-    phi.mass_mid_kg = mass(mid_s);
+    phi.mass_mid_kg = m0 - flow * e.used_s;
     phi.flow_kg_s = flow;
     return phi;
   };
@@ -309,14 +377,20 @@ double convex_companion::reach_support_upper_bound(const vec6& nu, double thrust
   };
   const auto gauss = [&](double a, double b) {
     const double half = 0.5 * (b - a), mid = 0.5 * (a + b);
-    const piece_factor phi = factor(mid);
+    support_memo::piece& e = piece_at(a, b);
+    if (!e.has_nodes) {
+      for (std::size_t j = 0; j < gauss_nodes.size(); ++j)
+        e.excess[j] = (m_model->primer_map(mid + half * gauss_nodes[j]) * lambda).norm() - 1;
+      e.primer = gauss_primer_terms(*m_model, m_model->expand_primer(lambda, mid), lambda_norm, a, b);
+      e.has_nodes = true;
+    }
+    const piece_factor phi = factor(e);
     double sum = 0;
     for (std::size_t j = 0; j < gauss_nodes.size(); ++j) {
       const double t = mid + half * gauss_nodes[j];
-      sum += gauss_weights[j] * phi.value(t, mid) * ((m_model->primer_map(t) * lambda).norm() - 1);
+      sum += gauss_weights[j] * phi.value(t, mid) * e.excess[j];
     }
-    const double error =
-        gauss_error_bound(*m_model, m_model->expand_primer(lambda, mid), lambda_norm, gauss_piece{a, b, 0, 0.0}, phi);
+    const double error = gauss_error_bound(e.primer, gauss_piece{a, b, 0, 0.0}, phi);
     if (!std::isfinite(sum) || !std::isfinite(error)) finite = false;
     return piece_sum{half * sum, error};
   };
@@ -325,7 +399,7 @@ double convex_companion::reach_support_upper_bound(const vec6& nu, double thrust
   // dominates), 40 levels at most.
   const auto add = [&](auto&& self, double a, double b, const piece_sum& whole, int depth) -> void {
     const double mid = 0.5 * (a + b);
-    if (finite && depth < 40 && whole.error > 1e-11 * (b - a) * factor(mid).value(mid, mid)) {
+    if (finite && depth < 40 && whole.error > 1e-11 * (b - a) * factor(piece_at(a, b)).value(mid, mid)) {
       const piece_sum left = gauss(a, mid), right = gauss(mid, b);
       if (finite && left.error + right.error < 0.5 * whole.error) {
         self(self, a, mid, left, depth + 1);
@@ -338,32 +412,31 @@ double convex_companion::reach_support_upper_bound(const vec6& nu, double thrust
     bound += whole.error;
     ++pieces;
   };
-  // The pieces: the shooting's panels (1/32 revolution), split at nu's edges and cuts.
-  const double revolution_s = constants::two_pi / m_model->mean_motion();
-  std::vector<double> bounds = available ? availability_breaks(*available) : std::vector<double>{};
-  const int panels = std::max(1, static_cast<int>(std::ceil(32 * tf / revolution_s)));
-  for (int i = 0; i <= panels; ++i) bounds.push_back(tf * i / panels);
-  std::sort(bounds.begin(), bounds.end());
-  bounds.erase(std::unique(bounds.begin(), bounds.end()), bounds.end());
+  const std::vector<double>& bounds = memo.bounds;
   for (std::size_t i = 0; i + 1 < bounds.size() && finite; ++i) {
     const double a = bounds[i], b = bounds[i + 1];
-    if (!factor(0.5 * (a + b)).zero() && b > a) add(add, a, b, gauss(a, b), 0);
+    if (!factor(piece_at(a, b)).zero() && b > a) add(add, a, b, gauss(a, b), 0);
   }
   if (!finite) return NAN;
   // integral of phi: (m0 / flow) ln(m_on(a) / m_on(b)) on a full piece; the constant
   // times the cut's length on a partial one.
-  const auto full_integral = [&](double a, double b) { return (m0 / flow) * std::log1p(flow * (b - a) / mass(b)); };
+  const auto full_integral = [&](double a, double b, double used_b_s) {
+    return (m0 / flow) * std::log1p(flow * (b - a) / (m0 - flow * used_b_s));
+  };
   double phi_integral = 0;
   if (!available) {
-    phi_integral = full_integral(0.0, tf);
+    phi_integral = full_integral(0.0, tf, memo.used_tf_s);
   } else {
-    for (const auto& p : available->pieces()) {
-      if (p.kind == thrust_availability::level::full) phi_integral += full_integral(p.t0_s, p.t1_s);
+    const auto& nu_pieces = available->pieces();
+    for (std::size_t i = 0; i < nu_pieces.size(); ++i) {
+      const auto& p = nu_pieces[i];
+      const double used_end_s = memo.nu_piece_used_end_s[i];
+      if (p.kind == thrust_availability::level::full) phi_integral += full_integral(p.t0_s, p.t1_s, used_end_s);
       if (p.kind != thrust_availability::level::partial) continue;
-      const int cuts = cuts_of(p);
-      const double h = (p.t1_s - p.t0_s) / cuts;
-      for (int c = 0; c < cuts; ++c)
-        phi_integral += constant_factor(largest_nu(p, p.t0_s + (c + 0.5) * h) * m0 / mass(p.t1_s)).constant * h;
+      const std::vector<double>& cut_nu = memo.cut_largest_nu[i];
+      const double h = (p.t1_s - p.t0_s) / static_cast<double>(cut_nu.size());
+      for (double largest : cut_nu)
+        phi_integral += constant_factor(largest * m0 / (m0 - flow * used_end_s)).constant * h;
     }
   }
   // The sums' rounding: (pieces + 8) ulps of their magnitudes (log1p's included).

@@ -6,12 +6,15 @@
 // transfer's gap (certificate.cpp), and the minimum thrust (minimum_thrust.cpp).
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <memory>
+#include <unordered_map>
 #include <vector>
 
 #include "core/types.hpp"
 #include "dynamics/planner_model.hpp"
 #include "ocp/problem.hpp"
+#include "solve/gauss_error_bound.hpp"
 
 namespace roeopt {
 
@@ -151,10 +154,39 @@ class convex_companion {
   // The same end proven on the exact integral: the largest T found with T h+(T) <= m0,
   // h+ = reach_support_upper_bound (NaN where none is).
   double reach_proven_infeasible_below(const vec6& nu, double thrust_N) const;
+  // What reach_support_upper_bound computes from nu alone, kept across the thrusts at
+  // which one reach_proven_infeasible_below evaluates it: the pieces, the primer's excess
+  // |p| - 1 at each piece's Gauss nodes and the primer's part of its error bound
+  // (gauss_primer_bounds), and nu's integrals and largest values that the mass factor
+  // reads. T enters only through the factor phi (the mass m0 - (T/c) integral_0^t nu),
+  // which is formed afresh from these at every call: each call returns the same double
+  // as without the memo. Valid for the nu it was filled for (checked on every call).
+  struct support_memo {
+    struct piece {
+      int kind = 0;                    // 0: nu = 0 there, 1: partial (a penumbra), 2: nu = 1 (or no restriction)
+      double largest_nu = 0;           // on a partial piece: largest_nu at its middle
+      double used_s = 0;               // integral of nu to the piece's middle (full) or to its nu piece's end (partial)
+      bool has_nodes = false;          // excess and primer formed (on the first Gauss rule over the piece)
+      std::array<double, 8> excess{};  // |primer_map(t_j) lambda| - 1 at the 8 Gauss nodes
+      gauss_primer_bounds primer;
+    };
+    struct key_hash {
+      std::size_t operator()(const std::pair<double, double>& k) const;
+    };
+    bool ready = false;
+    vec6 nu = vec6::Constant(NAN);
+    double peak = 0, lambda_norm = 0, used_tf_s = 0;
+    vec6 lambda = vec6::Zero();
+    std::vector<double> bounds;                       // the pieces' ends before halving
+    std::vector<double> nu_piece_used_end_s;          // integral of nu to each nu piece's end
+    std::vector<std::vector<double>> cut_largest_nu;  // on each partial nu piece: largest_nu at each cut's middle
+    std::unordered_map<std::pair<double, double>, piece, key_hash> pieces;  // by [a, b]
+  };
   // An upper bound on the exact h_nu(T) = integral nu(t) |M(t)^T nu| / (1 - (T/(c m0))
   // integral_0^t nu) dt: the certificate's Gauss pieces with their proven error bounds
-  // (solve/certificate.cpp); NaN where the primer of nu overflows.
-  double reach_support_upper_bound(const vec6& nu, double thrust_N) const;
+  // (solve/certificate.cpp); NaN where the primer of nu overflows. memo: see
+  // support_memo (none: formed for this call only).
+  double reach_support_upper_bound(const vec6& nu, double thrust_N, support_memo* memo = nullptr) const;
   double reach_feasible_above(const vec6& nu, double lo) const;
   // r of the control reach_feasible_above builds at thrust t_N (its image r d), NaN where
   // it is off the ray of d; `used`: the time-integral of its throttle.

@@ -1,6 +1,7 @@
 #include "solve/gauss_error_bound.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -19,14 +20,44 @@ bool factor_bounds(const piece_factor& phi, double radius, double& sup, double& 
 
 constexpr int gauss_points = 8;  // shooting_detail's gauss_nodes
 
+// rho^(2 gauss_points) for each ellipse, by the same std::pow the bound once called per
+// piece: the same doubles, computed once.
+const std::array<double, gauss_primer_bounds::ellipses>& ellipse_powers() {
+  static const std::array<double, gauss_primer_bounds::ellipses> powers = [] {
+    std::array<double, gauss_primer_bounds::ellipses> p{};
+    for (std::size_t k = 0; k < p.size(); ++k) p[k] = std::pow(gauss_primer_bounds::rho[k], 2 * gauss_points);
+    return p;
+  }();
+  return powers;
+}
+
 }  // namespace
 
-double gauss_error_bound(const planner_model& model, const planner_model::primer_expansion& mid, double lambda0_norm,
-                         const gauss_piece& piece, const piece_factor& phi) {
-  const double r = 0.5 * (piece.end_s - piece.start_s);
+gauss_primer_bounds gauss_primer_terms(const planner_model& model, const planner_model::primer_expansion& mid,
+                                       double lambda0_norm, double start_s, double end_s) {
+  gauss_primer_bounds out;
+  const double r = 0.5 * (end_s - start_s);
+  out.half_length_s = r;
+  if (!(r > 0)) return out;
+  out.s_mid = mid.value.norm();
+  out.rate = mid.rate.norm();
+  out.growth = std::abs(mid.value.dot(mid.rate));
+  for (std::size_t k = 0; k < gauss_primer_bounds::ellipses; ++k) {
+    const double rho = gauss_primer_bounds::rho[k];
+    const double semi_major = 0.5 * r * (rho + 1 / rho);
+    out.ellipse_remainder[k] = model.primer_remainder_bound(mid, semi_major);
+  }
+  out.remainder_r = model.primer_remainder_bound(mid, r);
+  out.remainder_2r = model.primer_remainder_bound(mid, 2 * r);
+  out.primer_scale = 2 * (mid.control_norm + r * mid.control_rate_norm) * mid.transition_norm * lambda0_norm;
+  return out;
+}
+
+double gauss_error_bound(const gauss_primer_bounds& primer, const gauss_piece& piece, const piece_factor& phi) {
+  const double r = primer.half_length_s;
   if (!(r > 0) || phi.zero()) return 0;
-  const double s_mid = mid.value.norm(), rate = mid.rate.norm();
-  const double growth = std::abs(mid.value.dot(mid.rate));  // |p . p'| at t_mid
+  const double s_mid = primer.s_mid, rate = primer.rate;
+  const double growth = primer.growth;  // |p . p'| at t_mid
   const double excess_mid = std::abs(s_mid - 1);
   double best = std::numeric_limits<double>::infinity();
   // On E_rho, z - t_mid = x + i y with |x| <= semi_major, |y| <= semi_minor. With P(z) =
@@ -34,11 +65,13 @@ double gauss_error_bound(const planner_model& model, const planner_model::primer
   // Re P^T P = s_mid^2 + 2 x (p.p') + (x^2 - y^2) |p'|^2 (the last at least -b^2 |p'|^2),
   // |p^T p - s_mid^2| <= 2 a |p.p'| + a^2 |p'|^2 + 2 |P| remainder + remainder^2, and |sqrt(Q) - s_mid|
   // = |Q - s_mid^2| / |sqrt(Q) + s_mid| with Re sqrt(Q) >= sqrt(Re Q).
-  for (double rho : {1.1, 1.2, 1.35, 1.5, 2.0, 3.0, 5.0, 8.0, 13.0}) {
-    const double semi_major = 0.5 * r * (rho + 1 / rho), semi_minor = 0.5 * r * (rho - 1 / rho);
+  const auto& powers = ellipse_powers();
+  for (std::size_t k = 0; k < gauss_primer_bounds::ellipses; ++k) {
+    const double rho_k = gauss_primer_bounds::rho[k];
+    const double semi_major = 0.5 * r * (rho_k + 1 / rho_k), semi_minor = 0.5 * r * (rho_k - 1 / rho_k);
     double sup = 0, deviation = 0;
     if (!factor_bounds(phi, semi_major, sup, deviation)) continue;
-    const double remainder = model.primer_remainder_bound(mid, semi_major);
+    const double remainder = primer.ellipse_remainder[k];
     const double linear_max = s_mid + semi_major * rate;
     const double cross = 2 * linear_max * remainder + remainder * remainder;
     // The real part's linear-quadratic term in x, s_mid^2 + 2 x (p.p') + x^2 |p'|^2, at its
@@ -52,29 +85,35 @@ double gauss_error_bound(const planner_model& model, const planner_model::primer
     const double spread = 2 * semi_major * growth + semi_major * semi_major * rate * rate + cross;
     const double s_deviation = spread / (s_mid + std::sqrt(re_min));
     const double m = sup * s_deviation + deviation * excess_mid;  // >= |f(z) - f(t_mid)| on E_rho
-    best = std::min(best, r * 64.0 / 15.0 * m / ((1 - 1 / (rho * rho)) * std::pow(rho, 2 * gauss_points)));
+    best = std::min(best, r * 64.0 / 15.0 * m / ((1 - 1 / (rho_k * rho_k)) * powers[k]));
   }
   double sup_real = 0, deviation_real = 0;
   if (!factor_bounds(phi, r, sup_real, deviation_real)) return std::numeric_limits<double>::infinity();
   // The real line: |s(t) - s_mid| <= |p(t) - p_mid| <= r |p'| + remainder(r); Gauss's weights are
   // positive and sum to b - a.
-  const double remainder_r = model.primer_remainder_bound(mid, r);
+  const double remainder_r = primer.remainder_r;
   best = std::min(best, 4 * r * (sup_real * (r * rate + remainder_r) + deviation_real * excess_mid));
   // Each root sliver: |f| <= sup |s'| delta there, |s'| <= |p'(t)| <= |p'_mid| + remainder(2r)/r
   // (Cauchy's estimate of the remainder's derivative on the circle of radius r).
-  const double slope = rate + model.primer_remainder_bound(mid, 2 * r) / r;
+  const double slope = rate + primer.remainder_2r / r;
   const double sliver = piece.root_ends * sup_real * slope * piece.root_tolerance_s * piece.root_tolerance_s;
   // Rounding: of the primer at the nodes (64 ulps of |B| |Phi| |lambda0|, twice the middle's
   // for the variation over the piece) and of phi itself, whose two terms cancel on the
   // last burn (umax - T/m with umax = T/mf): 8 ulps of |constant| + |T/m| times sup |s - 1|.
   const double unit_roundoff = std::numeric_limits<double>::epsilon();
-  const double primer_scale = 2 * (mid.control_norm + r * mid.control_rate_norm) * mid.transition_norm * lambda0_norm;
+  const double primer_scale = primer.primer_scale;
   const double phi_scale =
       std::abs(phi.constant) + std::abs(phi.thrust_coefficient) * phi.thrust_N / (phi.mass_mid_kg - phi.flow_kg_s * r);
   const double excess_sup = excess_mid + r * rate + remainder_r;
   const double rounding =
       2 * r * (sup_real * 64 * unit_roundoff * primer_scale + 8 * unit_roundoff * phi_scale * excess_sup);
   return best + sliver + rounding;
+}
+
+double gauss_error_bound(const planner_model& model, const planner_model::primer_expansion& mid, double lambda0_norm,
+                         const gauss_piece& piece, const piece_factor& phi) {
+  if (phi.zero()) return 0;
+  return gauss_error_bound(gauss_primer_terms(model, mid, lambda0_norm, piece.start_s, piece.end_s), piece, phi);
 }
 
 }  // namespace roeopt

@@ -16,6 +16,9 @@
 // follows from p(t_mid), p'(t_mid) and that remainder alone, with no sampling. The
 // best of a few rho is taken; where no ellipse keeps Re p^T p > 0 (p near zero), the
 // real-line bound 2 (b - a) sup |f - f(t_mid)| is used.
+#include <array>
+#include <cstddef>
+
 #include "dynamics/planner_model.hpp"
 
 namespace roeopt {
@@ -51,5 +54,23 @@ struct gauss_piece {
 // model.expand_primer(lambda0, t_mid).
 double gauss_error_bound(const planner_model& model, const planner_model::primer_expansion& mid, double lambda0_norm,
                          const gauss_piece& piece, const piece_factor& phi);
+
+// The same bound in two steps: the primer's part (its value, rate and Taylor remainders
+// on the piece's ellipses and discs), which does not depend on phi, then the bound for
+// one phi. A caller bounding one piece for several factors (the two integrands of the
+// certificate; the reach support at several thrusts) forms the first once; the bound is
+// the same double as the one-step call's.
+struct gauss_primer_bounds {
+  static constexpr std::size_t ellipses = 9;
+  static constexpr std::array<double, ellipses> rho{1.1, 1.2, 1.35, 1.5, 2.0, 3.0, 5.0, 8.0, 13.0};
+  double half_length_s = 0;                          // r = (end - start) / 2; no bound is needed where r <= 0
+  double s_mid = 0, rate = 0, growth = 0;            // |p|, |p'|, |p . p'| at t_mid
+  std::array<double, ellipses> ellipse_remainder{};  // remainder bound on E_rho's semi-major axis
+  double remainder_r = 0, remainder_2r = 0;          // on the discs of radius r and 2r
+  double primer_scale = 0;                           // the nodes' rounding scale
+};
+gauss_primer_bounds gauss_primer_terms(const planner_model& model, const planner_model::primer_expansion& mid,
+                                       double lambda0_norm, double start_s, double end_s);
+double gauss_error_bound(const gauss_primer_bounds& primer, const gauss_piece& piece, const piece_factor& phi);
 
 }  // namespace roeopt

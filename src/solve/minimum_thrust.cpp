@@ -229,10 +229,13 @@ double convex_companion::reach_proven_infeasible_below(const vec6& nu, double th
   // infeasible (h <= h+). The fixed point of T = m0 / h+(T) from the Simpson one: h
   // moves with T only through the propellant fraction, so two passes settle it; the
   // last step only ever lowers T, until the inequality holds.
+  // The passes share one nu, so one memo of its thrust-independent terms (support_memo:
+  // the same bounds as without it).
   const double m0 = m_problem.mass_kg;
+  support_memo memo;
   double lo = thrust_N;
   for (int pass = 0; pass < 3; ++pass) {
-    const double h = reach_support_upper_bound(nu, lo);
+    const double h = reach_support_upper_bound(nu, lo, &memo);
     if (!std::isfinite(h)) return NAN;
     const double next = m0 / h;
     const bool settled = std::abs(next - lo) <= 1e-14 * lo;
@@ -240,7 +243,7 @@ double convex_companion::reach_proven_infeasible_below(const vec6& nu, double th
     if (settled) break;
   }
   for (int pass = 0; pass < 5; ++pass) {
-    const double h = reach_support_upper_bound(nu, lo);
+    const double h = reach_support_upper_bound(nu, lo, &memo);
     if (!std::isfinite(h)) return NAN;
     if (lo * h <= m0) return lo;
     lo = std::min(lo, m0 / h) * (1 - 4 * std::numeric_limits<double>::epsilon());
