@@ -1,6 +1,7 @@
 #include "solve/passive_safety.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <sstream>
 
@@ -40,26 +41,65 @@ struct path_minimum {
   double distance_m = INFINITY, time_s = NAN, resolution_s = NAN;
 };
 
-// The minimum over [lo, hi] around a local minimum of the samples: resample the bracket
-// at `subintervals` and shrink it to the two intervals beside the lowest sample, until
-// the spacing is below `resolution_s`.
-bool refine_bracket(const plan_sampler& sampler, double lo, double hi, path_minimum& best) {
-  path_minimum local;
+// The minima over brackets [lo, hi] around local minima of the samples: each round
+// resamples a bracket at `subintervals` and shrinks it to the two intervals beside its
+// lowest sample, until the spacing is below `resolution_s`. The brackets go through their
+// rounds together, every unfinished bracket's times in one propagation of the plan: a
+// sample's value depends on its own time only (the propagation does not depend on the
+// times asked for), so each bracket sees the samples, and ends at the minimum, it would
+// alone, for a third of the propagations. `best` takes them in the brackets' order.
+bool refine_brackets(const plan_sampler& sampler, const std::vector<std::array<double, 2>>& brackets,
+                     path_minimum& best) {
   constexpr int subintervals = 32;
   constexpr double resolution_s = 1e-3;  // far below any burn-timing precision that matters for safety
   constexpr int max_rounds = 12;         // 16x shrink per round: 1e-3 s from 2.8e11 s
-  std::vector<double> times(subintervals + 1), d;
+  constexpr std::size_t per_bracket = subintervals + 1;
+  struct bracket_state {
+    double lo, hi, h = NAN;
+    path_minimum local;
+    bool done = false;
+  };
+  std::vector<bracket_state> state;
+  for (const auto& b : brackets) state.push_back({b[0], b[1], NAN, path_minimum{}, false});
+  std::vector<double> times, sorted_times, sorted_d, d;
+  std::vector<std::size_t> active, order;
   for (int round = 0; round < max_rounds; ++round) {
-    const double h = (hi - lo) / subintervals;
-    for (int j = 0; j <= subintervals; ++j) times[static_cast<std::size_t>(j)] = lo + h * j;
-    if (!sampler.distances(times, d)) return false;
-    const auto k = static_cast<std::size_t>(std::min_element(d.begin(), d.end()) - d.begin());
-    if (d[k] <= local.distance_m) local = {d[k], times[k], h};  // (a tie: the finer spacing)
-    if (h < resolution_s) break;
-    lo = times[k == 0 ? 0 : k - 1];
-    hi = times[std::min(k + 1, times.size() - 1)];
+    active.clear();
+    times.clear();
+    for (std::size_t m = 0; m < state.size(); ++m) {
+      if (state[m].done) continue;
+      active.push_back(m);
+      bracket_state& b = state[m];
+      b.h = (b.hi - b.lo) / subintervals;
+      for (int j = 0; j <= subintervals; ++j) times.push_back(b.lo + b.h * j);
+    }
+    if (active.empty()) break;
+    // The propagation wants sorted times: sample them sorted, then put them back.
+    order.resize(times.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return times[a] < times[b]; });
+    sorted_times.resize(times.size());
+    for (std::size_t i = 0; i < order.size(); ++i) sorted_times[i] = times[order[i]];
+    if (!sampler.distances(sorted_times, sorted_d)) return false;
+    d.resize(times.size());
+    for (std::size_t i = 0; i < order.size(); ++i) d[order[i]] = sorted_d[i];
+    for (std::size_t a = 0; a < active.size(); ++a) {
+      bracket_state& b = state[active[a]];
+      const auto first = d.begin() + static_cast<std::ptrdiff_t>(a * per_bracket);
+      const auto k = static_cast<std::size_t>(std::min_element(first, first + per_bracket) - first);
+      const double* t = times.data() + a * per_bracket;
+      if (first[static_cast<std::ptrdiff_t>(k)] <= b.local.distance_m)
+        b.local = {first[static_cast<std::ptrdiff_t>(k)], t[k], b.h};  // (a tie: the finer spacing)
+      if (b.h < resolution_s) {
+        b.done = true;
+        continue;
+      }
+      b.lo = t[k == 0 ? 0 : k - 1];
+      b.hi = t[std::min(k + 1, per_bracket - 1)];
+    }
   }
-  if (local.distance_m < best.distance_m) best = local;
+  for (const bracket_state& b : state)
+    if (b.local.distance_m < best.distance_m) best = b.local;
   return true;
 }
 
@@ -106,11 +146,12 @@ safety_report assess_passive_safety(const transfer_problem& problem, const solve
   std::sort(minima.begin(), minima.end(), [&](std::size_t a, std::size_t b) { return d[a] < d[b]; });
   path_minimum best;
   constexpr std::size_t refined_minima = 3;
+  std::vector<std::array<double, 2>> brackets;
   for (std::size_t m = 0; m < std::min(refined_minima, minima.size()); ++m) {
     const std::size_t i = minima[m];
-    const double lo = times[i == 0 ? 0 : i - 1], hi = times[std::min(i + 1, times.size() - 1)];
-    if (!refine_bracket(sampler, lo, hi, best)) return report;
+    brackets.push_back({times[i == 0 ? 0 : i - 1], times[std::min(i + 1, times.size() - 1)]});
   }
+  if (!refine_brackets(sampler, brackets, best)) return report;
   report.path_min_rn_distance_m = best.distance_m;
   report.path_min_time_s = best.time_s;
   report.path_time_resolution_s = best.resolution_s;
