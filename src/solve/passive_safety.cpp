@@ -136,6 +136,16 @@ safety_report assess_passive_safety(const transfer_problem& problem, const solve
   if (!sampler.distances(times, d, &final_roe)) return report;
   report.min_rn_distance_m = min_rn_distance_m(final_roe);
   report.ei_angle_deg = ei_separation_angle_deg(final_roe);
+  // No distance is below 0, so a sample at exactly 0 is the path minimum, its time known
+  // exactly (resolution 0): nothing to refine. A planar transfer (di = 0) is at 0 all the
+  // way, and case C (di = 0 at t = 0) at its first sample; the refinement found the same
+  // 0 there, after five more propagations of the plan.
+  if (const auto lowest = std::min_element(d.begin(), d.end()); lowest != d.end() && *lowest == 0) {
+    report.path_min_rn_distance_m = 0;
+    report.path_min_time_s = times[static_cast<std::size_t>(lowest - d.begin())];
+    report.path_time_resolution_s = 0;
+    return report;
+  }
   // Local minima of the samples, lowest first; the three lowest are refined.
   std::vector<std::size_t> minima;
   for (std::size_t i = 0; i < d.size(); ++i) {
