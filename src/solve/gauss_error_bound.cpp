@@ -20,15 +20,18 @@ bool factor_bounds(const piece_factor& phi, double radius, double& sup, double& 
 
 constexpr int gauss_points = 8;  // shooting_detail's gauss_nodes
 
-// rho^(2 gauss_points) for each ellipse, by the same std::pow the bound once called per
-// piece: the same doubles, computed once.
-const std::array<double, gauss_primer_bounds::ellipses>& ellipse_powers() {
-  static const std::array<double, gauss_primer_bounds::ellipses> powers = [] {
-    std::array<double, gauss_primer_bounds::ellipses> p{};
-    for (std::size_t k = 0; k < p.size(); ++k) p[k] = std::pow(gauss_primer_bounds::rho[k], 2 * gauss_points);
-    return p;
+// (1 - rho^-2) rho^(2 gauss_points) for each ellipse, by the same expressions (std::pow
+// included) the bound once evaluated per piece: the same doubles, computed once.
+const std::array<double, gauss_primer_bounds::ellipses>& ellipse_denominators() {
+  static const std::array<double, gauss_primer_bounds::ellipses> denominators = [] {
+    std::array<double, gauss_primer_bounds::ellipses> d{};
+    for (std::size_t k = 0; k < d.size(); ++k) {
+      const double rho = gauss_primer_bounds::rho[k];
+      d[k] = (1 - 1 / (rho * rho)) * std::pow(rho, 2 * gauss_points);
+    }
+    return d;
   }();
-  return powers;
+  return denominators;
 }
 
 }  // namespace
@@ -42,10 +45,29 @@ gauss_primer_bounds gauss_primer_terms(const planner_model& model, const planner
   out.s_mid = mid.value.norm();
   out.rate = mid.rate.norm();
   out.growth = std::abs(mid.value.dot(mid.rate));
+  const double s_mid = out.s_mid, rate = out.rate, growth = out.growth;
+  // On E_rho, z - t_mid = x + i y with |x| <= semi_major, |y| <= semi_minor. With P(z) =
+  // p_mid + (z - t_mid) p'_mid and |R| <= remainder (its Taylor remainder bound): p^T p = P^T P + 2 P^T R + R^T R,
+  // Re P^T P = s_mid^2 + 2 x (p.p') + (x^2 - y^2) |p'|^2 (the last at least -b^2 |p'|^2),
+  // |p^T p - s_mid^2| <= 2 a |p.p'| + a^2 |p'|^2 + 2 |P| remainder + remainder^2, and |sqrt(Q) - s_mid|
+  // = |Q - s_mid^2| / |sqrt(Q) + s_mid| with Re sqrt(Q) >= sqrt(Re Q).
   for (std::size_t k = 0; k < gauss_primer_bounds::ellipses; ++k) {
     const double rho = gauss_primer_bounds::rho[k];
-    const double semi_major = 0.5 * r * (rho + 1 / rho);
-    out.ellipse_remainder[k] = model.primer_remainder_bound(mid, semi_major);
+    const double semi_major = 0.5 * r * (rho + 1 / rho), semi_minor = 0.5 * r * (rho - 1 / rho);
+    out.semi_major[k] = semi_major;
+    const double remainder = model.primer_remainder_bound(mid, semi_major);
+    const double linear_max = s_mid + semi_major * rate;
+    const double cross = 2 * linear_max * remainder + remainder * remainder;
+    // The real part's linear-quadratic term in x, s_mid^2 + 2 x (p.p') + x^2 |p'|^2, at its
+    // least over |x| <= semi_major (its vertex, or the end nearer it).
+    const double vertex = rate > 0 ? growth / (rate * rate) : INFINITY;
+    const double along = vertex <= semi_major
+                             ? s_mid * s_mid - growth * vertex
+                             : s_mid * s_mid - 2 * semi_major * growth + semi_major * semi_major * rate * rate;
+    const double re_min = along - semi_minor * semi_minor * rate * rate - cross;
+    if (!(re_min > 0)) continue;  // no bound from this ellipse (s_deviation stays NaN)
+    const double spread = 2 * semi_major * growth + semi_major * semi_major * rate * rate + cross;
+    out.s_deviation[k] = spread / (s_mid + std::sqrt(re_min));  // >= |s(z) - s_mid| on E_rho
   }
   out.remainder_r = model.primer_remainder_bound(mid, r);
   out.remainder_2r = model.primer_remainder_bound(mid, 2 * r);
@@ -57,35 +79,17 @@ double gauss_error_bound(const gauss_primer_bounds& primer, const gauss_piece& p
   const double r = primer.half_length_s;
   if (!(r > 0) || phi.zero()) return 0;
   const double s_mid = primer.s_mid, rate = primer.rate;
-  const double growth = primer.growth;  // |p . p'| at t_mid
   const double excess_mid = std::abs(s_mid - 1);
   double best = std::numeric_limits<double>::infinity();
-  // On E_rho, z - t_mid = x + i y with |x| <= semi_major, |y| <= semi_minor. With P(z) =
-  // p_mid + (z - t_mid) p'_mid and |R| <= remainder (its Taylor remainder bound): p^T p = P^T P + 2 P^T R + R^T R,
-  // Re P^T P = s_mid^2 + 2 x (p.p') + (x^2 - y^2) |p'|^2 (the last at least -b^2 |p'|^2),
-  // |p^T p - s_mid^2| <= 2 a |p.p'| + a^2 |p'|^2 + 2 |P| remainder + remainder^2, and |sqrt(Q) - s_mid|
-  // = |Q - s_mid^2| / |sqrt(Q) + s_mid| with Re sqrt(Q) >= sqrt(Re Q).
-  const auto& powers = ellipse_powers();
+  // The ellipses' bounds: |s - s_mid| <= s_deviation on E_rho (gauss_primer_terms), phi's
+  // sup and deviation there (factor_bounds), so |f(z) - f(t_mid)| <= m on E_rho.
+  const auto& denominators = ellipse_denominators();
   for (std::size_t k = 0; k < gauss_primer_bounds::ellipses; ++k) {
-    const double rho_k = gauss_primer_bounds::rho[k];
-    const double semi_major = 0.5 * r * (rho_k + 1 / rho_k), semi_minor = 0.5 * r * (rho_k - 1 / rho_k);
+    if (std::isnan(primer.s_deviation[k])) continue;
     double sup = 0, deviation = 0;
-    if (!factor_bounds(phi, semi_major, sup, deviation)) continue;
-    const double remainder = primer.ellipse_remainder[k];
-    const double linear_max = s_mid + semi_major * rate;
-    const double cross = 2 * linear_max * remainder + remainder * remainder;
-    // The real part's linear-quadratic term in x, s_mid^2 + 2 x (p.p') + x^2 |p'|^2, at its
-    // least over |x| <= semi_major (its vertex, or the end nearer it).
-    const double vertex = rate > 0 ? growth / (rate * rate) : INFINITY;
-    const double along = vertex <= semi_major
-                             ? s_mid * s_mid - growth * vertex
-                             : s_mid * s_mid - 2 * semi_major * growth + semi_major * semi_major * rate * rate;
-    const double re_min = along - semi_minor * semi_minor * rate * rate - cross;
-    if (!(re_min > 0)) continue;
-    const double spread = 2 * semi_major * growth + semi_major * semi_major * rate * rate + cross;
-    const double s_deviation = spread / (s_mid + std::sqrt(re_min));
-    const double m = sup * s_deviation + deviation * excess_mid;  // >= |f(z) - f(t_mid)| on E_rho
-    best = std::min(best, r * 64.0 / 15.0 * m / ((1 - 1 / (rho_k * rho_k)) * powers[k]));
+    if (!factor_bounds(phi, primer.semi_major[k], sup, deviation)) continue;
+    const double m = sup * primer.s_deviation[k] + deviation * excess_mid;  // >= |f(z) - f(t_mid)| on E_rho
+    best = std::min(best, r * 64.0 / 15.0 * m / denominators[k]);
   }
   double sup_real = 0, deviation_real = 0;
   if (!factor_bounds(phi, r, sup_real, deviation_real)) return std::numeric_limits<double>::infinity();

@@ -17,6 +17,7 @@
 // best of a few rho is taken; where no ellipse keeps Re p^T p > 0 (p near zero), the
 // real-line bound 2 (b - a) sup |f - f(t_mid)| is used.
 #include <array>
+#include <cmath>
 #include <cstddef>
 
 #include "dynamics/planner_model.hpp"
@@ -63,11 +64,13 @@ double gauss_error_bound(const planner_model& model, const planner_model::primer
 struct gauss_primer_bounds {
   static constexpr std::size_t ellipses = 9;
   static constexpr std::array<double, ellipses> rho{1.1, 1.2, 1.35, 1.5, 2.0, 3.0, 5.0, 8.0, 13.0};
-  double half_length_s = 0;                          // r = (end - start) / 2; no bound is needed where r <= 0
-  double s_mid = 0, rate = 0, growth = 0;            // |p|, |p'|, |p . p'| at t_mid
-  std::array<double, ellipses> ellipse_remainder{};  // remainder bound on E_rho's semi-major axis
-  double remainder_r = 0, remainder_2r = 0;          // on the discs of radius r and 2r
-  double primer_scale = 0;                           // the nodes' rounding scale
+  double half_length_s = 0;                   // r = (end - start) / 2; no bound is needed where r <= 0
+  double s_mid = 0, rate = 0, growth = 0;     // |p|, |p'|, |p . p'| at t_mid
+  std::array<double, ellipses> semi_major{};  // E_rho's semi-major axis [s]
+  // A bound on |s(z) - s(t_mid)| on E_rho; NaN where Re p^T p > 0 is not proven there.
+  std::array<double, ellipses> s_deviation{NAN, NAN, NAN, NAN, NAN, NAN, NAN, NAN, NAN};
+  double remainder_r = 0, remainder_2r = 0;  // on the discs of radius r and 2r
+  double primer_scale = 0;                   // the nodes' rounding scale
 };
 gauss_primer_bounds gauss_primer_terms(const planner_model& model, const planner_model::primer_expansion& mid,
                                        double lambda0_norm, double start_s, double end_s);
