@@ -81,22 +81,23 @@ double thrust_availability::piece::value(double t_s) const {
 double thrust_availability::piece::integral(double a_s, double b_s) const {
   if (kind == level::none || !(b_s > a_s)) return 0.0;
   if (kind == level::full) return b_s - a_s;
+  return antiderivative(b_s) - antiderivative(a_s);
+}
+
+double thrust_availability::piece::antiderivative(double t) const {
   // The series' antiderivative, sum_j c_j (P_{j+1} - P_{j-1}) / (2j + 1) (x + 1 for j = 0):
   // closed form, the clamp of value() aside (the series stays within fit_tolerance of [0, 1]).
   const double half = 0.5 * (t1_s - t0_s);
-  const auto antiderivative = [&](double t) {
-    const double x = half > 0 ? std::clamp((t - t0_s) / half - 1.0, -1.0, 1.0) : 0.0;
-    double p_prev = 1, p = x, sum = legendre[0] * (x + 1);
-    for (std::size_t j = 1; j < 8; ++j) {
-      const double jd = static_cast<double>(j);
-      const double next = ((2.0 * jd + 1.0) * x * p - jd * p_prev) / (jd + 1.0);
-      sum += legendre[j] * ((next - p_prev) / (2.0 * jd + 1.0));
-      p_prev = p;
-      p = next;
-    }
-    return half * sum;
-  };
-  return antiderivative(b_s) - antiderivative(a_s);
+  const double x = half > 0 ? std::clamp((t - t0_s) / half - 1.0, -1.0, 1.0) : 0.0;
+  double p_prev = 1, p = x, sum = legendre[0] * (x + 1);
+  for (std::size_t j = 1; j < 8; ++j) {
+    const double jd = static_cast<double>(j);
+    const double next = ((2.0 * jd + 1.0) * x * p - jd * p_prev) / (jd + 1.0);
+    sum += legendre[j] * ((next - p_prev) / (2.0 * jd + 1.0));
+    p_prev = p;
+    p = next;
+  }
+  return half * sum;
 }
 
 thrust_availability::thrust_availability(double duration_s) : m_duration_s(duration_s) {

@@ -30,6 +30,10 @@ class thrust_availability {
     // integral of nu from a to b inside the piece [s]: exact on full and none pieces, the
     // series' closed-form antiderivative on partial ones.
     double integral(double a_s, double b_s) const;
+    // On a partial piece, the series' antiderivative at t (0 at t0): integral(a, b) is
+    // antiderivative(b) - antiderivative(a) for a < b, so a caller integrating from one
+    // start to many ends forms the start's once.
+    double antiderivative(double t_s) const;
   };
   // The largest error of a partial piece's series against its profile at the checks
   // fit_partial makes (the 8 nodes' midpoints and the ends): 1e-6 of T_max, 1e-5 s of

@@ -62,6 +62,7 @@ struct burn_panel {
   std::array<double, gauss_nodes.size()> nu{};
   std::array<double, gauss_nodes.size()> used{};
   double used_total = 0;
+  double partial_start = 0;  // the partial piece's antiderivative at t1 (panel_used)
   // Legendre coefficients on [t1, t2] of the degree-7 interpolants of |q| / m~^2 and
   // of G^T q^ / m~ at the nodes: lambda_m and a inside the panel (the switch search,
   // the samples) without more primer evaluations. The latter only serve samples: they
@@ -76,9 +77,13 @@ struct burn_quadrature {
   double thrust_scale;  // (T/m0) / (n^2 L)
   double kappa;         // mass-rate scale T / (c m0 n)
 
-  // integral of nu from t1 to tau [rad] on a partial piece; tau - t1 where nu = 1.
-  double used(const thrust_availability::piece* partial, double t1, double tau) const {
-    return partial ? terms.n * partial->integral(t1 / terms.n, tau / terms.n) : tau - t1;
+  // integral of nu from the panel's t1 to tau [rad] on a partial piece (n times the
+  // piece's integral(t1 / n, tau / n), its antiderivative at t1 formed once by fit());
+  // tau - t1 where nu = 1.
+  double panel_used(const burn_panel& p, double tau) const {
+    if (!p.partial) return tau - p.t1;
+    const double a = p.t1 / terms.n, b = tau / terms.n;
+    return terms.n * (b > a ? p.partial->antiderivative(b) - p.partial_start : 0.0);
   }
 
   // The primer at the nodes of [t1, t2], and the interpolant of lambda_m's rate, for a
@@ -99,12 +104,13 @@ struct burn_quadrature {
     std::array<double, 8> rate;
     p.a_rate_fitted = false;
     if (p.partial) {
+      p.partial_start = p.partial->antiderivative(t1 / terms.n);
       for (std::size_t k = 0; k < gauss_nodes.size(); ++k) {
         const double tau = mid + half * gauss_nodes[k];
         p.nu[k] = p.partial->value(tau / terms.n);
-        p.used[k] = used(p.partial, t1, tau);
+        p.used[k] = panel_used(p, tau);
       }
-      p.used_total = used(p.partial, t1, t2);
+      p.used_total = panel_used(p, t2);
     }
     for (std::size_t k = 0; k < gauss_nodes.size(); ++k) {
       const double tau = mid + half * gauss_nodes[k];
@@ -220,14 +226,14 @@ struct burn_quadrature {
     const double x = std::clamp((tau - p.t1) / half - 1.0, -1.0, 1.0);
     out.a += (thrust_scale * half) * legendre_integral(p.a_rate_legendre, x);
     out.lambda_m += kappa * half * legendre_integral(p.lambda_rate_legendre, x);
-    out.mass = y.mass - kappa * used(p.partial, p.t1, tau);
+    out.mass = y.mass - kappa * panel_used(p, tau);
     return out;
   }
 
   switching_value switching_at(const pulled_back_state& y, bool on, const burn_panel& p, double tau,
                                double primer_norm) const {
     if (!on) return {primer_norm / y.mass - y.lambda_m, y.mass};
-    const double scaled_mass = y.mass - kappa * used(p.partial, p.t1, tau);
+    const double scaled_mass = y.mass - kappa * panel_used(p, tau);
     const double half = 0.5 * (p.t2 - p.t1);
     const double x = half > 0 ? std::clamp((tau - p.t1) / half - 1.0, -1.0, 1.0) : -1.0;
     const double lambda_m = y.lambda_m + kappa * half * legendre_integral(p.lambda_rate_legendre, x);
