@@ -6,7 +6,7 @@
 # today's Keplerian map of case B (sweeps/thrust-trade-2d.yaml), on one core: each sweep's
 # time and time a point, and the RAAN sweep's cost a point against its shadow-free twin's
 # and the Keplerian map's.
-# Usage: scripts/bench-eclipse.sh [BUILD_DIR]   (default: build)
+# Usage: [RUNS=N] scripts/bench-eclipse.sh [BUILD_DIR]   (default: build; each sweep's best of N runs, 3)
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$here/build}
@@ -32,13 +32,14 @@ axes:
 output: target-map-$shadow.h5
 EOF
 done
-echo "sweeps, best of 3 runs, solve time as roeopt sweep reports it:"
+runs=${RUNS:-3}
+echo "sweeps, best of $runs runs, solve time as roeopt sweep reports it:"
 declare -A per_point
 for sweep in sweeps/eclipse-raan.yaml sweeps/eclipse-raan-off.yaml "$scratch/target-map-on.yaml" \
   "$scratch/target-map-off.yaml" sweeps/thrust-trade-2d.yaml; do
   best=""
   points=""
-  for run in 1 2 3; do
+  for ((run = 1; run <= runs; ++run)); do
     line=$(OMP_NUM_THREADS=1 taskset -c 0 "$build/roeopt" sweep "$sweep" --threads 1 --out "$scratch/out.h5" \
       --force --progress none 2>&1)
     t=$(sed -n 's/.*solved now in \([0-9.]*\) s.*/\1/p' <<<"$line")
