@@ -88,8 +88,39 @@ add_executable(roeopt ${ROEOPT_APP_SOURCES})
 add_dependencies(roeopt roeopt_version_header)
 target_link_libraries(roeopt PRIVATE roeopt_lib CLI11::CLI11)
 target_compile_options(roeopt PRIVATE ${ROEOPT_WARNINGS})
+# The executable takes HDF5 from Debian's static archives (libhdf5-dev ships them): the
+# shared libhdf5_serial brings 32 more shared libraries (libcurl, libcrypto, GnuTLS,
+# Kerberos, LDAP, for its S3 driver, which roeopt never opens), and loading them cost
+# 7.6 of the 9.1 ms of CPU every run of roeopt paid before main (perf stat, `roeopt
+# --version`: 9.1 ms shared, 1.5 ms static). The archives come first on the link line, so
+# the shared copies roeopt_lib names are left unreferenced and --as-needed drops them.
+# The tests, benchmarks, fuzzers and the Python module keep the shared libraries.
+option(ROEOPT_STATIC_HDF5 "link the roeopt executable with HDF5's static archives where they exist" ON)
+if(ROEOPT_STATIC_HDF5)
+  set(ROEOPT_HDF5_ARCHIVES "")
+  foreach(shared IN LISTS HDF5_HL_LIBRARIES HDF5_C_LIBRARIES)
+    if(shared MATCHES "/libhdf5(_hl)?\\.so$")
+      string(REGEX REPLACE "\\.so$" ".a" archive "${shared}")
+      if(EXISTS "${archive}")
+        list(APPEND ROEOPT_HDF5_ARCHIVES "${archive}")
+      endif()
+    endif()
+  endforeach()
+  list(LENGTH ROEOPT_HDF5_ARCHIVES ROEOPT_HDF5_ARCHIVE_COUNT)
+  if(ROEOPT_HDF5_ARCHIVE_COUNT EQUAL 2)
+    target_link_libraries(roeopt PRIVATE ${ROEOPT_HDF5_ARCHIVES})
+    target_link_options(roeopt PRIVATE -Wl,--as-needed)
+    set(ROEOPT_HDF5_LINKED_STATIC ON)
+  else()
+    message(STATUS "roeopt: HDF5's static archives were not found beside ${HDF5_C_LIBRARIES}: linking the shared ones")
+  endif()
+endif()
 
 enable_testing()
+if(ROEOPT_HDF5_LINKED_STATIC)
+  # Fails if a change brings the shared HDF5 (and with it libcurl) back into roeopt.
+  add_test(NAME static_hdf5_startup COMMAND sh -c "! ldd '$<TARGET_FILE:roeopt>' | grep -E 'libhdf5|libcurl'")
+endif()
 file(GLOB ROEOPT_TEST_SOURCES CONFIGURE_DEPENDS tests/*_test.cpp)
 add_executable(roeopt_tests tests/main.cpp ${ROEOPT_TEST_SOURCES})
 target_link_libraries(roeopt_tests PRIVATE roeopt_lib Catch2::Catch2)
