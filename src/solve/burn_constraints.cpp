@@ -407,6 +407,45 @@ arc_solution solve_arc_system(const shooting_problem& shooting, const solver_opt
   return out;
 }
 
+// The arcs' switch times moved to a solution's.
+void take_switches(std::vector<arc>& arcs, const arc_solution& sol, double tf) {
+  for (std::size_t j = 0; j < arcs.size(); ++j) {
+    arcs[j].start = j == 0 ? 0.0 : sol.switches[j - 1];
+    arcs[j].end = j + 1 < arcs.size() ? sol.switches[j] : tf;
+  }
+}
+
+// The path both continuations below follow: s from 0 to 1 in steps, each solved from the
+// last by solve_at(next, u); a converged step takes its switches into `arcs` and doubles
+// the step (to at most 1), a failed one halves it from its real length (a step cut short
+// by s + step > 1 included). The path is given up below smallest_step or after more than
+// max_failures failures: a path that needs more crosses a change of structure.
+template <class SolveAt>
+arc_solution follow_path(SolveAt&& solve_at, vecx u, std::vector<arc>& arcs, double tf, double step,
+                         double smallest_step, int max_failures, int& iterations, arc_solution last) {
+  double s = 0;
+  int failures = 0;
+  while (s < 1) {
+    const double next = std::min(1.0, s + step);
+    arc_solution sol = solve_at(next, u);
+    iterations += sol.iterations;
+    if (sol.converged) {
+      const double taken = next - s;
+      s = next;
+      u = sol.unknowns;
+      take_switches(arcs, sol, tf);
+      last = std::move(sol);
+      step = std::min(1.0, 2 * taken);
+    } else {
+      last = std::move(sol);
+      last.converged = false;
+      step = (next - s) / 2;
+      if (step < smallest_step || ++failures > max_failures) return last;
+    }
+  }
+  return last;
+}
+
 // solve_arc_system with each held constraint continued from its value in `arcs` to its
 // limit: a burn of 0.5 s held at 10 s moves the target by far more than Newton's basin
 // (the plan's delta-v grows 20 times), so the limit is reached in steps, each solved
@@ -426,8 +465,6 @@ arc_solution solve_continued(const shooting_problem& shooting, const solver_opti
     window_to.push_back(w.straddling ? lim.window - lim.max_on : lim.max_on);
   }
   const double tf = shooting.problem().duration_s;
-  vecx u = start_u;
-  double s = 0, step = 1;
   arc_solution last;
   last.message = "no step taken";
   // A step of the continuation gets the 14 iterations a converging step took at most on
@@ -439,49 +476,28 @@ arc_solution solve_continued(const shooting_problem& shooting, const solver_opti
   // to vanish) that smaller steps do not pass: on the thesis cases and the operations
   // grid, every continuation that reached its limit failed at most twice on the way.
   constexpr int max_failures = 2;
-  int failures = 0;
   // Without a hold there is nothing to continue: one solve, with the 30 iterations a
   // merged structure from the unconstrained costates may need.
   const bool holds =
       windows.size() > 0 || std::any_of(arcs.begin(), arcs.end(), [](const arc& a) { return a.hold.has_value(); });
   if (!holds) {
-    arc_solution sol = solve_arc_system(shooting, options, u, arcs, windows, lim, 30);
+    arc_solution sol = solve_arc_system(shooting, options, start_u, arcs, windows, lim, 30);
     iterations += sol.iterations;
-    if (sol.converged)
-      for (std::size_t j = 0; j < arcs.size(); ++j) {
-        arcs[j].start = j == 0 ? 0.0 : sol.switches[j - 1];
-        arcs[j].end = j + 1 < arcs.size() ? sol.switches[j] : tf;
-      }
+    if (sol.converged) take_switches(arcs, sol, tf);
     return sol;
   }
-  while (s < 1) {
-    const double next = std::min(1.0, s + step);
+  auto held_at = [&](double next, const vecx& u) {
     std::vector<arc> trial = arcs;
     std::vector<window_hold> trial_windows = windows;
     for (std::size_t j = 0; j < trial.size(); ++j)
       if (trial[j].hold) trial[j].target = from[j] + next * (to[j] - from[j]);
     for (std::size_t w = 0; w < windows.size(); ++w)
       trial_windows[w].target = window_from[w] + next * (window_to[w] - window_from[w]);
-    arc_solution sol = solve_arc_system(shooting, options, u, trial, trial_windows, lim,
-                                        smallest_step < 1 ? step_iterations : single_step_iterations);
-    iterations += sol.iterations;
-    if (sol.converged) {
-      const double taken = next - s;
-      s = next;
-      u = sol.unknowns;
-      for (std::size_t j = 0; j < arcs.size(); ++j) {
-        arcs[j].start = j == 0 ? 0.0 : sol.switches[j - 1];
-        arcs[j].end = j + 1 < arcs.size() ? sol.switches[j] : tf;
-      }
-      last = std::move(sol);
-      step = std::min(1.0, 2 * taken);
-    } else {
-      last = std::move(sol);
-      last.converged = false;
-      step = (next - s) / 2;  // (a step cut short by s + step > 1 is halved from its real length)
-      if (step < smallest_step || ++failures > max_failures) return last;
-    }
-  }
+    return solve_arc_system(shooting, options, u, trial, trial_windows, lim,
+                            smallest_step < 1 ? step_iterations : single_step_iterations);
+  };
+  last = follow_path(held_at, start_u, arcs, tf, 1.0, smallest_step, max_failures, iterations, std::move(last));
+  if (!last.converged) return last;
   for (auto& a : arcs) a.target = NAN;
   for (auto& w : windows) w.target = NAN;
   return last;
@@ -506,37 +522,16 @@ arc_solution solve_homotopy(const shooting_problem& shooting, const solver_optio
     return last;
   }
   const double tf = shooting.problem().duration_s;
-  vecx u = start_u;
-  double s = 0, step = 0.25;
   // The step limits of solve_continued's continuation: 14 iterations a step; down to
   // 1/64 of the path and at most two failures (a path that needs more crosses a change
   // of structure, as there).
   constexpr double smallest_step = 1.0 / 64;
   constexpr int step_iterations = 14, max_failures = 2;
-  int failures = 0;
-  while (s < 1) {
-    const double next = std::min(1.0, s + step);
+  auto offset_at = [&](double next, const vecx& u) {
     const vecx offset = (1 - next) * r0;
-    arc_solution sol = solve_arc_system(shooting, options, u, arcs, none, lim, step_iterations, &offset);
-    iterations += sol.iterations;
-    if (sol.converged) {
-      const double taken = next - s;
-      s = next;
-      u = sol.unknowns;
-      for (std::size_t j = 0; j < arcs.size(); ++j) {
-        arcs[j].start = j == 0 ? 0.0 : sol.switches[j - 1];
-        arcs[j].end = j + 1 < arcs.size() ? sol.switches[j] : tf;
-      }
-      last = std::move(sol);
-      step = std::min(1.0, 2 * taken);
-    } else {
-      last = std::move(sol);
-      last.converged = false;
-      step = (next - s) / 2;
-      if (step < smallest_step || ++failures > max_failures) return last;
-    }
-  }
-  return last;
+    return solve_arc_system(shooting, options, u, arcs, none, lim, step_iterations, &offset);
+  };
+  return follow_path(offset_at, start_u, arcs, tf, 0.25, smallest_step, max_failures, iterations, std::move(last));
 }
 
 // The KKT multipliers of the held constraints (holds_of's order): d m/dt_i + sum_c mu_c
