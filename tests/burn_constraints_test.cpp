@@ -47,6 +47,45 @@ double sliding_max(const std::vector<std::array<double, 2>>& burns, double windo
   return best;
 }
 
+// An answer's costates flown with other switch times (the costates fixed), against its
+// own switches: the change of the final mass and of nu^T (X(tf) - Xf), nu = lambda(tf) =
+// Phi(0, tf)^T lambda0 (dlambda/dt = -A^T lambda, model.md sec. 4), whose sum, the Mayer
+// cost m(tf) + nu^T (X(tf) - Xf), has the first variation T S(t_i) dt_i at a switch: zero
+// at a free one. The perturbation tests below check that a free move changes it only to
+// second order while moving the target to first order.
+class switch_probe {
+ public:
+  struct change {
+    double mass_kg, target_term_kg, target_moved_m;
+    double mayer_kg() const { return mass_kg + target_term_kg; }
+  };
+  switch_probe(const case_config& c, const solve_result& r)
+      : m_shooting(c.problem, solve_steps::integration_from(c.solver)),
+        m_u(m_shooting.unknowns_from_costates({r.lambda0, r.lambda_m0})),
+        m_on_at_start(r.thrust_on_at_start),
+        m_nu(m_shooting.model().transition(0.0, c.problem.duration_s).transpose() * r.lambda0),
+        m_dim(c.problem.dimension),
+        m_base(flown(r.switch_times_s)) {}
+  change at(const std::vector<double>& times) const {
+    const shooting_evaluation ev = flown(times);
+    const vec6 dx = ev.roe_final_m - m_base.roe_final_m;
+    return {ev.mass_final_kg - m_base.mass_final_kg, m_nu.head(m_dim).dot(dx.head(m_dim)), dx.head(m_dim).norm()};
+  }
+
+ private:
+  shooting_evaluation flown(const std::vector<double>& times) const {
+    const auto e = m_shooting.evaluate_structured(m_u, m_on_at_start, times, false);
+    REQUIRE(e.terminal.ok);
+    return e.terminal;
+  }
+  shooting_problem m_shooting;
+  vecx m_u;
+  bool m_on_at_start;
+  vec6 m_nu;
+  int m_dim;
+  shooting_evaluation m_base;
+};
+
 }  // namespace
 
 TEST_CASE("operations: case B under min_burn_s and min_coast_s: limits, penalty, multipliers",
@@ -98,14 +137,7 @@ TEST_CASE("operations: a free switch is stationary, a moved one breaks the targe
   const case_config c = load("case-b-planar-25.4.yaml", {"operations.min_burn_s=300"});
   const solve_result r = solve_operational(c.problem, c.solver, std::nullopt, c.operations);
   REQUIRE(r.status == solve_status::converged);
-  const shooting_problem shooting(c.problem, solve_steps::integration_from(c.solver));
-  const vecx u = shooting.unknowns_from_costates({r.lambda0, r.lambda_m0});
-  const auto at = [&](const std::vector<double>& times) {
-    const auto e = shooting.evaluate_structured(u, r.thrust_on_at_start, times, false);
-    REQUIRE(e.terminal.ok);
-    return e.terminal;
-  };
-  const auto base = at(r.switch_times_s);
+  const switch_probe probe(c, r);
   // The held burns' switches (their ends sit at the limit) are not free.
   std::vector<bool> held(r.switch_times_s.size(), false);
   for (const auto& a : r.operations->active)
@@ -113,28 +145,20 @@ TEST_CASE("operations: a free switch is stationary, a moved one breaks the targe
       if (std::abs(r.switch_times_s[i] - a.start_s) < 1e-9 || std::abs(r.switch_times_s[i] - a.end_s) < 1e-9)
         held[i] = true;
   int free_switches = 0;
-  // The terminal multipliers nu = lambda(tf) = Phi(0, tf)^T lambda0 (dlambda/dt = -A^T
-  // lambda, model.md sec. 4): the Mayer cost m(tf) + nu^T (X(tf) - Xf) has the first
-  // variation T S(t_i) dt_i at a switch, zero at a free one.
-  const vec6 nu = shooting.model().transition(0.0, c.problem.duration_s).transpose() * r.lambda0;
-  const int dim = c.problem.dimension;
   for (std::size_t i = 0; i < r.switch_times_s.size(); ++i) {
     if (held[i]) continue;
     ++free_switches;
     for (double delta : {-0.5, 0.5}) {
       std::vector<double> moved = r.switch_times_s;
       moved[i] += delta;
-      const auto ev = at(moved);
-      const double dm = ev.mass_final_kg - base.mass_final_kg;
-      const vec6 dx = ev.roe_final_m - base.roe_final_m;
+      const switch_probe::change d = probe.at(moved);
       // The target moves to first order: |dX| ~ |delta| T/m |B| (~0.1 m), far above the
       // terminal tolerance; the mass alone too (dm = -/+ T/c delta).
-      CHECK(dx.head(dim).norm() > 1e-3);
+      CHECK(d.target_moved_m > 1e-3);
       // The Mayer cost does not: its change is second order, below 1e-3 of dm's.
-      const double first_order = std::abs(dm) + std::abs(nu.head(dim).dot(dx.head(dim)));
-      INFO("switch " << i << " moved by " << delta << " s: dm " << dm << " kg, nu.dX "
-                     << nu.head(dim).dot(dx.head(dim)));
-      CHECK(std::abs(dm + nu.head(dim).dot(dx.head(dim))) < 1e-2 * first_order);
+      const double first_order = std::abs(d.mass_kg) + std::abs(d.target_term_kg);
+      INFO("switch " << i << " moved by " << delta << " s: dm " << d.mass_kg << " kg, nu.dX " << d.target_term_kg);
+      CHECK(std::abs(d.mayer_kg()) < 1e-2 * first_order);
     }
   }
   CHECK(free_switches >= 2);
@@ -264,21 +288,11 @@ TEST_CASE("operations: the duty window's multiplier prices its budget; moved swi
   // burn 1 shortened by delta (the window under its budget, a feasible move) lowers the
   // Mayer cost by mu delta to first order: it costs more.
   const case_config c = load("case-b-planar-12.7.yaml", {"operations.duty_cycle={window_s: 5880, max_on_s: 2400}"});
-  const shooting_problem shooting(c.problem, solve_steps::integration_from(c.solver));
-  const vecx u = shooting.unknowns_from_costates({mid.lambda0, mid.lambda_m0});
-  const vec6 nu = shooting.model().transition(0.0, c.problem.duration_s).transpose() * mid.lambda0;
-  const int dim = c.problem.dimension;
-  const auto flown = [&](const std::vector<double>& times) {
-    const auto e = shooting.evaluate_structured(u, mid.thrust_on_at_start, times, false);
-    REQUIRE(e.terminal.ok);
-    return e.terminal;
-  };
-  const auto base = flown(mid.switch_times_s);
+  const switch_probe probe(c, mid);
   const auto mayer = [&](const std::vector<double>& times, double& target_moved) {
-    const auto ev = flown(times);
-    const vec6 dx = ev.roe_final_m - base.roe_final_m;
-    target_moved = dx.head(dim).norm();
-    return (ev.mass_final_kg - base.mass_final_kg) + nu.head(dim).dot(dx.head(dim));
+    const switch_probe::change d = probe.at(times);
+    target_moved = d.target_moved_m;
+    return d.mayer_kg();
   };
   REQUIRE(mid.thrust_on_at_start);
   REQUIRE(mid.switch_times_s.size() == 6);  // burns [0, t1], [t2, t3], [t4, t5], [t6, tf]
@@ -445,16 +459,7 @@ TEST_CASE("operations: min_coast_s 3300 on the 12.7 cases: a two-burn optimum wi
     // The free moves: each switch no hold touches, and each held coast translated whole
     // (its length kept). Each moves the target to first order and the Mayer cost
     // m(tf) + nu^T (X(tf) - Xf) only to second (nu = lambda(tf), as in the free-switch test).
-    const shooting_problem shooting(c.problem, solve_steps::integration_from(c.solver));
-    const vecx u = shooting.unknowns_from_costates({r.lambda0, r.lambda_m0});
-    const auto flown = [&](const std::vector<double>& times) {
-      const auto e = shooting.evaluate_structured(u, r.thrust_on_at_start, times, false);
-      REQUIRE(e.terminal.ok);
-      return e.terminal;
-    };
-    const auto base = flown(r.switch_times_s);
-    const vec6 nu = shooting.model().transition(0.0, c.problem.duration_s).transpose() * r.lambda0;
-    const int dim = c.problem.dimension;
+    const switch_probe probe(c, r);
     std::vector<std::vector<std::size_t>> moves;
     std::vector<bool> held(r.switch_times_s.size(), false);
     for (const auto& a : o.active) {
@@ -472,12 +477,10 @@ TEST_CASE("operations: min_coast_s 3300 on the 12.7 cases: a two-burn optimum wi
     for (const auto& move : moves) {
       std::vector<double> times = r.switch_times_s;
       for (std::size_t i : move) times[i] += delta;
-      const auto ev = flown(times);
-      const vec6 dx = ev.roe_final_m - base.roe_final_m;
-      const double mayer = ev.mass_final_kg - base.mass_final_kg + nu.head(dim).dot(dx.head(dim));
-      INFO("moved switches starting " << move.front() << " by " << delta << " s: Mayer change " << mayer);
-      CHECK(dx.head(dim).norm() > 1e-3);
-      CHECK(std::abs(mayer) < 1e-2 * first_order);
+      const switch_probe::change d = probe.at(times);
+      INFO("moved switches starting " << move.front() << " by " << delta << " s: Mayer change " << d.mayer_kg());
+      CHECK(d.target_moved_m > 1e-3);
+      CHECK(std::abs(d.mayer_kg()) < 1e-2 * first_order);
     }
   }
 }
@@ -512,21 +515,11 @@ TEST_CASE("operations: case C 25.4 under 600 s in any 3000 s: the pivot's plan i
   REQUIRE(r.switch_times_s.size() == 6);  // burns [0, t1], [t2, t3], [t4, t5], [t6, tf]
   REQUIRE(o.active.size() == 3);
   CHECK(r.delta_v_mps >= o.delta_v_unconstrained_mps);
-  const shooting_problem shooting(c.problem, solve_steps::integration_from(c.solver));
-  const vecx u = shooting.unknowns_from_costates({r.lambda0, r.lambda_m0});
-  const vec6 nu = shooting.model().transition(0.0, c.problem.duration_s).transpose() * r.lambda0;
-  const int dim = c.problem.dimension;
-  const auto flown = [&](const std::vector<double>& times) {
-    const auto e = shooting.evaluate_structured(u, true, times, false);
-    REQUIRE(e.terminal.ok);
-    return e.terminal;
-  };
-  const auto base = flown(r.switch_times_s);
+  const switch_probe probe(c, r);
   const auto mayer = [&](const std::vector<double>& times, double& target_moved) {
-    const auto ev = flown(times);
-    const vec6 dx = ev.roe_final_m - base.roe_final_m;
-    target_moved = dx.head(dim).norm();
-    return (ev.mass_final_kg - base.mass_final_kg) + nu.head(dim).dot(dx.head(dim));
+    const switch_probe::change d = probe.at(times);
+    target_moved = d.target_moved_m;
+    return d.mayer_kg();
   };
   const double delta = 0.5;
   const double first_order = c.problem.thrust_N / c.problem.exhaust_velocity_mps * delta;  // |dm| of 0.5 s of burn

@@ -204,28 +204,25 @@ TEST_CASE("passive safety: a schema-3 sweep table reads with the safety columns 
 
 TEST_CASE("passive safety: a sample at exactly 0 is the path minimum, located exactly", "[numeric][safety]") {
   // No distance is below 0: where a sample is 0 the search stops there, with resolution 0.
+  const solver_options options;
+  const auto assessed = [&](const transfer_problem& problem) {
+    solve_result r = solve(problem, options);
+    REQUIRE(r.status == solve_status::converged);
+    add_passive_safety(problem, options, safety_options{}, r);
+    REQUIRE(r.safety);
+    CHECK(r.safety->path_min_rn_distance_m == 0.0);
+    CHECK(r.safety->path_min_time_s == 0.0);
+    CHECK(r.safety->path_time_resolution_s == 0.0);
+    return r;
+  };
   // A planar transfer (di = 0) is at 0 all the way, so its first sample is a minimum.
   const transfer_problem planar = test::thesis_rendezvous(2e-4, false);
-  const solver_options options;
-  solve_result r = solve(planar, options);
-  REQUIRE(r.status == solve_status::converged);
-  add_passive_safety(planar, options, safety_options{}, r);
-  REQUIRE(r.safety);
-  CHECK(r.safety->path_min_rn_distance_m == 0.0);
-  CHECK(r.safety->path_min_time_s == 0.0);
-  CHECK(r.safety->path_time_resolution_s == 0.0);
+  const solve_result r = assessed(planar);
   const trajectory_samples dense = sample_trajectory(planar, options, r, 4001);
   REQUIRE(dense.roe_m.size() > 4000);
   double largest = 0;
   for (const vec6& x : dense.roe_m) largest = std::max(largest, min_rn_distance_m(x));
   CHECK(largest == 0.0);
   // Case C starts with di = 0: 0 at t = 0, the same minimum the refinement found there.
-  const transfer_problem spatial = test::thesis_rendezvous(2e-4, true);
-  solve_result c = solve(spatial, options);
-  REQUIRE(c.status == solve_status::converged);
-  add_passive_safety(spatial, options, safety_options{}, c);
-  REQUIRE(c.safety);
-  CHECK(c.safety->path_min_rn_distance_m == 0.0);
-  CHECK(c.safety->path_min_time_s == 0.0);
-  CHECK(c.safety->path_time_resolution_s == 0.0);
+  assessed(test::thesis_rendezvous(2e-4, true));
 }
