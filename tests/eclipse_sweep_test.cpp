@@ -146,3 +146,33 @@ TEST_CASE("eclipse: a shadow the impulsive optimum avoids leaves its answer, and
   REQUIRE(r.status == solve_status::converged);
   CHECK(r.checks.all_ok());
 }
+
+TEST_CASE("eclipse: the RAAN sweep's warm starts past the shadow's onsets (the order's backtest)",
+          "[cli][eclipse][sweep]") {
+  // sweeps/eclipse-raan.yaml: where the shadow starts clipping a burn (RAAN ~60 and ~115
+  // deg) the solution has a kink, and the cubic through the parent and its ancestors
+  // overshoots for three points. With the order backtested on the parent (sweep_runner:
+  // warm_start_for) the sweep takes 154 Newton iterations in all, against 192 with the
+  // cubic throughout (measured at the commit before it); more than 165 means the
+  // backtest no longer lowers the order there. Iterations are deterministic (any thread
+  // count), so the count is exact, not timed.
+  const fs::path dir = roeopt::test::scratch_dir("eclipse-sweep");
+  const auto r = run_roeopt("sweep '" + std::string(ROEOPT_SOURCE_DIR) +
+                                "/sweeps/eclipse-raan.yaml' --threads 2 --progress none --force --out '" +
+                                (dir / "eclipse-raan.h5").string() + "'",
+                            "eclipse-sweep");
+  INFO(r.out << r.err);
+  REQUIRE(r.exit_code == 0);
+  const sweep_table table = read_table((dir / "eclipse-raan.h5").string());
+  REQUIRE(table.rows.size() == 74);
+  int iterations = 0, fallbacks = 0;
+  for (const auto& row : table.rows) {
+    REQUIRE(row.status == sweep::point_status::converged);
+    iterations += row.iterations;
+    if (row.solve_path == solve_path::warm_fallback) ++fallbacks;
+  }
+  CHECK(iterations <= 165);
+  // The parent fallback, needed at 6 points with the cubic throughout, is needed at none
+  // (the root is cold, its neighbour across the thrust axis warm_structure, as before).
+  CHECK(fallbacks == 0);
+}

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <mutex>
 #include <random>
 #include <set>
 #include <sstream>
@@ -303,6 +304,78 @@ TEST_CASE("runner stops between points when asked", "[unit]") {
   const continuation_plan plan(grid);
   std::atomic<bool> stop{true};
   REQUIRE(run_fake(plan, {0, grid.size()}, 2, {}, &stop).empty());
+}
+
+TEST_CASE("runner lowers the extrapolation's order past a kink of the solution", "[unit]") {
+  // A 1-D sweep whose solution is constant up to id 17 and a parabola after (a kink at
+  // 17, as where the Earth's shadow starts clipping a burn). Past the kink the cubic
+  // through the parent and its ancestors extrapolates the slope change; the backtest
+  // on the parent takes a lower order there, which is closer. Where every order is exact
+  // (both sides away from the kink) the extrapolation is the cubic's.
+  const auto solution = [](std::int64_t id) {
+    const double x = static_cast<double>(id) - 17;
+    return id <= 17 ? 1.0 : 1.0 + 0.05 * x + 0.001 * x * x;
+  };
+  const sweep_grid grid({25});
+  const continuation_plan plan(grid);
+  const auto run = [&](int threads) {
+    std::map<std::int64_t, costate_guess> guesses;
+    std::mutex guesses_mutex;
+    sweep_runner runner(plan, {0, grid.size()});
+    runner_callbacks callbacks;
+    callbacks.solve = [&](std::int64_t id, const std::optional<costate_guess>& guess) {
+      if (guess) {
+        const std::lock_guard<std::mutex> lock(guesses_mutex);
+        guesses[id] = *guess;
+      }
+      solve_result r;
+      r.status = solve_status::converged;
+      r.burn_arcs = 2;
+      r.switch_times_s = {1.0, 2.0};
+      r.lambda0 = vec6::Constant(solution(id));
+      r.lambda_m0 = 1.0;
+      r.delta_v_mps = solution(id);
+      return r;
+    };
+    runner_options options;
+    options.threads = threads;
+    runner.run(callbacks, options);
+    return guesses;
+  };
+  const auto guesses = run(1);
+  // The cubic through the parent and its three ancestors, on the right of the root (12).
+  const auto cubic = [&](std::int64_t id) {
+    return 4 * solution(id - 1) - 6 * solution(id - 2) + 4 * solution(id - 3) - solution(id - 4);
+  };
+  for (std::int64_t id = 17; id < 25; ++id) {
+    INFO("point " << id);
+    const double guess_error = std::abs(guesses.at(id).lambda0[0] - solution(id));
+    const double cubic_error = std::abs(cubic(id) - solution(id));
+    if (id == 19 || id == 20 || id == 21) {
+      // Past the kink: order 1 (2 g1 - g2) at 19 and 20, closer than the cubic by more
+      // than 10x; at 21 order 2 (the backtest on 20 found the cubic through 16 off),
+      // exact on the parabola, as the cubic through 17 is.
+      if (id < 21) {
+        REQUIRE(guesses.at(id).lambda0[0] == Approx(2 * solution(id - 1) - solution(id - 2)).epsilon(1e-14));
+        REQUIRE(guess_error < 0.1 * cubic_error);
+      } else {
+        REQUIRE(guess_error <= 2e-15);
+      }
+      // and the cubic kept behind the parent, as the last start before the structure
+      REQUIRE(guesses.at(id).fallback_starts.size() == 2);
+      REQUIRE(guesses.at(id).fallback_starts[1].first[0] == Approx(cubic(id)).epsilon(1e-14));
+    } else {
+      // The parabola (and the constant) is extrapolated exactly by orders 2 and 3 (2e-15: rounding of the sums).
+      REQUIRE(guess_error <= (id == 18 ? cubic_error + 2e-15 : 2e-15));
+    }
+  }
+  // Ancestors only: the same guesses on two threads.
+  const auto two = run(2);
+  REQUIRE(two.size() == guesses.size());
+  for (const auto& [id, g] : guesses) {
+    REQUIRE(two.at(id).lambda0 == g.lambda0);
+    REQUIRE(two.at(id).fallback_starts.size() == g.fallback_starts.size());
+  }
 }
 
 TEST_CASE("runner frees costates after use: the warm starts of the keep-everything runner", "[unit]") {

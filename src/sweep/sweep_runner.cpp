@@ -156,28 +156,66 @@ sweep_runner::warm_start sweep_runner::warm_start_for(std::int64_t id) const {
   // changes), so 3 it is.
   const int max_order = 3;
   std::vector<std::int64_t> line{*w.from};
-  while (static_cast<int>(line.size()) <= max_order) {
+  // One ancestor more than the extrapolation needs: the order's backtest (below).
+  while (static_cast<int>(line.size()) <= max_order + 1) {
     const std::int64_t previous = m_plan.parent(line.back());
     const std::int64_t step = line.size() == 1 ? id - *w.from : line[line.size() - 2] - line.back();
     if (previous < 0 || !usable(previous) || line.back() - previous != step) break;
     line.push_back(previous);
   }
-  const int order = static_cast<int>(line.size()) - 1;
-  if (order < 1) return w;
-  costate_guess extrapolated;
-  extrapolated.lambda_m0 = 0.0;  // a sum of weighted guesses from here
-  double binomial = 1;           // C(order + 1, j)
-  for (int j = 1; j <= order + 1; ++j) {
-    binomial = binomial * (order + 2 - j) / j;
-    const double weight = (j % 2 == 1 ? 1.0 : -1.0) * binomial;
-    const costate_guess& g = m_guess.at(line[static_cast<std::size_t>(j - 1)]);
-    extrapolated.lambda0 += weight * g.lambda0;
-    extrapolated.lambda_m0 += weight * g.lambda_m0;
-    extrapolated.reach_minimiser += weight * g.reach_minimiser;
+  const auto guess_at = [&](std::size_t k) -> const costate_guess& { return m_guess.at(line[k]); };
+  // The extrapolation of order k from line[first], line[first + 1], ...
+  const auto extrapolation = [&](std::size_t first, int k) {
+    costate_guess e;
+    e.lambda_m0 = 0.0;    // a sum of weighted guesses from here
+    double binomial = 1;  // C(k + 1, j)
+    for (int j = 1; j <= k + 1; ++j) {
+      binomial = binomial * (k + 2 - j) / j;
+      const double weight = (j % 2 == 1 ? 1.0 : -1.0) * binomial;
+      const costate_guess& g = guess_at(first + static_cast<std::size_t>(j - 1));
+      e.lambda0 += weight * g.lambda0;
+      e.lambda_m0 += weight * g.lambda_m0;
+      e.reach_minimiser += weight * g.reach_minimiser;
+    }
+    return e;
+  };
+  const int natural_order = std::min(static_cast<int>(line.size()) - 1, max_order);
+  if (natural_order < 1) return w;
+  int order = natural_order;
+  // Where the parameter crosses a kink of the solution (a burn that the Earth's shadow
+  // starts or stops clipping, an arc that appears), the high orders extrapolate its
+  // slope change for three more points: backtested on the parent (each order's
+  // prediction of the parent from its own ancestors), a lower order is taken where it
+  // predicted the parent at least twice as well, or as well where every order missed
+  // the parent by more than 1e-6 (the parent left a line its ancestors lay on: the
+  // first point past the kink); order 1 at least, the parent being the first fallback.
+  // Ancestors only, so deterministic. Measured on sweeps/eclipse-raan.yaml: README,
+  // "Eclipses".
+  if (static_cast<int>(line.size()) == max_order + 2) {
+    const costate_guess& parent = guess_at(0);
+    const double scale0 = std::max(parent.lambda0.lpNorm<Eigen::Infinity>(), 1e-300);
+    const double scale_m = std::max(std::abs(parent.lambda_m0), 1e-300);
+    const auto backtest = [&](int k) {
+      const costate_guess e = extrapolation(1, k);
+      return std::max((e.lambda0 - parent.lambda0).lpNorm<Eigen::Infinity>() / scale0,
+                      std::abs(e.lambda_m0 - parent.lambda_m0) / scale_m);
+    };
+    double best = backtest(max_order);
+    for (int k = max_order - 1; k >= 1; --k)
+      if (const double e = backtest(k); e < 0.5 * best || (best > 1e-6 && e <= best)) {
+        best = e;
+        order = k;
+      }
   }
+  costate_guess extrapolated = extrapolation(0, order);
   // The extrapolation first, and the plain parent behind it: where the burn structure
-  // changes, the extrapolation overshoots and the parent is still in the basin.
+  // changes, the extrapolation overshoots and the parent is still in the basin. Behind
+  // both, where the backtest lowered the order, the full-order extrapolation.
   extrapolated.fallback_starts.push_back({w.parent->lambda0, w.parent->lambda_m0});
+  if (order < natural_order) {
+    const costate_guess full = extrapolation(0, natural_order);
+    extrapolated.fallback_starts.push_back({full.lambda0, full.lambda_m0});
+  }
   // and the parent's burn structure, for the multiple-arc attempt after both
   extrapolated.thrust_on_at_start = w.parent->thrust_on_at_start;
   extrapolated.switch_times_s = w.parent->switch_times_s;
@@ -196,10 +234,12 @@ point_row solve_row(const runner_callbacks& callbacks, std::int64_t id, std::opt
     const solve_result result = callbacks.solve(id, predicted ? predicted : parent);
     row = make_row(id, result, from, 0.0);
     if (row.status == point_status::converged && row.warm_start_from) {
-      const int starts = predicted ? 2 : 1;  // [extrapolation,] parent
-      row.warm_start_kind = result.warm_start_index >= starts           ? warm_start_kind::structure
-                            : predicted && result.warm_start_index == 0 ? warm_start_kind::extrapolated
-                                                                        : warm_start_kind::parent;
+      // [extrapolation, parent, full-order extrapolation] or parent: starts before the structure
+      const int starts = predicted ? 1 + static_cast<int>(predicted->fallback_starts.size()) : 1;
+      const int index = result.warm_start_index;
+      row.warm_start_kind = index >= starts           ? warm_start_kind::structure
+                            : predicted && index != 1 ? warm_start_kind::extrapolated
+                                                      : warm_start_kind::parent;
     }
   } catch (const std::exception& e) {
     row = failed_row(id, std::string("exception: ") + e.what(), from, 0.0);
