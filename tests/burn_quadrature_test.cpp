@@ -5,10 +5,12 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <random>
+#include <thread>
 
 #include "io/case_config.hpp"
 #include "io/sweep_config.hpp"
 #include "ocp/shooting.hpp"
+#include "ocp/shooting_detail.hpp"
 #include "random_problems.hpp"
 #include "solve/solver.hpp"
 #include "test_problems.hpp"
@@ -101,6 +103,39 @@ vecx perturbed(const vecx& u, double scale) {
 }
 
 }  // namespace
+
+TEST_CASE("panel grid cache: one Keplerian table for every RAAN, the doubles of a cold build",
+          "[unit][shooting][quadrature]") {
+  // The Keplerian plant depends on n and theta0 alone, so a sweep over the RAAN reads one
+  // plain grid (and one cut grid per shadow); the J2 model, whose Cartesian conversions
+  // see the RAAN, keeps one per RAAN.
+  using shooting_detail::make_panel_grid;
+  transfer_problem a = test::thesis_rendezvous(1e-4, true);
+  transfer_problem b = a;
+  b.chief.raan_rad = 1.0;
+  const double n = a.chief.mean_motion_rad_s, tau_f = n * a.duration_s, panel = constants::two_pi / 32;
+  const std::vector<double> breaks{1.0, 2.5, 7.0};  // tau, as nu's edges would cut it
+  const auto from_a = make_panel_grid(*a.planner(), a, tau_f, panel, breaks);
+  const auto from_b = make_panel_grid(*b.planner(), b, tau_f, panel, breaks);
+  REQUIRE(from_a == from_b);  // a hit: the same table
+  // A thread has its own cache: there b's grid is built cold, and it is the same doubles.
+  std::shared_ptr<const shooting_detail::panel_grid> cold;
+  std::thread([&] { cold = make_panel_grid(*b.planner(), b, tau_f, panel, breaks); }).join();
+  REQUIRE(cold != from_b);
+  REQUIRE(cold->bounds == from_b->bounds);
+  REQUIRE(cold->panels() == from_b->panels());
+  for (std::size_t k = 0; k < cold->panels(); ++k) {
+    for (std::size_t j = 0; j < 5; ++j) {
+      REQUIRE(cold->checks[k][j].tau == from_b->checks[k][j].tau);
+      REQUIRE(cold->checks[k][j].g == from_b->checks[k][j].g);
+      REQUIRE(cold->checks[k][j].rate == from_b->checks[k][j].rate);
+    }
+    for (std::size_t j = 0; j < 8; ++j) REQUIRE(cold->nodes[k][j] == from_b->nodes[k][j]);
+  }
+  a.model = b.model = planner_model_kind::j2;
+  a.chief.inclination_rad = b.chief.inclination_rad = 98 * constants::pi / 180;  // J2 mean map: not equatorial
+  REQUIRE(make_panel_grid(*a.planner(), a, tau_f, panel) != make_panel_grid(*b.planner(), b, tau_f, panel));
+}
 
 TEST_CASE("semi-analytic map: residual, switches and Jacobian equal the Odeint propagation's",
           "[numeric][shooting][quadrature]") {

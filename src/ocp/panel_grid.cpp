@@ -27,12 +27,22 @@ std::shared_ptr<const panel_grid> make_panel_grid(const planner_model& model, co
   thread_local std::vector<cache_entry> cache;
   const chief_orbit& c = problem.chief;
   const vec6 reference = problem.planner_reference_roe_m();
-  for (const auto& e : cache)
+  // The Keplerian plant's A and B depend on n and theta0 alone (model.md sec. 3): its
+  // grid is the same double for every RAAN (the RAAN axis of a sweep builds it once).
+  // The J2 and eccentric models pass the RAAN through Cartesian conversions, whose
+  // rounding it changes: keyed by it.
+  const double raan = problem.model == planner_model_kind::keplerian ? 0.0 : c.raan_rad;
+  for (auto it = cache.begin(); it != cache.end(); ++it) {
+    const cache_entry& e = *it;
     if (e.kind == problem.model && e.a == c.semi_major_axis_m && e.theta0 == c.theta0_rad && e.e == c.eccentricity &&
-        e.i == c.inclination_rad && e.raan == c.raan_rad && e.omega == c.arg_perigee_rad &&
+        e.i == c.inclination_rad && e.raan == raan && e.omega == c.arg_perigee_rad &&
         e.duration == problem.duration_s && e.tau_final == tau_final && e.panel == panel &&
-        e.dimension == problem.dimension && e.reference == reference && e.breaks == breaks_tau)
-      return e.value;
+        e.dimension == problem.dimension && e.reference == reference && e.breaks == breaks_tau) {
+      // Least recently used out: the plain grid, read by every cut one, stays.
+      std::rotate(it, it + 1, cache.end());
+      return cache.back().value;
+    }
+  }
   // Cut at breaks: the uncut panels are the plain grid's (cached), the cut ones new.
   std::shared_ptr<const panel_grid> plain;
   if (!breaks_tau.empty()) plain = make_panel_grid(model, problem, tau_final, panel);
@@ -75,7 +85,7 @@ std::shared_ptr<const panel_grid> make_panel_grid(const planner_model& model, co
   // Eight entries: a restricted solve holds the shooting's grid (cut at nu's edges), the
   // certificate's (cut at its breaks too) and the unrestricted reference's.
   if (cache.size() >= 8) cache.erase(cache.begin());
-  cache.push_back({problem.model, c.semi_major_axis_m, c.theta0_rad, c.eccentricity, c.inclination_rad, c.raan_rad,
+  cache.push_back({problem.model, c.semi_major_axis_m, c.theta0_rad, c.eccentricity, c.inclination_rad, raan,
                    c.arg_perigee_rad, problem.duration_s, tau_final, panel, problem.dimension, reference, breaks_tau,
                    grid});
   return grid;
