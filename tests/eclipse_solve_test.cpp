@@ -290,3 +290,38 @@ TEST_CASE("eclipse.shadow_of deputy: the truth flight in its own shadow lands as
     CHECK(end[0].mass_kg == Approx(by_deputy.final_mass_kg).epsilon(1e-12));
   }
 }
+
+TEST_CASE("eclipse: past the shadow's onset, order 1 starts Newton closer than the cubic (fewer iterations)",
+          "[eclipse]") {
+  // sweeps/eclipse-raan.yaml's line at 1e-4 m/s^2 towards RAAN 0: the shadow starts
+  // clipping a burn at 60 deg. At 35 deg the sweep's warm start extrapolates from 40,
+  // 45, 50 and 55 deg; the cubic through them carries the kink's slope change, and the
+  // order the sweep runner's backtest takes there (order 1: 2 g40 - g45) starts Newton
+  // closer. Counted in Newton iterations from each start alone (no fallbacks).
+  std::vector<costate_guess> line;  // the solutions at 40, 45, 50, 55 deg
+  for (const double raan : {40.0, 45.0, 50.0, 55.0}) {
+    const case_config c = case_b(raan, 1e-4);
+    const solve_result r = solve(c.problem, c.solver);
+    REQUIRE(r.status == solve_status::converged);
+    line.push_back(r.as_guess());
+  }
+  const auto start = [&](const std::vector<double>& weights) {
+    costate_guess g;
+    g.lambda_m0 = 0;
+    for (std::size_t j = 0; j < weights.size(); ++j) {
+      g.lambda0 += weights[j] * line[j].lambda0;
+      g.lambda_m0 += weights[j] * line[j].lambda_m0;
+    }
+    return g;
+  };
+  const case_config at35 = case_b(35.0, 1e-4);
+  const solve_result cubic = solve(at35.problem, at35.solver, start({4, -6, 4, -1}));
+  const solve_result linear = solve(at35.problem, at35.solver, start({2, -1}));
+  REQUIRE(cubic.status == solve_status::converged);
+  REQUIRE(linear.status == solve_status::converged);
+  INFO("iterations from the cubic " << cubic.iterations << ", from order 1 " << linear.iterations);
+  REQUIRE(linear.path == solve_path::warm);
+  CHECK(linear.iterations < cubic.iterations);
+  // The same transfer either way, to the solver's convergence.
+  CHECK(linear.delta_v_mps == Approx(cubic.delta_v_mps).epsilon(1e-9));
+}
