@@ -4,6 +4,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "core/constants.hpp"
 #include "core/enum_names.hpp"
 #include "ocp/shooting_detail.hpp"
 #include "roeopt_version.hpp"
@@ -242,6 +243,23 @@ const std::vector<part_field<operations_report>>& operations_fields() {
       {"max_limit_violation_s", "s", true, [](op o) -> result_value { return o.max_limit_violation_s; }},
       {"max_window_on_s", "s", true, [](op o) -> result_value { return o.max_window_on_s; }},
       {"message", "", true, [](op o) -> result_value { return o.message; }},
+      // How the burns are steered, and a fixed-steered plan's burn length, angles (one per
+      // burn, in burn order; empty lists for the primer) and checks.
+      {"steering", "", true, [](op o) -> result_value { return o.steering; }},
+      {"fixed_burn_s", "s", true, [](op o) -> result_value { return o.fixed_burn_s; }},
+      {"fixed_alpha_deg", "deg", true,
+       [](op o) -> result_value {
+         std::vector<double> deg;
+         for (double a : o.fixed_alpha_rad) deg.push_back(a / constants::deg);
+         return deg;
+       }},
+      {"fixed_beta_deg", "deg", true,
+       [](op o) -> result_value {
+         std::vector<double> deg;
+         for (double b : o.fixed_beta_rad) deg.push_back(b / constants::deg);
+         return deg;
+       }},
+      {"fixed_steering_checks", "", true, [](op o) -> result_value { return o.fixed_steering_checks; }},
   };
   return fields;
 }

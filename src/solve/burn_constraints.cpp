@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "solve/damped_newton.hpp"
+#include "solve/fixed_steering.hpp"
 #include "solve/solve_steps.hpp"
 #include "solve/verification.hpp"
 
@@ -1097,6 +1098,18 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
     }
   }
   result.iterations += iterations;
+  // Every burn held at min_burn_s, or no plan: the cost is then fixed by the number of
+  // burns and the primer law's system is singular; a plan of fewer burns, each in a
+  // fixed direction, replaces the result where it is cheaper (solve/fixed_steering.hpp).
+  const bool all_held = best.ok && std::all_of(best.arcs.begin(), best.arcs.end(),
+                                               [](const arc& a) { return !a.burn || a.hold == hold_kind::min_burn; });
+  if (!best.ok || all_held) {
+    std::string why;
+    if (apply_fixed_steering(problem, options, operations, needed_burn_s, best.ok ? best.final_mass : -INFINITY, result,
+                             report, why))
+      return finish();
+    if (!best.ok) last_why += (last_why.empty() ? "" : "; ") + ("fixed steering: " + why);
+  }
   if (!best.ok) {
     result.status = solve_status::failed;
     result.termination = termination_type::not_converged;

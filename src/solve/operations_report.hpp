@@ -53,6 +53,16 @@ struct operations_report {
   double max_limit_violation_s = NAN;
   double max_window_on_s = NAN;
   std::string message;
+  // How the plan's burns are steered: "primer" (the maximum principle's direction on every
+  // arc), or "fixed_per_burn" (solve/fixed_steering.hpp: every burn min_burn_s long at full
+  // thrust in one fixed RTN direction, alpha and beta per burn, in burn order; the result
+  // then has no costates).
+  std::string steering = "primer";
+  double fixed_burn_s = NAN;  // every fixed-steered burn's length [s]
+  std::vector<double> fixed_alpha_rad, fixed_beta_rad;
+  // The fixed-steered plan's checks, one sentence each with its figure and verdict, and
+  // those of the primer law that do not apply to it.
+  std::vector<std::string> fixed_steering_checks;
 };
 
 }  // namespace roeopt

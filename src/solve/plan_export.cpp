@@ -10,6 +10,7 @@
 #include "dynamics/j2_mean_model.hpp"
 #include "dynamics/mean_osculating.hpp"
 #include "ocp/shooting_detail.hpp"
+#include "solve/fixed_steering.hpp"
 #include "solve/truth_check.hpp"
 #include "solve/verification.hpp"
 
@@ -19,7 +20,9 @@ std::vector<burn_record> burn_records(const transfer_problem& problem, const sol
                                       const solve_result& result, const std::vector<std::array<double, 2>>& burns_s,
                                       int max_panels_per_rev) {
   if (burns_s.empty()) return {};
-  if (!result.lambda0.allFinite() || !std::isfinite(result.lambda_m0)) return {};
+  // A fixed-steered plan (solve/fixed_steering.hpp) has no costates: each burn's own direction.
+  const std::optional<fixed_plan> fixed = fixed_plan_of(result, problem.duration_s);
+  if (!fixed && (!result.lambda0.allFinite() || !std::isfinite(result.lambda_m0))) return {};
   std::vector<double> times;
   for (const auto& burn : burns_s) times.insert(times.end(), {burn[0], burn[1]});
   std::sort(times.begin(), times.end());  // (already in order; sorting guards the propagation's contract)
@@ -33,7 +36,8 @@ std::vector<burn_record> burn_records(const transfer_problem& problem, const sol
   const double period_s = constants::two_pi / problem.chief.mean_motion_rad_s;
   const double c = problem.exhaust_velocity_mps;
   std::vector<burn_record> out;
-  for (const auto& burn : burns_s) {
+  for (std::size_t burn_index = 0; burn_index < burns_s.size(); ++burn_index) {
+    const auto& burn = burns_s[burn_index];
     burn_record b;
     b.start_s = burn[0];
     b.end_s = burn[1];
@@ -60,7 +64,9 @@ std::vector<burn_record> burn_records(const transfer_problem& problem, const sol
       const double mid = b.start_s + (k + 0.5) * h;
       for (std::size_t j = 0; j < shooting_detail::gauss_nodes.size(); ++j) {
         const double t = mid + 0.5 * h * shooting_detail::gauss_nodes[j];
-        const vec3 p = planner->primer_map(t) * result.lambda0;
+        const vec3 p = fixed && burn_index < fixed->burns.size()
+                           ? fixed_direction(fixed->burns[burn_index].alpha_rad, fixed->burns[burn_index].beta_rad)
+                           : vec3(planner->primer_map(t) * result.lambda0);
         const double norm = p.norm();
         if (norm > 0) b.dv_rtn_mps += 0.5 * h * shooting_detail::gauss_weights[j] * accel(t) * p / norm;
       }

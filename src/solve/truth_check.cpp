@@ -6,6 +6,7 @@
 
 #include "solve/burn_constraints.hpp"
 #include "solve/deputy_shadow.hpp"
+#include "solve/fixed_steering.hpp"
 #include "dynamics/sun_ephemeris.hpp"
 
 namespace roeopt {
@@ -27,7 +28,8 @@ truth_report fly_plan(const transfer_problem& problem, const solve_result& plan,
                       const std::vector<double>& sample_times_s, eclipse_model shadow, double epoch_julian_date) {
   truth_report report;
   report.model = model;
-  if (!plan.lambda0.allFinite() || !std::isfinite(plan.lambda_m0)) {
+  const std::optional<fixed_plan> fixed = fixed_plan_of(plan, problem.duration_s);
+  if (!fixed && (!plan.lambda0.allFinite() || !std::isfinite(plan.lambda_m0))) {
     report.message = "not flown: the plan has no costates";
     return report;
   }
@@ -44,6 +46,14 @@ truth_report fly_plan(const transfer_problem& problem, const solve_result& plan,
     const double norm = p.norm();
     return norm > 0 ? vec3(p / norm) : vec3(0, 1, 0);
   };
+  // A fixed-steered plan (solve/fixed_steering.hpp): each burn's own direction (the one
+  // whose start is the latest before t).
+  if (fixed)
+    schedule.direction_rtn = [burns = fixed->burns](double t_s) {
+      std::size_t j = 0;
+      while (j + 1 < burns.size() && burns[j + 1].start_s <= t_s) ++j;
+      return fixed_direction(burns[j].alpha_rad, burns[j].beta_rad);
+    };
   // The nu the plan was solved with (along the chief's orbit, or its own deputy path).
   const std::shared_ptr<const thrust_availability> planned_nu = as_planned(problem, plan).availability;
   if (shadow != eclipse_model::none) {

@@ -8,6 +8,7 @@
 
 #include "core/constants.hpp"
 #include "ocp/shooting_detail.hpp"
+#include "solve/fixed_steering.hpp"
 
 namespace roeopt {
 
@@ -522,6 +523,7 @@ verification_report verify_solution(const transfer_problem& problem, const solve
 std::vector<propagated_sample> sample_plan(const transfer_problem& problem_in, const solver_options& options,
                                            const solve_result& result, const std::vector<double>& times_s) {
   const transfer_problem problem = as_planned(problem_in, result);  // the nu the plan was solved with
+  if (const auto fixed = fixed_plan_of(result, problem.duration_s)) return sample_fixed_plan(problem, *fixed, times_s);
   const shooting_problem shooting(problem, solve_steps::integration_from(options));
   const bool costates_known = result.lambda0.allFinite() && std::isfinite(result.lambda_m0);
   if (!costates_known) {
@@ -545,8 +547,39 @@ std::vector<propagated_sample> sample_plan(const transfer_problem& problem_in, c
 trajectory_samples sample_trajectory(const transfer_problem& problem_in, const solver_options& options,
                                      const solve_result& result, int samples) {
   trajectory_samples out;
-  if (!result.lambda0.allFinite() || !std::isfinite(result.lambda_m0)) return out;
+  const std::optional<fixed_plan> fixed = fixed_plan_of(result, problem_in.duration_s);
+  if (!fixed && (!result.lambda0.allFinite() || !std::isfinite(result.lambda_m0))) return out;
   const transfer_problem problem = as_planned(problem_in, result);  // the nu the plan was solved with
+  if (fixed) {
+    // A fixed-steered plan: its thrust angles on its burns (NaN on coasts, and S: no
+    // costates steer it).
+    std::vector<double> times(std::max(samples, 2));
+    for (std::size_t i = 0; i < times.size(); ++i)
+      times[i] = problem.duration_s * static_cast<double>(i) / static_cast<double>(times.size() - 1);
+    for (double ts : result.switch_times_s) times.insert(times.end(), {ts, ts});
+    std::sort(times.begin(), times.end());
+    const auto flown = sample_fixed_plan(problem, *fixed, times);
+    const auto model = problem.planner();
+    for (std::size_t i = 0; i < flown.size(); ++i) {
+      const auto& s = flown[i];
+      bool on = s.thrust_on;
+      if (i + 1 < flown.size() && flown[i + 1].t_s == s.t_s) on = !flown[i + 1].thrust_on;
+      double alpha = NAN, beta = NAN;
+      for (std::size_t j = 0; j < fixed->burns.size(); ++j)
+        if (s.t_s >= fixed->burns[j].start_s && s.t_s <= fixed->burns[j].start_s + fixed->burn_s)
+          alpha = fixed->burns[j].alpha_rad, beta = fixed->burns[j].beta_rad;
+      out.t_s.push_back(s.t_s);
+      out.arg_latitude_rad.push_back(model->arg_latitude(s.t_s));
+      out.mass_kg.push_back(s.mass_kg);
+      out.alpha_rad.push_back(alpha);
+      out.beta_rad.push_back(beta);
+      out.switching.push_back(NAN);
+      out.thrust_on.push_back(on ? 1 : 0);
+      out.roe_m.push_back(s.roe_m);
+      out.hill_m.push_back(model->hill_position(s.roe_m, s.t_s));
+    }
+    return out;
+  }
   const shooting_problem shooting(problem, solve_steps::integration_from(options));
   const shooting_costates costates{result.lambda0, result.lambda_m0};
   std::vector<double> times(std::max(samples, 2));

@@ -1,0 +1,563 @@
+#include "solve/fixed_steering.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "dynamics/thrust_availability.hpp"
+
+#include "core/constants.hpp"
+#include "core/gauss_legendre.hpp"
+#include "solve/burn_constraints.hpp"
+#include "solve/damped_newton.hpp"
+#include "solve/plan_export.hpp"
+#include "solve/solve_steps.hpp"
+#include "solve/solver.hpp"
+
+namespace roeopt {
+
+vec3 fixed_direction(double alpha_rad, double beta_rad) {
+  return {std::sin(alpha_rad) * std::cos(beta_rad), std::cos(alpha_rad) * std::cos(beta_rad), std::sin(beta_rad)};
+}
+
+namespace {
+
+vec3 direction_alpha_rate(double alpha, double beta) {
+  return {std::cos(alpha) * std::cos(beta), -std::sin(alpha) * std::cos(beta), 0.0};
+}
+vec3 direction_beta_rate(double alpha, double beta) {
+  return {-std::sin(alpha) * std::sin(beta), -std::cos(alpha) * std::sin(beta), std::cos(beta)};
+}
+
+int unknowns_per_burn(const transfer_problem& problem) { return problem.planar() ? 2 : 3; }
+
+// The mass at burn j's start: m0 less T/c per second of the j burns before it.
+double mass_before(const transfer_problem& problem, const fixed_plan& plan, std::size_t j) {
+  return problem.mass_kg - problem.thrust_N / problem.exhaust_velocity_mps * static_cast<double>(j) * plan.burn_s;
+}
+
+// The 8-point Gauss rule on panels of at most 1/64 of the period over [0, length] of a
+// burn: f(tau, weight) for each node, tau from the burn's start.
+template <class F>
+void burn_quadrature(double length_s, double period_s, F&& f) {
+  if (!(length_s > 0)) return;
+  const int panels = std::max(1, static_cast<int>(std::ceil(length_s / period_s * 64)));
+  const double h = length_s / panels;
+  for (int p = 0; p < panels; ++p) {
+    const double mid = (p + 0.5) * h;
+    for (std::size_t q = 0; q < gauss_nodes.size(); ++q) f(mid + 0.5 * h * gauss_nodes[q], 0.5 * h * gauss_weights[q]);
+  }
+}
+
+}  // namespace
+
+fixed_evaluation evaluate_fixed_plan(const transfer_problem& problem, const planner_model& model,
+                                     const fixed_plan& plan, bool with_jacobian) {
+  fixed_evaluation out;
+  const double tf = problem.duration_s, n = model.mean_motion();
+  const double period_s = constants::two_pi / n;
+  const double flow = problem.thrust_N / problem.exhaust_velocity_mps;
+  const int per = unknowns_per_burn(problem), dim = problem.dimension;
+  out.roe_final_m = model.transition(tf, 0.0) * problem.roe_initial_m;
+  if (with_jacobian) out.jacobian = matx::Zero(dim, per * static_cast<int>(plan.burns.size()));
+  for (std::size_t j = 0; j < plan.burns.size(); ++j) {
+    const fixed_burn& b = plan.burns[j];
+    const double m_start = mass_before(problem, plan, j);
+    mat63 g = mat63::Zero(), g_rate = mat63::Zero();
+    burn_quadrature(plan.burn_s, period_s, [&](double tau, double w) {
+      const double accel = problem.thrust_N / (m_start - flow * tau);
+      if (with_jacobian) {
+        mat63 m, m_rate, m_accel;
+        model.final_influence_derivatives(b.start_s + tau, tf, m, m_rate, m_accel);
+        g += w * accel * m;
+        g_rate += w * accel * m_rate;
+      } else {
+        g += w * accel * model.final_influence(b.start_s + tau, tf);
+      }
+    });
+    const vec3 u = fixed_direction(b.alpha_rad, b.beta_rad);
+    out.roe_final_m += g * u;
+    if (!with_jacobian) continue;
+    const int col = per * static_cast<int>(j);
+    // The start as n t: d/d(n s) = (1/n) d/ds.
+    out.jacobian.col(col) = (g_rate * u).head(dim) / n;
+    out.jacobian.col(col + 1) = (g * direction_alpha_rate(b.alpha_rad, b.beta_rad)).head(dim);
+    if (per == 3) out.jacobian.col(col + 2) = (g * direction_beta_rate(b.alpha_rad, b.beta_rad)).head(dim);
+  }
+  out.mass_final_kg = mass_before(problem, plan, plan.burns.size());
+  return out;
+}
+
+fixed_evaluation integrate_fixed_plan(const transfer_problem& problem, const planner_model& model,
+                                      const fixed_plan& plan) {
+  const double tf = problem.duration_s;
+  const double period_s = constants::two_pi / model.mean_motion();
+  const double flow = problem.thrust_N / problem.exhaust_velocity_mps;
+  vec6 x = problem.roe_initial_m;
+  double m = problem.mass_kg;
+  // dX/dt = A(t) X + B(t) T/m u on a burn, A(t) X on a coast; dm/dt = -T/c on a burn.
+  const auto flow_of = [&](double t, const vec6& state, double mass, const vec3* u, vec6& dx, double& dm) {
+    dx = model.state_matrix_at(t) * state;
+    dm = 0;
+    if (u) {
+      dx += model.control_matrix(t) * (problem.thrust_N / mass * *u);
+      dm = -flow;
+    }
+  };
+  const auto segment = [&](double t0, double t1, const vec3* u) {
+    if (!(t1 > t0)) return;
+    // Steps of at most P/1024 on a coast (RK4's error ~ (n h)^5 / 120 a step, ~1e-10 m
+    // over the transfer at 2 km) and 1/8 s on a burn (its thrust's turn-on edges are the
+    // segment's ends, so the integrand is smooth inside).
+    const double most = u ? 0.125 : period_s / 1024;
+    const int steps = std::max(1, static_cast<int>(std::ceil((t1 - t0) / most)));
+    const double h = (t1 - t0) / steps;
+    for (int s = 0; s < steps; ++s) {
+      const double t = t0 + s * h;
+      vec6 k1, k2, k3, k4;
+      double l1, l2, l3, l4;
+      flow_of(t, x, m, u, k1, l1);
+      flow_of(t + h / 2, x + h / 2 * k1, m + h / 2 * l1, u, k2, l2);
+      flow_of(t + h / 2, x + h / 2 * k2, m + h / 2 * l2, u, k3, l3);
+      flow_of(t + h, x + h * k3, m + h * l3, u, k4, l4);
+      x += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+      m += h / 6 * (l1 + 2 * l2 + 2 * l3 + l4);
+    }
+  };
+  double t = 0;
+  for (const fixed_burn& b : plan.burns) {
+    const vec3 u = fixed_direction(b.alpha_rad, b.beta_rad);
+    segment(t, b.start_s, nullptr);
+    segment(b.start_s, b.start_s + plan.burn_s, &u);
+    t = b.start_s + plan.burn_s;
+  }
+  segment(t, tf, nullptr);
+  fixed_evaluation out;
+  out.roe_final_m = x;
+  out.mass_final_kg = m;
+  return out;
+}
+
+std::vector<propagated_sample> sample_fixed_plan(const transfer_problem& problem, const fixed_plan& plan,
+                                                 const std::vector<double>& times_s) {
+  const auto model = problem.planner();
+  const double period_s = constants::two_pi / model->mean_motion();
+  const double flow = problem.thrust_N / problem.exhaust_velocity_mps;
+  std::vector<propagated_sample> out;
+  out.reserve(times_s.size());
+  for (double t : times_s) {
+    propagated_sample s;
+    s.t_s = t;
+    s.roe_m = model->transition(t, 0.0) * problem.roe_initial_m;
+    s.mass_kg = problem.mass_kg;
+    s.lambda_m = NAN;  // no costates: the steering is not the primer's
+    s.primer = vec3::Constant(NAN);
+    for (std::size_t j = 0; j < plan.burns.size(); ++j) {
+      const fixed_burn& b = plan.burns[j];
+      const double flown = std::clamp(t - b.start_s, 0.0, plan.burn_s);
+      if (!(flown > 0)) continue;
+      const double m_start = mass_before(problem, plan, j);
+      const vec3 u = fixed_direction(b.alpha_rad, b.beta_rad);
+      vec6 dx = vec6::Zero();
+      burn_quadrature(flown, period_s, [&](double tau, double w) {
+        const double tt = b.start_s + tau;
+        dx += w * problem.thrust_N / (m_start - flow * tau) * (model->transition(t, tt) * (model->control_matrix(tt) * u));
+      });
+      s.roe_m += dx;
+      s.mass_kg = m_start - flow * flown;
+      if (t < b.start_s + plan.burn_s) {
+        s.thrust_on = true;
+        s.thrust_direction = u;
+      }
+    }
+    out.push_back(s);
+  }
+  return out;
+}
+
+std::vector<fixed_plan> fixed_plan_starts(const transfer_problem& problem, int burns, double burn_s) {
+  std::vector<fixed_plan> out;
+  const double tf = problem.duration_s;
+  const double span = tf - burn_s;  // the latest start
+  if (burns < 1 || !(span > 0)) return out;
+  const double pi = constants::pi;
+  // Directions: along-track, radial, and each with the signs alternating from burn to
+  // burn; 3-D starts tilt every other burn's direction out of the plane by 45 deg.
+  const std::vector<double> alphas = {0.0, pi / 2, pi / 4, 3 * pi / 4};
+  for (const double offset : {0.5, 0.25, 0.75}) {
+    for (const double alpha : alphas) {
+      fixed_plan p;
+      p.burn_s = burn_s;
+      for (int j = 0; j < burns; ++j) {
+        fixed_burn b;
+        b.start_s = span * (j + offset) / burns;
+        b.alpha_rad = alpha + (j % 2 ? pi : 0.0);
+        b.beta_rad = problem.planar() ? 0.0 : (j % 2 ? pi / 4 : -pi / 4);
+        p.burns.push_back(b);
+      }
+      out.push_back(p);
+    }
+  }
+  return out;
+}
+
+std::vector<fixed_plan> fixed_plan_starts_from(const transfer_problem& problem, const vec6& lambda0,
+                                               const std::vector<std::array<double, 2>>& burns_s, int burns,
+                                               double burn_s) {
+  std::vector<fixed_plan> out;
+  const int count = static_cast<int>(burns_s.size());
+  if (burns < 1 || burns > count || !lambda0.allFinite()) return out;
+  const auto model = problem.planner();
+  const double span = problem.duration_s - burn_s;
+  // Every choice of `burns` of the `count` burns, in lexicographic order (a bit mask
+  // walk: count is a handful), at most 20 of them.
+  constexpr std::size_t most = 20;
+  for (unsigned mask = 0; mask < (1u << count) && out.size() < most; ++mask) {
+    if (__builtin_popcount(mask) != burns) continue;
+    fixed_plan p;
+    p.burn_s = burn_s;
+    for (int j = 0; j < count; ++j) {
+      if (!((mask >> j) & 1u)) continue;
+      const double centre = 0.5 * (burns_s[static_cast<std::size_t>(j)][0] + burns_s[static_cast<std::size_t>(j)][1]);
+      const vec3 primer = model->primer_map(centre) * lambda0;
+      fixed_burn b;
+      b.start_s = std::clamp(centre - 0.5 * burn_s, 0.0, span);
+      b.alpha_rad = std::atan2(primer(0), primer(1));
+      b.beta_rad = problem.planar() || !(primer.norm() > 0) ? 0.0 : std::asin(primer(2) / primer.norm());
+      p.burns.push_back(b);
+    }
+    out.push_back(p);
+  }
+  return out;
+}
+
+fixed_steering_outcome solve_fixed_steering(const transfer_problem& problem, const solver_options& options,
+                                            int burns, double burn_s, double min_coast_s,
+                                            const std::vector<fixed_plan>& extra_starts) {
+  fixed_steering_outcome out;
+  if (problem.thrust_restricted()) {
+    out.message = "the thrust is not always fully available: k burns do not cost k min_burn_s of full thrust";
+    return out;
+  }
+  const double tf = problem.duration_s;
+  if (!(burns * burn_s + (burns - 1) * min_coast_s <= tf)) {
+    out.message = "the burns and coasts do not fit in the transfer";
+    return out;
+  }
+  const auto model = problem.planner();
+  const double n = model->mean_motion();
+  const int per = unknowns_per_burn(problem), dim = problem.dimension;
+  const int size = per * burns;
+  const auto plan_of = [&](const vecx& z) {
+    fixed_plan p;
+    p.burn_s = burn_s;
+    for (int j = 0; j < burns; ++j)
+      p.burns.push_back({z(per * j) / n, z(per * j + 1), per == 3 ? z(per * j + 2) : 0.0});
+    return p;
+  };
+  // Every burn inside [0, tf], in order, each coast between two at least min_coast_s
+  // (to the 1e-6 s of the operations' limits): an iterate outside is refused, so that
+  // damped Newton bisects its step, and the answer meets them.
+  constexpr double slack_s = 1e-6;
+  const auto fits = [&](const fixed_plan& p) {
+    for (std::size_t j = 0; j < p.burns.size(); ++j) {
+      const double s = p.burns[j].start_s;
+      if (!(s >= -slack_s && s + burn_s <= tf + slack_s)) return false;
+      if (j > 0 && !(s - (p.burns[j - 1].start_s + burn_s) >= min_coast_s - slack_s)) return false;
+    }
+    return true;
+  };
+  const auto function = [&](const vecx& z, bool with_jacobian) {
+    newton_evaluation r;
+    const fixed_plan p = plan_of(z);
+    if (!fits(p)) {
+      r.error = "a burn outside [0, tf] or a coast shorter than min_coast_s";
+      return r;
+    }
+    const fixed_evaluation e = evaluate_fixed_plan(problem, *model, p, with_jacobian);
+    r.ok = true;
+    r.residual = (e.roe_final_m - problem.roe_final_m).head(dim);
+    if (with_jacobian) r.jacobian = e.jacobian;
+    return r;
+  };
+  const vecx tolerances = vecx::Constant(dim, options.position_tolerance_m);
+  newton_settings settings = solve_steps::newton_from(options);
+  settings.least_squares_if_singular = true;  // the translation family (fixed_steering.hpp)
+  settings.max_bisections = std::max(settings.max_bisections, 8);
+  settings.max_iterations = std::max(settings.max_iterations, 40);
+  std::vector<fixed_plan> starts = extra_starts;
+  const std::vector<fixed_plan> spread = fixed_plan_starts(problem, burns, burn_s);
+  starts.insert(starts.end(), spread.begin(), spread.end());
+  std::string last;
+  for (const fixed_plan& start : starts) {
+    if (static_cast<int>(start.burns.size()) != burns || !fits(start)) continue;
+    vecx z(size);
+    for (int j = 0; j < burns; ++j) {
+      const fixed_burn& b = start.burns[static_cast<std::size_t>(j)];
+      z(per * j) = n * b.start_s;
+      z(per * j + 1) = b.alpha_rad;
+      if (per == 3) z(per * j + 2) = b.beta_rad;
+    }
+    ++out.starts_tried;
+    const newton_outcome newton = damped_newton(function, z, tolerances, settings);
+    out.iterations += newton.iterations;
+    if (newton.status != newton_status::converged) {
+      last = newton.message;
+      continue;
+    }
+    out.plan = plan_of(newton.unknowns);
+    for (fixed_burn& b : out.plan.burns) {
+      // alpha in (-pi, pi], beta in [-pi/2, pi/2] (beyond, the same direction is
+      // beta' = +-pi - beta with alpha turned by pi), the start inside [0, tf - burn_s]
+      // (fits() allowed 1e-6 s of slack).
+      b.beta_rad = std::remainder(b.beta_rad, 2 * constants::pi);
+      if (std::abs(b.beta_rad) > constants::pi / 2) {
+        b.beta_rad = std::copysign(constants::pi, b.beta_rad) - b.beta_rad;
+        b.alpha_rad += constants::pi;
+      }
+      b.alpha_rad = std::remainder(b.alpha_rad, 2 * constants::pi);
+      b.start_s = std::clamp(b.start_s, 0.0, tf - burn_s);
+    }
+    const fixed_evaluation e = evaluate_fixed_plan(problem, *model, out.plan, false);
+    out.roe_final_m = e.roe_final_m;
+    out.mass_final_kg = e.mass_final_kg;
+    out.converged = true;
+    std::ostringstream m;
+    m << burns << " fixed-steered burns of " << burn_s << " s from start " << out.starts_tried;
+    out.message = m.str();
+    return out;
+  }
+  std::ostringstream m;
+  m << "no start of " << burns << " fixed-steered burns of " << burn_s << " s converged (" << out.starts_tried
+    << " tried" << (last.empty() ? "" : "; last: " + last) << ")";
+  out.message = m.str();
+  return out;
+}
+
+std::optional<fixed_plan> fixed_plan_of(const solve_result& result, double duration_s) {
+  if (!result.operations || result.operations->steering != "fixed_per_burn") return std::nullopt;
+  const operations_report& o = *result.operations;
+  const auto burns = burn_intervals_s(result, duration_s);
+  if (burns.size() != o.fixed_alpha_rad.size() || burns.size() != o.fixed_beta_rad.size()) return std::nullopt;
+  fixed_plan p;
+  p.burn_s = o.fixed_burn_s;
+  for (std::size_t j = 0; j < burns.size(); ++j) p.burns.push_back({burns[j][0], o.fixed_alpha_rad[j], o.fixed_beta_rad[j]});
+  return p;
+}
+
+namespace {
+
+std::string figure(double v) {
+  std::ostringstream out;
+  out.precision(3);
+  out << v;
+  return out.str();
+}
+
+}  // namespace
+
+bool apply_fixed_steering(const transfer_problem& problem, const solver_options& options,
+                          const operations_options& operations, double needed_burn_s, double best_final_mass_kg,
+                          solve_result& result, operations_report& report, std::string& why) {
+  const double burn_s = operations.min_burn_s;
+  const double flow = problem.thrust_N / problem.exhaust_velocity_mps;
+  const double tf = problem.duration_s;
+  if (!(burn_s > 0)) {
+    why = "no min_burn_s";
+    return false;
+  }
+  // Burns fewer than needed_burn_s / min_burn_s cannot reach the target (every plan burns
+  // at least needed_burn_s); one burn has 2 (planar) or 3 unknowns for 4 or 6 equations.
+  const int first = std::max(2, static_cast<int>(std::ceil(needed_burn_s / burn_s)));
+  constexpr int most_burns = 6;
+  const auto unconstrained_burns = burn_intervals_s(result, tf);
+  fixed_steering_outcome found;
+  for (int k = first; k <= std::min(first + 1, most_burns); ++k) {
+    // Its propagant, T/c k min_burn_s, against the cheapest primer-steered plan's (1e-12
+    // relative: the masses' rounding; an equal plan is not replaced).
+    const double final_mass = problem.mass_kg - flow * k * burn_s;
+    if (!(final_mass > best_final_mass_kg * (1 + 1e-12))) {
+      why = "a primer-steered plan is as cheap as " + std::to_string(k) + " fixed-steered burns";
+      return false;
+    }
+    if (!(final_mass > 0)) break;
+    found = solve_fixed_steering(problem, options, k, burn_s, operations.min_coast_s,
+                                 fixed_plan_starts_from(problem, result.lambda0, unconstrained_burns, k, burn_s));
+    if (found.converged) break;
+    why = found.message;
+  }
+  if (!found.converged) return false;
+  const fixed_plan& plan = found.plan;
+  const int k = static_cast<int>(plan.burns.size());
+  const double gap_unconstrained = result.optimality_gap;
+
+  // The plan replaces the result: its burns as switches (a burn from t = 0 starts on, one
+  // ending at tf ends there).
+  result.lambda0 = vec6::Constant(NAN);
+  result.lambda_m0 = NAN;
+  result.switch_times_s.clear();
+  result.thrust_on_at_start = plan.burns.front().start_s <= 0;
+  for (const fixed_burn& b : plan.burns) {
+    if (b.start_s > 0) result.switch_times_s.push_back(b.start_s);
+    if (b.start_s + burn_s < tf) result.switch_times_s.push_back(b.start_s + burn_s);
+  }
+  result.schedule_prescribed = true;
+  result.singular_arc = false;
+  result.final_mass_kg = found.mass_final_kg;
+  result.propellant_kg = problem.mass_kg - found.mass_final_kg;
+  result.delta_v_mps = problem.exhaust_velocity_mps * std::log(problem.mass_kg / found.mass_final_kg);
+  result.burn_time_s = k * burn_s;
+  result.burn_arcs = k;
+  result.terminal_error_vector_m = found.roe_final_m - problem.roe_final_m;
+  result.terminal_error_m = result.terminal_error_vector_m.head(problem.dimension).lpNorm<Eigen::Infinity>();
+  result.optimality_gap = (result.delta_v_mps - result.dual_bound_mps) / result.delta_v_mps;
+  result.status = solve_status::converged;  // provisionally: burn_intervals_s reads converged plans only
+
+  report.solved = true;
+  report.steering = "fixed_per_burn";
+  report.fixed_burn_s = burn_s;
+  report.fixed_alpha_rad.clear();
+  report.fixed_beta_rad.clear();
+  for (const fixed_burn& b : plan.burns) {
+    report.fixed_alpha_rad.push_back(b.alpha_rad);
+    report.fixed_beta_rad.push_back(b.beta_rad);
+  }
+  report.penalty_mps = result.delta_v_mps - report.delta_v_unconstrained_mps;
+  std::ostringstream d;
+  d << k << " burns of min_burn_s (" << burn_s << " s), each in a fixed RTN direction: the least burn time of any plan"
+    << " of " << k << " or more burns (fewer cannot burn the " << figure(needed_burn_s)
+    << " s every plan needs, or have fewer unknowns than equations)";
+  report.decisions = {d.str()};
+  report.active.clear();
+  // Each burn held at min_burn_s. Its multiplier, the propellant saved per second the
+  // limit were relaxed: T/c, the mass flow (the target lies inside what the held burns
+  // reach, so its costates are zero and the burn's length is all the cost); >= 0.
+  const auto burns = burn_intervals_s(result, tf);
+  for (std::size_t j = 0; j < burns.size(); ++j) {
+    active_constraint c;
+    c.kind = "min_burn";
+    c.arc = 2 * static_cast<int>(j) + (result.thrust_on_at_start ? 0 : 1);
+    c.start_s = burns[j][0];
+    c.end_s = burns[j][1];
+    c.limit_s = burn_s;
+    c.multiplier_kg_per_s = flow;
+    c.sign_ok = true;
+    report.active.push_back(c);
+  }
+  report.max_free_switching = NAN;  // no switch is free: no switching function steers it
+
+  // Its checks: the primer law's do not apply (no costates), these replace them.
+  std::vector<std::string>& checks = report.fixed_steering_checks;
+  checks = {"lambda_m(tf) = 1, the primer alignment and the sign of S on arcs: not applicable (fixed steering)"};
+  // Limits: every burn exactly min_burn_s (to 1e-6 s), inside [0, tf], every coast
+  // between two at least min_coast_s.
+  report.max_limit_violation_s = 0;
+  bool limits_ok = static_cast<int>(burns.size()) == k;
+  for (std::size_t j = 0; j < burns.size(); ++j) {
+    report.max_limit_violation_s =
+        std::max(report.max_limit_violation_s, std::abs(burns[j][1] - burns[j][0] - burn_s));
+    if (j > 0)
+      report.max_limit_violation_s =
+          std::max(report.max_limit_violation_s, operations.min_coast_s - (burns[j][0] - burns[j - 1][1]));
+  }
+  limits_ok = limits_ok && report.max_limit_violation_s <= 1e-6;
+  checks.push_back("burns of min_burn_s and coasts of at least min_coast_s: largest violation " +
+                   figure(report.max_limit_violation_s) + " s, " + (limits_ok ? "ok" : "FAILS"));
+  // Direction and full thrust, from the burn table's records (the propagation every
+  // export uses): each burn's RTN delta-v vector along u(alpha, beta), its norm its
+  // delta-v, its mass drop T/c min_burn_s. The angle to 1e-12 rad (a fixed direction
+  // times a positive Gauss sum: parallel but for rounding); the norms and the drop to
+  // 1e-12 plus 16 ulps of m0 over the drop: the drop is a difference of masses near m0
+  // (2 s at 0.035 N and c = 7479 m/s drop 9.4e-6 kg of 350 kg, whose ulp is 6e-9 of it).
+  double worst_angle = 0, worst_thrust = 0;
+  bool steering_ok = true;
+  result.operations = report;  // (what fixed_plan_of reads: the records follow the fixed steering)
+  try {
+    const auto records = burn_records(problem, options, result, burns);
+    steering_ok = records.size() == burns.size();
+    for (std::size_t j = 0; j < records.size() && steering_ok; ++j) {
+      const vec3 u = fixed_direction(plan.burns[j].alpha_rad, plan.burns[j].beta_rad);
+      const vec3& v = records[j].dv_rtn_mps;
+      worst_angle = std::max(worst_angle, std::atan2(v.cross(u).norm(), v.dot(u)));
+      worst_thrust = std::max(worst_thrust, std::abs(v.norm() - records[j].dv_mps) / records[j].dv_mps);
+      worst_thrust = std::max(worst_thrust, std::abs(records[j].mass_before_kg - records[j].mass_after_kg -
+                                                     flow * burn_s) / (flow * burn_s));
+    }
+  } catch (const std::exception& e) {
+    steering_ok = false;
+    checks.push_back(std::string("the burn table's propagation failed: ") + e.what());
+  }
+  const double thrust_tolerance =
+      1e-12 + 16 * std::numeric_limits<double>::epsilon() * problem.mass_kg / (flow * burn_s);
+  steering_ok = steering_ok && worst_angle <= 1e-12 && worst_thrust <= thrust_tolerance;
+  checks.push_back("each burn's thrust along its fixed direction: largest angle " + figure(worst_angle) +
+                   " rad; full thrust: |dv vector| / dv and mass drop / (T/c min_burn_s) off 1 by at most " +
+                   figure(worst_thrust) + ", " + (steering_ok ? "ok" : "FAILS"));
+  // The target, by the quadrature and by the independent Runge-Kutta flight.
+  const auto model = problem.planner();
+  const fixed_evaluation flown = integrate_fixed_plan(problem, *model, plan);
+  verification_report v;
+  v.terminal_error_m = result.terminal_error_m;
+  v.independent_terminal_error_m =
+      (flown.roe_final_m - problem.roe_final_m).head(problem.dimension).lpNorm<Eigen::Infinity>();
+  v.independent_terminal_allowance_m = 0;
+  v.mass_costate_error = NAN;
+  v.independent_mass_costate_error = NAN;
+  v.min_switching_on_burn = NAN;
+  v.max_switching_on_coast = NAN;
+  v.switching_scale = NAN;
+  v.max_primer_angle_rad = NAN;
+  v.independent_primer_angle_rad = NAN;
+  v.max_switch_residual_s = NAN;
+  v.independent_switch_count = static_cast<int>(result.switch_times_s.size());
+  v.terminal_ok = v.terminal_error_m <= options.accept_terminal_error_m &&
+                  v.independent_terminal_error_m <= options.accept_terminal_error_m;
+  // The Runge-Kutta flight's mass against the plan's: the same T/c k min_burn_s (RK4 is
+  // exact for a linear mass; 1e-12 relative is the sum's rounding).
+  const bool mass_ok = std::abs(flown.mass_final_kg - found.mass_final_kg) <= 1e-12 * problem.mass_kg;
+  checks.push_back("target: " + figure(v.terminal_error_m) + " m (quadrature), " +
+                   figure(v.independent_terminal_error_m) + " m (Runge-Kutta flight), final mass " +
+                   (mass_ok ? "the same" : "DIFFERS") + ", " + (v.terminal_ok && mass_ok ? "ok" : "FAILS"));
+  // Not below the unconstrained optimum (1e-5 relative: its terminal tolerance, 1e-5 m of
+  // a change of metres) nor below the certified bound.
+  const bool delta_v_ok = result.delta_v_mps >= report.delta_v_unconstrained_mps * (1 - 1e-5) &&
+                          !(result.delta_v_mps < result.dual_bound_mps);
+  checks.push_back("delta-v " + figure(result.delta_v_mps) + " m/s >= the unconstrained " +
+                   figure(report.delta_v_unconstrained_mps) + " m/s and the dual bound " +
+                   figure(result.dual_bound_mps) + " m/s: " + (delta_v_ok ? "ok" : "FAILS"));
+  bool windows_ok = true;
+  if (operations.duty_cycle) {
+    report.max_window_on_s = max_window_on_time_s(burns, operations.duty_cycle->window_s, tf);
+    windows_ok = report.max_window_on_s <= operations.duty_cycle->max_on_s + 1e-6;
+    checks.push_back("duty cycle: " + figure(report.max_window_on_s) + " s in the fullest window, " +
+                     (windows_ok ? "ok" : "FAILS"));
+  }
+  // The primer law's checks that do not apply pass vacuously (their figures NaN, the
+  // check list above says so); switching_ok carries the limits and the steering.
+  v.mass_costate_ok = true;
+  v.primer_ok = true;
+  v.switching_ok = limits_ok && steering_ok && windows_ok && mass_ok && delta_v_ok;
+  v.gap_ok = gap_unconstrained <= options.accept_optimality_gap;
+  result.checks = v;
+  std::ostringstream message;
+  if (v.all_ok()) {
+    result.status = solve_status::converged;
+    result.termination = termination_type::converged;
+    message << "converged under the operations constraints: " << k << " fixed-steered burns of min_burn_s ("
+            << found.message << "); every check passed";
+  } else {
+    result.status = solve_status::failed;
+    result.termination = termination_type::verification_failed;
+    message << "operations: the fixed-steered plan fails:";
+    for (const auto& c : checks)
+      if (c.find("FAILS") != std::string::npos) message << " " << c << ";";
+    if (!v.gap_ok) message << " the unconstrained gap";
+  }
+  result.message = message.str();
+  report.message = result.message;
+  result.iterations += found.iterations;
+  return true;
+}
+
+}  // namespace roeopt

@@ -1,0 +1,140 @@
+#pragma once
+// Plans whose burns all last exactly min_burn_s at full thrust, each in one fixed RTN
+// direction (a fixed attitude per burn): the operations constraints' answer where the
+// primer law has none.
+//
+// Why. Near the free drift the unconstrained optimum's burns last a fraction of a second;
+// under a realistic minimum on-time (2 s to 60 s and more) every burn of a plan is held at
+// min_burn_s. Such a plan's cost is then fixed by its number of burns k alone: constant
+// thrust T and exhaust velocity c burn T/c of propellant per second (model.md sec. 4), so
+// its propellant is T/c k min_burn_s wherever its burns sit and whichever way they point,
+// and no plan of k or more burns, each at least min_burn_s, burns less. The target lies
+// inside what such burns reach, so the cost does not change when the target moves a
+// little: the target's costates are zero, the optimum is not isolated, and the primer
+// law's multiple-arc system (solve/burn_constraints.cpp) is singular there. Any placement
+// and steering that reaches the target is an optimum among plans of k burns; one is found
+// here with a steering law that has a solution: one fixed direction per burn, u(alpha,
+// beta) = (sin alpha cos beta, cos alpha cos beta, sin beta) in (r, t, n), alpha in the
+// orbit plane from the along-track axis towards the radial one, beta out of it (the
+// angles of eqs. 122-123, as the burn table reports them).
+//
+// The unknowns are each burn's start (as n t, an angle like the others) and its angles:
+// planar, (start, alpha) per burn, 4 unknowns for the 4 in-plane ROE equations with two
+// burns; 3-D, (start, alpha, beta), 6 for 6. The equations are X(tf) = Xf, with
+// X(tf) = Phi(tf, 0) X0 + sum_j G_j u_j, G_j = integral over burn j of
+// M(t) T / m(t) dt, M(t) = Phi(tf, t) B(t) (planner_model::final_influence), and the mass
+// flown: m falls at T/c on each burn, so the mass at a burn's start is m0 - T/c j
+// min_burn_s, whatever the placement. The Jacobian is exact: d/ds_j = integral of
+// dM/dt T/m (the burn translated, its mass profile kept), d/dalpha_j = G_j du/dalpha.
+//
+// The square system is singular on a whole family in the Keplerian plant whenever the
+// target leaves da and the e-vector unchanged: translating every burn by the same time
+// keeps sum da (zero), rotates the e-vector change (zero) and keeps the drift's
+// dlambda (-3/2 n sum da_j (tf - t_j), which depends on the translation only through
+// sum da_j = 0): a one-parameter family of solutions, every one as cheap. Newton's steps
+// are therefore the minimum-norm least-squares step where the Jacobian is rank-deficient
+// (damped_newton's least_squares_if_singular), which moves onto the family without a
+// gauge; with three or more burns the system is under-determined and every step is one.
+// Also singular: a radial burn and the opposite one a whole number of orbits later
+// reach exactly zero change, with parallel start columns; the starts (fixed_plan_starts)
+// are the unconstrained optimum's burns and a spread of times and angles, not that.
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/types.hpp"
+#include "dynamics/planner_model.hpp"
+#include "ocp/problem.hpp"
+#include "ocp/shooting.hpp"
+#include "solve/solver.hpp"
+
+namespace roeopt {
+
+// One burn of a fixed-steered plan: [start_s, start_s + burn_s] in direction u(alpha, beta).
+struct fixed_burn {
+  double start_s = 0;
+  double alpha_rad = 0, beta_rad = 0;
+};
+
+// u(alpha, beta) in (r, t, n) and its derivatives.
+vec3 fixed_direction(double alpha_rad, double beta_rad);
+
+struct fixed_plan {
+  double burn_s = 0;  // every burn's length [s]
+  std::vector<fixed_burn> burns;
+};
+
+// X(tf) and m(tf) of a fixed-steered plan by the Gauss quadrature of G_j (8 points on
+// panels of at most 1/64 of the orbit period: M and 1/m are smooth on a burn, so the
+// rule is at rounding level), and, with_jacobian, d X(tf) / d unknowns, the unknowns per
+// burn (n start, alpha) planar or (n start, alpha, beta) 3-D, in burn order.
+struct fixed_evaluation {
+  vec6 roe_final_m = vec6::Zero();
+  double mass_final_kg = 0;
+  matx jacobian;  // dimension x unknowns (only with_jacobian)
+};
+fixed_evaluation evaluate_fixed_plan(const transfer_problem& problem, const planner_model& model,
+                                     const fixed_plan& plan, bool with_jacobian);
+
+// The same X(tf) by classical Runge-Kutta on dX/dt = A(t) X + B(t) T/m u and dm/dt =
+// -T/c (model.md sec. 3-4): steps of at most 1/1024 of the period on coasts and 1/8 s on
+// burns, neither the quadrature nor the closed-form Phi: the independent check of a
+// fixed-steered plan's terminal state.
+fixed_evaluation integrate_fixed_plan(const transfer_problem& problem, const planner_model& model,
+                                      const fixed_plan& plan);
+
+// The plan's X(t), m(t), thrust flag and direction at sorted times in [0, tf] (the
+// quadrature of the part of each burn before t, with Phi(t, s)), as the shooting's
+// samples are: what sample_plan returns for a fixed-steered result.
+std::vector<propagated_sample> sample_fixed_plan(const transfer_problem& problem, const fixed_plan& plan,
+                                                 const std::vector<double>& times_s);
+
+// The fixed-steered plan of `burns` burns of burn_s each reaching the target with every
+// coast between burns at least min_coast_s and every burn inside [0, tf]: damped Newton
+// from each start in turn (fixed_plan_starts, then `extra_starts` first), the first that
+// converges to the position tolerance with the limits met. Refused (converged false, the
+// reason in message) where the thrust is not always fully available (then k burns do not
+// cost k burn_s of full thrust).
+struct fixed_steering_outcome {
+  bool converged = false;
+  fixed_plan plan;
+  vec6 roe_final_m = vec6::Zero();
+  double mass_final_kg = 0;
+  int iterations = 0;  // Newton iterations over every start tried
+  int starts_tried = 0;
+  std::string message;
+};
+fixed_steering_outcome solve_fixed_steering(const transfer_problem& problem, const solver_options& options,
+                                            int burns, double burn_s, double min_coast_s,
+                                            const std::vector<fixed_plan>& extra_starts);
+
+// Starts for solve_fixed_steering: `burns` burns spread evenly over [0, tf] (offset by a
+// quarter of their spacing in turn) with along-track, radial and opposite directions
+// (alternating signs, so that no start is the exactly-zero radial pair).
+std::vector<fixed_plan> fixed_plan_starts(const transfer_problem& problem, int burns, double burn_s);
+
+// Starts from a primer-steered plan (the unconstrained optimum): every choice of `burns`
+// of its burns (`burns_s`, at most 20 choices), each fixed burn centred on the chosen one
+// and pointing along its primer at the centre, p = B^T Phi(0, t)^T lambda0 (eq. 121).
+std::vector<fixed_plan> fixed_plan_starts_from(const transfer_problem& problem, const vec6& lambda0,
+                                               const std::vector<std::array<double, 2>>& burns_s, int burns,
+                                               double burn_s);
+
+// The operations constraints' fixed-steered plan in place of `result` (the unconstrained
+// optimum, whose costates and burns seed the starts), where it is cheaper than
+// best_final_mass_kg (the cheapest primer-steered plan found, -INFINITY for none):
+// k = max(2, ceil(needed_burn_s / min_burn_s)) burns first (fewer cannot burn what every
+// plan needs, and one burn has fewer unknowns than equations), then k + 1, up to 6. On a
+// converged plan, result and report are filled (status converged only if every check of
+// the fixed steering passes; lambda0 and lambda_m0 NaN: no costates steer it) and true is
+// returned; otherwise false with the reason in `why`.
+bool apply_fixed_steering(const transfer_problem& problem, const solver_options& options,
+                          const operations_options& operations, double needed_burn_s, double best_final_mass_kg,
+                          solve_result& result, operations_report& report, std::string& why);
+
+// The fixed-steered plan of a result (report.steering "fixed_per_burn": its burns from
+// burns_s, its angles and length from the report); nullopt for a primer-steered one.
+std::optional<fixed_plan> fixed_plan_of(const solve_result& result, double duration_s);
+
+}  // namespace roeopt
