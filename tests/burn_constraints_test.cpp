@@ -168,7 +168,10 @@ TEST_CASE("operations: a near-free-drift transfer with sub-second burns gives a 
           "[numeric][operations]") {
   // The rephasing case 5 m from the free drift: the optimum is four burns of 0.45-0.92 s
   // with 18-s coasts at each end. With min_burn_s 1 and min_coast_s 30 the plan is two
-  // burns of 1.4 s. (With min_burn_s >= 2 no structure converges: the report says so.)
+  // primer-steered burns of 1.4 s, not held at the limit (fixed-steered burns would need
+  // three of 1 s to burn the 2.76 s every plan needs: 3 s, dearer than 2.8 s). With
+  // min_burn_s >= 2 every burn is held and the plan is fixed-steered:
+  // tests/fixed_steering_test.cpp.
   const case_config c = load("rephasing-750km.yaml",
                              {"maneuver.roe_final_m[1]=-1880", "operations.min_burn_s=1", "operations.min_coast_s=30"});
   const solve_result plain = solve(c.problem, c.solver);
@@ -182,6 +185,8 @@ TEST_CASE("operations: a near-free-drift transfer with sub-second burns gives a 
   // (1e-5 m of a 5 m change) allows: 1e-5 relative.
   CHECK(r.delta_v_mps >= plain.delta_v_mps * (1 - 1e-5));
   CHECK(r.terminal_error_m <= c.solver.accept_terminal_error_m);
+  REQUIRE(r.operations);
+  CHECK(r.operations->steering == "primer");
 }
 
 TEST_CASE("operations: the duty cycle's largest window", "[unit][operations]") {

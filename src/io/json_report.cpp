@@ -10,6 +10,7 @@
 #include <type_traits>
 #include <variant>
 
+#include "core/constants.hpp"
 #include "io/json_writer.hpp"
 #include "io/result_fields.hpp"
 #include "io/yaml_reader.hpp"
@@ -148,9 +149,22 @@ std::string to_human_report(const case_config& config, const solve_result& r) {
     out << std::defaultfloat << std::setprecision(6) << (r.switch_times_s.empty() ? "\n" : " s\n");
     out << "  terminal error   " << figure(r.terminal_error_m) << " m (max over ROE components)\n";
     const verification_report& c = r.checks;
-    out << "  checks           terminal " << yes_no(c.terminal_ok) << ", lambda_m(tf) " << yes_no(c.mass_costate_ok)
-        << " (" << figure(c.mass_costate_error) << "), switching " << yes_no(c.switching_ok) << ", primer "
-        << yes_no(c.primer_ok) << " (" << figure(c.max_primer_angle_rad) << " rad), gap " << yes_no(c.gap_ok) << "\n";
+    if (r.operations && r.operations->steering == "fixed_per_burn") {
+      // Fixed steering (solve/fixed_steering.hpp): no costates, so no primer law to check.
+      out << "  checks           terminal " << yes_no(c.terminal_ok) << ", limits and fixed directions "
+          << yes_no(c.switching_ok) << ", gap " << yes_no(c.gap_ok)
+          << "; lambda_m(tf), switching function and primer: not applicable (fixed steering)\n";
+      out << "  steering         fixed per burn (alpha, beta) =";
+      for (std::size_t j = 0; j < r.operations->fixed_alpha_rad.size(); ++j)
+        out << (j ? "," : "") << " (" << figure(r.operations->fixed_alpha_rad[j] / constants::deg) << ", "
+            << figure(r.operations->fixed_beta_rad[j] / constants::deg) << ") deg";
+      out << "\n";
+    } else {
+      out << "  checks           terminal " << yes_no(c.terminal_ok) << ", lambda_m(tf) " << yes_no(c.mass_costate_ok)
+          << " (" << figure(c.mass_costate_error) << "), switching " << yes_no(c.switching_ok) << ", primer "
+          << yes_no(c.primer_ok) << " (" << figure(c.max_primer_angle_rad) << " rad), gap " << yes_no(c.gap_ok)
+          << "\n";
+    }
     out << "  costates         lambda0 = [";
     const int dim = p.dimension;
     for (int i = 0; i < dim; ++i) out << (i ? ", " : "") << figure(r.lambda0[i]);

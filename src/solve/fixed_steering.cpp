@@ -182,23 +182,25 @@ std::vector<fixed_plan> fixed_plan_starts(const transfer_problem& problem, int b
   const double span = tf - burn_s;  // the latest start
   if (burns < 1 || !(span > 0)) return out;
   const double pi = constants::pi;
-  // Directions: along-track, radial, and each with the signs alternating from burn to
-  // burn; 3-D starts tilt every other burn's direction out of the plane by 45 deg.
+  // Directions: along-track, radial, and between, the signs alternating from burn to
+  // burn; 3-D starts in the plane first (a target whose out-of-plane change is zero has
+  // the planar solutions), then tilted out of it by 45 deg, alternately up and down.
   const std::vector<double> alphas = {0.0, pi / 2, pi / 4, 3 * pi / 4};
-  for (const double offset : {0.5, 0.25, 0.75}) {
-    for (const double alpha : alphas) {
-      fixed_plan p;
-      p.burn_s = burn_s;
-      for (int j = 0; j < burns; ++j) {
-        fixed_burn b;
-        b.start_s = span * (j + offset) / burns;
-        b.alpha_rad = alpha + (j % 2 ? pi : 0.0);
-        b.beta_rad = problem.planar() ? 0.0 : (j % 2 ? pi / 4 : -pi / 4);
-        p.burns.push_back(b);
+  const std::vector<double> tilts = problem.planar() ? std::vector<double>{0.0} : std::vector<double>{0.0, pi / 4};
+  for (const double tilt : tilts)
+    for (const double offset : {0.5, 0.25, 0.75})
+      for (const double alpha : alphas) {
+        fixed_plan p;
+        p.burn_s = burn_s;
+        for (int j = 0; j < burns; ++j) {
+          fixed_burn b;
+          b.start_s = span * (j + offset) / burns;
+          b.alpha_rad = alpha + (j % 2 ? pi : 0.0);
+          b.beta_rad = j % 2 ? tilt : -tilt;
+          p.burns.push_back(b);
+        }
+        out.push_back(p);
       }
-      out.push_back(p);
-    }
-  }
   return out;
 }
 

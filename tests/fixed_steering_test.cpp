@@ -1,0 +1,197 @@
+// Fixed-steered plans under a real minimum on-time (solve/fixed_steering.hpp): near the
+// free drift every burn is held at min_burn_s, the cost is fixed by the number of burns,
+// and the plan is k burns of min_burn_s at full thrust in one RTN direction each. Checked
+// here: the Jacobian against central differences, the quadrature against the Runge-Kutta
+// flight, and the rephasing case 5 m from the free drift under min_burn_s 2, 10 and 60 s
+// (planar, and a 3-D variant with an inclination change): converged, every check passed,
+// limits met, the delta-v that of k min_burn_s of full thrust, the burn table's vectors the
+// fixed directions.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <limits>
+
+#include "core/constants.hpp"
+#include "io/case_config.hpp"
+#include "solve/burn_constraints.hpp"
+#include "solve/fixed_steering.hpp"
+#include "solve/plan_export.hpp"
+
+using namespace roeopt;
+
+namespace {
+
+case_config load(const std::vector<std::string>& overrides) {
+  return load_case_config(std::string(ROEOPT_SOURCE_DIR) + "/configs/rephasing-750km.yaml", overrides);
+}
+
+// The rephasing case 5 m from the free drift (-1885 m in two revolutions at da = 100 m):
+// the unconstrained optimum burns 2.8 s in all, in four burns of 0.45-0.92 s.
+const std::vector<std::string> near_drift = {"maneuver.roe_final_m[1]=-1880"};
+// 3-D: the same with an inclination-vector change of 0.5 m (two burns of 3.0 s).
+const std::vector<std::string> near_drift_3d = {"maneuver.roe_initial_m=[100, 0, 0, 0, 0, 0]",
+                                                "maneuver.roe_final_m=[100, -1880, 0, 0, 0.5, 0]"};
+
+std::vector<std::string> with(std::vector<std::string> base, double min_burn_s, double min_coast_s) {
+  base.push_back("operations.min_burn_s=" + std::to_string(min_burn_s));
+  base.push_back("operations.min_coast_s=" + std::to_string(min_coast_s));
+  return base;
+}
+
+// A plan of two or three burns with the angles away from any special direction.
+fixed_plan sample_plan_of(const transfer_problem& p, int burns, double burn_s) {
+  fixed_plan plan;
+  plan.burn_s = burn_s;
+  for (int j = 0; j < burns; ++j)
+    plan.burns.push_back({(0.1 + 0.35 * j) * p.duration_s, 0.3 + 1.7 * j, p.planar() ? 0.0 : 0.4 - 0.9 * j});
+  return plan;
+}
+
+}  // namespace
+
+TEST_CASE("fixed steering: the exact Jacobian against central differences", "[unit][operations]") {
+  for (const auto& overrides : {near_drift, near_drift_3d}) {
+    const case_config c = load(overrides);
+    const auto model = c.problem.planner();
+    const double n = model->mean_motion();
+    for (const double burn_s : {2.0, 60.0}) {
+      const fixed_plan plan = sample_plan_of(c.problem, 3, burn_s);
+      const fixed_evaluation e = evaluate_fixed_plan(c.problem, *model, plan, true);
+      const int per = c.problem.planar() ? 2 : 3, dim = c.problem.dimension;
+      REQUIRE(e.jacobian.rows() == dim);
+      REQUIRE(e.jacobian.cols() == 3 * per);
+      // A step of 1e-6 (rad, and n t for the starts): the central difference errs by
+      // h^2/6 X''' (~1e-12 of a column) and by X's rounding over h (2e-13 m of ~2 km,
+      // over 1e-6: 2e-7 m against columns of 1e-2 to 10 m): 1e-5 of the column's norm.
+      const double h = 1e-6;
+      for (int col = 0; col < e.jacobian.cols(); ++col) {
+        fixed_plan plus = plan, minus = plan;
+        const auto bump = [&](fixed_plan& q, double by) {
+          fixed_burn& b = q.burns[static_cast<std::size_t>(col / per)];
+          if (col % per == 0) b.start_s += by / n;
+          if (col % per == 1) b.alpha_rad += by;
+          if (col % per == 2) b.beta_rad += by;
+        };
+        bump(plus, h);
+        bump(minus, -h);
+        const vecx difference = (evaluate_fixed_plan(c.problem, *model, plus, false).roe_final_m -
+                                 evaluate_fixed_plan(c.problem, *model, minus, false).roe_final_m)
+                                    .head(dim) /
+                                (2 * h);
+        INFO("dimension " << dim << ", burn " << burn_s << " s, column " << col);
+        CHECK(e.jacobian.col(col).norm() > 0);
+        CHECK((difference - e.jacobian.col(col)).norm() <= 1e-5 * e.jacobian.col(col).norm());
+      }
+    }
+  }
+}
+
+TEST_CASE("fixed steering: the quadrature's terminal state against the Runge-Kutta flight", "[unit][operations]") {
+  for (const auto& overrides : {near_drift, near_drift_3d}) {
+    const case_config c = load(overrides);
+    const auto model = c.problem.planner();
+    for (const double burn_s : {2.0, 60.0}) {
+      const fixed_plan plan = sample_plan_of(c.problem, 2, burn_s);
+      const fixed_evaluation quadrature = evaluate_fixed_plan(c.problem, *model, plan, false);
+      const fixed_evaluation flight = integrate_fixed_plan(c.problem, *model, plan);
+      // The burns move the state by 0.1 to 20 m; the two agree to 1e-8 m (RK4's error
+      // over the coasts is ~1e-10 m, the Gauss rule's at rounding).
+      const vec6 moved = quadrature.roe_final_m - model->transition(c.problem.duration_s, 0.0) * c.problem.roe_initial_m;
+      INFO("dimension " << c.problem.dimension << ", burn " << burn_s << " s");
+      CHECK(moved.norm() > 0.05);
+      CHECK((quadrature.roe_final_m - flight.roe_final_m).norm() <= 1e-8);
+      // RK4 is exact for the linear mass but rounds it at each of its 8 steps a second of
+      // burn (an ulp of 350 kg is 1.6e-16 of it): 1e-12 relative.
+      CHECK(flight.mass_final_kg == Approx(quadrature.mass_final_kg).epsilon(1e-12));
+      // The samples at tf are the quadrature's terminal state.
+      const auto samples = sample_fixed_plan(c.problem, plan, {0.0, plan.burns[0].start_s + 0.5 * burn_s,
+                                                               c.problem.duration_s});
+      REQUIRE(samples.size() == 3);
+      CHECK(samples[1].thrust_on);
+      CHECK(!samples[2].thrust_on);
+      CHECK((samples[2].roe_m - quadrature.roe_final_m).norm() <= 1e-9);
+      CHECK(samples[2].mass_kg == Approx(quadrature.mass_final_kg).epsilon(1e-15));
+    }
+  }
+}
+
+TEST_CASE("fixed steering: near the free drift, min_burn_s of 2 to 60 s gives a flyable plan",
+          "[numeric][operations]") {
+  struct limits {
+    std::vector<std::string> base;
+    double min_burn_s, min_coast_s;
+  };
+  for (const limits& l : {limits{near_drift, 2, 30}, limits{near_drift, 10, 30}, limits{near_drift, 60, 300},
+                          limits{near_drift_3d, 10, 300}, limits{near_drift_3d, 60, 300}}) {
+    const case_config c = load(with(l.base, l.min_burn_s, l.min_coast_s));
+    const transfer_problem& p = c.problem;
+    const double tf = p.duration_s;
+    INFO("dimension " << p.dimension << ", min_burn_s " << l.min_burn_s << ", min_coast_s " << l.min_coast_s);
+    const solve_result plain = solve(p, c.solver);
+    REQUIRE(plain.status == solve_status::converged);
+    for (const auto& b : burn_intervals_s(plain, tf)) CHECK(b[1] - b[0] < l.min_burn_s);
+    const solve_result r = solve_operational(p, c.solver, std::nullopt, c.operations);
+    INFO(r.message);
+    REQUIRE(r.status == solve_status::converged);
+    REQUIRE(r.operations);
+    const operations_report& o = *r.operations;
+    CHECK(o.solved);
+    CHECK(o.steering == "fixed_per_burn");
+    CHECK(r.checks.all_ok());
+    for (const auto& check : o.fixed_steering_checks) CHECK(check.find("FAILS") == std::string::npos);
+    // Every burn min_burn_s long (to the switch times' 1e-6 s), every coast between burns
+    // at least min_coast_s, all inside [0, tf].
+    const auto burns = burn_intervals_s(r, tf);
+    const int k = static_cast<int>(burns.size());
+    REQUIRE(k >= 2);
+    REQUIRE(o.fixed_alpha_rad.size() == burns.size());
+    for (std::size_t j = 0; j < burns.size(); ++j) {
+      CHECK(burns[j][0] >= 0);
+      CHECK(burns[j][1] <= tf);
+      CHECK(burns[j][1] - burns[j][0] == Approx(l.min_burn_s).margin(1e-6));
+      if (j > 0) CHECK(burns[j][0] - burns[j - 1][1] >= l.min_coast_s - 1e-6);
+    }
+    // The delta-v is the rocket equation's for k min_burn_s of full thrust: the plan's
+    // mass is m0 - T/c k min_burn_s, and c ln(m0 / mf) of a ratio within 1e-4 of 1 keeps
+    // 1e-12 of its digits; 1e-9 relative leaves room for the burn times' 1e-6 s.
+    const double flow = p.thrust_N / p.exhaust_velocity_mps;
+    const double rocket = p.exhaust_velocity_mps * std::log(p.mass_kg / (p.mass_kg - flow * k * l.min_burn_s));
+    CHECK(r.delta_v_mps == Approx(rocket).epsilon(1e-9));
+    CHECK(r.burn_time_s == Approx(k * l.min_burn_s).epsilon(1e-12));
+    // Not cheaper than the unconstrained optimum (1e-5 relative: its terminal tolerance,
+    // 1e-5 m of a change of metres), nor than the certified bound.
+    CHECK(r.delta_v_mps >= plain.delta_v_mps * (1 - 1e-5));
+    CHECK(r.delta_v_mps >= r.dual_bound_mps);
+    CHECK(r.terminal_error_m <= c.solver.accept_terminal_error_m);
+    // The target by the independent flight of the same plan.
+    const auto plan = fixed_plan_of(r, tf);
+    REQUIRE(plan);
+    const fixed_evaluation flown = integrate_fixed_plan(p, *p.planner(), *plan);
+    CHECK((flown.roe_final_m - p.roe_final_m).head(p.dimension).lpNorm<Eigen::Infinity>() <=
+          c.solver.accept_terminal_error_m);
+    // The burn table: each burn's RTN vector along its fixed direction with the norm of
+    // its delta-v, the angles the fixed ones, the sum the delta-v. dv_mps is c ln of the
+    // masses before and after: a drop of 9.4e-6 kg (2 s) of 350 kg, whose ulp is 6e-9 of
+    // it, so 1e-9 plus 16 ulps of m0 over the drop (measured: 4e-9 at 2 s).
+    const double drop = flow * l.min_burn_s;
+    const double mass_rounding = 1e-9 + 16 * std::numeric_limits<double>::epsilon() * p.mass_kg / drop;
+    const auto records = burn_records(p, c.solver, r, burns);
+    REQUIRE(records.size() == burns.size());
+    double dv_sum = 0;
+    for (std::size_t j = 0; j < records.size(); ++j) {
+      const vec3 u = fixed_direction(o.fixed_alpha_rad[j], o.fixed_beta_rad[j]);
+      CHECK((records[j].dv_rtn_mps - records[j].dv_mps * u).norm() <= mass_rounding * records[j].dv_mps);
+      CHECK(std::remainder(records[j].mean_alpha_rad - o.fixed_alpha_rad[j], 2 * constants::pi) ==
+            Approx(0).margin(1e-9));
+      CHECK(records[j].mean_beta_rad == Approx(o.fixed_beta_rad[j]).margin(1e-9));
+      dv_sum += records[j].dv_mps;
+    }
+    CHECK(dv_sum == Approx(r.delta_v_mps).epsilon(mass_rounding));
+    if (!p.planar()) {
+      // The inclination change needs thrust out of the plane.
+      bool out_of_plane = false;
+      for (double beta : o.fixed_beta_rad) out_of_plane = out_of_plane || std::abs(beta) > 0.1;
+      CHECK(out_of_plane);
+    }
+  }
+}
