@@ -96,7 +96,8 @@ TEST_CASE("fixed steering: the quadrature's terminal state against the Runge-Kut
       const fixed_evaluation flight = integrate_fixed_plan(c.problem, *model, plan);
       // The burns move the state by 0.1 to 20 m; the two agree to 1e-8 m (RK4's error
       // over the coasts is ~1e-10 m, the Gauss rule's at rounding).
-      const vec6 moved = quadrature.roe_final_m - model->transition(c.problem.duration_s, 0.0) * c.problem.roe_initial_m;
+      const vec6 moved =
+          quadrature.roe_final_m - model->transition(c.problem.duration_s, 0.0) * c.problem.roe_initial_m;
       INFO("dimension " << c.problem.dimension << ", burn " << burn_s << " s");
       CHECK(moved.norm() > 0.05);
       CHECK((quadrature.roe_final_m - flight.roe_final_m).norm() <= 1e-8);
@@ -104,8 +105,8 @@ TEST_CASE("fixed steering: the quadrature's terminal state against the Runge-Kut
       // burn (an ulp of 350 kg is 1.6e-16 of it): 1e-12 relative.
       CHECK(flight.mass_final_kg == Approx(quadrature.mass_final_kg).epsilon(1e-12));
       // The samples at tf are the quadrature's terminal state.
-      const auto samples = sample_fixed_plan(c.problem, plan, {0.0, plan.burns[0].start_s + 0.5 * burn_s,
-                                                               c.problem.duration_s});
+      const auto samples =
+          sample_fixed_plan(c.problem, plan, {0.0, plan.burns[0].start_s + 0.5 * burn_s, c.problem.duration_s});
       REQUIRE(samples.size() == 3);
       CHECK(samples[1].thrust_on);
       CHECK(!samples[2].thrust_on);

@@ -162,8 +162,7 @@ std::string to_human_report(const case_config& config, const solve_result& r) {
     } else {
       out << "  checks           terminal " << yes_no(c.terminal_ok) << ", lambda_m(tf) " << yes_no(c.mass_costate_ok)
           << " (" << figure(c.mass_costate_error) << "), switching " << yes_no(c.switching_ok) << ", primer "
-          << yes_no(c.primer_ok) << " (" << figure(c.max_primer_angle_rad) << " rad), gap " << yes_no(c.gap_ok)
-          << "\n";
+          << yes_no(c.primer_ok) << " (" << figure(c.max_primer_angle_rad) << " rad), gap " << yes_no(c.gap_ok) << "\n";
     }
     out << "  costates         lambda0 = [";
     const int dim = p.dimension;

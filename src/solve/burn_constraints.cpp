@@ -1108,7 +1108,7 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
     if (apply_fixed_steering(problem, options, operations, needed_burn_s, best.ok ? best.final_mass : -INFINITY, result,
                              report, why))
       return finish();
-    if (!best.ok) last_why += (last_why.empty() ? "" : "; ") + ("fixed steering: " + why);
+    if (!best.ok && !why.empty()) last_why += (last_why.empty() ? "" : "; ") + ("fixed steering: " + why);
   }
   if (!best.ok) {
     result.status = solve_status::failed;

@@ -162,7 +162,8 @@ std::vector<propagated_sample> sample_fixed_plan(const transfer_problem& problem
       vec6 dx = vec6::Zero();
       burn_quadrature(flown, period_s, [&](double tau, double w) {
         const double tt = b.start_s + tau;
-        dx += w * problem.thrust_N / (m_start - flow * tau) * (model->transition(t, tt) * (model->control_matrix(tt) * u));
+        dx += w * problem.thrust_N / (m_start - flow * tau) *
+              (model->transition(t, tt) * (model->control_matrix(tt) * u));
       });
       s.roe_m += dx;
       s.mass_kg = m_start - flow * flown;
@@ -234,8 +235,8 @@ std::vector<fixed_plan> fixed_plan_starts_from(const transfer_problem& problem, 
   return out;
 }
 
-fixed_steering_outcome solve_fixed_steering(const transfer_problem& problem, const solver_options& options,
-                                            int burns, double burn_s, double min_coast_s,
+fixed_steering_outcome solve_fixed_steering(const transfer_problem& problem, const solver_options& options, int burns,
+                                            double burn_s, double min_coast_s,
                                             const std::vector<fixed_plan>& extra_starts) {
   fixed_steering_outcome out;
   if (problem.thrust_restricted()) {
@@ -325,9 +326,7 @@ fixed_steering_outcome solve_fixed_steering(const transfer_problem& problem, con
     out.roe_final_m = e.roe_final_m;
     out.mass_final_kg = e.mass_final_kg;
     out.converged = true;
-    std::ostringstream m;
-    m << burns << " fixed-steered burns of " << burn_s << " s from start " << out.starts_tried;
-    out.message = m.str();
+    out.message = "from start " + std::to_string(out.starts_tried) + " of those tried";
     return out;
   }
   std::ostringstream m;
@@ -344,7 +343,8 @@ std::optional<fixed_plan> fixed_plan_of(const solve_result& result, double durat
   if (burns.size() != o.fixed_alpha_rad.size() || burns.size() != o.fixed_beta_rad.size()) return std::nullopt;
   fixed_plan p;
   p.burn_s = o.fixed_burn_s;
-  for (std::size_t j = 0; j < burns.size(); ++j) p.burns.push_back({burns[j][0], o.fixed_alpha_rad[j], o.fixed_beta_rad[j]});
+  for (std::size_t j = 0; j < burns.size(); ++j)
+    p.burns.push_back({burns[j][0], o.fixed_alpha_rad[j], o.fixed_beta_rad[j]});
   return p;
 }
 
@@ -365,10 +365,7 @@ bool apply_fixed_steering(const transfer_problem& problem, const solver_options&
   const double burn_s = operations.min_burn_s;
   const double flow = problem.thrust_N / problem.exhaust_velocity_mps;
   const double tf = problem.duration_s;
-  if (!(burn_s > 0)) {
-    why = "no min_burn_s";
-    return false;
-  }
+  if (!(burn_s > 0)) return false;  // nothing is held at a minimum: nothing to say
   // Burns fewer than needed_burn_s / min_burn_s cannot reach the target (every plan burns
   // at least needed_burn_s); one burn has 2 (planar) or 3 unknowns for 4 or 6 equations.
   const int first = std::max(2, static_cast<int>(std::ceil(needed_burn_s / burn_s)));
@@ -426,11 +423,23 @@ bool apply_fixed_steering(const transfer_problem& problem, const solver_options&
     report.fixed_beta_rad.push_back(b.beta_rad);
   }
   report.penalty_mps = result.delta_v_mps - report.delta_v_unconstrained_mps;
+  // What is proven (the least burn time of k or more burns), and what was done about
+  // fewer burns.
   std::ostringstream d;
   d << k << " burns of min_burn_s (" << burn_s << " s), each in a fixed RTN direction: the least burn time of any plan"
-    << " of " << k << " or more burns (fewer cannot burn the " << figure(needed_burn_s)
-    << " s every plan needs, or have fewer unknowns than equations)";
-  report.decisions = {d.str()};
+    << " of " << k << " or more burns of at least min_burn_s";
+  std::ostringstream fewer;
+  fewer << "fewer burns: ";
+  if (k > first) fewer << first << " fixed-steered burns of min_burn_s did not converge (" << why << "); ";
+  if (first > 2)  // (first - 1) min_burn_s < needed_burn_s: the reason first was chosen
+    fewer << first - 1 << " of min_burn_s cannot burn the " << figure(needed_burn_s) << " s every plan needs; ";
+  fewer << (best_final_mass_kg == -INFINITY ? "no primer-steered structure converged"
+                                            : "the primer-steered plan found costs more")
+        << " (the unconstrained optimum's short burns stretched or removed); one burn has "
+        << (problem.planar() ? "3 unknowns (start, length, alpha) for 4"
+                             : "4 unknowns (start, length, alpha, beta) for 6")
+        << " equations";
+  report.decisions = {d.str(), fewer.str()};
   report.active.clear();
   // Each burn held at min_burn_s. Its multiplier, the propellant saved per second the
   // limit were relaxed: T/c, the mass flow (the target lies inside what the held burns
@@ -457,8 +466,7 @@ bool apply_fixed_steering(const transfer_problem& problem, const solver_options&
   report.max_limit_violation_s = 0;
   bool limits_ok = static_cast<int>(burns.size()) == k;
   for (std::size_t j = 0; j < burns.size(); ++j) {
-    report.max_limit_violation_s =
-        std::max(report.max_limit_violation_s, std::abs(burns[j][1] - burns[j][0] - burn_s));
+    report.max_limit_violation_s = std::max(report.max_limit_violation_s, std::abs(burns[j][1] - burns[j][0] - burn_s));
     if (j > 0)
       report.max_limit_violation_s =
           std::max(report.max_limit_violation_s, operations.min_coast_s - (burns[j][0] - burns[j - 1][1]));
@@ -483,8 +491,9 @@ bool apply_fixed_steering(const transfer_problem& problem, const solver_options&
       const vec3& v = records[j].dv_rtn_mps;
       worst_angle = std::max(worst_angle, std::atan2(v.cross(u).norm(), v.dot(u)));
       worst_thrust = std::max(worst_thrust, std::abs(v.norm() - records[j].dv_mps) / records[j].dv_mps);
-      worst_thrust = std::max(worst_thrust, std::abs(records[j].mass_before_kg - records[j].mass_after_kg -
-                                                     flow * burn_s) / (flow * burn_s));
+      worst_thrust =
+          std::max(worst_thrust,
+                   std::abs(records[j].mass_before_kg - records[j].mass_after_kg - flow * burn_s) / (flow * burn_s));
     }
   } catch (const std::exception& e) {
     steering_ok = false;
@@ -548,6 +557,7 @@ bool apply_fixed_steering(const transfer_problem& problem, const solver_options&
     result.termination = termination_type::converged;
     message << "converged under the operations constraints: " << k << " fixed-steered burns of min_burn_s ("
             << found.message << "); every check passed";
+    why.clear();
   } else {
     result.status = solve_status::failed;
     result.termination = termination_type::verification_failed;

@@ -105,8 +105,8 @@ struct fixed_steering_outcome {
   int starts_tried = 0;
   std::string message;
 };
-fixed_steering_outcome solve_fixed_steering(const transfer_problem& problem, const solver_options& options,
-                                            int burns, double burn_s, double min_coast_s,
+fixed_steering_outcome solve_fixed_steering(const transfer_problem& problem, const solver_options& options, int burns,
+                                            double burn_s, double min_coast_s,
                                             const std::vector<fixed_plan>& extra_starts);
 
 // Starts for solve_fixed_steering: `burns` burns spread evenly over [0, tf] (offset by a
