@@ -262,6 +262,68 @@ class exports(unittest.TestCase):
 
 
 
+class fixed_steering_exports(unittest.TestCase):
+    """A fixed-steered plan (the rephasing case 5 m from the free drift under a 60-s
+    minimum on-time, 3-D with an inclination change): its burn table's rows are the
+    burns of min_burn_s with the fixed angles as their mean angles, its RTN vectors of
+    norm dv_mps along u(alpha, beta), and the OPM's maneuvers those vectors."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.work = tempfile.TemporaryDirectory()
+        w = cls.work.name
+        cls.paths = {k: os.path.join(w, "f." + k) for k in ("csv", "opm")}
+        done = run("solve", os.path.join(CONFIGS, "rephasing-750km.yaml"), "--set", "epoch=" + EPOCH,
+                   "--set", "maneuver.roe_initial_m=[100, 0, 0, 0, 0, 0]",
+                   "--set", "maneuver.roe_final_m=[100, -1880, 0, 0, 0.5, 0]",
+                   "--set", "operations.min_burn_s=60", "--set", "operations.min_coast_s=300",
+                   "--json", "--burns", cls.paths["csv"], "--opm", cls.paths["opm"])
+        if done.returncode != 0:
+            raise AssertionError("roeopt solve failed: %s" % done.stderr)
+        cls.result = json.loads(done.stdout)
+        with open(cls.paths["csv"]) as f:
+            cls.rows = list(csv.DictReader(f))
+        with open(cls.paths["opm"]) as f:
+            cls.opm = parse_kvn(f.read())
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.work.cleanup()
+
+    def test_rows_follow_the_fixed_directions(self):
+        r = self.result
+        o = r["operations"]
+        self.assertEqual(r["status"], "converged")
+        self.assertEqual(o["steering"], "fixed_per_burn")
+        self.assertEqual(len(self.rows), len(o["fixed_alpha_deg"]))
+        self.assertEqual(len(self.rows), r["burn_arcs"])
+        for b, alpha, beta in zip(self.rows, o["fixed_alpha_deg"], o["fixed_beta_deg"]):
+            self.assertAlmostEqual(float(b["duration_s"]), o["fixed_burn_s"], delta=1e-6)
+            # The mean angles are the fixed ones (the table prints 16 digits).
+            self.assertAlmostEqual(float(b["mean_alpha_deg"]), alpha, delta=1e-9)
+            self.assertAlmostEqual(float(b["mean_beta_deg"]), beta, delta=1e-9)
+            a, e = math.radians(alpha), math.radians(beta)
+            u = (math.sin(a) * math.cos(e), math.cos(a) * math.cos(e), math.sin(e))
+            dv = float(b["dv_mps"])
+            # A fixed direction at full thrust: the vector is dv u (1e-9 relative: dv is
+            # c ln of masses that differ by 2.8e-4 kg of 350, their ulp 2e-10 of it).
+            for k, col in enumerate(("dv_r_mps", "dv_t_mps", "dv_n_mps")):
+                self.assertAlmostEqual(float(b[col]), dv * u[k], delta=1e-9 * dv)
+        dv = sum(float(b["dv_mps"]) for b in self.rows)
+        self.assertAlmostEqual(dv / r["delta_v_mps"], 1.0, delta=REL)
+
+    def test_opm_maneuvers_are_the_burns_vectors(self):
+        value = {}
+        for k, v, _ in self.opm:
+            value.setdefault(k, []).append(v)
+        self.assertEqual(len(value["MAN_DV_1"]), len(self.rows))
+        for j, b in enumerate(self.rows):
+            self.assertAlmostEqual(float(value["MAN_DURATION"][j]), float(b["duration_s"]), delta=1e-12)
+            for k, col in enumerate(("dv_r_mps", "dv_t_mps", "dv_n_mps")):
+                man = float(value["MAN_DV_%d" % (k + 1)][j]) * 1e3
+                self.assertAlmostEqual(man, float(b[col]), delta=1e-14 * float(b["dv_mps"]) + 1e-18)
+
+
 class table_export(unittest.TestCase):
     """`roeopt export TABLE --point N` against the table's own figures."""
 
