@@ -196,3 +196,33 @@ TEST_CASE("fixed steering: near the free drift, min_burn_s of 2 to 60 s gives a 
     }
   }
 }
+
+TEST_CASE("fixed steering: in the Keplerian plant, translating every burn keeps the target", "[numeric][operations]") {
+  // The claim behind the least-norm steps (fixed_steering.hpp): where the target leaves
+  // da and the e-vector unchanged, every burn translated by the same time reaches the
+  // same X(tf) (sum da_j = 0 keeps the drift's dlambda, the e-vector change turns but is
+  // zero), so the square system is singular along the translation. Checked on the
+  // converged two-burn plan of 10 s (terminal error 1.3e-7 m): translated by 100 s and
+  // -1000 s it reaches the target as closely (1e-6 m; measured 1.3e-7 and 1.1e-7 m), and
+  // its Jacobian's start columns summed vanish to 1e-6 of their norm (measured 1.3e-7:
+  // sum da_j is zero only to the plan's own terminal error).
+  const case_config c = load(with(near_drift, 10, 30));
+  const solve_result r = solve_operational(c.problem, c.solver, std::nullopt, c.operations);
+  REQUIRE(r.status == solve_status::converged);
+  const auto plan = fixed_plan_of(r, c.problem.duration_s);
+  REQUIRE(plan);
+  REQUIRE(plan->burns.size() == 2);
+  const auto model = c.problem.planner();
+  const int dim = c.problem.dimension;
+  const fixed_evaluation at = evaluate_fixed_plan(c.problem, *model, *plan, true);
+  const vecx translation = at.jacobian.col(0) + at.jacobian.col(2);
+  INFO("start columns " << at.jacobian.col(0).transpose() << " / " << at.jacobian.col(2).transpose());
+  CHECK(translation.norm() <= 1e-6 * at.jacobian.col(0).norm());
+  for (const double shift : {100.0, -1000.0}) {
+    fixed_plan moved = *plan;
+    for (auto& b : moved.burns) b.start_s += shift;
+    const fixed_evaluation e = evaluate_fixed_plan(c.problem, *model, moved, false);
+    INFO("shift " << shift << " s");
+    CHECK((e.roe_final_m - c.problem.roe_final_m).head(dim).lpNorm<Eigen::Infinity>() <= 1e-6);
+  }
+}

@@ -31,10 +31,13 @@
 // target leaves da and the e-vector unchanged: translating every burn by the same time
 // keeps sum da (zero), rotates the e-vector change (zero) and keeps the drift's
 // dlambda (-3/2 n sum da_j (tf - t_j), which depends on the translation only through
-// sum da_j = 0): a one-parameter family of solutions, every one as cheap. Newton's steps
-// are therefore the minimum-norm least-squares step where the Jacobian is rank-deficient
-// (damped_newton's least_squares_if_singular), which moves onto the family without a
-// gauge; with three or more burns the system is under-determined and every step is one.
+// sum da_j = 0): a one-parameter family of solutions, every one as cheap (a test
+// translates a converged plan by 100 s and -1000 s: the same terminal error). Near it the
+// Jacobian is nearly singular along the translation; where it is rank-deficient at
+// damped_newton's QR threshold the step is the minimum-norm least-squares one
+// (least_squares_if_singular), and otherwise a step that slides along the family lands
+// on another solution as good, its length bounded by the bisections. With three or more
+// burns the system is under-determined and every step is the minimum-norm one.
 // Also singular: a radial burn and the opposite one a whole number of orbits later
 // reach exactly zero change, with parallel start columns; the starts (fixed_plan_starts)
 // are the unconstrained optimum's burns and a spread of times and angles, not that.
