@@ -105,11 +105,16 @@ TEST_CASE("fixed steering: the quadrature's terminal state against the Runge-Kut
       // burn (an ulp of 350 kg is 1.6e-16 of it): 1e-12 relative.
       CHECK(flight.mass_final_kg == Approx(quadrature.mass_final_kg).epsilon(1e-12));
       // The samples at tf are the quadrature's terminal state.
-      const auto samples =
-          sample_fixed_plan(c.problem, plan, {0.0, plan.burns[0].start_s + 0.5 * burn_s, c.problem.duration_s});
+      // On over [start, end) of each burn.
+      const double s0 = plan.burns[0].start_s;
+      const auto samples = sample_fixed_plan(c.problem, plan, {0.0, s0 + 0.5 * burn_s, c.problem.duration_s});
       REQUIRE(samples.size() == 3);
+      CHECK(!samples[0].thrust_on);
       CHECK(samples[1].thrust_on);
       CHECK(!samples[2].thrust_on);
+      const auto edges = sample_fixed_plan(c.problem, plan, {s0, s0 + burn_s});
+      CHECK(edges[0].thrust_on);
+      CHECK(!edges[1].thrust_on);
       CHECK((samples[2].roe_m - quadrature.roe_final_m).norm() <= 1e-9);
       CHECK(samples[2].mass_kg == Approx(quadrature.mass_final_kg).epsilon(1e-15));
     }

@@ -155,10 +155,15 @@ std::vector<propagated_sample> sample_fixed_plan(const transfer_problem& problem
     s.primer = vec3::Constant(NAN);
     for (std::size_t j = 0; j < plan.burns.size(); ++j) {
       const fixed_burn& b = plan.burns[j];
+      const vec3 u = fixed_direction(b.alpha_rad, b.beta_rad);
+      // On over [start, end): at a switch, the thrust from it on (as the shooting's samples).
+      if (t >= b.start_s && t < b.start_s + plan.burn_s) {
+        s.thrust_on = true;
+        s.thrust_direction = u;
+      }
       const double flown = std::clamp(t - b.start_s, 0.0, plan.burn_s);
       if (!(flown > 0)) continue;
       const double m_start = mass_before(problem, plan, j);
-      const vec3 u = fixed_direction(b.alpha_rad, b.beta_rad);
       vec6 dx = vec6::Zero();
       burn_quadrature(flown, period_s, [&](double tau, double w) {
         const double tt = b.start_s + tau;
@@ -167,10 +172,6 @@ std::vector<propagated_sample> sample_fixed_plan(const transfer_problem& problem
       });
       s.roe_m += dx;
       s.mass_kg = m_start - flow * flown;
-      if (t < b.start_s + plan.burn_s) {
-        s.thrust_on = true;
-        s.thrust_direction = u;
-      }
     }
     out.push_back(s);
   }
