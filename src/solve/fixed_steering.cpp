@@ -1,6 +1,7 @@
 #include "solve/fixed_steering.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -218,7 +219,7 @@ std::vector<fixed_plan> fixed_plan_starts_from(const transfer_problem& problem, 
   // walk: count is a handful), at most 20 of them.
   constexpr std::size_t most = 20;
   for (unsigned mask = 0; mask < (1u << count) && out.size() < most; ++mask) {
-    if (__builtin_popcount(mask) != burns) continue;
+    if (std::popcount(mask) != burns) continue;
     fixed_plan p;
     p.burn_s = burn_s;
     for (int j = 0; j < count; ++j) {

@@ -39,8 +39,10 @@
 // on another solution as good, its length bounded by the bisections. With three or more
 // burns the system is under-determined and every step is the minimum-norm one.
 // Also singular: a radial burn and the opposite one a whole number of orbits later
-// reach exactly zero change, with parallel start columns; the starts (fixed_plan_starts)
-// are the unconstrained optimum's burns and a spread of times and angles, not that.
+// reach exactly zero change, with parallel start columns; Newton starts first from the
+// unconstrained optimum's burns (fixed_plan_starts_from), then from a spread of times and
+// angles (fixed_plan_starts), each in turn until one converges, so that a start near
+// that pair (or any other whose Newton fails) only costs its iterations.
 #include <array>
 #include <optional>
 #include <string>
@@ -95,7 +97,7 @@ std::vector<propagated_sample> sample_fixed_plan(const transfer_problem& problem
 
 // The fixed-steered plan of `burns` burns of burn_s each reaching the target with every
 // coast between burns at least min_coast_s and every burn inside [0, tf]: damped Newton
-// from each start in turn (fixed_plan_starts, then `extra_starts` first), the first that
+// from each start in turn (extra_starts first, then fixed_plan_starts), the first that
 // converges to the position tolerance with the limits met. Refused (converged false, the
 // reason in message) where the thrust is not always fully available (then k burns do not
 // cost k burn_s of full thrust).
@@ -112,9 +114,10 @@ fixed_steering_outcome solve_fixed_steering(const transfer_problem& problem, con
                                             double burn_s, double min_coast_s,
                                             const std::vector<fixed_plan>& extra_starts);
 
-// Starts for solve_fixed_steering: `burns` burns spread evenly over [0, tf] (offset by a
-// quarter of their spacing in turn) with along-track, radial and opposite directions
-// (alternating signs, so that no start is the exactly-zero radial pair).
+// Starts for solve_fixed_steering: `burns` burns spread evenly over [0, tf - burn_s]
+// (at the middle of their slots, then a quarter and three quarters in), pointing
+// along-track, radially or between, the sign turned from burn to burn; 3-D, in the plane
+// first, then tilted by 45 deg alternately up and down (12 starts planar, 24 in 3-D).
 std::vector<fixed_plan> fixed_plan_starts(const transfer_problem& problem, int burns, double burn_s);
 
 // Starts from a primer-steered plan (the unconstrained optimum): every choice of `burns`
