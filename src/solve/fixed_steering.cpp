@@ -185,9 +185,12 @@ std::vector<fixed_plan> fixed_plan_starts(const transfer_problem& problem, int b
   const double span = tf - burn_s;  // the latest start
   if (burns < 1 || !(span > 0)) return out;
   const double pi = constants::pi;
-  // Directions: along-track, radial, and between, the signs alternating from burn to
-  // burn; 3-D starts in the plane first (a target whose out-of-plane change is zero has
-  // the planar solutions), then tilted out of it by 45 deg, alternately up and down.
+  // Directions: the first burn along-track, radial, or between, and burn j turned from it
+  // by 2 pi j / k, so that the k delta-v vectors sum to zero (a target near the free
+  // drift needs nearly none: with the signs merely alternating, three burns start with a
+  // whole burn's delta-v to undo, and measured, no start of three converged); 3-D starts
+  // in the plane first (a target whose out-of-plane change is zero has the planar
+  // solutions), then tilted out of it by 45 deg, alternately up and down.
   const std::vector<double> alphas = {0.0, pi / 2, pi / 4, 3 * pi / 4};
   const std::vector<double> tilts = problem.planar() ? std::vector<double>{0.0} : std::vector<double>{0.0, pi / 4};
   for (const double tilt : tilts)
@@ -198,7 +201,7 @@ std::vector<fixed_plan> fixed_plan_starts(const transfer_problem& problem, int b
         for (int j = 0; j < burns; ++j) {
           fixed_burn b;
           b.start_s = span * (j + offset) / burns;
-          b.alpha_rad = alpha + (j % 2 ? pi : 0.0);
+          b.alpha_rad = alpha + 2 * pi * j / burns;
           b.beta_rad = j % 2 ? tilt : -tilt;
           p.burns.push_back(b);
         }

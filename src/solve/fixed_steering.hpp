@@ -115,9 +115,10 @@ fixed_steering_outcome solve_fixed_steering(const transfer_problem& problem, con
                                             const std::vector<fixed_plan>& extra_starts);
 
 // Starts for solve_fixed_steering: `burns` burns spread evenly over [0, tf - burn_s]
-// (at the middle of their slots, then a quarter and three quarters in), pointing
-// along-track, radially or between, the sign turned from burn to burn; 3-D, in the plane
-// first, then tilted by 45 deg alternately up and down (12 starts planar, 24 in 3-D).
+// (at the middle of their slots, then a quarter and three quarters in), the first
+// pointing along-track, radially or between and burn j turned from it by 2 pi j / k (their
+// delta-v vectors summing to zero); 3-D, in the plane first, then tilted by 45 deg
+// alternately up and down (12 starts planar, 24 in 3-D).
 std::vector<fixed_plan> fixed_plan_starts(const transfer_problem& problem, int burns, double burn_s);
 
 // Starts from a primer-steered plan (the unconstrained optimum): every choice of `burns`
