@@ -145,6 +145,9 @@ TEST_CASE("fixed steering: near the free drift, min_burn_s of 2 to 60 s gives a 
     CHECK(o.steering == "fixed_per_burn");
     CHECK(r.checks.all_ok());
     for (const auto& check : o.fixed_steering_checks) CHECK(check.find("FAILS") == std::string::npos);
+    // The decisions: what is proven, what was done about fewer burns, the bound of every plan.
+    REQUIRE(o.decisions.size() == 3);
+    CHECK(o.decisions[2].find("every plan under the limits burns at least") != std::string::npos);
     // Every burn min_burn_s long (to the switch times' 1e-6 s), every coast between burns
     // at least min_coast_s, all inside [0, tf].
     const auto burns = burn_intervals_s(r, tf);

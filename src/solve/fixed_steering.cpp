@@ -444,7 +444,14 @@ bool apply_fixed_steering(const transfer_problem& problem, const solver_options&
         << (problem.planar() ? "3 unknowns (start, length, alpha) for 4"
                              : "4 unknowns (start, length, alpha, beta) for 6")
         << " equations";
-  report.decisions = {d.str(), fewer.str()};
+  // The bound every plan under the limits meets: at least one burn of min_burn_s, and at
+  // least the burn time the dual bound implies.
+  const double least_s = std::max(needed_burn_s, burn_s);
+  std::ostringstream bound;
+  bound << "every plan under the limits burns at least max(" << figure(needed_burn_s) << " s the dual bound implies, "
+        << burn_s << " s of one burn) = " << figure(least_s) << " s: this plan's " << k * burn_s << " s is "
+        << figure(k * burn_s / least_s) << " times that";
+  report.decisions = {d.str(), fewer.str(), bound.str()};
   report.active.clear();
   // Each burn held at min_burn_s. Its multiplier, the propellant saved per second the
   // limit were relaxed: T/c, the mass flow (the target lies inside what the held burns
