@@ -179,3 +179,64 @@ TEST_CASE("a random 1.9-revolution case at 578 times the minimum thrust converge
   CHECK(r.switch_times_s[1] > 3000);  // the interior burn
   CHECK(r.switch_times_s[2] - r.switch_times_s[1] < 5);
 }
+
+TEST_CASE("structured propagation: the switch-time columns match central differences",
+          "[numeric][multi_arc][operations]") {
+  // The columns d residual / dt_i and d c S(t_j) / dt_i of evaluate_structured against
+  // central differences in each switch time, off the optimum (u perturbed, the switches
+  // moved off S = 0), planar and 3-D, and with a partial thrust availability over the
+  // second switch (nu weighs the jump there).
+  for (const bool three_d : {false, true})
+    for (const bool partial : {false, true}) {
+      transfer_problem problem = test::thesis_rendezvous(1e-4, three_d);
+      const auto r = solve(problem, solver_options{});
+      REQUIRE(r.status == solve_status::converged);
+      REQUIRE(r.switch_times_s.size() >= 4);
+      std::vector<double> times = r.switch_times_s;
+      for (std::size_t i = 0; i < times.size(); ++i) times[i] += (i % 2 == 0 ? 7.0 : -5.0);
+      if (partial) {
+        // nu from 0.6 to 1 over 400 s around the second switch, full elsewhere.
+        const double t0 = times[1] - 200, t1 = times[1] + 200;
+        auto pieces =
+            thrust_availability::fit_partial([&](double t) { return 0.6 + 0.4 * (t - t0) / (t1 - t0); }, t0, t1);
+        pieces.insert(pieces.begin(), {0.0, t0, thrust_availability::level::full, {}});
+        pieces.push_back({t1, problem.duration_s, thrust_availability::level::full, {}});
+        problem.availability = std::make_shared<const thrust_availability>(problem.duration_s, pieces);
+      }
+      const shooting_problem sh(problem, integration_settings{});
+      vecx u = sh.unknowns_from_costates({r.lambda0, r.lambda_m0});
+      u(0) *= 1.0 + 1e-4;
+      const auto e = sh.evaluate_structured(u, r.thrust_on_at_start, times, true);
+      REQUIRE(e.terminal.ok);
+      const int nu = static_cast<int>(u.size()), k = static_cast<int>(times.size());
+      REQUIRE(e.terminal_time_jacobian.rows() == nu);
+      REQUIRE(e.terminal_time_jacobian.cols() == k);
+      REQUIRE(e.switching_time_jacobian.rows() == k);
+      for (int i = 0; i < k; ++i) {
+        const double h = 1e-2;  // s
+        std::vector<double> plus = times, minus = times;
+        plus[static_cast<std::size_t>(i)] += h;
+        minus[static_cast<std::size_t>(i)] -= h;
+        const auto ep = sh.evaluate_structured(u, r.thrust_on_at_start, plus, false);
+        const auto em = sh.evaluate_structured(u, r.thrust_on_at_start, minus, false);
+        REQUIRE(ep.terminal.ok);
+        REQUIRE(em.terminal.ok);
+        const vecx fd_terminal = (ep.terminal.residual - em.terminal.residual) / (2 * h);
+        vecx fd_switching(k);
+        for (int j = 0; j < k; ++j)
+          fd_switching(j) =
+              (ep.switching[static_cast<std::size_t>(j)] - em.switching[static_cast<std::size_t>(j)]) / (2 * h);
+        const vecx exact_terminal = e.terminal_time_jacobian.col(i);
+        const vecx exact_switching = e.switching_time_jacobian.col(i);
+        INFO("3-D " << three_d << " partial " << partial << " switch " << i);
+        INFO("terminal exact " << exact_terminal.transpose() << " fd " << fd_terminal.transpose());
+        INFO("switching exact " << exact_switching.transpose() << " fd " << fd_switching.transpose());
+        // Central differences at h = 0.01 s err by ~(h / 1000 s)^2 (the columns change over
+        // the burns' thousand seconds) plus rounding, ~1e-11 of a column; measured at most
+        // 3e-10. Without the mass partials (a later burn's thrust T / m changed by the
+        // propellant the shift burns) the terminal columns are 1e-5 off: far outside 1e-8.
+        CHECK((exact_terminal - fd_terminal).norm() <= 1e-8 * fd_terminal.norm());
+        CHECK((exact_switching - fd_switching).norm() <= 1e-8 * fd_switching.norm());
+      }
+    }
+}

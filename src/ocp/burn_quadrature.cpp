@@ -72,6 +72,23 @@ struct burn_panel {
   mutable bool a_rate_fitted = false;
 };
 
+// The integrals over burns of the rates' partials in m~: d a'/dm~ = -thrust_scale G^T q^ /
+// m~^2 and d lambda_m'/dm~ = -2 kappa |q| / m~^3, what a change of the mass at one time
+// does to a and lambda_m later (the mass's own rate, -kappa, does not depend on it).
+struct mass_partials {
+  vec6 a = vec6::Zero();
+  double lambda_m = 0;
+};
+
+// A prescribed switch as its time's column needs it (quadrature_structured_impl): the
+// mass partials integrated before it, the change of y per second of its time, and the
+// primer's norm and the mass there.
+struct switch_shift {
+  mass_partials before;
+  Eigen::Matrix<double, base_size, 1> dy;
+  double primer_norm = 0, scaled_mass = 1;
+};
+
 struct burn_quadrature {
   primer_terms terms;
   double thrust_scale;  // (T/m0) / (n^2 L)
@@ -164,14 +181,16 @@ struct burn_quadrature {
 
   // The burn from t1 to t2 (t2 >= t1), from the state at t1: a, m~ and lambda_m at t2,
   // and, with d, their sensitivities (without the Leibniz terms of t1 and t2, which are
-  // the switches' jumps).
+  // the switches' jumps); with `mass`, the integrals of d a'/dm~ and d lambda_m'/dm~
+  // over the burn are added to it.
   void integrate(double t1, double t2, pulled_back_state& y, pulled_back_sensitivities* d,
-                 const thrust_availability::piece* partial = nullptr) const {
+                 const thrust_availability::piece* partial = nullptr, mass_partials* mass = nullptr) const {
     burn_panel p;
     prepare(t1, t2, y, p, partial);
-    integrate(p, y, d);
+    integrate(p, y, d, mass);
   }
-  void integrate(const burn_panel& p, pulled_back_state& y, pulled_back_sensitivities* d) const {
+  void integrate(const burn_panel& p, pulled_back_state& y, pulled_back_sensitivities* d,
+                 mass_partials* mass = nullptr) const {
     const double half = 0.5 * (p.t2 - p.t1), mid = 0.5 * (p.t1 + p.t2);
     const double m1 = y.mass;
     vec6 a_rate = vec6::Zero();
@@ -202,6 +221,10 @@ struct burn_quadrature {
     y.a += a_rate;
     y.lambda_m += lambda_rate;
     y.mass = m1 - kappa * (p.partial ? p.used_total : p.t2 - p.t1);
+    if (d && mass) {
+      mass->a += a_by_mass;
+      mass->lambda_m += lambda_by_mass;
+    }
     if (d) {
       auto& s = *d;
       const row7 mass_row = s.row(idx_mass);  // constant along the burn
@@ -540,6 +563,11 @@ structured_evaluation shooting_problem::quadrature_structured_impl(const vecx& u
   bool on = on_at_start;
   const std::size_t k = switch_times_s.size();
   const double panel = panel_length(m_settings, *m_model);
+  // For the switch-time columns: the mass partials integrated so far, and each switch's
+  // shift (its change of y: n nu f there, + where a burn ends, - where one starts).
+  mass_partials mass_so_far;
+  std::vector<switch_shift> shifts;
+  mass_partials* const mass_sink = with_jacobian ? &mass_so_far : nullptr;
   double tau = 0, burn_start_s = 0;
   for (std::size_t arc = 0; arc <= k; ++arc) {
     const double tau_end = arc < k ? n * switch_times_s[arc] : m_tau_final;
@@ -552,10 +580,10 @@ structured_evaluation shooting_problem::quadrature_structured_impl(const vecx& u
         const double next = std::min({t + panel, tau_end, m_availability->next_edge(t)});
         const thrust_availability::piece* piece = m_availability->piece_from(t);
         if (!piece)
-          bq.integrate(t, next, y, with_jacobian ? &d : nullptr);
+          bq.integrate(t, next, y, with_jacobian ? &d : nullptr, nullptr, mass_sink);
         else if (piece->kind != thrust_availability::level::none)
           bq.integrate(t, next, y, with_jacobian ? &d : nullptr,
-                       piece->kind == thrust_availability::level::partial ? piece : nullptr);
+                       piece->kind == thrust_availability::level::partial ? piece : nullptr, mass_sink);
         t = next;
       }
     }
@@ -572,6 +600,20 @@ structured_evaluation shooting_problem::quadrature_structured_impl(const vecx& u
       const row7 ds =
           primer_terms::switching_gradient(d.row(idx_mass), d.row(idx_lambda_m), g, unit, primer_norm, scaled_mass);
       for (int c = 0; c <= nd; ++c) out.switching_jacobian(static_cast<Eigen::Index>(arc), c) = ds(c < nd ? c : 6);
+      // The burn's right-hand side at the switch (bq.jump's burn_rate), nu times it on
+      // nu's piece after the switch (the forward side: where a later switch burns or
+      // stops burning); none where nu = 0 there.
+      const thrust_availability::piece* piece = m_availability->piece_from(tau);
+      const double nu = !piece ? 1.0 : piece->kind == thrust_availability::level::none ? 0.0 : piece->value(tau / n);
+      switch_shift shift;
+      shift.before = mass_so_far;
+      shift.primer_norm = primer_norm;
+      shift.scaled_mass = scaled_mass;
+      shift.dy.head<6>() = (bq.thrust_scale / scaled_mass) * (g.transpose() * unit);
+      shift.dy(idx_mass) = -bq.kappa;
+      shift.dy(idx_lambda_m) = bq.kappa * primer_norm / (scaled_mass * scaled_mass);
+      shift.dy *= (on ? 1.0 : -1.0) * nu * n;
+      shifts.push_back(shift);
     }
     toggle_thrust(switch_times_s[arc], on, burn_start_s, term.burn_time_s);
   }
@@ -580,6 +622,33 @@ structured_evaluation shooting_problem::quadrature_structured_impl(const vecx& u
     term.burn_time_s = m_availability->clipped_burn_time(on_at_start, switch_times_s, m_problem.duration_s);
   term.switch_times_s = switch_times_s;
   fill_pulled_back_terminal(*m_model, m_problem, m_length_scale_m, y, with_jacobian ? &d : nullptr, term);
+  if constexpr (with_jacobian) {
+    // Moving t_i changes y there by dy; the mass change dm~ then changes a and lambda_m
+    // by dm~ times the mass partials integrated from t_i on (to tf, or to a later switch
+    // t_j, where c S = |q| / m~ - lambda_m changes by -|q| dm~ / m~^2 - dlambda_m).
+    const auto ki = static_cast<Eigen::Index>(k);
+    out.terminal_time_jacobian = matx::Zero(nd + 1, ki);
+    out.switching_time_jacobian = matx::Zero(ki, ki);
+    if (term.ok) {
+      const mat6 phi_f = m_model->transition(m_problem.duration_s, 0.0);
+      for (std::size_t i = 0; i < k; ++i) {
+        const switch_shift& si = shifts[i];
+        const double dm = si.dy(idx_mass);
+        const vec6 da = si.dy.head<6>() + dm * (mass_so_far.a - si.before.a);
+        const double dlambda = si.dy(idx_lambda_m) + dm * (mass_so_far.lambda_m - si.before.lambda_m);
+        const auto col = static_cast<Eigen::Index>(i);
+        out.terminal_time_jacobian.col(col).head(nd) = (m_length_scale_m * (phi_f * da)).head(nd);
+        out.terminal_time_jacobian(nd, col) = dlambda;
+        out.switching_time_jacobian(col, col) = out.switching_rate[i];
+        for (std::size_t j = i + 1; j < k; ++j) {
+          const switch_shift& sj = shifts[j];
+          const double dlambda_j = si.dy(idx_lambda_m) + dm * (sj.before.lambda_m - si.before.lambda_m);
+          out.switching_time_jacobian(static_cast<Eigen::Index>(j), col) =
+              -sj.primer_norm * dm / (sj.scaled_mass * sj.scaled_mass) - dlambda_j;
+        }
+      }
+    }
+  }
   return out;
 }
 

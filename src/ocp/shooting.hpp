@@ -117,6 +117,14 @@ struct structured_evaluation {
   std::vector<double> switching;       // c S(t_i) at each prescribed switch [-]
   matx switching_jacobian;             // d c S(t_i) / du (k x unknowns), with the Jacobian
   std::vector<double> switching_rate;  // d c S / dt at t_i [1/s]
+  // With the Jacobian, from evaluate_structured (the Odeint cross-check leaves them
+  // empty): d terminal residual / dt_i (residual rows x k) and d c S(t_j) / dt_i (k x k,
+  // zero above the diagonal, switching_rate on it) [per s]. Exact to first order: moving
+  // t_i adds the burn's right-hand side there (model.md sec. 5: a burn ending at t_i
+  // grows, one starting there shrinks), whose mass part changes every later burn's
+  // thrust and lambda_m rate by their mass partials.
+  matx terminal_time_jacobian;
+  matx switching_time_jacobian;
 };
 
 class shooting_problem {

@@ -351,31 +351,26 @@ arc_solution solve_arc_system(const shooting_problem& shooting, const solver_opt
     r.residual = rows_of(x, e);
     if (!with_jacobian) return r;
     r.jacobian = matx::Zero(size, size);
+    // The columns for t_j are exact (evaluate_structured's switch-time columns; the held
+    // rows are linear). Forward differences took one more propagation a switch, for the
+    // same answers (measured on the 35 pairs of scripts/bench-operations.sh: switch times
+    // within 2e-11 s, delta-v to every printed digit).
     r.jacobian.topLeftCorner(nu, nu) = e.terminal.jacobian;
+    r.jacobian.topRightCorner(nu, k) = e.terminal_time_jacobian;
     for (int q = 0; q < k; ++q) {
       const auto& row = sys.rows[static_cast<std::size_t>(q)];
-      if (row.kind == arc_system::row::free_switch)
+      if (row.kind == arc_system::row::free_switch) {
         r.jacobian.block(nu + q, 0, 1, nu) = e.switching_jacobian.row(row.node - 1);
-      if (row.kind == arc_system::row::stationary)
-        for (const auto& [i, s] : row.nodes) r.jacobian.block(nu + q, 0, 1, nu) += s * e.switching_jacobian.row(i - 1);
-    }
-    // d/dt_j by forward differences, the step inside the neighbouring arcs: the residual
-    // is smooth in t_j, and a step of h <= 1e-3 s errs by ~h n ~ 1e-6 relative, far inside
-    // what Newton's convergence needs (the held rows are linear, so exact). One
-    // propagation a switch (central differences took two: measured on the thesis cases,
-    // the same answers to the printed digits, 1.5 times slower).
-    for (int j = 0; j < k; ++j) {
-      const double before = node(x, j + 1) - node(x, j), after = node(x, j + 2) - node(x, j + 1);
-      const double h = std::min(1e-3, 0.25 * std::min(before, after));
-      vecx plus = x;
-      plus(nu + j) += h;
-      const auto ep = shooting.evaluate_structured(u, sys.on_at_start, times_of(plus), false);
-      if (!ep.terminal.ok) {
-        r.ok = false;
-        r.error = "difference step failed";
-        return r;
+        r.jacobian.block(nu + q, nu, 1, k) = e.switching_time_jacobian.row(row.node - 1);
       }
-      r.jacobian.col(nu + j) = (rows_of(plus, ep) - r.residual) / h;
+      if (row.kind == arc_system::row::stationary)
+        for (const auto& [i, s] : row.nodes) {
+          r.jacobian.block(nu + q, 0, 1, nu) += s * e.switching_jacobian.row(i - 1);
+          r.jacobian.block(nu + q, nu, 1, k) += s * e.switching_time_jacobian.row(i - 1);
+        }
+      if (row.kind == arc_system::row::held)
+        for (const auto& [i, c] : row.hold.terms)
+          if (i >= 1 && i <= k) r.jacobian(nu + q, nu + i - 1) += n * c;
     }
     return r;
   };

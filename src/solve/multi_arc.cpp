@@ -279,7 +279,6 @@ multi_arc_outcome solve_multi_arc(const shooting_problem& shooting, const vecx& 
   const int nu = static_cast<int>(unknowns.size());
   const int k = static_cast<int>(structure.switch_times_s.size());
   const int size = nu + k;
-  const double tf = shooting.problem().duration_s;
   vecx z(size);
   z.head(nu) = unknowns;
   for (int i = 0; i < k; ++i) z(nu + i) = structure.switch_times_s[i];
@@ -307,24 +306,10 @@ multi_arc_outcome solve_multi_arc(const shooting_problem& shooting, const vecx& 
     r.jacobian = matx::Zero(size, size);
     r.jacobian.topLeftCorner(nu, nu) = e.terminal.jacobian;
     r.jacobian.block(nu, 0, k, nu) = e.switching_jacobian;
-    // d/dt_j: central differences, the step kept inside the neighbouring arcs. The
-    // residual is smooth in t_j (an arc end moves the impulse continuously).
-    for (int j = 0; j < k; ++j) {
-      const double before = j == 0 ? times[j] : times[j] - times[j - 1];
-      const double after = (j + 1 < k ? times[j + 1] : tf) - times[j];
-      const double h = std::min(1e-3, 0.25 * std::min(before, after));
-      std::vector<double> plus = times, minus = times;
-      plus[j] += h;
-      minus[j] -= h;
-      const auto ep = shooting.evaluate_structured(costate_unknowns, structure.on_at_start, plus, false);
-      const auto em = shooting.evaluate_structured(costate_unknowns, structure.on_at_start, minus, false);
-      if (!ep.terminal.ok || !em.terminal.ok) {
-        r.ok = false;
-        r.error = "multiple-arc difference step failed";
-        return r;
-      }
-      r.jacobian.col(nu + j) = (residual_of(ep) - residual_of(em)) / (2 * h);
-    }
+    // d/dt_j: exact (evaluate_structured's switch-time columns, checked against central
+    // differences in tests/multi_arc_test.cpp).
+    r.jacobian.topRightCorner(nu, k) = e.terminal_time_jacobian;
+    r.jacobian.bottomRightCorner(k, k) = e.switching_time_jacobian;
     return r;
   };
   if (k == 0 && !structure.on_at_start) {
