@@ -566,6 +566,9 @@ struct candidate_plan {
   bool ok = false;
   std::string why;
   double final_mass = -INFINITY;
+  // Set where the merged schedule of a removed coast, solved directly (active_set's
+  // round 0), did not converge: that solve's message.
+  std::optional<std::string> merged_failure;
 };
 
 // The active-set loop from a schedule: solve, hold any free arc that breaks a limit and
@@ -655,10 +658,12 @@ double schedule_burn_bound_s(int burns, const operations_limits& lim, double tf)
 // needed_burn_s: the burn time every plan needs, from the certified dual bound (a schedule
 // that cannot burn as long cannot reach the target, and is not solved).
 // open_ends: a merged schedule that does not converge from the unconstrained costates is
-// retried with coasts opened at its ends (with_end_coasts) by the Newton homotopy.
+// retried with coasts opened at its ends (with_end_coasts) by the Newton homotopy;
+// known_merged_failure: that direct solve's message where a first pass already made it
+// (the same solve from the same start: it is not repeated).
 candidate_plan active_set(const shooting_problem& shooting, const solver_options& options, const vecx& start_u,
                           std::vector<arc> arcs, const operations_limits& lim, double needed_burn_s, int& iterations,
-                          bool open_ends) {
+                          bool open_ends, const std::string* known_merged_failure = nullptr) {
   candidate_plan plan;
   const transfer_problem& p = shooting.problem();
   const double tf = p.duration_s;
@@ -721,7 +726,12 @@ candidate_plan active_set(const shooting_problem& shooting, const solver_options
     if (round == 0 && removing_coast) {
       std::vector<arc> direct = after;
       std::vector<window_hold> none;
-      arc_solution d = solve_continued(shooting, options, u, direct, none, lim, iterations, 1.0);
+      arc_solution d;
+      if (known_merged_failure)
+        d.message = *known_merged_failure;
+      else
+        d = solve_continued(shooting, options, u, direct, none, lim, iterations, 1.0);
+      if (!d.converged) plan.merged_failure = d.message;
       // Merging coasts adds burn time, and the plan's ends are pinned at 0 and tf: a
       // merged schedule burns more than the target takes, and its primer-steered
       // terminal state (on the boundary of what its arcs reach) cannot come back to the
@@ -1005,6 +1015,15 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
   else
     choices = {0u, ~0u};
   std::vector<std::vector<double>> tried;
+  // The first pass's outcome of each schedule it solved (by signature): the second pass
+  // repeats only what it changes, the schedules whose merged solve failed, from the
+  // opened ends on; the others would fail as before.
+  struct first_pass_outcome {
+    std::vector<double> signature;
+    std::string why;
+    std::optional<std::string> merged_failure;
+  };
+  std::vector<first_pass_outcome> first_pass;
   candidate_plan best;
   std::string last_why;
   int iterations = 0;
@@ -1079,10 +1098,23 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
       const bool removes_coast =
           std::any_of(arcs.begin(), arcs.end(), [](const arc& a) { return a.hold == hold_kind::removal && !a.burn; });
       if (open_ends && !removes_coast) continue;  // the second pass changes nothing else
-      if (!open_ends) ++report.candidates;
-      candidate_plan plan = active_set(shooting, options, start_u, arcs, lim, needed_burn_s, iterations, open_ends);
+      const std::string* known_merged_failure = nullptr;
+      if (open_ends) {
+        const auto before = std::find_if(first_pass.begin(), first_pass.end(),
+                                         [&](const first_pass_outcome& o) { return o.signature == signature; });
+        if (before != first_pass.end() && !before->merged_failure) {
+          last_why = before->why;
+          continue;
+        }
+        if (before != first_pass.end()) known_merged_failure = &*before->merged_failure;
+      } else {
+        ++report.candidates;
+      }
+      candidate_plan plan =
+          active_set(shooting, options, start_u, arcs, lim, needed_burn_s, iterations, open_ends, known_merged_failure);
       if (!plan.ok) {
         last_why = plan.why;
+        if (!open_ends) first_pass.push_back({signature, plan.why, plan.merged_failure});
         continue;
       }
       plan.decisions = decisions;
