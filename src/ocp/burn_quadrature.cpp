@@ -562,7 +562,8 @@ structured_evaluation shooting_problem::quadrature_structured_impl(const vecx& u
   pulled_back_sensitivities d = initial_sensitivities();
   bool on = on_at_start;
   const std::size_t k = switch_times_s.size();
-  const double panel = panel_length(m_settings, *m_model);
+  const auto grid =
+      make_panel_grid(*m_model, m_problem, m_tau_final, panel_length(m_settings, *m_model), m_availability->edges_tau);
   // For the switch-time columns: the mass partials integrated so far, and each switch's
   // shift (its change of y: n nu f there, + where a burn ends, - where one starts).
   mass_partials mass_so_far;
@@ -576,15 +577,27 @@ structured_evaluation shooting_problem::quadrature_structured_impl(const vecx& u
         term.error = mass_exhausted;
         return out;
       }
+      // The burn cut at the panels of evaluate()'s grid (which are cut at nu's edges): a
+      // whole panel takes G at its nodes from the grid, the pieces at the burn's ends
+      // compute it.
+      const std::vector<double>& bounds = grid->bounds;
+      std::size_t p = static_cast<std::size_t>(std::upper_bound(bounds.begin(), bounds.end(), tau) - bounds.begin());
+      p = std::clamp<std::size_t>(p, 1, grid->panels()) - 1;
       for (double t = tau; t < tau_end;) {
-        const double next = std::min({t + panel, tau_end, m_availability->next_edge(t)});
+        const double next = std::min(bounds[p + 1], tau_end);
         const thrust_availability::piece* piece = m_availability->piece_from(t);
-        if (!piece)
-          bq.integrate(t, next, y, with_jacobian ? &d : nullptr, nullptr, mass_sink);
-        else if (piece->kind != thrust_availability::level::none)
-          bq.integrate(t, next, y, with_jacobian ? &d : nullptr,
-                       piece->kind == thrust_availability::level::partial ? piece : nullptr, mass_sink);
+        if (!piece || piece->kind != thrust_availability::level::none) {
+          const thrust_availability::piece* partial =
+              piece && piece->kind == thrust_availability::level::partial ? piece : nullptr;
+          burn_panel nodes;
+          if (t == bounds[p] && next == bounds[p + 1])
+            bq.prepare(grid->nodes[p], t, next, y, nodes, partial);
+          else
+            bq.prepare(t, next, y, nodes, partial);
+          bq.integrate(nodes, y, with_jacobian ? &d : nullptr, mass_sink);
+        }
         t = next;
+        if (next == bounds[p + 1] && p + 1 < grid->panels()) ++p;
       }
     }
     tau = tau_end;
