@@ -287,10 +287,14 @@ struct arc_solution {
   std::string message;
 };
 
+// known: a solution already propagated (its `at` with the Jacobian); where it is the
+// start (the same unknowns, switch times and first arc), Newton's first evaluation is
+// taken from it instead of propagating again: the step of a continuation starts where
+// the last one converged. The solution's own `at` carries the Jacobian for that reason.
 arc_solution solve_arc_system(const shooting_problem& shooting, const solver_options& options, const vecx& start_u,
                               const std::vector<arc>& arcs, const std::vector<window_hold>& windows,
                               const operations_limits& lim, int max_iterations, const vecx* offset = nullptr,
-                              vecx* residual_at_start = nullptr) {
+                              vecx* residual_at_start = nullptr, const arc_solution* known = nullptr) {
   arc_solution out;
   const arc_system sys = system_of(arcs, windows, lim);
   if (!sys.valid) {
@@ -336,15 +340,35 @@ arc_solution solve_arc_system(const shooting_problem& shooting, const solver_opt
     if (e.terminal.ok) *residual_at_start = rows_of(z, e);
     return out;
   }
+  // The propagations of the last two evaluations (the solution's is among them), and
+  // the known one at the start.
+  struct propagated {
+    vecx x;
+    structured_evaluation at;
+  };
+  std::vector<propagated> recent;
+  const auto known_at = [&](const vecx& x, bool with_jacobian) -> const structured_evaluation* {
+    for (const propagated& p : recent)
+      if (p.x == x && (!with_jacobian || p.at.terminal.jacobian.size() > 0)) return &p.at;
+    if (known && known->converged && known->at.terminal.jacobian.size() > 0 &&
+        known->at.terminal.thrust_on_at_start == sys.on_at_start && known->unknowns == x.head(nu) &&
+        known->switches == times_of(x))
+      return &known->at;
+    return nullptr;
+  };
+  const auto propagate = [&](const vecx& x, bool with_jacobian) -> const structured_evaluation& {
+    if (const structured_evaluation* at = known_at(x, with_jacobian)) return *at;
+    if (recent.size() == 2) recent.erase(recent.begin());
+    recent.push_back({x, shooting.evaluate_structured(x.head(nu), sys.on_at_start, times_of(x), with_jacobian)});
+    return recent.back().at;
+  };
   const auto function = [&](const vecx& x, bool with_jacobian) {
     newton_evaluation r;
     if (!sorted(x)) {
       r.error = "switch times out of order";
       return r;
     }
-    const vecx u = x.head(nu);
-    const std::vector<double> times = times_of(x);
-    const auto e = shooting.evaluate_structured(u, sys.on_at_start, times, with_jacobian);
+    const structured_evaluation& e = propagate(x, with_jacobian);
     r.ok = e.terminal.ok;
     r.error = e.terminal.error;
     if (!r.ok) return r;
@@ -401,7 +425,7 @@ arc_solution solve_arc_system(const shooting_problem& shooting, const solver_opt
   out.unknowns = newton.unknowns.head(nu);
   out.switches = times_of(newton.unknowns);
   if (newton.status != newton_status::converged) return out;
-  out.at = shooting.evaluate_structured(out.unknowns, sys.on_at_start, out.switches, false);
+  out.at = propagate(newton.unknowns, true);
   out.converged = out.at.terminal.ok;
   return out;
 }
@@ -424,15 +448,17 @@ arc_solution follow_path(SolveAt&& solve_at, vecx u, std::vector<arc>& arcs, dou
                          double smallest_step, int max_failures, int& iterations, arc_solution last) {
   double s = 0;
   int failures = 0;
+  std::optional<arc_solution> converged;  // the last converged step (where the next starts)
   while (s < 1) {
     const double next = std::min(1.0, s + step);
-    arc_solution sol = solve_at(next, u);
+    arc_solution sol = solve_at(next, u, converged ? &*converged : nullptr);
     iterations += sol.iterations;
     if (sol.converged) {
       const double taken = next - s;
       s = next;
       u = sol.unknowns;
       take_switches(arcs, sol, tf);
+      converged = sol;
       last = std::move(sol);
       step = std::min(1.0, 2 * taken);
     } else {
@@ -453,7 +479,7 @@ arc_solution follow_path(SolveAt&& solve_at, vecx u, std::vector<arc>& arcs, dou
 // converging one takes here is halved rather than iterated further.
 arc_solution solve_continued(const shooting_problem& shooting, const solver_options& options, const vecx& start_u,
                              std::vector<arc>& arcs, std::vector<window_hold>& windows, const operations_limits& lim,
-                             int& iterations, double smallest_step = 1.0 / 64) {
+                             int& iterations, double smallest_step = 1.0 / 64, const arc_solution* known = nullptr) {
   std::vector<double> from(arcs.size(), NAN), to(arcs.size(), NAN);
   for (std::size_t j = 0; j < arcs.size(); ++j)
     if (arcs[j].hold) from[j] = arcs[j].length(), to[j] = lim.limit_of(*arcs[j].hold);
@@ -480,12 +506,12 @@ arc_solution solve_continued(const shooting_problem& shooting, const solver_opti
   const bool holds =
       windows.size() > 0 || std::any_of(arcs.begin(), arcs.end(), [](const arc& a) { return a.hold.has_value(); });
   if (!holds) {
-    arc_solution sol = solve_arc_system(shooting, options, start_u, arcs, windows, lim, 30);
+    arc_solution sol = solve_arc_system(shooting, options, start_u, arcs, windows, lim, 30, nullptr, nullptr, known);
     iterations += sol.iterations;
     if (sol.converged) take_switches(arcs, sol, tf);
     return sol;
   }
-  auto held_at = [&](double next, const vecx& u) {
+  auto held_at = [&](double next, const vecx& u, const arc_solution* start) {
     std::vector<arc> trial = arcs;
     std::vector<window_hold> trial_windows = windows;
     for (std::size_t j = 0; j < trial.size(); ++j)
@@ -493,7 +519,8 @@ arc_solution solve_continued(const shooting_problem& shooting, const solver_opti
     for (std::size_t w = 0; w < windows.size(); ++w)
       trial_windows[w].target = window_from[w] + next * (window_to[w] - window_from[w]);
     return solve_arc_system(shooting, options, u, trial, trial_windows, lim,
-                            smallest_step < 1 ? step_iterations : single_step_iterations);
+                            smallest_step < 1 ? step_iterations : single_step_iterations, nullptr, nullptr,
+                            start ? start : known);
   };
   last = follow_path(held_at, start_u, arcs, tf, 1.0, smallest_step, max_failures, iterations, std::move(last));
   if (!last.converged) return last;
@@ -526,9 +553,9 @@ arc_solution solve_homotopy(const shooting_problem& shooting, const solver_optio
   // of structure, as there).
   constexpr double smallest_step = 1.0 / 64;
   constexpr int step_iterations = 14, max_failures = 2;
-  auto offset_at = [&](double next, const vecx& u) {
+  auto offset_at = [&](double next, const vecx& u, const arc_solution* start) {
     const vecx offset = (1 - next) * r0;
-    return solve_arc_system(shooting, options, u, arcs, none, lim, step_iterations, &offset);
+    return solve_arc_system(shooting, options, u, arcs, none, lim, step_iterations, &offset, nullptr, start);
   };
   return follow_path(offset_at, start_u, arcs, tf, 0.25, smallest_step, max_failures, iterations, std::move(last));
 }
@@ -702,7 +729,8 @@ candidate_plan active_set(const shooting_problem& shooting, const solver_options
   };
   std::size_t windows_solved = 0;  // windows[0, windows_solved) were held by the last converged solve
   add_windows(arcs, windows);
-  std::vector<std::string> seen;  // the active sets of the rounds so far
+  std::vector<std::string> seen;         // the active sets of the rounds so far
+  std::optional<arc_solution> previous;  // the last round's solution (where the next one starts)
   // Pivots out of a cycle (below): each moves to a new active set; two bound the loop.
   constexpr int max_pivots = 2;
   int pivots = 0;
@@ -768,7 +796,8 @@ candidate_plan active_set(const shooting_problem& shooting, const solver_options
           << " s every plan needs";
       s.message = why.str();
     } else {
-      s = solve_continued(shooting, options, u, arcs, windows, lim, iterations);
+      s = solve_continued(shooting, options, u, arcs, windows, lim, iterations, 1.0 / 64,
+                          previous ? &*previous : nullptr);
     }
     // A window newly held whole (its burns' lengths summed to the budget) may leave too
     // little burn time to reach the target; its alternative is the same burns pulled
@@ -796,6 +825,7 @@ candidate_plan active_set(const shooting_problem& shooting, const solver_options
       return plan;
     }
     u = s.unknowns;
+    previous = s;
     std::vector<arc> now = arcs;
     for (std::size_t j = 0; j < now.size(); ++j) {
       now[j].start = j == 0 ? 0.0 : s.switches[j - 1];
