@@ -288,10 +288,14 @@ struct arc_solution {
   std::string message;
 };
 
+// known: a solution already propagated (its `at` with the Jacobian); where it is the
+// start (the same unknowns, switch times and first arc), Newton's first evaluation is
+// taken from it instead of propagating again: the step of a continuation starts where
+// the last one converged. The solution's own `at` carries the Jacobian for that reason.
 arc_solution solve_arc_system(const shooting_problem& shooting, const solver_options& options, const vecx& start_u,
                               const std::vector<arc>& arcs, const std::vector<window_hold>& windows,
                               const operations_limits& lim, int max_iterations, const vecx* offset = nullptr,
-                              vecx* residual_at_start = nullptr) {
+                              vecx* residual_at_start = nullptr, const arc_solution* known = nullptr) {
   arc_solution out;
   const arc_system sys = system_of(arcs, windows, lim);
   if (!sys.valid) {
@@ -337,46 +341,61 @@ arc_solution solve_arc_system(const shooting_problem& shooting, const solver_opt
     if (e.terminal.ok) *residual_at_start = rows_of(z, e);
     return out;
   }
+  // The propagations of the last two evaluations (the solution's is among them), and
+  // the known one at the start.
+  struct propagated {
+    vecx x;
+    structured_evaluation at;
+  };
+  std::vector<propagated> recent;
+  const auto known_at = [&](const vecx& x, bool with_jacobian) -> const structured_evaluation* {
+    for (const propagated& p : recent)
+      if (p.x == x && (!with_jacobian || p.at.terminal.jacobian.size() > 0)) return &p.at;
+    if (known && known->converged && known->at.terminal.jacobian.size() > 0 &&
+        known->at.terminal.thrust_on_at_start == sys.on_at_start && known->unknowns == x.head(nu) &&
+        known->switches == times_of(x))
+      return &known->at;
+    return nullptr;
+  };
+  const auto propagate = [&](const vecx& x, bool with_jacobian) -> const structured_evaluation& {
+    if (const structured_evaluation* at = known_at(x, with_jacobian)) return *at;
+    if (recent.size() == 2) recent.erase(recent.begin());
+    recent.push_back({x, shooting.evaluate_structured(x.head(nu), sys.on_at_start, times_of(x), with_jacobian)});
+    return recent.back().at;
+  };
   const auto function = [&](const vecx& x, bool with_jacobian) {
     newton_evaluation r;
     if (!sorted(x)) {
       r.error = "switch times out of order";
       return r;
     }
-    const vecx u = x.head(nu);
-    const std::vector<double> times = times_of(x);
-    const auto e = shooting.evaluate_structured(u, sys.on_at_start, times, with_jacobian);
+    const structured_evaluation& e = propagate(x, with_jacobian);
     r.ok = e.terminal.ok;
     r.error = e.terminal.error;
     if (!r.ok) return r;
     r.residual = rows_of(x, e);
     if (!with_jacobian) return r;
     r.jacobian = matx::Zero(size, size);
+    // The columns for t_j are exact (evaluate_structured's switch-time columns; the held
+    // rows are linear). Forward differences took one more propagation a switch, for the
+    // same answers (measured on the 35 pairs of scripts/bench-operations.sh: switch times
+    // within 2e-11 s, delta-v to every printed digit).
     r.jacobian.topLeftCorner(nu, nu) = e.terminal.jacobian;
+    r.jacobian.topRightCorner(nu, k) = e.terminal_time_jacobian;
     for (int q = 0; q < k; ++q) {
       const auto& row = sys.rows[static_cast<std::size_t>(q)];
-      if (row.kind == arc_system::row::free_switch)
+      if (row.kind == arc_system::row::free_switch) {
         r.jacobian.block(nu + q, 0, 1, nu) = e.switching_jacobian.row(row.node - 1);
-      if (row.kind == arc_system::row::stationary)
-        for (const auto& [i, s] : row.nodes) r.jacobian.block(nu + q, 0, 1, nu) += s * e.switching_jacobian.row(i - 1);
-    }
-    // d/dt_j by forward differences, the step inside the neighbouring arcs: the residual
-    // is smooth in t_j, and a step of h <= 1e-3 s errs by ~h n ~ 1e-6 relative, far inside
-    // what Newton's convergence needs (the held rows are linear, so exact). One
-    // propagation a switch (central differences took two: measured on the thesis cases,
-    // the same answers to the printed digits, 1.5 times slower).
-    for (int j = 0; j < k; ++j) {
-      const double before = node(x, j + 1) - node(x, j), after = node(x, j + 2) - node(x, j + 1);
-      const double h = std::min(1e-3, 0.25 * std::min(before, after));
-      vecx plus = x;
-      plus(nu + j) += h;
-      const auto ep = shooting.evaluate_structured(u, sys.on_at_start, times_of(plus), false);
-      if (!ep.terminal.ok) {
-        r.ok = false;
-        r.error = "difference step failed";
-        return r;
+        r.jacobian.block(nu + q, nu, 1, k) = e.switching_time_jacobian.row(row.node - 1);
       }
-      r.jacobian.col(nu + j) = (rows_of(plus, ep) - r.residual) / h;
+      if (row.kind == arc_system::row::stationary)
+        for (const auto& [i, s] : row.nodes) {
+          r.jacobian.block(nu + q, 0, 1, nu) += s * e.switching_jacobian.row(i - 1);
+          r.jacobian.block(nu + q, nu, 1, k) += s * e.switching_time_jacobian.row(i - 1);
+        }
+      if (row.kind == arc_system::row::held)
+        for (const auto& [i, c] : row.hold.terms)
+          if (i >= 1 && i <= k) r.jacobian(nu + q, nu + i - 1) += n * c;
     }
     return r;
   };
@@ -397,13 +416,17 @@ arc_solution solve_arc_system(const shooting_problem& shooting, const solver_opt
   settings.max_bisections = std::max(options.max_bisections, 8);
   settings.max_iterations = max_iterations;
   settings.least_squares_if_singular = true;
+  // Every trial with its Jacobian: with the switch-time columns exact, a propagation
+  // with the sensitivities costs 1.7 times one without, and an accepted trial (most of
+  // them) needed both; the iterates are the same.
+  settings.eager_jacobian = true;
   const newton_outcome newton = damped_newton(function, z, tolerances, settings);
   out.iterations = newton.iterations;
   out.message = newton.message;
   out.unknowns = newton.unknowns.head(nu);
   out.switches = times_of(newton.unknowns);
   if (newton.status != newton_status::converged) return out;
-  out.at = shooting.evaluate_structured(out.unknowns, sys.on_at_start, out.switches, false);
+  out.at = propagate(newton.unknowns, true);
   out.converged = out.at.terminal.ok;
   return out;
 }
@@ -426,15 +449,17 @@ arc_solution follow_path(SolveAt&& solve_at, vecx u, std::vector<arc>& arcs, dou
                          double smallest_step, int max_failures, int& iterations, arc_solution last) {
   double s = 0;
   int failures = 0;
+  std::optional<arc_solution> converged;  // the last converged step (where the next starts)
   while (s < 1) {
     const double next = std::min(1.0, s + step);
-    arc_solution sol = solve_at(next, u);
+    arc_solution sol = solve_at(next, u, converged ? &*converged : nullptr);
     iterations += sol.iterations;
     if (sol.converged) {
       const double taken = next - s;
       s = next;
       u = sol.unknowns;
       take_switches(arcs, sol, tf);
+      converged = sol;
       last = std::move(sol);
       step = std::min(1.0, 2 * taken);
     } else {
@@ -455,7 +480,7 @@ arc_solution follow_path(SolveAt&& solve_at, vecx u, std::vector<arc>& arcs, dou
 // converging one takes here is halved rather than iterated further.
 arc_solution solve_continued(const shooting_problem& shooting, const solver_options& options, const vecx& start_u,
                              std::vector<arc>& arcs, std::vector<window_hold>& windows, const operations_limits& lim,
-                             int& iterations, double smallest_step = 1.0 / 64) {
+                             int& iterations, double smallest_step = 1.0 / 64, const arc_solution* known = nullptr) {
   std::vector<double> from(arcs.size(), NAN), to(arcs.size(), NAN);
   for (std::size_t j = 0; j < arcs.size(); ++j)
     if (arcs[j].hold) from[j] = arcs[j].length(), to[j] = lim.limit_of(*arcs[j].hold);
@@ -482,12 +507,12 @@ arc_solution solve_continued(const shooting_problem& shooting, const solver_opti
   const bool holds =
       windows.size() > 0 || std::any_of(arcs.begin(), arcs.end(), [](const arc& a) { return a.hold.has_value(); });
   if (!holds) {
-    arc_solution sol = solve_arc_system(shooting, options, start_u, arcs, windows, lim, 30);
+    arc_solution sol = solve_arc_system(shooting, options, start_u, arcs, windows, lim, 30, nullptr, nullptr, known);
     iterations += sol.iterations;
     if (sol.converged) take_switches(arcs, sol, tf);
     return sol;
   }
-  auto held_at = [&](double next, const vecx& u) {
+  auto held_at = [&](double next, const vecx& u, const arc_solution* start) {
     std::vector<arc> trial = arcs;
     std::vector<window_hold> trial_windows = windows;
     for (std::size_t j = 0; j < trial.size(); ++j)
@@ -495,7 +520,8 @@ arc_solution solve_continued(const shooting_problem& shooting, const solver_opti
     for (std::size_t w = 0; w < windows.size(); ++w)
       trial_windows[w].target = window_from[w] + next * (window_to[w] - window_from[w]);
     return solve_arc_system(shooting, options, u, trial, trial_windows, lim,
-                            smallest_step < 1 ? step_iterations : single_step_iterations);
+                            smallest_step < 1 ? step_iterations : single_step_iterations, nullptr, nullptr,
+                            start ? start : known);
   };
   last = follow_path(held_at, start_u, arcs, tf, 1.0, smallest_step, max_failures, iterations, std::move(last));
   if (!last.converged) return last;
@@ -528,9 +554,9 @@ arc_solution solve_homotopy(const shooting_problem& shooting, const solver_optio
   // of structure, as there).
   constexpr double smallest_step = 1.0 / 64;
   constexpr int step_iterations = 14, max_failures = 2;
-  auto offset_at = [&](double next, const vecx& u) {
+  auto offset_at = [&](double next, const vecx& u, const arc_solution* start) {
     const vecx offset = (1 - next) * r0;
-    return solve_arc_system(shooting, options, u, arcs, none, lim, step_iterations, &offset);
+    return solve_arc_system(shooting, options, u, arcs, none, lim, step_iterations, &offset, nullptr, start);
   };
   return follow_path(offset_at, start_u, arcs, tf, 0.25, smallest_step, max_failures, iterations, std::move(last));
 }
@@ -572,6 +598,9 @@ struct candidate_plan {
   bool ok = false;
   std::string why;
   double final_mass = -INFINITY;
+  // Set where the merged schedule of a removed coast, solved directly (active_set's
+  // round 0), did not converge: that solve's message.
+  std::optional<std::string> merged_failure;
 };
 
 // The active-set loop from a schedule: solve, hold any free arc that breaks a limit and
@@ -661,10 +690,12 @@ double schedule_burn_bound_s(int burns, const operations_limits& lim, double tf)
 // needed_burn_s: the burn time every plan needs, from the certified dual bound (a schedule
 // that cannot burn as long cannot reach the target, and is not solved).
 // open_ends: a merged schedule that does not converge from the unconstrained costates is
-// retried with coasts opened at its ends (with_end_coasts) by the Newton homotopy.
+// retried with coasts opened at its ends (with_end_coasts) by the Newton homotopy;
+// known_merged_failure: that direct solve's message where a first pass already made it
+// (the same solve from the same start: it is not repeated).
 candidate_plan active_set(const shooting_problem& shooting, const solver_options& options, const vecx& start_u,
                           std::vector<arc> arcs, const operations_limits& lim, double needed_burn_s, int& iterations,
-                          bool open_ends) {
+                          bool open_ends, const std::string* known_merged_failure = nullptr) {
   candidate_plan plan;
   const transfer_problem& p = shooting.problem();
   const double tf = p.duration_s;
@@ -699,7 +730,8 @@ candidate_plan active_set(const shooting_problem& shooting, const solver_options
   };
   std::size_t windows_solved = 0;  // windows[0, windows_solved) were held by the last converged solve
   add_windows(arcs, windows);
-  std::vector<std::string> seen;  // the active sets of the rounds so far
+  std::vector<std::string> seen;         // the active sets of the rounds so far
+  std::optional<arc_solution> previous;  // the last round's solution (where the next one starts)
   // Pivots out of a cycle (below): each moves to a new active set; two bound the loop.
   constexpr int max_pivots = 2;
   int pivots = 0;
@@ -727,7 +759,12 @@ candidate_plan active_set(const shooting_problem& shooting, const solver_options
     if (round == 0 && removing_coast) {
       std::vector<arc> direct = after;
       std::vector<window_hold> none;
-      arc_solution d = solve_continued(shooting, options, u, direct, none, lim, iterations, 1.0);
+      arc_solution d;
+      if (known_merged_failure)
+        d.message = *known_merged_failure;
+      else
+        d = solve_continued(shooting, options, u, direct, none, lim, iterations, 1.0);
+      if (!d.converged) plan.merged_failure = d.message;
       // Merging coasts adds burn time, and the plan's ends are pinned at 0 and tf: a
       // merged schedule burns more than the target takes, and its primer-steered
       // terminal state (on the boundary of what its arcs reach) cannot come back to the
@@ -760,7 +797,8 @@ candidate_plan active_set(const shooting_problem& shooting, const solver_options
           << " s every plan needs";
       s.message = why.str();
     } else {
-      s = solve_continued(shooting, options, u, arcs, windows, lim, iterations);
+      s = solve_continued(shooting, options, u, arcs, windows, lim, iterations, 1.0 / 64,
+                          previous ? &*previous : nullptr);
     }
     // A window newly held whole (its burns' lengths summed to the budget) may leave too
     // little burn time to reach the target; its alternative is the same burns pulled
@@ -788,6 +826,7 @@ candidate_plan active_set(const shooting_problem& shooting, const solver_options
       return plan;
     }
     u = s.unknowns;
+    previous = s;
     std::vector<arc> now = arcs;
     for (std::size_t j = 0; j < now.size(); ++j) {
       now[j].start = j == 0 ? 0.0 : s.switches[j - 1];
@@ -1011,6 +1050,15 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
   else
     choices = {0u, ~0u};
   std::vector<std::vector<double>> tried;
+  // The first pass's outcome of each schedule it solved (by signature): the second pass
+  // repeats only what it changes, the schedules whose merged solve failed, from the
+  // opened ends on; the others would fail as before.
+  struct first_pass_outcome {
+    std::vector<double> signature;
+    std::string why;
+    std::optional<std::string> merged_failure;
+  };
+  std::vector<first_pass_outcome> first_pass;
   candidate_plan best;
   std::string last_why;
   int iterations = 0;
@@ -1085,10 +1133,23 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
       const bool removes_coast =
           std::any_of(arcs.begin(), arcs.end(), [](const arc& a) { return a.hold == hold_kind::removal && !a.burn; });
       if (open_ends && !removes_coast) continue;  // the second pass changes nothing else
-      if (!open_ends) ++report.candidates;
-      candidate_plan plan = active_set(shooting, options, start_u, arcs, lim, needed_burn_s, iterations, open_ends);
+      const std::string* known_merged_failure = nullptr;
+      if (open_ends) {
+        const auto before = std::find_if(first_pass.begin(), first_pass.end(),
+                                         [&](const first_pass_outcome& o) { return o.signature == signature; });
+        if (before != first_pass.end() && !before->merged_failure) {
+          last_why = before->why;
+          continue;
+        }
+        if (before != first_pass.end()) known_merged_failure = &*before->merged_failure;
+      } else {
+        ++report.candidates;
+      }
+      candidate_plan plan =
+          active_set(shooting, options, start_u, arcs, lim, needed_burn_s, iterations, open_ends, known_merged_failure);
       if (!plan.ok) {
         last_why = plan.why;
+        if (!open_ends) first_pass.push_back({signature, plan.why, plan.merged_failure});
         continue;
       }
       plan.decisions = decisions;
