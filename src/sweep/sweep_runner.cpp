@@ -189,6 +189,9 @@ sweep_runner::warm_start sweep_runner::warm_start_for(std::int64_t id) const {
   // predicted the parent at least twice as well, or as well where every order missed
   // the parent by more than 1e-6 (the parent left a line its ancestors lay on: the
   // first point past the kink); order 1 at least, the parent being the first fallback.
+  // "As well" is within 1e-3 relative: where the ancestors lie on a line of lower degree
+  // (the shadow-free stretch gives one solution at every RAAN) every order predicts the
+  // same point and their misses differ by rounding alone, which must not pick the order.
   // Ancestors only, so deterministic. Measured on sweeps/eclipse-raan.yaml: README,
   // "Eclipses".
   if (static_cast<int>(line.size()) == max_order + 2) {
@@ -202,7 +205,7 @@ sweep_runner::warm_start sweep_runner::warm_start_for(std::int64_t id) const {
     };
     double best = backtest(max_order);
     for (int k = max_order - 1; k >= 1; --k)
-      if (const double e = backtest(k); e < 0.5 * best || (best > 1e-6 && e <= best)) {
+      if (const double e = backtest(k); e < 0.5 * best || (best > 1e-6 && e <= best * (1 + 1e-3))) {
         best = e;
         order = k;
       }
