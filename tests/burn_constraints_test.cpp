@@ -491,10 +491,11 @@ TEST_CASE("operations: windows held whole that cannot burn what every plan needs
   // its last burns 4-6 break the budget too; both held whole allow 2 x 2400 = 4800 s, below
   // the 4883.5 s the certified bound's delta-v takes at 1e-4 m/s^2, so that hold set is
   // refused before its Newton (the duty bound over the whole transfer allows 5000.6 s: not
-  // a proof of infeasibility).
+  // a proof of infeasibility; the cells' bound of solve/duty_bound.hpp then proves it,
+  // tests/duty_bound_test.cpp).
   const case_config c = load("case-c-3d-12.7.yaml", {"operations.duty_cycle={window_s: 5880, max_on_s: 2400}"});
   const solve_result r = solve_operational(c.problem, c.solver, std::nullopt, c.operations);
-  CHECK(r.status == solve_status::failed);
+  CHECK(r.status == solve_status::infeasible);
   CHECK_THAT(r.message, Catch::Contains("windows held whole cap the burn at 4800 s, below the 4883.5 s"));
 }
 

@@ -241,6 +241,8 @@ const std::vector<part_field<operations_report>>& operations_fields() {
       {"max_free_switching", "1", true, [](op o) -> result_value { return o.max_free_switching; }},
       {"max_limit_violation_s", "s", true, [](op o) -> result_value { return o.max_limit_violation_s; }},
       {"max_window_on_s", "s", true, [](op o) -> result_value { return o.max_window_on_s; }},
+      {"duty_reach_bound_mps", "m/s", true, [](op o) -> result_value { return o.duty_reach_bound_mps; }},
+      {"duty_target_mps", "m/s", true, [](op o) -> result_value { return o.duty_target_mps; }},
       {"message", "", true, [](op o) -> result_value { return o.message; }},
   };
   return fields;

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "solve/damped_newton.hpp"
+#include "solve/duty_bound.hpp"
 #include "solve/solve_steps.hpp"
 #include "solve/verification.hpp"
 
@@ -939,8 +940,8 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
   // piece at most its length), so the delta-v of any plan under them
   // is at most c ln(m0 / (m0 - T t_max / c)); below the certified dual bound, which every
   // plan's delta-v is above, no plan reaches the target.
+  double on_max = tf;
   {
-    double on_max = tf;
     if (std::isfinite(lim.max_burn) && lim.min_burn + lim.min_coast > 0)
       on_max = std::min(on_max, std::floor((tf + lim.min_coast) / (lim.min_burn + lim.min_coast)) * lim.max_burn);
     if (operations.duty_cycle) {
@@ -1097,11 +1098,30 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
     }
   }
   result.iterations += iterations;
+  std::string not_proven = "not proven infeasible";
+  if (!best.ok && operations.duty_cycle) {
+    // Where the windows let the thrust act: a proof that uses the cells' positions
+    // (solve/duty_bound.hpp), at the lightest mass the burn time above allows.
+    const double lightest_kg = problem.mass_kg - problem.thrust_N / problem.exhaust_velocity_mps * on_max;
+    const duty_infeasibility proof = duty_cycle_infeasibility(problem, *operations.duty_cycle, lightest_kg);
+    report.duty_reach_bound_mps = proof.reach_bound_mps;
+    report.duty_target_mps = proof.target_mps;
+    if (proof.proven) {
+      result.status = solve_status::infeasible;
+      result.termination = termination_type::infeasible;
+      result.message = "infeasible under the operations constraints: " + describe(proof, *operations.duty_cycle) +
+                       " (" + std::to_string(report.candidates) + " structures tried" +
+                       (last_why.empty() ? "" : "; last: " + last_why) + ")";
+      report.message = result.message;
+      return finish();
+    }
+    if (std::isfinite(proof.reach_bound_mps)) not_proven += ": " + describe(proof, *operations.duty_cycle);
+  }
   if (!best.ok) {
     result.status = solve_status::failed;
     result.termination = termination_type::not_converged;
     result.message = "operations: no plan meets the burn constraints (" + std::to_string(report.candidates) +
-                     " structures tried" + (last_why.empty() ? "" : "; last: " + last_why) + "); not proven infeasible";
+                     " structures tried" + (last_why.empty() ? "" : "; last: " + last_why) + "); " + not_proven;
     report.message = result.message;
     return finish();
   }

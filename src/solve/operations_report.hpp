@@ -52,6 +52,12 @@ struct operations_report {
   double max_free_switching = NAN;
   double max_limit_violation_s = NAN;
   double max_window_on_s = NAN;
+  // Where no plan converges under a duty cycle: the test of solve/duty_bound.hpp, the
+  // most the windows let the thrust deliver along its dual direction (a proven upper
+  // bound) and what the target needs along it [m/s]; the bound below the target proves
+  // the pair infeasible. NaN where the test was not run.
+  double duty_reach_bound_mps = NAN;
+  double duty_target_mps = NAN;
   std::string message;
 };
 
