@@ -27,7 +27,8 @@ const char* const short_windows = "operations.duty_cycle={window_s: 3000, max_on
 double lightest_mass_kg(const case_config& c) {
   const double tf = c.problem.duration_s, w = c.operations.duty_cycle->window_s;
   const double whole = std::floor(tf / w);
-  const double on = whole * c.operations.duty_cycle->max_on_s + std::min(c.operations.duty_cycle->max_on_s, tf - whole * w);
+  const double on =
+      whole * c.operations.duty_cycle->max_on_s + std::min(c.operations.duty_cycle->max_on_s, tf - whole * w);
   return c.problem.mass_kg - c.problem.thrust_N / c.problem.exhaust_velocity_mps * std::min(on, tf);
 }
 
@@ -90,6 +91,22 @@ TEST_CASE("duty bound: case C 12.7 under {5880, 2400} is proven infeasible", "[o
   CHECK(proof.reach_bound_mps >= proof.reach_estimate_mps);
   CHECK(proof.reach_bound_mps - proof.reach_estimate_mps < 0.1 * (proof.target_mps - proof.reach_bound_mps));
 
+  // nu minimises h / nu^T d (convex: the smoothed Newton's answer is the minimum): moving
+  // it by 1e-2 of its norm along any coordinate (off d) raises the ratio on the same nodes.
+  const auto ratio_at = [&](const vec6& nu) {
+    return duty_support_estimate(c.problem, *c.operations.duty_cycle, proof.offset_s, nu, proof.accel_mps2, 256) /
+           nu.dot(c.problem.required_change());
+  };
+  const double best = ratio_at(proof.nu);
+  for (int i = 0; i < 6; ++i)
+    for (double sign : {-1.0, 1.0}) {
+      vec6 moved = proof.nu;
+      moved(i) += sign * 1e-2 * proof.nu.norm();
+      INFO("coordinate " << i << " moved by " << sign << " 1e-2 |nu|: ratio " << ratio_at(moved) << " against "
+                         << best);
+      CHECK(ratio_at(moved) > best);
+    }
+
   const solve_result r = solve_operational(c.problem, c.solver, std::nullopt, c.operations);
   INFO(r.message);
   CHECK(r.status == solve_status::infeasible);
@@ -101,7 +118,7 @@ TEST_CASE("duty bound: case C 12.7 under {5880, 2400} is proven infeasible", "[o
 }
 
 TEST_CASE("duty bound: converged duty plans keep every cell's budget and are not refused", "[operations][duty_bound]") {
-    // Every duty pair of scripts/bench-operations.sh but the three proven infeasible.
+  // Every duty pair of scripts/bench-operations.sh but the three proven infeasible.
   const std::vector<std::pair<const char*, const char*>> pairs = {
       {"case-b-planar-12.7.yaml", long_windows},     {"case-b-planar-25.4.yaml", long_windows},
       {"case-b-planar-25.4.yaml", short_windows},    {"case-b-planar-31.8.yaml", long_windows},

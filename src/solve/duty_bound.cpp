@@ -389,7 +389,6 @@ duty_infeasibility duty_cycle_infeasibility(const transfer_problem& problem, con
     best.target_mps = target_of(nu);
     best.reach_estimate_mps = accel * support_on_nodes(q, nu);
   }
-  if (std::isnan(best.offset_s)) return best;
   // The proof at the offset whose estimate is lowest.
   best.cells_s = duty_cells(tf, duty.window_s, best.offset_s);
   best.reach_bound_mps = duty_support_upper_bound(problem, duty, best.offset_s, best.nu, accel);

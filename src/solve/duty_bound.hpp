@@ -56,12 +56,12 @@ double duty_support_upper_bound(const transfer_problem& problem, const duty_cycl
                                 const vec6& nu, double accel_mps2, int panels_per_rev = 1024);
 
 struct duty_infeasibility {
-  bool proven = false;  // reach_bound_mps < target_mps: no plan meets the duty cycle and the target
-  double offset_s = NAN;  // the partition's first cut (duty_cells)
-  vec6 nu = vec6::Zero();  // scaled so that max |M(t)^T nu| = 1 on the estimate's nodes [1/s]
-  double accel_mps2 = NAN;         // a = T / m_min
-  double target_mps = NAN;         // nu^T d, less its rounding
-  double reach_bound_mps = NAN;    // the proven upper bound on h(nu)
+  bool proven = false;              // reach_bound_mps < target_mps: no plan meets the duty cycle and the target
+  double offset_s = NAN;            // the partition's first cut (duty_cells)
+  vec6 nu = vec6::Zero();           // scaled so that max |M(t)^T nu| = 1 on the estimate's nodes [1/s]
+  double accel_mps2 = NAN;          // a = T / m_min
+  double target_mps = NAN;          // nu^T d, less its rounding
+  double reach_bound_mps = NAN;     // the proven upper bound on h(nu)
   double reach_estimate_mps = NAN;  // h(nu) on the optimisation's nodes
   // (target - reach_bound) / |nu|: no plan comes within this distance of the target
   // (nu^T x <= h(nu) for every reachable x) [m]; negative where not proven.
