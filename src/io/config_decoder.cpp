@@ -495,11 +495,14 @@ void decoder::safety() {
 // operations: burn constraints (solve/burn_constraints.hpp)
 void decoder::operations() {
   if (!m_top.count("operations")) return;
-  // The active-set method holds arcs between roots of S; with nu(t) a shadow edge also
-  // ends a burn, a case it does not model: refused rather than answered wrongly.
-  if (m_out.config.problem.thrust_restricted())
+  // The deputy's own shadow moves with the plan (solve/deputy_shadow.hpp), which the
+  // constrained solve changes after the shadow was taken: refused rather than answered
+  // wrongly. A fixed nu (the chief's shadow) is handled where it cuts no burn a limit
+  // binds on (solve/burn_constraints.hpp).
+  if (m_out.config.eclipse.shadow_of == shadow_body::deputy)
     m_in.fail("operations", section_key("operations"),
-              "burn constraints together with an eclipse are not supported: remove one of operations: and eclipse:");
+              "burn constraints together with the deputy's own shadow (eclipse.shadow_of: deputy) are not supported: "
+              "remove one of operations: and eclipse:, or use shadow_of: chief");
   const auto ops = section_entries("operations");
   operations_options& o = m_out.config.operations;
   o.enabled = true;

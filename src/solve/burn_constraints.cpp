@@ -7,6 +7,7 @@
 #include <optional>
 #include <sstream>
 
+#include "dynamics/thrust_availability.hpp"
 #include "solve/damped_newton.hpp"
 #include "solve/duty_bound.hpp"
 #include "solve/solve_steps.hpp"
@@ -55,6 +56,24 @@ std::vector<arc> arcs_of(bool on_at_start, const std::vector<double>& switches, 
     burn = !burn;
   }
   return out;
+}
+
+// The arcs of the thrust arcs `burns` ([[start, end], ...], sorted, disjoint) over [0, tf].
+std::vector<arc> arcs_of_burns(const std::vector<std::array<double, 2>>& burns, double tf) {
+  std::vector<double> switches;
+  for (const auto& b : burns)
+    for (double t : b)
+      if (t > 0 && t < tf) switches.push_back(t);
+  return arcs_of(!burns.empty() && burns.front()[0] <= 0, switches, tf);
+}
+
+// Whether nu < 1 anywhere inside one of `burns`: a shadow edge would end it, or a
+// penumbra lower its thrust, where the active set assumes neither.
+bool shadow_touches(const thrust_availability& nu, const std::vector<std::array<double, 2>>& burns) {
+  for (const auto& b : burns)
+    for (const auto& p : nu.pieces())
+      if (p.kind != thrust_availability::level::full && p.t1_s > b[0] && p.t0_s < b[1]) return true;
+  return false;
 }
 
 // Adjacent arcs of the same kind merged (a removed burn joins its coasts); a merged arc
@@ -976,6 +995,30 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
     report.max_window_on_s = max_window_on_time_s(burns_of(arcs), operations.duty_cycle->window_s, tf);
     return report.max_window_on_s <= operations.duty_cycle->max_on_s + 1e-6;
   };
+  // With a fixed nu (the chief's shadow) the burns flown are the arcs clipped to nu > 0
+  // (a shadow edge ends a burn): the limits apply to them. The active set below moves
+  // arcs between roots of S, which is sound only where nu = 1 on every burn.
+  const thrust_availability* shadow = problem.thrust_restricted() ? problem.availability.get() : nullptr;
+  if (shadow && shadow_touches(*shadow, burns_of(original))) {
+    const std::vector<arc> flown = arcs_of_burns(burn_intervals_s(result, tf, shadow), tf);
+    bool meets = window_ok(flown);
+    for (std::size_t j = 0; j < flown.size(); ++j) meets = meets && !broken_limit(flown, j, lim);
+    if (meets) {
+      report.unconstrained_flyable = true;
+      report.penalty_mps = 0;
+      report.max_limit_violation_s = 0;
+      report.message =
+          "the unconstrained optimum meets every operations constraint (its burns as the shadow cuts them)";
+      return finish();
+    }
+    result.status = solve_status::failed;
+    result.termination = termination_type::not_converged;
+    result.message =
+        "operations: a limit binds on the unconstrained optimum's burns as the shadow cuts them; burn constraints "
+        "on burns the shadow cuts or dims are not solved (only where the shadow lies in coasts)";
+    report.message = result.message;
+    return finish();
+  }
   std::vector<std::size_t> short_arcs, long_burns;
   for (std::size_t j = 0; j < original.size(); ++j)
     if (const auto broken = broken_limit(original, j, lim))
@@ -1116,6 +1159,15 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
       return finish();
     }
     if (std::isfinite(proof.reach_bound_mps)) not_proven += ": " + describe(proof, *operations.duty_cycle);
+  }
+  if (best.ok && shadow && shadow_touches(*shadow, burns_of(best.arcs))) {
+    result.status = solve_status::failed;
+    result.termination = termination_type::not_converged;
+    result.message =
+        "operations: the constrained plan's burns reach into the shadow, where the active set does not "
+        "model the thrust's edges; not solved";
+    report.message = result.message;
+    return finish();
   }
   if (!best.ok) {
     result.status = solve_status::failed;

@@ -37,6 +37,12 @@
 // that cannot burn the time the certified dual bound implies every plan needs is refused
 // before it is solved.
 //
+// With a fixed thrust availability nu(t) (the chief's shadow) the limits apply to the
+// burns as flown, the arcs of S > 0 clipped to nu > 0: an unconstrained optimum whose
+// flown burns meet them is kept, and the active set runs only where nu = 1 on every burn
+// (before and after), since it moves arcs between roots of S and prices each switch at
+// the full thrust; otherwise the result is failed, saying so.
+//
 // The unconstrained dual bound stays a valid lower bound: the result's optimality gap is
 // against it and includes the penalty.
 #include "solve/operations_report.hpp"
