@@ -7,7 +7,9 @@
 #include <optional>
 #include <sstream>
 
+#include "dynamics/thrust_availability.hpp"
 #include "solve/damped_newton.hpp"
+#include "solve/duty_bound.hpp"
 #include "solve/fixed_steering.hpp"
 #include "solve/solve_steps.hpp"
 #include "solve/verification.hpp"
@@ -55,6 +57,24 @@ std::vector<arc> arcs_of(bool on_at_start, const std::vector<double>& switches, 
     burn = !burn;
   }
   return out;
+}
+
+// The arcs of the thrust arcs `burns` ([[start, end], ...], sorted, disjoint) over [0, tf].
+std::vector<arc> arcs_of_burns(const std::vector<std::array<double, 2>>& burns, double tf) {
+  std::vector<double> switches;
+  for (const auto& b : burns)
+    for (double t : b)
+      if (t > 0 && t < tf) switches.push_back(t);
+  return arcs_of(!burns.empty() && burns.front()[0] <= 0, switches, tf);
+}
+
+// Whether nu < 1 anywhere inside one of `burns`: a shadow edge would end it, or a
+// penumbra lower its thrust, where the active set assumes neither.
+bool shadow_touches(const thrust_availability& nu, const std::vector<std::array<double, 2>>& burns) {
+  for (const auto& b : burns)
+    for (const auto& p : nu.pieces())
+      if (p.kind != thrust_availability::level::full && p.t1_s > b[0] && p.t0_s < b[1]) return true;
+  return false;
 }
 
 // Adjacent arcs of the same kind merged (a removed burn joins its coasts); a merged arc
@@ -979,8 +999,8 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
   // piece at most its length), so the delta-v of any plan under them
   // is at most c ln(m0 / (m0 - T t_max / c)); below the certified dual bound, which every
   // plan's delta-v is above, no plan reaches the target.
+  double on_max = tf;
   {
-    double on_max = tf;
     if (std::isfinite(lim.max_burn) && lim.min_burn + lim.min_coast > 0)
       on_max = std::min(on_max, std::floor((tf + lim.min_coast) / (lim.min_burn + lim.min_coast)) * lim.max_burn);
     if (operations.duty_cycle) {
@@ -1015,6 +1035,30 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
     report.max_window_on_s = max_window_on_time_s(burns_of(arcs), operations.duty_cycle->window_s, tf);
     return report.max_window_on_s <= operations.duty_cycle->max_on_s + 1e-6;
   };
+  // With a fixed nu (the chief's shadow) the burns flown are the arcs clipped to nu > 0
+  // (a shadow edge ends a burn): the limits apply to them. The active set below moves
+  // arcs between roots of S, which is sound only where nu = 1 on every burn.
+  const thrust_availability* shadow = problem.thrust_restricted() ? problem.availability.get() : nullptr;
+  if (shadow && shadow_touches(*shadow, burns_of(original))) {
+    const std::vector<arc> flown = arcs_of_burns(burn_intervals_s(result, tf, shadow), tf);
+    bool meets = window_ok(flown);
+    for (std::size_t j = 0; j < flown.size(); ++j) meets = meets && !broken_limit(flown, j, lim);
+    if (meets) {
+      report.unconstrained_flyable = true;
+      report.penalty_mps = 0;
+      report.max_limit_violation_s = 0;
+      report.message =
+          "the unconstrained optimum meets every operations constraint (its burns as the shadow cuts them)";
+      return finish();
+    }
+    result.status = solve_status::failed;
+    result.termination = termination_type::not_converged;
+    result.message =
+        "operations: a limit binds on the unconstrained optimum's burns as the shadow cuts them; burn constraints "
+        "on burns the shadow cuts or dims are not solved (only where the shadow lies in coasts)";
+    report.message = result.message;
+    return finish();
+  }
   std::vector<std::size_t> short_arcs, long_burns;
   for (std::size_t j = 0; j < original.size(); ++j)
     if (const auto broken = broken_limit(original, j, lim))
@@ -1159,6 +1203,25 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
     }
   }
   result.iterations += iterations;
+  std::string not_proven = "not proven infeasible";
+  if (!best.ok && operations.duty_cycle) {
+    // Where the windows let the thrust act: a proof that uses the cells' positions
+    // (solve/duty_bound.hpp), at the lightest mass the burn time above allows.
+    const double lightest_kg = problem.mass_kg - problem.thrust_N / problem.exhaust_velocity_mps * on_max;
+    const duty_infeasibility proof = duty_cycle_infeasibility(problem, *operations.duty_cycle, lightest_kg);
+    report.duty_reach_bound_mps = proof.reach_bound_mps;
+    report.duty_target_mps = proof.target_mps;
+    if (proof.proven) {
+      result.status = solve_status::infeasible;
+      result.termination = termination_type::infeasible;
+      result.message = "infeasible under the operations constraints: " + describe(proof, *operations.duty_cycle) +
+                       " (" + std::to_string(report.candidates) + " structures tried" +
+                       (last_why.empty() ? "" : "; last: " + last_why) + ")";
+      report.message = result.message;
+      return finish();
+    }
+    if (std::isfinite(proof.reach_bound_mps)) not_proven += ": " + describe(proof, *operations.duty_cycle);
+  }
   // Every burn held at min_burn_s, or no plan: the cost is then fixed by the number of
   // burns and the primer law's system is singular; a plan of fewer burns, each in a
   // fixed direction, replaces the result where it is cheaper (solve/fixed_steering.hpp).
@@ -1171,11 +1234,20 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
       return finish();
     if (!best.ok && !why.empty()) last_why += (last_why.empty() ? "" : "; ") + ("fixed steering: " + why);
   }
+  if (best.ok && shadow && shadow_touches(*shadow, burns_of(best.arcs))) {
+    result.status = solve_status::failed;
+    result.termination = termination_type::not_converged;
+    result.message =
+        "operations: the constrained plan's burns reach into the shadow, where the active set does not "
+        "model the thrust's edges; not solved";
+    report.message = result.message;
+    return finish();
+  }
   if (!best.ok) {
     result.status = solve_status::failed;
     result.termination = termination_type::not_converged;
     result.message = "operations: no plan meets the burn constraints (" + std::to_string(report.candidates) +
-                     " structures tried" + (last_why.empty() ? "" : "; last: " + last_why) + "); not proven infeasible";
+                     " structures tried" + (last_why.empty() ? "" : "; last: " + last_why) + "); " + not_proven;
     report.message = result.message;
     return finish();
   }
