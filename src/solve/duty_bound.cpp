@@ -22,6 +22,11 @@ namespace {
 constexpr int scan_nodes_per_rev = 64;
 constexpr int optimisation_nodes_per_rev = 256;
 constexpr int offsets_tried = 16;
+// The smoothing's continuation: from a width of 0.1 of the peak on the scan (from the
+// minimum-energy adjoint), from 1e-3 on the refinement (from the scan's minimiser, already
+// within the 64-node quadrature's error of the 256-node one), down to 1e-5 on both.
+constexpr double scan_first_eps = 0.1;
+constexpr double refine_first_eps = 1e-3;
 
 double revolution_s(const planner_model& model) { return constants::two_pi / model.mean_motion(); }
 
@@ -102,10 +107,10 @@ softplus_terms softplus(double x_in, double width) {
 
 // min over nu with nu^T d = 1 of sum_k h_k(nu) on the nodes, h_k = min over tau_k of
 // K_k tau_k + sum_{j in k} w_j max(0, s_j - tau_k), s_j = |M_j^T nu| (tau_k = 0 on a cell
-// its budget covers), each max smoothed by softplus of width eps s_peak, eps 0.1 down to
-// 1e-5, by damped Newton on (y, tau) with nu = d / |d|^2 + Z y, Z an orthonormal basis of
+// its budget covers), each max smoothed by softplus of width eps s_peak, eps first_eps
+// down to 1e-5 by tenths, by damped Newton on (y, tau) with nu = d / |d|^2 + Z y, Z an orthonormal basis of
 // d's complement on the problem's coordinates. Returns nu (zero-padded).
-vec6 minimise_support(const node_set& q, const vec6& d6, int nx, const vec6& start) {
+vec6 minimise_support(const node_set& q, const vec6& d6, int nx, const vec6& start, double first_eps) {
   // Z: the complement of d in R^nx, from a QR of [d, I].
   Eigen::MatrixXd basis(nx, nx + 1);
   basis.col(0) = d6.head(nx);
@@ -188,7 +193,7 @@ vec6 minimise_support(const node_set& q, const vec6& d6, int nx, const vec6& sta
   };
   Eigen::VectorXd g;
   Eigen::MatrixXd h;
-  for (double eps = 0.1; eps >= 0.99e-5; eps /= 10) {
+  for (double eps = first_eps; eps >= 0.99e-5; eps /= 10) {
     double peak = 0;
     {
       const vec6 nu = nu_of(x);
@@ -352,8 +357,8 @@ duty_infeasibility duty_cycle_infeasibility(const transfer_problem& problem, con
   }
   // nu minimising h on the nodes of q with nu^T d = 1, from `start`, scaled so that its
   // largest |M^T nu| on the nodes is 1; false where it is not finite.
-  const auto minimised = [&](const node_set& q, const vec6& start, vec6& nu) {
-    nu = minimise_support(q, d6, nx, start);
+  const auto minimised = [&](const node_set& q, const vec6& start, vec6& nu, double first_eps) {
+    nu = minimise_support(q, d6, nx, start, first_eps);
     double peak = 0;
     for (const auto& mj : q.m) peak = std::max(peak, (mj.transpose() * nu).norm());
     if (!(peak > 0) || !nu.allFinite()) return false;
@@ -364,7 +369,26 @@ duty_infeasibility duty_cycle_infeasibility(const transfer_problem& problem, con
   const auto target_of = [&](const vec6& nu) {
     return nu.dot(d6) - 8 * std::numeric_limits<double>::epsilon() * nu.cwiseAbs().dot(d6.cwiseAbs());
   };
-  double best_ratio = INFINITY;
+  // The proof at one offset: nu refined on the finer nodes from the scan's nu, and the
+  // proven bound formed for it.
+  const auto prove_at = [&](double offset, const vec6& scan_nu) {
+    duty_infeasibility at;
+    const node_set q = make_nodes(*model, tf, duty, offset, optimisation_nodes_per_rev);
+    vec6 nu;
+    if (!minimised(q, scan_nu, nu, refine_first_eps)) return at;
+    at.offset_s = offset;
+    at.nu = nu;
+    at.accel_mps2 = accel;
+    at.target_mps = target_of(nu);
+    at.reach_estimate_mps = accel * support_on_nodes(q, nu);
+    at.cells_s = duty_cells(tf, duty.window_s, offset);
+    at.reach_bound_mps = duty_support_upper_bound(problem, duty, offset, nu, accel);
+    at.proven = at.reach_bound_mps < at.target_mps;
+    at.margin_m = (at.target_mps - at.reach_bound_mps) / nu.norm();
+    return at;
+  };
+  double best_ratio = INFINITY, best_offset = NAN;
+  vec6 best_nu = vec6::Zero();
   for (const double offset : offsets) {
     const node_set q = make_nodes(*model, tf, duty, offset, scan_nodes_per_rev);
     // The start: the minimum-energy adjoint W^-1 d on the nodes.
@@ -372,29 +396,25 @@ duty_infeasibility duty_cycle_infeasibility(const transfer_problem& problem, con
     for (std::size_t j = 0; j < q.m.size(); ++j) gram += q.w[j] * q.m[j] * q.m[j].transpose();
     vec6 start = vec6::Zero(), nu;
     start.head(nx) = gram.topLeftCorner(nx, nx).ldlt().solve(d6.head(nx));
-    if (!start.allFinite() || !(start.dot(d6) > 0) || !minimised(q, start, nu)) continue;
+    if (!start.allFinite() || !(start.dot(d6) > 0) || !minimised(q, start, nu, scan_first_eps)) continue;
     const double ratio = accel * support_on_nodes(q, nu) / target_of(nu);
+    // An offset whose scan estimate is within the scan's quadrature error of the target
+    // (the midpoint rule on 64 nodes a revolution: (2 pi / 64)^2 / 24 ~ 4e-4 relative,
+    // doubled) is proven at once: a proof needs only to hold, and the remaining offsets
+    // then cost nothing.
+    if (ratio < 1 + 1e-3) {
+      duty_infeasibility at = prove_at(offset, nu);
+      if (at.proven) return at;
+    }
     if (!(ratio < best_ratio)) continue;
     best_ratio = ratio;
-    best.offset_s = offset;
-    best.nu = nu;
+    best_offset = offset;
+    best_nu = nu;
   }
-  if (std::isnan(best.offset_s)) return best;
-  {
-    const node_set q = make_nodes(*model, tf, duty, best.offset_s, optimisation_nodes_per_rev);
-    vec6 nu;
-    if (!minimised(q, best.nu, nu)) return duty_infeasibility{};
-    best.nu = nu;
-    best.accel_mps2 = accel;
-    best.target_mps = target_of(nu);
-    best.reach_estimate_mps = accel * support_on_nodes(q, nu);
-  }
-  // The proof at the offset whose estimate is lowest.
-  best.cells_s = duty_cells(tf, duty.window_s, best.offset_s);
-  best.reach_bound_mps = duty_support_upper_bound(problem, duty, best.offset_s, best.nu, accel);
-  best.proven = best.reach_bound_mps < best.target_mps;
-  best.margin_m = (best.target_mps - best.reach_bound_mps) / best.nu.norm();
-  return best;
+  if (std::isnan(best_offset)) return best;
+  // None proven: the figures at the offset whose estimate is lowest (the proof formed
+  // again there when it was tried above: it fails the same way, deterministically).
+  return prove_at(best_offset, best_nu);
 }
 
 std::string describe(const duty_infeasibility& proof, const duty_cycle_limit& duty) {

@@ -70,9 +70,13 @@ struct duty_infeasibility {
 };
 
 // The test above at offsets k window_s / 16 (k = 0..15) and tf mod window_s (the cells
-// aligned on tf; one cell when window_s >= tf): nu minimised at each on nodes of 64 a
-// revolution, then at the offset whose estimate reach / target is lowest on nodes of 256
-// from there, and the proven bound formed for that nu. lightest_mass_kg: a
+// aligned on tf; one cell when window_s >= tf), in that order: nu minimised at each on
+// nodes of 64 a revolution; at the first offset whose estimate reach / target is below
+// 1 + 1e-3 (the 64-node quadrature's error, doubled), nu refined on nodes of 256 from
+// there and the proven bound formed for it, returned at once where it proves the target
+// unreachable (a proof needs only to hold: the later offsets are not scanned). Where no
+// offset proves it, the figures are those at the offset whose 64-node estimate is lowest,
+// refined and bounded the same way. lightest_mass_kg: a
 // lower bound on every plan's mass (m0 less the propellant of the most burn time the
 // constraints allow). A problem with a thrust restriction (an eclipse) is not handled
 // (proven = false, NaN figures).
