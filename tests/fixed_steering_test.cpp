@@ -123,12 +123,17 @@ TEST_CASE("fixed steering: the quadrature's terminal state against the Runge-Kut
 
 TEST_CASE("fixed steering: near the free drift, min_burn_s of 2 to 60 s gives a flyable plan",
           "[numeric][operations]") {
+  // held: every burn at min_burn_s; otherwise (2 s: no two burns of exactly 2 s converge)
+  // two burns of a free length, their least along the family (measured 2.754 s each,
+  // 5.51 s in all, against 6 s of three held burns).
   struct limits {
     std::vector<std::string> base;
     double min_burn_s, min_coast_s;
+    bool held;
   };
-  for (const limits& l : {limits{near_drift, 2, 30}, limits{near_drift, 10, 30}, limits{near_drift, 60, 300},
-                          limits{near_drift_3d, 10, 300}, limits{near_drift_3d, 60, 300}}) {
+  for (const limits& l :
+       {limits{near_drift, 2, 30, false}, limits{near_drift, 10, 30, true}, limits{near_drift, 60, 300, true},
+        limits{near_drift_3d, 10, 300, true}, limits{near_drift_3d, 60, 300, true}}) {
     const case_config c = load(with(l.base, l.min_burn_s, l.min_coast_s));
     const transfer_problem& p = c.problem;
     const double tf = p.duration_s;
@@ -153,20 +158,39 @@ TEST_CASE("fixed steering: near the free drift, min_burn_s of 2 to 60 s gives a 
     const auto burns = burn_intervals_s(r, tf);
     const int k = static_cast<int>(burns.size());
     REQUIRE(k >= 2);
+    const double length = o.fixed_burn_s;
+    if (l.held) {
+      CHECK(length == l.min_burn_s);
+      CHECK(o.active.size() == burns.size());
+    } else {
+      // Two burns of a free length above min_burn_s, cheaper than three held ones, a
+      // local minimum along their family (its check in the list), no limit held.
+      CHECK(k == 2);
+      CHECK(length > l.min_burn_s);
+      CHECK(k * length < (k + 1) * l.min_burn_s);
+      CHECK(o.active.empty());
+      CHECK(o.decisions[0].find("a free length above min_burn_s") != std::string::npos);
+      bool stationarity_checked = false;
+      for (const auto& check : o.fixed_steering_checks)
+        stationarity_checked = stationarity_checked || (check.find("the free length's least along its family") == 0 &&
+                                                        check.find(", ok") != std::string::npos);
+      CHECK(stationarity_checked);
+    }
     REQUIRE(o.fixed_alpha_rad.size() == burns.size());
     for (std::size_t j = 0; j < burns.size(); ++j) {
       CHECK(burns[j][0] >= 0);
       CHECK(burns[j][1] <= tf);
-      CHECK(burns[j][1] - burns[j][0] == Approx(l.min_burn_s).margin(1e-6));
+      CHECK(burns[j][1] - burns[j][0] == Approx(length).margin(1e-6));
+      CHECK(burns[j][1] - burns[j][0] >= l.min_burn_s - 1e-6);
       if (j > 0) CHECK(burns[j][0] - burns[j - 1][1] >= l.min_coast_s - 1e-6);
     }
     // The delta-v is the rocket equation's for k min_burn_s of full thrust: the plan's
     // mass is m0 - T/c k min_burn_s, and c ln(m0 / mf) of a ratio within 1e-4 of 1 keeps
     // 1e-12 of its digits; 1e-9 relative leaves room for the burn times' 1e-6 s.
     const double flow = p.thrust_N / p.exhaust_velocity_mps;
-    const double rocket = p.exhaust_velocity_mps * std::log(p.mass_kg / (p.mass_kg - flow * k * l.min_burn_s));
+    const double rocket = p.exhaust_velocity_mps * std::log(p.mass_kg / (p.mass_kg - flow * k * length));
     CHECK(r.delta_v_mps == Approx(rocket).epsilon(1e-9));
-    CHECK(r.burn_time_s == Approx(k * l.min_burn_s).epsilon(1e-12));
+    CHECK(r.burn_time_s == Approx(k * length).epsilon(1e-12));
     // Not cheaper than the unconstrained optimum (1e-5 relative: its terminal tolerance,
     // 1e-5 m of a change of metres), nor than the certified bound.
     CHECK(r.delta_v_mps >= plain.delta_v_mps * (1 - 1e-5));
@@ -182,7 +206,7 @@ TEST_CASE("fixed steering: near the free drift, min_burn_s of 2 to 60 s gives a 
     // its delta-v, the angles the fixed ones, the sum the delta-v. dv_mps is c ln of the
     // masses before and after: a drop of 9.4e-6 kg (2 s) of 350 kg, whose ulp is 6e-9 of
     // it, so 1e-9 plus 16 ulps of m0 over the drop (measured: 4e-9 at 2 s).
-    const double drop = flow * l.min_burn_s;
+    const double drop = flow * length;
     const double mass_rounding = 1e-9 + 16 * std::numeric_limits<double>::epsilon() * p.mass_kg / drop;
     const auto records = burn_records(p, c.solver, r, burns);
     REQUIRE(records.size() == burns.size());
@@ -233,4 +257,122 @@ TEST_CASE("fixed steering: in the Keplerian plant, translating every burn keeps 
     INFO("shift " << shift << " s");
     CHECK((e.roe_final_m - c.problem.roe_final_m).head(dim).lpNorm<Eigen::Infinity>() <= 1e-6);
   }
+}
+
+TEST_CASE("fixed steering: the free length's derivative against central differences", "[unit][operations]") {
+  for (const auto& overrides : {near_drift, near_drift_3d}) {
+    const case_config c = load(overrides);
+    const auto model = c.problem.planner();
+    const double n = model->mean_motion();
+    for (const double burn_s : {2.0, 60.0}) {
+      const fixed_plan plan = sample_plan_of(c.problem, 3, burn_s);
+      const fixed_evaluation e = evaluate_fixed_plan(c.problem, *model, plan, true);
+      REQUIRE(e.length_rate.size() == c.problem.dimension);
+      // n ell stepped by 1e-6 rad (1e-3 s at n = 1.05e-3 /s, inside a 2-s burn): the
+      // central difference's errors as for the Jacobian's columns above.
+      const double h = 1e-6;
+      fixed_plan plus = plan, minus = plan;
+      plus.burn_s += h / n;
+      minus.burn_s -= h / n;
+      const vecx difference = (evaluate_fixed_plan(c.problem, *model, plus, false).roe_final_m -
+                               evaluate_fixed_plan(c.problem, *model, minus, false).roe_final_m)
+                                  .head(c.problem.dimension) /
+                              (2 * h);
+      INFO("dimension " << c.problem.dimension << ", burn " << burn_s << " s");
+      CHECK(e.length_rate.norm() > 0);
+      CHECK((difference - e.length_rate).norm() <= 1e-5 * e.length_rate.norm());
+    }
+  }
+}
+
+TEST_CASE("fixed steering: a free length is stationary and least along its family", "[numeric][operations]") {
+  // The two-burn plan of a free length under min_burn_s 2 (measured: 2.754 s). Along
+  // every direction v of J's null space but the translation, the plan moved by delta
+  // misses the target only to second order (the miss at delta over that at delta / 2 is
+  // 4, within 25 %: the third-order term at 1e-2 rad), ell's first-order change v_ell is
+  // the stationarity (<= 1e-6 rad/rad), and re-projected onto the target ell rises by a
+  // second-order amount (at 1e-2 rad against 5e-3 rad: 4 times, within 25 %), far above
+  // its first-order part.
+  const case_config c = load(with(near_drift, 2, 30));
+  const transfer_problem& p = c.problem;
+  const fixed_length_outcome f = solve_fixed_free_length(p, c.solver, 2, 2, 30, {});
+  INFO(f.message);
+  REQUIRE(f.converged);
+  CHECK(!f.reached_min_burn);
+  CHECK(f.plan.burn_s > 2);
+  CHECK(f.plan.burn_s < 3);  // two burns cheaper than three of 2 s
+  CHECK(f.stationarity <= 1e-6);
+  CHECK(f.second_order_ok);
+  const auto model = p.planner();
+  const double n = model->mean_motion();
+  const int dim = p.dimension, size = 5;
+  const fixed_evaluation e = evaluate_fixed_plan(p, *model, f.plan, true);
+  CHECK((e.roe_final_m - p.roe_final_m).head(dim).lpNorm<Eigen::Infinity>() <= c.solver.accept_terminal_error_m);
+  matx j(dim, size);
+  j << e.jacobian, e.length_rate;
+  // The multipliers: J^T mu = e_ell.
+  vecx gradient = vecx::Zero(size);
+  gradient(size - 1) = 1;
+  CHECK((j.transpose() * f.multipliers - gradient).lpNorm<Eigen::Infinity>() <= 1e-6);
+  Eigen::JacobiSVD<matx> svd(j, Eigen::ComputeFullV);
+  const vecx sigma = svd.singularValues();
+  int rank = 0;
+  for (int i = 0; i < sigma.size(); ++i)
+    if (sigma(i) > 1e-6 * sigma(0)) ++rank;
+  INFO("singular values " << sigma.transpose());
+  REQUIRE(rank < size - 1);  // a family besides the translation
+  vecx translation = vecx::Zero(size);
+  translation(0) = translation(2) = 1;
+  translation.normalize();
+  int directions = 0;
+  for (int d = rank; d < size; ++d) {
+    vecx v = svd.matrixV().col(d);
+    v -= translation * translation.dot(v);
+    if (!(v.norm() > 1e-3)) continue;  // the translation itself
+    v.normalize();
+    ++directions;
+    CHECK(std::abs(v(size - 1)) <= 1e-6);
+    const auto miss = [&](double delta) {
+      fixed_plan q = f.plan;
+      for (std::size_t b = 0; b < 2; ++b) {
+        q.burns[b].start_s += delta * v(2 * static_cast<int>(b)) / n;
+        q.burns[b].alpha_rad += delta * v(2 * static_cast<int>(b) + 1);
+      }
+      q.burn_s += delta * v(size - 1) / n;
+      return (evaluate_fixed_plan(p, *model, q, false).roe_final_m - p.roe_final_m).head(dim).norm();
+    };
+    INFO("miss at 1e-2 " << miss(1e-2) << " m, at 5e-3 " << miss(5e-3) << " m");
+    CHECK(miss(1e-2) / miss(5e-3) == Approx(4).epsilon(0.25));
+  }
+  CHECK(directions >= 1);
+  const auto wide = probe_length_family(p, c.solver, f.plan, 1e-2);
+  const auto narrow = probe_length_family(p, c.solver, f.plan, 5e-3);
+  REQUIRE(wide.size() == narrow.size());
+  REQUIRE(!wide.empty());
+  for (std::size_t d = 0; d < wide.size(); ++d) {
+    INFO("rise " << wide[d].rise_s << " / " << narrow[d].rise_s << " s, first order " << wide[d].asymmetry_s << " s");
+    CHECK(wide[d].rise_s > 0);
+    CHECK(wide[d].rise_s / narrow[d].rise_s == Approx(4).epsilon(0.25));
+    CHECK(wide[d].asymmetry_s < 0.1 * wide[d].rise_s);
+  }
+}
+
+TEST_CASE("fixed steering: 35 m from the drift under 10 s, three held burns beat two of a free length",
+          "[numeric][operations]") {
+  // The dual bound needs 19.4 s: two burns of 10 s first. Measured: no two burns of 10 s
+  // converge, nor any start of two of a free length reach the family; three of 10 s do.
+  const case_config c = load(with({"maneuver.roe_final_m[1]=-1850"}, 10, 30));
+  const solve_result r = solve_operational(c.problem, c.solver, std::nullopt, c.operations);
+  INFO(r.message);
+  REQUIRE(r.status == solve_status::converged);
+  REQUIRE(r.operations);
+  const operations_report& o = *r.operations;
+  CHECK(o.steering == "fixed_per_burn");
+  CHECK(r.checks.all_ok());
+  const auto burns = burn_intervals_s(r, c.problem.duration_s);
+  INFO(o.decisions[0]);
+  CHECK(burns.size() == 3);
+  CHECK(o.fixed_burn_s == 10);
+  CHECK(r.burn_time_s == Approx(30).epsilon(1e-12));
+  CHECK(o.decisions[0].find("2 burns of a free length") != std::string::npos);
 }

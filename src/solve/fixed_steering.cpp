@@ -61,18 +61,25 @@ fixed_evaluation evaluate_fixed_plan(const transfer_problem& problem, const plan
   const double flow = problem.thrust_N / problem.exhaust_velocity_mps;
   const int per = unknowns_per_burn(problem), dim = problem.dimension;
   out.roe_final_m = model.transition(tf, 0.0) * problem.roe_initial_m;
-  if (with_jacobian) out.jacobian = matx::Zero(dim, per * static_cast<int>(plan.burns.size()));
+  if (with_jacobian) {
+    out.jacobian = matx::Zero(dim, per * static_cast<int>(plan.burns.size()));
+    out.length_rate = vecx::Zero(dim);
+  }
   for (std::size_t j = 0; j < plan.burns.size(); ++j) {
     const fixed_burn& b = plan.burns[j];
     const double m_start = mass_before(problem, plan, j);
-    mat63 g = mat63::Zero(), g_rate = mat63::Zero();
+    mat63 g = mat63::Zero(), g_rate = mat63::Zero(), g_length = mat63::Zero();
     burn_quadrature(plan.burn_s, period_s, [&](double tau, double w) {
-      const double accel = problem.thrust_N / (m_start - flow * tau);
+      const double mass = m_start - flow * tau;
+      const double accel = problem.thrust_N / mass;
       if (with_jacobian) {
         mat63 m, m_rate, m_accel;
         model.final_influence_derivatives(b.start_s + tau, tf, m, m_rate, m_accel);
         g += w * accel * m;
         g_rate += w * accel * m_rate;
+        // Lengthening every burn by d lowers burn j's masses by T/c j d: d(T/m)/d burn_s
+        // = T (T/c) j / m^2.
+        g_length += w * problem.thrust_N * flow * static_cast<double>(j) / (mass * mass) * m;
       } else {
         g += w * accel * model.final_influence(b.start_s + tau, tf);
       }
@@ -85,6 +92,9 @@ fixed_evaluation evaluate_fixed_plan(const transfer_problem& problem, const plan
     out.jacobian.col(col) = (g_rate * u).head(dim) / n;
     out.jacobian.col(col + 1) = (g * direction_alpha_rate(b.alpha_rad, b.beta_rad)).head(dim);
     if (per == 3) out.jacobian.col(col + 2) = (g * direction_beta_rate(b.alpha_rad, b.beta_rad)).head(dim);
+    // d G_j / d burn_s: the integrand at the burn's end (Leibniz) and the masses' change.
+    const double end_accel = problem.thrust_N / (m_start - flow * plan.burn_s);
+    out.length_rate += ((end_accel * model.final_influence(b.start_s + plan.burn_s, tf) + g_length) * u).head(dim) / n;
   }
   out.mass_final_kg = mass_before(problem, plan, plan.burns.size());
   return out;
@@ -341,6 +351,347 @@ fixed_steering_outcome solve_fixed_steering(const transfer_problem& problem, con
   return out;
 }
 
+namespace {
+
+// x = (n s_j, alpha_j[, beta_j], n ell) of a plan, and back.
+vecx length_unknowns_of(const fixed_plan& p, int per, double n) {
+  const int burns = static_cast<int>(p.burns.size());
+  vecx x(per * burns + 1);
+  for (int j = 0; j < burns; ++j) {
+    const fixed_burn& b = p.burns[static_cast<std::size_t>(j)];
+    x(per * j) = n * b.start_s;
+    x(per * j + 1) = b.alpha_rad;
+    if (per == 3) x(per * j + 2) = b.beta_rad;
+  }
+  x(per * burns) = n * p.burn_s;
+  return x;
+}
+fixed_plan length_plan_of(const vecx& x, int per, double n) {
+  const int burns = static_cast<int>((x.size() - 1) / per);
+  fixed_plan p;
+  p.burn_s = x(per * burns) / n;
+  for (int j = 0; j < burns; ++j) p.burns.push_back({x(per * j) / n, x(per * j + 1), per == 3 ? x(per * j + 2) : 0.0});
+  return p;
+}
+// [J, d X / d (n ell)] at x.
+matx full_jacobian(const transfer_problem& problem, const planner_model& model, const vecx& x, int per,
+                   vecx* residual) {
+  const double n = model.mean_motion();
+  const fixed_evaluation e = evaluate_fixed_plan(problem, model, length_plan_of(x, per, n), true);
+  matx j(e.jacobian.rows(), e.jacobian.cols() + 1);
+  j << e.jacobian, e.length_rate;
+  if (residual) *residual = (e.roe_final_m - problem.roe_final_m).head(problem.dimension);
+  return j;
+}
+
+newton_settings family_settings(const solver_options& options) {
+  newton_settings settings = solve_steps::newton_from(options);
+  settings.least_squares_if_singular = true;  // the translation family and mu's left null vector
+  settings.max_bisections = std::max(settings.max_bisections, 8);
+  settings.max_iterations = std::max(settings.max_iterations, 40);
+  return settings;
+}
+
+}  // namespace
+
+namespace {
+
+// An orthonormal basis of J's null space with the translation (every start moved alike)
+// removed: the directions along which the solutions of X(tf) = Xf move but for the
+// translation. J's rank counts singular values above 1e-6 of the largest (near the drift
+// the rows' near-coincidence leaves one of ~1e-8 of it, the masses' difference between
+// burns).
+matx family_directions(const matx& j, int per, int burns) {
+  const int size = static_cast<int>(j.cols());
+  Eigen::JacobiSVD<matx> svd(j, Eigen::ComputeFullV);
+  const vecx& sigma = svd.singularValues();
+  int rank = 0;
+  for (int i = 0; i < sigma.size(); ++i)
+    if (sigma(i) > 1e-6 * sigma(0)) ++rank;
+  vecx translation = vecx::Zero(size);
+  for (int b = 0; b < burns; ++b) translation(per * b) = 1;
+  translation.normalize();
+  matx directions = svd.matrixV().rightCols(size - rank);
+  directions -= translation * (translation.transpose() * directions);
+  // The translation's own direction (a column that vanishes) dropped.
+  Eigen::ColPivHouseholderQR<matx> qr(directions);
+  qr.setThreshold(1e-6);
+  return matx(qr.householderQ()).leftCols(qr.rank());
+}
+
+}  // namespace
+
+std::vector<length_probe> probe_length_family(const transfer_problem& problem, const solver_options& options,
+                                              const fixed_plan& plan, double step_rad) {
+  std::vector<length_probe> out;
+  const auto model = problem.planner();
+  const double n = model->mean_motion();
+  const int per = unknowns_per_burn(problem), dim = problem.dimension;
+  const vecx x0 = length_unknowns_of(plan, per, n);
+  const int size = static_cast<int>(x0.size());
+  const matx q =
+      family_directions(full_jacobian(problem, *model, x0, per, nullptr), per, static_cast<int>(plan.burns.size()));
+  const vecx tolerances = vecx::Constant(dim, options.position_tolerance_m);
+  const newton_settings settings = family_settings(options);
+  const auto function = [&](const vecx& x, bool with_jacobian) {
+    newton_evaluation r;
+    if (!(x(size - 1) > 0)) {
+      r.error = "a burn of no length";
+      return r;
+    }
+    r.ok = true;
+    if (with_jacobian) {
+      r.jacobian = full_jacobian(problem, *model, x, per, &r.residual);
+    } else {
+      const fixed_evaluation e = evaluate_fixed_plan(problem, *model, length_plan_of(x, per, n), false);
+      r.residual = (e.roe_final_m - problem.roe_final_m).head(dim);
+    }
+    return r;
+  };
+  for (int d = 0; d < q.cols(); ++d) {
+    double side[2] = {NAN, NAN};
+    for (int s = 0; s < 2; ++s) {
+      const newton_outcome back =
+          damped_newton(function, x0 + (s ? -step_rad : step_rad) * q.col(d), tolerances, settings);
+      if (back.status == newton_status::converged) side[s] = back.unknowns(size - 1) / n;
+    }
+    length_probe p;
+    p.rise_s = 0.5 * (side[0] + side[1]) - plan.burn_s;
+    p.asymmetry_s = 0.5 * std::abs(side[0] - side[1]);
+    out.push_back(p);
+  }
+  return out;
+}
+
+fixed_length_outcome solve_fixed_free_length(const transfer_problem& problem, const solver_options& options, int burns,
+                                             double min_burn_s, double min_coast_s,
+                                             const std::vector<fixed_plan>& extra_starts) {
+  fixed_length_outcome out;
+  if (problem.thrust_restricted()) {
+    out.message = "the thrust is not always fully available: k burns do not cost k ell of full thrust";
+    return out;
+  }
+  const double tf = problem.duration_s;
+  if (!(burns * min_burn_s + (burns - 1) * min_coast_s <= tf)) {
+    out.message = "the burns and coasts do not fit in the transfer";
+    return out;
+  }
+  const auto model = problem.planner();
+  const double n = model->mean_motion();
+  const int per = unknowns_per_burn(problem), dim = problem.dimension;
+  const int size = per * burns + 1;
+  constexpr double slack_s = 1e-6;
+  // As solve_fixed_steering's, with the plan's own length, at least min_burn_s on the
+  // family (the KKT iterates may pass below it: their answer is then refused).
+  const auto fits = [&](const fixed_plan& p, bool at_least_min) {
+    if (!(p.burn_s > 0) || (at_least_min && !(p.burn_s >= min_burn_s - slack_s))) return false;
+    for (std::size_t j = 0; j < p.burns.size(); ++j) {
+      const double s = p.burns[j].start_s;
+      if (!(s >= -slack_s && s + p.burn_s <= tf + slack_s)) return false;
+      if (j > 0 && !(s - (p.burns[j - 1].start_s + p.burn_s) >= min_coast_s - slack_s)) return false;
+    }
+    return true;
+  };
+  const auto on_family = [&](const vecx& x, bool with_jacobian) {
+    newton_evaluation r;
+    if (!fits(length_plan_of(x, per, n), true)) {
+      r.error = "a burn outside [0, tf], shorter than min_burn_s, or a coast shorter than min_coast_s";
+      return r;
+    }
+    r.ok = true;
+    if (with_jacobian) {
+      r.jacobian = full_jacobian(problem, *model, x, per, &r.residual);
+    } else {
+      const fixed_evaluation e = evaluate_fixed_plan(problem, *model, length_plan_of(x, per, n), false);
+      r.residual = (e.roe_final_m - problem.roe_final_m).head(dim);
+    }
+    return r;
+  };
+  const auto free_family = [&](const vecx& x, bool with_jacobian) {
+    newton_evaluation r;
+    if (!fits(length_plan_of(x, per, n), false)) {
+      r.error = "a burn outside [0, tf] or of no length, or a coast shorter than min_coast_s";
+      return r;
+    }
+    r.ok = true;
+    if (with_jacobian) {
+      r.jacobian = full_jacobian(problem, *model, x, per, &r.residual);
+    } else {
+      const fixed_evaluation e = evaluate_fixed_plan(problem, *model, length_plan_of(x, per, n), false);
+      r.residual = (e.roe_final_m - problem.roe_final_m).head(dim);
+    }
+    return r;
+  };
+  // The first-order conditions in w = (x, mu): X(tf) - Xf = 0 and J^T mu - e_ell = 0.
+  const auto kkt = [&](const vecx& w, bool with_jacobian) {
+    newton_evaluation r;
+    const vecx x = w.head(size), mu = w.tail(dim);
+    if (!fits(length_plan_of(x, per, n), false)) {
+      r.error = "a burn outside [0, tf] or of no length, or a coast shorter than min_coast_s";
+      return r;
+    }
+    vecx residual;
+    const matx j = full_jacobian(problem, *model, x, per, &residual);
+    vecx gradient = vecx::Zero(size);
+    gradient(size - 1) = 1;
+    r.ok = true;
+    r.residual.resize(dim + size);
+    r.residual << residual, j.transpose() * mu - gradient;
+    if (!with_jacobian) return r;
+    r.jacobian = matx::Zero(dim + size, size + dim);
+    r.jacobian.topLeftCorner(dim, size) = j;
+    r.jacobian.bottomRightCorner(size, dim) = j.transpose();
+    // d(J^T mu)/dx by central differences of the exact J (solve_fixed_free_length's
+    // header: step 1e-4 rad, or half of n ell for a burn shorter than 2e-4 rad).
+    for (int c = 0; c < size; ++c) {
+      const double h = c == size - 1 ? std::min(1e-4, 0.5 * x(c)) : 1e-4;
+      vecx plus = x, minus = x;
+      plus(c) += h;
+      minus(c) -= h;
+      r.jacobian.block(dim, c, size, 1) =
+          (full_jacobian(problem, *model, plus, per, nullptr) - full_jacobian(problem, *model, minus, per, nullptr))
+              .transpose() *
+          mu / (2 * h);
+    }
+    return r;
+  };
+  // Stationarity to 1e-9: along a unit direction of the family (rad), ell's first-order
+  // change is at most 1e-9 rad of n ell (1e-6 s at n = 1e-3 /s), far below what the
+  // position tolerance leaves of ell.
+  vecx tolerances(dim + size);
+  tolerances << vecx::Constant(dim, options.position_tolerance_m), vecx::Constant(size, 1e-9);
+  const newton_settings settings = family_settings(options);
+  std::vector<fixed_plan> starts = extra_starts;
+  const std::vector<fixed_plan> spread = fixed_plan_starts(problem, burns, min_burn_s);
+  starts.insert(starts.end(), spread.begin(), spread.end());
+  std::string last;
+  bool found = false;
+  for (fixed_plan start : starts) {
+    if (static_cast<int>(start.burns.size()) != burns) continue;
+    start.burn_s = std::max(start.burn_s, min_burn_s);
+    if (!fits(start, true)) continue;
+    ++out.starts_tried;
+    const newton_outcome family = damped_newton(on_family, length_unknowns_of(start, per, n),
+                                                vecx::Constant(dim, options.position_tolerance_m), settings);
+    out.iterations += family.iterations;
+    if (family.status != newton_status::converged) {
+      last = "on the family: " + family.message;
+      continue;
+    }
+    // Down the family: the direction of -grad(n ell) in J's null space (the translation
+    // removed), a step along it brought back onto X(tf) = Xf by least-norm Newton, kept
+    // where ell fell; the step doubled after a success (at most 0.2 rad), quartered after
+    // a failure, until ell's slope along the family is below 1e-7 or the step below 1e-7
+    // rad. At a crossing of two branches of the family (two along-track burns a whole
+    // orbit apart: J's rank falls by one) the null space holds both branches' tangents and
+    // the projection picks the one along which ell falls.
+    vecx x = family.unknowns;
+    double h = 0.05;
+    bool below_min = false;
+    for (int step = 0; step < 400 && h > 1e-7; ++step) {
+      const matx q = family_directions(full_jacobian(problem, *model, x, per, nullptr), per, burns);
+      vecx d = -q * q.row(size - 1).transpose();
+      if (!(d.norm() > 1e-7)) break;
+      d.normalize();
+      const newton_outcome next =
+          damped_newton(free_family, x + h * d, vecx::Constant(dim, options.position_tolerance_m), settings);
+      out.iterations += next.iterations;
+      if (next.status == newton_status::converged && next.unknowns(size - 1) < x(size - 1)) {
+        x = next.unknowns;
+        h = std::min(2 * h, 0.2);
+        if (x(size - 1) / n < min_burn_s) {
+          below_min = true;
+          break;
+        }
+      } else {
+        h /= 4;
+      }
+    }
+    if (below_min) {
+      // The family passes min_burn_s: the held plan is on it, next to x.
+      fixed_plan held = length_plan_of(x, per, n);
+      held.burn_s = min_burn_s;
+      const fixed_steering_outcome h_out =
+          solve_fixed_steering(problem, options, burns, min_burn_s, min_coast_s, {held});
+      out.iterations += h_out.iterations;
+      if (h_out.converged && h_out.starts_tried == 1) {
+        static_cast<fixed_steering_outcome&>(out) = h_out;
+        out.iterations += family.iterations;
+        out.reached_min_burn = true;
+        out.message = "down the family of free length from start " + std::to_string(out.starts_tried) +
+                      " to min_burn_s, there held";
+        return out;
+      }
+      last = "the family passes min_burn_s, but the held plan next to it did not converge";
+      continue;
+    }
+    const matx j = full_jacobian(problem, *model, x, per, nullptr);
+    vecx gradient = vecx::Zero(size);
+    gradient(size - 1) = 1;
+    vecx w(size + dim);
+    w << x, j.transpose().completeOrthogonalDecomposition().solve(gradient);
+    // The first-order conditions polished by Newton from there (kept only if it converges
+    // no higher: else the descent's own point and its least-squares mu).
+    const newton_outcome stationary = damped_newton(kkt, w, tolerances, settings);
+    out.iterations += stationary.iterations;
+    if (stationary.status == newton_status::converged && stationary.unknowns(size - 1) <= x(size - 1) * (1 + 1e-9))
+      w = stationary.unknowns;
+    const newton_evaluation at = kkt(w, false);
+    const double stationarity = at.ok ? at.residual.tail(size).lpNorm<Eigen::Infinity>() : INFINITY;
+    if (!(stationarity <= 1e-6)) {
+      last = "the descent stopped where ell still falls along the family (slope " + std::to_string(stationarity) +
+             ": on a bound of [0, tf] or a coast?)";
+      continue;
+    }
+    fixed_plan plan = length_plan_of(w.head(size), per, n);
+    if (!(plan.burn_s >= min_burn_s - slack_s)) {
+      last = "the least length along the family, " + std::to_string(plan.burn_s) + " s, is below min_burn_s";
+      continue;
+    }
+    if (found && !(plan.burn_s < out.plan.burn_s)) continue;
+    for (fixed_burn& b : plan.burns) {
+      b.beta_rad = std::remainder(b.beta_rad, 2 * constants::pi);
+      if (std::abs(b.beta_rad) > constants::pi / 2) {
+        b.beta_rad = std::copysign(constants::pi, b.beta_rad) - b.beta_rad;
+        b.alpha_rad += constants::pi;
+      }
+      b.alpha_rad = std::remainder(b.alpha_rad, 2 * constants::pi);
+      b.start_s = std::clamp(b.start_s, 0.0, tf - plan.burn_s);
+    }
+    plan.burn_s = std::max(plan.burn_s, min_burn_s);
+    // The second-order test along the family (step 1e-2 rad: ell's rise ~ ell k''/2 1e-4,
+    // 3e-4 s at 2.8 s, above the 5e-6 s the re-projection's position tolerance of 1e-5 m
+    // leaves of ell at |dX/d ell| ~ 2 m/s).
+    const std::vector<length_probe> probes = probe_length_family(problem, options, plan, 1e-2);
+    bool rises = !probes.empty();
+    for (const length_probe& p : probes) rises = rises && p.rise_s > 0 && p.asymmetry_s < p.rise_s;
+    if (!rises) {
+      last = "a stationary length that is not a minimum along the family";
+      continue;
+    }
+    found = true;
+    out.plan = plan;
+    out.multipliers = w.tail(dim);
+    out.stationarity = stationarity;
+    out.probes = probes;
+    out.second_order_ok = true;
+    out.message = "from start " + std::to_string(out.starts_tried) + " of those tried";
+  }
+  if (found) {
+    const fixed_evaluation e = evaluate_fixed_plan(problem, *model, out.plan, false);
+    out.roe_final_m = e.roe_final_m;
+    out.mass_final_kg = e.mass_final_kg;
+    out.converged = true;
+    out.message = "the least of every start's (" + std::to_string(out.starts_tried) + " tried), " + out.message;
+    return out;
+  }
+  std::ostringstream m;
+  m << "no start of " << burns << " fixed-steered burns of a free length converged to a least length ("
+    << out.starts_tried << " tried" << (last.empty() ? "" : "; last: " + last) << ")";
+  out.message = m.str();
+  return out;
+}
+
 std::optional<fixed_plan> fixed_plan_of(const solve_result& result, double duration_s) {
   if (!result.operations || result.operations->steering != "fixed_per_burn") return std::nullopt;
   const operations_report& o = *result.operations;
@@ -367,32 +718,76 @@ std::string figure(double v) {
 bool apply_fixed_steering(const transfer_problem& problem, const solver_options& options,
                           const operations_options& operations, double needed_burn_s, double best_final_mass_kg,
                           solve_result& result, operations_report& report, std::string& why) {
-  const double burn_s = operations.min_burn_s;
+  const double min_burn = operations.min_burn_s;
   const double flow = problem.thrust_N / problem.exhaust_velocity_mps;
   const double tf = problem.duration_s;
-  if (!(burn_s > 0)) return false;  // nothing is held at a minimum: nothing to say
+  if (!(min_burn > 0)) return false;  // nothing is held at a minimum: nothing to say
   // Burns fewer than needed_burn_s / min_burn_s cannot reach the target (every plan burns
   // at least needed_burn_s); one burn has 2 (planar) or 3 unknowns for 4 or 6 equations.
-  const int first = std::max(2, static_cast<int>(std::ceil(needed_burn_s / burn_s)));
+  const int first = std::max(2, static_cast<int>(std::ceil(needed_burn_s / min_burn)));
   constexpr int most_burns = 6;
   const auto unconstrained_burns = burn_intervals_s(result, tf);
+  // Cheaper than the cheapest primer-steered plan (1e-12 relative: the masses' rounding;
+  // an equal plan is not replaced), and with mass left.
+  const auto cheaper = [&](double burn_time_s) {
+    const double final_mass = problem.mass_kg - flow * burn_time_s;
+    return final_mass > 0 && final_mass > best_final_mass_kg * (1 + 1e-12);
+  };
+  // First k burns held at min_burn_s; where none converges, k burns of a free length
+  // (their least length along the family of k-burn plans) and k + 1 burns held, the
+  // cheaper kept (k + 1 held only where the free length costs more than they would).
+  std::vector<std::string> tried;
   fixed_steering_outcome found;
-  for (int k = first; k <= std::min(first + 1, most_burns); ++k) {
-    // Its propagant, T/c k min_burn_s, against the cheapest primer-steered plan's (1e-12
-    // relative: the masses' rounding; an equal plan is not replaced).
-    const double final_mass = problem.mass_kg - flow * k * burn_s;
-    if (!(final_mass > best_final_mass_kg * (1 + 1e-12))) {
-      why = "a primer-steered plan is as cheap as " + std::to_string(k) + " fixed-steered burns";
-      return false;
-    }
-    if (!(final_mass > 0)) break;
-    found = solve_fixed_steering(problem, options, k, burn_s, operations.min_coast_s,
-                                 fixed_plan_starts_from(problem, result.lambda0, unconstrained_burns, k, burn_s));
-    if (found.converged) break;
+  fixed_length_outcome free_length;
+  bool free_chosen = false;
+  if (!cheaper(first * min_burn)) {
+    why = "a primer-steered plan is as cheap as " + std::to_string(first) + " fixed-steered burns";
+    return false;
+  }
+  found = solve_fixed_steering(problem, options, first, min_burn, operations.min_coast_s,
+                               fixed_plan_starts_from(problem, result.lambda0, unconstrained_burns, first, min_burn));
+  if (!found.converged) {
     why = found.message;
+    tried.push_back(std::to_string(first) + " burns of min_burn_s: " + found.message);
+    free_length =
+        solve_fixed_free_length(problem, options, first, min_burn, operations.min_coast_s,
+                                fixed_plan_starts_from(problem, result.lambda0, unconstrained_burns, first, min_burn));
+    const double free_time_s = first * free_length.plan.burn_s;
+    if (free_length.converged && free_length.reached_min_burn) {
+      found = free_length;  // the held plan, reached down the family
+      tried.push_back(std::to_string(first) + " burns of a free length: " + free_length.message);
+    } else {
+      if (free_length.converged)
+        tried.push_back(std::to_string(first) + " burns of a free length: " + figure(free_length.plan.burn_s) +
+                        " s each, " + figure(free_time_s) + " s in all");
+      else
+        tried.push_back(std::to_string(first) + " burns of a free length: " + free_length.message);
+      const int next = first + 1;
+      const bool next_worth =
+          next <= most_burns && cheaper(next * min_burn) && (!free_length.converged || next * min_burn < free_time_s);
+      fixed_steering_outcome held_next;
+      if (next_worth) {
+        held_next =
+            solve_fixed_steering(problem, options, next, min_burn, operations.min_coast_s,
+                                 fixed_plan_starts_from(problem, result.lambda0, unconstrained_burns, next, min_burn));
+        tried.push_back(std::to_string(next) + " burns of min_burn_s: " +
+                        (held_next.converged ? figure(next * min_burn) + " s in all" : held_next.message));
+        if (!held_next.converged) why = held_next.message;
+      } else if (free_length.converged) {
+        tried.push_back(std::to_string(next) + " burns of min_burn_s, " + figure(next * min_burn) +
+                        " s, not tried: no cheaper");
+      }
+      if (held_next.converged) {
+        found = held_next;
+      } else if (free_length.converged && cheaper(free_time_s)) {
+        found = free_length;
+        free_chosen = true;
+      }
+    }
   }
   if (!found.converged) return false;
   const fixed_plan& plan = found.plan;
+  const double burn_s = plan.burn_s;
   const int k = static_cast<int>(plan.burns.size());
   const double gap_unconstrained = result.optimality_gap;
 
@@ -431,13 +826,26 @@ bool apply_fixed_steering(const transfer_problem& problem, const solver_options&
   // What is proven (the least burn time of k or more burns), and what was done about
   // fewer burns.
   std::ostringstream d;
-  d << k << " burns of min_burn_s (" << burn_s << " s), each in a fixed RTN direction: the least burn time of any plan"
-    << " of " << k << " or more burns of at least min_burn_s";
+  if (free_chosen)
+    d << k << " burns of " << figure(burn_s) << " s, a free length above min_burn_s (" << min_burn
+      << " s), each in a fixed RTN direction: the least length along the family of " << k
+      << "-burn fixed-steered plans from the starts tried (stationary and rising on both sides along it: a local"
+      << " minimum, not proven the least of every " << k << "-burn plan), cheaper than " << k + 1
+      << " burns of min_burn_s";
+  else
+    d << k << " burns of min_burn_s (" << burn_s << " s), each in a fixed RTN direction: the least burn time of any"
+      << " plan of " << k << " or more burns of at least min_burn_s";
+  if (!tried.empty()) {
+    d << " (tried:";
+    for (std::size_t i = 0; i < tried.size(); ++i) d << (i ? "; " : " ") << tried[i];
+    d << ")";
+  }
   std::ostringstream fewer;
   fewer << "fewer burns: ";
-  if (k > first) fewer << first << " fixed-steered burns of min_burn_s did not converge (" << why << "); ";
   if (first > 2)  // (first - 1) min_burn_s < needed_burn_s: the reason first was chosen
     fewer << first - 1 << " of min_burn_s cannot burn the " << figure(needed_burn_s) << " s every plan needs; ";
+  if (k > first && free_length.converged)
+    fewer << first << " of a free length burn " << figure(first * free_length.plan.burn_s) << " s; ";
   fewer << (best_final_mass_kg == -INFINITY ? "no primer-steered structure converged"
                                             : "the primer-steered plan found costs more")
         << " (the unconstrained optimum's short burns stretched or removed); one burn has "
@@ -446,18 +854,19 @@ bool apply_fixed_steering(const transfer_problem& problem, const solver_options&
         << " equations";
   // The bound every plan under the limits meets: at least one burn of min_burn_s, and at
   // least the burn time the dual bound implies.
-  const double least_s = std::max(needed_burn_s, burn_s);
+  const double least_s = std::max(needed_burn_s, min_burn);
   std::ostringstream bound;
   bound << "every plan under the limits burns at least max(" << figure(needed_burn_s) << " s the dual bound implies, "
-        << burn_s << " s of one burn) = " << figure(least_s) << " s: this plan's " << k * burn_s << " s is "
+        << min_burn << " s of one burn) = " << figure(least_s) << " s: this plan's " << figure(k * burn_s) << " s is "
         << figure(k * burn_s / least_s) << " times that";
   report.decisions = {d.str(), fewer.str(), bound.str()};
   report.active.clear();
   // Each burn held at min_burn_s. Its multiplier, the propellant saved per second the
   // limit were relaxed: T/c, the mass flow (the target lies inside what the held burns
-  // reach, so its costates are zero and the burn's length is all the cost); >= 0.
+  // reach, so its costates are zero and the burn's length is all the cost); >= 0. A free
+  // length above min_burn_s holds no limit (its multiplier is zero: no entry).
   const auto burns = burn_intervals_s(result, tf);
-  for (std::size_t j = 0; j < burns.size(); ++j) {
+  for (std::size_t j = 0; j < burns.size() && !free_chosen; ++j) {
     active_constraint c;
     c.kind = "min_burn";
     c.arc = 2 * static_cast<int>(j) + (result.thrust_on_at_start ? 0 : 1);
@@ -473,9 +882,9 @@ bool apply_fixed_steering(const transfer_problem& problem, const solver_options&
   // Its checks: the primer law's do not apply (no costates), these replace them.
   std::vector<std::string>& checks = report.fixed_steering_checks;
   checks = {"lambda_m(tf) = 1, the primer alignment and the sign of S on arcs: not applicable (fixed steering)"};
-  // Limits: every burn exactly min_burn_s (to 1e-6 s), inside [0, tf], every coast
-  // between two at least min_coast_s.
-  report.max_limit_violation_s = 0;
+  // Limits: every burn exactly the plan's length (to 1e-6 s), that at least min_burn_s,
+  // inside [0, tf], every coast between two at least min_coast_s.
+  report.max_limit_violation_s = std::max(0.0, min_burn - burn_s);
   bool limits_ok = static_cast<int>(burns.size()) == k;
   for (std::size_t j = 0; j < burns.size(); ++j) {
     report.max_limit_violation_s = std::max(report.max_limit_violation_s, std::abs(burns[j][1] - burns[j][0] - burn_s));
@@ -484,8 +893,28 @@ bool apply_fixed_steering(const transfer_problem& problem, const solver_options&
           std::max(report.max_limit_violation_s, operations.min_coast_s - (burns[j][0] - burns[j - 1][1]));
   }
   limits_ok = limits_ok && report.max_limit_violation_s <= 1e-6;
-  checks.push_back("burns of min_burn_s and coasts of at least min_coast_s: largest violation " +
-                   figure(report.max_limit_violation_s) + " s, " + (limits_ok ? "ok" : "FAILS"));
+  checks.push_back(
+      std::string(free_chosen ? "burns of " + figure(burn_s) + " s (at least min_burn_s)" : "burns of min_burn_s") +
+      " and coasts of at least min_coast_s: largest violation " + figure(report.max_limit_violation_s) + " s, " +
+      (limits_ok ? "ok" : "FAILS"));
+  // A free length's optimality along its family (solve_fixed_free_length): J^T mu =
+  // grad(n ell) to 1e-6 (its tolerance there), and ell rising on both sides of every
+  // direction of the family by more than its first-order part.
+  bool length_ok = true;
+  if (free_chosen) {
+    double least_rise = INFINITY, worst_asymmetry = 0;
+    for (const length_probe& probe : free_length.probes) {
+      least_rise = std::min(least_rise, probe.rise_s);
+      worst_asymmetry = std::max(worst_asymmetry, probe.asymmetry_s);
+    }
+    length_ok = free_length.second_order_ok && free_length.stationarity <= 1e-6;
+    checks.push_back("the free length's least along its family: |J^T mu - grad(n ell)| " +
+                     figure(free_length.stationarity) + " (mu " + figure(free_length.multipliers.norm()) +
+                     " /m); at 0.01 rad along each of its " + std::to_string(free_length.probes.size()) +
+                     " directions ell rises by at least " + figure(least_rise) + " s, its first-order part at most " +
+                     figure(worst_asymmetry) + " s; min_burn_s inactive (" + figure(burn_s - min_burn) +
+                     " s above it, multiplier 0), " + (length_ok ? "ok" : "FAILS"));
+  }
   // Direction and full thrust, from the burn table's records (the propagation every
   // export uses): each burn's RTN delta-v vector along u(alpha, beta), its norm its
   // delta-v, its mass drop T/c min_burn_s. The angle to 1e-12 rad (a fixed direction
@@ -515,7 +944,7 @@ bool apply_fixed_steering(const transfer_problem& problem, const solver_options&
       1e-12 + 16 * std::numeric_limits<double>::epsilon() * problem.mass_kg / (flow * burn_s);
   steering_ok = steering_ok && worst_angle <= 1e-12 && worst_thrust <= thrust_tolerance;
   checks.push_back("each burn's thrust along its fixed direction: largest angle " + figure(worst_angle) +
-                   " rad; full thrust: |dv vector| / dv and mass drop / (T/c min_burn_s) off 1 by at most " +
+                   " rad; full thrust: |dv vector| / dv and mass drop / (T/c burn) off 1 by at most " +
                    figure(worst_thrust) + ", " + (steering_ok ? "ok" : "FAILS"));
   // The target, by the quadrature and by the independent Runge-Kutta flight.
   const auto model = problem.planner();
@@ -560,15 +989,16 @@ bool apply_fixed_steering(const transfer_problem& problem, const solver_options&
   // check list above says so); switching_ok carries the limits and the steering.
   v.mass_costate_ok = true;
   v.primer_ok = true;
-  v.switching_ok = limits_ok && steering_ok && windows_ok && mass_ok && delta_v_ok;
+  v.switching_ok = limits_ok && length_ok && steering_ok && windows_ok && mass_ok && delta_v_ok;
   v.gap_ok = gap_unconstrained <= options.accept_optimality_gap;
   result.checks = v;
   std::ostringstream message;
   if (v.all_ok()) {
     result.status = solve_status::converged;
     result.termination = termination_type::converged;
-    message << "converged under the operations constraints: " << k << " fixed-steered burns of min_burn_s ("
-            << found.message << "); every check passed";
+    message << "converged under the operations constraints: " << k << " fixed-steered burns of "
+            << (free_chosen ? figure(burn_s) + " s, a free length" : std::string("min_burn_s")) << " (" << found.message
+            << "); every check passed";
     why.clear();
   } else {
     result.status = solve_status::failed;

@@ -77,7 +77,8 @@ struct fixed_plan {
 struct fixed_evaluation {
   vec6 roe_final_m = vec6::Zero();
   double mass_final_kg = 0;
-  matx jacobian;  // dimension x unknowns (only with_jacobian)
+  matx jacobian;     // dimension x unknowns (only with_jacobian)
+  vecx length_rate;  // d X(tf) / d (n burn_s), every burn lengthened at once (only with_jacobian)
 };
 fixed_evaluation evaluate_fixed_plan(const transfer_problem& problem, const planner_model& model,
                                      const fixed_plan& plan, bool with_jacobian);
@@ -113,6 +114,50 @@ struct fixed_steering_outcome {
 fixed_steering_outcome solve_fixed_steering(const transfer_problem& problem, const solver_options& options, int burns,
                                             double burn_s, double min_coast_s,
                                             const std::vector<fixed_plan>& extra_starts);
+
+// The fixed-steered plan of `burns` burns with one common free length ell >= min_burn_s
+// that burns least: minimise n ell subject to X(tf) = Xf over x = (n s_j, alpha_j[, beta_j],
+// n ell). Planar with two burns that is 5 unknowns for 4 equations, and near the free
+// drift the equations have rank 3 on the solutions (the translation, and the burns'
+// delta-a and |delta-e| balances coinciding), so the solutions of one ell are isolated
+// (but for the translation) and ell moves along a one-parameter family whose least ell
+// is sought. Its first-order conditions, X(tf) = Xf and grad(n ell) = J^T mu (J the
+// dimension x (unknowns + 1) Jacobian, mu the target's multipliers), are a square system
+// in (x, mu): damped Newton with least-norm steps (mu is defined only up to J's left null
+// vector, x up to the translation) from a point of the family (the same Newton on
+// X(tf) = Xf alone, least-norm, from each start) with mu the least-squares solution of
+// J^T mu = grad(n ell). Its Jacobian's block d(J^T mu)/dx is the Lagrangian's second
+// derivative: by central differences of the exact J, step 1e-4 rad (J's third
+// derivatives are O(1) per rad^3: 2e-9 of it truncated, its rounding 1e-16 / 1e-4 of it),
+// enough for Newton (the residual itself is exact). Every converged start is then
+// probed along the family (probe_length_family); the least ell that is stationary and
+// not lower on either side is kept. Refused where the minimum lies below min_burn_s
+// (there the held plan of solve_fixed_steering is the answer).
+struct length_probe {
+  double rise_s = NAN;       // the mean of ell at +-step along the family less ell [s]
+  double asymmetry_s = NAN;  // half the difference of the two sides [s]: first order
+};
+struct fixed_length_outcome : fixed_steering_outcome {
+  vecx multipliers;           // mu [1/m], the target's
+  double stationarity = NAN;  // max |J^T mu - grad(n ell)| (dimensionless)
+  std::vector<length_probe> probes;
+  bool second_order_ok = false;  // every probe rises and its first-order part is below its rise
+  // The family passed min_burn_s on the way down: plan is then the held plan of
+  // min_burn_s found next to it (solve_fixed_steering), no minimum of a free length.
+  bool reached_min_burn = false;
+};
+fixed_length_outcome solve_fixed_free_length(const transfer_problem& problem, const solver_options& options, int burns,
+                                             double min_burn_s, double min_coast_s,
+                                             const std::vector<fixed_plan>& extra_starts);
+
+// ell along the family of solutions of X(tf) = Xf through a converged plan: each unit
+// direction of J's null space orthogonal to the translation (every start moved alike),
+// the plan moved by +-step_rad along it and brought back onto X(tf) = Xf by least-norm
+// Newton (its corrections lie in J's row space, so the point stays step_rad along the
+// direction to first order). At a minimum of ell, rise > 0 and asymmetry = O(step^3)
+// plus the stationarity times step.
+std::vector<length_probe> probe_length_family(const transfer_problem& problem, const solver_options& options,
+                                              const fixed_plan& plan, double step_rad);
 
 // Starts for solve_fixed_steering: `burns` burns spread evenly over [0, tf - burn_s]
 // (at the middle of their slots, then a quarter and three quarters in), the first
