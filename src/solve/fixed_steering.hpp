@@ -1,7 +1,9 @@
 #pragma once
 // Plans whose burns all last exactly min_burn_s at full thrust, each in one fixed RTN
 // direction (a fixed attitude per burn): the operations constraints' answer where the
-// primer law has none.
+// primer law has none; and, where no such plan of k burns converges, k burns of one
+// common free length above min_burn_s, the least along their family
+// (solve_fixed_free_length).
 //
 // Why. Near the free drift the unconstrained optimum's burns last a fraction of a second;
 // under a realistic minimum on-time (2 s to 60 s and more) every burn of a plan is held at
@@ -121,12 +123,19 @@ fixed_steering_outcome solve_fixed_steering(const transfer_problem& problem, con
 // drift the equations have rank 3 on the solutions (the translation, and the burns'
 // delta-a and |delta-e| balances coinciding), so the solutions of one ell are isolated
 // (but for the translation) and ell moves along a one-parameter family whose least ell
-// is sought. Its first-order conditions, X(tf) = Xf and grad(n ell) = J^T mu (J the
-// dimension x (unknowns + 1) Jacobian, mu the target's multipliers), are a square system
-// in (x, mu): damped Newton with least-norm steps (mu is defined only up to J's left null
-// vector, x up to the translation) from a point of the family (the same Newton on
-// X(tf) = Xf alone, least-norm, from each start) with mu the least-squares solution of
-// J^T mu = grad(n ell). Its Jacobian's block d(J^T mu)/dx is the Lagrangian's second
+// is sought. From each start, least-norm Newton on X(tf) = Xf alone reaches a point of
+// the family; from there the plan descends along it (the projection of -grad(n ell) on
+// J's null space less the translation, each step brought back onto X(tf) = Xf), which
+// also leaves a crossing of two branches (two along-track burns a whole orbit apart,
+// where J's rank falls by one more and the first-order conditions hold at a point that is
+// no minimum: measured, 2.758 s there against 2.754 s down one branch). Where ell passes
+// below min_burn_s on the way, the held plan next to that point is solved instead
+// (reached_min_burn). Otherwise the first-order conditions, X(tf) = Xf and
+// grad(n ell) = J^T mu (J the dimension x (unknowns + 1) Jacobian, mu the target's
+// multipliers), a square system in (x, mu), are polished by damped Newton with
+// least-norm steps (mu is defined only up to J's left null vector, x up to the
+// translation), mu starting from the least-squares solution of J^T mu = grad(n ell);
+// accepted where |J^T mu - grad(n ell)| <= 1e-6. Its Jacobian's block d(J^T mu)/dx is the Lagrangian's second
 // derivative: by central differences of the exact J, step 1e-4 rad (J's third
 // derivatives are O(1) per rad^3: 2e-9 of it truncated, its rounding 1e-16 / 1e-4 of it),
 // enough for Newton (the residual itself is exact). Every converged start is then
@@ -176,8 +185,11 @@ std::vector<fixed_plan> fixed_plan_starts_from(const transfer_problem& problem, 
 // The operations constraints' fixed-steered plan in place of `result` (the unconstrained
 // optimum, whose costates and burns seed the starts), where it is cheaper than
 // best_final_mass_kg (the cheapest primer-steered plan found, -INFINITY for none):
-// k = max(2, ceil(needed_burn_s / min_burn_s)) burns first (fewer cannot burn what every
-// plan needs, and one burn has fewer unknowns than equations), then k + 1, up to 6. On a
+// k = max(2, ceil(needed_burn_s / min_burn_s)) burns held at min_burn_s first (fewer cannot
+// burn what every plan needs, and one burn has fewer unknowns than equations); where none
+// converges, k burns of a free length (solve_fixed_free_length), and k + 1 held (at most
+// 6) only where the free length burns more than (k + 1) min_burn_s or does not converge;
+// the cheaper kept. The decisions say what was tried and what each cost. On a
 // converged plan, result and report are filled (status converged only if every check of
 // the fixed steering passes; lambda0 and lambda_m0 NaN: no costates steer it) and true is
 // returned; otherwise false with the reason in `why`.

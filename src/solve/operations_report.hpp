@@ -58,7 +58,7 @@ struct operations_report {
   // thrust in one fixed RTN direction, alpha and beta per burn, in burn order; the result
   // then has no costates).
   std::string steering = "primer";
-  double fixed_burn_s = NAN;  // every fixed-steered burn's length [s]
+  double fixed_burn_s = NAN;  // every fixed-steered burn's length [s]: min_burn_s, or a free length above it
   std::vector<double> fixed_alpha_rad, fixed_beta_rad;
   // The fixed-steered plan's checks, one sentence each with its figure and verdict, and
   // those of the primer law that do not apply to it.
