@@ -357,7 +357,7 @@ TEST_CASE("fixed steering: a free length is stationary and least along its famil
   }
 }
 
-TEST_CASE("fixed steering: 35 m from the drift under 10 s, three held burns beat two of a free length",
+TEST_CASE("fixed steering: 35 m from the drift under 10 s, two burns of a free length tried, three held kept",
           "[numeric][operations]") {
   // The dual bound needs 19.4 s: two burns of 10 s first. Measured: no two burns of 10 s
   // converge, nor any start of two of a free length reach the family; three of 10 s do.

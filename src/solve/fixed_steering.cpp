@@ -492,36 +492,27 @@ fixed_length_outcome solve_fixed_free_length(const transfer_problem& problem, co
     }
     return true;
   };
-  const auto on_family = [&](const vecx& x, bool with_jacobian) {
-    newton_evaluation r;
-    if (!fits(length_plan_of(x, per, n), true)) {
-      r.error = "a burn outside [0, tf], shorter than min_burn_s, or a coast shorter than min_coast_s";
+  // X(tf) - Xf over x: reaching the family (at_least_min: from a start of min_burn_s or
+  // more) and descending along it (below min_burn_s allowed, to see the family pass it).
+  const auto family_function = [&](bool at_least_min) {
+    return [&, at_least_min](const vecx& x, bool with_jacobian) {
+      newton_evaluation r;
+      if (!fits(length_plan_of(x, per, n), at_least_min)) {
+        r.error =
+            "a burn outside [0, tf], of no length or shorter than min_burn_s, or a coast shorter than min_coast_s";
+        return r;
+      }
+      r.ok = true;
+      if (with_jacobian) {
+        r.jacobian = full_jacobian(problem, *model, x, per, &r.residual);
+      } else {
+        const fixed_evaluation e = evaluate_fixed_plan(problem, *model, length_plan_of(x, per, n), false);
+        r.residual = (e.roe_final_m - problem.roe_final_m).head(dim);
+      }
       return r;
-    }
-    r.ok = true;
-    if (with_jacobian) {
-      r.jacobian = full_jacobian(problem, *model, x, per, &r.residual);
-    } else {
-      const fixed_evaluation e = evaluate_fixed_plan(problem, *model, length_plan_of(x, per, n), false);
-      r.residual = (e.roe_final_m - problem.roe_final_m).head(dim);
-    }
-    return r;
+    };
   };
-  const auto free_family = [&](const vecx& x, bool with_jacobian) {
-    newton_evaluation r;
-    if (!fits(length_plan_of(x, per, n), false)) {
-      r.error = "a burn outside [0, tf] or of no length, or a coast shorter than min_coast_s";
-      return r;
-    }
-    r.ok = true;
-    if (with_jacobian) {
-      r.jacobian = full_jacobian(problem, *model, x, per, &r.residual);
-    } else {
-      const fixed_evaluation e = evaluate_fixed_plan(problem, *model, length_plan_of(x, per, n), false);
-      r.residual = (e.roe_final_m - problem.roe_final_m).head(dim);
-    }
-    return r;
-  };
+  const newton_function on_family = family_function(true), free_family = family_function(false);
   // The first-order conditions in w = (x, mu): X(tf) - Xf = 0 and J^T mu - e_ell = 0.
   const auto kkt = [&](const vecx& w, bool with_jacobian) {
     newton_evaluation r;
@@ -555,9 +546,11 @@ fixed_length_outcome solve_fixed_free_length(const transfer_problem& problem, co
     }
     return r;
   };
-  // Stationarity to 1e-9: along a unit direction of the family (rad), ell's first-order
-  // change is at most 1e-9 rad of n ell (1e-6 s at n = 1e-3 /s), far below what the
-  // position tolerance leaves of ell.
+  // Newton's stationarity tolerance 1e-9 (rad of n ell per rad along the family: J^T mu
+  // is exact, so only rounding limits it). A point is accepted at 1e-6 (the descent's own
+  // point where the polish does not converge lower, measured 5.9e-8 under 2 s): over the
+  // probe's 0.01 rad, ell's first-order change is then at most 1e-8 rad (1e-5 s at n =
+  // 1.05e-3 /s), and the probe checks that part against the rise directly.
   vecx tolerances(dim + size);
   tolerances << vecx::Constant(dim, options.position_tolerance_m), vecx::Constant(size, 1e-9);
   const newton_settings settings = family_settings(options);
@@ -614,12 +607,14 @@ fixed_length_outcome solve_fixed_free_length(const transfer_problem& problem, co
       const fixed_steering_outcome h_out =
           solve_fixed_steering(problem, options, burns, min_burn_s, min_coast_s, {held});
       out.iterations += h_out.iterations;
-      if (h_out.converged && h_out.starts_tried == 1) {
+      if (h_out.converged) {
+        const int iterations = out.iterations, starts_tried = out.starts_tried;
         static_cast<fixed_steering_outcome&>(out) = h_out;
-        out.iterations += family.iterations;
+        out.iterations = iterations;
+        out.starts_tried = starts_tried;
         out.reached_min_burn = true;
-        out.message = "down the family of free length from start " + std::to_string(out.starts_tried) +
-                      " to min_burn_s, there held";
+        out.message = "down the family of free length from start " + std::to_string(starts_tried) +
+                      " to min_burn_s, there held (" + h_out.message + ")";
         return out;
       }
       last = "the family passes min_burn_s, but the held plan next to it did not converge";
