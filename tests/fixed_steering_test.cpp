@@ -376,3 +376,19 @@ TEST_CASE("fixed steering: 35 m from the drift under 10 s, two burns of a free l
   CHECK(r.burn_time_s == Approx(30).epsilon(1e-12));
   CHECK(o.decisions[0].find("2 burns of a free length") != std::string::npos);
 }
+
+TEST_CASE("fixed steering: a family that passes min_burn_s gives the held plan", "[numeric][operations]") {
+  // Under 10 s two burns of exactly 10 s exist (the held solve finds them); from the
+  // free-length search the descent passes 10 s and the held plan next to it is solved
+  // (measured: from the first start). Its burns are 10 s and it reaches the target.
+  const case_config c = load(with(near_drift, 10, 30));
+  const fixed_length_outcome f = solve_fixed_free_length(c.problem, c.solver, 2, 10, 30, {});
+  INFO(f.message);
+  REQUIRE(f.converged);
+  CHECK(f.reached_min_burn);
+  CHECK(f.plan.burn_s == 10);
+  CHECK((f.roe_final_m - c.problem.roe_final_m).head(c.problem.dimension).lpNorm<Eigen::Infinity>() <=
+        c.solver.accept_terminal_error_m);
+  for (std::size_t j = 1; j < f.plan.burns.size(); ++j)
+    CHECK(f.plan.burns[j].start_s - f.plan.burns[j - 1].start_s - 10 >= 30 - 1e-6);
+}

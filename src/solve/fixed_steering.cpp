@@ -548,7 +548,7 @@ fixed_length_outcome solve_fixed_free_length(const transfer_problem& problem, co
   };
   // Newton's stationarity tolerance 1e-9 (rad of n ell per rad along the family: J^T mu
   // is exact, so only rounding limits it). A point is accepted at 1e-6 (the descent's own
-  // point where the polish does not converge lower, measured 5.9e-8 under 2 s): over the
+  // point where the polish is not kept, 5.9e-8 measured under 2 s): over the
   // probe's 0.01 rad, ell's first-order change is then at most 1e-8 rad (1e-5 s at n =
   // 1.05e-3 /s), and the probe checks that part against the rise directly.
   vecx tolerances(dim + size);
@@ -625,11 +625,16 @@ fixed_length_outcome solve_fixed_free_length(const transfer_problem& problem, co
     gradient(size - 1) = 1;
     vecx w(size + dim);
     w << x, j.transpose().completeOrthogonalDecomposition().solve(gradient);
-    // The first-order conditions polished by Newton from there (kept only if it converges
-    // no higher: else the descent's own point and its least-squares mu).
+    // The first-order conditions polished by Newton from there, kept unless it lands
+    // higher than twice what the position tolerance leaves of ell (tolerance /
+    // |dX/d(n ell)|: the descent's point reaches the target only to it; measured under
+    // 2 s, 5.5e-6 s of 2.75 s, the polish 5.55e-6 s higher, its stationarity 7.8e-11);
+    // otherwise the descent's point and its least-squares mu.
     const newton_outcome stationary = damped_newton(kkt, w, tolerances, settings);
     out.iterations += stationary.iterations;
-    if (stationary.status == newton_status::converged && stationary.unknowns(size - 1) <= x(size - 1) * (1 + 1e-9))
+    const double ell_resolution = options.position_tolerance_m / j.col(size - 1).norm();
+    if (stationary.status == newton_status::converged &&
+        stationary.unknowns(size - 1) <= x(size - 1) + 2 * ell_resolution)
       w = stationary.unknowns;
     const newton_evaluation at = kkt(w, false);
     const double stationarity = at.ok ? at.residual.tail(size).lpNorm<Eigen::Infinity>() : INFINITY;
