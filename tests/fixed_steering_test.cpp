@@ -4,8 +4,11 @@
 // here: the Jacobian against central differences, the quadrature against the Runge-Kutta
 // flight, and the rephasing case 5 m from the free drift under min_burn_s 2, 10 and 60 s
 // (planar, and a 3-D variant with an inclination change): converged, every check passed,
-// limits met, the delta-v that of k min_burn_s of full thrust, the burn table's vectors the
-// fixed directions.
+// limits met, the delta-v that of k burns of full thrust, the burn table's vectors the
+// fixed directions. And burns of a free length: dX/d ell against central differences,
+// two burns of 2.754 s under 2 s (cheaper than three of 2 s) stationary and least along
+// their family, a family passing min_burn_s giving the held plan, and 35 m from the drift
+// under 10 s the free length tried and three held burns kept.
 #include <catch2/catch.hpp>
 
 #include <cmath>
