@@ -986,6 +986,14 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
   operations_report report;
   report.delta_v_unconstrained_mps = result.delta_v_mps;
   const auto finish = [&] { result.operations = report; };
+  // The solve ends with this status and message, the operations report saying the same.
+  const auto end_with = [&](solve_status status, termination_type termination, std::string message) {
+    result.status = status;
+    result.termination = termination;
+    result.message = std::move(message);
+    report.message = result.message;
+    finish();
+  };
   if (result.status != solve_status::converged) {
     report.message = std::string("not applied: the unconstrained solve is ") + to_string(result.status);
     return finish();
@@ -1016,11 +1024,7 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
       std::ostringstream m;
       m << "infeasible under the operations constraints: they allow at most " << on_max << " s of burn, " << dv_max
         << " m/s, below the certified lower bound " << result.dual_bound_mps << " m/s of every plan";
-      result.status = solve_status::infeasible;
-      result.termination = termination_type::infeasible;
-      result.message = m.str();
-      report.message = result.message;
-      return finish();
+      return end_with(solve_status::infeasible, termination_type::infeasible, m.str());
     }
   }
   const std::vector<arc> original = arcs_of(result.thrust_on_at_start, result.switch_times_s, tf);
@@ -1051,13 +1055,10 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
           "the unconstrained optimum meets every operations constraint (its burns as the shadow cuts them)";
       return finish();
     }
-    result.status = solve_status::failed;
-    result.termination = termination_type::not_converged;
-    result.message =
+    return end_with(
+        solve_status::failed, termination_type::not_converged,
         "operations: a limit binds on the unconstrained optimum's burns as the shadow cuts them; burn constraints "
-        "on burns the shadow cuts or dims are not solved (only where the shadow lies in coasts)";
-    report.message = result.message;
-    return finish();
+        "on burns the shadow cuts or dims are not solved (only where the shadow lies in coasts)");
   }
   std::vector<std::size_t> short_arcs, long_burns;
   for (std::size_t j = 0; j < original.size(); ++j)
@@ -1212,13 +1213,10 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
     report.duty_reach_bound_mps = proof.reach_bound_mps;
     report.duty_target_mps = proof.target_mps;
     if (proof.proven) {
-      result.status = solve_status::infeasible;
-      result.termination = termination_type::infeasible;
-      result.message = "infeasible under the operations constraints: " + describe(proof, *operations.duty_cycle) +
-                       " (" + std::to_string(report.candidates) + " structures tried" +
-                       (last_why.empty() ? "" : "; last: " + last_why) + ")";
-      report.message = result.message;
-      return finish();
+      return end_with(solve_status::infeasible, termination_type::infeasible,
+                      "infeasible under the operations constraints: " + describe(proof, *operations.duty_cycle) + " (" +
+                          std::to_string(report.candidates) + " structures tried" +
+                          (last_why.empty() ? "" : "; last: " + last_why) + ")");
     }
     if (std::isfinite(proof.reach_bound_mps)) not_proven += ": " + describe(proof, *operations.duty_cycle);
   }
@@ -1235,21 +1233,14 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
     if (!best.ok && !why.empty()) last_why += (last_why.empty() ? "" : "; ") + ("fixed steering: " + why);
   }
   if (best.ok && shadow && shadow_touches(*shadow, burns_of(best.arcs))) {
-    result.status = solve_status::failed;
-    result.termination = termination_type::not_converged;
-    result.message =
-        "operations: the constrained plan's burns reach into the shadow, where the active set does not "
-        "model the thrust's edges; not solved";
-    report.message = result.message;
-    return finish();
+    return end_with(solve_status::failed, termination_type::not_converged,
+                    "operations: the constrained plan's burns reach into the shadow, where the active set does not "
+                    "model the thrust's edges; not solved");
   }
   if (!best.ok) {
-    result.status = solve_status::failed;
-    result.termination = termination_type::not_converged;
-    result.message = "operations: no plan meets the burn constraints (" + std::to_string(report.candidates) +
-                     " structures tried" + (last_why.empty() ? "" : "; last: " + last_why) + "); " + not_proven;
-    report.message = result.message;
-    return finish();
+    return end_with(solve_status::failed, termination_type::not_converged,
+                    "operations: no plan meets the burn constraints (" + std::to_string(report.candidates) +
+                        " structures tried" + (last_why.empty() ? "" : "; last: " + last_why) + "); " + not_proven);
   }
 
   // The constrained plan replaces the result; its switch list is part of the answer.
