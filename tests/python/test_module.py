@@ -249,9 +249,14 @@ class IspTrade(unittest.TestCase):
         code, expected = cli_json("isp-trade", config("power-case-b.yaml"))
         self.assertEqual(code, 0)
         # In a thread, while this one keeps running Python: with the GIL released during
-        # the trade's solves, this thread's longest pause stays far below the trade.
+        # the trade's solves, this thread's longest pause stays far below one trade. Three
+        # trades in a row, for one takes ~0.1 s on the 2-core CI machine and the whole must
+        # stand well above the interpreter's 5 ms switch interval; a trade that held the GIL
+        # would pause this thread for its whole length, above half of it.
+        trades = 3
         result = {}
-        longest = run_watching_this_thread(lambda: roeopt.isp_trade(config("power-case-b.yaml")), result)
+        longest = run_watching_this_thread(
+            lambda: [roeopt.isp_trade(config("power-case-b.yaml")) for _ in range(trades)][-1], result)
         got = result["value"]
         self.assertEqual(sorted(got), sorted(expected))
         # time_s: the trade's wall-clock time, the only field two runs may disagree on.
@@ -259,8 +264,8 @@ class IspTrade(unittest.TestCase):
                          {k: v for k, v in expected.items() if k != "time_s"})
         self.assertEqual(got["status"], "converged")
         self.assertGreater(len(got["curve"]), 3)
-        self.assertGreater(result["seconds"], 0.1, "the trade should take a while for the GIL check to mean anything")
-        self.assertLess(longest, 0.5 * result["seconds"])
+        self.assertGreater(result["seconds"], 0.1, "the trades should take a while for the GIL check to mean anything")
+        self.assertLess(longest, 0.5 * result["seconds"] / trades)
         self.assertTrue(roeopt.isp_trade.__doc__ and "isp-trade" in roeopt.isp_trade.__doc__)
         self.assertIn("isp_trade", roeopt.__all__)
 
