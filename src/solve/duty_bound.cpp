@@ -30,7 +30,10 @@ constexpr double refine_first_eps = 1e-3;
 
 double revolution_s(const planner_model& model) { return constants::two_pi / model.mean_motion(); }
 
-// The cells with their budgets K_k = min(max_on_s, length).
+// The cells with their budgets K_k = min(max_on_s, length), plus what a cell longer than
+// window_s adds: the last cell may exceed it by duty_cells' sliver (a cut within 1e-9 of tf
+// of tf is dropped), and a window of it burns at most max_on_s, so the whole at most
+// max_on_s plus the excess.
 struct cell {
   double start, end, budget;
   double length() const { return end - start; }
@@ -40,7 +43,7 @@ struct cell {
 std::vector<cell> cells_of(double tf, const duty_cycle_limit& duty, double offset) {
   std::vector<cell> out;
   for (const auto& c : duty_cells(tf, duty.window_s, offset))
-    out.push_back({c[0], c[1], std::min(duty.max_on_s, c[1] - c[0])});
+    out.push_back({c[0], c[1], std::min(c[1] - c[0], duty.max_on_s + std::max(0.0, c[1] - c[0] - duty.window_s))});
   return out;
 }
 
@@ -243,8 +246,8 @@ vec6 minimise_support(const node_set& q, const vec6& d6, int nx, const vec6& sta
 std::vector<std::array<double, 2>> duty_cells(double tf_s, double window_s, double offset_s) {
   if (window_s >= tf_s) return {{0.0, tf_s}};
   std::vector<double> cuts{0.0};
-  // A cut within 1e-9 of tf of the next one would leave a sliver cell: harmless, but
-  // nothing to bound.
+  // A cut within 1e-9 of tf of tf would leave a sliver cell; it is dropped, and the last
+  // cell, longer than window_s by at most that, gets the excess in its budget (cells_of).
   const double sliver = 1e-9 * tf_s;
   for (double c = offset_s > sliver ? offset_s : window_s; c < tf_s - sliver; c += window_s) cuts.push_back(c);
   cuts.push_back(tf_s);

@@ -224,7 +224,9 @@ std::vector<fixed_plan> fixed_plan_starts_from(const transfer_problem& problem, 
                                                const std::vector<std::array<double, 2>>& burns_s, int burns,
                                                double burn_s) {
   std::vector<fixed_plan> out;
-  const int count = static_cast<int>(burns_s.size());
+  // At most the first 16 burns (the mask walk below takes 2^count steps; the spread
+  // starts of fixed_plan_starts cover plans that need later ones).
+  const int count = std::min(static_cast<int>(burns_s.size()), 16);
   if (burns < 1 || burns > count || !lambda0.allFinite()) return out;
   const auto model = problem.planner();
   const double span = problem.duration_s - burn_s;
@@ -722,6 +724,13 @@ bool apply_fixed_steering(const transfer_problem& problem, const solver_options&
   const double flow = problem.thrust_N / problem.exhaust_velocity_mps;
   const double tf = problem.duration_s;
   if (!(min_burn > 0)) return false;  // nothing is held at a minimum: nothing to say
+  // At most 64 burns (the Newton system's size grows as 3 k; near the free drift a few
+  // burns do), and only where the dual bound's burn time is a number.
+  constexpr int largest_burn_count = 64;
+  if (!(needed_burn_s / min_burn <= largest_burn_count)) {
+    why = "fixed steering needs more than " + std::to_string(largest_burn_count) + " burns of min_burn_s: not tried";
+    return false;
+  }
   // Burns fewer than needed_burn_s / min_burn_s cannot reach the target (every plan burns
   // at least needed_burn_s); one burn has 2 (planar) or 3 unknowns for 4 or 6 equations.
   const int first = std::max(2, static_cast<int>(std::ceil(needed_burn_s / min_burn)));
@@ -779,20 +788,30 @@ bool apply_fixed_steering(const transfer_problem& problem, const solver_options&
       }
       if (held_next.converged) {
         found = held_next;
-      } else if (free_length.converged && cheaper(free_time_s)) {
+      } else if (free_length.converged && cheaper(free_time_s) && free_length.plan.burn_s <= operations.max_burn_s) {
         found = free_length;
         free_chosen = true;
       }
     }
   }
   if (!found.converged) return false;
+  // Burns in order with a coast between each two: the switch list must increase, and the
+  // Newton's 1e-6 s slack on min_coast_s could let two touch where min_coast_s is 0.
+  for (std::size_t j = 1; j < found.plan.burns.size(); ++j)
+    if (!(found.plan.burns[j].start_s > found.plan.burns[j - 1].start_s + found.plan.burn_s)) {
+      why = "the fixed-steered burns touch or overlap";
+      return false;
+    }
   const fixed_plan& plan = found.plan;
   const double burn_s = plan.burn_s;
   const int k = static_cast<int>(plan.burns.size());
   const double gap_unconstrained = result.optimality_gap;
 
   // The plan replaces the result: its burns as switches (a burn from t = 0 starts on, one
-  // ending at tf ends there).
+  // ending at tf ends there). Kept to restore where the plan fails its checks while a
+  // primer-steered plan exists (that plan then stands).
+  const solve_result result_before = result;
+  const operations_report report_before = report;
   result.lambda0 = vec6::Constant(NAN);
   result.lambda_m0 = NAN;
   result.switch_times_s.clear();
@@ -884,7 +903,7 @@ bool apply_fixed_steering(const transfer_problem& problem, const solver_options&
   checks = {"lambda_m(tf) = 1, the primer alignment and the sign of S on arcs: not applicable (fixed steering)"};
   // Limits: every burn exactly the plan's length (to 1e-6 s), that at least min_burn_s,
   // inside [0, tf], every coast between two at least min_coast_s.
-  report.max_limit_violation_s = std::max(0.0, min_burn - burn_s);
+  report.max_limit_violation_s = std::max({0.0, min_burn - burn_s, burn_s - operations.max_burn_s});
   bool limits_ok = static_cast<int>(burns.size()) == k;
   for (std::size_t j = 0; j < burns.size(); ++j) {
     report.max_limit_violation_s = std::max(report.max_limit_violation_s, std::abs(burns[j][1] - burns[j][0] - burn_s));
@@ -893,10 +912,11 @@ bool apply_fixed_steering(const transfer_problem& problem, const solver_options&
           std::max(report.max_limit_violation_s, operations.min_coast_s - (burns[j][0] - burns[j - 1][1]));
   }
   limits_ok = limits_ok && report.max_limit_violation_s <= 1e-6;
-  checks.push_back(
-      std::string(free_chosen ? "burns of " + figure(burn_s) + " s (at least min_burn_s)" : "burns of min_burn_s") +
-      " and coasts of at least min_coast_s: largest violation " + figure(report.max_limit_violation_s) + " s, " +
-      (limits_ok ? "ok" : "FAILS"));
+  checks.push_back(std::string(free_chosen
+                                   ? "burns of " + figure(burn_s) + " s (at least min_burn_s, at most max_burn_s)"
+                                   : "burns of min_burn_s") +
+                   " and coasts of at least min_coast_s: largest violation " + figure(report.max_limit_violation_s) +
+                   " s, " + (limits_ok ? "ok" : "FAILS"));
   // A free length's optimality along its family (solve_fixed_free_length): J^T mu =
   // grad(n ell) to 1e-6 (its tolerance there), and ell rising on both sides of every
   // direction of the family by more than its first-order part.
@@ -1007,6 +1027,12 @@ bool apply_fixed_steering(const transfer_problem& problem, const solver_options&
     for (const auto& c : checks)
       if (c.find("FAILS") != std::string::npos) message << " " << c << ";";
     if (!v.gap_ok) message << " the unconstrained gap";
+    if (best_final_mass_kg > -INFINITY) {
+      result = result_before;
+      report = report_before;
+      why = message.str();
+      return false;
+    }
   }
   result.message = message.str();
   report.message = result.message;

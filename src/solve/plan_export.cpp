@@ -23,6 +23,8 @@ std::vector<burn_record> burn_records(const transfer_problem& problem, const sol
   // A fixed-steered plan (solve/fixed_steering.hpp) has no costates: each burn's own direction.
   const std::optional<fixed_plan> fixed = fixed_plan_of(result, problem.duration_s);
   if (!fixed && (!result.lambda0.allFinite() || !std::isfinite(result.lambda_m0))) return {};
+  if (fixed && fixed->burns.size() != burns_s.size())
+    throw std::runtime_error("burn_records: the burn list does not match the fixed-steered plan's burns");
   std::vector<double> times;
   for (const auto& burn : burns_s) times.insert(times.end(), {burn[0], burn[1]});
   std::sort(times.begin(), times.end());  // (already in order; sorting guards the propagation's contract)
@@ -64,9 +66,8 @@ std::vector<burn_record> burn_records(const transfer_problem& problem, const sol
       const double mid = b.start_s + (k + 0.5) * h;
       for (std::size_t j = 0; j < shooting_detail::gauss_nodes.size(); ++j) {
         const double t = mid + 0.5 * h * shooting_detail::gauss_nodes[j];
-        const vec3 p = fixed && burn_index < fixed->burns.size()
-                           ? fixed_direction(fixed->burns[burn_index].alpha_rad, fixed->burns[burn_index].beta_rad)
-                           : vec3(planner->primer_map(t) * result.lambda0);
+        const vec3 p = fixed ? fixed_direction(fixed->burns[burn_index].alpha_rad, fixed->burns[burn_index].beta_rad)
+                             : vec3(planner->primer_map(t) * result.lambda0);
         const double norm = p.norm();
         if (norm > 0) b.dv_rtn_mps += 0.5 * h * shooting_detail::gauss_weights[j] * accel(t) * p / norm;
       }
