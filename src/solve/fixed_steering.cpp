@@ -51,6 +51,34 @@ void burn_quadrature(double length_s, double period_s, F&& f) {
   }
 }
 
+// The 1e-6 s of the operations' limits: an iterate is held to the limits within it.
+constexpr double limit_slack_s = 1e-6;
+
+// Every burn (each `length_s` long) inside [0, tf], in order, each coast between two at
+// least min_coast_s: an iterate outside is refused, so that damped Newton bisects its
+// step, and the answer meets them.
+bool burns_fit(const fixed_plan& p, double length_s, double tf, double min_coast_s) {
+  for (std::size_t j = 0; j < p.burns.size(); ++j) {
+    const double s = p.burns[j].start_s;
+    if (!(s >= -limit_slack_s && s + length_s <= tf + limit_slack_s)) return false;
+    if (j > 0 && !(s - (p.burns[j - 1].start_s + length_s) >= min_coast_s - limit_slack_s)) return false;
+  }
+  return true;
+}
+
+// Why `burns` burns of at least `length_s` cannot be solved for (the thrust restricted, or
+// they and their coasts longer than the transfer), or empty. `length_name` names the length
+// in the message.
+std::string fixed_plan_refusal(const transfer_problem& problem, int burns, double length_s, double min_coast_s,
+                               const char* length_name) {
+  if (problem.thrust_restricted())
+    return std::string("the thrust is not always fully available: k burns do not cost k ") + length_name +
+           " of full thrust";
+  if (!(burns * length_s + (burns - 1) * min_coast_s <= problem.duration_s))
+    return "the burns and coasts do not fit in the transfer";
+  return {};
+}
+
 }  // namespace
 
 fixed_evaluation evaluate_fixed_plan(const transfer_problem& problem, const planner_model& model,
@@ -256,15 +284,9 @@ fixed_steering_outcome solve_fixed_steering(const transfer_problem& problem, con
                                             double burn_s, double min_coast_s,
                                             const std::vector<fixed_plan>& extra_starts) {
   fixed_steering_outcome out;
-  if (problem.thrust_restricted()) {
-    out.message = "the thrust is not always fully available: k burns do not cost k min_burn_s of full thrust";
-    return out;
-  }
+  out.message = fixed_plan_refusal(problem, burns, burn_s, min_coast_s, "min_burn_s");
+  if (!out.message.empty()) return out;
   const double tf = problem.duration_s;
-  if (!(burns * burn_s + (burns - 1) * min_coast_s <= tf)) {
-    out.message = "the burns and coasts do not fit in the transfer";
-    return out;
-  }
   const auto model = problem.planner();
   const double n = model->mean_motion();
   const int per = unknowns_per_burn(problem), dim = problem.dimension;
@@ -276,18 +298,7 @@ fixed_steering_outcome solve_fixed_steering(const transfer_problem& problem, con
       p.burns.push_back({z(per * j) / n, z(per * j + 1), per == 3 ? z(per * j + 2) : 0.0});
     return p;
   };
-  // Every burn inside [0, tf], in order, each coast between two at least min_coast_s
-  // (to the 1e-6 s of the operations' limits): an iterate outside is refused, so that
-  // damped Newton bisects its step, and the answer meets them.
-  constexpr double slack_s = 1e-6;
-  const auto fits = [&](const fixed_plan& p) {
-    for (std::size_t j = 0; j < p.burns.size(); ++j) {
-      const double s = p.burns[j].start_s;
-      if (!(s >= -slack_s && s + burn_s <= tf + slack_s)) return false;
-      if (j > 0 && !(s - (p.burns[j - 1].start_s + burn_s) >= min_coast_s - slack_s)) return false;
-    }
-    return true;
-  };
+  const auto fits = [&](const fixed_plan& p) { return burns_fit(p, burn_s, tf, min_coast_s); };
   const auto function = [&](const vecx& z, bool with_jacobian) {
     newton_evaluation r;
     const fixed_plan p = plan_of(z);
@@ -469,30 +480,18 @@ fixed_length_outcome solve_fixed_free_length(const transfer_problem& problem, co
                                              double min_burn_s, double min_coast_s,
                                              const std::vector<fixed_plan>& extra_starts) {
   fixed_length_outcome out;
-  if (problem.thrust_restricted()) {
-    out.message = "the thrust is not always fully available: k burns do not cost k ell of full thrust";
-    return out;
-  }
+  out.message = fixed_plan_refusal(problem, burns, min_burn_s, min_coast_s, "ell");
+  if (!out.message.empty()) return out;
   const double tf = problem.duration_s;
-  if (!(burns * min_burn_s + (burns - 1) * min_coast_s <= tf)) {
-    out.message = "the burns and coasts do not fit in the transfer";
-    return out;
-  }
   const auto model = problem.planner();
   const double n = model->mean_motion();
   const int per = unknowns_per_burn(problem), dim = problem.dimension;
   const int size = per * burns + 1;
-  constexpr double slack_s = 1e-6;
   // As solve_fixed_steering's, with the plan's own length, at least min_burn_s on the
   // family (the KKT iterates may pass below it: their answer is then refused).
   const auto fits = [&](const fixed_plan& p, bool at_least_min) {
-    if (!(p.burn_s > 0) || (at_least_min && !(p.burn_s >= min_burn_s - slack_s))) return false;
-    for (std::size_t j = 0; j < p.burns.size(); ++j) {
-      const double s = p.burns[j].start_s;
-      if (!(s >= -slack_s && s + p.burn_s <= tf + slack_s)) return false;
-      if (j > 0 && !(s - (p.burns[j - 1].start_s + p.burn_s) >= min_coast_s - slack_s)) return false;
-    }
-    return true;
+    if (!(p.burn_s > 0) || (at_least_min && !(p.burn_s >= min_burn_s - limit_slack_s))) return false;
+    return burns_fit(p, p.burn_s, tf, min_coast_s);
   };
   // X(tf) - Xf over x: reaching the family (at_least_min: from a start of min_burn_s or
   // more) and descending along it (below min_burn_s allowed, to see the family pass it).
@@ -646,7 +645,7 @@ fixed_length_outcome solve_fixed_free_length(const transfer_problem& problem, co
       continue;
     }
     fixed_plan plan = length_plan_of(w.head(size), per, n);
-    if (!(plan.burn_s >= min_burn_s - slack_s)) {
+    if (!(plan.burn_s >= min_burn_s - limit_slack_s)) {
       last = "the least length along the family, " + std::to_string(plan.burn_s) + " s, is below min_burn_s";
       continue;
     }
