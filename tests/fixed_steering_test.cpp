@@ -262,6 +262,73 @@ TEST_CASE("fixed steering: in the Keplerian plant, translating every burn keeps 
   }
 }
 
+TEST_CASE("fixed steering: the burn table check fails on a turned, moved or mis-planned burn",
+          "[numeric][operations]") {
+  // The converged two-burn plan of 10 s: its burn table flown on its own passes (measured:
+  // 1.3e-7 m from the target, the masses 8e-13 kg apart). A turn of 0.05 rad of one burn
+  // misses the target by 1.57 m (measured), over a thousand times accept_terminal_error_m
+  // (1e-3 m; checked at ten times it); 0.5 s less of a burn leaves 0.5 T/c = 2.3e-6 kg
+  // unburned, far above the masses' 1e-12 m0 (3.5e-10 kg).
+  const case_config c = load(with(near_drift, 10, 30));
+  const transfer_problem& p = c.problem;
+  const solve_result r = solve_operational(p, c.solver, std::nullopt, c.operations);
+  REQUIRE(r.status == solve_status::converged);
+  const auto plan = fixed_plan_of(r, p.duration_s);
+  REQUIRE(plan);
+  REQUIRE(plan->burns.size() == 2);
+  const burn_table_check as_solved = check_burn_table(p, c.solver, *plan, r);
+  INFO(as_solved.line);
+  CHECK(as_solved.ok);
+  CHECK(as_solved.table_terminal_error_m <= c.solver.accept_terminal_error_m);
+  const double turn = 0.05;
+  {
+    // The table's first burn turned (what the exports would fly): its vector leaves the
+    // plan's direction, and its flight misses the target.
+    solve_result turned = r;
+    turned.operations->fixed_alpha_rad[0] += turn;
+    const burn_table_check t = check_burn_table(p, c.solver, *plan, turned);
+    INFO(t.line);
+    CHECK_FALSE(t.ok);
+    CHECK(t.worst_angle_rad == Approx(turn).epsilon(1e-6));
+    CHECK(t.table_terminal_error_m > 10 * c.solver.accept_terminal_error_m);
+    CHECK(t.line.find("FAILS") != std::string::npos);
+  }
+  {
+    // Table and plan turned alike: they agree, and the flight of the table alone fails.
+    solve_result turned = r;
+    turned.operations->fixed_alpha_rad[0] += turn;
+    fixed_plan same = *plan;
+    same.burns[0].alpha_rad += turn;
+    const burn_table_check t = check_burn_table(p, c.solver, same, turned);
+    INFO(t.line);
+    CHECK_FALSE(t.ok);
+    CHECK(t.worst_angle_rad <= 1e-12);
+    CHECK(t.table_terminal_error_m > 10 * c.solver.accept_terminal_error_m);
+  }
+  {
+    // The plan turned, the table as solved: the table still flies to the target, its
+    // vectors no longer the plan's.
+    fixed_plan other = *plan;
+    other.burns[1].alpha_rad -= turn;
+    const burn_table_check t = check_burn_table(p, c.solver, other, r);
+    INFO(t.line);
+    CHECK_FALSE(t.ok);
+    CHECK(t.worst_angle_rad == Approx(turn).epsilon(1e-6));
+    CHECK(t.table_terminal_error_m <= c.solver.accept_terminal_error_m);
+  }
+  {
+    // The first burn's end 0.5 s early in the switch list: the table burns 9.5 s there
+    // with the masses of 10 s.
+    solve_result shortened = r;
+    REQUIRE_FALSE(shortened.thrust_on_at_start);
+    shortened.switch_times_s[1] -= 0.5;
+    const burn_table_check t = check_burn_table(p, c.solver, *plan, shortened);
+    INFO(t.line);
+    CHECK_FALSE(t.ok);
+    CHECK(t.worst_mass_kg == Approx(0.5 * p.thrust_N / p.exhaust_velocity_mps).epsilon(1e-6));
+  }
+}
+
 TEST_CASE("fixed steering: the free length's derivative against central differences", "[unit][operations]") {
   for (const auto& overrides : {near_drift, near_drift_3d}) {
     const case_config c = load(overrides);

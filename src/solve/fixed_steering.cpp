@@ -128,8 +128,18 @@ fixed_evaluation evaluate_fixed_plan(const transfer_problem& problem, const plan
   return out;
 }
 
-fixed_evaluation integrate_fixed_plan(const transfer_problem& problem, const planner_model& model,
-                                      const fixed_plan& plan) {
+namespace {
+
+// One burn of a Runge-Kutta flight: constant thrust T along u over [start_s, end_s].
+struct flown_burn {
+  double start_s, end_s;
+  vec3 u;
+};
+
+// X(tf) and m(tf) by classical Runge-Kutta of burns in start order (integrate_fixed_plan's
+// flight), and, where asked, the mass at each burn's end.
+fixed_evaluation fly_burns(const transfer_problem& problem, const planner_model& model,
+                           const std::vector<flown_burn>& burns, std::vector<double>* mass_after_kg = nullptr) {
   const double tf = problem.duration_s;
   const double period_s = constants::two_pi / model.mean_motion();
   const double flow = problem.thrust_N / problem.exhaust_velocity_mps;
@@ -165,16 +175,85 @@ fixed_evaluation integrate_fixed_plan(const transfer_problem& problem, const pla
     }
   };
   double t = 0;
-  for (const fixed_burn& b : plan.burns) {
-    const vec3 u = fixed_direction(b.alpha_rad, b.beta_rad);
+  for (const flown_burn& b : burns) {
     segment(t, b.start_s, nullptr);
-    segment(b.start_s, b.start_s + plan.burn_s, &u);
-    t = b.start_s + plan.burn_s;
+    segment(b.start_s, b.end_s, &b.u);
+    if (mass_after_kg) mass_after_kg->push_back(m);
+    t = b.end_s;
   }
   segment(t, tf, nullptr);
   fixed_evaluation out;
   out.roe_final_m = x;
   out.mass_final_kg = m;
+  return out;
+}
+
+}  // namespace
+
+fixed_evaluation integrate_fixed_plan(const transfer_problem& problem, const planner_model& model,
+                                      const fixed_plan& plan) {
+  std::vector<flown_burn> burns;
+  for (const fixed_burn& b : plan.burns)
+    burns.push_back({b.start_s, b.start_s + plan.burn_s, fixed_direction(b.alpha_rad, b.beta_rad)});
+  return fly_burns(problem, model, burns);
+}
+
+burn_table_check check_burn_table(const transfer_problem& problem, const solver_options& options,
+                                  const fixed_plan& plan, const solve_result& result) {
+  burn_table_check out;
+  const auto burns = burn_intervals_s(result, problem.duration_s);
+  std::vector<burn_record> records;
+  try {
+    records = burn_records(problem, options, result, burns);
+  } catch (const std::exception& e) {
+    out.line = std::string("the burn table's propagation failed: ") + e.what() + ", FAILS";
+    return out;
+  }
+  if (records.size() != plan.burns.size()) {
+    out.line = "the burn table has " + std::to_string(records.size()) + " burns, the plan " +
+               std::to_string(plan.burns.size()) + ", FAILS";
+    return out;
+  }
+  const double flow = problem.thrust_N / problem.exhaust_velocity_mps;
+  std::vector<flown_burn> table;
+  out.worst_angle_rad = 0;
+  out.worst_direction = 0;
+  for (std::size_t j = 0; j < records.size(); ++j) {
+    const burn_record& r = records[j];
+    const vec3 u = fixed_direction(plan.burns[j].alpha_rad, plan.burns[j].beta_rad);
+    const vec3& v = r.dv_rtn_mps;
+    out.worst_angle_rad = std::max(out.worst_angle_rad, std::atan2(v.cross(u).norm(), v.dot(u)));
+    out.worst_direction = std::max(out.worst_direction, std::abs(v.norm() - r.dv_mps) / r.dv_mps);
+    table.push_back({r.start_s, r.end_s, v.norm() > 0 ? vec3(v / v.norm()) : vec3::Zero()});
+  }
+  // The table flown: each record's own interval at full thrust T along its own vector,
+  // by the Runge-Kutta flight (neither the plan's angles, nor its length, nor the
+  // quadrature that made the table).
+  std::vector<double> flown_mass;
+  const fixed_evaluation flown = fly_burns(problem, *problem.planner(), table, &flown_mass);
+  out.table_terminal_error_m =
+      (flown.roe_final_m - problem.roe_final_m).head(problem.dimension).lpNorm<Eigen::Infinity>();
+  out.worst_mass_kg = 0;
+  for (std::size_t j = 0; j < records.size(); ++j)
+    out.worst_mass_kg = std::max(out.worst_mass_kg, std::abs(records[j].mass_after_kg - flown_mass[j]));
+  // Tolerances. The angle to 1e-12 rad: the table's vector is the fixed direction times a
+  // positive Gauss sum, parallel to it but for rounding. |vector| / dv off 1 by at most
+  // 1e-12 plus 16 ulps of m0 over the burn's drop: dv_mps is c ln of two masses near m0
+  // (2 s at 0.035 N and c = 7479 m/s drop 9.4e-6 kg of 350 kg, whose ulp is 6e-9 of it).
+  // The masses to 1e-12 m0: RK4 is exact for the linear mass, 1e-12 relative is its sums'
+  // rounding. The target to accept_terminal_error_m, as any plan's.
+  const double drop = flow * plan.burn_s;
+  const double direction_tolerance = 1e-12 + 16 * std::numeric_limits<double>::epsilon() * problem.mass_kg / drop;
+  out.ok = out.worst_angle_rad <= 1e-12 && out.worst_direction <= direction_tolerance &&
+           out.worst_mass_kg <= 1e-12 * problem.mass_kg &&
+           out.table_terminal_error_m <= options.accept_terminal_error_m;
+  std::ostringstream line;
+  line.precision(3);
+  line << "the burn table flown (each burn's RTN vector at full thrust over its interval, Runge-Kutta): target "
+       << out.table_terminal_error_m << " m, masses after each burn off by at most " << out.worst_mass_kg
+       << " kg; its vectors along the plan's directions to " << out.worst_angle_rad
+       << " rad, |dv vector| / dv off 1 by at most " << out.worst_direction << ", " << (out.ok ? "ok" : "FAILS");
+  out.line = line.str();
   return out;
 }
 
@@ -934,37 +1013,11 @@ bool apply_fixed_steering(const transfer_problem& problem, const solver_options&
                      figure(worst_asymmetry) + " s; min_burn_s inactive (" + figure(burn_s - min_burn) +
                      " s above it, multiplier 0), " + (length_ok ? "ok" : "FAILS"));
   }
-  // Direction and full thrust, from the burn table's records (the propagation every
-  // export uses): each burn's RTN delta-v vector along u(alpha, beta), its norm its
-  // delta-v, its mass drop T/c min_burn_s. The angle to 1e-12 rad (a fixed direction
-  // times a positive Gauss sum: parallel but for rounding); the norms and the drop to
-  // 1e-12 plus 16 ulps of m0 over the drop: the drop is a difference of masses near m0
-  // (2 s at 0.035 N and c = 7479 m/s drop 9.4e-6 kg of 350 kg, whose ulp is 6e-9 of it).
-  double worst_angle = 0, worst_thrust = 0;
-  bool steering_ok = true;
+  // Direction and full thrust: the burn table (what every export reads) flown on its own.
   result.operations = report;  // (what fixed_plan_of reads: the records follow the fixed steering)
-  try {
-    const auto records = burn_records(problem, options, result, burns);
-    steering_ok = records.size() == burns.size();
-    for (std::size_t j = 0; j < records.size() && steering_ok; ++j) {
-      const vec3 u = fixed_direction(plan.burns[j].alpha_rad, plan.burns[j].beta_rad);
-      const vec3& v = records[j].dv_rtn_mps;
-      worst_angle = std::max(worst_angle, std::atan2(v.cross(u).norm(), v.dot(u)));
-      worst_thrust = std::max(worst_thrust, std::abs(v.norm() - records[j].dv_mps) / records[j].dv_mps);
-      worst_thrust =
-          std::max(worst_thrust,
-                   std::abs(records[j].mass_before_kg - records[j].mass_after_kg - flow * burn_s) / (flow * burn_s));
-    }
-  } catch (const std::exception& e) {
-    steering_ok = false;
-    checks.push_back(std::string("the burn table's propagation failed: ") + e.what());
-  }
-  const double thrust_tolerance =
-      1e-12 + 16 * std::numeric_limits<double>::epsilon() * problem.mass_kg / (flow * burn_s);
-  steering_ok = steering_ok && worst_angle <= 1e-12 && worst_thrust <= thrust_tolerance;
-  checks.push_back("each burn's thrust along its fixed direction: largest angle " + figure(worst_angle) +
-                   " rad; full thrust: |dv vector| / dv and mass drop / (T/c burn) off 1 by at most " +
-                   figure(worst_thrust) + ", " + (steering_ok ? "ok" : "FAILS"));
+  const burn_table_check table = check_burn_table(problem, options, plan, result);
+  const bool steering_ok = table.ok;
+  checks.push_back(table.line);
   // The target, by the quadrature and by the independent Runge-Kutta flight.
   const auto model = problem.planner();
   const fixed_evaluation flown = integrate_fixed_plan(problem, *model, plan);

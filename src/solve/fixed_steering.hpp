@@ -92,6 +92,24 @@ fixed_evaluation evaluate_fixed_plan(const transfer_problem& problem, const plan
 fixed_evaluation integrate_fixed_plan(const transfer_problem& problem, const planner_model& model,
                                       const fixed_plan& plan);
 
+// The check of a fixed-steered result's burn table (burn_records: what the CSV, the OPM
+// and the truth flight read) against the solved plan: each record's interval flown at full
+// thrust T along the record's own RTN vector by the Runge-Kutta flight above reaches the
+// target (to accept_terminal_error_m) with the table's masses after each burn; each
+// vector lies along the plan's u(alpha_j, beta_j) and its norm is the record's dv_mps
+// (one direction over the burn). A table that turned a burn, moved or shortened it, or
+// burned another mass fails it.
+struct burn_table_check {
+  bool ok = false;
+  double worst_angle_rad = NAN;         // between a record's vector and the plan's direction
+  double worst_direction = NAN;         // max | |dv vector| / dv_mps - 1 |
+  double worst_mass_kg = NAN;           // max |table mass after a burn - the flight's|
+  double table_terminal_error_m = NAN;  // the flight of the table: max |X(tf) - Xf| component
+  std::string line;                     // for fixed_steering_checks, ending "ok" or "FAILS"
+};
+burn_table_check check_burn_table(const transfer_problem& problem, const solver_options& options,
+                                  const fixed_plan& plan, const solve_result& result);
+
 // The plan's X(t), m(t), thrust flag and direction at sorted times in [0, tf] (the
 // quadrature of the part of each burn before t, with Phi(t, s)), as the shooting's
 // samples are: what sample_plan returns for a fixed-steered result.
