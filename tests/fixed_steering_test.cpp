@@ -89,6 +89,26 @@ TEST_CASE("fixed steering: the exact Jacobian against central differences", "[un
   }
 }
 
+TEST_CASE("fixed steering: the burn that steers at t", "[unit][operations]") {
+  fixed_plan plan;
+  CHECK(plan.burn_at(5.0) == nullptr);
+  CHECK_FALSE(plan.thrust_on_at(5.0));
+  plan.burn_s = 10;
+  plan.burns = {{100, 0.1, 0.0}, {400, 0.2, 0.3}, {900, 0.3, 0.0}};
+  // Before the first start the first burn steers (the thrust off); from each start to the
+  // next start, that burn; the thrust on over [start, start + burn_s).
+  CHECK(plan.burn_at(0.0) == &plan.burns[0]);
+  CHECK_FALSE(plan.thrust_on_at(0.0));
+  CHECK(plan.thrust_on_at(100.0));
+  CHECK(plan.burn_at(110.0) == &plan.burns[0]);
+  CHECK_FALSE(plan.thrust_on_at(110.0));
+  CHECK(plan.burn_at(399.0) == &plan.burns[0]);
+  CHECK(plan.burn_at(400.0) == &plan.burns[1]);
+  CHECK(plan.thrust_on_at(405.0));
+  CHECK(plan.burn_at(1e6) == &plan.burns[2]);
+  CHECK_FALSE(plan.thrust_on_at(1e6));
+}
+
 TEST_CASE("fixed steering: the quadrature's terminal state against the Runge-Kutta flight", "[unit][operations]") {
   for (const auto& overrides : {near_drift, near_drift_3d}) {
     const case_config c = load(overrides);

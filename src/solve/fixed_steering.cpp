@@ -22,6 +22,18 @@ vec3 fixed_direction(double alpha_rad, double beta_rad) {
   return {std::sin(alpha_rad) * std::cos(beta_rad), std::cos(alpha_rad) * std::cos(beta_rad), std::sin(beta_rad)};
 }
 
+const fixed_burn* fixed_plan::burn_at(double t_s) const {
+  if (burns.empty()) return nullptr;
+  std::size_t j = 0;
+  while (j + 1 < burns.size() && burns[j + 1].start_s <= t_s) ++j;
+  return &burns[j];
+}
+
+bool fixed_plan::thrust_on_at(double t_s) const {
+  const fixed_burn* b = burn_at(t_s);
+  return b && t_s >= b->start_s && t_s < b->start_s + burn_s;
+}
+
 namespace {
 
 vec3 direction_alpha_rate(double alpha, double beta) {
@@ -271,14 +283,14 @@ std::vector<propagated_sample> sample_fixed_plan(const transfer_problem& problem
     s.mass_kg = problem.mass_kg;
     s.lambda_m = NAN;  // no costates: the steering is not the primer's
     s.primer = vec3::Constant(NAN);
+    if (plan.thrust_on_at(t)) {
+      const fixed_burn& on = *plan.burn_at(t);
+      s.thrust_on = true;
+      s.thrust_direction = fixed_direction(on.alpha_rad, on.beta_rad);
+    }
     for (std::size_t j = 0; j < plan.burns.size(); ++j) {
       const fixed_burn& b = plan.burns[j];
       const vec3 u = fixed_direction(b.alpha_rad, b.beta_rad);
-      // On over [start, end): at a switch, the thrust from it on (as the shooting's samples).
-      if (t >= b.start_s && t < b.start_s + plan.burn_s) {
-        s.thrust_on = true;
-        s.thrust_direction = u;
-      }
       const double flown = std::clamp(t - b.start_s, 0.0, plan.burn_s);
       if (!(flown > 0)) continue;
       const double m_start = mass_before(problem, plan, j);

@@ -68,8 +68,17 @@ struct fixed_burn {
 vec3 fixed_direction(double alpha_rad, double beta_rad);
 
 struct fixed_plan {
-  double burn_s = 0;  // every burn's length [s]
-  std::vector<fixed_burn> burns;
+  double burn_s = 0;              // every burn's length [s]
+  std::vector<fixed_burn> burns;  // in start order
+
+  // The burn that steers at t: the one whose start is the latest at or before t (the
+  // first burn before any start, where the thrust is off), nullptr for a plan of no burns.
+  // Every propagation of a fixed-steered plan (its samples, burn table and truth flight)
+  // asks this which direction holds at t.
+  const fixed_burn* burn_at(double t_s) const;
+  // The thrust is on at t: t in [start, start + burn_s) of burn_at(t) (on from a switch
+  // on, as the shooting's samples).
+  bool thrust_on_at(double t_s) const;
 };
 
 // X(tf) and m(tf) of a fixed-steered plan by the Gauss quadrature of G_j (8 points on

@@ -38,8 +38,7 @@ std::vector<burn_record> burn_records(const transfer_problem& problem, const sol
   const double period_s = constants::two_pi / problem.chief.mean_motion_rad_s;
   const double c = problem.exhaust_velocity_mps;
   std::vector<burn_record> out;
-  for (std::size_t burn_index = 0; burn_index < burns_s.size(); ++burn_index) {
-    const auto& burn = burns_s[burn_index];
+  for (const auto& burn : burns_s) {
     burn_record b;
     b.start_s = burn[0];
     b.end_s = burn[1];
@@ -66,8 +65,9 @@ std::vector<burn_record> burn_records(const transfer_problem& problem, const sol
       const double mid = b.start_s + (k + 0.5) * h;
       for (std::size_t j = 0; j < shooting_detail::gauss_nodes.size(); ++j) {
         const double t = mid + 0.5 * h * shooting_detail::gauss_nodes[j];
-        const vec3 p = fixed ? fixed_direction(fixed->burns[burn_index].alpha_rad, fixed->burns[burn_index].beta_rad)
-                             : vec3(planner->primer_map(t) * result.lambda0);
+        const fixed_burn* steering = fixed ? fixed->burn_at(t) : nullptr;
+        const vec3 p = steering ? fixed_direction(steering->alpha_rad, steering->beta_rad)
+                                : vec3(planner->primer_map(t) * result.lambda0);
         const double norm = p.norm();
         if (norm > 0) b.dv_rtn_mps += 0.5 * h * shooting_detail::gauss_weights[j] * accel(t) * p / norm;
       }

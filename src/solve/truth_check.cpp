@@ -46,13 +46,11 @@ truth_report fly_plan(const transfer_problem& problem, const solve_result& plan,
     const double norm = p.norm();
     return norm > 0 ? vec3(p / norm) : vec3(0, 1, 0);
   };
-  // A fixed-steered plan (solve/fixed_steering.hpp): each burn's own direction (the one
-  // whose start is the latest before t).
+  // A fixed-steered plan (solve/fixed_steering.hpp): each burn's own direction.
   if (fixed)
-    schedule.direction_rtn = [burns = fixed->burns](double t_s) {
-      std::size_t j = 0;
-      while (j + 1 < burns.size() && burns[j + 1].start_s <= t_s) ++j;
-      return fixed_direction(burns[j].alpha_rad, burns[j].beta_rad);
+    schedule.direction_rtn = [steering = *fixed](double t_s) {
+      const fixed_burn* b = steering.burn_at(t_s);
+      return b ? fixed_direction(b->alpha_rad, b->beta_rad) : vec3(0, 1, 0);
     };
   // The nu the plan was solved with (along the chief's orbit, or its own deputy path).
   const std::shared_ptr<const thrust_availability> planned_nu = as_planned(problem, plan).availability;

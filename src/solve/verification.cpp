@@ -564,10 +564,10 @@ trajectory_samples sample_trajectory(const transfer_problem& problem_in, const s
       const auto& s = flown[i];
       bool on = s.thrust_on;
       if (i + 1 < flown.size() && flown[i + 1].t_s == s.t_s) on = !flown[i + 1].thrust_on;
+      // The angles on a burn including its end (the sample before a switch off is on).
       double alpha = NAN, beta = NAN;
-      for (std::size_t j = 0; j < fixed->burns.size(); ++j)
-        if (s.t_s >= fixed->burns[j].start_s && s.t_s <= fixed->burns[j].start_s + fixed->burn_s)
-          alpha = fixed->burns[j].alpha_rad, beta = fixed->burns[j].beta_rad;
+      if (const fixed_burn* b = fixed->burn_at(s.t_s); b && s.t_s >= b->start_s && s.t_s <= b->start_s + fixed->burn_s)
+        alpha = b->alpha_rad, beta = b->beta_rad;
       out.t_s.push_back(s.t_s);
       out.arg_latitude_rad.push_back(model->arg_latitude(s.t_s));
       out.mass_kg.push_back(s.mass_kg);
