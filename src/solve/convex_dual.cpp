@@ -9,25 +9,10 @@
 
 #include "core/constants.hpp"
 #include "solve/leading_solve.hpp"
+#include "solve/smoothed_newton.hpp"
 
 namespace roeopt {
 namespace {
-
-// Numerically stable softplus and its derivatives for phi(s) = width log(1 + exp((s - 1)/width)).
-struct softplus_terms {
-  double value, first, second;
-};
-softplus_terms softplus(double s, double width) {
-  const double x = (s - 1.0) / width;
-  // exp(-40) ~ 4e-18 is below the resolution of the sums; cutting there also keeps exp
-  // away from its slow underflow path.
-  if (x < -40) return {0.0, 0.0, 0.0};
-  if (x > 40) return {width * x, 1.0, 0.0};
-  const double e = std::exp(-std::abs(x));
-  const double sp = (x > 0 ? x : 0.0) + std::log1p(e);
-  const double sig = x > 0 ? 1.0 / (1.0 + e) : e / (1.0 + e);
-  return {width * sp, sig, sig * (1.0 - sig) / width};
-}
 
 constexpr int reach_nodes_per_rev = 256;  // Simpson on a smooth integrand: error ~1e-10 relative
 
@@ -227,7 +212,8 @@ double convex_companion::smoothed_dual(const vec6& v, double umax, double width,
   for (std::size_t j = 0; j < q.t.size(); ++j) {
     const vec3 x = q.m[j].transpose() * v;
     const double s = x.norm();
-    const auto sp = softplus(s, width);
+    // phi(s) = width log(1 + exp((s - 1) / width)), the smoothed max(0, s - 1).
+    const auto sp = softplus(s - 1.0, width);
     integral += q.w[j] * sp.value;
     if (!grad || s == 0 || sp.first == 0) continue;
     const vec3 xh = x / s;
@@ -265,54 +251,35 @@ dual_solution convex_companion::maximize(double umax, double width_start, double
     nu *= 1.2 / peak;
   }
 
-  auto evaluate = [&](const vec6& v, double width, vec6* grad, mat6* hess) {
-    return smoothed_dual(v, umax, width, grad, hess);
+  // Newton on -D_width (convex), regularised relative to the mean of its Hessian's
+  // leading diagonal, the regularisation carried from width to width; at each width at
+  // most 60 iterations, stationary at a decrement of 1e-15 of |D| (at least 1e-9), done
+  // after a step whose decrement was 1e-13 of it.
+  smoothed_newton_settings settings;
+  settings.max_iterations = 60;
+  settings.stationary_decrement = 1e-15;
+  settings.converged_decrement = 1e-13;
+  settings.value_floor = 1e-9;
+  smoothed_newton_state state;
+  state.mu = 1e-10;
+  const auto step_of = [nx](const vec6& g, const mat6& h, double mu) -> vec6 {
+    const double scale = std::max(h.topLeftCorner(nx, nx).trace() / nx, 1e-300);
+    return solve_leading(h + mu * scale * mat6::Identity(), -g, nx);
   };
-
   double width = width_start;
-  vec6 g;
-  mat6 hmat;
-  double mu_rel = 1e-10;
   while (true) {
-    for (int it = 0; it < 60; ++it) {
-      const double value = evaluate(nu, width, &g, &hmat);
-      ++out.newton_iterations;
-      const mat6 neg_h = -hmat;
-      const double scale = std::max(neg_h.topLeftCorner(nx, nx).trace() / nx, 1e-300);
-      vec6 step;
-      double decrement = 0;
-      bool stepped = false, stationary = false;
-      for (int attempt = 0; attempt < 12 && !stepped; ++attempt) {
-        step = solve_leading(neg_h + mu_rel * scale * mat6::Identity(), g, nx);
-        decrement = g.dot(step);
-        if (!step.allFinite() || decrement < 0) {
-          mu_rel *= 100;
-          continue;
-        }
-        if (decrement <= 1e-15 * std::max(std::abs(value), 1e-9)) {
-          stepped = stationary = true;
-          break;
-        }
-        double t = 1.0;
-        for (int ls = 0; ls < 40; ++ls, t *= 0.5) {
-          const vec6 trial = nu + t * step;
-          if (evaluate(trial, width, nullptr, nullptr) >= value + 1e-4 * t * decrement) {
-            nu = trial;
-            stepped = true;
-            break;
-          }
-        }
-        if (!stepped)
-          mu_rel *= 100;
-        else if (t == 1.0)
-          mu_rel = std::max(mu_rel * 0.1, 1e-14);
-      }
-      out.value = value;
-      if (!stepped || stationary || decrement <= 1e-13 * std::max(std::abs(value), 1e-9)) break;
-    }
+    const auto negative_dual = [&](const vec6& v, vec6* grad, mat6* hess) {
+      const double value = smoothed_dual(v, umax, width, grad, hess);
+      if (grad) *grad = -*grad;
+      if (hess) *hess = -*hess;
+      return -value;
+    };
+    minimise_smoothed<vec6, mat6>(nu, negative_dual, step_of, settings, state);
     if (width <= width_end) break;
     width = std::max(width / 10.0, width_end);
   }
+  out.newton_iterations = state.evaluations;
+  out.value = -state.value;
   out.nu = nu.head(nx);
   out.ok = nu.allFinite();
   return out;

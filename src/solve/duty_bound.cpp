@@ -12,6 +12,7 @@
 
 #include "core/constants.hpp"
 #include "dynamics/planner_model.hpp"
+#include "solve/smoothed_newton.hpp"
 
 namespace roeopt {
 
@@ -93,19 +94,6 @@ double support_on_nodes(const node_set& q, const vec6& nu) {
   double sum = 0;
   for (std::size_t k = 0; k < q.cells.size(); ++k) sum += top_integral(per_cell[k], q.cells[k].budget);
   return sum;
-}
-
-struct softplus_terms {
-  double value, first, second;
-};
-// width log(1 + exp(x / width)) and its derivatives, stable at both ends.
-softplus_terms softplus(double x_in, double width) {
-  const double x = x_in / width;
-  if (x < -40) return {0.0, 0.0, 0.0};  // exp(-40) ~ 4e-18: below the sums' resolution
-  if (x > 40) return {x_in, 1.0, 0.0};
-  const double e = std::exp(-std::abs(x));
-  const double sig = x > 0 ? 1.0 / (1.0 + e) : e / (1.0 + e);
-  return {width * ((x > 0 ? x : 0.0) + std::log1p(e)), sig, sig * (1.0 - sig) / width};
 }
 
 // min over nu with nu^T d = 1 of sum_k h_k(nu) on the nodes, h_k = min over tau_k of
@@ -194,8 +182,16 @@ vec6 minimise_support(const node_set& q, const vec6& d6, int nx, const vec6& sta
     }
     return value;
   };
-  Eigen::VectorXd g;
-  Eigen::MatrixXd h;
+  // Newton on each width, regularised relative to the Hessian's largest diagonal entry
+  // from 1e-12 afresh: at most 80 iterations, stationary at a decrement of 1e-14 of h.
+  smoothed_newton_settings settings;
+  settings.max_iterations = 80;
+  settings.stationary_decrement = 1e-14;
+  const auto step_of = [nz](const Eigen::VectorXd& g, const Eigen::MatrixXd& h, double mu) -> Eigen::VectorXd {
+    const double scale = std::max(h.diagonal().cwiseAbs().maxCoeff(), 1e-300);
+    const Eigen::LDLT<Eigen::MatrixXd> ldlt(h + mu * scale * Eigen::MatrixXd::Identity(nz, nz));
+    return -ldlt.solve(g);
+  };
   for (double eps = first_eps; eps >= 0.99e-5; eps /= 10) {
     double peak = 0;
     {
@@ -203,40 +199,12 @@ vec6 minimise_support(const node_set& q, const vec6& d6, int nx, const vec6& sta
       for (const auto& mj : q.m) peak = std::max(peak, (mj.transpose() * nu).norm());
     }
     const double width = eps * peak;
-    double mu = 1e-12;
-    for (int it = 0; it < 80; ++it) {
-      const double value = evaluate(x, width, &g, &h);
-      const double scale = std::max(h.diagonal().cwiseAbs().maxCoeff(), 1e-300);
-      bool stepped = false, stationary = false;
-      for (int attempt = 0; attempt < 12 && !stepped; ++attempt) {
-        const Eigen::MatrixXd reg = h + mu * scale * Eigen::MatrixXd::Identity(nz, nz);
-        const Eigen::LDLT<Eigen::MatrixXd> ldlt(reg);
-        const Eigen::VectorXd step = -ldlt.solve(g);
-        const double decrement = -g.dot(step);
-        if (!step.allFinite() || !(decrement >= 0)) {
-          mu *= 100;
-          continue;
-        }
-        if (decrement <= 1e-14 * std::abs(value)) {
-          stationary = true;
-          break;
-        }
-        double t = 1.0;
-        for (int ls = 0; ls < 40; ++ls, t *= 0.5) {
-          const Eigen::VectorXd trial = x + t * step;
-          if (evaluate(trial, width, nullptr, nullptr) <= value - 1e-4 * t * decrement) {
-            x = trial;
-            stepped = true;
-            break;
-          }
-        }
-        if (!stepped)
-          mu *= 100;
-        else if (t == 1.0)  // a full Newton step: less regularisation
-          mu = std::max(mu * 0.1, 1e-14);
-      }
-      if (!stepped || stationary) break;
-    }
+    const auto objective = [&](const Eigen::VectorXd& v, Eigen::VectorXd* grad, Eigen::MatrixXd* hess) {
+      return evaluate(v, width, grad, hess);
+    };
+    smoothed_newton_state state;
+    state.mu = 1e-12;
+    minimise_smoothed<Eigen::VectorXd, Eigen::MatrixXd>(x, objective, step_of, settings, state);
   }
   return nu_of(x);
 }
