@@ -91,6 +91,39 @@ std::string fixed_plan_refusal(const transfer_problem& problem, int burns, doubl
   return {};
 }
 
+// X(tf) - Xf of a plan on the problem's dimensions and, with_jacobian, its Jacobian
+// over the unknowns (with_length: and d X(tf) / d (n burn_s) as a last column), from
+// one evaluation: the residual of every Newton system here.
+newton_evaluation target_residual(const transfer_problem& problem, const planner_model& model, const fixed_plan& p,
+                                  bool with_jacobian, bool with_length) {
+  newton_evaluation r;
+  const fixed_evaluation e = evaluate_fixed_plan(problem, model, p, with_jacobian);
+  r.ok = true;
+  r.residual = (e.roe_final_m - problem.roe_final_m).head(problem.dimension);
+  if (with_jacobian && with_length) {
+    r.jacobian.resize(e.jacobian.rows(), e.jacobian.cols() + 1);
+    r.jacobian << e.jacobian, e.length_rate;
+  } else if (with_jacobian) {
+    r.jacobian = e.jacobian;
+  }
+  return r;
+}
+
+// A converged plan's burns put in their ranges: alpha in (-pi, pi], beta in [-pi/2,
+// pi/2] (beyond, the same direction is beta' = +-pi - beta with alpha turned by pi), the
+// start inside [0, tf - burn_s] (burns_fit allowed limit_slack_s).
+void normalise_burns(fixed_plan& p, double tf) {
+  for (fixed_burn& b : p.burns) {
+    b.beta_rad = std::remainder(b.beta_rad, 2 * constants::pi);
+    if (std::abs(b.beta_rad) > constants::pi / 2) {
+      b.beta_rad = std::copysign(constants::pi, b.beta_rad) - b.beta_rad;
+      b.alpha_rad += constants::pi;
+    }
+    b.alpha_rad = std::remainder(b.alpha_rad, 2 * constants::pi);
+    b.start_s = std::clamp(b.start_s, 0.0, tf - p.burn_s);
+  }
+}
+
 }  // namespace
 
 fixed_evaluation evaluate_fixed_plan(const transfer_problem& problem, const planner_model& model,
@@ -391,17 +424,13 @@ fixed_steering_outcome solve_fixed_steering(const transfer_problem& problem, con
   };
   const auto fits = [&](const fixed_plan& p) { return burns_fit(p, burn_s, tf, min_coast_s); };
   const auto function = [&](const vecx& z, bool with_jacobian) {
-    newton_evaluation r;
     const fixed_plan p = plan_of(z);
     if (!fits(p)) {
+      newton_evaluation r;
       r.error = "a burn outside [0, tf] or a coast shorter than min_coast_s";
       return r;
     }
-    const fixed_evaluation e = evaluate_fixed_plan(problem, *model, p, with_jacobian);
-    r.ok = true;
-    r.residual = (e.roe_final_m - problem.roe_final_m).head(dim);
-    if (with_jacobian) r.jacobian = e.jacobian;
-    return r;
+    return target_residual(problem, *model, p, with_jacobian, false);
   };
   const vecx tolerances = vecx::Constant(dim, options.position_tolerance_m);
   newton_settings settings = solve_steps::newton_from(options);
@@ -429,18 +458,7 @@ fixed_steering_outcome solve_fixed_steering(const transfer_problem& problem, con
       continue;
     }
     out.plan = plan_of(newton.unknowns);
-    for (fixed_burn& b : out.plan.burns) {
-      // alpha in (-pi, pi], beta in [-pi/2, pi/2] (beyond, the same direction is
-      // beta' = +-pi - beta with alpha turned by pi), the start inside [0, tf - burn_s]
-      // (fits() allowed 1e-6 s of slack).
-      b.beta_rad = std::remainder(b.beta_rad, 2 * constants::pi);
-      if (std::abs(b.beta_rad) > constants::pi / 2) {
-        b.beta_rad = std::copysign(constants::pi, b.beta_rad) - b.beta_rad;
-        b.alpha_rad += constants::pi;
-      }
-      b.alpha_rad = std::remainder(b.alpha_rad, 2 * constants::pi);
-      b.start_s = std::clamp(b.start_s, 0.0, tf - burn_s);
-    }
+    normalise_burns(out.plan, tf);
     const fixed_evaluation e = evaluate_fixed_plan(problem, *model, out.plan, false);
     out.roe_final_m = e.roe_final_m;
     out.mass_final_kg = e.mass_final_kg;
@@ -480,12 +498,9 @@ fixed_plan length_plan_of(const vecx& x, int per, double n) {
 // [J, d X / d (n ell)] at x.
 matx full_jacobian(const transfer_problem& problem, const planner_model& model, const vecx& x, int per,
                    vecx* residual) {
-  const double n = model.mean_motion();
-  const fixed_evaluation e = evaluate_fixed_plan(problem, model, length_plan_of(x, per, n), true);
-  matx j(e.jacobian.rows(), e.jacobian.cols() + 1);
-  j << e.jacobian, e.length_rate;
-  if (residual) *residual = (e.roe_final_m - problem.roe_final_m).head(problem.dimension);
-  return j;
+  newton_evaluation r = target_residual(problem, model, length_plan_of(x, per, model.mean_motion()), true, true);
+  if (residual) *residual = std::move(r.residual);
+  return std::move(r.jacobian);
 }
 
 newton_settings family_settings(const solver_options& options) {
@@ -538,19 +553,12 @@ std::vector<length_probe> probe_length_family(const transfer_problem& problem, c
   const vecx tolerances = vecx::Constant(dim, options.position_tolerance_m);
   const newton_settings settings = family_settings(options);
   const auto function = [&](const vecx& x, bool with_jacobian) {
-    newton_evaluation r;
     if (!(x(size - 1) > 0)) {
+      newton_evaluation r;
       r.error = "a burn of no length";
       return r;
     }
-    r.ok = true;
-    if (with_jacobian) {
-      r.jacobian = full_jacobian(problem, *model, x, per, &r.residual);
-    } else {
-      const fixed_evaluation e = evaluate_fixed_plan(problem, *model, length_plan_of(x, per, n), false);
-      r.residual = (e.roe_final_m - problem.roe_final_m).head(dim);
-    }
-    return r;
+    return target_residual(problem, *model, length_plan_of(x, per, n), with_jacobian, true);
   };
   for (int d = 0; d < q.cols(); ++d) {
     double side[2] = {NAN, NAN};
@@ -588,20 +596,14 @@ fixed_length_outcome solve_fixed_free_length(const transfer_problem& problem, co
   // more) and descending along it (below min_burn_s allowed, to see the family pass it).
   const auto family_function = [&](bool at_least_min) {
     return [&, at_least_min](const vecx& x, bool with_jacobian) {
-      newton_evaluation r;
-      if (!fits(length_plan_of(x, per, n), at_least_min)) {
+      const fixed_plan p = length_plan_of(x, per, n);
+      if (!fits(p, at_least_min)) {
+        newton_evaluation r;
         r.error =
             "a burn outside [0, tf], of no length or shorter than min_burn_s, or a coast shorter than min_coast_s";
         return r;
       }
-      r.ok = true;
-      if (with_jacobian) {
-        r.jacobian = full_jacobian(problem, *model, x, per, &r.residual);
-      } else {
-        const fixed_evaluation e = evaluate_fixed_plan(problem, *model, length_plan_of(x, per, n), false);
-        r.residual = (e.roe_final_m - problem.roe_final_m).head(dim);
-      }
-      return r;
+      return target_residual(problem, *model, p, with_jacobian, true);
     };
   };
   const newton_function on_family = family_function(true), free_family = family_function(false);
@@ -741,15 +743,7 @@ fixed_length_outcome solve_fixed_free_length(const transfer_problem& problem, co
       continue;
     }
     if (found && !(plan.burn_s < out.plan.burn_s)) continue;
-    for (fixed_burn& b : plan.burns) {
-      b.beta_rad = std::remainder(b.beta_rad, 2 * constants::pi);
-      if (std::abs(b.beta_rad) > constants::pi / 2) {
-        b.beta_rad = std::copysign(constants::pi, b.beta_rad) - b.beta_rad;
-        b.alpha_rad += constants::pi;
-      }
-      b.alpha_rad = std::remainder(b.alpha_rad, 2 * constants::pi);
-      b.start_s = std::clamp(b.start_s, 0.0, tf - plan.burn_s);
-    }
+    normalise_burns(plan, tf);
     plan.burn_s = std::max(plan.burn_s, min_burn_s);
     // The second-order test along the family (step 1e-2 rad: ell's rise ~ ell k''/2 1e-4,
     // 3e-4 s at 2.8 s, above the 5e-6 s the re-projection's position tolerance of 1e-5 m

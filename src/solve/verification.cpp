@@ -550,61 +550,48 @@ trajectory_samples sample_trajectory(const transfer_problem& problem_in, const s
   const std::optional<fixed_plan> fixed = fixed_plan_of(result, problem_in.duration_s);
   if (!fixed && (!result.lambda0.allFinite() || !std::isfinite(result.lambda_m0))) return out;
   const transfer_problem problem = as_planned(problem_in, result);  // the nu the plan was solved with
-  if (fixed) {
-    // A fixed-steered plan: its thrust angles on its burns (NaN on coasts, and S: no
-    // costates steer it).
-    std::vector<double> times(std::max(samples, 2));
-    for (std::size_t i = 0; i < times.size(); ++i)
-      times[i] = problem.duration_s * static_cast<double>(i) / static_cast<double>(times.size() - 1);
-    for (double ts : result.switch_times_s) times.insert(times.end(), {ts, ts});
-    std::sort(times.begin(), times.end());
-    const auto flown = sample_fixed_plan(problem, *fixed, times);
-    const auto model = problem.planner();
-    for (std::size_t i = 0; i < flown.size(); ++i) {
-      const auto& s = flown[i];
-      bool on = s.thrust_on;
-      if (i + 1 < flown.size() && flown[i + 1].t_s == s.t_s) on = !flown[i + 1].thrust_on;
-      // The angles on a burn including its end (the sample before a switch off is on).
-      double alpha = NAN, beta = NAN;
-      if (const fixed_burn* b = fixed->burn_at(s.t_s); b && s.t_s >= b->start_s && s.t_s <= b->start_s + fixed->burn_s)
-        alpha = b->alpha_rad, beta = b->beta_rad;
-      out.t_s.push_back(s.t_s);
-      out.arg_latitude_rad.push_back(model->arg_latitude(s.t_s));
-      out.mass_kg.push_back(s.mass_kg);
-      out.alpha_rad.push_back(alpha);
-      out.beta_rad.push_back(beta);
-      out.switching.push_back(NAN);
-      out.thrust_on.push_back(on ? 1 : 0);
-      out.roe_m.push_back(s.roe_m);
-      out.hill_m.push_back(model->hill_position(s.roe_m, s.t_s));
-    }
-    return out;
-  }
-  const shooting_problem shooting(problem, solve_steps::integration_from(options));
-  const shooting_costates costates{result.lambda0, result.lambda_m0};
   std::vector<double> times(std::max(samples, 2));
   for (std::size_t i = 0; i < times.size(); ++i)
     times[i] = problem.duration_s * static_cast<double>(i) / static_cast<double>(times.size() - 1);
   // Each switch appears twice, so that a plot of the thrust flag has vertical edges.
   for (double ts : result.switch_times_s) times.insert(times.end(), {ts, ts});
   std::sort(times.begin(), times.end());
-  const burn_structure schedule{result.thrust_on_at_start, result.switch_times_s};
-  const auto ev = shooting.evaluate(shooting.unknowns_from_costates(costates), false, times, nullptr,
-                                    (result.singular_arc || result.schedule_prescribed) ? &schedule : nullptr);
-  const planner_model& model = shooting.model();
-  for (std::size_t i = 0; i < ev.samples.size(); ++i) {
-    const auto& s = ev.samples[i];
+  // A fixed-steered plan: its own samples, its thrust angles on its burns (NaN on coasts,
+  // and S: no costates steer it). Otherwise the shooting's, along the primer.
+  const shooting_costates costates{result.lambda0, result.lambda_m0};
+  std::optional<shooting_problem> shooting;
+  std::shared_ptr<const planner_model> fixed_model;
+  std::vector<propagated_sample> flown;
+  if (fixed) {
+    fixed_model = problem.planner();
+    flown = sample_fixed_plan(problem, *fixed, times);
+  } else {
+    shooting.emplace(problem, solve_steps::integration_from(options));
+    const burn_structure schedule{result.thrust_on_at_start, result.switch_times_s};
+    auto ev = shooting->evaluate(shooting->unknowns_from_costates(costates), false, times, nullptr,
+                                 (result.singular_arc || result.schedule_prescribed) ? &schedule : nullptr);
+    flown = std::move(ev.samples);
+  }
+  const planner_model& model = fixed ? *fixed_model : shooting->model();
+  for (std::size_t i = 0; i < flown.size(); ++i) {
+    const auto& s = flown[i];
     bool on = s.thrust_on;
-    if (i + 1 < ev.samples.size() && ev.samples[i + 1].t_s == s.t_s) on = !ev.samples[i + 1].thrust_on;
-    const vec3 p = model.primer_map(s.t_s) * costates.lambda0;
-    double alpha, beta;
-    thrust_angles(p, alpha, beta);
+    if (i + 1 < flown.size() && flown[i + 1].t_s == s.t_s) on = !flown[i + 1].thrust_on;
+    double alpha = NAN, beta = NAN, switching = NAN;
+    if (fixed) {
+      // The angles on a burn including its end (the sample before a switch off is on).
+      if (const fixed_burn* b = fixed->burn_at(s.t_s); b && s.t_s >= b->start_s && s.t_s <= b->start_s + fixed->burn_s)
+        alpha = b->alpha_rad, beta = b->beta_rad;
+    } else {
+      thrust_angles(model.primer_map(s.t_s) * costates.lambda0, alpha, beta);
+      switching = shooting->switching_function(costates, s.t_s, s.mass_kg, s.lambda_m);
+    }
     out.t_s.push_back(s.t_s);
     out.arg_latitude_rad.push_back(model.arg_latitude(s.t_s));
     out.mass_kg.push_back(s.mass_kg);
     out.alpha_rad.push_back(alpha);
     out.beta_rad.push_back(beta);
-    out.switching.push_back(shooting.switching_function(costates, s.t_s, s.mass_kg, s.lambda_m));
+    out.switching.push_back(switching);
     out.thrust_on.push_back(on ? 1 : 0);
     out.roe_m.push_back(s.roe_m);
     out.hill_m.push_back(model.hill_position(s.roe_m, s.t_s));
