@@ -7,6 +7,7 @@
 
 #include <cmath>
 
+#include "core/constants.hpp"
 #include "io/case_config.hpp"
 #include "solve/burn_constraints.hpp"
 #include "solve/duty_bound.hpp"
@@ -72,6 +73,47 @@ TEST_CASE("duty cells cover the transfer in pieces no longer than the window", "
     if (offset > 0) CHECK(cells[1][0] == offset);
   }
   CHECK(duty_cells(tf, tf + 1, 0.0).size() == 1);
+}
+
+TEST_CASE("duty bound: a last cell longer than the window by the sliver gets it in its budget",
+          "[operations][duty_bound]") {
+  // Windows of (tf - delta) / 4, delta = 0.5e-9 tf: the fourth cut falls within the
+  // dropped sliver (1e-9 tf) of tf, so the last cell is the window plus delta'. With a
+  // budget K0 = 1e-4 s, far below one node's weight (tf / 512 ~ 23 s), each cell's top-K
+  // integral is its budget times its largest node value, so h(K0) = a sum_k (K0 + e_k) m_k
+  // with e_k = delta' on the last cell alone, and 2 h(K0) - h(2 K0) = a delta' m_last: zero
+  // unless the excess is in the budget. To 1e-9 relative: delta' is ~6e-6 s, 1.5 % of the
+  // sum, and the sums round at 1e-16 of it.
+  const case_config c = load("case-c-3d-12.7.yaml", {});
+  const transfer_problem& p = c.problem;
+  const double tf = p.duration_s;
+  const double delta = 0.5e-9 * tf;
+  duty_cycle_limit once{(tf - delta) / 4, 1e-4}, twice{(tf - delta) / 4, 2e-4};
+  const auto cells = duty_cells(tf, once.window_s, 0.0);
+  REQUIRE(cells.size() == 4);
+  const double excess = (cells.back()[1] - cells.back()[0]) - once.window_s;
+  CHECK(excess > 0);
+  CHECK(excess <= 1e-9 * tf);
+  const vec6 nu = (vec6() << 0.3, -1.0, 0.5, 0.2, -0.4, 0.7).finished() * 1e-3;
+  const double accel = 1e-4;
+  constexpr int nodes_per_rev = 256;
+  const double h_once = duty_support_estimate(p, once, 0.0, nu, accel, nodes_per_rev);
+  const double h_twice = duty_support_estimate(p, twice, 0.0, nu, accel, nodes_per_rev);
+  // m_last: the largest |M^T nu| at the last cell's midpoint nodes (duty_support_estimate's).
+  const auto model = p.planner();
+  const double rev = constants::two_pi / model->mean_motion();
+  const double start = cells.back()[0], length = cells.back()[1] - start;
+  const int count = static_cast<int>(std::ceil(length * nodes_per_rev / rev));
+  double m_last = 0;
+  for (int i = 0; i < count; ++i)
+    m_last = std::max(m_last, (model->final_influence(start + (i + 0.5) * length / count, tf).transpose() * nu).norm());
+  CHECK(2 * h_once - h_twice == Approx(accel * excess * m_last).epsilon(1e-9));
+  // The proven bound uses the same budgets: it rises by the same excess (to the line's
+  // difference from the nodes' values, well inside 10 %), and stays a bound.
+  const double u_once = duty_support_upper_bound(p, once, 0.0, nu, accel);
+  const double u_twice = duty_support_upper_bound(p, twice, 0.0, nu, accel);
+  CHECK(u_once >= h_once);
+  CHECK(2 * u_once - u_twice == Approx(accel * excess * m_last).epsilon(0.1));
 }
 
 TEST_CASE("duty bound: case C 12.7 under {5880, 2400} is proven infeasible", "[operations][duty_bound]") {

@@ -349,6 +349,66 @@ TEST_CASE("fixed steering: the burn table check fails on a turned, moved or mis-
   }
 }
 
+TEST_CASE("fixed steering: a converged plan that fails its checks does not replace a primer-steered one",
+          "[numeric][operations]") {
+  // Two burns of 10 s converge 5 m from the drift (1.3e-7 m from the target, measured).
+  // With accept_terminal_error_m 1e-9, below what the plan reaches, its target check
+  // fails: where a primer-steered plan exists (its final mass passed, here that of 30 s of
+  // burn, costlier than the 20 s of the fixed plan) the result and report are left as they
+  // were and the failure goes to why; where none exists the failed plan is the answer.
+  const case_config c = load(with(near_drift, 10, 30));
+  const transfer_problem& p = c.problem;
+  const solve_result plain = solve(p, c.solver);
+  REQUIRE(plain.status == solve_status::converged);
+  const double flow = p.thrust_N / p.exhaust_velocity_mps;
+  const double primer_final_mass_kg = p.mass_kg - flow * 30;
+  // The burn time the dual bound implies every plan needs here (2.76 s): two burns first.
+  const double needed_burn_s = 2.76;
+  operations_report before;
+  before.delta_v_unconstrained_mps = plain.delta_v_mps;
+  before.message = "the primer-steered plan";
+  {
+    // As configured: the fixed plan passes and replaces the result.
+    solve_result r = plain;
+    operations_report report = before;
+    std::string why;
+    CHECK(apply_fixed_steering(p, c.solver, c.operations, needed_burn_s, primer_final_mass_kg, r, report, why));
+    CHECK(r.status == solve_status::converged);
+    CHECK(report.steering == "fixed_per_burn");
+  }
+  solver_options strict = c.solver;
+  strict.accept_terminal_error_m = 1e-9;
+  {
+    solve_result r = plain;
+    operations_report report = before;
+    std::string why;
+    CHECK_FALSE(apply_fixed_steering(p, strict, c.operations, needed_burn_s, primer_final_mass_kg, r, report, why));
+    INFO(why);
+    CHECK(why.find("the fixed-steered plan fails") != std::string::npos);
+    CHECK(why.find("target:") != std::string::npos);
+    // Restored: the primer-steered result and its report as they were.
+    CHECK(r.status == plain.status);
+    CHECK(r.delta_v_mps == plain.delta_v_mps);
+    CHECK(r.switch_times_s == plain.switch_times_s);
+    CHECK(r.lambda0 == plain.lambda0);
+    CHECK(r.message == plain.message);
+    CHECK(r.operations.has_value() == plain.operations.has_value());
+    CHECK(report.steering == before.steering);
+    CHECK(report.message == before.message);
+    CHECK(report.fixed_alpha_rad.empty());
+  }
+  {
+    // No primer-steered plan: the fixed plan is returned, failed, its checks saying why.
+    solve_result r = plain;
+    operations_report report = before;
+    std::string why;
+    CHECK(apply_fixed_steering(p, strict, c.operations, needed_burn_s, -INFINITY, r, report, why));
+    CHECK(r.status == solve_status::failed);
+    CHECK(report.steering == "fixed_per_burn");
+    CHECK(r.message.find("the fixed-steered plan fails") != std::string::npos);
+  }
+}
+
 TEST_CASE("fixed steering: the free length's derivative against central differences", "[unit][operations]") {
   for (const auto& overrides : {near_drift, near_drift_3d}) {
     const case_config c = load(overrides);
