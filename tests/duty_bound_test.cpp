@@ -59,6 +59,10 @@ double delivered_along(const transfer_problem& p, const std::vector<std::array<d
 }  // namespace
 
 TEST_CASE("duty cells cover the transfer in pieces no longer than the window", "[operations][duty_bound]") {
+  // Two revolutions of case C (11960.6 s) in windows of 5880 s: offsets at the start, a
+  // little and far in, and a second short of a whole window. None puts a cut within the
+  // sliver (1e-9 tf) of tf, so every cell is at most w, to the cuts' rounding (1e-9 s is
+  // ~500 ulps of tf).
   const double tf = 11960.6, w = 5880;
   for (double offset : {0.0, 200.6, 1000.0, 5879.0}) {
     const auto cells = duty_cells(tf, w, offset);
@@ -129,7 +133,8 @@ TEST_CASE("duty bound: case C 12.7 under {5880, 2400} is proven infeasible", "[o
   // within 0.257 m of the target: far above the 1e-3 m a converged plan may miss by.
   CHECK(proof.reach_bound_mps / proof.target_mps < 0.9997);
   CHECK(proof.margin_m > 0.1);
-  // The bound above its own estimate, by less than the margin.
+  // The bound above its own estimate, by less than a tenth of the margin (the proof does
+  // not rest on the curvature term's slack).
   CHECK(proof.reach_bound_mps >= proof.reach_estimate_mps);
   CHECK(proof.reach_bound_mps - proof.reach_estimate_mps < 0.1 * (proof.target_mps - proof.reach_bound_mps));
 

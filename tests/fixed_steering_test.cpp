@@ -138,6 +138,9 @@ TEST_CASE("fixed steering: the quadrature's terminal state against the Runge-Kut
       const auto edges = sample_fixed_plan(c.problem, plan, {s0, s0 + burn_s});
       CHECK(edges[0].thrust_on);
       CHECK(!edges[1].thrust_on);
+      // The same Gauss sums, through Phi(tf, s) B(s) at each node instead of M(s): their
+      // rounding on states of ~2 km (an ulp is 4.5e-13 m; sums of a few hundred nodes stay
+      // far below 1e-9 m); the mass by the same formula, to an ulp or two.
       CHECK((samples[2].roe_m - quadrature.roe_final_m).norm() <= 1e-9);
       CHECK(samples[2].mass_kg == Approx(quadrature.mass_final_kg).epsilon(1e-15));
     }
@@ -213,7 +216,7 @@ TEST_CASE("fixed steering: near the free drift, min_burn_s of 2 to 60 s gives a 
     const double flow = p.thrust_N / p.exhaust_velocity_mps;
     const double rocket = p.exhaust_velocity_mps * std::log(p.mass_kg / (p.mass_kg - flow * k * length));
     CHECK(r.delta_v_mps == Approx(rocket).epsilon(1e-9));
-    CHECK(r.burn_time_s == Approx(k * length).epsilon(1e-12));
+    CHECK(r.burn_time_s == Approx(k * length).epsilon(1e-12));  // k burn_s, but for rounding
     // Not cheaper than the unconstrained optimum (1e-5 relative: its terminal tolerance,
     // 1e-5 m of a change of metres), nor than the certified bound.
     CHECK(r.delta_v_mps >= plain.delta_v_mps * (1 - 1e-5));
@@ -231,6 +234,7 @@ TEST_CASE("fixed steering: near the free drift, min_burn_s of 2 to 60 s gives a 
     // it, so 1e-9 plus 16 ulps of m0 over the drop (measured: 4e-9 at 2 s).
     const double drop = flow * length;
     const double mass_rounding = 1e-9 + 16 * std::numeric_limits<double>::epsilon() * p.mass_kg / drop;
+    // The mean angles are those of a vector parallel to u to rounding: 1e-9 rad with room.
     const auto records = burn_records(p, c.solver, r, burns);
     REQUIRE(records.size() == burns.size());
     double dv_sum = 0;
@@ -244,7 +248,8 @@ TEST_CASE("fixed steering: near the free drift, min_burn_s of 2 to 60 s gives a 
     }
     CHECK(dv_sum == Approx(r.delta_v_mps).epsilon(mass_rounding));
     if (!p.planar()) {
-      // The inclination change needs thrust out of the plane.
+      // The inclination change needs thrust out of the plane (0.1 rad: far from the planar
+      // solutions' beta = 0).
       bool out_of_plane = false;
       for (double beta : o.fixed_beta_rad) out_of_plane = out_of_plane || std::abs(beta) > 0.1;
       CHECK(out_of_plane);
@@ -309,6 +314,8 @@ TEST_CASE("fixed steering: the burn table check fails on a turned, moved or mis-
     const burn_table_check t = check_burn_table(p, c.solver, *plan, turned);
     INFO(t.line);
     CHECK_FALSE(t.ok);
+    // The angle between u and u turned by 0.05 rad in the plane is 0.05 to atan2's
+    // rounding (1e-6 relative with room).
     CHECK(t.worst_angle_rad == Approx(turn).epsilon(1e-6));
     CHECK(t.table_terminal_error_m > 10 * c.solver.accept_terminal_error_m);
     CHECK(t.line.find("FAILS") != std::string::npos);
@@ -345,6 +352,7 @@ TEST_CASE("fixed steering: the burn table check fails on a turned, moved or mis-
     const burn_table_check t = check_burn_table(p, c.solver, *plan, shortened);
     INFO(t.line);
     CHECK_FALSE(t.ok);
+    // To the masses' rounding (8e-13 kg measured, 3.5e-7 of the 2.3e-6 kg).
     CHECK(t.worst_mass_kg == Approx(0.5 * p.thrust_N / p.exhaust_velocity_mps).epsilon(1e-6));
   }
 }
@@ -478,7 +486,7 @@ TEST_CASE("fixed steering: a free length is stationary and least along its famil
   for (int d = rank; d < size; ++d) {
     vecx v = svd.matrixV().col(d);
     v -= translation * translation.dot(v);
-    if (!(v.norm() > 1e-3)) continue;  // the translation itself
+    if (!(v.norm() > 1e-3)) continue;  // the translation itself (projected to ~0; the others stay ~1)
     v.normalize();
     ++directions;
     CHECK(std::abs(v(size - 1)) <= 1e-6);
@@ -503,6 +511,8 @@ TEST_CASE("fixed steering: a free length is stationary and least along its famil
     INFO("rise " << wide[d].rise_s << " / " << narrow[d].rise_s << " s, first order " << wide[d].asymmetry_s << " s");
     CHECK(wide[d].rise_s > 0);
     CHECK(wide[d].rise_s / narrow[d].rise_s == Approx(4).epsilon(0.25));
+    // The first-order part: stationary to 1e-6 over 0.01 rad is 1e-8 rad of n ell (1e-5
+    // s), against a rise of ~3e-4 s: below a tenth of it.
     CHECK(wide[d].asymmetry_s < 0.1 * wide[d].rise_s);
   }
 }
@@ -540,5 +550,5 @@ TEST_CASE("fixed steering: a family that passes min_burn_s gives the held plan",
   CHECK((f.roe_final_m - c.problem.roe_final_m).head(c.problem.dimension).lpNorm<Eigen::Infinity>() <=
         c.solver.accept_terminal_error_m);
   for (std::size_t j = 1; j < f.plan.burns.size(); ++j)
-    CHECK(f.plan.burns[j].start_s - f.plan.burns[j - 1].start_s - 10 >= 30 - 1e-6);
+    CHECK(f.plan.burns[j].start_s - f.plan.burns[j - 1].start_s - 10 >= 30 - 1e-6);  // the limits' 1e-6 s
 }

@@ -22,10 +22,15 @@ namespace {
 // 256 (midpoint rule: (2 pi / 256)^2 / 24 ~ 2.5e-5 relative).
 constexpr int scan_nodes_per_rev = 64;
 constexpr int optimisation_nodes_per_rev = 256;
+// The first cut at k W / 16: the cells' positions in steps of W/16 (368 s at W = 5880
+// s, a sixteenth of a window); a proof needs only one offset, and each costs a scan.
 constexpr int offsets_tried = 16;
 // The smoothing's continuation: from a width of 0.1 of the peak on the scan (from the
 // minimum-energy adjoint), from 1e-3 on the refinement (from the scan's minimiser, already
-// within the 64-node quadrature's error of the 256-node one), down to 1e-5 on both.
+// within the 64-node quadrature's error of the 256-node one), down to 1e-5 on both: the
+// smoothing then shifts h by at most width log 2 a second of cell (6.9e-6 peak tf, of the
+// order of 1e-5 of h), so nu is that close to the minimiser, well inside the margins
+// proofs are made with (3.7e-4 on C 12.7); the proven bound itself is formed unsmoothed.
 constexpr double scan_first_eps = 0.1;
 constexpr double refine_first_eps = 1e-3;
 
@@ -183,7 +188,10 @@ vec6 minimise_support(const node_set& q, const vec6& d6, int nx, const vec6& sta
     return value;
   };
   // Newton on each width, regularised relative to the Hessian's largest diagonal entry
-  // from 1e-12 afresh: at most 80 iterations, stationary at a decrement of 1e-14 of h.
+  // from 1e-12 afresh (a nearly pure Newton step on a convex objective, raised by 100
+  // where a step does not descend): at most 80 iterations (a cap: each width starts from
+  // the last one's minimiser), stationary at a decrement of 1e-14 of h (the sum over the
+  // nodes rounds near there).
   smoothed_newton_settings settings;
   settings.max_iterations = 80;
   settings.stationary_decrement = 1e-14;
@@ -192,7 +200,7 @@ vec6 minimise_support(const node_set& q, const vec6& d6, int nx, const vec6& sta
     const Eigen::LDLT<Eigen::MatrixXd> ldlt(h + mu * scale * Eigen::MatrixXd::Identity(nz, nz));
     return -ldlt.solve(g);
   };
-  for (double eps = first_eps; eps >= 0.99e-5; eps /= 10) {
+  for (double eps = first_eps; eps >= 0.99e-5; eps /= 10) {  // to 1e-5 (0.99e-5: eps's rounding)
     double peak = 0;
     {
       const vec6 nu = nu_of(x);
@@ -216,6 +224,8 @@ std::vector<std::array<double, 2>> duty_cells(double tf_s, double window_s, doub
   std::vector<double> cuts{0.0};
   // A cut within 1e-9 of tf of tf would leave a sliver cell; it is dropped, and the last
   // cell, longer than window_s by at most that, gets the excess in its budget (cells_of).
+  // 1e-9 tf: far above the cuts' rounding (c += window_s, a few ulps of tf, 1e-15 tf) and
+  // far below any window.
   const double sliver = 1e-9 * tf_s;
   for (double c = offset_s > sliver ? offset_s : window_s; c < tf_s - sliver; c += window_s) cuts.push_back(c);
   cuts.push_back(tf_s);
@@ -293,7 +303,9 @@ double duty_support_upper_bound(const transfer_problem& problem, const duty_cycl
         total += at(0.0, measure);
         continue;
       }
-      // The minimising tau, where the measure above it is the budget: by bisection.
+      // The minimising tau, where the measure above it is the budget: by bisection, to
+      // 1e-15 of the top (the doubles' resolution, ~50 halvings; 100 a cap). Any tau gives
+      // a bound: the bisection's precision only tightens it.
       double lo = 0, hi = top;
       for (int it = 0; it < 100 && hi - lo > 1e-15 * top; ++it) {
         const double mid = 0.5 * (lo + hi);

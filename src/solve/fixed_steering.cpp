@@ -51,7 +51,9 @@ double mass_before(const transfer_problem& problem, const fixed_plan& plan, std:
 }
 
 // The 8-point Gauss rule on panels of at most 1/64 of the period over [0, length] of a
-// burn: f(tau, weight) for each node, tau from the burn's start.
+// burn: f(tau, weight) for each node, tau from the burn's start. (M and 1/m are smooth on
+// a burn, periodic in the orbit: the rule's error on a panel of n h <= 2 pi / 64 ~ 0.1 rad
+// is ~(n h)^16, at rounding level.)
 template <class F>
 void burn_quadrature(double length_s, double period_s, F&& f) {
   if (!(length_s > 0)) return;
@@ -63,7 +65,10 @@ void burn_quadrature(double length_s, double period_s, F&& f) {
   }
 }
 
-// The 1e-6 s of the operations' limits: an iterate is held to the limits within it.
+// The 1e-6 s of the operations' limits: an iterate is held to the limits within it, and
+// the answer's burns and coasts meet them to it. Far below any thruster's timing (ms) and
+// far above the rounding of a switch time (2e-12 s at t ~ 1e4 s); the tests check the
+// burn lengths to it.
 constexpr double limit_slack_s = 1e-6;
 
 // Every burn (each `length_s` long) inside [0, tf], in order, each coast between two at
@@ -383,7 +388,9 @@ std::vector<fixed_plan> fixed_plan_starts_from(const transfer_problem& problem, 
   const auto model = problem.planner();
   const double span = problem.duration_s - burn_s;
   // Every choice of `burns` of the `count` burns, in lexicographic order (a bit mask
-  // walk: count is a handful), at most 20 of them.
+  // walk: count is a handful), at most 20 of them: every choice of 3 of 6 burns, or of 2
+  // of 6 (15; the tests' near-drift optimum has four burns, 6 pairs); each costs a Newton
+  // solve, and the spread starts follow where none converges.
   constexpr std::size_t most = 20;
   for (unsigned mask = 0; mask < (1u << count) && out.size() < most; ++mask) {
     if (std::popcount(mask) != burns) continue;
@@ -435,6 +442,9 @@ fixed_steering_outcome solve_fixed_steering(const transfer_problem& problem, con
   const vecx tolerances = vecx::Constant(dim, options.position_tolerance_m);
   newton_settings settings = solve_steps::newton_from(options);
   settings.least_squares_if_singular = true;  // the translation family (fixed_steering.hpp)
+  // At least 8 halvings (a step that slides along the family is cut to 1/256 of it
+  // before a start is given up) and the solver's default 40 iterations (least-norm steps
+  // near a singular Jacobian converge linearly, not quadratically).
   settings.max_bisections = std::max(settings.max_bisections, 8);
   settings.max_iterations = std::max(settings.max_iterations, 40);
   std::vector<fixed_plan> starts = extra_starts;
@@ -506,6 +516,7 @@ matx full_jacobian(const transfer_problem& problem, const planner_model& model, 
 newton_settings family_settings(const solver_options& options) {
   newton_settings settings = solve_steps::newton_from(options);
   settings.least_squares_if_singular = true;  // the translation family and mu's left null vector
+  // As solve_fixed_steering's: at least 8 halvings and 40 iterations.
   settings.max_bisections = std::max(settings.max_bisections, 8);
   settings.max_iterations = std::max(settings.max_iterations, 40);
   return settings;
@@ -532,7 +543,8 @@ matx family_directions(const matx& j, int per, int burns) {
   translation.normalize();
   matx directions = svd.matrixV().rightCols(size - rank);
   directions -= translation * (translation.transpose() * directions);
-  // The translation's own direction (a column that vanishes) dropped.
+  // The translation's own direction (a column that vanishes) dropped: a column below 1e-6
+  // of the largest, as for the rank (the projection leaves it at rounding level, ~1e-16).
   Eigen::ColPivHouseholderQR<matx> qr(directions);
   qr.setThreshold(1e-6);
   return matx(qr.householderQ()).leftCols(qr.rank());
@@ -669,7 +681,12 @@ fixed_length_outcome solve_fixed_free_length(const transfer_problem& problem, co
     // removed), a step along it brought back onto X(tf) = Xf by least-norm Newton, kept
     // where ell fell; the step doubled after a success (at most 0.2 rad), quartered after
     // a failure, until ell's slope along the family is below 1e-7 or the step below 1e-7
-    // rad. At a crossing of two branches of the family (two along-track burns a whole
+    // rad. The first step 0.05 rad of n t (48 s at n = 1.05e-3 /s, a fraction of the
+    // coasts), the largest 0.2 rad (how far one re-projection is asked to carry the plan;
+    // a step whose re-projection fails is quartered); a slope of 1e-7 (rad of n ell per rad) moves ell by 1e-9 rad
+    // (1e-6 s) over the probe's 0.01 rad, below the 5e-6 s the position tolerance leaves
+    // of it, and a step of 1e-7 rad (1e-4 s) changes ell by less than that; 400 steps (80
+    // rad at the largest step, many revolutions of start time) bound the loop. At a crossing of two branches of the family (two along-track burns a whole
     // orbit apart: J's rank falls by one) the null space holds both branches' tangents and
     // the projection picks the one along which ell falls.
     vecx x = family.unknowns;
@@ -818,6 +835,8 @@ bool apply_fixed_steering(const transfer_problem& problem, const solver_options&
   // Burns fewer than needed_burn_s / min_burn_s cannot reach the target (every plan burns
   // at least needed_burn_s); one burn has 2 (planar) or 3 unknowns for 4 or 6 equations.
   const int first = std::max(2, static_cast<int>(std::ceil(needed_burn_s / min_burn)));
+  // k + 1 held burns tried up to 6 (18 unknowns in 3-D): the near-drift cases need 2 or
+  // 3 (scripts/near-drift-operations.sh: 30 of its 31 converged rows have 2 burns, one 3).
   constexpr int most_burns = 6;
   const auto unconstrained_burns = burn_intervals_s(result, tf);
   // Cheaper than the cheapest primer-steered plan (1e-12 relative: the masses' rounding;
@@ -995,7 +1014,7 @@ bool apply_fixed_steering(const transfer_problem& problem, const solver_options&
       report.max_limit_violation_s =
           std::max(report.max_limit_violation_s, operations.min_coast_s - (burns[j][0] - burns[j - 1][1]));
   }
-  limits_ok = limits_ok && report.max_limit_violation_s <= 1e-6;
+  limits_ok = limits_ok && report.max_limit_violation_s <= limit_slack_s;
   checks.push_back(std::string(free_chosen
                                    ? "burns of " + figure(burn_s) + " s (at least min_burn_s, at most max_burn_s)"
                                    : "burns of min_burn_s") +
@@ -1059,7 +1078,7 @@ bool apply_fixed_steering(const transfer_problem& problem, const solver_options&
   bool windows_ok = true;
   if (operations.duty_cycle) {
     report.max_window_on_s = max_window_on_time_s(burns, operations.duty_cycle->window_s, tf);
-    windows_ok = report.max_window_on_s <= operations.duty_cycle->max_on_s + 1e-6;
+    windows_ok = report.max_window_on_s <= operations.duty_cycle->max_on_s + limit_slack_s;  // as the limits
     checks.push_back("duty cycle: " + figure(report.max_window_on_s) + " s in the fullest window, " +
                      (windows_ok ? "ok" : "FAILS"));
   }
