@@ -460,6 +460,13 @@ TEST_CASE("operations: min_coast_s 3300 on the 12.7 cases: a two-burn optimum wi
     CHECK(o.max_free_switching <= 1e-9);
     CHECK(r.checks.all_ok());
     CHECK(!r.thrust_on_at_start);  // the coast opened at t = 0
+    // Why the second pass must try every schedule of three burns (README, "Flyable
+    // plans", Speed): one has two interior coasts of at least min_coast_s, so burns at
+    // most tf - 2 min_coast_s, less than this plan of two burns; at constant thrust and
+    // exhaust velocity the cost grows with the burn time, so a three-burn plan that
+    // converged would be the cheaper answer, and no lower bound on its cost can skip it.
+    CHECK(r.burn_arcs == 2);
+    CHECK(r.burn_time_s > c.problem.duration_s - 2 * c.operations.min_coast_s);
 
     // The free moves: each switch no hold touches, and each held coast translated whole
     // (its length kept). Each moves the target to first order and the Mayer cost
