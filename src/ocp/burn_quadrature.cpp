@@ -63,6 +63,11 @@ struct burn_panel {
   std::array<double, gauss_nodes.size()> used{};
   double used_total = 0;
   double partial_start = 0;  // the partial piece's antiderivative at t1 (panel_used)
+  // On a span panel (penumbra_spans): the product weights w_j, which replace the Gauss
+  // weight times nu at the nodes; used and used_total are the span's.
+  const std::array<double, gauss_nodes.size()>* product_weight = nullptr;
+  const span_panel* span = nullptr;
+  bool nu_weighted() const { return partial || product_weight; }
   // Legendre coefficients on [t1, t2] of the degree-7 interpolants of |q| / m~^2 and
   // of G^T q^ / m~ at the nodes: lambda_m and a inside the panel (the switch search,
   // the samples) without more primer evaluations. The latter only serve samples: they
@@ -202,9 +207,10 @@ struct burn_quadrature {
     for (std::size_t k = 0; k < gauss_nodes.size(); ++k) {
       const double tau = mid + half * gauss_nodes[k];
       const double node_weight = half * gauss_weights[k];
-      const double scaled_mass = m1 - kappa * (p.partial ? p.used[k] : tau - p.t1);
-      // nu at the node: the thrust is nu T_max on a partial piece of the availability.
-      const double weight = p.partial ? p.nu[k] * node_weight : node_weight;
+      const double scaled_mass = m1 - kappa * (p.nu_weighted() ? p.used[k] : tau - p.t1);
+      // nu at the node: the thrust is nu T_max on a partial piece of the availability;
+      // on a span panel, the product weight (integral nu l_k).
+      const double weight = p.product_weight ? (*p.product_weight)[k] : p.partial ? p.nu[k] * node_weight : node_weight;
       const mat36& g = p.g[k];
       const double primer_norm = p.primer_norm[k];
       if (!(primer_norm > 0)) continue;  // no direction: no thrust (a burn needs |q| > m~ lambda_m > 0)
@@ -220,7 +226,7 @@ struct burn_quadrature {
     }
     y.a += a_rate;
     y.lambda_m += lambda_rate;
-    y.mass = m1 - kappa * (p.partial ? p.used_total : p.t2 - p.t1);
+    y.mass = p.span ? p.span->mass_at_end(m1, kappa) : m1 - kappa * (p.nu_weighted() ? p.used_total : p.t2 - p.t1);
     if (d && mass) {
       mass->a += a_by_mass;
       mass->lambda_m += lambda_by_mass;
@@ -283,6 +289,43 @@ struct burn_quadrature {
     burn_rate(idx_mass) = -kappa;
     burn_rate(idx_lambda_m) = kappa * primer_norm / (scaled_mass * scaled_mass);
     d += ((on_before ? 1.0 : -1.0) * nu) * burn_rate * dts_du;
+  }
+
+  // A burn across the span panel s, from the state y at s.t1: G from s, the product
+  // weights of the whole panel; and lambda_m's rate |q| / m~^2 at the nodes (rate).
+  void prepare_span(const span_panel& s, const pulled_back_state& y, burn_panel& p,
+                    std::array<double, gauss_nodes.size()>& rate) const {
+    p.t1 = s.t1;
+    p.t2 = s.t2;
+    p.g = s.nodes;
+    p.partial = nullptr;
+    p.product_weight = &s.weights[3];
+    p.span = &s;
+    p.used = s.used;
+    p.used_total = s.used_to[3];
+    for (std::size_t k = 0; k < gauss_nodes.size(); ++k) {
+      p.q[k] = p.g[k] * terms.w;
+      p.primer_norm[k] = p.q[k].norm();
+      const double scaled_mass = y.mass - kappa * p.used[k];
+      rate[k] = p.primer_norm[k] / (scaled_mass * scaled_mass);
+    }
+  }
+  // c S and m~ at the span panel's quarter point tau (its checks' times) on a burn that
+  // is at (s.t1, y): lambda_m = lambda_m(t1) + kappa sum_j W_j rate_j, W the product
+  // weights up to there. Elsewhere NaN: the switch search then gives up on the span
+  // panel and the per-piece quadrature takes it (a switch may be near).
+  switching_value span_switching_at(const span_panel& s, const pulled_back_state& y,
+                                    const std::array<double, gauss_nodes.size()>& rate, double tau,
+                                    double primer_norm) const {
+    if (tau == s.t1) return {primer_norm / y.mass - y.lambda_m, y.mass};
+    for (std::size_t q = 0; q < 4; ++q) {
+      if (tau != s.checks[q + 1].tau) continue;
+      double lambda_rate = 0;
+      for (std::size_t k = 0; k < gauss_nodes.size(); ++k) lambda_rate += s.weights[q][k] * rate[k];
+      const double scaled_mass = q == 3 ? s.mass_at_end(y.mass, kappa) : y.mass - kappa * s.used_to[q];
+      return {primer_norm / scaled_mass - (y.lambda_m + kappa * lambda_rate), scaled_mass};
+    }
+    return {std::numeric_limits<double>::quiet_NaN(), y.mass};
   }
 };
 
@@ -463,6 +506,9 @@ shooting_evaluation shooting_problem::quadrature_impl(const vecx& unknowns, cons
   const availability_view& nu = *m_availability;
   // Cut at nu's edges: a piece between two edges is a whole panel, its G tabulated.
   const auto grid = make_panel_grid(*m_model, m_problem, tau_f, panel_length(m_settings, *m_model), nu.edges_tau);
+  // A penumbra's run of partial pieces as one panel where no switch, sample, prescribed
+  // switch or mass limit falls inside it (model.md sec. 5, "Penumbrae", eq. P1).
+  const auto spans = m_settings.penumbra_product_quadrature ? make_penumbra_spans(*m_model, nu, grid) : nullptr;
   double tau = 0, tau_arc_start = 0, burn_start_s = on ? 0.0 : -1.0;
   std::size_t k = 0;  // the panel tau is in
   // The fault drop_burn (mutation tests only): the search follows S through that burn
@@ -470,6 +516,35 @@ shooting_evaluation shooting_problem::quadrature_impl(const vecx& unknowns, cons
   int burns_started = 0;
   bool dropping = false;
   while (tau < tau_f) {
+    if (const span_panel* span = spans && !dropping ? spans->at(k, tau) : nullptr) {
+      const bool switch_prescribed = prescribed && next_prescribed < prescribed->switch_times_s.size() &&
+                                     n * prescribed->switch_times_s[next_prescribed] <= span->t2;
+      const bool sample_inside = samples.pending() && std::max(samples.next_time_s() * n, 0.0) <= span->t2;
+      const bool exhausts = on && y.mass - bq.kappa * (span->t2 - tau) <= min_scaled_mass;
+      if (!(switch_prescribed || sample_inside || exhausts)) {
+        burn_panel span_nodes;
+        std::array<double, gauss_nodes.size()> lambda_rate{};
+        if (on) bq.prepare_span(*span, y, span_nodes, lambda_rate);
+        const double root = prescribed ? -1.0
+                                       : locate_switch(
+                                             bq.terms, tau, span->t2, tau_arc_start, on,
+                                             [&](double s, double primer_norm) {
+                                               return on ? bq.span_switching_at(*span, y, lambda_rate, s, primer_norm)
+                                                         : switching_value{primer_norm / y.mass - y.lambda_m, y.mass};
+                                             },
+                                             &span->checks);
+        if (root == -1.0) {  // no switch: not a root, nor NaN (a point the span has no weights for)
+          if (on) bq.integrate(span_nodes, y, with_jacobian ? &d : nullptr);
+          if (!(y.a.allFinite() && std::isfinite(y.lambda_m))) {
+            out.error = "non-finite state on a burn (overflowing costates)";
+            return out;
+          }
+          tau = span->t2;
+          k = span->fine_end;
+          continue;
+        }
+      }
+    }
     const panel_piece piece = next_piece(bq, *grid, nu, k, tau, on, y);
     const burn_panel& panel_nodes = piece.nodes;
     const bool thrusting = piece.thrusting;  // on, and nu > 0 here

@@ -49,6 +49,11 @@ struct integration_settings {
   // takes it from here).
   static constexpr double default_max_step_fraction = 1.0 / 32.0;
   double max_step_rad = constants::two_pi * default_max_step_fraction;
+  // Whether the semi-analytic map integrates a burn across a penumbra's run of partial
+  // pieces of nu as one panel with product weights (shooting_detail::penumbra_spans):
+  // the production default. Off, it integrates piece by piece: the independent path the
+  // tests check the product weights against (tests/burn_quadrature_test.cpp).
+  bool penumbra_product_quadrature = true;
   // Faults for the verification's mutation tests (tests/verification_test.cpp), set by
   // tests only: each makes the semi-analytic map (evaluate) lie in one way, as a bug in
   // it would, so that a verification re-running that map would see nothing wrong.

@@ -138,6 +138,57 @@ std::shared_ptr<const panel_grid> make_panel_grid(const planner_model& model, co
                                                   double tau_final, double panel,
                                                   const std::vector<double>& breaks_tau = {});
 
+// A penumbra's panels for the product quadrature of the semi-analytic map (model.md
+// sec. 5, "Penumbrae", eq. P1). A penumbra is a run of partial pieces of nu (each a degree-7
+// series on a piece of ~1 s, fitted to the lit fraction's (t - t0)^(3/2) onset), and a
+// burn across it would otherwise take one Gauss panel a piece. A span panel is the run,
+// cut where the panel grid's regular bounds k h fall inside it. On it the smooth factor
+// f of a burn integrand (G, q, 1/m~: everything but nu) is replaced by its degree-7
+// interpolant at the panel's 8 Gauss nodes t_j, so that
+//   integral nu f dtau = sum_j w_j f(t_j),   w_j = integral nu l_j dtau,
+// l_j the Lagrange basis of those nodes. Each w_j is exact from the pieces (nu l_j is
+// of degree 14 on each: the 8-point rule on each piece, with nu clamped to [0, 1] at its
+// nodes as the per-piece quadrature has it). The interpolation error on a panel of h
+// rad is about (h/2)^8 / 8! of f's 8th derivative: 1e-23 of f at a 0.01-rad penumbra.
+// The mass, m~ = m~(t1) - kappa integral nu, is exact at the nodes; the (t - t0)^(5/2)
+// onset of that integral enters f only through kappa integral nu (< 1e-5 of m~ over a
+// penumbra), so its interpolation error is far below rounding of the panel's sum.
+struct span_panel {
+  double t1 = 0, t2 = 0;               // [rad]
+  std::size_t fine_begin = 0;          // the panel_grid panel that starts at t1
+  std::size_t fine_end = 0;            // the one that starts at t2 (panels() at tf)
+  std::array<primer_point, 5> checks;  // G and dG/dtau at the quarter points
+  std::array<mat36, 8> nodes;          // G at the 8 Gauss nodes
+  std::array<double, 8> used{};        // integral of nu from t1 to each node [rad]
+  // weights[q][j]: integral of nu l_j from t1 to the quarter point q + 1 (q = 3: t2);
+  // used_to[q] the integral of nu there: lambda_m and m~ at the switch search's points.
+  std::array<std::array<double, 8>, 4> weights{};
+  std::array<double, 4> used_to{};
+  // The integral of nu over each panel_grid panel of the span panel, as the per-piece
+  // quadrature forms it: m~ at t2 is m~(t1) less kappa times each in turn, the same
+  // double as that quadrature's (the final mass, so delta-v, to its last bit).
+  std::vector<double> piece_used;
+  double mass_at_end(double mass_at_start, double kappa) const {
+    for (double u : piece_used) mass_at_start = mass_at_start - kappa * u;
+    return mass_at_start;
+  }
+};
+struct penumbra_spans {
+  std::vector<span_panel> panels;
+  std::vector<int> starting_at;  // per panel_grid panel: the span panel starting there, or -1
+  // The span panel that starts at panel_grid panel k when tau is its start, else null.
+  const span_panel* at(std::size_t k, double tau) const {
+    if (k >= starting_at.size() || starting_at[k] < 0) return nullptr;
+    const span_panel& s = panels[static_cast<std::size_t>(starting_at[k])];
+    return s.t1 == tau ? &s : nullptr;
+  }
+};
+// The span panels of nu over `grid` (the panel_grid cut at nu's edges), cached per
+// thread (keyed by the grid and nu's pieces); null when nu has no partial piece.
+struct availability_view;
+std::shared_ptr<const penumbra_spans> make_penumbra_spans(const planner_model& model, const availability_view& nu,
+                                                          const std::shared_ptr<const panel_grid>& grid);
+
 // The thrust availability nu (ocp/problem.hpp) as the propagations see it, in tau = n t:
 // its pieces' edges are fixed switch points (no Leibniz term), where each propagation
 // cuts its panels or steps so that nu is smooth on each. Without a restriction
