@@ -224,6 +224,44 @@ TEST_CASE("penumbra spans: the map with product weights equals the per-piece map
   CHECK(differing >= 12);
 }
 
+TEST_CASE("penumbra spans: the structured map with product weights equals the per-piece one",
+          "[product_quadrature][eclipse][multi_arc]") {
+  // The multiple-arc Newton's map (prescribed switch times): its switch-time columns come
+  // from the mass partials, which the span panels integrate with the same weights.
+  int differing = 0;
+  for (const double accel : {1e-4, 2e-4}) {
+    for (const double raan : {0.0, 120.0, 150.0}) {
+      const case_config c = case_b(raan, accel);
+      INFO("accel " << accel << " raan " << raan);
+      const auto r = solve(c.problem, solver_options{});
+      REQUIRE(r.status == solve_status::converged);
+      const shooting_problem fast(c.problem, integration_settings{}), slow(c.problem, per_piece());
+      vecx u = fast.unknowns_from_costates({r.lambda0, r.lambda_m0});
+      const auto located = slow.evaluate(u, false);
+      REQUIRE(located.ok);
+      for (int i = 0; i < u.size(); ++i) u(i) *= 1.0 + 1e-4 * (1 + 0.37 * i);
+      const auto a = fast.evaluate_structured(u, located.thrust_on_at_start, located.switch_times_s, true);
+      const auto b = slow.evaluate_structured(u, located.thrust_on_at_start, located.switch_times_s, true);
+      REQUIRE(a.terminal.ok);
+      REQUIRE(b.terminal.ok);
+      // Tolerances as for evaluate() above (rounding of the sums: measured up to 1.4e-11
+      // m and 1.1e-15 of the norms); S at the switches is |q| / m~ - lambda_m, of order
+      // one (measured 2.2e-16).
+      CHECK((a.terminal.residual - b.terminal.residual).head(4).cwiseAbs().maxCoeff() <= 2e-10);
+      CHECK(std::abs(a.terminal.residual(4) - b.terminal.residual(4)) <= 1e-14);
+      CHECK((a.terminal.jacobian - b.terminal.jacobian).norm() <= 1e-12 * b.terminal.jacobian.norm());
+      for (std::size_t i = 0; i < a.switching.size(); ++i) CHECK(std::abs(a.switching[i] - b.switching[i]) <= 1e-14);
+      CHECK((a.switching_jacobian - b.switching_jacobian).norm() <= 1e-12 * b.switching_jacobian.norm());
+      CHECK((a.terminal_time_jacobian - b.terminal_time_jacobian).norm() <= 1e-12 * b.terminal_time_jacobian.norm());
+      CHECK((a.switching_time_jacobian - b.switching_time_jacobian).norm() <= 1e-12 * b.switching_time_jacobian.norm());
+      if (a.terminal.residual != b.terminal.residual || a.terminal_time_jacobian != b.terminal_time_jacobian)
+        ++differing;
+    }
+  }
+  // The product path was taken (the maps are not the same doubles; measured: 6 of 6).
+  CHECK(differing >= 3);
+}
+
 TEST_CASE("penumbra spans: the Jacobian matches central finite differences", "[product_quadrature][eclipse]") {
   for (const double raan : {120.0, 150.0}) {
     const case_config c = case_b(raan, 1e-4);

@@ -639,6 +639,8 @@ structured_evaluation shooting_problem::quadrature_structured_impl(const vecx& u
   const std::size_t k = switch_times_s.size();
   const auto grid =
       make_panel_grid(*m_model, m_problem, m_tau_final, panel_length(m_settings, *m_model), m_availability->edges_tau);
+  const auto spans =
+      m_settings.penumbra_product_quadrature ? make_penumbra_spans(*m_model, *m_availability, grid) : nullptr;
   // For the switch-time columns: the mass partials integrated so far, and each switch's
   // shift (its change of y: n nu f there, + where a burn ends, - where one starts).
   mass_partials mass_so_far;
@@ -659,6 +661,17 @@ structured_evaluation shooting_problem::quadrature_structured_impl(const vecx& u
       std::size_t p = static_cast<std::size_t>(std::upper_bound(bounds.begin(), bounds.end(), tau) - bounds.begin());
       p = std::clamp<std::size_t>(p, 1, grid->panels()) - 1;
       for (double t = tau; t < tau_end;) {
+        // A penumbra's run inside the burn: one panel of product weights (model.md
+        // sec. 5, eq. P1), its mass partials with the same weights.
+        if (const span_panel* span = spans ? spans->at(p, t) : nullptr; span && span->t2 <= tau_end) {
+          burn_panel nodes;
+          std::array<double, gauss_nodes.size()> lambda_rate{};
+          bq.prepare_span(*span, y, nodes, lambda_rate);
+          bq.integrate(nodes, y, with_jacobian ? &d : nullptr, mass_sink);
+          t = span->t2;
+          p = std::min(span->fine_end, grid->panels() - 1);
+          continue;
+        }
         const double next = std::min(bounds[p + 1], tau_end);
         const thrust_availability::piece* piece = m_availability->piece_from(t);
         if (!piece || piece->kind != thrust_availability::level::none) {
