@@ -11,22 +11,14 @@
 #include "run_roeopt.hpp"
 #include "solve/impulsive.hpp"
 #include "solve/solver.hpp"
+#include "eclipse_cases.hpp"
 
 using namespace roeopt;
 
 namespace {
 
 case_config case_b_eclipse(double raan_deg, double accel) {
-  const std::string text =
-      "chief:\n  semi_major_axis_km: 7121\n  eccentricity: 0.001\n  inclination_deg: 98\n  raan_deg: " +
-      std::to_string(raan_deg) +
-      "\n  arg_perigee_deg: 0\n  mean_anomaly_deg: 0\n"
-      "deputy:\n  mass_kg: 350\n  isp_s: 762.6568\n  thrust_accel_mps2: " +
-      std::to_string(accel) +
-      "\nmaneuver:\n  revolutions: 2\n  roe_initial_m: [50, -10000, 230, -50]\n"
-      "  roe_final_m: [0, -5000, 150, 0]\n"
-      "epoch: 2027-03-20T12:00:00Z\neclipse:\n  model: conical\n";
-  return config_document::parse(text, "case-b-eclipse-impulsive.yaml").resolve();
+  return test::case_b_eclipse(raan_deg, accel, "conical", "case-b-eclipse-impulsive.yaml");
 }
 
 // An impulse time is reported as phi / n with phi = n t (solve/impulsive_dual.hpp), so a

@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 
 #include <string>
+#include <utility>
 
 #include "io/case_config.hpp"
 #include "io/sweep_config.hpp"
@@ -13,24 +14,16 @@
 #include "solve/solver.hpp"
 #include "solve/truth_check.hpp"
 #include "solve/verification.hpp"
+#include "eclipse_cases.hpp"
 
 using namespace roeopt;
 
 namespace {
 
-// Case B (thesis 5.2.1) on an i = 98 deg chief at 2027-03-20T12:00Z, conical shadow.
-std::string case_b_text(double raan_deg, double accel, const std::string& eclipse = "conical", bool with_epoch = true) {
-  return "chief:\n  semi_major_axis_km: 7121\n  eccentricity: 0.001\n  inclination_deg: 98\n  raan_deg: " +
-         std::to_string(raan_deg) +
-         "\n  arg_perigee_deg: 0\n  mean_anomaly_deg: 0\n"
-         "deputy:\n  mass_kg: 350\n  isp_s: 762.6568\n  thrust_accel_mps2: " +
-         std::to_string(accel) +
-         "\nmaneuver:\n  revolutions: 2\n  roe_initial_m: [50, -10000, 230, -50]\n"
-         "  roe_final_m: [0, -5000, 150, 0]\n" +
-         (with_epoch ? "epoch: 2027-03-20T12:00:00Z\n" : "") + "eclipse:\n  model: " + eclipse + "\n";
-}
+using test::case_b_eclipse_text;
+
 case_config case_b(double raan_deg, double accel, const std::string& eclipse = "conical") {
-  return config_document::parse(case_b_text(raan_deg, accel, eclipse), "case-b-eclipse.yaml").resolve();
+  return test::case_b_eclipse(raan_deg, accel, eclipse);
 }
 
 // Overlap [s] of two sorted interval lists.
@@ -44,8 +37,11 @@ double overlap_s(const std::vector<std::array<double, 2>>& a, const std::vector<
 }  // namespace
 
 TEST_CASE("eclipse: Jacobian with fixed shadow edges matches finite differences", "[numeric][eclipse]") {
-  for (const std::string model : {"conical", "cylindrical"}) {
-    const case_config c = case_b(0, 1e-4, model);
+  // RAAN 120 and 150 put burns across penumbrae, which the map integrates as one panel of
+  // product weights each (tests/penumbra_quadrature_test.cpp).
+  for (const auto& [model, raan] :
+       {std::pair<std::string, double>{"conical", 0.0}, {"conical", 120.0}, {"conical", 150.0}, {"cylindrical", 0.0}}) {
+    const case_config c = case_b(raan, 1e-4, model);
     REQUIRE(c.problem.thrust_restricted());
     const auto r = solve(c.problem, solver_options{});
     REQUIRE(r.status == solve_status::converged);
@@ -56,9 +52,10 @@ TEST_CASE("eclipse: Jacobian with fixed shadow edges matches finite differences"
     REQUIRE(ev.ok);
     const matx fd = sh.finite_difference_jacobian(u, 1e-6);
     // As for the plain map (shooting_test.cpp): 1e-5 of the column norm, while a Leibniz
-    // term at a fixed edge (or a missing nu in a root's jump) is an O(1) error.
+    // term at a fixed edge (or a missing nu in a root's jump) is an O(1) error, and a
+    // product weight used for the values but not for the sensitivities O(1e-3) at least.
     for (int col = 0; col < fd.cols(); ++col) {
-      INFO(model << " column " << col);
+      INFO(model << " raan " << raan << " column " << col);
       CHECK((ev.jacobian.col(col) - fd.col(col)).norm() <= 1e-5 * fd.col(col).norm());
     }
   }
@@ -139,11 +136,11 @@ TEST_CASE("eclipse: a transfer the shadow makes infeasible is reported infeasibl
 }
 
 TEST_CASE("eclipse config: model names, the epoch it needs", "[unit][eclipse]") {
-  const case_config off = config_document::parse(case_b_text(0, 1e-4, "none"), "x.yaml").resolve();
+  const case_config off = config_document::parse(case_b_eclipse_text(0, 1e-4, "none"), "x.yaml").resolve();
   CHECK_FALSE(off.problem.availability);
   CHECK(off.eclipse.model == eclipse_model::none);
   try {
-    config_document::parse(case_b_text(0, 1e-4, "conical", false), "x.yaml").resolve();
+    config_document::parse(case_b_eclipse_text(0, 1e-4, "conical", false), "x.yaml").resolve();
     FAIL("an eclipse without an epoch was accepted");
   } catch (const config_error& e) {
     CHECK(e.key() == "eclipse.model");
@@ -151,7 +148,7 @@ TEST_CASE("eclipse config: model names, the epoch it needs", "[unit][eclipse]") 
     CHECK(std::string(e.what()).find("epoch") != std::string::npos);
   }
   try {
-    config_document::parse(case_b_text(0, 1e-4, "umbral"), "x.yaml").resolve();
+    config_document::parse(case_b_eclipse_text(0, 1e-4, "umbral"), "x.yaml").resolve();
     FAIL("an unknown eclipse model was accepted");
   } catch (const config_error& e) {
     CHECK(e.key() == "eclipse.model");
@@ -226,13 +223,14 @@ TEST_CASE("eclipse.shadow_of: chief (default) or deputy, refused otherwise", "[u
   const case_config by_default = case_b(0, 1e-4);
   CHECK(by_default.eclipse.shadow_of == shadow_body::chief);
   CHECK(by_default.truth.plan_shadow_of == shadow_body::chief);
-  const case_config deputy = config_document::parse(case_b_text(0, 1e-4) + "  shadow_of: deputy\n", "x.yaml").resolve();
+  const case_config deputy =
+      config_document::parse(case_b_eclipse_text(0, 1e-4) + "  shadow_of: deputy\n", "x.yaml").resolve();
   CHECK(deputy.truth.plan_shadow_of == shadow_body::deputy);
   CHECK(deputy.resolved_yaml.find("eclipse:\n  model: conical\n  shadow_of: deputy") != std::string::npos);
   const case_config again = config_document::parse(deputy.resolved_yaml, "resolved.yaml").resolve();
   CHECK(again.eclipse.shadow_of == shadow_body::deputy);
   try {
-    config_document::parse(case_b_text(0, 1e-4) + "  shadow_of: moon\n", "x.yaml").resolve();
+    config_document::parse(case_b_eclipse_text(0, 1e-4) + "  shadow_of: moon\n", "x.yaml").resolve();
     FAIL("an unknown shadow_of was accepted");
   } catch (const config_error& e) {
     CHECK(e.key() == "eclipse.shadow_of");
@@ -250,11 +248,12 @@ TEST_CASE("eclipse.shadow_of deputy: the truth flight in its own shadow lands as
   // flight's, and it lands within 1 m (measured 0.13 and 0.08 m) before any refinement.
   for (const double raan : {0.0, 120.0}) {
     INFO("raan " << raan);
-    const std::string base = case_b_text(raan, 1e-4) + "model: eccentric\ntruth:\n  model: two-body\n";
+    const std::string base = case_b_eclipse_text(raan, 1e-4) + "model: eccentric\ntruth:\n  model: two-body\n";
     const case_config chief = config_document::parse(base, "x.yaml").resolve();
     const case_config deputy =
         config_document::parse(
-            case_b_text(raan, 1e-4) + "  shadow_of: deputy\nmodel: eccentric\ntruth:\n  model: two-body\n", "x.yaml")
+            case_b_eclipse_text(raan, 1e-4) + "  shadow_of: deputy\nmodel: eccentric\ntruth:\n  model: two-body\n",
+            "x.yaml")
             .resolve();
     const solve_result by_chief = solve_with_truth(chief.problem, chief.solver, std::nullopt, chief.truth);
     const solve_result by_deputy = solve_with_truth(deputy.problem, deputy.solver, std::nullopt, deputy.truth);

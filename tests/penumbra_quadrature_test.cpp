@@ -3,8 +3,8 @@
 // and against an independent 64-point quadrature of nu l_j, and the map with it against
 // the map integrating each partial piece as its own panel (the independent, older path:
 // integration_settings::penumbra_product_quadrature false) on case B's shadow at several
-// RAANs, among them ones where the shadow clips a burn; and its Jacobian against central
-// finite differences.
+// RAANs, among them ones where the shadow clips a burn. Its Jacobian against central
+// finite differences is eclipse_solve_test.cpp's (RAAN 120 and 150).
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -17,27 +17,14 @@
 #include "ocp/shooting.hpp"
 #include "ocp/shooting_detail.hpp"
 #include "solve/solver.hpp"
+#include "eclipse_cases.hpp"
 
 using namespace roeopt;
 using namespace roeopt::shooting_detail;
 
 namespace {
 
-// Case B (thesis 5.2.1) on an i = 98 deg chief at 2027-03-20T12:00Z, conical shadow (as
-// eclipse_solve_test.cpp).
-case_config case_b(double raan_deg, double accel) {
-  const std::string text =
-      "chief:\n  semi_major_axis_km: 7121\n  eccentricity: 0.001\n  inclination_deg: 98\n"
-      "  raan_deg: " +
-      std::to_string(raan_deg) +
-      "\n  arg_perigee_deg: 0\n  mean_anomaly_deg: 0\n"
-      "deputy:\n  mass_kg: 350\n  isp_s: 762.6568\n  thrust_accel_mps2: " +
-      std::to_string(accel) +
-      "\nmaneuver:\n  revolutions: 2\n  roe_initial_m: [50, -10000, 230, -50]\n"
-      "  roe_final_m: [0, -5000, 150, 0]\n"
-      "epoch: 2027-03-20T12:00:00Z\neclipse:\n  model: conical\n";
-  return config_document::parse(text, "case-b-eclipse.yaml").resolve();
-}
+case_config case_b(double raan_deg, double accel) { return test::case_b_eclipse(raan_deg, accel); }
 
 // The Lagrange basis l_j of the 8 Gauss nodes at x in [-1, 1].
 double lagrange(std::size_t j, double x) {
@@ -260,25 +247,4 @@ TEST_CASE("penumbra spans: the structured map with product weights equals the pe
   }
   // The product path was taken (the maps are not the same doubles; measured: 6 of 6).
   CHECK(differing >= 3);
-}
-
-TEST_CASE("penumbra spans: the Jacobian matches central finite differences", "[product_quadrature][eclipse]") {
-  for (const double raan : {120.0, 150.0}) {
-    const case_config c = case_b(raan, 1e-4);
-    const auto r = solve(c.problem, solver_options{});
-    REQUIRE(r.status == solve_status::converged);
-    const shooting_problem sh(c.problem, integration_settings{});
-    vecx u = sh.unknowns_from_costates({r.lambda0, r.lambda_m0});
-    for (int i = 0; i < u.size(); ++i) u(i) *= 1.0 + 1e-3 * ((i % 3) - 1 + 0.37 * i);
-    const auto ev = sh.evaluate(u, true);
-    REQUIRE(ev.ok);
-    const matx fd = sh.finite_difference_jacobian(u, 1e-6);
-    // As eclipse_solve_test.cpp: 1e-5 of the column norm, where a product weight used for
-    // the values but not for the sensitivities (or a Leibniz term at a span's fixed edge)
-    // is an O(1e-3) error at least.
-    for (int col = 0; col < fd.cols(); ++col) {
-      INFO("raan " << raan << " column " << col);
-      CHECK((ev.jacobian.col(col) - fd.col(col)).norm() <= 1e-5 * fd.col(col).norm());
-    }
-  }
 }
