@@ -19,84 +19,6 @@ namespace roeopt {
 
 namespace {
 
-// The pieces' integrals of integrate_pieces, summed, with their error bounds: each piece
-// [a, b] (in tau = n t) by 8-point Gauss-Legendre, on one side of s = 1 (`above`).
-template <class PieceFactors>
-class piece_quadrature {
- public:
-  piece_quadrature(const planner_model& model, const shooting_detail::primer_terms& terms,
-                   const shooting_detail::panel_grid& grid, const vec6& lambda, const PieceFactors& factors,
-                   double band, double root_tolerance_s)
-      : m_model(model),
-        m_terms(terms),
-        m_grid(grid),
-        m_lambda(lambda),
-        m_lambda_norm(lambda.norm()),
-        m_factors(factors),
-        m_band(band),
-        m_root_tolerance_s(root_tolerance_s),
-        m_n(terms.n) {}
-
-  // `cached` when [a, b] is panel k whole (its nodes' G tabulated); root_ends: how many
-  // of a, b are computed roots.
-  void add(double a, double b, bool above, bool cached, std::size_t k, int root_ends) {
-    using namespace shooting_detail;
-    const double n = m_n, band = m_band;
-    const double half = 0.5 * (b - a), mid = 0.5 * (b + a);
-    const double mid_s = mid / n;
-    const std::array<piece_factor, 2> phi = m_factors(above, mid_s);
-    const std::array<piece_factor, 2> other = m_factors(!above, mid_s);
-    if (phi[0].zero() && phi[1].zero() && (band == 0 || (other[0].zero() && other[1].zero()))) return;
-    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
-    for (std::size_t j = 0; j < gauss_nodes.size(); ++j) {
-      const double tau_j = mid + half * gauss_nodes[j];
-      const vec3 q = cached ? vec3(m_grid.nodes[k][j] * m_terms.w) : m_terms.primer(tau_j);
-      const double s = q.norm(), excess = std::max(above ? s - 1.0 : 1.0 - s, 0.0);
-      for (int i = 0; i < 2; ++i)
-        if (!phi[i].zero()) sum(i) += gauss_weights[j] * std::max(phi[i].value(tau_j / n, mid_s), 0.0) * excess;
-    }
-    const Eigen::Vector2d value = (half / n) * sum;  // dt = dtau / n
-    m_value += value;
-    m_magnitude += value.cwiseAbs().sum();
-    ++m_pieces;
-    const planner_model::primer_expansion expansion = m_model.expand_primer(m_lambda, mid_s);
-    const gauss_piece piece{a / n, b / n, root_ends, m_root_tolerance_s};
-    // The band's allowance: the clipped excess differs from the analytic phi (s - 1)
-    // by at most band phi, in the quadrature and in the integral (2 band phi L), and the
-    // other side's term, dropped, is at most band phi_other (L the piece's length; phi is
-    // constant or T / m(t), monotone, so its largest value on the piece is at an end).
-    const auto largest = [&](const piece_factor& f) {
-      return f.zero() ? 0.0 : std::max({f.value(a / n, mid_s), f.value(b / n, mid_s), 0.0});
-    };
-    // The primer's part of the bound once for both integrands (the same doubles as two
-    // one-step gauss_error_bound calls).
-    const gauss_primer_bounds primer =
-        gauss_primer_terms(m_model, expansion, m_lambda_norm, piece.start_s, piece.end_s);
-    for (int i = 0; i < 2; ++i)
-      m_error_bound(i) +=
-          gauss_error_bound(primer, piece, phi[i]) + band * ((b - a) / n) * (2 * largest(phi[i]) + largest(other[i]));
-  }
-
-  const Eigen::Vector2d& value() const { return m_value; }
-  // With the recursive summation's rounding: within (pieces + 8) ulps of their magnitudes.
-  Eigen::Vector2d error_bound() const {
-    return m_error_bound + Eigen::Vector2d::Constant(static_cast<double>(m_pieces + 8) *
-                                                     std::numeric_limits<double>::epsilon() * m_magnitude);
-  }
-
- private:
-  const planner_model& m_model;
-  const shooting_detail::primer_terms& m_terms;
-  const shooting_detail::panel_grid& m_grid;
-  const vec6& m_lambda;
-  const double m_lambda_norm;
-  const PieceFactors& m_factors;
-  const double m_band, m_root_tolerance_s, m_n;
-  Eigen::Vector2d m_value = Eigen::Vector2d::Zero(), m_error_bound = Eigen::Vector2d::Zero();
-  double m_magnitude = 0;  // sum of |piece values|, for the summation's rounding
-  std::size_t m_pieces = 0;
-};
-
 // On nu's partial pieces (a penumbra) the certificate's factors carry nu's largest value
 // over a cut of the piece: nu, monotone across one penumbra pass (the Earth's limb sweeps
 // the Sun's disc one way), is largest at one end of each cut, to the fit's tolerance
@@ -132,6 +54,174 @@ double largest_nu(const thrust_availability::piece& p, double t_s) {
   return std::min(1.0, std::max(p.value(a), p.value(b)) + 2 * thrust_availability::fit_tolerance);
 }
 
+// The runs of consecutive partial pieces of nu (one penumbra pass each), [start, end].
+std::vector<std::array<double, 2>> penumbra_spans(const thrust_availability& available) {
+  std::vector<std::array<double, 2>> spans;
+  bool last_partial = false;
+  for (const auto& p : available.pieces()) {
+    const bool partial = p.kind == thrust_availability::level::partial;
+    if (partial && last_partial)
+      spans.back()[1] = p.t1_s;
+    else if (partial)
+      spans.push_back({p.t0_s, p.t1_s});
+    last_partial = partial;
+  }
+  return spans;
+}
+
+// nu's edges but those between two partial pieces: a penumbra span is one piece of the
+// certificate and of the reach support (span_bound), no longer cut.
+std::vector<double> span_breaks(const thrust_availability& available) {
+  std::vector<double> breaks;
+  const auto& pieces = available.pieces();
+  for (std::size_t i = 0; i + 1 < pieces.size(); ++i)
+    if (pieces[i].kind != thrust_availability::level::partial ||
+        pieces[i + 1].kind != thrust_availability::level::partial)
+      breaks.push_back(pieces[i].t1_s);
+  return breaks;
+}
+
+// The span of `spans` that holds t_s (nullptr if none).
+const std::array<double, 2>* span_at(const std::vector<std::array<double, 2>>& spans, double t_s) {
+  for (const auto& span : spans)
+    if (span[0] <= t_s && t_s <= span[1]) return &span;
+  return nullptr;
+}
+
+// The pieces' integrals of integrate_pieces, summed, with their error bounds: each piece
+// [a, b] (in tau = n t) by 8-point Gauss-Legendre, on one side of s = 1 (`above`).
+template <class PieceFactors>
+class piece_quadrature {
+ public:
+  piece_quadrature(const planner_model& model, const shooting_detail::primer_terms& terms,
+                   const shooting_detail::panel_grid& grid, const vec6& lambda, const PieceFactors& factors,
+                   double band, double root_tolerance_s, const thrust_availability* available)
+      : m_model(model),
+        m_terms(terms),
+        m_grid(grid),
+        m_lambda(lambda),
+        m_lambda_norm(lambda.norm()),
+        m_factors(factors),
+        m_band(band),
+        m_root_tolerance_s(root_tolerance_s),
+        m_n(terms.n),
+        m_available(available) {
+    if (!available) return;
+    m_spans = penumbra_spans(*available);
+    for (double cut : availability_breaks(*available)) m_cuts_tau.push_back(m_n * cut);
+  }
+
+  // `cached` when [a, b] is panel k whole (its nodes' G tabulated); root_ends: how many
+  // of a, b are computed roots. Inside a penumbra span, [a, b] is bounded as one piece
+  // (span_bound) unless an end is a root of s = 1 (the integrand's sign then changes
+  // there, within the root's tolerance): then by Gauss on nu's pieces and cuts.
+  void add(double a, double b, bool above, bool cached, std::size_t k, int root_ends) {
+    const double n = m_n;
+    if (m_available) {
+      const std::array<double, 2>* span = span_at(m_spans, 0.5 * (a + b) / n);
+      if (span && n * (*span)[0] <= a && b <= n * (*span)[1]) {
+        if (root_ends == 0) return add_span(a, b, above);
+        double lo = a;
+        for (double cut : m_cuts_tau)
+          if (cut > lo && cut < b) {
+            add_gauss(lo, cut, above, false, k, root_ends);
+            lo = cut;
+          }
+        return add_gauss(lo, b, above, false, k, root_ends);
+      }
+    }
+    add_gauss(a, b, above, cached, k, root_ends);
+  }
+
+  const Eigen::Vector2d& value() const { return m_value; }
+  // With the recursive summation's rounding: within (pieces + 8) ulps of their magnitudes.
+  Eigen::Vector2d error_bound() const {
+    return m_error_bound + Eigen::Vector2d::Constant(static_cast<double>(m_pieces + 8) *
+                                                     std::numeric_limits<double>::epsilon() * m_magnitude);
+  }
+
+ private:
+  // [a, b] inside a penumbra span with no root end: the integrand is nu phi (s - 1)
+  // above, nu phi (1 - s) below, phi the factors' constant without nu on each of nu's
+  // pieces' parts (factors with the part as the range: on a burn phi moves with the mass,
+  // umax - T/m by 1e-3 of itself over a penumbra), and penumbra_span_bounds bounds both
+  // above; the band's allowance as add_gauss's, with phi over the whole of [a, b].
+  void add_span(double a, double b, bool above) {
+    const double n = m_n;
+    const std::array<double, 2> range{a / n, b / n};
+    const double mid_s = 0.5 * (a + b) / n;
+    const std::array<piece_factor, 2> phi = m_factors(above, mid_s, &range);
+    const std::array<piece_factor, 2> other = m_factors(!above, mid_s, &range);
+    if (phi[0].zero() && phi[1].zero() && (m_band == 0 || (other[0].zero() && other[1].zero()))) return;
+    const std::array<double, 2> integral = penumbra_span_bounds(
+        m_model, m_lambda, *m_available, range[0], range[1], above ? 1 : -1, [&](double lo_s, double hi_s) {
+          const std::array<double, 2> part{lo_s, hi_s};
+          const std::array<piece_factor, 2> f = m_factors(above, 0.5 * (lo_s + hi_s), &part);
+          return std::array<double, 2>{f[0].constant, f[1].constant};  // constants on a span
+        });
+    Eigen::Vector2d value;
+    for (int i = 0; i < 2; ++i) {
+      value(i) = integral[i];
+      m_error_bound(i) += m_band * (range[1] - range[0]) * (2 * phi[i].constant + other[i].constant);
+    }
+    m_value += value;
+    m_magnitude += value.cwiseAbs().sum();
+    ++m_pieces;
+  }
+
+  void add_gauss(double a, double b, bool above, bool cached, std::size_t k, int root_ends) {
+    using namespace shooting_detail;
+    const double n = m_n, band = m_band;
+    const double half = 0.5 * (b - a), mid = 0.5 * (b + a);
+    const double mid_s = mid / n;
+    const std::array<piece_factor, 2> phi = m_factors(above, mid_s, nullptr);
+    const std::array<piece_factor, 2> other = m_factors(!above, mid_s, nullptr);
+    if (phi[0].zero() && phi[1].zero() && (band == 0 || (other[0].zero() && other[1].zero()))) return;
+    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+    for (std::size_t j = 0; j < gauss_nodes.size(); ++j) {
+      const double tau_j = mid + half * gauss_nodes[j];
+      const vec3 q = cached ? vec3(m_grid.nodes[k][j] * m_terms.w) : m_terms.primer(tau_j);
+      const double s = q.norm(), excess = std::max(above ? s - 1.0 : 1.0 - s, 0.0);
+      for (int i = 0; i < 2; ++i)
+        if (!phi[i].zero()) sum(i) += gauss_weights[j] * std::max(phi[i].value(tau_j / n, mid_s), 0.0) * excess;
+    }
+    const Eigen::Vector2d value = (half / n) * sum;  // dt = dtau / n
+    m_value += value;
+    m_magnitude += value.cwiseAbs().sum();
+    ++m_pieces;
+    const planner_model::primer_expansion expansion = m_model.expand_primer(m_lambda, mid_s);
+    const gauss_piece piece{a / n, b / n, root_ends, m_root_tolerance_s};
+    // The band's allowance: the clipped excess differs from the analytic phi (s - 1)
+    // by at most band phi, in the quadrature and in the integral (2 band phi L), and the
+    // other side's term, dropped, is at most band phi_other (L the piece's length; phi is
+    // constant or T / m(t), monotone, so its largest value on the piece is at an end).
+    const auto largest = [&](const piece_factor& f) {
+      return f.zero() ? 0.0 : std::max({f.value(a / n, mid_s), f.value(b / n, mid_s), 0.0});
+    };
+    // The primer's part of the bound once for both integrands (the same doubles as two
+    // one-step gauss_error_bound calls).
+    const gauss_primer_bounds primer =
+        gauss_primer_terms(m_model, expansion, m_lambda_norm, piece.start_s, piece.end_s);
+    for (int i = 0; i < 2; ++i)
+      m_error_bound(i) +=
+          gauss_error_bound(primer, piece, phi[i]) + band * ((b - a) / n) * (2 * largest(phi[i]) + largest(other[i]));
+  }
+
+  const planner_model& m_model;
+  const shooting_detail::primer_terms& m_terms;
+  const shooting_detail::panel_grid& m_grid;
+  const vec6& m_lambda;
+  const double m_lambda_norm;
+  const PieceFactors& m_factors;
+  const double m_band, m_root_tolerance_s, m_n;
+  Eigen::Vector2d m_value = Eigen::Vector2d::Zero(), m_error_bound = Eigen::Vector2d::Zero();
+  double m_magnitude = 0;  // sum of |piece values|, for the summation's rounding
+  std::size_t m_pieces = 0;
+  const thrust_availability* m_available;      // nu where the thrust is restricted, else nullptr
+  std::vector<std::array<double, 2>> m_spans;  // its penumbra spans [s]
+  std::vector<double> m_cuts_tau;              // its edges and cuts (availability_breaks), in tau
+};
+
 }  // namespace
 
 template <class PieceFactors>
@@ -165,18 +255,19 @@ convex_companion::piece_integrals convex_companion::integrate_pieces(const vecx&
   const double tau_f = n * m_problem.duration_s;
   // TOMS 748's tolerance on a root (eps_tolerance(50): 2^-49 relative), with a margin of 8.
   const double root_tolerance_s = std::ldexp(1.0, -46) * std::max(tau_f, 1.0) / n;
-  // The grid cut at nu's breaks (availability_breaks, a subset of breaks_s): the pieces
-  // between them are whole panels, their G tabulated.
+  // The grid cut at nu's breaks (span_breaks, a subset of breaks_s): the pieces between
+  // them are whole panels, their G tabulated, a penumbra span one piece.
   std::vector<double> availability_breaks_tau;
   if (m_problem.thrust_restricted())
-    for (double b : availability_breaks(*m_problem.availability)) availability_breaks_tau.push_back(n * b);
+    for (double b : span_breaks(*m_problem.availability)) availability_breaks_tau.push_back(n * b);
   const auto grid =
       make_panel_grid(*m_model, m_problem, tau_f, std::min(constants::two_pi / 32, m_model->quadrature_panel_limit()),
                       availability_breaks_tau);
   std::size_t next_break = 0;  // the first break after tau
   double tau = 0, tau_arc_start = -1;
   piece_integrals out;
-  piece_quadrature<PieceFactors> sum(*m_model, terms, *grid, lambda, factors, band, root_tolerance_s);
+  piece_quadrature<PieceFactors> sum(*m_model, terms, *grid, lambda, factors, band, root_tolerance_s,
+                                     m_problem.thrust_restricted() ? m_problem.availability.get() : nullptr);
   above = terms.primer(0.0).norm() > 1 + band;
   const auto gauss = [&](double a, double b, bool cached, std::size_t k, int root_ends) {
     sum.add(a, b, above, cached, k, root_ends);
@@ -249,20 +340,22 @@ dual_lower_bound convex_companion::lower_bound_from(const vecx& nu, double umax,
 
 dual_lower_bound convex_companion::exact_value(const vecx& nu, double umax) const {
   // With a restricted thrust, D(nu) = nu^T d - umax integral nu(t) max(0, s - 1): the
-  // pieces split at nu's edges, none where nu = 0, and on a partial piece (a penumbra) an
-  // upper bound on nu over each cut (largest_nu), which lowers D: still a lower bound.
+  // pieces split at nu's edges, none where nu = 0, and on a penumbra span nu's moments'
+  // upper bound (span_bound; `range` given: the factor without nu), or, next to a root of
+  // s = 1, an upper bound on nu over each cut (largest_nu): both lower D, still a bound.
   const thrust_availability* available = m_problem.thrust_restricted() ? m_problem.availability.get() : nullptr;
-  const std::vector<double> edges = available ? availability_breaks(*available) : std::vector<double>{};
-  const piece_integrals integral = integrate_pieces(nu, edges, [available](bool above, double mid_s) {
+  const std::vector<double> edges = available ? span_breaks(*available) : std::vector<double>{};
+  const auto factors = [available](bool above, double mid_s, const std::array<double, 2>* range) {
     double weight = 1.0;  // an upper bound on nu over the piece
-    if (available) {
+    if (available && !range) {
       const auto& piece = available->pieces()[available->piece_index(mid_s)];
       weight = piece.kind == thrust_availability::level::none      ? 0.0
                : piece.kind == thrust_availability::level::partial ? largest_nu(piece, mid_s)
                                                                    : 1.0;
     }
     return std::array<piece_factor, 2>{constant_factor(above ? weight : 0.0), piece_factor{}};
-  });
+  };
+  const piece_integrals integral = integrate_pieces(nu, edges, factors);
   return lower_bound_from(nu, umax, integral.value(0), integral.error_bound(0));
 }
 
@@ -277,8 +370,9 @@ double convex_companion::reach_support_upper_bound(const vec6& nu, double thrust
   // s = k |M^T nu| (k = 1 / its largest value on the reach nodes),
   //   phi s = phi (s - 1) + phi
   // for a factor phi >= nu a: m0 / m_on(t) itself where nu = 1 (m_on linear there, the
-  // certificate's T / m(t) form), none where nu = 0, and on a partial piece's cut the
-  // largest nu there times m0 / m_on at the piece's end (m_on decreases). phi (s - 1) by
+  // certificate's T / m(t) form), none where nu = 0; on a penumbra span's piece [a, b],
+  // nu a <= nu m0 / m_on(b) (m_on decreases), and integral nu s there is bounded by nu's
+  // moments (span_bound, model.md sec. 6, eq. S1). Elsewhere phi (s - 1) by
   // 8-point Gauss on the shooting's panels with the proven error bound of each piece
   // (gauss_error_bound), a piece halved while that helps (below; near a zero of M^T nu
   // only the real-line bound applies, first order in the piece's length); phi in
@@ -310,26 +404,17 @@ double convex_companion::reach_support_upper_bound(const vec6& nu, double thrust
       nu6.head(m_nx) = nu.head(m_nx);
       memo.lambda = m_model->transition(tf, 0.0).transpose() * (nu6 / peak);
       memo.lambda_norm = memo.lambda.norm();
-      // The pieces: the shooting's panels (1/32 revolution), split at nu's edges and cuts.
+      // The pieces: the shooting's panels (1/32 revolution), split at nu's edges but
+      // inside its penumbra spans.
       const double revolution_s = constants::two_pi / m_model->mean_motion();
-      std::vector<double> bounds = available ? availability_breaks(*available) : std::vector<double>{};
+      std::vector<double> bounds = available ? span_breaks(*available) : std::vector<double>{};
       const int panels = std::max(1, static_cast<int>(std::ceil(32 * tf / revolution_s)));
       for (int i = 0; i <= panels; ++i) bounds.push_back(tf * i / panels);
       std::sort(bounds.begin(), bounds.end());
       bounds.erase(std::unique(bounds.begin(), bounds.end()), bounds.end());
       memo.bounds = std::move(bounds);
-      if (available) {
-        for (const auto& p : available->pieces()) {
-          memo.nu_piece_used_end_s.push_back(used(p.t1_s));
-          std::vector<double> cut_nu;
-          if (p.kind == thrust_availability::level::partial) {
-            const int cuts = cuts_of(p);
-            const double h = (p.t1_s - p.t0_s) / cuts;
-            for (int c = 0; c < cuts; ++c) cut_nu.push_back(largest_nu(p, p.t0_s + (c + 0.5) * h));
-          }
-          memo.cut_largest_nu.push_back(std::move(cut_nu));
-        }
-      }
+      if (available)
+        for (const auto& p : available->pieces()) memo.nu_piece_used_end_s.push_back(used(p.t1_s));
     }
     memo.ready = true;
   }
@@ -349,8 +434,8 @@ double convex_companion::reach_support_upper_bound(const vec6& nu, double thrust
         e.kind = 0;
       } else if (p && p->kind == thrust_availability::level::partial) {
         e.kind = 1;
-        e.largest_nu = largest_nu(*p, mid_s);
-        e.used_s = used(p->t1_s);
+        e.span_integral = penumbra_span_bound(*m_model, lambda, *available, a, b, 0);
+        e.used_s = used(b);
       } else {
         e.kind = 2;
         e.used_s = used(mid_s);
@@ -361,7 +446,7 @@ double convex_companion::reach_support_upper_bound(const vec6& nu, double thrust
   const auto factor = [&](const support_memo::piece& e) {
     piece_factor phi;
     if (e.kind == 0) return phi;
-    if (e.kind == 1) return constant_factor(e.largest_nu * m0 / (m0 - flow * e.used_s));
+    if (e.kind == 1) return constant_factor(m0 / (m0 - flow * e.used_s));  // times nu
     phi.thrust_coefficient = 1;  // phi = m0 / m_on(t), m_on(t) = m(mid) - flow (t - mid)
     phi.thrust_N = m0;
     phi.mass_mid_kg = m0 - flow * e.used_s;
@@ -415,11 +500,21 @@ double convex_companion::reach_support_upper_bound(const vec6& nu, double thrust
   const std::vector<double>& bounds = memo.bounds;
   for (std::size_t i = 0; i + 1 < bounds.size() && finite; ++i) {
     const double a = bounds[i], b = bounds[i + 1];
-    if (!factor(piece_at(a, b)).zero() && b > a) add(add, a, b, gauss(a, b), 0);
+    if (!(b > a)) continue;
+    const support_memo::piece& e = piece_at(a, b);
+    if (e.kind == 1) {  // integral of phi s, whole
+      const double span_value = factor(e).constant * e.span_integral;
+      if (!std::isfinite(span_value)) finite = false;
+      value += span_value;
+      magnitude += std::abs(span_value);
+      ++pieces;
+    } else if (!factor(e).zero()) {
+      add(add, a, b, gauss(a, b), 0);
+    }
   }
   if (!finite) return NAN;
-  // integral of phi: (m0 / flow) ln(m_on(a) / m_on(b)) on a full piece; the constant
-  // times the cut's length on a partial one.
+  // integral of phi: (m0 / flow) ln(m_on(a) / m_on(b)) on a full piece (on a partial one
+  // it is in the span's bound above).
   const auto full_integral = [&](double a, double b, double used_b_s) {
     return (m0 / flow) * std::log1p(flow * (b - a) / (m0 - flow * used_b_s));
   };
@@ -432,11 +527,6 @@ double convex_companion::reach_support_upper_bound(const vec6& nu, double thrust
       const auto& p = nu_pieces[i];
       const double used_end_s = memo.nu_piece_used_end_s[i];
       if (p.kind == thrust_availability::level::full) phi_integral += full_integral(p.t0_s, p.t1_s, used_end_s);
-      if (p.kind != thrust_availability::level::partial) continue;
-      const std::vector<double>& cut_nu = memo.cut_largest_nu[i];
-      const double h = (p.t1_s - p.t0_s) / static_cast<double>(cut_nu.size());
-      for (double largest : cut_nu)
-        phi_integral += constant_factor(largest * m0 / (m0 - flow * used_end_s)).constant * h;
     }
   }
   // The sums' rounding: (pieces + 8) ulps of their magnitudes (log1p's included).
@@ -458,13 +548,15 @@ flown_certificate convex_companion::certify_flown(const vecx& nu, double umax, c
   // is nu T on burns, and every term of the integrand carries nu: 0 where nu = 0; on a
   // partial piece (a penumbra) each term is bounded by its value at nu = 1 with the
   // piece's lightest or heaviest mass (nu T/m <= T/m_lo; nu (umax - T/m) <= umax - T/m_hi,
-  // umax = T/mf >= T/m): a larger gap and a smaller dual value, both still bounds.
+  // umax = T/mf >= T/m), nu itself then bounded by the moments' bound on a penumbra span
+  // (span_bound; `range` given) or by its largest value on each cut (largest_nu, next to
+  // a root of s = 1): a larger gap and a smaller dual value, both still bounds.
   const std::vector<double>& switches = flown.switch_times_s;
   const thrust_availability* available = m_problem.thrust_restricted() ? m_problem.availability.get() : nullptr;
   const auto used = [available](double a, double b) { return available ? available->integral(a, b) : b - a; };
   std::vector<double> breaks = switches;
   if (available) {
-    for (double e : availability_breaks(*available)) breaks.push_back(e);
+    for (double e : span_breaks(*available)) breaks.push_back(e);
     std::sort(breaks.begin(), breaks.end());
   }
   // burned_before[k]: thrusting time (of full thrust: the integral of nu) before switch k.
@@ -477,7 +569,7 @@ flown_certificate convex_companion::certify_flown(const vecx& nu, double umax, c
     on = !on;
   }
   const double flow = flown.thrust_N / m_problem.exhaust_velocity_mps;  // [kg/s]
-  const piece_integrals integrals = integrate_pieces(nu, breaks, [&](bool above, double mid_s) {
+  const auto factors = [&](bool above, double mid_s, const std::array<double, 2>* range) {
     // Which flown arc the piece lies in: the pieces are split at every switch.
     const auto arc =
         static_cast<std::size_t>(std::upper_bound(switches.begin(), switches.end(), mid_s) - switches.begin());
@@ -486,14 +578,16 @@ flown_certificate convex_companion::certify_flown(const vecx& nu, double umax, c
     if (piece && piece->kind == thrust_availability::level::none)
       return std::array<piece_factor, 2>{piece_factor{}, piece_factor{}};
     const bool partial = piece && piece->kind == thrust_availability::level::partial;
-    const double weight = partial ? largest_nu(*piece, mid_s) : 1.0;  // nu <= weight on the piece
+    // nu <= weight on the piece, or the factor without nu on a span's range
+    const double weight = partial && !range ? largest_nu(*piece, mid_s) : 1.0;
     const piece_factor excess = constant_factor(above ? weight : 0.0);
     if (!burning) return std::array<piece_factor, 2>{constant_factor(above ? weight * umax : 0.0), excess};
     const double arc_start = arc == 0 ? 0.0 : switches[arc - 1];
     if (partial) {
+      const double from_s = range ? (*range)[0] : piece->t0_s, to_s = range ? (*range)[1] : piece->t1_s;
       const double heaviest_kg =
-          m_problem.mass_kg - flow * (burned_before[arc] + used(arc_start, std::max(arc_start, piece->t0_s)));
-      const double lightest_kg = m_problem.mass_kg - flow * (burned_before[arc] + used(arc_start, piece->t1_s));
+          m_problem.mass_kg - flow * (burned_before[arc] + used(arc_start, std::max(arc_start, from_s)));
+      const double lightest_kg = m_problem.mass_kg - flow * (burned_before[arc] + used(arc_start, to_s));
       return std::array<piece_factor, 2>{
           constant_factor(weight * (above ? umax - flown.thrust_N / heaviest_kg : flown.thrust_N / lightest_kg)),
           excess};
@@ -505,7 +599,8 @@ flown_certificate convex_companion::certify_flown(const vecx& nu, double umax, c
     gap.flow_kg_s = flow;
     gap.mass_mid_kg = m_problem.mass_kg - flow * (burned_before[arc] + used(arc_start, mid_s));
     return std::array<piece_factor, 2>{gap, excess};
-  });
+  };
+  const piece_integrals integrals = integrate_pieces(nu, breaks, factors);
   flown_certificate out;
   out.gap_mps = integrals.value(0) + integrals.error_bound(0);
   const dual_lower_bound bound = lower_bound_from(nu, umax, integrals.value(1), integrals.error_bound(1));

@@ -157,15 +157,15 @@ class convex_companion {
   // What reach_support_upper_bound computes from nu alone, kept across the thrusts at
   // which one reach_proven_infeasible_below evaluates it: the pieces, the primer's excess
   // |p| - 1 at each piece's Gauss nodes and the primer's part of its error bound
-  // (gauss_primer_bounds), and nu's integrals and largest values that the mass factor
+  // (gauss_primer_bounds), and nu's integrals and its penumbra spans' bounds that the mass factor
   // reads. T enters only through the factor phi (the mass m0 - (T/c) integral_0^t nu),
   // which is formed afresh from these at every call: each call returns the same double
   // as without the memo. Valid for the nu it was filled for (checked on every call).
   struct support_memo {
     struct piece {
-      int kind = 0;                    // 0: nu = 0 there, 1: partial (a penumbra), 2: nu = 1 (or no restriction)
-      double largest_nu = 0;           // on a partial piece: largest_nu at its middle
-      double used_s = 0;               // integral of nu to the piece's middle (full) or to its nu piece's end (partial)
+      int kind = 0;                    // 0: nu = 0 there, 1: in a penumbra span, 2: nu = 1 (or no restriction)
+      double span_integral = 0;        // in a span: the upper bound on integral nu |primer_map(t) lambda| over it
+      double used_s = 0;               // integral of nu to the piece's middle (full) or to its end (in a span)
       bool has_nodes = false;          // excess and primer formed (on the first Gauss rule over the piece)
       std::array<double, 8> excess{};  // |primer_map(t_j) lambda| - 1 at the 8 Gauss nodes
       gauss_primer_bounds primer;
@@ -177,9 +177,8 @@ class convex_companion {
     vec6 nu = vec6::Constant(NAN);
     double peak = 0, lambda_norm = 0, used_tf_s = 0;
     vec6 lambda = vec6::Zero();
-    std::vector<double> bounds;                       // the pieces' ends before halving
-    std::vector<double> nu_piece_used_end_s;          // integral of nu to each nu piece's end
-    std::vector<std::vector<double>> cut_largest_nu;  // on each partial nu piece: largest_nu at each cut's middle
+    std::vector<double> bounds;                                             // the pieces' ends before halving
+    std::vector<double> nu_piece_used_end_s;                                // integral of nu to each nu piece's end
     std::unordered_map<std::pair<double, double>, piece, key_hash> pieces;  // by [a, b]
   };
   // An upper bound on the exact h_nu(T) = integral nu(t) |M(t)^T nu| / (1 - (T/(c m0))

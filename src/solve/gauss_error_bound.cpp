@@ -5,6 +5,8 @@
 #include <cmath>
 #include <limits>
 
+#include "core/gauss_legendre.hpp"
+
 namespace roeopt {
 namespace {
 
@@ -118,6 +120,116 @@ double gauss_error_bound(const planner_model& model, const planner_model::primer
                          const gauss_piece& piece, const piece_factor& phi) {
   if (phi.zero()) return 0;
   return gauss_error_bound(gauss_primer_terms(model, mid, lambda0_norm, piece.start_s, piece.end_s), piece, phi);
+}
+
+namespace {
+
+// A partial piece's series at t, unclamped: nu itself (thrust_availability::piece's
+// integral is the series', and so are the shooting's product weights); value() clamps it
+// to [0, 1] for its other readers.
+double series_value(const thrust_availability::piece& p, double t_s) {
+  const double x = 2.0 * (t_s - p.t0_s) / (p.t1_s - p.t0_s) - 1.0;
+  double p_prev = 1, p_cur = x, v = p.legendre[0] + p.legendre[1] * x;
+  for (std::size_t j = 1; j + 1 < p.legendre.size(); ++j) {
+    const double jd = static_cast<double>(j);
+    const double next = ((2.0 * jd + 1.0) * x * p_cur - jd * p_prev) / (jd + 1.0);
+    v += p.legendre[j + 1] * next;
+    p_prev = p_cur;
+    p_cur = next;
+  }
+  return v;
+}
+
+}  // namespace
+
+// model.md sec. 6, eq. S1. With c the middle of [a, b], r = (b - a) / 2, p, p' at c
+// (expand_primer) and rho = primer_remainder_bound(c, r) >= |p(t) - p - (t - c) p'| on
+// [a, b], h = t - c, s_c = |p|, g_c = p.p' / s_c, q_c = |p'|^2 / (2 s_c):
+//   s(t) <= s_c + g_c h + q_c h^2 + rho   (sqrt(A^2 + x) <= A + x / (2A)),
+//   s(t) >= s_c + g_c h - rho             (|v| >= v.p / |p|; with the curvature term below),
+//   |s(t) - s_c| <= |p'| r + rho,
+// so with nu >= 0 and the moments N_k = integral nu h^k over [a, b],
+//   integral nu (s - 1) <= (s_c - 1 + rho) N0 + g_c N1 + q_c N2, and alike for 1 - s and s,
+// the lower of that and the first-order form taken. The moments by 8-point Gauss on each
+// piece's part in [a, b], exact for nu h^k (degree 9); their rounding ((16 + 8 pieces)
+// ulps of the terms' magnitude) and nu's series dipping below 0 by at most
+// 2 fit_tolerance (as the certificate's largest_nu assumes; there nu (g - bound) is at
+// most 2 fit_tolerance times the bound's spread over g) are allowed for.
+std::array<double, 2> penumbra_span_bounds(const planner_model& model, const vec6& lambda,
+                                           const thrust_availability& available, double a, double b, int sign,
+                                           const span_weights& weights, double remainder_scale) {
+  const double c = 0.5 * (a + b), r = 0.5 * (b - a);
+  std::array<double, 2> n0{}, n1{}, n2{}, largest{};  // the moments of nu times each weight
+  int pieces = 0;
+  for (std::size_t i = available.piece_index(a); i < available.pieces().size(); ++i) {
+    const auto& p = available.pieces()[i];
+    if (p.t0_s >= b) break;
+    const double lo = std::max(a, p.t0_s), hi = std::min(b, p.t1_s);
+    if (!(hi > lo)) continue;
+    const std::array<double, 2> w = weights(lo, hi);
+    const double half = 0.5 * (hi - lo), mid = 0.5 * (hi + lo);
+    for (std::size_t j = 0; j < gauss_nodes.size(); ++j) {
+      const double t = mid + half * gauss_nodes[j], h = t - c;
+      const double wnu = half * gauss_weights[j] * series_value(p, t);
+      for (int k = 0; k < 2; ++k) {
+        n0[k] += w[k] * wnu;
+        n1[k] += w[k] * wnu * h;
+        n2[k] += w[k] * wnu * h * h;
+      }
+    }
+    for (int k = 0; k < 2; ++k) largest[k] = std::max(largest[k], w[k]);
+    ++pieces;
+  }
+  const planner_model::primer_expansion e = model.expand_primer(lambda, c);
+  const double s_c = e.value.norm(), rate = e.rate.norm();
+  const double rho = remainder_scale * model.primer_remainder_bound(e, r);
+  const double flat = rate * r + rho;  // |s - s_c| on [a, b]
+  const double offset = sign > 0 ? s_c - 1 : sign < 0 ? 1 - s_c : s_c;
+  // The first-order form (a bound on g: offset + flat), and the second-order one where it
+  // is lower: offset + rho + quartic + slope h + q h^2.
+  double slope = 0, q = 0, quartic = 0;
+  const bool second_order = s_c > 0;
+  if (second_order) {
+    const double g = e.value.dot(e.rate) / s_c;
+    slope = sign < 0 ? -g : g;
+    q = remainder_scale * rate * rate / (2 * s_c);
+    // 1 - s: with A = s_c + g_c h > 0 on [a, b] and w^2 = |p'|^2 - g_c^2, |p + h p'| =
+    // sqrt(A^2 + w^2 h^2) >= A + w^2 h^2 / (2 A) - w^4 h^4 / (8 A^3), bounded with A's
+    // largest and smallest values (s_c +- |g_c| r); without that curvature where A may vanish.
+    if (sign < 0) {
+      const double a_max = s_c + std::abs(g) * r, a_min = s_c - std::abs(g) * r;
+      const double w2 = std::max(rate * rate - g * g, 0.0);
+      q = a_min > 0 ? -w2 / (2 * a_max) : 0.0;
+      quartic = a_min > 0 ? remainder_scale * w2 * w2 * std::pow(r, 4) / (8 * a_min * a_min * a_min) : 0.0;
+    }
+  }
+  const double eps = std::numeric_limits<double>::epsilon();
+  std::array<double, 2> out{};
+  for (int k = 0; k < 2; ++k) {
+    // `spread`: how far the chosen integrand lies above the true one at most;
+    // `magnitude`: the sizes of its terms times the span's length, for the moments' rounding.
+    double bound = (offset + flat) * n0[k], spread = 2 * flat, magnitude = std::abs(offset) + flat;
+    const double taylor = (offset + rho + quartic) * n0[k] + slope * n1[k] + q * n2[k];
+    if (second_order && taylor < bound) {
+      bound = taylor;
+      spread = 2 * rho + quartic + std::abs(rate * rate / (2 * s_c)) * r * r;
+      magnitude = std::abs(offset) + rho + quartic + std::abs(slope) * r + std::abs(q) * r * r;
+    }
+    out[k] = bound + largest[k] * (b - a) *
+                         (static_cast<double>(16 + 8 * pieces) * eps * magnitude +
+                          2 * thrust_availability::fit_tolerance * spread);
+  }
+  return out;
+}
+
+double penumbra_span_bound(const planner_model& model, const vec6& lambda, const thrust_availability& available,
+                           double a, double b, int sign, double remainder_scale) {
+  return penumbra_span_bounds(
+      model, lambda, available, a, b, sign,
+      [](double, double) {
+        return std::array<double, 2>{1.0, 0.0};
+      },
+      remainder_scale)[0];
 }
 
 }  // namespace roeopt

@@ -19,8 +19,10 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <functional>
 
 #include "dynamics/planner_model.hpp"
+#include "dynamics/thrust_availability.hpp"
 
 namespace roeopt {
 
@@ -75,5 +77,22 @@ struct gauss_primer_bounds {
 gauss_primer_bounds gauss_primer_terms(const planner_model& model, const planner_model::primer_expansion& mid,
                                        double lambda0_norm, double start_s, double end_s);
 double gauss_error_bound(const gauss_primer_bounds& primer, const gauss_piece& piece, const piece_factor& phi);
+
+// A proven upper bound on the integral over [a_s, b_s] (inside a penumbra span: nu's
+// partial pieces) of nu(t) g(t), g = s - 1 (sign +1), 1 - s (sign -1) or s (sign 0),
+// s = |p(t)|, p(t) = primer_map(t) lambda0, from nu's moments about the middle and the
+// primer's expansion there (model.md sec. 6, eq. S1): one primer expansion for the whole
+// span, where the Gauss pieces need one for every cut of every partial piece.
+// remainder_scale multiplies the second-order terms (the Taylor remainder's bound and
+// the curvature of the norm): 1 for the proof; the tests set it below 1 to show the
+// bound then fails.
+double penumbra_span_bound(const planner_model& model, const vec6& lambda0, const thrust_availability& available,
+                           double a_s, double b_s, int sign, double remainder_scale = 1);
+// The same for two integrands nu(t) phi_k(t) g(t) at once (one expansion), phi_k >= 0
+// constant on each of nu's pieces' parts [lo_s, hi_s] inside [a_s, b_s]: weights(lo_s, hi_s).
+using span_weights = std::function<std::array<double, 2>(double lo_s, double hi_s)>;
+std::array<double, 2> penumbra_span_bounds(const planner_model& model, const vec6& lambda0,
+                                           const thrust_availability& available, double a_s, double b_s, int sign,
+                                           const span_weights& weights, double remainder_scale = 1);
 
 }  // namespace roeopt
