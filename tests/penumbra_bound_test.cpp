@@ -1,0 +1,154 @@
+// The certificate's and the reach support's bound on a penumbra span (model.md sec. 6,
+// eq. S1; penumbra_span_bounds in solve/gauss_error_bound.cpp) against a dense quadrature
+// of the same integral, integral nu (s - 1), nu (1 - s) and nu s over each penumbra span of
+// case B's conical shadow at several RAANs, with the converged costates scaled so that s
+// is near 1 in the span's middle (both signs of s - 1 inside it): the bound is above it,
+// and close; and without its second-order terms (remainder_scale 0: the Taylor
+// remainder's bound and the norm's curvature) it falls below at some span, so the test
+// can fail.
+#include <catch2/catch.hpp>
+
+#include <array>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "core/gauss_legendre.hpp"
+#include "io/case_config.hpp"
+#include "ocp/shooting.hpp"
+#include "solve/gauss_error_bound.hpp"
+#include "solve/solver.hpp"
+
+using namespace roeopt;
+
+namespace {
+
+// Case B (thesis 5.2.1) on an i = 98 deg chief at 2027-03-20T12:00Z, conical shadow (as
+// penumbra_quadrature_test.cpp).
+case_config case_b(double raan_deg) {
+  const std::string text =
+      "chief:\n  semi_major_axis_km: 7121\n  eccentricity: 0.001\n  inclination_deg: 98\n"
+      "  raan_deg: " +
+      std::to_string(raan_deg) +
+      "\n  arg_perigee_deg: 0\n  mean_anomaly_deg: 0\n"
+      "deputy:\n  mass_kg: 350\n  isp_s: 762.6568\n  thrust_accel_mps2: 1e-4\n"
+      "maneuver:\n  revolutions: 2\n  roe_initial_m: [50, -10000, 230, -50]\n"
+      "  roe_final_m: [0, -5000, 150, 0]\n"
+      "epoch: 2027-03-20T12:00:00Z\neclipse:\n  model: conical\n";
+  return config_document::parse(text, "case-b-eclipse.yaml").resolve();
+}
+
+// A partial piece's series at t, unclamped (the nu the bound is for).
+double series(const thrust_availability::piece& p, double t_s) {
+  const double x = 2.0 * (t_s - p.t0_s) / (p.t1_s - p.t0_s) - 1.0;
+  double p_prev = 1, p_cur = x, v = p.legendre[0] + p.legendre[1] * x;
+  for (std::size_t j = 1; j + 1 < 8; ++j) {
+    const double jd = static_cast<double>(j);
+    const double next = ((2.0 * jd + 1.0) * x * p_cur - jd * p_prev) / (jd + 1.0);
+    v += p.legendre[j + 1] * next;
+    p_prev = p_cur;
+    p_cur = next;
+  }
+  return v;
+}
+
+// integral of nu (s - 1), nu (1 - s) and nu s over [a, b]: each partial piece in 1024
+// equal parts, 8 Gauss points each (about 80000 nodes a span), in long double.
+std::array<double, 3> dense(const planner_model& model, const vec6& lambda, const thrust_availability& nu, double a,
+                            double b) {
+  long double above = 0, below = 0, whole = 0;
+  constexpr int parts = 1024;
+  for (const auto& p : nu.pieces()) {
+    const double lo = std::max(a, p.t0_s), hi = std::min(b, p.t1_s);
+    if (!(hi > lo) || p.kind != thrust_availability::level::partial) continue;
+    for (int i = 0; i < parts; ++i) {
+      const double x0 = lo + (hi - lo) * i / parts, x1 = i + 1 == parts ? hi : lo + (hi - lo) * (i + 1) / parts;
+      for (std::size_t j = 0; j < gauss_nodes.size(); ++j) {
+        const double t = 0.5 * (x0 + x1) + 0.5 * (x1 - x0) * gauss_nodes[j];
+        const long double w = 0.5L * (x1 - x0) * gauss_weights[j] * series(p, t);
+        const long double s = (model.primer_map(t) * lambda).norm();
+        above += w * (s - 1);
+        below += w * (1 - s);
+        whole += w * s;
+      }
+    }
+  }
+  return {static_cast<double>(above), static_cast<double>(below), static_cast<double>(whole)};
+}
+
+std::vector<std::array<double, 2>> spans_of(const thrust_availability& nu) {
+  std::vector<std::array<double, 2>> spans;
+  bool last = false;
+  for (const auto& p : nu.pieces()) {
+    const bool partial = p.kind == thrust_availability::level::partial;
+    if (partial && last)
+      spans.back()[1] = p.t1_s;
+    else if (partial)
+      spans.push_back({p.t0_s, p.t1_s});
+    last = partial;
+  }
+  return spans;
+}
+
+}  // namespace
+
+TEST_CASE("penumbra spans: the certificate's moment bound is above a dense quadrature, and fails without its "
+          "second-order terms",
+          "[certificate][penumbra][eclipse]") {
+  int spans_checked = 0, below_without_remainder = 0;
+  double worst_slack = 0, worst_length = 0;  // (bound - dense) / the span's length, that length
+  for (double raan : {0.0, 60.0, 120.0, 150.0}) {
+    const case_config c = case_b(raan);
+    REQUIRE(c.problem.thrust_restricted());
+    const solve_result r = solve(c.problem, solver_options{});
+    REQUIRE(r.status == solve_status::converged);
+    const shooting_problem sh(c.problem, integration_settings{});
+    const planner_model& model = sh.model();
+    const thrust_availability& nu = *c.problem.availability;
+    for (const auto& span : spans_of(nu)) {
+      // A part of the span too (a piece the certificate splits at a flown switch).
+      for (const std::array<double, 2> range :
+           {span, std::array<double, 2>{span[0] + 0.3 * (span[1] - span[0]), span[1]}}) {
+        const double mid = 0.5 * (range[0] + range[1]);
+        const double s_mid = (model.primer_map(mid) * r.lambda0).norm();
+        REQUIRE(s_mid > 0);
+        for (double level : {0.9, 1.0, 1.1}) {
+          const vec6 lambda = r.lambda0 * (level / s_mid);
+          const std::array<double, 3> reference = dense(model, lambda, nu, range[0], range[1]);
+          const double length = range[1] - range[0];
+          for (int k = 0; k < 3; ++k) {
+            const int sign = k == 0 ? 1 : k == 1 ? -1 : 0;
+            const double bound = penumbra_span_bound(model, lambda, nu, range[0], range[1], sign);
+            INFO("RAAN " << raan << ", span [" << range[0] << ", " << range[1] << "], level " << level << ", sign "
+                         << sign << ": bound " << bound << ", dense " << reference[k]);
+            CHECK(bound >= reference[k]);
+            if ((bound - reference[k]) / length > worst_slack) {
+              worst_slack = (bound - reference[k]) / length;
+              worst_length = length;
+            }
+            if (penumbra_span_bound(model, lambda, nu, range[0], range[1], sign, 0.0) < reference[k])
+              ++below_without_remainder;
+            // The two-weight form with weights 1 and 2: the same bound, and twice it.
+            const std::array<double, 2> both = penumbra_span_bounds(
+                model, lambda, nu, range[0], range[1], sign,
+                [](double, double) { return std::array<double, 2>{1.0, 2.0}; });
+            CHECK(both[0] == bound);
+            CHECK(both[1] >= 2 * reference[k]);
+          }
+          ++spans_checked;
+        }
+      }
+    }
+  }
+  WARN("penumbra span bounds: " << spans_checked << " span cases, largest slack " << worst_slack
+                                << " of the span's length (" << worst_length << " s); " << below_without_remainder
+                                << " below the dense value without the second-order terms");
+  CHECK(spans_checked >= 24);  // 4 RAANs, each with penumbra passes, 2 ranges, 3 levels
+  // Tight: far below the per-cut bound's looseness it replaces (nu over-estimated by up to
+  // nu_step = 0.05 on each cut, 0.05 |s - 1| of the span's length); the slack is the
+  // second-order terms, 2 rho + (|p'| r)^2 / s_c (measured: 3.2e-4 at most).
+  CHECK(worst_slack < 1e-3);
+  // Without the second-order terms the bound is below the integral somewhere (s is convex
+  // across the span: its linear part alone underestimates it): the check above can fail.
+  CHECK(below_without_remainder > 0);
+}
