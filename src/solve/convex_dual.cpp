@@ -116,7 +116,10 @@ bool same_availability(const thrust_availability& a, const thrust_availability& 
 std::shared_ptr<const convex_companion::quadrature> convex_companion::make_restricted_quadrature(int nodes_per_rev,
                                                                                                  bool with_gram) const {
   // Keyed as make_quadrature's, and by nu: the solves of a sweep that share a chief and a
-  // shadow, and every solve of a refinement, build it once.
+  // shadow, and every solve of a refinement, build it once. A sweep over a shadow's axis
+  // (RAAN, epoch) meets each shadow again at its next thrust only after every other
+  // shadow of the axis, so the cache keeps up to restricted_cache_nodes nodes (about
+  // 500 B a node with its Gramian: 16 MB a thread at most), the oldest entries evicted first.
   struct cache_entry {
     quadrature_key key;
     std::shared_ptr<const thrust_availability> nu;
@@ -173,7 +176,13 @@ std::shared_ptr<const convex_companion::quadrature> convex_companion::make_restr
       }
     }
   }
-  if (cache.size() >= 4) cache.erase(cache.begin());
+  constexpr std::size_t restricted_cache_nodes = 32768;
+  std::size_t nodes = q.t.size();
+  for (const auto& e : cache) nodes += e.value->t.size();
+  while (!cache.empty() && nodes > restricted_cache_nodes) {
+    nodes -= cache.front().value->t.size();
+    cache.erase(cache.begin());
+  }
   cache.push_back({key, m_problem.availability, built});
   return built;
 }
