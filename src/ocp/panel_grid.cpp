@@ -84,9 +84,18 @@ std::shared_ptr<const panel_grid> make_panel_grid(const planner_model& model, co
       nodes[j] = n * model.primer_map((mid + half * gauss_nodes[j]) / n);
     grid->nodes.push_back(nodes);
   }
-  // Eight entries: a restricted solve holds the shooting's grid (cut at nu's edges), the
-  // certificate's (cut at its breaks too) and the unrestricted reference's.
-  if (cache.size() >= 8) cache.erase(cache.begin());
+  // A restricted solve holds the shooting's grid (cut at nu's edges), the certificate's
+  // (cut at its breaks too) and the unrestricted reference's; a sweep over a shadow's axis
+  // (RAAN, epoch) meets each shadow again at its next thrust only after every other
+  // shadow of the axis. So up to 128 entries and grid_cache_panels panels (about 2.6 kB a
+  // panel: 21 MB a thread at most), the least recently used out first.
+  constexpr std::size_t grid_cache_panels = 8192;
+  std::size_t panels = grid->panels();
+  for (const auto& e : cache) panels += e.value->panels();
+  while (!cache.empty() && (cache.size() >= 128 || panels > grid_cache_panels)) {
+    panels -= cache.front().value->panels();
+    cache.erase(cache.begin());
+  }
   cache.push_back({problem.model, c.semi_major_axis_m, c.theta0_rad, c.eccentricity, c.inclination_rad, raan,
                    c.arg_perigee_rad, problem.duration_s, tau_final, panel, problem.dimension, reference, breaks_tau,
                    grid});
@@ -225,7 +234,8 @@ std::shared_ptr<const penumbra_spans> make_penumbra_spans(const planner_model& m
       k = end;
     }
   }
-  if (cache.size() >= 8) cache.erase(cache.begin());
+  // As many as the grids' cache holds grids of one shadow (two), for a sweep's axis of shadows.
+  if (cache.size() >= 64) cache.erase(cache.begin());
   cache.push_back({grid, n, pieces, spans});
   return spans;
 }
