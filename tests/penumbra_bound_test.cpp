@@ -92,9 +92,10 @@ std::vector<std::array<double, 2>> spans_of(const thrust_availability& nu) {
 
 }  // namespace
 
-TEST_CASE("penumbra spans: the certificate's moment bound is above a dense quadrature, and fails without its "
-          "second-order terms",
-          "[certificate][penumbra][eclipse]") {
+TEST_CASE(
+    "penumbra spans: the certificate's moment bound is above a dense quadrature, and fails without its "
+    "second-order terms",
+    "[certificate][penumbra][eclipse]") {
   int spans_checked = 0, below_without_remainder = 0;
   double worst_slack = 0, worst_length = 0;  // (bound - dense) / the span's length, that length
   for (double raan : {0.0, 60.0, 120.0, 150.0}) {
@@ -129,9 +130,10 @@ TEST_CASE("penumbra spans: the certificate's moment bound is above a dense quadr
             if (penumbra_span_bound(model, lambda, nu, range[0], range[1], sign, 0.0) < reference[k])
               ++below_without_remainder;
             // The two-weight form with weights 1 and 2: the same bound, and twice it.
-            const std::array<double, 2> both = penumbra_span_bounds(
-                model, lambda, nu, range[0], range[1], sign,
-                [](double, double) { return std::array<double, 2>{1.0, 2.0}; });
+            const std::array<double, 2> both =
+                penumbra_span_bounds(model, lambda, nu, range[0], range[1], sign, [](double, double) {
+                  return std::array<double, 2>{1.0, 2.0};
+                });
             CHECK(both[0] == bound);
             CHECK(both[1] >= 2 * reference[k]);
           }
