@@ -5,9 +5,11 @@
 // is near 1 in the span's middle (both signs of s - 1 inside it): the bound is above it,
 // and close; and without its second-order terms (remainder_scale 0: the Taylor
 // remainder's bound and the norm's curvature) it falls below at some span, so the test
-// can fail.
+// can fail. And the certificate's D(nu) as a whole (convex_companion::exact_value)
+// against a dense evaluation, with spans whole and with a root of s = 1 inside one.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <string>
@@ -16,6 +18,7 @@
 #include "core/gauss_legendre.hpp"
 #include "io/case_config.hpp"
 #include "ocp/shooting.hpp"
+#include "solve/convex_dual.hpp"
 #include "solve/gauss_error_bound.hpp"
 #include "solve/solver.hpp"
 
@@ -153,4 +156,85 @@ TEST_CASE(
   // Without the second-order terms the bound is below the integral somewhere (s is convex
   // across the span: its linear part alone underestimates it): the check above can fail.
   CHECK(below_without_remainder > 0);
+}
+
+namespace {
+
+// integral over [0, tf] of nu max(0, s - 1), s = |primer_map(t) lambda|: every piece where
+// nu > 0 in cells of at most `cell_s`, 8 Gauss points each, in long double.
+// With penumbra_only: over the partial pieces only, nu replaced by 1.
+double dense_excess(const planner_model& model, const vec6& lambda, const thrust_availability& nu, double cell_s,
+                    bool penumbra_only = false) {
+  long double sum = 0;
+  for (const auto& p : nu.pieces()) {
+    if (p.kind == thrust_availability::level::none) continue;
+    if (penumbra_only && p.kind != thrust_availability::level::partial) continue;
+    const int cells = std::max(1, static_cast<int>(std::ceil((p.t1_s - p.t0_s) / cell_s)));
+    for (int i = 0; i < cells; ++i) {
+      const double x0 = p.t0_s + (p.t1_s - p.t0_s) * i / cells;
+      const double x1 = i + 1 == cells ? p.t1_s : p.t0_s + (p.t1_s - p.t0_s) * (i + 1) / cells;
+      for (std::size_t j = 0; j < gauss_nodes.size(); ++j) {
+        const double t = 0.5 * (x0 + x1) + 0.5 * (x1 - x0) * gauss_nodes[j];
+        const double available = p.kind == thrust_availability::level::full || penumbra_only ? 1.0 : series(p, t);
+        const long double s = (model.primer_map(t) * lambda).norm();
+        sum += 0.5L * (x1 - x0) * gauss_weights[j] * available * std::max(s - 1.0L, 0.0L);
+      }
+    }
+  }
+  return static_cast<double>(sum);
+}
+
+}  // namespace
+
+TEST_CASE(
+    "penumbra spans: the certificate's D(nu) is below a dense evaluation, with spans whole and with a root of "
+    "s = 1 inside one",
+    "[certificate][penumbra][eclipse]") {
+  // nu from the converged costates as the certificate forms it, and rescaled so that s = 1
+  // in the middle of a penumbra span: a root of s = 1 inside it, where the certificate
+  // takes nu's pieces and cuts (the per-cut path) instead of the span's moment bound.
+  // The certificate's integral of nu max(0, s - 1), (nu^T d - D) / umax, must be above
+  // the dense one: it is an upper bound. The dense one's own error is taken as twice its
+  // change from cells of 0.1 s to 0.05 s (the kinks at the roots of s = 1, O(h^2)).
+  int cases = 0;
+  for (double raan : {0.0, 120.0}) {
+    const case_config c = case_b(raan);
+    const solve_result r = solve(c.problem, solver_options{});
+    REQUIRE(r.status == solve_status::converged);
+    const shooting_problem sh(c.problem, integration_settings{});
+    const planner_model& model = sh.model();
+    const thrust_availability& nu_t = *c.problem.availability;
+    const convex_companion companion(c.problem, 360);
+    const double tf = c.problem.duration_s, umax = c.problem.thrust_N / c.problem.mass_kg;
+    const mat6 transition_t = model.transition(tf, 0.0).transpose();
+    const vec6 nu_flown = (c.problem.exhaust_velocity_mps / r.final_mass_kg) * (transition_t.inverse() * r.lambda0);
+    std::vector<double> scales{1.0};
+    const auto spans = spans_of(nu_t);
+    for (std::size_t k = 0; k < std::min<std::size_t>(spans.size(), 3); ++k) {
+      const vec6 lambda = transition_t * nu_flown;
+      scales.push_back(1.0 / (model.primer_map(0.5 * (spans[k][0] + spans[k][1])) * lambda).norm());
+    }
+    for (double scale : scales) {
+      vec6 nu6 = vec6::Zero();
+      nu6.head(c.problem.dimension) = (scale * nu_flown).head(c.problem.dimension);
+      const vecx nu = nu6.head(c.problem.dimension);
+      const dual_lower_bound bound = companion.exact_value(nu, umax);
+      REQUIRE(std::isfinite(bound.value_mps));
+      const double certified = (nu.dot(companion.required_change()) - bound.value_mps) / umax;
+      const vec6 lambda = transition_t * nu6;
+      const double fine = dense_excess(model, lambda, nu_t, 0.05), coarse = dense_excess(model, lambda, nu_t, 0.1);
+      const double penumbra = dense_excess(model, lambda, nu_t, 0.05, true);
+      INFO("RAAN " << raan << ", scale " << scale << ": certified " << certified << " s, dense " << fine
+                   << " s (0.1-s cells " << coarse << "), the penumbra's max(0, s - 1) " << penumbra << " s");
+      CHECK(std::abs(fine - coarse) <= 1e-6 * fine);  // the dense value converged
+      CHECK(certified >= fine - 2 * std::abs(fine - coarse));
+      // and close to it: the bound's slack is the penumbra's, the cuts' nu_step (nu
+      // over-estimated by up to 0.05 on each cut next to a root of s = 1; twice that for
+      // the pieces' Gauss bounds and the root ends' slivers) and the moments'
+      // second-order terms elsewhere (1e-3 of the integral).
+      CHECK(certified - fine <= 1e-3 * fine + 0.1 * penumbra);
+      ++cases;
+    }
+  }
+  CHECK(cases >= 6);
 }
