@@ -98,15 +98,16 @@ TEST_CASE("eclipse: case B's burns avoid the umbra, delta-v between the masked d
       // The upper end: the constant-mass problem at T / m0 is a restriction (m(t) <= m0),
       // so its optimum, max D(nu; T/m0), is >= delta-v. The companion's maximiser (at
       // the smoothing width 1e-4), evaluated by the certificate, is a lower bound on that
-      // maximum: below it by the smoothing's residual and by the penumbra's bound (nu's
-      // largest value over each cut of a partial piece, 0.05 of nu), measured up to
-      // 1.9e-4 of it (RAAN 120, 2e-4 m/s^2); hence 3e-4. A delta-v further off fails.
+      // maximum: below it by the smoothing's residual and by the penumbra's bound (from
+      // nu's moments on each span, model.md sec. 6, eq. S1; nu's largest value over each
+      // cut next to a root of s = 1), measured up to 7.0e-6 of it (RAAN 0, 2e-4 m/s^2;
+      // 1.9e-4 with the cuts' bound everywhere); hence 3e-5. A delta-v further off fails.
       const convex_companion companion(c.problem, 360);
       const double umax0 = c.problem.thrust_N / c.problem.mass_kg;
       const auto dual = companion.maximize(umax0, 0.1, 1e-4);
       REQUIRE(dual.ok);
       const double constant_mass = companion.exact_value(dual.nu, umax0).value_mps;
-      CHECK(r.delta_v_mps <= constant_mass * (1 + 3e-4));
+      CHECK(r.delta_v_mps <= constant_mass * (1 + 3e-5));
       {
         // A restriction cannot be cheaper than the unrestricted transfer (it may cost
         // nothing where the optimal burns already avoid the shadow: 2e-4 m/s^2, RAAN 60).
