@@ -238,3 +238,55 @@ TEST_CASE(
   }
   CHECK(cases >= 6);
 }
+
+TEST_CASE(
+    "penumbra spans: every thrust below the minimum thrust's lower end is infeasible in the shadow, by a dense "
+    "support function",
+    "[certificate][penumbra][eclipse]") {
+  // Weak duality as in solver_test.cpp's test of the lower end, with the shadow: for nu
+  // with nu^T d = 1 the reach at thrust T is at most T h(T) / m0, h(T) = integral nu(t)
+  // |M^T nu| / (1 - (T / (c m0)) integral_0^t nu) dt, so lo h(lo) <= m0 proves every
+  // thrust below lo infeasible. h here by 8-point Gauss on cells of at most 1 s of each of
+  // nu's pieces (nu's series on the partial ones), in long double: |M^T nu| is smooth
+  // where it does not vanish, so this is exact to ~1e-15 of h.
+  for (double raan : {0.0, 120.0}) {
+    const case_config c = case_b(raan);
+    const transfer_problem& problem = c.problem;
+    const auto reach = convex_companion(problem, solver_options{}.dual_quadrature_nodes_per_rev).minimum_thrust();
+    REQUIRE(reach.ok);
+    const double lo = reach.bracket_N[0];
+    REQUIRE(std::isfinite(lo));
+    const int dim = problem.dimension;
+    const vecx nu = reach.nu / reach.nu.dot(problem.required_change().head(dim));
+    const auto model = problem.planner();
+    const thrust_availability& available = *problem.availability;
+    const double tf = problem.duration_s, flow = lo / (problem.exhaust_velocity_mps * problem.mass_kg);
+    long double h = 0;
+    for (const auto& p : available.pieces()) {
+      if (p.kind == thrust_availability::level::none) continue;
+      const int cells = std::max(1, static_cast<int>(std::ceil(p.t1_s - p.t0_s)));
+      for (int i = 0; i < cells; ++i) {
+        const double x0 = p.t0_s + (p.t1_s - p.t0_s) * i / cells;
+        const double x1 = i + 1 == cells ? p.t1_s : p.t0_s + (p.t1_s - p.t0_s) * (i + 1) / cells;
+        for (std::size_t j = 0; j < gauss_nodes.size(); ++j) {
+          const double t = 0.5 * (x0 + x1) + 0.5 * (x1 - x0) * gauss_nodes[j];
+          mat63 m = model->transition(tf, t) * model->control_matrix(t);
+          if (dim == 4) m.col(2).setZero();  // the planar problem's in-plane thrust
+          const double nu_t = p.kind == thrust_availability::level::full ? 1.0 : series(p, t);
+          const double mass_ratio = 1 - flow * available.integral(0.0, t);
+          h += 0.5L * (x1 - x0) * gauss_weights[j] * nu_t * (m.topRows(dim).transpose() * nu).norm() / mass_ratio;
+        }
+      }
+    }
+    const double reached_at_lo = lo * static_cast<double>(h) / problem.mass_kg;
+    INFO("RAAN " << raan << ": lo " << lo << " N, estimate " << reach.thrust_N << " N, hi " << reach.bracket_N[1]
+                 << " N; lo h(lo) / m0 - 1 = " << reached_at_lo - 1);
+    // The dense quadrature's rounding and truncation: 1e-13 of h.
+    CHECK(reached_at_lo <= 1 + 1e-13);
+    // And lo is not far below: the span bounds' second-order terms and the full pieces'
+    // Gauss error bounds (measured 6.5e-8 at RAAN 0, 1.4e-6 at RAAN 120; with nu's largest
+    // value over each cut, the eclipse config's lower end was 9e-5 below its estimate).
+    CHECK(reached_at_lo >= 1 - 1e-5);
+    WARN("RAAN " << raan << ": the minimum thrust's lower end reaches 1 - " << 1 - reached_at_lo << " of d");
+  }
+}
