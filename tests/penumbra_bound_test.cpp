@@ -6,7 +6,8 @@
 // and close; and without its second-order terms (remainder_scale 0: the Taylor
 // remainder's bound and the norm's curvature) it falls below at some span, so the test
 // can fail. And the certificate's D(nu) as a whole (convex_companion::exact_value)
-// against a dense evaluation, with spans whole and with a root of s = 1 inside one.
+// against a dense evaluation, with spans whole and with a root of s = 1 inside one; and
+// the minimum thrust's proven lower end against a dense support function.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
