@@ -22,25 +22,14 @@
 #include "solve/convex_dual.hpp"
 #include "solve/gauss_error_bound.hpp"
 #include "solve/solver.hpp"
+#include "eclipse_cases.hpp"
 
 using namespace roeopt;
 
 namespace {
 
-// Case B (thesis 5.2.1) on an i = 98 deg chief at 2027-03-20T12:00Z, conical shadow (as
-// penumbra_quadrature_test.cpp).
-case_config case_b(double raan_deg) {
-  const std::string text =
-      "chief:\n  semi_major_axis_km: 7121\n  eccentricity: 0.001\n  inclination_deg: 98\n"
-      "  raan_deg: " +
-      std::to_string(raan_deg) +
-      "\n  arg_perigee_deg: 0\n  mean_anomaly_deg: 0\n"
-      "deputy:\n  mass_kg: 350\n  isp_s: 762.6568\n  thrust_accel_mps2: 1e-4\n"
-      "maneuver:\n  revolutions: 2\n  roe_initial_m: [50, -10000, 230, -50]\n"
-      "  roe_final_m: [0, -5000, 150, 0]\n"
-      "epoch: 2027-03-20T12:00:00Z\neclipse:\n  model: conical\n";
-  return config_document::parse(text, "case-b-eclipse.yaml").resolve();
-}
+// Case B on an i = 98 deg chief, conical shadow, at 1e-4 m/s^2 (tests/eclipse_cases.hpp).
+case_config case_b(double raan_deg) { return test::case_b_eclipse(raan_deg, 1e-4); }
 
 // A partial piece's series at t, unclamped (the nu the bound is for).
 double series(const thrust_availability::piece& p, double t_s) {
