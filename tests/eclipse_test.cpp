@@ -4,6 +4,8 @@
 // of the shadow function.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "core/constants.hpp"
@@ -186,4 +188,59 @@ TEST_CASE("thrust availability: pieces, integral, combination", "[unit][eclipse]
   CHECK(both.integral(0, 100) == Approx(75 - 10).epsilon(1e-14));
   CHECK(both.unavailable_intervals() == std::vector<std::array<double, 2>>{{30, 50}, {70, 80}});
   CHECK_THROWS_AS(thrust_availability(100.0, {{0, 50, level::full, {}}}), std::invalid_argument);
+}
+
+TEST_CASE("thrust availability: a partial piece's series range bounds the series between the fit's checks",
+          "[unit][eclipse]") {
+  // The penumbrae of a two-revolution SSO transfer at three RAANs: on every partial piece
+  // and on cuts of it, the Bernstein range must hold the series at 257 points (an error in
+  // the conversion moves the coefficients by O(1) of the series and is seen), and be tight
+  // where the series is nearly linear (a cut of a tenth of a piece: within 1e-3 of the
+  // sampled extremes, the curvature's share over so short a cut).
+  int pieces = 0;
+  double widest_slack = 0;
+  for (double raan_deg : {0.0, 20.0, 60.0}) {
+    const chief_orbit chief = circular_chief(743e3, 98.0, raan_deg);
+    const chief_ephemeris eph(chief, planner_model_kind::j2, epoch_2027_03_20_12h);
+    const double tf = 2 * constants::two_pi / chief.mean_motion_rad_s;
+    const eclipse_timeline t = chief_eclipses(eclipse_model::conical, eph, tf);
+    for (const auto& p : t.availability.pieces()) {
+      if (p.kind != thrust_availability::level::partial) continue;
+      ++pieces;
+      const double w = p.t1_s - p.t0_s;
+      for (const auto& [a, b] : {std::array<double, 2>{p.t0_s, p.t1_s}, {p.t0_s + 0.3 * w, p.t0_s + 0.4 * w}}) {
+        const auto range = p.series_range(a, b);
+        double lo = INFINITY, hi = -INFINITY;
+        for (int k = 0; k <= 256; ++k) {
+          const double x = 2 * (a + (b - a) * k / 256.0 - p.t0_s) / w - 1;
+          double v = 0, p_prev = 1, p_cur = x;
+          v = p.legendre[0] + p.legendre[1] * x;
+          for (std::size_t j = 1; j + 1 < 8; ++j) {
+            const double jd = static_cast<double>(j);
+            const double next = ((2 * jd + 1) * x * p_cur - jd * p_prev) / (jd + 1);
+            v += p.legendre[j + 1] * next;
+            p_prev = p_cur;
+            p_cur = next;
+          }
+          lo = std::min(lo, v);
+          hi = std::max(hi, v);
+        }
+        INFO("RAAN " << raan_deg << " piece [" << p.t0_s << ", " << p.t1_s << "] on [" << a << ", " << b << "]");
+        CHECK(range[0] <= lo);
+        CHECK(range[1] >= hi);
+        if (b - a < 0.5 * w) {
+          CHECK(range[1] - hi < 1e-3);
+          CHECK(lo - range[0] < 1e-3);
+          widest_slack = std::max({widest_slack, range[1] - hi, lo - range[0]});
+        }
+      }
+    }
+  }
+  INFO("largest slack on a tenth of a piece: " << widest_slack);
+  CHECK(pieces > 0);
+  // Full and none pieces: their constants.
+  const thrust_availability::piece full{0, 1, thrust_availability::level::full, {}};
+  const thrust_availability::piece none{0, 1, thrust_availability::level::none, {}};
+  CHECK(full.series_range(0.2, 0.4) == std::array<double, 2>{1.0, 1.0});
+  CHECK(none.series_range(0.2, 0.4) == std::array<double, 2>{0.0, 0.0});
 }

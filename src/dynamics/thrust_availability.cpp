@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -98,6 +99,66 @@ double thrust_availability::piece::antiderivative(double t) const {
     p = next;
   }
   return half * sum;
+}
+
+std::array<double, 2> thrust_availability::piece::series_range(double a_s, double b_s) const {
+  if (kind == level::full) return {1.0, 1.0};
+  if (kind == level::none) return {0.0, 0.0};
+  constexpr std::size_t n = 8;  // coefficients of the degree-7 series
+  // P_j's monomial coefficients in x (Bonnet's recurrence; small dyadic rationals, exact).
+  std::array<std::array<double, n>, n> legendre_monomials{};
+  legendre_monomials[0][0] = 1;
+  legendre_monomials[1][1] = 1;
+  for (std::size_t j = 1; j + 1 < n; ++j) {
+    const double jd = static_cast<double>(j);
+    for (std::size_t i = 0; i < n; ++i) {
+      double v = -jd * legendre_monomials[j - 1][i];
+      if (i > 0) v += (2 * jd + 1) * legendre_monomials[j][i - 1];
+      legendre_monomials[j + 1][i] = v / (jd + 1);
+    }
+  }
+  const double width = t1_s - t0_s;
+  const double xa = width > 0 ? std::clamp(2.0 * (a_s - t0_s) / width - 1.0, -1.0, 1.0) : 0.0;
+  const double xb = width > 0 ? std::clamp(2.0 * (b_s - t0_s) / width - 1.0, -1.0, 1.0) : 0.0;
+  const double d = xb - xa;
+  // The series in u in [0, 1], x = xa + d u, as monomials in u, then as Bernstein
+  // coefficients b_k = sum_{i <= k} C(k, i) / C(7, i) a_i; every step done again on the
+  // terms' magnitudes gives `size`, the largest any intermediate sum can be.
+  std::array<double, n> monomial{}, monomial_size{};
+  for (std::size_t j = 0; j < n; ++j)
+    for (std::size_t i = 0; i < n; ++i) {
+      monomial[i] += legendre[j] * legendre_monomials[j][i];
+      monomial_size[i] += std::abs(legendre[j] * legendre_monomials[j][i]);
+    }
+  std::array<double, n> shifted{}, shifted_size{};
+  std::array<std::array<double, n>, n> binomial{};
+  for (std::size_t i = 0; i < n; ++i) {
+    binomial[i][0] = binomial[i][i] = 1;
+    for (std::size_t k = 1; k < i; ++k) binomial[i][k] = binomial[i - 1][k - 1] + binomial[i - 1][k];
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t k = 0; k <= i; ++k) {
+      const double factor =
+          binomial[i][k] * std::pow(xa, static_cast<double>(i - k)) * std::pow(d, static_cast<double>(k));
+      shifted[k] += monomial[i] * factor;
+      shifted_size[k] += monomial_size[i] * std::abs(factor);
+    }
+  double lower = INFINITY, upper = -INFINITY, size = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    double bernstein = 0, bernstein_size = 0;
+    for (std::size_t i = 0; i <= k; ++i) {
+      const double factor = binomial[k][i] / binomial[n - 1][i];
+      bernstein += factor * shifted[i];
+      bernstein_size += factor * shifted_size[i];
+    }
+    lower = std::min(lower, bernstein);
+    upper = std::max(upper, bernstein);
+    size = std::max(size, bernstein_size);
+  }
+  // Each coefficient is a chain of at most ~3 x 8 roundings (the monomials, the shift with
+  // its powers, the Bernstein sum), each at most eps of `size`: 64 eps of it covers them.
+  const double rounding = 64 * std::numeric_limits<double>::epsilon() * size;
+  return {lower - rounding, upper + rounding};
 }
 
 thrust_availability::thrust_availability(double duration_s) : m_duration_s(duration_s) {

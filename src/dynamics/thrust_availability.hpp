@@ -34,6 +34,12 @@ class thrust_availability {
     // antiderivative(b) - antiderivative(a) for a < b, so a caller integrating from one
     // start to many ends forms the start's once.
     double antiderivative(double t_s) const;
+    // Proven bounds {lower, upper} on the series itself (unclamped: value() clamps it to
+    // [0, 1]) over [a_s, b_s] inside the piece: the extremes of its Bernstein coefficients
+    // on that interval (a polynomial lies within the hull of its Bernstein coefficients),
+    // widened by their rounding. Full and none pieces give their constant. The fit meets
+    // fit_tolerance only at its checks, so between them only this bounds the series.
+    std::array<double, 2> series_range(double a_s, double b_s) const;
   };
   // The largest error of a partial piece's series against its profile at the checks
   // fit_partial makes (the 8 nodes' midpoints and the ends): 1e-6 of T_max, 1e-5 s of

@@ -19,12 +19,13 @@ namespace roeopt {
 
 namespace {
 
-// On nu's partial pieces (a penumbra) the certificate's factors carry nu's largest value
-// over a cut of the piece: nu, monotone across one penumbra pass (the Earth's limb sweeps
-// the Sun's disc one way), is largest at one end of each cut, to the fit's tolerance
-// (thrust_availability::fit_tolerance). A piece is cut so that nu changes by at most
-// nu_step across a cut (at most max_cuts cuts): the bound then exceeds nu by nu_step at
-// most, about 20 cuts a penumbra pass (more cost the certificate's pieces for little).
+// On nu's partial pieces (a penumbra) the certificate's factors carry an upper bound on
+// nu over a cut of the piece: the series' Bernstein bound on the cut
+// (thrust_availability::piece::series_range), proven between the fit's checks too. nu is
+// monotone across one penumbra pass (the Earth's limb sweeps the Sun's disc one way), so
+// a piece is cut so that nu changes by at most nu_step across a cut (at most max_cuts
+// cuts): the bound then exceeds nu by about nu_step at most, about 20 cuts a penumbra
+// pass (more cost the certificate's pieces for little).
 constexpr double nu_step = 0.05;
 constexpr int max_cuts = 16;
 
@@ -51,7 +52,8 @@ double largest_nu(const thrust_availability::piece& p, double t_s) {
   const double h = (p.t1_s - p.t0_s) / cuts;
   const double k = std::clamp(std::floor((t_s - p.t0_s) / h), 0.0, cuts - 1.0);
   const double a = p.t0_s + k * h, b = k + 1 == cuts ? p.t1_s : a + h;
-  return std::min(1.0, std::max(p.value(a), p.value(b)) + 2 * thrust_availability::fit_tolerance);
+  // value() clamps the series to [0, 1], so the clamped bound bounds it.
+  return std::clamp(p.series_range(a, b)[1], 0.0, 1.0);
 }
 
 // The runs of consecutive partial pieces of nu (one penumbra pass each), [start, end].

@@ -152,15 +152,16 @@ double series_value(const thrust_availability::piece& p, double t_s) {
 //   integral nu (s - 1) <= (s_c - 1 + rho) N0 + g_c N1 + q_c N2, and alike for 1 - s and s,
 // the lower of that and the first-order form taken. The moments by 8-point Gauss on each
 // piece's part in [a, b], exact for nu h^k (degree 9); their rounding ((16 + 8 pieces)
-// ulps of the terms' magnitude) and nu's series dipping below 0 by at most
-// 2 fit_tolerance (as the certificate's largest_nu assumes; there nu (g - bound) is at
-// most 2 fit_tolerance times the bound's spread over g) are allowed for.
+// ulps of the terms' magnitude) and nu's series dipping below 0 (by `dip` at most, its
+// Bernstein bound on each piece's part, thrust_availability::piece::series_range; there
+// nu (g - bound) is at most dip times the bound's spread over g) are allowed for.
 std::array<double, 2> penumbra_span_bounds(const planner_model& model, const vec6& lambda,
                                            const thrust_availability& available, double a, double b, int sign,
                                            const span_weights& weights, double remainder_scale) {
   const double c = 0.5 * (a + b), r = 0.5 * (b - a);
   std::array<double, 2> n0{}, n1{}, n2{}, largest{};  // the moments of nu times each weight
   int pieces = 0;
+  double dip = 0;  // how far below 0 the series may go on [a, b]
   for (std::size_t i = available.piece_index(a); i < available.pieces().size(); ++i) {
     const auto& p = available.pieces()[i];
     if (p.t0_s >= b) break;
@@ -178,6 +179,7 @@ std::array<double, 2> penumbra_span_bounds(const planner_model& model, const vec
       }
     }
     for (int k = 0; k < 2; ++k) largest[k] = std::max(largest[k], w[k]);
+    dip = std::max(dip, -p.series_range(lo, hi)[0]);
     ++pieces;
   }
   const planner_model::primer_expansion e = model.expand_primer(lambda, c);
@@ -215,9 +217,7 @@ std::array<double, 2> penumbra_span_bounds(const planner_model& model, const vec
       spread = 2 * rho + quartic + std::abs(rate * rate / (2 * s_c)) * r * r;
       magnitude = std::abs(offset) + rho + quartic + std::abs(slope) * r + std::abs(q) * r * r;
     }
-    out[k] = bound + largest[k] * (b - a) *
-                         (static_cast<double>(16 + 8 * pieces) * eps * magnitude +
-                          2 * thrust_availability::fit_tolerance * spread);
+    out[k] = bound + largest[k] * (b - a) * (static_cast<double>(16 + 8 * pieces) * eps * magnitude + dip * spread);
   }
   return out;
 }
