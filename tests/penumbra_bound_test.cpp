@@ -32,18 +32,7 @@ namespace {
 case_config case_b(double raan_deg) { return test::case_b_eclipse(raan_deg, 1e-4); }
 
 // A partial piece's series at t, unclamped (the nu the bound is for).
-double series(const thrust_availability::piece& p, double t_s) {
-  const double x = 2.0 * (t_s - p.t0_s) / (p.t1_s - p.t0_s) - 1.0;
-  double p_prev = 1, p_cur = x, v = p.legendre[0] + p.legendre[1] * x;
-  for (std::size_t j = 1; j + 1 < 8; ++j) {
-    const double jd = static_cast<double>(j);
-    const double next = ((2.0 * jd + 1.0) * x * p_cur - jd * p_prev) / (jd + 1.0);
-    v += p.legendre[j + 1] * next;
-    p_prev = p_cur;
-    p_cur = next;
-  }
-  return v;
-}
+double series(const thrust_availability::piece& p, double t_s) { return p.series(t_s); }
 
 // integral of nu (s - 1), nu (1 - s) and nu s over [a, b]: each partial piece in 1024
 // equal parts, 8 Gauss points each (about 80000 nodes a span), in long double.

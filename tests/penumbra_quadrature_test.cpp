@@ -42,16 +42,7 @@ double lagrange(std::size_t j, double x) {
 // The series of a partial piece at t without the clamp to [0, 1].
 double series(const thrust_availability::piece& p, double t_s) {
   if (p.kind != thrust_availability::level::partial) return p.value(t_s);
-  const double x = 2.0 * (t_s - p.t0_s) / (p.t1_s - p.t0_s) - 1.0;
-  double p_prev = 1, p_cur = x, v = p.legendre[0] + p.legendre[1] * x;
-  for (std::size_t j = 1; j + 1 < 8; ++j) {
-    const double jd = static_cast<double>(j);
-    const double next = ((2.0 * jd + 1.0) * x * p_cur - jd * p_prev) / (jd + 1.0);
-    v += p.legendre[j + 1] * next;
-    p_prev = p_cur;
-    p_cur = next;
-  }
-  return v;
+  return p.series(t_s);
 }
 
 double reference_weight(const thrust_availability& nu, double n, const span_panel& s, double upper, std::size_t j,

@@ -66,7 +66,9 @@ bool same_constant(const thrust_availability::piece& a, const thrust_availabilit
 
 }  // namespace
 
-double thrust_availability::piece::value(double t_s) const {
+double thrust_availability::piece::value(double t_s) const { return std::clamp(series(t_s), 0.0, 1.0); }
+
+double thrust_availability::piece::series(double t_s) const {
   switch (kind) {
     case level::full: return 1.0;
     case level::none: return 0.0;
@@ -76,7 +78,7 @@ double thrust_availability::piece::value(double t_s) const {
   const auto p = legendre_values(x);
   double v = 0;
   for (std::size_t j = 0; j < 8; ++j) v += legendre[j] * p[j];
-  return std::clamp(v, 0.0, 1.0);
+  return v;
 }
 
 double thrust_availability::piece::integral(double a_s, double b_s) const {

@@ -27,6 +27,9 @@ class thrust_availability {
     // nu on a partial piece: sum_j legendre[j] P_j(x), x = 2 (t - t0) / (t1 - t0) - 1.
     std::array<double, 8> legendre{};
     double value(double t_s) const;
+    // The series itself at t, unclamped (value() clamps it to [0, 1]): what the integrals,
+    // the product weights and the proven bounds take; 1 or 0 on full and none pieces.
+    double series(double t_s) const;
     // integral of nu from a to b inside the piece [s]: exact on full and none pieces, the
     // series' closed-form antiderivative on partial ones.
     double integral(double a_s, double b_s) const;

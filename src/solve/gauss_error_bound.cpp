@@ -127,18 +127,7 @@ namespace {
 // A partial piece's series at t, unclamped: nu itself (thrust_availability::piece's
 // integral is the series', and so are the shooting's product weights); value() clamps it
 // to [0, 1] for its other readers.
-double series_value(const thrust_availability::piece& p, double t_s) {
-  const double x = 2.0 * (t_s - p.t0_s) / (p.t1_s - p.t0_s) - 1.0;
-  double p_prev = 1, p_cur = x, v = p.legendre[0] + p.legendre[1] * x;
-  for (std::size_t j = 1; j + 1 < p.legendre.size(); ++j) {
-    const double jd = static_cast<double>(j);
-    const double next = ((2.0 * jd + 1.0) * x * p_cur - jd * p_prev) / (jd + 1.0);
-    v += p.legendre[j + 1] * next;
-    p_prev = p_cur;
-    p_cur = next;
-  }
-  return v;
-}
+double series_value(const thrust_availability::piece& p, double t_s) { return p.series(t_s); }
 
 }  // namespace
 
