@@ -4,6 +4,7 @@
 // of the shadow function.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/constants.hpp"
@@ -139,6 +140,69 @@ TEST_CASE("shadow edges against a plain bisection of the shadow function", "[num
     CHECK(std::abs(t.availability.at(s) -
                    lit_fraction(eclipse_model::conical, eph.position_m(s), eph.sun_position_m(s))) <
           2 * thrust_availability::fit_tolerance);
+  }
+}
+
+TEST_CASE("the interpolated Sun against the series, and a coarse interpolation seen", "[unit][eclipse]") {
+  // Two days from the epoch, 20001 samples. The series itself is rounded in time: its
+  // Julian date's ulp (4.7e-10 d = 4e-5 s) is 1.3 m of the Sun's motion (3.2e4 m/s), so
+  // a difference of up to 2 m is the series' own noise, not the interpolation's.
+  constexpr double series_rounding_m = 2.0;
+  const double duration_s = 2 * 86400.0;
+  const auto largest_difference = [&](double piece_s) {
+    const sun_track track(epoch_2027_03_20_12h, duration_s, piece_s);
+    double worst = 0;
+    for (int k = 0; k <= 20000; ++k) {
+      const double t = duration_s * k / 20000.0;
+      worst =
+          std::max(worst, (track.position_m(t) - sun_position_eme2000_m(epoch_2027_03_20_12h + t / 86400.0)).norm());
+    }
+    return worst;
+  };
+  // The shadow search's 600-s pieces: the bound is 3e-3 m.
+  CHECK(sun_track::interpolation_error_bound_m(sun_track::default_piece_s) < 4e-3);
+  CHECK(largest_difference(sun_track::default_piece_s) <
+        sun_track::interpolation_error_bound_m(sun_track::default_piece_s) + series_rounding_m);
+  // Six-hour and one-day pieces: an error the test sees (above 10 m), within its bound
+  // (140 m and 8.7 km), so the bound holds where the interpolation is visible.
+  for (double coarse_s : {6 * 3600.0, 86400.0}) {
+    const double seen = largest_difference(coarse_s);
+    INFO("piece " << coarse_s << " s: seen " << seen << " m, bound " << sun_track::interpolation_error_bound_m(coarse_s)
+                  << " m");
+    CHECK(seen > 10.0);
+    CHECK(seen < sun_track::interpolation_error_bound_m(coarse_s) + series_rounding_m);
+  }
+}
+
+TEST_CASE("nu follows the exact lit fraction densely on every penumbra piece", "[numeric][eclipse]") {
+  // Against the exact series Sun and the chief's exact position, 64 points on every
+  // partial piece of two revolutions at three RAANs (the Sun interpolated and the pieces
+  // graded toward the edges in the timeline). The fit is checked at 9 points a piece
+  // only, and between them the (t - t_edge)^(3/2) onset is not met to fit_tolerance:
+  // densely the error is up to 3.4e-5 with the exact Sun and bisection (the previous
+  // fit), 5.7e-5 now (RAAN 20). Measured, not proven: the bound here is 1e-4 (the
+  // fit_tolerance the certificate assumes, 2e-6, is NOT met densely: an open gap, not
+  // a tolerance of this test).
+  for (double raan_deg : {0.0, 20.0, 60.0}) {
+    const chief_orbit chief = circular_chief(743e3, 98.0, raan_deg);
+    const chief_ephemeris eph(chief, planner_model_kind::j2, epoch_2027_03_20_12h);
+    const double tf = 2 * constants::two_pi / chief.mean_motion_rad_s;
+    const eclipse_timeline t = chief_eclipses(eclipse_model::conical, eph, tf);
+    REQUIRE_FALSE(t.intervals_s.empty());
+    double worst = 0;
+    int partial = 0;
+    for (const auto& p : t.availability.pieces()) {
+      if (p.kind != thrust_availability::level::partial) continue;
+      ++partial;
+      for (int k = 0; k <= 64; ++k) {
+        const double s = p.t0_s + (p.t1_s - p.t0_s) * k / 64.0;
+        worst = std::max(worst, std::abs(p.value(s) - lit_fraction(eclipse_model::conical, eph.position_m(s),
+                                                                   eph.sun_position_m(s))));
+      }
+    }
+    INFO("RAAN " << raan_deg << ": " << partial << " partial pieces, largest error " << worst);
+    CHECK(partial > 0);
+    CHECK(worst < 1e-4);
   }
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <boost/math/tools/roots.hpp>
 #include <cmath>
+#include <unordered_map>
 
 #include "core/constants.hpp"
 #include "core/enum_names.hpp"
@@ -173,12 +174,17 @@ eclipse_timeline eclipses_along(eclipse_model model, const std::function<vec3(do
   out.availability = thrust_availability(duration_s);
   if (model == eclipse_model::none) return out;
   const double v = bounds.speed_mps, r_min = bounds.min_radius_m;
+  // The Sun interpolated (sun_track): its error, 3e-3 m, turns the angles a and c by
+  // 2e-14 rad, which moves an edge by 2e-14 rad / |dc/dt| (2e-11 s at the orbit's 1e-3 rad/s) and nu
+  // by 6e-12 (|dnu/dc| <= 2 / (pi a) = 139 / rad), against the 1e-4-s root tolerance
+  // and the 1e-6 fit tolerance; the interpolant's speed differs from the series' by
+  // ~1e-4 m/s, inside the margin of sun_speed_bound (the series' largest is 3.03e4 m/s).
   struct {
     const std::function<vec3(double)>& position;
-    double epoch_jd;
+    sun_track sun;
     vec3 position_m(double t) const { return position(t); }
-    vec3 sun_position_m(double t) const { return sun_position_eme2000_m(epoch_jd + t / 86400.0); }
-  } const eph{position_m, epoch_julian_date};
+    vec3 sun_position_m(double t) const { return sun.position_m(t); }
+  } const eph{position_m, sun_track(epoch_julian_date, duration_s)};
   std::vector<double> events;
   if (model == eclipse_model::cylindrical) {
     // d|r_perp|/dt <= |v| + 2 |r| |ds^/dt|, and d(|r| - R_E)/dt <= |v|.
@@ -195,10 +201,29 @@ eclipse_timeline eclipses_along(eclipse_model model, const std::function<vec3(do
     const double da = sun_radius_m * (v + sun_speed_bound) / (d_sun * d_sun * 0.99);
     const double db = re * v / (r_min * std::sqrt(r_min * r_min - re * re));
     const double rate = dc + da + db;
-    events = shadow_roots([&](double t) { return penumbra_function(eph.position_m(t), eph.sun_position_m(t)); }, rate,
-                          0.0, duration_s);
-    const auto umbra = shadow_roots([&](double t) { return umbra_function(eph.position_m(t), eph.sun_position_m(t)); },
-                                    rate, 0.0, duration_s);
+    // The two searches bisect [0, tf] alike until the penumbra's and the umbra's proofs
+    // part, so most of their times are shared: the disc angles at each time are kept
+    // from the penumbra's search for the umbra's (the same values, so the same roots).
+    std::unordered_map<double, disc_angles> seen;
+    const auto angles_at = [&](double t) {
+      const auto it = seen.find(t);
+      if (it != seen.end()) return it->second;
+      const disc_angles g = angles(eph.position_m(t), eph.sun_position_m(t));
+      seen.emplace(t, g);
+      return g;
+    };
+    events = shadow_roots(
+        [&](double t) {
+          const disc_angles g = angles_at(t);
+          return g.separation - (g.sun + g.earth);  // penumbra_function
+        },
+        rate, 0.0, duration_s);
+    const auto umbra = shadow_roots(
+        [&](double t) {
+          const disc_angles g = angles_at(t);
+          return g.separation - (g.earth - g.sun);  // umbra_function
+        },
+        rate, 0.0, duration_s);
     events.insert(events.end(), umbra.begin(), umbra.end());
   }
   events.push_back(0.0);

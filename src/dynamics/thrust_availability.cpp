@@ -36,8 +36,16 @@ std::array<double, 8> legendre_fit(const std::array<double, 8>& values) {
   return c;
 }
 
-void fit_recursive(const std::function<double(double)>& profile, double t0, double t1, int depth,
-                   std::vector<thrust_availability::piece>& out) {
+// Fits the profile on [t0, t1], whose end values f0 and f1 the caller has (the parent's
+// ends and its split point: shared, not re-evaluated), and splits until the series is
+// within fit_tolerance at the checks (the ends and the nodes' midpoints). The lit fraction
+// has a (t - t_edge)^(3/2) onset at each end of a penumbra, so a failing piece is mostly
+// wrong at one end: it is then split a quarter of the way from that end, grading the
+// pieces by 4 rather than 2 toward the edge (a 10-s penumbra takes 10 pieces instead of
+// 16); when neither end is twice as wrong as the other, at the middle. Pieces narrower
+// than min_width_s (the span / 2^12, the depth-12 bisection's leaf) are kept as they are.
+void fit_recursive(const std::function<double(double)>& profile, double t0, double t1, double f0, double f1,
+                   double min_width_s, std::vector<thrust_availability::piece>& out) {
   const double half = 0.5 * (t1 - t0), mid = 0.5 * (t0 + t1);
   std::array<double, 8> values{};
   for (std::size_t k = 0; k < 8; ++k) values[k] = profile(mid + half * nodes[k]);
@@ -46,14 +54,20 @@ void fit_recursive(const std::function<double(double)>& profile, double t0, doub
   p.t1_s = t1;
   p.kind = thrust_availability::level::partial;
   p.legendre = legendre_fit(values);
-  double error = 0;
-  const auto check = [&](double t) { error = std::max(error, std::abs(p.value(t) - profile(t))); };
-  check(t0);
-  check(t1);
-  for (std::size_t k = 0; k + 1 < 8; ++k) check(mid + half * 0.5 * (nodes[k] + nodes[k + 1]));
-  if (error > thrust_availability::fit_tolerance && depth < 12) {
-    fit_recursive(profile, t0, mid, depth + 1, out);
-    fit_recursive(profile, mid, t1, depth + 1, out);
+  // The checks' errors on the left half (x < 0: t0 and the first three midpoints), the
+  // right half (t1 and the last three) and at the centre midpoint.
+  double left = std::abs(p.value(t0) - f0), right = std::abs(p.value(t1) - f1), centre = 0;
+  for (std::size_t k = 0; k + 1 < 8; ++k) {
+    const double t = mid + half * 0.5 * (nodes[k] + nodes[k + 1]);
+    double& side = k < 3 ? left : k > 3 ? right : centre;
+    side = std::max(side, std::abs(p.value(t) - profile(t)));
+  }
+  const double error = std::max({left, right, centre});
+  if (error > thrust_availability::fit_tolerance && t1 - t0 > min_width_s) {
+    const double split = left > 2 * right ? t0 + 0.25 * (t1 - t0) : right > 2 * left ? t1 - 0.25 * (t1 - t0) : mid;
+    const double f_split = profile(split);
+    fit_recursive(profile, t0, split, f0, f_split, min_width_s, out);
+    fit_recursive(profile, split, t1, f_split, f1, min_width_s, out);
     return;
   }
   out.push_back(p);
@@ -132,7 +146,7 @@ void thrust_availability::set_cumulative() {
 std::vector<thrust_availability::piece> thrust_availability::fit_partial(const std::function<double(double)>& profile,
                                                                          double t0_s, double t1_s) {
   std::vector<piece> out;
-  if (t1_s > t0_s) fit_recursive(profile, t0_s, t1_s, 0, out);
+  if (t1_s > t0_s) fit_recursive(profile, t0_s, t1_s, profile(t0_s), profile(t1_s), (t1_s - t0_s) / 4096.0, out);
   return out;
 }
 

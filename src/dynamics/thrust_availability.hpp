@@ -47,7 +47,8 @@ class thrust_availability {
   thrust_availability(double duration_s, std::vector<piece> pieces);
 
   // Partial pieces over [t0_s, t1_s] whose series follow `profile` (values in [0, 1])
-  // within fit_tolerance: bisected until they do (at most 2^12 of them).
+  // within fit_tolerance: split until they do (graded toward the end that is worse), down
+  // to pieces of the span / 2^12.
   static std::vector<piece> fit_partial(const std::function<double(double)>& profile, double t0_s, double t1_s);
 
   double duration_s() const { return m_duration_s; }
