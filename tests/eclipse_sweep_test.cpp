@@ -74,7 +74,10 @@ TEST_CASE("eclipse sweep: delta_v_without_eclipse_mps is the eclipse-free solve 
   REQUIRE(r.exit_code == 0);
   const sweep_table unasked = read_table((dir / "unasked.h5").string());
   REQUIRE(unasked.rows.size() == 1);
-  CHECK(unasked.rows[0].delta_v_mps == table.rows[0].delta_v_mps);
+  // The same point, reached by two Newton paths: warm-started from RAAN 90 in the
+  // 3-point sweep (warm_start_from 1), cold alone; they agree to the solver's
+  // convergence (1e-9, as above), not necessarily to the bit (3.4e-12 apart measured).
+  CHECK(unasked.rows[0].delta_v_mps.value() == Approx(table.rows[0].delta_v_mps.value()).epsilon(1e-9));
   CHECK_FALSE(unasked.rows[0].delta_v_without_eclipse_mps);
 
   // Asked for on a base config without an eclipse: refused, naming the key and its line.
