@@ -1382,6 +1382,48 @@ run_result run_roeopt_under(const std::string& wrapper, const std::string& argum
 }
 run_result run_roeopt(const std::string& arguments) { return run_roeopt_under("", arguments); }
 
+// A sweep child that runs only in short slices (SIGCONT, 5 ms, SIGSTOP) until its journal
+// holds min_rows rows, and is left stopped there. The 231-point sweep takes ~0.7 s on one
+// thread: a parent that merely polled could, descheduled on a loaded machine, see it
+// finish before the signal the test sends, and the test would then fail for the
+// machine's load, not the program. Stopped, the child cannot finish; a slice lasts
+// 5 ms, a few of its points. `ended` says the child exited instead (its status in
+// `status`, already reaped).
+struct gated_child {
+  std::size_t rows = 0;
+  bool ended = false;
+  int status = 0;
+};
+gated_child run_child_until_rows(pid_t pid, const fs::path& journal, std::size_t min_rows) {
+  gated_child child;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (child.rows < min_rows && std::chrono::steady_clock::now() < deadline) {
+    ::kill(pid, SIGCONT);
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    ::kill(pid, SIGSTOP);
+    int status = 0;
+    ::waitpid(pid, &status, WUNTRACED);  // returns once it has stopped (or ended)
+    if (WIFEXITED(status) || WIFSIGNALED(status)) {
+      child.ended = true;
+      child.status = status;
+      break;
+    }
+    try {
+      if (fs::exists(journal)) child.rows = sweep_journal::read(journal.string()).rows.size();
+    } catch (const sweep_file_error&) {  // stopped in the middle of a row: read it next slice
+    }
+  }
+  return child;
+}
+// Signals a stopped child and lets it run to its end: its wait status.
+int signal_and_reap(pid_t pid, int signal) {
+  ::kill(pid, signal);
+  ::kill(pid, SIGCONT);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return status;
+}
+
 // 11 x 21 rephasing points around the feasible band (free drift, reach limit, beyond).
 fs::path cli_sweep() {
   static const fs::path path = [] {
@@ -1509,19 +1551,10 @@ TEST_CASE("sweep CLI: kill -9 mid-run, then --resume, gives the uninterrupted ta
             out_arg.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
-  std::size_t rows_at_kill = 0;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    try {
-      if (fs::exists(journal)) rows_at_kill = sweep_journal::read(journal).rows.size();
-    } catch (const sweep_file_error&) {
-    }
-    if (rows_at_kill >= 40) break;
-  }
-  ::kill(pid, SIGKILL);
-  int status = 0;
-  ::waitpid(pid, &status, 0);
+  const auto child = run_child_until_rows(pid, journal, 40);
+  REQUIRE(!child.ended);
+  const std::size_t rows_at_kill = child.rows;
+  const int status = signal_and_reap(pid, SIGKILL);
   REQUIRE(WIFSIGNALED(status));
   REQUIRE(rows_at_kill >= 40);
   REQUIRE(!fs::exists(out));
@@ -1561,16 +1594,10 @@ TEST_CASE("sweep CLI: SIGINT stops cleanly and resumes; a changed sweep is refus
     ::_exit(127);
   }
   const auto journal = journal_path_for(out.string());
-  for (int i = 0; i < 3000; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    try {
-      if (fs::exists(journal) && sweep_journal::read(journal).rows.size() >= 10) break;
-    } catch (const sweep_file_error&) {
-    }
-  }
-  ::kill(pid, SIGINT);
-  int status = 0;
-  ::waitpid(pid, &status, 0);
+  const auto child = run_child_until_rows(pid, journal, 10);
+  REQUIRE(!child.ended);
+  REQUIRE(child.rows >= 10);
+  const int status = signal_and_reap(pid, SIGINT);
   REQUIRE(WIFEXITED(status));
   REQUIRE(WEXITSTATUS(status) == 130);
   const auto text = read_text(log);
@@ -1693,31 +1720,23 @@ TEST_CASE("sweep CLI: a second run on the same output exits 75 at once, naming t
             out_arg.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
-  std::size_t rows = 0;
-  for (int i = 0; i < 3000 && rows < 5; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    try {
-      if (fs::exists(journal)) rows = sweep_journal::read(journal).rows.size();
-    } catch (const sweep_file_error&) {
-    }
-  }
+  const auto child = run_child_until_rows(pid, journal, 5);
+  REQUIRE(!child.ended);
   std::string refusal;
   try {
-    const output_lock second(out.string());
+    const output_lock second(out.string());  // the child holds it, stopped mid-sweep
   } catch (const sweep_file_error& e) {
     if (e.kind() == sweep_error_kind::locked) refusal = e.what();
   }
-  ::kill(pid, SIGINT);
-  int status = 0;
-  ::waitpid(pid, &status, 0);
+  const int status = signal_and_reap(pid, SIGINT);
   INFO(refusal);
-  REQUIRE(rows >= 5);
+  REQUIRE(child.rows >= 5);
   REQUIRE(refusal.find("process " + std::to_string(pid)) != std::string::npos);
   REQUIRE(WIFEXITED(status));
-  REQUIRE((WEXITSTATUS(status) == 130 || WEXITSTATUS(status) == 0));  // 0: it finished first
-  REQUIRE(!fs::exists(out.string() + ".lock"));
-  // Interrupted (the usual case) or finished: the lock was released either way.
-  const auto r = fs::exists(journal) ? run_roeopt(args + " --resume --threads 2") : run_result{0, "finished"};
+  REQUIRE(WEXITSTATUS(status) == 130);           // interrupted: stopped, it could not finish first
+  REQUIRE(!fs::exists(out.string() + ".lock"));  // released by the interrupted run
+  REQUIRE(fs::exists(journal));
+  const auto r = run_roeopt(args + " --resume --threads 2");
   INFO(r.out);
   REQUIRE((r.exit_code == 0 || r.exit_code == 4));
   require_same_rows(read_table(out.string()).rows, reference_table().rows);
