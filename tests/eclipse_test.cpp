@@ -242,6 +242,27 @@ TEST_CASE("thrust availability: pieces, integral, combination", "[unit][eclipse]
   CHECK(a.integral(25, 35) == Approx(1.25).epsilon(1e-14));
   CHECK(a.clip({{10, 60}}) == std::vector<std::array<double, 2>>{{10, 30}, {50, 60}});
 
+  // The runs of partial pieces: the ramp is one, however many pieces its fit took; a
+  // second ramp after a none piece is another.
+  CHECK(full.partial_runs().empty());
+  const auto runs = a.partial_runs();
+  REQUIRE(runs.size() == 1);
+  CHECK(a.pieces()[runs[0][0]].t0_s == 20.0);
+  CHECK(a.pieces()[runs[0][1]].t1_s == 30.0);
+  auto two_ramps = pieces;
+  two_ramps.pop_back();
+  for (const auto& p : thrust_availability::fit_partial([](double t) { return (t - 50) / 10; }, 50, 60))
+    two_ramps.push_back(p);
+  two_ramps.push_back({60, 100, level::full, {}});
+  const thrust_availability b(100.0, two_ramps);
+  const auto both_runs = b.partial_runs();
+  REQUIRE(both_runs.size() == 2);
+  CHECK(b.pieces()[both_runs[0][1]].t1_s == 30.0);
+  CHECK(b.pieces()[both_runs[1][0]].t0_s == 50.0);
+  CHECK(b.pieces()[both_runs[1][1]].t1_s == 60.0);
+  for (const auto& [first, last] : both_runs)
+    for (std::size_t i = first; i <= last; ++i) CHECK(b.pieces()[i].kind == level::partial);
+
   // An operations window: no thrust on [70, 80]. The product keeps both restrictions.
   const thrust_availability window(100.0,
                                    {{0, 70, level::full, {}}, {70, 80, level::none, {}}, {80, 100, level::full, {}}});

@@ -266,6 +266,18 @@ thrust_availability thrust_availability::combined(const thrust_availability& oth
   return thrust_availability(m_duration_s, std::move(out));
 }
 
+std::vector<std::array<std::size_t, 2>> thrust_availability::partial_runs() const {
+  std::vector<std::array<std::size_t, 2>> runs;
+  for (std::size_t i = 0; i < m_pieces.size(); ++i) {
+    if (m_pieces[i].kind != level::partial) continue;
+    if (!runs.empty() && runs.back()[1] + 1 == i)
+      runs.back()[1] = i;
+    else
+      runs.push_back({i, i});
+  }
+  return runs;
+}
+
 std::vector<std::array<double, 2>> thrust_availability::available_intervals() const {
   std::vector<std::array<double, 2>> out;
   for (const piece& p : m_pieces) {

@@ -76,6 +76,10 @@ class thrust_availability {
   // integral of nu from t0 to t1 [s] (t0 <= t1 inside [0, tf]), from prefix sums of the
   // pieces' integrals (piece::integral).
   double integral(double t0_s, double t1_s) const;
+  // The runs of consecutive partial pieces (one penumbra pass each) as [first, last]
+  // piece indices: a run is the span the shooting integrates as one panel and the
+  // certificate bounds as one piece.
+  std::vector<std::array<std::size_t, 2>> partial_runs() const;
   // The maximal intervals where nu > 0, and where nu = 0, as [start, end] pairs.
   std::vector<std::array<double, 2>> available_intervals() const;
   std::vector<std::array<double, 2>> unavailable_intervals() const;

@@ -201,16 +201,9 @@ std::shared_ptr<const penumbra_spans> make_penumbra_spans(const planner_model& m
   const double h = grid->panel;
   const auto regular = [h](double tau) { return std::round(tau / h) * h == tau; };
   const double n = nu.n;
-  for (std::size_t i = 0; i < pieces.size();) {
-    if (pieces[i].kind != thrust_availability::level::partial) {
-      ++i;
-      continue;
-    }
-    std::size_t last = i;
-    while (last + 1 < pieces.size() && pieces[last + 1].kind == thrust_availability::level::partial) ++last;
+  for (const auto& [i, last] : nu.nu->partial_runs()) {
     const double s0 = i == 0 ? 0.0 : n * pieces[i].t0_s;
     const double s1 = last + 1 == pieces.size() ? bounds.back() : n * pieces[last].t1_s;
-    i = last + 1;
     auto first = std::lower_bound(bounds.begin(), bounds.end(), s0);
     if (first == bounds.end() || *first != s0) continue;  // not a bound of the grid: per piece
     std::size_t k = static_cast<std::size_t>(first - bounds.begin());

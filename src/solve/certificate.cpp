@@ -59,15 +59,8 @@ double largest_nu(const thrust_availability::piece& p, double t_s) {
 // The runs of consecutive partial pieces of nu (one penumbra pass each), [start, end].
 std::vector<std::array<double, 2>> penumbra_spans(const thrust_availability& available) {
   std::vector<std::array<double, 2>> spans;
-  bool last_partial = false;
-  for (const auto& p : available.pieces()) {
-    const bool partial = p.kind == thrust_availability::level::partial;
-    if (partial && last_partial)
-      spans.back()[1] = p.t1_s;
-    else if (partial)
-      spans.push_back({p.t0_s, p.t1_s});
-    last_partial = partial;
-  }
+  const auto& pieces = available.pieces();
+  for (const auto& [first, last] : available.partial_runs()) spans.push_back({pieces[first].t0_s, pieces[last].t1_s});
   return spans;
 }
 
