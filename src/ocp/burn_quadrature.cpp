@@ -111,15 +111,17 @@ struct burn_quadrature {
   // The primer at the nodes of [t1, t2], and the interpolant of lambda_m's rate, for a
   // burn that is at (t1, y).
   // On a partial piece of nu, `partial` is that piece ([t1, t2] inside it).
+  // Without switch_search (a prescribed structure: no switch is searched for, no sample
+  // taken) lambda_m's interpolant is not formed.
   void prepare(double t1, double t2, const pulled_back_state& y, burn_panel& p,
-               const thrust_availability::piece* partial = nullptr) const {
+               const thrust_availability::piece* partial = nullptr, bool switch_search = true) const {
     const double half = 0.5 * (t2 - t1), mid = 0.5 * (t1 + t2);
     for (std::size_t k = 0; k < gauss_nodes.size(); ++k) p.g[k] = terms.primer_matrix(mid + half * gauss_nodes[k]);
     p.partial = partial;
-    fit(t1, t2, y, p);
+    fit(t1, t2, y, p, switch_search);
   }
   // q at the nodes and the Legendre fits, from G at the nodes.
-  void fit(double t1, double t2, const pulled_back_state& y, burn_panel& p) const {
+  void fit(double t1, double t2, const pulled_back_state& y, burn_panel& p, bool switch_search = true) const {
     p.t1 = t1;
     p.t2 = t2;
     const double half = 0.5 * (t2 - t1), mid = 0.5 * (t1 + t2);
@@ -133,6 +135,13 @@ struct burn_quadrature {
         p.used[k] = panel_used(p, tau);
       }
       p.used_total = panel_used(p, t2);
+    }
+    if (!switch_search) {
+      for (std::size_t k = 0; k < gauss_nodes.size(); ++k) {
+        p.q[k] = p.g[k] * terms.w;
+        p.primer_norm[k] = p.q[k].norm();
+      }
+      return;
     }
     for (std::size_t k = 0; k < gauss_nodes.size(); ++k) {
       const double tau = mid + half * gauss_nodes[k];
@@ -178,10 +187,10 @@ struct burn_quadrature {
 
   // The same with G at the nodes taken from a panel_grid (a whole panel).
   void prepare(const std::array<mat36, 8>& g, double t1, double t2, const pulled_back_state& y, burn_panel& p,
-               const thrust_availability::piece* partial = nullptr) const {
+               const thrust_availability::piece* partial = nullptr, bool switch_search = true) const {
     p.g = g;
     p.partial = partial;
-    fit(t1, t2, y, p);
+    fit(t1, t2, y, p, switch_search);
   }
 
   // The burn from t1 to t2 (t2 >= t1), from the state at t1: a, m~ and lambda_m at t2,
@@ -200,7 +209,8 @@ struct burn_quadrature {
     const double m1 = y.mass;
     vec6 a_rate = vec6::Zero();
     double lambda_rate = 0;
-    mat6 a_by_w = mat6::Zero();       // integral of thrust_scale G^T P G / (m~ |q|)
+    // The integral of thrust_scale G^T P G / (m~ |q|), P = I - q^ q^T.
+    mat6 a_by_w = mat6::Zero();
     vec6 a_by_mass = vec6::Zero();    // integral of -thrust_scale G^T q^ / m~^2
     vec6 lambda_by_w = vec6::Zero();  // integral of kappa G^T q^ / m~^2
     double lambda_by_mass = 0;        // integral of -2 kappa |q| / m~^3
@@ -214,16 +224,35 @@ struct burn_quadrature {
       const mat36& g = p.g[k];
       const double primer_norm = p.primer_norm[k];
       if (!(primer_norm > 0)) continue;  // no direction: no thrust (a burn needs |q| > m~ lambda_m > 0)
-      const vec6 v = g.transpose() * (p.q[k] / primer_norm);  // G^T q^
+      const vec3 unit = p.q[k] / primer_norm;
+      const vec6 v = g.transpose() * unit;  // G^T q^
       a_rate += (weight * thrust_scale / scaled_mass) * v;
       lambda_rate += weight * kappa * primer_norm / (scaled_mass * scaled_mass);
       if (d) {
-        a_by_w += (weight * thrust_scale / (scaled_mass * primer_norm)) * (g.transpose() * g - v * v.transpose());
+        // G^T P G = (P G)^T (P G) (P is a projector), P G = G - q^ v^T: the lower
+        // triangle only, 21 dot products of 3 (G^T G - v v^T in full took 6 times
+        // as many products and cancelled where G's columns lie along q^).
+        const double c = weight * thrust_scale / (scaled_mass * primer_norm);
+        const mat63 pg = g.transpose() - v * unit.transpose();  // (P G)^T
+        const mat63 cpg = c * pg;
+        // Its lower triangle, in pairs of rows (columns 0-1 whole, 2-3 from row 2, 4-5
+        // from row 4), mirrored after the nodes.
+        for (int j = 0; j < 2; ++j)
+          a_by_w.col(j) += pg.col(0) * cpg(j, 0) + pg.col(1) * cpg(j, 1) + pg.col(2) * cpg(j, 2);
+        for (int j = 2; j < 4; ++j)
+          a_by_w.col(j).tail<4>() +=
+              pg.col(0).tail<4>() * cpg(j, 0) + pg.col(1).tail<4>() * cpg(j, 1) + pg.col(2).tail<4>() * cpg(j, 2);
+        for (int j = 4; j < 6; ++j)
+          a_by_w.col(j).tail<2>() +=
+              pg.col(0).tail<2>() * cpg(j, 0) + pg.col(1).tail<2>() * cpg(j, 1) + pg.col(2).tail<2>() * cpg(j, 2);
         a_by_mass -= (weight * thrust_scale / (scaled_mass * scaled_mass)) * v;
         lambda_by_w += (weight * kappa / (scaled_mass * scaled_mass)) * v;
         lambda_by_mass -= 2.0 * weight * kappa * primer_norm / (scaled_mass * scaled_mass * scaled_mass);
       }
     }
+    if (d)
+      for (int j = 1; j < 6; ++j)
+        for (int i = 0; i < j; ++i) a_by_w(i, j) = a_by_w(j, i);
     y.a += a_rate;
     y.lambda_m += lambda_rate;
     y.mass = p.span ? p.span->mass_at_end(m1, kappa) : m1 - kappa * (p.nu_weighted() ? p.used_total : p.t2 - p.t1);
@@ -679,9 +708,9 @@ structured_evaluation shooting_problem::quadrature_structured_impl(const vecx& u
               piece && piece->kind == thrust_availability::level::partial ? piece : nullptr;
           burn_panel nodes;
           if (t == bounds[p] && next == bounds[p + 1])
-            bq.prepare(grid->nodes[p], t, next, y, nodes, partial);
+            bq.prepare(grid->nodes[p], t, next, y, nodes, partial, false);
           else
-            bq.prepare(t, next, y, nodes, partial);
+            bq.prepare(t, next, y, nodes, partial, false);
           bq.integrate(nodes, y, with_jacobian ? &d : nullptr, mass_sink);
         }
         t = next;
