@@ -229,9 +229,9 @@ struct burn_quadrature {
       a_rate += (weight * thrust_scale / scaled_mass) * v;
       lambda_rate += weight * kappa * primer_norm / (scaled_mass * scaled_mass);
       if (d) {
-        // G^T P G = (P G)^T (P G) (P is a projector), P G = G - q^ v^T: the lower
-        // triangle only, 21 dot products of 3 (G^T G - v v^T in full took 6 times
-        // as many products and cancelled where G's columns lie along q^).
+        // G^T P G = (P G)^T (P G) (P is a projector), P G = G - q^ v^T: the sum of
+        // three outer products, without G^T G - v v^T's cancellation where G's columns
+        // lie along q^.
         const double c = weight * thrust_scale / (scaled_mass * primer_norm);
         const mat63 pg = g.transpose() - v * unit.transpose();  // (P G)^T
         const mat63 cpg = c * pg;
