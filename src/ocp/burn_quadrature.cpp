@@ -98,6 +98,11 @@ struct burn_quadrature {
   primer_terms terms;
   double thrust_scale;  // (T/m0) / (n^2 L)
   double kappa;         // mass-rate scale T / (c m0 n)
+  // The costates among the unknowns: w's first `dimension` entries (the rest are zero).
+  // The sensitivities' columns for the others are read by nothing (fill_terminal takes
+  // the unknowns' columns): for a planar problem, integrate() leaves G^T P G's columns
+  // 4-5 zero instead of forming them.
+  int dimension = 6;
 
   // integral of nu from the panel's t1 to tau [rad] on a partial piece (n times the
   // piece's integral(t1 / n, tau / n), its antiderivative at t1 formed once by fit());
@@ -242,7 +247,7 @@ struct burn_quadrature {
         for (int j = 2; j < 4; ++j)
           a_by_w.col(j).tail<4>() +=
               pg.col(0).tail<4>() * cpg(j, 0) + pg.col(1).tail<4>() * cpg(j, 1) + pg.col(2).tail<4>() * cpg(j, 2);
-        for (int j = 4; j < 6; ++j)
+        for (int j = 4; j < dimension; ++j)
           a_by_w.col(j).tail<2>() +=
               pg.col(0).tail<2>() * cpg(j, 0) + pg.col(1).tail<2>() * cpg(j, 1) + pg.col(2).tail<2>() * cpg(j, 2);
         a_by_mass -= (weight * thrust_scale / (scaled_mass * scaled_mass)) * v;
@@ -250,9 +255,11 @@ struct burn_quadrature {
         lambda_by_mass -= 2.0 * weight * kappa * primer_norm / (scaled_mass * scaled_mass * scaled_mass);
       }
     }
-    if (d)
+    if (d) {
       for (int j = 1; j < 6; ++j)
         for (int i = 0; i < j; ++i) a_by_w(i, j) = a_by_w(j, i);
+      if (dimension < 6) a_by_w.rightCols(6 - dimension).setZero();
+    }
     y.a += a_rate;
     y.lambda_m += lambda_rate;
     y.mass = p.span ? p.span->mass_at_end(m1, kappa) : m1 - kappa * (p.nu_weighted() ? p.used_total : p.t2 - p.t1);
@@ -376,7 +383,7 @@ void fill_pulled_back_terminal(const planner_model& model, const transfer_proble
 // The quadrature of the unknowns u = [w (dimension entries), lambda_m0].
 burn_quadrature make_burn_quadrature(const planner_model& model, double thrust_scale, double kappa,
                                      const vecx& unknowns, int dimension) {
-  burn_quadrature bq{{&model, model.mean_motion(), vec6::Zero()}, thrust_scale, kappa};
+  burn_quadrature bq{{&model, model.mean_motion(), vec6::Zero()}, thrust_scale, kappa, dimension};
   bq.terms.w.head(dimension) = unknowns.head(dimension);
   return bq;
 }
