@@ -247,9 +247,10 @@ struct burn_quadrature {
         for (int j = 2; j < 4; ++j)
           a_by_w.col(j).tail<4>() +=
               pg.col(0).tail<4>() * cpg(j, 0) + pg.col(1).tail<4>() * cpg(j, 1) + pg.col(2).tail<4>() * cpg(j, 2);
-        for (int j = 4; j < dimension; ++j)
-          a_by_w.col(j).tail<2>() +=
-              pg.col(0).tail<2>() * cpg(j, 0) + pg.col(1).tail<2>() * cpg(j, 1) + pg.col(2).tail<2>() * cpg(j, 2);
+        if (dimension == 6)
+          for (int j = 4; j < 6; ++j)
+            a_by_w.col(j).tail<2>() +=
+                pg.col(0).tail<2>() * cpg(j, 0) + pg.col(1).tail<2>() * cpg(j, 1) + pg.col(2).tail<2>() * cpg(j, 2);
         a_by_mass -= (weight * thrust_scale / (scaled_mass * scaled_mass)) * v;
         lambda_by_w += (weight * kappa / (scaled_mass * scaled_mass)) * v;
         lambda_by_mass -= 2.0 * weight * kappa * primer_norm / (scaled_mass * scaled_mass * scaled_mass);
