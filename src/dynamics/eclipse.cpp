@@ -108,6 +108,10 @@ chief_ephemeris::chief_ephemeris(const chief_orbit& chief, planner_model_kind mo
   // r^ turns at most at the frame's rate plus the true anomaly's, whose largest value is
   // M' (1 + e)^2 / (1 - e^2)^(3/2) at perigee.
   m_direction_rate_bound = frame_rate + std::abs(m_anomaly_rate) * (1 + e) * (1 + e) / std::pow(1 - e * e, 1.5);
+  // |r| = a (1 - e cos E), so d|r|/dt = a e sin E M' / (1 - e cos E), whose largest
+  // |sin E| / (1 - e cos E) is 1 / sqrt(1 - e^2) (at cos E = e); the plane's and the
+  // perigee's drift rotate r without changing |r|.
+  m_radial_speed_bound = a * e * std::abs(m_anomaly_rate) / std::sqrt((1 - e) * (1 + e));
   m_eta = std::sqrt((1.0 - e) * (1.0 + e));
   m_fixed_rotation = perifocal_to_eci(chief.raan_rad, chief.inclination_rad, chief.arg_perigee_rad);
   // The elements' domain, as to_cartesian checks it (the decoder has refused worse).
@@ -162,7 +166,8 @@ std::vector<double> shadow_roots(const std::function<double(double)>& g, double 
 }
 
 eclipse_timeline chief_eclipses(eclipse_model model, const chief_ephemeris& eph, double duration_s) {
-  const path_bounds bounds{eph.speed_bound_mps(), eph.min_radius_m(), eph.max_radius_m(), eph.direction_rate_bound()};
+  const path_bounds bounds{eph.speed_bound_mps(), eph.min_radius_m(), eph.max_radius_m(), eph.direction_rate_bound(),
+                           eph.radial_speed_bound_mps()};
   return eclipses_along(
       model, [&eph](double t) { return eph.position_m(t); }, bounds, eph.epoch_julian_date(), duration_s);
 }
@@ -194,12 +199,17 @@ eclipse_timeline eclipses_along(eclipse_model model, const std::function<vec3(do
                      rate, 0.0, duration_s);
   } else {
     // dc/dt <= |d(-r^)/dt| + |d(r_sun - r)^/dt| <= omega_r + (v + v_sun) / d_sun;
-    // da/dt <= R_S (v + v_sun) / (d_sun^2 cos a); db/dt <= R_E v / (r sqrt(r^2 - R_E^2)).
+    // da/dt <= R_S (v + v_sun) / (d_sun^2 cos a); db/dt <= R_E |d|r|/dt| / (r sqrt(r^2 - R_E^2)),
+    // with the radial speed where the path gives one (the chief: 7.5 m/s at e = 0.001,
+    // where the speed is 7.5 km/s: the rate bound 3.2e-3 -> 1.1e-3 rad/s on case B, so
+    // far fewer intervals to bisect before they are proven free of roots; the leaves that
+    // hold a sign change are the same, so are the roots).
     const double re = constants::earth_radius_m;
     const double d_sun = sun_min_distance_m - 1e8;
+    const double dr = bounds.radial_speed_mps >= 0 ? std::min(bounds.radial_speed_mps, v) : v;
     const double dc = bounds.direction_rate + (v + sun_speed_bound) / d_sun;
     const double da = sun_radius_m * (v + sun_speed_bound) / (d_sun * d_sun * 0.99);
-    const double db = re * v / (r_min * std::sqrt(r_min * r_min - re * re));
+    const double db = re * dr / (r_min * std::sqrt(r_min * r_min - re * re));
     const double rate = dc + da + db;
     // The two searches bisect [0, tf] alike until the penumbra's and the umbra's proofs
     // part, so most of their times are shared: the disc angles at each time are kept

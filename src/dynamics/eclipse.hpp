@@ -73,6 +73,9 @@ class chief_ephemeris {
   double min_radius_m() const { return m_min_radius; }
   double max_radius_m() const { return m_max_radius; }
   double direction_rate_bound() const { return m_direction_rate_bound; }
+  // |d|r|/dt| [m/s]: the radial speed alone, a e |M'| / sqrt(1 - e^2) (the frame's
+  // rotation leaves |r| unchanged); 0 on a circular orbit.
+  double radial_speed_bound_mps() const { return m_radial_speed_bound; }
 
  private:
   // The perifocal -> ECI rotation R3(-Omega) R1(-i) R3(-omega) at the given angles (the
@@ -85,12 +88,16 @@ class chief_ephemeris {
   double m_eta = 1;                                                // sqrt(1 - e^2)
   Eigen::Matrix3d m_fixed_rotation;  // perifocal_to_eci at t = 0: all t when the plane and perigee stay
   double m_speed_bound = 0, m_min_radius = 0, m_max_radius = 0, m_direction_rate_bound = 0;
+  double m_radial_speed_bound = 0;
 };
 
 // Bounds over a transfer on a path r(t) that the root search of its shadow functions
-// needs: |dr/dt| [m/s], the range of |r| [m] and the rate of r^ [rad/s].
+// needs: |dr/dt| [m/s], the range of |r| [m], the rate of r^ [rad/s] and |d|r|/dt| [m/s]
+// (the Earth's apparent radius moves with |r| alone; a negative value stands for
+// speed_mps, the bound that holds on any path).
 struct path_bounds {
   double speed_mps = 0, min_radius_m = 0, max_radius_m = 0, direction_rate = 0;
+  double radial_speed_mps = -1;
 };
 
 // The shadow of a transfer along the chief's orbit (or, with shadow_of deputy, along the
