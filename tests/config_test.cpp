@@ -293,6 +293,37 @@ TEST_CASE("overrides leave copies of the document untouched", "[unit]") {
   CHECK(original.resolve().problem.mass_kg == 350);
 }
 
+TEST_CASE("a second override edits its own clone in place, never a copy's", "[unit]") {
+  // The first set() clones the shared tree; a later one edits that private clone in
+  // place unless a copy shares it by then, which keeps the values it had.
+  const auto original = config_document::parse(base_yaml, "test.yaml");
+  auto doc = original;
+  doc.apply_override("deputy.mass_kg=400");
+  doc.apply_override("deputy.isp_s=1000");  // in place: no other document holds the clone
+  const auto between = doc;
+  doc.apply_override("deputy.mass_kg=500");  // shared with `between` now: cloned again
+  CHECK(original.resolve().problem.mass_kg == 350);
+  CHECK(between.resolve().problem.mass_kg == 400);
+  CHECK(doc.resolve().problem.mass_kg == 500);
+  CHECK(doc.resolve().problem.exhaust_velocity_mps == Approx(1000 * constants::g0));
+  CHECK(between.resolve().problem.exhaust_velocity_mps == Approx(1000 * constants::g0));
+  // A rejected override on a private tree leaves its values as they were.
+  CHECK_THROWS_AS(doc.apply_override("maneuver.roe_final_m[9]=1"), config_error);
+  CHECK(doc.resolve().problem.mass_kg == 500);
+}
+
+TEST_CASE("resolve without the config's text decodes the same config", "[unit]") {
+  auto doc = config_document::parse(base_yaml, "test.yaml");
+  doc.apply_override("deputy.thrust_N=0.07");
+  const case_config written = doc.resolve(), skipped = doc.resolve(config_text::skipped);
+  CHECK_FALSE(written.resolved_yaml.empty());
+  CHECK(skipped.resolved_yaml.empty());
+  CHECK(skipped.problem.thrust_N == written.problem.thrust_N);
+  CHECK(skipped.problem.mass_kg == written.problem.mass_kg);
+  CHECK(skipped.problem.duration_s == written.problem.duration_s);
+  CHECK(skipped.problem.roe_final_m == written.problem.roe_final_m);
+}
+
 TEST_CASE("bad overrides", "[unit]") {
   auto doc = config_document::parse(base_yaml, "test.yaml");
   auto rejected = [&](const std::string& assignment, const std::string& key, const std::string& rule_part) {

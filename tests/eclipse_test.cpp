@@ -207,6 +207,47 @@ TEST_CASE("nu follows the exact lit fraction densely on every penumbra piece", "
   }
 }
 
+TEST_CASE("the chief's radial speed bound holds, and the shadow's edges do not depend on it", "[unit][eclipse]") {
+  // The bound a e |M'| / sqrt(1 - e^2) on d|r|/dt (central differences of |r| along the
+  // orbit, 2000 samples: within the bound, and within 1 % of it, its largest value), and
+  // the root search with it gives the same edges, to the bit, as with the plain speed (a
+  // looser bound bisects further before its proofs, down to the same leaves).
+  for (const double e : {0.0, 0.001, 0.02}) {
+    for (const double raan_deg : {0.0, 30.0, 75.0}) {
+      chief_orbit chief = chief_orbit::from_semi_major_axis(7121e3, 0.0);
+      chief.eccentricity = e;
+      chief.inclination_rad = 98.0 * constants::deg;
+      chief.raan_rad = raan_deg * constants::deg;
+      chief.arg_perigee_rad = 0.3;
+      const chief_ephemeris eph(chief, planner_model_kind::j2, epoch_2027_03_20_12h);
+      const double period = constants::two_pi / chief.mean_motion_rad_s;
+      const double tf = 2 * period, h = 1e-2;
+      double largest = 0;
+      for (int k = 0; k < 2000; ++k) {
+        const double t = tf * (k + 0.5) / 2000;
+        largest = std::max(largest, std::abs(eph.position_m(t + h).norm() - eph.position_m(t - h).norm()) / (2 * h));
+      }
+      INFO("e " << e << " RAAN " << raan_deg << ": largest d|r|/dt " << largest << ", bound "
+                << eph.radial_speed_bound_mps());
+      // 1e-6 m/s: the central difference's rounding (|r| ~ 7e6 m to 1e-9 m, over 2 h).
+      CHECK(largest <= eph.radial_speed_bound_mps() + 1e-6);
+      if (e > 0) CHECK(largest >= 0.99 * eph.radial_speed_bound_mps());
+      path_bounds tight{eph.speed_bound_mps(), eph.min_radius_m(), eph.max_radius_m(), eph.direction_rate_bound(),
+                        eph.radial_speed_bound_mps()};
+      path_bounds plain = tight;
+      plain.radial_speed_mps = -1;  // the speed, as for any path
+      const auto position = [&eph](double t) { return eph.position_m(t); };
+      const eclipse_timeline a = eclipses_along(eclipse_model::conical, position, tight, epoch_2027_03_20_12h, tf);
+      const eclipse_timeline b = eclipses_along(eclipse_model::conical, position, plain, epoch_2027_03_20_12h, tf);
+      CHECK(a.intervals_s == b.intervals_s);
+      CHECK(a.umbra_s == b.umbra_s);
+      CHECK(a.availability.edges_s() == b.availability.edges_s());
+      CHECK(a.shadow_fraction == b.shadow_fraction);
+      if (raan_deg == 0.0) CHECK(a.intervals_s.size() >= 2);
+    }
+  }
+}
+
 TEST_CASE("shadow_roots finds every sign change of a function with a known rate bound", "[unit][eclipse]") {
   // sin(t) - 0.999 has roots 2 pi k + asin(0.999) and pi - asin(0.999) + 2 pi k: short
   // positive spans (0.09 s) that a 1-s grid would miss; |g'| <= 1.

@@ -355,7 +355,7 @@ int solve_points(const sweep_options& opt, const sweep_plan& plan, const sweep::
   const bool eclipse_free_reference = plan.sweep.eclipse_free_reference;
   callbacks.solve = [&expander, optimal_isp, eclipse_free_reference](std::int64_t id,
                                                                      const std::optional<costate_guess>& guess) {
-    const auto config = expander.point_config(id);  // validated before the run
+    const auto config = expander.point_config(id, config_text::skipped);  // validated before the run
     solve_result result = optimal_isp
                               ? solve_at_optimal_isp(config.problem, config.solver, config.truth)
                               : solve_with_truth(config.problem, config.solver, guess, config.truth, config.operations);
@@ -426,7 +426,8 @@ int run_sweep(const sweep_options& opt) {
   std::optional<sweep_expander> expander;
   try {
     expander.emplace(plan.sweep);
-    sweep::parallel_for(grid.size(), opt.threads, [&](std::int64_t id) { expander->point_config(id); });
+    sweep::parallel_for(grid.size(), opt.threads,
+                        [&](std::int64_t id) { expander->point_config(id, config_text::skipped); });
   } catch (const config_error& e) {
     (*opt.console_err) << "roeopt sweep: " << e.what() << "\n";
     return exit_bad_config;

@@ -37,9 +37,9 @@ config_document config_document::parse(const std::string& text, const std::strin
   return doc;
 }
 
-case_config config_document::resolve() const {
+case_config config_document::resolve(config_text text) const {
   decoded_config decoded = decode_config(*m_impl);
-  decoded.config.resolved_yaml = write_resolved_yaml(decoded.config, decoded.written);
+  if (text == config_text::written) decoded.config.resolved_yaml = write_resolved_yaml(decoded.config, decoded.written);
   return decoded.config;
 }
 

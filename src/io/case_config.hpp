@@ -62,6 +62,9 @@ struct case_config {
 };
 
 // A parsed config that can still be edited by key path before it is decoded.
+// Whether a resolved config carries resolved_yaml (config_document::resolve).
+enum class config_text { written, skipped };
+
 class config_document {
  public:
   static config_document load_file(const std::string& path);
@@ -74,8 +77,10 @@ class config_document {
   void set(const std::string& key_path, const std::string& value_yaml, const std::string& origin = "--set");
   // `--set key.path=value` (or another origin's key.path=value)
   void apply_override(const std::string& assignment, const std::string& origin = "--set");
-  // Decode and validate; throws config_error.
-  case_config resolve() const;
+  // Decode and validate; throws config_error. With config_text::skipped, resolved_yaml
+  // is left empty: a sweep point's validation and solve never read it, and writing it is
+  // a tenth of a point's config.
+  case_config resolve(config_text text = config_text::written) const;
 
  private:
   struct impl;

@@ -126,10 +126,19 @@ void config_document::set(const std::string& key_path_text, const std::string& v
   const YAML::Node value = override_value(key_path_text, value_yaml, origin);
   // The document is shared by copies (shared_ptr); an override edits a private copy.
   // Node::operator= would write through to the shared node, so the clone is bound with reset().
-  auto edited = std::make_shared<impl>();
-  edited->source_name = m_impl->source_name;
-  edited->overridden = m_impl->overridden;
-  edited->root.reset(YAML::Clone(m_impl->root));
+  // A tree no other document holds (one an earlier set() cloned: a sweep point's second
+  // axis) is already private and is edited in place, saving a clone of the whole tree.
+  // Every value is written after the last check that can throw; a throw may leave an
+  // undefined entry where a missing key was looked up, and every caller discards a
+  // document whose set() threw.
+  const bool shared = m_impl.use_count() > 1;
+  std::shared_ptr<impl> edited = m_impl;
+  if (shared) {
+    edited = std::make_shared<impl>();
+    edited->source_name = m_impl->source_name;
+    edited->overridden = m_impl->overridden;
+    edited->root.reset(YAML::Clone(m_impl->root));
+  }
   YAML::Node& root = edited->root;
   if (!root.IsDefined() || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
   if (!root.IsMap()) throw config_error(m_impl->source_name, 1, "", "the config must be a map");

@@ -437,7 +437,7 @@ std::vector<double> sweep_expander::values_at(std::int64_t id) const {
   return values;
 }
 
-case_config sweep_expander::point_config(std::int64_t id) const {
+case_config sweep_expander::point_config(std::int64_t id, config_text text) const {
   const auto values = values_at(id);
   const auto parameters = m_sweep.parameters();
   std::string where = "point " + std::to_string(id) + " (";
@@ -499,7 +499,7 @@ case_config sweep_expander::point_config(std::int64_t id) const {
     }
   }
   try {
-    auto config = document.resolve();
+    auto config = document.resolve(text);
     config.source_name = m_sweep.source_path + " " + where;
     if (m_sweep.optimal_isp && !config.problem.power)
       throw config_error(m_sweep.source_path, m_sweep.optimal_isp_line, "optimal_isp",

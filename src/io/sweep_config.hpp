@@ -111,8 +111,10 @@ class sweep_expander {
   // Value of every parameter (file order) at point `id`.
   std::vector<double> values_at(std::int64_t id) const;
   // The resolved config of point `id`. Throws config_error located at the sweep file
-  // line of the axis responsible, quoting the point and the config's own message.
-  case_config point_config(std::int64_t id) const;
+  // line of the axis responsible, quoting the point and the config's own message. With
+  // config_text::skipped its resolved_yaml is left empty (the validation pass and the
+  // solve, which never read it).
+  case_config point_config(std::int64_t id, config_text text = config_text::written) const;
 
  private:
   const sweep_definition& m_sweep;
