@@ -248,6 +248,36 @@ TEST_CASE("the chief's radial speed bound holds, and the shadow's edges do not d
   }
 }
 
+TEST_CASE("shadow_roots_pair finds each function's roots as shadow_roots does alone", "[unit][eclipse]") {
+  // Two functions whose searches part early (different roots) and late (the penumbra's
+  // and the umbra's functions, a few seconds apart): the same roots, to the bit.
+  const auto f = [](double t) { return std::sin(t) - 0.999; };
+  const auto g = [](double t) { return 0.5 * std::cos(3 * t) - 0.2; };  // |g'| <= 1.5
+  const auto both = shadow_roots_pair([&](double t) { return std::array<double, 2>{f(t), g(t)}; }, 1.5, 0.0, 20.0);
+  CHECK(both[0] == shadow_roots(f, 1.5, 0.0, 20.0));
+  CHECK(both[1] == shadow_roots(g, 1.5, 0.0, 20.0));
+  CHECK(both[0].size() == 6);
+  CHECK(both[1].size() == 19);  // cos(3t) = 0.4 twice a period 2 pi / 3: 9.55 periods on [0, 20]
+  for (double raan_deg : {0.0, 40.0}) {
+    const chief_orbit chief = circular_chief(743e3, 98.0, raan_deg);
+    const chief_ephemeris eph(chief, planner_model_kind::j2, epoch_2027_03_20_12h);
+    const double tf = 2 * constants::two_pi / chief.mean_motion_rad_s;
+    const auto penumbra = [&](double t) { return penumbra_function(eph.position_m(t), eph.sun_position_m(t)); };
+    const auto umbra = [&](double t) { return umbra_function(eph.position_m(t), eph.sun_position_m(t)); };
+    const double rate = 4e-3;  // above the conical bound at this orbit (~1.1e-3 rad/s)
+    const auto pair = shadow_roots_pair(
+        [&](double t) {
+          return std::array<double, 2>{penumbra(t), umbra(t)};
+        },
+        rate, 0.0, tf);
+    INFO("RAAN " << raan_deg);
+    CHECK(pair[0] == shadow_roots(penumbra, rate, 0.0, tf));
+    CHECK(pair[1] == shadow_roots(umbra, rate, 0.0, tf));
+    CHECK(pair[0].size() == 4);
+    CHECK(pair[1].size() == 4);
+  }
+}
+
 TEST_CASE("shadow_roots finds every sign change of a function with a known rate bound", "[unit][eclipse]") {
   // sin(t) - 0.999 has roots 2 pi k + asin(0.999) and pi - asin(0.999) + 2 pi k: short
   // positive spans (0.09 s) that a 1-s grid would miss; |g'| <= 1.

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <boost/math/tools/roots.hpp>
 #include <cmath>
-#include <unordered_map>
 
 #include "core/constants.hpp"
 #include "core/enum_names.hpp"
@@ -165,6 +164,49 @@ std::vector<double> shadow_roots(const std::function<double(double)>& g, double 
   return roots;
 }
 
+std::array<std::vector<double>, 2> shadow_roots_pair(const std::function<std::array<double, 2>(double)>& g,
+                                                     double rate_bound, double t0_s, double t1_s) {
+  std::array<std::vector<double>, 2> roots;
+  struct span {
+    double a, b;
+    std::array<double, 2> ga, gb;
+    std::array<bool, 2> open;  // the function still to be searched on this span
+  };
+  std::vector<span> stack = {{t0_s, t1_s, g(t0_s), g(t1_s), {true, true}}};
+  while (!stack.empty()) {
+    span s = stack.back();
+    stack.pop_back();
+    const double h = s.b - s.a;
+    bool bisect = false;
+    // Each function's step is shadow_roots' on the same span.
+    for (std::size_t k = 0; k < 2; ++k) {
+      if (!s.open[k]) continue;
+      const bool same_sign = (s.ga[k] < 0) == (s.gb[k] < 0);
+      if (same_sign && std::abs(s.ga[k]) + std::abs(s.gb[k]) > rate_bound * h) {
+        s.open[k] = false;  // proven: no root
+        continue;
+      }
+      if (h <= leaf_s) {
+        s.open[k] = false;
+        if (same_sign) continue;
+        std::uintmax_t iterations = 100;
+        const auto width = [](double lo, double hi) { return hi - lo < root_tolerance_s; };
+        const auto gk = [&g, k](double t) { return g(t)[k]; };
+        const auto r = boost::math::tools::toms748_solve(gk, s.a, s.b, s.ga[k], s.gb[k], width, iterations);
+        roots[k].push_back(0.5 * (r.first + r.second));
+        continue;
+      }
+      bisect = true;
+    }
+    if (!bisect) continue;
+    const double m = 0.5 * (s.a + s.b);
+    const std::array<double, 2> gm = g(m);
+    stack.push_back({m, s.b, gm, s.gb, s.open});  // the later half last: popped after the earlier
+    stack.push_back({s.a, m, s.ga, gm, s.open});
+  }
+  return roots;
+}
+
 eclipse_timeline chief_eclipses(eclipse_model model, const chief_ephemeris& eph, double duration_s) {
   const path_bounds bounds{eph.speed_bound_mps(), eph.min_radius_m(), eph.max_radius_m(), eph.direction_rate_bound(),
                            eph.radial_speed_bound_mps()};
@@ -212,29 +254,17 @@ eclipse_timeline eclipses_along(eclipse_model model, const std::function<vec3(do
     const double db = re * dr / (r_min * std::sqrt(r_min * r_min - re * re));
     const double rate = dc + da + db;
     // The two searches bisect [0, tf] alike until the penumbra's and the umbra's proofs
-    // part, so most of their times are shared: the disc angles at each time are kept
-    // from the penumbra's search for the umbra's (the same values, so the same roots).
-    std::unordered_map<double, disc_angles> seen;
-    const auto angles_at = [&](double t) {
-      const auto it = seen.find(t);
-      if (it != seen.end()) return it->second;
-      const disc_angles g = angles(eph.position_m(t), eph.sun_position_m(t));
-      seen.emplace(t, g);
-      return g;
-    };
-    events = shadow_roots(
+    // part, so most of their times are shared: one bisection evaluates both from the
+    // same disc angles (the roots each search would find alone).
+    auto both = shadow_roots_pair(
         [&](double t) {
-          const disc_angles g = angles_at(t);
-          return g.separation - (g.sun + g.earth);  // penumbra_function
+          const disc_angles g = angles(eph.position_m(t), eph.sun_position_m(t));
+          // penumbra_function, umbra_function
+          return std::array<double, 2>{g.separation - (g.sun + g.earth), g.separation - (g.earth - g.sun)};
         },
         rate, 0.0, duration_s);
-    const auto umbra = shadow_roots(
-        [&](double t) {
-          const disc_angles g = angles_at(t);
-          return g.separation - (g.earth - g.sun);  // umbra_function
-        },
-        rate, 0.0, duration_s);
-    events.insert(events.end(), umbra.begin(), umbra.end());
+    events = std::move(both[0]);
+    events.insert(events.end(), both[1].begin(), both[1].end());
   }
   events.push_back(0.0);
   events.push_back(duration_s);

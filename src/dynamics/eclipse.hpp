@@ -140,4 +140,10 @@ eclipse_timeline chief_eclipses(eclipse_model model, const chief_orbit& chief, p
 // the tests (edges against a plain bisection).
 std::vector<double> shadow_roots(const std::function<double(double)>& g, double rate_bound, double t0_s, double t1_s);
 
+// The roots of g's two components, each as shadow_roots finds it alone (the same spans
+// bisected, the same leaves refined, so the same roots), from one bisection that
+// evaluates both at each time and keeps a span while either is unproven on it.
+std::array<std::vector<double>, 2> shadow_roots_pair(const std::function<std::array<double, 2>(double)>& g,
+                                                     double rate_bound, double t0_s, double t1_s);
+
 }  // namespace roeopt
