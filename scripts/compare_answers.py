@@ -15,8 +15,22 @@ With --operations, also the 35 pairs of scripts/bench-operations.sh (the seven t
 under min_burn_s 300, min_coast_s 3300, max_burn_s 1000 and the duty cycles {5880, 2400}
 and {3000, 600}): status, delta-v, penalty and switch count, from `roeopt solve --set`.
 Used to check that a change of the operations search leaves every constrained answer alone.
+
+With --checks, also each solve's verification figures (the `checks` object), of these and
+of configs/eclipse-*.yaml and case B's shadow at RAAN 0..180 deg (steps of 5) and both
+thrusts: whether each verdict (terminal_ok, ..., all_ok) is the same, and the largest
+change of each figure (terminal errors, switch residual and shift, primer angles) beside
+its largest value in each build.
+Used to check that a change of the verification leaves its verdicts alone and moves its
+figures within their tolerances.
+
+With --sweeps, also the tables (/points) of sweeps/eclipse-raan.yaml, eclipse-raan-off.yaml
+and thrust-trade-2d.yaml run on one thread by each build: status, message, iterations,
+switch_count and every text column must be identical; for each numeric column the largest
+relative difference is printed, and delta_v_mps must not differ at all (solve_time_s is
+skipped).
 """
-import argparse, glob, json, os, subprocess, sys
+import argparse, glob, json, os, subprocess, sys, tempfile
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SOLVE_FIELDS = ["delta_v_mps", "propellant_kg", "final_mass_kg", "burn_time_s", "min_thrust_N",
@@ -34,8 +48,28 @@ def main():
     ap.add_argument("new")
     ap.add_argument("--tolerance", type=float, default=1e-9)
     ap.add_argument("--operations", action="store_true", help="also the 35 operations pairs")
+    ap.add_argument("--checks", action="store_true", help="also the verification figures of each solve")
+    ap.add_argument("--sweeps", action="store_true", help="also the tables of three shipped sweeps")
     a = ap.parse_args()
     worst, bad = 0.0, []
+    check_changes = {}  # figure -> [largest change, largest value]
+
+    def compare_checks(name, x, y):
+        cx, cy = x.get("checks") or {}, y.get("checks") or {}
+        for key in sorted(set(cx) | set(cy)):
+            u, v = cx.get(key), cy.get(key)
+            if isinstance(u, bool) or isinstance(v, bool):
+                if u != v:
+                    bad.append(f"{name} checks.{key}: {u} vs {v}")
+            elif isinstance(u, (int, float)) and isinstance(v, (int, float)):
+                if u != u or v != v:  # NaN: a figure not measured
+                    if (u != u) != (v != v):
+                        bad.append(f"{name} checks.{key}: {u} vs {v}")
+                    continue
+                entry = check_changes.setdefault(key, [0.0, 0.0, 0.0])
+                entry[0] = max(entry[0], abs(u - v))
+                entry[1] = max(entry[1], abs(u))
+                entry[2] = max(entry[2], abs(v))
 
     def compare(name, field, x, y):
         nonlocal worst
@@ -54,6 +88,8 @@ def main():
         x, y = run(a.old, ["solve", cfg, "--json"]), run(a.new, ["solve", cfg, "--json"])
         if x["status"] != y["status"]:
             bad.append(f"{name}: status {x['status']} vs {y['status']}")
+        if a.checks:
+            compare_checks(name, x, y)
         for f in SOLVE_FIELDS:
             compare(name, f, x.get(f), y.get(f))
         sx, sy = x.get("switch_times_s") or [], y.get("switch_times_s") or []
@@ -82,6 +118,63 @@ def main():
                 compare(name, "penalty_mps", x.get("penalty_mps"), y.get("penalty_mps"))
                 if len(x.get("switch_times_s") or []) != len(y.get("switch_times_s") or []):
                     bad.append(f"{name}: switch counts differ")
+    if a.checks:
+        for cfg in sorted(glob.glob(os.path.join(REPO, "configs", "eclipse-*.yaml"))):
+            name = os.path.basename(cfg)
+            x, y = run(a.old, ["solve", cfg, "--json"]), run(a.new, ["solve", cfg, "--json"])
+            if x["status"] != y["status"]:
+                bad.append(f"{name}: status {x['status']} vs {y['status']}")
+            compare(name, "delta_v_mps", x.get("delta_v_mps"), y.get("delta_v_mps"))
+            compare_checks(name, x, y)
+            for key in ("independent_terminal_error_m", "independent_switch_shift_s"):
+                print(f"{name:36s} {key:30s} {x['checks'].get(key)} -> {y['checks'].get(key)}")
+        # The points of sweeps/eclipse-raan.yaml, solved one by one (its table has no checks).
+        cfg = os.path.join(REPO, "configs", "eclipse-case-b-98deg.yaml")
+        for thrust in (0.035, 0.070):
+            for raan in range(0, 181, 5):
+                name = f"eclipse-case-b RAAN {raan} T {thrust}"
+                args = ["solve", cfg, "--set", f"chief.raan_deg={raan}", "--set", f"deputy.thrust_N={thrust}", "--json"]
+                x, y = run(a.old, args), run(a.new, args)
+                if x["status"] != y["status"]:
+                    bad.append(f"{name}: status {x['status']} vs {y['status']}")
+                compare(name, "delta_v_mps", x.get("delta_v_mps"), y.get("delta_v_mps"))
+                compare_checks(name, x, y)
+        for key, (change, largest_old, largest_new) in sorted(check_changes.items()):
+            print(f"checks.{key:34s} largest change {change:.2e} (largest value {largest_old:.2e} -> {largest_new:.2e})")
+    if a.sweeps:
+        import h5py
+        import numpy as np
+        with tempfile.TemporaryDirectory() as scratch:
+            for sweep in ("eclipse-raan", "eclipse-raan-off", "thrust-trade-2d"):
+                tables = []
+                for label, exe in (("old", a.old), ("new", a.new)):
+                    out = os.path.join(scratch, f"{sweep}-{label}.h5")
+                    subprocess.run([exe, "sweep", os.path.join("sweeps", sweep + ".yaml"), "--threads", "1", "--out",
+                                    out, "--force", "--progress", "none"], cwd=REPO, check=True, capture_output=True)
+                    with h5py.File(out, "r") as f:
+                        tables.append({k: f["points"][k][()] for k in f["points"]})
+                old, new = tables
+                for column in sorted(set(old) | set(new)):
+                    if column == "solve_time_s":
+                        continue
+                    if column not in old or column not in new:
+                        bad.append(f"{sweep}: column {column} in one table only")
+                        continue
+                    u, v = old[column], new[column]
+                    if u.dtype.kind in "biu" or u.dtype.kind in "OSU" or column in ("status", "message"):
+                        same = u.shape == v.shape and bool(np.all(u == v))
+                        if not same:
+                            bad.append(f"{sweep}: column {column} differs")
+                        print(f"{sweep:22s} {column:30s} {'identical' if same else 'DIFFERS'}")
+                        continue
+                    both = np.isfinite(u) & np.isfinite(v)
+                    if not np.array_equal(np.isfinite(u), np.isfinite(v)):
+                        bad.append(f"{sweep}: column {column} finite in one table only")
+                    scale = np.maximum(np.abs(u[both]), 1e-300)
+                    rel = float(np.max(np.abs(u[both] - v[both]) / scale)) if both.any() else 0.0
+                    print(f"{sweep:22s} {column:30s} largest relative difference {rel:.1e}")
+                    if column == "delta_v_mps" and rel != 0:
+                        bad.append(f"{sweep}: delta_v_mps differs (relative {rel:.1e})")
     print(f"largest relative difference: {worst:.1e} (tolerance {a.tolerance:g})")
     for b in bad:
         print("DIFFERS:", b, file=sys.stderr)

@@ -307,3 +307,76 @@ TEST_CASE("thrust availability: a partial piece's series range bounds the series
   CHECK(full.series_range(0.2, 0.4) == std::array<double, 2>{1.0, 1.0});
   CHECK(none.series_range(0.2, 0.4) == std::array<double, 2>{0.0, 0.0});
 }
+
+TEST_CASE("thrust availability: the hinted piece lookup equals the plain one", "[unit][eclipse]") {
+  // piece_index(t, hint) and at(t, hint), which a propagation's right-hand side calls with
+  // the piece of its previous call, against piece_index(t) and at(t): on every piece of the
+  // shadow timelines of two SSO transfers (penumbrae of graded partial pieces) and of a
+  // hand-made profile, at each piece's ends and one ulp either side of them (where "the
+  // later piece at an edge" is decided), inside, before 0, after tf and at NaN; with every
+  // hint near the piece, at the ends of the list and beyond it; and walking through time
+  // forward and backward with the hint carried from call to call.
+  using level = thrust_availability::level;
+  std::vector<thrust_availability> cases;
+  for (double raan_deg : {0.0, 20.0}) {
+    const chief_orbit chief = circular_chief(743e3, 98.0, raan_deg);
+    const chief_ephemeris eph(chief, planner_model_kind::j2, epoch_2027_03_20_12h);
+    cases.push_back(
+        chief_eclipses(eclipse_model::conical, eph, 2 * constants::two_pi / chief.mean_motion_rad_s).availability);
+  }
+  std::vector<thrust_availability::piece> ramp = {{0, 20, level::full, {}}};
+  for (const auto& p : thrust_availability::fit_partial([](double t) { return (30 - t) / 10; }, 20, 30))
+    ramp.push_back(p);
+  ramp.push_back({30, 50, level::none, {}});
+  ramp.push_back({50, 100, level::full, {}});
+  cases.emplace_back(100.0, ramp);
+  cases.emplace_back(100.0);  // a single piece
+  int compared = 0;
+  for (const thrust_availability& nu : cases) {
+    const auto& pieces = nu.pieces();
+    const std::size_t count = pieces.size();
+    const double tf = nu.duration_s();
+    std::vector<double> times = {-1.0, 0.0, tf, tf + 1.0, NAN};
+    for (const auto& p : pieces)
+      for (double t : {p.t0_s, p.t1_s})
+        times.insert(times.end(), {t, std::nextafter(t, -INFINITY), std::nextafter(t, INFINITY)});
+    for (const auto& p : pieces) times.push_back(0.5 * (p.t0_s + p.t1_s));
+    for (double t : times) {
+      const std::size_t plain = nu.piece_index(t);
+      const double clamped = std::clamp(t, 0.0, tf);
+      const double plain_value = nu.at(t);
+      std::vector<std::size_t> hints = {0, count - 1, count, count + 7};
+      for (std::size_t d = 0; d < 3; ++d) {
+        hints.push_back(plain + d);
+        if (plain >= d) hints.push_back(plain - d);
+      }
+      for (std::size_t hint : hints) {
+        INFO("t = " << t << ", hint " << hint << " of " << count << " pieces; plain " << plain);
+        CHECK(nu.piece_index(t, hint) == plain);
+        std::size_t carried = hint;
+        const double v = nu.at(t, carried);
+        if (std::isnan(t)) continue;  // at() of NaN is not defined
+        CHECK(v == plain_value);
+        CHECK(carried == nu.piece_index(clamped));
+        ++compared;
+      }
+    }
+    // Walks through [0, tf] and beyond, forward and backward, the hint carried along.
+    for (const int direction : {1, -1}) {
+      std::size_t hint = direction > 0 ? 0 : count - 1;
+      const int steps = 4000;
+      for (int k = 0; k <= steps; ++k) {
+        const int j = direction > 0 ? k : steps - k;
+        const double t = -0.01 * tf + 1.02 * tf * j / steps;
+        const double v = nu.at(t, hint);
+        INFO("walk " << direction << ", t = " << t);
+        CHECK(v == nu.at(t));
+        CHECK(hint == nu.piece_index(std::clamp(t, 0.0, tf)));
+        ++compared;
+      }
+    }
+  }
+  INFO(compared << " lookups compared");
+  CHECK(compared > 1000);
+  CHECK(cases[0].pieces().size() > 20);  // the timeline has penumbrae of several pieces
+}

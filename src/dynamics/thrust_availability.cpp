@@ -224,6 +224,28 @@ double thrust_availability::at(double t_s) const {
   return m_pieces[piece_index(std::clamp(t_s, 0.0, m_duration_s))].value(t_s);
 }
 
+std::size_t thrust_availability::piece_index(double t_s, std::size_t hint) const {
+  // piece_index(t) is i exactly when t0(i) <= t < t1(i), without the lower test for the
+  // first piece and the upper one for the last: the pieces are contiguous (t0(i) is
+  // t1(i - 1), the constructor's check) and their ends increase. Written with `<` only,
+  // as the search compares, so that a NaN lands in the last piece as there.
+  const std::size_t last = m_pieces.size() - 1;
+  const auto holds = [&](std::size_t i) {
+    return (i == 0 || !(t_s < m_pieces[i].t0_s)) && (i == last || t_s < m_pieces[i].t1_s);
+  };
+  if (hint <= last) {
+    if (holds(hint)) return hint;
+    if (hint < last && holds(hint + 1)) return hint + 1;
+    if (hint > 0 && holds(hint - 1)) return hint - 1;
+  }
+  return piece_index(t_s);
+}
+
+double thrust_availability::at(double t_s, std::size_t& hint) const {
+  hint = piece_index(std::clamp(t_s, 0.0, m_duration_s), hint);
+  return m_pieces[hint].value(t_s);
+}
+
 std::vector<double> thrust_availability::edges_s() const {
   std::vector<double> edges;
   for (std::size_t i = 1; i < m_pieces.size(); ++i) edges.push_back(m_pieces[i].t0_s);

@@ -66,6 +66,13 @@ class thrust_availability {
   double at(double t_s) const;
   // The piece t is in (the later one at an edge).
   std::size_t piece_index(double t_s) const;
+  // The same piece, found from a guess: `hint` (say the index an earlier call returned)
+  // and its two neighbours are tried before the search, so that a caller stepping
+  // through time (a propagation's right-hand side) pays a comparison or two, not a
+  // binary search. Equal to piece_index(t_s) for every t and every hint.
+  std::size_t piece_index(double t_s, std::size_t hint) const;
+  // at(t_s) with its piece found from `hint`, which is then set to that piece's index.
+  double at(double t_s, std::size_t& hint) const;
   // The interior edges between pieces, sorted, inside (0, tf).
   std::vector<double> edges_s() const;
   // True when nu = 1 on the whole of [0, tf] (the problem without any restriction).

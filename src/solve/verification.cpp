@@ -28,7 +28,8 @@ namespace odeint = boost::numeric::odeint;
 // have S of the arc's sign holds no switch when |S(a)| + |S(b)| > h sup|dS/dt| (S would
 // travel to zero and back), with |dS/dt| = |p . dp/dt| / (|p| m) bounded by sup|dp/dt| /
 // min m, and near an extremum of |p| by sup|p . p'| / (min|p| min m): with M2 the model's
-// proven curvature bound (planner_model::primer_accel_bound), sup|p'| <= P1 = (|p'(a)| +
+// proven curvature bound (planner_model::primer_accel_bound, taken once over the whole
+// step, so a bound on each piece of it), sup|p'| <= P1 = (|p'(a)| +
 // |p'(b)| + h M2) / 2, sup|p| <= (|p(a)| + |p(b)| + h P1) / 2, min|p| >= (|p(a)| + |p(b)| -
 // h P1) / 2 and |d(p . p')/dt| <= P1^2 + sup|p| M2; times a margin of 2 for the dense
 // output's own S. Else the piece is cut in 8, down to 2^-22 revolution (~1.5 ms in LEO),
@@ -64,6 +65,12 @@ class independent_flyer {
     m_length = std::max({problem.roe_initial_m.cwiseAbs().maxCoeff(), problem.roe_final_m.cwiseAbs().maxCoeff(), 1.0});
     m_unit_costates = m_lambda_scale > 0 ? vec6(m_lambda0 / m_lambda_scale) : vec6::Zero();
     m_primer_scale = problem.exhaust_velocity_mps * m_lambda_scale / (lambda_m0 * problem.mass_kg);
+    if (!model.state_matrix_varies()) {
+      const mat6 a = model.state_matrix_at(0.0);
+      for (int i = 0; i < 6; ++i)
+        for (int j = 0; j < 6; ++j)
+          if (a(i, j) != 0) m_plant_entries.push_back({i, j, a(i, j)});
+    }
   }
 
   independent_flight fly(const std::vector<double>& times_s, const burn_structure* prescribed) const {
@@ -84,7 +91,8 @@ class independent_flyer {
     bool on = prescribed ? prescribed->on_at_start : switching(0.0, y).s > 0;
     out.thrust_on_at_start = on;
     std::size_t next_prescribed = 0;
-    const auto rhs = [&](const state& x, state& dx, double t) { derivative(x, dx, t, on); };
+    std::size_t nu_piece = 0;  // the piece of nu the right-hand side last used (its lookup's hint)
+    const auto rhs = [&](const state& x, state& dx, double t) { derivative(x, dx, t, on, nu_piece); };
     auto stepper = odeint::make_dense_output(1e-12, 1e-12, revolution_s / 64, odeint::runge_kutta_dopri5<state>());
     stepper.initialize(y, 0.0, std::min(1.0, tf));
     std::size_t next_sample = 0;
@@ -92,6 +100,7 @@ class independent_flyer {
     constexpr int max_steps = 1000000;
     constexpr std::size_t max_switches = 10000;
     state ys;
+    out.primer.reserve(times_s.size());
     const auto take_samples = [&](double until, bool inclusive) {
       for (; next_sample < times_s.size() &&
              (times_s[next_sample] < until || (inclusive && times_s[next_sample] <= until));
@@ -102,10 +111,18 @@ class independent_flyer {
       }
     };
     // nu(t)'s edges (where the available thrust jumps or a penumbra starts or ends): no
-    // step crosses one, so that each step integrates a smooth right-hand side.
+    // step with the thrust on crosses one, so that each step integrates a smooth
+    // right-hand side. With the thrust off nu is not in the right-hand side (derivative),
+    // which is then the same smooth function on both sides of an edge: a coast's step
+    // crosses edges, and a switch on inside it restarts the stepper at the switch, before
+    // the first edge the burn meets.
     const std::vector<double> edges =
         m_problem.thrust_restricted() ? m_problem.availability->edges_s() : std::vector<double>{};
     std::size_t next_edge = 0;
+    // S at the end of the last step, which the next one starts from (the dense output
+    // there is the step's end state, at theta = 1 and theta = 0 alike); none after a
+    // switch, where the stepper restarts.
+    point step_end{NAN, NAN, NAN, NAN, NAN, NAN};
     for (int step = 0;; ++step) {
       if (step > max_steps) {
         out.error = "more than 1e6 steps";
@@ -113,7 +130,7 @@ class independent_flyer {
       }
       const double now = stepper.current_time();
       while (next_edge < edges.size() && edges[next_edge] <= now + 1e-9 * revolution_s) ++next_edge;
-      if (next_edge < edges.size() && now + stepper.current_time_step() > edges[next_edge]) {
+      if (on && next_edge < edges.size() && now + stepper.current_time_step() > edges[next_edge]) {
         const state here = stepper.current_state();
         stepper.initialize(here, now, edges[next_edge] - now);
       }
@@ -124,7 +141,7 @@ class independent_flyer {
         if (next_prescribed < prescribed->switch_times_s.size() && prescribed->switch_times_s[next_prescribed] <= tb)
           root = prescribed->switch_times_s[next_prescribed++];
       } else {
-        root = first_switch(stepper, ta, tb, arc_start, on);
+        root = first_switch(stepper, ta, tb, arc_start, on, step_end);
         if (std::isnan(root)) {
           out.error = "non-finite switching function";
           return out;
@@ -160,25 +177,50 @@ class independent_flyer {
 
  private:
   double available(double t) const { return m_problem.thrust_restricted() ? m_problem.availability->at(t) : 1.0; }
+  double available(double t, std::size_t& piece) const {
+    return m_problem.thrust_restricted() ? m_problem.availability->at(t, piece) : 1.0;
+  }
   static vec6 costates(const state& x) {
     vec6 l;
     for (int i = 0; i < 6; ++i) l(i) = x[static_cast<std::size_t>(8 + i)];
     return l;
   }
-  void derivative(const state& x, state& dx, double t, bool on) const {
-    const mat6 a = m_model.state_matrix_at(t);
-    const mat63 b = m_model.control_matrix(t);
+  // A(t) x and A(t)^T l: where A is constant, over its nonzero entries only (the
+  // Keplerian plant has one): the dense products' sums less their zero terms.
+  void plant_products(double t, const vec6& x, const vec6& l, vec6& ax, vec6& atl) const {
+    if (m_model.state_matrix_varies()) {
+      const mat6 a = m_model.state_matrix_at(t);
+      ax = a * x;
+      atl = a.transpose() * l;
+      return;
+    }
+    ax.setZero();
+    atl.setZero();
+    for (const auto& e : m_plant_entries) {
+      ax(e.row) += e.value * x(e.col);
+      atl(e.col) += e.value * l(e.row);
+    }
+  }
+  vec6 plant_transpose_times(double t, const vec6& l) const {
+    vec6 ax, atl;
+    plant_products(t, vec6::Zero(), l, ax, atl);
+    return atl;
+  }
+  void derivative(const state& x, state& dx, double t, bool on, std::size_t& nu_piece) const {
     vec6 roe, l = costates(x);
     for (int i = 0; i < 6; ++i) roe(i) = x[static_cast<std::size_t>(i)];
-    vec6 roe_rate = a * roe;
-    const vec6 l_rate = -a.transpose() * l;
+    vec6 roe_rate, a_transpose_l;
+    plant_products(t, roe, l, roe_rate, a_transpose_l);
+    const vec6 l_rate = -a_transpose_l;
     double mass_rate = 0, lambda_m_rate = 0;
-    if (on) {
+    // The thrust available, nu(t) T (the Earth's shadow: 0 in umbra, the lit fraction in
+    // penumbra); nu's edges end the flight's steps with the thrust on (fly), so it is
+    // smooth within one. None in the umbra: the coast's right-hand side.
+    const double thrust = on ? available(t, nu_piece) * m_problem.thrust_N : 0.0;
+    if (thrust > 0) {
+      const mat63 b = m_model.control_matrix(t);
       const vec3 p = b.transpose() * l;
       const double pn = p.norm();
-      // The thrust available, nu(t) T (the Earth's shadow: 0 in umbra, the lit fraction in
-      // penumbra); nu's edges end the flight's steps (fly), so it is smooth within one.
-      const double thrust = available(t) * m_problem.thrust_N;
       const double accel = thrust / (m_problem.mass_kg * x[6]);  // nu T / m
       if (pn > 0) roe_rate += (accel / m_length) * (b * (p / pn));
       mass_rate = -thrust / (m_problem.exhaust_velocity_mps * m_problem.mass_kg);
@@ -198,7 +240,7 @@ class independent_flyer {
     m_model.control_matrices(t, b, &b_rate, nullptr);
     const vec6 l = costates(x);
     const vec3 p = b.transpose() * l;
-    const vec3 p_rate = b_rate.transpose() * l - b.transpose() * (m_model.state_matrix_at(t).transpose() * l);
+    const vec3 p_rate = b_rate.transpose() * l - b.transpose() * plant_transpose_times(t, l);
     const double pn = p.norm();
     if (!(pn > 0)) return;
     const double s_rate = m_primer_scale * std::abs(p.dot(p_rate)) / (pn * x[6]);  // |dS~/dt|
@@ -219,7 +261,7 @@ class independent_flyer {
     m_model.control_matrices(t, b, &b_rate, nullptr);
     const vec6 l = costates(x);
     const vec3 p = b.transpose() * l;
-    const vec3 p_rate = b_rate.transpose() * l - b.transpose() * (m_model.state_matrix_at(t).transpose() * l);
+    const vec3 p_rate = b_rate.transpose() * l - b.transpose() * plant_transpose_times(t, l);
     return {t, m_primer_scale * p.norm() / x[6] - x[7], x[6], p_rate.norm(), p.norm(), p.dot(p_rate)};
   }
   template <class Stepper>
@@ -229,26 +271,31 @@ class independent_flyer {
     return switching(t, x);
   }
   static bool consistent(double s, bool on) { return on ? s > 0 : s < 0; }
+  // The first switch in the step [ta, tb], or -1. `step_end`: S at the previous step's
+  // end, taken for S at ta when it is there; set to S at tb when no switch is found.
   template <class Stepper>
-  double first_switch(Stepper& stepper, double ta, double tb, double arc_start, bool on) const {
+  double first_switch(Stepper& stepper, double ta, double tb, double arc_start, bool on, point& step_end) const {
     const double piece = constants::two_pi / m_model.mean_motion() / 256;
     const int pieces = std::max(1, static_cast<int>(std::ceil((tb - ta) / piece)));
-    point a = at(stepper, ta);
+    point a = step_end.t == ta ? step_end : at(stepper, ta);
+    step_end.t = NAN;
     if (ta == arc_start) a.s = 0;
+    const double accel = m_model.primer_accel_bound(m_unit_costates, ta, tb);
     for (int k = 1; k <= pieces; ++k) {
       const point b = at(stepper, k == pieces ? tb : ta + (tb - ta) * k / pieces);
       if (!(std::isfinite(a.s) && std::isfinite(b.s))) return NAN;
-      const double r = scan(stepper, a, b, on);
+      const double r = scan(stepper, a, b, on, accel);
       if (r != -1) return r;
       a = b;
     }
+    step_end = a;
     return -1;
   }
+  // `accel`: the model's bound on |p''| over an interval holding [a, b].
   template <class Stepper>
-  double scan(Stepper& stepper, const point& a, const point& b, bool on) const {
+  double scan(Stepper& stepper, const point& a, const point& b, bool on, double accel) const {
     const double h = b.t - a.t;
     if ((a.s == 0 || consistent(a.s, on)) && consistent(b.s, on)) {
-      const double accel = m_model.primer_accel_bound(m_unit_costates, a.t, b.t);
       const double speed = 0.5 * (a.rate + b.rate + h * accel);
       double slope = speed;
       const double norm_min = 0.5 * (a.norm + b.norm - h * speed);
@@ -270,7 +317,7 @@ class independent_flyer {
     for (int k = 1; k <= cuts; ++k) {
       const point hi = k == cuts ? b : at(stepper, a.t + h * k / cuts);
       if (!std::isfinite(hi.s)) return NAN;
-      const double r = scan(stepper, lo, hi, on);
+      const double r = scan(stepper, lo, hi, on, accel);
       if (r != -1) return r;
       lo = hi;
     }
@@ -290,6 +337,11 @@ class independent_flyer {
 
   const transfer_problem& m_problem;
   const planner_model& m_model;
+  struct plant_entry {
+    int row, col;
+    double value;
+  };
+  std::vector<plant_entry> m_plant_entries;  // A's nonzero entries where it is constant
   vec6 m_lambda0, m_unit_costates;
   double m_lambda_m0, m_lambda_scale, m_length, m_primer_scale;
 };
