@@ -15,6 +15,7 @@
 #include "random_problems.hpp"
 #include "solve/verification.hpp"
 #include "test_problems.hpp"
+#include "eclipse_cases.hpp"
 
 using namespace roeopt;
 
@@ -88,6 +89,30 @@ TEST_CASE("verification: the honest answer passes its own flight's measurements"
     CHECK(r.checks.independent_switch_shift_s < 1e-7);
     CHECK(r.checks.independent_primer_angle_rad < 1e-10);
   }
+}
+
+TEST_CASE("verification: shadowed answers pass their own flight's measurements", "[numeric][verification][eclipse]") {
+  // Case B on the i = 98 deg chief in the conical shadow, where the flight's burns stop at
+  // every edge of nu and its coasts step across them (nu is not in a coast's right-hand
+  // side): RAAN 0 (35 % in shadow, burns through penumbrae), 120 and 150 (burns clipped by
+  // the shadow), 60 (a shallow shadow), both thrusts. The flight's terminal error is its
+  // 1e-12 integration's: measured up to 8.2e-7 m over RAAN 0-180 deg at both thrusts
+  // (scripts/compare_answers.py --checks), hence 2e-6; a flight whose burns stepped across
+  // the edges, or whose coasts took the thrust, lands further off.
+  for (const double accel : {1e-4, 2e-4})
+    for (const double raan : {0.0, 60.0, 120.0, 150.0}) {
+      const case_config c = test::case_b_eclipse(raan, accel);
+      const auto r = solve(c.problem, solver_options{});
+      INFO("accel " << accel << " RAAN " << raan);
+      report(r.checks);
+      REQUIRE(r.status == solve_status::converged);
+      CHECK(r.checks.all_ok());
+      CHECK(r.checks.independent_terminal_error_m < 2e-6);
+      CHECK(r.checks.independent_mass_costate_error < 1e-10);
+      CHECK(r.checks.independent_switch_count == static_cast<int>(r.switch_times_s.size()));
+      CHECK(r.checks.independent_switch_shift_s < 1e-7);
+      CHECK(r.checks.independent_primer_angle_rad < 1e-10);
+    }
 }
 
 TEST_CASE("verification catches a solver whose lambda_m(0) is off by 1e-6", "[numeric][verification]") {
