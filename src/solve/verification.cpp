@@ -44,7 +44,13 @@ struct independent_flight {
   std::vector<double> switch_times_s;
   vec6 roe_final_m = vec6::Constant(NAN);
   double lambda_m_final = NAN;
-  std::vector<vec3> primer;  // p = B^T lambda at the requested times, of the integrated costates
+  // lambda / |lambda0| at the requested times, of the integrated costates: the primer
+  // there is |lambda0| B^T of it (primer_at), formed only where a check takes it.
+  std::vector<vec6> unit_costates;
+  double lambda_scale = NAN;
+  vec3 primer_at(const planner_model& model, double t_s, std::size_t sample) const {
+    return lambda_scale * (model.control_matrix(t_s).transpose() * unit_costates[sample]);
+  }
   // What S's rounding allows X(tf) to move by [m, per component]: at each switch, S is
   // known to 1e-14 of |p|/m, so the switch to dt = that / |dS/dt|, and X(tf) to
   // |Phi(tf, t_s) B(t_s) (T/m) p^| dt (the thrust's jump there), summed over switches.
@@ -100,14 +106,14 @@ class independent_flyer {
     constexpr int max_steps = 1000000;
     constexpr std::size_t max_switches = 10000;
     state ys;
-    out.primer.reserve(times_s.size());
+    out.unit_costates.reserve(times_s.size());
+    out.lambda_scale = m_lambda_scale;
     const auto take_samples = [&](double until, bool inclusive) {
       for (; next_sample < times_s.size() &&
              (times_s[next_sample] < until || (inclusive && times_s[next_sample] <= until));
            ++next_sample) {
         stepper.calc_state(std::min(times_s[next_sample], stepper.current_time()), ys);
-        out.primer.push_back(m_lambda_scale *
-                             (m_model.control_matrix(times_s[next_sample]).transpose() * costates(ys)));
+        out.unit_costates.push_back(costates(ys));
       }
     };
     // nu(t)'s edges (where the available thrust jumps or a penumbra starts or ends): no
@@ -484,8 +490,8 @@ void verify(const transfer_problem& problem, const solver_options& options, cons
   std::size_t sample_index = 0;
   const auto observe_both = [&](const propagated_sample& s) {
     observe(s);
-    if (s.thrust_on && flight.ok && sample_index < flight.primer.size()) {
-      const vec3& p = flight.primer[sample_index];
+    if (s.thrust_on && flight.ok && sample_index < flight.unit_costates.size()) {
+      const vec3 p = flight.primer_at(model, times[sample_index], sample_index);
       const vec3& u = s.thrust_direction;
       const double angle = p.norm() > 0 ? std::atan2(u.cross(p).norm(), u.dot(p)) : constants::pi;
       v.independent_primer_angle_rad = std::max(v.independent_primer_angle_rad, angle);
