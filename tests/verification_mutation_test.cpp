@@ -70,6 +70,17 @@ void report(const verification_report& v) {
                                     << " primer_ok " << v.primer_ok);
 }
 
+// The flight's measurements of an honest answer: integration level, far inside the
+// acceptance limits; its switches the reported ones to ~1e-9 s. The terminal error's
+// limit is the caller's (the shadowed flights' 1e-12 integration lands up to 8.2e-7 m).
+void check_honest_flight(const verification_report& checks, std::size_t switch_count, double terminal_error_limit_m) {
+  CHECK(checks.independent_terminal_error_m < terminal_error_limit_m);
+  CHECK(checks.independent_mass_costate_error < 1e-10);
+  CHECK(checks.independent_switch_count == static_cast<int>(switch_count));
+  CHECK(checks.independent_switch_shift_s < 1e-7);
+  CHECK(checks.independent_primer_angle_rad < 1e-10);
+}
+
 }  // namespace
 
 TEST_CASE("verification: the honest answer passes its own flight's measurements", "[numeric][verification]") {
@@ -83,11 +94,7 @@ TEST_CASE("verification: the honest answer passes its own flight's measurements"
     // The flight is an independent integration at 1e-12: its terminal error and
     // lambda_m(tf) are at integration level, far inside the acceptance limits, and its
     // switches are the reported ones to ~1e-9 s.
-    CHECK(r.checks.independent_terminal_error_m < 1e-6);
-    CHECK(r.checks.independent_mass_costate_error < 1e-10);
-    CHECK(r.checks.independent_switch_count == static_cast<int>(r.switch_times_s.size()));
-    CHECK(r.checks.independent_switch_shift_s < 1e-7);
-    CHECK(r.checks.independent_primer_angle_rad < 1e-10);
+    check_honest_flight(r.checks, r.switch_times_s.size(), 1e-6);
   }
 }
 
@@ -107,11 +114,7 @@ TEST_CASE("verification: shadowed answers pass their own flight's measurements",
       report(r.checks);
       REQUIRE(r.status == solve_status::converged);
       CHECK(r.checks.all_ok());
-      CHECK(r.checks.independent_terminal_error_m < 2e-6);
-      CHECK(r.checks.independent_mass_costate_error < 1e-10);
-      CHECK(r.checks.independent_switch_count == static_cast<int>(r.switch_times_s.size()));
-      CHECK(r.checks.independent_switch_shift_s < 1e-7);
-      CHECK(r.checks.independent_primer_angle_rad < 1e-10);
+      check_honest_flight(r.checks, r.switch_times_s.size(), 2e-6);
     }
 }
 

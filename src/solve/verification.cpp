@@ -207,9 +207,11 @@ class independent_flyer {
       atl(e.col) += e.value * l(e.row);
     }
   }
+  // A(t)^T l alone (the primer's rate in the switching function), without A x.
   vec6 plant_transpose_times(double t, const vec6& l) const {
-    vec6 ax, atl;
-    plant_products(t, vec6::Zero(), l, ax, atl);
+    if (m_model.state_matrix_varies()) return m_model.state_matrix_at(t).transpose() * l;
+    vec6 atl = vec6::Zero();
+    for (const auto& e : m_plant_entries) atl(e.col) += e.value * l(e.row);
     return atl;
   }
   void derivative(const state& x, state& dx, double t, bool on, std::size_t& nu_piece) const {
