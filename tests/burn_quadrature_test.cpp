@@ -132,6 +132,41 @@ TEST_CASE("panel grid cache: one Keplerian table for every RAAN, the doubles of 
     }
     for (std::size_t j = 0; j < 8; ++j) REQUIRE(cold->nodes[k][j] == from_b->nodes[k][j]);
   }
+  // The cut grid shares the plain grid's rows of its uncut panels (the same addresses) and
+  // computes the cut ones: each equal to the model's G at the panel's quarter points and
+  // Gauss nodes, by the expressions of a direct evaluation.
+  const auto plain = make_panel_grid(*b.planner(), b, tau_f, panel);
+  REQUIRE(from_b->plain == plain);
+  const auto planner = b.planner();  // held: the model the rows are checked against
+  const planner_model& model = *planner;
+  std::size_t shared = 0, own = 0;
+  for (std::size_t k = 0, j_plain = 0; k < from_b->panels(); ++k) {
+    const double t1 = from_b->bounds[k], t2 = from_b->bounds[k + 1];
+    while (j_plain + 1 < plain->panels() && plain->bounds[j_plain + 1] <= t1) ++j_plain;
+    const bool uncut = plain->bounds[j_plain] == t1 && plain->bounds[j_plain + 1] == t2;
+    if (uncut) {
+      ++shared;
+      CHECK(&from_b->checks[k] == &plain->checks[j_plain]);
+      CHECK(&from_b->nodes[k] == &plain->nodes[j_plain]);
+      continue;
+    }
+    ++own;
+    for (std::size_t j = 0; j < 5; ++j) {
+      const double tau = j == 4 ? t2 : t1 + (t2 - t1) * static_cast<double>(j) / 4;
+      mat36 map, rate;
+      model.primer_maps(tau / n, map, rate);
+      CHECK(from_b->checks[k][j].tau == tau);
+      CHECK(from_b->checks[k][j].g == n * map);
+      CHECK(from_b->checks[k][j].rate == rate);
+    }
+    const double half = 0.5 * (t2 - t1), mid = 0.5 * (t1 + t2);
+    for (std::size_t j = 0; j < 8; ++j)
+      CHECK(from_b->nodes[k][j] == n * model.primer_map((mid + half * gauss_nodes[j]) / n));
+  }
+  // Breaks at 1.0, 2.5 and 7.0 rad cut 3 of the 64 panels in two: 6 own rows, 61 shared.
+  CHECK(own == 6);
+  CHECK(shared == from_b->panels() - 6);
+  CHECK(from_b->own_checks.size() == own);
   a.model = b.model = planner_model_kind::j2;
   a.chief.inclination_rad = b.chief.inclination_rad = 98 * constants::pi / 180;  // J2 mean map: not equatorial
   REQUIRE(make_panel_grid(*a.planner(), a, tau_f, panel) != make_panel_grid(*b.planner(), b, tau_f, panel));

@@ -74,6 +74,34 @@ void fit_recursive(const std::function<double(double)>& profile, double t0, doub
   out.push_back(p);
 }
 
+// series_range's tables, formed once: P_j's monomial coefficients in x (Bonnet's
+// recurrence; small dyadic rationals, exact) and the binomial coefficients C(i, k).
+constexpr std::size_t series_terms = 8;  // coefficients of the degree-7 series
+struct bernstein_tables {
+  std::array<std::array<double, series_terms>, series_terms> legendre_monomials{}, binomial{};
+  bernstein_tables() {
+    constexpr std::size_t n = series_terms;
+    legendre_monomials[0][0] = 1;
+    legendre_monomials[1][1] = 1;
+    for (std::size_t j = 1; j + 1 < n; ++j) {
+      const double jd = static_cast<double>(j);
+      for (std::size_t i = 0; i < n; ++i) {
+        double v = -jd * legendre_monomials[j - 1][i];
+        if (i > 0) v += (2 * jd + 1) * legendre_monomials[j][i - 1];
+        legendre_monomials[j + 1][i] = v / (jd + 1);
+      }
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      binomial[i][0] = binomial[i][i] = 1;
+      for (std::size_t k = 1; k < i; ++k) binomial[i][k] = binomial[i - 1][k - 1] + binomial[i - 1][k];
+    }
+  }
+};
+const bernstein_tables& series_tables() {
+  static const bernstein_tables tables;
+  return tables;
+}
+
 bool same_constant(const thrust_availability::piece& a, const thrust_availability::piece& b) {
   return a.kind == b.kind && a.kind != thrust_availability::level::partial;
 }
@@ -120,19 +148,9 @@ double thrust_availability::piece::antiderivative(double t) const {
 std::array<double, 2> thrust_availability::piece::series_range(double a_s, double b_s) const {
   if (kind == level::full) return {1.0, 1.0};
   if (kind == level::none) return {0.0, 0.0};
-  constexpr std::size_t n = 8;  // coefficients of the degree-7 series
-  // P_j's monomial coefficients in x (Bonnet's recurrence; small dyadic rationals, exact).
-  std::array<std::array<double, n>, n> legendre_monomials{};
-  legendre_monomials[0][0] = 1;
-  legendre_monomials[1][1] = 1;
-  for (std::size_t j = 1; j + 1 < n; ++j) {
-    const double jd = static_cast<double>(j);
-    for (std::size_t i = 0; i < n; ++i) {
-      double v = -jd * legendre_monomials[j - 1][i];
-      if (i > 0) v += (2 * jd + 1) * legendre_monomials[j][i - 1];
-      legendre_monomials[j + 1][i] = v / (jd + 1);
-    }
-  }
+  constexpr std::size_t n = series_terms;
+  const auto& legendre_monomials = series_tables().legendre_monomials;
+  const auto& binomial = series_tables().binomial;
   const double width = t1_s - t0_s;
   const double xa = width > 0 ? std::clamp(2.0 * (a_s - t0_s) / width - 1.0, -1.0, 1.0) : 0.0;
   const double xb = width > 0 ? std::clamp(2.0 * (b_s - t0_s) / width - 1.0, -1.0, 1.0) : 0.0;
@@ -147,15 +165,15 @@ std::array<double, 2> thrust_availability::piece::series_range(double a_s, doubl
       monomial_size[i] += std::abs(legendre[j] * legendre_monomials[j][i]);
     }
   std::array<double, n> shifted{}, shifted_size{};
-  std::array<std::array<double, n>, n> binomial{};
-  for (std::size_t i = 0; i < n; ++i) {
-    binomial[i][0] = binomial[i][i] = 1;
-    for (std::size_t k = 1; k < i; ++k) binomial[i][k] = binomial[i - 1][k - 1] + binomial[i - 1][k];
+  // xa^m and d^m, m = 0..7: each power once (the same std::pow as term by term).
+  std::array<double, n> xa_power{}, d_power{};
+  for (std::size_t m = 0; m < n; ++m) {
+    xa_power[m] = std::pow(xa, static_cast<double>(m));
+    d_power[m] = std::pow(d, static_cast<double>(m));
   }
   for (std::size_t i = 0; i < n; ++i)
     for (std::size_t k = 0; k <= i; ++k) {
-      const double factor =
-          binomial[i][k] * std::pow(xa, static_cast<double>(i - k)) * std::pow(d, static_cast<double>(k));
+      const double factor = binomial[i][k] * xa_power[i - k] * d_power[k];
       shifted[k] += monomial[i] * factor;
       shifted_size[k] += monomial_size[i] * std::abs(factor);
     }

@@ -45,11 +45,13 @@ std::shared_ptr<const panel_grid> make_panel_grid(const planner_model& model, co
       return cache.back().value;
     }
   }
-  // Cut at breaks: the uncut panels are the plain grid's (cached), the cut ones new.
+  // Cut at breaks: the uncut panels are the plain grid's (cached; their rows shared), the
+  // cut ones new.
   std::shared_ptr<const panel_grid> plain;
   if (!breaks_tau.empty()) plain = make_panel_grid(model, problem, tau_final, panel);
   auto grid = std::make_shared<panel_grid>();
   grid->panel = panel;
+  grid->plain = plain;
   grid->bounds.push_back(0.0);
   for (int k = 1; k * panel < tau_final * (1 - 1e-12); ++k) grid->bounds.push_back(k * panel);
   for (double b : breaks_tau)
@@ -57,19 +59,36 @@ std::shared_ptr<const panel_grid> make_panel_grid(const planner_model& model, co
   std::sort(grid->bounds.begin(), grid->bounds.end());
   grid->bounds.erase(std::unique(grid->bounds.begin(), grid->bounds.end()), grid->bounds.end());
   grid->bounds.push_back(tau_final);
-  const double n = model.mean_motion();
-  std::size_t j_plain = 0;  // the plain panel that starts at or before t1
-  for (std::size_t k = 0; k + 1 < grid->bounds.size(); ++k) {
-    const double t1 = grid->bounds[k], t2 = grid->bounds[k + 1];
-    if (plain) {
+  const std::size_t count = grid->bounds.size() - 1;
+  // The plain panel of each panel, or none where it is cut.
+  constexpr std::size_t cut = static_cast<std::size_t>(-1);
+  std::vector<std::size_t> shared(count, cut);
+  std::size_t own = count;
+  if (plain) {
+    std::size_t j_plain = 0;  // the plain panel that starts at or before t1
+    for (std::size_t k = 0; k < count; ++k) {
+      const double t1 = grid->bounds[k], t2 = grid->bounds[k + 1];
       while (j_plain + 1 < plain->panels() && plain->bounds[j_plain + 1] <= t1) ++j_plain;
       if (plain->bounds[j_plain] == t1 && plain->bounds[j_plain + 1] == t2) {
-        grid->checks.push_back(plain->checks[j_plain]);
-        grid->nodes.push_back(plain->nodes[j_plain]);
-        continue;
+        shared[k] = j_plain;
+        --own;
       }
     }
-    std::array<primer_point, 5> checks;
+  }
+  // Reserved whole: the rows point into these.
+  grid->own_checks.reserve(own);
+  grid->own_nodes.reserve(own);
+  grid->checks.rows.reserve(count);
+  grid->nodes.rows.reserve(count);
+  const double n = model.mean_motion();
+  for (std::size_t k = 0; k < count; ++k) {
+    if (shared[k] != cut) {
+      grid->checks.rows.push_back(plain->checks.rows[shared[k]]);
+      grid->nodes.rows.push_back(plain->nodes.rows[shared[k]]);
+      continue;
+    }
+    const double t1 = grid->bounds[k], t2 = grid->bounds[k + 1];
+    std::array<primer_point, 5>& checks = grid->own_checks.emplace_back();
     for (int j = 0; j <= 4; ++j) {
       primer_point& point = checks[static_cast<std::size_t>(j)];
       point.tau = j == 4 ? t2 : t1 + (t2 - t1) * j / 4;
@@ -77,28 +96,40 @@ std::shared_ptr<const panel_grid> make_panel_grid(const planner_model& model, co
       model.primer_maps(point.tau / n, map, point.rate);
       point.g = n * map;
     }
-    grid->checks.push_back(checks);
-    std::array<mat36, 8> nodes;
+    grid->checks.rows.push_back(&checks);
+    std::array<mat36, 8>& nodes = grid->own_nodes.emplace_back();
     const double half = 0.5 * (t2 - t1), mid = 0.5 * (t1 + t2);
     for (std::size_t j = 0; j < gauss_nodes.size(); ++j)
       nodes[j] = n * model.primer_map((mid + half * gauss_nodes[j]) / n);
-    grid->nodes.push_back(nodes);
+    grid->nodes.rows.push_back(&nodes);
   }
   // A restricted solve holds the shooting's grid (cut at nu's edges), the certificate's
   // (cut at its breaks too) and the unrestricted reference's; a sweep over a shadow's axis
   // (RAAN, epoch) meets each shadow again at its next thrust only after every other
   // shadow of the axis. So up to 128 entries and grid_cache_panels panels (about 2.6 kB a
-  // panel: 21 MB a thread at most), the least recently used out first.
+  // panel: 21 MB a thread at most), the least recently used out first. A grid's panels are
+  // its own rows (a shared row is a pointer) and, for a cut grid whose plain grid has left
+  // the cache but lives on in it, that plain grid's (counted once).
   constexpr std::size_t grid_cache_panels = 8192;
-  std::size_t panels = grid->panels();
-  for (const auto& e : cache) panels += e.value->panels();
-  while (!cache.empty() && (cache.size() >= 128 || panels > grid_cache_panels)) {
-    panels -= cache.front().value->panels();
-    cache.erase(cache.begin());
-  }
   cache.push_back({problem.model, c.semi_major_axis_m, c.theta0_rad, c.eccentricity, c.inclination_rad, raan,
                    c.arg_perigee_rad, problem.duration_s, tau_final, panel, problem.dimension, reference, breaks_tau,
                    grid});
+  const auto held_panels = [] {  // cache: thread_local, not captured
+    std::vector<const panel_grid*> cached, outside;
+    for (const auto& e : cache) cached.push_back(e.value.get());
+    std::size_t panels = 0;
+    for (const auto& e : cache) {
+      panels += e.value->own_checks.size();
+      const panel_grid* p = e.value->plain.get();
+      if (p && std::find(cached.begin(), cached.end(), p) == cached.end() &&
+          std::find(outside.begin(), outside.end(), p) == outside.end()) {
+        outside.push_back(p);
+        panels += p->own_checks.size();
+      }
+    }
+    return panels;
+  };
+  while (cache.size() > 1 && (cache.size() > 128 || held_panels() > grid_cache_panels)) cache.erase(cache.begin());
   return grid;
 }
 

@@ -124,12 +124,27 @@ struct primer_point {
 // an evaluation then needs the model only where a switch is being located. A panel cut
 // at a break has the nodes a propagation cutting it there would compute (the same
 // expressions of its ends), so the cached values are those it would get.
+// A cut grid holds its rows by address: an uncut panel's are the plain grid's (held, not
+// copied: case B's shadow cuts 4 of its 64 plain panels, into 12-51 panels of its own, and
+// a sweep over a shadow's axis builds cut grids for each shadow), a cut one's its own.
+template <class Row>
+struct panel_rows {
+  std::vector<const Row*> rows;  // per panel
+  const Row& operator[](std::size_t k) const { return *rows[k]; }
+  std::size_t size() const { return rows.size(); }
+};
 struct panel_grid {
-  double panel = 0;                                 // h [rad]
-  std::vector<double> bounds;                       // k h and the breaks, sorted, then tf
-  std::vector<std::array<primer_point, 5>> checks;  // per panel
-  std::vector<std::array<mat36, 8>> nodes;          // per panel
+  double panel = 0;                                     // h [rad]
+  std::vector<double> bounds;                           // k h and the breaks, sorted, then tf
+  panel_rows<std::array<primer_point, 5>> checks;       // per panel
+  panel_rows<std::array<mat36, 8>> nodes;               // per panel
+  std::shared_ptr<const panel_grid> plain;              // the uncut grid whose rows these share, if cut
+  std::vector<std::array<primer_point, 5>> own_checks;  // the rows computed for this grid
+  std::vector<std::array<mat36, 8>> own_nodes;
   std::size_t panels() const { return checks.size(); }
+  panel_grid() = default;
+  panel_grid(const panel_grid&) = delete;  // the rows point into own_checks and own_nodes
+  panel_grid& operator=(const panel_grid&) = delete;
 };
 // The grid of `model` over [0, tau_final] with panels of `panel` rad cut at breaks_tau
 // (sorted, in (0, tau_final); others are ignored); the key is what the model and its G

@@ -149,13 +149,28 @@ std::shared_ptr<const convex_companion::quadrature> convex_companion::make_restr
       spans.push_back({piece.t0_s, piece.t1_s});
     last_partial = partial;
   }
+  // Simpson on a span: as many intervals per revolution as the plain rule, at least 4
+  // (a penumbra of a few seconds), even.
+  const auto intervals_on = [&](double length) {
+    const int intervals = static_cast<int>(std::ceil(nodes_per_rev * length / period));
+    return std::max(intervals + (intervals % 2), 4);
+  };
+  // Reserved whole: the table stays cached, so no slack of a vector's growth with it.
+  std::size_t total = 0;
+  for (const auto& span : spans)
+    if (span[1] - span[0] > 0) total += static_cast<std::size_t>(intervals_on(span[1] - span[0]) + 1);
+  q.t.reserve(total);
+  q.w.reserve(total);
+  q.used.reserve(total);
+  q.m.reserve(total);
+  if (with_gram) {
+    q.gram.reserve(total);
+    q.inverse_row_norms.reserve(total);
+  }
   for (const auto& span : spans) {
     const double length = span[1] - span[0];
     if (!(length > 0)) continue;
-    // Simpson on the span: as many intervals per revolution as the plain rule, at least 4
-    // (a penumbra of a few seconds), even.
-    int intervals = static_cast<int>(std::ceil(nodes_per_rev * length / period));
-    intervals = std::max(intervals + (intervals % 2), 4);
+    const int intervals = intervals_on(length);
     const double h = length / intervals;
     for (int j = 0; j <= intervals; ++j) {
       const double t = j == intervals ? span[1] : span[0] + h * j;
