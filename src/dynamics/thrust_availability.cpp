@@ -56,17 +56,30 @@ void fit_recursive(const std::function<double(double)>& profile, double t0, doub
   p.kind = thrust_availability::level::partial;
   p.legendre = legendre_fit(values);
   // The checks' errors on the left half (x < 0: t0 and the first three midpoints), the
-  // right half (t1 and the last three) and at the centre midpoint.
-  double left = std::abs(p.value(t0) - f0), right = std::abs(p.value(t1) - f1), centre = 0;
+  // right half (t1 and the last three) and at the centre midpoint (k = 3, which is `mid`
+  // itself: the nodes are symmetric, so nodes[3] + nodes[4] is exactly 0).
+  double left = std::abs(p.value(t0) - f0), right = std::abs(p.value(t1) - f1);
   for (std::size_t k = 0; k + 1 < 8; ++k) {
+    if (k == 3) continue;
     const double t = mid + half * 0.5 * (nodes[k] + nodes[k + 1]);
-    double& side = k < 3 ? left : k > 3 ? right : centre;
+    double& side = k < 3 ? left : right;
     side = std::max(side, std::abs(p.value(t) - profile(t)));
   }
-  const double error = std::max({left, right, centre});
-  if (error > thrust_availability::fit_tolerance && t1 - t0 > min_width_s) {
-    const double split = left > 2 * right ? t0 + 0.25 * (t1 - t0) : right > 2 * left ? t1 - 0.25 * (t1 - t0) : mid;
-    const double f_split = profile(split);
+  const bool splittable = t1 - t0 > min_width_s;
+  const double split = left > 2 * right ? t0 + 0.25 * (t1 - t0) : right > 2 * left ? t1 - 0.25 * (t1 - t0) : mid;
+  // The centre check decides only whether a piece whose sides pass is split; a split at
+  // the middle takes its value as the split point's. A piece split at a quarter for a
+  // failing side needs neither, nor does a piece too narrow to split: one evaluation
+  // fewer each, the same pieces.
+  const bool sides_fail = std::max(left, right) > thrust_availability::fit_tolerance;
+  double f_split = 0;
+  bool split_here = splittable && sides_fail;
+  if (splittable && !(split_here && split != mid)) {
+    f_split = profile(mid);
+    if (!split_here) split_here = std::abs(p.value(mid) - f_split) > thrust_availability::fit_tolerance;
+  }
+  if (split_here) {
+    if (split != mid) f_split = profile(split);
     fit_recursive(profile, t0, split, f0, f_split, min_width_s, out);
     fit_recursive(profile, split, t1, f_split, f1, min_width_s, out);
     return;
