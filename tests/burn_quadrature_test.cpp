@@ -172,6 +172,67 @@ TEST_CASE("panel grid cache: one Keplerian table for every RAAN, the doubles of 
   REQUIRE(make_panel_grid(*a.planner(), a, tau_f, panel) != make_panel_grid(*b.planner(), b, tau_f, panel));
 }
 
+TEST_CASE("planar quadrature: the in-plane kernel gives the 3D kernel's doubles on a Keplerian chief",
+          "[unit][shooting][quadrature][operations]") {
+  // The Keplerian plant's G is block-diagonal with exact zeros (primer_planes_decoupled),
+  // so a planar problem's propagation forms only the in-plane blocks. The same problem
+  // posed in 3D with zero out-of-plane costates takes the general kernel, with every zero
+  // term formed: the residual, switches and Jacobians must be the same doubles (==, not
+  // a tolerance: the in-plane kernel leaves out only terms that are exactly zero).
+  const transfer_problem planar = test::thesis_rendezvous(1e-4, false);
+  transfer_problem spatial = planar;
+  spatial.dimension = 6;
+  for (const double t : {0.0, 1.0, 1234.5, 0.5 * planar.duration_s, planar.duration_s, 10 * planar.duration_s}) {
+    const mat36 g = planar.planner()->primer_map(t);
+    mat36 map, rate;  // keplerian_model::primer_map forms primer_maps' map alone: the same doubles
+    planar.planner()->primer_maps(t, map, rate);
+    REQUIRE(g == map);
+    REQUIRE(planar.planner()->primer_planes_decoupled());
+    CHECK(g.block<1, 4>(2, 0).isZero(0.0));
+    CHECK(g.block<2, 2>(0, 4).isZero(0.0));
+  }
+  auto j2 = planar;
+  j2.model = planner_model_kind::j2;
+  j2.chief.inclination_rad = 1.7;
+  CHECK_FALSE(j2.planner()->primer_planes_decoupled());
+
+  const auto r = solve(planar, solver_options{});
+  REQUIRE(r.status == solve_status::converged);
+  const shooting_problem sh4(planar, integration_settings{}), sh6(spatial, integration_settings{});
+  const vecx u4 = perturbed(sh4.unknowns_from_costates({r.lambda0, r.lambda_m0}), 1e-3);
+  vecx u6 = vecx::Zero(7);
+  u6.head(4) = u4.head(4);
+  u6(6) = u4(4);
+  const std::array<int, 5> rows{0, 1, 2, 3, 6};  // u4's entries (and residual rows) in u6
+  const auto same = [&](const matx& a4, const matx& a6, bool rows_mapped, bool cols_mapped) {
+    for (int i = 0; i < a4.rows(); ++i)
+      for (int j = 0; j < a4.cols(); ++j)
+        REQUIRE(a4(i, j) == a6(rows_mapped ? rows[static_cast<std::size_t>(i)] : i,
+                               cols_mapped ? rows[static_cast<std::size_t>(j)] : j));
+  };
+  // The unstructured map (switches located, Leibniz terms at each).
+  const auto e4 = sh4.evaluate(u4, true), e6 = sh6.evaluate(u6, true);
+  REQUIRE(e4.ok);
+  REQUIRE(e6.ok);
+  REQUIRE(e4.switch_times_s.size() >= 4);
+  REQUIRE(e4.switch_times_s == e6.switch_times_s);
+  REQUIRE(e4.mass_final_kg == e6.mass_final_kg);
+  same(e4.residual, e6.residual, true, false);
+  same(e4.jacobian, e6.jacobian, true, true);
+  // The structured map on those switches, with the switch-time columns.
+  const auto s4 = sh4.evaluate_structured(u4, e4.thrust_on_at_start, e4.switch_times_s, true);
+  const auto s6 = sh6.evaluate_structured(u6, e6.thrust_on_at_start, e6.switch_times_s, true);
+  REQUIRE(s4.terminal.ok);
+  REQUIRE(s6.terminal.ok);
+  REQUIRE(s4.terminal.mass_final_kg == s6.terminal.mass_final_kg);
+  same(s4.terminal.residual, s6.terminal.residual, true, false);
+  same(s4.terminal.jacobian, s6.terminal.jacobian, true, true);
+  same(s4.terminal_time_jacobian, s6.terminal_time_jacobian, true, false);
+  REQUIRE(s4.switching == s6.switching);
+  same(s4.switching_jacobian, s6.switching_jacobian, false, true);
+  REQUIRE(s4.switching_time_jacobian == s6.switching_time_jacobian);
+}
+
 TEST_CASE("semi-analytic map: residual, switches and Jacobian equal the Odeint propagation's",
           "[numeric][shooting][quadrature]") {
   for (planner_model_kind model : {planner_model_kind::keplerian, planner_model_kind::j2}) {

@@ -81,13 +81,10 @@ mat63 keplerian_model::final_influence(double t_s, double tf_s) const {
   return m;
 }
 
-void keplerian_model::primer_maps(double t_s, mat36& map, mat36& rate) const {
+void keplerian_model::fill_primer_map(double t_s, double s, double c, mat36& map) const {
   // map = B^T L with L = Phi(0, t)^T = I + 1.5 n t e_a e_l^T: column l gains 1.5 n t times
-  // column a of B^T (eq. 121). rate = dB^T/dt L - (A B)^T L, whose second term adds
-  // 1.5 n times column a of B^T to column l.
+  // column a of B^T (eq. 121).
   const double n = mean_motion();
-  const double theta = arg_latitude(t_s);
-  const double s = std::sin(theta), c = std::cos(theta);
   map.setZero();
   map(0, roe_l) = -2.0 / n;
   map(0, roe_ex) = s / n;
@@ -97,6 +94,23 @@ void keplerian_model::primer_maps(double t_s, mat36& map, mat36& rate) const {
   map(1, roe_ey) = 2.0 * s / n;
   map(2, roe_ix) = c / n;
   map(2, roe_iy) = s / n;
+  map.col(roe_l) += 1.5 * n * t_s * map.col(roe_a);
+}
+
+mat36 keplerian_model::primer_map(double t_s) const {
+  const double theta = arg_latitude(t_s);
+  mat36 map;
+  fill_primer_map(t_s, std::sin(theta), std::cos(theta), map);
+  return map;
+}
+
+void keplerian_model::primer_maps(double t_s, mat36& map, mat36& rate) const {
+  // rate = dB^T/dt L - (A B)^T L, whose second term adds 1.5 n times column a of B^T to
+  // column l (L as in fill_primer_map).
+  const double n = mean_motion();
+  const double theta = arg_latitude(t_s);
+  const double s = std::sin(theta), c = std::cos(theta);
+  fill_primer_map(t_s, s, c, map);
   rate.setZero();  // n * d(B^T)/dtheta
   rate(0, roe_ex) = c;
   rate(0, roe_ey) = s;
@@ -105,7 +119,6 @@ void keplerian_model::primer_maps(double t_s, mat36& map, mat36& rate) const {
   rate(2, roe_ix) = -s;
   rate(2, roe_iy) = c;
   rate.col(roe_l) += 1.5 * n * (t_s * rate.col(roe_a) + map.col(roe_a));  // rate.col(a) is zero
-  map.col(roe_l) += 1.5 * n * t_s * map.col(roe_a);
 }
 
 }  // namespace roeopt

@@ -18,6 +18,14 @@ class keplerian_model final : public planner_model {
   mat63 final_influence(double t_s, double tf_s) const override;
   // Both maps from one sine/cosine evaluation (the hot path of event location).
   void primer_maps(double t_s, mat36& map, mat36& rate) const override;
+  // The map without the rate (the burn quadrature's nodes at a burn's ends).
+  mat36 primer_map(double t_s) const override;
+  // primer_maps sets the in-plane block and row 2's ix, iy columns only (the rest zero).
+  bool primer_planes_decoupled() const override { return true; }
+
+ private:
+  // primer_maps' map from theta's sine and cosine.
+  void fill_primer_map(double t_s, double s, double c, mat36& map) const;
 };
 
 }  // namespace roeopt

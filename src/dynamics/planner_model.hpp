@@ -82,8 +82,16 @@ class planner_model {
   // primer_map(t) = B(t)^T Phi(0, t)^T, so that p(t) = primer_map(t) lambda(0), and its
   // rate d/dt primer_map = (dB/dt - A B)^T Phi(0, t)^T (dlambda/dt = -A^T lambda).
   virtual void primer_maps(double t_s, mat36& map, mat36& rate) const;
-  mat36 primer_map(double t_s) const;
+  // primer_maps' map alone (a model may form it without the rate: the same doubles).
+  virtual mat36 primer_map(double t_s) const;
   mat36 primer_rate_map(double t_s) const;
+  // Whether primer_map(t)'s coupling blocks are exact zeros at every t: the normal
+  // thrust (row 2) moves none of a, l, ex, ey (columns 0-3) and the in-plane thrust (rows
+  // 0-1) neither ix nor iy (columns 4-5). A planar problem's quadrature then forms only
+  // the in-plane blocks (ocp/burn_quadrature.cpp). True only where the model's
+  // primer_maps sets no entry there (the Keplerian plant); the J2 plant's drifts couple
+  // the two planes.
+  virtual bool primer_planes_decoupled() const { return false; }
 
   // The primer's Taylor expansion at a real time, for the certificate's proven
   // quadrature error bound (method.md, step 6): p(t) = primer_map(t) lambda0 and its

@@ -52,7 +52,11 @@ using pulled_back_sensitivities = sensitivity_matrix;  // rows [a (6), m~, lambd
 // quadrature share them.
 struct burn_panel {
   double t1 = 0, t2 = 0;
+  // G at the nodes: computed here (g), or a panel grid's or span panel's table of them
+  // (shared_g), which outlives the panel and is read in place rather than copied.
   std::array<mat36, gauss_nodes.size()> g;
+  const std::array<mat36, gauss_nodes.size()>* shared_g = nullptr;
+  const mat36& g_at(std::size_t k) const { return shared_g ? (*shared_g)[k] : g[k]; }
   std::array<vec3, gauss_nodes.size()> q;
   std::array<double, gauss_nodes.size()> primer_norm;
   // On a partial piece of the thrust availability (null elsewhere: nu = 1): nu at the
@@ -103,6 +107,19 @@ struct burn_quadrature {
   // the unknowns' columns): for a planar problem, integrate() leaves G^T P G's columns
   // 4-5 zero instead of forming them.
   int dimension = 6;
+  // A planar problem (w's entries 4-5 zero) on a model whose G is decoupled
+  // (planner_model::primer_planes_decoupled): q = (q0, q1, 0) exactly, and the quadrature
+  // forms only the in-plane blocks (primer_at, integrate).
+  bool in_plane = false;
+
+  // q = G w at a node; in-plane, its first two entries by the sums Eigen's product forms
+  // (column by column, in order) without the zero terms: the same doubles.
+  vec3 primer_at(const mat36& g) const {
+    if (!in_plane) return g * terms.w;
+    const vec6& w = terms.w;
+    return vec3(((g(0, 0) * w(0) + g(0, 1) * w(1)) + g(0, 2) * w(2)) + g(0, 3) * w(3),
+                ((g(1, 0) * w(0) + g(1, 1) * w(1)) + g(1, 2) * w(2)) + g(1, 3) * w(3), 0.0);
+  }
 
   // integral of nu from the panel's t1 to tau [rad] on a partial piece (n times the
   // piece's integral(t1 / n, tau / n), its antiderivative at t1 formed once by fit());
@@ -122,6 +139,7 @@ struct burn_quadrature {
                const thrust_availability::piece* partial = nullptr, bool switch_search = true) const {
     const double half = 0.5 * (t2 - t1), mid = 0.5 * (t1 + t2);
     for (std::size_t k = 0; k < gauss_nodes.size(); ++k) p.g[k] = terms.primer_matrix(mid + half * gauss_nodes[k]);
+    p.shared_g = nullptr;
     p.partial = partial;
     fit(t1, t2, y, p, switch_search);
   }
@@ -143,14 +161,14 @@ struct burn_quadrature {
     }
     if (!switch_search) {
       for (std::size_t k = 0; k < gauss_nodes.size(); ++k) {
-        p.q[k] = p.g[k] * terms.w;
+        p.q[k] = primer_at(p.g_at(k));
         p.primer_norm[k] = p.q[k].norm();
       }
       return;
     }
     for (std::size_t k = 0; k < gauss_nodes.size(); ++k) {
       const double tau = mid + half * gauss_nodes[k];
-      p.q[k] = p.g[k] * terms.w;
+      p.q[k] = primer_at(p.g_at(k));
       p.primer_norm[k] = p.q[k].norm();
       // nu weighs the thrust (and so lambda_m's rate and the mass's) on a partial piece.
       const double nu = p.partial ? p.nu[k] : 1.0;
@@ -177,9 +195,9 @@ struct burn_quadrature {
       if (!(p.primer_norm[k] > 0))
         a_rate[k] = vec6::Zero();
       else if (p.partial)
-        a_rate[k] = p.g[k].transpose() * (p.q[k] * (nu / (p.primer_norm[k] * scaled_mass)));
+        a_rate[k] = p.g_at(k).transpose() * (p.q[k] * (nu / (p.primer_norm[k] * scaled_mass)));
       else
-        a_rate[k] = p.g[k].transpose() * (p.q[k] / (p.primer_norm[k] * scaled_mass));
+        a_rate[k] = p.g_at(k).transpose() * (p.q[k] / (p.primer_norm[k] * scaled_mass));
     }
     const auto& t = legendre_from_nodes();
     for (std::size_t j = 0; j < 8; ++j) {
@@ -193,7 +211,7 @@ struct burn_quadrature {
   // The same with G at the nodes taken from a panel_grid (a whole panel).
   void prepare(const std::array<mat36, 8>& g, double t1, double t2, const pulled_back_state& y, burn_panel& p,
                const thrust_availability::piece* partial = nullptr, bool switch_search = true) const {
-    p.g = g;
+    p.shared_g = &g;
     p.partial = partial;
     fit(t1, t2, y, p, switch_search);
   }
@@ -226,9 +244,36 @@ struct burn_quadrature {
       // nu at the node: the thrust is nu T_max on a partial piece of the availability;
       // on a span panel, the product weight (integral nu l_k).
       const double weight = p.product_weight ? (*p.product_weight)[k] : p.partial ? p.nu[k] * node_weight : node_weight;
-      const mat36& g = p.g[k];
+      const mat36& g = p.g_at(k);
       const double primer_norm = p.primer_norm[k];
       if (!(primer_norm > 0)) continue;  // no direction: no thrust (a burn needs |q| > m~ lambda_m > 0)
+      if (in_plane) {
+        // The planar problem on a decoupled G: q = (q0, q1, 0) exactly (w4 = w5 = 0), so
+        // q^'s third entry, v's entries 4-5, the rows 4-5 of (P G)^T and its third column
+        // in rows 0-3 are exact zeros. The in-plane kernel forms the rest by the same
+        // sums as below with those zero terms left out: the same doubles (a zero term
+        // changes no rounded sum), rows and columns 4-5 of the sums left zero.
+        const double u0 = p.q[k](0) / primer_norm, u1 = p.q[k](1) / primer_norm;
+        std::array<double, 4> v{};
+        for (int j = 0; j < 4; ++j) v[j] = g(0, j) * u0 + g(1, j) * u1;
+        const double rate_scale = weight * thrust_scale / scaled_mass;
+        for (int j = 0; j < 4; ++j) a_rate(j) += rate_scale * v[j];
+        lambda_rate += weight * kappa * primer_norm / (scaled_mass * scaled_mass);
+        if (d) {
+          const double c = weight * thrust_scale / (scaled_mass * primer_norm);
+          std::array<double, 4> pg0{}, pg1{};  // (P G)^T's columns 0 and 1, rows 0-3
+          for (int j = 0; j < 4; ++j) pg0[j] = g(0, j) - v[j] * u0, pg1[j] = g(1, j) - v[j] * u1;
+          for (int j = 0; j < 4; ++j) {
+            const double c0 = c * pg0[j], c1 = c * pg1[j];
+            for (int i = j; i < 4; ++i) a_by_w(i, j) += pg0[i] * c0 + pg1[i] * c1;
+          }
+          const double mass_scale = weight * thrust_scale / (scaled_mass * scaled_mass);
+          const double lambda_scale = weight * kappa / (scaled_mass * scaled_mass);
+          for (int j = 0; j < 4; ++j) a_by_mass(j) -= mass_scale * v[j], lambda_by_w(j) += lambda_scale * v[j];
+          lambda_by_mass -= 2.0 * weight * kappa * primer_norm / (scaled_mass * scaled_mass * scaled_mass);
+        }
+        continue;
+      }
       const vec3 unit = p.q[k] / primer_norm;
       const vec6 v = g.transpose() * unit;  // G^T q^
       a_rate += (weight * thrust_scale / scaled_mass) * v;
@@ -257,9 +302,11 @@ struct burn_quadrature {
       }
     }
     if (d) {
-      for (int j = 1; j < 6; ++j)
+      // In-plane, the kernel left rows and columns 4-5 zero.
+      const int formed = in_plane ? 4 : 6;
+      for (int j = 1; j < formed; ++j)
         for (int i = 0; i < j; ++i) a_by_w(i, j) = a_by_w(j, i);
-      if (dimension < 6) a_by_w.rightCols(6 - dimension).setZero();
+      if (dimension < 6 && !in_plane) a_by_w.rightCols(6 - dimension).setZero();
     }
     y.a += a_rate;
     y.lambda_m += lambda_rate;
@@ -271,10 +318,20 @@ struct burn_quadrature {
     if (d) {
       auto& s = *d;
       const row7 mass_row = s.row(idx_mass);  // constant along the burn
-      s.topLeftCorner<6, 6>() += a_by_w;
-      s.topRows<6>() += a_by_mass * mass_row;
-      s.row(idx_lambda_m).head<6>() += lambda_by_w.transpose();
-      s.row(idx_lambda_m) += lambda_by_mass * mass_row;
+      // Zero where the switch times are prescribed (m~ does not depend on u): its terms
+      // are then exact zeros, as are the in-plane sums' rows and columns 4-5, and adding
+      // them changes nothing.
+      const bool mass_moves = (mass_row.array() != 0).any();
+      if (in_plane) {
+        s.topLeftCorner<4, 4>() += a_by_w.topLeftCorner<4, 4>();
+        if (mass_moves) s.topRows<4>() += a_by_mass.head<4>() * mass_row;
+        s.row(idx_lambda_m).head<4>() += lambda_by_w.head<4>().transpose();
+      } else {
+        s.topLeftCorner<6, 6>() += a_by_w;
+        if (mass_moves) s.topRows<6>() += a_by_mass * mass_row;
+        s.row(idx_lambda_m).head<6>() += lambda_by_w.transpose();
+      }
+      if (mass_moves) s.row(idx_lambda_m) += lambda_by_mass * mass_row;
     }
   }
 
@@ -334,14 +391,14 @@ struct burn_quadrature {
                     std::array<double, gauss_nodes.size()>& rate) const {
     p.t1 = s.t1;
     p.t2 = s.t2;
-    p.g = s.nodes;
+    p.shared_g = &s.nodes;
     p.partial = nullptr;
     p.product_weight = &s.weights[3];
     p.span = &s;
     p.used = s.used;
     p.used_total = s.used_to[3];
     for (std::size_t k = 0; k < gauss_nodes.size(); ++k) {
-      p.q[k] = p.g[k] * terms.w;
+      p.q[k] = primer_at(p.g_at(k));
       p.primer_norm[k] = p.q[k].norm();
       const double scaled_mass = y.mass - kappa * p.used[k];
       rate[k] = p.primer_norm[k] / (scaled_mass * scaled_mass);
@@ -386,6 +443,7 @@ burn_quadrature make_burn_quadrature(const planner_model& model, double thrust_s
                                      const vecx& unknowns, int dimension) {
   burn_quadrature bq{{&model, model.mean_motion(), vec6::Zero()}, thrust_scale, kappa, dimension};
   bq.terms.w.head(dimension) = unknowns.head(dimension);
+  bq.in_plane = dimension == 4 && model.primer_planes_decoupled();
   return bq;
 }
 
