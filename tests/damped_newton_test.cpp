@@ -76,3 +76,35 @@ TEST_CASE("damped Newton: the statuses it documents", "[unit][newton]") {
   CHECK(damped_newton(broken, vecx::Constant(1, 1.0), vecx::Constant(1, 1.0), newton_settings{}).status ==
         newton_status::evaluation_failed);
 }
+
+TEST_CASE("damped Newton: a least-squares minimum above the tolerance stops as stalled", "[unit][newton]") {
+  // r(x) = (x0, x0 - 1): rank 1, its least-squares minimum x0 = 1/2 leaves E_max = 500 at
+  // tolerance 1e-3. The minimum-norm step reaches it at once; every later step is zero
+  // and changes E_max by nothing.
+  auto inconsistent = [](const vecx& x, bool with_jacobian) {
+    newton_evaluation e;
+    e.ok = true;
+    e.residual = vecx(2);
+    e.residual << x(0), x(0) - 1;
+    if (with_jacobian) {
+      e.jacobian = matx::Zero(2, 2);
+      e.jacobian(0, 0) = e.jacobian(1, 0) = 1;
+    }
+    return e;
+  };
+  vecx start(2);
+  start << 3.0, 0.0;
+  const vecx tolerances = vecx::Constant(2, 1e-3);
+  newton_settings settings;
+  settings.least_squares_if_singular = true;
+  const newton_outcome without_rule = damped_newton(inconsistent, start, tolerances, settings);
+  CHECK(without_rule.status == newton_status::max_iterations);
+  CHECK(without_rule.iterations == settings.max_iterations);
+  settings.stall_relative_change = 1e-9;
+  const newton_outcome out = damped_newton(inconsistent, start, tolerances, settings);
+  CHECK(out.status == newton_status::max_iterations);
+  CHECK(out.iterations == 3);  // the step to the minimum, then two that change nothing
+  CHECK(std::abs(out.unknowns(0) - 0.5) < 1e-12);
+  CHECK(std::abs(out.error_max - 500) < 1e-9);
+  CHECK(out.message.find("stalled") != std::string::npos);
+}

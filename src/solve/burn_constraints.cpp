@@ -355,10 +355,17 @@ arc_solution solve_arc_system(const shooting_problem& shooting, const solver_opt
     return r;
   };
   const auto times_of = [&](const vecx& x) { return std::vector<double>(x.data() + nu, x.data() + size); };
+  // The start's residual, propagated with the Jacobian: `out` then carries that
+  // propagation (out.at, with converged set as for a solution) for the homotopy's first
+  // step, which starts there and would otherwise propagate the same point again.
   if (residual_at_start) {
-    const auto e = shooting.evaluate_structured(start_u, sys.on_at_start, times_of(z), false);
-    out.message = e.terminal.ok ? "" : e.terminal.error;
-    if (e.terminal.ok) *residual_at_start = rows_of(z, e);
+    out.at = shooting.evaluate_structured(start_u, sys.on_at_start, times_of(z), true);
+    out.message = out.at.terminal.ok ? "" : out.at.terminal.error;
+    if (!out.at.terminal.ok) return out;
+    *residual_at_start = rows_of(z, out.at);
+    out.unknowns = start_u;
+    out.switches = times_of(z);
+    out.converged = true;
     return out;
   }
   // The propagations of the last two evaluations (the solution's is among them), and
@@ -436,6 +443,11 @@ arc_solution solve_arc_system(const shooting_problem& shooting, const solver_opt
   settings.max_bisections = std::max(options.max_bisections, 8);
   settings.max_iterations = max_iterations;
   settings.least_squares_if_singular = true;
+  // A least-squares minimum is left after two steps that each change E_max by under
+  // 1e-9 of it: on the thesis cases' 35 operations pairs, the one solve that stalls (case
+  // B 12.7 under min_coast_s 3300, E_max 4.6e7) took 15 more of its 30 iterations after
+  // that, while no converging solve changed E_max by less than 3e-5 of it in a step.
+  settings.stall_relative_change = 1e-9;
   // Every trial with its Jacobian: with the switch-time columns exact, a propagation
   // with the sensitivities costs 1.7 times one without, and an accepted trial (most of
   // them) needed both; the iterates are the same.
@@ -562,21 +574,29 @@ arc_solution solve_homotopy(const shooting_problem& shooting, const solver_optio
   for (auto& a : arcs) a.target = NAN;
   const std::vector<window_hold> none;
   vecx r0;
-  arc_solution last = solve_arc_system(shooting, options, start_u, arcs, none, lim, 0, nullptr, &r0);
-  last.converged = false;
+  // The start, propagated with its Jacobian (solve_arc_system's residual_at_start): the
+  // `known` evaluation of every step that starts from start_u (the first, and its retries).
+  const arc_solution start = solve_arc_system(shooting, options, start_u, arcs, none, lim, 0, nullptr, &r0);
+  arc_solution last;
+  last.message = start.message;
   if (r0.size() == 0) {
     if (last.message.empty()) last.message = "the homotopy's start does not propagate";
     return last;
   }
   const double tf = shooting.problem().duration_s;
-  // The step limits of solve_continued's continuation: 14 iterations a step; down to
-  // 1/64 of the path and at most two failures (a path that needs more crosses a change
-  // of structure, as there).
+  // The step limits of solve_continued's continuation: 14 iterations a step, down to
+  // 1/64 of the path; but at most one failed step, where the continuation allows two:
+  // every homotopy that converged on the thesis cases' 35 operations pairs and in the
+  // [operations] tests (20) took no failed step, while the hundreds that fail each
+  // reached the limit of failures. A rule, not a proof:
+  // it changed no answer there (scripts/compare_answers.py --operations), and cuts case
+  // B 12.7 under min_coast_s 3300 from 146 M to 117 M instructions (README, "Flyable plans").
   constexpr double smallest_step = 1.0 / 64;
-  constexpr int step_iterations = 14, max_failures = 2;
-  auto offset_at = [&](double next, const vecx& u, const arc_solution* start) {
+  constexpr int step_iterations = 14, max_failures = 1;
+  auto offset_at = [&](double next, const vecx& u, const arc_solution* from) {
     const vecx offset = (1 - next) * r0;
-    return solve_arc_system(shooting, options, u, arcs, none, lim, step_iterations, &offset, nullptr, start);
+    return solve_arc_system(shooting, options, u, arcs, none, lim, step_iterations, &offset, nullptr,
+                            from ? from : &start);
   };
   return follow_path(offset_at, start_u, arcs, tf, 0.25, smallest_step, max_failures, iterations, std::move(last));
 }

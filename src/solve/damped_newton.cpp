@@ -70,10 +70,18 @@ newton_outcome damped_newton(const newton_function& function, vecx unknowns, con
   double error = error_of(current.residual);
   const vecx row_scale = tolerances.cwiseInverse();
   std::optional<Eigen::ColPivHouseholderQR<matx>> last_factorization;
+  int stalled_steps = 0;  // accepted steps in a row within settings.stall_relative_change
   while (true) {
     if (error <= 1.0) {
       out.status = newton_status::converged;
       polish(function, row_scale, error_of, settings, last_factorization, unknowns, current, error);
+      break;
+    }
+    if (stalled_steps >= 2) {
+      out.status = newton_status::max_iterations;
+      std::ostringstream msg;
+      msg << "no convergence: E_max stalled at " << error << " after " << out.iterations << " Newton iterations";
+      out.message = msg.str();
       break;
     }
     if (out.iterations >= settings.max_iterations) {
@@ -116,6 +124,8 @@ newton_outcome damped_newton(const newton_function& function, vecx unknowns, con
             out.message = "Jacobian evaluation failed at an accepted step: " + next.error;
             break;
           }
+          const bool stalled = std::abs(next_error - error) < settings.stall_relative_change * error;
+          stalled_steps = stalled ? stalled_steps + 1 : 0;
           unknowns = trial;
           current = std::move(next);
           error = next_error;

@@ -39,6 +39,12 @@ struct newton_settings {
   // least-squares step instead of stopping (the multiple-arc system, whose rows for
   // a and ex nearly coincide when every burn sits near one argument of latitude).
   bool least_squares_if_singular = false;
+  // Stop (status max_iterations) once two accepted steps in a row each changed E_max by
+  // less than this fraction of it, while E_max > 1: Newton then converges linearly to a
+  // least-squares minimum with a nonzero residual (a root is approached quadratically),
+  // and at that rate E_max would take over 0.69 / fraction steps to halve. A measured
+  // rule, not a proof (its caller says where it was measured). 0: never.
+  double stall_relative_change = 0;
 };
 
 struct newton_outcome {
