@@ -41,8 +41,8 @@ set(ROEOPT_WARNINGS -Wall -Wextra -Wshadow -Wconversion -Wno-sign-conversion -Wn
 set(ROEOPT_SANITIZE "" CACHE STRING "Sanitizers for every target: empty, address,undefined or thread")
 option(ROEOPT_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang)" OFF)
 # Warnings are errors by default: Debian 12's GCC 12 is the supported toolchain, and CI
-# builds the README's commands as they are, so a warning fails CI (issue 13: warnings as
-# errors in CI). Another compiler may warn where GCC 12 does not: -DROEOPT_WERROR=OFF.
+# builds the README's commands as they are, so a warning fails CI. Another compiler may
+# warn where GCC 12 does not: -DROEOPT_WERROR=OFF.
 option(ROEOPT_WERROR "Treat compiler warnings as errors" ON)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   list(REMOVE_ITEM ROEOPT_WARNINGS -Wno-maybe-uninitialized)  # GCC's; clang has no such warning
@@ -134,7 +134,8 @@ add_test(NAME numeric COMMAND roeopt_tests "[numeric]")
 add_test(NAME regression COMMAND roeopt_tests "[regression]")
 add_test(NAME cli COMMAND roeopt_tests "[cli]")
 # The semi-analytic answers of the thesis cases, the smoke sweep and 200 random problems
-# flown through the Odeint propagation (issue 10; about a minute, so not under ASan).
+# flown through the Odeint propagation (8 s of the Release ctest at d57c2bc; the
+# ASan run leaves it out).
 add_test(NAME crosscheck COMMAND roeopt_tests "[crosscheck]")
 
 # Benchmarks (not tests: timings flake on shared machines). scripts/bench-solve.sh runs it.
@@ -272,12 +273,12 @@ if(Python3_Interpreter_FOUND)
   # The /grid view of sweep tables against /points, xarray and ncdump (tests/python).
   add_test(NAME grid COMMAND ${Python3_EXECUTABLE} -m unittest -v test_grid_view
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}/tests/python)
-  # Every shipped sweep's table, the rephasing and overnight maps included (issue 12;
-  # about a minute of the CI's time).
+  # Every shipped sweep's table, the rephasing and overnight maps included (46 s of the
+  # CI's Release ctest at d57c2bc).
   set_tests_properties(grid PROPERTIES ENVIRONMENT "${ROEOPT_PYTHON_TEST_ENV};ROEOPT_ALL_SWEEPS=1" TIMEOUT 900)
   # Every shipped sweep with the Earth's shadow on (a sun-synchronous chief at RAAN 0 and
   # 150), each axis cut to 5 values (scripts/eclipse-sweeps-check.py, README "Eclipses";
-  # about 10 s): fails if any point of any sweep is `failed`.
+  # 1 to 4 s): fails if any point of any sweep is `failed`.
   add_test(NAME eclipse_sweeps COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/eclipse-sweeps-check.py
     --build ${CMAKE_BINARY_DIR} --reduce 5 --raan-deg 0 150)
   set_tests_properties(eclipse_sweeps PROPERTIES LABELS eclipse_sweeps SKIP_RETURN_CODE 77 TIMEOUT 120)

@@ -49,12 +49,13 @@ export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
 # Leaks inside HDF5's own error paths, each explained there.
 export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$(pwd)/tests/fuzz/lsan.supp:print_suppressions=0}"
 root="$(pwd)"
-status=0
-for h in "${harnesses[@]}"; do
-  work="$root/build-asan/fuzz/$h"
+# One harness for SECONDS: its summary line to $work/summary, its findings to $work/findings,
+# and its exit status (0, or 1 on a finding).
+fuzz_one() {
+  local h="$1"
+  local work="$root/build-asan/fuzz/$h"
   mkdir -p "$work/corpus" "$root/tests/fuzz/regressions/$h"
-  log="$work/fuzz.log"
-  extra=()
+  local log="$work/fuzz.log" status=0 extra=() asan result hdf5_bugs runs_total left run_result runs frames cov start
   [ -f "$root/tests/fuzz/$h.dict" ] && extra+=(-dict="$root/tests/fuzz/$h.dict")
   # HDF5 has no frame pointers: only the slow unwinder sees the frames that lsan.supp names.
   asan="$ASAN_OPTIONS"
@@ -140,9 +141,40 @@ for h in "${harnesses[@]}"; do
   done
   [ "$result" = ok ] && [ "$hdf5_bugs" -gt 0 ] && result="ok+${hdf5_bugs}hdf5"
   cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 || true)
-  printf '%-13s %-8s %4ss  %10s executions  %s\n' "$h" "$result" "$(( $(date +%s) - start ))" "$runs_total" "$cov"
+  printf '%-13s %-8s %4ss  %10s executions  %s\n' "$h" "$result" "$(( $(date +%s) - start ))" "$runs_total" "$cov" \
+    >"$work/summary"
   if [ "$result" = FINDING ]; then
-    grep -E 'ERROR|SUMMARY|unexpected exception|Test unit written' "$log" | head -20 >&2 || true
+    grep -E 'ERROR|SUMMARY|unexpected exception|Test unit written' "$log" | head -20 >>"$work/findings" || true
   fi
+  return $status
+}
+
+# The harnesses run FUZZ_JOBS at a time (default: the machine's cores), each for the whole
+# SECONDS: two cores fuzz two harnesses in the time of one, each as long as alone.
+jobs="${FUZZ_JOBS:-$(nproc)}"
+case "$jobs" in '' | *[!0-9]* | 0) echo "scripts/fuzz.sh: FUZZ_JOBS must be a positive integer" >&2; exit 2 ;; esac
+for h in "${harnesses[@]}"; do
+  mkdir -p "$root/build-asan/fuzz/$h"
+  rm -f "$root/build-asan/fuzz/$h/summary" "$root/build-asan/fuzz/$h/findings"
+done
+status=0
+running=0
+for h in "${harnesses[@]}"; do
+  if [ "$running" -ge "$jobs" ]; then
+    wait -n || status=1
+    running=$((running - 1))
+  fi
+  fuzz_one "$h" 2>"$root/build-asan/fuzz/$h/stderr" &
+  running=$((running + 1))
+done
+while [ "$running" -gt 0 ]; do
+  wait -n || status=1
+  running=$((running - 1))
+done
+# In the harnesses' order, whatever order they finished in.
+for h in "${harnesses[@]}"; do
+  work="$root/build-asan/fuzz/$h"
+  cat "$work/summary" 2>/dev/null || { echo "$h: no summary (the harness's run died: $work/stderr)"; status=1; }
+  cat "$work/stderr" "$work/findings" >&2 2>/dev/null || true
 done
 exit $status
