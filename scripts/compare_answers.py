@@ -71,6 +71,15 @@ def main():
                 entry[1] = max(entry[1], abs(u))
                 entry[2] = max(entry[2], abs(v))
 
+    def compare_shadowed(name, args):
+        """A shadowed solve by both builds: its status, delta-v and checks; the two answers."""
+        x, y = run(a.old, args), run(a.new, args)
+        if x["status"] != y["status"]:
+            bad.append(f"{name}: status {x['status']} vs {y['status']}")
+        compare(name, "delta_v_mps", x.get("delta_v_mps"), y.get("delta_v_mps"))
+        compare_checks(name, x, y)
+        return x, y
+
     def compare(name, field, x, y):
         nonlocal worst
         if x is None or y is None:
@@ -121,11 +130,7 @@ def main():
     if a.checks:
         for cfg in sorted(glob.glob(os.path.join(REPO, "configs", "eclipse-*.yaml"))):
             name = os.path.basename(cfg)
-            x, y = run(a.old, ["solve", cfg, "--json"]), run(a.new, ["solve", cfg, "--json"])
-            if x["status"] != y["status"]:
-                bad.append(f"{name}: status {x['status']} vs {y['status']}")
-            compare(name, "delta_v_mps", x.get("delta_v_mps"), y.get("delta_v_mps"))
-            compare_checks(name, x, y)
+            x, y = compare_shadowed(name, ["solve", cfg, "--json"])
             for key in ("independent_terminal_error_m", "independent_switch_shift_s"):
                 print(f"{name:36s} {key:30s} {x['checks'].get(key)} -> {y['checks'].get(key)}")
         # The points of sweeps/eclipse-raan.yaml, solved one by one (its table has no checks).
@@ -134,11 +139,7 @@ def main():
             for raan in range(0, 181, 5):
                 name = f"eclipse-case-b RAAN {raan} T {thrust}"
                 args = ["solve", cfg, "--set", f"chief.raan_deg={raan}", "--set", f"deputy.thrust_N={thrust}", "--json"]
-                x, y = run(a.old, args), run(a.new, args)
-                if x["status"] != y["status"]:
-                    bad.append(f"{name}: status {x['status']} vs {y['status']}")
-                compare(name, "delta_v_mps", x.get("delta_v_mps"), y.get("delta_v_mps"))
-                compare_checks(name, x, y)
+                compare_shadowed(name, args)
         for key, (change, largest_old, largest_new) in sorted(check_changes.items()):
             print(f"checks.{key:34s} largest change {change:.2e} (largest value {largest_old:.2e} -> {largest_new:.2e})")
     if a.sweeps:

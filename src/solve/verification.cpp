@@ -192,7 +192,8 @@ class independent_flyer {
     return l;
   }
   // A(t) x and A(t)^T l: where A is constant, over its nonzero entries only (the
-  // Keplerian plant has one): the dense products' sums less their zero terms.
+  // Keplerian plant has one): the dense products' sums less their zero terms. A varying A
+  // is formed once for both.
   void plant_products(double t, const vec6& x, const vec6& l, vec6& ax, vec6& atl) const {
     if (m_model.state_matrix_varies()) {
       const mat6 a = m_model.state_matrix_at(t);
@@ -201,15 +202,15 @@ class independent_flyer {
       return;
     }
     ax.setZero();
-    atl.setZero();
-    for (const auto& e : m_plant_entries) {
-      ax(e.row) += e.value * x(e.col);
-      atl(e.col) += e.value * l(e.row);
-    }
+    for (const auto& e : m_plant_entries) ax(e.row) += e.value * x(e.col);
+    atl = constant_plant_transpose_times(l);
   }
   // A(t)^T l alone (the primer's rate in the switching function), without A x.
   vec6 plant_transpose_times(double t, const vec6& l) const {
     if (m_model.state_matrix_varies()) return m_model.state_matrix_at(t).transpose() * l;
+    return constant_plant_transpose_times(l);
+  }
+  vec6 constant_plant_transpose_times(const vec6& l) const {
     vec6 atl = vec6::Zero();
     for (const auto& e : m_plant_entries) atl(e.col) += e.value * l(e.row);
     return atl;
