@@ -63,10 +63,19 @@ std::string export_paths::flags() const {
   return join(f);
 }
 
+namespace {
+// How many of the exports are asked for (the rule's verb agrees with it).
+int exports_asked(const export_paths& paths) {
+  return static_cast<int>(!paths.burns.empty()) + static_cast<int>(!paths.opm.empty()) +
+         static_cast<int>(!paths.oem.empty());
+}
+}  // namespace
+
 void require_epoch(const case_config& config, const export_paths& paths) {
   if (paths.any() && !config.epoch)
     throw config_error(config.source_name, 0, "epoch",
-                       paths.flags() + " need an epoch, the UTC of t = 0 (e.g. epoch: 2027-03-20T12:00:00Z)");
+                       paths.flags() + (exports_asked(paths) == 1 ? " needs" : " need") +
+                           " an epoch, the UTC of t = 0 (e.g. epoch: 2027-03-20T12:00:00Z)");
 }
 
 std::string burn_table_text(const case_config& config, const solve_result& result) {
