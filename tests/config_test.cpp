@@ -394,7 +394,8 @@ TEST_CASE("resolved_yaml re-parses to an identical config", "[unit]") {
 
 TEST_CASE("a missing file is a config error", "[unit]") {
   CHECK_THROWS_AS(load_case_config("/nonexistent/x.yaml"), config_error);
-  CHECK_THROWS_WITH(load_case_config("/nonexistent/x.yaml"), Catch::Contains("/nonexistent/x.yaml:0: cannot read"));
+  CHECK_THROWS_WITH(load_case_config("/nonexistent/x.yaml"),
+                    Catch::Equals("/nonexistent/x.yaml: cannot read the file"));
 }
 
 // ---------------------------------------------------------------- hostile inputs

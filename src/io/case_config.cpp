@@ -11,9 +11,10 @@ namespace roeopt {
 namespace {
 
 std::string format_what(const std::string& file, int line, const std::string& key, const std::string& rule) {
-  // A flag has no line: "--truth: key ..." rather than "--truth:0: key ...".
-  const bool flag = line == 0 && file.rfind("--", 0) == 0;
-  std::string out = flag ? file + ": " : file + ":" + std::to_string(line) + ": ";
+  // Line 0 is no line: a flag ("--truth: key ..."), a whole file ("x.yaml: cannot read
+  // the file") or a key the file lacks where another key or a flag needs it ("x.yaml:
+  // key 'epoch': --opm needs an epoch"), rather than "x.yaml:0: ...".
+  std::string out = line > 0 ? file + ":" + std::to_string(line) + ": " : file + ": ";
   if (!key.empty()) out += "key '" + key + "': ";
   return out + rule;
 }

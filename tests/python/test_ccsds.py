@@ -257,8 +257,16 @@ class exports(unittest.TestCase):
                 out = os.path.join(w, "x")
                 done = run("solve", os.path.join(CONFIGS, "case-c-3d-25.4.yaml"), flag, out)
                 self.assertEqual(done.returncode, 65, done.stderr)
-                self.assertIn("epoch", done.stderr)
+                # The file and the key it lacks, with no line (the key is absent), the flag
+                # and the rule.
+                self.assertIn("case-c-3d-25.4.yaml: key 'epoch': " + flag + " needs an epoch", done.stderr)
                 self.assertFalse(os.path.exists(out))
+            # Two exports: the rule names both, its verb agreeing.
+            opm, oem = os.path.join(w, "y.opm"), os.path.join(w, "y.oem")
+            done = run("solve", os.path.join(CONFIGS, "case-c-3d-25.4.yaml"), "--opm", opm, "--oem", oem)
+            self.assertEqual(done.returncode, 65, done.stderr)
+            self.assertIn("key 'epoch': --opm, --oem need an epoch", done.stderr)
+            self.assertFalse(os.path.exists(opm) or os.path.exists(oem))
 
 
 
