@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The cost of the operations constraints on the thesis cases (README, "Flyable plans"):
 # for each case and each limit, the thread CPU time of the unconstrained and of the
-# constrained solve (best of REPEATS each), their ratio, the penalty and the outcome
+# constrained solve (in turn, REPEATS pairs: the medians), their ratio (the median of the
+# pairs' ratios), the penalty and the outcome
 # (tests/bench/operations_bench.cpp). Usage: scripts/bench-operations.sh [BUILD_DIR] [REPEATS]
 set -eu
 here=$(cd "$(dirname "$0")/.." && pwd)

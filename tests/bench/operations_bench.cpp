@@ -1,8 +1,11 @@
 // The cost of the operations constraints on the thesis cases (README, "Flyable plans"):
 // for each case and each limit, the thread CPU time of the unconstrained solve (solve())
 // and of the constrained one (solve_operational(): the same solve, then the active-set
-// method), the best of REPEATS runs each, their ratio, the penalty and the outcome. Not a
-// unit test: the figures are quoted in the README with the machine they ran on.
+// method), the penalty and the outcome. After one run of each not counted (it fills the
+// per-thread tables), the two run in turn REPEATS times, so that a drift of the machine's
+// speed falls on both alike: each time is the median of its runs, and the ratio the
+// median of the pairs' ratios. Not a unit test: the figures are quoted in the README
+// with the machine they ran on.
 //
 //   build/roeopt_bench_operations [REPEATS]
 #include <time.h>
@@ -27,14 +30,34 @@ double thread_cpu_s() {
 }
 
 template <class F>
-double best_of(int repeats, F&& run) {
-  double best = 1e300;
+double timed(F&& run) {
+  const double started = thread_cpu_s();
+  run();
+  return thread_cpu_s() - started;
+}
+
+double median(std::vector<double> values) {
+  std::sort(values.begin(), values.end());
+  const std::size_t n = values.size();
+  return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+}
+
+struct paired_times {
+  double first_s, second_s, ratio;  // medians: each one's time, and of the pairs' second / first
+};
+
+// One run of each not counted, then `repeats` pairs in turn.
+template <class F, class G>
+paired_times in_turn(int repeats, F&& first, G&& second) {
+  first();
+  second();
+  std::vector<double> a, b, ratios;
   for (int k = 0; k < repeats; ++k) {
-    const double started = thread_cpu_s();
-    run();
-    best = std::min(best, thread_cpu_s() - started);
+    a.push_back(timed(first));
+    b.push_back(timed(second));
+    ratios.push_back(b.back() / a.back());
   }
-  return best;
+  return {median(a), median(b), median(ratios)};
 }
 
 }  // namespace
@@ -53,21 +76,21 @@ int main(int argc, char** argv) {
   for (const char* name : cases) {
     const std::string path = std::string(ROEOPT_SOURCE_DIR) + "/configs/" + name + ".yaml";
     const case_config plain_config = load_case_config(path);
-    const double plain_s = best_of(repeats, [&] { (void)solve(plain_config.problem, plain_config.solver); });
     for (const char* limit : limits) {
       const case_config c = load_case_config(path, {limit});
       solve_result r;
-      const double ops_s =
-          best_of(repeats, [&] { r = solve_operational(c.problem, c.solver, std::nullopt, c.operations); });
+      const paired_times t = in_turn(
+          repeats, [&] { (void)solve(plain_config.problem, plain_config.solver); },
+          [&] { r = solve_operational(c.problem, c.solver, std::nullopt, c.operations); });
       const double penalty = r.operations ? r.operations->penalty_mps : NAN;
       const bool binding = r.status == solve_status::converged && r.operations && !r.operations->unconstrained_flyable;
-      if (binding) worst_bound = std::max(worst_bound, ops_s / plain_s);
-      worst_any = std::max(worst_any, ops_s / plain_s);
-      std::printf("%-24s %-54s %9.3f %9.3f %7.1f %12.3g %s%s\n", name, limit, 1e3 * plain_s, 1e3 * ops_s,
-                  ops_s / plain_s, penalty, to_string(r.status), binding ? " (a limit binds)" : "");
+      if (binding) worst_bound = std::max(worst_bound, t.ratio);
+      worst_any = std::max(worst_any, t.ratio);
+      std::printf("%-24s %-54s %9.3f %9.3f %7.2f %12.3g %s%s\n", name, limit, 1e3 * t.first_s, 1e3 * t.second_s,
+                  t.ratio, penalty, to_string(r.status), binding ? " (a limit binds)" : "");
     }
   }
-  std::printf("largest ratio where a limit binds and the plan converges: %.1f; over every outcome: %.1f\n", worst_bound,
+  std::printf("largest ratio where a limit binds and the plan converges: %.2f; over every outcome: %.2f\n", worst_bound,
               worst_any);
   return 0;
 }
