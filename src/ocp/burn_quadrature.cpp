@@ -247,6 +247,9 @@ struct burn_quadrature {
       const mat36& g = p.g_at(k);
       const double primer_norm = p.primer_norm[k];
       if (!(primer_norm > 0)) continue;  // no direction: no thrust (a burn needs |q| > m~ lambda_m > 0)
+      // lambda_m's rate and its mass partial, the same for both kernels.
+      lambda_rate += weight * kappa * primer_norm / (scaled_mass * scaled_mass);
+      if (d) lambda_by_mass -= 2.0 * weight * kappa * primer_norm / (scaled_mass * scaled_mass * scaled_mass);
       if (in_plane) {
         // The planar problem on a decoupled G: q = (q0, q1, 0) exactly (w4 = w5 = 0), so
         // q^'s third entry, v's entries 4-5, the rows 4-5 of (P G)^T and its third column
@@ -258,7 +261,6 @@ struct burn_quadrature {
         for (int j = 0; j < 4; ++j) v[j] = g(0, j) * u0 + g(1, j) * u1;
         const double rate_scale = weight * thrust_scale / scaled_mass;
         for (int j = 0; j < 4; ++j) a_rate(j) += rate_scale * v[j];
-        lambda_rate += weight * kappa * primer_norm / (scaled_mass * scaled_mass);
         if (d) {
           const double c = weight * thrust_scale / (scaled_mass * primer_norm);
           std::array<double, 4> pg0{}, pg1{};  // (P G)^T's columns 0 and 1, rows 0-3
@@ -270,14 +272,12 @@ struct burn_quadrature {
           const double mass_scale = weight * thrust_scale / (scaled_mass * scaled_mass);
           const double lambda_scale = weight * kappa / (scaled_mass * scaled_mass);
           for (int j = 0; j < 4; ++j) a_by_mass(j) -= mass_scale * v[j], lambda_by_w(j) += lambda_scale * v[j];
-          lambda_by_mass -= 2.0 * weight * kappa * primer_norm / (scaled_mass * scaled_mass * scaled_mass);
         }
         continue;
       }
       const vec3 unit = p.q[k] / primer_norm;
       const vec6 v = g.transpose() * unit;  // G^T q^
       a_rate += (weight * thrust_scale / scaled_mass) * v;
-      lambda_rate += weight * kappa * primer_norm / (scaled_mass * scaled_mass);
       if (d) {
         // G^T P G = (P G)^T (P G) (P is a projector), P G = G - q^ v^T: the sum of
         // three outer products, without G^T G - v v^T's cancellation where G's columns
@@ -298,7 +298,6 @@ struct burn_quadrature {
                 pg.col(0).tail<2>() * cpg(j, 0) + pg.col(1).tail<2>() * cpg(j, 1) + pg.col(2).tail<2>() * cpg(j, 2);
         a_by_mass -= (weight * thrust_scale / (scaled_mass * scaled_mass)) * v;
         lambda_by_w += (weight * kappa / (scaled_mass * scaled_mass)) * v;
-        lambda_by_mass -= 2.0 * weight * kappa * primer_norm / (scaled_mass * scaled_mass * scaled_mass);
       }
     }
     if (d) {
