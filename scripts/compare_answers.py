@@ -15,6 +15,8 @@ With --operations, also the 35 pairs of scripts/bench-operations.sh (the seven t
 under min_burn_s 300, min_coast_s 3300, max_burn_s 1000 and the duty cycles {5880, 2400}
 and {3000, 600}): status, delta-v, penalty and switch count, from `roeopt solve --set`.
 Used to check that a change of the operations search leaves every constrained answer alone.
+With --operations-grid, also 140 more: the seven cases under each limit alone over its range
+and under minimum burns and coasts together (the list in the code).
 
 With --checks, also each solve's verification figures (the `checks` object), of these and
 of configs/eclipse-*.yaml and case B's shadow at RAAN 0..180 deg (steps of 5) and both
@@ -48,6 +50,8 @@ def main():
     ap.add_argument("new")
     ap.add_argument("--tolerance", type=float, default=1e-9)
     ap.add_argument("--operations", action="store_true", help="also the 35 operations pairs")
+    ap.add_argument("--operations-grid", action="store_true",
+                    help="also the seven thesis cases under a wider grid of operations limits")
     ap.add_argument("--checks", action="store_true", help="also the verification figures of each solve")
     ap.add_argument("--sweeps", action="store_true", help="also the tables of three shipped sweeps")
     a = ap.parse_args()
@@ -110,21 +114,40 @@ def main():
         args = ["impulsive", cfg, "--json", "--isp-s", "300"]
         x, y = run(a.old, args), run(a.new, args)
         compare("impulsive " + os.path.basename(cfg), "delta_v_mps", x.get("delta_v_mps"), y.get("delta_v_mps"))
+    cases = ["case-b-planar-12.7", "case-b-planar-25.4", "case-b-planar-31.8", "case-c-3d-12.7",
+             "case-c-3d-25.4", "case-c-3d-50.9", "case-a-rephasing-750km"]
+    limits = []  # each a list of --set assignments
     if a.operations:
-        cases = ["case-b-planar-12.7", "case-b-planar-25.4", "case-b-planar-31.8", "case-c-3d-12.7",
-                 "case-c-3d-25.4", "case-c-3d-50.9", "case-a-rephasing-750km"]
-        limits = ["operations.min_burn_s=300", "operations.min_coast_s=3300", "operations.max_burn_s=1000",
-                  "operations.duty_cycle={window_s: 5880, max_on_s: 2400}",
-                  "operations.duty_cycle={window_s: 3000, max_on_s: 600}"]
+        limits += [[x] for x in ["operations.min_burn_s=300", "operations.min_coast_s=3300",
+                                 "operations.max_burn_s=1000",
+                                 "operations.duty_cycle={window_s: 5880, max_on_s: 2400}",
+                                 "operations.duty_cycle={window_s: 3000, max_on_s: 600}"]]
+    if a.operations_grid:
+        # Every limit alone over its range, and minimum burns and coasts together: 20
+        # settings a case, 140 solves a build (the coasts of 1200-4200 s merge burns, where
+        # the homotopy on opened ends runs).
+        limits += [[f"operations.min_coast_s={c}"] for c in (600, 1200, 1800, 2400, 3000, 3600, 4200)]
+        limits += [[f"operations.min_burn_s={b}"] for b in (60, 150, 600, 1200)]
+        limits += [[f"operations.max_burn_s={b}"] for b in (500, 2000)]
+        limits += [[f"operations.duty_cycle={{window_s: {w}, max_on_s: {o}}}"]
+                   for w, o in ((5880, 1200), (5880, 3600), (2000, 600))]
+        limits += [["operations.min_burn_s=" + str(b), "operations.min_coast_s=" + str(c)]
+                   for b, c in ((60, 600), (150, 1800), (300, 3000), (600, 2400))]
+    if limits:
         for case in cases:
-            for limit in limits:
-                args = ["solve", os.path.join("configs", case + ".yaml"), "--set", limit, "--json"]
+            for sets in limits:
+                args = ["solve", os.path.join("configs", case + ".yaml")]
+                for x in sets:
+                    args += ["--set", x]
+                args.append("--json")
+                limit = " ".join(sets)
                 x, y = run(a.old, args), run(a.new, args)
                 name = f"{case} {limit.replace('operations.', '')}"
                 if x["status"] != y["status"]:
                     bad.append(f"{name}: status {x['status']} vs {y['status']}")
                 compare(name, "delta_v_mps", x.get("delta_v_mps"), y.get("delta_v_mps"))
-                compare(name, "penalty_mps", x.get("penalty_mps"), y.get("penalty_mps"))
+                compare(name, "penalty_mps", (x.get("operations") or {}).get("penalty_mps"),
+                        (y.get("operations") or {}).get("penalty_mps"))
                 if len(x.get("switch_times_s") or []) != len(y.get("switch_times_s") or []):
                     bad.append(f"{name}: switch counts differ")
     if a.checks:
