@@ -15,7 +15,7 @@ With --operations, also the 35 pairs of scripts/bench-operations.sh (the seven t
 under min_burn_s 300, min_coast_s 3300, max_burn_s 1000 and the duty cycles {5880, 2400}
 and {3000, 600}): status, delta-v, penalty and switch count, from `roeopt solve --set`.
 Used to check that a change of the operations search leaves every constrained answer alone.
-With --operations-grid, also 140 more: the seven cases under each limit alone over its range
+With --operations-grid, also 448 more: the seven cases under each limit alone over its range
 and under minimum burns and coasts together (the list in the code).
 
 With --checks, also each solve's verification figures (the `checks` object), of these and
@@ -123,16 +123,23 @@ def main():
                                  "operations.duty_cycle={window_s: 5880, max_on_s: 2400}",
                                  "operations.duty_cycle={window_s: 3000, max_on_s: 600}"]]
     if a.operations_grid:
-        # Every limit alone over its range, and minimum burns and coasts together: 20
-        # settings a case, 140 solves a build (the coasts of 1200-4200 s merge burns, where
-        # the homotopy on opened ends runs).
-        limits += [[f"operations.min_coast_s={c}"] for c in (600, 1200, 1800, 2400, 3000, 3600, 4200)]
-        limits += [[f"operations.min_burn_s={b}"] for b in (60, 150, 600, 1200)]
-        limits += [[f"operations.max_burn_s={b}"] for b in (500, 2000)]
+        # Every limit alone over its range, and minimum burns and coasts together: 64
+        # settings a case, 448 solves a build. The coasts of 2400-4800 s merge burns, where
+        # the second pass's homotopies run.
+        coasts = sorted(set([600, 1200, 1800] + list(range(2400, 4801, 150))))
+        limits += [[f"operations.min_coast_s={c}"] for c in coasts]
+        limits += [[f"operations.min_burn_s={b}"] for b in [60, 150] + list(range(100, 1501, 100))]
+        limits += [[f"operations.max_burn_s={b}"] for b in (300, 500, 700, 1500, 2000)]
         limits += [[f"operations.duty_cycle={{window_s: {w}, max_on_s: {o}}}"]
-                   for w, o in ((5880, 1200), (5880, 3600), (2000, 600))]
+                   for w, o in [(5880, o) for o in range(600, 3601, 300)] + [(2000, 600)]]
         limits += [["operations.min_burn_s=" + str(b), "operations.min_coast_s=" + str(c)]
-                   for b, c in ((60, 600), (150, 1800), (300, 3000), (600, 2400))]
+                   for b, c in ((60, 600), (150, 1800), (300, 3000), (600, 2400), (200, 2000), (200, 2800),
+                                (200, 3500), (500, 2000), (500, 2800), (500, 3500))]
+    # The constrained solves' outcomes, old against new: a change of the search is judged
+    # by what it gains and loses (a converged plan is a valid plan: a cheaper one is better).
+    outcomes = {"both converged, same delta-v": 0, "both converged, new cheaper": 0,
+                "both converged, new dearer": 0, "converged in new only": 0, "converged in old only": 0,
+                "neither converged": 0}
     if limits:
         for case in cases:
             for sets in limits:
@@ -145,6 +152,15 @@ def main():
                 name = f"{case} {limit.replace('operations.', '')}"
                 if x["status"] != y["status"]:
                     bad.append(f"{name}: status {x['status']} vs {y['status']}")
+                cx, cy = x["status"] == "converged", y["status"] == "converged"
+                if cx and cy:
+                    dx, dy = x["delta_v_mps"], y["delta_v_mps"]
+                    key = ("same delta-v" if abs(dx - dy) <= a.tolerance * abs(dx)
+                           else "new cheaper" if dy < dx else "new dearer")
+                    outcomes["both converged, " + key] += 1
+                else:
+                    outcomes["converged in new only" if cy else "converged in old only" if cx
+                             else "neither converged"] += 1
                 compare(name, "delta_v_mps", x.get("delta_v_mps"), y.get("delta_v_mps"))
                 compare(name, "penalty_mps", (x.get("operations") or {}).get("penalty_mps"),
                         (y.get("operations") or {}).get("penalty_mps"))
@@ -199,6 +215,8 @@ def main():
                     print(f"{sweep:22s} {column:30s} largest relative difference {rel:.1e}")
                     if column == "delta_v_mps" and rel != 0:
                         bad.append(f"{sweep}: delta_v_mps differs (relative {rel:.1e})")
+    if limits:
+        print("constrained solves: " + ", ".join(f"{k} {v}" for k, v in outcomes.items()))
     print(f"largest relative difference: {worst:.1e} (tolerance {a.tolerance:g})")
     for b in bad:
         print("DIFFERS:", b, file=sys.stderr)
