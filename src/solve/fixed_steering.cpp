@@ -195,6 +195,7 @@ fixed_evaluation fly_burns(const transfer_problem& problem, const planner_model&
   const double flow = problem.thrust_N / problem.exhaust_velocity_mps;
   vec6 x = problem.roe_initial_m;
   double m = problem.mass_kg;
+  double burn_steps = 0;
   // dX/dt = A(t) X + B(t) T/m u on a burn, A(t) X on a coast; dm/dt = -T/c on a burn.
   const auto flow_of = [&](double t, const vec6& state, double mass, const vec3* u, vec6& dx, double& dm) {
     dx = model.state_matrix_at(t) * state;
@@ -211,6 +212,7 @@ fixed_evaluation fly_burns(const transfer_problem& problem, const planner_model&
     // segment's ends, so the integrand is smooth inside).
     const double most = u ? 0.125 : period_s / 1024;
     const int steps = std::max(1, static_cast<int>(std::ceil((t1 - t0) / most)));
+    if (u) burn_steps += steps;
     const double h = (t1 - t0) / steps;
     for (int s = 0; s < steps; ++s) {
       const double t = t0 + s * h;
@@ -235,6 +237,7 @@ fixed_evaluation fly_burns(const transfer_problem& problem, const planner_model&
   fixed_evaluation out;
   out.roe_final_m = x;
   out.mass_final_kg = m;
+  out.mass_rounding_kg = (burn_steps + 16) * std::numeric_limits<double>::epsilon() * problem.mass_kg;
   return out;
 }
 
@@ -290,12 +293,14 @@ burn_table_check check_burn_table(const transfer_problem& problem, const solver_
   // positive Gauss sum, parallel to it but for rounding. |vector| / dv off 1 by at most
   // 1e-12 plus 16 ulps of m0 over the burn's drop: dv_mps is c ln of two masses near m0
   // (2 s at 0.035 N and c = 7479 m/s drop 9.4e-6 kg of 350 kg, whose ulp is 6e-9 of it).
-  // The masses to 1e-12 m0: RK4 is exact for the linear mass, 1e-12 relative is its sums'
-  // rounding. The target to accept_terminal_error_m, as any plan's.
+  // The masses to the flight's rounding (fixed_evaluation::mass_rounding_kg; at least 1e-12
+  // m0): RK4 is exact for the linear mass, and each 1/8-s step adds a rounded term (two
+  // burns of 1640 s, case B 25.4 under min_burn_s 1100: 6.5e-10 kg, 1.9e-12 of m0, within
+  // its 26,256 steps' 2.0e-9 kg). The target to accept_terminal_error_m, as any plan's.
   const double drop = flow * plan.burn_s;
   const double direction_tolerance = 1e-12 + 16 * std::numeric_limits<double>::epsilon() * problem.mass_kg / drop;
   out.ok = out.worst_angle_rad <= 1e-12 && out.worst_direction <= direction_tolerance &&
-           out.worst_mass_kg <= 1e-12 * problem.mass_kg &&
+           out.worst_mass_kg <= std::max(1e-12 * problem.mass_kg, flown.mass_rounding_kg) &&
            out.table_terminal_error_m <= options.accept_terminal_error_m;
   std::ostringstream line;
   line.precision(3);
@@ -1063,8 +1068,9 @@ bool apply_fixed_steering(const transfer_problem& problem, const solver_options&
   v.terminal_ok = v.terminal_error_m <= options.accept_terminal_error_m &&
                   v.independent_terminal_error_m <= options.accept_terminal_error_m;
   // The Runge-Kutta flight's mass against the plan's: the same T/c k min_burn_s (RK4 is
-  // exact for a linear mass; 1e-12 relative is the sum's rounding).
-  const bool mass_ok = std::abs(flown.mass_final_kg - found.mass_final_kg) <= 1e-12 * problem.mass_kg;
+  // exact for a linear mass; the flight's rounding, at least 1e-12 relative, as above).
+  const bool mass_ok =
+      std::abs(flown.mass_final_kg - found.mass_final_kg) <= std::max(1e-12 * problem.mass_kg, flown.mass_rounding_kg);
   checks.push_back("target: " + figure(v.terminal_error_m) + " m (quadrature), " +
                    figure(v.independent_terminal_error_m) + " m (Runge-Kutta flight), final mass " +
                    (mass_ok ? "the same" : "DIFFERS") + ", " + (v.terminal_ok && mass_ok ? "ok" : "FAILS"));

@@ -46,6 +46,7 @@
 // angles (fixed_plan_starts), each in turn until one converges, so that a start near
 // that pair (or any other whose Newton fails) only costs its iterations.
 #include <array>
+#include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
@@ -90,6 +91,10 @@ struct fixed_evaluation {
   double mass_final_kg = 0;
   matx jacobian;     // dimension x unknowns (only with_jacobian)
   vecx length_rate;  // d X(tf) / d (n burn_s), every burn lengthened at once (only with_jacobian)
+  // What the Runge-Kutta flight's mass may be off by from rounding alone [kg]: each of its
+  // burn steps adds one rounded term to a mass near m0, at most half an ulp of it; counted
+  // as a whole ulp a step, plus 16 (NaN but from the flight).
+  double mass_rounding_kg = NAN;
 };
 fixed_evaluation evaluate_fixed_plan(const transfer_problem& problem, const planner_model& model,
                                      const fixed_plan& plan, bool with_jacobian);
