@@ -432,7 +432,7 @@ TEST_CASE("operations: constraints that cannot reach the target are proven infea
         solve_status::infeasible);
 }
 
-TEST_CASE("operations: min_coast_s 3300 on the 12.7 cases: a two-burn optimum with a coast opened at t = 0",
+TEST_CASE("operations: min_coast_s 3300 on the 12.7 cases: a two-burn optimum with a coast opened at an end",
           "[numeric][operations]") {
   // Not infeasible: one burn over all of [0, tf] meets min_coast_s (it has no coast between
   // burns), and by the bang-bang principle (a linear system, the control's extreme points
@@ -459,7 +459,12 @@ TEST_CASE("operations: min_coast_s 3300 on the 12.7 cases: a two-burn optimum wi
     }
     CHECK(o.max_free_switching <= 1e-9);
     CHECK(r.checks.all_ok());
-    CHECK(!r.thrust_on_at_start);  // the coast opened at t = 0
+    // A coast opened at one end: at tf, the cheaper of the two (case B: 0.586 m/s against
+    // 0.730 m/s with the coast at t = 0, which the search kept while it stopped at the
+    // first opening that converged; scripts/compare_answers.py --operations-grid).
+    const bool on_at_end = r.thrust_on_at_start != (r.switch_times_s.size() % 2 == 1);
+    CHECK(r.thrust_on_at_start);
+    CHECK(!on_at_end);
     // Why the second pass must try every schedule of three burns (README, "Flyable
     // plans", Speed): one has two interior coasts of at least min_coast_s, so burns at
     // most tf - 2 min_coast_s, less than this plan of two burns; at constant thrust and
@@ -493,6 +498,39 @@ TEST_CASE("operations: min_coast_s 3300 on the 12.7 cases: a two-burn optimum wi
       INFO("moved switches starting " << move.front() << " by " << delta << " s: Mayer change " << d.mayer_kg());
       CHECK(d.target_moved_m > 1e-3);
       CHECK(std::abs(d.mayer_kg()) < 1e-2 * first_order);
+    }
+  }
+}
+
+TEST_CASE("operations: a longer min_coast_s never gives a cheaper plan", "[numeric][operations]") {
+  // Every plan that meets a longer minimum coast meets a shorter one: the optimum's cost
+  // cannot fall as min_coast_s grows. The search keeps the cheapest of the plans it
+  // finds, so a plan dearer than a longer limit's is one it missed. Case A under 3600 s
+  // came back at 0.489 m/s while 4200 s gave 0.321 m/s: the second pass stopped at the
+  // first way of opening the ends that converged (a coast at t = 0), not the cheapest
+  // (one at each end). Known exception, not in this test (README, "Flyable plans"):
+  // case C 25.4 under 3600 s (0.674 m/s) misses the 4200 s plan (0.604 m/s), which
+  // removes a coast of 3860 s, one the search keeps because it meets 3600 s.
+  struct series {
+    const char* name;
+    std::vector<double> min_coasts_s;
+  };
+  for (const series& s : {series{"case-a-rephasing-750km.yaml", {3000, 3300, 3600, 4200}},
+                          series{"case-b-planar-12.7.yaml", {2400, 2700, 3000, 3300, 3600}},
+                          series{"case-c-3d-12.7.yaml", {2400, 2700, 3000, 3300, 3600}}}) {
+    double previous = 0;
+    for (double coast : s.min_coasts_s) {
+      INFO(s.name << " min_coast_s " << coast);
+      const case_config c = load(s.name, {"operations.min_coast_s=" + std::to_string(coast)});
+      const solve_result r = solve_operational(c.problem, c.solver, std::nullopt, c.operations);
+      INFO(r.message);
+      REQUIRE(r.status == solve_status::converged);
+      check_limits(r, c.operations, c.problem.duration_s);
+      // 1e-9 relative (scripts/compare_answers.py's "unchanged"): two solves of one plan
+      // from different starts differ by the Newton tolerance (case A's plan under 3600 s
+      // and 4200 s: 5e-12 relative).
+      CHECK(r.delta_v_mps >= previous * (1 - 1e-9));
+      previous = r.delta_v_mps;
     }
   }
 }

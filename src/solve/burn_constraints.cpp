@@ -729,13 +729,14 @@ double schedule_burn_bound_s(int burns, const operations_limits& lim, double tf)
 
 // needed_burn_s: the burn time every plan needs, from the certified dual bound (a schedule
 // that cannot burn as long cannot reach the target, and is not solved).
-// open_ends: a merged schedule that does not converge from the unconstrained costates is
-// retried with coasts opened at its ends (with_end_coasts) by the Newton homotopy;
+// open_ends: 0, or a merged schedule that does not converge from the unconstrained
+// costates retried with a coast opened at its start (1), at its end (2) or at both (3)
+// (with_end_coasts) by the Newton homotopy;
 // known_merged_failure: that direct solve's message where a first pass already made it
 // (the same solve from the same start: it is not repeated).
 candidate_plan active_set(const shooting_problem& shooting, const solver_options& options, const vecx& start_u,
                           std::vector<arc> arcs, const operations_limits& lim, double needed_burn_s, int& iterations,
-                          bool open_ends, const std::string* known_merged_failure = nullptr) {
+                          int open_ends, const std::string* known_merged_failure = nullptr) {
   candidate_plan plan;
   const transfer_problem& p = shooting.problem();
   const double tf = p.duration_s;
@@ -810,9 +811,12 @@ candidate_plan active_set(const shooting_problem& shooting, const solver_options
       // terminal state (on the boundary of what its arcs reach) cannot come back to the
       // target unless its burns leave t = 0 or tf. Measured: case B and C 12.7 with
       // min_coast_s 3300, whose two-burn optimum starts with a coast of 1358 s (B).
-      for (int ends = 1; open_ends && !d.converged && ends <= 3; ++ends) {
-        direct = with_end_coasts(after, (ends & 1) != 0, (ends & 2) != 0);
-        if (direct.size() == after.size()) continue;
+      if (open_ends != 0 && !d.converged) {
+        direct = with_end_coasts(after, (open_ends & 1) != 0, (open_ends & 2) != 0);
+        if (direct.size() == after.size()) {
+          plan.why = "no coast to open at the schedule's ends";  // (the caller does not ask)
+          return plan;
+        }
         d = solve_homotopy(shooting, options, u, direct, lim, iterations);
       }
       if (!d.converged) {
@@ -1210,17 +1214,25 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
       } else {
         ++report.candidates;
       }
-      candidate_plan plan =
-          active_set(shooting, options, start_u, arcs, lim, needed_burn_s, iterations, open_ends, known_merged_failure);
-      if (!plan.ok) {
-        last_why = plan.why;
-        if (!open_ends) first_pass.push_back({signature, plan.why, plan.merged_failure});
-        continue;
+      // The second pass solves each way of opening the ends as a plan of its own, and
+      // keeps the cheapest: the first that converged was not always the cheapest (case A
+      // under min_coast_s 3600: a coast opened at t = 0 gave 0.489 m/s, one at each end
+      // 0.321 m/s; scripts/compare_answers.py --operations-grid).
+      for (const int ends : open_ends ? std::vector<int>{1, 2, 3} : std::vector<int>{0}) {
+        // (An end that is a coast already has none to open.)
+        if (ends != 0 && with_end_coasts(after, (ends & 1) != 0, (ends & 2) != 0).size() == after.size()) continue;
+        candidate_plan plan =
+            active_set(shooting, options, start_u, arcs, lim, needed_burn_s, iterations, ends, known_merged_failure);
+        if (!plan.ok) {
+          last_why = plan.why;
+          if (!open_ends) first_pass.push_back({signature, plan.why, plan.merged_failure});
+          continue;
+        }
+        plan.decisions = decisions;
+        if (plan.arcs.front().burn != original.front().burn) plan.decisions.push_back("a coast opened at t = 0");
+        if (plan.arcs.back().burn != original.back().burn) plan.decisions.push_back("a coast opened at tf");
+        if (!best.ok || plan.final_mass > best.final_mass) best = std::move(plan);
       }
-      plan.decisions = decisions;
-      if (plan.arcs.front().burn != original.front().burn) plan.decisions.push_back("a coast opened at t = 0");
-      if (plan.arcs.back().burn != original.back().burn) plan.decisions.push_back("a coast opened at tf");
-      if (!best.ok || plan.final_mass > best.final_mass) best = std::move(plan);
     }
   }
   result.iterations += iterations;
