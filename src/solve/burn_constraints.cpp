@@ -315,7 +315,8 @@ struct arc_solution {
 arc_solution solve_arc_system(const shooting_problem& shooting, const solver_options& options, const vecx& start_u,
                               const std::vector<arc>& arcs, const std::vector<window_hold>& windows,
                               const operations_limits& lim, int max_iterations, const vecx* offset = nullptr,
-                              vecx* residual_at_start = nullptr, const arc_solution* known = nullptr) {
+                              vecx* residual_at_start = nullptr, const arc_solution* known = nullptr,
+                              bool waypoint = false) {
   arc_solution out;
   const arc_system sys = system_of(arcs, windows, lim);
   if (!sys.valid) {
@@ -452,6 +453,11 @@ arc_solution solve_arc_system(const shooting_problem& shooting, const solver_opt
   // with the sensitivities costs 1.7 times one without, and an accepted trial (most of
   // them) needed both; the iterates are the same.
   settings.eager_jacobian = true;
+  // A waypoint of a continuation (s < 1) is only the next step's start: it is not
+  // polished (the polish's chord steps, and the propagation with the Jacobian its last
+  // point then needs, serve the answer's reproducibility, which the last step's own
+  // polish gives).
+  if (waypoint) settings.polish_error = 1.0;
   const newton_outcome newton = damped_newton(function, z, tolerances, settings);
   out.iterations = newton.iterations;
   out.message = newton.message;
@@ -553,7 +559,7 @@ arc_solution solve_continued(const shooting_problem& shooting, const solver_opti
       trial_windows[w].target = window_from[w] + next * (window_to[w] - window_from[w]);
     return solve_arc_system(shooting, options, u, trial, trial_windows, lim,
                             smallest_step < 1 ? step_iterations : single_step_iterations, nullptr, nullptr,
-                            start ? start : known);
+                            start ? start : known, next < 1);
   };
   last = follow_path(held_at, start_u, arcs, tf, 1.0, smallest_step, max_failures, iterations, std::move(last));
   if (!last.converged) return last;
@@ -596,7 +602,7 @@ arc_solution solve_homotopy(const shooting_problem& shooting, const solver_optio
   auto offset_at = [&](double next, const vecx& u, const arc_solution* from) {
     const vecx offset = (1 - next) * r0;
     return solve_arc_system(shooting, options, u, arcs, none, lim, step_iterations, &offset, nullptr,
-                            from ? from : &start);
+                            from ? from : &start, next < 1);
   };
   return follow_path(offset_at, start_u, arcs, tf, 0.25, smallest_step, max_failures, iterations, std::move(last));
 }
