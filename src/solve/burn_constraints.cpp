@@ -482,25 +482,45 @@ void take_switches(std::vector<arc>& arcs, const arc_solution& sol, double tf) {
 // the step (to at most 1), a failed one halves it from its real length (a step cut short
 // by s + step > 1 included). The path is given up below smallest_step or after more than
 // max_failures failures: a path that needs more crosses a change of structure.
+// stop_at_vanishing_arc: also given up at a failed step after a waypoint where an arc's
+// length, carried on along the line of the last step taken (its change over that step),
+// reaches zero before s = 1. The path is then heading for a change of structure, an arc
+// that has to go, and a shorter step only comes closer to it. A rule, measured, not
+// proven (solve_homotopy).
 template <class SolveAt>
 arc_solution follow_path(SolveAt&& solve_at, vecx u, std::vector<arc>& arcs, double tf, double step,
-                         double smallest_step, int max_failures, int& iterations, arc_solution last) {
+                         double smallest_step, int max_failures, int& iterations, arc_solution last,
+                         bool stop_at_vanishing_arc = false) {
   double s = 0;
   int failures = 0;
   std::optional<arc_solution> converged;  // the last converged step (where the next starts)
+  bool vanishing = false;
   while (s < 1) {
     const double next = std::min(1.0, s + step);
     arc_solution sol = solve_at(next, u, converged ? &*converged : nullptr);
     iterations += sol.iterations;
     if (sol.converged) {
       const double taken = next - s;
+      const std::vector<arc> before = arcs;
       s = next;
       u = sol.unknowns;
       take_switches(arcs, sol, tf);
       converged = sol;
       last = std::move(sol);
       step = std::min(1.0, 2 * taken);
+      vanishing = false;
+      if (stop_at_vanishing_arc)
+        for (std::size_t j = 0; j < arcs.size(); ++j) {
+          const double rate = (arcs[j].length() - before[j].length()) / taken;
+          vanishing = vanishing || arcs[j].length() + rate * (1 - s) <= 0;
+        }
     } else {
+      if (vanishing) {
+        last = std::move(sol);
+        last.converged = false;
+        last.message = "an arc vanishes along the path (" + last.message + ")";
+        return last;
+      }
       last = std::move(sol);
       last.converged = false;
       step = (next - s) / 2;
@@ -591,12 +611,21 @@ arc_solution solve_homotopy(const shooting_problem& shooting, const solver_optio
   }
   const double tf = shooting.problem().duration_s;
   // The step limits of solve_continued's continuation: 14 iterations a step, down to
-  // 1/64 of the path; but at most one failed step, where the continuation allows two:
-  // every homotopy that converged on the thesis cases' 35 operations pairs and in the
-  // [operations] tests (20) took no failed step, while the hundreds that fail each
-  // reached the limit of failures. A rule, not a proof:
-  // it changed no answer there (scripts/compare_answers.py --operations), and cuts case
-  // B 12.7 under min_coast_s 3300 from 146 M to 117 M instructions (README, "Flyable plans").
+  // 1/64 of the path; but at most one failed step, where the continuation allows two (on
+  // the thesis cases' 35 operations pairs no homotopy that converged took a failed step;
+  // on 119 more solves, the seven cases under min_coast_s 600-4500 s and six pairs of
+  // minimum burn and coast, 26 of the 124 that converged took one). And a failed step
+  // after a waypoint whose line takes an arc to zero before s = 1 ends the path
+  // (follow_path's stop_at_vanishing_arc): the other 362 of those 486 homotopies fail,
+  // most with an arc shrinking step by step towards zero (case B 12.7 under min_coast_s
+  // 3300: 1135, 817, 142 s at s = 0, 0.25, 0.75, then a failed step). Both are rules,
+  // not proofs; with them no answer changed on the 35 pairs and the 448 settings of
+  // scripts/compare_answers.py --operations-grid (every status the same, delta-v
+  // identical), and case B 12.7 under min_coast_s 3300 takes 101.1 M instructions
+  // instead of 115.7 M (README, "Flyable plans"). Stopping at a waypoint whose line takes
+  // an arc to zero, without waiting for a failed step, lost a plan (case C 50.9 under
+  // min_coast_s 4350: an arc of 350, 237, 44 s at s = 0, 0.25, 0.75 came back to 343 s
+  // at s = 1).
   constexpr double smallest_step = 1.0 / 64;
   constexpr int step_iterations = 14, max_failures = 1;
   auto offset_at = [&](double next, const vecx& u, const arc_solution* from) {
@@ -604,7 +633,8 @@ arc_solution solve_homotopy(const shooting_problem& shooting, const solver_optio
     return solve_arc_system(shooting, options, u, arcs, none, lim, step_iterations, &offset, nullptr,
                             from ? from : &start, next < 1);
   };
-  return follow_path(offset_at, start_u, arcs, tf, 0.25, smallest_step, max_failures, iterations, std::move(last));
+  return follow_path(offset_at, start_u, arcs, tf, 0.25, smallest_step, max_failures, iterations, std::move(last),
+                     true);
 }
 
 // The KKT multipliers of the held constraints (holds_of's order): d m/dt_i + sum_c mu_c
