@@ -535,6 +535,22 @@ TEST_CASE("operations: a longer min_coast_s never gives a cheaper plan", "[numer
   }
 }
 
+TEST_CASE("operations: a plan that fails its verification gives way to the next cheapest", "[numeric][operations]") {
+  // Case B 12.7 under min_coast_s 3750: the cheapest plan found (a coast opened at tf)
+  // lands 0.19 m off the target in the verification's independent flight, and the result
+  // was failed; the next (a coast opened at t = 0, 0.743 m/s) passes every check.
+  const case_config c = load("case-b-planar-12.7.yaml", {"operations.min_coast_s=3750"});
+  const solve_result r = solve_operational(c.problem, c.solver, std::nullopt, c.operations);
+  INFO(r.message);
+  REQUIRE(r.status == solve_status::converged);
+  CHECK(r.checks.all_ok());
+  CHECK(r.message.find("1 cheaper plan found failed verification") != std::string::npos);
+  check_limits(r, c.operations, c.problem.duration_s);
+  CHECK(!r.thrust_on_at_start);  // the coast opened at t = 0
+  REQUIRE(r.operations);
+  CHECK(r.operations->message == r.message);
+}
+
 TEST_CASE("operations: windows held whole that cannot burn what every plan needs are not solved",
           "[numeric][operations]") {
   // Case C 12.7 under 2400 s in any 5880 s: its first window holds burns 0-2 whole, then

@@ -1164,7 +1164,8 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
     std::optional<std::string> merged_failure;
   };
   std::vector<first_pass_outcome> first_pass;
-  candidate_plan best;
+  candidate_plan best;                // the cheapest plan found
+  std::vector<candidate_plan> plans;  // every plan found
   std::string last_why;
   int iterations = 0;
   // A first pass as the structures come; only if none converges, a second in which the
@@ -1267,6 +1268,7 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
         plan.decisions = decisions;
         if (plan.arcs.front().burn != original.front().burn) plan.decisions.push_back("a coast opened at t = 0");
         if (plan.arcs.back().burn != original.back().burn) plan.decisions.push_back("a coast opened at tf");
+        plans.push_back(plan);
         if (!best.ok || plan.final_mass > best.final_mass) best = std::move(plan);
       }
     }
@@ -1311,111 +1313,140 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
                         " structures tried" + (last_why.empty() ? "" : "; last: " + last_why) + "); " + not_proven);
   }
 
-  // The constrained plan replaces the result; its switch list is part of the answer.
-  const shooting_costates costates = shooting.costates_from_unknowns(best.solution.unknowns);
-  const shooting_evaluation& ev = best.solution.at.terminal;
-  result.lambda0 = costates.lambda0;
-  result.lambda_m0 = costates.lambda_m0;
-  result.final_mass_kg = ev.mass_final_kg;
-  result.propellant_kg = problem.mass_kg - ev.mass_final_kg;
-  result.delta_v_mps = problem.exhaust_velocity_mps * std::log(problem.mass_kg / ev.mass_final_kg);
-  result.switch_times_s = best.solution.switches;
-  result.thrust_on_at_start = best.arcs.front().burn;
-  result.schedule_prescribed = true;
-  result.singular_arc = false;
-  double burn_time = 0;
-  int burns = 0;
-  for (const arc& a : best.arcs)
-    if (a.burn) burn_time += a.length(), ++burns;
-  result.burn_time_s = burn_time;
-  result.burn_arcs = burns;
-  result.terminal_error_vector_m = ev.roe_final_m - problem.roe_final_m;
-  result.terminal_error_m = result.terminal_error_vector_m.head(problem.dimension).lpNorm<Eigen::Infinity>();
-  const double gap_unconstrained = result.optimality_gap;
-  result.optimality_gap = (result.delta_v_mps - result.dual_bound_mps) / result.delta_v_mps;
+  // The constrained plan replaces the result (its switch list is part of the answer), and
+  // is verified. The plans are adopted cheapest first, each from the unconstrained result
+  // and report: a plan that fails its verification gives way to the next that passes (case
+  // B 12.7 under min_coast_s 3750: the cheapest, a coast opened at tf, lands 0.19 m off in
+  // the independent flight; the next, a coast at t = 0, passes every check), and where
+  // none passes, the cheapest's failure is the answer.
+  const solve_result unconstrained_result = result;
+  const operations_report unconstrained_report = report;
+  const auto adopt = [&](const candidate_plan& plan) {
+    result = unconstrained_result;
+    report = unconstrained_report;
+    // The constrained plan replaces the result; its switch list is part of the answer.
+    const shooting_costates costates = shooting.costates_from_unknowns(plan.solution.unknowns);
+    const shooting_evaluation& ev = plan.solution.at.terminal;
+    result.lambda0 = costates.lambda0;
+    result.lambda_m0 = costates.lambda_m0;
+    result.final_mass_kg = ev.mass_final_kg;
+    result.propellant_kg = problem.mass_kg - ev.mass_final_kg;
+    result.delta_v_mps = problem.exhaust_velocity_mps * std::log(problem.mass_kg / ev.mass_final_kg);
+    result.switch_times_s = plan.solution.switches;
+    result.thrust_on_at_start = plan.arcs.front().burn;
+    result.schedule_prescribed = true;
+    result.singular_arc = false;
+    double burn_time = 0;
+    int burns = 0;
+    for (const arc& a : plan.arcs)
+      if (a.burn) burn_time += a.length(), ++burns;
+    result.burn_time_s = burn_time;
+    result.burn_arcs = burns;
+    result.terminal_error_vector_m = ev.roe_final_m - problem.roe_final_m;
+    result.terminal_error_m = result.terminal_error_vector_m.head(problem.dimension).lpNorm<Eigen::Infinity>();
+    const double gap_unconstrained = result.optimality_gap;
+    result.optimality_gap = (result.delta_v_mps - result.dual_bound_mps) / result.delta_v_mps;
 
-  // Its conditions.
-  report.solved = true;
-  report.penalty_mps = result.delta_v_mps - report.delta_v_unconstrained_mps;
-  report.decisions = best.decisions;
-  const double mu_tolerance = 1e-6 * problem.thrust_N / problem.exhaust_velocity_mps;
-  bool multipliers_ok = true;
-  report.max_free_switching = 0;
-  report.max_limit_violation_s = 0;
-  std::vector<bool> free_node(best.arcs.size() + 1, true);
-  for (std::size_t j = 0; j < best.arcs.size(); ++j) {
-    const arc& a = best.arcs[j];
-    if (const auto broken = broken_limit(best.arcs, j, lim)) {
-      const double limit = lim.limit_of(*broken);
-      report.max_limit_violation_s = std::max(report.max_limit_violation_s, std::abs(a.length() - limit));
+    // Its conditions.
+    report.solved = true;
+    report.penalty_mps = result.delta_v_mps - report.delta_v_unconstrained_mps;
+    report.decisions = plan.decisions;
+    const double mu_tolerance = 1e-6 * problem.thrust_N / problem.exhaust_velocity_mps;
+    bool multipliers_ok = true;
+    report.max_free_switching = 0;
+    report.max_limit_violation_s = 0;
+    std::vector<bool> free_node(plan.arcs.size() + 1, true);
+    for (std::size_t j = 0; j < plan.arcs.size(); ++j) {
+      const arc& a = plan.arcs[j];
+      if (const auto broken = broken_limit(plan.arcs, j, lim)) {
+        const double limit = lim.limit_of(*broken);
+        report.max_limit_violation_s = std::max(report.max_limit_violation_s, std::abs(a.length() - limit));
+      }
+      if (!a.hold) continue;
+      free_node[j] = free_node[j + 1] = false;
+      active_constraint c;
+      c.kind = to_text(*a.hold);
+      c.arc = static_cast<int>(j);
+      c.start_s = a.start;
+      c.end_s = a.end;
+      c.limit_s = lim.limit_of(*a.hold);
+      c.multiplier_kg_per_s = plan.mu[report.active.size()];
+      c.sign_ok = c.multiplier_kg_per_s >= -mu_tolerance;
+      multipliers_ok = multipliers_ok && c.sign_ok;
+      report.max_limit_violation_s = std::max(report.max_limit_violation_s, std::abs(a.length() - c.limit_s));
+      report.active.push_back(c);
     }
-    if (!a.hold) continue;
-    free_node[j] = free_node[j + 1] = false;
-    active_constraint c;
-    c.kind = to_text(*a.hold);
-    c.arc = static_cast<int>(j);
-    c.start_s = a.start;
-    c.end_s = a.end;
-    c.limit_s = lim.limit_of(*a.hold);
-    c.multiplier_kg_per_s = best.mu[report.active.size()];
-    c.sign_ok = c.multiplier_kg_per_s >= -mu_tolerance;
-    multipliers_ok = multipliers_ok && c.sign_ok;
-    report.max_limit_violation_s = std::max(report.max_limit_violation_s, std::abs(a.length() - c.limit_s));
-    report.active.push_back(c);
-  }
-  const std::size_t held_arcs = report.active.size();
-  for (std::size_t w = 0; w < best.windows.size(); ++w) {
-    const window_hold& h = best.windows[w];
-    active_constraint c;
-    c.kind = "duty_cycle";
-    c.arc = h.first;
-    c.start_s = best.arcs[static_cast<std::size_t>(h.first)].start;
-    c.end_s = best.arcs[static_cast<std::size_t>(h.last)].end;
-    c.limit_s = lim.max_on;
-    c.multiplier_kg_per_s = best.mu[held_arcs + w];
-    c.sign_ok = c.multiplier_kg_per_s >= -mu_tolerance;
-    multipliers_ok = multipliers_ok && c.sign_ok;
-    report.max_limit_violation_s =
-        std::max(report.max_limit_violation_s, std::abs(window_value(best.arcs, h, lim.window) - lim.max_on));
-    for (int j = h.straddling ? h.first + 1 : h.first; j <= h.last; j += 2)
-      free_node[static_cast<std::size_t>(j)] = free_node[static_cast<std::size_t>(j) + 1] = false;
-    report.active.push_back(c);
-  }
-  for (std::size_t i = 1; i < best.arcs.size(); ++i)
-    if (free_node[i])
-      report.max_free_switching = std::max(report.max_free_switching, std::abs(best.solution.at.switching[i - 1]));
+    const std::size_t held_arcs = report.active.size();
+    for (std::size_t w = 0; w < plan.windows.size(); ++w) {
+      const window_hold& h = plan.windows[w];
+      active_constraint c;
+      c.kind = "duty_cycle";
+      c.arc = h.first;
+      c.start_s = plan.arcs[static_cast<std::size_t>(h.first)].start;
+      c.end_s = plan.arcs[static_cast<std::size_t>(h.last)].end;
+      c.limit_s = lim.max_on;
+      c.multiplier_kg_per_s = plan.mu[held_arcs + w];
+      c.sign_ok = c.multiplier_kg_per_s >= -mu_tolerance;
+      multipliers_ok = multipliers_ok && c.sign_ok;
+      report.max_limit_violation_s =
+          std::max(report.max_limit_violation_s, std::abs(window_value(plan.arcs, h, lim.window) - lim.max_on));
+      for (int j = h.straddling ? h.first + 1 : h.first; j <= h.last; j += 2)
+        free_node[static_cast<std::size_t>(j)] = free_node[static_cast<std::size_t>(j) + 1] = false;
+      report.active.push_back(c);
+    }
+    for (std::size_t i = 1; i < plan.arcs.size(); ++i)
+      if (free_node[i])
+        report.max_free_switching = std::max(report.max_free_switching, std::abs(plan.solution.at.switching[i - 1]));
 
-  // The verification's figures of the constrained plan (its schedule prescribed): the
-  // terminal error, lambda_m(tf) and the primer alignment; the switching check is this
-  // method's (free switches at S = 0, limits held, multipliers >= 0), and the gap check
-  // the unconstrained optimum's (the constrained gap includes the penalty).
-  const verification_report checked = verify_solution(problem, options, result);
-  result.checks = checked;
-  constexpr double free_switching_limit = 1e-9;  // c S(t_i); Newton solves it to 1e-14
-  result.checks.switching_ok =
-      multipliers_ok && report.max_free_switching <= free_switching_limit && report.max_limit_violation_s <= 1e-6;
-  result.checks.gap_ok = gap_unconstrained <= options.accept_optimality_gap;
-  const bool windows = window_ok(best.arcs);
-  std::ostringstream message;
-  if (result.checks.all_ok() && windows) {
-    result.status = solve_status::converged;
-    result.termination = termination_type::converged;
-    message << "converged under the operations constraints (" << report.active.size()
-            << " held at a limit); every check passed";
-  } else {
-    result.status = solve_status::failed;
-    result.termination = termination_type::verification_failed;
-    message << "operations: the constrained plan fails:";
-    if (!result.checks.terminal_ok) message << " terminal error";
-    if (!result.checks.mass_costate_ok) message << " lambda_m(tf)";
-    if (!result.checks.primer_ok) message << " primer alignment";
-    if (!multipliers_ok) message << " a multiplier of the wrong sign";
-    if (report.max_free_switching > free_switching_limit) message << " S != 0 at a free switch";
-    if (report.max_limit_violation_s > 1e-6) message << " a limit broken";
-    if (!windows) message << " the duty cycle (" << seconds(report.max_window_on_s) << " of burn in a window)";
+    // The verification's figures of the constrained plan (its schedule prescribed): the
+    // terminal error, lambda_m(tf) and the primer alignment; the switching check is this
+    // method's (free switches at S = 0, limits held, multipliers >= 0), and the gap check
+    // the unconstrained optimum's (the constrained gap includes the penalty).
+    const verification_report checked = verify_solution(problem, options, result);
+    result.checks = checked;
+    constexpr double free_switching_limit = 1e-9;  // c S(t_i); Newton solves it to 1e-14
+    result.checks.switching_ok =
+        multipliers_ok && report.max_free_switching <= free_switching_limit && report.max_limit_violation_s <= 1e-6;
+    result.checks.gap_ok = gap_unconstrained <= options.accept_optimality_gap;
+    const bool windows = window_ok(plan.arcs);
+    std::ostringstream message;
+    if (result.checks.all_ok() && windows) {
+      result.status = solve_status::converged;
+      result.termination = termination_type::converged;
+      message << "converged under the operations constraints (" << report.active.size()
+              << " held at a limit); every check passed";
+    } else {
+      result.status = solve_status::failed;
+      result.termination = termination_type::verification_failed;
+      message << "operations: the constrained plan fails:";
+      if (!result.checks.terminal_ok) message << " terminal error";
+      if (!result.checks.mass_costate_ok) message << " lambda_m(tf)";
+      if (!result.checks.primer_ok) message << " primer alignment";
+      if (!multipliers_ok) message << " a multiplier of the wrong sign";
+      if (report.max_free_switching > free_switching_limit) message << " S != 0 at a free switch";
+      if (report.max_limit_violation_s > 1e-6) message << " a limit broken";
+      if (!windows) message << " the duty cycle (" << seconds(report.max_window_on_s) << " of burn in a window)";
+    }
+    result.message = message.str();
+    report.message = result.message;
+    return result.status == solve_status::converged;
+  };
+  // (The cheapest is first; the others reaching into the shadow are not adopted, as above.)
+  std::sort(plans.begin(), plans.end(),
+            [](const candidate_plan& x, const candidate_plan& y) { return x.final_mass > y.final_mass; });
+  plans.erase(std::remove_if(
+                  plans.begin() + 1, plans.end(),
+                  [&](const candidate_plan& plan) { return shadow && shadow_touches(*shadow, burns_of(plan.arcs)); }),
+              plans.end());
+  std::size_t adopted = 0;
+  while (!adopt(plans[adopted]) && adopted + 1 < plans.size()) ++adopted;
+  if (result.status != solve_status::converged && adopted > 0) {
+    adopt(plans.front());
+  } else if (adopted > 0) {
+    result.message +=
+        " (" + std::to_string(adopted) + " cheaper plan" + (adopted > 1 ? "s" : "") + " found failed verification)";
+    report.message = result.message;
   }
-  result.message = message.str();
-  report.message = result.message;
   finish();
 }
 
