@@ -501,7 +501,9 @@ arc_solution follow_path(SolveAt&& solve_at, vecx u, std::vector<arc>& arcs, dou
     iterations += sol.iterations;
     if (sol.converged) {
       const double taken = next - s;
-      const std::vector<arc> before = arcs;
+      std::vector<double> lengths_before;
+      if (stop_at_vanishing_arc)
+        for (const arc& a : arcs) lengths_before.push_back(a.length());
       s = next;
       u = sol.unknowns;
       take_switches(arcs, sol, tf);
@@ -509,11 +511,10 @@ arc_solution follow_path(SolveAt&& solve_at, vecx u, std::vector<arc>& arcs, dou
       last = std::move(sol);
       step = std::min(1.0, 2 * taken);
       vanishing = false;
-      if (stop_at_vanishing_arc)
-        for (std::size_t j = 0; j < arcs.size(); ++j) {
-          const double rate = (arcs[j].length() - before[j].length()) / taken;
-          vanishing = vanishing || arcs[j].length() + rate * (1 - s) <= 0;
-        }
+      for (std::size_t j = 0; j < lengths_before.size(); ++j) {
+        const double rate = (arcs[j].length() - lengths_before[j]) / taken;
+        vanishing = vanishing || arcs[j].length() + rate * (1 - s) <= 0;
+      }
     } else {
       if (vanishing) {
         last = std::move(sol);
@@ -1324,7 +1325,6 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
   const auto adopt = [&](const candidate_plan& plan) {
     result = unconstrained_result;
     report = unconstrained_report;
-    // The constrained plan replaces the result; its switch list is part of the answer.
     const shooting_costates costates = shooting.costates_from_unknowns(plan.solution.unknowns);
     const shooting_evaluation& ev = plan.solution.at.terminal;
     result.lambda0 = costates.lambda0;
