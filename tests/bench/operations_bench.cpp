@@ -7,7 +7,10 @@
 // median of the pairs' ratios. Not a unit test: the figures are quoted in the README
 // with the machine they ran on.
 //
-//   build/roeopt_bench_operations [REPEATS]
+//   build/roeopt_bench_operations [REPEATS [CASE LIMIT...]]
+//
+// With CASE (a configs/ name without .yaml) and LIMITs (each a --set assignment, e.g.
+// operations.min_coast_s=3900), that case under each limit instead of the 35 pairs.
 #include <time.h>
 
 #include <algorithm>
@@ -64,19 +67,28 @@ paired_times in_turn(int repeats, F&& first, G&& second) {
 
 int main(int argc, char** argv) {
   const int repeats = argc > 1 ? std::max(1, std::atoi(argv[1])) : 5;
-  const char* cases[] = {"case-b-planar-12.7", "case-b-planar-25.4", "case-b-planar-31.8",    "case-c-3d-12.7",
-                         "case-c-3d-25.4",     "case-c-3d-50.9",     "case-a-rephasing-750km"};
-  const char* limits[] = {"operations.min_burn_s=300", "operations.min_coast_s=3300", "operations.max_burn_s=1000",
-                          "operations.duty_cycle={window_s: 5880, max_on_s: 2400}",
-                          "operations.duty_cycle={window_s: 3000, max_on_s: 600}"};
+  std::vector<std::string> cases = {"case-b-planar-12.7",    "case-b-planar-25.4", "case-b-planar-31.8",
+                                    "case-c-3d-12.7",        "case-c-3d-25.4",     "case-c-3d-50.9",
+                                    "case-a-rephasing-750km"};
+  std::vector<std::string> limits = {"operations.min_burn_s=300", "operations.min_coast_s=3300",
+                                     "operations.max_burn_s=1000",
+                                     "operations.duty_cycle={window_s: 5880, max_on_s: 2400}",
+                                     "operations.duty_cycle={window_s: 3000, max_on_s: 600}"};
+  if (argc > 3) {
+    cases = {argv[2]};
+    limits.assign(argv + 3, argv + argc);
+  } else if (argc == 3) {
+    std::fprintf(stderr, "usage: roeopt_bench_operations [REPEATS [CASE LIMIT...]]\n");
+    return 2;
+  }
   std::printf("%-24s %-54s %9s %9s %7s %12s %s\n", "case", "limit", "plain_ms", "ops_ms", "ratio", "penalty_mps",
               "status");
   double worst_bound = 0;  // the largest ratio among the plans that converged with a limit binding
   double worst_any = 0;    // and among every outcome (failed and infeasible included)
-  for (const char* name : cases) {
+  for (const std::string& name : cases) {
     const std::string path = std::string(ROEOPT_SOURCE_DIR) + "/configs/" + name + ".yaml";
     const case_config plain_config = load_case_config(path);
-    for (const char* limit : limits) {
+    for (const std::string& limit : limits) {
       const case_config c = load_case_config(path, {limit});
       solve_result r;
       const paired_times t = in_turn(
@@ -86,8 +98,8 @@ int main(int argc, char** argv) {
       const bool binding = r.status == solve_status::converged && r.operations && !r.operations->unconstrained_flyable;
       if (binding) worst_bound = std::max(worst_bound, t.ratio);
       worst_any = std::max(worst_any, t.ratio);
-      std::printf("%-24s %-54s %9.3f %9.3f %7.2f %12.3g %s%s\n", name, limit, 1e3 * t.first_s, 1e3 * t.second_s,
-                  t.ratio, penalty, to_string(r.status), binding ? " (a limit binds)" : "");
+      std::printf("%-24s %-54s %9.3f %9.3f %7.2f %12.3g %s%s\n", name.c_str(), limit.c_str(), 1e3 * t.first_s,
+                  1e3 * t.second_s, t.ratio, penalty, to_string(r.status), binding ? " (a limit binds)" : "");
     }
   }
   std::printf("largest ratio where a limit binds and the plan converges: %.2f; over every outcome: %.2f\n", worst_bound,
