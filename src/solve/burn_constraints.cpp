@@ -678,7 +678,19 @@ struct candidate_plan {
   // Set where the merged schedule of a removed coast, solved directly (active_set's
   // round 0), did not converge: that solve's message.
   std::optional<std::string> merged_failure;
+  // Its merged schedule solved to one an earlier structure's had reached (not solved on).
+  bool repeated = false;
 };
+
+// Two solved schedules alike: the same arcs, kinds and holds, every switch within 1e-6 s
+// (the switch times' accuracy, slack_s): the same root of the same system, from which the
+// active set goes on alike.
+bool same_solved_schedule(const std::vector<arc>& a, const std::vector<arc>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t j = 0; j < a.size(); ++j)
+    if (a[j].burn != b[j].burn || a[j].hold != b[j].hold || std::abs(a[j].end - b[j].end) > slack_s) return false;
+  return true;
+}
 
 // The active-set loop from a schedule: solve, hold any free arc that breaks a limit and
 // any window over its budget, release any hold whose multiplier has the wrong sign (or a
@@ -771,9 +783,15 @@ double schedule_burn_bound_s(int burns, const operations_limits& lim, double tf)
 // (with_end_coasts) by the Newton homotopy;
 // known_merged_failure: that direct solve's message where a first pass already made it
 // (the same solve from the same start: it is not repeated).
+// merged_solved: the merged schedules solved so far (round 0), each structure's added; a
+// structure whose merged schedule solves to one of them is not solved on (plan.repeated):
+// the active set would go on from the same point. (Case C 25.4 under min_coast_s 3900:
+// structures with removed coasts 1 and 3 or 1 and 5, a coast opened at t = 0, solve to
+// the same two-burn schedule.)
 candidate_plan active_set(const shooting_problem& shooting, const solver_options& options, const vecx& start_u,
                           std::vector<arc> arcs, const operations_limits& lim, double needed_burn_s, int& iterations,
-                          int open_ends, const std::string* known_merged_failure = nullptr) {
+                          int open_ends, const std::string* known_merged_failure,
+                          std::vector<std::vector<arc>>& merged_solved) {
   candidate_plan plan;
   const transfer_problem& p = shooting.problem();
   const double tf = p.duration_s;
@@ -860,6 +878,13 @@ candidate_plan active_set(const shooting_problem& shooting, const solver_options
         plan.why = "the merged schedule did not converge (" + d.message + ")";
         return plan;
       }
+      if (std::any_of(merged_solved.begin(), merged_solved.end(),
+                      [&](const std::vector<arc>& solved) { return same_solved_schedule(solved, direct); })) {
+        plan.repeated = true;
+        plan.why = "its merged schedule solves to one another structure reached";
+        return plan;
+      }
+      merged_solved.push_back(direct);
       arcs = direct;
       u = d.unknowns;
       windows.clear();
@@ -1165,8 +1190,9 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
     std::optional<std::string> merged_failure;
   };
   std::vector<first_pass_outcome> first_pass;
-  candidate_plan best;                // the cheapest plan found
-  std::vector<candidate_plan> plans;  // every plan found
+  candidate_plan best;                          // the cheapest plan found
+  std::vector<candidate_plan> plans;            // every plan found
+  std::vector<std::vector<arc>> merged_solved;  // active_set's merged schedules, both passes
   std::string last_why;
   int iterations = 0;
   // A first pass as the structures come; only if none converges, a second in which the
@@ -1245,7 +1271,7 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
         const auto before = std::find_if(first_pass.begin(), first_pass.end(),
                                          [&](const first_pass_outcome& o) { return o.signature == signature; });
         if (before != first_pass.end() && !before->merged_failure) {
-          last_why = before->why;
+          if (!before->why.empty()) last_why = before->why;
           continue;
         }
         if (before != first_pass.end()) known_merged_failure = &*before->merged_failure;
@@ -1259,8 +1285,14 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
       for (const int ends : open_ends ? std::vector<int>{1, 2, 3} : std::vector<int>{0}) {
         // (An end that is a coast already has none to open.)
         if (ends != 0 && with_end_coasts(after, (ends & 1) != 0, (ends & 2) != 0).size() == after.size()) continue;
-        candidate_plan plan =
-            active_set(shooting, options, start_u, arcs, lim, needed_burn_s, iterations, ends, known_merged_failure);
+        candidate_plan plan = active_set(shooting, options, start_u, arcs, lim, needed_burn_s, iterations, ends,
+                                         known_merged_failure, merged_solved);
+        if (plan.repeated) {
+          // The structure that reached it first stands for it (its merged solve converged:
+          // the second pass does not repeat it; no message of its own).
+          if (!open_ends) first_pass.push_back({signature, "", std::nullopt});
+          continue;
+        }
         if (!plan.ok) {
           last_why = plan.why;
           if (!open_ends) first_pass.push_back({signature, plan.why, plan.merged_failure});
