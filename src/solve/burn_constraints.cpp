@@ -867,11 +867,8 @@ candidate_plan active_set(const shooting_problem& shooting, const solver_options
       // target unless its burns leave t = 0 or tf. Measured: case B and C 12.7 with
       // min_coast_s 3300, whose two-burn optimum starts with a coast of 1358 s (B).
       if (open_ends != 0 && !d.converged) {
+        // (The caller asks only for an opening the schedule has: an end that burns.)
         direct = with_end_coasts(after, (open_ends & 1) != 0, (open_ends & 2) != 0);
-        if (direct.size() == after.size()) {
-          plan.why = "no coast to open at the schedule's ends";  // (the caller does not ask)
-          return plan;
-        }
         d = solve_homotopy(shooting, options, u, direct, lim, iterations);
       }
       if (!d.converged) {
@@ -1464,8 +1461,8 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
     return result.status == solve_status::converged;
   };
   // (The cheapest is first; the others reaching into the shadow are not adopted, as above.)
-  std::sort(plans.begin(), plans.end(),
-            [](const candidate_plan& x, const candidate_plan& y) { return x.final_mass > y.final_mass; });
+  std::stable_sort(plans.begin(), plans.end(),
+                   [](const candidate_plan& x, const candidate_plan& y) { return x.final_mass > y.final_mass; });
   plans.erase(std::remove_if(
                   plans.begin() + 1, plans.end(),
                   [&](const candidate_plan& plan) { return shadow && shadow_touches(*shadow, burns_of(plan.arcs)); }),
