@@ -108,3 +108,34 @@ TEST_CASE("damped Newton: a least-squares minimum above the tolerance stops as s
   CHECK(std::abs(out.error_max - 500) < 1e-9);
   CHECK(out.message.find("stalled") != std::string::npos);
 }
+
+TEST_CASE("damped Newton: a solve in its quadratic phase at the cap is let finish", "[unit][newton]") {
+  // r(x) = x^2 - 2 from x = 1e4: Newton halves x for ~13 iterations (E_max falls 4-fold a
+  // step), then converges quadratically (E_max cut far more than 100-fold a step).
+  const auto square_minus_two = [](const vecx& x, bool with_jacobian) {
+    newton_evaluation e;
+    e.ok = true;
+    e.residual = vecx::Constant(1, x(0) * x(0) - 2);
+    if (with_jacobian) e.jacobian = matx::Constant(1, 1, 2 * x(0));
+    return e;
+  };
+  const vecx start = vecx::Constant(1, 1e4);
+  const vecx tolerances = vecx::Constant(1, 1e-12);
+  newton_settings settings;
+  settings.max_iterations = 100;
+  const newton_outcome free_run = damped_newton(square_minus_two, start, tolerances, settings);
+  REQUIRE(free_run.status == newton_status::converged);
+  const int needed = free_run.iterations;
+  REQUIRE(needed > 10);
+  settings.max_iterations = needed - 1;  // cut one iteration short, in the quadratic phase
+  CHECK(damped_newton(square_minus_two, start, tolerances, settings).status == newton_status::max_iterations);
+  settings.quadratic_grace_iterations = 4;
+  const newton_outcome graced = damped_newton(square_minus_two, start, tolerances, settings);
+  CHECK(graced.status == newton_status::converged);
+  CHECK(graced.iterations == needed);
+  // In the linear phase (E_max 4-fold a step) the cap holds, grace or not.
+  settings.max_iterations = 5;
+  const newton_outcome linear_phase = damped_newton(square_minus_two, start, tolerances, settings);
+  CHECK(linear_phase.status == newton_status::max_iterations);
+  CHECK(linear_phase.iterations == 5);
+}

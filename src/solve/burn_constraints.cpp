@@ -443,6 +443,12 @@ arc_solution solve_arc_system(const shooting_problem& shooting, const solver_opt
   // them (20 gave the same plans, 1.5 times slower).
   settings.max_bisections = std::max(options.max_bisections, 8);
   settings.max_iterations = max_iterations;
+  // A solve in Newton's quadratic phase at its cap is let finish: the caps above are where
+  // converging solves on the thesis cases ended, and one that needs one more iteration
+  // than that is not a failure (scripts/compare_answers.py --operations-grid: with 4, 12
+  // plans cheaper and 4 more converged, none dearer, none lost, together with the 30
+  // iterations of a single step).
+  settings.quadratic_grace_iterations = 4;
   settings.least_squares_if_singular = true;
   // A least-squares minimum is left after two steps that each change E_max by under
   // 1e-9 of it: on the thesis cases' 35 operations pairs, the one solve that stalls (case
@@ -555,8 +561,11 @@ arc_solution solve_continued(const shooting_problem& shooting, const solver_opti
   // A step of the continuation gets the 14 iterations a converging step took at most on
   // the thesis cases and the operations grid (10 lost a plan: case C 50.9 with min_burn_s
   // 300 came back 3.6 times dearer); a single step (no continuation behind it: a merged
-  // schedule solved directly) gets 20 (case C 25.4 with min_coast_s 3300 needs 20).
-  constexpr int step_iterations = 14, single_step_iterations = 20;
+  // schedule solved directly) gets 30: from the unconstrained costates such a solve can
+  // wander at E_max ~1e13 for 15 iterations before it falls into a root's basin (case C
+  // 25.4 under min_coast_s 3300 converged at its 20th, the cap before; B 25.4 under
+  // min_burn_s 200 and min_coast_s 3500 at its 23rd).
+  constexpr int step_iterations = 14, single_step_iterations = 30;
   // A continuation that fails more often is crossing a change of structure (an arc about
   // to vanish) that smaller steps do not pass: on the thesis cases and the operations
   // grid, every continuation that reached its limit failed at most twice on the way.

@@ -70,7 +70,9 @@ newton_outcome damped_newton(const newton_function& function, vecx unknowns, con
   double error = error_of(current.residual);
   const vecx row_scale = tolerances.cwiseInverse();
   std::optional<Eigen::ColPivHouseholderQR<matx>> last_factorization;
-  int stalled_steps = 0;  // accepted steps in a row within settings.stall_relative_change
+  int stalled_steps = 0;        // accepted steps in a row within settings.stall_relative_change
+  bool last_full_step = false;  // the last accepted step taken whole (no bisection)
+  double error_before_step = INFINITY;
   while (true) {
     if (error <= 1.0) {
       out.status = newton_status::converged;
@@ -84,7 +86,11 @@ newton_outcome damped_newton(const newton_function& function, vecx unknowns, con
       out.message = msg.str();
       break;
     }
-    if (out.iterations >= settings.max_iterations) {
+    // Past the cap, a solve in Newton's quadratic phase (its last step whole, E_max cut
+    // at least 100-fold) is let finish (settings.quadratic_grace_iterations).
+    const bool quadratic = last_full_step && error < 1e-2 * error_before_step;
+    if (out.iterations >= settings.max_iterations &&
+        !(quadratic && out.iterations < settings.max_iterations + settings.quadratic_grace_iterations)) {
       out.status = newton_status::max_iterations;
       std::ostringstream msg;
       msg << "no convergence in " << settings.max_iterations << " Newton iterations (E_max " << error << ")";
@@ -128,6 +134,8 @@ newton_outcome damped_newton(const newton_function& function, vecx unknowns, con
           stalled_steps = stalled ? stalled_steps + 1 : 0;
           unknowns = trial;
           current = std::move(next);
+          error_before_step = error;
+          last_full_step = bisection == 0;
           error = next_error;
           accepted = true;
           break;

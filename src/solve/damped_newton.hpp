@@ -45,6 +45,10 @@ struct newton_settings {
   // and at that rate E_max would take over 0.69 / fraction steps to halve. A measured
   // rule, not a proof (its caller says where it was measured). 0: never.
   double stall_relative_change = 0;
+  // Iterations past max_iterations allowed to a solve in Newton's quadratic phase (its
+  // last step taken whole and E_max cut at least 100-fold by it), so that a solve about to
+  // converge is not cut at the cap by chance. 0: none.
+  int quadratic_grace_iterations = 0;
 };
 
 struct newton_outcome {
