@@ -8,6 +8,7 @@
 
 #include <cmath>
 
+#include "core/constants.hpp"
 #include "io/case_config.hpp"
 #include "io/sweep_config.hpp"
 #include "solve/burn_constraints.hpp"
@@ -605,4 +606,32 @@ TEST_CASE("operations: case C 25.4 under 600 s in any 3000 s: the pivot's plan i
   const double change = mayer(shortened, moved);
   INFO("Mayer change " << change << " kg, -mu delta " << -mu * delta << " kg");
   CHECK(change == Approx(-mu * delta).epsilon(2e-2));
+}
+
+TEST_CASE("operations: a plan found on the search's panels is the production quadrature's root",
+          "[numeric][operations]") {
+  // Case C 12.7 under min_coast_s 4200: a burn crosses a near-zero primer (S down to
+  // -0.96 of its scale), where the search's panels of pi/8 integrate the plan 0.066 m off
+  // the production panels' (1/32 revolution); the plan is solved again on the latter, and
+  // lands there. Without that solve the verification's independent flight missed by
+  // 0.066 m and the result was failed.
+  const case_config c = load("case-c-3d-12.7.yaml", {"operations.min_coast_s=4200"});
+  const solve_result r = solve_operational(c.problem, c.solver, std::nullopt, c.operations);
+  INFO(r.message);
+  REQUIRE(r.status == solve_status::converged);
+  CHECK(r.checks.all_ok());
+  check_limits(r, c.operations, c.problem.duration_s);
+  const auto miss_m = [&](double max_step_rad) {
+    integration_settings settings = solve_steps::integration_from(c.solver);
+    settings.max_step_rad = max_step_rad;
+    const shooting_problem shooting(c.problem, settings);
+    const vecx u = shooting.unknowns_from_costates({r.lambda0, r.lambda_m0});
+    const auto e = shooting.evaluate_structured(u, r.thrust_on_at_start, r.switch_times_s, false);
+    REQUIRE(e.terminal.ok);
+    return (e.terminal.roe_final_m - c.problem.roe_final_m).head(c.problem.dimension).lpNorm<Eigen::Infinity>();
+  };
+  // The production panels: the Newton tolerance (1e-5 m) and far below.
+  CHECK(miss_m(solve_steps::integration_from(c.solver).max_step_rad) < 1e-8);
+  // The search's: centimetres off, so the solve again is what makes the answer.
+  CHECK(miss_m(constants::pi / 8) > 1e-3);
 }

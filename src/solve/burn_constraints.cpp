@@ -7,6 +7,7 @@
 #include <optional>
 #include <sstream>
 
+#include "core/constants.hpp"
 #include "dynamics/thrust_availability.hpp"
 #include "solve/damped_newton.hpp"
 #include "solve/duty_bound.hpp"
@@ -797,10 +798,12 @@ double schedule_burn_bound_s(int burns, const operations_limits& lim, double tf)
 // the active set would go on from the same point. (Case C 25.4 under min_coast_s 3900:
 // structures with removed coasts 1 and 3 or 1 and 5, a coast opened at t = 0, solve to
 // the same two-burn schedule.)
-candidate_plan active_set(const shooting_problem& shooting, const solver_options& options, const vecx& start_u,
-                          std::vector<arc> arcs, const operations_limits& lim, double needed_burn_s, int& iterations,
-                          int open_ends, const std::string* known_merged_failure,
-                          std::vector<std::vector<arc>>& merged_solved) {
+// exact: the production quadrature, on which each plan found on `shooting`'s (the
+// search's) is solved again.
+candidate_plan active_set(const shooting_problem& shooting, const shooting_problem& exact,
+                          const solver_options& options, const vecx& start_u, std::vector<arc> arcs,
+                          const operations_limits& lim, double needed_burn_s, int& iterations, int open_ends,
+                          const std::string* known_merged_failure, std::vector<std::vector<arc>>& merged_solved) {
   candidate_plan plan;
   const transfer_problem& p = shooting.problem();
   const double tf = p.duration_s;
@@ -1031,10 +1034,23 @@ candidate_plan active_set(const shooting_problem& shooting, const solver_options
     }
     seen.push_back(held_now);
     if (!changed) {
+      // The search's quadrature found the plan; the answer is the root of the same
+      // system under the production quadrature (`exact`), solved from there: the two
+      // differ by rounding where the primer is smooth on the search's panels (a Newton
+      // step, or none), and by up to 0.07 m at tf where a burn crosses a near-zero primer
+      // (case C 12.7 under min_coast_s 4200), well inside Newton's basin.
+      constexpr int exact_iterations = 20;
+      arc_solution answer = solve_arc_system(exact, options, s.unknowns, arcs, windows, lim, exact_iterations);
+      iterations += answer.iterations;
+      if (!answer.converged) {
+        plan.why = "the plan did not converge under the production quadrature (" + answer.message + ")";
+        return plan;
+      }
+      take_switches(arcs, answer, tf);
       plan.arcs = arcs;
       plan.windows = windows;
-      plan.solution = std::move(s);
-      plan.mu = mu;
+      plan.mu = multipliers(arcs, windows, lim, answer.at.switching, p.thrust_N, p.exhaust_velocity_mps);
+      plan.solution = std::move(answer);
       plan.ok = true;
       plan.final_mass = plan.solution.at.terminal.mass_final_kg;
       return plan;
@@ -1166,6 +1182,18 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
   }
 
   const shooting_problem shooting(problem, solve_steps::integration_from(options));
+  // The active set's search (its structures' continuations and homotopies, most of them
+  // failing) evaluates its schedules on panels of pi/8, the semi-analytic map's longest
+  // (ocp/burn_quadrature.cpp's panel_length: its 8-point rule at rounding level on a
+  // smooth integrand), half as many as the production panels of 1/32 revolution; each
+  // plan found is then solved again on `shooting`'s (active_set). Case B 12.7 under
+  // min_coast_s 3300: 100.9 M instructions to 73.4 M for the whole roeopt solve, the same
+  // plan. The search's outcomes are not all the same: where a Newton solve wanders before
+  // it converges, the last bits decide whether it does within its cap (README, "Flyable
+  // plans").
+  integration_settings search_settings = solve_steps::integration_from(options);
+  search_settings.max_step_rad = std::max(search_settings.max_step_rad, constants::pi / 8);
+  const shooting_problem search(problem, search_settings);
   // The burn time of a plan whose delta-v is the certified lower bound: every plan burns
   // at least this long (constant thrust and exhaust velocity: propellant = T/c burn time).
   const double needed_burn_s = problem.mass_kg * (1 - std::exp(-result.dual_bound_mps / problem.exhaust_velocity_mps)) /
@@ -1291,7 +1319,7 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
       for (const int ends : open_ends ? std::vector<int>{1, 2, 3} : std::vector<int>{0}) {
         // (An end that is a coast already has none to open.)
         if (ends != 0 && with_end_coasts(after, (ends & 1) != 0, (ends & 2) != 0).size() == after.size()) continue;
-        candidate_plan plan = active_set(shooting, options, start_u, arcs, lim, needed_burn_s, iterations, ends,
+        candidate_plan plan = active_set(search, shooting, options, start_u, arcs, lim, needed_burn_s, iterations, ends,
                                          known_merged_failure, merged_solved);
         if (plan.repeated) {
           // The structure that reached it first stands for it (its merged solve converged:
