@@ -167,6 +167,16 @@ void planner_model::final_influence_derivatives(double t_s, double tf_s, mat63& 
   if (m_state_matrix_varies) m_accel -= phi * (state_matrix_rate_at(t_s) * b);
 }
 
+void planner_model::final_influence_and_rate(double t_s, double tf_s, mat63& m, mat63& m_rate) const {
+  mat63 b, b_rate;
+  control_matrices(t_s, b, &b_rate, nullptr);
+  const mat6 phi = transition(tf_s, t_s);
+  const mat6 a = m_state_matrix_varies ? state_matrix_at(t_s) : m_a;
+  const mat63 ab = a * b;
+  m = phi * b;
+  m_rate = phi * (b_rate - ab);
+}
+
 void planner_model::primer_maps(double t_s, mat36& map, mat36& rate) const {
   mat63 b, b_rate;
   control_matrices(t_s, b, &b_rate, nullptr);

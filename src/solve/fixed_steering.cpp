@@ -151,8 +151,8 @@ fixed_evaluation evaluate_fixed_plan(const transfer_problem& problem, const plan
       const double mass = m_start - flow * tau;
       const double accel = problem.thrust_N / mass;
       if (with_jacobian) {
-        mat63 m, m_rate, m_accel;
-        model.final_influence_derivatives(b.start_s + tau, tf, m, m_rate, m_accel);
+        mat63 m, m_rate;
+        model.final_influence_and_rate(b.start_s + tau, tf, m, m_rate);
         g += w * accel * m;
         g_rate += w * accel * m_rate;
         // Lengthening every burn by d lowers burn j's masses by T/c j d: d(T/m)/d burn_s
