@@ -50,14 +50,22 @@ double mass_before(const transfer_problem& problem, const fixed_plan& plan, std:
   return problem.mass_kg - problem.thrust_N / problem.exhaust_velocity_mps * static_cast<double>(j) * plan.burn_s;
 }
 
-// The 8-point Gauss rule on panels of at most 1/64 of the period over [0, length] of a
-// burn: f(tau, weight) for each node, tau from the burn's start. (M and 1/m are smooth on
-// a burn, periodic in the orbit: the rule's error on a panel of n h <= 2 pi / 64 ~ 0.1 rad
-// is ~(n h)^16, at rounding level.)
+// The 8-point Gauss rule on panels of at most 1/16 of the period (pi/8 rad of theta, the
+// semi-analytic shooting map's longest panel) and of the model's own limit
+// (planner_model::quadrature_panel_limit: an eccentric chief's B varies fast near
+// perigee) over [0, length] of a burn: f(tau, weight) for each node, tau from the burn's
+// start. M and T/m are smooth on a burn, M a trigonometric polynomial of low degree in
+// theta: the rule's error on a panel of n h is (n h)^17 (8!)^4 / (17 (16!)^3) times the
+// 16th derivative, 2e-30 of a first harmonic's size at n h = pi/8 and 1e-25 of a second's,
+// at rounding level. (Panels of 1/64 of the period gave the same plans to 4e-16 in the
+// switch times, in 2.2 times the time: case B 25.4 under min_burn_s 900.)
+double fixed_panel_s(const planner_model& model) {
+  return std::min(constants::pi / 8, model.quadrature_panel_limit()) / model.mean_motion();
+}
 template <class F>
-void burn_quadrature(double length_s, double period_s, F&& f) {
+void burn_quadrature(double length_s, double panel_s, F&& f) {
   if (!(length_s > 0)) return;
-  const int panels = std::max(1, static_cast<int>(std::ceil(length_s / period_s * 64)));
+  const int panels = std::max(1, static_cast<int>(std::ceil(length_s / panel_s)));
   const double h = length_s / panels;
   for (int p = 0; p < panels; ++p) {
     const double mid = (p + 0.5) * h;
@@ -135,7 +143,7 @@ fixed_evaluation evaluate_fixed_plan(const transfer_problem& problem, const plan
                                      const fixed_plan& plan, bool with_jacobian) {
   fixed_evaluation out;
   const double tf = problem.duration_s, n = model.mean_motion();
-  const double period_s = constants::two_pi / n;
+  const double panel_s = fixed_panel_s(model);
   const double flow = problem.thrust_N / problem.exhaust_velocity_mps;
   const int per = unknowns_per_burn(problem), dim = problem.dimension;
   out.roe_final_m = model.transition(tf, 0.0) * problem.roe_initial_m;
@@ -147,7 +155,7 @@ fixed_evaluation evaluate_fixed_plan(const transfer_problem& problem, const plan
     const fixed_burn& b = plan.burns[j];
     const double m_start = mass_before(problem, plan, j);
     mat63 g = mat63::Zero(), g_rate = mat63::Zero(), g_length = mat63::Zero();
-    burn_quadrature(plan.burn_s, period_s, [&](double tau, double w) {
+    burn_quadrature(plan.burn_s, panel_s, [&](double tau, double w) {
       const double mass = m_start - flow * tau;
       const double accel = problem.thrust_N / mass;
       if (with_jacobian) {
@@ -315,7 +323,6 @@ burn_table_check check_burn_table(const transfer_problem& problem, const solver_
 std::vector<propagated_sample> sample_fixed_plan(const transfer_problem& problem, const fixed_plan& plan,
                                                  const std::vector<double>& times_s) {
   const auto model = problem.planner();
-  const double period_s = constants::two_pi / model->mean_motion();
   const double flow = problem.thrust_N / problem.exhaust_velocity_mps;
   std::vector<propagated_sample> out;
   out.reserve(times_s.size());
@@ -338,7 +345,7 @@ std::vector<propagated_sample> sample_fixed_plan(const transfer_problem& problem
       if (!(flown > 0)) continue;
       const double m_start = mass_before(problem, plan, j);
       vec6 dx = vec6::Zero();
-      burn_quadrature(flown, period_s, [&](double tau, double w) {
+      burn_quadrature(flown, fixed_panel_s(*model), [&](double tau, double w) {
         const double tt = b.start_s + tau;
         dx += w * problem.thrust_N / (m_start - flow * tau) *
               (model->transition(t, tt) * (model->control_matrix(tt) * u));
