@@ -555,11 +555,12 @@ TEST_CASE("fixed steering: a family that passes min_burn_s gives the held plan",
 
 TEST_CASE("fixed steering: long burns flown to their mass's rounding (case B 25.4 under min_burn_s 1100)",
           "[numeric][operations]") {
-  // Two burns of 1640 s: the Runge-Kutta flight's 26,256 burn steps of 1/8 s each add a
-  // rounded term to a mass near 350 kg, and its mass came 6.5e-10 kg (1.9e-12 of m0) from
-  // the plan's, over the 1e-12 of m0 the checks allowed: a valid plan failed both its
-  // burn-table and its target check. The allowance is now the flight's own rounding
-  // bound, (steps + 16) ulps of m0 (fixed_evaluation::mass_rounding_kg).
+  // Two burns of 1640 s: the Runge-Kutta flight's 26,256 burn steps of 1/8 s (as it then
+  // took) each added a rounded term to a mass near 350 kg, and its mass came 6.5e-10 kg
+  // (1.9e-12 of m0) from the plan's, over the 1e-12 of m0 the checks allowed: a valid plan
+  // failed both its burn-table and its target check. The allowance is now the flight's own
+  // rounding bound, (steps + 16) ulps of m0 (fixed_evaluation::mass_rounding_kg), whatever
+  // the step (now 1/4096 of the period).
   const case_config c = load_case_config(std::string(ROEOPT_SOURCE_DIR) + "/configs/case-b-planar-25.4.yaml",
                                          {"operations.min_burn_s=1100"});
   const solve_result r = solve_operational(c.problem, c.solver, std::nullopt, c.operations);
@@ -577,9 +578,9 @@ TEST_CASE("fixed steering: long burns flown to their mass's rounding (case B 25.
   plan.burn_s = 1640;
   plan.burns = {{0.0, 0.0, 0.0}, {6000.0, 1.0, 0.0}};
   const fixed_evaluation flown = integrate_fixed_plan(c.problem, *c.problem.planner(), plan);
-  const double steps = 2 * std::ceil(1640 / 0.125);
+  const double period_s = constants::two_pi / c.problem.planner()->mean_motion();
+  const double steps = 2 * std::ceil(1640 / (period_s / 4096));
   CHECK(flown.mass_rounding_kg == (steps + 16) * std::numeric_limits<double>::epsilon() * c.problem.mass_kg);
-  CHECK(flown.mass_rounding_kg > 1e-12 * c.problem.mass_kg);
   // And the flight's mass is within it of the exact linear mass.
   const double exact = c.problem.mass_kg - c.problem.thrust_N / c.problem.exhaust_velocity_mps * 2 * 1640;
   CHECK(std::abs(flown.mass_final_kg - exact) <= flown.mass_rounding_kg);

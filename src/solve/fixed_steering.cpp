@@ -216,9 +216,10 @@ fixed_evaluation fly_burns(const transfer_problem& problem, const planner_model&
   const auto segment = [&](double t0, double t1, const vec3* u) {
     if (!(t1 > t0)) return;
     // Steps of at most P/1024 on a coast (RK4's error ~ (n h)^5 / 120 a step, ~1e-10 m
-    // over the transfer at 2 km) and 1/8 s on a burn (its thrust's turn-on edges are the
-    // segment's ends, so the integrand is smooth inside).
-    const double most = u ? 0.125 : period_s / 1024;
+    // over the transfer at 2 km) and P/4096 on a burn (its thrust's turn-on edges are the
+    // segment's ends, so the integrand is smooth inside: 1.5 s, (n h)^5 / 120 ~ 7e-17 a
+    // step; 1/8 s before, 12 times the steps for the same flight to 1e-10 m).
+    const double most = u ? period_s / 4096 : period_s / 1024;
     const int steps = std::max(1, static_cast<int>(std::ceil((t1 - t0) / most)));
     if (u) burn_steps += steps;
     const double h = (t1 - t0) / steps;
