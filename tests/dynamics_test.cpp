@@ -86,3 +86,27 @@ TEST_CASE("Hill position of a pure along-track offset and of a da offset", "[uni
   x(roe_a) = 100;  // radially above: r_R = X_a (model.md sec. 7)
   CHECK(model.hill_position(x, 0.0).isApprox(vec3(100, 0, 0)));
 }
+
+TEST_CASE("the Keplerian M and dM/dt in closed form against the general products and differences",
+          "[numeric][dynamics]") {
+  // keplerian_model::final_influence_and_rate updates one row; the base class forms
+  // Phi(tf, t) B and Phi (B' - A B) as 6 x 6 by 6 x 3 products (the path every other model
+  // takes), and dM/dt is the derivative of M = final_influence in t.
+  const keplerian_model model(chief);
+  const double tf = 11960.0;
+  for (double t : {0.0, 1234.5, 5980.0, 11000.0}) {
+    mat63 m, m_rate, general, general_rate;
+    model.final_influence_and_rate(t, tf, m, m_rate);
+    model.planner_model::final_influence_and_rate(t, tf, general, general_rate);
+    // Entries of order 1/n ~ 1e3 s and 1.5 n (tf - t) / n ~ 2e4: the two orders of
+    // summation agree to a few ulps of those.
+    CHECK((m - general).cwiseAbs().maxCoeff() <= 1e-11);
+    CHECK((m_rate - general_rate).cwiseAbs().maxCoeff() <= 1e-13);
+    CHECK((m - model.final_influence(t, tf)).cwiseAbs().maxCoeff() == 0);  // the same row update
+    // Central differences of M over 1e-2 s: truncation ~ (n h)^2 / 6 of M's size (1e-11
+    // relative), rounding 1e-16 * 2e4 / 2e-2 ~ 1e-10.
+    const double h = 1e-2;
+    const mat63 difference = (model.final_influence(t + h, tf) - model.final_influence(t - h, tf)) / (2 * h);
+    CHECK((m_rate - difference).cwiseAbs().maxCoeff() <= 1e-8);
+  }
+}

@@ -81,6 +81,16 @@ mat63 keplerian_model::final_influence(double t_s, double tf_s) const {
   return m;
 }
 
+void keplerian_model::final_influence_and_rate(double t_s, double tf_s, mat63& m, mat63& m_rate) const {
+  // Phi(tf, t) = I + k (tf - t) e_l e_a^T and A = k e_l e_a^T, k = -1.5 n: M = Phi B and
+  // dM/dt = Phi (B' - A B) are B and B' - A B with row l updated from row a.
+  const double k = -1.5 * mean_motion();
+  control_matrices(t_s, m, &m_rate, nullptr);
+  m_rate.row(roe_l) -= k * m.row(roe_a);
+  m_rate.row(roe_l) += k * (tf_s - t_s) * m_rate.row(roe_a);
+  m.row(roe_l) += k * (tf_s - t_s) * m.row(roe_a);
+}
+
 void keplerian_model::fill_primer_map(double t_s, double s, double c, mat36& map) const {
   // map = B^T L with L = Phi(0, t)^T = I + 1.5 n t e_a e_l^T: column l gains 1.5 n t times
   // column a of B^T (eq. 121).

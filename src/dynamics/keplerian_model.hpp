@@ -16,6 +16,8 @@ class keplerian_model final : public planner_model {
   // Phi(tf, t) B(t) as one row update instead of a 6x6 by 6x3 product (the convex
   // companion calls this per quadrature node).
   mat63 final_influence(double t_s, double tf_s) const override;
+  // With dM/dt, the same way (fixed steering's Jacobian, per quadrature node).
+  void final_influence_and_rate(double t_s, double tf_s, mat63& m, mat63& m_rate) const override;
   // Both maps from one sine/cosine evaluation (the hot path of event location).
   void primer_maps(double t_s, mat36& map, mat36& rate) const override;
   // The map without the rate (the burn quadrature's nodes at a burn's ends).

@@ -79,7 +79,7 @@ class planner_model {
   void final_influence_derivatives(double t_s, double tf_s, mat63& m, mat63& m_rate, mat63& m_accel) const;
   // M and dM/dt alone: the same doubles as final_influence_derivatives' (fixed steering's
   // Jacobian, which needs no second derivative).
-  void final_influence_and_rate(double t_s, double tf_s, mat63& m, mat63& m_rate) const;
+  virtual void final_influence_and_rate(double t_s, double tf_s, mat63& m, mat63& m_rate) const;
 
   // The primer p(t) = B(t)^T lambda(t), lambda(t) = Phi(0, t)^T lambda(0) (eq. 121):
   // primer_map(t) = B(t)^T Phi(0, t)^T, so that p(t) = primer_map(t) lambda(0), and its
