@@ -77,8 +77,8 @@ class planner_model {
   // M, dM/dt and d2M/dt2, with dPhi(tf, t)/dt = -Phi(tf, t) A: the impulsive solver's
   // exchange and Newton steps on the impulse times.
   void final_influence_derivatives(double t_s, double tf_s, mat63& m, mat63& m_rate, mat63& m_accel) const;
-  // M and dM/dt alone: the same doubles as final_influence_derivatives' (fixed steering's
-  // Jacobian, which needs no second derivative).
+  // M and dM/dt alone (fixed steering's Jacobian, which needs no second derivative): here
+  // as final_influence_derivatives forms them; a model may override it in closed form.
   virtual void final_influence_and_rate(double t_s, double tf_s, mat63& m, mat63& m_rate) const;
 
   // The primer p(t) = B(t)^T lambda(t), lambda(t) = Phi(0, t)^T lambda(0) (eq. 121):

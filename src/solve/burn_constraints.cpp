@@ -1187,7 +1187,7 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
   // (ocp/burn_quadrature.cpp's panel_length: its 8-point rule at rounding level on a
   // smooth integrand), half as many as the production panels of 1/32 revolution; each
   // plan found is then solved again on `shooting`'s (active_set). Case B 12.7 under
-  // min_coast_s 3300: 100.9 M instructions to 73.4 M for the whole roeopt solve, the same
+  // min_coast_s 3300: 100.9 M instructions to 73.1 M for the whole roeopt solve, the same
   // plan. The search's outcomes are not all the same: where a Newton solve wanders before
   // it converges, the last bits decide whether it does within its cap (README, "Flyable
   // plans").
