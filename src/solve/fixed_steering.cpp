@@ -678,7 +678,18 @@ fixed_length_outcome solve_fixed_free_length(const transfer_problem& problem, co
   starts.insert(starts.end(), spread.begin(), spread.end());
   std::string last;
   bool found = false;
+  // The starts stop once three of them have descended to the least length found (within
+  // 1 ms: far below a thruster's timing, far above the 5e-6 s the descent resolves): on
+  // the grid's fixed-steered settings (scripts/compare_answers.py --operations-grid's
+  // min_burn_s 500 to 1500 s) every search whose least length was reached three times had
+  // found it first (case C 25.4 under min_burn_s 900: 12 starts, all to 1315.57 s), and a
+  // search with several minima (case C 50.9 under 500 s: 882.6, 948.2, 3002.7, 1112.0 and
+  // then 842.0 s) reaches none of them three times. A measured rule, not a proof.
+  constexpr double same_length_s = 1e-3;
+  constexpr int enough_confirmations = 3;
+  int confirmations = 0;
   for (fixed_plan start : starts) {
+    if (confirmations >= enough_confirmations) break;
     if (static_cast<int>(start.burns.size()) != burns) continue;
     start.burn_s = std::max(start.burn_s, min_burn_s);
     if (!fits(start, true)) continue;
@@ -772,6 +783,8 @@ fixed_length_outcome solve_fixed_free_length(const transfer_problem& problem, co
       last = "the least length along the family, " + std::to_string(plan.burn_s) + " s, is below min_burn_s";
       continue;
     }
+    const bool same_as_best = found && std::abs(plan.burn_s - out.plan.burn_s) <= same_length_s;
+    if (same_as_best) ++confirmations;
     if (found && !(plan.burn_s < out.plan.burn_s)) continue;
     normalise_burns(plan, tf);
     plan.burn_s = std::max(plan.burn_s, min_burn_s);
@@ -785,6 +798,7 @@ fixed_length_outcome solve_fixed_free_length(const transfer_problem& problem, co
       last = "a stationary length that is not a minimum along the family";
       continue;
     }
+    if (!same_as_best) confirmations = 1;  // a new least length, reached once
     found = true;
     out.plan = plan;
     out.multipliers = w.tail(dim);
