@@ -6,6 +6,7 @@
 // certificate, the minimum thrust and the impulsive solver use only these, so that
 // every planner model serves all of them, with nothing special-cased per model.
 // Nothing here assumes A^2 = 0 (true of the Keplerian plant only).
+#include <algorithm>
 #include <array>
 #include <memory>
 #include <optional>
@@ -13,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/constants.hpp"
 #include "core/types.hpp"
 
 namespace roeopt {
@@ -127,6 +129,11 @@ class planner_model {
   // rounding: unlimited for a trigonometric polynomial of low degree in theta (the
   // configured panels serve); the eccentric model limits it by B's strip of analyticity.
   virtual double quadrature_panel_limit() const;
+  // The longest panel [rad of tau] any 8-point Gauss rule here takes: pi/8, where the rule
+  // stays at rounding level on B's low-degree harmonics (ocp/burn_quadrature.cpp's top),
+  // and the model's own limit above (the semi-analytic map's cap on its configured panels,
+  // the operations search's panels, fixed steering's).
+  double longest_gauss_panel_rad() const { return std::min(constants::pi / 8, quadrature_panel_limit()); }
   // The bounds above, set by each model: beta_k >= sqrt(|C_k|_F^2 + |S_k|_F^2) for B(theta)
   // = C_0 + sum_k (C_k cos k theta + S_k sin k theta), before any planar restriction.
   const std::vector<double>& harmonic_bounds() const { return m_harmonic_bounds; }

@@ -465,7 +465,7 @@ pulled_back_sensitivities initial_sensitivities() {
 // at most the model's own limit (an eccentric chief's B varies fast near perigee:
 // planner_model::quadrature_panel_limit).
 double panel_length(const integration_settings& settings, const planner_model& model) {
-  return std::min({settings.max_step_rad, constants::pi / 8, model.quadrature_panel_limit()});
+  return std::min(settings.max_step_rad, model.longest_gauss_panel_rad());
 }
 
 // The thrust at t = 0: as prescribed, else on if S > 0 there, or if S = 0 and S is growing.

@@ -7,7 +7,6 @@
 #include <optional>
 #include <sstream>
 
-#include "core/constants.hpp"
 #include "dynamics/thrust_availability.hpp"
 #include "solve/damped_newton.hpp"
 #include "solve/duty_bound.hpp"
@@ -1184,7 +1183,7 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
   const shooting_problem shooting(problem, solve_steps::integration_from(options));
   // The active set's search (its structures' continuations and homotopies, most of them
   // failing) evaluates its schedules on panels of pi/8, the semi-analytic map's longest
-  // (ocp/burn_quadrature.cpp's panel_length: its 8-point rule at rounding level on a
+  // (planner_model::longest_gauss_panel_rad: its 8-point rule at rounding level on a
   // smooth integrand), half as many as the production panels of 1/32 revolution; each
   // plan found is then solved again on `shooting`'s (active_set). Case B 12.7 under
   // min_coast_s 3300: 100.9 M instructions to 73.1 M for the whole roeopt solve, the same
@@ -1192,7 +1191,7 @@ void apply_operations(const transfer_problem& problem, const solver_options& opt
   // it converges, the last bits decide whether it does within its cap (README, "Flyable
   // plans").
   integration_settings search_settings = solve_steps::integration_from(options);
-  search_settings.max_step_rad = std::max(search_settings.max_step_rad, constants::pi / 8);
+  search_settings.max_step_rad = std::max(search_settings.max_step_rad, shooting.model().longest_gauss_panel_rad());
   const shooting_problem search(problem, search_settings);
   // The burn time of a plan whose delta-v is the certified lower bound: every plan burns
   // at least this long (constant thrust and exhaust velocity: propellant = T/c burn time).

@@ -59,9 +59,7 @@ double mass_before(const transfer_problem& problem, const fixed_plan& plan, std:
 // 16th derivative, 2e-30 of a first harmonic's size at n h = pi/8 and 1e-25 of a second's,
 // at rounding level. (Panels of 1/64 of the period gave the same plans to 4e-16 in the
 // switch times, in 2.2 times the time: case B 25.4 under min_burn_s 900.)
-double fixed_panel_s(const planner_model& model) {
-  return std::min(constants::pi / 8, model.quadrature_panel_limit()) / model.mean_motion();
-}
+double fixed_panel_s(const planner_model& model) { return model.longest_gauss_panel_rad() / model.mean_motion(); }
 template <class F>
 void burn_quadrature(double length_s, double panel_s, F&& f) {
   if (!(length_s > 0)) return;
