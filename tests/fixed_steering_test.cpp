@@ -585,3 +585,42 @@ TEST_CASE("fixed steering: long burns flown to their mass's rounding (case B 25.
   const double exact = c.problem.mass_kg - c.problem.thrust_N / c.problem.exhaust_velocity_mps * 2 * 1640;
   CHECK(std::abs(flown.mass_final_kg - exact) <= flown.mass_rounding_kg);
 }
+
+TEST_CASE("fixed steering: the family's directions are along the family where the translation is not",
+          "[numeric][operations]") {
+  // Case B 25.4 takes da from 50 m to 0, so moving every burn alike changes the drift's
+  // dlambda: the translation is no solution direction there. Every direction the descent
+  // and the probes move along must still be one of J's null directions (|J v| at the
+  // rank's 1e-6 of the largest singular value); subtracting the translation anyway left
+  // directions with |J v| of 7e-3 to 1.3e-2 of it. Near the free drift (da unchanged) the
+  // translation is a null direction and is removed: no direction keeps any of it.
+  const std::string b = std::string(ROEOPT_SOURCE_DIR) + "/configs/case-b-planar-25.4.yaml";
+  struct point {
+    case_config config;
+    int burns;
+    double burn_s;
+    bool translation_removed;
+  };
+  for (const point& at : {point{load_case_config(b, {}), 3, 1300, false}, point{load(near_drift), 2, 3, true}}) {
+    const transfer_problem& p = at.config.problem;
+    const fixed_steering_outcome on = solve_fixed_steering(p, at.config.solver, at.burns, at.burn_s, 0, {});
+    INFO(on.message);
+    REQUIRE(on.converged);
+    const auto model = p.planner();
+    const fixed_evaluation e = evaluate_fixed_plan(p, *model, on.plan, true);
+    matx j(p.dimension, e.jacobian.cols() + 1);
+    j << e.jacobian, e.length_rate;
+    const matx q = family_directions(j, 2, at.burns);
+    REQUIRE(q.cols() >= 1);
+    const double largest = Eigen::JacobiSVD<matx>(j).singularValues()(0);
+    vecx translation = vecx::Zero(j.cols());
+    for (int k = 0; k < at.burns; ++k) translation(2 * k) = 1;
+    translation.normalize();
+    INFO("|J t| / sigma_max " << (j * translation).norm() / largest);
+    CHECK(((j * translation).norm() <= 1e-6 * largest) == at.translation_removed);
+    for (int d = 0; d < q.cols(); ++d) {
+      CHECK((j * q.col(d)).norm() <= 1e-6 * largest);
+      if (at.translation_removed) CHECK(std::abs(translation.dot(q.col(d))) <= 1e-9);
+    }
+  }
+}

@@ -535,11 +535,9 @@ newton_settings family_settings(const solver_options& options) {
 
 }  // namespace
 
-namespace {
-
 // An orthonormal basis of J's null space with the translation (every start moved alike)
-// removed: the directions along which the solutions of X(tf) = Xf move but for the
-// translation. J's rank counts singular values above 1e-6 of the largest (near the drift
+// removed where the translation is one of its directions: the directions along which the
+// solutions of X(tf) = Xf move but for the translation. J's rank counts singular values above 1e-6 of the largest (near the drift
 // the rows' near-coincidence leaves one of ~1e-8 of it, the masses' difference between
 // burns).
 matx family_directions(const matx& j, int per, int burns) {
@@ -553,15 +551,19 @@ matx family_directions(const matx& j, int per, int burns) {
   for (int b = 0; b < burns; ++b) translation(per * b) = 1;
   translation.normalize();
   matx directions = svd.matrixV().rightCols(size - rank);
-  directions -= translation * (translation.transpose() * directions);
+  // Removed only where it is itself a solution direction (J moves the target along it no
+  // more than along the null space, 1e-6 of the largest singular value: the Keplerian
+  // symmetry of fixed_steering.hpp, 7e-12 measured near the free drift). Where the
+  // transfer changes da (case B: 50 m to 0) it is not (7e-3 to 1.3e-2 measured on case B
+  // 25.4): subtracted there, it left directions that leave the family at first order, and
+  // each step's re-projection took back 86 % of what the step gained in ell.
+  if ((j * translation).norm() <= 1e-6 * sigma(0)) directions -= translation * (translation.transpose() * directions);
   // The translation's own direction (a column that vanishes) dropped: a column below 1e-6
   // of the largest, as for the rank (the projection leaves it at rounding level, ~1e-16).
   Eigen::ColPivHouseholderQR<matx> qr(directions);
   qr.setThreshold(1e-6);
   return matx(qr.householderQ()).leftCols(qr.rank());
 }
-
-}  // namespace
 
 std::vector<length_probe> probe_length_family(const transfer_problem& problem, const solver_options& options,
                                               const fixed_plan& plan, double step_rad) {
@@ -700,7 +702,7 @@ fixed_length_outcome solve_fixed_free_length(const transfer_problem& problem, co
       continue;
     }
     // Down the family: the direction of -grad(n ell) in J's null space (the translation
-    // removed), a step along it brought back onto X(tf) = Xf by least-norm Newton, kept
+    // removed where it is a solution direction: family_directions), a step along it brought back onto X(tf) = Xf by least-norm Newton, kept
     // where ell fell; the step doubled after a success (at most 0.2 rad), quartered after
     // a failure, until ell's slope along the family is below 1e-7 or the step below 1e-7
     // rad. The first step 0.05 rad of n t (48 s at n = 1.05e-3 /s, a fraction of the
@@ -730,6 +732,12 @@ fixed_length_outcome solve_fixed_free_length(const transfer_problem& problem, co
           break;
         }
       } else {
+        // Pressed against a bound of the plans that fit (a burn leaving [0, tf] or a coast
+        // below min_coast_s) by a step of at most 1e-3 rad (1 s of start time): the
+        // first-order check below refuses such a point where ell still falls, wherever
+        // along the last 1e-3 rad it stops (on case B 25.4 under min_burn_s 900 the
+        // quartering went on for ~30 more steps a start, all six descents ending there).
+        if (next.status == newton_status::evaluation_failed && h <= 1e-3) break;
         h /= 4;
       }
     }

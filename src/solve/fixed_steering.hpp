@@ -157,7 +157,7 @@ fixed_steering_outcome solve_fixed_steering(const transfer_problem& problem, con
 // (but for the translation) and ell moves along a one-parameter family whose least ell
 // is sought. From each start, least-norm Newton on X(tf) = Xf alone reaches a point of
 // the family; from there the plan descends along it (the projection of -grad(n ell) on
-// J's null space less the translation, each step brought back onto X(tf) = Xf), which
+// J's null space less the translation where that is a solution direction, each step brought back onto X(tf) = Xf), which
 // also leaves a crossing of two branches (two along-track burns a whole orbit apart,
 // where J's rank falls by one more and the first-order conditions hold at a point that is
 // no minimum: measured, 2.758 s there against 2.754 s down one branch). Where ell passes
@@ -191,8 +191,16 @@ fixed_length_outcome solve_fixed_free_length(const transfer_problem& problem, co
                                              double min_burn_s, double min_coast_s,
                                              const std::vector<fixed_plan>& extra_starts);
 
+// An orthonormal basis of the directions along the family of solutions of X(tf) = Xf at a
+// point of it, J the dimension x (unknowns + 1) Jacobian [d X(tf) / d x, d X(tf) / d (n
+// ell)] of a plan of `burns` burns with `per` unknowns each: J's null space (rank at 1e-6
+// of the largest singular value), less the translation (every start moved alike) where
+// that is itself a null direction. What the free length's descent and probes move along.
+matx family_directions(const matx& j, int per, int burns);
+
 // ell along the family of solutions of X(tf) = Xf through a converged plan: each unit
-// direction of J's null space orthogonal to the translation (every start moved alike),
+// direction of J's null space orthogonal to the translation (every start moved alike;
+// where the translation is a solution direction, family_directions in the code),
 // the plan moved by +-step_rad along it and brought back onto X(tf) = Xf by least-norm
 // Newton (its corrections lie in J's row space, so the point stays step_rad along the
 // direction to first order). At a minimum of ell, rise > 0 and asymmetry = O(step^3)
