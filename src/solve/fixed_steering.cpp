@@ -537,9 +537,9 @@ newton_settings family_settings(const solver_options& options) {
 
 // An orthonormal basis of J's null space with the translation (every start moved alike)
 // removed where the translation is one of its directions: the directions along which the
-// solutions of X(tf) = Xf move but for the translation. J's rank counts singular values above 1e-6 of the largest (near the drift
-// the rows' near-coincidence leaves one of ~1e-8 of it, the masses' difference between
-// burns).
+// solutions of X(tf) = Xf move but for the translation. J's rank counts singular values
+// above 1e-6 of the largest (near the drift the rows' near-coincidence leaves one of ~1e-8
+// of it, the masses' difference between burns).
 matx family_directions(const matx& j, int per, int burns) {
   const int size = static_cast<int>(j.cols());
   Eigen::JacobiSVD<matx> svd(j, Eigen::ComputeFullV);
@@ -702,8 +702,8 @@ fixed_length_outcome solve_fixed_free_length(const transfer_problem& problem, co
       continue;
     }
     // Down the family: the direction of -grad(n ell) in J's null space (the translation
-    // removed where it is a solution direction: family_directions), a step along it brought back onto X(tf) = Xf by least-norm Newton, kept
-    // where ell fell; the step doubled after a success (at most 0.2 rad), quartered after
+    // removed where it is a solution direction: family_directions), a step along it
+    // brought back onto X(tf) = Xf by least-norm Newton, kept where ell fell; the step doubled after a success (at most 0.2 rad), quartered after
     // a failure, until ell's slope along the family is below 1e-7 or the step below 1e-7
     // rad. The first step 0.05 rad of n t (48 s at n = 1.05e-3 /s, a fraction of the
     // coasts), the largest 0.2 rad (how far one re-projection is asked to carry the plan;
@@ -735,8 +735,9 @@ fixed_length_outcome solve_fixed_free_length(const transfer_problem& problem, co
         // Pressed against a bound of the plans that fit (a burn leaving [0, tf] or a coast
         // below min_coast_s) by a step of at most 1e-3 rad (1 s of start time): the
         // first-order check below refuses such a point where ell still falls, wherever
-        // along the last 1e-3 rad it stops (on case B 25.4 under min_burn_s 900 the
-        // quartering went on for ~30 more steps a start, all six descents ending there).
+        // along the last 1e-3 rad it stops (case B 25.4 under min_burn_s 900, whose six
+        // descents all end there: the quartering on to 1e-7 rad cost 226 M instructions
+        // for the whole solve against 214 M).
         if (next.status == newton_status::evaluation_failed && h <= 1e-3) break;
         h /= 4;
       }

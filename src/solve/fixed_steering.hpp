@@ -157,7 +157,8 @@ fixed_steering_outcome solve_fixed_steering(const transfer_problem& problem, con
 // (but for the translation) and ell moves along a one-parameter family whose least ell
 // is sought. From each start, least-norm Newton on X(tf) = Xf alone reaches a point of
 // the family; from there the plan descends along it (the projection of -grad(n ell) on
-// J's null space less the translation where that is a solution direction, each step brought back onto X(tf) = Xf), which
+// J's null space less the translation where that is a solution direction, each step
+// brought back onto X(tf) = Xf), which
 // also leaves a crossing of two branches (two along-track burns a whole orbit apart,
 // where J's rank falls by one more and the first-order conditions hold at a point that is
 // no minimum: measured, 2.758 s there against 2.754 s down one branch). Where ell passes
