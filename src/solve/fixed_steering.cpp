@@ -704,15 +704,17 @@ fixed_length_outcome solve_fixed_free_length(const transfer_problem& problem, co
     // Down the family: the direction of -grad(n ell) in J's null space (the translation
     // removed where it is a solution direction: family_directions), a step along it
     // brought back onto X(tf) = Xf by least-norm Newton, kept where ell fell; the step
-    // doubled after a success (at most 0.2 rad), quartered after a failure, until ell's slope along the family is below 1e-7 or the step below 1e-7
-    // rad. The first step 0.05 rad of n t (48 s at n = 1.05e-3 /s, a fraction of the
-    // coasts), the largest 0.2 rad (how far one re-projection is asked to carry the plan;
-    // a step whose re-projection fails is quartered); a slope of 1e-7 (rad of n ell per rad) moves ell by 1e-9 rad
-    // (1e-6 s) over the probe's 0.01 rad, below the 5e-6 s the position tolerance leaves
-    // of it, and a step of 1e-7 rad (1e-4 s) changes ell by less than that; 400 steps (80
-    // rad at the largest step, many revolutions of start time) bound the loop. At a crossing of two branches of the family (two along-track burns a whole
-    // orbit apart: J's rank falls by one) the null space holds both branches' tangents and
-    // the projection picks the one along which ell falls.
+    // doubled after a success (at most 0.2 rad), quartered after a failure, until ell's
+    // slope along the family is below 1e-7 or the step below 1e-7 rad. The first step
+    // 0.05 rad of n t (48 s at n = 1.05e-3 /s, a fraction of the coasts), the largest
+    // 0.2 rad (how far one re-projection is asked to carry the plan; a step whose
+    // re-projection fails is quartered); a slope of 1e-7 (rad of n ell per rad) moves
+    // ell by 1e-9 rad (1e-6 s) over the probe's 0.01 rad, below the 5e-6 s the position
+    // tolerance leaves of it, and a step of 1e-7 rad (1e-4 s) changes ell by less than
+    // that; 400 steps (80 rad at the largest step, many revolutions of start time) bound
+    // the loop. At a crossing of two branches of the family (two along-track burns a
+    // whole orbit apart: J's rank falls by one) the null space holds both branches'
+    // tangents and the projection picks the one along which ell falls.
     vecx x = family.unknowns;
     double h = 0.05;
     bool below_min = false;
