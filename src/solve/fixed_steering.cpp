@@ -535,11 +535,9 @@ newton_settings family_settings(const solver_options& options) {
 
 }  // namespace
 
-// An orthonormal basis of J's null space with the translation (every start moved alike)
-// removed where the translation is one of its directions: the directions along which the
-// solutions of X(tf) = Xf move but for the translation. J's rank counts singular values
-// above 1e-6 of the largest (near the drift the rows' near-coincidence leaves one of ~1e-8
-// of it, the masses' difference between burns).
+// (fixed_steering.hpp.) The rank threshold 1e-6 of the largest singular value: near the
+// drift the rows' near-coincidence leaves one of ~1e-8 of it, the masses' difference
+// between burns.
 matx family_directions(const matx& j, int per, int burns) {
   const int size = static_cast<int>(j.cols());
   Eigen::JacobiSVD<matx> svd(j, Eigen::ComputeFullV);

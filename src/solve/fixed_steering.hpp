@@ -158,10 +158,9 @@ fixed_steering_outcome solve_fixed_steering(const transfer_problem& problem, con
 // is sought. From each start, least-norm Newton on X(tf) = Xf alone reaches a point of
 // the family; from there the plan descends along it (the projection of -grad(n ell) on
 // J's null space less the translation where that is a solution direction, each step
-// brought back onto X(tf) = Xf), which
-// also leaves a crossing of two branches (two along-track burns a whole orbit apart,
-// where J's rank falls by one more and the first-order conditions hold at a point that is
-// no minimum: measured, 2.758 s there against 2.754 s down one branch). Where ell passes
+// brought back onto X(tf) = Xf), which also leaves a crossing of two branches (two
+// along-track burns a whole orbit apart, where J's rank falls by one more and the
+// first-order conditions hold at a point that is no minimum: measured, 2.758 s there against 2.754 s down one branch). Where ell passes
 // below min_burn_s on the way, the held plan next to that point is solved instead
 // (reached_min_burn). Otherwise the first-order conditions, X(tf) = Xf and
 // grad(n ell) = J^T mu (J the dimension x (unknowns + 1) Jacobian, mu the target's
