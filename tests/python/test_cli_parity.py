@@ -63,6 +63,24 @@ class SolveParity(unittest.TestCase):
                     self.assertIsNotNone(got["truth"])
                     self.assertGreater(got["truth"]["refine_iterations"], 0)
 
+    def test_operations_paths(self):
+        # The burn constraints' searches, which no shipped config takes and whose outcome
+        # the last bits of their arithmetic decide where a Newton solve wanders (README,
+        # "Flyable plans"): fixed steering's free length (case C 25.4 under min_burn_s
+        # 1000; a module left from before a change of its descent ended on another start,
+        # its switch times 1e-8 s off and 506 iterations against 395), burns held at
+        # min_burn_s (case B 25.4 under 900) and the primer-steered active set (case B
+        # 12.7 under min_coast_s 3300).
+        for name, limit in (("case-c-3d-25.4.yaml", "operations.min_burn_s=1000"),
+                            ("case-b-planar-25.4.yaml", "operations.min_burn_s=900"),
+                            ("case-b-planar-12.7.yaml", "operations.min_coast_s=3300")):
+            path = os.path.join(SOURCE, "configs", name)
+            with self.subTest(config=name, limit=limit):
+                expected = cli_solve(path, "--set", limit)
+                self.assertEqual(expected["status"], "converged")
+                got = roeopt.solve(path, set=[limit], trajectory=False).to_dict()
+                self.assertEqual(comparable(got), comparable(expected))
+
     def test_truth_block_in_the_config_file(self):
         work = tempfile.mkdtemp(prefix="roeopt-py-parity-")
         try:
